@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(objmem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OBJMEM_BUILD_TESTS "Build the test suite" ON)
+option(OBJMEM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+
+# Warnings stay at zero. -ffp-contract=off keeps float arithmetic exactly as
+# written (no fused multiply-add), which the GOOD reference conformance needs.
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+
+# The dataset the tests and benchmarks read. OBJMEM_DATASET overrides it at run time.
+set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")
+
+find_package(absl REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+# PCL is used through its libraries directly: its CMake package drags in VTK
+# (and MPI) for visualization, which objmem never uses.
+find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 REQUIRED)
+foreach(component common io features search kdtree octree)
+  find_library(PCL_${component}_LIBRARY pcl_${component} REQUIRED)
+  list(APPEND PCL_LIBRARIES ${PCL_${component}_LIBRARY})
+endforeach()
+set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
+
+# Layers, each depending downward only:
+#   recognition  the science: GOOD, colour constancy, distances, perceptual memory (PCL, Eigen)
+#   storage      SQLite persistence of the memory                      (issue: server)
+#   proto        objmem.v1 API                                         (issue: server)
+#   server       objmem-server, the thin gRPC adapter                  (issue: server)
+#   client       the objmem CLI and client library
+add_subdirectory(recognition)
+add_subdirectory(client)
+
+if(OBJMEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+objmem_test(good_descriptor_conformance_test good_descriptor_conformance_test.cc)

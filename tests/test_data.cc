@@ -1,0 +1,56 @@
+#include "tests/test_data.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+
+#include "recognition/cloud_io.h"
+#include "recognition/cloud_validation.h"
+
+namespace objmem::testing {
+namespace fs = std::filesystem;
+
+std::optional<std::string> DatasetRoot() {
+  const char* env = std::getenv("OBJMEM_DATASET");
+  const std::string root =
+      env != nullptr ? env : std::string(OBJMEM_SHARED_DIR) + "/datasets/restaurant";
+  if (!fs::is_directory(root)) return std::nullopt;
+  return root;
+}
+
+std::optional<std::string> GoldenGoodDir() {
+  const std::string dir = std::string(OBJMEM_SHARED_DIR) + "/golden/good";
+  if (!fs::is_directory(dir)) return std::nullopt;
+  return dir;
+}
+
+bool DatasetRequired() {
+  const char* env = std::getenv("OBJMEM_REQUIRE_DATASET");
+  return env != nullptr && std::string(env) == "1";
+}
+
+std::string SampleDataDir() { return OBJMEM_TEST_DATA_DIR; }
+
+std::vector<std::string> DatasetViews(const std::string& root) {
+  std::vector<std::string> views;
+  for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".pcd") {
+      views.push_back(fs::relative(entry.path(), root).string());
+    }
+  }
+  std::sort(views.begin(), views.end());
+  return views;
+}
+
+PointCloud LoadView(const std::string& path) {
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  EXPECT_TRUE(cloud.ok()) << cloud.status();
+  if (!cloud.ok()) return {};
+  absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
+  EXPECT_TRUE(prepared.ok()) << prepared.status();
+  return prepared.ok() ? *std::move(prepared) : PointCloud{};
+}
+
+}  // namespace objmem::testing

@@ -1,0 +1,45 @@
+#ifndef OBJMEM_TESTS_TEST_DATA_H_
+#define OBJMEM_TESTS_TEST_DATA_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recognition/point_cloud.h"
+
+namespace objmem::testing {
+
+// The full restaurant dataset: $OBJMEM_DATASET, else shared/datasets/restaurant
+// beside the checkout. nullopt when absent (a user's fresh clone).
+std::optional<std::string> DatasetRoot();
+
+// shared/golden/good beside the checkout, or nullopt.
+std::optional<std::string> GoldenGoodDir();
+
+// The committed sample views under tests/data.
+std::string SampleDataDir();
+
+// Every view of the dataset as "category/file.pcd", sorted.
+std::vector<std::string> DatasetViews(const std::string& root);
+
+// Loads and prepares a view; fails the calling test on error.
+PointCloud LoadView(const std::string& path);
+
+}  // namespace objmem::testing
+
+// Skips the test when the dataset is absent, unless OBJMEM_REQUIRE_DATASET=1
+// (CI sets it), in which case the test fails.
+#define OBJMEM_REQUIRE_DATASET(root)                                       \
+  const std::optional<std::string> root = ::objmem::testing::DatasetRoot(); \
+  if (!root) {                                                             \
+    if (::objmem::testing::DatasetRequired()) {                            \
+      FAIL() << "dataset required (OBJMEM_REQUIRE_DATASET=1) but absent";  \
+    }                                                                      \
+    GTEST_SKIP() << "restaurant dataset not found; set OBJMEM_DATASET";    \
+  }
+
+namespace objmem::testing {
+bool DatasetRequired();
+}
+
+#endif  // OBJMEM_TESTS_TEST_DATA_H_
