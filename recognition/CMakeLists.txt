@@ -4,8 +4,19 @@
 add_library(objmem_recognition
   cloud_io.cc
   cloud_validation.cc
+  color_constancy.cc
+  distance_function.cc
   good_descriptor.cc
+  object_view.cc
+  pcl_baseline_descriptors.cc
+  perceptual_memory.cc
+  recognition_options.cc
+  shape_descriptor.cc
+  weighted_distance.cc
 )
+# Reductions vectorize only when the compiler may reassociate them.
+set_source_files_properties(distance_function.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno;-fno-trapping-math;-fassociative-math;-fno-signed-zeros")
 target_include_directories(objmem_recognition PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(objmem_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(objmem_recognition PRIVATE ${PCL_DEFINITIONS})

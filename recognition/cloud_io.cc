@@ -7,6 +7,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -20,6 +22,92 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob,
     if (field.name == name) return &field;
   }
   return nullptr;
+}
+
+// PCL's PCD reader trusts its header and crashes on some malformed files, so
+// the header is checked first: every line up to DATA is a known keyword (or a
+// comment), FIELDS/SIZE/TYPE/COUNT agree, WIDTH·HEIGHT = POINTS, and binary
+// data is as long as the header declares.
+absl::Status CheckPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  size_t fields = 0, sizes = 0, types = 0, counts = 0;
+  uint64_t width = 0, height = 1, points = 0, point_bytes = 0;
+  bool has_points = false, has_width = false;
+  std::vector<uint64_t> size_values, count_values;
+  const auto bad = [&](const std::string& why) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": not a valid PCD file (", why, ")"));
+  };
+  for (int line_number = 0; std::getline(in, line); ++line_number) {
+    if (line_number > 64) return bad("no DATA line in the first 64 lines");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    std::vector<std::string> values;
+    for (std::string v; words >> v;) values.push_back(v);
+    const auto number = [&](size_t i, uint64_t& out) {
+      if (i >= values.size()) return false;
+      const std::string& v = values[i];
+      if (v.empty() || v.size() > 18 ||
+          v.find_first_not_of("0123456789") != std::string::npos) {
+        return false;
+      }
+      out = std::stoull(v);
+      return true;
+    };
+    if (key == "VERSION" || key == "VIEWPOINT") {
+      continue;
+    } else if (key == "FIELDS") {
+      fields = values.size();
+    } else if (key == "SIZE" || key == "COUNT") {
+      std::vector<uint64_t>& out = key == "SIZE" ? size_values : count_values;
+      for (size_t i = 0; i < values.size(); ++i) {
+        uint64_t v;
+        if (!number(i, v) || v == 0 || v > 1 << 16) return bad(key + " value");
+        out.push_back(v);
+      }
+      (key == "SIZE" ? sizes : counts) = values.size();
+    } else if (key == "TYPE") {
+      types = values.size();
+    } else if (key == "WIDTH") {
+      has_width = number(0, width);
+      if (!has_width) return bad("WIDTH");
+    } else if (key == "HEIGHT") {
+      if (!number(0, height)) return bad("HEIGHT");
+    } else if (key == "POINTS") {
+      has_points = number(0, points);
+      if (!has_points) return bad("POINTS");
+    } else if (key == "DATA") {
+      if (fields == 0 || sizes != fields || types != fields ||
+          (counts != 0 && counts != fields)) {
+        return bad("FIELDS, SIZE, TYPE and COUNT must list the same fields");
+      }
+      if (!has_width || !has_points || width * height != points) {
+        return bad("WIDTH x HEIGHT must equal POINTS");
+      }
+      for (size_t i = 0; i < fields; ++i) {
+        point_bytes += size_values[i] * (counts != 0 ? count_values[i] : 1);
+      }
+      const std::string mode = values.empty() ? "" : values[0];
+      if (mode == "binary") {
+        const std::streamoff start = in.tellg();
+        in.seekg(0, std::ios::end);
+        const uint64_t available = static_cast<uint64_t>(in.tellg() - start);
+        if (points > available / std::max<uint64_t>(point_bytes, 1)) {
+          return bad("binary data is shorter than POINTS declares");
+        }
+      } else if (mode != "ascii" && mode != "binary_compressed") {
+        return bad("DATA must be ascii, binary or binary_compressed");
+      }
+      return absl::OkStatus();
+    } else {
+      return bad(absl::StrCat("unknown header line ", line_number + 1));
+    }
+  }
+  return bad("no DATA line");
 }
 
 }  // namespace
@@ -38,6 +126,9 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
   int rc = -1;
   try {
     if (extension == ".pcd") {
+      if (absl::Status header = CheckPcdHeader(path); !header.ok()) {
+        return header;
+      }
       rc = pcl::io::loadPCDFile(path, blob);
     } else if (extension == ".ply") {
       rc = pcl::io::loadPLYFile(path, blob);

@@ -1,0 +1,110 @@
+// Colour constancy as in the paper (shared/paper, section "Proposed
+// Approach"): the average colour of a view in RGB, YUV or HSV.
+#include "recognition/color_constancy.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace objmem {
+namespace {
+
+// Hue (degrees), saturation [0, 1] and value [0, 255] of one 8-bit colour.
+Color ToHsv(uint8_t r8, uint8_t g8, uint8_t b8) {
+  const float r = r8 / 255.0f, g = g8 / 255.0f, b = b8 / 255.0f;
+  const float max = std::max({r, g, b});
+  const float min = std::min({r, g, b});
+  const float delta = max - min;
+  float hue = 0;
+  if (delta > 0) {
+    if (max == r) {
+      hue = 60.0f * std::fmod((g - b) / delta, 6.0f);
+    } else if (max == g) {
+      hue = 60.0f * ((b - r) / delta + 2.0f);
+    } else {
+      hue = 60.0f * ((r - g) / delta + 4.0f);
+    }
+    if (hue < 0) hue += 360.0f;
+  }
+  const float saturation = max > 0 ? delta / max : 0.0f;
+  return {hue, saturation, max * 255.0f};
+}
+
+}  // namespace
+
+std::string_view ColorSpaceName(ColorSpace space) {
+  switch (space) {
+    case ColorSpace::kNone:
+      return "none";
+    case ColorSpace::kRgb:
+      return "rgb";
+    case ColorSpace::kYuv:
+      return "yuv";
+    case ColorSpace::kHsv:
+      return "hsv";
+  }
+  return "?";
+}
+
+absl::StatusOr<ColorSpace> ParseColorSpace(std::string_view name) {
+  for (ColorSpace space : {ColorSpace::kNone, ColorSpace::kRgb,
+                           ColorSpace::kYuv, ColorSpace::kHsv}) {
+    if (ColorSpaceName(space) == name) return space;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("color space '", std::string(name),
+                   "' is unknown; expected none, rgb, yuv or hsv"));
+}
+
+absl::StatusOr<Color> ComputeColorConstancy(const PointCloud& cloud,
+                                            ColorSpace space) {
+  if (space == ColorSpace::kNone) {
+    return absl::InvalidArgumentError(
+        "color space is none; there is no colour constancy to compute");
+  }
+  if (!cloud.has_color()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cloud.rgb is empty but color space ",
+                     std::string(ColorSpaceName(space)),
+                     " is configured; send 3 colour bytes per point"));
+  }
+  const size_t n = cloud.size();
+  const uint8_t* rgb = cloud.rgb.data();
+  double sum[3] = {0, 0, 0};
+  if (space == ColorSpace::kHsv) {
+    for (size_t i = 0; i < n; ++i) {
+      const Color hsv = ToHsv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+      for (int c = 0; c < 3; ++c) sum[c] += hsv[c];
+    }
+    return Color{static_cast<float>(sum[0] / n), static_cast<float>(sum[1] / n),
+                 static_cast<float>(sum[2] / n)};
+  }
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) sum[c] += rgb[3 * i + c];
+  }
+  const double r = sum[0] / n, g = sum[1] / n, b = sum[2] / n;
+  if (space == ColorSpace::kRgb) {
+    return Color{static_cast<float>(r / 255), static_cast<float>(g / 255),
+                 static_cast<float>(b / 255)};
+  }
+  // The paper's YUV matrix; the transform is linear, so converting the mean
+  // equals averaging the converted points.
+  const double y = 0.299 * r + 0.587 * g + 0.114 * b;
+  const double u = -0.168 * r - 0.331 * g + 0.500 * b + 128;
+  const double v = 0.500 * r - 0.418 * g - 0.0813 * b + 128;
+  return Color{static_cast<float>(y / 255), static_cast<float>(u / 255),
+               static_cast<float>(v / 255)};
+}
+
+float ColorDissimilarity(const Color& p, const Color& q, ColorSpace space,
+                         DistanceFunction function) {
+  if (space == ColorSpace::kHsv) {
+    const float dh = std::fabs(q[0] - p[0]);
+    return std::min(dh, 360.0f - dh) / 180.0f + std::fabs(q[1] - p[1]) +
+           std::fabs(q[2] - p[2]) / 255.0f;
+  }
+  return Distance(function, p, q);
+}
+
+}  // namespace objmem

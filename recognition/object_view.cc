@@ -1,0 +1,28 @@
+#include "recognition/object_view.h"
+
+#include "recognition/cloud_validation.h"
+
+namespace objmem {
+
+absl::StatusOr<ObjectView> DescribeObjectView(
+    PointCloud cloud, const RecognitionOptions& options) {
+  if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
+    return valid;
+  }
+  absl::StatusOr<PointCloud> prepared = PrepareCloud(std::move(cloud));
+  if (!prepared.ok()) return prepared.status();
+  ObjectView view;
+  if (options.color_space != ColorSpace::kNone) {
+    absl::StatusOr<Color> color =
+        ComputeColorConstancy(*prepared, options.color_space);
+    if (!color.ok()) return color.status();
+    view.color = *color;
+  }
+  absl::StatusOr<std::vector<float>> shape =
+      ComputeShapeDescriptor(*prepared, options.shape);
+  if (!shape.ok()) return shape.status();
+  view.shape = *std::move(shape);
+  return view;
+}
+
+}  // namespace objmem

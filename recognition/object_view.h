@@ -1,0 +1,30 @@
+#ifndef OBJMEM_RECOGNITION_OBJECT_VIEW_H_
+#define OBJMEM_RECOGNITION_OBJECT_VIEW_H_
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "recognition/color_constancy.h"
+#include "recognition/point_cloud.h"
+#include "recognition/recognition_options.h"
+
+namespace objmem {
+
+// The representation of one object view: its shape descriptor and, when a
+// colour space is configured, its colour constancy.
+struct ObjectView {
+  std::vector<float> shape;
+  Color color = {0, 0, 0};  // meaningful only with a colour space
+};
+
+// Validates the cloud (PrepareCloud: non-finite points dropped, at least
+// kMinPoints required), then describes it under `options`. InvalidArgument,
+// naming the field and the limit, for a malformed or degenerate cloud, for
+// invalid options, or for a cloud without colour when a colour space is
+// configured. The cloud is taken by value: callers move it in.
+absl::StatusOr<ObjectView> DescribeObjectView(PointCloud cloud,
+                                              const RecognitionOptions& options);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_RECOGNITION_OBJECT_VIEW_H_

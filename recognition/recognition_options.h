@@ -1,0 +1,39 @@
+#ifndef OBJMEM_RECOGNITION_RECOGNITION_OPTIONS_H_
+#define OBJMEM_RECOGNITION_RECOGNITION_OPTIONS_H_
+
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "recognition/color_constancy.h"
+#include "recognition/distance_function.h"
+#include "recognition/shape_descriptor.h"
+
+namespace objmem {
+
+// A system configuration in the paper's sense: how a view is described and
+// how two descriptions are compared. One perceptual memory has exactly one.
+struct RecognitionOptions {
+  ShapeDescriptorOptions shape;
+  // Colour constancy appended to the shape; kNone = shape only.
+  ColorSpace color_space = ColorSpace::kNone;
+  // w of D(p, q) = (1 − w)·d_shape + w·d_colour, in [0, 1]. w > 0 needs a
+  // colour space.
+  float color_weight = 0.0f;
+  // d_shape, and d_colour for RGB and YUV.
+  DistanceFunction distance = DistanceFunction::kManhattan;
+  // When set, a view whose nearest instance is farther than this is
+  // "unknown". Must be finite and >= 0.
+  std::optional<float> unknown_threshold;
+};
+
+// InvalidArgument naming the field and its limit.
+absl::Status ValidateRecognitionOptions(const RecognitionOptions& options);
+
+// A one-line, stable description ("descriptor=good bins=15 ..."), used in
+// logs and to detect that a stored memory was built with other options.
+std::string DescribeRecognitionOptions(const RecognitionOptions& options);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_RECOGNITION_RECOGNITION_OPTIONS_H_

@@ -1,0 +1,154 @@
+#include "recognition/cloud_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "recognition/cloud_validation.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+class CloudIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("objmem_cloud_io_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CloudIoTest, LoadsTheBinaryDatasetFormat) {
+  absl::StatusOr<PointCloud> cloud =
+      LoadPointCloudFile(testing::SampleDataDir() + "/cup/cup_0.pcd");
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->size(), 701u);
+  EXPECT_EQ(cloud->rgb.size(), 3 * 701u);
+}
+
+// A real sensor file: organized, with NaNs, packed rgba and extra fields.
+TEST_F(CloudIoTest, LoadsSensorFilesWithExtraFields) {
+  const std::string path = Write("sensor.pcd",
+      "# .PCD v0.7\n"
+      "VERSION 0.7\n"
+      "FIELDS x y z rgba imX imY normal_x normal_y normal_z curvature\n"
+      "SIZE 4 4 4 4 4 4 4 4 4 4\n"
+      "TYPE F F F U F F F F F F\n"
+      "COUNT 1 1 1 1 1 1 1 1 1 1\n"
+      "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
+      "0.1 0.2 0.3 4278255360 10 20 0 0 1 0\n"
+      "nan nan nan 0 11 20 0 0 1 0\n"
+      "0.4 0.5 0.6 4294901760 10 21 0 0 1 0\n"
+      "0.7 0.8 0.9 4278190335 11 21 0 0 1 0\n");
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  ASSERT_EQ(cloud->size(), 4u);
+  EXPECT_FLOAT_EQ(cloud->xyz[0], 0.1f);
+  EXPECT_FLOAT_EQ(cloud->xyz[11], 0.9f);
+  // 0xFF00FF00 is green, 0xFFFF0000 red, 0xFF0000FF blue.
+  EXPECT_EQ(cloud->rgb[1], 255);
+  EXPECT_EQ(cloud->rgb[6], 255);
+  EXPECT_EQ(cloud->rgb[11], 255);
+  EXPECT_EQ(cloud->rgb[0], 0);
+}
+
+TEST_F(CloudIoTest, LoadsCloudsWithoutColour) {
+  const std::string path = Write("xyz.pcd",
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+      "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->size(), 2u);
+  EXPECT_FALSE(cloud->has_color());
+}
+
+TEST_F(CloudIoTest, LoadsPlyWithColourProperties) {
+  const std::string path = Write("view.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n"
+      "0 0 0 0 0 1 255 0 0\n1 0 0 0 0 1 0 255 0\n0 1 0 0 0 1 0 0 255\n");
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  ASSERT_EQ(cloud->size(), 3u);
+  EXPECT_FLOAT_EQ(cloud->xyz[3], 1.0f);
+  ASSERT_TRUE(cloud->has_color());
+  EXPECT_EQ(cloud->rgb[0], 255);
+  EXPECT_EQ(cloud->rgb[4], 255);
+  EXPECT_EQ(cloud->rgb[8], 255);
+}
+
+TEST_F(CloudIoTest, MissingFileIsNotFound) {
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile((dir_ / "none.pcd").string());
+  EXPECT_EQ(cloud.status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(CloudIoTest, GarbageIsInvalidArgument) {
+  const std::string path = Write("garbage.pcd", "this is not a point cloud\n\x01\x02");
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(cloud.status().message().find(path), std::string::npos);
+}
+
+TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
+       "POINTS 1\nDATA ascii\n1 2 3\n",
+       "same fields"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\n"
+       "POINTS 3\nDATA ascii\n1 2 3\n",
+       "WIDTH x HEIGHT"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 9\nHEIGHT 1\n"
+       "POINTS 9\nDATA binary\nabc",
+       "shorter"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
+       "POINTS 1\nDATA zip\n",
+       "DATA must be"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 -4 4\nTYPE F F F\nWIDTH 1\n", "SIZE"},
+  };
+  for (const auto& [text, needle] : cases) {
+    absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(Write("bad.pcd", text));
+    EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument) << needle;
+    EXPECT_NE(cloud.status().message().find(needle), std::string::npos)
+        << cloud.status();
+  }
+}
+
+TEST_F(CloudIoTest, TruncatedBinaryIsInvalidArgument) {
+  std::ifstream in(testing::SampleDataDir() + "/cup/cup_0.pcd", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string path = Write("truncated.pcd", bytes.substr(0, bytes.size() / 3));
+  EXPECT_EQ(LoadPointCloudFile(path).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(CloudIoTest, FieldsWithoutXyzAreRejected) {
+  const std::string path = Write("normals.pcd",
+      "VERSION 0.7\nFIELDS normal_x normal_y normal_z\nSIZE 4 4 4\nTYPE F F F\n"
+      "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 1\n");
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(cloud.status().message().find("x, y and z"), std::string::npos);
+}
+
+TEST_F(CloudIoTest, UnsupportedExtensionIsRejected) {
+  const std::string path = Write("view.obj", "v 0 0 0\n");
+  EXPECT_EQ(LoadPointCloudFile(path).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace objmem
