@@ -4,32 +4,27 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "recognition/cpu_dispatch.h"
 
-// Each kernel is compiled for AVX2 and for the baseline, and the loader picks
-// one at run time: no machine is assumed to have more than SSE2. This file is
-// compiled with reassociation allowed so that reductions vectorize.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define OBJMEM_DISPATCH __attribute__((target_clones("avx2,fma", "default")))
-#else
-#define OBJMEM_DISPATCH
-#endif
+// This file is compiled with reassociation allowed so that the reductions
+// vectorize (see recognition/CMakeLists.txt).
 
 namespace objmem {
 namespace {
 
-OBJMEM_DISPATCH float Euclidean(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Euclidean(const float* p, const float* q, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) sum += (p[i] - q[i]) * (p[i] - q[i]);
   return std::sqrt(sum);
 }
 
-OBJMEM_DISPATCH float Manhattan(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Manhattan(const float* p, const float* q, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) sum += std::fabs(p[i] - q[i]);
   return sum;
 }
 
-OBJMEM_DISPATCH float ChiSquared(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float ChiSquared(const float* p, const float* q, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) {
     const float d = p[i] - q[i], s = p[i] + q[i];
@@ -39,7 +34,7 @@ OBJMEM_DISPATCH float ChiSquared(const float* p, const float* q, size_t n) {
 }
 
 // Σ (P−Q)² / R over the bins where R != 0.
-OBJMEM_DISPATCH float SquaredOver(const float* p, const float* q,
+OBJMEM_CPU_DISPATCH float SquaredOver(const float* p, const float* q,
                                   const float* r, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -49,7 +44,7 @@ OBJMEM_DISPATCH float SquaredOver(const float* p, const float* q,
   return sum;
 }
 
-OBJMEM_DISPATCH float Canberra(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Canberra(const float* p, const float* q, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) {
     const float s = std::fabs(p[i]) + std::fabs(q[i]);
@@ -74,7 +69,7 @@ float Jeffreys(const float* p, const float* q, size_t n) {
   return sum;
 }
 
-OBJMEM_DISPATCH float Motyka(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Motyka(const float* p, const float* q, size_t n) {
   float max_sum = 0, total = 0;
   for (size_t i = 0; i < n; ++i) {
     max_sum += std::max(p[i], q[i]);
@@ -83,7 +78,7 @@ OBJMEM_DISPATCH float Motyka(const float* p, const float* q, size_t n) {
   return total != 0 ? max_sum / total : 0.0f;
 }
 
-OBJMEM_DISPATCH float Cosine(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Cosine(const float* p, const float* q, size_t n) {
   float dot = 0, pp = 0, qq = 0;
   for (size_t i = 0; i < n; ++i) {
     dot += p[i] * q[i];
@@ -95,7 +90,7 @@ OBJMEM_DISPATCH float Cosine(const float* p, const float* q, size_t n) {
   return std::max(0.0f, 1.0f - dot / (std::sqrt(pp) * std::sqrt(qq)));
 }
 
-OBJMEM_DISPATCH float Dice(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Dice(const float* p, const float* q, size_t n) {
   float diff = 0, pp = 0, qq = 0;
   for (size_t i = 0; i < n; ++i) {
     diff += (p[i] - q[i]) * (p[i] - q[i]);
@@ -105,7 +100,7 @@ OBJMEM_DISPATCH float Dice(const float* p, const float* q, size_t n) {
   return pp + qq != 0 ? diff / (pp + qq) : 0.0f;
 }
 
-OBJMEM_DISPATCH float Bhattacharyya(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Bhattacharyya(const float* p, const float* q, size_t n) {
   float coefficient = 0;
   for (size_t i = 0; i < n; ++i) coefficient += std::sqrt(p[i] * q[i]);
   if (!(coefficient > 0)) return std::numeric_limits<float>::infinity();
@@ -114,7 +109,7 @@ OBJMEM_DISPATCH float Bhattacharyya(const float* p, const float* q, size_t n) {
   return std::max(0.0f, -std::log(coefficient));
 }
 
-OBJMEM_DISPATCH float Sorensen(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Sorensen(const float* p, const float* q, size_t n) {
   float diff = 0, total = 0;
   for (size_t i = 0; i < n; ++i) {
     diff += std::fabs(p[i] - q[i]);

@@ -12,16 +12,19 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "recognition/cloud_validation.h"
+#include "recognition/cpu_dispatch.h"
 
 namespace objmem {
 namespace {
 
 struct Scratch {
   std::vector<float> x, y, z;
+  std::vector<int> bx, by, bz;
   std::vector<uint32_t> counts;
   std::vector<float> normalized;
 };
@@ -37,13 +40,134 @@ int AxisSign(int positive, int negative, int margin) {
   return (positive < negative && negative - positive >= margin) ? -1 : 1;
 }
 
-// Bin of one coordinate, or -1 when it falls outside [0, n). Mirrors the
-// reference: the shifted coordinate is stored as float, divided in double,
+// Pass 1, per point: p' = A·p + t in PCL's SSE order (m0·x + (m1·y + (m2·z +
+// t))), written as three coordinate arrays.
+OBJMEM_CPU_DISPATCH void TransformPoints(const float* __restrict p, size_t n,
+                                         const float* __restrict m,
+                                         float* __restrict x,
+                                         float* __restrict y,
+                                         float* __restrict z) {
+  for (size_t i = 0; i < n; ++i) {
+    const float px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
+    x[i] = m[0] * px + (m[1] * py + (m[2] * pz + m[3]));
+    y[i] = m[4] * px + (m[5] * py + (m[6] * pz + m[7]));
+    z[i] = m[8] * px + (m[9] * py + (m[10] * pz + m[11]));
+  }
+}
+
+struct AxisSummary {
+  float min, max;
+  int positive, negative;  // points beyond +threshold / below -threshold
+};
+
+// Min and max are exact in any order, so eight lanes run independently.
+OBJMEM_CPU_DISPATCH AxisSummary SummarizeAxis(const float* v, size_t n,
+                                              float threshold) {
+  typedef float Lanes __attribute__((vector_size(32)));
+  constexpr size_t kLanes = 8;
+  Lanes lo, hi;
+  for (size_t k = 0; k < kLanes; ++k) {
+    lo[k] = std::numeric_limits<float>::max();
+    hi[k] = std::numeric_limits<float>::lowest();
+  }
+  size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    Lanes x;
+    std::memcpy(&x, v + i, sizeof(x));
+    lo = x < lo ? x : lo;
+    hi = x > hi ? x : hi;
+  }
+  float min = lo[0], max = hi[0];
+  for (size_t k = 1; k < kLanes; ++k) {
+    min = std::min(min, lo[k]);
+    max = std::max(max, hi[k]);
+  }
+  for (; i < n; ++i) {
+    min = std::min(min, v[i]);
+    max = std::max(max, v[i]);
+  }
+  int positive = 0, negative = 0;
+  for (size_t j = 0; j < n; ++j) {
+    positive += v[j] > threshold;
+    negative += v[j] < -threshold;
+  }
+  return {min, max, positive, negative};
+}
+
+// Pass 2, per coordinate: its bin, or -1 outside [0, n). Mirrors the
+// reference: the shifted coordinate is stored as float, divided in double
 // and truncated (trunc(q) >= 0 holds for q > -1, trunc(q) < n for q < n).
-int BinIndex(float coordinate, double half_side, double bin_size, int bins) {
-  const float shifted = static_cast<float>(coordinate + half_side);
-  const double q = shifted / bin_size;
-  return (q > -1.0 && q < bins) ? static_cast<int>(q) : -1;
+OBJMEM_CPU_DISPATCH void BinCoordinates(const float* v, size_t n, float flip,
+                                        double half_side, double bin_size,
+                                        int bins, int* out) {
+  const double upper = bins;
+  for (size_t i = 0; i < n; ++i) {
+    const double shifted = static_cast<float>(flip * v[i] + half_side);
+    const double q = shifted / bin_size;
+    out[i] = (q > -1.0 && q < upper) ? static_cast<int>(q) : -1;
+  }
+}
+
+// The flat index of each point in each projection (YoZ (y, z), XoZ (x, z),
+// XoY (x, y), each n×n row-major with the first coordinate as row, stacked),
+// or `discard` when it falls outside.
+OBJMEM_CPU_DISPATCH void FlattenBins(const int* __restrict bx,
+                                     const int* __restrict by,
+                                     const int* __restrict bz, size_t n,
+                                     int bins, int discard,
+                                     int* __restrict yoz, int* __restrict xoz,
+                                     int* __restrict xoy) {
+  const int cells = bins * bins;
+  // Branch-free (bins are -1 when outside): the masks are all ones when
+  // either coordinate is outside, so the loop vectorizes.
+  for (size_t i = 0; i < n; ++i) {
+    const int x = bx[i], y = by[i], z = bz[i];
+    const int yz = (y | z) >> 31, xz = (x | z) >> 31, xy = (x | y) >> 31;
+    yoz[i] = ((y * bins + z) & ~yz) | (discard & yz);
+    xoz[i] = ((cells + x * bins + z) & ~xz) | (discard & xz);
+    xoy[i] = ((2 * cells + x * bins + y) & ~xy) | (discard & xy);
+  }
+}
+
+// The three projections' counts: YoZ (y, z), XoZ (x, z), XoY (x, y), each
+// n×n row-major with the first coordinate as row. Consecutive points often
+// fall into the same bin, so four interleaved copies of the counters break
+// the store-to-load chain; integer counts sum exactly in any order.
+void AccumulateProjections(const int* bx, const int* by, const int* bz,
+                           size_t n, int bins, std::vector<uint32_t>& counts) {
+  constexpr int kCopies = 4;
+  const int cells = bins * bins;
+  const int stride = 3 * cells + 1;  // the last slot collects discarded points
+  thread_local std::vector<int> flat;
+  flat.resize(3 * n);
+  int* yoz = flat.data();
+  int* xoz = yoz + n;
+  int* xoy = xoz + n;
+  FlattenBins(bx, by, bz, n, bins, 3 * cells, yoz, xoz, xoy);
+  thread_local std::vector<uint32_t> copies;
+  copies.assign(static_cast<size_t>(kCopies) * stride, 0);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t* c = copies.data() + (i % kCopies) * stride;
+    ++c[yoz[i]];
+    ++c[xoz[i]];
+    ++c[xoy[i]];
+  }
+  counts.assign(3 * cells, 0);
+  for (int k = 0; k < kCopies; ++k) {
+    const uint32_t* c = copies.data() + k * stride;
+    for (int i = 0; i < 3 * cells; ++i) counts[i] += c[i];
+  }
+}
+
+// h = counts / their sum, in float as the reference divides; all zero when
+// no point fell into the projection.
+OBJMEM_CPU_DISPATCH void Normalize(const uint32_t* counts, int cells,
+                                   float* h) {
+  uint32_t total = 0;
+  for (int i = 0; i < cells; ++i) total += counts[i];
+  if (total == 0) return;
+  const float divisor = static_cast<float>(total);
+  for (int i = 0; i < cells; ++i) h[i] = static_cast<float>(counts[i]) / divisor;
 }
 
 float Entropy(const float* p, int size) {
@@ -56,16 +180,44 @@ float Entropy(const float* p, int size) {
 
 // The variance of a flattened projection read as a distribution over bin
 // indices 1..n², with the reference's mixed float/double arithmetic.
+// Empty bins add exactly +0 to either sum, so only the others are visited.
 float Variance(const float* p, int size) {
-  float mean = 0;
-  for (int i = 0; i < size; ++i) mean += static_cast<float>(i + 1) * p[i];
-  float variance = 0;
+  thread_local std::vector<int> occupied;
+  occupied.clear();
   for (int i = 0; i < size; ++i) {
+    if (p[i] != 0) occupied.push_back(i);
+  }
+  float mean = 0;
+  for (int i : occupied) mean += static_cast<float>(i + 1) * p[i];
+  float variance = 0;
+  for (int i : occupied) {
     const float d = static_cast<float>(i + 1) - mean;
     variance = static_cast<float>(variance +
                                   static_cast<double>(d) * d * p[i]);
   }
   return variance;
+}
+
+// The six sums of PCL's covariance loop, one vector lane each: every lane
+// runs the same sequence of float operations as PCL's scalar code, so the
+// sums are bit-identical, but the six dependency chains advance together.
+// Lanes: c00 += dx·dx, c01 += dy·dx, c02 += dz·dx, c11 += dy·dy,
+// c12 += dy·dz, c22 += dz·dz.
+OBJMEM_CPU_DISPATCH void AccumulateCovariance(const float* p, size_t n,
+                                              float cx, float cy, float cz,
+                                              float* out) {
+  typedef float Lanes __attribute__((vector_size(32)));
+  typedef int Indices __attribute__((vector_size(32)));
+  const Indices left = {0, 1, 2, 1, 1, 2, 3, 3};
+  const Indices right = {0, 0, 0, 1, 2, 2, 3, 3};
+  const Lanes center = {cx, cy, cz, 0, 0, 0, 0, 0};
+  Lanes sum = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (size_t i = 0; i < n; ++i) {
+    const Lanes point = {p[3 * i], p[3 * i + 1], p[3 * i + 2], 0, 0, 0, 0, 0};
+    const Lanes d = point - center;
+    sum += __builtin_shuffle(d, left) * __builtin_shuffle(d, right);
+  }
+  for (int k = 0; k < 6; ++k) out[k] = sum[k];
 }
 
 }  // namespace
@@ -131,18 +283,10 @@ absl::StatusOr<PrincipalAxes> ComputePrincipalAxes(const PointCloud& cloud) {
   cy /= count;
   cz /= count;
   // pcl::computeCovarianceMatrixNormalized, dense branch.
-  float c00 = 0, c01 = 0, c02 = 0, c11 = 0, c12 = 0, c22 = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const float dx = p[3 * i] - cx;
-    const float dy = p[3 * i + 1] - cy;
-    const float dz = p[3 * i + 2] - cz;
-    c11 += dy * dy;
-    c12 += dy * dz;
-    c22 += dz * dz;
-    c00 += dx * dx;
-    c01 += dy * dx;
-    c02 += dz * dx;
-  }
+  float c[6];
+  AccumulateCovariance(p, n, cx, cy, cz, c);
+  const float c00 = c[0], c01 = c[1], c02 = c[2], c11 = c[3], c12 = c[4],
+              c22 = c[5];
   Eigen::Matrix3f covariance;
   covariance << c00, c01, c02, c01, c11, c12, c02, c12, c22;
   covariance /= count;
@@ -189,33 +333,24 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
   p2w.block<3, 3>(0, 0) = frame.transpose();
   p2w.block<3, 1>(0, 3) = -1.f * (p2w.block<3, 3>(0, 0) * centroid.head<3>());
 
-  // Pass 1: transform (PCL's SSE order: m0·x + (m1·y + (m2·z + t))), bounding
-  // box and sign votes.
+  // Pass 1: transform, bounding box and sign votes.
   Scratch& s = ThreadScratch();
   s.x.resize(n);
   s.y.resize(n);
   s.z.resize(n);
-  float min[3], max[3];
-  std::fill(min, min + 3, std::numeric_limits<float>::max());
-  std::fill(max, max + 3, std::numeric_limits<float>::lowest());
-  int x_positive = 0, x_negative = 0, y_positive = 0, y_negative = 0;
-  const float t = options.sign_threshold;
-  const float* p = cloud.xyz.data();
-  float* out[3] = {s.x.data(), s.y.data(), s.z.data()};
-  for (size_t i = 0; i < n; ++i) {
-    const float px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
-    for (int r = 0; r < 3; ++r) {
-      const float v =
-          p2w(r, 0) * px + (p2w(r, 1) * py + (p2w(r, 2) * pz + p2w(r, 3)));
-      out[r][i] = v;
-      min[r] = std::min(min[r], v);
-      max[r] = std::max(max[r], v);
-    }
-    x_positive += out[0][i] > t;
-    x_negative += out[0][i] < -t;
-    y_positive += out[1][i] > t;
-    y_negative += out[1][i] < -t;
+  float m[12];
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) m[4 * r + c] = p2w(r, c);
   }
+  TransformPoints(cloud.xyz.data(), n, m, s.x.data(), s.y.data(), s.z.data());
+  const float t = options.sign_threshold;
+  const AxisSummary axis[3] = {SummarizeAxis(s.x.data(), n, t),
+                               SummarizeAxis(s.y.data(), n, t),
+                               SummarizeAxis(s.z.data(), n, t)};
+  const float min[3] = {axis[0].min, axis[1].min, axis[2].min};
+  const float max[3] = {axis[0].max, axis[1].max, axis[2].max};
+  const int x_positive = axis[0].positive, x_negative = axis[0].negative;
+  const int y_positive = axis[1].positive, y_negative = axis[1].negative;
 
   float flip[3];
   if (options.sign_mode == SignMode::kReference) {
@@ -237,36 +372,26 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
     largest = std::max(largest, result.bbox_dimensions[r]);
   }
   const double side = static_cast<double>(largest) + options.padding;
-  const double half_side = side / 2;
-  const double bin_size = side / bins;
 
   // Pass 2: one bin index per coordinate, shared by the two projections
   // that contain it.
-  s.counts.assign(3 * cells, 0);
-  uint32_t* yoz = s.counts.data();
-  uint32_t* xoz = yoz + cells;
-  uint32_t* xoy = xoz + cells;
-  uint32_t totals[3] = {0, 0, 0};
-  for (size_t i = 0; i < n; ++i) {
-    const int bx = BinIndex(flip[0] * s.x[i], half_side, bin_size, bins);
-    const int by = BinIndex(flip[1] * s.y[i], half_side, bin_size, bins);
-    const int bz = BinIndex(flip[2] * s.z[i], half_side, bin_size, bins);
-    if (by >= 0 && bz >= 0) ++yoz[by * bins + bz], ++totals[0];
-    if (bx >= 0 && bz >= 0) ++xoz[bx * bins + bz], ++totals[1];
-    if (bx >= 0 && by >= 0) ++xoy[bx * bins + by], ++totals[2];
-  }
+  s.bx.resize(n);
+  s.by.resize(n);
+  s.bz.resize(n);
+  BinCoordinates(s.x.data(), n, flip[0], side / 2, side / bins, bins, s.bx.data());
+  BinCoordinates(s.y.data(), n, flip[1], side / 2, side / bins, bins, s.by.data());
+  BinCoordinates(s.z.data(), n, flip[2], side / 2, side / bins, bins, s.bz.data());
+  AccumulateProjections(s.bx.data(), s.by.data(), s.bz.data(), n, bins,
+                        s.counts);
+  const uint32_t* const yoz = s.counts.data();
 
   // Normalize each projection, then order by entropy and variance.
   std::vector<float>& normalized = s.normalized;
   normalized.assign(3 * cells, 0.0f);
   float entropy[3];
   for (int k = 0; k < 3; ++k) {
-    const uint32_t* c = s.counts.data() + k * cells;
     float* h = normalized.data() + k * cells;
-    if (totals[k] != 0) {
-      const float total = static_cast<float>(totals[k]);
-      for (int i = 0; i < cells; ++i) h[i] = c[i] / total;
-    }
+    Normalize(yoz + k * cells, cells, h);
     entropy[k] = Entropy(h, cells);
   }
   const int first = static_cast<int>(std::max_element(entropy, entropy + 3) -

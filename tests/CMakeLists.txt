@@ -16,6 +16,6 @@ function(objmem_test name)
 endfunction()
 
 add_subdirectory(recognition)
-if(FALSE)
+if(OBJMEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
