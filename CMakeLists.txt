@@ -20,6 +20,9 @@ set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")
 
 find_package(absl REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL is used through its libraries directly: its CMake package drags in VTK
 # (and MPI) for visualization, which objmem never uses.
@@ -32,11 +35,14 @@ set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 
 # Layers, each depending downward only:
 #   recognition  the science: GOOD, colour constancy, distances, perceptual memory (PCL, Eigen)
-#   storage      SQLite persistence of the memory                      (issue: server)
-#   proto        objmem.v1 API                                         (issue: server)
-#   server       objmem-server, the thin gRPC adapter                  (issue: server)
-#   client       the objmem CLI and client library
+#   storage      SQLite persistence of the memory
+#   proto        objmem.v1 API
+#   server       objmem-server, the thin gRPC adapter
+#   client       the client library and the objmem CLI
 add_subdirectory(recognition)
+add_subdirectory(storage)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(OBJMEM_BUILD_TESTS)

@@ -97,17 +97,20 @@ std::string DescribeFile(const std::string& path,
 void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
   auto args = std::make_shared<DescribeArguments>();
   CLI::App* command = app.add_subcommand(
-      "describe", "Print the shape (and colour) descriptor of point cloud files");
+      "describe",
+      "Print the shape (and colour) descriptor of point cloud files");
   command->add_option("--descriptor", args->descriptor, "good, esf or vfh")
       ->capture_default_str();
   command->add_option("--bins", args->bins, "GOOD bins per projection axis")
       ->capture_default_str();
   command->add_option("--sign-mode", args->sign_mode, "reference or per_axis")
       ->capture_default_str();
-  command->add_option("--color-space", args->color_space, "none, rgb, yuv or hsv")
+  command
+      ->add_option("--color-space", args->color_space, "none, rgb, yuv or hsv")
       ->capture_default_str();
-  command->add_option("--vfh-radius", args->vfh_radius,
-                      "VFH normal estimation radius (m)")
+  command
+      ->add_option("--vfh-radius", args->vfh_radius,
+                   "VFH normal estimation radius (m)")
       ->capture_default_str();
   command->add_flag("--json", args->json,
                     "one JSON object per file, with frame and bounding box");
@@ -130,7 +133,8 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
       shape.good.bins = args->bins;
       shape.good.sign_mode = *sign;
       shape.vfh_normal_radius = args->vfh_radius;
-      if (absl::Status valid = ValidateShapeDescriptorOptions(shape); !valid.ok()) {
+      if (absl::Status valid = ValidateShapeDescriptorOptions(shape);
+          !valid.ok()) {
         std::cerr << "objmem describe: " << valid.message() << "\n";
         return 2;
       }

@@ -133,9 +133,9 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
     } else if (extension == ".ply") {
       rc = pcl::io::loadPLYFile(path, blob);
     } else {
-      return absl::InvalidArgumentError(absl::StrCat(
-          path, ": unsupported file type '", extension,
-          "'; expected .pcd or .ply"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": unsupported file type '", extension,
+                       "'; expected .pcd or .ply"));
     }
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(
@@ -146,13 +146,12 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
         absl::StrCat(path, ": cannot be parsed as ", extension.substr(1)));
   }
 
-  const pcl::PCLPointField* axes[3] = {FindField(blob, "x"),
-                                       FindField(blob, "y"),
-                                       FindField(blob, "z")};
+  const pcl::PCLPointField* axes[3] = {
+      FindField(blob, "x"), FindField(blob, "y"), FindField(blob, "z")};
   for (const pcl::PCLPointField* field : axes) {
     if (field == nullptr || field->datatype != pcl::PCLPointField::FLOAT32) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          path, ": fields x, y and z of type float are required"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": fields x, y and z of type float are required"));
     }
   }
   const pcl::PCLPointField* color = FindField(blob, "rgb");

@@ -27,8 +27,7 @@ absl::StatusOr<PointCloud> PrepareCloud(PointCloud cloud) {
   if (!cloud.rgb.empty() && cloud.rgb.size() != 3 * n) {
     return absl::InvalidArgumentError(absl::StrCat(
         "cloud.rgb has ", cloud.rgb.size(), " values for ", n,
-        " points; it must be empty or hold exactly 3 per point (", 3 * n,
-        ")"));
+        " points; it must be empty or hold exactly 3 per point (", 3 * n, ")"));
   }
   size_t kept = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -45,9 +44,9 @@ absl::StatusOr<PointCloud> PrepareCloud(PointCloud cloud) {
     ++kept;
   }
   if (kept < kMinPoints) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "cloud has ", kept, " finite points (of ", n, "); at least ",
-        kMinPoints, " are required"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("cloud has ", kept, " finite points (of ", n,
+                     "); at least ", kMinPoints, " are required"));
   }
   cloud.xyz.resize(3 * kept);
   if (cloud.has_color()) cloud.rgb.resize(3 * kept);
@@ -78,14 +77,14 @@ absl::Status CheckReferenceFrameSpread(const PointCloud& cloud) {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d d =
-        Eigen::Map<const Eigen::Vector3f>(&cloud.xyz[3 * i]).cast<double>() - mean;
+        Eigen::Map<const Eigen::Vector3f>(&cloud.xyz[3 * i]).cast<double>() -
+        mean;
     covariance += d * d.transpose();
   }
   covariance /= static_cast<double>(n);
-  const Eigen::Vector3d values =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance,
-                                                     Eigen::EigenvaluesOnly)
-          .eigenvalues();
+  const Eigen::Vector3d values = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                     covariance, Eigen::EigenvaluesOnly)
+                                     .eigenvalues();
   return CheckReferenceFrameSpread(static_cast<float>(values(1)),
                                    static_cast<float>(values(2)));
 }

@@ -35,7 +35,7 @@ OBJMEM_CPU_DISPATCH float ChiSquared(const float* p, const float* q, size_t n) {
 
 // Σ (P−Q)² / R over the bins where R != 0.
 OBJMEM_CPU_DISPATCH float SquaredOver(const float* p, const float* q,
-                                  const float* r, size_t n) {
+                                      const float* r, size_t n) {
   float sum = 0;
   for (size_t i = 0; i < n; ++i) {
     const float d = p[i] - q[i];
@@ -100,7 +100,8 @@ OBJMEM_CPU_DISPATCH float Dice(const float* p, const float* q, size_t n) {
   return pp + qq != 0 ? diff / (pp + qq) : 0.0f;
 }
 
-OBJMEM_CPU_DISPATCH float Bhattacharyya(const float* p, const float* q, size_t n) {
+OBJMEM_CPU_DISPATCH float Bhattacharyya(const float* p, const float* q,
+                                        size_t n) {
   float coefficient = 0;
   for (size_t i = 0; i < n; ++i) coefficient += std::sqrt(p[i] * q[i]);
   if (!(coefficient > 0)) return std::numeric_limits<float>::infinity();
@@ -163,8 +164,9 @@ absl::StatusOr<DistanceFunction> ParseDistanceFunction(std::string_view name) {
     absl::StrAppend(&known, known.empty() ? "" : ", ",
                     std::string(DistanceFunctionName(function)));
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "distance '", std::string(name), "' is unknown; expected one of ", known));
+  return absl::InvalidArgumentError(
+      absl::StrCat("distance '", std::string(name),
+                   "' is unknown; expected one of ", known));
 }
 
 bool IsSymmetric(DistanceFunction function) {

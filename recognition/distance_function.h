@@ -29,21 +29,28 @@ enum class DistanceFunction {
   kKullbackLeibler,  // Shannon entropy: Σ P ln(P/Q)
   kJeffreys,         // Shannon entropy: Σ (P−Q) ln(P/Q)  (symmetric KL)
   kMotyka,           // intersection: Σ max(P,Q) / Σ (P+Q); d(P,P) = 1/2
-  kCosine,           // inner product: 1 − Σ PQ / (sqrt(Σ P²)·sqrt(Σ Q²))
-  kDice,             // inner product: Σ (P−Q)² / (Σ P² + Σ Q²)
-  kBhattacharyya,    // fidelity: −ln Σ sqrt(PQ)
-  kGower,            // L1: (1/d) Σ |P−Q|, d = number of bins
-  kSorensen,         // L1: Σ |P−Q| / Σ (P+Q)
+  kCosine,         // inner product: 1 − Σ PQ / (sqrt(Σ P²)·sqrt(Σ Q²))
+  kDice,           // inner product: Σ (P−Q)² / (Σ P² + Σ Q²)
+  kBhattacharyya,  // fidelity: −ln Σ sqrt(PQ)
+  kGower,          // L1: (1/d) Σ |P−Q|, d = number of bins
+  kSorensen,       // L1: Σ |P−Q| / Σ (P+Q)
 };
 
 inline constexpr std::array<DistanceFunction, 14> kAllDistanceFunctions = {
-    DistanceFunction::kEuclidean,       DistanceFunction::kManhattan,
-    DistanceFunction::kChiSquared,      DistanceFunction::kPearson,
-    DistanceFunction::kNeyman,          DistanceFunction::kCanberra,
-    DistanceFunction::kKullbackLeibler, DistanceFunction::kJeffreys,
-    DistanceFunction::kMotyka,          DistanceFunction::kCosine,
-    DistanceFunction::kDice,            DistanceFunction::kBhattacharyya,
-    DistanceFunction::kGower,           DistanceFunction::kSorensen,
+    DistanceFunction::kEuclidean,
+    DistanceFunction::kManhattan,
+    DistanceFunction::kChiSquared,
+    DistanceFunction::kPearson,
+    DistanceFunction::kNeyman,
+    DistanceFunction::kCanberra,
+    DistanceFunction::kKullbackLeibler,
+    DistanceFunction::kJeffreys,
+    DistanceFunction::kMotyka,
+    DistanceFunction::kCosine,
+    DistanceFunction::kDice,
+    DistanceFunction::kBhattacharyya,
+    DistanceFunction::kGower,
+    DistanceFunction::kSorensen,
 };
 
 // Names used on the command line and in stored configurations: euclidean,

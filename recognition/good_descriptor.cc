@@ -114,9 +114,8 @@ OBJMEM_CPU_DISPATCH void BinCoordinates(const float* v, size_t n, float flip,
 OBJMEM_CPU_DISPATCH void FlattenBins(const int* __restrict bx,
                                      const int* __restrict by,
                                      const int* __restrict bz, size_t n,
-                                     int bins, int discard,
-                                     int* __restrict yoz, int* __restrict xoz,
-                                     int* __restrict xoy) {
+                                     int bins, int discard, int* __restrict yoz,
+                                     int* __restrict xoz, int* __restrict xoy) {
   const int cells = bins * bins;
   // Branch-free (bins are -1 when outside): the masks are all ones when
   // either coordinate is outside, so the loop vectorizes.
@@ -167,7 +166,8 @@ OBJMEM_CPU_DISPATCH void Normalize(const uint32_t* counts, int cells,
   for (int i = 0; i < cells; ++i) total += counts[i];
   if (total == 0) return;
   const float divisor = static_cast<float>(total);
-  for (int i = 0; i < cells; ++i) h[i] = static_cast<float>(counts[i]) / divisor;
+  for (int i = 0; i < cells; ++i)
+    h[i] = static_cast<float>(counts[i]) / divisor;
 }
 
 float Entropy(const float* p, int size) {
@@ -192,8 +192,7 @@ float Variance(const float* p, int size) {
   float variance = 0;
   for (int i : occupied) {
     const float d = static_cast<float>(i + 1) - mean;
-    variance = static_cast<float>(variance +
-                                  static_cast<double>(d) * d * p[i]);
+    variance = static_cast<float>(variance + static_cast<double>(d) * d * p[i]);
   }
   return variance;
 }
@@ -229,8 +228,9 @@ std::string_view SignModeName(SignMode mode) {
 absl::StatusOr<SignMode> ParseSignMode(std::string_view name) {
   if (name == "reference") return SignMode::kReference;
   if (name == "per_axis") return SignMode::kPerAxis;
-  return absl::InvalidArgumentError(absl::StrCat(
-      "sign mode '", std::string(name), "' is unknown; expected reference or per_axis"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("sign mode '", std::string(name),
+                   "' is unknown; expected reference or per_axis"));
 }
 
 std::string_view ProjectionName(Projection projection) {
@@ -251,7 +251,8 @@ absl::Status ValidateGoodOptions(const GoodOptions& options) {
         absl::StrCat("good.bins is ", options.bins, "; it must be in [1, ",
                      kMaxGoodBins, "]"));
   }
-  if (!(options.sign_threshold >= 0) || !std::isfinite(options.sign_threshold)) {
+  if (!(options.sign_threshold >= 0) ||
+      !std::isfinite(options.sign_threshold)) {
     return absl::InvalidArgumentError(
         absl::StrCat("good.sign_threshold is ", options.sign_threshold,
                      "; it must be a finite value >= 0 (metres)"));
@@ -327,8 +328,8 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
   frame.col(2) = frame.col(0).cross(frame.col(1));
   frame.col(0) = frame.col(2);
   frame.col(2) = frame.col(0).cross(frame.col(1));
-  Eigen::Vector4f centroid(axes.centroid[0], axes.centroid[1],
-                           axes.centroid[2], 1.0f);
+  Eigen::Vector4f centroid(axes.centroid[0], axes.centroid[1], axes.centroid[2],
+                           1.0f);
   Eigen::Matrix4f p2w(Eigen::Matrix4f::Identity());
   p2w.block<3, 3>(0, 0) = frame.transpose();
   p2w.block<3, 1>(0, 3) = -1.f * (p2w.block<3, 3>(0, 0) * centroid.head<3>());
@@ -378,9 +379,12 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
   s.bx.resize(n);
   s.by.resize(n);
   s.bz.resize(n);
-  BinCoordinates(s.x.data(), n, flip[0], side / 2, side / bins, bins, s.bx.data());
-  BinCoordinates(s.y.data(), n, flip[1], side / 2, side / bins, bins, s.by.data());
-  BinCoordinates(s.z.data(), n, flip[2], side / 2, side / bins, bins, s.bz.data());
+  BinCoordinates(s.x.data(), n, flip[0], side / 2, side / bins, bins,
+                 s.bx.data());
+  BinCoordinates(s.y.data(), n, flip[1], side / 2, side / bins, bins,
+                 s.by.data());
+  BinCoordinates(s.z.data(), n, flip[2], side / 2, side / bins, bins,
+                 s.bz.data());
   AccumulateProjections(s.bx.data(), s.by.data(), s.bz.data(), n, bins,
                         s.counts);
   const uint32_t* const yoz = s.counts.data();
@@ -394,8 +398,8 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
     Normalize(yoz + k * cells, cells, h);
     entropy[k] = Entropy(h, cells);
   }
-  const int first = static_cast<int>(std::max_element(entropy, entropy + 3) -
-                                      entropy);
+  const int first =
+      static_cast<int>(std::max_element(entropy, entropy + 3) - entropy);
   int second = first == 0 ? 1 : 0;
   int third = first == 2 ? 1 : 2;
   if (Variance(normalized.data() + second * cells, cells) >
@@ -414,7 +418,8 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
 
   // The disambiguated frame (flips folded in) and the bounding box.
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) result.transform[4 * r + c] = flip[r] * p2w(r, c);
+    for (int c = 0; c < 4; ++c)
+      result.transform[4 * r + c] = flip[r] * p2w(r, c);
   }
   result.transform[12] = result.transform[13] = result.transform[14] = 0;
   result.transform[15] = 1;

@@ -22,8 +22,8 @@ struct ObjectView {
 // naming the field and the limit, for a malformed or degenerate cloud, for
 // invalid options, or for a cloud without colour when a colour space is
 // configured. The cloud is taken by value: callers move it in.
-absl::StatusOr<ObjectView> DescribeObjectView(PointCloud cloud,
-                                              const RecognitionOptions& options);
+absl::StatusOr<ObjectView> DescribeObjectView(
+    PointCloud cloud, const RecognitionOptions& options);
 
 }  // namespace objmem
 

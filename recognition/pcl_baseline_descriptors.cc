@@ -31,15 +31,16 @@ template <typename Histogram, int kSize>
 absl::StatusOr<std::vector<float>> SingleHistogram(
     const pcl::PointCloud<Histogram>& result, std::string_view name) {
   if (result.size() != 1) {
-    return absl::InternalError(absl::StrCat(std::string(name),
-                                            " produced no histogram"));
+    return absl::InternalError(
+        absl::StrCat(std::string(name), " produced no histogram"));
   }
   std::vector<float> values(result[0].histogram, result[0].histogram + kSize);
   if (!std::all_of(values.begin(), values.end(),
                    [](float v) { return std::isfinite(v); })) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        std::string(name), " is not finite for this cloud (too few points "
-                           "with a defined neighbourhood)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(std::string(name),
+                     " is not finite for this cloud (too few points "
+                     "with a defined neighbourhood)"));
   }
   return values;
 }

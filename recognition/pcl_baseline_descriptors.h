@@ -14,7 +14,8 @@ inline constexpr int kVfhSize = 308;
 // Ensemble of Shape Functions (W. Wohlkinger, M. Vincze, "Ensemble of shape
 // functions for 3D object classification", ROBIO 2011) through
 // pcl::ESFEstimation: 640 values. The cloud must come from PrepareCloud.
-absl::StatusOr<std::vector<float>> ComputeEsfDescriptor(const PointCloud& cloud);
+absl::StatusOr<std::vector<float>> ComputeEsfDescriptor(
+    const PointCloud& cloud);
 
 // Viewpoint Feature Histogram (R. B. Rusu et al., "Fast 3D recognition and
 // pose using the Viewpoint Feature Histogram", IROS 2010) through

@@ -49,12 +49,13 @@ std::string_view LearningEventName(LearningEvent event) {
 
 absl::Status ValidateLabel(std::string_view label) {
   if (label.empty()) {
-    return absl::InvalidArgumentError("label is empty; it needs 1 to 128 bytes");
+    return absl::InvalidArgumentError(
+        "label is empty; it needs 1 to 128 bytes");
   }
   if (label.size() > kMaxLabelBytes) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "label has ", label.size(), " bytes; at most ", kMaxLabelBytes,
-        " are allowed"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("label has ", label.size(), " bytes; at most ",
+                     kMaxLabelBytes, " are allowed"));
   }
   for (size_t i = 0; i < label.size();) {
     const size_t length = Utf8SequenceLength(label, i);
@@ -62,7 +63,8 @@ absl::Status ValidateLabel(std::string_view label) {
       return absl::InvalidArgumentError(
           absl::StrCat("label is not valid UTF-8 (byte ", i, ")"));
     }
-    if (length == 1 && (static_cast<uint8_t>(label[i]) < 0x20 || label[i] == 0x7F)) {
+    if (length == 1 &&
+        (static_cast<uint8_t>(label[i]) < 0x20 || label[i] == 0x7F)) {
       return absl::InvalidArgumentError(
           absl::StrCat("label has a control character at byte ", i));
     }
@@ -185,13 +187,15 @@ absl::Status PerceptualMemory::DeleteInstance(InstanceId id) {
   std::unique_lock lock(mutex_);
   auto it = row_of_id_.find(id);
   if (it == row_of_id_.end()) {
-    return absl::NotFoundError(absl::StrCat("instance ", id, " does not exist"));
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
   }
   RemoveRowLocked(it->second);
   return absl::OkStatus();
 }
 
-absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(std::string_view label) {
+absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(
+    std::string_view label) {
   std::unique_lock lock(mutex_);
   auto it = category_index_.find(std::string(label));
   if (it == category_index_.end() || category_counts_[it->second] == 0) {
@@ -228,7 +232,8 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
         query, view.color,
         std::span<const float>(shapes_.data() + row * dimension_, dimension_),
         colors_[row], options_);
-    if (best.size() == static_cast<size_t>(top_k) && !(d < best.back().distance)) {
+    if (best.size() == static_cast<size_t>(top_k) &&
+        !(d < best.back().distance)) {
       continue;
     }
     auto at = std::upper_bound(
@@ -240,8 +245,9 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
 
   RecognitionResult result;
   for (const Candidate& c : best) {
-    result.neighbours.push_back(Neighbour{
-        id_of_row_[c.row], category_names_[category_of_row_[c.row]], c.distance});
+    result.neighbours.push_back(
+        Neighbour{id_of_row_[c.row], category_names_[category_of_row_[c.row]],
+                  c.distance});
   }
   if (!result.neighbours.empty()) {
     result.distance = result.neighbours.front().distance;
@@ -256,7 +262,8 @@ absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {
   std::shared_lock lock(mutex_);
   auto it = row_of_id_.find(id);
   if (it == row_of_id_.end()) {
-    return absl::NotFoundError(absl::StrCat("instance ", id, " does not exist"));
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
   }
   const size_t row = it->second;
   Instance instance;

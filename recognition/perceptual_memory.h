@@ -23,8 +23,8 @@ enum class LearningEvent { kTeach, kCorrect };
 std::string_view LearningEventName(LearningEvent event);
 
 struct Provenance {
-  std::string robot_id;       // who taught or corrected
-  int64_t unix_micros = 0;    // when
+  std::string robot_id;                         // who taught or corrected
+  int64_t unix_micros = 0;                      // when
   LearningEvent event = LearningEvent::kTeach;  // how
 };
 
@@ -46,7 +46,7 @@ struct RecognitionResult {
   // configured unknown threshold; label is then empty.
   bool known = false;
   std::string label;
-  float distance = 0;               // to the nearest instance
+  float distance = 0;                 // to the nearest instance
   std::vector<Neighbour> neighbours;  // nearest first, at most top_k
 };
 

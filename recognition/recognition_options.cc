@@ -12,9 +12,8 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
     return shape;
   }
   if (!(options.color_weight >= 0 && options.color_weight <= 1)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("color_weight is ", options.color_weight,
-                     "; it must be in [0, 1]"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "color_weight is ", options.color_weight, "; it must be in [0, 1]"));
   }
   if (options.color_weight > 0 && options.color_space == ColorSpace::kNone) {
     return absl::InvalidArgumentError(
@@ -32,8 +31,8 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
 }
 
 std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
-  std::string out =
-      absl::StrCat("descriptor=", std::string(ShapeDescriptorName(options.shape.kind)));
+  std::string out = absl::StrCat(
+      "descriptor=", std::string(ShapeDescriptorName(options.shape.kind)));
   switch (options.shape.kind) {
     case ShapeDescriptorKind::kGood:
       absl::StrAppend(&out, " bins=", options.shape.good.bins, " sign_mode=",
@@ -47,10 +46,10 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
       absl::StrAppend(&out, " normal_radius=", options.shape.vfh_normal_radius);
       break;
   }
-  absl::StrAppend(&out, " color_space=",
-                  std::string(ColorSpaceName(options.color_space)),
-                  " color_weight=", options.color_weight, " distance=",
-                  std::string(DistanceFunctionName(options.distance)));
+  absl::StrAppend(
+      &out, " color_space=", std::string(ColorSpaceName(options.color_space)),
+      " color_weight=", options.color_weight,
+      " distance=", std::string(DistanceFunctionName(options.distance)));
   if (options.unknown_threshold) {
     absl::StrAppend(&out, " unknown_threshold=", *options.unknown_threshold);
   }

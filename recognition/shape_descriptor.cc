@@ -19,14 +19,16 @@ std::string_view ShapeDescriptorName(ShapeDescriptorKind kind) {
   return "?";
 }
 
-absl::StatusOr<ShapeDescriptorKind> ParseShapeDescriptor(std::string_view name) {
-  for (ShapeDescriptorKind kind : {ShapeDescriptorKind::kGood,
-                                   ShapeDescriptorKind::kEsf,
-                                   ShapeDescriptorKind::kVfh}) {
+absl::StatusOr<ShapeDescriptorKind> ParseShapeDescriptor(
+    std::string_view name) {
+  for (ShapeDescriptorKind kind :
+       {ShapeDescriptorKind::kGood, ShapeDescriptorKind::kEsf,
+        ShapeDescriptorKind::kVfh}) {
     if (ShapeDescriptorName(kind) == name) return kind;
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "descriptor '", std::string(name), "' is unknown; expected good, esf or vfh"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("descriptor '", std::string(name),
+                   "' is unknown; expected good, esf or vfh"));
 }
 
 absl::Status ValidateShapeDescriptorOptions(
@@ -62,7 +64,8 @@ int ShapeDescriptorSize(const ShapeDescriptorOptions& options) {
 
 absl::StatusOr<std::vector<float>> ComputeShapeDescriptor(
     const PointCloud& cloud, const ShapeDescriptorOptions& options) {
-  if (absl::Status valid = ValidateShapeDescriptorOptions(options); !valid.ok()) {
+  if (absl::Status valid = ValidateShapeDescriptorOptions(options);
+      !valid.ok()) {
     return valid;
   }
   switch (options.kind) {

@@ -19,12 +19,13 @@ absl::StatusOr<ShapeDescriptorKind> ParseShapeDescriptor(std::string_view name);
 
 struct ShapeDescriptorOptions {
   ShapeDescriptorKind kind = ShapeDescriptorKind::kGood;
-  GoodOptions good;              // used when kind == kGood
+  GoodOptions good;                 // used when kind == kGood
   double vfh_normal_radius = 0.06;  // metres, > 0; used when kind == kVfh
 };
 
 // InvalidArgument naming the field when an option is out of range.
-absl::Status ValidateShapeDescriptorOptions(const ShapeDescriptorOptions& options);
+absl::Status ValidateShapeDescriptorOptions(
+    const ShapeDescriptorOptions& options);
 
 // The number of values the descriptor has: 3·bins² for GOOD, 640 for ESF,
 // 308 for VFH.

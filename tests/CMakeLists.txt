@@ -19,3 +19,5 @@ add_subdirectory(recognition)
 if(OBJMEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)

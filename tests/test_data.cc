@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 std::optional<std::string> DatasetRoot() {
   const char* env = std::getenv("OBJMEM_DATASET");
   const std::string root =
-      env != nullptr ? env : std::string(OBJMEM_SHARED_DIR) + "/datasets/restaurant";
+      env != nullptr ? env
+                     : std::string(OBJMEM_SHARED_DIR) + "/datasets/restaurant";
   if (!fs::is_directory(root)) return std::nullopt;
   return root;
 }
@@ -35,7 +36,8 @@ std::string SampleDataDir() { return OBJMEM_TEST_DATA_DIR; }
 
 std::vector<std::string> DatasetViews(const std::string& root) {
   std::vector<std::string> views;
-  for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root)) {
+  for (const fs::directory_entry& entry :
+       fs::recursive_directory_iterator(root)) {
     if (entry.is_regular_file() && entry.path().extension() == ".pcd") {
       views.push_back(fs::relative(entry.path(), root).string());
     }

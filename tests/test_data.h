@@ -29,13 +29,13 @@ PointCloud LoadView(const std::string& path);
 
 // Skips the test when the dataset is absent, unless OBJMEM_REQUIRE_DATASET=1
 // (CI sets it), in which case the test fails.
-#define OBJMEM_REQUIRE_DATASET(root)                                       \
+#define OBJMEM_REQUIRE_DATASET(root)                                        \
   const std::optional<std::string> root = ::objmem::testing::DatasetRoot(); \
-  if (!root) {                                                             \
-    if (::objmem::testing::DatasetRequired()) {                            \
-      FAIL() << "dataset required (OBJMEM_REQUIRE_DATASET=1) but absent";  \
-    }                                                                      \
-    GTEST_SKIP() << "restaurant dataset not found; set OBJMEM_DATASET";    \
+  if (!root) {                                                              \
+    if (::objmem::testing::DatasetRequired()) {                             \
+      FAIL() << "dataset required (OBJMEM_REQUIRE_DATASET=1) but absent";   \
+    }                                                                       \
+    GTEST_SKIP() << "restaurant dataset not found; set OBJMEM_DATASET";     \
   }
 
 namespace objmem::testing {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <random>
 
+#include "absl/strings/str_cat.h"
 #include "recognition/distance_function.h"
 #include "recognition/good_descriptor.h"
 #include "recognition/pcl_baseline_descriptors.h"
@@ -53,18 +54,25 @@ void BM_Good15(benchmark::State& state) {
 }
 // The minimum over repetitions is the least noisy figure on a shared machine;
 // BENCHMARKS.md quotes medians.
-double Minimum(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+double Minimum(const std::vector<double>& v) {
+  return *std::min_element(v.begin(), v.end());
+}
 
-BENCHMARK(BM_Good15)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Minimum);
+BENCHMARK(BM_Good15)
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", Minimum);
 
 void BM_Good15_Twenty(benchmark::State& state) {
   const std::vector<const PointCloud*> views = TwentyViews();
   size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ComputeGoodDescriptor(*views[i++ % 20], GoodOptions{}));
+    benchmark::DoNotOptimize(
+        ComputeGoodDescriptor(*views[i++ % 20], GoodOptions{}));
   }
 }
-BENCHMARK(BM_Good15_Twenty)->Unit(benchmark::kMicrosecond)->ComputeStatistics("min", Minimum);
+BENCHMARK(BM_Good15_Twenty)
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", Minimum);
 
 void BM_Esf_Twenty(benchmark::State& state) {
   const std::vector<const PointCloud*> views = TwentyViews();
@@ -110,7 +118,8 @@ void BM_Recognize(benchmark::State& state) {
   const std::vector<PointCloud>& views = Views();
   std::vector<std::vector<float>> descriptors;
   for (const PointCloud& cloud : views) {
-    descriptors.push_back(ComputeGoodDescriptor(cloud, GoodOptions{})->histogram);
+    descriptors.push_back(
+        ComputeGoodDescriptor(cloud, GoodOptions{})->histogram);
   }
   RecognitionOptions options;  // GOOD-15, Manhattan, shape only
   std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(options);
@@ -120,7 +129,7 @@ void BM_Recognize(benchmark::State& state) {
     ObjectView view;
     view.shape = descriptors[i % descriptors.size()];
     for (float& v : view.shape) v = std::max(0.0f, v + noise(rng));
-    (void)memory->Teach("c" + std::to_string(i % 20), std::move(view), {});
+    (void)memory->Teach(absl::StrCat("c", i % 20), std::move(view), {});
   }
   size_t i = 0;
   for (auto _ : state) {
@@ -129,11 +138,16 @@ void BM_Recognize(benchmark::State& state) {
     benchmark::DoNotOptimize(memory->Recognize(query, 1));
   }
   state.counters["instances"] = static_cast<double>(size);
-  state.counters["GB/s"] = benchmark::Counter(
-      static_cast<double>(size) * 675 * sizeof(float) * state.iterations() / 1e9,
-      benchmark::Counter::kIsRate);
+  state.counters["GB/s"] =
+      benchmark::Counter(static_cast<double>(size) * 675 * sizeof(float) *
+                             state.iterations() / 1e9,
+                         benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Recognize)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Recognize)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace objmem

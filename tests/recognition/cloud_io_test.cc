@@ -39,18 +39,19 @@ TEST_F(CloudIoTest, LoadsTheBinaryDatasetFormat) {
 
 // A real sensor file: organized, with NaNs, packed rgba and extra fields.
 TEST_F(CloudIoTest, LoadsSensorFilesWithExtraFields) {
-  const std::string path = Write("sensor.pcd",
-      "# .PCD v0.7\n"
-      "VERSION 0.7\n"
-      "FIELDS x y z rgba imX imY normal_x normal_y normal_z curvature\n"
-      "SIZE 4 4 4 4 4 4 4 4 4 4\n"
-      "TYPE F F F U F F F F F F\n"
-      "COUNT 1 1 1 1 1 1 1 1 1 1\n"
-      "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
-      "0.1 0.2 0.3 4278255360 10 20 0 0 1 0\n"
-      "nan nan nan 0 11 20 0 0 1 0\n"
-      "0.4 0.5 0.6 4294901760 10 21 0 0 1 0\n"
-      "0.7 0.8 0.9 4278190335 11 21 0 0 1 0\n");
+  const std::string path =
+      Write("sensor.pcd",
+            "# .PCD v0.7\n"
+            "VERSION 0.7\n"
+            "FIELDS x y z rgba imX imY normal_x normal_y normal_z curvature\n"
+            "SIZE 4 4 4 4 4 4 4 4 4 4\n"
+            "TYPE F F F U F F F F F F\n"
+            "COUNT 1 1 1 1 1 1 1 1 1 1\n"
+            "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
+            "0.1 0.2 0.3 4278255360 10 20 0 0 1 0\n"
+            "nan nan nan 0 11 20 0 0 1 0\n"
+            "0.4 0.5 0.6 4294901760 10 21 0 0 1 0\n"
+            "0.7 0.8 0.9 4278190335 11 21 0 0 1 0\n");
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
   ASSERT_TRUE(cloud.ok()) << cloud.status();
   ASSERT_EQ(cloud->size(), 4u);
@@ -64,9 +65,10 @@ TEST_F(CloudIoTest, LoadsSensorFilesWithExtraFields) {
 }
 
 TEST_F(CloudIoTest, LoadsCloudsWithoutColour) {
-  const std::string path = Write("xyz.pcd",
-      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-      "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
+  const std::string path =
+      Write("xyz.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+            "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n");
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
   ASSERT_TRUE(cloud.ok()) << cloud.status();
   EXPECT_EQ(cloud->size(), 2u);
@@ -74,13 +76,14 @@ TEST_F(CloudIoTest, LoadsCloudsWithoutColour) {
 }
 
 TEST_F(CloudIoTest, LoadsPlyWithColourProperties) {
-  const std::string path = Write("view.ply",
-      "ply\nformat ascii 1.0\nelement vertex 3\n"
-      "property float x\nproperty float y\nproperty float z\n"
-      "property float nx\nproperty float ny\nproperty float nz\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-      "end_header\n"
-      "0 0 0 0 0 1 255 0 0\n1 0 0 0 0 1 0 255 0\n0 1 0 0 0 1 0 0 255\n");
+  const std::string path =
+      Write("view.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\n"
+            "property float x\nproperty float y\nproperty float z\n"
+            "property float nx\nproperty float ny\nproperty float nz\n"
+            "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+            "end_header\n"
+            "0 0 0 0 0 1 255 0 0\n1 0 0 0 0 1 0 255 0\n0 1 0 0 0 1 0 0 255\n");
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
   ASSERT_TRUE(cloud.ok()) << cloud.status();
   ASSERT_EQ(cloud->size(), 3u);
@@ -92,12 +95,14 @@ TEST_F(CloudIoTest, LoadsPlyWithColourProperties) {
 }
 
 TEST_F(CloudIoTest, MissingFileIsNotFound) {
-  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile((dir_ / "none.pcd").string());
+  absl::StatusOr<PointCloud> cloud =
+      LoadPointCloudFile((dir_ / "none.pcd").string());
   EXPECT_EQ(cloud.status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_F(CloudIoTest, GarbageIsInvalidArgument) {
-  const std::string path = Write("garbage.pcd", "this is not a point cloud\n\x01\x02");
+  const std::string path =
+      Write("garbage.pcd", "this is not a point cloud\n\x01\x02");
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
   EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(cloud.status().message().find(path), std::string::npos);
@@ -120,23 +125,28 @@ TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 -4 4\nTYPE F F F\nWIDTH 1\n", "SIZE"},
   };
   for (const auto& [text, needle] : cases) {
-    absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(Write("bad.pcd", text));
-    EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument) << needle;
+    absl::StatusOr<PointCloud> cloud =
+        LoadPointCloudFile(Write("bad.pcd", text));
+    EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument)
+        << needle;
     EXPECT_NE(cloud.status().message().find(needle), std::string::npos)
         << cloud.status();
   }
 }
 
 TEST_F(CloudIoTest, TruncatedBinaryIsInvalidArgument) {
-  std::ifstream in(testing::SampleDataDir() + "/cup/cup_0.pcd", std::ios::binary);
+  std::ifstream in(testing::SampleDataDir() + "/cup/cup_0.pcd",
+                   std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  const std::string path = Write("truncated.pcd", bytes.substr(0, bytes.size() / 3));
+  const std::string path =
+      Write("truncated.pcd", bytes.substr(0, bytes.size() / 3));
   EXPECT_EQ(LoadPointCloudFile(path).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 
 TEST_F(CloudIoTest, FieldsWithoutXyzAreRejected) {
-  const std::string path = Write("normals.pcd",
+  const std::string path = Write(
+      "normals.pcd",
       "VERSION 0.7\nFIELDS normal_x normal_y normal_z\nSIZE 4 4 4\nTYPE F F F\n"
       "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 1\n");
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);

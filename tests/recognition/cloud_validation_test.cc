@@ -15,7 +15,8 @@ PointCloud Grid(int n, bool color) {
   for (int i = 0; i < n; ++i) {
     cloud.xyz.insert(cloud.xyz.end(),
                      {0.01f * (i % 7), 0.013f * (i % 5), 0.002f * i});
-    if (color) cloud.rgb.insert(cloud.rgb.end(), {10, 20, static_cast<uint8_t>(i)});
+    if (color)
+      cloud.rgb.insert(cloud.rgb.end(), {10, 20, static_cast<uint8_t>(i)});
   }
   return cloud;
 }
@@ -43,7 +44,8 @@ TEST(PrepareCloudTest, XyzMustHoldTriples) {
 TEST(PrepareCloudTest, RgbMustMatchThePoints) {
   PointCloud cloud = Grid(20, true);
   cloud.rgb.pop_back();
-  ExpectInvalid(PrepareCloud(cloud).status(), "cloud.rgb has 59 values for 20 points");
+  ExpectInvalid(PrepareCloud(cloud).status(),
+                "cloud.rgb has 59 values for 20 points");
 }
 
 TEST(PrepareCloudTest, NonFinitePointsAreDroppedWithTheirColour) {
@@ -78,10 +80,11 @@ TEST(DescribeObjectViewTest, ColourSpaceNeedsAColouredCloud) {
 
 TEST(DescribeObjectViewTest, EveryDescriptorRejectsDegenerateClouds) {
   PointCloud line;
-  for (int i = 0; i < 30; ++i) line.xyz.insert(line.xyz.end(), {0.01f * i, 0, 0});
-  for (ShapeDescriptorKind kind : {ShapeDescriptorKind::kGood,
-                                   ShapeDescriptorKind::kEsf,
-                                   ShapeDescriptorKind::kVfh}) {
+  for (int i = 0; i < 30; ++i)
+    line.xyz.insert(line.xyz.end(), {0.01f * i, 0, 0});
+  for (ShapeDescriptorKind kind :
+       {ShapeDescriptorKind::kGood, ShapeDescriptorKind::kEsf,
+        ShapeDescriptorKind::kVfh}) {
     RecognitionOptions options;
     options.shape.kind = kind;
     ExpectInvalid(DescribeObjectView(line, options).status(), "collinear");

@@ -65,17 +65,20 @@ TEST(ColorConstancyTest, MissingColourIsAnError) {
   absl::StatusOr<Color> color = ComputeColorConstancy(cloud, ColorSpace::kHsv);
   EXPECT_EQ(color.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(color.status().message().find("rgb is empty"), std::string::npos);
-  EXPECT_FALSE(ComputeColorConstancy(CloudOfColors({1, 2, 3}), ColorSpace::kNone).ok());
+  EXPECT_FALSE(
+      ComputeColorConstancy(CloudOfColors({1, 2, 3}), ColorSpace::kNone).ok());
 }
 
 TEST(ColorConstancyTest, HsvDissimilarityIsThePapersEquation) {
   // Hue wraps: 350° and 10° are 20° apart.
   const Color a = {350.0f, 0.5f, 100.0f};
   const Color b = {10.0f, 0.25f, 151.0f};
-  EXPECT_NEAR(ColorDissimilarity(a, b, ColorSpace::kHsv, DistanceFunction::kEuclidean),
-              20.0 / 180 + 0.25 + 51.0 / 255, 1e-6);
-  EXPECT_FLOAT_EQ(ColorDissimilarity(a, a, ColorSpace::kHsv, DistanceFunction::kManhattan),
-                  0.0f);
+  EXPECT_NEAR(
+      ColorDissimilarity(a, b, ColorSpace::kHsv, DistanceFunction::kEuclidean),
+      20.0 / 180 + 0.25 + 51.0 / 255, 1e-6);
+  EXPECT_FLOAT_EQ(
+      ColorDissimilarity(a, a, ColorSpace::kHsv, DistanceFunction::kManhattan),
+      0.0f);
   // The largest possible: opposite hues, full saturation and value apart.
   EXPECT_NEAR(ColorDissimilarity({0, 0, 0}, {180, 1, 255}, ColorSpace::kHsv,
                                  DistanceFunction::kManhattan),
@@ -85,10 +88,12 @@ TEST(ColorConstancyTest, HsvDissimilarityIsThePapersEquation) {
 TEST(ColorConstancyTest, RgbAndYuvUseTheSelectedDistance) {
   const Color a = {0.1f, 0.2f, 0.3f};
   const Color b = {0.4f, 0.2f, 0.7f};
-  EXPECT_NEAR(ColorDissimilarity(a, b, ColorSpace::kRgb, DistanceFunction::kManhattan),
-              0.7, 1e-6);
-  EXPECT_NEAR(ColorDissimilarity(a, b, ColorSpace::kYuv, DistanceFunction::kEuclidean),
-              0.5, 1e-6);
+  EXPECT_NEAR(
+      ColorDissimilarity(a, b, ColorSpace::kRgb, DistanceFunction::kManhattan),
+      0.7, 1e-6);
+  EXPECT_NEAR(
+      ColorDissimilarity(a, b, ColorSpace::kYuv, DistanceFunction::kEuclidean),
+      0.5, 1e-6);
 }
 
 TEST(WeightedDistanceTest, MixesShapeAndColourByWeight) {
@@ -103,7 +108,8 @@ TEST(WeightedDistanceTest, MixesShapeAndColourByWeight) {
   options.color_weight = 1.0f;
   EXPECT_FLOAT_EQ(WeightedDistance(p, cp, q, cq, options), 0.5f);
   options.color_weight = 0.9f;
-  EXPECT_NEAR(WeightedDistance(p, cp, q, cq, options), 0.1 * 2 + 0.9 * 0.5, 1e-6);
+  EXPECT_NEAR(WeightedDistance(p, cp, q, cq, options), 0.1 * 2 + 0.9 * 0.5,
+              1e-6);
   // w = 1 ignores an infinite shape distance.
   options.distance = DistanceFunction::kBhattacharyya;
   options.color_space = ColorSpace::kHsv;

@@ -36,12 +36,13 @@ TEST(DistanceFunctionTest, HandComputedValues) {
   // (0.5 + 0.5 + 0.5) / 2
   EXPECT_NEAR(D(DistanceFunction::kMotyka), 0.75, 1e-6);
   // 1 − 0.25 / (sqrt(0.5) · sqrt(0.375))
-  EXPECT_NEAR(D(DistanceFunction::kCosine), 1.0 - 0.25 / std::sqrt(0.1875), 1e-6);
+  EXPECT_NEAR(D(DistanceFunction::kCosine), 1.0 - 0.25 / std::sqrt(0.1875),
+              1e-6);
   // 0.375 / (0.5 + 0.375)
   EXPECT_NEAR(D(DistanceFunction::kDice), 0.375 / 0.875, 1e-6);
   // −ln(2 · sqrt(0.125))
-  EXPECT_NEAR(D(DistanceFunction::kBhattacharyya), -std::log(2 * std::sqrt(0.125)),
-              1e-6);
+  EXPECT_NEAR(D(DistanceFunction::kBhattacharyya),
+              -std::log(2 * std::sqrt(0.125)), 1e-6);
   // 1.0 / 3 bins
   EXPECT_NEAR(D(DistanceFunction::kGower), 1.0 / 3.0, 1e-6);
   // 1.0 / 2.0
@@ -67,7 +68,8 @@ TEST(DistanceFunctionTest, ZeroBinsContributeNothing) {
   const std::vector<float> zero = {0.0f, 0.0f, 0.0f};
   for (DistanceFunction f : kAllDistanceFunctions) {
     if (f == DistanceFunction::kBhattacharyya) continue;
-    EXPECT_TRUE(std::isfinite(Distance(f, zero, zero))) << DistanceFunctionName(f);
+    EXPECT_TRUE(std::isfinite(Distance(f, zero, zero)))
+        << DistanceFunctionName(f);
   }
   EXPECT_FLOAT_EQ(Distance(DistanceFunction::kCosine, zero, a), 1.0f);
 }

@@ -38,7 +38,8 @@ TEST_P(GoldenBins, ReferenceModeMatchesAuthorsImplementation) {
   const std::optional<std::string> golden = testing::GoldenGoodDir();
   ASSERT_TRUE(golden.has_value()) << "shared/golden/good is missing";
   const int bins = GetParam();
-  std::ifstream in(*golden + "/restaurant_bins" + std::to_string(bins) + ".tsv");
+  std::ifstream in(*golden + "/restaurant_bins" + std::to_string(bins) +
+                   ".tsv");
   ASSERT_TRUE(in) << "cannot open golden file for " << bins << " bins";
 
   GoodOptions options;
@@ -69,8 +70,8 @@ TEST_P(GoldenBins, ReferenceModeMatchesAuthorsImplementation) {
     if (match) {
       ++matching;
     } else {
-      std::cout << "  differs: " << view << " (bins " << bins
-                << ") L1 = " << l1 << "\n";
+      std::cout << "  differs: " << view << " (bins " << bins << ") L1 = " << l1
+                << "\n";
     }
   }
   EXPECT_EQ(total, static_cast<int>(views_->size()));
@@ -83,8 +84,8 @@ INSTANTIATE_TEST_SUITE_P(Bins, GoldenBins, ::testing::Values(5, 15, 30));
 
 // Fraction of views whose descriptor is unchanged when the solver's
 // eigenvectors are negated.
-double FractionStableUnderNegation(const std::map<std::string, PointCloud>& views,
-                                   SignMode mode) {
+double FractionStableUnderNegation(
+    const std::map<std::string, PointCloud>& views, SignMode mode) {
   GoodOptions options;
   options.sign_mode = mode;
   int stable = 0;
@@ -96,7 +97,8 @@ double FractionStableUnderNegation(const std::map<std::string, PointCloud>& view
       negated.smallest[r] = -negated.smallest[r];
       negated.middle[r] = -negated.middle[r];
     }
-    const absl::StatusOr<GoodDescriptor> a = ComputeGoodDescriptor(cloud, *axes, options);
+    const absl::StatusOr<GoodDescriptor> a =
+        ComputeGoodDescriptor(cloud, *axes, options);
     const absl::StatusOr<GoodDescriptor> b =
         ComputeGoodDescriptor(cloud, negated, options);
     EXPECT_TRUE(a.ok() && b.ok()) << name;
@@ -107,14 +109,16 @@ double FractionStableUnderNegation(const std::map<std::string, PointCloud>& view
 
 TEST_F(GoodConformanceTest, PerAxisModeIsStableUnderEigenvectorNegation) {
   OBJMEM_REQUIRE_DATASET(root);
-  const double stable = FractionStableUnderNegation(*views_, SignMode::kPerAxis);
+  const double stable =
+      FractionStableUnderNegation(*views_, SignMode::kPerAxis);
   std::cout << "per_axis: " << stable * 100 << "% unchanged\n";
   EXPECT_GE(stable, 0.95);
 }
 
 TEST_F(GoodConformanceTest, ReferenceModeIsNotStableUnderEigenvectorNegation) {
   OBJMEM_REQUIRE_DATASET(root);
-  const double stable = FractionStableUnderNegation(*views_, SignMode::kReference);
+  const double stable =
+      FractionStableUnderNegation(*views_, SignMode::kReference);
   std::cout << "reference: " << stable * 100 << "% unchanged\n";
   // The expected failure of the property: the single product sign cannot
   // undo a flip of Y (and Z) alone.

@@ -21,12 +21,14 @@ TEST(GoodDescriptorTest, EachProjectionIsNormalizedOnItsOwn) {
       GoodOptions options;
       options.bins = bins;
       options.sign_mode = mode;
-      absl::StatusOr<GoodDescriptor> good = ComputeGoodDescriptor(cloud, options);
+      absl::StatusOr<GoodDescriptor> good =
+          ComputeGoodDescriptor(cloud, options);
       ASSERT_TRUE(good.ok()) << good.status();
       ASSERT_EQ(good->histogram.size(), static_cast<size_t>(3 * bins * bins));
       for (int k = 0; k < 3; ++k) {
         const auto begin = good->histogram.begin() + k * bins * bins;
-        EXPECT_NEAR(std::accumulate(begin, begin + bins * bins, 0.0), 1.0, 1e-5);
+        EXPECT_NEAR(std::accumulate(begin, begin + bins * bins, 0.0), 1.0,
+                    1e-5);
       }
     }
   }
@@ -43,7 +45,8 @@ TEST(GoodDescriptorTest, TransformIsARotationIntoTheObjectFrame) {
         Eigen::Map<const Eigen::Matrix<float, 4, 4, Eigen::RowMajor>>(
             good->transform.data());
     const Eigen::Matrix3f r = t.block<3, 3>(0, 0);
-    EXPECT_TRUE((r * r.transpose()).isApprox(Eigen::Matrix3f::Identity(), 1e-5));
+    EXPECT_TRUE(
+        (r * r.transpose()).isApprox(Eigen::Matrix3f::Identity(), 1e-5));
     EXPECT_NEAR(r.determinant(), 1.0f, 1e-5);
     // The bounding-box centre maps to the middle of the box in the frame,
     // and every point lies inside the box.
@@ -56,7 +59,8 @@ TEST(GoodDescriptorTest, TransformIsARotationIntoTheObjectFrame) {
       const Eigen::Vector3f p =
           r * Eigen::Map<const Eigen::Vector3f>(&cloud.xyz[3 * i]) +
           t.block<3, 1>(0, 3);
-      EXPECT_TRUE(((p - c).cwiseAbs().array() <= dims.array() / 2 + 1e-5f).all());
+      EXPECT_TRUE(
+          ((p - c).cwiseAbs().array() <= dims.array() / 2 + 1e-5f).all());
     }
     // Three distinct projections.
     EXPECT_NE(good->order[0], good->order[1]);
@@ -93,12 +97,15 @@ TEST(GoodDescriptorTest, OptionsOutOfRangeAreRejectedByName) {
   std::vector<Case> cases(5);
   cases[0].options.bins = 0, cases[0].field = "good.bins";
   cases[1].options.bins = kMaxGoodBins + 1, cases[1].field = "good.bins";
-  cases[2].options.sign_threshold = -1e-3f, cases[2].field = "good.sign_threshold";
+  cases[2].options.sign_threshold = -1e-3f,
+  cases[2].field = "good.sign_threshold";
   cases[3].options.padding = 0, cases[3].field = "good.padding";
   cases[4].options.padding = std::nan(""), cases[4].field = "good.padding";
   for (const Case& c : cases) {
-    absl::StatusOr<GoodDescriptor> good = ComputeGoodDescriptor(cloud, c.options);
-    EXPECT_EQ(good.status().code(), absl::StatusCode::kInvalidArgument) << c.field;
+    absl::StatusOr<GoodDescriptor> good =
+        ComputeGoodDescriptor(cloud, c.options);
+    EXPECT_EQ(good.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.field;
     EXPECT_NE(good.status().message().find(c.field), std::string::npos)
         << good.status();
   }
@@ -106,7 +113,8 @@ TEST(GoodDescriptorTest, OptionsOutOfRangeAreRejectedByName) {
 
 TEST(GoodDescriptorTest, DegenerateCloudsHaveNoReferenceFrame) {
   PointCloud identical;
-  for (int i = 0; i < 20; ++i) identical.xyz.insert(identical.xyz.end(), {1, 2, 3});
+  for (int i = 0; i < 20; ++i)
+    identical.xyz.insert(identical.xyz.end(), {1, 2, 3});
   absl::StatusOr<GoodDescriptor> a = ComputeGoodDescriptor(identical, {});
   EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(a.status().message().find("identical"), std::string::npos);
@@ -122,7 +130,8 @@ TEST(GoodDescriptorTest, DegenerateCloudsHaveNoReferenceFrame) {
   // A flat square is fine: planar views (plates) are common.
   PointCloud plane;
   for (int i = 0; i < 10; ++i) {
-    for (int j = 0; j < 10; ++j) plane.xyz.insert(plane.xyz.end(), {0.01f * i, 0.013f * j, 0});
+    for (int j = 0; j < 10; ++j)
+      plane.xyz.insert(plane.xyz.end(), {0.01f * i, 0.013f * j, 0});
   }
   EXPECT_TRUE(ComputeGoodDescriptor(plane, {}).ok());
 }
@@ -130,7 +139,8 @@ TEST(GoodDescriptorTest, DegenerateCloudsHaveNoReferenceFrame) {
 TEST(GoodDescriptorTest, SignModeNamesRoundTrip) {
   EXPECT_EQ(*ParseSignMode("reference"), SignMode::kReference);
   EXPECT_EQ(*ParseSignMode("per_axis"), SignMode::kPerAxis);
-  EXPECT_EQ(ParseSignMode("both").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(ParseSignMode("both").status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -26,9 +25,12 @@ ObjectView ViewAt(float position) {
   return view;
 }
 
-Provenance By(std::string robot) { return Provenance{std::move(robot), 1000, {}}; }
+Provenance By(std::string robot) {
+  return Provenance{std::move(robot), 1000, {}};
+}
 
-std::unique_ptr<PerceptualMemory> NewMemory(RecognitionOptions options = SmallOptions()) {
+std::unique_ptr<PerceptualMemory> NewMemory(
+    RecognitionOptions options = SmallOptions()) {
   absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
       PerceptualMemory::Create(options);
   EXPECT_TRUE(memory.ok()) << memory.status();
@@ -97,14 +99,16 @@ TEST(PerceptualMemoryTest, DeleteAndForget) {
   const InstanceId c = *memory->Teach("fork", ViewAt(5), By("r"));
   ASSERT_TRUE(memory->DeleteInstance(a).ok());
   EXPECT_EQ(memory->DeleteInstance(a).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(memory->GetInstance(a).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(memory->GetInstance(a).status().code(),
+            absl::StatusCode::kNotFound);
   // The moved row keeps its identity.
   EXPECT_EQ(memory->GetInstance(c)->label, "fork");
   EXPECT_EQ(memory->GetInstance(b)->view.shape[0], 1.0f);
   EXPECT_EQ(memory->Recognize(ViewAt(0), 1)->neighbours[0].id, b);
 
   ASSERT_EQ(*memory->ForgetCategory("cup"), 1u);
-  EXPECT_EQ(memory->ForgetCategory("cup").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(memory->ForgetCategory("cup").status().code(),
+            absl::StatusCode::kNotFound);
   ASSERT_EQ(memory->Categories().size(), 1u);
   EXPECT_EQ(memory->Categories()[0].name, "fork");
   EXPECT_EQ(memory->Recognize(ViewAt(0), 1)->label, "fork");
@@ -114,7 +118,8 @@ TEST(PerceptualMemoryTest, DeleteAndForget) {
 
 TEST(PerceptualMemoryTest, CategoriesCountInstances) {
   auto memory = NewMemory();
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(memory->Teach("spoon", ViewAt(i), By("r")).ok());
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(memory->Teach("spoon", ViewAt(i), By("r")).ok());
   ASSERT_TRUE(memory->Teach("bowl", ViewAt(9), By("r")).ok());
   const std::vector<CategorySummary> categories = memory->Categories();
   ASSERT_EQ(categories.size(), 2u);
@@ -130,7 +135,8 @@ TEST(PerceptualMemoryTest, InsertKeepsIdsAndRejectsDuplicates) {
   ASSERT_TRUE(memory->Insert(instance).ok());
   EXPECT_EQ(memory->Insert(instance).code(), absl::StatusCode::kAlreadyExists);
   instance.id = 0;
-  EXPECT_EQ(memory->Insert(instance).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(memory->Insert(instance).code(),
+            absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(*memory->Teach("cup", ViewAt(1), By("r")), 43);
 }
 
@@ -140,14 +146,15 @@ TEST(PerceptualMemoryTest, BadLabelsAreRejected) {
       {"", "empty"},
       {std::string(129, 'a'), "129 bytes"},
       {"caf\xC3", "UTF-8"},
-      {"\xC0\xAF", "UTF-8"},          // overlong '/'
-      {"\xED\xA0\x80", "UTF-8"},      // surrogate
+      {"\xC0\xAF", "UTF-8"},      // overlong '/'
+      {"\xED\xA0\x80", "UTF-8"},  // surrogate
       {"a\nb", "control"},
   };
   for (const auto& [label, needle] : cases) {
     absl::StatusOr<InstanceId> id = memory->Teach(label, ViewAt(0), By("r"));
     EXPECT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument) << needle;
-    EXPECT_NE(id.status().message().find(needle), std::string::npos) << id.status();
+    EXPECT_NE(id.status().message().find(needle), std::string::npos)
+        << id.status();
   }
   EXPECT_TRUE(memory->Teach(std::string(128, 'a'), ViewAt(0), By("r")).ok());
   EXPECT_TRUE(memory->Teach("tasse à café ☕", ViewAt(0), By("r")).ok());
@@ -224,14 +231,16 @@ TEST(PerceptualMemoryTest, LearnsRealViewsWithColour) {
   const std::string dir = testing::SampleDataDir();
   for (std::string category : {"cup", "fork", "plate", "cocacola", "pepsi"}) {
     absl::StatusOr<ObjectView> view = DescribeObjectView(
-        testing::LoadView(dir + "/" + category + "/" + category + "_0.pcd"), options);
+        testing::LoadView(dir + "/" + category + "/" + category + "_0.pcd"),
+        options);
     ASSERT_TRUE(view.ok()) << view.status();
     ASSERT_TRUE(memory->Teach(category, *view, By("r")).ok());
   }
   int correct = 0;
   for (std::string category : {"cup", "fork", "plate", "cocacola", "pepsi"}) {
     absl::StatusOr<ObjectView> view = DescribeObjectView(
-        testing::LoadView(dir + "/" + category + "/" + category + "_1.pcd"), options);
+        testing::LoadView(dir + "/" + category + "/" + category + "_1.pcd"),
+        options);
     ASSERT_TRUE(view.ok());
     correct += memory->Recognize(*view, 1)->label == category;
   }

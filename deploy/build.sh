@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Configures and builds objmem (Release) into ./build. Expects the packages
+# of deploy/install-deps.sh. Uses both cores; PCL headers stay in a few
+# translation units so the build fits a 2-core CI machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build --parallel "$(nproc)"

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Every test on a fresh Debian 12 machine, as root: install, build, run.
+# Tests that need the full dataset (../shared/datasets/restaurant, or
+# $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash deploy/install-deps.sh
+bash deploy/build.sh
+cd build
+ctest --output-on-failure --parallel "$(nproc)" --timeout 900
