@@ -1,11 +1,17 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
+# The C++ client library: typed calls over the objmem.v1 stubs.
+add_library(objmem_client memory_client.cc)
+target_include_directories(objmem_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
+  absl::status absl::statusor gRPC::grpc++)
+
 # The objmem CLI.
 add_executable(objmem
   describe_command.cc
+  memory_commands.cc
   objmem_main.cc
 )
-target_include_directories(objmem PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(objmem PRIVATE objmem_recognition CLI11::CLI11
+target_link_libraries(objmem PRIVATE objmem_client objmem_recognition CLI11::CLI11
   nlohmann_json::nlohmann_json)

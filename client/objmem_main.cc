@@ -6,12 +6,14 @@
 #include <functional>
 
 #include "client/describe_command.h"
+#include "client/memory_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"objmem: open-ended 3D object recognition with GOOD + colour"};
   app.require_subcommand(1);
   std::function<int()> run;
   objmem::cli::AddDescribeCommand(app, run);
+  objmem::cli::AddMemoryCommands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

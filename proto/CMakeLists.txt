@@ -1,25 +1,48 @@
-# The objmem.v1 API: generated C++ messages and gRPC stubs.
-set(OBJMEM_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/objmem/v1/perceptual_memory.proto)
-set(OBJMEM_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR})
-set(OBJMEM_PROTO_SOURCES
-  ${OBJMEM_PROTO_OUT}/objmem/v1/perceptual_memory.pb.cc
-  ${OBJMEM_PROTO_OUT}/objmem/v1/perceptual_memory.pb.h
-  ${OBJMEM_PROTO_OUT}/objmem/v1/perceptual_memory.grpc.pb.cc
-  ${OBJMEM_PROTO_OUT}/objmem/v1/perceptual_memory.grpc.pb.h)
+# The objmem.v1 API (and the standard health protocol its clients use):
+# generated C++ messages and gRPC stubs.
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
-add_custom_command(
-  OUTPUT ${OBJMEM_PROTO_SOURCES}
-  COMMAND protobuf::protoc
-    --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
-    --cpp_out=${OBJMEM_PROTO_OUT}
-    --grpc_out=${OBJMEM_PROTO_OUT}
-    --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
-    ${OBJMEM_PROTO}
-  DEPENDS ${OBJMEM_PROTO}
-  COMMENT "Generating objmem.v1 C++ and gRPC code")
+set(OBJMEM_PROTOS objmem/v1/perceptual_memory grpc/health/v1/health)
+set(OBJMEM_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR})
+set(OBJMEM_PROTO_SOURCES)
+foreach(proto ${OBJMEM_PROTOS})
+  set(outputs
+    ${OBJMEM_PROTO_OUT}/${proto}.pb.cc ${OBJMEM_PROTO_OUT}/${proto}.pb.h
+    ${OBJMEM_PROTO_OUT}/${proto}.grpc.pb.cc ${OBJMEM_PROTO_OUT}/${proto}.grpc.pb.h)
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND protobuf::protoc
+      --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+      --cpp_out=${OBJMEM_PROTO_OUT}
+      --grpc_out=${OBJMEM_PROTO_OUT}
+      --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
+      ${CMAKE_CURRENT_SOURCE_DIR}/${proto}.proto
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${proto}.proto
+    COMMENT "Generating C++ and gRPC code for ${proto}.proto")
+  list(APPEND OBJMEM_PROTO_SOURCES ${outputs})
+endforeach()
 
 add_library(objmem_proto ${OBJMEM_PROTO_SOURCES})
 target_include_directories(objmem_proto SYSTEM PUBLIC ${OBJMEM_PROTO_OUT})
 target_link_libraries(objmem_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 # Generated code is not ours to warn about.
 target_compile_options(objmem_proto PRIVATE -w)
+
+# The Python client's generated modules (python3-grpcio, grpc_python_plugin).
+# Only objmem.v1: a generated grpc/health package would shadow grpcio's own.
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
+set(OBJMEM_PYTHON_OUT ${CMAKE_CURRENT_BINARY_DIR}/python)
+set(OBJMEM_PYTHON_SOURCES
+  ${OBJMEM_PYTHON_OUT}/objmem/v1/perceptual_memory_pb2.py
+  ${OBJMEM_PYTHON_OUT}/objmem/v1/perceptual_memory_pb2_grpc.py)
+add_custom_command(
+  OUTPUT ${OBJMEM_PYTHON_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${OBJMEM_PYTHON_OUT}
+  COMMAND protobuf::protoc
+    --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+    --python_out=${OBJMEM_PYTHON_OUT}
+    --grpc_out=${OBJMEM_PYTHON_OUT}
+    --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
+    ${CMAKE_CURRENT_SOURCE_DIR}/objmem/v1/perceptual_memory.proto
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/objmem/v1/perceptual_memory.proto
+  COMMENT "Generating the Python client modules")
+add_custom_target(objmem_python_proto ALL DEPENDS ${OBJMEM_PYTHON_SOURCES})

@@ -99,6 +99,17 @@ absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
   return absl::OkStatus();
 }
 
+absl::Status PerceptualMemory::Validate(std::string_view label,
+                                        const ObjectView& view) const {
+  if (absl::Status valid = ValidateLabel(label); !valid.ok()) return valid;
+  return ValidateView(view);
+}
+
+InstanceId PerceptualMemory::NextInstanceId() const {
+  std::shared_lock lock(mutex_);
+  return next_id_;
+}
+
 absl::StatusOr<InstanceId> PerceptualMemory::Teach(std::string_view label,
                                                    ObjectView view,
                                                    Provenance provenance) {

@@ -91,6 +91,13 @@ class PerceptualMemory {
   absl::StatusOr<InstanceId> Correct(std::string_view label, ObjectView view,
                                      Provenance provenance);
 
+  // Whether Teach / Insert would accept this label and view (InvalidArgument
+  // naming the problem otherwise). Lets a caller check before it persists.
+  absl::Status Validate(std::string_view label, const ObjectView& view) const;
+
+  // The id the next Teach or Correct would get.
+  InstanceId NextInstanceId() const;
+
   // Stores an instance with its own id (e.g. loaded from storage).
   // AlreadyExists if the id is taken; InvalidArgument as for Teach.
   absl::Status Insert(Instance instance);

@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 
 namespace objmem {
 
@@ -54,6 +56,62 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
     absl::StrAppend(&out, " unknown_threshold=", *options.unknown_threshold);
   }
   return out;
+}
+
+absl::StatusOr<RecognitionOptions> ParseRecognitionOptions(
+    std::string_view description) {
+  RecognitionOptions options;
+  for (absl::string_view token :
+       absl::StrSplit(absl::string_view(description.data(), description.size()),
+                      ' ', absl::SkipEmpty())) {
+    const std::pair<std::string, std::string> kv =
+        absl::StrSplit(token, absl::MaxSplits('=', 1));
+    const std::string& key = kv.first;
+    const std::string& value = kv.second;
+    const auto bad = [&] {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "configuration token '", std::string(token), "' is malformed"));
+    };
+    bool ok = true;
+    if (key == "descriptor") {
+      absl::StatusOr<ShapeDescriptorKind> kind = ParseShapeDescriptor(value);
+      if (!kind.ok()) return kind.status();
+      options.shape.kind = *kind;
+    } else if (key == "bins") {
+      ok = absl::SimpleAtoi(value, &options.shape.good.bins);
+    } else if (key == "sign_mode") {
+      absl::StatusOr<SignMode> mode = ParseSignMode(value);
+      if (!mode.ok()) return mode.status();
+      options.shape.good.sign_mode = *mode;
+    } else if (key == "sign_threshold") {
+      ok = absl::SimpleAtof(value, &options.shape.good.sign_threshold);
+    } else if (key == "padding") {
+      ok = absl::SimpleAtod(value, &options.shape.good.padding);
+    } else if (key == "normal_radius") {
+      ok = absl::SimpleAtod(value, &options.shape.vfh_normal_radius);
+    } else if (key == "color_space") {
+      absl::StatusOr<ColorSpace> space = ParseColorSpace(value);
+      if (!space.ok()) return space.status();
+      options.color_space = *space;
+    } else if (key == "color_weight") {
+      ok = absl::SimpleAtof(value, &options.color_weight);
+    } else if (key == "distance") {
+      absl::StatusOr<DistanceFunction> distance = ParseDistanceFunction(value);
+      if (!distance.ok()) return distance.status();
+      options.distance = *distance;
+    } else if (key == "unknown_threshold") {
+      float threshold;
+      ok = absl::SimpleAtof(value, &threshold);
+      options.unknown_threshold = threshold;
+    } else {
+      ok = false;
+    }
+    if (!ok) return bad();
+  }
+  if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
+    return valid;
+  }
+  return options;
 }
 
 }  // namespace objmem

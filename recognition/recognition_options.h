@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "recognition/color_constancy.h"
 #include "recognition/distance_function.h"
 #include "recognition/shape_descriptor.h"
@@ -33,6 +34,11 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options);
 // A one-line, stable description ("descriptor=good bins=15 ..."), used in
 // logs and to detect that a stored memory was built with other options.
 std::string DescribeRecognitionOptions(const RecognitionOptions& options);
+
+// The inverse of DescribeRecognitionOptions; keys it does not write keep
+// their defaults. InvalidArgument naming the token that is malformed.
+absl::StatusOr<RecognitionOptions> ParseRecognitionOptions(
+    std::string_view description);
 
 }  // namespace objmem
 

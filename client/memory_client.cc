@@ -1,0 +1,171 @@
+#include "client/memory_client.h"
+
+#include <grpcpp/create_channel.h>
+#include <grpcpp/security/credentials.h>
+
+#include <thread>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+
+namespace objmem::client {
+namespace {
+
+absl::Status ToAbsl(const grpc::Status& status) {
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                      status.error_message());
+}
+
+}  // namespace
+
+v1::PointCloud CloudToProto(const PointCloud& cloud) {
+  v1::PointCloud proto;
+  proto.mutable_xyz()->Assign(cloud.xyz.begin(), cloud.xyz.end());
+  proto.set_rgb(std::string(cloud.rgb.begin(), cloud.rgb.end()));
+  return proto;
+}
+
+MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
+                           std::chrono::milliseconds deadline)
+    : robot_id_(std::move(robot_id)), deadline_(deadline) {
+  grpc::ChannelArguments arguments;
+  arguments.SetMaxReceiveMessageSize(64 << 20);
+  arguments.SetMaxSendMessageSize(64 << 20);
+  channel_ = grpc::CreateCustomChannel(
+      address, grpc::InsecureChannelCredentials(), arguments);
+  stub_ = v1::PerceptualMemory::NewStub(channel_);
+}
+
+std::unique_ptr<grpc::ClientContext> MemoryClient::NewContext() const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->AddMetadata("x-robot-id", robot_id_);
+  context->set_deadline(std::chrono::system_clock::now() + deadline_);
+  return context;
+}
+
+absl::Status MemoryClient::WaitUntilServing(std::chrono::milliseconds timeout) {
+  auto health = grpc::health::v1::Health::NewStub(channel_);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  absl::Status last = absl::DeadlineExceededError("server not serving yet");
+  while (std::chrono::steady_clock::now() < until) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::milliseconds(500));
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service("objmem.v1.PerceptualMemory");
+    grpc::health::v1::HealthCheckResponse response;
+    const grpc::Status status = health->Check(&context, request, &response);
+    if (status.ok() &&
+        response.status() == grpc::health::v1::HealthCheckResponse::SERVING) {
+      return absl::OkStatus();
+    }
+    last = status.ok()
+               ? absl::UnavailableError("server is NOT_SERVING (loading)")
+               : ToAbsl(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return absl::DeadlineExceededError(
+      std::string("server not serving within the timeout: ") +
+      std::string(last.message()));
+}
+
+absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
+                                            const PointCloud& cloud) {
+  v1::TeachRequest request;
+  request.set_label(label);
+  *request.mutable_cloud() = CloudToProto(cloud);
+  v1::TeachResponse response;
+  const grpc::Status status =
+      stub_->Teach(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response.instance_id();
+}
+
+absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
+    const PointCloud& cloud, int top_k) {
+  v1::RecognizeRequest request;
+  *request.mutable_cloud() = CloudToProto(cloud);
+  request.set_top_k(top_k);
+  v1::RecognizeResponse response;
+  const grpc::Status status =
+      stub_->Recognize(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
+absl::StatusOr<int64_t> MemoryClient::CorrectById(
+    const std::string& label, const std::string& recognition_id) {
+  v1::CorrectRequest request;
+  request.set_label(label);
+  request.set_recognition_id(recognition_id);
+  v1::CorrectResponse response;
+  const grpc::Status status =
+      stub_->Correct(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response.instance_id();
+}
+
+absl::StatusOr<int64_t> MemoryClient::CorrectWithCloud(
+    const std::string& label, const PointCloud& cloud) {
+  v1::CorrectRequest request;
+  request.set_label(label);
+  *request.mutable_cloud() = CloudToProto(cloud);
+  v1::CorrectResponse response;
+  const grpc::Status status =
+      stub_->Correct(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response.instance_id();
+}
+
+absl::StatusOr<v1::ListCategoriesResponse> MemoryClient::ListCategories() {
+  v1::ListCategoriesResponse response;
+  const grpc::Status status = stub_->ListCategories(
+      NewContext().get(), v1::ListCategoriesRequest(), &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
+absl::StatusOr<v1::ListInstancesResponse> MemoryClient::ListInstances(
+    const v1::ListInstancesRequest& request) {
+  v1::ListInstancesResponse response;
+  const grpc::Status status =
+      stub_->ListInstances(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
+absl::StatusOr<v1::Instance> MemoryClient::GetInstance(int64_t id) {
+  v1::GetInstanceRequest request;
+  request.set_instance_id(id);
+  v1::Instance response;
+  const grpc::Status status =
+      stub_->GetInstance(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
+absl::Status MemoryClient::DeleteInstance(int64_t id) {
+  v1::DeleteInstanceRequest request;
+  request.set_instance_id(id);
+  v1::DeleteInstanceResponse response;
+  return ToAbsl(stub_->DeleteInstance(NewContext().get(), request, &response));
+}
+
+absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
+  v1::ForgetCategoryRequest request;
+  request.set_name(name);
+  v1::ForgetCategoryResponse response;
+  const grpc::Status status =
+      stub_->ForgetCategory(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response.deleted_count();
+}
+
+absl::StatusOr<v1::GetMemoryInfoResponse> MemoryClient::GetMemoryInfo() {
+  v1::GetMemoryInfoResponse response;
+  const grpc::Status status = stub_->GetMemoryInfo(
+      NewContext().get(), v1::GetMemoryInfoRequest(), &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
+}  // namespace objmem::client

@@ -1,0 +1,64 @@
+#ifndef OBJMEM_CLIENT_MEMORY_CLIENT_H_
+#define OBJMEM_CLIENT_MEMORY_CLIENT_H_
+
+#include <grpcpp/channel.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "objmem/v1/perceptual_memory.grpc.pb.h"
+#include "recognition/point_cloud.h"
+
+namespace objmem::client {
+
+// A typed client of one objmem-server. Every call sends the robot id
+// (metadata x-robot-id) and a deadline, and returns the server's status as
+// an absl::Status with the same code and message. Thread-safe: calls may be
+// made from many threads at once over the one channel.
+class MemoryClient {
+ public:
+  // Connects lazily: a wrong address shows as Unavailable on the first call.
+  MemoryClient(const std::string& address, std::string robot_id,
+               std::chrono::milliseconds deadline = std::chrono::seconds(30));
+
+  // Waits until the server's health check reports SERVING; DeadlineExceeded
+  // after `timeout`.
+  absl::Status WaitUntilServing(std::chrono::milliseconds timeout);
+
+  absl::StatusOr<int64_t> Teach(const std::string& label,
+                                const PointCloud& cloud);
+  absl::StatusOr<v1::RecognizeResponse> Recognize(const PointCloud& cloud,
+                                                  int top_k = 1);
+  absl::StatusOr<int64_t> CorrectById(const std::string& label,
+                                      const std::string& recognition_id);
+  absl::StatusOr<int64_t> CorrectWithCloud(const std::string& label,
+                                           const PointCloud& cloud);
+  absl::StatusOr<v1::ListCategoriesResponse> ListCategories();
+  absl::StatusOr<v1::ListInstancesResponse> ListInstances(
+      const v1::ListInstancesRequest& request);
+  absl::StatusOr<v1::Instance> GetInstance(int64_t id);
+  absl::Status DeleteInstance(int64_t id);
+  absl::StatusOr<int64_t> ForgetCategory(const std::string& name);
+  absl::StatusOr<v1::GetMemoryInfoResponse> GetMemoryInfo();
+
+  // The raw stub, for streams and tests.
+  v1::PerceptualMemory::Stub& stub() { return *stub_; }
+  std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+  // A context carrying the robot id and the deadline.
+  std::unique_ptr<grpc::ClientContext> NewContext() const;
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
+  const std::string robot_id_;
+  const std::chrono::milliseconds deadline_;
+};
+
+// The proto form of a cloud.
+v1::PointCloud CloudToProto(const PointCloud& cloud);
+
+}  // namespace objmem::client
+
+#endif  // OBJMEM_CLIENT_MEMORY_CLIENT_H_

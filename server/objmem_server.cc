@@ -1,0 +1,196 @@
+#include "server/objmem_server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
+#include <grpcpp/security/server_credentials.h>
+#include <grpcpp/server_builder.h>
+#include <spdlog/spdlog.h>
+
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "recognition/object_view.h"
+
+namespace objmem::server {
+namespace {
+
+constexpr const char* kServiceName = "objmem.v1.PerceptualMemory";
+
+// The configuration to run with: the requested one, else the stored one,
+// else the defaults. Sets `redescribe` when the stored instances must be
+// described anew.
+absl::StatusOr<RecognitionOptions> ChooseConfiguration(
+    const ServerOptions& options, storage::MemoryStore& store,
+    bool& redescribe) {
+  absl::StatusOr<std::optional<std::string>> stored = store.Configuration();
+  if (!stored.ok()) return stored.status();
+  redescribe = false;
+  if (!options.recognition) {
+    if (!*stored) return RecognitionOptions{};
+    absl::StatusOr<RecognitionOptions> parsed =
+        ParseRecognitionOptions(**stored);
+    if (!parsed.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("the stored configuration '", **stored,
+                       "' cannot be read: ", parsed.status().message()));
+    }
+    return parsed;
+  }
+  if (absl::Status valid = ValidateRecognitionOptions(*options.recognition);
+      !valid.ok()) {
+    return valid;
+  }
+  const std::string requested =
+      DescribeRecognitionOptions(*options.recognition);
+  if (*stored && **stored != requested) {
+    if (!options.redescribe) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          store.path(), " was built with '", **stored,
+          "' but the server is configured with '", requested,
+          "'; start with the stored configuration, or pass --redescribe to "
+          "re-describe every stored instance under the new one"));
+    }
+    redescribe = true;
+  }
+  return *options.recognition;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
+    const ServerOptions& options) {
+  std::unique_ptr<ObjmemServer> server(new ObjmemServer());
+  absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
+      storage::MemoryStore::Open(options.data_dir);
+  if (!store.ok()) return store.status();
+  server->store_ = *std::move(store);
+
+  bool redescribe = false;
+  absl::StatusOr<RecognitionOptions> recognition =
+      ChooseConfiguration(options, *server->store_, redescribe);
+  if (!recognition.ok()) return recognition.status();
+  absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+      PerceptualMemory::Create(*recognition);
+  if (!memory.ok()) return memory.status();
+  server->memory_ = *std::move(memory);
+  absl::StatusOr<std::optional<std::string>> stored =
+      server->store_->Configuration();
+  if (!stored.ok()) return stored.status();
+  if (!*stored) {
+    if (absl::Status saved = server->store_->SetConfiguration(
+            DescribeRecognitionOptions(*recognition));
+        !saved.ok()) {
+      return saved;
+    }
+  }
+  absl::StatusOr<InstanceId> next_id = server->store_->NextInstanceId();
+  if (!next_id.ok()) return next_id.status();
+
+  server->cache_ = std::make_unique<RecognitionCache>(
+      options.recognition_cache_size, options.recognition_cache_ttl);
+  server->pipeline_ = std::make_unique<WritePipeline>(
+      *server->store_, *server->memory_, *next_id);
+  server->service_ = std::make_unique<PerceptualMemoryService>(
+      *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
+      options.limits);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(),
+                           &server->port_);
+  builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes);
+  if (options.max_threads > 0) {
+    grpc::ResourceQuota quota("objmem");
+    quota.SetMaxThreads(options.max_threads);
+    builder.SetResourceQuota(quota);
+  }
+  builder.RegisterService(server->service_.get());
+  server->server_ = builder.BuildAndStart();
+  if (server->server_ == nullptr || server->port_ == 0) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", options.listen,
+                     " (address in use, or not a host:port)"));
+  }
+  grpc::HealthCheckServiceInterface* health =
+      server->server_->GetHealthCheckService();
+  health->SetServingStatus(false);
+  health->SetServingStatus(kServiceName, false);
+  spdlog::info("listening on {} (port {}); loading {}", options.listen,
+               server->port_, server->store_->path());
+  server->loader_ =
+      std::thread([s = server.get(), redescribe] { s->Load(redescribe); });
+  return server;
+}
+
+void ObjmemServer::Load(bool redescribe) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::Status status;
+  if (redescribe) {
+    std::vector<std::pair<InstanceId, ObjectView>> views;
+    status = store_->LoadClouds([&](InstanceId id, PointCloud cloud) {
+      absl::StatusOr<ObjectView> view =
+          DescribeObjectView(std::move(cloud), memory_->options());
+      if (!view.ok()) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("instance ", id,
+                         " cannot be re-described: ", view.status().message()));
+      }
+      views.emplace_back(id, *std::move(view));
+      return absl::OkStatus();
+    });
+    if (status.ok()) {
+      status = store_->UpdateViews(
+          views, DescribeRecognitionOptions(memory_->options()));
+    }
+    if (status.ok()) spdlog::info("re-described {} instances", views.size());
+  }
+  if (status.ok()) {
+    status = store_->LoadInstances([&](Instance instance) {
+      return memory_->Insert(std::move(instance));
+    });
+  }
+  const auto millis = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          std::chrono::steady_clock::now() - start)
+                          .count();
+  if (status.ok()) {
+    service_->MarkReady();
+    server_->GetHealthCheckService()->SetServingStatus(true);
+    server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
+    spdlog::info("serving: {} instances in {} categories loaded in {} ms ({})",
+                 memory_->size(), memory_->Categories().size(), millis,
+                 DescribeRecognitionOptions(memory_->options()));
+  } else {
+    spdlog::error("loading failed: {}", std::string(status.message()));
+  }
+  std::lock_guard lock(load_mutex_);
+  load_status_ = status;
+  loaded_.notify_all();
+}
+
+absl::Status ObjmemServer::WaitUntilLoaded() {
+  std::unique_lock lock(load_mutex_);
+  loaded_.wait(lock, [&] { return load_status_.has_value(); });
+  return *load_status_;
+}
+
+void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
+  if (shut_down_) return;
+  shut_down_ = true;
+  if (loader_.joinable()) loader_.join();
+  server_->GetHealthCheckService()->Shutdown();
+  server_->Shutdown(std::chrono::system_clock::now() + grace);
+  server_->Wait();
+  pipeline_->Stop();
+  if (absl::Status checkpoint = store_->Checkpoint(); !checkpoint.ok()) {
+    spdlog::warn("checkpoint at shutdown failed: {}",
+                 std::string(checkpoint.message()));
+  }
+  spdlog::info("shut down: {} instances stored", memory_->size());
+}
+
+ObjmemServer::~ObjmemServer() { Shutdown(std::chrono::milliseconds(0)); }
+
+}  // namespace objmem::server

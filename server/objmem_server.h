@@ -1,0 +1,89 @@
+#ifndef OBJMEM_SERVER_OBJMEM_SERVER_H_
+#define OBJMEM_SERVER_OBJMEM_SERVER_H_
+
+#include <grpcpp/server.h>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "absl/status/statusor.h"
+#include "recognition/perceptual_memory.h"
+#include "recognition/recognition_options.h"
+#include "server/perceptual_memory_service.h"
+#include "server/recognition_cache.h"
+#include "server/write_pipeline.h"
+#include "storage/memory_store.h"
+
+namespace objmem::server {
+
+struct ServerOptions {
+  // host:port; port 0 lets the OS choose (see ObjmemServer::port()).
+  std::string listen = "127.0.0.1:50051";
+  // Holds objmem.db.
+  std::string data_dir = "./data";
+  // The memory's configuration. nullopt: the one stored in the database, or
+  // the defaults for a new database.
+  std::optional<RecognitionOptions> recognition;
+  // Re-describe every stored instance when `recognition` differs from the
+  // stored configuration (otherwise that is refused).
+  bool redescribe = false;
+  ServiceLimits limits;
+  size_t recognition_cache_size = 1000;
+  std::chrono::seconds recognition_cache_ttl{300};
+  // Upper bound on gRPC's threads; 0 keeps gRPC's default.
+  int max_threads = 0;
+};
+
+// One objmem-server: the SQLite store, the in-RAM memory, the write
+// pipeline and the gRPC server with health checking and reflection.
+// Start() returns once the port listens; the memory then loads in the
+// background, with health NOT_SERVING until it is ready.
+class ObjmemServer {
+ public:
+  // FailedPrecondition when the database's configuration differs from
+  // options.recognition (and redescribe is off), or the database is corrupt;
+  // InvalidArgument for bad options; Unavailable when the port cannot be
+  // bound.
+  static absl::StatusOr<std::unique_ptr<ObjmemServer>> Start(
+      const ServerOptions& options);
+  ~ObjmemServer();
+  ObjmemServer(const ObjmemServer&) = delete;
+  ObjmemServer& operator=(const ObjmemServer&) = delete;
+
+  int port() const { return port_; }
+  const RecognitionOptions& recognition() const { return memory_->options(); }
+
+  // Blocks until loading has finished (OK) or failed (its error).
+  absl::Status WaitUntilLoaded();
+
+  // Graceful shutdown: stop accepting calls, let in-flight calls finish
+  // within `grace` (then cancel them), commit queued writes, checkpoint the
+  // WAL.
+  void Shutdown(std::chrono::milliseconds grace);
+
+ private:
+  ObjmemServer() = default;
+  void Load(bool redescribe);
+
+  std::unique_ptr<storage::MemoryStore> store_;
+  std::unique_ptr<PerceptualMemory> memory_;
+  std::unique_ptr<RecognitionCache> cache_;
+  std::unique_ptr<WritePipeline> pipeline_;
+  std::unique_ptr<PerceptualMemoryService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+
+  std::thread loader_;
+  std::mutex load_mutex_;
+  std::condition_variable loaded_;
+  std::optional<absl::Status> load_status_;
+  bool shut_down_ = false;
+};
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_OBJMEM_SERVER_H_

@@ -1,0 +1,190 @@
+// objmem-server: hosts one perceptual memory for many robots over gRPC.
+//
+// Exit codes: 0 after a graceful shutdown (SIGTERM or SIGINT), 1 when the
+// server cannot start or its memory cannot be loaded, 2 for usage errors.
+#include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <fstream>
+#include <thread>
+
+#include "server/objmem_server.h"
+
+namespace {
+
+using objmem::RecognitionOptions;
+
+struct Flags {
+  objmem::server::ServerOptions server;
+  std::string descriptor = "good";
+  int bins = 15;
+  std::string sign_mode = "reference";
+  float sign_threshold = 0.0015f;
+  double padding = 0.02;
+  double vfh_radius = 0.06;
+  std::string color_space = "none";
+  float color_weight = 0.0f;
+  std::string distance = "manhattan";
+  float unknown_threshold = 0;
+  int cache_ttl_seconds = 300;
+  int shutdown_grace_ms = 10'000;
+  std::string log_level = "info";
+  std::string port_file;
+};
+
+// The memory configuration from the flags, when any memory flag was given.
+absl::StatusOr<std::optional<RecognitionOptions>> MemoryFlags(
+    const CLI::App& app, const Flags& flags) {
+  bool any = false;
+  for (const char* name :
+       {"--descriptor", "--bins", "--sign-mode", "--sign-threshold",
+        "--padding", "--vfh-radius", "--color-space", "--color-weight",
+        "--distance", "--unknown-threshold"}) {
+    any = any || app.count(name) > 0;
+  }
+  if (!any) return std::optional<RecognitionOptions>();
+  RecognitionOptions options;
+  absl::StatusOr<objmem::ShapeDescriptorKind> kind =
+      objmem::ParseShapeDescriptor(flags.descriptor);
+  if (!kind.ok()) return kind.status();
+  absl::StatusOr<objmem::SignMode> sign =
+      objmem::ParseSignMode(flags.sign_mode);
+  if (!sign.ok()) return sign.status();
+  absl::StatusOr<objmem::ColorSpace> space =
+      objmem::ParseColorSpace(flags.color_space);
+  if (!space.ok()) return space.status();
+  absl::StatusOr<objmem::DistanceFunction> distance =
+      objmem::ParseDistanceFunction(flags.distance);
+  if (!distance.ok()) return distance.status();
+  options.shape.kind = *kind;
+  options.shape.good.bins = flags.bins;
+  options.shape.good.sign_mode = *sign;
+  options.shape.good.sign_threshold = flags.sign_threshold;
+  options.shape.good.padding = flags.padding;
+  options.shape.vfh_normal_radius = flags.vfh_radius;
+  options.color_space = *space;
+  options.color_weight = flags.color_weight;
+  options.distance = *distance;
+  if (app.count("--unknown-threshold") > 0) {
+    options.unknown_threshold = flags.unknown_threshold;
+  }
+  if (absl::Status valid = objmem::ValidateRecognitionOptions(options);
+      !valid.ok()) {
+    return valid;
+  }
+  return std::optional<RecognitionOptions>(options);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  objmem::server::ServerOptions& server = flags.server;
+  CLI::App app{"objmem-server: the perceptual memory shared by many robots"};
+  app.set_config("--config", "", "TOML or INI file with any of these flags");
+  app.add_option("--listen", server.listen, "host:port to listen on")
+      ->capture_default_str();
+  app.add_option("--data-dir", server.data_dir, "folder holding objmem.db")
+      ->capture_default_str();
+  app.add_option("--descriptor", flags.descriptor, "good, esf or vfh")
+      ->capture_default_str();
+  app.add_option("--bins", flags.bins, "GOOD bins")->capture_default_str();
+  app.add_option("--sign-mode", flags.sign_mode, "reference or per_axis")
+      ->capture_default_str();
+  app.add_option("--sign-threshold", flags.sign_threshold,
+                 "GOOD sign threshold (m)")
+      ->capture_default_str();
+  app.add_option("--padding", flags.padding, "GOOD padding (m)")
+      ->capture_default_str();
+  app.add_option("--vfh-radius", flags.vfh_radius, "VFH normal radius (m)")
+      ->capture_default_str();
+  app.add_option("--color-space", flags.color_space, "none, rgb, yuv or hsv")
+      ->capture_default_str();
+  app.add_option("--color-weight", flags.color_weight, "w in [0, 1]")
+      ->capture_default_str();
+  app.add_option("--distance", flags.distance,
+                 "one of the 14 distance functions")
+      ->capture_default_str();
+  app.add_option(
+      "--unknown-threshold", flags.unknown_threshold,
+      "nearest distance above which a view is unknown (default: none)");
+  app.add_flag("--redescribe", server.redescribe,
+               "re-describe stored instances under a changed configuration");
+  app.add_option("--max-points", server.limits.max_points, "points per cloud")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 10'000'000));
+  app.add_option("--max-message-bytes", server.limits.max_message_bytes,
+                 "largest request accepted")
+      ->capture_default_str()
+      ->check(CLI::Range(1024, 1 << 30));
+  app.add_option("--recognition-cache-size", server.recognition_cache_size,
+                 "recognitions kept for Correct by id")
+      ->capture_default_str();
+  app.add_option("--recognition-cache-ttl", flags.cache_ttl_seconds,
+                 "seconds a recognition is kept")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 86'400));
+  app.add_option("--threads", server.max_threads,
+                 "upper bound on gRPC threads (0: gRPC's default)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms,
+                 "how long in-flight calls may finish at shutdown")
+      ->capture_default_str();
+  app.add_option("--log-level", flags.log_level, "debug, info, warn or error")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--port-file", flags.port_file,
+                 "write the bound port here once listening (for port 0)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  auto logger = spdlog::stderr_color_mt("objmem");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
+  absl::StatusOr<std::optional<RecognitionOptions>> memory =
+      MemoryFlags(app, flags);
+  if (!memory.ok()) {
+    spdlog::error("{}", std::string(memory.status().message()));
+    return 2;
+  }
+  server.recognition = *memory;
+
+  // Signals are taken by sigwait below, never by an arbitrary thread.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<objmem::server::ObjmemServer>> running =
+      objmem::server::ObjmemServer::Start(server);
+  if (!running.ok()) {
+    spdlog::error("cannot start: {}", std::string(running.status().message()));
+    return 1;
+  }
+  if (!flags.port_file.empty()) {
+    std::ofstream(flags.port_file) << (*running)->port() << "\n";
+  }
+  absl::Status loaded;
+  std::thread watcher([&] {
+    loaded = (*running)->WaitUntilLoaded();
+    if (!loaded.ok()) kill(getpid(), SIGUSR1);
+  });
+  int signal = 0;
+  sigwait(&signals, &signal);
+  spdlog::info("{}: shutting down",
+               signal == SIGUSR1 ? "load failed" : strsignal(signal));
+  (*running)->Shutdown(std::chrono::milliseconds(flags.shutdown_grace_ms));
+  watcher.join();
+  return loaded.ok() ? 0 : 1;
+}

@@ -1,0 +1,420 @@
+#include "server/perceptual_memory_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <memory>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "recognition/cloud_validation.h"
+#include "recognition/object_view.h"
+#include "server/proto_conversion.h"
+#include "server/status_conversion.h"
+
+namespace objmem::server {
+namespace {
+
+constexpr size_t kMaxRobotIdBytes = 64;
+constexpr int kDefaultPageSize = 100;
+constexpr int kMaxPageSize = 1000;
+
+int64_t NowMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Finishes a unary call, logging it: one line per call at debug level,
+// failures at warning level.
+class CallLog {
+ public:
+  CallLog(const char* rpc, grpc::ServerUnaryReactor* reactor)
+      : rpc_(rpc),
+        reactor_(reactor),
+        start_(std::chrono::steady_clock::now()) {}
+
+  void set_robot(std::string robot) { robot_ = std::move(robot); }
+
+  grpc::ServerUnaryReactor* Finish(const absl::Status& status) {
+    const auto micros = std::chrono::duration_cast<std::chrono::microseconds>(
+                            std::chrono::steady_clock::now() - start_)
+                            .count();
+    if (status.ok()) {
+      spdlog::debug("rpc={} robot={} code=OK micros={}", rpc_, robot_, micros);
+    } else {
+      spdlog::warn("rpc={} robot={} code={} micros={} message=\"{}\"", rpc_,
+                   robot_, absl::StatusCodeToString(status.code()), micros,
+                   std::string(status.message()));
+    }
+    reactor_->Finish(ToGrpcStatus(status));
+    return reactor_;
+  }
+
+  grpc::ServerUnaryReactor* reactor() const { return reactor_; }
+
+ private:
+  const char* rpc_;
+  grpc::ServerUnaryReactor* reactor_;
+  std::chrono::steady_clock::time_point start_;
+  std::string robot_;
+};
+
+bool IsRobotIdChar(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+         (c >= '0' && c <= '9') || c == '.' || c == '_' || c == ':' || c == '-';
+}
+
+// A robot's perception loop: read a request, answer it, read the next.
+class RecognizeStreamReactor final
+    : public grpc::ServerBidiReactor<v1::RecognizeRequest,
+                                     v1::RecognizeStreamResponse> {
+ public:
+  RecognizeStreamReactor(PerceptualMemoryService& service, std::string robot)
+      : service_(service), robot_(std::move(robot)) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      spdlog::debug("rpc=RecognizeStream robot={} answered={}", robot_,
+                    sequence_);
+      Finish(grpc::Status::OK);
+      return;
+    }
+    response_.Clear();
+    response_.set_sequence(sequence_++);
+    const absl::Status status =
+        service_.RecognizeOne(request_, *response_.mutable_result());
+    if (!status.ok()) {
+      response_.clear_result();
+      response_.set_code(static_cast<int32_t>(status.code()));
+      response_.set_message(std::string(status.message()));
+    }
+    StartWrite(&response_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
+      return;
+    }
+    StartRead(&request_);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  PerceptualMemoryService& service_;
+  const std::string robot_;
+  v1::RecognizeRequest request_;
+  v1::RecognizeStreamResponse response_;
+  uint64_t sequence_ = 0;
+};
+
+}  // namespace
+
+PerceptualMemoryService::PerceptualMemoryService(PerceptualMemory& memory,
+                                                 WritePipeline& pipeline,
+                                                 storage::MemoryStore& store,
+                                                 RecognitionCache& cache,
+                                                 ServiceLimits limits)
+    : memory_(memory),
+      pipeline_(pipeline),
+      store_(store),
+      cache_(cache),
+      limits_(limits) {}
+
+absl::StatusOr<std::string> PerceptualMemoryService::Admit(
+    const grpc::CallbackServerContext& context) const {
+  if (!ready_) {
+    return absl::UnavailableError(
+        "the server is loading its memory (health NOT_SERVING); retry shortly");
+  }
+  const auto& metadata = context.client_metadata();
+  auto it = metadata.find("x-robot-id");
+  if (it == metadata.end()) {
+    return absl::InvalidArgumentError(
+        "metadata x-robot-id is missing; every call names its robot");
+  }
+  const std::string robot(it->second.data(), it->second.size());
+  if (robot.empty() || robot.size() > kMaxRobotIdBytes ||
+      !std::all_of(robot.begin(), robot.end(), IsRobotIdChar)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
+                     " characters of [A-Za-z0-9._:-]"));
+  }
+  return robot;
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
+    grpc::CallbackServerContext* context, const v1::TeachRequest* request,
+    v1::TeachResponse* response) {
+  auto log = std::make_shared<CallLog>("Teach", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log->Finish(robot.status());
+  log->set_robot(*robot);
+  if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
+    return log->Finish(label);
+  }
+  absl::StatusOr<PointCloud> cloud =
+      CloudFromProto(request->cloud(), limits_.max_points);
+  if (!cloud.ok()) return log->Finish(cloud.status());
+  absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
+  if (!prepared.ok()) return log->Finish(prepared.status());
+  absl::StatusOr<ObjectView> view =
+      DescribeObjectView(*prepared, memory_.options());
+  if (!view.ok()) return log->Finish(view.status());
+  pipeline_.Insert(request->label(), *std::move(view), *std::move(prepared),
+                   Provenance{*robot, NowMicros(), LearningEvent::kTeach},
+                   [log, response](absl::StatusOr<InstanceId> id) {
+                     if (id.ok()) response->set_instance_id(*id);
+                     log->Finish(id.status());
+                   });
+  return log->reactor();
+}
+
+absl::Status PerceptualMemoryService::RecognizeOne(
+    const v1::RecognizeRequest& request, v1::RecognizeResponse& response) {
+  const int top_k = request.has_top_k() ? request.top_k() : 1;
+  if (top_k < 1 || top_k > kMaxNeighbours) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+  }
+  absl::StatusOr<PointCloud> cloud =
+      CloudFromProto(request.cloud(), limits_.max_points);
+  if (!cloud.ok()) return cloud.status();
+  absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
+  if (!prepared.ok()) return prepared.status();
+  absl::StatusOr<ObjectView> view =
+      DescribeObjectView(*prepared, memory_.options());
+  if (!view.ok()) return view.status();
+  absl::StatusOr<RecognitionResult> result = memory_.Recognize(*view, top_k);
+  if (!result.ok()) return result.status();
+  RecognitionToProto(*result, response);
+  response.set_recognition_id(
+      cache_.Put(*std::move(prepared), *std::move(view)));
+  return absl::OkStatus();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
+    grpc::CallbackServerContext* context, const v1::RecognizeRequest* request,
+    v1::RecognizeResponse* response) {
+  CallLog log("Recognize", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  return log.Finish(RecognizeOne(*request, *response));
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
+    grpc::CallbackServerContext* context, const v1::CorrectRequest* request,
+    v1::CorrectResponse* response) {
+  auto log = std::make_shared<CallLog>("Correct", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log->Finish(robot.status());
+  log->set_robot(*robot);
+  if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
+    return log->Finish(label);
+  }
+  PointCloud cloud;
+  ObjectView view;
+  switch (request->view_case()) {
+    case v1::CorrectRequest::kRecognitionId: {
+      std::optional<RecognitionCache::Entry> entry =
+          cache_.Get(request->recognition_id());
+      if (!entry) {
+        return log->Finish(absl::NotFoundError(absl::StrCat(
+            "recognition_id '", request->recognition_id().substr(0, 64),
+            "' is unknown or expired; send the cloud instead")));
+      }
+      cloud = std::move(entry->cloud);
+      view = std::move(entry->view);
+      break;
+    }
+    case v1::CorrectRequest::kCloud: {
+      absl::StatusOr<PointCloud> received =
+          CloudFromProto(request->cloud(), limits_.max_points);
+      if (!received.ok()) return log->Finish(received.status());
+      absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(received));
+      if (!prepared.ok()) return log->Finish(prepared.status());
+      absl::StatusOr<ObjectView> described =
+          DescribeObjectView(*prepared, memory_.options());
+      if (!described.ok()) return log->Finish(described.status());
+      cloud = *std::move(prepared);
+      view = *std::move(described);
+      break;
+    }
+    case v1::CorrectRequest::VIEW_NOT_SET:
+      return log->Finish(absl::InvalidArgumentError(
+          "neither recognition_id nor cloud is set; Correct needs one"));
+  }
+  pipeline_.Insert(request->label(), std::move(view), std::move(cloud),
+                   Provenance{*robot, NowMicros(), LearningEvent::kCorrect},
+                   [log, response](absl::StatusOr<InstanceId> id) {
+                     if (id.ok()) response->set_instance_id(*id);
+                     log->Finish(id.status());
+                   });
+  return log->reactor();
+}
+
+grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
+PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) {
+    // A reactor that fails the stream at once.
+    class Refused final
+        : public grpc::ServerBidiReactor<v1::RecognizeRequest,
+                                         v1::RecognizeStreamResponse> {
+     public:
+      explicit Refused(const absl::Status& status) {
+        Finish(ToGrpcStatus(status));
+      }
+      void OnDone() override { delete this; }
+    };
+    spdlog::warn("rpc=RecognizeStream code={} message=\"{}\"",
+                 absl::StatusCodeToString(robot.status().code()),
+                 std::string(robot.status().message()));
+    return new Refused(robot.status());
+  }
+  return new RecognizeStreamReactor(*this, *robot);
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
+    grpc::CallbackServerContext* context, const v1::ListCategoriesRequest*,
+    v1::ListCategoriesResponse* response) {
+  CallLog log("ListCategories", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  for (const CategorySummary& summary : memory_.Categories()) {
+    v1::Category* category = response->add_categories();
+    category->set_name(summary.name);
+    category->set_instance_count(static_cast<int64_t>(summary.instance_count));
+  }
+  return log.Finish(absl::OkStatus());
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
+    grpc::CallbackServerContext* context,
+    const v1::ListInstancesRequest* request,
+    v1::ListInstancesResponse* response) {
+  CallLog log("ListInstances", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  if (request->page_size() < 0 || request->page_size() > kMaxPageSize) {
+    return log.Finish(absl::InvalidArgumentError(absl::StrCat(
+        "page_size is ", request->page_size(), "; it must be in [0, ",
+        kMaxPageSize, "] (0 means ", kDefaultPageSize, ")")));
+  }
+  const int page_size =
+      request->page_size() == 0 ? kDefaultPageSize : request->page_size();
+  InstanceId after = 0;
+  if (!request->page_token().empty() &&
+      (!absl::SimpleAtoi(request->page_token(), &after) || after < 0)) {
+    return log.Finish(absl::InvalidArgumentError(
+        "page_token is malformed; pass next_page_token unchanged"));
+  }
+  absl::StatusOr<std::vector<storage::InstanceRecord>> records = store_.List(
+      {request->category(), request->robot_id()}, after, page_size + 1);
+  if (!records.ok()) return log.Finish(records.status());
+  const bool more = records->size() > static_cast<size_t>(page_size);
+  if (more) records->pop_back();
+  for (const storage::InstanceRecord& record : *records) {
+    v1::Instance* instance = response->add_instances();
+    instance->set_instance_id(record.id);
+    instance->set_label(record.label);
+    instance->set_robot_id(record.provenance.robot_id);
+    instance->set_created_unix_micros(record.provenance.unix_micros);
+    instance->set_event(EventToProto(record.provenance.event));
+    instance->set_point_count(record.point_count);
+  }
+  if (more) response->set_next_page_token(absl::StrCat(records->back().id));
+  return log.Finish(absl::OkStatus());
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
+    grpc::CallbackServerContext* context, const v1::GetInstanceRequest* request,
+    v1::Instance* response) {
+  CallLog log("GetInstance", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  absl::StatusOr<Instance> instance =
+      memory_.GetInstance(request->instance_id());
+  if (!instance.ok()) return log.Finish(instance.status());
+  absl::StatusOr<int64_t> points = store_.PointCount(request->instance_id());
+  if (!points.ok()) return log.Finish(points.status());
+  response->set_instance_id(instance->id);
+  response->set_label(instance->label);
+  response->set_robot_id(instance->provenance.robot_id);
+  response->set_created_unix_micros(instance->provenance.unix_micros);
+  response->set_event(EventToProto(instance->provenance.event));
+  response->set_point_count(*points);
+  response->mutable_shape()->Assign(instance->view.shape.begin(),
+                                    instance->view.shape.end());
+  if (memory_.options().color_space != ColorSpace::kNone) {
+    response->mutable_color()->Assign(instance->view.color.begin(),
+                                      instance->view.color.end());
+  }
+  return log.Finish(absl::OkStatus());
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
+    grpc::CallbackServerContext* context,
+    const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
+  auto log =
+      std::make_shared<CallLog>("DeleteInstance", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log->Finish(robot.status());
+  log->set_robot(*robot);
+  pipeline_.Delete(request->instance_id(),
+                   [log](absl::Status status) { log->Finish(status); });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
+    grpc::CallbackServerContext* context,
+    const v1::ForgetCategoryRequest* request,
+    v1::ForgetCategoryResponse* response) {
+  auto log =
+      std::make_shared<CallLog>("ForgetCategory", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log->Finish(robot.status());
+  log->set_robot(*robot);
+  if (absl::Status label = ValidateLabel(request->name()); !label.ok()) {
+    return log->Finish(label);
+  }
+  pipeline_.Forget(
+      request->name(), [log, response](absl::StatusOr<size_t> count) {
+        if (count.ok())
+          response->set_deleted_count(static_cast<int64_t>(*count));
+        log->Finish(count.status());
+      });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
+    grpc::CallbackServerContext* context, const v1::GetMemoryInfoRequest*,
+    v1::GetMemoryInfoResponse* response) {
+  CallLog log("GetMemoryInfo", context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  const RecognitionOptions& options = memory_.options();
+  *response->mutable_config() = ConfigToProto(options);
+  response->set_instance_count(static_cast<int64_t>(memory_.size()));
+  response->set_category_count(
+      static_cast<int64_t>(memory_.Categories().size()));
+  response->set_server_version(OBJMEM_VERSION);
+  response->set_max_points(limits_.max_points);
+  response->set_max_message_bytes(limits_.max_message_bytes);
+  response->set_recognition_cache_size(static_cast<int32_t>(cache_.capacity()));
+  response->set_recognition_cache_ttl_seconds(
+      static_cast<int32_t>(cache_.time_to_live().count()));
+  response->set_descriptor_size(ShapeDescriptorSize(options.shape));
+  return log.Finish(absl::OkStatus());
+}
+
+}  // namespace objmem::server

@@ -1,0 +1,90 @@
+#ifndef OBJMEM_SERVER_PERCEPTUAL_MEMORY_SERVICE_H_
+#define OBJMEM_SERVER_PERCEPTUAL_MEMORY_SERVICE_H_
+
+#include <atomic>
+#include <string>
+
+#include "objmem/v1/perceptual_memory.grpc.pb.h"
+#include "recognition/perceptual_memory.h"
+#include "server/recognition_cache.h"
+#include "server/write_pipeline.h"
+#include "storage/memory_store.h"
+
+namespace objmem::server {
+
+struct ServiceLimits {
+  int max_points = 100'000;
+  int max_message_bytes = 8 << 20;
+};
+
+// The gRPC face of one perceptual memory. A thin adapter: it validates the
+// request, calls the memory (reads) or the write pipeline (writes), and
+// converts their status with ToGrpcStatus. Unary handlers finish on the
+// calling thread, except writes, which finish when the pipeline has
+// committed them. Until MarkReady(), every call is UNAVAILABLE.
+class PerceptualMemoryService final
+    : public v1::PerceptualMemory::CallbackService {
+ public:
+  PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
+                          storage::MemoryStore& store, RecognitionCache& cache,
+                          ServiceLimits limits);
+
+  void MarkReady() { ready_ = true; }
+
+  grpc::ServerUnaryReactor* Teach(grpc::CallbackServerContext* context,
+                                  const v1::TeachRequest* request,
+                                  v1::TeachResponse* response) override;
+  grpc::ServerUnaryReactor* Recognize(grpc::CallbackServerContext* context,
+                                      const v1::RecognizeRequest* request,
+                                      v1::RecognizeResponse* response) override;
+  grpc::ServerUnaryReactor* Correct(grpc::CallbackServerContext* context,
+                                    const v1::CorrectRequest* request,
+                                    v1::CorrectResponse* response) override;
+  grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
+  RecognizeStream(grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* ListCategories(
+      grpc::CallbackServerContext* context,
+      const v1::ListCategoriesRequest* request,
+      v1::ListCategoriesResponse* response) override;
+  grpc::ServerUnaryReactor* ListInstances(
+      grpc::CallbackServerContext* context,
+      const v1::ListInstancesRequest* request,
+      v1::ListInstancesResponse* response) override;
+  grpc::ServerUnaryReactor* GetInstance(grpc::CallbackServerContext* context,
+                                        const v1::GetInstanceRequest* request,
+                                        v1::Instance* response) override;
+  grpc::ServerUnaryReactor* DeleteInstance(
+      grpc::CallbackServerContext* context,
+      const v1::DeleteInstanceRequest* request,
+      v1::DeleteInstanceResponse* response) override;
+  grpc::ServerUnaryReactor* ForgetCategory(
+      grpc::CallbackServerContext* context,
+      const v1::ForgetCategoryRequest* request,
+      v1::ForgetCategoryResponse* response) override;
+  grpc::ServerUnaryReactor* GetMemoryInfo(
+      grpc::CallbackServerContext* context,
+      const v1::GetMemoryInfoRequest* request,
+      v1::GetMemoryInfoResponse* response) override;
+
+  // One recognition: describe, search, cache. Shared by Recognize and
+  // RecognizeStream.
+  absl::Status RecognizeOne(const v1::RecognizeRequest& request,
+                            v1::RecognizeResponse& response);
+
+  // The caller's robot id from metadata x-robot-id, checked; Unavailable
+  // while loading.
+  absl::StatusOr<std::string> Admit(
+      const grpc::CallbackServerContext& context) const;
+
+ private:
+  PerceptualMemory& memory_;
+  WritePipeline& pipeline_;
+  storage::MemoryStore& store_;
+  RecognitionCache& cache_;
+  const ServiceLimits limits_;
+  std::atomic<bool> ready_{false};
+};
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_PERCEPTUAL_MEMORY_SERVICE_H_

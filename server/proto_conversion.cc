@@ -1,0 +1,72 @@
+#include "server/proto_conversion.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace objmem::server {
+
+absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
+                                          int max_points) {
+  const size_t values = static_cast<size_t>(proto.xyz_size());
+  if (values % 3 != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "cloud.xyz has ", values, " values; it must hold 3 per point"));
+  }
+  const size_t points = values / 3;
+  if (points > static_cast<size_t>(max_points)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("cloud has ", points, " points; at most ", max_points,
+                     " are accepted (--max-points)"));
+  }
+  if (!proto.rgb().empty() && proto.rgb().size() != 3 * points) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "cloud.rgb has ", proto.rgb().size(), " bytes for ", points,
+        " points; it must be empty or exactly 3 per point (", 3 * points, ")"));
+  }
+  if (proto.frame_id().size() > kMaxFrameIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cloud.frame_id has ", proto.frame_id().size(),
+                     " bytes; at most ", kMaxFrameIdBytes, " are allowed"));
+  }
+  PointCloud cloud;
+  cloud.xyz.assign(proto.xyz().begin(), proto.xyz().end());
+  cloud.rgb.assign(proto.rgb().begin(), proto.rgb().end());
+  return cloud;
+}
+
+v1::MemoryConfig ConfigToProto(const RecognitionOptions& options) {
+  v1::MemoryConfig config;
+  config.set_shape_descriptor(
+      std::string(ShapeDescriptorName(options.shape.kind)));
+  config.set_bins(options.shape.good.bins);
+  config.set_sign_mode(std::string(SignModeName(options.shape.good.sign_mode)));
+  config.set_sign_threshold(options.shape.good.sign_threshold);
+  config.set_padding(options.shape.good.padding);
+  config.set_vfh_normal_radius(options.shape.vfh_normal_radius);
+  config.set_color_space(std::string(ColorSpaceName(options.color_space)));
+  config.set_color_weight(options.color_weight);
+  config.set_distance(std::string(DistanceFunctionName(options.distance)));
+  if (options.unknown_threshold) {
+    config.set_unknown_threshold(*options.unknown_threshold);
+  }
+  return config;
+}
+
+v1::LearningEvent EventToProto(LearningEvent event) {
+  return event == LearningEvent::kCorrect ? v1::LEARNING_EVENT_CORRECT
+                                          : v1::LEARNING_EVENT_TEACH;
+}
+
+void RecognitionToProto(const RecognitionResult& result,
+                        v1::RecognizeResponse& response) {
+  response.set_known(result.known);
+  response.set_label(result.label);
+  response.set_distance(result.distance);
+  for (const Neighbour& n : result.neighbours) {
+    v1::Neighbour* neighbour = response.add_neighbours();
+    neighbour->set_instance_id(n.id);
+    neighbour->set_label(n.label);
+    neighbour->set_distance(n.distance);
+  }
+}
+
+}  // namespace objmem::server

@@ -1,0 +1,28 @@
+#ifndef OBJMEM_SERVER_PROTO_CONVERSION_H_
+#define OBJMEM_SERVER_PROTO_CONVERSION_H_
+
+#include "absl/status/statusor.h"
+#include "objmem/v1/perceptual_memory.pb.h"
+#include "recognition/perceptual_memory.h"
+#include "recognition/point_cloud.h"
+#include "recognition/recognition_options.h"
+
+namespace objmem::server {
+
+inline constexpr size_t kMaxFrameIdBytes = 256;
+
+// The cloud of a request, checked against the wire limits: ResourceExhausted
+// when it has more than max_points points; InvalidArgument when xyz is not a
+// multiple of 3, rgb is not empty or 3 per point, or frame_id is too long.
+// (Non-finite points and the minimum count are the core's PrepareCloud.)
+absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
+                                          int max_points);
+
+v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
+v1::LearningEvent EventToProto(LearningEvent event);
+void RecognitionToProto(const RecognitionResult& result,
+                        v1::RecognizeResponse& response);
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_PROTO_CONVERSION_H_

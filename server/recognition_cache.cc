@@ -1,0 +1,43 @@
+#include "server/recognition_cache.h"
+
+#include <cstdio>
+
+namespace objmem::server {
+
+RecognitionCache::RecognitionCache(size_t capacity,
+                                   std::chrono::seconds time_to_live)
+    : capacity_(capacity),
+      time_to_live_(time_to_live),
+      random_(std::random_device{}()) {}
+
+std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
+  std::lock_guard lock(mutex_);
+  char id[33];
+  std::snprintf(id, sizeof(id), "%016llx%016llx",
+                static_cast<unsigned long long>(random_()),
+                static_cast<unsigned long long>(random_()));
+  if (capacity_ == 0) return id;
+  while (slots_.size() >= capacity_) {
+    by_id_.erase(slots_.front().id);
+    slots_.pop_front();
+  }
+  slots_.push_back(
+      Slot{id, Clock::now(), Entry{std::move(cloud), std::move(view)}});
+  by_id_[id] = std::prev(slots_.end());
+  return id;
+}
+
+std::optional<RecognitionCache::Entry> RecognitionCache::Get(
+    const std::string& id) {
+  std::lock_guard lock(mutex_);
+  const Clock::time_point expired_before = Clock::now() - time_to_live_;
+  while (!slots_.empty() && slots_.front().stored < expired_before) {
+    by_id_.erase(slots_.front().id);
+    slots_.pop_front();
+  }
+  auto it = by_id_.find(id);
+  if (it == by_id_.end()) return std::nullopt;
+  return it->second->entry;
+}
+
+}  // namespace objmem::server

@@ -1,0 +1,57 @@
+#ifndef OBJMEM_SERVER_RECOGNITION_CACHE_H_
+#define OBJMEM_SERVER_RECOGNITION_CACHE_H_
+
+#include <chrono>
+#include <list>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <unordered_map>
+
+#include "recognition/object_view.h"
+#include "recognition/point_cloud.h"
+
+namespace objmem::server {
+
+// The views the server recently recognized, so that a robot can Correct a
+// mistake by recognition_id without resending the cloud. Bounded in entries
+// (least recently stored evicted first) and in age. Thread-safe.
+class RecognitionCache {
+ public:
+  struct Entry {
+    PointCloud cloud;
+    ObjectView view;
+  };
+
+  // capacity 0 disables the cache (every Get misses).
+  RecognitionCache(size_t capacity, std::chrono::seconds time_to_live);
+
+  // Stores the view and returns its new id (32 hex digits, unguessable).
+  std::string Put(PointCloud cloud, ObjectView view);
+
+  // The entry, or nullopt when the id is unknown, evicted or expired.
+  std::optional<Entry> Get(const std::string& id);
+
+  size_t capacity() const { return capacity_; }
+  std::chrono::seconds time_to_live() const { return time_to_live_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Slot {
+    std::string id;
+    Clock::time_point stored;
+    Entry entry;
+  };
+
+  const size_t capacity_;
+  const std::chrono::seconds time_to_live_;
+  std::mutex mutex_;
+  std::mt19937_64 random_;
+  std::list<Slot> slots_;  // oldest first
+  std::unordered_map<std::string, std::list<Slot>::iterator> by_id_;
+};
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_RECOGNITION_CACHE_H_

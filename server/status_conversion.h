@@ -1,0 +1,19 @@
+#ifndef OBJMEM_SERVER_STATUS_CONVERSION_H_
+#define OBJMEM_SERVER_STATUS_CONVERSION_H_
+
+#include <grpcpp/support/status.h>
+
+#include "absl/status/status.h"
+
+namespace objmem::server {
+
+// The one place where the core's and storage's errors become gRPC statuses.
+// Abseil's canonical codes are gRPC's, so the code and message carry over.
+grpc::Status ToGrpcStatus(const absl::Status& status);
+
+// The reverse, for per-message errors on streams.
+absl::Status FromGrpcStatus(const grpc::Status& status);
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_STATUS_CONVERSION_H_
