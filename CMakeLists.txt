@@ -23,6 +23,9 @@ find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(spdlog REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL is used through its libraries directly: its CMake package drags in VTK
 # (and MPI) for visualization, which objmem never uses.

@@ -1,5 +1,3 @@
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
 
 # The C++ client library: typed calls over the objmem.v1 stubs.
 add_library(objmem_client memory_client.cc)

@@ -1,5 +1,3 @@
-find_package(spdlog REQUIRED)
-find_package(CLI11 REQUIRED)
 
 # The gRPC adapter over recognition and storage.
 add_library(objmem_server

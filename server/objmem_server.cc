@@ -180,9 +180,12 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_) return;
   shut_down_ = true;
   if (loader_.joinable()) loader_.join();
-  server_->GetHealthCheckService()->Shutdown();
-  server_->Shutdown(std::chrono::system_clock::now() + grace);
-  server_->Wait();
+  if (server_ != nullptr) {  // null when Start failed part-way
+    server_->GetHealthCheckService()->Shutdown();
+    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    server_->Wait();
+  }
+  if (pipeline_ == nullptr) return;
   pipeline_->Stop();
   if (absl::Status checkpoint = store_->Checkpoint(); !checkpoint.ok()) {
     spdlog::warn("checkpoint at shutdown failed: {}",

@@ -11,9 +11,6 @@ namespace objmem::server {
 // Abseil's canonical codes are gRPC's, so the code and message carry over.
 grpc::Status ToGrpcStatus(const absl::Status& status);
 
-// The reverse, for per-message errors on streams.
-absl::Status FromGrpcStatus(const grpc::Status& status);
-
 }  // namespace objmem::server
 
 #endif  // OBJMEM_SERVER_STATUS_CONVERSION_H_

@@ -16,6 +16,7 @@ function(objmem_test name)
 endfunction()
 
 add_subdirectory(recognition)
+add_subdirectory(server)
 if(OBJMEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

@@ -1,0 +1,18 @@
+add_library(objmem_server_test_support server_test_support.cc)
+target_link_libraries(objmem_server_test_support PUBLIC objmem_test_support
+  objmem_server objmem_client)
+target_compile_definitions(objmem_server_test_support PRIVATE
+  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
+
+objmem_test(objmem_server_test objmem_server_test.cc)
+target_link_libraries(objmem_server_test PRIVATE objmem_server_test_support
+  absl::strings)
+
+objmem_test(server_process_test server_process_test.cc)
+target_link_libraries(server_process_test PRIVATE objmem_server_test_support
+  absl::strings nlohmann_json::nlohmann_json)
+target_compile_definitions(server_process_test PRIVATE
+  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>"
+  OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
+add_dependencies(server_process_test objmem objmem-server)
+add_dependencies(objmem_server_test objmem-server)

@@ -1,0 +1,179 @@
+// The objmem-server binary as a separate process: killed with SIGKILL,
+// stopped with SIGTERM, driven by the objmem CLI.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "tests/server/server_test_support.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+using client::MemoryClient;
+using testing::SampleCloud;
+using testing::ServerProcess;
+using testing::TempDir;
+
+// Runs a command; returns its exit code and fills `output` with stdout.
+int RunCommand(const std::string& command, std::string& output) {
+  output.clear();
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  char buffer[4096];
+  for (size_t n; (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0;) {
+    output.append(buffer, n);
+  }
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(ServerProcessTest, AcknowledgedTeachesSurviveKill9BitIdentical) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  std::vector<v1::Instance> acknowledged;
+  {
+    ServerProcess server(data,
+                         {"--color-space", "rgb", "--color-weight", "0.3"});
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    MemoryClient client(server.address(), "killer");
+    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+    for (int i = 0; i < 30; ++i) {
+      const std::string category = i % 2 ? "cup" : "plate";
+      absl::StatusOr<int64_t> id = client.Teach(absl::StrCat(category, i % 3),
+                                                SampleCloud(category, i % 2));
+      ASSERT_TRUE(id.ok()) << id.status();
+      absl::StatusOr<v1::Instance> instance = client.GetInstance(*id);
+      ASSERT_TRUE(instance.ok());
+      acknowledged.push_back(*instance);
+    }
+    EXPECT_EQ(server.Stop(SIGKILL, std::chrono::seconds(10)), 128 + SIGKILL);
+  }
+  ServerProcess restarted(data);
+  ASSERT_TRUE(restarted.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient client(restarted.address(), "checker");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  EXPECT_EQ(client.GetMemoryInfo()->instance_count(), 30);
+  EXPECT_EQ(client.GetMemoryInfo()->config().color_space(), "rgb");
+  for (const v1::Instance& expected : acknowledged) {
+    absl::StatusOr<v1::Instance> found =
+        client.GetInstance(expected.instance_id());
+    ASSERT_TRUE(found.ok()) << expected.instance_id();
+    EXPECT_EQ(found->SerializeAsString(), expected.SerializeAsString())
+        << "instance " << expected.instance_id() << " changed across kill -9";
+  }
+}
+
+TEST(ServerProcessTest, SigtermFinishesInFlightCallsAndExitsZero) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  auto server = std::make_unique<ServerProcess>(data);
+  ASSERT_TRUE(server->WaitForPort(std::chrono::seconds(10)));
+  const std::string address = server->address();
+  MemoryClient client(address, "steady");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  std::atomic<bool> stop{false};
+  std::atomic<int> acknowledged{0};
+  std::thread teacher([&] {
+    MemoryClient own(address, "teacher");
+    const PointCloud cloud = SampleCloud("cup", 0);
+    while (!stop) {
+      if (own.Teach("cup", cloud).ok()) ++acknowledged;
+    }
+  });
+  while (acknowledged < 20)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(server->Stop(SIGTERM, std::chrono::seconds(20)), 0);
+  stop = true;
+  teacher.join();
+  std::ifstream log(server->log_path());
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("shutting down"), std::string::npos) << text;
+  EXPECT_NE(text.find("shut down:"), std::string::npos) << text;
+
+  ServerProcess restarted(data);
+  ASSERT_TRUE(restarted.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient again(restarted.address(), "checker");
+  ASSERT_TRUE(again.WaitUntilServing(std::chrono::seconds(10)).ok());
+  EXPECT_GE(again.GetMemoryInfo()->instance_count(), acknowledged.load());
+}
+
+TEST(ServerProcessTest, CliScriptsAgainstTheServer) {
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data");
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " ";
+  const std::string at = " --server " + server.address();
+  const std::string samples = testing::SampleDataDir();
+  std::string out;
+  EXPECT_EQ(RunCommand(cli + "info" + at + " --timeout 10", out), 0) << out;
+  EXPECT_NE(out.find("instance_count\t0"), std::string::npos) << out;
+
+  EXPECT_EQ(RunCommand(cli + "import --json" + at + " " + samples, out), 0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out)["imported"], 10);
+
+  EXPECT_EQ(RunCommand(cli + "teach" + at + " --robot r2 --label mug " +
+                           samples + "/cup/cup_0.pcd",
+                       out),
+            0);
+  EXPECT_EQ(RunCommand(cli + "categories --json" + at, out), 0);
+  const nlohmann::json categories = nlohmann::json::parse(out)["categories"];
+  ASSERT_EQ(categories.size(), 6u);
+  EXPECT_EQ(categories[0]["name"], "cocacola");
+  EXPECT_EQ(categories[0]["instance_count"], 2);
+
+  EXPECT_EQ(RunCommand(cli + "recognize --json" + at + " " + samples +
+                           "/fork/fork_1.pcd",
+                       out),
+            0);
+  const nlohmann::json result = nlohmann::json::parse(out)["results"][0];
+  EXPECT_EQ(result["label"], "fork");
+  EXPECT_EQ(
+      RunCommand(cli + "correct" + at + " --label spork --recognition-id " +
+                     result["recognition_id"].get<std::string>(),
+                 out),
+      0);
+  EXPECT_EQ(RunCommand(cli + "instances --json --category spork" + at, out), 0);
+  EXPECT_EQ(nlohmann::json::parse(out)["instances"][0]["event"], "correct");
+
+  EXPECT_EQ(RunCommand(cli + "delete" + at + " 99999 2>&1", out), 1);
+  EXPECT_NE(out.find("NOT_FOUND"), std::string::npos) << out;
+  EXPECT_EQ(RunCommand(cli + "forget" + at + " spork", out), 0);
+  EXPECT_EQ(out, "1\n");
+  EXPECT_EQ(RunCommand(cli + "recognize" + at + " /nonexistent.pcd 2>&1", out),
+            1);
+  EXPECT_NE(out.find("NOT_FOUND"), std::string::npos) << out;
+  EXPECT_EQ(RunCommand(cli + "teach" + at + " 2>&1", out), 2);  // usage
+}
+
+TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
+  std::string out;
+  EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                           " info --server 127.0.0.1:1 --timeout 1 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("DEADLINE_EXCEEDED"), std::string::npos) << out;
+}
+
+TEST(ServerProcessTest, UnusableStartIsANonZeroExit) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() + "/data");
+  std::ofstream(dir.path() + "/data/objmem.db") << std::string(8192, 'x');
+  ServerProcess corrupt(dir.path() + "/data");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(corrupt.Stop(0, std::chrono::seconds(10)), 1);
+  std::string out;
+  EXPECT_EQ(
+      RunCommand(std::string(OBJMEM_SERVER_BINARY) + " --bins 0 2>&1", out), 2);
+  EXPECT_NE(out.find("good.bins"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace objmem

@@ -1,0 +1,89 @@
+#include "tests/server/server_test_support.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "tests/test_data.h"
+
+namespace objmem::testing {
+
+TempDir::TempDir() {
+  std::random_device random;
+  path_ = (std::filesystem::temp_directory_path() /
+           ("objmem_test_" + std::to_string(getpid()) + "_" +
+            std::to_string(random())))
+              .string();
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+PointCloud SampleCloud(const std::string& category, int index) {
+  return LoadView(SampleDataDir() + "/" + category + "/" + category + "_" +
+                  std::to_string(index) + ".pcd");
+}
+
+ServerProcess::ServerProcess(const std::string& data_dir,
+                             std::vector<std::string> flags) {
+  port_file_ = data_dir + ".port";
+  log_path_ = data_dir + ".log";
+  std::filesystem::remove(port_file_);
+  std::vector<std::string> args = {
+      OBJMEM_SERVER_BINARY, "--listen", "127.0.0.1:0", "--data-dir", data_dir,
+      "--port-file",        port_file_};
+  args.insert(args.end(), flags.begin(), flags.end());
+  pid_ = fork();
+  if (pid_ == 0) {
+    const int log =
+        open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    dup2(log, STDOUT_FILENO);
+    dup2(log, STDERR_FILENO);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+}
+
+ServerProcess::~ServerProcess() {
+  if (pid_ > 0) Stop(SIGKILL, std::chrono::seconds(10));
+}
+
+bool ServerProcess::WaitForPort(std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    std::ifstream in(port_file_);
+    if (in >> port_ && port_ > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+int ServerProcess::Stop(int signal, std::chrono::milliseconds timeout) {
+  if (pid_ <= 0) return -1;
+  kill(pid_, signal);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (waitpid(pid_, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > until) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+}  // namespace objmem::testing

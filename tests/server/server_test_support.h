@@ -1,0 +1,52 @@
+#ifndef OBJMEM_TESTS_SERVER_SERVER_TEST_SUPPORT_H_
+#define OBJMEM_TESTS_SERVER_SERVER_TEST_SUPPORT_H_
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "client/memory_client.h"
+#include "recognition/point_cloud.h"
+#include "server/objmem_server.h"
+
+namespace objmem::testing {
+
+// A fresh temporary directory, removed at destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// A committed sample view (tests/data/CATEGORY/CATEGORY_I.pcd).
+PointCloud SampleCloud(const std::string& category, int index);
+
+// An objmem-server process (the real binary) on 127.0.0.1 with an OS-chosen
+// port. The destructor kills it if it is still running.
+class ServerProcess {
+ public:
+  ServerProcess(const std::string& data_dir,
+                std::vector<std::string> flags = {});
+  ~ServerProcess();
+  // Waits for the port file; the address is then known.
+  bool WaitForPort(std::chrono::milliseconds timeout);
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  // Sends `signal` and waits for the exit; returns the exit code, or 128 + n
+  // for death by signal n.
+  int Stop(int signal, std::chrono::milliseconds timeout);
+  const std::string& log_path() const { return log_path_; }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string port_file_;
+  std::string log_path_;
+};
+
+}  // namespace objmem::testing
+
+#endif  // OBJMEM_TESTS_SERVER_SERVER_TEST_SUPPORT_H_
