@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job on a fresh Debian 12 machine, as root: install, build, run.
+# The main job on a fresh Debian 12 machine, as root: install, build, and run
+# objmem-server on its embedded default (SQLite in ./data, 127.0.0.1:50051).
+# Extra arguments go to the server (objmem-server --help lists them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 bash deploy/build.sh
-exec ./build/client/objmem describe --json --color-space hsv tests/data/cup/cup_0.pcd
+exec ./build/server/objmem-server --listen 127.0.0.1:50051 --data-dir ./data "$@"

@@ -17,6 +17,7 @@ endfunction()
 
 add_subdirectory(recognition)
 add_subdirectory(server)
+add_subdirectory(python)
 if(OBJMEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()

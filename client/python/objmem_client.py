@@ -1,0 +1,51 @@
+"""A small Python client of objmem-server, over the stubs generated from
+proto/objmem/v1/perceptual_memory.proto (python3-grpcio, grpc_python_plugin).
+
+    client = MemoryClient("127.0.0.1:50051", robot_id="arm-1")
+    client.teach("cup", xyz, rgb)        # xyz: flat list of floats, rgb: bytes
+    answer = client.recognize(xyz, rgb, top_k=3)
+
+Failed calls raise grpc.RpcError with the server's status code and message.
+"""
+
+import grpc
+
+from objmem.v1 import perceptual_memory_pb2 as pb
+from objmem.v1 import perceptual_memory_pb2_grpc as pb_grpc
+
+
+class MemoryClient:
+    def __init__(self, address, robot_id, timeout=30.0):
+        self._channel = grpc.insecure_channel(address)
+        self._stub = pb_grpc.PerceptualMemoryStub(self._channel)
+        self._metadata = (("x-robot-id", robot_id),)
+        self._timeout = timeout
+
+    def close(self):
+        self._channel.close()
+
+    def _call(self, method, request):
+        return method(request, metadata=self._metadata, timeout=self._timeout)
+
+    @staticmethod
+    def cloud(xyz, rgb=b""):
+        return pb.PointCloud(xyz=xyz, rgb=bytes(rgb))
+
+    def teach(self, label, xyz, rgb=b""):
+        request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(xyz, rgb))
+        return self._call(self._stub.Teach, request).instance_id
+
+    def recognize(self, xyz, rgb=b"", top_k=1):
+        request = pb.RecognizeRequest(cloud=self.cloud(xyz, rgb), top_k=top_k)
+        return self._call(self._stub.Recognize, request)
+
+    def correct(self, label, recognition_id):
+        request = pb.CorrectRequest(label=label.encode("utf-8"), recognition_id=recognition_id)
+        return self._call(self._stub.Correct, request).instance_id
+
+    def categories(self):
+        response = self._call(self._stub.ListCategories, pb.ListCategoriesRequest())
+        return {c.name: c.instance_count for c in response.categories}
+
+    def info(self):
+        return self._call(self._stub.GetMemoryInfo, pb.GetMemoryInfoRequest())

@@ -1,0 +1,85 @@
+"""Runs the Python client against a live objmem-server (started here on an
+OS-chosen port with a temporary data directory)."""
+
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import grpc
+
+from objmem_client import MemoryClient
+
+SERVER = os.environ["OBJMEM_SERVER_BINARY"]
+
+
+def synthetic_view(seed, n=400):
+    """A box-shaped view with its own size and a colour."""
+    rng = random.Random(seed)
+    sx, sy, sz = 0.05 + 0.02 * seed, 0.03 + 0.01 * seed, 0.02
+    xyz = []
+    for _ in range(n):
+        xyz += [rng.uniform(-sx, sx), rng.uniform(-sy, sy), rng.uniform(-sz, sz)]
+    rgb = bytes([(40 * seed) % 256, 80, 200] * n)
+    return xyz, rgb
+
+
+class PythonClientTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        port_file = os.path.join(cls.dir.name, "port")
+        cls.server = subprocess.Popen(
+            [SERVER, "--listen", "127.0.0.1:0", "--data-dir",
+             os.path.join(cls.dir.name, "data"), "--port-file", port_file,
+             "--color-space", "hsv", "--color-weight", "0.5"],
+            stderr=subprocess.DEVNULL)
+        for _ in range(500):
+            if os.path.exists(port_file) and open(port_file).read().strip():
+                break
+            time.sleep(0.01)
+        address = "127.0.0.1:" + open(port_file).read().strip()
+        cls.client = MemoryClient(address, robot_id="python-test")
+        for _ in range(500):
+            try:
+                cls.client.info()
+                break
+            except grpc.RpcError:
+                time.sleep(0.01)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.server.terminate()
+        cls.server.wait(timeout=20)
+        cls.dir.cleanup()
+
+    def test_teach_recognize_correct(self):
+        ids = [self.client.teach("box%d" % s, *synthetic_view(s)) for s in range(3)]
+        self.assertEqual(len(set(ids)), 3)
+        answer = self.client.recognize(*synthetic_view(1), top_k=2)
+        self.assertTrue(answer.known)
+        self.assertEqual(answer.label, "box1")
+        self.assertEqual(answer.distance, 0.0)
+        self.assertEqual(len(answer.neighbours), 2)
+        corrected = self.client.correct("crate", answer.recognition_id)
+        self.assertGreater(corrected, max(ids))
+        categories = self.client.categories()
+        self.assertEqual(categories["crate"], 1)
+        self.assertEqual(self.client.info().config.color_space, "hsv")
+
+    def test_errors_carry_status_and_message(self):
+        with self.assertRaises(grpc.RpcError) as raised:
+            self.client.teach("", *synthetic_view(4))
+        self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("label is empty", raised.exception.details())
+        with self.assertRaises(grpc.RpcError) as raised:
+            self.client.correct("x", "no-such-id")
+        self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
