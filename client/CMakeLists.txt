@@ -8,8 +8,9 @@ target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
 # The objmem CLI.
 add_executable(objmem
   describe_command.cc
+  load_command.cc
   memory_commands.cc
   objmem_main.cc
 )
 target_link_libraries(objmem PRIVATE objmem_client objmem_recognition CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json absl::strings)

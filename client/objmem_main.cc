@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "client/describe_command.h"
+#include "client/load_command.h"
 #include "client/memory_commands.h"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   objmem::cli::AddDescribeCommand(app, run);
   objmem::cli::AddMemoryCommands(app, run);
+  objmem::cli::AddLoadCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -153,6 +153,46 @@ TEST(ServerProcessTest, CliScriptsAgainstTheServer) {
   EXPECT_EQ(RunCommand(cli + "teach" + at + " 2>&1", out), 2);  // usage
 }
 
+TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data");
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " ";
+  const std::string at = " --server " + server.address();
+  std::string out;
+  ASSERT_EQ(RunCommand(cli + "info" + at, out), 0);
+  ASSERT_EQ(
+      RunCommand(cli + "import" + at + " " + testing::SampleDataDir(), out), 0);
+  ASSERT_EQ(RunCommand(
+                cli +
+                    "load --json --robots 4 --requests 60 --duration 30"
+                    " --mix recognize=3,teach=1,correct=1,health=1 --dataset " +
+                    testing::SampleDataDir() + at + " 2>/dev/null",
+                out),
+            0)
+      << out;
+  const nlohmann::json result = nlohmann::json::parse(out);
+  EXPECT_EQ(result["requests"], 60);
+  EXPECT_TRUE(result["errors"].empty()) << out;
+  for (const char* kind : {"recognize", "teach", "correct", "health"}) {
+    EXPECT_GT(result["by_kind"].value(kind, 0), 0) << kind << ": " << out;
+  }
+  EXPECT_GT(result["throughput"].get<double>(), 0);
+  EXPECT_LE(result["p50_ms"].get<double>(), result["p99_ms"].get<double>());
+  // A time-bounded open-loop run stops by itself near its duration.
+  ASSERT_EQ(
+      RunCommand(
+          cli + "load --json --robots 2 --rate 40 --duration 1 --mix health=1" +
+              at + " 2>/dev/null",
+          out),
+      0);
+  const nlohmann::json timed = nlohmann::json::parse(out);
+  EXPECT_LT(timed["seconds"].get<double>(), 3.0);
+  EXPECT_NEAR(timed["requests"].get<double>(), 40, 8);
+  EXPECT_EQ(RunCommand(cli + "load --mix dance=1" + at + " 2>&1", out), 2);
+  EXPECT_NE(out.find("dance"), std::string::npos) << out;
+}
+
 TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
   std::string out;
   EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +

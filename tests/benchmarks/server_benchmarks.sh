@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The server figures of BENCHMARKS.md in one run, on loopback only:
+#  1. Recognize against a 1,000-instance memory, 8 robots at 500 requests/s;
+#  2. durable Teach throughput, 8 robots closed-loop;
+#  3. start-up time with 10,000 stored instances (until `objmem info` answers).
+# Usage: tests/benchmarks/server_benchmarks.sh [DATASET] (default
+# ../shared/datasets/restaurant). Needs a Release build in ./build.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+dataset=$(realpath "${1:-../shared/datasets/restaurant}")
+objmem=./build/client/objmem
+server=./build/server/objmem-server
+work=$(mktemp -d)
+trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
+
+start_server() {  # DATA_DIR -> prints the address once listening
+  rm -f "$work/port"
+  "$server" --listen 127.0.0.1:0 --data-dir "$1" --port-file "$work/port" \
+    >>"$work/server.log" 2>&1 &
+  until [ -s "$work/port" ]; do sleep 0.01; done
+  echo "127.0.0.1:$(cat "$work/port")"
+}
+
+# A 1,000-view subset: the first 50 views of each of the 20 categories.
+mkdir -p "$work/ds1000"
+for category in "$dataset"/*/; do
+  name=$(basename "$category")
+  mkdir -p "$work/ds1000/$name"
+  for i in $(seq 0 49); do ln -s "$category/${name}_$i.pcd" "$work/ds1000/$name/"; done
+done
+
+address=$(start_server "$work/memory1000")
+"$objmem" info --server "$address" >/dev/null
+"$objmem" import --server "$address" "$work/ds1000" 2>/dev/null
+echo "== Recognize, 1,000 instances, 8 robots, 500 requests/s, 20 s"
+"$objmem" load --server "$address" --robots 8 --rate 500 --duration 20 \
+  --mix recognize=1 --dataset "$dataset" --json 2>/dev/null
+pkill -TERM -f "data-dir $work/memory1000"; sleep 1
+
+address=$(start_server "$work/teach")
+"$objmem" info --server "$address" >/dev/null
+echo "== Durable Teach, 8 robots, closed loop, 20 s"
+"$objmem" load --server "$address" --robots 8 --duration 20 --mix teach=1 \
+  --dataset "$dataset" --json 2>/dev/null
+pkill -TERM -f "data-dir $work/teach"; sleep 1
+
+address=$(start_server "$work/memory10000")
+"$objmem" info --server "$address" >/dev/null
+"$objmem" load --server "$address" --robots 8 --duration 120 --requests 10000 \
+  --mix teach=1 --dataset "$dataset" --json >/dev/null 2>&1
+pkill -TERM -f "data-dir $work/memory10000"; sleep 1
+echo "== Start-up with 10,000 stored instances (3 runs)"
+for run in 1 2 3; do
+  begin=$(date +%s.%N)
+  "$server" --listen 127.0.0.1:50999 --data-dir "$work/memory10000" >>"$work/server.log" 2>&1 &
+  "$objmem" info --server 127.0.0.1:50999 --timeout 30 >/dev/null
+  end=$(date +%s.%N)
+  echo "ready after $(echo "$end - $begin" | bc) s"
+  pkill -TERM -f "data-dir $work/memory10000"; sleep 1
+done
