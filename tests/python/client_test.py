@@ -71,6 +71,16 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(categories["crate"], 1)
         self.assertEqual(self.client.info().config.color_space, "hsv")
 
+    def test_server_reflection_lists_the_service(self):
+        # ServerReflectionRequest{list_services: "*"} (field 7), sent raw:
+        # standard tools (grpcurl, grpc_cli) discover the API this way.
+        call = self.client._channel.stream_stream(
+            "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo")
+        responses = list(call(iter([b"\x3a\x01*"]), timeout=10))
+        self.assertEqual(len(responses), 1)
+        self.assertIn(b"objmem.v1.PerceptualMemory", responses[0])
+        self.assertIn(b"grpc.health.v1.Health", responses[0])
+
     def test_errors_carry_status_and_message(self):
         with self.assertRaises(grpc.RpcError) as raised:
             self.client.teach("", *synthetic_view(4))

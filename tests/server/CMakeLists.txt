@@ -16,3 +16,6 @@ target_compile_definitions(server_process_test PRIVATE
   OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
 add_dependencies(server_process_test objmem objmem-server)
 add_dependencies(objmem_server_test objmem-server)
+
+objmem_test(recognition_cache_test recognition_cache_test.cc)
+target_link_libraries(recognition_cache_test PRIVATE objmem_server)

@@ -193,6 +193,23 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   EXPECT_NE(out.find("dance"), std::string::npos) << out;
 }
 
+TEST(ServerProcessTest, ConfigFileSetsFlags) {
+  TempDir dir;
+  const std::string config = dir.path() + "/objmem.toml";
+  std::ofstream(config)
+      << "color-space = \"yuv\"\ncolor-weight = 0.25\nbins = 10\n";
+  ServerProcess server(dir.path() + "/data", {"--config", config});
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient client(server.address(), "config");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->config().color_space(), "yuv");
+  EXPECT_FLOAT_EQ(info->config().color_weight(), 0.25f);
+  EXPECT_EQ(info->config().bins(), 10);
+  EXPECT_EQ(info->descriptor_size(), 300);
+}
+
 TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
   std::string out;
   EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
