@@ -10,6 +10,7 @@ add_library(objmem_recognition
   object_view.cc
   pcl_baseline_descriptors.cc
   perceptual_memory.cc
+  quantized_l1_index.cc
   recognition_options.cc
   shape_descriptor.cc
   weighted_distance.cc

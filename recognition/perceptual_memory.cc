@@ -6,6 +6,7 @@
 #include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
+#include "recognition/color_constancy.h"
 #include "recognition/weighted_distance.h"
 
 namespace objmem {
@@ -83,7 +84,13 @@ absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
 
 PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
     : options_(options),
-      dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))) {}
+      dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))) {
+  if (options.shape.kind == ShapeDescriptorKind::kGood &&
+      (options.distance == DistanceFunction::kManhattan ||
+       options.distance == DistanceFunction::kGower)) {
+    l1_index_ = std::make_unique<QuantizedL1Index>(dimension_);
+  }
+}
 
 absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
   if (view.shape.size() != dimension_) {
@@ -169,6 +176,7 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   category_of_row_.push_back(it->second);
   shapes_.insert(shapes_.end(), instance.view.shape.begin(),
                  instance.view.shape.end());
+  if (l1_index_) l1_index_->Append(instance.view.shape);
   colors_.push_back(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
   next_id_ = std::max(next_id_, instance.id + 1);
@@ -176,6 +184,7 @@ void PerceptualMemory::AppendLocked(Instance instance) {
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
   const size_t last = id_of_row_.size() - 1;
+  if (l1_index_) l1_index_->RemoveRow(row);
   --category_counts_[category_of_row_[row]];
   row_of_id_.erase(id_of_row_[row]);
   if (row != last) {
@@ -235,10 +244,11 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
   };
   std::vector<Candidate> best;  // sorted, nearest first
   best.reserve(top_k + 1);
+  thread_local std::vector<uint32_t> rows;
   std::shared_lock lock(mutex_);
-  const size_t rows = id_of_row_.size();
+  CandidateRowsLocked(view, top_k, rows);
   const std::span<const float> query(view.shape);
-  for (size_t row = 0; row < rows; ++row) {
+  for (const uint32_t row : rows) {
     const float d = WeightedDistance(
         query, view.color,
         std::span<const float>(shapes_.data() + row * dimension_, dimension_),
@@ -267,6 +277,49 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
     if (result.known) result.label = result.neighbours.front().label;
   }
   return result;
+}
+
+void PerceptualMemory::CandidateRowsLocked(const ObjectView& view, int top_k,
+                                           std::vector<uint32_t>& rows) const {
+  const size_t count = id_of_row_.size();
+  rows.clear();
+  if (!l1_index_ || count <= static_cast<size_t>(top_k)) {
+    for (size_t r = 0; r < count; ++r) rows.push_back(static_cast<uint32_t>(r));
+    return;
+  }
+  // Bounds on every row's D = (1 − w)·s·L1 + w·d_colour (s = 1, or 1/d for
+  // Gower): the index bounds L1, the colour term is exact. The margins cover
+  // float rounding in the sums, generously.
+  thread_local std::vector<float> approximate, slack, lower;
+  l1_index_->Scan(l1_index_->Quantize(view.shape), approximate, slack);
+  const float w = options_.color_weight;
+  const float scale =
+      (1 - w) * (options_.distance == DistanceFunction::kGower
+                     ? 1.0f / static_cast<float>(dimension_)
+                     : 1.0f);
+  lower.resize(count);
+  std::vector<float> upper_best;  // the top_k smallest upper bounds, sorted
+  upper_best.reserve(top_k + 1);
+  for (size_t r = 0; r < count; ++r) {
+    const float color =
+        w > 0 ? w * ColorDissimilarity(view.color, colors_[r],
+                                       options_.color_space, options_.distance)
+              : 0.0f;
+    const float center = scale * approximate[r] + color;
+    const float margin = scale * slack[r] * 1.001f + 1e-5f * (1 + center);
+    lower[r] = center - margin;
+    const float upper = center + margin;
+    if (upper_best.size() < static_cast<size_t>(top_k) ||
+        upper < upper_best.back()) {
+      upper_best.insert(
+          std::upper_bound(upper_best.begin(), upper_best.end(), upper), upper);
+      if (upper_best.size() > static_cast<size_t>(top_k)) upper_best.pop_back();
+    }
+  }
+  const float threshold = upper_best.back();
+  for (size_t r = 0; r < count; ++r) {
+    if (lower[r] <= threshold) rows.push_back(static_cast<uint32_t>(r));
+  }
 }
 
 absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {

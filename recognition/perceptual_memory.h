@@ -11,6 +11,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "recognition/object_view.h"
+#include "recognition/quantized_l1_index.h"
 #include "recognition/recognition_options.h"
 #include "recognition/writer_preferring_mutex.h"
 
@@ -109,7 +110,8 @@ class PerceptualMemory {
   // NotFound if the category has no instance.
   absl::StatusOr<size_t> ForgetCategory(std::string_view label);
 
-  // The nearest instances to `view`. InvalidArgument for top_k outside
+  // The nearest instances to `view`, exactly (ties: the earlier-stored
+  // row first). InvalidArgument for top_k outside
   // [1, kMaxNeighbours] or a view of the wrong size; an empty memory answers
   // unknown with no neighbours.
   absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
@@ -132,6 +134,10 @@ class PerceptualMemory {
   // Appends a row; the caller holds the writer lock and validated the input.
   void AppendLocked(Instance instance);
   void RemoveRowLocked(size_t row);
+  // The rows to measure exactly: all of them, or those the L1 index cannot
+  // rule out of the top_k.
+  void CandidateRowsLocked(const ObjectView& view, int top_k,
+                           std::vector<uint32_t>& rows) const;
 
   const RecognitionOptions options_;
   const size_t dimension_;
@@ -145,6 +151,10 @@ class PerceptualMemory {
   std::vector<InstanceId> id_of_row_;
   std::vector<Provenance> provenance_of_row_;
   std::unordered_map<InstanceId, size_t> row_of_id_;
+  // For GOOD under Manhattan or Gower: the byte-per-value copy that bounds
+  // every distance, so a recognition reads a quarter of the data and
+  // measures exactly only the rows that can win.
+  std::unique_ptr<QuantizedL1Index> l1_index_;
   // Category names ever used, their index and current instance counts.
   std::vector<std::string> category_names_;
   std::vector<size_t> category_counts_;
