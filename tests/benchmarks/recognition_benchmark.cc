@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -148,6 +149,44 @@ BENCHMARK(BM_Recognize)
     ->Arg(10000)
     ->Arg(100000)
     ->Unit(benchmark::kMillisecond);
+
+// The yardstick: a plain 1-NN float scan (vectorized Manhattan over
+// contiguous rows) of the same kind of memory, without the byte index.
+void BM_PlainFloatScan(benchmark::State& state) {
+  const size_t size = static_cast<size_t>(state.range(0));
+  std::vector<std::vector<float>> descriptors;
+  for (const PointCloud& cloud : Views()) {
+    descriptors.push_back(
+        ComputeGoodDescriptor(cloud, GoodOptions{})->histogram);
+  }
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  std::vector<float> rows;
+  rows.reserve(size * 675);
+  for (size_t i = 0; i < size; ++i) {
+    for (float v : descriptors[i % descriptors.size()]) {
+      rows.push_back(std::max(0.0f, v + noise(rng)));
+    }
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const std::vector<float>& query = descriptors[i++ % descriptors.size()];
+    float best = std::numeric_limits<float>::infinity();
+    size_t best_row = 0;
+    for (size_t r = 0; r < size; ++r) {
+      const float d =
+          Distance(DistanceFunction::kManhattan, query,
+                   std::span<const float>(rows.data() + r * 675, 675));
+      if (d < best) best = d, best_row = r;
+    }
+    benchmark::DoNotOptimize(best_row);
+  }
+  state.counters["GB/s"] =
+      benchmark::Counter(static_cast<double>(size) * 675 * sizeof(float) *
+                             state.iterations() / 1e9,
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlainFloatScan)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace objmem
