@@ -293,10 +293,9 @@ void PerceptualMemory::CandidateRowsLocked(const ObjectView& view, int top_k,
   thread_local std::vector<float> approximate, slack, lower;
   l1_index_->Scan(l1_index_->Quantize(view.shape), approximate, slack);
   const float w = options_.color_weight;
-  const float scale =
-      (1 - w) * (options_.distance == DistanceFunction::kGower
-                     ? 1.0f / static_cast<float>(dimension_)
-                     : 1.0f);
+  const float scale = (1 - w) * (options_.distance == DistanceFunction::kGower
+                                     ? 1.0f / static_cast<float>(dimension_)
+                                     : 1.0f);
   lower.resize(count);
   std::vector<float> upper_best;  // the top_k smallest upper bounds, sorted
   upper_best.reserve(top_k + 1);

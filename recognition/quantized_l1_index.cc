@@ -15,7 +15,8 @@ OBJMEM_CPU_DISPATCH uint32_t SumOfAbsoluteDifferences(const uint8_t* a,
                                                       size_t n) {
   uint32_t sum = 0;
   for (size_t i = 0; i < n; ++i) {
-    sum += static_cast<uint32_t>(std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i])));
+    sum += static_cast<uint32_t>(
+        std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i])));
   }
   return sum;
 }
@@ -25,9 +26,9 @@ OBJMEM_CPU_DISPATCH void ScanRows(const uint8_t* query, const uint8_t* codes,
                                   const float* errors, float* approximate,
                                   float* slack) {
   for (size_t r = 0; r < rows; ++r) {
-    approximate[r] = QuantizedL1Index::kStep *
-                     static_cast<float>(SumOfAbsoluteDifferences(
-                         query, codes + r * stride, stride));
+    approximate[r] =
+        QuantizedL1Index::kStep * static_cast<float>(SumOfAbsoluteDifferences(
+                                      query, codes + r * stride, stride));
     slack[r] = query_error + errors[r];
   }
 }

@@ -16,6 +16,7 @@ function(objmem_test name)
 endfunction()
 
 add_subdirectory(recognition)
+add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(python)
 if(OBJMEM_BUILD_BENCHMARKS)

@@ -46,7 +46,8 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
     index.Scan(index.Quantize(query), approximate, slack);
     ASSERT_EQ(approximate.size(), rows.size());
     for (size_t r = 0; r < rows.size(); ++r) {
-      const float exact = Distance(DistanceFunction::kManhattan, query, rows[r]);
+      const float exact =
+          Distance(DistanceFunction::kManhattan, query, rows[r]);
       EXPECT_LE(std::fabs(exact - approximate[r]), slack[r] * 1.001f + 1e-5f)
           << "row " << r;
     }
@@ -68,14 +69,16 @@ TEST(QuantizedL1IndexTest, RecognitionStaysExact) {
       options.distance = distance;
       options.color_space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
       options.color_weight = w;
-      std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(options);
+      std::unique_ptr<PerceptualMemory> memory =
+          *PerceptualMemory::Create(options);
       std::mt19937 rng(11);
       std::uniform_real_distribution<float> unit(0.0f, 1.0f);
       std::vector<Instance> stored;
       for (int i = 0; i < 600; ++i) {
         ObjectView view{GoodLikeHistogram(rng),
                         {360 * unit(rng), unit(rng), 255 * unit(rng)}};
-        const InstanceId id = *memory->Teach(absl::StrCat("c", i % 7), view, {});
+        const InstanceId id =
+            *memory->Teach(absl::StrCat("c", i % 7), view, {});
         stored.push_back({id, "", view, {}});
       }
       for (int i = 0; i < 600; i += 5) {
@@ -84,16 +87,17 @@ TEST(QuantizedL1IndexTest, RecognitionStaysExact) {
       for (int q = 0; q < 25; ++q) {
         // Some queries are stored views (distance 0), most are new.
         const ObjectView query =
-            q % 5 == 0 ? stored[q * 7 + 1].view
-                       : ObjectView{GoodLikeHistogram(rng),
-                                    {360 * unit(rng), unit(rng), 255 * unit(rng)}};
+            q % 5 == 0
+                ? stored[q * 7 + 1].view
+                : ObjectView{GoodLikeHistogram(rng),
+                             {360 * unit(rng), unit(rng), 255 * unit(rng)}};
         std::vector<std::pair<float, InstanceId>> expected;
         for (int i = 0; i < 600; ++i) {
           if (i % 5 == 0) continue;
-          expected.emplace_back(WeightedDistance(query.shape, query.color,
-                                                 stored[i].view.shape,
-                                                 stored[i].view.color, options),
-                                stored[i].id);
+          expected.emplace_back(
+              WeightedDistance(query.shape, query.color, stored[i].view.shape,
+                               stored[i].view.color, options),
+              stored[i].id);
         }
         std::sort(expected.begin(), expected.end());
         absl::StatusOr<RecognitionResult> result = memory->Recognize(query, 10);
