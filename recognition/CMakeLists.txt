@@ -10,9 +10,11 @@ add_library(objmem_recognition
   object_view.cc
   pcl_baseline_descriptors.cc
   perceptual_memory.cc
+  perceptual_memory_agent.cc
   quantized_l1_index.cc
   recognition_options.cc
   shape_descriptor.cc
+  simulated_teacher.cc
   weighted_distance.cc
 )
 # Reductions vectorize only when the compiler may reassociate them.
