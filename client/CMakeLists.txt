@@ -1,6 +1,6 @@
 
 # The C++ client library: typed calls over the objmem.v1 stubs.
-add_library(objmem_client memory_client.cc)
+add_library(objmem_client memory_client.cc memory_server_agent.cc)
 target_include_directories(objmem_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
   absl::status absl::statusor gRPC::grpc++)
@@ -8,6 +8,7 @@ target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
 # The objmem CLI.
 add_executable(objmem
   describe_command.cc
+  evaluate_command.cc
   load_command.cc
   memory_commands.cc
   objmem_main.cc

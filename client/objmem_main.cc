@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "client/describe_command.h"
+#include "client/evaluate_command.h"
 #include "client/load_command.h"
 #include "client/memory_commands.h"
 
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   objmem::cli::AddDescribeCommand(app, run);
   objmem::cli::AddMemoryCommands(app, run);
   objmem::cli::AddLoadCommand(app, run);
+  objmem::cli::AddEvaluateCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -210,6 +210,38 @@ TEST(ServerProcessTest, ConfigFileSetsFlags) {
   EXPECT_EQ(info->descriptor_size(), 300);
 }
 
+// The simulated teacher gives the same experiments in-process and against
+// the real service.
+TEST(ServerProcessTest, OpenEndedEvaluationIsTheSameOverGrpc) {
+  OBJMEM_REQUIRE_DATASET(root);
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data",
+                       {"--color-space", "hsv", "--color-weight", "0.9"});
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  const std::string evaluate =
+      std::string(OBJMEM_CLI_BINARY) +
+      " evaluate open-ended --json --runs 2 --seed 5"
+      " --color-space hsv --color-weight 0.9 --dataset " +
+      *root;
+  std::string local, remote;
+  ASSERT_EQ(RunCommand(evaluate + " 2>/dev/null", local), 0) << local;
+  std::string out;
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) + " info --server " +
+                           server.address(),
+                       out),
+            0);
+  ASSERT_EQ(
+      RunCommand(evaluate + " --server " + server.address() + " 2>/dev/null",
+                 remote),
+      0)
+      << remote;
+  const nlohmann::json a = nlohmann::json::parse(local);
+  const nlohmann::json b = nlohmann::json::parse(remote);
+  ASSERT_EQ(a["experiments"].size(), 2u);
+  EXPECT_EQ(a["experiments"], b["experiments"]);
+  EXPECT_GT(a["qci"]["mean"].get<double>(), 20);
+}
+
 TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
   std::string out;
   EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +

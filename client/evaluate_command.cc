@@ -1,0 +1,421 @@
+#include "client/evaluate_command.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "client/memory_client.h"
+#include "client/memory_server_agent.h"
+#include "recognition/cloud_io.h"
+#include "recognition/cloud_validation.h"
+#include "recognition/perceptual_memory_agent.h"
+#include "recognition/simulated_teacher.h"
+
+namespace objmem::cli {
+namespace {
+
+using nlohmann::json;
+
+struct OpenEndedArguments {
+  std::string dataset;
+  std::string server;
+  std::string robot = "simulated-teacher";
+  std::string descriptor = "good";
+  int bins = 15;
+  std::string sign_mode = "reference";
+  std::string distance = "manhattan";
+  std::string color_spaces = "hsv";
+  std::string color_weights = "0.9";
+  float threshold = 0.8f;
+  int runs = 10;
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+// "0:1:0.1" (inclusive), "0.2,0.5" or "0.9".
+absl::StatusOr<std::vector<float>> ParseValues(const std::string& text,
+                                               const std::string& flag) {
+  std::vector<float> values;
+  const std::vector<std::string> range = absl::StrSplit(text, ':');
+  if (range.size() == 3) {
+    double start, stop, step;
+    if (!absl::SimpleAtod(range[0], &start) ||
+        !absl::SimpleAtod(range[1], &stop) ||
+        !absl::SimpleAtod(range[2], &step) || step <= 0) {
+      return absl::InvalidArgumentError(
+          flag + " range must be START:STOP:STEP, STEP > 0");
+    }
+    for (int i = 0; start + i * step <= stop + 1e-9; ++i) {
+      values.push_back(
+          static_cast<float>(std::round((start + i * step) * 1e6) / 1e6));
+    }
+    return values;
+  }
+  for (absl::string_view part : absl::StrSplit(text, ',', absl::SkipEmpty())) {
+    float value;
+    if (!absl::SimpleAtof(part, &value)) {
+      return absl::InvalidArgumentError(flag + " value '" + std::string(part) +
+                                        "' is not a number");
+    }
+    values.push_back(value);
+  }
+  if (values.empty()) return absl::InvalidArgumentError(flag + " is empty");
+  return values;
+}
+
+struct Dataset {
+  TeachingDataset teaching;
+  std::vector<PointCloud> clouds;
+};
+
+absl::StatusOr<Dataset> LoadDataset(const std::string& dir) {
+  namespace fs = std::filesystem;
+  Dataset dataset;
+  std::error_code error;
+  std::vector<fs::path> categories;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, error)) {
+    if (e.is_directory()) categories.push_back(e.path());
+  }
+  if (error) return absl::NotFoundError(dir + ": " + error.message());
+  std::sort(categories.begin(), categories.end());
+  for (const fs::path& category : categories) {
+    std::vector<fs::path> files;
+    for (const fs::directory_entry& e : fs::directory_iterator(category)) {
+      const std::string extension = e.path().extension().string();
+      if (e.is_regular_file() && (extension == ".pcd" || extension == ".ply")) {
+        files.push_back(e.path());
+      }
+    }
+    if (files.empty()) continue;
+    std::sort(files.begin(), files.end());
+    const int id = static_cast<int>(dataset.teaching.categories.size());
+    dataset.teaching.categories.push_back(category.filename().string());
+    for (const fs::path& file : files) {
+      absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(file.string());
+      if (!cloud.ok()) return cloud.status();
+      absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
+      if (!prepared.ok()) {
+        return absl::InvalidArgumentError(
+            file.string() + ": " + std::string(prepared.status().message()));
+      }
+      dataset.clouds.push_back(*std::move(prepared));
+      dataset.teaching.category_of_view.push_back(id);
+    }
+  }
+  if (dataset.clouds.empty()) return absl::NotFoundError(dir + ": no views");
+  return dataset;
+}
+
+struct Summary {
+  double mean = 0, std = 0;
+};
+
+// Mean and population standard deviation (as numpy's default).
+Summary Summarize(const std::vector<double>& values) {
+  Summary s;
+  for (double v : values) s.mean += v;
+  s.mean /= values.size();
+  for (double v : values) s.std += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(s.std / values.size());
+  return s;
+}
+
+json ExperimentJson(const Experiment& e) {
+  json categories = json::array();
+  for (const CategoryRecord& c : e.categories) {
+    categories.push_back({{"name", c.name},
+                          {"stored", c.stored},
+                          {"asks", c.asks},
+                          {"correct", c.correct}});
+  }
+  return {{"seed", e.seed},
+          {"nlc", e.nlc},
+          {"qci", e.qci},
+          {"aic", e.aic},
+          {"gca", e.gca},
+          {"apa", e.apa},
+          {"stop", std::string(StopReasonName(e.stop))},
+          {"categories", categories}};
+}
+
+json ResultJson(const RecognitionOptions& options,
+                const std::vector<Experiment>& experiments) {
+  json out;
+  out["color_space"] = std::string(ColorSpaceName(options.color_space));
+  out["color_weight"] = options.color_weight;
+  out["configuration"] = DescribeRecognitionOptions(options);
+  const auto metric = [&](auto get) {
+    std::vector<double> values;
+    for (const Experiment& e : experiments) values.push_back(get(e));
+    const Summary s = Summarize(values);
+    return json{{"mean", s.mean}, {"std", s.std}};
+  };
+  out["nlc"] = metric([](const Experiment& e) { return e.nlc; });
+  out["qci"] = metric([](const Experiment& e) { return e.qci; });
+  out["aic"] = metric([](const Experiment& e) { return e.aic; });
+  out["gca"] = metric([](const Experiment& e) { return e.gca; });
+  out["apa"] = metric([](const Experiment& e) { return e.apa; });
+  int lack_of_data = 0;
+  json list = json::array();
+  for (const Experiment& e : experiments) {
+    lack_of_data += e.stop == StopReason::kLackOfData;
+    list.push_back(ExperimentJson(e));
+  }
+  out["stopped_by_lack_of_data"] = lack_of_data;
+  out["experiments"] = list;
+  return out;
+}
+
+int RunOpenEnded(const OpenEndedArguments& args) {
+  const auto usage = [](const absl::Status& status) {
+    std::cerr << "objmem evaluate open-ended: " << status.message() << "\n";
+    return 2;
+  };
+  absl::StatusOr<std::vector<float>> weights =
+      ParseValues(args.color_weights, "--color-weight");
+  if (!weights.ok()) return usage(weights.status());
+  std::vector<ColorSpace> spaces;
+  for (absl::string_view name :
+       absl::StrSplit(args.color_spaces, ',', absl::SkipEmpty())) {
+    absl::StatusOr<ColorSpace> space = ParseColorSpace(std::string(name));
+    if (!space.ok()) return usage(space.status());
+    spaces.push_back(*space);
+  }
+  RecognitionOptions base;
+  absl::StatusOr<ShapeDescriptorKind> kind =
+      ParseShapeDescriptor(args.descriptor);
+  absl::StatusOr<SignMode> sign = ParseSignMode(args.sign_mode);
+  absl::StatusOr<DistanceFunction> distance =
+      ParseDistanceFunction(args.distance);
+  for (const absl::Status& s :
+       {kind.status(), sign.status(), distance.status()}) {
+    if (!s.ok()) return usage(s);
+  }
+  base.shape.kind = *kind;
+  base.shape.good.bins = args.bins;
+  base.shape.good.sign_mode = *sign;
+  base.distance = *distance;
+  std::vector<RecognitionOptions> configurations;
+  for (ColorSpace space : spaces) {
+    for (float w : *weights) {
+      RecognitionOptions options = base;
+      options.color_space = space;
+      options.color_weight = w;
+      if (absl::Status valid = ValidateRecognitionOptions(options);
+          !valid.ok()) {
+        return usage(valid);
+      }
+      configurations.push_back(options);
+    }
+  }
+  if (args.runs < 1)
+    return usage(absl::InvalidArgumentError("--runs must be >= 1"));
+  ProtocolOptions protocol;
+  protocol.threshold = args.threshold;
+
+  absl::StatusOr<Dataset> dataset = LoadDataset(args.dataset);
+  if (!dataset.ok()) {
+    std::cerr << "objmem evaluate open-ended: " << dataset.status().message()
+              << "\n";
+    return 1;
+  }
+  std::vector<std::vector<Experiment>> results(configurations.size());
+  if (!args.server.empty()) {
+    if (configurations.size() != 1) {
+      return usage(
+          absl::InvalidArgumentError("--server evaluates one configuration: "
+                                     "give one colour space and weight"));
+    }
+    client::MemoryClient client(args.server, args.robot);
+    absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
+    if (!info.ok()) {
+      std::cerr << "objmem evaluate open-ended: " << info.status() << "\n";
+      return 1;
+    }
+    absl::StatusOr<RecognitionOptions> served = ParseRecognitionOptions(
+        "descriptor=" + info->config().shape_descriptor() +
+        " bins=" + std::to_string(info->config().bins()) +
+        " sign_mode=" + info->config().sign_mode() +
+        " color_space=" + info->config().color_space() +
+        " color_weight=" + std::to_string(info->config().color_weight()) +
+        " distance=" + info->config().distance());
+    if (!served.ok() || served->color_space != configurations[0].color_space ||
+        std::fabs(served->color_weight - configurations[0].color_weight) >
+            1e-6 ||
+        served->shape.kind != configurations[0].shape.kind ||
+        served->shape.good.bins != configurations[0].shape.good.bins ||
+        served->shape.good.sign_mode !=
+            configurations[0].shape.good.sign_mode ||
+        served->distance != configurations[0].distance) {
+      std::cerr
+          << "objmem evaluate open-ended: the server's configuration differs "
+             "from the requested one; start it with the same flags\n";
+      return 1;
+    }
+    client::MemoryServerAgent agent(client, dataset->clouds);
+    for (int run = 0; run < args.runs; ++run) {
+      absl::StatusOr<Experiment> e = RunSimulatedTeacher(
+          dataset->teaching, protocol, args.seed + run, agent);
+      if (!e.ok()) {
+        std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+        return 1;
+      }
+      results[0].push_back(*std::move(e));
+    }
+  } else {
+    // Describe every view once per colour space (the shape is shared).
+    std::map<ColorSpace, std::vector<ObjectView>> views;
+    std::vector<std::vector<float>> shapes(dataset->clouds.size());
+    for (size_t v = 0; v < dataset->clouds.size(); ++v) {
+      absl::StatusOr<std::vector<float>> shape =
+          ComputeShapeDescriptor(dataset->clouds[v], base.shape);
+      if (!shape.ok()) {
+        std::cerr << "objmem evaluate open-ended: view " << v << ": "
+                  << shape.status().message() << "\n";
+        return 1;
+      }
+      shapes[v] = *std::move(shape);
+    }
+    for (const RecognitionOptions& options : configurations) {
+      std::vector<ObjectView>& list = views[options.color_space];
+      if (!list.empty()) continue;
+      for (size_t v = 0; v < dataset->clouds.size(); ++v) {
+        ObjectView view{shapes[v], {0, 0, 0}};
+        if (options.color_space != ColorSpace::kNone) {
+          absl::StatusOr<Color> color =
+              ComputeColorConstancy(dataset->clouds[v], options.color_space);
+          if (!color.ok()) {
+            std::cerr << "objmem evaluate open-ended: "
+                      << color.status().message() << "\n";
+            return 1;
+          }
+          view.color = *color;
+        }
+        list.push_back(std::move(view));
+      }
+    }
+    // Every (configuration, run) is independent: spread them over the cores.
+    const size_t jobs = configurations.size() * args.runs;
+    for (auto& r : results) r.resize(args.runs);
+    std::atomic<size_t> next{0}, done{0};
+    std::atomic<bool> failed{false};
+    std::mutex print;
+    std::vector<std::thread> workers;
+    const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned t = 0; t < threads; ++t) {
+      workers.emplace_back([&] {
+        for (size_t job; (job = next++) < jobs && !failed;) {
+          const size_t c = job / args.runs;
+          const int run = static_cast<int>(job % args.runs);
+          PerceptualMemoryAgent agent(configurations[c],
+                                      views[configurations[c].color_space]);
+          absl::StatusOr<Experiment> e = RunSimulatedTeacher(
+              dataset->teaching, protocol, args.seed + run, agent);
+          std::lock_guard lock(print);
+          if (!e.ok()) {
+            failed = true;
+            std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+            continue;
+          }
+          results[c][run] = *std::move(e);
+          std::fprintf(stderr, "\r%zu/%zu experiments", ++done, jobs);
+        }
+      });
+    }
+    for (std::thread& t : workers) t.join();
+    std::fprintf(stderr, "\n");
+    if (failed) return 1;
+  }
+
+  if (args.json) {
+    if (configurations.size() == 1) {
+      std::cout << ResultJson(configurations[0], results[0]).dump() << "\n";
+    } else {
+      json sweep = json::array();
+      for (size_t c = 0; c < configurations.size(); ++c) {
+        sweep.push_back(ResultJson(configurations[c], results[c]));
+      }
+      std::cout << json{{"sweep", sweep}}.dump() << "\n";
+    }
+    return 0;
+  }
+  // The paper's Tables 2–5: one table per colour space.
+  ColorSpace current = ColorSpace::kNone;
+  int row = 0;
+  for (size_t c = 0; c < configurations.size(); ++c) {
+    const json r = ResultJson(configurations[c], results[c]);
+    if (c == 0 || configurations[c].color_space != current) {
+      current = configurations[c].color_space;
+      row = 0;
+      std::printf(
+          "\n%s\n\n| No. | w | QCI | NLC | AIC | GCA | APA | lack of data |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+          std::string(ColorSpaceName(current)).c_str());
+    }
+    const auto cell = [&](const char* key, int digits) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof(buffer), "%.*f ± %.*f", digits,
+                    r[key]["mean"].get<double>(), digits,
+                    r[key]["std"].get<double>());
+      return std::string(buffer);
+    };
+    std::printf("| %d | %.1f | %s | %s | %s | %.2f | %.2f | %d/%d |\n", ++row,
+                configurations[c].color_weight, cell("qci", 2).c_str(),
+                cell("nlc", 2).c_str(), cell("aic", 2).c_str(),
+                r["gca"]["mean"].get<double>(), r["apa"]["mean"].get<double>(),
+                r["stopped_by_lack_of_data"].get<int>(), args.runs);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
+  CLI::App* evaluate =
+      app.add_subcommand("evaluate", "Reproduce the paper's evaluations");
+  evaluate->require_subcommand(1);
+  auto args = std::make_shared<OpenEndedArguments>();
+  CLI::App* cmd = evaluate->add_subcommand(
+      "open-ended",
+      "The simulated teacher (shared/docs/open-ended-protocol.md)");
+  cmd->add_option("--dataset", args->dataset, "one subfolder per category")
+      ->required();
+  cmd->add_option(
+      "--server", args->server,
+      "drive a running objmem-server instead of an in-process memory "
+      "(its memory is reset between experiments)");
+  cmd->add_option("--robot", args->robot, "robot id against --server")
+      ->capture_default_str();
+  cmd->add_option("--descriptor", args->descriptor, "good, esf or vfh")
+      ->capture_default_str();
+  cmd->add_option("--bins", args->bins, "GOOD bins")->capture_default_str();
+  cmd->add_option("--sign-mode", args->sign_mode, "reference or per_axis")
+      ->capture_default_str();
+  cmd->add_option("--distance", args->distance, "distance function")
+      ->capture_default_str();
+  cmd->add_option("--color-space", args->color_spaces,
+                  "one or a list: rgb,yuv,hsv")
+      ->capture_default_str();
+  cmd->add_option("--color-weight", args->color_weights,
+                  "one, a list, or START:STOP:STEP")
+      ->capture_default_str();
+  cmd->add_option("--threshold", args->threshold, "protocol threshold tau")
+      ->capture_default_str();
+  cmd->add_option("--runs", args->runs, "experiments per configuration")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed,
+                  "seed of experiment 0 (experiment k: seed + k)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "JSON instead of tables");
+  cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
+}
+
+}  // namespace objmem::cli
