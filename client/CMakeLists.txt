@@ -9,9 +9,11 @@ target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
 add_executable(objmem
   describe_command.cc
   evaluate_command.cc
+  evaluation_dataset.cc
   load_command.cc
   memory_commands.cc
   objmem_main.cc
+  offline_evaluation_command.cc
 )
 target_link_libraries(objmem PRIVATE objmem_client objmem_recognition CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings)

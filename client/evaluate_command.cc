@@ -12,8 +12,10 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "client/evaluation_dataset.h"
 #include "client/memory_client.h"
 #include "client/memory_server_agent.h"
+#include "client/offline_evaluation_command.h"
 #include "recognition/cloud_io.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/perceptual_memory_agent.h"
@@ -39,80 +41,6 @@ struct OpenEndedArguments {
   uint64_t seed = 1;
   bool json = false;
 };
-
-// "0:1:0.1" (inclusive), "0.2,0.5" or "0.9".
-absl::StatusOr<std::vector<float>> ParseValues(const std::string& text,
-                                               const std::string& flag) {
-  std::vector<float> values;
-  const std::vector<std::string> range = absl::StrSplit(text, ':');
-  if (range.size() == 3) {
-    double start, stop, step;
-    if (!absl::SimpleAtod(range[0], &start) ||
-        !absl::SimpleAtod(range[1], &stop) ||
-        !absl::SimpleAtod(range[2], &step) || step <= 0) {
-      return absl::InvalidArgumentError(
-          flag + " range must be START:STOP:STEP, STEP > 0");
-    }
-    for (int i = 0; start + i * step <= stop + 1e-9; ++i) {
-      values.push_back(
-          static_cast<float>(std::round((start + i * step) * 1e6) / 1e6));
-    }
-    return values;
-  }
-  for (absl::string_view part : absl::StrSplit(text, ',', absl::SkipEmpty())) {
-    float value;
-    if (!absl::SimpleAtof(part, &value)) {
-      return absl::InvalidArgumentError(flag + " value '" + std::string(part) +
-                                        "' is not a number");
-    }
-    values.push_back(value);
-  }
-  if (values.empty()) return absl::InvalidArgumentError(flag + " is empty");
-  return values;
-}
-
-struct Dataset {
-  TeachingDataset teaching;
-  std::vector<PointCloud> clouds;
-};
-
-absl::StatusOr<Dataset> LoadDataset(const std::string& dir) {
-  namespace fs = std::filesystem;
-  Dataset dataset;
-  std::error_code error;
-  std::vector<fs::path> categories;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, error)) {
-    if (e.is_directory()) categories.push_back(e.path());
-  }
-  if (error) return absl::NotFoundError(dir + ": " + error.message());
-  std::sort(categories.begin(), categories.end());
-  for (const fs::path& category : categories) {
-    std::vector<fs::path> files;
-    for (const fs::directory_entry& e : fs::directory_iterator(category)) {
-      const std::string extension = e.path().extension().string();
-      if (e.is_regular_file() && (extension == ".pcd" || extension == ".ply")) {
-        files.push_back(e.path());
-      }
-    }
-    if (files.empty()) continue;
-    std::sort(files.begin(), files.end());
-    const int id = static_cast<int>(dataset.teaching.categories.size());
-    dataset.teaching.categories.push_back(category.filename().string());
-    for (const fs::path& file : files) {
-      absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(file.string());
-      if (!cloud.ok()) return cloud.status();
-      absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
-      if (!prepared.ok()) {
-        return absl::InvalidArgumentError(
-            file.string() + ": " + std::string(prepared.status().message()));
-      }
-      dataset.clouds.push_back(*std::move(prepared));
-      dataset.teaching.category_of_view.push_back(id);
-    }
-  }
-  if (dataset.clouds.empty()) return absl::NotFoundError(dir + ": no views");
-  return dataset;
-}
 
 struct Summary {
   double mean = 0, std = 0;
@@ -179,8 +107,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     std::cerr << "objmem evaluate open-ended: " << status.message() << "\n";
     return 2;
   };
-  absl::StatusOr<std::vector<float>> weights =
-      ParseValues(args.color_weights, "--color-weight");
+  absl::StatusOr<std::vector<double>> weights =
+      ParseValueList(args.color_weights, "--color-weight");
   if (!weights.ok()) return usage(weights.status());
   std::vector<ColorSpace> spaces;
   for (absl::string_view name :
@@ -205,10 +133,10 @@ int RunOpenEnded(const OpenEndedArguments& args) {
   base.distance = *distance;
   std::vector<RecognitionOptions> configurations;
   for (ColorSpace space : spaces) {
-    for (float w : *weights) {
+    for (double w : *weights) {
       RecognitionOptions options = base;
       options.color_space = space;
-      options.color_weight = w;
+      options.color_weight = static_cast<float>(w);
       if (absl::Status valid = ValidateRecognitionOptions(options);
           !valid.ok()) {
         return usage(valid);
@@ -221,7 +149,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
   ProtocolOptions protocol;
   protocol.threshold = args.threshold;
 
-  absl::StatusOr<Dataset> dataset = LoadDataset(args.dataset);
+  absl::StatusOr<EvaluationDataset> dataset =
+      LoadEvaluationDataset(args.dataset);
   if (!dataset.ok()) {
     std::cerr << "objmem evaluate open-ended: " << dataset.status().message()
               << "\n";
@@ -416,6 +345,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "JSON instead of tables");
   cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
+  AddOfflineEvaluationCommand(*evaluate, run);
 }
 
 }  // namespace objmem::cli

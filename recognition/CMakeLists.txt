@@ -5,6 +5,7 @@ add_library(objmem_recognition
   cloud_io.cc
   cloud_validation.cc
   color_constancy.cc
+  cross_validation.cc
   distance_function.cc
   good_descriptor.cc
   object_view.cc
