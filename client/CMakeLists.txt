@@ -17,3 +17,5 @@ add_executable(objmem
 )
 target_link_libraries(objmem PRIVATE objmem_client objmem_recognition CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings)
+target_compile_definitions(objmem PRIVATE
+  OBJMEM_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/python/plot_results.py")

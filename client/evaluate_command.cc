@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -39,6 +40,7 @@ struct OpenEndedArguments {
   float threshold = 0.8f;
   int runs = 10;
   uint64_t seed = 1;
+  std::string plots;
   bool json = false;
 };
 
@@ -71,7 +73,8 @@ json ExperimentJson(const Experiment& e) {
           {"gca", e.gca},
           {"apa", e.apa},
           {"stop", std::string(StopReasonName(e.stop))},
-          {"categories", categories}};
+          {"categories", categories},
+          {"protocol_accuracy", e.protocol_accuracy}};
 }
 
 json ResultJson(const RecognitionOptions& options,
@@ -264,15 +267,30 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     if (failed) return 1;
   }
 
+  json all;
+  if (configurations.size() == 1) {
+    all = ResultJson(configurations[0], results[0]);
+  } else {
+    json sweep = json::array();
+    for (size_t c = 0; c < configurations.size(); ++c) {
+      sweep.push_back(ResultJson(configurations[c], results[c]));
+    }
+    all = json{{"sweep", sweep}};
+  }
+  if (!args.plots.empty()) {
+    std::filesystem::create_directories(args.plots);
+    const std::string data = args.plots + "/open_ended.json";
+    std::ofstream(data) << all.dump() << "\n";
+    if (RunPlotScript("--open-ended '" + data + "'", args.plots) != 0) {
+      std::cerr << "objmem evaluate open-ended: plotting failed\n";
+      return 1;
+    }
+  }
   if (args.json) {
     if (configurations.size() == 1) {
-      std::cout << ResultJson(configurations[0], results[0]).dump() << "\n";
+      std::cout << all.dump() << "\n";
     } else {
-      json sweep = json::array();
-      for (size_t c = 0; c < configurations.size(); ++c) {
-        sweep.push_back(ResultJson(configurations[c], results[c]));
-      }
-      std::cout << json{{"sweep", sweep}}.dump() << "\n";
+      std::cout << all.dump() << "\n";
     }
     return 0;
   }
@@ -344,6 +362,8 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
                   "seed of experiment 0 (experiment k: seed + k)")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "JSON instead of tables");
+  cmd->add_option("--plots", args->plots,
+                  "write the data and PNG/SVG figures here");
   cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
   AddOfflineEvaluationCommand(*evaluate, run);
 }

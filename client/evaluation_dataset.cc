@@ -1,7 +1,10 @@
 #include "client/evaluation_dataset.h"
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "absl/strings/numbers.h"
@@ -78,6 +81,14 @@ absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
   }
   if (values.empty()) return absl::InvalidArgumentError(flag + " is empty");
   return values;
+}
+
+int RunPlotScript(const std::string& arguments, const std::string& dir) {
+  const std::string command = std::string("/usr/bin/python3 '") +
+                              OBJMEM_PLOT_SCRIPT + "' " + arguments +
+                              " --out '" + dir + "'";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
 }  // namespace objmem::cli

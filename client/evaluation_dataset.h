@@ -25,6 +25,10 @@ absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(const std::string& dir);
 absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
                                                    const std::string& flag);
 
+// Runs client/python/plot_results.py (Debian's python3 with matplotlib)
+// with `arguments`, writing the figures into `dir`. Returns its exit code.
+int RunPlotScript(const std::string& arguments, const std::string& dir);
+
 }  // namespace objmem::cli
 
 #endif  // OBJMEM_CLIENT_EVALUATION_DATASET_H_

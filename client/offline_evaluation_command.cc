@@ -38,6 +38,7 @@ struct OfflineArguments {
   uint64_t seed = 1;
   std::string csv;
   std::string cache_dir;
+  std::string plots;
   bool json = false;
 };
 
@@ -286,8 +287,13 @@ int RunOffline(const OfflineArguments& args) {
         {"folds", args.folds},
         {"seed", args.seed}};
   };
-  if (!args.csv.empty()) {
-    std::ofstream csv(args.csv);
+  const std::string csv_path =
+      !args.csv.empty()
+          ? args.csv
+          : (args.plots.empty() ? "" : args.plots + "/offline.csv");
+  if (!args.plots.empty()) fs::create_directories(args.plots);
+  if (!csv_path.empty()) {
+    std::ofstream csv(csv_path);
     csv << "descriptor,bins,sign_mode,vfh_normal_radius,distance,color_space,"
            "color_weight,accuracy,seconds\n";
     for (const Row& r : rows) {
@@ -298,6 +304,11 @@ int RunOffline(const OfflineArguments& args) {
           << j["color_space"].get<std::string>() << "," << j["color_weight"]
           << "," << r.accuracy << "," << r.seconds << "\n";
     }
+  }
+  if (!args.plots.empty() &&
+      RunPlotScript("--offline '" + csv_path + "'", args.plots) != 0) {
+    std::cerr << "objmem evaluate offline: plotting failed\n";
+    return 1;
   }
   if (args.json) {
     if (rows.size() == 1) {
@@ -358,6 +369,8 @@ void AddOfflineEvaluationCommand(CLI::App& evaluate,
       "--cache-dir", args->cache_dir,
       "descriptor cache (default $XDG_CACHE_HOME/objmem/descriptors)");
   cmd->add_flag("--json", args->json, "JSON instead of the table");
+  cmd->add_option("--plots", args->plots,
+                  "write the CSV and PNG/SVG figures here");
   cmd->callback([args, &run] { run = [args] { return RunOffline(*args); }; });
 }
 

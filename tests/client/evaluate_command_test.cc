@@ -94,5 +94,39 @@ TEST(EvaluateCommandTest, OpenEndedPrintsTheProtocolMetrics) {
   EXPECT_NE(out.find("color_weight"), std::string::npos) << out;
 }
 
+TEST(EvaluateCommandTest, PlotsAreWritten) {
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          ("objmem_plots_" + std::to_string(getpid()));
+  std::string out;
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                     " evaluate open-ended --dataset " +
+                     testing::SampleDataDir() +
+                     " --color-space rgb,hsv --color-weight 0:1:0.5 --runs 2"
+                     " --plots " +
+                     dir + " 2>&1",
+                 out),
+      0)
+      << out;
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                     " evaluate offline --dataset " + testing::SampleDataDir() +
+                     " --bins 5:10:5 --folds 2 --plots " + dir +
+                     " --cache-dir " + dir + "/cache 2>&1",
+                 out),
+      0)
+      << out;
+  for (const char* figure :
+       {"nlc_vs_weight", "qci_vs_weight", "aic_vs_weight", "gca_vs_categories",
+        "protocol_accuracy", "instances_per_category", "offline_good_bins"}) {
+    for (const char* extension : {".png", ".svg"}) {
+      const std::string path = dir + "/" + figure + extension;
+      ASSERT_TRUE(std::filesystem::exists(path)) << path;
+      EXPECT_GT(std::filesystem::file_size(path), 1000u) << path;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace objmem

@@ -1,0 +1,142 @@
+"""Figures like the paper's, from objmem's evaluation output (matplotlib).
+
+    plot_results.py --open-ended sweep.json --out DIR   # objmem evaluate open-ended --json
+    plot_results.py --offline results.csv --out DIR     # objmem evaluate offline --csv
+
+Writes PNG and SVG files into DIR and prints their names.
+"""
+
+import argparse
+import csv
+import json
+import os
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def save(figure, out, name):
+    figure.tight_layout()
+    for extension in ("png", "svg"):
+        path = os.path.join(out, "%s.%s" % (name, extension))
+        figure.savefig(path, dpi=120)
+        print(path)
+    plt.close(figure)
+
+
+def by_space(sweep):
+    spaces = defaultdict(list)
+    for result in sweep:
+        spaces[result["color_space"]].append(result)
+    for results in spaces.values():
+        results.sort(key=lambda r: r["color_weight"])
+    return spaces
+
+
+def metric_vs_weight(sweep, metric, label, out, name):
+    spaces = by_space(sweep)
+    figure, axes = plt.subplots(1, len(spaces), figsize=(5 * len(spaces), 4), squeeze=False)
+    for axis, (space, results) in zip(axes[0], sorted(spaces.items())):
+        weights = [r["color_weight"] for r in results]
+        data = [[e[metric] for e in r["experiments"]] for r in results]
+        axis.boxplot(data, positions=range(len(weights)))
+        axis.plot(range(len(weights)), [r[metric]["mean"] for r in results], "b-",
+                  label="mean")
+        axis.set_xticks(range(len(weights)))
+        axis.set_xticklabels(["%.1f" % w for w in weights])
+        axis.set_xlabel("colour weight w")
+        axis.set_ylabel(label)
+        axis.set_title("shape + %s" % space.upper())
+        axis.legend(loc="lower center")
+    save(figure, out, name)
+
+
+def open_ended_figures(sweep, out):
+    metric_vs_weight(sweep, "nlc", "learned categories (NLC)", out, "nlc_vs_weight")
+    metric_vs_weight(sweep, "qci", "question/correction iterations (QCI)", out,
+                     "qci_vs_weight")
+    metric_vs_weight(sweep, "aic", "instances per category (AIC)", out, "aic_vs_weight")
+
+    # GCA against the number of learned categories, every experiment a point.
+    figure, axis = plt.subplots(figsize=(6, 4))
+    for space, results in sorted(by_space(sweep).items()):
+        best = max(results, key=lambda r: (r["nlc"]["mean"], r["gca"]["mean"]))
+        axis.scatter([e["nlc"] for e in best["experiments"]],
+                     [e["gca"] for e in best["experiments"]],
+                     label="%s, w = %.1f" % (space.upper(), best["color_weight"]))
+    axis.set_xlabel("learned categories")
+    axis.set_ylabel("global classification accuracy")
+    axis.legend()
+    save(figure, out, "gca_vs_categories")
+
+    # Protocol accuracy over the longest experiment of the best configuration.
+    best = max(sweep, key=lambda r: (r["nlc"]["mean"], r["gca"]["mean"]))
+    experiment = max(best["experiments"], key=lambda e: len(e.get("protocol_accuracy", [])))
+    trace = experiment.get("protocol_accuracy", [])
+    figure, axis = plt.subplots(figsize=(8, 3))
+    if trace:
+        axis.plot(range(1, len(trace) + 1), trace)
+        axis.axhline(0.8, color="r", linestyle="--", label="threshold")
+        axis.legend()
+    else:
+        axis.text(0.5, 0.5, "no question was asked (too few views)", ha="center")
+    axis.set_xlabel("iteration")
+    axis.set_ylabel("protocol accuracy")
+    axis.set_title("%s, w = %.1f, seed %d" % (best["color_space"].upper(),
+                                                best["color_weight"], experiment["seed"]))
+    save(figure, out, "protocol_accuracy")
+
+    # Stored instances per category: shape only, colour only, best mix.
+    hsv = by_space(sweep).get("hsv") or next(iter(by_space(sweep).values()))
+    chosen = [("shape only", min(hsv, key=lambda r: r["color_weight"])),
+              ("colour only", max(hsv, key=lambda r: r["color_weight"])),
+              ("best shape + colour", max(hsv, key=lambda r: (r["nlc"]["mean"],
+                                                             -r["aic"]["mean"])))]
+    figure, axes = plt.subplots(len(chosen), 1, figsize=(10, 3 * len(chosen)))
+    for axis, (title, result) in zip(axes, chosen):
+        categories = result["experiments"][0]["categories"]
+        axis.bar([c["name"] for c in categories], [c["stored"] for c in categories])
+        axis.set_ylabel("stored instances")
+        axis.set_title("%s (w = %.1f), experiment 0" % (title, result["color_weight"]))
+        axis.tick_params(axis="x", rotation=60)
+    save(figure, out, "instances_per_category")
+
+
+def offline_figures(rows, out):
+    curves = defaultdict(list)
+    for row in rows:
+        if row["descriptor"] == "good":
+            curves[(row["distance"], row["sign_mode"])].append(
+                (int(row["bins"]), float(row["accuracy"])))
+    figure, axis = plt.subplots(figsize=(8, 5))
+    for (distance, mode), points in sorted(curves.items()):
+        points.sort()
+        axis.plot([p[0] for p in points], [p[1] for p in points], marker="o",
+                  label=distance + ("" if mode == "reference" else " (per_axis)"))
+    axis.set_xlabel("GOOD bins")
+    axis.set_ylabel("10-fold accuracy")
+    axis.legend(fontsize="small", ncol=2)
+    save(figure, out, "offline_good_bins")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--open-ended")
+    parser.add_argument("--offline")
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    if args.open_ended:
+        with open(args.open_ended) as f:
+            data = json.load(f)
+        open_ended_figures(data["sweep"] if "sweep" in data else [data], args.out)
+    if args.offline:
+        with open(args.offline) as f:
+            offline_figures(list(csv.DictReader(f)), args.out)
+
+
+if __name__ == "__main__":
+    main()
