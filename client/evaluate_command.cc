@@ -33,7 +33,7 @@ struct OpenEndedArguments {
   std::string robot = "simulated-teacher";
   std::string descriptor = "good";
   int bins = 15;
-  std::string sign_mode = "reference";
+  std::string sign_mode = "per_axis";  // the service default
   std::string distance = "manhattan";
   std::string color_spaces = "hsv";
   std::string color_weights = "0.9";

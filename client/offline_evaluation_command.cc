@@ -29,7 +29,7 @@ struct OfflineArguments {
   std::string dataset;
   std::string descriptors = "good";
   std::string bins = "15";
-  std::string sign_modes = "reference";
+  std::string sign_modes = "per_axis";  // the service default
   std::string vfh_radii = "0.06";
   std::string distances = "manhattan";
   std::string color_space = "none";

@@ -28,7 +28,7 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
   if (!stored.ok()) return stored.status();
   redescribe = false;
   if (!options.recognition) {
-    if (!*stored) return RecognitionOptions{};
+    if (!*stored) return ServiceDefaultRecognitionOptions();
     absl::StatusOr<RecognitionOptions> parsed =
         ParseRecognitionOptions(**stored);
     if (!parsed.ok()) {
@@ -58,6 +58,16 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
 }
 
 }  // namespace
+
+RecognitionOptions ServiceDefaultRecognitionOptions() {
+  RecognitionOptions options;
+  options.shape.good.bins = 15;
+  options.shape.good.sign_mode = SignMode::kPerAxis;
+  options.color_space = ColorSpace::kHsv;
+  options.color_weight = 0.9f;
+  options.distance = DistanceFunction::kManhattan;
+  return options;
+}
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {

@@ -20,13 +20,21 @@
 
 namespace objmem::server {
 
+// The configuration a new memory gets when none is given: GOOD with 15 bins
+// and per-axis sign disambiguation, HSV colour constancy with weight 0.9,
+// Manhattan distance. Chosen from the evaluation (docs/RESULTS.md): on the
+// restaurant set it learns every category in every open-ended run for
+// 0.4 <= w <= 0.9 and has the best offline accuracy among the GOOD-15
+// configurations; per_axis beats reference in both evaluations.
+RecognitionOptions ServiceDefaultRecognitionOptions();
+
 struct ServerOptions {
   // host:port; port 0 lets the OS choose (see ObjmemServer::port()).
   std::string listen = "127.0.0.1:50051";
   // Holds objmem.db.
   std::string data_dir = "./data";
   // The memory's configuration. nullopt: the one stored in the database, or
-  // the defaults for a new database.
+  // ServiceDefaultRecognitionOptions() for a new database.
   std::optional<RecognitionOptions> recognition;
   // Re-describe every stored instance when `recognition` differs from the
   // stored configuration (otherwise that is refused).

@@ -21,12 +21,13 @@ struct Flags {
   objmem::server::ServerOptions server;
   std::string descriptor = "good";
   int bins = 15;
-  std::string sign_mode = "reference";
+  // Defaults: ServiceDefaultRecognitionOptions().
+  std::string sign_mode = "per_axis";
   float sign_threshold = 0.0015f;
   double padding = 0.02;
   double vfh_radius = 0.06;
-  std::string color_space = "none";
-  float color_weight = 0.0f;
+  std::string color_space = "hsv";
+  float color_weight = 0.9f;
   std::string distance = "manhattan";
   float unknown_threshold = 0;
   int cache_ttl_seconds = 300;

@@ -111,6 +111,10 @@ TEST_F(ObjmemServerTest, TeachRecognizeCorrectRoundTrip) {
   EXPECT_EQ(info->instance_count(), 4);
   EXPECT_EQ(info->config().shape_descriptor(), "good");
   EXPECT_EQ(info->descriptor_size(), 675);
+  // A new memory gets the service defaults.
+  EXPECT_EQ(info->config().sign_mode(), "per_axis");
+  EXPECT_EQ(info->config().color_space(), "hsv");
+  EXPECT_FLOAT_EQ(info->config().color_weight(), 0.9f);
 }
 
 TEST_F(ObjmemServerTest, DeleteAndForgetAreDurableAndVisible) {
