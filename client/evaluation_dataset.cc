@@ -86,7 +86,7 @@ absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
 int RunPlotScript(const std::string& arguments, const std::string& dir) {
   const std::string command = std::string("/usr/bin/python3 '") +
                               OBJMEM_PLOT_SCRIPT + "' " + arguments +
-                              " --out '" + dir + "'";
+                              " --out '" + dir + "' 1>&2";  // stdout is ours
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }

@@ -321,16 +321,20 @@ int RunOffline(const OfflineArguments& args) {
     return 0;
   }
   std::printf(
-      "| No. | Descriptor | #bins / radius | Distance Function | Accuracy | "
-      "Time (s) |\n"
-      "| --- | --- | --- | --- | --- | --- |\n");
+      "| No. | Descriptor | #bins / radius | Distance Function | Colour | "
+      "Accuracy | Time (s) |\n| --- | --- | --- | --- | --- | --- | --- |\n");
   for (size_t i = 0; i < rows.size(); ++i) {
-    std::printf(
-        "| %zu | %s | %s | %s | %.3f | %.3f |\n", i + 1,
-        std::string(ShapeDescriptorName(rows[i].options.shape.kind)).c_str(),
-        ParameterCell(rows[i].options).c_str(),
-        std::string(DistanceFunctionName(rows[i].options.distance)).c_str(),
-        rows[i].accuracy, rows[i].seconds);
+    const RecognitionOptions& o = rows[i].options;
+    const std::string colour =
+        o.color_space == ColorSpace::kNone
+            ? "---"
+            : absl::StrCat(std::string(ColorSpaceName(o.color_space)),
+                           " w=", o.color_weight);
+    std::printf("| %zu | %s | %s | %s | %s | %.3f | %.3f |\n", i + 1,
+                std::string(ShapeDescriptorName(o.shape.kind)).c_str(),
+                ParameterCell(o).c_str(),
+                std::string(DistanceFunctionName(o.distance)).c_str(),
+                colour.c_str(), rows[i].accuracy, rows[i].seconds);
   }
   return 0;
 }
