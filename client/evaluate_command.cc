@@ -74,7 +74,8 @@ json ExperimentJson(const Experiment& e) {
           {"apa", e.apa},
           {"stop", std::string(StopReasonName(e.stop))},
           {"categories", categories},
-          {"protocol_accuracy", e.protocol_accuracy}};
+          {"protocol_accuracy", e.protocol_accuracy},
+          {"gca_by_categories", e.gca_by_categories}};
 }
 
 json ResultJson(const RecognitionOptions& options,

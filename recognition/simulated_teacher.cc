@@ -111,6 +111,8 @@ absl::StatusOr<Experiment> RunSimulatedTeacher(const TeachingDataset& dataset,
     // 3.6: introduce the next category, or 3.7: give up.
     if (since_introduction >= n && accuracy >= options.threshold) {
       introduction_accuracies.push_back(accuracy);
+      experiment.gca_by_categories.push_back(
+          static_cast<double>(correct_answers) / answers);
       if (n == category_count) {
         experiment.stop = StopReason::kLackOfData;
         break;
@@ -125,6 +127,12 @@ absl::StatusOr<Experiment> RunSimulatedTeacher(const TeachingDataset& dataset,
   }
 
   experiment.nlc = static_cast<int>(learned.size());
+  // The end state, unless the last introduction just recorded it.
+  if (answers > 0 && experiment.gca_by_categories.size() <
+                         static_cast<size_t>(experiment.nlc)) {
+    experiment.gca_by_categories.push_back(
+        static_cast<double>(correct_answers) / answers);
+  }
   experiment.aic = static_cast<double>(stored) / experiment.nlc;
   experiment.gca =
       answers > 0 ? static_cast<double>(correct_answers) / answers : 0;

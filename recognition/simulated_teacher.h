@@ -60,6 +60,9 @@ struct Experiment {
   std::vector<CategoryRecord> categories;  // in introduction order
   // Protocol accuracy after every iteration (for the accuracy plot).
   std::vector<float> protocol_accuracy;
+  // gca_by_categories[k]: the global classification accuracy so far when
+  // k + 1 categories had been learned (each introduction, and the end).
+  std::vector<double> gca_by_categories;
 };
 
 // Runs one experiment of the Test-then-Train protocol exactly as

@@ -60,13 +60,19 @@ def open_ended_figures(sweep, out):
                      "qci_vs_weight")
     metric_vs_weight(sweep, "aic", "instances per category (AIC)", out, "aic_vs_weight")
 
-    # GCA against the number of learned categories, every experiment a point.
+    # GCA against the number of learned categories (the paper's last
+    # figure): each colour space's best configuration, mean over experiments.
     figure, axis = plt.subplots(figsize=(6, 4))
     for space, results in sorted(by_space(sweep).items()):
         best = max(results, key=lambda r: (r["nlc"]["mean"], r["gca"]["mean"]))
-        axis.scatter([e["nlc"] for e in best["experiments"]],
-                     [e["gca"] for e in best["experiments"]],
-                     label="%s, w = %.1f" % (space.upper(), best["color_weight"]))
+        curves = [e.get("gca_by_categories", []) for e in best["experiments"]]
+        length = max(len(c) for c in curves) if curves else 0
+        means = []
+        for k in range(length):
+            values = [c[k] for c in curves if len(c) > k]
+            means.append(sum(values) / len(values))
+        axis.plot(range(1, length + 1), means, marker=".",
+                  label="%s, w = %.1f" % (space.upper(), best["color_weight"]))
     axis.set_xlabel("learned categories")
     axis.set_ylabel("global classification accuracy")
     axis.legend()

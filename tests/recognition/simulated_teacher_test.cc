@@ -145,6 +145,10 @@ TEST(SimulatedTeacherTest, TheWindowIsExactlyThreeN) {
   EXPECT_NEAR(e->apa, (1.0 + 5.0 / 6) / 2, 1e-6);
   EXPECT_NEAR(e->gca, 6.0 / 8, 1e-9);
   EXPECT_EQ(agent.corrections, 2);
+  // GCA when 1 and when 2 categories were learned.
+  ASSERT_EQ(e->gca_by_categories.size(), 2u);
+  EXPECT_DOUBLE_EQ(e->gca_by_categories[0], 1.0);
+  EXPECT_DOUBLE_EQ(e->gca_by_categories[1], 6.0 / 8);
 }
 
 TEST(SimulatedTeacherTest, TheSameSeedGivesTheSameExperiment) {
