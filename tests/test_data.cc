@@ -1,8 +1,10 @@
 #include "tests/test_data.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -53,6 +55,18 @@ PointCloud LoadView(const std::string& path) {
   absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
   EXPECT_TRUE(prepared.ok()) << prepared.status();
   return prepared.ok() ? *std::move(prepared) : PointCloud{};
+}
+
+int RunCommand(const std::string& command, std::string& output) {
+  output.clear();
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  char buffer[4096];
+  for (size_t n; (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0;) {
+    output.append(buffer, n);
+  }
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace objmem::testing

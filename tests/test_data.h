@@ -25,6 +25,10 @@ std::vector<std::string> DatasetViews(const std::string& root);
 // Loads and prepares a view; fails the calling test on error.
 PointCloud LoadView(const std::string& path);
 
+// Runs a shell command; returns its exit code and fills `output` with its
+// standard output.
+int RunCommand(const std::string& command, std::string& output);
+
 }  // namespace objmem::testing
 
 // Skips the test when the dataset is absent, unless OBJMEM_REQUIRE_DATASET=1

@@ -10,16 +10,7 @@
 namespace objmem {
 namespace {
 
-int RunCommand(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0;)
-    output.append(buffer, n);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::RunCommand;
 
 TEST(EvaluateCommandTest, OfflinePrintsAccuracyAndCachesDescriptors) {
   const std::string cache = std::filesystem::temp_directory_path() /

@@ -16,23 +16,12 @@
 namespace objmem {
 namespace {
 
+using testing::RunCommand;
+
 using client::MemoryClient;
 using testing::SampleCloud;
 using testing::ServerProcess;
 using testing::TempDir;
-
-// Runs a command; returns its exit code and fills `output` with stdout.
-int RunCommand(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0;) {
-    output.append(buffer, n);
-  }
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 TEST(ServerProcessTest, AcknowledgedTeachesSurviveKill9BitIdentical) {
   TempDir dir;
