@@ -23,14 +23,20 @@ using testing::TempDir;
 
 class ObjmemServerTest : public ::testing::Test {
  protected:
-  void StartServer(server::ServerOptions options = {}) {
+  // Starts a server on an OS-chosen port over this test's data directory.
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> TryStart(
+      server::ServerOptions options) {
     options.listen = "127.0.0.1:0";
     options.data_dir = dir_.path() + "/data";
+    return server::ObjmemServer::Start(options);
+  }
+
+  void StartServer(server::ServerOptions options = {}, bool wait = true) {
     absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
-        server::ObjmemServer::Start(options);
+        TryStart(std::move(options));
     ASSERT_TRUE(started.ok()) << started.status();
     server_ = *std::move(started);
-    ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    if (wait) ASSERT_TRUE(server_->WaitUntilLoaded().ok());
   }
 
   MemoryClient Client(const std::string& robot = "test-robot") {
@@ -384,11 +390,9 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
   server_.reset();
 
   server::ServerOptions other = hsv;
-  other.listen = "127.0.0.1:0";
-  other.data_dir = dir_.path() + "/data";
   other.recognition->shape.good.bins = 5;
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
-      server::ObjmemServer::Start(other);
+      TryStart(other);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("--redescribe"), std::string::npos);
@@ -440,13 +444,7 @@ TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
     }
     ASSERT_TRUE((*store)->Commit(changes).ok());
   }
-  server::ServerOptions options;
-  options.listen = "127.0.0.1:0";
-  options.data_dir = dir_.path() + "/data";
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
-      server::ObjmemServer::Start(options);
-  ASSERT_TRUE(started.ok()) << started.status();
-  server_ = *std::move(started);
+  StartServer({}, /*wait=*/false);
   MemoryClient client = Client();
   auto health = grpc::health::v1::Health::NewStub(client.channel());
   bool saw_not_serving = false, saw_serving = false, saw_unavailable = false;
@@ -478,11 +476,7 @@ TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
 TEST_F(ObjmemServerTest, CorruptDatabaseIsAClearStartupError) {
   std::filesystem::create_directories(dir_.path() + "/data");
   std::ofstream(dir_.path() + "/data/objmem.db") << std::string(8192, 'x');
-  server::ServerOptions options;
-  options.listen = "127.0.0.1:0";
-  options.data_dir = dir_.path() + "/data";
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
-      server::ObjmemServer::Start(options);
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started = TryStart({});
   ASSERT_FALSE(started.ok());
   EXPECT_EQ(started.status().code(), absl::StatusCode::kFailedPrecondition)
       << started.status();
