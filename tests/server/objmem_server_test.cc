@@ -36,7 +36,9 @@ class ObjmemServerTest : public ::testing::Test {
         TryStart(std::move(options));
     ASSERT_TRUE(started.ok()) << started.status();
     server_ = *std::move(started);
-    if (wait) ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    if (wait) {
+      ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    }
   }
 
   MemoryClient Client(const std::string& robot = "test-robot") {
