@@ -1,5 +1,6 @@
 #include "server/objmem_server.h"
 
+#include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/resource_quota.h>
@@ -112,6 +113,9 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(),
                            &server->port_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes);
+  // gRPC sets SO_REUSEPORT by default: a second server on the same port
+  // would silently share its traffic, each with its own memory. Refuse.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   if (options.max_threads > 0) {
     grpc::ResourceQuota quota("objmem");
     quota.SetMaxThreads(options.max_threads);

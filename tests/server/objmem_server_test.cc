@@ -475,6 +475,20 @@ TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
   EXPECT_EQ(*client.Teach("cup", SampleCloud("cup", 0)), 20001);
 }
 
+TEST_F(ObjmemServerTest, ABusyPortIsRefused) {
+  StartServer();
+  TempDir other;
+  server::ServerOptions second;
+  second.listen = absl::StrCat("127.0.0.1:", server_->port());
+  second.data_dir = other.path() + "/data";
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
+      server::ObjmemServer::Start(second);
+  ASSERT_FALSE(started.ok());
+  EXPECT_EQ(started.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(started.status().message().find("cannot listen"),
+            std::string::npos);
+}
+
 TEST_F(ObjmemServerTest, CorruptDatabaseIsAClearStartupError) {
   std::filesystem::create_directories(dir_.path() + "/data");
   std::ofstream(dir_.path() + "/data/objmem.db") << std::string(8192, 'x');
