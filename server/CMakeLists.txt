@@ -1,10 +1,12 @@
 
 # The gRPC adapter over recognition and storage.
 add_library(objmem_server
+  metrics_http_server.cc
   objmem_server.cc
   perceptual_memory_service.cc
   proto_conversion.cc
   recognition_cache.cc
+  server_metrics.cc
   status_conversion.cc
   write_pipeline.cc
 )

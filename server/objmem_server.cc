@@ -101,11 +101,27 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
 
   server->cache_ = std::make_unique<RecognitionCache>(
       options.recognition_cache_size, options.recognition_cache_ttl);
+  PerceptualMemory* memory_view = server->memory_.get();
+  server->metrics_ = std::make_unique<ServerMetrics>([memory_view] {
+    const int64_t instances = static_cast<int64_t>(memory_view->size());
+    return ServerMetrics::MemoryGauges{
+        instances, static_cast<int64_t>(memory_view->Categories().size()),
+        instances * ShapeDescriptorSize(memory_view->options().shape) *
+            static_cast<int64_t>(sizeof(float))};
+  });
+  if (!options.metrics_listen.empty()) {
+    ServerMetrics* metrics = server->metrics_.get();
+    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> http =
+        MetricsHttpServer::Start(options.metrics_listen,
+                                 [metrics] { return metrics->Render(); });
+    if (!http.ok()) return http.status();
+    server->metrics_http_ = *std::move(http);
+  }
   server->pipeline_ = std::make_unique<WritePipeline>(
-      *server->store_, *server->memory_, *next_id);
+      *server->store_, *server->memory_, *next_id, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
-      options.limits);
+      *server->metrics_, options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

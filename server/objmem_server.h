@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "recognition/perceptual_memory.h"
 #include "recognition/recognition_options.h"
+#include "server/metrics_http_server.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
 #include "server/write_pipeline.h"
@@ -44,6 +45,9 @@ struct ServerOptions {
   std::chrono::seconds recognition_cache_ttl{300};
   // Upper bound on gRPC's threads; 0 keeps gRPC's default.
   int max_threads = 0;
+  // HOST:PORT of the Prometheus /metrics endpoint (loopback only); empty:
+  // off.
+  std::string metrics_listen;
 };
 
 // One objmem-server: the SQLite store, the in-RAM memory, the write
@@ -63,6 +67,8 @@ class ObjmemServer {
   ObjmemServer& operator=(const ObjmemServer&) = delete;
 
   int port() const { return port_; }
+  // The metrics endpoint's port, or 0 when it is off.
+  int metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
   const RecognitionOptions& recognition() const { return memory_->options(); }
 
   // Blocks until loading has finished (OK) or failed (its error).
@@ -80,6 +86,8 @@ class ObjmemServer {
   std::unique_ptr<storage::MemoryStore> store_;
   std::unique_ptr<PerceptualMemory> memory_;
   std::unique_ptr<RecognitionCache> cache_;
+  std::unique_ptr<ServerMetrics> metrics_;
+  std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::unique_ptr<WritePipeline> pipeline_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;

@@ -25,12 +25,14 @@ int64_t NowMicros() {
       .count();
 }
 
-// Finishes a unary call, logging it: one line per call at debug level,
-// failures at warning level.
+// Finishes a unary call, logging it (one line per call at debug level,
+// failures at warning level) and counting it in the metrics.
 class CallLog {
  public:
-  CallLog(const char* rpc, grpc::ServerUnaryReactor* reactor)
+  CallLog(ServerMetrics::Rpc rpc, ServerMetrics& metrics,
+          grpc::ServerUnaryReactor* reactor)
       : rpc_(rpc),
+        metrics_(metrics),
         reactor_(reactor),
         start_(std::chrono::steady_clock::now()) {}
 
@@ -40,11 +42,14 @@ class CallLog {
     const auto micros = std::chrono::duration_cast<std::chrono::microseconds>(
                             std::chrono::steady_clock::now() - start_)
                             .count();
+    metrics_.RecordCall(rpc_, status.code(), micros / 1e6);
     if (status.ok()) {
-      spdlog::debug("rpc={} robot={} code=OK micros={}", rpc_, robot_, micros);
+      spdlog::debug("rpc={} robot={} code=OK micros={}",
+                    ServerMetrics::RpcName(rpc_), robot_, micros);
     } else {
-      spdlog::warn("rpc={} robot={} code={} micros={} message=\"{}\"", rpc_,
-                   robot_, absl::StatusCodeToString(status.code()), micros,
+      spdlog::warn("rpc={} robot={} code={} micros={} message=\"{}\"",
+                   ServerMetrics::RpcName(rpc_), robot_,
+                   absl::StatusCodeToString(status.code()), micros,
                    std::string(status.message()));
     }
     reactor_->Finish(ToGrpcStatus(status));
@@ -54,7 +59,8 @@ class CallLog {
   grpc::ServerUnaryReactor* reactor() const { return reactor_; }
 
  private:
-  const char* rpc_;
+  const ServerMetrics::Rpc rpc_;
+  ServerMetrics& metrics_;
   grpc::ServerUnaryReactor* reactor_;
   std::chrono::steady_clock::time_point start_;
   std::string robot_;
@@ -84,8 +90,13 @@ class RecognizeStreamReactor final
     }
     response_.Clear();
     response_.set_sequence(sequence_++);
+    const auto start = std::chrono::steady_clock::now();
     const absl::Status status =
         service_.RecognizeOne(request_, *response_.mutable_result());
+    service_.metrics().RecordCall(
+        ServerMetrics::kRecognizeStream, status.code(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count());
     if (!status.ok()) {
       response_.clear_result();
       response_.set_code(static_cast<int32_t>(status.code()));
@@ -118,11 +129,13 @@ PerceptualMemoryService::PerceptualMemoryService(PerceptualMemory& memory,
                                                  WritePipeline& pipeline,
                                                  storage::MemoryStore& store,
                                                  RecognitionCache& cache,
+                                                 ServerMetrics& metrics,
                                                  ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
+      metrics_(metrics),
       limits_(limits) {}
 
 absl::StatusOr<std::string> PerceptualMemoryService::Admit(
@@ -150,7 +163,8 @@ absl::StatusOr<std::string> PerceptualMemoryService::Admit(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
     grpc::CallbackServerContext* context, const v1::TeachRequest* request,
     v1::TeachResponse* response) {
-  auto log = std::make_shared<CallLog>("Teach", context->DefaultReactor());
+  auto log = std::make_shared<CallLog>(ServerMetrics::kTeach, metrics_,
+                                       context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
@@ -200,7 +214,7 @@ absl::Status PerceptualMemoryService::RecognizeOne(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     grpc::CallbackServerContext* context, const v1::RecognizeRequest* request,
     v1::RecognizeResponse* response) {
-  CallLog log("Recognize", context->DefaultReactor());
+  CallLog log(ServerMetrics::kRecognize, metrics_, context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
@@ -210,7 +224,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
     grpc::CallbackServerContext* context, const v1::CorrectRequest* request,
     v1::CorrectResponse* response) {
-  auto log = std::make_shared<CallLog>("Correct", context->DefaultReactor());
+  auto log = std::make_shared<CallLog>(ServerMetrics::kCorrect, metrics_,
+                                       context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
@@ -223,6 +238,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
     case v1::CorrectRequest::kRecognitionId: {
       std::optional<RecognitionCache::Entry> entry =
           cache_.Get(request->recognition_id());
+      metrics_.RecordCorrectById(entry.has_value());
       if (!entry) {
         return log->Finish(absl::NotFoundError(absl::StrCat(
             "recognition_id '", request->recognition_id().substr(0, 64),
@@ -283,7 +299,8 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
     grpc::CallbackServerContext* context, const v1::ListCategoriesRequest*,
     v1::ListCategoriesResponse* response) {
-  CallLog log("ListCategories", context->DefaultReactor());
+  CallLog log(ServerMetrics::kListCategories, metrics_,
+              context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
@@ -299,7 +316,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     grpc::CallbackServerContext* context,
     const v1::ListInstancesRequest* request,
     v1::ListInstancesResponse* response) {
-  CallLog log("ListInstances", context->DefaultReactor());
+  CallLog log(ServerMetrics::kListInstances, metrics_,
+              context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
@@ -337,7 +355,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
 grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     grpc::CallbackServerContext* context, const v1::GetInstanceRequest* request,
     v1::Instance* response) {
-  CallLog log("GetInstance", context->DefaultReactor());
+  CallLog log(ServerMetrics::kGetInstance, metrics_, context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
@@ -364,8 +382,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
 grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
     grpc::CallbackServerContext* context,
     const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
-  auto log =
-      std::make_shared<CallLog>("DeleteInstance", context->DefaultReactor());
+  auto log = std::make_shared<CallLog>(ServerMetrics::kDeleteInstance, metrics_,
+                                       context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
@@ -378,8 +396,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     grpc::CallbackServerContext* context,
     const v1::ForgetCategoryRequest* request,
     v1::ForgetCategoryResponse* response) {
-  auto log =
-      std::make_shared<CallLog>("ForgetCategory", context->DefaultReactor());
+  auto log = std::make_shared<CallLog>(ServerMetrics::kForgetCategory, metrics_,
+                                       context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
@@ -398,7 +416,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
 grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
     grpc::CallbackServerContext* context, const v1::GetMemoryInfoRequest*,
     v1::GetMemoryInfoResponse* response) {
-  CallLog log("GetMemoryInfo", context->DefaultReactor());
+  CallLog log(ServerMetrics::kGetMemoryInfo, metrics_,
+              context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);

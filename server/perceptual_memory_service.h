@@ -7,6 +7,7 @@
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "recognition/perceptual_memory.h"
 #include "server/recognition_cache.h"
+#include "server/server_metrics.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
 
@@ -27,7 +28,7 @@ class PerceptualMemoryService final
  public:
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
-                          ServiceLimits limits);
+                          ServerMetrics& metrics, ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -71,6 +72,8 @@ class PerceptualMemoryService final
   absl::Status RecognizeOne(const v1::RecognizeRequest& request,
                             v1::RecognizeResponse& response);
 
+  ServerMetrics& metrics() { return metrics_; }
+
   // The caller's robot id from metadata x-robot-id, checked; Unavailable
   // while loading.
   absl::StatusOr<std::string> Admit(
@@ -81,6 +84,7 @@ class PerceptualMemoryService final
   WritePipeline& pipeline_;
   storage::MemoryStore& store_;
   RecognitionCache& cache_;
+  ServerMetrics& metrics_;
   const ServiceLimits limits_;
   std::atomic<bool> ready_{false};
 };

@@ -1,5 +1,7 @@
 #include "server/write_pipeline.h"
 
+#include <chrono>
+
 #include "absl/strings/str_cat.h"
 
 namespace objmem::server {
@@ -16,10 +18,12 @@ struct Overloaded : Ts... {
 }  // namespace
 
 WritePipeline::WritePipeline(storage::MemoryStore& store,
-                             PerceptualMemory& memory, InstanceId next_id)
+                             PerceptualMemory& memory, InstanceId next_id,
+                             ServerMetrics& metrics)
     : store_(store),
       memory_(memory),
       next_id_(next_id),
+      metrics_(metrics),
       writer_([this] { Run(); }) {}
 
 WritePipeline::~WritePipeline() { Stop(); }
@@ -95,6 +99,16 @@ void WritePipeline::Run() {
   }
 }
 
+absl::Status WritePipeline::Commit(
+    std::span<const storage::MemoryChange> changes) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::Status committed = store_.Commit(changes);
+  metrics_.RecordCommit(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count());
+  return committed;
+}
+
 void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   if (inserts.empty()) return;
   std::vector<storage::MemoryChange> changes;
@@ -107,7 +121,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
     change.cloud = &op.cloud;
     changes.push_back(change);
   }
-  const absl::Status committed = store_.Commit(changes);
+  const absl::Status committed = Commit(changes);
   for (InsertOp& op : inserts) {
     if (!committed.ok()) {
       op.done(committed);
@@ -130,7 +144,7 @@ void WritePipeline::ApplyDelete(DeleteOp& op) {
   storage::MemoryChange change;
   change.kind = storage::MemoryChange::Kind::kDelete;
   change.id = op.id;
-  const absl::Status committed = store_.Commit({&change, 1});
+  const absl::Status committed = Commit({&change, 1});
   op.done(committed.ok() ? memory_.DeleteInstance(op.id) : committed);
 }
 
@@ -147,7 +161,7 @@ void WritePipeline::ApplyForget(ForgetOp& op) {
   storage::MemoryChange change;
   change.kind = storage::MemoryChange::Kind::kForget;
   change.label = op.label;
-  const absl::Status committed = store_.Commit({&change, 1});
+  const absl::Status committed = Commit({&change, 1});
   if (!committed.ok()) {
     op.done(committed);
     return;

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "recognition/perceptual_memory.h"
+#include "server/server_metrics.h"
 #include "storage/memory_store.h"
 
 namespace objmem::server {
@@ -30,7 +31,7 @@ class WritePipeline {
 
   // New instances get ids from `next_id` on (MemoryStore::NextInstanceId).
   WritePipeline(storage::MemoryStore& store, PerceptualMemory& memory,
-                InstanceId next_id);
+                InstanceId next_id, ServerMetrics& metrics);
   // Stops (see Stop).
   ~WritePipeline();
   WritePipeline(const WritePipeline&) = delete;
@@ -70,10 +71,13 @@ class WritePipeline {
   void CommitInserts(std::vector<InsertOp>& inserts);
   void ApplyDelete(DeleteOp& op);
   void ApplyForget(ForgetOp& op);
+  // store_.Commit, timed into the metrics.
+  absl::Status Commit(std::span<const storage::MemoryChange> changes);
 
   storage::MemoryStore& store_;
   PerceptualMemory& memory_;
   InstanceId next_id_;
+  ServerMetrics& metrics_;
 
   std::mutex mutex_;
   std::condition_variable wake_;

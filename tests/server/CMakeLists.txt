@@ -19,3 +19,7 @@ add_dependencies(objmem_server_test objmem-server)
 
 objmem_test(recognition_cache_test recognition_cache_test.cc)
 target_link_libraries(recognition_cache_test PRIVATE objmem_server)
+
+objmem_test(server_metrics_test server_metrics_test.cc)
+target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
+  absl::strings)
