@@ -26,9 +26,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-enum class Kind { kRecognize, kTeach, kCorrect, kHealth };
-constexpr const char* kKindNames[] = {"recognize", "teach", "correct",
-                                      "health"};
+enum class Kind { kRecognize, kTeach, kCorrect, kHealth, kStream };
+constexpr const char* kKindNames[] = {"recognize", "teach", "correct", "health",
+                                      "stream"};
 
 struct LoadArguments {
   std::string server = "127.0.0.1:50051";
@@ -72,7 +72,7 @@ absl::StatusOr<std::vector<std::pair<Kind, int>>> ParseMix(
     if (name == std::end(kKindNames)) {
       return absl::InvalidArgumentError(
           "--mix kind '" + kv.first +
-          "' is unknown; expected recognize, teach, correct or health");
+          "' is unknown; expected recognize, teach, correct, stream or health");
     }
     weights.emplace_back(static_cast<Kind>(name - std::begin(kKindNames)),
                          weight);
@@ -166,6 +166,12 @@ int RunLoad(const LoadArguments& args) {
       Clock::time_point next =
           start + std::chrono::microseconds(
                       static_cast<int64_t>(interval_us * r / args.robots));
+      // One RecognizeStream per robot, opened by its first "stream" request;
+      // each such request is one message on it.
+      std::unique_ptr<grpc::ClientContext> stream_context;
+      std::unique_ptr<grpc::ClientReaderWriter<v1::RecognizeRequest,
+                                               v1::RecognizeStreamResponse>>
+          stream;
       std::vector<Sample> mine;
       while (Clock::now() < end) {
         if (args.requests > 0 && issued++ >= args.requests) break;
@@ -179,7 +185,26 @@ int RunLoad(const LoadArguments& args) {
         const Kind kind = (*mix)[pick_kind(rng)].first;
         grpc::Status status;
         Clock::time_point began = scheduled;
-        if (kind == Kind::kHealth) {
+        if (kind == Kind::kStream) {
+          if (!stream) {
+            stream_context = std::make_unique<grpc::ClientContext>();
+            stream_context->AddMetadata("x-robot-id",
+                                        "load-" + std::to_string(r));
+            stream_context->set_deadline(std::chrono::system_clock::now() +
+                                         std::chrono::seconds(60) +
+                                         (end - Clock::now()));
+            stream = client.stub().RecognizeStream(stream_context.get());
+          }
+          v1::RecognizeRequest request;
+          *request.mutable_cloud() = views[pick_view(rng)].cloud;
+          request.set_top_k(args.top_k);
+          v1::RecognizeStreamResponse response;
+          status =
+              stream->Write(request) && stream->Read(&response)
+                  ? grpc::Status(static_cast<grpc::StatusCode>(response.code()),
+                                 response.message())
+                  : grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream broke");
+        } else if (kind == Kind::kHealth) {
           grpc::ClientContext context;
           grpc::health::v1::HealthCheckRequest request;
           grpc::health::v1::HealthCheckResponse response;
@@ -217,6 +242,10 @@ int RunLoad(const LoadArguments& args) {
                 .count();
         mine.push_back({kind, static_cast<int>(status.error_code()), micros});
         ++completed;
+      }
+      if (stream) {
+        stream->WritesDone();
+        (void)stream->Finish();
       }
       std::lock_guard lock(samples_mutex);
       samples.insert(samples.end(), mine.begin(), mine.end());

@@ -152,18 +152,20 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   ASSERT_EQ(RunCommand(cli + "info" + at, out), 0);
   ASSERT_EQ(
       RunCommand(cli + "import" + at + " " + testing::SampleDataDir(), out), 0);
-  ASSERT_EQ(RunCommand(
-                cli +
-                    "load --json --robots 4 --requests 60 --duration 30"
-                    " --mix recognize=3,teach=1,correct=1,health=1 --dataset " +
-                    testing::SampleDataDir() + at + " 2>/dev/null",
-                out),
-            0)
+  ASSERT_EQ(
+      RunCommand(cli +
+                     "load --json --robots 4 --requests 60 --duration 30"
+                     " --mix recognize=3,teach=1,correct=1,health=1,stream=2 "
+                     "--dataset " +
+                     testing::SampleDataDir() + at + " 2>/dev/null",
+                 out),
+      0)
       << out;
   const nlohmann::json result = nlohmann::json::parse(out);
   EXPECT_EQ(result["requests"], 60);
   EXPECT_TRUE(result["errors"].empty()) << out;
-  for (const char* kind : {"recognize", "teach", "correct", "health"}) {
+  for (const char* kind :
+       {"recognize", "teach", "correct", "health", "stream"}) {
     EXPECT_GT(result["by_kind"].value(kind, 0), 0) << kind << ": " << out;
   }
   EXPECT_GT(result["throughput"].get<double>(), 0);
