@@ -4,3 +4,14 @@ find_package(benchmark REQUIRED)
 add_executable(recognition_benchmark recognition_benchmark.cc)
 target_link_libraries(recognition_benchmark PRIVATE objmem_test_support
   benchmark::benchmark absl::strings)
+
+# objmem's search beside FAISS IndexFlat L1 (Debian's libfaiss-dev ships a
+# static library that needs OpenMP, BLAS and LAPACK).
+find_library(FAISS_LIBRARY NAMES libfaiss.a faiss REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(BLAS REQUIRED)
+find_package(LAPACK REQUIRED)
+add_executable(search_benchmark search_benchmark.cc)
+target_link_libraries(search_benchmark PRIVATE objmem_test_support
+  benchmark::benchmark absl::strings ${FAISS_LIBRARY} OpenMP::OpenMP_CXX
+  ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
