@@ -6,20 +6,25 @@ namespace objmem {
 
 absl::StatusOr<ObjectView> DescribeObjectView(
     PointCloud cloud, const RecognitionOptions& options) {
+  absl::StatusOr<PointCloud> prepared = PrepareCloud(std::move(cloud));
+  if (!prepared.ok()) return prepared.status();
+  return DescribePreparedCloud(*prepared, options);
+}
+
+absl::StatusOr<ObjectView> DescribePreparedCloud(
+    const PointCloud& prepared, const RecognitionOptions& options) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
   }
-  absl::StatusOr<PointCloud> prepared = PrepareCloud(std::move(cloud));
-  if (!prepared.ok()) return prepared.status();
   ObjectView view;
   if (options.color_space != ColorSpace::kNone) {
     absl::StatusOr<Color> color =
-        ComputeColorConstancy(*prepared, options.color_space);
+        ComputeColorConstancy(prepared, options.color_space);
     if (!color.ok()) return color.status();
     view.color = *color;
   }
   absl::StatusOr<std::vector<float>> shape =
-      ComputeShapeDescriptor(*prepared, options.shape);
+      ComputeShapeDescriptor(prepared, options.shape);
   if (!shape.ok()) return shape.status();
   view.shape = *std::move(shape);
   return view;

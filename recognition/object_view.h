@@ -25,6 +25,11 @@ struct ObjectView {
 absl::StatusOr<ObjectView> DescribeObjectView(
     PointCloud cloud, const RecognitionOptions& options);
 
+// The same for a cloud that already came from PrepareCloud, for callers that
+// keep the prepared cloud (the server stores it): no copy, no second pass.
+absl::StatusOr<ObjectView> DescribePreparedCloud(
+    const PointCloud& prepared, const RecognitionOptions& options);
+
 }  // namespace objmem
 
 #endif  // OBJMEM_RECOGNITION_OBJECT_VIEW_H_

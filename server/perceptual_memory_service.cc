@@ -171,15 +171,11 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  absl::StatusOr<PointCloud> cloud =
-      CloudFromProto(request->cloud(), limits_.max_points);
-  if (!cloud.ok()) return log->Finish(cloud.status());
-  absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
-  if (!prepared.ok()) return log->Finish(prepared.status());
-  absl::StatusOr<ObjectView> view =
-      DescribeObjectView(*prepared, memory_.options());
-  if (!view.ok()) return log->Finish(view.status());
-  pipeline_.Insert(request->label(), *std::move(view), *std::move(prepared),
+  absl::StatusOr<RecognitionCache::Entry> described =
+      DescribeRequestCloud(request->cloud());
+  if (!described.ok()) return log->Finish(described.status());
+  pipeline_.Insert(request->label(), std::move(described->view),
+                   std::move(described->cloud),
                    Provenance{*robot, NowMicros(), LearningEvent::kTeach},
                    [log, response](absl::StatusOr<InstanceId> id) {
                      if (id.ok()) response->set_instance_id(*id);
@@ -195,20 +191,29 @@ absl::Status PerceptualMemoryService::RecognizeOne(
     return absl::InvalidArgumentError(absl::StrCat(
         "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
   }
-  absl::StatusOr<PointCloud> cloud =
-      CloudFromProto(request.cloud(), limits_.max_points);
+  absl::StatusOr<RecognitionCache::Entry> described =
+      DescribeRequestCloud(request.cloud());
+  if (!described.ok()) return described.status();
+  absl::StatusOr<RecognitionResult> result =
+      memory_.Recognize(described->view, top_k);
+  if (!result.ok()) return result.status();
+  RecognitionToProto(*result, response);
+  response.set_recognition_id(
+      cache_.Put(std::move(described->cloud), std::move(described->view)));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<RecognitionCache::Entry>
+PerceptualMemoryService::DescribeRequestCloud(
+    const v1::PointCloud& proto) const {
+  absl::StatusOr<PointCloud> cloud = CloudFromProto(proto, limits_.max_points);
   if (!cloud.ok()) return cloud.status();
   absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(cloud));
   if (!prepared.ok()) return prepared.status();
   absl::StatusOr<ObjectView> view =
-      DescribeObjectView(*prepared, memory_.options());
+      DescribePreparedCloud(*prepared, memory_.options());
   if (!view.ok()) return view.status();
-  absl::StatusOr<RecognitionResult> result = memory_.Recognize(*view, top_k);
-  if (!result.ok()) return result.status();
-  RecognitionToProto(*result, response);
-  response.set_recognition_id(
-      cache_.Put(*std::move(prepared), *std::move(view)));
-  return absl::OkStatus();
+  return RecognitionCache::Entry{*std::move(prepared), *std::move(view)};
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
@@ -249,16 +254,11 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
       break;
     }
     case v1::CorrectRequest::kCloud: {
-      absl::StatusOr<PointCloud> received =
-          CloudFromProto(request->cloud(), limits_.max_points);
-      if (!received.ok()) return log->Finish(received.status());
-      absl::StatusOr<PointCloud> prepared = PrepareCloud(*std::move(received));
-      if (!prepared.ok()) return log->Finish(prepared.status());
-      absl::StatusOr<ObjectView> described =
-          DescribeObjectView(*prepared, memory_.options());
+      absl::StatusOr<RecognitionCache::Entry> described =
+          DescribeRequestCloud(request->cloud());
       if (!described.ok()) return log->Finish(described.status());
-      cloud = *std::move(prepared);
-      view = *std::move(described);
+      cloud = std::move(described->cloud);
+      view = std::move(described->view);
       break;
     }
     case v1::CorrectRequest::VIEW_NOT_SET:

@@ -76,6 +76,12 @@ class PerceptualMemoryService final
 
   // The caller's robot id from metadata x-robot-id, checked; Unavailable
   // while loading.
+  // A request's cloud checked against the limits, prepared once and
+  // described under the memory's options: the view and the cloud it came
+  // from (which the server stores or caches).
+  absl::StatusOr<RecognitionCache::Entry> DescribeRequestCloud(
+      const v1::PointCloud& cloud) const;
+
   absl::StatusOr<std::string> Admit(
       const grpc::CallbackServerContext& context) const;
 
