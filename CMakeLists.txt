@@ -19,6 +19,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")
 
+find_package(Threads REQUIRED)
 find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)

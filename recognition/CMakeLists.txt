@@ -2,6 +2,7 @@
 # only; compiles and is tested without gRPC or SQLite. PCL's heavy headers are
 # confined to cloud_io.cc and pcl_descriptors.cc.
 add_library(objmem_recognition
+  candidate_search.cc
   cloud_io.cc
   cloud_validation.cc
   color_constancy.cc
@@ -17,6 +18,7 @@ add_library(objmem_recognition
   shape_descriptor.cc
   simulated_teacher.cc
   weighted_distance.cc
+  worker_pool.cc
 )
 # Reductions vectorize only when the compiler may reassociate them.
 set_source_files_properties(distance_function.cc PROPERTIES COMPILE_OPTIONS
@@ -25,5 +27,5 @@ target_include_directories(objmem_recognition PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(objmem_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(objmem_recognition PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(objmem_recognition
-  PUBLIC absl::status absl::statusor
+  PUBLIC absl::status absl::statusor Threads::Threads
   PRIVATE Eigen3::Eigen absl::strings ${PCL_LIBRARIES})

@@ -97,14 +97,30 @@ absl::StatusOr<Color> ComputeColorConstancy(const PointCloud& cloud,
                static_cast<float>(v / 255)};
 }
 
+namespace {
+
+inline float HsvDissimilarity(const Color& p, const Color& q) {
+  const float dh = std::fabs(q[0] - p[0]);
+  return std::min(dh, 360.0f - dh) / 180.0f + std::fabs(q[1] - p[1]) +
+         std::fabs(q[2] - p[2]) / 255.0f;
+}
+
+}  // namespace
+
 float ColorDissimilarity(const Color& p, const Color& q, ColorSpace space,
                          DistanceFunction function) {
-  if (space == ColorSpace::kHsv) {
-    const float dh = std::fabs(q[0] - p[0]);
-    return std::min(dh, 360.0f - dh) / 180.0f + std::fabs(q[1] - p[1]) +
-           std::fabs(q[2] - p[2]) / 255.0f;
-  }
+  if (space == ColorSpace::kHsv) return HsvDissimilarity(p, q);
   return Distance(function, p, q);
+}
+
+void ColorDissimilarities(const Color& p, std::span<const Color> qs,
+                          ColorSpace space, DistanceFunction function,
+                          float* out) {
+  if (space == ColorSpace::kHsv) {
+    for (size_t i = 0; i < qs.size(); ++i) out[i] = HsvDissimilarity(p, qs[i]);
+    return;
+  }
+  for (size_t i = 0; i < qs.size(); ++i) out[i] = Distance(function, p, qs[i]);
 }
 
 }  // namespace objmem

@@ -2,6 +2,7 @@
 #define OBJMEM_RECOGNITION_COLOR_CONSTANCY_H_
 
 #include <array>
+#include <span>
 #include <string_view>
 
 #include "absl/status/statusor.h"
@@ -37,6 +38,12 @@ absl::StatusOr<Color> ComputeColorConstancy(const PointCloud& cloud,
 // for kRgb and kYuv the given distance function on the three values.
 float ColorDissimilarity(const Color& p, const Color& q, ColorSpace space,
                          DistanceFunction function);
+
+// out[i] = ColorDissimilarity(p, qs[i], space, function) for every i, with
+// the same results; the HSV loop vectorizes.
+void ColorDissimilarities(const Color& p, std::span<const Color> qs,
+                          ColorSpace space, DistanceFunction function,
+                          float* out);
 
 }  // namespace objmem
 

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <numeric>
 #include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
+#include "recognition/candidate_search.h"
 #include "recognition/color_constancy.h"
 #include "recognition/weighted_distance.h"
 
@@ -232,21 +234,58 @@ absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(
 
 absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
     const ObjectView& view, int top_k) const {
-  if (top_k < 1 || top_k > kMaxNeighbours) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
-  }
-  if (absl::Status valid = ValidateView(view); !valid.ok()) return valid;
+  const RecognitionQuery query{&view, top_k};
+  return std::move(RecognizeBatch({&query, 1}).front());
+}
 
+std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
+    std::span<const RecognitionQuery> queries) const {
+  std::vector<absl::StatusOr<RecognitionResult>> results(
+      queries.size(), absl::UnknownError("not recognized"));
+  std::vector<size_t> valid;  // the queries to answer
+  for (size_t q = 0; q < queries.size(); ++q) {
+    const int top_k = queries[q].top_k;
+    if (top_k < 1 || top_k > kMaxNeighbours) {
+      results[q] = absl::InvalidArgumentError(absl::StrCat(
+          "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+    } else if (absl::Status view = ValidateView(*queries[q].view); !view.ok()) {
+      results[q] = view;
+    } else {
+      valid.push_back(q);
+    }
+  }
+
+  std::shared_lock lock(mutex_);
+  std::vector<std::vector<uint32_t>> rows(valid.size());
+  if (l1_index_) {
+    std::vector<CandidateQuery> bounded;
+    for (const size_t q : valid) {
+      const ObjectView& view = *queries[q].view;
+      bounded.push_back(CandidateQuery{l1_index_->Quantize(view.shape),
+                                       view.color, queries[q].top_k});
+    }
+    FindCandidates(*l1_index_, colors_, options_, bounded, rows);
+  } else {
+    for (std::vector<uint32_t>& all : rows) {
+      all.resize(id_of_row_.size());
+      std::iota(all.begin(), all.end(), 0u);
+    }
+  }
+  for (size_t v = 0; v < valid.size(); ++v) {
+    const RecognitionQuery& query = queries[valid[v]];
+    results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
+  }
+  return results;
+}
+
+RecognitionResult PerceptualMemory::NearestLocked(
+    const ObjectView& view, int top_k, std::span<const uint32_t> rows) const {
   struct Candidate {
     float distance;
     size_t row;
   };
   std::vector<Candidate> best;  // sorted, nearest first
   best.reserve(top_k + 1);
-  thread_local std::vector<uint32_t> rows;
-  std::shared_lock lock(mutex_);
-  CandidateRowsLocked(view, top_k, rows);
   const std::span<const float> query(view.shape);
   for (const uint32_t row : rows) {
     const float d = WeightedDistance(
@@ -277,48 +316,6 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
     if (result.known) result.label = result.neighbours.front().label;
   }
   return result;
-}
-
-void PerceptualMemory::CandidateRowsLocked(const ObjectView& view, int top_k,
-                                           std::vector<uint32_t>& rows) const {
-  const size_t count = id_of_row_.size();
-  rows.clear();
-  if (!l1_index_ || count <= static_cast<size_t>(top_k)) {
-    for (size_t r = 0; r < count; ++r) rows.push_back(static_cast<uint32_t>(r));
-    return;
-  }
-  // Bounds on every row's D = (1 − w)·s·L1 + w·d_colour (s = 1, or 1/d for
-  // Gower): the index bounds L1, the colour term is exact. The margins cover
-  // float rounding in the sums, generously.
-  thread_local std::vector<float> approximate, slack, lower;
-  l1_index_->Scan(l1_index_->Quantize(view.shape), approximate, slack);
-  const float w = options_.color_weight;
-  const float scale = (1 - w) * (options_.distance == DistanceFunction::kGower
-                                     ? 1.0f / static_cast<float>(dimension_)
-                                     : 1.0f);
-  lower.resize(count);
-  std::vector<float> upper_best;  // the top_k smallest upper bounds, sorted
-  upper_best.reserve(top_k + 1);
-  for (size_t r = 0; r < count; ++r) {
-    const float color =
-        w > 0 ? w * ColorDissimilarity(view.color, colors_[r],
-                                       options_.color_space, options_.distance)
-              : 0.0f;
-    const float center = scale * approximate[r] + color;
-    const float margin = scale * slack[r] * 1.001f + 1e-5f * (1 + center);
-    lower[r] = center - margin;
-    const float upper = center + margin;
-    if (upper_best.size() < static_cast<size_t>(top_k) ||
-        upper < upper_best.back()) {
-      upper_best.insert(
-          std::upper_bound(upper_best.begin(), upper_best.end(), upper), upper);
-      if (upper_best.size() > static_cast<size_t>(top_k)) upper_best.pop_back();
-    }
-  }
-  const float threshold = upper_best.back();
-  for (size_t r = 0; r < count; ++r) {
-    if (lower[r] <= threshold) rows.push_back(static_cast<uint32_t>(r));
-  }
 }
 
 absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {

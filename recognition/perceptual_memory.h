@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -54,6 +55,12 @@ struct RecognitionResult {
 struct CategorySummary {
   std::string name;
   size_t instance_count = 0;
+};
+
+// One view to recognize in a batch.
+struct RecognitionQuery {
+  const ObjectView* view = nullptr;
+  int top_k = 1;
 };
 
 inline constexpr int kMaxNeighbours = 100;
@@ -117,6 +124,13 @@ class PerceptualMemory {
   absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
                                               int top_k) const;
 
+  // Recognize for each query, answered together: for GOOD under Manhattan
+  // or Gower the memory is read once for the whole batch, so a batch of
+  // concurrent requests costs little more than one. Each result is what
+  // Recognize would return for its query alone.
+  std::vector<absl::StatusOr<RecognitionResult>> RecognizeBatch(
+      std::span<const RecognitionQuery> queries) const;
+
   // NotFound if there is no such instance.
   absl::StatusOr<Instance> GetInstance(InstanceId id) const;
 
@@ -134,10 +148,10 @@ class PerceptualMemory {
   // Appends a row; the caller holds the writer lock and validated the input.
   void AppendLocked(Instance instance);
   void RemoveRowLocked(size_t row);
-  // The rows to measure exactly: all of them, or those the L1 index cannot
-  // rule out of the top_k.
-  void CandidateRowsLocked(const ObjectView& view, int top_k,
-                           std::vector<uint32_t>& rows) const;
+  // The top_k nearest of `rows` (ascending), measured exactly; the caller
+  // holds a lock and validated the query.
+  RecognitionResult NearestLocked(const ObjectView& view, int top_k,
+                                  std::span<const uint32_t> rows) const;
 
   const RecognitionOptions options_;
   const size_t dimension_;

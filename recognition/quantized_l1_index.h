@@ -19,6 +19,10 @@ namespace objmem {
 // the nearest, and only those are measured exactly. The answers are the
 // exact float scan's. Values must be >= 0 (histograms).
 //
+// The scan uses AVX2 when the CPU has it and SSE2 (the x86-64 baseline)
+// otherwise; OBJMEM_SIMD=sse2 or =portable in the environment pins a lower
+// level (the tests run every level).
+//
 // Not thread-safe on its own: the owning memory's lock guards it.
 class QuantizedL1Index {
  public:
@@ -42,10 +46,15 @@ class QuantizedL1Index {
   };
   Query Quantize(std::span<const float> values) const;
 
-  // For every row: kStep·SAD(query, row) into `approximate` and E_q + E_row
-  // into `slack`.
-  void Scan(const Query& query, std::vector<float>& approximate,
-            std::vector<float>& slack) const;
+  // SAD(query, row) = Σ|query code − row code| for every row in
+  // [begin, end) and every query, into sad[q·(end − begin) + (row − begin)];
+  // kStep·SAD approximates L1 within query.error + error(row). Each row is
+  // read once for all the queries, so a batch costs one pass over the data.
+  void SumsOfAbsoluteDifferences(std::span<const Query* const> queries,
+                                 size_t begin, size_t end, uint32_t* sad) const;
+
+  // The exact quantization error Σ|value − kStep·code| of each row.
+  std::span<const float> errors() const { return errors_; }
 
  private:
   size_t dimension_;

@@ -13,3 +13,15 @@ target_link_libraries(quantized_l1_index_test PRIVATE absl::strings)
 objmem_test(simulated_teacher_test simulated_teacher_test.cc)
 target_link_libraries(simulated_teacher_test PRIVATE absl::strings)
 objmem_test(cross_validation_test cross_validation_test.cc)
+objmem_test(candidate_search_test candidate_search_test.cc)
+target_link_libraries(candidate_search_test PRIVATE absl::strings)
+objmem_test(worker_pool_test worker_pool_test.cc)
+# The same checks on the scan's lower instruction sets (AVX2 is picked when
+# the CPU has it).
+foreach(level sse2 portable)
+  foreach(test quantized_l1_index_test candidate_search_test)
+    add_test(NAME ${test}_${level} COMMAND ${test})
+    set_tests_properties(${test}_${level} PROPERTIES ENVIRONMENT
+      OBJMEM_SIMD=${level})
+  endforeach()
+endforeach()

@@ -40,22 +40,80 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
     rows.push_back(GoodLikeHistogram(rng));
     index.Append(rows.back());
   }
-  std::vector<float> approximate, slack;
+  // One batch of 20 queries, over a range that is not the whole index.
+  std::vector<std::vector<float>> queries;
+  std::vector<QuantizedL1Index::Query> codes;
   for (int q = 0; q < 20; ++q) {
-    const std::vector<float> query = GoodLikeHistogram(rng);
-    index.Scan(index.Quantize(query), approximate, slack);
-    ASSERT_EQ(approximate.size(), rows.size());
-    for (size_t r = 0; r < rows.size(); ++r) {
+    queries.push_back(GoodLikeHistogram(rng));
+    codes.push_back(index.Quantize(queries.back()));
+  }
+  std::vector<const QuantizedL1Index::Query*> batch;
+  for (const auto& c : codes) batch.push_back(&c);
+  const size_t begin = 13, end = 200, n = end - begin;
+  std::vector<uint32_t> sad(batch.size() * n);
+  index.SumsOfAbsoluteDifferences(batch, begin, end, sad.data());
+  for (size_t q = 0; q < queries.size(); ++q) {
+    for (size_t r = begin; r < end; ++r) {
       const float exact =
-          Distance(DistanceFunction::kManhattan, query, rows[r]);
-      EXPECT_LE(std::fabs(exact - approximate[r]), slack[r] * 1.001f + 1e-5f)
-          << "row " << r;
+          Distance(DistanceFunction::kManhattan, queries[q], rows[r]);
+      const float approximate =
+          QuantizedL1Index::kStep * static_cast<float>(sad[q * n + r - begin]);
+      EXPECT_LE(std::fabs(exact - approximate),
+                (codes[q].error + index.errors()[r]) * 1.001f + 1e-5f)
+          << "query " << q << " row " << r;
     }
   }
   // Removal keeps the rows aligned with the memory's swap-with-last.
   index.RemoveRow(0);
-  index.Scan(index.Quantize(rows.back()), approximate, slack);
-  EXPECT_EQ(approximate[0], 0.0f);
+  const QuantizedL1Index::Query last = index.Quantize(rows.back());
+  const QuantizedL1Index::Query* one[] = {&last};
+  index.SumsOfAbsoluteDifferences(one, 0, 1, sad.data());
+  EXPECT_EQ(sad[0], 0u);
+}
+
+// Every dimension (padding to 32 bytes, odd numbers of 32-byte blocks) and
+// every batch size (the kernels take queries four at a time) sums exactly.
+TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> value(0.0f, 0.3f);
+  for (size_t dimension : {1, 31, 75, 675, 3000}) {
+    QuantizedL1Index index(dimension);
+    const auto random_values = [&] {
+      std::vector<float> v(dimension);
+      for (float& x : v) x = value(rng);
+      return v;
+    };
+    // Append and Quantize encode alike, so a row's codes are its
+    // quantized values.
+    std::vector<QuantizedL1Index::Query> rows;
+    for (int r = 0; r < 9; ++r) {
+      const std::vector<float> values = random_values();
+      index.Append(values);
+      rows.push_back(index.Quantize(values));
+    }
+    for (size_t batch : {1, 3, 4, 6, 70}) {
+      std::vector<QuantizedL1Index::Query> queries;
+      std::vector<const QuantizedL1Index::Query*> pointers;
+      for (size_t q = 0; q < batch; ++q) {
+        queries.push_back(index.Quantize(random_values()));
+      }
+      for (const auto& q : queries) pointers.push_back(&q);
+      std::vector<uint32_t> sad(batch * index.size());
+      index.SumsOfAbsoluteDifferences(pointers, 0, index.size(), sad.data());
+      for (size_t r = 0; r < index.size(); ++r) {
+        for (size_t q = 0; q < batch; ++q) {
+          uint32_t expected = 0;
+          for (size_t i = 0; i < dimension; ++i) {
+            expected += static_cast<uint32_t>(
+                std::abs(int{queries[q].codes[i]} - int{rows[r].codes[i]}));
+          }
+          ASSERT_EQ(sad[q * index.size() + r], expected)
+              << "dimension " << dimension << " batch " << batch << " row " << r
+              << " query " << q;
+        }
+      }
+    }
+  }
 }
 
 // The index must change nothing: the same neighbours and distances as a
