@@ -42,11 +42,14 @@ struct LoadArguments {
   uint32_t seed = 1;
   std::string csv;
   bool json = false;
+  double noise = 0;  // metres, added to taught and corrected clouds
 };
 
+// A dataset view as the requests that carry it, built once so a robot's
+// loop spends its time on the call, not on copying clouds.
 struct View {
-  std::string label;
-  v1::PointCloud cloud;
+  v1::RecognizeRequest recognize;
+  v1::TeachRequest teach;
 };
 
 struct Sample {
@@ -101,12 +104,24 @@ absl::StatusOr<std::vector<View>> LoadDataset(const std::string& dir) {
   for (const fs::path& file : files) {
     absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(file.string());
     if (!cloud.ok()) return cloud.status();
-    views.push_back(
-        {file.parent_path().filename().string(), client::CloudToProto(*cloud)});
+    View view;
+    *view.recognize.mutable_cloud() = client::CloudToProto(*cloud);
+    view.teach.set_label(file.parent_path().filename().string());
+    *view.teach.mutable_cloud() = view.recognize.cloud();
+    views.push_back(std::move(view));
   }
   if (views.empty())
     return absl::NotFoundError(dir + ": no .pcd or .ply files");
   return views;
+}
+
+// Sensor noise: N(0, sigma) metres on every coordinate, so that taught
+// views differ from each other as a real robot's do.
+void Jitter(double sigma, std::mt19937& rng, v1::PointCloud& cloud) {
+  std::normal_distribution<float> noise(0.0f, static_cast<float>(sigma));
+  for (int i = 0; i < cloud.xyz_size(); ++i) {
+    cloud.set_xyz(i, cloud.xyz(i) + noise(rng));
+  }
 }
 
 double Percentile(std::vector<double>& sorted, double p) {
@@ -138,6 +153,7 @@ int RunLoad(const LoadArguments& args) {
       return 1;
     }
     views = *std::move(loaded);
+    for (View& view : views) view.recognize.set_top_k(args.top_k);
   }
   std::vector<int> weights;
   for (const auto& w : *mix) weights.push_back(w.second);
@@ -195,12 +211,10 @@ int RunLoad(const LoadArguments& args) {
                                          (end - Clock::now()));
             stream = client.stub().RecognizeStream(stream_context.get());
           }
-          v1::RecognizeRequest request;
-          *request.mutable_cloud() = views[pick_view(rng)].cloud;
-          request.set_top_k(args.top_k);
           v1::RecognizeStreamResponse response;
           status =
-              stream->Write(request) && stream->Read(&response)
+              stream->Write(views[pick_view(rng)].recognize) &&
+                      stream->Read(&response)
                   ? grpc::Status(static_cast<grpc::StatusCode>(response.code()),
                                  response.message())
                   : grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream broke");
@@ -212,24 +226,26 @@ int RunLoad(const LoadArguments& args) {
         } else {
           const View& view = views[pick_view(rng)];
           if (kind == Kind::kTeach) {
-            v1::TeachRequest request;
-            request.set_label(view.label);
-            *request.mutable_cloud() = view.cloud;
             v1::TeachResponse response;
-            status = client.stub().Teach(client.NewContext().get(), request,
-                                         &response);
+            if (args.noise > 0) {
+              v1::TeachRequest jittered = view.teach;
+              Jitter(args.noise, rng, *jittered.mutable_cloud());
+              if (interval_us == 0) began = Clock::now();  // closed loop
+              status = client.stub().Teach(client.NewContext().get(), jittered,
+                                           &response);
+            } else {
+              status = client.stub().Teach(client.NewContext().get(),
+                                           view.teach, &response);
+            }
           } else {
-            v1::RecognizeRequest request;
-            *request.mutable_cloud() = view.cloud;
-            request.set_top_k(args.top_k);
             v1::RecognizeResponse response;
-            status = client.stub().Recognize(client.NewContext().get(), request,
-                                             &response);
+            status = client.stub().Recognize(client.NewContext().get(),
+                                             view.recognize, &response);
             if (kind == Kind::kCorrect && status.ok()) {
               // The correction itself is what is timed.
               began = Clock::now();
               v1::CorrectRequest correct;
-              correct.set_label(view.label);
+              correct.set_label(view.teach.label());
               correct.set_recognition_id(response.recognition_id());
               v1::CorrectResponse corrected;
               status = client.stub().Correct(client.NewContext().get(), correct,
@@ -352,6 +368,11 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   cmd->add_option("--csv", args->csv,
                   "write every request's kind, code, latency");
+  cmd->add_option("--noise", args->noise,
+                  "sensor noise (metres, Gaussian) added to every taught "
+                  "cloud, so taught views are distinct")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
   cmd->add_flag("--json", args->json, "one JSON object");
   cmd->callback([args, &run] { run = [args] { return RunLoad(*args); }; });
 }

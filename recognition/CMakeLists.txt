@@ -14,6 +14,7 @@ add_library(objmem_recognition
   perceptual_memory.cc
   perceptual_memory_agent.cc
   quantized_l1_index.cc
+  recognition_batcher.cc
   recognition_options.cc
   shape_descriptor.cc
   simulated_teacher.cc

@@ -10,25 +10,25 @@
 namespace objmem {
 namespace {
 
-// Hue (degrees), saturation [0, 1] and value [0, 255] of one 8-bit colour.
-Color ToHsv(uint8_t r8, uint8_t g8, uint8_t b8) {
-  const float r = r8 / 255.0f, g = g8 / 255.0f, b = b8 / 255.0f;
-  const float max = std::max({r, g, b});
-  const float min = std::min({r, g, b});
-  const float delta = max - min;
-  float hue = 0;
-  if (delta > 0) {
-    if (max == r) {
-      hue = 60.0f * std::fmod((g - b) / delta, 6.0f);
-    } else if (max == g) {
-      hue = 60.0f * ((b - r) / delta + 2.0f);
-    } else {
-      hue = 60.0f * ((r - g) / delta + 4.0f);
-    }
-    if (hue < 0) hue += 360.0f;
-  }
-  const float saturation = max > 0 ? delta / max : 0.0f;
-  return {hue, saturation, max * 255.0f};
+// Hue (degrees), saturation [0, 1] and value [0, 255] of one 8-bit colour,
+// by the min/max formula. Hue and saturation are ratios, so they are taken
+// on the 8-bit values directly (no division by 255 first): one division
+// each, per point of every recognized cloud.
+Color ToHsv(int r, int g, int b) {
+  const int max = std::max({r, g, b});
+  const int min = std::min({r, g, b});
+  const int delta = max - min;
+  if (delta == 0) return {0.0f, 0.0f, static_cast<float>(max)};
+  // The textbook's fmod(·, 6) for a red maximum is the identity here:
+  // |g − b| <= delta.
+  const int sextant = max == r ? 0 : max == g ? 2 : 4;
+  const int numerator = max == r ? g - b : max == g ? b - r : r - g;
+  float hue =
+      60.0f * (static_cast<float>(numerator) / static_cast<float>(delta) +
+               static_cast<float>(sextant));
+  if (hue < 0) hue += 360.0f;
+  return {hue, static_cast<float>(delta) / static_cast<float>(max),
+          static_cast<float>(max)};
 }
 
 }  // namespace

@@ -195,7 +195,7 @@ absl::Status PerceptualMemoryService::RecognizeOne(
       DescribeRequestCloud(request.cloud());
   if (!described.ok()) return described.status();
   absl::StatusOr<RecognitionResult> result =
-      memory_.Recognize(described->view, top_k);
+      batcher_.Recognize(described->view, top_k);
   if (!result.ok()) return result.status();
   RecognitionToProto(*result, response);
   response.set_recognition_id(

@@ -6,6 +6,7 @@
 
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "recognition/perceptual_memory.h"
+#include "recognition/recognition_batcher.h"
 #include "server/recognition_cache.h"
 #include "server/server_metrics.h"
 #include "server/write_pipeline.h"
@@ -87,6 +88,8 @@ class PerceptualMemoryService final
 
  private:
   PerceptualMemory& memory_;
+  // Concurrent recognitions of a large memory share one scan.
+  RecognitionBatcher batcher_{memory_, RecognitionBatcher::Options{}};
   WritePipeline& pipeline_;
   storage::MemoryStore& store_;
   RecognitionCache& cache_;

@@ -16,6 +16,8 @@ objmem_test(cross_validation_test cross_validation_test.cc)
 objmem_test(candidate_search_test candidate_search_test.cc)
 target_link_libraries(candidate_search_test PRIVATE absl::strings)
 objmem_test(worker_pool_test worker_pool_test.cc)
+objmem_test(recognition_batcher_test recognition_batcher_test.cc)
+target_link_libraries(recognition_batcher_test PRIVATE absl::strings)
 # The same checks on the scan's lower instruction sets (AVX2 is picked when
 # the CPU has it).
 foreach(level sse2 portable)

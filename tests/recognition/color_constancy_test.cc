@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "recognition/recognition_options.h"
 #include "recognition/weighted_distance.h"
 
@@ -57,6 +60,34 @@ TEST(ColorConstancyTest, HsvAveragesPerPointConversions) {
   absl::StatusOr<Color> rose =
       ComputeColorConstancy(CloudOfColors({255, 0, 255}), ColorSpace::kHsv);
   EXPECT_FLOAT_EQ((*rose)[0], 300.0f);
+}
+
+// The per-point conversion agrees with the textbook formula (normalized
+// RGB, fmod for a red maximum), computed in double, across the colour cube.
+TEST(ColorConstancyTest, HsvMatchesTheTextbookAcrossTheCube) {
+  for (int r = 0; r < 256; r += 5) {
+    for (int g = 0; g < 256; g += 3) {
+      for (int b = 0; b < 256; b += 7) {
+        const double R = r / 255.0, G = g / 255.0, B = b / 255.0;
+        const double max = std::max({R, G, B}), min = std::min({R, G, B});
+        const double delta = max - min;
+        double hue = 0;
+        if (delta > 0) {
+          hue = max == R   ? 60 * std::fmod((G - B) / delta, 6.0)
+                : max == G ? 60 * ((B - R) / delta + 2)
+                           : 60 * ((R - G) / delta + 4);
+          if (hue < 0) hue += 360;
+        }
+        const Color hsv = *ComputeColorConstancy(
+            CloudOfColors({static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                           static_cast<uint8_t>(b)}),
+            ColorSpace::kHsv);
+        ASSERT_NEAR(hsv[0], hue, 1e-3) << r << " " << g << " " << b;
+        ASSERT_NEAR(hsv[1], max > 0 ? delta / max : 0, 1e-6);
+        ASSERT_NEAR(hsv[2], max * 255, 1e-4);
+      }
+    }
+  }
 }
 
 TEST(ColorConstancyTest, MissingColourIsAnError) {
