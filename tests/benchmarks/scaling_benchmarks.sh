@@ -35,7 +35,7 @@ load() {  # ROBOTS MIX [extra flags] -> the generator's JSON line
     --mix "$mix" --dataset "$dataset" --json "$@" 2>/dev/null
 }
 field() {  # JSON FIELD
-  python3 -c 'import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])' "$1" "$2"
+  /usr/bin/python3 -c 'import json,sys; print(json.loads(sys.argv[1])[sys.argv[2]])' "$1" "$2"
 }
 rss_bytes() { echo $(( $(awk '/VmRSS/ {print $2}' /proc/$pid/status) * 1024 )); }
 
@@ -71,4 +71,4 @@ for size in $sizes; do
     | tee -a "$out/sizes.csv"
   if [ "$size" = "$robots_at" ]; then robots_curve; fi
 done
-python3 tests/benchmarks/plot_scaling.py "$out"
+/usr/bin/python3 tests/benchmarks/plot_scaling.py "$out"
