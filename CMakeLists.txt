@@ -15,6 +15,16 @@ option(OBJMEM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 # written (no fused multiply-add), which the GOOD reference conformance needs.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 
+# Sanitizer builds of everything (deploy/sanitize.sh): "address,undefined"
+# or "thread". Any report fails the run.
+set(OBJMEM_SANITIZE "" CACHE STRING
+    "Sanitizers to build with: address,undefined or thread (empty: none)")
+if(OBJMEM_SANITIZE)
+  add_compile_options(-fsanitize=${OBJMEM_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${OBJMEM_SANITIZE})
+endif()
+
 # The dataset the tests and benchmarks read. OBJMEM_DATASET overrides it at run time.
 set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")

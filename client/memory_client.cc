@@ -168,4 +168,15 @@ absl::StatusOr<v1::GetMemoryInfoResponse> MemoryClient::GetMemoryInfo() {
   return response;
 }
 
+absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
+    const std::string& destination) {
+  v1::BackupRequest request;
+  request.set_destination(destination);
+  v1::BackupResponse response;
+  const grpc::Status status =
+      stub_->Backup(NewContext().get(), request, &response);
+  if (!status.ok()) return ToAbsl(status);
+  return response;
+}
+
 }  // namespace objmem::client

@@ -42,6 +42,9 @@ class MemoryClient {
   absl::Status DeleteInstance(int64_t id);
   absl::StatusOr<int64_t> ForgetCategory(const std::string& name);
   absl::StatusOr<v1::GetMemoryInfoResponse> GetMemoryInfo();
+  // A copy of the server's database at `destination`, a path on the
+  // server's machine.
+  absl::StatusOr<v1::BackupResponse> Backup(const std::string& destination);
 
   // The raw stub, for streams and tests.
   v1::PerceptualMemory::Stub& stub() { return *stub_; }

@@ -304,6 +304,38 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
       };
     });
   }
+  // backup DEST
+  {
+    auto c = std::make_shared<Connection>();
+    auto destination = std::make_shared<std::string>();
+    CLI::App* cmd = app.add_subcommand(
+        "backup",
+        "Copy the server's database to DEST while robots keep teaching");
+    AddConnectionOptions(*cmd, *c);
+    cmd->add_option("destination", *destination,
+                    "a new file on the server's machine (a relative path is "
+                    "taken from this directory: for a local server)")
+        ->required();
+    cmd->callback([=, &run] {
+      run = [=] {
+        client::MemoryClient client = Connect(*c);
+        absl::StatusOr<v1::BackupResponse> backup = client.Backup(
+            std::filesystem::absolute(*destination).lexically_normal());
+        if (!backup.ok()) return Fail("backup", backup.status());
+        if (c->json) {
+          std::cout << json{{"instance_count", backup->instance_count()},
+                            {"bytes", backup->bytes()}}
+                           .dump()
+                    << "\n";
+        } else {
+          std::cout << "backed up " << backup->instance_count()
+                    << " instances (" << backup->bytes() << " bytes) to "
+                    << *destination << "\n";
+        }
+        return 0;
+      };
+    });
+  }
   // info: waits until the server serves (up to --timeout), then prints.
   {
     auto c = std::make_shared<Connection>();

@@ -74,7 +74,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {
   std::unique_ptr<ObjmemServer> server(new ObjmemServer());
   absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
-      storage::MemoryStore::Open(options.data_dir);
+      storage::MemoryStore::Open(options.data_dir, options.max_database_bytes);
   if (!store.ok()) return store.status();
   server->store_ = *std::move(store);
 

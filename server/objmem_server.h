@@ -34,6 +34,9 @@ struct ServerOptions {
   std::string listen = "127.0.0.1:50051";
   // Holds objmem.db.
   std::string data_dir = "./data";
+  // Most bytes objmem.db may hold (0: as many as the disk has); beyond it
+  // writes fail with RESOURCE_EXHAUSTED while recognition goes on.
+  int64_t max_database_bytes = 0;
   // The memory's configuration. nullopt: the one stored in the database, or
   // ServiceDefaultRecognitionOptions() for a new database.
   std::optional<RecognitionOptions> recognition;

@@ -31,6 +31,7 @@ struct Flags {
   std::string distance = "manhattan";
   float unknown_threshold = 0;
   int cache_ttl_seconds = 300;
+  int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
   std::string port_file;
@@ -121,6 +122,11 @@ int main(int argc, char** argv) {
                  "largest request accepted")
       ->capture_default_str()
       ->check(CLI::Range(1024, 1 << 30));
+  app.add_option("--max-database-mb", flags.max_database_mb,
+                 "quota on objmem.db in MB; writes beyond it fail with "
+                 "RESOURCE_EXHAUSTED (0: the disk's size)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
   app.add_option("--recognition-cache-size", server.recognition_cache_size,
                  "recognitions kept for Correct by id")
       ->capture_default_str();
@@ -154,6 +160,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
   server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
+  server.max_database_bytes = flags.max_database_mb << 20;
   absl::StatusOr<std::optional<RecognitionOptions>> memory =
       MemoryFlags(app, flags);
   if (!memory.ok()) {

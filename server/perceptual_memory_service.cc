@@ -436,4 +436,22 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   return log.Finish(absl::OkStatus());
 }
 
+grpc::ServerUnaryReactor* PerceptualMemoryService::Backup(
+    grpc::CallbackServerContext* context, const v1::BackupRequest* request,
+    v1::BackupResponse* response) {
+  CallLog log(ServerMetrics::kBackup, metrics_, context->DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(*context);
+  if (!robot.ok()) return log.Finish(robot.status());
+  log.set_robot(*robot);
+  // A rare operator's call: it runs on this thread, beside the writer.
+  absl::StatusOr<storage::MemoryStore::BackupSummary> backup =
+      store_.Backup(request->destination());
+  if (!backup.ok()) return log.Finish(backup.status());
+  response->set_instance_count(backup->instance_count);
+  response->set_bytes(backup->bytes);
+  spdlog::info("backup to {}: {} instances, {} bytes", request->destination(),
+               backup->instance_count, backup->bytes);
+  return log.Finish(absl::OkStatus());
+}
+
 }  // namespace objmem::server

@@ -67,6 +67,9 @@ class PerceptualMemoryService final
       grpc::CallbackServerContext* context,
       const v1::GetMemoryInfoRequest* request,
       v1::GetMemoryInfoResponse* response) override;
+  grpc::ServerUnaryReactor* Backup(grpc::CallbackServerContext* context,
+                                   const v1::BackupRequest* request,
+                                   v1::BackupResponse* response) override;
 
   // One recognition: describe, search, cache. Shared by Recognize and
   // RecognizeStream.

@@ -37,6 +37,7 @@ class ServerMetrics {
     kDeleteInstance,
     kForgetCategory,
     kGetMemoryInfo,
+    kBackup,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

@@ -1,5 +1,8 @@
 #include "storage/memory_store.h"
 
+#include <sqlite3.h>
+
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 
@@ -99,7 +102,7 @@ Provenance ReadProvenance(const SqliteStatement& row, int first_column) {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<MemoryStore>> MemoryStore::Open(
-    const std::string& data_dir) {
+    const std::string& data_dir, int64_t max_bytes) {
   std::error_code error;
   std::filesystem::create_directories(data_dir, error);
   if (error) {
@@ -123,11 +126,74 @@ absl::StatusOr<std::unique_ptr<MemoryStore>> MemoryStore::Open(
   if (absl::Status migrated = Migrate(**writer); !migrated.ok()) {
     return migrated;
   }
+  if (max_bytes > 0) {
+    // In pages of SQLite's default 4,096 bytes; SQLite never sets the limit
+    // below what the file already holds.
+    if (absl::Status limited = (*writer)->Execute(
+            absl::StrCat("PRAGMA max_page_count = ",
+                         std::max<int64_t>(2, max_bytes / 4096)));
+        !limited.ok()) {
+      return limited;
+    }
+  }
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> reader =
       SqliteDatabase::Open(path, /*create=*/false);
   if (!reader.ok()) return reader.status();
   return std::unique_ptr<MemoryStore>(
       new MemoryStore(path, *std::move(writer), *std::move(reader)));
+}
+
+absl::StatusOr<MemoryStore::BackupSummary> MemoryStore::Backup(
+    const std::string& destination) const {
+  namespace fs = std::filesystem;
+  const fs::path target(destination);
+  if (destination.empty() || !target.is_absolute()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("backup destination '", destination,
+                     "' must be an absolute path on the server's machine"));
+  }
+  std::error_code error;
+  if (!fs::is_directory(target.parent_path(), error)) {
+    return absl::NotFoundError(absl::StrCat("backup destination folder ",
+                                            target.parent_path().string(),
+                                            " does not exist"));
+  }
+  if (fs::exists(target, error)) {
+    if (fs::equivalent(target, fs::path(path_), error)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "backup destination ", destination, " is the live database itself"));
+    }
+    return absl::AlreadyExistsError(absl::StrCat(
+        "backup destination ", destination, " exists; choose a new file"));
+  }
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> source =
+      SqliteDatabase::Open(path_, /*create=*/false);
+  if (!source.ok()) return source.status();
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
+      SqliteDatabase::Open(destination, /*create=*/true);
+  if (!copy.ok()) return copy.status();
+  sqlite3_backup* backup = sqlite3_backup_init((*copy)->handle(), "main",
+                                               (*source)->handle(), "main");
+  if (backup == nullptr) return (*copy)->Error("backup");
+  // All pages in one step: one read snapshot of the source, taken now.
+  const int stepped = sqlite3_backup_step(backup, -1);
+  const int finished = sqlite3_backup_finish(backup);
+  if (stepped != SQLITE_DONE || finished != SQLITE_OK) {
+    absl::Status failed = (*copy)->Error("backup");
+    copy->reset();
+    fs::remove(target, error);
+    return failed;
+  }
+  // The copy keeps the live database's WAL mode; check it opens whole.
+  absl::StatusOr<SqliteStatement> count =
+      SqliteStatement::Prepare(**copy, "SELECT COUNT(*) FROM instances");
+  if (!count.ok()) return count.status();
+  absl::StatusOr<bool> row = count->Step();
+  if (!row.ok()) return row.status();
+  BackupSummary summary;
+  summary.instance_count = count->ColumnInt(0);
+  summary.bytes = static_cast<int64_t>(fs::file_size(target, error));
+  return summary;
 }
 
 absl::StatusOr<std::optional<std::string>> MemoryStore::Configuration() {

@@ -61,15 +61,30 @@ class MemoryStore {
 
   // Opens DIR/objmem.db, creating DIR and the file when absent, and migrates
   // the schema forward. FailedPrecondition when the file is not an objmem
-  // database (or is corrupt, or newer than this build); Internal when it
-  // cannot be opened.
+  // database (or is corrupt, or newer than this build) or is read-only;
+  // Internal when it cannot be opened. With max_bytes > 0 the file may not
+  // grow beyond it: a Commit that would is ResourceExhausted, as on a full
+  // disk, and nothing of it is kept (an operator's quota, and how the
+  // disk-full path is tested).
   static absl::StatusOr<std::unique_ptr<MemoryStore>> Open(
-      const std::string& data_dir);
+      const std::string& data_dir, int64_t max_bytes = 0);
 
   MemoryStore(const MemoryStore&) = delete;
   MemoryStore& operator=(const MemoryStore&) = delete;
 
   const std::string& path() const { return path_; }
+
+  struct BackupSummary {
+    int64_t instance_count = 0;
+    int64_t bytes = 0;
+  };
+  // Writes a consistent copy of the database to `destination` (SQLite's
+  // online backup, in one read transaction, so writers go on meanwhile):
+  // every change committed before the call is in it. InvalidArgument for a
+  // relative path or the database itself, NotFound when the folder is
+  // missing, AlreadyExists when the file exists. Thread-safe: it uses
+  // connections of its own.
+  absl::StatusOr<BackupSummary> Backup(const std::string& destination) const;
 
   // The configuration the memory was built with, or nullopt for a new one.
   absl::StatusOr<std::optional<std::string>> Configuration();

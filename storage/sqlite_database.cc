@@ -19,6 +19,13 @@ absl::StatusOr<std::unique_ptr<SqliteDatabase>> SqliteDatabase::Open(
     return absl::InternalError(
         absl::StrCat("cannot open database ", path, ": ", message));
   }
+  if (sqlite3_db_readonly(db, "main") == 1) {
+    sqlite3_close(db);
+    return absl::FailedPreconditionError(absl::StrCat(
+        "database ", path,
+        " is read-only (no write permission on the file or its folder); "
+        "objmem-server must be able to write it to keep what robots teach"));
+  }
   sqlite3_extended_result_codes(db, 1);
   // Readers on other connections briefly wait for the writer's lock.
   sqlite3_busy_timeout(db, 5000);

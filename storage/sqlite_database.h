@@ -20,8 +20,10 @@ namespace objmem::storage {
 // Not thread-safe: one thread uses a connection at a time.
 class SqliteDatabase {
  public:
-  // Opens (creating if asked) the database file. Returns Internal with
-  // SQLite's message when the file cannot be opened.
+  // Opens (creating if asked) the database file for reading and writing.
+  // Returns Internal with SQLite's message when the file cannot be opened,
+  // FailedPrecondition when it can only be read (no write permission on it
+  // or its folder).
   static absl::StatusOr<std::unique_ptr<SqliteDatabase>> Open(
       const std::string& path, bool create);
   ~SqliteDatabase();

@@ -23,3 +23,20 @@ target_link_libraries(recognition_cache_test PRIVATE objmem_server)
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings)
+
+objmem_test(crash_storm_test crash_storm_test.cc)
+target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
+  absl::strings SQLite::SQLite3)
+add_dependencies(crash_storm_test objmem-server)
+
+objmem_test(storage_faults_test storage_faults_test.cc)
+target_link_libraries(storage_faults_test PRIVATE objmem_server_test_support
+  absl::strings)
+add_dependencies(storage_faults_test objmem-server)
+
+objmem_test(backup_test backup_test.cc)
+target_link_libraries(backup_test PRIVATE objmem_server_test_support
+  absl::strings)
+target_compile_definitions(backup_test PRIVATE
+  OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
+add_dependencies(backup_test objmem objmem-server)

@@ -33,7 +33,8 @@ PointCloud SampleCloud(const std::string& category, int index) {
 }
 
 ServerProcess::ServerProcess(const std::string& data_dir,
-                             std::vector<std::string> flags) {
+                             std::vector<std::string> flags,
+                             std::optional<uid_t> run_as) {
   port_file_ = data_dir + ".port";
   log_path_ = data_dir + ".log";
   std::filesystem::remove(port_file_);
@@ -47,6 +48,7 @@ ServerProcess::ServerProcess(const std::string& data_dir,
         open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     dup2(log, STDOUT_FILENO);
     dup2(log, STDERR_FILENO);
+    if (run_as && (setgid(*run_as) != 0 || setuid(*run_as) != 0)) _exit(126);
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -1,8 +1,11 @@
 #ifndef OBJMEM_TESTS_SERVER_SERVER_TEST_SUPPORT_H_
 #define OBJMEM_TESTS_SERVER_SERVER_TEST_SUPPORT_H_
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "client/memory_client.h"
@@ -29,8 +32,11 @@ PointCloud SampleCloud(const std::string& category, int index);
 // port. The destructor kills it if it is still running.
 class ServerProcess {
  public:
+  // With `run_as`, the server runs as that user id (and group id), which
+  // needs a root test.
   ServerProcess(const std::string& data_dir,
-                std::vector<std::string> flags = {});
+                std::vector<std::string> flags = {},
+                std::optional<uid_t> run_as = std::nullopt);
   ~ServerProcess();
   // Waits for the port file; the address is then known.
   bool WaitForPort(std::chrono::milliseconds timeout);

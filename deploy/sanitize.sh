@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Builds the test suite under sanitizers and runs it; any report fails.
+#   deploy/sanitize.sh asan   AddressSanitizer + UndefinedBehaviorSanitizer
+#                             (with LeakSanitizer), every test, in build-asan
+#   deploy/sanitize.sh tsan   ThreadSanitizer, in build-tsan, every test
+#                             but the gRPC ones (see below)
+# Expects the packages of deploy/install-deps.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind=${1:-}
+case "$kind" in
+  asan) sanitize=address,undefined ;;
+  tsan) sanitize=thread ;;
+  *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
+esac
+dir=build-$kind
+generator=()
+[ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DOBJMEM_SANITIZE="$sanitize" -DOBJMEM_BUILD_BENCHMARKS=OFF
+cmake --build "$dir" --parallel "$(nproc)"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+filter=()
+if [ "$kind" = tsan ]; then
+  # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
+  # their synchronization, so it would report the hand-offs between gRPC's
+  # threads as races. The recognition core and storage use std::mutex,
+  # std::thread and atomics only, which TSan sees in full.
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|python_client_test)')
+fi
+cd "$dir"
+ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

@@ -1,0 +1,141 @@
+// Issue 6 §3: a teach storm from 8 robots, the server killed with SIGKILL at
+// random moments, 20 times over one database. After each kill the file
+// passes SQLite's integrity check; after each restart every acknowledged
+// Teach is there, unchanged, and every stored instance is whole.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <atomic>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "tests/server/server_test_support.h"
+
+namespace objmem {
+namespace {
+
+using client::MemoryClient;
+using testing::SampleCloud;
+using testing::ServerProcess;
+using testing::TempDir;
+
+constexpr int kRounds = 20;
+constexpr int kRobots = 8;
+const char* const kCategories[] = {"cup", "plate"};
+
+struct Taught {
+  std::string label;
+  std::string robot;
+  int source;  // which sample cloud
+};
+
+std::string IntegrityCheck(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) !=
+      SQLITE_OK) {
+    sqlite3_close(db);
+    return "cannot open";
+  }
+  std::string result;
+  sqlite3_stmt* statement = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &statement, nullptr);
+  while (sqlite3_step(statement) == SQLITE_ROW) {
+    result += reinterpret_cast<const char*>(sqlite3_column_text(statement, 0));
+  }
+  sqlite3_finalize(statement);
+  sqlite3_close(db);
+  return result;
+}
+
+TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  std::vector<PointCloud> sources;
+  for (const char* category : kCategories) {
+    for (int i = 0; i < 2; ++i) sources.push_back(SampleCloud(category, i));
+  }
+  std::map<int64_t, Taught> acknowledged;      // over every round
+  std::map<int, std::string> shape_of_source;  // serialized, from round 1 on
+  std::mt19937 rng(2026);
+  std::uniform_int_distribution<int> kill_after_ms(50, 600);
+
+  for (int round = 0; round < kRounds; ++round) {
+    SCOPED_TRACE(absl::StrCat("round ", round));
+    ServerProcess server(data);
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(20)));
+    {
+      MemoryClient checker(server.address(), "checker");
+      ASSERT_TRUE(checker.WaitUntilServing(std::chrono::seconds(20)).ok());
+      // Everything acknowledged before is here and unchanged.
+      for (const auto& [id, taught] : acknowledged) {
+        absl::StatusOr<v1::Instance> found = checker.GetInstance(id);
+        ASSERT_TRUE(found.ok())
+            << "acknowledged instance " << id << " lost: " << found.status();
+        EXPECT_EQ(found->label(), taught.label) << id;
+        EXPECT_EQ(found->robot_id(), taught.robot) << id;
+        EXPECT_EQ(found->point_count(),
+                  static_cast<int64_t>(sources[taught.source].size()))
+            << id;
+        std::string shape(reinterpret_cast<const char*>(found->shape().data()),
+                          found->shape_size() * sizeof(float));
+        auto [known, first] = shape_of_source.try_emplace(taught.source, shape);
+        EXPECT_TRUE(first || known->second == shape)
+            << "instance " << id << " changed across kill -9";
+      }
+      // Every stored instance, acknowledged or not, is whole.
+      v1::ListInstancesRequest request;
+      request.set_page_size(1000);
+      int64_t stored = 0;
+      do {
+        absl::StatusOr<v1::ListInstancesResponse> page =
+            checker.ListInstances(request);
+        ASSERT_TRUE(page.ok()) << page.status();
+        for (const v1::Instance& instance : page->instances()) {
+          ++stored;
+          EXPECT_TRUE(instance.label() == "cup" || instance.label() == "plate")
+              << instance.instance_id();
+          EXPECT_GE(instance.point_count(), 10) << instance.instance_id();
+        }
+        request.set_page_token(page->next_page_token());
+      } while (!request.page_token().empty());
+      EXPECT_GE(stored, static_cast<int64_t>(acknowledged.size()));
+    }
+
+    // The storm: eight robots teaching until the server dies under them.
+    std::mutex mutex;
+    std::vector<std::thread> robots;
+    std::atomic<int> teaches{0};
+    for (int r = 0; r < kRobots; ++r) {
+      robots.emplace_back([&, r] {
+        const std::string robot = absl::StrCat("storm-", r);
+        MemoryClient client(server.address(), robot, std::chrono::seconds(5));
+        for (int i = 0;; ++i) {
+          const int source = (r + i) % static_cast<int>(sources.size());
+          const std::string label = kCategories[source / 2];
+          absl::StatusOr<int64_t> id = client.Teach(label, sources[source]);
+          if (!id.ok()) return;  // the server is gone
+          ++teaches;
+          std::lock_guard lock(mutex);
+          acknowledged[*id] = {label, robot, source};
+        }
+      });
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kill_after_ms(rng)));
+    EXPECT_EQ(server.Stop(SIGKILL, std::chrono::seconds(10)), 128 + SIGKILL);
+    for (std::thread& robot : robots) robot.join();
+    EXPECT_GT(teaches.load(), 0) << "the storm never reached the server";
+    EXPECT_EQ(IntegrityCheck(data + "/objmem.db"), "ok");
+  }
+  EXPECT_GT(acknowledged.size(), static_cast<size_t>(kRounds));
+  std::cout << acknowledged.size() << " acknowledged teaches over " << kRounds
+            << " kills, all present and unchanged\n";
+}
+
+}  // namespace
+}  // namespace objmem

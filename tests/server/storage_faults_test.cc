@@ -1,0 +1,164 @@
+// Issue 6 §4: the server against a full disk, a read-only database and a
+// corrupt one — the real binary on real SQLite files.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "tests/server/server_test_support.h"
+
+namespace objmem {
+namespace {
+
+using client::MemoryClient;
+using testing::SampleCloud;
+using testing::ServerProcess;
+using testing::TempDir;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A database quota stands in for a full disk (SQLite reports both alike):
+// writers get RESOURCE_EXHAUSTED naming the cause, recognition goes on,
+// nothing acknowledged is lost, and writes succeed again once there is room
+// (instances deleted, or a larger quota after a restart).
+TEST(StorageFaultsTest, FullDiskRefusesWritesAndKeepsServing) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  const PointCloud cup = SampleCloud("cup", 0);
+  std::vector<int64_t> acknowledged;
+  {
+    ServerProcess server(data, {"--max-database-mb", "2"});
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    MemoryClient client(server.address(), "filler");
+    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+    absl::Status full;
+    for (int i = 0; i < 2000 && full.ok(); ++i) {
+      absl::StatusOr<int64_t> id = client.Teach("cup", cup);
+      if (id.ok()) {
+        acknowledged.push_back(*id);
+      } else {
+        full = id.status();
+      }
+    }
+    ASSERT_FALSE(acknowledged.empty());
+    ASSERT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
+    EXPECT_NE(full.message().find("full"), std::string::npos) << full;
+    // Still full, still answering.
+    EXPECT_EQ(client.Teach("cup", cup).status().code(),
+              absl::StatusCode::kResourceExhausted);
+    absl::StatusOr<v1::RecognizeResponse> recognized = client.Recognize(cup);
+    ASSERT_TRUE(recognized.ok()) << recognized.status();
+    EXPECT_EQ(recognized->label(), "cup");
+    EXPECT_EQ(client.GetMemoryInfo()->instance_count(),
+              static_cast<int64_t>(acknowledged.size()));
+    // Deleting makes room.
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_TRUE(client.DeleteInstance(acknowledged.back()).ok());
+      acknowledged.pop_back();
+    }
+    absl::StatusOr<int64_t> again = client.Teach("cup", cup);
+    ASSERT_TRUE(again.ok()) << again.status();
+    acknowledged.push_back(*again);
+    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+  }
+  ServerProcess larger(data, {"--max-database-mb", "64"});
+  ASSERT_TRUE(larger.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient client(larger.address(), "checker");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  EXPECT_EQ(client.GetMemoryInfo()->instance_count(),
+            static_cast<int64_t>(acknowledged.size()));
+  for (int64_t id : acknowledged)
+    EXPECT_TRUE(client.GetInstance(id).ok()) << id;
+  EXPECT_TRUE(client.Teach("cup", cup).ok());
+}
+
+// A database the server may not write: it refuses to start, says why, and
+// exits non-zero (it never serves a memory that would drop what robots
+// teach). Permissions do not bind root, so a root test runs the server as
+// nobody.
+TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  {
+    ServerProcess server(data);
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    MemoryClient client(server.address(), "teacher");
+    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+    ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", 0)).ok());
+    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+  }
+  namespace fs = std::filesystem;
+  fs::permissions(dir.path(), fs::perms(0755));
+  fs::permissions(data + "/objmem.db", fs::perms(0444));
+  fs::permissions(data, fs::perms(0555));
+  std::optional<uid_t> user;
+  if (geteuid() == 0) user = 65534;  // nobody
+  ServerProcess server(data, {}, user);
+  // Signal 0 only waits: the server has to exit by itself.
+  const int exit_code = server.Stop(0, std::chrono::seconds(10));
+  const std::string log = ReadFile(server.log_path());
+  fs::permissions(data, fs::perms(0755));
+  EXPECT_EQ(exit_code, 1) << log;
+  EXPECT_NE(log.find("read-only"), std::string::npos) << log;
+}
+
+// Damaged files: a start-up error naming the problem and exit code 1, never
+// a crash.
+TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  {
+    ServerProcess server(data);
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    MemoryClient client(server.address(), "teacher");
+    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+    for (int i = 0; i < 20; ++i) {
+      ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", i % 2)).ok());
+    }
+    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+  }
+  const std::string db = data + "/objmem.db";
+  const std::string intact = ReadFile(db);
+  ASSERT_GT(intact.size(), 8192u);
+  struct Damage {
+    std::string name;
+    std::string bytes;
+  };
+  std::string header = intact, pages = intact;
+  header.replace(0, 100, std::string(100, '\x5a'));
+  for (size_t at = 4096; at + 4096 <= pages.size(); at += 8192) {
+    pages.replace(at + 16, 512, std::string(512, '\xff'));
+  }
+  const Damage damages[] = {{"garbage header", header},
+                            {"scribbled pages", pages},
+                            {"truncated", intact.substr(0, intact.size() / 3)}};
+  for (const Damage& damage : damages) {
+    SCOPED_TRACE(damage.name);
+    std::filesystem::remove(data + "/objmem.db-wal");
+    std::filesystem::remove(data + "/objmem.db-shm");
+    std::ofstream(db, std::ios::binary | std::ios::trunc) << damage.bytes;
+    ServerProcess server(data);
+    const int exit_code = server.Stop(0, std::chrono::seconds(20));
+    const std::string log = ReadFile(server.log_path());
+    EXPECT_EQ(exit_code, 1) << log;
+    EXPECT_TRUE(log.find("corrupt") != std::string::npos ||
+                log.find("malformed") != std::string::npos ||
+                log.find("not a database") != std::string::npos)
+        << log;
+    std::filesystem::remove(server.log_path());
+  }
+}
+
+}  // namespace
+}  // namespace objmem
