@@ -1,42 +1,54 @@
 #include "recognition/recognition_batcher.h"
 
 #include <algorithm>
+#include <vector>
 
 namespace objmem {
 
 RecognitionBatcher::RecognitionBatcher(const PerceptualMemory& memory,
                                        Options options)
-    : memory_(memory), options_(options) {}
+    : memory_(memory), options_(options), searcher_([this] { Run(); }) {}
 
-absl::StatusOr<RecognitionResult> RecognitionBatcher::Recognize(
-    const ObjectView& view, int top_k) {
-  Waiter self{{&view, top_k}, std::nullopt};
+RecognitionBatcher::~RecognitionBatcher() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  queued_.notify_one();
+  searcher_.join();
+}
+
+void RecognitionBatcher::Recognize(const ObjectView& view, int top_k,
+                                   Done done) {
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back({RecognitionQuery{&view, top_k}, std::move(done)});
+  }
+  queued_.notify_one();
+}
+
+void RecognitionBatcher::Run() {
+  std::vector<Pending> batch;
+  std::vector<RecognitionQuery> queries;
   std::unique_lock lock(mutex_);
-  waiting_.push_back(&self);
-  while (!self.result) {
-    if (searching_) {
-      answered_.wait(lock);
-      continue;
-    }
-    // Lead a batch of the longest-waiting calls (this one may have to wait
-    // for the next batch if more than max_batch are ahead of it).
-    searching_ = true;
-    const size_t count = std::min(options_.max_batch, waiting_.size());
-    std::vector<Waiter*> batch(waiting_.begin(), waiting_.begin() + count);
-    waiting_.erase(waiting_.begin(), waiting_.begin() + count);
-    lock.unlock();
-    std::vector<RecognitionQuery> queries;
-    for (const Waiter* waiter : batch) queries.push_back(waiter->query);
-    std::vector<absl::StatusOr<RecognitionResult>> results =
-        memory_.RecognizeBatch(queries);
-    lock.lock();
-    for (size_t i = 0; i < count; ++i) batch[i]->result = std::move(results[i]);
+  while (true) {
+    queued_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stopping, nothing left to answer
+    const size_t count = std::min(options_.max_batch, queue_.size());
+    batch.assign(std::make_move_iterator(queue_.begin()),
+                 std::make_move_iterator(queue_.begin() + count));
+    queue_.erase(queue_.begin(), queue_.begin() + count);
     counts_.calls += count;
     ++counts_.searches;
-    searching_ = false;
-    answered_.notify_all();
+    lock.unlock();
+    queries.clear();
+    for (const Pending& pending : batch) queries.push_back(pending.query);
+    std::vector<absl::StatusOr<RecognitionResult>> results =
+        memory_.RecognizeBatch(queries);
+    for (size_t i = 0; i < count; ++i) batch[i].done(std::move(results[i]));
+    batch.clear();
+    lock.lock();
   }
-  return std::move(*self.result);
 }
 
 RecognitionBatcher::Counts RecognitionBatcher::counts() const {

@@ -91,18 +91,23 @@ class RecognizeStreamReactor final
     response_.Clear();
     response_.set_sequence(sequence_++);
     const auto start = std::chrono::steady_clock::now();
-    const absl::Status status =
-        service_.RecognizeOne(request_, *response_.mutable_result());
-    service_.metrics().RecordCall(
-        ServerMetrics::kRecognizeStream, status.code(),
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count());
-    if (!status.ok()) {
-      response_.clear_result();
-      response_.set_code(static_cast<int32_t>(status.code()));
-      response_.set_message(std::string(status.message()));
-    }
-    StartWrite(&response_);
+    // No gRPC operation is pending until the answer's write, so the reactor
+    // stays alive meanwhile.
+    service_.RecognizeAsync(
+        request_, *response_.mutable_result(),
+        [this, start](const absl::Status& status) {
+          service_.metrics().RecordCall(
+              ServerMetrics::kRecognizeStream, status.code(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                            start)
+                  .count());
+          if (!status.ok()) {
+            response_.clear_result();
+            response_.set_code(static_cast<int32_t>(status.code()));
+            response_.set_message(std::string(status.message()));
+          }
+          StartWrite(&response_);
+        });
   }
 
   void OnWriteDone(bool ok) override {
@@ -184,23 +189,35 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   return log->reactor();
 }
 
-absl::Status PerceptualMemoryService::RecognizeOne(
-    const v1::RecognizeRequest& request, v1::RecognizeResponse& response) {
+void PerceptualMemoryService::RecognizeAsync(
+    const v1::RecognizeRequest& request, v1::RecognizeResponse& response,
+    std::function<void(const absl::Status&)> done) {
   const int top_k = request.has_top_k() ? request.top_k() : 1;
   if (top_k < 1 || top_k > kMaxNeighbours) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+    done(absl::InvalidArgumentError(absl::StrCat(
+        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
+    return;
   }
   absl::StatusOr<RecognitionCache::Entry> described =
       DescribeRequestCloud(request.cloud());
-  if (!described.ok()) return described.status();
-  absl::StatusOr<RecognitionResult> result =
-      batcher_.Recognize(described->view, top_k);
-  if (!result.ok()) return result.status();
-  RecognitionToProto(*result, response);
-  response.set_recognition_id(
-      cache_.Put(std::move(described->cloud), std::move(described->view)));
-  return absl::OkStatus();
+  if (!described.ok()) {
+    done(described.status());
+    return;
+  }
+  // The search runs on the batcher's thread; the entry lives until it ends.
+  auto entry = std::make_shared<RecognitionCache::Entry>(*std::move(described));
+  batcher_.Recognize(entry->view, top_k,
+                     [this, entry, &response, done = std::move(done)](
+                         absl::StatusOr<RecognitionResult> result) {
+                       if (!result.ok()) {
+                         done(result.status());
+                         return;
+                       }
+                       RecognitionToProto(*result, response);
+                       response.set_recognition_id(cache_.Put(
+                           std::move(entry->cloud), std::move(entry->view)));
+                       done(absl::OkStatus());
+                     });
 }
 
 absl::StatusOr<RecognitionCache::Entry>
@@ -219,11 +236,14 @@ PerceptualMemoryService::DescribeRequestCloud(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     grpc::CallbackServerContext* context, const v1::RecognizeRequest* request,
     v1::RecognizeResponse* response) {
-  CallLog log(ServerMetrics::kRecognize, metrics_, context->DefaultReactor());
+  auto log = std::make_shared<CallLog>(ServerMetrics::kRecognize, metrics_,
+                                       context->DefaultReactor());
   absl::StatusOr<std::string> robot = Admit(*context);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
-  return log.Finish(RecognizeOne(*request, *response));
+  if (!robot.ok()) return log->Finish(robot.status());
+  log->set_robot(*robot);
+  RecognizeAsync(*request, *response,
+                 [log](const absl::Status& status) { log->Finish(status); });
+  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(

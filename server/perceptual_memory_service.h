@@ -2,6 +2,7 @@
 #define OBJMEM_SERVER_PERCEPTUAL_MEMORY_SERVICE_H_
 
 #include <atomic>
+#include <functional>
 #include <string>
 
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
@@ -71,10 +72,13 @@ class PerceptualMemoryService final
                                    const v1::BackupRequest* request,
                                    v1::BackupResponse* response) override;
 
-  // One recognition: describe, search, cache. Shared by Recognize and
+  // One recognition: describe (on this thread), search (on the batcher's),
+  // cache; then `done` with the status, on either thread. `request` and
+  // `response` must stay valid until then. Shared by Recognize and
   // RecognizeStream.
-  absl::Status RecognizeOne(const v1::RecognizeRequest& request,
-                            v1::RecognizeResponse& response);
+  void RecognizeAsync(const v1::RecognizeRequest& request,
+                      v1::RecognizeResponse& response,
+                      std::function<void(const absl::Status&)> done);
 
   ServerMetrics& metrics() { return metrics_; }
 

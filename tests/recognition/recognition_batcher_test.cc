@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <future>
 #include <random>
 #include <thread>
 
@@ -16,6 +17,16 @@ std::vector<float> RandomHistogram(std::mt19937& rng) {
   std::vector<float> h(675);
   for (float& v : h) v = value(rng) < 0.3f ? value(rng) / 70 : 0.0f;
   return h;
+}
+
+// Queues one recognition and waits for its answer.
+absl::StatusOr<RecognitionResult> Ask(RecognitionBatcher& batcher,
+                                      const ObjectView& view, int top_k) {
+  std::promise<absl::StatusOr<RecognitionResult>> answer;
+  batcher.Recognize(view, top_k, [&](absl::StatusOr<RecognitionResult> r) {
+    answer.set_value(std::move(r));
+  });
+  return answer.get_future().get();
 }
 
 // Many robots at once, each asking its own views: every answer is the one
@@ -42,11 +53,11 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
         const ObjectView& view = views[(robot * 13 + round) % views.size()];
         const int top_k = 1 + (robot + round) % 4;
         if (round % 10 == 3) {
-          rejected += batcher.Recognize(view, 0).status().code() ==
+          rejected += Ask(batcher, view, 0).status().code() ==
                       absl::StatusCode::kInvalidArgument;
           continue;
         }
-        absl::StatusOr<RecognitionResult> got = batcher.Recognize(view, top_k);
+        absl::StatusOr<RecognitionResult> got = Ask(batcher, view, top_k);
         // The memory does not change under these readers (the writer below
         // only adds far-away views), so the direct answer is the same.
         absl::StatusOr<RecognitionResult> alone =
@@ -79,6 +90,27 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
   const RecognitionBatcher::Counts counts = batcher.counts();
   EXPECT_EQ(counts.calls, 8u * 40);
   EXPECT_LT(counts.searches, counts.calls);
+}
+
+// Destroying the batcher answers what is still queued.
+TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(RecognitionOptions{});
+  std::mt19937 rng(8);
+  for (int i = 0; i < 20000; ++i) {
+    ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng)}, {}).ok());
+  }
+  const ObjectView view{RandomHistogram(rng)};
+  std::atomic<int> answered{0};
+  {
+    RecognitionBatcher batcher(*memory, {.max_batch = 2});
+    for (int i = 0; i < 50; ++i) {
+      batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
+        answered += r.ok() && r->known;
+      });
+    }
+  }
+  EXPECT_EQ(answered.load(), 50);
 }
 
 }  // namespace
