@@ -7,6 +7,7 @@ target_link_libraries(objmem_client PUBLIC objmem_proto objmem_recognition
 
 # The objmem CLI.
 add_executable(objmem
+  credential_options.cc
   describe_command.cc
   evaluate_command.cc
   evaluation_dataset.cc

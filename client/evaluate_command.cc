@@ -13,6 +13,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "client/credential_options.h"
 #include "client/evaluation_dataset.h"
 #include "client/memory_client.h"
 #include "client/memory_server_agent.h"
@@ -31,6 +32,8 @@ struct OpenEndedArguments {
   std::string dataset;
   std::string server;
   std::string robot = "simulated-teacher";
+  std::string token;
+  std::string tls_ca;
   std::string descriptor = "good";
   int bins = 15;
   std::string sign_mode = "per_axis";  // the service default
@@ -167,7 +170,9 @@ int RunOpenEnded(const OpenEndedArguments& args) {
           absl::InvalidArgumentError("--server evaluates one configuration: "
                                      "give one colour space and weight"));
     }
-    client::MemoryClient client(args.server, args.robot);
+    client::MemoryClient client(args.server, args.robot,
+                                std::chrono::seconds(30),
+                                ReadCredentials(args.token, args.tls_ca));
     absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
     if (!info.ok()) {
       std::cerr << "objmem evaluate open-ended: " << info.status() << "\n";
@@ -340,6 +345,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
       "--server", args->server,
       "drive a running objmem-server instead of an in-process memory "
       "(its memory is reset between experiments)");
+  AddCredentialOptions(*cmd, args->token, args->tls_ca);
   cmd->add_option("--robot", args->robot, "robot id against --server")
       ->capture_default_str();
   cmd->add_option("--descriptor", args->descriptor, "good, esf or vfh")

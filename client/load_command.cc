@@ -16,8 +16,10 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "client/credential_options.h"
 #include "client/memory_client.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "objmem/loopback_address.h"
 #include "recognition/cloud_io.h"
 
 namespace objmem::cli {
@@ -43,6 +45,8 @@ struct LoadArguments {
   std::string csv;
   bool json = false;
   double noise = 0;  // metres, added to taught and corrected clouds
+  std::string token;
+  std::string tls_ca;
 };
 
 // A dataset view as the requests that carry it, built once so a robot's
@@ -132,6 +136,12 @@ double Percentile(std::vector<double>& sorted, double p) {
 }
 
 int RunLoad(const LoadArguments& args) {
+  if (!IsLoopbackAddress(args.server)) {
+    std::cerr << "objmem load: --server " << args.server
+              << " is not a loopback address (127.0.0.0/8, [::1] or "
+                 "localhost); the load generator only loads a local server\n";
+    return 2;
+  }
   absl::StatusOr<std::vector<std::pair<Kind, int>>> mix = ParseMix(args.mix);
   if (!mix.ok()) {
     std::cerr << "objmem load: " << mix.status().message() << "\n";
@@ -157,6 +167,8 @@ int RunLoad(const LoadArguments& args) {
   }
   std::vector<int> weights;
   for (const auto& w : *mix) weights.push_back(w.second);
+  const client::ClientCredentials credentials =
+      ReadCredentials(args.token, args.tls_ca);
 
   const Clock::time_point start = Clock::now();
   const Clock::time_point end =
@@ -169,7 +181,7 @@ int RunLoad(const LoadArguments& args) {
   for (int r = 0; r < args.robots; ++r) {
     robots.emplace_back([&, r] {
       client::MemoryClient client(args.server, "load-" + std::to_string(r),
-                                  std::chrono::seconds(30));
+                                  std::chrono::seconds(30), credentials);
       auto health = grpc::health::v1::Health::NewStub(client.channel());
       std::mt19937 rng(args.seed * 1000003u + static_cast<uint32_t>(r));
       std::discrete_distribution<int> pick_kind(weights.begin(), weights.end());
@@ -203,9 +215,7 @@ int RunLoad(const LoadArguments& args) {
         Clock::time_point began = scheduled;
         if (kind == Kind::kStream) {
           if (!stream) {
-            stream_context = std::make_unique<grpc::ClientContext>();
-            stream_context->AddMetadata("x-robot-id",
-                                        "load-" + std::to_string(r));
+            stream_context = client.NewContext();  // robot id, token
             stream_context->set_deadline(std::chrono::system_clock::now() +
                                          std::chrono::seconds(60) +
                                          (end - Clock::now()));
@@ -374,6 +384,7 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
   cmd->add_flag("--json", args->json, "one JSON object");
+  AddCredentialOptions(*cmd, args->token, args->tls_ca);
   cmd->callback([args, &run] { run = [args] { return RunLoad(*args); }; });
 }
 

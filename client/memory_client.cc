@@ -25,19 +25,34 @@ v1::PointCloud CloudToProto(const PointCloud& cloud) {
 }
 
 MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
-                           std::chrono::milliseconds deadline)
-    : robot_id_(std::move(robot_id)), deadline_(deadline) {
+                           std::chrono::milliseconds deadline,
+                           const ClientCredentials& credentials)
+    : robot_id_(std::move(robot_id)),
+      deadline_(deadline),
+      authorization_(
+          credentials.token.empty() ? "" : "Bearer " + credentials.token) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(64 << 20);
   arguments.SetMaxSendMessageSize(64 << 20);
-  channel_ = grpc::CreateCustomChannel(
-      address, grpc::InsecureChannelCredentials(), arguments);
+  std::shared_ptr<grpc::ChannelCredentials> transport =
+      grpc::InsecureChannelCredentials();
+  if (!credentials.tls_ca_pem.empty()) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = credentials.tls_ca_pem;
+    ssl.pem_cert_chain = credentials.tls_cert_pem;
+    ssl.pem_private_key = credentials.tls_key_pem;
+    transport = grpc::SslCredentials(ssl);
+  }
+  channel_ = grpc::CreateCustomChannel(address, transport, arguments);
   stub_ = v1::PerceptualMemory::NewStub(channel_);
 }
 
 std::unique_ptr<grpc::ClientContext> MemoryClient::NewContext() const {
   auto context = std::make_unique<grpc::ClientContext>();
   context->AddMetadata("x-robot-id", robot_id_);
+  if (!authorization_.empty()) {
+    context->AddMetadata("authorization", authorization_);
+  }
   context->set_deadline(std::chrono::system_clock::now() + deadline_);
   return context;
 }

@@ -13,6 +13,20 @@
 
 namespace objmem::client {
 
+// How a client proves whom it speaks for and checks whom it talks to.
+struct ClientCredentials {
+  // A bearer token (objmem-server token add), sent as metadata
+  // "authorization: Bearer TOKEN"; empty: none.
+  std::string token;
+  // PEM CA certificates that signed the server's certificate: the channel
+  // then uses TLS. Empty: plaintext, which servers accept on loopback only.
+  std::string tls_ca_pem;
+  // PEM certificate chain and key presented to a server that verifies
+  // clients (--tls-client-ca); empty: none.
+  std::string tls_cert_pem;
+  std::string tls_key_pem;
+};
+
 // A typed client of one objmem-server. Every call sends the robot id
 // (metadata x-robot-id) and a deadline, and returns the server's status as
 // an absl::Status with the same code and message. Thread-safe: calls may be
@@ -21,7 +35,8 @@ class MemoryClient {
  public:
   // Connects lazily: a wrong address shows as Unavailable on the first call.
   MemoryClient(const std::string& address, std::string robot_id,
-               std::chrono::milliseconds deadline = std::chrono::seconds(30));
+               std::chrono::milliseconds deadline = std::chrono::seconds(30),
+               const ClientCredentials& credentials = {});
 
   // Waits until the server's health check reports SERVING; DeadlineExceeded
   // after `timeout`.
@@ -57,6 +72,7 @@ class MemoryClient {
   std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
   const std::string robot_id_;
   const std::chrono::milliseconds deadline_;
+  const std::string authorization_;  // "Bearer TOKEN", or empty
 };
 
 // The proto form of a cloud.

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "client/credential_options.h"
 #include "client/memory_client.h"
 #include "recognition/cloud_io.h"
 
@@ -26,6 +27,8 @@ struct Connection {
   std::string robot = "objmem-cli";
   double timeout_seconds = 30;
   bool json = false;
+  std::string token;
+  std::string tls_ca;
 };
 
 void AddConnectionOptions(CLI::App& command, Connection& c) {
@@ -36,12 +39,14 @@ void AddConnectionOptions(CLI::App& command, Connection& c) {
   command.add_option("--timeout", c.timeout_seconds, "deadline per call (s)")
       ->capture_default_str();
   command.add_flag("--json", c.json, "machine-readable output");
+  AddCredentialOptions(command, c.token, c.tls_ca);
 }
 
 client::MemoryClient Connect(const Connection& c) {
-  return client::MemoryClient(c.server, c.robot,
-                              std::chrono::milliseconds(static_cast<int64_t>(
-                                  c.timeout_seconds * 1000)));
+  return client::MemoryClient(
+      c.server, c.robot,
+      std::chrono::milliseconds(static_cast<int64_t>(c.timeout_seconds * 1000)),
+      ReadCredentials(c.token, c.tls_ca));
 }
 
 // "NOT_FOUND: instance 7 does not exist" on stderr; returns exit code 1.

@@ -5,10 +5,10 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
-  clang-format
+  clang-format clang-14 libclang-rt-14-dev
   libpcl-dev libeigen3-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
-  libsqlite3-dev sqlite3
+  libsqlite3-dev sqlite3 libssl-dev openssl
   libabsl-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
   python3 python3-grpcio python3-protobuf python3-matplotlib

@@ -8,10 +8,13 @@
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
 
 namespace objmem::server {
@@ -58,6 +61,56 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
   return *options.recognition;
 }
 
+absl::StatusOr<std::string> ReadPem(const std::string& path,
+                                    std::string_view flag) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in || text.str().empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        std::string(flag), " ", path, " cannot be read (a PEM file)"));
+  }
+  return text.str();
+}
+
+// TLS from the PEM files, or plaintext, which only loopback may use.
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
+    const ServerOptions& options) {
+  if (options.tls_cert.empty() != options.tls_key.empty()) {
+    return absl::InvalidArgumentError(
+        "--tls-cert and --tls-key go together: give both or neither");
+  }
+  if (options.tls_cert.empty()) {
+    if (!options.tls_client_ca.empty()) {
+      return absl::InvalidArgumentError(
+          "--tls-client-ca needs --tls-cert and --tls-key");
+    }
+    if (!IsLoopbackAddress(options.listen)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("listening on ", options.listen,
+                       " in plaintext: that is allowed on loopback only; give "
+                       "--tls-cert and --tls-key"));
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  absl::StatusOr<std::string> cert = ReadPem(options.tls_cert, "--tls-cert");
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key = ReadPem(options.tls_key, "--tls-key");
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions ssl(
+      GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  ssl.pem_key_cert_pairs.push_back({*key, *cert});
+  if (!options.tls_client_ca.empty()) {
+    absl::StatusOr<std::string> ca =
+        ReadPem(options.tls_client_ca, "--tls-client-ca");
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *ca;
+    ssl.client_certificate_request =
+        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(ssl);
+}
+
 }  // namespace
 
 RecognitionOptions ServiceDefaultRecognitionOptions() {
@@ -72,11 +125,20 @@ RecognitionOptions ServiceDefaultRecognitionOptions() {
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      TransportCredentials(options);
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<ObjmemServer> server(new ObjmemServer());
   absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
       storage::MemoryStore::Open(options.data_dir, options.max_database_bytes);
   if (!store.ok()) return store.status();
   server->store_ = *std::move(store);
+  if (options.auth) {
+    absl::StatusOr<std::unique_ptr<storage::TokenStore>> tokens =
+        storage::TokenStore::Open(options.data_dir);
+    if (!tokens.ok()) return tokens.status();
+    server->tokens_ = *std::move(tokens);
+  }
 
   bool redescribe = false;
   absl::StatusOr<RecognitionOptions> recognition =
@@ -121,13 +183,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->store_, *server->memory_, *next_id, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
-      *server->metrics_, options.limits);
+      *server->metrics_, server->tokens_.get(), options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(),
-                           &server->port_);
+  builder.AddListeningPort(options.listen, *credentials, &server->port_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes);
   // gRPC sets SO_REUSEPORT by default: a second server on the same port
   // would silently share its traffic, each with its own memory. Refuse.
@@ -148,8 +209,11 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
   health->SetServingStatus(kServiceName, false);
-  spdlog::info("listening on {} (port {}); loading {}", options.listen,
-               server->port_, server->store_->path());
+  spdlog::info("listening on {} (port {}, {}, {}); loading {}", options.listen,
+               server->port_,
+               options.tls_cert.empty() ? "plaintext: loopback only" : "TLS",
+               options.auth ? "tokens required" : "no tokens",
+               server->store_->path());
   server->loader_ =
       std::thread([s = server.get(), redescribe] { s->Load(redescribe); });
   return server;
@@ -179,7 +243,13 @@ void ObjmemServer::Load(bool redescribe) {
   }
   if (status.ok()) {
     status = store_->LoadInstances([&](Instance instance) {
-      return memory_->Insert(std::move(instance));
+      const InstanceId id = instance.id;
+      absl::Status inserted = memory_->Insert(std::move(instance));
+      if (inserted.ok()) return inserted;
+      // The memory accepted this instance once: the file changed under it.
+      return absl::FailedPreconditionError(absl::StrCat(
+          "stored instance ", id,
+          " is damaged (corrupt database?): ", inserted.message()));
     });
   }
   const auto millis = std::chrono::duration_cast<std::chrono::milliseconds>(

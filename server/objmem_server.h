@@ -18,6 +18,7 @@
 #include "server/recognition_cache.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
+#include "storage/token_store.h"
 
 namespace objmem::server {
 
@@ -51,6 +52,17 @@ struct ServerOptions {
   // HOST:PORT of the Prometheus /metrics endpoint (loopback only); empty:
   // off.
   std::string metrics_listen;
+  // Every call needs a bearer token of a role that allows it (see
+  // storage::TokenStore); the robot id comes from the token.
+  bool auth = false;
+  // PEM certificate chain and private key: both or neither. Without them
+  // the port speaks plaintext, which is refused unless `listen` is a
+  // loopback address.
+  std::string tls_cert;
+  std::string tls_key;
+  // PEM CA certificates; when set, every client must present a certificate
+  // one of them signed.
+  std::string tls_client_ca;
 };
 
 // One objmem-server: the SQLite store, the in-RAM memory, the write
@@ -60,9 +72,10 @@ struct ServerOptions {
 class ObjmemServer {
  public:
   // FailedPrecondition when the database's configuration differs from
-  // options.recognition (and redescribe is off), or the database is corrupt;
-  // InvalidArgument for bad options; Unavailable when the port cannot be
-  // bound.
+  // options.recognition (and redescribe is off), the database is corrupt or
+  // read-only, or plaintext is asked for beyond loopback; InvalidArgument
+  // for bad options or unreadable TLS files; Unavailable when the port
+  // cannot be bound.
   static absl::StatusOr<std::unique_ptr<ObjmemServer>> Start(
       const ServerOptions& options);
   ~ObjmemServer();
@@ -87,6 +100,7 @@ class ObjmemServer {
   void Load(bool redescribe);
 
   std::unique_ptr<storage::MemoryStore> store_;
+  std::unique_ptr<storage::TokenStore> tokens_;  // with auth only
   std::unique_ptr<PerceptualMemory> memory_;
   std::unique_ptr<RecognitionCache> cache_;
   std::unique_ptr<ServerMetrics> metrics_;

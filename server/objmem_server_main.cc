@@ -9,9 +9,14 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <thread>
 
+#include "objmem/loopback_address.h"
 #include "server/objmem_server.h"
+#include "storage/memory_store.h"
+#include "storage/token_store.h"
 
 namespace {
 
@@ -35,7 +40,55 @@ struct Flags {
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
   std::string port_file;
+  std::string auth = "auto";
 };
+
+// objmem-server token add|revoke|list: the memory's bearer tokens, edited in
+// its database (a running server sees the change at its next call).
+struct TokenCommand {
+  std::string data_dir = "./data";
+  std::string robot;
+  std::string role = "teacher";
+};
+
+int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
+  namespace storage = objmem::storage;
+  const auto fail = [&](const absl::Status& status) {
+    std::cerr << "objmem-server token " << verb << ": "
+              << absl::StatusCodeToString(status.code()) << ": "
+              << status.message() << "\n";
+    return 1;
+  };
+  // Opening the memory's store creates and migrates the database.
+  absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
+      storage::MemoryStore::Open(command.data_dir);
+  if (!store.ok()) return fail(store.status());
+  absl::StatusOr<std::unique_ptr<storage::TokenStore>> tokens =
+      storage::TokenStore::Open(command.data_dir);
+  if (!tokens.ok()) return fail(tokens.status());
+  if (verb == "add") {
+    absl::StatusOr<storage::Role> role = storage::ParseRole(command.role);
+    if (!role.ok()) return fail(role.status());
+    absl::StatusOr<std::string> token = (*tokens)->Add(command.robot, *role);
+    if (!token.ok()) return fail(token.status());
+    std::cout << *token << "\n";
+  } else if (verb == "revoke") {
+    absl::StatusOr<int64_t> revoked = (*tokens)->Revoke(command.robot);
+    if (!revoked.ok()) return fail(revoked.status());
+    std::cout << "revoked " << *revoked << " token(s) of " << command.robot
+              << "\n";
+  } else {
+    absl::StatusOr<std::vector<storage::TokenRecord>> records =
+        (*tokens)->List();
+    if (!records.ok()) return fail(records.status());
+    for (const storage::TokenRecord& record : *records) {
+      std::cout << record.robot_id << "\t" << storage::RoleName(record.role)
+                << "\t" << record.created_unix_micros << "\t"
+                << record.sha256_prefix << "\n";
+    }
+  }
+  return 0;
+}
 
 // The memory configuration from the flags, when any memory flag was given.
 absl::StatusOr<std::optional<RecognitionOptions>> MemoryFlags(
@@ -149,11 +202,46 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.add_option("--port-file", flags.port_file,
                  "write the bound port here once listening (for port 0)");
+  app.add_option("--auth", flags.auth,
+                 "require bearer tokens: on, off, or auto (on unless "
+                 "--listen is a loopback address)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off", "auto"}));
+  app.add_option("--tls-cert", server.tls_cert,
+                 "PEM certificate chain (TLS; plaintext is loopback only)");
+  app.add_option("--tls-key", server.tls_key, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", server.tls_client_ca,
+                 "PEM CA that must have signed every client's certificate");
+
+  CLI::App* token =
+      app.add_subcommand("token", "Add, revoke or list robots' bearer tokens");
+  token->require_subcommand(1);
+  auto command = std::make_shared<TokenCommand>();
+  std::string token_verb;
+  for (const char* verb : {"add", "revoke", "list"}) {
+    CLI::App* sub = token->add_subcommand(
+        verb, std::string(verb) == "add" ? "print a new token for a robot"
+              : std::string(verb) == "revoke"
+                  ? "revoke every token of a robot"
+                  : "list tokens (never the secret)");
+    sub->add_option("--data-dir", command->data_dir, "folder holding objmem.db")
+        ->capture_default_str();
+    if (std::string(verb) != "list") {
+      sub->add_option("--robot", command->robot, "the robot's id")->required();
+    }
+    if (std::string(verb) == "add") {
+      sub->add_option("--role", command->role, "reader, teacher or admin")
+          ->capture_default_str();
+    }
+    sub->callback([&token_verb, verb] { token_verb = verb; });
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+
+  if (!token_verb.empty()) return RunTokenCommand(token_verb, *command);
 
   auto logger = spdlog::stderr_color_mt("objmem");
   spdlog::set_default_logger(logger);
@@ -161,6 +249,9 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
   server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
   server.max_database_bytes = flags.max_database_mb << 20;
+  server.auth =
+      flags.auth == "on" ||
+      (flags.auth == "auto" && !objmem::IsLoopbackAddress(server.listen));
   absl::StatusOr<std::optional<RecognitionOptions>> memory =
       MemoryFlags(app, flags);
   if (!memory.ok()) {

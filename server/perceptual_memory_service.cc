@@ -15,7 +15,6 @@
 namespace objmem::server {
 namespace {
 
-constexpr size_t kMaxRobotIdBytes = 64;
 constexpr int kDefaultPageSize = 100;
 constexpr int kMaxPageSize = 1000;
 
@@ -65,11 +64,6 @@ class CallLog {
   std::chrono::steady_clock::time_point start_;
   std::string robot_;
 };
-
-bool IsRobotIdChar(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-         (c >= '0' && c <= '9') || c == '.' || c == '_' || c == ':' || c == '-';
-}
 
 // A robot's perception loop: read a request, answer it, read the next.
 class RecognizeStreamReactor final
@@ -130,37 +124,59 @@ class RecognizeStreamReactor final
 
 }  // namespace
 
-PerceptualMemoryService::PerceptualMemoryService(PerceptualMemory& memory,
-                                                 WritePipeline& pipeline,
-                                                 storage::MemoryStore& store,
-                                                 RecognitionCache& cache,
-                                                 ServerMetrics& metrics,
-                                                 ServiceLimits limits)
+PerceptualMemoryService::PerceptualMemoryService(
+    PerceptualMemory& memory, WritePipeline& pipeline,
+    storage::MemoryStore& store, RecognitionCache& cache,
+    ServerMetrics& metrics, storage::TokenStore* tokens, ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
       metrics_(metrics),
+      tokens_(tokens),
       limits_(limits) {}
 
 absl::StatusOr<std::string> PerceptualMemoryService::Admit(
-    const grpc::CallbackServerContext& context) const {
+    const grpc::CallbackServerContext& context, std::string_view rpc,
+    storage::Role role) const {
   if (!ready_) {
     return absl::UnavailableError(
         "the server is loading its memory (health NOT_SERVING); retry shortly");
   }
   const auto& metadata = context.client_metadata();
+  if (tokens_ != nullptr) {
+    auto it = metadata.find("authorization");
+    constexpr std::string_view kBearer = "Bearer ";
+    const std::string_view value =
+        it == metadata.end()
+            ? std::string_view()
+            : std::string_view(it->second.data(), it->second.size());
+    if (value.substr(0, kBearer.size()) != kBearer) {
+      return absl::UnauthenticatedError(
+          "metadata authorization is missing; send \"Bearer TOKEN\" (objmem "
+          "--token, or OBJMEM_TOKEN)");
+    }
+    absl::StatusOr<storage::Credential> credential =
+        tokens_->Authenticate(value.substr(kBearer.size()));
+    if (!credential.ok()) return credential.status();
+    if (credential->role < role) {
+      return absl::PermissionDeniedError(absl::StrCat(
+          "robot ", credential->robot_id, " has role ",
+          std::string(storage::RoleName(credential->role)), "; ",
+          std::string(rpc), " needs ", std::string(storage::RoleName(role))));
+    }
+    return credential->robot_id;
+  }
   auto it = metadata.find("x-robot-id");
   if (it == metadata.end()) {
     return absl::InvalidArgumentError(
         "metadata x-robot-id is missing; every call names its robot");
   }
   const std::string robot(it->second.data(), it->second.size());
-  if (robot.empty() || robot.size() > kMaxRobotIdBytes ||
-      !std::all_of(robot.begin(), robot.end(), IsRobotIdChar)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
-                     " characters of [A-Za-z0-9._:-]"));
+  if (!storage::IsValidRobotId(robot)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "metadata x-robot-id must be 1 to ", storage::kMaxRobotIdBytes,
+        " characters of [A-Za-z0-9._:-]"));
   }
   return robot;
 }
@@ -170,7 +186,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
     v1::TeachResponse* response) {
   auto log = std::make_shared<CallLog>(ServerMetrics::kTeach, metrics_,
                                        context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "Teach", storage::Role::kTeacher);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
@@ -238,7 +255,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     v1::RecognizeResponse* response) {
   auto log = std::make_shared<CallLog>(ServerMetrics::kRecognize, metrics_,
                                        context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "Recognize", storage::Role::kReader);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
   RecognizeAsync(*request, *response,
@@ -251,7 +269,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
     v1::CorrectResponse* response) {
   auto log = std::make_shared<CallLog>(ServerMetrics::kCorrect, metrics_,
                                        context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "Correct", storage::Role::kTeacher);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
@@ -296,7 +315,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
 
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
 PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "RecognizeStream", storage::Role::kReader);
   if (!robot.ok()) {
     // A reactor that fails the stream at once.
     class Refused final
@@ -321,7 +341,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
     v1::ListCategoriesResponse* response) {
   CallLog log(ServerMetrics::kListCategories, metrics_,
               context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "ListCategories", storage::Role::kReader);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
   for (const CategorySummary& summary : memory_.Categories()) {
@@ -338,7 +359,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     v1::ListInstancesResponse* response) {
   CallLog log(ServerMetrics::kListInstances, metrics_,
               context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "ListInstances", storage::Role::kReader);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
   if (request->page_size() < 0 || request->page_size() > kMaxPageSize) {
@@ -376,7 +398,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     grpc::CallbackServerContext* context, const v1::GetInstanceRequest* request,
     v1::Instance* response) {
   CallLog log(ServerMetrics::kGetInstance, metrics_, context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "GetInstance", storage::Role::kReader);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
   absl::StatusOr<Instance> instance =
@@ -404,7 +427,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
     const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
   auto log = std::make_shared<CallLog>(ServerMetrics::kDeleteInstance, metrics_,
                                        context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "DeleteInstance", storage::Role::kAdmin);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
   pipeline_.Delete(request->instance_id(),
@@ -418,7 +442,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     v1::ForgetCategoryResponse* response) {
   auto log = std::make_shared<CallLog>(ServerMetrics::kForgetCategory, metrics_,
                                        context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "ForgetCategory", storage::Role::kAdmin);
   if (!robot.ok()) return log->Finish(robot.status());
   log->set_robot(*robot);
   if (absl::Status label = ValidateLabel(request->name()); !label.ok()) {
@@ -438,7 +463,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
     v1::GetMemoryInfoResponse* response) {
   CallLog log(ServerMetrics::kGetMemoryInfo, metrics_,
               context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "GetMemoryInfo", storage::Role::kReader);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
   const RecognitionOptions& options = memory_.options();
@@ -460,7 +486,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Backup(
     grpc::CallbackServerContext* context, const v1::BackupRequest* request,
     v1::BackupResponse* response) {
   CallLog log(ServerMetrics::kBackup, metrics_, context->DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(*context);
+  absl::StatusOr<std::string> robot =
+      Admit(*context, "Backup", storage::Role::kAdmin);
   if (!robot.ok()) return log.Finish(robot.status());
   log.set_robot(*robot);
   // A rare operator's call: it runs on this thread, beside the writer.

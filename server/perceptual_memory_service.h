@@ -12,6 +12,7 @@
 #include "server/server_metrics.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
+#include "storage/token_store.h"
 
 namespace objmem::server {
 
@@ -30,7 +31,8 @@ class PerceptualMemoryService final
  public:
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
-                          ServerMetrics& metrics, ServiceLimits limits);
+                          ServerMetrics& metrics, storage::TokenStore* tokens,
+                          ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -82,16 +84,20 @@ class PerceptualMemoryService final
 
   ServerMetrics& metrics() { return metrics_; }
 
-  // The caller's robot id from metadata x-robot-id, checked; Unavailable
-  // while loading.
+  // The caller's robot id, once it may make a call that needs `role`.
+  // With tokens: from its bearer token (metadata authorization), else
+  // Unauthenticated; PermissionDenied when the token's role is below
+  // `role`. Without: from metadata x-robot-id, checked. Unavailable while
+  // loading.
   // A request's cloud checked against the limits, prepared once and
   // described under the memory's options: the view and the cloud it came
   // from (which the server stores or caches).
   absl::StatusOr<RecognitionCache::Entry> DescribeRequestCloud(
       const v1::PointCloud& cloud) const;
 
-  absl::StatusOr<std::string> Admit(
-      const grpc::CallbackServerContext& context) const;
+  absl::StatusOr<std::string> Admit(const grpc::CallbackServerContext& context,
+                                    std::string_view rpc,
+                                    storage::Role role) const;
 
  private:
   PerceptualMemory& memory_;
@@ -101,6 +107,7 @@ class PerceptualMemoryService final
   storage::MemoryStore& store_;
   RecognitionCache& cache_;
   ServerMetrics& metrics_;
+  storage::TokenStore* const tokens_;  // null: no tokens
   const ServiceLimits limits_;
   std::atomic<bool> ready_{false};
 };

@@ -31,6 +31,13 @@ constexpr const char* kMigrations[] = {
     "  cloud_rgb BLOB NOT NULL);"  // uint8[3 * point_count] or empty
     "CREATE INDEX instances_by_label ON instances(label, id);"
     "CREATE INDEX instances_by_robot ON instances(robot_id, id);",
+    // 1 -> 2: per-robot bearer tokens (TokenStore), kept as SHA-256 only.
+    "CREATE TABLE tokens ("
+    "  sha256 TEXT PRIMARY KEY,"
+    "  robot_id TEXT NOT NULL,"
+    "  role TEXT NOT NULL,"
+    "  created_unix_micros INTEGER NOT NULL);"
+    "CREATE INDEX tokens_by_robot ON tokens(robot_id);",
 };
 static_assert(std::size(kMigrations) == MemoryStore::kSchemaVersion);
 

@@ -56,7 +56,7 @@ struct InstanceFilter {
 // any thread concurrently with it (a separate read connection).
 class MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 1;
+  inline static constexpr int kSchemaVersion = 2;
   inline static constexpr const char* kFileName = "objmem.db";
 
   // Opens DIR/objmem.db, creating DIR and the file when absent, and migrates

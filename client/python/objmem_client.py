@@ -8,6 +8,8 @@ proto/objmem/v1/perceptual_memory.proto (python3-grpcio, grpc_python_plugin).
 Failed calls raise grpc.RpcError with the server's status code and message.
 """
 
+import os
+
 import grpc
 
 from objmem.v1 import perceptual_memory_pb2 as pb
@@ -15,10 +17,21 @@ from objmem.v1 import perceptual_memory_pb2_grpc as pb_grpc
 
 
 class MemoryClient:
-    def __init__(self, address, robot_id, timeout=30.0):
-        self._channel = grpc.insecure_channel(address)
+    def __init__(self, address, robot_id, timeout=30.0, token=None, tls_ca=None):
+        """token: a bearer token (objmem-server token add; default
+        $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
+        server's certificate (TLS), or None for plaintext (loopback only)."""
+        if tls_ca:
+            with open(tls_ca, "rb") as f:
+                credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
+            self._channel = grpc.secure_channel(address, credentials)
+        else:
+            self._channel = grpc.insecure_channel(address)
         self._stub = pb_grpc.PerceptualMemoryStub(self._channel)
+        token = token if token is not None else os.environ.get("OBJMEM_TOKEN")
         self._metadata = (("x-robot-id", robot_id),)
+        if token:
+            self._metadata += (("authorization", "Bearer " + token),)
         self._timeout = timeout
 
     def close(self):

@@ -40,3 +40,12 @@ target_link_libraries(backup_test PRIVATE objmem_server_test_support
 target_compile_definitions(backup_test PRIVATE
   OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
 add_dependencies(backup_test objmem objmem-server)
+
+objmem_test(auth_test auth_test.cc)
+target_link_libraries(auth_test PRIVATE objmem_server_test_support
+  absl::strings)
+target_compile_definitions(auth_test PRIVATE
+  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>"
+  OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>"
+  OBJMEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(auth_test objmem objmem-server)

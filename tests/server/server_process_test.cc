@@ -182,6 +182,11 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   EXPECT_NEAR(timed["requests"].get<double>(), 40, 8);
   EXPECT_EQ(RunCommand(cli + "load --mix dance=1" + at + " 2>&1", out), 2);
   EXPECT_NE(out.find("dance"), std::string::npos) << out;
+  // Loopback only.
+  EXPECT_EQ(
+      RunCommand(cli + "load --mix health=1 --server 10.1.2.3:50051 2>&1", out),
+      2);
+  EXPECT_NE(out.find("not a loopback address"), std::string::npos) << out;
 }
 
 TEST(ServerProcessTest, ConfigFileSetsFlags) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 #include <thread>
@@ -38,9 +39,11 @@ ServerProcess::ServerProcess(const std::string& data_dir,
   port_file_ = data_dir + ".port";
   log_path_ = data_dir + ".log";
   std::filesystem::remove(port_file_);
-  std::vector<std::string> args = {
-      OBJMEM_SERVER_BINARY, "--listen", "127.0.0.1:0", "--data-dir", data_dir,
-      "--port-file",        port_file_};
+  std::vector<std::string> args = {OBJMEM_SERVER_BINARY, "--data-dir", data_dir,
+                                   "--port-file", port_file_};
+  if (std::find(flags.begin(), flags.end(), "--listen") == flags.end()) {
+    args.insert(args.end(), {"--listen", "127.0.0.1:0"});
+  }
   args.insert(args.end(), flags.begin(), flags.end());
   pid_ = fork();
   if (pid_ == 0) {

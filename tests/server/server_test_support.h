@@ -29,7 +29,8 @@ class TempDir {
 PointCloud SampleCloud(const std::string& category, int index);
 
 // An objmem-server process (the real binary) on 127.0.0.1 with an OS-chosen
-// port. The destructor kills it if it is still running.
+// port, unless `flags` has its own --listen. The destructor kills it if it is
+// still running.
 class ServerProcess {
  public:
   // With `run_as`, the server runs as that user id (and group id), which
