@@ -19,6 +19,12 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 # or "thread". Any report fails the run.
 set(OBJMEM_SANITIZE "" CACHE STRING
     "Sanitizers to build with: address,undefined or thread (empty: none)")
+# libFuzzer builds (deploy/fuzz.sh, clang only): everything instrumented for
+# coverage, ASan and UBSan; the targets in tests/fuzz.
+option(OBJMEM_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(OBJMEM_FUZZ)
+  set(OBJMEM_SANITIZE "address,undefined,fuzzer-no-link")
+endif()
 if(OBJMEM_SANITIZE)
   add_compile_options(-fsanitize=${OBJMEM_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
@@ -63,4 +69,7 @@ add_subdirectory(client)
 if(OBJMEM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(OBJMEM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

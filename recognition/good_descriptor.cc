@@ -206,15 +206,13 @@ OBJMEM_CPU_DISPATCH void AccumulateCovariance(const float* p, size_t n,
                                               float cx, float cy, float cz,
                                               float* out) {
   typedef float Lanes __attribute__((vector_size(32)));
-  typedef int Indices __attribute__((vector_size(32)));
-  const Indices left = {0, 1, 2, 1, 1, 2, 3, 3};
-  const Indices right = {0, 0, 0, 1, 2, 2, 3, 3};
   const Lanes center = {cx, cy, cz, 0, 0, 0, 0, 0};
   Lanes sum = {0, 0, 0, 0, 0, 0, 0, 0};
   for (size_t i = 0; i < n; ++i) {
     const Lanes point = {p[3 * i], p[3 * i + 1], p[3 * i + 2], 0, 0, 0, 0, 0};
     const Lanes d = point - center;
-    sum += __builtin_shuffle(d, left) * __builtin_shuffle(d, right);
+    sum += __builtin_shufflevector(d, d, 0, 1, 2, 1, 1, 2, 3, 3) *
+           __builtin_shufflevector(d, d, 0, 0, 0, 1, 2, 2, 3, 3);
   }
   for (int k = 0; k < 6; ++k) out[k] = sum[k];
 }

@@ -7,6 +7,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <fstream>
+#include <sstream>
 
 #include "recognition/cloud_io.h"
 #include "recognition/cloud_validation.h"
@@ -67,6 +71,13 @@ int RunCommand(const std::string& command, std::string& output) {
   }
   const int status = pclose(pipe);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 }  // namespace objmem::testing

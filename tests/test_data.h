@@ -29,6 +29,9 @@ PointCloud LoadView(const std::string& path);
 // standard output.
 int RunCommand(const std::string& command, std::string& output);
 
+// The whole file, or "" when it cannot be read.
+std::string ReadTextFile(const std::string& path);
+
 }  // namespace objmem::testing
 
 // Skips the test when the dataset is absent, unless OBJMEM_REQUIRE_DATASET=1

@@ -134,6 +134,42 @@ TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
   }
 }
 
+// PLY headers PCL's reader would abort on (found by cloud_file_fuzzer) or
+// misread: a clean InvalidArgument naming the problem instead.
+TEST_F(CloudIoTest, BadPlyHeadersAreInvalidArgument) {
+  const std::string xyz =
+      "property float x\nproperty float y\nproperty float z\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz +
+           "property uchar green\nproperty uchar blue\nend_header\n"
+           "0 0 0 1 1\n",
+       "red, green and blue"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar red\n"
+       "end_header\n1\n",
+       "float property x"},
+      {"ply\nformat binary_little_endian 1.0\nelement vertex 5\n" + xyz +
+           "end_header\nabc",
+       "shorter"},
+      {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int "
+       "vertex_indices\nend_header\n",
+       "first element must be vertex"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + xyz + "end_header\n",
+       "appears twice"},
+      {"ply\nformat zip 1.0\n", "format must be"},
+      {"ply\nformat ascii 1.0\nelement vertex 1\n" + xyz +
+           "property uchar red*property uchar green\nend_header\n",
+       "property line"},
+  };
+  for (const auto& [text, needle] : cases) {
+    absl::StatusOr<PointCloud> cloud =
+        LoadPointCloudFile(Write("bad.ply", text));
+    EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument)
+        << needle;
+    EXPECT_NE(cloud.status().message().find(needle), std::string::npos)
+        << cloud.status();
+  }
+}
+
 TEST_F(CloudIoTest, TruncatedBinaryIsInvalidArgument) {
   std::ifstream in(testing::SampleDataDir() + "/cup/cup_0.pcd",
                    std::ios::binary);

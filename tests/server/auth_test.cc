@@ -4,8 +4,6 @@
 #include <signal.h>
 #include <stdlib.h>
 
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
@@ -17,17 +15,11 @@ namespace {
 
 using client::ClientCredentials;
 using client::MemoryClient;
+using testing::ReadTextFile;
 using testing::RunCommand;
 using testing::SampleCloud;
 using testing::ServerProcess;
 using testing::TempDir;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // `objmem-server token add`: prints the new token.
 std::string AddToken(const std::string& data, const std::string& robot,
@@ -156,9 +148,9 @@ TEST(AuthTest, TlsWithATestCaAndPlaintextOnlyOnLoopback) {
              "--tls-client-ca", ca + "/ca.pem"});
   ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
   ClientCredentials tls;
-  tls.tls_ca_pem = ReadFile(ca + "/ca.pem");
-  tls.tls_cert_pem = ReadFile(ca + "/client.pem");
-  tls.tls_key_pem = ReadFile(ca + "/client.key");
+  tls.tls_ca_pem = ReadTextFile(ca + "/ca.pem");
+  tls.tls_cert_pem = ReadTextFile(ca + "/client.pem");
+  tls.tls_key_pem = ReadTextFile(ca + "/client.key");
   MemoryClient secure(server.address(), "arm", std::chrono::seconds(10), tls);
   ASSERT_TRUE(secure.WaitUntilServing(std::chrono::seconds(10)).ok());
   EXPECT_TRUE(secure.Teach("cup", SampleCloud("cup", 0)).ok());
@@ -173,15 +165,15 @@ TEST(AuthTest, TlsWithATestCaAndPlaintextOnlyOnLoopback) {
           .GetMemoryInfo()
           .ok());
   EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
-  EXPECT_NE(ReadFile(server.log_path()).find("TLS"), std::string::npos);
+  EXPECT_NE(ReadTextFile(server.log_path()).find("TLS"), std::string::npos);
 
   // Beyond loopback: plaintext is refused, and with TLS tokens are on by
   // default. The CLI speaks TLS with --tls-ca.
   ServerProcess refused(dir.path() + "/open", {"--listen", "0.0.0.0:0"});
   EXPECT_EQ(refused.Stop(0, std::chrono::seconds(10)), 1);
-  EXPECT_NE(ReadFile(refused.log_path()).find("loopback only"),
+  EXPECT_NE(ReadTextFile(refused.log_path()).find("loopback only"),
             std::string::npos)
-      << ReadFile(refused.log_path());
+      << ReadTextFile(refused.log_path());
   const std::string open_data = dir.path() + "/open2";
   const std::string reader = AddToken(open_data, "camera", "reader");
   ServerProcess open(open_data,

@@ -7,25 +7,31 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "tests/server/server_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
 
 using client::MemoryClient;
+using testing::ReadTextFile;
 using testing::SampleCloud;
 using testing::ServerProcess;
 using testing::TempDir;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+// A memory of `count` taught views in DATA, left by a clean stop.
+void TeachThenStop(const std::string& data, int count) {
+  ServerProcess server(data);
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient client(server.address(), "teacher");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  for (int i = 0; i < count; ++i) {
+    ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", i % 2)).ok());
+  }
+  EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
 }
 
 // A database quota stands in for a full disk (SQLite reports both alike):
@@ -90,14 +96,8 @@ TEST(StorageFaultsTest, FullDiskRefusesWritesAndKeepsServing) {
 TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
   TempDir dir;
   const std::string data = dir.path() + "/data";
-  {
-    ServerProcess server(data);
-    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
-    MemoryClient client(server.address(), "teacher");
-    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-    ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", 0)).ok());
-    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
-  }
+  TeachThenStop(data, 1);
+  if (::testing::Test::HasFatalFailure()) return;
   namespace fs = std::filesystem;
   fs::permissions(dir.path(), fs::perms(0755));
   fs::permissions(data + "/objmem.db", fs::perms(0444));
@@ -107,7 +107,7 @@ TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
   ServerProcess server(data, {}, user);
   // Signal 0 only waits: the server has to exit by itself.
   const int exit_code = server.Stop(0, std::chrono::seconds(10));
-  const std::string log = ReadFile(server.log_path());
+  const std::string log = ReadTextFile(server.log_path());
   fs::permissions(data, fs::perms(0755));
   EXPECT_EQ(exit_code, 1) << log;
   EXPECT_NE(log.find("read-only"), std::string::npos) << log;
@@ -118,18 +118,10 @@ TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
 TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
   TempDir dir;
   const std::string data = dir.path() + "/data";
-  {
-    ServerProcess server(data);
-    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
-    MemoryClient client(server.address(), "teacher");
-    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-    for (int i = 0; i < 20; ++i) {
-      ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", i % 2)).ok());
-    }
-    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
-  }
+  TeachThenStop(data, 20);
+  if (::testing::Test::HasFatalFailure()) return;
   const std::string db = data + "/objmem.db";
-  const std::string intact = ReadFile(db);
+  const std::string intact = ReadTextFile(db);
   ASSERT_GT(intact.size(), 8192u);
   struct Damage {
     std::string name;
@@ -150,7 +142,7 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
     std::ofstream(db, std::ios::binary | std::ios::trunc) << damage.bytes;
     ServerProcess server(data);
     const int exit_code = server.Stop(0, std::chrono::seconds(20));
-    const std::string log = ReadFile(server.log_path());
+    const std::string log = ReadTextFile(server.log_path());
     EXPECT_EQ(exit_code, 1) << log;
     EXPECT_TRUE(log.find("corrupt") != std::string::npos ||
                 log.find("malformed") != std::string::npos ||

@@ -1,0 +1,8 @@
+# libFuzzer targets (deploy/fuzz.sh builds them with clang and runs them);
+# the seeds are in corpus/.
+foreach(fuzzer request_fuzzer cloud_file_fuzzer)
+  add_executable(${fuzzer} ${fuzzer}.cc)
+  target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer)
+endforeach()
+target_link_libraries(request_fuzzer PRIVATE objmem_server objmem_recognition)
+target_link_libraries(cloud_file_fuzzer PRIVATE objmem_recognition)

@@ -1,0 +1,66 @@
+// libFuzzer over the server's request path without the network: arbitrary
+// bytes → a Teach or Recognize request message → the wire checks
+// (CloudFromProto) → PrepareCloud → description → the memory. Anything but
+// a clean status is a bug. The first byte picks the request kind.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "objmem/v1/perceptual_memory.pb.h"
+#include "recognition/cloud_validation.h"
+#include "recognition/object_view.h"
+#include "recognition/perceptual_memory.h"
+#include "server/objmem_server.h"
+#include "server/proto_conversion.h"
+
+namespace {
+
+objmem::PerceptualMemory& Memory() {
+  static objmem::PerceptualMemory* memory =
+      objmem::PerceptualMemory::Create(
+          objmem::server::ServiceDefaultRecognitionOptions())
+          ->release();
+  return *memory;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const bool teach = data[0] & 1;
+  objmem::v1::TeachRequest teach_request;
+  objmem::v1::RecognizeRequest recognize_request;
+  const objmem::v1::PointCloud* proto;
+  if (teach) {
+    if (!teach_request.ParseFromArray(data + 1, static_cast<int>(size - 1))) {
+      return 0;
+    }
+    proto = &teach_request.cloud();
+  } else {
+    if (!recognize_request.ParseFromArray(data + 1,
+                                          static_cast<int>(size - 1))) {
+      return 0;
+    }
+    proto = &recognize_request.cloud();
+  }
+  absl::StatusOr<objmem::PointCloud> cloud =
+      objmem::server::CloudFromProto(*proto, 100'000);
+  if (!cloud.ok()) return 0;
+  absl::StatusOr<objmem::PointCloud> prepared =
+      objmem::PrepareCloud(*std::move(cloud));
+  if (!prepared.ok()) return 0;
+  objmem::PerceptualMemory& memory = Memory();
+  absl::StatusOr<objmem::ObjectView> view =
+      objmem::DescribePreparedCloud(*prepared, memory.options());
+  if (!view.ok()) return 0;
+  if (teach) {
+    // Bounded: the memory forgets everything now and then.
+    if (memory.size() > 200) (void)memory.ForgetCategory(teach_request.label());
+    (void)memory.Teach(teach_request.label(), *std::move(view), {});
+  } else {
+    const int top_k =
+        recognize_request.has_top_k() ? recognize_request.top_k() : 1;
+    (void)memory.Recognize(*view, top_k);
+  }
+  return 0;
+}
