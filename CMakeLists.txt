@@ -29,6 +29,13 @@ if(OBJMEM_SANITIZE)
   add_compile_options(-fsanitize=${OBJMEM_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${OBJMEM_SANITIZE})
+  # Under ASan, Eigen stops trusting glibc's malloc alignment and frees
+  # through its own header-offset scheme, while Debian's libpcl (built
+  # without ASan) allocates with plain malloc: PCL clouds freed in our code
+  # would then be reported as overflows. Keep Eigen's production choice.
+  if(OBJMEM_SANITIZE MATCHES "address")
+    add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
 endif()
 
 # The dataset the tests and benchmarks read. OBJMEM_DATASET overrides it at run time.

@@ -9,8 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <fstream>
-#include <sstream>
 
 #include "recognition/cloud_io.h"
 #include "recognition/cloud_validation.h"

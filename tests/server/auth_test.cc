@@ -4,7 +4,6 @@
 #include <signal.h>
 #include <stdlib.h>
 
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "tests/server/server_test_support.h"
