@@ -27,8 +27,8 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob,
 
 // PCL's PCD reader trusts its header and crashes on some malformed files, so
 // the header is checked first: every line up to DATA is a known keyword (or a
-// comment), FIELDS/SIZE/TYPE/COUNT agree, WIDTH·HEIGHT = POINTS, and binary
-// data is as long as the header declares.
+// comment), FIELDS/SIZE/TYPE/COUNT agree, types and sizes are PCD's,
+// WIDTH·HEIGHT = POINTS, and binary data is as long as the header declares.
 absl::Status CheckPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -36,6 +36,7 @@ absl::Status CheckPcdHeader(const std::string& path) {
   uint64_t width = 0, height = 1, points = 0, point_bytes = 0;
   bool has_points = false, has_width = false;
   std::vector<uint64_t> size_values, count_values;
+  std::vector<std::string> type_values;
   const auto bad = [&](const std::string& why) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": not a valid PCD file (", why, ")"));
@@ -72,7 +73,13 @@ absl::Status CheckPcdHeader(const std::string& path) {
       }
       (key == "SIZE" ? sizes : counts) = values.size();
     } else if (key == "TYPE") {
+      for (const std::string& type : values) {
+        if (type != "F" && type != "I" && type != "U") {
+          return bad("TYPE values must be F, I or U");
+        }
+      }
       types = values.size();
+      type_values = values;
     } else if (key == "WIDTH") {
       has_width = number(0, width);
       if (!has_width) return bad("WIDTH");
@@ -90,7 +97,13 @@ absl::Status CheckPcdHeader(const std::string& path) {
         return bad("WIDTH x HEIGHT must equal POINTS");
       }
       for (size_t i = 0; i < fields; ++i) {
-        point_bytes += size_values[i] * (counts != 0 ? count_values[i] : 1);
+        const uint64_t size = size_values[i];
+        if (type_values[i] == "F"
+                ? size != 4 && size != 8
+                : size != 1 && size != 2 && size != 4 && size != 8) {
+          return bad("SIZE must be 4 or 8 for F, 1, 2, 4 or 8 for I and U");
+        }
+        point_bytes += size * (counts != 0 ? count_values[i] : 1);
       }
       const std::string mode = values.empty() ? "" : values[0];
       if (mode == "binary") {

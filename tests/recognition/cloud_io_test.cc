@@ -123,6 +123,13 @@ TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
        "POINTS 1\nDATA zip\n",
        "DATA must be"},
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 -4 4\nTYPE F F F\nWIDTH 1\n", "SIZE"},
+      // Found by cloud_file_fuzzer: PCL reads freed memory on a bad TYPE.
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nHEIGHT 1\n"
+       "POINTS 1\nDATA ascii\n1 2 3\n",
+       "TYPE values"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
+       "POINTS 1\nDATA ascii\n1 2 3\n",
+       "SIZE must be"},
   };
   for (const auto& [text, needle] : cases) {
     absl::StatusOr<PointCloud> cloud =
