@@ -17,13 +17,16 @@ CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
   -DOBJMEM_BUILD_TESTS=OFF -DOBJMEM_BUILD_BENCHMARKS=OFF
 cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer
 mkdir -p "$dir/artifacts"
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+# A hostile header can make PCL ask for terabytes: in the real build that
+# is a std::bad_alloc which LoadPointCloudFile turns into an error, so the
+# fuzzer lets such an allocation fail (throw) rather than calling it a crash.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 pids=()
 for fuzzer in request_fuzzer cloud_file_fuzzer; do
   mkdir -p "$dir/corpus/$fuzzer"
   "$dir/tests/fuzz/$fuzzer" "$dir/corpus/$fuzzer" "tests/fuzz/corpus/$fuzzer" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=65536 \
+    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2000000000 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$dir/artifacts/$fuzzer-" \
     >"$dir/$fuzzer.log" 2>&1 &
   pids+=($!)

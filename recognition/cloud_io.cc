@@ -5,6 +5,7 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -113,7 +114,35 @@ absl::Status CheckPcdHeader(const std::string& path) {
         if (points > available / std::max<uint64_t>(point_bytes, 1)) {
           return bad("binary data is shorter than POINTS declares");
         }
-      } else if (mode != "ascii" && mode != "binary_compressed") {
+      } else if (mode == "ascii") {
+        // PCL's ascii reader indexes each line's tokens without counting
+        // them: every point line must hold one number per value.
+        uint64_t values_per_point = 0;
+        for (size_t i = 0; i < fields; ++i) {
+          values_per_point += counts != 0 ? count_values[i] : 1;
+        }
+        std::string point_line;
+        for (uint64_t point = 0; point < points; ++point) {
+          if (!std::getline(in, point_line)) {
+            return bad("ascii data has fewer lines than POINTS declares");
+          }
+          std::istringstream tokens(point_line);
+          uint64_t found = 0;
+          for (std::string token; tokens >> token; ++found) {
+            char* end = nullptr;
+            std::strtod(token.c_str(), &end);
+            if (end == token.c_str() || *end != '\0') {
+              return bad(absl::StrCat("ascii point ", point + 1,
+                                      " has a value that is not a number"));
+            }
+          }
+          if (found != values_per_point) {
+            return bad(absl::StrCat("ascii point ", point + 1, " has ", found,
+                                    " values; the fields need ",
+                                    values_per_point));
+          }
+        }
+      } else if (mode != "binary_compressed") {
         return bad("DATA must be ascii, binary or binary_compressed");
       }
       return absl::OkStatus();

@@ -2,6 +2,8 @@
 // bytes → a Teach or Recognize request message → the wire checks
 // (CloudFromProto) → PrepareCloud → description → the memory. Anything but
 // a clean status is a bug. The first byte picks the request kind.
+#include <google/protobuf/stubs/logging.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -24,6 +26,13 @@ objmem::PerceptualMemory& Memory() {
 }
 
 }  // namespace
+
+// Protobuf logs every string field with invalid UTF-8 it refuses to parse;
+// at thousands of inputs a second that is only noise.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

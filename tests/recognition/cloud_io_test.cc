@@ -130,6 +130,16 @@ TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
        "POINTS 1\nDATA ascii\n1 2 3\n",
        "SIZE must be"},
+      // Found by cloud_file_fuzzer: PCL's ascii reader crashes on short lines.
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n"
+       "POINTS 2\nDATA ascii\n1 2 3\n4 5\n",
+       "point 2 has 2 values"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n"
+       "POINTS 2\nDATA ascii\n1 2 3\n",
+       "fewer lines"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
+       "POINTS 1\nDATA ascii\n1 2 x3\n",
+       "not a number"},
   };
   for (const auto& [text, needle] : cases) {
     absl::StatusOr<PointCloud> cloud =
