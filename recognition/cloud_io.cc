@@ -5,11 +5,13 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "absl/strings/ascii.h"
@@ -26,6 +28,14 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob,
   return nullptr;
 }
 
+// Header lines are printable ASCII (and tabs): PCL's parsers and objmem's
+// checks would otherwise split them differently.
+bool IsPrintableLine(const std::string& line) {
+  return std::all_of(line.begin(), line.end(), [](char c) {
+    return c == '\t' || (c >= 0x20 && c < 0x7f);
+  });
+}
+
 // PCL's PCD reader trusts its header and crashes on some malformed files, so
 // the header is checked first: every line up to DATA is a known keyword (or a
 // comment), FIELDS/SIZE/TYPE/COUNT agree, types and sizes are PCD's,
@@ -38,6 +48,7 @@ absl::Status CheckPcdHeader(const std::string& path) {
   bool has_points = false, has_width = false;
   std::vector<uint64_t> size_values, count_values;
   std::vector<std::string> type_values;
+  std::set<std::string> seen;  // each keyword once
   const auto bad = [&](const std::string& why) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": not a valid PCD file (", why, ")"));
@@ -45,12 +56,19 @@ absl::Status CheckPcdHeader(const std::string& path) {
   for (int line_number = 0; std::getline(in, line); ++line_number) {
     if (line_number > 64) return bad("no DATA line in the first 64 lines");
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!IsPrintableLine(line)) {
+      return bad(absl::StrCat("header line ", line_number + 1,
+                              " is not printable text"));
+    }
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
     std::string key;
     words >> key;
     std::vector<std::string> values;
     for (std::string v; words >> v;) values.push_back(v);
+    if (!seen.insert(key).second) {
+      return bad(absl::StrCat(key, " appears twice in the header"));
+    }
     const auto number = [&](size_t i, uint64_t& out) {
       if (i >= values.size()) return false;
       const std::string& v = values[i];
@@ -181,6 +199,10 @@ absl::Status CheckPlyHeader(const std::string& path) {
   for (int line_number = 0; std::getline(in, line); ++line_number) {
     if (line_number > 256) return bad("no end_header in the first 256 lines");
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!IsPrintableLine(line)) {
+      return bad(absl::StrCat("header line ", line_number + 1,
+                              " is not printable text"));
+    }
     std::istringstream words(line);
     std::vector<std::string> w;
     for (std::string word; words >> word;) w.push_back(word);

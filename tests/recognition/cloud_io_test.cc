@@ -137,6 +137,12 @@ TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n"
        "POINTS 2\nDATA ascii\n1 2 3\n",
        "fewer lines"},
+      // Found by cloud_file_fuzzer: a second FIELDS line and control bytes
+      // in the first made PCL read freed memory.
+      {"VERSION 0.7\nFIELDS x y z r\x97\xff\nFIELDS x y z\nSIZE 4 4 4\n",
+       "not printable"},
+      {"VERSION 0.7\nFIELDS x y z\nFIELDS x y z\nSIZE 4 4 4\n",
+       "FIELDS appears twice"},
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
        "POINTS 1\nDATA ascii\n1 2 x3\n",
        "not a number"},
