@@ -40,7 +40,15 @@ bool IsPrintableLine(const std::string& line) {
 // the header is checked first: every line up to DATA is a known keyword (or a
 // comment), FIELDS/SIZE/TYPE/COUNT agree, types and sizes are PCD's,
 // WIDTH·HEIGHT = POINTS, and binary data is as long as the header declares.
-absl::Status CheckPcdHeader(const std::string& path) {
+struct PcdLayout {
+  std::string mode;  // ascii, binary or binary_compressed
+  std::vector<std::string> names, types;
+  std::vector<uint64_t> sizes, counts;
+  uint64_t width = 0, height = 1, point_bytes = 0;
+  std::streamoff data_offset = 0;  // binary: where the points start
+};
+
+absl::StatusOr<PcdLayout> CheckPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   size_t fields = 0, sizes = 0, types = 0, counts = 0;
@@ -49,6 +57,7 @@ absl::Status CheckPcdHeader(const std::string& path) {
   std::vector<uint64_t> size_values, count_values;
   std::vector<std::string> type_values;
   std::set<std::string> seen;  // each keyword once
+  std::vector<std::string> field_names;
   const auto bad = [&](const std::string& why) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": not a valid PCD file (", why, ")"));
@@ -83,6 +92,7 @@ absl::Status CheckPcdHeader(const std::string& path) {
       continue;
     } else if (key == "FIELDS") {
       fields = values.size();
+      field_names = values;
     } else if (key == "SIZE" || key == "COUNT") {
       std::vector<uint64_t>& out = key == "SIZE" ? size_values : count_values;
       for (size_t i = 0; i < values.size(); ++i) {
@@ -125,8 +135,19 @@ absl::Status CheckPcdHeader(const std::string& path) {
         point_bytes += size * (counts != 0 ? count_values[i] : 1);
       }
       const std::string mode = values.empty() ? "" : values[0];
+      PcdLayout layout;
+      layout.mode = mode;
+      layout.names = field_names;
+      layout.types = type_values;
+      layout.sizes = size_values;
+      layout.counts =
+          counts != 0 ? count_values : std::vector<uint64_t>(fields, 1);
+      layout.width = width;
+      layout.height = height;
+      layout.point_bytes = point_bytes;
       if (mode == "binary") {
         const std::streamoff start = in.tellg();
+        layout.data_offset = start;
         in.seekg(0, std::ios::end);
         const uint64_t available = static_cast<uint64_t>(in.tellg() - start);
         if (points > available / std::max<uint64_t>(point_bytes, 1)) {
@@ -163,7 +184,7 @@ absl::Status CheckPcdHeader(const std::string& path) {
       } else if (mode != "binary_compressed") {
         return bad("DATA must be ascii, binary or binary_compressed");
       }
-      return absl::OkStatus();
+      return layout;
     } else {
       return bad(absl::StrCat("unknown header line ", line_number + 1));
     }
@@ -303,6 +324,44 @@ absl::Status CheckPlyHeader(const std::string& path) {
   return bad("no end_header");
 }
 
+// The points of a binary PCD whose header CheckPcdHeader accepted, as the
+// blob PCL's reader would have made (0 on success, as PCL returns).
+int ReadBinaryPcd(const std::string& path, const PcdLayout& layout,
+                  pcl::PCLPointCloud2& blob) {
+  uint32_t offset = 0;
+  for (size_t i = 0; i < layout.names.size(); ++i) {
+    pcl::PCLPointField field;
+    field.name = layout.names[i];
+    field.offset = offset;
+    field.count = static_cast<uint32_t>(layout.counts[i]);
+    const uint64_t size = layout.sizes[i];
+    const std::string& type = layout.types[i];
+    using F = pcl::PCLPointField;
+    field.datatype = type == "F"   ? (size == 4 ? F::FLOAT32 : F::FLOAT64)
+                     : type == "I" ? (size == 1   ? F::INT8
+                                      : size == 2 ? F::INT16
+                                      : size == 4 ? F::INT32
+                                                  : F::INT64)
+                                   : (size == 1   ? F::UINT8
+                                      : size == 2 ? F::UINT16
+                                      : size == 4 ? F::UINT32
+                                                  : F::UINT64);
+    offset += static_cast<uint32_t>(size * layout.counts[i]);
+    blob.fields.push_back(field);
+  }
+  blob.width = static_cast<uint32_t>(layout.width);
+  blob.height = static_cast<uint32_t>(layout.height);
+  blob.point_step = static_cast<uint32_t>(layout.point_bytes);
+  blob.row_step = blob.point_step * blob.width;
+  blob.is_bigendian = false;
+  blob.data.resize(layout.point_bytes * layout.width * layout.height);
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(layout.data_offset);
+  in.read(reinterpret_cast<char*>(blob.data.data()),
+          static_cast<std::streamsize>(blob.data.size()));
+  return in ? 0 : -1;
+}
+
 }  // namespace
 
 absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
@@ -319,10 +378,13 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
   int rc = -1;
   try {
     if (extension == ".pcd") {
-      if (absl::Status header = CheckPcdHeader(path); !header.ok()) {
-        return header;
-      }
-      rc = pcl::io::loadPCDFile(path, blob);
+      absl::StatusOr<PcdLayout> layout = CheckPcdHeader(path);
+      if (!layout.ok()) return layout.status();
+      // Binary data (the dataset's format) is read here: PCL's reader
+      // crashes on some well-formed headers with arbitrary point bytes
+      // (found by cloud_file_fuzzer).
+      rc = layout->mode == "binary" ? ReadBinaryPcd(path, *layout, blob)
+                                    : pcl::io::loadPCDFile(path, blob);
     } else if (extension == ".ply") {
       if (absl::Status header = CheckPlyHeader(path); !header.ok()) {
         return header;

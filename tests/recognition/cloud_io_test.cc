@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -191,6 +192,26 @@ TEST_F(CloudIoTest, BadPlyHeadersAreInvalidArgument) {
     EXPECT_NE(cloud.status().message().find(needle), std::string::npos)
         << cloud.status();
   }
+}
+
+// Found by cloud_file_fuzzer: PCL's binary reader crashed on this header
+// with arbitrary point bytes; objmem reads binary data itself.
+TEST_F(CloudIoTest, BinaryDataOfAnyBitsLoads) {
+  std::string bytes;
+  for (int i = 0; i < 36 * 16; ++i) bytes.push_back(static_cast<char>(i * 37));
+  const std::string path =
+      Write("bits.pcd",
+            "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\n"
+            "COUNT 1 1 1 1\nWIDTH 36\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+            "POINTS 36\nDATA binary\n" +
+                bytes);
+  absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->size(), 36u);
+  float first;
+  std::memcpy(&first, bytes.data(), sizeof(first));
+  EXPECT_EQ(std::memcmp(&cloud->xyz[0], &first, sizeof(first)), 0);
+  EXPECT_EQ(cloud->rgb[0], static_cast<uint8_t>(bytes[14]));  // r of 0xAARRGGBB
 }
 
 TEST_F(CloudIoTest, TruncatedBinaryIsInvalidArgument) {
