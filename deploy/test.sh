@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Every test on a fresh Debian 12 machine, as root: install, build, run.
+# Every test on a fresh Debian 12 machine, as root: install, build, run the
+# suite; then the suite again under AddressSanitizer + UndefinedBehavior-
+# Sanitizer, and a short pass of each libFuzzer target.
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh
 bash deploy/build.sh
-cd build
-ctest --output-on-failure --parallel "$(nproc)" --timeout 900
+(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
+bash deploy/sanitize.sh asan
+bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-60}"
