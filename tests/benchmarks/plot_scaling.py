@@ -27,60 +27,51 @@ def save(figure, out, name):
     plt.close(figure)
 
 
+def curves(out, name, x, series, xlabel, ylabel, log_x=10, title=None):
+    """One log-log figure: series is [(values, style, label)]."""
+    figure, axis = plt.subplots(figsize=(6, 4))
+    for values, style, label in series:
+        axis.plot(x, values, style, label=label)
+    axis.set_xscale("log", base=log_x)
+    if log_x == 10:
+        axis.set_yscale("log")
+    axis.set_xlabel(xlabel)
+    axis.set_ylabel(ylabel)
+    if title:
+        axis.set_title(title)
+    axis.grid(True, which="both", alpha=0.3)
+    axis.legend()
+    save(figure, out, name)
+
+
 def main(out):
     sizes = rows(os.path.join(out, "sizes.csv"))
     n = [r["instances"] for r in sizes]
-
-    figure, axis = plt.subplots(figsize=(6, 4))
-    axis.plot(n, [r["lone_p50_ms"] for r in sizes], "o-", label="1 robot, p50")
-    axis.plot(n, [r["lone_p99_ms"] for r in sizes], "o--", label="1 robot, p99")
-    axis.plot(n, [r["recognize_p50_ms"] for r in sizes], "s-", label="16 robots, p50")
-    axis.plot(n, [r["recognize_p99_ms"] for r in sizes], "s--", label="16 robots, p99")
-    axis.set_xscale("log")
-    axis.set_yscale("log")
-    axis.set_xlabel("instances in memory")
-    axis.set_ylabel("Recognize latency (ms)")
-    axis.grid(True, which="both", alpha=0.3)
-    axis.legend()
-    save(figure, out, "scaling_latency")
-
-    figure, axis = plt.subplots(figsize=(6, 4))
-    axis.plot(n, [r["empty_per_s"] for r in sizes], "o-", label="empty call (health Check)")
-    axis.plot(n, [r["recognize_per_s"] for r in sizes], "s-", label="Recognize")
-    axis.plot(n, [r["stream_per_s"] for r in sizes], "^-", label="RecognizeStream")
-    axis.set_xscale("log")
-    axis.set_yscale("log")
-    axis.set_xlabel("instances in memory")
-    axis.set_ylabel("calls/s, 16 robots")
-    axis.grid(True, which="both", alpha=0.3)
-    axis.legend()
-    save(figure, out, "scaling_throughput")
-
-    figure, axis = plt.subplots(figsize=(6, 4))
-    axis.plot(n, [r["rss_bytes"] / 1e6 for r in sizes], "o-", label="server RSS")
-    axis.plot(n, [r["descriptor_bytes"] / 1e6 for r in sizes], "s-", label="raw descriptors")
-    axis.plot(n, [1.5 * r["descriptor_bytes"] / 1e6 for r in sizes], ":", label="1.5 × raw")
-    axis.set_xscale("log")
-    axis.set_yscale("log")
-    axis.set_xlabel("instances in memory")
-    axis.set_ylabel("MB")
-    axis.grid(True, which="both", alpha=0.3)
-    axis.legend()
-    save(figure, out, "scaling_rss")
-
+    column = lambda key, scale=1.0: [r[key] * scale for r in sizes]  # noqa: E731
+    curves(out, "scaling_latency", n, [
+        (column("lone_p50_ms"), "o-", "1 robot, p50"),
+        (column("lone_p99_ms"), "o--", "1 robot, p99"),
+        (column("recognize_p50_ms"), "s-", "16 robots, p50"),
+        (column("recognize_p99_ms"), "s--", "16 robots, p99"),
+    ], "instances in memory", "Recognize latency (ms)")
+    curves(out, "scaling_throughput", n, [
+        (column("empty_per_s"), "o-", "empty call (health Check)"),
+        (column("recognize_per_s"), "s-", "Recognize"),
+        (column("stream_per_s"), "^-", "RecognizeStream"),
+    ], "instances in memory", "calls/s, 16 robots")
+    curves(out, "scaling_rss", n, [
+        (column("rss_bytes", 1e-6), "o-", "server RSS"),
+        (column("descriptor_bytes", 1e-6), "s-", "raw descriptors"),
+        (column("descriptor_bytes", 1.5e-6), ":", "1.5 × raw"),
+    ], "instances in memory", "MB")
     robots = rows(os.path.join(out, "robots.csv"))
     if robots:
-        figure, axis = plt.subplots(figsize=(6, 4))
         k = [r["robots"] for r in robots]
-        axis.plot(k, [r["empty_per_s"] for r in robots], "o-", label="empty call")
-        axis.plot(k, [r["recognize_per_s"] for r in robots], "s-", label="Recognize")
-        axis.set_xscale("log", base=2)
-        axis.set_xlabel("robots (closed loop)")
-        axis.set_ylabel("calls/s")
-        axis.set_title("%d instances" % robots[0]["instances"])
-        axis.grid(True, which="both", alpha=0.3)
-        axis.legend()
-        save(figure, out, "scaling_robots")
+        curves(out, "scaling_robots", k, [
+            ([r["empty_per_s"] for r in robots], "o-", "empty call"),
+            ([r["recognize_per_s"] for r in robots], "s-", "Recognize"),
+        ], "robots (closed loop)", "calls/s", log_x=2,
+            title="%d instances" % robots[0]["instances"])
 
 
 if __name__ == "__main__":
