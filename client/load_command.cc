@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -28,9 +29,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-enum class Kind { kRecognize, kTeach, kCorrect, kHealth, kStream };
-constexpr const char* kKindNames[] = {"recognize", "teach", "correct", "health",
-                                      "stream"};
+enum class Kind { kRecognize, kTeach, kCorrect, kHealth, kStream, kDelete };
+constexpr const char* kKindNames[] = {"recognize", "teach",  "correct",
+                                      "health",    "stream", "delete"};
 
 struct LoadArguments {
   std::string server = "127.0.0.1:50051";
@@ -79,7 +80,8 @@ absl::StatusOr<std::vector<std::pair<Kind, int>>> ParseMix(
     if (name == std::end(kKindNames)) {
       return absl::InvalidArgumentError(
           "--mix kind '" + kv.first +
-          "' is unknown; expected recognize, teach, correct, stream or health");
+          "' is unknown; expected recognize, teach, correct, delete, stream "
+          "or health");
     }
     weights.emplace_back(static_cast<Kind>(name - std::begin(kKindNames)),
                          weight);
@@ -201,6 +203,9 @@ int RunLoad(const LoadArguments& args) {
                                                v1::RecognizeStreamResponse>>
           stream;
       std::vector<Sample> mine;
+      // What this robot stored, oldest first: "delete" removes from here,
+      // so a mix can keep the memory's size steady.
+      std::deque<int64_t> stored;
       while (Clock::now() < end) {
         if (args.requests > 0 && issued++ >= args.requests) break;
         if (interval_us > 0) {
@@ -210,7 +215,7 @@ int RunLoad(const LoadArguments& args) {
         const Clock::time_point scheduled =
             interval_us > 0 ? next : Clock::now();
         next += std::chrono::microseconds(static_cast<int64_t>(interval_us));
-        const Kind kind = (*mix)[pick_kind(rng)].first;
+        Kind kind = (*mix)[pick_kind(rng)].first;
         grpc::Status status;
         Clock::time_point began = scheduled;
         if (kind == Kind::kStream) {
@@ -233,8 +238,17 @@ int RunLoad(const LoadArguments& args) {
           grpc::health::v1::HealthCheckRequest request;
           grpc::health::v1::HealthCheckResponse response;
           status = health->Check(&context, request, &response);
+        } else if (kind == Kind::kDelete && !stored.empty()) {
+          v1::DeleteInstanceRequest request;
+          request.set_instance_id(stored.front());
+          stored.pop_front();
+          v1::DeleteInstanceResponse response;
+          status = client.stub().DeleteInstance(client.NewContext().get(),
+                                                request, &response);
         } else {
+          // A delete with nothing to delete yet teaches instead.
           const View& view = views[pick_view(rng)];
+          if (kind == Kind::kDelete) kind = Kind::kTeach;
           if (kind == Kind::kTeach) {
             v1::TeachResponse response;
             if (args.noise > 0) {
@@ -247,6 +261,7 @@ int RunLoad(const LoadArguments& args) {
               status = client.stub().Teach(client.NewContext().get(),
                                            view.teach, &response);
             }
+            if (status.ok()) stored.push_back(response.instance_id());
           } else {
             v1::RecognizeResponse response;
             status = client.stub().Recognize(client.NewContext().get(),
@@ -260,6 +275,7 @@ int RunLoad(const LoadArguments& args) {
               v1::CorrectResponse corrected;
               status = client.stub().Correct(client.NewContext().get(), correct,
                                              &corrected);
+              if (status.ok()) stored.push_back(corrected.instance_id());
             }
           }
         }
@@ -368,7 +384,8 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--mix", args->mix,
-                  "weights, e.g. recognize=8,teach=1,correct=1,health=0")
+                  "weights, e.g. recognize=8,teach=1,correct=1,delete=2 "
+                  "(delete: the oldest instance this robot stored)")
       ->capture_default_str();
   cmd->add_option("--dataset", args->dataset,
                   "folder of .pcd/.ply views (subfolder = label)");

@@ -14,21 +14,22 @@ case "$kind" in
   *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
 esac
 dir=build-$kind
+# Set before the build too: it runs each test binary to list its tests.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
 generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DOBJMEM_SANITIZE="$sanitize" -DOBJMEM_BUILD_BENCHMARKS=OFF
 cmake --build "$dir" --parallel "$(nproc)"
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
-export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 filter=()
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|python_client_test)')
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|python_client_test)')
 fi
 cd "$dir"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

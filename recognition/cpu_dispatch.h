@@ -5,7 +5,10 @@
 // baseline; the dynamic loader picks one for the CPU it runs on. No machine
 // is assumed to have more than SSE2. Floating-point results are identical in
 // both clones: the build disables FMA contraction (-ffp-contract=off).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// ThreadSanitizer builds do without: it instruments the ifunc resolvers,
+// which run before its runtime exists, and the process dies at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__)
 #define OBJMEM_CPU_DISPATCH __attribute__((target_clones("avx2", "default")))
 #else
 #define OBJMEM_CPU_DISPATCH

@@ -182,6 +182,24 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   EXPECT_NEAR(timed["requests"].get<double>(), 40, 8);
   EXPECT_EQ(RunCommand(cli + "load --mix dance=1" + at + " 2>&1", out), 2);
   EXPECT_NE(out.find("dance"), std::string::npos) << out;
+  // "delete" removes what the robot stored, so the memory's size moves by
+  // exactly teaches − deletes.
+  ASSERT_EQ(RunCommand(cli + "info --json" + at, out), 0);
+  const int64_t before = nlohmann::json::parse(out)["instance_count"];
+  ASSERT_EQ(RunCommand(cli +
+                           "load --json --robots 2 --requests 40 --duration 30 "
+                           "--mix teach=1,delete=1 --dataset " +
+                           testing::SampleDataDir() + at + " 2>/dev/null",
+                       out),
+            0)
+      << out;
+  const nlohmann::json churn = nlohmann::json::parse(out);
+  EXPECT_TRUE(churn["errors"].empty()) << out;
+  EXPECT_GT(churn["by_kind"].value("delete", 0), 0) << out;
+  ASSERT_EQ(RunCommand(cli + "info --json" + at, out), 0);
+  EXPECT_EQ(
+      nlohmann::json::parse(out)["instance_count"].get<int64_t>() - before,
+      churn["by_kind"].value("teach", 0) - churn["by_kind"].value("delete", 0));
   // Loopback only.
   EXPECT_EQ(
       RunCommand(cli + "load --mix health=1 --server 10.1.2.3:50051 2>&1", out),
