@@ -255,25 +255,36 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
     }
   }
 
-  std::shared_lock lock(mutex_);
-  std::vector<std::vector<uint32_t>> rows(valid.size());
+  // The queries' codes need no lock: the index's layout never changes.
+  std::vector<CandidateQuery> bounded;
   if (l1_index_) {
-    std::vector<CandidateQuery> bounded;
     for (const size_t q : valid) {
       const ObjectView& view = *queries[q].view;
       bounded.push_back(CandidateQuery{l1_index_->Quantize(view.shape),
                                        view.color, queries[q].top_k});
     }
-    FindCandidates(*l1_index_, colors_, options_, bounded, rows);
-  } else {
-    for (std::vector<uint32_t>& all : rows) {
-      all.resize(id_of_row_.size());
-      std::iota(all.begin(), all.end(), 0u);
-    }
   }
-  for (size_t v = 0; v < valid.size(); ++v) {
-    const RecognitionQuery& query = queries[valid[v]];
-    results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
+  std::shared_lock lock(mutex_);
+  if (l1_index_) {
+    std::vector<std::vector<uint32_t>> rows(valid.size());
+    FindCandidates(*l1_index_, colors_, options_, bounded, rows);
+    for (size_t v = 0; v < valid.size(); ++v) {
+      const RecognitionQuery& query = queries[valid[v]];
+      results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
+    }
+    return results;
+  }
+  // Without an index every row is measured; the list of them is kept per
+  // thread, not rebuilt per call.
+  thread_local std::vector<uint32_t> all;
+  if (all.size() < id_of_row_.size()) {
+    const size_t from = all.size();
+    all.resize(id_of_row_.size());
+    std::iota(all.begin() + from, all.end(), static_cast<uint32_t>(from));
+  }
+  const std::span<const uint32_t> every(all.data(), id_of_row_.size());
+  for (const size_t q : valid) {
+    results[q] = NearestLocked(*queries[q].view, queries[q].top_k, every);
   }
   return results;
 }
