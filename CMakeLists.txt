@@ -19,8 +19,9 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 # or "thread". Any report fails the run.
 set(OBJMEM_SANITIZE "" CACHE STRING
     "Sanitizers to build with: address,undefined or thread (empty: none)")
-# libFuzzer builds (deploy/fuzz.sh, clang only): everything instrumented for
-# coverage, ASan and UBSan; the targets in tests/fuzz.
+# The clang sanitizer build (deploy/sanitize.sh asan, deploy/fuzz.sh):
+# everything instrumented for ASan, UBSan and libFuzzer's coverage, so one
+# build runs the test suite and the fuzz targets of tests/fuzz.
 option(OBJMEM_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(OBJMEM_FUZZ)
   set(OBJMEM_SANITIZE "address,undefined,fuzzer-no-link")
@@ -42,6 +43,14 @@ endif()
 set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")
 
+# ccache (Debian's package) for every build: a second build of the same
+# sources, in any build folder, is mostly cache hits.
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
 find_package(Threads REQUIRED)
 find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
@@ -61,17 +70,46 @@ foreach(component common io features search kdtree octree)
 endforeach()
 set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 
-# Layers, each depending downward only:
-#   recognition  the science: GOOD, colour constancy, distances, perceptual memory (PCL, Eigen)
-#   storage      SQLite persistence of the memory
-#   proto        objmem.v1 API
-#   server       objmem-server, the thin gRPC adapter
-#   client       the client library and the objmem CLI
+# The rooms, each a folder and one library target, depending downward only
+# (docs/ARCHITECTURE.md):
+#   cloud        the plain point cloud type (header only, no dependencies)
+#   recognition  the science: GOOD, colour constancy, distances, ESF/VFH, options (PCL, Eigen)
+#   memory       the perceptual memory and its search
+#   cloud_io     .pcd and .ply files (PCL's I/O)
+#   proto        the objmem.v1 API, generated
+#   client       the client library: proto and the plain cloud only
+#   evaluation   the paper's evaluations: simulated teacher, cross-validation, agents
+#   storage      SQLite persistence of a memory and its tokens
+#   server       the gRPC service over memory and storage
+#   cli          the objmem and objmem-server programs and their flags
+#
+# A room's headers are reachable only through its target: the folder is
+# linked into an include root of its own in the build tree, and that root is
+# the target's only include directory. So a file can include another room's
+# header only when its target links that room (tests/layers_test.sh checks
+# that a forbidden include fails).
+function(objmem_room target folder)
+  set(root ${PROJECT_BINARY_DIR}/rooms/${folder})
+  file(MAKE_DIRECTORY ${root})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE ${root})
+  else()
+    target_include_directories(${target} PUBLIC ${root})
+  endif()
+endfunction()
+
+add_subdirectory(cloud)
 add_subdirectory(recognition)
-add_subdirectory(storage)
+add_subdirectory(memory)
+add_subdirectory(cloud_io)
 add_subdirectory(proto)
-add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(evaluation)
+add_subdirectory(storage)
+add_subdirectory(server)
+add_subdirectory(cli)
 
 if(OBJMEM_BUILD_TESTS)
   enable_testing()

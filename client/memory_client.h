@@ -1,6 +1,10 @@
 #ifndef OBJMEM_CLIENT_MEMORY_CLIENT_H_
 #define OBJMEM_CLIENT_MEMORY_CLIENT_H_
 
+// The client room: the C++ client library of objmem-server. It may use the
+// generated objmem.v1 code, gRPC and the cloud room only: a program that
+// talks to the server links no PCL, Eigen or SQLite.
+
 #include <grpcpp/channel.h>
 
 #include <chrono>
@@ -9,7 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 
 namespace objmem::client {
 

@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of tests/fuzz with clang (coverage + ASan +
-# UBSan over all of objmem) into build-fuzz and runs them side by side for
-# SECONDS each (default 60), starting from the committed seeds in
-# tests/fuzz/corpus (left untouched: new inputs go to build-fuzz/corpus).
+# Builds the libFuzzer targets of tests/fuzz in the clang ASan + UBSan build
+# of deploy/sanitize.sh asan (build-asan: coverage over all of objmem, one
+# build for the sanitizer suite and the fuzzers) and runs them side by side
+# for SECONDS each (default 60), starting from the committed seeds in
+# tests/fuzz/corpus (left untouched: new inputs go to build-asan/corpus).
 # A crash, leak, hang or sanitizer report fails the run and leaves its input
-# in build-fuzz/artifacts. Expects the packages of deploy/install-deps.sh.
+# in build-asan/artifacts. Expects the packages of deploy/install-deps.sh.
 # Usage: deploy/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
-dir=build-fuzz
+dir=build-asan
 generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJMEM_FUZZ=ON \
-  -DOBJMEM_BUILD_TESTS=OFF -DOBJMEM_BUILD_BENCHMARKS=OFF
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJMEM_FUZZ=ON -DOBJMEM_BUILD_BENCHMARKS=OFF
 cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer
 mkdir -p "$dir/artifacts"
 # A hostile header can make PCL ask for terabytes: in the real build that

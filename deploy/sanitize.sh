@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Builds the test suite under sanitizers and runs it; any report fails.
 #   deploy/sanitize.sh asan   AddressSanitizer + UndefinedBehaviorSanitizer
-#                             (with LeakSanitizer), every test, in build-asan
+#                             (with LeakSanitizer), every test, in build-asan;
+#                             built with clang and libFuzzer's coverage, so
+#                             the same build holds the fuzz targets
+#                             (deploy/fuzz.sh runs them)
 #   deploy/sanitize.sh tsan   ThreadSanitizer, in build-tsan, every test
 #                             but the gRPC ones (see below)
 # Expects the packages of deploy/install-deps.sh.
@@ -9,8 +12,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
 case "$kind" in
-  asan) sanitize=address,undefined ;;
-  tsan) sanitize=thread ;;
+  asan) configure=(-DOBJMEM_FUZZ=ON)
+        export CC=clang-14 CXX=clang++-14 ;;
+  tsan) configure=(-DOBJMEM_SANITIZE=thread) ;;
   *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
 esac
 dir=build-$kind
@@ -21,7 +25,7 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/t
 generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DOBJMEM_SANITIZE="$sanitize" -DOBJMEM_BUILD_BENCHMARKS=OFF
+  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF
 cmake --build "$dir" --parallel "$(nproc)"
 filter=()
 if [ "$kind" = tsan ]; then

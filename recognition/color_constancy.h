@@ -7,7 +7,7 @@
 
 #include "absl/status/statusor.h"
 #include "recognition/distance_function.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 
 namespace objmem {
 

@@ -5,7 +5,7 @@
 
 #include "absl/status/statusor.h"
 #include "recognition/color_constancy.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 
 namespace objmem {
 

@@ -8,6 +8,16 @@
 
 namespace objmem {
 
+RecognitionOptions ServiceDefaultRecognitionOptions() {
+  RecognitionOptions options;
+  options.shape.good.bins = 15;
+  options.shape.good.sign_mode = SignMode::kPerAxis;
+  options.color_space = ColorSpace::kHsv;
+  options.color_weight = 0.9f;
+  options.distance = DistanceFunction::kManhattan;
+  return options;
+}
+
 absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
   if (absl::Status shape = ValidateShapeDescriptorOptions(options.shape);
       !shape.ok()) {

@@ -1,6 +1,11 @@
 #ifndef OBJMEM_RECOGNITION_RECOGNITION_OPTIONS_H_
 #define OBJMEM_RECOGNITION_RECOGNITION_OPTIONS_H_
 
+// The recognition room: the science of the paper (GOOD, ESF and VFH, colour
+// constancy, the 14 distance functions, the weighted distance and the
+// options that make a system configuration). It may use the cloud room and,
+// privately, PCL and Eigen; it knows nothing of memories, storage or gRPC.
+
 #include <optional>
 #include <string>
 
@@ -27,6 +32,14 @@ struct RecognitionOptions {
   // "unknown". Must be finite and >= 0.
   std::optional<float> unknown_threshold;
 };
+
+// The configuration a new memory gets when none is given: GOOD with 15 bins
+// and per-axis sign disambiguation, HSV colour constancy with weight 0.9,
+// Manhattan distance. Chosen from the evaluation (docs/RESULTS.md): on the
+// restaurant set it learns every category in every open-ended run for
+// 0.4 <= w <= 0.9 and has the best offline accuracy among the GOOD-15
+// configurations; per_axis beats reference in both evaluations.
+RecognitionOptions ServiceDefaultRecognitionOptions();
 
 // InvalidArgument naming the field and its limit.
 absl::Status ValidateRecognitionOptions(const RecognitionOptions& options);

@@ -1,20 +1,21 @@
-
-# The gRPC adapter over recognition and storage.
+# The gRPC service over the memory and storage: a thin adapter (admission,
+# conversions, status mapping) plus the machinery of a server (write
+# pipeline, recognition batcher and cache, metrics).
 add_library(objmem_server
+  auth.cc
+  blocking_executor.cc
   metrics_http_server.cc
   objmem_server.cc
   perceptual_memory_service.cc
   proto_conversion.cc
+  recognition_batcher.cc
   recognition_cache.cc
   server_metrics.cc
   status_conversion.cc
   write_pipeline.cc
 )
-target_include_directories(objmem_server PUBLIC ${PROJECT_SOURCE_DIR})
+objmem_room(objmem_server server)
 target_compile_definitions(objmem_server PRIVATE OBJMEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(objmem_server
-  PUBLIC objmem_recognition objmem_storage objmem_proto gRPC::grpc++
-  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings)
-
-add_executable(objmem-server objmem_server_main.cc)
-target_link_libraries(objmem-server PRIVATE objmem_server spdlog::spdlog CLI11::CLI11)
+  PUBLIC objmem_memory objmem_storage objmem_proto gRPC::grpc++
+  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings OpenSSL::Crypto)

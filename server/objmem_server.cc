@@ -113,16 +113,6 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
 
 }  // namespace
 
-RecognitionOptions ServiceDefaultRecognitionOptions() {
-  RecognitionOptions options;
-  options.shape.good.bins = 15;
-  options.shape.good.sign_mode = SignMode::kPerAxis;
-  options.color_space = ColorSpace::kHsv;
-  options.color_weight = 0.9f;
-  options.distance = DistanceFunction::kManhattan;
-  return options;
-}
-
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
@@ -160,6 +150,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   }
   absl::StatusOr<InstanceId> next_id = server->store_->NextInstanceId();
   if (!next_id.ok()) return next_id.status();
+  server->memory_->ReserveIdsBelow(*next_id);
 
   server->cache_ = std::make_unique<RecognitionCache>(
       options.recognition_cache_size, options.recognition_cache_ttl);
@@ -180,7 +171,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     server->metrics_http_ = *std::move(http);
   }
   server->pipeline_ = std::make_unique<WritePipeline>(
-      *server->store_, *server->memory_, *next_id, *server->metrics_);
+      *server->store_, *server->memory_, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
       *server->metrics_, server->tokens_.get(), options.limits);

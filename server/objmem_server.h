@@ -1,6 +1,12 @@
 #ifndef OBJMEM_SERVER_OBJMEM_SERVER_H_
 #define OBJMEM_SERVER_OBJMEM_SERVER_H_
 
+// The server room: objmem-server's gRPC service, a thin adapter over the
+// memory and storage (admission and auth, proto conversions, the one status
+// mapping), and the machinery around it (write pipeline, recognition
+// batcher and cache, blocking executor, metrics). It may use the memory,
+// storage and proto rooms.
+
 #include <grpcpp/server.h>
 
 #include <atomic>
@@ -11,7 +17,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
-#include "recognition/perceptual_memory.h"
+#include "memory/perceptual_memory.h"
 #include "recognition/recognition_options.h"
 #include "server/metrics_http_server.h"
 #include "server/perceptual_memory_service.h"
@@ -21,14 +27,6 @@
 #include "storage/token_store.h"
 
 namespace objmem::server {
-
-// The configuration a new memory gets when none is given: GOOD with 15 bins
-// and per-axis sign disambiguation, HSV colour constancy with weight 0.9,
-// Manhattan distance. Chosen from the evaluation (docs/RESULTS.md): on the
-// restaurant set it learns every category in every open-ended run for
-// 0.4 <= w <= 0.9 and has the best offline accuracy among the GOOD-15
-// configurations; per_axis beats reference in both evaluations.
-RecognitionOptions ServiceDefaultRecognitionOptions();
 
 struct ServerOptions {
   // host:port; port 0 lets the OS choose (see ObjmemServer::port()).

@@ -24,6 +24,8 @@ int64_t NowMicros() {
       .count();
 }
 
+}  // namespace
+
 // Finishes a unary call, logging it (one line per call at debug level,
 // failures at warning level) and counting it in the metrics.
 class CallLog {
@@ -35,7 +37,13 @@ class CallLog {
         reactor_(reactor),
         start_(std::chrono::steady_clock::now()) {}
 
-  void set_robot(std::string robot) { robot_ = std::move(robot); }
+  // The caller's robot id, once admitted.
+  void Admit(std::string robot) {
+    robot_ = std::move(robot);
+    admitted_ = true;
+  }
+  bool admitted() const { return admitted_; }
+  const std::string& robot() const { return robot_; }
 
   grpc::ServerUnaryReactor* Finish(const absl::Status& status) {
     const auto micros = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -63,7 +71,10 @@ class CallLog {
   grpc::ServerUnaryReactor* reactor_;
   std::chrono::steady_clock::time_point start_;
   std::string robot_;
+  bool admitted_ = false;
 };
+
+namespace {
 
 // A robot's perception loop: read a request, answer it, read the next.
 class RecognizeStreamReactor final
@@ -133,63 +144,35 @@ PerceptualMemoryService::PerceptualMemoryService(
       store_(store),
       cache_(cache),
       metrics_(metrics),
-      tokens_(tokens),
+      authenticator_(tokens),
       limits_(limits) {}
 
 absl::StatusOr<std::string> PerceptualMemoryService::Admit(
-    const grpc::CallbackServerContext& context, std::string_view rpc,
-    storage::Role role) const {
+    const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const {
   if (!ready_) {
     return absl::UnavailableError(
         "the server is loading its memory (health NOT_SERVING); retry shortly");
   }
-  const auto& metadata = context.client_metadata();
-  if (tokens_ != nullptr) {
-    auto it = metadata.find("authorization");
-    constexpr std::string_view kBearer = "Bearer ";
-    const std::string_view value =
-        it == metadata.end()
-            ? std::string_view()
-            : std::string_view(it->second.data(), it->second.size());
-    if (value.substr(0, kBearer.size()) != kBearer) {
-      return absl::UnauthenticatedError(
-          "metadata authorization is missing; send \"Bearer TOKEN\" (objmem "
-          "--token, or OBJMEM_TOKEN)");
-    }
-    absl::StatusOr<storage::Credential> credential =
-        tokens_->Authenticate(value.substr(kBearer.size()));
-    if (!credential.ok()) return credential.status();
-    if (credential->role < role) {
-      return absl::PermissionDeniedError(absl::StrCat(
-          "robot ", credential->robot_id, " has role ",
-          std::string(storage::RoleName(credential->role)), "; ",
-          std::string(rpc), " needs ", std::string(storage::RoleName(role))));
-    }
-    return credential->robot_id;
+  return authenticator_.Authenticate(context.client_metadata(), rpc);
+}
+
+std::shared_ptr<CallLog> PerceptualMemoryService::Begin(
+    grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) {
+  auto log = std::make_shared<CallLog>(rpc, metrics_, context.DefaultReactor());
+  absl::StatusOr<std::string> robot = Admit(context, rpc);
+  if (!robot.ok()) {
+    log->Finish(robot.status());
+  } else {
+    log->Admit(*std::move(robot));
   }
-  auto it = metadata.find("x-robot-id");
-  if (it == metadata.end()) {
-    return absl::InvalidArgumentError(
-        "metadata x-robot-id is missing; every call names its robot");
-  }
-  const std::string robot(it->second.data(), it->second.size());
-  if (!storage::IsValidRobotId(robot)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "metadata x-robot-id must be 1 to ", storage::kMaxRobotIdBytes,
-        " characters of [A-Za-z0-9._:-]"));
-  }
-  return robot;
+  return log;
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
     grpc::CallbackServerContext* context, const v1::TeachRequest* request,
     v1::TeachResponse* response) {
-  auto log = std::make_shared<CallLog>(ServerMetrics::kTeach, metrics_,
-                                       context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "Teach", storage::Role::kTeacher);
-  if (!robot.ok()) return log->Finish(robot.status());
-  log->set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kTeach);
+  if (!log->admitted()) return log->reactor();
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
@@ -198,7 +181,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   if (!described.ok()) return log->Finish(described.status());
   pipeline_.Insert(request->label(), std::move(described->view),
                    std::move(described->cloud),
-                   Provenance{*robot, NowMicros(), LearningEvent::kTeach},
+                   Provenance{log->robot(), NowMicros(), LearningEvent::kTeach},
                    [log, response](absl::StatusOr<InstanceId> id) {
                      if (id.ok()) response->set_instance_id(*id);
                      log->Finish(id.status());
@@ -253,12 +236,8 @@ PerceptualMemoryService::DescribeRequestCloud(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     grpc::CallbackServerContext* context, const v1::RecognizeRequest* request,
     v1::RecognizeResponse* response) {
-  auto log = std::make_shared<CallLog>(ServerMetrics::kRecognize, metrics_,
-                                       context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "Recognize", storage::Role::kReader);
-  if (!robot.ok()) return log->Finish(robot.status());
-  log->set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kRecognize);
+  if (!log->admitted()) return log->reactor();
   RecognizeAsync(*request, *response,
                  [log](const absl::Status& status) { log->Finish(status); });
   return log->reactor();
@@ -267,12 +246,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
 grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
     grpc::CallbackServerContext* context, const v1::CorrectRequest* request,
     v1::CorrectResponse* response) {
-  auto log = std::make_shared<CallLog>(ServerMetrics::kCorrect, metrics_,
-                                       context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "Correct", storage::Role::kTeacher);
-  if (!robot.ok()) return log->Finish(robot.status());
-  log->set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kCorrect);
+  if (!log->admitted()) return log->reactor();
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
@@ -305,7 +280,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
           "neither recognition_id nor cloud is set; Correct needs one"));
   }
   pipeline_.Insert(request->label(), std::move(view), std::move(cloud),
-                   Provenance{*robot, NowMicros(), LearningEvent::kCorrect},
+                   Provenance{log->robot(), NowMicros(), LearningEvent::kCorrect},
                    [log, response](absl::StatusOr<InstanceId> id) {
                      if (id.ok()) response->set_instance_id(*id);
                      log->Finish(id.status());
@@ -316,7 +291,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
 PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
   absl::StatusOr<std::string> robot =
-      Admit(*context, "RecognizeStream", storage::Role::kReader);
+      Admit(*context, ServerMetrics::kRecognizeStream);
   if (!robot.ok()) {
     // A reactor that fails the stream at once.
     class Refused final
@@ -339,32 +314,20 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
     grpc::CallbackServerContext* context, const v1::ListCategoriesRequest*,
     v1::ListCategoriesResponse* response) {
-  CallLog log(ServerMetrics::kListCategories, metrics_,
-              context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "ListCategories", storage::Role::kReader);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
-  for (const CategorySummary& summary : memory_.Categories()) {
-    v1::Category* category = response->add_categories();
-    category->set_name(summary.name);
-    category->set_instance_count(static_cast<int64_t>(summary.instance_count));
-  }
-  return log.Finish(absl::OkStatus());
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListCategories);
+  if (!log->admitted()) return log->reactor();
+  CategoriesToProto(memory_.Categories(), *response);
+  return log->Finish(absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     grpc::CallbackServerContext* context,
     const v1::ListInstancesRequest* request,
     v1::ListInstancesResponse* response) {
-  CallLog log(ServerMetrics::kListInstances, metrics_,
-              context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "ListInstances", storage::Role::kReader);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListInstances);
+  if (!log->admitted()) return log->reactor();
   if (request->page_size() < 0 || request->page_size() > kMaxPageSize) {
-    return log.Finish(absl::InvalidArgumentError(absl::StrCat(
+    return log->Finish(absl::InvalidArgumentError(absl::StrCat(
         "page_size is ", request->page_size(), "; it must be in [0, ",
         kMaxPageSize, "] (0 means ", kDefaultPageSize, ")")));
   }
@@ -373,64 +336,52 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
   InstanceId after = 0;
   if (!request->page_token().empty() &&
       (!absl::SimpleAtoi(request->page_token(), &after) || after < 0)) {
-    return log.Finish(absl::InvalidArgumentError(
+    return log->Finish(absl::InvalidArgumentError(
         "page_token is malformed; pass next_page_token unchanged"));
   }
-  absl::StatusOr<std::vector<storage::InstanceRecord>> records = store_.List(
-      {request->category(), request->robot_id()}, after, page_size + 1);
-  if (!records.ok()) return log.Finish(records.status());
-  const bool more = records->size() > static_cast<size_t>(page_size);
-  if (more) records->pop_back();
-  for (const storage::InstanceRecord& record : *records) {
-    v1::Instance* instance = response->add_instances();
-    instance->set_instance_id(record.id);
-    instance->set_label(record.label);
-    instance->set_robot_id(record.provenance.robot_id);
-    instance->set_created_unix_micros(record.provenance.unix_micros);
-    instance->set_event(EventToProto(record.provenance.event));
-    instance->set_point_count(record.point_count);
-  }
-  if (more) response->set_next_page_token(absl::StrCat(records->back().id));
-  return log.Finish(absl::OkStatus());
+  // SQLite reads wait on the disk: off gRPC's callback thread.
+  blocking_.Post([this, log, request, response, page_size, after] {
+    absl::StatusOr<std::vector<storage::InstanceRecord>> records = store_.List(
+        {request->category(), request->robot_id()}, after, page_size + 1);
+    if (!records.ok()) {
+      log->Finish(records.status());
+      return;
+    }
+    const bool more = records->size() > static_cast<size_t>(page_size);
+    if (more) records->pop_back();
+    for (const storage::InstanceRecord& record : *records) {
+      InstanceRecordToProto(record, *response->add_instances());
+    }
+    if (more) response->set_next_page_token(absl::StrCat(records->back().id));
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     grpc::CallbackServerContext* context, const v1::GetInstanceRequest* request,
     v1::Instance* response) {
-  CallLog log(ServerMetrics::kGetInstance, metrics_, context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "GetInstance", storage::Role::kReader);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetInstance);
+  if (!log->admitted()) return log->reactor();
   absl::StatusOr<Instance> instance =
       memory_.GetInstance(request->instance_id());
-  if (!instance.ok()) return log.Finish(instance.status());
-  absl::StatusOr<int64_t> points = store_.PointCount(request->instance_id());
-  if (!points.ok()) return log.Finish(points.status());
-  response->set_instance_id(instance->id);
-  response->set_label(instance->label);
-  response->set_robot_id(instance->provenance.robot_id);
-  response->set_created_unix_micros(instance->provenance.unix_micros);
-  response->set_event(EventToProto(instance->provenance.event));
-  response->set_point_count(*points);
-  response->mutable_shape()->Assign(instance->view.shape.begin(),
-                                    instance->view.shape.end());
-  if (memory_.options().color_space != ColorSpace::kNone) {
-    response->mutable_color()->Assign(instance->view.color.begin(),
-                                      instance->view.color.end());
-  }
-  return log.Finish(absl::OkStatus());
+  if (!instance.ok()) return log->Finish(instance.status());
+  InstanceToProto(*instance, memory_.options().color_space != ColorSpace::kNone,
+                  *response);
+  // The point count is read from SQLite: off gRPC's callback thread.
+  blocking_.Post([this, log, id = instance->id, response] {
+    absl::StatusOr<int64_t> points = store_.PointCount(id);
+    if (points.ok()) response->set_point_count(*points);
+    log->Finish(points.status());
+  });
+  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
     grpc::CallbackServerContext* context,
     const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
-  auto log = std::make_shared<CallLog>(ServerMetrics::kDeleteInstance, metrics_,
-                                       context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "DeleteInstance", storage::Role::kAdmin);
-  if (!robot.ok()) return log->Finish(robot.status());
-  log->set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kDeleteInstance);
+  if (!log->admitted()) return log->reactor();
   pipeline_.Delete(request->instance_id(),
                    [log](absl::Status status) { log->Finish(status); });
   return log->reactor();
@@ -440,12 +391,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     grpc::CallbackServerContext* context,
     const v1::ForgetCategoryRequest* request,
     v1::ForgetCategoryResponse* response) {
-  auto log = std::make_shared<CallLog>(ServerMetrics::kForgetCategory, metrics_,
-                                       context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "ForgetCategory", storage::Role::kAdmin);
-  if (!robot.ok()) return log->Finish(robot.status());
-  log->set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kForgetCategory);
+  if (!log->admitted()) return log->reactor();
   if (absl::Status label = ValidateLabel(request->name()); !label.ok()) {
     return log->Finish(label);
   }
@@ -461,12 +408,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
 grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
     grpc::CallbackServerContext* context, const v1::GetMemoryInfoRequest*,
     v1::GetMemoryInfoResponse* response) {
-  CallLog log(ServerMetrics::kGetMemoryInfo, metrics_,
-              context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "GetMemoryInfo", storage::Role::kReader);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetMemoryInfo);
+  if (!log->admitted()) return log->reactor();
   const RecognitionOptions& options = memory_.options();
   *response->mutable_config() = ConfigToProto(options);
   response->set_instance_count(static_cast<int64_t>(memory_.size()));
@@ -479,26 +422,30 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_recognition_cache_ttl_seconds(
       static_cast<int32_t>(cache_.time_to_live().count()));
   response->set_descriptor_size(ShapeDescriptorSize(options.shape));
-  return log.Finish(absl::OkStatus());
+  return log->Finish(absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::Backup(
     grpc::CallbackServerContext* context, const v1::BackupRequest* request,
     v1::BackupResponse* response) {
-  CallLog log(ServerMetrics::kBackup, metrics_, context->DefaultReactor());
-  absl::StatusOr<std::string> robot =
-      Admit(*context, "Backup", storage::Role::kAdmin);
-  if (!robot.ok()) return log.Finish(robot.status());
-  log.set_robot(*robot);
-  // A rare operator's call: it runs on this thread, beside the writer.
-  absl::StatusOr<storage::MemoryStore::BackupSummary> backup =
-      store_.Backup(request->destination());
-  if (!backup.ok()) return log.Finish(backup.status());
-  response->set_instance_count(backup->instance_count);
-  response->set_bytes(backup->bytes);
-  spdlog::info("backup to {}: {} instances, {} bytes", request->destination(),
-               backup->instance_count, backup->bytes);
-  return log.Finish(absl::OkStatus());
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kBackup);
+  if (!log->admitted()) return log->reactor();
+  // A backup copies the whole file: off gRPC's callback thread, beside the
+  // writer.
+  blocking_.Post([this, log, request, response] {
+    absl::StatusOr<storage::MemoryStore::BackupSummary> backup =
+        store_.Backup(request->destination());
+    if (!backup.ok()) {
+      log->Finish(backup.status());
+      return;
+    }
+    response->set_instance_count(backup->instance_count);
+    response->set_bytes(backup->bytes);
+    spdlog::info("backup to {}: {} instances, {} bytes", request->destination(),
+                 backup->instance_count, backup->bytes);
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
 }
 
 }  // namespace objmem::server

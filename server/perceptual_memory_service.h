@@ -3,11 +3,14 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
-#include "recognition/perceptual_memory.h"
-#include "recognition/recognition_batcher.h"
+#include "memory/perceptual_memory.h"
+#include "server/auth.h"
+#include "server/blocking_executor.h"
+#include "server/recognition_batcher.h"
 #include "server/recognition_cache.h"
 #include "server/server_metrics.h"
 #include "server/write_pipeline.h"
@@ -15,6 +18,8 @@
 #include "storage/token_store.h"
 
 namespace objmem::server {
+
+class CallLog;
 
 struct ServiceLimits {
   int max_points = 100'000;
@@ -84,22 +89,23 @@ class PerceptualMemoryService final
 
   ServerMetrics& metrics() { return metrics_; }
 
-  // The caller's robot id, once it may make a call that needs `role`.
-  // With tokens: from its bearer token (metadata authorization), else
-  // Unauthenticated; PermissionDenied when the token's role is below
-  // `role`. Without: from metadata x-robot-id, checked. Unavailable while
-  // loading.
   // A request's cloud checked against the limits, prepared once and
   // described under the memory's options: the view and the cloud it came
   // from (which the server stores or caches).
   absl::StatusOr<RecognitionCache::Entry> DescribeRequestCloud(
       const v1::PointCloud& cloud) const;
 
+  // The admission step every call takes: Unavailable while the memory
+  // loads, then Authenticator::Authenticate for `rpc`.
   absl::StatusOr<std::string> Admit(const grpc::CallbackServerContext& context,
-                                    std::string_view rpc,
-                                    storage::Role role) const;
+                                    ServerMetrics::Rpc rpc) const;
 
  private:
+  // Admit for a unary call, with its log; a refused call is already
+  // finished (log->admitted() is false).
+  std::shared_ptr<CallLog> Begin(grpc::CallbackServerContext& context,
+                                 ServerMetrics::Rpc rpc);
+
   PerceptualMemory& memory_;
   // Concurrent recognitions of a large memory share one scan.
   RecognitionBatcher batcher_{memory_, RecognitionBatcher::Options{}};
@@ -107,8 +113,11 @@ class PerceptualMemoryService final
   storage::MemoryStore& store_;
   RecognitionCache& cache_;
   ServerMetrics& metrics_;
-  storage::TokenStore* const tokens_;  // null: no tokens
+  const Authenticator authenticator_;
   const ServiceLimits limits_;
+  // Listings, point counts and backups, which read the disk. Declared last:
+  // destroyed first, after the gRPC server has finished every call.
+  BlockingExecutor blocking_{2};
   std::atomic<bool> ready_{false};
 };
 

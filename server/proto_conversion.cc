@@ -56,6 +56,40 @@ v1::LearningEvent EventToProto(LearningEvent event) {
                                           : v1::LEARNING_EVENT_TEACH;
 }
 
+void CategoriesToProto(const std::vector<CategorySummary>& categories,
+                       v1::ListCategoriesResponse& response) {
+  for (const CategorySummary& summary : categories) {
+    v1::Category* category = response.add_categories();
+    category->set_name(summary.name);
+    category->set_instance_count(static_cast<int64_t>(summary.instance_count));
+  }
+}
+
+void InstanceRecordToProto(const storage::InstanceRecord& record,
+                           v1::Instance& instance) {
+  instance.set_instance_id(record.id);
+  instance.set_label(record.label);
+  instance.set_robot_id(record.provenance.robot_id);
+  instance.set_created_unix_micros(record.provenance.unix_micros);
+  instance.set_event(EventToProto(record.provenance.event));
+  instance.set_point_count(record.point_count);
+}
+
+void InstanceToProto(const Instance& instance, bool with_color,
+                     v1::Instance& proto) {
+  proto.set_instance_id(instance.id);
+  proto.set_label(instance.label);
+  proto.set_robot_id(instance.provenance.robot_id);
+  proto.set_created_unix_micros(instance.provenance.unix_micros);
+  proto.set_event(EventToProto(instance.provenance.event));
+  proto.mutable_shape()->Assign(instance.view.shape.begin(),
+                                instance.view.shape.end());
+  if (with_color) {
+    proto.mutable_color()->Assign(instance.view.color.begin(),
+                                  instance.view.color.end());
+  }
+}
+
 void RecognitionToProto(const RecognitionResult& result,
                         v1::RecognizeResponse& response) {
   response.set_known(result.known);

@@ -3,8 +3,9 @@
 
 #include "absl/status/statusor.h"
 #include "objmem/v1/perceptual_memory.pb.h"
-#include "recognition/perceptual_memory.h"
-#include "recognition/point_cloud.h"
+#include "memory/perceptual_memory.h"
+#include "cloud/point_cloud.h"
+#include "storage/memory_store.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem::server {
@@ -20,6 +21,15 @@ absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);
+void CategoriesToProto(const std::vector<CategorySummary>& categories,
+                       v1::ListCategoriesResponse& response);
+// A listed instance: provenance and point count, no description.
+void InstanceRecordToProto(const storage::InstanceRecord& record,
+                           v1::Instance& instance);
+// An instance with its description (colour only `with_color`); the point
+// count is the store's, set by the caller.
+void InstanceToProto(const Instance& instance, bool with_color,
+                     v1::Instance& proto);
 void RecognitionToProto(const RecognitionResult& result,
                         v1::RecognizeResponse& response);
 

@@ -1,21 +1,36 @@
 #include "server/recognition_cache.h"
 
+#include <openssl/rand.h>
+
 #include <cstdio>
+#include <cstdlib>
 
 namespace objmem::server {
 
 RecognitionCache::RecognitionCache(size_t capacity,
                                    std::chrono::seconds time_to_live)
-    : capacity_(capacity),
-      time_to_live_(time_to_live),
-      random_(std::random_device{}()) {}
+    : capacity_(capacity), time_to_live_(time_to_live) {}
+
+std::string RecognitionCache::NewId() {
+  // 128 bits from OpenSSL's CSPRNG: ids seen tell nothing of the next.
+  unsigned char bytes[16];
+  if (RAND_bytes(bytes, sizeof(bytes)) != 1) {
+    // Only when the OS has no entropy to give: no id is better than a
+    // guessable one.
+    std::abort();
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id(2 * sizeof(bytes), '0');
+  for (size_t i = 0; i < sizeof(bytes); ++i) {
+    id[2 * i] = kHex[bytes[i] >> 4];
+    id[2 * i + 1] = kHex[bytes[i] & 15];
+  }
+  return id;
+}
 
 std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
+  std::string id = NewId();
   std::lock_guard lock(mutex_);
-  char id[33];
-  std::snprintf(id, sizeof(id), "%016llx%016llx",
-                static_cast<unsigned long long>(random_()),
-                static_cast<unsigned long long>(random_()));
   if (capacity_ == 0) return id;
   while (slots_.size() >= capacity_) {
     by_id_.erase(slots_.front().id);

@@ -5,12 +5,11 @@
 #include <list>
 #include <mutex>
 #include <optional>
-#include <random>
 #include <string>
 #include <unordered_map>
 
 #include "recognition/object_view.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 
 namespace objmem::server {
 
@@ -30,6 +29,9 @@ class RecognitionCache {
   // Stores the view and returns its new id (32 hex digits, unguessable).
   std::string Put(PointCloud cloud, ObjectView view);
 
+  // 32 hex digits of 128 random bits (OpenSSL's RAND_bytes).
+  static std::string NewId();
+
   // The entry, or nullopt when the id is unknown, evicted or expired.
   std::optional<Entry> Get(const std::string& id);
 
@@ -47,7 +49,6 @@ class RecognitionCache {
   const size_t capacity_;
   const std::chrono::seconds time_to_live_;
   std::mutex mutex_;
-  std::mt19937_64 random_;
   std::list<Slot> slots_;  // oldest first
   std::unordered_map<std::string, std::list<Slot>::iterator> by_id_;
 };

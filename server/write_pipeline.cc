@@ -21,11 +21,9 @@ Overloaded(Ts...) -> Overloaded<Ts...>;
 }  // namespace
 
 WritePipeline::WritePipeline(storage::MemoryStore& store,
-                             PerceptualMemory& memory, InstanceId next_id,
-                             ServerMetrics& metrics)
+                             PerceptualMemory& memory, ServerMetrics& metrics)
     : store_(store),
       memory_(memory),
-      next_id_(next_id),
       metrics_(metrics),
       writer_([this] { Run(); }) {}
 
@@ -117,7 +115,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   std::vector<storage::MemoryChange> changes;
   changes.reserve(inserts.size());
   for (InsertOp& op : inserts) {
-    op.instance.id = next_id_++;
+    op.instance.id = memory_.AllocateId();
     storage::MemoryChange change;
     change.kind = storage::MemoryChange::Kind::kInsert;
     change.instance = &op.instance;

@@ -10,7 +10,7 @@
 #include <variant>
 
 #include "absl/status/statusor.h"
-#include "recognition/perceptual_memory.h"
+#include "memory/perceptual_memory.h"
 #include "server/server_metrics.h"
 #include "storage/memory_store.h"
 
@@ -29,9 +29,9 @@ class WritePipeline {
   using DeleteDone = std::function<void(absl::Status)>;
   using ForgetDone = std::function<void(absl::StatusOr<size_t>)>;
 
-  // New instances get ids from `next_id` on (MemoryStore::NextInstanceId).
+  // New instances get their ids from memory.AllocateId().
   WritePipeline(storage::MemoryStore& store, PerceptualMemory& memory,
-                InstanceId next_id, ServerMetrics& metrics);
+                ServerMetrics& metrics);
   // Stops (see Stop).
   ~WritePipeline();
   WritePipeline(const WritePipeline&) = delete;
@@ -76,7 +76,6 @@ class WritePipeline {
 
   storage::MemoryStore& store_;
   PerceptualMemory& memory_;
-  InstanceId next_id_;
   ServerMetrics& metrics_;
 
   std::mutex mutex_;

@@ -1,12 +1,12 @@
-# Durable storage of a perceptual memory in SQLite. Depends on recognition
-# types only; sqlite3.h stays in .cc files. Tokens are hashed with OpenSSL's
-# SHA-256 (libssl-dev, which gRPC needs anyway).
+# Durable storage of a perceptual memory and its tokens in SQLite. Depends on
+# the memory's types only; sqlite3.h stays in .cc files. Tokens are hashed
+# with OpenSSL's SHA-256.
 add_library(objmem_storage
   memory_store.cc
   sqlite_database.cc
   token_store.cc
 )
-target_include_directories(objmem_storage PUBLIC ${PROJECT_SOURCE_DIR})
+objmem_room(objmem_storage storage)
 target_link_libraries(objmem_storage
-  PUBLIC objmem_recognition absl::status absl::statusor
+  PUBLIC objmem_memory absl::status absl::statusor
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto absl::strings)

@@ -1,6 +1,5 @@
 #include "storage/memory_store.h"
 
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <cstring>
@@ -179,14 +178,7 @@ absl::StatusOr<MemoryStore::BackupSummary> MemoryStore::Backup(
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
       SqliteDatabase::Open(destination, /*create=*/true);
   if (!copy.ok()) return copy.status();
-  sqlite3_backup* backup = sqlite3_backup_init((*copy)->handle(), "main",
-                                               (*source)->handle(), "main");
-  if (backup == nullptr) return (*copy)->Error("backup");
-  // All pages in one step: one read snapshot of the source, taken now.
-  const int stepped = sqlite3_backup_step(backup, -1);
-  const int finished = sqlite3_backup_finish(backup);
-  if (stepped != SQLITE_DONE || finished != SQLITE_OK) {
-    absl::Status failed = (*copy)->Error("backup");
+  if (absl::Status failed = (*source)->BackupTo(**copy); !failed.ok()) {
     copy->reset();
     fs::remove(target, error);
     return failed;

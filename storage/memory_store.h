@@ -1,6 +1,9 @@
 #ifndef OBJMEM_STORAGE_MEMORY_STORE_H_
 #define OBJMEM_STORAGE_MEMORY_STORE_H_
 
+// The storage room: a perceptual memory and its tokens, durable in SQLite
+// (sqlite3.h stays in .cc files). It may use the memory room's types only.
+
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -13,8 +16,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "recognition/perceptual_memory.h"
-#include "recognition/point_cloud.h"
+#include "memory/perceptual_memory.h"
+#include "cloud/point_cloud.h"
 #include "storage/sqlite_database.h"
 
 namespace objmem::storage {

@@ -64,10 +64,24 @@ absl::Status SqliteDatabase::Error(std::string_view what) const {
   }
 }
 
+int64_t SqliteDatabase::Changes() const { return sqlite3_changes64(db_); }
+
+absl::Status SqliteDatabase::BackupTo(SqliteDatabase& destination) {
+  sqlite3_backup* backup =
+      sqlite3_backup_init(destination.db_, "main", db_, "main");
+  if (backup == nullptr) return destination.Error("backup");
+  const int stepped = sqlite3_backup_step(backup, -1);
+  const int finished = sqlite3_backup_finish(backup);
+  if (stepped != SQLITE_DONE || finished != SQLITE_OK) {
+    return destination.Error("backup");
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<SqliteStatement> SqliteStatement::Prepare(SqliteDatabase& db,
                                                          std::string_view sql) {
   sqlite3_stmt* statement = nullptr;
-  if (sqlite3_prepare_v2(db.handle(), sql.data(), static_cast<int>(sql.size()),
+  if (sqlite3_prepare_v2(db.db_, sql.data(), static_cast<int>(sql.size()),
                          &statement, nullptr) != SQLITE_OK) {
     return db.Error(
         absl::StrCat("preparing '", std::string(sql.substr(0, 60)), "'"));
@@ -78,31 +92,42 @@ absl::StatusOr<SqliteStatement> SqliteStatement::Prepare(SqliteDatabase& db,
 SqliteStatement::~SqliteStatement() { sqlite3_finalize(statement_); }
 
 SqliteStatement::SqliteStatement(SqliteStatement&& other) noexcept
-    : db_(other.db_), statement_(other.statement_) {
+    : db_(other.db_),
+      statement_(other.statement_),
+      bind_error_(std::move(other.bind_error_)) {
   other.statement_ = nullptr;
 }
 
+void SqliteStatement::Check(int rc, int index) {
+  if (rc == SQLITE_OK || !bind_error_.ok()) return;
+  bind_error_ = db_->Error(absl::StrCat("binding parameter ", index));
+}
+
 void SqliteStatement::BindInt(int index, int64_t value) {
-  sqlite3_bind_int64(statement_, index, value);
+  Check(sqlite3_bind_int64(statement_, index, value), index);
 }
 
 void SqliteStatement::BindText(int index, std::string_view value) {
-  sqlite3_bind_text(statement_, index, value.data(),
-                    static_cast<int>(value.size()), SQLITE_TRANSIENT);
+  Check(sqlite3_bind_text(statement_, index, value.data(),
+                          static_cast<int>(value.size()), SQLITE_TRANSIENT),
+        index);
 }
 
 void SqliteStatement::BindBlob(int index, std::span<const uint8_t> value) {
   // An empty span must still bind a (zero-length) blob, never NULL.
   static const uint8_t kEmpty = 0;
-  sqlite3_bind_blob(statement_, index, value.empty() ? &kEmpty : value.data(),
-                    static_cast<int>(value.size()), SQLITE_TRANSIENT);
+  Check(sqlite3_bind_blob(statement_, index,
+                          value.empty() ? &kEmpty : value.data(),
+                          static_cast<int>(value.size()), SQLITE_TRANSIENT),
+        index);
 }
 
 void SqliteStatement::BindNull(int index) {
-  sqlite3_bind_null(statement_, index);
+  Check(sqlite3_bind_null(statement_, index), index);
 }
 
 absl::StatusOr<bool> SqliteStatement::Step() {
+  if (!bind_error_.ok()) return bind_error_;
   const int rc = sqlite3_step(statement_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
@@ -116,8 +141,10 @@ absl::Status SqliteStatement::Run() {
 }
 
 void SqliteStatement::Reset() {
-  sqlite3_reset(statement_);
+  // sqlite3_reset repeats the last Step's error, which Step has returned.
+  (void)sqlite3_reset(statement_);
   sqlite3_clear_bindings(statement_);
+  bind_error_ = absl::OkStatus();
 }
 
 int64_t SqliteStatement::ColumnInt(int column) const {

@@ -33,7 +33,12 @@ class SqliteDatabase {
   // Runs one or more statements without results.
   absl::Status Execute(std::string_view sql);
 
-  sqlite3* handle() const { return db_; }
+  // Rows changed by the last INSERT, UPDATE or DELETE.
+  int64_t Changes() const;
+
+  // Copies every page of this database into `destination` in one step, so
+  // the copy is one read snapshot of this database, taken now.
+  absl::Status BackupTo(SqliteDatabase& destination);
 
   // The status for the connection's last error, with `what` in front.
   // SQLITE_FULL becomes ResourceExhausted, SQLITE_CORRUPT / NOTADB
@@ -41,11 +46,14 @@ class SqliteDatabase {
   absl::Status Error(std::string_view what) const;
 
  private:
+  friend class SqliteStatement;  // prepares on db_
   explicit SqliteDatabase(sqlite3* db) : db_(db) {}
   sqlite3* db_;
 };
 
-// A prepared statement. Bind parameters are 1-based as in SQLite.
+// A prepared statement. Bind parameters are 1-based as in SQLite. A bind
+// that fails (an index out of range, no memory) is kept, and the next Step
+// or Run returns it without running the statement: no error is dropped.
 class SqliteStatement {
  public:
   static absl::StatusOr<SqliteStatement> Prepare(SqliteDatabase& db,
@@ -64,6 +72,7 @@ class SqliteStatement {
   absl::StatusOr<bool> Step();
   // Step() for statements without rows; resets the statement afterwards.
   absl::Status Run();
+  // Back to the start, bindings and any kept bind error cleared.
   void Reset();
 
   int64_t ColumnInt(int column) const;
@@ -73,8 +82,11 @@ class SqliteStatement {
  private:
   SqliteStatement(SqliteDatabase* db, sqlite3_stmt* statement)
       : db_(db), statement_(statement) {}
+  // Keeps the first failed bind's error.
+  void Check(int rc, int index);
   SqliteDatabase* db_;
   sqlite3_stmt* statement_;
+  absl::Status bind_error_;
 };
 
 // BEGIN IMMEDIATE ... COMMIT; the destructor rolls back unless Commit()

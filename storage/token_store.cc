@@ -2,7 +2,6 @@
 
 #include <openssl/evp.h>
 #include <openssl/rand.h>
-#include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
@@ -49,16 +48,6 @@ absl::StatusOr<Role> ParseRole(std::string_view name) {
   return absl::InvalidArgumentError(
       absl::StrCat("role '", std::string(name),
                    "' is unknown; expected reader, teacher or admin"));
-}
-
-bool IsValidRobotId(std::string_view robot_id) {
-  const auto allowed = [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-           (c >= '0' && c <= '9') || c == '.' || c == '_' || c == ':' ||
-           c == '-';
-  };
-  return !robot_id.empty() && robot_id.size() <= kMaxRobotIdBytes &&
-         std::all_of(robot_id.begin(), robot_id.end(), allowed);
 }
 
 absl::StatusOr<std::unique_ptr<TokenStore>> TokenStore::Open(
@@ -109,7 +98,7 @@ absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id) {
   if (!remove.ok()) return remove.status();
   remove->BindText(1, robot_id);
   if (absl::Status run = remove->Run(); !run.ok()) return run;
-  const int64_t revoked = sqlite3_changes64(db_->handle());
+  const int64_t revoked = db_->Changes();
   data_version_ = -1;
   if (revoked == 0) {
     return absl::NotFoundError(

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "memory/perceptual_memory.h"
 #include "storage/sqlite_database.h"
 
 namespace objmem::storage {
@@ -71,10 +72,6 @@ class TokenStore {
   int64_t data_version_ = -1;
   std::unordered_map<std::string, Credential> by_sha256_;
 };
-
-// The check every robot id passes (metadata x-robot-id, token owners).
-bool IsValidRobotId(std::string_view robot_id);
-inline constexpr size_t kMaxRobotIdBytes = 64;
 
 }  // namespace objmem::storage
 

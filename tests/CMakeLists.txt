@@ -3,24 +3,39 @@ include(GoogleTest)
 
 # Where the tests find the full dataset and the golden GOOD output.
 add_library(objmem_test_support test_data.cc)
-target_include_directories(objmem_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+objmem_room(objmem_test_support tests)
 target_compile_definitions(objmem_test_support PRIVATE
   OBJMEM_SHARED_DIR="${OBJMEM_SHARED_DIR}"
   OBJMEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(objmem_test_support PUBLIC objmem_recognition GTest::gtest)
+target_link_libraries(objmem_test_support PUBLIC objmem_cloud GTest::gtest
+  PRIVATE objmem_cloud_io objmem_recognition)
 
-function(objmem_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main)
+# objmem_test(NAME SOURCE LIBRARIES...): a GoogleTest binary linking the
+# rooms it tests (and only those: the rooms' include roots follow links).
+function(objmem_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
+    ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# One folder per room, as the source tree.
 add_subdirectory(recognition)
+add_subdirectory(memory)
+add_subdirectory(cloud_io)
 add_subdirectory(client)
+add_subdirectory(evaluation)
+add_subdirectory(storage)
 add_subdirectory(server)
+add_subdirectory(cli)
 add_subdirectory(python)
 if(OBJMEM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
 add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+
+# The layers hold: a room cannot include a header of a room it does not
+# link (and can include one it does, so the check itself is live).
+add_test(NAME layers_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.sh
+  ${CMAKE_CXX_COMPILER} ${PROJECT_BINARY_DIR})

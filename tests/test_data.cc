@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "recognition/cloud_io.h"
+#include "cloud_io/cloud_io.h"
 #include "recognition/cloud_validation.h"
 
 namespace objmem::testing {

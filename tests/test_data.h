@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 
 namespace objmem::testing {
 

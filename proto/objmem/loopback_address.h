@@ -1,5 +1,5 @@
-#ifndef OBJMEM_PROTO_LOOPBACK_ADDRESS_H_
-#define OBJMEM_PROTO_LOOPBACK_ADDRESS_H_
+#ifndef OBJMEM_PROTO_OBJMEM_LOOPBACK_ADDRESS_H_
+#define OBJMEM_PROTO_OBJMEM_LOOPBACK_ADDRESS_H_
 
 #include <string_view>
 
@@ -18,4 +18,4 @@ inline bool IsLoopbackAddress(std::string_view address) {
 
 }  // namespace objmem
 
-#endif  // OBJMEM_PROTO_LOOPBACK_ADDRESS_H_
+#endif  // OBJMEM_PROTO_OBJMEM_LOOPBACK_ADDRESS_H_

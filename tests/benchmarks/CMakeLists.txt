@@ -2,7 +2,7 @@ find_package(benchmark REQUIRED)
 
 # Built by default, never part of the test run (no add_test).
 add_executable(recognition_benchmark recognition_benchmark.cc)
-target_link_libraries(recognition_benchmark PRIVATE objmem_test_support
+target_link_libraries(recognition_benchmark PRIVATE objmem_test_support objmem_memory
   benchmark::benchmark absl::strings)
 
 # objmem's search beside FAISS IndexFlat L1 (Debian's libfaiss-dev ships a
@@ -12,6 +12,6 @@ find_package(OpenMP REQUIRED)
 find_package(BLAS REQUIRED)
 find_package(LAPACK REQUIRED)
 add_executable(search_benchmark search_benchmark.cc)
-target_link_libraries(search_benchmark PRIVATE objmem_test_support
+target_link_libraries(search_benchmark PRIVATE objmem_test_support objmem_memory
   benchmark::benchmark absl::strings ${FAISS_LIBRARY} OpenMP::OpenMP_CXX
   ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})

@@ -11,7 +11,7 @@
 #include "recognition/distance_function.h"
 #include "recognition/good_descriptor.h"
 #include "recognition/pcl_baseline_descriptors.h"
-#include "recognition/perceptual_memory.h"
+#include "memory/perceptual_memory.h"
 #include "tests/test_data.h"
 
 namespace objmem {

@@ -11,7 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "recognition/good_descriptor.h"
-#include "recognition/perceptual_memory.h"
+#include "memory/perceptual_memory.h"
 #include "tests/test_data.h"
 
 namespace objmem {

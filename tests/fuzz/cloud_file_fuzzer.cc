@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "recognition/cloud_io.h"
+#include "cloud_io/cloud_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

@@ -11,7 +11,7 @@
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
-#include "recognition/perceptual_memory.h"
+#include "memory/perceptual_memory.h"
 #include "server/objmem_server.h"
 #include "server/proto_conversion.h"
 
@@ -20,7 +20,7 @@ namespace {
 objmem::PerceptualMemory& Memory() {
   static objmem::PerceptualMemory* memory =
       objmem::PerceptualMemory::Create(
-          objmem::server::ServiceDefaultRecognitionOptions())
+          objmem::ServiceDefaultRecognitionOptions())
           ->release();
   return *memory;
 }

@@ -17,8 +17,15 @@ target_compile_definitions(server_process_test PRIVATE
 add_dependencies(server_process_test objmem objmem-server)
 add_dependencies(objmem_server_test objmem-server)
 
-objmem_test(recognition_cache_test recognition_cache_test.cc)
-target_link_libraries(recognition_cache_test PRIVATE objmem_server)
+objmem_test(recognition_cache_test recognition_cache_test.cc objmem_server)
+
+objmem_test(recognition_batcher_test recognition_batcher_test.cc objmem_server
+  absl::strings)
+
+objmem_test(write_pipeline_test write_pipeline_test.cc objmem_server
+  absl::strings)
+
+objmem_test(auth_unit_test auth_unit_test.cc objmem_server)
 
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <set>
 #include <thread>
 
@@ -45,6 +46,35 @@ TEST(RecognitionCacheTest, EntriesExpire) {
 TEST(RecognitionCacheTest, CapacityZeroKeepsNothing) {
   RecognitionCache cache(0, std::chrono::seconds(60));
   EXPECT_FALSE(cache.Get(cache.Put(CloudOf(1), {})).has_value());
+}
+
+}  // namespace
+}  // namespace objmem::server
+
+namespace objmem::server {
+namespace {
+
+// 128 bits from a CSPRNG: never repeated, every digit hexadecimal.
+TEST(RecognitionCacheTest, IdsAre128RandomBits) {
+  std::set<std::string> ids;
+  std::array<int, 16> digit_counts{};
+  for (int i = 0; i < 5000; ++i) {
+    const std::string id = RecognitionCache::NewId();
+    ASSERT_EQ(id.size(), 32u);
+    for (char c : id) {
+      const size_t digit = std::string("0123456789abcdef").find(c);
+      ASSERT_NE(digit, std::string::npos) << id;
+      ++digit_counts[digit];
+    }
+    ids.insert(id);
+  }
+  EXPECT_EQ(ids.size(), 5000u);
+  // 160,000 digits: each of the 16 near 10,000 (a counter or a 32-bit seed
+  // stretched out would not be this even across all positions).
+  for (int count : digit_counts) {
+    EXPECT_GT(count, 9000);
+    EXPECT_LT(count, 11000);
+  }
 }
 
 }  // namespace

@@ -5,9 +5,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <fstream>
+
 #include "absl/strings/str_cat.h"
 #include "server/objmem_server.h"
 #include "tests/server/server_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
@@ -114,3 +117,55 @@ TEST(ServerMetricsTest, TheEndpointIsLoopbackOnly) {
 
 }  // namespace
 }  // namespace objmem
+
+namespace objmem::server {
+namespace {
+
+// The text itself, rendered without a server, and checked by Prometheus's
+// own linter where it is installed.
+TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
+  ServerMetrics metrics([] { return ServerMetrics::MemoryGauges{7, 3, 1260}; });
+  metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.002);
+  metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.0002);
+  metrics.RecordCall(ServerMetrics::kRecognize,
+                     absl::StatusCode::kInvalidArgument, 0.3);
+  metrics.RecordCorrectById(true);
+  metrics.RecordCorrectById(false);
+  metrics.RecordCorrectById(false);
+  metrics.RecordCommit(0.004);
+  const std::string text = metrics.Render();
+  EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Teach\",code=\"OK\"}"), 2);
+  EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Recognize\",code="
+                         "\"INVALID_ARGUMENT\"}"),
+            1);
+  EXPECT_EQ(Sample(text, "objmem_correct_by_id_total{result=\"miss\"}"), 2);
+  EXPECT_EQ(Sample(text, "objmem_memory_instances"), 7);
+  EXPECT_EQ(Sample(text, "objmem_memory_descriptor_bytes"), 1260);
+  // Histogram buckets are cumulative and end in +Inf = _count.
+  EXPECT_EQ(Sample(text, "objmem_request_seconds_bucket{rpc="
+                         "\"Teach\",le=\"0.00025\"}"),
+            1);
+  EXPECT_EQ(Sample(text, "objmem_request_seconds_bucket{rpc="
+                         "\"Teach\",le=\"+Inf\"}"),
+            2);
+  EXPECT_EQ(Sample(text, "objmem_request_seconds_count{rpc="
+                         "\"Teach\"}"),
+            2);
+
+  std::string promtool;
+  if (::objmem::testing::RunCommand("command -v promtool", promtool) != 0) {
+    GTEST_SKIP() << "promtool (Debian package prometheus) is not installed; "
+                    "the text was checked by the assertions above only";
+  }
+  testing::TempDir dir;
+  const std::string file = dir.path() + "/metrics.txt";
+  std::ofstream(file) << text;
+  std::string lint;
+  EXPECT_EQ(::objmem::testing::RunCommand(
+                "promtool check metrics < " + file + " 2>&1", lint),
+            0)
+      << lint;
+}
+
+}  // namespace
+}  // namespace objmem::server

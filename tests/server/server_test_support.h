@@ -9,7 +9,7 @@
 #include <string>
 
 #include "client/memory_client.h"
-#include "recognition/point_cloud.h"
+#include "cloud/point_cloud.h"
 #include "server/objmem_server.h"
 
 namespace objmem::testing {

@@ -1,0 +1,32 @@
+# The programs: objmem (one file per verb) and objmem-server, and the one
+# mapping from flags to RecognitionOptions that both use.
+add_library(objmem_recognition_flags recognition_flags.cc)
+objmem_room(objmem_recognition_flags cli)
+target_link_libraries(objmem_recognition_flags
+  PUBLIC objmem_recognition CLI11::CLI11
+  PRIVATE absl::strings)
+
+add_executable(objmem
+  credential_options.cc
+  describe_command.cc
+  evaluate_command.cc
+  load_command.cc
+  memory_commands.cc
+  objmem_main.cc
+  offline_evaluation_command.cc
+  plot_script.cc
+)
+target_link_libraries(objmem PRIVATE objmem_recognition_flags objmem_client
+  objmem_evaluation objmem_cloud_io objmem_memory
+  nlohmann_json::nlohmann_json absl::strings)
+# The plotting script sits beside the binary (plot_script.cc finds it there).
+set_target_properties(objmem PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+  ${PROJECT_BINARY_DIR}/client)
+
+add_executable(objmem-server objmem_server_main.cc)
+target_link_libraries(objmem-server PRIVATE objmem_server
+  objmem_recognition_flags spdlog::spdlog CLI11::CLI11)
+set_target_properties(objmem-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+  ${PROJECT_BINARY_DIR}/server)
+configure_file(${PROJECT_SOURCE_DIR}/client/python/plot_results.py
+  ${PROJECT_BINARY_DIR}/client/plot_results.py COPYONLY)

@@ -1,0 +1,337 @@
+#include "cli/evaluate_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "cli/credential_options.h"
+#include "cli/plot_script.h"
+#include "cli/recognition_flags.h"
+#include "evaluation/evaluation_dataset.h"
+#include "client/memory_client.h"
+#include "evaluation/memory_server_agent.h"
+#include "cli/offline_evaluation_command.h"
+#include "cloud_io/cloud_io.h"
+#include "recognition/cloud_validation.h"
+#include "evaluation/perceptual_memory_agent.h"
+#include "evaluation/simulated_teacher.h"
+#include "memory/worker_pool.h"
+
+namespace objmem::cli {
+namespace {
+
+using nlohmann::json;
+
+struct OpenEndedArguments {
+  std::string dataset;
+  std::string server;
+  std::string robot = "simulated-teacher";
+  std::string token;
+  std::string tls_ca;
+  // The service's defaults; colour spaces and weights may be swept.
+  std::unique_ptr<RecognitionFlags> recognition;
+  float threshold = 0.8f;
+  int runs = 10;
+  uint64_t seed = 1;
+  std::string plots;
+  bool json = false;
+};
+
+struct Summary {
+  double mean = 0, std = 0;
+};
+
+// Mean and population standard deviation (as numpy's default).
+Summary Summarize(const std::vector<double>& values) {
+  Summary s;
+  for (double v : values) s.mean += v;
+  s.mean /= values.size();
+  for (double v : values) s.std += (v - s.mean) * (v - s.mean);
+  s.std = std::sqrt(s.std / values.size());
+  return s;
+}
+
+json ExperimentJson(const Experiment& e) {
+  json categories = json::array();
+  for (const CategoryRecord& c : e.categories) {
+    categories.push_back({{"name", c.name},
+                          {"stored", c.stored},
+                          {"asks", c.asks},
+                          {"correct", c.correct}});
+  }
+  return {{"seed", e.seed},
+          {"nlc", e.nlc},
+          {"qci", e.qci},
+          {"aic", e.aic},
+          {"gca", e.gca},
+          {"apa", e.apa},
+          {"stop", std::string(StopReasonName(e.stop))},
+          {"categories", categories},
+          {"protocol_accuracy", e.protocol_accuracy},
+          {"gca_by_categories", e.gca_by_categories}};
+}
+
+json ResultJson(const RecognitionOptions& options,
+                const std::vector<Experiment>& experiments) {
+  json out;
+  out["color_space"] = std::string(ColorSpaceName(options.color_space));
+  out["color_weight"] = options.color_weight;
+  out["configuration"] = DescribeRecognitionOptions(options);
+  const auto metric = [&](auto get) {
+    std::vector<double> values;
+    for (const Experiment& e : experiments) values.push_back(get(e));
+    const Summary s = Summarize(values);
+    return json{{"mean", s.mean}, {"std", s.std}};
+  };
+  out["nlc"] = metric([](const Experiment& e) { return e.nlc; });
+  out["qci"] = metric([](const Experiment& e) { return e.qci; });
+  out["aic"] = metric([](const Experiment& e) { return e.aic; });
+  out["gca"] = metric([](const Experiment& e) { return e.gca; });
+  out["apa"] = metric([](const Experiment& e) { return e.apa; });
+  int lack_of_data = 0;
+  json list = json::array();
+  for (const Experiment& e : experiments) {
+    lack_of_data += e.stop == StopReason::kLackOfData;
+    list.push_back(ExperimentJson(e));
+  }
+  out["stopped_by_lack_of_data"] = lack_of_data;
+  out["experiments"] = list;
+  return out;
+}
+
+int RunOpenEnded(const OpenEndedArguments& args) {
+  const auto usage = [](const absl::Status& status) {
+    std::cerr << "objmem evaluate open-ended: " << status.message() << "\n";
+    return 2;
+  };
+  absl::StatusOr<std::vector<RecognitionOptions>> sweep =
+      args.recognition->Sweep();
+  if (!sweep.ok()) return usage(sweep.status());
+  const std::vector<RecognitionOptions>& configurations = *sweep;
+  const RecognitionOptions& base = configurations.front();
+  for (const RecognitionOptions& options : configurations) {
+    if (DescribeRecognitionOptions(RecognitionOptions{
+            options.shape, ColorSpace::kNone, 0, options.distance, {}}) !=
+        DescribeRecognitionOptions(RecognitionOptions{
+            base.shape, ColorSpace::kNone, 0, base.distance, {}})) {
+      return usage(absl::InvalidArgumentError(
+          "open-ended sweeps colour only: give one descriptor, bins, sign "
+          "mode and distance"));
+    }
+  }
+  if (args.runs < 1)
+    return usage(absl::InvalidArgumentError("--runs must be >= 1"));
+  ProtocolOptions protocol;
+  protocol.threshold = args.threshold;
+
+  absl::StatusOr<EvaluationDataset> dataset =
+      LoadEvaluationDataset(args.dataset);
+  if (!dataset.ok()) {
+    std::cerr << "objmem evaluate open-ended: " << dataset.status().message()
+              << "\n";
+    return 1;
+  }
+  std::vector<std::vector<Experiment>> results(configurations.size());
+  if (!args.server.empty()) {
+    if (configurations.size() != 1) {
+      return usage(
+          absl::InvalidArgumentError("--server evaluates one configuration: "
+                                     "give one colour space and weight"));
+    }
+    client::MemoryClient client(args.server, args.robot,
+                                std::chrono::seconds(30),
+                                ReadCredentials(args.token, args.tls_ca));
+    absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
+    if (!info.ok()) {
+      std::cerr << "objmem evaluate open-ended: " << info.status() << "\n";
+      return 1;
+    }
+    absl::StatusOr<RecognitionOptions> served = ParseRecognitionOptions(
+        "descriptor=" + info->config().shape_descriptor() +
+        " bins=" + std::to_string(info->config().bins()) +
+        " sign_mode=" + info->config().sign_mode() +
+        " color_space=" + info->config().color_space() +
+        " color_weight=" + std::to_string(info->config().color_weight()) +
+        " distance=" + info->config().distance());
+    if (!served.ok() || served->color_space != configurations[0].color_space ||
+        std::fabs(served->color_weight - configurations[0].color_weight) >
+            1e-6 ||
+        served->shape.kind != configurations[0].shape.kind ||
+        served->shape.good.bins != configurations[0].shape.good.bins ||
+        served->shape.good.sign_mode !=
+            configurations[0].shape.good.sign_mode ||
+        served->distance != configurations[0].distance) {
+      std::cerr
+          << "objmem evaluate open-ended: the server's configuration differs "
+             "from the requested one; start it with the same flags\n";
+      return 1;
+    }
+    MemoryServerAgent agent(client, dataset->clouds);
+    for (int run = 0; run < args.runs; ++run) {
+      absl::StatusOr<Experiment> e = RunSimulatedTeacher(
+          dataset->teaching, protocol, args.seed + run, agent);
+      if (!e.ok()) {
+        std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+        return 1;
+      }
+      results[0].push_back(*std::move(e));
+    }
+  } else {
+    // Describe every view once per colour space (the shape is shared).
+    std::map<ColorSpace, std::vector<ObjectView>> views;
+    std::vector<std::vector<float>> shapes(dataset->clouds.size());
+    for (size_t v = 0; v < dataset->clouds.size(); ++v) {
+      absl::StatusOr<std::vector<float>> shape =
+          ComputeShapeDescriptor(dataset->clouds[v], base.shape);
+      if (!shape.ok()) {
+        std::cerr << "objmem evaluate open-ended: view " << v << ": "
+                  << shape.status().message() << "\n";
+        return 1;
+      }
+      shapes[v] = *std::move(shape);
+    }
+    for (const RecognitionOptions& options : configurations) {
+      std::vector<ObjectView>& list = views[options.color_space];
+      if (!list.empty()) continue;
+      for (size_t v = 0; v < dataset->clouds.size(); ++v) {
+        ObjectView view{shapes[v], {0, 0, 0}};
+        if (options.color_space != ColorSpace::kNone) {
+          absl::StatusOr<Color> color =
+              ComputeColorConstancy(dataset->clouds[v], options.color_space);
+          if (!color.ok()) {
+            std::cerr << "objmem evaluate open-ended: "
+                      << color.status().message() << "\n";
+            return 1;
+          }
+          view.color = *color;
+        }
+        list.push_back(std::move(view));
+      }
+    }
+    // Every (configuration, run) is independent: spread them over the cores.
+    const size_t jobs = configurations.size() * args.runs;
+    for (auto& r : results) r.resize(args.runs);
+    std::mutex mutex;  // guards done, failed and the output
+    size_t done = 0;
+    bool failed = false;
+    WorkerPool::Shared().ParallelFor(jobs, [&](size_t job) {
+      const size_t c = job / args.runs;
+      const int run = static_cast<int>(job % args.runs);
+      PerceptualMemoryAgent agent(configurations[c],
+                                  views[configurations[c].color_space]);
+      absl::StatusOr<Experiment> e = RunSimulatedTeacher(
+          dataset->teaching, protocol, args.seed + run, agent);
+      std::lock_guard lock(mutex);
+      if (!e.ok()) {
+        failed = true;
+        std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+        return;
+      }
+      results[c][run] = *std::move(e);
+      std::fprintf(stderr, "\r%zu/%zu experiments", ++done, jobs);
+    });
+    std::fprintf(stderr, "\n");
+    if (failed) return 1;
+  }
+
+  json all;
+  if (configurations.size() == 1) {
+    all = ResultJson(configurations[0], results[0]);
+  } else {
+    json sweep = json::array();
+    for (size_t c = 0; c < configurations.size(); ++c) {
+      sweep.push_back(ResultJson(configurations[c], results[c]));
+    }
+    all = json{{"sweep", sweep}};
+  }
+  if (!args.plots.empty()) {
+    std::filesystem::create_directories(args.plots);
+    const std::string data = args.plots + "/open_ended.json";
+    std::ofstream(data) << all.dump() << "\n";
+    if (RunPlotScript({"--open-ended", data}, args.plots) != 0) {
+      std::cerr << "objmem evaluate open-ended: plotting failed\n";
+      return 1;
+    }
+  }
+  if (args.json) {
+    if (configurations.size() == 1) {
+      std::cout << all.dump() << "\n";
+    } else {
+      std::cout << all.dump() << "\n";
+    }
+    return 0;
+  }
+  // The paper's Tables 2–5: one table per colour space.
+  ColorSpace current = ColorSpace::kNone;
+  int row = 0;
+  for (size_t c = 0; c < configurations.size(); ++c) {
+    const json r = ResultJson(configurations[c], results[c]);
+    if (c == 0 || configurations[c].color_space != current) {
+      current = configurations[c].color_space;
+      row = 0;
+      std::printf(
+          "\n%s\n\n| No. | w | QCI | NLC | AIC | GCA | APA | lack of data |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+          std::string(ColorSpaceName(current)).c_str());
+    }
+    const auto cell = [&](const char* key, int digits) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof(buffer), "%.*f ± %.*f", digits,
+                    r[key]["mean"].get<double>(), digits,
+                    r[key]["std"].get<double>());
+      return std::string(buffer);
+    };
+    std::printf("| %d | %.1f | %s | %s | %s | %.2f | %.2f | %d/%d |\n", ++row,
+                configurations[c].color_weight, cell("qci", 2).c_str(),
+                cell("nlc", 2).c_str(), cell("aic", 2).c_str(),
+                r["gca"]["mean"].get<double>(), r["apa"]["mean"].get<double>(),
+                r["stopped_by_lack_of_data"].get<int>(), args.runs);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
+  CLI::App* evaluate =
+      app.add_subcommand("evaluate", "Reproduce the paper's evaluations");
+  evaluate->require_subcommand(1);
+  auto args = std::make_shared<OpenEndedArguments>();
+  CLI::App* cmd = evaluate->add_subcommand(
+      "open-ended",
+      "The simulated teacher (shared/docs/open-ended-protocol.md)");
+  cmd->add_option("--dataset", args->dataset, "one subfolder per category")
+      ->required();
+  cmd->add_option(
+      "--server", args->server,
+      "drive a running objmem-server instead of an in-process memory "
+      "(its memory is reset between experiments)");
+  AddCredentialOptions(*cmd, args->token, args->tls_ca);
+  cmd->add_option("--robot", args->robot, "robot id against --server")
+      ->capture_default_str();
+  args->recognition = std::make_unique<RecognitionFlags>(
+      *cmd, ServiceDefaultRecognitionOptions(),
+      RecognitionFlags::kShape | RecognitionFlags::kColorSpace |
+          RecognitionFlags::kColorWeight | RecognitionFlags::kDistance);
+  cmd->add_option("--threshold", args->threshold, "protocol threshold tau")
+      ->capture_default_str();
+  cmd->add_option("--runs", args->runs, "experiments per configuration")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed,
+                  "seed of experiment 0 (experiment k: seed + k)")
+      ->capture_default_str();
+  cmd->add_flag("--json", args->json, "JSON instead of tables");
+  cmd->add_option("--plots", args->plots,
+                  "write the data and PNG/SVG figures here");
+  cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
+  AddOfflineEvaluationCommand(*evaluate, run);
+}
+
+}  // namespace objmem::cli

@@ -1,0 +1,28 @@
+// objmem: the command-line interface of the perceptual memory.
+//
+// Exit codes: 0 success, 1 a request failed (message on stderr), 2 usage
+// error.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "cli/describe_command.h"
+#include "cli/evaluate_command.h"
+#include "cli/load_command.h"
+#include "cli/memory_commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"objmem: open-ended 3D object recognition with GOOD + colour"};
+  app.require_subcommand(1);
+  std::function<int()> run;
+  objmem::cli::AddDescribeCommand(app, run);
+  objmem::cli::AddMemoryCommands(app, run);
+  objmem::cli::AddLoadCommand(app, run);
+  objmem::cli::AddEvaluateCommand(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  return run ? run() : 2;
+}

@@ -1,0 +1,223 @@
+// objmem-server: hosts one perceptual memory for many robots over gRPC.
+//
+// Exit codes: 0 after a graceful shutdown (SIGTERM or SIGINT), 1 when the
+// server cannot start or its memory cannot be loaded, 2 for usage errors.
+#include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "cli/recognition_flags.h"
+#include "objmem/loopback_address.h"
+#include "server/objmem_server.h"
+#include "storage/memory_store.h"
+#include "storage/token_store.h"
+
+namespace {
+
+using objmem::RecognitionOptions;
+
+struct Flags {
+  objmem::server::ServerOptions server;
+  int cache_ttl_seconds = 300;
+  int64_t max_database_mb = 0;
+  int shutdown_grace_ms = 10'000;
+  std::string log_level = "info";
+  std::string port_file;
+  std::string auth = "auto";
+};
+
+// objmem-server token add|revoke|list: the memory's bearer tokens, edited in
+// its database (a running server sees the change at its next call).
+struct TokenCommand {
+  std::string data_dir = "./data";
+  std::string robot;
+  std::string role = "teacher";
+};
+
+int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
+  namespace storage = objmem::storage;
+  const auto fail = [&](const absl::Status& status) {
+    std::cerr << "objmem-server token " << verb << ": "
+              << absl::StatusCodeToString(status.code()) << ": "
+              << status.message() << "\n";
+    return 1;
+  };
+  // Opening the memory's store creates and migrates the database.
+  absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
+      storage::MemoryStore::Open(command.data_dir);
+  if (!store.ok()) return fail(store.status());
+  absl::StatusOr<std::unique_ptr<storage::TokenStore>> tokens =
+      storage::TokenStore::Open(command.data_dir);
+  if (!tokens.ok()) return fail(tokens.status());
+  if (verb == "add") {
+    absl::StatusOr<storage::Role> role = storage::ParseRole(command.role);
+    if (!role.ok()) return fail(role.status());
+    absl::StatusOr<std::string> token = (*tokens)->Add(command.robot, *role);
+    if (!token.ok()) return fail(token.status());
+    std::cout << *token << "\n";
+  } else if (verb == "revoke") {
+    absl::StatusOr<int64_t> revoked = (*tokens)->Revoke(command.robot);
+    if (!revoked.ok()) return fail(revoked.status());
+    std::cout << "revoked " << *revoked << " token(s) of " << command.robot
+              << "\n";
+  } else {
+    absl::StatusOr<std::vector<storage::TokenRecord>> records =
+        (*tokens)->List();
+    if (!records.ok()) return fail(records.status());
+    for (const storage::TokenRecord& record : *records) {
+      std::cout << record.robot_id << "\t" << storage::RoleName(record.role)
+                << "\t" << record.created_unix_micros << "\t"
+                << record.sha256_prefix << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  objmem::server::ServerOptions& server = flags.server;
+  CLI::App app{"objmem-server: the perceptual memory shared by many robots"};
+  app.set_config("--config", "", "TOML or INI file with any of these flags");
+  app.add_option("--listen", server.listen, "host:port to listen on")
+      ->capture_default_str();
+  app.add_option("--data-dir", server.data_dir, "folder holding objmem.db")
+      ->capture_default_str();
+  // The memory's configuration; without any of these flags, the stored one
+  // (or, for a new memory, these defaults).
+  objmem::cli::RecognitionFlags memory_flags(
+      app, objmem::ServiceDefaultRecognitionOptions(),
+      objmem::cli::RecognitionFlags::kAll);
+  app.add_flag("--redescribe", server.redescribe,
+               "re-describe stored instances under a changed configuration");
+  app.add_option("--max-points", server.limits.max_points, "points per cloud")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 10'000'000));
+  app.add_option("--max-message-bytes", server.limits.max_message_bytes,
+                 "largest request accepted")
+      ->capture_default_str()
+      ->check(CLI::Range(1024, 1 << 30));
+  app.add_option("--max-database-mb", flags.max_database_mb,
+                 "quota on objmem.db in MB; writes beyond it fail with "
+                 "RESOURCE_EXHAUSTED (0: the disk's size)")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  app.add_option("--recognition-cache-size", server.recognition_cache_size,
+                 "recognitions kept for Correct by id")
+      ->capture_default_str();
+  app.add_option("--recognition-cache-ttl", flags.cache_ttl_seconds,
+                 "seconds a recognition is kept")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 86'400));
+  app.add_option("--threads", server.max_threads,
+                 "upper bound on gRPC threads (0: gRPC's default)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  app.add_option(
+      "--metrics-listen", server.metrics_listen,
+      "HOST:PORT for Prometheus /metrics, loopback only (default: off)");
+  app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms,
+                 "how long in-flight calls may finish at shutdown")
+      ->capture_default_str();
+  app.add_option("--log-level", flags.log_level, "debug, info, warn or error")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--port-file", flags.port_file,
+                 "write the bound port here once listening (for port 0)");
+  app.add_option("--auth", flags.auth,
+                 "require bearer tokens: on, off, or auto (on unless "
+                 "--listen is a loopback address)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off", "auto"}));
+  app.add_option("--tls-cert", server.tls_cert,
+                 "PEM certificate chain (TLS; plaintext is loopback only)");
+  app.add_option("--tls-key", server.tls_key, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", server.tls_client_ca,
+                 "PEM CA that must have signed every client's certificate");
+
+  CLI::App* token =
+      app.add_subcommand("token", "Add, revoke or list robots' bearer tokens");
+  token->require_subcommand(1);
+  auto command = std::make_shared<TokenCommand>();
+  std::string token_verb;
+  for (const char* verb : {"add", "revoke", "list"}) {
+    CLI::App* sub = token->add_subcommand(
+        verb, std::string(verb) == "add" ? "print a new token for a robot"
+              : std::string(verb) == "revoke"
+                  ? "revoke every token of a robot"
+                  : "list tokens (never the secret)");
+    sub->add_option("--data-dir", command->data_dir, "folder holding objmem.db")
+        ->capture_default_str();
+    if (std::string(verb) != "list") {
+      sub->add_option("--robot", command->robot, "the robot's id")->required();
+    }
+    if (std::string(verb) == "add") {
+      sub->add_option("--role", command->role, "reader, teacher or admin")
+          ->capture_default_str();
+    }
+    sub->callback([&token_verb, verb] { token_verb = verb; });
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  if (!token_verb.empty()) return RunTokenCommand(token_verb, *command);
+
+  auto logger = spdlog::stderr_color_mt("objmem");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
+  server.max_database_bytes = flags.max_database_mb << 20;
+  server.auth =
+      flags.auth == "on" ||
+      (flags.auth == "auto" && !objmem::IsLoopbackAddress(server.listen));
+  if (memory_flags.AnyGiven()) {
+    absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
+    if (!memory.ok()) {
+      spdlog::error("{}", std::string(memory.status().message()));
+      return 2;
+    }
+    server.recognition = *memory;
+  }
+
+  // Signals are taken by sigwait below, never by an arbitrary thread.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<objmem::server::ObjmemServer>> running =
+      objmem::server::ObjmemServer::Start(server);
+  if (!running.ok()) {
+    spdlog::error("cannot start: {}", std::string(running.status().message()));
+    return 1;
+  }
+  if (!flags.port_file.empty()) {
+    std::ofstream(flags.port_file) << (*running)->port() << "\n";
+  }
+  absl::Status loaded;
+  std::thread watcher([&] {
+    loaded = (*running)->WaitUntilLoaded();
+    if (!loaded.ok()) kill(getpid(), SIGUSR1);
+  });
+  int signal = 0;
+  sigwait(&signals, &signal);
+  spdlog::info("{}: shutting down",
+               signal == SIGUSR1 ? "load failed" : strsignal(signal));
+  (*running)->Shutdown(std::chrono::milliseconds(flags.shutdown_grace_ms));
+  watcher.join();
+  return loaded.ok() ? 0 : 1;
+}

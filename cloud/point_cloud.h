@@ -1,0 +1,27 @@
+#ifndef OBJMEM_CLOUD_POINT_CLOUD_H_
+#define OBJMEM_CLOUD_POINT_CLOUD_H_
+
+// The cloud room: the plain point cloud every other room passes around. It
+// depends on nothing (the standard library only), so the client library can
+// carry clouds without PCL.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace objmem {
+
+// A segmented object view as the service receives it: contiguous x y z
+// triples in metres and, optionally, r g b triples (one per point). The
+// layout matches the wire format so no per-point conversion is needed.
+struct PointCloud {
+  std::vector<float> xyz;    // 3 values per point
+  std::vector<uint8_t> rgb;  // empty, or 3 values per point
+
+  size_t size() const { return xyz.size() / 3; }
+  bool has_color() const { return !rgb.empty(); }
+};
+
+}  // namespace objmem
+
+#endif  // OBJMEM_CLOUD_POINT_CLOUD_H_

@@ -1,0 +1,26 @@
+#ifndef OBJMEM_CLOUD_IO_CLOUD_IO_H_
+#define OBJMEM_CLOUD_IO_CLOUD_IO_H_
+
+// The cloud_io room: point cloud files read into the plain cloud, with
+// objmem's own header checks in front of PCL's readers. It may use the cloud
+// room and, privately, PCL's I/O.
+
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "cloud/point_cloud.h"
+
+namespace objmem {
+
+// Loads a .pcd (ASCII, binary or binary-compressed) or .ply file through PCL.
+// x, y and z are required (float); colour is taken from an `rgb` or `rgba`
+// field when present (packed as PCL packs it). Other fields (normals, imX,
+// imY, curvature, ...) are ignored; organized clouds are read point by point.
+// The result is not validated: pass it to PrepareCloud.
+// Returns NotFound for a missing file and InvalidArgument for an unreadable
+// one or one without x/y/z, with the path in the message.
+absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_CLOUD_IO_CLOUD_IO_H_

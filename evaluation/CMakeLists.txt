@@ -1,0 +1,16 @@
+# The paper's evaluations: the simulated teacher (open-ended), k-fold
+# cross-validation (offline), the agents they drive (an in-process memory or
+# a server through the client library), dataset loading and the descriptor
+# cache.
+add_library(objmem_evaluation
+  cross_validation.cc
+  descriptor_cache.cc
+  evaluation_dataset.cc
+  memory_server_agent.cc
+  perceptual_memory_agent.cc
+  simulated_teacher.cc
+)
+objmem_room(objmem_evaluation evaluation)
+target_link_libraries(objmem_evaluation
+  PUBLIC objmem_memory objmem_client absl::status absl::statusor
+  PRIVATE objmem_cloud_io absl::strings)

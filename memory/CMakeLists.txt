@@ -1,0 +1,12 @@
+# The perceptual memory (the paper's instance-based learning) and its exact
+# nearest-neighbour search, with the concurrency it needs.
+add_library(objmem_memory
+  candidate_search.cc
+  perceptual_memory.cc
+  quantized_l1_index.cc
+  worker_pool.cc
+)
+objmem_room(objmem_memory memory)
+target_link_libraries(objmem_memory
+  PUBLIC objmem_recognition absl::status absl::statusor Threads::Threads
+  PRIVATE absl::strings)

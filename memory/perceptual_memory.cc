@@ -1,0 +1,383 @@
+#include "memory/perceptual_memory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+#include <shared_mutex>
+
+#include "absl/strings/str_cat.h"
+#include "memory/candidate_search.h"
+#include "recognition/color_constancy.h"
+#include "recognition/weighted_distance.h"
+
+namespace objmem {
+namespace {
+
+// Length of the UTF-8 sequence starting at s[i], or 0 if it is invalid
+// (overlong forms, surrogates and code points above U+10FFFF included).
+size_t Utf8SequenceLength(std::string_view s, size_t i) {
+  const auto byte = [&](size_t k) { return static_cast<uint8_t>(s[k]); };
+  const uint8_t b0 = byte(i);
+  if (b0 < 0x80) return 1;
+  size_t length;
+  uint32_t code;
+  if ((b0 & 0xE0) == 0xC0) {
+    length = 2, code = b0 & 0x1F;
+  } else if ((b0 & 0xF0) == 0xE0) {
+    length = 3, code = b0 & 0x0F;
+  } else if ((b0 & 0xF8) == 0xF0) {
+    length = 4, code = b0 & 0x07;
+  } else {
+    return 0;
+  }
+  if (i + length > s.size()) return 0;
+  for (size_t k = 1; k < length; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+    code = (code << 6) | (byte(i + k) & 0x3F);
+  }
+  static constexpr uint32_t kMinimum[5] = {0, 0, 0x80, 0x800, 0x10000};
+  if (code < kMinimum[length] || code > 0x10FFFF ||
+      (code >= 0xD800 && code <= 0xDFFF)) {
+    return 0;
+  }
+  return length;
+}
+
+}  // namespace
+
+std::string_view LearningEventName(LearningEvent event) {
+  return event == LearningEvent::kTeach ? "teach" : "correct";
+}
+
+bool IsValidRobotId(std::string_view robot_id) {
+  const auto allowed = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+           (c >= '0' && c <= '9') || c == '.' || c == '_' || c == ':' ||
+           c == '-';
+  };
+  return !robot_id.empty() && robot_id.size() <= kMaxRobotIdBytes &&
+         std::all_of(robot_id.begin(), robot_id.end(), allowed);
+}
+
+absl::Status ValidateLabel(std::string_view label) {
+  if (label.empty()) {
+    return absl::InvalidArgumentError(
+        "label is empty; it needs 1 to 128 bytes");
+  }
+  if (label.size() > kMaxLabelBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("label has ", label.size(), " bytes; at most ",
+                     kMaxLabelBytes, " are allowed"));
+  }
+  for (size_t i = 0; i < label.size();) {
+    const size_t length = Utf8SequenceLength(label, i);
+    if (length == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("label is not valid UTF-8 (byte ", i, ")"));
+    }
+    if (length == 1 &&
+        (static_cast<uint8_t>(label[i]) < 0x20 || label[i] == 0x7F)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("label has a control character at byte ", i));
+    }
+    i += length;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
+    const RecognitionOptions& options) {
+  if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
+    return valid;
+  }
+  return std::unique_ptr<PerceptualMemory>(new PerceptualMemory(options));
+}
+
+PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
+    : options_(options),
+      dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))) {
+  if (options.shape.kind == ShapeDescriptorKind::kGood &&
+      (options.distance == DistanceFunction::kManhattan ||
+       options.distance == DistanceFunction::kGower)) {
+    l1_index_ = std::make_unique<QuantizedL1Index>(dimension_);
+  }
+}
+
+absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
+  if (view.shape.size() != dimension_) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "view.shape has ", view.shape.size(), " values; this memory's ",
+        DescribeRecognitionOptions(options_), " needs ", dimension_));
+  }
+  const auto finite = [](float v) { return std::isfinite(v); };
+  if (!std::all_of(view.shape.begin(), view.shape.end(), finite) ||
+      !std::all_of(view.color.begin(), view.color.end(), finite)) {
+    return absl::InvalidArgumentError("view has a non-finite value");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status PerceptualMemory::Validate(std::string_view label,
+                                        const ObjectView& view) const {
+  if (absl::Status valid = ValidateLabel(label); !valid.ok()) return valid;
+  return ValidateView(view);
+}
+
+InstanceId PerceptualMemory::AllocateId() { return next_id_.fetch_add(1); }
+
+void PerceptualMemory::ReserveIdsBelow(InstanceId next) {
+  InstanceId current = next_id_.load();
+  while (current < next && !next_id_.compare_exchange_weak(current, next)) {
+  }
+}
+
+absl::StatusOr<InstanceId> PerceptualMemory::Teach(std::string_view label,
+                                                   ObjectView view,
+                                                   Provenance provenance) {
+  provenance.event = LearningEvent::kTeach;
+  return Store(label, std::move(view), std::move(provenance));
+}
+
+absl::StatusOr<InstanceId> PerceptualMemory::Correct(std::string_view label,
+                                                     ObjectView view,
+                                                     Provenance provenance) {
+  provenance.event = LearningEvent::kCorrect;
+  return Store(label, std::move(view), std::move(provenance));
+}
+
+absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
+                                                   ObjectView view,
+                                                   Provenance provenance) {
+  if (absl::Status valid = ValidateLabel(label); !valid.ok()) return valid;
+  if (absl::Status valid = ValidateView(view); !valid.ok()) return valid;
+  const InstanceId id = AllocateId();
+  std::unique_lock lock(mutex_);
+  AppendLocked(Instance{id, std::string(label), std::move(view),
+                        std::move(provenance)});
+  return id;
+}
+
+absl::Status PerceptualMemory::Insert(Instance instance) {
+  if (absl::Status valid = ValidateLabel(instance.label); !valid.ok()) {
+    return valid;
+  }
+  if (absl::Status valid = ValidateView(instance.view); !valid.ok()) {
+    return valid;
+  }
+  if (instance.id < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
+  }
+  std::unique_lock lock(mutex_);
+  if (row_of_id_.contains(instance.id)) {
+    return absl::AlreadyExistsError(
+        absl::StrCat("instance ", instance.id, " already exists"));
+  }
+  AppendLocked(std::move(instance));
+  return absl::OkStatus();
+}
+
+void PerceptualMemory::AppendLocked(Instance instance) {
+  auto [it, inserted] = category_index_.try_emplace(
+      instance.label, static_cast<uint32_t>(category_names_.size()));
+  if (inserted) {
+    category_names_.push_back(instance.label);
+    category_counts_.push_back(0);
+  }
+  ++category_counts_[it->second];
+  row_of_id_[instance.id] = id_of_row_.size();
+  id_of_row_.push_back(instance.id);
+  category_of_row_.push_back(it->second);
+  shapes_.insert(shapes_.end(), instance.view.shape.begin(),
+                 instance.view.shape.end());
+  if (l1_index_) l1_index_->Append(instance.view.shape);
+  colors_.push_back(instance.view.color);
+  provenance_of_row_.push_back(std::move(instance.provenance));
+  ReserveIdsBelow(instance.id + 1);
+}
+
+void PerceptualMemory::RemoveRowLocked(size_t row) {
+  const size_t last = id_of_row_.size() - 1;
+  if (l1_index_) l1_index_->RemoveRow(row);
+  --category_counts_[category_of_row_[row]];
+  row_of_id_.erase(id_of_row_[row]);
+  if (row != last) {
+    std::copy_n(shapes_.begin() + last * dimension_, dimension_,
+                shapes_.begin() + row * dimension_);
+    colors_[row] = colors_[last];
+    category_of_row_[row] = category_of_row_[last];
+    id_of_row_[row] = id_of_row_[last];
+    provenance_of_row_[row] = std::move(provenance_of_row_[last]);
+    row_of_id_[id_of_row_[row]] = row;
+  }
+  shapes_.resize(last * dimension_);
+  colors_.pop_back();
+  category_of_row_.pop_back();
+  id_of_row_.pop_back();
+  provenance_of_row_.pop_back();
+}
+
+absl::Status PerceptualMemory::DeleteInstance(InstanceId id) {
+  std::unique_lock lock(mutex_);
+  auto it = row_of_id_.find(id);
+  if (it == row_of_id_.end()) {
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  }
+  RemoveRowLocked(it->second);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(
+    std::string_view label) {
+  std::unique_lock lock(mutex_);
+  auto it = category_index_.find(std::string(label));
+  if (it == category_index_.end() || category_counts_[it->second] == 0) {
+    return absl::NotFoundError(
+        absl::StrCat("category '", std::string(label), "' has no instance"));
+  }
+  const uint32_t category = it->second;
+  const size_t forgotten = category_counts_[category];
+  for (size_t row = id_of_row_.size(); row-- > 0;) {
+    if (category_of_row_[row] == category) RemoveRowLocked(row);
+  }
+  return forgotten;
+}
+
+absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
+    const ObjectView& view, int top_k) const {
+  const RecognitionQuery query{&view, top_k};
+  return std::move(RecognizeBatch({&query, 1}).front());
+}
+
+std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
+    std::span<const RecognitionQuery> queries) const {
+  std::vector<absl::StatusOr<RecognitionResult>> results(
+      queries.size(), absl::UnknownError("not recognized"));
+  std::vector<size_t> valid;  // the queries to answer
+  for (size_t q = 0; q < queries.size(); ++q) {
+    const int top_k = queries[q].top_k;
+    if (top_k < 1 || top_k > kMaxNeighbours) {
+      results[q] = absl::InvalidArgumentError(absl::StrCat(
+          "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+    } else if (absl::Status view = ValidateView(*queries[q].view); !view.ok()) {
+      results[q] = view;
+    } else {
+      valid.push_back(q);
+    }
+  }
+
+  // The queries' codes need no lock: the index's layout never changes.
+  std::vector<CandidateQuery> bounded;
+  if (l1_index_) {
+    for (const size_t q : valid) {
+      const ObjectView& view = *queries[q].view;
+      bounded.push_back(CandidateQuery{l1_index_->Quantize(view.shape),
+                                       view.color, queries[q].top_k});
+    }
+  }
+  std::shared_lock lock(mutex_);
+  if (l1_index_) {
+    std::vector<std::vector<uint32_t>> rows(valid.size());
+    FindCandidates(*l1_index_, colors_, options_, bounded, rows);
+    for (size_t v = 0; v < valid.size(); ++v) {
+      const RecognitionQuery& query = queries[valid[v]];
+      results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
+    }
+    return results;
+  }
+  // Without an index every row is measured; the list of them is kept per
+  // thread, not rebuilt per call.
+  thread_local std::vector<uint32_t> all;
+  if (all.size() < id_of_row_.size()) {
+    const size_t from = all.size();
+    all.resize(id_of_row_.size());
+    std::iota(all.begin() + from, all.end(), static_cast<uint32_t>(from));
+  }
+  const std::span<const uint32_t> every(all.data(), id_of_row_.size());
+  for (const size_t q : valid) {
+    results[q] = NearestLocked(*queries[q].view, queries[q].top_k, every);
+  }
+  return results;
+}
+
+RecognitionResult PerceptualMemory::NearestLocked(
+    const ObjectView& view, int top_k, std::span<const uint32_t> rows) const {
+  struct Candidate {
+    float distance;
+    size_t row;
+  };
+  std::vector<Candidate> best;  // sorted, nearest first
+  best.reserve(top_k + 1);
+  const std::span<const float> query(view.shape);
+  for (const uint32_t row : rows) {
+    const float d = WeightedDistance(
+        query, view.color,
+        std::span<const float>(shapes_.data() + row * dimension_, dimension_),
+        colors_[row], options_);
+    if (best.size() == static_cast<size_t>(top_k) &&
+        !(d < best.back().distance)) {
+      continue;
+    }
+    auto at = std::upper_bound(
+        best.begin(), best.end(), d,
+        [](float value, const Candidate& c) { return value < c.distance; });
+    best.insert(at, Candidate{d, row});
+    if (best.size() > static_cast<size_t>(top_k)) best.pop_back();
+  }
+
+  RecognitionResult result;
+  for (const Candidate& c : best) {
+    result.neighbours.push_back(
+        Neighbour{id_of_row_[c.row], category_names_[category_of_row_[c.row]],
+                  c.distance});
+  }
+  if (!result.neighbours.empty()) {
+    result.distance = result.neighbours.front().distance;
+    result.known = !options_.unknown_threshold ||
+                   result.distance <= *options_.unknown_threshold;
+    if (result.known) result.label = result.neighbours.front().label;
+  }
+  return result;
+}
+
+absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {
+  std::shared_lock lock(mutex_);
+  auto it = row_of_id_.find(id);
+  if (it == row_of_id_.end()) {
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  }
+  const size_t row = it->second;
+  Instance instance;
+  instance.id = id;
+  instance.label = category_names_[category_of_row_[row]];
+  instance.view.shape.assign(shapes_.begin() + row * dimension_,
+                             shapes_.begin() + (row + 1) * dimension_);
+  instance.view.color = colors_[row];
+  instance.provenance = provenance_of_row_[row];
+  return instance;
+}
+
+std::vector<CategorySummary> PerceptualMemory::Categories() const {
+  std::shared_lock lock(mutex_);
+  std::vector<CategorySummary> categories;
+  for (size_t i = 0; i < category_names_.size(); ++i) {
+    if (category_counts_[i] > 0) {
+      categories.push_back({category_names_[i], category_counts_[i]});
+    }
+  }
+  std::sort(categories.begin(), categories.end(),
+            [](const CategorySummary& a, const CategorySummary& b) {
+              return a.name < b.name;
+            });
+  return categories;
+}
+
+size_t PerceptualMemory::size() const {
+  std::shared_lock lock(mutex_);
+  return id_of_row_.size();
+}
+
+}  // namespace objmem

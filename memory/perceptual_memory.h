@@ -1,0 +1,197 @@
+#ifndef OBJMEM_MEMORY_PERCEPTUAL_MEMORY_H_
+#define OBJMEM_MEMORY_PERCEPTUAL_MEMORY_H_
+
+// The memory room: the perceptual memory (the paper's instance-based
+// learning), its exact nearest-neighbour search, the concurrency it needs and
+// the one instance-id allocator. It may use the recognition room only.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "recognition/object_view.h"
+#include "memory/quantized_l1_index.h"
+#include "recognition/recognition_options.h"
+#include "memory/writer_preferring_mutex.h"
+
+namespace objmem {
+
+using InstanceId = int64_t;
+
+// How an instance entered the memory: the teacher's two storing actions.
+enum class LearningEvent { kTeach, kCorrect };
+std::string_view LearningEventName(LearningEvent event);
+
+struct Provenance {
+  std::string robot_id;                         // who taught or corrected
+  int64_t unix_micros = 0;                      // when
+  LearningEvent event = LearningEvent::kTeach;  // how
+};
+
+struct Instance {
+  InstanceId id = 0;
+  std::string label;
+  ObjectView view;
+  Provenance provenance;
+};
+
+struct Neighbour {
+  InstanceId id = 0;
+  std::string label;
+  float distance = 0;
+};
+
+struct RecognitionResult {
+  // False when the memory is empty or the nearest distance exceeds the
+  // configured unknown threshold; label is then empty.
+  bool known = false;
+  std::string label;
+  float distance = 0;                 // to the nearest instance
+  std::vector<Neighbour> neighbours;  // nearest first, at most top_k
+};
+
+struct CategorySummary {
+  std::string name;
+  size_t instance_count = 0;
+};
+
+// One view to recognize in a batch.
+struct RecognitionQuery {
+  const ObjectView* view = nullptr;
+  int top_k = 1;
+};
+
+inline constexpr int kMaxNeighbours = 100;
+inline constexpr size_t kMaxLabelBytes = 128;
+
+// The check every robot id passes (Provenance, metadata x-robot-id, token
+// owners): 1 to kMaxRobotIdBytes characters of [A-Za-z0-9._:-].
+inline constexpr size_t kMaxRobotIdBytes = 64;
+bool IsValidRobotId(std::string_view robot_id);
+
+// InvalidArgument unless the label is 1..kMaxLabelBytes bytes of valid UTF-8
+// without control characters.
+absl::Status ValidateLabel(std::string_view label);
+
+// An instance-based perceptual memory: categories, each a set of stored
+// instances, recognized by the nearest neighbour under the configured
+// weighted distance (the paper's IBL).
+//
+// Thread-safe: any number of concurrent readers (Recognize, GetInstance,
+// Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
+// DeleteInstance, ForgetCategory) take it exclusively, for O(descriptor size)
+// work only, so readers never wait long.
+class PerceptualMemory {
+ public:
+  // InvalidArgument when the options are invalid.
+  static absl::StatusOr<std::unique_ptr<PerceptualMemory>> Create(
+      const RecognitionOptions& options);
+
+  PerceptualMemory(const PerceptualMemory&) = delete;
+  PerceptualMemory& operator=(const PerceptualMemory&) = delete;
+
+  const RecognitionOptions& options() const { return options_; }
+
+  // Stores `view` under `label` as a new instance and returns its id (one
+  // more than the largest id ever stored). InvalidArgument for a bad label
+  // or a view whose size differs from the descriptor's or that is not
+  // finite.
+  absl::StatusOr<InstanceId> Teach(std::string_view label, ObjectView view,
+                                   Provenance provenance);
+  // The same, recording the instance as a correction.
+  absl::StatusOr<InstanceId> Correct(std::string_view label, ObjectView view,
+                                     Provenance provenance);
+
+  // Whether Teach / Insert would accept this label and view (InvalidArgument
+  // naming the problem otherwise). Lets a caller check before it persists.
+  absl::Status Validate(std::string_view label, const ObjectView& view) const;
+
+  // The memory's one instance-id allocator: a fresh id, larger than every
+  // id stored or reserved so far; never the same twice. Teach and Correct
+  // take theirs here; a caller that persists an instance before inserting
+  // it (the server's write pipeline) takes its id here too.
+  InstanceId AllocateId();
+  // Ids below `next` are never allocated (a durable store's high-water
+  // mark, so ids of deleted instances are not reused after a restart).
+  void ReserveIdsBelow(InstanceId next);
+
+  // Stores an instance with its own id (e.g. loaded from storage).
+  // AlreadyExists if the id is taken; InvalidArgument as for Teach.
+  absl::Status Insert(Instance instance);
+
+  // NotFound if there is no such instance.
+  absl::Status DeleteInstance(InstanceId id);
+
+  // Deletes every instance of the category and returns how many there were.
+  // NotFound if the category has no instance.
+  absl::StatusOr<size_t> ForgetCategory(std::string_view label);
+
+  // The nearest instances to `view`, exactly (ties: the earlier-stored
+  // row first). InvalidArgument for top_k outside
+  // [1, kMaxNeighbours] or a view of the wrong size; an empty memory answers
+  // unknown with no neighbours.
+  absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
+                                              int top_k) const;
+
+  // Recognize for each query, answered together: for GOOD under Manhattan
+  // or Gower the memory is read once for the whole batch, so a batch of
+  // concurrent requests costs little more than one. Each result is what
+  // Recognize would return for its query alone.
+  std::vector<absl::StatusOr<RecognitionResult>> RecognizeBatch(
+      std::span<const RecognitionQuery> queries) const;
+
+  // NotFound if there is no such instance.
+  absl::StatusOr<Instance> GetInstance(InstanceId id) const;
+
+  // Categories with at least one instance, sorted by name.
+  std::vector<CategorySummary> Categories() const;
+
+  size_t size() const;
+
+ private:
+  explicit PerceptualMemory(const RecognitionOptions& options);
+
+  absl::Status ValidateView(const ObjectView& view) const;
+  absl::StatusOr<InstanceId> Store(std::string_view label, ObjectView view,
+                                   Provenance provenance);
+  // Appends a row; the caller holds the writer lock and validated the input.
+  void AppendLocked(Instance instance);
+  void RemoveRowLocked(size_t row);
+  // The top_k nearest of `rows` (ascending), measured exactly; the caller
+  // holds a lock and validated the query.
+  RecognitionResult NearestLocked(const ObjectView& view, int top_k,
+                                  std::span<const uint32_t> rows) const;
+
+  const RecognitionOptions options_;
+  const size_t dimension_;
+
+  mutable WriterPreferringMutex mutex_;
+  // Row-major descriptors and their per-row attributes, contiguous for the
+  // scan. Deletion moves the last row into the hole.
+  std::vector<float> shapes_;
+  std::vector<Color> colors_;
+  std::vector<uint32_t> category_of_row_;
+  std::vector<InstanceId> id_of_row_;
+  std::vector<Provenance> provenance_of_row_;
+  std::unordered_map<InstanceId, size_t> row_of_id_;
+  // For GOOD under Manhattan or Gower: the byte-per-value copy that bounds
+  // every distance, so a recognition reads a quarter of the data and
+  // measures exactly only the rows that can win.
+  std::unique_ptr<QuantizedL1Index> l1_index_;
+  // Category names ever used, their index and current instance counts.
+  std::vector<std::string> category_names_;
+  std::vector<size_t> category_counts_;
+  std::unordered_map<std::string, uint32_t> category_index_;
+  std::atomic<InstanceId> next_id_{1};
+};
+
+}  // namespace objmem
+
+#endif  // OBJMEM_MEMORY_PERCEPTUAL_MEMORY_H_

@@ -1,0 +1,68 @@
+#ifndef OBJMEM_MEMORY_QUANTIZED_L1_INDEX_H_
+#define OBJMEM_MEMORY_QUANTIZED_L1_INDEX_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace objmem {
+
+// A compact copy of a memory's histograms for exact L1 search: each value is
+// quantized to one byte (step kStep, clamped at 255·kStep), and each row
+// keeps its exact quantization error E = Σ|p − kStep·code|. For a query q
+// with error E_q, the triangle inequality bounds the true distance by the
+// byte-wise sum of absolute differences:
+//   |L1(q, p) − kStep·SAD(code_q, code_p)| ≤ E_q + E_p,
+// so a scan of one byte per value (a quarter of the float data; the
+// bandwidth that bounds a large memory) finds every row that can be among
+// the nearest, and only those are measured exactly. The answers are the
+// exact float scan's. Values must be >= 0 (histograms).
+//
+// The scan uses AVX2 when the CPU has it and SSE2 (the x86-64 baseline)
+// otherwise; OBJMEM_SIMD=sse2 or =portable in the environment pins a lower
+// level (the tests run every level).
+//
+// Not thread-safe on its own: the owning memory's lock guards it.
+class QuantizedL1Index {
+ public:
+  // One byte is this much of a histogram value: GOOD's values up to 0.249
+  // quantize without clamping.
+  static constexpr float kStep = 1.0f / 1024;
+
+  explicit QuantizedL1Index(size_t dimension);
+
+  size_t dimension() const { return dimension_; }
+  size_t size() const { return errors_.size(); }
+
+  void Append(std::span<const float> values);
+  // Moves the last row into `row` (as the memory does with its rows).
+  void RemoveRow(size_t row);
+
+  // The query in the index's form.
+  struct Query {
+    std::vector<uint8_t> codes;  // padded to the row stride
+    float error = 0;
+  };
+  Query Quantize(std::span<const float> values) const;
+
+  // SAD(query, row) = Σ|query code − row code| for every row in
+  // [begin, end) and every query, into sad[q·(end − begin) + (row − begin)];
+  // kStep·SAD approximates L1 within query.error + error(row). Each row is
+  // read once for all the queries, so a batch costs one pass over the data.
+  void SumsOfAbsoluteDifferences(std::span<const Query* const> queries,
+                                 size_t begin, size_t end, uint32_t* sad) const;
+
+  // The exact quantization error Σ|value − kStep·code| of each row.
+  std::span<const float> errors() const { return errors_; }
+
+ private:
+  size_t dimension_;
+  size_t stride_;  // dimension rounded up to 32 bytes, zero-padded
+  std::vector<uint8_t> codes_;
+  std::vector<float> errors_;
+};
+
+}  // namespace objmem
+
+#endif  // OBJMEM_MEMORY_QUANTIZED_L1_INDEX_H_

@@ -1,0 +1,63 @@
+#include "server/auth.h"
+
+#include "absl/strings/str_cat.h"
+#include "memory/perceptual_memory.h"
+
+namespace objmem::server {
+
+storage::Role RequiredRole(ServerMetrics::Rpc rpc) {
+  switch (rpc) {
+    case ServerMetrics::kTeach:
+    case ServerMetrics::kCorrect:
+      return storage::Role::kTeacher;
+    case ServerMetrics::kDeleteInstance:
+    case ServerMetrics::kForgetCategory:
+    case ServerMetrics::kBackup:
+      return storage::Role::kAdmin;
+    default:
+      return storage::Role::kReader;
+  }
+}
+
+absl::StatusOr<std::string> Authenticator::Authenticate(
+    const Metadata& metadata, ServerMetrics::Rpc rpc) const {
+  if (tokens_ != nullptr) {
+    auto it = metadata.find("authorization");
+    constexpr std::string_view kBearer = "Bearer ";
+    const std::string_view value =
+        it == metadata.end()
+            ? std::string_view()
+            : std::string_view(it->second.data(), it->second.size());
+    if (value.substr(0, kBearer.size()) != kBearer) {
+      return absl::UnauthenticatedError(
+          "metadata authorization is missing; send \"Bearer TOKEN\" (objmem "
+          "--token, or OBJMEM_TOKEN)");
+    }
+    absl::StatusOr<storage::Credential> credential =
+        tokens_->Authenticate(value.substr(kBearer.size()));
+    if (!credential.ok()) return credential.status();
+    const storage::Role role = RequiredRole(rpc);
+    if (credential->role < role) {
+      return absl::PermissionDeniedError(absl::StrCat(
+          "robot ", credential->robot_id, " has role ",
+          std::string(storage::RoleName(credential->role)), "; ",
+          std::string(ServerMetrics::RpcName(rpc)), " needs ",
+          std::string(storage::RoleName(role))));
+    }
+    return credential->robot_id;
+  }
+  auto it = metadata.find("x-robot-id");
+  if (it == metadata.end()) {
+    return absl::InvalidArgumentError(
+        "metadata x-robot-id is missing; every call names its robot");
+  }
+  const std::string robot(it->second.data(), it->second.size());
+  if (!IsValidRobotId(robot)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
+                     " characters of [A-Za-z0-9._:-]"));
+  }
+  return robot;
+}
+
+}  // namespace objmem::server

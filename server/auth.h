@@ -1,0 +1,42 @@
+#ifndef OBJMEM_SERVER_AUTH_H_
+#define OBJMEM_SERVER_AUTH_H_
+
+#include <grpcpp/support/string_ref.h>
+
+#include <map>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "server/server_metrics.h"
+#include "storage/token_store.h"
+
+namespace objmem::server {
+
+// The role each RPC needs (reader: read and recognize; teacher: + Teach,
+// Correct; admin: + DeleteInstance, ForgetCategory, Backup).
+storage::Role RequiredRole(ServerMetrics::Rpc rpc);
+
+// Who a call speaks for, and whether it may make it: the one place that
+// reads a call's credentials. Thread-safe.
+class Authenticator {
+ public:
+  using Metadata = std::multimap<grpc::string_ref, grpc::string_ref>;
+
+  // `tokens` null: no tokens; the robot id is metadata x-robot-id.
+  explicit Authenticator(storage::TokenStore* tokens) : tokens_(tokens) {}
+
+  // The caller's robot id, once it may make `rpc`. With tokens: from its
+  // bearer token (metadata authorization), else Unauthenticated;
+  // PermissionDenied when the token's role is below RequiredRole(rpc).
+  // Without: from metadata x-robot-id, InvalidArgument when it is missing
+  // or malformed.
+  absl::StatusOr<std::string> Authenticate(const Metadata& metadata,
+                                           ServerMetrics::Rpc rpc) const;
+
+ private:
+  storage::TokenStore* const tokens_;
+};
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_AUTH_H_

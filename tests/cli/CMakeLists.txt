@@ -1,0 +1,11 @@
+objmem_test(describe_command_test describe_command_test.cc
+  nlohmann_json::nlohmann_json)
+objmem_test(evaluate_command_test evaluate_command_test.cc
+  nlohmann_json::nlohmann_json)
+objmem_test(recognition_flags_test recognition_flags_test.cc
+  objmem_recognition_flags)
+foreach(test describe_command_test evaluate_command_test)
+  target_compile_definitions(${test} PRIVATE
+    OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
+  add_dependencies(${test} objmem)
+endforeach()

@@ -1,0 +1,1 @@
+objmem_test(cloud_io_test cloud_io_test.cc objmem_cloud_io objmem_recognition)

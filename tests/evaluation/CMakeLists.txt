@@ -1,0 +1,3 @@
+objmem_test(simulated_teacher_test simulated_teacher_test.cc objmem_evaluation
+  absl::strings)
+objmem_test(cross_validation_test cross_validation_test.cc objmem_evaluation)

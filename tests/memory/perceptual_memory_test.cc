@@ -1,0 +1,251 @@
+#include "memory/perceptual_memory.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+// A 2-bin GOOD memory has 12-value shapes: views here are synthetic.
+RecognitionOptions SmallOptions() {
+  RecognitionOptions options;
+  options.shape.good.bins = 2;
+  return options;
+}
+
+ObjectView ViewAt(float position) {
+  ObjectView view;
+  view.shape.assign(12, 0.0f);
+  view.shape[0] = position;
+  return view;
+}
+
+Provenance By(std::string robot) {
+  return Provenance{std::move(robot), 1000, {}};
+}
+
+std::unique_ptr<PerceptualMemory> NewMemory(
+    RecognitionOptions options = SmallOptions()) {
+  absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+      PerceptualMemory::Create(options);
+  EXPECT_TRUE(memory.ok()) << memory.status();
+  return *std::move(memory);
+}
+
+TEST(PerceptualMemoryTest, EmptyMemoryAnswersUnknown) {
+  auto memory = NewMemory();
+  absl::StatusOr<RecognitionResult> result = memory->Recognize(ViewAt(0), 3);
+  ASSERT_TRUE(result.ok());
+  EXPECT_FALSE(result->known);
+  EXPECT_TRUE(result->label.empty());
+  EXPECT_TRUE(result->neighbours.empty());
+}
+
+TEST(PerceptualMemoryTest, RecognizesTheNearestInstanceWithTopK) {
+  auto memory = NewMemory();
+  const InstanceId cup = *memory->Teach("cup", ViewAt(0.0f), By("r1"));
+  const InstanceId fork = *memory->Teach("fork", ViewAt(1.0f), By("r1"));
+  const InstanceId mug = *memory->Teach("mug", ViewAt(0.3f), By("r2"));
+  EXPECT_EQ(fork, cup + 1);
+  absl::StatusOr<RecognitionResult> result = memory->Recognize(ViewAt(0.2f), 2);
+  ASSERT_TRUE(result.ok());
+  EXPECT_TRUE(result->known);
+  EXPECT_EQ(result->label, "mug");
+  EXPECT_NEAR(result->distance, 0.1f, 1e-6);
+  ASSERT_EQ(result->neighbours.size(), 2u);
+  EXPECT_EQ(result->neighbours[0].id, mug);
+  EXPECT_EQ(result->neighbours[1].id, cup);
+  EXPECT_NEAR(result->neighbours[1].distance, 0.2f, 1e-6);
+  // k larger than the memory returns every instance.
+  EXPECT_EQ(memory->Recognize(ViewAt(0.2f), 10)->neighbours.size(), 3u);
+}
+
+TEST(PerceptualMemoryTest, UnknownAboveTheThreshold) {
+  RecognitionOptions options = SmallOptions();
+  options.unknown_threshold = 0.5f;
+  auto memory = NewMemory(options);
+  ASSERT_TRUE(memory->Teach("cup", ViewAt(0.0f), By("r")).ok());
+  EXPECT_TRUE(memory->Recognize(ViewAt(0.4f), 1)->known);
+  absl::StatusOr<RecognitionResult> far = memory->Recognize(ViewAt(0.9f), 1);
+  EXPECT_FALSE(far->known);
+  EXPECT_TRUE(far->label.empty());
+  EXPECT_EQ(far->neighbours.size(), 1u);  // still reported
+}
+
+TEST(PerceptualMemoryTest, RecordsProvenance) {
+  auto memory = NewMemory();
+  const InstanceId taught = *memory->Teach("cup", ViewAt(0), By("alpha"));
+  const InstanceId corrected = *memory->Correct("cup", ViewAt(1), By("beta"));
+  absl::StatusOr<Instance> a = memory->GetInstance(taught);
+  absl::StatusOr<Instance> b = memory->GetInstance(corrected);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->provenance.robot_id, "alpha");
+  EXPECT_EQ(a->provenance.event, LearningEvent::kTeach);
+  EXPECT_EQ(b->provenance.robot_id, "beta");
+  EXPECT_EQ(b->provenance.event, LearningEvent::kCorrect);
+  EXPECT_EQ(b->provenance.unix_micros, 1000);
+  EXPECT_EQ(b->view.shape, ViewAt(1).shape);
+}
+
+TEST(PerceptualMemoryTest, DeleteAndForget) {
+  auto memory = NewMemory();
+  const InstanceId a = *memory->Teach("cup", ViewAt(0), By("r"));
+  const InstanceId b = *memory->Teach("cup", ViewAt(1), By("r"));
+  const InstanceId c = *memory->Teach("fork", ViewAt(5), By("r"));
+  ASSERT_TRUE(memory->DeleteInstance(a).ok());
+  EXPECT_EQ(memory->DeleteInstance(a).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(memory->GetInstance(a).status().code(),
+            absl::StatusCode::kNotFound);
+  // The moved row keeps its identity.
+  EXPECT_EQ(memory->GetInstance(c)->label, "fork");
+  EXPECT_EQ(memory->GetInstance(b)->view.shape[0], 1.0f);
+  EXPECT_EQ(memory->Recognize(ViewAt(0), 1)->neighbours[0].id, b);
+
+  ASSERT_EQ(*memory->ForgetCategory("cup"), 1u);
+  EXPECT_EQ(memory->ForgetCategory("cup").status().code(),
+            absl::StatusCode::kNotFound);
+  ASSERT_EQ(memory->Categories().size(), 1u);
+  EXPECT_EQ(memory->Categories()[0].name, "fork");
+  EXPECT_EQ(memory->Recognize(ViewAt(0), 1)->label, "fork");
+  // Ids are never reused.
+  EXPECT_GT(*memory->Teach("cup", ViewAt(0), By("r")), c);
+}
+
+TEST(PerceptualMemoryTest, CategoriesCountInstances) {
+  auto memory = NewMemory();
+  for (int i = 0; i < 3; ++i)
+    ASSERT_TRUE(memory->Teach("spoon", ViewAt(i), By("r")).ok());
+  ASSERT_TRUE(memory->Teach("bowl", ViewAt(9), By("r")).ok());
+  const std::vector<CategorySummary> categories = memory->Categories();
+  ASSERT_EQ(categories.size(), 2u);
+  EXPECT_EQ(categories[0].name, "bowl");
+  EXPECT_EQ(categories[0].instance_count, 1u);
+  EXPECT_EQ(categories[1].instance_count, 3u);
+  EXPECT_EQ(memory->size(), 4u);
+}
+
+TEST(PerceptualMemoryTest, InsertKeepsIdsAndRejectsDuplicates) {
+  auto memory = NewMemory();
+  Instance instance{42, "cup", ViewAt(0), By("r")};
+  ASSERT_TRUE(memory->Insert(instance).ok());
+  EXPECT_EQ(memory->Insert(instance).code(), absl::StatusCode::kAlreadyExists);
+  instance.id = 0;
+  EXPECT_EQ(memory->Insert(instance).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(*memory->Teach("cup", ViewAt(1), By("r")), 43);
+}
+
+TEST(PerceptualMemoryTest, BadLabelsAreRejected) {
+  auto memory = NewMemory();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"", "empty"},
+      {std::string(129, 'a'), "129 bytes"},
+      {"caf\xC3", "UTF-8"},
+      {"\xC0\xAF", "UTF-8"},      // overlong '/'
+      {"\xED\xA0\x80", "UTF-8"},  // surrogate
+      {"a\nb", "control"},
+  };
+  for (const auto& [label, needle] : cases) {
+    absl::StatusOr<InstanceId> id = memory->Teach(label, ViewAt(0), By("r"));
+    EXPECT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument) << needle;
+    EXPECT_NE(id.status().message().find(needle), std::string::npos)
+        << id.status();
+  }
+  EXPECT_TRUE(memory->Teach(std::string(128, 'a'), ViewAt(0), By("r")).ok());
+  EXPECT_TRUE(memory->Teach("tasse à café ☕", ViewAt(0), By("r")).ok());
+  EXPECT_EQ(memory->size(), 2u);
+}
+
+TEST(PerceptualMemoryTest, BadViewsAndTopKAreRejected) {
+  auto memory = NewMemory();
+  ObjectView short_view = ViewAt(0);
+  short_view.shape.pop_back();
+  EXPECT_EQ(memory->Teach("cup", short_view, By("r")).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(memory->Recognize(short_view, 1).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  ObjectView nan_view = ViewAt(std::nanf(""));
+  EXPECT_EQ(memory->Teach("cup", nan_view, By("r")).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  for (int k : {0, -1, kMaxNeighbours + 1}) {
+    absl::StatusOr<RecognitionResult> result = memory->Recognize(ViewAt(0), k);
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument) << k;
+    EXPECT_NE(result.status().message().find("top_k"), std::string::npos);
+  }
+  EXPECT_EQ(memory->size(), 0u);
+}
+
+TEST(PerceptualMemoryTest, InvalidOptionsAreRejected) {
+  RecognitionOptions options;
+  options.color_weight = 2;
+  EXPECT_EQ(PerceptualMemory::Create(options).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+// Readers recognize while one writer teaches: every answer must be a
+// category that exists, with the right nearest neighbour for its query.
+TEST(PerceptualMemoryTest, ConcurrentReadersAndOneWriter) {
+  auto memory = NewMemory();
+  ASSERT_TRUE(memory->Teach("c0", ViewAt(0), By("w")).ok());
+  constexpr int kTeaches = 2000;
+  std::atomic<bool> done{false};
+  std::atomic<int> answers{0};
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> readers;
+  for (int t = 0; t < 4; ++t) {
+    readers.emplace_back([&] {
+      while (!done.load()) {
+        // Query exactly at c0: it is always the nearest (distance 0).
+        absl::StatusOr<RecognitionResult> r = memory->Recognize(ViewAt(0), 5);
+        if (!r.ok() || r->label != "c0" || r->distance != 0) ++wrong;
+        ++answers;
+      }
+    });
+  }
+  std::thread writer([&] {
+    for (int i = 1; i <= kTeaches; ++i) {
+      const std::string label = absl::StrCat("c", i % 50 + 1);
+      ASSERT_TRUE(memory->Teach(label, ViewAt(1.0f + i), By("w")).ok());
+    }
+    done = true;
+  });
+  writer.join();
+  for (std::thread& t : readers) t.join();
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_GT(answers.load(), 0);
+  EXPECT_EQ(memory->size(), static_cast<size_t>(kTeaches + 1));
+  // Every taught instance is visible after the writer returns.
+  EXPECT_EQ(memory->Recognize(ViewAt(1.0f + kTeaches), 1)->distance, 0.0f);
+}
+
+TEST(PerceptualMemoryTest, LearnsRealViewsWithColour) {
+  RecognitionOptions options;
+  options.color_space = ColorSpace::kHsv;
+  options.color_weight = 0.5f;
+  auto memory = NewMemory(options);
+  const std::string dir = testing::SampleDataDir();
+  for (std::string category : {"cup", "fork", "plate", "cocacola", "pepsi"}) {
+    absl::StatusOr<ObjectView> view = DescribeObjectView(
+        testing::LoadView(dir + "/" + category + "/" + category + "_0.pcd"),
+        options);
+    ASSERT_TRUE(view.ok()) << view.status();
+    ASSERT_TRUE(memory->Teach(category, *view, By("r")).ok());
+  }
+  int correct = 0;
+  for (std::string category : {"cup", "fork", "plate", "cocacola", "pepsi"}) {
+    absl::StatusOr<ObjectView> view = DescribeObjectView(
+        testing::LoadView(dir + "/" + category + "/" + category + "_1.pcd"),
+        options);
+    ASSERT_TRUE(view.ok());
+    correct += memory->Recognize(*view, 1)->label == category;
+  }
+  EXPECT_GE(correct, 4);
+}
+
+}  // namespace
+}  // namespace objmem

@@ -1,0 +1,81 @@
+// Authenticator: who a call speaks for, and what it may do, from its
+// metadata alone; tokens from a real token store.
+#include "server/auth.h"
+
+#include <gtest/gtest.h>
+
+#include "storage/memory_store.h"
+#include "tests/storage/storage_test_support.h"
+
+namespace objmem::server {
+namespace {
+
+using Metadata = Authenticator::Metadata;
+
+TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
+  const Authenticator auth(nullptr);
+  Metadata none;
+  absl::StatusOr<std::string> missing =
+      auth.Authenticate(none, ServerMetrics::kRecognize);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(missing.status().message().find("x-robot-id"), std::string::npos);
+  Metadata bad = {{"x-robot-id", "two words"}};
+  EXPECT_EQ(auth.Authenticate(bad, ServerMetrics::kTeach).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  Metadata good = {{"x-robot-id", "arm-7"}};
+  absl::StatusOr<std::string> robot =
+      auth.Authenticate(good, ServerMetrics::kBackup);
+  ASSERT_TRUE(robot.ok());
+  EXPECT_EQ(*robot, "arm-7");
+}
+
+TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
+  testing::ScratchDir dir;
+  ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
+  std::unique_ptr<storage::TokenStore> tokens =
+      *storage::TokenStore::Open(dir.path());
+  const std::string reader = *tokens->Add("eye", storage::Role::kReader);
+  const std::string admin = *tokens->Add("ops", storage::Role::kAdmin);
+  const Authenticator auth(tokens.get());
+
+  Metadata none = {{"x-robot-id", "eye"}};  // not a credential with tokens
+  EXPECT_EQ(auth.Authenticate(none, ServerMetrics::kRecognize).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  Metadata wrong = {{"authorization", "Bearer objmem_wrong"}};
+  EXPECT_EQ(
+      auth.Authenticate(wrong, ServerMetrics::kRecognize).status().code(),
+      absl::StatusCode::kUnauthenticated);
+
+  const std::string reader_header = "Bearer " + reader;
+  Metadata as_reader = {{"authorization", reader_header}};
+  absl::StatusOr<std::string> robot =
+      auth.Authenticate(as_reader, ServerMetrics::kRecognize);
+  ASSERT_TRUE(robot.ok()) << robot.status();
+  EXPECT_EQ(*robot, "eye");
+  absl::StatusOr<std::string> teach =
+      auth.Authenticate(as_reader, ServerMetrics::kTeach);
+  EXPECT_EQ(teach.status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_NE(teach.status().message().find("Teach needs teacher"),
+            std::string::npos)
+      << teach.status();
+
+  const std::string admin_header = "Bearer " + admin;
+  Metadata as_admin = {{"authorization", admin_header}};
+  EXPECT_TRUE(auth.Authenticate(as_admin, ServerMetrics::kBackup).ok());
+}
+
+TEST(AuthenticatorTest, EveryRpcNeedsItsRole) {
+  using storage::Role;
+  EXPECT_EQ(RequiredRole(ServerMetrics::kRecognize), Role::kReader);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kRecognizeStream), Role::kReader);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kListInstances), Role::kReader);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kGetMemoryInfo), Role::kReader);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kTeach), Role::kTeacher);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kCorrect), Role::kTeacher);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kDeleteInstance), Role::kAdmin);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kForgetCategory), Role::kAdmin);
+  EXPECT_EQ(RequiredRole(ServerMetrics::kBackup), Role::kAdmin);
+}
+
+}  // namespace
+}  // namespace objmem::server

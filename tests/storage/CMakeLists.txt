@@ -1,0 +1,5 @@
+objmem_test(sqlite_database_test sqlite_database_test.cc objmem_storage
+  SQLite::SQLite3)
+objmem_test(memory_store_test memory_store_test.cc objmem_storage
+  absl::strings)
+objmem_test(token_store_test token_store_test.cc objmem_storage)

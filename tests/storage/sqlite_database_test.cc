@@ -1,0 +1,121 @@
+// SqliteDatabase, SqliteStatement and SqliteTransaction on real files: every
+// error comes back as a status, none is dropped.
+#include "storage/sqlite_database.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/storage/storage_test_support.h"
+
+namespace objmem::storage {
+namespace {
+
+using testing::ScratchDir;
+
+std::unique_ptr<SqliteDatabase> OpenWithTable(const std::string& path) {
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
+      SqliteDatabase::Open(path, /*create=*/true);
+  EXPECT_TRUE(db.ok()) << db.status();
+  EXPECT_TRUE((*db)->Execute("CREATE TABLE t(k INTEGER PRIMARY KEY, v TEXT)")
+                  .ok());
+  return *std::move(db);
+}
+
+int64_t Count(SqliteDatabase& db) {
+  absl::StatusOr<SqliteStatement> count =
+      SqliteStatement::Prepare(db, "SELECT COUNT(*) FROM t");
+  EXPECT_TRUE(count.ok());
+  EXPECT_TRUE(*count->Step());
+  return count->ColumnInt(0);
+}
+
+TEST(SqliteDatabaseTest, MissingFileIsAnErrorUnlessCreated) {
+  ScratchDir dir;
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> missing =
+      SqliteDatabase::Open(dir.path() + "/absent.db", /*create=*/false);
+  EXPECT_FALSE(missing.ok());
+  EXPECT_TRUE(
+      SqliteDatabase::Open(dir.path() + "/new.db", /*create=*/true).ok());
+}
+
+TEST(SqliteDatabaseTest, BadSqlNamesTheStatement) {
+  ScratchDir dir;
+  std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
+  absl::Status executed = db->Execute("SELEKT 1");
+  EXPECT_EQ(executed.code(), absl::StatusCode::kInternal);
+  absl::StatusOr<SqliteStatement> prepared =
+      SqliteStatement::Prepare(*db, "SELECT nope FROM t");
+  ASSERT_FALSE(prepared.ok());
+  EXPECT_NE(prepared.status().message().find("SELECT nope FROM t"),
+            std::string::npos)
+      << prepared.status();
+}
+
+TEST(SqliteDatabaseTest, AFailedBindIsReportedByStep) {
+  ScratchDir dir;
+  std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
+  absl::StatusOr<SqliteStatement> insert =
+      SqliteStatement::Prepare(*db, "INSERT INTO t(k, v) VALUES(?1, ?2)");
+  ASSERT_TRUE(insert.ok());
+  insert->BindInt(1, 7);
+  insert->BindText(3, "no such parameter");  // out of range
+  insert->BindText(2, "seven");
+  absl::Status run = insert->Run();
+  EXPECT_FALSE(run.ok());
+  EXPECT_NE(run.message().find("binding parameter 3"), std::string::npos)
+      << run;
+  EXPECT_EQ(Count(*db), 0) << "a statement with a failed bind must not run";
+  // Reset clears the kept error: the statement is usable again.
+  insert->BindInt(1, 7);
+  insert->BindText(2, "seven");
+  EXPECT_TRUE(insert->Run().ok());
+  EXPECT_EQ(Count(*db), 1);
+  EXPECT_EQ(db->Changes(), 1);
+}
+
+TEST(SqliteDatabaseTest, ConstraintViolationIsAnError) {
+  ScratchDir dir;
+  std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
+  ASSERT_TRUE(db->Execute("INSERT INTO t VALUES(1, 'a')").ok());
+  absl::StatusOr<SqliteStatement> insert =
+      SqliteStatement::Prepare(*db, "INSERT INTO t(k, v) VALUES(?1, ?2)");
+  ASSERT_TRUE(insert.ok());
+  insert->BindInt(1, 1);
+  insert->BindText(2, "again");
+  EXPECT_FALSE(insert->Run().ok());
+}
+
+TEST(SqliteDatabaseTest, TransactionRollsBackUnlessCommitted) {
+  ScratchDir dir;
+  std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
+  {
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*db);
+    ASSERT_TRUE(transaction.ok());
+    ASSERT_TRUE(db->Execute("INSERT INTO t VALUES(1, 'a')").ok());
+  }  // destroyed uncommitted
+  EXPECT_EQ(Count(*db), 0);
+  {
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*db);
+    ASSERT_TRUE(transaction.ok());
+    ASSERT_TRUE(db->Execute("INSERT INTO t VALUES(1, 'a')").ok());
+    ASSERT_TRUE(transaction->Commit().ok());
+  }
+  EXPECT_EQ(Count(*db), 1);
+}
+
+TEST(SqliteDatabaseTest, BackupCopiesEveryRow) {
+  ScratchDir dir;
+  std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
+  ASSERT_TRUE(
+      db->Execute("INSERT INTO t VALUES(1, 'a'); INSERT INTO t VALUES(2, 'b')")
+          .ok());
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
+      SqliteDatabase::Open(dir.path() + "/copy.db", /*create=*/true);
+  ASSERT_TRUE(copy.ok());
+  ASSERT_TRUE(db->BackupTo(**copy).ok());
+  EXPECT_EQ(Count(**copy), 2);
+}
+
+}  // namespace
+}  // namespace objmem::storage
