@@ -44,11 +44,15 @@ set(OBJMEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder holding datasets/ and golden/ (read-only, never copied into the repo)")
 
 # ccache (Debian's package) for every build: a second build of the same
-# sources, in any build folder, is mostly cache hits.
+# sources is mostly cache hits, in any build folder and from a clone in any
+# folder (paths below the checkout are hashed relative to it, and the
+# working directory is left out of debug builds' hashes).
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(OBJMEM_CCACHE ${CMAKE_COMMAND} -E env
+      CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${OBJMEM_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${OBJMEM_CCACHE})
 endif()
 
 find_package(Threads REQUIRED)

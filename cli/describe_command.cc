@@ -105,16 +105,15 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
   command->add_option("files", args->files, ".pcd or .ply files")->required();
   command->callback([args, &run] {
     run = [args]() -> int {
-      absl::StatusOr<RecognitionOptions> options =
-          args->recognition->Options();
+      absl::StatusOr<RecognitionOptions> options = args->recognition->Options();
       if (!options.ok()) {
         std::cerr << "objmem describe: " << options.status().message() << "\n";
         return 2;
       }
       int failures = 0;
       for (const std::string& path : args->files) {
-        const std::string error = DescribeFile(path, options->shape,
-                                             options->color_space, args->json);
+        const std::string error = DescribeFile(
+            path, options->shape, options->color_space, args->json);
         if (!error.empty()) {
           std::cerr << "objmem describe: " << error << "\n";
           ++failures;

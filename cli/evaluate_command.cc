@@ -12,17 +12,17 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
 #include "cli/credential_options.h"
+#include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
-#include "evaluation/evaluation_dataset.h"
 #include "client/memory_client.h"
-#include "evaluation/memory_server_agent.h"
-#include "cli/offline_evaluation_command.h"
 #include "cloud_io/cloud_io.h"
-#include "recognition/cloud_validation.h"
+#include "evaluation/evaluation_dataset.h"
+#include "evaluation/memory_server_agent.h"
 #include "evaluation/perceptual_memory_agent.h"
 #include "evaluation/simulated_teacher.h"
 #include "memory/worker_pool.h"
+#include "recognition/cloud_validation.h"
 
 namespace objmem::cli {
 namespace {

@@ -19,9 +19,9 @@
 #include "absl/strings/str_split.h"
 #include "cli/credential_options.h"
 #include "client/memory_client.h"
+#include "cloud_io/cloud_io.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "objmem/loopback_address.h"
-#include "cloud_io/cloud_io.h"
 
 namespace objmem::cli {
 namespace {

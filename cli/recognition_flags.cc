@@ -37,9 +37,7 @@ absl::StatusOr<std::vector<double>> Numbers(bool given, const std::string& text,
   return ParseValueList(text, flag);
 }
 
-std::string Number(double value) {
-  return absl::StrCat(value);
-}
+std::string Number(double value) { return absl::StrCat(value); }
 
 }  // namespace
 
@@ -107,11 +105,10 @@ RecognitionFlags::RecognitionFlags(CLI::App& app,
         "one of the 14 distance functions (a list, or all)");
   }
   if (groups & kUnknown) {
-    Flag& unknown =
-        Add(app, unknown_threshold_, "--unknown-threshold",
-            defaults.unknown_threshold ? Number(*defaults.unknown_threshold)
-                                       : "",
-            "nearest distance above which a view is unknown (default: none)");
+    Flag& unknown = Add(
+        app, unknown_threshold_, "--unknown-threshold",
+        defaults.unknown_threshold ? Number(*defaults.unknown_threshold) : "",
+        "nearest distance above which a view is unknown (default: none)");
     if (!defaults.unknown_threshold) unknown.option->default_str("");
   }
 }
@@ -126,10 +123,9 @@ RecognitionFlags::Flag& RecognitionFlags::Add(CLI::App& app, Flag& flag,
 }
 
 bool RecognitionFlags::AnyGiven() const {
-  for (const Flag* flag :
-       {&descriptor_, &bins_, &sign_mode_, &sign_threshold_, &padding_,
-        &vfh_radius_, &color_space_, &color_weight_, &distance_,
-        &unknown_threshold_}) {
+  for (const Flag* flag : {&descriptor_, &bins_, &sign_mode_, &sign_threshold_,
+                           &padding_, &vfh_radius_, &color_space_,
+                           &color_weight_, &distance_, &unknown_threshold_}) {
     if (flag->given()) return true;
   }
   return false;
@@ -141,12 +137,11 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
   absl::StatusOr<std::vector<ShapeDescriptorKind>> kinds =
       Values(descriptor_.given(), descriptor_.value, d.shape.kind,
              ParseShapeDescriptor);
-  absl::StatusOr<std::vector<SignMode>> signs = Values(
-      sign_mode_.given(), sign_mode_.value, d.shape.good.sign_mode,
-      ParseSignMode);
-  absl::StatusOr<std::vector<ColorSpace>> spaces =
-      Values(color_space_.given(), color_space_.value, d.color_space,
-             ParseColorSpace);
+  absl::StatusOr<std::vector<SignMode>> signs =
+      Values(sign_mode_.given(), sign_mode_.value, d.shape.good.sign_mode,
+             ParseSignMode);
+  absl::StatusOr<std::vector<ColorSpace>> spaces = Values(
+      color_space_.given(), color_space_.value, d.color_space, ParseColorSpace);
   absl::StatusOr<std::vector<DistanceFunction>> distances;
   if (distance_.given() && distance_.value == "all") {
     distances = std::vector<DistanceFunction>(kAllDistanceFunctions.begin(),
@@ -158,8 +153,8 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
   absl::StatusOr<std::vector<double>> bins =
       Numbers(bins_.given(), bins_.value, d.shape.good.bins, "--bins");
   absl::StatusOr<std::vector<double>> radii =
-      Numbers(vfh_radius_.given(), vfh_radius_.value,
-              d.shape.vfh_normal_radius, "--vfh-radius");
+      Numbers(vfh_radius_.given(), vfh_radius_.value, d.shape.vfh_normal_radius,
+              "--vfh-radius");
   absl::StatusOr<std::vector<double>> weights =
       Numbers(color_weight_.given(), color_weight_.value, d.color_weight,
               "--color-weight");
@@ -182,15 +177,14 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
     if (!flag.given()) return absl::OkStatus();
     double value;
     if (!absl::SimpleAtod(flag.value, &value)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          name, " value '", flag.value, "' is not a number"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, " value '", flag.value, "' is not a number"));
     }
     out = static_cast<std::remove_reference_t<decltype(out)>>(value);
     return absl::OkStatus();
   };
-  if (absl::Status s =
-          scalar(sign_threshold_, "--sign-threshold",
-                 base.shape.good.sign_threshold);
+  if (absl::Status s = scalar(sign_threshold_, "--sign-threshold",
+                              base.shape.good.sign_threshold);
       !s.ok()) {
     return s;
   }
@@ -255,9 +249,9 @@ absl::StatusOr<RecognitionOptions> RecognitionFlags::Options() const {
   absl::StatusOr<std::vector<RecognitionOptions>> sweep = Sweep();
   if (!sweep.ok()) return sweep.status();
   if (sweep->size() != 1) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "the flags name ", sweep->size(),
-        " configurations; this command takes one value of each"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("the flags name ", sweep->size(),
+                     " configurations; this command takes one value of each"));
   }
   return sweep->front();
 }

@@ -12,8 +12,8 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "cloud/point_cloud.h"
+#include "objmem/v1/perceptual_memory.grpc.pb.h"
 
 namespace objmem::client {
 

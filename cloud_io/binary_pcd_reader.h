@@ -16,7 +16,7 @@ namespace objmem {
 // Read by objmem, not PCL: PCL's reader crashes on some well-formed
 // headers with arbitrary point bytes (found by cloud_file_fuzzer).
 int ReadBinaryPcd(const std::string& path, const PcdLayout& layout,
-                  pcl::PCLPointCloud2& blob) ;
+                  pcl::PCLPointCloud2& blob);
 
 }  // namespace objmem
 

@@ -58,8 +58,8 @@ absl::StatusOr<std::vector<std::vector<float>>> DescriptorCache::Describe(
           ComputeShapeDescriptor(dataset.clouds[v], shape);
       if (!computed.ok()) {
         std::lock_guard lock(mutex);
-        failure = absl::InvalidArgumentError(absl::StrCat(
-            dataset.files[v], ": ", computed.status().message()));
+        failure = absl::InvalidArgumentError(
+            absl::StrCat(dataset.files[v], ": ", computed.status().message()));
         return;
       }
       const fs::path partial = absl::StrCat(file.string(), ".tmp", v);

@@ -4,9 +4,9 @@
 #include <memory>
 #include <vector>
 
-#include "recognition/object_view.h"
-#include "memory/perceptual_memory.h"
 #include "evaluation/simulated_teacher.h"
+#include "memory/perceptual_memory.h"
+#include "recognition/object_view.h"
 
 namespace objmem {
 

@@ -5,8 +5,8 @@
 #include <span>
 #include <vector>
 
-#include "recognition/color_constancy.h"
 #include "memory/quantized_l1_index.h"
+#include "recognition/color_constancy.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {

@@ -153,8 +153,8 @@ absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
   if (absl::Status valid = ValidateView(view); !valid.ok()) return valid;
   const InstanceId id = AllocateId();
   std::unique_lock lock(mutex_);
-  AppendLocked(Instance{id, std::string(label), std::move(view),
-                        std::move(provenance)});
+  AppendLocked(
+      Instance{id, std::string(label), std::move(view), std::move(provenance)});
   return id;
 }
 

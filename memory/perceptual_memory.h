@@ -16,10 +16,10 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "recognition/object_view.h"
 #include "memory/quantized_l1_index.h"
-#include "recognition/recognition_options.h"
 #include "memory/writer_preferring_mutex.h"
+#include "recognition/object_view.h"
+#include "recognition/recognition_options.h"
 
 namespace objmem {
 

@@ -6,8 +6,8 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
-#include "recognition/distance_function.h"
 #include "cloud/point_cloud.h"
+#include "recognition/distance_function.h"
 
 namespace objmem {
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "recognition/color_constancy.h"
 #include "cloud/point_cloud.h"
+#include "recognition/color_constancy.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {

@@ -6,8 +6,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "recognition/good_descriptor.h"
 #include "cloud/point_cloud.h"
+#include "recognition/good_descriptor.h"
 
 namespace objmem {
 

@@ -38,11 +38,11 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
     if (!credential.ok()) return credential.status();
     const storage::Role role = RequiredRole(rpc);
     if (credential->role < role) {
-      return absl::PermissionDeniedError(absl::StrCat(
-          "robot ", credential->robot_id, " has role ",
-          std::string(storage::RoleName(credential->role)), "; ",
-          std::string(ServerMetrics::RpcName(rpc)), " needs ",
-          std::string(storage::RoleName(role))));
+      return absl::PermissionDeniedError(
+          absl::StrCat("robot ", credential->robot_id, " has role ",
+                       std::string(storage::RoleName(credential->role)), "; ",
+                       std::string(ServerMetrics::RpcName(rpc)), " needs ",
+                       std::string(storage::RoleName(role))));
     }
     return credential->robot_id;
   }

@@ -279,12 +279,13 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
       return log->Finish(absl::InvalidArgumentError(
           "neither recognition_id nor cloud is set; Correct needs one"));
   }
-  pipeline_.Insert(request->label(), std::move(view), std::move(cloud),
-                   Provenance{log->robot(), NowMicros(), LearningEvent::kCorrect},
-                   [log, response](absl::StatusOr<InstanceId> id) {
-                     if (id.ok()) response->set_instance_id(*id);
-                     log->Finish(id.status());
-                   });
+  pipeline_.Insert(
+      request->label(), std::move(view), std::move(cloud),
+      Provenance{log->robot(), NowMicros(), LearningEvent::kCorrect},
+      [log, response](absl::StatusOr<InstanceId> id) {
+        if (id.ok()) response->set_instance_id(*id);
+        log->Finish(id.status());
+      });
   return log->reactor();
 }
 
@@ -314,7 +315,8 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
     grpc::CallbackServerContext* context, const v1::ListCategoriesRequest*,
     v1::ListCategoriesResponse* response) {
-  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListCategories);
+  std::shared_ptr<CallLog> log =
+      Begin(*context, ServerMetrics::kListCategories);
   if (!log->admitted()) return log->reactor();
   CategoriesToProto(memory_.Categories(), *response);
   return log->Finish(absl::OkStatus());
@@ -380,7 +382,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
 grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
     grpc::CallbackServerContext* context,
     const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
-  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kDeleteInstance);
+  std::shared_ptr<CallLog> log =
+      Begin(*context, ServerMetrics::kDeleteInstance);
   if (!log->admitted()) return log->reactor();
   pipeline_.Delete(request->instance_id(),
                    [log](absl::Status status) { log->Finish(status); });
@@ -391,7 +394,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     grpc::CallbackServerContext* context,
     const v1::ForgetCategoryRequest* request,
     v1::ForgetCategoryResponse* response) {
-  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kForgetCategory);
+  std::shared_ptr<CallLog> log =
+      Begin(*context, ServerMetrics::kForgetCategory);
   if (!log->admitted()) return log->reactor();
   if (absl::Status label = ValidateLabel(request->name()); !label.ok()) {
     return log->Finish(label);

@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
-#include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "memory/perceptual_memory.h"
+#include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "server/auth.h"
 #include "server/blocking_executor.h"
 #include "server/recognition_batcher.h"

@@ -2,11 +2,11 @@
 #define OBJMEM_SERVER_PROTO_CONVERSION_H_
 
 #include "absl/status/statusor.h"
-#include "objmem/v1/perceptual_memory.pb.h"
-#include "memory/perceptual_memory.h"
 #include "cloud/point_cloud.h"
-#include "storage/memory_store.h"
+#include "memory/perceptual_memory.h"
+#include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
+#include "storage/memory_store.h"
 
 namespace objmem::server {
 

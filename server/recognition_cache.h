@@ -8,8 +8,8 @@
 #include <string>
 #include <unordered_map>
 
-#include "recognition/object_view.h"
 #include "cloud/point_cloud.h"
+#include "recognition/object_view.h"
 
 namespace objmem::server {
 

@@ -1,6 +1,5 @@
 #include "storage/memory_store.h"
 
-
 #include <algorithm>
 #include <cstring>
 #include <filesystem>

@@ -16,8 +16,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "memory/perceptual_memory.h"
 #include "cloud/point_cloud.h"
+#include "memory/perceptual_memory.h"
 #include "storage/sqlite_database.h"
 
 namespace objmem::storage {

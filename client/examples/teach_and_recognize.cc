@@ -24,9 +24,9 @@ constexpr double kPi = 3.14159265358979323846;
 
 void AddPoint(objmem::PointCloud& cloud, double x, double y, double z,
               const uint8_t rgb[3]) {
-  cloud.xyz.insert(cloud.xyz.end(), {static_cast<float>(x),
-                                     static_cast<float>(y),
-                                     static_cast<float>(z)});
+  cloud.xyz.insert(
+      cloud.xyz.end(),
+      {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
   cloud.rgb.insert(cloud.rgb.end(), rgb, rgb + 3);
 }
 

@@ -8,10 +8,10 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
+#include "memory/perceptual_memory.h"
 #include "recognition/distance_function.h"
 #include "recognition/good_descriptor.h"
 #include "recognition/pcl_baseline_descriptors.h"
-#include "memory/perceptual_memory.h"
 #include "tests/test_data.h"
 
 namespace objmem {

@@ -10,8 +10,8 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
-#include "recognition/good_descriptor.h"
 #include "memory/perceptual_memory.h"
+#include "recognition/good_descriptor.h"
 #include "tests/test_data.h"
 
 namespace objmem {

@@ -37,8 +37,8 @@ TEST(RecognitionFlagsTest, NoFlagsGiveTheDefaults) {
 TEST(RecognitionFlagsTest, EveryFlagReachesItsField) {
   Parsed parsed({"--descriptor", "good", "--bins", "7", "--sign-mode",
                  "reference", "--sign-threshold", "0.002", "--padding", "0.01",
-                 "--color-space", "yuv", "--color-weight", "0.25",
-                 "--distance", "euclidean", "--unknown-threshold", "1.5"},
+                 "--color-space", "yuv", "--color-weight", "0.25", "--distance",
+                 "euclidean", "--unknown-threshold", "1.5"},
                 ServiceDefaultRecognitionOptions());
   EXPECT_TRUE(parsed.flags.AnyGiven());
   absl::StatusOr<RecognitionOptions> o = parsed.flags.Options();
@@ -77,8 +77,7 @@ TEST(RecognitionFlagsTest, ListsSweepInAFixedOrder) {
   // One configuration wanted, several named.
   absl::StatusOr<RecognitionOptions> one = parsed.flags.Options();
   ASSERT_FALSE(one.ok());
-  EXPECT_NE(one.status().message().find("18 configurations"),
-            std::string::npos)
+  EXPECT_NE(one.status().message().find("18 configurations"), std::string::npos)
       << one.status();
 }
 
@@ -89,7 +88,8 @@ TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
       {{"--bins", "many"}, "--bins value 'many' is not a number"},
       {{"--color-space", "cmyk"}, "cmyk"},
       {{"--color-weight", "1.5"}, "color_weight is 1.5"},
-      {{"--color-weight", "0.5", "--color-space", "none"}, "color_space is none"},
+      {{"--color-weight", "0.5", "--color-space", "none"},
+       "color_space is none"},
       {{"--padding", "wide"}, "--padding value 'wide' is not a number"},
       {{"--distance", "cosine-ish"}, "cosine-ish"},
   };
@@ -105,8 +105,9 @@ TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
 
 TEST(RecognitionFlagsTest, GroupsLeaveOtherFlagsUndefined) {
   CLI::App app{"describe"};
-  RecognitionFlags flags(app, RecognitionOptions{},
-                         RecognitionFlags::kShape | RecognitionFlags::kColorSpace);
+  RecognitionFlags flags(
+      app, RecognitionOptions{},
+      RecognitionFlags::kShape | RecognitionFlags::kColorSpace);
   std::vector<const char*> argv = {"describe", "--distance", "euclidean"};
   EXPECT_THROW(app.parse(3, argv.data()), CLI::ParseError);
 }

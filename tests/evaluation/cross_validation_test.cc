@@ -53,8 +53,8 @@ TEST(CrossValidationTest, AccuracyOfSeparableAndOfMixedData) {
   // Labels that ignore the data: 1-NN can do no better than chance-ish.
   std::vector<int> shuffled = labels;
   std::shuffle(shuffled.begin(), shuffled.end(), rng);
-  absl::StatusOr<CrossValidationResult> mixed = CrossValidate(
-      views, shuffled, *StratifiedFolds(shuffled, 5, 3), options);
+  absl::StatusOr<CrossValidationResult> mixed =
+      CrossValidate(views, shuffled, *StratifiedFolds(shuffled, 5, 3), options);
   ASSERT_TRUE(mixed.ok());
   EXPECT_LT(mixed->accuracy, 0.7);
 }

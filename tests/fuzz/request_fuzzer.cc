@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <memory>
 
+#include "memory/perceptual_memory.h"
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
-#include "memory/perceptual_memory.h"
 #include "server/objmem_server.h"
 #include "server/proto_conversion.h"
 

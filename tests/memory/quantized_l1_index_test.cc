@@ -6,8 +6,8 @@
 #include <random>
 
 #include "absl/strings/str_cat.h"
-#include "recognition/distance_function.h"
 #include "memory/perceptual_memory.h"
+#include "recognition/distance_function.h"
 #include "recognition/weighted_distance.h"
 
 namespace objmem {

@@ -73,8 +73,7 @@ TEST(RecognitionOptionsTest, MalformedTextNamesTheToken) {
     absl::StatusOr<RecognitionOptions> parsed = ParseRecognitionOptions(text);
     ASSERT_FALSE(parsed.ok()) << text;
     EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_NE(parsed.status().message().find("is malformed"),
-              std::string::npos)
+    EXPECT_NE(parsed.status().message().find("is malformed"), std::string::npos)
         << parsed.status();
   }
   absl::StatusOr<RecognitionOptions> bad_space =

@@ -1,9 +1,8 @@
 // Authenticator: who a call speaks for, and what it may do, from its
 // metadata alone; tokens from a real token store.
-#include "server/auth.h"
-
 #include <gtest/gtest.h>
 
+#include "server/auth.h"
 #include "storage/memory_store.h"
 #include "tests/storage/storage_test_support.h"
 
@@ -42,9 +41,8 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   EXPECT_EQ(auth.Authenticate(none, ServerMetrics::kRecognize).status().code(),
             absl::StatusCode::kUnauthenticated);
   Metadata wrong = {{"authorization", "Bearer objmem_wrong"}};
-  EXPECT_EQ(
-      auth.Authenticate(wrong, ServerMetrics::kRecognize).status().code(),
-      absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(auth.Authenticate(wrong, ServerMetrics::kRecognize).status().code(),
+            absl::StatusCode::kUnauthenticated);
 
   const std::string reader_header = "Bearer " + reader;
   Metadata as_reader = {{"authorization", reader_header}};

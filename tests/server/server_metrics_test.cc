@@ -134,22 +134,27 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
   metrics.RecordCorrectById(false);
   metrics.RecordCommit(0.004);
   const std::string text = metrics.Render();
-  EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Teach\",code=\"OK\"}"), 2);
-  EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Recognize\",code="
-                         "\"INVALID_ARGUMENT\"}"),
+  EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Teach\",code=\"OK\"}"),
+            2);
+  EXPECT_EQ(Sample(text,
+                   "objmem_requests_total{rpc=\"Recognize\",code="
+                   "\"INVALID_ARGUMENT\"}"),
             1);
   EXPECT_EQ(Sample(text, "objmem_correct_by_id_total{result=\"miss\"}"), 2);
   EXPECT_EQ(Sample(text, "objmem_memory_instances"), 7);
   EXPECT_EQ(Sample(text, "objmem_memory_descriptor_bytes"), 1260);
   // Histogram buckets are cumulative and end in +Inf = _count.
-  EXPECT_EQ(Sample(text, "objmem_request_seconds_bucket{rpc="
-                         "\"Teach\",le=\"0.00025\"}"),
+  EXPECT_EQ(Sample(text,
+                   "objmem_request_seconds_bucket{rpc="
+                   "\"Teach\",le=\"0.00025\"}"),
             1);
-  EXPECT_EQ(Sample(text, "objmem_request_seconds_bucket{rpc="
-                         "\"Teach\",le=\"+Inf\"}"),
+  EXPECT_EQ(Sample(text,
+                   "objmem_request_seconds_bucket{rpc="
+                   "\"Teach\",le=\"+Inf\"}"),
             2);
-  EXPECT_EQ(Sample(text, "objmem_request_seconds_count{rpc="
-                         "\"Teach\"}"),
+  EXPECT_EQ(Sample(text,
+                   "objmem_request_seconds_count{rpc="
+                   "\"Teach\"}"),
             2);
 
   std::string promtool;

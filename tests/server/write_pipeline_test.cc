@@ -39,7 +39,8 @@ struct Fixture {
   ScratchDir dir;
   std::unique_ptr<storage::MemoryStore> store =
       *storage::MemoryStore::Open(dir.path());
-  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(Options());
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(Options());
   ServerMetrics metrics{[] { return ServerMetrics::MemoryGauges{}; }};
 };
 

@@ -104,12 +104,11 @@ TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
   EXPECT_EQ((*store)->PointCount(3).status().code(),
             absl::StatusCode::kNotFound);
   // A visitor's error stops the load and comes back.
-  EXPECT_EQ((*store)
-                ->LoadInstances([](Instance) {
-                  return absl::DataLossError("stop");
-                })
-                .code(),
-            absl::StatusCode::kDataLoss);
+  EXPECT_EQ(
+      (*store)
+          ->LoadInstances([](Instance) { return absl::DataLossError("stop"); })
+          .code(),
+      absl::StatusCode::kDataLoss);
 }
 
 TEST(MemoryStoreTest, ListFiltersAndPages) {
@@ -191,10 +190,9 @@ TEST(MemoryStoreTest, BackupRefusesBadDestinations) {
   ASSERT_TRUE(store.ok());
   EXPECT_EQ((*store)->Backup("relative.db").status().code(),
             absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ((*store)->Backup(dir.path() + "/no/such/folder/x.db")
-                .status()
-                .code(),
-            absl::StatusCode::kNotFound);
+  EXPECT_EQ(
+      (*store)->Backup(dir.path() + "/no/such/folder/x.db").status().code(),
+      absl::StatusCode::kNotFound);
   EXPECT_EQ((*store)->Backup((*store)->path()).status().code(),
             absl::StatusCode::kInvalidArgument);
   std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3)};

@@ -15,8 +15,8 @@ std::unique_ptr<SqliteDatabase> OpenWithTable(const std::string& path) {
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
       SqliteDatabase::Open(path, /*create=*/true);
   EXPECT_TRUE(db.ok()) << db.status();
-  EXPECT_TRUE((*db)->Execute("CREATE TABLE t(k INTEGER PRIMARY KEY, v TEXT)")
-                  .ok());
+  EXPECT_TRUE(
+      (*db)->Execute("CREATE TABLE t(k INTEGER PRIMARY KEY, v TEXT)").ok());
   return *std::move(db);
 }
 

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Measures two builds of objmem side by side, interleaved, so that a change
+# on a hot path shows before and after in one run on the same noisy machine:
+# recognition_benchmark (GOOD-15, Manhattan, 1-NN), search_benchmark
+# (objmem's search, 1k and 100k, single and batch of 64) and the
+# 1,000-instance closed-loop `objmem load` (Recognize, 8 robots, 10 s).
+# Usage: tests/benchmarks/before_after.sh BEFORE_BUILD AFTER_BUILD [ROUNDS]
+#   (BUILD: a build folder of either tree, e.g. a git worktree's build/)
+set -euo pipefail
+before=$1
+after=$2
+rounds=${3:-2}
+dataset=${OBJMEM_DATASET:-$(cd "$(dirname "$0")/../.." && pwd)/../shared/datasets/restaurant}
+work=$(mktemp -d)
+trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
+mkdir -p "$work/ds1000"
+for category in "$dataset"/*/; do
+  name=$(basename "$category")
+  mkdir -p "$work/ds1000/$name"
+  for i in $(seq 0 49); do ln -s "$category/${name}_$i.pcd" "$work/ds1000/$name/"; done
+done
+
+load() {  # BUILD LABEL
+  local build=$1 label=$2 data="$work/$2-$RANDOM"
+  "$build/server/objmem-server" --listen 127.0.0.1:0 --port-file "$data.port" \
+    --data-dir "$data" --log-level warn &
+  local pid=$!
+  for _ in $(seq 100); do [ -s "$data.port" ] && break; sleep 0.1; done
+  local address=127.0.0.1:$(cat "$data.port")
+  "$build/client/objmem" import --server "$address" "$work/ds1000" >/dev/null 2>&1
+  printf '%s load: ' "$label"
+  "$build/client/objmem" load --server "$address" --robots 8 --duration 10 \
+    --mix recognize=1 --dataset "$dataset" --json 2>/dev/null |
+    python3 -c 'import json,sys; r=json.load(sys.stdin); k=r.get("kinds",{}).get("recognize",r); print("throughput/s", round(r["throughput"]), "p50_ms", k.get("p50_ms"), "p99_ms", k.get("p99_ms"), "errors", r.get("errors"))' ||
+    echo "(load output not understood)"
+  kill -TERM "$pid"; wait "$pid" || true
+}
+
+for round in $(seq "$rounds"); do
+  for side in before after; do
+    build=${!side}
+    echo "== round $round: $side ($build)"
+    "$build/tests/benchmarks/recognition_benchmark" \
+      --benchmark_filter='BM_Good15$|BM_Distance/0$|BM_Recognize/' \
+      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null |
+      grep -E '_median' || true
+    "$build/tests/benchmarks/search_benchmark" \
+      --benchmark_filter='BM_Objmem/instances:(1000|100000)/' \
+      --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null |
+      grep -E '_median' || true
+    load "$build" "$side"
+  done
+done
