@@ -9,8 +9,6 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_split.h"
 #include "cli/credential_options.h"
 #include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"

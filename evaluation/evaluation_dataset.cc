@@ -1,14 +1,9 @@
 #include "evaluation/evaluation_dataset.h"
 
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_split.h"
 #include "cloud_io/cloud_io.h"
 #include "recognition/cloud_validation.h"
 
