@@ -2,6 +2,7 @@
 # nearest-neighbour search, with the concurrency it needs.
 add_library(objmem_memory
   candidate_search.cc
+  instance.cc
   perceptual_memory.cc
   quantized_l1_index.cc
   worker_pool.cc

@@ -16,31 +16,13 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "memory/instance.h"
 #include "memory/quantized_l1_index.h"
 #include "memory/writer_preferring_mutex.h"
 #include "recognition/object_view.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
-
-using InstanceId = int64_t;
-
-// How an instance entered the memory: the teacher's two storing actions.
-enum class LearningEvent { kTeach, kCorrect };
-std::string_view LearningEventName(LearningEvent event);
-
-struct Provenance {
-  std::string robot_id;                         // who taught or corrected
-  int64_t unix_micros = 0;                      // when
-  LearningEvent event = LearningEvent::kTeach;  // how
-};
-
-struct Instance {
-  InstanceId id = 0;
-  std::string label;
-  ObjectView view;
-  Provenance provenance;
-};
 
 struct Neighbour {
   InstanceId id = 0;
@@ -69,16 +51,6 @@ struct RecognitionQuery {
 };
 
 inline constexpr int kMaxNeighbours = 100;
-inline constexpr size_t kMaxLabelBytes = 128;
-
-// The check every robot id passes (Provenance, metadata x-robot-id, token
-// owners): 1 to kMaxRobotIdBytes characters of [A-Za-z0-9._:-].
-inline constexpr size_t kMaxRobotIdBytes = 64;
-bool IsValidRobotId(std::string_view robot_id);
-
-// InvalidArgument unless the label is 1..kMaxLabelBytes bytes of valid UTF-8
-// without control characters.
-absl::Status ValidateLabel(std::string_view label);
 
 // An instance-based perceptual memory: categories, each a set of stored
 // instances, recognized by the nearest neighbour under the configured

@@ -1,7 +1,7 @@
 #include "server/auth.h"
 
 #include "absl/strings/str_cat.h"
-#include "memory/perceptual_memory.h"
+#include "memory/instance.h"
 
 namespace objmem::server {
 

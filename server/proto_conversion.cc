@@ -65,23 +65,29 @@ void CategoriesToProto(const std::vector<CategorySummary>& categories,
   }
 }
 
+namespace {
+
+// What a listing and a full instance share: identity and provenance.
+void IdentityToProto(InstanceId id, const std::string& label,
+                     const Provenance& provenance, v1::Instance& proto) {
+  proto.set_instance_id(id);
+  proto.set_label(label);
+  proto.set_robot_id(provenance.robot_id);
+  proto.set_created_unix_micros(provenance.unix_micros);
+  proto.set_event(EventToProto(provenance.event));
+}
+
+}  // namespace
+
 void InstanceRecordToProto(const storage::InstanceRecord& record,
                            v1::Instance& instance) {
-  instance.set_instance_id(record.id);
-  instance.set_label(record.label);
-  instance.set_robot_id(record.provenance.robot_id);
-  instance.set_created_unix_micros(record.provenance.unix_micros);
-  instance.set_event(EventToProto(record.provenance.event));
+  IdentityToProto(record.id, record.label, record.provenance, instance);
   instance.set_point_count(record.point_count);
 }
 
 void InstanceToProto(const Instance& instance, bool with_color,
                      v1::Instance& proto) {
-  proto.set_instance_id(instance.id);
-  proto.set_label(instance.label);
-  proto.set_robot_id(instance.provenance.robot_id);
-  proto.set_created_unix_micros(instance.provenance.unix_micros);
-  proto.set_event(EventToProto(instance.provenance.event));
+  IdentityToProto(instance.id, instance.label, instance.provenance, proto);
   proto.mutable_shape()->Assign(instance.view.shape.begin(),
                                 instance.view.shape.end());
   if (with_color) {

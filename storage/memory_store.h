@@ -17,7 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
-#include "memory/perceptual_memory.h"
+#include "memory/instance.h"
 #include "storage/sqlite_database.h"
 
 namespace objmem::storage {

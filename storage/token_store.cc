@@ -9,6 +9,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "memory/instance.h"
 
 namespace objmem::storage {
 namespace {

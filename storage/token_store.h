@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "memory/perceptual_memory.h"
 #include "storage/sqlite_database.h"
 
 namespace objmem::storage {

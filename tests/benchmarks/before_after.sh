@@ -13,12 +13,7 @@ rounds=${3:-2}
 dataset=${OBJMEM_DATASET:-$(cd "$(dirname "$0")/../.." && pwd)/../shared/datasets/restaurant}
 work=$(mktemp -d)
 trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
-mkdir -p "$work/ds1000"
-for category in "$dataset"/*/; do
-  name=$(basename "$category")
-  mkdir -p "$work/ds1000/$name"
-  for i in $(seq 0 49); do ln -s "$category/${name}_$i.pcd" "$work/ds1000/$name/"; done
-done
+"$(dirname "$0")/dataset_subset.sh" "$dataset" "$work/ds1000" 50
 
 load() {  # BUILD LABEL
   local build=$1 label=$2 data="$work/$2-$RANDOM"

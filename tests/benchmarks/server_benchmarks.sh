@@ -22,12 +22,7 @@ start_server() {  # DATA_DIR -> prints the address once listening
 }
 
 # A 1,000-view subset: the first 50 views of each of the 20 categories.
-mkdir -p "$work/ds1000"
-for category in "$dataset"/*/; do
-  name=$(basename "$category")
-  mkdir -p "$work/ds1000/$name"
-  for i in $(seq 0 49); do ln -s "$category/${name}_$i.pcd" "$work/ds1000/$name/"; done
-done
+tests/benchmarks/dataset_subset.sh "$dataset" "$work/ds1000" 50
 
 address=$(start_server "$work/memory1000")
 "$objmem" info --server "$address" >/dev/null

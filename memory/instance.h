@@ -1,0 +1,49 @@
+#ifndef OBJMEM_MEMORY_INSTANCE_H_
+#define OBJMEM_MEMORY_INSTANCE_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "recognition/object_view.h"
+
+namespace objmem {
+
+// A stored instance of a category (the paper's instance-based learning) and
+// what is recorded of where it came from; what storage persists.
+
+using InstanceId = int64_t;
+
+// How an instance entered the memory: the teacher's two storing actions.
+enum class LearningEvent { kTeach, kCorrect };
+std::string_view LearningEventName(LearningEvent event);
+
+struct Provenance {
+  std::string robot_id;                         // who taught or corrected
+  int64_t unix_micros = 0;                      // when
+  LearningEvent event = LearningEvent::kTeach;  // how
+};
+
+struct Instance {
+  InstanceId id = 0;
+  std::string label;
+  ObjectView view;
+  Provenance provenance;
+};
+
+inline constexpr size_t kMaxLabelBytes = 128;
+
+// The check every robot id passes (Provenance, metadata x-robot-id, token
+// owners): 1 to kMaxRobotIdBytes characters of [A-Za-z0-9._:-].
+inline constexpr size_t kMaxRobotIdBytes = 64;
+bool IsValidRobotId(std::string_view robot_id);
+
+// InvalidArgument unless the label is 1..kMaxLabelBytes bytes of valid UTF-8
+// without control characters.
+absl::Status ValidateLabel(std::string_view label);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_MEMORY_INSTANCE_H_
