@@ -15,6 +15,7 @@
 
 #include "cli/recognition_flags.h"
 #include "objmem/loopback_address.h"
+#include "server/auth.h"
 #include "server/objmem_server.h"
 #include "storage/memory_store.h"
 #include "storage/token_store.h"
@@ -57,9 +58,11 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
       storage::TokenStore::Open(command.data_dir);
   if (!tokens.ok()) return fail(tokens.status());
   if (verb == "add") {
-    absl::StatusOr<storage::Role> role = storage::ParseRole(command.role);
+    absl::StatusOr<objmem::server::Role> role =
+        objmem::server::ParseRole(command.role);
     if (!role.ok()) return fail(role.status());
-    absl::StatusOr<std::string> token = (*tokens)->Add(command.robot, *role);
+    absl::StatusOr<std::string> token =
+        (*tokens)->Add(command.robot, objmem::server::RoleName(*role));
     if (!token.ok()) return fail(token.status());
     std::cout << *token << "\n";
   } else if (verb == "revoke") {
@@ -72,9 +75,9 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
         (*tokens)->List();
     if (!records.ok()) return fail(records.status());
     for (const storage::TokenRecord& record : *records) {
-      std::cout << record.robot_id << "\t" << storage::RoleName(record.role)
-                << "\t" << record.created_unix_micros << "\t"
-                << record.sha256_prefix << "\n";
+      std::cout << record.robot_id << "\t" << record.role << "\t"
+                << record.created_unix_micros << "\t" << record.sha256_prefix
+                << "\n";
     }
   }
   return 0;

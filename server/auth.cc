@@ -5,17 +5,38 @@
 
 namespace objmem::server {
 
-storage::Role RequiredRole(ServerMetrics::Rpc rpc) {
+std::string_view RoleName(Role role) {
+  switch (role) {
+    case Role::kReader:
+      return "reader";
+    case Role::kTeacher:
+      return "teacher";
+    case Role::kAdmin:
+      return "admin";
+  }
+  return "?";
+}
+
+absl::StatusOr<Role> ParseRole(std::string_view name) {
+  for (Role role : {Role::kReader, Role::kTeacher, Role::kAdmin}) {
+    if (RoleName(role) == name) return role;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("role '", std::string(name),
+                   "' is unknown; expected reader, teacher or admin"));
+}
+
+Role RequiredRole(ServerMetrics::Rpc rpc) {
   switch (rpc) {
     case ServerMetrics::kTeach:
     case ServerMetrics::kCorrect:
-      return storage::Role::kTeacher;
+      return Role::kTeacher;
     case ServerMetrics::kDeleteInstance:
     case ServerMetrics::kForgetCategory:
     case ServerMetrics::kBackup:
-      return storage::Role::kAdmin;
+      return Role::kAdmin;
     default:
-      return storage::Role::kReader;
+      return Role::kReader;
   }
 }
 
@@ -36,13 +57,18 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
     absl::StatusOr<storage::Credential> credential =
         tokens_->Authenticate(value.substr(kBearer.size()));
     if (!credential.ok()) return credential.status();
-    const storage::Role role = RequiredRole(rpc);
-    if (credential->role < role) {
-      return absl::PermissionDeniedError(
-          absl::StrCat("robot ", credential->robot_id, " has role ",
-                       std::string(storage::RoleName(credential->role)), "; ",
-                       std::string(ServerMetrics::RpcName(rpc)), " needs ",
-                       std::string(storage::RoleName(role))));
+    absl::StatusOr<Role> granted = ParseRole(credential->role);
+    if (!granted.ok()) {
+      return absl::PermissionDeniedError(absl::StrCat(
+          "the token of robot ", credential->robot_id,
+          " has a role objmem does not know: ", granted.status().message()));
+    }
+    const Role needed = RequiredRole(rpc);
+    if (*granted < needed) {
+      return absl::PermissionDeniedError(absl::StrCat(
+          "robot ", credential->robot_id, " has role ", credential->role, "; ",
+          std::string(ServerMetrics::RpcName(rpc)), " needs ",
+          std::string(RoleName(needed))));
     }
     return credential->robot_id;
   }

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 #include "server/server_metrics.h"
@@ -12,9 +13,17 @@
 
 namespace objmem::server {
 
-// The role each RPC needs (reader: read and recognize; teacher: + Teach,
-// Correct; admin: + DeleteInstance, ForgetCategory, Backup).
-storage::Role RequiredRole(ServerMetrics::Rpc rpc);
+// What a token lets its robot do; each role includes the ones before it.
+//  reader:  Recognize, RecognizeStream, list, get, info
+//  teacher: + Teach, Correct
+//  admin:   + DeleteInstance, ForgetCategory, Backup
+enum class Role { kReader = 0, kTeacher = 1, kAdmin = 2 };
+std::string_view RoleName(Role role);
+// InvalidArgument naming the accepted roles.
+absl::StatusOr<Role> ParseRole(std::string_view name);
+
+// The role each RPC needs.
+Role RequiredRole(ServerMetrics::Rpc rpc);
 
 // Who a call speaks for, and whether it may make it: the one place that
 // reads a call's credentials. Thread-safe.

@@ -30,27 +30,6 @@ int64_t NowMicros() {
 
 }  // namespace
 
-std::string_view RoleName(Role role) {
-  switch (role) {
-    case Role::kReader:
-      return "reader";
-    case Role::kTeacher:
-      return "teacher";
-    case Role::kAdmin:
-      return "admin";
-  }
-  return "?";
-}
-
-absl::StatusOr<Role> ParseRole(std::string_view name) {
-  for (Role role : {Role::kReader, Role::kTeacher, Role::kAdmin}) {
-    if (RoleName(role) == name) return role;
-  }
-  return absl::InvalidArgumentError(
-      absl::StrCat("role '", std::string(name),
-                   "' is unknown; expected reader, teacher or admin"));
-}
-
 absl::StatusOr<std::unique_ptr<TokenStore>> TokenStore::Open(
     const std::string& data_dir) {
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
@@ -64,7 +43,7 @@ TokenStore::TokenStore(std::unique_ptr<SqliteDatabase> db)
     : db_(std::move(db)) {}
 
 absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
-                                            Role role) {
+                                            std::string_view role) {
   if (!IsValidRobotId(robot_id)) {
     return absl::InvalidArgumentError(
         absl::StrCat("robot id must be 1 to ", kMaxRobotIdBytes,
@@ -85,7 +64,7 @@ absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
   if (!insert.ok()) return insert.status();
   insert->BindText(1, Sha256Hex(token));
   insert->BindText(2, robot_id);
-  insert->BindText(3, RoleName(role));
+  insert->BindText(3, role);
   insert->BindInt(4, NowMicros());
   if (absl::Status run = insert->Run(); !run.ok()) return run;
   data_version_ = -1;  // this connection's own commits leave it unchanged
@@ -120,9 +99,8 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
-    absl::StatusOr<Role> role = ParseRole(query->ColumnText(1));
-    if (!role.ok()) return role.status();
-    records.push_back({query->ColumnText(0), *role, query->ColumnInt(2),
+    records.push_back({query->ColumnText(0), query->ColumnText(1),
+                       query->ColumnInt(2),
                        query->ColumnText(3).substr(0, 12)});
   }
   return records;
@@ -146,9 +124,8 @@ absl::Status TokenStore::ReloadIfChangedLocked() {
     absl::StatusOr<bool> next = query->Step();
     if (!next.ok()) return next.status();
     if (!*next) break;
-    absl::StatusOr<Role> role = ParseRole(query->ColumnText(2));
-    if (!role.ok()) return role.status();
-    loaded[query->ColumnText(0)] = Credential{query->ColumnText(1), *role};
+    loaded[query->ColumnText(0)] =
+        Credential{query->ColumnText(1), query->ColumnText(2)};
   }
   by_sha256_ = std::move(loaded);
   data_version_ = current;

@@ -14,23 +14,16 @@
 
 namespace objmem::storage {
 
-// What a token lets its robot do; each role includes the ones before it.
-//  reader:  Recognize, RecognizeStream, list, get, info
-//  teacher: + Teach, Correct
-//  admin:   + DeleteInstance, ForgetCategory, Backup
-enum class Role { kReader = 0, kTeacher = 1, kAdmin = 2 };
-std::string_view RoleName(Role role);
-// InvalidArgument naming the accepted roles.
-absl::StatusOr<Role> ParseRole(std::string_view name);
-
+// A token's owner and role. The role is kept as the name it was given
+// (server/auth.h defines the roles and what each may do).
 struct Credential {
   std::string robot_id;
-  Role role = Role::kReader;
+  std::string role;
 };
 
 struct TokenRecord {
   std::string robot_id;
-  Role role = Role::kReader;
+  std::string role;
   int64_t created_unix_micros = 0;
   std::string sha256_prefix;  // the first 12 hex digits, to tell tokens apart
 };
@@ -53,7 +46,8 @@ class TokenStore {
 
   // A new token for the robot; InvalidArgument for a robot id that is not 1
   // to 64 characters of [A-Za-z0-9._:-].
-  absl::StatusOr<std::string> Add(std::string_view robot_id, Role role);
+  absl::StatusOr<std::string> Add(std::string_view robot_id,
+                                  std::string_view role);
   // Revokes every token of the robot and returns how many there were;
   // NotFound when it had none.
   absl::StatusOr<int64_t> Revoke(std::string_view robot_id);

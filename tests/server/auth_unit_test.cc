@@ -33,8 +33,8 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
   std::unique_ptr<storage::TokenStore> tokens =
       *storage::TokenStore::Open(dir.path());
-  const std::string reader = *tokens->Add("eye", storage::Role::kReader);
-  const std::string admin = *tokens->Add("ops", storage::Role::kAdmin);
+  const std::string reader = *tokens->Add("eye", "reader");
+  const std::string admin = *tokens->Add("ops", "admin");
   const Authenticator auth(tokens.get());
 
   Metadata none = {{"x-robot-id", "eye"}};  // not a credential with tokens
@@ -62,8 +62,32 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   EXPECT_TRUE(auth.Authenticate(as_admin, ServerMetrics::kBackup).ok());
 }
 
+TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
+  testing::ScratchDir dir;
+  ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
+  std::unique_ptr<storage::TokenStore> tokens =
+      *storage::TokenStore::Open(dir.path());
+  const std::string token = *tokens->Add("odd", "superuser");
+  const Authenticator auth(tokens.get());
+  const std::string header = "Bearer " + token;
+  Metadata metadata = {{"authorization", header}};
+  absl::StatusOr<std::string> robot =
+      auth.Authenticate(metadata, ServerMetrics::kRecognize);
+  EXPECT_EQ(robot.status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_NE(robot.status().message().find("superuser"), std::string::npos)
+      << robot.status();
+}
+
+TEST(AuthenticatorTest, RolesHaveNames) {
+  EXPECT_EQ(*ParseRole("admin"), Role::kAdmin);
+  EXPECT_EQ(RoleName(Role::kTeacher), "teacher");
+  absl::StatusOr<Role> root = ParseRole("root");
+  ASSERT_FALSE(root.ok());
+  EXPECT_NE(root.status().message().find("reader, teacher or admin"),
+            std::string::npos);
+}
+
 TEST(AuthenticatorTest, EveryRpcNeedsItsRole) {
-  using storage::Role;
   EXPECT_EQ(RequiredRole(ServerMetrics::kRecognize), Role::kReader);
   EXPECT_EQ(RequiredRole(ServerMetrics::kRecognizeStream), Role::kReader);
   EXPECT_EQ(RequiredRole(ServerMetrics::kListInstances), Role::kReader);

@@ -24,8 +24,8 @@ std::unique_ptr<TokenStore> OpenTokens(const std::string& dir) {
 TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   ScratchDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
-  absl::StatusOr<std::string> teacher = tokens->Add("arm-1", Role::kTeacher);
-  absl::StatusOr<std::string> admin = tokens->Add("ops", Role::kAdmin);
+  absl::StatusOr<std::string> teacher = tokens->Add("arm-1", "teacher");
+  absl::StatusOr<std::string> admin = tokens->Add("ops", "admin");
   ASSERT_TRUE(teacher.ok() && admin.ok());
   EXPECT_NE(*teacher, *admin);
   EXPECT_EQ(teacher->rfind("objmem_", 0), 0u);
@@ -33,7 +33,7 @@ TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   absl::StatusOr<Credential> who = tokens->Authenticate(*teacher);
   ASSERT_TRUE(who.ok()) << who.status();
   EXPECT_EQ(who->robot_id, "arm-1");
-  EXPECT_EQ(who->role, Role::kTeacher);
+  EXPECT_EQ(who->role, "teacher");
   EXPECT_EQ(tokens->Authenticate("objmem_guess").status().code(),
             absl::StatusCode::kUnauthenticated);
 
@@ -50,13 +50,13 @@ TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
 TEST(TokenStoreTest, ListNeverShowsTheToken) {
   ScratchDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
-  absl::StatusOr<std::string> token = tokens->Add("cam", Role::kReader);
+  absl::StatusOr<std::string> token = tokens->Add("cam", "reader");
   ASSERT_TRUE(token.ok());
   absl::StatusOr<std::vector<TokenRecord>> records = tokens->List();
   ASSERT_TRUE(records.ok());
   ASSERT_EQ(records->size(), 1u);
   EXPECT_EQ((*records)[0].robot_id, "cam");
-  EXPECT_EQ((*records)[0].role, Role::kReader);
+  EXPECT_EQ((*records)[0].role, "reader");
   EXPECT_EQ((*records)[0].sha256_prefix.size(), 12u);
   EXPECT_EQ(token->find((*records)[0].sha256_prefix), std::string::npos);
   // The database file holds the hash only.
@@ -68,14 +68,12 @@ TEST(TokenStoreTest, ABadRobotIdIsRefused) {
   ScratchDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
   for (const char* robot : {"", "has space", "semi;colon"}) {
-    absl::StatusOr<std::string> token = tokens->Add(robot, Role::kReader);
+    absl::StatusOr<std::string> token = tokens->Add(robot, "reader");
     ASSERT_FALSE(token.ok()) << robot;
     EXPECT_EQ(token.status().code(), absl::StatusCode::kInvalidArgument);
   }
-  EXPECT_FALSE(tokens->Add(std::string(65, 'r'), Role::kReader).ok());
-  EXPECT_TRUE(tokens->Add(std::string(64, 'r'), Role::kReader).ok());
-  EXPECT_FALSE(ParseRole("root").ok());
-  EXPECT_EQ(*ParseRole("admin"), Role::kAdmin);
+  EXPECT_FALSE(tokens->Add(std::string(65, 'r'), "reader").ok());
+  EXPECT_TRUE(tokens->Add(std::string(64, 'r'), "reader").ok());
 }
 
 TEST(TokenStoreTest, AnotherConnectionSeesChanges) {
@@ -84,7 +82,7 @@ TEST(TokenStoreTest, AnotherConnectionSeesChanges) {
   absl::StatusOr<std::unique_ptr<TokenStore>> cli =
       TokenStore::Open(dir.path());
   ASSERT_TRUE(cli.ok());
-  absl::StatusOr<std::string> token = (*cli)->Add("late", Role::kTeacher);
+  absl::StatusOr<std::string> token = (*cli)->Add("late", "teacher");
   ASSERT_TRUE(token.ok());
   EXPECT_TRUE(server->Authenticate(*token).ok());
   ASSERT_TRUE((*cli)->Revoke("late").ok());
