@@ -26,11 +26,14 @@ struct ServiceLimits {
   int max_message_bytes = 8 << 20;
 };
 
-// The gRPC face of one perceptual memory. A thin adapter: it validates the
-// request, calls the memory (reads) or the write pipeline (writes), and
-// converts their status with ToGrpcStatus. Unary handlers finish on the
-// calling thread, except writes, which finish when the pipeline has
-// committed them. Until MarkReady(), every call is UNAVAILABLE.
+// The gRPC face of one perceptual memory. A thin adapter: every call is
+// admitted the same way (Admit: loading? credentials? role?), then the
+// handler validates the request, calls the memory (reads) or the write
+// pipeline (writes), and converts their status with ToGrpcStatus. No
+// handler blocks gRPC's callback thread: searches finish on the batcher's
+// thread, writes on the pipeline's, disk reads and backups on the blocking
+// executor's; RAM-only reads finish at once. Until MarkReady(), every call
+// is UNAVAILABLE.
 class PerceptualMemoryService final
     : public v1::PerceptualMemory::CallbackService {
  public:
@@ -115,10 +118,10 @@ class PerceptualMemoryService final
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
   const ServiceLimits limits_;
+  std::atomic<bool> ready_{false};
   // Listings, point counts and backups, which read the disk. Declared last:
   // destroyed first, after the gRPC server has finished every call.
   BlockingExecutor blocking_{2};
-  std::atomic<bool> ready_{false};
 };
 
 }  // namespace objmem::server
