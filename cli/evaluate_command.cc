@@ -115,10 +115,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
   const std::vector<RecognitionOptions>& configurations = *sweep;
   const RecognitionOptions& base = configurations.front();
   for (const RecognitionOptions& options : configurations) {
-    if (DescribeRecognitionOptions(RecognitionOptions{
-            options.shape, ColorSpace::kNone, 0, options.distance, {}}) !=
-        DescribeRecognitionOptions(RecognitionOptions{
-            base.shape, ColorSpace::kNone, 0, base.distance, {}})) {
+    if (options.shape != base.shape || options.distance != base.distance) {
       return usage(absl::InvalidArgumentError(
           "open-ended sweeps colour only: give one descriptor, bins, sign "
           "mode and distance"));

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "cli/plot_script.h"
@@ -97,14 +98,15 @@ int RunOffline(const OfflineArguments& args) {
                                   ? DescriptorCache::DefaultDirectory()
                                   : args.cache_dir);
   std::vector<Row> rows;
-  std::string described_key;
+  std::optional<ShapeDescriptorOptions> described_shape;
   std::vector<std::vector<float>> described;
   for (const RecognitionOptions& options : *sweep) {
-    RecognitionOptions shape_only;
-    shape_only.shape = options.shape;
-    const std::string key = DescribeRecognitionOptions(shape_only);
-    if (key != described_key) {
-      const std::string name = key.substr(11, 24);
+    if (!described_shape || *described_shape != options.shape) {
+      RecognitionOptions shape_only;
+      shape_only.shape = options.shape;
+      // "good bins=15 sign_mode=..." for the progress line.
+      const std::string name =
+          DescribeRecognitionOptions(shape_only).substr(11, 24);
       absl::StatusOr<std::vector<std::vector<float>>> shapes = cache.Describe(
           *dataset, options.shape, [&](size_t done, size_t total) {
             if (done % 50 == 0 || done == total) {
@@ -119,7 +121,7 @@ int RunOffline(const OfflineArguments& args) {
         return 1;
       }
       described = *std::move(shapes);
-      described_key = key;
+      described_shape = options.shape;
     }
     const std::vector<Color>& color = colors[options.color_space];
     std::vector<ObjectView> views(dataset->clouds.size());

@@ -41,6 +41,8 @@ struct GoodOptions {
   // Added to the largest bounding-box side (m) to get the projection plane's
   // side L. Must be > 0.
   double padding = 0.02;
+
+  bool operator==(const GoodOptions&) const = default;
 };
 
 // InvalidArgument naming the field when an option is out of range.

@@ -21,6 +21,8 @@ struct ShapeDescriptorOptions {
   ShapeDescriptorKind kind = ShapeDescriptorKind::kGood;
   GoodOptions good;                 // used when kind == kGood
   double vfh_normal_radius = 0.06;  // metres, > 0; used when kind == kVfh
+
+  bool operator==(const ShapeDescriptorOptions&) const = default;
 };
 
 // InvalidArgument naming the field when an option is out of range.
