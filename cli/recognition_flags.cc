@@ -14,33 +14,8 @@ std::vector<std::string> Words(const std::string& text) {
   return absl::StrSplit(text, ',', absl::SkipEmpty());
 }
 
-// Parses every word with `parse`, or the default when the flag was not given.
-template <class T, class Parse>
-absl::StatusOr<std::vector<T>> Values(bool given, const std::string& text,
-                                      T fallback, Parse parse) {
-  if (!given) return std::vector<T>{fallback};
-  std::vector<T> values;
-  for (const std::string& word : Words(text)) {
-    absl::StatusOr<T> value = parse(word);
-    if (!value.ok()) return value.status();
-    values.push_back(*value);
-  }
-  if (values.empty()) return absl::InvalidArgumentError("a flag is empty");
-  return values;
-}
-
-// The numbers of a flag, or the default when the flag was not given.
-absl::StatusOr<std::vector<double>> Numbers(bool given, const std::string& text,
-                                            double fallback,
-                                            const std::string& flag) {
-  if (!given) return std::vector<double>{fallback};
-  return ParseValueList(text, flag);
-}
-
-std::string Number(double value) { return absl::StrCat(value); }
-
-}  // namespace
-
+// A sweep value list: "0:1:0.1" (inclusive), "0.2,0.5" or "0.9".
+// InvalidArgument naming `flag`.
 absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
                                                    const std::string& flag) {
   std::vector<double> values;
@@ -58,17 +33,61 @@ absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
     }
     return values;
   }
-  for (absl::string_view part : absl::StrSplit(text, ',', absl::SkipEmpty())) {
+  for (const std::string& part : Words(text)) {
     double value;
     if (!absl::SimpleAtod(part, &value)) {
-      return absl::InvalidArgumentError(flag + " value '" + std::string(part) +
+      return absl::InvalidArgumentError(flag + " value '" + part +
                                         "' is not a number");
     }
     values.push_back(value);
   }
-  if (values.empty()) return absl::InvalidArgumentError(flag + " is empty");
+  if (values.empty()) {
+    return absl::InvalidArgumentError(flag + " is empty");
+  }
   return values;
 }
+
+// Each helper takes a RecognitionFlags::Flag (given(), value, name).
+
+// Parses every word with `parse`, or the default when the flag was not given.
+template <class Flag, class T, class Parse>
+absl::StatusOr<std::vector<T>> Values(const Flag& flag, T fallback,
+                                      Parse parse) {
+  if (!flag.given()) return std::vector<T>{fallback};
+  std::vector<T> values;
+  for (const std::string& word : Words(flag.value)) {
+    absl::StatusOr<T> value = parse(word);
+    if (!value.ok()) return value.status();
+    values.push_back(*value);
+  }
+  if (values.empty()) {
+    return absl::InvalidArgumentError(flag.name + " is empty");
+  }
+  return values;
+}
+
+// The numbers of a flag, or the default when the flag was not given.
+template <class Flag>
+absl::StatusOr<std::vector<double>> Numbers(const Flag& flag, double fallback) {
+  if (!flag.given()) return std::vector<double>{fallback};
+  return ParseValueList(flag.value, flag.name);
+}
+
+// The one number of a flag, or the default when the flag was not given.
+template <class Flag>
+absl::StatusOr<double> Scalar(const Flag& flag, double fallback) {
+  if (!flag.given()) return fallback;
+  double value;
+  if (!absl::SimpleAtod(flag.value, &value)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag.name, " value '", flag.value, "' is not a number"));
+  }
+  return value;
+}
+
+std::string Number(double value) { return absl::StrCat(value); }
+
+}  // namespace
 
 RecognitionFlags::RecognitionFlags(CLI::App& app,
                                    const RecognitionOptions& defaults,
@@ -117,6 +136,7 @@ RecognitionFlags::Flag& RecognitionFlags::Add(CLI::App& app, Flag& flag,
                                               const std::string& name,
                                               std::string default_value,
                                               const std::string& help) {
+  flag.name = name;
   flag.value = std::move(default_value);
   flag.option = app.add_option(name, flag.value, help)->capture_default_str();
   return flag;
@@ -135,32 +155,31 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
     const {
   const RecognitionOptions& d = defaults_;
   absl::StatusOr<std::vector<ShapeDescriptorKind>> kinds =
-      Values(descriptor_.given(), descriptor_.value, d.shape.kind,
-             ParseShapeDescriptor);
+      Values(descriptor_, d.shape.kind, ParseShapeDescriptor);
   absl::StatusOr<std::vector<SignMode>> signs =
-      Values(sign_mode_.given(), sign_mode_.value, d.shape.good.sign_mode,
-             ParseSignMode);
-  absl::StatusOr<std::vector<ColorSpace>> spaces = Values(
-      color_space_.given(), color_space_.value, d.color_space, ParseColorSpace);
+      Values(sign_mode_, d.shape.good.sign_mode, ParseSignMode);
+  absl::StatusOr<std::vector<ColorSpace>> spaces =
+      Values(color_space_, d.color_space, ParseColorSpace);
   absl::StatusOr<std::vector<DistanceFunction>> distances;
   if (distance_.given() && distance_.value == "all") {
     distances = std::vector<DistanceFunction>(kAllDistanceFunctions.begin(),
                                               kAllDistanceFunctions.end());
   } else {
-    distances = Values(distance_.given(), distance_.value, d.distance,
-                       ParseDistanceFunction);
+    distances = Values(distance_, d.distance, ParseDistanceFunction);
   }
-  absl::StatusOr<std::vector<double>> bins =
-      Numbers(bins_.given(), bins_.value, d.shape.good.bins, "--bins");
+  absl::StatusOr<std::vector<double>> bins = Numbers(bins_, d.shape.good.bins);
   absl::StatusOr<std::vector<double>> radii =
-      Numbers(vfh_radius_.given(), vfh_radius_.value, d.shape.vfh_normal_radius,
-              "--vfh-radius");
+      Numbers(vfh_radius_, d.shape.vfh_normal_radius);
   absl::StatusOr<std::vector<double>> weights =
-      Numbers(color_weight_.given(), color_weight_.value, d.color_weight,
-              "--color-weight");
+      Numbers(color_weight_, d.color_weight);
+  absl::StatusOr<double> sign_threshold =
+      Scalar(sign_threshold_, d.shape.good.sign_threshold);
+  absl::StatusOr<double> padding = Scalar(padding_, d.shape.good.padding);
+  absl::StatusOr<double> unknown = Scalar(unknown_threshold_, 0);
   for (const absl::Status& status :
        {kinds.status(), signs.status(), spaces.status(), distances.status(),
-        bins.status(), radii.status(), weights.status()}) {
+        bins.status(), radii.status(), weights.status(),
+        sign_threshold.status(), padding.status(), unknown.status()}) {
     if (!status.ok()) return status;
   }
   for (double b : *bins) {
@@ -169,37 +188,12 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
           absl::StrCat("--bins value ", b, " is not a whole number"));
     }
   }
-
-  // The scalars that take one value.
+  // The scalars take one value each.
   RecognitionOptions base = d;
-  const auto scalar = [](const Flag& flag, const char* name,
-                         auto& out) -> absl::Status {
-    if (!flag.given()) return absl::OkStatus();
-    double value;
-    if (!absl::SimpleAtod(flag.value, &value)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(name, " value '", flag.value, "' is not a number"));
-    }
-    out = static_cast<std::remove_reference_t<decltype(out)>>(value);
-    return absl::OkStatus();
-  };
-  if (absl::Status s = scalar(sign_threshold_, "--sign-threshold",
-                              base.shape.good.sign_threshold);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = scalar(padding_, "--padding", base.shape.good.padding);
-      !s.ok()) {
-    return s;
-  }
+  base.shape.good.sign_threshold = static_cast<float>(*sign_threshold);
+  base.shape.good.padding = *padding;
   if (unknown_threshold_.given()) {
-    float threshold = 0;
-    if (absl::Status s =
-            scalar(unknown_threshold_, "--unknown-threshold", threshold);
-        !s.ok()) {
-      return s;
-    }
-    base.unknown_threshold = threshold;
+    base.unknown_threshold = static_cast<float>(*unknown);
   }
 
   std::vector<ShapeDescriptorOptions> shapes;

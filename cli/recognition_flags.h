@@ -14,11 +14,6 @@
 
 namespace objmem::cli {
 
-// A sweep value list: "0:1:0.1" (inclusive), "0.2,0.5" or "0.9".
-// InvalidArgument naming `flag`.
-absl::StatusOr<std::vector<double>> ParseValueList(const std::string& text,
-                                                   const std::string& flag);
-
 // The flags that choose a system configuration, each defined here and
 // nowhere else:
 //   --descriptor --bins --sign-mode --sign-threshold --padding --vfh-radius
@@ -63,6 +58,7 @@ class RecognitionFlags {
 
  private:
   struct Flag {
+    std::string name;  // "--bins"
     std::string value;
     CLI::Option* option = nullptr;  // null: not added
     bool given() const { return option != nullptr && option->count() > 0; }

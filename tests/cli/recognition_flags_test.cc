@@ -92,6 +92,8 @@ TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
        "color_space is none"},
       {{"--padding", "wide"}, "--padding value 'wide' is not a number"},
       {{"--distance", "cosine-ish"}, "cosine-ish"},
+      {{"--color-space", ","}, "--color-space is empty"},
+      {{"--color-weight", ","}, "--color-weight is empty"},
   };
   for (const auto& [words, message] : cases) {
     Parsed parsed(words, ServiceDefaultRecognitionOptions());
