@@ -2,8 +2,9 @@
 
 #include <openssl/rand.h>
 
-#include <cstdio>
 #include <cstdlib>
+
+#include "absl/strings/escaping.h"
 
 namespace objmem::server {
 
@@ -19,13 +20,8 @@ std::string RecognitionCache::NewId() {
     // guessable one.
     std::abort();
   }
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string id(2 * sizeof(bytes), '0');
-  for (size_t i = 0; i < sizeof(bytes); ++i) {
-    id[2 * i] = kHex[bytes[i] >> 4];
-    id[2 * i + 1] = kHex[bytes[i] & 15];
-  }
-  return id;
+  return absl::BytesToHexString(
+      absl::string_view(reinterpret_cast<const char*>(bytes), sizeof(bytes)));
 }
 
 std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
