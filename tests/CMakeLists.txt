@@ -36,6 +36,17 @@ endif()
 add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 
 # The layers hold: a room cannot include a header of a room it does not
-# link (and can include one it does, so the check itself is live).
+# link (and can include one it does, so the check itself is live). The test
+# compiles with each room's real include directories, as CMake computes them
+# from the target and everything it links, written here at generation.
+set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_memory objmem_cloud_io
+  objmem_client objmem_evaluation objmem_storage objmem_server)
+set(OBJMEM_ROOM_INCLUDES "")
+foreach(target ${OBJMEM_ROOM_TARGETS})
+  string(APPEND OBJMEM_ROOM_INCLUDES
+    "${target} $<JOIN:$<TARGET_PROPERTY:${target},INCLUDE_DIRECTORIES>, >\n")
+endforeach()
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/room_includes.txt
+  CONTENT "${OBJMEM_ROOM_INCLUDES}")
 add_test(NAME layers_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.sh
-  ${CMAKE_CXX_COMPILER} ${PROJECT_BINARY_DIR})
+  ${CMAKE_CXX_COMPILER} ${PROJECT_BINARY_DIR}/room_includes.txt)

@@ -2,18 +2,34 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "cloud_io/cloud_io.h"
 #include "recognition/cloud_validation.h"
 
 namespace objmem::testing {
+
+TempDir::TempDir() {
+  std::random_device random;
+  path_ = (std::filesystem::temp_directory_path() /
+           ("objmem_test_" + std::to_string(getpid()) + "_" +
+            std::to_string(random())))
+              .string();
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
 namespace fs = std::filesystem;
 
 std::optional<std::string> DatasetRoot() {

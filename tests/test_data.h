@@ -29,6 +29,20 @@ PointCloud LoadView(const std::string& path);
 // standard output.
 int RunCommand(const std::string& command, std::string& output);
 
+// A fresh temporary directory, removed with everything in it at
+// destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 // The whole file, or "" when it cannot be read.
 std::string ReadTextFile(const std::string& path);
 

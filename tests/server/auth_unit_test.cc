@@ -4,7 +4,7 @@
 
 #include "server/auth.h"
 #include "storage/memory_store.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem::server {
 namespace {
@@ -29,7 +29,7 @@ TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
 }
 
 TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
-  testing::ScratchDir dir;
+  testing::TempDir dir;
   ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
   std::unique_ptr<storage::TokenStore> tokens =
       *storage::TokenStore::Open(dir.path());
@@ -63,7 +63,7 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 }
 
 TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
-  testing::ScratchDir dir;
+  testing::TempDir dir;
   ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
   std::unique_ptr<storage::TokenStore> tokens =
       *storage::TokenStore::Open(dir.path());

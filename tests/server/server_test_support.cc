@@ -14,20 +14,6 @@
 
 namespace objmem::testing {
 
-TempDir::TempDir() {
-  std::random_device random;
-  path_ = (std::filesystem::temp_directory_path() /
-           ("objmem_test_" + std::to_string(getpid()) + "_" +
-            std::to_string(random())))
-              .string();
-  std::filesystem::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
 PointCloud SampleCloud(const std::string& category, int index) {
   return LoadView(SampleDataDir() + "/" + category + "/" + category + "_" +
                   std::to_string(index) + ".pcd");

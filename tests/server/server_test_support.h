@@ -11,19 +11,9 @@
 #include "client/memory_client.h"
 #include "cloud/point_cloud.h"
 #include "server/objmem_server.h"
+#include "tests/test_data.h"
 
 namespace objmem::testing {
-
-// A fresh temporary directory, removed at destruction.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 // A committed sample view (tests/data/CATEGORY/CATEGORY_I.pcd).
 PointCloud SampleCloud(const std::string& category, int index);

@@ -10,12 +10,12 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem::server {
 namespace {
 
-using testing::ScratchDir;
+using testing::TempDir;
 
 RecognitionOptions Options() {
   RecognitionOptions options;
@@ -36,7 +36,7 @@ PointCloud Cloud() {
 }
 
 struct Fixture {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<storage::MemoryStore> store =
       *storage::MemoryStore::Open(dir.path());
   std::unique_ptr<PerceptualMemory> memory =

@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem::storage {
 namespace {
 
-using testing::ScratchDir;
+using testing::TempDir;
 
 struct Taught {
   Instance instance;
@@ -45,7 +45,7 @@ absl::Status Insert(MemoryStore& store, std::vector<Taught>& taught) {
 }
 
 TEST(MemoryStoreTest, ANewStoreHasNoConfigurationAndStartsAtOne) {
-  ScratchDir dir;
+  TempDir dir;
   absl::StatusOr<std::unique_ptr<MemoryStore>> store =
       MemoryStore::Open(dir.path() + "/data");
   ASSERT_TRUE(store.ok()) << store.status();
@@ -59,7 +59,7 @@ TEST(MemoryStoreTest, ANewStoreHasNoConfigurationAndStartsAtOne) {
 }
 
 TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
-  ScratchDir dir;
+  TempDir dir;
   std::vector<Taught> taught = {MakeInstance(1, "cup", "arm-1", 12),
                                 MakeInstance(2, "plate", "arm-2", 30),
                                 MakeInstance(5, "cup", "arm-2", 0)};
@@ -112,7 +112,7 @@ TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
 }
 
 TEST(MemoryStoreTest, ListFiltersAndPages) {
-  ScratchDir dir;
+  TempDir dir;
   absl::StatusOr<std::unique_ptr<MemoryStore>> store =
       MemoryStore::Open(dir.path());
   ASSERT_TRUE(store.ok());
@@ -138,7 +138,7 @@ TEST(MemoryStoreTest, ListFiltersAndPages) {
 }
 
 TEST(MemoryStoreTest, IdsOfDeletedInstancesAreNotReused) {
-  ScratchDir dir;
+  TempDir dir;
   {
     absl::StatusOr<std::unique_ptr<MemoryStore>> store =
         MemoryStore::Open(dir.path());
@@ -166,7 +166,7 @@ TEST(MemoryStoreTest, IdsOfDeletedInstancesAreNotReused) {
 }
 
 TEST(MemoryStoreTest, ACommitIsAllOrNothing) {
-  ScratchDir dir;
+  TempDir dir;
   absl::StatusOr<std::unique_ptr<MemoryStore>> store =
       MemoryStore::Open(dir.path());
   ASSERT_TRUE(store.ok());
@@ -184,7 +184,7 @@ TEST(MemoryStoreTest, ACommitIsAllOrNothing) {
 }
 
 TEST(MemoryStoreTest, BackupRefusesBadDestinations) {
-  ScratchDir dir;
+  TempDir dir;
   absl::StatusOr<std::unique_ptr<MemoryStore>> store =
       MemoryStore::Open(dir.path());
   ASSERT_TRUE(store.ok());

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/storage/storage_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem::storage {
 namespace {
 
-using testing::ScratchDir;
+using testing::TempDir;
 
 std::unique_ptr<SqliteDatabase> OpenWithTable(const std::string& path) {
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
@@ -29,7 +29,7 @@ int64_t Count(SqliteDatabase& db) {
 }
 
 TEST(SqliteDatabaseTest, MissingFileIsAnErrorUnlessCreated) {
-  ScratchDir dir;
+  TempDir dir;
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> missing =
       SqliteDatabase::Open(dir.path() + "/absent.db", /*create=*/false);
   EXPECT_FALSE(missing.ok());
@@ -38,7 +38,7 @@ TEST(SqliteDatabaseTest, MissingFileIsAnErrorUnlessCreated) {
 }
 
 TEST(SqliteDatabaseTest, BadSqlNamesTheStatement) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
   absl::Status executed = db->Execute("SELEKT 1");
   EXPECT_EQ(executed.code(), absl::StatusCode::kInternal);
@@ -51,7 +51,7 @@ TEST(SqliteDatabaseTest, BadSqlNamesTheStatement) {
 }
 
 TEST(SqliteDatabaseTest, AFailedBindIsReportedByStep) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
   absl::StatusOr<SqliteStatement> insert =
       SqliteStatement::Prepare(*db, "INSERT INTO t(k, v) VALUES(?1, ?2)");
@@ -73,7 +73,7 @@ TEST(SqliteDatabaseTest, AFailedBindIsReportedByStep) {
 }
 
 TEST(SqliteDatabaseTest, ConstraintViolationIsAnError) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
   ASSERT_TRUE(db->Execute("INSERT INTO t VALUES(1, 'a')").ok());
   absl::StatusOr<SqliteStatement> insert =
@@ -85,7 +85,7 @@ TEST(SqliteDatabaseTest, ConstraintViolationIsAnError) {
 }
 
 TEST(SqliteDatabaseTest, TransactionRollsBackUnlessCommitted) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
   {
     absl::StatusOr<SqliteTransaction> transaction =
@@ -105,7 +105,7 @@ TEST(SqliteDatabaseTest, TransactionRollsBackUnlessCommitted) {
 }
 
 TEST(SqliteDatabaseTest, BackupCopiesEveryRow) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
   ASSERT_TRUE(
       db->Execute("INSERT INTO t VALUES(1, 'a'); INSERT INTO t VALUES(2, 'b')")

@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "storage/memory_store.h"
-#include "tests/storage/storage_test_support.h"
+#include "tests/test_data.h"
 
 namespace objmem::storage {
 namespace {
 
-using testing::ScratchDir;
+using testing::TempDir;
 
 std::unique_ptr<TokenStore> OpenTokens(const std::string& dir) {
   // MemoryStore::Open creates and migrates the database.
@@ -22,7 +22,7 @@ std::unique_ptr<TokenStore> OpenTokens(const std::string& dir) {
 }
 
 TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
   absl::StatusOr<std::string> teacher = tokens->Add("arm-1", "teacher");
   absl::StatusOr<std::string> admin = tokens->Add("ops", "admin");
@@ -48,7 +48,7 @@ TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
 }
 
 TEST(TokenStoreTest, ListNeverShowsTheToken) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
   absl::StatusOr<std::string> token = tokens->Add("cam", "reader");
   ASSERT_TRUE(token.ok());
@@ -60,12 +60,13 @@ TEST(TokenStoreTest, ListNeverShowsTheToken) {
   EXPECT_EQ((*records)[0].sha256_prefix.size(), 12u);
   EXPECT_EQ(token->find((*records)[0].sha256_prefix), std::string::npos);
   // The database file holds the hash only.
-  const std::string db = ::objmem::testing::ReadFile(dir.path() + "/objmem.db");
+  const std::string db =
+      ::objmem::testing::ReadTextFile(dir.path() + "/objmem.db");
   EXPECT_EQ(db.find(*token), std::string::npos);
 }
 
 TEST(TokenStoreTest, ABadRobotIdIsRefused) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
   for (const char* robot : {"", "has space", "semi;colon"}) {
     absl::StatusOr<std::string> token = tokens->Add(robot, "reader");
@@ -77,7 +78,7 @@ TEST(TokenStoreTest, ABadRobotIdIsRefused) {
 }
 
 TEST(TokenStoreTest, AnotherConnectionSeesChanges) {
-  ScratchDir dir;
+  TempDir dir;
   std::unique_ptr<TokenStore> server = OpenTokens(dir.path());
   absl::StatusOr<std::unique_ptr<TokenStore>> cli =
       TokenStore::Open(dir.path());
