@@ -101,6 +101,8 @@ absl::Status PerceptualMemory::Insert(Instance instance) {
     return absl::AlreadyExistsError(
         absl::StrCat("instance ", instance.id, " already exists"));
   }
+  // An id chosen elsewhere (storage, the write pipeline): never allocate it.
+  ReserveIdsBelow(instance.id + 1);
   AppendLocked(std::move(instance));
   return absl::OkStatus();
 }
@@ -121,7 +123,6 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   if (l1_index_) l1_index_->Append(instance.view.shape);
   colors_.push_back(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
-  ReserveIdsBelow(instance.id + 1);
 }
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
