@@ -17,8 +17,7 @@
 #include "objmem/loopback_address.h"
 #include "server/auth.h"
 #include "server/objmem_server.h"
-#include "storage/memory_store.h"
-#include "storage/token_store.h"
+#include "storage/storage.h"
 
 namespace {
 
@@ -26,6 +25,8 @@ using objmem::RecognitionOptions;
 
 struct Flags {
   objmem::server::ServerOptions server;
+  int connect_timeout_seconds = 10;
+  int max_catch_up_ms = 1000;
   int cache_ttl_seconds = 300;
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
@@ -37,7 +38,7 @@ struct Flags {
 // objmem-server token add|revoke|list: the memory's bearer tokens, edited in
 // its database (a running server sees the change at its next call).
 struct TokenCommand {
-  std::string data_dir = "./data";
+  objmem::storage::StorageLocation storage;
   std::string robot;
   std::string role = "teacher";
 };
@@ -50,29 +51,26 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
               << status.message() << "\n";
     return 1;
   };
-  // Opening the memory's store creates and migrates the database.
-  absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
-      storage::MemoryStore::Open(command.data_dir);
-  if (!store.ok()) return fail(store.status());
-  absl::StatusOr<std::unique_ptr<storage::TokenStore>> tokens =
-      storage::TokenStore::Open(command.data_dir);
-  if (!tokens.ok()) return fail(tokens.status());
+  // Opening the memory's storage creates and migrates the database.
+  absl::StatusOr<storage::Storage> opened =
+      storage::OpenStorage(command.storage);
+  if (!opened.ok()) return fail(opened.status());
+  storage::TokenStore* tokens = opened->tokens.get();
   if (verb == "add") {
     absl::StatusOr<objmem::server::Role> role =
         objmem::server::ParseRole(command.role);
     if (!role.ok()) return fail(role.status());
     absl::StatusOr<std::string> token =
-        (*tokens)->Add(command.robot, objmem::server::RoleName(*role));
+        tokens->Add(command.robot, objmem::server::RoleName(*role));
     if (!token.ok()) return fail(token.status());
     std::cout << *token << "\n";
   } else if (verb == "revoke") {
-    absl::StatusOr<int64_t> revoked = (*tokens)->Revoke(command.robot);
+    absl::StatusOr<int64_t> revoked = tokens->Revoke(command.robot);
     if (!revoked.ok()) return fail(revoked.status());
     std::cout << "revoked " << *revoked << " token(s) of " << command.robot
               << "\n";
   } else {
-    absl::StatusOr<std::vector<storage::TokenRecord>> records =
-        (*tokens)->List();
+    absl::StatusOr<std::vector<storage::TokenRecord>> records = tokens->List();
     if (!records.ok()) return fail(records.status());
     for (const storage::TokenRecord& record : *records) {
       std::cout << record.robot_id << "\t" << record.role << "\t"
@@ -92,8 +90,24 @@ int main(int argc, char** argv) {
   app.set_config("--config", "", "TOML or INI file with any of these flags");
   app.add_option("--listen", server.listen, "host:port to listen on")
       ->capture_default_str();
-  app.add_option("--data-dir", server.data_dir, "folder holding objmem.db")
-      ->capture_default_str();
+  CLI::Option* data_dir =
+      app.add_option("--data-dir", server.storage.data_dir,
+                     "folder holding objmem.db (SQLite, the default)")
+          ->capture_default_str();
+  app.add_option("--database", server.storage.database,
+                 "PostgreSQL URI postgresql://USER@HOST:PORT/DBNAME that "
+                 "replicas share (password from the URI, PGPASSWORD or "
+                 "~/.pgpass)")
+      ->excludes(data_dir);
+  app.add_option("--connect-timeout", flags.connect_timeout_seconds,
+                 "seconds to wait for PostgreSQL to answer")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 600));
+  app.add_option("--max-catch-up-ms", flags.max_catch_up_ms,
+                 "how long a read naming a newer min_memory_version waits "
+                 "for this replica to apply it")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 60'000));
   // The memory's configuration; without any of these flags, the stored one
   // (or, for a new memory, these defaults).
   objmem::cli::RecognitionFlags memory_flags(
@@ -157,8 +171,13 @@ int main(int argc, char** argv) {
               : std::string(verb) == "revoke"
                   ? "revoke every token of a robot"
                   : "list tokens (never the secret)");
-    sub->add_option("--data-dir", command->data_dir, "folder holding objmem.db")
-        ->capture_default_str();
+    CLI::Option* sub_data_dir =
+        sub->add_option("--data-dir", command->storage.data_dir,
+                        "folder holding objmem.db")
+            ->capture_default_str();
+    sub->add_option("--database", command->storage.database,
+                    "PostgreSQL URI of a shared memory")
+        ->excludes(sub_data_dir);
     if (std::string(verb) != "list") {
       sub->add_option("--robot", command->robot, "the robot's id")->required();
     }
@@ -181,7 +200,10 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
   server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
-  server.max_database_bytes = flags.max_database_mb << 20;
+  server.storage.max_bytes = flags.max_database_mb << 20;
+  server.storage.connect_timeout =
+      std::chrono::seconds(flags.connect_timeout_seconds);
+  server.limits.max_catch_up = std::chrono::milliseconds(flags.max_catch_up_ms);
   server.auth =
       flags.auth == "on" ||
       (flags.auth == "auto" && !objmem::IsLoopbackAddress(server.listen));

@@ -9,6 +9,7 @@ packages=(
   libpcl-dev libeigen3-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libsqlite3-dev sqlite3 libssl-dev openssl
+  postgresql-15 libpq-dev
   libabsl-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
   python3 python3-grpcio python3-protobuf python3-matplotlib

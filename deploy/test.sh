@@ -3,7 +3,8 @@
 # suite; then the suite again under AddressSanitizer + UndefinedBehavior-
 # Sanitizer, and a short pass of each libFuzzer target.
 # Tests that need the full dataset (../shared/datasets/restaurant, or
-# $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1.
+# $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
+# tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh

@@ -2,6 +2,7 @@
 # conversions, status mapping) plus the machinery of a server (write
 # pipeline, recognition batcher and cache, metrics).
 add_library(objmem_server
+  applied_version.cc
   auth.cc
   blocking_executor.cc
   metrics_http_server.cc

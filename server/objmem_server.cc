@@ -6,6 +6,7 @@
 #include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
+#include <openssl/rand.h>
 #include <spdlog/spdlog.h>
 
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
@@ -51,7 +53,7 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
   if (*stored && **stored != requested) {
     if (!options.redescribe) {
       return absl::FailedPreconditionError(absl::StrCat(
-          store.path(), " was built with '", **stored,
+          store.location(), " was built with '", **stored,
           "' but the server is configured with '", requested,
           "'; start with the stored configuration, or pass --redescribe to "
           "re-describe every stored instance under the new one"));
@@ -111,6 +113,15 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
   return grpc::SslServerCredentials(ssl);
 }
 
+// A replica's id: fresh at every start, so a restarted replica is a new
+// one (its recognition cache is gone too).
+std::string NewReplicaId() {
+  unsigned char bytes[6];
+  RAND_bytes(bytes, sizeof(bytes));
+  return absl::BytesToHexString(
+      std::string(reinterpret_cast<const char*>(bytes), sizeof(bytes)));
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
@@ -119,16 +130,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       TransportCredentials(options);
   if (!credentials.ok()) return credentials.status();
   std::unique_ptr<ObjmemServer> server(new ObjmemServer());
-  absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
-      storage::MemoryStore::Open(options.data_dir, options.max_database_bytes);
-  if (!store.ok()) return store.status();
-  server->store_ = *std::move(store);
-  if (options.auth) {
-    absl::StatusOr<std::unique_ptr<storage::TokenStore>> tokens =
-        storage::TokenStore::Open(options.data_dir);
-    if (!tokens.ok()) return tokens.status();
-    server->tokens_ = *std::move(tokens);
-  }
+  absl::StatusOr<storage::Storage> storage =
+      storage::OpenStorage(options.storage);
+  if (!storage.ok()) return storage.status();
+  server->store_ = std::move(storage->memory);
+  if (options.auth) server->tokens_ = std::move(storage->tokens);
+  server->replica_id_ = NewReplicaId();
 
   bool redescribe = false;
   absl::StatusOr<RecognitionOptions> recognition =
@@ -148,10 +155,6 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       return saved;
     }
   }
-  absl::StatusOr<InstanceId> next_id = server->store_->NextInstanceId();
-  if (!next_id.ok()) return next_id.status();
-  server->memory_->ReserveIdsBelow(*next_id);
-
   server->cache_ = std::make_unique<RecognitionCache>(
       options.recognition_cache_size, options.recognition_cache_ttl);
   PerceptualMemory* memory_view = server->memory_.get();
@@ -174,7 +177,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->store_, *server->memory_, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
-      *server->metrics_, server->tokens_.get(), options.limits);
+      *server->metrics_, server->tokens_.get(), options.limits,
+      server->replica_id_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -200,11 +204,11 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
   health->SetServingStatus(kServiceName, false);
-  spdlog::info("listening on {} (port {}, {}, {}); loading {}", options.listen,
-               server->port_,
+  spdlog::info("replica {} listening on {} (port {}, {}, {}); loading {}",
+               server->replica_id_, options.listen, server->port_,
                options.tls_cert.empty() ? "plaintext: loopback only" : "TLS",
                options.auth ? "tokens required" : "no tokens",
-               server->store_->path());
+               server->store_->location());
   server->loader_ =
       std::thread([s = server.get(), redescribe] { s->Load(redescribe); });
   return server;
@@ -233,26 +237,38 @@ void ObjmemServer::Load(bool redescribe) {
     if (status.ok()) spdlog::info("re-described {} instances", views.size());
   }
   if (status.ok()) {
-    status = store_->LoadInstances([&](Instance instance) {
-      const InstanceId id = instance.id;
-      absl::Status inserted = memory_->Insert(std::move(instance));
-      if (inserted.ok()) return inserted;
-      // The memory accepted this instance once: the file changed under it.
-      return absl::FailedPreconditionError(absl::StrCat(
-          "stored instance ", id,
-          " is damaged (corrupt database?): ", inserted.message()));
-    });
+    absl::StatusOr<storage::MemoryVersion> loaded =
+        store_->LoadInstances([&](Instance instance) {
+          const InstanceId id = instance.id;
+          absl::Status inserted = memory_->Insert(std::move(instance));
+          if (inserted.ok()) return inserted;
+          // The memory accepted this instance once: the file changed under it.
+          return absl::FailedPreconditionError(absl::StrCat(
+              "stored instance ", id,
+              " is damaged (corrupt database?): ", inserted.message()));
+        });
+    status = loaded.status();
+    if (status.ok()) {
+      // Serve only once caught up with what the log holds now.
+      pipeline_->version().Advance(*loaded);
+      status = pipeline_->CatchUpAndWait();
+    }
   }
   const auto millis = std::chrono::duration_cast<std::chrono::milliseconds>(
                           std::chrono::steady_clock::now() - start)
                           .count();
   if (status.ok()) {
+    following_ = true;
+    follower_ = std::thread([this] { Follow(); });
     service_->MarkReady();
     server_->GetHealthCheckService()->SetServingStatus(true);
     server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
-    spdlog::info("serving: {} instances in {} categories loaded in {} ms ({})",
-                 memory_->size(), memory_->Categories().size(), millis,
-                 DescribeRecognitionOptions(memory_->options()));
+    spdlog::info(
+        "serving: {} instances in {} categories at memory version {}, loaded "
+        "in {} ms ({})",
+        memory_->size(), memory_->Categories().size(),
+        pipeline_->version().applied(), millis,
+        DescribeRecognitionOptions(memory_->options()));
   } else {
     spdlog::error("loading failed: {}", std::string(status.message()));
   }
@@ -276,13 +292,43 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
     server_->Shutdown(std::chrono::system_clock::now() + grace);
     server_->Wait();
   }
+  following_ = false;
+  if (follower_.joinable()) follower_.join();
   if (pipeline_ == nullptr) return;
   pipeline_->Stop();
-  if (absl::Status checkpoint = store_->Checkpoint(); !checkpoint.ok()) {
-    spdlog::warn("checkpoint at shutdown failed: {}",
-                 std::string(checkpoint.message()));
+  if (absl::Status closed = store_->Close(); !closed.ok()) {
+    spdlog::warn("closing the store at shutdown failed: {}",
+                 std::string(closed.message()));
   }
   spdlog::info("shut down: {} instances stored", memory_->size());
+}
+
+void ObjmemServer::Follow() {
+  using std::chrono::milliseconds;
+  using std::chrono::steady_clock;
+  // Short waits, so Shutdown need not wait long for this thread.
+  constexpr milliseconds kWait(100);
+  constexpr milliseconds kPoll(1000);
+  auto last_catch_up = steady_clock::now();
+  bool reported = false;
+  while (following_) {
+    absl::StatusOr<bool> woken = store_->WaitForChange(kWait);
+    if (!woken.ok()) {
+      if (!reported) {
+        spdlog::warn("lost touch with the store's change log (retrying): {}",
+                     std::string(woken.status().message()));
+        reported = true;
+      }
+      std::this_thread::sleep_for(kWait);
+      continue;
+    }
+    if (reported) spdlog::info("back in touch with the store's change log");
+    reported = false;
+    if (*woken || steady_clock::now() - last_catch_up >= kPoll) {
+      pipeline_->CatchUp();
+      last_catch_up = steady_clock::now();
+    }
+  }
 }
 
 ObjmemServer::~ObjmemServer() { Shutdown(std::chrono::milliseconds(0)); }

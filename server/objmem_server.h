@@ -24,6 +24,7 @@
 #include "server/recognition_cache.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
+#include "storage/storage.h"
 #include "storage/token_store.h"
 
 namespace objmem::server {
@@ -31,11 +32,10 @@ namespace objmem::server {
 struct ServerOptions {
   // host:port; port 0 lets the OS choose (see ObjmemServer::port()).
   std::string listen = "127.0.0.1:50051";
-  // Holds objmem.db.
-  std::string data_dir = "./data";
-  // Most bytes objmem.db may hold (0: as many as the disk has); beyond it
-  // writes fail with RESOURCE_EXHAUSTED while recognition goes on.
-  int64_t max_database_bytes = 0;
+  // SQLite's folder (the default) or a PostgreSQL URI that replicas share.
+  // With SQLite's max_bytes, writes beyond it fail with RESOURCE_EXHAUSTED
+  // while recognition goes on.
+  storage::StorageLocation storage;
   // The memory's configuration. nullopt: the one stored in the database, or
   // ServiceDefaultRecognitionOptions() for a new database.
   std::optional<RecognitionOptions> recognition;
@@ -63,10 +63,13 @@ struct ServerOptions {
   std::string tls_client_ca;
 };
 
-// One objmem-server: the SQLite store, the in-RAM memory, the write
-// pipeline and the gRPC server with health checking and reflection.
-// Start() returns once the port listens; the memory then loads in the
-// background, with health NOT_SERVING until it is ready.
+// One objmem-server replica: the store, the in-RAM memory, the write
+// pipeline, the log follower and the gRPC server with health checking and
+// reflection. Start() returns once the port listens; the memory then loads
+// in the background and catches up with the store's change log, with health
+// NOT_SERVING until both are done. The follower then keeps applying what
+// other replicas commit: woken by the store (LISTEN/NOTIFY), and polling
+// every second in case a wake-up was lost.
 class ObjmemServer {
  public:
   // FailedPrecondition when the database's configuration differs from
@@ -96,6 +99,7 @@ class ObjmemServer {
  private:
   ObjmemServer() = default;
   void Load(bool redescribe);
+  void Follow();
 
   std::unique_ptr<storage::MemoryStore> store_;
   std::unique_ptr<storage::TokenStore> tokens_;  // with auth only
@@ -108,7 +112,10 @@ class ObjmemServer {
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
 
+  std::string replica_id_;
   std::thread loader_;
+  std::atomic<bool> following_{false};
+  std::thread follower_;
   std::mutex load_mutex_;
   std::condition_variable loaded_;
   std::optional<absl::Status> load_status_;

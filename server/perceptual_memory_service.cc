@@ -100,6 +100,7 @@ class RecognizeStreamReactor final
     // stays alive meanwhile.
     service_.RecognizeAsync(
         request_, *response_.mutable_result(),
+        std::chrono::system_clock::time_point::max(),
         [this, start](const absl::Status& status) {
           service_.metrics().RecordCall(
               ServerMetrics::kRecognizeStream, status.code(),
@@ -138,14 +139,34 @@ class RecognizeStreamReactor final
 PerceptualMemoryService::PerceptualMemoryService(
     PerceptualMemory& memory, WritePipeline& pipeline,
     storage::MemoryStore& store, RecognitionCache& cache,
-    ServerMetrics& metrics, storage::TokenStore* tokens, ServiceLimits limits)
+    ServerMetrics& metrics, storage::TokenStore* tokens, ServiceLimits limits,
+    std::string replica_id)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
       metrics_(metrics),
       authenticator_(tokens),
-      limits_(limits) {}
+      limits_(limits),
+      replica_id_(std::move(replica_id)) {}
+
+void PerceptualMemoryService::AfterVersion(
+    std::chrono::system_clock::time_point deadline,
+    std::optional<int64_t> min_version,
+    std::function<void(absl::Status)> then) {
+  if (!min_version || *min_version <= pipeline_.version().applied()) {
+    then(absl::OkStatus());
+    return;
+  }
+  // The write came through another replica: look at the log now rather than
+  // at its notification.
+  pipeline_.CatchUp();
+  const auto call_left = std::chrono::duration_cast<std::chrono::milliseconds>(
+      deadline - std::chrono::system_clock::now());
+  const auto wait = std::min(limits_.max_catch_up, call_left);
+  pipeline_.version().WhenApplied(
+      *min_version, std::chrono::steady_clock::now() + wait, std::move(then));
+}
 
 absl::StatusOr<std::string> PerceptualMemoryService::Admit(
     const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const {
@@ -182,16 +203,33 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   pipeline_.Insert(request->label(), std::move(described->view),
                    std::move(described->cloud),
                    Provenance{log->robot(), NowMicros(), LearningEvent::kTeach},
-                   [log, response](absl::StatusOr<InstanceId> id) {
-                     if (id.ok()) response->set_instance_id(*id);
-                     log->Finish(id.status());
+                   [log, response](absl::StatusOr<WritePipeline::Written> w) {
+                     if (w.ok()) {
+                       response->set_instance_id(w->id);
+                       response->set_memory_version(w->version);
+                     }
+                     log->Finish(w.status());
                    });
   return log->reactor();
 }
 
 void PerceptualMemoryService::RecognizeAsync(
     const v1::RecognizeRequest& request, v1::RecognizeResponse& response,
+    std::chrono::system_clock::time_point deadline,
     std::function<void(const absl::Status&)> done) {
+  if (request.has_min_memory_version() &&
+      request.min_memory_version() > pipeline_.version().applied()) {
+    AfterVersion(deadline, request.min_memory_version(),
+                 [this, &request, &response, deadline,
+                  done = std::move(done)](absl::Status caught_up) {
+                   if (!caught_up.ok()) {
+                     done(caught_up);
+                     return;
+                   }
+                   RecognizeAsync(request, response, deadline, done);
+                 });
+    return;
+  }
   const int top_k = request.has_top_k() ? request.top_k() : 1;
   if (top_k < 1 || top_k > kMaxNeighbours) {
     done(absl::InvalidArgumentError(absl::StrCat(
@@ -238,7 +276,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     v1::RecognizeResponse* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kRecognize);
   if (!log->admitted()) return log->reactor();
-  RecognizeAsync(*request, *response,
+  RecognizeAsync(*request, *response, context->deadline(),
                  [log](const absl::Status& status) { log->Finish(status); });
   return log->reactor();
 }
@@ -282,9 +320,12 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
   pipeline_.Insert(
       request->label(), std::move(view), std::move(cloud),
       Provenance{log->robot(), NowMicros(), LearningEvent::kCorrect},
-      [log, response](absl::StatusOr<InstanceId> id) {
-        if (id.ok()) response->set_instance_id(*id);
-        log->Finish(id.status());
+      [log, response](absl::StatusOr<WritePipeline::Written> written) {
+        if (written.ok()) {
+          response->set_instance_id(written->id);
+          response->set_memory_version(written->version);
+        }
+        log->Finish(written.status());
       });
   return log->reactor();
 }
@@ -313,13 +354,23 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
-    grpc::CallbackServerContext* context, const v1::ListCategoriesRequest*,
+    grpc::CallbackServerContext* context,
+    const v1::ListCategoriesRequest* request,
     v1::ListCategoriesResponse* response) {
   std::shared_ptr<CallLog> log =
       Begin(*context, ServerMetrics::kListCategories);
   if (!log->admitted()) return log->reactor();
-  CategoriesToProto(memory_.Categories(), *response);
-  return log->Finish(absl::OkStatus());
+  std::optional<int64_t> min_version;
+  if (request->has_min_memory_version()) {
+    min_version = request->min_memory_version();
+  }
+  AfterVersion(context->deadline(), min_version,
+               [this, log, response](absl::Status ok) {
+                 if (ok.ok())
+                   CategoriesToProto(memory_.Categories(), *response);
+                 log->Finish(ok);
+               });
+  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
@@ -341,10 +392,28 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     return log->Finish(absl::InvalidArgumentError(
         "page_token is malformed; pass next_page_token unchanged"));
   }
-  // SQLite reads wait on the disk: off gRPC's callback thread.
-  blocking_.Post([this, log, request, response, page_size, after] {
+  std::optional<int64_t> min_version;
+  if (request->has_min_memory_version()) {
+    min_version = request->min_memory_version();
+  }
+  AfterVersion(
+      context->deadline(), min_version, [=, this](absl::Status caught_up) {
+        if (!caught_up.ok()) {
+          log->Finish(caught_up);
+          return;
+        }
+        ListInstancesFromStore(log, *request, *response, page_size, after);
+      });
+  return log->reactor();
+}
+
+void PerceptualMemoryService::ListInstancesFromStore(
+    std::shared_ptr<CallLog> log, const v1::ListInstancesRequest& request,
+    v1::ListInstancesResponse& response, int page_size, InstanceId after) {
+  // Database reads wait on the disk or network: off gRPC's callback thread.
+  blocking_.Post([this, log, &request, &response, page_size, after] {
     absl::StatusOr<std::vector<storage::InstanceRecord>> records = store_.List(
-        {request->category(), request->robot_id()}, after, page_size + 1);
+        {request.category(), request.robot_id()}, after, page_size + 1);
     if (!records.ok()) {
       log->Finish(records.status());
       return;
@@ -352,12 +421,11 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     const bool more = records->size() > static_cast<size_t>(page_size);
     if (more) records->pop_back();
     for (const storage::InstanceRecord& record : *records) {
-      InstanceRecordToProto(record, *response->add_instances());
+      InstanceRecordToProto(record, *response.add_instances());
     }
-    if (more) response->set_next_page_token(absl::StrCat(records->back().id));
+    if (more) response.set_next_page_token(absl::StrCat(records->back().id));
     log->Finish(absl::OkStatus());
   });
-  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
@@ -365,28 +433,49 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     v1::Instance* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetInstance);
   if (!log->admitted()) return log->reactor();
-  absl::StatusOr<Instance> instance =
-      memory_.GetInstance(request->instance_id());
-  if (!instance.ok()) return log->Finish(instance.status());
-  InstanceToProto(*instance, memory_.options().color_space != ColorSpace::kNone,
-                  *response);
-  // The point count is read from SQLite: off gRPC's callback thread.
-  blocking_.Post([this, log, id = instance->id, response] {
-    absl::StatusOr<int64_t> points = store_.PointCount(id);
-    if (points.ok()) response->set_point_count(*points);
-    log->Finish(points.status());
-  });
+  std::optional<int64_t> min_version;
+  if (request->has_min_memory_version()) {
+    min_version = request->min_memory_version();
+  }
+  AfterVersion(context->deadline(), min_version,
+               [this, log, request, response](absl::Status caught_up) {
+                 if (!caught_up.ok()) {
+                   log->Finish(caught_up);
+                   return;
+                 }
+                 absl::StatusOr<Instance> instance =
+                     memory_.GetInstance(request->instance_id());
+                 if (!instance.ok()) {
+                   log->Finish(instance.status());
+                   return;
+                 }
+                 InstanceToProto(
+                     *instance,
+                     memory_.options().color_space != ColorSpace::kNone,
+                     *response);
+                 // The point count is read from the database: off gRPC's
+                 // callback thread.
+                 blocking_.Post([this, log, id = instance->id, response] {
+                   absl::StatusOr<int64_t> points = store_.PointCount(id);
+                   if (points.ok()) response->set_point_count(*points);
+                   log->Finish(points.status());
+                 });
+               });
   return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
     grpc::CallbackServerContext* context,
-    const v1::DeleteInstanceRequest* request, v1::DeleteInstanceResponse*) {
+    const v1::DeleteInstanceRequest* request,
+    v1::DeleteInstanceResponse* response) {
   std::shared_ptr<CallLog> log =
       Begin(*context, ServerMetrics::kDeleteInstance);
   if (!log->admitted()) return log->reactor();
   pipeline_.Delete(request->instance_id(),
-                   [log](absl::Status status) { log->Finish(status); });
+                   [log, response](absl::StatusOr<WritePipeline::Removed> r) {
+                     if (r.ok()) response->set_memory_version(r->version);
+                     log->Finish(r.status());
+                   });
   return log->reactor();
 }
 
@@ -401,10 +490,13 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     return log->Finish(label);
   }
   pipeline_.Forget(
-      request->name(), [log, response](absl::StatusOr<size_t> count) {
-        if (count.ok())
-          response->set_deleted_count(static_cast<int64_t>(*count));
-        log->Finish(count.status());
+      request->name(),
+      [log, response](absl::StatusOr<WritePipeline::Removed> removed) {
+        if (removed.ok()) {
+          response->set_deleted_count(static_cast<int64_t>(removed->count));
+          response->set_memory_version(removed->version);
+        }
+        log->Finish(removed.status());
       });
   return log->reactor();
 }
@@ -426,6 +518,10 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_recognition_cache_ttl_seconds(
       static_cast<int32_t>(cache_.time_to_live().count()));
   response->set_descriptor_size(ShapeDescriptorSize(options.shape));
+  response->set_memory_version(pipeline_.version().applied());
+  response->set_log_head(pipeline_.version().known_head());
+  response->set_replica_id(replica_id_);
+  response->set_storage(store_.location());
   return log->Finish(absl::OkStatus());
 }
 

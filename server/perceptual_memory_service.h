@@ -2,8 +2,10 @@
 #define OBJMEM_SERVER_PERCEPTUAL_MEMORY_SERVICE_H_
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "memory/perceptual_memory.h"
@@ -24,6 +26,9 @@ class CallLog;
 struct ServiceLimits {
   int max_points = 100'000;
   int max_message_bytes = 8 << 20;
+  // How long a read naming a min_memory_version this replica has not
+  // applied yet may wait for it (within the call's deadline).
+  std::chrono::milliseconds max_catch_up{1000};
 };
 
 // The gRPC face of one perceptual memory. A thin adapter: every call is
@@ -40,7 +45,7 @@ class PerceptualMemoryService final
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
-                          ServiceLimits limits);
+                          ServiceLimits limits, std::string replica_id);
 
   void MarkReady() { ready_ = true; }
 
@@ -82,12 +87,14 @@ class PerceptualMemoryService final
                                    const v1::BackupRequest* request,
                                    v1::BackupResponse* response) override;
 
-  // One recognition: describe (on this thread), search (on the batcher's),
-  // cache; then `done` with the status, on either thread. `request` and
-  // `response` must stay valid until then. Shared by Recognize and
-  // RecognizeStream.
+  // One recognition: wait for its min_memory_version, describe (on this
+  // thread), search (on the batcher's), cache; then `done` with the status, on
+  // either thread. `request` and `response` must stay valid until then. Shared
+  // by Recognize and RecognizeStream. A request's min_memory_version is awaited
+  // until `deadline` at most.
   void RecognizeAsync(const v1::RecognizeRequest& request,
                       v1::RecognizeResponse& response,
+                      std::chrono::system_clock::time_point deadline,
                       std::function<void(const absl::Status&)> done);
 
   ServerMetrics& metrics() { return metrics_; }
@@ -108,6 +115,17 @@ class PerceptualMemoryService final
   // finished (log->admitted() is false).
   std::shared_ptr<CallLog> Begin(grpc::CallbackServerContext& context,
                                  ServerMetrics::Rpc rpc);
+  // ListInstances once admitted and caught up.
+  void ListInstancesFromStore(std::shared_ptr<CallLog> log,
+                              const v1::ListInstancesRequest& request,
+                              v1::ListInstancesResponse& response,
+                              int page_size, InstanceId after);
+  // Runs `then` once this replica has applied `min_version` (at once when
+  // unset), or with Unavailable "replica behind" when it cannot within
+  // limits_.max_catch_up and the call's deadline.
+  void AfterVersion(std::chrono::system_clock::time_point deadline,
+                    std::optional<int64_t> min_version,
+                    std::function<void(absl::Status)> then);
 
   PerceptualMemory& memory_;
   // Concurrent recognitions of a large memory share one scan.
@@ -118,6 +136,7 @@ class PerceptualMemoryService final
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
   const ServiceLimits limits_;
+  const std::string replica_id_;
   std::atomic<bool> ready_{false};
   // Listings, point counts and backups, which read the disk. Declared last:
   // destroyed first, after the gRPC server has finished every call.

@@ -1,6 +1,9 @@
 #include "server/write_pipeline.h"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
+#include <future>
 
 #include "absl/strings/str_cat.h"
 
@@ -9,6 +12,8 @@ namespace {
 
 // The most inserts one transaction carries; bounds the latency of the first.
 constexpr size_t kMaxGroup = 512;
+// Changes read from the log per query while catching up.
+constexpr int kLogPage = 1000;
 
 template <class... Ts>
 struct Overloaded : Ts... {
@@ -40,12 +45,26 @@ void WritePipeline::Insert(std::string label, ObjectView view, PointCloud cloud,
   Enqueue(InsertOp{std::move(instance), std::move(cloud), std::move(done)});
 }
 
-void WritePipeline::Delete(InstanceId id, DeleteDone done) {
+void WritePipeline::Delete(InstanceId id, RemoveDone done) {
   Enqueue(DeleteOp{id, std::move(done)});
 }
 
-void WritePipeline::Forget(std::string label, ForgetDone done) {
+void WritePipeline::Forget(std::string label, RemoveDone done) {
   Enqueue(ForgetOp{std::move(label), std::move(done)});
+}
+
+void WritePipeline::CatchUp() {
+  std::lock_guard lock(mutex_);
+  if (stopping_ || catch_up_queued_) return;
+  catch_up_queued_ = true;
+  queue_.push_back(CatchUpOp{});
+  wake_.notify_one();
+}
+
+absl::Status WritePipeline::CatchUpAndWait() {
+  std::promise<absl::Status> caught_up;
+  Enqueue(CatchUpOp{[&](absl::Status status) { caught_up.set_value(status); }});
+  return caught_up.get_future().get();
 }
 
 void WritePipeline::Enqueue(Op op) {
@@ -61,7 +80,10 @@ void WritePipeline::Enqueue(Op op) {
       absl::UnavailableError("the server is shutting down; retry elsewhere");
   std::visit(Overloaded{[&](InsertOp& o) { o.done(stopped); },
                         [&](DeleteOp& o) { o.done(stopped); },
-                        [&](ForgetOp& o) { o.done(stopped); }},
+                        [&](ForgetOp& o) { o.done(stopped); },
+                        [&](CatchUpOp& o) {
+                          if (o.done) o.done(stopped);
+                        }},
              op);
 }
 
@@ -74,6 +96,16 @@ void WritePipeline::Stop() {
   if (writer_.joinable()) writer_.join();
 }
 
+template <typename F>
+auto WritePipeline::Timed(F commit) {
+  const auto start = std::chrono::steady_clock::now();
+  auto committed = commit();
+  metrics_.RecordCommit(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count());
+  return committed;
+}
+
 void WritePipeline::Run() {
   while (true) {
     std::deque<Op> batch;
@@ -82,6 +114,7 @@ void WritePipeline::Run() {
       wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping and drained
       batch.swap(queue_);
+      catch_up_queued_ = false;
     }
     // Consecutive inserts share one transaction; a delete or forget depends
     // on what is stored, so the inserts before it are committed first.
@@ -93,81 +126,123 @@ void WritePipeline::Run() {
         continue;
       }
       CommitInserts(inserts);
-      if (auto* remove = std::get_if<DeleteOp>(&op)) ApplyDelete(*remove);
-      if (auto* forget = std::get_if<ForgetOp>(&op)) ApplyForget(*forget);
+      if (auto* remove = std::get_if<DeleteOp>(&op)) {
+        CommitRemoval(Timed([&] { return store_.CommitDelete(remove->id); }),
+                      remove->done);
+      }
+      if (auto* forget = std::get_if<ForgetOp>(&op)) {
+        CommitRemoval(Timed([&] { return store_.CommitForget(forget->label); }),
+                      forget->done);
+      }
+      if (auto* catch_up = std::get_if<CatchUpOp>(&op)) {
+        absl::Status applied = ApplyLog();
+        if (!applied.ok()) {
+          spdlog::warn("catching up with the log failed (will retry): {}",
+                       std::string(applied.message()));
+        }
+        if (catch_up->done) catch_up->done(applied);
+      }
     }
     CommitInserts(inserts);
   }
 }
 
-absl::Status WritePipeline::Commit(
-    std::span<const storage::MemoryChange> changes) {
-  const auto start = std::chrono::steady_clock::now();
-  absl::Status committed = store_.Commit(changes);
-  metrics_.RecordCommit(
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-          .count());
-  return committed;
-}
-
 void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   if (inserts.empty()) return;
-  std::vector<storage::MemoryChange> changes;
-  changes.reserve(inserts.size());
+  std::vector<storage::Insertion> insertions;
+  insertions.reserve(inserts.size());
   for (InsertOp& op : inserts) {
-    op.instance.id = memory_.AllocateId();
-    storage::MemoryChange change;
-    change.kind = storage::MemoryChange::Kind::kInsert;
-    change.instance = &op.instance;
-    change.cloud = &op.cloud;
-    changes.push_back(change);
+    insertions.push_back({&op.instance, &op.cloud});
   }
-  const absl::Status committed = Commit(changes);
-  for (InsertOp& op : inserts) {
-    if (!committed.ok()) {
-      op.done(committed);
-      continue;
+  const absl::StatusOr<storage::MemoryVersion> last =
+      Timed([&] { return store_.CommitInserts(insertions); });
+  if (!last.ok()) {
+    for (InsertOp& op : inserts) op.done(last.status());
+    inserts.clear();
+    return;
+  }
+  const storage::MemoryVersion first =
+      *last - static_cast<storage::MemoryVersion>(inserts.size()) + 1;
+  absl::Status applied;
+  std::vector<Written> written;
+  for (size_t i = 0; i < inserts.size(); ++i) {
+    written.push_back({inserts[i].instance.id,
+                       first + static_cast<storage::MemoryVersion>(i)});
+  }
+  if (version_.applied() == first - 1) {
+    // Nothing of another replica's came between: apply ours directly.
+    for (InsertOp& op : inserts) {
+      // Validated before queueing and ids are fresh: this cannot fail.
+      if (absl::Status inserted = memory_.Insert(std::move(op.instance));
+          !inserted.ok()) {
+        applied = inserted;
+      }
     }
-    const InstanceId id = op.instance.id;
-    // Validated before queueing and ids are fresh: this cannot fail.
-    absl::Status inserted = memory_.Insert(std::move(op.instance));
-    op.done(inserted.ok() ? absl::StatusOr<InstanceId>(id) : inserted);
+    version_.Advance(*last);
+  } else {
+    applied = ApplyLog();
+  }
+  for (size_t i = 0; i < inserts.size(); ++i) {
+    // Durable even when applying failed; the next catch-up applies it.
+    if (applied.ok() || version_.applied() >= written[i].version) {
+      inserts[i].done(written[i]);
+    } else {
+      inserts[i].done(applied);
+    }
   }
   inserts.clear();
 }
 
-void WritePipeline::ApplyDelete(DeleteOp& op) {
-  if (!memory_.GetInstance(op.id).ok()) {
-    op.done(absl::NotFoundError(
-        absl::StrCat("instance ", op.id, " does not exist")));
+void WritePipeline::CommitRemoval(absl::StatusOr<storage::Removal> removal,
+                                  const RemoveDone& done) {
+  if (!removal.ok()) {
+    done(removal.status());
     return;
   }
-  storage::MemoryChange change;
-  change.kind = storage::MemoryChange::Kind::kDelete;
-  change.id = op.id;
-  const absl::Status committed = Commit({&change, 1});
-  op.done(committed.ok() ? memory_.DeleteInstance(op.id) : committed);
+  absl::Status applied;
+  if (version_.applied() == removal->version - 1) {
+    RemoveFromMemory(removal->removed);
+    version_.Advance(removal->version);
+  } else {
+    applied = ApplyLog();
+  }
+  if (!applied.ok() && version_.applied() < removal->version) {
+    done(applied);
+    return;
+  }
+  done(Removed{removal->removed.size(), removal->version});
 }
 
-void WritePipeline::ApplyForget(ForgetOp& op) {
-  bool known = false;
-  for (const CategorySummary& category : memory_.Categories()) {
-    known = known || category.name == op.label;
+absl::Status WritePipeline::ApplyLog() {
+  while (true) {
+    absl::StatusOr<std::vector<storage::LoggedChange>> changes =
+        store_.ReadLog(version_.applied(), kLogPage);
+    if (!changes.ok()) return changes.status();
+    if (changes->empty()) return absl::OkStatus();
+    for (const storage::LoggedChange& change : *changes) Apply(change);
+    version_.Advance(changes->back().version);
   }
-  if (!known) {
-    op.done(absl::NotFoundError(
-        absl::StrCat("category '", op.label, "' has no instance")));
+}
+
+void WritePipeline::Apply(const storage::LoggedChange& change) {
+  if (change.kind != storage::LoggedChange::Kind::kInsert) {
+    RemoveFromMemory(change.removed);
     return;
   }
-  storage::MemoryChange change;
-  change.kind = storage::MemoryChange::Kind::kForget;
-  change.label = op.label;
-  const absl::Status committed = Commit({&change, 1});
-  if (!committed.ok()) {
-    op.done(committed);
-    return;
+  if (!change.inserted || memory_.GetInstance(change.inserted->id).ok()) {
+    return;  // removed again later, or applied already
   }
-  op.done(memory_.ForgetCategory(op.label));
+  if (absl::Status inserted = memory_.Insert(*change.inserted);
+      !inserted.ok()) {
+    spdlog::error("change {} (instance {}) cannot be applied: {}",
+                  change.version, change.inserted->id,
+                  std::string(inserted.message()));
+  }
+}
+
+void WritePipeline::RemoveFromMemory(const std::vector<InstanceId>& ids) {
+  // An id already gone was removed by an earlier change of the log.
+  for (InstanceId id : ids) memory_.DeleteInstance(id).IgnoreError();
 }
 
 }  // namespace objmem::server

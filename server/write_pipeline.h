@@ -11,25 +11,35 @@
 
 #include "absl/status/statusor.h"
 #include "memory/perceptual_memory.h"
+#include "server/applied_version.h"
 #include "server/server_metrics.h"
 #include "storage/memory_store.h"
 
 namespace objmem::server {
 
-// Serializes every change to the memory through one writer thread that
-// commits them to storage in groups (one fsync for all the teaches that
-// arrived meanwhile), then applies them to the in-RAM memory, then answers.
-// So an acknowledged change is durable, and every Recognize that starts after
-// the acknowledgement sees it. Readers never wait on storage.
+// The one thread that changes this replica's in-RAM memory. It commits the
+// replica's own changes to storage in groups (one flush for all the teaches
+// that arrived meanwhile) and applies the store's change log in order:
+// its own changes and those other replicas committed. A change is answered
+// only once it is durable and applied here, so every Recognize that starts
+// after the acknowledgement sees it. Readers never wait on storage.
 //
 // Thread-safe. Callbacks run on the writer thread and must not block.
 class WritePipeline {
  public:
-  using InsertDone = std::function<void(absl::StatusOr<InstanceId>)>;
-  using DeleteDone = std::function<void(absl::Status)>;
-  using ForgetDone = std::function<void(absl::StatusOr<size_t>)>;
+  struct Written {
+    InstanceId id = 0;
+    storage::MemoryVersion version = 0;
+  };
+  struct Removed {
+    size_t count = 0;
+    storage::MemoryVersion version = 0;
+  };
+  using InsertDone = std::function<void(absl::StatusOr<Written>)>;
+  using RemoveDone = std::function<void(absl::StatusOr<Removed>)>;
 
-  // New instances get their ids from memory.AllocateId().
+  // `memory` holds what the store held at version().applied(), which the
+  // owner advances to the version it loaded before any write or catch-up.
   WritePipeline(storage::MemoryStore& store, PerceptualMemory& memory,
                 ServerMetrics& metrics);
   // Stops (see Stop).
@@ -37,15 +47,24 @@ class WritePipeline {
   WritePipeline(const WritePipeline&) = delete;
   WritePipeline& operator=(const WritePipeline&) = delete;
 
-  // Stores a view as a new instance. InvalidArgument (before anything is
-  // written) for a bad label or view; ResourceExhausted when the disk is
-  // full; Unavailable after Stop.
+  AppliedVersion& version() { return version_; }
+
+  // Stores a view as a new instance, with an id the store gives.
+  // InvalidArgument (before anything is written) for a bad label or view;
+  // ResourceExhausted when the disk is full; Unavailable when the database
+  // cannot be reached, or after Stop.
   void Insert(std::string label, ObjectView view, PointCloud cloud,
               Provenance provenance, InsertDone done);
   // NotFound when there is no such instance.
-  void Delete(InstanceId id, DeleteDone done);
+  void Delete(InstanceId id, RemoveDone done);
   // NotFound when the category has no instance.
-  void Forget(std::string label, ForgetDone done);
+  void Forget(std::string label, RemoveDone done);
+
+  // Applies what the log holds beyond the applied version (soon; several
+  // calls before it runs are one).
+  void CatchUp();
+  // CatchUp, waiting for it: OK once everything the log held is applied.
+  absl::Status CatchUpAndWait();
 
   // Finishes every queued change, then refuses new ones with Unavailable.
   void Stop();
@@ -58,29 +77,39 @@ class WritePipeline {
   };
   struct DeleteOp {
     InstanceId id;
-    DeleteDone done;
+    RemoveDone done;
   };
   struct ForgetOp {
     std::string label;
-    ForgetDone done;
+    RemoveDone done;
   };
-  using Op = std::variant<InsertOp, DeleteOp, ForgetOp>;
+  struct CatchUpOp {
+    std::function<void(absl::Status)> done;  // may be empty
+  };
+  using Op = std::variant<InsertOp, DeleteOp, ForgetOp, CatchUpOp>;
 
   void Enqueue(Op op);
   void Run();
   void CommitInserts(std::vector<InsertOp>& inserts);
-  void ApplyDelete(DeleteOp& op);
-  void ApplyForget(ForgetOp& op);
-  // store_.Commit, timed into the metrics.
-  absl::Status Commit(std::span<const storage::MemoryChange> changes);
+  void CommitRemoval(absl::StatusOr<storage::Removal> removal,
+                     const RemoveDone& done);
+  // Reads and applies the log up to its end.
+  absl::Status ApplyLog();
+  void Apply(const storage::LoggedChange& change);
+  void RemoveFromMemory(const std::vector<InstanceId>& ids);
+  // Times a store commit into the metrics.
+  template <typename F>
+  auto Timed(F commit);
 
   storage::MemoryStore& store_;
   PerceptualMemory& memory_;
   ServerMetrics& metrics_;
+  AppliedVersion version_;
 
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Op> queue_;
+  bool catch_up_queued_ = false;
   bool stopping_ = false;
   std::thread writer_;
 };

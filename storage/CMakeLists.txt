@@ -1,12 +1,20 @@
-# Durable storage of a perceptual memory and its tokens in SQLite. Depends on
-# the memory's types only; sqlite3.h stays in .cc files. Tokens are hashed
-# with OpenSSL's SHA-256.
+# Durable storage of a perceptual memory and its tokens, in SQLite (the
+# embedded default) or PostgreSQL (shared by replicas), behind one
+# interface. Depends on the memory's types only; sqlite3.h and libpq-fe.h
+# stay in .cc files. Tokens are hashed with OpenSSL's SHA-256.
 add_library(objmem_storage
-  memory_store.cc
+  instance_codec.cc
+  postgres_connection.cc
+  postgres_memory_store.cc
+  postgres_token_store.cc
   sqlite_database.cc
+  sqlite_memory_store.cc
+  sqlite_token_store.cc
+  storage.cc
   token_store.cc
 )
 objmem_room(objmem_storage storage)
 target_link_libraries(objmem_storage
   PUBLIC objmem_memory absl::status absl::statusor
-  PRIVATE SQLite::SQLite3 OpenSSL::Crypto absl::strings)
+  PRIVATE SQLite::SQLite3 PostgreSQL::PostgreSQL OpenSSL::Crypto
+          absl::strings)

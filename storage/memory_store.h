@@ -2,12 +2,12 @@
 #define OBJMEM_STORAGE_MEMORY_STORE_H_
 
 // The storage room: a perceptual memory and its tokens, durable in SQLite
-// (sqlite3.h stays in .cc files). It may use the memory room's types only.
+// (the embedded default) or PostgreSQL (shared by replicas). sqlite3.h and
+// libpq-fe.h stay in .cc files. It may use the memory room's types only.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
-#include <memory>
-#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
@@ -18,18 +18,36 @@
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
 #include "memory/instance.h"
-#include "storage/sqlite_database.h"
 
 namespace objmem::storage {
 
-// One change to the memory, applied with others in one transaction.
-struct MemoryChange {
-  enum class Kind { kInsert, kDelete, kForget };
+// A position in a memory's change log. Every committed change takes the
+// next one, in commit order, so a memory's version is the position of its
+// last applied change (0: none).
+using MemoryVersion = int64_t;
+
+// A view to store as a new instance; Commit gives it its id.
+struct Insertion {
+  Instance* instance = nullptr;
+  const PointCloud* cloud = nullptr;  // the view as received
+};
+
+// One change of the log, as a replica applies it.
+struct LoggedChange {
+  enum class Kind { kInsert = 0, kDelete = 1, kForget = 2 };
+  MemoryVersion version = 0;
   Kind kind = Kind::kInsert;
-  const Instance* instance = nullptr;  // kInsert
-  const PointCloud* cloud = nullptr;   // kInsert: the view as received
-  InstanceId id = 0;                   // kDelete
-  std::string label;                   // kForget
+  // kInsert: the instance, or nullopt when a later change removed it again
+  // (that change follows in the log).
+  std::optional<Instance> inserted;
+  // kDelete, kForget: the instances it removed.
+  std::vector<InstanceId> removed;
+};
+
+// What a delete or forget removed, at its position of the log.
+struct Removal {
+  MemoryVersion version = 0;
+  std::vector<InstanceId> removed;
 };
 
 // Summary of a stored instance for listings.
@@ -45,100 +63,92 @@ struct InstanceFilter {
   std::string robot_id;  // empty: any
 };
 
-// The durable home of one perceptual memory: an SQLite file (WAL,
-// synchronous=FULL) holding every instance with its description,
-// provenance and raw cloud, and the memory's configuration.
+// The durable home of one perceptual memory: every instance with its
+// description, provenance and raw cloud, the memory's configuration, and
+// the change log that keeps replicas of it in step. Two implementations:
+// SqliteMemoryStore and PostgresMemoryStore; the server does not know
+// which one it has.
 //
-// Durability: Commit() returns only after SQLite has fsync'ed the WAL, so an
+// Durability: a Commit returns only once the change is durable, so an
 // acknowledged change survives a process kill or power loss. Concurrent
-// changes are meant to be batched by the caller into one Commit (group
-// commit): the fsync is the cost, not the rows.
+// inserts are meant to be batched by the caller into one Commit (group
+// commit): the flush is the cost, not the rows.
 //
-// Thread-safety: Commit, Load*, SetConfiguration and UpdateViews must come
-// from one writer thread at a time; List and PointCount may be called from
-// any thread concurrently with it (a separate read connection).
+// Thread-safety: the Commit*, Load*, ReadLog, SetConfiguration and
+// UpdateViews calls must come from one writer thread at a time;
+// WaitForChange from one other thread; List and PointCount from any thread.
 class MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 2;
-  inline static constexpr const char* kFileName = "objmem.db";
+  virtual ~MemoryStore() = default;
 
-  // Opens DIR/objmem.db, creating DIR and the file when absent, and migrates
-  // the schema forward. FailedPrecondition when the file is not an objmem
-  // database (or is corrupt, or newer than this build) or is read-only;
-  // Internal when it cannot be opened. With max_bytes > 0 the file may not
-  // grow beyond it: a Commit that would is ResourceExhausted, as on a full
-  // disk, and nothing of it is kept (an operator's quota, and how the
-  // disk-full path is tested).
-  static absl::StatusOr<std::unique_ptr<MemoryStore>> Open(
-      const std::string& data_dir, int64_t max_bytes = 0);
-
-  MemoryStore(const MemoryStore&) = delete;
-  MemoryStore& operator=(const MemoryStore&) = delete;
-
-  const std::string& path() const { return path_; }
+  // Where the memory lives, for messages: a file path, or the database's
+  // URI without its password.
+  virtual const std::string& location() const = 0;
 
   struct BackupSummary {
     int64_t instance_count = 0;
     int64_t bytes = 0;
   };
-  // Writes a consistent copy of the database to `destination` (SQLite's
-  // online backup, in one read transaction, so writers go on meanwhile):
-  // every change committed before the call is in it. InvalidArgument for a
-  // relative path or the database itself, NotFound when the folder is
-  // missing, AlreadyExists when the file exists. Thread-safe: it uses
-  // connections of its own.
-  absl::StatusOr<BackupSummary> Backup(const std::string& destination) const;
+  // Writes a consistent copy of the memory to the file `destination` on
+  // the server's machine. InvalidArgument for a relative path or the
+  // database itself, NotFound when the folder is missing, AlreadyExists when
+  // the file exists; Unimplemented where the database has its own tools.
+  virtual absl::StatusOr<BackupSummary> Backup(
+      const std::string& destination) const = 0;
 
   // The configuration the memory was built with, or nullopt for a new one.
-  absl::StatusOr<std::optional<std::string>> Configuration();
-  absl::Status SetConfiguration(const std::string& configuration);
+  virtual absl::StatusOr<std::optional<std::string>> Configuration() = 0;
+  virtual absl::Status SetConfiguration(const std::string& configuration) = 0;
 
-  // One more than the largest instance id ever committed (ids are never
-  // reused, even after deletion); 1 for a new memory.
-  absl::StatusOr<InstanceId> NextInstanceId();
-
-  // Applies the changes in one durable transaction; all or none. Inserts
-  // must carry ids >= NextInstanceId(), which then moves past them.
-  // ResourceExhausted when the disk is full.
-  absl::Status Commit(std::span<const MemoryChange> changes);
+  // Stores the views in one durable transaction, all or none, giving each a
+  // new id (never one used before, even by a deleted instance) and its own
+  // position of the log, in order. Returns the position of the last.
+  // ResourceExhausted when the disk or quota is full; Unavailable when the
+  // database cannot be reached.
+  virtual absl::StatusOr<MemoryVersion> CommitInserts(
+      std::span<const Insertion> insertions) = 0;
+  // NotFound when there is no such instance.
+  virtual absl::StatusOr<Removal> CommitDelete(InstanceId id) = 0;
+  // Removes every instance of the category; NotFound when it has none.
+  virtual absl::StatusOr<Removal> CommitForget(const std::string& label) = 0;
 
   // Visits every instance (description and provenance, no cloud) in id
-  // order; stops at the first error `visit` returns.
-  absl::Status LoadInstances(
-      const std::function<absl::Status(Instance)>& visit);
+  // order, all as of one version, which it returns; stops at the first
+  // error `visit` returns.
+  virtual absl::StatusOr<MemoryVersion> LoadInstances(
+      const std::function<absl::Status(Instance)>& visit) = 0;
 
   // Visits every instance's raw cloud, for re-description.
-  absl::Status LoadClouds(
-      const std::function<absl::Status(InstanceId, PointCloud)>& visit);
+  virtual absl::Status LoadClouds(
+      const std::function<absl::Status(InstanceId, PointCloud)>& visit) = 0;
 
   // Replaces descriptions and the configuration in one transaction.
-  absl::Status UpdateViews(
+  virtual absl::Status UpdateViews(
       std::span<const std::pair<InstanceId, ObjectView>> views,
-      const std::string& configuration);
+      const std::string& configuration) = 0;
+
+  // The changes after version `after`, in order, at most `limit`. Never
+  // skips one: a change is returned only once every change before it is.
+  virtual absl::StatusOr<std::vector<LoggedChange>> ReadLog(MemoryVersion after,
+                                                            int limit) = 0;
+
+  // Returns once another process may have committed a change, or after
+  // `timeout`; true when it was woken. Unavailable while the database
+  // cannot be reached.
+  virtual absl::StatusOr<bool> WaitForChange(
+      std::chrono::milliseconds timeout) = 0;
 
   // Instances with id > after_id matching the filter, at most `limit`, in id
   // order.
-  absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
-                                                   InstanceId after_id,
-                                                   int limit);
+  virtual absl::StatusOr<std::vector<InstanceRecord>> List(
+      const InstanceFilter& filter, InstanceId after_id, int limit) = 0;
 
   // NotFound when there is no such instance.
-  absl::StatusOr<int64_t> PointCount(InstanceId id);
+  virtual absl::StatusOr<int64_t> PointCount(InstanceId id) = 0;
 
-  // Moves the WAL's content into the database file (used at shutdown).
-  absl::Status Checkpoint();
-
- private:
-  MemoryStore(std::string path, std::unique_ptr<SqliteDatabase> writer,
-              std::unique_ptr<SqliteDatabase> reader)
-      : path_(std::move(path)),
-        writer_(std::move(writer)),
-        reader_(std::move(reader)) {}
-
-  const std::string path_;
-  std::unique_ptr<SqliteDatabase> writer_;
-  std::mutex reader_mutex_;
-  std::unique_ptr<SqliteDatabase> reader_;
+  // Leaves the store tidy at shutdown (SQLite: moves the WAL into the
+  // file).
+  virtual absl::Status Close() = 0;
 };
 
 }  // namespace objmem::storage

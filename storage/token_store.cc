@@ -3,9 +3,7 @@
 #include <openssl/evp.h>
 #include <openssl/rand.h>
 
-#include <algorithm>
 #include <chrono>
-#include <filesystem>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
@@ -30,18 +28,6 @@ int64_t NowMicros() {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<TokenStore>> TokenStore::Open(
-    const std::string& data_dir) {
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
-      (std::filesystem::path(data_dir) / "objmem.db").string(),
-      /*create=*/false);
-  if (!db.ok()) return db.status();
-  return std::unique_ptr<TokenStore>(new TokenStore(*std::move(db)));
-}
-
-TokenStore::TokenStore(std::unique_ptr<SqliteDatabase> db)
-    : db_(std::move(db)) {}
-
 absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
                                             std::string_view role) {
   if (!IsValidRobotId(robot_id)) {
@@ -57,30 +43,22 @@ absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
       "objmem_", absl::BytesToHexString(std::string(
                      reinterpret_cast<const char*>(secret), sizeof(secret))));
   std::lock_guard lock(mutex_);
-  absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
-      *db_,
-      "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros) "
-      "VALUES(?1, ?2, ?3, ?4)");
-  if (!insert.ok()) return insert.status();
-  insert->BindText(1, Sha256Hex(token));
-  insert->BindText(2, robot_id);
-  insert->BindText(3, role);
-  insert->BindInt(4, NowMicros());
-  if (absl::Status run = insert->Run(); !run.ok()) return run;
-  data_version_ = -1;  // this connection's own commits leave it unchanged
+  if (absl::Status inserted = Insert(
+          {Sha256Hex(token),
+           Credential{std::string(robot_id), std::string(role)}, NowMicros()});
+      !inserted.ok()) {
+    return inserted;
+  }
+  loaded_ = false;  // a connection's own commits may leave Version() as is
   return token;
 }
 
 absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id) {
   std::lock_guard lock(mutex_);
-  absl::StatusOr<SqliteStatement> remove =
-      SqliteStatement::Prepare(*db_, "DELETE FROM tokens WHERE robot_id = ?1");
-  if (!remove.ok()) return remove.status();
-  remove->BindText(1, robot_id);
-  if (absl::Status run = remove->Run(); !run.ok()) return run;
-  const int64_t revoked = db_->Changes();
-  data_version_ = -1;
-  if (revoked == 0) {
+  absl::StatusOr<int64_t> revoked = Delete(robot_id);
+  if (!revoked.ok()) return revoked.status();
+  loaded_ = false;
+  if (*revoked == 0) {
     return absl::NotFoundError(
         absl::StrCat("robot '", std::string(robot_id), "' has no token"));
   }
@@ -89,46 +67,29 @@ absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id) {
 
 absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
   std::lock_guard lock(mutex_);
-  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *db_,
-      "SELECT robot_id, role, created_unix_micros, sha256 FROM tokens "
-      "ORDER BY robot_id, created_unix_micros");
-  if (!query.ok()) return query.status();
+  absl::StatusOr<std::vector<StoredToken>> tokens = LoadAll();
+  if (!tokens.ok()) return tokens.status();
   std::vector<TokenRecord> records;
-  while (true) {
-    absl::StatusOr<bool> row = query->Step();
-    if (!row.ok()) return row.status();
-    if (!*row) break;
-    records.push_back({query->ColumnText(0), query->ColumnText(1),
-                       query->ColumnInt(2),
-                       query->ColumnText(3).substr(0, 12)});
+  for (const StoredToken& token : *tokens) {
+    records.push_back({token.credential.robot_id, token.credential.role,
+                       token.created_unix_micros, token.sha256.substr(0, 12)});
   }
   return records;
 }
 
 absl::Status TokenStore::ReloadIfChangedLocked() {
-  absl::StatusOr<SqliteStatement> version =
-      SqliteStatement::Prepare(*db_, "PRAGMA data_version");
+  absl::StatusOr<int64_t> version = Version();
   if (!version.ok()) return version.status();
-  absl::StatusOr<bool> row = version->Step();
-  if (!row.ok()) return row.status();
-  const int64_t current = version->ColumnInt(0);
-  // data_version moves with other connections' commits; this connection's
-  // own Add and Revoke set data_version_ to -1 instead.
-  if (current == data_version_) return absl::OkStatus();
-  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *db_, "SELECT sha256, robot_id, role FROM tokens");
-  if (!query.ok()) return query.status();
+  if (loaded_ && *version == version_) return absl::OkStatus();
+  absl::StatusOr<std::vector<StoredToken>> tokens = LoadAll();
+  if (!tokens.ok()) return tokens.status();
   std::unordered_map<std::string, Credential> loaded;
-  while (true) {
-    absl::StatusOr<bool> next = query->Step();
-    if (!next.ok()) return next.status();
-    if (!*next) break;
-    loaded[query->ColumnText(0)] =
-        Credential{query->ColumnText(1), query->ColumnText(2)};
+  for (StoredToken& token : *tokens) {
+    loaded[token.sha256] = std::move(token.credential);
   }
   by_sha256_ = std::move(loaded);
-  data_version_ = current;
+  version_ = *version;
+  loaded_ = true;
   return absl::OkStatus();
 }
 
@@ -136,7 +97,8 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
   const std::string sha256 = Sha256Hex(token);
   std::lock_guard lock(mutex_);
   if (absl::Status reloaded = ReloadIfChangedLocked(); !reloaded.ok()) {
-    return reloaded;
+    // Out of touch with the database: go on with the tokens last read.
+    if (!absl::IsUnavailable(reloaded) || by_sha256_.empty()) return reloaded;
   }
   auto it = by_sha256_.find(sha256);
   if (it == by_sha256_.end()) {

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "storage/sqlite_database.h"
 
 namespace objmem::storage {
 
@@ -28,19 +27,21 @@ struct TokenRecord {
   std::string sha256_prefix;  // the first 12 hex digits, to tell tokens apart
 };
 
-// The per-robot bearer tokens of one memory, in its database (table tokens):
-// only each token's SHA-256 is stored, so the file reveals none. A token is
-// "objmem_" and 48 hex digits from the OS's random source.
+// The per-robot bearer tokens of one memory, in its database (table
+// tokens): only each token's SHA-256 is stored, so the database reveals
+// none. A token is "objmem_" and 48 hex digits from the OS's random source.
 //
-// Thread-safe. Authenticate serves from RAM and reloads when the table
-// changed in any process (SQLite's data_version), so a token added or
-// revoked with `objmem-server token` takes effect at the server's next call.
+// Thread-safe. Authenticate serves from RAM and reloads when the table's
+// version moved (another process, or another replica, added or revoked a
+// token), so a change takes effect at every server's next call. When the
+// database cannot be reached, Authenticate goes on with the tokens it last
+// read, so recognition goes on through an outage.
+//
+// The backends (SqliteTokenStore, PostgresTokenStore) supply the table's
+// rows and version; this class does the rest.
 class TokenStore {
  public:
-  // Opens DIR/objmem.db (which MemoryStore::Open must have created and
-  // migrated). Errors as MemoryStore::Open.
-  static absl::StatusOr<std::unique_ptr<TokenStore>> Open(
-      const std::string& data_dir);
+  virtual ~TokenStore() = default;
   TokenStore(const TokenStore&) = delete;
   TokenStore& operator=(const TokenStore&) = delete;
 
@@ -56,13 +57,29 @@ class TokenStore {
   // Unauthenticated for an unknown or revoked token.
   absl::StatusOr<Credential> Authenticate(std::string_view token);
 
+ protected:
+  TokenStore() = default;
+
+  // The backend's part; called with the store's mutex held.
+  struct StoredToken {
+    std::string sha256;
+    Credential credential;
+    int64_t created_unix_micros = 0;
+  };
+  virtual absl::Status Insert(const StoredToken& token) = 0;
+  // How many tokens of the robot were deleted.
+  virtual absl::StatusOr<int64_t> Delete(std::string_view robot_id) = 0;
+  // Every token, ordered by robot id and creation time.
+  virtual absl::StatusOr<std::vector<StoredToken>> LoadAll() = 0;
+  // A number that moves whenever another connection changes the table.
+  virtual absl::StatusOr<int64_t> Version() = 0;
+
  private:
-  explicit TokenStore(std::unique_ptr<SqliteDatabase> db);
   absl::Status ReloadIfChangedLocked();
 
   std::mutex mutex_;
-  std::unique_ptr<SqliteDatabase> db_;
-  int64_t data_version_ = -1;
+  bool loaded_ = false;
+  int64_t version_ = 0;
   std::unordered_map<std::string, Credential> by_sha256_;
 };
 

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Where the tests find the full dataset and the golden GOOD output.
-add_library(objmem_test_support test_data.cc)
+add_library(objmem_test_support postgres_server.cc test_data.cc)
 objmem_room(objmem_test_support tests)
 target_compile_definitions(objmem_test_support PRIVATE
   OBJMEM_SHARED_DIR="${OBJMEM_SHARED_DIR}"

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "server/auth.h"
-#include "storage/memory_store.h"
+#include "storage/storage.h"
 #include "tests/test_data.h"
 
 namespace objmem::server {
@@ -30,9 +30,10 @@ TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
 
 TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   testing::TempDir dir;
-  ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
-      *storage::TokenStore::Open(dir.path());
+      std::move(storage::OpenStorage(location)->tokens);
   const std::string reader = *tokens->Add("eye", "reader");
   const std::string admin = *tokens->Add("ops", "admin");
   const Authenticator auth(tokens.get());
@@ -64,9 +65,10 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 
 TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
   testing::TempDir dir;
-  ASSERT_TRUE(storage::MemoryStore::Open(dir.path()).ok());
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
-      *storage::TokenStore::Open(dir.path());
+      std::move(storage::OpenStorage(location)->tokens);
   const std::string token = *tokens->Add("odd", "superuser");
   const Authenticator auth(tokens.get());
   const std::string header = "Bearer " + token;

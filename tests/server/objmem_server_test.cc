@@ -11,7 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "storage/memory_store.h"
+#include "storage/sqlite_memory_store.h"
 #include "tests/server/server_test_support.h"
 
 namespace objmem {
@@ -27,7 +27,7 @@ class ObjmemServerTest : public ::testing::Test {
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> TryStart(
       server::ServerOptions options) {
     options.listen = "127.0.0.1:0";
-    options.data_dir = dir_.path() + "/data";
+    options.storage.data_dir = dir_.path() + "/data";
     return server::ObjmemServer::Start(options);
   }
 
@@ -426,25 +426,21 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
 TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
   {
     // 20,000 stored instances with small clouds, written straight to storage.
-    absl::StatusOr<std::unique_ptr<storage::MemoryStore>> store =
-        storage::MemoryStore::Open(dir_.path() + "/data");
+    absl::StatusOr<std::unique_ptr<storage::SqliteMemoryStore>> store =
+        storage::SqliteMemoryStore::Open(dir_.path() + "/data");
     ASSERT_TRUE(store.ok());
     ASSERT_TRUE(
         (*store)->SetConfiguration(DescribeRecognitionOptions({})).ok());
     std::vector<Instance> instances(20000);
     PointCloud cloud = SampleCloud("fork", 0);
-    std::vector<storage::MemoryChange> changes;
+    std::vector<storage::Insertion> insertions;
     for (size_t i = 0; i < instances.size(); ++i) {
-      instances[i].id = static_cast<InstanceId>(i + 1);
       instances[i].label = absl::StrCat("c", i % 20);
       instances[i].view.shape.assign(675, 1.0f / 675);
       instances[i].view.shape[i % 675] += 0.5f;
-      storage::MemoryChange change;
-      change.instance = &instances[i];
-      change.cloud = &cloud;
-      changes.push_back(change);
+      insertions.push_back({&instances[i], &cloud});
     }
-    ASSERT_TRUE((*store)->Commit(changes).ok());
+    ASSERT_TRUE((*store)->CommitInserts(insertions).ok());
   }
   StartServer({}, /*wait=*/false);
   MemoryClient client = Client();
@@ -480,7 +476,7 @@ TEST_F(ObjmemServerTest, ABusyPortIsRefused) {
   TempDir other;
   server::ServerOptions second;
   second.listen = absl::StrCat("127.0.0.1:", server_->port());
-  second.data_dir = other.path() + "/data";
+  second.storage.data_dir = other.path() + "/data";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
       server::ObjmemServer::Start(second);
   ASSERT_FALSE(started.ok());

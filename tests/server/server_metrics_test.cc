@@ -51,7 +51,7 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   testing::TempDir dir;
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
-  options.data_dir = dir.path() + "/data";
+  options.storage.data_dir = dir.path() + "/data";
   options.metrics_listen = "127.0.0.1:0";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);
@@ -106,7 +106,7 @@ TEST(ServerMetricsTest, TheEndpointIsLoopbackOnly) {
   testing::TempDir dir;
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
-  options.data_dir = dir.path() + "/data";
+  options.storage.data_dir = dir.path() + "/data";
   options.metrics_listen = "0.0.0.0:0";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);

@@ -25,8 +25,11 @@ ServerProcess::ServerProcess(const std::string& data_dir,
   port_file_ = data_dir + ".port";
   log_path_ = data_dir + ".log";
   std::filesystem::remove(port_file_);
-  std::vector<std::string> args = {OBJMEM_SERVER_BINARY, "--data-dir", data_dir,
-                                   "--port-file", port_file_};
+  std::vector<std::string> args = {OBJMEM_SERVER_BINARY, "--port-file",
+                                   port_file_};
+  if (std::find(flags.begin(), flags.end(), "--database") == flags.end()) {
+    args.insert(args.end(), {"--data-dir", data_dir});
+  }
   if (std::find(flags.begin(), flags.end(), "--listen") == flags.end()) {
     args.insert(args.end(), {"--listen", "127.0.0.1:0"});
   }

@@ -24,7 +24,8 @@ PointCloud SampleCloud(const std::string& category, int index);
 class ServerProcess {
  public:
   // With `run_as`, the server runs as that user id (and group id), which
-  // needs a root test.
+  // needs a root test. With --database among the flags, `data_dir` only
+  // names the port and log files (DATA_DIR.port, DATA_DIR.log).
   ServerProcess(const std::string& data_dir,
                 std::vector<std::string> flags = {},
                 std::optional<uid_t> run_as = std::nullopt);

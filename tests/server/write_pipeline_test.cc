@@ -1,6 +1,7 @@
-// WritePipeline over a real SQLite store and an in-RAM memory: every
-// acknowledged change is durable and visible, ids come from the memory's one
-// allocator, and refusals come before anything is written.
+// WritePipeline over a real store and an in-RAM memory: every acknowledged
+// change is durable and visible, ids and versions come from the store,
+// refusals come before anything is written, and two pipelines sharing one
+// PostgreSQL database (two replicas) end with the same memory.
 #include "server/write_pipeline.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,8 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "storage/storage.h"
+#include "tests/postgres_server.h"
 #include "tests/test_data.h"
 
 namespace objmem::server {
@@ -36,26 +39,57 @@ PointCloud Cloud() {
 }
 
 struct Fixture {
+  explicit Fixture(std::string database = "") {
+    storage::StorageLocation location;
+    location.data_dir = dir.path();
+    location.database = std::move(database);
+    store = std::move(storage::OpenStorage(location)->memory);
+  }
   TempDir dir;
-  std::unique_ptr<storage::MemoryStore> store =
-      *storage::MemoryStore::Open(dir.path());
+  std::unique_ptr<storage::MemoryStore> store;
   std::unique_ptr<PerceptualMemory> memory =
       *PerceptualMemory::Create(Options());
   ServerMetrics metrics{[] { return ServerMetrics::MemoryGauges{}; }};
 };
 
+absl::StatusOr<WritePipeline::Written> Write(WritePipeline& pipeline,
+                                             std::string label,
+                                             ObjectView view) {
+  std::promise<absl::StatusOr<WritePipeline::Written>> done;
+  pipeline.Insert(
+      std::move(label), std::move(view), Cloud(),
+      Provenance{"tester", 1, LearningEvent::kTeach},
+      [&](absl::StatusOr<WritePipeline::Written> w) { done.set_value(w); });
+  return done.get_future().get();
+}
+
 absl::StatusOr<InstanceId> InsertAndWait(WritePipeline& pipeline,
                                          std::string label, ObjectView view) {
-  std::promise<absl::StatusOr<InstanceId>> done;
-  pipeline.Insert(std::move(label), std::move(view), Cloud(),
-                  Provenance{"tester", 1, LearningEvent::kTeach},
-                  [&](absl::StatusOr<InstanceId> id) { done.set_value(id); });
+  absl::StatusOr<WritePipeline::Written> written =
+      Write(pipeline, std::move(label), std::move(view));
+  if (!written.ok()) return written.status();
+  return written->id;
+}
+
+absl::StatusOr<WritePipeline::Removed> DeleteAndWait(WritePipeline& pipeline,
+                                                     InstanceId id) {
+  std::promise<absl::StatusOr<WritePipeline::Removed>> done;
+  pipeline.Delete(
+      id, [&](absl::StatusOr<WritePipeline::Removed> r) { done.set_value(r); });
+  return done.get_future().get();
+}
+
+absl::StatusOr<WritePipeline::Removed> ForgetAndWait(WritePipeline& pipeline,
+                                                     std::string label) {
+  std::promise<absl::StatusOr<WritePipeline::Removed>> done;
+  pipeline.Forget(
+      std::move(label),
+      [&](absl::StatusOr<WritePipeline::Removed> r) { done.set_value(r); });
   return done.get_future().get();
 }
 
 TEST(WritePipelineTest, ConcurrentInsertsAreDurableAndVisible) {
   Fixture f;
-  f.memory->ReserveIdsBelow(*f.store->NextInstanceId());
   std::set<InstanceId> ids;
   {
     WritePipeline pipeline(*f.store, *f.memory, f.metrics);
@@ -87,8 +121,6 @@ TEST(WritePipelineTest, ConcurrentInsertsAreDurableAndVisible) {
                   })
                   .ok());
   EXPECT_EQ(stored, 100u);
-  // The allocator moves on from the store's high-water mark.
-  EXPECT_EQ(f.memory->AllocateId(), *f.store->NextInstanceId());
 }
 
 TEST(WritePipelineTest, IdsContinueAfterDeletedOnes) {
@@ -96,9 +128,11 @@ TEST(WritePipelineTest, IdsContinueAfterDeletedOnes) {
   WritePipeline pipeline(*f.store, *f.memory, f.metrics);
   const InstanceId first = *InsertAndWait(pipeline, "cup", View(0.1f));
   const InstanceId second = *InsertAndWait(pipeline, "cup", View(0.2f));
-  std::promise<absl::Status> deleted;
-  pipeline.Delete(second, [&](absl::Status s) { deleted.set_value(s); });
-  ASSERT_TRUE(deleted.get_future().get().ok());
+  absl::StatusOr<WritePipeline::Removed> deleted =
+      DeleteAndWait(pipeline, second);
+  ASSERT_TRUE(deleted.ok());
+  EXPECT_EQ(deleted->version, 3);
+  EXPECT_EQ(pipeline.version().applied(), 3);
   const InstanceId third = *InsertAndWait(pipeline, "cup", View(0.3f));
   EXPECT_LT(first, second);
   EXPECT_LT(second, third);
@@ -114,14 +148,11 @@ TEST(WritePipelineTest, RefusalsWriteNothing) {
   absl::StatusOr<InstanceId> bad_view =
       InsertAndWait(pipeline, "cup", short_view);
   EXPECT_EQ(bad_view.status().code(), absl::StatusCode::kInvalidArgument);
-  std::promise<absl::Status> missing;
-  pipeline.Delete(42, [&](absl::Status s) { missing.set_value(s); });
-  EXPECT_EQ(missing.get_future().get().code(), absl::StatusCode::kNotFound);
-  std::promise<absl::StatusOr<size_t>> unknown;
-  pipeline.Forget("ghost",
-                  [&](absl::StatusOr<size_t> n) { unknown.set_value(n); });
-  EXPECT_EQ(unknown.get_future().get().status().code(),
+  EXPECT_EQ(DeleteAndWait(pipeline, 42).status().code(),
             absl::StatusCode::kNotFound);
+  EXPECT_EQ(ForgetAndWait(pipeline, "ghost").status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_EQ(pipeline.version().applied(), 0);
   EXPECT_TRUE(f.store->List({}, 0, 10)->empty());
   EXPECT_EQ(f.memory->size(), 0u);
 }
@@ -132,12 +163,11 @@ TEST(WritePipelineTest, ForgetRemovesACategoryEverywhere) {
   ASSERT_TRUE(InsertAndWait(pipeline, "cup", View(0.1f)).ok());
   ASSERT_TRUE(InsertAndWait(pipeline, "cup", View(0.2f)).ok());
   ASSERT_TRUE(InsertAndWait(pipeline, "fork", View(0.3f)).ok());
-  std::promise<absl::StatusOr<size_t>> forgotten;
-  pipeline.Forget("cup",
-                  [&](absl::StatusOr<size_t> n) { forgotten.set_value(n); });
-  absl::StatusOr<size_t> count = forgotten.get_future().get();
-  ASSERT_TRUE(count.ok());
-  EXPECT_EQ(*count, 2u);
+  absl::StatusOr<WritePipeline::Removed> forgotten =
+      ForgetAndWait(pipeline, "cup");
+  ASSERT_TRUE(forgotten.ok());
+  EXPECT_EQ(forgotten->count, 2u);
+  EXPECT_EQ(forgotten->version, 4);
   EXPECT_EQ(f.memory->size(), 1u);
   EXPECT_EQ(f.store->List({"cup", ""}, 0, 10)->size(), 0u);
   EXPECT_EQ(f.store->List({"fork", ""}, 0, 10)->size(), 1u);
@@ -151,6 +181,58 @@ TEST(WritePipelineTest, AfterStopChangesAreUnavailable) {
   absl::StatusOr<InstanceId> late = InsertAndWait(pipeline, "cup", View(0.2f));
   EXPECT_EQ(late.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_EQ(f.store->List({}, 0, 10)->size(), 1u);
+}
+
+// Two replicas' pipelines on one PostgreSQL database: each answers its own
+// writes at once, applies the other's in log order when told to catch up,
+// and both end with the same instances, whatever interleaving.
+TEST(WritePipelineTest, TwoReplicasConvergeThroughTheLog) {
+  OBJMEM_START_POSTGRES(postgres);
+  const std::string uri = postgres->Uri();
+  Fixture a(uri), b(uri);
+  ASSERT_NE(a.store, nullptr);
+  ASSERT_NE(b.store, nullptr);
+  WritePipeline left(*a.store, *a.memory, a.metrics);
+  WritePipeline right(*b.store, *b.memory, b.metrics);
+  std::vector<std::thread> robots;
+  for (int r = 0; r < 4; ++r) {
+    robots.emplace_back([&, r] {
+      WritePipeline& pipeline = r % 2 ? right : left;
+      PerceptualMemory& memory = r % 2 ? *b.memory : *a.memory;
+      for (int i = 0; i < 30; ++i) {
+        absl::StatusOr<WritePipeline::Written> written =
+            Write(pipeline, absl::StrCat("c", i % 3), View(0.01f * i + r));
+        ASSERT_TRUE(written.ok()) << written.status();
+        // Read-your-writes on the replica that took the write.
+        EXPECT_TRUE(memory.GetInstance(written->id).ok());
+        EXPECT_GE(pipeline.version().applied(), written->version);
+      }
+    });
+  }
+  for (std::thread& robot : robots) robot.join();
+  // A forget through one replica removes the other's instances too.
+  absl::StatusOr<WritePipeline::Removed> forgotten = ForgetAndWait(left, "c0");
+  ASSERT_TRUE(forgotten.ok()) << forgotten.status();
+  EXPECT_EQ(forgotten->count, 40u);
+  ASSERT_TRUE(left.CatchUpAndWait().ok());
+  ASSERT_TRUE(right.CatchUpAndWait().ok());
+  EXPECT_EQ(left.version().applied(), 121);
+  EXPECT_EQ(right.version().applied(), 121);
+  ASSERT_EQ(a.memory->size(), 80u);
+  ASSERT_EQ(b.memory->size(), 80u);
+  for (const CategorySummary& category : a.memory->Categories()) {
+    EXPECT_NE(category.name, "c0");
+  }
+  absl::StatusOr<std::vector<storage::InstanceRecord>> all =
+      a.store->List({}, 0, 1000);
+  ASSERT_TRUE(all.ok());
+  for (const storage::InstanceRecord& record : *all) {
+    absl::StatusOr<Instance> mine = a.memory->GetInstance(record.id);
+    absl::StatusOr<Instance> theirs = b.memory->GetInstance(record.id);
+    ASSERT_TRUE(mine.ok() && theirs.ok()) << record.id;
+    EXPECT_EQ(mine->label, theirs->label);
+    EXPECT_EQ(mine->view.shape, theirs->view.shape);
+  }
 }
 
 }  // namespace

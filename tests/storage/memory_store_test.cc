@@ -1,10 +1,18 @@
-// MemoryStore on real SQLite files: what is committed comes back whole after
-// a reopen, listings filter and page, and ids are never reused.
+// MemoryStore on both backends, real SQLite files and a real PostgreSQL:
+// what is committed comes back whole after a reopen, listings filter and
+// page, ids are never reused, and the change log holds every change in
+// order, never skipping one even when several writers commit at once.
 #include "storage/memory_store.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+
 #include "absl/strings/str_cat.h"
+#include "storage/postgres_memory_store.h"
+#include "storage/sqlite_memory_store.h"
+#include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
 
 namespace objmem::storage {
@@ -17,69 +25,72 @@ struct Taught {
   PointCloud cloud;
 };
 
-Taught MakeInstance(InstanceId id, const std::string& label,
+Taught MakeInstance(int seed, const std::string& label,
                     const std::string& robot, int points) {
   Taught t;
-  t.instance.id = id;
   t.instance.label = label;
-  t.instance.view.shape = {0.25f * id, 0.5f, 0.125f};
-  t.instance.view.color = {0.1f, 0.2f, 0.3f * id};
-  t.instance.provenance = {robot, 1'000'000 + id, LearningEvent::kTeach};
+  t.instance.view.shape = {0.25f * seed, 0.5f, 0.125f};
+  t.instance.view.color = {0.1f, 0.2f, 0.3f * seed};
+  t.instance.provenance = {robot, 1'000'000 + seed, LearningEvent::kTeach};
   for (int i = 0; i < points; ++i) {
-    t.cloud.xyz.insert(t.cloud.xyz.end(), {0.01f * i, 0.02f, -0.03f * id});
+    t.cloud.xyz.insert(t.cloud.xyz.end(), {0.01f * i, 0.02f, -0.03f * seed});
     t.cloud.rgb.insert(t.cloud.rgb.end(), {10, 20, static_cast<uint8_t>(i)});
   }
   return t;
 }
 
-absl::Status Insert(MemoryStore& store, std::vector<Taught>& taught) {
-  std::vector<MemoryChange> changes;
-  for (Taught& t : taught) {
-    MemoryChange change;
-    change.kind = MemoryChange::Kind::kInsert;
-    change.instance = &t.instance;
-    change.cloud = &t.cloud;
-    changes.push_back(change);
-  }
-  return store.Commit(changes);
+absl::StatusOr<MemoryVersion> Insert(MemoryStore& store,
+                                     std::vector<Taught>& taught) {
+  std::vector<Insertion> insertions;
+  for (Taught& t : taught) insertions.push_back({&t.instance, &t.cloud});
+  return store.CommitInserts(insertions);
 }
 
-TEST(MemoryStoreTest, ANewStoreHasNoConfigurationAndStartsAtOne) {
-  TempDir dir;
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path() + "/data");
-  ASSERT_TRUE(store.ok()) << store.status();
+std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {
+  std::vector<Instance> loaded;
+  absl::StatusOr<MemoryVersion> at = store.LoadInstances([&](Instance i) {
+    loaded.push_back(std::move(i));
+    return absl::OkStatus();
+  });
+  EXPECT_TRUE(at.ok()) << at.status();
+  if (version != nullptr && at.ok()) *version = *at;
+  return loaded;
+}
+
+using MemoryStoreTest = StorageBackendTest;
+
+TEST_P(MemoryStoreTest, ANewStoreHasNoConfigurationAndIsAtVersionZero) {
+  Storage storage = Open();
+  ASSERT_NE(storage.memory, nullptr);
   absl::StatusOr<std::optional<std::string>> configuration =
-      (*store)->Configuration();
+      storage.memory->Configuration();
   ASSERT_TRUE(configuration.ok());
   EXPECT_FALSE(configuration->has_value());
-  EXPECT_EQ(*(*store)->NextInstanceId(), 1);
-  ASSERT_TRUE((*store)->SetConfiguration("descriptor=good bins=5").ok());
-  EXPECT_EQ(**(*store)->Configuration(), "descriptor=good bins=5");
+  MemoryVersion version = -1;
+  EXPECT_TRUE(LoadAll(*storage.memory, &version).empty());
+  EXPECT_EQ(version, 0);
+  ASSERT_TRUE(storage.memory->SetConfiguration("descriptor=good bins=5").ok());
+  EXPECT_EQ(**storage.memory->Configuration(), "descriptor=good bins=5");
 }
 
-TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
-  TempDir dir;
+TEST_P(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
   std::vector<Taught> taught = {MakeInstance(1, "cup", "arm-1", 12),
                                 MakeInstance(2, "plate", "arm-2", 30),
                                 MakeInstance(5, "cup", "arm-2", 0)};
   {
-    absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-        MemoryStore::Open(dir.path());
-    ASSERT_TRUE(store.ok());
-    ASSERT_TRUE(Insert(**store, taught).ok());
-    EXPECT_EQ(*(*store)->NextInstanceId(), 6);
+    Storage storage = Open();
+    ASSERT_NE(storage.memory, nullptr);
+    absl::StatusOr<MemoryVersion> version = Insert(*storage.memory, taught);
+    ASSERT_TRUE(version.ok()) << version.status();
+    EXPECT_EQ(*version, 3);  // one position per instance
+    // Fresh ids, in order.
+    EXPECT_LT(taught[0].instance.id, taught[1].instance.id);
+    EXPECT_LT(taught[1].instance.id, taught[2].instance.id);
   }
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path());
-  ASSERT_TRUE(store.ok());
-  std::vector<Instance> loaded;
-  ASSERT_TRUE((*store)
-                  ->LoadInstances([&](Instance instance) {
-                    loaded.push_back(std::move(instance));
-                    return absl::OkStatus();
-                  })
-                  .ok());
+  Storage storage = Open();
+  MemoryVersion version = 0;
+  std::vector<Instance> loaded = LoadAll(*storage.memory, &version);
+  EXPECT_EQ(version, 3);
   ASSERT_EQ(loaded.size(), taught.size());
   for (size_t i = 0; i < loaded.size(); ++i) {
     const Instance& want = taught[i].instance;
@@ -91,7 +102,7 @@ TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
     EXPECT_EQ(loaded[i].provenance.unix_micros, want.provenance.unix_micros);
   }
   std::vector<PointCloud> clouds;
-  ASSERT_TRUE((*store)
+  ASSERT_TRUE(storage.memory
                   ->LoadClouds([&](InstanceId, PointCloud cloud) {
                     clouds.push_back(std::move(cloud));
                     return absl::OkStatus();
@@ -100,100 +111,226 @@ TEST(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
   ASSERT_EQ(clouds.size(), 3u);
   EXPECT_EQ(clouds[1].xyz, taught[1].cloud.xyz);
   EXPECT_EQ(clouds[1].rgb, taught[1].cloud.rgb);
-  EXPECT_EQ(*(*store)->PointCount(2), 30);
-  EXPECT_EQ((*store)->PointCount(3).status().code(),
+  EXPECT_EQ(*storage.memory->PointCount(taught[1].instance.id), 30);
+  EXPECT_EQ(storage.memory->PointCount(999).status().code(),
             absl::StatusCode::kNotFound);
   // A visitor's error stops the load and comes back.
   EXPECT_EQ(
-      (*store)
+      storage.memory
           ->LoadInstances([](Instance) { return absl::DataLossError("stop"); })
+          .status()
           .code(),
       absl::StatusCode::kDataLoss);
 }
 
-TEST(MemoryStoreTest, ListFiltersAndPages) {
-  TempDir dir;
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path());
-  ASSERT_TRUE(store.ok());
+TEST_P(MemoryStoreTest, ListFiltersAndPages) {
+  Storage storage = Open();
+  ASSERT_NE(storage.memory, nullptr);
   std::vector<Taught> taught;
-  for (int id = 1; id <= 7; ++id) {
-    taught.push_back(MakeInstance(id, id % 2 ? "cup" : "fork",
-                                  id <= 3 ? "arm-1" : "arm-2", id));
+  for (int i = 1; i <= 7; ++i) {
+    taught.push_back(
+        MakeInstance(i, i % 2 ? "cup" : "fork", i <= 3 ? "arm-1" : "arm-2", i));
   }
-  ASSERT_TRUE(Insert(**store, taught).ok());
+  ASSERT_TRUE(Insert(*storage.memory, taught).ok());
   absl::StatusOr<std::vector<InstanceRecord>> cups =
-      (*store)->List({"cup", ""}, 0, 100);
+      storage.memory->List({"cup", ""}, 0, 100);
   ASSERT_TRUE(cups.ok());
   ASSERT_EQ(cups->size(), 4u);  // 1 3 5 7
-  EXPECT_EQ((*cups)[3].id, 7);
+  EXPECT_EQ((*cups)[3].id, taught[6].instance.id);
   EXPECT_EQ((*cups)[3].point_count, 7);
   absl::StatusOr<std::vector<InstanceRecord>> page =
-      (*store)->List({"", "arm-2"}, 4, 2);
+      storage.memory->List({"", "arm-2"}, taught[3].instance.id, 2);
   ASSERT_TRUE(page.ok());
   ASSERT_EQ(page->size(), 2u);
-  EXPECT_EQ((*page)[0].id, 5);
-  EXPECT_EQ((*page)[1].id, 6);
+  EXPECT_EQ((*page)[0].id, taught[4].instance.id);
+  EXPECT_EQ((*page)[1].id, taught[5].instance.id);
   EXPECT_EQ((*page)[0].provenance.robot_id, "arm-2");
 }
 
-TEST(MemoryStoreTest, IdsOfDeletedInstancesAreNotReused) {
-  TempDir dir;
+TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
+  std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3),
+                                MakeInstance(2, "cup", "a", 3),
+                                MakeInstance(3, "fork", "a", 3)};
+  InstanceId largest = 0;
   {
-    absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-        MemoryStore::Open(dir.path());
-    ASSERT_TRUE(store.ok());
-    std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3),
-                                  MakeInstance(2, "cup", "a", 3)};
-    ASSERT_TRUE(Insert(**store, taught).ok());
-    MemoryChange remove;
-    remove.kind = MemoryChange::Kind::kDelete;
-    remove.id = 2;
-    ASSERT_TRUE((*store)->Commit({&remove, 1}).ok());
+    Storage storage = Open();
+    ASSERT_NE(storage.memory, nullptr);
+    ASSERT_TRUE(Insert(*storage.memory, taught).ok());
+    largest = taught[2].instance.id;
+    absl::StatusOr<Removal> removed =
+        storage.memory->CommitDelete(taught[2].instance.id);
+    ASSERT_TRUE(removed.ok()) << removed.status();
+    EXPECT_EQ(removed->version, 4);
+    EXPECT_EQ(removed->removed, std::vector<InstanceId>{taught[2].instance.id});
+    EXPECT_EQ(
+        storage.memory->CommitDelete(taught[2].instance.id).status().code(),
+        absl::StatusCode::kNotFound);
+    EXPECT_EQ(storage.memory->CommitForget("plate").status().code(),
+              absl::StatusCode::kNotFound);
   }
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path());
-  ASSERT_TRUE(store.ok());
-  EXPECT_EQ(*(*store)->NextInstanceId(), 3);
-  EXPECT_EQ((*store)->PointCount(2).status().code(),
-            absl::StatusCode::kNotFound);
-  MemoryChange forget;
-  forget.kind = MemoryChange::Kind::kForget;
-  forget.label = "cup";
-  ASSERT_TRUE((*store)->Commit({&forget, 1}).ok());
-  EXPECT_TRUE((*store)->List({}, 0, 10)->empty());
-  EXPECT_EQ(*(*store)->NextInstanceId(), 3);
+  Storage storage = Open();
+  std::vector<Taught> more = {MakeInstance(4, "cup", "a", 3)};
+  ASSERT_TRUE(Insert(*storage.memory, more).ok());
+  EXPECT_GT(more[0].instance.id, largest);
+  absl::StatusOr<Removal> forgotten = storage.memory->CommitForget("cup");
+  ASSERT_TRUE(forgotten.ok());
+  EXPECT_EQ(forgotten->version, 6);
+  EXPECT_EQ(forgotten->removed, (std::vector<InstanceId>{taught[0].instance.id,
+                                                         taught[1].instance.id,
+                                                         more[0].instance.id}));
+  EXPECT_TRUE(storage.memory->List({}, 0, 10)->empty());
+
+  // The log: inserts 1-3, delete 4, insert 5, forget 6, in order; an insert
+  // removed later comes without its instance.
+  absl::StatusOr<std::vector<LoggedChange>> log =
+      storage.memory->ReadLog(0, 100);
+  ASSERT_TRUE(log.ok()) << log.status();
+  ASSERT_EQ(log->size(), 6u);
+  for (size_t i = 0; i < log->size(); ++i) {
+    EXPECT_EQ((*log)[i].version, static_cast<MemoryVersion>(i + 1));
+    if ((*log)[i].kind == LoggedChange::Kind::kInsert) {
+      EXPECT_FALSE((*log)[i].inserted.has_value());
+    }
+  }
+  EXPECT_EQ((*log)[3].kind, LoggedChange::Kind::kDelete);
+  EXPECT_EQ((*log)[5].kind, LoggedChange::Kind::kForget);
+  EXPECT_EQ((*log)[5].removed, forgotten->removed);
+  absl::StatusOr<std::vector<LoggedChange>> tail =
+      storage.memory->ReadLog(4, 1);
+  ASSERT_TRUE(tail.ok());
+  ASSERT_EQ(tail->size(), 1u);
+  EXPECT_EQ((*tail)[0].version, 5);
 }
 
-TEST(MemoryStoreTest, ACommitIsAllOrNothing) {
-  TempDir dir;
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path());
-  ASSERT_TRUE(store.ok());
-  std::vector<Taught> first = {MakeInstance(1, "cup", "a", 3)};
-  ASSERT_TRUE(Insert(**store, first).ok());
-  // The second change reuses id 1: the whole commit fails, and the fresh
-  // id 2 before it is not kept either.
-  std::vector<Taught> clash = {MakeInstance(2, "cup", "a", 3),
-                               MakeInstance(1, "plate", "a", 3)};
-  EXPECT_FALSE(Insert(**store, clash).ok());
-  absl::StatusOr<std::vector<InstanceRecord>> all = (*store)->List({}, 0, 10);
-  ASSERT_TRUE(all.ok());
-  ASSERT_EQ(all->size(), 1u);
-  EXPECT_EQ((*all)[0].label, "cup");
+TEST_P(MemoryStoreTest, TheLogCarriesEachInsertedInstance) {
+  Storage storage = Open();
+  ASSERT_NE(storage.memory, nullptr);
+  std::vector<Taught> taught = {MakeInstance(7, "cup", "arm-7", 4)};
+  ASSERT_TRUE(Insert(*storage.memory, taught).ok());
+  absl::StatusOr<std::vector<LoggedChange>> log =
+      storage.memory->ReadLog(0, 10);
+  ASSERT_TRUE(log.ok());
+  ASSERT_EQ(log->size(), 1u);
+  ASSERT_TRUE((*log)[0].inserted.has_value());
+  const Instance& logged = *(*log)[0].inserted;
+  EXPECT_EQ(logged.id, taught[0].instance.id);
+  EXPECT_EQ(logged.label, "cup");
+  EXPECT_EQ(logged.view.shape, taught[0].instance.view.shape);
+  EXPECT_EQ(logged.view.color, taught[0].instance.view.color);
+  EXPECT_EQ(logged.provenance.robot_id, "arm-7");
 }
 
-TEST(MemoryStoreTest, BackupRefusesBadDestinations) {
+OBJMEM_STORAGE_BACKENDS(MemoryStoreTest);
+
+// The proof of "no replica ever skips a committed change": four writers, each
+// with its own connections (as four replicas), commit as fast as they can
+// while a reader follows the log by position. The reader must see positions
+// 1, 2, 3, ... with no gap, and in the end every committed change.
+TEST(PostgresLogTest, ConcurrentWritersNeverMakeAReaderSkip) {
+  OBJMEM_START_POSTGRES(postgres);
+  const std::string uri = postgres->Uri();
+  StorageLocation location;
+  location.database = uri;
+  constexpr int kWriters = 4;
+  constexpr int kCommitsEach = 150;
+  std::vector<std::unique_ptr<MemoryStore>> stores;
+  for (int w = 0; w < kWriters + 1; ++w) {
+    absl::StatusOr<Storage> storage = OpenStorage(location);
+    ASSERT_TRUE(storage.ok()) << storage.status();
+    stores.push_back(std::move(storage->memory));
+  }
+  std::atomic<int> writers_done = 0;
+  std::vector<std::thread> writers;
+  for (int w = 0; w < kWriters; ++w) {
+    writers.emplace_back([&, w] {
+      for (int c = 0; c < kCommitsEach; ++c) {
+        // Batches of 1 to 3, as group commit makes them.
+        std::vector<Taught> taught;
+        for (int k = 0; k <= c % 3; ++k) {
+          taught.push_back(MakeInstance(c, "cup", absl::StrCat("w", w), 50));
+        }
+        EXPECT_TRUE(Insert(*stores[w], taught).ok());
+      }
+      ++writers_done;
+    });
+  }
+  MemoryVersion last = 0;
+  int gaps = 0;
+  while (true) {
+    const bool finished = writers_done == kWriters;
+    absl::StatusOr<std::vector<LoggedChange>> changes =
+        stores[kWriters]->ReadLog(last, 1000);
+    ASSERT_TRUE(changes.ok()) << changes.status();
+    for (const LoggedChange& change : *changes) {
+      if (change.version != last + 1) ++gaps;
+      last = change.version;
+    }
+    if (finished && changes->empty()) break;
+  }
+  for (std::thread& writer : writers) writer.join();
+  EXPECT_EQ(gaps, 0);
+  const int committed = kWriters * (kCommitsEach / 3) * (1 + 2 + 3);
+  EXPECT_EQ(last, committed);
+}
+
+TEST(PostgresStoreTest, BadAddressesAreClearErrors) {
+  StorageLocation location;
+  location.database = "postgresql://objmem@127.0.0.1:notaport/x";
+  absl::StatusOr<Storage> bad = OpenStorage(location);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument)
+      << bad.status();
+  location.database = "mysql://objmem@127.0.0.1/x";
+  EXPECT_EQ(OpenStorage(location).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // Nothing listens on port 1: refused at once, naming the host.
+  location.database = "postgresql://objmem:secret@127.0.0.1:1/objmem";
+  location.connect_timeout = std::chrono::seconds(2);
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<Storage> absent = OpenStorage(location);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_EQ(absent.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(absent.status().message().find("127.0.0.1:1"), std::string::npos)
+      << absent.status();
+  EXPECT_EQ(absent.status().message().find("secret"), std::string::npos)
+      << "the password must never be shown: " << absent.status();
+}
+
+TEST(PostgresStoreTest, ANewerSchemaIsRefused) {
+  OBJMEM_START_POSTGRES(postgres);
+  StorageLocation location;
+  location.database = postgres->Uri();
+  ASSERT_TRUE(OpenStorage(location).ok());
+  postgres->Psql("objmem",
+                 "UPDATE meta SET value = '99' WHERE key = 'schema_version'");
+  absl::StatusOr<Storage> newer = OpenStorage(location);
+  EXPECT_EQ(newer.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(newer.status().message().find("newer"), std::string::npos)
+      << newer.status();
+}
+
+TEST(PostgresStoreTest, BackupIsLeftToPostgresTools) {
+  OBJMEM_START_POSTGRES(postgres);
+  StorageLocation location;
+  location.database = postgres->Uri();
+  absl::StatusOr<Storage> storage = OpenStorage(location);
+  ASSERT_TRUE(storage.ok());
+  absl::StatusOr<MemoryStore::BackupSummary> backup =
+      storage->memory->Backup("/tmp/x.db");
+  EXPECT_EQ(backup.status().code(), absl::StatusCode::kUnimplemented);
+  EXPECT_NE(backup.status().message().find("pg_dump"), std::string::npos);
+}
+
+TEST(SqliteStoreTest, BackupRefusesBadDestinations) {
   TempDir dir;
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store =
-      MemoryStore::Open(dir.path());
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+      SqliteMemoryStore::Open(dir.path());
   ASSERT_TRUE(store.ok());
   EXPECT_EQ((*store)->Backup("relative.db").status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(
       (*store)->Backup(dir.path() + "/no/such/folder/x.db").status().code(),
       absl::StatusCode::kNotFound);
-  EXPECT_EQ((*store)->Backup((*store)->path()).status().code(),
+  EXPECT_EQ((*store)->Backup((*store)->location()).status().code(),
             absl::StatusCode::kInvalidArgument);
   std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3)};
   ASSERT_TRUE(Insert(**store, taught).ok());

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "storage/memory_store.h"
+#include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
 
 namespace objmem::storage {
@@ -12,18 +12,12 @@ namespace {
 
 using testing::TempDir;
 
-std::unique_ptr<TokenStore> OpenTokens(const std::string& dir) {
-  // MemoryStore::Open creates and migrates the database.
-  absl::StatusOr<std::unique_ptr<MemoryStore>> store = MemoryStore::Open(dir);
-  EXPECT_TRUE(store.ok()) << store.status();
-  absl::StatusOr<std::unique_ptr<TokenStore>> tokens = TokenStore::Open(dir);
-  EXPECT_TRUE(tokens.ok()) << tokens.status();
-  return *std::move(tokens);
-}
+using TokenStoreTest = StorageBackendTest;
 
-TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
-  TempDir dir;
-  std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
+TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
   absl::StatusOr<std::string> teacher = tokens->Add("arm-1", "teacher");
   absl::StatusOr<std::string> admin = tokens->Add("ops", "admin");
   ASSERT_TRUE(teacher.ok() && admin.ok());
@@ -47,9 +41,10 @@ TEST(TokenStoreTest, TokensAuthenticateUntilRevoked) {
             absl::StatusCode::kNotFound);
 }
 
-TEST(TokenStoreTest, ListNeverShowsTheToken) {
-  TempDir dir;
-  std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
+TEST_P(TokenStoreTest, ListNeverShowsTheToken) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
   absl::StatusOr<std::string> token = tokens->Add("cam", "reader");
   ASSERT_TRUE(token.ok());
   absl::StatusOr<std::vector<TokenRecord>> records = tokens->List();
@@ -59,15 +54,23 @@ TEST(TokenStoreTest, ListNeverShowsTheToken) {
   EXPECT_EQ((*records)[0].role, "reader");
   EXPECT_EQ((*records)[0].sha256_prefix.size(), 12u);
   EXPECT_EQ(token->find((*records)[0].sha256_prefix), std::string::npos);
-  // The database file holds the hash only.
+  // The database holds the hash only.
   const std::string db =
-      ::objmem::testing::ReadTextFile(dir.path() + "/objmem.db");
+      GetParam() == "sqlite"
+          ? ::objmem::testing::ReadTextFile(dir_.path() + "/data/objmem.db") +
+                ::objmem::testing::ReadTextFile(dir_.path() +
+                                                "/data/objmem.db-wal")
+          : postgres_->Psql(
+                location_.database.substr(location_.database.rfind('/') + 1),
+                "SELECT * FROM tokens");
+  EXPECT_NE(db.find("cam"), std::string::npos);
   EXPECT_EQ(db.find(*token), std::string::npos);
 }
 
-TEST(TokenStoreTest, ABadRobotIdIsRefused) {
-  TempDir dir;
-  std::unique_ptr<TokenStore> tokens = OpenTokens(dir.path());
+TEST_P(TokenStoreTest, ABadRobotIdIsRefused) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
   for (const char* robot : {"", "has space", "semi;colon"}) {
     absl::StatusOr<std::string> token = tokens->Add(robot, "reader");
     ASSERT_FALSE(token.ok()) << robot;
@@ -77,18 +80,19 @@ TEST(TokenStoreTest, ABadRobotIdIsRefused) {
   EXPECT_TRUE(tokens->Add(std::string(64, 'r'), "reader").ok());
 }
 
-TEST(TokenStoreTest, AnotherConnectionSeesChanges) {
-  TempDir dir;
-  std::unique_ptr<TokenStore> server = OpenTokens(dir.path());
-  absl::StatusOr<std::unique_ptr<TokenStore>> cli =
-      TokenStore::Open(dir.path());
-  ASSERT_TRUE(cli.ok());
-  absl::StatusOr<std::string> token = (*cli)->Add("late", "teacher");
+TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
+  Storage server = Open();
+  Storage cli = Open();
+  ASSERT_NE(server.tokens, nullptr);
+  ASSERT_NE(cli.tokens, nullptr);
+  absl::StatusOr<std::string> token = cli.tokens->Add("late", "teacher");
   ASSERT_TRUE(token.ok());
-  EXPECT_TRUE(server->Authenticate(*token).ok());
-  ASSERT_TRUE((*cli)->Revoke("late").ok());
-  EXPECT_FALSE(server->Authenticate(*token).ok());
+  EXPECT_TRUE(server.tokens->Authenticate(*token).ok());
+  ASSERT_TRUE(cli.tokens->Revoke("late").ok());
+  EXPECT_FALSE(server.tokens->Authenticate(*token).ok());
 }
+
+OBJMEM_STORAGE_BACKENDS(TokenStoreTest);
 
 }  // namespace
 }  // namespace objmem::storage

@@ -1,10 +1,11 @@
-#include "storage/memory_store.h"
+#include "storage/sqlite_memory_store.h"
 
 #include <algorithm>
-#include <cstring>
 #include <filesystem>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "storage/instance_codec.h"
 
 namespace objmem::storage {
 namespace {
@@ -36,27 +37,15 @@ constexpr const char* kMigrations[] = {
     "  role TEXT NOT NULL,"
     "  created_unix_micros INTEGER NOT NULL);"
     "CREATE INDEX tokens_by_robot ON tokens(robot_id);",
+    // 2 -> 3: the change log (see MemoryStore::ReadLog). Instances stored
+    // before it are at version 0.
+    "CREATE TABLE changes ("
+    "  position INTEGER PRIMARY KEY,"
+    "  kind INTEGER NOT NULL,"         // LoggedChange::Kind
+    "  instance_id INTEGER NOT NULL,"  // kInsert: the new instance
+    "  removed BLOB NOT NULL);",  // int64[]: what a delete or forget removed
 };
-static_assert(std::size(kMigrations) == MemoryStore::kSchemaVersion);
-
-template <typename T>
-std::span<const uint8_t> Bytes(std::span<const T> values) {
-  return {reinterpret_cast<const uint8_t*>(values.data()),
-          values.size() * sizeof(T)};
-}
-
-template <typename T>
-absl::StatusOr<std::vector<T>> FromBytes(std::span<const uint8_t> bytes,
-                                         std::string_view column) {
-  if (bytes.size() % sizeof(T) != 0) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "column ", std::string(column), " has ", bytes.size(),
-        " bytes, not a multiple of ", sizeof(T), " (corrupt database)"));
-  }
-  std::vector<T> values(bytes.size() / sizeof(T));
-  if (!bytes.empty()) std::memcpy(values.data(), bytes.data(), bytes.size());
-  return values;
-}
+static_assert(std::size(kMigrations) == SqliteMemoryStore::kSchemaVersion);
 
 absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
   absl::StatusOr<SqliteStatement> query =
@@ -70,12 +59,12 @@ absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
 absl::Status Migrate(SqliteDatabase& db) {
   absl::StatusOr<int64_t> version = UserVersion(db);
   if (!version.ok()) return version.status();
-  if (*version > MemoryStore::kSchemaVersion) {
+  if (*version > SqliteMemoryStore::kSchemaVersion) {
     return absl::FailedPreconditionError(absl::StrCat(
         "database schema version ", *version, " is newer than this server's ",
-        MemoryStore::kSchemaVersion, "; upgrade objmem-server"));
+        SqliteMemoryStore::kSchemaVersion, "; upgrade objmem-server"));
   }
-  for (int64_t v = *version; v < MemoryStore::kSchemaVersion; ++v) {
+  for (int64_t v = *version; v < SqliteMemoryStore::kSchemaVersion; ++v) {
     absl::StatusOr<SqliteTransaction> transaction =
         SqliteTransaction::Begin(db);
     if (!transaction.ok()) return transaction.status();
@@ -106,7 +95,7 @@ Provenance ReadProvenance(const SqliteStatement& row, int first_column) {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<MemoryStore>> MemoryStore::Open(
+absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
     const std::string& data_dir, int64_t max_bytes) {
   std::error_code error;
   std::filesystem::create_directories(data_dir, error);
@@ -144,11 +133,11 @@ absl::StatusOr<std::unique_ptr<MemoryStore>> MemoryStore::Open(
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> reader =
       SqliteDatabase::Open(path, /*create=*/false);
   if (!reader.ok()) return reader.status();
-  return std::unique_ptr<MemoryStore>(
-      new MemoryStore(path, *std::move(writer), *std::move(reader)));
+  return std::unique_ptr<SqliteMemoryStore>(
+      new SqliteMemoryStore(path, *std::move(writer), *std::move(reader)));
 }
 
-absl::StatusOr<MemoryStore::BackupSummary> MemoryStore::Backup(
+absl::StatusOr<MemoryStore::BackupSummary> SqliteMemoryStore::Backup(
     const std::string& destination) const {
   namespace fs = std::filesystem;
   const fs::path target(destination);
@@ -194,7 +183,7 @@ absl::StatusOr<MemoryStore::BackupSummary> MemoryStore::Backup(
   return summary;
 }
 
-absl::StatusOr<std::optional<std::string>> MemoryStore::Configuration() {
+absl::StatusOr<std::optional<std::string>> SqliteMemoryStore::Configuration() {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_, "SELECT value FROM meta WHERE key = 'configuration'");
   if (!query.ok()) return query.status();
@@ -204,7 +193,8 @@ absl::StatusOr<std::optional<std::string>> MemoryStore::Configuration() {
   return std::optional<std::string>(query->ColumnText(0));
 }
 
-absl::Status MemoryStore::SetConfiguration(const std::string& configuration) {
+absl::Status SqliteMemoryStore::SetConfiguration(
+    const std::string& configuration) {
   absl::StatusOr<SqliteStatement> update = SqliteStatement::Prepare(
       *writer_,
       "INSERT INTO meta(key, value) VALUES('configuration', ?1) "
@@ -214,7 +204,7 @@ absl::Status MemoryStore::SetConfiguration(const std::string& configuration) {
   return update->Run();
 }
 
-absl::StatusOr<InstanceId> MemoryStore::NextInstanceId() {
+absl::StatusOr<InstanceId> SqliteMemoryStore::NextInstanceId() {
   absl::StatusOr<SqliteStatement> query =
       SqliteStatement::Prepare(*writer_,
                                "SELECT MAX(COALESCE((SELECT CAST(value AS "
@@ -227,71 +217,135 @@ absl::StatusOr<InstanceId> MemoryStore::NextInstanceId() {
   return query->ColumnInt(0);
 }
 
-absl::Status MemoryStore::Commit(std::span<const MemoryChange> changes) {
+absl::StatusOr<MemoryVersion> SqliteMemoryStore::LogHead() {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      *writer_, "SELECT COALESCE(MAX(position), 0) FROM changes");
+  if (!query.ok()) return query.status();
+  absl::StatusOr<bool> row = query->Step();
+  if (!row.ok()) return row.status();
+  return query->ColumnInt(0);
+}
+
+absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
+    LoggedChange::Kind kind, InstanceId id,
+    std::span<const InstanceId> removed) {
+  // One writer: the largest position plus one follows commit order.
+  absl::StatusOr<SqliteStatement> append = SqliteStatement::Prepare(
+      *writer_,
+      "INSERT INTO changes(kind, instance_id, removed) VALUES(?1, ?2, ?3) "
+      "RETURNING position");
+  if (!append.ok()) return append.status();
+  append->BindInt(1, static_cast<int64_t>(kind));
+  append->BindInt(2, id);
+  append->BindBlob(3, AsBytes(removed));
+  absl::StatusOr<bool> row = append->Step();
+  if (!row.ok()) return row.status();
+  return append->ColumnInt(0);
+}
+
+absl::StatusOr<MemoryVersion> SqliteMemoryStore::CommitInserts(
+    std::span<const Insertion> insertions) {
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
   if (!transaction.ok()) return transaction.status();
+  absl::StatusOr<InstanceId> next_id = NextInstanceId();
+  if (!next_id.ok()) return next_id.status();
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *writer_,
       "INSERT INTO instances(id, label, robot_id, created_unix_micros, event, "
       "shape, color, point_count, cloud_xyz, cloud_rgb) "
       "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
   if (!insert.ok()) return insert.status();
-  absl::StatusOr<SqliteStatement> remove =
-      SqliteStatement::Prepare(*writer_, "DELETE FROM instances WHERE id = ?1");
-  if (!remove.ok()) return remove.status();
-  absl::StatusOr<SqliteStatement> forget = SqliteStatement::Prepare(
-      *writer_, "DELETE FROM instances WHERE label = ?1");
-  if (!forget.ok()) return forget.status();
-
-  InstanceId next_id = 0;
-  for (const MemoryChange& change : changes) {
-    absl::Status done;
-    switch (change.kind) {
-      case MemoryChange::Kind::kInsert: {
-        const Instance& instance = *change.instance;
-        const PointCloud& cloud = *change.cloud;
-        insert->BindInt(1, instance.id);
-        insert->BindText(2, instance.label);
-        insert->BindText(3, instance.provenance.robot_id);
-        insert->BindInt(4, instance.provenance.unix_micros);
-        insert->BindInt(5,
-                        instance.provenance.event == LearningEvent::kCorrect);
-        insert->BindBlob(6, Bytes(std::span<const float>(instance.view.shape)));
-        insert->BindBlob(7, Bytes(std::span<const float>(instance.view.color)));
-        insert->BindInt(8, static_cast<int64_t>(cloud.size()));
-        insert->BindBlob(9, Bytes(std::span<const float>(cloud.xyz)));
-        insert->BindBlob(10, std::span<const uint8_t>(cloud.rgb));
-        done = insert->Run();
-        next_id = std::max(next_id, instance.id + 1);
-        break;
-      }
-      case MemoryChange::Kind::kDelete:
-        remove->BindInt(1, change.id);
-        done = remove->Run();
-        break;
-      case MemoryChange::Kind::kForget:
-        forget->BindText(1, change.label);
-        done = forget->Run();
-        break;
-    }
-    if (!done.ok()) return done;
+  MemoryVersion version = 0;
+  InstanceId id = *next_id;
+  for (const Insertion& insertion : insertions) {
+    const Instance& instance = *insertion.instance;
+    const PointCloud& cloud = *insertion.cloud;
+    insert->BindInt(1, id);
+    insert->BindText(2, instance.label);
+    insert->BindText(3, instance.provenance.robot_id);
+    insert->BindInt(4, instance.provenance.unix_micros);
+    insert->BindInt(5, EventCode(instance.provenance.event));
+    insert->BindBlob(6, AsBytes(std::span<const float>(instance.view.shape)));
+    insert->BindBlob(7, AsBytes(std::span<const float>(instance.view.color)));
+    insert->BindInt(8, static_cast<int64_t>(cloud.size()));
+    insert->BindBlob(9, AsBytes(std::span<const float>(cloud.xyz)));
+    insert->BindBlob(10, std::span<const uint8_t>(cloud.rgb));
+    if (absl::Status done = insert->Run(); !done.ok()) return done;
+    absl::StatusOr<MemoryVersion> logged =
+        AppendToLog(LoggedChange::Kind::kInsert, id, {});
+    if (!logged.ok()) return logged.status();
+    version = *logged;
+    ++id;
   }
-  if (next_id != 0) {
-    absl::StatusOr<SqliteStatement> bump = SqliteStatement::Prepare(
-        *writer_,
-        "INSERT INTO meta(key, value) VALUES('next_instance_id', ?1) "
-        "ON CONFLICT(key) DO UPDATE SET value = MAX(CAST(value AS INTEGER), "
-        "CAST(excluded.value AS INTEGER))");
-    if (!bump.ok()) return bump.status();
-    bump->BindInt(1, next_id);
-    if (absl::Status done = bump->Run(); !done.ok()) return done;
+  absl::StatusOr<SqliteStatement> bump = SqliteStatement::Prepare(
+      *writer_,
+      "INSERT INTO meta(key, value) VALUES('next_instance_id', ?1) "
+      "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+  if (!bump.ok()) return bump.status();
+  bump->BindInt(1, id);
+  if (absl::Status done = bump->Run(); !done.ok()) return done;
+  if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+    return committed;
   }
-  return transaction->Commit();
+  id = *next_id;
+  for (const Insertion& insertion : insertions) insertion.instance->id = id++;
+  return version;
 }
 
-absl::Status MemoryStore::LoadInstances(
+absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
+    LoggedChange::Kind kind, std::string_view delete_sql,
+    const std::function<void(SqliteStatement&)>& bind,
+    std::string_view missing) {
+  absl::StatusOr<SqliteTransaction> transaction =
+      SqliteTransaction::Begin(*writer_);
+  if (!transaction.ok()) return transaction.status();
+  absl::StatusOr<SqliteStatement> remove =
+      SqliteStatement::Prepare(*writer_, delete_sql);
+  if (!remove.ok()) return remove.status();
+  bind(*remove);
+  Removal removal;
+  while (true) {
+    absl::StatusOr<bool> row = remove->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    removal.removed.push_back(remove->ColumnInt(0));
+  }
+  if (removal.removed.empty()) return absl::NotFoundError(std::string(missing));
+  std::sort(removal.removed.begin(), removal.removed.end());
+  absl::StatusOr<MemoryVersion> logged = AppendToLog(kind, 0, removal.removed);
+  if (!logged.ok()) return logged.status();
+  removal.version = *logged;
+  if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+    return committed;
+  }
+  return removal;
+}
+
+absl::StatusOr<Removal> SqliteMemoryStore::CommitDelete(InstanceId id) {
+  return CommitRemoval(
+      LoggedChange::Kind::kDelete,
+      "DELETE FROM instances WHERE id = ?1 RETURNING id",
+      [id](SqliteStatement& s) { s.BindInt(1, id); },
+      absl::StrCat("instance ", id, " does not exist"));
+}
+
+absl::StatusOr<Removal> SqliteMemoryStore::CommitForget(
+    const std::string& label) {
+  return CommitRemoval(
+      LoggedChange::Kind::kForget,
+      "DELETE FROM instances WHERE label = ?1 RETURNING id",
+      [&label](SqliteStatement& s) { s.BindText(1, label); },
+      absl::StrCat("category '", label, "' has no instance"));
+}
+
+absl::StatusOr<MemoryVersion> SqliteMemoryStore::LoadInstances(
     const std::function<absl::Status(Instance)>& visit) {
+  absl::StatusOr<SqliteTransaction> snapshot =
+      SqliteTransaction::Begin(*writer_);
+  if (!snapshot.ok()) return snapshot.status();
+  absl::StatusOr<MemoryVersion> version = LogHead();
+  if (!version.ok()) return version.status();
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT id, label, robot_id, created_unix_micros, event, shape, color "
@@ -300,31 +354,62 @@ absl::Status MemoryStore::LoadInstances(
   while (true) {
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
-    if (!*row) return absl::OkStatus();
-    Instance instance;
-    instance.id = query->ColumnInt(0);
-    instance.label = query->ColumnText(1);
-    instance.provenance = ReadProvenance(*query, 2);
-    absl::StatusOr<std::vector<float>> shape =
-        FromBytes<float>(query->ColumnBlob(5), "shape");
-    if (!shape.ok()) return shape.status();
-    absl::StatusOr<std::vector<float>> color =
-        FromBytes<float>(query->ColumnBlob(6), "color");
-    if (!color.ok()) return color.status();
-    if (color->size() != 3) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("instance ", instance.id, " has ", color->size(),
-                       " colour values, not 3 (corrupt database)"));
-    }
-    instance.view.shape = *std::move(shape);
-    std::copy(color->begin(), color->end(), instance.view.color.begin());
-    if (absl::Status visited = visit(std::move(instance)); !visited.ok()) {
+    if (!*row) break;
+    absl::StatusOr<Instance> instance = DecodeInstance(
+        {query->ColumnInt(0), query->ColumnText(1), query->ColumnText(2),
+         query->ColumnInt(3), query->ColumnInt(4), query->ColumnBlob(5),
+         query->ColumnBlob(6)});
+    if (!instance.ok()) return instance.status();
+    if (absl::Status visited = visit(*std::move(instance)); !visited.ok()) {
       return visited;
     }
   }
+  if (absl::Status done = snapshot->Commit(); !done.ok()) return done;
+  return version;
 }
 
-absl::Status MemoryStore::LoadClouds(
+absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
+    MemoryVersion after, int limit) {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      *writer_,
+      "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
+      "i.created_unix_micros, i.event, i.shape, i.color FROM changes c "
+      "LEFT JOIN instances i ON c.kind = 0 AND i.id = c.instance_id "
+      "WHERE c.position > ?1 ORDER BY c.position LIMIT ?2");
+  if (!query.ok()) return query.status();
+  query->BindInt(1, after);
+  query->BindInt(2, limit);
+  std::vector<LoggedChange> changes;
+  while (true) {
+    absl::StatusOr<bool> row = query->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) return changes;
+    LoggedChange change;
+    change.version = query->ColumnInt(0);
+    change.kind = static_cast<LoggedChange::Kind>(query->ColumnInt(1));
+    absl::StatusOr<std::vector<InstanceId>> removed =
+        FromBytes<InstanceId>(query->ColumnBlob(2), "removed");
+    if (!removed.ok()) return removed.status();
+    change.removed = *std::move(removed);
+    if (query->ColumnInt(3) != 0) {
+      absl::StatusOr<Instance> instance = DecodeInstance(
+          {query->ColumnInt(3), query->ColumnText(4), query->ColumnText(5),
+           query->ColumnInt(6), query->ColumnInt(7), query->ColumnBlob(8),
+           query->ColumnBlob(9)});
+      if (!instance.ok()) return instance.status();
+      change.inserted = *std::move(instance);
+    }
+    changes.push_back(std::move(change));
+  }
+}
+
+absl::StatusOr<bool> SqliteMemoryStore::WaitForChange(
+    std::chrono::milliseconds timeout) {
+  std::this_thread::sleep_for(timeout);
+  return false;
+}
+
+absl::Status SqliteMemoryStore::LoadClouds(
     const std::function<absl::Status(InstanceId, PointCloud)>& visit) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_, "SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id");
@@ -346,7 +431,7 @@ absl::Status MemoryStore::LoadClouds(
   }
 }
 
-absl::Status MemoryStore::UpdateViews(
+absl::Status SqliteMemoryStore::UpdateViews(
     std::span<const std::pair<InstanceId, ObjectView>> views,
     const std::string& configuration) {
   absl::StatusOr<SqliteTransaction> transaction =
@@ -357,8 +442,8 @@ absl::Status MemoryStore::UpdateViews(
   if (!update.ok()) return update.status();
   for (const auto& [id, view] : views) {
     update->BindInt(1, id);
-    update->BindBlob(2, Bytes(std::span<const float>(view.shape)));
-    update->BindBlob(3, Bytes(std::span<const float>(view.color)));
+    update->BindBlob(2, AsBytes(std::span<const float>(view.shape)));
+    update->BindBlob(3, AsBytes(std::span<const float>(view.color)));
     if (absl::Status done = update->Run(); !done.ok()) return done;
   }
   if (absl::Status saved = SetConfiguration(configuration); !saved.ok()) {
@@ -367,7 +452,7 @@ absl::Status MemoryStore::UpdateViews(
   return transaction->Commit();
 }
 
-absl::StatusOr<std::vector<InstanceRecord>> MemoryStore::List(
+absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
     const InstanceFilter& filter, InstanceId after_id, int limit) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
@@ -394,7 +479,7 @@ absl::StatusOr<std::vector<InstanceRecord>> MemoryStore::List(
   }
 }
 
-absl::StatusOr<int64_t> MemoryStore::PointCount(InstanceId id) {
+absl::StatusOr<int64_t> SqliteMemoryStore::PointCount(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *reader_, "SELECT point_count FROM instances WHERE id = ?1");
@@ -408,7 +493,7 @@ absl::StatusOr<int64_t> MemoryStore::PointCount(InstanceId id) {
   return query->ColumnInt(0);
 }
 
-absl::Status MemoryStore::Checkpoint() {
+absl::Status SqliteMemoryStore::Close() {
   return writer_->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
 }
 

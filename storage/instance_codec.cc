@@ -1,0 +1,31 @@
+#include "storage/instance_codec.h"
+
+#include <algorithm>
+
+namespace objmem::storage {
+
+absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored) {
+  Instance instance;
+  instance.id = stored.id;
+  instance.label = std::string(stored.label);
+  instance.provenance.robot_id = std::string(stored.robot_id);
+  instance.provenance.unix_micros = stored.created_unix_micros;
+  instance.provenance.event =
+      stored.event == 1 ? LearningEvent::kCorrect : LearningEvent::kTeach;
+  absl::StatusOr<std::vector<float>> shape =
+      FromBytes<float>(stored.shape, "shape");
+  if (!shape.ok()) return shape.status();
+  absl::StatusOr<std::vector<float>> color =
+      FromBytes<float>(stored.color, "color");
+  if (!color.ok()) return color.status();
+  if (color->size() != 3) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("instance ", stored.id, " has ", color->size(),
+                     " colour values, not 3 (corrupt database)"));
+  }
+  instance.view.shape = *std::move(shape);
+  std::copy(color->begin(), color->end(), instance.view.color.begin());
+  return instance;
+}
+
+}  // namespace objmem::storage

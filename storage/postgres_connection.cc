@@ -1,0 +1,429 @@
+#include "storage/postgres_connection.h"
+
+#include <endian.h>
+#include <libpq-fe.h>
+#include <poll.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+
+namespace objmem::storage {
+namespace {
+
+// COPY's binary signature, flags and header extension length.
+constexpr std::string_view kCopySignature("PGCOPY\n\377\r\n\0", 11);
+constexpr size_t kCopyHeaderBytes = 11 + 4 + 4;
+
+uint16_t Load16(const char* p) {
+  uint16_t v;
+  std::memcpy(&v, p, 2);
+  return be16toh(v);
+}
+uint32_t Load32(const char* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  return be32toh(v);
+}
+uint64_t Load64(const char* p) {
+  uint64_t v;
+  std::memcpy(&v, p, 8);
+  return be64toh(v);
+}
+template <typename T>
+void AppendBigEndian(std::string& out, T value) {
+  if constexpr (sizeof(T) == 2) value = htobe16(value);
+  if constexpr (sizeof(T) == 4) value = htobe32(value);
+  if constexpr (sizeof(T) == 8) value = htobe64(value);
+  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+std::string Trimmed(const char* message) {
+  std::string text = message == nullptr ? "" : message;
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) {
+    text.pop_back();
+  }
+  return text;
+}
+
+}  // namespace
+
+absl::StatusOr<PostgresAddress> ParsePostgresUri(const std::string& uri) {
+  char* error = nullptr;
+  PQconninfoOption* options = PQconninfoParse(uri.c_str(), &error);
+  if (options == nullptr) {
+    const std::string reason = Trimmed(error);
+    PQfreemem(error);
+    return absl::InvalidArgumentError(
+        absl::StrCat("--database '", uri.substr(0, uri.find('@')),
+                     "...' is not a PostgreSQL connection URI: ", reason));
+  }
+  std::string user, host, port, dbname;
+  for (PQconninfoOption* option = options; option->keyword != nullptr;
+       ++option) {
+    if (option->val == nullptr) continue;
+    const std::string_view keyword = option->keyword;
+    if (keyword == "user") user = option->val;
+    if (keyword == "host" || (keyword == "hostaddr" && host.empty())) {
+      host = option->val;
+    }
+    if (keyword == "port") port = option->val;
+    if (keyword == "dbname") dbname = option->val;
+  }
+  PQconninfoFree(options);
+  const std::vector<std::string> parts = absl::StrSplit(port, ',');
+  for (const std::string& part : parts) {
+    int number = 0;
+    if (!port.empty() &&
+        (!absl::SimpleAtoi(part, &number) || number < 1 || number > 65535)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--database names port '", port, "'; a port is 1 to 65535"));
+    }
+  }
+  if (uri.rfind("postgresql://", 0) != 0 && uri.rfind("postgres://", 0) != 0) {
+    return absl::InvalidArgumentError(
+        "--database must be a postgresql:// URI, such as "
+        "postgresql://objmem@db.example:5432/objmem");
+  }
+  PostgresAddress address;
+  address.uri = uri;
+  address.display =
+      absl::StrCat("postgresql://", user.empty() ? "" : user + "@",
+                   host.empty() ? "localhost" : host, port.empty() ? "" : ":",
+                   port, "/", dbname);
+  return address;
+}
+
+PostgresResult::~PostgresResult() { PQclear(result_); }
+
+PostgresResult::PostgresResult(PostgresResult&& other) noexcept
+    : result_(other.result_) {
+  other.result_ = nullptr;
+}
+
+int PostgresResult::rows() const { return PQntuples(result_); }
+
+int64_t PostgresResult::affected() const {
+  const char* text = PQcmdTuples(result_);
+  return text == nullptr || *text == '\0' ? 0 : std::strtoll(text, nullptr, 10);
+}
+
+bool PostgresResult::IsNull(int row, int column) const {
+  return PQgetisnull(result_, row, column) == 1;
+}
+
+int64_t PostgresResult::Int(int row, int column) const {
+  const char* value = PQgetvalue(result_, row, column);
+  switch (PQgetlength(result_, row, column)) {
+    case 2:
+      return static_cast<int16_t>(Load16(value));
+    case 4:
+      return static_cast<int32_t>(Load32(value));
+    case 8:
+      return static_cast<int64_t>(Load64(value));
+    default:
+      return 0;
+  }
+}
+
+std::string_view PostgresResult::Bytes(int row, int column) const {
+  return {PQgetvalue(result_, row, column),
+          static_cast<size_t>(PQgetlength(result_, row, column))};
+}
+
+PostgresParams& PostgresParams::Int(int64_t value) {
+  values_.push_back(absl::StrCat(value));
+  formats_.push_back(0);
+  return *this;
+}
+
+PostgresParams& PostgresParams::Text(std::string_view value) {
+  values_.emplace_back(value);
+  formats_.push_back(0);
+  return *this;
+}
+
+PostgresParams& PostgresParams::Bytes(std::span<const uint8_t> value) {
+  values_.emplace_back(reinterpret_cast<const char*>(value.data()),
+                       value.size());
+  formats_.push_back(1);
+  return *this;
+}
+
+PostgresCopyWriter::PostgresCopyWriter() {
+  buffer_.append(kCopySignature);
+  buffer_.append(8, '\0');  // no flags, no header extension
+}
+
+void PostgresCopyWriter::BeginRow(int16_t fields) { Raw16(fields); }
+
+void PostgresCopyWriter::Raw16(int16_t value) {
+  AppendBigEndian(buffer_, static_cast<uint16_t>(value));
+}
+
+void PostgresCopyWriter::Length(int32_t value) {
+  AppendBigEndian(buffer_, static_cast<uint32_t>(value));
+}
+
+void PostgresCopyWriter::Int64(int64_t value) {
+  Length(8);
+  AppendBigEndian(buffer_, static_cast<uint64_t>(value));
+}
+
+void PostgresCopyWriter::Int32(int32_t value) {
+  Length(4);
+  AppendBigEndian(buffer_, static_cast<uint32_t>(value));
+}
+
+void PostgresCopyWriter::Int16(int16_t value) {
+  Length(2);
+  Raw16(value);
+}
+
+void PostgresCopyWriter::Bytes(std::span<const uint8_t> value) {
+  Length(static_cast<int32_t>(value.size()));
+  buffer_.append(reinterpret_cast<const char*>(value.data()), value.size());
+}
+
+std::string PostgresCopyWriter::Finish() {
+  Raw16(-1);
+  return std::move(buffer_);
+}
+
+absl::Status PostgresCopyReader::Feed(
+    std::string_view chunk,
+    const std::function<absl::Status(const Row&)>& visit) {
+  buffer_.erase(0, offset_);
+  offset_ = 0;
+  buffer_.append(chunk);
+  const auto available = [&] { return buffer_.size() - offset_; };
+  if (!header_read_) {
+    if (available() < kCopyHeaderBytes) return absl::OkStatus();
+    if (std::string_view(buffer_).substr(0, kCopySignature.size()) !=
+        kCopySignature) {
+      return absl::InternalError("COPY output lacks the binary signature");
+    }
+    const uint32_t extension =
+        Load32(buffer_.data() + kCopySignature.size() + 4);
+    if (available() < kCopyHeaderBytes + extension) return absl::OkStatus();
+    offset_ = kCopyHeaderBytes + extension;
+    header_read_ = true;
+  }
+  Row row;
+  while (available() >= 2) {
+    const char* start = buffer_.data() + offset_;
+    const auto fields = static_cast<int16_t>(Load16(start));
+    if (fields == -1) {
+      offset_ = buffer_.size();
+      return absl::OkStatus();
+    }
+    // Find the row's end before visiting it.
+    size_t cursor = offset_ + 2;
+    row.clear();
+    bool complete = true;
+    for (int16_t f = 0; f < fields; ++f) {
+      if (buffer_.size() - cursor < 4) {
+        complete = false;
+        break;
+      }
+      const auto length = static_cast<int32_t>(Load32(buffer_.data() + cursor));
+      cursor += 4;
+      if (length < 0) {
+        row.emplace_back(std::nullopt);
+        continue;
+      }
+      if (buffer_.size() - cursor < static_cast<size_t>(length)) {
+        complete = false;
+        break;
+      }
+      row.emplace_back(std::string_view(buffer_.data() + cursor, length));
+      cursor += length;
+    }
+    if (!complete) return absl::OkStatus();
+    offset_ = cursor;
+    if (absl::Status visited = visit(row); !visited.ok()) return visited;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status PostgresCopyReader::Finish() const {
+  if (buffer_.size() != offset_) {
+    return absl::FailedPreconditionError("COPY output ended inside a row");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Connect(
+    const PostgresAddress& address, std::chrono::milliseconds timeout) {
+  const std::string seconds =
+      absl::StrCat(std::max<int64_t>(1, (timeout.count() + 999) / 1000));
+  const char* keywords[] = {"dbname", "connect_timeout", nullptr};
+  const char* values[] = {address.uri.c_str(), seconds.c_str(), nullptr};
+  pg_conn* connection = PQconnectdbParams(keywords, values, /*expand=*/1);
+  if (connection == nullptr) {
+    return absl::ResourceExhaustedError("libpq cannot allocate a connection");
+  }
+  if (PQstatus(connection) != CONNECTION_OK) {
+    absl::Status error = absl::UnavailableError(absl::StrCat(
+        "PostgreSQL at ", address.display,
+        " does not answer: ", Trimmed(PQerrorMessage(connection))));
+    PQfinish(connection);
+    return error;
+  }
+  // Notices (such as "relation already exists, skipping") are not errors.
+  PQsetNoticeProcessor(
+      connection, [](void*, const char*) {}, nullptr);
+  return std::unique_ptr<PostgresConnection>(
+      new PostgresConnection(address, timeout, connection));
+}
+
+PostgresConnection::~PostgresConnection() { PQfinish(connection_); }
+
+absl::Status PostgresConnection::EnsureConnected() {
+  if (PQstatus(connection_) == CONNECTION_OK) return absl::OkStatus();
+  PQreset(connection_);
+  if (PQstatus(connection_) != CONNECTION_OK) {
+    return ConnectionError("reconnecting");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status PostgresConnection::ConnectionError(std::string_view what) const {
+  return absl::UnavailableError(absl::StrCat(
+      "PostgreSQL at ", address_.display, " is unreachable (",
+      std::string(what), "): ", Trimmed(PQerrorMessage(connection_))));
+}
+
+absl::Status PostgresConnection::ResultError(pg_result* result,
+                                             std::string_view sql) {
+  const ExecStatusType status = PQresultStatus(result);
+  if (status == PGRES_COMMAND_OK || status == PGRES_TUPLES_OK ||
+      status == PGRES_COPY_IN || status == PGRES_COPY_OUT) {
+    return absl::OkStatus();
+  }
+  const char* state_field = PQresultErrorField(result, PG_DIAG_SQLSTATE);
+  const std::string state = state_field == nullptr ? "" : state_field;
+  const std::string message = Trimmed(PQresultErrorMessage(result));
+  const std::string statement(sql.substr(0, 60));
+  if (PQstatus(connection_) != CONNECTION_OK || state.rfind("08", 0) == 0 ||
+      state.rfind("57P", 0) == 0) {
+    return ConnectionError(statement);
+  }
+  const std::string text =
+      absl::StrCat("PostgreSQL at ", address_.display, " refused '", statement,
+                   "': ", message, " (SQLSTATE ", state, ")");
+  if (state == "53100") return absl::ResourceExhaustedError(text);
+  if (state.rfind("23", 0) == 0) return absl::FailedPreconditionError(text);
+  return absl::InternalError(text);
+}
+
+absl::Status PostgresConnection::Execute(std::string_view sql) {
+  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
+    return connected;
+  }
+  PostgresResult result(PQexec(connection_, std::string(sql).c_str()));
+  return ResultError(result.result_, sql);
+}
+
+absl::StatusOr<PostgresResult> PostgresConnection::Query(
+    std::string_view sql, PostgresParams params) {
+  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
+    return connected;
+  }
+  std::vector<const char*> values;
+  std::vector<int> lengths;
+  for (const std::string& value : params.values_) {
+    values.push_back(value.data());
+    lengths.push_back(static_cast<int>(value.size()));
+  }
+  PostgresResult result(PQexecParams(
+      connection_, std::string(sql).c_str(), static_cast<int>(values.size()),
+      nullptr, values.data(), lengths.data(), params.formats_.data(),
+      /*resultFormat=*/1));
+  if (absl::Status error = ResultError(result.result_, sql); !error.ok()) {
+    return error;
+  }
+  return result;
+}
+
+absl::Status PostgresConnection::CopyIn(std::string_view sql,
+                                        std::string_view data) {
+  if (absl::Status started = Execute(sql); !started.ok()) return started;
+  if (PQputCopyData(connection_, data.data(), static_cast<int>(data.size())) !=
+          1 ||
+      PQputCopyEnd(connection_, nullptr) != 1) {
+    return ConnectionError("COPY");
+  }
+  absl::Status status;
+  while (pg_result* raw = PQgetResult(connection_)) {
+    PostgresResult result(raw);
+    if (status.ok()) status = ResultError(raw, sql);
+  }
+  return status;
+}
+
+absl::Status PostgresConnection::CopyOut(
+    std::string_view sql,
+    const std::function<absl::Status(const PostgresCopyReader::Row&)>& visit) {
+  if (absl::Status started = Execute(sql); !started.ok()) return started;
+  PostgresCopyReader reader;
+  absl::Status status;
+  while (true) {
+    char* chunk = nullptr;
+    const int length = PQgetCopyData(connection_, &chunk, /*async=*/0);
+    if (length < 0) break;  // -1: done, -2: failed (reported below)
+    if (status.ok()) {
+      status = reader.Feed(std::string_view(chunk, length), visit);
+    }
+    PQfreemem(chunk);
+  }
+  while (pg_result* raw = PQgetResult(connection_)) {
+    PostgresResult result(raw);
+    if (status.ok()) status = ResultError(raw, sql);
+  }
+  if (status.ok() && PQstatus(connection_) != CONNECTION_OK) {
+    status = ConnectionError("COPY");
+  }
+  return status.ok() ? reader.Finish() : status;
+}
+
+absl::StatusOr<bool> PostgresConnection::WaitForNotification(
+    std::chrono::milliseconds timeout) {
+  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
+    return connected;
+  }
+  const auto drain = [&] {
+    bool any = false;
+    while (PGnotify* notify = PQnotifies(connection_)) {
+      any = true;
+      PQfreemem(notify);
+    }
+    return any;
+  };
+  if (drain()) return true;
+  pollfd socket{PQsocket(connection_), POLLIN, 0};
+  const int ready = poll(&socket, 1, static_cast<int>(timeout.count()));
+  if (ready <= 0) return false;
+  if (PQconsumeInput(connection_) != 1) return ConnectionError("LISTEN");
+  return drain();
+}
+
+absl::Status InPostgresTransaction(PostgresConnection& connection,
+                                   const std::function<absl::Status()>& body,
+                                   std::string_view begin) {
+  if (absl::Status begun = connection.Execute(begin); !begun.ok()) {
+    return begun;
+  }
+  absl::Status status = body();
+  if (!status.ok()) {
+    // A lost connection has no transaction left to roll back.
+    connection.Execute("ROLLBACK").IgnoreError();
+    return status;
+  }
+  return connection.Execute("COMMIT");
+}
+
+}  // namespace objmem::storage

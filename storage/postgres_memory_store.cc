@@ -1,0 +1,439 @@
+#include "storage/postgres_memory_store.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "storage/instance_codec.h"
+
+namespace objmem::storage {
+namespace {
+
+// Any advisory lock key of ours: "objm".
+constexpr int64_t kMigrationLock = 0x6f626a6d;
+
+// Forward migrations: kMigrations[v] takes the schema from version v to
+// v + 1 (version 0: no objmem table yet). The layout follows SQLite's.
+constexpr const char* kMigrations[] = {
+    // 0 -> 1
+    "CREATE TABLE instances ("
+    "  id bigint PRIMARY KEY,"
+    "  label text NOT NULL,"
+    "  robot_id text NOT NULL,"
+    "  created_unix_micros bigint NOT NULL,"
+    "  event smallint NOT NULL,"  // 0 teach, 1 correct
+    "  shape bytea NOT NULL,"     // float32[], little-endian
+    "  color bytea NOT NULL,"     // float32[3]
+    "  point_count integer NOT NULL,"
+    "  cloud_xyz bytea NOT NULL,"   // float32[3 * point_count]
+    "  cloud_rgb bytea NOT NULL);"  // uint8[3 * point_count] or empty
+    "CREATE INDEX instances_by_label ON instances(label, id);"
+    "CREATE INDEX instances_by_robot ON instances(robot_id, id);"
+    "CREATE SEQUENCE instance_ids;"
+    "CREATE TABLE changes ("
+    "  position bigint PRIMARY KEY,"
+    "  kind smallint NOT NULL,"       // LoggedChange::Kind
+    "  instance_id bigint NOT NULL,"  // kInsert: the new instance
+    "  removed bytea NOT NULL);"      // int64[] a delete or forget removed
+    "CREATE TABLE log_head ("
+    "  singleton boolean PRIMARY KEY CHECK (singleton),"
+    "  position bigint NOT NULL);"
+    "INSERT INTO log_head VALUES (true, 0);"
+    "CREATE TABLE tokens ("
+    "  sha256 text PRIMARY KEY,"
+    "  robot_id text NOT NULL,"
+    "  role text NOT NULL,"
+    "  created_unix_micros bigint NOT NULL);"
+    "CREATE INDEX tokens_by_robot ON tokens(robot_id);"
+    "INSERT INTO meta VALUES ('tokens_version', '0');",
+};
+static_assert(std::size(kMigrations) == PostgresMemoryStore::kSchemaVersion);
+
+constexpr std::string_view kLogQuery =
+    "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
+    "i.created_unix_micros, i.event, i.shape, i.color FROM changes c "
+    "LEFT JOIN instances i ON c.kind = 0 AND i.id = c.instance_id "
+    "WHERE c.position > $1 ORDER BY c.position LIMIT $2";
+
+absl::Status Migrate(PostgresConnection& db) {
+  return InPostgresTransaction(db, [&]() -> absl::Status {
+    if (absl::Status locked = db.Execute(
+            absl::StrCat("SELECT pg_advisory_xact_lock(", kMigrationLock,
+                         ");"
+                         "CREATE TABLE IF NOT EXISTS meta ("
+                         "  key text PRIMARY KEY, value text NOT NULL)"));
+        !locked.ok()) {
+      return locked;
+    }
+    absl::StatusOr<PostgresResult> stored =
+        db.Query("SELECT value::bigint FROM meta WHERE key = 'schema_version'");
+    if (!stored.ok()) return stored.status();
+    const int64_t version = stored->rows() == 0 ? 0 : stored->Int(0, 0);
+    if (version > PostgresMemoryStore::kSchemaVersion) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "database schema version ", version, " at ", db.display(),
+          " is newer than this server's ", PostgresMemoryStore::kSchemaVersion,
+          "; upgrade objmem-server"));
+    }
+    for (int64_t v = version; v < PostgresMemoryStore::kSchemaVersion; ++v) {
+      if (absl::Status applied = db.Execute(kMigrations[v]); !applied.ok()) {
+        return applied;
+      }
+    }
+    absl::StatusOr<PostgresResult> bumped = db.Query(
+        "INSERT INTO meta VALUES ('schema_version', $1) "
+        "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
+        PostgresParams().Int(PostgresMemoryStore::kSchemaVersion));
+    return bumped.status();
+  });
+}
+
+std::span<const uint8_t> Span(std::string_view bytes) { return AsBytes(bytes); }
+
+absl::StatusOr<Instance> DecodeRow(const PostgresResult& row, int r,
+                                   int first) {
+  return DecodeInstance({row.Int(r, first), row.Bytes(r, first + 1),
+                         row.Bytes(r, first + 2), row.Int(r, first + 3),
+                         row.Int(r, first + 4), Span(row.Bytes(r, first + 5)),
+                         Span(row.Bytes(r, first + 6))});
+}
+
+int64_t BigEndian64(std::string_view bytes) {
+  uint64_t value = 0;
+  for (unsigned char byte : bytes.substr(0, 8)) value = (value << 8) | byte;
+  return static_cast<int64_t>(value);
+}
+
+int64_t BigEndianInt(std::string_view bytes) {
+  uint64_t value = 0;
+  for (unsigned char byte : bytes) value = (value << 8) | byte;
+  // Sign-extend 2- and 4-byte integers.
+  const int shift = 64 - 8 * static_cast<int>(bytes.size());
+  return shift > 0 ? static_cast<int64_t>(value << shift) >> shift
+                   : static_cast<int64_t>(value);
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> PostgresMemoryStore::Open(
+    const PostgresAddress& address, std::chrono::milliseconds timeout) {
+  absl::StatusOr<std::unique_ptr<PostgresConnection>> writer =
+      PostgresConnection::Connect(address, timeout);
+  if (!writer.ok()) return writer.status();
+  if (absl::Status migrated = Migrate(**writer); !migrated.ok()) {
+    return migrated;
+  }
+  absl::StatusOr<std::unique_ptr<PostgresConnection>> reader =
+      PostgresConnection::Connect(address, timeout);
+  if (!reader.ok()) return reader.status();
+  return std::unique_ptr<PostgresMemoryStore>(new PostgresMemoryStore(
+      address, timeout, *std::move(writer), *std::move(reader)));
+}
+
+absl::StatusOr<MemoryStore::BackupSummary> PostgresMemoryStore::Backup(
+    const std::string&) const {
+  return absl::UnimplementedError(absl::StrCat(
+      "the memory is in PostgreSQL at ", address_.display,
+      "; back it up with pg_dump or PostgreSQL's own replication"));
+}
+
+absl::StatusOr<std::optional<std::string>>
+PostgresMemoryStore::Configuration() {
+  absl::StatusOr<PostgresResult> stored =
+      writer_->Query("SELECT value FROM meta WHERE key = 'configuration'");
+  if (!stored.ok()) return stored.status();
+  if (stored->rows() == 0) return std::optional<std::string>();
+  return std::optional<std::string>(std::string(stored->Bytes(0, 0)));
+}
+
+absl::Status PostgresMemoryStore::SetConfiguration(
+    const std::string& configuration) {
+  return writer_
+      ->Query(
+          "INSERT INTO meta VALUES ('configuration', $1) "
+          "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
+          PostgresParams().Text(configuration))
+      .status();
+}
+
+absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
+    std::span<const Insertion> insertions) {
+  const auto count = static_cast<int64_t>(insertions.size());
+  std::vector<InstanceId> ids;
+  MemoryVersion last = 0;
+  absl::Status committed =
+      InPostgresTransaction(*writer_, [&]() -> absl::Status {
+        absl::StatusOr<PostgresResult> drawn = writer_->Query(
+            "SELECT nextval('instance_ids') FROM generate_series(1, "
+            "$1::integer)",
+            PostgresParams().Int(count));
+        if (!drawn.ok()) return drawn.status();
+        ids.clear();
+        for (int r = 0; r < drawn->rows(); ++r) ids.push_back(drawn->Int(r, 0));
+        PostgresCopyWriter rows;
+        for (size_t i = 0; i < insertions.size(); ++i) {
+          const Instance& instance = *insertions[i].instance;
+          const PointCloud& cloud = *insertions[i].cloud;
+          rows.BeginRow(10);
+          rows.Int64(ids[i]);
+          rows.Bytes(AsBytes(instance.label));
+          rows.Bytes(AsBytes(instance.provenance.robot_id));
+          rows.Int64(instance.provenance.unix_micros);
+          rows.Int16(
+              static_cast<int16_t>(EventCode(instance.provenance.event)));
+          rows.Bytes(AsBytes(std::span<const float>(instance.view.shape)));
+          rows.Bytes(AsBytes(std::span<const float>(instance.view.color)));
+          rows.Int32(static_cast<int32_t>(cloud.size()));
+          rows.Bytes(AsBytes(std::span<const float>(cloud.xyz)));
+          rows.Bytes(std::span<const uint8_t>(cloud.rgb));
+        }
+        if (absl::Status copied = writer_->CopyIn(
+                "COPY instances(id, label, robot_id, created_unix_micros, "
+                "event, "
+                "shape, color, point_count, cloud_xyz, cloud_rgb) FROM STDIN "
+                "(FORMAT binary)",
+                rows.Finish());
+            !copied.ok()) {
+          return copied;
+        }
+        if (absl::Status notified =
+                writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
+            !notified.ok()) {
+          return notified;
+        }
+        // Last: the positions, held until COMMIT (see the class comment).
+        absl::StatusOr<PostgresResult> logged = writer_->Query(
+            "WITH head AS (UPDATE log_head SET position = position + "
+            "$1::bigint "
+            "RETURNING position) "
+            "INSERT INTO changes(position, kind, instance_id, removed) "
+            "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea "
+            "FROM head, unnest($2::bigint[]) WITH ORDINALITY AS u(id, n) "
+            "RETURNING position",
+            PostgresParams().Int(count).Text(
+                absl::StrCat("{", absl::StrJoin(ids, ","), "}")));
+        if (!logged.ok()) return logged.status();
+        for (int r = 0; r < logged->rows(); ++r) {
+          last = std::max(last, logged->Int(r, 0));
+        }
+        return absl::OkStatus();
+      });
+  if (!committed.ok()) return committed;
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    insertions[i].instance->id = ids[i];
+  }
+  return last;
+}
+
+absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
+    LoggedChange::Kind kind, std::string_view delete_sql, PostgresParams params,
+    std::string missing) {
+  Removal removal;
+  absl::Status committed =
+      InPostgresTransaction(*writer_, [&]() -> absl::Status {
+        absl::StatusOr<PostgresResult> removed =
+            writer_->Query(delete_sql, std::move(params));
+        if (!removed.ok()) return removed.status();
+        removal.removed.clear();
+        for (int r = 0; r < removed->rows(); ++r) {
+          removal.removed.push_back(removed->Int(r, 0));
+        }
+        if (removal.removed.empty()) return absl::NotFoundError(missing);
+        std::sort(removal.removed.begin(), removal.removed.end());
+        if (absl::Status notified =
+                writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
+            !notified.ok()) {
+          return notified;
+        }
+        absl::StatusOr<PostgresResult> logged = writer_->Query(
+            "WITH head AS (UPDATE log_head SET position = position + 1 "
+            "RETURNING position) "
+            "INSERT INTO changes(position, kind, instance_id, removed) "
+            "SELECT head.position, $1::smallint, 0, $2::bytea FROM head "
+            "RETURNING position",
+            PostgresParams()
+                .Int(static_cast<int64_t>(kind))
+                .Bytes(AsBytes(std::span<const InstanceId>(removal.removed))));
+        if (!logged.ok()) return logged.status();
+        removal.version = logged->Int(0, 0);
+        return absl::OkStatus();
+      });
+  if (!committed.ok()) return committed;
+  return removal;
+}
+
+absl::StatusOr<Removal> PostgresMemoryStore::CommitDelete(InstanceId id) {
+  return CommitRemoval(LoggedChange::Kind::kDelete,
+                       "DELETE FROM instances WHERE id = $1 RETURNING id",
+                       PostgresParams().Int(id),
+                       absl::StrCat("instance ", id, " does not exist"));
+}
+
+absl::StatusOr<Removal> PostgresMemoryStore::CommitForget(
+    const std::string& label) {
+  return CommitRemoval(LoggedChange::Kind::kForget,
+                       "DELETE FROM instances WHERE label = $1 RETURNING id",
+                       PostgresParams().Text(label),
+                       absl::StrCat("category '", label, "' has no instance"));
+}
+
+absl::StatusOr<MemoryVersion> PostgresMemoryStore::LoadInstances(
+    const std::function<absl::Status(Instance)>& visit) {
+  MemoryVersion version = 0;
+  absl::Status loaded = InPostgresTransaction(
+      *writer_,
+      [&]() -> absl::Status {
+        absl::StatusOr<PostgresResult> head =
+            writer_->Query("SELECT position FROM log_head");
+        if (!head.ok()) return head.status();
+        version = head->Int(0, 0);
+        return writer_->CopyOut(
+            "COPY (SELECT id, label, robot_id, created_unix_micros, event, "
+            "shape, color FROM instances ORDER BY id) TO STDOUT "
+            "(FORMAT binary)",
+            [&](const PostgresCopyReader::Row& row) -> absl::Status {
+              if (row.size() != 7) {
+                return absl::InternalError("COPY row of instances is not 7");
+              }
+              absl::StatusOr<Instance> instance = DecodeInstance(
+                  {BigEndian64(*row[0]), *row[1], *row[2], BigEndian64(*row[3]),
+                   BigEndianInt(*row[4]), Span(*row[5]), Span(*row[6])});
+              if (!instance.ok()) return instance.status();
+              return visit(*std::move(instance));
+            });
+      },
+      "BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY");
+  if (!loaded.ok()) return loaded;
+  return version;
+}
+
+absl::Status PostgresMemoryStore::LoadClouds(
+    const std::function<absl::Status(InstanceId, PointCloud)>& visit) {
+  return writer_->CopyOut(
+      "COPY (SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id) TO "
+      "STDOUT (FORMAT binary)",
+      [&](const PostgresCopyReader::Row& row) -> absl::Status {
+        absl::StatusOr<std::vector<float>> xyz =
+            FromBytes<float>(Span(*row[1]), "cloud_xyz");
+        if (!xyz.ok()) return xyz.status();
+        const std::span<const uint8_t> rgb = Span(*row[2]);
+        return visit(BigEndian64(*row[0]),
+                     PointCloud{*std::move(xyz),
+                                std::vector<uint8_t>(rgb.begin(), rgb.end())});
+      });
+}
+
+absl::Status PostgresMemoryStore::UpdateViews(
+    std::span<const std::pair<InstanceId, ObjectView>> views,
+    const std::string& configuration) {
+  return InPostgresTransaction(*writer_, [&]() -> absl::Status {
+    for (const auto& [id, view] : views) {
+      absl::StatusOr<PostgresResult> updated = writer_->Query(
+          "UPDATE instances SET shape = $2, color = $3 WHERE id = $1",
+          PostgresParams()
+              .Int(id)
+              .Bytes(AsBytes(std::span<const float>(view.shape)))
+              .Bytes(AsBytes(std::span<const float>(view.color))));
+      if (!updated.ok()) return updated.status();
+    }
+    return SetConfiguration(configuration);
+  });
+}
+
+absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
+    MemoryVersion after, int limit) {
+  absl::StatusOr<PostgresResult> rows =
+      writer_->Query(kLogQuery, PostgresParams().Int(after).Int(limit));
+  if (!rows.ok()) return rows.status();
+  std::vector<LoggedChange> changes;
+  changes.reserve(rows->rows());
+  for (int r = 0; r < rows->rows(); ++r) {
+    LoggedChange change;
+    change.version = rows->Int(r, 0);
+    change.kind = static_cast<LoggedChange::Kind>(rows->Int(r, 1));
+    absl::StatusOr<std::vector<InstanceId>> removed =
+        FromBytes<InstanceId>(Span(rows->Bytes(r, 2)), "removed");
+    if (!removed.ok()) return removed.status();
+    change.removed = *std::move(removed);
+    if (!rows->IsNull(r, 3)) {
+      absl::StatusOr<Instance> instance = DecodeRow(*rows, r, 3);
+      if (!instance.ok()) return instance.status();
+      change.inserted = *std::move(instance);
+    }
+    changes.push_back(std::move(change));
+  }
+  return changes;
+}
+
+absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
+    std::chrono::milliseconds timeout) {
+  if (listener_ == nullptr) {
+    absl::StatusOr<std::unique_ptr<PostgresConnection>> connection =
+        PostgresConnection::Connect(address_, timeout_);
+    if (!connection.ok()) return connection.status();
+    listener_ = *std::move(connection);
+  }
+  if (!listening_) {
+    if (absl::Status listen =
+            listener_->Execute(absl::StrCat("LISTEN ", kChannel));
+        !listen.ok()) {
+      return listen;
+    }
+    listening_ = true;
+    return true;  // changes may have come while nobody listened
+  }
+  absl::StatusOr<bool> notified = listener_->WaitForNotification(timeout);
+  if (!notified.ok()) listening_ = false;  // LISTEN again once reconnected
+  return notified;
+}
+
+absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
+    const InstanceFilter& filter, InstanceId after_id, int limit) {
+  std::lock_guard lock(reader_mutex_);
+  absl::StatusOr<PostgresResult> rows = reader_->Query(
+      "SELECT id, label, robot_id, created_unix_micros, event, point_count "
+      "FROM instances WHERE id > $1 AND ($2 = '' OR label = $2) "
+      "AND ($3 = '' OR robot_id = $3) ORDER BY id LIMIT $4",
+      PostgresParams()
+          .Int(after_id)
+          .Text(filter.category)
+          .Text(filter.robot_id)
+          .Int(limit));
+  if (!rows.ok()) return rows.status();
+  std::vector<InstanceRecord> records;
+  for (int r = 0; r < rows->rows(); ++r) {
+    InstanceRecord record;
+    record.id = rows->Int(r, 0);
+    record.label = std::string(rows->Bytes(r, 1));
+    record.provenance.robot_id = std::string(rows->Bytes(r, 2));
+    record.provenance.unix_micros = rows->Int(r, 3);
+    record.provenance.event =
+        rows->Int(r, 4) == 1 ? LearningEvent::kCorrect : LearningEvent::kTeach;
+    record.point_count = rows->Int(r, 5);
+    records.push_back(std::move(record));
+  }
+  return records;
+}
+
+absl::StatusOr<int64_t> PostgresMemoryStore::PointCount(InstanceId id) {
+  std::lock_guard lock(reader_mutex_);
+  absl::StatusOr<PostgresResult> rows =
+      reader_->Query("SELECT point_count FROM instances WHERE id = $1",
+                     PostgresParams().Int(id));
+  if (!rows.ok()) return rows.status();
+  if (rows->rows() == 0) {
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  }
+  return rows->Int(0, 0);
+}
+
+absl::StatusOr<bool> PostgresMemoryStore::IsEmpty() {
+  absl::StatusOr<PostgresResult> rows = writer_->Query(
+      "SELECT (SELECT COUNT(*) FROM instances) + (SELECT COUNT(*) FROM tokens)"
+      " + (SELECT COUNT(*) FROM meta WHERE key = 'configuration')");
+  if (!rows.ok()) return rows.status();
+  return rows->Int(0, 0) == 0;
+}
+
+}  // namespace objmem::storage

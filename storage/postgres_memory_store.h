@@ -1,0 +1,101 @@
+#ifndef OBJMEM_STORAGE_POSTGRES_MEMORY_STORE_H_
+#define OBJMEM_STORAGE_POSTGRES_MEMORY_STORE_H_
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "storage/memory_store.h"
+#include "storage/postgres_connection.h"
+
+namespace objmem::storage {
+
+// A MemoryStore in a PostgreSQL database that any number of replicas share.
+// Each replica keeps its own connections: one for the writer thread, one
+// for readers, one that LISTENs for other replicas' commits.
+//
+// The change log (table changes) never lets a reader skip a change: each
+// committing transaction takes its positions by updating the one row of
+// log_head as its last statement before COMMIT. That row lock is held until
+// the commit is visible, so transactions take positions in commit order,
+// and a snapshot that sees position p also sees every position below it.
+// (Reading a plain SERIAL with WHERE seq > last would skip a row whose
+// transaction drew its number early and committed late.) The cost: commits
+// of all replicas are serialized over that row for the length of one
+// COMMIT, which group commit amortizes.
+class PostgresMemoryStore final : public MemoryStore {
+ public:
+  inline static constexpr int kSchemaVersion = 1;
+  // The channel every commit NOTIFYs.
+  inline static constexpr const char* kChannel = "objmem_changes";
+
+  // Connects to the database, creating the schema in an empty one and
+  // migrating it forward (under an advisory lock, so replicas starting
+  // together do not race). Unavailable naming the host when it does not
+  // answer within `timeout`; FailedPrecondition when its schema is newer
+  // than this build.
+  static absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> Open(
+      const PostgresAddress& address, std::chrono::milliseconds timeout);
+
+  const std::string& location() const override { return address_.display; }
+  // Unimplemented: back up PostgreSQL with pg_dump or its own replication.
+  absl::StatusOr<BackupSummary> Backup(
+      const std::string& destination) const override;
+  absl::StatusOr<std::optional<std::string>> Configuration() override;
+  absl::Status SetConfiguration(const std::string& configuration) override;
+  absl::StatusOr<MemoryVersion> CommitInserts(
+      std::span<const Insertion> insertions) override;
+  absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
+  absl::StatusOr<Removal> CommitForget(const std::string& label) override;
+  // With binary COPY in one REPEATABLE READ snapshot.
+  absl::StatusOr<MemoryVersion> LoadInstances(
+      const std::function<absl::Status(Instance)>& visit) override;
+  absl::Status LoadClouds(
+      const std::function<absl::Status(InstanceId, PointCloud)>& visit)
+      override;
+  absl::Status UpdateViews(
+      std::span<const std::pair<InstanceId, ObjectView>> views,
+      const std::string& configuration) override;
+  absl::StatusOr<std::vector<LoggedChange>> ReadLog(MemoryVersion after,
+                                                    int limit) override;
+  // LISTEN/NOTIFY; after a lost connection it reconnects and LISTENs again
+  // (and reports true, since changes may have been missed meanwhile).
+  absl::StatusOr<bool> WaitForChange(
+      std::chrono::milliseconds timeout) override;
+  absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
+                                                   InstanceId after_id,
+                                                   int limit) override;
+  absl::StatusOr<int64_t> PointCount(InstanceId id) override;
+  absl::Status Close() override { return absl::OkStatus(); }
+
+  // Whether the database holds no instance, configuration or token (what
+  // `objmem-server migrate` requires of its target).
+  absl::StatusOr<bool> IsEmpty();
+
+ private:
+  PostgresMemoryStore(PostgresAddress address,
+                      std::chrono::milliseconds timeout,
+                      std::unique_ptr<PostgresConnection> writer,
+                      std::unique_ptr<PostgresConnection> reader)
+      : address_(std::move(address)),
+        timeout_(timeout),
+        writer_(std::move(writer)),
+        reader_(std::move(reader)) {}
+  absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
+                                        std::string_view delete_sql,
+                                        PostgresParams params,
+                                        std::string missing);
+
+  const PostgresAddress address_;
+  const std::chrono::milliseconds timeout_;
+  std::unique_ptr<PostgresConnection> writer_;
+  std::mutex reader_mutex_;
+  std::unique_ptr<PostgresConnection> reader_;
+  std::unique_ptr<PostgresConnection> listener_;  // WaitForChange's thread
+  bool listening_ = false;
+};
+
+}  // namespace objmem::storage
+
+#endif  // OBJMEM_STORAGE_POSTGRES_MEMORY_STORE_H_

@@ -1,0 +1,73 @@
+#include "storage/postgres_token_store.h"
+
+namespace objmem::storage {
+namespace {
+
+constexpr std::string_view kBumpVersion =
+    "UPDATE meta SET value = (value::bigint + 1)::text "
+    "WHERE key = 'tokens_version'";
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<PostgresTokenStore>> PostgresTokenStore::Open(
+    const PostgresAddress& address, std::chrono::milliseconds timeout) {
+  absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
+      PostgresConnection::Connect(address, timeout);
+  if (!db.ok()) return db.status();
+  return std::unique_ptr<PostgresTokenStore>(
+      new PostgresTokenStore(*std::move(db)));
+}
+
+absl::Status PostgresTokenStore::Insert(const StoredToken& token) {
+  return InPostgresTransaction(*db_, [&]() -> absl::Status {
+    absl::StatusOr<PostgresResult> inserted = db_->Query(
+        "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros) "
+        "VALUES ($1, $2, $3, $4)",
+        PostgresParams()
+            .Text(token.sha256)
+            .Text(token.credential.robot_id)
+            .Text(token.credential.role)
+            .Int(token.created_unix_micros));
+    if (!inserted.ok()) return inserted.status();
+    return db_->Execute(kBumpVersion);
+  });
+}
+
+absl::StatusOr<int64_t> PostgresTokenStore::Delete(std::string_view robot_id) {
+  int64_t deleted = 0;
+  absl::Status done = InPostgresTransaction(*db_, [&]() -> absl::Status {
+    absl::StatusOr<PostgresResult> removed =
+        db_->Query("DELETE FROM tokens WHERE robot_id = $1",
+                   PostgresParams().Text(robot_id));
+    if (!removed.ok()) return removed.status();
+    deleted = removed->affected();
+    return db_->Execute(kBumpVersion);
+  });
+  if (!done.ok()) return done;
+  return deleted;
+}
+
+absl::StatusOr<std::vector<TokenStore::StoredToken>>
+PostgresTokenStore::LoadAll() {
+  absl::StatusOr<PostgresResult> rows = db_->Query(
+      "SELECT sha256, robot_id, role, created_unix_micros FROM tokens "
+      "ORDER BY robot_id, created_unix_micros");
+  if (!rows.ok()) return rows.status();
+  std::vector<StoredToken> tokens;
+  for (int r = 0; r < rows->rows(); ++r) {
+    tokens.push_back({std::string(rows->Bytes(r, 0)),
+                      Credential{std::string(rows->Bytes(r, 1)),
+                                 std::string(rows->Bytes(r, 2))},
+                      rows->Int(r, 3)});
+  }
+  return tokens;
+}
+
+absl::StatusOr<int64_t> PostgresTokenStore::Version() {
+  absl::StatusOr<PostgresResult> rows =
+      db_->Query("SELECT value::bigint FROM meta WHERE key = 'tokens_version'");
+  if (!rows.ok()) return rows.status();
+  return rows->rows() == 0 ? 0 : rows->Int(0, 0);
+}
+
+}  // namespace objmem::storage

@@ -1,0 +1,34 @@
+#ifndef OBJMEM_STORAGE_POSTGRES_TOKEN_STORE_H_
+#define OBJMEM_STORAGE_POSTGRES_TOKEN_STORE_H_
+
+#include <chrono>
+#include <memory>
+
+#include "storage/postgres_connection.h"
+#include "storage/token_store.h"
+
+namespace objmem::storage {
+
+// The tokens in the shared PostgreSQL database (whose schema
+// PostgresMemoryStore::Open creates); its version is meta.tokens_version,
+// which every change moves in the same transaction, so every replica sees
+// a new or revoked token at its next call.
+class PostgresTokenStore final : public TokenStore {
+ public:
+  static absl::StatusOr<std::unique_ptr<PostgresTokenStore>> Open(
+      const PostgresAddress& address, std::chrono::milliseconds timeout);
+
+ private:
+  explicit PostgresTokenStore(std::unique_ptr<PostgresConnection> db)
+      : db_(std::move(db)) {}
+  absl::Status Insert(const StoredToken& token) override;
+  absl::StatusOr<int64_t> Delete(std::string_view robot_id) override;
+  absl::StatusOr<std::vector<StoredToken>> LoadAll() override;
+  absl::StatusOr<int64_t> Version() override;
+
+  std::unique_ptr<PostgresConnection> db_;
+};
+
+}  // namespace objmem::storage
+
+#endif  // OBJMEM_STORAGE_POSTGRES_TOKEN_STORE_H_

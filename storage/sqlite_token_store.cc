@@ -1,0 +1,68 @@
+#include "storage/sqlite_token_store.h"
+
+#include <filesystem>
+
+#include "storage/sqlite_memory_store.h"
+
+namespace objmem::storage {
+
+absl::StatusOr<std::unique_ptr<SqliteTokenStore>> SqliteTokenStore::Open(
+    const std::string& data_dir) {
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+      (std::filesystem::path(data_dir) / SqliteMemoryStore::kFileName).string(),
+      /*create=*/false);
+  if (!db.ok()) return db.status();
+  return std::unique_ptr<SqliteTokenStore>(
+      new SqliteTokenStore(*std::move(db)));
+}
+
+absl::Status SqliteTokenStore::Insert(const StoredToken& token) {
+  absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
+      *db_,
+      "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros) "
+      "VALUES(?1, ?2, ?3, ?4)");
+  if (!insert.ok()) return insert.status();
+  insert->BindText(1, token.sha256);
+  insert->BindText(2, token.credential.robot_id);
+  insert->BindText(3, token.credential.role);
+  insert->BindInt(4, token.created_unix_micros);
+  return insert->Run();
+}
+
+absl::StatusOr<int64_t> SqliteTokenStore::Delete(std::string_view robot_id) {
+  absl::StatusOr<SqliteStatement> remove =
+      SqliteStatement::Prepare(*db_, "DELETE FROM tokens WHERE robot_id = ?1");
+  if (!remove.ok()) return remove.status();
+  remove->BindText(1, robot_id);
+  if (absl::Status run = remove->Run(); !run.ok()) return run;
+  return db_->Changes();
+}
+
+absl::StatusOr<std::vector<TokenStore::StoredToken>>
+SqliteTokenStore::LoadAll() {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      *db_,
+      "SELECT sha256, robot_id, role, created_unix_micros FROM tokens "
+      "ORDER BY robot_id, created_unix_micros");
+  if (!query.ok()) return query.status();
+  std::vector<StoredToken> tokens;
+  while (true) {
+    absl::StatusOr<bool> row = query->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) return tokens;
+    tokens.push_back({query->ColumnText(0),
+                      Credential{query->ColumnText(1), query->ColumnText(2)},
+                      query->ColumnInt(3)});
+  }
+}
+
+absl::StatusOr<int64_t> SqliteTokenStore::Version() {
+  absl::StatusOr<SqliteStatement> version =
+      SqliteStatement::Prepare(*db_, "PRAGMA data_version");
+  if (!version.ok()) return version.status();
+  absl::StatusOr<bool> row = version->Step();
+  if (!row.ok()) return row.status();
+  return version->ColumnInt(0);
+}
+
+}  // namespace objmem::storage

@@ -1,0 +1,34 @@
+#ifndef OBJMEM_STORAGE_SQLITE_TOKEN_STORE_H_
+#define OBJMEM_STORAGE_SQLITE_TOKEN_STORE_H_
+
+#include <memory>
+#include <string>
+
+#include "storage/sqlite_database.h"
+#include "storage/token_store.h"
+
+namespace objmem::storage {
+
+// The tokens in DIR/objmem.db; its version is SQLite's data_version, which
+// moves with other connections' commits.
+class SqliteTokenStore final : public TokenStore {
+ public:
+  // Opens DIR/objmem.db (which SqliteMemoryStore::Open must have created
+  // and migrated). Errors as SqliteMemoryStore::Open.
+  static absl::StatusOr<std::unique_ptr<SqliteTokenStore>> Open(
+      const std::string& data_dir);
+
+ private:
+  explicit SqliteTokenStore(std::unique_ptr<SqliteDatabase> db)
+      : db_(std::move(db)) {}
+  absl::Status Insert(const StoredToken& token) override;
+  absl::StatusOr<int64_t> Delete(std::string_view robot_id) override;
+  absl::StatusOr<std::vector<StoredToken>> LoadAll() override;
+  absl::StatusOr<int64_t> Version() override;
+
+  std::unique_ptr<SqliteDatabase> db_;
+};
+
+}  // namespace objmem::storage
+
+#endif  // OBJMEM_STORAGE_SQLITE_TOKEN_STORE_H_

@@ -1,0 +1,41 @@
+#include "storage/storage.h"
+
+#include "storage/postgres_memory_store.h"
+#include "storage/postgres_token_store.h"
+#include "storage/sqlite_memory_store.h"
+#include "storage/sqlite_token_store.h"
+
+namespace objmem::storage {
+
+absl::StatusOr<Storage> OpenStorage(const StorageLocation& location) {
+  Storage storage;
+  if (location.database.empty()) {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> memory =
+        SqliteMemoryStore::Open(location.data_dir, location.max_bytes);
+    if (!memory.ok()) return memory.status();
+    storage.memory = *std::move(memory);
+    absl::StatusOr<std::unique_ptr<SqliteTokenStore>> tokens =
+        SqliteTokenStore::Open(location.data_dir);
+    if (!tokens.ok()) return tokens.status();
+    storage.tokens = *std::move(tokens);
+    return storage;
+  }
+  if (location.max_bytes > 0) {
+    return absl::InvalidArgumentError(
+        "--max-database-mb is a quota on SQLite's file; PostgreSQL's space is "
+        "managed by PostgreSQL");
+  }
+  absl::StatusOr<PostgresAddress> address = ParsePostgresUri(location.database);
+  if (!address.ok()) return address.status();
+  absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> memory =
+      PostgresMemoryStore::Open(*address, location.connect_timeout);
+  if (!memory.ok()) return memory.status();
+  storage.memory = *std::move(memory);
+  absl::StatusOr<std::unique_ptr<PostgresTokenStore>> tokens =
+      PostgresTokenStore::Open(*address, location.connect_timeout);
+  if (!tokens.ok()) return tokens.status();
+  storage.tokens = *std::move(tokens);
+  return storage;
+}
+
+}  // namespace objmem::storage

@@ -1,0 +1,41 @@
+#ifndef OBJMEM_STORAGE_STORAGE_H_
+#define OBJMEM_STORAGE_STORAGE_H_
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "storage/memory_store.h"
+#include "storage/token_store.h"
+
+namespace objmem::storage {
+
+// Where a memory lives: an SQLite folder (the embedded default) or a
+// PostgreSQL database that replicas share.
+struct StorageLocation {
+  std::string data_dir = "./data";
+  // A libpq URI, postgresql://USER@HOST:PORT/DBNAME; when set, data_dir is
+  // not used. The password comes from the URI, PGPASSWORD or ~/.pgpass.
+  std::string database;
+  // SQLite only: the most bytes objmem.db may hold (0: as many as the disk
+  // has).
+  int64_t max_bytes = 0;
+  // PostgreSQL only: how long to wait for the database to answer.
+  std::chrono::milliseconds connect_timeout{10'000};
+};
+
+struct Storage {
+  std::unique_ptr<MemoryStore> memory;
+  std::unique_ptr<TokenStore> tokens;
+};
+
+// Opens (creating and migrating) the memory and its tokens. Errors as the
+// backends' Open; InvalidArgument for a URI that does not parse or an
+// option the backend does not have.
+absl::StatusOr<Storage> OpenStorage(const StorageLocation& location);
+
+}  // namespace objmem::storage
+
+#endif  // OBJMEM_STORAGE_STORAGE_H_

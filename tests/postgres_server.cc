@@ -1,0 +1,126 @@
+#include "tests/postgres_server.h"
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace objmem::testing {
+namespace {
+
+constexpr const char* kBin = "/usr/lib/postgresql/15/bin";
+
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+  socklen_t length = sizeof(address);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  close(fd);
+  return ntohs(address.sin_port);
+}
+
+std::string Quoted(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text)
+    quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+}  // namespace
+
+bool PostgresRequired() {
+  const char* required = std::getenv("OBJMEM_REQUIRE_POSTGRES");
+  return required != nullptr && std::string(required) == "1";
+}
+
+std::optional<std::string> PostgresServer::Missing() {
+  for (const char* tool : {"initdb", "pg_ctl", "psql", "createdb"}) {
+    if (!std::filesystem::exists(std::string(kBin) + "/" + tool)) {
+      return std::string("PostgreSQL 15 is not installed (no ") + kBin + "/" +
+             tool + "; apt-get install postgresql-15)";
+    }
+  }
+  return std::nullopt;
+}
+
+int PostgresServer::Run(const std::string& command, std::string& output) const {
+  // PostgreSQL refuses to run as root: become its own user then.
+  const std::string as_user =
+      geteuid() == 0 ? "runuser -u postgres -- " : std::string();
+  return RunCommand(as_user + command + " 2>&1", output);
+}
+
+std::unique_ptr<PostgresServer> PostgresServer::Start(std::string& error) {
+  std::unique_ptr<PostgresServer> server(new PostgresServer());
+  server->data_ = server->dir_.path() + "/pgdata";
+  if (geteuid() == 0) {
+    std::string ignored;
+    RunCommand("chown postgres " + Quoted(server->dir_.path()), ignored);
+  }
+  std::string output;
+  if (server->Run(std::string(kBin) + "/initdb --no-sync -A trust -U objmem " +
+                      "-E UTF8 --locale=C.UTF-8 -D " + Quoted(server->data_),
+                  output) != 0) {
+    error = "initdb failed: " + output;
+    return nullptr;
+  }
+  server->port_ = FreePort();
+  if (!server->Restart()) {
+    error =
+        "pg_ctl start failed: " + ReadTextFile(server->dir_.path() + "/pg.log");
+    return nullptr;
+  }
+  return server;
+}
+
+bool PostgresServer::Restart() {
+  std::string output;
+  const std::string options = "-p " + std::to_string(port_) + " -k " +
+                              dir_.path() +
+                              " -c listen_addresses=127.0.0.1"
+                              " -c max_connections=200";
+  running_ = Run(std::string(kBin) + "/pg_ctl -w -t 60 -D " + Quoted(data_) +
+                     " -l " + Quoted(dir_.path() + "/pg.log") + " -o " +
+                     Quoted(options) + " start",
+                 output) == 0;
+  return running_;
+}
+
+bool PostgresServer::Stop(const std::string& mode) {
+  std::string output;
+  const bool stopped = Run(std::string(kBin) + "/pg_ctl -w -D " +
+                               Quoted(data_) + " -m " + mode + " stop",
+                           output) == 0;
+  if (stopped) running_ = false;
+  return stopped;
+}
+
+PostgresServer::~PostgresServer() {
+  if (running_) Stop("immediate");
+}
+
+std::string PostgresServer::Uri(const std::string& database) {
+  std::string output;
+  Run(std::string(kBin) + "/createdb -h 127.0.0.1 -p " + std::to_string(port_) +
+          " -U objmem " + Quoted(database),
+      output);  // fails harmlessly when it exists
+  return "postgresql://objmem@127.0.0.1:" + std::to_string(port_) + "/" +
+         database;
+}
+
+std::string PostgresServer::Psql(const std::string& database,
+                                 const std::string& sql) {
+  std::string output;
+  Run(std::string(kBin) + "/psql -X -A -t -h 127.0.0.1 -p " +
+          std::to_string(port_) + " -U objmem -d " + Quoted(database) + " -c " +
+          Quoted(sql),
+      output);
+  return output;
+}
+
+}  // namespace objmem::testing
