@@ -28,11 +28,18 @@ struct Connection {
   bool json = false;
   std::string token;
   std::string tls_ca;
+  int64_t min_memory_version = 0;
 };
 
 void AddConnectionOptions(CLI::App& command, Connection& c) {
-  command.add_option("--server", c.server, "objmem-server address")
+  command
+      .add_option("--server", c.server,
+                  "objmem-server address; several replicas as "
+                  "ipv4:HOST:PORT,HOST:PORT or a DNS name (round robin)")
       ->capture_default_str();
+  command.add_option("--min-memory-version", c.min_memory_version,
+                     "reads wait until the replica has applied this version "
+                     "(a write's memory_version from --json)");
   command.add_option("--robot", c.robot, "robot id sent as x-robot-id")
       ->capture_default_str();
   command.add_option("--timeout", c.timeout_seconds, "deadline per call (s)")
@@ -42,10 +49,12 @@ void AddConnectionOptions(CLI::App& command, Connection& c) {
 }
 
 client::MemoryClient Connect(const Connection& c) {
-  return client::MemoryClient(
+  client::MemoryClient client(
       c.server, c.robot,
       std::chrono::milliseconds(static_cast<int64_t>(c.timeout_seconds * 1000)),
       ReadCredentials(c.token, c.tls_ca));
+  client.SawMemoryVersion(c.min_memory_version);
+  return client;
 }
 
 // "NOT_FOUND: instance 7 does not exist" on stderr; returns exit code 1.
@@ -101,7 +110,9 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
             continue;
           }
           if (c->json) {
-            out.push_back({{"file", file}, {"instance_id", *id}});
+            out.push_back({{"file", file},
+                           {"instance_id", *id},
+                           {"memory_version", client.memory_version()}});
           } else {
             std::cout << file << "\t" << *id << "\n";
           }
@@ -183,7 +194,10 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
         }
         if (!id.ok()) return Fail("correct", id.status());
         if (c->json) {
-          std::cout << json{{"instance_id", *id}}.dump() << "\n";
+          std::cout << json{{"instance_id", *id},
+                            {"memory_version", client.memory_version()}}
+                           .dump()
+                    << "\n";
         } else {
           std::cout << *id << "\n";
         }
@@ -279,9 +293,20 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
       run = [=] {
         client::MemoryClient client = Connect(*c);
         int failures = 0;
+        json deleted = json::array();
         for (int64_t id : *ids) {
           absl::Status status = client.DeleteInstance(id);
-          if (!status.ok()) failures += Fail("delete", status);
+          if (!status.ok()) {
+            failures += Fail("delete", status);
+          } else {
+            deleted.push_back(id);
+          }
+        }
+        if (c->json) {
+          std::cout << json{{"deleted", deleted},
+                            {"memory_version", client.memory_version()}}
+                           .dump()
+                    << "\n";
         }
         return failures == 0 ? 0 : 1;
       };
@@ -300,7 +325,10 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
         absl::StatusOr<int64_t> count = client.ForgetCategory(*name);
         if (!count.ok()) return Fail("forget", count.status());
         if (c->json) {
-          std::cout << json{{"deleted_count", *count}}.dump() << "\n";
+          std::cout << json{{"deleted_count", *count},
+                            {"memory_version", client.memory_version()}}
+                           .dump()
+                    << "\n";
         } else {
           std::cout << *count << "\n";
         }
@@ -369,7 +397,11 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                     {"max_points", r->max_points()},
                     {"recognition_cache_size", r->recognition_cache_size()},
                     {"recognition_cache_ttl_seconds",
-                     r->recognition_cache_ttl_seconds()}};
+                     r->recognition_cache_ttl_seconds()},
+                    {"memory_version", r->memory_version()},
+                    {"log_head", r->log_head()},
+                    {"replica_id", r->replica_id()},
+                    {"storage", r->storage()}};
         if (config.has_unknown_threshold()) {
           out["unknown_threshold"] = config.unknown_threshold();
         }
@@ -462,6 +494,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
         if (c->json) {
           std::cout << json{{"imported", imported},
                             {"failed", failed},
+                            {"memory_version", client.memory_version()},
                             {"categories", categories.size()},
                             {"seconds", seconds},
                             {"instances_per_second", rate}}

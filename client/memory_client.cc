@@ -34,6 +34,8 @@ MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(64 << 20);
   arguments.SetMaxSendMessageSize(64 << 20);
+  // Over every address the target resolves to (one replica each).
+  arguments.SetLoadBalancingPolicyName("round_robin");
   std::shared_ptr<grpc::ChannelCredentials> transport =
       grpc::InsecureChannelCredentials();
   if (!credentials.tls_ca_pem.empty()) {
@@ -55,6 +57,13 @@ std::unique_ptr<grpc::ClientContext> MemoryClient::NewContext() const {
   }
   context->set_deadline(std::chrono::system_clock::now() + deadline_);
   return context;
+}
+
+void MemoryClient::SawMemoryVersion(int64_t version) {
+  int64_t seen = memory_version_->load();
+  while (version > seen &&
+         !memory_version_->compare_exchange_weak(seen, version)) {
+  }
 }
 
 absl::Status MemoryClient::WaitUntilServing(std::chrono::milliseconds timeout) {
@@ -92,6 +101,7 @@ absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
   const grpc::Status status =
       stub_->Teach(NewContext().get(), request, &response);
   if (!status.ok()) return ToAbsl(status);
+  SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
 
@@ -100,6 +110,7 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
   v1::RecognizeRequest request;
   *request.mutable_cloud() = CloudToProto(cloud);
   request.set_top_k(top_k);
+  if (memory_version() > 0) request.set_min_memory_version(memory_version());
   v1::RecognizeResponse response;
   const grpc::Status status =
       stub_->Recognize(NewContext().get(), request, &response);
@@ -116,6 +127,7 @@ absl::StatusOr<int64_t> MemoryClient::CorrectById(
   const grpc::Status status =
       stub_->Correct(NewContext().get(), request, &response);
   if (!status.ok()) return ToAbsl(status);
+  SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
 
@@ -128,19 +140,26 @@ absl::StatusOr<int64_t> MemoryClient::CorrectWithCloud(
   const grpc::Status status =
       stub_->Correct(NewContext().get(), request, &response);
   if (!status.ok()) return ToAbsl(status);
+  SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
 
 absl::StatusOr<v1::ListCategoriesResponse> MemoryClient::ListCategories() {
+  v1::ListCategoriesRequest request;
+  if (memory_version() > 0) request.set_min_memory_version(memory_version());
   v1::ListCategoriesResponse response;
-  const grpc::Status status = stub_->ListCategories(
-      NewContext().get(), v1::ListCategoriesRequest(), &response);
+  const grpc::Status status =
+      stub_->ListCategories(NewContext().get(), request, &response);
   if (!status.ok()) return ToAbsl(status);
   return response;
 }
 
 absl::StatusOr<v1::ListInstancesResponse> MemoryClient::ListInstances(
-    const v1::ListInstancesRequest& request) {
+    const v1::ListInstancesRequest& asked) {
+  v1::ListInstancesRequest request = asked;
+  if (!request.has_min_memory_version() && memory_version() > 0) {
+    request.set_min_memory_version(memory_version());
+  }
   v1::ListInstancesResponse response;
   const grpc::Status status =
       stub_->ListInstances(NewContext().get(), request, &response);
@@ -151,6 +170,7 @@ absl::StatusOr<v1::ListInstancesResponse> MemoryClient::ListInstances(
 absl::StatusOr<v1::Instance> MemoryClient::GetInstance(int64_t id) {
   v1::GetInstanceRequest request;
   request.set_instance_id(id);
+  if (memory_version() > 0) request.set_min_memory_version(memory_version());
   v1::Instance response;
   const grpc::Status status =
       stub_->GetInstance(NewContext().get(), request, &response);
@@ -162,7 +182,10 @@ absl::Status MemoryClient::DeleteInstance(int64_t id) {
   v1::DeleteInstanceRequest request;
   request.set_instance_id(id);
   v1::DeleteInstanceResponse response;
-  return ToAbsl(stub_->DeleteInstance(NewContext().get(), request, &response));
+  const grpc::Status status =
+      stub_->DeleteInstance(NewContext().get(), request, &response);
+  if (status.ok()) SawMemoryVersion(response.memory_version());
+  return ToAbsl(status);
 }
 
 absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
@@ -172,6 +195,7 @@ absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
   const grpc::Status status =
       stub_->ForgetCategory(NewContext().get(), request, &response);
   if (!status.ok()) return ToAbsl(status);
+  SawMemoryVersion(response.memory_version());
   return response.deleted_count();
 }
 

@@ -7,6 +7,7 @@
 
 #include <grpcpp/channel.h>
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
@@ -31,10 +32,19 @@ struct ClientCredentials {
   std::string tls_key_pem;
 };
 
-// A typed client of one objmem-server. Every call sends the robot id
-// (metadata x-robot-id) and a deadline, and returns the server's status as
-// an absl::Status with the same code and message. Thread-safe: calls may be
-// made from many threads at once over the one channel.
+// A typed client of objmem-server: one server, or several replicas of one
+// memory. Every call sends the robot id (metadata x-robot-id) and a
+// deadline, and returns the server's status as an absl::Status with the same
+// code and message. Thread-safe: calls may be made from many threads at once
+// over the one channel.
+//
+// Several replicas: the address may name several servers,
+// "ipv4:127.0.0.1:50051,127.0.0.1:50052", or a DNS name with several
+// addresses; calls are spread over them by gRPC's round_robin policy, which
+// routes around a failed one. Session consistency: the client remembers the
+// highest memory_version its writes were answered with and sends it as
+// min_memory_version with every read, so it always reads its own writes,
+// whichever replica answers.
 class MemoryClient {
  public:
   // Connects lazily: a wrong address shows as Unavailable on the first call.
@@ -65,6 +75,12 @@ class MemoryClient {
   // server's machine.
   absl::StatusOr<v1::BackupResponse> Backup(const std::string& destination);
 
+  // The highest memory version this client's writes have been answered
+  // with (0: none yet); its reads ask for at least this one.
+  int64_t memory_version() const { return memory_version_->load(); }
+  // Raises it, e.g. to a version another program wrote at.
+  void SawMemoryVersion(int64_t version);
+
   // The raw stub, for streams and tests.
   v1::PerceptualMemory::Stub& stub() { return *stub_; }
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
@@ -77,6 +93,9 @@ class MemoryClient {
   const std::string robot_id_;
   const std::chrono::milliseconds deadline_;
   const std::string authorization_;  // "Bearer TOKEN", or empty
+  // Shared, so the client stays movable.
+  std::shared_ptr<std::atomic<int64_t>> memory_version_ =
+      std::make_shared<std::atomic<int64_t>>(0);
 };
 
 // The proto form of a cloud.

@@ -320,11 +320,30 @@ absl::Status PostgresConnection::ResultError(pg_result* result,
   return absl::InternalError(text);
 }
 
+pg_result* PostgresConnection::Send(const std::function<pg_result*()>& send) {
+  // A statement sent outside a transaction may be sent again on a fresh
+  // connection when the old one turns out to be dead (the database
+  // restarted): it did not run. Inside a transaction the caller decides.
+  const bool idle = PQtransactionStatus(connection_) == PQTRANS_IDLE;
+  pg_result* result = send();
+  if (idle && PQstatus(connection_) == CONNECTION_BAD) {
+    PQclear(result);
+    PQreset(connection_);
+    if (PQstatus(connection_) != CONNECTION_OK) return nullptr;
+    result = send();
+  }
+  return result;
+}
+
 absl::Status PostgresConnection::Execute(std::string_view sql) {
   if (absl::Status connected = EnsureConnected(); !connected.ok()) {
     return connected;
   }
-  PostgresResult result(PQexec(connection_, std::string(sql).c_str()));
+  const std::string statement(sql);
+  PostgresResult result(
+      Send([&] { return PQexec(connection_, statement.c_str()); }));
+  if (result.result_ == nullptr)
+    return ConnectionError(statement.substr(0, 60));
   return ResultError(result.result_, sql);
 }
 
@@ -339,10 +358,15 @@ absl::StatusOr<PostgresResult> PostgresConnection::Query(
     values.push_back(value.data());
     lengths.push_back(static_cast<int>(value.size()));
   }
-  PostgresResult result(PQexecParams(
-      connection_, std::string(sql).c_str(), static_cast<int>(values.size()),
-      nullptr, values.data(), lengths.data(), params.formats_.data(),
-      /*resultFormat=*/1));
+  const std::string statement(sql);
+  PostgresResult result(Send([&] {
+    return PQexecParams(connection_, statement.c_str(),
+                        static_cast<int>(values.size()), nullptr, values.data(),
+                        lengths.data(), params.formats_.data(),
+                        /*resultFormat=*/1);
+  }));
+  if (result.result_ == nullptr)
+    return ConnectionError(statement.substr(0, 60));
   if (absl::Status error = ResultError(result.result_, sql); !error.ok()) {
     return error;
   }

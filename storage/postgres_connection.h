@@ -145,6 +145,9 @@ class PostgresConnection {
       : address_(std::move(address)),
         timeout_(timeout),
         connection_(connection) {}
+  // Runs `send`, once more on a fresh connection when the connection was
+  // idle and turned out dead; nullptr when it cannot reconnect.
+  pg_result* Send(const std::function<pg_result*()>& send);
   absl::Status ResultError(pg_result* result, std::string_view sql);
   absl::Status ConnectionError(std::string_view what) const;
 

@@ -5,6 +5,13 @@ proto/objmem/v1/perceptual_memory.proto (python3-grpcio, grpc_python_plugin).
     client.teach("cup", xyz, rgb)        # xyz: flat list of floats, rgb: bytes
     answer = client.recognize(xyz, rgb, top_k=3)
 
+Several replicas of one memory: the address may name them all,
+"ipv4:127.0.0.1:50051,127.0.0.1:50052", or be a DNS name with several
+addresses; calls are spread by gRPC's round_robin policy. The client
+remembers the highest memory_version its writes were answered with and sends
+it as min_memory_version with its reads, so it reads its own writes whichever
+replica answers.
+
 Failed calls raise grpc.RpcError with the server's status code and message.
 """
 
@@ -21,18 +28,20 @@ class MemoryClient:
         """token: a bearer token (objmem-server token add; default
         $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
         server's certificate (TLS), or None for plaintext (loopback only)."""
+        options = [("grpc.lb_policy_name", "round_robin")]
         if tls_ca:
             with open(tls_ca, "rb") as f:
                 credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
-            self._channel = grpc.secure_channel(address, credentials)
+            self._channel = grpc.secure_channel(address, credentials, options)
         else:
-            self._channel = grpc.insecure_channel(address)
+            self._channel = grpc.insecure_channel(address, options)
         self._stub = pb_grpc.PerceptualMemoryStub(self._channel)
         token = token if token is not None else os.environ.get("OBJMEM_TOKEN")
         self._metadata = (("x-robot-id", robot_id),)
         if token:
             self._metadata += (("authorization", "Bearer " + token),)
         self._timeout = timeout
+        self.memory_version = 0  # the highest a write was answered with
 
     def close(self):
         self._channel.close()
@@ -44,20 +53,30 @@ class MemoryClient:
     def cloud(xyz, rgb=b""):
         return pb.PointCloud(xyz=xyz, rgb=bytes(rgb))
 
+    def _wrote(self, response):
+        self.memory_version = max(self.memory_version, response.memory_version)
+        return response
+
+    def _read_version(self):
+        return self.memory_version if self.memory_version > 0 else None
+
     def teach(self, label, xyz, rgb=b""):
         request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(xyz, rgb))
-        return self._call(self._stub.Teach, request).instance_id
+        return self._wrote(self._call(self._stub.Teach, request)).instance_id
 
     def recognize(self, xyz, rgb=b"", top_k=1):
-        request = pb.RecognizeRequest(cloud=self.cloud(xyz, rgb), top_k=top_k)
+        request = pb.RecognizeRequest(
+            cloud=self.cloud(xyz, rgb), top_k=top_k, min_memory_version=self._read_version()
+        )
         return self._call(self._stub.Recognize, request)
 
     def correct(self, label, recognition_id):
         request = pb.CorrectRequest(label=label.encode("utf-8"), recognition_id=recognition_id)
-        return self._call(self._stub.Correct, request).instance_id
+        return self._wrote(self._call(self._stub.Correct, request)).instance_id
 
     def categories(self):
-        response = self._call(self._stub.ListCategories, pb.ListCategoriesRequest())
+        request = pb.ListCategoriesRequest(min_memory_version=self._read_version())
+        response = self._call(self._stub.ListCategories, request)
         return {c.name: c.instance_count for c in response.categories}
 
     def info(self):

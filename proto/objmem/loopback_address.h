@@ -5,15 +5,31 @@
 
 namespace objmem {
 
-// Whether a gRPC "host:port" (or "[v6]:port") names this machine only:
-// 127.0.0.0/8, [::1] or localhost. The server allows plaintext and no
-// tokens there, and the load generator loads nothing else.
-inline bool IsLoopbackAddress(std::string_view address) {
-  std::string_view host = address.substr(0, address.rfind(':'));
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
-    host = host.substr(1, host.size() - 2);
+// Whether a gRPC target names this machine only: "host:port" (or
+// "[v6]:port") with host 127.0.0.0/8, [::1] or localhost, or a list of such
+// addresses, "ipv4:127.0.0.1:50051,127.0.0.1:50052" (or ipv6:). The server
+// allows plaintext and no tokens there, and the load generator loads
+// nothing else.
+inline bool IsLoopbackAddress(std::string_view target) {
+  for (std::string_view scheme : {"ipv4:", "ipv6:"}) {
+    if (target.substr(0, scheme.size()) == scheme) {
+      target.remove_prefix(scheme.size());
+    }
   }
-  return host == "localhost" || host == "::1" || host.substr(0, 4) == "127.";
+  while (true) {
+    const size_t comma = target.find(',');
+    std::string_view address = target.substr(0, comma);
+    std::string_view host = address.substr(0, address.rfind(':'));
+    if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+      host = host.substr(1, host.size() - 2);
+    }
+    if (!(host == "localhost" || host == "::1" ||
+          host.substr(0, 4) == "127.")) {
+      return false;
+    }
+    if (comma == std::string_view::npos) return true;
+    target.remove_prefix(comma + 1);
+  }
 }
 
 }  // namespace objmem

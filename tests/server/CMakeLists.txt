@@ -56,3 +56,10 @@ target_compile_definitions(auth_test PRIVATE
   OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>"
   OBJMEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(auth_test objmem objmem-server)
+
+objmem_test(replication_test replication_test.cc)
+target_link_libraries(replication_test PRIVATE objmem_server_test_support
+  absl::strings)
+target_compile_definitions(replication_test PRIVATE
+  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
+add_dependencies(replication_test objmem-server)

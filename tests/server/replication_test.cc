@@ -1,0 +1,390 @@
+// objmem-server replicas (the real binary) sharing one memory in a real
+// PostgreSQL 15 that the test starts: robots teach and recognize through
+// gRPC's round_robin over every replica, replicas are killed with SIGKILL and
+// the database is stopped in the middle of it, and in the end every replica
+// holds exactly what was acknowledged.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "client/memory_client.h"
+#include "tests/postgres_server.h"
+#include "tests/server/server_test_support.h"
+
+namespace objmem::testing {
+namespace {
+
+using client::MemoryClient;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+// A view no other teach of the test sends: a sample view with a few of its
+// points dropped, by `seed`.
+PointCloud DistinctView(int seed) {
+  static const std::vector<PointCloud> samples = {
+      SampleCloud("cup", 0), SampleCloud("fork", 0), SampleCloud("plate", 0),
+      SampleCloud("pepsi", 0)};
+  const PointCloud& sample = samples[seed % samples.size()];
+  PointCloud view;
+  const size_t step = 5 + seed % 97;
+  for (size_t i = 0; i < sample.size(); ++i) {
+    if ((i + seed / 4) % step == 0) continue;
+    view.xyz.insert(view.xyz.end(), sample.xyz.begin() + 3 * i,
+                    sample.xyz.begin() + 3 * i + 3);
+    view.rgb.insert(view.rgb.end(), sample.rgb.begin() + 3 * i,
+                    sample.rgb.begin() + 3 * i + 3);
+  }
+  return view;
+}
+
+class Cluster {
+ public:
+  explicit Cluster(PostgresServer& postgres,
+                   std::vector<std::string> flags = {})
+      : postgres_(postgres), uri_(postgres.Uri()), flags_(std::move(flags)) {}
+
+  // Starts replica `i` (again), waiting until it serves.
+  void Start(size_t i) {
+    if (replicas_.size() <= i) replicas_.resize(i + 1);
+    std::vector<std::string> flags = {"--database", uri_};
+    flags.insert(flags.end(), flags_.begin(), flags_.end());
+    replicas_[i] = std::make_unique<ServerProcess>(
+        dir_.path() + "/replica" + std::to_string(i), flags);
+    ASSERT_TRUE(replicas_[i]->WaitForPort(seconds(30)))
+        << ReadTextFile(replicas_[i]->log_path());
+    MemoryClient probe(replicas_[i]->address(), "probe");
+    ASSERT_TRUE(probe.WaitUntilServing(seconds(30)).ok())
+        << ReadTextFile(replicas_[i]->log_path());
+  }
+  ServerProcess& replica(size_t i) { return *replicas_[i]; }
+  size_t size() const { return replicas_.size(); }
+  const std::string& uri() const { return uri_; }
+
+  // ipv4:A,B,C over every replica started.
+  std::string Target() const {
+    std::vector<std::string> addresses;
+    for (const auto& replica : replicas_) {
+      addresses.push_back(replica->address());
+    }
+    return "ipv4:" + absl::StrJoin(addresses, ",");
+  }
+
+ private:
+  PostgresServer& postgres_;
+  TempDir dir_;
+  const std::string uri_;
+  const std::vector<std::string> flags_;
+  std::vector<std::unique_ptr<ServerProcess>> replicas_;
+};
+
+struct Acknowledged {
+  std::mutex mutex;
+  std::map<int64_t, std::string> labels;  // instance id -> label
+  int64_t version = 0;                    // the highest acknowledged
+  void Add(int64_t id, const std::string& label, int64_t at) {
+    std::lock_guard lock(mutex);
+    labels[id] = label;
+    version = std::max(version, at);
+  }
+};
+
+// Robots teaching and recognizing through `target` until `stop`; each
+// Recognize right after a Teach must find that instance. Counts failures
+// by kind.
+struct Storm {
+  std::atomic<bool> stop{false};
+  std::atomic<int> teaches{0}, teach_unavailable{0}, teach_other{0};
+  std::atomic<int> recognitions{0}, recognition_failures{0}, not_found{0};
+  std::vector<std::thread> robots;
+
+  void Start(const std::string& target, int robot_count, Acknowledged& acked,
+             bool recognize_after_teach = true) {
+    for (int r = 0; r < robot_count; ++r) {
+      robots.emplace_back([&, target, r, recognize_after_teach] {
+        MemoryClient robot(target, "robot-" + std::to_string(r), seconds(10));
+        for (int i = 0; !stop; ++i) {
+          const std::string label = absl::StrCat("r", r, "-c", i % 4);
+          const PointCloud view = DistinctView(r * 100'000 + i);
+          absl::StatusOr<int64_t> id = robot.Teach(label, view);
+          if (!id.ok()) {
+            (absl::IsUnavailable(id.status()) ? teach_unavailable
+                                              : teach_other)++;
+            if (!absl::IsUnavailable(id.status())) {
+              ADD_FAILURE() << "Teach: " << id.status();
+            }
+            std::this_thread::sleep_for(milliseconds(20));
+            continue;
+          }
+          ++teaches;
+          acked.Add(*id, label, robot.memory_version());
+          if (!recognize_after_teach) continue;
+          absl::StatusOr<v1::RecognizeResponse> seen =
+              robot.Recognize(view, /*top_k=*/20);
+          ++recognitions;
+          if (!seen.ok()) {
+            ++recognition_failures;
+            ADD_FAILURE() << "Recognize: " << seen.status();
+            continue;
+          }
+          bool found = false;
+          for (const v1::Neighbour& n : seen->neighbours()) {
+            found = found || (n.instance_id() == *id && n.distance() == 0);
+          }
+          if (!found) ++not_found;
+        }
+      });
+    }
+  }
+  void Stop() {
+    stop = true;
+    for (std::thread& robot : robots) robot.join();
+    robots.clear();
+  }
+};
+
+// Every replica serves every acknowledged instance (ids, labels,
+// provenance and bit-identical descriptors), at the same memory version and
+// with the same count. A write that failed UNAVAILABLE because the
+// connection died during its COMMIT may have been stored all the same: at
+// most `unacknowledged` such extras.
+void ExpectIdenticalMemories(Cluster& cluster, Acknowledged& acked,
+                             int unacknowledged = 0) {
+  std::vector<std::map<int64_t, v1::Instance>> memories(cluster.size());
+  int64_t version = 0, count = 0;
+  for (size_t r = 0; r < cluster.size(); ++r) {
+    MemoryClient replica(cluster.replica(r).address(), "checker", seconds(10));
+    replica.SawMemoryVersion(acked.version);
+    absl::StatusOr<v1::GetMemoryInfoResponse> info = replica.GetMemoryInfo();
+    ASSERT_TRUE(info.ok()) << info.status();
+    // Catch up to the acknowledged version first.
+    ASSERT_TRUE(replica.ListCategories().ok());
+    info = replica.GetMemoryInfo();
+    ASSERT_TRUE(info.ok());
+    if (r == 0) version = info->memory_version();
+    if (r == 0) count = info->instance_count();
+    EXPECT_EQ(info->memory_version(), version) << "replica " << r;
+    EXPECT_EQ(info->instance_count(), count) << "replica " << r;
+    EXPECT_GE(info->instance_count(),
+              static_cast<int64_t>(acked.labels.size()));
+    EXPECT_LE(info->instance_count(),
+              static_cast<int64_t>(acked.labels.size()) + unacknowledged);
+    for (const auto& [id, label] : acked.labels) {
+      absl::StatusOr<v1::Instance> instance = replica.GetInstance(id);
+      ASSERT_TRUE(instance.ok())
+          << "replica " << r << " lacks acknowledged instance " << id << ": "
+          << instance.status();
+      EXPECT_EQ(instance->label(), label);
+      memories[r][id] = *instance;
+    }
+  }
+  for (size_t r = 1; r < cluster.size(); ++r) {
+    for (const auto& [id, instance] : memories[0]) {
+      const v1::Instance& other = memories[r][id];
+      EXPECT_EQ(other.robot_id(), instance.robot_id());
+      EXPECT_EQ(other.created_unix_micros(), instance.created_unix_micros());
+      EXPECT_EQ(other.event(), instance.event());
+      ASSERT_EQ(other.shape_size(), instance.shape_size());
+      EXPECT_EQ(0, std::memcmp(other.shape().data(), instance.shape().data(),
+                               sizeof(float) * instance.shape_size()))
+          << "instance " << id << " differs on replica " << r;
+    }
+  }
+}
+
+// §5.1 and §5.4: three replicas, eight robots; a fourth, empty replica
+// joins while writes flow.
+TEST(ReplicationTest, RobotsReadTheirWritesOnEveryReplica) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 3; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  Acknowledged acked;
+  Storm storm;
+  storm.Start(cluster.Target(), 8, acked);
+  std::this_thread::sleep_for(seconds(3));
+  ASSERT_NO_FATAL_FAILURE(cluster.Start(3));  // joins mid-storm
+  std::this_thread::sleep_for(seconds(2));
+  storm.Stop();
+  EXPECT_GT(storm.teaches, 100);
+  EXPECT_EQ(storm.not_found, 0) << "of " << storm.recognitions;
+  EXPECT_EQ(storm.recognition_failures, 0);
+  EXPECT_EQ(storm.teach_unavailable + storm.teach_other, 0);
+  ExpectIdenticalMemories(cluster, acked);
+}
+
+// §5.2: SIGKILL one replica in the middle of the storm, 20 times; the others
+// keep answering, the restarted one catches up, nothing acknowledged is lost.
+TEST(ReplicationTest, AKilledReplicaCatchesUpAndLosesNothing) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 3; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  Acknowledged acked;
+  Storm storm;
+  // Recognitions go through the two replicas that stay up; teaches through
+  // all three (one call in flight on the killed one may fail).
+  storm.Start("ipv4:" + cluster.replica(0).address() + "," +
+                  cluster.replica(1).address(),
+              4, acked);
+  Storm killed_side;
+  killed_side.Start(cluster.replica(2).address(), 2, acked,
+                    /*recognize_after_teach=*/false);
+  for (int round = 0; round < 20; ++round) {
+    std::this_thread::sleep_for(milliseconds(300));
+    cluster.replica(2).Stop(SIGKILL, seconds(10));
+    std::this_thread::sleep_for(milliseconds(100));
+    ASSERT_NO_FATAL_FAILURE(cluster.Start(2));
+  }
+  std::this_thread::sleep_for(milliseconds(500));
+  killed_side.stop = true;
+  storm.Stop();
+  killed_side.Stop();
+  EXPECT_GT(storm.teaches, 100);
+  EXPECT_EQ(storm.recognition_failures, 0);
+  EXPECT_EQ(storm.not_found, 0);
+  EXPECT_EQ(storm.teach_unavailable + storm.teach_other, 0)
+      << "the replicas that stayed up refused teaches";
+  ExpectIdenticalMemories(cluster, acked, killed_side.teach_unavailable);
+}
+
+// §5.3: PostgreSQL stopped with -m immediate and started again during the
+// storm: teaches in between fail UNAVAILABLE, recognitions never fail, and
+// afterwards every acknowledged write is on every replica.
+TEST(ReplicationTest, ADatabaseOutageFailsWritesOnlyAndHeals) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 3; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  Acknowledged acked;
+  // Teachers (a failed teach is retried), and watchers that only recognize
+  // views taught before the outage.
+  Storm teachers;
+  teachers.Start(cluster.Target(), 4, acked, /*recognize_after_teach=*/false);
+  std::this_thread::sleep_for(seconds(1));
+  std::atomic<bool> stop_watching{false};
+  std::atomic<int> watched{0}, watch_failures{0};
+  std::vector<std::thread> watchers;
+  for (int w = 0; w < 2; ++w) {
+    watchers.emplace_back([&, w] {
+      MemoryClient watcher(cluster.Target(), "watcher-" + std::to_string(w),
+                           seconds(10));
+      const PointCloud view = DistinctView(w);
+      while (!stop_watching) {
+        absl::StatusOr<v1::RecognizeResponse> seen = watcher.Recognize(view);
+        ++watched;
+        if (!seen.ok()) {
+          ++watch_failures;
+          ADD_FAILURE() << "Recognize during the outage: " << seen.status();
+        }
+      }
+    });
+  }
+  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(postgres->Stop("immediate"));
+  std::this_thread::sleep_for(seconds(2));
+  const int unavailable_during = teachers.teach_unavailable;
+  ASSERT_TRUE(postgres->Restart());
+  std::this_thread::sleep_for(seconds(3));
+  teachers.Stop();
+  stop_watching = true;
+  for (std::thread& watcher : watchers) watcher.join();
+  EXPECT_GT(unavailable_during, 0) << "teaches went on without the database";
+  EXPECT_EQ(teachers.teach_other, 0);
+  EXPECT_GT(watched, 50);
+  EXPECT_EQ(watch_failures, 0);
+  // Teaches succeed again without a restart of any replica.
+  MemoryClient after(cluster.Target(), "after", seconds(10));
+  absl::StatusOr<int64_t> id = after.Teach("after", DistinctView(7));
+  ASSERT_TRUE(id.ok()) << id.status();
+  acked.Add(*id, "after", after.memory_version());
+  ExpectIdenticalMemories(cluster, acked, teachers.teach_unavailable);
+  // The replicas said which database they could not reach.
+  const std::string log = ReadTextFile(cluster.replica(0).log_path());
+  EXPECT_NE(log.find("127.0.0.1:" + std::to_string(postgres->port())),
+            std::string::npos);
+}
+
+// §5.5: deletes and forgets through one replica reach the others; a token
+// revoked with `objmem-server token revoke --database` is refused by every
+// replica at its next call.
+TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
+  OBJMEM_START_POSTGRES(postgres);
+  const std::string uri = postgres->Uri();
+  std::string token, output;
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_SERVER_BINARY) + " token add --database " +
+                     uri + " --robot arm-1 --role admin",
+                 token),
+      0)
+      << token;
+  while (!token.empty() && token.back() == '\n') token.pop_back();
+  Cluster cluster(*postgres, {"--auth", "on"});
+  for (size_t i = 0; i < 3; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  client::ClientCredentials credentials;
+  credentials.token = token;
+  std::vector<std::unique_ptr<MemoryClient>> direct;
+  for (size_t i = 0; i < 3; ++i) {
+    direct.push_back(std::make_unique<MemoryClient>(
+        cluster.replica(i).address(), "arm-1", seconds(10), credentials));
+  }
+  std::vector<int64_t> ids;
+  for (int i = 0; i < 6; ++i) {
+    absl::StatusOr<int64_t> id =
+        direct[0]->Teach(i < 3 ? "cup" : "fork", DistinctView(i));
+    ASSERT_TRUE(id.ok()) << id.status();
+    ids.push_back(*id);
+  }
+  ASSERT_TRUE(direct[0]->DeleteInstance(ids[3]).ok());
+  ASSERT_EQ(*direct[0]->ForgetCategory("cup"), 3);
+  for (size_t i = 1; i < 3; ++i) {
+    direct[i]->SawMemoryVersion(direct[0]->memory_version());
+    absl::StatusOr<v1::ListCategoriesResponse> categories =
+        direct[i]->ListCategories();
+    ASSERT_TRUE(categories.ok()) << categories.status();
+    ASSERT_EQ(categories->categories_size(), 1);
+    EXPECT_EQ(categories->categories(0).name(), "fork");
+    EXPECT_EQ(categories->categories(0).instance_count(), 2);
+    EXPECT_EQ(direct[i]->GetInstance(ids[0]).status().code(),
+              absl::StatusCode::kNotFound);
+    EXPECT_EQ(direct[i]->GetInstance(ids[3]).status().code(),
+              absl::StatusCode::kNotFound);
+    EXPECT_TRUE(direct[i]->GetInstance(ids[4]).ok());
+  }
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_SERVER_BINARY) +
+                           " token revoke --database " + uri + " --robot arm-1",
+                       output),
+            0)
+      << output;
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(direct[i]->ListCategories().status().code(),
+              absl::StatusCode::kUnauthenticated)
+        << "replica " << i << " still takes a revoked token";
+  }
+}
+
+// A read naming a version no replica will reach waits --max-catch-up-ms and
+// then says how far behind it is.
+TEST(ReplicationTest, AReadAheadOfTheLogIsRefusedAfterTheCatchUpWait) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres, {"--max-catch-up-ms", "300"});
+  ASSERT_NO_FATAL_FAILURE(cluster.Start(0));
+  MemoryClient reader(cluster.replica(0).address(), "reader", seconds(10));
+  reader.SawMemoryVersion(1'000'000);
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<v1::ListCategoriesResponse> ahead = reader.ListCategories();
+  const auto waited = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(ahead.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(ahead.status().message().find(
+                "replica behind: applied 0, requested 1000000"),
+            std::string::npos)
+      << ahead.status();
+  EXPECT_GE(waited, milliseconds(250));
+  EXPECT_LT(waited, seconds(3));
+}
+
+}  // namespace
+}  // namespace objmem::testing
