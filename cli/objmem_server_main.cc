@@ -17,6 +17,7 @@
 #include "objmem/loopback_address.h"
 #include "server/auth.h"
 #include "server/objmem_server.h"
+#include "storage/migration.h"
 #include "storage/storage.h"
 
 namespace {
@@ -81,6 +82,33 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
   return 0;
 }
 
+// objmem-server migrate --from-data-dir DIR --database URI: an SQLite
+// memory copied into an empty PostgreSQL database.
+struct MigrateCommand {
+  std::string from_data_dir;
+  std::string database;
+  int connect_timeout_seconds = 10;
+};
+
+int RunMigrateCommand(const MigrateCommand& command) {
+  absl::StatusOr<objmem::storage::MigrationSummary> summary =
+      objmem::storage::MigrateSqliteToPostgres(
+          command.from_data_dir, command.database,
+          std::chrono::seconds(command.connect_timeout_seconds));
+  if (!summary.ok()) {
+    std::cerr << "objmem-server migrate: "
+              << absl::StatusCodeToString(summary.status().code()) << ": "
+              << summary.status().message() << "\n";
+    return 1;
+  }
+  std::cout << "migrated " << summary->instances << " instances and "
+            << summary->tokens << " tokens from " << summary->source << " to "
+            << summary->target << " (configuration '"
+            << summary->configuration.value_or("none")
+            << "'); counts verified\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -99,6 +127,9 @@ int main(int argc, char** argv) {
                  "replicas share (password from the URI, PGPASSWORD or "
                  "~/.pgpass)")
       ->excludes(data_dir);
+  app.add_option("--advertise", server.advertise,
+                 "HOST:PORT the other replicas reach this one at (default: "
+                 "--listen's host and port)");
   app.add_option("--connect-timeout", flags.connect_timeout_seconds,
                  "seconds to wait for PostgreSQL to answer")
       ->capture_default_str()
@@ -187,6 +218,22 @@ int main(int argc, char** argv) {
     }
     sub->callback([&token_verb, verb] { token_verb = verb; });
   }
+  auto migrate = std::make_shared<MigrateCommand>();
+  CLI::App* migrate_app = app.add_subcommand(
+      "migrate", "Copy an SQLite memory into an empty PostgreSQL database");
+  migrate_app
+      ->add_option("--from-data-dir", migrate->from_data_dir,
+                   "folder holding the SQLite objmem.db")
+      ->required();
+  migrate_app
+      ->add_option("--database", migrate->database,
+                   "PostgreSQL URI of the empty target database")
+      ->required();
+  migrate_app
+      ->add_option("--connect-timeout", migrate->connect_timeout_seconds,
+                   "seconds to wait for PostgreSQL to answer")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 600));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -194,6 +241,7 @@ int main(int argc, char** argv) {
   }
 
   if (!token_verb.empty()) return RunTokenCommand(token_verb, *command);
+  if (migrate_app->parsed()) return RunMigrateCommand(*migrate);
 
   auto logger = spdlog::stderr_color_mt("objmem");
   spdlog::set_default_logger(logger);

@@ -5,6 +5,7 @@ add_library(objmem_server
   applied_version.cc
   auth.cc
   blocking_executor.cc
+  correct_forwarder.cc
   metrics_http_server.cc
   objmem_server.cc
   perceptual_memory_service.cc

@@ -8,6 +8,7 @@
 #include <grpcpp/server_builder.h>
 #include <openssl/rand.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <sstream>
@@ -113,6 +114,42 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
   return grpc::SslServerCredentials(ssl);
 }
 
+// How this replica connects to the others (to forward a Correct): as they
+// listen. With TLS it trusts --tls-client-ca, else its own certificate (a
+// fleet's replicas share one certificate or one CA), and presents its own
+// certificate where clients must.
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> PeerCredentials(
+    const ServerOptions& options) {
+  if (options.tls_cert.empty()) return grpc::InsecureChannelCredentials();
+  absl::StatusOr<std::string> cert = ReadPem(options.tls_cert, "--tls-cert");
+  if (!cert.ok()) return cert.status();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = *cert;
+  if (!options.tls_client_ca.empty()) {
+    absl::StatusOr<std::string> ca =
+        ReadPem(options.tls_client_ca, "--tls-client-ca");
+    if (!ca.ok()) return ca.status();
+    absl::StatusOr<std::string> key = ReadPem(options.tls_key, "--tls-key");
+    if (!key.ok()) return key.status();
+    ssl.pem_root_certs = *ca;
+    ssl.pem_cert_chain = *cert;
+    ssl.pem_private_key = *key;
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+// Where the other replicas reach this one.
+std::string AdvertisedAddress(const ServerOptions& options, int port) {
+  if (!options.advertise.empty()) return options.advertise;
+  std::string host = options.listen.substr(0, options.listen.rfind(':'));
+  if (host.empty() || host == "0.0.0.0" || host == "[::]") {
+    char name[256] = {};
+    gethostname(name, sizeof(name) - 1);
+    host = name;
+  }
+  return absl::StrCat(host, ":", port);
+}
+
 // A replica's id: fresh at every start, so a restarted replica is a new
 // one (its recognition cache is gone too).
 std::string NewReplicaId() {
@@ -156,7 +193,13 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     }
   }
   server->cache_ = std::make_unique<RecognitionCache>(
-      options.recognition_cache_size, options.recognition_cache_ttl);
+      options.recognition_cache_size, options.recognition_cache_ttl,
+      server->replica_id_);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> peers =
+      PeerCredentials(options);
+  if (!peers.ok()) return peers.status();
+  server->forwarder_ =
+      std::make_unique<CorrectForwarder>(*server->store_, *std::move(peers));
   PerceptualMemory* memory_view = server->memory_.get();
   server->metrics_ = std::make_unique<ServerMetrics>([memory_view] {
     const int64_t instances = static_cast<int64_t>(memory_view->size());
@@ -177,8 +220,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->store_, *server->memory_, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
-      *server->metrics_, server->tokens_.get(), options.limits,
-      server->replica_id_);
+      *server->metrics_, server->tokens_.get(), *server->forwarder_,
+      options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -203,6 +246,11 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   grpc::HealthCheckServiceInterface* health =
       server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
+  if (absl::Status registered = server->store_->RegisterReplica(
+          server->replica_id_, AdvertisedAddress(options, server->port_));
+      !registered.ok()) {
+    return registered;
+  }
   health->SetServingStatus(kServiceName, false);
   spdlog::info("replica {} listening on {} (port {}, {}, {}); loading {}",
                server->replica_id_, options.listen, server->port_,

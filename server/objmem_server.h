@@ -19,6 +19,7 @@
 #include "absl/status/statusor.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/recognition_options.h"
+#include "server/correct_forwarder.h"
 #include "server/metrics_http_server.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
@@ -42,6 +43,10 @@ struct ServerOptions {
   // Re-describe every stored instance when `recognition` differs from the
   // stored configuration (otherwise that is refused).
   bool redescribe = false;
+  // HOST:PORT at which the other replicas reach this one (to forward a
+  // Correct by one of this replica's recognition ids); empty: `listen`'s
+  // host (this machine's name for a wildcard) and the bound port.
+  std::string advertise;
   ServiceLimits limits;
   size_t recognition_cache_size = 1000;
   std::chrono::seconds recognition_cache_ttl{300};
@@ -108,6 +113,7 @@ class ObjmemServer {
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::unique_ptr<WritePipeline> pipeline_;
+  std::unique_ptr<CorrectForwarder> forwarder_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -139,16 +139,16 @@ class RecognizeStreamReactor final
 PerceptualMemoryService::PerceptualMemoryService(
     PerceptualMemory& memory, WritePipeline& pipeline,
     storage::MemoryStore& store, RecognitionCache& cache,
-    ServerMetrics& metrics, storage::TokenStore* tokens, ServiceLimits limits,
-    std::string replica_id)
+    ServerMetrics& metrics, storage::TokenStore* tokens,
+    CorrectForwarder& forwarder, ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
       metrics_(metrics),
       authenticator_(tokens),
-      limits_(limits),
-      replica_id_(std::move(replica_id)) {}
+      forwarder_(forwarder),
+      limits_(limits) {}
 
 void PerceptualMemoryService::AfterVersion(
     std::chrono::system_clock::time_point deadline,
@@ -293,6 +293,19 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
   ObjectView view;
   switch (request->view_case()) {
     case v1::CorrectRequest::kRecognitionId: {
+      const std::string origin(
+          RecognitionCache::ReplicaOf(request->recognition_id()));
+      if (!origin.empty() && origin != cache_.replica_id() &&
+          context->client_metadata().count(
+              CorrectForwarder::kForwardedHeader) == 0) {
+        // Another replica holds the view (see CorrectForwarder).
+        blocking_.Post([this, log, origin, context, request, response] {
+          forwarder_.Forward(
+              origin, *request, context->client_metadata(), context->deadline(),
+              response, [log](absl::Status status) { log->Finish(status); });
+        });
+        return log->reactor();
+      }
       std::optional<RecognitionCache::Entry> entry =
           cache_.Get(request->recognition_id());
       metrics_.RecordCorrectById(entry.has_value());
@@ -520,7 +533,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_descriptor_size(ShapeDescriptorSize(options.shape));
   response->set_memory_version(pipeline_.version().applied());
   response->set_log_head(pipeline_.version().known_head());
-  response->set_replica_id(replica_id_);
+  response->set_replica_id(cache_.replica_id());
   response->set_storage(store_.location());
   return log->Finish(absl::OkStatus());
 }

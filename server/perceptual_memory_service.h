@@ -12,6 +12,7 @@
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "server/auth.h"
 #include "server/blocking_executor.h"
+#include "server/correct_forwarder.h"
 #include "server/recognition_batcher.h"
 #include "server/recognition_cache.h"
 #include "server/server_metrics.h"
@@ -45,7 +46,7 @@ class PerceptualMemoryService final
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
-                          ServiceLimits limits, std::string replica_id);
+                          CorrectForwarder& forwarder, ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -135,8 +136,8 @@ class PerceptualMemoryService final
   RecognitionCache& cache_;
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
+  CorrectForwarder& forwarder_;
   const ServiceLimits limits_;
-  const std::string replica_id_;
   std::atomic<bool> ready_{false};
   // Listings, point counts and backups, which read the disk. Declared last:
   // destroyed first, after the gRPC server has finished every call.

@@ -9,8 +9,16 @@
 namespace objmem::server {
 
 RecognitionCache::RecognitionCache(size_t capacity,
-                                   std::chrono::seconds time_to_live)
-    : capacity_(capacity), time_to_live_(time_to_live) {}
+                                   std::chrono::seconds time_to_live,
+                                   std::string replica_id)
+    : capacity_(capacity),
+      time_to_live_(time_to_live),
+      replica_id_(std::move(replica_id)) {}
+
+std::string_view RecognitionCache::ReplicaOf(std::string_view id) {
+  const size_t dot = id.find('.');
+  return dot == std::string_view::npos ? std::string_view() : id.substr(0, dot);
+}
 
 std::string RecognitionCache::NewId() {
   // 128 bits from OpenSSL's CSPRNG: ids seen tell nothing of the next.
@@ -25,7 +33,7 @@ std::string RecognitionCache::NewId() {
 }
 
 std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
-  std::string id = NewId();
+  std::string id = replica_id_.empty() ? NewId() : replica_id_ + "." + NewId();
   std::lock_guard lock(mutex_);
   if (capacity_ == 0) return id;
   while (slots_.size() >= capacity_) {

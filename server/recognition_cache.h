@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 
 #include "cloud/point_cloud.h"
@@ -23,11 +24,18 @@ class RecognitionCache {
     ObjectView view;
   };
 
-  // capacity 0 disables the cache (every Get misses).
-  RecognitionCache(size_t capacity, std::chrono::seconds time_to_live);
+  // capacity 0 disables the cache (every Get misses). Ids start with
+  // `replica_id` and a dot, so any replica can tell which one holds a view.
+  RecognitionCache(size_t capacity, std::chrono::seconds time_to_live,
+                   std::string replica_id = "");
 
-  // Stores the view and returns its new id (32 hex digits, unguessable).
+  // Stores the view and returns its new id: REPLICA_ID.HEX, with 32 hex
+  // digits, unguessable.
   std::string Put(PointCloud cloud, ObjectView view);
+
+  // The replica id an id starts with ("" when it has none).
+  static std::string_view ReplicaOf(std::string_view id);
+  const std::string& replica_id() const { return replica_id_; }
 
   // 32 hex digits of 128 random bits (OpenSSL's RAND_bytes).
   static std::string NewId();
@@ -48,6 +56,7 @@ class RecognitionCache {
 
   const size_t capacity_;
   const std::chrono::seconds time_to_live_;
+  const std::string replica_id_;
   std::mutex mutex_;
   std::list<Slot> slots_;  // oldest first
   std::unordered_map<std::string, std::list<Slot>::iterator> by_id_;

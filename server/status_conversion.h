@@ -7,9 +7,12 @@
 
 namespace objmem::server {
 
-// The one place where the core's and storage's errors become gRPC statuses.
+// The one place where the core's and storage's errors become gRPC statuses
+// (and a peer replica's gRPC status becomes an error).
 // Abseil's canonical codes are gRPC's, so the code and message carry over.
 grpc::Status ToGrpcStatus(const absl::Status& status);
+// And back, for what another replica answered a forwarded call.
+absl::Status FromGrpcStatus(const grpc::Status& status);
 
 }  // namespace objmem::server
 

@@ -138,6 +138,15 @@ class MemoryStore {
   virtual absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) = 0;
 
+  // The replicas serving this memory and the address each is reached at,
+  // so a Correct by recognition id can go to the replica that holds the
+  // recognition. From any thread.
+  virtual absl::Status RegisterReplica(const std::string& replica_id,
+                                       const std::string& address) = 0;
+  // NotFound for a replica that never registered here.
+  virtual absl::StatusOr<std::string> ReplicaAddress(
+      const std::string& replica_id) = 0;
+
   // Instances with id > after_id matching the filter, at most `limit`, in id
   // order.
   virtual absl::StatusOr<std::vector<InstanceRecord>> List(

@@ -45,7 +45,11 @@ constexpr const char* kMigrations[] = {
     "  role text NOT NULL,"
     "  created_unix_micros bigint NOT NULL);"
     "CREATE INDEX tokens_by_robot ON tokens(robot_id);"
-    "INSERT INTO meta VALUES ('tokens_version', '0');",
+    "INSERT INTO meta VALUES ('tokens_version', '0');"
+    "CREATE TABLE replicas ("
+    "  replica_id text PRIMARY KEY,"
+    "  address text NOT NULL,"
+    "  registered timestamptz NOT NULL DEFAULT now());",
 };
 static_assert(std::size(kMigrations) == PostgresMemoryStore::kSchemaVersion);
 
@@ -158,7 +162,6 @@ absl::Status PostgresMemoryStore::SetConfiguration(
 
 absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
     std::span<const Insertion> insertions) {
-  const auto count = static_cast<int64_t>(insertions.size());
   std::vector<InstanceId> ids;
   MemoryVersion last = 0;
   absl::Status committed =
@@ -166,56 +169,15 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
         absl::StatusOr<PostgresResult> drawn = writer_->Query(
             "SELECT nextval('instance_ids') FROM generate_series(1, "
             "$1::integer)",
-            PostgresParams().Int(count));
+            PostgresParams().Int(static_cast<int64_t>(insertions.size())));
         if (!drawn.ok()) return drawn.status();
         ids.clear();
-        for (int r = 0; r < drawn->rows(); ++r) ids.push_back(drawn->Int(r, 0));
-        PostgresCopyWriter rows;
-        for (size_t i = 0; i < insertions.size(); ++i) {
-          const Instance& instance = *insertions[i].instance;
-          const PointCloud& cloud = *insertions[i].cloud;
-          rows.BeginRow(10);
-          rows.Int64(ids[i]);
-          rows.Bytes(AsBytes(instance.label));
-          rows.Bytes(AsBytes(instance.provenance.robot_id));
-          rows.Int64(instance.provenance.unix_micros);
-          rows.Int16(
-              static_cast<int16_t>(EventCode(instance.provenance.event)));
-          rows.Bytes(AsBytes(std::span<const float>(instance.view.shape)));
-          rows.Bytes(AsBytes(std::span<const float>(instance.view.color)));
-          rows.Int32(static_cast<int32_t>(cloud.size()));
-          rows.Bytes(AsBytes(std::span<const float>(cloud.xyz)));
-          rows.Bytes(std::span<const uint8_t>(cloud.rgb));
+        for (int r = 0; r < drawn->rows(); ++r) {
+          ids.push_back(drawn->Int(r, 0));
         }
-        if (absl::Status copied = writer_->CopyIn(
-                "COPY instances(id, label, robot_id, created_unix_micros, "
-                "event, "
-                "shape, color, point_count, cloud_xyz, cloud_rgb) FROM STDIN "
-                "(FORMAT binary)",
-                rows.Finish());
-            !copied.ok()) {
-          return copied;
-        }
-        if (absl::Status notified =
-                writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
-            !notified.ok()) {
-          return notified;
-        }
-        // Last: the positions, held until COMMIT (see the class comment).
-        absl::StatusOr<PostgresResult> logged = writer_->Query(
-            "WITH head AS (UPDATE log_head SET position = position + "
-            "$1::bigint "
-            "RETURNING position) "
-            "INSERT INTO changes(position, kind, instance_id, removed) "
-            "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea "
-            "FROM head, unnest($2::bigint[]) WITH ORDINALITY AS u(id, n) "
-            "RETURNING position",
-            PostgresParams().Int(count).Text(
-                absl::StrCat("{", absl::StrJoin(ids, ","), "}")));
+        absl::StatusOr<MemoryVersion> logged = InsertWithIds(insertions, ids);
         if (!logged.ok()) return logged.status();
-        for (int r = 0; r < logged->rows(); ++r) {
-          last = std::max(last, logged->Int(r, 0));
-        }
+        last = *logged;
         return absl::OkStatus();
       });
   if (!committed.ok()) return committed;
@@ -223,6 +185,73 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
     insertions[i].instance->id = ids[i];
   }
   return last;
+}
+
+absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
+    std::span<const Insertion> insertions, std::span<const InstanceId> ids) {
+  PostgresCopyWriter rows;
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    const Instance& instance = *insertions[i].instance;
+    const PointCloud& cloud = *insertions[i].cloud;
+    rows.BeginRow(10);
+    rows.Int64(ids[i]);
+    rows.Bytes(AsBytes(instance.label));
+    rows.Bytes(AsBytes(instance.provenance.robot_id));
+    rows.Int64(instance.provenance.unix_micros);
+    rows.Int16(static_cast<int16_t>(EventCode(instance.provenance.event)));
+    rows.Bytes(AsBytes(std::span<const float>(instance.view.shape)));
+    rows.Bytes(AsBytes(std::span<const float>(instance.view.color)));
+    rows.Int32(static_cast<int32_t>(cloud.size()));
+    rows.Bytes(AsBytes(std::span<const float>(cloud.xyz)));
+    rows.Bytes(std::span<const uint8_t>(cloud.rgb));
+  }
+  if (absl::Status copied = writer_->CopyIn(
+          "COPY instances(id, label, robot_id, created_unix_micros, event, "
+          "shape, color, point_count, cloud_xyz, cloud_rgb) FROM STDIN "
+          "(FORMAT binary)",
+          rows.Finish());
+      !copied.ok()) {
+    return copied;
+  }
+  if (absl::Status notified =
+          writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
+      !notified.ok()) {
+    return notified;
+  }
+  // Last: the positions, held until COMMIT (see the class comment).
+  absl::StatusOr<PostgresResult> logged = writer_->Query(
+      "WITH head AS (UPDATE log_head SET position = position + $1::bigint "
+      "RETURNING position) "
+      "INSERT INTO changes(position, kind, instance_id, removed) "
+      "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea "
+      "FROM head, unnest($2::bigint[]) WITH ORDINALITY AS u(id, n) "
+      "RETURNING position",
+      PostgresParams()
+          .Int(static_cast<int64_t>(ids.size()))
+          .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}")));
+  if (!logged.ok()) return logged.status();
+  MemoryVersion last = 0;
+  for (int r = 0; r < logged->rows(); ++r) {
+    last = std::max(last, logged->Int(r, 0));
+  }
+  return last;
+}
+
+absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,
+                                         InstanceId next_id) {
+  std::vector<InstanceId> ids;
+  for (const Insertion& insertion : insertions) {
+    ids.push_back(insertion.instance->id);
+  }
+  return InPostgresTransaction(*writer_, [&]() -> absl::Status {
+    absl::StatusOr<MemoryVersion> logged = InsertWithIds(insertions, ids);
+    if (!logged.ok()) return logged.status();
+    // New ids continue past every id the old memory ever gave.
+    return writer_
+        ->Query("SELECT setval('instance_ids', $1::bigint, false)",
+                PostgresParams().Int(next_id))
+        .status();
+  });
 }
 
 absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
@@ -387,6 +416,31 @@ absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
   return notified;
 }
 
+absl::Status PostgresMemoryStore::RegisterReplica(const std::string& replica_id,
+                                                  const std::string& address) {
+  std::lock_guard lock(reader_mutex_);
+  return reader_
+      ->Query(
+          "INSERT INTO replicas(replica_id, address) VALUES ($1, $2) "
+          "ON CONFLICT (replica_id) DO UPDATE SET address = excluded.address",
+          PostgresParams().Text(replica_id).Text(address))
+      .status();
+}
+
+absl::StatusOr<std::string> PostgresMemoryStore::ReplicaAddress(
+    const std::string& replica_id) {
+  std::lock_guard lock(reader_mutex_);
+  absl::StatusOr<PostgresResult> rows =
+      reader_->Query("SELECT address FROM replicas WHERE replica_id = $1",
+                     PostgresParams().Text(replica_id));
+  if (!rows.ok()) return rows.status();
+  if (rows->rows() == 0) {
+    return absl::NotFoundError(
+        absl::StrCat("replica '", replica_id.substr(0, 64), "' is unknown"));
+  }
+  return std::string(rows->Bytes(0, 0));
+}
+
 absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
     const InstanceFilter& filter, InstanceId after_id, int limit) {
   std::lock_guard lock(reader_mutex_);
@@ -425,6 +479,13 @@ absl::StatusOr<int64_t> PostgresMemoryStore::PointCount(InstanceId id) {
     return absl::NotFoundError(
         absl::StrCat("instance ", id, " does not exist"));
   }
+  return rows->Int(0, 0);
+}
+
+absl::StatusOr<int64_t> PostgresMemoryStore::InstanceCount() {
+  absl::StatusOr<PostgresResult> rows =
+      writer_->Query("SELECT COUNT(*) FROM instances");
+  if (!rows.ok()) return rows.status();
   return rows->Int(0, 0);
 }
 

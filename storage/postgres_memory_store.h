@@ -63,15 +63,24 @@ class PostgresMemoryStore final : public MemoryStore {
   // (and reports true, since changes may have been missed meanwhile).
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
+  // Table replicas; a restarted replica registers under its new id.
+  absl::Status RegisterReplica(const std::string& replica_id,
+                               const std::string& address) override;
+  absl::StatusOr<std::string> ReplicaAddress(
+      const std::string& replica_id) override;
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
                                                    InstanceId after_id,
                                                    int limit) override;
   absl::StatusOr<int64_t> PointCount(InstanceId id) override;
   absl::Status Close() override { return absl::OkStatus(); }
 
-  // Whether the database holds no instance, configuration or token (what
-  // `objmem-server migrate` requires of its target).
+  // For `objmem-server migrate`: whether the database holds no instance,
+  // configuration or token; instances stored under the ids they have, new
+  // ids then starting at `next_id`; how many instances there are.
   absl::StatusOr<bool> IsEmpty();
+  absl::Status Import(std::span<const Insertion> insertions,
+                      InstanceId next_id);
+  absl::StatusOr<int64_t> InstanceCount();
 
  private:
   PostgresMemoryStore(PostgresAddress address,
@@ -82,6 +91,10 @@ class PostgresMemoryStore final : public MemoryStore {
         timeout_(timeout),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
+  // Inside the writer's transaction: stores the instances under `ids` and
+  // logs them; returns the last position.
+  absl::StatusOr<MemoryVersion> InsertWithIds(
+      std::span<const Insertion> insertions, std::span<const InstanceId> ids);
   absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
                                         std::string_view delete_sql,
                                         PostgresParams params,

@@ -403,6 +403,55 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
   }
 }
 
+absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
+    const std::function<absl::Status(Instance, PointCloud)>& visit) {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      *writer_,
+      "SELECT id, label, robot_id, created_unix_micros, event, shape, color, "
+      "cloud_xyz, cloud_rgb FROM instances ORDER BY id");
+  if (!query.ok()) return query.status();
+  while (true) {
+    absl::StatusOr<bool> row = query->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    absl::StatusOr<Instance> instance = DecodeInstance(
+        {query->ColumnInt(0), query->ColumnText(1), query->ColumnText(2),
+         query->ColumnInt(3), query->ColumnInt(4), query->ColumnBlob(5),
+         query->ColumnBlob(6)});
+    if (!instance.ok()) return instance.status();
+    absl::StatusOr<std::vector<float>> xyz =
+        FromBytes<float>(query->ColumnBlob(7), "cloud_xyz");
+    if (!xyz.ok()) return xyz.status();
+    const std::span<const uint8_t> rgb = query->ColumnBlob(8);
+    if (absl::Status visited =
+            visit(*std::move(instance),
+                  PointCloud{*std::move(xyz),
+                             std::vector<uint8_t>(rgb.begin(), rgb.end())});
+        !visited.ok()) {
+      return visited;
+    }
+  }
+  return NextInstanceId();
+}
+
+absl::Status SqliteMemoryStore::RegisterReplica(const std::string& replica_id,
+                                                const std::string& address) {
+  std::lock_guard lock(replicas_mutex_);
+  replicas_[replica_id] = address;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> SqliteMemoryStore::ReplicaAddress(
+    const std::string& replica_id) {
+  std::lock_guard lock(replicas_mutex_);
+  auto it = replicas_.find(replica_id);
+  if (it == replicas_.end()) {
+    return absl::NotFoundError(
+        absl::StrCat("replica '", replica_id.substr(0, 64), "' is unknown"));
+  }
+  return it->second;
+}
+
 absl::StatusOr<bool> SqliteMemoryStore::WaitForChange(
     std::chrono::milliseconds timeout) {
   std::this_thread::sleep_for(timeout);

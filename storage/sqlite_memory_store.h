@@ -1,6 +1,7 @@
 #ifndef OBJMEM_STORAGE_SQLITE_MEMORY_STORE_H_
 #define OBJMEM_STORAGE_SQLITE_MEMORY_STORE_H_
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -52,12 +53,22 @@ class SqliteMemoryStore final : public MemoryStore {
   // Nobody else writes the file: sleeps `timeout` and returns false.
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
+  // One server owns the file: the registry is its own, in RAM.
+  absl::Status RegisterReplica(const std::string& replica_id,
+                               const std::string& address) override;
+  absl::StatusOr<std::string> ReplicaAddress(
+      const std::string& replica_id) override;
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
                                                    InstanceId after_id,
                                                    int limit) override;
   absl::StatusOr<int64_t> PointCount(InstanceId id) override;
   // Moves the WAL's content into the database file.
   absl::Status Close() override;
+
+  // For `objmem-server migrate`: every instance with its raw cloud, in id
+  // order; returns the id a new instance would get.
+  absl::StatusOr<InstanceId> Export(
+      const std::function<absl::Status(Instance, PointCloud)>& visit);
 
  private:
   SqliteMemoryStore(std::string path, std::unique_ptr<SqliteDatabase> writer,
@@ -80,6 +91,8 @@ class SqliteMemoryStore final : public MemoryStore {
   std::unique_ptr<SqliteDatabase> writer_;
   std::mutex reader_mutex_;
   std::unique_ptr<SqliteDatabase> reader_;
+  std::mutex replicas_mutex_;
+  std::map<std::string, std::string> replicas_;  // id -> address
 };
 
 }  // namespace objmem::storage

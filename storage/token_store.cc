@@ -77,6 +77,17 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
   return records;
 }
 
+absl::StatusOr<std::vector<TokenStore::StoredToken>> TokenStore::Export() {
+  std::lock_guard lock(mutex_);
+  return LoadAll();
+}
+
+absl::Status TokenStore::Import(const StoredToken& token) {
+  std::lock_guard lock(mutex_);
+  loaded_ = false;
+  return Insert(token);
+}
+
 absl::Status TokenStore::ReloadIfChangedLocked() {
   absl::StatusOr<int64_t> version = Version();
   if (!version.ok()) return version.status();

@@ -57,15 +57,20 @@ class TokenStore {
   // Unauthenticated for an unknown or revoked token.
   absl::StatusOr<Credential> Authenticate(std::string_view token);
 
- protected:
-  TokenStore() = default;
-
-  // The backend's part; called with the store's mutex held.
+  // A token as stored: its hash, never the token.
   struct StoredToken {
     std::string sha256;
     Credential credential;
     int64_t created_unix_micros = 0;
   };
+  // For `objmem-server migrate`: every stored token, and one stored as is.
+  absl::StatusOr<std::vector<StoredToken>> Export();
+  absl::Status Import(const StoredToken& token);
+
+ protected:
+  TokenStore() = default;
+
+  // The backend's part; called with the store's mutex held.
   virtual absl::Status Insert(const StoredToken& token) = 0;
   // How many tokens of the robot were deleted.
   virtual absl::StatusOr<int64_t> Delete(std::string_view robot_id) = 0;

@@ -47,8 +47,11 @@ PointCloud DistinctView(int seed) {
 class Cluster {
  public:
   explicit Cluster(PostgresServer& postgres,
-                   std::vector<std::string> flags = {})
-      : postgres_(postgres), uri_(postgres.Uri()), flags_(std::move(flags)) {}
+                   std::vector<std::string> flags = {},
+                   const std::string& database = "objmem")
+      : postgres_(postgres),
+        uri_(postgres.Uri(database)),
+        flags_(std::move(flags)) {}
 
   // Starts replica `i` (again), waiting until it serves.
   void Start(size_t i) {
@@ -364,6 +367,134 @@ TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
               absl::StatusCode::kUnauthenticated)
         << "replica " << i << " still takes a revoked token";
   }
+}
+
+// §5.6: a robot's Correct by recognition id may reach another replica than
+// its Recognize did: it is forwarded to the replica holding the view.
+TEST(ReplicationTest, CorrectByRecognitionIdWorksOnAnyReplica) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 2; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  MemoryClient first(cluster.replica(0).address(), "arm-1", seconds(10));
+  MemoryClient second(cluster.replica(1).address(), "arm-1", seconds(10));
+  ASSERT_TRUE(first.Teach("cup", DistinctView(0)).ok());
+  const PointCloud fork = DistinctView(1);
+  second.SawMemoryVersion(first.memory_version());
+  absl::StatusOr<v1::RecognizeResponse> seen = second.Recognize(fork);
+  ASSERT_TRUE(seen.ok()) << seen.status();
+  EXPECT_EQ(seen->label(), "cup");
+  // The id names the replica that made it.
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = second.GetMemoryInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(seen->recognition_id().rfind(info->replica_id() + ".", 0), 0u)
+      << seen->recognition_id();
+  // Corrected through the other replica.
+  absl::StatusOr<int64_t> corrected =
+      first.CorrectById("fork", seen->recognition_id());
+  ASSERT_TRUE(corrected.ok()) << corrected.status();
+  EXPECT_GT(first.memory_version(), second.memory_version());
+  for (MemoryClient* client : {&first, &second}) {
+    client->SawMemoryVersion(first.memory_version());
+    absl::StatusOr<v1::Instance> instance = client->GetInstance(*corrected);
+    ASSERT_TRUE(instance.ok()) << instance.status();
+    EXPECT_EQ(instance->label(), "fork");
+    EXPECT_EQ(instance->event(), v1::LEARNING_EVENT_CORRECT);
+    EXPECT_EQ(instance->robot_id(), "arm-1");
+    absl::StatusOr<v1::RecognizeResponse> again = client->Recognize(fork);
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(again->label(), "fork");
+    EXPECT_EQ(again->distance(), 0.0f);
+  }
+  // Ids of a replica that never was, or that restarted, are refused
+  // clearly.
+  EXPECT_EQ(first.CorrectById("fork", "0123456789ab.00ff").status().code(),
+            absl::StatusCode::kNotFound);
+  cluster.replica(1).Stop(SIGKILL, seconds(10));
+  ASSERT_NO_FATAL_FAILURE(cluster.Start(1));
+  absl::StatusOr<int64_t> stale =
+      first.CorrectById("fork", seen->recognition_id());
+  EXPECT_TRUE(absl::IsNotFound(stale.status()) ||
+              absl::IsUnavailable(stale.status()))
+      << stale.status();
+}
+
+// §4 and §5.6 at the command line: bad URIs, an absent database, a
+// conflicting configuration, and `objmem-server migrate` from SQLite.
+TEST(ReplicationTest, StartUpRefusalsAndMigrationAtTheCommandLine) {
+  OBJMEM_START_POSTGRES(postgres);
+  // Bounded: a server that wrongly starts must not hang the test.
+  const std::string server = std::string("timeout 60 ") + OBJMEM_SERVER_BINARY;
+  std::string output;
+  // Nothing answers on port 1: exit 1 naming the host, within the timeout.
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(RunCommand(server + " --listen 127.0.0.1:0 --connect-timeout 2 " +
+                           "--database postgresql://objmem@127.0.0.1:1/x 2>&1",
+                       output),
+            1)
+      << output;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, seconds(8));
+  EXPECT_NE(output.find("127.0.0.1:1"), std::string::npos) << output;
+  EXPECT_EQ(RunCommand(server + " --listen 127.0.0.1:0 --database " +
+                           "'postgresql://objmem@127.0.0.1:x/y' 2>&1",
+                       output),
+            1)
+      << output;
+  EXPECT_NE(output.find("port"), std::string::npos) << output;
+  // Both stores at once is a usage error.
+  EXPECT_EQ(RunCommand(server + " --data-dir /tmp/x --database " +
+                           postgres->Uri() + " 2>&1",
+                       output),
+            2)
+      << output;
+
+  // A memory built with one configuration refuses a replica with another.
+  const std::string uri = postgres->Uri("configured");
+  {
+    Cluster first(*postgres, std::vector<std::string>{}, "configured");
+    ASSERT_NO_FATAL_FAILURE(first.Start(0));
+  }
+  EXPECT_EQ(RunCommand(server + " --listen 127.0.0.1:0 --bins 5 --database " +
+                           uri + " 2>&1",
+                       output),
+            1);
+  EXPECT_NE(output.find("bins=5"), std::string::npos) << output;
+  EXPECT_NE(output.find("bins=15"), std::string::npos) << output;
+
+  // migrate: an SQLite memory taught by a server, copied, served by a
+  // replica.
+  TempDir dir;
+  int64_t taught = 0;
+  {
+    ServerProcess sqlite(dir.path() + "/data");
+    ASSERT_TRUE(sqlite.WaitForPort(seconds(30)));
+    MemoryClient client(sqlite.address(), "arm-1", seconds(10));
+    ASSERT_TRUE(client.WaitUntilServing(seconds(30)).ok());
+    taught = *client.Teach("cup", DistinctView(3));
+    EXPECT_EQ(sqlite.Stop(SIGTERM, seconds(30)), 0);
+  }
+  const std::string target = postgres->Uri("migrated");
+  ASSERT_EQ(RunCommand(server + " migrate --from-data-dir " + dir.path() +
+                           "/data --database " + target + " 2>&1",
+                       output),
+            0)
+      << output;
+  EXPECT_NE(output.find("migrated 1 instances"), std::string::npos) << output;
+  EXPECT_NE(RunCommand(server + " migrate --from-data-dir " + dir.path() +
+                           "/data --database " + target + " 2>&1",
+                       output),
+            0);
+  EXPECT_NE(output.find("empty database"), std::string::npos) << output;
+  ServerProcess replica(dir.path() + "/replica", {"--database", target});
+  ASSERT_TRUE(replica.WaitForPort(seconds(30)));
+  MemoryClient client(replica.address(), "arm-1", seconds(10));
+  ASSERT_TRUE(client.WaitUntilServing(seconds(30)).ok());
+  absl::StatusOr<v1::Instance> instance = client.GetInstance(taught);
+  ASSERT_TRUE(instance.ok()) << instance.status();
+  EXPECT_EQ(instance->label(), "cup");
+  absl::StatusOr<v1::RecognizeResponse> seen =
+      client.Recognize(DistinctView(3));
+  ASSERT_TRUE(seen.ok());
+  EXPECT_EQ(seen->distance(), 0.0f);
 }
 
 // A read naming a version no replica will reach waits --max-catch-up-ms and

@@ -1,0 +1,118 @@
+// objmem-server migrate's copy from SQLite into a real PostgreSQL: every
+// instance keeps its id, cloud and provenance, tokens keep working, new ids
+// continue past the old ones, and a target that holds a memory is refused.
+#include "storage/migration.h"
+
+#include <gtest/gtest.h>
+
+#include "storage/sqlite_memory_store.h"
+#include "storage/storage.h"
+#include "tests/postgres_server.h"
+#include "tests/test_data.h"
+
+namespace objmem::storage {
+namespace {
+
+using objmem::testing::TempDir;
+
+TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
+  OBJMEM_START_POSTGRES(postgres);
+  TempDir dir;
+  StorageLocation sqlite;
+  sqlite.data_dir = dir.path();
+  std::vector<Instance> instances(1203);  // more than one batch
+  std::vector<PointCloud> clouds(instances.size());
+  std::string token;
+  {
+    absl::StatusOr<Storage> storage = OpenStorage(sqlite);
+    ASSERT_TRUE(storage.ok()) << storage.status();
+    ASSERT_TRUE(storage->memory->SetConfiguration("descriptor=good").ok());
+    std::vector<Insertion> insertions;
+    for (size_t i = 0; i < instances.size(); ++i) {
+      instances[i].label = "c" + std::to_string(i % 7);
+      instances[i].view.shape = {0.5f, static_cast<float>(i), 1e-7f};
+      instances[i].view.color = {0.25f, 0.5f, 0.75f};
+      instances[i].provenance = {
+          "arm-" + std::to_string(i % 3), static_cast<int64_t>(i) * 1000,
+          i % 5 ? LearningEvent::kTeach : LearningEvent::kCorrect};
+      clouds[i].xyz = {0.1f * i, 0.2f, 0.3f};
+      clouds[i].rgb = {1, 2, static_cast<uint8_t>(i)};
+      insertions.push_back({&instances[i], &clouds[i]});
+    }
+    ASSERT_TRUE(storage->memory->CommitInserts(insertions).ok());
+    // The last one deleted: its id must not come back in PostgreSQL.
+    ASSERT_TRUE(storage->memory->CommitDelete(instances.back().id).ok());
+    token = *storage->tokens->Add("arm-1", "teacher");
+  }
+  const std::string uri = postgres->Uri();
+  absl::StatusOr<MigrationSummary> summary =
+      MigrateSqliteToPostgres(dir.path(), uri, std::chrono::seconds(5));
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->instances, 1202);
+  EXPECT_EQ(summary->tokens, 1);
+  EXPECT_EQ(summary->configuration, "descriptor=good");
+
+  StorageLocation target;
+  target.database = uri;
+  absl::StatusOr<Storage> migrated = OpenStorage(target);
+  ASSERT_TRUE(migrated.ok());
+  EXPECT_EQ(**migrated->memory->Configuration(), "descriptor=good");
+  size_t i = 0;
+  ASSERT_TRUE(migrated->memory
+                  ->LoadInstances([&](Instance instance) {
+                    EXPECT_EQ(instance.id, instances[i].id);
+                    EXPECT_EQ(instance.label, instances[i].label);
+                    EXPECT_EQ(instance.view.shape, instances[i].view.shape);
+                    EXPECT_EQ(instance.provenance.robot_id,
+                              instances[i].provenance.robot_id);
+                    EXPECT_EQ(instance.provenance.event,
+                              instances[i].provenance.event);
+                    ++i;
+                    return absl::OkStatus();
+                  })
+                  .ok());
+  EXPECT_EQ(i, 1202u);
+  size_t c = 0;
+  ASSERT_TRUE(migrated->memory
+                  ->LoadClouds([&](InstanceId id, PointCloud cloud) {
+                    EXPECT_EQ(id, instances[c].id);
+                    EXPECT_EQ(cloud.xyz, clouds[c].xyz);
+                    EXPECT_EQ(cloud.rgb, clouds[c].rgb);
+                    ++c;
+                    return absl::OkStatus();
+                  })
+                  .ok());
+  absl::StatusOr<Credential> who = migrated->tokens->Authenticate(token);
+  ASSERT_TRUE(who.ok()) << who.status();
+  EXPECT_EQ(who->robot_id, "arm-1");
+  Instance next;
+  next.label = "new";
+  next.view.shape = {1, 2, 3};
+  PointCloud cloud{{0, 0, 0}, {}};
+  Insertion insertion{&next, &cloud};
+  ASSERT_TRUE(migrated->memory->CommitInserts({&insertion, 1}).ok());
+  EXPECT_GT(next.id, instances.back().id);
+
+  // A second migration into the same, now full, database is refused.
+  absl::StatusOr<MigrationSummary> again =
+      MigrateSqliteToPostgres(dir.path(), uri, std::chrono::seconds(5));
+  EXPECT_EQ(again.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(again.status().message().find("empty database"), std::string::npos);
+}
+
+TEST(MigrationTest, BadSourcesAndTargetsAreClearErrors) {
+  TempDir dir;
+  absl::StatusOr<MigrationSummary> none = MigrateSqliteToPostgres(
+      dir.path(), "postgresql://objmem@127.0.0.1:1/x", std::chrono::seconds(1));
+  EXPECT_EQ(none.status().code(), absl::StatusCode::kNotFound);
+  ASSERT_TRUE(SqliteMemoryStore::Open(dir.path()).ok());
+  absl::StatusOr<MigrationSummary> unreachable = MigrateSqliteToPostgres(
+      dir.path(), "postgresql://objmem@127.0.0.1:1/x", std::chrono::seconds(1));
+  EXPECT_EQ(unreachable.status().code(), absl::StatusCode::kUnavailable);
+  absl::StatusOr<MigrationSummary> unparsed =
+      MigrateSqliteToPostgres(dir.path(), "not a uri", std::chrono::seconds(1));
+  EXPECT_EQ(unparsed.status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace objmem::storage
