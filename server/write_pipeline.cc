@@ -163,33 +163,25 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   }
   const storage::MemoryVersion first =
       *last - static_cast<storage::MemoryVersion>(inserts.size()) + 1;
-  absl::Status applied;
   std::vector<Written> written;
   for (size_t i = 0; i < inserts.size(); ++i) {
     written.push_back({inserts[i].instance.id,
                        first + static_cast<storage::MemoryVersion>(i)});
   }
-  if (version_.applied() == first - 1) {
-    // Nothing of another replica's came between: apply ours directly.
-    for (InsertOp& op : inserts) {
-      // Validated before queueing and ids are fresh: this cannot fail.
-      if (absl::Status inserted = memory_.Insert(std::move(op.instance));
-          !inserted.ok()) {
-        applied = inserted;
-      }
-    }
-    version_.Advance(*last);
-  } else {
-    applied = ApplyLog();
-  }
-  for (size_t i = 0; i < inserts.size(); ++i) {
-    // Durable even when applying failed; the next catch-up applies it.
-    if (applied.ok() || version_.applied() >= written[i].version) {
-      inserts[i].done(written[i]);
-    } else {
-      inserts[i].done(applied);
+  // Applied at once, even when another replica's changes came between and
+  // are not applied yet: changes name the instances they touch, so they
+  // commute, and the log brings ours without their data (we have it).
+  for (InsertOp& op : inserts) {
+    // Validated before queueing and ids are fresh: this cannot fail.
+    if (absl::Status inserted = memory_.Insert(std::move(op.instance));
+        !inserted.ok()) {
+      spdlog::error("a committed instance cannot be applied: {}",
+                    std::string(inserted.message()));
     }
   }
+  AdvancePast(first, *last);
+  // Durable and applied here: acknowledged.
+  for (size_t i = 0; i < inserts.size(); ++i) inserts[i].done(written[i]);
   inserts.clear();
 }
 
@@ -199,18 +191,23 @@ void WritePipeline::CommitRemoval(absl::StatusOr<storage::Removal> removal,
     done(removal.status());
     return;
   }
-  absl::Status applied;
-  if (version_.applied() == removal->version - 1) {
-    RemoveFromMemory(removal->removed);
-    version_.Advance(removal->version);
-  } else {
-    applied = ApplyLog();
-  }
-  if (!applied.ok() && version_.applied() < removal->version) {
-    done(applied);
+  RemoveFromMemory(removal->removed);
+  AdvancePast(removal->version, removal->version);
+  done(Removed{removal->removed.size(), removal->version});
+}
+
+void WritePipeline::AdvancePast(storage::MemoryVersion first,
+                                storage::MemoryVersion last) {
+  if (version_.applied() == first - 1) {
+    version_.Advance(last);
     return;
   }
-  done(Removed{removal->removed.size(), removal->version});
+  // Another replica's changes came between: apply them, so the version
+  // counts ours too. Should that fail, the next catch-up does it.
+  if (absl::Status applied = ApplyLog(); !applied.ok()) {
+    spdlog::warn("catching up after a commit failed (will retry): {}",
+                 std::string(applied.message()));
+  }
 }
 
 absl::Status WritePipeline::ApplyLog() {
@@ -230,7 +227,7 @@ void WritePipeline::Apply(const storage::LoggedChange& change) {
     return;
   }
   if (!change.inserted || memory_.GetInstance(change.inserted->id).ok()) {
-    return;  // removed again later, or applied already
+    return;  // ours (applied at commit), removed again later, or applied
   }
   if (absl::Status inserted = memory_.Insert(*change.inserted);
       !inserted.ok()) {

@@ -19,10 +19,12 @@ namespace objmem::server {
 
 // The one thread that changes this replica's in-RAM memory. It commits the
 // replica's own changes to storage in groups (one flush for all the teaches
-// that arrived meanwhile) and applies the store's change log in order:
-// its own changes and those other replicas committed. A change is answered
-// only once it is durable and applied here, so every Recognize that starts
-// after the acknowledgement sees it. Readers never wait on storage.
+// that arrived meanwhile) and applies them at once, and applies the changes
+// other replicas committed from the store's change log, in log order. (Its
+// own may overtake others' that are not applied yet: every change names the
+// instances it adds or removes, so they commute.) A change is answered only
+// once it is durable and applied here, so every Recognize that starts after
+// the acknowledgement sees it. Readers never wait on storage.
 //
 // Thread-safe. Callbacks run on the writer thread and must not block.
 class WritePipeline {
@@ -93,6 +95,9 @@ class WritePipeline {
   void CommitInserts(std::vector<InsertOp>& inserts);
   void CommitRemoval(absl::StatusOr<storage::Removal> removal,
                      const RemoveDone& done);
+  // Moves the applied version past this replica's own changes at
+  // [first, last], applied already.
+  void AdvancePast(storage::MemoryVersion first, storage::MemoryVersion last);
   // Reads and applies the log up to its end.
   absl::Status ApplyLog();
   void Apply(const storage::LoggedChange& change);

@@ -38,7 +38,8 @@ struct LoggedChange {
   MemoryVersion version = 0;
   Kind kind = Kind::kInsert;
   // kInsert: the instance, or nullopt when a later change removed it again
-  // (that change follows in the log).
+  // (that change follows in the log) or when this replica committed it
+  // (see RegisterReplica: it applied its own change at once).
   std::optional<Instance> inserted;
   // kDelete, kForget: the instances it removed.
   std::vector<InstanceId> removed;
@@ -140,7 +141,8 @@ class MemoryStore {
 
   // The replicas serving this memory and the address each is reached at,
   // so a Correct by recognition id can go to the replica that holds the
-  // recognition. From any thread.
+  // recognition. The last id registered is this store's replica: the
+  // origin of its commits in the log. From any thread.
   virtual absl::Status RegisterReplica(const std::string& replica_id,
                                        const std::string& address) = 0;
   // NotFound for a replica that never registered here.

@@ -415,14 +415,14 @@ absl::Status PostgresConnection::CopyOut(
 }
 
 absl::StatusOr<bool> PostgresConnection::WaitForNotification(
-    std::chrono::milliseconds timeout) {
+    std::chrono::milliseconds timeout, std::string_view ignore) {
   if (absl::Status connected = EnsureConnected(); !connected.ok()) {
     return connected;
   }
   const auto drain = [&] {
     bool any = false;
     while (PGnotify* notify = PQnotifies(connection_)) {
-      any = true;
+      any = any || ignore.empty() || notify->extra != ignore;
       PQfreemem(notify);
     }
     return any;

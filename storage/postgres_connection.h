@@ -132,8 +132,10 @@ class PostgresConnection {
       const std::function<absl::Status(const PostgresCopyReader::Row&)>& visit);
 
   // Waits until a notification arrives on a channel this connection
-  // LISTENs on, or `timeout` passes; true when one arrived.
-  absl::StatusOr<bool> WaitForNotification(std::chrono::milliseconds timeout);
+  // LISTENs on, or `timeout` passes; true when one arrived whose payload is
+  // not `ignore` (a sender's own notifications).
+  absl::StatusOr<bool> WaitForNotification(std::chrono::milliseconds timeout,
+                                           std::string_view ignore = "");
 
   // Reconnects when the connection was lost; Unavailable while the database
   // does not answer.

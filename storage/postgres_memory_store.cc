@@ -9,6 +9,9 @@
 namespace objmem::storage {
 namespace {
 
+// Ids drawn from the sequence at once.
+constexpr size_t kIdBlock = 256;
+
 // Any advisory lock key of ours: "objm".
 constexpr int64_t kMigrationLock = 0x6f626a6d;
 
@@ -29,11 +32,16 @@ constexpr const char* kMigrations[] = {
     "  cloud_rgb bytea NOT NULL);"  // uint8[3 * point_count] or empty
     "CREATE INDEX instances_by_label ON instances(label, id);"
     "CREATE INDEX instances_by_robot ON instances(robot_id, id);"
+    // Floats hardly compress: spare the CPU of trying.
+    "ALTER TABLE instances ALTER COLUMN shape SET STORAGE EXTERNAL,"
+    "  ALTER COLUMN cloud_xyz SET STORAGE EXTERNAL,"
+    "  ALTER COLUMN cloud_rgb SET STORAGE EXTERNAL;"
     "CREATE SEQUENCE instance_ids;"
     "CREATE TABLE changes ("
     "  position bigint PRIMARY KEY,"
     "  kind smallint NOT NULL,"       // LoggedChange::Kind
     "  instance_id bigint NOT NULL,"  // kInsert: the new instance
+    "  origin text NOT NULL,"         // the replica that committed it
     "  removed bytea NOT NULL);"      // int64[] a delete or forget removed
     "CREATE TABLE log_head ("
     "  singleton boolean PRIMARY KEY CHECK (singleton),"
@@ -53,11 +61,19 @@ constexpr const char* kMigrations[] = {
 };
 static_assert(std::size(kMigrations) == PostgresMemoryStore::kSchemaVersion);
 
+// The log after a position, each insert with its instance when still
+// stored and committed by another replica than $3 (the reader applied its
+// own at once). The LATERAL subquery, fenced by OFFSET 0, looks each instance
+// up by its key: otherwise the planner may flatten it and hash-join every
+// instance (40 ms at 13,000 instances instead of 1 ms).
 constexpr std::string_view kLogQuery =
     "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
-    "i.created_unix_micros, i.event, i.shape, i.color FROM changes c "
-    "LEFT JOIN instances i ON c.kind = 0 AND i.id = c.instance_id "
-    "WHERE c.position > $1 ORDER BY c.position LIMIT $2";
+    "i.created_unix_micros, i.event, i.shape, i.color "
+    "FROM (SELECT * FROM changes WHERE position > $1 ORDER BY position "
+    "LIMIT $2) c LEFT JOIN LATERAL (SELECT * FROM instances "
+    "WHERE c.kind = 0 AND id = c.instance_id AND ($3 = '' OR c.origin <> $3) "
+    "OFFSET 0) i ON true "
+    "ORDER BY c.position";
 
 absl::Status Migrate(PostgresConnection& db) {
   return InPostgresTransaction(db, [&]() -> absl::Status {
@@ -164,17 +180,22 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
     std::span<const Insertion> insertions) {
   std::vector<InstanceId> ids;
   MemoryVersion last = 0;
+  if (spare_ids_.size() < insertions.size()) {
+    // Ids in blocks: one query for many commits. Unused ones leave gaps.
+    absl::StatusOr<PostgresResult> drawn = writer_->Query(
+        "SELECT nextval('instance_ids') FROM generate_series(1, $1::integer)",
+        PostgresParams().Int(static_cast<int64_t>(std::max<size_t>(
+            kIdBlock, insertions.size() - spare_ids_.size()))));
+    if (!drawn.ok()) return drawn.status();
+    for (int r = 0; r < drawn->rows(); ++r) {
+      spare_ids_.push_back(drawn->Int(r, 0));
+    }
+  }
+  // Taken for good, even if the commit fails (it may have committed).
+  ids.assign(spare_ids_.begin(), spare_ids_.begin() + insertions.size());
+  spare_ids_.erase(spare_ids_.begin(), spare_ids_.begin() + insertions.size());
   absl::Status committed =
       InPostgresTransaction(*writer_, [&]() -> absl::Status {
-        absl::StatusOr<PostgresResult> drawn = writer_->Query(
-            "SELECT nextval('instance_ids') FROM generate_series(1, "
-            "$1::integer)",
-            PostgresParams().Int(static_cast<int64_t>(insertions.size())));
-        if (!drawn.ok()) return drawn.status();
-        ids.clear();
-        for (int r = 0; r < drawn->rows(); ++r) {
-          ids.push_back(drawn->Int(r, 0));
-        }
         absl::StatusOr<MemoryVersion> logged = InsertWithIds(insertions, ids);
         if (!logged.ok()) return logged.status();
         last = *logged;
@@ -213,22 +234,21 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
       !copied.ok()) {
     return copied;
   }
-  if (absl::Status notified =
-          writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
-      !notified.ok()) {
-    return notified;
-  }
-  // Last: the positions, held until COMMIT (see the class comment).
+  // Last: the positions, held until COMMIT (see the class comment), and the
+  // notification the commit sends.
   absl::StatusOr<PostgresResult> logged = writer_->Query(
       "WITH head AS (UPDATE log_head SET position = position + $1::bigint "
-      "RETURNING position) "
-      "INSERT INTO changes(position, kind, instance_id, removed) "
-      "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea "
+      "RETURNING position), logged AS ("
+      "INSERT INTO changes(position, kind, instance_id, removed, origin) "
+      "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea, $4 "
       "FROM head, unnest($2::bigint[]) WITH ORDINALITY AS u(id, n) "
-      "RETURNING position",
+      "RETURNING position) "
+      "SELECT position FROM logged, (SELECT pg_notify($3, $4)) notified",
       PostgresParams()
           .Int(static_cast<int64_t>(ids.size()))
-          .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}")));
+          .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}"))
+          .Text(kChannel)
+          .Text(OwnReplica()));
   if (!logged.ok()) return logged.status();
   MemoryVersion last = 0;
   for (int r = 0; r < logged->rows(); ++r) {
@@ -269,20 +289,18 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         }
         if (removal.removed.empty()) return absl::NotFoundError(missing);
         std::sort(removal.removed.begin(), removal.removed.end());
-        if (absl::Status notified =
-                writer_->Execute(absl::StrCat("NOTIFY ", kChannel));
-            !notified.ok()) {
-          return notified;
-        }
         absl::StatusOr<PostgresResult> logged = writer_->Query(
             "WITH head AS (UPDATE log_head SET position = position + 1 "
+            "RETURNING position), logged AS ("
+            "INSERT INTO changes(position, kind, instance_id, removed, origin) "
+            "SELECT head.position, $1::smallint, 0, $2::bytea, $4 FROM head "
             "RETURNING position) "
-            "INSERT INTO changes(position, kind, instance_id, removed) "
-            "SELECT head.position, $1::smallint, 0, $2::bytea FROM head "
-            "RETURNING position",
+            "SELECT position FROM logged, (SELECT pg_notify($3, $4)) notified",
             PostgresParams()
                 .Int(static_cast<int64_t>(kind))
-                .Bytes(AsBytes(std::span<const InstanceId>(removal.removed))));
+                .Bytes(AsBytes(std::span<const InstanceId>(removal.removed)))
+                .Text(kChannel)
+                .Text(OwnReplica()));
         if (!logged.ok()) return logged.status();
         removal.version = logged->Int(0, 0);
         return absl::OkStatus();
@@ -371,8 +389,8 @@ absl::Status PostgresMemoryStore::UpdateViews(
 
 absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
     MemoryVersion after, int limit) {
-  absl::StatusOr<PostgresResult> rows =
-      writer_->Query(kLogQuery, PostgresParams().Int(after).Int(limit));
+  absl::StatusOr<PostgresResult> rows = writer_->Query(
+      kLogQuery, PostgresParams().Int(after).Int(limit).Text(OwnReplica()));
   if (!rows.ok()) return rows.status();
   std::vector<LoggedChange> changes;
   changes.reserve(rows->rows());
@@ -411,14 +429,21 @@ absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
     listening_ = true;
     return true;  // changes may have come while nobody listened
   }
-  absl::StatusOr<bool> notified = listener_->WaitForNotification(timeout);
+  absl::StatusOr<bool> notified =
+      listener_->WaitForNotification(timeout, OwnReplica());
   if (!notified.ok()) listening_ = false;  // LISTEN again once reconnected
   return notified;
+}
+
+std::string PostgresMemoryStore::OwnReplica() {
+  std::lock_guard lock(reader_mutex_);
+  return replica_id_;
 }
 
 absl::Status PostgresMemoryStore::RegisterReplica(const std::string& replica_id,
                                                   const std::string& address) {
   std::lock_guard lock(reader_mutex_);
+  replica_id_ = replica_id;
   return reader_
       ->Query(
           "INSERT INTO replicas(replica_id, address) VALUES ($1, $2) "

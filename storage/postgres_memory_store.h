@@ -59,8 +59,10 @@ class PostgresMemoryStore final : public MemoryStore {
       const std::string& configuration) override;
   absl::StatusOr<std::vector<LoggedChange>> ReadLog(MemoryVersion after,
                                                     int limit) override;
-  // LISTEN/NOTIFY; after a lost connection it reconnects and LISTENs again
-  // (and reports true, since changes may have been missed meanwhile).
+  // LISTEN/NOTIFY (a commit's notification names the replica that made it,
+  // so a replica is not woken by its own commits); after a lost connection it
+  // reconnects and LISTENs again (and reports true, since changes may have been
+  // missed meanwhile).
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
   // Table replicas; a restarted replica registers under its new id.
@@ -95,6 +97,9 @@ class PostgresMemoryStore final : public MemoryStore {
   // logs them; returns the last position.
   absl::StatusOr<MemoryVersion> InsertWithIds(
       std::span<const Insertion> insertions, std::span<const InstanceId> ids);
+  // This replica's id ("" before RegisterReplica): what its commits'
+  // notifications say, and the origin of its changes in the log.
+  std::string OwnReplica();
   absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
                                         std::string_view delete_sql,
                                         PostgresParams params,
@@ -105,6 +110,8 @@ class PostgresMemoryStore final : public MemoryStore {
   std::unique_ptr<PostgresConnection> writer_;
   std::mutex reader_mutex_;
   std::unique_ptr<PostgresConnection> reader_;
+  std::vector<InstanceId> spare_ids_;  // drawn, not yet used; writer's
+  std::string replica_id_;             // guarded by reader_mutex_
   std::unique_ptr<PostgresConnection> listener_;  // WaitForChange's thread
   bool listening_ = false;
 };

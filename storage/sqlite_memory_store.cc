@@ -43,6 +43,7 @@ constexpr const char* kMigrations[] = {
     "  position INTEGER PRIMARY KEY,"
     "  kind INTEGER NOT NULL,"         // LoggedChange::Kind
     "  instance_id INTEGER NOT NULL,"  // kInsert: the new instance
+    "  origin TEXT NOT NULL,"          // the replica that committed it
     "  removed BLOB NOT NULL);",  // int64[]: what a delete or forget removed
 };
 static_assert(std::size(kMigrations) == SqliteMemoryStore::kSchemaVersion);
@@ -232,12 +233,13 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
   // One writer: the largest position plus one follows commit order.
   absl::StatusOr<SqliteStatement> append = SqliteStatement::Prepare(
       *writer_,
-      "INSERT INTO changes(kind, instance_id, removed) VALUES(?1, ?2, ?3) "
-      "RETURNING position");
+      "INSERT INTO changes(kind, instance_id, removed, origin) "
+      "VALUES(?1, ?2, ?3, ?4) RETURNING position");
   if (!append.ok()) return append.status();
   append->BindInt(1, static_cast<int64_t>(kind));
   append->BindInt(2, id);
   append->BindBlob(3, AsBytes(removed));
+  append->BindText(4, OwnReplica());
   absl::StatusOr<bool> row = append->Step();
   if (!row.ok()) return row.status();
   return append->ColumnInt(0);
@@ -375,10 +377,12 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
       "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
       "i.created_unix_micros, i.event, i.shape, i.color FROM changes c "
       "LEFT JOIN instances i ON c.kind = 0 AND i.id = c.instance_id "
+      "AND (?3 = '' OR c.origin <> ?3) "
       "WHERE c.position > ?1 ORDER BY c.position LIMIT ?2");
   if (!query.ok()) return query.status();
   query->BindInt(1, after);
   query->BindInt(2, limit);
+  query->BindText(3, OwnReplica());
   std::vector<LoggedChange> changes;
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -438,7 +442,13 @@ absl::Status SqliteMemoryStore::RegisterReplica(const std::string& replica_id,
                                                 const std::string& address) {
   std::lock_guard lock(replicas_mutex_);
   replicas_[replica_id] = address;
+  own_replica_ = replica_id;
   return absl::OkStatus();
+}
+
+std::string SqliteMemoryStore::OwnReplica() {
+  std::lock_guard lock(replicas_mutex_);
+  return own_replica_;
 }
 
 absl::StatusOr<std::string> SqliteMemoryStore::ReplicaAddress(

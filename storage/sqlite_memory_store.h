@@ -77,6 +77,7 @@ class SqliteMemoryStore final : public MemoryStore {
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
   absl::StatusOr<MemoryVersion> LogHead();
+  std::string OwnReplica();
   absl::StatusOr<InstanceId> NextInstanceId();
   // Appends one change to the log inside the open transaction.
   absl::StatusOr<MemoryVersion> AppendToLog(
@@ -93,6 +94,7 @@ class SqliteMemoryStore final : public MemoryStore {
   std::unique_ptr<SqliteDatabase> reader_;
   std::mutex replicas_mutex_;
   std::map<std::string, std::string> replicas_;  // id -> address
+  std::string own_replica_;                      // the last registered
 };
 
 }  // namespace objmem::storage
