@@ -2,8 +2,8 @@
 #define OBJMEM_MEMORY_PERCEPTUAL_MEMORY_H_
 
 // The memory room: the perceptual memory (the paper's instance-based
-// learning), its exact nearest-neighbour search, the concurrency it needs and
-// the one instance-id allocator. It may use the recognition room only.
+// learning), its exact nearest-neighbour search and the concurrency it
+// needs. It may use the recognition room only.
 
 #include <atomic>
 #include <cstdint>
@@ -85,17 +85,11 @@ class PerceptualMemory {
   // naming the problem otherwise). Lets a caller check before it persists.
   absl::Status Validate(std::string_view label, const ObjectView& view) const;
 
-  // The memory's one instance-id allocator: a fresh id, larger than every
-  // id stored or reserved so far; never the same twice. Teach and Correct
-  // take theirs here; a caller that persists an instance before inserting
-  // it (the server's write pipeline) takes its id here too.
-  InstanceId AllocateId();
-  // Ids below `next` are never allocated (a durable store's high-water
-  // mark, so ids of deleted instances are not reused after a restart).
-  void ReserveIdsBelow(InstanceId next);
-
-  // Stores an instance with its own id (e.g. loaded from storage).
-  // AlreadyExists if the id is taken; InvalidArgument as for Teach.
+  // Stores an instance with its own id: one a durable store gave (the
+  // server's memories take every id from their store, which replicas
+  // share). AlreadyExists if the id is taken; InvalidArgument as for Teach.
+  // Teach and Correct, for a memory without a store, give ids above every
+  // id inserted so far.
   absl::Status Insert(Instance instance);
 
   // NotFound if there is no such instance.
@@ -131,6 +125,10 @@ class PerceptualMemory {
   explicit PerceptualMemory(const RecognitionOptions& options);
 
   absl::Status ValidateView(const ObjectView& view) const;
+  // A fresh id, larger than every id stored so far (for Teach and Correct).
+  InstanceId AllocateId();
+  // Ids below `next` are never allocated.
+  void ReserveIdsBelow(InstanceId next);
   absl::StatusOr<InstanceId> Store(std::string_view label, ObjectView view,
                                    Provenance provenance);
   // Appends a row; the caller holds the writer lock and validated the input.

@@ -15,3 +15,11 @@ add_executable(search_benchmark search_benchmark.cc)
 target_link_libraries(search_benchmark PRIVATE objmem_test_support objmem_memory
   benchmark::benchmark absl::strings ${FAISS_LIBRARY} OpenMP::OpenMP_CXX
   ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
+
+# Replicas on a real PostgreSQL: propagation and start-up (starts its own).
+add_executable(replica_benchmark replica_benchmark.cc)
+target_link_libraries(replica_benchmark PRIVATE objmem_server_test_support
+  absl::strings)
+target_compile_definitions(replica_benchmark PRIVATE
+  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
+add_dependencies(replica_benchmark objmem-server)
