@@ -42,6 +42,7 @@ class PythonClientTest(unittest.TestCase):
                 break
             time.sleep(0.01)
         address = "127.0.0.1:" + open(port_file).read().strip()
+        cls.address = address
         cls.client = MemoryClient(address, robot_id="python-test")
         for _ in range(500):
             try:
@@ -70,6 +71,25 @@ class PythonClientTest(unittest.TestCase):
         categories = self.client.categories()
         self.assertEqual(categories["crate"], 1)
         self.assertEqual(self.client.info().config.color_space, "hsv")
+
+    def test_reads_name_the_version_of_the_clients_writes(self):
+        # A target naming several servers (here one, twice), round robin.
+        client = MemoryClient("ipv4:%s,%s" % (self.address, self.address), robot_id="python-rr")
+        try:
+            self.assertEqual(client.memory_version, 0)
+            client.teach("ball", *synthetic_view(7))
+            written = client.memory_version
+            self.assertGreater(written, 0)
+            self.assertEqual(client.categories()["ball"], 1)
+            self.assertGreaterEqual(client.info().memory_version, written)
+            # A version this server has not reached: refused after the wait.
+            client.memory_version = written + 1000
+            with self.assertRaises(grpc.RpcError) as raised:
+                client.categories()
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.UNAVAILABLE)
+            self.assertIn("replica behind", raised.exception.details())
+        finally:
+            client.close()
 
     def test_server_reflection_lists_the_service(self):
         # ServerReflectionRequest{list_services: "*"} (field 7), sent raw:
