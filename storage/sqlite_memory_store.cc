@@ -84,6 +84,16 @@ absl::Status Migrate(SqliteDatabase& db) {
   return absl::OkStatus();
 }
 
+// The instance in columns id, label, robot_id, created_unix_micros, event,
+// shape, color from `first` on.
+absl::StatusOr<Instance> InstanceFromRow(const SqliteStatement& row,
+                                         int first) {
+  return DecodeInstance({row.ColumnInt(first), row.ColumnText(first + 1),
+                         row.ColumnText(first + 2), row.ColumnInt(first + 3),
+                         row.ColumnInt(first + 4), row.ColumnBlob(first + 5),
+                         row.ColumnBlob(first + 6)});
+}
+
 Provenance ReadProvenance(const SqliteStatement& row, int first_column) {
   Provenance provenance;
   provenance.robot_id = row.ColumnText(first_column);
@@ -357,10 +367,7 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::LoadInstances(
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
-    absl::StatusOr<Instance> instance = DecodeInstance(
-        {query->ColumnInt(0), query->ColumnText(1), query->ColumnText(2),
-         query->ColumnInt(3), query->ColumnInt(4), query->ColumnBlob(5),
-         query->ColumnBlob(6)});
+    absl::StatusOr<Instance> instance = InstanceFromRow(*query, 0);
     if (!instance.ok()) return instance.status();
     if (absl::Status visited = visit(*std::move(instance)); !visited.ok()) {
       return visited;
@@ -396,10 +403,7 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
     if (!removed.ok()) return removed.status();
     change.removed = *std::move(removed);
     if (query->ColumnInt(3) != 0) {
-      absl::StatusOr<Instance> instance = DecodeInstance(
-          {query->ColumnInt(3), query->ColumnText(4), query->ColumnText(5),
-           query->ColumnInt(6), query->ColumnInt(7), query->ColumnBlob(8),
-           query->ColumnBlob(9)});
+      absl::StatusOr<Instance> instance = InstanceFromRow(*query, 3);
       if (!instance.ok()) return instance.status();
       change.inserted = *std::move(instance);
     }
@@ -418,10 +422,7 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
-    absl::StatusOr<Instance> instance = DecodeInstance(
-        {query->ColumnInt(0), query->ColumnText(1), query->ColumnText(2),
-         query->ColumnInt(3), query->ColumnInt(4), query->ColumnBlob(5),
-         query->ColumnBlob(6)});
+    absl::StatusOr<Instance> instance = InstanceFromRow(*query, 0);
     if (!instance.ok()) return instance.status();
     absl::StatusOr<std::vector<float>> xyz =
         FromBytes<float>(query->ColumnBlob(7), "cloud_xyz");
