@@ -157,6 +157,8 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   const absl::StatusOr<storage::MemoryVersion> last =
       Timed([&] { return store_.CommitInserts(insertions); });
   if (!last.ok()) {
+    // A lost connection may hide a commit: read our own back for a while.
+    uncertain_ = true;
     for (InsertOp& op : inserts) op.done(last.status());
     inserts.clear();
     return;
@@ -200,20 +202,22 @@ void WritePipeline::AdvancePast(storage::MemoryVersion first,
                                 storage::MemoryVersion last) {
   if (version_.applied() == first - 1) {
     version_.Advance(last);
-    return;
-  }
-  // Another replica's changes came between: apply them, so the version
-  // counts ours too. Should that fail, the next catch-up does it.
-  if (absl::Status applied = ApplyLog(); !applied.ok()) {
+  } else if (absl::Status applied = ApplyLog(); !applied.ok()) {
+    // Another replica's changes came between: applying them makes the
+    // version count ours too. Should that fail, the next catch-up does it.
     spdlog::warn("catching up after a commit failed (will retry): {}",
                  std::string(applied.message()));
+    return;
   }
+  // Everything before this commit is applied now. A commit whose outcome
+  // was lost held the log's row lock until it ended, so it is among them.
+  uncertain_ = false;
 }
 
 absl::Status WritePipeline::ApplyLog() {
   while (true) {
     absl::StatusOr<std::vector<storage::LoggedChange>> changes =
-        store_.ReadLog(version_.applied(), kLogPage);
+        store_.ReadLog(version_.applied(), kLogPage, uncertain_);
     if (!changes.ok()) return changes.status();
     if (changes->empty()) return absl::OkStatus();
     for (const storage::LoggedChange& change : *changes) Apply(change);

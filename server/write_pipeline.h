@@ -115,6 +115,10 @@ class WritePipeline {
   std::condition_variable wake_;
   std::deque<Op> queue_;
   bool catch_up_queued_ = false;
+  // Writer thread only: a commit of ours failed, maybe after committing, so
+  // the log must bring our own instances too until a later commit of ours
+  // is applied with everything before it.
+  bool uncertain_ = false;
   bool stopping_ = false;
   std::thread writer_;
 };

@@ -39,7 +39,7 @@ struct LoggedChange {
   Kind kind = Kind::kInsert;
   // kInsert: the instance, or nullopt when a later change removed it again
   // (that change follows in the log) or when this replica committed it
-  // (see RegisterReplica: it applied its own change at once).
+  // (see RegisterReplica and ReadLog: it applied its own change at once).
   std::optional<Instance> inserted;
   // kDelete, kForget: the instances it removed.
   std::vector<InstanceId> removed;
@@ -130,8 +130,11 @@ class MemoryStore {
 
   // The changes after version `after`, in order, at most `limit`. Never
   // skips one: a change is returned only once every change before it is.
-  virtual absl::StatusOr<std::vector<LoggedChange>> ReadLog(MemoryVersion after,
-                                                            int limit) = 0;
+  // This replica's own inserts come without their instance unless
+  // `with_own_instances` (for after a commit whose outcome it could not
+  // learn: it may have committed without being applied here).
+  virtual absl::StatusOr<std::vector<LoggedChange>> ReadLog(
+      MemoryVersion after, int limit, bool with_own_instances = false) = 0;
 
   // Returns once another process may have committed a change, or after
   // `timeout`; true when it was woken. Unavailable while the database

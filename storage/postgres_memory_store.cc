@@ -388,9 +388,10 @@ absl::Status PostgresMemoryStore::UpdateViews(
 }
 
 absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
-    MemoryVersion after, int limit) {
+    MemoryVersion after, int limit, bool with_own_instances) {
   absl::StatusOr<PostgresResult> rows = writer_->Query(
-      kLogQuery, PostgresParams().Int(after).Int(limit).Text(OwnReplica()));
+      kLogQuery, PostgresParams().Int(after).Int(limit).Text(
+                     with_own_instances ? std::string() : OwnReplica()));
   if (!rows.ok()) return rows.status();
   std::vector<LoggedChange> changes;
   changes.reserve(rows->rows());

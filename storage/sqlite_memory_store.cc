@@ -378,7 +378,7 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::LoadInstances(
 }
 
 absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
-    MemoryVersion after, int limit) {
+    MemoryVersion after, int limit, bool with_own_instances) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
@@ -389,7 +389,7 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
   if (!query.ok()) return query.status();
   query->BindInt(1, after);
   query->BindInt(2, limit);
-  query->BindText(3, OwnReplica());
+  query->BindText(3, with_own_instances ? std::string() : OwnReplica());
   std::vector<LoggedChange> changes;
   while (true) {
     absl::StatusOr<bool> row = query->Step();
