@@ -18,6 +18,13 @@ namespace {
 constexpr int kDefaultPageSize = 100;
 constexpr int kMaxPageSize = 1000;
 
+// A read request's min_memory_version, when it has one.
+template <typename Request>
+std::optional<int64_t> MinVersion(const Request& request) {
+  if (!request.has_min_memory_version()) return std::nullopt;
+  return request.min_memory_version();
+}
+
 int64_t NowMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -373,11 +380,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(
   std::shared_ptr<CallLog> log =
       Begin(*context, ServerMetrics::kListCategories);
   if (!log->admitted()) return log->reactor();
-  std::optional<int64_t> min_version;
-  if (request->has_min_memory_version()) {
-    min_version = request->min_memory_version();
-  }
-  AfterVersion(context->deadline(), min_version,
+  AfterVersion(context->deadline(), MinVersion(*request),
                [this, log, response](absl::Status ok) {
                  if (ok.ok())
                    CategoriesToProto(memory_.Categories(), *response);
@@ -405,18 +408,15 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListInstances(
     return log->Finish(absl::InvalidArgumentError(
         "page_token is malformed; pass next_page_token unchanged"));
   }
-  std::optional<int64_t> min_version;
-  if (request->has_min_memory_version()) {
-    min_version = request->min_memory_version();
-  }
-  AfterVersion(
-      context->deadline(), min_version, [=, this](absl::Status caught_up) {
-        if (!caught_up.ok()) {
-          log->Finish(caught_up);
-          return;
-        }
-        ListInstancesFromStore(log, *request, *response, page_size, after);
-      });
+  AfterVersion(context->deadline(), MinVersion(*request),
+               [=, this](absl::Status caught_up) {
+                 if (!caught_up.ok()) {
+                   log->Finish(caught_up);
+                   return;
+                 }
+                 ListInstancesFromStore(log, *request, *response, page_size,
+                                        after);
+               });
   return log->reactor();
 }
 
@@ -446,11 +446,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     v1::Instance* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetInstance);
   if (!log->admitted()) return log->reactor();
-  std::optional<int64_t> min_version;
-  if (request->has_min_memory_version()) {
-    min_version = request->min_memory_version();
-  }
-  AfterVersion(context->deadline(), min_version,
+  AfterVersion(context->deadline(), MinVersion(*request),
                [this, log, request, response](absl::Status caught_up) {
                  if (!caught_up.ok()) {
                    log->Finish(caught_up);

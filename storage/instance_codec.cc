@@ -28,4 +28,13 @@ absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored) {
   return instance;
 }
 
+absl::StatusOr<PointCloud> DecodeCloud(std::span<const uint8_t> xyz,
+                                       std::span<const uint8_t> rgb) {
+  absl::StatusOr<std::vector<float>> points =
+      FromBytes<float>(xyz, "cloud_xyz");
+  if (!points.ok()) return points.status();
+  return PointCloud{*std::move(points),
+                    std::vector<uint8_t>(rgb.begin(), rgb.end())};
+}
+
 }  // namespace objmem::storage

@@ -13,6 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "cloud/point_cloud.h"
 #include "memory/instance.h"
 
 namespace objmem::storage {
@@ -53,6 +54,11 @@ struct StoredInstance {
   std::span<const uint8_t> color;
 };
 absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored);
+
+// A stored raw cloud: float32 xyz and uint8 rgb bytes. FailedPrecondition
+// (corrupt database) when xyz is not whole floats.
+absl::StatusOr<PointCloud> DecodeCloud(std::span<const uint8_t> xyz,
+                                       std::span<const uint8_t> rgb);
 
 inline int64_t EventCode(LearningEvent event) {
   return event == LearningEvent::kCorrect ? 1 : 0;

@@ -360,13 +360,10 @@ absl::Status PostgresMemoryStore::LoadClouds(
       "COPY (SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id) TO "
       "STDOUT (FORMAT binary)",
       [&](const PostgresCopyReader::Row& row) -> absl::Status {
-        absl::StatusOr<std::vector<float>> xyz =
-            FromBytes<float>(Span(*row[1]), "cloud_xyz");
-        if (!xyz.ok()) return xyz.status();
-        const std::span<const uint8_t> rgb = Span(*row[2]);
-        return visit(BigEndian64(*row[0]),
-                     PointCloud{*std::move(xyz),
-                                std::vector<uint8_t>(rgb.begin(), rgb.end())});
+        absl::StatusOr<PointCloud> cloud =
+            DecodeCloud(Span(*row[1]), Span(*row[2]));
+        if (!cloud.ok()) return cloud.status();
+        return visit(BigEndian64(*row[0]), *std::move(cloud));
       });
 }
 

@@ -424,14 +424,10 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
     if (!*row) break;
     absl::StatusOr<Instance> instance = InstanceFromRow(*query, 0);
     if (!instance.ok()) return instance.status();
-    absl::StatusOr<std::vector<float>> xyz =
-        FromBytes<float>(query->ColumnBlob(7), "cloud_xyz");
-    if (!xyz.ok()) return xyz.status();
-    const std::span<const uint8_t> rgb = query->ColumnBlob(8);
-    if (absl::Status visited =
-            visit(*std::move(instance),
-                  PointCloud{*std::move(xyz),
-                             std::vector<uint8_t>(rgb.begin(), rgb.end())});
+    absl::StatusOr<PointCloud> cloud =
+        DecodeCloud(query->ColumnBlob(7), query->ColumnBlob(8));
+    if (!cloud.ok()) return cloud.status();
+    if (absl::Status visited = visit(*std::move(instance), *std::move(cloud));
         !visited.ok()) {
       return visited;
     }
@@ -478,13 +474,10 @@ absl::Status SqliteMemoryStore::LoadClouds(
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) return absl::OkStatus();
-    absl::StatusOr<std::vector<float>> xyz =
-        FromBytes<float>(query->ColumnBlob(1), "cloud_xyz");
-    if (!xyz.ok()) return xyz.status();
-    const std::span<const uint8_t> rgb = query->ColumnBlob(2);
-    PointCloud cloud{*std::move(xyz),
-                     std::vector<uint8_t>(rgb.begin(), rgb.end())};
-    if (absl::Status visited = visit(query->ColumnInt(0), std::move(cloud));
+    absl::StatusOr<PointCloud> cloud =
+        DecodeCloud(query->ColumnBlob(1), query->ColumnBlob(2));
+    if (!cloud.ok()) return cloud.status();
+    if (absl::Status visited = visit(query->ColumnInt(0), *std::move(cloud));
         !visited.ok()) {
       return visited;
     }
