@@ -21,6 +21,7 @@
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "objmem/cloud_proto.h"
 #include "objmem/loopback_address.h"
 
 namespace objmem::cli {
@@ -111,7 +112,7 @@ absl::StatusOr<std::vector<View>> LoadDataset(const std::string& dir) {
     absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(file.string());
     if (!cloud.ok()) return cloud.status();
     View view;
-    *view.recognize.mutable_cloud() = client::CloudToProto(*cloud);
+    *view.recognize.mutable_cloud() = CloudToProto(*cloud);
     view.teach.set_label(file.parent_path().filename().string());
     *view.teach.mutable_cloud() = view.recognize.cloud();
     views.push_back(std::move(view));

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "objmem/cloud_proto.h"
 
 namespace objmem::client {
 namespace {
@@ -16,13 +17,6 @@ absl::Status ToAbsl(const grpc::Status& status) {
 }
 
 }  // namespace
-
-v1::PointCloud CloudToProto(const PointCloud& cloud) {
-  v1::PointCloud proto;
-  proto.mutable_xyz()->Assign(cloud.xyz.begin(), cloud.xyz.end());
-  proto.set_rgb(std::string(cloud.rgb.begin(), cloud.rgb.end()));
-  return proto;
-}
 
 MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
                            std::chrono::milliseconds deadline,

@@ -98,9 +98,6 @@ class MemoryClient {
       std::make_shared<std::atomic<int64_t>>(0);
 };
 
-// The proto form of a cloud.
-v1::PointCloud CloudToProto(const PointCloud& cloud);
-
 }  // namespace objmem::client
 
 #endif  // OBJMEM_CLIENT_MEMORY_CLIENT_H_

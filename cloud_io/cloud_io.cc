@@ -4,12 +4,15 @@
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+#include <stdlib.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "cloud_io/binary_pcd_reader.h"
 #include "cloud_io/pcd_header.h"
 #include "cloud_io/ply_header.h"
@@ -107,6 +110,41 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
     }
   }
   return cloud;
+}
+
+absl::StatusOr<PointCloud> ParsePointCloudFile(std::string_view bytes,
+                                               std::string_view name) {
+  const bool ply =
+      bytes.substr(0, 4) == "ply\n" || bytes.substr(0, 5) == "ply\r\n";
+  // PCL reads files only: the bytes go through a private temporary one.
+  std::string path =
+      (std::filesystem::temp_directory_path() / "objmem-cloud-XXXXXX").string();
+  const char* extension = ply ? ".ply" : ".pcd";
+  path += extension;
+  const int fd = mkstemps(path.data(), 4);
+  if (fd < 0) {
+    return absl::InternalError(
+        absl::StrCat("cannot create a temporary file for ", std::string(name),
+                     ": ", std::strerror(errno)));
+  }
+  size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = write(fd, bytes.data() + written, bytes.size() - written);
+    if (n <= 0) break;
+    written += static_cast<size_t>(n);
+  }
+  close(fd);
+  absl::StatusOr<PointCloud> cloud =
+      written == bytes.size()
+          ? LoadPointCloudFile(path)
+          : absl::InternalError(
+                absl::StrCat("cannot write a temporary file for ",
+                             std::string(name), ": ", std::strerror(errno)));
+  unlink(path.c_str());
+  if (cloud.ok()) return cloud;
+  return absl::Status(cloud.status().code(),
+                      absl::StrReplaceAll(cloud.status().message(),
+                                          {{path, std::string(name)}}));
 }
 
 }  // namespace objmem

@@ -6,6 +6,7 @@
 // room and, privately, PCL's I/O.
 
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
@@ -20,6 +21,12 @@ namespace objmem {
 // Returns NotFound for a missing file and InvalidArgument for an unreadable
 // one or one without x/y/z, with the path in the message.
 absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path);
+
+// The same for a file's bytes received over the network (an HTTP body):
+// PLY when they start with the line "ply", else PCD. Messages name the file
+// `name` instead of a path.
+absl::StatusOr<PointCloud> ParsePointCloudFile(std::string_view bytes,
+                                               std::string_view name);
 
 }  // namespace objmem
 

@@ -112,9 +112,11 @@ void PerceptualMemory::AppendLocked(Instance instance) {
       instance.label, static_cast<uint32_t>(category_names_.size()));
   if (inserted) {
     category_names_.push_back(instance.label);
-    category_counts_.push_back(0);
+    category_tallies_.emplace_back();
   }
-  ++category_counts_[it->second];
+  CategoryTally& tally = category_tallies_[it->second];
+  ++tally.instances;
+  ++tally.robots[instance.provenance.robot_id];
   row_of_id_[instance.id] = id_of_row_.size();
   id_of_row_.push_back(instance.id);
   category_of_row_.push_back(it->second);
@@ -128,7 +130,10 @@ void PerceptualMemory::AppendLocked(Instance instance) {
 void PerceptualMemory::RemoveRowLocked(size_t row) {
   const size_t last = id_of_row_.size() - 1;
   if (l1_index_) l1_index_->RemoveRow(row);
-  --category_counts_[category_of_row_[row]];
+  CategoryTally& tally = category_tallies_[category_of_row_[row]];
+  --tally.instances;
+  auto robot = tally.robots.find(provenance_of_row_[row].robot_id);
+  if (--robot->second == 0) tally.robots.erase(robot);
   row_of_id_.erase(id_of_row_[row]);
   if (row != last) {
     std::copy_n(shapes_.begin() + last * dimension_, dimension_,
@@ -161,12 +166,13 @@ absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(
     std::string_view label) {
   std::unique_lock lock(mutex_);
   auto it = category_index_.find(std::string(label));
-  if (it == category_index_.end() || category_counts_[it->second] == 0) {
+  if (it == category_index_.end() ||
+      category_tallies_[it->second].instances == 0) {
     return absl::NotFoundError(
         absl::StrCat("category '", std::string(label), "' has no instance"));
   }
   const uint32_t category = it->second;
-  const size_t forgotten = category_counts_[category];
+  const size_t forgotten = category_tallies_[category].instances;
   for (size_t row = id_of_row_.size(); row-- > 0;) {
     if (category_of_row_[row] == category) RemoveRowLocked(row);
   }
@@ -292,8 +298,13 @@ std::vector<CategorySummary> PerceptualMemory::Categories() const {
   std::shared_lock lock(mutex_);
   std::vector<CategorySummary> categories;
   for (size_t i = 0; i < category_names_.size(); ++i) {
-    if (category_counts_[i] > 0) {
-      categories.push_back({category_names_[i], category_counts_[i]});
+    const CategoryTally& tally = category_tallies_[i];
+    if (tally.instances == 0) continue;
+    CategorySummary& summary = categories.emplace_back();
+    summary.name = category_names_[i];
+    summary.instance_count = tally.instances;
+    for (const auto& [robot, count] : tally.robots) {
+      summary.robots.push_back(robot);
     }
   }
   std::sort(categories.begin(), categories.end(),

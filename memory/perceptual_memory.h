@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -42,6 +43,8 @@ struct RecognitionResult {
 struct CategorySummary {
   std::string name;
   size_t instance_count = 0;
+  // The robots whose teaching or correcting stored its instances, sorted.
+  std::vector<std::string> robots;
 };
 
 // One view to recognize in a batch.
@@ -155,9 +158,14 @@ class PerceptualMemory {
   // every distance, so a recognition reads a quarter of the data and
   // measures exactly only the rows that can win.
   std::unique_ptr<QuantizedL1Index> l1_index_;
-  // Category names ever used, their index and current instance counts.
+  // Category names ever used, their index, and their current instances:
+  // how many, and how many each robot stored.
+  struct CategoryTally {
+    size_t instances = 0;
+    std::map<std::string, size_t> robots;
+  };
   std::vector<std::string> category_names_;
-  std::vector<size_t> category_counts_;
+  std::vector<CategoryTally> category_tallies_;
   std::unordered_map<std::string, uint32_t> category_index_;
   std::atomic<InstanceId> next_id_{1};
 };

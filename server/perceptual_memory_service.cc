@@ -7,6 +7,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "objmem/cloud_proto.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
 #include "server/proto_conversion.h"
@@ -446,31 +447,44 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
     v1::Instance* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetInstance);
   if (!log->admitted()) return log->reactor();
-  AfterVersion(context->deadline(), MinVersion(*request),
-               [this, log, request, response](absl::Status caught_up) {
-                 if (!caught_up.ok()) {
-                   log->Finish(caught_up);
-                   return;
-                 }
-                 absl::StatusOr<Instance> instance =
-                     memory_.GetInstance(request->instance_id());
-                 if (!instance.ok()) {
-                   log->Finish(instance.status());
-                   return;
-                 }
-                 InstanceToProto(
-                     *instance,
-                     memory_.options().color_space != ColorSpace::kNone,
-                     *response);
-                 // The point count is read from the database: off gRPC's
-                 // callback thread.
-                 blocking_.Post([this, log, id = instance->id, response] {
-                   absl::StatusOr<int64_t> points = store_.PointCount(id);
-                   if (points.ok()) response->set_point_count(*points);
-                   log->Finish(points.status());
-                 });
-               });
+  AfterVersion(
+      context->deadline(), MinVersion(*request),
+      [this, log, request, response](absl::Status caught_up) {
+        if (!caught_up.ok()) {
+          log->Finish(caught_up);
+          return;
+        }
+        absl::StatusOr<Instance> instance =
+            memory_.GetInstance(request->instance_id());
+        if (!instance.ok()) {
+          log->Finish(instance.status());
+          return;
+        }
+        InstanceToProto(*instance,
+                        memory_.options().color_space != ColorSpace::kNone,
+                        *response);
+        // The point count and the view are read from the database:
+        // off gRPC's callback thread.
+        blocking_.Post([this, log, id = instance->id, request, response] {
+          log->Finish(AddStoredView(id, request->include_cloud(), *response));
+        });
+      });
   return log->reactor();
+}
+
+absl::Status PerceptualMemoryService::AddStoredView(InstanceId id,
+                                                    bool include_cloud,
+                                                    v1::Instance& response) {
+  if (!include_cloud) {
+    absl::StatusOr<int64_t> points = store_.PointCount(id);
+    if (points.ok()) response.set_point_count(*points);
+    return points.status();
+  }
+  absl::StatusOr<PointCloud> cloud = store_.Cloud(id);
+  if (!cloud.ok()) return cloud.status();
+  response.set_point_count(static_cast<int64_t>(cloud->size()));
+  *response.mutable_cloud() = CloudToProto(*cloud);
+  return absl::OkStatus();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(

@@ -62,6 +62,9 @@ void CategoriesToProto(const std::vector<CategorySummary>& categories,
     v1::Category* category = response.add_categories();
     category->set_name(summary.name);
     category->set_instance_count(static_cast<int64_t>(summary.instance_count));
+    for (const std::string& robot : summary.robots) {
+      category->add_robot_ids(robot);
+    }
   }
 }
 

@@ -77,7 +77,8 @@ struct InstanceFilter {
 //
 // Thread-safety: the Commit*, Load*, ReadLog, SetConfiguration and
 // UpdateViews calls must come from one writer thread at a time;
-// WaitForChange from one other thread; List and PointCount from any thread.
+// WaitForChange from one other thread; List, PointCount and Cloud from any
+// thread.
 class MemoryStore {
  public:
   virtual ~MemoryStore() = default;
@@ -159,6 +160,9 @@ class MemoryStore {
 
   // NotFound when there is no such instance.
   virtual absl::StatusOr<int64_t> PointCount(InstanceId id) = 0;
+  // The view an instance was stored from, as received; NotFound when there
+  // is no such instance.
+  virtual absl::StatusOr<PointCloud> Cloud(InstanceId id) = 0;
 
   // Leaves the store tidy at shutdown (SQLite: moves the WAL into the
   // file).

@@ -505,6 +505,19 @@ absl::StatusOr<int64_t> PostgresMemoryStore::PointCount(InstanceId id) {
   return rows->Int(0, 0);
 }
 
+absl::StatusOr<PointCloud> PostgresMemoryStore::Cloud(InstanceId id) {
+  std::lock_guard lock(reader_mutex_);
+  absl::StatusOr<PostgresResult> rows =
+      reader_->Query("SELECT cloud_xyz, cloud_rgb FROM instances WHERE id = $1",
+                     PostgresParams().Int(id));
+  if (!rows.ok()) return rows.status();
+  if (rows->rows() == 0) {
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  }
+  return DecodeCloud(Span(rows->Bytes(0, 0)), Span(rows->Bytes(0, 1)));
+}
+
 absl::StatusOr<int64_t> PostgresMemoryStore::InstanceCount() {
   absl::StatusOr<PostgresResult> rows =
       writer_->Query("SELECT COUNT(*) FROM instances");

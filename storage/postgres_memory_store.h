@@ -74,6 +74,7 @@ class PostgresMemoryStore final : public MemoryStore {
                                                    InstanceId after_id,
                                                    int limit) override;
   absl::StatusOr<int64_t> PointCount(InstanceId id) override;
+  absl::StatusOr<PointCloud> Cloud(InstanceId id) override;
   absl::Status Close() override { return absl::OkStatus(); }
 
   // For `objmem-server migrate`: whether the database holds no instance,

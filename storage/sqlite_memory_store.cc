@@ -546,6 +546,20 @@ absl::StatusOr<int64_t> SqliteMemoryStore::PointCount(InstanceId id) {
   return query->ColumnInt(0);
 }
 
+absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
+  std::lock_guard lock(reader_mutex_);
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      *reader_, "SELECT cloud_xyz, cloud_rgb FROM instances WHERE id = ?1");
+  if (!query.ok()) return query.status();
+  query->BindInt(1, id);
+  absl::StatusOr<bool> row = query->Step();
+  if (!row.ok()) return row.status();
+  if (!*row)
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  return DecodeCloud(query->ColumnBlob(0), query->ColumnBlob(1));
+}
+
 absl::Status SqliteMemoryStore::Close() {
   return writer_->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
 }

@@ -62,6 +62,7 @@ class SqliteMemoryStore final : public MemoryStore {
                                                    InstanceId after_id,
                                                    int limit) override;
   absl::StatusOr<int64_t> PointCount(InstanceId id) override;
+  absl::StatusOr<PointCloud> Cloud(InstanceId id) override;
   // Moves the WAL's content into the database file.
   absl::Status Close() override;
 

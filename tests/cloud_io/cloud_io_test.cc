@@ -109,6 +109,33 @@ TEST_F(CloudIoTest, GarbageIsInvalidArgument) {
   EXPECT_NE(cloud.status().message().find(path), std::string::npos);
 }
 
+TEST_F(CloudIoTest, ReceivedBytesParseAsTheFileWould) {
+  const std::string path = testing::SampleDataDir() + "/cup/cup_0.pcd";
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)),
+                          std::istreambuf_iterator<char>());
+  absl::StatusOr<PointCloud> parsed = ParsePointCloudFile(bytes, "body");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(parsed->xyz, LoadPointCloudFile(path)->xyz);
+  EXPECT_EQ(parsed->rgb, LoadPointCloudFile(path)->rgb);
+
+  absl::StatusOr<PointCloud> ply = ParsePointCloudFile(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n1 2 3\n",
+      "body");
+  ASSERT_TRUE(ply.ok()) << ply.status();
+  EXPECT_EQ(ply->xyz, (std::vector<float>{1, 2, 3}));
+
+  // Errors name the upload, not the temporary file, which is gone.
+  absl::StatusOr<PointCloud> garbage =
+      ParsePointCloudFile("this is not a point cloud\n\x01", "upload.bin");
+  EXPECT_EQ(garbage.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(garbage.status().message().substr(0, 11), "upload.bin:")
+      << garbage.status();
+  EXPECT_EQ(garbage.status().message().find("objmem-cloud-"),
+            std::string::npos);
+}
+
 TEST_F(CloudIoTest, InconsistentHeadersAreInvalidArgument) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"

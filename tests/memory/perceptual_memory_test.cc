@@ -129,6 +129,26 @@ TEST(PerceptualMemoryTest, CategoriesCountInstances) {
   EXPECT_EQ(memory->size(), 4u);
 }
 
+TEST(PerceptualMemoryTest, CategoriesNameTheRobotsThatTaughtThem) {
+  auto memory = NewMemory();
+  const InstanceId first = *memory->Teach("spoon", ViewAt(0), By("r2"));
+  ASSERT_TRUE(memory->Teach("spoon", ViewAt(1), By("r1")).ok());
+  ASSERT_TRUE(memory->Correct("spoon", ViewAt(2), By("r1")).ok());
+  ASSERT_TRUE(memory->Teach("bowl", ViewAt(9), By("r3")).ok());
+  std::vector<CategorySummary> categories = memory->Categories();
+  ASSERT_EQ(categories.size(), 2u);
+  EXPECT_EQ(categories[0].robots, std::vector<std::string>{"r3"});
+  EXPECT_EQ(categories[1].robots, (std::vector<std::string>{"r1", "r2"}));
+  // A robot whose last instance of the category goes is no longer named.
+  ASSERT_TRUE(memory->DeleteInstance(first).ok());
+  categories = memory->Categories();
+  EXPECT_EQ(categories[1].robots, std::vector<std::string>{"r1"});
+  ASSERT_TRUE(memory->ForgetCategory("spoon").ok());
+  ASSERT_TRUE(memory->Teach("spoon", ViewAt(3), By("r4")).ok());
+  categories = memory->Categories();
+  EXPECT_EQ(categories[1].robots, std::vector<std::string>{"r4"});
+}
+
 TEST(PerceptualMemoryTest, InsertKeepsIdsAndRejectsDuplicates) {
   auto memory = NewMemory();
   Instance instance{42, "cup", ViewAt(0), By("r")};

@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "objmem/cloud_proto.h"
 #include "storage/sqlite_memory_store.h"
 #include "tests/server/server_test_support.h"
 
@@ -243,7 +244,7 @@ TEST_F(ObjmemServerTest, RecognizeStreamAnswersInOrderAndSurvivesBadRequests) {
   std::unique_ptr<grpc::ClientContext> context = client.NewContext();
   auto stream = client.stub().RecognizeStream(context.get());
   v1::RecognizeRequest good;
-  *good.mutable_cloud() = client::CloudToProto(SampleCloud("cup", 1));
+  *good.mutable_cloud() = CloudToProto(SampleCloud("cup", 1));
   v1::RecognizeRequest bad;  // empty cloud
   ASSERT_TRUE(stream->Write(good));
   ASSERT_TRUE(stream->Write(bad));
