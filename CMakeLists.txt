@@ -85,6 +85,7 @@ set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 #   client       the client library: proto and the plain cloud only
 #   evaluation   the paper's evaluations: simulated teacher, cross-validation, agents
 #   storage      SQLite persistence of a memory and its tokens
+#   http         the HTTP front door: console, JSON API (a gateway to gRPC), /metrics
 #   server       the gRPC service over memory and storage
 #   cli          the objmem and objmem-server programs and their flags
 #
@@ -113,6 +114,7 @@ add_subdirectory(proto)
 add_subdirectory(client)
 add_subdirectory(evaluation)
 add_subdirectory(storage)
+add_subdirectory(http)
 add_subdirectory(server)
 add_subdirectory(cli)
 

@@ -169,9 +169,9 @@ int main(int argc, char** argv) {
                  "upper bound on gRPC threads (0: gRPC's default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
-  app.add_option(
-      "--metrics-listen", server.metrics_listen,
-      "HOST:PORT for Prometheus /metrics, loopback only (default: off)");
+  app.add_option("--http-listen", server.http_listen,
+                 "HOST:PORT of the web console, the JSON API and Prometheus "
+                 "/metrics (default: off; TLS and tokens as for gRPC)");
   app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms,
                  "how long in-flight calls may finish at shutdown")
       ->capture_default_str();

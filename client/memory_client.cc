@@ -7,16 +7,9 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "objmem/cloud_proto.h"
+#include "objmem/status_conversion.h"
 
 namespace objmem::client {
-namespace {
-
-absl::Status ToAbsl(const grpc::Status& status) {
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      status.error_message());
-}
-
-}  // namespace
 
 MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
                            std::chrono::milliseconds deadline,
@@ -78,7 +71,7 @@ absl::Status MemoryClient::WaitUntilServing(std::chrono::milliseconds timeout) {
     }
     last = status.ok()
                ? absl::UnavailableError("server is NOT_SERVING (loading)")
-               : ToAbsl(status);
+               : FromGrpcStatus(status);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return absl::DeadlineExceededError(
@@ -94,7 +87,7 @@ absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
   v1::TeachResponse response;
   const grpc::Status status =
       stub_->Teach(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
@@ -108,7 +101,7 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
   v1::RecognizeResponse response;
   const grpc::Status status =
       stub_->Recognize(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
@@ -120,7 +113,7 @@ absl::StatusOr<int64_t> MemoryClient::CorrectById(
   v1::CorrectResponse response;
   const grpc::Status status =
       stub_->Correct(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
@@ -133,7 +126,7 @@ absl::StatusOr<int64_t> MemoryClient::CorrectWithCloud(
   v1::CorrectResponse response;
   const grpc::Status status =
       stub_->Correct(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   SawMemoryVersion(response.memory_version());
   return response.instance_id();
 }
@@ -144,7 +137,7 @@ absl::StatusOr<v1::ListCategoriesResponse> MemoryClient::ListCategories() {
   v1::ListCategoriesResponse response;
   const grpc::Status status =
       stub_->ListCategories(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
@@ -157,7 +150,7 @@ absl::StatusOr<v1::ListInstancesResponse> MemoryClient::ListInstances(
   v1::ListInstancesResponse response;
   const grpc::Status status =
       stub_->ListInstances(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
@@ -168,7 +161,7 @@ absl::StatusOr<v1::Instance> MemoryClient::GetInstance(int64_t id) {
   v1::Instance response;
   const grpc::Status status =
       stub_->GetInstance(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
@@ -179,7 +172,7 @@ absl::Status MemoryClient::DeleteInstance(int64_t id) {
   const grpc::Status status =
       stub_->DeleteInstance(NewContext().get(), request, &response);
   if (status.ok()) SawMemoryVersion(response.memory_version());
-  return ToAbsl(status);
+  return FromGrpcStatus(status);
 }
 
 absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
@@ -188,7 +181,7 @@ absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
   v1::ForgetCategoryResponse response;
   const grpc::Status status =
       stub_->ForgetCategory(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   SawMemoryVersion(response.memory_version());
   return response.deleted_count();
 }
@@ -197,7 +190,7 @@ absl::StatusOr<v1::GetMemoryInfoResponse> MemoryClient::GetMemoryInfo() {
   v1::GetMemoryInfoResponse response;
   const grpc::Status status = stub_->GetMemoryInfo(
       NewContext().get(), v1::GetMemoryInfoRequest(), &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 
@@ -208,7 +201,7 @@ absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
   v1::BackupResponse response;
   const grpc::Status status =
       stub_->Backup(NewContext().get(), request, &response);
-  if (!status.ok()) return ToAbsl(status);
+  if (!status.ok()) return FromGrpcStatus(status);
   return response;
 }
 

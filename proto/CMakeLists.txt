@@ -24,10 +24,10 @@ endforeach()
 add_library(objmem_proto ${OBJMEM_PROTO_SOURCES})
 target_include_directories(objmem_proto SYSTEM PUBLIC ${OBJMEM_PROTO_OUT})
 # Hand-written headers of this layer (objmem/loopback_address.h,
-# objmem/cloud_proto.h).
+# objmem/cloud_proto.h, objmem/status_conversion.h).
 target_include_directories(objmem_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(objmem_proto
-  PUBLIC protobuf::libprotobuf gRPC::grpc++ objmem_cloud)
+  PUBLIC protobuf::libprotobuf gRPC::grpc++ objmem_cloud absl::status)
 # Generated code is not ours to warn about.
 target_compile_options(objmem_proto PRIVATE -w)
 

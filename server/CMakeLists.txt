@@ -6,18 +6,16 @@ add_library(objmem_server
   auth.cc
   blocking_executor.cc
   correct_forwarder.cc
-  metrics_http_server.cc
   objmem_server.cc
   perceptual_memory_service.cc
   proto_conversion.cc
   recognition_batcher.cc
   recognition_cache.cc
   server_metrics.cc
-  status_conversion.cc
   write_pipeline.cc
 )
 objmem_room(objmem_server server)
 target_compile_definitions(objmem_server PRIVATE OBJMEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(objmem_server
-  PUBLIC objmem_memory objmem_storage objmem_proto gRPC::grpc++
+  PUBLIC objmem_memory objmem_storage objmem_proto objmem_http gRPC::grpc++
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings OpenSSL::Crypto)

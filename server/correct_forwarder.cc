@@ -1,7 +1,7 @@
 #include "server/correct_forwarder.h"
 
 #include "absl/strings/str_cat.h"
-#include "server/status_conversion.h"
+#include "objmem/status_conversion.h"
 
 namespace objmem::server {
 

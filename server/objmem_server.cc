@@ -19,6 +19,7 @@
 #include "absl/strings/str_cat.h"
 #include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
+#include "server/auth.h"
 
 namespace objmem::server {
 namespace {
@@ -208,14 +209,6 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
         instances * ShapeDescriptorSize(memory_view->options().shape) *
             static_cast<int64_t>(sizeof(float))};
   });
-  if (!options.metrics_listen.empty()) {
-    ServerMetrics* metrics = server->metrics_.get();
-    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> http =
-        MetricsHttpServer::Start(options.metrics_listen,
-                                 [metrics] { return metrics->Render(); });
-    if (!http.ok()) return http.status();
-    server->metrics_http_ = *std::move(http);
-  }
   server->pipeline_ = std::make_unique<WritePipeline>(
       *server->store_, *server->memory_, *server->metrics_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
@@ -243,6 +236,11 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
         absl::StrCat("cannot listen on ", options.listen,
                      " (address in use, or not a host:port)"));
   }
+  if (!options.http_listen.empty()) {
+    if (absl::Status http = server->StartHttp(options); !http.ok()) {
+      return http;
+    }
+  }
   grpc::HealthCheckServiceInterface* health =
       server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
@@ -260,6 +258,39 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   server->loader_ =
       std::thread([s = server.get(), redescribe] { s->Load(redescribe); });
   return server;
+}
+
+absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
+  http::HttpOptions http;
+  http.listen = options.http_listen;
+  http.tls_cert = options.tls_cert;
+  http.tls_key = options.tls_key;
+  http.tls_client_ca = options.tls_client_ca;
+  http.max_body_bytes = static_cast<size_t>(options.limits.max_message_bytes);
+  grpc::ChannelArguments arguments;
+  arguments.SetMaxReceiveMessageSize(-1);
+  arguments.SetMaxSendMessageSize(-1);
+  http::HttpGateway::Authorize authorize;
+  if (tokens_ != nullptr) {
+    // What the API serves without a service call (/metrics, a decoded
+    // upload) needs the role of a reader.
+    authorize = [authenticator = Authenticator(tokens_.get())](
+                    const std::string& authorization) {
+      const std::string key = "authorization";
+      Authenticator::Metadata metadata;
+      if (!authorization.empty()) metadata.emplace(key, authorization);
+      return authenticator.Authenticate(metadata, ServerMetrics::kGetMemoryInfo)
+          .status();
+    };
+  }
+  ServerMetrics* metrics = metrics_.get();
+  absl::StatusOr<std::unique_ptr<http::HttpGateway>> gateway =
+      http::HttpGateway::Start(
+          http, server_->InProcessChannel(arguments),
+          [metrics] { return metrics->Render(); }, std::move(authorize));
+  if (!gateway.ok()) return gateway.status();
+  http_ = *std::move(gateway);
+  return absl::OkStatus();
 }
 
 void ObjmemServer::Load(bool redescribe) {
@@ -335,6 +366,8 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_) return;
   shut_down_ = true;
   if (loader_.joinable()) loader_.join();
+  // HTTP first: its calls go through the gRPC server.
+  if (http_ != nullptr) http_->Stop();
   if (server_ != nullptr) {  // null when Start failed part-way
     server_->GetHealthCheckService()->Shutdown();
     server_->Shutdown(std::chrono::system_clock::now() + grace);

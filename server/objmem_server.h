@@ -4,8 +4,8 @@
 // The server room: objmem-server's gRPC service, a thin adapter over the
 // memory and storage (admission and auth, proto conversions, the one status
 // mapping), and the machinery around it (write pipeline, recognition
-// batcher and cache, blocking executor, metrics). It may use the memory,
-// storage and proto rooms.
+// batcher and cache, blocking executor, metrics), with the HTTP front door
+// beside it. It may use the memory, storage, http and proto rooms.
 
 #include <grpcpp/server.h>
 
@@ -17,10 +17,10 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "http/http_gateway.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/recognition_options.h"
 #include "server/correct_forwarder.h"
-#include "server/metrics_http_server.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
 #include "server/write_pipeline.h"
@@ -52,9 +52,9 @@ struct ServerOptions {
   std::chrono::seconds recognition_cache_ttl{300};
   // Upper bound on gRPC's threads; 0 keeps gRPC's default.
   int max_threads = 0;
-  // HOST:PORT of the Prometheus /metrics endpoint (loopback only); empty:
-  // off.
-  std::string metrics_listen;
+  // HOST:PORT of the HTTP front door (console, JSON API, /metrics), with
+  // the same TLS and tokens as gRPC; empty: off.
+  std::string http_listen;
   // Every call needs a bearer token of a role that allows it (see
   // storage::TokenStore); the robot id comes from the token.
   bool auth = false;
@@ -89,8 +89,8 @@ class ObjmemServer {
   ObjmemServer& operator=(const ObjmemServer&) = delete;
 
   int port() const { return port_; }
-  // The metrics endpoint's port, or 0 when it is off.
-  int metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
+  // The HTTP front door's port, or 0 when it is off.
+  int http_port() const { return http_ ? http_->port() : 0; }
   const RecognitionOptions& recognition() const { return memory_->options(); }
 
   // Blocks until loading has finished (OK) or failed (its error).
@@ -103,6 +103,7 @@ class ObjmemServer {
 
  private:
   ObjmemServer() = default;
+  absl::Status StartHttp(const ServerOptions& options);
   void Load(bool redescribe);
   void Follow();
 
@@ -111,11 +112,11 @@ class ObjmemServer {
   std::unique_ptr<PerceptualMemory> memory_;
   std::unique_ptr<RecognitionCache> cache_;
   std::unique_ptr<ServerMetrics> metrics_;
-  std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::unique_ptr<WritePipeline> pipeline_;
   std::unique_ptr<CorrectForwarder> forwarder_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<http::HttpGateway> http_;
   int port_ = 0;
 
   std::string replica_id_;

@@ -8,10 +8,10 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "objmem/cloud_proto.h"
+#include "objmem/status_conversion.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
 #include "server/proto_conversion.h"
-#include "server/status_conversion.h"
 
 namespace objmem::server {
 namespace {

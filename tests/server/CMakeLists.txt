@@ -29,7 +29,7 @@ objmem_test(auth_unit_test auth_unit_test.cc objmem_server)
 
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
-  absl::strings)
+  absl::strings PkgConfig::HTTPLIB)
 
 objmem_test(crash_storm_test crash_storm_test.cc)
 target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support

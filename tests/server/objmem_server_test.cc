@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "objmem/cloud_proto.h"
+#include "objmem/status_conversion.h"
 #include "storage/sqlite_memory_store.h"
 #include "tests/server/server_test_support.h"
 
@@ -331,11 +332,8 @@ TEST_F(ObjmemServerTest, BadInputIsRejectedAndChangesNothing) {
     v1::CorrectResponse response;
     const grpc::Status status =
         client.stub().Correct(client.NewContext().get(), neither, &response);
-    cases.push_back(
-        {"correct without view",
-         absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      status.error_message()),
-         absl::StatusCode::kInvalidArgument, "neither"});
+    cases.push_back({"correct without view", FromGrpcStatus(status),
+                     absl::StatusCode::kInvalidArgument, "neither"});
   }
   {
     MemoryClient anonymous = Client("");

@@ -1,9 +1,7 @@
-// The Prometheus endpoint of a real server, scraped over HTTP on loopback.
-#include <arpa/inet.h>
+// The Prometheus endpoint of a real server, scraped over HTTP on loopback
+// (the HTTP front door's /metrics).
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
+#include <httplib.h>
 
 #include <fstream>
 
@@ -18,25 +16,22 @@ namespace {
 using client::MemoryClient;
 using testing::SampleCloud;
 
-std::string HttpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) !=
-      0) {
-    close(fd);
-    return "";
+// A GET to the server's HTTP front door.
+httplib::Result Get(int port, const std::string& path) {
+  httplib::Client http("127.0.0.1", port);
+  return http.Get(path);
+}
+
+// Exit code of `promtool check metrics` on the text, or -1 without promtool.
+int PromtoolCheck(const std::string& text, std::string& lint) {
+  if (::objmem::testing::RunCommand("command -v promtool", lint) != 0) {
+    return -1;
   }
-  const std::string request = "GET " + path + " HTTP/1.0\r\n\r\n";
-  send(fd, request.data(), request.size(), 0);
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = recv(fd, buffer, sizeof(buffer), 0)) > 0;)
-    response.append(buffer, n);
-  close(fd);
-  return response;
+  ::objmem::testing::TempDir dir;
+  const std::string file = dir.path() + "/metrics.txt";
+  std::ofstream(file) << text;
+  return ::objmem::testing::RunCommand(
+      "promtool check metrics < " + file + " 2>&1", lint);
 }
 
 // The value of the sample line starting with `series` (e.g.
@@ -52,16 +47,21 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.storage.data_dir = dir.path() + "/data";
-  options.metrics_listen = "127.0.0.1:0";
+  options.http_listen = "127.0.0.1:0";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);
   ASSERT_TRUE(server.ok()) << server.status();
   ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
-  ASSERT_GT((*server)->metrics_port(), 0);
+  const int port = (*server)->http_port();
+  ASSERT_GT(port, 0);
   MemoryClient client(absl::StrCat("127.0.0.1:", (*server)->port()), "metered");
 
-  const std::string before = HttpGet((*server)->metrics_port(), "/metrics");
-  ASSERT_NE(before.find("200 OK"), std::string::npos) << before;
+  httplib::Result scraped = Get(port, "/metrics");
+  ASSERT_TRUE(scraped);
+  ASSERT_EQ(scraped->status, 200);
+  EXPECT_EQ(scraped->get_header_value("Content-Type"),
+            "text/plain; version=0.0.4");
+  const std::string before = scraped->body;
   EXPECT_EQ(Sample(before, "objmem_memory_instances"), 0);
   EXPECT_EQ(Sample(before, "objmem_storage_commit_seconds_count"), 0);
 
@@ -74,7 +74,9 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   ASSERT_TRUE(client.CorrectById("mug", seen->recognition_id()).ok());
   EXPECT_FALSE(client.CorrectById("mug", "no-such-id").ok());
 
-  const std::string after = HttpGet((*server)->metrics_port(), "/metrics");
+  scraped = Get(port, "/metrics");
+  ASSERT_TRUE(scraped);
+  const std::string after = scraped->body;
   EXPECT_EQ(Sample(after, "objmem_requests_total{rpc=\"Teach\",code=\"OK\"}"),
             2)
       << after;
@@ -98,20 +100,27 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_EQ(Sample(after, "objmem_memory_instances"), 3);
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
   EXPECT_EQ(Sample(after, "objmem_memory_descriptor_bytes"), 3 * 675 * 4);
-  EXPECT_NE(HttpGet((*server)->metrics_port(), "/other").find("404"),
-            std::string::npos);
+  EXPECT_EQ(Get(port, "/other")->status, 404);
+
+  // The live scrape, not just the renderer, is what Prometheus reads.
+  std::string lint;
+  const int checked = PromtoolCheck(after, lint);
+  if (checked < 0) {
+    GTEST_SKIP() << "promtool (Debian package prometheus) is not installed";
+  }
+  EXPECT_EQ(checked, 0) << lint;
 }
 
-TEST(ServerMetricsTest, TheEndpointIsLoopbackOnly) {
+TEST(ServerMetricsTest, PlaintextHttpIsLoopbackOnly) {
   testing::TempDir dir;
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.storage.data_dir = dir.path() + "/data";
-  options.metrics_listen = "0.0.0.0:0";
+  options.http_listen = "0.0.0.0:0";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);
   ASSERT_FALSE(server.ok());
-  EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(server.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(server.status().message().find("loopback"), std::string::npos);
 }
 
@@ -157,19 +166,13 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
                    "\"Teach\"}"),
             2);
 
-  std::string promtool;
-  if (::objmem::testing::RunCommand("command -v promtool", promtool) != 0) {
+  std::string lint;
+  const int checked = PromtoolCheck(text, lint);
+  if (checked < 0) {
     GTEST_SKIP() << "promtool (Debian package prometheus) is not installed; "
                     "the text was checked by the assertions above only";
   }
-  testing::TempDir dir;
-  const std::string file = dir.path() + "/metrics.txt";
-  std::ofstream(file) << text;
-  std::string lint;
-  EXPECT_EQ(::objmem::testing::RunCommand(
-                "promtool check metrics < " + file + " 2>&1", lint),
-            0)
-      << lint;
+  EXPECT_EQ(checked, 0) << lint;
 }
 
 }  // namespace

@@ -1,0 +1,36 @@
+# The HTTP front door: the operator's console (embedded files), a JSON API
+# that is a gateway to the gRPC service over an in-process channel, and
+# Prometheus's /metrics. cpp-httplib does the HTTP.
+# GLOBAL: the tests speak HTTP with it too.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+
+# The console's files become byte arrays in the binary: objmem-server serves
+# them with nothing to install beside it.
+set(OBJMEM_CONSOLE_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/console.css
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/console.js)
+set(OBJMEM_CONSOLE_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/console_assets.cc)
+# A command line keeps no CMake list: the files travel joined by '|'.
+string(REPLACE ";" "|" OBJMEM_CONSOLE_FILE_LIST "${OBJMEM_CONSOLE_FILES}")
+add_custom_command(
+  OUTPUT ${OBJMEM_CONSOLE_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${OBJMEM_CONSOLE_ASSETS}
+    -DFILES=${OBJMEM_CONSOLE_FILE_LIST}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
+  DEPENDS ${OBJMEM_CONSOLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_console.cmake
+  COMMENT "Embedding the console's files"
+  VERBATIM)
+
+add_library(objmem_http
+  http_gateway.cc
+  http_status.cc
+  json_api.cc
+  json_mapping.cc
+  ${OBJMEM_CONSOLE_ASSETS}
+)
+objmem_room(objmem_http http)
+target_link_libraries(objmem_http
+  PUBLIC objmem_proto objmem_cloud absl::status absl::statusor gRPC::grpc++
+  PRIVATE objmem_cloud_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+    absl::strings spdlog::spdlog)

@@ -1,0 +1,395 @@
+#include "http/json_api.h"
+
+#include <grpcpp/client_context.h>
+
+#include <algorithm>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "http/http_status.h"
+#include "http/json_mapping.h"
+#include "objmem/status_conversion.h"
+
+namespace objmem::http {
+namespace {
+
+using nlohmann::json;
+
+ApiResponse Json(const json& body) {
+  ApiResponse response;
+  response.body = body.dump(-1, ' ', false, json::error_handler_t::replace);
+  return response;
+}
+
+ApiResponse Error(const absl::Status& status, int http_status) {
+  ApiResponse response;
+  response.status = http_status;
+  response.body = ErrorBody(status, http_status);
+  if (http_status == 401) {
+    response.headers.emplace_back("WWW-Authenticate",
+                                  "Bearer realm=\"objmem\"");
+  }
+  return response;
+}
+
+// A route's query parameters: only those it takes, each at most once.
+class Query {
+ public:
+  static absl::StatusOr<Query> Check(
+      const ApiRequest& request,
+      std::initializer_list<std::string_view> takes) {
+    Query query;
+    for (const auto& [name, value] : request.query) {
+      if (std::find(takes.begin(), takes.end(), name) == takes.end()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "query parameter '", name, "' is unknown; ", request.method, " ",
+            request.path, " takes ",
+            takes.size() == 0 ? std::string("none")
+                              : absl::StrJoin(std::vector<std::string>(
+                                                  takes.begin(), takes.end()),
+                                              ", ")));
+      }
+      if (!query.values_.emplace(name, value).second) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "query parameter '", name, "' is given twice; give it once"));
+      }
+    }
+    return query;
+  }
+
+  std::optional<std::string> Text(const std::string& name) const {
+    auto it = values_.find(name);
+    if (it == values_.end()) return std::nullopt;
+    return it->second;
+  }
+
+  // An integer parameter within [min, max], or nullopt when absent.
+  absl::StatusOr<std::optional<int64_t>> Integer(const std::string& name,
+                                                 int64_t min,
+                                                 int64_t max) const {
+    std::optional<std::string> text = Text(name);
+    if (!text) return std::nullopt;
+    int64_t value = 0;
+    if (!absl::SimpleAtoi(*text, &value) || value < min || value > max) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, " is '", text->substr(0, 40),
+                       "'; it must be an integer in [", min, ", ", max, "]"));
+    }
+    return value;
+  }
+
+  // min_memory_version, set on a read request when given.
+  template <typename Request>
+  absl::Status MinVersion(Request& request) const {
+    absl::StatusOr<std::optional<int64_t>> version =
+        Integer("min_memory_version", 0, std::numeric_limits<int64_t>::max());
+    if (!version.ok()) return version.status();
+    if (*version) request.set_min_memory_version(**version);
+    return absl::OkStatus();
+  }
+
+  absl::StatusOr<std::string> Label(std::string_view route) const {
+    std::optional<std::string> label = Text("label");
+    if (!label) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "label is missing; POST ", std::string(route), "?label=CATEGORY"));
+    }
+    return *label;
+  }
+
+ private:
+  std::map<std::string, std::string> values_;
+};
+
+absl::StatusOr<int64_t> ParseInstanceId(std::string_view text) {
+  int64_t id = 0;
+  if (!absl::SimpleAtoi(std::string(text), &id) || id <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("instance id '", std::string(text.substr(0, 40)),
+                     "' in the path must be a positive integer"));
+  }
+  return id;
+}
+
+bool IsHeaderValue(std::string_view value) {
+  return std::all_of(value.begin(), value.end(),
+                     [](char c) { return c >= 0x20 && c < 0x7f; });
+}
+
+}  // namespace
+
+JsonApi::JsonApi(std::shared_ptr<grpc::Channel> channel,
+                 std::chrono::milliseconds deadline, Authorize authorize)
+    : stub_(v1::PerceptualMemory::NewStub(std::move(channel))),
+      deadline_(deadline),
+      authorize_(std::move(authorize)) {}
+
+template <typename Request, typename Response>
+absl::StatusOr<Response> JsonApi::Call(
+    grpc::Status (v1::PerceptualMemory::Stub::*method)(grpc::ClientContext*,
+                                                       const Request&,
+                                                       Response*),
+    const Request& message, const ApiRequest& request) const {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + deadline_);
+  if (!request.authorization.empty()) {
+    context.AddMetadata("authorization", request.authorization);
+  }
+  context.AddMetadata("x-robot-id",
+                      request.robot_id.empty() ? "console" : request.robot_id);
+  Response response;
+  grpc::Status status = (stub_.get()->*method)(&context, message, &response);
+  if (!status.ok()) return FromGrpcStatus(status);
+  return response;
+}
+
+ApiResponse JsonApi::Handle(const ApiRequest& request) const {
+  // gRPC carries metadata as printable ASCII only.
+  if (!IsHeaderValue(request.authorization) ||
+      !IsHeaderValue(request.robot_id)) {
+    const absl::Status bad = absl::InvalidArgumentError(
+        "headers Authorization and X-Robot-Id must be printable ASCII");
+    return Error(bad, HttpStatusOf(bad.code()));
+  }
+  absl::StatusOr<ApiResponse> response = Route(request);
+  if (!response.ok()) {
+    return Error(response.status(), HttpStatusOf(response.status().code()));
+  }
+  return *std::move(response);
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
+  std::string_view path = request.path;
+  const auto allow = [&](std::string_view methods) -> bool {
+    return absl::StrContains(absl::StrCat(", ", std::string(methods), ","),
+                             absl::StrCat(", ", request.method, ","));
+  };
+  const auto not_allowed = [&](std::string_view methods) {
+    ApiResponse response =
+        Error(absl::UnimplementedError(absl::StrCat(
+                  request.method, " ", request.path,
+                  ": method not allowed; use ", std::string(methods))),
+              405);
+    response.headers.emplace_back("Allow", std::string(methods));
+    return response;
+  };
+  if (path.substr(0, 4) == "/v1/") {
+    path.remove_prefix(4);
+    struct Fixed {
+      std::string_view path, method;
+      absl::StatusOr<ApiResponse> (JsonApi::*handler)(const ApiRequest&) const;
+    };
+    static constexpr Fixed kFixed[] = {
+        {"info", "GET", &JsonApi::Info},
+        {"categories", "GET", &JsonApi::Categories},
+        {"instances", "GET", &JsonApi::Instances},
+        {"recognize", "POST", &JsonApi::Recognize},
+        {"teach", "POST", &JsonApi::Teach},
+        {"correct", "POST", &JsonApi::Correct},
+        {"decode", "POST", &JsonApi::Decode},
+    };
+    for (const Fixed& route : kFixed) {
+      if (path != route.path) continue;
+      if (!allow(route.method)) return not_allowed(route.method);
+      return (this->*route.handler)(request);
+    }
+    if (path.substr(0, 11) == "categories/" && path.size() > 11) {
+      if (!allow("DELETE")) return not_allowed("DELETE");
+      return Forget(request, path.substr(11));
+    }
+    if (path.substr(0, 10) == "instances/" && path.size() > 10) {
+      if (request.method == "GET") return Instance(request, path.substr(10));
+      if (request.method == "DELETE") return Delete(request, path.substr(10));
+      return not_allowed("GET, DELETE");
+    }
+  }
+  return absl::NotFoundError(
+      absl::StrCat("no such resource: ", request.path,
+                   " (the API is under /v1/: info, categories, instances, "
+                   "recognize, teach, correct, decode)"));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Info(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<v1::GetMemoryInfoResponse> info =
+      Call(&v1::PerceptualMemory::Stub::GetMemoryInfo,
+           v1::GetMemoryInfoRequest(), request);
+  if (!info.ok()) return info.status();
+  return Json(InfoToJson(*info));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Categories(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"min_memory_version"});
+  if (!query.ok()) return query.status();
+  v1::ListCategoriesRequest list;
+  if (absl::Status version = query->MinVersion(list); !version.ok()) {
+    return version;
+  }
+  absl::StatusOr<v1::ListCategoriesResponse> categories =
+      Call(&v1::PerceptualMemory::Stub::ListCategories, list, request);
+  if (!categories.ok()) return categories.status();
+  return Json(CategoriesToJson(*categories));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Forget(const ApiRequest& request,
+                                            std::string_view name) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  v1::ForgetCategoryRequest forget;
+  forget.set_name(std::string(name));
+  absl::StatusOr<v1::ForgetCategoryResponse> forgotten =
+      Call(&v1::PerceptualMemory::Stub::ForgetCategory, forget, request);
+  if (!forgotten.ok()) return forgotten.status();
+  return Json({{"deleted_count", forgotten->deleted_count()},
+               {"memory_version", forgotten->memory_version()}});
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Instances(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(
+      request,
+      {"category", "robot", "page_size", "page_token", "min_memory_version"});
+  if (!query.ok()) return query.status();
+  v1::ListInstancesRequest list;
+  list.set_category(query->Text("category").value_or(""));
+  list.set_robot_id(query->Text("robot").value_or(""));
+  list.set_page_token(query->Text("page_token").value_or(""));
+  absl::StatusOr<std::optional<int64_t>> page_size =
+      query->Integer("page_size", 1, 1000);
+  if (!page_size.ok()) return page_size.status();
+  list.set_page_size(static_cast<int32_t>(page_size->value_or(0)));
+  if (absl::Status version = query->MinVersion(list); !version.ok()) {
+    return version;
+  }
+  absl::StatusOr<v1::ListInstancesResponse> instances =
+      Call(&v1::PerceptualMemory::Stub::ListInstances, list, request);
+  if (!instances.ok()) return instances.status();
+  return Json(InstancesToJson(*instances));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Instance(const ApiRequest& request,
+                                              std::string_view id) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"min_memory_version"});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<int64_t> instance_id = ParseInstanceId(id);
+  if (!instance_id.ok()) return instance_id.status();
+  v1::GetInstanceRequest get;
+  get.set_instance_id(*instance_id);
+  get.set_include_cloud(true);
+  if (absl::Status version = query->MinVersion(get); !version.ok()) {
+    return version;
+  }
+  absl::StatusOr<v1::Instance> instance =
+      Call(&v1::PerceptualMemory::Stub::GetInstance, get, request);
+  if (!instance.ok()) return instance.status();
+  return Json(InstanceToJson(*instance));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Delete(const ApiRequest& request,
+                                            std::string_view id) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<int64_t> instance_id = ParseInstanceId(id);
+  if (!instance_id.ok()) return instance_id.status();
+  v1::DeleteInstanceRequest remove;
+  remove.set_instance_id(*instance_id);
+  absl::StatusOr<v1::DeleteInstanceResponse> removed =
+      Call(&v1::PerceptualMemory::Stub::DeleteInstance, remove, request);
+  if (!removed.ok()) return removed.status();
+  return Json({{"memory_version", removed->memory_version()}});
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Recognize(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query =
+      Query::Check(request, {"top_k", "min_memory_version"});
+  if (!query.ok()) return query.status();
+  v1::RecognizeRequest recognize;
+  absl::StatusOr<std::optional<int64_t>> top_k =
+      query->Integer("top_k", 1, 100);
+  if (!top_k.ok()) return top_k.status();
+  if (*top_k) recognize.set_top_k(static_cast<int32_t>(**top_k));
+  if (absl::Status version = query->MinVersion(recognize); !version.ok()) {
+    return version;
+  }
+  absl::StatusOr<v1::PointCloud> cloud =
+      CloudFromBody(request.body, request.content_type);
+  if (!cloud.ok()) return cloud.status();
+  *recognize.mutable_cloud() = *std::move(cloud);
+  absl::StatusOr<v1::RecognizeResponse> recognition =
+      Call(&v1::PerceptualMemory::Stub::Recognize, recognize, request);
+  if (!recognition.ok()) return recognition.status();
+  return Json(RecognitionToJson(*recognition));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"label"});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<std::string> label = query->Label("/v1/teach");
+  if (!label.ok()) return label.status();
+  absl::StatusOr<v1::PointCloud> cloud =
+      CloudFromBody(request.body, request.content_type);
+  if (!cloud.ok()) return cloud.status();
+  v1::TeachRequest teach;
+  teach.set_label(*label);
+  *teach.mutable_cloud() = *std::move(cloud);
+  absl::StatusOr<v1::TeachResponse> taught =
+      Call(&v1::PerceptualMemory::Stub::Teach, teach, request);
+  if (!taught.ok()) return taught.status();
+  return Json({{"instance_id", taught->instance_id()},
+               {"memory_version", taught->memory_version()}});
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
+  absl::StatusOr<Query> query =
+      Query::Check(request, {"label", "recognition_id"});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<std::string> label = query->Label("/v1/correct");
+  if (!label.ok()) return label.status();
+  v1::CorrectRequest correct;
+  correct.set_label(*label);
+  if (std::optional<std::string> id = query->Text("recognition_id")) {
+    if (!request.body.empty()) {
+      return absl::InvalidArgumentError(
+          "give recognition_id or a cloud in the body, not both");
+    }
+    correct.set_recognition_id(*id);
+  } else {
+    absl::StatusOr<v1::PointCloud> cloud =
+        CloudFromBody(request.body, request.content_type);
+    if (!cloud.ok()) return cloud.status();
+    *correct.mutable_cloud() = *std::move(cloud);
+  }
+  absl::StatusOr<v1::CorrectResponse> corrected =
+      Call(&v1::PerceptualMemory::Stub::Correct, correct, request);
+  if (!corrected.ok()) return corrected.status();
+  return Json({{"instance_id", corrected->instance_id()},
+               {"memory_version", corrected->memory_version()}});
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Decode(const ApiRequest& request) const {
+  if (authorize_) {
+    if (absl::Status allowed = authorize_(request.authorization);
+        !allowed.ok()) {
+      return allowed;
+    }
+  }
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<v1::PointCloud> cloud =
+      CloudFromBody(request.body, request.content_type);
+  if (!cloud.ok()) return cloud.status();
+  json body = CloudToJson(*cloud);
+  body["point_count"] = cloud->xyz_size() / 3;
+  return Json(body);
+}
+
+}  // namespace objmem::http

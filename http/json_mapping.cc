@@ -1,0 +1,221 @@
+#include "http/json_mapping.h"
+
+#include <limits>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "cloud_io/cloud_io.h"
+#include "objmem/cloud_proto.h"
+
+namespace objmem::http {
+namespace {
+
+using nlohmann::json;
+
+constexpr size_t kMaxFrameIdBytes = 256;
+
+// A value as the caller wrote it, cut short for messages.
+std::string Quote(const json& value) {
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+// Beyond float's range a coordinate is infinite, and the service drops the
+// point as it drops any non-finite one.
+float ToFloat(double value) {
+  if (value > std::numeric_limits<float>::max()) {
+    return std::numeric_limits<float>::infinity();
+  }
+  if (value < -std::numeric_limits<float>::max()) {
+    return -std::numeric_limits<float>::infinity();
+  }
+  return static_cast<float>(value);
+}
+
+// A repeated field as a JSON array.
+template <typename Repeated>
+json Array(const Repeated& values) {
+  json array = json::array();
+  for (const auto& value : values) array.push_back(value);
+  return array;
+}
+
+absl::StatusOr<v1::PointCloud> CloudFromJson(std::string_view body) {
+  json parsed;
+  try {
+    parsed = json::parse(body);
+  } catch (const json::parse_error& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("body is not valid JSON: ", e.what()));
+  }
+  if (!parsed.is_object()) {
+    return absl::InvalidArgumentError(
+        "body must be a JSON object {\"xyz\": [...], \"rgb\": [...]}");
+  }
+  v1::PointCloud cloud;
+  bool has_xyz = false;
+  for (const auto& [key, value] : parsed.items()) {
+    if (key == "xyz") {
+      if (!value.is_array()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "xyz is ", Quote(value), "; it must be an array of numbers"));
+      }
+      has_xyz = true;
+      cloud.mutable_xyz()->Reserve(static_cast<int>(value.size()));
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (!value[i].is_number()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("xyz[", i, "] is ", Quote(value[i]),
+                           "; every coordinate must be a number (metres)"));
+        }
+        cloud.add_xyz(ToFloat(value[i].get<double>()));
+      }
+    } else if (key == "rgb") {
+      if (!value.is_array()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("rgb is ", Quote(value),
+                         "; it must be an array of integers in [0, 255]"));
+      }
+      std::string rgb;
+      rgb.reserve(value.size());
+      for (size_t i = 0; i < value.size(); ++i) {
+        const json& channel = value[i];
+        if (!channel.is_number_unsigned() || channel.get<uint64_t>() > 255) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("rgb[", i, "] is ", Quote(channel),
+                           "; every channel must be an integer in [0, 255]"));
+        }
+        rgb.push_back(static_cast<char>(channel.get<int>()));
+      }
+      cloud.set_rgb(std::move(rgb));
+    } else if (key == "frame_id") {
+      if (!value.is_string() ||
+          value.get_ref<const std::string&>().size() > kMaxFrameIdBytes) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "frame_id is ", Quote(value), "; it must be a string of at most ",
+            kMaxFrameIdBytes, " bytes"));
+      }
+      cloud.set_frame_id(value.get<std::string>());
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "field '", key, "' is unknown; a cloud has xyz, rgb and frame_id"));
+    }
+  }
+  if (!has_xyz) {
+    return absl::InvalidArgumentError(
+        "xyz is missing; a cloud is {\"xyz\": [x, y, z, ...], \"rgb\": [r, g, "
+        "b, ...]}");
+  }
+  return cloud;
+}
+
+}  // namespace
+
+absl::StatusOr<v1::PointCloud> CloudFromBody(std::string_view body,
+                                             std::string_view content_type) {
+  if (body.empty()) {
+    return absl::InvalidArgumentError(
+        "body is empty; send a .pcd or .ply file, or JSON {\"xyz\": [...], "
+        "\"rgb\": [...]}");
+  }
+  const size_t first = body.find_first_not_of(" \t\r\n");
+  if (content_type.substr(0, 16) == "application/json" ||
+      (first != std::string_view::npos && body[first] == '{')) {
+    return CloudFromJson(body);
+  }
+  absl::StatusOr<PointCloud> cloud = ParsePointCloudFile(body, "body");
+  if (!cloud.ok()) return cloud.status();
+  return CloudToProto(*cloud);
+}
+
+json CloudToJson(const v1::PointCloud& cloud) {
+  json rgb = json::array();
+  for (unsigned char channel : cloud.rgb()) rgb.push_back(channel);
+  return {{"xyz", Array(cloud.xyz())},
+          {"rgb", std::move(rgb)},
+          {"frame_id", cloud.frame_id()}};
+}
+
+json InfoToJson(const v1::GetMemoryInfoResponse& info) {
+  const v1::MemoryConfig& c = info.config();
+  json config = {{"shape_descriptor", c.shape_descriptor()},
+                 {"bins", c.bins()},
+                 {"sign_mode", c.sign_mode()},
+                 {"sign_threshold", c.sign_threshold()},
+                 {"padding", c.padding()},
+                 {"vfh_normal_radius", c.vfh_normal_radius()},
+                 {"color_space", c.color_space()},
+                 {"color_weight", c.color_weight()},
+                 {"distance", c.distance()},
+                 {"unknown_threshold", nullptr}};
+  if (c.has_unknown_threshold()) {
+    config["unknown_threshold"] = c.unknown_threshold();
+  }
+  return {
+      {"config", std::move(config)},
+      {"instance_count", info.instance_count()},
+      {"category_count", info.category_count()},
+      {"server_version", info.server_version()},
+      {"max_points", info.max_points()},
+      {"max_message_bytes", info.max_message_bytes()},
+      {"recognition_cache_size", info.recognition_cache_size()},
+      {"recognition_cache_ttl_seconds", info.recognition_cache_ttl_seconds()},
+      {"descriptor_size", info.descriptor_size()},
+      {"memory_version", info.memory_version()},
+      {"log_head", info.log_head()},
+      {"replica_id", info.replica_id()},
+      {"storage", info.storage()}};
+}
+
+json CategoriesToJson(const v1::ListCategoriesResponse& categories) {
+  json list = json::array();
+  for (const v1::Category& category : categories.categories()) {
+    list.push_back({{"name", category.name()},
+                    {"instance_count", category.instance_count()},
+                    {"robots", Array(category.robot_ids())}});
+  }
+  return {{"categories", std::move(list)}};
+}
+
+json InstanceToJson(const v1::Instance& instance) {
+  json out = {
+      {"instance_id", instance.instance_id()},
+      {"label", instance.label()},
+      {"robot_id", instance.robot_id()},
+      {"created_unix_micros", instance.created_unix_micros()},
+      {"event",
+       instance.event() == v1::LEARNING_EVENT_CORRECT ? "correct" : "teach"},
+      {"point_count", instance.point_count()}};
+  if (instance.shape_size() > 0) {
+    out["shape"] = Array(instance.shape());
+    out["color"] = Array(instance.color());
+  }
+  if (instance.has_cloud()) out["cloud"] = CloudToJson(instance.cloud());
+  return out;
+}
+
+json InstancesToJson(const v1::ListInstancesResponse& instances) {
+  json list = json::array();
+  for (const v1::Instance& instance : instances.instances()) {
+    list.push_back(InstanceToJson(instance));
+  }
+  return {{"instances", std::move(list)},
+          {"next_page_token", instances.next_page_token()}};
+}
+
+json RecognitionToJson(const v1::RecognizeResponse& recognition) {
+  json neighbours = json::array();
+  for (const v1::Neighbour& neighbour : recognition.neighbours()) {
+    neighbours.push_back({{"instance_id", neighbour.instance_id()},
+                          {"label", neighbour.label()},
+                          {"distance", neighbour.distance()}});
+  }
+  return {{"known", recognition.known()},
+          {"label", recognition.label()},
+          {"distance", recognition.distance()},
+          {"neighbours", std::move(neighbours)},
+          {"recognition_id", recognition.recognition_id()}};
+}
+
+}  // namespace objmem::http

@@ -1,0 +1,35 @@
+#ifndef OBJMEM_HTTP_JSON_MAPPING_H_
+#define OBJMEM_HTTP_JSON_MAPPING_H_
+
+#include <nlohmann/json.hpp>
+#include <string_view>
+
+#include "absl/status/statusor.h"
+#include "objmem/v1/perceptual_memory.pb.h"
+
+namespace objmem::http {
+
+// The JSON API's bodies ↔ objmem.v1 messages. Numbers stay numbers (int64
+// ids and versions fit a double's 53 bits for any memory objmem can hold);
+// labels and names are UTF-8 strings; an instance's learning event is
+// "teach" or "correct".
+
+// A request's cloud: a .pcd or .ply file (PLY when it starts with the line
+// "ply"), or JSON {"xyz": [x, y, z, ...], "rgb": [r, g, b, ...],
+// "frame_id": "..."} (rgb and frame_id optional) when `content_type` is
+// application/json or the body starts with "{". InvalidArgument naming the
+// field and its limit, or the file's problem. The service checks the rest
+// (counts, max_points, finite points) as it does for gRPC.
+absl::StatusOr<v1::PointCloud> CloudFromBody(std::string_view body,
+                                             std::string_view content_type);
+
+nlohmann::json CloudToJson(const v1::PointCloud& cloud);
+nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
+nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
+nlohmann::json InstanceToJson(const v1::Instance& instance);
+nlohmann::json InstancesToJson(const v1::ListInstancesResponse& instances);
+nlohmann::json RecognitionToJson(const v1::RecognizeResponse& recognition);
+
+}  // namespace objmem::http
+
+#endif  // OBJMEM_HTTP_JSON_MAPPING_H_
