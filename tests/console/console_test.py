@@ -1,0 +1,354 @@
+"""Issue 12 §3: the operator's console in a real browser (headless Chromium
+driven by Selenium) against real objmem-server processes on loopback. What
+the page does is checked through gRPC (the objmem CLI), not through the page.
+
+Exits 77 (SKIPPED in ctest) when Chromium, ChromeDriver or Selenium is
+missing, unless OBJMEM_REQUIRE_BROWSER=1 (CI), where that fails.
+"""
+
+import json
+import os
+import random
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+SERVER = os.environ["OBJMEM_SERVER_BINARY"]
+CLI = os.environ["OBJMEM_CLI_BINARY"]
+DATA = os.environ["OBJMEM_TEST_DATA_DIR"]
+SCREENSHOT = os.environ.get("OBJMEM_CONSOLE_SCREENSHOT", "")
+CHROMIUM = "/usr/bin/chromium"
+CHROMEDRIVER = "/usr/bin/chromedriver"
+SKIP = 77
+
+try:
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support import expected_conditions
+    from selenium.webdriver.support.ui import WebDriverWait
+    MISSING = None
+except ImportError as error:
+    MISSING = f"python3-selenium is not installed ({error})"
+if MISSING is None:
+    for program, package in ((CHROMIUM, "chromium"), (CHROMEDRIVER, "chromium-driver")):
+        if not os.access(program, os.X_OK):
+            MISSING = f"{program} is missing (Debian package {package})"
+
+
+def run(*args, check=True):
+    done = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{args} exited {done.returncode}: {done.stderr}")
+    return done
+
+
+def red_box_pcd(path, seed):
+    """A red box nobody taught, as an ASCII PCD with packed rgb."""
+    rng = random.Random(seed)
+    packed = struct.unpack("f", struct.pack("I", (220 << 16) | (30 << 8) | 30))[0]
+    lines = []
+    for _ in range(900):
+        face = rng.randrange(3)
+        point = [rng.uniform(-0.06, 0.06), rng.uniform(-0.04, 0.04), rng.uniform(-0.1, 0.1)]
+        point[face] = [0.06, 0.04, 0.1][face] * rng.choice((-1, 1))
+        lines.append("%.5f %.5f %.5f %.9g" % (point[0], point[1], point[2] + 0.8, packed))
+    header = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\n"
+              f"COUNT 1 1 1 1\nWIDTH {len(lines)}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+              f"POINTS {len(lines)}\nDATA ascii\n")
+    with open(path, "w") as out:
+        out.write(header + "\n".join(lines) + "\n")
+
+
+class Server:
+    """objmem-server with its HTTP front door, on OS-chosen loopback ports."""
+
+    def __init__(self, folder, *flags):
+        os.makedirs(folder, exist_ok=True)
+        self.data = os.path.join(folder, "data")
+        self.http_port = self._free_port()
+        port_file = os.path.join(folder, "port")
+        self.log = open(os.path.join(folder, "server.log"), "w")
+        self.process = subprocess.Popen(
+            [SERVER, "--listen", "127.0.0.1:0", "--data-dir", self.data,
+             "--port-file", port_file, "--http-listen", f"127.0.0.1:{self.http_port}", *flags],
+            stdout=self.log, stderr=self.log)
+        port = ""
+        for _ in range(1000):
+            if os.path.exists(port_file):
+                with open(port_file) as text:
+                    port = text.read().strip()
+            if port:
+                break
+            time.sleep(0.01)
+        self.address = "127.0.0.1:" + port
+        self.url = f"http://127.0.0.1:{self.http_port}/"
+
+    @staticmethod
+    def _free_port():
+        import socket
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            return s.getsockname()[1]
+
+    def cli(self, *args, token=None):
+        extra = ["--token", token] if token else []
+        return run(CLI, *args, "--server", self.address, *extra)
+
+    def cli_json(self, *args, token=None):
+        return json.loads(self.cli(*args, "--json", token=token).stdout)
+
+    def stop(self):
+        self.process.terminate()
+        self.process.wait(timeout=30)
+        self.log.close()
+
+
+def new_browser(profile):
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync", "--no-first-run", "--disable-quic",
+                 # Software WebGL (SwiftShader): there is no GPU here.
+                 "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+                 "--window-size=1400,1250", f"--user-data-dir={profile}"):
+        options.add_argument(flag)
+    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+
+
+class ConsoleTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        cls.server = Server(os.path.join(cls.dir.name, "open"))
+        cls.server.cli("info")  # waits until it serves
+        cls.server.cli("import", DATA)
+        cls.browser = new_browser(os.path.join(cls.dir.name, "profile"))
+        cls.wait = WebDriverWait(cls.browser, 20)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.browser.quit()
+        cls.server.stop()
+        cls.dir.cleanup()
+
+    def open_console(self):
+        self.browser.get(self.server.url)
+        self.wait.until(lambda b: b.find_elements(By.CSS_SELECTOR, "#categories li"))
+
+    def upload(self, path):
+        self.browser.find_element(By.ID, "recognize-file").send_keys(path)
+
+    def categories_on_page(self):
+        return {li.get_attribute("data-name"): int(li.get_attribute("data-count"))
+                for li in self.browser.find_elements(By.CSS_SELECTOR, "#categories li")}
+
+    def canvas_lit_pixels(self):
+        """Pixels of #instance-view that are not the background."""
+        return self.browser.execute_script("""
+            const source = document.getElementById('instance-view');
+            const copy = document.createElement('canvas');
+            copy.width = source.width; copy.height = source.height;
+            const context = copy.getContext('2d');
+            context.drawImage(source, 0, 0);
+            const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
+            let lit = 0;
+            for (let i = 0; i < pixels.length; i += 4) {
+              const background = Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
+                                 Math.abs(pixels[i + 2] - 33);
+              if (background > 12) ++lit;
+            }
+            return lit;""")
+
+    def test_1_overview_lists_the_imported_categories(self):
+        self.open_console()
+        expected = {c["name"]: c["instance_count"]
+                    for c in self.server.cli_json("categories")["categories"]}
+        self.assertEqual(sorted(expected), ["cocacola", "cup", "fork", "pepsi", "plate"])
+        self.assertEqual(self.categories_on_page(), expected)
+        self.assertIn("10 instances in 5 categories", self.browser.find_element(By.ID, "totals").text)
+        robots = self.browser.find_element(By.CSS_SELECTOR, '#categories li[data-name="cup"] .robots')
+        self.assertEqual(robots.text, "objmem-cli")
+
+    def test_2_recognize_an_upload_then_correct_it(self):
+        self.open_console()
+        view = os.path.join(DATA, "pepsi", "pepsi_1.pcd")
+        self.upload(view)
+        result = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "recognize-result")))
+        grpc_answer = self.server.cli_json("recognize", view)["results"][0]
+        self.assertEqual(result.text, grpc_answer["label"])
+        self.assertEqual(result.text, "pepsi")
+        self.assertEqual(len(self.browser.find_elements(By.CSS_SELECTOR, "#neighbours li")), 5)
+        # The uploaded cloud is drawn.
+        self.assertGreater(self.canvas_lit_pixels(), 100)
+        # A person says it is a cocacola can: stored as a correction.
+        self.browser.find_element(By.ID, "correct-label").send_keys("cocacola")
+        self.browser.find_element(By.ID, "correct-button").click()
+        self.wait.until(lambda b: "Corrected" in b.find_element(By.ID, "message").text)
+        corrections = [i for i in self.server.cli_json("instances", "--category", "cocacola")["instances"]
+                       if i["event"] == "correct"]
+        self.assertEqual(len(corrections), 1)
+        self.assertEqual(corrections[0]["robot_id"], "console")
+        self.wait.until(lambda b: self.categories_on_page().get("cocacola") == 3)
+
+    def test_3_teach_a_new_category_that_grpc_then_recognizes(self):
+        self.open_console()
+        box = os.path.join(self.dir.name, "red_box.pcd")
+        red_box_pcd(box, seed=1)
+        self.upload(box)
+        self.wait.until(expected_conditions.visibility_of_element_located((By.ID, "teach-label")))
+        self.browser.find_element(By.ID, "teach-label").send_keys("red box")
+        self.browser.find_element(By.ID, "teach-button").click()
+        self.wait.until(lambda b: "Taught" in b.find_element(By.ID, "message").text)
+        other_view = os.path.join(self.dir.name, "red_box_2.pcd")
+        red_box_pcd(other_view, seed=2)
+        answer = self.server.cli_json("recognize", other_view)["results"][0]
+        self.assertEqual(answer["label"], "red box")
+        self.wait.until(lambda b: "red box" in self.categories_on_page())
+
+    def test_4_a_stored_instance_is_drawn_in_3d(self):
+        self.open_console()
+        first = self.server.cli_json("instances", "--category", "plate")["instances"][0]
+        row = self.wait.until(expected_conditions.presence_of_element_located(
+            (By.CSS_SELECTOR, f'#instances tr[data-id="{first["instance_id"]}"]')))
+        row.find_element(By.CSS_SELECTOR, "button.view").click()
+        self.wait.until(lambda b: f'instance {first["instance_id"]}' in
+                        b.find_element(By.ID, "view-caption").text)
+        self.assertGreater(self.canvas_lit_pixels(), 100)
+        # Dragging orbits: the picture changes.
+        before = self.browser.execute_script(
+            "return document.getElementById('instance-view').toDataURL()")
+        canvas = self.browser.find_element(By.ID, "instance-view")
+        webdriver.ActionChains(self.browser).click_and_hold(canvas).move_by_offset(120, 40) \
+            .release().perform()
+        after = self.browser.execute_script(
+            "return document.getElementById('instance-view').toDataURL()")
+        self.assertNotEqual(before, after)
+
+    def test_5_instances_filter_by_category_and_robot(self):
+        self.open_console()
+        self.browser.find_element(By.CSS_SELECTOR, '#categories li[data-name="fork"]').click()
+        self.wait.until(lambda b: {r.find_elements(By.TAG_NAME, "td")[1].text
+                                   for r in b.find_elements(By.CSS_SELECTOR, "#instances tr")}
+                        == {"fork"})
+        rows = self.browser.find_elements(By.CSS_SELECTOR, "#instances tr")
+        self.assertEqual(len(rows), 2)
+        self.assertEqual(rows[0].find_elements(By.TAG_NAME, "td")[3].text, "teach")
+
+    def test_6_a_file_that_is_not_a_cloud_changes_nothing(self):
+        self.open_console()
+        before = self.server.cli_json("info")["instance_count"]
+        junk = os.path.join(self.dir.name, "notes.pcd")
+        with open(junk, "w") as out:
+            out.write("these are my shopping notes, not a point cloud\n")
+        self.upload(junk)
+        error = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "recognize-error")))
+        self.assertIn("notes.pcd is not a point cloud", error.text)
+        self.assertIn("PCD", error.text)
+        self.assertFalse(self.browser.find_element(By.ID, "recognition").is_displayed())
+        self.assertEqual(self.server.cli_json("info")["instance_count"], before)
+
+    def test_7_live_panel_shows_rates_and_latencies(self):
+        self.open_console()
+        for _ in range(5):
+            self.server.cli("recognize", os.path.join(DATA, "cup", "cup_0.pcd"))
+        row = self.wait.until(expected_conditions.presence_of_element_located(
+            (By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]')))
+        self.wait.until(lambda b: b.find_element(By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]')
+                        .find_elements(By.TAG_NAME, "td")[1].text != "—")
+        cells = [c.text for c in self.browser.find_element(
+            By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]').find_elements(By.TAG_NAME, "td")]
+        self.assertGreaterEqual(int(cells[5]), 5)
+        self.assertGreaterEqual(float(cells[1]), 0.0)
+        del row
+
+    def test_8_screenshot(self):
+        if not SCREENSHOT:
+            self.skipTest("OBJMEM_CONSOLE_SCREENSHOT is not set")
+        self.open_console()
+        self.upload(os.path.join(DATA, "cocacola", "cocacola_1.pcd"))
+        self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "recognize-result")))
+        time.sleep(LIVE_WAIT)
+        self.browser.save_screenshot(SCREENSHOT)
+        self.assertGreater(os.path.getsize(SCREENSHOT), 10_000)
+
+
+LIVE_WAIT = 3.5  # one refresh of the live panel
+
+
+class ConsoleWithTokensTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        folder = os.path.join(cls.dir.name, "tokens")
+        data = os.path.join(folder, "data")
+        os.makedirs(folder)
+        cls.tokens = {}
+        for robot, role in (("camera-1", "reader"), ("operator", "admin")):
+            cls.tokens[role] = run(SERVER, "token", "add", "--data-dir", data, "--robot", robot,
+                                   "--role", role).stdout.strip()
+        cls.server = Server(folder, "--auth", "on")
+        cls.server.cli("info", token=cls.tokens["admin"])
+        cls.server.cli("import", DATA, token=cls.tokens["admin"])
+        cls.browser = new_browser(os.path.join(cls.dir.name, "profile"))
+        cls.wait = WebDriverWait(cls.browser, 20)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.browser.quit()
+        cls.server.stop()
+        cls.dir.cleanup()
+
+    def sign_in(self, token):
+        self.browser.get(self.server.url)
+        form = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "token-form")))
+        form.find_element(By.ID, "token-input").send_keys(token)
+        form.find_element(By.ID, "token-save").click()
+        self.wait.until(lambda b: b.find_elements(By.CSS_SELECTOR, "#instances tr"))
+
+    def delete_first_row(self):
+        row = self.browser.find_element(By.CSS_SELECTOR, "#instances tr")
+        instance_id = int(row.get_attribute("data-id"))
+        button = row.find_element(By.CSS_SELECTOR, "button.delete")
+        button.click()  # arms it
+        button.click()  # deletes
+        return instance_id
+
+    def stored_ids(self):
+        listing = self.server.cli_json("instances", token=self.tokens["admin"])
+        return {i["instance_id"] for i in listing["instances"]}
+
+    def test_a_reader_cannot_delete_an_admin_can(self):
+        self.sign_in(self.tokens["reader"])
+        refused = self.delete_first_row()
+        message = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "message")))
+        self.assertIn("PERMISSION_DENIED", message.text)
+        self.assertIn("needs admin", message.text)
+        self.assertIn(refused, self.stored_ids())
+        # The token lives in this tab's session only; forget it, use the
+        # admin's.
+        self.browser.find_element(By.ID, "token-forget").click()
+        self.sign_in(self.tokens["admin"])
+        deleted = self.delete_first_row()
+        self.wait.until(lambda b: "Deleted" in b.find_element(By.ID, "message").text)
+        self.assertNotIn(deleted, self.stored_ids())
+        self.assertEqual(self.browser.execute_script("return localStorage.length"), 0)
+
+
+if __name__ == "__main__":
+    if MISSING:
+        print(f"SKIPPED: {MISSING}")
+        if os.environ.get("OBJMEM_REQUIRE_BROWSER") == "1":
+            print("OBJMEM_REQUIRE_BROWSER=1: the browser is required here", file=sys.stderr)
+            sys.exit(1)
+        sys.exit(SKIP)
+    unittest.main(verbosity=2)

@@ -1,0 +1,359 @@
+// Issue 12 §1: the JSON API beside gRPC, on a real server over loopback.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "cloud_io/cloud_io.h"
+#include "server/objmem_server.h"
+#include "storage/storage.h"
+#include "tests/server/server_test_support.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+using nlohmann::json;
+using testing::ReadTextFile;
+using testing::SampleCloud;
+using testing::TempDir;
+
+std::string SamplePath(const std::string& category, int index) {
+  return absl::StrCat(testing::SampleDataDir(), "/", category, "/", category,
+                      "_", index, ".pcd");
+}
+
+json CloudJson(const PointCloud& cloud) {
+  json rgb = json::array();
+  for (uint8_t channel : cloud.rgb) rgb.push_back(channel);
+  return {{"xyz", cloud.xyz}, {"rgb", rgb}};
+}
+
+// A server with its HTTP front door on loopback.
+class HttpApiTest : public ::testing::Test {
+ protected:
+  void Start(bool auth = false) {
+    server::ServerOptions options;
+    options.listen = "127.0.0.1:0";
+    options.http_listen = "127.0.0.1:0";
+    options.storage.data_dir = dir_.path() + "/data";
+    options.limits.max_points = 5000;
+    options.limits.max_message_bytes = 1 << 20;
+    options.auth = auth;
+    absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
+        server::ObjmemServer::Start(options);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = *std::move(started);
+    ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    http_ =
+        std::make_unique<httplib::Client>("127.0.0.1", server_->http_port());
+    grpc_ = std::make_unique<client::MemoryClient>(
+        absl::StrCat("127.0.0.1:", server_->port()), "grpc-robot");
+  }
+
+  // A token of the memory's (created before Start, as the CLI does).
+  std::string AddToken(const std::string& robot, const std::string& role) {
+    storage::StorageLocation location;
+    location.data_dir = dir_.path() + "/data";
+    absl::StatusOr<storage::Storage> opened = storage::OpenStorage(location);
+    EXPECT_TRUE(opened.ok()) << opened.status();
+    absl::StatusOr<std::string> token = opened->tokens->Add(robot, role);
+    EXPECT_TRUE(token.ok()) << token.status();
+    return *token;
+  }
+
+  httplib::Result PostFile(const std::string& path, const std::string& file) {
+    return http_->Post(path, ReadTextFile(file), "application/octet-stream");
+  }
+
+  static json Body(const httplib::Result& result) {
+    EXPECT_TRUE(result);
+    if (!result) return json();
+    return json::parse(result->body, nullptr, false);
+  }
+
+  int64_t InstanceCount() { return grpc_->GetMemoryInfo()->instance_count(); }
+
+  TempDir dir_;
+  std::unique_ptr<server::ObjmemServer> server_;
+  std::unique_ptr<httplib::Client> http_;
+  std::unique_ptr<client::MemoryClient> grpc_;
+};
+
+TEST_F(HttpApiTest, TeachRecognizeCorrectListAndForget) {
+  Start();
+  // Teach over HTTP (a PCD body) and over gRPC; both show up everywhere.
+  httplib::Result taught =
+      PostFile("/v1/teach?label=cup", SamplePath("cup", 0));
+  ASSERT_EQ(taught->status, 200) << taught->body;
+  const int64_t cup = Body(taught)["instance_id"];
+  EXPECT_EQ(Body(taught)["memory_version"], 1);
+  ASSERT_TRUE(grpc_->Teach("fork", SampleCloud("fork", 0)).ok());
+  httplib::Headers robot = {{"X-Robot-Id", "arm-3"}};
+  ASSERT_EQ(
+      http_
+          ->Post("/v1/teach?label=fork", robot,
+                 CloudJson(SampleCloud("fork", 1)).dump(), "application/json")
+          ->status,
+      200);
+
+  json categories = Body(http_->Get("/v1/categories"))["categories"];
+  ASSERT_EQ(categories.size(), 2u);
+  EXPECT_EQ(categories[0]["name"], "cup");
+  EXPECT_EQ(categories[0]["instance_count"], 1);
+  EXPECT_EQ(categories[0]["robots"], json({"console"}));
+  EXPECT_EQ(categories[1]["robots"], json({"arm-3", "grpc-robot"}));
+
+  // The same view as a file and as JSON: the same answer.
+  httplib::Result as_file =
+      PostFile("/v1/recognize?top_k=3", SamplePath("cup", 1));
+  ASSERT_EQ(as_file->status, 200) << as_file->body;
+  const json by_file = Body(as_file);
+  const json by_json = Body(http_->Post("/v1/recognize?top_k=3",
+                                        CloudJson(SampleCloud("cup", 1)).dump(),
+                                        "application/json"));
+  EXPECT_EQ(by_file["label"], "cup");
+  EXPECT_TRUE(by_file["known"]);
+  EXPECT_EQ(by_file["distance"], by_json["distance"]);
+  EXPECT_EQ(by_file["neighbours"].size(), 3u);
+  EXPECT_EQ(by_file["neighbours"][0]["instance_id"], cup);
+  EXPECT_EQ(by_file["distance"].get<float>(),
+            grpc_->Recognize(SampleCloud("cup", 1))->distance());
+
+  // Correct by recognition id: stored as a correction (checked over gRPC).
+  const std::string id = by_file["recognition_id"];
+  httplib::Result corrected = http_->Post(
+      absl::StrCat("/v1/correct?label=mug&recognition_id=", id), "", "");
+  ASSERT_EQ(corrected->status, 200) << corrected->body;
+  const int64_t mug = Body(corrected)["instance_id"];
+  absl::StatusOr<v1::Instance> stored = grpc_->GetInstance(mug);
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  EXPECT_EQ(stored->label(), "mug");
+  EXPECT_EQ(stored->event(), v1::LEARNING_EVENT_CORRECT);
+  // Or with the cloud itself.
+  EXPECT_EQ(PostFile("/v1/correct?label=mug", SamplePath("cup", 0))->status,
+            200);
+
+  // Instances: paged, filtered, with provenance.
+  json page = Body(http_->Get("/v1/instances?page_size=2"));
+  ASSERT_EQ(page["instances"].size(), 2u);
+  EXPECT_EQ(page["instances"][0]["label"], "cup");
+  EXPECT_EQ(page["instances"][0]["event"], "teach");
+  EXPECT_EQ(page["instances"][0]["robot_id"], "console");
+  EXPECT_EQ(page["instances"][0]["point_count"], 701);
+  const std::string next = page["next_page_token"];
+  ASSERT_FALSE(next.empty());
+  json rest = Body(http_->Get(absl::StrCat("/v1/instances?page_token=", next)));
+  EXPECT_EQ(rest["instances"].size(), 3u);
+  EXPECT_EQ(rest["next_page_token"], "");
+  json mugs = Body(http_->Get("/v1/instances?category=mug"));
+  ASSERT_EQ(mugs["instances"].size(), 2u);
+  EXPECT_EQ(mugs["instances"][0]["event"], "correct");
+  EXPECT_EQ(Body(http_->Get("/v1/instances?robot=arm-3"))["instances"].size(),
+            1u);
+
+  // One instance: its stored points and colours, as received.
+  json one = Body(http_->Get(absl::StrCat("/v1/instances/", cup)));
+  const PointCloud file = *LoadPointCloudFile(SamplePath("cup", 0));
+  EXPECT_EQ(one["cloud"]["xyz"].get<std::vector<float>>(), file.xyz);
+  EXPECT_EQ(one["cloud"]["rgb"].get<std::vector<uint8_t>>(), file.rgb);
+  EXPECT_EQ(one["point_count"], 701);
+  EXPECT_EQ(one["shape"].size(), 675u);
+
+  // Delete and forget.
+  json deleted = Body(http_->Delete(absl::StrCat("/v1/instances/", cup)));
+  EXPECT_GT(deleted["memory_version"], 0);
+  EXPECT_EQ(http_->Get(absl::StrCat("/v1/instances/", cup))->status, 404);
+  json forgotten = Body(http_->Delete("/v1/categories/mug"));
+  EXPECT_EQ(forgotten["deleted_count"], 2);
+  EXPECT_EQ(InstanceCount(), 2);
+
+  // The info the console shows.
+  json info = Body(http_->Get("/v1/info"));
+  EXPECT_EQ(info["instance_count"], 2);
+  EXPECT_EQ(info["config"]["shape_descriptor"], "good");
+  EXPECT_EQ(info["max_points"], 5000);
+
+  // A decoded upload, for the console's 3D view.
+  json decoded = Body(PostFile("/v1/decode", SamplePath("pepsi", 0)));
+  EXPECT_EQ(decoded["point_count"],
+            LoadPointCloudFile(SamplePath("pepsi", 0))->size());
+  EXPECT_EQ(InstanceCount(), 2);
+}
+
+TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
+  Start();
+  ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
+  const std::string cup = ReadTextFile(SamplePath("cup", 1));
+  json many = {{"xyz", std::vector<float>(3 * 5001, 0.5f)}};
+  json odd_rgb = CloudJson(SampleCloud("cup", 0));
+  odd_rgb["rgb"].push_back(7);
+  struct Case {
+    std::string name, method, path, body, content_type;
+    int status;
+    std::string message;  // a part of the error message
+  };
+  const std::vector<Case> cases = {
+      {"malformed JSON", "POST", "/v1/recognize", "{\"xyz\": [1, 2",
+       "application/json", 400, "not valid JSON"},
+      {"xyz not numbers", "POST", "/v1/recognize", R"({"xyz": [1, 2, "a"]})",
+       "application/json", 400, "xyz[2]"},
+      {"rgb out of range", "POST", "/v1/recognize",
+       R"({"xyz": [1, 2, 3], "rgb": [300, 0, 0]})", "application/json", 400,
+       "rgb[0] is 300; every channel must be an integer in [0, 255]"},
+      {"unknown field", "POST", "/v1/recognize", R"({"xyz": [], "points": 1})",
+       "application/json", 400, "field 'points' is unknown"},
+      {"no xyz", "POST", "/v1/recognize", R"({"rgb": []})", "application/json",
+       400, "xyz is missing"},
+      {"too few points", "POST", "/v1/recognize", R"({"xyz": [1, 2, 3]})",
+       "application/json", 400, "at least 10"},
+      {"rgb not 3 per point", "POST", "/v1/teach?label=x", odd_rgb.dump(),
+       "application/json", 400, "rgb"},
+      {"too many points", "POST", "/v1/recognize", many.dump(),
+       "application/json", 429, "5000"},
+      {"not a cloud", "POST", "/v1/recognize", "hello, world",
+       "application/octet-stream", 400, "body:"},
+      {"empty body", "POST", "/v1/teach?label=x", "", "", 400, "body is empty"},
+      {"unknown parameter", "POST", "/v1/recognize?topk=3", cup, "", 400,
+       "query parameter 'topk' is unknown"},
+      {"top_k zero", "POST", "/v1/recognize?top_k=0", cup, "", 400,
+       "top_k is '0'; it must be an integer in [1, 100]"},
+      {"top_k text", "POST", "/v1/recognize?top_k=many", cup, "", 400, "top_k"},
+      {"label missing", "POST", "/v1/teach", cup, "", 400, "label is missing"},
+      {"label bad UTF-8", "POST", "/v1/teach?label=caf%C3", cup, "", 400,
+       "UTF-8"},
+      {"label too long", "POST",
+       absl::StrCat("/v1/teach?label=", std::string(129, 'a')), cup, "", 400,
+       "128"},
+      {"both id and cloud", "POST", "/v1/correct?label=x&recognition_id=r", cup,
+       "", 400, "not both"},
+      {"unknown recognition", "POST", "/v1/correct?label=x&recognition_id=r",
+       "", "", 404, "unknown or expired"},
+      {"page_size", "GET", "/v1/instances?page_size=5000", "", "", 400,
+       "page_size is '5000'; it must be an integer in [1, 1000]"},
+      {"bad page token", "GET", "/v1/instances?page_token=zz", "", "", 400,
+       "page_token"},
+      {"bad id", "GET", "/v1/instances/abc", "", "", 400,
+       "instance id 'abc' in the path must be a positive integer"},
+      {"no such instance", "DELETE", "/v1/instances/999", "", "", 404, "999"},
+      {"no such category", "DELETE", "/v1/categories/plate", "", "", 404,
+       "plate"},
+      {"wrong method", "POST", "/v1/info", "", "", 405, "use GET"},
+      {"wrong method on a page", "POST", "/", "", "", 405, "use GET"},
+      {"unknown path", "GET", "/v1/nothing", "", "", 404, "no such resource"},
+      {"unknown page", "GET", "/nothing.html", "", "", 404, "no such page"},
+      {"body over the limit", "POST", "/v1/teach?label=x",
+       std::string(2 << 20, 'x'), "application/octet-stream", 413,
+       "--max-message-bytes"},
+      {"duplicate parameter", "POST", "/v1/teach?label=a&label=b", cup, "", 400,
+       "given twice"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    httplib::Request request;
+    request.method = c.method;
+    request.path = c.path;
+    request.body = c.body;
+    if (!c.content_type.empty()) {
+      request.set_header("Content-Type", c.content_type);
+    }
+    httplib::Result result = http_->send(request);
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->status, c.status) << result->body;
+    const json body = json::parse(result->body, nullptr, false);
+    ASSERT_TRUE(body.contains("error")) << result->body;
+    EXPECT_EQ(body["error"]["http"], c.status);
+    EXPECT_NE(body["error"]["message"].get<std::string>().find(c.message),
+              std::string::npos)
+        << result->body;
+  }
+  const httplib::Result wrong = http_->Post("/v1/info", "", "");
+  EXPECT_EQ(wrong->get_header_value("Allow"), "GET");
+  // Nothing was written, and the server still serves.
+  EXPECT_EQ(InstanceCount(), 1);
+  EXPECT_EQ(Body(PostFile("/v1/recognize", SamplePath("cup", 1)))["label"],
+            "cup");
+}
+
+TEST_F(HttpApiTest, TokensAndRolesAsForGrpc) {
+  const std::string reader = AddToken("camera-1", "reader");
+  const std::string teacher = AddToken("arm-7", "teacher");
+  const std::string admin = AddToken("operator", "admin");
+  Start(/*auth=*/true);
+  const auto as = [](const std::string& token) {
+    return httplib::Headers{{"Authorization", "Bearer " + token}};
+  };
+  const std::string cup = ReadTextFile(SamplePath("cup", 0));
+
+  // The console itself loads without a token; the API does not.
+  EXPECT_EQ(http_->Get("/")->status, 200);
+  for (const std::string path : {"/v1/categories", "/metrics"}) {
+    httplib::Result refused = http_->Get(path);
+    EXPECT_EQ(refused->status, 401) << path;
+    EXPECT_EQ(refused->get_header_value("WWW-Authenticate"),
+              "Bearer realm=\"objmem\"");
+    EXPECT_EQ(http_->Get(path, as("objmem_wrong"))->status, 401) << path;
+    EXPECT_EQ(http_->Get(path, as(reader))->status, 200) << path;
+  }
+  EXPECT_EQ(http_->Post("/v1/decode", cup, "application/octet-stream")->status,
+            401);
+  EXPECT_EQ(
+      http_->Post("/v1/decode", as(reader), cup, "application/octet-stream")
+          ->status,
+      200);
+
+  // Roles: a reader cannot teach, a teacher cannot delete; the message
+  // names the role needed. The token names the robot.
+  httplib::Result denied =
+      http_->Post("/v1/teach?label=cup", as(reader), cup, "");
+  EXPECT_EQ(denied->status, 403);
+  EXPECT_NE(denied->body.find("needs teacher"), std::string::npos)
+      << denied->body;
+  httplib::Headers claimed = as(teacher);
+  claimed.emplace("X-Robot-Id", "impostor");
+  json taught = Body(http_->Post("/v1/teach?label=cup", claimed, cup, ""));
+  const int64_t id = taught["instance_id"];
+  json listed = Body(http_->Get("/v1/instances", as(reader)));
+  EXPECT_EQ(listed["instances"][0]["robot_id"], "arm-7");
+  const std::string path = absl::StrCat("/v1/instances/", id);
+  httplib::Result not_admin = http_->Delete(path, as(teacher));
+  EXPECT_EQ(not_admin->status, 403);
+  EXPECT_NE(not_admin->body.find("needs admin"), std::string::npos);
+  EXPECT_EQ(http_->Delete(path, as(admin))->status, 200);
+}
+
+TEST_F(HttpApiTest, TlsWithTheServersCertificate) {
+  const std::string ca = dir_.path() + "/ca";
+  std::string out;
+  ASSERT_EQ(
+      testing::RunCommand(absl::StrCat("bash ", OBJMEM_SOURCE_DIR,
+                                       "/deploy/make-test-ca.sh ", ca, " 2>&1"),
+                          out),
+      0)
+      << out;
+  server::ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.http_listen = "127.0.0.1:0";
+  options.storage.data_dir = dir_.path() + "/data";
+  options.tls_cert = ca + "/server.pem";
+  options.tls_key = ca + "/server.key";
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
+      server::ObjmemServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
+  httplib::SSLClient https("localhost", (*server)->http_port());
+  https.set_ca_cert_path((ca + "/ca.pem").c_str());
+  https.enable_server_certificate_verification(true);
+  httplib::Result info = https.Get("/v1/info");
+  ASSERT_TRUE(info) << httplib::to_string(info.error());
+  EXPECT_EQ(info->status, 200);
+  // Plaintext to the TLS port gets no answer.
+  httplib::Client plain("127.0.0.1", (*server)->http_port());
+  plain.set_read_timeout(std::chrono::seconds(3));
+  httplib::Result refused = plain.Get("/v1/info");
+  EXPECT_TRUE(!refused || refused->status != 200);
+}
+
+}  // namespace
+}  // namespace objmem
