@@ -15,7 +15,7 @@ generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJMEM_FUZZ=ON -DOBJMEM_BUILD_BENCHMARKS=OFF
-cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer
+cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer
 mkdir -p "$dir/artifacts"
 # A hostile header can make PCL ask for terabytes: in the real build that
 # is a std::bad_alloc which LoadPointCloudFile turns into an error, so the
@@ -23,7 +23,8 @@ mkdir -p "$dir/artifacts"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 pids=()
-for fuzzer in request_fuzzer cloud_file_fuzzer; do
+fuzzers=(request_fuzzer cloud_file_fuzzer http_request_fuzzer)
+for fuzzer in "${fuzzers[@]}"; do
   mkdir -p "$dir/corpus/$fuzzer"
   "$dir/tests/fuzz/$fuzzer" "$dir/corpus/$fuzzer" "tests/fuzz/corpus/$fuzzer" \
     -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2000000000 -max_len=65536 \
@@ -33,7 +34,7 @@ for fuzzer in request_fuzzer cloud_file_fuzzer; do
 done
 status=0
 for i in "${!pids[@]}"; do
-  fuzzer=$([ "$i" = 0 ] && echo request_fuzzer || echo cloud_file_fuzzer)
+  fuzzer=${fuzzers[$i]}
   if wait "${pids[$i]}"; then
     echo "$fuzzer: no crash in ${seconds} s ($(grep -o 'stat::number_of_executed_units: [0-9]*' "$dir/$fuzzer.log" | cut -d' ' -f2) runs)"
   else

@@ -14,7 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
   python3 python3-grpcio python3-protobuf python3-matplotlib
   prometheus
-  libcpp-httplib-dev chromium chromium-driver python3-selenium
+  libcpp-httplib-dev chromium chromium-driver python3-selenium wrk
 )
 
 missing=()

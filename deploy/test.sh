@@ -4,7 +4,8 @@
 # Sanitizer, and a short pass of each libFuzzer target.
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
-# tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1.
+# tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
+# and the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh

@@ -260,6 +260,13 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   return server;
 }
 
+std::shared_ptr<grpc::Channel> ObjmemServer::InProcessChannel() const {
+  grpc::ChannelArguments arguments;
+  arguments.SetMaxReceiveMessageSize(-1);
+  arguments.SetMaxSendMessageSize(-1);
+  return server_->InProcessChannel(arguments);
+}
+
 absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   http::HttpOptions http;
   http.listen = options.http_listen;
@@ -267,9 +274,6 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   http.tls_key = options.tls_key;
   http.tls_client_ca = options.tls_client_ca;
   http.max_body_bytes = static_cast<size_t>(options.limits.max_message_bytes);
-  grpc::ChannelArguments arguments;
-  arguments.SetMaxReceiveMessageSize(-1);
-  arguments.SetMaxSendMessageSize(-1);
   http::HttpGateway::Authorize authorize;
   if (tokens_ != nullptr) {
     // What the API serves without a service call (/metrics, a decoded
@@ -286,8 +290,8 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   ServerMetrics* metrics = metrics_.get();
   absl::StatusOr<std::unique_ptr<http::HttpGateway>> gateway =
       http::HttpGateway::Start(
-          http, server_->InProcessChannel(arguments),
-          [metrics] { return metrics->Render(); }, std::move(authorize));
+          http, InProcessChannel(), [metrics] { return metrics->Render(); },
+          std::move(authorize));
   if (!gateway.ok()) return gateway.status();
   http_ = *std::move(gateway);
   return absl::OkStatus();

@@ -91,6 +91,9 @@ class ObjmemServer {
   int port() const { return port_; }
   // The HTTP front door's port, or 0 when it is off.
   int http_port() const { return http_ ? http_->port() : 0; }
+  // A channel to this server's gRPC service without the network (the HTTP
+  // front door's; the HTTP fuzzer's).
+  std::shared_ptr<grpc::Channel> InProcessChannel() const;
   const RecognitionOptions& recognition() const { return memory_->options(); }
 
   // Blocks until loading has finished (OK) or failed (its error).

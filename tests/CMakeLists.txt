@@ -42,7 +42,7 @@ add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 # compiles with each room's real include directories, as CMake computes them
 # from the target and everything it links, written here at generation.
 set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_memory objmem_cloud_io
-  objmem_client objmem_evaluation objmem_storage objmem_server)
+  objmem_client objmem_evaluation objmem_storage objmem_http objmem_server)
 set(OBJMEM_ROOM_INCLUDES "")
 foreach(target ${OBJMEM_ROOM_TARGETS})
   string(APPEND OBJMEM_ROOM_INCLUDES

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Issue 12 §4: /v1/recognize over HTTP beside gRPC Recognize, in one run on
+# loopback: a 1,000-instance memory, the same 1,600-point binary PCD view
+# (fatmug_53.pcd), 8 concurrent clients, closed loop, ROUNDS alternating
+# rounds of SECONDS each (wrk for HTTP, `objmem load` for gRPC).
+# Usage: tests/benchmarks/http_benchmarks.sh [DATASET] [ROUNDS] [SECONDS]
+# (defaults ../shared/datasets/restaurant, 3, 20). Needs a Release build in
+# ./build and wrk (deploy/install-deps.sh).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+dataset=$(realpath "${1:-../shared/datasets/restaurant}")
+rounds=${2:-3}
+seconds=${3:-20}
+objmem=./build/client/objmem
+server=./build/server/objmem-server
+work=$(mktemp -d)
+trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
+
+view="$dataset/fatmug/fatmug_53.pcd"
+grep -qa '^POINTS 1600$' "$view"
+mkdir -p "$work/one/fatmug"
+cp "$view" "$work/one/fatmug/"
+tests/benchmarks/dataset_subset.sh "$dataset" "$work/ds1000" 50
+
+http_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+"$server" --listen 127.0.0.1:0 --data-dir "$work/memory" --port-file "$work/port" \
+  --http-listen "127.0.0.1:$http_port" >>"$work/server.log" 2>&1 &
+until [ -s "$work/port" ]; do sleep 0.01; done
+address="127.0.0.1:$(cat "$work/port")"
+"$objmem" info --server "$address" >/dev/null
+"$objmem" import --server "$address" "$work/ds1000" 2>/dev/null
+echo "memory: $("$objmem" info --server "$address" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["instance_count"])') instances"
+
+for round in $(seq "$rounds"); do
+  echo "== round $round: gRPC Recognize, 8 robots, ${seconds} s"
+  "$objmem" load --server "$address" --robots 8 --duration "$seconds" \
+    --mix recognize=1 --dataset "$work/one" --json 2>/dev/null
+  echo
+  echo "== round $round: HTTP POST /v1/recognize, 8 connections, ${seconds} s"
+  OBJMEM_BODY="$view" wrk -t 2 -c 8 -d "${seconds}s" --latency \
+    -s tests/benchmarks/http_recognize.lua "http://127.0.0.1:$http_port"
+done

@@ -1,0 +1,88 @@
+// libFuzzer over the HTTP front door's request path without the network:
+// arbitrary bytes → method, path, query, content type and body → JsonApi
+// (routing, query checks, the JSON and file parsers) → the gRPC service of
+// a real server (SQLite in a temporary folder) over its in-process channel.
+// A crash, or an answer that is not a status with a JSON body, is a bug.
+//
+// Input: byte 0 picks the method and the content type; then the path up to
+// the first '\n', the query ("a=1&b=2") up to the next '\n', and the body.
+#include <google/protobuf/stubs/logging.h>
+#include <spdlog/spdlog.h>
+#include <stdlib.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "http/json_api.h"
+#include "server/objmem_server.h"
+
+namespace {
+
+objmem::http::JsonApi& Api() {
+  static objmem::http::JsonApi* api = [] {
+    char folder[] = "/tmp/objmem-http-fuzz-XXXXXX";
+    objmem::server::ServerOptions options;
+    options.listen = "127.0.0.1:0";
+    options.storage.data_dir = mkdtemp(folder);
+    options.limits.max_points = 20'000;
+    auto server = objmem::server::ObjmemServer::Start(options);
+    if (!server.ok() || !(*server)->WaitUntilLoaded().ok()) std::abort();
+    objmem::server::ObjmemServer* running = server->release();
+    return new objmem::http::JsonApi(running->InProcessChannel(),
+                                     std::chrono::seconds(10), nullptr);
+  }();
+  return *api;
+}
+
+std::string_view Line(std::string_view& input) {
+  const size_t end = input.find('\n');
+  std::string_view line = input.substr(0, end);
+  input.remove_prefix(end == std::string_view::npos ? input.size() : end + 1);
+  return line;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  spdlog::set_level(spdlog::level::off);
+  Api();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  static const char* const kMethods[] = {"GET", "POST", "DELETE", "PUT"};
+  static const char* const kTypes[] = {"", "application/json",
+                                       "application/octet-stream",
+                                       "application/x-www-form-urlencoded"};
+  objmem::http::ApiRequest request;
+  request.method = kMethods[data[0] & 3];
+  request.content_type = kTypes[(data[0] >> 2) & 3];
+  std::string_view input(reinterpret_cast<const char*>(data) + 1, size - 1);
+  request.path = std::string(Line(input));
+  std::string_view query = Line(input);
+  while (!query.empty()) {
+    const size_t amp = query.find('&');
+    std::string_view pair = query.substr(0, amp);
+    query.remove_prefix(amp == std::string_view::npos ? query.size() : amp + 1);
+    const size_t equals = pair.find('=');
+    request.query.emplace(
+        std::string(pair.substr(0, equals)),
+        equals == std::string_view::npos ? ""
+                                         : std::string(pair.substr(equals + 1)));
+  }
+  request.body = std::string(input);
+  const objmem::http::ApiResponse response = Api().Handle(request);
+  if (response.status < 200 || response.status > 599) std::abort();
+  const nlohmann::json body = nlohmann::json::parse(response.body, nullptr,
+                                                    false);
+  if (body.is_discarded()) std::abort();
+  if (response.status >= 400 && !body.contains("error")) std::abort();
+  return 0;
+}
