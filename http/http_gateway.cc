@@ -125,6 +125,9 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   http.set_read_timeout(std::chrono::seconds(10));
   http.set_write_timeout(std::chrono::seconds(10));
   http.set_keep_alive_timeout(5);
+  // Answers go out at once: with Nagle's algorithm a small response waits
+  // for the client's delayed ACK (40 ms on Linux).
+  http.set_tcp_nodelay(true);
   http.set_default_headers({{"Content-Security-Policy", kContentSecurityPolicy},
                             {"X-Content-Type-Options", "nosniff"},
                             {"Cache-Control", "no-store"}});
