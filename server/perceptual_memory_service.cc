@@ -475,15 +475,10 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
 absl::Status PerceptualMemoryService::AddStoredView(InstanceId id,
                                                     bool include_cloud,
                                                     v1::Instance& response) {
-  if (!include_cloud) {
-    absl::StatusOr<int64_t> points = store_.PointCount(id);
-    if (points.ok()) response.set_point_count(*points);
-    return points.status();
-  }
   absl::StatusOr<PointCloud> cloud = store_.Cloud(id);
   if (!cloud.ok()) return cloud.status();
   response.set_point_count(static_cast<int64_t>(cloud->size()));
-  *response.mutable_cloud() = CloudToProto(*cloud);
+  if (include_cloud) *response.mutable_cloud() = CloudToProto(*cloud);
   return absl::OkStatus();
 }
 

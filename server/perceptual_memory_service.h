@@ -116,8 +116,8 @@ class PerceptualMemoryService final
   // finished (log->admitted() is false).
   std::shared_ptr<CallLog> Begin(grpc::CallbackServerContext& context,
                                  ServerMetrics::Rpc rpc);
-  // GetInstance's part from the store (blocking): the point count, or with
-  // include_cloud the stored view and its count.
+  // GetInstance's part from the store (blocking): the stored view's point
+  // count, and with include_cloud the view.
   absl::Status AddStoredView(InstanceId id, bool include_cloud,
                              v1::Instance& response);
   // ListInstances once admitted and caught up.

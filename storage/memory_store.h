@@ -77,8 +77,7 @@ struct InstanceFilter {
 //
 // Thread-safety: the Commit*, Load*, ReadLog, SetConfiguration and
 // UpdateViews calls must come from one writer thread at a time;
-// WaitForChange from one other thread; List, PointCount and Cloud from any
-// thread.
+// WaitForChange from one other thread; List and Cloud from any thread.
 class MemoryStore {
  public:
   virtual ~MemoryStore() = default;
@@ -158,8 +157,6 @@ class MemoryStore {
   virtual absl::StatusOr<std::vector<InstanceRecord>> List(
       const InstanceFilter& filter, InstanceId after_id, int limit) = 0;
 
-  // NotFound when there is no such instance.
-  virtual absl::StatusOr<int64_t> PointCount(InstanceId id) = 0;
   // The view an instance was stored from, as received; NotFound when there
   // is no such instance.
   virtual absl::StatusOr<PointCloud> Cloud(InstanceId id) = 0;

@@ -492,19 +492,6 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
   return records;
 }
 
-absl::StatusOr<int64_t> PostgresMemoryStore::PointCount(InstanceId id) {
-  std::lock_guard lock(reader_mutex_);
-  absl::StatusOr<PostgresResult> rows =
-      reader_->Query("SELECT point_count FROM instances WHERE id = $1",
-                     PostgresParams().Int(id));
-  if (!rows.ok()) return rows.status();
-  if (rows->rows() == 0) {
-    return absl::NotFoundError(
-        absl::StrCat("instance ", id, " does not exist"));
-  }
-  return rows->Int(0, 0);
-}
-
 absl::StatusOr<PointCloud> PostgresMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<PostgresResult> rows =

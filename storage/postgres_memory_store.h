@@ -73,7 +73,6 @@ class PostgresMemoryStore final : public MemoryStore {
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
                                                    InstanceId after_id,
                                                    int limit) override;
-  absl::StatusOr<int64_t> PointCount(InstanceId id) override;
   absl::StatusOr<PointCloud> Cloud(InstanceId id) override;
   absl::Status Close() override { return absl::OkStatus(); }
 

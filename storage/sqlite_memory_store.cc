@@ -532,20 +532,6 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
   }
 }
 
-absl::StatusOr<int64_t> SqliteMemoryStore::PointCount(InstanceId id) {
-  std::lock_guard lock(reader_mutex_);
-  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *reader_, "SELECT point_count FROM instances WHERE id = ?1");
-  if (!query.ok()) return query.status();
-  query->BindInt(1, id);
-  absl::StatusOr<bool> row = query->Step();
-  if (!row.ok()) return row.status();
-  if (!*row)
-    return absl::NotFoundError(
-        absl::StrCat("instance ", id, " does not exist"));
-  return query->ColumnInt(0);
-}
-
 absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(

@@ -61,7 +61,6 @@ class SqliteMemoryStore final : public MemoryStore {
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
                                                    InstanceId after_id,
                                                    int limit) override;
-  absl::StatusOr<int64_t> PointCount(InstanceId id) override;
   absl::StatusOr<PointCloud> Cloud(InstanceId id) override;
   // Moves the WAL's content into the database file.
   absl::Status Close() override;

@@ -120,15 +120,25 @@ def new_browser(profile):
     return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
 
 
-class ConsoleTest(unittest.TestCase):
+class BrowserTest(unittest.TestCase):
+    """A server with tests/data imported, and a browser of its own."""
+    FLAGS = ()
+
     @classmethod
     def setUpClass(cls):
         cls.dir = tempfile.TemporaryDirectory()
-        cls.server = Server(os.path.join(cls.dir.name, "open"))
-        cls.server.cli("info")  # waits until it serves
-        cls.server.cli("import", DATA)
+        folder = os.path.join(cls.dir.name, "server")
+        cls.tokens = cls.make_tokens(os.path.join(folder, "data"))
+        cls.admin = cls.tokens.get("admin")
+        cls.server = Server(folder, *cls.FLAGS)
+        cls.server.cli("info", token=cls.admin)  # waits until it serves
+        cls.server.cli("import", DATA, token=cls.admin)
         cls.browser = new_browser(os.path.join(cls.dir.name, "profile"))
         cls.wait = WebDriverWait(cls.browser, 20)
+
+    @classmethod
+    def make_tokens(cls, data):
+        return {}
 
     @classmethod
     def tearDownClass(cls):
@@ -136,6 +146,8 @@ class ConsoleTest(unittest.TestCase):
         cls.server.stop()
         cls.dir.cleanup()
 
+
+class ConsoleTest(BrowserTest):
     def open_console(self):
         self.browser.get(self.server.url)
         self.wait.until(lambda b: b.find_elements(By.CSS_SELECTOR, "#categories li"))
@@ -283,28 +295,14 @@ class ConsoleTest(unittest.TestCase):
 LIVE_WAIT = 3.5  # one refresh of the live panel
 
 
-class ConsoleWithTokensTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.dir = tempfile.TemporaryDirectory()
-        folder = os.path.join(cls.dir.name, "tokens")
-        data = os.path.join(folder, "data")
-        os.makedirs(folder)
-        cls.tokens = {}
-        for robot, role in (("camera-1", "reader"), ("operator", "admin")):
-            cls.tokens[role] = run(SERVER, "token", "add", "--data-dir", data, "--robot", robot,
-                                   "--role", role).stdout.strip()
-        cls.server = Server(folder, "--auth", "on")
-        cls.server.cli("info", token=cls.tokens["admin"])
-        cls.server.cli("import", DATA, token=cls.tokens["admin"])
-        cls.browser = new_browser(os.path.join(cls.dir.name, "profile"))
-        cls.wait = WebDriverWait(cls.browser, 20)
+class ConsoleWithTokensTest(BrowserTest):
+    FLAGS = ("--auth", "on")
 
     @classmethod
-    def tearDownClass(cls):
-        cls.browser.quit()
-        cls.server.stop()
-        cls.dir.cleanup()
+    def make_tokens(cls, data):
+        return {role: run(SERVER, "token", "add", "--data-dir", data, "--robot", robot,
+                          "--role", role).stdout.strip()
+                for robot, role in (("camera-1", "reader"), ("operator", "admin"))}
 
     def sign_in(self, token):
         self.browser.get(self.server.url)
@@ -323,7 +321,7 @@ class ConsoleWithTokensTest(unittest.TestCase):
         return instance_id
 
     def stored_ids(self):
-        listing = self.server.cli_json("instances", token=self.tokens["admin"])
+        listing = self.server.cli_json("instances", token=self.admin)
         return {i["instance_id"] for i in listing["instances"]}
 
     def test_a_reader_cannot_delete_an_admin_can(self):

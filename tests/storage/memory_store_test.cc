@@ -111,13 +111,11 @@ TEST_P(MemoryStoreTest, CommittedInstancesComeBackWholeAfterReopen) {
   ASSERT_EQ(clouds.size(), 3u);
   EXPECT_EQ(clouds[1].xyz, taught[1].cloud.xyz);
   EXPECT_EQ(clouds[1].rgb, taught[1].cloud.rgb);
-  EXPECT_EQ(*storage.memory->PointCount(taught[1].instance.id), 30);
-  EXPECT_EQ(storage.memory->PointCount(999).status().code(),
-            absl::StatusCode::kNotFound);
   absl::StatusOr<PointCloud> one = storage.memory->Cloud(taught[1].instance.id);
   ASSERT_TRUE(one.ok()) << one.status();
   EXPECT_EQ(one->xyz, taught[1].cloud.xyz);
   EXPECT_EQ(one->rgb, taught[1].cloud.rgb);
+  EXPECT_EQ(one->size(), 30u);
   EXPECT_EQ(storage.memory->Cloud(999).status().code(),
             absl::StatusCode::kNotFound);
   // A visitor's error stops the load and comes back.
