@@ -72,16 +72,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::string_view pair = query.substr(0, amp);
     query.remove_prefix(amp == std::string_view::npos ? query.size() : amp + 1);
     const size_t equals = pair.find('=');
-    request.query.emplace(
-        std::string(pair.substr(0, equals)),
-        equals == std::string_view::npos ? ""
-                                         : std::string(pair.substr(equals + 1)));
+    request.query.emplace(std::string(pair.substr(0, equals)),
+                          equals == std::string_view::npos
+                              ? ""
+                              : std::string(pair.substr(equals + 1)));
   }
   request.body = std::string(input);
   const objmem::http::ApiResponse response = Api().Handle(request);
   if (response.status < 200 || response.status > 599) std::abort();
-  const nlohmann::json body = nlohmann::json::parse(response.body, nullptr,
-                                                    false);
+  const nlohmann::json body =
+      nlohmann::json::parse(response.body, nullptr, false);
   if (body.is_discarded()) std::abort();
   if (response.status >= 400 && !body.contains("error")) std::abort();
   return 0;
