@@ -6,6 +6,7 @@ add_library(objmem_cloud_io
   cloud_io.cc
   pcd_header.cc
   ply_header.cc
+  point_cloud2.cc
 )
 objmem_room(objmem_cloud_io cloud_io)
 target_include_directories(objmem_cloud_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

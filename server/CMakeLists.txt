@@ -18,4 +18,5 @@ objmem_room(objmem_server server)
 target_compile_definitions(objmem_server PRIVATE OBJMEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(objmem_server
   PUBLIC objmem_memory objmem_storage objmem_proto objmem_http gRPC::grpc++
-  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings OpenSSL::Crypto)
+  PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
+    OpenSSL::Crypto)

@@ -1,11 +1,44 @@
 #include "server/proto_conversion.h"
 
 #include "absl/strings/str_cat.h"
+#include "cloud_io/point_cloud2.h"
 
 namespace objmem::server {
+namespace {
+
+absl::StatusOr<PointCloud> CloudFromRos(const v1::PointCloud2& ros,
+                                        int max_points) {
+  PointCloud2Layout layout;
+  layout.height = ros.height();
+  layout.width = ros.width();
+  layout.is_bigendian = ros.is_bigendian();
+  layout.point_step = ros.point_step();
+  layout.row_step = ros.row_step();
+  layout.fields.reserve(static_cast<size_t>(ros.fields_size()));
+  for (const v1::PointField& field : ros.fields()) {
+    layout.fields.push_back(
+        {field.name(), field.offset(), field.datatype(), field.count()});
+  }
+  return DecodePointCloud2(layout, ros.data(),
+                           static_cast<uint64_t>(max_points));
+}
+
+}  // namespace
 
 absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
                                           int max_points) {
+  if (proto.frame_id().size() > kMaxFrameIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cloud.frame_id has ", proto.frame_id().size(),
+                     " bytes; at most ", kMaxFrameIdBytes, " are allowed"));
+  }
+  if (proto.has_ros()) {
+    if (proto.xyz_size() > 0 || !proto.rgb().empty()) {
+      return absl::InvalidArgumentError(
+          "cloud has both xyz/rgb and ros; give the view one way");
+    }
+    return CloudFromRos(proto.ros(), max_points);
+  }
   const size_t values = static_cast<size_t>(proto.xyz_size());
   if (values % 3 != 0) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -21,11 +54,6 @@ absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
     return absl::InvalidArgumentError(absl::StrCat(
         "cloud.rgb has ", proto.rgb().size(), " bytes for ", points,
         " points; it must be empty or exactly 3 per point (", 3 * points, ")"));
-  }
-  if (proto.frame_id().size() > kMaxFrameIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("cloud.frame_id has ", proto.frame_id().size(),
-                     " bytes; at most ", kMaxFrameIdBytes, " are allowed"));
   }
   PointCloud cloud;
   cloud.xyz.assign(proto.xyz().begin(), proto.xyz().end());

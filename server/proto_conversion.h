@@ -14,7 +14,8 @@ inline constexpr size_t kMaxFrameIdBytes = 256;
 
 // The cloud of a request, checked against the wire limits: ResourceExhausted
 // when it has more than max_points points; InvalidArgument when xyz is not a
-// multiple of 3, rgb is not empty or 3 per point, or frame_id is too long.
+// multiple of 3, rgb is not empty or 3 per point, frame_id is too long, or
+// the ROS layout is bad (DecodePointCloud2) or comes beside xyz/rgb.
 // (Non-finite points and the minimum count are the core's PrepareCloud.)
 absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
                                           int max_points);

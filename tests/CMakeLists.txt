@@ -2,13 +2,14 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Where the tests find the full dataset and the golden GOOD output.
-add_library(objmem_test_support postgres_server.cc test_data.cc)
+add_library(objmem_test_support point_cloud2_encoding.cc postgres_server.cc
+  test_data.cc)
 objmem_room(objmem_test_support tests)
 target_compile_definitions(objmem_test_support PRIVATE
   OBJMEM_SHARED_DIR="${OBJMEM_SHARED_DIR}"
   OBJMEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(objmem_test_support PUBLIC objmem_cloud GTest::gtest
-  PRIVATE objmem_cloud_io objmem_recognition)
+target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
+  GTest::gtest PRIVATE objmem_recognition)
 
 # objmem_test(NAME SOURCE LIBRARIES...): a GoogleTest binary linking the
 # rooms it tests (and only those: the rooms' include roots follow links).

@@ -23,3 +23,8 @@ target_link_libraries(replica_benchmark PRIVATE objmem_server_test_support
 target_compile_definitions(replica_benchmark PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
 add_dependencies(replica_benchmark objmem-server)
+
+# A request's cloud from the wire: packed arrays beside ROS's PointCloud2.
+add_executable(wire_benchmark wire_benchmark.cc)
+target_link_libraries(wire_benchmark PRIVATE objmem_test_support objmem_server
+  objmem_client benchmark::benchmark absl::strings)

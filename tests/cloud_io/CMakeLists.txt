@@ -1,1 +1,2 @@
 objmem_test(cloud_io_test cloud_io_test.cc objmem_cloud_io objmem_recognition)
+objmem_test(point_cloud2_test point_cloud2_test.cc objmem_cloud_io)

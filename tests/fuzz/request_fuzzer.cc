@@ -1,5 +1,6 @@
 // libFuzzer over the server's request path without the network: arbitrary
-// bytes → a Teach or Recognize request message → the wire checks
+// bytes → a Teach or Recognize request message (packed xyz/rgb or the ROS
+// PointCloud2 layout) → the wire checks
 // (CloudFromProto) → PrepareCloud → description → the memory. Anything but
 // a clean status is a bug. The first byte picks the request kind.
 #include <google/protobuf/stubs/logging.h>

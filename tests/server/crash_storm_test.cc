@@ -126,6 +126,13 @@ TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
         }
       });
     }
+    // Mid-storm: once the first teach is acknowledged (a loaded machine,
+    // or a sanitizer build, may take longer than the kill delay for it).
+    const auto give_up =
+        std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (teaches.load() == 0 && std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(kill_after_ms(rng)));
     EXPECT_EQ(server.Stop(SIGKILL, std::chrono::seconds(10)), 128 + SIGKILL);
     for (std::thread& robot : robots) robot.join();

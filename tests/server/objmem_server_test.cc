@@ -14,6 +14,7 @@
 #include "objmem/cloud_proto.h"
 #include "objmem/status_conversion.h"
 #include "storage/sqlite_memory_store.h"
+#include "tests/point_cloud2_encoding.h"
 #include "tests/server/server_test_support.h"
 
 namespace objmem {
@@ -125,6 +126,62 @@ TEST_F(ObjmemServerTest, TeachRecognizeCorrectRoundTrip) {
   EXPECT_EQ(info->config().sign_mode(), "per_axis");
   EXPECT_EQ(info->config().color_space(), "hsv");
   EXPECT_FLOAT_EQ(info->config().color_weight(), 0.9f);
+}
+
+// Issue 13 §1: a ROS PointCloud2 (organized with NaN holes, big-endian,
+// FLOAT64) is described exactly as its packed equivalent.
+TEST_F(ObjmemServerTest, PointCloud2ViewsMatchTheirPackedEquivalents) {
+  StartServer();
+  MemoryClient client = Client();
+  PointCloud cup = SampleCloud("cup", 0);  // 701 points
+  absl::StatusOr<int64_t> packed = client.Teach("cup", cup);
+  ASSERT_TRUE(packed.ok()) << packed.status();
+  // Three rows of 234 points: the cup's 701 and one NaN hole.
+  PointCloud organized = cup;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  organized.xyz.insert(organized.xyz.begin() + 3 * 350, {nan, nan, nan});
+  organized.rgb.insert(organized.rgb.begin() + 3 * 350, {0, 0, 0});
+  for (const testing::Encoding encoding :
+       {testing::Encoding{.big_endian = true, .height = 3},
+        testing::Encoding{.float64 = true, .height = 3, .row_padding = 7}}) {
+    auto [layout, data] = testing::Encode(organized, encoding);
+    v1::TeachRequest request;
+    request.set_label("cup");
+    v1::PointCloud2& ros = *request.mutable_cloud()->mutable_ros();
+    ros.set_height(layout.height);
+    ros.set_width(layout.width);
+    ros.set_is_bigendian(layout.is_bigendian);
+    ros.set_point_step(layout.point_step);
+    ros.set_row_step(layout.row_step);
+    ros.set_data(data);
+    for (const PointField& field : layout.fields) {
+      v1::PointField& out = *ros.add_fields();
+      out.set_name(field.name);
+      out.set_offset(field.offset);
+      out.set_datatype(field.datatype);
+      out.set_count(field.count);
+    }
+    v1::TeachResponse taught;
+    const grpc::Status status =
+        client.stub().Teach(client.NewContext().get(), request, &taught);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    absl::StatusOr<v1::Instance> a = client.GetInstance(*packed);
+    absl::StatusOr<v1::Instance> b = client.GetInstance(taught.instance_id());
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(b->point_count(), 701);  // the hole is not a point
+    ASSERT_EQ(a->shape_size(), b->shape_size());
+    for (int i = 0; i < a->shape_size(); ++i) {
+      EXPECT_NEAR(a->shape(i), b->shape(i), 1e-6) << i;
+    }
+    for (int i = 0; i < a->color_size(); ++i) {
+      EXPECT_NEAR(a->color(i), b->color(i), 1e-6) << i;
+    }
+    // Both ways at once is refused.
+    *request.mutable_cloud()->mutable_xyz() = {cup.xyz.begin(), cup.xyz.end()};
+    const grpc::Status both =
+        client.stub().Teach(client.NewContext().get(), request, &taught);
+    EXPECT_EQ(both.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  }
 }
 
 TEST_F(ObjmemServerTest, DeleteAndForgetAreDurableAndVisible) {

@@ -1,0 +1,156 @@
+// Issue 13 §1: a request's cloud from the wire, packed xyz/rgb beside ROS's
+// PointCloud2 (x y z, intensity, rgb, ring: 24 bytes a point, as
+// tests/point_cloud2_encoding.h lays it out), for the same 1,600-point view
+// (fatmug_53.pcd, or the sample cup grown to 1,600 points without the dataset):
+// CloudFromProto alone, and with what the server does next to every request
+// cloud (PrepareCloud, then GOOD-15 and the colour), and the whole Recognize
+// call on a real server. BENCHMARKS.md quotes the medians of 5 repetitions.
+#include <benchmark/benchmark.h>
+#include <stdlib.h>
+
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "client/memory_client.h"
+#include "cloud_io/cloud_io.h"
+#include "objmem/cloud_proto.h"
+#include "recognition/cloud_validation.h"
+#include "recognition/object_view.h"
+#include "server/objmem_server.h"
+#include "server/proto_conversion.h"
+#include "tests/point_cloud2_encoding.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+PointCloud View() {
+  const std::optional<std::string> root = testing::DatasetRoot();
+  const std::string fatmug = root.value_or("") + "/fatmug/fatmug_53.pcd";
+  if (root && std::filesystem::exists(fatmug)) {
+    return *LoadPointCloudFile(fatmug);
+  }
+  PointCloud cup =
+      *LoadPointCloudFile(testing::SampleDataDir() + "/cup/cup_1.pcd");
+  PointCloud grown;
+  while (grown.size() < 1600) {
+    grown.xyz.insert(grown.xyz.end(), cup.xyz.begin(), cup.xyz.end());
+    grown.rgb.insert(grown.rgb.end(), cup.rgb.begin(), cup.rgb.end());
+  }
+  grown.xyz.resize(3 * 1600);
+  grown.rgb.resize(3 * 1600);
+  return grown;
+}
+
+v1::PointCloud Packed() { return CloudToProto(View()); }
+
+v1::PointCloud Ros() {
+  auto [layout, data] = testing::Encode(View(), {});
+  v1::PointCloud proto;
+  v1::PointCloud2& ros = *proto.mutable_ros();
+  ros.set_height(layout.height);
+  ros.set_width(layout.width);
+  ros.set_point_step(layout.point_step);
+  ros.set_row_step(layout.row_step);
+  ros.set_data(data);
+  for (const PointField& field : layout.fields) {
+    v1::PointField& out = *ros.add_fields();
+    out.set_name(field.name);
+    out.set_offset(field.offset);
+    out.set_datatype(field.datatype);
+    out.set_count(field.count);
+  }
+  return proto;
+}
+
+void Decode(benchmark::State& state, const v1::PointCloud& proto) {
+  for (auto _ : state) {
+    absl::StatusOr<PointCloud> cloud = server::CloudFromProto(proto, 100'000);
+    benchmark::DoNotOptimize(cloud);
+  }
+  state.counters["points"] = 1600;
+}
+
+void DecodeAndDescribe(benchmark::State& state, const v1::PointCloud& proto) {
+  const RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  for (auto _ : state) {
+    absl::StatusOr<PointCloud> prepared =
+        PrepareCloud(*server::CloudFromProto(proto, 100'000));
+    absl::StatusOr<ObjectView> view = DescribePreparedCloud(*prepared, options);
+    benchmark::DoNotOptimize(view);
+  }
+}
+
+void BM_Decode_Packed(benchmark::State& state) { Decode(state, Packed()); }
+void BM_Decode_PointCloud2(benchmark::State& state) { Decode(state, Ros()); }
+void BM_DecodeAndDescribe_Packed(benchmark::State& state) {
+  DecodeAndDescribe(state, Packed());
+}
+void BM_DecodeAndDescribe_PointCloud2(benchmark::State& state) {
+  DecodeAndDescribe(state, Ros());
+}
+
+// The whole Recognize call, on a real server over loopback (100 stored
+// instances): what a robot waits for.
+class Server {
+ public:
+  Server() {
+    char folder[] = "/tmp/objmem-wire-benchmark-XXXXXX";
+    server::ServerOptions options;
+    options.listen = "127.0.0.1:0";
+    options.storage.data_dir = mkdtemp(folder);
+    folder_ = folder;
+    server_ = *server::ObjmemServer::Start(options);
+    (void)server_->WaitUntilLoaded();
+    client_ = std::make_unique<client::MemoryClient>(
+        absl::StrCat("127.0.0.1:", server_->port()), "benchmark");
+    const PointCloud view = View();
+    for (int i = 0; i < 100; ++i) {
+      PointCloud jittered = view;
+      for (float& value : jittered.xyz) value *= 1.0f + 0.001f * i;
+      (void)client_->Teach(absl::StrCat("category-", i % 10), jittered);
+    }
+  }
+  ~Server() {
+    server_->Shutdown(std::chrono::milliseconds(0));
+    std::filesystem::remove_all(folder_);
+  }
+  client::MemoryClient& client() { return *client_; }
+
+ private:
+  std::string folder_;
+  std::unique_ptr<server::ObjmemServer> server_;
+  std::unique_ptr<client::MemoryClient> client_;
+};
+
+void RecognizeCall(benchmark::State& state, const v1::PointCloud& cloud) {
+  static Server* server = new Server();
+  v1::RecognizeRequest request;
+  *request.mutable_cloud() = cloud;
+  for (auto _ : state) {
+    v1::RecognizeResponse response;
+    const grpc::Status status = server->client().stub().Recognize(
+        server->client().NewContext().get(), request, &response);
+    if (!status.ok()) state.SkipWithError(status.error_message().c_str());
+    benchmark::DoNotOptimize(response);
+  }
+}
+
+void BM_RecognizeCall_Packed(benchmark::State& state) {
+  RecognizeCall(state, Packed());
+}
+void BM_RecognizeCall_PointCloud2(benchmark::State& state) {
+  RecognizeCall(state, Ros());
+}
+
+BENCHMARK(BM_Decode_Packed)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Decode_PointCloud2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DecodeAndDescribe_Packed)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DecodeAndDescribe_PointCloud2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RecognizeCall_Packed)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RecognizeCall_PointCloud2)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace objmem
+
+BENCHMARK_MAIN();
