@@ -15,6 +15,8 @@ packages=(
   python3 python3-grpcio python3-protobuf python3-matplotlib
   prometheus
   libcpp-httplib-dev chromium chromium-driver python3-selenium wrk
+  ros-core python3-rospy python3-sensor-msgs python3-std-msgs
+  python3-visualization-msgs python3-numpy
 )
 
 missing=()

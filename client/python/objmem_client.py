@@ -4,6 +4,13 @@ proto/objmem/v1/perceptual_memory.proto (python3-grpcio, grpc_python_plugin).
     client = MemoryClient("127.0.0.1:50051", robot_id="arm-1")
     client.teach("cup", xyz, rgb)        # xyz: flat list of floats, rgb: bytes
     answer = client.recognize(xyz, rgb, top_k=3)
+    client.teach("cup", points, colors)  # NumPy: N×3 float, N×3 uint8
+    answer = client.recognize(msg)       # a sensor_msgs/PointCloud2 (rospy, rclpy)
+
+A PointCloud2 message travels as it is (field for field; the server decodes
+it), with its header's frame_id; any object with the message's attributes
+will do (height, width, fields, is_bigendian, point_step, row_step, data,
+is_dense).
 
 Several replicas of one memory: the address may name them all,
 "ipv4:127.0.0.1:50051,127.0.0.1:50052", or be a DNS name with several
@@ -50,8 +57,28 @@ class MemoryClient:
         return method(request, metadata=self._metadata, timeout=self._timeout)
 
     @staticmethod
-    def cloud(xyz, rgb=b""):
-        return pb.PointCloud(xyz=xyz, rgb=bytes(rgb))
+    def cloud(points, rgb=b""):
+        """The wire form of a view: `points` is a sensor_msgs/PointCloud2
+        message, an N×3 NumPy array, or a flat sequence of x y z floats;
+        `rgb` (not with a PointCloud2) an N×3 uint8 NumPy array or bytes."""
+        if hasattr(points, "point_step") and hasattr(points, "fields"):
+            if len(rgb):
+                raise ValueError("a PointCloud2 carries its own colour; give no rgb")
+            header = getattr(points, "header", None)
+            return pb.PointCloud(
+                ros=pb.PointCloud2(
+                    height=points.height, width=points.width,
+                    fields=[pb.PointField(name=f.name, offset=f.offset, datatype=f.datatype,
+                                          count=f.count) for f in points.fields],
+                    is_bigendian=bool(points.is_bigendian), point_step=points.point_step,
+                    row_step=points.row_step, data=bytes(points.data),
+                    is_dense=bool(points.is_dense)),
+                frame_id=getattr(header, "frame_id", "") or "")
+        if hasattr(points, "reshape"):  # NumPy
+            points = points.reshape(-1).astype("float32").tolist()
+        if hasattr(rgb, "tobytes"):
+            rgb = rgb.reshape(-1).astype("uint8").tobytes()
+        return pb.PointCloud(xyz=points, rgb=bytes(rgb))
 
     def _wrote(self, response):
         self.memory_version = max(self.memory_version, response.memory_version)
@@ -60,13 +87,13 @@ class MemoryClient:
     def _read_version(self):
         return self.memory_version if self.memory_version > 0 else None
 
-    def teach(self, label, xyz, rgb=b""):
-        request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(xyz, rgb))
+    def teach(self, label, points, rgb=b""):
+        request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(points, rgb))
         return self._wrote(self._call(self._stub.Teach, request)).instance_id
 
-    def recognize(self, xyz, rgb=b"", top_k=1):
+    def recognize(self, points, rgb=b"", top_k=1):
         request = pb.RecognizeRequest(
-            cloud=self.cloud(xyz, rgb), top_k=top_k, min_memory_version=self._read_version()
+            cloud=self.cloud(points, rgb), top_k=top_k, min_memory_version=self._read_version()
         )
         return self._call(self._stub.Recognize, request)
 

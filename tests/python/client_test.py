@@ -1,12 +1,15 @@
 """Runs the Python client against a live objmem-server (started here on an
 OS-chosen port with a temporary data directory)."""
 
+import collections
 import os
 import random
+import struct
 import subprocess
 import sys
 import tempfile
 import time
+import types
 import unittest
 
 import grpc
@@ -71,6 +74,45 @@ class PythonClientTest(unittest.TestCase):
         categories = self.client.categories()
         self.assertEqual(categories["crate"], 1)
         self.assertEqual(self.client.info().config.color_space, "hsv")
+
+    def test_numpy_arrays_and_point_cloud2_messages(self):
+        import numpy
+        xyz, rgb = synthetic_view(11)
+        points = numpy.array(xyz, dtype=numpy.float64).reshape(-1, 3)
+        colors = numpy.frombuffer(rgb, dtype=numpy.uint8).reshape(-1, 3)
+        self.client.teach("numpy-box", points, colors)
+        # The same view as a big-endian PointCloud2 with an extra field: a
+        # real sensor_msgs message where python3-sensor-msgs is installed,
+        # else any object with its attributes.
+        data = b"".join(struct.pack(">fffIf", *p, (int(c[0]) << 16) | (int(c[1]) << 8) | int(c[2]),
+                                    0.5)
+                        for p, c in zip(points.tolist(), colors))
+        fields = [("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("rgb", 12, 6), ("intensity", 16, 7)]
+        try:
+            from sensor_msgs.msg import PointCloud2, PointField
+            message = PointCloud2(
+                height=1, width=len(points), is_bigendian=True, point_step=20,
+                row_step=20 * len(points), data=data, is_dense=True,
+                fields=[PointField(name=n, offset=o, datatype=d, count=1) for n, o, d in fields])
+            message.header.frame_id = "camera"
+        except ImportError:
+            field = collections.namedtuple("PointField", "name offset datatype count")
+            message = types.SimpleNamespace(
+                height=1, width=len(points), is_bigendian=True, point_step=20,
+                row_step=20 * len(points), data=data, is_dense=True,
+                fields=[field(n, o, d, 1) for n, o, d in fields],
+                header=types.SimpleNamespace(frame_id="camera"))
+        answer = self.client.recognize(message)
+        self.assertEqual(answer.label, "numpy-box")
+        self.assertAlmostEqual(answer.distance, 0.0, places=5)
+        # A bad layout is the server's INVALID_ARGUMENT naming the field.
+        message.fields = message.fields[1:]
+        with self.assertRaises(grpc.RpcError) as raised:
+            self.client.recognize(message)
+        self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("no field 'x'", raised.exception.details())
+        with self.assertRaises(ValueError):
+            MemoryClient.cloud(message, rgb=b"\x01\x02\x03")
 
     def test_reads_name_the_version_of_the_clients_writes(self):
         # A target naming several servers (here one, twice), round robin.
