@@ -33,7 +33,7 @@ if [ "$kind" = tsan ]; then
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|console_browser_test|python_client_test|teach_and_recognize_example)')
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example)')
 fi
 cd "$dir"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

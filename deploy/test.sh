@@ -5,7 +5,8 @@
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
-# and the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1.
+# the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1,
+# and the ROS bridge's test with a real ROS master, unless OBJMEM_REQUIRE_ROS=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install-deps.sh

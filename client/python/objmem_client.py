@@ -35,7 +35,11 @@ class MemoryClient:
         """token: a bearer token (objmem-server token add; default
         $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
         server's certificate (TLS), or None for plaintext (loopback only)."""
-        options = [("grpc.lb_policy_name", "round_robin")]
+        # A restarted server is found again within a second or two (gRPC's
+        # default backoff grows to two minutes).
+        options = [("grpc.lb_policy_name", "round_robin"),
+                   ("grpc.initial_reconnect_backoff_ms", 100),
+                   ("grpc.max_reconnect_backoff_ms", 1000)]
         if tls_ca:
             with open(tls_ca, "rb") as f:
                 credentials = grpc.ssl_channel_credentials(root_certificates=f.read())

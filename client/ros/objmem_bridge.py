@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""objmem_bridge: a ROS 1 node that makes objmem part of a perception
+pipeline (Debian's python3-rospy; the objmem Python client).
+
+Subscribes
+  objmem/cloud        sensor_msgs/PointCloud2, one segmented object each:
+                      recognized, the message forwarded as it is
+  objmem/label        std_msgs/String JSON: {"recognition_id": ..., "label":
+                      ...} corrects that recognition; {"label": ...} teaches
+                      the last cloud received
+Publishes
+  objmem/recognition  std_msgs/String JSON: label, known, distance,
+                      recognition_id, neighbours, and the input's stamp
+                      (secs, nsecs) and frame_id
+  objmem/markers      visualization_msgs/MarkerArray: the label as text at
+                      the cloud's centroid, for RViz
+  objmem/errors       std_msgs/String JSON: the gRPC code and message, what
+                      was being done, and the input's stamp and frame_id
+Parameters
+  ~server       objmem-server target (default 127.0.0.1:50051; several
+                replicas as ipv4:HOST:PORT,HOST:PORT)
+  ~token        bearer token (default $OBJMEM_TOKEN)
+  ~tls_ca       PEM CA of the server's certificate (TLS)
+  ~robot_id     provenance of what it teaches (default: the node's name)
+  ~top_k        neighbours per recognition (default 5)
+  ~deadline_ms  per call (default 5000)
+  ~queue_size   clouds waiting while the server is busy; the newest win
+                (default 2)
+
+Run: rosrun-style, `python3 client/ros/objmem_bridge.py _server:=HOST:PORT`
+with PYTHONPATH holding client/python and the generated objmem.v1 modules.
+The node never dies on a bad cloud or a lost server: every failure is
+published on objmem/errors, and gRPC reconnects by itself.
+"""
+
+import json
+import math
+import re
+import threading
+
+import grpc
+import rospy
+from sensor_msgs import point_cloud2
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
+
+from objmem_client import MemoryClient
+
+
+def stamp_of(message):
+    stamp = message.header.stamp
+    return {"secs": stamp.secs, "nsecs": stamp.nsecs}
+
+
+def centroid(cloud):
+    """The mean of the cloud's finite points, or None."""
+    total = [0.0, 0.0, 0.0]
+    count = 0
+    for x, y, z in point_cloud2.read_points(cloud, field_names=("x", "y", "z"), skip_nans=True):
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
+            total[0] += x
+            total[1] += y
+            total[2] += z
+            count += 1
+    return [t / count for t in total] if count else None
+
+
+class Bridge:
+    def __init__(self):
+        name = rospy.get_name().strip("/")
+        robot = rospy.get_param("~robot_id", re.sub(r"[^A-Za-z0-9._:-]", ".", name) or "ros")
+        self.top_k = int(rospy.get_param("~top_k", 5))
+        queue_size = int(rospy.get_param("~queue_size", 2))
+        self.client = MemoryClient(
+            rospy.get_param("~server", "127.0.0.1:50051"), robot_id=robot,
+            timeout=float(rospy.get_param("~deadline_ms", 5000)) / 1000.0,
+            token=rospy.get_param("~token", "") or None,
+            tls_ca=rospy.get_param("~tls_ca", "") or None)
+        self.last_cloud = None
+        self.lock = threading.Lock()
+        self.recognitions = rospy.Publisher("objmem/recognition", String, queue_size=10)
+        self.markers = rospy.Publisher("objmem/markers", MarkerArray, queue_size=10)
+        self.errors = rospy.Publisher("objmem/errors", String, queue_size=10)
+        # rospy drops the oldest messages beyond queue_size: the newest win.
+        rospy.Subscriber("objmem/cloud", PointCloud2, self.on_cloud, queue_size=queue_size,
+                         buff_size=1 << 24)
+        rospy.Subscriber("objmem/label", String, self.on_label, queue_size=10)
+        rospy.loginfo("objmem_bridge: robot %s, server %s", robot,
+                      rospy.get_param("~server", "127.0.0.1:50051"))
+
+    def report(self, action, code, message, cloud=None):
+        error = {"action": action, "code": code, "message": message}
+        if cloud is not None:
+            error.update(stamp=stamp_of(cloud), frame_id=cloud.header.frame_id)
+        rospy.logwarn("objmem_bridge: %s failed: %s: %s", action, code, message)
+        self.errors.publish(String(data=json.dumps(error)))
+
+    def on_cloud(self, cloud):
+        with self.lock:
+            self.last_cloud = cloud
+        try:
+            answer = self.client.recognize(cloud, top_k=self.top_k)
+        except grpc.RpcError as error:
+            self.report("recognize", error.code().name, error.details(), cloud)
+            return
+        except Exception as error:  # a message the client cannot even send
+            self.report("recognize", "INVALID_ARGUMENT", str(error), cloud)
+            return
+        result = {
+            "label": answer.label, "known": answer.known, "distance": answer.distance,
+            "recognition_id": answer.recognition_id,
+            "neighbours": [{"instance_id": n.instance_id, "label": n.label,
+                            "distance": n.distance} for n in answer.neighbours],
+            "stamp": stamp_of(cloud), "frame_id": cloud.header.frame_id,
+        }
+        self.recognitions.publish(String(data=json.dumps(result)))
+        self.publish_marker(cloud, answer.label if answer.known else "unknown")
+
+    def publish_marker(self, cloud, text):
+        try:
+            where = centroid(cloud)
+        except Exception:  # a layout the server accepted but read_points does not
+            where = None
+        if where is None:
+            return
+        marker = Marker(header=cloud.header, ns="objmem", id=0, type=Marker.TEXT_VIEW_FACING,
+                        action=Marker.ADD, text=text)
+        marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = where
+        marker.pose.orientation.w = 1.0
+        marker.scale.z = 0.05
+        marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
+        marker.lifetime = rospy.Duration(2.0)
+        self.markers.publish(MarkerArray(markers=[marker]))
+
+    def on_label(self, message):
+        try:
+            request = json.loads(message.data)
+            if not isinstance(request, dict) or not isinstance(request.get("label"), str):
+                raise ValueError("a JSON object with a string label is needed")
+            label = request["label"]
+        except ValueError as error:
+            self.report("label", "INVALID_ARGUMENT",
+                        'objmem/label takes {"label": ...} or {"recognition_id": ..., '
+                        '"label": ...}: %s' % error)
+            return
+        try:
+            if request.get("recognition_id"):
+                instance = self.client.correct(label, request["recognition_id"])
+                rospy.loginfo("objmem_bridge: corrected to %s (instance %d)", label, instance)
+                return
+            with self.lock:
+                cloud = self.last_cloud
+            if cloud is None:
+                self.report("teach", "FAILED_PRECONDITION", "no cloud received yet to teach")
+                return
+            instance = self.client.teach(label, cloud)
+            rospy.loginfo("objmem_bridge: taught %s (instance %d)", label, instance)
+        except grpc.RpcError as error:
+            self.report("correct" if request.get("recognition_id") else "teach",
+                        error.code().name, error.details())
+
+
+def main():
+    rospy.init_node("objmem_bridge")
+    Bridge()
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,309 @@
+"""Issue 13 §4: the ROS bridge node against a real ROS master (rosmaster
+--core on a free loopback port), a real objmem-server and the sample views
+published as sensor_msgs/PointCloud2. What the bridge stored is checked over
+gRPC (the Python client), not through the bridge.
+
+Exits 77 (SKIPPED in ctest) when ROS (ros-core, python3-rospy,
+python3-sensor-msgs) is missing, unless OBJMEM_REQUIRE_ROS=1 (CI).
+"""
+
+import json
+import os
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+SERVER = os.environ["OBJMEM_SERVER_BINARY"]
+BRIDGE = os.environ["OBJMEM_BRIDGE"]
+DATA = os.environ["OBJMEM_TEST_DATA_DIR"]
+DATASET = os.environ.get("OBJMEM_DATASET", os.environ["OBJMEM_RESTAURANT_DIR"])
+
+try:
+    import rospy
+    from sensor_msgs.msg import PointCloud2, PointField
+    from std_msgs.msg import String
+    from visualization_msgs.msg import MarkerArray
+    MISSING = None if os.access("/usr/bin/rosmaster", os.X_OK) else \
+        "/usr/bin/rosmaster is missing (Debian package ros-core)"
+except ImportError as error:
+    MISSING = f"ROS 1 for Python is not installed ({error})"
+
+from objmem_client import MemoryClient
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def read_pcd(path):
+    """A binary PCD with fields x y z rgb (4 bytes each): its point bytes."""
+    with open(path, "rb") as f:
+        blob = f.read()
+    header, data = blob.split(b"DATA binary\n", 1)
+    fields = dict(line.split(b" ", 1) for line in header.split(b"\n") if b" " in line)
+    assert fields[b"FIELDS"].split() == [b"x", b"y", b"z", b"rgb"], fields[b"FIELDS"]
+    points = int(fields[b"POINTS"])
+    return [struct.unpack_from("<fffI", data, 16 * i) for i in range(points)]
+
+
+def cloud_message(points, frame="camera", stamp=None, big_endian=False, height=1, drop=None):
+    """points as a PointCloud2 (x y z rgb, FLOAT32 and UINT32); `drop` names
+    a field to leave out."""
+    order = ">" if big_endian else "<"
+    message = PointCloud2()
+    message.header.frame_id = frame
+    message.header.stamp = stamp or rospy.Time.now()
+    message.height = height
+    message.width = len(points) // height
+    message.fields = [PointField(name=n, offset=o, datatype=d, count=1)
+                      for n, o, d in (("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("rgb", 12, 6))
+                      if n != drop]
+    message.is_bigendian = big_endian
+    message.point_step = 16
+    message.row_step = 16 * message.width
+    message.data = b"".join(struct.pack(order + "fffI", *p) for p in points[:message.width * height])
+    message.is_dense = False
+    return message
+
+
+def sample(category, index):
+    return read_pcd(os.path.join(DATA, category, f"{category}_{index}.pcd"))
+
+
+def restaurant(category, index):
+    return read_pcd(os.path.join(DATASET, category, f"{category}_{index}.pcd"))
+
+
+class Processes:
+    """rosmaster, objmem-server and the bridge, each on a free loopback port."""
+
+    def __init__(self, folder):
+        self.folder = folder
+        self.ros_port = free_port()
+        self.grpc_port = free_port()
+        self.environment = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{self.ros_port}",
+                                ROS_HOSTNAME="127.0.0.1", ROS_HOME=folder,
+                                ROS_LOG_DIR=os.path.join(folder, "log"))
+        os.environ.update(self.environment)
+        self.logs = []
+        self.master = self.spawn(["/usr/bin/rosmaster", "--core", "-p", str(self.ros_port)],
+                                 "master")
+        self.server = None
+        self.start_server()
+        self.bridge = self.spawn([sys.executable, BRIDGE, "__name:=bridge",
+                                  f"_server:=127.0.0.1:{self.grpc_port}", "_top_k:=3",
+                                  "_deadline_ms:=3000"], "bridge")
+
+    def spawn(self, command, name):
+        log = open(os.path.join(self.folder, name + ".log"), "a")
+        self.logs.append(log)
+        return subprocess.Popen(command, env=self.environment, stdout=log, stderr=log)
+
+    def start_server(self):
+        self.server = self.spawn([SERVER, "--listen", f"127.0.0.1:{self.grpc_port}",
+                                  "--data-dir", os.path.join(self.folder, "data")], "server")
+
+    def kill_server(self):
+        self.server.kill()
+        self.server.wait(timeout=20)
+
+    def stop(self):
+        for process in (self.bridge, self.server, self.master):
+            process.terminate()
+        for process in (self.bridge, self.server, self.master):
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
+        for log in self.logs:
+            log.close()
+
+
+class Inbox:
+    """What a topic received, to wait on."""
+
+    def __init__(self, topic, kind):
+        self.messages = []
+        self.condition = threading.Condition()
+        self.subscriber = rospy.Subscriber(topic, kind, self.receive, queue_size=100)
+
+    def receive(self, message):
+        with self.condition:
+            self.messages.append(message)
+            self.condition.notify_all()
+
+    def wait_for(self, predicate, timeout=20.0):
+        deadline = time.monotonic() + timeout
+        with self.condition:
+            while True:
+                for message in self.messages:
+                    if predicate(message):
+                        return message
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError("nothing arrived that matched in %.0f s" % timeout)
+                self.condition.wait(left)
+
+
+def as_json(message):
+    return json.loads(message.data)
+
+
+class BridgeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        cls.processes = Processes(cls.dir.name)
+        try:
+            cls.connect()
+        except BaseException:
+            cls.processes.stop()
+            raise
+
+    @classmethod
+    def connect(cls):
+        cls.grpc = MemoryClient(f"127.0.0.1:{cls.processes.grpc_port}", robot_id="checker")
+        for _ in range(300):
+            try:
+                cls.grpc.info()
+                break
+            except Exception:
+                time.sleep(0.1)
+        rospy.init_node("bridge_test", anonymous=True, disable_signals=True)
+        cls.clouds = rospy.Publisher("objmem/cloud", PointCloud2, queue_size=10)
+        cls.labels = rospy.Publisher("objmem/label", String, queue_size=10)
+        cls.recognitions = Inbox("objmem/recognition", String)
+        cls.errors = Inbox("objmem/errors", String)
+        cls.markers = Inbox("objmem/markers", MarkerArray)
+        deadline = time.monotonic() + 60
+        while min(cls.clouds.get_num_connections(), cls.labels.get_num_connections(),
+                  cls.recognitions.subscriber.get_num_connections(),
+                  cls.errors.subscriber.get_num_connections()) == 0:
+            if time.monotonic() > deadline:
+                with open(os.path.join(cls.dir.name, "bridge.log")) as log:
+                    raise AssertionError("the bridge never connected:\n" + log.read()[-3000:])
+            time.sleep(0.1)
+
+    @classmethod
+    def tearDownClass(cls):
+        rospy.signal_shutdown("done")
+        cls.grpc.close()
+        cls.processes.stop()
+        cls.dir.cleanup()
+
+    def recognize(self, points, **options):
+        """Publishes a view, returns the bridge's answer for it (by stamp)."""
+        stamp = rospy.Time.now() + rospy.Duration(0, len(self.recognitions.messages) + 1)
+        message = cloud_message(points, stamp=stamp, **options)
+        self.clouds.publish(message)
+        return as_json(self.recognitions.wait_for(
+            lambda m: as_json(m)["stamp"] == {"secs": stamp.secs, "nsecs": stamp.nsecs}))
+
+    def teach(self, points, label):
+        before = self.grpc.info().instance_count
+        self.recognize(points)  # the bridge's last cloud is now this one
+        self.labels.publish(String(data=json.dumps({"label": label})))
+        deadline = time.monotonic() + 20
+        while self.grpc.info().instance_count == before:
+            self.assertLess(time.monotonic(), deadline, "the teach never arrived")
+            time.sleep(0.05)
+
+    def test_1_taught_through_ros_then_recognized_with_stamp_and_frame(self):
+        if not os.path.isdir(DATASET):
+            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
+                self.fail(f"the restaurant dataset is missing at {DATASET}")
+            self.skipTest(f"the restaurant dataset is missing at {DATASET}")
+        categories = ("cup", "plate", "juice")
+        for category in categories:
+            for view in range(3):
+                self.teach(restaurant(category, view), category)
+        self.assertEqual(self.grpc.categories(), {c: 3 for c in categories})
+        for category in categories:
+            answer = self.recognize(restaurant(category, 3), frame="gripper_camera")
+            self.assertEqual(answer["label"], category)
+            self.assertTrue(answer["known"])
+            self.assertEqual(answer["frame_id"], "gripper_camera")
+            self.assertEqual(len(answer["neighbours"]), 3)
+            self.assertTrue(answer["recognition_id"])
+        marker = self.markers.wait_for(
+            lambda m: m.markers and m.markers[0].text == "juice"
+            and m.markers[0].header.frame_id == "gripper_camera")
+        self.assertEqual(marker.markers[0].header.frame_id, "gripper_camera")
+
+    def test_2_a_correction_by_recognition_id_stores_a_correct_instance(self):
+        answer = self.recognize(sample("pepsi", 0))
+        self.labels.publish(String(data=json.dumps(
+            {"recognition_id": answer["recognition_id"], "label": "pepsi"})))
+        deadline = time.monotonic() + 20
+        while "pepsi" not in self.grpc.categories():
+            self.assertLess(time.monotonic(), deadline, "the correction never arrived")
+            time.sleep(0.05)
+        listing = self.grpc._call(self.grpc._stub.ListInstances,
+                                  self.grpc_request("pepsi"))
+        self.assertEqual([i.event for i in listing.instances], [2])  # LEARNING_EVENT_CORRECT
+        self.assertEqual(listing.instances[0].robot_id, "bridge")
+
+    def grpc_request(self, category):
+        from objmem.v1 import perceptual_memory_pb2 as pb
+        return pb.ListInstancesRequest(category=category.encode())
+
+    def test_3_a_cloud_without_x_is_an_error_and_the_node_goes_on(self):
+        stamp = rospy.Time.now()
+        self.clouds.publish(cloud_message(sample("cup", 1), stamp=stamp, drop="x"))
+        error = as_json(self.errors.wait_for(
+            lambda m: as_json(m).get("stamp") == {"secs": stamp.secs, "nsecs": stamp.nsecs}))
+        self.assertEqual(error["code"], "INVALID_ARGUMENT")
+        self.assertIn("no field 'x'", error["message"])
+        self.labels.publish(String(data="not json"))
+        self.errors.wait_for(lambda m: as_json(m)["action"] == "label")
+        self.assertEqual(self.recognize(sample("cup", 1))["label"], "cup")
+
+    def test_4_organized_and_big_endian_clouds_match_their_packed_form(self):
+        points = sample("fork", 1)
+        nan = struct.unpack("<f", b"\x00\x00\xc0\x7f")[0]
+        padded = points + [(nan, nan, nan, 0)] * (-len(points) % 4)
+        packed = self.recognize(points)
+        organized = self.recognize(padded, height=4)
+        big_endian = self.recognize(points, big_endian=True)
+        for other in (organized, big_endian):
+            self.assertEqual(other["label"], packed["label"])
+            self.assertAlmostEqual(other["distance"], packed["distance"], delta=1e-6)
+
+    def test_5_the_node_recovers_when_the_server_restarts(self):
+        self.processes.kill_server()
+        stamp = rospy.Time.now()
+        self.clouds.publish(cloud_message(sample("cup", 1), stamp=stamp))
+        error = as_json(self.errors.wait_for(
+            lambda m: as_json(m).get("stamp") == {"secs": stamp.secs, "nsecs": stamp.nsecs}))
+        self.assertIn(error["code"], ("UNAVAILABLE", "DEADLINE_EXCEEDED"))
+        self.processes.start_server()
+        deadline = time.monotonic() + 30
+        while True:
+            stamp = rospy.Time.now()
+            self.clouds.publish(cloud_message(sample("cup", 1), stamp=stamp))
+            try:
+                answer = as_json(self.recognitions.wait_for(
+                    lambda m: as_json(m)["stamp"] == {"secs": stamp.secs, "nsecs": stamp.nsecs},
+                    timeout=2))
+                break
+            except AssertionError:
+                self.assertLess(time.monotonic(), deadline, "the bridge never recovered")
+        self.assertEqual(answer["label"], "cup")
+        self.assertIsNone(self.processes.bridge.poll())  # the same node, never restarted
+
+
+if __name__ == "__main__":
+    if MISSING:
+        print(f"SKIPPED: {MISSING}")
+        if os.environ.get("OBJMEM_REQUIRE_ROS") == "1":
+            print("OBJMEM_REQUIRE_ROS=1: ROS is required here", file=sys.stderr)
+            sys.exit(1)
+        sys.exit(77)
+    unittest.main(verbosity=2)
