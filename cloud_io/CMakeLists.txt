@@ -1,4 +1,5 @@
-# Point cloud files (.pcd, .ply) read into the plain cloud. Headers are
+# Point cloud files (.pcd, .ply) and ROS PointCloud2 layouts read into the
+# plain cloud. Headers are
 # checked by objmem before PCL's readers see a file; PCL's headers stay in
 # cloud_io.cc and binary_pcd_reader.cc.
 add_library(objmem_cloud_io

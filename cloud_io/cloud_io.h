@@ -1,9 +1,10 @@
 #ifndef OBJMEM_CLOUD_IO_CLOUD_IO_H_
 #define OBJMEM_CLOUD_IO_CLOUD_IO_H_
 
-// The cloud_io room: point cloud files read into the plain cloud, with
-// objmem's own header checks in front of PCL's readers. It may use the cloud
-// room and, privately, PCL's I/O.
+// The cloud_io room: clouds in others' formats read into the plain cloud —
+// point cloud files, with objmem's own header checks in front of PCL's
+// readers, and ROS's PointCloud2 layout (point_cloud2.h). It may use the
+// cloud room and, privately, PCL's I/O.
 
 #include <string>
 #include <string_view>
