@@ -1,7 +1,6 @@
 # Point cloud files (.pcd, .ply) and ROS PointCloud2 layouts read into the
-# plain cloud. Headers are
-# checked by objmem before PCL's readers see a file; PCL's headers stay in
-# cloud_io.cc and binary_pcd_reader.cc.
+# plain cloud. Headers are checked by objmem before PCL's readers see a
+# file; PCL's headers stay in cloud_io.cc and binary_pcd_reader.cc.
 add_library(objmem_cloud_io
   binary_pcd_reader.cc
   cloud_io.cc
