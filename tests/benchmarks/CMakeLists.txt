@@ -26,5 +26,5 @@ add_dependencies(replica_benchmark objmem-server)
 
 # A request's cloud from the wire: packed arrays beside ROS's PointCloud2.
 add_executable(wire_benchmark wire_benchmark.cc)
-target_link_libraries(wire_benchmark PRIVATE objmem_test_support objmem_server
-  objmem_client benchmark::benchmark absl::strings)
+target_link_libraries(wire_benchmark PRIVATE objmem_server_test_support
+  benchmark::benchmark absl::strings)

@@ -18,7 +18,7 @@
 #include "recognition/object_view.h"
 #include "server/objmem_server.h"
 #include "server/proto_conversion.h"
-#include "tests/point_cloud2_encoding.h"
+#include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -44,24 +44,7 @@ PointCloud View() {
 
 v1::PointCloud Packed() { return CloudToProto(View()); }
 
-v1::PointCloud Ros() {
-  auto [layout, data] = testing::Encode(View(), {});
-  v1::PointCloud proto;
-  v1::PointCloud2& ros = *proto.mutable_ros();
-  ros.set_height(layout.height);
-  ros.set_width(layout.width);
-  ros.set_point_step(layout.point_step);
-  ros.set_row_step(layout.row_step);
-  ros.set_data(data);
-  for (const PointField& field : layout.fields) {
-    v1::PointField& out = *ros.add_fields();
-    out.set_name(field.name);
-    out.set_offset(field.offset);
-    out.set_datatype(field.datatype);
-    out.set_count(field.count);
-  }
-  return proto;
-}
+v1::PointCloud Ros() { return testing::RosCloud(View(), {}); }
 
 void Decode(benchmark::State& state, const v1::PointCloud& proto) {
   for (auto _ : state) {

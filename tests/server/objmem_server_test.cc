@@ -14,7 +14,6 @@
 #include "objmem/cloud_proto.h"
 #include "objmem/status_conversion.h"
 #include "storage/sqlite_memory_store.h"
-#include "tests/point_cloud2_encoding.h"
 #include "tests/server/server_test_support.h"
 
 namespace objmem {
@@ -144,23 +143,9 @@ TEST_F(ObjmemServerTest, PointCloud2ViewsMatchTheirPackedEquivalents) {
   for (const testing::Encoding encoding :
        {testing::Encoding{.big_endian = true, .height = 3},
         testing::Encoding{.float64 = true, .height = 3, .row_padding = 7}}) {
-    auto [layout, data] = testing::Encode(organized, encoding);
     v1::TeachRequest request;
     request.set_label("cup");
-    v1::PointCloud2& ros = *request.mutable_cloud()->mutable_ros();
-    ros.set_height(layout.height);
-    ros.set_width(layout.width);
-    ros.set_is_bigendian(layout.is_bigendian);
-    ros.set_point_step(layout.point_step);
-    ros.set_row_step(layout.row_step);
-    ros.set_data(data);
-    for (const PointField& field : layout.fields) {
-      v1::PointField& out = *ros.add_fields();
-      out.set_name(field.name);
-      out.set_offset(field.offset);
-      out.set_datatype(field.datatype);
-      out.set_count(field.count);
-    }
+    *request.mutable_cloud() = testing::RosCloud(organized, encoding);
     v1::TeachResponse taught;
     const grpc::Status status =
         client.stub().Teach(client.NewContext().get(), request, &taught);

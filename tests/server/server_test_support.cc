@@ -14,6 +14,26 @@
 
 namespace objmem::testing {
 
+v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding) {
+  auto [layout, data] = Encode(cloud, encoding);
+  v1::PointCloud proto;
+  v1::PointCloud2& ros = *proto.mutable_ros();
+  ros.set_height(layout.height);
+  ros.set_width(layout.width);
+  ros.set_is_bigendian(layout.is_bigendian);
+  ros.set_point_step(layout.point_step);
+  ros.set_row_step(layout.row_step);
+  ros.set_data(std::move(data));
+  for (const PointField& field : layout.fields) {
+    v1::PointField& out = *ros.add_fields();
+    out.set_name(field.name);
+    out.set_offset(field.offset);
+    out.set_datatype(field.datatype);
+    out.set_count(field.count);
+  }
+  return proto;
+}
+
 PointCloud SampleCloud(const std::string& category, int index) {
   return LoadView(SampleDataDir() + "/" + category + "/" + category + "_" +
                   std::to_string(index) + ".pcd");

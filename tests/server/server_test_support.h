@@ -10,13 +10,18 @@
 
 #include "client/memory_client.h"
 #include "cloud/point_cloud.h"
+#include "objmem/v1/perceptual_memory.pb.h"
 #include "server/objmem_server.h"
+#include "tests/point_cloud2_encoding.h"
 #include "tests/test_data.h"
 
 namespace objmem::testing {
 
 // A committed sample view (tests/data/CATEGORY/CATEGORY_I.pcd).
 PointCloud SampleCloud(const std::string& category, int index);
+
+// `cloud` as a request's PointCloud.ros, laid out as `encoding` says.
+v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding);
 
 // An objmem-server process (the real binary) on 127.0.0.1 with an OS-chosen
 // port, unless `flags` has its own --listen. The destructor kills it if it is
