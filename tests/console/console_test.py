@@ -27,6 +27,8 @@ SKIP = 77
 try:
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
+    from selenium.common.exceptions import (NoSuchElementException,
+                                            StaleElementReferenceException)
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support import expected_conditions
     from selenium.webdriver.support.ui import WebDriverWait
@@ -226,9 +228,8 @@ class ConsoleTest(BrowserTest):
     def test_4_a_stored_instance_is_drawn_in_3d(self):
         self.open_console()
         first = self.server.cli_json("instances", "--category", "plate")["instances"][0]
-        row = self.wait.until(expected_conditions.presence_of_element_located(
-            (By.CSS_SELECTOR, f'#instances tr[data-id="{first["instance_id"]}"]')))
-        row.find_element(By.CSS_SELECTOR, "button.view").click()
+        self.wait.until(lambda b: self.click(
+            f'#instances tr[data-id="{first["instance_id"]}"] button.view'))
         self.wait.until(lambda b: f'instance {first["instance_id"]}' in
                         b.find_element(By.ID, "view-caption").text)
         self.assertGreater(self.canvas_lit_pixels(), 100)
@@ -242,15 +243,29 @@ class ConsoleTest(BrowserTest):
             "return document.getElementById('instance-view').toDataURL()")
         self.assertNotEqual(before, after)
 
+    def click(self, css):
+        """Clicks what `css` selects, once it is there; False while it is
+        not (or was re-rendered under the click), for WebDriverWait."""
+        try:
+            self.browser.find_element(By.CSS_SELECTOR, css).click()
+            return True
+        except (NoSuchElementException, StaleElementReferenceException):
+            return False
+
+    def instance_rows(self):
+        """The instance table's rows as text, read at once (the page
+        re-renders the table while it refreshes)."""
+        return self.browser.execute_script("""
+            return [...document.querySelectorAll('#instances tr')].map(
+                row => [...row.cells].map(cell => cell.textContent));""")
+
     def test_5_instances_filter_by_category_and_robot(self):
         self.open_console()
         self.browser.find_element(By.CSS_SELECTOR, '#categories li[data-name="fork"]').click()
-        self.wait.until(lambda b: {r.find_elements(By.TAG_NAME, "td")[1].text
-                                   for r in b.find_elements(By.CSS_SELECTOR, "#instances tr")}
-                        == {"fork"})
-        rows = self.browser.find_elements(By.CSS_SELECTOR, "#instances tr")
+        self.wait.until(lambda b: {row[1] for row in self.instance_rows()} == {"fork"})
+        rows = self.instance_rows()
         self.assertEqual(len(rows), 2)
-        self.assertEqual(rows[0].find_elements(By.TAG_NAME, "td")[3].text, "teach")
+        self.assertEqual(rows[0][3], "teach")
 
     def test_6_a_file_that_is_not_a_cloud_changes_nothing(self):
         self.open_console()

@@ -17,6 +17,7 @@ import tempfile
 import threading
 import time
 import unittest
+import xmlrpc.client
 
 SERVER = os.environ["OBJMEM_SERVER_BINARY"]
 BRIDGE = os.environ["OBJMEM_BRIDGE"]
@@ -95,11 +96,26 @@ class Processes:
         self.logs = []
         self.master = self.spawn(["/usr/bin/rosmaster", "--core", "-p", str(self.ros_port)],
                                  "master")
+        self.wait_for_master()
         self.server = None
         self.start_server()
         self.bridge = self.spawn([sys.executable, BRIDGE, "__name:=bridge",
                                   f"_server:=127.0.0.1:{self.grpc_port}", "_top_k:=3",
                                   "_deadline_ms:=3000"], "bridge")
+
+    def wait_for_master(self):
+        """rospy gives up on a master that does not answer yet (a node's
+        private parameters are set at once): wait for it first."""
+        master = xmlrpc.client.ServerProxy(self.environment["ROS_MASTER_URI"])
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                master.getPid("/bridge_test")
+                return
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise AssertionError("rosmaster never answered")
+                time.sleep(0.1)
 
     def spawn(self, command, name):
         log = open(os.path.join(self.folder, name + ".log"), "a")
