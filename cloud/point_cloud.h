@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace objmem {
@@ -21,6 +22,17 @@ struct PointCloud {
   size_t size() const { return xyz.size() / 3; }
   bool has_color() const { return !rgb.empty(); }
 };
+
+// A coordinate received as a double (JSON, a FLOAT64 PointCloud2) as the
+// float a cloud keeps: beyond float's range it is infinite, so the point is
+// dropped as any non-finite one (PrepareCloud), never undefined behaviour.
+inline float CoordinateFromDouble(double value) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  if (value > kMax) return kInfinity;
+  if (value < -kMax) return -kInfinity;
+  return static_cast<float>(value);
+}
 
 }  // namespace objmem
 

@@ -1,9 +1,7 @@
 #include "cloud_io/point_cloud2.h"
 
 #include <bit>
-#include <cmath>
 #include <cstring>
-#include <limits>
 #include <type_traits>
 
 #include "absl/strings/str_cat.h"
@@ -46,16 +44,6 @@ T Read(const char* bytes, bool swap) {
   return std::bit_cast<T>(bits);
 }
 
-// A double coordinate as the float the memory keeps; beyond float's range
-// it is infinite, and the point is dropped as any non-finite one.
-float ToFloat(double value) {
-  if (std::abs(value) > std::numeric_limits<float>::max()) {
-    return std::signbit(value) ? -std::numeric_limits<float>::infinity()
-                               : std::numeric_limits<float>::infinity();
-  }
-  return static_cast<float>(value);
-}
-
 enum class Color { kNone, kPacked, kChannels };
 
 struct Offsets {
@@ -78,7 +66,7 @@ void DecodeRows(const PointCloud2Layout& layout, std::string_view data,
     if constexpr (std::is_same_v<Coordinate, float>) {
       return value;
     } else {
-      return ToFloat(value);
+      return CoordinateFromDouble(value);
     }
   };
   float* xyz = cloud.xyz.data();
@@ -165,9 +153,13 @@ absl::StatusOr<PointCloud> DecodePointCloud2(const PointCloud2Layout& layout,
         field->datatype != PointField::kFloat64) {
       return absl::InvalidArgumentError(absl::StrCat(
           "cloud.ros field '", name, "' has datatype ", field->datatype,
-          "; x, y and z must be FLOAT32 (7) or "
-          "FLOAT64 (8)"));
+          "; x, y and z must be FLOAT32 (7) or FLOAT64 (8)"));
     }
+  }
+  if (axes[1]->datatype != axes[0]->datatype ||
+      axes[2]->datatype != axes[0]->datatype) {
+    return absl::InvalidArgumentError(
+        "cloud.ros fields x, y and z must have one datatype");
   }
   const PointField* packed = Find(layout, "rgb");
   if (packed == nullptr) packed = Find(layout, "rgba");
@@ -204,14 +196,8 @@ absl::StatusOr<PointCloud> DecodePointCloud2(const PointCloud2Layout& layout,
       packed != nullptr ? packed->offset : 0,
       {separate ? channels[0]->offset : 0, separate ? channels[1]->offset : 0,
        separate ? channels[2]->offset : 0}};
-  // One loop per combination, so the per-point work has no branches: the
-  // common little-endian FLOAT32 cloud costs about a copy.
+  // One loop per combination, so the per-point work has no branches.
   const bool float64 = axes[0]->datatype == PointField::kFloat64;
-  if (axes[1]->datatype != axes[0]->datatype ||
-      axes[2]->datatype != axes[0]->datatype) {
-    return absl::InvalidArgumentError(
-        "cloud.ros fields x, y and z must have one datatype");
-  }
   const auto decode = [&]<typename Coordinate, bool kSwap>() {
     switch (color) {
       case Color::kNone:

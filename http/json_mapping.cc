@@ -1,6 +1,5 @@
 #include "http/json_mapping.h"
 
-#include <limits>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -19,18 +18,6 @@ std::string Quote(const json& value) {
   std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return text;
-}
-
-// Beyond float's range a coordinate is infinite, and the service drops the
-// point as it drops any non-finite one.
-float ToFloat(double value) {
-  if (value > std::numeric_limits<float>::max()) {
-    return std::numeric_limits<float>::infinity();
-  }
-  if (value < -std::numeric_limits<float>::max()) {
-    return -std::numeric_limits<float>::infinity();
-  }
-  return static_cast<float>(value);
 }
 
 // A repeated field as a JSON array.
@@ -69,7 +56,7 @@ absl::StatusOr<v1::PointCloud> CloudFromJson(std::string_view body) {
               absl::StrCat("xyz[", i, "] is ", Quote(value[i]),
                            "; every coordinate must be a number (metres)"));
         }
-        cloud.add_xyz(ToFloat(value[i].get<double>()));
+        cloud.add_xyz(CoordinateFromDouble(value[i].get<double>()));
       }
     } else if (key == "rgb") {
       if (!value.is_array()) {

@@ -88,6 +88,11 @@ TEST(PointCloud2Test, BadLayoutsNameTheField) {
          l.fields[0].datatype = PointField::kInt32;
        },
        absl::StatusCode::kInvalidArgument, "'x' has datatype 5"},
+      {"mixed axis datatypes",
+       [](PointCloud2Layout& l, std::string&) {
+         l.fields[1].datatype = PointField::kFloat64;
+       },
+       absl::StatusCode::kInvalidArgument, "x, y and z must have one datatype"},
       {"field past point_step",
        [](PointCloud2Layout& l, std::string&) { l.fields[4].offset = 30; },
        absl::StatusCode::kInvalidArgument, "'rgb' ends at byte 34"},
