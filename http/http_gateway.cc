@@ -91,11 +91,7 @@ void Reply(const ApiResponse& api, httplib::Response& response) {
 
 void ReplyError(const absl::Status& status, int http_status,
                 httplib::Response& response) {
-  response.status = http_status;
-  if (http_status == 401) {
-    response.set_header("WWW-Authenticate", "Bearer realm=\"objmem\"");
-  }
-  response.set_content(ErrorBody(status, http_status), "application/json");
+  Reply(ErrorResponse(status, http_status), response);
 }
 
 }  // namespace

@@ -27,17 +27,6 @@ ApiResponse Json(const json& body) {
   return response;
 }
 
-ApiResponse Error(const absl::Status& status, int http_status) {
-  ApiResponse response;
-  response.status = http_status;
-  response.body = ErrorBody(status, http_status);
-  if (http_status == 401) {
-    response.headers.emplace_back("WWW-Authenticate",
-                                  "Bearer realm=\"objmem\"");
-  }
-  return response;
-}
-
 // A route's query parameters: only those it takes, each at most once.
 class Query {
  public:
@@ -124,6 +113,17 @@ bool IsHeaderValue(std::string_view value) {
 
 }  // namespace
 
+ApiResponse ErrorResponse(const absl::Status& status, int http_status) {
+  ApiResponse response;
+  response.status = http_status;
+  response.body = ErrorBody(status, http_status);
+  if (http_status == 401) {
+    response.headers.emplace_back("WWW-Authenticate",
+                                  "Bearer realm=\"objmem\"");
+  }
+  return response;
+}
+
 JsonApi::JsonApi(std::shared_ptr<grpc::Channel> channel,
                  std::chrono::milliseconds deadline, Authorize authorize)
     : stub_(v1::PerceptualMemory::NewStub(std::move(channel))),
@@ -155,11 +155,12 @@ ApiResponse JsonApi::Handle(const ApiRequest& request) const {
       !IsHeaderValue(request.robot_id)) {
     const absl::Status bad = absl::InvalidArgumentError(
         "headers Authorization and X-Robot-Id must be printable ASCII");
-    return Error(bad, HttpStatusOf(bad.code()));
+    return ErrorResponse(bad, HttpStatusOf(bad.code()));
   }
   absl::StatusOr<ApiResponse> response = Route(request);
   if (!response.ok()) {
-    return Error(response.status(), HttpStatusOf(response.status().code()));
+    return ErrorResponse(response.status(),
+                         HttpStatusOf(response.status().code()));
   }
   return *std::move(response);
 }
@@ -172,10 +173,10 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
   };
   const auto not_allowed = [&](std::string_view methods) {
     ApiResponse response =
-        Error(absl::UnimplementedError(absl::StrCat(
-                  request.method, " ", request.path,
-                  ": method not allowed; use ", std::string(methods))),
-              405);
+        ErrorResponse(absl::UnimplementedError(absl::StrCat(
+                          request.method, " ", request.path,
+                          ": method not allowed; use ", std::string(methods))),
+                      405);
     response.headers.emplace_back("Allow", std::string(methods));
     return response;
   };

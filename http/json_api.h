@@ -35,6 +35,10 @@ struct ApiResponse {
   std::vector<std::pair<std::string, std::string>> headers;
 };
 
+// An error as every HTTP answer carries it: the status, ErrorBody, and on
+// 401 the WWW-Authenticate challenge.
+ApiResponse ErrorResponse(const absl::Status& status, int http_status);
+
 // The JSON API under /v1/: each route one call of the gRPC service, made
 // over `channel` (in-process) with the request's credentials, so HTTP gets
 // gRPC's admission, authentication, roles, validation, metrics and logs
