@@ -11,6 +11,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -24,7 +25,7 @@ namespace {
 
 struct Scratch {
   std::vector<float> x, y, z;
-  std::vector<int> bx, by, bz;
+  std::vector<int> cells;  // each point's flat index in each projection
   std::vector<uint32_t> counts;
   std::vector<float> normalized;
 };
@@ -40,122 +41,145 @@ int AxisSign(int positive, int negative, int margin) {
   return (positive < negative && negative - positive >= margin) ? -1 : 1;
 }
 
-// Pass 1, per point: p' = A·p + t in PCL's SSE order (m0·x + (m1·y + (m2·z +
-// t))), written as three coordinate arrays.
-OBJMEM_CPU_DISPATCH void TransformPoints(const float* __restrict p, size_t n,
-                                         const float* __restrict m,
-                                         float* __restrict x,
-                                         float* __restrict y,
-                                         float* __restrict z) {
-  for (size_t i = 0; i < n; ++i) {
-    const float px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
-    x[i] = m[0] * px + (m[1] * py + (m[2] * pz + m[3]));
-    y[i] = m[4] * px + (m[5] * py + (m[6] * pz + m[7]));
-    z[i] = m[8] * px + (m[9] * py + (m[10] * pz + m[11]));
-  }
-}
-
 struct AxisSummary {
   float min, max;
   int positive, negative;  // points beyond +threshold / below -threshold
 };
 
-// Min and max are exact in any order, so eight lanes run independently.
-OBJMEM_CPU_DISPATCH AxisSummary SummarizeAxis(const float* v, size_t n,
-                                              float threshold) {
-  typedef float Lanes __attribute__((vector_size(32)));
-  constexpr size_t kLanes = 8;
-  Lanes lo, hi;
-  for (size_t k = 0; k < kLanes; ++k) {
-    lo[k] = std::numeric_limits<float>::max();
-    hi[k] = std::numeric_limits<float>::lowest();
+// Pass 1, per point: p' = A·p + t in PCL's SSE order (m0·x + (m1·y + (m2·z +
+// t))), written as three coordinate arrays, with each axis' bounds and sign
+// votes. Sixteen points at a time: min and max are exact in any order, and
+// the votes are integers.
+OBJMEM_CPU_DISPATCH void TransformPoints(const float* __restrict p, size_t n,
+                                         const float* __restrict m,
+                                         float threshold, float* __restrict x,
+                                         float* __restrict y,
+                                         float* __restrict z,
+                                         AxisSummary* summary) {
+  typedef float Lanes __attribute__((vector_size(64)));
+  typedef int32_t Votes __attribute__((vector_size(64)));
+  constexpr size_t kLanes = 16;
+  Lanes lo[3], hi[3];
+  Votes above[3] = {}, below[3] = {};  // -1 per vote
+  for (int axis = 0; axis < 3; ++axis) {
+    for (size_t k = 0; k < kLanes; ++k) {
+      lo[axis][k] = std::numeric_limits<float>::max();
+      hi[axis][k] = std::numeric_limits<float>::lowest();
+    }
   }
+  float* const out[3] = {x, y, z};
   size_t i = 0;
   for (; i + kLanes <= n; i += kLanes) {
-    Lanes x;
-    std::memcpy(&x, v + i, sizeof(x));
-    lo = x < lo ? x : lo;
-    hi = x > hi ? x : hi;
+    Lanes a, b, c;
+    std::memcpy(&a, p + 3 * i, sizeof(a));
+    std::memcpy(&b, p + 3 * i + kLanes, sizeof(b));
+    std::memcpy(&c, p + 3 * i + 2 * kLanes, sizeof(c));
+    // De-interleave x y z x y z ... into three vectors.
+    const Lanes ab_x = __builtin_shufflevector(a, b, 0, 3, 6, 9, 12, 15, 18, 21,
+                                               24, 27, 30, 0, 0, 0, 0, 0);
+    const Lanes ab_y = __builtin_shufflevector(a, b, 1, 4, 7, 10, 13, 16, 19,
+                                               22, 25, 28, 31, 0, 0, 0, 0, 0);
+    const Lanes ab_z = __builtin_shufflevector(a, b, 2, 5, 8, 11, 14, 17, 20,
+                                               23, 26, 29, 0, 0, 0, 0, 0, 0);
+    const Lanes px = __builtin_shufflevector(ab_x, c, 0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                             9, 10, 17, 20, 23, 26, 29);
+    const Lanes py = __builtin_shufflevector(ab_y, c, 0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                             9, 10, 18, 21, 24, 27, 30);
+    const Lanes pz = __builtin_shufflevector(ab_z, c, 0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                             9, 16, 19, 22, 25, 28, 31);
+    for (int axis = 0; axis < 3; ++axis) {
+      const float* r = m + 4 * axis;
+      const Lanes v = r[0] * px + (r[1] * py + (r[2] * pz + r[3]));
+      std::memcpy(out[axis] + i, &v, sizeof(v));
+      lo[axis] = v < lo[axis] ? v : lo[axis];
+      hi[axis] = v > hi[axis] ? v : hi[axis];
+      above[axis] += v > threshold;
+      below[axis] += v < -threshold;
+    }
   }
-  float min = lo[0], max = hi[0];
-  for (size_t k = 1; k < kLanes; ++k) {
-    min = std::min(min, lo[k]);
-    max = std::max(max, hi[k]);
+  for (int axis = 0; axis < 3; ++axis) {
+    AxisSummary& s = summary[axis];
+    s = {lo[axis][0], hi[axis][0], 0, 0};
+    for (size_t k = 0; k < kLanes; ++k) {
+      s.min = std::min(s.min, lo[axis][k]);
+      s.max = std::max(s.max, hi[axis][k]);
+      s.positive -= above[axis][k];
+      s.negative -= below[axis][k];
+    }
   }
   for (; i < n; ++i) {
-    min = std::min(min, v[i]);
-    max = std::max(max, v[i]);
+    const float px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
+    for (int axis = 0; axis < 3; ++axis) {
+      const float* r = m + 4 * axis;
+      const float v = r[0] * px + (r[1] * py + (r[2] * pz + r[3]));
+      out[axis][i] = v;
+      AxisSummary& s = summary[axis];
+      s.min = std::min(s.min, v);
+      s.max = std::max(s.max, v);
+      s.positive += v > threshold;
+      s.negative += v < -threshold;
+    }
   }
-  int positive = 0, negative = 0;
-  for (size_t j = 0; j < n; ++j) {
-    positive += v[j] > threshold;
-    negative += v[j] < -threshold;
-  }
-  return {min, max, positive, negative};
 }
 
-// Pass 2, per coordinate: its bin, or -1 outside [0, n). Mirrors the
-// reference: the shifted coordinate is stored as float, divided in double
-// and truncated (trunc(q) >= 0 holds for q > -1, trunc(q) < n for q < n).
-OBJMEM_CPU_DISPATCH void BinCoordinates(const float* v, size_t n, float flip,
-                                        double half_side, double bin_size,
-                                        int bins, int* out) {
+// Pass 2, per point: the bin of each coordinate, mirroring the reference
+// (the shifted coordinate stored as float, divided in double, truncated;
+// trunc(q) >= 0 holds for q > -1, trunc(q) < n for q < n), and from them the
+// point's flat index in each projection (YoZ (y, z), XoZ (x, z), XoY (x, y),
+// each n×n row-major with the first coordinate as row, stacked), or 3·n²
+// when it falls outside that projection.
+OBJMEM_CPU_DISPATCH void ProjectionCells(
+    const float* __restrict x, const float* __restrict y,
+    const float* __restrict z, size_t n, const float* flip, double half_side,
+    double bin_size, int bins, int* __restrict yoz, int* __restrict xoz,
+    int* __restrict xoy) {
   const double upper = bins;
-  for (size_t i = 0; i < n; ++i) {
-    const double shifted = static_cast<float>(flip * v[i] + half_side);
+  const int cells = bins * bins, discard = 3 * cells;
+  const float fx = flip[0], fy = flip[1], fz = flip[2];
+  const auto bin = [&](float v, float f) {
+    const double shifted = static_cast<float>(f * v + half_side);
     const double q = shifted / bin_size;
-    out[i] = (q > -1.0 && q < upper) ? static_cast<int>(q) : -1;
-  }
-}
-
-// The flat index of each point in each projection (YoZ (y, z), XoZ (x, z),
-// XoY (x, y), each n×n row-major with the first coordinate as row, stacked),
-// or `discard` when it falls outside.
-OBJMEM_CPU_DISPATCH void FlattenBins(const int* __restrict bx,
-                                     const int* __restrict by,
-                                     const int* __restrict bz, size_t n,
-                                     int bins, int discard, int* __restrict yoz,
-                                     int* __restrict xoz, int* __restrict xoy) {
-  const int cells = bins * bins;
-  // Branch-free (bins are -1 when outside): the masks are all ones when
-  // either coordinate is outside, so the loop vectorizes.
+    return (q > -1.0 && q < upper) ? static_cast<int>(q) : -1;
+  };
+  // Branch-free (bins are -1 outside): the masks are all ones when either
+  // coordinate is outside, so the loop vectorizes.
   for (size_t i = 0; i < n; ++i) {
-    const int x = bx[i], y = by[i], z = bz[i];
-    const int yz = (y | z) >> 31, xz = (x | z) >> 31, xy = (x | y) >> 31;
-    yoz[i] = ((y * bins + z) & ~yz) | (discard & yz);
-    xoz[i] = ((cells + x * bins + z) & ~xz) | (discard & xz);
-    xoy[i] = ((2 * cells + x * bins + y) & ~xy) | (discard & xy);
+    const int bx = bin(x[i], fx), by = bin(y[i], fy), bz = bin(z[i], fz);
+    const int yz = (by | bz) >> 31, xz = (bx | bz) >> 31, xy = (bx | by) >> 31;
+    yoz[i] = ((by * bins + bz) & ~yz) | (discard & yz);
+    xoz[i] = ((cells + bx * bins + bz) & ~xz) | (discard & xz);
+    xoy[i] = ((2 * cells + bx * bins + by) & ~xy) | (discard & xy);
   }
 }
 
-// The three projections' counts: YoZ (y, z), XoZ (x, z), XoY (x, y), each
-// n×n row-major with the first coordinate as row. Consecutive points often
-// fall into the same bin, so four interleaved copies of the counters break
-// the store-to-load chain; integer counts sum exactly in any order.
-void AccumulateProjections(const int* bx, const int* by, const int* bz,
+// Zeros after the counts, for ProjectionMoments' blocks of sixteen.
+constexpr int kCountsPadding = 15;
+
+// The three projections' counts from the points' cells, followed by
+// kCountsPadding zeros; the slot at 3·n² collects the discarded points and
+// is cleared. Neighbouring points often share a cell, so the points are
+// counted in four interleaved streams a quarter of the cloud apart: the
+// increments that follow each other rarely wait on each other.
+void AccumulateProjections(const int* yoz, const int* xoz, const int* xoy,
                            size_t n, int bins, std::vector<uint32_t>& counts) {
-  constexpr int kCopies = 4;
   const int cells = bins * bins;
-  const int stride = 3 * cells + 1;  // the last slot collects discarded points
-  thread_local std::vector<int> flat;
-  flat.resize(3 * n);
-  int* yoz = flat.data();
-  int* xoz = yoz + n;
-  int* xoy = xoz + n;
-  FlattenBins(bx, by, bz, n, bins, 3 * cells, yoz, xoz, xoy);
-  thread_local std::vector<uint32_t> copies;
-  copies.assign(static_cast<size_t>(kCopies) * stride, 0);
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t* c = copies.data() + (i % kCopies) * stride;
+  counts.assign(3 * cells + kCountsPadding, 0);
+  uint32_t* c = counts.data();
+  const size_t quarter = n / 4;
+  for (size_t i = 0; i < quarter; ++i) {
+    for (const int* cell : {yoz, xoz, xoy}) {
+      ++c[cell[i]];
+      ++c[cell[i + quarter]];
+      ++c[cell[i + 2 * quarter]];
+      ++c[cell[i + 3 * quarter]];
+    }
+  }
+  for (size_t i = 4 * quarter; i < n; ++i) {
     ++c[yoz[i]];
     ++c[xoz[i]];
     ++c[xoy[i]];
   }
-  counts.assign(3 * cells, 0);
-  for (int k = 0; k < kCopies; ++k) {
-    const uint32_t* c = copies.data() + k * stride;
-    for (int i = 0; i < 3 * cells; ++i) counts[i] += c[i];
-  }
+  c[3 * cells] = 0;
 }
 
 // h = counts / their sum, in float as the reference divides; all zero when
@@ -195,6 +219,144 @@ float Variance(const float* p, int size) {
     variance = static_cast<float>(variance + static_cast<double>(d) * d * p[i]);
   }
   return variance;
+}
+
+// The reference orders the projections by the float sums above (Entropy,
+// Variance). The same quantities in double from the integer counts
+// (ProjectionMoments) differ from those sums by their rounding only: at most
+// about n·2^-24 relative for n occupied cells, plus the square of the float
+// mean's error for the variance. So they decide the order unless two values
+// lie within four times that bound of each other (0.25% of the restaurant
+// views); only then are the float sums taken.
+struct Moments {
+  double entropy, mean, variance;
+};
+
+// Entropy (bits), mean and variance over bin indices 1..cells of one
+// projection's distribution, from its counts, sixteen at a time: the moments
+// as sums of integers in double (exact below 2^53), the entropy as
+// log2 N − Σ c·log2 c / N, where log2 c < 32 is taken in float, within
+// kLog2Error (twice the rounding of a float below 32): c = m·2^e with m in
+// [√½, √2), and
+// ln m = 2·atanh(s), s = (m − 1)/(m + 1) <= 0.172, by its series to s⁹ (the
+// rest is below 1e-9; float rounding dominates). `counts` is read in blocks of
+// sixteen, so up to fifteen values past the last cell must be readable (they
+// are ignored).
+constexpr double kLog2Error = 4e-6;
+
+OBJMEM_CPU_DISPATCH Moments ProjectionMoments(const uint32_t* counts,
+                                              int cells) {
+  typedef float Floats __attribute__((vector_size(64)));
+  typedef double Doubles __attribute__((vector_size(64)));
+  typedef int32_t Integers __attribute__((vector_size(64)));
+  typedef uint32_t Words __attribute__((vector_size(64)));
+  const Integers lane = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  Doubles total = {}, first = {}, second = {}, log_sum = {};
+  for (int i = 0; i < cells; i += 16) {
+    Words block;
+    std::memcpy(&block, counts + i, sizeof(block));
+    const Integers index = lane + i;
+    block = index < cells ? block : 0;
+    const Floats c = __builtin_convertvector(block, Floats);
+    const Floats x = c > 0 ? c : c * 0 + 1;
+    Words bits;
+    std::memcpy(&bits, &x, sizeof(bits));
+    Integers exponent = (Integers)(bits >> 23) - 127;
+    bits = (bits & ((1u << 23) - 1)) | (127u << 23);
+    Floats m;
+    std::memcpy(&m, &bits, sizeof(m));
+    const Integers high = m > 1.41421356f;  // -1 where true
+    m = high ? 0.5f * m : m;
+    exponent -= high;
+    const Floats t = (m - 1) / (m + 1);
+    const Floats t2 = t * t;
+    const Floats ln =
+        2 * t *
+        (1 + t2 * (1.0f / 3 + t2 * (1.0f / 5 + t2 * (1.0f / 7 + t2 / 9))));
+    const Floats term =
+        c * (__builtin_convertvector(exponent, Floats) + ln * 1.44269504f);
+    const Floats j = __builtin_convertvector(index + 1, Floats);
+    const Doubles c_lo = __builtin_convertvector(
+        __builtin_shufflevector(c, c, 0, 1, 2, 3, 4, 5, 6, 7), Doubles);
+    const Doubles c_hi = __builtin_convertvector(
+        __builtin_shufflevector(c, c, 8, 9, 10, 11, 12, 13, 14, 15), Doubles);
+    const Doubles j_lo = __builtin_convertvector(
+        __builtin_shufflevector(j, j, 0, 1, 2, 3, 4, 5, 6, 7), Doubles);
+    const Doubles j_hi = __builtin_convertvector(
+        __builtin_shufflevector(j, j, 8, 9, 10, 11, 12, 13, 14, 15), Doubles);
+    total += c_lo + c_hi;
+    first += j_lo * c_lo + j_hi * c_hi;
+    second += j_lo * j_lo * c_lo + j_hi * j_hi * c_hi;
+    log_sum +=
+        __builtin_convertvector(
+            __builtin_shufflevector(term, term, 0, 1, 2, 3, 4, 5, 6, 7),
+            Doubles) +
+        __builtin_convertvector(
+            __builtin_shufflevector(term, term, 8, 9, 10, 11, 12, 13, 14, 15),
+            Doubles);
+  }
+  double n = 0, sum_j = 0, sum_jj = 0, sum_log = 0;
+  for (int k = 0; k < 8; ++k) {
+    n += total[k];
+    sum_j += first[k];
+    sum_jj += second[k];
+    sum_log += log_sum[k];
+  }
+  if (n == 0) return {0, 0, 0};
+  const double mean = sum_j / n;
+  return {std::log2(n) - sum_log / n, mean, sum_jj / n - mean * mean};
+}
+
+bool Decisive(double larger, double smaller, double tolerance, double slack) {
+  return larger - smaller > tolerance * (larger + smaller) + slack;
+}
+
+// first: the highest-entropy projection (the first of equals); then the
+// other two, the lower variance first (the second on equals), exactly as the
+// reference's float sums order them.
+std::array<int, 3> OrderProjections(const uint32_t* counts,
+                                    const float* normalized, int cells) {
+  Moments m[3];
+  for (int k = 0; k < 3; ++k) {
+    m[k] = ProjectionMoments(counts + k * cells, cells);
+  }
+  const double u = std::ldexp(1.0, -24);
+  const double tolerance = 4 * (cells + 4) * u;
+  int first = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (m[k].entropy > m[first].entropy) first = k;
+  }
+  bool decided = true;
+  for (int k = 0; k < 3; ++k) {
+    if (k != first && !Decisive(m[first].entropy, m[k].entropy, tolerance,
+                                1e-5 + 4 * kLog2Error)) {
+      decided = false;
+    }
+  }
+  if (!decided) {
+    float entropy[3];
+    for (int k = 0; k < 3; ++k) {
+      entropy[k] = Entropy(normalized + k * cells, cells);
+    }
+    first = static_cast<int>(std::max_element(entropy, entropy + 3) - entropy);
+  }
+  int second = first == 0 ? 1 : 0;
+  int third = first == 2 ? 1 : 2;
+  const Moments& a = m[second];
+  const Moments& b = m[third];
+  const double mean_error = 2 * (cells + 1) * u * std::max(a.mean, b.mean);
+  const double slack = 4 * mean_error * mean_error + 1e-12;
+  bool swap;
+  if (Decisive(a.variance, b.variance, tolerance, slack)) {
+    swap = true;
+  } else if (Decisive(b.variance, a.variance, tolerance, slack)) {
+    swap = false;
+  } else {
+    swap = Variance(normalized + second * cells, cells) >
+           Variance(normalized + third * cells, cells);
+  }
+  if (swap) std::swap(second, third);
+  return {first, second, third};
 }
 
 // The six sums of PCL's covariance loop, one vector lane each: every lane
@@ -273,6 +435,7 @@ absl::StatusOr<PrincipalAxes> ComputePrincipalAxes(const PointCloud& cloud) {
   // pcl::compute3DCentroid, dense branch.
   float cx = 0, cy = 0, cz = 0;
   for (size_t i = 0; i < n; ++i) {
+    __builtin_prefetch(p + 3 * i + 768);
     cx += p[3 * i];
     cy += p[3 * i + 1];
     cz += p[3 * i + 2];
@@ -341,11 +504,9 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) m[4 * r + c] = p2w(r, c);
   }
-  TransformPoints(cloud.xyz.data(), n, m, s.x.data(), s.y.data(), s.z.data());
-  const float t = options.sign_threshold;
-  const AxisSummary axis[3] = {SummarizeAxis(s.x.data(), n, t),
-                               SummarizeAxis(s.y.data(), n, t),
-                               SummarizeAxis(s.z.data(), n, t)};
+  AxisSummary axis[3];
+  TransformPoints(cloud.xyz.data(), n, m, options.sign_threshold, s.x.data(),
+                  s.y.data(), s.z.data(), axis);
   const float min[3] = {axis[0].min, axis[1].min, axis[2].min};
   const float max[3] = {axis[0].max, axis[1].max, axis[2].max};
   const int x_positive = axis[0].positive, x_negative = axis[0].negative;
@@ -372,38 +533,24 @@ absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
   }
   const double side = static_cast<double>(largest) + options.padding;
 
-  // Pass 2: one bin index per coordinate, shared by the two projections
-  // that contain it.
-  s.bx.resize(n);
-  s.by.resize(n);
-  s.bz.resize(n);
-  BinCoordinates(s.x.data(), n, flip[0], side / 2, side / bins, bins,
-                 s.bx.data());
-  BinCoordinates(s.y.data(), n, flip[1], side / 2, side / bins, bins,
-                 s.by.data());
-  BinCoordinates(s.z.data(), n, flip[2], side / 2, side / bins, bins,
-                 s.bz.data());
-  AccumulateProjections(s.bx.data(), s.by.data(), s.bz.data(), n, bins,
-                        s.counts);
+  // Pass 2: each point's cell in each projection, then the counts.
+  s.cells.resize(3 * n);
+  int* const cell_yoz = s.cells.data();
+  int* const cell_xoz = cell_yoz + n;
+  int* const cell_xoy = cell_xoz + n;
+  ProjectionCells(s.x.data(), s.y.data(), s.z.data(), n, flip, side / 2,
+                  side / bins, bins, cell_yoz, cell_xoz, cell_xoy);
+  AccumulateProjections(cell_yoz, cell_xoz, cell_xoy, n, bins, s.counts);
   const uint32_t* const yoz = s.counts.data();
 
   // Normalize each projection, then order by entropy and variance.
   std::vector<float>& normalized = s.normalized;
   normalized.assign(3 * cells, 0.0f);
-  float entropy[3];
   for (int k = 0; k < 3; ++k) {
-    float* h = normalized.data() + k * cells;
-    Normalize(yoz + k * cells, cells, h);
-    entropy[k] = Entropy(h, cells);
+    Normalize(yoz + k * cells, cells, normalized.data() + k * cells);
   }
-  const int first =
-      static_cast<int>(std::max_element(entropy, entropy + 3) - entropy);
-  int second = first == 0 ? 1 : 0;
-  int third = first == 2 ? 1 : 2;
-  if (Variance(normalized.data() + second * cells, cells) >
-      Variance(normalized.data() + third * cells, cells)) {
-    std::swap(second, third);
-  }
+  const auto [first, second, third] =
+      OrderProjections(yoz, normalized.data(), cells);
   result.order = {static_cast<Projection>(first),
                   static_cast<Projection>(second),
                   static_cast<Projection>(third)};

@@ -40,10 +40,13 @@ std::vector<const PointCloud*> TwentyViews() {
   return out;
 }
 
+// Arg 0: the reference sign mode, 1: per_axis (the service default).
 void BM_Good15(benchmark::State& state) {
   const std::vector<PointCloud>& views = Views();
   GoodOptions options;
   options.bins = 15;
+  options.sign_mode =
+      state.range(0) == 0 ? SignMode::kReference : SignMode::kPerAxis;
   size_t i = 0, points = 0;
   for (auto _ : state) {
     const PointCloud& cloud = views[i++ % views.size()];
@@ -60,6 +63,8 @@ double Minimum(const std::vector<double>& v) {
 }
 
 BENCHMARK(BM_Good15)
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", Minimum);
 
