@@ -10,7 +10,7 @@
 #include "cli/recognition_flags.h"
 #include "cloud_io/cloud_io.h"
 #include "recognition/cloud_validation.h"
-#include "recognition/color_constancy.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/good_descriptor.h"
 #include "recognition/shape_descriptor.h"
 
@@ -32,8 +32,8 @@ std::string FormatValue(float v) {
 
 // Describes one file; returns the error message, or empty on success.
 std::string DescribeFile(const std::string& path,
-                         const ShapeDescriptorOptions& shape, ColorSpace space,
-                         bool json) {
+                         const ShapeDescriptorOptions& shape,
+                         const ColorOptions& color_options, bool json) {
   absl::StatusOr<PointCloud> loaded = LoadPointCloudFile(path);
   if (!loaded.ok()) return std::string(loaded.status().message());
   absl::StatusOr<PointCloud> cloud = PrepareCloud(*std::move(loaded));
@@ -54,10 +54,11 @@ std::string DescribeFile(const std::string& path,
     values = *std::move(computed);
   }
   std::vector<float> color;
-  if (space != ColorSpace::kNone) {
-    absl::StatusOr<Color> computed = ComputeColorConstancy(*cloud, space);
+  if (color_options.space != ColorSpace::kNone) {
+    absl::StatusOr<std::vector<float>> computed =
+        ComputeColorDescriptor(*cloud, color_options);
     if (!computed.ok()) return std::string(computed.status().message());
-    color.assign(computed->begin(), computed->end());
+    color = *std::move(computed);
   }
 
   if (!json) {
@@ -72,8 +73,12 @@ std::string DescribeFile(const std::string& path,
   out["descriptor"] = std::string(ShapeDescriptorName(shape.kind));
   out["points"] = cloud->size();
   out["values"] = values;
-  if (space != ColorSpace::kNone) {
-    out["color_space"] = std::string(ColorSpaceName(space));
+  if (color_options.space != ColorSpace::kNone) {
+    out["color_space"] = std::string(ColorSpaceName(color_options.space));
+    out["color_model"] = std::string(ColorModelName(color_options.model));
+    if (color_options.model == ColorModel::kHistogram) {
+      out["color_bins"] = ColorBinsName(color_options.bins);
+    }
     out["color"] = color;
   }
   if (good) {
@@ -99,7 +104,7 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
       "Print the shape (and colour) descriptor of point cloud files");
   args->recognition = std::make_unique<RecognitionFlags>(
       *command, RecognitionOptions{},
-      RecognitionFlags::kShape | RecognitionFlags::kColorSpace);
+      RecognitionFlags::kShape | RecognitionFlags::kColor);
   command->add_flag("--json", args->json,
                     "one JSON object per file, with frame and bounding box");
   command->add_option("files", args->files, ".pcd or .ply files")->required();
@@ -112,8 +117,8 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
       }
       int failures = 0;
       for (const std::string& path : args->files) {
-        const std::string error = DescribeFile(
-            path, options->shape, options->color_space, args->json);
+        const std::string error =
+            DescribeFile(path, options->shape, options->color, args->json);
         if (!error.empty()) {
           std::cerr << "objmem describe: " << error << "\n";
           ++failures;

@@ -79,7 +79,9 @@ json ExperimentJson(const Experiment& e) {
 json ResultJson(const RecognitionOptions& options,
                 const std::vector<Experiment>& experiments) {
   json out;
-  out["color_space"] = std::string(ColorSpaceName(options.color_space));
+  out["color_space"] = std::string(ColorSpaceName(options.color.space));
+  out["color_model"] = std::string(ColorModelName(options.color.model));
+  out["color_bins"] = ColorBinsName(options.color.bins);
   out["color_weight"] = options.color_weight;
   out["configuration"] = DescribeRecognitionOptions(options);
   const auto metric = [&](auto get) {
@@ -148,21 +150,12 @@ int RunOpenEnded(const OpenEndedArguments& args) {
       std::cerr << "objmem evaluate open-ended: " << info.status() << "\n";
       return 1;
     }
-    absl::StatusOr<RecognitionOptions> served = ParseRecognitionOptions(
-        "descriptor=" + info->config().shape_descriptor() +
-        " bins=" + std::to_string(info->config().bins()) +
-        " sign_mode=" + info->config().sign_mode() +
-        " color_space=" + info->config().color_space() +
-        " color_weight=" + std::to_string(info->config().color_weight()) +
-        " distance=" + info->config().distance());
-    if (!served.ok() || served->color_space != configurations[0].color_space ||
-        std::fabs(served->color_weight - configurations[0].color_weight) >
-            1e-6 ||
-        served->shape.kind != configurations[0].shape.kind ||
-        served->shape.good.bins != configurations[0].shape.good.bins ||
-        served->shape.good.sign_mode !=
-            configurations[0].shape.good.sign_mode ||
-        served->distance != configurations[0].distance) {
+    absl::StatusOr<RecognitionOptions> served =
+        ParseRecognitionOptions(info->config().description());
+    RecognitionOptions requested = configurations[0];
+    if (served.ok()) requested.unknown_threshold = served->unknown_threshold;
+    if (!served.ok() || DescribeRecognitionOptions(*served) !=
+                            DescribeRecognitionOptions(requested)) {
       std::cerr
           << "objmem evaluate open-ended: the server's configuration differs "
              "from the requested one; start it with the same flags\n";
@@ -179,8 +172,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
       results[0].push_back(*std::move(e));
     }
   } else {
-    // Describe every view once per colour space (the shape is shared).
-    std::map<ColorSpace, std::vector<ObjectView>> views;
+    // Describe every view once per colour description (the shape is shared).
+    std::map<std::string, std::vector<ObjectView>> views;  // by colour name
     std::vector<std::vector<float>> shapes(dataset->clouds.size());
     for (size_t v = 0; v < dataset->clouds.size(); ++v) {
       absl::StatusOr<std::vector<float>> shape =
@@ -193,19 +186,19 @@ int RunOpenEnded(const OpenEndedArguments& args) {
       shapes[v] = *std::move(shape);
     }
     for (const RecognitionOptions& options : configurations) {
-      std::vector<ObjectView>& list = views[options.color_space];
+      std::vector<ObjectView>& list = views[ColorOptionsName(options.color)];
       if (!list.empty()) continue;
       for (size_t v = 0; v < dataset->clouds.size(); ++v) {
-        ObjectView view{shapes[v], {0, 0, 0}};
-        if (options.color_space != ColorSpace::kNone) {
-          absl::StatusOr<Color> color =
-              ComputeColorConstancy(dataset->clouds[v], options.color_space);
+        ObjectView view{shapes[v], {}};
+        if (options.color.space != ColorSpace::kNone) {
+          absl::StatusOr<std::vector<float>> color =
+              ComputeColorDescriptor(dataset->clouds[v], options.color);
           if (!color.ok()) {
             std::cerr << "objmem evaluate open-ended: "
                       << color.status().message() << "\n";
             return 1;
           }
-          view.color = *color;
+          view.color = *std::move(color);
         }
         list.push_back(std::move(view));
       }
@@ -219,8 +212,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     WorkerPool::Shared().ParallelFor(jobs, [&](size_t job) {
       const size_t c = job / args.runs;
       const int run = static_cast<int>(job % args.runs);
-      PerceptualMemoryAgent agent(configurations[c],
-                                  views[configurations[c].color_space]);
+      PerceptualMemoryAgent agent(
+          configurations[c], views[ColorOptionsName(configurations[c].color)]);
       absl::StatusOr<Experiment> e = RunSimulatedTeacher(
           dataset->teaching, protocol, args.seed + run, agent);
       std::lock_guard lock(mutex);
@@ -263,18 +256,18 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     }
     return 0;
   }
-  // The paper's Tables 2–5: one table per colour space.
-  ColorSpace current = ColorSpace::kNone;
+  // The paper's Tables 2–5: one table per colour space (and model).
+  std::string current;
   int row = 0;
   for (size_t c = 0; c < configurations.size(); ++c) {
     const json r = ResultJson(configurations[c], results[c]);
-    if (c == 0 || configurations[c].color_space != current) {
-      current = configurations[c].color_space;
+    if (c == 0 || ColorOptionsName(configurations[c].color) != current) {
+      current = ColorOptionsName(configurations[c].color);
       row = 0;
       std::printf(
           "\n%s\n\n| No. | w | QCI | NLC | AIC | GCA | APA | lack of data |\n"
           "| --- | --- | --- | --- | --- | --- | --- | --- |\n",
-          std::string(ColorSpaceName(current)).c_str());
+          current.c_str());
     }
     const auto cell = [&](const char* key, int digits) {
       char buffer[64];
@@ -313,7 +306,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   args->recognition = std::make_unique<RecognitionFlags>(
       *cmd, ServiceDefaultRecognitionOptions(),
-      RecognitionFlags::kShape | RecognitionFlags::kColorSpace |
+      RecognitionFlags::kShape | RecognitionFlags::kColor |
           RecognitionFlags::kColorWeight | RecognitionFlags::kDistance);
   cmd->add_option("--threshold", args->threshold, "protocol threshold tau")
       ->capture_default_str();

@@ -391,6 +391,8 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                     {"bins", config.bins()},
                     {"sign_mode", config.sign_mode()},
                     {"color_space", config.color_space()},
+                    {"color_model", config.color_model()},
+                    {"color_bins", config.color_bins()},
                     {"color_weight", config.color_weight()},
                     {"distance", config.distance()},
                     {"descriptor_size", r->descriptor_size()},

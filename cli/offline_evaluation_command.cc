@@ -17,7 +17,7 @@
 #include "evaluation/cross_validation.h"
 #include "evaluation/descriptor_cache.h"
 #include "evaluation/evaluation_dataset.h"
-#include "recognition/color_constancy.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/shape_descriptor.h"
 
 namespace objmem::cli {
@@ -79,19 +79,20 @@ int RunOffline(const OfflineArguments& args) {
   absl::StatusOr<std::vector<int>> folds = StratifiedFolds(
       dataset->teaching.category_of_view, args.folds, args.seed);
   if (!folds.ok()) return usage(folds.status());
-  // Colour constancy once per colour space, the shape once per run of
-  // configurations that share it (the sweep is shape-major).
-  std::map<ColorSpace, std::vector<Color>> colors;
+  // Colour descriptors once per colour description, the shape once per run
+  // of configurations that share it (the sweep is shape-major).
+  std::map<std::string, std::vector<std::vector<float>>> colors;
   for (const RecognitionOptions& options : *sweep) {
-    std::vector<Color>& list = colors[options.color_space];
+    std::vector<std::vector<float>>& list =
+        colors[ColorOptionsName(options.color)];
     if (!list.empty()) continue;
-    list.assign(dataset->clouds.size(), Color{0, 0, 0});
-    if (options.color_space == ColorSpace::kNone) continue;
+    list.resize(dataset->clouds.size());
+    if (options.color.space == ColorSpace::kNone) continue;
     for (size_t v = 0; v < dataset->clouds.size(); ++v) {
-      absl::StatusOr<Color> color =
-          ComputeColorConstancy(dataset->clouds[v], options.color_space);
+      absl::StatusOr<std::vector<float>> color =
+          ComputeColorDescriptor(dataset->clouds[v], options.color);
       if (!color.ok()) return usage(color.status());
-      list[v] = *color;
+      list[v] = *std::move(color);
     }
   }
   const DescriptorCache cache(args.cache_dir.empty()
@@ -123,7 +124,8 @@ int RunOffline(const OfflineArguments& args) {
       described = *std::move(shapes);
       described_shape = options.shape;
     }
-    const std::vector<Color>& color = colors[options.color_space];
+    const std::vector<std::vector<float>>& color =
+        colors[ColorOptionsName(options.color)];
     std::vector<ObjectView> views(dataset->clouds.size());
     for (size_t v = 0; v < views.size(); ++v) {
       views[v] = {described[v], color[v]};
@@ -157,7 +159,9 @@ int RunOffline(const OfflineArguments& args) {
          std::string(SignModeName(r.options.shape.good.sign_mode))},
         {"vfh_normal_radius", r.options.shape.vfh_normal_radius},
         {"distance", std::string(DistanceFunctionName(r.options.distance))},
-        {"color_space", std::string(ColorSpaceName(r.options.color_space))},
+        {"color_space", std::string(ColorSpaceName(r.options.color.space))},
+        {"color_model", std::string(ColorModelName(r.options.color.model))},
+        {"color_bins", ColorBinsName(r.options.color.bins)},
         {"color_weight", r.options.color_weight},
         {"accuracy", r.accuracy},
         {"fold_accuracy", r.fold_accuracy},
@@ -173,13 +177,15 @@ int RunOffline(const OfflineArguments& args) {
   if (!csv_path.empty()) {
     std::ofstream csv(csv_path);
     csv << "descriptor,bins,sign_mode,vfh_normal_radius,distance,color_space,"
-           "color_weight,accuracy,seconds\n";
+           "color_model,color_bins,color_weight,accuracy,seconds\n";
     for (const Row& r : rows) {
       const json j = row_json(r);
       csv << j["descriptor"].get<std::string>() << "," << j["bins"] << ","
           << j["sign_mode"].get<std::string>() << "," << j["vfh_normal_radius"]
           << "," << j["distance"].get<std::string>() << ","
-          << j["color_space"].get<std::string>() << "," << j["color_weight"]
+          << j["color_space"].get<std::string>() << ","
+          << j["color_model"].get<std::string>() << ","
+          << j["color_bins"].get<std::string>() << "," << j["color_weight"]
           << "," << r.accuracy << "," << r.seconds << "\n";
     }
   }
@@ -204,10 +210,9 @@ int RunOffline(const OfflineArguments& args) {
   for (size_t i = 0; i < rows.size(); ++i) {
     const RecognitionOptions& o = rows[i].options;
     const std::string colour =
-        o.color_space == ColorSpace::kNone
+        o.color.space == ColorSpace::kNone
             ? "---"
-            : absl::StrCat(std::string(ColorSpaceName(o.color_space)),
-                           " w=", o.color_weight);
+            : absl::StrCat(ColorOptionsName(o.color), " w=", o.color_weight);
     std::printf("| %zu | %s | %s | %s | %s | %.3f | %.3f |\n", i + 1,
                 std::string(ShapeDescriptorName(o.shape.kind)).c_str(),
                 ParameterCell(o).c_str(),
@@ -231,7 +236,7 @@ void AddOfflineEvaluationCommand(CLI::App& evaluate,
   defaults.shape.good.sign_mode = SignMode::kPerAxis;  // the service's
   args->recognition = std::make_unique<RecognitionFlags>(
       *cmd, defaults,
-      RecognitionFlags::kShape | RecognitionFlags::kColorSpace |
+      RecognitionFlags::kShape | RecognitionFlags::kColor |
           RecognitionFlags::kColorWeight | RecognitionFlags::kDistance);
   cmd->add_option("--folds", args->folds, "k")->capture_default_str();
   cmd->add_option("--seed", args->seed, "seed of the fold assignment")

@@ -109,10 +109,15 @@ RecognitionFlags::RecognitionFlags(CLI::App& app,
     Add(app, vfh_radius_, "--vfh-radius", Number(shape.vfh_normal_radius),
         "VFH normal estimation radius (m)");
   }
-  if (groups & kColorSpace) {
+  if (groups & kColor) {
     Add(app, color_space_, "--color-space",
-        std::string(ColorSpaceName(defaults.color_space)),
-        "colour constancy: none, rgb, yuv or hsv");
+        std::string(ColorSpaceName(defaults.color.space)),
+        "colour space: none, rgb, yuv or hsv");
+    Add(app, color_model_, "--color-model",
+        std::string(ColorModelName(defaults.color.model)),
+        "colour model: per_point (the paper's), mean_color or histogram");
+    Add(app, color_bins_, "--color-bins", ColorBinsName(defaults.color.bins),
+        "histogram bins per channel: N or NxNxN (e.g. 8x4x4)");
   }
   if (groups & kColorWeight) {
     Add(app, color_weight_, "--color-weight", Number(defaults.color_weight),
@@ -143,9 +148,10 @@ RecognitionFlags::Flag& RecognitionFlags::Add(CLI::App& app, Flag& flag,
 }
 
 bool RecognitionFlags::AnyGiven() const {
-  for (const Flag* flag : {&descriptor_, &bins_, &sign_mode_, &sign_threshold_,
-                           &padding_, &vfh_radius_, &color_space_,
-                           &color_weight_, &distance_, &unknown_threshold_}) {
+  for (const Flag* flag :
+       {&descriptor_, &bins_, &sign_mode_, &sign_threshold_, &padding_,
+        &vfh_radius_, &color_space_, &color_model_, &color_bins_,
+        &color_weight_, &distance_, &unknown_threshold_}) {
     if (flag->given()) return true;
   }
   return false;
@@ -159,7 +165,11 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
   absl::StatusOr<std::vector<SignMode>> signs =
       Values(sign_mode_, d.shape.good.sign_mode, ParseSignMode);
   absl::StatusOr<std::vector<ColorSpace>> spaces =
-      Values(color_space_, d.color_space, ParseColorSpace);
+      Values(color_space_, d.color.space, ParseColorSpace);
+  absl::StatusOr<std::vector<ColorModel>> models =
+      Values(color_model_, d.color.model, ParseColorModel);
+  absl::StatusOr<std::vector<std::array<int, 3>>> color_bins =
+      Values(color_bins_, d.color.bins, ParseColorBins);
   absl::StatusOr<std::vector<DistanceFunction>> distances;
   if (distance_.given() && distance_.value == "all") {
     distances = std::vector<DistanceFunction>(kAllDistanceFunctions.begin(),
@@ -177,9 +187,10 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
   absl::StatusOr<double> padding = Scalar(padding_, d.shape.good.padding);
   absl::StatusOr<double> unknown = Scalar(unknown_threshold_, 0);
   for (const absl::Status& status :
-       {kinds.status(), signs.status(), spaces.status(), distances.status(),
-        bins.status(), radii.status(), weights.status(),
-        sign_threshold.status(), padding.status(), unknown.status()}) {
+       {kinds.status(), signs.status(), spaces.status(), models.status(),
+        color_bins.status(), distances.status(), bins.status(), radii.status(),
+        weights.status(), sign_threshold.status(), padding.status(),
+        unknown.status()}) {
     if (!status.ok()) return status;
   }
   for (double b : *bins) {
@@ -217,15 +228,33 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
       shapes.push_back(shape);
     }
   }
+  // The colour descriptions: the bins vary a histogram only, and a space of
+  // none has no model.
+  std::vector<ColorOptions> colors;
+  for (ColorSpace space : *spaces) {
+    for (ColorModel model : *models) {
+      for (const std::array<int, 3>& b : *color_bins) {
+        ColorOptions color = base.color;
+        color.space = space;
+        color.model = model;
+        color.bins = b;
+        const bool repeat =
+            (model != ColorModel::kHistogram && b != color_bins->front()) ||
+            (space == ColorSpace::kNone &&
+             (model != models->front() || b != color_bins->front()));
+        if (!repeat) colors.push_back(color);
+      }
+    }
+  }
   std::vector<RecognitionOptions> sweep;
   for (const ShapeDescriptorOptions& shape : shapes) {
     for (DistanceFunction distance : *distances) {
-      for (ColorSpace space : *spaces) {
+      for (const ColorOptions& color : colors) {
         for (double w : *weights) {
           RecognitionOptions options = base;
           options.shape = shape;
           options.distance = distance;
-          options.color_space = space;
+          options.color = color;
           options.color_weight = static_cast<float>(w);
           if (absl::Status valid = ValidateRecognitionOptions(options);
               !valid.ok()) {

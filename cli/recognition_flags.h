@@ -17,12 +17,14 @@ namespace objmem::cli {
 // The flags that choose a system configuration, each defined here and
 // nowhere else:
 //   --descriptor --bins --sign-mode --sign-threshold --padding --vfh-radius
-//   --color-space --color-weight --distance --unknown-threshold
+//   --color-space --color-model --color-bins --color-weight --distance
+//   --unknown-threshold
 // A program adds the groups it uses, with its own defaults (a
 // RecognitionOptions, shown in --help), and reads back one configuration
 // (Options) or the grid of all those the flags name (Sweep). Every flag but
 // --sign-threshold, --padding and --unknown-threshold takes a list
-// ("hsv,rgb"); numeric ones also START:STOP:STEP; --distance also "all".
+// ("hsv,rgb"); numeric ones also START:STOP:STEP; --distance also "all";
+// --color-bins a list of N or NxNxN ("4,8,8x4x4").
 //
 // Not thread-safe; lives as long as the CLI::App it was added to.
 class RecognitionFlags {
@@ -30,7 +32,7 @@ class RecognitionFlags {
   enum Group : unsigned {
     // --descriptor --bins --sign-mode --sign-threshold --padding --vfh-radius
     kShape = 1,
-    kColorSpace = 2,   // --color-space
+    kColor = 2,        // --color-space --color-model --color-bins
     kColorWeight = 4,  // --color-weight
     kDistance = 8,     // --distance
     kUnknown = 16,     // --unknown-threshold
@@ -48,8 +50,9 @@ class RecognitionFlags {
 
   // Every configuration the flags name, in a fixed order: descriptor, then
   // sign mode and bins (GOOD) or radius (VFH), distance, colour space,
-  // colour weight. InvalidArgument naming the flag for a malformed value,
-  // or for a configuration ValidateRecognitionOptions refuses.
+  // colour model (with each of the bins for a histogram), colour weight.
+  // InvalidArgument naming the flag for a malformed value, or for a
+  // configuration ValidateRecognitionOptions refuses.
   absl::StatusOr<std::vector<RecognitionOptions>> Sweep() const;
 
   // The one configuration the flags name; InvalidArgument as Sweep, or when
@@ -68,7 +71,8 @@ class RecognitionFlags {
 
   const RecognitionOptions defaults_;
   Flag descriptor_, bins_, sign_mode_, sign_threshold_, padding_, vfh_radius_,
-      color_space_, color_weight_, distance_, unknown_threshold_;
+      color_space_, color_model_, color_bins_, color_weight_, distance_,
+      unknown_threshold_;
 };
 
 }  // namespace objmem::cli

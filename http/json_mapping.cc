@@ -133,9 +133,12 @@ json InfoToJson(const v1::GetMemoryInfoResponse& info) {
                  {"padding", c.padding()},
                  {"vfh_normal_radius", c.vfh_normal_radius()},
                  {"color_space", c.color_space()},
+                 {"color_model", c.color_model()},
+                 {"color_bins", c.color_bins()},
                  {"color_weight", c.color_weight()},
                  {"distance", c.distance()},
-                 {"unknown_threshold", nullptr}};
+                 {"unknown_threshold", nullptr},
+                 {"description", c.description()}};
   if (c.has_unknown_threshold()) {
     config["unknown_threshold"] = c.unknown_threshold();
   }

@@ -1,6 +1,7 @@
 #include "memory/candidate_search.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "memory/worker_pool.h"
@@ -22,38 +23,77 @@ struct ChunkBounds {
 
 }  // namespace
 
-void FindCandidates(const QuantizedL1Index& index,
-                    std::span<const Color> colors,
+void FindCandidates(const CandidateRows& memory,
                     const RecognitionOptions& options,
                     std::span<const CandidateQuery> queries,
                     std::vector<std::vector<uint32_t>>& rows) {
+  const QuantizedL1Index& index = *memory.shape;
+  const QuantizedL1Index* color_index = memory.color_index;
   const size_t count = index.size();
   const size_t query_count = queries.size();
   const size_t chunks = (count + kChunkRows - 1) / kChunkRows;
   const float w = options.color_weight;
+  const bool gower = options.distance == DistanceFunction::kGower;
   const float scale =
-      (1 - w) * (options.distance == DistanceFunction::kGower
-                     ? 1.0f / static_cast<float>(index.dimension())
-                     : 1.0f);
-  std::vector<const QuantizedL1Index::Query*> codes;
-  for (const CandidateQuery& query : queries) codes.push_back(&query.codes);
+      (1 - w) * (gower ? 1.0f / static_cast<float>(index.dimension()) : 1.0f);
+  const float color_scale =
+      color_index == nullptr
+          ? 0.0f
+          : w * (gower ? 1.0f / static_cast<float>(color_index->dimension())
+                       : 1.0f);
+  // A float sum of n terms >= 0, in any order, is within n·2^-24 of its
+  // exact value (relative); twice that for the exact distances measured
+  // later, whichever order their loops add in.
+  const float shape_rounding =
+      static_cast<float>(index.dimension()) * std::ldexp(1.0f, -23);
+  const float color_rounding =
+      color_index == nullptr ? 0.0f
+                             : static_cast<float>(color_index->dimension()) *
+                                   std::ldexp(1.0f, -23);
+  std::vector<const QuantizedL1Index::Query*> codes, color_codes;
+  for (const CandidateQuery& query : queries) {
+    codes.push_back(&query.codes);
+    color_codes.push_back(&query.color_codes);
+  }
   std::vector<ChunkBounds> bounds(chunks * query_count);
 
   const std::span<const float> errors = index.errors();
+  const float* color_errors =
+      color_index == nullptr ? nullptr : color_index->errors().data();
   WorkerPool::Shared().ParallelFor(chunks, [&](size_t chunk) {
     std::vector<uint32_t> sad(query_count * kBlockRows);
+    std::vector<uint32_t> color_sad(color_index ? query_count * kBlockRows : 0);
     std::vector<float> threshold(query_count,
                                  std::numeric_limits<float>::infinity());
-    float color[kBlockRows] = {}, lower[kBlockRows], upper[kBlockRows];
+    float color[kBlockRows] = {}, color_margin[kBlockRows] = {},
+          lower[kBlockRows], upper[kBlockRows];
     const size_t end = std::min(count, (chunk + 1) * kChunkRows);
     for (size_t begin = chunk * kChunkRows; begin < end; begin += kBlockRows) {
       const size_t block = std::min(kBlockRows, end - begin);
       index.SumsOfAbsoluteDifferences(codes, begin, begin + block, sad.data());
+      if (color_index && w > 0) {
+        color_index->SumsOfAbsoluteDifferences(color_codes, begin,
+                                               begin + block, color_sad.data());
+      }
       for (size_t q = 0; q < query_count; ++q) {
         const CandidateQuery& query = queries[q];
-        if (w > 0) {
-          ColorDissimilarities(query.color, colors.subspan(begin, block),
-                               options.color_space, options.distance, color);
+        if (w > 0 && color_index) {
+          // The colour histogram's term, bounded like the shape's.
+          const uint32_t* block_sad = color_sad.data() + q * block;
+          const float step = color_index->step();
+          for (size_t i = 0; i < block; ++i) {
+            color[i] = color_scale * step * static_cast<float>(block_sad[i]);
+            color_margin[i] =
+                color_scale *
+                    (query.color_codes.error + color_errors[begin + i]) *
+                    1.001f +
+                color[i] * color_rounding;
+          }
+        } else if (w > 0) {
+          ColorDissimilarities(query.color,
+                               memory.colors.data() + begin * memory.color_size,
+                               block, options.color, options.distance, color);
+          for (size_t i = 0; i < block; ++i) color[i] *= w;
         }
         // The bounds of the whole block first (a loop that vectorizes),
         // then the rare rows that tighten the threshold or may win.
@@ -61,11 +101,12 @@ void FindCandidates(const QuantizedL1Index& index,
         const float* block_errors = errors.data() + begin;
         for (size_t i = 0; i < block; ++i) {
           const float approximate =
-              QuantizedL1Index::kStep * static_cast<float>(block_sad[i]);
-          const float center = scale * approximate + w * color[i];
+              index.step() * static_cast<float>(block_sad[i]);
+          const float center = scale * approximate + color[i];
           const float margin =
-              scale * (query.codes.error + block_errors[i]) * 1.001f +
-              1e-5f * (1 + center);
+              scale * ((query.codes.error + block_errors[i]) * 1.001f +
+                       approximate * shape_rounding) +
+              color_margin[i] + 1e-5f * (1 + center);
           lower[i] = center - margin;
           upper[i] = center + margin;
         }

@@ -8,7 +8,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "memory/candidate_search.h"
-#include "recognition/color_constancy.h"
 #include "recognition/weighted_distance.h"
 
 namespace objmem {
@@ -23,11 +22,19 @@ absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
 
 PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
     : options_(options),
-      dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))) {
+      dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
+      color_dimension_(
+          static_cast<size_t>(ColorDescriptorSize(options.color))) {
   if (options.shape.kind == ShapeDescriptorKind::kGood &&
       (options.distance == DistanceFunction::kManhattan ||
        options.distance == DistanceFunction::kGower)) {
-    l1_index_ = std::make_unique<QuantizedL1Index>(dimension_);
+    l1_index_ = std::make_unique<QuantizedL1Index>(dimension_,
+                                                   QuantizedL1Index::kGoodStep);
+    if (options.color.space != ColorSpace::kNone &&
+        options.color.model == ColorModel::kHistogram) {
+      color_index_ = std::make_unique<QuantizedL1Index>(
+          color_dimension_, QuantizedL1Index::kColorHistogramStep);
+    }
   }
 }
 
@@ -36,6 +43,13 @@ absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
     return absl::InvalidArgumentError(absl::StrCat(
         "view.shape has ", view.shape.size(), " values; this memory's ",
         DescribeRecognitionOptions(options_), " needs ", dimension_));
+  }
+  // A memory without colour ignores a view's colour: memories stored before
+  // the colour models kept three zeros for every shape-only view.
+  if (color_dimension_ != 0 && view.color.size() != color_dimension_) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "view.color has ", view.color.size(), " values; this memory's ",
+        DescribeRecognitionOptions(options_), " needs ", color_dimension_));
   }
   const auto finite = [](float v) { return std::isfinite(v); };
   if (!std::all_of(view.shape.begin(), view.shape.end(), finite) ||
@@ -123,13 +137,16 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   shapes_.insert(shapes_.end(), instance.view.shape.begin(),
                  instance.view.shape.end());
   if (l1_index_) l1_index_->Append(instance.view.shape);
-  colors_.push_back(instance.view.color);
+  colors_.insert(colors_.end(), instance.view.color.begin(),
+                 instance.view.color.begin() + color_dimension_);
+  if (color_index_) color_index_->Append(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
 }
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
   const size_t last = id_of_row_.size() - 1;
   if (l1_index_) l1_index_->RemoveRow(row);
+  if (color_index_) color_index_->RemoveRow(row);
   CategoryTally& tally = category_tallies_[category_of_row_[row]];
   --tally.instances;
   auto robot = tally.robots.find(provenance_of_row_[row].robot_id);
@@ -138,14 +155,15 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
   if (row != last) {
     std::copy_n(shapes_.begin() + last * dimension_, dimension_,
                 shapes_.begin() + row * dimension_);
-    colors_[row] = colors_[last];
+    std::copy_n(colors_.begin() + last * color_dimension_, color_dimension_,
+                colors_.begin() + row * color_dimension_);
     category_of_row_[row] = category_of_row_[last];
     id_of_row_[row] = id_of_row_[last];
     provenance_of_row_[row] = std::move(provenance_of_row_[last]);
     row_of_id_[id_of_row_[row]] = row;
   }
   shapes_.resize(last * dimension_);
-  colors_.pop_back();
+  colors_.resize(last * color_dimension_);
   category_of_row_.pop_back();
   id_of_row_.pop_back();
   provenance_of_row_.pop_back();
@@ -207,14 +225,19 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
   if (l1_index_) {
     for (const size_t q : valid) {
       const ObjectView& view = *queries[q].view;
-      bounded.push_back(CandidateQuery{l1_index_->Quantize(view.shape),
-                                       view.color, queries[q].top_k});
+      bounded.push_back(
+          CandidateQuery{l1_index_->Quantize(view.shape), view.color,
+                         color_index_ ? color_index_->Quantize(view.color)
+                                      : QuantizedL1Index::Query{},
+                         queries[q].top_k});
     }
   }
   std::shared_lock lock(mutex_);
   if (l1_index_) {
     std::vector<std::vector<uint32_t>> rows(valid.size());
-    FindCandidates(*l1_index_, colors_, options_, bounded, rows);
+    FindCandidates(CandidateRows{l1_index_.get(), color_index_.get(), colors_,
+                                 color_dimension_},
+                   options_, bounded, rows);
     for (size_t v = 0; v < valid.size(); ++v) {
       const RecognitionQuery& query = queries[valid[v]];
       results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
@@ -249,7 +272,9 @@ RecognitionResult PerceptualMemory::NearestLocked(
     const float d = WeightedDistance(
         query, view.color,
         std::span<const float>(shapes_.data() + row * dimension_, dimension_),
-        colors_[row], options_);
+        std::span<const float>(colors_.data() + row * color_dimension_,
+                               color_dimension_),
+        options_);
     if (best.size() == static_cast<size_t>(top_k) &&
         !(d < best.back().distance)) {
       continue;
@@ -289,7 +314,8 @@ absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {
   instance.label = category_names_[category_of_row_[row]];
   instance.view.shape.assign(shapes_.begin() + row * dimension_,
                              shapes_.begin() + (row + 1) * dimension_);
-  instance.view.color = colors_[row];
+  instance.view.color.assign(colors_.begin() + row * color_dimension_,
+                             colors_.begin() + (row + 1) * color_dimension_);
   instance.provenance = provenance_of_row_[row];
   return instance;
 }
@@ -317,6 +343,13 @@ std::vector<CategorySummary> PerceptualMemory::Categories() const {
 size_t PerceptualMemory::size() const {
   std::shared_lock lock(mutex_);
   return id_of_row_.size();
+}
+
+size_t PerceptualMemory::DescriptorBytes() const {
+  std::shared_lock lock(mutex_);
+  return (shapes_.size() + colors_.size()) * sizeof(float) +
+         (l1_index_ ? l1_index_->bytes() : 0) +
+         (color_index_ ? color_index_->bytes() : 0);
 }
 
 }  // namespace objmem

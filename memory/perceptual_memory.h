@@ -124,6 +124,9 @@ class PerceptualMemory {
 
   size_t size() const;
 
+  // RAM held by the descriptors: the float rows and their byte indexes.
+  size_t DescriptorBytes() const;
+
  private:
   explicit PerceptualMemory(const RecognitionOptions& options);
 
@@ -143,13 +146,14 @@ class PerceptualMemory {
                                   std::span<const uint32_t> rows) const;
 
   const RecognitionOptions options_;
-  const size_t dimension_;
+  const size_t dimension_;        // of the shape descriptor
+  const size_t color_dimension_;  // of the colour descriptor
 
   mutable WriterPreferringMutex mutex_;
   // Row-major descriptors and their per-row attributes, contiguous for the
   // scan. Deletion moves the last row into the hole.
   std::vector<float> shapes_;
-  std::vector<Color> colors_;
+  std::vector<float> colors_;
   std::vector<uint32_t> category_of_row_;
   std::vector<InstanceId> id_of_row_;
   std::vector<Provenance> provenance_of_row_;
@@ -158,6 +162,8 @@ class PerceptualMemory {
   // every distance, so a recognition reads a quarter of the data and
   // measures exactly only the rows that can win.
   std::unique_ptr<QuantizedL1Index> l1_index_;
+  // With it, for a colour histogram: the same for the colour term.
+  std::unique_ptr<QuantizedL1Index> color_index_;
   // Category names ever used, their index, and their current instances:
   // how many, and how many each robot stored.
   struct CategoryTally {

@@ -141,26 +141,24 @@ SadKernel ChooseSadKernel() {
 
 // The code of one value and the error it leaves. Rounding half up instead
 // of to even is fine: the error is measured, whatever the code.
-uint8_t Encode(float value, float& error) {
-  const float scaled =
-      std::min(255.0f, std::max(0.0f, value / QuantizedL1Index::kStep));
+uint8_t Encode(float value, float step, float& error) {
+  const float scaled = std::min(255.0f, std::max(0.0f, value / step));
   const uint8_t code = static_cast<uint8_t>(scaled + 0.5f);
-  error +=
-      std::fabs(value - static_cast<float>(code) * QuantizedL1Index::kStep);
+  error += std::fabs(value - static_cast<float>(code) * step);
   return code;
 }
 
 }  // namespace
 
-QuantizedL1Index::QuantizedL1Index(size_t dimension)
-    : dimension_(dimension), stride_((dimension + 31) / 32 * 32) {}
+QuantizedL1Index::QuantizedL1Index(size_t dimension, float step)
+    : dimension_(dimension), step_(step), stride_((dimension + 31) / 32 * 32) {}
 
 void QuantizedL1Index::Append(std::span<const float> values) {
   const size_t row = errors_.size();
   codes_.resize((row + 1) * stride_, 0);
   float error = 0;
   for (size_t i = 0; i < dimension_; ++i) {
-    codes_[row * stride_ + i] = Encode(values[i], error);
+    codes_[row * stride_ + i] = Encode(values[i], step_, error);
   }
   errors_.push_back(error);
 }
@@ -181,7 +179,7 @@ QuantizedL1Index::Query QuantizedL1Index::Quantize(
   Query query;
   query.codes.assign(stride_, 0);
   for (size_t i = 0; i < dimension_; ++i) {
-    query.codes[i] = Encode(values[i], query.error);
+    query.codes[i] = Encode(values[i], step_, query.error);
   }
   return query;
 }

@@ -9,11 +9,11 @@
 namespace objmem {
 
 // A compact copy of a memory's histograms for exact L1 search: each value is
-// quantized to one byte (step kStep, clamped at 255·kStep), and each row
-// keeps its exact quantization error E = Σ|p − kStep·code|. For a query q
-// with error E_q, the triangle inequality bounds the true distance by the
-// byte-wise sum of absolute differences:
-//   |L1(q, p) − kStep·SAD(code_q, code_p)| ≤ E_q + E_p,
+// quantized to one byte (step s, clamped at 255·s), and each row keeps its
+// exact quantization error E = Σ|p − s·code|. For a query q with error E_q,
+// the triangle inequality bounds the true distance by the byte-wise sum of
+// absolute differences:
+//   |L1(q, p) − s·SAD(code_q, code_p)| ≤ E_q + E_p,
 // so a scan of one byte per value (a quarter of the float data; the
 // bandwidth that bounds a large memory) finds every row that can be among
 // the nearest, and only those are measured exactly. The answers are the
@@ -26,13 +26,20 @@ namespace objmem {
 // Not thread-safe on its own: the owning memory's lock guards it.
 class QuantizedL1Index {
  public:
-  // One byte is this much of a histogram value: GOOD's values up to 0.249
-  // quantize without clamping.
-  static constexpr float kStep = 1.0f / 1024;
+  // One byte is this much of a GOOD value: values up to 0.249 quantize
+  // without clamping.
+  static constexpr float kGoodStep = 1.0f / 1024;
+  // ... and of a colour histogram's value, which can reach 1.
+  static constexpr float kColorHistogramStep = 1.0f / 255;
 
-  explicit QuantizedL1Index(size_t dimension);
+  QuantizedL1Index(size_t dimension, float step);
 
   size_t dimension() const { return dimension_; }
+  float step() const { return step_; }
+  // RAM held by the codes and errors.
+  size_t bytes() const {
+    return codes_.size() + errors_.size() * sizeof(float);
+  }
   size_t size() const { return errors_.size(); }
 
   void Append(std::span<const float> values);
@@ -48,16 +55,17 @@ class QuantizedL1Index {
 
   // SAD(query, row) = Σ|query code − row code| for every row in
   // [begin, end) and every query, into sad[q·(end − begin) + (row − begin)];
-  // kStep·SAD approximates L1 within query.error + error(row). Each row is
+  // step()·SAD approximates L1 within query.error + error(row). Each row is
   // read once for all the queries, so a batch costs one pass over the data.
   void SumsOfAbsoluteDifferences(std::span<const Query* const> queries,
                                  size_t begin, size_t end, uint32_t* sad) const;
 
-  // The exact quantization error Σ|value − kStep·code| of each row.
+  // The exact quantization error Σ|value − step()·code| of each row.
   std::span<const float> errors() const { return errors_; }
 
  private:
   size_t dimension_;
+  float step_;
   size_t stride_;  // dimension rounded up to 32 bytes, zero-padded
   std::vector<uint8_t> codes_;
   std::vector<float> errors_;

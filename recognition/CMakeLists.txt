@@ -4,7 +4,7 @@
 # pcl_baseline_descriptors.cc.
 add_library(objmem_recognition
   cloud_validation.cc
-  color_constancy.cc
+  color_descriptor.cc
   distance_function.cc
   good_descriptor.cc
   object_view.cc

@@ -17,11 +17,11 @@ absl::StatusOr<ObjectView> DescribePreparedCloud(
     return valid;
   }
   ObjectView view;
-  if (options.color_space != ColorSpace::kNone) {
-    absl::StatusOr<Color> color =
-        ComputeColorConstancy(prepared, options.color_space);
+  if (options.color.space != ColorSpace::kNone) {
+    absl::StatusOr<std::vector<float>> color =
+        ComputeColorDescriptor(prepared, options.color);
     if (!color.ok()) return color.status();
-    view.color = *color;
+    view.color = *std::move(color);
   }
   absl::StatusOr<std::vector<float>> shape =
       ComputeShapeDescriptor(prepared, options.shape);

@@ -5,16 +5,17 @@
 
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
-#include "recognition/color_constancy.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
 
 // The representation of one object view: its shape descriptor and, when a
-// colour space is configured, its colour constancy.
+// colour space is configured, its colour descriptor
+// (ColorDescriptorSize values; empty without a colour space).
 struct ObjectView {
   std::vector<float> shape;
-  Color color = {0, 0, 0};  // meaningful only with a colour space
+  std::vector<float> color;
 };
 
 // Validates the cloud (PrepareCloud: non-finite points dropped, at least

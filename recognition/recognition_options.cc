@@ -12,7 +12,9 @@ RecognitionOptions ServiceDefaultRecognitionOptions() {
   RecognitionOptions options;
   options.shape.good.bins = 15;
   options.shape.good.sign_mode = SignMode::kPerAxis;
-  options.color_space = ColorSpace::kHsv;
+  options.color.space = ColorSpace::kHsv;
+  options.color.model = ColorModel::kHistogram;
+  options.color.bins = {8, 8, 8};
   options.color_weight = 0.9f;
   options.distance = DistanceFunction::kManhattan;
   return options;
@@ -27,10 +29,13 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
     return absl::InvalidArgumentError(absl::StrCat(
         "color_weight is ", options.color_weight, "; it must be in [0, 1]"));
   }
-  if (options.color_weight > 0 && options.color_space == ColorSpace::kNone) {
+  if (options.color_weight > 0 && options.color.space == ColorSpace::kNone) {
     return absl::InvalidArgumentError(
         absl::StrCat("color_weight is ", options.color_weight,
                      " but color_space is none; choose rgb, yuv or hsv"));
+  }
+  if (absl::Status color = ValidateColorOptions(options.color); !color.ok()) {
+    return color;
   }
   if (options.unknown_threshold &&
       !(*options.unknown_threshold >= 0 &&
@@ -59,9 +64,18 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
       break;
   }
   absl::StrAppend(
-      &out, " color_space=", std::string(ColorSpaceName(options.color_space)),
-      " color_weight=", options.color_weight,
-      " distance=", std::string(DistanceFunctionName(options.distance)));
+      &out, " color_space=", std::string(ColorSpaceName(options.color.space)));
+  // A memory described before the colour models existed has none: it reads
+  // as per_point, the default.
+  if (options.color.space != ColorSpace::kNone) {
+    absl::StrAppend(&out, " color_model=",
+                    std::string(ColorModelName(options.color.model)));
+    if (options.color.model == ColorModel::kHistogram) {
+      absl::StrAppend(&out, " color_bins=", ColorBinsName(options.color.bins));
+    }
+  }
+  absl::StrAppend(&out, " color_weight=", options.color_weight, " distance=",
+                  std::string(DistanceFunctionName(options.distance)));
   if (options.unknown_threshold) {
     absl::StrAppend(&out, " unknown_threshold=", *options.unknown_threshold);
   }
@@ -102,7 +116,15 @@ absl::StatusOr<RecognitionOptions> ParseRecognitionOptions(
     } else if (key == "color_space") {
       absl::StatusOr<ColorSpace> space = ParseColorSpace(value);
       if (!space.ok()) return space.status();
-      options.color_space = *space;
+      options.color.space = *space;
+    } else if (key == "color_model") {
+      absl::StatusOr<ColorModel> model = ParseColorModel(value);
+      if (!model.ok()) return model.status();
+      options.color.model = *model;
+    } else if (key == "color_bins") {
+      absl::StatusOr<std::array<int, 3>> bins = ParseColorBins(value);
+      if (!bins.ok()) return bins.status();
+      options.color.bins = *bins;
     } else if (key == "color_weight") {
       ok = absl::SimpleAtof(value, &options.color_weight);
     } else if (key == "distance") {

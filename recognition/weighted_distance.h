@@ -3,7 +3,7 @@
 
 #include <span>
 
-#include "recognition/color_constancy.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
@@ -12,9 +12,11 @@ namespace objmem {
 //   D(p, q) = (1 − w)·d_shape(p, q) + w·d_colour(p, q).
 // A term whose weight is 0 is not computed, so w = 1 ignores the shape even
 // where d_shape would be infinite. `options` must be valid
-// (ValidateRecognitionOptions); shapes must have equal sizes.
-float WeightedDistance(std::span<const float> shape_p, const Color& color_p,
-                       std::span<const float> shape_q, const Color& color_q,
+// (ValidateRecognitionOptions); shapes, and colours, must have equal sizes.
+float WeightedDistance(std::span<const float> shape_p,
+                       std::span<const float> color_p,
+                       std::span<const float> shape_q,
+                       std::span<const float> color_q,
                        const RecognitionOptions& options);
 
 }  // namespace objmem

@@ -35,24 +35,28 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
   absl::StatusOr<std::optional<std::string>> stored = store.Configuration();
   if (!stored.ok()) return stored.status();
   redescribe = false;
-  if (!options.recognition) {
-    if (!*stored) return ServiceDefaultRecognitionOptions();
-    absl::StatusOr<RecognitionOptions> parsed =
-        ParseRecognitionOptions(**stored);
-    if (!parsed.ok()) {
+  std::optional<RecognitionOptions> parsed;
+  if (*stored) {
+    absl::StatusOr<RecognitionOptions> read = ParseRecognitionOptions(**stored);
+    if (!read.ok()) {
       return absl::FailedPreconditionError(
           absl::StrCat("the stored configuration '", **stored,
-                       "' cannot be read: ", parsed.status().message()));
+                       "' cannot be read: ", read.status().message()));
     }
-    return parsed;
+    parsed = *read;
+  }
+  if (!options.recognition) {
+    return parsed ? *parsed : ServiceDefaultRecognitionOptions();
   }
   if (absl::Status valid = ValidateRecognitionOptions(*options.recognition);
       !valid.ok()) {
     return valid;
   }
+  // Compared in today's text form: a configuration stored before a key
+  // existed reads with that key's default.
   const std::string requested =
       DescribeRecognitionOptions(*options.recognition);
-  if (*stored && **stored != requested) {
+  if (parsed && DescribeRecognitionOptions(*parsed) != requested) {
     if (!options.redescribe) {
       return absl::FailedPreconditionError(absl::StrCat(
           store.location(), " was built with '", **stored,
@@ -206,8 +210,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const int64_t instances = static_cast<int64_t>(memory_view->size());
     return ServerMetrics::MemoryGauges{
         instances, static_cast<int64_t>(memory_view->Categories().size()),
-        instances * ShapeDescriptorSize(memory_view->options().shape) *
-            static_cast<int64_t>(sizeof(float))};
+        static_cast<int64_t>(memory_view->DescriptorBytes())};
   });
   server->pipeline_ = std::make_unique<WritePipeline>(
       *server->store_, *server->memory_, *server->metrics_);

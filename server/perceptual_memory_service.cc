@@ -460,9 +460,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
           log->Finish(instance.status());
           return;
         }
-        InstanceToProto(*instance,
-                        memory_.options().color_space != ColorSpace::kNone,
-                        *response);
+        InstanceToProto(*instance, *response);
         // The point count and the view are read from the database:
         // off gRPC's callback thread.
         blocking_.Post([this, log, id = instance->id, request, response] {

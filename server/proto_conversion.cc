@@ -70,12 +70,15 @@ v1::MemoryConfig ConfigToProto(const RecognitionOptions& options) {
   config.set_sign_threshold(options.shape.good.sign_threshold);
   config.set_padding(options.shape.good.padding);
   config.set_vfh_normal_radius(options.shape.vfh_normal_radius);
-  config.set_color_space(std::string(ColorSpaceName(options.color_space)));
+  config.set_color_space(std::string(ColorSpaceName(options.color.space)));
+  config.set_color_model(std::string(ColorModelName(options.color.model)));
+  config.set_color_bins(ColorBinsName(options.color.bins));
   config.set_color_weight(options.color_weight);
   config.set_distance(std::string(DistanceFunctionName(options.distance)));
   if (options.unknown_threshold) {
     config.set_unknown_threshold(*options.unknown_threshold);
   }
+  config.set_description(DescribeRecognitionOptions(options));
   return config;
 }
 
@@ -116,15 +119,12 @@ void InstanceRecordToProto(const storage::InstanceRecord& record,
   instance.set_point_count(record.point_count);
 }
 
-void InstanceToProto(const Instance& instance, bool with_color,
-                     v1::Instance& proto) {
+void InstanceToProto(const Instance& instance, v1::Instance& proto) {
   IdentityToProto(instance.id, instance.label, instance.provenance, proto);
   proto.mutable_shape()->Assign(instance.view.shape.begin(),
                                 instance.view.shape.end());
-  if (with_color) {
-    proto.mutable_color()->Assign(instance.view.color.begin(),
-                                  instance.view.color.end());
-  }
+  proto.mutable_color()->Assign(instance.view.color.begin(),
+                                instance.view.color.end());
 }
 
 void RecognitionToProto(const RecognitionResult& result,

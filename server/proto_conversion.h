@@ -27,10 +27,9 @@ void CategoriesToProto(const std::vector<CategorySummary>& categories,
 // A listed instance: provenance and point count, no description.
 void InstanceRecordToProto(const storage::InstanceRecord& record,
                            v1::Instance& instance);
-// An instance with its description (colour only `with_color`); the point
-// count is the store's, set by the caller.
-void InstanceToProto(const Instance& instance, bool with_color,
-                     v1::Instance& proto);
+// An instance with its description (no colour in a memory without one);
+// the point count is the store's, set by the caller.
+void InstanceToProto(const Instance& instance, v1::Instance& proto);
 void RecognitionToProto(const RecognitionResult& result,
                         v1::RecognizeResponse& response);
 

@@ -22,6 +22,7 @@ namespace objmem::server {
 //   histogram objmem_memory_instances                  instances in the memory
 //   (gauge) objmem_memory_categories                 categories with instances
 //   (gauge) objmem_memory_descriptor_bytes           RAM held by descriptors
+//                                                    (floats and byte indexes)
 //   (gauge)
 class ServerMetrics {
  public:

@@ -1,7 +1,5 @@
 #include "storage/instance_codec.h"
 
-#include <algorithm>
-
 namespace objmem::storage {
 
 absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored) {
@@ -18,13 +16,8 @@ absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored) {
   absl::StatusOr<std::vector<float>> color =
       FromBytes<float>(stored.color, "color");
   if (!color.ok()) return color.status();
-  if (color->size() != 3) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("instance ", stored.id, " has ", color->size(),
-                     " colour values, not 3 (corrupt database)"));
-  }
   instance.view.shape = *std::move(shape);
-  std::copy(color->begin(), color->end(), instance.view.color.begin());
+  instance.view.color = *std::move(color);
   return instance;
 }
 

@@ -43,7 +43,8 @@ inline std::span<const uint8_t> AsBytes(std::string_view text) {
 }
 
 // An instance's stored columns. FailedPrecondition (corrupt database) when
-// the descriptors are not whole floats or the colour is not 3 values.
+// the descriptors are not whole floats; whether their sizes fit the memory
+// is the memory's check.
 struct StoredInstance {
   InstanceId id = 0;
   std::string_view label;

@@ -26,7 +26,7 @@ constexpr const char* kMigrations[] = {
     "  created_unix_micros bigint NOT NULL,"
     "  event smallint NOT NULL,"  // 0 teach, 1 correct
     "  shape bytea NOT NULL,"     // float32[], little-endian
-    "  color bytea NOT NULL,"     // float32[3]
+    "  color bytea NOT NULL,"     // float32[ColorDescriptorSize]
     "  point_count integer NOT NULL,"
     "  cloud_xyz bytea NOT NULL,"   // float32[3 * point_count]
     "  cloud_rgb bytea NOT NULL);"  // uint8[3 * point_count] or empty

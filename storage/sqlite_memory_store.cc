@@ -24,7 +24,7 @@ constexpr const char* kMigrations[] = {
     "  created_unix_micros INTEGER NOT NULL,"
     "  event INTEGER NOT NULL,"  // 0 teach, 1 correct
     "  shape BLOB NOT NULL,"     // float32[], host (little-endian) order
-    "  color BLOB NOT NULL,"     // float32[3]
+    "  color BLOB NOT NULL,"     // float32[ColorDescriptorSize]
     "  point_count INTEGER NOT NULL,"
     "  cloud_xyz BLOB NOT NULL,"   // float32[3 * point_count]
     "  cloud_rgb BLOB NOT NULL);"  // uint8[3 * point_count] or empty

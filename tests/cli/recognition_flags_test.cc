@@ -31,7 +31,7 @@ TEST(RecognitionFlagsTest, NoFlagsGiveTheDefaults) {
   Parsed describe({}, RecognitionOptions{});
   EXPECT_EQ(describe.flags.Options()->shape.good.sign_mode,
             SignMode::kReference);
-  EXPECT_EQ(describe.flags.Options()->color_space, ColorSpace::kNone);
+  EXPECT_EQ(describe.flags.Options()->color.space, ColorSpace::kNone);
 }
 
 TEST(RecognitionFlagsTest, EveryFlagReachesItsField) {
@@ -47,7 +47,7 @@ TEST(RecognitionFlagsTest, EveryFlagReachesItsField) {
   EXPECT_EQ(o->shape.good.sign_mode, SignMode::kReference);
   EXPECT_FLOAT_EQ(o->shape.good.sign_threshold, 0.002f);
   EXPECT_DOUBLE_EQ(o->shape.good.padding, 0.01);
-  EXPECT_EQ(o->color_space, ColorSpace::kYuv);
+  EXPECT_EQ(o->color.space, ColorSpace::kYuv);
   EXPECT_FLOAT_EQ(o->color_weight, 0.25f);
   EXPECT_EQ(o->distance, DistanceFunction::kEuclidean);
   ASSERT_TRUE(o->unknown_threshold.has_value());
@@ -107,9 +107,8 @@ TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
 
 TEST(RecognitionFlagsTest, GroupsLeaveOtherFlagsUndefined) {
   CLI::App app{"describe"};
-  RecognitionFlags flags(
-      app, RecognitionOptions{},
-      RecognitionFlags::kShape | RecognitionFlags::kColorSpace);
+  RecognitionFlags flags(app, RecognitionOptions{},
+                         RecognitionFlags::kShape | RecognitionFlags::kColor);
   std::vector<const char*> argv = {"describe", "--distance", "euclidean"};
   EXPECT_THROW(app.parse(3, argv.data()), CLI::ParseError);
 }

@@ -36,7 +36,7 @@ std::vector<float> Prototype(std::mt19937& rng) {
 TEST(CandidateSearchTest, BatchesOverChunksAreExact) {
   for (float w : {0.0f, 0.9f}) {
     RecognitionOptions options;
-    options.color_space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
+    options.color.space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
     options.color_weight = w;
     std::unique_ptr<PerceptualMemory> memory =
         *PerceptualMemory::Create(options);
@@ -102,10 +102,10 @@ TEST(CandidateSearchTest, BadQueriesInABatchFailAlone) {
   const std::vector<float> prototype = Prototype(rng);
   for (int i = 0; i < 100; ++i) {
     ASSERT_TRUE(
-        memory->Teach("c", ObjectView{NoisyCopy(prototype, rng)}, {}).ok());
+        memory->Teach("c", ObjectView{NoisyCopy(prototype, rng), {}}, {}).ok());
   }
-  const ObjectView good{prototype};
-  const ObjectView short_view{std::vector<float>(10, 0.0f)};
+  const ObjectView good{prototype, {}};
+  const ObjectView short_view{std::vector<float>(10, 0.0f), {}};
   const RecognitionQuery queries[] = {
       {&good, 1}, {&short_view, 1}, {&good, 0}, {&good, 3}};
   const auto results = memory->RecognizeBatch(queries);

@@ -245,7 +245,7 @@ TEST(PerceptualMemoryTest, ConcurrentReadersAndOneWriter) {
 
 TEST(PerceptualMemoryTest, LearnsRealViewsWithColour) {
   RecognitionOptions options;
-  options.color_space = ColorSpace::kHsv;
+  options.color.space = ColorSpace::kHsv;
   options.color_weight = 0.5f;
   auto memory = NewMemory(options);
   const std::string dir = testing::SampleDataDir();

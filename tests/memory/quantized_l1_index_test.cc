@@ -34,7 +34,7 @@ std::vector<float> GoodLikeHistogram(std::mt19937& rng) {
 
 TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
   std::mt19937 rng(3);
-  QuantizedL1Index index(675);
+  QuantizedL1Index index(675, QuantizedL1Index::kGoodStep);
   std::vector<std::vector<float>> rows;
   for (int i = 0; i < 200; ++i) {
     rows.push_back(GoodLikeHistogram(rng));
@@ -56,8 +56,8 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
     for (size_t r = begin; r < end; ++r) {
       const float exact =
           Distance(DistanceFunction::kManhattan, queries[q], rows[r]);
-      const float approximate =
-          QuantizedL1Index::kStep * static_cast<float>(sad[q * n + r - begin]);
+      const float approximate = QuantizedL1Index::kGoodStep *
+                                static_cast<float>(sad[q * n + r - begin]);
       EXPECT_LE(std::fabs(exact - approximate),
                 (codes[q].error + index.errors()[r]) * 1.001f + 1e-5f)
           << "query " << q << " row " << r;
@@ -77,7 +77,7 @@ TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<float> value(0.0f, 0.3f);
   for (size_t dimension : {1, 31, 75, 675, 3000}) {
-    QuantizedL1Index index(dimension);
+    QuantizedL1Index index(dimension, QuantizedL1Index::kGoodStep);
     const auto random_values = [&] {
       std::vector<float> v(dimension);
       for (float& x : v) x = value(rng);
@@ -116,60 +116,116 @@ TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {
   }
 }
 
+// A sparse colour histogram of 128 cells with one dominant cell (the dark
+// points of most views), summing to 1.
+std::vector<float> ColorHistogramLike(std::mt19937& rng) {
+  std::uniform_real_distribution<float> value(0.0f, 1.0f);
+  std::vector<float> h(128, 0.0f);
+  float sum = 0;
+  for (int i = 0; i < 128; ++i) {
+    if (value(rng) < 0.15f) h[i] = value(rng);
+    sum += h[i];
+  }
+  h[rng() % 4] += 4 * sum + 0.1f;
+  sum = 0;
+  for (float v : h) sum += v;
+  for (float& v : h) v /= sum;
+  return h;
+}
+
 // The index must change nothing: the same neighbours and distances as a
 // brute-force scan with the plain distance, for Manhattan and Gower, with and
-// without colour, after deletions too.
+// without colour (the paper's HSV equation, and a histogram bounded by its
+// own index), after deletions too.
 TEST(QuantizedL1IndexTest, RecognitionStaysExact) {
   for (DistanceFunction distance :
        {DistanceFunction::kManhattan, DistanceFunction::kGower}) {
-    for (float w : {0.0f, 0.4f, 1.0f}) {
-      RecognitionOptions options;
-      options.distance = distance;
-      options.color_space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
-      options.color_weight = w;
-      std::unique_ptr<PerceptualMemory> memory =
-          *PerceptualMemory::Create(options);
-      std::mt19937 rng(11);
-      std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-      std::vector<Instance> stored;
-      for (int i = 0; i < 600; ++i) {
-        ObjectView view{GoodLikeHistogram(rng),
-                        {360 * unit(rng), unit(rng), 255 * unit(rng)}};
-        const InstanceId id =
-            *memory->Teach(absl::StrCat("c", i % 7), view, {});
-        stored.push_back({id, "", view, {}});
-      }
-      for (int i = 0; i < 600; i += 5) {
-        ASSERT_TRUE(memory->DeleteInstance(stored[i].id).ok());
-      }
-      for (int q = 0; q < 25; ++q) {
-        // Some queries are stored views (distance 0), most are new.
-        const ObjectView query =
-            q % 5 == 0
-                ? stored[q * 7 + 1].view
-                : ObjectView{GoodLikeHistogram(rng),
-                             {360 * unit(rng), unit(rng), 255 * unit(rng)}};
-        std::vector<std::pair<float, InstanceId>> expected;
+    for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kHistogram}) {
+      for (float w : {0.0f, 0.4f, 0.9f, 1.0f}) {
+        if (w == 0 && model == ColorModel::kHistogram) continue;
+        RecognitionOptions options;
+        options.distance = distance;
+        options.color.space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
+        options.color.model = model;
+        options.color.bins = {8, 4, 4};
+        options.color_weight = w;
+        std::unique_ptr<PerceptualMemory> memory =
+            *PerceptualMemory::Create(options);
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+        const auto view = [&] {
+          ObjectView v{GoodLikeHistogram(rng), {}};
+          if (model == ColorModel::kHistogram) {
+            v.color = ColorHistogramLike(rng);
+          } else if (w > 0) {
+            v.color = {360 * unit(rng), unit(rng), 255 * unit(rng)};
+          }
+          return v;
+        };
+        std::vector<Instance> stored;
         for (int i = 0; i < 600; ++i) {
-          if (i % 5 == 0) continue;
-          expected.emplace_back(
-              WeightedDistance(query.shape, query.color, stored[i].view.shape,
-                               stored[i].view.color, options),
-              stored[i].id);
+          const ObjectView v = view();
+          const InstanceId id = *memory->Teach(absl::StrCat("c", i % 7), v, {});
+          stored.push_back({id, "", v, {}});
         }
-        std::sort(expected.begin(), expected.end());
-        absl::StatusOr<RecognitionResult> result = memory->Recognize(query, 10);
-        ASSERT_TRUE(result.ok());
-        ASSERT_EQ(result->neighbours.size(), 10u);
-        for (size_t k = 0; k < 10; ++k) {
-          EXPECT_EQ(result->neighbours[k].distance, expected[k].first)
-              << DistanceFunctionName(distance) << " w=" << w << " k=" << k;
-          if (w < 1) {  // with w = 1 random colours may tie
-            EXPECT_EQ(result->neighbours[k].id, expected[k].second);
+        for (int i = 0; i < 600; i += 5) {
+          ASSERT_TRUE(memory->DeleteInstance(stored[i].id).ok());
+        }
+        const std::string name =
+            absl::StrCat(std::string(DistanceFunctionName(distance)), " ",
+                         std::string(ColorModelName(model)), " w=", w);
+        for (int q = 0; q < 25; ++q) {
+          // Some queries are stored views (distance 0), most are new.
+          const ObjectView query = q % 5 == 0 ? stored[q * 7 + 1].view : view();
+          std::vector<std::pair<float, InstanceId>> expected;
+          for (int i = 0; i < 600; ++i) {
+            if (i % 5 == 0) continue;
+            expected.emplace_back(
+                WeightedDistance(query.shape, query.color, stored[i].view.shape,
+                                 stored[i].view.color, options),
+                stored[i].id);
+          }
+          std::sort(expected.begin(), expected.end());
+          absl::StatusOr<RecognitionResult> result =
+              memory->Recognize(query, 10);
+          ASSERT_TRUE(result.ok());
+          ASSERT_EQ(result->neighbours.size(), 10u);
+          for (size_t k = 0; k < 10; ++k) {
+            EXPECT_EQ(result->neighbours[k].distance, expected[k].first)
+                << name << " k=" << k;
+            if (w < 1) {  // with w = 1 random colours may tie
+              EXPECT_EQ(result->neighbours[k].id, expected[k].second)
+                  << name << " k=" << k;
+            }
           }
         }
       }
     }
+  }
+}
+
+// Colour histograms reach 1, so their index has a coarser step; its bounds
+// hold as the shape's do.
+TEST(QuantizedL1IndexTest, ColorHistogramBoundsHold) {
+  std::mt19937 rng(5);
+  QuantizedL1Index index(128, QuantizedL1Index::kColorHistogramStep);
+  std::vector<std::vector<float>> rows;
+  for (int i = 0; i < 100; ++i) {
+    rows.push_back(ColorHistogramLike(rng));
+    index.Append(rows.back());
+  }
+  std::vector<float> query = ColorHistogramLike(rng);
+  const QuantizedL1Index::Query codes = index.Quantize(query);
+  std::vector<uint32_t> sad(100);
+  const QuantizedL1Index::Query* queries[] = {&codes};
+  index.SumsOfAbsoluteDifferences(queries, 0, 100, sad.data());
+  for (int r = 0; r < 100; ++r) {
+    float l1 = 0;
+    for (int i = 0; i < 128; ++i) l1 += std::fabs(query[i] - rows[r][i]);
+    const float approximate = index.step() * static_cast<float>(sad[r]);
+    EXPECT_LE(std::fabs(l1 - approximate),
+              (codes.error + index.errors()[r]) * 1.0001f + 1e-6f);
+    EXPECT_LT(index.errors()[r], 0.1f);  // the dominant cell does not clamp
   }
 }
 

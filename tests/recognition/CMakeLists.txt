@@ -1,5 +1,5 @@
 objmem_test(cloud_validation_test cloud_validation_test.cc objmem_recognition)
-objmem_test(color_constancy_test color_constancy_test.cc objmem_recognition)
+objmem_test(color_descriptor_test color_descriptor_test.cc objmem_recognition)
 objmem_test(distance_function_test distance_function_test.cc objmem_recognition)
 objmem_test(good_descriptor_test good_descriptor_test.cc objmem_recognition
   Eigen3::Eigen)

@@ -69,7 +69,7 @@ TEST(PrepareCloudTest, TooFewFinitePointsAreRejected) {
 
 TEST(DescribeObjectViewTest, ColourSpaceNeedsAColouredCloud) {
   RecognitionOptions options;
-  options.color_space = ColorSpace::kHsv;
+  options.color.space = ColorSpace::kHsv;
   options.color_weight = 0.5f;
   ExpectInvalid(DescribeObjectView(Grid(30, false), options).status(),
                 "rgb is empty");

@@ -15,7 +15,7 @@ std::vector<RecognitionOptions> Configurations() {
   good.shape.good.sign_mode = SignMode::kReference;
   good.shape.good.sign_threshold = 0.002f;
   good.shape.good.padding = 0.01;
-  good.color_space = ColorSpace::kYuv;
+  good.color.space = ColorSpace::kYuv;
   good.color_weight = 0.25f;
   good.distance = DistanceFunction::kChiSquared;
   good.unknown_threshold = 1.5f;
@@ -27,7 +27,7 @@ std::vector<RecognitionOptions> Configurations() {
   RecognitionOptions vfh;
   vfh.shape.kind = ShapeDescriptorKind::kVfh;
   vfh.shape.vfh_normal_radius = 0.03;
-  vfh.color_space = ColorSpace::kRgb;
+  vfh.color.space = ColorSpace::kRgb;
   vfh.color_weight = 0.5f;
   all.push_back(vfh);
   return all;
@@ -40,7 +40,7 @@ TEST(RecognitionOptionsTest, DescriptionRoundTrips) {
     ASSERT_TRUE(parsed.ok()) << text << ": " << parsed.status();
     EXPECT_EQ(DescribeRecognitionOptions(*parsed), text);
     EXPECT_EQ(parsed->shape.kind, options.shape.kind);
-    EXPECT_EQ(parsed->color_space, options.color_space);
+    EXPECT_EQ(parsed->color.space, options.color.space);
     EXPECT_FLOAT_EQ(parsed->color_weight, options.color_weight);
     EXPECT_EQ(parsed->distance, options.distance);
     EXPECT_EQ(parsed->unknown_threshold.has_value(),
@@ -59,12 +59,66 @@ TEST(RecognitionOptionsTest, DescriptionRoundTrips) {
   }
 }
 
-TEST(RecognitionOptionsTest, ServiceDefaultsAreThePapersBest) {
+TEST(RecognitionOptionsTest, ServiceDefaultsAreTheEvaluationsBest) {
   const RecognitionOptions options = ServiceDefaultRecognitionOptions();
   EXPECT_TRUE(ValidateRecognitionOptions(options).ok());
   EXPECT_EQ(DescribeRecognitionOptions(options),
             "descriptor=good bins=15 sign_mode=per_axis sign_threshold=0.0015 "
-            "padding=0.02 color_space=hsv color_weight=0.9 distance=manhattan");
+            "padding=0.02 color_space=hsv color_model=histogram color_bins=8 "
+            "color_weight=0.9 distance=manhattan");
+  // The paper's configuration, and a default-constructed one, use its
+  // colour constancy.
+  EXPECT_EQ(RecognitionOptions{}.color.model, ColorModel::kPerPoint);
+}
+
+// A memory stored before the colour models has no color_model key: it reads
+// as the paper's per_point, and describes itself with the key today.
+TEST(RecognitionOptionsTest, AnOldDescriptionReadsAsPerPoint) {
+  const std::string old =
+      "descriptor=good bins=15 sign_mode=per_axis sign_threshold=0.0015 "
+      "padding=0.02 color_space=hsv color_weight=0.9 distance=manhattan";
+  absl::StatusOr<RecognitionOptions> parsed = ParseRecognitionOptions(old);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(parsed->color.model, ColorModel::kPerPoint);
+  EXPECT_EQ(DescribeRecognitionOptions(*parsed),
+            "descriptor=good bins=15 sign_mode=per_axis sign_threshold=0.0015 "
+            "padding=0.02 color_space=hsv color_model=per_point "
+            "color_weight=0.9 distance=manhattan");
+  // Shape only: no colour model is written at all.
+  EXPECT_EQ(
+      DescribeRecognitionOptions(RecognitionOptions{}).find("color_model"),
+      std::string::npos);
+}
+
+TEST(RecognitionOptionsTest, ColorModelsRoundTripAndBadBinsAreNamed) {
+  RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
+                           ColorModel::kHistogram}) {
+    options.color.model = model;
+    options.color.bins = {16, 4, 2};
+    absl::StatusOr<RecognitionOptions> parsed =
+        ParseRecognitionOptions(DescribeRecognitionOptions(options));
+    ASSERT_TRUE(parsed.ok()) << parsed.status();
+    EXPECT_EQ(parsed->color.model, model);
+    if (model == ColorModel::kHistogram) {
+      EXPECT_EQ(parsed->color.bins, (std::array<int, 3>{16, 4, 2}));
+    }
+  }
+  for (const char* bad :
+       {"color_space=hsv color_model=histogram color_bins=0",
+        "color_space=hsv color_model=histogram color_bins=64x64x64"}) {
+    absl::StatusOr<RecognitionOptions> parsed = ParseRecognitionOptions(bad);
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(parsed.status().message().find("color_bins is"),
+              std::string::npos)
+        << parsed.status();
+  }
+  EXPECT_NE(ParseRecognitionOptions("color_model=histogramm")
+                .status()
+                .message()
+                .find("histogramm"),
+            std::string::npos);
 }
 
 TEST(RecognitionOptionsTest, MalformedTextNamesTheToken) {

@@ -424,7 +424,7 @@ TEST_F(ObjmemServerTest, BadInputIsRejectedAndChangesNothing) {
 TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
   server::ServerOptions hsv;
   hsv.recognition = RecognitionOptions{};
-  hsv.recognition->color_space = ColorSpace::kHsv;
+  hsv.recognition->color.space = ColorSpace::kHsv;
   hsv.recognition->color_weight = 0.5f;
   StartServer(hsv);
   ASSERT_TRUE(Client().Teach("cup", SampleCloud("cup", 0)).ok());
@@ -444,7 +444,7 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
   // No configuration given: the stored one is used.
   server::ServerOptions stored;
   StartServer(stored);
-  EXPECT_EQ(server_->recognition().color_space, ColorSpace::kHsv);
+  EXPECT_EQ(server_->recognition().color.space, ColorSpace::kHsv);
   server_.reset();
 
   other.redescribe = true;

@@ -37,11 +37,11 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
   std::mt19937 rng(4);
   for (int i = 0; i < 3000; ++i) {
     ASSERT_TRUE(
-        memory->Teach(absl::StrCat("c", i % 9), {RandomHistogram(rng)}, {})
+        memory->Teach(absl::StrCat("c", i % 9), {RandomHistogram(rng), {}}, {})
             .ok());
   }
   std::vector<ObjectView> views;
-  for (int i = 0; i < 64; ++i) views.push_back({RandomHistogram(rng)});
+  for (int i = 0; i < 64; ++i) views.push_back({RandomHistogram(rng), {}});
   // Small batches, so that callers queue behind more than one of them.
   RecognitionBatcher batcher(*memory, {.max_batch = 5});
 
@@ -78,7 +78,7 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
     for (int i = 0; i < 50; ++i) {
       std::vector<float> far(675, 0.0f);
       far[i] = 5.0f;  // L1 ≥ 4 from every stored view: never a neighbour
-      (void)memory->Teach("far", {far}, {});
+      (void)memory->Teach("far", {far, {}}, {});
     }
   });
   for (std::thread& robot : robots) robot.join();
@@ -98,9 +98,9 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
       *PerceptualMemory::Create(RecognitionOptions{});
   std::mt19937 rng(8);
   for (int i = 0; i < 20000; ++i) {
-    ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng)}, {}).ok());
+    ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng), {}}, {}).ok());
   }
-  const ObjectView view{RandomHistogram(rng)};
+  const ObjectView view{RandomHistogram(rng), {}};
   std::atomic<int> answered{0};
   {
     RecognitionBatcher batcher(*memory, {.max_batch = 2});

@@ -99,7 +99,11 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_GE(Sample(after, "objmem_storage_commit_seconds_count"), 1);
   EXPECT_EQ(Sample(after, "objmem_memory_instances"), 3);
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
-  EXPECT_EQ(Sample(after, "objmem_memory_descriptor_bytes"), 3 * 675 * 4);
+  // Per instance under the default configuration: 675 shape and 512 colour
+  // floats, and in the byte indexes 704 (675 padded to 32) and 512 codes
+  // with one float error each.
+  EXPECT_EQ(Sample(after, "objmem_memory_descriptor_bytes"),
+            3 * ((675 + 512) * 4 + 704 + 4 + 512 + 4));
   EXPECT_EQ(Get(port, "/other")->status, 404);
 
   // The live scrape, not just the renderer, is what Prometheus reads.

@@ -1,0 +1,324 @@
+// The colour part of a view. kPerPoint is the paper's colour constancy
+// (shared/paper, section "Proposed Approach"); kMeanColor and kHistogram are
+// objmem's (docs/RESULTS.md, "Beyond the paper").
+#include "recognition/color_descriptor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+
+namespace objmem {
+namespace {
+
+using Color = std::array<float, 3>;
+
+// Hue (degrees), saturation [0, 1] and value [0, 255] of one 8-bit colour,
+// by the min/max formula. Hue and saturation are ratios, so they are taken
+// on the 8-bit values directly (no division by 255 first): one division
+// each, per point of every recognized cloud.
+Color ToHsv(int r, int g, int b) {
+  const int max = std::max({r, g, b});
+  const int min = std::min({r, g, b});
+  const int delta = max - min;
+  if (delta == 0) return {0.0f, 0.0f, static_cast<float>(max)};
+  // The textbook's fmod(·, 6) for a red maximum is the identity here:
+  // |g − b| <= delta.
+  const int sextant = max == r ? 0 : max == g ? 2 : 4;
+  const int numerator = max == r ? g - b : max == g ? b - r : r - g;
+  float hue =
+      60.0f * (static_cast<float>(numerator) / static_cast<float>(delta) +
+               static_cast<float>(sextant));
+  if (hue < 0) hue += 360.0f;
+  return {hue, static_cast<float>(delta) / static_cast<float>(max),
+          static_cast<float>(max)};
+}
+
+// The same for a real-valued colour (a mean), in double.
+Color ToHsv(double r, double g, double b) {
+  const double max = std::max({r, g, b});
+  const double min = std::min({r, g, b});
+  const double delta = max - min;
+  if (delta <= 0) return {0.0f, 0.0f, static_cast<float>(max)};
+  const double sextant = max == r ? 0 : max == g ? 2 : 4;
+  const double numerator = max == r ? g - b : max == g ? b - r : r - g;
+  double hue = 60 * (numerator / delta + sextant);
+  if (hue < 0) hue += 360;
+  return {static_cast<float>(hue), static_cast<float>(delta / max),
+          static_cast<float>(max)};
+}
+
+std::array<double, 3> ToYuv(double r, double g, double b) {
+  return {0.299 * r + 0.587 * g + 0.114 * b,
+          -0.168 * r - 0.331 * g + 0.500 * b + 128,
+          0.500 * r - 0.418 * g - 0.0813 * b + 128};
+}
+
+// floor(value·n / 256) in [0, n).
+int ChannelBin(double value, int n) {
+  return std::clamp(static_cast<int>(std::floor(value * n / 256)), 0, n - 1);
+}
+
+// A chroma channel's bin: width 256/n, centred on 128 + k·256/n.
+int ChromaBin(double value, int n) {
+  return std::clamp(
+      static_cast<int>(std::floor((value - 128) * n / 256 + 0.5)) + n / 2, 0,
+      n - 1);
+}
+
+// The histogram cell of one 8-bit colour in HSV (see the header). The
+// quotients are taken in float: their numerators and denominators are
+// integers below 2^17, so a quotient that is not whole lies at least
+// 1/3060 from the next integer, far beyond float's rounding, and the floors
+// are exact.
+int HsvCell(int r, int g, int b, const std::array<int, 3>& n) {
+  const int max = std::max({r, g, b});
+  const int min = std::min({r, g, b});
+  const int delta = max - min;
+  const int v = (max * n[2]) >> 8;
+  if (v == 0) return 0;  // black
+  const int s = std::min(static_cast<int>(static_cast<float>(delta * n[1]) /
+                                          static_cast<float>(max)),
+                         n[1] - 1);
+  int h = 0;
+  if (s > 0) {
+    const int sextant = max == r ? 0 : max == g ? 2 : 4;
+    const int numerator = max == r ? g - b : max == g ? b - r : r - g;
+    int x =
+        sextant * delta + numerator;  // hue·delta / 60°, in [−delta, 6·delta)
+    if (x < 0) x += 6 * delta;
+    h = static_cast<int>(static_cast<float>(2 * n[0] * x + 6 * delta) /
+                         static_cast<float>(12 * delta)) %
+        n[0];
+  }
+  return (h * n[1] + s) * n[2] + v;
+}
+
+std::vector<float> ColorHistogram(const PointCloud& cloud,
+                                  const ColorOptions& options) {
+  const std::array<int, 3>& n = options.bins;
+  std::vector<uint32_t> counts(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
+  const uint8_t* rgb = cloud.rgb.data();
+  const size_t points = cloud.size();
+  for (size_t i = 0; i < points; ++i) {
+    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+    int cell = 0;
+    switch (options.space) {
+      case ColorSpace::kRgb:
+        cell = (((r * n[0]) >> 8) * n[1] + ((g * n[1]) >> 8)) * n[2] +
+               ((b * n[2]) >> 8);
+        break;
+      case ColorSpace::kYuv: {
+        const std::array<double, 3> yuv = ToYuv(r, g, b);
+        cell =
+            (ChannelBin(yuv[0], n[0]) * n[1] + ChromaBin(yuv[1], n[1])) * n[2] +
+            ChromaBin(yuv[2], n[2]);
+        break;
+      }
+      case ColorSpace::kHsv:
+        cell = HsvCell(r, g, b, n);
+        break;
+      case ColorSpace::kNone:
+        break;
+    }
+    ++counts[cell];
+  }
+  std::vector<float> histogram(counts.size());
+  const float total = static_cast<float>(points);
+  for (size_t c = 0; c < counts.size(); ++c) {
+    histogram[c] = static_cast<float>(counts[c]) / total;
+  }
+  return histogram;
+}
+
+inline float HsvDissimilarity(const float* p, const float* q) {
+  const float dh = std::fabs(q[0] - p[0]);
+  return std::min(dh, 360.0f - dh) / 180.0f + std::fabs(q[1] - p[1]) +
+         std::fabs(q[2] - p[2]) / 255.0f;
+}
+
+bool UsesHsvEquation(const ColorOptions& options) {
+  return options.space == ColorSpace::kHsv &&
+         options.model != ColorModel::kHistogram;
+}
+
+}  // namespace
+
+std::string_view ColorSpaceName(ColorSpace space) {
+  switch (space) {
+    case ColorSpace::kNone:
+      return "none";
+    case ColorSpace::kRgb:
+      return "rgb";
+    case ColorSpace::kYuv:
+      return "yuv";
+    case ColorSpace::kHsv:
+      return "hsv";
+  }
+  return "?";
+}
+
+absl::StatusOr<ColorSpace> ParseColorSpace(std::string_view name) {
+  for (ColorSpace space : {ColorSpace::kNone, ColorSpace::kRgb,
+                           ColorSpace::kYuv, ColorSpace::kHsv}) {
+    if (ColorSpaceName(space) == name) return space;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("color space '", std::string(name),
+                   "' is unknown; expected none, rgb, yuv or hsv"));
+}
+
+std::string_view ColorModelName(ColorModel model) {
+  switch (model) {
+    case ColorModel::kPerPoint:
+      return "per_point";
+    case ColorModel::kMeanColor:
+      return "mean_color";
+    case ColorModel::kHistogram:
+      return "histogram";
+  }
+  return "?";
+}
+
+absl::StatusOr<ColorModel> ParseColorModel(std::string_view name) {
+  for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
+                           ColorModel::kHistogram}) {
+    if (ColorModelName(model) == name) return model;
+  }
+  return absl::InvalidArgumentError(absl::StrCat(
+      "color model '", std::string(name),
+      "' is unknown; expected per_point, mean_color or histogram"));
+}
+
+std::string ColorBinsName(const std::array<int, 3>& bins) {
+  if (bins[0] == bins[1] && bins[1] == bins[2]) return absl::StrCat(bins[0]);
+  return absl::StrCat(bins[0], "x", bins[1], "x", bins[2]);
+}
+
+absl::StatusOr<std::array<int, 3>> ParseColorBins(std::string_view text) {
+  const std::vector<std::string> parts =
+      absl::StrSplit(absl::string_view(text.data(), text.size()), 'x');
+  std::array<int, 3> bins;
+  const auto bad = [&] {
+    return absl::InvalidArgumentError(
+        absl::StrCat("color bins '", std::string(text),
+                     "' are malformed; expected N or NxNxN, e.g. 8 or 8x4x4"));
+  };
+  if (parts.size() != 1 && parts.size() != 3) return bad();
+  for (size_t c = 0; c < 3; ++c) {
+    if (!absl::SimpleAtoi(parts[parts.size() == 1 ? 0 : c], &bins[c])) {
+      return bad();
+    }
+  }
+  return bins;
+}
+
+std::string ColorOptionsName(const ColorOptions& options) {
+  std::string name(ColorSpaceName(options.space));
+  if (options.space == ColorSpace::kNone) return name;
+  absl::StrAppend(&name, " ", std::string(ColorModelName(options.model)));
+  if (options.model == ColorModel::kHistogram) {
+    absl::StrAppend(&name, " ", ColorBinsName(options.bins));
+  }
+  return name;
+}
+
+absl::Status ValidateColorOptions(const ColorOptions& options) {
+  if (options.model != ColorModel::kHistogram) return absl::OkStatus();
+  for (int bins : options.bins) {
+    if (bins < 1 || bins > kMaxColorBins) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "color_bins is ", ColorBinsName(options.bins),
+          "; each channel's bins must be in [1, ", kMaxColorBins, "]"));
+    }
+  }
+  if (options.bins[0] * options.bins[1] * options.bins[2] >
+      kMaxColorHistogramSize) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "color_bins is ", ColorBinsName(options.bins), "; the histogram has ",
+        options.bins[0] * options.bins[1] * options.bins[2],
+        " values, at most ", kMaxColorHistogramSize, " are allowed"));
+  }
+  return absl::OkStatus();
+}
+
+int ColorDescriptorSize(const ColorOptions& options) {
+  if (options.space == ColorSpace::kNone) return 0;
+  if (options.model != ColorModel::kHistogram) return 3;
+  return options.bins[0] * options.bins[1] * options.bins[2];
+}
+
+absl::StatusOr<std::vector<float>> ComputeColorDescriptor(
+    const PointCloud& cloud, const ColorOptions& options) {
+  if (options.space == ColorSpace::kNone) {
+    return absl::InvalidArgumentError(
+        "color space is none; there is no colour descriptor to compute");
+  }
+  if (absl::Status valid = ValidateColorOptions(options); !valid.ok()) {
+    return valid;
+  }
+  if (!cloud.has_color()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cloud.rgb is empty but color space ",
+                     std::string(ColorSpaceName(options.space)),
+                     " is configured; send 3 colour bytes per point"));
+  }
+  if (options.model == ColorModel::kHistogram) {
+    return ColorHistogram(cloud, options);
+  }
+  const size_t n = cloud.size();
+  const uint8_t* rgb = cloud.rgb.data();
+  double sum[3] = {0, 0, 0};
+  if (options.space == ColorSpace::kHsv &&
+      options.model == ColorModel::kPerPoint) {
+    for (size_t i = 0; i < n; ++i) {
+      const Color hsv = ToHsv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+      for (int c = 0; c < 3; ++c) sum[c] += hsv[c];
+    }
+    return std::vector<float>{static_cast<float>(sum[0] / n),
+                              static_cast<float>(sum[1] / n),
+                              static_cast<float>(sum[2] / n)};
+  }
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) sum[c] += rgb[3 * i + c];
+  }
+  const double r = sum[0] / n, g = sum[1] / n, b = sum[2] / n;
+  if (options.space == ColorSpace::kHsv) {  // kMeanColor
+    const Color hsv = ToHsv(r, g, b);
+    return std::vector<float>(hsv.begin(), hsv.end());
+  }
+  // YUV is linear: converting the mean equals averaging the converted points.
+  const std::array<double, 3> mean = options.space == ColorSpace::kRgb
+                                         ? std::array<double, 3>{r, g, b}
+                                         : ToYuv(r, g, b);
+  return std::vector<float>{static_cast<float>(mean[0] / 255),
+                            static_cast<float>(mean[1] / 255),
+                            static_cast<float>(mean[2] / 255)};
+}
+
+float ColorDissimilarity(std::span<const float> p, std::span<const float> q,
+                         const ColorOptions& options,
+                         DistanceFunction function) {
+  if (UsesHsvEquation(options)) return HsvDissimilarity(p.data(), q.data());
+  return Distance(function, p, q);
+}
+
+void ColorDissimilarities(std::span<const float> p, const float* rows,
+                          size_t count, const ColorOptions& options,
+                          DistanceFunction function, float* out) {
+  const size_t size = p.size();
+  if (UsesHsvEquation(options)) {
+    for (size_t i = 0; i < count; ++i) {
+      out[i] = HsvDissimilarity(p.data(), rows + 3 * i);
+    }
+    return;
+  }
+  for (size_t i = 0; i < count; ++i) {
+    out[i] =
+        Distance(function, p, std::span<const float>(rows + i * size, size));
+  }
+}
+
+}  // namespace objmem

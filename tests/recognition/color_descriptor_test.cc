@@ -1,0 +1,414 @@
+#include "recognition/color_descriptor.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "recognition/recognition_options.h"
+#include "recognition/weighted_distance.h"
+
+namespace objmem {
+namespace {
+
+PointCloud CloudOfColors(std::vector<uint8_t> rgb) {
+  PointCloud cloud;
+  cloud.rgb = std::move(rgb);
+  cloud.xyz.assign(cloud.rgb.size(), 0.0f);
+  return cloud;
+}
+
+// `copies` points of each colour in turn.
+PointCloud Repeated(const std::vector<std::array<uint8_t, 3>>& colors,
+                    int copies) {
+  std::vector<uint8_t> rgb;
+  for (const std::array<uint8_t, 3>& c : colors) {
+    for (int i = 0; i < copies; ++i) rgb.insert(rgb.end(), c.begin(), c.end());
+  }
+  return CloudOfColors(std::move(rgb));
+}
+
+ColorOptions Options(ColorSpace space, ColorModel model = ColorModel::kPerPoint,
+                     std::array<int, 3> bins = {8, 8, 8}) {
+  ColorOptions options;
+  options.space = space;
+  options.model = model;
+  options.bins = bins;
+  return options;
+}
+
+using Values = std::vector<float>;
+
+Values Describe(const PointCloud& cloud, const ColorOptions& options) {
+  absl::StatusOr<Values> values = ComputeColorDescriptor(cloud, options);
+  EXPECT_TRUE(values.ok()) << values.status();
+  return values.ok() ? *values : Values{};
+}
+
+// The cells of a histogram that are not zero, and their values.
+std::map<int, float> Occupied(const Values& histogram) {
+  std::map<int, float> cells;
+  for (size_t c = 0; c < histogram.size(); ++c) {
+    if (histogram[c] != 0) cells[static_cast<int>(c)] = histogram[c];
+  }
+  return cells;
+}
+
+TEST(PerPointTest, RgbIsTheNormalizedMean) {
+  const PointCloud cloud = CloudOfColors({255, 0, 0, 0, 0, 255});
+  const Values rgb = Describe(cloud, Options(ColorSpace::kRgb));
+  EXPECT_EQ(rgb, (Values{0.5f, 0.0f, 0.5f}));
+}
+
+TEST(PerPointTest, YuvUsesThePapersMatrixAndOffsets) {
+  const PointCloud cloud = CloudOfColors({100, 100, 100});
+  const Values yuv = Describe(cloud, Options(ColorSpace::kYuv));
+  ASSERT_EQ(yuv.size(), 3u);
+  // Y = (0.299 + 0.587 + 0.114)·100; U = (−0.168 − 0.331 + 0.5)·100 + 128;
+  // V = (0.5 − 0.418 − 0.0813)·100 + 128.
+  EXPECT_NEAR(yuv[0], 100.0 / 255, 1e-6);
+  EXPECT_NEAR(yuv[1], 128.1 / 255, 1e-6);
+  EXPECT_NEAR(yuv[2], 128.07 / 255, 1e-6);
+}
+
+TEST(PerPointTest, HsvAveragesPerPointConversions) {
+  // Red (H 0, S 1, V 255) and blue (H 240, S 1, V 255).
+  const PointCloud cloud = CloudOfColors({255, 0, 0, 0, 0, 255});
+  EXPECT_EQ(Describe(cloud, Options(ColorSpace::kHsv)),
+            (Values{120.0f, 1.0f, 255.0f}));
+  // Grey has no hue and no saturation; V = 128.
+  EXPECT_EQ(Describe(CloudOfColors({128, 128, 128}), Options(ColorSpace::kHsv)),
+            (Values{0.0f, 0.0f, 128.0f}));
+  // Green, then a magenta-ish red whose raw hue is negative.
+  EXPECT_FLOAT_EQ(
+      Describe(CloudOfColors({0, 255, 0}), Options(ColorSpace::kHsv))[0],
+      120.0f);
+  EXPECT_FLOAT_EQ(
+      Describe(CloudOfColors({255, 0, 255}), Options(ColorSpace::kHsv))[0],
+      300.0f);
+}
+
+// The per-point conversion agrees with the textbook formula (normalized
+// RGB, fmod for a red maximum), computed in double, across the colour cube.
+TEST(PerPointTest, HsvMatchesTheTextbookAcrossTheCube) {
+  for (int r = 0; r < 256; r += 5) {
+    for (int g = 0; g < 256; g += 3) {
+      for (int b = 0; b < 256; b += 7) {
+        const double R = r / 255.0, G = g / 255.0, B = b / 255.0;
+        const double max = std::max({R, G, B}), min = std::min({R, G, B});
+        const double delta = max - min;
+        double hue = 0;
+        if (delta > 0) {
+          hue = max == R   ? 60 * std::fmod((G - B) / delta, 6.0)
+                : max == G ? 60 * ((B - R) / delta + 2)
+                           : 60 * ((R - G) / delta + 4);
+          if (hue < 0) hue += 360;
+        }
+        const Values hsv = Describe(
+            CloudOfColors({static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                           static_cast<uint8_t>(b)}),
+            Options(ColorSpace::kHsv));
+        ASSERT_NEAR(hsv[0], hue, 1e-3) << r << " " << g << " " << b;
+        ASSERT_NEAR(hsv[1], max > 0 ? delta / max : 0, 1e-6);
+        ASSERT_NEAR(hsv[2], max * 255, 1e-4);
+      }
+    }
+  }
+}
+
+TEST(PerPointTest, MissingColourIsAnError) {
+  PointCloud cloud;
+  cloud.xyz.assign(30, 0.0f);
+  for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
+                           ColorModel::kHistogram}) {
+    absl::StatusOr<Values> color =
+        ComputeColorDescriptor(cloud, Options(ColorSpace::kHsv, model));
+    EXPECT_EQ(color.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(color.status().message().find("rgb is empty"), std::string::npos);
+  }
+  EXPECT_FALSE(ComputeColorDescriptor(CloudOfColors({1, 2, 3}),
+                                      Options(ColorSpace::kNone))
+                   .ok());
+}
+
+TEST(PerPointTest, HsvDissimilarityIsThePapersEquation) {
+  // Hue wraps: 350° and 10° are 20° apart.
+  const Values a = {350.0f, 0.5f, 100.0f};
+  const Values b = {10.0f, 0.25f, 151.0f};
+  for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor}) {
+    const ColorOptions hsv = Options(ColorSpace::kHsv, model);
+    EXPECT_NEAR(ColorDissimilarity(a, b, hsv, DistanceFunction::kEuclidean),
+                20.0 / 180 + 0.25 + 51.0 / 255, 1e-6);
+    EXPECT_FLOAT_EQ(ColorDissimilarity(a, a, hsv, DistanceFunction::kManhattan),
+                    0.0f);
+    // The largest possible: opposite hues, full saturation and value apart.
+    EXPECT_NEAR(ColorDissimilarity(Values{0, 0, 0}, Values{180, 1, 255}, hsv,
+                                   DistanceFunction::kManhattan),
+                3.0, 1e-6);
+  }
+}
+
+TEST(PerPointTest, RgbAndYuvUseTheSelectedDistance) {
+  const Values a = {0.1f, 0.2f, 0.3f};
+  const Values b = {0.4f, 0.2f, 0.7f};
+  EXPECT_NEAR(ColorDissimilarity(a, b, Options(ColorSpace::kRgb),
+                                 DistanceFunction::kManhattan),
+              0.7, 1e-6);
+  EXPECT_NEAR(ColorDissimilarity(a, b, Options(ColorSpace::kYuv),
+                                 DistanceFunction::kEuclidean),
+              0.5, 1e-6);
+}
+
+TEST(WeightedDistanceTest, MixesShapeAndColourByWeight) {
+  const std::vector<float> p = {1.0f, 0.0f};
+  const std::vector<float> q = {0.0f, 1.0f};  // Manhattan 2
+  const Values cp = {0.0f, 0.0f, 0.0f};
+  const Values cq = {0.5f, 0.0f, 0.0f};  // Manhattan 0.5
+  RecognitionOptions options;
+  options.color.space = ColorSpace::kRgb;
+  options.color_weight = 0.0f;
+  EXPECT_FLOAT_EQ(WeightedDistance(p, cp, q, cq, options), 2.0f);
+  options.color_weight = 1.0f;
+  EXPECT_FLOAT_EQ(WeightedDistance(p, cp, q, cq, options), 0.5f);
+  options.color_weight = 0.9f;
+  EXPECT_NEAR(WeightedDistance(p, cp, q, cq, options), 0.1 * 2 + 0.9 * 0.5,
+              1e-6);
+  // w = 1 ignores an infinite shape distance.
+  options.distance = DistanceFunction::kBhattacharyya;
+  options.color.space = ColorSpace::kHsv;
+  options.color_weight = 1.0f;
+  EXPECT_TRUE(std::isfinite(WeightedDistance(p, cp, q, cq, options)));
+}
+
+TEST(WeightedDistanceTest, WeightOutsideUnitIntervalIsRejected) {
+  RecognitionOptions options;
+  options.color.space = ColorSpace::kHsv;
+  for (float w : {-0.1f, 1.01f, std::nanf("")}) {
+    options.color_weight = w;
+    absl::Status status = ValidateRecognitionOptions(options);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << w;
+    EXPECT_NE(status.message().find("color_weight"), std::string::npos);
+  }
+  options.color_weight = 0.5f;
+  EXPECT_TRUE(ValidateRecognitionOptions(options).ok());
+  options.color.space = ColorSpace::kNone;
+  EXPECT_FALSE(ValidateRecognitionOptions(options).ok());
+}
+
+// Red whose hues straddle 0°/360°: (255, 0, 10) is at 357.6°, (255, 10, 0)
+// at 2.4°.
+const PointCloud& StraddlingRed() {
+  static const PointCloud cloud = Repeated({{255, 0, 10}, {255, 10, 0}}, 50);
+  return cloud;
+}
+
+TEST(ColorModelTest, PerPointAveragesHueAcrossZeroToCyan) {
+  const Values hsv = Describe(StraddlingRed(), Options(ColorSpace::kHsv));
+  EXPECT_NEAR(hsv[0], 180.0, 0.01);  // the paper's recipe: red reads as cyan
+}
+
+TEST(ColorModelTest, MeanColorKeepsRedRed) {
+  const Values hsv = Describe(
+      StraddlingRed(), Options(ColorSpace::kHsv, ColorModel::kMeanColor));
+  // The mean colour is (255, 5, 5): hue 0, S = 250/255, V = 255.
+  EXPECT_EQ(hsv, (Values{0.0f, 250.0f / 255, 255.0f}));
+  // And the paper's distance to pure red is small, to cyan large.
+  const Values red =
+      Describe(CloudOfColors({255, 0, 0}),
+               Options(ColorSpace::kHsv, ColorModel::kMeanColor));
+  const Values cyan =
+      Describe(CloudOfColors({0, 255, 255}),
+               Options(ColorSpace::kHsv, ColorModel::kMeanColor));
+  const ColorOptions mean = Options(ColorSpace::kHsv, ColorModel::kMeanColor);
+  EXPECT_LT(ColorDissimilarity(hsv, red, mean, DistanceFunction::kManhattan),
+            0.05);
+  EXPECT_GT(ColorDissimilarity(hsv, cyan, mean, DistanceFunction::kManhattan),
+            0.9);
+}
+
+TEST(ColorModelTest, HistogramPutsStraddlingRedInOneHueBin) {
+  const Values histogram = Describe(
+      StraddlingRed(), Options(ColorSpace::kHsv, ColorModel::kHistogram));
+  ASSERT_EQ(histogram.size(), 512u);
+  // H bin 0 (centred on 0°), S = 245/255 -> bin 7, V = 255 -> bin 7.
+  EXPECT_EQ(Occupied(histogram),
+            (std::map<int, float>{{(0 * 8 + 7) * 8 + 7, 1}}));
+}
+
+TEST(ColorModelTest, MeanColorEqualsPerPointInRgbAndYuv) {
+  std::mt19937 random(3);
+  std::vector<uint8_t> rgb(3 * 500);
+  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
+  const PointCloud cloud = CloudOfColors(rgb);
+  for (ColorSpace space : {ColorSpace::kRgb, ColorSpace::kYuv}) {
+    EXPECT_EQ(Describe(cloud, Options(space, ColorModel::kMeanColor)),
+              Describe(cloud, Options(space, ColorModel::kPerPoint)));
+  }
+  EXPECT_NE(Describe(cloud, Options(ColorSpace::kHsv, ColorModel::kMeanColor)),
+            Describe(cloud, Options(ColorSpace::kHsv, ColorModel::kPerPoint)));
+}
+
+// Near-black points whose hues are all over the circle.
+TEST(ColorModelTest, ABlackObjectIsOneCellAndHasLittleMeanColour) {
+  const PointCloud black =
+      Repeated({{3, 0, 1}, {0, 2, 1}, {1, 1, 4}, {9, 20, 3}}, 25);
+  for (ColorSpace space :
+       {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
+    const Values histogram =
+        Describe(black, Options(space, ColorModel::kHistogram));
+    const std::map<int, float> cells = Occupied(histogram);
+    ASSERT_EQ(cells.size(), 1u) << ColorSpaceName(space);
+    EXPECT_FLOAT_EQ(cells.begin()->second, 1.0f);
+  }
+  // In HSV it is the black cell, 0.
+  EXPECT_EQ(Occupied(Describe(
+                black, Options(ColorSpace::kHsv, ColorModel::kHistogram))),
+            (std::map<int, float>{{0, 1}}));
+  // The per-point hue is the noise of those points; the mean colour is
+  // (3.25, 5.75, 2.25): V 5.75 of 255.
+  const Values mean =
+      Describe(black, Options(ColorSpace::kHsv, ColorModel::kMeanColor));
+  EXPECT_FLOAT_EQ(mean[2], 5.75f);
+  EXPECT_GT(Describe(black, Options(ColorSpace::kHsv))[0], 60.0f);
+}
+
+TEST(ColorModelTest, ATwoColouredObjectSplitsItsHistogram) {
+  const PointCloud cloud = Repeated({{255, 0, 0}, {0, 0, 255}}, 30);
+  // RGB: red is (7, 0, 0), blue (0, 0, 7).
+  EXPECT_EQ(Occupied(Describe(
+                cloud, Options(ColorSpace::kRgb, ColorModel::kHistogram))),
+            (std::map<int, float>{{7, 0.5f}, {(7 * 8 + 0) * 8 + 0, 0.5f}}));
+  // HSV: red is hue bin 0, blue (240°) bin floor((240 + 22.5) / 45) = 5;
+  // both saturated and bright.
+  EXPECT_EQ(Occupied(Describe(
+                cloud, Options(ColorSpace::kHsv, ColorModel::kHistogram))),
+            (std::map<int, float>{{(0 * 8 + 7) * 8 + 7, 0.5f},
+                                  {(5 * 8 + 7) * 8 + 7, 0.5f}}));
+  // Unequal bins: 4 hue, 2 saturation, 2 value bins -> 16 values; blue
+  // (240°) is hue bin floor((240 + 45) / 90) = 3.
+  const Values coarse = Describe(
+      cloud, Options(ColorSpace::kHsv, ColorModel::kHistogram, {4, 2, 2}));
+  ASSERT_EQ(coarse.size(), 16u);
+  EXPECT_EQ(Occupied(coarse),
+            (std::map<int, float>{{(0 * 2 + 1) * 2 + 1, 0.5f},
+                                  {(3 * 2 + 1) * 2 + 1, 0.5f}}));
+  // The mean colour is magenta, between them.
+  EXPECT_EQ(Describe(cloud, Options(ColorSpace::kHsv, ColorModel::kMeanColor)),
+            (Values{300.0f, 1.0f, 127.5f}));
+  // Compared with the configured function: Manhattan to pure red is
+  // |0.5 − 1| + |0.5 − 0|.
+  const ColorOptions rgb = Options(ColorSpace::kRgb, ColorModel::kHistogram);
+  EXPECT_FLOAT_EQ(ColorDissimilarity(Describe(cloud, rgb),
+                                     Describe(CloudOfColors({255, 0, 0}), rgb),
+                                     rgb, DistanceFunction::kManhattan),
+                  1.0f);
+}
+
+TEST(ColorModelTest, GreyAndYuvHistogramCells) {
+  const PointCloud grey = CloudOfColors({100, 100, 100});
+  const ColorOptions hsv = Options(ColorSpace::kHsv, ColorModel::kHistogram);
+  const ColorOptions yuv = Options(ColorSpace::kYuv, ColorModel::kHistogram);
+  // HSV: S bin 0 is grey whatever the hue, V = 100 -> bin 3.
+  EXPECT_EQ(Occupied(Describe(grey, hsv)), (std::map<int, float>{{3, 1}}));
+  // YUV: Y = 100 -> bin 3; U = 128.1 and V = 128.07 (neutral) fall in the
+  // chroma bin centred on 128, [112, 144): bin 4.
+  EXPECT_EQ(Occupied(Describe(grey, yuv)),
+            (std::map<int, float>{{(3 * 8 + 4) * 8 + 4, 1}}));
+  // Five chroma bins centre one on 128 too: [102.4, 153.6) is bin 2.
+  EXPECT_EQ(
+      Occupied(Describe(
+          grey, Options(ColorSpace::kYuv, ColorModel::kHistogram, {5, 5, 5}))),
+      (std::map<int, float>{{(1 * 5 + 2) * 5 + 2, 1}}));
+}
+
+// Every 8-bit colour's HSV cell, against the header's definition in double.
+TEST(ColorModelTest, HsvHistogramCellsMatchTheirDefinitionAcrossTheCube) {
+  for (const std::array<int, 3>& n :
+       {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
+        std::array<int, 3>{32, 32, 4}}) {
+    const ColorOptions options =
+        Options(ColorSpace::kHsv, ColorModel::kHistogram, n);
+    for (int r = 0; r < 256; r += 3) {
+      for (int g = 0; g < 256; g += 5) {
+        for (int b = 0; b < 256; b += 2) {
+          const double max = std::max({r, g, b}), min = std::min({r, g, b});
+          const double delta = max - min;
+          const int v = static_cast<int>(std::floor(max * n[2] / 256));
+          int s = 0, h = 0;
+          if (v > 0) {
+            s = std::min(static_cast<int>(std::floor(delta / max * n[1])),
+                         n[1] - 1);
+          }
+          if (s > 0) {
+            double hue = max == r   ? 60 * ((g - b) / delta)
+                         : max == g ? 60 * ((b - r) / delta + 2)
+                                    : 60 * ((r - g) / delta + 4);
+            if (hue < 0) hue += 360;
+            const double width = 360.0 / n[0];
+            h = static_cast<int>(std::floor((hue + width / 2) / width)) % n[0];
+          }
+          const Values histogram = Describe(
+              CloudOfColors({static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                             static_cast<uint8_t>(b)}),
+              options);
+          ASSERT_EQ(histogram[(h * n[1] + s) * n[2] + v], 1.0f)
+              << r << " " << g << " " << b << " bins " << ColorBinsName(n);
+        }
+      }
+    }
+  }
+}
+
+TEST(ColorModelTest, BinsAreCheckedAndNamed) {
+  EXPECT_EQ(ColorBinsName({8, 8, 8}), "8");
+  EXPECT_EQ(ColorBinsName({8, 4, 4}), "8x4x4");
+  EXPECT_EQ(*ParseColorBins("8"), (std::array<int, 3>{8, 8, 8}));
+  EXPECT_EQ(*ParseColorBins("8x4x4"), (std::array<int, 3>{8, 4, 4}));
+  for (const char* bad : {"8x4", "", "a", "8x4x4x4", "8,4,4"}) {
+    EXPECT_EQ(ParseColorBins(bad).status().code(),
+              absl::StatusCode::kInvalidArgument)
+        << bad;
+  }
+  for (const std::array<int, 3>& bins :
+       {std::array<int, 3>{0, 8, 8}, std::array<int, 3>{33, 1, 1},
+        std::array<int, 3>{16, 16, 32}}) {
+    const absl::Status status = ValidateColorOptions(
+        Options(ColorSpace::kHsv, ColorModel::kHistogram, bins));
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(status.message().find("color_bins is " + ColorBinsName(bins)),
+              std::string::npos)
+        << status;
+  }
+  // Bins do not matter to the other models.
+  EXPECT_TRUE(ValidateColorOptions(
+                  Options(ColorSpace::kHsv, ColorModel::kMeanColor, {0, 0, 0}))
+                  .ok());
+  EXPECT_EQ(ColorDescriptorSize(Options(ColorSpace::kNone)), 0);
+  EXPECT_EQ(ColorDescriptorSize(Options(ColorSpace::kRgb)), 3);
+  EXPECT_EQ(ColorDescriptorSize(
+                Options(ColorSpace::kRgb, ColorModel::kHistogram, {8, 4, 2})),
+            64);
+  EXPECT_EQ(ParseColorModel("histogram").value(), ColorModel::kHistogram);
+  EXPECT_FALSE(ParseColorModel("hist").ok());
+}
+
+TEST(ColorModelTest, HistogramsSumToOne) {
+  std::mt19937 random(5);
+  std::vector<uint8_t> rgb(3 * 777);
+  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
+  const PointCloud cloud = CloudOfColors(rgb);
+  for (ColorSpace space :
+       {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
+    const Values histogram =
+        Describe(cloud, Options(space, ColorModel::kHistogram, {8, 4, 4}));
+    ASSERT_EQ(histogram.size(), 128u);
+    double sum = 0;
+    for (float v : histogram) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-5) << ColorSpaceName(space);
+  }
+}
+
+}  // namespace
+}  // namespace objmem
