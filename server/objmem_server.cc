@@ -59,7 +59,8 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
   if (parsed && DescribeRecognitionOptions(*parsed) != requested) {
     if (!options.redescribe) {
       return absl::FailedPreconditionError(absl::StrCat(
-          store.location(), " was built with '", **stored,
+          store.location(), " was built with '",
+          DescribeRecognitionOptions(*parsed),
           "' but the server is configured with '", requested,
           "'; start with the stored configuration, or pass --redescribe to "
           "re-describe every stored instance under the new one"));

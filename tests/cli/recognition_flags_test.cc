@@ -81,6 +81,32 @@ TEST(RecognitionFlagsTest, ListsSweepInAFixedOrder) {
       << one.status();
 }
 
+TEST(RecognitionFlagsTest, ColourModelsSweepWithTheirBins) {
+  Parsed parsed(
+      {"--color-space", "rgb,hsv", "--color-model", "per_point,histogram",
+       "--color-bins", "4,8x4x4", "--color-weight", "0.9"},
+      RecognitionOptions{});
+  absl::StatusOr<std::vector<RecognitionOptions>> sweep = parsed.flags.Sweep();
+  ASSERT_TRUE(sweep.ok()) << sweep.status();
+  // Per space: per_point once (bins do not vary it), histogram 4 and 8x4x4.
+  std::vector<std::string> names;
+  for (const RecognitionOptions& o : *sweep) {
+    names.push_back(ColorOptionsName(o.color));
+  }
+  EXPECT_EQ(names,
+            (std::vector<std::string>{
+                "rgb per_point", "rgb histogram 4", "rgb histogram 8x4x4",
+                "hsv per_point", "hsv histogram 4", "hsv histogram 8x4x4"}));
+  Parsed one({"--color-model", "mean_color"},
+             ServiceDefaultRecognitionOptions());
+  EXPECT_EQ(one.flags.Options()->color.model, ColorModel::kMeanColor);
+  // A space of none has no model: one configuration, not one per model.
+  Parsed none({"--color-space", "none", "--color-weight", "0", "--color-model",
+               "per_point,histogram"},
+              RecognitionOptions{});
+  EXPECT_EQ(none.flags.Sweep()->size(), 1u);
+}
+
 TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--bins", "0"}, "good.bins is 0"},
@@ -94,6 +120,10 @@ TEST(RecognitionFlagsTest, BadValuesNameTheFlag) {
       {{"--distance", "cosine-ish"}, "cosine-ish"},
       {{"--color-space", ","}, "--color-space is empty"},
       {{"--color-weight", ","}, "--color-weight is empty"},
+      {{"--color-model", "hist"}, "color model 'hist' is unknown"},
+      {{"--color-bins", "8x4"}, "color bins '8x4' are malformed"},
+      {{"--color-bins", "0"}, "color_bins is 0"},
+      {{"--color-bins", "40"}, "color_bins is 40"},
   };
   for (const auto& [words, message] : cases) {
     Parsed parsed(words, ServiceDefaultRecognitionOptions());

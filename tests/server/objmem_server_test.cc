@@ -124,7 +124,11 @@ TEST_F(ObjmemServerTest, TeachRecognizeCorrectRoundTrip) {
   // A new memory gets the service defaults.
   EXPECT_EQ(info->config().sign_mode(), "per_axis");
   EXPECT_EQ(info->config().color_space(), "hsv");
+  EXPECT_EQ(info->config().color_model(), "histogram");
+  EXPECT_EQ(info->config().color_bins(), "8");
   EXPECT_FLOAT_EQ(info->config().color_weight(), 0.9f);
+  EXPECT_EQ(info->config().description(),
+            DescribeRecognitionOptions(ServiceDefaultRecognitionOptions()));
 }
 
 // Issue 13 §1: a ROS PointCloud2 (organized with NaN holes, big-endian,
@@ -460,6 +464,87 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
   EXPECT_EQ(seen->distance(), 0.0f);  // re-described from the stored cloud
   EXPECT_EQ(client.GetInstance(seen->neighbours(0).instance_id())->shape_size(),
             75);
+}
+
+// Issue 14 §3: a memory built before the colour models (its stored
+// configuration has no color_model: the paper's per_point) is refused by a
+// server configured with the histogram default, and --redescribe converts it
+// from the stored clouds to exactly what teaching the views afresh stores.
+TEST_F(ObjmemServerTest, APerPointMemoryIsRedescribedToTheDefault) {
+  server::ServerOptions paper;
+  paper.recognition = ServiceDefaultRecognitionOptions();
+  paper.recognition->color.model = ColorModel::kPerPoint;
+  StartServer(paper);
+  const std::vector<PointCloud> views = {
+      SampleCloud("cup", 0), SampleCloud("fork", 0), SampleCloud("plate", 0)};
+  std::vector<int64_t> ids;
+  for (size_t i = 0; i < views.size(); ++i) {
+    absl::StatusOr<int64_t> taught =
+        Client().Teach(absl::StrCat("c", i), views[i]);
+    ASSERT_TRUE(taught.ok()) << taught.status();
+    ids.push_back(*taught);
+  }
+  EXPECT_EQ(Client().GetInstance(ids[0])->color_size(), 3);
+  server_->Shutdown(std::chrono::seconds(5));
+  server_.reset();
+  {
+    absl::StatusOr<std::unique_ptr<storage::SqliteMemoryStore>> store =
+        storage::SqliteMemoryStore::Open(dir_.path() + "/data");
+    ASSERT_TRUE(store.ok());
+    ASSERT_TRUE((*store)
+                    ->SetConfiguration(
+                        "descriptor=good bins=15 sign_mode=per_axis "
+                        "sign_threshold=0.0015 padding=0.02 color_space=hsv "
+                        "color_weight=0.9 distance=manhattan")
+                    .ok());
+  }
+  // Started with no configuration, it serves as it was built.
+  StartServer({});
+  EXPECT_EQ(server_->recognition().color.model, ColorModel::kPerPoint);
+  server_.reset();
+
+  server::ServerOptions current;
+  current.recognition = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
+      TryStart(current);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("color_model=per_point"),
+            std::string::npos)
+      << refused.status();
+  EXPECT_NE(refused.status().message().find("color_model=histogram"),
+            std::string::npos);
+
+  current.redescribe = true;
+  StartServer(current);
+  MemoryClient client = Client();
+  EXPECT_EQ(client.GetMemoryInfo()->config().color_model(), "histogram");
+  for (size_t i = 0; i < views.size(); ++i) {
+    absl::StatusOr<ObjectView> afresh =
+        DescribeObjectView(views[i], ServiceDefaultRecognitionOptions());
+    ASSERT_TRUE(afresh.ok());
+    absl::StatusOr<v1::Instance> stored = client.GetInstance(ids[i]);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(
+        std::vector<float>(stored->shape().begin(), stored->shape().end()),
+        afresh->shape);
+    EXPECT_EQ(
+        std::vector<float>(stored->color().begin(), stored->color().end()),
+        afresh->color);
+    EXPECT_EQ(stored->color_size(), 512);
+    absl::StatusOr<v1::RecognizeResponse> seen = client.Recognize(views[i]);
+    ASSERT_TRUE(seen.ok());
+    EXPECT_EQ(seen->label(), absl::StrCat("c", i));
+    EXPECT_EQ(seen->distance(), 0.0f);
+  }
+  // And a teach after the conversion stores the same as the re-description.
+  absl::StatusOr<int64_t> again = client.Teach("c0", views[0]);
+  ASSERT_TRUE(again.ok());
+  absl::StatusOr<v1::Instance> taught = client.GetInstance(*again);
+  absl::StatusOr<v1::Instance> converted = client.GetInstance(ids[0]);
+  EXPECT_EQ(
+      std::vector<float>(taught->color().begin(), taught->color().end()),
+      std::vector<float>(converted->color().begin(), converted->color().end()));
 }
 
 // The health service says NOT_SERVING while a large memory loads, and
