@@ -81,7 +81,9 @@ json ResultJson(const RecognitionOptions& options,
   json out;
   out["color_space"] = std::string(ColorSpaceName(options.color.space));
   out["color_model"] = std::string(ColorModelName(options.color.model));
-  out["color_bins"] = ColorBinsName(options.color.bins);
+  out["color_bins"] = options.color.model == ColorModel::kHistogram
+                          ? ColorBinsName(options.color.bins)
+                          : "";
   out["color_weight"] = options.color_weight;
   out["configuration"] = DescribeRecognitionOptions(options);
   const auto metric = [&](auto get) {

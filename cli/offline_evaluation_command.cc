@@ -161,7 +161,9 @@ int RunOffline(const OfflineArguments& args) {
         {"distance", std::string(DistanceFunctionName(r.options.distance))},
         {"color_space", std::string(ColorSpaceName(r.options.color.space))},
         {"color_model", std::string(ColorModelName(r.options.color.model))},
-        {"color_bins", ColorBinsName(r.options.color.bins)},
+        {"color_bins", r.options.color.model == ColorModel::kHistogram
+                           ? ColorBinsName(r.options.color.bins)
+                           : ""},
         {"color_weight", r.options.color_weight},
         {"accuracy", r.accuracy},
         {"fold_accuracy", r.fold_accuracy},

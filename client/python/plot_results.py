@@ -27,13 +27,49 @@ def save(figure, out, name):
     plt.close(figure)
 
 
+def colour_name(result):
+    """The colour series of a result: "hsv" for the paper's per_point,
+    else "hsv mean_color" or "hsv histogram 8"."""
+    name = result["color_space"]
+    model = result.get("color_model", "per_point")
+    if name != "none" and model != "per_point":
+        name += " " + model
+        if model == "histogram":
+            name += " " + result["color_bins"]
+    return name
+
+
 def by_space(sweep):
     spaces = defaultdict(list)
     for result in sweep:
-        spaces[result["color_space"]].append(result)
+        spaces[colour_name(result)].append(result)
     for results in spaces.values():
         results.sort(key=lambda r: r["color_weight"])
     return spaces
+
+
+def models_vs_weight(sweep, out):
+    """Every colour series' mean NLC, QCI, AIC and GCA against w, one panel
+    per metric (when a sweep compares colour models)."""
+    series = by_space(sweep)
+    metrics = [("nlc", "learned categories (NLC)"),
+               ("qci", "question/correction iterations (QCI)"),
+               ("aic", "instances per category (AIC)"),
+               ("gca", "global classification accuracy (GCA)")]
+    figure, axes = plt.subplots(2, 2, figsize=(13, 9))
+    styles = {"rgb": "r", "yuv": "g", "hsv": "b"}
+    for axis, (metric, label) in zip(axes.flat, metrics):
+        for name, results in sorted(series.items()):
+            model = name.split(" ")[1] if " " in name else "per_point"
+            line = {"per_point": ":", "mean_color": "--"}.get(model, "-")
+            axis.plot([r["color_weight"] for r in results],
+                      [r[metric]["mean"] for r in results],
+                      styles.get(name.split(" ")[0], "k") + line, marker=".",
+                      label=name if name.count(" ") else name + " per_point")
+        axis.set_xlabel("colour weight w")
+        axis.set_ylabel(label)
+    axes.flat[0].legend(fontsize="small", ncol=2)
+    save(figure, out, "models_vs_weight")
 
 
 def metric_vs_weight(sweep, metric, label, out, name):
@@ -55,6 +91,9 @@ def metric_vs_weight(sweep, metric, label, out, name):
 
 
 def open_ended_figures(sweep, out):
+    if len({r.get("color_model", "per_point") for r in sweep}) > 1:
+        models_vs_weight(sweep, out)
+        return
     metric_vs_weight(sweep, "nlc", "learned categories (NLC)", out, "nlc_vs_weight")
     metric_vs_weight(sweep, "qci", "question/correction iterations (QCI)", out,
                      "qci_vs_weight")
@@ -111,7 +150,39 @@ def open_ended_figures(sweep, out):
     save(figure, out, "instances_per_category")
 
 
+def offline_colour_models(rows, out):
+    """Accuracy of every colour series at each weight, per sign mode."""
+    bars = defaultdict(dict)
+    for row in rows:
+        bars[(row["sign_mode"], colour_name(row))][float(row["color_weight"])] = \
+            float(row["accuracy"])
+    modes = sorted({mode for mode, _ in bars})
+    names = sorted({name for _, name in bars})
+    weights = sorted({w for values in bars.values() for w in values})
+    figure, axes = plt.subplots(len(modes), 1, figsize=(12, 4 * len(modes)),
+                                squeeze=False)
+    width = 0.8 / len(weights)
+    for axis, mode in zip(axes[:, 0], modes):
+        for k, w in enumerate(weights):
+            axis.bar([i + k * width for i in range(len(names))],
+                     [bars[(mode, name)].get(w, 0) for name in names], width,
+                     label="w = %.1f" % w)
+        axis.set_xticks([i + width * (len(weights) - 1) / 2 for i in range(len(names))])
+        axis.set_xticklabels([n if " " in n else n + " per_point" for n in names],
+                             rotation=40, ha="right", fontsize="small")
+        low = min(v for (m, _), values in bars.items() if m == mode
+                  for v in values.values())
+        axis.set_ylim(max(0.0, low - 0.02), 1.0)
+        axis.set_ylabel("10-fold accuracy")
+        axis.set_title("GOOD-15 (%s), Manhattan" % mode)
+        axis.legend(fontsize="small", loc="upper left", ncol=3)
+    save(figure, out, "offline_colour_models")
+
+
 def offline_figures(rows, out):
+    if len({row.get("color_model", "per_point") for row in rows}) > 1:
+        offline_colour_models(rows, out)
+        return
     curves = defaultdict(list)
     for row in rows:
         if row["descriptor"] == "good":
