@@ -17,6 +17,11 @@ objmem_room(objmem_recognition recognition)
 # Reductions vectorize only when the compiler may reassociate them.
 set_source_files_properties(distance_function.cc PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-fno-trapping-math;-fassociative-math;-fno-signed-zeros")
+# The colour histogram's loops vectorize only when a float division or
+# conversion may be computed for every lane (no trap is ever enabled); the
+# arithmetic and its rounding are unchanged.
+set_source_files_properties(color_descriptor.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-trapping-math")
 target_include_directories(objmem_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(objmem_recognition
   PUBLIC objmem_cloud absl::status absl::statusor

@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "recognition/cpu_dispatch.h"
 
 namespace objmem {
 namespace {
@@ -68,62 +69,101 @@ int ChromaBin(double value, int n) {
       n - 1);
 }
 
-// The histogram cell of one 8-bit colour in HSV (see the header). The
-// quotients are taken in float: their numerators and denominators are
-// integers below 2^17, so a quotient that is not whole lies at least
-// 1/3060 from the next integer, far beyond float's rounding, and the floors
-// are exact.
-int HsvCell(int r, int g, int b, const std::array<int, 3>& n) {
-  const int max = std::max({r, g, b});
-  const int min = std::min({r, g, b});
-  const int delta = max - min;
-  const int v = (max * n[2]) >> 8;
-  if (v == 0) return 0;  // black
-  const int s = std::min(static_cast<int>(static_cast<float>(delta * n[1]) /
-                                          static_cast<float>(max)),
-                         n[1] - 1);
-  int h = 0;
-  if (s > 0) {
-    const int sextant = max == r ? 0 : max == g ? 2 : 4;
-    const int numerator = max == r ? g - b : max == g ? b - r : r - g;
-    int x =
-        sextant * delta + numerator;  // hue·delta / 60°, in [−delta, 6·delta)
-    if (x < 0) x += 6 * delta;
-    h = static_cast<int>(static_cast<float>(2 * n[0] * x + 6 * delta) /
-                         static_cast<float>(12 * delta)) %
-        n[0];
+// Each point's histogram cell (see the header), in loops that vectorize:
+// branch-free, one space per loop. In HSV the quotients are taken in float:
+// their numerators and denominators are integers below 2^17, so a quotient
+// that is not whole lies at least 1/3060 from the next integer, far beyond
+// float's rounding, and the floors are exact.
+OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
+                                  const std::array<int, 3>& bins,
+                                  int* __restrict cells) {
+  const int nh = bins[0], ns = bins[1], nv = bins[2];
+  // Selections are arithmetic on 0/1 masks: no branch in the loop.
+  for (size_t i = 0; i < points; ++i) {
+    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+    const int max = std::max(r, std::max(g, b));
+    const int min = std::min(r, std::min(g, b));
+    const int delta = max - min;
+    const int v = (max * nv) >> 8;
+    const int s =
+        std::min(static_cast<int>(static_cast<float>(delta * ns) /
+                                  static_cast<float>(std::max(max, 1))),
+                 ns - 1);
+    const int red = max == r;
+    const int green = (max == g) & (1 - red);
+    const int blue = 1 - red - green;
+    const int sextant = 2 * green + 4 * blue;
+    const int numerator = red * (g - b) + green * (b - r) + blue * (r - g);
+    int x = sextant * delta + numerator;  // hue·delta / 60°, in [−δ, 6δ)
+    x += (x < 0) * 6 * delta;
+    int h = static_cast<int>(static_cast<float>(2 * nh * x + 6 * delta) /
+                             static_cast<float>(12 * std::max(delta, 1)));
+    h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
+    // Black (lowest V bin) and grey (lowest S bin) points have no hue.
+    const int colourful = (v > 0) & (s > 0);
+    cells[i] = (h * colourful * ns + s * (v > 0)) * nv + v;
   }
-  return (h * n[1] + s) * n[2] + v;
+}
+
+OBJMEM_CPU_DISPATCH void RgbCells(const uint8_t* __restrict rgb, size_t points,
+                                  const std::array<int, 3>& bins,
+                                  int* __restrict cells) {
+  const int n0 = bins[0], n1 = bins[1], n2 = bins[2];
+  for (size_t i = 0; i < points; ++i) {
+    cells[i] =
+        (((rgb[3 * i] * n0) >> 8) * n1 + ((rgb[3 * i + 1] * n1) >> 8)) * n2 +
+        ((rgb[3 * i + 2] * n2) >> 8);
+  }
+}
+
+OBJMEM_CPU_DISPATCH void YuvCells(const uint8_t* __restrict rgb, size_t points,
+                                  const std::array<int, 3>& bins,
+                                  int* __restrict cells) {
+  const int n0 = bins[0], n1 = bins[1], n2 = bins[2];
+  for (size_t i = 0; i < points; ++i) {
+    const std::array<double, 3> yuv =
+        ToYuv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+    cells[i] = (ChannelBin(yuv[0], n0) * n1 + ChromaBin(yuv[1], n1)) * n2 +
+               ChromaBin(yuv[2], n2);
+  }
 }
 
 std::vector<float> ColorHistogram(const PointCloud& cloud,
                                   const ColorOptions& options) {
   const std::array<int, 3>& n = options.bins;
-  std::vector<uint32_t> counts(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
-  const uint8_t* rgb = cloud.rgb.data();
   const size_t points = cloud.size();
-  for (size_t i = 0; i < points; ++i) {
-    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-    int cell = 0;
-    switch (options.space) {
-      case ColorSpace::kRgb:
-        cell = (((r * n[0]) >> 8) * n[1] + ((g * n[1]) >> 8)) * n[2] +
-               ((b * n[2]) >> 8);
-        break;
-      case ColorSpace::kYuv: {
-        const std::array<double, 3> yuv = ToYuv(r, g, b);
-        cell =
-            (ChannelBin(yuv[0], n[0]) * n[1] + ChromaBin(yuv[1], n[1])) * n[2] +
-            ChromaBin(yuv[2], n[2]);
-        break;
-      }
-      case ColorSpace::kHsv:
-        cell = HsvCell(r, g, b, n);
-        break;
-      case ColorSpace::kNone:
-        break;
-    }
-    ++counts[cell];
+  thread_local std::vector<int> cells;
+  cells.resize(points);
+  switch (options.space) {
+    case ColorSpace::kRgb:
+      RgbCells(cloud.rgb.data(), points, n, cells.data());
+      break;
+    case ColorSpace::kYuv:
+      YuvCells(cloud.rgb.data(), points, n, cells.data());
+      break;
+    case ColorSpace::kHsv:
+      HsvCells(cloud.rgb.data(), points, n, cells.data());
+      break;
+    case ColorSpace::kNone:
+      break;
+  }
+  // Most points of a view share a few cells (its dark ones above all), so
+  // one counter array would make every increment wait on the last: eight
+  // copies, each counting every eighth point, are summed at the end.
+  // Integer counts: exact in any order.
+  constexpr size_t kCopies = 8;
+  const size_t size = static_cast<size_t>(n[0]) * n[1] * n[2];
+  thread_local std::vector<uint32_t> copies;
+  copies.assign(kCopies * size, 0);
+  const int* cell = cells.data();
+  size_t i = 0;
+  for (; i + kCopies <= points; i += kCopies) {
+    for (size_t k = 0; k < kCopies; ++k) ++copies[k * size + cell[i + k]];
+  }
+  for (; i < points; ++i) ++copies[cell[i]];
+  std::vector<uint32_t> counts(copies.begin(), copies.begin() + size);
+  for (size_t k = 1; k < kCopies; ++k) {
+    for (size_t c = 0; c < size; ++c) counts[c] += copies[k * size + c];
   }
   std::vector<float> histogram(counts.size());
   const float total = static_cast<float>(points);

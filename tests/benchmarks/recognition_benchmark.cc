@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/distance_function.h"
 #include "recognition/good_descriptor.h"
 #include "recognition/pcl_baseline_descriptors.h"
@@ -65,6 +66,25 @@ double Minimum(const std::vector<double>& v) {
 BENCHMARK(BM_Good15)
     ->Arg(0)
     ->Arg(1)
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", Minimum);
+
+// The colour descriptor beside GOOD, on the same views: HSV in each model
+// (arg 0 per_point, 1 mean_color, 2 histogram 8, the service default).
+void BM_HsvColor(benchmark::State& state) {
+  const std::vector<PointCloud>& views = Views();
+  ColorOptions options;
+  options.space = ColorSpace::kHsv;
+  options.model = static_cast<ColorModel>(state.range(0));
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        ComputeColorDescriptor(views[i++ % views.size()], options));
+  }
+  state.SetLabel(std::string(ColorModelName(options.model)));
+}
+BENCHMARK(BM_HsvColor)
+    ->DenseRange(0, 2)
     ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", Minimum);
 
