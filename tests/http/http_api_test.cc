@@ -173,6 +173,10 @@ TEST_F(HttpApiTest, TeachRecognizeCorrectListAndForget) {
   json info = Body(http_->Get("/v1/info"));
   EXPECT_EQ(info["instance_count"], 2);
   EXPECT_EQ(info["config"]["shape_descriptor"], "good");
+  EXPECT_EQ(info["config"]["color_model"], "histogram");
+  EXPECT_EQ(info["config"]["color_bins"], "8");
+  EXPECT_EQ(info["config"]["description"],
+            DescribeRecognitionOptions(ServiceDefaultRecognitionOptions()));
   EXPECT_EQ(info["max_points"], 5000);
 
   // A decoded upload, for the console's 3D view.
