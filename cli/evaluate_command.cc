@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/credential_options.h"
+#include "cli/lighting_evaluation_command.h"
 #include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
@@ -322,6 +323,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
                   "write the data and PNG/SVG figures here");
   cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
   AddOfflineEvaluationCommand(*evaluate, run);
+  AddLightingEvaluationCommand(*evaluate, run);
 }
 
 }  // namespace objmem::cli

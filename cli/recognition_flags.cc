@@ -147,12 +147,16 @@ RecognitionFlags::Flag& RecognitionFlags::Add(CLI::App& app, Flag& flag,
   return flag;
 }
 
-bool RecognitionFlags::AnyGiven() const {
-  for (const Flag* flag :
-       {&descriptor_, &bins_, &sign_mode_, &sign_threshold_, &padding_,
-        &vfh_radius_, &color_space_, &color_model_, &color_bins_,
-        &color_weight_, &distance_, &unknown_threshold_}) {
-    if (flag->given()) return true;
+bool RecognitionFlags::AnyGiven(unsigned groups) const {
+  const std::pair<const Flag*, Group> flags[] = {
+      {&descriptor_, kShape},  {&bins_, kShape},
+      {&sign_mode_, kShape},   {&sign_threshold_, kShape},
+      {&padding_, kShape},     {&vfh_radius_, kShape},
+      {&color_space_, kColor}, {&color_model_, kColor},
+      {&color_bins_, kColor},  {&color_weight_, kColorWeight},
+      {&distance_, kDistance}, {&unknown_threshold_, kUnknown}};
+  for (const auto& [flag, group] : flags) {
+    if ((groups & group) && flag->given()) return true;
   }
   return false;
 }

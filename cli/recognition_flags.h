@@ -45,8 +45,9 @@ class RecognitionFlags {
   RecognitionFlags(const RecognitionFlags&) = delete;
   RecognitionFlags& operator=(const RecognitionFlags&) = delete;
 
-  // Whether the command line (or config file) gave any of the flags.
-  bool AnyGiven() const;
+  // Whether the command line (or config file) gave any of the flags (of
+  // `groups`).
+  bool AnyGiven(unsigned groups = kAll) const;
 
   // Every configuration the flags name, in a fixed order: descriptor, then
   // sign mode and bins (GOOD) or radius (VFH), distance, colour space,

@@ -1,11 +1,13 @@
 # The paper's evaluations: the simulated teacher (open-ended), k-fold
-# cross-validation (offline), the agents they drive (an in-process memory or
+# cross-validation (offline), recognition under changed light, the agents
+# they drive (an in-process memory or
 # a server through the client library), dataset loading and the descriptor
 # cache.
 add_library(objmem_evaluation
   cross_validation.cc
   descriptor_cache.cc
   evaluation_dataset.cc
+  lighting.cc
   memory_server_agent.cc
   perceptual_memory_agent.cc
   simulated_teacher.cc

@@ -32,10 +32,14 @@ absl::StatusOr<std::vector<int>> StratifiedFolds(const std::vector<int>& labels,
 
 absl::StatusOr<CrossValidationResult> CrossValidate(
     const std::vector<ObjectView>& views, const std::vector<int>& labels,
-    const std::vector<int>& folds, const RecognitionOptions& options) {
-  if (views.size() != labels.size() || views.size() != folds.size()) {
-    return absl::InvalidArgumentError("views, labels and folds differ in size");
+    const std::vector<int>& folds, const RecognitionOptions& options,
+    const std::vector<ObjectView>* queries) {
+  if (views.size() != labels.size() || views.size() != folds.size() ||
+      (queries != nullptr && queries->size() != views.size())) {
+    return absl::InvalidArgumentError(
+        "views, labels, folds and queries differ in size");
   }
+  const std::vector<ObjectView>& asked = queries ? *queries : views;
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
   }
@@ -47,7 +51,7 @@ absl::StatusOr<CrossValidationResult> CrossValidate(
     int answer = -1;
     for (size_t r = 0; r < views.size(); ++r) {
       if (folds[r] == folds[q]) continue;  // train on the other folds
-      const float d = WeightedDistance(views[q].shape, views[q].color,
+      const float d = WeightedDistance(asked[q].shape, asked[q].color,
                                        views[r].shape, views[r].color, options);
       if (d < best) best = d, answer = labels[r];
     }

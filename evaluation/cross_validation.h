@@ -24,10 +24,13 @@ struct CrossValidationResult {
 
 // The offline evaluation of the paper: for each fold, a 1-NN instance-based
 // learner trained on the other folds classifies the fold's views under the
-// weighted distance of `options`, on all cores (WorkerPool::Shared).
+// weighted distance of `options`, on all cores (WorkerPool::Shared). With
+// `queries`, view v is classified by queries[v] instead (the same view seen
+// otherwise, e.g. under changed light; EvaluateLighting).
 absl::StatusOr<CrossValidationResult> CrossValidate(
     const std::vector<ObjectView>& views, const std::vector<int>& labels,
-    const std::vector<int>& folds, const RecognitionOptions& options);
+    const std::vector<int>& folds, const RecognitionOptions& options,
+    const std::vector<ObjectView>* queries = nullptr);
 
 }  // namespace objmem
 

@@ -99,9 +99,11 @@ OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
     int h = static_cast<int>(static_cast<float>(2 * nh * x + 6 * delta) /
                              static_cast<float>(12 * std::max(delta, 1)));
     h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
-    // Black (lowest V bin) and grey (lowest S bin) points have no hue.
-    const int colourful = (v > 0) & (s > 0);
-    cells[i] = (h * colourful * ns + s * (v > 0)) * nv + v;
+    // Black (lowest V bin) and grey (lowest S bin) points have no hue; a
+    // channel with one bin is not used, so it makes no point black or grey.
+    const int lit = (v > 0) | (nv == 1);
+    const int colourful = lit & ((s > 0) | (ns == 1));
+    cells[i] = (h * colourful * ns + s * lit) * nv + v;
   }
 }
 

@@ -60,7 +60,8 @@ enum class ColorModel {
   //    hues straddle 0°/360° fills one bin. A point in the lowest V bin is
   //    black whatever its hue and saturation (H and S bin 0), a point in the
   //    lowest S bin grey (H bin 0): near-black and grey points, whose hue is
-  //    noise, do not spread over the hue bins.
+  //    noise, do not spread over the hue bins. A channel given one bin is
+  //    not used and makes no point black or grey (8x1x1 is hue alone).
   kHistogram,
 };
 

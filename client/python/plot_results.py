@@ -2,6 +2,7 @@
 
     plot_results.py --open-ended sweep.json --out DIR   # objmem evaluate open-ended --json
     plot_results.py --offline results.csv --out DIR     # objmem evaluate offline --csv
+    plot_results.py --lighting lighting.csv --out DIR   # objmem evaluate lighting --csv
 
 Writes PNG and SVG files into DIR and prints their names.
 """
@@ -199,10 +200,44 @@ def offline_figures(rows, out):
     save(figure, out, "offline_good_bins")
 
 
+def lighting_figures(rows, out):
+    """Accuracy against each change's strength, a line per colour series,
+    a panel per change."""
+    changes = []
+    for row in rows:
+        if row["change"] not in changes:
+            changes.append(row["change"])
+    figure, axes = plt.subplots(1, len(changes), figsize=(5.5 * len(changes), 5),
+                                squeeze=False)
+    styles = {"rgb": "r", "yuv": "g", "hsv": "b", "none": "k"}
+    for axis, change in zip(axes[0], changes):
+        series = defaultdict(list)
+        for row in rows:
+            if row["change"] == change:
+                series[row["colour"]].append((float(row["strength"]),
+                                              float(row["accuracy"])))
+        for name, points in sorted(series.items()):
+            points.sort()
+            model = name.split(" ")[1] if " " in name else ""
+            line = {"per_point": ":", "mean_color": "--"}.get(model, "-")
+            axis.plot([p[0] for p in points], [p[1] for p in points],
+                      styles.get(name.split(" ")[0], "k") + line, marker=".",
+                      label="shape only" if name == "none" else name)
+        axis.set_xlabel({"brightness": "brightness factor k",
+                         "temperature": "colour temperature t (< 0 cool, > 0 warm)",
+                         "lamp": "lamp strength s",
+                         "noise": "noise sigma"}.get(change, change))
+        axis.set_ylabel("10-fold accuracy")
+        axis.set_title(change)
+    axes[0][0].legend(fontsize="small")
+    save(figure, out, "lighting")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--open-ended")
     parser.add_argument("--offline")
+    parser.add_argument("--lighting")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -213,6 +248,9 @@ def main():
     if args.offline:
         with open(args.offline) as f:
             offline_figures(list(csv.DictReader(f)), args.out)
+    if args.lighting:
+        with open(args.lighting) as f:
+            lighting_figures(list(csv.DictReader(f)), args.out)
 
 
 if __name__ == "__main__":

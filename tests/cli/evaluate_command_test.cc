@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "tests/test_data.h"
@@ -117,6 +118,63 @@ TEST(EvaluateCommandTest, PlotsAreWritten) {
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          ("objmem_light_" + std::to_string(getpid()));
+  std::string out;
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                           " evaluate lighting --dataset " +
+                           testing::SampleDataDir() +
+                           " --change brightness,noise --folds 2 --json"
+                           " --plots " +
+                           dir + " 2>/dev/null",
+                       out),
+            0)
+      << out;
+  const nlohmann::json results = nlohmann::json::parse(out)["results"];
+  // Shape only and 3 spaces x 3 models, under 7 brightnesses and 4 noises.
+  ASSERT_EQ(results.size(), 10u * (7 + 4));
+  std::map<std::string, double> recorded;  // per colour, k = 1 and sigma = 0
+  for (const nlohmann::json& r : results) {
+    const bool unchanged =
+        (r["change"] == "brightness" && r["strength"] == 1.0) ||
+        (r["change"] == "noise" && r["strength"] == 0.0);
+    if (!unchanged) continue;
+    const std::string colour = r["colour"];
+    if (recorded.contains(colour)) {
+      EXPECT_EQ(recorded[colour], r["accuracy"].get<double>()) << colour;
+    }
+    recorded[colour] = r["accuracy"];
+  }
+  EXPECT_EQ(recorded.size(), 10u);
+  for (const char* extension : {".png", ".svg"}) {
+    EXPECT_GT(std::filesystem::file_size(dir + "/lighting" + extension), 1000u);
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir + "/lighting.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(EvaluateCommandTest, LightingUsageErrorsNameTheProblem) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"--change sunlight", "light change 'sunlight' is unknown"},
+      {"--change brightness --strengths 0", "brightness k is 0"},
+      {"--change brightness,noise --strengths 1",
+       "--strengths needs exactly one --change"},
+      {"--change lamp --strengths bright", "is not a number"},
+      {"--change temperature --strengths 12", "temperature t is 12"},
+  };
+  for (const auto& [flags, message] : cases) {
+    std::string out;
+    EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                             " evaluate lighting --dataset " +
+                             testing::SampleDataDir() + " " + flags + " 2>&1",
+                         out),
+              2)
+        << flags << ": " << out;
+    EXPECT_NE(out.find(message), std::string::npos) << flags << ": " << out;
+  }
 }
 
 }  // namespace

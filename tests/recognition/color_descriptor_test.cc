@@ -327,7 +327,7 @@ TEST(ColorModelTest, GreyAndYuvHistogramCells) {
 TEST(ColorModelTest, HsvHistogramCellsMatchTheirDefinitionAcrossTheCube) {
   for (const std::array<int, 3>& n :
        {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
-        std::array<int, 3>{32, 32, 4}}) {
+        std::array<int, 3>{32, 32, 4}, std::array<int, 3>{8, 1, 1}}) {
     const ColorOptions options =
         Options(ColorSpace::kHsv, ColorModel::kHistogram, n);
     for (int r = 0; r < 256; r += 3) {
@@ -337,11 +337,12 @@ TEST(ColorModelTest, HsvHistogramCellsMatchTheirDefinitionAcrossTheCube) {
           const double delta = max - min;
           const int v = static_cast<int>(std::floor(max * n[2] / 256));
           int s = 0, h = 0;
-          if (v > 0) {
+          const bool lit = v > 0 || n[2] == 1;
+          if (lit && max > 0) {
             s = std::min(static_cast<int>(std::floor(delta / max * n[1])),
                          n[1] - 1);
           }
-          if (s > 0) {
+          if (lit && (s > 0 || (n[1] == 1 && delta > 0))) {
             double hue = max == r   ? 60 * ((g - b) / delta)
                          : max == g ? 60 * ((b - r) / delta + 2)
                                     : 60 * ((r - g) / delta + 4);
