@@ -77,7 +77,8 @@ absl::StatusOr<std::vector<LightingCondition>> Conditions(
 }
 
 // Every configuration: the flags' sweep, or (no colour flag given) every
-// colour space and model at the flags' weights; and shape only.
+// colour space and model at the flags' weights (none at w = 0); and shape
+// only, once per shape and distance.
 absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
     const LightingArguments& args) {
   absl::StatusOr<std::vector<RecognitionOptions>> sweep =
@@ -100,6 +101,7 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
       if (options.color.space != ColorSpace::kNone) add(options);
       continue;
     }
+    if (options.color_weight == 0) continue;  // colour would not count
     for (ColorSpace space :
          {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
       for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
@@ -107,7 +109,6 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
         RecognitionOptions colour = options;
         colour.color.space = space;
         colour.color.model = model;
-        if (colour.color_weight == 0) colour.color_weight = 0.9f;
         add(colour);
       }
     }
