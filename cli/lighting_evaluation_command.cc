@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -85,10 +86,9 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
       args.recognition->Sweep();
   if (!sweep.ok()) return sweep.status();
   std::vector<RecognitionOptions> out;
-  std::map<std::string, bool> seen;
+  std::set<std::string> seen;
   const auto add = [&](const RecognitionOptions& options) {
-    if (!seen[DescribeRecognitionOptions(options)]) {
-      seen[DescribeRecognitionOptions(options)] = true;
+    if (seen.insert(DescribeRecognitionOptions(options)).second) {
       out.push_back(options);
     }
   };

@@ -9,7 +9,8 @@
 #include "absl/strings/str_cat.h"
 #include "evaluation/cross_validation.h"
 #include "memory/worker_pool.h"
-#include "recognition/object_view.h"
+#include "recognition/color_descriptor.h"
+#include "recognition/shape_descriptor.h"
 
 namespace objmem {
 namespace {
@@ -169,39 +170,64 @@ absl::StatusOr<std::vector<LightingResult>> EvaluateLighting(
     }
   }
   const size_t n = clouds.size();
-  // Descriptions of a list of clouds under some options, on all cores.
-  const auto describe = [&](const std::vector<PointCloud>& list,
-                            const RecognitionOptions& options)
-      -> absl::StatusOr<std::vector<ObjectView>> {
-    std::vector<absl::StatusOr<ObjectView>> views(
-        list.size(), absl::UnknownError("not described"));
-    WorkerPool::Shared().ParallelFor(list.size(), [&](size_t v) {
-      views[v] = DescribeObjectView(list[v], options);
+  // The colour descriptors of `list` under `color`, on all cores.
+  const auto colors_of = [&](const std::vector<PointCloud>& list,
+                             const ColorOptions& color)
+      -> absl::StatusOr<std::vector<std::vector<float>>> {
+    std::vector<absl::StatusOr<std::vector<float>>> colors(
+        n, absl::UnknownError("not described"));
+    WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
+      colors[v] = ComputeColorDescriptor(list[v], color);
     });
-    std::vector<ObjectView> out;
-    for (size_t v = 0; v < list.size(); ++v) {
-      if (!views[v].ok()) {
+    std::vector<std::vector<float>> out;
+    for (size_t v = 0; v < n; ++v) {
+      if (!colors[v].ok()) {
         return absl::InvalidArgumentError(absl::StrCat(
-            "view ", v, " cannot be described: ", views[v].status().message()));
+            "view ", v,
+            " cannot be described: ", colors[v].status().message()));
       }
-      out.push_back(*std::move(views[v]));
+      out.push_back(*std::move(colors[v]));
     }
     return out;
   };
-  std::vector<LightingResult> results;
-  // The changed clouds, one condition at a time; the recorded views per
-  // configuration.
+  // The views as recorded, per configuration; light moves colours only, so
+  // each shape is described once for the configurations that share it.
+  std::map<std::string, std::vector<std::vector<float>>> shapes;
   std::vector<std::vector<ObjectView>> recorded(configurations.size());
   for (size_t c = 0; c < configurations.size(); ++c) {
-    if (absl::Status valid = ValidateRecognitionOptions(configurations[c]);
-        !valid.ok()) {
+    const RecognitionOptions& options = configurations[c];
+    if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
       return valid;
     }
-    absl::StatusOr<std::vector<ObjectView>> views =
-        describe(clouds, configurations[c]);
-    if (!views.ok()) return views.status();
-    recorded[c] = *std::move(views);
+    RecognitionOptions shape_only;
+    shape_only.shape = options.shape;
+    std::vector<std::vector<float>>& shape =
+        shapes[DescribeRecognitionOptions(shape_only)];
+    if (shape.empty()) {
+      std::vector<absl::StatusOr<std::vector<float>>> described(
+          n, absl::UnknownError("not described"));
+      WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
+        described[v] = ComputeShapeDescriptor(clouds[v], options.shape);
+      });
+      for (size_t v = 0; v < n; ++v) {
+        if (!described[v].ok()) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "view ", v,
+              " cannot be described: ", described[v].status().message()));
+        }
+        shape.push_back(*std::move(described[v]));
+      }
+    }
+    recorded[c].resize(n);
+    for (size_t v = 0; v < n; ++v) recorded[c][v].shape = shape[v];
+    if (options.color.space != ColorSpace::kNone) {
+      absl::StatusOr<std::vector<std::vector<float>>> colors =
+          colors_of(clouds, options.color);
+      if (!colors.ok()) return colors.status();
+      for (size_t v = 0; v < n; ++v) recorded[c][v].color = (*colors)[v];
+    }
   }
+  // One condition at a time: its changed clouds, then every configuration.
   std::vector<std::vector<LightingResult>> by_configuration(
       configurations.size());
   for (const LightingCondition& condition : conditions) {
@@ -214,15 +240,11 @@ absl::StatusOr<std::vector<LightingResult>> EvaluateLighting(
       const RecognitionOptions& options = configurations[c];
       std::vector<ObjectView> queries = recorded[c];
       if (options.color.space != ColorSpace::kNone) {
-        // Light moves colours only: the shape stays as described.
-        std::vector<absl::StatusOr<std::vector<float>>> colors(
-            n, absl::UnknownError("not described"));
-        WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
-          colors[v] = ComputeColorDescriptor(changed[v], options.color);
-        });
+        absl::StatusOr<std::vector<std::vector<float>>> colors =
+            colors_of(changed, options.color);
+        if (!colors.ok()) return colors.status();
         for (size_t v = 0; v < n; ++v) {
-          if (!colors[v].ok()) return colors[v].status();
-          queries[v].color = *std::move(colors[v]);
+          queries[v].color = std::move((*colors)[v]);
         }
       }
       absl::StatusOr<CrossValidationResult> validated =
@@ -232,6 +254,7 @@ absl::StatusOr<std::vector<LightingResult>> EvaluateLighting(
           options, condition, validated->accuracy, validated->fold_accuracy});
     }
   }
+  std::vector<LightingResult> results;
   for (std::vector<LightingResult>& list : by_configuration) {
     results.insert(results.end(), list.begin(), list.end());
   }
