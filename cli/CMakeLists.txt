@@ -10,6 +10,7 @@ add_executable(objmem
   credential_options.cc
   describe_command.cc
   evaluate_command.cc
+  evaluation_fields.cc
   lighting_evaluation_command.cc
   load_command.cc
   memory_commands.cc

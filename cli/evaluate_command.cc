@@ -1,5 +1,6 @@
 #include "cli/evaluate_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/credential_options.h"
+#include "cli/evaluation_fields.h"
 #include "cli/lighting_evaluation_command.h"
 #include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"
@@ -20,6 +22,7 @@
 #include "evaluation/memory_server_agent.h"
 #include "evaluation/perceptual_memory_agent.h"
 #include "evaluation/simulated_teacher.h"
+#include "evaluation/view_descriptions.h"
 #include "memory/worker_pool.h"
 #include "recognition/cloud_validation.h"
 
@@ -79,13 +82,7 @@ json ExperimentJson(const Experiment& e) {
 
 json ResultJson(const RecognitionOptions& options,
                 const std::vector<Experiment>& experiments) {
-  json out;
-  out["color_space"] = std::string(ColorSpaceName(options.color.space));
-  out["color_model"] = std::string(ColorModelName(options.color.model));
-  out["color_bins"] = options.color.model == ColorModel::kHistogram
-                          ? ColorBinsName(options.color.bins)
-                          : "";
-  out["color_weight"] = options.color_weight;
+  json out = ColorFields(options);
   out["configuration"] = DescribeRecognitionOptions(options);
   const auto metric = [&](auto get) {
     std::vector<double> values;
@@ -176,34 +173,40 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     }
   } else {
     // Describe every view once per colour description (the shape is shared).
-    std::map<std::string, std::vector<ObjectView>> views;  // by colour name
-    std::vector<std::vector<float>> shapes(dataset->clouds.size());
-    for (size_t v = 0; v < dataset->clouds.size(); ++v) {
-      absl::StatusOr<std::vector<float>> shape =
-          ComputeShapeDescriptor(dataset->clouds[v], base.shape);
-      if (!shape.ok()) {
-        std::cerr << "objmem evaluate open-ended: view " << v << ": "
-                  << shape.status().message() << "\n";
-        return 1;
+    absl::StatusOr<std::vector<std::vector<float>>> shapes =
+        DescribeShapes(dataset->clouds, base.shape);
+    if (!shapes.ok()) {
+      std::cerr << "objmem evaluate open-ended: " << shapes.status().message()
+                << "\n";
+      return 1;
+    }
+    absl::StatusOr<ColorDescriptions> colors =
+        ColorDescriptions::Compute(dataset->clouds, configurations);
+    if (!colors.ok()) {
+      std::cerr << "objmem evaluate open-ended: " << colors.status().message()
+                << "\n";
+      return 1;
+    }
+    // The views of each configuration; those sharing a colour share them.
+    std::vector<std::pair<ColorOptions, std::vector<ObjectView>>> by_color;
+    std::vector<const std::vector<ObjectView>*> views;
+    for (const RecognitionOptions& options : configurations) {
+      auto known = std::find_if(
+          by_color.begin(), by_color.end(),
+          [&](const auto& entry) { return entry.first == options.color; });
+      if (known == by_color.end()) {
+        const std::vector<std::vector<float>>& color =
+            colors->Of(options.color);
+        std::vector<ObjectView> list;
+        for (size_t v = 0; v < shapes->size(); ++v) {
+          list.push_back({(*shapes)[v], color[v]});
+        }
+        by_color.emplace_back(options.color, std::move(list));
       }
-      shapes[v] = *std::move(shape);
     }
     for (const RecognitionOptions& options : configurations) {
-      std::vector<ObjectView>& list = views[ColorOptionsName(options.color)];
-      if (!list.empty()) continue;
-      for (size_t v = 0; v < dataset->clouds.size(); ++v) {
-        ObjectView view{shapes[v], {}};
-        if (options.color.space != ColorSpace::kNone) {
-          absl::StatusOr<std::vector<float>> color =
-              ComputeColorDescriptor(dataset->clouds[v], options.color);
-          if (!color.ok()) {
-            std::cerr << "objmem evaluate open-ended: "
-                      << color.status().message() << "\n";
-            return 1;
-          }
-          view.color = *std::move(color);
-        }
-        list.push_back(std::move(view));
+      for (const auto& [color, list] : by_color) {
+        if (color == options.color) views.push_back(&list);
       }
     }
     // Every (configuration, run) is independent: spread them over the cores.
@@ -215,8 +218,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     WorkerPool::Shared().ParallelFor(jobs, [&](size_t job) {
       const size_t c = job / args.runs;
       const int run = static_cast<int>(job % args.runs);
-      PerceptualMemoryAgent agent(
-          configurations[c], views[ColorOptionsName(configurations[c].color)]);
+      PerceptualMemoryAgent agent(configurations[c], *views[c]);
       absl::StatusOr<Experiment> e = RunSimulatedTeacher(
           dataset->teaching, protocol, args.seed + run, agent);
       std::lock_guard lock(mutex);

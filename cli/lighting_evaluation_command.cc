@@ -13,6 +13,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "cli/evaluation_fields.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
 #include "evaluation/cross_validation.h"
@@ -152,20 +153,14 @@ int RunLighting(const LightingArguments& args) {
 
   const auto row_json = [&](const LightingResult& r) {
     const ColorOptions& c = r.options.color;
-    return json{
-        {"change", std::string(LightChangeName(r.condition.change))},
-        {"strength", r.condition.strength},
-        {"colour", ColorOptionsName(c)},
-        {"color_space", std::string(ColorSpaceName(c.space))},
-        {"color_model", c.space == ColorSpace::kNone
-                            ? ""
-                            : std::string(ColorModelName(c.model))},
-        {"color_bins",
-         c.model == ColorModel::kHistogram ? ColorBinsName(c.bins) : ""},
-        {"color_weight", r.options.color_weight},
-        {"configuration", DescribeRecognitionOptions(r.options)},
-        {"accuracy", r.accuracy},
-        {"fold_accuracy", r.fold_accuracy}};
+    json row{{"change", std::string(LightChangeName(r.condition.change))},
+             {"strength", r.condition.strength},
+             {"colour", ColorOptionsName(c)},
+             {"configuration", DescribeRecognitionOptions(r.options)},
+             {"accuracy", r.accuracy},
+             {"fold_accuracy", r.fold_accuracy}};
+    row.update(ColorFields(r.options));
+    return row;
   };
   const std::string csv_path =
       !args.csv.empty()

@@ -12,11 +12,13 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "cli/evaluation_fields.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
 #include "evaluation/cross_validation.h"
 #include "evaluation/descriptor_cache.h"
 #include "evaluation/evaluation_dataset.h"
+#include "evaluation/view_descriptions.h"
 #include "recognition/color_descriptor.h"
 #include "recognition/shape_descriptor.h"
 
@@ -81,20 +83,9 @@ int RunOffline(const OfflineArguments& args) {
   if (!folds.ok()) return usage(folds.status());
   // Colour descriptors once per colour description, the shape once per run
   // of configurations that share it (the sweep is shape-major).
-  std::map<std::string, std::vector<std::vector<float>>> colors;
-  for (const RecognitionOptions& options : *sweep) {
-    std::vector<std::vector<float>>& list =
-        colors[ColorOptionsName(options.color)];
-    if (!list.empty()) continue;
-    list.resize(dataset->clouds.size());
-    if (options.color.space == ColorSpace::kNone) continue;
-    for (size_t v = 0; v < dataset->clouds.size(); ++v) {
-      absl::StatusOr<std::vector<float>> color =
-          ComputeColorDescriptor(dataset->clouds[v], options.color);
-      if (!color.ok()) return usage(color.status());
-      list[v] = *std::move(color);
-    }
-  }
+  absl::StatusOr<ColorDescriptions> colors =
+      ColorDescriptions::Compute(dataset->clouds, *sweep);
+  if (!colors.ok()) return usage(colors.status());
   const DescriptorCache cache(args.cache_dir.empty()
                                   ? DescriptorCache::DefaultDirectory()
                                   : args.cache_dir);
@@ -124,8 +115,7 @@ int RunOffline(const OfflineArguments& args) {
       described = *std::move(shapes);
       described_shape = options.shape;
     }
-    const std::vector<std::vector<float>>& color =
-        colors[ColorOptionsName(options.color)];
+    const std::vector<std::vector<float>>& color = colors->Of(options.color);
     std::vector<ObjectView> views(dataset->clouds.size());
     for (size_t v = 0; v < views.size(); ++v) {
       views[v] = {described[v], color[v]};
@@ -152,24 +142,20 @@ int RunOffline(const OfflineArguments& args) {
   });
 
   const auto row_json = [&](const Row& r) {
-    return json{
+    json row{
         {"descriptor", std::string(ShapeDescriptorName(r.options.shape.kind))},
         {"bins", r.options.shape.good.bins},
         {"sign_mode",
          std::string(SignModeName(r.options.shape.good.sign_mode))},
         {"vfh_normal_radius", r.options.shape.vfh_normal_radius},
         {"distance", std::string(DistanceFunctionName(r.options.distance))},
-        {"color_space", std::string(ColorSpaceName(r.options.color.space))},
-        {"color_model", std::string(ColorModelName(r.options.color.model))},
-        {"color_bins", r.options.color.model == ColorModel::kHistogram
-                           ? ColorBinsName(r.options.color.bins)
-                           : ""},
-        {"color_weight", r.options.color_weight},
         {"accuracy", r.accuracy},
         {"fold_accuracy", r.fold_accuracy},
         {"seconds", r.seconds},
         {"folds", args.folds},
         {"seed", args.seed}};
+    row.update(ColorFields(r.options));
+    return row;
   };
   const std::string csv_path =
       !args.csv.empty()

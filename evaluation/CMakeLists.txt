@@ -1,8 +1,8 @@
 # The paper's evaluations: the simulated teacher (open-ended), k-fold
 # cross-validation (offline), recognition under changed light, the agents
-# they drive (an in-process memory or
-# a server through the client library), dataset loading and the descriptor
-# cache.
+# they drive (an in-process memory or a server through the client
+# library), dataset loading, the descriptor cache and the views described
+# once for a sweep (view_descriptions).
 add_library(objmem_evaluation
   cross_validation.cc
   descriptor_cache.cc
@@ -11,6 +11,7 @@ add_library(objmem_evaluation
   memory_server_agent.cc
   perceptual_memory_agent.cc
   simulated_teacher.cc
+  view_descriptions.cc
 )
 objmem_room(objmem_evaluation evaluation)
 target_link_libraries(objmem_evaluation

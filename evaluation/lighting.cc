@@ -2,14 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "evaluation/cross_validation.h"
+#include "evaluation/view_descriptions.h"
 #include "memory/worker_pool.h"
 #include "recognition/color_descriptor.h"
+#include "recognition/object_view.h"
 #include "recognition/shape_descriptor.h"
 
 namespace objmem {
@@ -21,6 +23,21 @@ uint8_t Clamp(double value) {
 
 constexpr double kLampDistance = 0.3;  // m from the centroid
 constexpr double kLampReach = 0.15;    // m: the falloff's half-distance
+
+// Sets the colour of every view from `clouds` under `color` (nothing
+// without a colour space).
+absl::Status SetColors(const std::vector<PointCloud>& clouds,
+                       const ColorOptions& color,
+                       std::vector<ObjectView>& views) {
+  if (color.space == ColorSpace::kNone) return absl::OkStatus();
+  absl::StatusOr<std::vector<std::vector<float>>> colors =
+      DescribeColors(clouds, color);
+  if (!colors.ok()) return colors.status();
+  for (size_t v = 0; v < views.size(); ++v) {
+    views[v].color = std::move((*colors)[v]);
+  }
+  return absl::OkStatus();
+}
 
 }  // namespace
 
@@ -98,6 +115,7 @@ absl::Status ValidateStrength(LightChange change, double strength) {
 PointCloud ApplyLightChange(const PointCloud& cloud, LightChange change,
                             double strength, uint64_t seed) {
   PointCloud out = cloud;
+  if (!cloud.has_color()) return out;
   const size_t n = cloud.size();
   uint8_t* rgb = out.rgb.data();
   switch (change) {
@@ -170,82 +188,55 @@ absl::StatusOr<std::vector<LightingResult>> EvaluateLighting(
     }
   }
   const size_t n = clouds.size();
-  // The colour descriptors of `list` under `color`, on all cores.
-  const auto colors_of = [&](const std::vector<PointCloud>& list,
-                             const ColorOptions& color)
-      -> absl::StatusOr<std::vector<std::vector<float>>> {
-    std::vector<absl::StatusOr<std::vector<float>>> colors(
-        n, absl::UnknownError("not described"));
-    WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
-      colors[v] = ComputeColorDescriptor(list[v], color);
-    });
-    std::vector<std::vector<float>> out;
-    for (size_t v = 0; v < n; ++v) {
-      if (!colors[v].ok()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "view ", v,
-            " cannot be described: ", colors[v].status().message()));
-      }
-      out.push_back(*std::move(colors[v]));
-    }
-    return out;
-  };
   // The views as recorded, per configuration; light moves colours only, so
   // each shape is described once for the configurations that share it.
-  std::map<std::string, std::vector<std::vector<float>>> shapes;
+  std::vector<
+      std::pair<ShapeDescriptorOptions, std::vector<std::vector<float>>>>
+      shapes;
   std::vector<std::vector<ObjectView>> recorded(configurations.size());
   for (size_t c = 0; c < configurations.size(); ++c) {
     const RecognitionOptions& options = configurations[c];
     if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
       return valid;
     }
-    RecognitionOptions shape_only;
-    shape_only.shape = options.shape;
-    std::vector<std::vector<float>>& shape =
-        shapes[DescribeRecognitionOptions(shape_only)];
-    if (shape.empty()) {
-      std::vector<absl::StatusOr<std::vector<float>>> described(
-          n, absl::UnknownError("not described"));
-      WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
-        described[v] = ComputeShapeDescriptor(clouds[v], options.shape);
-      });
-      for (size_t v = 0; v < n; ++v) {
-        if (!described[v].ok()) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "view ", v,
-              " cannot be described: ", described[v].status().message()));
-        }
-        shape.push_back(*std::move(described[v]));
-      }
+    auto shape = std::find_if(shapes.begin(), shapes.end(), [&](const auto& s) {
+      return s.first == options.shape;
+    });
+    if (shape == shapes.end()) {
+      absl::StatusOr<std::vector<std::vector<float>>> described =
+          DescribeShapes(clouds, options.shape);
+      if (!described.ok()) return described.status();
+      shape =
+          shapes.emplace(shapes.end(), options.shape, *std::move(described));
     }
     recorded[c].resize(n);
-    for (size_t v = 0; v < n; ++v) recorded[c][v].shape = shape[v];
-    if (options.color.space != ColorSpace::kNone) {
-      absl::StatusOr<std::vector<std::vector<float>>> colors =
-          colors_of(clouds, options.color);
-      if (!colors.ok()) return colors.status();
-      for (size_t v = 0; v < n; ++v) recorded[c][v].color = (*colors)[v];
+    for (size_t v = 0; v < n; ++v) recorded[c][v].shape = shape->second[v];
+    if (absl::Status colored = SetColors(clouds, options.color, recorded[c]);
+        !colored.ok()) {
+      return colored;
     }
   }
+  // Shape alone is the same under every light: nothing to change.
+  const bool any_color =
+      std::any_of(configurations.begin(), configurations.end(),
+                  [](const RecognitionOptions& o) {
+                    return o.color.space != ColorSpace::kNone;
+                  });
   // One condition at a time: its changed clouds, then every configuration.
   std::vector<std::vector<LightingResult>> by_configuration(
       configurations.size());
   for (const LightingCondition& condition : conditions) {
-    std::vector<PointCloud> changed(n);
-    WorkerPool::Shared().ParallelFor(n, [&](size_t v) {
+    std::vector<PointCloud> changed(any_color ? n : 0);
+    WorkerPool::Shared().ParallelFor(changed.size(), [&](size_t v) {
       changed[v] = ApplyLightChange(clouds[v], condition.change,
                                     condition.strength, seed + v);
     });
     for (size_t c = 0; c < configurations.size(); ++c) {
       const RecognitionOptions& options = configurations[c];
       std::vector<ObjectView> queries = recorded[c];
-      if (options.color.space != ColorSpace::kNone) {
-        absl::StatusOr<std::vector<std::vector<float>>> colors =
-            colors_of(changed, options.color);
-        if (!colors.ok()) return colors.status();
-        for (size_t v = 0; v < n; ++v) {
-          queries[v].color = std::move((*colors)[v]);
-        }
+      if (absl::Status colored = SetColors(changed, options.color, queries);
+          !colored.ok()) {
+        return colored;
       }
       absl::StatusOr<CrossValidationResult> validated =
           CrossValidate(recorded[c], labels, folds, options, &queries);

@@ -46,8 +46,9 @@ absl::Status ValidateStrength(LightChange change, double strength);
 double UnchangedStrength(LightChange change);
 
 // `cloud` under the changed light; `seed` places the lamp and draws the
-// noise, so one seed gives one result. The cloud must have colour and a
-// valid strength.
+// noise, so one seed gives one result. Light moves colours only: a cloud
+// without colour comes back as it is. The strength must be valid
+// (ValidateStrength).
 PointCloud ApplyLightChange(const PointCloud& cloud, LightChange change,
                             double strength, uint64_t seed);
 

@@ -40,6 +40,12 @@ def colour_name(result):
     return name
 
 
+def colour_models(results):
+    """The colour models a sweep compares (shape-only results have none)."""
+    return {r.get("color_model", "per_point") for r in results
+            if r["color_space"] != "none"}
+
+
 def by_space(sweep):
     spaces = defaultdict(list)
     for result in sweep:
@@ -92,7 +98,7 @@ def metric_vs_weight(sweep, metric, label, out, name):
 
 
 def open_ended_figures(sweep, out):
-    if len({r.get("color_model", "per_point") for r in sweep}) > 1:
+    if len(colour_models(sweep)) > 1:
         models_vs_weight(sweep, out)
         return
     metric_vs_weight(sweep, "nlc", "learned categories (NLC)", out, "nlc_vs_weight")
@@ -181,7 +187,7 @@ def offline_colour_models(rows, out):
 
 
 def offline_figures(rows, out):
-    if len({row.get("color_model", "per_point") for row in rows}) > 1:
+    if len(colour_models(rows)) > 1:
         offline_colour_models(rows, out)
         return
     curves = defaultdict(list)

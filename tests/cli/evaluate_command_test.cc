@@ -156,6 +156,53 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
   std::filesystem::remove_all(dir);
 }
 
+// Views without colour (x y z only): a shape-only sweep runs cleanly (it
+// once read and wrote through the empty colour array: a null-pointer load
+// under the sanitizers), and a colour sweep is refused naming the view.
+TEST(EvaluateCommandTest, LightingOverColourlessViewsRunsShapeOnly) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("objmem_xyz_" + std::to_string(getpid()));
+  for (const char* category : {"cup", "fork", "plate"}) {
+    std::filesystem::create_directories(dir / category);
+    for (int i = 0; i < 2; ++i) {
+      const PointCloud cloud =
+          testing::LoadView(testing::SampleDataDir() + "/" + category + "/" +
+                            category + "_" + std::to_string(i) + ".pcd");
+      std::FILE* file = std::fopen(
+          (dir / category / (std::to_string(i) + ".pcd")).c_str(), "w");
+      ASSERT_NE(file, nullptr);
+      std::fprintf(file,
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                   "COUNT 1 1 1\nWIDTH %zu\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                   "POINTS %zu\nDATA ascii\n",
+                   cloud.size(), cloud.size());
+      for (size_t p = 0; p < cloud.size(); ++p) {
+        std::fprintf(file, "%.9g %.9g %.9g\n", cloud.xyz[3 * p],
+                     cloud.xyz[3 * p + 1], cloud.xyz[3 * p + 2]);
+      }
+      std::fclose(file);
+    }
+  }
+  const std::string command = std::string(OBJMEM_CLI_BINARY) +
+                              " evaluate lighting --dataset " + dir.string() +
+                              " --folds 2 --json ";
+  std::string out;
+  ASSERT_EQ(
+      RunCommand(command + "--color-space none --color-weight 0 2>&1", out), 0)
+      << out;
+  const nlohmann::json results =
+      nlohmann::json::parse(out.substr(out.find('{')))["results"];
+  ASSERT_EQ(results.size(), 7u + 11u + 6u + 4u);  // every default condition
+  for (const nlohmann::json& r : results) {
+    EXPECT_EQ(r["accuracy"], results[0]["accuracy"]);
+    EXPECT_EQ(r["color_space"], "none");
+    EXPECT_EQ(r["color_model"], "");
+  }
+  EXPECT_NE(RunCommand(command + "--color-space hsv 2>&1", out), 0);
+  EXPECT_NE(out.find("cannot be described"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(EvaluateCommandTest, LightingUsageErrorsNameTheProblem) {
   const std::pair<std::string, std::string> cases[] = {
       {"--change sunlight", "light change 'sunlight' is unknown"},

@@ -220,6 +220,38 @@ TEST(EvaluateLightingTest, HueAloneSurvivesBrightnessWhereRgbDoesNot) {
   EXPECT_LT((*results)[conditions.size() + 6].accuracy, rgb_recorded);
 }
 
+// Views without colour: light has nothing to change, so a shape-only sweep
+// runs cleanly (it once wrote through the empty colour array), and a colour
+// configuration is refused naming the view.
+TEST(EvaluateLightingTest, ColourlessViewsRunShapeOnlyAndRefuseColour) {
+  Synthetic data = TwoToneDataset();
+  for (PointCloud& cloud : data.clouds) cloud.rgb.clear();
+  const PointCloud unchanged =
+      ApplyLightChange(data.clouds[0], LightChange::kLamp, 2, 3);
+  EXPECT_EQ(unchanged.xyz, data.clouds[0].xyz);
+  EXPECT_TRUE(unchanged.rgb.empty());
+  RecognitionOptions shape_only;
+  shape_only.shape.good.bins = 5;
+  std::vector<LightingCondition> conditions;
+  for (LightChange change : kAllLightChanges) {
+    for (double s : DefaultStrengths(change)) conditions.push_back({change, s});
+  }
+  absl::StatusOr<std::vector<LightingResult>> results = EvaluateLighting(
+      data.clouds, data.labels, data.folds, {shape_only}, conditions, 9);
+  ASSERT_TRUE(results.ok()) << results.status();
+  ASSERT_EQ(results->size(), conditions.size());
+  for (const LightingResult& r : *results) {
+    EXPECT_EQ(r.accuracy, results->front().accuracy);
+  }
+  absl::StatusOr<std::vector<LightingResult>> colour = EvaluateLighting(
+      data.clouds, data.labels, data.folds,
+      {shape_only, Colour(ColorSpace::kHsv, ColorModel::kHistogram)},
+      conditions, 9);
+  EXPECT_EQ(colour.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(colour.status().message().find("view 0"), std::string::npos)
+      << colour.status();
+}
+
 TEST(EvaluateLightingTest, BadInputIsRefused) {
   const Synthetic data = TwoToneDataset();
   RecognitionOptions shape_only;
