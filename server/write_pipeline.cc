@@ -154,21 +154,23 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   for (InsertOp& op : inserts) {
     insertions.push_back({&op.instance, &op.cloud});
   }
-  const absl::StatusOr<storage::MemoryVersion> last =
+  const absl::StatusOr<storage::Inserted> committed =
       Timed([&] { return store_.CommitInserts(insertions); });
-  if (!last.ok()) {
+  if (!committed.ok()) {
     // A lost connection may hide a commit: read our own back for a while.
     uncertain_ = true;
-    for (InsertOp& op : inserts) op.done(last.status());
+    for (InsertOp& op : inserts) op.done(committed.status());
     inserts.clear();
     return;
   }
+  const storage::MemoryVersion last = committed->last;
   const storage::MemoryVersion first =
-      *last - static_cast<storage::MemoryVersion>(inserts.size()) + 1;
+      last - static_cast<storage::MemoryVersion>(inserts.size()) + 1;
   std::vector<Written> written;
   for (size_t i = 0; i < inserts.size(); ++i) {
-    written.push_back({inserts[i].instance.id,
-                       first + static_cast<storage::MemoryVersion>(i)});
+    inserts[i].instance.id = committed->ids[i];
+    written.push_back(
+        {committed->ids[i], first + static_cast<storage::MemoryVersion>(i)});
   }
   // Applied at once, even when another replica's changes came between and
   // are not applied yet: changes name the instances they touch, so they
@@ -181,7 +183,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
                     std::string(inserted.message()));
     }
   }
-  AdvancePast(first, *last);
+  AdvancePast(first, last);
   // Durable and applied here: acknowledged.
   for (size_t i = 0; i < inserts.size(); ++i) inserts[i].done(written[i]);
   inserts.clear();

@@ -15,6 +15,7 @@
 #include "absl/strings/str_cat.h"
 #include "cloud/point_cloud.h"
 #include "memory/instance.h"
+#include "storage/memory_store.h"
 
 namespace objmem::storage {
 
@@ -61,9 +62,14 @@ absl::StatusOr<Instance> DecodeInstance(const StoredInstance& stored);
 absl::StatusOr<PointCloud> DecodeCloud(std::span<const uint8_t> xyz,
                                        std::span<const uint8_t> rgb);
 
+// How both stores keep a learning event and a change's kind: 0 teach, 1
+// correct; LoggedChange::Kind's values. FailedPrecondition (corrupt
+// database) for any other code.
 inline int64_t EventCode(LearningEvent event) {
   return event == LearningEvent::kCorrect ? 1 : 0;
 }
+absl::StatusOr<LearningEvent> EventFromCode(int64_t code);
+absl::StatusOr<LoggedChange::Kind> ChangeKindFromCode(int64_t code);
 
 }  // namespace objmem::storage
 

@@ -26,10 +26,18 @@ namespace objmem::storage {
 // last applied change (0: none).
 using MemoryVersion = int64_t;
 
-// A view to store as a new instance; Commit gives it its id.
+// A view to store as a new instance (its id is the store's to give; the
+// instance's own is ignored).
 struct Insertion {
-  Instance* instance = nullptr;
+  const Instance* instance = nullptr;
   const PointCloud* cloud = nullptr;  // the view as received
+};
+
+// What CommitInserts stored: the id of each insertion, in order, and the
+// log position of the last (the i-th of n took position last - n + 1 + i).
+struct Inserted {
+  std::vector<InstanceId> ids;
+  MemoryVersion last = 0;
 };
 
 // One change of the log, as a replica applies it.
@@ -39,7 +47,7 @@ struct LoggedChange {
   Kind kind = Kind::kInsert;
   // kInsert: the instance, or nullopt when a later change removed it again
   // (that change follows in the log) or when this replica committed it
-  // (see RegisterReplica and ReadLog: it applied its own change at once).
+  // (see replica_id and ReadLog: it applied its own change at once).
   std::optional<Instance> inserted;
   // kDelete, kForget: the instances it removed.
   std::vector<InstanceId> removed;
@@ -103,10 +111,10 @@ class MemoryStore {
 
   // Stores the views in one durable transaction, all or none, giving each a
   // new id (never one used before, even by a deleted instance) and its own
-  // position of the log, in order. Returns the position of the last.
+  // position of the log, in order. Returns the ids and the last position.
   // ResourceExhausted when the disk or quota is full; Unavailable when the
   // database cannot be reached.
-  virtual absl::StatusOr<MemoryVersion> CommitInserts(
+  virtual absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions) = 0;
   // NotFound when there is no such instance.
   virtual absl::StatusOr<Removal> CommitDelete(InstanceId id) = 0;
@@ -142,12 +150,16 @@ class MemoryStore {
   virtual absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) = 0;
 
+  // The replica this store commits for, fixed when it was opened ("" for a
+  // tool that is no replica): the origin of its changes in the log, and
+  // what its commits' notifications say. From any thread.
+  virtual const std::string& replica_id() const = 0;
+
   // The replicas serving this memory and the address each is reached at,
   // so a Correct by recognition id can go to the replica that holds the
-  // recognition. The last id registered is this store's replica: the
-  // origin of its commits in the log. From any thread.
-  virtual absl::Status RegisterReplica(const std::string& replica_id,
-                                       const std::string& address) = 0;
+  // recognition: registers this store's replica at `address`. From any
+  // thread.
+  virtual absl::Status RegisterReplica(const std::string& address) = 0;
   // NotFound for a replica that never registered here.
   virtual absl::StatusOr<std::string> ReplicaAddress(
       const std::string& replica_id) = 0;

@@ -24,7 +24,7 @@ absl::StatusOr<MigrationSummary> MigrateSqliteToPostgres(
       (std::filesystem::path(data_dir) / SqliteMemoryStore::kFileName).string();
   std::error_code error;
   if (!std::filesystem::is_regular_file(file, error)) {
-    return absl::NotFoundError(absl::StrCat("--from-data-dir ", data_dir,
+    return absl::NotFoundError(absl::StrCat("from_data_dir ", data_dir,
                                             " holds no ",
                                             SqliteMemoryStore::kFileName));
   }

@@ -58,7 +58,7 @@ absl::StatusOr<PostgresAddress> ParsePostgresUri(const std::string& uri) {
     const std::string reason = Trimmed(error);
     PQfreemem(error);
     return absl::InvalidArgumentError(
-        absl::StrCat("--database '", uri.substr(0, uri.find('@')),
+        absl::StrCat("'", uri.substr(0, uri.find('@')),
                      "...' is not a PostgreSQL connection URI: ", reason));
   }
   std::string user, host, port, dbname;
@@ -80,12 +80,12 @@ absl::StatusOr<PostgresAddress> ParsePostgresUri(const std::string& uri) {
     if (!port.empty() &&
         (!absl::SimpleAtoi(part, &number) || number < 1 || number > 65535)) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "--database names port '", port, "'; a port is 1 to 65535"));
+          "the URI names port '", port, "'; a port is 1 to 65535"));
     }
   }
   if (uri.rfind("postgresql://", 0) != 0 && uri.rfind("postgres://", 0) != 0) {
     return absl::InvalidArgumentError(
-        "--database must be a postgresql:// URI, such as "
+        "the URI must be a postgresql:// URI, such as "
         "postgresql://objmem@db.example:5432/objmem");
   }
   PostgresAddress address;
@@ -97,41 +97,52 @@ absl::StatusOr<PostgresAddress> ParsePostgresUri(const std::string& uri) {
   return address;
 }
 
-PostgresResult::~PostgresResult() { PQclear(result_); }
-
-PostgresResult::PostgresResult(PostgresResult&& other) noexcept
-    : result_(other.result_) {
-  other.result_ = nullptr;
+absl::StatusOr<int64_t> DecodePostgresInt(std::string_view bytes) {
+  switch (bytes.size()) {
+    case 2:
+      return static_cast<int16_t>(Load16(bytes.data()));
+    case 4:
+      return static_cast<int32_t>(Load32(bytes.data()));
+    case 8:
+      return static_cast<int64_t>(Load64(bytes.data()));
+    default:
+      return absl::FailedPreconditionError(
+          absl::StrCat("an integer of ", bytes.size(),
+                       " bytes; PostgreSQL's are 2, 4 or 8"));
+  }
 }
 
-int PostgresResult::rows() const { return PQntuples(result_); }
+void PostgresResultFree::operator()(pg_result* result) const {
+  PQclear(result);
+}
+
+int PostgresResult::rows() const { return PQntuples(result_.get()); }
 
 int64_t PostgresResult::affected() const {
-  const char* text = PQcmdTuples(result_);
+  const char* text = PQcmdTuples(result_.get());
   return text == nullptr || *text == '\0' ? 0 : std::strtoll(text, nullptr, 10);
 }
 
 bool PostgresResult::IsNull(int row, int column) const {
-  return PQgetisnull(result_, row, column) == 1;
+  return PQgetisnull(result_.get(), row, column) == 1;
 }
 
-int64_t PostgresResult::Int(int row, int column) const {
-  const char* value = PQgetvalue(result_, row, column);
-  switch (PQgetlength(result_, row, column)) {
-    case 2:
-      return static_cast<int16_t>(Load16(value));
-    case 4:
-      return static_cast<int32_t>(Load32(value));
-    case 8:
-      return static_cast<int64_t>(Load64(value));
-    default:
-      return 0;
+absl::StatusOr<int64_t> PostgresResult::Int(int row, int column) const {
+  if (IsNull(row, column)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "column ", column, " of row ", row, " is NULL, not an integer"));
   }
+  absl::StatusOr<int64_t> value = DecodePostgresInt(Bytes(row, column));
+  if (!value.ok()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "column ", column, " of row ", row, ": ", value.status().message()));
+  }
+  return value;
 }
 
 std::string_view PostgresResult::Bytes(int row, int column) const {
-  return {PQgetvalue(result_, row, column),
-          static_cast<size_t>(PQgetlength(result_, row, column))};
+  return {PQgetvalue(result_.get(), row, column),
+          static_cast<size_t>(PQgetlength(result_.get(), row, column))};
 }
 
 PostgresParams& PostgresParams::Int(int64_t value) {
@@ -220,6 +231,10 @@ absl::Status PostgresCopyReader::Feed(
       offset_ = buffer_.size();
       return absl::OkStatus();
     }
+    if (fields < 0) {
+      return absl::InternalError(
+          absl::StrCat("COPY output has a row of ", fields, " fields"));
+    }
     // Find the row's end before visiting it.
     size_t cursor = offset_ + 2;
     row.clear();
@@ -231,9 +246,13 @@ absl::Status PostgresCopyReader::Feed(
       }
       const auto length = static_cast<int32_t>(Load32(buffer_.data() + cursor));
       cursor += 4;
-      if (length < 0) {
+      if (length == -1) {
         row.emplace_back(std::nullopt);
         continue;
+      }
+      if (length < 0) {
+        return absl::InternalError(
+            absl::StrCat("COPY output has a field of length ", length));
       }
       if (buffer_.size() - cursor < static_cast<size_t>(length)) {
         complete = false;
@@ -277,7 +296,7 @@ absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Connect(
   PQsetNoticeProcessor(
       connection, [](void*, const char*) {}, nullptr);
   return std::unique_ptr<PostgresConnection>(
-      new PostgresConnection(address, timeout, connection));
+      new PostgresConnection(address, connection));
 }
 
 PostgresConnection::~PostgresConnection() { PQfinish(connection_); }
@@ -344,7 +363,7 @@ absl::Status PostgresConnection::Execute(std::string_view sql) {
       Send([&] { return PQexec(connection_, statement.c_str()); }));
   if (result.result_ == nullptr)
     return ConnectionError(statement.substr(0, 60));
-  return ResultError(result.result_, sql);
+  return ResultError(result.result_.get(), sql);
 }
 
 absl::StatusOr<PostgresResult> PostgresConnection::Query(
@@ -367,7 +386,8 @@ absl::StatusOr<PostgresResult> PostgresConnection::Query(
   }));
   if (result.result_ == nullptr)
     return ConnectionError(statement.substr(0, 60));
-  if (absl::Status error = ResultError(result.result_, sql); !error.ok()) {
+  if (absl::Status error = ResultError(result.result_.get(), sql);
+      !error.ok()) {
     return error;
   }
   return result;

@@ -31,27 +31,34 @@ struct PostgresAddress {
 // InvalidArgument naming the problem when libpq cannot parse `uri`.
 absl::StatusOr<PostgresAddress> ParsePostgresUri(const std::string& uri);
 
+// An integer in PostgreSQL's binary format (results and COPY alike): int2,
+// int4 or int8, big-endian. FailedPrecondition for any other width.
+absl::StatusOr<int64_t> DecodePostgresInt(std::string_view bytes);
+
+// Frees a libpq result (PQclear).
+struct PostgresResultFree {
+  void operator()(pg_result* result) const;
+};
+
 // One query's result, always in binary format: integers are big-endian,
-// text is its bytes, bytea is raw.
+// text is its bytes, bytea is raw. Owns the libpq result (null: none).
 class PostgresResult {
  public:
   explicit PostgresResult(pg_result* result) : result_(result) {}
-  ~PostgresResult();
-  PostgresResult(PostgresResult&& other) noexcept;
-  PostgresResult& operator=(PostgresResult&&) = delete;
-  PostgresResult(const PostgresResult&) = delete;
 
   int rows() const;
   // Rows a DELETE, UPDATE or INSERT touched.
   int64_t affected() const;
   bool IsNull(int row, int column) const;
-  // An int2, int4 or int8 column.
-  int64_t Int(int row, int column) const;
+  // An int2, int4 or int8 column; FailedPrecondition naming the column when
+  // the value is NULL or of another width (the query does not select what
+  // its caller reads).
+  absl::StatusOr<int64_t> Int(int row, int column) const;
   std::string_view Bytes(int row, int column) const;
 
  private:
   friend class PostgresConnection;
-  pg_result* result_;
+  std::unique_ptr<pg_result, PostgresResultFree> result_;
 };
 
 // Parameters of one query: integers and text as text, bytes as bytea.
@@ -86,7 +93,8 @@ class PostgresCopyWriter {
 };
 
 // Reads rows of COPY's binary format from the stream of chunks
-// PQgetCopyData hands out.
+// PQgetCopyData hands out (a row may span chunks; a chunk may hold many).
+// Internal for a stream that is not COPY's binary format.
 class PostgresCopyReader {
  public:
   // Fields of one row; views into the reader's buffer, valid during visit.
@@ -142,11 +150,8 @@ class PostgresConnection {
   absl::Status EnsureConnected();
 
  private:
-  PostgresConnection(PostgresAddress address, std::chrono::milliseconds timeout,
-                     pg_conn* connection)
-      : address_(std::move(address)),
-        timeout_(timeout),
-        connection_(connection) {}
+  PostgresConnection(PostgresAddress address, pg_conn* connection)
+      : address_(std::move(address)), connection_(connection) {}
   // Runs `send`, once more on a fresh connection when the connection was
   // idle and turned out dead; nullptr when it cannot reconnect.
   pg_result* Send(const std::function<pg_result*()>& send);
@@ -154,7 +159,6 @@ class PostgresConnection {
   absl::Status ConnectionError(std::string_view what) const;
 
   const PostgresAddress address_;
-  const std::chrono::milliseconds timeout_;
   pg_conn* connection_;
 };
 

@@ -13,11 +13,11 @@ namespace {
 constexpr size_t kIdBlock = 256;
 
 // Any advisory lock key of ours: "objm".
-constexpr int64_t kMigrationLock = 0x6f626a6d;
+constexpr int64_t kSchemaLock = 0x6f626a6d;
 
-// Forward migrations: kMigrations[v] takes the schema from version v to
+// Schema upgrades: kSchemaUpgrades[v] takes the schema from version v to
 // v + 1 (version 0: no objmem table yet). The layout follows SQLite's.
-constexpr const char* kMigrations[] = {
+constexpr const char* kSchemaUpgrades[] = {
     // 0 -> 1
     "CREATE TABLE instances ("
     "  id bigint PRIMARY KEY,"
@@ -59,7 +59,8 @@ constexpr const char* kMigrations[] = {
     "  address text NOT NULL,"
     "  registered timestamptz NOT NULL DEFAULT now());",
 };
-static_assert(std::size(kMigrations) == PostgresMemoryStore::kSchemaVersion);
+static_assert(std::size(kSchemaUpgrades) ==
+              PostgresMemoryStore::kSchemaVersion);
 
 // The log after a position, each insert with its instance when still
 // stored and committed by another replica than $3 (the reader applied its
@@ -75,10 +76,10 @@ constexpr std::string_view kLogQuery =
     "OFFSET 0) i ON true "
     "ORDER BY c.position";
 
-absl::Status Migrate(PostgresConnection& db) {
+absl::Status UpgradeSchema(PostgresConnection& db) {
   return InPostgresTransaction(db, [&]() -> absl::Status {
     if (absl::Status locked = db.Execute(
-            absl::StrCat("SELECT pg_advisory_xact_lock(", kMigrationLock,
+            absl::StrCat("SELECT pg_advisory_xact_lock(", kSchemaLock,
                          ");"
                          "CREATE TABLE IF NOT EXISTS meta ("
                          "  key text PRIMARY KEY, value text NOT NULL)"));
@@ -88,7 +89,12 @@ absl::Status Migrate(PostgresConnection& db) {
     absl::StatusOr<PostgresResult> stored =
         db.Query("SELECT value::bigint FROM meta WHERE key = 'schema_version'");
     if (!stored.ok()) return stored.status();
-    const int64_t version = stored->rows() == 0 ? 0 : stored->Int(0, 0);
+    int64_t version = 0;
+    if (stored->rows() > 0) {
+      absl::StatusOr<int64_t> read = stored->Int(0, 0);
+      if (!read.ok()) return read.status();
+      version = *read;
+    }
     if (version > PostgresMemoryStore::kSchemaVersion) {
       return absl::FailedPreconditionError(absl::StrCat(
           "database schema version ", version, " at ", db.display(),
@@ -96,7 +102,8 @@ absl::Status Migrate(PostgresConnection& db) {
           "; upgrade objmem-server"));
     }
     for (int64_t v = version; v < PostgresMemoryStore::kSchemaVersion; ++v) {
-      if (absl::Status applied = db.Execute(kMigrations[v]); !applied.ok()) {
+      if (absl::Status applied = db.Execute(kSchemaUpgrades[v]);
+          !applied.ok()) {
         return applied;
       }
     }
@@ -112,42 +119,61 @@ std::span<const uint8_t> Span(std::string_view bytes) { return AsBytes(bytes); }
 
 absl::StatusOr<Instance> DecodeRow(const PostgresResult& row, int r,
                                    int first) {
-  return DecodeInstance({row.Int(r, first), row.Bytes(r, first + 1),
-                         row.Bytes(r, first + 2), row.Int(r, first + 3),
-                         row.Int(r, first + 4), Span(row.Bytes(r, first + 5)),
+  absl::StatusOr<int64_t> id = row.Int(r, first);
+  if (!id.ok()) return id.status();
+  absl::StatusOr<int64_t> created = row.Int(r, first + 3);
+  if (!created.ok()) return created.status();
+  absl::StatusOr<int64_t> event = row.Int(r, first + 4);
+  if (!event.ok()) return event.status();
+  return DecodeInstance({*id, row.Bytes(r, first + 1), row.Bytes(r, first + 2),
+                         *created, *event, Span(row.Bytes(r, first + 5)),
                          Span(row.Bytes(r, first + 6))});
 }
 
-int64_t BigEndian64(std::string_view bytes) {
-  uint64_t value = 0;
-  for (unsigned char byte : bytes.substr(0, 8)) value = (value << 8) | byte;
-  return static_cast<int64_t>(value);
+// Every integer of a one-integer-column result, in order.
+absl::StatusOr<std::vector<int64_t>> Integers(const PostgresResult& result) {
+  std::vector<int64_t> values;
+  values.reserve(result.rows());
+  for (int r = 0; r < result.rows(); ++r) {
+    absl::StatusOr<int64_t> value = result.Int(r, 0);
+    if (!value.ok()) return value.status();
+    values.push_back(*value);
+  }
+  return values;
 }
 
-int64_t BigEndianInt(std::string_view bytes) {
-  uint64_t value = 0;
-  for (unsigned char byte : bytes) value = (value << 8) | byte;
-  // Sign-extend 2- and 4-byte integers.
-  const int shift = 64 - 8 * static_cast<int>(bytes.size());
-  return shift > 0 ? static_cast<int64_t>(value << shift) >> shift
-                   : static_cast<int64_t>(value);
+// The one integer of a one-row, one-column result.
+absl::StatusOr<int64_t> OneInteger(const PostgresResult& result) {
+  if (result.rows() != 1) {
+    return absl::InternalError(
+        absl::StrCat("expected one row, got ", result.rows()));
+  }
+  return result.Int(0, 0);
+}
+
+// A COPY field that must hold an integer.
+absl::StatusOr<int64_t> CopyInt(const std::optional<std::string_view>& field) {
+  if (!field) return absl::FailedPreconditionError("COPY field is NULL");
+  return DecodePostgresInt(*field);
 }
 
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> PostgresMemoryStore::Open(
-    const PostgresAddress& address, std::chrono::milliseconds timeout) {
+    const PostgresAddress& address, std::chrono::milliseconds timeout,
+    std::string replica_id) {
   absl::StatusOr<std::unique_ptr<PostgresConnection>> writer =
       PostgresConnection::Connect(address, timeout);
   if (!writer.ok()) return writer.status();
-  if (absl::Status migrated = Migrate(**writer); !migrated.ok()) {
-    return migrated;
+  if (absl::Status upgraded = UpgradeSchema(**writer); !upgraded.ok()) {
+    return upgraded;
   }
   absl::StatusOr<std::unique_ptr<PostgresConnection>> reader =
       PostgresConnection::Connect(address, timeout);
   if (!reader.ok()) return reader.status();
-  return std::unique_ptr<PostgresMemoryStore>(new PostgresMemoryStore(
-      address, timeout, *std::move(writer), *std::move(reader)));
+  return std::unique_ptr<PostgresMemoryStore>(
+      new PostgresMemoryStore(address, timeout, std::move(replica_id),
+                              *std::move(writer), *std::move(reader)));
 }
 
 absl::StatusOr<MemoryStore::BackupSummary> PostgresMemoryStore::Backup(
@@ -176,10 +202,9 @@ absl::Status PostgresMemoryStore::SetConfiguration(
       .status();
 }
 
-absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
+absl::StatusOr<Inserted> PostgresMemoryStore::CommitInserts(
     std::span<const Insertion> insertions) {
-  std::vector<InstanceId> ids;
-  MemoryVersion last = 0;
+  Inserted inserted;
   if (spare_ids_.size() < insertions.size()) {
     // Ids in blocks: one query for many commits. Unused ones leave gaps.
     absl::StatusOr<PostgresResult> drawn = writer_->Query(
@@ -187,25 +212,24 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::CommitInserts(
         PostgresParams().Int(static_cast<int64_t>(std::max<size_t>(
             kIdBlock, insertions.size() - spare_ids_.size()))));
     if (!drawn.ok()) return drawn.status();
-    for (int r = 0; r < drawn->rows(); ++r) {
-      spare_ids_.push_back(drawn->Int(r, 0));
-    }
+    absl::StatusOr<std::vector<int64_t>> ids = Integers(*drawn);
+    if (!ids.ok()) return ids.status();
+    spare_ids_.insert(spare_ids_.end(), ids->begin(), ids->end());
   }
   // Taken for good, even if the commit fails (it may have committed).
-  ids.assign(spare_ids_.begin(), spare_ids_.begin() + insertions.size());
+  inserted.ids.assign(spare_ids_.begin(),
+                      spare_ids_.begin() + insertions.size());
   spare_ids_.erase(spare_ids_.begin(), spare_ids_.begin() + insertions.size());
   absl::Status committed =
       InPostgresTransaction(*writer_, [&]() -> absl::Status {
-        absl::StatusOr<MemoryVersion> logged = InsertWithIds(insertions, ids);
+        absl::StatusOr<MemoryVersion> logged =
+            InsertWithIds(insertions, inserted.ids);
         if (!logged.ok()) return logged.status();
-        last = *logged;
+        inserted.last = *logged;
         return absl::OkStatus();
       });
   if (!committed.ok()) return committed;
-  for (size_t i = 0; i < insertions.size(); ++i) {
-    insertions[i].instance->id = ids[i];
-  }
-  return last;
+  return inserted;
 }
 
 absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
@@ -248,13 +272,16 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
           .Int(static_cast<int64_t>(ids.size()))
           .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}"))
           .Text(kChannel)
-          .Text(OwnReplica()));
+          .Text(replica_id_));
   if (!logged.ok()) return logged.status();
-  MemoryVersion last = 0;
-  for (int r = 0; r < logged->rows(); ++r) {
-    last = std::max(last, logged->Int(r, 0));
+  absl::StatusOr<std::vector<int64_t>> positions = Integers(*logged);
+  if (!positions.ok()) return positions.status();
+  if (positions->size() != ids.size()) {
+    return absl::InternalError(absl::StrCat("logged ", positions->size(),
+                                            " positions for ", ids.size(),
+                                            " instances"));
   }
-  return last;
+  return *std::max_element(positions->begin(), positions->end());
 }
 
 absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,
@@ -283,10 +310,9 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         absl::StatusOr<PostgresResult> removed =
             writer_->Query(delete_sql, std::move(params));
         if (!removed.ok()) return removed.status();
-        removal.removed.clear();
-        for (int r = 0; r < removed->rows(); ++r) {
-          removal.removed.push_back(removed->Int(r, 0));
-        }
+        absl::StatusOr<std::vector<int64_t>> ids = Integers(*removed);
+        if (!ids.ok()) return ids.status();
+        removal.removed = *std::move(ids);
         if (removal.removed.empty()) return absl::NotFoundError(missing);
         std::sort(removal.removed.begin(), removal.removed.end());
         absl::StatusOr<PostgresResult> logged = writer_->Query(
@@ -300,9 +326,11 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
                 .Int(static_cast<int64_t>(kind))
                 .Bytes(AsBytes(std::span<const InstanceId>(removal.removed)))
                 .Text(kChannel)
-                .Text(OwnReplica()));
+                .Text(replica_id_));
         if (!logged.ok()) return logged.status();
-        removal.version = logged->Int(0, 0);
+        absl::StatusOr<int64_t> position = OneInteger(*logged);
+        if (!position.ok()) return position.status();
+        removal.version = *position;
         return absl::OkStatus();
       });
   if (!committed.ok()) return committed;
@@ -333,7 +361,9 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::LoadInstances(
         absl::StatusOr<PostgresResult> head =
             writer_->Query("SELECT position FROM log_head");
         if (!head.ok()) return head.status();
-        version = head->Int(0, 0);
+        absl::StatusOr<int64_t> position = OneInteger(*head);
+        if (!position.ok()) return position.status();
+        version = *position;
         return writer_->CopyOut(
             "COPY (SELECT id, label, robot_id, created_unix_micros, event, "
             "shape, color FROM instances ORDER BY id) TO STDOUT "
@@ -342,9 +372,16 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::LoadInstances(
               if (row.size() != 7) {
                 return absl::InternalError("COPY row of instances is not 7");
               }
-              absl::StatusOr<Instance> instance = DecodeInstance(
-                  {BigEndian64(*row[0]), *row[1], *row[2], BigEndian64(*row[3]),
-                   BigEndianInt(*row[4]), Span(*row[5]), Span(*row[6])});
+              absl::StatusOr<int64_t> id = CopyInt(row[0]);
+              if (!id.ok()) return id.status();
+              absl::StatusOr<int64_t> created = CopyInt(row[3]);
+              if (!created.ok()) return created.status();
+              absl::StatusOr<int64_t> event = CopyInt(row[4]);
+              if (!event.ok()) return event.status();
+              absl::StatusOr<Instance> instance =
+                  DecodeInstance({*id, row[1].value_or(""), row[2].value_or(""),
+                                  *created, *event, Span(row[5].value_or("")),
+                                  Span(row[6].value_or(""))});
               if (!instance.ok()) return instance.status();
               return visit(*std::move(instance));
             });
@@ -360,10 +397,15 @@ absl::Status PostgresMemoryStore::LoadClouds(
       "COPY (SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id) TO "
       "STDOUT (FORMAT binary)",
       [&](const PostgresCopyReader::Row& row) -> absl::Status {
+        if (row.size() != 3) {
+          return absl::InternalError("COPY row of clouds is not 3");
+        }
+        absl::StatusOr<int64_t> id = CopyInt(row[0]);
+        if (!id.ok()) return id.status();
         absl::StatusOr<PointCloud> cloud =
-            DecodeCloud(Span(*row[1]), Span(*row[2]));
+            DecodeCloud(Span(row[1].value_or("")), Span(row[2].value_or("")));
         if (!cloud.ok()) return cloud.status();
-        return visit(BigEndian64(*row[0]), *std::move(cloud));
+        return visit(*id, *std::move(cloud));
       });
 }
 
@@ -388,14 +430,20 @@ absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
     MemoryVersion after, int limit, bool with_own_instances) {
   absl::StatusOr<PostgresResult> rows = writer_->Query(
       kLogQuery, PostgresParams().Int(after).Int(limit).Text(
-                     with_own_instances ? std::string() : OwnReplica()));
+                     with_own_instances ? std::string() : replica_id_));
   if (!rows.ok()) return rows.status();
   std::vector<LoggedChange> changes;
   changes.reserve(rows->rows());
   for (int r = 0; r < rows->rows(); ++r) {
     LoggedChange change;
-    change.version = rows->Int(r, 0);
-    change.kind = static_cast<LoggedChange::Kind>(rows->Int(r, 1));
+    absl::StatusOr<int64_t> position = rows->Int(r, 0);
+    if (!position.ok()) return position.status();
+    absl::StatusOr<int64_t> kind_code = rows->Int(r, 1);
+    if (!kind_code.ok()) return kind_code.status();
+    absl::StatusOr<LoggedChange::Kind> kind = ChangeKindFromCode(*kind_code);
+    if (!kind.ok()) return kind.status();
+    change.version = *position;
+    change.kind = *kind;
     absl::StatusOr<std::vector<InstanceId>> removed =
         FromBytes<InstanceId>(Span(rows->Bytes(r, 2)), "removed");
     if (!removed.ok()) return removed.status();
@@ -428,25 +476,18 @@ absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
     return true;  // changes may have come while nobody listened
   }
   absl::StatusOr<bool> notified =
-      listener_->WaitForNotification(timeout, OwnReplica());
+      listener_->WaitForNotification(timeout, replica_id_);
   if (!notified.ok()) listening_ = false;  // LISTEN again once reconnected
   return notified;
 }
 
-std::string PostgresMemoryStore::OwnReplica() {
+absl::Status PostgresMemoryStore::RegisterReplica(const std::string& address) {
   std::lock_guard lock(reader_mutex_);
-  return replica_id_;
-}
-
-absl::Status PostgresMemoryStore::RegisterReplica(const std::string& replica_id,
-                                                  const std::string& address) {
-  std::lock_guard lock(reader_mutex_);
-  replica_id_ = replica_id;
   return reader_
       ->Query(
           "INSERT INTO replicas(replica_id, address) VALUES ($1, $2) "
           "ON CONFLICT (replica_id) DO UPDATE SET address = excluded.address",
-          PostgresParams().Text(replica_id).Text(address))
+          PostgresParams().Text(replica_id_).Text(address))
       .status();
 }
 
@@ -479,14 +520,23 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
   if (!rows.ok()) return rows.status();
   std::vector<InstanceRecord> records;
   for (int r = 0; r < rows->rows(); ++r) {
+    absl::StatusOr<int64_t> id = rows->Int(r, 0);
+    if (!id.ok()) return id.status();
+    absl::StatusOr<int64_t> created = rows->Int(r, 3);
+    if (!created.ok()) return created.status();
+    absl::StatusOr<int64_t> event_code = rows->Int(r, 4);
+    if (!event_code.ok()) return event_code.status();
+    absl::StatusOr<LearningEvent> event = EventFromCode(*event_code);
+    if (!event.ok()) return event.status();
+    absl::StatusOr<int64_t> points = rows->Int(r, 5);
+    if (!points.ok()) return points.status();
     InstanceRecord record;
-    record.id = rows->Int(r, 0);
+    record.id = *id;
     record.label = std::string(rows->Bytes(r, 1));
     record.provenance.robot_id = std::string(rows->Bytes(r, 2));
-    record.provenance.unix_micros = rows->Int(r, 3);
-    record.provenance.event =
-        rows->Int(r, 4) == 1 ? LearningEvent::kCorrect : LearningEvent::kTeach;
-    record.point_count = rows->Int(r, 5);
+    record.provenance.unix_micros = *created;
+    record.provenance.event = *event;
+    record.point_count = *points;
     records.push_back(std::move(record));
   }
   return records;
@@ -509,7 +559,7 @@ absl::StatusOr<int64_t> PostgresMemoryStore::InstanceCount() {
   absl::StatusOr<PostgresResult> rows =
       writer_->Query("SELECT COUNT(*) FROM instances");
   if (!rows.ok()) return rows.status();
-  return rows->Int(0, 0);
+  return OneInteger(*rows);
 }
 
 absl::StatusOr<bool> PostgresMemoryStore::IsEmpty() {
@@ -517,7 +567,9 @@ absl::StatusOr<bool> PostgresMemoryStore::IsEmpty() {
       "SELECT (SELECT COUNT(*) FROM instances) + (SELECT COUNT(*) FROM tokens)"
       " + (SELECT COUNT(*) FROM meta WHERE key = 'configuration')");
   if (!rows.ok()) return rows.status();
-  return rows->Int(0, 0) == 0;
+  absl::StatusOr<int64_t> count = OneInteger(*rows);
+  if (!count.ok()) return count.status();
+  return *count == 0;
 }
 
 }  // namespace objmem::storage

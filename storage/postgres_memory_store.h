@@ -31,12 +31,14 @@ class PostgresMemoryStore final : public MemoryStore {
   inline static constexpr const char* kChannel = "objmem_changes";
 
   // Connects to the database, creating the schema in an empty one and
-  // migrating it forward (under an advisory lock, so replicas starting
+  // upgrading its schema (under an advisory lock, so replicas starting
   // together do not race). Unavailable naming the host when it does not
   // answer within `timeout`; FailedPrecondition when its schema is newer
   // than this build.
+  // `replica_id`: see MemoryStore::replica_id.
   static absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> Open(
-      const PostgresAddress& address, std::chrono::milliseconds timeout);
+      const PostgresAddress& address, std::chrono::milliseconds timeout,
+      std::string replica_id = "");
 
   const std::string& location() const override { return address_.display; }
   // Unimplemented: back up PostgreSQL with pg_dump or its own replication.
@@ -44,7 +46,7 @@ class PostgresMemoryStore final : public MemoryStore {
       const std::string& destination) const override;
   absl::StatusOr<std::optional<std::string>> Configuration() override;
   absl::Status SetConfiguration(const std::string& configuration) override;
-  absl::StatusOr<MemoryVersion> CommitInserts(
+  absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
@@ -66,8 +68,8 @@ class PostgresMemoryStore final : public MemoryStore {
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
   // Table replicas; a restarted replica registers under its new id.
-  absl::Status RegisterReplica(const std::string& replica_id,
-                               const std::string& address) override;
+  const std::string& replica_id() const override { return replica_id_; }
+  absl::Status RegisterReplica(const std::string& address) override;
   absl::StatusOr<std::string> ReplicaAddress(
       const std::string& replica_id) override;
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
@@ -86,20 +88,18 @@ class PostgresMemoryStore final : public MemoryStore {
 
  private:
   PostgresMemoryStore(PostgresAddress address,
-                      std::chrono::milliseconds timeout,
+                      std::chrono::milliseconds timeout, std::string replica_id,
                       std::unique_ptr<PostgresConnection> writer,
                       std::unique_ptr<PostgresConnection> reader)
       : address_(std::move(address)),
         timeout_(timeout),
+        replica_id_(std::move(replica_id)),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
   // Inside the writer's transaction: stores the instances under `ids` and
   // logs them; returns the last position.
   absl::StatusOr<MemoryVersion> InsertWithIds(
       std::span<const Insertion> insertions, std::span<const InstanceId> ids);
-  // This replica's id ("" before RegisterReplica): what its commits'
-  // notifications say, and the origin of its changes in the log.
-  std::string OwnReplica();
   absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
                                         std::string_view delete_sql,
                                         PostgresParams params,
@@ -107,11 +107,12 @@ class PostgresMemoryStore final : public MemoryStore {
 
   const PostgresAddress address_;
   const std::chrono::milliseconds timeout_;
+  const std::string replica_id_;
   std::unique_ptr<PostgresConnection> writer_;
+  // Guards reader_ only: held across a query's round trip.
   std::mutex reader_mutex_;
   std::unique_ptr<PostgresConnection> reader_;
   std::vector<InstanceId> spare_ids_;  // drawn, not yet used; writer's
-  std::string replica_id_;             // guarded by reader_mutex_
   std::unique_ptr<PostgresConnection> listener_;  // WaitForChange's thread
   bool listening_ = false;
 };

@@ -1,5 +1,6 @@
 #include "storage/postgres_token_store.h"
 
+#include "absl/strings/str_cat.h"
 namespace objmem::storage {
 namespace {
 
@@ -14,6 +15,17 @@ absl::StatusOr<std::unique_ptr<PostgresTokenStore>> PostgresTokenStore::Open(
   absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
       PostgresConnection::Connect(address, timeout);
   if (!db.ok()) return db.status();
+  absl::StatusOr<PostgresResult> table = (*db)->Query(
+      "SELECT COUNT(*) FROM pg_tables WHERE schemaname = current_schema() "
+      "AND tablename = 'tokens'");
+  if (!table.ok()) return table.status();
+  absl::StatusOr<int64_t> tables = table->Int(0, 0);
+  if (!tables.ok()) return tables.status();
+  if (*tables == 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(address.display,
+                     " has no token table yet: open its memory store first"));
+  }
   return std::unique_ptr<PostgresTokenStore>(
       new PostgresTokenStore(*std::move(db)));
 }
@@ -55,10 +67,12 @@ PostgresTokenStore::LoadAll() {
   if (!rows.ok()) return rows.status();
   std::vector<StoredToken> tokens;
   for (int r = 0; r < rows->rows(); ++r) {
+    absl::StatusOr<int64_t> created = rows->Int(r, 3);
+    if (!created.ok()) return created.status();
     tokens.push_back({std::string(rows->Bytes(r, 0)),
                       Credential{std::string(rows->Bytes(r, 1)),
                                  std::string(rows->Bytes(r, 2))},
-                      rows->Int(r, 3)});
+                      *created});
   }
   return tokens;
 }
@@ -67,7 +81,8 @@ absl::StatusOr<int64_t> PostgresTokenStore::Version() {
   absl::StatusOr<PostgresResult> rows =
       db_->Query("SELECT value::bigint FROM meta WHERE key = 'tokens_version'");
   if (!rows.ok()) return rows.status();
-  return rows->rows() == 0 ? 0 : rows->Int(0, 0);
+  if (rows->rows() == 0) return 0;
+  return rows->Int(0, 0);
 }
 
 }  // namespace objmem::storage

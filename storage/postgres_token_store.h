@@ -9,12 +9,15 @@
 
 namespace objmem::storage {
 
-// The tokens in the shared PostgreSQL database (whose schema
-// PostgresMemoryStore::Open creates); its version is meta.tokens_version,
-// which every change moves in the same transaction, so every replica sees
-// a new or revoked token at its next call.
+// The tokens in the shared PostgreSQL database; its version is
+// meta.tokens_version, which every change moves in the same transaction, so
+// every replica sees a new or revoked token at its next call.
 class PostgresTokenStore final : public TokenStore {
  public:
+  // The memory's schema holds the token table, so PostgresMemoryStore::Open
+  // must have created and upgraded the database first (OpenStorage does):
+  // FailedPrecondition saying so when it has not. Unavailable naming the
+  // host when the database does not answer within `timeout`.
   static absl::StatusOr<std::unique_ptr<PostgresTokenStore>> Open(
       const PostgresAddress& address, std::chrono::milliseconds timeout);
 

@@ -10,9 +10,9 @@
 namespace objmem::storage {
 namespace {
 
-// Forward migrations: kMigrations[v] takes a database from user_version v to
+// Schema upgrades: kSchemaUpgrades[v] takes a database from user_version v to
 // v + 1.
-constexpr const char* kMigrations[] = {
+constexpr const char* kSchemaUpgrades[] = {
     // 0 -> 1
     "CREATE TABLE meta ("
     "  key TEXT PRIMARY KEY,"
@@ -46,7 +46,7 @@ constexpr const char* kMigrations[] = {
     "  origin TEXT NOT NULL,"          // the replica that committed it
     "  removed BLOB NOT NULL);",  // int64[]: what a delete or forget removed
 };
-static_assert(std::size(kMigrations) == SqliteMemoryStore::kSchemaVersion);
+static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
 absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
   absl::StatusOr<SqliteStatement> query =
@@ -57,7 +57,7 @@ absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
   return query->ColumnInt(0);
 }
 
-absl::Status Migrate(SqliteDatabase& db) {
+absl::Status UpgradeSchema(SqliteDatabase& db) {
   absl::StatusOr<int64_t> version = UserVersion(db);
   if (!version.ok()) return version.status();
   if (*version > SqliteMemoryStore::kSchemaVersion) {
@@ -69,7 +69,7 @@ absl::Status Migrate(SqliteDatabase& db) {
     absl::StatusOr<SqliteTransaction> transaction =
         SqliteTransaction::Begin(db);
     if (!transaction.ok()) return transaction.status();
-    if (absl::Status applied = db.Execute(kMigrations[v]); !applied.ok()) {
+    if (absl::Status applied = db.Execute(kSchemaUpgrades[v]); !applied.ok()) {
       return applied;
     }
     if (absl::Status bumped =
@@ -94,20 +94,19 @@ absl::StatusOr<Instance> InstanceFromRow(const SqliteStatement& row,
                          row.ColumnBlob(first + 6)});
 }
 
-Provenance ReadProvenance(const SqliteStatement& row, int first_column) {
-  Provenance provenance;
-  provenance.robot_id = row.ColumnText(first_column);
-  provenance.unix_micros = row.ColumnInt(first_column + 1);
-  provenance.event = row.ColumnInt(first_column + 2) == 1
-                         ? LearningEvent::kCorrect
-                         : LearningEvent::kTeach;
-  return provenance;
+absl::StatusOr<Provenance> ReadProvenance(const SqliteStatement& row,
+                                          int first_column) {
+  absl::StatusOr<LearningEvent> event =
+      EventFromCode(row.ColumnInt(first_column + 2));
+  if (!event.ok()) return event.status();
+  return Provenance{row.ColumnText(first_column),
+                    row.ColumnInt(first_column + 1), *event};
 }
 
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
-    const std::string& data_dir, int64_t max_bytes) {
+    const std::string& data_dir, int64_t max_bytes, std::string replica_id) {
   std::error_code error;
   std::filesystem::create_directories(data_dir, error);
   if (error) {
@@ -128,8 +127,8 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
       !pragmas.ok()) {
     return pragmas;
   }
-  if (absl::Status migrated = Migrate(**writer); !migrated.ok()) {
-    return migrated;
+  if (absl::Status upgraded = UpgradeSchema(**writer); !upgraded.ok()) {
+    return upgraded;
   }
   if (max_bytes > 0) {
     // In pages of SQLite's default 4,096 bytes; SQLite never sets the limit
@@ -144,8 +143,8 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> reader =
       SqliteDatabase::Open(path, /*create=*/false);
   if (!reader.ok()) return reader.status();
-  return std::unique_ptr<SqliteMemoryStore>(
-      new SqliteMemoryStore(path, *std::move(writer), *std::move(reader)));
+  return std::unique_ptr<SqliteMemoryStore>(new SqliteMemoryStore(
+      path, std::move(replica_id), *std::move(writer), *std::move(reader)));
 }
 
 absl::StatusOr<MemoryStore::BackupSummary> SqliteMemoryStore::Backup(
@@ -249,13 +248,13 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
   append->BindInt(1, static_cast<int64_t>(kind));
   append->BindInt(2, id);
   append->BindBlob(3, AsBytes(removed));
-  append->BindText(4, OwnReplica());
+  append->BindText(4, replica_id_);
   absl::StatusOr<bool> row = append->Step();
   if (!row.ok()) return row.status();
   return append->ColumnInt(0);
 }
 
-absl::StatusOr<MemoryVersion> SqliteMemoryStore::CommitInserts(
+absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     std::span<const Insertion> insertions) {
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
@@ -268,7 +267,8 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::CommitInserts(
       "shape, color, point_count, cloud_xyz, cloud_rgb) "
       "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
   if (!insert.ok()) return insert.status();
-  MemoryVersion version = 0;
+  Inserted inserted;
+  inserted.ids.reserve(insertions.size());
   InstanceId id = *next_id;
   for (const Insertion& insertion : insertions) {
     const Instance& instance = *insertion.instance;
@@ -287,8 +287,8 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::CommitInserts(
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
     if (!logged.ok()) return logged.status();
-    version = *logged;
-    ++id;
+    inserted.last = *logged;
+    inserted.ids.push_back(id++);
   }
   absl::StatusOr<SqliteStatement> bump = SqliteStatement::Prepare(
       *writer_,
@@ -300,9 +300,7 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::CommitInserts(
   if (absl::Status committed = transaction->Commit(); !committed.ok()) {
     return committed;
   }
-  id = *next_id;
-  for (const Insertion& insertion : insertions) insertion.instance->id = id++;
-  return version;
+  return inserted;
 }
 
 absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
@@ -389,7 +387,7 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
   if (!query.ok()) return query.status();
   query->BindInt(1, after);
   query->BindInt(2, limit);
-  query->BindText(3, with_own_instances ? std::string() : OwnReplica());
+  query->BindText(3, with_own_instances ? std::string() : replica_id_);
   std::vector<LoggedChange> changes;
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -397,7 +395,10 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
     if (!*row) return changes;
     LoggedChange change;
     change.version = query->ColumnInt(0);
-    change.kind = static_cast<LoggedChange::Kind>(query->ColumnInt(1));
+    absl::StatusOr<LoggedChange::Kind> kind =
+        ChangeKindFromCode(query->ColumnInt(1));
+    if (!kind.ok()) return kind.status();
+    change.kind = *kind;
     absl::StatusOr<std::vector<InstanceId>> removed =
         FromBytes<InstanceId>(query->ColumnBlob(2), "removed");
     if (!removed.ok()) return removed.status();
@@ -435,17 +436,10 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
   return NextInstanceId();
 }
 
-absl::Status SqliteMemoryStore::RegisterReplica(const std::string& replica_id,
-                                                const std::string& address) {
+absl::Status SqliteMemoryStore::RegisterReplica(const std::string& address) {
   std::lock_guard lock(replicas_mutex_);
-  replicas_[replica_id] = address;
-  own_replica_ = replica_id;
+  replicas_[replica_id_] = address;
   return absl::OkStatus();
-}
-
-std::string SqliteMemoryStore::OwnReplica() {
-  std::lock_guard lock(replicas_mutex_);
-  return own_replica_;
 }
 
 absl::StatusOr<std::string> SqliteMemoryStore::ReplicaAddress(
@@ -526,7 +520,9 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
     InstanceRecord record;
     record.id = query->ColumnInt(0);
     record.label = query->ColumnText(1);
-    record.provenance = ReadProvenance(*query, 2);
+    absl::StatusOr<Provenance> provenance = ReadProvenance(*query, 2);
+    if (!provenance.ok()) return provenance.status();
+    record.provenance = *std::move(provenance);
     record.point_count = query->ColumnInt(5);
     records.push_back(std::move(record));
   }

@@ -19,15 +19,17 @@ class SqliteMemoryStore final : public MemoryStore {
   inline static constexpr int kSchemaVersion = 3;
   inline static constexpr const char* kFileName = "objmem.db";
 
-  // Opens DIR/objmem.db, creating DIR and the file when absent, and migrates
+  // Opens DIR/objmem.db, creating DIR and the file when absent, and upgrades
   // the schema forward. FailedPrecondition when the file is not an objmem
   // database (or is corrupt, or newer than this build) or is read-only;
   // Internal when it cannot be opened. With max_bytes > 0 the file may not
   // grow beyond it: a Commit that would is ResourceExhausted, as on a full
   // disk, and nothing of it is kept (an operator's quota, and how the
   // disk-full path is tested).
+  // `replica_id`: see MemoryStore::replica_id.
   static absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> Open(
-      const std::string& data_dir, int64_t max_bytes = 0);
+      const std::string& data_dir, int64_t max_bytes = 0,
+      std::string replica_id = "");
 
   const std::string& location() const override { return path_; }
   // SQLite's online backup, in one read transaction, so writers go on
@@ -36,7 +38,7 @@ class SqliteMemoryStore final : public MemoryStore {
       const std::string& destination) const override;
   absl::StatusOr<std::optional<std::string>> Configuration() override;
   absl::Status SetConfiguration(const std::string& configuration) override;
-  absl::StatusOr<MemoryVersion> CommitInserts(
+  absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
@@ -54,8 +56,8 @@ class SqliteMemoryStore final : public MemoryStore {
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
   // One server owns the file: the registry is its own, in RAM.
-  absl::Status RegisterReplica(const std::string& replica_id,
-                               const std::string& address) override;
+  const std::string& replica_id() const override { return replica_id_; }
+  absl::Status RegisterReplica(const std::string& address) override;
   absl::StatusOr<std::string> ReplicaAddress(
       const std::string& replica_id) override;
   absl::StatusOr<std::vector<InstanceRecord>> List(const InstanceFilter& filter,
@@ -71,13 +73,14 @@ class SqliteMemoryStore final : public MemoryStore {
       const std::function<absl::Status(Instance, PointCloud)>& visit);
 
  private:
-  SqliteMemoryStore(std::string path, std::unique_ptr<SqliteDatabase> writer,
+  SqliteMemoryStore(std::string path, std::string replica_id,
+                    std::unique_ptr<SqliteDatabase> writer,
                     std::unique_ptr<SqliteDatabase> reader)
       : path_(std::move(path)),
+        replica_id_(std::move(replica_id)),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
   absl::StatusOr<MemoryVersion> LogHead();
-  std::string OwnReplica();
   absl::StatusOr<InstanceId> NextInstanceId();
   // Appends one change to the log inside the open transaction.
   absl::StatusOr<MemoryVersion> AppendToLog(
@@ -89,12 +92,12 @@ class SqliteMemoryStore final : public MemoryStore {
       std::string_view missing);
 
   const std::string path_;
+  const std::string replica_id_;
   std::unique_ptr<SqliteDatabase> writer_;
   std::mutex reader_mutex_;
   std::unique_ptr<SqliteDatabase> reader_;
   std::mutex replicas_mutex_;
   std::map<std::string, std::string> replicas_;  // id -> address
-  std::string own_replica_;                      // the last registered
 };
 
 }  // namespace objmem::storage

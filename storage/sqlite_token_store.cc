@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "storage/sqlite_memory_store.h"
 
 namespace objmem::storage {
@@ -12,6 +13,17 @@ absl::StatusOr<std::unique_ptr<SqliteTokenStore>> SqliteTokenStore::Open(
       (std::filesystem::path(data_dir) / SqliteMemoryStore::kFileName).string(),
       /*create=*/false);
   if (!db.ok()) return db.status();
+  absl::StatusOr<SqliteStatement> table = SqliteStatement::Prepare(
+      **db,
+      "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND "
+      "name = 'tokens'");
+  if (!table.ok()) return table.status();
+  absl::StatusOr<bool> row = table->Step();
+  if (!row.ok()) return row.status();
+  if (!*row || table->ColumnInt(0) == 0) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        data_dir, " has no token table yet: open its memory store first"));
+  }
   return std::unique_ptr<SqliteTokenStore>(
       new SqliteTokenStore(*std::move(db)));
 }

@@ -13,8 +13,10 @@ namespace objmem::storage {
 // moves with other connections' commits.
 class SqliteTokenStore final : public TokenStore {
  public:
-  // Opens DIR/objmem.db (which SqliteMemoryStore::Open must have created
-  // and migrated). Errors as SqliteMemoryStore::Open.
+  // Opens DIR/objmem.db. The memory's schema holds the token table, so
+  // SqliteMemoryStore::Open must have created and upgraded the file first
+  // (OpenStorage does): FailedPrecondition saying so when it has not.
+  // Errors otherwise as SqliteMemoryStore::Open.
   static absl::StatusOr<std::unique_ptr<SqliteTokenStore>> Open(
       const std::string& data_dir);
 

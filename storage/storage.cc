@@ -1,5 +1,6 @@
 #include "storage/storage.h"
 
+#include "absl/strings/str_cat.h"
 #include "storage/postgres_memory_store.h"
 #include "storage/postgres_token_store.h"
 #include "storage/sqlite_memory_store.h"
@@ -7,11 +8,13 @@
 
 namespace objmem::storage {
 
-absl::StatusOr<Storage> OpenStorage(const StorageLocation& location) {
+absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
+                                    const std::string& replica_id) {
   Storage storage;
   if (location.database.empty()) {
     absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> memory =
-        SqliteMemoryStore::Open(location.data_dir, location.max_bytes);
+        SqliteMemoryStore::Open(location.data_dir, location.max_bytes,
+                                replica_id);
     if (!memory.ok()) return memory.status();
     storage.memory = *std::move(memory);
     absl::StatusOr<std::unique_ptr<SqliteTokenStore>> tokens =
@@ -22,13 +25,16 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location) {
   }
   if (location.max_bytes > 0) {
     return absl::InvalidArgumentError(
-        "--max-database-mb is a quota on SQLite's file; PostgreSQL's space is "
-        "managed by PostgreSQL");
+        "storage.max_bytes is a quota on SQLite's file; PostgreSQL's space "
+        "is managed by PostgreSQL");
   }
   absl::StatusOr<PostgresAddress> address = ParsePostgresUri(location.database);
-  if (!address.ok()) return address.status();
+  if (!address.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("storage.database: ", address.status().message()));
+  }
   absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> memory =
-      PostgresMemoryStore::Open(*address, location.connect_timeout);
+      PostgresMemoryStore::Open(*address, location.connect_timeout, replica_id);
   if (!memory.ok()) return memory.status();
   storage.memory = *std::move(memory);
   absl::StatusOr<std::unique_ptr<PostgresTokenStore>> tokens =

@@ -31,10 +31,12 @@ struct Storage {
   std::unique_ptr<TokenStore> tokens;
 };
 
-// Opens (creating and migrating) the memory and its tokens. Errors as the
+// Opens (creating and upgrading the schemas of) the memory and its tokens; the
+// memory commits as `replica_id` (MemoryStore::replica_id). Errors as the
 // backends' Open; InvalidArgument for a URI that does not parse or an
 // option the backend does not have.
-absl::StatusOr<Storage> OpenStorage(const StorageLocation& location);
+absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
+                                    const std::string& replica_id = "");
 
 }  // namespace objmem::storage
 

@@ -4,3 +4,5 @@ objmem_test(memory_store_test memory_store_test.cc objmem_storage
   absl::strings)
 objmem_test(token_store_test token_store_test.cc objmem_storage)
 objmem_test(migration_test migration_test.cc objmem_storage)
+objmem_test(postgres_connection_test postgres_connection_test.cc objmem_storage
+  PostgreSQL::PostgreSQL)

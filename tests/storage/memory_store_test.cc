@@ -43,7 +43,13 @@ absl::StatusOr<MemoryVersion> Insert(MemoryStore& store,
                                      std::vector<Taught>& taught) {
   std::vector<Insertion> insertions;
   for (Taught& t : taught) insertions.push_back({&t.instance, &t.cloud});
-  return store.CommitInserts(insertions);
+  absl::StatusOr<Inserted> inserted = store.CommitInserts(insertions);
+  if (!inserted.ok()) return inserted.status();
+  EXPECT_EQ(inserted->ids.size(), taught.size());
+  for (size_t i = 0; i < taught.size(); ++i) {
+    taught[i].instance.id = inserted->ids[i];
+  }
+  return inserted->last;
 }
 
 std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {

@@ -39,7 +39,12 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
       clouds[i].rgb = {1, 2, static_cast<uint8_t>(i)};
       insertions.push_back({&instances[i], &clouds[i]});
     }
-    ASSERT_TRUE(storage->memory->CommitInserts(insertions).ok());
+    absl::StatusOr<Inserted> inserted =
+        storage->memory->CommitInserts(insertions);
+    ASSERT_TRUE(inserted.ok()) << inserted.status();
+    for (size_t i = 0; i < instances.size(); ++i) {
+      instances[i].id = inserted->ids[i];
+    }
     // The last one deleted: its id must not come back in PostgreSQL.
     ASSERT_TRUE(storage->memory->CommitDelete(instances.back().id).ok());
     token = *storage->tokens->Add("arm-1", "teacher");
@@ -90,8 +95,11 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
   next.view.shape = {1, 2, 3};
   PointCloud cloud{{0, 0, 0}, {}};
   Insertion insertion{&next, &cloud};
-  ASSERT_TRUE(migrated->memory->CommitInserts({&insertion, 1}).ok());
-  EXPECT_GT(next.id, instances.back().id);
+  absl::StatusOr<Inserted> inserted =
+      migrated->memory->CommitInserts({&insertion, 1});
+  ASSERT_TRUE(inserted.ok()) << inserted.status();
+  ASSERT_EQ(inserted->ids.size(), 1u);
+  EXPECT_GT(inserted->ids[0], instances.back().id);
 
   // A second migration into the same, now full, database is refused.
   absl::StatusOr<MigrationSummary> again =

@@ -4,6 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "storage/postgres_token_store.h"
+#include "storage/sqlite_token_store.h"
 #include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
 
@@ -90,6 +95,30 @@ TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   EXPECT_TRUE(server.tokens->Authenticate(*token).ok());
   ASSERT_TRUE(cli.tokens->Revoke("late").ok());
   EXPECT_FALSE(server.tokens->Authenticate(*token).ok());
+}
+
+// The token table belongs to the memory's schema: a token store opened on a
+// database no memory store has migrated says so, and works once one has.
+TEST_P(TokenStoreTest, NeedsTheMemorySchemaFirst) {
+  absl::Status early;
+  if (GetParam() == "sqlite") {
+    std::filesystem::create_directories(location_.data_dir);
+    std::ofstream(location_.data_dir + "/objmem.db").close();  // empty SQLite
+    early = SqliteTokenStore::Open(location_.data_dir).status();
+  } else {
+    absl::StatusOr<PostgresAddress> address =
+        ParsePostgresUri(location_.database);
+    ASSERT_TRUE(address.ok()) << address.status();
+    early =
+        PostgresTokenStore::Open(*address, std::chrono::seconds(5)).status();
+  }
+  EXPECT_EQ(early.code(), absl::StatusCode::kFailedPrecondition) << early;
+  EXPECT_NE(early.message().find("open its memory store first"),
+            std::string::npos)
+      << early;
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  EXPECT_TRUE(storage.tokens->Add("arm-1", "teacher").ok());
 }
 
 OBJMEM_STORAGE_BACKENDS(TokenStoreTest);
