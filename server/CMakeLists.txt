@@ -6,6 +6,7 @@ add_library(objmem_server
   auth.cc
   blocking_executor.cc
   correct_forwarder.cc
+  log_follower.cc
   objmem_server.cc
   perceptual_memory_service.cc
   proto_conversion.cc

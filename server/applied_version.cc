@@ -1,5 +1,6 @@
 #include "server/applied_version.h"
 
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -15,7 +16,7 @@ absl::Status Behind(storage::MemoryVersion applied,
 
 }  // namespace
 
-AppliedVersion::AppliedVersion() : timer_([this] { RunTimer(); }) {}
+AppliedVersion::AppliedVersion() : thread_([this] { Run(); }) {}
 
 AppliedVersion::~AppliedVersion() {
   {
@@ -23,7 +24,7 @@ AppliedVersion::~AppliedVersion() {
     stopping_ = true;
     wake_.notify_all();
   }
-  timer_.join();
+  thread_.join();
 }
 
 void AppliedVersion::SawHead(storage::MemoryVersion head) {
@@ -34,21 +35,10 @@ void AppliedVersion::SawHead(storage::MemoryVersion head) {
 
 void AppliedVersion::Advance(storage::MemoryVersion applied) {
   SawHead(applied);
-  std::vector<Done> ready;
-  {
-    std::lock_guard lock(mutex_);
-    if (applied <= applied_.load()) return;
-    applied_.store(applied);
-    for (auto it = waiters_.begin(); it != waiters_.end();) {
-      if (it->second.version <= applied) {
-        ready.push_back(std::move(it->second.done));
-        it = waiters_.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-  for (Done& done : ready) done(absl::OkStatus());
+  std::lock_guard lock(mutex_);
+  if (applied <= applied_.load()) return;
+  applied_.store(applied);
+  if (!waiters_.empty()) wake_.notify_all();
 }
 
 void AppliedVersion::WhenApplied(storage::MemoryVersion version,
@@ -66,27 +56,37 @@ void AppliedVersion::WhenApplied(storage::MemoryVersion version,
                                   : Behind(applied_.load(), version));
 }
 
-void AppliedVersion::RunTimer() {
+void AppliedVersion::Run() {
   std::unique_lock lock(mutex_);
-  while (true) {
-    if (stopping_) break;
-    if (waiters_.empty()) {
-      wake_.wait(lock);
+  while (!stopping_) {
+    // The waiters whose version is applied, or whose deadline passed.
+    std::vector<std::pair<Waiter, absl::Status>> ready;
+    const storage::MemoryVersion applied = applied_.load();
+    const auto now = std::chrono::steady_clock::now();
+    for (auto it = waiters_.begin(); it != waiters_.end();) {
+      if (it->second.version <= applied) {
+        ready.emplace_back(std::move(it->second), absl::OkStatus());
+      } else if (it->first <= now) {
+        ready.emplace_back(std::move(it->second),
+                           Behind(applied, it->second.version));
+      } else {
+        ++it;
+        continue;
+      }
+      it = waiters_.erase(it);
+    }
+    if (!ready.empty()) {
+      lock.unlock();
+      for (auto& [waiter, status] : ready) waiter.done(status);
+      lock.lock();
       continue;
     }
-    const auto deadline = waiters_.begin()->first;
-    if (wake_.wait_until(lock, deadline) != std::cv_status::timeout) continue;
-    std::vector<Waiter> expired;
-    const auto now = std::chrono::steady_clock::now();
-    while (!waiters_.empty() && waiters_.begin()->first <= now) {
-      expired.push_back(std::move(waiters_.begin()->second));
-      waiters_.erase(waiters_.begin());
+    // Woken by Advance, a new waiter, the stop, or the earliest deadline.
+    if (waiters_.empty()) {
+      wake_.wait(lock);
+    } else {
+      wake_.wait_until(lock, waiters_.begin()->first);
     }
-    lock.unlock();
-    for (Waiter& waiter : expired) {
-      waiter.done(Behind(applied_.load(), waiter.version));
-    }
-    lock.lock();
   }
   std::multimap<std::chrono::steady_clock::time_point, Waiter> left;
   left.swap(waiters_);

@@ -18,9 +18,12 @@ namespace objmem::server {
 // version it has not applied yet (read-your-writes across replicas: a
 // robot's read names the version of its last write).
 //
-// Thread-safe. A waiter's callback runs on the thread that advances the
-// version past it, on the timer thread at its deadline, or at once; it must
-// not block.
+// Thread-safe. A waiter's callback runs on this object's own thread (once
+// the version is applied, or at its deadline), or at once inside
+// WhenApplied when nothing needs waiting for; never on the thread that
+// calls Advance, so the write pipeline never runs a read's work. Callbacks
+// run one at a time: they may do a short computation (a GOOD description)
+// but must not block.
 class AppliedVersion {
  public:
   using Done = std::function<void(absl::Status)>;
@@ -35,8 +38,8 @@ class AppliedVersion {
   // The newest version this replica knows to exist in the log.
   storage::MemoryVersion known_head() const { return known_head_.load(); }
 
-  // Moves the applied version forward (never back) and runs the waiters it
-  // satisfies.
+  // Moves the applied version forward (never back) and wakes the waiters it
+  // satisfies; returns without running any of them.
   void Advance(storage::MemoryVersion applied);
   void SawHead(storage::MemoryVersion head);
 
@@ -50,7 +53,8 @@ class AppliedVersion {
     storage::MemoryVersion version;
     Done done;
   };
-  void RunTimer();
+  // The waiters' thread: runs each waiter once applied or expired.
+  void Run();
 
   std::atomic<storage::MemoryVersion> applied_{0};
   std::atomic<storage::MemoryVersion> known_head_{0};
@@ -58,7 +62,7 @@ class AppliedVersion {
   std::condition_variable wake_;
   std::multimap<std::chrono::steady_clock::time_point, Waiter> waiters_;
   bool stopping_ = false;
-  std::thread timer_;
+  std::thread thread_;
 };
 
 }  // namespace objmem::server

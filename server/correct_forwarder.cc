@@ -45,18 +45,33 @@ void CorrectForwarder::Forward(
   }
   context->AddMetadata(kForwardedHeader, "1");
   context->set_deadline(deadline);
+  {
+    std::lock_guard lock(mutex_);
+    ++in_flight_;
+  }
+  // The callback holds no stub: the channel is released on the forwarder's
+  // thread, never on gRPC's own (which gRPC does not allow for the last
+  // reference of a channel in use).
   stub->async()->Correct(
       context.get(), &request, response,
-      [context, stub, address = *address,
-       done = std::move(done)](grpc::Status status) {
+      [this, context, address = *address,
+       done = std::move(done)](grpc::Status status) mutable {
         if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
           done(absl::UnavailableError(
               absl::StrCat("the replica holding this recognition, at ", address,
                            ", does not answer: ", status.error_message())));
-          return;
+        } else {
+          done(FromGrpcStatus(status));
         }
-        done(FromGrpcStatus(status));
+        context.reset();
+        std::lock_guard lock(mutex_);
+        if (--in_flight_ == 0) idle_.notify_all();
       });
+}
+
+CorrectForwarder::~CorrectForwarder() {
+  std::unique_lock lock(mutex_);
+  idle_.wait(lock, [&] { return in_flight_ == 0; });
 }
 
 }  // namespace objmem::server

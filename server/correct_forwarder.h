@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <map>
 #include <memory>
@@ -26,7 +27,8 @@ namespace objmem::server {
 // call is never forwarded again (metadata kForwardedHeader).
 //
 // Thread-safe. Forward looks the address up in the store, so call it off
-// gRPC's callback threads.
+// gRPC's callback threads. `done` runs on a gRPC thread and must not block.
+// The destructor waits for the calls in flight to finish.
 class CorrectForwarder {
  public:
   inline static constexpr const char* kForwardedHeader = "x-objmem-forwarded";
@@ -34,6 +36,9 @@ class CorrectForwarder {
   // `credentials`: how this replica connects to the others.
   CorrectForwarder(storage::MemoryStore& store,
                    std::shared_ptr<grpc::ChannelCredentials> credentials);
+  ~CorrectForwarder();
+  CorrectForwarder(const CorrectForwarder&) = delete;
+  CorrectForwarder& operator=(const CorrectForwarder&) = delete;
 
   // Sends `request` to replica `replica_id`; `done` gets its status with
   // `response` filled in. NotFound when the replica is unknown (restarted:
@@ -49,6 +54,8 @@ class CorrectForwarder {
   storage::MemoryStore& store_;
   const std::shared_ptr<grpc::ChannelCredentials> credentials_;
   std::mutex mutex_;
+  std::condition_variable idle_;
+  int in_flight_ = 0;  // guarded by mutex_
   std::map<std::string, std::shared_ptr<v1::PerceptualMemory::Stub>> stubs_;
 };
 

@@ -2,8 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
+#include <thread>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -156,7 +158,37 @@ PerceptualMemoryService::PerceptualMemoryService(
       metrics_(metrics),
       authenticator_(tokens),
       forwarder_(forwarder),
-      limits_(limits) {}
+      limits_(limits),
+      describing_(std::max(1u, std::thread::hardware_concurrency())) {}
+
+bool PerceptualMemoryService::DescribesOffThread(
+    const RecognitionOptions& options) {
+  return options.shape.kind != ShapeDescriptorKind::kGood;
+}
+
+void PerceptualMemoryService::DescribeThen(const v1::PointCloud& cloud,
+                                           Described then) {
+  if (!DescribesOffThread(memory_.options())) {
+    then(DescribeRequestCloud(cloud));
+    return;
+  }
+  describing_.Post([this, &cloud, then = std::move(then)] {
+    then(DescribeRequestCloud(cloud));
+  });
+}
+
+void PerceptualMemoryService::InsertView(
+    std::shared_ptr<CallLog> log, const std::string& label,
+    RecognitionCache::Entry entry, LearningEvent event,
+    std::function<void(const WritePipeline::Written&)> answer) {
+  pipeline_.Insert(label, std::move(entry.view), std::move(entry.cloud),
+                   Provenance{log->robot(), NowMicros(), event},
+                   [log, answer = std::move(answer)](
+                       absl::StatusOr<WritePipeline::Written> written) {
+                     if (written.ok()) answer(*written);
+                     log->Finish(written.status());
+                   });
+}
 
 void PerceptualMemoryService::AfterVersion(
     std::chrono::system_clock::time_point deadline,
@@ -205,19 +237,20 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  absl::StatusOr<RecognitionCache::Entry> described =
-      DescribeRequestCloud(request->cloud());
-  if (!described.ok()) return log->Finish(described.status());
-  pipeline_.Insert(request->label(), std::move(described->view),
-                   std::move(described->cloud),
-                   Provenance{log->robot(), NowMicros(), LearningEvent::kTeach},
-                   [log, response](absl::StatusOr<WritePipeline::Written> w) {
-                     if (w.ok()) {
-                       response->set_instance_id(w->id);
-                       response->set_memory_version(w->version);
-                     }
-                     log->Finish(w.status());
-                   });
+  DescribeThen(request->cloud(),
+               [this, log, request,
+                response](absl::StatusOr<RecognitionCache::Entry> described) {
+                 if (!described.ok()) {
+                   log->Finish(described.status());
+                   return;
+                 }
+                 InsertView(log, request->label(), *std::move(described),
+                            LearningEvent::kTeach,
+                            [response](const WritePipeline::Written& written) {
+                              response->set_instance_id(written.id);
+                              response->set_memory_version(written.version);
+                            });
+               });
   return log->reactor();
 }
 
@@ -244,26 +277,32 @@ void PerceptualMemoryService::RecognizeAsync(
         "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
     return;
   }
-  absl::StatusOr<RecognitionCache::Entry> described =
-      DescribeRequestCloud(request.cloud());
-  if (!described.ok()) {
-    done(described.status());
-    return;
-  }
-  // The search runs on the batcher's thread; the entry lives until it ends.
-  auto entry = std::make_shared<RecognitionCache::Entry>(*std::move(described));
-  batcher_.Recognize(entry->view, top_k,
-                     [this, entry, &response, done = std::move(done)](
-                         absl::StatusOr<RecognitionResult> result) {
-                       if (!result.ok()) {
-                         done(result.status());
-                         return;
-                       }
-                       RecognitionToProto(*result, response);
-                       response.set_recognition_id(cache_.Put(
-                           std::move(entry->cloud), std::move(entry->view)));
-                       done(absl::OkStatus());
-                     });
+  DescribeThen(
+      request.cloud(),
+      [this, top_k, &response, done = std::move(done)](
+          absl::StatusOr<RecognitionCache::Entry> described) mutable {
+        if (!described.ok()) {
+          done(described.status());
+          return;
+        }
+        // The search runs on the batcher's thread; the entry lives until it
+        // ends.
+        auto entry =
+            std::make_shared<RecognitionCache::Entry>(*std::move(described));
+        batcher_.Recognize(
+            entry->view, top_k,
+            [this, entry, &response,
+             done = std::move(done)](absl::StatusOr<RecognitionResult> result) {
+              if (!result.ok()) {
+                done(result.status());
+                return;
+              }
+              RecognitionToProto(*result, response);
+              response.set_recognition_id(
+                  cache_.Put(std::move(entry->cloud), std::move(entry->view)));
+              done(absl::OkStatus());
+            });
+      });
 }
 
 absl::StatusOr<RecognitionCache::Entry>
@@ -297,8 +336,10 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  PointCloud cloud;
-  ObjectView view;
+  const auto answer = [response](const WritePipeline::Written& written) {
+    response->set_instance_id(written.id);
+    response->set_memory_version(written.version);
+  };
   switch (request->view_case()) {
     case v1::CorrectRequest::kRecognitionId: {
       const std::string origin(
@@ -322,33 +363,27 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
             "recognition_id '", request->recognition_id().substr(0, 64),
             "' is unknown or expired; send the cloud instead")));
       }
-      cloud = std::move(entry->cloud);
-      view = std::move(entry->view);
-      break;
+      InsertView(log, request->label(), *std::move(entry),
+                 LearningEvent::kCorrect, answer);
+      return log->reactor();
     }
-    case v1::CorrectRequest::kCloud: {
-      absl::StatusOr<RecognitionCache::Entry> described =
-          DescribeRequestCloud(request->cloud());
-      if (!described.ok()) return log->Finish(described.status());
-      cloud = std::move(described->cloud);
-      view = std::move(described->view);
-      break;
-    }
+    case v1::CorrectRequest::kCloud:
+      DescribeThen(request->cloud(),
+                   [this, log, request,
+                    answer](absl::StatusOr<RecognitionCache::Entry> described) {
+                     if (!described.ok()) {
+                       log->Finish(described.status());
+                       return;
+                     }
+                     InsertView(log, request->label(), *std::move(described),
+                                LearningEvent::kCorrect, answer);
+                   });
+      return log->reactor();
     case v1::CorrectRequest::VIEW_NOT_SET:
-      return log->Finish(absl::InvalidArgumentError(
-          "neither recognition_id nor cloud is set; Correct needs one"));
+      break;
   }
-  pipeline_.Insert(
-      request->label(), std::move(view), std::move(cloud),
-      Provenance{log->robot(), NowMicros(), LearningEvent::kCorrect},
-      [log, response](absl::StatusOr<WritePipeline::Written> written) {
-        if (written.ok()) {
-          response->set_instance_id(written->id);
-          response->set_memory_version(written->version);
-        }
-        log->Finish(written.status());
-      });
-  return log->reactor();
+  return log->Finish(absl::InvalidArgumentError(
+      "neither recognition_id nor cloud is set; Correct needs one"));
 }
 
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
@@ -473,10 +508,22 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
 absl::Status PerceptualMemoryService::AddStoredView(InstanceId id,
                                                     bool include_cloud,
                                                     v1::Instance& response) {
-  absl::StatusOr<PointCloud> cloud = store_.Cloud(id);
-  if (!cloud.ok()) return cloud.status();
-  response.set_point_count(static_cast<int64_t>(cloud->size()));
-  if (include_cloud) *response.mutable_cloud() = CloudToProto(*cloud);
+  if (include_cloud) {
+    absl::StatusOr<PointCloud> cloud = store_.Cloud(id);
+    if (!cloud.ok()) return cloud.status();
+    response.set_point_count(static_cast<int64_t>(cloud->size()));
+    *response.mutable_cloud() = CloudToProto(*cloud);
+    return absl::OkStatus();
+  }
+  // The stored point count alone: the listing's row, not the cloud.
+  absl::StatusOr<std::vector<storage::InstanceRecord>> record =
+      store_.List({}, id - 1, 1);
+  if (!record.ok()) return record.status();
+  if (record->empty() || record->front().id != id) {
+    return absl::NotFoundError(
+        absl::StrCat("instance ", id, " does not exist"));
+  }
+  response.set_point_count(record->front().point_count);
   return absl::OkStatus();
 }
 

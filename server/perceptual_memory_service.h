@@ -35,11 +35,16 @@ struct ServiceLimits {
 // The gRPC face of one perceptual memory. A thin adapter: every call is
 // admitted the same way (Admit: loading? credentials? role?), then the
 // handler validates the request, calls the memory (reads) or the write
-// pipeline (writes), and converts their status with ToGrpcStatus. No
-// handler blocks gRPC's callback thread: searches finish on the batcher's
-// thread, writes on the pipeline's, disk reads and backups on the blocking
-// executor's; RAM-only reads finish at once. Until MarkReady(), every call
-// is UNAVAILABLE.
+// pipeline (writes), and converts their status with ToGrpcStatus.
+//
+// Threads (docs/ARCHITECTURE.md, "Threads"): no handler blocks gRPC's
+// callback thread. A request's cloud is described where its cost allows:
+// GOOD (a few microseconds) on the thread that handles the request, ESF and
+// VFH (tens of milliseconds) on the describing executor's threads. Searches
+// finish on the batcher's thread, writes on the pipeline's, disk reads and
+// backups on the blocking executor's, reads that wait for a memory version
+// on AppliedVersion's; RAM-only reads finish at once. Until MarkReady(),
+// every call is UNAVAILABLE.
 class PerceptualMemoryService final
     : public v1::PerceptualMemory::CallbackService {
  public:
@@ -88,11 +93,11 @@ class PerceptualMemoryService final
                                    const v1::BackupRequest* request,
                                    v1::BackupResponse* response) override;
 
-  // One recognition: wait for its min_memory_version, describe (on this
-  // thread), search (on the batcher's), cache; then `done` with the status, on
-  // either thread. `request` and `response` must stay valid until then. Shared
-  // by Recognize and RecognizeStream. A request's min_memory_version is awaited
-  // until `deadline` at most.
+  // One recognition: wait for its min_memory_version, describe (see the
+  // class comment), search (on the batcher's thread), cache; then `done` with
+  // the status, on any of those threads. `request` and `response` must stay
+  // valid until then. Shared by Recognize and RecognizeStream. A request's
+  // min_memory_version is awaited until `deadline` at most.
   void RecognizeAsync(const v1::RecognizeRequest& request,
                       v1::RecognizeResponse& response,
                       std::chrono::system_clock::time_point deadline,
@@ -102,9 +107,13 @@ class PerceptualMemoryService final
 
   // A request's cloud checked against the limits, prepared once and
   // described under the memory's options: the view and the cloud it came
-  // from (which the server stores or caches).
+  // from (which the server stores or caches). Runs on the calling thread.
   absl::StatusOr<RecognitionCache::Entry> DescribeRequestCloud(
       const v1::PointCloud& cloud) const;
+
+  // Whether describing a view under the memory's options is too slow for a
+  // gRPC callback thread (ESF, VFH), so DescribeThen moves it off.
+  static bool DescribesOffThread(const RecognitionOptions& options);
 
   // The admission step every call takes: Unavailable while the memory
   // loads, then Authenticator::Authenticate for `rpc`.
@@ -117,9 +126,19 @@ class PerceptualMemoryService final
   std::shared_ptr<CallLog> Begin(grpc::CallbackServerContext& context,
                                  ServerMetrics::Rpc rpc);
   // GetInstance's part from the store (blocking): the stored view's point
-  // count, and with include_cloud the view.
+  // count (its listing row), and with include_cloud the view.
   absl::Status AddStoredView(InstanceId id, bool include_cloud,
                              v1::Instance& response);
+  using Described =
+      std::function<void(absl::StatusOr<RecognitionCache::Entry>)>;
+  // DescribeRequestCloud, then `then` with the result: on this thread for
+  // GOOD, on the describing executor's for the slow descriptors.
+  // `cloud` must stay valid until `then` runs.
+  void DescribeThen(const v1::PointCloud& cloud, Described then);
+  // Stores a taught or corrected view as a new instance; finishes the call.
+  void InsertView(std::shared_ptr<CallLog> log, const std::string& label,
+                  RecognitionCache::Entry entry, LearningEvent event,
+                  std::function<void(const WritePipeline::Written&)> answer);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,
@@ -143,8 +162,11 @@ class PerceptualMemoryService final
   CorrectForwarder& forwarder_;
   const ServiceLimits limits_;
   std::atomic<bool> ready_{false};
-  // Listings, point counts and backups, which read the disk. Declared last:
-  // destroyed first, after the gRPC server has finished every call.
+  // The slow descriptors (DescribesOffThread), one thread per core.
+  // Declared last with blocking_: destroyed first, after the gRPC server has
+  // finished every call.
+  BlockingExecutor describing_;
+  // Listings, point counts and backups, which read the disk.
   BlockingExecutor blocking_{2};
 };
 

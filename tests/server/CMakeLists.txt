@@ -27,6 +27,10 @@ objmem_test(write_pipeline_test write_pipeline_test.cc objmem_server
 
 objmem_test(auth_unit_test auth_unit_test.cc objmem_server)
 
+objmem_test(applied_version_test applied_version_test.cc objmem_server)
+
+objmem_test(correct_forwarder_test correct_forwarder_test.cc objmem_server)
+
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings PkgConfig::HTTPLIB)

@@ -1,7 +1,9 @@
 // WritePipeline over a real store and an in-RAM memory: every acknowledged
 // change is durable and visible, ids and versions come from the store,
-// refusals come before anything is written, and two pipelines sharing one
-// PostgreSQL database (two replicas) end with the same memory.
+// refusals come before anything is written, a slow reader waiting for a
+// version does not hold up commits, two pipelines sharing one PostgreSQL
+// database (two replicas) end with the same memory, and LogFollower brings
+// one replica's commits to the other. No gRPC: ThreadSanitizer runs these.
 #include "server/write_pipeline.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +13,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "server/log_follower.h"
 #include "storage/storage.h"
 #include "tests/postgres_server.h"
 #include "tests/test_data.h"
@@ -39,11 +42,11 @@ PointCloud Cloud() {
 }
 
 struct Fixture {
-  explicit Fixture(std::string database = "") {
+  explicit Fixture(std::string database = "", std::string replica_id = "") {
     storage::StorageLocation location;
     location.data_dir = dir.path();
     location.database = std::move(database);
-    store = std::move(storage::OpenStorage(location)->memory);
+    store = std::move(storage::OpenStorage(location, replica_id)->memory);
   }
   TempDir dir;
   std::unique_ptr<storage::MemoryStore> store;
@@ -173,6 +176,34 @@ TEST(WritePipelineTest, ForgetRemovesACategoryEverywhere) {
   EXPECT_EQ(f.store->List({"fork", ""}, 0, 10)->size(), 1u);
 }
 
+// A read waiting for a version (a Recognize with min_memory_version) runs
+// off the writer's thread: while it is still busy, the next commit is
+// acknowledged. (When waiters ran on the writer's thread, this waiter held
+// the second commit back until its own 5 s ran out.)
+TEST(WritePipelineTest, ASlowWaiterDoesNotDelayTheNextCommit) {
+  Fixture f;
+  WritePipeline pipeline(*f.store, *f.memory, f.metrics);
+  std::promise<void> second_acknowledged;
+  std::shared_future<void> second = second_acknowledged.get_future().share();
+  std::promise<bool> waiter_saw_second;
+  pipeline.version().WhenApplied(
+      1, std::chrono::steady_clock::now() + std::chrono::seconds(60),
+      [&](absl::Status status) {
+        EXPECT_TRUE(status.ok()) << status;
+        waiter_saw_second.set_value(second.wait_for(std::chrono::seconds(5)) ==
+                                    std::future_status::ready);
+      });
+  ASSERT_TRUE(Write(pipeline, "cup", View(0.1f)).ok());
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<WritePipeline::Written> next =
+      Write(pipeline, "cup", View(0.2f));
+  ASSERT_TRUE(next.ok()) << next.status();
+  EXPECT_EQ(next->version, 2);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+  second_acknowledged.set_value();
+  EXPECT_TRUE(waiter_saw_second.get_future().get());
+}
+
 TEST(WritePipelineTest, AfterStopChangesAreUnavailable) {
   Fixture f;
   WritePipeline pipeline(*f.store, *f.memory, f.metrics);
@@ -189,7 +220,7 @@ TEST(WritePipelineTest, AfterStopChangesAreUnavailable) {
 TEST(WritePipelineTest, TwoReplicasConvergeThroughTheLog) {
   OBJMEM_START_POSTGRES(postgres);
   const std::string uri = postgres->Uri();
-  Fixture a(uri), b(uri);
+  Fixture a(uri, "replica-a"), b(uri, "replica-b");
   ASSERT_NE(a.store, nullptr);
   ASSERT_NE(b.store, nullptr);
   WritePipeline left(*a.store, *a.memory, a.metrics);
@@ -233,6 +264,44 @@ TEST(WritePipelineTest, TwoReplicasConvergeThroughTheLog) {
     EXPECT_EQ(mine->label, theirs->label);
     EXPECT_EQ(mine->view.shape, theirs->view.shape);
   }
+}
+
+// The follower applies another replica's commits by itself, woken by each
+// commit's notification (its poll is a minute here, so nothing else could
+// bring them), and stops promptly.
+TEST(LogFollowerTest, AppliesAnotherReplicasCommitsWhenNotified) {
+  OBJMEM_START_POSTGRES(postgres);
+  const std::string uri = postgres->Uri();
+  Fixture a(uri, "replica-a"), b(uri, "replica-b");
+  WritePipeline left(*a.store, *a.memory, a.metrics);
+  WritePipeline right(*b.store, *b.memory, b.metrics);
+  LogFollower follower(
+      *b.store, right,
+      {std::chrono::milliseconds(100), std::chrono::minutes(1)});
+  for (int i = 0; i < 20; ++i) {
+    absl::StatusOr<WritePipeline::Written> written =
+        Write(left, "cup", View(0.01f * i));
+    ASSERT_TRUE(written.ok()) << written.status();
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!b.memory->GetInstance(written->id).ok() &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ASSERT_TRUE(b.memory->GetInstance(written->id).ok()) << i;
+    EXPECT_GE(right.version().applied(), written->version);
+  }
+  const auto stopping = std::chrono::steady_clock::now();
+  follower.Stop();
+  EXPECT_LT(std::chrono::steady_clock::now() - stopping,
+            std::chrono::seconds(2));
+  // Stopped: a later commit stays unapplied there until asked for.
+  absl::StatusOr<WritePipeline::Written> late = Write(left, "cup", View(0.9f));
+  ASSERT_TRUE(late.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_FALSE(b.memory->GetInstance(late->id).ok());
+  ASSERT_TRUE(right.CatchUpAndWait().ok());
+  EXPECT_TRUE(b.memory->GetInstance(late->id).ok());
 }
 
 }  // namespace
