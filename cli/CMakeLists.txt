@@ -1,6 +1,7 @@
-# The programs: objmem (one file per verb) and objmem-server, and the one
-# mapping from flags to RecognitionOptions that both use.
-add_library(objmem_recognition_flags recognition_flags.cc)
+# The programs: objmem (one file per verb) and objmem-server, the one
+# mapping from flags to RecognitionOptions that both use, and the one from
+# the server's option fields to its flags (server_flag_names).
+add_library(objmem_recognition_flags recognition_flags.cc server_flag_names.cc)
 objmem_room(objmem_recognition_flags cli)
 target_link_libraries(objmem_recognition_flags
   PUBLIC objmem_recognition CLI11::CLI11

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cli/recognition_flags.h"
+#include "cli/server_flag_names.h"
 #include "objmem/loopback_address.h"
 #include "server/auth.h"
 #include "server/objmem_server.h"
@@ -33,6 +34,7 @@ struct Flags {
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
   std::string port_file;
+  std::string http_port_file;
   std::string auth = "auto";
 };
 
@@ -49,10 +51,10 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
   const auto fail = [&](const absl::Status& status) {
     std::cerr << "objmem-server token " << verb << ": "
               << absl::StatusCodeToString(status.code()) << ": "
-              << status.message() << "\n";
+              << objmem::cli::WithServerFlagNames(status).message() << "\n";
     return 1;
   };
-  // Opening the memory's storage creates and migrates the database.
+  // Opening the memory's storage creates the database and upgrades its schema.
   absl::StatusOr<storage::Storage> opened =
       storage::OpenStorage(command.storage);
   if (!opened.ok()) return fail(opened.status());
@@ -98,7 +100,8 @@ int RunMigrateCommand(const MigrateCommand& command) {
   if (!summary.ok()) {
     std::cerr << "objmem-server migrate: "
               << absl::StatusCodeToString(summary.status().code()) << ": "
-              << summary.status().message() << "\n";
+              << objmem::cli::WithServerFlagNames(summary.status()).message()
+              << "\n";
     return 1;
   }
   std::cout << "migrated " << summary->instances << " instances and "
@@ -180,15 +183,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.add_option("--port-file", flags.port_file,
                  "write the bound port here once listening (for port 0)");
+  app.add_option("--http-port-file", flags.http_port_file,
+                 "write the bound HTTP port here once listening (for "
+                 "--http-listen HOST:0)");
   app.add_option("--auth", flags.auth,
                  "require bearer tokens: on, off, or auto (on unless "
                  "--listen is a loopback address)")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off", "auto"}));
-  app.add_option("--tls-cert", server.tls_cert,
+  app.add_option("--tls-cert", server.tls.cert,
                  "PEM certificate chain (TLS; plaintext is loopback only)");
-  app.add_option("--tls-key", server.tls_key, "PEM private key of --tls-cert");
-  app.add_option("--tls-client-ca", server.tls_client_ca,
+  app.add_option("--tls-key", server.tls.key, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", server.tls.client_ca,
                  "PEM CA that must have signed every client's certificate");
 
   CLI::App* token =
@@ -275,8 +281,16 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<objmem::server::ObjmemServer>> running =
       objmem::server::ObjmemServer::Start(server);
   if (!running.ok()) {
-    spdlog::error("cannot start: {}", std::string(running.status().message()));
+    spdlog::error(
+        "cannot start: {}",
+        std::string(
+            objmem::cli::WithServerFlagNames(running.status()).message()));
     return 1;
+  }
+  // The HTTP port first: a script waits for the gRPC port's file, then
+  // reads both.
+  if (!flags.http_port_file.empty()) {
+    std::ofstream(flags.http_port_file) << (*running)->http_port() << "\n";
   }
   if (!flags.port_file.empty()) {
     std::ofstream(flags.port_file) << (*running)->port() << "\n";

@@ -112,7 +112,7 @@ absl::StatusOr<PointCloud> DecodePointCloud2(const PointCloud2Layout& layout,
     return absl::ResourceExhaustedError(
         absl::StrCat("cloud.ros has ", points, " points (width ", layout.width,
                      " × height ", layout.height, "); at most ", max_points,
-                     " are accepted (--max-points)"));
+                     " are accepted (the server's max_points)"));
   }
   for (const PointField& field : layout.fields) {
     const uint64_t size = DatatypeSize(field.datatype);

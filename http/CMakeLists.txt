@@ -32,5 +32,5 @@ add_library(objmem_http
 objmem_room(objmem_http http)
 target_link_libraries(objmem_http
   PUBLIC objmem_proto objmem_cloud absl::status absl::statusor gRPC::grpc++
-  PRIVATE objmem_cloud_io PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
-    absl::strings spdlog::spdlog)
+    nlohmann_json::nlohmann_json
+  PRIVATE objmem_cloud_io PkgConfig::HTTPLIB absl::strings spdlog::spdlog)

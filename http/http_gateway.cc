@@ -3,13 +3,10 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
-#include <fstream>
-
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "http/console_assets.h"
 #include "http/http_status.h"
-#include "objmem/loopback_address.h"
 
 namespace objmem::http {
 namespace {
@@ -40,8 +37,8 @@ absl::Status SplitAddress(const std::string& address, std::string& host,
   if (colon == std::string::npos || colon == 0 ||
       !absl::SimpleAtoi(address.substr(colon + 1), &port) || port < 0 ||
       port > 65535) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--http-listen ", address, " is not HOST:PORT (port 0 to 65535)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(address, " is not HOST:PORT (port 0 to 65535)"));
   }
   host = address.substr(0, colon);
   if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
@@ -50,36 +47,27 @@ absl::Status SplitAddress(const std::string& address, std::string& host,
   return absl::OkStatus();
 }
 
-bool Readable(const std::string& path) { return std::ifstream(path).good(); }
-
-// Plaintext on loopback, or TLS with the given PEM files.
+// Plaintext, or TLS with the given PEM files.
 absl::StatusOr<std::unique_ptr<httplib::Server>> NewServer(
     const HttpOptions& options) {
-  if (options.tls_cert.empty()) {
-    if (!IsLoopbackAddress(options.listen)) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "HTTP on ", options.listen,
-          " in plaintext: that is allowed on loopback only; give --tls-cert "
-          "and --tls-key"));
-    }
-    return std::make_unique<httplib::Server>();
-  }
-  for (const std::string* file :
-       {&options.tls_cert, &options.tls_key, &options.tls_client_ca}) {
-    if (!file->empty() && !Readable(*file)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(*file, " cannot be read (a PEM file)"));
-    }
-  }
+  if (options.tls.cert.empty()) return std::make_unique<httplib::Server>();
   auto server = std::make_unique<httplib::SSLServer>(
-      options.tls_cert.c_str(), options.tls_key.c_str(),
-      options.tls_client_ca.empty() ? nullptr : options.tls_client_ca.c_str());
+      options.tls.cert.c_str(), options.tls.key.c_str(),
+      options.tls.client_ca.empty() ? nullptr : options.tls.client_ca.c_str());
   if (!server->is_valid()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("the TLS certificate ", options.tls_cert, " and key ",
-                     options.tls_key, " cannot be used together"));
+        absl::StrCat("the TLS certificate ", options.tls.cert, " and key ",
+                     options.tls.key, " cannot be used together"));
   }
   return server;
+}
+
+// 413: a body beyond the server's limit (RESOURCE_EXHAUSTED over gRPC).
+absl::Status BodyTooLarge(size_t max_body_bytes) {
+  return WithHttpStatus(absl::ResourceExhaustedError(absl::StrCat(
+                            "the body exceeds the server's max_message_bytes (",
+                            max_body_bytes, " bytes)")),
+                        413);
 }
 
 void Reply(const ApiResponse& api, httplib::Response& response) {
@@ -89,9 +77,8 @@ void Reply(const ApiResponse& api, httplib::Response& response) {
   response.set_content(api.body, api.content_type);
 }
 
-void ReplyError(const absl::Status& status, int http_status,
-                httplib::Response& response) {
-  Reply(ErrorResponse(status, http_status), response);
+void ReplyError(const absl::Status& status, httplib::Response& response) {
+  Reply(ErrorResponse(status), response);
 }
 
 }  // namespace
@@ -104,10 +91,6 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   if (absl::Status address = SplitAddress(options.listen, host, port);
       !address.ok()) {
     return address;
-  }
-  if (options.tls_cert.empty() != options.tls_key.empty()) {
-    return absl::InvalidArgumentError(
-        "--tls-cert and --tls-key go together: give both or neither");
   }
   absl::StatusOr<std::unique_ptr<httplib::Server>> server = NewServer(options);
   if (!server.ok()) return server.status();
@@ -137,7 +120,7 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
   gateway->thread_ = std::thread([&http] { http.listen_after_bind(); });
   spdlog::info("HTTP console and API on {} (port {}, {})", options.listen,
                gateway->port_,
-               options.tls_cert.empty() ? "plaintext: loopback only" : "TLS");
+               options.tls.cert.empty() ? "plaintext: loopback only" : "TLS");
   return gateway;
 }
 
@@ -166,10 +149,7 @@ void HttpGateway::Serve(const httplib::Request& request, std::string body,
     return;
   }
   if (request.method != "GET" && request.method != "HEAD") {
-    response.set_header("Allow", "GET");
-    ReplyError(absl::UnimplementedError(absl::StrCat(
-                   request.method, " ", path, ": method not allowed; use GET")),
-               405, response);
+    ReplyError(MethodNotAllowed(request.method, path, "GET"), response);
     return;
   }
   if (path == "/metrics") {
@@ -177,7 +157,7 @@ void HttpGateway::Serve(const httplib::Request& request, std::string body,
       if (absl::Status allowed =
               authorize_(request.get_header_value("Authorization"));
           !allowed.ok()) {
-        ReplyError(allowed, HttpStatusOf(allowed.code()), response);
+        ReplyError(allowed, response);
         return;
       }
     }
@@ -195,7 +175,7 @@ void HttpGateway::Serve(const httplib::Request& request, std::string body,
   ReplyError(absl::NotFoundError(
                  absl::StrCat("no such page: ", path,
                               " (the console is at /, the API under /v1/)")),
-             404, response);
+             response);
 }
 
 void HttpGateway::Route() {
@@ -232,13 +212,11 @@ void HttpGateway::Route() {
                             &length) &&
            length > max_body_bytes_);
       const absl::Status refused =
-          too_long ? absl::ResourceExhaustedError(absl::StrCat(
-                         "the body exceeds the server's --max-message-bytes (",
-                         max_body_bytes_, " bytes)"))
+          too_long ? BodyTooLarge(max_body_bytes_)
           : parts > 1
               ? absl::InvalidArgumentError("send one file per request")
               : absl::InvalidArgumentError("the body could not be read whole");
-      ReplyError(refused, too_long ? 413 : 400, response);
+      ReplyError(refused, response);
       return;
     }
     Serve(request, std::move(body), response);
@@ -253,17 +231,18 @@ void HttpGateway::Route() {
   // What httplib refuses itself (a malformed request, a GET with a body
   // over the limit) gets the API's error body too.
   http.set_error_handler(httplib::Server::HandlerWithResponse(
-      [](const httplib::Request&, httplib::Response& response) {
+      [max_body_bytes = max_body_bytes_](const httplib::Request&,
+                                         httplib::Response& response) {
         if (!response.body.empty())
           return httplib::Server::HandlerResponse::Unhandled;
         const absl::Status status =
             response.status == 413
-                ? absl::ResourceExhaustedError(
-                      "the body exceeds the server's --max-message-bytes")
-                : absl::InvalidArgumentError(absl::StrCat(
-                      "the request was refused (HTTP ", response.status, ")"));
-        response.set_content(ErrorBody(status, response.status),
-                             "application/json");
+                ? BodyTooLarge(max_body_bytes)
+                : WithHttpStatus(absl::InvalidArgumentError(absl::StrCat(
+                                     "the request was refused (HTTP ",
+                                     response.status, ")")),
+                                 response.status);
+        response.set_content(ErrorBody(status), "application/json");
         return httplib::Server::HandlerResponse::Handled;
       }));
   http.set_exception_handler([](const httplib::Request& request,
@@ -277,7 +256,7 @@ void HttpGateway::Route() {
     } catch (...) {
     }
     spdlog::error("HTTP {} {} failed: {}", request.method, request.path, what);
-    ReplyError(absl::InternalError("the request failed inside the server"), 500,
+    ReplyError(absl::InternalError("the request failed inside the server"),
                response);
   });
 }

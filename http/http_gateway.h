@@ -4,8 +4,9 @@
 // The http room: objmem-server's HTTP front door beside gRPC, for people
 // (the console) and for tools that cannot speak gRPC (the JSON API), and
 // Prometheus's /metrics. It may use the proto room (it calls the gRPC
-// service in-process), cloud and cloud_io (for uploaded files), and,
-// privately, cpp-httplib and nlohmann-json.
+// service in-process), cloud and cloud_io (for uploaded files),
+// cpp-httplib privately, and nlohmann-json, which json_mapping.h exposes
+// (the bodies' mapping, public so that it is tested on its own).
 
 #include <grpcpp/channel.h>
 
@@ -17,6 +18,7 @@
 
 #include "absl/status/statusor.h"
 #include "http/json_api.h"
+#include "objmem/transport_security.h"
 
 namespace httplib {
 class Server;
@@ -29,12 +31,11 @@ namespace objmem::http {
 struct HttpOptions {
   // HOST:PORT; port 0 lets the OS choose (see HttpGateway::port()).
   std::string listen;
-  // PEM files, as the gRPC port's: without a certificate the port speaks
-  // plaintext, which is refused unless `listen` is a loopback address.
-  // With a client CA every client must present a certificate it signed.
-  std::string tls_cert;
-  std::string tls_key;
-  std::string tls_client_ca;
+  // PEM files, as the gRPC port's, checked by the caller with
+  // LoadTransportSecurity (plaintext only on loopback, readable files):
+  // without a certificate the port speaks plaintext. With a client CA every
+  // client must present a certificate it signed.
+  TlsFiles tls;
   // Bodies above this are refused with 413 before they are read.
   size_t max_body_bytes = 4 << 20;
   // Each API call's deadline.
@@ -53,9 +54,8 @@ class HttpGateway {
   // Also checks /metrics requests; null: no tokens.
   using Authorize = JsonApi::Authorize;
 
-  // InvalidArgument for a malformed address or unreadable TLS files;
-  // FailedPrecondition for plaintext beyond loopback; Unavailable when the
-  // port cannot be bound.
+  // InvalidArgument for a malformed address or a certificate and key that
+  // do not fit together; Unavailable when the port cannot be bound.
   static absl::StatusOr<std::unique_ptr<HttpGateway>> Start(
       const HttpOptions& options, std::shared_ptr<grpc::Channel> channel,
       std::function<std::string()> metrics, Authorize authorize);

@@ -1,11 +1,49 @@
 #include "http/http_status.h"
 
 #include <nlohmann/json.hpp>
+#include <optional>
+
+#include "absl/strings/cord.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 
 namespace objmem::http {
+namespace {
 
-int HttpStatusOf(absl::StatusCode code) {
-  switch (code) {
+constexpr const char* kHttpStatusPayload = "objmem.http/status";
+constexpr const char* kAllowPayload = "objmem.http/allow";
+
+}  // namespace
+
+absl::Status WithHttpStatus(absl::Status status, int http_status) {
+  status.SetPayload(kHttpStatusPayload, absl::Cord(absl::StrCat(http_status)));
+  return status;
+}
+
+absl::Status MethodNotAllowed(std::string_view method, std::string_view path,
+                              std::string_view allowed) {
+  absl::Status status =
+      WithHttpStatus(absl::UnimplementedError(absl::StrCat(
+                         std::string(method), " ", std::string(path),
+                         ": method not allowed; use ", std::string(allowed))),
+                     405);
+  status.SetPayload(kAllowPayload, absl::Cord(std::string(allowed)));
+  return status;
+}
+
+std::string AllowedMethods(const absl::Status& status) {
+  const auto allowed = status.GetPayload(kAllowPayload);
+  return allowed ? std::string(*allowed) : std::string();
+}
+
+int HttpStatusOf(const absl::Status& status) {
+  if (const auto attached = status.GetPayload(kHttpStatusPayload)) {
+    int http_status = 0;
+    if (absl::SimpleAtoi(std::string(*attached), &http_status)) {
+      return http_status;
+    }
+  }
+  switch (status.code()) {
     case absl::StatusCode::kOk:
       return 200;
     case absl::StatusCode::kInvalidArgument:
@@ -36,10 +74,10 @@ int HttpStatusOf(absl::StatusCode code) {
   }
 }
 
-std::string ErrorBody(const absl::Status& status, int http_status) {
+std::string ErrorBody(const absl::Status& status) {
   nlohmann::json body;
   body["error"] = {{"code", absl::StatusCodeToString(status.code())},
-                   {"http", http_status},
+                   {"http", HttpStatusOf(status)},
                    {"message", std::string(status.message())}};
   // Messages quote what the caller sent, which need not be UTF-8.
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);

@@ -58,10 +58,12 @@ class Query {
     return it->second;
   }
 
-  // An integer parameter within [min, max], or nullopt when absent.
-  absl::StatusOr<std::optional<int64_t>> Integer(const std::string& name,
-                                                 int64_t min,
-                                                 int64_t max) const {
+  // An integer parameter within [min, max], or nullopt when absent. The
+  // range is the message field's type: the service owns the limits.
+  absl::StatusOr<std::optional<int64_t>> Integer(
+      const std::string& name,
+      int64_t min = std::numeric_limits<int32_t>::min(),
+      int64_t max = std::numeric_limits<int32_t>::max()) const {
     std::optional<std::string> text = Text(name);
     if (!text) return std::nullopt;
     int64_t value = 0;
@@ -113,13 +115,16 @@ bool IsHeaderValue(std::string_view value) {
 
 }  // namespace
 
-ApiResponse ErrorResponse(const absl::Status& status, int http_status) {
+ApiResponse ErrorResponse(const absl::Status& status) {
   ApiResponse response;
-  response.status = http_status;
-  response.body = ErrorBody(status, http_status);
-  if (http_status == 401) {
+  response.status = HttpStatusOf(status);
+  response.body = ErrorBody(status);
+  if (response.status == 401) {
     response.headers.emplace_back("WWW-Authenticate",
                                   "Bearer realm=\"objmem\"");
+  }
+  if (std::string allowed = AllowedMethods(status); !allowed.empty()) {
+    response.headers.emplace_back("Allow", std::move(allowed));
   }
   return response;
 }
@@ -155,13 +160,10 @@ ApiResponse JsonApi::Handle(const ApiRequest& request) const {
       !IsHeaderValue(request.robot_id)) {
     const absl::Status bad = absl::InvalidArgumentError(
         "headers Authorization and X-Robot-Id must be printable ASCII");
-    return ErrorResponse(bad, HttpStatusOf(bad.code()));
+    return ErrorResponse(bad);
   }
   absl::StatusOr<ApiResponse> response = Route(request);
-  if (!response.ok()) {
-    return ErrorResponse(response.status(),
-                         HttpStatusOf(response.status().code()));
-  }
+  if (!response.ok()) return ErrorResponse(response.status());
   return *std::move(response);
 }
 
@@ -172,13 +174,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
                              absl::StrCat(", ", request.method, ","));
   };
   const auto not_allowed = [&](std::string_view methods) {
-    ApiResponse response =
-        ErrorResponse(absl::UnimplementedError(absl::StrCat(
-                          request.method, " ", request.path,
-                          ": method not allowed; use ", std::string(methods))),
-                      405);
-    response.headers.emplace_back("Allow", std::string(methods));
-    return response;
+    return MethodNotAllowed(request.method, request.path, methods);
   };
   if (path.substr(0, 4) == "/v1/") {
     path.remove_prefix(4);
@@ -264,7 +260,7 @@ absl::StatusOr<ApiResponse> JsonApi::Instances(
   list.set_robot_id(query->Text("robot").value_or(""));
   list.set_page_token(query->Text("page_token").value_or(""));
   absl::StatusOr<std::optional<int64_t>> page_size =
-      query->Integer("page_size", 1, 1000);
+      query->Integer("page_size");
   if (!page_size.ok()) return page_size.status();
   list.set_page_size(static_cast<int32_t>(page_size->value_or(0)));
   if (absl::Status version = query->MinVersion(list); !version.ok()) {
@@ -314,8 +310,7 @@ absl::StatusOr<ApiResponse> JsonApi::Recognize(
       Query::Check(request, {"top_k", "min_memory_version"});
   if (!query.ok()) return query.status();
   v1::RecognizeRequest recognize;
-  absl::StatusOr<std::optional<int64_t>> top_k =
-      query->Integer("top_k", 1, 100);
+  absl::StatusOr<std::optional<int64_t>> top_k = query->Integer("top_k");
   if (!top_k.ok()) return top_k.status();
   if (*top_k) recognize.set_top_k(static_cast<int32_t>(**top_k));
   if (absl::Status version = query->MinVersion(recognize); !version.ok()) {

@@ -35,9 +35,9 @@ struct ApiResponse {
   std::vector<std::pair<std::string, std::string>> headers;
 };
 
-// An error as every HTTP answer carries it: the status, ErrorBody, and on
-// 401 the WWW-Authenticate challenge.
-ApiResponse ErrorResponse(const absl::Status& status, int http_status);
+// An error as every HTTP answer carries it: HttpStatusOf, ErrorBody, on 401
+// the WWW-Authenticate challenge, on 405 the Allow header.
+ApiResponse ErrorResponse(const absl::Status& status);
 
 // The JSON API under /v1/: each route one call of the gRPC service, made
 // over `channel` (in-process) with the request's credentials, so HTTP gets

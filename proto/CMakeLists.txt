@@ -21,13 +21,15 @@ foreach(proto ${OBJMEM_PROTOS})
   list(APPEND OBJMEM_PROTO_SOURCES ${outputs})
 endforeach()
 
-add_library(objmem_proto ${OBJMEM_PROTO_SOURCES})
+add_library(objmem_proto ${OBJMEM_PROTO_SOURCES} objmem/transport_security.cc)
 target_include_directories(objmem_proto SYSTEM PUBLIC ${OBJMEM_PROTO_OUT})
-# Hand-written headers of this layer (objmem/loopback_address.h,
-# objmem/cloud_proto.h, objmem/status_conversion.h).
+# Hand-written code of this layer (objmem/loopback_address.h,
+# objmem/cloud_proto.h, objmem/status_conversion.h,
+# objmem/transport_security.h).
 target_include_directories(objmem_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(objmem_proto
-  PUBLIC protobuf::libprotobuf gRPC::grpc++ objmem_cloud absl::status)
+  PUBLIC protobuf::libprotobuf gRPC::grpc++ objmem_cloud absl::status
+  PRIVATE absl::strings)
 # Generated code is not ours to warn about.
 target_compile_options(objmem_proto PRIVATE -w)
 

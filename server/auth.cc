@@ -51,8 +51,8 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
             : std::string_view(it->second.data(), it->second.size());
     if (value.substr(0, kBearer.size()) != kBearer) {
       return absl::UnauthenticatedError(
-          "metadata authorization is missing; send \"Bearer TOKEN\" (objmem "
-          "--token, or OBJMEM_TOKEN)");
+          "metadata authorization is missing; send \"Bearer TOKEN\" with a "
+          "token of this memory");
     }
     absl::StatusOr<storage::Credential> credential =
         tokens_->Authenticate(value.substr(kBearer.size()));

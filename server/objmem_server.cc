@@ -10,14 +10,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <fstream>
-#include <sstream>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
-#include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
 #include "server/auth.h"
 
@@ -62,58 +59,23 @@ absl::StatusOr<RecognitionOptions> ChooseConfiguration(
           store.location(), " was built with '",
           DescribeRecognitionOptions(*parsed),
           "' but the server is configured with '", requested,
-          "'; start with the stored configuration, or pass --redescribe to "
-          "re-describe every stored instance under the new one"));
+          "'; start with the stored configuration, or set redescribe to "
+          "describe every stored instance anew under the new one"));
     }
     redescribe = true;
   }
   return *options.recognition;
 }
 
-absl::StatusOr<std::string> ReadPem(const std::string& path,
-                                    std::string_view flag) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in || text.str().empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        std::string(flag), " ", path, " cannot be read (a PEM file)"));
-  }
-  return text.str();
-}
-
-// TLS from the PEM files, or plaintext, which only loopback may use.
-absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
-    const ServerOptions& options) {
-  if (options.tls_cert.empty() != options.tls_key.empty()) {
-    return absl::InvalidArgumentError(
-        "--tls-cert and --tls-key go together: give both or neither");
-  }
-  if (options.tls_cert.empty()) {
-    if (!options.tls_client_ca.empty()) {
-      return absl::InvalidArgumentError(
-          "--tls-client-ca needs --tls-cert and --tls-key");
-    }
-    if (!IsLoopbackAddress(options.listen)) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("listening on ", options.listen,
-                       " in plaintext: that is allowed on loopback only; give "
-                       "--tls-cert and --tls-key"));
-    }
-    return grpc::InsecureServerCredentials();
-  }
-  absl::StatusOr<std::string> cert = ReadPem(options.tls_cert, "--tls-cert");
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadPem(options.tls_key, "--tls-key");
-  if (!key.ok()) return key.status();
+// TLS from the PEM contents, or plaintext (LoadTransportSecurity allowed it).
+std::shared_ptr<grpc::ServerCredentials> TransportCredentials(
+    const std::optional<TlsPem>& tls) {
+  if (!tls) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions ssl(
       GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  ssl.pem_key_cert_pairs.push_back({*key, *cert});
-  if (!options.tls_client_ca.empty()) {
-    absl::StatusOr<std::string> ca =
-        ReadPem(options.tls_client_ca, "--tls-client-ca");
-    if (!ca.ok()) return ca.status();
-    ssl.pem_root_certs = *ca;
+  ssl.pem_key_cert_pairs.push_back({tls->key, tls->cert});
+  if (!tls->client_ca.empty()) {
+    ssl.pem_root_certs = tls->client_ca;
     ssl.client_certificate_request =
         GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
@@ -121,25 +83,18 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> TransportCredentials(
 }
 
 // How this replica connects to the others (to forward a Correct): as they
-// listen. With TLS it trusts --tls-client-ca, else its own certificate (a
+// listen. With TLS it trusts the client CA, else its own certificate (a
 // fleet's replicas share one certificate or one CA), and presents its own
 // certificate where clients must.
-absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> PeerCredentials(
-    const ServerOptions& options) {
-  if (options.tls_cert.empty()) return grpc::InsecureChannelCredentials();
-  absl::StatusOr<std::string> cert = ReadPem(options.tls_cert, "--tls-cert");
-  if (!cert.ok()) return cert.status();
+std::shared_ptr<grpc::ChannelCredentials> PeerCredentials(
+    const std::optional<TlsPem>& tls) {
+  if (!tls) return grpc::InsecureChannelCredentials();
   grpc::SslCredentialsOptions ssl;
-  ssl.pem_root_certs = *cert;
-  if (!options.tls_client_ca.empty()) {
-    absl::StatusOr<std::string> ca =
-        ReadPem(options.tls_client_ca, "--tls-client-ca");
-    if (!ca.ok()) return ca.status();
-    absl::StatusOr<std::string> key = ReadPem(options.tls_key, "--tls-key");
-    if (!key.ok()) return key.status();
-    ssl.pem_root_certs = *ca;
-    ssl.pem_cert_chain = *cert;
-    ssl.pem_private_key = *key;
+  ssl.pem_root_certs = tls->cert;
+  if (!tls->client_ca.empty()) {
+    ssl.pem_root_certs = tls->client_ca;
+    ssl.pem_cert_chain = tls->cert;
+    ssl.pem_private_key = tls->key;
   }
   return grpc::SslCredentials(ssl);
 }
@@ -169,16 +124,16 @@ std::string NewReplicaId() {
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {
-  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      TransportCredentials(options);
-  if (!credentials.ok()) return credentials.status();
+  absl::StatusOr<std::optional<TlsPem>> tls =
+      LoadTransportSecurity(options.tls, {options.listen, options.http_listen});
+  if (!tls.ok()) return tls.status();
   std::unique_ptr<ObjmemServer> server(new ObjmemServer());
+  server->replica_id_ = NewReplicaId();
   absl::StatusOr<storage::Storage> storage =
-      storage::OpenStorage(options.storage);
+      storage::OpenStorage(options.storage, server->replica_id_);
   if (!storage.ok()) return storage.status();
   server->store_ = std::move(storage->memory);
   if (options.auth) server->tokens_ = std::move(storage->tokens);
-  server->replica_id_ = NewReplicaId();
 
   bool redescribe = false;
   absl::StatusOr<RecognitionOptions> recognition =
@@ -201,11 +156,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   server->cache_ = std::make_unique<RecognitionCache>(
       options.recognition_cache_size, options.recognition_cache_ttl,
       server->replica_id_);
-  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> peers =
-      PeerCredentials(options);
-  if (!peers.ok()) return peers.status();
-  server->forwarder_ =
-      std::make_unique<CorrectForwarder>(*server->store_, *std::move(peers));
+  server->forwarder_ = std::make_unique<CorrectForwarder>(
+      *server->store_, PeerCredentials(*tls));
   PerceptualMemory* memory_view = server->memory_.get();
   server->metrics_ = std::make_unique<ServerMetrics>([memory_view] {
     const int64_t instances = static_cast<int64_t>(memory_view->size());
@@ -223,7 +175,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen, *credentials, &server->port_);
+  builder.AddListeningPort(options.listen, TransportCredentials(*tls),
+                           &server->port_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes);
   // gRPC sets SO_REUSEPORT by default: a second server on the same port
   // would silently share its traffic, each with its own memory. Refuse.
@@ -249,14 +202,14 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       server->server_->GetHealthCheckService();
   health->SetServingStatus(false);
   if (absl::Status registered = server->store_->RegisterReplica(
-          server->replica_id_, AdvertisedAddress(options, server->port_));
+          AdvertisedAddress(options, server->port_));
       !registered.ok()) {
     return registered;
   }
   health->SetServingStatus(kServiceName, false);
   spdlog::info("replica {} listening on {} (port {}, {}, {}); loading {}",
                server->replica_id_, options.listen, server->port_,
-               options.tls_cert.empty() ? "plaintext: loopback only" : "TLS",
+               *tls ? "TLS" : "plaintext: loopback only",
                options.auth ? "tokens required" : "no tokens",
                server->store_->location());
   server->loader_ =
@@ -274,9 +227,7 @@ std::shared_ptr<grpc::Channel> ObjmemServer::InProcessChannel() const {
 absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   http::HttpOptions http;
   http.listen = options.http_listen;
-  http.tls_cert = options.tls_cert;
-  http.tls_key = options.tls_key;
-  http.tls_client_ca = options.tls_client_ca;
+  http.tls = options.tls;
   http.max_body_bytes = static_cast<size_t>(options.limits.max_message_bytes);
   http::HttpGateway::Authorize authorize;
   if (tokens_ != nullptr) {
@@ -296,7 +247,11 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
       http::HttpGateway::Start(
           http, InProcessChannel(), [metrics] { return metrics->Render(); },
           std::move(authorize));
-  if (!gateway.ok()) return gateway.status();
+  if (!gateway.ok()) {
+    return absl::Status(
+        gateway.status().code(),
+        absl::StrCat("http_listen: ", gateway.status().message()));
+  }
   http_ = *std::move(gateway);
   return absl::OkStatus();
 }
@@ -345,8 +300,8 @@ void ObjmemServer::Load(bool redescribe) {
                           std::chrono::steady_clock::now() - start)
                           .count();
   if (status.ok()) {
-    following_ = true;
-    follower_ = std::thread([this] { Follow(); });
+    follower_ = std::make_unique<LogFollower>(*store_, *pipeline_,
+                                              LogFollower::Options{});
     service_->MarkReady();
     server_->GetHealthCheckService()->SetServingStatus(true);
     server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
@@ -381,8 +336,7 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
     server_->Shutdown(std::chrono::system_clock::now() + grace);
     server_->Wait();
   }
-  following_ = false;
-  if (follower_.joinable()) follower_.join();
+  if (follower_ != nullptr) follower_->Stop();
   if (pipeline_ == nullptr) return;
   pipeline_->Stop();
   if (absl::Status closed = store_->Close(); !closed.ok()) {
@@ -390,34 +344,6 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
                  std::string(closed.message()));
   }
   spdlog::info("shut down: {} instances stored", memory_->size());
-}
-
-void ObjmemServer::Follow() {
-  using std::chrono::milliseconds;
-  using std::chrono::steady_clock;
-  // Short waits, so Shutdown need not wait long for this thread.
-  constexpr milliseconds kWait(100);
-  constexpr milliseconds kPoll(1000);
-  auto last_catch_up = steady_clock::now();
-  bool reported = false;
-  while (following_) {
-    absl::StatusOr<bool> woken = store_->WaitForChange(kWait);
-    if (!woken.ok()) {
-      if (!reported) {
-        spdlog::warn("lost touch with the store's change log (retrying): {}",
-                     std::string(woken.status().message()));
-        reported = true;
-      }
-      std::this_thread::sleep_for(kWait);
-      continue;
-    }
-    if (reported) spdlog::info("back in touch with the store's change log");
-    reported = false;
-    if (*woken || steady_clock::now() - last_catch_up >= kPoll) {
-      pipeline_->CatchUp();
-      last_catch_up = steady_clock::now();
-    }
-  }
 }
 
 ObjmemServer::~ObjmemServer() { Shutdown(std::chrono::milliseconds(0)); }

@@ -2,10 +2,12 @@
 #define OBJMEM_SERVER_OBJMEM_SERVER_H_
 
 // The server room: objmem-server's gRPC service, a thin adapter over the
-// memory and storage (admission and auth, proto conversions, the one status
-// mapping), and the machinery around it (write pipeline, recognition
-// batcher and cache, blocking executor, metrics), with the HTTP front door
-// beside it. It may use the memory, storage, http and proto rooms.
+// memory and storage (admission and auth, proto conversions; statuses
+// become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
+// the machinery around it (write pipeline, applied version, recognition
+// batcher and cache, executors, metrics), with the HTTP front door beside
+// it. It may use the memory, storage, http and proto rooms. Its threads:
+// docs/ARCHITECTURE.md, "Threads".
 
 #include <grpcpp/server.h>
 
@@ -19,8 +21,10 @@
 #include "absl/status/statusor.h"
 #include "http/http_gateway.h"
 #include "memory/perceptual_memory.h"
+#include "objmem/transport_security.h"
 #include "recognition/recognition_options.h"
 #include "server/correct_forwarder.h"
+#include "server/log_follower.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
 #include "server/write_pipeline.h"
@@ -58,14 +62,10 @@ struct ServerOptions {
   // Every call needs a bearer token of a role that allows it (see
   // storage::TokenStore); the robot id comes from the token.
   bool auth = false;
-  // PEM certificate chain and private key: both or neither. Without them
-  // the port speaks plaintext, which is refused unless `listen` is a
-  // loopback address.
-  std::string tls_cert;
-  std::string tls_key;
-  // PEM CA certificates; when set, every client must present a certificate
-  // one of them signed.
-  std::string tls_client_ca;
+  // TLS for both ports (LoadTransportSecurity checks it once): without a
+  // certificate they speak plaintext, which is refused unless `listen` and
+  // `http_listen` are loopback addresses.
+  TlsFiles tls;
 };
 
 // One objmem-server replica: the store, the in-RAM memory, the write
@@ -108,7 +108,6 @@ class ObjmemServer {
   ObjmemServer() = default;
   absl::Status StartHttp(const ServerOptions& options);
   void Load(bool redescribe);
-  void Follow();
 
   std::unique_ptr<storage::MemoryStore> store_;
   std::unique_ptr<storage::TokenStore> tokens_;  // with auth only
@@ -124,8 +123,7 @@ class ObjmemServer {
 
   std::string replica_id_;
   std::thread loader_;
-  std::atomic<bool> following_{false};
-  std::thread follower_;
+  std::unique_ptr<LogFollower> follower_;  // once loaded
   std::mutex load_mutex_;
   std::condition_variable loaded_;
   std::optional<absl::Status> load_status_;

@@ -48,7 +48,7 @@ absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
   if (points > static_cast<size_t>(max_points)) {
     return absl::ResourceExhaustedError(
         absl::StrCat("cloud has ", points, " points; at most ", max_points,
-                     " are accepted (--max-points)"));
+                     " are accepted (the server's max_points)"));
   }
   if (!proto.rgb().empty() && proto.rgb().size() != 3 * points) {
     return absl::InvalidArgumentError(absl::StrCat(

@@ -9,3 +9,5 @@ foreach(test describe_command_test evaluate_command_test)
     OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>")
   add_dependencies(${test} objmem)
 endforeach()
+objmem_test(server_flag_names_test server_flag_names_test.cc
+  objmem_recognition_flags)

@@ -122,7 +122,7 @@ TEST(PointCloud2Test, BadLayoutsNameTheField) {
          l.width = 0xffffffffu;
          l.height = 0xffffffffu;
        },
-       absl::StatusCode::kResourceExhausted, "--max-points"},
+       absl::StatusCode::kResourceExhausted, "the server's max_points"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);

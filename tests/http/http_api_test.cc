@@ -222,7 +222,7 @@ TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
       {"unknown parameter", "POST", "/v1/recognize?topk=3", cup, "", 400,
        "query parameter 'topk' is unknown"},
       {"top_k zero", "POST", "/v1/recognize?top_k=0", cup, "", 400,
-       "top_k is '0'; it must be an integer in [1, 100]"},
+       "top_k is 0; it must be in [1, 100]"},
       {"top_k text", "POST", "/v1/recognize?top_k=many", cup, "", 400, "top_k"},
       {"label missing", "POST", "/v1/teach", cup, "", 400, "label is missing"},
       {"label bad UTF-8", "POST", "/v1/teach?label=caf%C3", cup, "", 400,
@@ -235,7 +235,7 @@ TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
       {"unknown recognition", "POST", "/v1/correct?label=x&recognition_id=r",
        "", "", 404, "unknown or expired"},
       {"page_size", "GET", "/v1/instances?page_size=5000", "", "", 400,
-       "page_size is '5000'; it must be an integer in [1, 1000]"},
+       "page_size is 5000; it must be in [0, 1000]"},
       {"bad page token", "GET", "/v1/instances?page_token=zz", "", "", 400,
        "page_token"},
       {"bad id", "GET", "/v1/instances/abc", "", "", 400,
@@ -249,7 +249,7 @@ TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
       {"unknown page", "GET", "/nothing.html", "", "", 404, "no such page"},
       {"body over the limit", "POST", "/v1/teach?label=x",
        std::string(2 << 20, 'x'), "application/octet-stream", 413,
-       "--max-message-bytes"},
+       "max_message_bytes"},
       {"duplicate parameter", "POST", "/v1/teach?label=a&label=b", cup, "", 400,
        "given twice"},
   };
@@ -340,8 +340,8 @@ TEST_F(HttpApiTest, TlsWithTheServersCertificate) {
   options.listen = "127.0.0.1:0";
   options.http_listen = "127.0.0.1:0";
   options.storage.data_dir = dir_.path() + "/data";
-  options.tls_cert = ca + "/server.pem";
-  options.tls_key = ca + "/server.key";
+  options.tls.cert = ca + "/server.pem";
+  options.tls.key = ca + "/server.key";
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);
   ASSERT_TRUE(server.ok()) << server.status();

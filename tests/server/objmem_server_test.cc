@@ -442,7 +442,8 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
       TryStart(other);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(refused.status().message().find("--redescribe"), std::string::npos);
+  EXPECT_NE(refused.status().message().find("set redescribe"),
+            std::string::npos);
   EXPECT_NE(refused.status().message().find("bins=15"), std::string::npos);
 
   // No configuration given: the stored one is used.

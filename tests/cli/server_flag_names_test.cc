@@ -1,0 +1,41 @@
+// objmem-server names the lower rooms' option fields as its flags.
+#include "cli/server_flag_names.h"
+
+#include <gtest/gtest.h>
+
+namespace objmem::cli {
+namespace {
+
+TEST(ServerFlagNamesTest, FieldsBecomeFlags) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"tls.cert and tls.key go together: give both or neither",
+       "--tls-cert and --tls-key go together: give both or neither"},
+      {"tls.client_ca needs tls.cert and tls.key",
+       "--tls-client-ca needs --tls-cert and --tls-key"},
+      {"storage.database: the URI names port 'x'",
+       "--database: the URI names port 'x'"},
+      {"storage.max_bytes is a quota on SQLite's file",
+       "--max-database-mb is a quota on SQLite's file"},
+      {"http_listen: :x is not HOST:PORT",
+       "--http-listen: :x is not HOST:PORT"},
+      {"or set redescribe to describe", "or set --redescribe to describe"},
+      {"from_data_dir /d holds no objmem.db",
+       "--from-data-dir /d holds no objmem.db"},
+      // A field at a sentence's end, before its full stop.
+      {"give tls.key.", "give --tls-key."},
+      // Only whole names: not inside a longer identifier or path.
+      {"the tls.certificate and my_redescribe stay",
+       "the tls.certificate and my_redescribe stay"},
+      {"cannot listen on 127.0.0.1:1", "cannot listen on 127.0.0.1:1"},
+  };
+  for (const auto& [field, flag] : cases) {
+    const absl::Status named =
+        WithServerFlagNames(absl::InvalidArgumentError(field));
+    EXPECT_EQ(named.message(), flag);
+    EXPECT_EQ(named.code(), absl::StatusCode::kInvalidArgument);
+  }
+  EXPECT_TRUE(WithServerFlagNames(absl::OkStatus()).ok());
+}
+
+}  // namespace
+}  // namespace objmem::cli
