@@ -9,7 +9,13 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 set(OBJMEM_CONSOLE_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/console/index.html
   ${CMAKE_CURRENT_SOURCE_DIR}/console/console.css
-  ${CMAKE_CURRENT_SOURCE_DIR}/console/console.js)
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/console.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/api.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/overview.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/instances.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/point_view.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/recognize.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/live.js)
 set(OBJMEM_CONSOLE_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/console_assets.cc)
 # A command line keeps no CMake list: the files travel joined by '|'.
 string(REPLACE ";" "|" OBJMEM_CONSOLE_FILE_LIST "${OBJMEM_CONSOLE_FILES}")

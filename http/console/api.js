@@ -1,0 +1,67 @@
+// The JSON API (/v1/) as the console's panels call it, and the page's small
+// shared helpers. The token lives in sessionStorage: this tab only.
+
+const TOKEN_KEY = 'objmem-token';
+
+export const $ = (id) => document.getElementById(id);
+
+export class ApiError extends Error {
+  constructor(status, code, message) {
+    super(message);
+    this.status = status;
+    this.code = code;
+  }
+  toString() { return `${this.code}: ${this.message}`; }
+}
+
+export function token() { return sessionStorage.getItem(TOKEN_KEY); }
+export function saveToken(value) { sessionStorage.setItem(TOKEN_KEY, value); }
+export function forgetToken() { sessionStorage.removeItem(TOKEN_KEY); }
+
+export function authHeaders() {
+  const saved = token();
+  return saved ? {Authorization: `Bearer ${saved}`} : {};
+}
+
+let unauthenticated = () => {};
+// What to do when the API answers 401 (the page asks for a token).
+export function onUnauthenticated(handler) { unauthenticated = handler; }
+
+// One call of the JSON API: the parsed answer, or an ApiError.
+export async function api(method, path, body, contentType) {
+  const headers = authHeaders();
+  if (contentType) headers['Content-Type'] = contentType;
+  const response = await fetch(path, {method, headers, body});
+  const text = await response.text();
+  let json = null;
+  try { json = text ? JSON.parse(text) : null; } catch (e) { json = null; }
+  if (!response.ok) {
+    const error = json && json.error ? json.error
+                                     : {code: `HTTP ${response.status}`, message: text};
+    if (response.status === 401) unauthenticated();
+    throw new ApiError(response.status, error.code, error.message);
+  }
+  return json;
+}
+
+export function query(parameters) {
+  const search = new URLSearchParams();
+  for (const [name, value] of Object.entries(parameters)) {
+    if (value !== undefined && value !== null && value !== '') search.set(name, value);
+  }
+  const text = search.toString();
+  return text ? `?${text}` : '';
+}
+
+// The message line under the header.
+export function showMessage(text, ok) {
+  const box = $('message');
+  box.textContent = text;
+  box.className = ok ? 'ok' : '';
+  box.hidden = false;
+}
+
+export function clearMessage() { $('message').hidden = true; }
+
+// An ApiError reads "CODE: message"; anything else as itself.
+export function report(error) { showMessage(String(error), false); }
