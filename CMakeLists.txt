@@ -14,6 +14,13 @@ option(OBJMEM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 # Warnings stay at zero. -ffp-contract=off keeps float arithmetic exactly as
 # written (no fused multiply-add), which the GOOD reference conformance needs.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+# The test command (deploy/test.sh, so CI) builds with -Werror in both
+# compilers: a warning fails the run. Off for deploy/main.sh, so a user's
+# newer compiler with new warnings still builds the server.
+option(OBJMEM_WERROR "Treat every warning as an error" OFF)
+if(OBJMEM_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # Sanitizer builds of everything (deploy/sanitize.sh): "address,undefined"
 # or "thread". Any report fails the run.
@@ -84,7 +91,7 @@ set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 #   proto        the objmem.v1 API, generated
 #   client       the client library: proto and the plain cloud only
 #   evaluation   the paper's evaluations: simulated teacher, cross-validation, agents
-#   storage      SQLite persistence of a memory and its tokens
+#   storage      a memory and its tokens, durable in SQLite or PostgreSQL
 #   http         the HTTP front door: console, JSON API (a gateway to gRPC), /metrics
 #   server       the gRPC service over memory and storage
 #   cli          the objmem and objmem-server programs and their flags

@@ -25,7 +25,8 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/t
 generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF
+  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
+  -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
 cmake --build "$dir" --parallel "$(nproc)"
 filter=()
 if [ "$kind" = tsan ]; then
@@ -33,7 +34,7 @@ if [ "$kind" = tsan ]; then
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example)')
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example)')
 fi
 cd "$dir"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

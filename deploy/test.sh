@@ -7,8 +7,11 @@
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
 # the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1,
 # and the ROS bridge's test with a real ROS master, unless OBJMEM_REQUIRE_ROS=1.
+# Both compilers' builds (g++ Release, clang sanitizers) treat every warning
+# as an error here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export OBJMEM_WERROR=ON
 bash deploy/install-deps.sh
 bash deploy/build.sh
 (cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)

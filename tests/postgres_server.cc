@@ -12,6 +12,9 @@ namespace {
 
 constexpr const char* kBin = "/usr/lib/postgresql/15/bin";
 
+// A port free when asked. PostgreSQL cannot listen on port 0 and report
+// the port it got (its socket file and postmaster.pid name the port), so
+// Start retries with another when someone took this one meanwhile.
 int FreePort() {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in address{};
@@ -69,13 +72,18 @@ std::unique_ptr<PostgresServer> PostgresServer::Start(std::string& error) {
     error = "initdb failed: " + output;
     return nullptr;
   }
-  server->port_ = FreePort();
-  if (!server->Restart()) {
-    error =
-        "pg_ctl start failed: " + ReadTextFile(server->dir_.path() + "/pg.log");
-    return nullptr;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    server->port_ = FreePort();
+    if (server->Restart()) return server;
+    const std::string log = ReadTextFile(server->dir_.path() + "/pg.log");
+    if (log.find("could not bind") == std::string::npos &&
+        log.find("already in use") == std::string::npos) {
+      error = "pg_ctl start failed: " + log;
+      return nullptr;
+    }
   }
-  return server;
+  error = "pg_ctl start failed: every port tried was taken";
+  return nullptr;
 }
 
 bool PostgresServer::Restart() {

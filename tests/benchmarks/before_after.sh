@@ -2,8 +2,12 @@
 # Measures two builds of objmem side by side, interleaved, so that a change
 # on a hot path shows before and after in one run on the same noisy machine:
 # recognition_benchmark (GOOD-15, Manhattan, 1-NN), search_benchmark
-# (objmem's search, 1k and 100k, single and batch of 64) and the
-# 1,000-instance closed-loop `objmem load` (Recognize, 8 robots, 10 s).
+# (objmem's search, 1k and 100k, single and batch of 64), the
+# 1,000-instance closed-loop `objmem load` (Recognize, 8 robots, 10 s),
+# durable Teach (8 robots, 10 s, SQLite) and, with OBJMEM_PROPAGATION=1,
+# replication propagation through PostgreSQL (replica_benchmark: a Teach
+# acknowledged on one replica until another answers it, quiet and beside 8
+# teaching robots).
 # Usage: tests/benchmarks/before_after.sh BEFORE_BUILD AFTER_BUILD [ROUNDS]
 #   (BUILD: a build folder of either tree, e.g. a git worktree's build/)
 set -euo pipefail
@@ -15,18 +19,19 @@ work=$(mktemp -d)
 trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
 "$(dirname "$0")/dataset_subset.sh" "$dataset" "$work/ds1000" 50
 
-load() {  # BUILD LABEL
-  local build=$1 label=$2 data="$work/$2-$RANDOM"
+load() {  # BUILD LABEL MIX
+  local build=$1 label=$2 mix=$3 data="$work/$2-$RANDOM"
   "$build/server/objmem-server" --listen 127.0.0.1:0 --port-file "$data.port" \
     --data-dir "$data" --log-level warn &
   local pid=$!
   for _ in $(seq 100); do [ -s "$data.port" ] && break; sleep 0.1; done
   local address=127.0.0.1:$(cat "$data.port")
-  "$build/client/objmem" import --server "$address" "$work/ds1000" >/dev/null 2>&1
-  printf '%s load: ' "$label"
+  [ "$mix" = recognize ] &&
+    "$build/client/objmem" import --server "$address" "$work/ds1000" >/dev/null 2>&1
+  printf '%s %s: ' "$label" "$mix"
   "$build/client/objmem" load --server "$address" --robots 8 --duration 10 \
-    --mix recognize=1 --dataset "$dataset" --json 2>/dev/null |
-    python3 -c 'import json,sys; r=json.load(sys.stdin); k=r.get("kinds",{}).get("recognize",r); print("throughput/s", round(r["throughput"]), "p50_ms", k.get("p50_ms"), "p99_ms", k.get("p99_ms"), "errors", r.get("errors"))' ||
+    --mix "$mix=1" --dataset "$dataset" --json 2>/dev/null |
+    MIX=$mix python3 -c 'import json,os,sys; r=json.load(sys.stdin); k=r.get("kinds",{}).get(os.environ["MIX"],r); print("throughput/s", round(r["throughput"]), "p50_ms", k.get("p50_ms"), "p99_ms", k.get("p99_ms"), "errors", r.get("errors"))' ||
     echo "(load output not understood)"
   kill -TERM "$pid"; wait "$pid" || true
 }
@@ -43,6 +48,10 @@ for round in $(seq "$rounds"); do
       --benchmark_filter='BM_Objmem/instances:(1000|100000)/' \
       --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null |
       grep -E '_median' || true
-    load "$build" "$side"
+    load "$build" "$side" recognize
+    load "$build" "$side" teach
+    if [ "${OBJMEM_PROPAGATION:-0}" = 1 ]; then
+      "$build/tests/benchmarks/replica_benchmark" 500 1000 | grep propagation
+    fi
   done
 done

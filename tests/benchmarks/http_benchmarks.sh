@@ -22,10 +22,11 @@ mkdir -p "$work/one/fatmug"
 cp "$view" "$work/one/fatmug/"
 tests/benchmarks/dataset_subset.sh "$dataset" "$work/ds1000" 50
 
-http_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 "$server" --listen 127.0.0.1:0 --data-dir "$work/memory" --port-file "$work/port" \
-  --http-listen "127.0.0.1:$http_port" >>"$work/server.log" 2>&1 &
+  --http-listen 127.0.0.1:0 --http-port-file "$work/http_port" \
+  >>"$work/server.log" 2>&1 &
 until [ -s "$work/port" ]; do sleep 0.01; done
+http_port=$(cat "$work/http_port")
 address="127.0.0.1:$(cat "$work/port")"
 "$objmem" info --server "$address" >/dev/null
 "$objmem" import --server "$address" "$work/ds1000" 2>/dev/null

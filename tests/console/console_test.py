@@ -71,12 +71,14 @@ class Server:
     def __init__(self, folder, *flags):
         os.makedirs(folder, exist_ok=True)
         self.data = os.path.join(folder, "data")
-        self.http_port = self._free_port()
         port_file = os.path.join(folder, "port")
+        http_port_file = os.path.join(folder, "http_port")
         self.log = open(os.path.join(folder, "server.log"), "w")
+        # Port 0 for both: the server binds, then writes the ports it got.
         self.process = subprocess.Popen(
             [SERVER, "--listen", "127.0.0.1:0", "--data-dir", self.data,
-             "--port-file", port_file, "--http-listen", f"127.0.0.1:{self.http_port}", *flags],
+             "--port-file", port_file, "--http-listen", "127.0.0.1:0",
+             "--http-port-file", http_port_file, *flags],
             stdout=self.log, stderr=self.log)
         port = ""
         for _ in range(1000):
@@ -86,15 +88,10 @@ class Server:
             if port:
                 break
             time.sleep(0.01)
+        with open(http_port_file) as text:
+            self.http_port = int(text.read().strip())
         self.address = "127.0.0.1:" + port
         self.url = f"http://127.0.0.1:{self.http_port}/"
-
-    @staticmethod
-    def _free_port():
-        import socket
-        with socket.socket() as s:
-            s.bind(("127.0.0.1", 0))
-            return s.getsockname()[1]
 
     def cli(self, *args, token=None):
         extra = ["--token", token] if token else []

@@ -38,6 +38,8 @@ from objmem_client import MemoryClient
 
 
 def free_port():
+    """A port for rosmaster, which cannot report one it chose itself: free
+    when asked, so Processes retries when another process took it first."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
@@ -83,22 +85,29 @@ def restaurant(category, index):
 
 
 class Processes:
-    """rosmaster, objmem-server and the bridge, each on a free loopback port."""
+    """rosmaster, objmem-server and the bridge, each on a free loopback port
+    (the server's chosen by the OS: port 0 and --port-file)."""
 
     def __init__(self, folder):
         self.folder = folder
-        self.ros_port = free_port()
-        self.grpc_port = free_port()
-        self.environment = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{self.ros_port}",
-                                ROS_HOSTNAME="127.0.0.1", ROS_HOME=folder,
-                                ROS_LOG_DIR=os.path.join(folder, "log"))
-        os.environ.update(self.environment)
         self.logs = []
-        self.master = self.spawn(["/usr/bin/rosmaster", "--core", "-p", str(self.ros_port)],
-                                 "master")
-        self.wait_for_master()
+        self.environment = dict(os.environ, ROS_HOSTNAME="127.0.0.1", ROS_HOME=folder,
+                                ROS_LOG_DIR=os.path.join(folder, "log"))
         self.server = None
+        self.grpc_port = 0
         self.start_server()
+        for attempt in range(5):
+            self.ros_port = free_port()
+            self.environment["ROS_MASTER_URI"] = f"http://127.0.0.1:{self.ros_port}"
+            os.environ.update(self.environment)
+            self.master = self.spawn(["/usr/bin/rosmaster", "--core", "-p",
+                                      str(self.ros_port)], "master")
+            if self.wait_for_master():
+                break
+            self.master.kill()  # the port was taken meanwhile: another
+            self.master.wait(timeout=20)
+        else:
+            raise AssertionError("rosmaster never answered")
         self.bridge = self.spawn([sys.executable, BRIDGE, "__name:=bridge",
                                   f"_server:=127.0.0.1:{self.grpc_port}", "_top_k:=3",
                                   "_deadline_ms:=3000"], "bridge")
@@ -111,10 +120,10 @@ class Processes:
         while True:
             try:
                 master.getPid("/bridge_test")
-                return
+                return True
             except OSError:
-                if time.monotonic() > deadline:
-                    raise AssertionError("rosmaster never answered")
+                if self.master.poll() is not None or time.monotonic() > deadline:
+                    return False
                 time.sleep(0.1)
 
     def spawn(self, command, name):
@@ -123,8 +132,19 @@ class Processes:
         return subprocess.Popen(command, env=self.environment, stdout=log, stderr=log)
 
     def start_server(self):
+        """The first start takes a port from the OS; a restart takes it again."""
+        port_file = os.path.join(self.folder, "port")
+        if os.path.exists(port_file):
+            os.remove(port_file)
         self.server = self.spawn([SERVER, "--listen", f"127.0.0.1:{self.grpc_port}",
+                                  "--port-file", port_file,
                                   "--data-dir", os.path.join(self.folder, "data")], "server")
+        deadline = time.monotonic() + 60
+        while not (os.path.exists(port_file) and open(port_file).read().strip()):
+            if self.server.poll() is not None or time.monotonic() > deadline:
+                raise AssertionError("objmem-server did not start")
+            time.sleep(0.01)
+        self.grpc_port = int(open(port_file).read().strip())
 
     def kill_server(self):
         self.server.kill()
