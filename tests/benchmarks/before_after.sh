@@ -7,7 +7,8 @@
 # durable Teach (8 robots, 10 s, SQLite) and, with OBJMEM_PROPAGATION=1,
 # replication propagation through PostgreSQL (replica_benchmark: a Teach
 # acknowledged on one replica until another answers it, quiet and beside 8
-# teaching robots).
+# teaching robots). OBJMEM_SERVER_ONLY=1 leaves out the two in-process
+# benchmarks (for a change that touches the server only).
 # Usage: tests/benchmarks/before_after.sh BEFORE_BUILD AFTER_BUILD [ROUNDS]
 #   (BUILD: a build folder of either tree, e.g. a git worktree's build/)
 set -euo pipefail
@@ -40,18 +41,21 @@ for round in $(seq "$rounds"); do
   for side in before after; do
     build=${!side}
     echo "== round $round: $side ($build)"
-    "$build/tests/benchmarks/recognition_benchmark" \
-      --benchmark_filter='BM_Good15$|BM_Distance/0$|BM_Recognize/' \
-      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null |
-      grep -E '_median' || true
-    "$build/tests/benchmarks/search_benchmark" \
-      --benchmark_filter='BM_Objmem/instances:(1000|100000)/' \
-      --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null |
-      grep -E '_median' || true
+    if [ "${OBJMEM_SERVER_ONLY:-0}" != 1 ]; then
+      "$build/tests/benchmarks/recognition_benchmark" \
+        --benchmark_filter='BM_Good15/|BM_Distance/0$|BM_Recognize/' \
+        --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null |
+        grep -E '_median' || true
+      "$build/tests/benchmarks/search_benchmark" \
+        --benchmark_filter='BM_Objmem/instances:(1000|100000)/' \
+        --benchmark_repetitions=3 --benchmark_report_aggregates_only=true 2>/dev/null |
+        grep -E '_median' || true
+    fi
     load "$build" "$side" recognize
     load "$build" "$side" teach
     if [ "${OBJMEM_PROPAGATION:-0}" = 1 ]; then
-      "$build/tests/benchmarks/replica_benchmark" 500 1000 | grep propagation
+      "$build/tests/benchmarks/replica_benchmark" 500 1000 | grep propagation ||
+        true  # a before build's start-up stage may fail: propagation came first
     fi
   done
 done

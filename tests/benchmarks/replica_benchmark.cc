@@ -121,6 +121,10 @@ void StartUp(const std::string& uri, const TempDir& dir, int instances) {
     // The service's default configuration.
     const RecognitionOptions options = ServiceDefaultRecognitionOptions();
     const int size = ShapeDescriptorSize(options.shape);
+    // A colour histogram of the default's size, all in one cell (stored
+    // views that lacked it were refused at load as damaged).
+    std::vector<float> color(ColorDescriptorSize(options.color), 0.0f);
+    if (!color.empty()) color[0] = 1;
     storage->memory->SetConfiguration(DescribeRecognitionOptions(options))
         .IgnoreError();
     const PointCloud cloud = SampleCloud("cup", 0);
@@ -131,6 +135,7 @@ void StartUp(const std::string& uri, const TempDir& dir, int instances) {
         batch[i].label = absl::StrCat("c", (done + i) % 20);
         batch[i].view.shape.assign(size, 1.0f / size);
         batch[i].view.shape[(done + i) % size] += 0.5f;
+        batch[i].view.color = color;
         insertions.push_back({&batch[i], &cloud});
       }
       if (!storage->memory->CommitInserts(insertions).ok()) std::exit(1);
