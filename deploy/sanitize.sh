@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the test suite under sanitizers and runs it; any report fails.
 #   deploy/sanitize.sh asan   AddressSanitizer + UndefinedBehaviorSanitizer
-#                             (with LeakSanitizer), every test, in build-asan;
+#                             (with LeakSanitizer), every test but the source
+#                             checks and the suites driven from outside
+#                             (see below), in build-asan;
 #                             built with clang and libFuzzer's coverage, so
 #                             the same build holds the fuzz targets
 #                             (deploy/fuzz.sh runs them)
@@ -29,6 +31,15 @@ cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
 cmake --build "$dir" --parallel "$(nproc)"
 filter=()
+if [ "$kind" = asan ]; then
+  # Checks of the source (format, layers) do not depend on the build; the
+  # browser, ROS and Python client suites and the multi-process replication
+  # suite drive objmem-server from outside, and what they reach inside it is
+  # reached under ASan by the C++ suites too (http_api_test, the server and
+  # process tests, write_pipeline_test and memory_store_test over
+  # PostgreSQL, correct_forwarder_test): they run in the Release pass.
+  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest)')
+fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
   # their synchronization, so it would report the hand-offs between gRPC's

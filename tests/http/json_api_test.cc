@@ -325,8 +325,12 @@ TEST_F(JsonApiTest, RoutingAndQueryErrorsNeverReachTheService) {
        kCloud,
        400,
        "not both"},
-      {"POST", "/v1/recognize", {}, R"({"xyz": [0, 0, 0], "rgb": [300, 0, 0]})",
-       400, "rgb[0]"},
+      {"POST",
+       "/v1/recognize",
+       {},
+       R"({"xyz": [0, 0, 0], "rgb": [300, 0, 0]})",
+       400,
+       "rgb[0]"},
       {"POST", "/v1/recognize", {}, "{", 400, "JSON"},
   };
   for (const auto& c : cases) {

@@ -43,12 +43,15 @@ TEST(AppliedVersionTest, AnAppliedVersionAnswersAtOnceOnTheCaller) {
   EXPECT_EQ(ran_on, std::this_thread::get_id());
 }
 
+// Each test declares the state its waiters touch before the AppliedVersion,
+// whose destructor joins its thread: the waiters never outlive that state.
+
 TEST(AppliedVersionTest, WaitersRunInVersionOrderOffTheAdvancingThread) {
-  AppliedVersion version;
   std::mutex mutex;
   std::vector<int64_t> order;
   std::vector<std::thread::id> threads;
   std::promise<void> all_done;
+  AppliedVersion version;
   for (int64_t v : {3, 1, 2}) {
     version.WhenApplied(v, steady_clock::now() + kLong, [&, v](absl::Status s) {
       EXPECT_TRUE(s.ok()) << s;
@@ -77,10 +80,10 @@ TEST(AppliedVersionTest, WaitersRunInVersionOrderOffTheAdvancingThread) {
 }
 
 TEST(AppliedVersionTest, ASlowWaiterDoesNotHoldUpAdvance) {
-  AppliedVersion version;
   std::promise<void> release;
   std::shared_future<void> released = release.get_future().share();
   std::promise<void> entered;
+  AppliedVersion version;
   version.WhenApplied(1, steady_clock::now() + kLong, [&](absl::Status) {
     entered.set_value();
     released.wait();  // blocks until the test has advanced twice more
@@ -97,9 +100,9 @@ TEST(AppliedVersionTest, ASlowWaiterDoesNotHoldUpAdvance) {
 }
 
 TEST(AppliedVersionTest, ADeadlineFailsTheWaiterNamingBothVersions) {
+  std::promise<absl::Status> done;
   AppliedVersion version;
   version.Advance(2);
-  std::promise<absl::Status> done;
   const auto start = steady_clock::now();
   version.WhenApplied(7, steady_clock::now() + milliseconds(50),
                       [&](absl::Status s) { done.set_value(s); });
@@ -112,10 +115,10 @@ TEST(AppliedVersionTest, ADeadlineFailsTheWaiterNamingBothVersions) {
 }
 
 TEST(AppliedVersionTest, TheEarliestDeadlineComesFirst) {
-  AppliedVersion version;
   std::mutex mutex;
   std::vector<int> order;
   std::promise<void> both;
+  AppliedVersion version;
   const auto now = steady_clock::now();
   version.WhenApplied(9, now + milliseconds(300), [&](absl::Status) {
     std::lock_guard lock(mutex);

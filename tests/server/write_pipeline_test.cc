@@ -181,11 +181,12 @@ TEST(WritePipelineTest, ForgetRemovesACategoryEverywhere) {
 // acknowledged. (When waiters ran on the writer's thread, this waiter held
 // the second commit back until its own 5 s ran out.)
 TEST(WritePipelineTest, ASlowWaiterDoesNotDelayTheNextCommit) {
-  Fixture f;
-  WritePipeline pipeline(*f.store, *f.memory, f.metrics);
+  // Declared before the pipeline, whose version's thread runs the waiter.
   std::promise<void> second_acknowledged;
   std::shared_future<void> second = second_acknowledged.get_future().share();
   std::promise<bool> waiter_saw_second;
+  Fixture f;
+  WritePipeline pipeline(*f.store, *f.memory, f.metrics);
   pipeline.version().WhenApplied(
       1, std::chrono::steady_clock::now() + std::chrono::seconds(60),
       [&](absl::Status status) {
