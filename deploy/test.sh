@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test on a fresh Debian 12 machine, as root: install, build, run the
 # suite; then the suite again under AddressSanitizer + UndefinedBehavior-
-# Sanitizer, and a short pass of each libFuzzer target.
+# Sanitizer (all but the suites deploy/sanitize.sh names, which drive the
+# server from outside), and a short pass of each libFuzzer target.
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
