@@ -73,7 +73,7 @@ TEST(HttpStatusTest, ErrorAnswersCarryBodyAndHeaders) {
   // A message that is not UTF-8 still makes a JSON body.
   const ApiResponse bytes =
       ErrorResponse(absl::InvalidArgumentError("label '\xff\xfe' is bad"));
-  EXPECT_NO_THROW(nlohmann::json::parse(bytes.body));
+  EXPECT_TRUE(nlohmann::json::accept(bytes.body)) << bytes.body;
 }
 
 }  // namespace

@@ -49,9 +49,7 @@ class Cluster {
   explicit Cluster(PostgresServer& postgres,
                    std::vector<std::string> flags = {},
                    const std::string& database = "objmem")
-      : postgres_(postgres),
-        uri_(postgres.Uri(database)),
-        flags_(std::move(flags)) {}
+      : uri_(postgres.Uri(database)), flags_(std::move(flags)) {}
 
   // Starts replica `i` (again), waiting until it serves.
   void Start(size_t i) {
@@ -80,7 +78,6 @@ class Cluster {
   }
 
  private:
-  PostgresServer& postgres_;
   TempDir dir_;
   const std::string uri_;
   const std::vector<std::string> flags_;
