@@ -34,6 +34,15 @@ if(OBJMEM_FUZZ)
   set(OBJMEM_SANITIZE "address,undefined,fuzzer-no-link")
 endif()
 if(OBJMEM_SANITIZE)
+  # A report needs file:line for each frame, not variables' locations: line
+  # tables only (clang's -gline-tables-only, GCC's -g1; after the build
+  # type's -g, so they win) make the sanitizer builds faster to compile and
+  # link, which the CI time needs.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-gline-tables-only)
+  else()
+    add_compile_options(-g1)
+  endif()
   add_compile_options(-fsanitize=${OBJMEM_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${OBJMEM_SANITIZE})
