@@ -32,7 +32,8 @@ objmem::http::JsonApi& Api() {
     options.limits.max_points = 20'000;
     auto server = objmem::server::ObjmemServer::Start(options);
     if (!server.ok() || !(*server)->WaitUntilLoaded().ok()) std::abort();
-    objmem::server::ObjmemServer* running = server->release();
+    // Kept for the whole run in a static, so LeakSanitizer sees it held.
+    static objmem::server::ObjmemServer* running = server->release();
     return new objmem::http::JsonApi(running->InProcessChannel(),
                                      std::chrono::seconds(10), nullptr);
   }();
