@@ -187,9 +187,10 @@ int RunOpenEnded(const OpenEndedArguments& args) {
                 << "\n";
       return 1;
     }
-    // The views of each configuration; those sharing a colour share them.
+    // The views of each configuration (by_color[views_of[c]]); those
+    // sharing a colour share them.
     std::vector<std::pair<ColorOptions, std::vector<ObjectView>>> by_color;
-    std::vector<const std::vector<ObjectView>*> views;
+    std::vector<size_t> views_of;
     for (const RecognitionOptions& options : configurations) {
       auto known = std::find_if(
           by_color.begin(), by_color.end(),
@@ -201,13 +202,10 @@ int RunOpenEnded(const OpenEndedArguments& args) {
         for (size_t v = 0; v < shapes->size(); ++v) {
           list.push_back({(*shapes)[v], color[v]});
         }
-        by_color.emplace_back(options.color, std::move(list));
+        known =
+            by_color.emplace(by_color.end(), options.color, std::move(list));
       }
-    }
-    for (const RecognitionOptions& options : configurations) {
-      for (const auto& [color, list] : by_color) {
-        if (color == options.color) views.push_back(&list);
-      }
+      views_of.push_back(static_cast<size_t>(known - by_color.begin()));
     }
     // Every (configuration, run) is independent: spread them over the cores.
     const size_t jobs = configurations.size() * args.runs;
@@ -218,7 +216,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     WorkerPool::Shared().ParallelFor(jobs, [&](size_t job) {
       const size_t c = job / args.runs;
       const int run = static_cast<int>(job % args.runs);
-      PerceptualMemoryAgent agent(configurations[c], *views[c]);
+      PerceptualMemoryAgent agent(configurations[c],
+                                  by_color[views_of[c]].second);
       absl::StatusOr<Experiment> e = RunSimulatedTeacher(
           dataset->teaching, protocol, args.seed + run, agent);
       std::lock_guard lock(mutex);

@@ -177,17 +177,25 @@ void PerceptualMemoryService::DescribeThen(const v1::PointCloud& cloud,
   });
 }
 
+template <typename Response>
 void PerceptualMemoryService::InsertView(
     std::shared_ptr<CallLog> log, const std::string& label,
-    RecognitionCache::Entry entry, LearningEvent event,
-    std::function<void(const WritePipeline::Written&)> answer) {
-  pipeline_.Insert(label, std::move(entry.view), std::move(entry.cloud),
-                   Provenance{log->robot(), NowMicros(), event},
-                   [log, answer = std::move(answer)](
-                       absl::StatusOr<WritePipeline::Written> written) {
-                     if (written.ok()) answer(*written);
-                     log->Finish(written.status());
-                   });
+    absl::StatusOr<RecognitionCache::Entry> entry, LearningEvent event,
+    Response* response) {
+  if (!entry.ok()) {
+    log->Finish(entry.status());
+    return;
+  }
+  pipeline_.Insert(
+      label, std::move(entry->view), std::move(entry->cloud),
+      Provenance{log->robot(), NowMicros(), event},
+      [log, response](absl::StatusOr<WritePipeline::Written> written) {
+        if (written.ok()) {
+          response->set_instance_id(written->id);
+          response->set_memory_version(written->version);
+        }
+        log->Finish(written.status());
+      });
 }
 
 void PerceptualMemoryService::AfterVersion(
@@ -240,16 +248,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   DescribeThen(request->cloud(),
                [this, log, request,
                 response](absl::StatusOr<RecognitionCache::Entry> described) {
-                 if (!described.ok()) {
-                   log->Finish(described.status());
-                   return;
-                 }
-                 InsertView(log, request->label(), *std::move(described),
-                            LearningEvent::kTeach,
-                            [response](const WritePipeline::Written& written) {
-                              response->set_instance_id(written.id);
-                              response->set_memory_version(written.version);
-                            });
+                 InsertView(log, request->label(), std::move(described),
+                            LearningEvent::kTeach, response);
                });
   return log->reactor();
 }
@@ -336,10 +336,6 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  const auto answer = [response](const WritePipeline::Written& written) {
-    response->set_instance_id(written.id);
-    response->set_memory_version(written.version);
-  };
   switch (request->view_case()) {
     case v1::CorrectRequest::kRecognitionId: {
       const std::string origin(
@@ -364,19 +360,15 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
             "' is unknown or expired; send the cloud instead")));
       }
       InsertView(log, request->label(), *std::move(entry),
-                 LearningEvent::kCorrect, answer);
+                 LearningEvent::kCorrect, response);
       return log->reactor();
     }
     case v1::CorrectRequest::kCloud:
       DescribeThen(request->cloud(),
-                   [this, log, request,
-                    answer](absl::StatusOr<RecognitionCache::Entry> described) {
-                     if (!described.ok()) {
-                       log->Finish(described.status());
-                       return;
-                     }
-                     InsertView(log, request->label(), *std::move(described),
-                                LearningEvent::kCorrect, answer);
+                   [this, log, request, response](
+                       absl::StatusOr<RecognitionCache::Entry> described) {
+                     InsertView(log, request->label(), std::move(described),
+                                LearningEvent::kCorrect, response);
                    });
       return log->reactor();
     case v1::CorrectRequest::VIEW_NOT_SET:

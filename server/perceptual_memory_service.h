@@ -135,10 +135,13 @@ class PerceptualMemoryService final
   // GOOD, on the describing executor's for the slow descriptors.
   // `cloud` must stay valid until `then` runs.
   void DescribeThen(const v1::PointCloud& cloud, Described then);
-  // Stores a taught or corrected view as a new instance; finishes the call.
+  // Stores a taught or corrected view as a new instance and answers its id
+  // and memory version in `response` (a TeachResponse or CorrectResponse),
+  // or finishes with why the view could not be described; finishes the call.
+  template <typename Response>
   void InsertView(std::shared_ptr<CallLog> log, const std::string& label,
-                  RecognitionCache::Entry entry, LearningEvent event,
-                  std::function<void(const WritePipeline::Written&)> answer);
+                  absl::StatusOr<RecognitionCache::Entry> entry,
+                  LearningEvent event, Response* response);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,
