@@ -281,7 +281,10 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
                                             " positions for ", ids.size(),
                                             " instances"));
   }
-  return *std::max_element(positions->begin(), positions->end());
+  // No instances (an import of an empty batch) take no position.
+  return positions->empty()
+             ? 0
+             : *std::max_element(positions->begin(), positions->end());
 }
 
 absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,

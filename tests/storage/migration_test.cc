@@ -108,6 +108,47 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
   EXPECT_NE(again.status().message().find("empty database"), std::string::npos);
 }
 
+// A memory whose every instance was deleted copies as an empty one (an
+// import of no instances), and its ids still continue past the deleted.
+TEST(MigrationTest, AMemoryWithEveryInstanceDeletedCopies) {
+  OBJMEM_START_POSTGRES(postgres);
+  TempDir dir;
+  InstanceId deleted = 0;
+  {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+        SqliteMemoryStore::Open(dir.path());
+    ASSERT_TRUE(store.ok()) << store.status();
+    Instance gone;
+    gone.label = "gone";
+    gone.view.shape = {1, 2, 3};
+    const PointCloud cloud{{0, 0, 0}, {}};
+    const Insertion insertion{&gone, &cloud};
+    absl::StatusOr<Inserted> inserted =
+        (*store)->CommitInserts({&insertion, 1});
+    ASSERT_TRUE(inserted.ok()) << inserted.status();
+    deleted = inserted->ids[0];
+    ASSERT_TRUE((*store)->CommitDelete(deleted).ok());
+  }
+  const std::string uri = postgres->Uri("emptied");
+  absl::StatusOr<MigrationSummary> summary =
+      MigrateSqliteToPostgres(dir.path(), uri, std::chrono::seconds(5));
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(summary->instances, 0);
+  StorageLocation target;
+  target.database = uri;
+  absl::StatusOr<Storage> migrated = OpenStorage(target);
+  ASSERT_TRUE(migrated.ok()) << migrated.status();
+  Instance next;
+  next.label = "new";
+  next.view.shape = {1, 2, 3};
+  const PointCloud cloud{{0, 0, 0}, {}};
+  const Insertion insertion{&next, &cloud};
+  absl::StatusOr<Inserted> inserted =
+      migrated->memory->CommitInserts({&insertion, 1});
+  ASSERT_TRUE(inserted.ok()) << inserted.status();
+  EXPECT_GT(inserted->ids[0], deleted);
+}
+
 TEST(MigrationTest, BadSourcesAndTargetsAreClearErrors) {
   TempDir dir;
   absl::StatusOr<MigrationSummary> none = MigrateSqliteToPostgres(
