@@ -31,6 +31,8 @@ objmem_test(applied_version_test applied_version_test.cc objmem_server)
 
 objmem_test(correct_forwarder_test correct_forwarder_test.cc objmem_server)
 
+objmem_test(transport_security_test transport_security_test.cc objmem_proto)
+
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings PkgConfig::HTTPLIB)
