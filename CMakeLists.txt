@@ -85,7 +85,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL is used through its libraries directly: its CMake package drags in VTK
 # (and MPI) for visualization, which objmem never uses.
 find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 REQUIRED)
-foreach(component common io features search kdtree octree)
+foreach(component common io features search kdtree octree filters
+    sample_consensus segmentation surface)
   find_library(PCL_${component}_LIBRARY pcl_${component} REQUIRED)
   list(APPEND PCL_LIBRARIES ${PCL_${component}_LIBRARY})
 endforeach()
@@ -95,6 +96,7 @@ set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 # (docs/ARCHITECTURE.md):
 #   cloud        the plain point cloud type (header only, no dependencies)
 #   recognition  the science: GOOD, colour constancy, distances, ESF/VFH, options (PCL, Eigen)
+#   scene        a whole frame cut into its table and objects (PCL segmentation)
 #   memory       the perceptual memory and its search
 #   cloud_io     .pcd and .ply files (PCL's I/O)
 #   proto        the objmem.v1 API, generated
@@ -124,6 +126,7 @@ endfunction()
 
 add_subdirectory(cloud)
 add_subdirectory(recognition)
+add_subdirectory(scene)
 add_subdirectory(memory)
 add_subdirectory(cloud_io)
 add_subdirectory(proto)

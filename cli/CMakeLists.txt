@@ -1,10 +1,12 @@
 # The programs: objmem (one file per verb) and objmem-server, the one
-# mapping from flags to RecognitionOptions that both use, and the one from
+# mapping from flags to RecognitionOptions (and to SceneOptions) that both
+# use, and the one from
 # the server's option fields to its flags (server_flag_names).
-add_library(objmem_recognition_flags recognition_flags.cc server_flag_names.cc)
+add_library(objmem_recognition_flags recognition_flags.cc scene_flags.cc
+  server_flag_names.cc)
 objmem_room(objmem_recognition_flags cli)
 target_link_libraries(objmem_recognition_flags
-  PUBLIC objmem_recognition CLI11::CLI11
+  PUBLIC objmem_recognition objmem_scene CLI11::CLI11
   PRIVATE absl::strings)
 
 add_executable(objmem
@@ -18,9 +20,10 @@ add_executable(objmem
   objmem_main.cc
   offline_evaluation_command.cc
   plot_script.cc
+  scene_evaluation_command.cc
 )
 target_link_libraries(objmem PRIVATE objmem_recognition_flags objmem_client
-  objmem_evaluation objmem_cloud_io objmem_memory
+  objmem_evaluation objmem_cloud_io objmem_memory objmem_http
   nlohmann_json::nlohmann_json absl::strings)
 # The plotting script sits beside the binary (plot_script.cc finds it there).
 set_target_properties(objmem PROPERTIES RUNTIME_OUTPUT_DIRECTORY

@@ -16,6 +16,7 @@
 #include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
+#include "cli/scene_evaluation_command.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "evaluation/evaluation_dataset.h"
@@ -325,6 +326,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
   cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
   AddOfflineEvaluationCommand(*evaluate, run);
   AddLightingEvaluationCommand(*evaluate, run);
+  AddSceneEvaluationCommand(*evaluate, run);
 }
 
 }  // namespace objmem::cli

@@ -1,5 +1,6 @@
 #include "cli/memory_commands.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -11,9 +12,12 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "cli/credential_options.h"
+#include "cli/scene_flags.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
+#include "http/json_mapping.h"
 #include "memory/worker_pool.h"
 
 namespace objmem::cli {
@@ -78,6 +82,77 @@ json NeighboursJson(const v1::RecognizeResponse& r) {
                    {"distance", n.distance()}});
   }
   return out;
+}
+
+// The SceneOptions of the scene flags given on the command line (see
+// SceneFlags), by the proto's field names, which are the options' names.
+v1::SceneOptions GivenSceneOptions(const CLI::App& command) {
+  v1::SceneOptions options;
+  const google::protobuf::Descriptor& descriptor = *options.GetDescriptor();
+  const google::protobuf::Reflection& reflection = *options.GetReflection();
+  for (int f = 0; f < descriptor.field_count(); ++f) {
+    const google::protobuf::FieldDescriptor& field = *descriptor.field(f);
+    const CLI::Option* flag =
+        command.get_option_no_throw(SceneFlags::FlagOf(field.name()));
+    if (flag == nullptr || flag->count() == 0) continue;
+    switch (field.cpp_type()) {
+      case google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE:
+        reflection.SetDouble(&options, &field, flag->as<double>());
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_INT32:
+        reflection.SetInt32(&options, &field, flag->as<int32_t>());
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_BOOL:
+        reflection.SetBool(&options, &field, true);
+        break;
+      case google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE: {  // up
+        const auto up = flag->as<std::vector<float>>();
+        options.mutable_up()->set_x(up.at(0));
+        options.mutable_up()->set_y(up.at(1));
+        options.mutable_up()->set_z(up.at(2));
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  return options;
+}
+
+// Per object: label (or "unknown"), distance, centroid, box size, points,
+// recognition id; the plane or the reason first.
+void PrintScene(const std::string& file, const v1::RecognizeSceneResponse& r,
+                bool points) {
+  if (r.has_plane()) {
+    const auto& c = r.plane().coefficients();
+    std::printf("%s\tplane %.3f %.3f %.3f %.3f\t%lld points\t%d objects\n",
+                file.c_str(), c.Get(0), c.Get(1), c.Get(2), c.Get(3),
+                static_cast<long long>(r.plane().inlier_count()),
+                r.objects_size());
+  } else {
+    std::printf("%s\tno plane\n", file.c_str());
+  }
+  if (!r.reason().empty())
+    std::printf("%s\t%s\n", file.c_str(), r.reason().c_str());
+  for (const v1::SceneObject& o : r.objects()) {
+    const v1::RecognizeResponse& k = o.recognition();
+    std::printf(
+        "%s\t%s\t%.4f\tat %.3f %.3f %.3f\tbox %.3f x %.3f x %.3f\t%lld "
+        "points\t%s\n",
+        file.c_str(), k.known() ? k.label().c_str() : "unknown", k.distance(),
+        o.centroid().x(), o.centroid().y(), o.centroid().z(),
+        o.box_extents().x(), o.box_extents().y(), o.box_extents().z(),
+        static_cast<long long>(o.point_count()), k.recognition_id().c_str());
+    if (points) {
+      std::string indices;
+      for (uint32_t i : o.point_indices()) absl::StrAppend(&indices, " ", i);
+      std::printf("%s\tindices%s\n", file.c_str(), indices.c_str());
+    }
+  }
+  if (r.objects_not_recognized() > 0) {
+    std::printf("%s\t%d more objects not recognized (--max-objects)\n",
+                file.c_str(), r.objects_not_recognized());
+  }
 }
 
 const char* EventName(v1::LearningEvent event) {
@@ -159,6 +234,53 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
           }
         }
         if (c->json) std::cout << json{{"results", out}}.dump() << "\n";
+        return failures == 0 ? 0 : 1;
+      };
+    });
+  }
+  // recognize-scene [--top-k K] [--points] [scene flags] FILE...
+  {
+    auto c = std::make_shared<Connection>();
+    auto top_k = std::make_shared<int>(1);
+    auto points = std::make_shared<bool>(false);
+    auto files = std::make_shared<std::vector<std::string>>();
+    CLI::App* cmd = app.add_subcommand(
+        "recognize-scene",
+        "Find the table in whole frames and recognize every object on it");
+    AddConnectionOptions(*cmd, *c);
+    cmd->add_option("--top-k", *top_k, "neighbours per object (1..100)")
+        ->capture_default_str();
+    cmd->add_flag("--points", *points,
+                  "also print each object's point indices into the file");
+    // Only the flags given are sent; the others take the server's defaults.
+    auto scene_flags = std::make_shared<SceneFlags>(*cmd, SceneOptions{});
+    cmd->add_option("files", *files, ".pcd or .ply frames")->required();
+    cmd->callback([=, &run] {
+      run = [=] {
+        const v1::SceneOptions options = GivenSceneOptions(*cmd);
+        client::MemoryClient client = Connect(*c);
+        json out = json::array();
+        int failures = 0;
+        for (const std::string& file : *files) {
+          absl::StatusOr<SceneCloud> scene = LoadSceneFile(file);
+          absl::StatusOr<v1::RecognizeSceneResponse> r =
+              scene.ok()
+                  ? client.RecognizeScene(*scene, options, *top_k, *points)
+                  : scene.status();
+          if (!r.ok()) {
+            failures += Fail("recognize-scene", r.status(), file);
+            continue;
+          }
+          if (c->json) {
+            // The HTTP API's JSON (http/json_mapping.h).
+            json result = http::SceneToJson(*r);
+            result["file"] = file;
+            out.push_back(std::move(result));
+            continue;
+          }
+          PrintScene(file, *r, *points);
+        }
+        if (c->json) std::cout << json{{"scenes", out}}.dump() << "\n";
         return failures == 0 ? 0 : 1;
       };
     });

@@ -6,7 +6,8 @@
 
 namespace objmem::cli {
 
-// The verbs that talk to an objmem-server: teach, recognize, correct,
+// The verbs that talk to an objmem-server: teach, recognize,
+// recognize-scene, correct,
 // categories, instances, delete, forget, info and import. Each takes
 // --server ADDR, --robot ID and --json. A failed call prints the gRPC status
 // name and message on stderr and exits 1; usage errors exit 2.

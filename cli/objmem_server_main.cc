@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "cli/recognition_flags.h"
+#include "cli/scene_flags.h"
 #include "cli/server_flag_names.h"
 #include "objmem/loopback_address.h"
 #include "server/auth.h"
@@ -152,6 +153,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-points", server.limits.max_points, "points per cloud")
       ->capture_default_str()
       ->check(CLI::Range(10, 10'000'000));
+  app.add_option("--max-scene-points", server.limits.max_scene_points,
+                 "points per RecognizeScene frame")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 50'000'000));
+  // RecognizeScene's defaults (a request's unset options take them).
+  objmem::cli::SceneFlags scene_flags(app, server.limits.scene);
   app.add_option("--max-message-bytes", server.limits.max_message_bytes,
                  "largest request accepted")
       ->capture_default_str()
@@ -261,6 +268,12 @@ int main(int argc, char** argv) {
   server.auth =
       flags.auth == "on" ||
       (flags.auth == "auto" && !objmem::IsLoopbackAddress(server.listen));
+  absl::StatusOr<objmem::SceneOptions> scene = scene_flags.Options();
+  if (!scene.ok()) {
+    spdlog::error("{}", std::string(scene.status().message()));
+    return 2;
+  }
+  server.limits.scene = *scene;
   if (memory_flags.AnyGiven()) {
     absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
     if (!memory.ok()) {

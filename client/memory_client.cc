@@ -105,6 +105,26 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
   return response;
 }
 
+absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
+    const SceneCloud& scene, const v1::SceneOptions& options, int top_k,
+    bool include_points) {
+  v1::RecognizeSceneRequest request;
+  *request.mutable_cloud() = CloudToProto(scene.points);
+  if (scene.organized()) {
+    request.set_width(scene.width);
+    request.set_height(scene.height);
+  }
+  *request.mutable_options() = options;
+  request.set_top_k(top_k);
+  request.set_include_points(include_points);
+  if (memory_version() > 0) request.set_min_memory_version(memory_version());
+  v1::RecognizeSceneResponse response;
+  const grpc::Status status =
+      stub_->RecognizeScene(NewContext().get(), request, &response);
+  if (!status.ok()) return FromGrpcStatus(status);
+  return response;
+}
+
 absl::StatusOr<int64_t> MemoryClient::CorrectById(
     const std::string& label, const std::string& recognition_id) {
   v1::CorrectRequest request;

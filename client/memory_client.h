@@ -14,6 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
+#include "cloud/scene_cloud.h"
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 
 namespace objmem::client {
@@ -60,6 +61,13 @@ class MemoryClient {
                                 const PointCloud& cloud);
   absl::StatusOr<v1::RecognizeResponse> Recognize(const PointCloud& cloud,
                                                   int top_k = 1);
+  // Every object on the table of a whole frame (organized frames keep
+  // their width and height on the wire). `options` fields left unset take
+  // the server's defaults. Each object's recognition_id works with
+  // CorrectById.
+  absl::StatusOr<v1::RecognizeSceneResponse> RecognizeScene(
+      const SceneCloud& scene, const v1::SceneOptions& options = {},
+      int top_k = 1, bool include_points = false);
   absl::StatusOr<int64_t> CorrectById(const std::string& label,
                                       const std::string& recognition_id);
   absl::StatusOr<int64_t> CorrectWithCloud(const std::string& label,

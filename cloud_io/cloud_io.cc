@@ -30,7 +30,7 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob,
 
 }  // namespace
 
-absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
+absl::StatusOr<SceneCloud> LoadSceneFile(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error)) {
     return absl::NotFoundError(absl::StrCat(path, ": no such file"));
@@ -92,7 +92,10 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": data is shorter than its header declares"));
   }
-  PointCloud cloud;
+  SceneCloud scene;
+  scene.width = blob.width;
+  scene.height = blob.height;
+  PointCloud& cloud = scene.points;
   cloud.xyz.resize(3 * n);
   if (color != nullptr) cloud.rgb.resize(3 * n);
   for (size_t i = 0; i < n; ++i) {
@@ -109,11 +112,24 @@ absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
       cloud.rgb[3 * i + 2] = static_cast<uint8_t>(packed);
     }
   }
-  return cloud;
+  return scene;
+}
+
+absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path) {
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(path);
+  if (!scene.ok()) return scene.status();
+  return std::move(scene->points);
 }
 
 absl::StatusOr<PointCloud> ParsePointCloudFile(std::string_view bytes,
                                                std::string_view name) {
+  absl::StatusOr<SceneCloud> scene = ParseSceneFile(bytes, name);
+  if (!scene.ok()) return scene.status();
+  return std::move(scene->points);
+}
+
+absl::StatusOr<SceneCloud> ParseSceneFile(std::string_view bytes,
+                                          std::string_view name) {
   const bool ply =
       bytes.substr(0, 4) == "ply\n" || bytes.substr(0, 5) == "ply\r\n";
   // PCL reads files only: the bytes go through a private temporary one.
@@ -134,9 +150,9 @@ absl::StatusOr<PointCloud> ParsePointCloudFile(std::string_view bytes,
     written += static_cast<size_t>(n);
   }
   close(fd);
-  absl::StatusOr<PointCloud> cloud =
+  absl::StatusOr<SceneCloud> cloud =
       written == bytes.size()
-          ? LoadPointCloudFile(path)
+          ? LoadSceneFile(path)
           : absl::InternalError(
                 absl::StrCat("cannot write a temporary file for ",
                              std::string(name), ": ", std::strerror(errno)));

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
+#include "cloud/scene_cloud.h"
 
 namespace objmem {
 
@@ -23,11 +24,18 @@ namespace objmem {
 // one or one without x/y/z, with the path in the message.
 absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path);
 
+// The same, keeping what a scene needs: every point in the file's order,
+// NaNs included, with the file's width and height (an organized frame stays
+// organized).
+absl::StatusOr<SceneCloud> LoadSceneFile(const std::string& path);
+
 // The same for a file's bytes received over the network (an HTTP body):
 // PLY when they start with the line "ply", else PCD. Messages name the file
 // `name` instead of a path.
 absl::StatusOr<PointCloud> ParsePointCloudFile(std::string_view bytes,
                                                std::string_view name);
+absl::StatusOr<SceneCloud> ParseSceneFile(std::string_view bytes,
+                                          std::string_view name);
 
 }  // namespace objmem
 

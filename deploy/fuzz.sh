@@ -15,7 +15,8 @@ generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJMEM_FUZZ=ON -DOBJMEM_BUILD_BENCHMARKS=OFF
-cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer
+cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer \
+  scene_fuzzer
 mkdir -p "$dir/artifacts"
 # A hostile header can make PCL ask for terabytes: in the real build that
 # is a std::bad_alloc which LoadPointCloudFile turns into an error, so the
@@ -23,7 +24,7 @@ mkdir -p "$dir/artifacts"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 pids=()
-fuzzers=(request_fuzzer cloud_file_fuzzer http_request_fuzzer)
+fuzzers=(request_fuzzer cloud_file_fuzzer http_request_fuzzer scene_fuzzer)
 for fuzzer in "${fuzzers[@]}"; do
   mkdir -p "$dir/corpus/$fuzzer"
   "$dir/tests/fuzz/$fuzzer" "$dir/corpus/$fuzzer" "tests/fuzz/corpus/$fuzzer" \

@@ -12,6 +12,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "http/http_status.h"
 #include "http/json_mapping.h"
 #include "objmem/status_conversion.h"
@@ -187,6 +188,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"categories", "GET", &JsonApi::Categories},
         {"instances", "GET", &JsonApi::Instances},
         {"recognize", "POST", &JsonApi::Recognize},
+        {"recognize-scene", "POST", &JsonApi::RecognizeScene},
         {"teach", "POST", &JsonApi::Teach},
         {"correct", "POST", &JsonApi::Correct},
         {"decode", "POST", &JsonApi::Decode},
@@ -209,7 +211,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
   return absl::NotFoundError(
       absl::StrCat("no such resource: ", request.path,
                    " (the API is under /v1/: info, categories, instances, "
-                   "recognize, teach, correct, decode)"));
+                   "recognize, recognize-scene, teach, correct, decode)"));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Info(const ApiRequest& request) const {
@@ -324,6 +326,89 @@ absl::StatusOr<ApiResponse> JsonApi::Recognize(
       Call(&v1::PerceptualMemory::Stub::Recognize, recognize, request);
   if (!recognition.ok()) return recognition.status();
   return Json(RecognitionToJson(*recognition));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
+    const ApiRequest& request) const {
+  // The scene options may come as query parameters of their own names
+  // (beside a .pcd body), e.g. ?cluster_tolerance=0.03&up=0,-1,0.
+  static constexpr std::string_view kOptions[] = {"up",
+                                                  "plane_distance",
+                                                  "min_plane_points",
+                                                  "max_plane_tilt_degrees",
+                                                  "min_height",
+                                                  "max_height",
+                                                  "cluster_tolerance",
+                                                  "min_object_voxels",
+                                                  "max_object_voxels",
+                                                  "max_range",
+                                                  "max_objects",
+                                                  "voxel_size",
+                                                  "table_aligned_frame"};
+  absl::StatusOr<Query> query = Query::Check(
+      request,
+      {"top_k", "min_memory_version", "include_points", "up", "plane_distance",
+       "min_plane_points", "max_plane_tilt_degrees", "min_height", "max_height",
+       "cluster_tolerance", "min_object_voxels", "max_object_voxels",
+       "max_range", "max_objects", "voxel_size", "table_aligned_frame"});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<v1::RecognizeSceneRequest> scene =
+      SceneFromBody(request.body, request.content_type);
+  if (!scene.ok()) return scene.status();
+  absl::StatusOr<std::optional<int64_t>> top_k = query->Integer("top_k");
+  if (!top_k.ok()) return top_k.status();
+  if (*top_k) scene->set_top_k(static_cast<int32_t>(**top_k));
+  if (absl::Status version = query->MinVersion(*scene); !version.ok()) {
+    return version;
+  }
+  if (std::optional<std::string> points = query->Text("include_points")) {
+    if (*points != "true" && *points != "false") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("include_points is '", points->substr(0, 40),
+                       "'; it must be true or false"));
+    }
+    scene->set_include_points(*points == "true");
+  }
+  json options = json::object();
+  for (std::string_view name : kOptions) {
+    std::optional<std::string> text = query->Text(std::string(name));
+    if (!text) continue;
+    if (name == "up") {
+      std::vector<std::string> parts = absl::StrSplit(*text, ',');
+      double x, y, z;
+      if (parts.size() != 3 || !absl::SimpleAtod(parts[0], &x) ||
+          !absl::SimpleAtod(parts[1], &y) || !absl::SimpleAtod(parts[2], &z)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("up is '", text->substr(0, 40),
+                         "'; it must be three numbers X,Y,Z"));
+      }
+      options["up"] = {{"x", x}, {"y", y}, {"z", z}};
+    } else if (name == "table_aligned_frame") {
+      if (*text != "true" && *text != "false") {
+        return absl::InvalidArgumentError(
+            absl::StrCat("table_aligned_frame is '", text->substr(0, 40),
+                         "'; it must be true or false"));
+      }
+      options[std::string(name)] = *text == "true";
+    } else {
+      double value = 0;
+      if (!absl::SimpleAtod(*text, &value)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(std::string(name), " is '", text->substr(0, 40),
+                         "'; it must be a number"));
+      }
+      options[std::string(name)] = value;
+    }
+  }
+  if (!options.empty()) {
+    absl::StatusOr<v1::SceneOptions> given = SceneOptionsFromJson(options);
+    if (!given.ok()) return given.status();
+    scene->mutable_options()->MergeFrom(*given);
+  }
+  absl::StatusOr<v1::RecognizeSceneResponse> recognized =
+      Call(&v1::PerceptualMemory::Stub::RecognizeScene, *scene, request);
+  if (!recognized.ok()) return recognized.status();
+  return Json(SceneToJson(*recognized));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {

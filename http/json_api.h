@@ -48,6 +48,8 @@ ApiResponse ErrorResponse(const absl::Status& status);
 //   GET    /v1/instances?category=&robot=&page_size=&page_token=
 //   GET    /v1/instances/ID               DELETE /v1/instances/ID
 //   POST   /v1/recognize?top_k=           body: a cloud
+//   POST   /v1/recognize-scene?top_k=&include_points=&OPTION=
+//                                          body: a whole frame (SceneFromBody)
 //   POST   /v1/teach?label=               body: a cloud
 //   POST   /v1/correct?label=&recognition_id=   body: a cloud, or none
 //   POST   /v1/decode                     body: a .pcd/.ply file → JSON cloud
@@ -79,6 +81,7 @@ class JsonApi {
                                                          Response*),
       const Request& message, const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Recognize(const ApiRequest& request) const;
+  absl::StatusOr<ApiResponse> RecognizeScene(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Teach(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Correct(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Decode(const ApiRequest& request) const;

@@ -1,5 +1,8 @@
 #include "http/json_mapping.h"
 
+#include <google/protobuf/util/json_util.h>
+
+#include <limits>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -51,10 +54,16 @@ absl::StatusOr<v1::PointCloud> CloudFromJson(std::string_view body) {
       has_xyz = true;
       cloud.mutable_xyz()->Reserve(static_cast<int>(value.size()));
       for (size_t i = 0; i < value.size(); ++i) {
+        if (value[i].is_null()) {
+          // A pixel the sensor saw nothing at (JSON has no NaN).
+          cloud.add_xyz(std::numeric_limits<float>::quiet_NaN());
+          continue;
+        }
         if (!value[i].is_number()) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("xyz[", i, "] is ", Quote(value[i]),
-                           "; every coordinate must be a number (metres)"));
+          return absl::InvalidArgumentError(absl::StrCat(
+              "xyz[", i, "] is ", Quote(value[i]),
+              "; every coordinate must be a number (metres) or null (no "
+              "point)"));
         }
         cloud.add_xyz(CoordinateFromDouble(value[i].get<double>()));
       }
@@ -114,6 +123,127 @@ absl::StatusOr<v1::PointCloud> CloudFromBody(std::string_view body,
   absl::StatusOr<PointCloud> cloud = ParsePointCloudFile(body, "body");
   if (!cloud.ok()) return cloud.status();
   return CloudToProto(*cloud);
+}
+
+absl::StatusOr<v1::RecognizeSceneRequest> SceneFromBody(
+    std::string_view body, std::string_view content_type) {
+  v1::RecognizeSceneRequest request;
+  if (body.empty()) {
+    return absl::InvalidArgumentError(
+        "body is empty; send a .pcd or .ply frame, or JSON {\"xyz\": [...], "
+        "\"rgb\": [...], \"width\": W, \"height\": H, \"options\": {...}}");
+  }
+  const size_t first = body.find_first_not_of(" \t\r\n");
+  if (content_type.substr(0, 16) != "application/json" &&
+      (first == std::string_view::npos || body[first] != '{')) {
+    absl::StatusOr<SceneCloud> scene = ParseSceneFile(body, "body");
+    if (!scene.ok()) return scene.status();
+    *request.mutable_cloud() = CloudToProto(scene->points);
+    if (scene->organized()) {
+      request.set_width(scene->width);
+      request.set_height(scene->height);
+    }
+    return request;
+  }
+  json parsed;
+  try {
+    parsed = json::parse(body);
+  } catch (const json::parse_error& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("body is not valid JSON: ", e.what()));
+  }
+  if (!parsed.is_object()) {
+    return absl::InvalidArgumentError(
+        "body must be a JSON object {\"xyz\": [...], \"width\": W, ...}");
+  }
+  for (const char* key : {"width", "height"}) {
+    if (!parsed.contains(key)) continue;
+    const json& value = parsed[key];
+    if (!value.is_number_unsigned() ||
+        value.get<uint64_t>() > std::numeric_limits<uint32_t>::max()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(key, " is ", Quote(value),
+                       "; it must be an integer in [0, 4294967295]"));
+    }
+    const auto pixels = static_cast<uint32_t>(value.get<uint64_t>());
+    if (std::string_view(key) == "width") {
+      request.set_width(pixels);
+    } else {
+      request.set_height(pixels);
+    }
+    parsed.erase(key);
+  }
+  if (parsed.contains("options")) {
+    absl::StatusOr<v1::SceneOptions> options =
+        SceneOptionsFromJson(parsed["options"]);
+    if (!options.ok()) return options.status();
+    *request.mutable_options() = *std::move(options);
+    parsed.erase("options");
+  }
+  absl::StatusOr<v1::PointCloud> cloud = CloudFromJson(parsed.dump());
+  if (!cloud.ok()) return cloud.status();
+  *request.mutable_cloud() = *std::move(cloud);
+  return request;
+}
+
+absl::StatusOr<v1::SceneOptions> SceneOptionsFromJson(const json& options) {
+  if (!options.is_object()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options is ", Quote(options),
+                     "; it must be an object of SceneOptions fields"));
+  }
+  v1::SceneOptions proto;
+  google::protobuf::util::JsonParseOptions parse;
+  const auto status = google::protobuf::util::JsonStringToMessage(
+      options.dump(), &proto, parse);
+  if (!status.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options: ", std::string(status.message())));
+  }
+  return proto;
+}
+
+json SceneToJson(const v1::RecognizeSceneResponse& scene) {
+  const auto vector = [](const v1::Vector3& v) {
+    return json::array({v.x(), v.y(), v.z()});
+  };
+  json out = {{"plane", nullptr},
+              {"objects", json::array()},
+              {"objects_not_recognized", scene.objects_not_recognized()},
+              {"too_small", scene.too_small()},
+              {"too_large", scene.too_large()},
+              {"reason", scene.reason()},
+              {"times_ms",
+               {{"voxels", scene.times().voxels()},
+                {"plane", scene.times().plane()},
+                {"objects", scene.times().objects()},
+                {"describe", scene.times().describe()},
+                {"search", scene.times().search()}}}};
+  if (scene.has_plane()) {
+    json hull = json::array();
+    for (const v1::Vector3& corner : scene.plane().hull()) {
+      hull.push_back(vector(corner));
+    }
+    out["plane"] = {{"coefficients", Array(scene.plane().coefficients())},
+                    {"inlier_count", scene.plane().inlier_count()},
+                    {"hull", std::move(hull)}};
+  }
+  for (const v1::SceneObject& object : scene.objects()) {
+    const v1::Quaternion& q = object.box_orientation();
+    json item = RecognitionToJson(object.recognition());
+    item["point_count"] = object.point_count();
+    item["centroid"] = vector(object.centroid());
+    item["box"] = {{"center", vector(object.box_center())},
+                   {"orientation", json::array({q.x(), q.y(), q.z(), q.w()})},
+                   {"extents", vector(object.box_extents())}};
+    item["min"] = vector(object.min());
+    item["max"] = vector(object.max());
+    if (object.point_indices_size() > 0) {
+      item["point_indices"] = Array(object.point_indices());
+    }
+    out["objects"].push_back(std::move(item));
+  }
+  return out;
 }
 
 json CloudToJson(const v1::PointCloud& cloud) {

@@ -23,6 +23,20 @@ namespace objmem::http {
 absl::StatusOr<v1::PointCloud> CloudFromBody(std::string_view body,
                                              std::string_view content_type);
 
+// A RecognizeScene request's frame and options: a .pcd or .ply file as
+// it is (an organized one keeps its width and height), or JSON {"xyz":
+// [...] (null for a pixel with no point), "rgb": [...], "width": W,
+// "height": H, "options": {SceneOptions fields}}. InvalidArgument naming
+// the field.
+absl::StatusOr<v1::RecognizeSceneRequest> SceneFromBody(
+    std::string_view body, std::string_view content_type);
+// SceneOptions from a JSON object of its fields ("up": {"x":..}, ...).
+absl::StatusOr<v1::SceneOptions> SceneOptionsFromJson(
+    const nlohmann::json& options);
+// The plane, per object its recognition (as RecognitionToJson), pose and
+// boxes, the counts, the reason and the times.
+nlohmann::json SceneToJson(const v1::RecognizeSceneResponse& scene);
+
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);

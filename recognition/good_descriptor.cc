@@ -471,6 +471,66 @@ absl::StatusOr<PrincipalAxes> ComputePrincipalAxes(const PointCloud& cloud) {
   return axes;
 }
 
+absl::StatusOr<PrincipalAxes> ComputeTableAlignedAxes(
+    const PointCloud& cloud, const std::array<float, 3>& table_normal) {
+  const Eigen::Vector3d up(table_normal[0], table_normal[1], table_normal[2]);
+  const double length = up.norm();
+  if (!std::isfinite(length) || length < 1e-9) {
+    return absl::InvalidArgumentError(
+        "table_normal must be a finite vector of length > 0");
+  }
+  const size_t n = cloud.size();
+  if (n < kMinPoints) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "cloud has ", n, " points; at least ", kMinPoints, " are required"));
+  }
+  const Eigen::Vector3d z = up / length;
+  // A basis (u, v) of the table's plane.
+  const Eigen::Vector3d helper = std::abs(z.x()) < 0.9
+                                     ? Eigen::Vector3d::UnitX()
+                                     : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = z.cross(helper).normalized();
+  const Eigen::Vector3d v = z.cross(u);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    centroid += Eigen::Vector3f(cloud.xyz.data() + 3 * i).cast<double>();
+  }
+  centroid /= static_cast<double>(n);
+  Eigen::Matrix2d plane_covariance = Eigen::Matrix2d::Zero();
+  double z_variance = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d =
+        Eigen::Vector3f(cloud.xyz.data() + 3 * i).cast<double>() - centroid;
+    const Eigen::Vector2d q(d.dot(u), d.dot(v));
+    plane_covariance += q * q.transpose();
+    z_variance += d.dot(z) * d.dot(z);
+  }
+  plane_covariance /= static_cast<double>(n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(plane_covariance);
+  const Eigen::Vector2d values = solver.eigenvalues();
+  if (!(values(1) > 1e-12)) {
+    return absl::InvalidArgumentError(
+        "cloud leaves no direction on the table: its points are on one line "
+        "along the table's normal");
+  }
+  const Eigen::Vector2d major = solver.eigenvectors().col(1);
+  const Eigen::Vector3d x = (major(0) * u + major(1) * v).normalized();
+  // ComputeGoodDescriptor builds X = smallest × middle and Z = X × middle
+  // = -smallest: smallest = -z and middle = z × x give exactly (x, z × x, z).
+  const Eigen::Vector3d smallest = -z;
+  const Eigen::Vector3d middle = z.cross(x);
+  PrincipalAxes axes;
+  axes.eigenvalues = {static_cast<float>(z_variance / static_cast<double>(n)),
+                      static_cast<float>(values(0)),
+                      static_cast<float>(values(1))};
+  for (int r = 0; r < 3; ++r) {
+    axes.centroid[r] = static_cast<float>(centroid(r));
+    axes.smallest[r] = static_cast<float>(smallest(r));
+    axes.middle[r] = static_cast<float>(middle(r));
+  }
+  return axes;
+}
+
 absl::StatusOr<GoodDescriptor> ComputeGoodDescriptor(
     const PointCloud& cloud, const PrincipalAxes& axes,
     const GoodOptions& options) {

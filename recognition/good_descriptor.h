@@ -79,6 +79,16 @@ struct GoodDescriptor {
 // points identical or collinear). The cloud must come from PrepareCloud.
 absl::StatusOr<PrincipalAxes> ComputePrincipalAxes(const PointCloud& cloud);
 
+// The paper's constraint for an object found on a table: the axes GOOD's
+// frame is built from, with its third axis (Z) along `table_normal` (the
+// table's up, any length > 0) instead of the least principal axis, and its
+// first (X) along the principal axis of the points projected onto the
+// table. eigenvalues are the variances along Z, Y and X. InvalidArgument
+// for a zero or non-finite normal, or when the projected points leave no
+// direction (all on one vertical line).
+absl::StatusOr<PrincipalAxes> ComputeTableAlignedAxes(
+    const PointCloud& cloud, const std::array<float, 3>& table_normal);
+
 // Builds the reference frame from `axes`, disambiguates it and computes the
 // projections. Kept separate from ComputePrincipalAxes so that tests can feed
 // negated eigenvectors.

@@ -12,7 +12,8 @@ absl::StatusOr<ObjectView> DescribeObjectView(
 }
 
 absl::StatusOr<ObjectView> DescribePreparedCloud(
-    const PointCloud& prepared, const RecognitionOptions& options) {
+    const PointCloud& prepared, const RecognitionOptions& options,
+    const PrincipalAxes* good_frame) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
   }
@@ -24,7 +25,7 @@ absl::StatusOr<ObjectView> DescribePreparedCloud(
     view.color = *std::move(color);
   }
   absl::StatusOr<std::vector<float>> shape =
-      ComputeShapeDescriptor(prepared, options.shape);
+      ComputeShapeDescriptor(prepared, options.shape, good_frame);
   if (!shape.ok()) return shape.status();
   view.shape = *std::move(shape);
   return view;

@@ -28,8 +28,10 @@ absl::StatusOr<ObjectView> DescribeObjectView(
 
 // The same for a cloud that already came from PrepareCloud, for callers that
 // keep the prepared cloud (the server stores it): no copy, no second pass.
+// `good_frame` as for ComputeShapeDescriptor.
 absl::StatusOr<ObjectView> DescribePreparedCloud(
-    const PointCloud& prepared, const RecognitionOptions& options);
+    const PointCloud& prepared, const RecognitionOptions& options,
+    const PrincipalAxes* good_frame = nullptr);
 
 }  // namespace objmem
 

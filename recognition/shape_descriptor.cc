@@ -63,7 +63,8 @@ int ShapeDescriptorSize(const ShapeDescriptorOptions& options) {
 }
 
 absl::StatusOr<std::vector<float>> ComputeShapeDescriptor(
-    const PointCloud& cloud, const ShapeDescriptorOptions& options) {
+    const PointCloud& cloud, const ShapeDescriptorOptions& options,
+    const PrincipalAxes* good_frame) {
   if (absl::Status valid = ValidateShapeDescriptorOptions(options);
       !valid.ok()) {
     return valid;
@@ -71,7 +72,9 @@ absl::StatusOr<std::vector<float>> ComputeShapeDescriptor(
   switch (options.kind) {
     case ShapeDescriptorKind::kGood: {
       absl::StatusOr<GoodDescriptor> good =
-          ComputeGoodDescriptor(cloud, options.good);
+          good_frame == nullptr
+              ? ComputeGoodDescriptor(cloud, options.good)
+              : ComputeGoodDescriptor(cloud, *good_frame, options.good);
       if (!good.ok()) return good.status();
       return std::move(good->histogram);
     }

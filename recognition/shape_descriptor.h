@@ -35,9 +35,12 @@ int ShapeDescriptorSize(const ShapeDescriptorOptions& options);
 
 // The descriptor of a cloud that came from PrepareCloud. InvalidArgument for
 // invalid options or a degenerate cloud. Note that ESF samples point triples
-// with PCL's time-seeded rand(): it is not deterministic.
+// with PCL's time-seeded rand(): it is not deterministic. With `good_frame`
+// (ComputeTableAlignedAxes), GOOD is built on that frame instead of the
+// cloud's principal axes; ESF and VFH have no frame and ignore it.
 absl::StatusOr<std::vector<float>> ComputeShapeDescriptor(
-    const PointCloud& cloud, const ShapeDescriptorOptions& options);
+    const PointCloud& cloud, const ShapeDescriptorOptions& options,
+    const PrincipalAxes* good_frame = nullptr);
 
 }  // namespace objmem
 

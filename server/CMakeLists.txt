@@ -18,6 +18,7 @@ add_library(objmem_server
 objmem_room(objmem_server server)
 target_compile_definitions(objmem_server PRIVATE OBJMEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(objmem_server
-  PUBLIC objmem_memory objmem_storage objmem_proto objmem_http gRPC::grpc++
+  PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto objmem_http
+    gRPC::grpc++
   PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
     OpenSSL::Crypto)

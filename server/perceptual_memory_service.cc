@@ -305,6 +305,90 @@ void PerceptualMemoryService::RecognizeAsync(
       });
 }
 
+grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
+    grpc::CallbackServerContext* context,
+    const v1::RecognizeSceneRequest* request,
+    v1::RecognizeSceneResponse* response) {
+  std::shared_ptr<CallLog> log =
+      Begin(*context, ServerMetrics::kRecognizeScene);
+  if (!log->admitted()) return log->reactor();
+  const int top_k = request->has_top_k() ? request->top_k() : 1;
+  if (top_k < 1 || top_k > kMaxNeighbours) {
+    return log->Finish(absl::InvalidArgumentError(absl::StrCat(
+        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
+  }
+  AfterVersion(context->deadline(), MinVersion(*request),
+               [this, log, request, response, top_k](absl::Status caught_up) {
+                 if (!caught_up.ok()) {
+                   log->Finish(caught_up);
+                   return;
+                 }
+                 describing_.Post([this, log, request, response, top_k] {
+                   RecognizeSceneNow(log, *request, *response, top_k);
+                 });
+               });
+  return log->reactor();
+}
+
+void PerceptualMemoryService::RecognizeSceneNow(
+    std::shared_ptr<CallLog> log, const v1::RecognizeSceneRequest& request,
+    v1::RecognizeSceneResponse& response, int top_k) {
+  absl::StatusOr<SceneCloud> scene =
+      SceneFromProto(request, limits_.max_scene_points);
+  if (!scene.ok()) {
+    log->Finish(scene.status());
+    return;
+  }
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      *scene, SceneOptionsFromProto(request.options(), limits_.scene),
+      memory_.options());
+  if (!detected.ok()) {
+    log->Finish(detected.status());
+    return;
+  }
+  DetectedSceneToProto(*detected, request.include_points(), response);
+  if (detected->objects.empty()) {
+    log->Finish(absl::OkStatus());
+    return;
+  }
+  // Every object is queued at once, so one search answers them all; the
+  // answers come on the batcher's thread, one after another.
+  struct Search {
+    DetectedScene scene;
+    size_t left;
+    absl::Status status;
+    std::chrono::steady_clock::time_point start;
+  };
+  auto search =
+      std::make_shared<Search>(Search{*std::move(detected), 0, absl::OkStatus(),
+                                      std::chrono::steady_clock::now()});
+  search->left = search->scene.objects.size();
+  for (size_t k = 0; k < search->scene.objects.size(); ++k) {
+    batcher_.Recognize(
+        search->scene.objects[k].view, top_k,
+        [this, log, search, k,
+         &response](absl::StatusOr<RecognitionResult> result) {
+          DetectedObject& object = search->scene.objects[k];
+          if (result.ok()) {
+            v1::RecognizeResponse& recognition =
+                *response.mutable_objects(static_cast<int>(k))
+                     ->mutable_recognition();
+            RecognitionToProto(*result, recognition);
+            recognition.set_recognition_id(
+                cache_.Put(std::move(object.cloud), std::move(object.view)));
+          } else if (search->status.ok()) {
+            search->status = result.status();
+          }
+          if (--search->left > 0) return;
+          response.mutable_times()->set_search(
+              std::chrono::duration<double, std::milli>(
+                  std::chrono::steady_clock::now() - search->start)
+                  .count());
+          log->Finish(search->status);
+        });
+  }
+}
+
 absl::StatusOr<RecognitionCache::Entry>
 PerceptualMemoryService::DescribeRequestCloud(
     const v1::PointCloud& proto) const {
@@ -569,6 +653,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_server_version(OBJMEM_VERSION);
   response->set_max_points(limits_.max_points);
   response->set_max_message_bytes(limits_.max_message_bytes);
+  response->set_max_scene_points(limits_.max_scene_points);
+  *response->mutable_scene_defaults() = SceneOptionsToProto(limits_.scene);
   response->set_recognition_cache_size(static_cast<int32_t>(cache_.capacity()));
   response->set_recognition_cache_ttl_seconds(
       static_cast<int32_t>(cache_.time_to_live().count()));

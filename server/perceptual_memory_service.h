@@ -10,6 +10,7 @@
 
 #include "memory/perceptual_memory.h"
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
+#include "scene/scene_options.h"
 #include "server/auth.h"
 #include "server/blocking_executor.h"
 #include "server/correct_forwarder.h"
@@ -26,10 +27,16 @@ class CallLog;
 
 struct ServiceLimits {
   int max_points = 100'000;
-  int max_message_bytes = 8 << 20;
+  // A RecognizeScene frame: 1280 × 960 points.
+  int max_scene_points = 1'228'800;
+  // The largest frame as a PointCloud2 of PCL's 32-byte XYZRGB points
+  // (1,228,800 × 32 = 39.3 MB), with room for the message around it.
+  int max_message_bytes = 48 << 20;
   // How long a read naming a min_memory_version this replica has not
   // applied yet may wait for it (within the call's deadline).
   std::chrono::milliseconds max_catch_up{1000};
+  // What a RecognizeScene request's unset options take.
+  SceneOptions scene;
 };
 
 // The gRPC face of one perceptual memory. A thin adapter: every call is
@@ -43,7 +50,10 @@ struct ServiceLimits {
 // VFH (tens of milliseconds) on the describing executor's threads. Searches
 // finish on the batcher's thread, writes on the pipeline's, disk reads and
 // backups on the blocking executor's, reads that wait for a memory version
-// on AppliedVersion's; RAM-only reads finish at once. Until MarkReady(),
+// on AppliedVersion's; RAM-only reads finish at once. A scene (RecognizeScene:
+// milliseconds of segmentation, then a description per object) is cut and
+// described on the describing executor, its objects searched together on
+// the batcher's. Until MarkReady(),
 // every call is UNAVAILABLE.
 class PerceptualMemoryService final
     : public v1::PerceptualMemory::CallbackService {
@@ -64,6 +74,10 @@ class PerceptualMemoryService final
   grpc::ServerUnaryReactor* Correct(grpc::CallbackServerContext* context,
                                     const v1::CorrectRequest* request,
                                     v1::CorrectResponse* response) override;
+  grpc::ServerUnaryReactor* RecognizeScene(
+      grpc::CallbackServerContext* context,
+      const v1::RecognizeSceneRequest* request,
+      v1::RecognizeSceneResponse* response) override;
   grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
   RecognizeStream(grpc::CallbackServerContext* context) override;
   grpc::ServerUnaryReactor* ListCategories(
@@ -142,6 +156,11 @@ class PerceptualMemoryService final
   void InsertView(std::shared_ptr<CallLog> log, const std::string& label,
                   absl::StatusOr<RecognitionCache::Entry> entry,
                   LearningEvent event, Response* response);
+  // RecognizeScene once admitted and caught up, on the describing
+  // executor: cuts and describes the frame, then searches every object.
+  void RecognizeSceneNow(std::shared_ptr<CallLog> log,
+                         const v1::RecognizeSceneRequest& request,
+                         v1::RecognizeSceneResponse& response, int top_k);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,

@@ -61,6 +61,146 @@ absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
   return cloud;
 }
 
+absl::StatusOr<SceneCloud> SceneFromProto(
+    const v1::RecognizeSceneRequest& request, int max_scene_points) {
+  const v1::PointCloud& cloud = request.cloud();
+  const uint64_t points =
+      cloud.has_ros() ? uint64_t{cloud.ros().width()} * cloud.ros().height()
+                      : static_cast<uint64_t>(cloud.xyz_size()) / 3;
+  if (points > static_cast<uint64_t>(max_scene_points)) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "scene has ", points, " points; at most ", max_scene_points,
+        " are accepted (the server's --max-scene-points)"));
+  }
+  if (cloud.has_ros() && (request.width() != 0 || request.height() != 0)) {
+    return absl::InvalidArgumentError(
+        "width and height are set beside cloud.ros; a PointCloud2 carries "
+        "its own, leave them 0");
+  }
+  absl::StatusOr<PointCloud> decoded = CloudFromProto(cloud, max_scene_points);
+  if (!decoded.ok()) return decoded.status();
+  SceneCloud scene;
+  scene.points = *std::move(decoded);
+  if (cloud.has_ros()) {
+    scene.width = cloud.ros().width();
+    scene.height = cloud.ros().height();
+  } else if (request.width() == 0 && request.height() == 0) {
+    scene.width = static_cast<uint32_t>(scene.size());
+    scene.height = 1;
+  } else {
+    const uint64_t pixels = uint64_t{request.width()} * request.height();
+    if (pixels != scene.size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "width × height is ", request.width(), " × ", request.height(), " = ",
+          pixels, "; it must equal the ", scene.size(),
+          " points of cloud.xyz (or both be 0 for an unorganized cloud)"));
+    }
+    scene.width = request.width();
+    scene.height = request.height();
+  }
+  if (scene.height == 0) scene.height = 1;
+  return scene;
+}
+
+SceneOptions SceneOptionsFromProto(const v1::SceneOptions& proto,
+                                   const SceneOptions& defaults) {
+  SceneOptions options = defaults;
+  if (proto.has_up()) {
+    options.up =
+        std::array<float, 3>{proto.up().x(), proto.up().y(), proto.up().z()};
+  }
+#define OBJMEM_SCENE_FIELD(name) \
+  if (proto.has_##name()) options.name = proto.name()
+  OBJMEM_SCENE_FIELD(plane_distance);
+  OBJMEM_SCENE_FIELD(min_plane_points);
+  OBJMEM_SCENE_FIELD(max_plane_tilt_degrees);
+  OBJMEM_SCENE_FIELD(min_height);
+  OBJMEM_SCENE_FIELD(max_height);
+  OBJMEM_SCENE_FIELD(cluster_tolerance);
+  OBJMEM_SCENE_FIELD(min_object_voxels);
+  OBJMEM_SCENE_FIELD(max_object_voxels);
+  OBJMEM_SCENE_FIELD(max_range);
+  OBJMEM_SCENE_FIELD(max_objects);
+  OBJMEM_SCENE_FIELD(voxel_size);
+  OBJMEM_SCENE_FIELD(table_aligned_frame);
+#undef OBJMEM_SCENE_FIELD
+  return options;
+}
+
+v1::SceneOptions SceneOptionsToProto(const SceneOptions& options) {
+  v1::SceneOptions proto;
+  if (options.up) {
+    proto.mutable_up()->set_x((*options.up)[0]);
+    proto.mutable_up()->set_y((*options.up)[1]);
+    proto.mutable_up()->set_z((*options.up)[2]);
+  }
+  proto.set_plane_distance(options.plane_distance);
+  proto.set_min_plane_points(options.min_plane_points);
+  proto.set_max_plane_tilt_degrees(options.max_plane_tilt_degrees);
+  proto.set_min_height(options.min_height);
+  proto.set_max_height(options.max_height);
+  proto.set_cluster_tolerance(options.cluster_tolerance);
+  proto.set_min_object_voxels(options.min_object_voxels);
+  proto.set_max_object_voxels(options.max_object_voxels);
+  proto.set_max_range(options.max_range);
+  proto.set_max_objects(options.max_objects);
+  proto.set_voxel_size(options.voxel_size);
+  proto.set_table_aligned_frame(options.table_aligned_frame);
+  return proto;
+}
+
+namespace {
+
+void SetVector(const std::array<float, 3>& from, v1::Vector3& to) {
+  to.set_x(from[0]);
+  to.set_y(from[1]);
+  to.set_z(from[2]);
+}
+
+}  // namespace
+
+void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
+                          v1::RecognizeSceneResponse& response) {
+  const TableTopSegmentation& found = scene.segmentation;
+  if (found.plane) {
+    v1::SupportPlane& plane = *response.mutable_plane();
+    plane.mutable_coefficients()->Assign(found.plane->coefficients.begin(),
+                                         found.plane->coefficients.end());
+    plane.set_inlier_count(found.plane->inliers);
+    for (const auto& corner : found.plane->hull) {
+      SetVector(corner, *plane.add_hull());
+    }
+  }
+  response.set_objects_not_recognized(found.objects_not_recognized);
+  response.set_too_small(found.too_small);
+  response.set_too_large(found.too_large);
+  response.set_reason(found.reason);
+  v1::SceneStageTimes& times = *response.mutable_times();
+  times.set_voxels(found.times.voxels);
+  times.set_plane(found.times.plane);
+  times.set_objects(found.times.objects);
+  times.set_describe(scene.describe_ms);
+  for (const DetectedObject& object : scene.objects) {
+    v1::SceneObject& out = *response.add_objects();
+    out.set_point_count(static_cast<int64_t>(object.cloud.size()));
+    const SceneObjectGeometry& g = object.geometry;
+    SetVector(g.centroid, *out.mutable_centroid());
+    SetVector(g.box_center, *out.mutable_box_center());
+    v1::Quaternion& q = *out.mutable_box_orientation();
+    q.set_x(g.box_orientation[0]);
+    q.set_y(g.box_orientation[1]);
+    q.set_z(g.box_orientation[2]);
+    q.set_w(g.box_orientation[3]);
+    SetVector(g.box_extents, *out.mutable_box_extents());
+    SetVector(g.min, *out.mutable_min());
+    SetVector(g.max, *out.mutable_max());
+    if (include_points) {
+      out.mutable_point_indices()->Assign(object.indices.begin(),
+                                          object.indices.end());
+    }
+  }
+}
+
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options) {
   v1::MemoryConfig config;
   config.set_shape_descriptor(

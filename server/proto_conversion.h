@@ -3,9 +3,12 @@
 
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
+#include "cloud/scene_cloud.h"
 #include "memory/perceptual_memory.h"
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
+#include "scene/scene_detection.h"
+#include "scene/scene_options.h"
 #include "storage/memory_store.h"
 
 namespace objmem::server {
@@ -19,6 +22,24 @@ inline constexpr size_t kMaxFrameIdBytes = 256;
 // (Non-finite points and the minimum count are the core's PrepareCloud.)
 absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
                                           int max_points);
+
+// The frame of a RecognizeScene request: ResourceExhausted naming
+// --max-scene-points beyond `max_scene_points`; InvalidArgument as
+// CloudFromProto, and when width × height is not the points of cloud.xyz
+// or is given beside cloud.ros. Organized frames stay organized.
+absl::StatusOr<SceneCloud> SceneFromProto(
+    const v1::RecognizeSceneRequest& request, int max_scene_points);
+
+// A request's options over the server's defaults (fields it leaves unset
+// keep them); unchecked (SegmentTableTop validates).
+SceneOptions SceneOptionsFromProto(const v1::SceneOptions& proto,
+                                   const SceneOptions& defaults);
+v1::SceneOptions SceneOptionsToProto(const SceneOptions& options);
+// The plane, counts, reason, times and each object's geometry (and, with
+// include_points, its indices); the objects' recognitions are the
+// caller's.
+void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
+                          v1::RecognizeSceneResponse& response);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

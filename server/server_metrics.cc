@@ -10,7 +10,7 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
   static constexpr std::string_view kNames[] = {
       "Teach",          "Recognize",     "Correct",     "RecognizeStream",
       "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
-      "ForgetCategory", "GetMemoryInfo", "Backup"};
+      "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene"};
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }
 

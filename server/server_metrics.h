@@ -39,6 +39,7 @@ class ServerMetrics {
     kForgetCategory,
     kGetMemoryInfo,
     kBackup,
+    kRecognizeScene,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

@@ -22,6 +22,7 @@ endfunction()
 
 # One folder per room, as the source tree.
 add_subdirectory(recognition)
+add_subdirectory(scene)
 add_subdirectory(memory)
 add_subdirectory(cloud_io)
 add_subdirectory(client)
@@ -43,7 +44,8 @@ add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 # link (and can include one it does, so the check itself is live). The test
 # compiles with each room's real include directories, as CMake computes them
 # from the target and everything it links, written here at generation.
-set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_memory objmem_cloud_io
+set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_scene objmem_memory
+  objmem_cloud_io
   objmem_client objmem_evaluation objmem_storage objmem_http objmem_server)
 set(OBJMEM_ROOM_INCLUDES "")
 foreach(target ${OBJMEM_ROOM_TARGETS})

@@ -47,6 +47,14 @@ std::optional<std::string> GoldenGoodDir() {
   return dir;
 }
 
+std::optional<std::string> RealScenePath() {
+  const std::string path =
+      std::string(OBJMEM_SHARED_DIR) +
+      "/datasets/scenes/table_scene_mug_stereo_textured.pcd";
+  if (!fs::is_regular_file(path)) return std::nullopt;
+  return path;
+}
+
 bool DatasetRequired() {
   const char* env = std::getenv("OBJMEM_REQUIRE_DATASET");
   return env != nullptr && std::string(env) == "1";

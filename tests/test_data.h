@@ -16,6 +16,10 @@ std::optional<std::string> DatasetRoot();
 // shared/golden/good beside the checkout, or nullopt.
 std::optional<std::string> GoldenGoodDir();
 
+// The real organized table-top frame of shared/datasets/scenes (a mug on a
+// table), or nullopt when absent.
+std::optional<std::string> RealScenePath();
+
 // The committed sample views under tests/data.
 std::string SampleDataDir();
 
@@ -57,6 +61,16 @@ std::string ReadTextFile(const std::string& path);
       FAIL() << "dataset required (OBJMEM_REQUIRE_DATASET=1) but absent";   \
     }                                                                       \
     GTEST_SKIP() << "restaurant dataset not found; set OBJMEM_DATASET";     \
+  }
+
+// The same for the real scene of shared/datasets/scenes.
+#define OBJMEM_REQUIRE_REAL_SCENE(path)                                       \
+  const std::optional<std::string> path = ::objmem::testing::RealScenePath(); \
+  if (!path) {                                                                \
+    if (::objmem::testing::DatasetRequired()) {                               \
+      FAIL() << "real scene required (OBJMEM_REQUIRE_DATASET=1) but absent";  \
+    }                                                                         \
+    GTEST_SKIP() << "shared/datasets/scenes not found";                       \
   }
 
 namespace objmem::testing {

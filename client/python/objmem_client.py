@@ -101,6 +101,27 @@ class MemoryClient:
         )
         return self._call(self._stub.Recognize, request)
 
+    def recognize_scene(self, points, rgb=b"", width=0, height=0, top_k=1,
+                        include_points=False, **options):
+        """Every object on the table of a whole frame, each recognized as
+        recognize() of its points would be (a RecognizeSceneResponse).
+        `points` as for teach; a PointCloud2 carries its own width and
+        height, packed x y z take `width` and `height` for an organized
+        frame. `options` are SceneOptions fields (up=(x, y, z),
+        cluster_tolerance=0.02, ...); the others take the server's
+        defaults."""
+        scene_options = pb.SceneOptions()
+        for name, value in options.items():
+            if name == "up":
+                scene_options.up.x, scene_options.up.y, scene_options.up.z = value
+            else:
+                setattr(scene_options, name, value)
+        request = pb.RecognizeSceneRequest(
+            cloud=self.cloud(points, rgb), width=width, height=height,
+            options=scene_options, top_k=top_k, include_points=include_points,
+            min_memory_version=self._read_version())
+        return self._call(self._stub.RecognizeScene, request)
+
     def correct(self, label, recognition_id):
         request = pb.CorrectRequest(label=label.encode("utf-8"), recognition_id=recognition_id)
         return self._wrote(self._call(self._stub.Correct, request)).instance_id

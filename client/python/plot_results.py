@@ -239,11 +239,39 @@ def lighting_figures(rows, out):
     save(figure, out, "lighting")
 
 
+def scene_figure(scene, out):
+    """A rendered table-top frame with each found object's box and label."""
+    import numpy as np
+    width, height = scene["width"], scene["height"]
+    image = np.array(scene["rgb"], dtype=np.uint8).reshape(height, width, 3)
+    figure, axis = plt.subplots(figsize=(8, 6))
+    axis.imshow(image)
+    edges = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7),
+             (0, 4), (1, 5), (2, 6), (3, 7)]
+    for item in scene["objects"]:
+        pixels = [(scene["fx"] * x / z + scene["cx"],
+                   scene["fy"] * y / z + scene["cy"])
+                  for x, y, z in item["corners"]]
+        for a, b in edges:
+            axis.plot([pixels[a][0], pixels[b][0]],
+                      [pixels[a][1], pixels[b][1]], "-", color="yellow",
+                      linewidth=1)
+        top = min(pixels, key=lambda p: p[1])
+        axis.text(top[0], top[1] - 4, item["label"] or "unknown",
+                  color="black", backgroundcolor="yellow", fontsize=8,
+                  ha="center")
+    axis.set_axis_off()
+    axis.set_title("objmem evaluate scenes: a synthetic frame, objects found "
+                   "and recognized")
+    save(figure, out, "scene")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--open-ended")
     parser.add_argument("--offline")
     parser.add_argument("--lighting")
+    parser.add_argument("--scene")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -257,6 +285,9 @@ def main():
     if args.lighting:
         with open(args.lighting) as f:
             lighting_figures(list(csv.DictReader(f)), args.out)
+    if args.scene:
+        with open(args.scene) as f:
+            scene_figure(json.load(f), args.out)
 
 
 if __name__ == "__main__":

@@ -5,6 +5,9 @@ pipeline (Debian's python3-rospy; the objmem Python client).
 Subscribes
   objmem/cloud        sensor_msgs/PointCloud2, one segmented object each:
                       recognized, the message forwarded as it is
+  objmem/scene        sensor_msgs/PointCloud2, a whole frame (organized or
+                      not): its table found and every object on it
+                      recognized (RecognizeScene)
   objmem/label        std_msgs/String JSON: {"recognition_id": ..., "label":
                       ...} corrects that recognition; {"label": ...} teaches
                       the last cloud received
@@ -14,6 +17,16 @@ Publishes
                       (secs, nsecs) and frame_id
   objmem/markers      visualization_msgs/MarkerArray: the label as text at
                       the cloud's centroid, for RViz
+  objmem/scene_objects  std_msgs/String JSON: the table (coefficients,
+                      inlier_count, hull) or the reason there is none, and
+                      per object label, known, distance, recognition_id
+                      (objmem/label corrects it), point_count, pose
+                      (position, orientation x y z w) and box (extents,
+                      min, max), with the input's stamp and frame_id
+  objmem/scene_markers  visualization_msgs/MarkerArray in the input's
+                      frame: a box per object along its oriented box, its
+                      label as text above it, the table's hull as a line
+                      strip
   objmem/errors       std_msgs/String JSON: the gRPC code and message, what
                       was being done, and the input's stamp and frame_id
 Parameters
@@ -25,7 +38,7 @@ Parameters
   ~top_k        neighbours per recognition (default 5)
   ~deadline_ms  per call (default 5000)
   ~queue_size   clouds waiting while the server is busy; the newest win
-                (default 2)
+                (default 2; objmem/scene keeps only the newest frame)
 
 Run: rosrun-style, `python3 client/ros/objmem_bridge.py _server:=HOST:PORT`
 with PYTHONPATH holding client/python and the generated objmem.v1 modules.
@@ -40,6 +53,7 @@ import threading
 
 import grpc
 import rospy
+from geometry_msgs.msg import Point
 from sensor_msgs import point_cloud2
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
@@ -86,6 +100,12 @@ class Bridge:
         rospy.Subscriber("objmem/cloud", PointCloud2, self.on_cloud, queue_size=queue_size,
                          buff_size=1 << 24)
         rospy.Subscriber("objmem/label", String, self.on_label, queue_size=10)
+        self.scene_objects = rospy.Publisher("objmem/scene_objects", String, queue_size=10)
+        self.scene_markers = rospy.Publisher("objmem/scene_markers", MarkerArray,
+                                             queue_size=10)
+        # A frame is several MB: the newest one only.
+        rospy.Subscriber("objmem/scene", PointCloud2, self.on_scene, queue_size=1,
+                         buff_size=1 << 26)
         rospy.loginfo("objmem_bridge: robot %s, server %s", robot,
                       rospy.get_param("~server", "127.0.0.1:50051"))
 
@@ -116,6 +136,80 @@ class Bridge:
         }
         self.recognitions.publish(String(data=json.dumps(result)))
         self.publish_marker(cloud, answer.label if answer.known else "unknown")
+
+    def on_scene(self, cloud):
+        try:
+            answer = self.client.recognize_scene(cloud, top_k=self.top_k)
+        except grpc.RpcError as error:
+            self.report("recognize_scene", error.code().name, error.details(), cloud)
+            return
+        except Exception as error:  # a message the client cannot even send
+            self.report("recognize_scene", "INVALID_ARGUMENT", str(error), cloud)
+            return
+        vector = lambda v: [v.x, v.y, v.z]
+        result = {
+            "plane": None, "reason": answer.reason, "objects": [],
+            "objects_not_recognized": answer.objects_not_recognized,
+            "stamp": stamp_of(cloud), "frame_id": cloud.header.frame_id,
+        }
+        if answer.HasField("plane"):
+            result["plane"] = {"coefficients": list(answer.plane.coefficients),
+                               "inlier_count": answer.plane.inlier_count,
+                               "hull": [vector(c) for c in answer.plane.hull]}
+        for item in answer.objects:
+            r = item.recognition
+            q = item.box_orientation
+            result["objects"].append({
+                "label": r.label, "known": r.known, "distance": r.distance,
+                "recognition_id": r.recognition_id, "point_count": item.point_count,
+                "pose": {"position": vector(item.box_center),
+                         "orientation": [q.x, q.y, q.z, q.w]},
+                "box": {"extents": vector(item.box_extents), "min": vector(item.min),
+                        "max": vector(item.max)},
+                "centroid": vector(item.centroid)})
+        self.scene_objects.publish(String(data=json.dumps(result)))
+        self.scene_objects_markers(cloud, answer)
+
+    def scene_objects_markers(self, cloud, answer):
+        """The scene's boxes, labels and table hull for RViz."""
+        markers = [Marker(header=cloud.header, ns="objmem_scene", action=Marker.DELETEALL)]
+        for index, item in enumerate(answer.objects):
+            label = item.recognition.label if item.recognition.known else "unknown"
+            box = Marker(header=cloud.header, ns="objmem_scene_boxes", id=index,
+                         type=Marker.CUBE, action=Marker.ADD)
+            box.pose.position.x, box.pose.position.y, box.pose.position.z = (
+                item.box_center.x, item.box_center.y, item.box_center.z)
+            q = item.box_orientation
+            box.pose.orientation.x, box.pose.orientation.y = q.x, q.y
+            box.pose.orientation.z, box.pose.orientation.w = q.z, q.w
+            box.scale.x, box.scale.y, box.scale.z = (
+                max(item.box_extents.x, 1e-3), max(item.box_extents.y, 1e-3),
+                max(item.box_extents.z, 1e-3))
+            box.color.r, box.color.g, box.color.b, box.color.a = 1.0, 0.85, 0.1, 0.4
+            text = Marker(header=cloud.header, ns="objmem_scene_labels", id=index,
+                          type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, text=label)
+            # Above the box: its highest point along the sensor's -y (up in
+            # a camera's optical frame) is close enough for a label.
+            text.pose.position.x = item.centroid.x
+            text.pose.position.y = item.min.y - 0.03
+            text.pose.position.z = item.centroid.z
+            text.pose.orientation.w = 1.0
+            text.scale.z = 0.04
+            text.color.r = text.color.g = text.color.b = text.color.a = 1.0
+            markers += [box, text]
+        if answer.HasField("plane") and answer.plane.hull:
+            hull = Marker(header=cloud.header, ns="objmem_scene_table", id=0,
+                          type=Marker.LINE_STRIP, action=Marker.ADD)
+            corners = list(answer.plane.hull) + [answer.plane.hull[0]]
+            for corner in corners:
+                point = Point()
+                point.x, point.y, point.z = corner.x, corner.y, corner.z
+                hull.points.append(point)
+            hull.pose.orientation.w = 1.0
+            hull.scale.x = 0.005
+            hull.color.g = hull.color.a = 1.0
+            markers.append(hull)
+        self.scene_markers.publish(MarkerArray(markers=markers))
 
     def publish_marker(self, cloud, text):
         try:

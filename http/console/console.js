@@ -9,6 +9,7 @@ import {startLive} from './live.js';
 import {loadOverview} from './overview.js';
 import {PointView} from './point_view.js';
 import {RecognizePanel} from './recognize.js';
+import {ScenePanel} from './scene.js';
 
 function askForToken() {
   $('token-form').hidden = false;
@@ -42,6 +43,7 @@ function start() {
   };
   browser = new InstanceBrowser(view, refresh);
   new RecognizePanel(view, (id) => browser.show(id), refresh);
+  new ScenePanel(refresh);
   wireToken(refresh);
   refresh().catch(report);
   startLive();

@@ -51,11 +51,16 @@ void main() { gl_FragColor = vec4(shade, 1.0); }`;
 
 // A point cloud drawn with WebGL, coloured by its stored colours; orbit by
 // dragging, zoom with the wheel. It starts from the sensor's viewpoint
-// (camera frame: x right, y down, z forward).
+// (camera frame: x right, y down, z forward). With `labels` (a 2D canvas
+// over it), boxes set by setBoxes are drawn as lines with their labels.
 export class PointView {
-  constructor(canvas, caption) {
+  constructor(canvas, caption, labels) {
     this.canvas = canvas;
     this.caption = caption;
+    this.labels = labels || null;
+    this.boxes = [];
+    this.centre = [0, 0, 0];
+    this.pointSize = 4;  // pixels (times the device's pixel ratio)
     this.gl = canvas.getContext('webgl', {preserveDrawingBuffer: true});
     this.count = 0;
     this.yaw = 0;
@@ -77,6 +82,9 @@ export class PointView {
     gl.linkProgram(this.program);
     this.positions = gl.createBuffer();
     this.colors = gl.createBuffer();
+    this.linePositions = gl.createBuffer();
+    this.lineColors = gl.createBuffer();
+    this.lineCount = 0;
     this.listen();
     this.draw();
   }
@@ -137,12 +145,81 @@ export class PointView {
     gl.bufferData(gl.ARRAY_BUFFER, positions, gl.STATIC_DRAW);
     gl.bindBuffer(gl.ARRAY_BUFFER, this.colors);
     gl.bufferData(gl.ARRAY_BUFFER, colors, gl.STATIC_DRAW);
+    // The median distance from the centre (of a sample): a frame's far
+    // background would make its radius a poor zoom.
+    const sample = [];
+    for (let i = 0; i < finite; i += Math.max(1, Math.floor(finite / 2000))) {
+      sample.push(Math.hypot(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]));
+    }
+    sample.sort((a, b) => a - b);
+    this.spread = sample.length ? sample[Math.floor(sample.length / 2)] : radius;
     this.count = finite;
     this.radius = radius;
+    this.centre = centre;
+    this.boxes = [];
+    this.lineCount = 0;
     this.yaw = 0;
     this.pitch = 0;
     this.distance = 2.6 * radius;
     this.draw();
+  }
+
+  // boxes: [{corners: 8 × [x, y, z] (corner k has bit 0 → +x, bit 1 → +y,
+  // bit 2 → +z of the box), label, selected}], in the cloud's frame.
+  setBoxes(boxes) {
+    this.boxes = boxes;
+    const edges = [[0, 1], [2, 3], [4, 5], [6, 7], [0, 2], [1, 3], [4, 6], [5, 7],
+                   [0, 4], [1, 5], [2, 6], [3, 7]];
+    const positions = [];
+    const colors = [];
+    for (const box of boxes) {
+      const color = box.selected ? [1, 0.35, 0.2] : [1, 0.85, 0.1];
+      for (const [a, b] of edges) {
+        for (const corner of [box.corners[a], box.corners[b]]) {
+          for (let k = 0; k < 3; ++k) positions.push(corner[k] - this.centre[k]);
+          colors.push(...color);
+        }
+      }
+    }
+    this.lineCount = positions.length / 3;
+    if (this.gl) {
+      const gl = this.gl;
+      gl.bindBuffer(gl.ARRAY_BUFFER, this.linePositions);
+      gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(positions), gl.STATIC_DRAW);
+      gl.bindBuffer(gl.ARRAY_BUFFER, this.lineColors);
+      gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(colors), gl.STATIC_DRAW);
+    }
+    this.draw();
+  }
+
+  // Each box's label above its highest corner, on the labels canvas.
+  drawLabels(transform) {
+    if (!this.labels) return;
+    const context = this.labels.getContext('2d');
+    context.clearRect(0, 0, this.labels.width, this.labels.height);
+    context.font = '13px sans-serif';
+    context.textAlign = 'center';
+    for (const box of this.boxes) {
+      let best = null;
+      for (const corner of box.corners) {
+        const p = [corner[0] - this.centre[0], corner[1] - this.centre[1],
+                   corner[2] - this.centre[2], 1];
+        const clip = [0, 1, 2, 3].map(
+            (r) => transform[r] * p[0] + transform[4 + r] * p[1] +
+                   transform[8 + r] * p[2] + transform[12 + r] * p[3]);
+        if (clip[3] <= 0) continue;
+        const x = (clip[0] / clip[3] + 1) / 2 * this.labels.width;
+        const y = (1 - clip[1] / clip[3]) / 2 * this.labels.height;
+        if (!best || y < best[1]) best = [x, y];
+      }
+      if (!best) continue;
+      const text = box.label;
+      const width = context.measureText(text).width + 8;
+      context.fillStyle = box.selected ? '#ff5a33' : '#ffd91a';
+      context.fillRect(best[0] - width / 2, best[1] - 20, width, 17);
+      context.fillStyle = '#000';
+      context.fillText(text, best[0], best[1] - 7);
+    }
   }
 
   draw() {
@@ -163,7 +240,7 @@ export class PointView {
     transform = mat4.multiply(projection, transform);
     gl.uniformMatrix4fv(gl.getUniformLocation(this.program, 'transform'), false, transform);
     gl.uniform1f(gl.getUniformLocation(this.program, 'size'),
-                 4 * (window.devicePixelRatio || 1));
+                 this.pointSize * (window.devicePixelRatio || 1));
     for (const [name, buffer] of [['position', this.positions], ['color', this.colors]]) {
       const location = gl.getAttribLocation(this.program, name);
       gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
@@ -171,5 +248,17 @@ export class PointView {
       gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 0, 0);
     }
     gl.drawArrays(gl.POINTS, 0, this.count);
+    if (this.lineCount > 0) {
+      for (const [name, buffer] of [['position', this.linePositions],
+                                    ['color', this.lineColors]]) {
+        const location = gl.getAttribLocation(this.program, name);
+        gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+        gl.enableVertexAttribArray(location);
+        gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 0, 0);
+      }
+      gl.disable(gl.DEPTH_TEST);
+      gl.drawArrays(gl.LINES, 0, this.lineCount);
+    }
+    this.drawLabels(transform);
   }
 }

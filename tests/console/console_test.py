@@ -20,6 +20,9 @@ SERVER = os.environ["OBJMEM_SERVER_BINARY"]
 CLI = os.environ["OBJMEM_CLI_BINARY"]
 DATA = os.environ["OBJMEM_TEST_DATA_DIR"]
 SCREENSHOT = os.environ.get("OBJMEM_CONSOLE_SCREENSHOT", "")
+# The real table-top frame (shared/datasets/scenes).
+SCENE = os.path.realpath(os.environ.get("OBJMEM_REAL_SCENE", "")) \
+    if os.environ.get("OBJMEM_REAL_SCENE") else ""
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 SKIP = 77
@@ -291,6 +294,62 @@ class ConsoleTest(BrowserTest):
         self.assertGreaterEqual(int(cells[5]), 5)
         self.assertGreaterEqual(float(cells[1]), 0.0)
         del row
+
+    def scene_pixels(self, canvas_id, script):
+        return self.browser.execute_script("""
+            const source = document.getElementById(arguments[0]);
+            const copy = document.createElement('canvas');
+            copy.width = source.width; copy.height = source.height;
+            const context = copy.getContext('2d');
+            context.drawImage(source, 0, 0);
+            const p = context.getImageData(0, 0, copy.width, copy.height).data;
+            let count = 0;
+            for (let i = 0; i < p.length; i += 4) {
+              const [r, g, b, a] = [p[i], p[i + 1], p[i + 2], p[i + 3]];
+              if (""" + script + """) ++count;
+            }
+            return count;""", canvas_id)
+
+    def test_9_a_scene_shows_its_objects_boxed_and_teaches_from_one(self):
+        if not os.path.exists(SCENE):
+            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
+                self.fail(f"the real scene is required but absent: {SCENE}")
+            self.skipTest("shared/datasets/scenes is absent")
+        self.open_console()
+        self.browser.find_element(By.ID, "scene-file").send_keys(SCENE)
+        items = WebDriverWait(self.browser, 60).until(
+            lambda b: b.find_elements(By.CSS_SELECTOR, "#scene-objects li[data-index]"))
+        answer = self.server.cli_json("recognize-scene", SCENE)["scenes"][0]
+        self.assertEqual(len(answer["objects"]), 1)
+        self.assertEqual(len(items), 1)
+        expected = answer["objects"][0]
+        self.assertEqual(items[0].get_attribute("data-label"),
+                         expected["label"] if expected["known"] else "unknown")
+        self.assertIn("1 objects", self.browser.find_element(By.ID, "scene-caption").text)
+        # The frame is drawn, the mug's box in yellow, its label on the overlay.
+        self.assertGreater(self.scene_pixels(
+            "scene-view", "Math.abs(r - 21) + Math.abs(g - 26) + Math.abs(b - 34) > 12"), 10_000)
+        self.assertGreater(self.scene_pixels("scene-view", "r > 200 && g > 170 && b < 90"), 50)
+        self.assertGreater(self.scene_pixels("scene-labels", "a > 0"), 100)
+        # Clicking the object selects it; Teach as new stores its points.
+        items[0].click()
+        self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "scene-teach-label")))
+        self.assertGreater(self.scene_pixels("scene-view", "r > 200 && g < 140 && b < 90"), 50)
+        if SCREENSHOT:  # the README's picture of the scene panel
+            panel = self.browser.find_element(By.ID, "scene-panel")
+            panel.screenshot(os.path.join(os.path.dirname(SCREENSHOT), "console_scene.png"))
+        self.browser.find_element(By.ID, "scene-teach-label").send_keys("table mug")
+        self.browser.find_element(By.ID, "scene-teach-button").click()
+        self.wait.until(lambda b: "Taught 'table mug' from the scene" in
+                        b.find_element(By.ID, "message").text)
+        taught = self.server.cli_json("instances", "--category", "table mug")["instances"]
+        self.assertEqual(len(taught), 1)
+        self.assertEqual(taught[0]["event"], "teach")
+        self.assertEqual(taught[0]["point_count"], answer["objects"][0]["point_count"])
+        again = self.server.cli_json("recognize-scene", SCENE)["scenes"][0]["objects"][0]
+        self.assertEqual(again["label"], "table mug")
+        self.assertEqual(again["distance"], 0)
 
     def test_8_screenshot(self):
         if not SCREENSHOT:

@@ -218,8 +218,13 @@ class BridgeTest(unittest.TestCase):
         cls.recognitions = Inbox("objmem/recognition", String)
         cls.errors = Inbox("objmem/errors", String)
         cls.markers = Inbox("objmem/markers", MarkerArray)
+        cls.scenes_published = rospy.Publisher("objmem/scene", PointCloud2, queue_size=2)
+        cls.scene_objects = Inbox("objmem/scene_objects", String)
+        cls.scene_markers = Inbox("objmem/scene_markers", MarkerArray)
         deadline = time.monotonic() + 60
         while min(cls.clouds.get_num_connections(), cls.labels.get_num_connections(),
+                  cls.scenes_published.get_num_connections(),
+                  cls.scene_objects.subscriber.get_num_connections(),
                   cls.recognitions.subscriber.get_num_connections(),
                   cls.errors.subscriber.get_num_connections()) == 0:
             if time.monotonic() > deadline:
@@ -311,6 +316,57 @@ class BridgeTest(unittest.TestCase):
         for other in (organized, big_endian):
             self.assertEqual(other["label"], packed["label"])
             self.assertAlmostEqual(other["distance"], packed["distance"], delta=1e-6)
+
+    def test_4a_a_scene_gives_each_object_its_box_label_and_the_table(self):
+        """A whole frame on objmem/scene: a table (a 4 mm grid 0.4 m below
+        the sensor, camera axes: y down) with the sample cup and can
+        standing on it, 0.25 m apart."""
+        self.teach(sample("cup", 0), "cup")
+        grey = (128 << 16) | (128 << 8) | 128
+        frame = [(-0.4 + 0.004 * i, 0.4, 0.6 + 0.004 * j, grey)
+                 for i in range(201) for j in range(151)]
+        for view, left in ((sample("cup", 1), -0.15), (sample("cocacola", 0), 0.1)):
+            low = min(p[2] for p in view)
+            middle = sum(p[1] for p in view) / len(view)
+            frame += [(left + x, 0.4 - (z - low) - 0.002, 0.85 + y - middle, rgb)
+                      for x, y, z, rgb in view]
+        stamp = rospy.Time.now()
+        self.scenes_published.publish(cloud_message(frame, frame="head_camera", stamp=stamp))
+        answer = as_json(self.scene_objects.wait_for(
+            lambda m: as_json(m)["stamp"] == {"secs": stamp.secs, "nsecs": stamp.nsecs},
+            timeout=60))
+        self.assertEqual(answer["frame_id"], "head_camera")
+        self.assertIsNotNone(answer["plane"], answer["reason"])
+        self.assertGreater(answer["plane"]["inlier_count"], 20_000)
+        self.assertGreaterEqual(len(answer["plane"]["hull"]), 3)
+        self.assertEqual(len(answer["objects"]), 2, answer["reason"])
+        labels = sorted(o["label"] if o["known"] else "unknown" for o in answer["objects"])
+        self.assertIn("cup", labels)
+        for item in answer["objects"]:
+            self.assertTrue(item["recognition_id"])
+            self.assertEqual(len(item["pose"]["orientation"]), 4)
+            self.assertGreater(min(item["box"]["extents"]), 0.01)
+        markers = self.scene_markers.wait_for(
+            lambda m: any(k.ns == "objmem_scene_boxes" for k in m.markers)
+            and m.markers[-1].header.stamp == stamp)
+        kinds = [(k.ns, k.type) for k in markers.markers]
+        self.assertEqual(kinds.count(("objmem_scene_boxes", 1)), 2)  # CUBE
+        self.assertEqual(kinds.count(("objmem_scene_labels", 9)), 2)  # TEXT_VIEW_FACING
+        self.assertEqual(kinds.count(("objmem_scene_table", 4)), 1)  # LINE_STRIP
+        self.assertTrue(all(k.header.frame_id == "head_camera" for k in markers.markers))
+        self.assertIn("cup", [k.text for k in markers.markers])
+        # A scene object's recognition id on objmem/label corrects it: its
+        # segmented points become an instance.
+        cup = next(o for o in answer["objects"] if o["label"] == "cup")
+        self.labels.publish(String(data=json.dumps(
+            {"recognition_id": cup["recognition_id"], "label": "scene cup"})))
+        deadline = time.monotonic() + 20
+        while "scene cup" not in self.grpc.categories():
+            self.assertLess(time.monotonic(), deadline, "the correction never arrived")
+            time.sleep(0.05)
+        listing = self.grpc._call(self.grpc._stub.ListInstances,
+                                  self.grpc_request("scene cup"))
+        self.assertEqual(listing.instances[0].point_count, cup["point_count"])
 
     def test_5_the_node_recovers_when_the_server_restarts(self):
         self.processes.kill_server()

@@ -69,3 +69,7 @@ target_link_libraries(replication_test PRIVATE objmem_server_test_support
 target_compile_definitions(replication_test PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
 add_dependencies(replication_test objmem-server)
+
+objmem_test(scene_recognition_test scene_recognition_test.cc)
+target_link_libraries(scene_recognition_test PRIVATE
+  objmem_server_test_support objmem_evaluation objmem_scene absl::strings)

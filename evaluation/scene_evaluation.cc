@@ -1,0 +1,204 @@
+#include "evaluation/scene_evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <random>
+#include <unordered_map>
+
+#include "absl/strings/str_cat.h"
+#include "evaluation/cross_validation.h"
+#include "memory/perceptual_memory.h"
+#include "scene/scene_detection.h"
+
+namespace objmem {
+namespace {
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
+}
+
+}  // namespace
+
+DetectionCounts MatchObjects(const std::vector<std::vector<int>>& truth,
+                             const std::vector<std::vector<int>>& found,
+                             std::vector<int>* match) {
+  std::unordered_map<int, int> truth_of;
+  for (size_t t = 0; t < truth.size(); ++t) {
+    for (int p : truth[t]) truth_of[p] = static_cast<int>(t);
+  }
+  // shared[f][t]: pixels found object f and true object t have in common.
+  std::vector<std::vector<int>> shared(found.size(),
+                                       std::vector<int>(truth.size(), 0));
+  for (size_t f = 0; f < found.size(); ++f) {
+    for (int p : found[f]) {
+      auto it = truth_of.find(p);
+      if (it != truth_of.end()) ++shared[f][it->second];
+    }
+  }
+  const auto holds = [&](size_t f, size_t t) {  // >= half of t
+    return 2 * shared[f][t] >= static_cast<int>(truth[t].size()) &&
+           !truth[t].empty();
+  };
+  const auto made_of = [&](size_t f, size_t t) {  // f is >= half t
+    return 2 * shared[f][t] >= static_cast<int>(found[f].size()) &&
+           !found[f].empty();
+  };
+  DetectionCounts counts;
+  counts.truth = static_cast<int>(truth.size());
+  if (match) match->assign(found.size(), -1);
+  std::vector<bool> explained(found.size(), false);
+  for (size_t t = 0; t < truth.size(); ++t) {
+    bool is_found = false, is_merged = false;
+    int fragments = 0;
+    for (size_t f = 0; f < found.size(); ++f) {
+      if (holds(f, t)) {
+        explained[f] = true;
+        if (made_of(f, t)) {
+          is_found = true;
+          if (match) (*match)[f] = static_cast<int>(t);
+        } else {
+          is_merged = true;
+        }
+      } else if (made_of(f, t)) {
+        explained[f] = true;
+        ++fragments;
+      }
+    }
+    if (is_found) {
+      ++counts.found;
+    } else if (is_merged) {
+      ++counts.merged;
+    } else if (fragments >= 2) {
+      ++counts.split;
+    } else {
+      ++counts.missed;
+    }
+  }
+  for (size_t f = 0; f < found.size(); ++f) {
+    if (!explained[f]) ++counts.spurious;
+  }
+  return counts;
+}
+
+absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
+    const EvaluationDataset& dataset, const SceneEvaluationOptions& options) {
+  if (options.scenes < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("scenes is ", options.scenes, "; it must be >= 1"));
+  }
+  if (options.objects < 1 || options.objects > 8) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("objects is ", options.objects, "; it must be in [1, 8]"));
+  }
+  const std::vector<int>& labels = dataset.teaching.category_of_view;
+  absl::StatusOr<std::vector<int>> folds =
+      StratifiedFolds(labels, options.folds, options.rendering.seed);
+  if (!folds.ok()) return folds.status();
+
+  // Every view described once, as a memory instance would be.
+  std::vector<ObjectView> views(dataset.clouds.size());
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    absl::StatusOr<ObjectView> view =
+        DescribePreparedCloud(dataset.clouds[v], options.recognition);
+    if (!view.ok()) {
+      return absl::Status(
+          view.status().code(),
+          absl::StrCat(dataset.files[v], ": ", view.status().message()));
+    }
+    views[v] = *std::move(view);
+  }
+  std::vector<std::unique_ptr<PerceptualMemory>> memories(options.folds);
+  const auto memory_for = [&](int fold) -> absl::StatusOr<PerceptualMemory*> {
+    if (memories[fold]) return memories[fold].get();
+    absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+        PerceptualMemory::Create(options.recognition);
+    if (!memory.ok()) return memory.status();
+    for (size_t v = 0; v < views.size(); ++v) {
+      if ((*folds)[v] == fold) continue;
+      absl::StatusOr<InstanceId> taught = (*memory)->Teach(
+          dataset.teaching.categories[labels[v]], views[v], Provenance{});
+      if (!taught.ok()) return taught.status();
+    }
+    memories[fold] = *std::move(memory);
+    return memories[fold].get();
+  };
+
+  SceneEvaluationResult result;
+  std::vector<double> voxels, plane, objects, describe, total;
+  std::mt19937_64 random(options.rendering.seed);
+  for (int s = 0; s < options.scenes; ++s) {
+    const int fold = s % options.folds;
+    std::vector<int> in_fold;
+    for (size_t v = 0; v < views.size(); ++v) {
+      if ((*folds)[v] == fold) in_fold.push_back(static_cast<int>(v));
+    }
+    std::shuffle(in_fold.begin(), in_fold.end(), random);
+    in_fold.resize(std::min<size_t>(in_fold.size(), options.objects));
+    std::vector<const PointCloud*> placed;
+    for (int v : in_fold) placed.push_back(&dataset.clouds[v]);
+    SyntheticSceneOptions rendering = options.rendering;
+    rendering.seed = options.rendering.seed * 1'000'003 + s;
+    absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene(placed, rendering);
+    if (!scene.ok()) return scene.status();
+
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+        scene->cloud, options.segmentation, options.recognition);
+    if (!detected.ok()) return detected.status();
+    total.push_back(std::chrono::duration<double, std::milli>(
+                        std::chrono::steady_clock::now() - start)
+                        .count());
+    const SceneStageTimes& t = detected->segmentation.times;
+    voxels.push_back(t.voxels);
+    plane.push_back(t.plane);
+    objects.push_back(t.objects);
+    describe.push_back(detected->describe_ms);
+
+    std::vector<std::vector<int>> found;
+    for (const DetectedObject& object : detected->objects) {
+      found.push_back(object.indices);
+    }
+    std::vector<int> match;
+    const DetectionCounts counts = MatchObjects(scene->truth, found, &match);
+    DetectionCounts& sum = result.detection;
+    sum.truth += counts.truth;
+    sum.found += counts.found;
+    sum.missed += counts.missed;
+    sum.split += counts.split;
+    sum.merged += counts.merged;
+    sum.spurious += counts.spurious;
+
+    absl::StatusOr<PerceptualMemory*> memory = memory_for(fold);
+    if (!memory.ok()) return memory.status();
+    for (size_t f = 0; f < found.size(); ++f) {
+      if (match[f] < 0) continue;
+      const int truth_label = labels[in_fold[match[f]]];
+      absl::StatusOr<RecognitionResult> recognized =
+          (*memory)->Recognize(detected->objects[f].view, 1);
+      if (!recognized.ok()) return recognized.status();
+      ++result.recognized;
+      if (recognized->label == dataset.teaching.categories[truth_label]) {
+        ++result.recognized_correct;
+      }
+    }
+    for (int v : in_fold) {
+      absl::StatusOr<RecognitionResult> recognized =
+          (*memory)->Recognize(views[v], 1);
+      if (!recognized.ok()) return recognized.status();
+      ++result.alone;
+      if (recognized->label == dataset.teaching.categories[labels[v]]) {
+        ++result.alone_correct;
+      }
+    }
+  }
+  result.times = {Median(voxels), Median(plane), Median(objects),
+                  Median(describe), Median(total)};
+  return result;
+}
+
+}  // namespace objmem

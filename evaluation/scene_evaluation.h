@@ -1,0 +1,76 @@
+#ifndef OBJMEM_EVALUATION_SCENE_EVALUATION_H_
+#define OBJMEM_EVALUATION_SCENE_EVALUATION_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "evaluation/evaluation_dataset.h"
+#include "evaluation/synthetic_scene.h"
+#include "recognition/recognition_options.h"
+#include "scene/scene_options.h"
+
+namespace objmem {
+
+struct SceneEvaluationOptions {
+  int scenes = 50;  // >= 1
+  int objects = 3;  // views per scene, 1 to 8
+  int folds = 10;   // a scene's views come from one fold; its memory the rest
+  SyntheticSceneOptions rendering;  // gap, edge, seed, sensor
+  SceneOptions segmentation;
+  RecognitionOptions recognition;
+};
+
+// How the found objects match the true ones. A true object is found when
+// one found object holds at least half of its pixels and is at least half
+// made of them; split when no found object does but two or more found
+// objects are each at least half made of it; merged when a found object
+// holds at least half of it and of another true object; missed otherwise.
+// A found object that is at least half made of no true object and holds
+// half of none is spurious.
+struct DetectionCounts {
+  int truth = 0;
+  int found = 0;
+  int missed = 0;
+  int split = 0;
+  int merged = 0;
+  int spurious = 0;
+};
+
+// Milliseconds per stage (medians over the scenes).
+struct SceneStageMedians {
+  double voxels = 0, plane = 0, objects = 0, describe = 0, total = 0;
+};
+
+struct SceneEvaluationResult {
+  DetectionCounts detection;
+  // Of the found objects: how many recognized as their true category, with
+  // the memory taught from the other folds.
+  int recognized = 0;
+  int recognized_correct = 0;
+  // The same views recognized alone (as the dataset has them) by the same
+  // memories.
+  int alone = 0;
+  int alone_correct = 0;
+  SceneStageMedians times;
+};
+
+// The scene evaluation: `scenes` synthetic frames (RenderSyntheticScene) of
+// `objects` views each, drawn with the rendering seed from one fold of a
+// stratified k-fold split (scene s uses fold s mod k); each is segmented
+// and described (DetectSceneObjects) and its objects matched to the truth
+// and recognized by a 1-NN memory of every view of the other folds.
+// InvalidArgument for options out of range.
+absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
+    const EvaluationDataset& dataset, const SceneEvaluationOptions& options);
+
+// The matching of DetectionCounts for one scene; exposed for its test.
+// `truth` and `found` are index lists into the same cloud. With
+// `match`, match[f] is the true object found object f found (or -1).
+DetectionCounts MatchObjects(const std::vector<std::vector<int>>& truth,
+                             const std::vector<std::vector<int>>& found,
+                             std::vector<int>* match = nullptr);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_EVALUATION_SCENE_EVALUATION_H_

@@ -1,0 +1,52 @@
+#ifndef OBJMEM_SCENE_SCENE_DETECTION_H_
+#define OBJMEM_SCENE_SCENE_DETECTION_H_
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "cloud/point_cloud.h"
+#include "cloud/scene_cloud.h"
+#include "recognition/object_view.h"
+#include "recognition/recognition_options.h"
+#include "scene/scene_object.h"
+#include "scene/scene_options.h"
+#include "scene/table_top_segmentation.h"
+
+namespace objmem {
+
+// One object found on the table, ready to be recognized.
+struct DetectedObject {
+  std::vector<int> indices;  // into the scene, ascending
+  // Its points as PrepareCloud returns them: exactly the cloud a Recognize
+  // of this object would have sent.
+  PointCloud cloud;
+  ObjectView view;
+  SceneObjectGeometry geometry;
+};
+
+// A scene's table and the objects on it, each described.
+struct DetectedScene {
+  // The plane, the reason and the counts; its `objects` are moved into
+  // `objects` below (same order).
+  TableTopSegmentation segmentation;
+  std::vector<DetectedObject> objects;
+  double describe_ms = 0;
+};
+
+// The paper's Object Detection and Object Representation for a whole
+// frame: SegmentTableTop, then each object's points described under
+// `recognition` exactly as DescribePreparedCloud describes a single view
+// (or, with options.table_aligned_frame and GOOD, on the table-aligned
+// frame), and its geometry from GOOD's reference frame (the memory's GOOD
+// options, or the defaults for another descriptor).
+//
+// InvalidArgument naming the field for invalid options or a malformed
+// scene, and when the memory describes colour and the scene has none.
+// Thread-safe; runs on the calling thread.
+absl::StatusOr<DetectedScene> DetectSceneObjects(
+    const SceneCloud& scene, const SceneOptions& options,
+    const RecognitionOptions& recognition);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_SCENE_SCENE_DETECTION_H_

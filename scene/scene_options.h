@@ -1,0 +1,82 @@
+#ifndef OBJMEM_SCENE_SCENE_OPTIONS_H_
+#define OBJMEM_SCENE_SCENE_OPTIONS_H_
+
+// The scene room: a whole frame in, the objects standing on its table out
+// (the paper's Object Detection step, before Representation and
+// Recognition). It may use the cloud and recognition rooms and, privately,
+// PCL's segmentation, filters, sample consensus and surface modules; it
+// knows nothing of memories, storage or gRPC.
+
+#include <array>
+#include <optional>
+
+#include "absl/status/status.h"
+
+namespace objmem {
+
+inline constexpr int kMaxSceneObjects = 256;
+
+// How a scene is cut into the table and the objects on it. Every limit is
+// named here once, with the anchor it comes from; a request may override
+// any of them, a server sets its own defaults with flags of the same names.
+struct SceneOptions {
+  // The direction away from gravity in the sensor frame (from the robot's
+  // TF), any length > 0. When set, the support plane must be perpendicular
+  // to it (within max_plane_tilt_degrees) and "above" is along it; when
+  // unset, the support plane is the largest plane with objects on it and
+  // "above" is the side the sensor sees it from.
+  std::optional<std::array<float, 3>> up;
+  // How far from the support plane a point may be and still lie on it
+  // (metres, > 0): 0.02 as ORK's tabletop and RACE.
+  double plane_distance = 0.02;
+  // The fewest points the support plane may have (>= 3): 10,000, as PCL's
+  // organized segmentation demo asks of a 640 × 480 frame. A smaller
+  // largest plane is "no plane" with that reason.
+  int min_plane_points = 10'000;
+  // With `up`: the largest angle between the plane's normal and up.
+  double max_plane_tilt_degrees = 15;
+  // The band above the plane objects stand in (metres, 0 <= min < max):
+  // 0.01 to 0.5 m as ORK's tabletop.
+  double min_height = 0.01;
+  double max_height = 0.5;
+  // Points of one object are closer than this to each other (metres, > 0):
+  // 0.02 as PCL's cluster extraction tutorial.
+  double cluster_tolerance = 0.02;
+  // An object covers this many voxels (of voxel_size) at least and at most
+  // (1 <= min <= max), so that the limits mean the same surface at any
+  // sensor resolution and range. At least 30: about 30 cm² of visible
+  // surface at 1 cm voxels, as ORK's tabletop asks (300 points of 3 mm
+  // voxels); PCL's tutorial's 100 (of 1 cm voxels) would miss a small cup.
+  // At most 25,000 as PCL's cluster extraction tutorial. Clusters outside
+  // are counted, not recognized.
+  int min_object_voxels = 30;
+  int max_object_voxels = 25'000;
+  // Points farther from the sensor are ignored (metres, > 0): 2.1 as RACE
+  // (a Kinect's depth is unreliable beyond).
+  double max_range = 2.1;
+  // The most objects recognized in one scene (1 to kMaxSceneObjects): the
+  // nearest 32;
+  // the rest are counted.
+  int max_objects = 32;
+  // Unorganized frames are thinned to one point per cube of this side
+  // (metres, > 0, at most cluster_tolerance) before the plane and the
+  // clusters are searched; each object keeps all its input points.
+  double voxel_size = 0.01;
+  // The paper's constraint for objects on a table: GOOD's third axis
+  // follows the table's normal instead of the object's least principal
+  // axis, both for the object's pose and for its description (when the
+  // memory describes with GOOD). Off: each object is described exactly as a
+  // Recognize of its points would describe it (docs/RESULTS.md, "Scenes",
+  // has the evidence for this default).
+  bool table_aligned_frame = false;
+
+  bool operator==(const SceneOptions&) const = default;
+};
+
+// InvalidArgument naming the option and its limit (e.g. "cluster_tolerance
+// is -1; it must be a finite value > 0 (metres)").
+absl::Status ValidateSceneOptions(const SceneOptions& options);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_SCENE_SCENE_OPTIONS_H_

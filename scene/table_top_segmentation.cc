@@ -1,0 +1,402 @@
+#include "scene/table_top_segmentation.h"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/filters/project_inliers.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/surface/convex_hull.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+
+namespace objmem {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Clock = std::chrono::steady_clock;
+
+double MillisSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start)
+      .count();
+}
+
+// The first planes tried, largest first, when the largest has nothing on it
+// (a wall behind the table, the floor below it).
+constexpr int kMaxPlanesTried = 3;
+
+// `up` as a unit vector.
+Eigen::Vector3f UnitUp(const std::array<float, 3>& up) {
+  return Eigen::Vector3f(up[0], up[1], up[2]).normalized();
+}
+
+// The scene as PCL's cloud, point for point, with the points beyond
+// max_range (or not finite) set to NaN; and the indices of the others.
+struct PclScene {
+  Cloud::Ptr cloud{new Cloud};
+  pcl::IndicesPtr finite{new pcl::Indices};
+};
+
+PclScene ToPcl(const SceneCloud& scene, double max_range) {
+  PclScene out;
+  const size_t n = scene.size();
+  out.cloud->width = static_cast<uint32_t>(n);
+  out.cloud->height = 1;
+  out.cloud->is_dense = false;
+  out.cloud->resize(n);
+  out.finite->reserve(n);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const double range2 = max_range * max_range;
+  const float* xyz = scene.points.xyz.data();
+  for (size_t i = 0; i < n; ++i) {
+    pcl::PointXYZ& p = (*out.cloud)[i];
+    const float x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    const double r2 = double{x} * x + double{y} * y + double{z} * z;
+    if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z) &&
+        r2 <= range2) {
+      p.x = x;
+      p.y = y;
+      p.z = z;
+      out.finite->push_back(static_cast<int>(i));
+    } else {
+      p.x = p.y = p.z = nan;
+    }
+  }
+  return out;
+}
+
+// A plane candidate: coefficients oriented up, its input points and the
+// voxels on it (which its hull is built from).
+struct PlaneCandidate {
+  Eigen::Vector4f coefficients;
+  int64_t inliers = 0;
+  Cloud::Ptr hull_source{new Cloud};
+};
+
+// Orients the plane's normal up: along `up` when given, else toward the
+// sensor at the origin. False when `up` is given and the plane tilts more
+// than the options allow.
+bool OrientPlane(Eigen::Vector4f& plane, const SceneOptions& options) {
+  plane /= plane.head<3>().norm();
+  if (options.up) {
+    const Eigen::Vector3f up = UnitUp(*options.up);
+    if (plane.head<3>().dot(up) < 0) plane = -plane;
+    const double cos_tilt = plane.head<3>().dot(up);
+    return cos_tilt >=
+           std::cos(options.max_plane_tilt_degrees * M_PI / 180.0) - 1e-6;
+  }
+  // The sensor (the origin) lies on the positive side: d > 0.
+  if (plane[3] < 0) plane = -plane;
+  return true;
+}
+
+// The plane's convex hull (ConvexHull of its points projected onto it).
+Cloud::Ptr PlaneHull(const PlaneCandidate& plane) {
+  pcl::ModelCoefficients::Ptr model(new pcl::ModelCoefficients);
+  model->values.assign(plane.coefficients.data(),
+                       plane.coefficients.data() + 4);
+  Cloud::Ptr projected(new Cloud);
+  pcl::ProjectInliers<pcl::PointXYZ> project;
+  project.setModelType(pcl::SACMODEL_PLANE);
+  project.setInputCloud(plane.hull_source);
+  project.setModelCoefficients(model);
+  project.filter(*projected);
+  Cloud::Ptr hull(new Cloud);
+  pcl::ConvexHull<pcl::PointXYZ> convex;
+  convex.setDimension(2);
+  convex.setInputCloud(projected);
+  convex.reconstruct(*hull);
+  return hull;
+}
+
+// The points in the prism above the hull, between min_height and
+// max_height (ExtractPolygonalPrismData, "above" toward its viewpoint).
+pcl::Indices PrismPoints(const Cloud::Ptr& cloud, const pcl::IndicesPtr& among,
+                         const Cloud::Ptr& hull, const PlaneCandidate& plane,
+                         const SceneOptions& options) {
+  pcl::ExtractPolygonalPrismData<pcl::PointXYZ> prism;
+  prism.setInputCloud(cloud);
+  prism.setIndices(among);
+  prism.setInputPlanarHull(hull);
+  prism.setHeightLimits(options.min_height, options.max_height);
+  // The viewpoint is on the side the normal points to: a point above the
+  // hull's first corner.
+  const Eigen::Vector3f view =
+      (*hull)[0].getVector3fMap() + plane.coefficients.head<3>();
+  prism.setViewPoint(view.x(), view.y(), view.z());
+  pcl::PointIndices inside;
+  prism.segment(inside);
+  return std::move(inside.indices);
+}
+
+// A cluster of the prism's voxels and the input points in them.
+struct Cluster {
+  size_t voxels = 0;
+  std::vector<int> points;  // input indices, ascending
+};
+
+// Applies the size limits (in voxels) and the nearest-first order, and fills
+// the result's objects and counts.
+void KeepObjects(std::vector<Cluster> clusters, const Cloud& cloud,
+                 const SceneOptions& options, TableTopSegmentation& result) {
+  std::vector<std::pair<double, std::vector<int>>> kept;
+  for (Cluster& cluster : clusters) {
+    const auto voxels = static_cast<int64_t>(cluster.voxels);
+    if (voxels < options.min_object_voxels || cluster.points.empty()) {
+      // A single stray voxel is noise, not an object too small to see.
+      if (voxels > 1) ++result.too_small;
+      continue;
+    }
+    if (voxels > options.max_object_voxels) {
+      ++result.too_large;
+      continue;
+    }
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i : cluster.points)
+      sum += cloud[i].getVector3fMap().cast<double>();
+    kept.emplace_back((sum / static_cast<double>(cluster.points.size())).norm(),
+                      std::move(cluster.points));
+  }
+  std::sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return a.second.front() < b.second.front();
+  });
+  for (auto& [distance, points] : kept) {
+    if (static_cast<int>(result.objects.size()) < options.max_objects) {
+      result.objects.push_back(std::move(points));
+    } else {
+      ++result.objects_not_recognized;
+    }
+  }
+}
+
+std::string PlaneReason(int64_t largest, size_t finite,
+                        const SceneOptions& options) {
+  if (largest == 0) {
+    return absl::StrCat("no plane: none of the ", finite,
+                        " points within max_range ", options.max_range,
+                        " m lies on a plane",
+                        options.up ? " perpendicular to up" : "");
+  }
+  return absl::StrCat("no plane: the largest plane has ", largest,
+                      " points, fewer than min_plane_points ",
+                      options.min_plane_points);
+}
+
+std::string NoObjectReason(const TableTopSegmentation& result,
+                           const SceneOptions& options) {
+  return absl::StrCat(
+      "no object on the plane: between min_height ", options.min_height,
+      " and max_height ", options.max_height, " m above it, ", result.too_small,
+      " clusters have fewer than min_object_voxels ", options.min_object_voxels,
+      " and ", result.too_large, " more than max_object_voxels ",
+      options.max_object_voxels);
+}
+
+// The scene thinned by VoxelGrid, remembering which voxel each input point
+// fell in.
+struct Voxels {
+  Cloud::Ptr cloud{new Cloud};
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+};
+
+// The next largest plane among the `remaining` voxels (which loses its
+// voxels), oriented up, with its input inliers counted; nullopt when no
+// plane is left or it tilts too far from `up`.
+std::optional<PlaneCandidate> NextPlane(const PclScene& scene,
+                                        const Voxels& voxels,
+                                        const pcl::IndicesPtr& remaining,
+                                        const SceneOptions& options) {
+  if (remaining->size() < 3) return std::nullopt;
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setOptimizeCoefficients(true);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(options.plane_distance);
+  sac.setMaxIterations(1000);
+  if (options.up) {
+    sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    sac.setAxis(UnitUp(*options.up));
+    sac.setEpsAngle(options.max_plane_tilt_degrees * M_PI / 180.0);
+  } else {
+    sac.setModelType(pcl::SACMODEL_PLANE);
+  }
+  sac.setInputCloud(voxels.cloud);
+  sac.setIndices(remaining);
+  pcl::PointIndices on_plane;
+  pcl::ModelCoefficients model;
+  sac.segment(on_plane, model);
+  if (on_plane.indices.size() < 3 || model.values.size() != 4) {
+    return std::nullopt;
+  }
+  std::vector<bool> taken(voxels.cloud->size(), false);
+  for (int i : on_plane.indices) taken[i] = true;
+  std::erase_if(*remaining, [&](int i) { return taken[i]; });
+
+  PlaneCandidate candidate;
+  for (int c = 0; c < 4; ++c) candidate.coefficients[c] = model.values[c];
+  if (!OrientPlane(candidate.coefficients, options)) return std::nullopt;
+  const Eigen::Vector3f normal = candidate.coefficients.head<3>();
+  for (int i : *scene.finite) {
+    const float distance = normal.dot((*scene.cloud)[i].getVector3fMap()) +
+                           candidate.coefficients[3];
+    if (std::abs(distance) <= options.plane_distance) ++candidate.inliers;
+  }
+  for (int i : on_plane.indices) {
+    candidate.hull_source->push_back((*voxels.cloud)[i]);
+  }
+  return candidate;
+}
+
+// The clusters standing on `plane`: EuclideanClusterExtraction of the
+// voxels in the prism above its hull, each with the input points of its
+// voxels that lie in the height band.
+std::vector<Cluster> ClustersOnPlane(const PclScene& scene,
+                                     const Voxels& voxels,
+                                     const PlaneCandidate& plane,
+                                     const Cloud::Ptr& hull,
+                                     const SceneOptions& options) {
+  pcl::IndicesPtr all(new pcl::Indices(voxels.cloud->size()));
+  std::iota(all->begin(), all->end(), 0);
+  pcl::IndicesPtr prism(
+      new pcl::Indices(PrismPoints(voxels.cloud, all, hull, plane, options)));
+  if (prism->empty()) return {};
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
+      new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(voxels.cloud, prism);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
+  extraction.setClusterTolerance(options.cluster_tolerance);
+  extraction.setMinClusterSize(1);
+  extraction.setMaxClusterSize(std::numeric_limits<int>::max());
+  extraction.setSearchMethod(tree);
+  extraction.setInputCloud(voxels.cloud);
+  extraction.setIndices(prism);
+  std::vector<pcl::PointIndices> found;
+  extraction.extract(found);
+
+  std::vector<Cluster> clusters(found.size());
+  std::vector<int> cluster_of(voxels.cloud->size(), -1);
+  for (size_t c = 0; c < found.size(); ++c) {
+    clusters[c].voxels = found[c].indices.size();
+    for (int v : found[c].indices) cluster_of[v] = static_cast<int>(c);
+  }
+  const Eigen::Vector3f normal = plane.coefficients.head<3>();
+  for (int i : *scene.finite) {
+    const pcl::PointXYZ& p = (*scene.cloud)[i];
+    const float height = normal.dot(p.getVector3fMap()) + plane.coefficients[3];
+    if (height < options.min_height || height > options.max_height) continue;
+    const int voxel = voxels.grid.getCentroidIndex(p);
+    if (voxel < 0 || cluster_of[voxel] < 0) continue;
+    clusters[cluster_of[voxel]].points.push_back(i);
+  }
+  return clusters;
+}
+
+// The first of the largest planes with an object on it, or the largest
+// plane with the reason when none has one.
+void Segment(const PclScene& scene, const SceneOptions& options,
+             TableTopSegmentation& result) {
+  auto start = Clock::now();
+  Voxels voxels;
+  const auto leaf = static_cast<float>(options.voxel_size);
+  voxels.grid.setLeafSize(leaf, leaf, leaf);
+  voxels.grid.setSaveLeafLayout(true);
+  voxels.grid.setInputCloud(scene.cloud);
+  voxels.grid.setIndices(scene.finite);
+  voxels.grid.filter(*voxels.cloud);
+  pcl::IndicesPtr remaining(new pcl::Indices(voxels.cloud->size()));
+  std::iota(remaining->begin(), remaining->end(), 0);
+  result.times.voxels = MillisSince(start);
+
+  int64_t largest = 0;
+  std::optional<TableTopSegmentation> first;
+  for (int tried = 0; tried < kMaxPlanesTried; ++tried) {
+    start = Clock::now();
+    std::optional<PlaneCandidate> plane =
+        NextPlane(scene, voxels, remaining, options);
+    if (plane) largest = std::max(largest, plane->inliers);
+    if (!plane || plane->inliers < options.min_plane_points) {
+      result.times.plane += MillisSince(start);
+      break;
+    }
+    const Cloud::Ptr hull = PlaneHull(*plane);
+    result.times.plane += MillisSince(start);
+    if (hull->size() < 3) continue;
+
+    start = Clock::now();
+    TableTopSegmentation on_plane;
+    SupportPlane& support = on_plane.plane.emplace();
+    for (int c = 0; c < 4; ++c)
+      support.coefficients[c] = plane->coefficients[c];
+    support.inliers = plane->inliers;
+    for (const pcl::PointXYZ& corner : *hull) {
+      support.hull.push_back({corner.x, corner.y, corner.z});
+    }
+    KeepObjects(ClustersOnPlane(scene, voxels, *plane, hull, options),
+                *scene.cloud, options, on_plane);
+    result.times.objects += MillisSince(start);
+    if (!on_plane.objects.empty()) {
+      on_plane.times = result.times;
+      result = std::move(on_plane);
+      return;
+    }
+    if (!first) first = std::move(on_plane);
+  }
+  if (!first) {
+    result.reason = PlaneReason(largest, scene.finite->size(), options);
+    return;
+  }
+  first->reason = NoObjectReason(*first, options);
+  first->times = result.times;
+  result = *std::move(first);
+}
+
+}  // namespace
+
+absl::StatusOr<TableTopSegmentation> SegmentTableTop(
+    const SceneCloud& scene, const SceneOptions& options) {
+  if (absl::Status valid = ValidateSceneOptions(options); !valid.ok()) {
+    return valid;
+  }
+  const PointCloud& points = scene.points;
+  if (points.xyz.size() % 3 != 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "xyz has ", points.xyz.size(), " values; it must hold 3 per point"));
+  }
+  if (!points.rgb.empty() && points.rgb.size() != points.xyz.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "rgb has ", points.rgb.size(), " values for ", points.size(),
+        " points; it must be empty or hold 3 per point"));
+  }
+  if (uint64_t{scene.width} * scene.height != scene.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("width × height is ", scene.width, " × ", scene.height,
+                     " = ", uint64_t{scene.width} * scene.height,
+                     "; it must equal the ", scene.size(), " points"));
+  }
+  TableTopSegmentation result;
+  const PclScene pcl_scene = ToPcl(scene, options.max_range);
+  if (pcl_scene.finite->size() < 3) {
+    result.reason = absl::StrCat(
+        "no plane: the scene has ", pcl_scene.finite->size(),
+        " finite points within max_range ", options.max_range, " m");
+    return result;
+  }
+  Segment(pcl_scene, options, result);
+  return result;
+}
+
+}  // namespace objmem

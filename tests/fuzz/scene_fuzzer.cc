@@ -1,0 +1,55 @@
+// libFuzzer target for the scene path: small organized frames with NaN
+// holes and hostile options, cut and described as RecognizeScene does
+// (DetectSceneObjects). Any status is fine; a crash, hang, leak or
+// sanitizer report is not.
+//
+// Input: width (1 byte), height (1 byte), an options byte, then per pixel
+// three little-endian int16 millimetre coordinates (-32768 is NaN) and
+// three colour bytes, as many pixels as there are bytes for; the frame is
+// organized only when they fill width × height.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include "recognition/recognition_options.h"
+#include "scene/scene_detection.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 3) return 0;
+  objmem::SceneCloud scene;
+  const uint32_t width = 1 + data[0] % 64, height = 1 + data[1] % 64;
+  const uint8_t flags = data[2];
+  data += 3;
+  size -= 3;
+  const size_t pixels = std::min<size_t>(size / 9, width * height);
+  for (size_t p = 0; p < pixels; ++p) {
+    for (int c = 0; c < 3; ++c) {
+      int16_t millimetres;
+      std::memcpy(&millimetres, data + 9 * p + 2 * c, 2);
+      scene.points.xyz.push_back(
+          millimetres == std::numeric_limits<int16_t>::min()
+              ? std::numeric_limits<float>::quiet_NaN()
+              : static_cast<float>(millimetres) / 1000.0f);
+    }
+    for (int c = 0; c < 3; ++c) scene.points.rgb.push_back(data[9 * p + 6 + c]);
+  }
+  if (pixels == size_t{width} * height) {
+    scene.width = width;
+    scene.height = height;
+  } else {
+    scene.width = static_cast<uint32_t>(pixels);
+    scene.height = 1;
+  }
+  objmem::SceneOptions options;
+  // Small frames: limits a few pixels can meet.
+  options.min_plane_points = 3 + flags % 40;
+  options.min_object_voxels = 1 + (flags >> 3) % 4;
+  if (flags & 0x20) options.up = std::array<float, 3>{0, -1, 0};
+  if (flags & 0x40) options.table_aligned_frame = true;
+  if (flags & 0x80) options.max_objects = 1;
+  const objmem::RecognitionOptions recognition =
+      objmem::ServiceDefaultRecognitionOptions();
+  (void)objmem::DetectSceneObjects(scene, options, recognition);
+  return 0;
+}

@@ -1,0 +1,2 @@
+objmem_test(table_top_segmentation_test table_top_segmentation_test.cc
+  objmem_scene objmem_cloud_io)

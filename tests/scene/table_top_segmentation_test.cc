@@ -1,0 +1,340 @@
+#include "scene/table_top_segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "cloud_io/cloud_io.h"
+#include "scene/scene_object.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+// Signed height of a point above the plane.
+float Height(const SupportPlane& plane, const float* p) {
+  const auto& c = plane.coefficients;
+  return c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + c[3];
+}
+
+// The real frame (shared/datasets/scenes): one table seen at an angle, one
+// mug with its handle on it, a wall behind. Organized as it comes, and the
+// same points as an unorganized cloud.
+TEST(TableTopSegmentationTest, TheRealSceneHasATableAndOneMugOnIt) {
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  ASSERT_TRUE(scene->organized());
+  EXPECT_EQ(scene->width, 640u);
+  EXPECT_EQ(scene->height, 480u);
+  for (const bool organized : {true, false}) {
+    SCOPED_TRACE(organized ? "organized" : "unorganized");
+    SceneCloud input = *scene;
+    if (!organized) {
+      input.width = static_cast<uint32_t>(input.size());
+      input.height = 1;
+    }
+    absl::StatusOr<TableTopSegmentation> found =
+        SegmentTableTop(input, SceneOptions{});
+    ASSERT_TRUE(found.ok()) << found.status();
+    ASSERT_TRUE(found->plane.has_value()) << found->reason;
+    EXPECT_TRUE(found->reason.empty()) << found->reason;
+    // A table seen from above at an angle: its normal points up (camera
+    // y is down) and toward the camera; most of the frame is on it.
+    const SupportPlane& table = *found->plane;
+    EXPECT_LT(table.coefficients[1], -0.7f);
+    EXPECT_GT(table.coefficients[3], 0.0f);
+    EXPECT_GE(table.inliers, 100'000);
+    EXPECT_GE(table.hull.size(), 3u);
+    for (const auto& corner : table.hull) {
+      EXPECT_NEAR(Height(table, corner.data()), 0.0f, 0.02f);
+    }
+    ASSERT_EQ(found->objects.size(), 1u);
+    EXPECT_EQ(found->objects_not_recognized, 0);
+
+    // The mug: some 15,000 points 1 to 12 cm above the table, its box about
+    // 8–14 cm on each side (body and handle), every point inside the box.
+    const PointCloud mug = ObjectPoints(input, found->objects[0]);
+    EXPECT_GT(mug.size(), 10'000u);
+    EXPECT_LT(mug.size(), 25'000u);
+    EXPECT_TRUE(
+        std::is_sorted(found->objects[0].begin(), found->objects[0].end()));
+    EXPECT_EQ(mug.rgb.size(), mug.xyz.size());
+    for (size_t i = 0; i < mug.size(); ++i) {
+      const float h = Height(table, &mug.xyz[3 * i]);
+      ASSERT_GE(h, 0.01f);
+      ASSERT_LE(h, 0.13f);
+    }
+    absl::StatusOr<PrincipalAxes> frame = ObjectFrame(mug, std::nullopt);
+    ASSERT_TRUE(frame.ok()) << frame.status();
+    absl::StatusOr<SceneObjectGeometry> box =
+        ComputeSceneObjectGeometry(mug, *frame, GoodOptions{});
+    ASSERT_TRUE(box.ok()) << box.status();
+    for (float side : box->box_extents) {
+      EXPECT_GT(side, 0.06f);
+      EXPECT_LT(side, 0.16f);
+    }
+    for (size_t i = 0; i < mug.size(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_GE(mug.xyz[3 * i + c], box->min[c]);
+        ASSERT_LE(mug.xyz[3 * i + c], box->max[c]);
+      }
+    }
+    // The table-aligned frame: the box's third axis is the table's normal.
+    const std::array<float, 3> up = {
+        table.coefficients[0], table.coefficients[1], table.coefficients[2]};
+    absl::StatusOr<PrincipalAxes> aligned = ObjectFrame(mug, up);
+    ASSERT_TRUE(aligned.ok()) << aligned.status();
+    absl::StatusOr<SceneObjectGeometry> upright =
+        ComputeSceneObjectGeometry(mug, *aligned, GoodOptions{});
+    ASSERT_TRUE(upright.ok());
+    const auto& q = upright->box_orientation;
+    // The rotation's third column (the box's Z in the sensor frame).
+    const float zx = 2 * (q[0] * q[2] + q[3] * q[1]);
+    const float zy = 2 * (q[1] * q[2] - q[3] * q[0]);
+    const float zz = 1 - 2 * (q[0] * q[0] + q[1] * q[1]);
+    EXPECT_NEAR(std::abs(zx * up[0] + zy * up[1] + zz * up[2]), 1.0f, 1e-3f);
+    EXPECT_NEAR(upright->box_extents[2], 0.11f, 0.02f);  // the mug's height
+  }
+}
+
+// With the robot's up, the plane is searched perpendicular to it only: the
+// real scene's table along the table's up, and for any other up a plane
+// whose normal is within max_plane_tilt_degrees of it, or none.
+TEST(TableTopSegmentationTest, UpPicksThePlanePerpendicularToIt) {
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
+  ASSERT_TRUE(scene.ok());
+  const std::array<float, 3> ups[] = {
+      {0.0f, -2.0f, -1.4f}, {1.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -1.0f}};
+  for (const auto& up : ups) {
+    SCOPED_TRACE(::testing::Message() << up[0] << " " << up[1] << " " << up[2]);
+    SceneOptions options;
+    options.up = up;
+    absl::StatusOr<TableTopSegmentation> found =
+        SegmentTableTop(*scene, options);
+    ASSERT_TRUE(found.ok());
+    if (&up == &ups[0]) {
+      ASSERT_TRUE(found->plane.has_value()) << found->reason;
+      EXPECT_EQ(found->objects.size(), 1u);
+    }
+    if (!found->plane) {
+      EXPECT_NE(found->reason.find("no plane"), std::string::npos);
+      continue;
+    }
+    const auto& c = found->plane->coefficients;
+    const float length =
+        std::sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+    const float cosine = (c[0] * up[0] + c[1] * up[1] + c[2] * up[2]) / length;
+    EXPECT_GE(cosine, std::cos(15 * M_PI / 180) - 1e-3);
+  }
+}
+
+// A synthetic table: a 1 × 0.6 m grid of points 0.8 m below and in front of
+// the sensor (camera axes: y down), and boxes standing on it.
+SceneCloud TableWithBoxes(int boxes, float box_side, float spacing,
+                          float table_step = 0.004f) {
+  SceneCloud scene;
+  auto add = [&](float x, float y, float z) {
+    scene.points.xyz.insert(scene.points.xyz.end(), {x, y, z});
+    scene.points.rgb.insert(scene.points.rgb.end(), {200, 120, 40});
+  };
+  for (float x = -0.5f; x <= 0.5f; x += table_step) {
+    for (float z = 0.7f; z <= 1.3f; z += table_step) add(x, 0.4f, z);
+  }
+  for (int b = 0; b < boxes; ++b) {
+    const float x0 = -0.45f + static_cast<float>(b % 10) * spacing;
+    const float z0 = 0.75f + static_cast<float>(b / 10) * spacing;
+    // The box's top and its front face (what the sensor sees).
+    for (float u = 0; u <= box_side; u += 0.003f) {
+      for (float v = 0; v <= box_side; v += 0.003f) {
+        add(x0 + u, 0.4f - box_side, z0 + v);
+        add(x0 + u, 0.4f - 0.012f - v * (box_side - 0.012f) / box_side, z0);
+      }
+    }
+  }
+  scene.width = static_cast<uint32_t>(scene.size());
+  scene.height = 1;
+  return scene;
+}
+
+TEST(TableTopSegmentationTest, ObjectsComeNearestFirstAndTheRestAreCounted) {
+  // 40 boxes of 5 cm, 10 cm apart: the nearest 32 are kept, 8 counted.
+  const SceneCloud scene = TableWithBoxes(40, 0.05f, 0.1f);
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(scene, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_TRUE(found->plane.has_value()) << found->reason;
+  ASSERT_EQ(found->objects.size(), 32u);
+  EXPECT_EQ(found->objects_not_recognized, 8);
+  double previous = 0;
+  for (const std::vector<int>& object : found->objects) {
+    const PointCloud points = ObjectPoints(scene, object);
+    double c[3] = {0, 0, 0};
+    for (size_t i = 0; i < points.size(); ++i) {
+      for (int k = 0; k < 3; ++k) c[k] += points.xyz[3 * i + k];
+    }
+    const double distance = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) /
+                            static_cast<double>(points.size());
+    EXPECT_GE(distance, previous);
+    previous = distance;
+  }
+  SceneOptions few;
+  few.max_objects = 3;
+  found = SegmentTableTop(scene, few);
+  ASSERT_TRUE(found.ok());
+  EXPECT_EQ(found->objects.size(), 3u);
+  EXPECT_EQ(found->objects_not_recognized, 37);
+}
+
+TEST(TableTopSegmentationTest, FiveHundredClustersAreCountedNotDropped) {
+  // 500 boxes of 3 cm, 5 cm apart, on a larger table.
+  SceneCloud scene;
+  for (float x = -0.7f; x <= 0.7f; x += 0.005f) {
+    for (float z = 0.5f; z <= 2.0f; z += 0.005f) {
+      scene.points.xyz.insert(scene.points.xyz.end(), {x, 0.4f, z});
+    }
+  }
+  int placed = 0;
+  for (int row = 0; row < 25 && placed < 500; ++row) {
+    for (int column = 0; column < 20 && placed < 500; ++column, ++placed) {
+      const float x0 = -0.6f + static_cast<float>(column) * 0.06f;
+      const float z0 = 0.55f + static_cast<float>(row) * 0.055f;
+      for (float u = 0; u <= 0.03f; u += 0.002f) {
+        for (float v = 0; v <= 0.03f; v += 0.002f) {
+          scene.points.xyz.insert(scene.points.xyz.end(),
+                                  {x0 + u, 0.37f, z0 + v});
+          scene.points.xyz.insert(scene.points.xyz.end(),
+                                  {x0 + u, 0.385f - v * 0.4f, z0});
+        }
+      }
+    }
+  }
+  scene.width = static_cast<uint32_t>(scene.size());
+  SceneOptions options;
+  options.min_object_voxels = 5;
+  absl::StatusOr<TableTopSegmentation> found = SegmentTableTop(scene, options);
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_TRUE(found->plane.has_value()) << found->reason;
+  EXPECT_EQ(found->objects.size(), 32u);
+  EXPECT_EQ(found->objects.size() + found->objects_not_recognized, 500u);
+}
+
+TEST(TableTopSegmentationTest, AllTooSmallIsAPlaneWithNoObjectsAndTheReason) {
+  const SceneCloud scene = TableWithBoxes(5, 0.02f, 0.15f);
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(scene, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_TRUE(found->plane.has_value()) << found->reason;
+  EXPECT_TRUE(found->objects.empty());
+  EXPECT_EQ(found->too_small, 5);
+  EXPECT_NE(found->reason.find("5 clusters have fewer than min_object_voxels"),
+            std::string::npos)
+      << found->reason;
+}
+
+TEST(TableTopSegmentationTest, NoPlaneIsAnAnswerWithTheReason) {
+  // All NaN.
+  SceneCloud nan_frame;
+  nan_frame.width = 64;
+  nan_frame.height = 48;
+  nan_frame.points.xyz.assign(3 * 64 * 48,
+                              std::numeric_limits<float>::quiet_NaN());
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(nan_frame, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  EXPECT_FALSE(found->plane.has_value());
+  EXPECT_TRUE(found->objects.empty());
+  EXPECT_NE(found->reason.find("0 finite points"), std::string::npos)
+      << found->reason;
+
+  // A small table: its plane is smaller than min_plane_points.
+  SceneCloud small;
+  for (float x = 0; x < 0.2f; x += 0.01f) {
+    for (float z = 0.8f; z < 1.0f; z += 0.01f) {
+      small.points.xyz.insert(small.points.xyz.end(), {x, 0.4f, z});
+    }
+  }
+  small.width = static_cast<uint32_t>(small.size());
+  found = SegmentTableTop(small, SceneOptions{});
+  ASSERT_TRUE(found.ok());
+  EXPECT_FALSE(found->plane.has_value());
+  EXPECT_NE(found->reason.find("fewer than min_plane_points 10000"),
+            std::string::npos)
+      << found->reason;
+
+  // Random points in a cube: no plane at all.
+  SceneCloud noise;
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> coordinate(-0.5f, 0.5f);
+  for (int i = 0; i < 20'000; ++i) {
+    noise.points.xyz.insert(
+        noise.points.xyz.end(),
+        {coordinate(random), coordinate(random), 1.0f + coordinate(random)});
+  }
+  noise.width = static_cast<uint32_t>(noise.size());
+  found = SegmentTableTop(noise, SceneOptions{});
+  ASSERT_TRUE(found.ok());
+  EXPECT_FALSE(found->plane.has_value());
+  EXPECT_FALSE(found->reason.empty());
+}
+
+TEST(TableTopSegmentationTest, BadInputNamesTheFieldAndTheLimit) {
+  SceneCloud scene = TableWithBoxes(1, 0.05f, 0.1f);
+  scene.height = 2;  // width × height no longer the point count
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(scene, SceneOptions{});
+  ASSERT_EQ(found.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(found.status().message().find("width × height"), std::string::npos);
+  scene.height = 1;
+  scene.points.rgb.pop_back();
+  found = SegmentTableTop(scene, SceneOptions{});
+  ASSERT_EQ(found.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(found.status().message().find("rgb"), std::string::npos);
+}
+
+TEST(SceneOptionsTest, EachBadOptionIsNamedWithItsLimit) {
+  struct Case {
+    void (*set)(SceneOptions&);
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](SceneOptions& o) { o.cluster_tolerance = -1; }, "cluster_tolerance"},
+      {[](SceneOptions& o) { o.plane_distance = 0; }, "plane_distance"},
+      {[](SceneOptions& o) { o.max_range = std::nan(""); }, "max_range"},
+      {[](SceneOptions& o) { o.min_height = 0.6; }, "below max_height"},
+      {[](SceneOptions& o) { o.min_height = -0.1; }, "min_height"},
+      {[](SceneOptions& o) { o.min_object_voxels = 0; }, "min_object_voxels"},
+      {[](SceneOptions& o) { o.max_object_voxels = 10; },
+       "at least min_object_voxels"},
+      {[](SceneOptions& o) { o.max_objects = 0; }, "max_objects"},
+      {[](SceneOptions& o) { o.max_objects = 257; }, "max_objects"},
+      {[](SceneOptions& o) { o.min_plane_points = 2; }, "min_plane_points"},
+      {[](SceneOptions& o) { o.voxel_size = 0.03; }, "cluster_tolerance"},
+      {[](SceneOptions& o) { o.voxel_size = 0.001; }, "max_range / 500"},
+      {[](SceneOptions& o) { o.max_plane_tilt_degrees = 91; },
+       "max_plane_tilt_degrees"},
+      {[](SceneOptions& o) {
+         o.up = std::array<float, 3>{0, 0, 0};
+       },
+       "up is (0, 0, 0)"},
+      {[](SceneOptions& o) {
+         o.up = std::array<float, 3>{0, std::nanf(""), 1};
+       },
+       "up"},
+  };
+  EXPECT_TRUE(ValidateSceneOptions(SceneOptions{}).ok());
+  for (const Case& c : cases) {
+    SceneOptions options;
+    c.set(options);
+    const absl::Status status = ValidateSceneOptions(options);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << c.message;
+    EXPECT_NE(status.message().find(c.message), std::string::npos)
+        << status.message();
+  }
+}
+
+}  // namespace
+}  // namespace objmem
