@@ -41,11 +41,18 @@ struct Row {
   SceneEvaluationResult result;
 };
 
-json RowJson(const Row& row) {
+json RowJson(const Row& row, const std::vector<std::string>& categories) {
   const SceneEvaluationResult& r = row.result;
   const DetectionCounts& d = r.detection;
+  json by_category = json::object();
+  for (size_t c = 0; c < r.by_category.size(); ++c) {
+    by_category[categories[c]] = {{"truth", r.by_category[c].truth},
+                                  {"found", r.by_category[c].found},
+                                  {"recognized", r.by_category[c].recognized}};
+  }
   return {
       {"placement", row.placement},
+      {"by_category", std::move(by_category)},
       {"gap", row.gap},
       {"truth", d.truth},
       {"found", d.found},
@@ -196,7 +203,9 @@ int RunScenes(const SceneArguments& args) {
   }
 
   json all = json::array();
-  for (const Row& row : rows) all.push_back(RowJson(row));
+  for (const Row& row : rows) {
+    all.push_back(RowJson(row, dataset->teaching.categories));
+  }
   const std::string csv_path =
       !args.csv.empty()
           ? args.csv

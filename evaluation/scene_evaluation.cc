@@ -128,6 +128,7 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
   };
 
   SceneEvaluationResult result;
+  result.by_category.resize(dataset.teaching.categories.size());
   std::vector<double> voxels, plane, objects, describe, total;
   std::mt19937_64 random(options.rendering.seed);
   for (int s = 0; s < options.scenes; ++s) {
@@ -175,15 +176,19 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
 
     absl::StatusOr<PerceptualMemory*> memory = memory_for(fold);
     if (!memory.ok()) return memory.status();
+    for (int v : in_fold) ++result.by_category[labels[v]].truth;
     for (size_t f = 0; f < found.size(); ++f) {
       if (match[f] < 0) continue;
       const int truth_label = labels[in_fold[match[f]]];
+      SceneCategoryCounts& category = result.by_category[truth_label];
+      ++category.found;
       absl::StatusOr<RecognitionResult> recognized =
           (*memory)->Recognize(detected->objects[f].view, 1);
       if (!recognized.ok()) return recognized.status();
       ++result.recognized;
       if (recognized->label == dataset.teaching.categories[truth_label]) {
         ++result.recognized_correct;
+        ++category.recognized;
       }
     }
     for (int v : in_fold) {

@@ -42,8 +42,17 @@ struct SceneStageMedians {
   double voxels = 0, plane = 0, objects = 0, describe = 0, total = 0;
 };
 
+// One category's share of a scene evaluation.
+struct SceneCategoryCounts {
+  int truth = 0;       // its views placed in the scenes
+  int found = 0;       // found whole (DetectionCounts::found)
+  int recognized = 0;  // of those, recognized as this category
+};
+
 struct SceneEvaluationResult {
   DetectionCounts detection;
+  // Per category of the dataset (its index in teaching.categories).
+  std::vector<SceneCategoryCounts> by_category;
   // Of the found objects: how many recognized as their true category, with
   // the memory taught from the other folds.
   int recognized = 0;

@@ -28,3 +28,11 @@ add_dependencies(replica_benchmark objmem-server)
 add_executable(wire_benchmark wire_benchmark.cc)
 target_link_libraries(wire_benchmark PRIVATE objmem_server_test_support
   benchmark::benchmark absl::strings)
+
+# A scene's cost: the table-top pipeline beside PCL's tutorial and
+# organized demo, RecognizeScene on a real server, RSS over 10,000 scenes.
+add_executable(scene_benchmark scene_benchmark.cc)
+target_include_directories(scene_benchmark SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(scene_benchmark PRIVATE objmem_server_test_support
+  objmem_evaluation objmem_scene benchmark::benchmark absl::strings
+  Eigen3::Eigen ${PCL_LIBRARIES})

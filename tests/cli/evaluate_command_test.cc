@@ -120,6 +120,46 @@ TEST(EvaluateCommandTest, PlotsAreWritten) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 22 §3: synthetic frames of the restaurant views, 10-fold. Most
+// objects standing 5 cm apart are found whole, touching ones merge, and
+// the found ones are mostly recognized; a figure of a rendered scene is
+// written.
+TEST(EvaluateCommandTest, ScenesFindAndRecognizeTheObjectsOnTheTable) {
+  OBJMEM_REQUIRE_DATASET(root);
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          ("objmem_scenes_" + std::to_string(getpid()));
+  std::string out;
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+                           " evaluate scenes --dataset " + *root +
+                           " --scenes 20 --objects 3 --gap 0,0.05 --edge"
+                           " --json --plots " +
+                           dir,
+                       out),
+            0)
+      << out;
+  const nlohmann::json results = nlohmann::json::parse(out)["results"];
+  ASSERT_EQ(results.size(), 3u);
+  const nlohmann::json& touching = results[0];
+  const nlohmann::json& apart = results[1];
+  const nlohmann::json& edge = results[2];
+  EXPECT_EQ(apart["truth"], 60);
+  EXPECT_GE(apart["found"].get<int>(), 50) << apart;
+  EXPECT_LE(apart["spurious"].get<int>(), 3) << apart;
+  EXPECT_GE(apart["scene_accuracy"].get<double>(), 0.75) << apart;
+  EXPECT_GE(apart["alone_accuracy"].get<double>(), 0.9) << apart;
+  EXPECT_GT(touching["merged"].get<int>(), apart["merged"].get<int>())
+      << touching;
+  EXPECT_EQ(edge["placement"], "edge");
+  EXPECT_GE(edge["found"].get<int>(), 45) << edge;
+  for (const char* extension : {".png", ".svg"}) {
+    const std::string path = dir + "/scene" + extension;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    EXPECT_GT(std::filesystem::file_size(path), 10'000u) << path;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir + "/scenes.csv"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
   const std::string dir = std::filesystem::temp_directory_path() /
                           ("objmem_light_" + std::to_string(getpid()));

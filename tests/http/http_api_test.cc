@@ -33,13 +33,13 @@ json CloudJson(const PointCloud& cloud) {
 // A server with its HTTP front door on loopback.
 class HttpApiTest : public ::testing::Test {
  protected:
-  void Start(bool auth = false) {
+  void Start(bool auth = false, int max_message_bytes = 1 << 20) {
     server::ServerOptions options;
     options.listen = "127.0.0.1:0";
     options.http_listen = "127.0.0.1:0";
     options.storage.data_dir = dir_.path() + "/data";
     options.limits.max_points = 5000;
-    options.limits.max_message_bytes = 1 << 20;
+    options.limits.max_message_bytes = max_message_bytes;
     options.auth = auth;
     absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
         server::ObjmemServer::Start(options);
@@ -184,6 +184,118 @@ TEST_F(HttpApiTest, TeachRecognizeCorrectListAndForget) {
   EXPECT_EQ(decoded["point_count"],
             LoadPointCloudFile(SamplePath("pepsi", 0))->size());
   EXPECT_EQ(InstanceCount(), 2);
+}
+
+// POST /v1/recognize-scene: the real frame as its .pcd file (organized,
+// binary_compressed), the options as query parameters; a JSON frame with
+// null for the pixels with no point; and the refusals, each named.
+TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  Start(false, 32 << 20);
+  ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
+  const json answer =
+      Body(PostFile("/v1/recognize-scene?top_k=2&include_points=true", *scene));
+  ASSERT_TRUE(answer.contains("objects")) << answer.dump().substr(0, 400);
+  ASSERT_FALSE(answer["plane"].is_null()) << answer["reason"];
+  EXPECT_EQ(answer["plane"]["coefficients"].size(), 4u);
+  ASSERT_EQ(answer["objects"].size(), 1u);
+  const json& mug = answer["objects"][0];
+  EXPECT_EQ(mug["label"], "cup");  // the only category taught
+  EXPECT_EQ(mug["neighbours"].size(), 1u);
+  EXPECT_EQ(mug["point_indices"].size(), mug["point_count"].get<size_t>());
+  EXPECT_EQ(mug["box"]["orientation"].size(), 4u);
+  EXPECT_FALSE(mug["recognition_id"].get<std::string>().empty());
+  // Correct by the scene object's id over HTTP.
+  const json corrected =
+      Body(http_->Post("/v1/correct?label=mug&recognition_id=" +
+                           mug["recognition_id"].get<std::string>(),
+                       "", ""));
+  ASSERT_TRUE(corrected.contains("instance_id")) << corrected.dump();
+  EXPECT_EQ(grpc_->GetInstance(corrected["instance_id"])->point_count(),
+            mug["point_count"].get<int64_t>());
+
+  // A JSON frame: a 100 × 100 table with a box, organized, NaN as null.
+  json xyz = json::array();
+  json rgb = json::array();
+  for (int v = 0; v < 100; ++v) {
+    for (int u = 0; u < 100; ++u) {
+      const bool hole = (u * 7 + v * 3) % 13 == 0;
+      const bool box = u >= 40 && u < 60 && v >= 40 && v < 60;
+      for (double value :
+           {-0.3 + 0.006 * u, box ? 0.33 : 0.4, 0.7 + 0.006 * v}) {
+        if (hole) {
+          xyz.push_back(nullptr);
+        } else {
+          xyz.push_back(value);
+        }
+      }
+      for (int c = 0; c < 3; ++c) rgb.push_back(box ? 200 : 90);
+    }
+  }
+  json frame = {{"xyz", xyz},
+                {"rgb", rgb},
+                {"width", 100},
+                {"height", 100},
+                {"options", {{"min_plane_points", 1000}}}};
+  json found = Body(
+      http_->Post("/v1/recognize-scene", frame.dump(), "application/json"));
+  ASSERT_TRUE(found.contains("objects")) << found.dump().substr(0, 400);
+  EXPECT_FALSE(found["plane"].is_null()) << found["reason"];
+  EXPECT_EQ(found["objects"].size(), 1u) << found["reason"];
+
+  const int64_t before = InstanceCount();
+  struct Case {
+    std::string name, path, body, content_type;
+    int status;
+    std::string message;
+  };
+  json mismatched = frame;
+  mismatched["width"] = 99;
+  json bad_option = frame;
+  bad_option["options"] = {{"cluster_tolerance", -1}};
+  json unknown_option = frame;
+  unknown_option["options"] = {{"tolerance", 1}};
+  const Case cases[] = {
+      {"width × height", "/v1/recognize-scene", mismatched.dump(),
+       "application/json", 400, "width × height is 99 × 100"},
+      {"bad option in the body", "/v1/recognize-scene", bad_option.dump(),
+       "application/json", 400, "cluster_tolerance is -1"},
+      {"unknown option", "/v1/recognize-scene", unknown_option.dump(),
+       "application/json", 400, "options"},
+      {"bad option in the query", "/v1/recognize-scene?max_objects=0",
+       frame.dump(), "application/json", 400, "max_objects is 0"},
+      {"bad up", "/v1/recognize-scene?up=0,1", frame.dump(), "application/json",
+       400, "up is '0,1'"},
+      {"zero up", "/v1/recognize-scene?up=0,0,0", frame.dump(),
+       "application/json", 400, "up is (0, 0, 0)"},
+      {"include_points", "/v1/recognize-scene?include_points=yes", frame.dump(),
+       "application/json", 400, "include_points"},
+      {"unknown parameter", "/v1/recognize-scene?tolerance=1", frame.dump(),
+       "application/json", 400, "query parameter 'tolerance' is unknown"},
+      {"empty body", "/v1/recognize-scene", "", "", 400, "body is empty"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    httplib::Result result = http_->Post(c.path, c.body, c.content_type);
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->status, c.status) << result->body;
+    EXPECT_NE(result->body.find(c.message), std::string::npos) << result->body;
+  }
+  const httplib::Result get = http_->Get("/v1/recognize-scene");
+  ASSERT_TRUE(get);
+  EXPECT_EQ(get->status, 405);
+  EXPECT_EQ(get->get_header_value("Allow"), "POST");
+  EXPECT_EQ(InstanceCount(), before);
+  // Counted per RPC, as every other.
+  const httplib::Result metrics = http_->Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_NE(metrics->body.find(
+                "objmem_requests_total{rpc=\"RecognizeScene\",code=\"OK\"} 2"),
+            std::string::npos)
+      << metrics->body.substr(0, 2000);
+  EXPECT_NE(metrics->body.find("objmem_requests_total{rpc=\"RecognizeScene\","
+                               "code=\"INVALID_ARGUMENT\"}"),
+            std::string::npos);
 }
 
 TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {

@@ -142,6 +142,51 @@ TEST(ServerProcessTest, CliScriptsAgainstTheServer) {
   EXPECT_EQ(RunCommand(cli + "teach" + at + " 2>&1", out), 2);  // usage
 }
 
+// objmem recognize-scene: the real frame, per object a line (label,
+// distance, centroid, box, points, recognition id), --json and --points,
+// and a bad option refused by the server naming it.
+TEST(ServerProcessTest, CliRecognizesTheObjectsOfAScene) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data");
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " ";
+  const std::string at = " --server " + server.address();
+  std::string out;
+  ASSERT_EQ(
+      RunCommand(cli + "import" + at + " " + testing::SampleDataDir(), out), 0)
+      << out;
+  ASSERT_EQ(RunCommand(cli + "recognize-scene" + at + " " + *scene, out), 0)
+      << out;
+  EXPECT_NE(out.find("\tplane "), std::string::npos) << out;
+  EXPECT_NE(out.find(" points\t1 objects"), std::string::npos) << out;
+  EXPECT_NE(out.find("\tbox "), std::string::npos) << out;
+  ASSERT_EQ(RunCommand(cli + "recognize-scene --json --points --top-k 2" + at +
+                           " " + *scene,
+                       out),
+            0)
+      << out;
+  const nlohmann::json result = nlohmann::json::parse(out)["scenes"][0];
+  EXPECT_EQ(result["file"], *scene);
+  ASSERT_EQ(result["objects"].size(), 1u);
+  EXPECT_EQ(result["objects"][0]["neighbours"].size(), 2u);
+  EXPECT_EQ(result["objects"][0]["point_indices"].size(),
+            result["objects"][0]["point_count"].get<size_t>());
+  // Only the flags given travel: a bad one is the server's refusal.
+  EXPECT_EQ(RunCommand(cli + "recognize-scene --cluster-tolerance -1" + at +
+                           " " + *scene + " 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("INVALID_ARGUMENT: cluster_tolerance is -1"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(RunCommand(cli + "recognize-scene --max-objects 1 --up 0,-2,-1.4" +
+                           at + " " + *scene,
+                       out),
+            0)
+      << out;
+}
+
 TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   TempDir dir;
   ServerProcess server(dir.path() + "/data");

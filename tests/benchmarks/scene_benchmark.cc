@@ -1,0 +1,419 @@
+// Issue 22 §4: a scene's cost. A synthetic 640 × 480 organized frame
+// (RenderSyntheticScene: 5 restaurant views, 5 cm apart, Kinect noise; the
+// sample views without the dataset) and the real stereo frame of
+// shared/datasets/scenes:
+//   - SegmentTableTop alone, beside PCL's two reference pipelines on the
+//     same frames: the cluster-extraction tutorial (VoxelGrid 1 cm, SAC
+//     planes removed while 30 % of the points remain, Euclidean clusters of
+//     2 cm with 100 to 25,000 points) and the organized-segmentation demo
+//     (integral-image normals, OrganizedMultiPlaneSegmentation, Euclidean
+//     organized components);
+//   - RecognizeScene on a real server over loopback against a memory of
+//     1,000 instances: p50 and p90 of single calls, and each stage's time;
+//   - the same for an unorganized 100,000-point scene (the synthetic
+//     frame's finite points, shuffled, a random 100,000 of them);
+//   - 10,000 scenes in a row: the process's RSS after 1,000 and after
+//     10,000 (BM_RecognizeScene_Rss; run it alone, it takes minutes).
+// BENCHMARKS.md quotes the medians.
+#include <benchmark/benchmark.h>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/euclidean_cluster_comparator.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/organized_connected_component_segmentation.h>
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "client/memory_client.h"
+#include "cloud_io/cloud_io.h"
+#include "evaluation/synthetic_scene.h"
+#include "recognition/cloud_validation.h"
+#include "scene/table_top_segmentation.h"
+#include "server/objmem_server.h"
+#include "tests/test_data.h"
+
+namespace objmem {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// Five views: one of each of five categories of the dataset, else the
+// committed samples.
+std::vector<PointCloud> Views() {
+  std::vector<PointCloud> views;
+  if (const std::optional<std::string> root = testing::DatasetRoot()) {
+    for (const char* view : {"cup/cup_3", "cocacola/cocacola_7", "bowl/bowl_2",
+                             "juice/juice_11", "flowermug/flowermug_5"}) {
+      views.push_back(*LoadPointCloudFile(*root + "/" + view + ".pcd"));
+    }
+    return views;
+  }
+  for (const char* view : {"cup/cup_0", "cocacola/cocacola_0", "pepsi/pepsi_0",
+                           "plate/plate_0", "cup/cup_1"}) {
+    views.push_back(
+        *LoadPointCloudFile(testing::SampleDataDir() + "/" + view + ".pcd"));
+  }
+  return views;
+}
+
+const SceneCloud& SyntheticFrame() {
+  static const SceneCloud* frame = [] {
+    static const std::vector<PointCloud> views = Views();
+    std::vector<const PointCloud*> placed;
+    for (const PointCloud& view : views) placed.push_back(&view);
+    return new SceneCloud(RenderSyntheticScene(placed, {})->cloud);
+  }();
+  return *frame;
+}
+
+const SceneCloud& RealFrame() {
+  static const SceneCloud* frame = [] {
+    const std::optional<std::string> path = testing::RealScenePath();
+    return new SceneCloud(path ? *LoadSceneFile(*path) : SyntheticFrame());
+  }();
+  return *frame;
+}
+
+// A random 100,000 of the synthetic frame's finite points, unorganized.
+const SceneCloud& UnorganizedFrame() {
+  static const SceneCloud* frame = [] {
+    const SceneCloud& organized = SyntheticFrame();
+    std::vector<size_t> finite;
+    for (size_t i = 0; i < organized.size(); ++i) {
+      if (std::isfinite(organized.points.xyz[3 * i + 2])) finite.push_back(i);
+    }
+    std::mt19937 random(1);
+    std::shuffle(finite.begin(), finite.end(), random);
+    finite.resize(std::min<size_t>(finite.size(), 100'000));
+    auto* scene = new SceneCloud;
+    for (size_t i : finite) {
+      scene->points.xyz.insert(scene->points.xyz.end(),
+                               organized.points.xyz.begin() + 3 * i,
+                               organized.points.xyz.begin() + 3 * i + 3);
+      scene->points.rgb.insert(scene->points.rgb.end(),
+                               organized.points.rgb.begin() + 3 * i,
+                               organized.points.rgb.begin() + 3 * i + 3);
+    }
+    scene->width = static_cast<uint32_t>(scene->size());
+    scene->height = 1;
+    return scene;
+  }();
+  return *frame;
+}
+
+Cloud::Ptr ToPcl(const SceneCloud& scene) {
+  Cloud::Ptr cloud(new Cloud);
+  cloud->width = scene.width;
+  cloud->height = scene.height;
+  cloud->is_dense = false;
+  cloud->resize(scene.size());
+  for (size_t i = 0; i < scene.size(); ++i) {
+    (*cloud)[i].x = scene.points.xyz[3 * i];
+    (*cloud)[i].y = scene.points.xyz[3 * i + 1];
+    (*cloud)[i].z = scene.points.xyz[3 * i + 2];
+  }
+  return cloud;
+}
+
+void Segment(benchmark::State& state, const SceneCloud& scene) {
+  size_t objects = 0;
+  SceneStageTimes sum;
+  for (auto _ : state) {
+    absl::StatusOr<TableTopSegmentation> found =
+        SegmentTableTop(scene, SceneOptions{});
+    objects = found->objects.size();
+    sum.voxels += found->times.voxels;
+    sum.plane += found->times.plane;
+    sum.objects += found->times.objects;
+    benchmark::DoNotOptimize(found);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["objects"] = static_cast<double>(objects);
+  state.counters["voxels_ms"] = sum.voxels / n;
+  state.counters["plane_ms"] = sum.plane / n;
+  state.counters["objects_ms"] = sum.objects / n;
+}
+
+// PCL's cluster extraction tutorial (cluster_extraction.cpp), on the frame.
+void Tutorial(benchmark::State& state, const SceneCloud& scene) {
+  const Cloud::Ptr input = ToPcl(scene);
+  size_t objects = 0;
+  for (auto _ : state) {
+    Cloud::Ptr filtered(new Cloud);
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(input);
+    grid.setLeafSize(0.01f, 0.01f, 0.01f);
+    grid.filter(*filtered);
+    pcl::SACSegmentation<pcl::PointXYZ> sac;
+    sac.setOptimizeCoefficients(true);
+    sac.setModelType(pcl::SACMODEL_PLANE);
+    sac.setMethodType(pcl::SAC_RANSAC);
+    sac.setMaxIterations(100);
+    sac.setDistanceThreshold(0.02);
+    const size_t all = filtered->size();
+    while (filtered->size() > 0.3 * all) {
+      pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+      pcl::ModelCoefficients coefficients;
+      sac.setInputCloud(filtered);
+      sac.segment(*inliers, coefficients);
+      if (inliers->indices.empty()) break;
+      pcl::ExtractIndices<pcl::PointXYZ> extract;
+      extract.setInputCloud(filtered);
+      extract.setIndices(inliers);
+      extract.setNegative(true);
+      Cloud::Ptr rest(new Cloud);
+      extract.filter(*rest);
+      filtered = rest;
+    }
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
+        new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(filtered);
+    std::vector<pcl::PointIndices> clusters;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
+    extraction.setClusterTolerance(0.02);
+    extraction.setMinClusterSize(100);
+    extraction.setMaxClusterSize(25'000);
+    extraction.setSearchMethod(tree);
+    extraction.setInputCloud(filtered);
+    extraction.extract(clusters);
+    objects = clusters.size();
+    benchmark::DoNotOptimize(clusters);
+  }
+  state.counters["clusters"] = static_cast<double>(objects);
+}
+
+// PCL's organized segmentation demo (organized_segmentation_demo.cpp):
+// normals, planes, then Euclidean components excluding the planes' labels.
+void OrganizedDemo(benchmark::State& state, const SceneCloud& scene) {
+  const Cloud::Ptr input = ToPcl(scene);
+  size_t objects = 0;
+  for (auto _ : state) {
+    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;
+    estimation.setNormalEstimationMethod(estimation.COVARIANCE_MATRIX);
+    estimation.setMaxDepthChangeFactor(0.02f);
+    estimation.setNormalSmoothingSize(20.0f);
+    estimation.setInputCloud(input);
+    estimation.compute(*normals);
+    pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label>
+        planes;
+    planes.setMinInliers(10'000);
+    planes.setAngularThreshold(0.017453 * 2.0);
+    planes.setDistanceThreshold(0.02);
+    planes.setInputNormals(normals);
+    planes.setInputCloud(input);
+    std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+                Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
+        regions;
+    std::vector<pcl::ModelCoefficients> coefficients;
+    std::vector<pcl::PointIndices> inliers, label_indices, boundaries;
+    pcl::PointCloud<pcl::Label>::Ptr labels(new pcl::PointCloud<pcl::Label>);
+    planes.segmentAndRefine(regions, coefficients, inliers, labels,
+                            label_indices, boundaries);
+    // PCL 1.13's comparator joins only points whose labels are in the set:
+    // the labels of everything that is not a large plane.
+    auto joinable = std::make_shared<std::set<uint32_t>>();
+    for (size_t l = 0; l < label_indices.size(); ++l) {
+      if (label_indices[l].indices.size() < 10'000) {
+        joinable->insert(static_cast<uint32_t>(l));
+      }
+    }
+    auto comparator = std::make_shared<
+        pcl::EuclideanClusterComparator<pcl::PointXYZ, pcl::Label>>();
+    comparator->setInputCloud(input);
+    comparator->setLabels(labels);
+    comparator->setExcludeLabels(joinable);
+    comparator->setDistanceThreshold(0.01f, false);
+    pcl::PointCloud<pcl::Label> components;
+    std::vector<pcl::PointIndices> component_indices;
+    pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label>
+        segmentation(comparator);
+    segmentation.setInputCloud(input);
+    segmentation.segment(components, component_indices);
+    objects = std::count_if(
+        component_indices.begin(), component_indices.end(),
+        [](const pcl::PointIndices& c) { return c.indices.size() >= 1000; });
+    benchmark::DoNotOptimize(component_indices);
+  }
+  state.counters["components"] = static_cast<double>(objects);
+}
+
+void BM_SegmentTableTop_Synthetic(benchmark::State& s) {
+  Segment(s, SyntheticFrame());
+}
+void BM_SegmentTableTop_Real(benchmark::State& s) { Segment(s, RealFrame()); }
+void BM_SegmentTableTop_Unorganized100k(benchmark::State& s) {
+  Segment(s, UnorganizedFrame());
+}
+void BM_PclTutorial_Synthetic(benchmark::State& s) {
+  Tutorial(s, SyntheticFrame());
+}
+void BM_PclTutorial_Real(benchmark::State& s) { Tutorial(s, RealFrame()); }
+void BM_PclOrganizedDemo_Synthetic(benchmark::State& s) {
+  OrganizedDemo(s, SyntheticFrame());
+}
+void BM_PclOrganizedDemo_Real(benchmark::State& s) {
+  OrganizedDemo(s, RealFrame());
+}
+
+// A server with 1,000 instances (the dataset's first views, or jittered
+// copies of the samples), on loopback.
+class Server {
+ public:
+  Server() {
+    char folder[] = "/tmp/objmem-scene-benchmark-XXXXXX";
+    server::ServerOptions options;
+    options.listen = "127.0.0.1:0";
+    options.storage.data_dir = mkdtemp(folder);
+    folder_ = folder;
+    server_ = *server::ObjmemServer::Start(options);
+    (void)server_->WaitUntilLoaded();
+    client_ = std::make_unique<client::MemoryClient>(
+        absl::StrCat("127.0.0.1:", server_->port()), "benchmark",
+        std::chrono::seconds(60));
+    const std::vector<PointCloud> views = Views();
+    std::vector<std::pair<std::string, PointCloud>> teach;
+    if (const std::optional<std::string> root = testing::DatasetRoot()) {
+      const std::vector<std::string> files = testing::DatasetViews(*root);
+      for (size_t i = 0; i < files.size() && teach.size() < 1000; ++i) {
+        teach.emplace_back(files[i].substr(0, files[i].find('/')),
+                           *LoadPointCloudFile(*root + "/" + files[i]));
+      }
+    }
+    for (int i = 0; teach.size() < 1000; ++i) {
+      PointCloud jittered = views[i % views.size()];
+      for (float& value : jittered.xyz) value *= 1.0f + 0.0005f * i;
+      teach.emplace_back(absl::StrCat("category-", i % 20), jittered);
+    }
+    for (const auto& [label, cloud] : teach) (void)client_->Teach(label, cloud);
+  }
+  ~Server() {
+    server_->Shutdown(std::chrono::milliseconds(0));
+    std::filesystem::remove_all(folder_);
+  }
+  client::MemoryClient& client() { return *client_; }
+
+ private:
+  std::string folder_;
+  std::unique_ptr<server::ObjmemServer> server_;
+  std::unique_ptr<client::MemoryClient> client_;
+};
+
+Server& TheServer() {
+  static Server* server = new Server();
+  return *server;
+}
+
+double Percentile(std::vector<double> values, double q) {
+  std::sort(values.begin(), values.end());
+  return values[static_cast<size_t>(q *
+                                    static_cast<double>(values.size() - 1))];
+}
+
+void RecognizeScene(benchmark::State& state, const SceneCloud& scene) {
+  client::MemoryClient& client = TheServer().client();
+  std::vector<double> latencies;
+  v1::SceneStageTimes sum;
+  int objects = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<v1::RecognizeSceneResponse> r = client.RecognizeScene(scene);
+    latencies.push_back(std::chrono::duration<double, std::milli>(
+                            std::chrono::steady_clock::now() - start)
+                            .count());
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      return;
+    }
+    objects = r->objects_size();
+    sum.set_voxels(sum.voxels() + r->times().voxels());
+    sum.set_plane(sum.plane() + r->times().plane());
+    sum.set_objects(sum.objects() + r->times().objects());
+    sum.set_describe(sum.describe() + r->times().describe());
+    sum.set_search(sum.search() + r->times().search());
+  }
+  const double n = static_cast<double>(latencies.size());
+  state.counters["p50_ms"] = Percentile(latencies, 0.5);
+  state.counters["p90_ms"] = Percentile(latencies, 0.9);
+  state.counters["objects"] = objects;
+  state.counters["voxels_ms"] = sum.voxels() / n;
+  state.counters["plane_ms"] = sum.plane() / n;
+  state.counters["objects_ms"] = sum.objects() / n;
+  state.counters["describe_ms"] = sum.describe() / n;
+  state.counters["search_ms"] = sum.search() / n;
+}
+
+void BM_RecognizeScene_Synthetic(benchmark::State& s) {
+  RecognizeScene(s, SyntheticFrame());
+}
+void BM_RecognizeScene_Real(benchmark::State& s) {
+  RecognizeScene(s, RealFrame());
+}
+void BM_RecognizeScene_Unorganized100k(benchmark::State& s) {
+  RecognizeScene(s, UnorganizedFrame());
+}
+
+// The process's resident set (MB), from /proc/self/statm.
+double RssMegabytes() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * sysconf(_SC_PAGESIZE) / (1 << 20);
+}
+
+// 10,000 scenes in a row through one server (in this process): RSS after
+// the first 1,000 (warm) and after all.
+void BM_RecognizeScene_Rss(benchmark::State& state) {
+  client::MemoryClient& client = TheServer().client();
+  const SceneCloud& scene = SyntheticFrame();
+  double warm = 0;
+  int done = 0;
+  for (auto _ : state) {
+    absl::StatusOr<v1::RecognizeSceneResponse> r = client.RecognizeScene(scene);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      return;
+    }
+    if (++done == 1000) warm = RssMegabytes();
+  }
+  state.counters["rss_after_1000_mb"] = warm;
+  state.counters["rss_after_10000_mb"] = RssMegabytes();
+}
+
+BENCHMARK(BM_SegmentTableTop_Synthetic)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclTutorial_Synthetic)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclOrganizedDemo_Synthetic)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentTableTop_Real)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclTutorial_Real)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclOrganizedDemo_Real)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentTableTop_Unorganized100k)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecognizeScene_Synthetic)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(200);
+BENCHMARK(BM_RecognizeScene_Real)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(200);
+BENCHMARK(BM_RecognizeScene_Unorganized100k)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(200);
+BENCHMARK(BM_RecognizeScene_Rss)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10'000);
+
+}  // namespace
+}  // namespace objmem
+
+BENCHMARK_MAIN();
