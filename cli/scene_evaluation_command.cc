@@ -230,9 +230,12 @@ int RunScenes(const SceneArguments& args) {
   if (!args.plots.empty()) {
     options.rendering.gap = args.gaps.front();
     options.rendering.at_edge = false;
+    // The figure's pixels (a few MB) are the plot's input only.
     const std::string figure = args.plots + "/scene.json";
     std::ofstream(figure) << FigureJson(*dataset, options).dump();
-    if (RunPlotScript({"--scene", figure}, args.plots) != 0) return 1;
+    const int plotted = RunPlotScript({"--scene", figure}, args.plots);
+    std::filesystem::remove(figure);
+    if (plotted != 0) return 1;
   }
   if (args.json) {
     std::cout << json{{"scenes", args.scenes},

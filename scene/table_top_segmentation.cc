@@ -2,6 +2,7 @@
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
+#include <pcl/console/print.h>
 #include <pcl/filters/project_inliers.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
@@ -387,6 +388,10 @@ absl::StatusOr<TableTopSegmentation> SegmentTableTop(
                      " = ", uint64_t{scene.width} * scene.height,
                      "; it must equal the ", scene.size(), " points"));
   }
+  // PCL reports degenerate input (too few points for a plane, a hull of
+  // collinear voxels) on its console as well as in its results; the result
+  // is the one place it is reported here.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   TableTopSegmentation result;
   const PclScene pcl_scene = ToPcl(scene, options.max_range);
   if (pcl_scene.finite->size() < 3) {
