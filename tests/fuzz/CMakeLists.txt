@@ -9,4 +9,4 @@ target_link_libraries(request_fuzzer PRIVATE objmem_server)
 target_link_libraries(cloud_file_fuzzer PRIVATE objmem_cloud_io)
 target_link_libraries(http_request_fuzzer PRIVATE objmem_server
   nlohmann_json::nlohmann_json spdlog::spdlog)
-target_link_libraries(scene_fuzzer PRIVATE objmem_scene)
+target_link_libraries(scene_fuzzer PRIVATE objmem_server)

@@ -3,19 +3,55 @@
 // (DetectSceneObjects). Any status is fine; a crash, hang, leak or
 // sanitizer report is not.
 //
-// Input: width (1 byte), height (1 byte), an options byte, then per pixel
-// three little-endian int16 millimetre coordinates (-32768 is NaN) and
-// three colour bytes, as many pixels as there are bytes for; the frame is
-// organized only when they fill width × height.
+// The first byte's low bit picks the input's form:
+//  0: compact geometry. Width (1 byte), height (1 byte), an options byte,
+//     then per pixel three little-endian int16 millimetre coordinates
+//     (-32768 is NaN) and three colour bytes, as many pixels as there are
+//     bytes for; the frame is organized only when they fill width × height.
+//  1: a RecognizeSceneRequest message, through the server's wire checks
+//     (SceneFromProto) and its options over the defaults
+//     (SceneOptionsFromProto).
+#include <google/protobuf/stubs/logging.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <limits>
 
+#include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
 #include "scene/scene_detection.h"
+#include "server/proto_conversion.h"
+
+namespace {
+
+int FromRequest(const uint8_t* data, size_t size) {
+  objmem::v1::RecognizeSceneRequest request;
+  if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
+  absl::StatusOr<objmem::SceneCloud> scene =
+      objmem::server::SceneFromProto(request, 4096);
+  if (!scene.ok()) return 0;
+  (void)objmem::DetectSceneObjects(
+      *scene,
+      objmem::server::SceneOptionsFromProto(request.options(),
+                                            objmem::SceneOptions{}),
+      objmem::ServiceDefaultRecognitionOptions());
+  return 0;
+}
+
+}  // namespace
+
+// Protobuf logs every string field with invalid UTF-8 it refuses to parse.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  google::protobuf::SetLogHandler(nullptr);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  if (data[0] & 1) return FromRequest(data + 1, size - 1);
+  ++data;
+  --size;
   if (size < 3) return 0;
   objmem::SceneCloud scene;
   const uint32_t width = 1 + data[0] % 64, height = 1 + data[1] % 64;
