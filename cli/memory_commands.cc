@@ -253,9 +253,12 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
     cmd->add_flag("--points", *points,
                   "also print each object's point indices into the file");
     // Only the flags given are sent; the others take the server's defaults.
+    // The flags write into it while parsing: the callback, which lives as
+    // long as the command, keeps it.
     auto scene_flags = std::make_shared<SceneFlags>(*cmd, SceneOptions{});
     cmd->add_option("files", *files, ".pcd or .ply frames")->required();
-    cmd->callback([=, &run] {
+    cmd->callback([=, &run, keep = scene_flags] {
+      (void)keep;
       run = [=] {
         const v1::SceneOptions options = GivenSceneOptions(*cmd);
         client::MemoryClient client = Connect(*c);
