@@ -37,8 +37,12 @@ if [ "$kind" = asan ]; then
   # suite drive objmem-server from outside, and what they reach inside it is
   # reached under ASan by the C++ suites too (http_api_test, the server and
   # process tests, write_pipeline_test and memory_store_test over
-  # PostgreSQL, correct_forwarder_test): they run in the Release pass.
-  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest)')
+  # PostgreSQL, correct_forwarder_test): they run in the Release pass. The
+  # HSV histogram's check of every one of the 256³ colours is a check of
+  # values, not of memory: the same code runs under ASan in the other colour
+  # tests, and over the whole cube it takes four minutes here (3 s in
+  # Release).
+  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube)')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
