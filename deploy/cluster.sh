@@ -11,6 +11,12 @@
 #
 # Run as root, PostgreSQL runs as the `postgres` user (it refuses root).
 # Needs deploy/install-deps.sh; builds objmem when it is not built yet.
+#
+# The database has credentials: the role `objmem` gets a random password at
+# initdb (scram-sha-256 for every connection, no trust anywhere), kept in
+# cluster/pgpass (mode 0600, the libpq password file). The replicas and the
+# tools read it from there through PGPASSFILE: no command line, URI or log
+# carries it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD/cluster"
@@ -41,15 +47,27 @@ start() {
     exit 1
   fi
   if [ ! -f "$root/pg/data/PG_VERSION" ]; then
-    as_postgres "$pg_bin/initdb" -A trust -U objmem -E UTF8 --locale=C.UTF-8 \
-      -D "$root/pg/data" > "$root/logs/initdb.log"
+    (umask 077; openssl rand -hex 24 > "$root/password")
+    local pwfile="$root/pg/pwfile"
+    (umask 077; cp "$root/password" "$pwfile")
+    if [ "$(id -u)" -eq 0 ]; then chown postgres "$pwfile"; fi
+    as_postgres "$pg_bin/initdb" -A scram-sha-256 --pwfile="$pwfile" -U objmem \
+      -E UTF8 --locale=C.UTF-8 -D "$root/pg/data" > "$root/logs/initdb.log"
+    rm -f "$pwfile"
+  fi
+  if [ ! -f "$root/password" ]; then
+    echo "$root/pg was made without a password (by an older cluster.sh); remove $root to start afresh" >&2
+    exit 1
   fi
   local pg_port
   pg_port="$(free_port)"
   echo "$pg_port" > "$root/pg.port"
+  # libpq's password file for this start's port (owner-only, as it demands).
+  (umask 077; echo "127.0.0.1:$pg_port:*:objmem:$(cat "$root/password")" > "$root/pgpass")
+  export PGPASSFILE="$root/pgpass"
   as_postgres "$pg_bin/pg_ctl" -w -D "$root/pg/data" -l "$root/pg/postgresql.log" \
     -o "-p $pg_port -k $root/pg -c listen_addresses=127.0.0.1" start > /dev/null
-  as_postgres "$pg_bin/createdb" -h 127.0.0.1 -p "$pg_port" -U objmem objmem 2> /dev/null || true
+  "$pg_bin/createdb" -h 127.0.0.1 -p "$pg_port" -U objmem objmem 2> /dev/null || true
   local uri="postgresql://objmem@127.0.0.1:$pg_port/objmem" addresses=()
   : > "$root/replicas.pid"
   for ((i = 0; i < count; i++)); do
@@ -69,7 +87,7 @@ start() {
   local target
   target="ipv4:$(IFS=,; echo "${addresses[*]}")"
   echo "$target" > "$root/target"
-  echo "PostgreSQL: $uri"
+  echo "PostgreSQL: $uri (password in $root/pgpass: PGPASSFILE=$root/pgpass)"
   echo "$count replicas SERVING; use the target:"
   echo "$target"
 }

@@ -2,10 +2,14 @@
 
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <random>
 
 namespace objmem::testing {
 namespace {
@@ -32,6 +36,33 @@ std::string Quoted(const std::string& text) {
   for (char c : text)
     quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
+}
+
+// The test process's password file: a line per server started, and
+// PGPASSFILE naming it, so that this process and every objmem-server it
+// starts find the password (libpq reads the file) and no command line
+// carries it. Owner-only, as libpq demands.
+std::string PasswordFile() {
+  static const std::string path = [] {
+    const std::string file =
+        (std::filesystem::temp_directory_path() /
+         ("objmem_test_pgpass_" + std::to_string(getpid())))
+            .string();
+    std::ofstream(file, std::ios::trunc).flush();
+    chmod(file.c_str(), 0600);
+    setenv("PGPASSFILE", file.c_str(), 1);
+    return file;
+  }();
+  return path;
+}
+
+std::string NewPassword() {
+  std::random_device random;
+  std::string password;
+  for (int i = 0; i < 24; ++i) {
+    password += "0123456789abcdef"[random() % 16];
+  }
+  return password;
 }
 
 }  // namespace
@@ -65,15 +96,33 @@ std::unique_ptr<PostgresServer> PostgresServer::Start(std::string& error) {
     std::string ignored;
     RunCommand("chown postgres " + Quoted(server->dir_.path()), ignored);
   }
+  // The role's password: given to initdb in a file only its user reads,
+  // removed once used; every connection then authenticates with SCRAM.
+  server->password_ = NewPassword();
+  const std::string pwfile = server->dir_.path() + "/pwfile";
+  std::ofstream(pwfile) << server->password_ << "\n";
+  chmod(pwfile.c_str(), 0600);
   std::string output;
-  if (server->Run(std::string(kBin) + "/initdb --no-sync -A trust -U objmem " +
-                      "-E UTF8 --locale=C.UTF-8 -D " + Quoted(server->data_),
-                  output) != 0) {
+  if (geteuid() == 0) RunCommand("chown postgres " + Quoted(pwfile), output);
+  const int initdb = server->Run(
+      std::string(kBin) +
+          "/initdb --no-sync -A scram-sha-256 --pwfile=" + Quoted(pwfile) +
+          " -U objmem -E UTF8 --locale=C.UTF-8 -D " + Quoted(server->data_),
+      output);
+  std::filesystem::remove(pwfile);
+  if (initdb != 0) {
     error = "initdb failed: " + output;
     return nullptr;
   }
+  static std::mutex file_mutex;
   for (int attempt = 0; attempt < 5; ++attempt) {
     server->port_ = FreePort();
+    {
+      std::lock_guard<std::mutex> lock(file_mutex);
+      std::ofstream(PasswordFile(), std::ios::app)
+          << "127.0.0.1:" << server->port_ << ":*:objmem:" << server->password_
+          << "\n";
+    }
     if (server->Restart()) return server;
     const std::string log = ReadTextFile(server->dir_.path() + "/pg.log");
     if (log.find("could not bind") == std::string::npos &&
@@ -112,11 +161,14 @@ PostgresServer::~PostgresServer() {
   if (running_) Stop("immediate");
 }
 
+// createdb and psql are clients: they run as the test's user, with the
+// password from PGPASSFILE.
 std::string PostgresServer::Uri(const std::string& database) {
   std::string output;
-  Run(std::string(kBin) + "/createdb -h 127.0.0.1 -p " + std::to_string(port_) +
-          " -U objmem " + Quoted(database),
-      output);  // fails harmlessly when it exists
+  RunCommand(std::string(kBin) + "/createdb -h 127.0.0.1 -p " +
+                 std::to_string(port_) + " -U objmem " + Quoted(database) +
+                 " 2>&1",
+             output);  // fails harmlessly when it exists
   return "postgresql://objmem@127.0.0.1:" + std::to_string(port_) + "/" +
          database;
 }
@@ -124,10 +176,10 @@ std::string PostgresServer::Uri(const std::string& database) {
 std::string PostgresServer::Psql(const std::string& database,
                                  const std::string& sql) {
   std::string output;
-  Run(std::string(kBin) + "/psql -X -A -t -h 127.0.0.1 -p " +
-          std::to_string(port_) + " -U objmem -d " + Quoted(database) + " -c " +
-          Quoted(sql),
-      output);
+  RunCommand(std::string(kBin) + "/psql -X -A -t -h 127.0.0.1 -p " +
+                 std::to_string(port_) + " -U objmem -d " + Quoted(database) +
+                 " -c " + Quoted(sql) + " 2>&1",
+             output);
   return output;
 }
 

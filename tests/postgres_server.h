@@ -11,8 +11,11 @@ namespace objmem::testing {
 
 // A real PostgreSQL 15 for one test: initdb into a temporary folder and
 // pg_ctl on a free loopback port, as the `postgres` user when the test runs
-// as root (PostgreSQL refuses root). Trust authentication for the role
-// "objmem", loopback only. Stopped and removed at destruction.
+// as root (PostgreSQL refuses root). The role "objmem" has a random
+// password and every connection authenticates with scram-sha-256; the
+// password is in the process's PGPASSFILE (owner-only, a line per server),
+// which objmem-servers started by the test inherit: no URI or command line
+// carries it. Loopback only. Stopped and removed at destruction.
 class PostgresServer {
  public:
   // Why PostgreSQL cannot run here (the binaries are absent), or nullopt.
@@ -24,9 +27,11 @@ class PostgresServer {
   PostgresServer& operator=(const PostgresServer&) = delete;
 
   int port() const { return port_; }
-  // postgresql://objmem@127.0.0.1:PORT/DATABASE; `database` is created
-  // first when absent.
+  // postgresql://objmem@127.0.0.1:PORT/DATABASE (no password: libpq
+  // finds it in PGPASSFILE); `database` is created first when absent.
   std::string Uri(const std::string& database = "objmem");
+  // The role's password (for a test that connects without PGPASSFILE).
+  const std::string& password() const { return password_; }
   // pg_ctl stop with `mode` (fast or immediate), and start again.
   bool Stop(const std::string& mode = "fast");
   bool Restart();
@@ -40,6 +45,7 @@ class PostgresServer {
 
   TempDir dir_;
   std::string data_;
+  std::string password_;
   int port_ = 0;
   bool running_ = false;
 };

@@ -305,6 +305,42 @@ TEST(PostgresStoreTest, BadAddressesAreClearErrors) {
       << "the password must never be shown: " << absent.status();
 }
 
+// Issue 23 §2: the database has credentials. Without the password (no
+// PGPASSFILE) or with a wrong one the connection is refused, and the error
+// names the server, never the password; with the right one in the URI it
+// opens (the tests otherwise pass it through PGPASSFILE only).
+TEST(PostgresStoreTest, AConnectionWithoutThePasswordIsRefused) {
+  OBJMEM_START_POSTGRES(postgres);
+  const std::string uri = postgres->Uri();  // created with the password file
+  const std::string file = std::getenv("PGPASSFILE");
+  unsetenv("PGPASSFILE");
+  StorageLocation location;
+  location.database = uri;
+  location.connect_timeout = std::chrono::seconds(5);
+  absl::StatusOr<Storage> refused = OpenStorage(location);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("password"), std::string::npos)
+      << refused.status();
+  const std::string host = absl::StrCat("127.0.0.1:", postgres->port());
+  location.database =
+      absl::StrCat("postgresql://objmem:wrong-password@", host, "/objmem");
+  refused = OpenStorage(location);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("password authentication failed"),
+            std::string::npos)
+      << refused.status();
+  EXPECT_EQ(refused.status().message().find("wrong-password"),
+            std::string::npos)
+      << "the password must never be shown: " << refused.status();
+  location.database = absl::StrCat("postgresql://objmem:", postgres->password(),
+                                   "@", host, "/objmem");
+  absl::StatusOr<Storage> opened = OpenStorage(location);
+  setenv("PGPASSFILE", file.c_str(), 1);
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  EXPECT_EQ(opened->memory->location().find(postgres->password()),
+            std::string::npos);
+}
+
 TEST(PostgresStoreTest, ANewerSchemaIsRefused) {
   OBJMEM_START_POSTGRES(postgres);
   StorageLocation location;
