@@ -182,6 +182,14 @@ int main(int argc, char** argv) {
   app.add_option("--http-listen", server.http_listen,
                  "HOST:PORT of the web console, the JSON API and Prometheus "
                  "/metrics (default: off; TLS and tokens as for gRPC)");
+  app.add_option(
+         "--http-allowed-hosts", server.http_cross_site.allowed_hosts,
+         "NAME[:PORT],...: Host names the HTTP port answers besides its "
+         "listen address and localhost (others get 421)")
+      ->delimiter(',');
+  app.add_option("--http-cors-origin", server.http_cross_site.cors_origin,
+                 "the one foreign origin (http(s)://HOST[:PORT]) granted "
+                 "CORS; default: none");
   app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms,
                  "how long in-flight calls may finish at shutdown")
       ->capture_default_str();

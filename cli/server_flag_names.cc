@@ -18,6 +18,8 @@ constexpr FieldFlag kFieldFlags[] = {
     {"tls.client_ca", "--tls-client-ca"},
     {"tls.cert", "--tls-cert"},
     {"tls.key", "--tls-key"},
+    {"http_allowed_hosts", "--http-allowed-hosts"},
+    {"http_cors_origin", "--http-cors-origin"},
     {"http_listen", "--http-listen"},
     {"redescribe", "--redescribe"},
     {"storage.database", "--database"},

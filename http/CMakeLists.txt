@@ -30,6 +30,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(objmem_http
+  cross_site_guard.cc
   http_gateway.cc
   http_status.cc
   json_api.cc

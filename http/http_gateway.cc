@@ -92,6 +92,11 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
       !address.ok()) {
     return address;
   }
+  if (absl::Status cross_site =
+          CrossSiteGuard::ValidateOptions(options.cross_site);
+      !cross_site.ok()) {
+    return cross_site;
+  }
   absl::StatusOr<std::unique_ptr<httplib::Server>> server = NewServer(options);
   if (!server.ok()) return server.status();
   std::unique_ptr<HttpGateway> gateway(
@@ -117,6 +122,8 @@ absl::StatusOr<std::unique_ptr<HttpGateway>> HttpGateway::Start(
     return absl::UnavailableError(absl::StrCat(
         "cannot listen on ", options.listen, " for HTTP (address in use?)"));
   }
+  gateway->guard_ = std::make_unique<const CrossSiteGuard>(
+      host, gateway->port_, !options.tls.cert.empty(), options.cross_site);
   gateway->thread_ = std::thread([&http] { http.listen_after_bind(); });
   spdlog::info("HTTP console and API on {} (port {}, {})", options.listen,
                gateway->port_,
@@ -135,6 +142,26 @@ HttpGateway::HttpGateway(std::unique_ptr<httplib::Server> server, JsonApi api,
 
 void HttpGateway::Serve(const httplib::Request& request, std::string body,
                         httplib::Response& response) const {
+  RequestSite site;
+  site.method = request.method;
+  site.host = request.get_header_value("Host");
+  site.origin = request.get_header_value("Origin");
+  site.referer = request.get_header_value("Referer");
+  site.content_type = request.get_header_value("Content-Type");
+  site.client_header =
+      !request.get_header_value(std::string(kClientHeader).c_str()).empty();
+  if (absl::Status refused = guard_->Check(site); !refused.ok()) {
+    ReplyError(refused, response);
+    return;
+  }
+  const bool preflight = request.method == "OPTIONS" &&
+                         request.has_header("Access-Control-Request-Method");
+  const auto cors = guard_->CorsHeaders(site.origin, preflight);
+  for (const auto& [name, value] : cors) response.set_header(name, value);
+  if (preflight && !cors.empty()) {
+    response.status = 204;
+    return;
+  }
   const std::string& path = request.path;
   if (path.substr(0, 4) == "/v1/") {
     ApiRequest api;

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "http/cross_site_guard.h"
 #include "http/json_api.h"
 #include "objmem/transport_security.h"
 
@@ -40,6 +41,8 @@ struct HttpOptions {
   size_t max_body_bytes = 4 << 20;
   // Each API call's deadline.
   std::chrono::milliseconds deadline{30'000};
+  // Which Host names and foreign origins are accepted (CrossSiteGuard).
+  CrossSiteOptions cross_site;
 };
 
 // Serves, until destroyed:
@@ -48,14 +51,17 @@ struct HttpOptions {
 //   /v1/...        JsonApi: the gRPC service over `channel`
 //   /metrics       `metrics()` in Prometheus's text format
 // Responses carry a Content-Security-Policy that lets the console load
-// nothing from anywhere but this server.
+// nothing from anywhere but this server. Every request passes the
+// CrossSiteGuard first (421 for a foreign Host, 403 for a write a foreign
+// page could send); no CORS is granted but to options.cross_site's origin.
 class HttpGateway {
  public:
   // Also checks /metrics requests; null: no tokens.
   using Authorize = JsonApi::Authorize;
 
-  // InvalidArgument for a malformed address or a certificate and key that
-  // do not fit together; Unavailable when the port cannot be bound.
+  // InvalidArgument for a malformed address, a certificate and key that
+  // do not fit together or bad cross-site options (naming the field);
+  // Unavailable when the port cannot be bound.
   static absl::StatusOr<std::unique_ptr<HttpGateway>> Start(
       const HttpOptions& options, std::shared_ptr<grpc::Channel> channel,
       std::function<std::string()> metrics, Authorize authorize);
@@ -76,6 +82,8 @@ class HttpGateway {
              httplib::Response& response) const;
 
   std::unique_ptr<httplib::Server> server_;
+  // Set once the port is bound, before the first request.
+  std::unique_ptr<const CrossSiteGuard> guard_;
   const JsonApi api_;
   const std::function<std::string()> metrics_;
   const Authorize authorize_;

@@ -229,6 +229,7 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   http.listen = options.http_listen;
   http.tls = options.tls;
   http.max_body_bytes = static_cast<size_t>(options.limits.max_message_bytes);
+  http.cross_site = options.http_cross_site;
   http::HttpGateway::Authorize authorize;
   if (tokens_ != nullptr) {
     // What the API serves without a service call (/metrics, a decoded

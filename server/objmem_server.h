@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "http/cross_site_guard.h"
 #include "http/http_gateway.h"
 #include "memory/perceptual_memory.h"
 #include "objmem/transport_security.h"
@@ -59,6 +60,9 @@ struct ServerOptions {
   // HOST:PORT of the HTTP front door (console, JSON API, /metrics), with
   // the same TLS and tokens as gRPC; empty: off.
   std::string http_listen;
+  // The Host names and the CORS origin the HTTP front door accepts
+  // (http::CrossSiteGuard).
+  http::CrossSiteOptions http_cross_site;
   // Every call needs a bearer token of a role that allows it (see
   // storage::TokenStore); the robot id comes from the token.
   bool auth = false;

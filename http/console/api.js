@@ -18,9 +18,14 @@ export function token() { return sessionStorage.getItem(TOKEN_KEY); }
 export function saveToken(value) { sessionStorage.setItem(TOKEN_KEY, value); }
 export function forgetToken() { sessionStorage.removeItem(TOKEN_KEY); }
 
+// Every request names its client: a page of another origin cannot add
+// this header without a CORS preflight, so the server takes a POST that
+// carries it as the console's own (http/cross_site_guard.h).
 export function authHeaders() {
   const saved = token();
-  return saved ? {Authorization: `Bearer ${saved}`} : {};
+  const headers = {'X-Objmem-Client': 'console'};
+  if (saved) headers.Authorization = `Bearer ${saved}`;
+  return headers;
 }
 
 let unauthenticated = () => {};

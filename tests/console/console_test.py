@@ -366,6 +366,103 @@ class ConsoleTest(BrowserTest):
 LIVE_WAIT = 3.5  # one refresh of the live panel
 
 
+ATTACK_PAGE = """<!DOCTYPE html>
+<html><body>
+<iframe name="sink" id="sink"></iframe>
+<form id="form" method="POST" target="sink" enctype="text/plain"></form>
+<script type="text/plain" id="pcd">%(pcd)s</script>
+<script>
+// A page of another origin that the operator happens to open.
+const target = new URLSearchParams(location.search).get('target');
+const pcd = document.getElementById('pcd').textContent;
+window.results = {};
+async function run() {
+  for (const [name, body] of [['text', pcd], ['blob', new Blob([pcd])]]) {
+    try {
+      await fetch(`${target}/v1/teach?label=evil-${name}`,
+                  {method: 'POST', mode: 'no-cors', body});
+      window.results[name] = 'sent';
+    } catch (error) {
+      window.results[name] = String(error);
+    }
+  }
+  await new Promise((resolve) => {
+    const request = new XMLHttpRequest();
+    request.open('DELETE', `${target}/v1/categories/cup`);
+    request.onloadend = () => { window.results.xhr = request.status; resolve(); };
+    request.send();
+  });
+  const form = document.getElementById('form');
+  form.action = `${target}/v1/teach?label=evil-form`;
+  const field = document.createElement('input');
+  field.name = 'view';
+  field.value = pcd;
+  form.append(field);
+  document.getElementById('sink').addEventListener('load', () => {
+    window.results.form = 'answered';
+  });
+  form.submit();
+}
+run();
+</script></body></html>
+"""
+
+
+class CrossSiteTest(BrowserTest):
+    """Issue 23 §1: a page served from another origin (a second local HTTP
+    server on another port) tries what a browser lets any page send: no-cors
+    fetch POSTs of a PCD, an HTML form POST and an XHR DELETE. Nothing is
+    stored and nothing is deleted (checked over gRPC)."""
+
+    def test_a_foreign_page_can_neither_teach_nor_delete(self):
+        import http.server
+        import threading
+        folder = os.path.join(self.dir.name, "attacker")
+        os.makedirs(folder, exist_ok=True)
+        box = os.path.join(self.dir.name, "attack_box.pcd")
+        red_box_pcd(box, seed=3)
+        with open(box) as text, open(os.path.join(folder, "attack.html"), "w") as page:
+            page.write(ATTACK_PAGE % {"pcd": text.read()})
+        handler = lambda *a: http.server.SimpleHTTPRequestHandler(*a, directory=folder)
+        attacker = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+        threading.Thread(target=attacker.serve_forever, daemon=True).start()
+        try:
+            before = self.server.cli_json("categories")["categories"]
+            target = self.server.url.rstrip("/")
+            self.browser.get(f"http://127.0.0.1:{attacker.server_port}/attack.html"
+                             f"?target={target}")
+            results = WebDriverWait(self.browser, 30).until(lambda b: b.execute_script(
+                "const r = window.results;"
+                "return r && r.xhr !== undefined && r.form ? r : null;"))
+            self.assertEqual(results["text"], "sent")  # the browser sent them
+            self.assertEqual(results["blob"], "sent")
+            self.assertEqual(results["xhr"], 0)  # its preflight got no CORS
+            after = self.server.cli_json("categories")["categories"]
+            self.assertEqual(after, before)
+            self.assertFalse([c for c in after if c["name"].startswith("evil")])
+            self.assertIn("cup", [c["name"] for c in after])
+        finally:
+            attacker.shutdown()
+            attacker.server_close()
+
+    def test_a_rebound_name_is_refused(self):
+        import http.client
+        for path in ("/", "/v1/info", "/metrics", "/v1/categories/cup"):
+            connection = http.client.HTTPConnection("127.0.0.1", self.server.http_port,
+                                                    timeout=10)
+            method = "DELETE" if path.startswith("/v1/categories") else "GET"
+            connection.request(method, path, headers={
+                "Host": f"evil.example:{self.server.http_port}",
+                "Origin": f"http://evil.example:{self.server.http_port}"})
+            answer = connection.getresponse()
+            body = json.loads(answer.read())
+            self.assertEqual(answer.status, 421, path)
+            self.assertIn("header Host", body["error"]["message"])
+            connection.close()
+        names = [c["name"] for c in self.server.cli_json("categories")["categories"]]
+        self.assertIn("cup", names)
+
+
 class ConsoleWithTokensTest(BrowserTest):
     FLAGS = ("--auth", "on")
 

@@ -4,8 +4,11 @@
 // a real server (SQLite in a temporary folder) over its in-process channel.
 // A crash, or an answer that is not a status with a JSON body, is a bug.
 //
-// Input: byte 0 picks the method and the content type; then the path up to
-// the first '\n', the query ("a=1&b=2") up to the next '\n', and the body.
+// Input: byte 0 picks the method and the content type (bits 0–3); with bit
+// 4 the first line is the request's site, "HOST\tORIGIN\tREFERER\tCLIENT",
+// checked by a CrossSiteGuard first (as HttpGateway does; a refusal must be
+// a JSON error too); then the path up to the next '\n', the query
+// ("a=1&b=2") up to the next '\n', and the body.
 #include <google/protobuf/stubs/logging.h>
 #include <spdlog/spdlog.h>
 #include <stdlib.h>
@@ -18,6 +21,7 @@
 #include <string>
 #include <string_view>
 
+#include "http/cross_site_guard.h"
 #include "http/json_api.h"
 #include "server/objmem_server.h"
 
@@ -66,6 +70,37 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   request.method = kMethods[data[0] & 3];
   request.content_type = kTypes[(data[0] >> 2) & 3];
   std::string_view input(reinterpret_cast<const char*>(data) + 1, size - 1);
+  if (data[0] & 0x10) {
+    static const objmem::http::CrossSiteGuard guard(
+        "127.0.0.1", 8080, false,
+        {.allowed_hosts = {"robot-base.local"},
+         .cors_origin = "https://dashboard.example"});
+    std::string_view line = Line(input);
+    std::string fields[4];
+    for (std::string& field : fields) {
+      const size_t tab = line.find('\t');
+      field = std::string(line.substr(0, tab));
+      line.remove_prefix(tab == std::string_view::npos ? line.size() : tab + 1);
+    }
+    objmem::http::RequestSite site;
+    site.method = request.method;
+    site.host = fields[0];
+    site.origin = fields[1];
+    site.referer = fields[2];
+    site.client_header = !fields[3].empty();
+    site.content_type = request.content_type;
+    const absl::Status refused = guard.Check(site);
+    (void)guard.CorsHeaders(site.origin, true);
+    if (!refused.ok()) {
+      const objmem::http::ApiResponse response =
+          objmem::http::ErrorResponse(refused);
+      if (response.status < 400 || response.status > 499) std::abort();
+      if (nlohmann::json::parse(response.body, nullptr, false).is_discarded()) {
+        std::abort();
+      }
+      return 0;
+    }
+  }
   request.path = std::string(Line(input));
   std::string_view query = Line(input);
   while (!query.empty()) {

@@ -9,3 +9,4 @@ target_compile_definitions(http_api_test PRIVATE
 # The status mapping and the JSON bodies' mapping on their own, no server.
 objmem_test(http_status_test http_status_test.cc objmem_http)
 objmem_test(json_api_test json_api_test.cc objmem_http)
+objmem_test(cross_site_guard_test cross_site_guard_test.cc objmem_http)

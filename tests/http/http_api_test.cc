@@ -33,7 +33,8 @@ json CloudJson(const PointCloud& cloud) {
 // A server with its HTTP front door on loopback.
 class HttpApiTest : public ::testing::Test {
  protected:
-  void Start(bool auth = false, int max_message_bytes = 1 << 20) {
+  void Start(bool auth = false, int max_message_bytes = 1 << 20,
+             http::CrossSiteOptions cross_site = {}) {
     server::ServerOptions options;
     options.listen = "127.0.0.1:0";
     options.http_listen = "127.0.0.1:0";
@@ -41,13 +42,17 @@ class HttpApiTest : public ::testing::Test {
     options.limits.max_points = 5000;
     options.limits.max_message_bytes = max_message_bytes;
     options.auth = auth;
+    options.http_cross_site = std::move(cross_site);
     absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
         server::ObjmemServer::Start(options);
     ASSERT_TRUE(started.ok()) << started.status();
     server_ = *std::move(started);
     ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    // A documented client: it names itself (X-Objmem-Client), as the
+    // console does; CrossSiteRequestsAreRefused speaks without it.
     http_ =
         std::make_unique<httplib::Client>("127.0.0.1", server_->http_port());
+    http_->set_default_headers({{"X-Objmem-Client", "http-api-test"}});
     grpc_ = std::make_unique<client::MemoryClient>(
         absl::StrCat("127.0.0.1:", server_->port()), "grpc-robot");
   }
@@ -184,6 +189,197 @@ TEST_F(HttpApiTest, TeachRecognizeCorrectListAndForget) {
   EXPECT_EQ(decoded["point_count"],
             LoadPointCloudFile(SamplePath("pepsi", 0))->size());
   EXPECT_EQ(InstanceCount(), 2);
+}
+
+// Issue 23 §1: what a foreign web page can send is refused, on every path,
+// and stores or deletes nothing; a documented client is unaffected.
+TEST_F(HttpApiTest, CrossSiteRequestsAreRefusedAndChangeNothing) {
+  Start();
+  ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
+  const int64_t before = InstanceCount();
+  const std::string cup = ReadTextFile(SamplePath("cup", 1));
+  const std::string own = absl::StrCat("127.0.0.1:", server_->http_port());
+  const std::string rebound =
+      absl::StrCat("evil.example:", server_->http_port());
+  httplib::Client page("127.0.0.1",
+                       server_->http_port());  // no X-Objmem-Client
+  struct Case {
+    std::string name, method, path, body, content_type;
+    httplib::Headers headers;
+    int status;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"a no-cors fetch of a PCD as text",
+       "POST",
+       "/v1/teach?label=evil",
+       cup,
+       "text/plain;charset=UTF-8",
+       {},
+       403,
+       "X-Objmem-Client"},
+      {"a form",
+       "POST",
+       "/v1/teach?label=evil",
+       "a=b",
+       "application/x-www-form-urlencoded",
+       {},
+       403,
+       "X-Objmem-Client"},
+      {"a multipart form",
+       "POST",
+       "/v1/teach?label=evil",
+       "--x\r\nContent-Disposition: form-data; "
+       "name=\"f\"\r\n\r\nhi\r\n--x--\r\n",
+       "multipart/form-data; boundary=x",
+       {},
+       403,
+       "X-Objmem-Client"},
+      {"a bodiless correct",
+       "POST",
+       "/v1/correct?label=evil&recognition_id=r",
+       "",
+       "",
+       {},
+       403,
+       "X-Objmem-Client"},
+      {"a foreign Origin",
+       "POST",
+       "/v1/teach?label=evil",
+       cup,
+       "application/octet-stream",
+       {{"Origin", "http://evil.example"}},
+       403,
+       "header Origin is 'http://evil.example'"},
+      {"a foreign Referer",
+       "DELETE",
+       "/v1/categories/cup",
+       "",
+       "",
+       {{"Referer", "http://evil.example/attack.html"}},
+       403,
+       "header Referer is 'http://evil.example'"},
+      {"a foreign Origin deleting",
+       "DELETE",
+       "/v1/categories/cup",
+       "",
+       "",
+       {{"Origin", "http://evil.example"}},
+       403,
+       "header Origin"},
+      {"rebinding: the console",
+       "GET",
+       "/",
+       "",
+       "",
+       {{"Host", rebound}},
+       421,
+       "header Host is 'evil.example:"},
+      {"rebinding: the API",
+       "GET",
+       "/v1/info",
+       "",
+       "",
+       {{"Host", rebound}},
+       421,
+       "header Host"},
+      {"rebinding: metrics",
+       "GET",
+       "/metrics",
+       "",
+       "",
+       {{"Host", rebound}},
+       421,
+       "header Host"},
+      {"rebinding: a delete",
+       "DELETE",
+       "/v1/categories/cup",
+       "",
+       "",
+       {{"Host", rebound}, {"Origin", "http://" + rebound}},
+       421,
+       "header Host"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    httplib::Request request;
+    request.method = c.method;
+    request.path = c.path;
+    request.body = c.body;
+    request.headers = c.headers;
+    if (!c.content_type.empty()) {
+      request.set_header("Content-Type", c.content_type);
+    }
+    httplib::Result result = page.send(request);
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->status, c.status) << result->body;
+    const json body = json::parse(result->body, nullptr, false);
+    ASSERT_TRUE(body.contains("error")) << result->body;
+    EXPECT_EQ(body["error"]["http"], c.status);
+    EXPECT_NE(body["error"]["message"].get<std::string>().find(c.message),
+              std::string::npos)
+        << result->body;
+    EXPECT_FALSE(result->has_header("Access-Control-Allow-Origin"));
+  }
+  EXPECT_EQ(InstanceCount(), before);
+  EXPECT_EQ(grpc_->ListCategories()->categories_size(), 1);
+
+  // What curl and tools send stays fine: a file's type, or the header, or
+  // the server's own origin (the console).
+  EXPECT_EQ(page.Post("/v1/recognize", cup, "application/octet-stream")->status,
+            200);
+  EXPECT_EQ(page.Post("/v1/recognize", {{"X-Objmem-Client", "curl"}}, cup,
+                      "application/x-www-form-urlencoded")
+                ->status,
+            200);
+  EXPECT_EQ(page.Post("/v1/teach?label=cup",
+                      {{"Origin", "http://" + own}, {"X-Objmem-Client", "c"}},
+                      cup, "text/plain")
+                ->status,
+            200);
+  EXPECT_EQ(
+      page.Get("/v1/info",
+               {{"Host", "localhost:" + std::to_string(server_->http_port())}})
+          ->status,
+      200);
+  // No CORS is granted: a preflight gets no Access-Control-Allow-Origin.
+  httplib::Result preflight =
+      page.Options("/v1/teach", {{"Origin", "http://evil.example"},
+                                 {"Access-Control-Request-Method", "POST"}});
+  ASSERT_TRUE(preflight);
+  EXPECT_FALSE(preflight->has_header("Access-Control-Allow-Origin"));
+}
+
+TEST_F(HttpApiTest, CorsOnlyForTheGrantedOrigin) {
+  http::CrossSiteOptions cors;
+  cors.cors_origin = "http://dashboard.example:3000";
+  Start(false, 1 << 20, cors);
+  httplib::Client page("127.0.0.1", server_->http_port());
+  httplib::Result preflight = page.Options(
+      "/v1/teach", {{"Origin", "http://dashboard.example:3000"},
+                    {"Access-Control-Request-Method", "POST"},
+                    {"Access-Control-Request-Headers", "x-objmem-client"}});
+  ASSERT_TRUE(preflight);
+  EXPECT_EQ(preflight->status, 204);
+  EXPECT_EQ(preflight->get_header_value("Access-Control-Allow-Origin"),
+            "http://dashboard.example:3000");
+  EXPECT_NE(preflight->get_header_value("Access-Control-Allow-Headers")
+                .find("X-Objmem-Client"),
+            std::string::npos);
+  httplib::Result taught =
+      page.Post("/v1/teach?label=cup",
+                {{"Origin", "http://dashboard.example:3000"},
+                 {"X-Objmem-Client", "dashboard"}},
+                ReadTextFile(SamplePath("cup", 0)), "application/octet-stream");
+  ASSERT_TRUE(taught);
+  EXPECT_EQ(taught->status, 200) << taught->body;
+  EXPECT_EQ(taught->get_header_value("Access-Control-Allow-Origin"),
+            "http://dashboard.example:3000");
+  httplib::Result other =
+      page.Options("/v1/teach", {{"Origin", "http://evil.example"},
+                                 {"Access-Control-Request-Method", "POST"}});
+  ASSERT_TRUE(other);
+  EXPECT_FALSE(other->has_header("Access-Control-Allow-Origin"));
 }
 
 // POST /v1/recognize-scene: the real frame as its .pcd file (organized,
