@@ -210,6 +210,7 @@ json SceneToJson(const v1::RecognizeSceneResponse& scene) {
   json out = {{"plane", nullptr},
               {"objects", json::array()},
               {"objects_not_recognized", scene.objects_not_recognized()},
+              {"objects_not_described", scene.objects_not_described()},
               {"too_small", scene.too_small()},
               {"too_large", scene.too_large()},
               {"reason", scene.reason()},

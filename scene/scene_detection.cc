@@ -2,7 +2,6 @@
 
 #include <chrono>
 
-#include "absl/strings/str_cat.h"
 #include "recognition/cloud_validation.h"
 
 namespace objmem {
@@ -45,10 +44,8 @@ absl::StatusOr<DetectedScene> DetectSceneObjects(
         view.ok() ? ComputeSceneObjectGeometry(*prepared, *frame, good)
                   : absl::StatusOr<SceneObjectGeometry>(view.status());
     if (!geometry.ok()) {
-      return absl::Status(
-          geometry.status().code(),
-          absl::StrCat("scene object ", k, " (", object.indices.size(),
-                       " points): ", geometry.status().message()));
+      ++detected.not_described;
+      continue;
     }
     object.cloud = *std::move(prepared);
     object.view = *std::move(view);

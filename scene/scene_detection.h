@@ -30,6 +30,9 @@ struct DetectedScene {
   // `objects` below (same order).
   TableTopSegmentation segmentation;
   std::vector<DetectedObject> objects;
+  // Objects whose description failed (no reference frame: their points on
+  // one line), left out of `objects`.
+  int not_described = 0;
   double describe_ms = 0;
 };
 
@@ -40,6 +43,8 @@ struct DetectedScene {
 // frame), and its geometry from GOOD's reference frame (the memory's GOOD
 // options, or the defaults for another descriptor).
 //
+// An object that cannot be described (its points on one line) is counted
+// in not_described, not an error: the rest of the frame is still answered.
 // InvalidArgument naming the field for invalid options or a malformed
 // scene, and when the memory describes colour and the scene has none.
 // Thread-safe; runs on the calling thread.

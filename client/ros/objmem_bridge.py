@@ -150,6 +150,7 @@ class Bridge:
         result = {
             "plane": None, "reason": answer.reason, "objects": [],
             "objects_not_recognized": answer.objects_not_recognized,
+            "objects_not_described": answer.objects_not_described,
             "stamp": stamp_of(cloud), "frame_id": cloud.header.frame_id,
         }
         if answer.HasField("plane"):

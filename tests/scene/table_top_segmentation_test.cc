@@ -7,6 +7,7 @@
 #include <random>
 
 #include "cloud_io/cloud_io.h"
+#include "scene/scene_detection.h"
 #include "scene/scene_object.h"
 #include "tests/test_data.h"
 
@@ -187,6 +188,23 @@ TEST(TableTopSegmentationTest, ObjectsComeNearestFirstAndTheRestAreCounted) {
   ASSERT_TRUE(found.ok());
   EXPECT_EQ(found->objects.size(), 3u);
   EXPECT_EQ(found->objects_not_recognized, 37);
+}
+
+// An object with no reference frame (a perfectly straight upright rod) is
+// counted, not an error: the box beside it is still described.
+TEST(SceneDetectionTest, AnObjectWithoutAFrameIsCountedNotAnError) {
+  SceneCloud scene = TableWithBoxes(1, 0.05f, 0.1f);
+  for (float y = 0.39f; y > 0.05f; y -= 0.003f) {
+    scene.points.xyz.insert(scene.points.xyz.end(), {0.3f, y, 1.0f});
+    scene.points.rgb.insert(scene.points.rgb.end(), {10, 200, 10});
+  }
+  scene.width = static_cast<uint32_t>(scene.size());
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      scene, SceneOptions{}, ServiceDefaultRecognitionOptions());
+  ASSERT_TRUE(detected.ok()) << detected.status();
+  EXPECT_EQ(detected->objects.size(), 1u);
+  EXPECT_EQ(detected->not_described, 1);
+  EXPECT_FALSE(detected->objects[0].view.shape.empty());
 }
 
 TEST(TableTopSegmentationTest, FiveHundredClustersAreCountedNotDropped) {
