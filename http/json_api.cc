@@ -32,8 +32,7 @@ ApiResponse Json(const json& body) {
 class Query {
  public:
   static absl::StatusOr<Query> Check(
-      const ApiRequest& request,
-      std::initializer_list<std::string_view> takes) {
+      const ApiRequest& request, const std::vector<std::string_view>& takes) {
     Query query;
     for (const auto& [name, value] : request.query) {
       if (std::find(takes.begin(), takes.end(), name) == takes.end()) {
@@ -331,26 +330,15 @@ absl::StatusOr<ApiResponse> JsonApi::Recognize(
 absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
     const ApiRequest& request) const {
   // The scene options may come as query parameters of their own names
-  // (beside a .pcd body), e.g. ?cluster_tolerance=0.03&up=0,-1,0.
-  static constexpr std::string_view kOptions[] = {"up",
-                                                  "plane_distance",
-                                                  "min_plane_points",
-                                                  "max_plane_tilt_degrees",
-                                                  "min_height",
-                                                  "max_height",
-                                                  "cluster_tolerance",
-                                                  "min_object_voxels",
-                                                  "max_object_voxels",
-                                                  "max_range",
-                                                  "max_objects",
-                                                  "voxel_size",
-                                                  "table_aligned_frame"};
-  absl::StatusOr<Query> query = Query::Check(
-      request,
-      {"top_k", "min_memory_version", "include_points", "up", "plane_distance",
-       "min_plane_points", "max_plane_tilt_degrees", "min_height", "max_height",
-       "cluster_tolerance", "min_object_voxels", "max_object_voxels",
-       "max_range", "max_objects", "voxel_size", "table_aligned_frame"});
+  // (beside a .pcd body), e.g. ?cluster_tolerance=0.03&up=0,-1,0: the
+  // fields of v1::SceneOptions, named by its descriptor.
+  const google::protobuf::Descriptor& fields = *v1::SceneOptions::descriptor();
+  std::vector<std::string_view> takes = {"top_k", "min_memory_version",
+                                         "include_points"};
+  for (int f = 0; f < fields.field_count(); ++f) {
+    takes.push_back(fields.field(f)->name());
+  }
+  absl::StatusOr<Query> query = Query::Check(request, takes);
   if (!query.ok()) return query.status();
   absl::StatusOr<v1::RecognizeSceneRequest> scene =
       SceneFromBody(request.body, request.content_type);
@@ -370,8 +358,9 @@ absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
     scene->set_include_points(*points == "true");
   }
   json options = json::object();
-  for (std::string_view name : kOptions) {
-    std::optional<std::string> text = query->Text(std::string(name));
+  for (int f = 0; f < fields.field_count(); ++f) {
+    const std::string& name = fields.field(f)->name();
+    std::optional<std::string> text = query->Text(name);
     if (!text) continue;
     if (name == "up") {
       std::vector<std::string> parts = absl::StrSplit(*text, ',');

@@ -70,3 +70,19 @@ export function clearMessage() { $('message').hidden = true; }
 
 // An ApiError reads "CODE: message"; anything else as itself.
 export function report(error) { showMessage(String(error), false); }
+
+// A file picked with `input` or dropped on `zone`, handed to `take(file)`
+// (its promise's errors reported).
+export function wireFileDrop(zone, input, take) {
+  input.addEventListener('change', () => {
+    if (input.files.length) take(input.files[0]).catch(report);
+    input.value = '';
+  });
+  zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
+  zone.addEventListener('dragleave', () => zone.classList.remove('over'));
+  zone.addEventListener('drop', (e) => {
+    e.preventDefault();
+    zone.classList.remove('over');
+    if (e.dataTransfer.files.length) take(e.dataTransfer.files[0]).catch(report);
+  });
+}

@@ -1,7 +1,7 @@
 // The recognize panel: a dropped or picked file recognized, with Confirm,
 // Correct (by the recognition's id) and Teach as new.
 
-import {$, api, clearMessage, query, report, showMessage} from './api.js';
+import {$, api, clearMessage, query, report, showMessage, wireFileDrop} from './api.js';
 
 export class RecognizePanel {
   // view: the PointView; showInstance(id): a neighbour's instance;
@@ -67,19 +67,7 @@ export class RecognizePanel {
   }
 
   wire() {
-    const input = $('recognize-file');
-    input.addEventListener('change', () => {
-      if (input.files.length) this.recognize(input.files[0]).catch(report);
-      input.value = '';
-    });
-    const zone = $('drop-zone');
-    zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
-    zone.addEventListener('dragleave', () => zone.classList.remove('over'));
-    zone.addEventListener('drop', (e) => {
-      e.preventDefault();
-      zone.classList.remove('over');
-      if (e.dataTransfer.files.length) this.recognize(e.dataTransfer.files[0]).catch(report);
-    });
+    wireFileDrop($('drop-zone'), $('recognize-file'), (file) => this.recognize(file));
     $('confirm-button').addEventListener('click', () => {
       // As in the paper's protocol, a right answer changes nothing.
       showMessage(`Confirmed '${$('recognize-result').textContent}'; the memory is unchanged.`, true);

@@ -4,7 +4,7 @@
 // recognition with Confirm, Correct (by its recognition id) and Teach as
 // new (which stores that object's points).
 
-import {$, api, clearMessage, query, report, showMessage} from './api.js';
+import {$, api, clearMessage, query, report, showMessage, wireFileDrop} from './api.js';
 import {PointView} from './point_view.js';
 
 // The 8 corners of an oriented box (centre, quaternion x y z w, extents).
@@ -139,19 +139,7 @@ export class ScenePanel {
   }
 
   wire() {
-    const input = $('scene-file');
-    input.addEventListener('change', () => {
-      if (input.files.length) this.recognize(input.files[0]).catch(report);
-      input.value = '';
-    });
-    const zone = $('scene-drop-zone');
-    zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
-    zone.addEventListener('dragleave', () => zone.classList.remove('over'));
-    zone.addEventListener('drop', (e) => {
-      e.preventDefault();
-      zone.classList.remove('over');
-      if (e.dataTransfer.files.length) this.recognize(e.dataTransfer.files[0]).catch(report);
-    });
+    wireFileDrop($('scene-drop-zone'), $('scene-file'), (file) => this.recognize(file));
     $('scene-confirm').addEventListener('click', () => {
       showMessage(`Confirmed '${$('scene-result').textContent}'; the memory is unchanged.`,
                   true);
