@@ -31,7 +31,10 @@ json Array(const Repeated& values) {
   return array;
 }
 
-absl::StatusOr<v1::PointCloud> CloudFromJson(std::string_view body) {
+// The body parsed as a JSON object, or InvalidArgument saying what it is
+// instead (`shape` shows the object expected).
+absl::StatusOr<json> ParseJsonObject(std::string_view body,
+                                     std::string_view shape) {
   json parsed;
   try {
     parsed = json::parse(body);
@@ -41,8 +44,13 @@ absl::StatusOr<v1::PointCloud> CloudFromJson(std::string_view body) {
   }
   if (!parsed.is_object()) {
     return absl::InvalidArgumentError(
-        "body must be a JSON object {\"xyz\": [...], \"rgb\": [...]}");
+        absl::StrCat("body must be a JSON object ", std::string(shape)));
   }
+  return parsed;
+}
+
+// A cloud from a parsed JSON object (xyz, rgb, frame_id and nothing else).
+absl::StatusOr<v1::PointCloud> CloudFromJsonObject(const json& parsed) {
   v1::PointCloud cloud;
   bool has_xyz = false;
   for (const auto& [key, value] : parsed.items()) {
@@ -118,7 +126,10 @@ absl::StatusOr<v1::PointCloud> CloudFromBody(std::string_view body,
   const size_t first = body.find_first_not_of(" \t\r\n");
   if (content_type.substr(0, 16) == "application/json" ||
       (first != std::string_view::npos && body[first] == '{')) {
-    return CloudFromJson(body);
+    absl::StatusOr<json> parsed =
+        ParseJsonObject(body, "{\"xyz\": [...], \"rgb\": [...]}");
+    if (!parsed.ok()) return parsed.status();
+    return CloudFromJsonObject(*parsed);
   }
   absl::StatusOr<PointCloud> cloud = ParsePointCloudFile(body, "body");
   if (!cloud.ok()) return cloud.status();
@@ -145,17 +156,10 @@ absl::StatusOr<v1::RecognizeSceneRequest> SceneFromBody(
     }
     return request;
   }
-  json parsed;
-  try {
-    parsed = json::parse(body);
-  } catch (const json::parse_error& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("body is not valid JSON: ", e.what()));
-  }
-  if (!parsed.is_object()) {
-    return absl::InvalidArgumentError(
-        "body must be a JSON object {\"xyz\": [...], \"width\": W, ...}");
-  }
+  absl::StatusOr<json> object =
+      ParseJsonObject(body, "{\"xyz\": [...], \"width\": W, ...}");
+  if (!object.ok()) return object.status();
+  json& parsed = *object;
   for (const char* key : {"width", "height"}) {
     if (!parsed.contains(key)) continue;
     const json& value = parsed[key];
@@ -180,7 +184,7 @@ absl::StatusOr<v1::RecognizeSceneRequest> SceneFromBody(
     *request.mutable_options() = *std::move(options);
     parsed.erase("options");
   }
-  absl::StatusOr<v1::PointCloud> cloud = CloudFromJson(parsed.dump());
+  absl::StatusOr<v1::PointCloud> cloud = CloudFromJsonObject(parsed);
   if (!cloud.ok()) return cloud.status();
   *request.mutable_cloud() = *std::move(cloud);
   return request;
