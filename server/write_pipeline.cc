@@ -116,13 +116,22 @@ void WritePipeline::Run() {
       batch.swap(queue_);
       catch_up_queued_ = false;
     }
+    log_read_to_end_ = false;
+    unreachable_ = absl::OkStatus();
     // Consecutive inserts share one transaction; a delete or forget depends
-    // on what is stored, so the inserts before it are committed first.
+    // on what is stored, so the inserts before it are committed first. A
+    // catch-up commutes with every change (changes name what they touch):
+    // it runs once, after the batch's commits, which it never delays.
     std::vector<InsertOp> inserts;
+    std::vector<CatchUpOp> catch_ups;
     for (Op& op : batch) {
       if (auto* insert = std::get_if<InsertOp>(&op)) {
         inserts.push_back(std::move(*insert));
         if (inserts.size() == kMaxGroup) CommitInserts(inserts);
+        continue;
+      }
+      if (auto* catch_up = std::get_if<CatchUpOp>(&op)) {
+        catch_ups.push_back(std::move(*catch_up));
         continue;
       }
       CommitInserts(inserts);
@@ -134,16 +143,24 @@ void WritePipeline::Run() {
         CommitRemoval(Timed([&] { return store_.CommitForget(forget->label); }),
                       forget->done);
       }
-      if (auto* catch_up = std::get_if<CatchUpOp>(&op)) {
-        absl::Status applied = ApplyLog();
-        if (!applied.ok()) {
-          spdlog::warn("catching up with the log failed (will retry): {}",
-                       std::string(applied.message()));
-        }
-        if (catch_up->done) catch_up->done(applied);
-      }
     }
     CommitInserts(inserts);
+    if (catch_ups.empty()) continue;
+    // A commit of this batch read the whole log after it was asked for; a
+    // commit of it that found the database unreachable answers for the
+    // catch-up too, rather than keeping the next writes waiting for a
+    // second timeout.
+    const absl::Status applied = log_read_to_end_ ? absl::OkStatus()
+                                 : absl::IsUnavailable(unreachable_)
+                                     ? unreachable_
+                                     : ApplyLog();
+    if (!applied.ok()) {
+      spdlog::warn("catching up with the log failed (will retry): {}",
+                   std::string(applied.message()));
+    }
+    for (CatchUpOp& catch_up : catch_ups) {
+      if (catch_up.done) catch_up.done(applied);
+    }
   }
 }
 
@@ -154,11 +171,17 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   for (InsertOp& op : inserts) {
     insertions.push_back({&op.instance, &op.cloud});
   }
-  const absl::StatusOr<storage::Inserted> committed =
-      Timed([&] { return store_.CommitInserts(insertions); });
+  // The log is read in the commit's round trip: the changes of others
+  // that came between are applied with no round trip of their own.
+  const absl::StatusOr<storage::Inserted> committed = Timed([&] {
+    return store_.CommitInserts(
+        insertions, storage::LogRead{version_.applied(), kLogPage, uncertain_});
+  });
   if (!committed.ok()) {
     // A lost connection may hide a commit: read our own back for a while.
     uncertain_ = true;
+    if (absl::IsUnavailable(committed.status()))
+      unreachable_ = committed.status();
     for (InsertOp& op : inserts) op.done(committed.status());
     inserts.clear();
     return;
@@ -183,6 +206,13 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
                     std::string(inserted.message()));
     }
   }
+  if (committed->log) {
+    for (const storage::LoggedChange& change : *committed->log) Apply(change);
+    if (!committed->log->empty()) {
+      version_.Advance(committed->log->back().version);
+    }
+    log_read_to_end_ = committed->log->size() < static_cast<size_t>(kLogPage);
+  }
   AdvancePast(first, last);
   // Durable and applied here: acknowledged.
   for (size_t i = 0; i < inserts.size(); ++i) inserts[i].done(written[i]);
@@ -202,7 +232,9 @@ void WritePipeline::CommitRemoval(absl::StatusOr<storage::Removal> removal,
 
 void WritePipeline::AdvancePast(storage::MemoryVersion first,
                                 storage::MemoryVersion last) {
-  if (version_.applied() == first - 1) {
+  if (version_.applied() >= last) {
+    // Read with the commit: nothing to do.
+  } else if (version_.applied() == first - 1) {
     version_.Advance(last);
   } else if (absl::Status applied = ApplyLog(); !applied.ok()) {
     // Another replica's changes came between: applying them makes the
@@ -224,6 +256,10 @@ absl::Status WritePipeline::ApplyLog() {
     if (changes->empty()) return absl::OkStatus();
     for (const storage::LoggedChange& change : *changes) Apply(change);
     version_.Advance(changes->back().version);
+    // A short page is the log's end: no round trip to hear so.
+    if (changes->size() < static_cast<size_t>(kLogPage)) {
+      return absl::OkStatus();
+    }
   }
 }
 

@@ -119,6 +119,10 @@ class WritePipeline {
   // the log must bring our own instances too until a later commit of ours
   // is applied with everything before it.
   bool uncertain_ = false;
+  // Writer thread only, for the batch at hand: a commit read the log to its
+  // end; a commit found the database unreachable (Unavailable), or OK.
+  bool log_read_to_end_ = false;
+  absl::Status unreachable_;
   bool stopping_ = false;
   std::thread writer_;
 };

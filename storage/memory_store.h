@@ -33,13 +33,6 @@ struct Insertion {
   const PointCloud* cloud = nullptr;  // the view as received
 };
 
-// What CommitInserts stored: the id of each insertion, in order, and the
-// log position of the last (the i-th of n took position last - n + 1 + i).
-struct Inserted {
-  std::vector<InstanceId> ids;
-  MemoryVersion last = 0;
-};
-
 // One change of the log, as a replica applies it.
 struct LoggedChange {
   enum class Kind { kInsert = 0, kDelete = 1, kForget = 2 };
@@ -51,6 +44,23 @@ struct LoggedChange {
   std::optional<Instance> inserted;
   // kDelete, kForget: the instances it removed.
   std::vector<InstanceId> removed;
+};
+
+// A read of the change log (see MemoryStore::ReadLog).
+struct LogRead {
+  MemoryVersion after = 0;
+  int limit = 0;
+  bool with_own_instances = false;
+};
+
+// What CommitInserts stored: the id of each insertion, in order, and the
+// log position of the last (the i-th of n took position last - n + 1 + i);
+// with a LogRead, the log as it read once the commit was durable (nullopt
+// when that read failed: the commit stands all the same).
+struct Inserted {
+  std::vector<InstanceId> ids;
+  MemoryVersion last = 0;
+  std::optional<std::vector<LoggedChange>> log;
 };
 
 // What a delete or forget removed, at its position of the log.
@@ -113,9 +123,11 @@ class MemoryStore {
   // new id (never one used before, even by a deleted instance) and its own
   // position of the log, in order. Returns the ids and the last position.
   // ResourceExhausted when the disk or quota is full; Unavailable when the
-  // database cannot be reached.
+  // database cannot be reached. With `then_read`, reads the log once the
+  // commit is durable, in the same round trip where the store has them.
   virtual absl::StatusOr<Inserted> CommitInserts(
-      std::span<const Insertion> insertions) = 0;
+      std::span<const Insertion> insertions,
+      std::optional<LogRead> then_read = std::nullopt) = 0;
   // NotFound when there is no such instance.
   virtual absl::StatusOr<Removal> CommitDelete(InstanceId id) = 0;
   // Removes every instance of the category; NotFound when it has none.

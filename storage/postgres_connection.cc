@@ -5,6 +5,7 @@
 #include <poll.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 
 #include "absl/strings/numbers.h"
@@ -33,14 +34,6 @@ uint64_t Load64(const char* p) {
   std::memcpy(&v, p, 8);
   return be64toh(v);
 }
-template <typename T>
-void AppendBigEndian(std::string& out, T value) {
-  if constexpr (sizeof(T) == 2) value = htobe16(value);
-  if constexpr (sizeof(T) == 4) value = htobe32(value);
-  if constexpr (sizeof(T) == 8) value = htobe64(value);
-  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
 std::string Trimmed(const char* message) {
   std::string text = message == nullptr ? "" : message;
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) {
@@ -164,46 +157,6 @@ PostgresParams& PostgresParams::Bytes(std::span<const uint8_t> value) {
   return *this;
 }
 
-PostgresCopyWriter::PostgresCopyWriter() {
-  buffer_.append(kCopySignature);
-  buffer_.append(8, '\0');  // no flags, no header extension
-}
-
-void PostgresCopyWriter::BeginRow(int16_t fields) { Raw16(fields); }
-
-void PostgresCopyWriter::Raw16(int16_t value) {
-  AppendBigEndian(buffer_, static_cast<uint16_t>(value));
-}
-
-void PostgresCopyWriter::Length(int32_t value) {
-  AppendBigEndian(buffer_, static_cast<uint32_t>(value));
-}
-
-void PostgresCopyWriter::Int64(int64_t value) {
-  Length(8);
-  AppendBigEndian(buffer_, static_cast<uint64_t>(value));
-}
-
-void PostgresCopyWriter::Int32(int32_t value) {
-  Length(4);
-  AppendBigEndian(buffer_, static_cast<uint32_t>(value));
-}
-
-void PostgresCopyWriter::Int16(int16_t value) {
-  Length(2);
-  Raw16(value);
-}
-
-void PostgresCopyWriter::Bytes(std::span<const uint8_t> value) {
-  Length(static_cast<int32_t>(value.size()));
-  buffer_.append(reinterpret_cast<const char*>(value.data()), value.size());
-}
-
-std::string PostgresCopyWriter::Finish() {
-  Raw16(-1);
-  return std::move(buffer_);
-}
-
 absl::Status PostgresCopyReader::Feed(
     std::string_view chunk,
     const std::function<absl::Status(const Row&)>& visit) {
@@ -277,10 +230,25 @@ absl::Status PostgresCopyReader::Finish() const {
 
 absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Connect(
     const PostgresAddress& address, std::chrono::milliseconds timeout) {
-  const std::string seconds =
-      absl::StrCat(std::max<int64_t>(1, (timeout.count() + 999) / 1000));
-  const char* keywords[] = {"dbname", "connect_timeout", nullptr};
-  const char* values[] = {address.uri.c_str(), seconds.c_str(), nullptr};
+  const int64_t whole = std::max<int64_t>(1, (timeout.count() + 999) / 1000);
+  const std::string seconds = absl::StrCat(whole);
+  // A peer that vanished (its host down, the link cut) is noticed by TCP
+  // within the same bound: probes after half of it quiet, each a quarter
+  // apart, two unanswered; and sent data unacknowledged for all of it.
+  const std::string idle = absl::StrCat(std::max<int64_t>(1, whole / 2));
+  const std::string interval = absl::StrCat(std::max<int64_t>(1, whole / 4));
+  const std::string user_timeout = absl::StrCat(whole * 1000);
+  const char* keywords[] = {"dbname",
+                            "connect_timeout",
+                            "keepalives",
+                            "keepalives_idle",
+                            "keepalives_interval",
+                            "keepalives_count",
+                            "tcp_user_timeout",
+                            nullptr};
+  const char* values[] = {address.uri.c_str(),  seconds.c_str(),  "1",
+                          idle.c_str(),         interval.c_str(), "2",
+                          user_timeout.c_str(), nullptr};
   pg_conn* connection = PQconnectdbParams(keywords, values, /*expand=*/1);
   if (connection == nullptr) {
     return absl::ResourceExhaustedError("libpq cannot allocate a connection");
@@ -295,19 +263,56 @@ absl::StatusOr<std::unique_ptr<PostgresConnection>> PostgresConnection::Connect(
   // Notices (such as "relation already exists, skipping") are not errors.
   PQsetNoticeProcessor(
       connection, [](void*, const char*) {}, nullptr);
-  return std::unique_ptr<PostgresConnection>(
-      new PostgresConnection(address, connection));
+  PQsetnonblocking(connection, 1);
+  std::unique_ptr<PostgresConnection> opened(
+      new PostgresConnection(address, connection, timeout));
+  opened->backend_ = PQbackendPID(connection);
+  return opened;
 }
 
 PostgresConnection::~PostgresConnection() { PQfinish(connection_); }
 
 absl::Status PostgresConnection::EnsureConnected() {
-  if (PQstatus(connection_) == CONNECTION_OK) return absl::OkStatus();
-  PQreset(connection_);
+  if (PQstatus(connection_) == CONNECTION_OK && !abandoned_) {
+    // A database that restarted closed its end of an idle connection,
+    // often after a last message: reading that end up to its close now
+    // reconnects before a statement is sent on it.
+    pollfd socket{PQsocket(connection_), POLLIN, 0};
+    for (int reads = 0; reads < 8 && poll(&socket, 1, 0) > 0 &&
+                        PQconsumeInput(connection_) == 1;
+         ++reads) {
+    }
+    if (PQstatus(connection_) == CONNECTION_OK) return absl::OkStatus();
+  }
+  PQreset(connection_);  // bounded by connect_timeout
   if (PQstatus(connection_) != CONNECTION_OK) {
     return ConnectionError("reconnecting");
   }
+  PQsetnonblocking(connection_, 1);
+  abandoned_ = false;
+  backend_ = PQbackendPID(connection_);
+  if (given_up_ == 0) return absl::OkStatus();
+  // What was sent on a connection given up on may still reach its backend
+  // (a stalled link that recovers) and commit after its caller heard
+  // Unavailable and moved on. Ended, it cannot: whatever it did is done
+  // before anything is sent on the new connection.
+  absl::StatusOr<PostgresResult> ended = Query(
+      "SELECT NOT EXISTS (SELECT FROM pg_stat_activity WHERE pid = $1) "
+      "OR pg_terminate_backend($1, $2)",
+      PostgresParams().Int(given_up_).Int(timeout_.count()));
+  if (!ended.ok()) return ended.status();
+  if (ended->Bytes(0, 0) != std::string_view("\1", 1)) {
+    return absl::UnavailableError(
+        absl::StrCat("PostgreSQL at ", address_.display, " still runs backend ",
+                     given_up_, " of a connection given up on"));
+  }
+  given_up_ = 0;
   return absl::OkStatus();
+}
+
+void PostgresConnection::Abandon() {
+  abandoned_ = true;
+  if (backend_ != 0) given_up_ = backend_;
 }
 
 absl::Status PostgresConnection::ConnectionError(std::string_view what) const {
@@ -316,11 +321,49 @@ absl::Status PostgresConnection::ConnectionError(std::string_view what) const {
       std::string(what), "): ", Trimmed(PQerrorMessage(connection_))));
 }
 
+absl::Status PostgresConnection::Wait(short events, std::string_view what) {
+  while (true) {
+    pollfd socket{PQsocket(connection_), events, 0};
+    const int ready = poll(&socket, 1, static_cast<int>(timeout_.count()));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) {
+      Abandon();
+      return absl::UnavailableError(absl::StrCat(
+          "PostgreSQL at ", address_.display, " is unreachable (",
+          std::string(what), "): no answer in ", timeout_.count(), " ms"));
+    }
+    if ((socket.revents & (POLLIN | POLLHUP | POLLERR)) != 0 &&
+        PQconsumeInput(connection_) != 1) {
+      Abandon();
+      return ConnectionError(what);
+    }
+    return absl::OkStatus();
+  }
+}
+
+absl::Status PostgresConnection::Await(bool for_result, std::string_view what) {
+  while (true) {
+    const int flushed = PQflush(connection_);  // 0 sent, 1 more to send
+    if (flushed < 0) {
+      Abandon();
+      return ConnectionError(what);
+    }
+    if (flushed == 0 && (!for_result || PQisBusy(connection_) == 0)) {
+      return absl::OkStatus();
+    }
+    if (absl::Status waited = Wait(
+            static_cast<short>(POLLIN | (flushed == 1 ? POLLOUT : 0)), what);
+        !waited.ok()) {
+      return waited;
+    }
+  }
+}
+
 absl::Status PostgresConnection::ResultError(pg_result* result,
                                              std::string_view sql) {
   const ExecStatusType status = PQresultStatus(result);
   if (status == PGRES_COMMAND_OK || status == PGRES_TUPLES_OK ||
-      status == PGRES_COPY_IN || status == PGRES_COPY_OUT) {
+      status == PGRES_COPY_OUT) {
     return absl::OkStatus();
   }
   const char* state_field = PQresultErrorField(result, PG_DIAG_SQLSTATE);
@@ -339,19 +382,24 @@ absl::Status PostgresConnection::ResultError(pg_result* result,
   return absl::InternalError(text);
 }
 
-pg_result* PostgresConnection::Send(const std::function<pg_result*()>& send) {
-  // A statement sent outside a transaction may be sent again on a fresh
-  // connection when the old one turns out to be dead (the database
-  // restarted): it did not run. Inside a transaction the caller decides.
-  const bool idle = PQtransactionStatus(connection_) == PQTRANS_IDLE;
-  pg_result* result = send();
-  if (idle && PQstatus(connection_) == CONNECTION_BAD) {
-    PQclear(result);
-    PQreset(connection_);
-    if (PQstatus(connection_) != CONNECTION_OK) return nullptr;
-    result = send();
+absl::StatusOr<std::vector<PostgresResult>> PostgresConnection::Collect(
+    std::string_view sql) {
+  const std::string what(sql.substr(0, 60));
+  std::vector<PostgresResult> results;
+  absl::Status status;
+  while (true) {
+    if (absl::Status ready = Await(/*for_result=*/true, what); !ready.ok()) {
+      return ready;
+    }
+    pg_result* raw = PQgetResult(connection_);
+    if (raw == nullptr) break;
+    results.emplace_back(raw);
+    if (status.ok()) status = ResultError(raw, sql);
+    // The rows follow through PQgetCopyData, then the command's result.
+    if (PQresultStatus(raw) == PGRES_COPY_OUT) break;
   }
-  return result;
+  if (!status.ok()) return status;
+  return results;
 }
 
 absl::Status PostgresConnection::Execute(std::string_view sql) {
@@ -359,11 +407,11 @@ absl::Status PostgresConnection::Execute(std::string_view sql) {
     return connected;
   }
   const std::string statement(sql);
-  PostgresResult result(
-      Send([&] { return PQexec(connection_, statement.c_str()); }));
-  if (result.result_ == nullptr)
+  if (PQsendQuery(connection_, statement.c_str()) != 1) {
+    Abandon();
     return ConnectionError(statement.substr(0, 60));
-  return ResultError(result.result_.get(), sql);
+  }
+  return Collect(sql).status();
 }
 
 absl::StatusOr<PostgresResult> PostgresConnection::Query(
@@ -378,56 +426,125 @@ absl::StatusOr<PostgresResult> PostgresConnection::Query(
     lengths.push_back(static_cast<int>(value.size()));
   }
   const std::string statement(sql);
-  PostgresResult result(Send([&] {
-    return PQexecParams(connection_, statement.c_str(),
+  if (PQsendQueryParams(connection_, statement.c_str(),
                         static_cast<int>(values.size()), nullptr, values.data(),
                         lengths.data(), params.formats_.data(),
-                        /*resultFormat=*/1);
-  }));
-  if (result.result_ == nullptr)
+                        /*resultFormat=*/1) != 1) {
+    Abandon();
     return ConnectionError(statement.substr(0, 60));
-  if (absl::Status error = ResultError(result.result_.get(), sql);
-      !error.ok()) {
-    return error;
   }
-  return result;
+  absl::StatusOr<std::vector<PostgresResult>> results = Collect(sql);
+  if (!results.ok()) return results.status();
+  if (results->size() != 1) {
+    return absl::InternalError(absl::StrCat("'", statement.substr(0, 60),
+                                            "' gave ", results->size(),
+                                            " results, not one"));
+  }
+  return std::move(results->front());
 }
 
-absl::Status PostgresConnection::CopyIn(std::string_view sql,
-                                        std::string_view data) {
-  if (absl::Status started = Execute(sql); !started.ok()) return started;
-  if (PQputCopyData(connection_, data.data(), static_cast<int>(data.size())) !=
-          1 ||
-      PQputCopyEnd(connection_, nullptr) != 1) {
-    return ConnectionError("COPY");
+absl::StatusOr<std::vector<PostgresResult>> PostgresConnection::Transaction(
+    std::span<const PostgresStatement> statements,
+    std::span<const PostgresStatement> after_commit) {
+  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
+    return connected;
   }
+  const auto send = [&](const std::string& sql, const PostgresParams& params) {
+    std::vector<const char*> values;
+    std::vector<int> lengths;
+    for (const std::string& value : params.values_) {
+      values.push_back(value.data());
+      lengths.push_back(static_cast<int>(value.size()));
+    }
+    return PQsendQueryParams(connection_, sql.c_str(),
+                             static_cast<int>(values.size()), nullptr,
+                             values.data(), lengths.data(),
+                             params.formats_.data(), /*resultFormat=*/1) == 1;
+  };
+  const std::string what =
+      statements.empty() ? "COMMIT" : statements.front().sql.substr(0, 60);
+  bool sent = PQenterPipelineMode(connection_) == 1 && send("BEGIN", {});
+  for (const PostgresStatement& statement : statements) {
+    sent = sent && send(statement.sql, statement.params);
+  }
+  sent = sent && send("COMMIT", {});
+  for (const PostgresStatement& statement : after_commit) {
+    sent = sent && send(statement.sql, statement.params);
+  }
+  sent = sent && PQpipelineSync(connection_) == 1;
+  if (!sent) {
+    Abandon();
+    return ConnectionError(what);
+  }
+  // Each query's results end with a null; the pipeline ends with its sync.
+  // After an error the server skips the rest (PIPELINE_ABORTED), COMMIT too.
+  std::vector<PostgresResult> results;
   absl::Status status;
-  while (pg_result* raw = PQgetResult(connection_)) {
+  bool after_failed = false;
+  const size_t commit = statements.size() + 1;
+  size_t query = 0;  // 0: BEGIN, the statements, COMMIT, after_commit
+  while (true) {
+    if (absl::Status ready = Await(/*for_result=*/true, what); !ready.ok()) {
+      return ready;
+    }
+    pg_result* raw = PQgetResult(connection_);
+    if (raw == nullptr) {
+      ++query;
+      continue;
+    }
     PostgresResult result(raw);
+    const ExecStatusType kind = PQresultStatus(raw);
+    if (kind == PGRES_PIPELINE_SYNC) break;
+    if (kind == PGRES_PIPELINE_ABORTED) continue;
+    if (query > commit) {
+      after_failed =
+          after_failed || !status.ok() ||
+          !ResultError(raw, after_commit[query - commit - 1].sql).ok();
+      if (!after_failed) results.push_back(std::move(result));
+      continue;
+    }
+    const std::string_view sql =
+        query == 0        ? std::string_view("BEGIN")
+        : query == commit ? std::string_view("COMMIT")
+                          : std::string_view(statements[query - 1].sql);
     if (status.ok()) status = ResultError(raw, sql);
+    if (query != 0 && query != commit) results.push_back(std::move(result));
   }
-  return status;
+  PQexitPipelineMode(connection_);
+  if (!status.ok()) {
+    // A statement failed: the transaction is still open, aborted.
+    if (PQtransactionStatus(connection_) != PQTRANS_IDLE) {
+      Execute("ROLLBACK").IgnoreError();
+    }
+    return status;
+  }
+  return results;
 }
 
 absl::Status PostgresConnection::CopyOut(
     std::string_view sql,
     const std::function<absl::Status(const PostgresCopyReader::Row&)>& visit) {
   if (absl::Status started = Execute(sql); !started.ok()) return started;
+  const std::string what(sql.substr(0, 60));
   PostgresCopyReader reader;
   absl::Status status;
   while (true) {
     char* chunk = nullptr;
-    const int length = PQgetCopyData(connection_, &chunk, /*async=*/0);
+    const int length = PQgetCopyData(connection_, &chunk, /*async=*/1);
+    if (length == 0) {  // nothing yet: wait for more rows, bounded
+      if (absl::Status waited = Wait(POLLIN, what); !waited.ok()) {
+        return waited;
+      }
+      continue;
+    }
     if (length < 0) break;  // -1: done, -2: failed (reported below)
     if (status.ok()) {
       status = reader.Feed(std::string_view(chunk, length), visit);
     }
     PQfreemem(chunk);
   }
-  while (pg_result* raw = PQgetResult(connection_)) {
-    PostgresResult result(raw);
-    if (status.ok()) status = ResultError(raw, sql);
-  }
+  absl::StatusOr<std::vector<PostgresResult>> done = Collect(sql);
+  if (status.ok() && !done.ok()) status = done.status();
   if (status.ok() && PQstatus(connection_) != CONNECTION_OK) {
     status = ConnectionError("COPY");
   }

@@ -74,24 +74,6 @@ class PostgresParams {
   std::vector<int> formats_;  // 0 text, 1 binary
 };
 
-// Builds rows in COPY's binary format.
-class PostgresCopyWriter {
- public:
-  PostgresCopyWriter();
-  void BeginRow(int16_t fields);
-  void Int64(int64_t value);
-  void Int32(int32_t value);
-  void Int16(int16_t value);
-  void Bytes(std::span<const uint8_t> value);
-  // The whole buffer, with its trailer.
-  std::string Finish();
-
- private:
-  void Raw16(int16_t value);
-  void Length(int32_t value);
-  std::string buffer_;
-};
-
 // Reads rows of COPY's binary format from the stream of chunks
 // PQgetCopyData hands out (a row may span chunks; a chunk may hold many).
 // Internal for a stream that is not COPY's binary format.
@@ -111,11 +93,25 @@ class PostgresCopyReader {
   bool header_read_ = false;
 };
 
+// One statement and its parameters, for a pipelined transaction.
+struct PostgresStatement {
+  std::string sql;
+  PostgresParams params;
+};
+
 // One libpq connection. Not thread-safe: one user at a time.
 //
-// Errors: a lost or refused connection is Unavailable naming the database
-// (the caller may retry: the next call reconnects); a refused statement is
-// FailedPrecondition (a constraint) or Internal, naming what failed.
+// Every wait on the database is bounded: the connection gives up when the
+// database is silent for the timeout given to Connect, while connecting or
+// while it owes an answer (a half-open connection, whose peer's kernel
+// still acknowledges, is noticed then, and so is a dead peer by TCP
+// keepalives set to the same bound). The connection is then abandoned and
+// the next call connects afresh.
+//
+// Errors: a lost, refused or silent connection is Unavailable naming the
+// database (the caller may retry: the next call reconnects); a refused
+// statement is FailedPrecondition (a constraint) or Internal, naming what
+// failed.
 class PostgresConnection {
  public:
   // Unavailable naming the database when it does not answer within
@@ -132,8 +128,15 @@ class PostgresConnection {
   absl::Status Execute(std::string_view sql);
   absl::StatusOr<PostgresResult> Query(std::string_view sql,
                                        PostgresParams params = {});
-  // COPY ... FROM STDIN (FORMAT binary) with `data`.
-  absl::Status CopyIn(std::string_view sql, std::string_view data);
+  // BEGIN, `statements`, COMMIT and then `after_commit` (each in a
+  // transaction of its own) in one round trip (libpq's pipeline mode): the
+  // results of `statements`, then those of `after_commit` up to its first
+  // failure (which does not undo the commit); or the first error before the
+  // commit (and nothing committed, unless the error is the connection's,
+  // lost during COMMIT).
+  absl::StatusOr<std::vector<PostgresResult>> Transaction(
+      std::span<const PostgresStatement> statements,
+      std::span<const PostgresStatement> after_commit = {});
   // COPY ... TO STDOUT (FORMAT binary), visiting every row.
   absl::Status CopyOut(
       std::string_view sql,
@@ -145,21 +148,39 @@ class PostgresConnection {
   absl::StatusOr<bool> WaitForNotification(std::chrono::milliseconds timeout,
                                            std::string_view ignore = "");
 
-  // Reconnects when the connection was lost; Unavailable while the database
-  // does not answer.
-  absl::Status EnsureConnected();
-
  private:
-  PostgresConnection(PostgresAddress address, pg_conn* connection)
-      : address_(std::move(address)), connection_(connection) {}
-  // Runs `send`, once more on a fresh connection when the connection was
-  // idle and turned out dead; nullptr when it cannot reconnect.
-  pg_result* Send(const std::function<pg_result*()>& send);
+  PostgresConnection(PostgresAddress address, pg_conn* connection,
+                     std::chrono::milliseconds timeout)
+      : address_(std::move(address)),
+        connection_(connection),
+        timeout_(timeout) {}
+  // Reconnects when the connection was lost or abandoned, or turns out
+  // closed by the database (restarted) before anything is sent on it, and
+  // ends the backend of a connection given up on; Unavailable while the
+  // database does not answer.
+  absl::Status EnsureConnected();
+  // Sends what libpq holds and, with `for_result`, waits until a result
+  // can be read without blocking; Unavailable (the connection abandoned)
+  // when the database is silent for timeout_ or the connection fails.
+  absl::Status Await(bool for_result, std::string_view what);
+  // Waits up to timeout_ for `events` on the socket and reads what came;
+  // Unavailable (the connection abandoned) when nothing did.
+  absl::Status Wait(short events, std::string_view what);
+  // Every result of what was sent, in order, each checked: the first
+  // error, or the results.
+  absl::StatusOr<std::vector<PostgresResult>> Collect(std::string_view sql);
   absl::Status ResultError(pg_result* result, std::string_view sql);
   absl::Status ConnectionError(std::string_view what) const;
 
   const PostgresAddress address_;
   pg_conn* connection_;
+  const std::chrono::milliseconds timeout_;
+  // Gives the connection up: the next call reconnects.
+  void Abandon();
+
+  bool abandoned_ = false;
+  int backend_ = 0;   // the server process of connection_
+  int given_up_ = 0;  // that of a connection given up on, until ended
 };
 
 // Runs `body` in one transaction on `connection`: COMMIT when it returns OK,

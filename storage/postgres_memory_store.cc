@@ -9,8 +9,16 @@
 namespace objmem::storage {
 namespace {
 
-// Ids drawn from the sequence at once.
-constexpr size_t kIdBlock = 256;
+// Ids drawn from the sequence at once: a round trip of its own, so rare
+// enough to stay out of a teach's p99 (a restart leaves the rest unused:
+// ids are 64 bits).
+constexpr size_t kIdBlock = 4096;
+
+// Rows of one INSERT, and the types of their ten parameters.
+constexpr size_t kRowsPerInsert = 1000;
+constexpr const char* kColumnTypes[] = {
+    "::bigint", "",        "",          "::bigint", "::smallint",
+    "::bytea",  "::bytea", "::integer", "::bytea",  "::bytea"};
 
 // Any advisory lock key of ours: "objm".
 constexpr int64_t kSchemaLock = 0x6f626a6d;
@@ -157,6 +165,35 @@ absl::StatusOr<int64_t> CopyInt(const std::optional<std::string_view>& field) {
   return DecodePostgresInt(*field);
 }
 
+// The changes of a kLogQuery result.
+absl::StatusOr<std::vector<LoggedChange>> DecodeLog(
+    const PostgresResult& rows) {
+  std::vector<LoggedChange> changes;
+  changes.reserve(rows.rows());
+  for (int r = 0; r < rows.rows(); ++r) {
+    LoggedChange change;
+    absl::StatusOr<int64_t> position = rows.Int(r, 0);
+    if (!position.ok()) return position.status();
+    absl::StatusOr<int64_t> kind_code = rows.Int(r, 1);
+    if (!kind_code.ok()) return kind_code.status();
+    absl::StatusOr<LoggedChange::Kind> kind = ChangeKindFromCode(*kind_code);
+    if (!kind.ok()) return kind.status();
+    change.version = *position;
+    change.kind = *kind;
+    absl::StatusOr<std::vector<InstanceId>> removed =
+        FromBytes<InstanceId>(Span(rows.Bytes(r, 2)), "removed");
+    if (!removed.ok()) return removed.status();
+    change.removed = *std::move(removed);
+    if (!rows.IsNull(r, 3)) {
+      absl::StatusOr<Instance> instance = DecodeRow(rows, r, 3);
+      if (!instance.ok()) return instance.status();
+      change.inserted = *std::move(instance);
+    }
+    changes.push_back(std::move(change));
+  }
+  return changes;
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> PostgresMemoryStore::Open(
@@ -203,7 +240,7 @@ absl::Status PostgresMemoryStore::SetConfiguration(
 }
 
 absl::StatusOr<Inserted> PostgresMemoryStore::CommitInserts(
-    std::span<const Insertion> insertions) {
+    std::span<const Insertion> insertions, std::optional<LogRead> then_read) {
   Inserted inserted;
   if (spare_ids_.size() < insertions.size()) {
     // Ids in blocks: one query for many commits. Unused ones leave gaps.
@@ -220,61 +257,73 @@ absl::StatusOr<Inserted> PostgresMemoryStore::CommitInserts(
   inserted.ids.assign(spare_ids_.begin(),
                       spare_ids_.begin() + insertions.size());
   spare_ids_.erase(spare_ids_.begin(), spare_ids_.begin() + insertions.size());
-  absl::Status committed =
-      InPostgresTransaction(*writer_, [&]() -> absl::Status {
-        absl::StatusOr<MemoryVersion> logged =
-            InsertWithIds(insertions, inserted.ids);
-        if (!logged.ok()) return logged.status();
-        inserted.last = *logged;
-        return absl::OkStatus();
-      });
+  absl::Status committed = CommitWithIds(insertions, inserted.ids, std::nullopt,
+                                         then_read, inserted);
   if (!committed.ok()) return committed;
   return inserted;
 }
 
-absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
-    std::span<const Insertion> insertions, std::span<const InstanceId> ids) {
-  PostgresCopyWriter rows;
-  for (size_t i = 0; i < insertions.size(); ++i) {
-    const Instance& instance = *insertions[i].instance;
-    const PointCloud& cloud = *insertions[i].cloud;
-    rows.BeginRow(10);
-    rows.Int64(ids[i]);
-    rows.Bytes(AsBytes(instance.label));
-    rows.Bytes(AsBytes(instance.provenance.robot_id));
-    rows.Int64(instance.provenance.unix_micros);
-    rows.Int16(static_cast<int16_t>(EventCode(instance.provenance.event)));
-    rows.Bytes(AsBytes(std::span<const float>(instance.view.shape)));
-    rows.Bytes(AsBytes(std::span<const float>(instance.view.color)));
-    rows.Int32(static_cast<int32_t>(cloud.size()));
-    rows.Bytes(AsBytes(std::span<const float>(cloud.xyz)));
-    rows.Bytes(std::span<const uint8_t>(cloud.rgb));
+absl::Status PostgresMemoryStore::CommitWithIds(
+    std::span<const Insertion> insertions, std::span<const InstanceId> ids,
+    std::optional<PostgresStatement> then, std::optional<LogRead> then_read,
+    Inserted& inserted) {
+  // The rows, up to kRowsPerInsert to a statement (PostgreSQL takes at
+  // most 65,535 parameters).
+  std::vector<PostgresStatement> statements;
+  for (size_t first = 0; first < insertions.size(); first += kRowsPerInsert) {
+    const size_t end = std::min(insertions.size(), first + kRowsPerInsert);
+    PostgresStatement insert;
+    insert.sql =
+        "INSERT INTO instances(id, label, robot_id, created_unix_micros, "
+        "event, shape, color, point_count, cloud_xyz, cloud_rgb) VALUES ";
+    for (size_t i = first; i < end; ++i) {
+      const Instance& instance = *insertions[i].instance;
+      const PointCloud& cloud = *insertions[i].cloud;
+      const size_t p = 10 * (i - first);
+      absl::StrAppend(&insert.sql, i == first ? "(" : ", (");
+      for (size_t column = 1; column <= 10; ++column) {
+        absl::StrAppend(&insert.sql, column == 1 ? "$" : ", $", p + column,
+                        kColumnTypes[column - 1]);
+      }
+      absl::StrAppend(&insert.sql, ")");
+      insert.params.Int(ids[i])
+          .Text(instance.label)
+          .Text(instance.provenance.robot_id)
+          .Int(instance.provenance.unix_micros)
+          .Int(EventCode(instance.provenance.event))
+          .Bytes(AsBytes(std::span<const float>(instance.view.shape)))
+          .Bytes(AsBytes(std::span<const float>(instance.view.color)))
+          .Int(static_cast<int64_t>(cloud.size()))
+          .Bytes(AsBytes(std::span<const float>(cloud.xyz)))
+          .Bytes(std::span<const uint8_t>(cloud.rgb));
+    }
+    statements.push_back(std::move(insert));
   }
-  if (absl::Status copied = writer_->CopyIn(
-          "COPY instances(id, label, robot_id, created_unix_micros, event, "
-          "shape, color, point_count, cloud_xyz, cloud_rgb) FROM STDIN "
-          "(FORMAT binary)",
-          rows.Finish());
-      !copied.ok()) {
-    return copied;
-  }
-  // Last: the positions, held until COMMIT (see the class comment), and the
-  // notification the commit sends.
-  absl::StatusOr<PostgresResult> logged = writer_->Query(
+  // Last but `then`: the positions, held until COMMIT (see the class
+  // comment), and the notification the commit sends.
+  PostgresStatement log;
+  log.sql =
       "WITH head AS (UPDATE log_head SET position = position + $1::bigint "
       "RETURNING position), logged AS ("
       "INSERT INTO changes(position, kind, instance_id, removed, origin) "
       "SELECT head.position - $1::bigint + u.n, 0, u.id, ''::bytea, $4 "
       "FROM head, unnest($2::bigint[]) WITH ORDINALITY AS u(id, n) "
       "RETURNING position) "
-      "SELECT position FROM logged, (SELECT pg_notify($3, $4)) notified",
-      PostgresParams()
-          .Int(static_cast<int64_t>(ids.size()))
-          .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}"))
-          .Text(kChannel)
-          .Text(replica_id_));
-  if (!logged.ok()) return logged.status();
-  absl::StatusOr<std::vector<int64_t>> positions = Integers(*logged);
+      "SELECT position FROM logged, (SELECT pg_notify($3, $4)) notified";
+  log.params.Int(static_cast<int64_t>(ids.size()))
+      .Text(absl::StrCat("{", absl::StrJoin(ids, ","), "}"))
+      .Text(kChannel)
+      .Text(replica_id_);
+  statements.push_back(std::move(log));
+  const size_t logged_at = statements.size() - 1;
+  if (then) statements.push_back(*std::move(then));
+  std::vector<PostgresStatement> after_commit;
+  if (then_read) after_commit.push_back(LogStatement(*then_read));
+  absl::StatusOr<std::vector<PostgresResult>> results =
+      writer_->Transaction(statements, after_commit);
+  if (!results.ok()) return results.status();
+  absl::StatusOr<std::vector<int64_t>> positions =
+      Integers((*results)[logged_at]);
   if (!positions.ok()) return positions.status();
   if (positions->size() != ids.size()) {
     return absl::InternalError(absl::StrCat("logged ", positions->size(),
@@ -282,9 +331,14 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::InsertWithIds(
                                             " instances"));
   }
   // No instances (an import of an empty batch) take no position.
-  return positions->empty()
-             ? 0
-             : *std::max_element(positions->begin(), positions->end());
+  inserted.last = positions->empty()
+                      ? 0
+                      : *std::max_element(positions->begin(), positions->end());
+  if (then_read && results->size() > statements.size()) {
+    absl::StatusOr<std::vector<LoggedChange>> log = DecodeLog(results->back());
+    if (log.ok()) inserted.log = *std::move(log);
+  }
+  return absl::OkStatus();
 }
 
 absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,
@@ -293,15 +347,13 @@ absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,
   for (const Insertion& insertion : insertions) {
     ids.push_back(insertion.instance->id);
   }
-  return InPostgresTransaction(*writer_, [&]() -> absl::Status {
-    absl::StatusOr<MemoryVersion> logged = InsertWithIds(insertions, ids);
-    if (!logged.ok()) return logged.status();
-    // New ids continue past every id the old memory ever gave.
-    return writer_
-        ->Query("SELECT setval('instance_ids', $1::bigint, false)",
-                PostgresParams().Int(next_id))
-        .status();
-  });
+  // New ids continue past every id the old memory ever gave.
+  PostgresStatement sequence;
+  sequence.sql = "SELECT setval('instance_ids', $1::bigint, false)";
+  sequence.params.Int(next_id);
+  Inserted inserted;
+  return CommitWithIds(insertions, ids, std::move(sequence), std::nullopt,
+                       inserted);
 }
 
 absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
@@ -429,36 +481,22 @@ absl::Status PostgresMemoryStore::UpdateViews(
   });
 }
 
+PostgresStatement PostgresMemoryStore::LogStatement(const LogRead& read) const {
+  PostgresStatement statement;
+  statement.sql = std::string(kLogQuery);
+  statement.params.Int(read.after)
+      .Int(read.limit)
+      .Text(read.with_own_instances ? std::string() : replica_id_);
+  return statement;
+}
+
 absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
     MemoryVersion after, int limit, bool with_own_instances) {
-  absl::StatusOr<PostgresResult> rows = writer_->Query(
-      kLogQuery, PostgresParams().Int(after).Int(limit).Text(
-                     with_own_instances ? std::string() : replica_id_));
+  const PostgresStatement read =
+      LogStatement({after, limit, with_own_instances});
+  absl::StatusOr<PostgresResult> rows = writer_->Query(read.sql, read.params);
   if (!rows.ok()) return rows.status();
-  std::vector<LoggedChange> changes;
-  changes.reserve(rows->rows());
-  for (int r = 0; r < rows->rows(); ++r) {
-    LoggedChange change;
-    absl::StatusOr<int64_t> position = rows->Int(r, 0);
-    if (!position.ok()) return position.status();
-    absl::StatusOr<int64_t> kind_code = rows->Int(r, 1);
-    if (!kind_code.ok()) return kind_code.status();
-    absl::StatusOr<LoggedChange::Kind> kind = ChangeKindFromCode(*kind_code);
-    if (!kind.ok()) return kind.status();
-    change.version = *position;
-    change.kind = *kind;
-    absl::StatusOr<std::vector<InstanceId>> removed =
-        FromBytes<InstanceId>(Span(rows->Bytes(r, 2)), "removed");
-    if (!removed.ok()) return removed.status();
-    change.removed = *std::move(removed);
-    if (!rows->IsNull(r, 3)) {
-      absl::StatusOr<Instance> instance = DecodeRow(*rows, r, 3);
-      if (!instance.ok()) return instance.status();
-      change.inserted = *std::move(instance);
-    }
-    changes.push_back(std::move(change));
-  }
-  return changes;
+  return DecodeLog(*rows);
 }
 
 absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
@@ -476,11 +514,26 @@ absl::StatusOr<bool> PostgresMemoryStore::WaitForChange(
       return listen;
     }
     listening_ = true;
+    last_heard_ = std::chrono::steady_clock::now();
     return true;  // changes may have come while nobody listened
   }
   absl::StatusOr<bool> notified =
       listener_->WaitForNotification(timeout, replica_id_);
-  if (!notified.ok()) listening_ = false;  // LISTEN again once reconnected
+  if (!notified.ok()) {
+    listening_ = false;  // LISTEN again once reconnected
+    return notified;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  if (*notified) {
+    last_heard_ = now;
+  } else if (now - last_heard_ >= timeout_) {
+    // A quiet channel looks like a half-open connection: ask.
+    if (absl::Status alive = listener_->Execute("SELECT 1"); !alive.ok()) {
+      listening_ = false;
+      return alive;
+    }
+    last_heard_ = now;
+  }
   return notified;
 }
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "storage/memory_store.h"
@@ -47,7 +48,8 @@ class PostgresMemoryStore final : public MemoryStore {
   absl::StatusOr<std::optional<std::string>> Configuration() override;
   absl::Status SetConfiguration(const std::string& configuration) override;
   absl::StatusOr<Inserted> CommitInserts(
-      std::span<const Insertion> insertions) override;
+      std::span<const Insertion> insertions,
+      std::optional<LogRead> then_read = std::nullopt) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
   // With binary COPY in one REPEATABLE READ snapshot.
@@ -64,7 +66,8 @@ class PostgresMemoryStore final : public MemoryStore {
   // LISTEN/NOTIFY (a commit's notification names the replica that made it,
   // so a replica is not woken by its own commits); after a lost connection it
   // reconnects and LISTENs again (and reports true, since changes may have been
-  // missed meanwhile).
+  // missed meanwhile). A channel quiet for the connect timeout is asked
+  // whether it is still there, so a half-open connection is noticed.
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;
   // Table replicas; a restarted replica registers under its new id.
@@ -96,10 +99,16 @@ class PostgresMemoryStore final : public MemoryStore {
         replica_id_(std::move(replica_id)),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
-  // Inside the writer's transaction: stores the instances under `ids` and
-  // logs them; returns the last position.
-  absl::StatusOr<MemoryVersion> InsertWithIds(
-      std::span<const Insertion> insertions, std::span<const InstanceId> ids);
+  // Stores the instances under `ids` and logs them in one transaction, with
+  // `then` last, and reads `then_read` after its commit, all in one round
+  // trip; sets `inserted`'s last position and log.
+  absl::Status CommitWithIds(std::span<const Insertion> insertions,
+                             std::span<const InstanceId> ids,
+                             std::optional<PostgresStatement> then,
+                             std::optional<LogRead> then_read,
+                             Inserted& inserted);
+  // The query of ReadLog.
+  PostgresStatement LogStatement(const LogRead& read) const;
   absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
                                         std::string_view delete_sql,
                                         PostgresParams params,
@@ -115,6 +124,7 @@ class PostgresMemoryStore final : public MemoryStore {
   std::vector<InstanceId> spare_ids_;  // drawn, not yet used; writer's
   std::unique_ptr<PostgresConnection> listener_;  // WaitForChange's thread
   bool listening_ = false;
+  std::chrono::steady_clock::time_point last_heard_;  // on listener_
 };
 
 }  // namespace objmem::storage

@@ -255,7 +255,7 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
 }
 
 absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
-    std::span<const Insertion> insertions) {
+    std::span<const Insertion> insertions, std::optional<LogRead> then_read) {
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
   if (!transaction.ok()) return transaction.status();
@@ -299,6 +299,11 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   if (absl::Status done = bump->Run(); !done.ok()) return done;
   if (absl::Status committed = transaction->Commit(); !committed.ok()) {
     return committed;
+  }
+  if (then_read) {
+    absl::StatusOr<std::vector<LoggedChange>> log = ReadLog(
+        then_read->after, then_read->limit, then_read->with_own_instances);
+    if (log.ok()) inserted.log = *std::move(log);
   }
   return inserted;
 }

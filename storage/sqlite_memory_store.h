@@ -39,7 +39,8 @@ class SqliteMemoryStore final : public MemoryStore {
   absl::StatusOr<std::optional<std::string>> Configuration() override;
   absl::Status SetConfiguration(const std::string& configuration) override;
   absl::StatusOr<Inserted> CommitInserts(
-      std::span<const Insertion> insertions) override;
+      std::span<const Insertion> insertions,
+      std::optional<LogRead> then_read = std::nullopt) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
   absl::StatusOr<MemoryVersion> LoadInstances(

@@ -22,7 +22,8 @@ struct StorageLocation {
   // SQLite only: the most bytes objmem.db may hold (0: as many as the disk
   // has).
   int64_t max_bytes = 0;
-  // PostgreSQL only: how long to wait for the database to answer.
+  // PostgreSQL only: how long the database may be silent, connecting or
+  // owing an answer, before the connection is given up (Unavailable).
   std::chrono::milliseconds connect_timeout{10'000};
 };
 

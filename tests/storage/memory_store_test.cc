@@ -232,6 +232,43 @@ TEST_P(MemoryStoreTest, TheLogCarriesEachInsertedInstance) {
 
 OBJMEM_STORAGE_BACKENDS(MemoryStoreTest);
 
+// A commit can read the log in its own round trip: what another replica
+// committed before it (with its instances) and its own changes (without
+// theirs: it has them), as ReadLog would right after.
+TEST(PostgresLogTest, ACommitReadsTheLogInItsRoundTrip) {
+  OBJMEM_START_POSTGRES(postgres);
+  StorageLocation location;
+  location.database = postgres->Uri();
+  absl::StatusOr<Storage> first = OpenStorage(location, "replica-a");
+  absl::StatusOr<Storage> second = OpenStorage(location, "replica-b");
+  ASSERT_TRUE(first.ok() && second.ok());
+  std::vector<Taught> theirs = {MakeInstance(1, "cup", "arm-1", 4),
+                                MakeInstance(2, "cup", "arm-1", 4)};
+  ASSERT_TRUE(Insert(*first->memory, theirs).ok());
+  Taught mine = MakeInstance(3, "fork", "arm-2", 5);
+  const Insertion insertion{&mine.instance, &mine.cloud};
+  absl::StatusOr<Inserted> inserted = second->memory->CommitInserts(
+      {&insertion, 1}, LogRead{0, 100, /*with_own_instances=*/false});
+  ASSERT_TRUE(inserted.ok()) << inserted.status();
+  ASSERT_TRUE(inserted->log.has_value());
+  ASSERT_EQ(inserted->log->size(), 3u);
+  EXPECT_EQ((*inserted->log)[2].version, inserted->last);
+  ASSERT_TRUE((*inserted->log)[0].inserted.has_value());
+  EXPECT_EQ((*inserted->log)[0].inserted->label, "cup");
+  EXPECT_FALSE((*inserted->log)[2].inserted.has_value()) << "its own";
+  // From a position on, and with its own instances.
+  inserted = second->memory->CommitInserts(
+      {&insertion, 1}, LogRead{2, 100, /*with_own_instances=*/true});
+  ASSERT_TRUE(inserted.ok()) << inserted.status();
+  ASSERT_EQ(inserted->log->size(), 2u);
+  ASSERT_TRUE((*inserted->log)[1].inserted.has_value());
+  EXPECT_EQ((*inserted->log)[1].inserted->label, "fork");
+  // Without a read, none.
+  inserted = second->memory->CommitInserts({&insertion, 1});
+  ASSERT_TRUE(inserted.ok());
+  EXPECT_FALSE(inserted->log.has_value());
+}
+
 // The proof of "no replica ever skips a committed change": four writers, each
 // with its own connections (as four replicas), commit as fast as they can
 // while a reader follows the log by position. The reader must see positions

@@ -1,5 +1,6 @@
 // PostgresConnection's encodings without a server: COPY's binary format
-// written and read back (whole, in chunks of every size, damaged), and
+// (as PostgreSQL writes it) read back whole, in chunks of every size and
+// damaged, and
 // results decoded from libpq results built in memory (PQmakeEmptyPGresult),
 // integers of every width and the widths that are errors.
 #include "storage/postgres_connection.h"
@@ -47,35 +48,22 @@ std::string BigEndian(uint64_t value, int bytes) {
   return out;
 }
 
+// Two rows of four fields (int8, int4, int2, bytea) in COPY's binary format:
+// signature, flags and header extension length, then per row its field
+// count and each field's length and big-endian value, then the trailer.
 std::string TwoRows() {
-  PostgresCopyWriter writer;
-  writer.BeginRow(4);
-  writer.Int64(-2);
-  writer.Int32(70000);
-  writer.Int16(-3);
-  const uint8_t bytes[] = {0, 1, 255};
-  writer.Bytes(bytes);
-  writer.BeginRow(4);
-  writer.Int64(std::numeric_limits<int64_t>::max());
-  writer.Int32(std::numeric_limits<int32_t>::min());
-  writer.Int16(7);
-  writer.Bytes({});
-  return writer.Finish();
-}
-
-TEST(PostgresCopyTest, TheWriterSpeaksPostgresBinaryFormat) {
-  const std::string data = TwoRows();
-  // Signature, flags, header extension length.
-  EXPECT_EQ(data.substr(0, 11), std::string("PGCOPY\n\377\r\n\0", 11));
-  EXPECT_EQ(data.substr(11, 8), std::string(8, '\0'));
-  // First row: field count, then each field's length and big-endian value.
-  EXPECT_EQ(data.substr(19, 2), BigEndian(4, 2));
-  EXPECT_EQ(data.substr(21, 4), BigEndian(8, 4));
-  EXPECT_EQ(data.substr(25, 8), BigEndian(static_cast<uint64_t>(-2), 8));
-  EXPECT_EQ(data.substr(33, 4), BigEndian(4, 4));
-  EXPECT_EQ(data.substr(37, 4), BigEndian(70000, 4));
-  // The trailer.
-  EXPECT_EQ(data.substr(data.size() - 2), BigEndian(0xffff, 2));
+  const auto field = [](uint64_t value, int bytes) {
+    return BigEndian(bytes, 4) + BigEndian(value, bytes);
+  };
+  std::string data("PGCOPY\n\377\r\n\0", 11);
+  data += std::string(8, '\0');
+  data += BigEndian(4, 2) + field(static_cast<uint64_t>(-2), 8) +
+          field(70000, 4) + field(static_cast<uint16_t>(-3), 2) +
+          BigEndian(3, 4) + std::string("\0\1\377", 3);
+  data += BigEndian(4, 2) + field(std::numeric_limits<int64_t>::max(), 8) +
+          field(static_cast<uint32_t>(std::numeric_limits<int32_t>::min()), 4) +
+          field(7, 2) + BigEndian(0, 4);
+  return data + BigEndian(0xffff, 2);
 }
 
 TEST(PostgresCopyTest, RowsReadBackInChunksOfEverySize) {
