@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Where the tests find the full dataset and the golden GOOD output.
-add_library(objmem_test_support point_cloud2_encoding.cc postgres_server.cc
+add_library(objmem_test_support fault_proxy.cc point_cloud2_encoding.cc
+  postgres_server.cc
   test_data.cc)
 objmem_room(objmem_test_support tests)
 target_compile_definitions(objmem_test_support PRIVATE
@@ -11,13 +12,21 @@ target_compile_definitions(objmem_test_support PRIVATE
 target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
   GTest::gtest PRIVATE objmem_recognition)
 
-# objmem_test(NAME SOURCE LIBRARIES...): a GoogleTest binary linking the
-# rooms it tests (and only those: the rooms' include roots follow links).
+# objmem_test(NAME SOURCE [LOCK RESOURCE] LIBRARIES...): a GoogleTest binary
+# linking the rooms it tests (and only those: the rooms' include roots
+# follow links). Tests holding the same LOCK never run at once (ctest's
+# RESOURCE_LOCK).
 function(objmem_test name source)
+  cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
-    ${ARGN})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    ${ARG_UNPARSED_ARGUMENTS})
+  if(ARG_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+      PROPERTIES RESOURCE_LOCK ${ARG_LOCK})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # One folder per room, as the source tree.
@@ -56,3 +65,5 @@ file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/room_includes.txt
   CONTENT "${OBJMEM_ROOM_INCLUDES}")
 add_test(NAME layers_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.sh
   ${CMAKE_CXX_COMPILER} ${PROJECT_BINARY_DIR}/room_includes.txt)
+
+objmem_test(fault_proxy_test fault_proxy_test.cc)

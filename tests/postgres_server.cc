@@ -114,15 +114,9 @@ std::unique_ptr<PostgresServer> PostgresServer::Start(std::string& error) {
     error = "initdb failed: " + output;
     return nullptr;
   }
-  static std::mutex file_mutex;
   for (int attempt = 0; attempt < 5; ++attempt) {
     server->port_ = FreePort();
-    {
-      std::lock_guard<std::mutex> lock(file_mutex);
-      std::ofstream(PasswordFile(), std::ios::app)
-          << "127.0.0.1:" << server->port_ << ":*:objmem:" << server->password_
-          << "\n";
-    }
+    server->AddPasswordLine(server->port_);
     if (server->Restart()) return server;
     const std::string log = ReadTextFile(server->dir_.path() + "/pg.log");
     if (log.find("could not bind") == std::string::npos &&
@@ -133,6 +127,13 @@ std::unique_ptr<PostgresServer> PostgresServer::Start(std::string& error) {
   }
   error = "pg_ctl start failed: every port tried was taken";
   return nullptr;
+}
+
+void PostgresServer::AddPasswordLine(int port) const {
+  static std::mutex file_mutex;
+  std::lock_guard<std::mutex> lock(file_mutex);
+  std::ofstream(PasswordFile(), std::ios::app)
+      << "127.0.0.1:" << port << ":*:objmem:" << password_ << "\n";
 }
 
 bool PostgresServer::Restart() {
@@ -170,6 +171,13 @@ std::string PostgresServer::Uri(const std::string& database) {
                  " 2>&1",
              output);  // fails harmlessly when it exists
   return "postgresql://objmem@127.0.0.1:" + std::to_string(port_) + "/" +
+         database;
+}
+
+std::string PostgresServer::UriThrough(int port, const std::string& database) {
+  Uri(database);
+  if (proxied_.insert(port).second) AddPasswordLine(port);
+  return "postgresql://objmem@127.0.0.1:" + std::to_string(port) + "/" +
          database;
 }
 

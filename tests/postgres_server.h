@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "tests/test_data.h"
@@ -30,6 +31,9 @@ class PostgresServer {
   // postgresql://objmem@127.0.0.1:PORT/DATABASE (no password: libpq
   // finds it in PGPASSFILE); `database` is created first when absent.
   std::string Uri(const std::string& database = "objmem");
+  // Uri(database), but through a proxy listening on 127.0.0.1:`port`
+  // (whose line in PGPASSFILE is added once).
+  std::string UriThrough(int port, const std::string& database = "objmem");
   // The role's password (for a test that connects without PGPASSFILE).
   const std::string& password() const { return password_; }
   // pg_ctl stop with `mode` (fast or immediate), and start again.
@@ -42,12 +46,15 @@ class PostgresServer {
  private:
   PostgresServer() = default;
   int Run(const std::string& command, std::string& output) const;
+  // The password for 127.0.0.1:`port`, in PGPASSFILE.
+  void AddPasswordLine(int port) const;
 
   TempDir dir_;
   std::string data_;
   std::string password_;
   int port_ = 0;
   bool running_ = false;
+  std::set<int> proxied_;  // ports UriThrough has seen
 };
 
 }  // namespace objmem::testing

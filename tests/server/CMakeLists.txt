@@ -37,7 +37,7 @@ objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings PkgConfig::HTTPLIB)
 
-objmem_test(crash_storm_test crash_storm_test.cc)
+objmem_test(crash_storm_test crash_storm_test.cc LOCK database_storm)
 target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
   absl::strings SQLite::SQLite3)
 add_dependencies(crash_storm_test objmem-server)
@@ -63,12 +63,25 @@ target_compile_definitions(auth_test PRIVATE
   OBJMEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(auth_test objmem objmem-server)
 
-objmem_test(replication_test replication_test.cc)
-target_link_libraries(replication_test PRIVATE objmem_server_test_support
+# Replicas over one PostgreSQL, the robots that storm them, and the check
+# that they agree: the replication and network fault tests'.
+add_library(objmem_replica_cluster replica_cluster.cc)
+target_link_libraries(objmem_replica_cluster PUBLIC objmem_server_test_support
+  PRIVATE absl::strings)
+
+# The suites that storm a real database with many writes: one at a time, so
+# that two storms' fsyncs on one disk do not make each other's deadlines.
+objmem_test(replication_test replication_test.cc LOCK database_storm)
+target_link_libraries(replication_test PRIVATE objmem_replica_cluster
   absl::strings)
 target_compile_definitions(replication_test PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
 add_dependencies(replication_test objmem-server)
+
+objmem_test(network_faults_test network_faults_test.cc LOCK database_storm)
+target_link_libraries(network_faults_test PRIVATE objmem_replica_cluster
+  absl::strings)
+add_dependencies(network_faults_test objmem-server)
 
 objmem_test(scene_recognition_test scene_recognition_test.cc)
 target_link_libraries(scene_recognition_test PRIVATE

@@ -16,7 +16,7 @@
 #include "absl/strings/str_join.h"
 #include "client/memory_client.h"
 #include "tests/postgres_server.h"
-#include "tests/server/server_test_support.h"
+#include "tests/server/replica_cluster.h"
 
 namespace objmem::testing {
 namespace {
@@ -24,179 +24,6 @@ namespace {
 using client::MemoryClient;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-// A view no other teach of the test sends: a sample view with a few of its
-// points dropped, by `seed`.
-PointCloud DistinctView(int seed) {
-  static const std::vector<PointCloud> samples = {
-      SampleCloud("cup", 0), SampleCloud("fork", 0), SampleCloud("plate", 0),
-      SampleCloud("pepsi", 0)};
-  const PointCloud& sample = samples[seed % samples.size()];
-  PointCloud view;
-  const size_t step = 5 + seed % 97;
-  for (size_t i = 0; i < sample.size(); ++i) {
-    if ((i + seed / 4) % step == 0) continue;
-    view.xyz.insert(view.xyz.end(), sample.xyz.begin() + 3 * i,
-                    sample.xyz.begin() + 3 * i + 3);
-    view.rgb.insert(view.rgb.end(), sample.rgb.begin() + 3 * i,
-                    sample.rgb.begin() + 3 * i + 3);
-  }
-  return view;
-}
-
-class Cluster {
- public:
-  explicit Cluster(PostgresServer& postgres,
-                   std::vector<std::string> flags = {},
-                   const std::string& database = "objmem")
-      : uri_(postgres.Uri(database)), flags_(std::move(flags)) {}
-
-  // Starts replica `i` (again), waiting until it serves.
-  void Start(size_t i) {
-    if (replicas_.size() <= i) replicas_.resize(i + 1);
-    std::vector<std::string> flags = {"--database", uri_};
-    flags.insert(flags.end(), flags_.begin(), flags_.end());
-    replicas_[i] = std::make_unique<ServerProcess>(
-        dir_.path() + "/replica" + std::to_string(i), flags);
-    ASSERT_TRUE(replicas_[i]->WaitForPort(seconds(30)))
-        << ReadTextFile(replicas_[i]->log_path());
-    MemoryClient probe(replicas_[i]->address(), "probe");
-    ASSERT_TRUE(probe.WaitUntilServing(seconds(30)).ok())
-        << ReadTextFile(replicas_[i]->log_path());
-  }
-  ServerProcess& replica(size_t i) { return *replicas_[i]; }
-  size_t size() const { return replicas_.size(); }
-  const std::string& uri() const { return uri_; }
-
-  // ipv4:A,B,C over every replica started.
-  std::string Target() const {
-    std::vector<std::string> addresses;
-    for (const auto& replica : replicas_) {
-      addresses.push_back(replica->address());
-    }
-    return "ipv4:" + absl::StrJoin(addresses, ",");
-  }
-
- private:
-  TempDir dir_;
-  const std::string uri_;
-  const std::vector<std::string> flags_;
-  std::vector<std::unique_ptr<ServerProcess>> replicas_;
-};
-
-struct Acknowledged {
-  std::mutex mutex;
-  std::map<int64_t, std::string> labels;  // instance id -> label
-  int64_t version = 0;                    // the highest acknowledged
-  void Add(int64_t id, const std::string& label, int64_t at) {
-    std::lock_guard lock(mutex);
-    labels[id] = label;
-    version = std::max(version, at);
-  }
-};
-
-// Robots teaching and recognizing through `target` until `stop`; each
-// Recognize right after a Teach must find that instance. Counts failures
-// by kind.
-struct Storm {
-  std::atomic<bool> stop{false};
-  std::atomic<int> teaches{0}, teach_unavailable{0}, teach_other{0};
-  std::atomic<int> recognitions{0}, recognition_failures{0}, not_found{0};
-  std::vector<std::thread> robots;
-
-  void Start(const std::string& target, int robot_count, Acknowledged& acked,
-             bool recognize_after_teach = true) {
-    for (int r = 0; r < robot_count; ++r) {
-      robots.emplace_back([&, target, r, recognize_after_teach] {
-        MemoryClient robot(target, "robot-" + std::to_string(r), seconds(10));
-        for (int i = 0; !stop; ++i) {
-          const std::string label = absl::StrCat("r", r, "-c", i % 4);
-          const PointCloud view = DistinctView(r * 100'000 + i);
-          absl::StatusOr<int64_t> id = robot.Teach(label, view);
-          if (!id.ok()) {
-            (absl::IsUnavailable(id.status()) ? teach_unavailable
-                                              : teach_other)++;
-            if (!absl::IsUnavailable(id.status())) {
-              ADD_FAILURE() << "Teach: " << id.status();
-            }
-            std::this_thread::sleep_for(milliseconds(20));
-            continue;
-          }
-          ++teaches;
-          acked.Add(*id, label, robot.memory_version());
-          if (!recognize_after_teach) continue;
-          absl::StatusOr<v1::RecognizeResponse> seen =
-              robot.Recognize(view, /*top_k=*/20);
-          ++recognitions;
-          if (!seen.ok()) {
-            ++recognition_failures;
-            ADD_FAILURE() << "Recognize: " << seen.status();
-            continue;
-          }
-          bool found = false;
-          for (const v1::Neighbour& n : seen->neighbours()) {
-            found = found || (n.instance_id() == *id && n.distance() == 0);
-          }
-          if (!found) ++not_found;
-        }
-      });
-    }
-  }
-  void Stop() {
-    stop = true;
-    for (std::thread& robot : robots) robot.join();
-    robots.clear();
-  }
-};
-
-// Every replica serves every acknowledged instance (ids, labels,
-// provenance and bit-identical descriptors), at the same memory version and
-// with the same count. A write that failed UNAVAILABLE because the
-// connection died during its COMMIT may have been stored all the same: at
-// most `unacknowledged` such extras.
-void ExpectIdenticalMemories(Cluster& cluster, Acknowledged& acked,
-                             int unacknowledged = 0) {
-  std::vector<std::map<int64_t, v1::Instance>> memories(cluster.size());
-  int64_t version = 0, count = 0;
-  for (size_t r = 0; r < cluster.size(); ++r) {
-    MemoryClient replica(cluster.replica(r).address(), "checker", seconds(10));
-    replica.SawMemoryVersion(acked.version);
-    absl::StatusOr<v1::GetMemoryInfoResponse> info = replica.GetMemoryInfo();
-    ASSERT_TRUE(info.ok()) << info.status();
-    // Catch up to the acknowledged version first.
-    ASSERT_TRUE(replica.ListCategories().ok());
-    info = replica.GetMemoryInfo();
-    ASSERT_TRUE(info.ok());
-    if (r == 0) version = info->memory_version();
-    if (r == 0) count = info->instance_count();
-    EXPECT_EQ(info->memory_version(), version) << "replica " << r;
-    EXPECT_EQ(info->instance_count(), count) << "replica " << r;
-    EXPECT_GE(info->instance_count(),
-              static_cast<int64_t>(acked.labels.size()));
-    EXPECT_LE(info->instance_count(),
-              static_cast<int64_t>(acked.labels.size()) + unacknowledged);
-    for (const auto& [id, label] : acked.labels) {
-      absl::StatusOr<v1::Instance> instance = replica.GetInstance(id);
-      ASSERT_TRUE(instance.ok())
-          << "replica " << r << " lacks acknowledged instance " << id << ": "
-          << instance.status();
-      EXPECT_EQ(instance->label(), label);
-      memories[r][id] = *instance;
-    }
-  }
-  for (size_t r = 1; r < cluster.size(); ++r) {
-    for (const auto& [id, instance] : memories[0]) {
-      const v1::Instance& other = memories[r][id];
-      EXPECT_EQ(other.robot_id(), instance.robot_id());
-      EXPECT_EQ(other.created_unix_micros(), instance.created_unix_micros());
-      EXPECT_EQ(other.event(), instance.event());
-      ASSERT_EQ(other.shape_size(), instance.shape_size());
-      EXPECT_EQ(0, std::memcmp(other.shape().data(), instance.shape().data(),
-                               sizeof(float) * instance.shape_size()))
-          << "instance " << id << " differs on replica " << r;
-    }
-  }
-}
 
 // §5.1 and §5.4: three replicas, eight robots; a fourth, empty replica
 // joins while writes flow.
@@ -265,24 +92,8 @@ TEST(ReplicationTest, ADatabaseOutageFailsWritesOnlyAndHeals) {
   Storm teachers;
   teachers.Start(cluster.Target(), 4, acked, /*recognize_after_teach=*/false);
   std::this_thread::sleep_for(seconds(1));
-  std::atomic<bool> stop_watching{false};
-  std::atomic<int> watched{0}, watch_failures{0};
-  std::vector<std::thread> watchers;
-  for (int w = 0; w < 2; ++w) {
-    watchers.emplace_back([&, w] {
-      MemoryClient watcher(cluster.Target(), "watcher-" + std::to_string(w),
-                           seconds(10));
-      const PointCloud view = DistinctView(w);
-      while (!stop_watching) {
-        absl::StatusOr<v1::RecognizeResponse> seen = watcher.Recognize(view);
-        ++watched;
-        if (!seen.ok()) {
-          ++watch_failures;
-          ADD_FAILURE() << "Recognize during the outage: " << seen.status();
-        }
-      }
-    });
-  }
+  Watchers watchers;
+  watchers.Start(cluster.Target(), 2, {DistinctView(0), DistinctView(1)});
   std::this_thread::sleep_for(milliseconds(500));
   ASSERT_TRUE(postgres->Stop("immediate"));
   std::this_thread::sleep_for(seconds(2));
@@ -290,12 +101,11 @@ TEST(ReplicationTest, ADatabaseOutageFailsWritesOnlyAndHeals) {
   ASSERT_TRUE(postgres->Restart());
   std::this_thread::sleep_for(seconds(3));
   teachers.Stop();
-  stop_watching = true;
-  for (std::thread& watcher : watchers) watcher.join();
+  watchers.Stop();
   EXPECT_GT(unavailable_during, 0) << "teaches went on without the database";
   EXPECT_EQ(teachers.teach_other, 0);
-  EXPECT_GT(watched, 50);
-  EXPECT_EQ(watch_failures, 0);
+  EXPECT_GT(watchers.watched, 50);
+  EXPECT_EQ(watchers.failures, 0);
   // Teaches succeed again without a restart of any replica.
   MemoryClient after(cluster.Target(), "after", seconds(10));
   absl::StatusOr<int64_t> id = after.Teach("after", DistinctView(7));

@@ -1,0 +1,226 @@
+// The fault proxy the network fault tests stand on, against a real TCP echo
+// server on loopback: it passes bytes both ways (a large burst and its small
+// tail at once), delays each round trip by what it is told, stalls while
+// still accepting, and cuts with a reset, refusing until told to pass.
+#include "tests/fault_proxy.h"
+
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace objmem::testing {
+namespace {
+
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+int ConnectTo(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) !=
+      0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Echoes every connection's bytes back until the peer closes.
+class EchoServer {
+ public:
+  EchoServer() {
+    listener_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t length = sizeof(address);
+    bind(listener_, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+    listen(listener_, 16);
+    getsockname(listener_, reinterpret_cast<sockaddr*>(&address), &length);
+    port_ = ntohs(address.sin_port);
+    thread_ = std::thread([this] {
+      while (true) {
+        const int client = accept(listener_, nullptr, nullptr);
+        if (client < 0) return;
+        echoes_.emplace_back([client] {
+          char buffer[16 << 10];
+          ssize_t n;
+          while ((n = read(client, buffer, sizeof(buffer))) > 0) {
+            for (ssize_t sent = 0; sent < n;) {
+              const ssize_t m = write(client, buffer + sent, n - sent);
+              if (m <= 0) break;
+              sent += m;
+            }
+          }
+          close(client);
+        });
+      }
+    });
+  }
+  ~EchoServer() {
+    shutdown(listener_, SHUT_RDWR);
+    close(listener_);
+    thread_.join();
+    for (std::thread& echo : echoes_) echo.join();
+  }
+  int port() const { return port_; }
+
+ private:
+  int listener_ = -1;
+  int port_ = 0;
+  std::thread thread_;
+  std::vector<std::thread> echoes_;
+};
+
+// Reads `size` bytes within `timeout`; what came, and errno of a failure.
+std::string ReadFor(int fd, size_t size, milliseconds timeout, int* error) {
+  std::string data;
+  *error = 0;
+  const Clock::time_point end = Clock::now() + timeout;
+  char buffer[64 << 10];
+  while (data.size() < size) {
+    const auto left =
+        std::chrono::duration_cast<milliseconds>(end - Clock::now()).count();
+    if (left <= 0) break;
+    pollfd ready{fd, POLLIN, 0};
+    if (poll(&ready, 1, static_cast<int>(left)) <= 0) break;
+    const ssize_t n = read(fd, buffer, sizeof(buffer));
+    if (n <= 0) {
+      *error = n == 0 ? -1 : errno;  // -1: closed
+      break;
+    }
+    data.append(buffer, n);
+  }
+  return data;
+}
+
+void WriteAll(int fd, const std::string& data) {
+  for (size_t sent = 0; sent < data.size();) {
+    const ssize_t n = write(fd, data.data() + sent, data.size() - sent);
+    ASSERT_GT(n, 0);
+    sent += n;
+  }
+}
+
+struct Proxied {
+  EchoServer echo;
+  std::unique_ptr<FaultProxy> proxy;
+  Proxied() {
+    std::string error;
+    proxy = FaultProxy::Start(echo.port(), error);
+    EXPECT_NE(proxy, nullptr) << error;
+  }
+};
+
+TEST(FaultProxyTest, PassesABurstAndItsTailAtOnce) {
+  Proxied link;
+  const int fd = ConnectTo(link.proxy->port());
+  ASSERT_GE(fd, 0);
+  std::string burst(300 << 10, 'x');
+  for (size_t i = 0; i < burst.size(); ++i) burst[i] = static_cast<char>(i);
+  burst += "tail";
+  std::thread writer([&] { WriteAll(fd, burst); });
+  int error = 0;
+  const Clock::time_point start = Clock::now();
+  const std::string echoed =
+      ReadFor(fd, burst.size(), milliseconds(5000), &error);
+  writer.join();
+  EXPECT_EQ(error, 0);
+  EXPECT_EQ(echoed, burst);
+  EXPECT_LT(Clock::now() - start, milliseconds(500));
+  // A small exchange after it is as quick.
+  const Clock::time_point again = Clock::now();
+  WriteAll(fd, "ping");
+  EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "ping");
+  EXPECT_LT(Clock::now() - again, milliseconds(50));
+  close(fd);
+  EXPECT_EQ(link.proxy->accepted(), 1);
+}
+
+TEST(FaultProxyTest, DelaysEachRoundTripByWhatItIsTold) {
+  Proxied link;
+  link.proxy->Delay(milliseconds(100));
+  const int fd = ConnectTo(link.proxy->port());
+  ASSERT_GE(fd, 0);
+  for (int i = 0; i < 3; ++i) {
+    const Clock::time_point start = Clock::now();
+    WriteAll(fd, "ping");
+    int error = 0;
+    EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "ping");
+    const auto took = Clock::now() - start;
+    EXPECT_GE(took, milliseconds(100));
+    EXPECT_LT(took, milliseconds(300));
+  }
+  link.proxy->Delay(milliseconds(0));
+  const Clock::time_point start = Clock::now();
+  WriteAll(fd, "pong");
+  int error = 0;
+  EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "pong");
+  EXPECT_LT(Clock::now() - start, milliseconds(50));
+  close(fd);
+}
+
+TEST(FaultProxyTest, AStallAcceptsButForwardsNothingUntilPass) {
+  Proxied link;
+  const int open = ConnectTo(link.proxy->port());
+  ASSERT_GE(open, 0);
+  link.proxy->Stall();
+  // Sent on an open connection and on a new one: the kernel takes it, and
+  // nothing comes back.
+  WriteAll(open, "held");
+  const int fresh = ConnectTo(link.proxy->port());
+  ASSERT_GE(fresh, 0) << "a stalled link still accepts";
+  WriteAll(fresh, "also");
+  int error = 0;
+  EXPECT_EQ(ReadFor(open, 4, milliseconds(500), &error), "");
+  EXPECT_EQ(error, 0) << "no reset, no close: half-open";
+  EXPECT_EQ(ReadFor(fresh, 4, milliseconds(100), &error), "");
+  link.proxy->Pass();
+  EXPECT_EQ(ReadFor(open, 4, milliseconds(2000), &error), "held");
+  EXPECT_EQ(ReadFor(fresh, 4, milliseconds(2000), &error), "also");
+  close(open);
+  close(fresh);
+}
+
+TEST(FaultProxyTest, ACutResetsAndRefusesUntilPass) {
+  Proxied link;
+  const int open = ConnectTo(link.proxy->port());
+  ASSERT_GE(open, 0);
+  WriteAll(open, "ping");
+  int error = 0;
+  EXPECT_EQ(ReadFor(open, 4, milliseconds(2000), &error), "ping");
+  link.proxy->Cut();
+  EXPECT_EQ(ReadFor(open, 1, milliseconds(2000), &error), "");
+  EXPECT_EQ(error, ECONNRESET);
+  // While cut, a new connection is reset at once.
+  const int refused = ConnectTo(link.proxy->port());
+  if (refused >= 0) {
+    EXPECT_EQ(ReadFor(refused, 1, milliseconds(2000), &error), "");
+    EXPECT_EQ(error, ECONNRESET);
+    close(refused);
+  }
+  link.proxy->Pass();
+  const int healed = ConnectTo(link.proxy->port());
+  ASSERT_GE(healed, 0);
+  WriteAll(healed, "back");
+  EXPECT_EQ(ReadFor(healed, 4, milliseconds(2000), &error), "back");
+  EXPECT_EQ(link.proxy->resets(), 2);
+  close(open);
+  close(healed);
+}
+
+}  // namespace
+}  // namespace objmem::testing
