@@ -38,7 +38,7 @@ absl::StatusOr<json> ParseJsonObject(std::string_view body,
   json parsed;
   try {
     parsed = json::parse(body);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // bad syntax, or a number too large
     return absl::InvalidArgumentError(
         absl::StrCat("body is not valid JSON: ", e.what()));
   }

@@ -509,6 +509,9 @@ TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
   const std::vector<Case> cases = {
       {"malformed JSON", "POST", "/v1/recognize", "{\"xyz\": [1, 2",
        "application/json", 400, "not valid JSON"},
+      // A number no double holds (the fuzzer's find: it was a crash).
+      {"number out of range", "POST", "/v1/teach?label=x",
+       R"({"xyz": [1E0337, 0, 0]})", "application/json", 400, "not valid JSON"},
       {"xyz not numbers", "POST", "/v1/recognize", R"({"xyz": [1, 2, "a"]})",
        "application/json", 400, "xyz[2]"},
       {"rgb out of range", "POST", "/v1/recognize",
