@@ -71,6 +71,14 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${OBJMEM_CCACHE})
 endif()
 
+# lld (Debian's package) links in a third of ld's time, and linking is a
+# third of a cold build here: used wherever the compiler can.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld OBJMEM_HAVE_LLD)
+if(OBJMEM_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)

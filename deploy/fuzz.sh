@@ -15,8 +15,8 @@ generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJMEM_FUZZ=ON -DOBJMEM_BUILD_BENCHMARKS=OFF \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG" \
-  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG"
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
 cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer \
   scene_fuzzer
 mkdir -p "$dir/artifacts"

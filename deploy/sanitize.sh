@@ -15,9 +15,11 @@ cd "$(dirname "$0")/.."
 kind=${1:-}
 case "$kind" in
   # -O1, as AddressSanitizer's documentation advises: it compiles faster
-  # than -O2 and finds the same errors (BENCHMARKS.md, "Issue 22: CI time").
-  asan) configure=(-DOBJMEM_FUZZ=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG"
-                   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG")
+  # than -O2 and finds the same errors (BENCHMARKS.md, "Issue 22: CI time");
+  # line tables only, which is all a sanitizer's report uses (file and line
+  # of each frame), at a fraction of full debug information's cost.
+  asan) configure=(-DOBJMEM_FUZZ=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
+                   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG")
         export CC=clang-14 CXX=clang++-14 ;;
   tsan) configure=(-DOBJMEM_SANITIZE=thread) ;;
   *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
@@ -37,15 +39,15 @@ filter=()
 if [ "$kind" = asan ]; then
   # Checks of the source (format, layers) do not depend on the build; the
   # browser, ROS and Python client suites, the multi-process replication
-  # suite and the kill -9 storm drive objmem-server from outside, and what they reach inside it is
-  # reached under ASan by the C++ suites too (http_api_test, the server and
+  # and network fault suites and the kill -9 storm drive objmem-server from
+  # outside, and what they reach inside it is reached under ASan by the C++ suites too (http_api_test, the server and
   # process tests, write_pipeline_test and memory_store_test over
   # PostgreSQL, correct_forwarder_test): they run in the Release pass. The
   # HSV histogram's check of every one of the 256³ colours is a check of
   # values, not of memory: the same code runs under ASan in the other colour
   # tests, and over the whole cube it takes four minutes here (3 s in
   # Release).
-  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube)')
+  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube)')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
