@@ -10,6 +10,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 
 namespace objmem::storage {
@@ -291,28 +292,34 @@ absl::Status PostgresConnection::EnsureConnected() {
   PQsetnonblocking(connection_, 1);
   abandoned_ = false;
   backend_ = PQbackendPID(connection_);
-  if (given_up_ == 0) return absl::OkStatus();
+  if (given_up_.empty()) return absl::OkStatus();
   // What was sent on a connection given up on may still reach its backend
   // (a stalled link that recovers) and commit after its caller heard
   // Unavailable and moved on. Ended, it cannot: whatever it did is done
   // before anything is sent on the new connection.
   absl::StatusOr<PostgresResult> ended = Query(
-      "SELECT NOT EXISTS (SELECT FROM pg_stat_activity WHERE pid = $1) "
-      "OR pg_terminate_backend($1, $2)",
-      PostgresParams().Int(given_up_).Int(timeout_.count()));
+      "SELECT bool_and(NOT EXISTS (SELECT FROM pg_stat_activity "
+      "WHERE pid = p) OR pg_terminate_backend(p, $2)) "
+      "FROM unnest($1::integer[]) AS p",
+      PostgresParams()
+          .Text(absl::StrCat("{", absl::StrJoin(given_up_, ","), "}"))
+          .Int(timeout_.count()));
   if (!ended.ok()) return ended.status();
   if (ended->Bytes(0, 0) != std::string_view("\1", 1)) {
-    return absl::UnavailableError(
-        absl::StrCat("PostgreSQL at ", address_.display, " still runs backend ",
-                     given_up_, " of a connection given up on"));
+    return absl::UnavailableError(absl::StrCat(
+        "PostgreSQL at ", address_.display, " still runs backend ",
+        absl::StrJoin(given_up_, ", "), " of a connection given up on"));
   }
-  given_up_ = 0;
+  given_up_.clear();
   return absl::OkStatus();
 }
 
 void PostgresConnection::Abandon() {
   abandoned_ = true;
-  if (backend_ != 0) given_up_ = backend_;
+  if (backend_ != 0 && std::find(given_up_.begin(), given_up_.end(),
+                                 backend_) == given_up_.end()) {
+    given_up_.push_back(backend_);
+  }
 }
 
 absl::Status PostgresConnection::ConnectionError(std::string_view what) const {

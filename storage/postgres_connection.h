@@ -179,8 +179,8 @@ class PostgresConnection {
   void Abandon();
 
   bool abandoned_ = false;
-  int backend_ = 0;   // the server process of connection_
-  int given_up_ = 0;  // that of a connection given up on, until ended
+  int backend_ = 0;            // the server process of connection_
+  std::vector<int> given_up_;  // those of connections given up on, until ended
 };
 
 // Runs `body` in one transaction on `connection`: COMMIT when it returns OK,
