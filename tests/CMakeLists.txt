@@ -15,7 +15,8 @@ target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
 # objmem_test(NAME SOURCE [LOCK RESOURCE] LIBRARIES...): a GoogleTest binary
 # linking the rooms it tests (and only those: the rooms' include roots
 # follow links). Tests holding the same LOCK never run at once (ctest's
-# RESOURCE_LOCK).
+# RESOURCE_LOCK) and start first (COST), so that their chain runs beside
+# everything else rather than after it.
 function(objmem_test name source)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
@@ -23,7 +24,7 @@ function(objmem_test name source)
     ${ARG_UNPARSED_ARGUMENTS})
   if(ARG_LOCK)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-      PROPERTIES RESOURCE_LOCK ${ARG_LOCK})
+      PROPERTIES RESOURCE_LOCK ${ARG_LOCK} COST 1000)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()

@@ -37,7 +37,7 @@ objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings PkgConfig::HTTPLIB)
 
-objmem_test(crash_storm_test crash_storm_test.cc LOCK database_storm)
+objmem_test(crash_storm_test crash_storm_test.cc)
 target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
   absl::strings SQLite::SQLite3)
 add_dependencies(crash_storm_test objmem-server)
@@ -69,8 +69,9 @@ add_library(objmem_replica_cluster replica_cluster.cc)
 target_link_libraries(objmem_replica_cluster PUBLIC objmem_server_test_support
   PRIVATE absl::strings)
 
-# The suites that storm a real database with many writes: one at a time, so
-# that two storms' fsyncs on one disk do not make each other's deadlines.
+# The suites that storm a shared PostgreSQL with many writes: one at a
+# time, so that two storms' fsyncs on one disk do not stall each other's
+# commits past their deadlines.
 objmem_test(replication_test replication_test.cc LOCK database_storm)
 target_link_libraries(replication_test PRIVATE objmem_replica_cluster
   absl::strings)
