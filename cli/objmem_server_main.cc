@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
                  "HOST:PORT the other replicas reach this one at (default: "
                  "--listen's host and port)");
   app.add_option("--connect-timeout", flags.connect_timeout_seconds,
-                 "seconds to wait for PostgreSQL to answer")
+                 "seconds PostgreSQL may be silent (connecting, or owing "
+                 "an answer) before a call fails Unavailable")
       ->capture_default_str()
       ->check(CLI::Range(1, 600));
   app.add_option("--max-catch-up-ms", flags.max_catch_up_ms,
@@ -252,7 +253,8 @@ int main(int argc, char** argv) {
       ->required();
   migrate_app
       ->add_option("--connect-timeout", migrate->connect_timeout_seconds,
-                   "seconds to wait for PostgreSQL to answer")
+                   "seconds PostgreSQL may be silent (connecting, or owing "
+                   "an answer) before a call fails Unavailable")
       ->capture_default_str()
       ->check(CLI::Range(1, 600));
   try {
