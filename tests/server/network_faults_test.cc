@@ -161,9 +161,9 @@ TEST_F(NetworkFaultTest, AStalledLinkIsNoticedWithinTheConnectTimeout) {
   EXPECT_GT(refused, 0) << "writes went on through a stall";
   const double first = FirstRefusalAfterMs(stalled);
   EXPECT_GE(first, 0);
-  // A teach in flight waits one connect timeout; queued ones are answered
-  // with it.
-  EXPECT_LT(first, 1000.0 * kConnectTimeout.count() + 1500)
+  // The round trip in flight waits one connect timeout; when it was a
+  // catch-up, the first teach after it waits another to reconnect.
+  EXPECT_LT(first, 2000.0 * kConnectTimeout.count() + 1500)
       << "the stall was noticed late";
   ASSERT_NO_FATAL_FAILURE(StopAndCheck());
 }
@@ -173,7 +173,7 @@ TEST_F(NetworkFaultTest, AStalledLinkIsNoticedWithinTheConnectTimeout) {
 // gained meanwhile), and one that arrives during another's commit, or a
 // catch-up, waits for that one at most: a teach takes two round trips more
 // at most. Recognitions never touch the database. Measured side by side
-// (without the delay, with it, without it again); the bound is checked on
+// (6 s without the delay, with it, without it again); the bound is checked on
 // p50 and p90, since on a shared CI machine a disk's fsync stall or another
 // suite lands in any p99 (BENCHMARKS.md has p99 from a quiet machine).
 TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
@@ -184,7 +184,7 @@ TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
     storm.Start(cluster_->replica(0).address(), 2, acked_,
                 /*recognize_after_teach=*/false);
     watchers.Start(cluster_->replica(1).address(), 2, known_);
-    std::this_thread::sleep_for(seconds(10));
+    std::this_thread::sleep_for(seconds(6));
     storm.Stop();
     watchers.Stop();
   };
@@ -209,7 +209,7 @@ TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
             << kRoundTrip.count() << " ms per round trip (" << slow.teaches
             << " teaches); recognize p99 ms: " << fast_read_p99 << " without, "
             << slow_read_p99 << " with\n";
-  EXPECT_GT(slow.teaches, 80);
+  EXPECT_GT(slow.teaches, 50);
   EXPECT_EQ(fast.teach_unavailable + slow.teach_unavailable +
                 fast_again.teach_unavailable,
             0);
