@@ -421,22 +421,27 @@ absl::Status PostgresConnection::Execute(std::string_view sql) {
   return Collect(sql).status();
 }
 
-absl::StatusOr<PostgresResult> PostgresConnection::Query(
-    std::string_view sql, PostgresParams params) {
-  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
-    return connected;
-  }
+bool PostgresConnection::SendQuery(const std::string& sql,
+                                   const PostgresParams& params) {
   std::vector<const char*> values;
   std::vector<int> lengths;
   for (const std::string& value : params.values_) {
     values.push_back(value.data());
     lengths.push_back(static_cast<int>(value.size()));
   }
+  return PQsendQueryParams(connection_, sql.c_str(),
+                           static_cast<int>(values.size()), nullptr,
+                           values.data(), lengths.data(),
+                           params.formats_.data(), /*resultFormat=*/1) == 1;
+}
+
+absl::StatusOr<PostgresResult> PostgresConnection::Query(
+    std::string_view sql, PostgresParams params) {
+  if (absl::Status connected = EnsureConnected(); !connected.ok()) {
+    return connected;
+  }
   const std::string statement(sql);
-  if (PQsendQueryParams(connection_, statement.c_str(),
-                        static_cast<int>(values.size()), nullptr, values.data(),
-                        lengths.data(), params.formats_.data(),
-                        /*resultFormat=*/1) != 1) {
+  if (!SendQuery(statement, params)) {
     Abandon();
     return ConnectionError(statement.substr(0, 60));
   }
@@ -456,27 +461,15 @@ absl::StatusOr<std::vector<PostgresResult>> PostgresConnection::Transaction(
   if (absl::Status connected = EnsureConnected(); !connected.ok()) {
     return connected;
   }
-  const auto send = [&](const std::string& sql, const PostgresParams& params) {
-    std::vector<const char*> values;
-    std::vector<int> lengths;
-    for (const std::string& value : params.values_) {
-      values.push_back(value.data());
-      lengths.push_back(static_cast<int>(value.size()));
-    }
-    return PQsendQueryParams(connection_, sql.c_str(),
-                             static_cast<int>(values.size()), nullptr,
-                             values.data(), lengths.data(),
-                             params.formats_.data(), /*resultFormat=*/1) == 1;
-  };
   const std::string what =
       statements.empty() ? "COMMIT" : statements.front().sql.substr(0, 60);
-  bool sent = PQenterPipelineMode(connection_) == 1 && send("BEGIN", {});
+  bool sent = PQenterPipelineMode(connection_) == 1 && SendQuery("BEGIN", {});
   for (const PostgresStatement& statement : statements) {
-    sent = sent && send(statement.sql, statement.params);
+    sent = sent && SendQuery(statement.sql, statement.params);
   }
-  sent = sent && send("COMMIT", {});
+  sent = sent && SendQuery("COMMIT", {});
   for (const PostgresStatement& statement : after_commit) {
-    sent = sent && send(statement.sql, statement.params);
+    sent = sent && SendQuery(statement.sql, statement.params);
   }
   sent = sent && PQpipelineSync(connection_) == 1;
   if (!sent) {

@@ -159,6 +159,9 @@ class PostgresConnection {
   // ends the backend of a connection given up on; Unavailable while the
   // database does not answer.
   absl::Status EnsureConnected();
+  // Queues one statement with its parameters (binary results); false when
+  // libpq cannot.
+  bool SendQuery(const std::string& sql, const PostgresParams& params);
   // Sends what libpq holds and, with `for_result`, waits until a result
   // can be read without blocking; Unavailable (the connection abandoned)
   // when the database is silent for timeout_ or the connection fails.
