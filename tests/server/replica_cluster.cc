@@ -78,6 +78,9 @@ void Cluster::Start(size_t i) {
     ASSERT_NE(proxies_[i], nullptr) << error;
   }
   std::vector<std::string> flags = {"--database", uri(i)};
+  if (replicas_[i] != nullptr) {
+    flags.insert(flags.end(), {"--listen", replicas_[i]->address()});
+  }
   flags.insert(flags.end(), flags_.begin(), flags_.end());
   replicas_[i] = std::make_unique<ServerProcess>(
       dir_.path() + "/replica" + std::to_string(i), flags);

@@ -34,7 +34,9 @@ class Cluster {
                    const std::string& database = "objmem",
                    bool through_proxies = false);
 
-  // Starts replica `i` (again), waiting until it serves.
+  // Starts replica `i`, waiting until it serves. Started again (after a
+  // kill), it listens on the port it had, so robots that targeted it reach
+  // it again.
   void Start(size_t i);
   ServerProcess& replica(size_t i) { return *replicas_[i]; }
   FaultProxy& proxy(size_t i) { return *proxies_[i]; }
