@@ -36,3 +36,11 @@ target_include_directories(scene_benchmark SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(scene_benchmark PRIVATE objmem_server_test_support
   objmem_evaluation objmem_scene benchmark::benchmark absl::strings
   Eigen3::Eigen ${PCL_LIBRARIES})
+
+# Issue 23 §4's long run: a hundred SIGKILLs of random replicas and five
+# database crashes under a storm, then every acknowledged write checked on
+# every replica (a gtest, run by hand: it takes minutes).
+add_executable(kill_storm kill_storm.cc)
+target_link_libraries(kill_storm PRIVATE objmem_replica_cluster
+  GTest::gtest_main)
+add_dependencies(kill_storm objmem-server)
