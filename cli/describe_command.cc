@@ -76,7 +76,7 @@ std::string DescribeFile(const std::string& path,
   if (color_options.space != ColorSpace::kNone) {
     out["color_space"] = std::string(ColorSpaceName(color_options.space));
     out["color_model"] = std::string(ColorModelName(color_options.model));
-    if (color_options.model == ColorModel::kHistogram) {
+    if (IsColorHistogram(color_options.model)) {
       out["color_bins"] = ColorBinsName(color_options.bins);
     }
     out["color"] = color;

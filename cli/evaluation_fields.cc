@@ -10,7 +10,7 @@ nlohmann::json ColorFields(const RecognitionOptions& options) {
   return {{"color_space", std::string(ColorSpaceName(color.space))},
           {"color_model",
            colored ? std::string(ColorModelName(color.model)) : std::string()},
-          {"color_bins", colored && color.model == ColorModel::kHistogram
+          {"color_bins", colored && IsColorHistogram(color.model)
                              ? ColorBinsName(color.bins)
                              : std::string()},
           {"color_weight", options.color_weight}};

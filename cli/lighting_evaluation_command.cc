@@ -105,8 +105,9 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
     if (options.color_weight == 0) continue;  // colour would not count
     for (ColorSpace space :
          {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
-      for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
-                               ColorModel::kHistogram}) {
+      for (ColorModel model :
+           {ColorModel::kPerPoint, ColorModel::kMeanColor,
+            ColorModel::kHistogram, ColorModel::kUniformHistogram}) {
         RecognitionOptions colour = options;
         colour.color.space = space;
         colour.color.model = model;

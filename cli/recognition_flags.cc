@@ -115,7 +115,8 @@ RecognitionFlags::RecognitionFlags(CLI::App& app,
         "colour space: none, rgb, yuv or hsv");
     Add(app, color_model_, "--color-model",
         std::string(ColorModelName(defaults.color.model)),
-        "colour model: per_point (the paper's), mean_color or histogram");
+        "colour model: per_point (the paper's), mean_color, histogram or "
+        "uniform_histogram");
     Add(app, color_bins_, "--color-bins", ColorBinsName(defaults.color.bins),
         "histogram bins per channel: N or NxNxN (e.g. 8x4x4)");
   }
@@ -243,7 +244,7 @@ absl::StatusOr<std::vector<RecognitionOptions>> RecognitionFlags::Sweep()
         color.model = model;
         color.bins = b;
         const bool repeat =
-            (model != ColorModel::kHistogram && b != color_bins->front()) ||
+            (!IsColorHistogram(model) && b != color_bins->front()) ||
             (space == ColorSpace::kNone &&
              (model != models->front() || b != color_bins->front()));
         if (!repeat) colors.push_back(color);

@@ -31,7 +31,7 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
     l1_index_ = std::make_unique<QuantizedL1Index>(dimension_,
                                                    QuantizedL1Index::kGoodStep);
     if (options.color.space != ColorSpace::kNone &&
-        options.color.model == ColorModel::kHistogram) {
+        IsColorHistogram(options.color.model)) {
       color_index_ = std::make_unique<QuantizedL1Index>(
           color_dimension_, QuantizedL1Index::kColorHistogramStep);
     }

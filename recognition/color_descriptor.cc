@@ -1,6 +1,6 @@
 // The colour part of a view. kPerPoint is the paper's colour constancy
-// (shared/paper, section "Proposed Approach"); kMeanColor and kHistogram are
-// objmem's (docs/RESULTS.md, "Beyond the paper").
+// (shared/paper, section "Proposed Approach"); kMeanColor and the two
+// histograms are objmem's (docs/RESULTS.md, "Beyond the paper").
 #include "recognition/color_descriptor.h"
 
 #include <algorithm>
@@ -107,6 +107,37 @@ OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
   }
 }
 
+// kUniformHistogram's HSV cells: the same quantities, hue's bins from 0°,
+// no black or grey cells. The hue bin is floor(nh·x / 6δ) with x = H·δ /
+// 60° as above; below 2^16 over at most 1530, exact in float.
+OBJMEM_CPU_DISPATCH void HsvUniformCells(const uint8_t* __restrict rgb,
+                                         size_t points,
+                                         const std::array<int, 3>& bins,
+                                         int* __restrict cells) {
+  const int nh = bins[0], ns = bins[1], nv = bins[2];
+  for (size_t i = 0; i < points; ++i) {
+    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+    const int max = std::max(r, std::max(g, b));
+    const int min = std::min(r, std::min(g, b));
+    const int delta = max - min;
+    const int v = (max * nv) >> 8;
+    const int s =
+        std::min(static_cast<int>(static_cast<float>(delta * ns) /
+                                  static_cast<float>(std::max(max, 1))),
+                 ns - 1);
+    const int red = max == r;
+    const int green = (max == g) & (1 - red);
+    const int blue = 1 - red - green;
+    const int sextant = 2 * green + 4 * blue;
+    const int numerator = red * (g - b) + green * (b - r) + blue * (r - g);
+    int x = sextant * delta + numerator;  // in [−δ, 6δ); 0 for grey
+    x += (x < 0) * 6 * delta;
+    const int h = static_cast<int>(static_cast<float>(nh * x) /
+                                   static_cast<float>(6 * std::max(delta, 1)));
+    cells[i] = (h * ns + s) * nv + v;
+  }
+}
+
 OBJMEM_CPU_DISPATCH void RgbCells(const uint8_t* __restrict rgb, size_t points,
                                   const std::array<int, 3>& bins,
                                   int* __restrict cells) {
@@ -118,15 +149,17 @@ OBJMEM_CPU_DISPATCH void RgbCells(const uint8_t* __restrict rgb, size_t points,
   }
 }
 
+// `uniform`: U and V binned as Y is (kUniformHistogram), else centred.
 OBJMEM_CPU_DISPATCH void YuvCells(const uint8_t* __restrict rgb, size_t points,
-                                  const std::array<int, 3>& bins,
+                                  const std::array<int, 3>& bins, bool uniform,
                                   int* __restrict cells) {
   const int n0 = bins[0], n1 = bins[1], n2 = bins[2];
+  const auto chroma = uniform ? ChannelBin : ChromaBin;
   for (size_t i = 0; i < points; ++i) {
     const std::array<double, 3> yuv =
         ToYuv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
-    cells[i] = (ChannelBin(yuv[0], n0) * n1 + ChromaBin(yuv[1], n1)) * n2 +
-               ChromaBin(yuv[2], n2);
+    cells[i] = (ChannelBin(yuv[0], n0) * n1 + chroma(yuv[1], n1)) * n2 +
+               chroma(yuv[2], n2);
   }
 }
 
@@ -134,6 +167,7 @@ std::vector<float> ColorHistogram(const PointCloud& cloud,
                                   const ColorOptions& options) {
   const std::array<int, 3>& n = options.bins;
   const size_t points = cloud.size();
+  const bool uniform = options.model == ColorModel::kUniformHistogram;
   thread_local std::vector<int> cells;
   cells.resize(points);
   switch (options.space) {
@@ -141,10 +175,11 @@ std::vector<float> ColorHistogram(const PointCloud& cloud,
       RgbCells(cloud.rgb.data(), points, n, cells.data());
       break;
     case ColorSpace::kYuv:
-      YuvCells(cloud.rgb.data(), points, n, cells.data());
+      YuvCells(cloud.rgb.data(), points, n, uniform, cells.data());
       break;
     case ColorSpace::kHsv:
-      HsvCells(cloud.rgb.data(), points, n, cells.data());
+      (uniform ? HsvUniformCells : HsvCells)(cloud.rgb.data(), points, n,
+                                             cells.data());
       break;
     case ColorSpace::kNone:
       break;
@@ -182,11 +217,15 @@ inline float HsvDissimilarity(const float* p, const float* q) {
 }
 
 bool UsesHsvEquation(const ColorOptions& options) {
-  return options.space == ColorSpace::kHsv &&
-         options.model != ColorModel::kHistogram;
+  return options.space == ColorSpace::kHsv && !IsColorHistogram(options.model);
 }
 
 }  // namespace
+
+bool IsColorHistogram(ColorModel model) {
+  return model == ColorModel::kHistogram ||
+         model == ColorModel::kUniformHistogram;
+}
 
 std::string_view ColorSpaceName(ColorSpace space) {
   switch (space) {
@@ -220,18 +259,22 @@ std::string_view ColorModelName(ColorModel model) {
       return "mean_color";
     case ColorModel::kHistogram:
       return "histogram";
+    case ColorModel::kUniformHistogram:
+      return "uniform_histogram";
   }
   return "?";
 }
 
 absl::StatusOr<ColorModel> ParseColorModel(std::string_view name) {
-  for (ColorModel model : {ColorModel::kPerPoint, ColorModel::kMeanColor,
-                           ColorModel::kHistogram}) {
+  for (ColorModel model :
+       {ColorModel::kPerPoint, ColorModel::kMeanColor, ColorModel::kHistogram,
+        ColorModel::kUniformHistogram}) {
     if (ColorModelName(model) == name) return model;
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "color model '", std::string(name),
-      "' is unknown; expected per_point, mean_color or histogram"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("color model '", std::string(name),
+                   "' is unknown; expected per_point, mean_color, histogram "
+                   "or uniform_histogram"));
 }
 
 std::string ColorBinsName(const std::array<int, 3>& bins) {
@@ -261,14 +304,14 @@ std::string ColorOptionsName(const ColorOptions& options) {
   std::string name(ColorSpaceName(options.space));
   if (options.space == ColorSpace::kNone) return name;
   absl::StrAppend(&name, " ", std::string(ColorModelName(options.model)));
-  if (options.model == ColorModel::kHistogram) {
+  if (IsColorHistogram(options.model)) {
     absl::StrAppend(&name, " ", ColorBinsName(options.bins));
   }
   return name;
 }
 
 absl::Status ValidateColorOptions(const ColorOptions& options) {
-  if (options.model != ColorModel::kHistogram) return absl::OkStatus();
+  if (!IsColorHistogram(options.model)) return absl::OkStatus();
   for (int bins : options.bins) {
     if (bins < 1 || bins > kMaxColorBins) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -288,7 +331,7 @@ absl::Status ValidateColorOptions(const ColorOptions& options) {
 
 int ColorDescriptorSize(const ColorOptions& options) {
   if (options.space == ColorSpace::kNone) return 0;
-  if (options.model != ColorModel::kHistogram) return 3;
+  if (!IsColorHistogram(options.model)) return 3;
   return options.bins[0] * options.bins[1] * options.bins[2];
 }
 
@@ -307,7 +350,7 @@ absl::StatusOr<std::vector<float>> ComputeColorDescriptor(
                      std::string(ColorSpaceName(options.space)),
                      " is configured; send 3 colour bytes per point"));
   }
-  if (options.model == ColorModel::kHistogram) {
+  if (IsColorHistogram(options.model)) {
     return ColorHistogram(cloud, options);
   }
   const size_t n = cloud.size();

@@ -2,7 +2,8 @@
 #define OBJMEM_RECOGNITION_COLOR_DESCRIPTOR_H_
 
 // The colour part of a view: the paper's colour constancy (per_point) and
-// two models beyond it (mean_color, histogram), each in RGB, YUV or HSV.
+// three models beyond it (mean_color, histogram, uniform_histogram), each in
+// RGB, YUV or HSV.
 
 #include <array>
 #include <span>
@@ -63,7 +64,21 @@ enum class ColorModel {
   //    noise, do not spread over the hue bins. A channel given one bin is
   //    not used and makes no point black or grey (8x1x1 is hue alone).
   kHistogram,
+  // The plain joint histogram of Swain and Ballard's colour indexing: the
+  // same cells and values as kHistogram, but every channel's bins uniform
+  // over its whole range and every cell its own (no black or grey cells,
+  // nothing centred):
+  //  - rgb: as kHistogram;
+  //  - yuv: b = floor(value·n / 256) for Y, U and V, clamped to [0, n);
+  //  - hsv: H's b = floor(H·n / 360°), S's min(floor(S·n), n − 1), V's
+  //    floor(V·n / 256).
+  // Dark and unsaturated points keep the cells their values fall in, which
+  // is what tells black, grey and white objects apart.
+  kUniformHistogram,
 };
+
+// kHistogram and kUniformHistogram: the models whose size is their bins'.
+bool IsColorHistogram(ColorModel model);
 
 std::string_view ColorModelName(ColorModel model);
 absl::StatusOr<ColorModel> ParseColorModel(std::string_view name);
@@ -74,7 +89,7 @@ inline constexpr int kMaxColorHistogramSize = 4096;  // all channels
 struct ColorOptions {
   ColorSpace space = ColorSpace::kNone;
   ColorModel model = ColorModel::kPerPoint;
-  // kHistogram: bins per channel, in the space's channel order.
+  // A histogram model's bins per channel, in the space's channel order.
   std::array<int, 3> bins = {8, 8, 8};
 
   bool operator==(const ColorOptions&) const = default;
@@ -92,7 +107,7 @@ std::string ColorOptionsName(const ColorOptions& options);
 absl::Status ValidateColorOptions(const ColorOptions& options);
 
 // Values in a view's colour descriptor: 0 for kNone, 3 for kPerPoint and
-// kMeanColor, the product of the bins for kHistogram.
+// kMeanColor, the product of the bins for the histograms.
 int ColorDescriptorSize(const ColorOptions& options);
 
 // InvalidArgument when the space is kNone, the options are invalid or the
@@ -104,7 +119,7 @@ absl::StatusOr<std::vector<float>> ComputeColorDescriptor(
 // The colour dissimilarity d_c of two descriptors of the same options:
 //  - kPerPoint and kMeanColor in hsv: the paper's equation,
 //    min(|ΔH|, 360 − |ΔH|) / 180 + |ΔS| + |ΔV| / 255  (in [0, 3]);
-//  - kPerPoint and kMeanColor in rgb and yuv, and every kHistogram: the
+//  - kPerPoint and kMeanColor in rgb and yuv, and every histogram: the
 //    given distance function on the values.
 float ColorDissimilarity(std::span<const float> p, std::span<const float> q,
                          const ColorOptions& options,

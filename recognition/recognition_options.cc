@@ -70,7 +70,7 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
   if (options.color.space != ColorSpace::kNone) {
     absl::StrAppend(&out, " color_model=",
                     std::string(ColorModelName(options.color.model)));
-    if (options.color.model == ColorModel::kHistogram) {
+    if (IsColorHistogram(options.color.model)) {
       absl::StrAppend(&out, " color_bins=", ColorBinsName(options.color.bins));
     }
   }

@@ -35,7 +35,7 @@ def colour_name(result):
     model = result.get("color_model", "per_point")
     if name != "none" and model != "per_point":
         name += " " + model
-        if model == "histogram":
+        if model.endswith("histogram"):
             name += " " + result["color_bins"]
     return name
 
@@ -68,7 +68,8 @@ def models_vs_weight(sweep, out):
     for axis, (metric, label) in zip(axes.flat, metrics):
         for name, results in sorted(series.items()):
             model = name.split(" ")[1] if " " in name else "per_point"
-            line = {"per_point": ":", "mean_color": "--"}.get(model, "-")
+            line = {"per_point": ":", "mean_color": "--",
+                    "uniform_histogram": "-."}.get(model, "-")
             axis.plot([r["color_weight"] for r in results],
                       [r[metric]["mean"] for r in results],
                       styles.get(name.split(" ")[0], "k") + line, marker=".",
@@ -225,7 +226,8 @@ def lighting_figures(rows, out):
         for name, points in sorted(series.items()):
             points.sort()
             model = name.split(" ")[1] if " " in name else ""
-            line = {"per_point": ":", "mean_color": "--"}.get(model, "-")
+            line = {"per_point": ":", "mean_color": "--",
+                    "uniform_histogram": "-."}.get(model, "-")
             axis.plot([p[0] for p in points], [p[1] for p in points],
                       styles.get(name.split(" ")[0], "k") + line, marker=".",
                       label="shape only" if name == "none" else name)

@@ -47,7 +47,7 @@ const RecognitionOptions& Configuration() {
 bool FaissSearchesIt() {
   const RecognitionOptions& o = Configuration();
   return o.distance == DistanceFunction::kManhattan &&
-         (o.color_weight == 0 || o.color.model == ColorModel::kHistogram);
+         (o.color_weight == 0 || IsColorHistogram(o.color.model));
 }
 
 // Every restaurant view, described under the configuration (or the
@@ -100,7 +100,7 @@ Memories& MemoriesOf(size_t size) {
   const bool faiss = FaissSearchesIt();
   std::vector<float> rows;
   if (faiss) rows.reserve(size * FaissDimension());
-  const bool histogram = Configuration().color.model == ColorModel::kHistogram;
+  const bool histogram = IsColorHistogram(Configuration().color.model);
   const bool hsv_constancy =
       Configuration().color.space == ColorSpace::kHsv && !histogram;
   for (size_t i = 0; i < size; ++i) {
@@ -192,9 +192,8 @@ void BM_Objmem(benchmark::State& state) {
   // objmem reads one byte per value (rows padded to 32) once per batch:
   // the shape's, and a histogram's.
   const ObjectView& view = QueryViews().front();
-  const bool histogram =
-      Configuration().color.model == ColorModel::kHistogram &&
-      Configuration().color_weight > 0;
+  const bool histogram = IsColorHistogram(Configuration().color.model) &&
+                         Configuration().color_weight > 0;
   const size_t bytes = (view.shape.size() + 31) / 32 * 32 +
                        (histogram ? (view.color.size() + 31) / 32 * 32 : 0);
   state.counters["scanned_GB/s"] = benchmark::Counter(

@@ -174,8 +174,8 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
             0)
       << out;
   const nlohmann::json results = nlohmann::json::parse(out)["results"];
-  // Shape only and 3 spaces x 3 models, under 7 brightnesses and 4 noises.
-  ASSERT_EQ(results.size(), 10u * (7 + 4));
+  // Shape only and 3 spaces x 4 models, under 7 brightnesses and 4 noises.
+  ASSERT_EQ(results.size(), 13u * (7 + 4));
   std::map<std::string, double> recorded;  // per colour, k = 1 and sigma = 0
   for (const nlohmann::json& r : results) {
     const bool unchanged =
@@ -188,7 +188,7 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
     }
     recorded[colour] = r["accuracy"];
   }
-  EXPECT_EQ(recorded.size(), 10u);
+  EXPECT_EQ(recorded.size(), 13u);
   for (const char* extension : {".png", ".svg"}) {
     EXPECT_GT(std::filesystem::file_size(dir + "/lighting" + extension), 1000u);
   }

@@ -362,6 +362,117 @@ TEST(ColorModelTest, HsvHistogramCellsMatchTheirDefinitionAcrossTheCube) {
   }
 }
 
+// Issue 24: the plain joint histogram, every cell its own.
+TEST(UniformHistogramTest, RedStraddlingZeroFillsTheFirstAndLastHueBins) {
+  const Values histogram =
+      Describe(StraddlingRed(),
+               Options(ColorSpace::kHsv, ColorModel::kUniformHistogram));
+  ASSERT_EQ(histogram.size(), 512u);
+  // 357.6° is hue bin 7 of [0°, 360°), 2.4° bin 0; S bin 7, V bin 7.
+  EXPECT_EQ(Occupied(histogram),
+            (std::map<int, float>{{(0 * 8 + 7) * 8 + 7, 0.5f},
+                                  {(7 * 8 + 7) * 8 + 7, 0.5f}}));
+}
+
+// What the centred histogram merges, the uniform one keeps apart: a dark
+// red and black (the black cell takes every point of the lowest V bin), and
+// a pinkish and a bluish white (the grey cells drop the hue of every point
+// of the lowest S bin).
+TEST(UniformHistogramTest, DarkAndUnsaturatedColoursKeepTheirCells) {
+  const PointCloud dark = Repeated({{30, 0, 0}, {0, 0, 0}}, 10);
+  const PointCloud whites = Repeated({{200, 190, 190}, {190, 190, 200}}, 10);
+  const ColorOptions centred =
+      Options(ColorSpace::kHsv, ColorModel::kHistogram);
+  const ColorOptions uniform =
+      Options(ColorSpace::kHsv, ColorModel::kUniformHistogram);
+  EXPECT_EQ(Occupied(Describe(dark, centred)), (std::map<int, float>{{0, 1}}));
+  // (30, 0, 0): H 0° bin 0, S 1 bin 7, V 30 bin 0; black is cell 0.
+  EXPECT_EQ(Occupied(Describe(dark, uniform)),
+            (std::map<int, float>{{0, 0.5f}, {(0 * 8 + 7) * 8 + 0, 0.5f}}));
+  // S = 10/200 and 10/200: bin 0; V bin 6. Hue 0° (bin 0) and 240° (bin
+  // 5); the centred model gives both hue bin 0.
+  EXPECT_EQ(Occupied(Describe(whites, centred)),
+            (std::map<int, float>{{6, 1}}));
+  EXPECT_EQ(Occupied(Describe(whites, uniform)),
+            (std::map<int, float>{{6, 0.5f}, {(5 * 8 + 0) * 8 + 6, 0.5f}}));
+  // Black, grey and white: three cells in both.
+  const PointCloud neutral =
+      Repeated({{0, 0, 0}, {128, 128, 128}, {255, 255, 255}}, 4);
+  EXPECT_EQ(
+      Occupied(Describe(neutral, uniform)),
+      (std::map<int, float>{{0, 1.0f / 3}, {4, 1.0f / 3}, {7, 1.0f / 3}}));
+}
+
+TEST(UniformHistogramTest, YuvChromaBinsStartAtZero) {
+  // (100, 100, 84): Y = 98.2, U = 120.1, V = 129.4. Uniform: Y bin 3, U
+  // floor(120.1·8/256) = 3, V 4; centred on 128, U falls in [112, 144),
+  // bin 4.
+  const PointCloud cloud = CloudOfColors({100, 100, 84});
+  EXPECT_EQ(Occupied(Describe(cloud, Options(ColorSpace::kYuv,
+                                             ColorModel::kUniformHistogram))),
+            (std::map<int, float>{{(3 * 8 + 3) * 8 + 4, 1}}));
+  EXPECT_EQ(Occupied(Describe(
+                cloud, Options(ColorSpace::kYuv, ColorModel::kHistogram))),
+            (std::map<int, float>{{(3 * 8 + 4) * 8 + 4, 1}}));
+  // RGB's bins were uniform already: the same values.
+  std::mt19937 random(7);
+  std::vector<uint8_t> rgb(3 * 300);
+  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
+  const PointCloud colours = CloudOfColors(rgb);
+  EXPECT_EQ(
+      Describe(colours,
+               Options(ColorSpace::kRgb, ColorModel::kUniformHistogram)),
+      Describe(colours, Options(ColorSpace::kRgb, ColorModel::kHistogram)));
+}
+
+// Every other 8-bit colour of the cube (2,097,152 of them) at once: each
+// cell holds exactly as many as the header's definition, in double, puts
+// there.
+TEST(UniformHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
+  std::vector<uint8_t> rgb;
+  for (int r = 0; r < 256; r += 2) {
+    for (int g = 1; g < 256; g += 2) {
+      for (int b = 0; b < 256; b += 2) {
+        rgb.insert(rgb.end(), {static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                               static_cast<uint8_t>(b)});
+      }
+    }
+  }
+  const PointCloud cube = CloudOfColors(rgb);
+  const size_t points = cube.size();
+  for (const std::array<int, 3>& n :
+       {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
+        std::array<int, 3>{32, 32, 4}, std::array<int, 3>{7, 1, 1}}) {
+    std::vector<uint32_t> expected(n[0] * n[1] * n[2], 0);
+    for (size_t i = 0; i < points; ++i) {
+      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+      const double max = std::max({r, g, b}), min = std::min({r, g, b});
+      const double delta = max - min;
+      double hue = 0;
+      if (delta > 0) {
+        hue = max == r   ? 60 * ((g - b) / delta)
+              : max == g ? 60 * ((b - r) / delta + 2)
+                         : 60 * ((r - g) / delta + 4);
+        if (hue < 0) hue += 360;
+      }
+      const double saturation = max > 0 ? delta / max : 0;
+      const int h = static_cast<int>(std::floor(hue * n[0] / 360));
+      const int s =
+          std::min(static_cast<int>(std::floor(saturation * n[1])), n[1] - 1);
+      const int v = static_cast<int>(std::floor(max * n[2] / 256));
+      ++expected[(h * n[1] + s) * n[2] + v];
+    }
+    const Values histogram = Describe(
+        cube, Options(ColorSpace::kHsv, ColorModel::kUniformHistogram, n));
+    ASSERT_EQ(histogram.size(), expected.size());
+    for (size_t c = 0; c < expected.size(); ++c) {
+      ASSERT_EQ(histogram[c],
+                static_cast<float>(expected[c]) / static_cast<float>(points))
+          << "cell " << c << " bins " << ColorBinsName(n);
+    }
+  }
+}
+
 TEST(ColorModelTest, BinsAreCheckedAndNamed) {
   EXPECT_EQ(ColorBinsName({8, 8, 8}), "8");
   EXPECT_EQ(ColorBinsName({8, 4, 4}), "8x4x4");
@@ -392,7 +503,22 @@ TEST(ColorModelTest, BinsAreCheckedAndNamed) {
                 Options(ColorSpace::kRgb, ColorModel::kHistogram, {8, 4, 2})),
             64);
   EXPECT_EQ(ParseColorModel("histogram").value(), ColorModel::kHistogram);
-  EXPECT_FALSE(ParseColorModel("hist").ok());
+  EXPECT_EQ(ParseColorModel("uniform_histogram").value(),
+            ColorModel::kUniformHistogram);
+  EXPECT_EQ(ColorDescriptorSize(Options(
+                ColorSpace::kHsv, ColorModel::kUniformHistogram, {8, 4, 2})),
+            64);
+  EXPECT_EQ(
+      ValidateColorOptions(
+          Options(ColorSpace::kHsv, ColorModel::kUniformHistogram, {0, 8, 8}))
+          .code(),
+      absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(ColorOptionsName(Options(ColorSpace::kHsv,
+                                     ColorModel::kUniformHistogram, {8, 4, 4})),
+            "hsv uniform_histogram 8x4x4");
+  const absl::Status unknown = ParseColorModel("hist").status();
+  EXPECT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.message().find("uniform_histogram"), std::string::npos);
 }
 
 TEST(ColorModelTest, HistogramsSumToOne) {
@@ -400,14 +526,18 @@ TEST(ColorModelTest, HistogramsSumToOne) {
   std::vector<uint8_t> rgb(3 * 777);
   for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
   const PointCloud cloud = CloudOfColors(rgb);
-  for (ColorSpace space :
-       {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
-    const Values histogram =
-        Describe(cloud, Options(space, ColorModel::kHistogram, {8, 4, 4}));
-    ASSERT_EQ(histogram.size(), 128u);
-    double sum = 0;
-    for (float v : histogram) sum += v;
-    EXPECT_NEAR(sum, 1.0, 1e-5) << ColorSpaceName(space);
+  for (ColorModel model :
+       {ColorModel::kHistogram, ColorModel::kUniformHistogram}) {
+    for (ColorSpace space :
+         {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
+      const Values histogram =
+          Describe(cloud, Options(space, model, {8, 4, 4}));
+      ASSERT_EQ(histogram.size(), 128u);
+      double sum = 0;
+      for (float v : histogram) sum += v;
+      EXPECT_NEAR(sum, 1.0, 1e-5)
+          << ColorSpaceName(space) << " " << ColorModelName(model);
+    }
   }
 }
 

@@ -548,6 +548,72 @@ TEST_F(ObjmemServerTest, APerPointMemoryIsRedescribedToTheDefault) {
       std::vector<float>(converted->color().begin(), converted->color().end()));
 }
 
+// Issue 24 §1: a memory built with the plain joint histogram serves as
+// built when the server is started without a configuration, is refused
+// under the default (the centred histogram) without --redescribe, and with
+// it holds what teaching the views afresh stores.
+TEST_F(ObjmemServerTest, AUniformHistogramMemoryServesAsBuiltUntilRedescribed) {
+  server::ServerOptions uniform;
+  uniform.recognition = ServiceDefaultRecognitionOptions();
+  uniform.recognition->color.model = ColorModel::kUniformHistogram;
+  StartServer(uniform);
+  const std::vector<PointCloud> views = {SampleCloud("cup", 0),
+                                         SampleCloud("fork", 0)};
+  std::vector<int64_t> ids;
+  for (size_t i = 0; i < views.size(); ++i) {
+    absl::StatusOr<int64_t> taught =
+        Client().Teach(absl::StrCat("c", i), views[i]);
+    ASSERT_TRUE(taught.ok()) << taught.status();
+    ids.push_back(*taught);
+  }
+  const v1::Instance uniform_cup = *Client().GetInstance(ids[0]);
+  const std::vector<float> uniform_colour(uniform_cup.color().begin(),
+                                          uniform_cup.color().end());
+  server_.reset();
+
+  StartServer({});
+  EXPECT_EQ(server_->recognition().color.model, ColorModel::kUniformHistogram);
+  absl::StatusOr<v1::RecognizeResponse> seen = Client().Recognize(views[1]);
+  ASSERT_TRUE(seen.ok()) << seen.status();
+  EXPECT_EQ(seen->label(), "c1");
+  EXPECT_EQ(seen->distance(), 0.0f);
+  EXPECT_EQ(Client().GetMemoryInfo()->config().color_model(),
+            "uniform_histogram");
+  server_.reset();
+
+  server::ServerOptions current;
+  current.recognition = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
+      TryStart(current);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("color_model=uniform_histogram"),
+            std::string::npos)
+      << refused.status();
+
+  current.redescribe = true;
+  StartServer(current);
+  MemoryClient client = Client();
+  for (size_t i = 0; i < views.size(); ++i) {
+    absl::StatusOr<ObjectView> afresh =
+        DescribeObjectView(views[i], ServiceDefaultRecognitionOptions());
+    ASSERT_TRUE(afresh.ok());
+    absl::StatusOr<v1::Instance> stored = client.GetInstance(ids[i]);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(
+        std::vector<float>(stored->color().begin(), stored->color().end()),
+        afresh->color);
+    seen = client.Recognize(views[i]);
+    ASSERT_TRUE(seen.ok());
+    EXPECT_EQ(seen->label(), absl::StrCat("c", i));
+    EXPECT_EQ(seen->distance(), 0.0f);
+  }
+  // The cup's histogram moved: its darkest points went to the black cell.
+  const v1::Instance centred_cup = *client.GetInstance(ids[0]);
+  EXPECT_NE(std::vector<float>(centred_cup.color().begin(),
+                               centred_cup.color().end()),
+            uniform_colour);
+}
+
 // The health service says NOT_SERVING while a large memory loads, and
 // PerceptualMemory calls are UNAVAILABLE until then.
 TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
