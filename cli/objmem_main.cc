@@ -9,9 +9,11 @@
 #include "cli/evaluate_command.h"
 #include "cli/load_command.h"
 #include "cli/memory_commands.h"
+#include "recognition/build_info.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"objmem: open-ended 3D object recognition with GOOD + colour"};
+  app.set_version_flag("--version", "objmem " + objmem::BuildDescription());
   app.require_subcommand(1);
   std::function<int()> run;
   objmem::cli::AddDescribeCommand(app, run);

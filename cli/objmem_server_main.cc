@@ -17,6 +17,7 @@
 #include "cli/scene_flags.h"
 #include "cli/server_flag_names.h"
 #include "objmem/loopback_address.h"
+#include "recognition/build_info.h"
 #include "server/auth.h"
 #include "server/objmem_server.h"
 #include "storage/migration.h"
@@ -119,6 +120,8 @@ int main(int argc, char** argv) {
   Flags flags;
   objmem::server::ServerOptions& server = flags.server;
   CLI::App app{"objmem-server: the perceptual memory shared by many robots"};
+  app.set_version_flag("--version",
+                       "objmem-server " + objmem::BuildDescription());
   app.set_config("--config", "", "TOML or INI file with any of these flags");
   app.add_option("--listen", server.listen, "host:port to listen on")
       ->capture_default_str();

@@ -3,6 +3,7 @@
 # Eigen only (both private); PCL's heavy headers stay in
 # pcl_baseline_descriptors.cc.
 add_library(objmem_recognition
+  build_info.cc
   cloud_validation.cc
   color_descriptor.cc
   distance_function.cc
@@ -23,6 +24,19 @@ set_source_files_properties(distance_function.cc PROPERTIES COMPILE_OPTIONS
 set_source_files_properties(color_descriptor.cc PROPERTIES COMPILE_OPTIONS
   "-fno-trapping-math")
 target_include_directories(objmem_recognition SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+# The build's description (build_info.h): the commit, regenerated at every
+# build but rewritten only when it changes.
+set(build_commit_header ${CMAKE_CURRENT_BINARY_DIR}/generated/build_commit.h)
+add_custom_target(objmem_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DOUTPUT=${build_commit_header} -P ${PROJECT_SOURCE_DIR}/cmake/build_commit.cmake
+  BYPRODUCTS ${build_commit_header}
+  COMMENT "objmem's commit")
+add_dependencies(objmem_recognition objmem_build_commit)
+target_include_directories(objmem_recognition PRIVATE
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set_source_files_properties(build_info.cc PROPERTIES COMPILE_DEFINITIONS
+  "OBJMEM_VERSION=\"${PROJECT_VERSION}\";OBJMEM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_link_libraries(objmem_recognition
   PUBLIC objmem_cloud absl::status absl::statusor
   PRIVATE Eigen3::Eigen absl::strings ${PCL_LIBRARIES})

@@ -16,7 +16,6 @@ add_library(objmem_server
   write_pipeline.cc
 )
 objmem_room(objmem_server server)
-target_compile_definitions(objmem_server PRIVATE OBJMEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(objmem_server
   PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto objmem_http
     gRPC::grpc++

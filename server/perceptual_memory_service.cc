@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "objmem/cloud_proto.h"
 #include "objmem/status_conversion.h"
+#include "recognition/build_info.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
 #include "server/proto_conversion.h"
@@ -650,7 +651,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_instance_count(static_cast<int64_t>(memory_.size()));
   response->set_category_count(
       static_cast<int64_t>(memory_.Categories().size()));
-  response->set_server_version(OBJMEM_VERSION);
+  response->set_server_version(BuildDescription());
   response->set_max_points(limits_.max_points);
   response->set_max_message_bytes(limits_.max_message_bytes);
   response->set_max_scene_points(limits_.max_scene_points);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -299,6 +300,67 @@ TEST(ServerProcessTest, OpenEndedEvaluationIsTheSameOverGrpc) {
   ASSERT_EQ(a["experiments"].size(), 2u);
   EXPECT_EQ(a["experiments"], b["experiments"]);
   EXPECT_GT(a["qci"]["mean"].get<double>(), 20);
+}
+
+// Issue 24 §2: both binaries name the version, the commit, the build type
+// and the SIMD level their kernels run at, and the server's GetMemoryInfo
+// (and `objmem info`) say the same.
+TEST(ServerProcessTest, BothBinariesAndTheServerSayTheSameVersion) {
+  std::string server_says, client_says;
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_SERVER_BINARY) + " --version", server_says),
+      0);
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_CLI_BINARY) + " --version", client_says),
+      0);
+  ASSERT_EQ(server_says.rfind("objmem-server ", 0), 0u) << server_says;
+  ASSERT_EQ(client_says.rfind("objmem ", 0), 0u) << client_says;
+  const std::string build = server_says.substr(14, server_says.size() - 15);
+  EXPECT_EQ(client_says, "objmem " + build + "\n");
+  std::smatch parts;
+  ASSERT_TRUE(std::regex_match(
+      build, parts,
+      std::regex(R"((\S+) \(commit (\S+), (\S+), SIMD ([^)]+)\))")))
+      << build;
+  EXPECT_EQ(parts[1], OBJMEM_PROJECT_VERSION);
+  // The commit is the checkout's, when the source is one.
+  std::string head;
+  if (RunCommand(absl::StrCat("git -C ", OBJMEM_SOURCE_DIR,
+                              " rev-parse HEAD 2>/dev/null"),
+                 head) == 0) {
+    const std::string commit = parts[2].str().substr(0, 12);
+    EXPECT_EQ(head.rfind(commit, 0), 0u)
+        << "built from " << parts[2] << ", the checkout is at " << head;
+  }
+  EXPECT_FALSE(parts[3].str().empty());
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__)
+  // The level matches what this CPU reports (the kernels' clones).
+  const std::string cpu = testing::ReadTextFile("/proc/cpuinfo");
+  const auto has = [&](const std::string& flag) {
+    return cpu.find(" " + flag + " ") != std::string::npos ||
+           cpu.find(" " + flag + "\n") != std::string::npos;
+  };
+  const bool v4 = has("avx512f") && has("avx512bw") && has("avx512cd") &&
+                  has("avx512dq") && has("avx512vl");
+  EXPECT_EQ(parts[4], v4 ? "x86-64-v4" : has("avx2") ? "avx2" : "x86-64");
+#endif
+
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data");
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient client(server.address(), "version");
+  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->server_version(), build);
+  std::string out;
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) + " info --server " +
+                           server.address(),
+                       out),
+            0);
+  EXPECT_NE(out.find("server_version\t" + build + "\n"), std::string::npos)
+      << out;
 }
 
 TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
