@@ -1,6 +1,5 @@
 #include "cli/describe_command.h"
 
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "cli/recognition_flags.h"
+#include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/color_descriptor.h"
@@ -23,12 +23,6 @@ struct DescribeArguments {
   // The authors' reference GOOD by default (RecognitionOptions' defaults).
   std::unique_ptr<RecognitionFlags> recognition;
 };
-
-std::string FormatValue(float v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
-  return buffer;
-}
 
 // Describes one file; returns the error message, or empty on success.
 std::string DescribeFile(const std::string& path,
@@ -63,8 +57,8 @@ std::string DescribeFile(const std::string& path,
 
   if (!json) {
     std::string line = path;
-    for (float v : values) line += "\t" + FormatValue(v);
-    for (float v : color) line += "\t" + FormatValue(v);
+    for (float v : values) line += "\t" + FloatText(v);
+    for (float v : color) line += "\t" + FloatText(v);
     std::cout << line << "\n";
     return "";
   }
@@ -72,14 +66,14 @@ std::string DescribeFile(const std::string& path,
   out["path"] = path;
   out["descriptor"] = std::string(ShapeDescriptorName(shape.kind));
   out["points"] = cloud->size();
-  out["values"] = values;
+  out["values"] = JsonFloats(values);
   if (color_options.space != ColorSpace::kNone) {
     out["color_space"] = std::string(ColorSpaceName(color_options.space));
     out["color_model"] = std::string(ColorModelName(color_options.model));
     if (IsColorHistogram(color_options.model)) {
       out["color_bins"] = ColorBinsName(color_options.bins);
     }
-    out["color"] = color;
+    out["color"] = JsonFloats(color);
   }
   if (good) {
     out["bins"] = shape.good.bins;

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "cloud/float_text.h"
+
 namespace objmem::cli {
 
 nlohmann::json ColorFields(const RecognitionOptions& options) {
@@ -13,7 +15,7 @@ nlohmann::json ColorFields(const RecognitionOptions& options) {
           {"color_bins", colored && IsColorHistogram(color.model)
                              ? ColorBinsName(color.bins)
                              : std::string()},
-          {"color_weight", options.color_weight}};
+          {"color_weight", JsonFloat(options.color_weight)}};
 }
 
 }  // namespace objmem::cli

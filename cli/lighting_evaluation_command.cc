@@ -16,6 +16,7 @@
 #include "cli/evaluation_fields.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
+#include "cloud/float_text.h"
 #include "evaluation/cross_validation.h"
 #include "evaluation/evaluation_dataset.h"
 #include "evaluation/lighting.h"
@@ -178,8 +179,8 @@ int RunLighting(const LightingArguments& args) {
           << "," << j["colour"].get<std::string>() << ","
           << j["color_space"].get<std::string>() << ","
           << j["color_model"].get<std::string>() << ","
-          << j["color_bins"].get<std::string>() << "," << r.options.color_weight
-          << "," << r.accuracy << "\n";
+          << j["color_bins"].get<std::string>() << ","
+          << FloatText(r.options.color_weight) << "," << r.accuracy << "\n";
     }
   }
   if (!args.plots.empty() &&

@@ -16,6 +16,7 @@
 #include "cli/credential_options.h"
 #include "cli/scene_flags.h"
 #include "client/memory_client.h"
+#include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "http/json_mapping.h"
 #include "memory/worker_pool.h"
@@ -79,7 +80,7 @@ json NeighboursJson(const v1::RecognizeResponse& r) {
   for (const v1::Neighbour& n : r.neighbours()) {
     out.push_back({{"instance_id", n.instance_id()},
                    {"label", n.label()},
-                   {"distance", n.distance()}});
+                   {"distance", JsonFloat(n.distance())}});
   }
   return out;
 }
@@ -224,13 +225,13 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
             out.push_back({{"file", file},
                            {"known", r->known()},
                            {"label", r->label()},
-                           {"distance", r->distance()},
+                           {"distance", JsonFloat(r->distance())},
                            {"recognition_id", r->recognition_id()},
                            {"neighbours", NeighboursJson(*r)}});
           } else {
             std::cout << file << "\t" << (r->known() ? r->label() : "unknown")
-                      << "\t" << r->distance() << "\t" << r->recognition_id()
-                      << "\n";
+                      << "\t" << FloatText(r->distance()) << "\t"
+                      << r->recognition_id() << "\n";
           }
         }
         if (c->json) std::cout << json{{"results", out}}.dump() << "\n";
@@ -518,7 +519,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                     {"color_space", config.color_space()},
                     {"color_model", config.color_model()},
                     {"color_bins", config.color_bins()},
-                    {"color_weight", config.color_weight()},
+                    {"color_weight", JsonFloat(config.color_weight())},
                     {"distance", config.distance()},
                     {"descriptor_size", r->descriptor_size()},
                     {"max_points", r->max_points()},
@@ -530,7 +531,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                     {"replica_id", r->replica_id()},
                     {"storage", r->storage()}};
         if (config.has_unknown_threshold()) {
-          out["unknown_threshold"] = config.unknown_threshold();
+          out["unknown_threshold"] = JsonFloat(config.unknown_threshold());
         }
         if (c->json) {
           std::cout << out.dump() << "\n";

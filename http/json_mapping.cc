@@ -4,8 +4,10 @@
 
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "absl/strings/str_cat.h"
+#include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "objmem/cloud_proto.h"
 
@@ -24,10 +26,17 @@ std::string Quote(const json& value) {
 }
 
 // A repeated field as a JSON array.
+// Floats as their shortest text (cloud/float_text.h), the rest as they are.
 template <typename Repeated>
 json Array(const Repeated& values) {
   json array = json::array();
-  for (const auto& value : values) array.push_back(value);
+  for (const auto& value : values) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(value)>, float>) {
+      array.push_back(JsonFloat(value));
+    } else {
+      array.push_back(value);
+    }
+  }
   return array;
 }
 
@@ -209,7 +218,7 @@ absl::StatusOr<v1::SceneOptions> SceneOptionsFromJson(const json& options) {
 
 json SceneToJson(const v1::RecognizeSceneResponse& scene) {
   const auto vector = [](const v1::Vector3& v) {
-    return json::array({v.x(), v.y(), v.z()});
+    return json::array({JsonFloat(v.x()), JsonFloat(v.y()), JsonFloat(v.z())});
   };
   json out = {{"plane", nullptr},
               {"objects", json::array()},
@@ -238,9 +247,11 @@ json SceneToJson(const v1::RecognizeSceneResponse& scene) {
     json item = RecognitionToJson(object.recognition());
     item["point_count"] = object.point_count();
     item["centroid"] = vector(object.centroid());
-    item["box"] = {{"center", vector(object.box_center())},
-                   {"orientation", json::array({q.x(), q.y(), q.z(), q.w()})},
-                   {"extents", vector(object.box_extents())}};
+    item["box"] = {
+        {"center", vector(object.box_center())},
+        {"orientation", json::array({JsonFloat(q.x()), JsonFloat(q.y()),
+                                     JsonFloat(q.z()), JsonFloat(q.w())})},
+        {"extents", vector(object.box_extents())}};
     item["min"] = vector(object.min());
     item["max"] = vector(object.max());
     if (object.point_indices_size() > 0) {
@@ -264,18 +275,18 @@ json InfoToJson(const v1::GetMemoryInfoResponse& info) {
   json config = {{"shape_descriptor", c.shape_descriptor()},
                  {"bins", c.bins()},
                  {"sign_mode", c.sign_mode()},
-                 {"sign_threshold", c.sign_threshold()},
+                 {"sign_threshold", JsonFloat(c.sign_threshold())},
                  {"padding", c.padding()},
                  {"vfh_normal_radius", c.vfh_normal_radius()},
                  {"color_space", c.color_space()},
                  {"color_model", c.color_model()},
                  {"color_bins", c.color_bins()},
-                 {"color_weight", c.color_weight()},
+                 {"color_weight", JsonFloat(c.color_weight())},
                  {"distance", c.distance()},
                  {"unknown_threshold", nullptr},
                  {"description", c.description()}};
   if (c.has_unknown_threshold()) {
-    config["unknown_threshold"] = c.unknown_threshold();
+    config["unknown_threshold"] = JsonFloat(c.unknown_threshold());
   }
   return {
       {"config", std::move(config)},
@@ -334,11 +345,11 @@ json RecognitionToJson(const v1::RecognizeResponse& recognition) {
   for (const v1::Neighbour& neighbour : recognition.neighbours()) {
     neighbours.push_back({{"instance_id", neighbour.instance_id()},
                           {"label", neighbour.label()},
-                          {"distance", neighbour.distance()}});
+                          {"distance", JsonFloat(neighbour.distance())}});
   }
   return {{"known", recognition.known()},
           {"label", recognition.label()},
-          {"distance", recognition.distance()},
+          {"distance", JsonFloat(recognition.distance())},
           {"neighbours", std::move(neighbours)},
           {"recognition_id", recognition.recognition_id()}};
 }

@@ -5,6 +5,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "cloud/float_text.h"
 
 namespace objmem {
 
@@ -26,12 +27,13 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
     return shape;
   }
   if (!(options.color_weight >= 0 && options.color_weight <= 1)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "color_weight is ", options.color_weight, "; it must be in [0, 1]"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("color_weight is ", FloatText(options.color_weight),
+                     "; it must be in [0, 1]"));
   }
   if (options.color_weight > 0 && options.color.space == ColorSpace::kNone) {
     return absl::InvalidArgumentError(
-        absl::StrCat("color_weight is ", options.color_weight,
+        absl::StrCat("color_weight is ", FloatText(options.color_weight),
                      " but color_space is none; choose rgb, yuv or hsv"));
   }
   if (absl::Status color = ValidateColorOptions(options.color); !color.ok()) {
@@ -40,9 +42,9 @@ absl::Status ValidateRecognitionOptions(const RecognitionOptions& options) {
   if (options.unknown_threshold &&
       !(*options.unknown_threshold >= 0 &&
         std::isfinite(*options.unknown_threshold))) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unknown_threshold is ", *options.unknown_threshold,
-                     "; it must be a finite value >= 0"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "unknown_threshold is ", FloatText(*options.unknown_threshold),
+        "; it must be a finite value >= 0"));
   }
   return absl::OkStatus();
 }
@@ -52,10 +54,11 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
       "descriptor=", std::string(ShapeDescriptorName(options.shape.kind)));
   switch (options.shape.kind) {
     case ShapeDescriptorKind::kGood:
-      absl::StrAppend(&out, " bins=", options.shape.good.bins, " sign_mode=",
-                      std::string(SignModeName(options.shape.good.sign_mode)),
-                      " sign_threshold=", options.shape.good.sign_threshold,
-                      " padding=", options.shape.good.padding);
+      absl::StrAppend(
+          &out, " bins=", options.shape.good.bins, " sign_mode=",
+          std::string(SignModeName(options.shape.good.sign_mode)),
+          " sign_threshold=", FloatText(options.shape.good.sign_threshold),
+          " padding=", options.shape.good.padding);
       break;
     case ShapeDescriptorKind::kEsf:
       break;
@@ -74,10 +77,12 @@ std::string DescribeRecognitionOptions(const RecognitionOptions& options) {
       absl::StrAppend(&out, " color_bins=", ColorBinsName(options.color.bins));
     }
   }
-  absl::StrAppend(&out, " color_weight=", options.color_weight, " distance=",
-                  std::string(DistanceFunctionName(options.distance)));
+  absl::StrAppend(
+      &out, " color_weight=", FloatText(options.color_weight),
+      " distance=", std::string(DistanceFunctionName(options.distance)));
   if (options.unknown_threshold) {
-    absl::StrAppend(&out, " unknown_threshold=", *options.unknown_threshold);
+    absl::StrAppend(
+        &out, " unknown_threshold=", FloatText(*options.unknown_threshold));
   }
   return out;
 }

@@ -175,6 +175,11 @@ TEST_F(HttpApiTest, TeachRecognizeCorrectListAndForget) {
   EXPECT_EQ(InstanceCount(), 2);
 
   // The info the console shows.
+  auto raw_info = http_->Get("/v1/info");
+  ASSERT_TRUE(raw_info);
+  // Floats as written (issue 24 §2), not as the doubles they widen to.
+  EXPECT_NE(raw_info->body.find("\"color_weight\":0.9,"), std::string::npos)
+      << raw_info->body;
   json info = Body(http_->Get("/v1/info"));
   EXPECT_EQ(info["instance_count"], 2);
   EXPECT_EQ(info["config"]["shape_descriptor"], "good");

@@ -7,4 +7,5 @@ objmem_test(good_descriptor_conformance_test
   good_descriptor_conformance_test.cc objmem_recognition)
 objmem_test(shape_descriptor_test shape_descriptor_test.cc objmem_recognition)
 objmem_test(recognition_options_test recognition_options_test.cc
+  nlohmann_json::nlohmann_json
   objmem_recognition)

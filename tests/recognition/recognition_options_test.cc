@@ -4,6 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "cloud/float_text.h"
+
 namespace objmem {
 namespace {
 
@@ -141,6 +149,57 @@ TEST(RecognitionOptionsTest, MalformedTextNamesTheToken) {
   EXPECT_NE(heavy.status().message().find("color_weight is 1.5"),
             std::string::npos)
       << heavy.status();
+}
+
+// Issue 24 §2: floats print as people wrote them, and read back.
+TEST(FloatTextTest, ShortestTextThatReadsBackToTheSameFloat) {
+  EXPECT_EQ(FloatText(0.9f), "0.9");
+  EXPECT_EQ(FloatText(0.0015f), "0.0015");
+  EXPECT_EQ(FloatText(1e-05f), "1e-05");
+  EXPECT_EQ(FloatText(0.12345679f), "0.12345679");
+  EXPECT_EQ(nlohmann::json(JsonFloat(0.9f)).dump(), "0.9");
+  EXPECT_EQ(nlohmann::json(0.9f).dump(), "0.8999999761581421")
+      << "what JsonFloat is for";
+  std::mt19937 random(11);
+  for (int i = 0; i < 100'000; ++i) {
+    uint32_t bits = static_cast<uint32_t>(random());
+    float value;
+    std::memcpy(&value, &bits, sizeof value);
+    if (!std::isfinite(value)) continue;
+    const std::string text = FloatText(value);
+    ASSERT_EQ(std::strtof(text.c_str(), nullptr), value) << text;
+    ASSERT_EQ(static_cast<float>(JsonFloat(value)), value) << text;
+    const std::string dumped = nlohmann::json(JsonFloat(value)).dump();
+    ASSERT_EQ(std::strtof(dumped.c_str(), nullptr), value) << dumped;
+    // Never longer than the nine significant digits that always read back.
+    char nine[32];
+    std::snprintf(nine, sizeof nine, "%.9g", value);
+    ASSERT_LE(text.size(), std::strlen(nine)) << text << " against " << nine;
+  }
+}
+
+TEST(FloatTextTest, AConfigurationPrintsItsFloatsShortestAndReadsThemBack) {
+  RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  options.unknown_threshold = 0.12345679f;
+  const std::string text = DescribeRecognitionOptions(options);
+  EXPECT_NE(text.find(" color_weight=0.9 "), std::string::npos) << text;
+  EXPECT_NE(text.find(" sign_threshold=0.0015 "), std::string::npos) << text;
+  EXPECT_NE(text.find(" unknown_threshold=0.12345679"), std::string::npos)
+      << text;
+  std::mt19937 random(12);
+  std::uniform_real_distribution<float> unit(0, 1);
+  for (int i = 0; i < 1000; ++i) {
+    options.color_weight = unit(random);
+    options.shape.good.sign_threshold = unit(random) / 100;
+    options.unknown_threshold = unit(random) * 10;
+    absl::StatusOr<RecognitionOptions> read =
+        ParseRecognitionOptions(DescribeRecognitionOptions(options));
+    ASSERT_TRUE(read.ok()) << read.status();
+    ASSERT_EQ(read->color_weight, options.color_weight);
+    ASSERT_EQ(read->shape.good.sign_threshold,
+              options.shape.good.sign_threshold);
+    ASSERT_EQ(read->unknown_threshold, options.unknown_threshold);
+  }
 }
 
 }  // namespace

@@ -361,6 +361,8 @@ TEST(ServerProcessTest, BothBinariesAndTheServerSayTheSameVersion) {
             0);
   EXPECT_NE(out.find("server_version\t" + build + "\n"), std::string::npos)
       << out;
+  // Floats as written (issue 24 §2).
+  EXPECT_NE(out.find("color_weight\t0.9\n"), std::string::npos) << out;
 }
 
 TEST(ServerProcessTest, InfoFailsWhenNoServerAnswers) {
