@@ -88,6 +88,10 @@ struct Storm {
   std::vector<std::string> unavailable;  // the first few messages
   std::chrono::steady_clock::time_point first_unavailable{};
 
+  // Stops the robots if Stop was not called (a failed assertion left the
+  // test early): a joinable thread's destructor would end the process
+  // before the cluster and the database were stopped.
+  ~Storm() { Stop(); }
   void Start(const std::string& target, int robot_count, Acknowledged& acked,
              bool recognize_after_teach = true);
   void Stop();
@@ -105,6 +109,7 @@ struct Watchers {
   std::mutex mutex;
   std::vector<double> recognize_ms;
 
+  ~Watchers() { Stop(); }  // as ~Storm
   void Start(const std::string& target, int count,
              const std::vector<PointCloud>& views);
   void Stop();
