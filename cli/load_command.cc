@@ -62,6 +62,7 @@ struct Sample {
   Kind kind;
   int code;
   double micros;
+  double start_seconds;  // when the timed call began, from the run's start
 };
 
 // Parses "recognize=8,teach=1"; weights are non-negative integers.
@@ -283,7 +284,8 @@ int RunLoad(const LoadArguments& args) {
         const double micros =
             std::chrono::duration<double, std::micro>(Clock::now() - began)
                 .count();
-        mine.push_back({kind, static_cast<int>(status.error_code()), micros});
+        mine.push_back({kind, static_cast<int>(status.error_code()), micros,
+                        std::chrono::duration<double>(began - start).count()});
         ++completed;
       }
       if (stream) {
@@ -337,10 +339,10 @@ int RunLoad(const LoadArguments& args) {
               {"by_kind", by_kind}};
   if (!args.csv.empty()) {
     std::ofstream csv(args.csv);
-    csv << "kind,code,latency_ms\n";
+    csv << "kind,code,latency_ms,start_s\n";
     for (const Sample& s : samples) {
       csv << kKindNames[static_cast<int>(s.kind)] << "," << s.code << ","
-          << s.micros / 1000 << "\n";
+          << s.micros / 1000 << "," << s.start_seconds << "\n";
     }
   }
   if (args.json) {
@@ -395,7 +397,7 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--seed", args->seed, "seed of the request mix")
       ->capture_default_str();
   cmd->add_option("--csv", args->csv,
-                  "write every request's kind, code, latency");
+                  "write every request's kind, code, latency and start (s)");
   cmd->add_option("--noise", args->noise,
                   "sensor noise (metres, Gaussian) added to every taught "
                   "cloud, so taught views are distinct")
