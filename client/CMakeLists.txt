@@ -7,3 +7,4 @@ target_link_libraries(objmem_client PUBLIC objmem_proto objmem_cloud
   absl::status absl::statusor gRPC::grpc++)
 
 add_subdirectory(examples)
+add_subdirectory(ros)

@@ -40,8 +40,10 @@ Parameters
   ~queue_size   clouds waiting while the server is busy; the newest win
                 (default 2; objmem/scene keeps only the newest frame)
 
-Run: rosrun-style, `python3 client/ros/objmem_bridge.py _server:=HOST:PORT`
-with PYTHONPATH holding client/python and the generated objmem.v1 modules.
+Run: `build/client/ros/objmem-bridge _server:=HOST:PORT` (a launcher that
+finds this build's Python client and generated objmem.v1 modules), or
+`ROS_PACKAGE_PATH=build/client/ros roslaunch objmem objmem_bridge.launch
+server:=HOST:PORT` with every parameter as an argument.
 The node never dies on a bad cloud or a lost server: every failure is
 published on objmem/errors, and gRPC reconnects by itself.
 """
@@ -83,7 +85,8 @@ def centroid(cloud):
 class Bridge:
     def __init__(self):
         name = rospy.get_name().strip("/")
-        robot = rospy.get_param("~robot_id", re.sub(r"[^A-Za-z0-9._:-]", ".", name) or "ros")
+        robot = (rospy.get_param("~robot_id", "")
+                 or re.sub(r"[^A-Za-z0-9._:-]", ".", name) or "ros")
         self.top_k = int(rospy.get_param("~top_k", 5))
         queue_size = int(rospy.get_param("~queue_size", 2))
         self.client = MemoryClient(

@@ -20,7 +20,8 @@ import unittest
 import xmlrpc.client
 
 SERVER = os.environ["OBJMEM_SERVER_BINARY"]
-BRIDGE = os.environ["OBJMEM_BRIDGE"]
+BRIDGE = os.environ["OBJMEM_BRIDGE"]  # the launcher: build/client/ros/objmem-bridge
+ROS_PACKAGE = os.environ["OBJMEM_ROS_PACKAGE"]  # build/client/ros, for roslaunch
 DATA = os.environ["OBJMEM_TEST_DATA_DIR"]
 DATASET = os.environ.get("OBJMEM_DATASET", os.environ["OBJMEM_RESTAURANT_DIR"])
 
@@ -108,9 +109,24 @@ class Processes:
             self.master.wait(timeout=20)
         else:
             raise AssertionError("rosmaster never answered")
-        self.bridge = self.spawn([sys.executable, BRIDGE, "__name:=bridge",
+        # The bridge as a user starts it: one command, no PYTHONPATH.
+        self.bridge = self.spawn([BRIDGE, "__name:=bridge",
                                   f"_server:=127.0.0.1:{self.grpc_port}", "_top_k:=3",
-                                  "_deadline_ms:=3000"], "bridge")
+                                  "_deadline_ms:=3000"], "bridge", self.user_environment())
+        self.launched = None
+
+    def user_environment(self):
+        environment = dict(self.environment)
+        environment.pop("PYTHONPATH", None)
+        return environment
+
+    def launch(self, *arguments):
+        """roslaunch objmem objmem_bridge.launch ARGUMENTS, from the build
+        folder as a ROS package, with no PYTHONPATH."""
+        environment = self.user_environment()
+        environment["ROS_PACKAGE_PATH"] = ROS_PACKAGE
+        self.launched = self.spawn(["/usr/bin/roslaunch", "objmem", "objmem_bridge.launch",
+                                    *arguments], "roslaunch", environment)
 
     def wait_for_master(self):
         """rospy gives up on a master that does not answer yet (a node's
@@ -126,10 +142,11 @@ class Processes:
                     return False
                 time.sleep(0.1)
 
-    def spawn(self, command, name):
+    def spawn(self, command, name, environment=None):
         log = open(os.path.join(self.folder, name + ".log"), "a")
         self.logs.append(log)
-        return subprocess.Popen(command, env=self.environment, stdout=log, stderr=log)
+        return subprocess.Popen(command, env=environment or self.environment,
+                                stdout=log, stderr=log)
 
     def start_server(self):
         """The first start takes a port from the OS; a restart takes it again."""
@@ -151,9 +168,10 @@ class Processes:
         self.server.wait(timeout=20)
 
     def stop(self):
-        for process in (self.bridge, self.server, self.master):
+        processes = [p for p in (self.launched, self.bridge, self.server, self.master) if p]
+        for process in processes:
             process.terminate()
-        for process in (self.bridge, self.server, self.master):
+        for process in processes:
             try:
                 process.wait(timeout=20)
             except subprocess.TimeoutExpired:
@@ -389,6 +407,38 @@ class BridgeTest(unittest.TestCase):
                 self.assertLess(time.monotonic(), deadline, "the bridge never recovered")
         self.assertEqual(answer["label"], "cup")
         self.assertIsNone(self.processes.bridge.poll())  # the same node, never restarted
+
+    def test_6_roslaunch_starts_the_bridge_with_every_parameter(self):
+        """Issue 24 §2: the launch file, from the build folder as a ROS
+        package, with no PYTHONPATH; the one-command node gives way to it."""
+        self.processes.bridge.terminate()
+        self.processes.bridge.wait(timeout=20)
+        deadline = time.monotonic() + 30
+        while self.clouds.get_num_connections() > 0:  # the old node is gone
+            self.assertLess(time.monotonic(), deadline)
+            time.sleep(0.1)
+        self.processes.launch(f"server:=127.0.0.1:{self.processes.grpc_port}", "top_k:=2",
+                              "robot_id:=launched", "deadline_ms:=4000", "queue_size:=1")
+        while min(self.clouds.get_num_connections(), self.labels.get_num_connections()) == 0:
+            if time.monotonic() > deadline + 60:
+                with open(os.path.join(self.dir.name, "roslaunch.log")) as log:
+                    raise AssertionError("roslaunch's bridge never connected:\n" +
+                                         log.read()[-3000:])
+            time.sleep(0.1)
+        master = xmlrpc.client.ServerProxy(self.processes.environment["ROS_MASTER_URI"])
+        parameters = {name: master.getParam("/bridge_test", "/objmem_bridge/" + name)[2]
+                      for name in ("server", "token", "tls_ca", "robot_id", "top_k",
+                                   "deadline_ms", "queue_size")}
+        self.assertEqual(parameters, {"server": f"127.0.0.1:{self.processes.grpc_port}",
+                                      "token": "", "tls_ca": "", "robot_id": "launched",
+                                      "top_k": 2, "deadline_ms": 4000, "queue_size": 1})
+        self.teach(sample("fork", 0), "launched-fork")
+        listing = self.grpc._call(self.grpc._stub.ListInstances,
+                                  self.grpc_request("launched-fork"))
+        self.assertEqual([i.robot_id for i in listing.instances], ["launched"])
+        answer = self.recognize(sample("fork", 0))
+        self.assertEqual(answer["label"], "launched-fork")
+        self.assertEqual(len(answer["neighbours"]), 2)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,24 @@
+<!-- objmem's ROS bridge with every parameter (client/ros/objmem_bridge.py
+     documents each), from the build folder:
+       ROS_PACKAGE_PATH=build/client/ros roslaunch objmem objmem_bridge.launch server:=HOST:PORT
+     An empty token, tls_ca or robot_id is the node's default ($OBJMEM_TOKEN,
+     plaintext, the node's name). -->
+<launch>
+  <arg name="server" default="127.0.0.1:50051"/>
+  <arg name="token" default=""/>
+  <arg name="tls_ca" default=""/>
+  <arg name="robot_id" default=""/>
+  <arg name="top_k" default="5"/>
+  <arg name="deadline_ms" default="5000"/>
+  <arg name="queue_size" default="2"/>
+  <arg name="node_name" default="objmem_bridge"/>
+  <node pkg="objmem" type="objmem-bridge" name="$(arg node_name)" output="screen">
+    <param name="server" value="$(arg server)"/>
+    <param name="token" value="$(arg token)"/>
+    <param name="tls_ca" value="$(arg tls_ca)"/>
+    <param name="robot_id" value="$(arg robot_id)"/>
+    <param name="top_k" value="$(arg top_k)"/>
+    <param name="deadline_ms" value="$(arg deadline_ms)"/>
+    <param name="queue_size" value="$(arg queue_size)"/>
+  </node>
+</launch>

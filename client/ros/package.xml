@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<!-- The build folder client/ros as a ROS package, so that roslaunch finds
+     the bridge: ROS_PACKAGE_PATH=build/client/ros roslaunch objmem
+     objmem_bridge.launch server:=HOST:PORT -->
+<package format="2">
+  <name>objmem</name>
+  <version>0.1.0</version>
+  <description>objmem's ROS bridge: a networked perceptual memory for open-ended 3D object recognition</description>
+  <maintainer email="objmem@localhost">objmem</maintainer>
+  <license>BSD-3-Clause</license>
+</package>
