@@ -1,23 +1,36 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package objmem needs to build, test and run.
-# Idempotent; run as root on a fresh machine.
+# Installs the Debian 12 packages objmem needs. Idempotent; run as root on a
+# fresh machine.
+#   deploy/install-deps.sh server   what building and running objmem-server
+#                                   and objmem takes (deploy/main.sh)
+#   deploy/install-deps.sh [all]    that and everything the tests, the
+#                                   benchmarks, the sanitizer and fuzz builds
+#                                   and the format check use (deploy/test.sh)
 set -euo pipefail
 
-packages=(
-  build-essential cmake ninja-build ccache pkg-config git ca-certificates
-  clang-format clang-14 libclang-rt-14-dev lld
+server_packages=(
+  build-essential cmake ninja-build ccache pkg-config git ca-certificates lld
   libpcl-dev libeigen3-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
-  libsqlite3-dev sqlite3 libssl-dev openssl
-  postgresql-15 libpq-dev
+  libsqlite3-dev libssl-dev openssl libpq-dev
   libabsl-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
-  python3 python3-grpcio python3-protobuf python3-matplotlib
-  prometheus
-  libcpp-httplib-dev chromium chromium-driver python3-selenium wrk
-  ros-core python3-rospy python3-sensor-msgs python3-std-msgs
-  python3-visualization-msgs python3-numpy
+  libcpp-httplib-dev
 )
+test_packages=(
+  clang-format clang-14 libclang-rt-14-dev
+  sqlite3 postgresql-15
+  libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
+  python3 python3-grpcio python3-protobuf python3-matplotlib python3-numpy
+  prometheus
+  chromium chromium-driver python3-selenium wrk
+  ros-core python3-rospy python3-sensor-msgs python3-std-msgs
+  python3-visualization-msgs
+)
+case "${1:-all}" in
+  server) packages=("${server_packages[@]}") ;;
+  all) packages=("${server_packages[@]}" "${test_packages[@]}") ;;
+  *) echo "usage: deploy/install-deps.sh [server|all]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
