@@ -8,8 +8,8 @@
 # Every minute it samples each replica's RSS and the memory's size; at the
 # end it writes each minute's requests, errors and p99 (from the load's
 # per-request CSV), the size and the RSS to DIR/cluster_soak.csv. Passes
-# when no call failed, the memory kept its size (within 5%) and no
-# replica's RSS grew by more than 5% after the first minute.
+# when no call failed, the memory kept its size (the end within 5% of
+# minute 1) and no replica's RSS grew by more than 5% after minute 1.
 # Usage: tests/benchmarks/cluster_soak.sh [DATASET] [DIR]   MINUTES=60 RATE=300
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -85,11 +85,15 @@ print("%d minutes, %d requests, %d errors (%s); p99 per minute: median %.1f ms, 
          per_minute[len(per_minute) // 2], per_minute[-1], load["p50_ms"],
          load["p99_ms"]))
 ok = sum(errors) == 0
+# The robots' last few instances come and go (16 robots, each a few
+# instances behind its deletes): the size moves by a few percent from
+# minute to minute; what must not happen is a trend.
 size = [s[1] for s in samples]
-drift = (max(size[1:]) - min(size[1:])) / min(size[1:])
-print("memory: %d instances at the start, %d to %d during the run (%.1f%%)"
-      % (size[0], min(size[1:]), max(size[1:]), 100 * drift))
-ok = ok and drift <= 0.05
+drift = (size[-1] - size[1]) / size[1]
+print("memory: %d instances at the start, %d after minute 1, %d at the end "
+      "(%+.1f%%; %d to %d during the run)"
+      % (size[0], size[1], size[-1], 100 * drift, min(size[1:]), max(size[1:])))
+ok = ok and abs(drift) <= 0.05
 for i in range(replicas):
     begin, first, last = samples[0][2 + i], samples[1][2 + i], samples[-1][2 + i]
     growth = (last - first) / first
