@@ -414,12 +414,16 @@ class BridgeTest(unittest.TestCase):
         self.processes.bridge.terminate()
         self.processes.bridge.wait(timeout=20)
         deadline = time.monotonic() + 30
-        while self.clouds.get_num_connections() > 0:  # the old node is gone
+        while max(self.clouds.get_num_connections(),  # the old node is gone
+                  self.recognitions.subscriber.get_num_connections()) > 0:
             self.assertLess(time.monotonic(), deadline)
             time.sleep(0.1)
         self.processes.launch(f"server:=127.0.0.1:{self.processes.grpc_port}", "top_k:=2",
                               "robot_id:=launched", "deadline_ms:=4000", "queue_size:=1")
-        while min(self.clouds.get_num_connections(), self.labels.get_num_connections()) == 0:
+        # Both ways: its subscriptions, and ours to what it publishes (an
+        # answer published before that connection is lost).
+        while min(self.clouds.get_num_connections(), self.labels.get_num_connections(),
+                  self.recognitions.subscriber.get_num_connections()) == 0:
             if time.monotonic() > deadline + 60:
                 with open(os.path.join(self.dir.name, "roslaunch.log")) as log:
                     raise AssertionError("roslaunch's bridge never connected:\n" +
