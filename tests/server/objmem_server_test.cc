@@ -467,6 +467,31 @@ TEST_F(ObjmemServerTest, ConfigurationMismatchIsRefusedUnlessRedescribed) {
             75);
 }
 
+// Each stored instance ids[i] holds what describing views[i] afresh under
+// the service defaults gives, and views[i] is recognized as "c<i>" at
+// distance 0: what a --redescribe must leave.
+void ExpectDescribedAfresh(MemoryClient& client,
+                           const std::vector<PointCloud>& views,
+                           const std::vector<int64_t>& ids) {
+  for (size_t i = 0; i < views.size(); ++i) {
+    absl::StatusOr<ObjectView> afresh =
+        DescribeObjectView(views[i], ServiceDefaultRecognitionOptions());
+    ASSERT_TRUE(afresh.ok());
+    absl::StatusOr<v1::Instance> stored = client.GetInstance(ids[i]);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(
+        std::vector<float>(stored->shape().begin(), stored->shape().end()),
+        afresh->shape);
+    EXPECT_EQ(
+        std::vector<float>(stored->color().begin(), stored->color().end()),
+        afresh->color);
+    absl::StatusOr<v1::RecognizeResponse> seen = client.Recognize(views[i]);
+    ASSERT_TRUE(seen.ok());
+    EXPECT_EQ(seen->label(), absl::StrCat("c", i));
+    EXPECT_EQ(seen->distance(), 0.0f);
+  }
+}
+
 // Issue 14 §3: a memory built before the colour models (its stored
 // configuration has no color_model: the paper's per_point) is refused by a
 // server configured with the histogram default, and --redescribe converts it
@@ -520,24 +545,8 @@ TEST_F(ObjmemServerTest, APerPointMemoryIsRedescribedToTheDefault) {
   StartServer(current);
   MemoryClient client = Client();
   EXPECT_EQ(client.GetMemoryInfo()->config().color_model(), "histogram");
-  for (size_t i = 0; i < views.size(); ++i) {
-    absl::StatusOr<ObjectView> afresh =
-        DescribeObjectView(views[i], ServiceDefaultRecognitionOptions());
-    ASSERT_TRUE(afresh.ok());
-    absl::StatusOr<v1::Instance> stored = client.GetInstance(ids[i]);
-    ASSERT_TRUE(stored.ok()) << stored.status();
-    EXPECT_EQ(
-        std::vector<float>(stored->shape().begin(), stored->shape().end()),
-        afresh->shape);
-    EXPECT_EQ(
-        std::vector<float>(stored->color().begin(), stored->color().end()),
-        afresh->color);
-    EXPECT_EQ(stored->color_size(), 512);
-    absl::StatusOr<v1::RecognizeResponse> seen = client.Recognize(views[i]);
-    ASSERT_TRUE(seen.ok());
-    EXPECT_EQ(seen->label(), absl::StrCat("c", i));
-    EXPECT_EQ(seen->distance(), 0.0f);
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectDescribedAfresh(client, views, ids));
+  EXPECT_EQ(client.GetInstance(ids[0])->color_size(), 512);
   // And a teach after the conversion stores the same as the re-description.
   absl::StatusOr<int64_t> again = client.Teach("c0", views[0]);
   ASSERT_TRUE(again.ok());
@@ -593,20 +602,7 @@ TEST_F(ObjmemServerTest, AUniformHistogramMemoryServesAsBuiltUntilRedescribed) {
   current.redescribe = true;
   StartServer(current);
   MemoryClient client = Client();
-  for (size_t i = 0; i < views.size(); ++i) {
-    absl::StatusOr<ObjectView> afresh =
-        DescribeObjectView(views[i], ServiceDefaultRecognitionOptions());
-    ASSERT_TRUE(afresh.ok());
-    absl::StatusOr<v1::Instance> stored = client.GetInstance(ids[i]);
-    ASSERT_TRUE(stored.ok()) << stored.status();
-    EXPECT_EQ(
-        std::vector<float>(stored->color().begin(), stored->color().end()),
-        afresh->color);
-    seen = client.Recognize(views[i]);
-    ASSERT_TRUE(seen.ok());
-    EXPECT_EQ(seen->label(), absl::StrCat("c", i));
-    EXPECT_EQ(seen->distance(), 0.0f);
-  }
+  ASSERT_NO_FATAL_FAILURE(ExpectDescribedAfresh(client, views, ids));
   // The cup's histogram moved: its darkest points went to the black cell.
   const v1::Instance centred_cup = *client.GetInstance(ids[0]);
   EXPECT_NE(std::vector<float>(centred_cup.color().begin(),
