@@ -319,8 +319,7 @@ TEST(ServerProcessTest, BothBinariesAndTheServerSayTheSameVersion) {
   EXPECT_EQ(client_says, "objmem " + build + "\n");
   std::smatch parts;
   ASSERT_TRUE(std::regex_match(
-      build, parts,
-      std::regex(R"((\S+) \(commit (\S+), (\S+), SIMD ([^)]+)\))")))
+      build, parts, std::regex(R"((\S+) \(commit (\S+), (\S+), SIMD (.+)\))")))
       << build;
   EXPECT_EQ(parts[1], OBJMEM_PROJECT_VERSION);
   // The commit is the checkout's, when the source is one.

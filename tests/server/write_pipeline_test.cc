@@ -285,7 +285,10 @@ TEST(LogFollowerTest, AppliesAnotherReplicasCommitsWhenNotified) {
     ASSERT_TRUE(written.ok()) << written.status();
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while (!b.memory->GetInstance(written->id).ok() &&
+    // The instance is in the memory a moment before the applied version
+    // says so (it is applied, then published): wait for both.
+    while ((!b.memory->GetInstance(written->id).ok() ||
+            right.version().applied() < written->version) &&
            std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
