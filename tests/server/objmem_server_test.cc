@@ -43,6 +43,26 @@ class ObjmemServerTest : public ::testing::Test {
     }
   }
 
+  // The stored memory, whose configuration names `stored` (for example
+  // "color_model=per_point"), is refused by a server under the service
+  // defaults, the message naming both configurations; with --redescribe
+  // the server starts, converted.
+  void RedescribeToTheDefaults(const std::string& stored) {
+    server::ServerOptions current;
+    current.recognition = ServiceDefaultRecognitionOptions();
+    absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
+        TryStart(current);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_NE(refused.status().message().find(stored), std::string::npos)
+        << refused.status();
+    EXPECT_NE(refused.status().message().find("color_model=histogram "),
+              std::string::npos)
+        << refused.status();
+    current.redescribe = true;
+    StartServer(current);
+  }
+
   MemoryClient Client(const std::string& robot = "test-robot") {
     return MemoryClient(absl::StrCat("127.0.0.1:", server_->port()), robot,
                         std::chrono::seconds(20));
@@ -529,20 +549,7 @@ TEST_F(ObjmemServerTest, APerPointMemoryIsRedescribedToTheDefault) {
   EXPECT_EQ(server_->recognition().color.model, ColorModel::kPerPoint);
   server_.reset();
 
-  server::ServerOptions current;
-  current.recognition = ServiceDefaultRecognitionOptions();
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
-      TryStart(current);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(refused.status().message().find("color_model=per_point"),
-            std::string::npos)
-      << refused.status();
-  EXPECT_NE(refused.status().message().find("color_model=histogram"),
-            std::string::npos);
-
-  current.redescribe = true;
-  StartServer(current);
+  ASSERT_NO_FATAL_FAILURE(RedescribeToTheDefaults("color_model=per_point"));
   MemoryClient client = Client();
   EXPECT_EQ(client.GetMemoryInfo()->config().color_model(), "histogram");
   ASSERT_NO_FATAL_FAILURE(ExpectDescribedAfresh(client, views, ids));
@@ -590,17 +597,8 @@ TEST_F(ObjmemServerTest, AUniformHistogramMemoryServesAsBuiltUntilRedescribed) {
             "uniform_histogram");
   server_.reset();
 
-  server::ServerOptions current;
-  current.recognition = ServiceDefaultRecognitionOptions();
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> refused =
-      TryStart(current);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("color_model=uniform_histogram"),
-            std::string::npos)
-      << refused.status();
-
-  current.redescribe = true;
-  StartServer(current);
+  ASSERT_NO_FATAL_FAILURE(
+      RedescribeToTheDefaults("color_model=uniform_histogram"));
   MemoryClient client = Client();
   ASSERT_NO_FATAL_FAILURE(ExpectDescribedAfresh(client, views, ids));
   // The cup's histogram moved: its darkest points went to the black cell.
