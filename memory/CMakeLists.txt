@@ -1,6 +1,7 @@
 # The perceptual memory (the paper's instance-based learning) and its exact
 # nearest-neighbour search, with the concurrency it needs.
 add_library(objmem_memory
+  ball_index.cc
   candidate_search.cc
   instance.cc
   perceptual_memory.cc

@@ -5,6 +5,7 @@
 #include <span>
 #include <vector>
 
+#include "memory/ball_index.h"
 #include "memory/quantized_l1_index.h"
 #include "recognition/recognition_options.h"
 
@@ -12,40 +13,57 @@ namespace objmem {
 
 // One view to find the nearest instances of.
 struct CandidateQuery {
+  std::span<const float> shape;  // its descriptors
+  std::span<const float> color;
+  // Its shape and colour histogram in the byte indexes' form, where the
+  // memory has them.
   QuantizedL1Index::Query codes;
-  std::span<const float> color;  // its colour descriptor
-  // Its colour histogram in the colour index's form, when there is one.
   QuantizedL1Index::Query color_codes;
   int top_k = 1;
 };
 
-// The rows of a memory as the search reads them: the shape index, and the
-// colour descriptors, exactly (`colors`, color_size values per row) and,
-// for a histogram under Manhattan or Gower, in their own index.
+// The rows of a memory as the search reads them: their balls, their
+// descriptors (`shapes`, shape_size values per row; `colors`, color_size),
+// and, for GOOD under Manhattan or Gower, the byte indexes that bound the
+// shape's L1 and a histogram's.
 struct CandidateRows {
-  const QuantizedL1Index* shape = nullptr;
+  const BallIndex* balls = nullptr;
+  const QuantizedL1Index* shape_index = nullptr;  // may be null
   const QuantizedL1Index* color_index = nullptr;  // may be null
+  std::span<const float> shapes;
+  size_t shape_size = 0;
   std::span<const float> colors;
   size_t color_size = 0;
 };
 
+// A row that may be among a query's nearest, and a lower bound of its D.
+struct Candidate {
+  float lower;
+  uint32_t row;
+};
+
 // For each query, the rows that can still be among its top_k under the
-// weighted distance D = (1 − w)·s·L1 + w·d_colour (s = 1, or 1/dimension for
-// Gower) — every row whose lower bound does not exceed the top_k-th smallest
-// upper bound. The shape index bounds the shape's L1 (see
-// QuantizedL1Index); the colour term is bounded by the colour index where
-// there is one (a histogram's L1, scaled alike) and computed exactly
-// otherwise; the margins cover float rounding generously, so measuring only
-// these rows exactly gives the exact answer. Rows come out in ascending
-// order, into rows[q].
+// weighted distance D = (1 − w)·d_shape + w·d_colour: every row whose lower
+// bound does not exceed the top_k-th smallest upper bound. Balls are read
+// lowest bound first; a ball whose bound (BallIndex) exceeds that threshold
+// is skipped whole, and of the others only the members within it
+// (BallIndex::Within) are bounded. A member's bounds come from the byte indexes
+// where there are some (QuantizedL1Index: the shape's L1, scaled by 1 − w,
+// or (1 − w)/dimension for Gower; a histogram's alike; any other colour
+// term measured exactly), and are its exact D otherwise. The margins cover
+// float rounding generously, so measuring only these rows exactly gives
+// the exact answer. They come out lowest bound first (then by row), into
+// candidates[q], so that their exact distances can be measured in that
+// order until the next bound exceeds the k-th distance; how many rows
+// were bounded, into bounded[q].
 //
-// The memory is read once for the whole batch, in chunks spread over the
-// shared WorkerPool's threads. Colours are not read when w = 0.
-// Thread-safe for concurrent calls on indexes that are not being modified.
+// The queries of a batch are spread over the shared WorkerPool's threads.
+// Thread-safe for concurrent calls on rows that are not being modified.
 void FindCandidates(const CandidateRows& memory,
                     const RecognitionOptions& options,
                     std::span<const CandidateQuery> queries,
-                    std::vector<std::vector<uint32_t>>& rows);
+                    std::vector<std::vector<Candidate>>& candidates,
+                    std::vector<size_t>& bounded);
 
 }  // namespace objmem
 

@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
-#include <numeric>
 #include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
 #include "memory/candidate_search.h"
+#include "memory/worker_pool.h"
 #include "recognition/weighted_distance.h"
 
 namespace objmem {
@@ -36,6 +37,9 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
           color_dimension_, QuantizedL1Index::kColorHistogramStep);
     }
   }
+  if (BallIndex::Applies(options)) {
+    balls_ = std::make_unique<BallIndex>(options);
+  }
 }
 
 absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
@@ -55,6 +59,13 @@ absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
   if (!std::all_of(view.shape.begin(), view.shape.end(), finite) ||
       !std::all_of(view.color.begin(), view.color.end(), finite)) {
     return absl::InvalidArgumentError("view has a non-finite value");
+  }
+  // The HSV equation's hue distance is a metric (which the balls' bounds
+  // need) only over [0, 360]: every described view's hue is there.
+  if (color_dimension_ != 0 && UsesHsvEquation(options_.color) &&
+      !(view.color[0] >= 0 && view.color[0] <= 360)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "view.color hue is ", view.color[0], "; it must be in [0, 360]"));
   }
   return absl::OkStatus();
 }
@@ -141,10 +152,42 @@ void PerceptualMemory::AppendLocked(Instance instance) {
                  instance.view.color.begin() + color_dimension_);
   if (color_index_) color_index_->Append(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
+  if (balls_ && !bulk_inserting_) {
+    balls_->Add(static_cast<uint32_t>(id_of_row_.size() - 1),
+                [this](uint32_t r) { return RowLocked(r); });
+  }
+}
+
+RowValues PerceptualMemory::RowLocked(uint32_t row) const {
+  return RowValues{
+      std::span<const float>(shapes_.data() + row * dimension_, dimension_),
+      std::span<const float>(colors_.data() + row * color_dimension_,
+                             color_dimension_)};
+}
+
+void PerceptualMemory::BeginBulkInsert() {
+  std::unique_lock lock(mutex_);
+  bulk_inserting_ = true;
+}
+
+void PerceptualMemory::EndBulkInsert() {
+  std::unique_lock lock(mutex_);
+  if (!bulk_inserting_) return;
+  bulk_inserting_ = false;
+  if (balls_) {
+    balls_->Build(id_of_row_.size(),
+                  [this](uint32_t r) { return RowLocked(r); });
+  }
 }
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
   const size_t last = id_of_row_.size() - 1;
+  if (balls_ && !bulk_inserting_) {
+    balls_->Remove(static_cast<uint32_t>(row));
+    if (row != last) {
+      balls_->Renumber(static_cast<uint32_t>(last), static_cast<uint32_t>(row));
+    }
+  }
   if (l1_index_) l1_index_->RemoveRow(row);
   if (color_index_) color_index_->RemoveRow(row);
   CategoryTally& tally = category_tallies_[category_of_row_[row]];
@@ -222,72 +265,86 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
 
   // The queries' codes need no lock: the index's layout never changes.
   std::vector<CandidateQuery> bounded;
-  if (l1_index_) {
+  if (balls_) {
     for (const size_t q : valid) {
       const ObjectView& view = *queries[q].view;
-      bounded.push_back(
-          CandidateQuery{l1_index_->Quantize(view.shape), view.color,
-                         color_index_ ? color_index_->Quantize(view.color)
-                                      : QuantizedL1Index::Query{},
-                         queries[q].top_k});
+      bounded.push_back(CandidateQuery{
+          view.shape,
+          std::span<const float>(view.color).first(color_dimension_),
+          l1_index_ ? l1_index_->Quantize(view.shape)
+                    : QuantizedL1Index::Query{},
+          color_index_ ? color_index_->Quantize(view.color)
+                       : QuantizedL1Index::Query{},
+          queries[q].top_k});
     }
   }
   std::shared_lock lock(mutex_);
-  if (l1_index_) {
-    std::vector<std::vector<uint32_t>> rows(valid.size());
-    FindCandidates(CandidateRows{l1_index_.get(), color_index_.get(), colors_,
-                                 color_dimension_},
-                   options_, bounded, rows);
+  if (balls_ && !bulk_inserting_) {
+    std::vector<std::vector<Candidate>> rows;
+    std::vector<size_t> rows_bounded;
+    FindCandidates(
+        CandidateRows{balls_.get(), l1_index_.get(), color_index_.get(),
+                      shapes_, dimension_, colors_, color_dimension_},
+        options_, bounded, rows, rows_bounded);
     for (size_t v = 0; v < valid.size(); ++v) {
       const RecognitionQuery& query = queries[valid[v]];
       results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
+      results[valid[v]]->rows_bounded = rows_bounded[v];
     }
     return results;
   }
-  // Without an index every row is measured; the list of them is kept per
+  // Without balls every row is measured; the list of them is kept per
   // thread, not rebuilt per call.
-  thread_local std::vector<uint32_t> all;
-  if (all.size() < id_of_row_.size()) {
-    const size_t from = all.size();
-    all.resize(id_of_row_.size());
-    std::iota(all.begin() + from, all.end(), static_cast<uint32_t>(from));
+  thread_local std::vector<Candidate> all;
+  while (all.size() < id_of_row_.size()) {
+    all.push_back(Candidate{-std::numeric_limits<float>::infinity(),
+                            static_cast<uint32_t>(all.size())});
   }
-  const std::span<const uint32_t> every(all.data(), id_of_row_.size());
-  for (const size_t q : valid) {
+  const std::span<const Candidate> every(all.data(), id_of_row_.size());
+  WorkerPool::Shared().ParallelFor(valid.size(), [&](size_t v) {
+    const size_t q = valid[v];
     results[q] = NearestLocked(*queries[q].view, queries[q].top_k, every);
-  }
+    results[q]->rows_bounded = every.size();
+  });
   return results;
 }
 
 RecognitionResult PerceptualMemory::NearestLocked(
-    const ObjectView& view, int top_k, std::span<const uint32_t> rows) const {
-  struct Candidate {
+    const ObjectView& view, int top_k,
+    std::span<const Candidate> candidates) const {
+  struct Measured {
     float distance;
     size_t row;
-  };
-  std::vector<Candidate> best;  // sorted, nearest first
-  best.reserve(top_k + 1);
-  const std::span<const float> query(view.shape);
-  for (const uint32_t row : rows) {
-    const float d = WeightedDistance(
-        query, view.color,
-        std::span<const float>(shapes_.data() + row * dimension_, dimension_),
-        std::span<const float>(colors_.data() + row * color_dimension_,
-                               color_dimension_),
-        options_);
-    if (best.size() == static_cast<size_t>(top_k) &&
-        !(d < best.back().distance)) {
-      continue;
+    bool operator<(const Measured& other) const {
+      return distance < other.distance ||
+             (distance == other.distance && row < other.row);
     }
-    auto at = std::upper_bound(
-        best.begin(), best.end(), d,
-        [](float value, const Candidate& c) { return value < c.distance; });
-    best.insert(at, Candidate{d, row});
-    if (best.size() > static_cast<size_t>(top_k)) best.pop_back();
+  };
+  std::vector<Measured> best;  // sorted, nearest first
+  best.reserve(top_k + 1);
+  const size_t k = static_cast<size_t>(top_k);
+  const std::span<const float> query(view.shape);
+  for (const Candidate& c : candidates) {
+    // Bounds come in ascending order: past the k-th distance, no row can
+    // enter (nor tie: a tie would need a bound at most that distance).
+    if (best.size() == k && c.lower > best.back().distance) break;
+    const size_t row = c.row;
+    const Measured m{
+        WeightedDistance(
+            query, view.color,
+            std::span<const float>(shapes_.data() + row * dimension_,
+                                   dimension_),
+            std::span<const float>(colors_.data() + row * color_dimension_,
+                                   color_dimension_),
+            options_),
+        row};
+    if (best.size() == k && !(m < best.back())) continue;
+    best.insert(std::upper_bound(best.begin(), best.end(), m), m);
+    if (best.size() > k) best.pop_back();
   }
 
   RecognitionResult result;
-  for (const Candidate& c : best) {
+  for (const Measured& c : best) {
     result.neighbours.push_back(
         Neighbour{id_of_row_[c.row], category_names_[category_of_row_[c.row]],
                   c.distance});
@@ -349,7 +406,8 @@ size_t PerceptualMemory::DescriptorBytes() const {
   std::shared_lock lock(mutex_);
   return (shapes_.size() + colors_.size()) * sizeof(float) +
          (l1_index_ ? l1_index_->bytes() : 0) +
-         (color_index_ ? color_index_->bytes() : 0);
+         (color_index_ ? color_index_->bytes() : 0) +
+         (balls_ ? balls_->bytes() : 0);
 }
 
 }  // namespace objmem

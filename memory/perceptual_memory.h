@@ -17,6 +17,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "memory/ball_index.h"
+#include "memory/candidate_search.h"
 #include "memory/instance.h"
 #include "memory/quantized_l1_index.h"
 #include "memory/writer_preferring_mutex.h"
@@ -38,6 +40,9 @@ struct RecognitionResult {
   std::string label;
   float distance = 0;                 // to the nearest instance
   std::vector<Neighbour> neighbours;  // nearest first, at most top_k
+  // How many stored instances the search bounded; the others were ruled
+  // out by their ball's bound, or never needed an exact distance.
+  size_t rows_bounded = 0;
 };
 
 struct CategorySummary {
@@ -57,7 +62,10 @@ inline constexpr int kMaxNeighbours = 100;
 
 // An instance-based perceptual memory: categories, each a set of stored
 // instances, recognized by the nearest neighbour under the configured
-// weighted distance (the paper's IBL).
+// weighted distance (the paper's IBL). Where that distance is a metric
+// (BallIndex::Applies: Manhattan, Euclidean, Gower) the rows are grouped
+// into balls, and a search reads only the balls that can hold a nearest
+// instance; the answers are a full scan's. Other distances scan every row.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
@@ -76,8 +84,8 @@ class PerceptualMemory {
 
   // Stores `view` under `label` as a new instance and returns its id (one
   // more than the largest id ever stored). InvalidArgument for a bad label
-  // or a view whose size differs from the descriptor's or that is not
-  // finite.
+  // or a view whose size differs from the descriptor's, that is not finite,
+  // or whose mean HSV hue is outside [0, 360] (UsesHsvEquation).
   absl::StatusOr<InstanceId> Teach(std::string_view label, ObjectView view,
                                    Provenance provenance);
   // The same, recording the instance as a correction.
@@ -95,6 +103,15 @@ class PerceptualMemory {
   // id inserted so far.
   absl::Status Insert(Instance instance);
 
+  // Loading a stored memory: between these two calls Insert, Teach and
+  // Correct leave the rows out of the balls, and EndBulkInsert groups every
+  // row in one pass (O(n log n) distances, where one insert at a time costs
+  // one distance per ball). Searches in between stay exact: they read
+  // every row. EndBulkInsert holds the writer lock throughout (seconds at a
+  // million instances): call it before serving.
+  void BeginBulkInsert();
+  void EndBulkInsert();
+
   // NotFound if there is no such instance.
   absl::Status DeleteInstance(InstanceId id);
 
@@ -109,10 +126,9 @@ class PerceptualMemory {
   absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
                                               int top_k) const;
 
-  // Recognize for each query, answered together: for GOOD under Manhattan
-  // or Gower the memory is read once for the whole batch, so a batch of
-  // concurrent requests costs little more than one. Each result is what
-  // Recognize would return for its query alone.
+  // Recognize for each query, answered together, the queries spread over
+  // the cores. Each result is what Recognize would return for its query
+  // alone.
   std::vector<absl::StatusOr<RecognitionResult>> RecognizeBatch(
       std::span<const RecognitionQuery> queries) const;
 
@@ -124,7 +140,8 @@ class PerceptualMemory {
 
   size_t size() const;
 
-  // RAM held by the descriptors: the float rows and their byte indexes.
+  // RAM held by the descriptors: the float rows, their byte indexes and
+  // their balls.
   size_t DescriptorBytes() const;
 
  private:
@@ -140,10 +157,14 @@ class PerceptualMemory {
   // Appends a row; the caller holds the writer lock and validated the input.
   void AppendLocked(Instance instance);
   void RemoveRowLocked(size_t row);
-  // The top_k nearest of `rows` (ascending), measured exactly; the caller
-  // holds a lock and validated the query.
+  // Row `row`'s descriptors; the caller holds a lock.
+  RowValues RowLocked(uint32_t row) const;
+  // The top_k nearest of `candidates` (lowest bound first), measured
+  // exactly in that order until the next bound exceeds the k-th distance;
+  // ties go to the lower row. The caller holds a lock and validated the
+  // query.
   RecognitionResult NearestLocked(const ObjectView& view, int top_k,
-                                  std::span<const uint32_t> rows) const;
+                                  std::span<const Candidate> candidates) const;
 
   const RecognitionOptions options_;
   const size_t dimension_;        // of the shape descriptor
@@ -164,6 +185,10 @@ class PerceptualMemory {
   std::unique_ptr<QuantizedL1Index> l1_index_;
   // With it, for a colour histogram: the same for the colour term.
   std::unique_ptr<QuantizedL1Index> color_index_;
+  // Where the distance is a metric: every row in one ball, except between
+  // BeginBulkInsert and EndBulkInsert (bulk_inserting_).
+  std::unique_ptr<BallIndex> balls_;
+  bool bulk_inserting_ = false;
   // Category names ever used, their index, and their current instances:
   // how many, and how many each robot stored.
   struct CategoryTally {

@@ -17,14 +17,14 @@ namespace {
 // sad[q·sad_stride + r]. The caller passes a block of rows small enough to
 // stay in cache, so the memory is read from RAM once for the whole batch.
 using SadKernel = void (*)(const uint8_t* const* queries, size_t query_count,
-                           const uint8_t* codes, size_t rows, size_t stride,
-                           uint32_t* sad, size_t sad_stride);
+                           const uint8_t* const* rows, size_t row_count,
+                           size_t stride, uint32_t* sad, size_t sad_stride);
 
 void SadPortable(const uint8_t* const* queries, size_t query_count,
-                 const uint8_t* codes, size_t rows, size_t stride,
+                 const uint8_t* const* rows, size_t row_count, size_t stride,
                  uint32_t* sad, size_t sad_stride) {
-  for (size_t r = 0; r < rows; ++r) {
-    const uint8_t* row = codes + r * stride;
+  for (size_t r = 0; r < row_count; ++r) {
+    const uint8_t* row = rows[r];
     for (size_t q = 0; q < query_count; ++q) {
       uint32_t sum = 0;
       for (size_t i = 0; i < stride; ++i) {
@@ -53,19 +53,32 @@ __attribute__((target("avx2"))) inline __m256i Load32(const uint8_t* p) {
   return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
 }
 
+// Rows are read where a ball's members are, not in order: each is asked
+// for a few rows ahead, so that its lines arrive while earlier rows sum.
+constexpr size_t kPrefetchRows = 4;
+inline void PrefetchRow(const uint8_t* const* rows, size_t r, size_t row_count,
+                        size_t stride) {
+  if (r + kPrefetchRows >= row_count) return;
+  const char* row = reinterpret_cast<const char*>(rows[r + kPrefetchRows]);
+  for (size_t i = 0; i < stride; i += 64) {
+    _mm_prefetch(row + i, _MM_HINT_T0);
+  }
+}
+
 __attribute__((target("avx2"))) void SadAvx2(const uint8_t* const* queries,
                                              size_t query_count,
-                                             const uint8_t* codes, size_t rows,
-                                             size_t stride, uint32_t* sad,
-                                             size_t sad_stride) {
+                                             const uint8_t* const* rows,
+                                             size_t row_count, size_t stride,
+                                             uint32_t* sad, size_t sad_stride) {
   size_t q = 0;
   // Four queries (in L1) against every row of the block (in L2): each row
   // load serves four sums.
   for (; q + 4 <= query_count; q += 4) {
     const uint8_t *q0 = queries[q], *q1 = queries[q + 1], *q2 = queries[q + 2],
                   *q3 = queries[q + 3];
-    for (size_t r = 0; r < rows; ++r) {
-      const uint8_t* row = codes + r * stride;
+    for (size_t r = 0; r < row_count; ++r) {
+      PrefetchRow(rows, r, row_count, stride);
+      const uint8_t* row = rows[r];
       __m256i s0 = _mm256_setzero_si256(), s1 = s0, s2 = s0, s3 = s0;
       for (size_t i = 0; i < stride; i += 32) {
         const __m256i x = Load32(row + i);
@@ -82,8 +95,9 @@ __attribute__((target("avx2"))) void SadAvx2(const uint8_t* const* queries,
   }
   for (; q < query_count; ++q) {
     const uint8_t* query = queries[q];
-    for (size_t r = 0; r < rows; ++r) {
-      const uint8_t* row = codes + r * stride;
+    for (size_t r = 0; r < row_count; ++r) {
+      PrefetchRow(rows, r, row_count, stride);
+      const uint8_t* row = rows[r];
       // Two sums in flight, so the additions do not wait on each other.
       __m256i s0 = _mm256_setzero_si256(), s1 = s0;
       size_t i = 0;
@@ -108,10 +122,11 @@ inline __m128i Load16(const uint8_t* p) {
 
 // SSE2 is part of x86-64 itself: the baseline every such CPU runs.
 void SadSse2(const uint8_t* const* queries, size_t query_count,
-             const uint8_t* codes, size_t rows, size_t stride, uint32_t* sad,
-             size_t sad_stride) {
-  for (size_t r = 0; r < rows; ++r) {
-    const uint8_t* row = codes + r * stride;
+             const uint8_t* const* rows, size_t row_count, size_t stride,
+             uint32_t* sad, size_t sad_stride) {
+  for (size_t r = 0; r < row_count; ++r) {
+    PrefetchRow(rows, r, row_count, stride);
+    const uint8_t* row = rows[r];
     for (size_t q = 0; q < query_count; ++q) {
       __m128i s0 = _mm_setzero_si128(), s1 = s0;
       for (size_t i = 0; i < stride; i += 32) {
@@ -185,18 +200,25 @@ QuantizedL1Index::Query QuantizedL1Index::Quantize(
 }
 
 void QuantizedL1Index::SumsOfAbsoluteDifferences(
-    std::span<const Query* const> queries, size_t begin, size_t end,
+    std::span<const Query* const> queries, std::span<const uint32_t> rows,
     uint32_t* sad) const {
   static const SadKernel kernel = ChooseSadKernel();
-  constexpr size_t kMaxQueries = 64;
-  const uint8_t* codes[kMaxQueries];
-  for (size_t first = 0; first < queries.size(); first += kMaxQueries) {
-    const size_t count = std::min(kMaxQueries, queries.size() - first);
-    for (size_t q = 0; q < count; ++q) {
-      codes[q] = queries[first + q]->codes.data();
+  constexpr size_t kMaxQueries = 64, kMaxRows = 64;
+  const uint8_t* query_codes[kMaxQueries];
+  const uint8_t* row_codes[kMaxRows];
+  for (size_t first_row = 0; first_row < rows.size(); first_row += kMaxRows) {
+    const size_t row_count = std::min(kMaxRows, rows.size() - first_row);
+    for (size_t r = 0; r < row_count; ++r) {
+      row_codes[r] = codes_.data() + rows[first_row + r] * stride_;
     }
-    kernel(codes, count, codes_.data() + begin * stride_, end - begin, stride_,
-           sad + first * (end - begin), end - begin);
+    for (size_t first = 0; first < queries.size(); first += kMaxQueries) {
+      const size_t count = std::min(kMaxQueries, queries.size() - first);
+      for (size_t q = 0; q < count; ++q) {
+        query_codes[q] = queries[first + q]->codes.data();
+      }
+      kernel(query_codes, count, row_codes, row_count, stride_,
+             sad + first * rows.size() + first_row, rows.size());
+    }
   }
 }
 

@@ -53,12 +53,14 @@ class QuantizedL1Index {
   };
   Query Quantize(std::span<const float> values) const;
 
-  // SAD(query, row) = Σ|query code − row code| for every row in
-  // [begin, end) and every query, into sad[q·(end − begin) + (row − begin)];
-  // step()·SAD approximates L1 within query.error + error(row). Each row is
-  // read once for all the queries, so a batch costs one pass over the data.
+  // SAD(query, row) = Σ|query code − row code| for every row of `rows`
+  // (any order, each < size()) and every query, into
+  // sad[q·rows.size() + i] for rows[i]; step()·SAD approximates L1 within
+  // query.error + error(row). Each row is read once for all the queries, so
+  // a batch costs one pass over the data.
   void SumsOfAbsoluteDifferences(std::span<const Query* const> queries,
-                                 size_t begin, size_t end, uint32_t* sad) const;
+                                 std::span<const uint32_t> rows,
+                                 uint32_t* sad) const;
 
   // The exact quantization error Σ|value − step()·code| of each row.
   std::span<const float> errors() const { return errors_; }

@@ -216,11 +216,11 @@ inline float HsvDissimilarity(const float* p, const float* q) {
          std::fabs(q[2] - p[2]) / 255.0f;
 }
 
+}  // namespace
+
 bool UsesHsvEquation(const ColorOptions& options) {
   return options.space == ColorSpace::kHsv && !IsColorHistogram(options.model);
 }
-
-}  // namespace
 
 bool IsColorHistogram(ColorModel model) {
   return model == ColorModel::kHistogram ||
@@ -388,22 +388,6 @@ float ColorDissimilarity(std::span<const float> p, std::span<const float> q,
                          DistanceFunction function) {
   if (UsesHsvEquation(options)) return HsvDissimilarity(p.data(), q.data());
   return Distance(function, p, q);
-}
-
-void ColorDissimilarities(std::span<const float> p, const float* rows,
-                          size_t count, const ColorOptions& options,
-                          DistanceFunction function, float* out) {
-  const size_t size = p.size();
-  if (UsesHsvEquation(options)) {
-    for (size_t i = 0; i < count; ++i) {
-      out[i] = HsvDissimilarity(p.data(), rows + 3 * i);
-    }
-    return;
-  }
-  for (size_t i = 0; i < count; ++i) {
-    out[i] =
-        Distance(function, p, std::span<const float>(rows + i * size, size));
-  }
 }
 
 }  // namespace objmem

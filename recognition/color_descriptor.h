@@ -125,11 +125,9 @@ float ColorDissimilarity(std::span<const float> p, std::span<const float> q,
                          const ColorOptions& options,
                          DistanceFunction function);
 
-// out[i] = ColorDissimilarity(p, row i of `rows`, ...) for `count` rows of
-// p.size() values each, with the same results; the HSV loop vectorizes.
-void ColorDissimilarities(std::span<const float> p, const float* rows,
-                          size_t count, const ColorOptions& options,
-                          DistanceFunction function, float* out);
+// Whether ColorDissimilarity uses the paper's HSV equation: a mean colour
+// in hsv, whose hue (the first value) is in degrees, [0, 360].
+bool UsesHsvEquation(const ColorOptions& options);
 
 }  // namespace objmem
 

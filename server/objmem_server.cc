@@ -280,6 +280,8 @@ void ObjmemServer::Load(bool redescribe) {
     if (status.ok()) spdlog::info("re-described {} instances", views.size());
   }
   if (status.ok()) {
+    // The rows are grouped into balls once, after the last is in.
+    memory_->BeginBulkInsert();
     absl::StatusOr<storage::MemoryVersion> loaded =
         store_->LoadInstances([&](Instance instance) {
           const InstanceId id = instance.id;
@@ -290,6 +292,7 @@ void ObjmemServer::Load(bool redescribe) {
               "stored instance ", id,
               " is damaged (corrupt database?): ", inserted.message()));
         });
+    memory_->EndBulkInsert();
     status = loaded.status();
     if (status.ok()) {
       // Serve only once caught up with what the log holds now.

@@ -4,13 +4,15 @@ objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
   absl::strings)
 objmem_test(candidate_search_test candidate_search_test.cc objmem_memory
   absl::strings)
+objmem_test(ball_index_test ball_index_test.cc objmem_memory)
 objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)
 # The same checks on the scan's lower instruction sets (AVX2 is picked when
-# the CPU has it).
+# the CPU has it): every kernel sum, and one search through each kernel (the
+# searches' other cases differ in no kernel call).
 foreach(level sse2 portable)
-  foreach(test quantized_l1_index_test candidate_search_test)
-    add_test(NAME ${test}_${level} COMMAND ${test})
-    set_tests_properties(${test}_${level} PROPERTIES ENVIRONMENT
-      OBJMEM_SIMD=${level})
-  endforeach()
+  add_test(NAME quantized_l1_index_test_${level} COMMAND quantized_l1_index_test)
+  add_test(NAME candidate_search_test_${level} COMMAND candidate_search_test
+    --gtest_filter=CandidateSearchTest.BatchesAreExact)
+  set_tests_properties(quantized_l1_index_test_${level}
+    candidate_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
 endforeach()

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -29,11 +31,11 @@ std::vector<float> Prototype(std::mt19937& rng) {
   return h;
 }
 
-// A memory spanning several chunks (so several threads), asked a batch of
-// queries with different top_k: every answer equals brute force, in order
-// and with ties broken towards the earlier row, and equals the answer to the
+// A memory of many balls, asked a batch of queries with different top_k
+// (spread over the threads): every answer equals brute force, in order and
+// with ties broken towards the earlier row, and equals the answer to the
 // same query asked alone.
-TEST(CandidateSearchTest, BatchesOverChunksAreExact) {
+TEST(CandidateSearchTest, BatchesAreExact) {
   for (float w : {0.0f, 0.9f}) {
     RecognitionOptions options;
     options.color.space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
@@ -120,6 +122,173 @@ TEST(CandidateSearchTest, BadQueriesInABatchFailAlone) {
   ASSERT_TRUE(results[3].ok());
   EXPECT_EQ(results[3]->neighbours.size(), 3u);
   EXPECT_EQ(results[3]->neighbours[0].id, results[0]->neighbours[0].id);
+}
+
+// The configurations whose distance is a metric, so the memory searches
+// by balls: each metric distance with no colour, a joint histogram, a mean
+// RGB colour and the paper's HSV equation.
+std::vector<RecognitionOptions> MetricConfigurations() {
+  std::vector<RecognitionOptions> all;
+  for (DistanceFunction d :
+       {DistanceFunction::kManhattan, DistanceFunction::kEuclidean,
+        DistanceFunction::kGower}) {
+    RecognitionOptions o;
+    o.shape.good.bins = 8;  // 192 values
+    o.distance = d;
+    all.push_back(o);
+    o.color = ColorOptions{ColorSpace::kHsv, ColorModel::kHistogram, {4, 4, 4}};
+    o.color_weight = 0.9f;
+    all.push_back(o);
+    o.color = ColorOptions{ColorSpace::kRgb, ColorModel::kPerPoint, {8, 8, 8}};
+    o.color_weight = 0.5f;
+    all.push_back(o);
+    o.color = ColorOptions{ColorSpace::kHsv, ColorModel::kPerPoint, {8, 8, 8}};
+    o.color_weight = 0.3f;
+    all.push_back(o);
+  }
+  return all;
+}
+
+// A view near one of a few prototypes, shape and colour: the prototype's
+// colour (its own histogram cells, or mean colour) with a little noise, in
+// the options' kind of colour.
+ObjectView ClusteredView(const RecognitionOptions& o,
+                         const std::vector<std::vector<float>>& prototypes,
+                         std::mt19937& rng) {
+  const size_t p = rng() % prototypes.size();
+  ObjectView view{NoisyCopy(prototypes[p], rng), {}};
+  if (o.color.space == ColorSpace::kNone) return view;
+  std::mt19937 own(static_cast<unsigned>(p));  // the prototype's colour
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::normal_distribution<float> noise(0.0f, 0.01f);
+  if (IsColorHistogram(o.color.model)) {
+    view.color.assign(64, 0.0f);
+    for (int i = 0; i < 6; ++i) {
+      view.color[own() % 64] += std::max(0.01f, unit(own) + noise(rng));
+    }
+    float sum = 0;
+    for (float v : view.color) sum += v;
+    for (float& v : view.color) v /= sum;
+  } else if (o.color.space == ColorSpace::kHsv) {
+    view.color = {std::fmod(360 * unit(own) + 360 + 100 * noise(rng), 360.0f),
+                  std::clamp(unit(own) + noise(rng), 0.0f, 1.0f),
+                  255 * std::clamp(unit(own) + noise(rng), 0.0f, 1.0f)};
+  } else {
+    view.color = {unit(own) + noise(rng), unit(own) + noise(rng),
+                  unit(own) + noise(rng)};
+  }
+  return view;
+}
+
+void ExpectSameAnswers(const RecognitionResult& got,
+                       const RecognitionResult& expected,
+                       const std::string& where) {
+  ASSERT_EQ(got.neighbours.size(), expected.neighbours.size()) << where;
+  for (size_t k = 0; k < got.neighbours.size(); ++k) {
+    EXPECT_EQ(got.neighbours[k].distance, expected.neighbours[k].distance)
+        << where << " k=" << k;
+    EXPECT_EQ(got.neighbours[k].id, expected.neighbours[k].id)
+        << where << " k=" << k;
+  }
+}
+
+// For every metric configuration: a memory grown one instance at a time
+// (so its balls split), thinned by deletions and a forgotten category,
+// answers every query as a scan of every row of the same memory does (its
+// state between BeginBulkInsert and EndBulkInsert): the same distances, the
+// same ids, ties in the same order. The distances are a brute force's over
+// the live views. Regrouped in bulk by EndBulkInsert, it still answers
+// the same. And the balls do prune: a query near its prototype bounds
+// fewer than half the rows.
+TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
+  for (const RecognitionOptions& options : MetricConfigurations()) {
+    const std::string name = DescribeRecognitionOptions(options);
+    std::unique_ptr<PerceptualMemory> memory =
+        *PerceptualMemory::Create(options);
+    std::mt19937 rng(9);
+    std::vector<std::vector<float>> prototypes;
+    for (int p = 0; p < 16; ++p) {
+      // Farther apart than the restaurant set's views are, and than their
+      // noise: clusters the balls can rule out.
+      std::vector<float> h = Prototype(rng);
+      h.resize(192);
+      for (float& v : h) v *= 5;
+      prototypes.push_back(h);
+    }
+    std::map<InstanceId, ObjectView> live;
+    for (int i = 0; i < 6000; ++i) {
+      ObjectView view = ClusteredView(options, prototypes, rng);
+      if (i % 97 == 96) view = live.begin()->second;  // duplicates: ties
+      const InstanceId id = *memory->Teach(absl::StrCat("c", i % 7), view, {});
+      live[id] = std::move(view);
+    }
+    for (int i = 0; i < 2000; ++i) {
+      auto it = live.begin();
+      std::advance(it, rng() % live.size());
+      ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
+      live.erase(it);
+    }
+    ASSERT_TRUE(memory->ForgetCategory("c3").ok());
+    for (auto it = live.begin(); it != live.end();) {
+      // c3 held the ids 4, 11, 18, ... (the i-th teach has id i + 1).
+      it = (it->first - 1) % 7 == 3 ? live.erase(it) : std::next(it);
+    }
+    ASSERT_EQ(memory->size(), live.size());
+
+    std::vector<ObjectView> views;
+    for (int q = 0; q < 24; ++q) {
+      views.push_back(q % 3 == 0 ? std::next(live.begin(), q * 50)->second
+                                 : ClusteredView(options, prototypes, rng));
+    }
+    std::vector<RecognitionQuery> queries;
+    for (int q = 0; q < 24; ++q) queries.push_back({&views[q], 1 + q % 10});
+    const auto balls = memory->RecognizeBatch(queries);
+    memory->BeginBulkInsert();
+    const auto scan = memory->RecognizeBatch(queries);
+    memory->EndBulkInsert();
+    const auto rebuilt = memory->RecognizeBatch(queries);
+    size_t pruned = 0;
+    for (size_t q = 0; q < queries.size(); ++q) {
+      const std::string where = absl::StrCat(name, " query ", q);
+      ASSERT_TRUE(balls[q].ok() && scan[q].ok() && rebuilt[q].ok()) << where;
+      EXPECT_EQ(scan[q]->rows_bounded, live.size()) << where;
+      ExpectSameAnswers(*balls[q], *scan[q], where);
+      ExpectSameAnswers(*rebuilt[q], *scan[q], where + " rebuilt");
+      std::vector<float> brute;
+      for (const auto& [id, view] : live) {
+        brute.push_back(WeightedDistance(views[q].shape, views[q].color,
+                                         view.shape, view.color, options));
+      }
+      std::sort(brute.begin(), brute.end());
+      for (size_t k = 0; k < balls[q]->neighbours.size(); ++k) {
+        EXPECT_EQ(balls[q]->neighbours[k].distance, brute[k])
+            << where << " k=" << k;
+      }
+      pruned += balls[q]->rows_bounded < live.size() / 2;
+    }
+    EXPECT_GE(pruned, queries.size() / 2) << name;
+  }
+}
+
+// A mean HSV hue outside [0, 360] would break the HSV equation's triangle
+// inequality, which the balls rely on: it is refused, naming the field.
+TEST(CandidateSearchTest, AnHsvHueOutsideItsCircleIsRefused) {
+  RecognitionOptions options;
+  options.color.space = ColorSpace::kHsv;
+  options.color_weight = 0.5f;
+  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(options);
+  std::vector<float> shape(675, 0.001f);
+  for (float hue : {-1.0f, 360.5f, 720.0f}) {
+    const absl::StatusOr<InstanceId> taught =
+        memory->Teach("c", ObjectView{shape, {hue, 0.5f, 100}}, {});
+    ASSERT_FALSE(taught.ok()) << hue;
+    EXPECT_EQ(taught.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(taught.status().message().find("view.color hue is"),
+              std::string::npos)
+        << taught.status();
+  }
+  EXPECT_TRUE(memory->Teach("c", ObjectView{shape, {360, 0.5f, 100}}, {}).ok());
+  EXPECT_TRUE(memory->Teach("c", ObjectView{shape, {0, 0.5f, 100}}, {}).ok());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -40,7 +41,8 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
     rows.push_back(GoodLikeHistogram(rng));
     index.Append(rows.back());
   }
-  // One batch of 20 queries, over a range that is not the whole index.
+  // One batch of 20 queries, over rows in another order than the index's
+  // and more of them than the kernels take at a time.
   std::vector<std::vector<float>> queries;
   std::vector<QuantizedL1Index::Query> codes;
   for (int q = 0; q < 20; ++q) {
@@ -49,15 +51,18 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
   }
   std::vector<const QuantizedL1Index::Query*> batch;
   for (const auto& c : codes) batch.push_back(&c);
-  const size_t begin = 13, end = 200, n = end - begin;
+  std::vector<uint32_t> order;
+  for (uint32_t r = 199; r >= 13; --r) order.push_back(r);
+  const size_t n = order.size();
   std::vector<uint32_t> sad(batch.size() * n);
-  index.SumsOfAbsoluteDifferences(batch, begin, end, sad.data());
+  index.SumsOfAbsoluteDifferences(batch, order, sad.data());
   for (size_t q = 0; q < queries.size(); ++q) {
-    for (size_t r = begin; r < end; ++r) {
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t r = order[i];
       const float exact =
           Distance(DistanceFunction::kManhattan, queries[q], rows[r]);
-      const float approximate = QuantizedL1Index::kGoodStep *
-                                static_cast<float>(sad[q * n + r - begin]);
+      const float approximate =
+          QuantizedL1Index::kGoodStep * static_cast<float>(sad[q * n + i]);
       EXPECT_LE(std::fabs(exact - approximate),
                 (codes[q].error + index.errors()[r]) * 1.001f + 1e-5f)
           << "query " << q << " row " << r;
@@ -67,7 +72,8 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
   index.RemoveRow(0);
   const QuantizedL1Index::Query last = index.Quantize(rows.back());
   const QuantizedL1Index::Query* one[] = {&last};
-  index.SumsOfAbsoluteDifferences(one, 0, 1, sad.data());
+  const uint32_t first[] = {0};
+  index.SumsOfAbsoluteDifferences(one, first, sad.data());
   EXPECT_EQ(sad[0], 0u);
 }
 
@@ -99,7 +105,9 @@ TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {
       }
       for (const auto& q : queries) pointers.push_back(&q);
       std::vector<uint32_t> sad(batch * index.size());
-      index.SumsOfAbsoluteDifferences(pointers, 0, index.size(), sad.data());
+      std::vector<uint32_t> all(index.size());
+      std::iota(all.begin(), all.end(), 0u);
+      index.SumsOfAbsoluteDifferences(pointers, all, sad.data());
       for (size_t r = 0; r < index.size(); ++r) {
         for (size_t q = 0; q < batch; ++q) {
           uint32_t expected = 0;
@@ -218,7 +226,9 @@ TEST(QuantizedL1IndexTest, ColorHistogramBoundsHold) {
   const QuantizedL1Index::Query codes = index.Quantize(query);
   std::vector<uint32_t> sad(100);
   const QuantizedL1Index::Query* queries[] = {&codes};
-  index.SumsOfAbsoluteDifferences(queries, 0, 100, sad.data());
+  std::vector<uint32_t> all(100);
+  std::iota(all.begin(), all.end(), 0u);
+  index.SumsOfAbsoluteDifferences(queries, all, sad.data());
   for (int r = 0; r < 100; ++r) {
     float l1 = 0;
     for (int i = 0; i < 128; ++i) l1 += std::fabs(query[i] - rows[r][i]);

@@ -1,0 +1,304 @@
+#include "memory/ball_index.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "memory/worker_pool.h"
+#include "recognition/weighted_distance.h"
+
+namespace objmem {
+namespace {
+
+// Above this many rows the distances of one pass are spread over the
+// WorkerPool (a bulk Build); a ball's upkeep stays on the writer's thread.
+constexpr size_t kParallelRows = 16384;
+constexpr size_t kChunk = 4096;
+
+bool IsMetricDistance(DistanceFunction function) {
+  return function == DistanceFunction::kManhattan ||
+         function == DistanceFunction::kEuclidean ||
+         function == DistanceFunction::kGower;
+}
+
+}  // namespace
+
+bool BallIndex::Applies(const RecognitionOptions& options) {
+  // The HSV equation is its own metric; every other colour term uses the
+  // distance function, as the shape does.
+  return IsMetricDistance(options.distance);
+}
+
+BallIndex::BallIndex(const RecognitionOptions& options)
+    : options_(options),
+      shape_size_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
+      color_size_(static_cast<size_t>(ColorDescriptorSize(options.color))),
+      center_size_(shape_size_ + color_size_),
+      // A float sum of n terms >= 0 is within n·2^-24 of its exact value
+      // (relative); four such errors meet in one bound (the query's D to
+      // the center, the radius, the member's D measured later, and the
+      // weighting), with room to spare.
+      rounding_(8 * static_cast<float>(shape_size_ + color_size_ + 4) *
+                    std::ldexp(1.0f, -24) +
+                1e-6f) {}
+
+std::vector<float> BallIndex::Copy(const RowValues& row) const {
+  std::vector<float> center(row.shape.begin(), row.shape.end());
+  center.insert(center.end(), row.color.begin(),
+                row.color.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                        color_size_, row.color.size())));
+  return center;
+}
+
+float BallIndex::Distance(const RowValues& a, const float* center) const {
+  return WeightedDistance(
+      a.shape, a.color.first(color_size_),
+      std::span<const float>(center, shape_size_),
+      std::span<const float>(center + shape_size_, color_size_), options_);
+}
+
+size_t BallIndex::MaxBallRows() const {
+  const auto root = static_cast<size_t>(
+      std::ceil(std::sqrt(static_cast<double>(ball_of_row_.size()))));
+  return std::max(kMinSplitRows, root);
+}
+
+void BallIndex::AddBall(const std::vector<float>& center,
+                        std::vector<Member> members) {
+  std::sort(members.begin(), members.end(),
+            [](const Member& x, const Member& y) {
+              return x.distance < y.distance ||
+                     (x.distance == y.distance && x.row < y.row);
+            });
+  const uint32_t ball = static_cast<uint32_t>(balls_.size());
+  for (const Member& m : members) {
+    if (m.row >= ball_of_row_.size()) ball_of_row_.resize(m.row + 1);
+    ball_of_row_[m.row] = ball;
+  }
+  balls_.push_back(Ball{std::move(members)});
+  centers_.insert(centers_.end(), center.begin(), center.end());
+  inner_.push_back(0);
+  outer_.push_back(0);
+  Reshell(ball);
+}
+
+void BallIndex::Reshell(uint32_t ball) {
+  inner_[ball] = balls_[ball].members.front().distance;
+  outer_[ball] = balls_[ball].members.back().distance;
+}
+
+void BallIndex::DropBall(uint32_t ball) {
+  const uint32_t last = static_cast<uint32_t>(balls_.size() - 1);
+  if (ball != last) {
+    balls_[ball] = std::move(balls_[last]);
+    for (const Member& m : balls_[ball].members) ball_of_row_[m.row] = ball;
+    std::copy_n(centers_.begin() + last * center_size_, center_size_,
+                centers_.begin() + ball * center_size_);
+    inner_[ball] = inner_[last];
+    outer_[ball] = outer_[last];
+  }
+  balls_.pop_back();
+  centers_.resize(last * center_size_);
+  inner_.pop_back();
+  outer_.pop_back();
+}
+
+std::vector<BallIndex::Member>::iterator BallIndex::Find(Ball& ball,
+                                                         uint32_t row) {
+  return std::find_if(ball.members.begin(), ball.members.end(),
+                      [row](const Member& m) { return m.row == row; });
+}
+
+void BallIndex::Add(uint32_t row, const RowSource& rows) {
+  const RowValues values = rows(row);
+  if (row >= ball_of_row_.size()) ball_of_row_.resize(row + 1);
+  if (balls_.empty()) {
+    AddBall(Copy(values), {Member{0, row}});
+    return;
+  }
+  uint32_t nearest = 0;
+  float distance = Distance(values, Center(0));
+  for (uint32_t b = 1; b < balls_.size(); ++b) {
+    const float d = Distance(values, Center(b));
+    if (d < distance) {
+      distance = d;
+      nearest = b;
+    }
+  }
+  Ball& ball = balls_[nearest];
+  ball_of_row_[row] = nearest;
+  // Rows are added in increasing order: after every member at the same
+  // distance.
+  const Member member{distance, row};
+  ball.members.insert(
+      std::upper_bound(ball.members.begin(), ball.members.end(), member,
+                       [](const Member& x, const Member& y) {
+                         return x.distance < y.distance;
+                       }),
+      member);
+  Reshell(nearest);
+  if (ball.members.size() > MaxBallRows() &&
+      ball.members.size() >= ball.split_at) {
+    Split(nearest, rows);
+  }
+}
+
+void BallIndex::Remove(uint32_t row) {
+  const uint32_t ball_number = ball_of_row_[row];
+  Ball& ball = balls_[ball_number];
+  ball.members.erase(Find(ball, row));
+  if (row + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
+  if (ball.members.empty()) {
+    DropBall(ball_number);
+  } else {
+    Reshell(ball_number);
+  }
+}
+
+void BallIndex::Renumber(uint32_t from, uint32_t to) {
+  if (to >= ball_of_row_.size()) ball_of_row_.resize(to + 1);
+  ball_of_row_[to] = ball_of_row_[from];
+  Ball& ball = balls_[ball_of_row_[to]];
+  Find(ball, from)->row = to;
+  if (from + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
+}
+
+bool BallIndex::Halve(std::span<const uint32_t> rows_in, const RowSource& rows,
+                      std::vector<Member>& near_a, std::vector<Member>& near_b,
+                      uint32_t& a, uint32_t& b) const {
+  const size_t n = rows_in.size();
+  std::vector<float> from_first(n), from_a(n), from_b(n);
+  const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
+    const std::vector<float> center = Copy(rows(pivot));
+    const auto chunk = [&](size_t c) {
+      const size_t end = std::min(n, (c + 1) * kChunk);
+      for (size_t i = c * kChunk; i < end; ++i) {
+        out[i] = Distance(rows(rows_in[i]), center.data());
+      }
+    };
+    if (n > kParallelRows) {
+      WorkerPool::Shared().ParallelFor((n + kChunk - 1) / kChunk, chunk);
+    } else {
+      for (size_t c = 0; c * kChunk < n; ++c) chunk(c);
+    }
+  };
+  const auto farthest = [&](const std::vector<float>& d) {
+    return static_cast<size_t>(std::max_element(d.begin(), d.end()) -
+                               d.begin());
+  };
+  measure(rows_in[0], from_first);
+  const size_t i = farthest(from_first);
+  if (!(from_first[i] > 0)) return false;
+  a = rows_in[i];
+  measure(a, from_a);
+  b = rows_in[farthest(from_a)];
+  measure(b, from_b);
+  near_a.clear();
+  near_b.clear();
+  for (size_t k = 0; k < n; ++k) {
+    if (from_a[k] <= from_b[k]) {
+      near_a.push_back(Member{from_a[k], rows_in[k]});
+    } else {
+      near_b.push_back(Member{from_b[k], rows_in[k]});
+    }
+  }
+  return true;
+}
+
+void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
+  std::vector<uint32_t> members;
+  for (const Member& m : balls_[ball_number].members) members.push_back(m.row);
+  std::vector<Member> near_a, near_b;
+  uint32_t a = 0, b = 0;
+  if (!Halve(members, rows, near_a, near_b, a, b)) {
+    balls_[ball_number].split_at = 2 * members.size();
+    return;
+  }
+  DropBall(ball_number);
+  AddBall(Copy(rows(a)), std::move(near_a));
+  AddBall(Copy(rows(b)), std::move(near_b));
+}
+
+void BallIndex::BuildFrom(std::vector<Member> members, uint32_t center,
+                          size_t max_rows, const RowSource& rows) {
+  if (members.size() > max_rows) {
+    std::vector<uint32_t> ids;
+    for (const Member& m : members) ids.push_back(m.row);
+    std::vector<Member> near_a, near_b;
+    uint32_t a = 0, b = 0;
+    if (Halve(ids, rows, near_a, near_b, a, b)) {
+      members = {};
+      ids = {};
+      BuildFrom(std::move(near_a), a, max_rows, rows);
+      BuildFrom(std::move(near_b), b, max_rows, rows);
+      return;
+    }
+  }
+  AddBall(Copy(rows(center)), std::move(members));
+}
+
+void BallIndex::Build(size_t count, const RowSource& rows) {
+  balls_.clear();
+  centers_.clear();
+  inner_.clear();
+  outer_.clear();
+  ball_of_row_.assign(count, 0);
+  if (count == 0) return;
+  // The first row is the first center; its members' distances to it.
+  const std::vector<float> first = Copy(rows(0));
+  std::vector<Member> all(count);
+  const auto chunk = [&](size_t c) {
+    const size_t end = std::min(count, (c + 1) * kChunk);
+    for (size_t row = c * kChunk; row < end; ++row) {
+      all[row] =
+          Member{Distance(rows(static_cast<uint32_t>(row)), first.data()),
+                 static_cast<uint32_t>(row)};
+    }
+  };
+  WorkerPool::Shared().ParallelFor((count + kChunk - 1) / kChunk, chunk);
+  BuildFrom(std::move(all), 0, MaxBallRows(), rows);
+}
+
+void BallIndex::Bounds(const RowValues& query, std::vector<Bound>& out) const {
+  out.resize(balls_.size());
+  for (uint32_t b = 0; b < balls_.size(); ++b) {
+    const float d = Distance(query, Center(b));
+    const float inner = inner_[b], outer = outer_[b];
+    // The shell between the nearest and the farthest member.
+    const float lower = std::max(d - outer - (d + outer) * rounding_,
+                                 inner - d - (d + inner) * rounding_);
+    out[b] = Bound{lower, d, b};
+  }
+  std::sort(out.begin(), out.end(), [](const Bound& x, const Bound& y) {
+    return x.lower < y.lower || (x.lower == y.lower && x.ball < y.ball);
+  });
+}
+
+std::span<const BallIndex::Member> BallIndex::Within(const Bound& bound,
+                                                     float threshold) const {
+  // |d − x| − (d + x)·ρ <= t, for d = D(query, center), x = D(center,
+  // member), t the threshold: x in [(d(1 − ρ) − t) / (1 + ρ),
+  // (t + d(1 + ρ)) / (1 − ρ)].
+  const std::vector<Member>& members = balls_[bound.ball].members;
+  const float d = bound.distance, rho = rounding_;
+  const float low = (d * (1 - rho) - threshold) / (1 + rho);
+  const float high = (threshold + d * (1 + rho)) / (1 - rho);
+  const auto less = [](const Member& m, float x) { return m.distance < x; };
+  const auto first =
+      std::lower_bound(members.begin(), members.end(), low, less);
+  const auto last =
+      std::upper_bound(first, members.end(), high,
+                       [](float x, const Member& m) { return x < m.distance; });
+  return {first, last};
+}
+
+size_t BallIndex::bytes() const {
+  size_t bytes =
+      ball_of_row_.size() * sizeof(uint32_t) +
+      (centers_.size() + inner_.size() + outer_.size()) * sizeof(float);
+  for (const Ball& ball : balls_) {
+    bytes += ball.members.size() * sizeof(Member) + sizeof(Ball);
+  }
+  return bytes;
+}
+
+}  // namespace objmem

@@ -1,0 +1,137 @@
+#ifndef OBJMEM_MEMORY_BALL_INDEX_H_
+#define OBJMEM_MEMORY_BALL_INDEX_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "recognition/recognition_options.h"
+
+namespace objmem {
+
+// One row's descriptors, as the memory stores them.
+struct RowValues {
+  std::span<const float> shape;
+  std::span<const float> color;
+};
+
+// The rows of a memory grouped into balls: each ball has a center (a copy
+// of one row's descriptors, kept when that row goes) and keeps its members
+// sorted by their weighted distance D to it. Where D is a metric, the
+// triangle inequality bounds a member x's distance to a query q from below
+// by |D(q, center) − D(center, x)|: a search that has k rows nearer than t
+// reads only the members whose distance to the center is within t of the
+// query's (one binary search), and skips a ball whose members are all
+// outside that shell.
+//
+// Upkeep is incremental and bounded by the ball's size, never the memory's:
+// a new row joins the ball with the nearest center (one D per ball, then a
+// sorted insert); a ball past MaxBallRows() splits in two around its two
+// farthest-apart members (3 D per member); a removed row leaves its ball
+// (a search by distance in its ball); an empty ball is dropped. Build
+// groups many rows at once by recursive splits, O(n log n) D, for a memory
+// loaded in bulk.
+//
+// The row numbers are the memory's: a caller that moves a row (the memory
+// moves its last row into a hole) says so with Renumber.
+//
+// Not thread-safe on its own: the owning memory's lock guards it.
+class BallIndex {
+ public:
+  // A ball splits when it has more rows than the square root of the
+  // memory's (and at least kMinSplitRows): then a search reads about as
+  // many centers as one ball has members, which balances the two costs.
+  static constexpr size_t kMinSplitRows = 32;
+  size_t MaxBallRows() const;
+
+  // Whether D is a metric, so the bounds hold: Manhattan, Euclidean or
+  // Gower for the shape and for the colour (a histogram, or a mean colour
+  // in RGB or YUV), or the paper's HSV equation for a mean HSV colour (a
+  // metric over hues in [0°, 360°] — the memory checks each view's hue).
+  static bool Applies(const RecognitionOptions& options);
+
+  // `options` must be valid, and Applies(options).
+  explicit BallIndex(const RecognitionOptions& options);
+
+  using RowSource = std::function<RowValues(uint32_t row)>;
+
+  // Row `row` (the next after every row added so far) with these values.
+  void Add(uint32_t row, const RowSource& rows);
+  // Drops row `row`.
+  void Remove(uint32_t row);
+  // Row `from` is now numbered `to` (a free number).
+  void Renumber(uint32_t from, uint32_t to);
+  // Replaces every ball by a grouping of rows [0, count).
+  void Build(size_t count, const RowSource& rows);
+
+  struct Member {
+    float distance;  // D(center, row), as measured in float
+    uint32_t row;
+  };
+  struct Bound {
+    float lower;     // no member of the ball is nearer to the query
+    float distance;  // D(query, center)
+    uint32_t ball;
+  };
+  // Every ball's bound for `query`, lowest first.
+  void Bounds(const RowValues& query, std::vector<Bound>& out) const;
+  // The members of `bound.ball` that can be within `threshold` of the
+  // query, by the triangle inequality (with float rounding's margin).
+  std::span<const Member> Within(const Bound& bound, float threshold) const;
+
+  size_t ball_count() const { return balls_.size(); }
+  // Nearest to the center first.
+  std::span<const Member> members(uint32_t ball) const {
+    return balls_[ball].members;
+  }
+  // RAM held by the centers and the member lists.
+  size_t bytes() const;
+
+ private:
+  struct Ball {
+    std::vector<Member> members;
+    // A ball whose members cannot be told apart (duplicates) is tried
+    // again only at this size.
+    size_t split_at = 0;
+  };
+
+  float Distance(const RowValues& a, const float* center) const;
+  std::vector<float> Copy(const RowValues& row) const;
+  const float* Center(uint32_t ball) const {
+    return centers_.data() + ball * center_size_;
+  }
+  // Sorts `members` and makes them a ball around `center`.
+  void AddBall(const std::vector<float>& center, std::vector<Member> members);
+  // Records the ball's nearest and farthest member distances.
+  void Reshell(uint32_t ball);
+  void DropBall(uint32_t ball);
+  void Split(uint32_t ball, const RowSource& rows);
+  // Splits `rows_in` into two groups around two far-apart members: a, the
+  // farthest from the first, and b, the farthest from a. Each group comes
+  // with its distances to its pivot. False when every member is at
+  // distance 0 from the first (they cannot be told apart).
+  bool Halve(std::span<const uint32_t> rows_in, const RowSource& rows,
+             std::vector<Member>& near_a, std::vector<Member>& near_b,
+             uint32_t& a, uint32_t& b) const;
+  void BuildFrom(std::vector<Member> members, uint32_t center, size_t max_rows,
+                 const RowSource& rows);
+  std::vector<Member>::iterator Find(Ball& ball, uint32_t row);
+
+  const RecognitionOptions options_;
+  const size_t shape_size_;
+  const size_t color_size_;
+  const size_t center_size_;
+  const float rounding_;  // relative error of one float D, generously
+  std::vector<Ball> balls_;
+  // Per ball, contiguous for Bounds' pass over them: its center's values
+  // (center_size_ each), and its nearest and farthest member distances.
+  std::vector<float> centers_;
+  std::vector<float> inner_, outer_;
+  std::vector<uint32_t> ball_of_row_;
+};
+
+}  // namespace objmem
+
+#endif  // OBJMEM_MEMORY_BALL_INDEX_H_

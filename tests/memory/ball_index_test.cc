@@ -1,0 +1,202 @@
+#include "memory/ball_index.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "recognition/weighted_distance.h"
+
+namespace objmem {
+namespace {
+
+// GOOD with 2 bins (12 values) and a 3-value mean colour, Manhattan, w = 0.5:
+// rows small enough to hold thousands.
+RecognitionOptions Options() {
+  RecognitionOptions options;
+  options.shape.good.bins = 2;
+  options.color.space = ColorSpace::kRgb;
+  options.color.model = ColorModel::kPerPoint;
+  options.color_weight = 0.5f;
+  return options;
+}
+
+// The rows a BallIndex is told about, kept by the test as a memory keeps
+// them: a hole is filled by the last row.
+struct Rows {
+  std::vector<std::vector<float>> shape, color;
+  BallIndex::RowSource Source() const {
+    return [this](uint32_t row) { return RowValues{shape[row], color[row]}; };
+  }
+};
+
+// Clusters of rows around a few prototypes, and exact duplicates.
+void AddRows(Rows& rows, BallIndex* index, size_t count, std::mt19937& rng) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::normal_distribution<float> noise(0.0f, 0.01f);
+  std::vector<std::vector<float>> prototypes(8, std::vector<float>(15));
+  std::mt19937 fixed(3);
+  for (auto& p : prototypes) {
+    for (float& v : p) v = unit(fixed);
+  }
+  for (size_t i = 0; i < count; ++i) {
+    const size_t row = rows.shape.size();
+    if (i % 50 == 49) {
+      rows.shape.push_back(rows.shape[row / 2]);
+      rows.color.push_back(rows.color[row / 2]);
+    } else {
+      std::vector<float> v = prototypes[rng() % prototypes.size()];
+      for (float& x : v) x += noise(rng);
+      rows.shape.emplace_back(v.begin(), v.begin() + 12);
+      rows.color.emplace_back(v.begin() + 12, v.end());
+    }
+    if (index) index->Add(static_cast<uint32_t>(row), rows.Source());
+  }
+}
+
+void RemoveRow(Rows& rows, BallIndex& index, uint32_t row) {
+  const uint32_t last = static_cast<uint32_t>(rows.shape.size() - 1);
+  index.Remove(row);
+  if (row != last) index.Renumber(last, row);
+  rows.shape[row] = rows.shape[last];
+  rows.color[row] = rows.color[last];
+  rows.shape.pop_back();
+  rows.color.pop_back();
+}
+
+// Every row is in exactly one ball, whose members are sorted by their
+// distance to the center; asked from a member's own values (distance 0),
+// its ball's bound is at most 0 and Within(bound, 0) holds the member.
+void ExpectCovers(const BallIndex& index, const Rows& rows) {
+  std::multiset<uint32_t> seen;
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    const auto members = index.members(b);
+    ASSERT_FALSE(members.empty()) << "ball " << b;
+    for (size_t i = 0; i < members.size(); ++i) {
+      ASSERT_LT(members[i].row, rows.shape.size());
+      if (i > 0) {
+        ASSERT_LE(members[i - 1].distance, members[i].distance);
+      }
+      seen.insert(members[i].row);
+    }
+  }
+  ASSERT_EQ(seen.size(), rows.shape.size());
+  for (uint32_t row = 0; row < rows.shape.size(); ++row) {
+    ASSERT_EQ(seen.count(row), 1u) << "row " << row;
+  }
+  std::vector<BallIndex::Bound> bounds;
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    for (const BallIndex::Member& m : index.members(b)) {
+      index.Bounds(RowValues{rows.shape[m.row], rows.color[m.row]}, bounds);
+      const auto own =
+          std::find_if(bounds.begin(), bounds.end(),
+                       [&](const BallIndex::Bound& x) { return x.ball == b; });
+      ASSERT_NE(own, bounds.end());
+      EXPECT_LE(own->lower, 0.0f) << "row " << m.row << " ball " << b;
+      const auto within = index.Within(*own, 0.0f);
+      EXPECT_TRUE(std::any_of(
+          within.begin(), within.end(),
+          [&](const BallIndex::Member& x) { return x.row == m.row; }))
+          << "row " << m.row << " ball " << b;
+    }
+  }
+}
+
+TEST(BallIndexTest, AppliesToTheMetricDistancesOnly) {
+  RecognitionOptions options;
+  for (DistanceFunction d : kAllDistanceFunctions) {
+    options.distance = d;
+    const bool metric = d == DistanceFunction::kManhattan ||
+                        d == DistanceFunction::kEuclidean ||
+                        d == DistanceFunction::kGower;
+    EXPECT_EQ(BallIndex::Applies(options), metric) << DistanceFunctionName(d);
+  }
+}
+
+// Rows added one at a time split balls past MaxBallRows (√rows); every row
+// stays covered through removals (including whole balls emptied) and
+// renumbering.
+TEST(BallIndexTest, AddSplitRemoveKeepEveryRowCovered) {
+  const RecognitionOptions options = Options();
+  BallIndex index(options);
+  Rows rows;
+  std::mt19937 rng(11);
+  AddRows(rows, &index, 5000, rng);
+  EXPECT_EQ(index.MaxBallRows(), 71u);  // ⌈√5000⌉
+  EXPECT_GE(index.ball_count(), 5000 / 71);
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    // Duplicates (every 50th row copies another) may share a ball past it.
+    EXPECT_LE(index.members(b).size(), 2 * index.MaxBallRows()) << b;
+  }
+  ExpectCovers(index, rows);
+  // Remove 70 % of the rows, at random places.
+  for (int i = 0; i < 3500; ++i) {
+    RemoveRow(rows, index, static_cast<uint32_t>(rng() % rows.shape.size()));
+  }
+  ExpectCovers(index, rows);
+  AddRows(rows, &index, 2000, rng);
+  ExpectCovers(index, rows);
+  while (!rows.shape.empty()) RemoveRow(rows, index, 0);
+  EXPECT_EQ(index.ball_count(), 0u);
+}
+
+// A ball's bound follows its members: once its far members have gone, a
+// query near where they were is ruled out by the ball's new outer radius.
+TEST(BallIndexTest, TheBoundFollowsTheMembers) {
+  const RecognitionOptions options = Options();
+  BallIndex index(options);
+  Rows rows;
+  for (int i = 0; i < 10; ++i) {
+    std::vector<float> shape(12, 0.0f);
+    shape[0] = i < 5 ? 0.001f * static_cast<float>(i) : 10.0f;
+    rows.shape.push_back(shape);
+    rows.color.push_back({0, 0, 0});
+    index.Add(static_cast<uint32_t>(i), rows.Source());
+  }
+  ASSERT_EQ(index.ball_count(), 1u);
+  std::vector<float> far(12, 0.0f);
+  far[0] = 10.0f;
+  const std::vector<float> black = {0, 0, 0};
+  std::vector<BallIndex::Bound> bounds;
+  index.Bounds(RowValues{far, black}, bounds);
+  EXPECT_LE(bounds[0].lower, 0.0f);           // its own copies are in the ball
+  EXPECT_FLOAT_EQ(bounds[0].distance, 5.0f);  // (1 − w)·10 from row 0
+  for (int i = 0; i < 5; ++i) RemoveRow(rows, index, 9 - i);
+  index.Bounds(RowValues{far, black}, bounds);
+  EXPECT_NEAR(bounds[0].lower, 5.0f - 0.002f, 1e-3f);
+  // Within a threshold of 1 of the query, no member is left.
+  EXPECT_TRUE(index.Within(bounds[0], 1.0f).empty());
+  ExpectCovers(index, rows);
+}
+
+// Build groups rows in bulk into balls no larger than MaxBallRows, but
+// for duplicates that cannot be told apart, which share one.
+TEST(BallIndexTest, BuildGroupsInBulk) {
+  const RecognitionOptions options = Options();
+  Rows rows;
+  std::mt19937 rng(4);
+  AddRows(rows, nullptr, 6000, rng);
+  for (int i = 0; i < 3000; ++i) {  // 3,000 copies of one row
+    rows.shape.push_back(rows.shape[7]);
+    rows.color.push_back(rows.color[7]);
+  }
+  BallIndex index(options);
+  index.Build(rows.shape.size(), rows.Source());
+  ExpectCovers(index, rows);
+  std::vector<size_t> sizes;
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    sizes.push_back(index.members(b).size());
+  }
+  std::sort(sizes.rbegin(), sizes.rend());
+  EXPECT_GE(sizes[0], 3001u);  // the copies: radius 0, one ball
+  EXPECT_LE(sizes[1], index.MaxBallRows());
+  // It keeps working incrementally afterwards.
+  AddRows(rows, &index, 500, rng);
+  for (int i = 0; i < 500; ++i)
+    RemoveRow(rows, index, static_cast<uint32_t>(i));
+  ExpectCovers(index, rows);
+}
+
+}  // namespace
+}  // namespace objmem
