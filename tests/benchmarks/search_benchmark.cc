@@ -1,30 +1,60 @@
-// objmem's 1-NN search side by side with FAISS IndexFlat (METRIC_L1) on the
-// same memories, in one process. Run with
-// --benchmark_repetitions=3 --benchmark_report_aggregates_only=true.
-// objmem spreads a large memory's scan over both cores (WorkerPool); FAISS
-// batches use OpenMP on both cores.
+// objmem's exact search side by side with FAISS in one process: IndexFlat
+// (METRIC_L1, exact) and IndexHNSWFlat (L1, approximate) on the same
+// memories. Run with
+//   search_benchmark [--dataset DIR] [--hnsw-max N] [--queries N]
+//       --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// A memory of N instances is N re-observations of the dataset's views (the
+// restaurant set by default, or any folder of category subfolders of
+// views), as a robot seeing an object again makes them: a random 50–90 % of
+// a view's points, each moved by N(0, 1 mm) in x, y and z and each colour
+// channel by N(0, 2) levels, described anew. The queries are fresh
+// re-observations, none of them in the memory. The memories are loaded as
+// a replica loads its store (BeginBulkInsert … EndBulkInsert).
+//
+// Counters of BM_Objmem: rows_bounded, the mean share of the memory a query
+// bounded (the rest its balls ruled out); exact_top1 and exact_top10, the
+// share of --queries queries (2,048 by default) whose top-1 id, and whose
+// ten ids in order, equal a scan of every row; B_per_instance, the
+// descriptors' RAM (floats, byte indexes, balls) per instance; load_s, the
+// bulk load's grouping. BM_FaissHnsw reports recall_at_1 against the same
+// exact answers, at efSearch 16 (FAISS's default) and 256.
 //
 // The memories use the service's default configuration, or the one
 // OBJMEM_SEARCH_CONFIG gives in its text form ("descriptor=good bins=15
 // ... color_space=none ..."). FAISS searches the same distance where it is
-// an L1 over one vector: [(1 − w)·shape, w·colour histogram] (shape only when
-// w = 0); it has no HSV equation, so colour constancy configurations run
-// objmem alone.
+// an L1 over one vector: [(1 − w)·shape, w·colour histogram] (shape only
+// when w = 0); it has no HSV equation, so colour constancy configurations
+// run objmem alone. objmem spreads a batch's queries over both cores
+// (WorkerPool); FAISS batches use OpenMP on both cores.
 #include <benchmark/benchmark.h>
 #include <faiss/IndexFlat.h>
+#include <faiss/IndexHNSW.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
+#include "memory/worker_pool.h"
 #include "recognition/object_view.h"
-#include "recognition/weighted_distance.h"
 #include "tests/test_data.h"
 
 namespace objmem {
 namespace {
+
+struct Flags {
+  std::string dataset;  // empty: the restaurant set, or the samples
+  size_t hnsw_max = 200000;
+  size_t queries = 2048;
+};
+Flags& flags() {
+  static Flags f;
+  return f;
+}
 
 const RecognitionOptions& Configuration() {
   static const RecognitionOptions* options = [] {
@@ -50,43 +80,113 @@ bool FaissSearchesIt() {
          (o.color_weight == 0 || IsColorHistogram(o.color.model));
 }
 
-// Every restaurant view, described under the configuration (or the
-// committed samples when the dataset is absent).
-const std::vector<ObjectView>& QueryViews() {
-  static const auto* views = [] {
-    auto* out = new std::vector<ObjectView>();
+// The dataset's views, prepared, and their categories.
+struct Dataset {
+  std::vector<PointCloud> clouds;
+  std::vector<std::string> labels;
+};
+const Dataset& Views() {
+  static const Dataset* dataset = [] {
+    auto* d = new Dataset();
     const std::string root =
-        testing::DatasetRoot().value_or(testing::SampleDataDir());
+        !flags().dataset.empty()
+            ? flags().dataset
+            : testing::DatasetRoot().value_or(testing::SampleDataDir());
     for (const std::string& view : testing::DatasetViews(root)) {
-      out->push_back(*DescribeObjectView(testing::LoadView(root + "/" + view),
-                                         Configuration()));
+      d->clouds.push_back(testing::LoadView(root + "/" + view));
+      d->labels.push_back(view.substr(0, view.find('/')));
     }
-    return out;
+    if (d->clouds.empty()) {
+      std::fprintf(stderr, "no views under %s\n", root.c_str());
+      std::exit(2);
+    }
+    std::fprintf(stderr, "%zu views from %s\n", d->clouds.size(), root.c_str());
+    return d;
   }();
-  return *views;
+  return *dataset;
+}
+
+// Re-observation `seed` of view seed % views: the view seen again.
+ObjectView Reobservation(uint64_t seed) {
+  const Dataset& d = Views();
+  const PointCloud& view = d.clouds[seed % d.clouds.size()];
+  for (uint64_t attempt = 0;; ++attempt) {
+    std::mt19937_64 rng(seed * 7919 + attempt);
+    std::uniform_real_distribution<double> share(0.5, 0.9), unit(0.0, 1.0);
+    std::normal_distribution<float> jitter(0.0f, 0.001f), tint(0.0f, 2.0f);
+    const double keep = share(rng);
+    PointCloud seen;
+    for (size_t p = 0; p < view.size(); ++p) {
+      if (unit(rng) >= keep) continue;
+      for (int k = 0; k < 3; ++k) {
+        seen.xyz.push_back(view.xyz[3 * p + k] + jitter(rng));
+      }
+      for (int k = 0; k < 3 && view.has_color(); ++k) {
+        const float c = static_cast<float>(view.rgb[3 * p + k]) + tint(rng);
+        seen.rgb.push_back(static_cast<uint8_t>(
+            std::lround(std::min(255.0f, std::max(0.0f, c)))));
+      }
+    }
+    absl::StatusOr<ObjectView> described =
+        DescribeObjectView(std::move(seen), Configuration());
+    if (described.ok()) return *std::move(described);
+  }
+}
+
+// `count` re-observations from seed `first` on, described over the cores.
+std::vector<ObjectView> Reobservations(uint64_t first, size_t count) {
+  std::vector<ObjectView> out(count);
+  constexpr size_t kChunk = 256;
+  WorkerPool::Shared().ParallelFor(
+      (count + kChunk - 1) / kChunk, [&](size_t c) {
+        const size_t end = std::min(count, (c + 1) * kChunk);
+        for (size_t i = c * kChunk; i < end; ++i) {
+          out[i] = Reobservation(first + i);
+        }
+      });
+  return out;
+}
+
+// The queries: fresh re-observations (seeds far above any memory's).
+const std::vector<ObjectView>& Queries() {
+  static const auto* queries = new std::vector<ObjectView>(
+      Reobservations(uint64_t{1} << 40, flags().queries));
+  return *queries;
 }
 
 // The view as FAISS sees it: one vector whose L1 is the weighted distance.
-std::vector<float> FaissVector(const ObjectView& view) {
+void AppendFaissVector(const ObjectView& view, std::vector<float>& out) {
   const float w = Configuration().color_weight;
-  std::vector<float> out;
   for (float v : view.shape) out.push_back((1 - w) * v);
   if (w > 0) {
     for (float v : view.color) out.push_back(w * v);
   }
+}
+
+size_t FaissDimension() {
+  std::vector<float> v;
+  AppendFaissVector(Queries().front(), v);
+  return v.size();
+}
+
+std::vector<float> FaissQueries(size_t count) {
+  std::vector<float> out;
+  for (size_t i = 0; i < count; ++i) {
+    AppendFaissVector(Queries()[i % Queries().size()], out);
+  }
   return out;
 }
 
-size_t FaissDimension() { return FaissVector(QueryViews().front()).size(); }
-
-// N instances: the restaurant views plus noise, one distinct view each;
-// built once per size and shared by both searches.
+// N instances, built once per size and shared by the searches.
 struct Memories {
   std::unique_ptr<PerceptualMemory> memory;
-  std::vector<ObjectView> stored;
+  std::vector<float> faiss_rows;  // N vectors of FaissDimension()
   std::unique_ptr<faiss::IndexFlat> faiss;
-  double top1_agreement = -1;  // measured once, on first use
-  size_t agreement_queries = 0;
+  std::unique_ptr<faiss::IndexHNSWFlat> hnsw;
+  double load_seconds = 0, hnsw_build_seconds = 0;
+  // Measured once: each query's ten nearest by a scan of every row.
+  std::vector<std::vector<InstanceId>> exact;
+  double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
 };
 
 Memories& MemoriesOf(size_t size) {
@@ -94,116 +194,88 @@ Memories& MemoriesOf(size_t size) {
   auto it = all->find(size);
   if (it != all->end()) return it->second;
   Memories& m = (*all)[size];
-  std::mt19937 rng(7);
-  std::normal_distribution<float> noise(0.0f, 0.002f);
   m.memory = *PerceptualMemory::Create(Configuration());
   const bool faiss = FaissSearchesIt();
-  std::vector<float> rows;
-  if (faiss) rows.reserve(size * FaissDimension());
-  const bool histogram = IsColorHistogram(Configuration().color.model);
-  const bool hsv_constancy =
-      Configuration().color.space == ColorSpace::kHsv && !histogram;
-  for (size_t i = 0; i < size; ++i) {
-    ObjectView view = QueryViews()[i % QueryViews().size()];
-    for (float& v : view.shape) v = std::max(0.0f, v + noise(rng));
-    if (histogram) {
-      // A histogram stays one: its occupied cells move, and it sums to 1.
-      float sum = 0;
-      for (float& v : view.color) {
-        if (v > 0) v = std::max(0.0f, v + noise(rng));
-        sum += v;
-      }
-      for (float& v : view.color) v /= sum;
-    } else {
-      for (float& v : view.color) {
-        // Hue and value are in degrees and 0..255 there.
-        v = std::max(0.0f, v + (hsv_constancy ? 100 : 1) * noise(rng));
-      }
+  if (faiss) m.faiss_rows.reserve(size * FaissDimension());
+  m.memory->BeginBulkInsert();
+  constexpr size_t kPart = 65536;  // described at a time
+  for (size_t first = 0; first < size; first += kPart) {
+    std::vector<ObjectView> part =
+        Reobservations(first, std::min(kPart, size - first));
+    for (size_t i = 0; i < part.size(); ++i) {
+      if (faiss) AppendFaissVector(part[i], m.faiss_rows);
+      const size_t view = (first + i) % Views().clouds.size();
+      (void)m.memory->Teach(Views().labels[view], std::move(part[i]), {});
     }
-    if (faiss) {
-      const std::vector<float> flat = FaissVector(view);
-      rows.insert(rows.end(), flat.begin(), flat.end());
-    }
-    m.stored.push_back(view);
-    (void)m.memory->Teach(absl::StrCat("c", i % 20), std::move(view), {});
   }
+  const auto start = std::chrono::steady_clock::now();
+  m.memory->EndBulkInsert();
+  m.load_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   if (faiss) {
     m.faiss = std::make_unique<faiss::IndexFlat>(
         static_cast<faiss::Index::idx_t>(FaissDimension()), faiss::METRIC_L1);
-    m.faiss->add(static_cast<faiss::Index::idx_t>(size), rows.data());
+    m.faiss->add(static_cast<faiss::Index::idx_t>(size), m.faiss_rows.data());
+    // Kept for HNSW only: at a million, a third copy would not fit in RAM.
+    if (size > flags().hnsw_max) m.faiss_rows = {};
   }
+
+  // Exactness: the balls' answers against a scan of every row of the same
+  // memory (its state in a bulk insert), ten neighbours per query.
+  std::vector<RecognitionQuery> queries;
+  for (const ObjectView& q : Queries()) queries.push_back({&q, 10});
+  const auto balls = m.memory->RecognizeBatch(queries);
+  m.memory->BeginBulkInsert();
+  const auto scan = m.memory->RecognizeBatch(queries);
+  m.memory->EndBulkInsert();
+  size_t top1 = 0, top10 = 0;
+  for (size_t q = 0; q < queries.size(); ++q) {
+    std::vector<InstanceId> got, expected;
+    for (const Neighbour& n : balls[q]->neighbours) got.push_back(n.id);
+    for (const Neighbour& n : scan[q]->neighbours) expected.push_back(n.id);
+    top1 += !got.empty() && !expected.empty() && got[0] == expected[0];
+    top10 += got == expected;
+    m.exact.push_back(std::move(expected));
+  }
+  m.exact_top1 = static_cast<double>(top1) / queries.size();
+  m.exact_top10 = static_cast<double>(top10) / queries.size();
+  // The share a single top-1 query bounds.
+  double bounded = 0;
+  for (const RecognitionQuery& q : queries) {
+    bounded +=
+        static_cast<double>(m.memory->Recognize(*q.view, 1)->rows_bounded);
+  }
+  m.rows_bounded =
+      bounded / static_cast<double>(queries.size()) / static_cast<double>(size);
   return m;
 }
 
-void Counters(benchmark::State& state, size_t size,
-              size_t queries_per_iteration) {
+void Counters(benchmark::State& state, size_t size) {
   state.counters["instances"] = static_cast<double>(size);
-  // The float data a plain scan reads: the common yardstick.
-  const ObjectView& view = QueryViews().front();
-  state.counters["float_GB/s"] = benchmark::Counter(
-      static_cast<double>(size) * (view.shape.size() + view.color.size()) *
-          sizeof(float) * queries_per_iteration * state.iterations() / 1e9,
-      benchmark::Counter::kIsRate);
-}
-
-// The share of queries whose top-1 distance equals a brute-force float scan
-// with the weighted distance: all 1,200 restaurant views up to 10,000
-// instances, 200 beyond.
-void MeasureAgreement(Memories& m, size_t size) {
-  if (m.top1_agreement >= 0) return;
-  const size_t count =
-      std::min(size > 10000 ? 200 : size_t{1200}, QueryViews().size());
-  size_t agree = 0;
-  for (size_t first = 0; first < count; first += 64) {
-    std::vector<RecognitionQuery> batch;
-    for (size_t i = first; i < std::min(count, first + 64); ++i) {
-      batch.push_back({&QueryViews()[i], 1});
-    }
-    const auto results = m.memory->RecognizeBatch(batch);
-    for (size_t i = 0; i < results.size(); ++i) {
-      const ObjectView& q = QueryViews()[first + i];
-      float exact = std::numeric_limits<float>::infinity();
-      for (const ObjectView& p : m.stored) {
-        exact = std::min(exact, WeightedDistance(q.shape, q.color, p.shape,
-                                                 p.color, Configuration()));
-      }
-      agree += std::fabs(results[i]->distance - exact) <=
-               1e-5f * std::max(1.0f, exact);
-    }
-  }
-  m.top1_agreement = static_cast<double>(agree) / static_cast<double>(count);
-  m.agreement_queries = count;
 }
 
 void BM_Objmem(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   const size_t batch = static_cast<size_t>(state.range(1));
   Memories& m = MemoriesOf(size);
-  MeasureAgreement(m, size);
-  // Each iteration asks the next `batch` restaurant views.
   std::vector<RecognitionQuery> queries(batch);
   size_t next = 0;
   for (auto _ : state) {
     for (RecognitionQuery& query : queries) {
-      query = {&QueryViews()[next++ % QueryViews().size()], 1};
+      query = {&Queries()[next++ % Queries().size()], 1};
     }
     benchmark::DoNotOptimize(m.memory->RecognizeBatch(queries));
   }
-  // objmem reads one byte per value (rows padded to 32) once per batch:
-  // the shape's, and a histogram's.
-  const ObjectView& view = QueryViews().front();
-  const bool histogram = IsColorHistogram(Configuration().color.model) &&
-                         Configuration().color_weight > 0;
-  const size_t bytes = (view.shape.size() + 31) / 32 * 32 +
-                       (histogram ? (view.color.size() + 31) / 32 * 32 : 0);
-  state.counters["scanned_GB/s"] = benchmark::Counter(
-      static_cast<double>(size) * static_cast<double>(bytes) *
-          state.iterations() / 1e9,
-      benchmark::Counter::kIsRate);
-  state.counters["top1_agreement"] = m.top1_agreement;
-  state.counters["agreement_queries"] =
-      static_cast<double>(m.agreement_queries);
-  Counters(state, size, batch);
+  state.counters["rows_bounded"] = m.rows_bounded;
+  state.counters["exact_top1"] = m.exact_top1;
+  state.counters["exact_top10"] = m.exact_top10;
+  state.counters["exact_queries"] = static_cast<double>(m.exact.size());
+  state.counters["B_per_instance"] =
+      static_cast<double>(m.memory->DescriptorBytes()) /
+      static_cast<double>(size);
+  state.counters["load_s"] = m.load_seconds;
+  Counters(state, size);
 }
 
 void BM_FaissIndexFlatL1(benchmark::State& state) {
@@ -214,31 +286,112 @@ void BM_FaissIndexFlatL1(benchmark::State& state) {
     return;
   }
   Memories& m = MemoriesOf(size);
-  std::vector<float> queries;
-  for (size_t b = 0; b < batch; ++b) {
-    const std::vector<float> q =
-        FaissVector(QueryViews()[b % QueryViews().size()]);
-    queries.insert(queries.end(), q.begin(), q.end());
-  }
+  const std::vector<float> queries = FaissQueries(batch);
   std::vector<float> distances(batch);
   std::vector<faiss::Index::idx_t> labels(batch);
   for (auto _ : state) {
     m.faiss->search(static_cast<faiss::Index::idx_t>(batch), queries.data(), 1,
                     distances.data(), labels.data());
   }
-  Counters(state, size, batch);
+  Counters(state, size);
+}
+
+// HNSW over the same L1 vectors (M = 32, efConstruction 40, FAISS's
+// defaults but M), one query at a time, at efSearch state.range(1).
+void BM_FaissHnsw(benchmark::State& state) {
+  const size_t size = static_cast<size_t>(state.range(0));
+  const int ef = static_cast<int>(state.range(1));
+  if (!FaissSearchesIt()) {
+    state.SkipWithError("FAISS has no L1 form of this configuration");
+    return;
+  }
+  if (size > flags().hnsw_max) {
+    state.SkipWithError("larger than --hnsw-max");
+    return;
+  }
+  Memories& m = MemoriesOf(size);
+  if (!m.hnsw) {
+    const auto start = std::chrono::steady_clock::now();
+    m.hnsw = std::make_unique<faiss::IndexHNSWFlat>(
+        static_cast<int>(FaissDimension()), 32, faiss::METRIC_L1);
+    m.hnsw->add(static_cast<faiss::Index::idx_t>(size), m.faiss_rows.data());
+    m.hnsw_build_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+  }
+  m.hnsw->hnsw.efSearch = ef;
+  // Recall: the share of queries whose first answer is the exact top-1
+  // (ids are rows + 1: the memory was built without deletions).
+  const std::vector<float> all = FaissQueries(Queries().size());
+  std::vector<float> distances(Queries().size());
+  std::vector<faiss::Index::idx_t> labels(Queries().size());
+  m.hnsw->search(static_cast<faiss::Index::idx_t>(Queries().size()), all.data(),
+                 1, distances.data(), labels.data());
+  size_t hits = 0;
+  for (size_t q = 0; q < Queries().size(); ++q) {
+    hits += labels[q] + 1 == m.exact[q][0];
+  }
+  size_t next = 0;
+  const size_t dimension = FaissDimension();
+  for (auto _ : state) {
+    const float* query = all.data() + (next++ % Queries().size()) * dimension;
+    m.hnsw->search(1, query, 1, distances.data(), labels.data());
+  }
+  state.counters["recall_at_1"] =
+      static_cast<double>(hits) / static_cast<double>(Queries().size());
+  state.counters["build_s"] = m.hnsw_build_seconds;
+  Counters(state, size);
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {
-  for (int64_t size : {1000, 10000, 100000, 1000000}) {
+  for (int64_t size : {1000, 10000, 100000, 200000, 1000000}) {
     for (int64_t batch : {1, 64}) b->Args({size, batch});
   }
   b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "batch"});
 }
+void HnswSizes(benchmark::internal::Benchmark* b) {
+  for (int64_t size : {1000, 10000, 100000, 200000, 1000000}) {
+    for (int64_t ef : {16, 256}) b->Args({size, ef});
+  }
+  b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "efSearch"});
+}
 BENCHMARK(BM_Objmem)->Apply(Sizes);
 BENCHMARK(BM_FaissIndexFlatL1)->Apply(Sizes);
+BENCHMARK(BM_FaissHnsw)->Apply(HnswSizes);
+
+// Takes this benchmark's own flags out of argv before Google Benchmark
+// reads the rest.
+void ParseFlags(int& argc, char** argv) {
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const auto value = [&](const char* name) -> const char* {
+      const std::string prefix = std::string(name) + "=";
+      if (arg.rfind(prefix, 0) == 0) return argv[i] + prefix.size();
+      if (arg == name && i + 1 < argc) return argv[++i];
+      return nullptr;
+    };
+    if (const char* v = value("--dataset")) {
+      flags().dataset = v;
+    } else if (const char* v = value("--hnsw-max")) {
+      flags().hnsw_max = std::strtoull(v, nullptr, 10);
+    } else if (const char* v = value("--queries")) {
+      flags().queries = std::max<size_t>(1, std::strtoull(v, nullptr, 10));
+    } else {
+      argv[out++] = argv[i];
+    }
+  }
+  argc = out;
+}
 
 }  // namespace
 }  // namespace objmem
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  objmem::ParseFlags(argc, argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
