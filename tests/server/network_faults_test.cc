@@ -234,13 +234,14 @@ TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
                               fast_again.teach_unavailable);
 }
 
-// 4. Flapping: the faulty replica's connections are cut every 0.5 to 2 s
-// for a minute. Nothing acknowledged is lost, nothing applied twice.
+// 4. Flapping: the faulty replica's connections are cut every 0.25 to 1 s
+// for 30 s (as many cuts as every 0.5 to 2 s for a minute, in half the
+// CI's time). Nothing acknowledged is lost, nothing applied twice.
 TEST_F(NetworkFaultTest, AFlappingLinkLosesAndDoublesNothing) {
   StartStorms();
   std::mt19937 random(23);
-  std::uniform_int_distribution<int> pause_ms(500, 2000);
-  const Clock::time_point end = Clock::now() + seconds(60);
+  std::uniform_int_distribution<int> pause_ms(250, 1000);
+  const Clock::time_point end = Clock::now() + seconds(30);
   int cuts = 0;
   while (Clock::now() < end) {
     std::this_thread::sleep_for(milliseconds(pause_ms(random)));
