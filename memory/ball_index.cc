@@ -162,9 +162,10 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   if (from + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
 }
 
-bool BallIndex::Halve(std::span<const uint32_t> rows_in, const RowSource& rows,
-                      std::vector<Member>& near_a, std::vector<Member>& near_b,
-                      uint32_t& a, uint32_t& b) const {
+bool BallIndex::Halve(std::span<const uint32_t> rows_in, bool balanced,
+                      const RowSource& rows, std::vector<Member>& near_a,
+                      std::vector<Member>& near_b, uint32_t& a,
+                      uint32_t& b) const {
   const size_t n = rows_in.size();
   std::vector<float> from_first(n), from_a(n), from_b(n);
   const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
@@ -192,10 +193,26 @@ bool BallIndex::Halve(std::span<const uint32_t> rows_in, const RowSource& rows,
   measure(a, from_a);
   b = rows_in[farthest(from_a)];
   measure(b, from_b);
+  // Each member goes with the nearer pivot; or, when `balanced`, the half
+  // nearer to a than to b (by from_a − from_b) goes with a.
+  std::vector<bool> with_a(n);
+  if (!balanced) {
+    for (size_t k = 0; k < n; ++k) with_a[k] = from_a[k] <= from_b[k];
+  } else {
+    std::vector<size_t> order(n);
+    for (size_t k = 0; k < n; ++k) order[k] = k;
+    const auto middle = order.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(
+        order.begin(), middle, order.end(), [&](size_t x, size_t y) {
+          const float dx = from_a[x] - from_b[x], dy = from_a[y] - from_b[y];
+          return dx < dy || (dx == dy && x < y);
+        });
+    for (auto k = order.begin(); k != middle; ++k) with_a[*k] = true;
+  }
   near_a.clear();
   near_b.clear();
   for (size_t k = 0; k < n; ++k) {
-    if (from_a[k] <= from_b[k]) {
+    if (with_a[k]) {
       near_a.push_back(Member{from_a[k], rows_in[k]});
     } else {
       near_b.push_back(Member{from_b[k], rows_in[k]});
@@ -209,7 +226,7 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
   for (const Member& m : balls_[ball_number].members) members.push_back(m.row);
   std::vector<Member> near_a, near_b;
   uint32_t a = 0, b = 0;
-  if (!Halve(members, rows, near_a, near_b, a, b)) {
+  if (!Halve(members, /*balanced=*/false, rows, near_a, near_b, a, b)) {
     balls_[ball_number].split_at = 2 * members.size();
     return;
   }
@@ -219,17 +236,21 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
 }
 
 void BallIndex::BuildFrom(std::vector<Member> members, uint32_t center,
-                          size_t max_rows, const RowSource& rows) {
+                          size_t max_rows, int depth, const RowSource& rows) {
   if (members.size() > max_rows) {
     std::vector<uint32_t> ids;
     for (const Member& m : members) ids.push_back(m.row);
     std::vector<Member> near_a, near_b;
     uint32_t a = 0, b = 0;
-    if (Halve(ids, rows, near_a, near_b, a, b)) {
+    // Splits to the nearer pivot isolate outliers in small balls, which
+    // prunes well; past a depth that balanced splits would not need (many
+    // equidistant rows, peeled off a few at a time), the splits are
+    // balanced, so that Build stays O(n log n).
+    if (Halve(ids, depth <= 0, rows, near_a, near_b, a, b)) {
       members = {};
       ids = {};
-      BuildFrom(std::move(near_a), a, max_rows, rows);
-      BuildFrom(std::move(near_b), b, max_rows, rows);
+      BuildFrom(std::move(near_a), a, max_rows, depth - 1, rows);
+      BuildFrom(std::move(near_b), b, max_rows, depth - 1, rows);
       return;
     }
   }
@@ -255,7 +276,11 @@ void BallIndex::Build(size_t count, const RowSource& rows) {
     }
   };
   WorkerPool::Shared().ParallelFor((count + kChunk - 1) / kChunk, chunk);
-  BuildFrom(std::move(all), 0, MaxBallRows(), rows);
+  const size_t max_rows = MaxBallRows();
+  const int depth = 8 + 2 * static_cast<int>(std::ceil(std::log2(
+                                1.0 + static_cast<double>(count) /
+                                          static_cast<double>(max_rows))));
+  BuildFrom(std::move(all), 0, max_rows, depth, rows);
 }
 
 void BallIndex::Bounds(const RowValues& query, std::vector<Bound>& out) const {

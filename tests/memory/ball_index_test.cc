@@ -171,7 +171,7 @@ TEST(BallIndexTest, TheBoundFollowsTheMembers) {
 }
 
 // Build groups rows in bulk into balls no larger than MaxBallRows, but
-// for duplicates that cannot be told apart, which share one.
+// for duplicates that cannot be told apart, which share balls.
 TEST(BallIndexTest, BuildGroupsInBulk) {
   const RecognitionOptions options = Options();
   Rows rows;
@@ -184,13 +184,16 @@ TEST(BallIndexTest, BuildGroupsInBulk) {
   BallIndex index(options);
   index.Build(rows.shape.size(), rows.Source());
   ExpectCovers(index, rows);
-  std::vector<size_t> sizes;
+  // A ball past MaxBallRows holds copies only: every member at distance 0
+  // from its center.
+  size_t copies = 0;
   for (uint32_t b = 0; b < index.ball_count(); ++b) {
-    sizes.push_back(index.members(b).size());
+    const auto members = index.members(b);
+    if (members.size() <= index.MaxBallRows()) continue;
+    EXPECT_EQ(members.back().distance, 0.0f) << "ball " << b;
+    copies += members.size();
   }
-  std::sort(sizes.rbegin(), sizes.rend());
-  EXPECT_GE(sizes[0], 3001u);  // the copies: radius 0, one ball
-  EXPECT_LE(sizes[1], index.MaxBallRows());
+  EXPECT_GT(copies, index.MaxBallRows());  // 3,001 copies cannot all be split
   // It keeps working incrementally afterwards.
   AddRows(rows, &index, 500, rng);
   for (int i = 0; i < 500; ++i)
