@@ -101,9 +101,12 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
   // Per instance under the default configuration: 675 shape and 512 colour
   // floats, and in the byte indexes 704 (675 padded to 32) and 512 codes
-  // with one float error each.
-  EXPECT_EQ(Sample(after, "objmem_memory_descriptor_bytes"),
-            3 * ((675 + 512) * 4 + 704 + 4 + 512 + 4));
+  // with one float error each; and the one ball of three rows: its center's
+  // 1,187 floats, and a few dozen bytes of shell, members and row map.
+  const double rows = 3 * ((675 + 512) * 4 + 704 + 4 + 512 + 4);
+  const double ball = (675 + 512) * 4;
+  EXPECT_GE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball);
+  EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);
   EXPECT_EQ(Get(port, "/other")->status, 404);
 
   // The live scrape, not just the renderer, is what Prometheus reads.
