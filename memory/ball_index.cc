@@ -162,18 +162,18 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   if (from + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
 }
 
-bool BallIndex::Halve(std::span<const uint32_t> rows_in, bool balanced,
+bool BallIndex::Halve(std::span<const Member> members, bool balanced,
                       const RowSource& rows, std::vector<Member>& near_a,
                       std::vector<Member>& near_b, uint32_t& a,
                       uint32_t& b) const {
-  const size_t n = rows_in.size();
-  std::vector<float> from_first(n), from_a(n), from_b(n);
+  const size_t n = members.size();
+  std::vector<float> from_a(n), from_b(n);
   const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
     const std::vector<float> center = Copy(rows(pivot));
     const auto chunk = [&](size_t c) {
       const size_t end = std::min(n, (c + 1) * kChunk);
       for (size_t i = c * kChunk; i < end; ++i) {
-        out[i] = Distance(rows(rows_in[i]), center.data());
+        out[i] = Distance(rows(members[i].row), center.data());
       }
     };
     if (n > kParallelRows) {
@@ -182,16 +182,18 @@ bool BallIndex::Halve(std::span<const uint32_t> rows_in, bool balanced,
       for (size_t c = 0; c * kChunk < n; ++c) chunk(c);
     }
   };
-  const auto farthest = [&](const std::vector<float>& d) {
-    return static_cast<size_t>(std::max_element(d.begin(), d.end()) -
-                               d.begin());
-  };
-  measure(rows_in[0], from_first);
-  const size_t i = farthest(from_first);
-  if (!(from_first[i] > 0)) return false;
-  a = rows_in[i];
+  // a: the member farthest from the current center (their distances are
+  // known); b: the farthest from a.
+  const auto farthest = std::max_element(
+      members.begin(), members.end(),
+      [](const Member& x, const Member& y) { return x.distance < y.distance; });
+  if (!(farthest->distance > 0)) return false;
+  a = farthest->row;
   measure(a, from_a);
-  b = rows_in[farthest(from_a)];
+  b = members[static_cast<size_t>(
+                  std::max_element(from_a.begin(), from_a.end()) -
+                  from_a.begin())]
+          .row;
   measure(b, from_b);
   // Each member goes with the nearer pivot; or, when `balanced`, the half
   // nearer to a than to b (by from_a − from_b) goes with a.
@@ -213,21 +215,20 @@ bool BallIndex::Halve(std::span<const uint32_t> rows_in, bool balanced,
   near_b.clear();
   for (size_t k = 0; k < n; ++k) {
     if (with_a[k]) {
-      near_a.push_back(Member{from_a[k], rows_in[k]});
+      near_a.push_back(Member{from_a[k], members[k].row});
     } else {
-      near_b.push_back(Member{from_b[k], rows_in[k]});
+      near_b.push_back(Member{from_b[k], members[k].row});
     }
   }
   return true;
 }
 
 void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
-  std::vector<uint32_t> members;
-  for (const Member& m : balls_[ball_number].members) members.push_back(m.row);
   std::vector<Member> near_a, near_b;
   uint32_t a = 0, b = 0;
-  if (!Halve(members, /*balanced=*/false, rows, near_a, near_b, a, b)) {
-    balls_[ball_number].split_at = 2 * members.size();
+  Ball& ball = balls_[ball_number];
+  if (!Halve(ball.members, /*balanced=*/false, rows, near_a, near_b, a, b)) {
+    ball.split_at = 2 * ball.members.size();
     return;
   }
   DropBall(ball_number);
@@ -238,17 +239,14 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
 void BallIndex::BuildFrom(std::vector<Member> members, uint32_t center,
                           size_t max_rows, int depth, const RowSource& rows) {
   if (members.size() > max_rows) {
-    std::vector<uint32_t> ids;
-    for (const Member& m : members) ids.push_back(m.row);
     std::vector<Member> near_a, near_b;
     uint32_t a = 0, b = 0;
     // Splits to the nearer pivot isolate outliers in small balls, which
     // prunes well; past a depth that balanced splits would not need (many
     // equidistant rows, peeled off a few at a time), the splits are
     // balanced, so that Build stays O(n log n).
-    if (Halve(ids, depth <= 0, rows, near_a, near_b, a, b)) {
+    if (Halve(members, depth <= 0, rows, near_a, near_b, a, b)) {
       members = {};
-      ids = {};
       BuildFrom(std::move(near_a), a, max_rows, depth - 1, rows);
       BuildFrom(std::move(near_b), b, max_rows, depth - 1, rows);
       return;

@@ -29,7 +29,7 @@ struct RowValues {
 // Upkeep is incremental and bounded by the ball's size, never the memory's:
 // a new row joins the ball with the nearest center (one D per ball, then a
 // sorted insert); a ball past MaxBallRows() splits in two around its two
-// farthest-apart members, each to the nearer (3 D per member); a removed row
+// farthest-apart members, each to the nearer (2 D per member); a removed row
 // leaves its ball (a search in its ball); an empty ball is dropped. Build
 // groups many rows at once by recursive splits, O(n log n) D whatever the
 // data (see BuildFrom), for a memory loaded in bulk.
@@ -108,12 +108,13 @@ class BallIndex {
   void Reshell(uint32_t ball);
   void DropBall(uint32_t ball);
   void Split(uint32_t ball, const RowSource& rows);
-  // Splits `rows_in` into two groups around two far-apart members: a, the
-  // farthest from the first, and b, the farthest from a; each member goes
-  // with the nearer, or, when `balanced`, half go to each. Each group comes
-  // with its distances to its pivot. False when every member is at
-  // distance 0 from the first (they cannot be told apart).
-  bool Halve(std::span<const uint32_t> rows_in, bool balanced,
+  // Splits `members` (with their distances to their current center) into
+  // two groups around two far-apart members: a, the farthest from that
+  // center, and b, the farthest from a; each member goes with the nearer,
+  // or, when `balanced`, half go to each. Each group comes with its
+  // distances to its pivot. False when every member is at distance 0 from
+  // the center (they cannot be told apart).
+  bool Halve(std::span<const Member> members, bool balanced,
              const RowSource& rows, std::vector<Member>& near_a,
              std::vector<Member>& near_b, uint32_t& a, uint32_t& b) const;
   // Groups `members` (their distances are to row `center`), splitting

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <fstream>
 #include <thread>
 
@@ -633,7 +634,10 @@ TEST_F(ObjmemServerTest, HealthGoesFromNotServingToServing) {
   MemoryClient client = Client();
   auto health = grpc::health::v1::Health::NewStub(client.channel());
   bool saw_not_serving = false, saw_serving = false, saw_unavailable = false;
-  for (int i = 0; i < 20000 && !saw_serving; ++i) {
+  // Until it serves, however long the load takes (seconds under ASan).
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!saw_serving && std::chrono::steady_clock::now() < deadline) {
     grpc::ClientContext context;
     grpc::health::v1::HealthCheckRequest request;
     request.set_service("objmem.v1.PerceptualMemory");
