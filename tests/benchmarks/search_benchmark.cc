@@ -17,8 +17,9 @@
 // share of --queries queries (2,048 by default) whose top-1 id, and whose
 // ten ids in order, equal a scan of every row; B_per_instance, the
 // descriptors' RAM (floats, byte indexes, balls) per instance; load_s, the
-// bulk load's grouping. BM_FaissHnsw reports recall_at_1 against the same
-// exact answers, at efSearch 16 (FAISS's default) and 256.
+// bulk load's grouping. BM_TeachAndDelete times a write's hold of the
+// memory. BM_FaissHnsw reports recall_at_1 against the same exact answers,
+// at efSearch 16 (FAISS's default) and 256.
 //
 // The memories use the service's default configuration, or the one
 // OBJMEM_SEARCH_CONFIG gives in its text form ("descriptor=good bins=15
@@ -278,6 +279,28 @@ void BM_Objmem(benchmark::State& state) {
   Counters(state, size);
 }
 
+// A write's pause: a Teach of a fresh re-observation then the Delete of
+// it, each holding the memory's writer lock (searches wait meanwhile);
+// max_ms is the longest pair.
+void BM_TeachAndDelete(benchmark::State& state) {
+  const size_t size = static_cast<size_t>(state.range(0));
+  Memories& m = MemoriesOf(size);
+  double longest = 0;
+  size_t next = 0;
+  for (auto _ : state) {
+    ObjectView view = Queries()[next++ % Queries().size()];
+    const auto start = std::chrono::steady_clock::now();
+    const absl::StatusOr<InstanceId> id =
+        m.memory->Teach("written", std::move(view), {});
+    if (id.ok()) (void)m.memory->DeleteInstance(*id);
+    longest = std::max(longest, std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - start)
+                                    .count());
+  }
+  state.counters["max_ms"] = longest;
+  Counters(state, size);
+}
+
 void BM_FaissIndexFlatL1(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   const size_t batch = static_cast<size_t>(state.range(1));
@@ -356,6 +379,14 @@ void HnswSizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "efSearch"});
 }
 BENCHMARK(BM_Objmem)->Apply(Sizes);
+BENCHMARK(BM_TeachAndDelete)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(200000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->ArgName("instances");
 BENCHMARK(BM_FaissIndexFlatL1)->Apply(Sizes);
 BENCHMARK(BM_FaissHnsw)->Apply(HnswSizes);
 
