@@ -46,8 +46,10 @@ if [ "$kind" = asan ]; then
   # HSV histogram's check of every one of the 256³ colours is a check of
   # values, not of memory: the same code runs under ASan in the other colour
   # tests, and over the whole cube it takes four minutes here (3 s in
-  # Release).
-  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube)')
+  # Release). The search's reruns on the lower SIMD levels test the same
+  # code but for the kernels, whose every level quantized_l1_index_test
+  # runs under ASan (a minute of the ASan pass, for nothing more).
+  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|candidate_search_test_(sse2|portable))')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see

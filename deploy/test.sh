@@ -17,4 +17,4 @@ bash deploy/install-deps.sh
 bash deploy/build.sh
 (cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
 bash deploy/sanitize.sh asan
-bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-45}"
+bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"

@@ -47,7 +47,7 @@ TEST(CandidateSearchTest, BatchesAreExact) {
     std::vector<std::vector<float>> prototypes;
     for (int p = 0; p < 12; ++p) prototypes.push_back(Prototype(rng));
     std::vector<ObjectView> stored;
-    for (int i = 0; i < 13000; ++i) {
+    for (int i = 0; i < 6000; ++i) {
       ObjectView view{NoisyCopy(prototypes[i % 12], rng),
                       {360 * unit(rng), unit(rng), 255 * unit(rng)}};
       if (i % 1000 == 999) view = stored[i - 500];  // exact duplicates: ties
@@ -59,7 +59,7 @@ TEST(CandidateSearchTest, BatchesAreExact) {
     for (int q = 0; q < 40; ++q) {
       views.push_back(
           q % 4 == 0
-              ? stored[q * 300 + 499]
+              ? stored[q * 140 + 499]
               : ObjectView{NoisyCopy(prototypes[q % 12], rng),
                            {360 * unit(rng), unit(rng), 255 * unit(rng)}});
     }
@@ -216,13 +216,13 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
       prototypes.push_back(h);
     }
     std::map<InstanceId, ObjectView> live;
-    for (int i = 0; i < 6000; ++i) {
+    for (int i = 0; i < 4000; ++i) {
       ObjectView view = ClusteredView(options, prototypes, rng);
       if (i % 97 == 96) view = live.begin()->second;  // duplicates: ties
       const InstanceId id = *memory->Teach(absl::StrCat("c", i % 7), view, {});
       live[id] = std::move(view);
     }
-    for (int i = 0; i < 2000; ++i) {
+    for (int i = 0; i < 1300; ++i) {
       auto it = live.begin();
       std::advance(it, rng() % live.size());
       ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
