@@ -162,6 +162,22 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   if (from + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
 }
 
+void BallIndex::Measure(const float* center, size_t n,
+                        const std::function<uint32_t(size_t)>& row_of,
+                        const RowSource& rows, float* out) const {
+  const auto chunk = [&](size_t c) {
+    const size_t end = std::min(n, (c + 1) * kChunk);
+    for (size_t i = c * kChunk; i < end; ++i) {
+      out[i] = Distance(rows(row_of(i)), center);
+    }
+  };
+  if (n > kParallelRows) {
+    WorkerPool::Shared().ParallelFor((n + kChunk - 1) / kChunk, chunk);
+  } else {
+    for (size_t c = 0; c * kChunk < n; ++c) chunk(c);
+  }
+}
+
 bool BallIndex::Halve(std::span<const Member> members, bool balanced,
                       const RowSource& rows, std::vector<Member>& near_a,
                       std::vector<Member>& near_b, uint32_t& a,
@@ -169,18 +185,9 @@ bool BallIndex::Halve(std::span<const Member> members, bool balanced,
   const size_t n = members.size();
   std::vector<float> from_a(n), from_b(n);
   const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
-    const std::vector<float> center = Copy(rows(pivot));
-    const auto chunk = [&](size_t c) {
-      const size_t end = std::min(n, (c + 1) * kChunk);
-      for (size_t i = c * kChunk; i < end; ++i) {
-        out[i] = Distance(rows(members[i].row), center.data());
-      }
-    };
-    if (n > kParallelRows) {
-      WorkerPool::Shared().ParallelFor((n + kChunk - 1) / kChunk, chunk);
-    } else {
-      for (size_t c = 0; c * kChunk < n; ++c) chunk(c);
-    }
+    Measure(
+        Copy(rows(pivot)).data(), n, [&](size_t i) { return members[i].row; },
+        rows, out.data());
   };
   // a: the member farthest from the current center (their distances are
   // known); b: the farthest from a.
@@ -263,17 +270,15 @@ void BallIndex::Build(size_t count, const RowSource& rows) {
   ball_of_row_.assign(count, 0);
   if (count == 0) return;
   // The first row is the first center; its members' distances to it.
-  const std::vector<float> first = Copy(rows(0));
+  std::vector<float> distances(count);
+  Measure(
+      Copy(rows(0)).data(), count,
+      [](size_t i) { return static_cast<uint32_t>(i); }, rows,
+      distances.data());
   std::vector<Member> all(count);
-  const auto chunk = [&](size_t c) {
-    const size_t end = std::min(count, (c + 1) * kChunk);
-    for (size_t row = c * kChunk; row < end; ++row) {
-      all[row] =
-          Member{Distance(rows(static_cast<uint32_t>(row)), first.data()),
-                 static_cast<uint32_t>(row)};
-    }
-  };
-  WorkerPool::Shared().ParallelFor((count + kChunk - 1) / kChunk, chunk);
+  for (size_t row = 0; row < count; ++row) {
+    all[row] = Member{distances[row], static_cast<uint32_t>(row)};
+  }
   const size_t max_rows = MaxBallRows();
   const int depth = 8 + 2 * static_cast<int>(std::ceil(std::log2(
                                 1.0 + static_cast<double>(count) /

@@ -102,6 +102,11 @@ class BallIndex {
   const float* Center(uint32_t ball) const {
     return centers_.data() + ball * center_size_;
   }
+  // out[i] = D(row_of(i), center) for i < n, over the WorkerPool's threads
+  // when n is large (a bulk Build).
+  void Measure(const float* center, size_t n,
+               const std::function<uint32_t(size_t)>& row_of,
+               const RowSource& rows, float* out) const;
   // Sorts `members` and makes them a ball around `center`.
   void AddBall(const std::vector<float>& center, std::vector<Member> members);
   // Records the ball's nearest and farthest member distances.

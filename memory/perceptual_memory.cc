@@ -153,8 +153,7 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   if (color_index_) color_index_->Append(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
   if (balls_ && !bulk_inserting_) {
-    balls_->Add(static_cast<uint32_t>(id_of_row_.size() - 1),
-                [this](uint32_t r) { return RowLocked(r); });
+    balls_->Add(static_cast<uint32_t>(id_of_row_.size() - 1), RowsLocked());
   }
 }
 
@@ -163,6 +162,10 @@ RowValues PerceptualMemory::RowLocked(uint32_t row) const {
       std::span<const float>(shapes_.data() + row * dimension_, dimension_),
       std::span<const float>(colors_.data() + row * color_dimension_,
                              color_dimension_)};
+}
+
+BallIndex::RowSource PerceptualMemory::RowsLocked() const {
+  return [this](uint32_t row) { return RowLocked(row); };
 }
 
 void PerceptualMemory::BeginBulkInsert() {
@@ -175,8 +178,7 @@ void PerceptualMemory::EndBulkInsert() {
   if (!bulk_inserting_) return;
   bulk_inserting_ = false;
   if (balls_) {
-    balls_->Build(id_of_row_.size(),
-                  [this](uint32_t r) { return RowLocked(r); });
+    balls_->Build(id_of_row_.size(), RowsLocked());
   }
 }
 
@@ -328,16 +330,10 @@ RecognitionResult PerceptualMemory::NearestLocked(
     // Bounds come in ascending order: past the k-th distance, no row can
     // enter (nor tie: a tie would need a bound at most that distance).
     if (best.size() == k && c.lower > best.back().distance) break;
-    const size_t row = c.row;
-    const Measured m{
-        WeightedDistance(
-            query, view.color,
-            std::span<const float>(shapes_.data() + row * dimension_,
-                                   dimension_),
-            std::span<const float>(colors_.data() + row * color_dimension_,
-                                   color_dimension_),
-            options_),
-        row};
+    const RowValues stored = RowLocked(c.row);
+    const Measured m{WeightedDistance(query, view.color, stored.shape,
+                                      stored.color, options_),
+                     c.row};
     if (best.size() == k && !(m < best.back())) continue;
     best.insert(std::upper_bound(best.begin(), best.end(), m), m);
     if (best.size() > k) best.pop_back();

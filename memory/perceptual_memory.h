@@ -157,8 +157,10 @@ class PerceptualMemory {
   // Appends a row; the caller holds the writer lock and validated the input.
   void AppendLocked(Instance instance);
   void RemoveRowLocked(size_t row);
-  // Row `row`'s descriptors; the caller holds a lock.
+  // Row `row`'s descriptors, and every row's for the balls; the caller
+  // holds a lock (the writer lock for the balls' upkeep).
   RowValues RowLocked(uint32_t row) const;
+  BallIndex::RowSource RowsLocked() const;
   // The top_k nearest of `candidates` (lowest bound first), measured
   // exactly in that order until the next bound exceeds the k-th distance;
   // ties go to the lower row. The caller holds a lock and validated the
