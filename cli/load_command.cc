@@ -314,20 +314,35 @@ int RunLoad(const LoadArguments& args) {
   done = true;
   progress.join();
 
+  // Latencies of the calls that succeeded, and of every answered call: one
+  // the server answered with any code, refusals included (a run of refused
+  // requests measures what parsing and refusing cost); a call without a
+  // server's answer (UNAVAILABLE: no connection or a broken stream;
+  // DEADLINE_EXCEEDED: none in time) is not answered.
   std::vector<double> latencies;
+  std::vector<double> answered;
   std::map<std::string, int64_t> errors;
   std::map<std::string, int64_t> by_kind;
   for (const Sample& s : samples) {
     ++by_kind[kKindNames[static_cast<int>(s.kind)]];
-    if (s.code == 0) {
+    const auto code = static_cast<absl::StatusCode>(s.code);
+    if (code == absl::StatusCode::kOk) {
       latencies.push_back(s.micros / 1000);
     } else {
-      ++errors[absl::StatusCodeToString(static_cast<absl::StatusCode>(s.code))];
+      ++errors[absl::StatusCodeToString(code)];
+    }
+    if (code != absl::StatusCode::kUnavailable &&
+        code != absl::StatusCode::kDeadlineExceeded) {
+      answered.push_back(s.micros / 1000);
     }
   }
   std::sort(latencies.begin(), latencies.end());
+  std::sort(answered.begin(), answered.end());
   const double throughput = latencies.size() / elapsed;
   json out = {{"throughput", throughput},
+              {"answered_per_s", answered.size() / elapsed},
+              {"answered_p50_ms", Percentile(answered, 0.50)},
+              {"answered_p99_ms", Percentile(answered, 0.99)},
               {"requests", samples.size()},
               {"seconds", elapsed},
               {"robots", args.robots},
@@ -348,14 +363,14 @@ int RunLoad(const LoadArguments& args) {
   if (args.json) {
     std::cout << out.dump() << "\n";
   } else {
-    std::printf("%-12s %10s %9s %9s %9s %9s %8s\n", "robots", "req/s", "p50 ms",
-                "p90 ms", "p99 ms", "max ms", "errors");
+    std::printf("%-12s %10s %10s %9s %9s %9s %9s %8s\n", "robots", "req/s",
+                "answered/s", "p50 ms", "p90 ms", "p99 ms", "max ms", "errors");
     int64_t error_count = 0;
     for (const auto& [code, n] : errors) error_count += n;
-    std::printf("%-12d %10.1f %9.3f %9.3f %9.3f %9.3f %8lld\n", args.robots,
-                throughput, out["p50_ms"].get<double>(),
-                out["p90_ms"].get<double>(), out["p99_ms"].get<double>(),
-                out["max_ms"].get<double>(),
+    std::printf("%-12d %10.1f %10.1f %9.3f %9.3f %9.3f %9.3f %8lld\n",
+                args.robots, throughput, out["answered_per_s"].get<double>(),
+                out["p50_ms"].get<double>(), out["p90_ms"].get<double>(),
+                out["p99_ms"].get<double>(), out["max_ms"].get<double>(),
                 static_cast<long long>(error_count));
     for (const auto& [code, n] : errors) {
       std::printf("  %s: %lld\n", code.c_str(), static_cast<long long>(n));

@@ -216,6 +216,24 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   }
   EXPECT_GT(result["throughput"].get<double>(), 0);
   EXPECT_LE(result["p50_ms"].get<double>(), result["p99_ms"].get<double>());
+  // Every call was answered, so both rates agree.
+  EXPECT_DOUBLE_EQ(result["answered_per_s"].get<double>(),
+                   result["throughput"].get<double>());
+  // Requests the server refuses after parsing (top_k 0) succeed never, yet
+  // each is answered: the rate of refusals is what a run of them measures.
+  ASSERT_EQ(RunCommand(cli +
+                           "load --json --robots 2 --requests 30 --duration 30"
+                           " --mix recognize=1 --top-k 0 --dataset " +
+                           testing::SampleDataDir() + at + " 2>/dev/null",
+                       out),
+            0)
+      << out;
+  const nlohmann::json refused = nlohmann::json::parse(out);
+  EXPECT_EQ(refused["throughput"].get<double>(), 0) << out;
+  EXPECT_EQ(refused["errors"].value("INVALID_ARGUMENT", 0), 30) << out;
+  EXPECT_GT(refused["answered_per_s"].get<double>(), 0) << out;
+  EXPECT_LE(refused["answered_p50_ms"].get<double>(),
+            refused["answered_p99_ms"].get<double>());
   // A time-bounded open-loop run stops by itself near its duration.
   ASSERT_EQ(
       RunCommand(
