@@ -22,27 +22,33 @@ foreach(proto ${OBJMEM_PROTOS})
 endforeach()
 
 add_library(objmem_proto ${OBJMEM_PROTO_SOURCES} objmem/transport_security.cc)
-target_include_directories(objmem_proto SYSTEM PUBLIC ${OBJMEM_PROTO_OUT})
+target_include_directories(objmem_proto SYSTEM PUBLIC
+  $<BUILD_INTERFACE:${OBJMEM_PROTO_OUT}>)
 # Hand-written code of this layer (objmem/loopback_address.h,
 # objmem/cloud_proto.h, objmem/status_conversion.h,
 # objmem/transport_security.h).
-target_include_directories(objmem_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(objmem_proto PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(objmem_proto
   PUBLIC protobuf::libprotobuf gRPC::grpc++ objmem_cloud absl::status
   PRIVATE absl::strings)
 # Generated code is not ours to warn about.
 target_compile_options(objmem_proto PRIVATE -w)
 
-# The Python client's generated modules (python3-grpcio, grpc_python_plugin).
-# Only objmem.v1: a generated grpc/health package would shadow grpcio's own.
+# The Python client's generated modules (python3-grpcio, grpc_python_plugin),
+# into the build's objmem package (${PROJECT_BINARY_DIR}/python/objmem, as
+# pip installs it: client/python). Only objmem.v1: a generated grpc/health
+# package would shadow grpcio's own.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
-set(OBJMEM_PYTHON_OUT ${CMAKE_CURRENT_BINARY_DIR}/python)
+set(OBJMEM_PYTHON_OUT ${PROJECT_BINARY_DIR}/python)
 set(OBJMEM_PYTHON_SOURCES
+  ${OBJMEM_PYTHON_OUT}/objmem/v1/__init__.py
   ${OBJMEM_PYTHON_OUT}/objmem/v1/perceptual_memory_pb2.py
   ${OBJMEM_PYTHON_OUT}/objmem/v1/perceptual_memory_pb2_grpc.py)
 add_custom_command(
   OUTPUT ${OBJMEM_PYTHON_SOURCES}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${OBJMEM_PYTHON_OUT}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${OBJMEM_PYTHON_OUT}/objmem/v1
+  COMMAND ${CMAKE_COMMAND} -E touch ${OBJMEM_PYTHON_OUT}/objmem/v1/__init__.py
   COMMAND protobuf::protoc
     --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
     --python_out=${OBJMEM_PYTHON_OUT}

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """objmem_bridge: a ROS 1 node that makes objmem part of a perception
 pipeline (Debian's python3-rospy; the objmem Python client).
 
@@ -61,7 +61,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from objmem_client import MemoryClient
+from objmem import MemoryClient
 
 
 def stamp_of(message):

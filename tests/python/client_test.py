@@ -14,7 +14,7 @@ import unittest
 
 import grpc
 
-from objmem_client import MemoryClient
+from objmem import MemoryClient
 
 SERVER = os.environ["OBJMEM_SERVER_BINARY"]
 

@@ -35,7 +35,7 @@ try:
 except ImportError as error:
     MISSING = f"ROS 1 for Python is not installed ({error})"
 
-from objmem_client import MemoryClient
+from objmem import MemoryClient
 
 
 def free_port():

@@ -1,6 +1,7 @@
-"""A small Python client of objmem-server, over the stubs generated from
-proto/objmem/v1/perceptual_memory.proto (python3-grpcio, grpc_python_plugin).
+"""The Python client of objmem-server, over the stubs generated from
+proto/objmem/v1/perceptual_memory.proto into objmem.v1 (grpcio, protobuf).
 
+    from objmem import MemoryClient
     client = MemoryClient("127.0.0.1:50051", robot_id="arm-1")
     client.teach("cup", xyz, rgb)        # xyz: flat list of floats, rgb: bytes
     answer = client.recognize(xyz, rgb, top_k=3)
