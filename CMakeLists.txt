@@ -79,6 +79,7 @@ if(OBJMEM_HAVE_LLD)
   add_link_options(-fuse-ld=lld)
 endif()
 
+include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
@@ -126,9 +127,9 @@ function(objmem_room target folder)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
   get_target_property(type ${target} TYPE)
   if(type STREQUAL "INTERFACE_LIBRARY")
-    target_include_directories(${target} INTERFACE ${root})
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${root}>)
   else()
-    target_include_directories(${target} PUBLIC ${root})
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${root}>)
   endif()
 endfunction()
 
@@ -144,6 +145,11 @@ add_subdirectory(storage)
 add_subdirectory(http)
 add_subdirectory(server)
 add_subdirectory(cli)
+
+# What `cmake --install` puts where, the CMake package and pkg-config file
+# of the client library, and the Debian packages built from them
+# (deploy/package.sh).
+include(cmake/packaging.cmake)
 
 if(OBJMEM_BUILD_TESTS)
   enable_testing()

@@ -25,7 +25,8 @@ add_executable(objmem
 target_link_libraries(objmem PRIVATE objmem_recognition_flags objmem_client
   objmem_evaluation objmem_cloud_io objmem_memory objmem_http
   nlohmann_json::nlohmann_json absl::strings)
-# The plotting script sits beside the binary (plot_script.cc finds it there).
+# The plotting script is in ../share/objmem from the binary, as installed
+# (plot_script.cc finds it there).
 set_target_properties(objmem PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/client)
 
@@ -35,4 +36,4 @@ target_link_libraries(objmem-server PRIVATE objmem_server
 set_target_properties(objmem-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/server)
 configure_file(${PROJECT_SOURCE_DIR}/client/python/plot_results.py
-  ${PROJECT_BINARY_DIR}/client/plot_results.py COPYONLY)
+  ${PROJECT_BINARY_DIR}/share/objmem/plot_results.py COPYONLY)

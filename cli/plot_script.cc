@@ -16,7 +16,11 @@ int RunPlotScript(const std::vector<std::string>& arguments,
   const std::filesystem::path self =
       std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) return 1;
-  const std::string script = (self.parent_path() / "plot_results.py").string();
+  // Installed as PREFIX/bin/objmem and PREFIX/share/objmem/plot_results.py;
+  // the build tree keeps the same layout (client/objmem, share/objmem).
+  const std::string script =
+      (self.parent_path().parent_path() / "share/objmem/plot_results.py")
+          .string();
   std::vector<std::string> words = {"/usr/bin/python3", script};
   words.insert(words.end(), arguments.begin(), arguments.end());
   words.push_back("--out");

@@ -3,6 +3,8 @@
 # fresh machine.
 #   deploy/install-deps.sh server   what building and running objmem-server
 #                                   and objmem takes (deploy/main.sh)
+#   deploy/install-deps.sh package  the server's and what making the Debian
+#                                   packages takes (deploy/package.sh)
 #   deploy/install-deps.sh [all]    that and everything the tests, the
 #                                   benchmarks, the sanitizer and fuzz builds
 #                                   and the format check use (deploy/test.sh)
@@ -26,10 +28,19 @@ test_packages=(
   ros-core python3-rospy python3-sensor-msgs python3-std-msgs
   python3-visualization-msgs
 )
+# Building and checking the Debian packages (deploy/package.sh), and the
+# tests that install them: the manual pages from --help, dpkg-shlibdeps,
+# lintian, systemd-analyze, and a venv for the pip-installed client.
+package_packages=(
+  help2man dpkg-dev lintian systemd python3-venv python3-setuptools
+  python3-wheel python3-pip
+)
 case "${1:-all}" in
   server) packages=("${server_packages[@]}") ;;
-  all) packages=("${server_packages[@]}" "${test_packages[@]}") ;;
-  *) echo "usage: deploy/install-deps.sh [server|all]" >&2; exit 2 ;;
+  package) packages=("${server_packages[@]}" "${package_packages[@]}") ;;
+  all) packages=("${server_packages[@]}" "${test_packages[@]}"
+                 "${package_packages[@]}") ;;
+  *) echo "usage: deploy/install-deps.sh [server|package|all]" >&2; exit 2 ;;
 esac
 
 missing=()

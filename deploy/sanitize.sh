@@ -48,15 +48,17 @@ if [ "$kind" = asan ]; then
   # tests, and over the whole cube it takes four minutes here (3 s in
   # Release). The search's reruns on the lower SIMD levels test the same
   # code but for the kernels, whose every level quantized_l1_index_test
-  # runs under ASan (a minute of the ASan pass, for nothing more).
-  filter=(-E '^(clang_format|layers_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|candidate_search_test_(sse2|portable))')
+  # runs under ASan (a minute of the ASan pass, for nothing more). The
+  # packaging tests check what is installed and where, not the code: the
+  # Release build's.
+  filter=(-E '^(clang_format|layers_test|install_test|python_package_test|deb_package_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|candidate_search_test_(sse2|portable))')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example)')
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example|install_test|python_package_test|deb_package_test)')
 fi
 cd "$dir"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

@@ -7,7 +7,9 @@
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
 # the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1,
-# and the ROS bridge's test with a real ROS master, unless OBJMEM_REQUIRE_ROS=1.
+# the ROS bridge's test with a real ROS master, unless OBJMEM_REQUIRE_ROS=1,
+# and the Debian packages' install-and-purge test when not root, unless
+# OBJMEM_REQUIRE_PACKAGES=1.
 # Both compilers' builds (g++ Release, clang sanitizers) treat every warning
 # as an error here.
 set -euo pipefail
