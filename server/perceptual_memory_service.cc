@@ -278,10 +278,16 @@ void PerceptualMemoryService::RecognizeAsync(
         "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
     return;
   }
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point began = Clock::now();
   DescribeThen(
       request.cloud(),
-      [this, top_k, &response, done = std::move(done)](
+      [this, top_k, &response, began, done = std::move(done)](
           absl::StatusOr<RecognitionCache::Entry> described) mutable {
+        const Clock::time_point described_at = Clock::now();
+        metrics_.RecordStage(
+            ServerMetrics::kDescribe,
+            std::chrono::duration<double>(described_at - began).count());
         if (!described.ok()) {
           done(described.status());
           return;
@@ -292,8 +298,12 @@ void PerceptualMemoryService::RecognizeAsync(
             std::make_shared<RecognitionCache::Entry>(*std::move(described));
         batcher_.Recognize(
             entry->view, top_k,
-            [this, entry, &response,
+            [this, entry, &response, described_at,
              done = std::move(done)](absl::StatusOr<RecognitionResult> result) {
+              const Clock::time_point found = Clock::now();
+              metrics_.RecordStage(
+                  ServerMetrics::kSearch,
+                  std::chrono::duration<double>(found - described_at).count());
               if (!result.ok()) {
                 done(result.status());
                 return;
@@ -301,6 +311,9 @@ void PerceptualMemoryService::RecognizeAsync(
               RecognitionToProto(*result, response);
               response.set_recognition_id(
                   cache_.Put(std::move(entry->cloud), std::move(entry->view)));
+              metrics_.RecordStage(
+                  ServerMetrics::kRespond,
+                  std::chrono::duration<double>(Clock::now() - found).count());
               done(absl::OkStatus());
             });
       });

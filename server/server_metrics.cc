@@ -14,6 +14,12 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }
 
+std::string_view ServerMetrics::StageName(Stage stage) {
+  static constexpr std::string_view kNames[] = {"describe", "search",
+                                                "respond"};
+  return stage < kStageCount ? kNames[stage] : "?";
+}
+
 ServerMetrics::ServerMetrics(std::function<MemoryGauges()> gauges)
     : gauges_(std::move(gauges)) {}
 
@@ -21,8 +27,8 @@ void ServerMetrics::Histogram::Observe(double seconds) {
   size_t bucket = 0;
   while (bucket < kBuckets.size() && seconds > kBuckets[bucket]) ++bucket;
   counts[bucket].fetch_add(1, std::memory_order_relaxed);
-  micros_sum.fetch_add(static_cast<uint64_t>(seconds * 1e6),
-                       std::memory_order_relaxed);
+  nanos_sum.fetch_add(static_cast<uint64_t>(seconds * 1e9 + 0.5),
+                      std::memory_order_relaxed);
 }
 
 void ServerMetrics::RecordCall(Rpc rpc, absl::StatusCode code, double seconds) {
@@ -30,6 +36,10 @@ void ServerMetrics::RecordCall(Rpc rpc, absl::StatusCode code, double seconds) {
   requests_[rpc][c >= 0 && c < kCodes ? c : 2].fetch_add(
       1, std::memory_order_relaxed);
   latency_[rpc].Observe(seconds);
+}
+
+void ServerMetrics::RecordStage(Stage stage, double seconds) {
+  stages_[stage].Observe(seconds);
 }
 
 void ServerMetrics::RecordCorrectById(bool hit) {
@@ -59,7 +69,7 @@ void ServerMetrics::RenderHistogram(std::string& out, std::string_view name,
   const std::string braces =
       labels.empty() ? "" : absl::StrCat("{", std::string(labels), "}");
   absl::StrAppend(&out, std::string(name), "_sum", braces, " ",
-                  h.micros_sum.load(std::memory_order_relaxed) / 1e6, "\n",
+                  h.nanos_sum.load(std::memory_order_relaxed) / 1e9, "\n",
                   std::string(name), "_count", braces, " ", cumulative, "\n");
 }
 
@@ -87,6 +97,19 @@ std::string ServerMetrics::Render() const {
         out, "objmem_request_seconds",
         absl::StrCat("rpc=\"", std::string(RpcName(static_cast<Rpc>(r))), "\""),
         latency_[r]);
+  }
+  out +=
+      "# HELP objmem_recognize_stage_seconds A recognition's stages in the "
+      "server: describe (decode, check, describe the cloud), search (the "
+      "batcher's wait and the search), respond (the answer and its cache "
+      "entry).\n"
+      "# TYPE objmem_recognize_stage_seconds histogram\n";
+  for (int s = 0; s < kStageCount; ++s) {
+    RenderHistogram(
+        out, "objmem_recognize_stage_seconds",
+        absl::StrCat("stage=\"", std::string(StageName(static_cast<Stage>(s))),
+                     "\""),
+        stages_[s]);
   }
   absl::StrAppend(
       &out,

@@ -15,15 +15,16 @@ namespace objmem::server {
 // The server's Prometheus metrics, rendered in the text exposition format
 // (version 0.0.4). Lock-free counters; thread-safe.
 //
-//   objmem_requests_total{rpc,code}          calls finished, by RPC and status
-//   objmem_request_seconds{rpc}              latency histogram per RPC
-//   objmem_correct_by_id_total{result}       Correct by recognition_id:
-//   hit/miss objmem_storage_commit_seconds            durable commit latency
-//   histogram objmem_memory_instances                  instances in the memory
-//   (gauge) objmem_memory_categories                 categories with instances
-//   (gauge) objmem_memory_descriptor_bytes           RAM held by descriptors
-//                                                    (floats and byte indexes)
-//   (gauge)
+//   objmem_requests_total{rpc,code}       calls finished, by RPC and status
+//   objmem_request_seconds{rpc}           latency histogram per RPC
+//   objmem_recognize_stage_seconds{stage} where a recognition's time goes in
+//                                         the server (histogram per stage)
+//   objmem_correct_by_id_total{result}    Correct by recognition_id: hit/miss
+//   objmem_storage_commit_seconds         durable commit latency (histogram)
+//   objmem_memory_instances               instances in the memory (gauge)
+//   objmem_memory_categories              categories with instances (gauge)
+//   objmem_memory_descriptor_bytes        RAM held by descriptors: floats,
+//                                         byte indexes and balls (gauge)
 class ServerMetrics {
  public:
   // The RPCs measured; RecognizeStream counts each message.
@@ -44,6 +45,14 @@ class ServerMetrics {
   };
   static std::string_view RpcName(Rpc rpc);
 
+  // A recognition's stages in the server, one after another (Recognize,
+  // each RecognizeStream message): the cloud decoded, checked and described
+  // (on the call's thread); waiting for the batcher and the search; the
+  // answer written (its proto and its recognition_id's cache entry). The
+  // rest of a call's time (objmem_request_seconds) is gRPC's.
+  enum Stage { kDescribe, kSearch, kRespond, kStageCount };
+  static std::string_view StageName(Stage stage);
+
   struct MemoryGauges {
     int64_t instances = 0;
     int64_t categories = 0;
@@ -54,6 +63,7 @@ class ServerMetrics {
   explicit ServerMetrics(std::function<MemoryGauges()> gauges);
 
   void RecordCall(Rpc rpc, absl::StatusCode code, double seconds);
+  void RecordStage(Stage stage, double seconds);
   void RecordCorrectById(bool hit);
   void RecordCommit(double seconds);
 
@@ -68,7 +78,7 @@ class ServerMetrics {
 
   struct Histogram {
     std::array<std::atomic<uint64_t>, kBuckets.size() + 1> counts{};
-    std::atomic<uint64_t> micros_sum{0};
+    std::atomic<uint64_t> nanos_sum{0};
     void Observe(double seconds);
   };
   static void RenderHistogram(std::string& out, std::string_view name,
@@ -77,6 +87,7 @@ class ServerMetrics {
   const std::function<MemoryGauges()> gauges_;
   std::array<std::array<std::atomic<uint64_t>, kCodes>, kRpcCount> requests_{};
   std::array<Histogram, kRpcCount> latency_;
+  std::array<Histogram, kStageCount> stages_;
   std::atomic<uint64_t> correct_hits_{0}, correct_misses_{0};
   Histogram commits_;
 };

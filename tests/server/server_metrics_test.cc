@@ -91,6 +91,23 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
             1);
   EXPECT_EQ(Sample(after, "objmem_request_seconds_count{rpc=\"Recognize\"}"),
             1);
+  // The one recognition passed each stage once, and its stages took no
+  // longer than the call.
+  double stages = 0;
+  for (const char* stage : {"describe", "search", "respond"}) {
+    EXPECT_EQ(Sample(after, absl::StrCat("objmem_recognize_stage_seconds_count{"
+                                         "stage=\"",
+                                         stage, "\"}")),
+              1)
+        << stage;
+    const double seconds = Sample(
+        after, absl::StrCat("objmem_recognize_stage_seconds_sum{stage=\"",
+                            stage, "\"}"));
+    EXPECT_GT(seconds, 0) << stage;
+    stages += seconds;
+  }
+  EXPECT_LE(stages,
+            Sample(after, "objmem_request_seconds_sum{rpc=\"Recognize\"}"));
   EXPECT_EQ(
       Sample(after, "objmem_request_seconds_bucket{rpc=\"Teach\",le=\"+Inf\"}"),
       3);
@@ -149,7 +166,20 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
   metrics.RecordCorrectById(false);
   metrics.RecordCorrectById(false);
   metrics.RecordCommit(0.004);
+  metrics.RecordStage(ServerMetrics::kDescribe, 0.000041);
+  metrics.RecordStage(ServerMetrics::kDescribe, 0.000059);
+  metrics.RecordStage(ServerMetrics::kSearch, 0.0003);
   const std::string text = metrics.Render();
+  // Sums keep nanoseconds: a stage of tens of microseconds adds up exactly.
+  EXPECT_DOUBLE_EQ(
+      Sample(text, "objmem_recognize_stage_seconds_sum{stage=\"describe\"}"),
+      0.0001);
+  EXPECT_EQ(
+      Sample(text, "objmem_recognize_stage_seconds_count{stage=\"search\"}"),
+      1);
+  EXPECT_EQ(
+      Sample(text, "objmem_recognize_stage_seconds_count{stage=\"respond\"}"),
+      0);
   EXPECT_EQ(Sample(text, "objmem_requests_total{rpc=\"Teach\",code=\"OK\"}"),
             2);
   EXPECT_EQ(Sample(text,
