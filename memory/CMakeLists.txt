@@ -10,5 +10,6 @@ add_library(objmem_memory
 )
 objmem_room(objmem_memory memory)
 target_link_libraries(objmem_memory
-  PUBLIC objmem_recognition absl::status absl::statusor Threads::Threads
+  PUBLIC objmem_recognition absl::btree absl::status absl::statusor
+    Threads::Threads
   PRIVATE absl::strings)

@@ -89,10 +89,10 @@ class RowBounds {
 
  private:
   std::span<const float> Shape(uint32_t row) const {
-    return memory_.shapes.subspan(row * memory_.shape_size, memory_.shape_size);
+    return memory_.shapes->View(row);
   }
   std::span<const float> Color(uint32_t row) const {
-    return memory_.colors.subspan(row * memory_.color_size, memory_.color_size);
+    return memory_.colors->View(row);
   }
 
   const CandidateRows& memory_;

@@ -7,6 +7,7 @@
 
 #include "memory/ball_index.h"
 #include "memory/quantized_l1_index.h"
+#include "memory/row_blocks.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
@@ -23,17 +24,14 @@ struct CandidateQuery {
 };
 
 // The rows of a memory as the search reads them: their balls, their
-// descriptors (`shapes`, shape_size values per row; `colors`, color_size),
-// and, for GOOD under Manhattan or Gower, the byte indexes that bound the
-// shape's L1 and a histogram's.
+// descriptors, and, for GOOD under Manhattan or Gower, the byte indexes that
+// bound the shape's L1 and a histogram's.
 struct CandidateRows {
   const BallIndex* balls = nullptr;
   const QuantizedL1Index* shape_index = nullptr;  // may be null
   const QuantizedL1Index* color_index = nullptr;  // may be null
-  std::span<const float> shapes;
-  size_t shape_size = 0;
-  std::span<const float> colors;
-  size_t color_size = 0;
+  const RowBlocks<float>* shapes = nullptr;
+  const RowBlocks<float>* colors = nullptr;
 };
 
 // A row that may be among a query's nearest, and a lower bound of its D.

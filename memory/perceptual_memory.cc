@@ -24,8 +24,9 @@ absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
 PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
     : options_(options),
       dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
-      color_dimension_(
-          static_cast<size_t>(ColorDescriptorSize(options.color))) {
+      color_dimension_(static_cast<size_t>(ColorDescriptorSize(options.color))),
+      shapes_(dimension_),
+      colors_(color_dimension_) {
   if (options.shape.kind == ShapeDescriptorKind::kGood &&
       (options.distance == DistanceFunction::kManhattan ||
        options.distance == DistanceFunction::kGower)) {
@@ -145,11 +146,9 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   row_of_id_[instance.id] = id_of_row_.size();
   id_of_row_.push_back(instance.id);
   category_of_row_.push_back(it->second);
-  shapes_.insert(shapes_.end(), instance.view.shape.begin(),
-                 instance.view.shape.end());
+  shapes_.Append(instance.view.shape);
   if (l1_index_) l1_index_->Append(instance.view.shape);
-  colors_.insert(colors_.end(), instance.view.color.begin(),
-                 instance.view.color.begin() + color_dimension_);
+  colors_.Append(instance.view.color);
   if (color_index_) color_index_->Append(instance.view.color);
   provenance_of_row_.push_back(std::move(instance.provenance));
   if (balls_ && !bulk_inserting_) {
@@ -158,10 +157,7 @@ void PerceptualMemory::AppendLocked(Instance instance) {
 }
 
 RowValues PerceptualMemory::RowLocked(uint32_t row) const {
-  return RowValues{
-      std::span<const float>(shapes_.data() + row * dimension_, dimension_),
-      std::span<const float>(colors_.data() + row * color_dimension_,
-                             color_dimension_)};
+  return RowValues{shapes_.View(row), colors_.View(row)};
 }
 
 BallIndex::RowSource PerceptualMemory::RowsLocked() const {
@@ -197,18 +193,14 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
   auto robot = tally.robots.find(provenance_of_row_[row].robot_id);
   if (--robot->second == 0) tally.robots.erase(robot);
   row_of_id_.erase(id_of_row_[row]);
+  shapes_.RemoveRow(row);
+  colors_.RemoveRow(row);
   if (row != last) {
-    std::copy_n(shapes_.begin() + last * dimension_, dimension_,
-                shapes_.begin() + row * dimension_);
-    std::copy_n(colors_.begin() + last * color_dimension_, color_dimension_,
-                colors_.begin() + row * color_dimension_);
     category_of_row_[row] = category_of_row_[last];
     id_of_row_[row] = id_of_row_[last];
     provenance_of_row_[row] = std::move(provenance_of_row_[last]);
     row_of_id_[id_of_row_[row]] = row;
   }
-  shapes_.resize(last * dimension_);
-  colors_.resize(last * color_dimension_);
   category_of_row_.pop_back();
   id_of_row_.pop_back();
   provenance_of_row_.pop_back();
@@ -284,10 +276,9 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
   if (balls_ && !bulk_inserting_) {
     std::vector<std::vector<Candidate>> rows;
     std::vector<size_t> rows_bounded;
-    FindCandidates(
-        CandidateRows{balls_.get(), l1_index_.get(), color_index_.get(),
-                      shapes_, dimension_, colors_, color_dimension_},
-        options_, bounded, rows, rows_bounded);
+    FindCandidates(CandidateRows{balls_.get(), l1_index_.get(),
+                                 color_index_.get(), &shapes_, &colors_},
+                   options_, bounded, rows, rows_bounded);
     for (size_t v = 0; v < valid.size(); ++v) {
       const RecognitionQuery& query = queries[valid[v]];
       results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
@@ -365,10 +356,9 @@ absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {
   Instance instance;
   instance.id = id;
   instance.label = category_names_[category_of_row_[row]];
-  instance.view.shape.assign(shapes_.begin() + row * dimension_,
-                             shapes_.begin() + (row + 1) * dimension_);
-  instance.view.color.assign(colors_.begin() + row * color_dimension_,
-                             colors_.begin() + (row + 1) * color_dimension_);
+  const RowValues values = RowLocked(static_cast<uint32_t>(row));
+  instance.view.shape.assign(values.shape.begin(), values.shape.end());
+  instance.view.color.assign(values.color.begin(), values.color.end());
   instance.provenance = provenance_of_row_[row];
   return instance;
 }
@@ -400,7 +390,7 @@ size_t PerceptualMemory::size() const {
 
 size_t PerceptualMemory::DescriptorBytes() const {
   std::shared_lock lock(mutex_);
-  return (shapes_.size() + colors_.size()) * sizeof(float) +
+  return shapes_.bytes() + colors_.bytes() +
          (l1_index_ ? l1_index_->bytes() : 0) +
          (color_index_ ? color_index_->bytes() : 0) +
          (balls_ ? balls_->bytes() : 0);

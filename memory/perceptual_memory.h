@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <span>
@@ -15,12 +16,14 @@
 #include <unordered_map>
 #include <vector>
 
+#include "absl/container/btree_map.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "memory/ball_index.h"
 #include "memory/candidate_search.h"
 #include "memory/instance.h"
 #include "memory/quantized_l1_index.h"
+#include "memory/row_blocks.h"
 #include "memory/writer_preferring_mutex.h"
 #include "recognition/object_view.h"
 #include "recognition/recognition_options.h"
@@ -173,14 +176,17 @@ class PerceptualMemory {
   const size_t color_dimension_;  // of the colour descriptor
 
   mutable WriterPreferringMutex mutex_;
-  // Row-major descriptors and their per-row attributes, contiguous for the
-  // scan. Deletion moves the last row into the hole.
-  std::vector<float> shapes_;
-  std::vector<float> colors_;
+  // The descriptors by row, and the rows' attributes; none moves when the
+  // memory grows (RowBlocks, a deque, a B-tree: no append copies or
+  // rehashes them all under the writer lock; the two small arrays double
+  // in a few milliseconds at a million). Deletion moves the last row into
+  // the hole.
+  RowBlocks<float> shapes_;
+  RowBlocks<float> colors_;
   std::vector<uint32_t> category_of_row_;
   std::vector<InstanceId> id_of_row_;
-  std::vector<Provenance> provenance_of_row_;
-  std::unordered_map<InstanceId, size_t> row_of_id_;
+  std::deque<Provenance> provenance_of_row_;
+  absl::btree_map<InstanceId, size_t> row_of_id_;
   // For GOOD under Manhattan or Gower: the byte-per-value copy that bounds
   // every distance, so a recognition reads a quarter of the data and
   // measures exactly only the rows that can win.

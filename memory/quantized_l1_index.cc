@@ -166,26 +166,24 @@ uint8_t Encode(float value, float step, float& error) {
 }  // namespace
 
 QuantizedL1Index::QuantizedL1Index(size_t dimension, float step)
-    : dimension_(dimension), step_(step), stride_((dimension + 31) / 32 * 32) {}
+    : dimension_(dimension),
+      step_(step),
+      stride_((dimension + 31) / 32 * 32),
+      codes_(dimension, stride_) {}
 
 void QuantizedL1Index::Append(std::span<const float> values) {
-  const size_t row = errors_.size();
-  codes_.resize((row + 1) * stride_, 0);
+  uint8_t* codes = codes_.Append({});
   float error = 0;
   for (size_t i = 0; i < dimension_; ++i) {
-    codes_[row * stride_ + i] = Encode(values[i], step_, error);
+    codes[i] = Encode(values[i], step_, error);
   }
   errors_.push_back(error);
 }
 
 void QuantizedL1Index::RemoveRow(size_t row) {
   const size_t last = errors_.size() - 1;
-  if (row != last) {
-    std::copy_n(codes_.begin() + last * stride_, stride_,
-                codes_.begin() + row * stride_);
-    errors_[row] = errors_[last];
-  }
-  codes_.resize(last * stride_);
+  codes_.RemoveRow(row);
+  errors_[row] = errors_[last];
   errors_.pop_back();
 }
 
@@ -209,7 +207,7 @@ void QuantizedL1Index::SumsOfAbsoluteDifferences(
   for (size_t first_row = 0; first_row < rows.size(); first_row += kMaxRows) {
     const size_t row_count = std::min(kMaxRows, rows.size() - first_row);
     for (size_t r = 0; r < row_count; ++r) {
-      row_codes[r] = codes_.data() + rows[first_row + r] * stride_;
+      row_codes[r] = codes_.Row(rows[first_row + r]);
     }
     for (size_t first = 0; first < queries.size(); first += kMaxQueries) {
       const size_t count = std::min(kMaxQueries, queries.size() - first);

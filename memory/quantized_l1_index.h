@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "memory/row_blocks.h"
+
 namespace objmem {
 
 // A compact copy of a memory's histograms for exact L1 search: each value is
@@ -38,7 +40,7 @@ class QuantizedL1Index {
   float step() const { return step_; }
   // RAM held by the codes and errors.
   size_t bytes() const {
-    return codes_.size() + errors_.size() * sizeof(float);
+    return codes_.bytes() + errors_.size() * sizeof(float);
   }
   size_t size() const { return errors_.size(); }
 
@@ -69,7 +71,7 @@ class QuantizedL1Index {
   size_t dimension_;
   float step_;
   size_t stride_;  // dimension rounded up to 32 bytes, zero-padded
-  std::vector<uint8_t> codes_;
+  RowBlocks<uint8_t> codes_;
   std::vector<float> errors_;
 };
 

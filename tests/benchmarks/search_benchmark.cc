@@ -18,7 +18,8 @@
 // ten ids in order, equal a scan of every row; B_per_instance, the
 // descriptors' RAM (floats, byte indexes, balls) per instance; load_s, the
 // bulk load's grouping. BM_TeachAndDelete times a write's hold of the
-// memory. BM_FaissHnsw reports recall_at_1 against the same exact answers,
+// memory (max_ms) and the longest append while it grew (grow_max_ms).
+// BM_FaissHnsw reports recall_at_1 against the same exact answers,
 // at efSearch 16 (FAISS's default) and 256.
 //
 // The memories use the service's default configuration, or the one
@@ -185,6 +186,9 @@ struct Memories {
   std::unique_ptr<faiss::IndexFlat> faiss;
   std::unique_ptr<faiss::IndexHNSWFlat> hnsw;
   double load_seconds = 0, hnsw_build_seconds = 0;
+  // The longest single Teach while the memory grew to N (rows appended in
+  // a bulk insert: what a write costs the writer lock as the memory grows).
+  double longest_growing_ms = 0;
   // Measured once: each query's ten nearest by a scan of every row.
   std::vector<std::vector<InstanceId>> exact;
   double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
@@ -206,7 +210,12 @@ Memories& MemoriesOf(size_t size) {
     for (size_t i = 0; i < part.size(); ++i) {
       if (faiss) AppendFaissVector(part[i], m.faiss_rows);
       const size_t view = (first + i) % Views().clouds.size();
+      const auto began = std::chrono::steady_clock::now();
       (void)m.memory->Teach(Views().labels[view], std::move(part[i]), {});
+      m.longest_growing_ms = std::max(
+          m.longest_growing_ms, std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - began)
+                                    .count());
     }
   }
   const auto start = std::chrono::steady_clock::now();
@@ -281,7 +290,8 @@ void BM_Objmem(benchmark::State& state) {
 
 // A write's pause: a Teach of a fresh re-observation then the Delete of
 // it, each holding the memory's writer lock (searches wait meanwhile);
-// max_ms is the longest pair.
+// max_ms is the longest pair, grow_max_ms the longest Teach while the
+// memory grew to its size.
 void BM_TeachAndDelete(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   Memories& m = MemoriesOf(size);
@@ -298,6 +308,7 @@ void BM_TeachAndDelete(benchmark::State& state) {
                                     .count());
   }
   state.counters["max_ms"] = longest;
+  state.counters["grow_max_ms"] = m.longest_growing_ms;
   Counters(state, size);
 }
 

@@ -5,6 +5,7 @@ objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
 objmem_test(candidate_search_test candidate_search_test.cc objmem_memory
   absl::strings)
 objmem_test(ball_index_test ball_index_test.cc objmem_memory)
+objmem_test(row_blocks_test row_blocks_test.cc objmem_memory)
 objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)
 # The same checks on the scan's lower instruction sets (AVX2 is picked when
 # the CPU has it): every kernel sum, and one search through each kernel (the

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "memory/row_blocks.h"
 #include "server/objmem_server.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
@@ -116,11 +117,14 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_GE(Sample(after, "objmem_storage_commit_seconds_count"), 1);
   EXPECT_EQ(Sample(after, "objmem_memory_instances"), 3);
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
-  // Per instance under the default configuration: 675 shape and 512 colour
-  // floats, and in the byte indexes 704 (675 padded to 32) and 512 codes
-  // with one float error each; and the one ball of three rows: its center's
-  // 1,187 floats, and a few dozen bytes of shell, members and row map.
-  const double rows = 3 * ((675 + 512) * 4 + 704 + 4 + 512 + 4);
+  // Per row under the default configuration: 675 shape and 512 colour
+  // floats, and in the byte indexes 704 (675 padded to 32) and 512 codes,
+  // held for the first block's rows (RowBlocks), and one float error each;
+  // and the one ball of three rows: its center's 1,187 floats, and a few
+  // dozen bytes of shell, members and row map.
+  const double rows =
+      RowBlocks<float>::kFirstBlockRows * ((675 + 512) * 4 + 704 + 512) +
+      3 * (4 + 4);
   const double ball = (675 + 512) * 4;
   EXPECT_GE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball);
   EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);

@@ -1,0 +1,118 @@
+#ifndef OBJMEM_MEMORY_ROW_BLOCKS_H_
+#define OBJMEM_MEMORY_ROW_BLOCKS_H_
+
+#include <algorithm>
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace objmem {
+
+// Rows of `width` values (each padded with zeros to `stride`) in blocks
+// that never move: block b holds kFirstBlockRows·2^b rows up to
+// kMaxBlockRows, then kMaxBlockRows each. An append that fills the last
+// block allocates the next one; nothing stored is copied, so a write to a
+// memory of any size costs O(stride), where one contiguous array would
+// copy every row when it doubles (seconds at a million rows, under the
+// writer lock). A small memory holds small blocks. Blocks start on 64-byte
+// lines.
+//
+// Not thread-safe on its own: the owning memory's lock guards it.
+template <typename T>
+class RowBlocks {
+ public:
+  static constexpr size_t kFirstBlockRows = 64;
+  static constexpr size_t kMaxBlockRows = 16384;
+
+  explicit RowBlocks(size_t width, size_t stride = 0)
+      : width_(width), stride_(std::max(width, stride)) {}
+
+  size_t size() const { return size_; }
+  size_t width() const { return width_; }
+  size_t stride() const { return stride_; }
+  // RAM held by the blocks.
+  size_t bytes() const { return capacity_ * stride_ * sizeof(T); }
+
+  const T* Row(size_t row) const {
+    const auto [block, offset] = Locate(row);
+    return blocks_[block].get() + offset * stride_;
+  }
+  T* Row(size_t row) {
+    const auto [block, offset] = Locate(row);
+    return blocks_[block].get() + offset * stride_;
+  }
+  std::span<const T> View(size_t row) const { return {Row(row), width_}; }
+
+  // A new last row: the first `width` of `values`, then zeros to the stride.
+  // Returns it, for the caller to fill further.
+  T* Append(std::span<const T> values) {
+    if (size_ == capacity_) {
+      const size_t rows = BlockRows(blocks_.size());
+      blocks_.push_back(Allocate(rows * stride_));
+      capacity_ += rows;
+    }
+    T* row = Row(size_++);
+    const size_t n = std::min(values.size(), width_);
+    std::copy_n(values.begin(), n, row);
+    std::fill(row + n, row + stride_, T{});
+    return row;
+  }
+
+  // Moves the last row into `row` (as the memory does with its rows) and
+  // drops the last. One emptied block is kept (a memory that shrinks and
+  // grows around a block's edge allocates nothing), a second is freed.
+  void RemoveRow(size_t row) {
+    const size_t last = size_ - 1;
+    if (row != last) std::copy_n(Row(last), stride_, Row(row));
+    --size_;
+    const size_t n = blocks_.size();
+    if (n >= 2 && size_ <= capacity_ - BlockRows(n - 1) - BlockRows(n - 2)) {
+      capacity_ -= BlockRows(n - 1);
+      blocks_.pop_back();
+    }
+  }
+
+ private:
+  struct Free {
+    void operator()(T* p) const {
+      ::operator delete[](p, std::align_val_t(kAlignment));
+    }
+  };
+  static constexpr size_t kAlignment = 64;
+  // Rows in the geometric blocks, before the first of kMaxBlockRows.
+  static constexpr size_t kGrowingBlocks =
+      std::countr_zero(kMaxBlockRows / kFirstBlockRows);
+  static constexpr size_t kGrowingRows =
+      kFirstBlockRows * ((size_t{1} << kGrowingBlocks) - 1);
+
+  static size_t BlockRows(size_t block) {
+    return block < kGrowingBlocks ? kFirstBlockRows << block : kMaxBlockRows;
+  }
+  static std::unique_ptr<T[], Free> Allocate(size_t values) {
+    return std::unique_ptr<T[], Free>(static_cast<T*>(
+        ::operator new[](values * sizeof(T), std::align_val_t(kAlignment))));
+  }
+  // Row `row`'s block and its place in it.
+  static std::pair<size_t, size_t> Locate(size_t row) {
+    if (row < kGrowingRows) {
+      // Block b starts at kFirstBlockRows·(2^b − 1).
+      const size_t block = std::bit_width(row / kFirstBlockRows + 1) - 1;
+      return {block, row - kFirstBlockRows * ((size_t{1} << block) - 1)};
+    }
+    const size_t past = row - kGrowingRows;
+    return {kGrowingBlocks + past / kMaxBlockRows, past % kMaxBlockRows};
+  }
+
+  size_t width_;
+  size_t stride_;
+  size_t size_ = 0;
+  size_t capacity_ = 0;
+  std::vector<std::unique_ptr<T[], Free>> blocks_;
+};
+
+}  // namespace objmem
+
+#endif  // OBJMEM_MEMORY_ROW_BLOCKS_H_

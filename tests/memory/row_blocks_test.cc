@@ -1,0 +1,94 @@
+#include "memory/row_blocks.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace objmem {
+namespace {
+
+// Row r's values: r·width + i, so that every value says where it belongs.
+std::vector<float> RowOf(size_t r, size_t width) {
+  std::vector<float> values(width);
+  for (size_t i = 0; i < width; ++i)
+    values[i] = static_cast<float>(r * width + i);
+  return values;
+}
+
+TEST(RowBlocksTest, RowsNeverMoveAsTheyGrowAcrossBlocks) {
+  constexpr size_t kWidth = 5, kStride = 8;
+  RowBlocks<float> rows(kWidth, kStride);
+  // Past every growing block and three of the largest.
+  const size_t n = RowBlocks<float>::kFirstBlockRows * 255 +
+                   3 * RowBlocks<float>::kMaxBlockRows + 17;
+  std::vector<const float*> where;
+  for (size_t r = 0; r < n; ++r) {
+    const float* row = rows.Append(RowOf(r, kWidth));
+    where.push_back(row);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(row) % alignof(float), 0u);
+  }
+  ASSERT_EQ(rows.size(), n);
+  for (size_t r = 0; r < n; ++r) {
+    ASSERT_EQ(rows.Row(r), where[r]) << "row " << r << " moved";
+    ASSERT_EQ(rows.View(r).size(), kWidth);
+    for (size_t i = 0; i < kWidth; ++i) {
+      ASSERT_EQ(rows.View(r)[i], static_cast<float>(r * kWidth + i)) << r;
+    }
+    for (size_t i = kWidth; i < kStride; ++i) ASSERT_EQ(rows.Row(r)[i], 0) << r;
+  }
+  // Rows that follow each other inside a block are a stride apart.
+  EXPECT_EQ(rows.Row(1) - rows.Row(0), static_cast<ptrdiff_t>(kStride));
+  EXPECT_GE(rows.bytes(), n * kStride * sizeof(float));
+  // At most one block of the largest size is not yet used.
+  EXPECT_LE(rows.bytes(),
+            (n + RowBlocks<float>::kMaxBlockRows) * kStride * sizeof(float));
+}
+
+TEST(RowBlocksTest, RemovingMovesTheLastRowAndFreesEmptiedBlocks) {
+  constexpr size_t kWidth = 3;
+  RowBlocks<uint8_t> rows(kWidth, 32);
+  const size_t n = 20000;
+  std::vector<size_t> origin;  // which appended row each row holds now
+  for (size_t r = 0; r < n; ++r) {
+    const uint8_t values[kWidth] = {static_cast<uint8_t>(r),
+                                    static_cast<uint8_t>(r >> 8),
+                                    static_cast<uint8_t>(r >> 16)};
+    rows.Append(values);
+    origin.push_back(r);
+  }
+  const size_t full = rows.bytes();
+  // Remove from the front, the middle and the end, as a memory does.
+  for (size_t k = 0; k < n - 10; ++k) {
+    const size_t row = (k * 7919) % rows.size();
+    rows.RemoveRow(row);
+    origin[row] = origin.back();
+    origin.pop_back();
+  }
+  ASSERT_EQ(rows.size(), 10u);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const size_t was = origin[r];
+    EXPECT_EQ(rows.Row(r)[0], static_cast<uint8_t>(was));
+    EXPECT_EQ(rows.Row(r)[1], static_cast<uint8_t>(was >> 8));
+    EXPECT_EQ(rows.Row(r)[2], static_cast<uint8_t>(was >> 16));
+  }
+  // Ten rows keep their block and one spare, far less than 20,000 rows.
+  EXPECT_LE(rows.bytes(), 3 * RowBlocks<uint8_t>::kFirstBlockRows * 32);
+  EXPECT_LT(rows.bytes(), full / 50);
+  // And grow again where they were.
+  for (size_t r = 0; r < 1000; ++r) rows.Append({});
+  EXPECT_EQ(rows.size(), 1010u);
+  EXPECT_EQ(rows.Row(1009)[0], 0);
+}
+
+TEST(RowBlocksTest, ZeroWidthRowsAreCounted) {
+  RowBlocks<float> rows(0);
+  for (int r = 0; r < 100; ++r) rows.Append({});
+  EXPECT_EQ(rows.size(), 100u);
+  EXPECT_TRUE(rows.View(99).empty());
+  rows.RemoveRow(3);
+  EXPECT_EQ(rows.size(), 99u);
+}
+
+}  // namespace
+}  // namespace objmem
