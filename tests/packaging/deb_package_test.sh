@@ -29,8 +29,10 @@ if [ -e /var/lib/objmem ] || [ -e /var/lib/private/objmem ]; then
 fi
 dir=$(mktemp -d)
 pid=
+private_mounted=
 cleanup() {
   [ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
+  [ -n "$private_mounted" ] && umount /var/lib/private
   apt-get purge -y -q objmem-server objmem-client python3-objmem >/dev/null 2>&1 || true
   rm -rf /var/lib/objmem /var/lib/private/objmem "$dir"
   [ -n "$(ls -A /var/lib/private 2>/dev/null)" ] || rmdir /var/lib/private 2>/dev/null || true
@@ -85,15 +87,23 @@ fi
 # /var/lib/private stays 0700 to others; systemd lets the service reach
 # its directory through a mount namespace of its own, where
 # /var/lib/private is a tmpfs holding only that directory: the same here.
+# /var/lib/private is first made a private mount of its own, so that what
+# the namespace mounts on it reaches no other namespace (and this works
+# where / is no mount point, as in a chroot).
+mount --bind /var/lib/private /var/lib/private
+mount --make-private /var/lib/private
+private_mounted=1
 cat >"$dir/run-unit.sh" <<'SH'
 #!/bin/bash
 set -euo pipefail
-unit=$1 uid=$2 hold=$3
+unit=$1 uid=$2
 property() { sed -n "s/^$1=//p" "$unit"; }
-mount --bind /var/lib/private/objmem "$hold"
+exec 3</var/lib/private/objmem
 mount -t tmpfs -o mode=0755 tmpfs /var/lib/private
 mkdir /var/lib/private/objmem
-mount --bind "$hold" /var/lib/private/objmem
+# The open directory itself, not its name (now the tmpfs's).
+mount --no-canonicalize --bind /proc/self/fd/3 /var/lib/private/objmem
+exec 3<&-
 cd "$(property WorkingDirectory)"
 set -a
 # shellcheck disable=SC1090
@@ -104,9 +114,8 @@ exec setpriv --reuid="$uid" --regid="$uid" --clear-groups --no-new-privs \
   env -i PATH=/usr/sbin:/usr/bin OBJMEM_SERVER_OPTS="$OBJMEM_SERVER_OPTS" \
   sh -c "exec $(property ExecStart)"
 SH
-mkdir "$dir/hold"
-unshare --mount --propagation private bash "$dir/run-unit.sh" "$unit" "$uid" \
-  "$dir/hold" >"$dir/server.log" 2>&1 &
+unshare --mount --propagation unchanged bash "$dir/run-unit.sh" "$unit" "$uid" \
+  >"$dir/server.log" 2>&1 &
 pid=$!
 for _ in $(seq 300); do
   /usr/bin/objmem info --server 127.0.0.1:50051 >"$dir/info" 2>/dev/null && break
@@ -148,6 +157,8 @@ status=0
 wait "$pid" || status=$?
 pid=
 [ "$status" = 0 ] || { cat "$dir/server.log"; fail "SIGTERM: exit $status"; }
+umount /var/lib/private
+private_mounted=
 [ -f /var/lib/private/objmem/objmem.db ] || fail "no memory in the state directory"
 [ "$(stat -c %u /var/lib/private/objmem/objmem.db)" = "$uid" ] ||
   fail "the memory is not the service user's"
