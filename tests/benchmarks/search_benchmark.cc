@@ -18,7 +18,8 @@
 // ten ids in order, equal a scan of every row; B_per_instance, the
 // descriptors' RAM (floats, byte indexes, balls) per instance; load_s, the
 // bulk load's grouping. BM_TeachAndDelete times a write's hold of the
-// memory (max_ms) and the longest append while it grew (grow_max_ms).
+// memory (max_ms) and the longest append while it grew (grow_max_ms; in
+// the thread's CPU time, grow_max_cpu_ms).
 // BM_FaissHnsw reports recall_at_1 against the same exact answers,
 // at efSearch 16 (FAISS's default) and 256.
 //
@@ -36,6 +37,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <random>
 
@@ -179,6 +181,13 @@ std::vector<float> FaissQueries(size_t count) {
   return out;
 }
 
+double ThreadCpuMilliseconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) * 1e3 +
+         static_cast<double>(now.tv_nsec) / 1e6;
+}
+
 // N instances, built once per size and shared by the searches.
 struct Memories {
   std::unique_ptr<PerceptualMemory> memory;
@@ -189,6 +198,9 @@ struct Memories {
   // The longest single Teach while the memory grew to N (rows appended in
   // a bulk insert: what a write costs the writer lock as the memory grows).
   double longest_growing_ms = 0;
+  // The same in the thread's CPU time: what the write itself cost, without
+  // the time the machine gave to others meanwhile.
+  double longest_growing_cpu_ms = 0;
   // Measured once: each query's ten nearest by a scan of every row.
   std::vector<std::vector<InstanceId>> exact;
   double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
@@ -211,11 +223,14 @@ Memories& MemoriesOf(size_t size) {
       if (faiss) AppendFaissVector(part[i], m.faiss_rows);
       const size_t view = (first + i) % Views().clouds.size();
       const auto began = std::chrono::steady_clock::now();
+      const double cpu_began = ThreadCpuMilliseconds();
       (void)m.memory->Teach(Views().labels[view], std::move(part[i]), {});
       m.longest_growing_ms = std::max(
           m.longest_growing_ms, std::chrono::duration<double, std::milli>(
                                     std::chrono::steady_clock::now() - began)
                                     .count());
+      m.longest_growing_cpu_ms = std::max(m.longest_growing_cpu_ms,
+                                          ThreadCpuMilliseconds() - cpu_began);
     }
   }
   const auto start = std::chrono::steady_clock::now();
@@ -309,6 +324,7 @@ void BM_TeachAndDelete(benchmark::State& state) {
   }
   state.counters["max_ms"] = longest;
   state.counters["grow_max_ms"] = m.longest_growing_ms;
+  state.counters["grow_max_cpu_ms"] = m.longest_growing_cpu_ms;
   Counters(state, size);
 }
 
