@@ -125,30 +125,10 @@ done
 /usr/bin/objmem info --server 127.0.0.1:50051 || { cat "$dir/server.log"; fail "objmem info"; }
 
 # The installed Python package, from anywhere, with no PYTHONPATH.
-(cd / && env -u PYTHONPATH /usr/bin/python3 - <<'PY'
-import random
-
-import objmem
-
-assert objmem.__file__.startswith("/usr/lib/python3/dist-packages/objmem/"), objmem.__file__
-
-
-def box(sx, sy, sz, rgb, seed, n=500):
-    rng = random.Random(seed)
-    xyz = []
-    for _ in range(n):
-        xyz += [rng.uniform(-sx, sx), rng.uniform(-sy, sy), rng.uniform(-sz, sz)]
-    return xyz, bytes(rgb * n)
-
-
-client = objmem.MemoryClient("127.0.0.1:50051", robot_id="packaged")
-client.teach("plate", *box(0.12, 0.12, 0.01, [240, 240, 240], 1))
-client.teach("bottle", *box(0.03, 0.03, 0.12, [20, 90, 30], 2))
-answer = client.recognize(*box(0.03, 0.03, 0.12, [20, 90, 30], 3))
-assert answer.known and answer.label == "bottle", answer
-print("python3-objmem: taught 2, recognized", answer.label)
-PY
-) || fail "the Python package against the service"
+(cd / && env -u PYTHONPATH /usr/bin/python3 \
+  "$source/tests/packaging/teach_and_recognize.py" 127.0.0.1:50051 \
+  /usr/lib/python3/dist-packages/objmem) ||
+  fail "the Python package against the service"
 [ -x /usr/bin/objmem-bridge ] || fail "no /usr/bin/objmem-bridge"
 head -1 /usr/bin/objmem-bridge | grep -qx "#!/usr/bin/python3" || fail "objmem-bridge is not run by Debian's python3"
 

@@ -32,35 +32,7 @@ for _ in $(seq 100); do [ -s "$dir/port" ] && break; sleep 0.1; done
 [ -s "$dir/port" ] || fail "the server did not start"
 
 cd "$dir"
-env -u PYTHONPATH OBJMEM_PORT="$(cat "$dir/port")" VENV="$dir/venv" \
-  "$dir/venv/bin/python" - <<'PY'
-import os
-import random
-
-import objmem
-from objmem import MemoryClient
-from objmem.v1 import perceptual_memory_pb2
-
-venv = os.environ["VENV"]
-for module in (objmem, perceptual_memory_pb2):
-    assert os.path.realpath(module.__file__).startswith(os.path.realpath(venv)), module.__file__
-
-
-def box(sx, sy, sz, rgb, seed, n=500):
-    rng = random.Random(seed)
-    xyz = []
-    for _ in range(n):
-        xyz += [rng.uniform(-sx, sx), rng.uniform(-sy, sy), rng.uniform(-sz, sz)]
-    return xyz, bytes(rgb * n)
-
-
-client = MemoryClient("127.0.0.1:" + os.environ["OBJMEM_PORT"], robot_id="venv-test")
-client.teach("plate", *box(0.12, 0.12, 0.01, [240, 240, 240], 1))
-client.teach("bottle", *box(0.03, 0.03, 0.12, [20, 90, 30], 2))
-for label, view in (("plate", box(0.12, 0.12, 0.01, [240, 240, 240], 3)),
-                    ("bottle", box(0.03, 0.03, 0.12, [20, 90, 30], 4))):
-    answer = client.recognize(*view)
-    assert answer.known and answer.label == label, (label, answer)
-assert client.categories() == {"plate": 1, "bottle": 1}, client.categories()
-print("ok: objmem", objmem.__file__)
-PY
+env -u PYTHONPATH "$dir/venv/bin/python" \
+  "$source/tests/packaging/teach_and_recognize.py" \
+  "127.0.0.1:$(cat "$dir/port")" "$dir/venv" ||
+  fail "the pip-installed package against the server"
