@@ -168,8 +168,7 @@ uint8_t Encode(float value, float step, float& error) {
 QuantizedL1Index::QuantizedL1Index(size_t dimension, float step)
     : dimension_(dimension),
       step_(step),
-      stride_((dimension + 31) / 32 * 32),
-      codes_(dimension, stride_) {}
+      codes_(dimension, (dimension + 31) / 32 * 32) {}
 
 void QuantizedL1Index::Append(std::span<const float> values) {
   uint8_t* codes = codes_.Append({});
@@ -190,7 +189,7 @@ void QuantizedL1Index::RemoveRow(size_t row) {
 QuantizedL1Index::Query QuantizedL1Index::Quantize(
     std::span<const float> values) const {
   Query query;
-  query.codes.assign(stride_, 0);
+  query.codes.assign(codes_.stride(), 0);
   for (size_t i = 0; i < dimension_; ++i) {
     query.codes[i] = Encode(values[i], step_, query.error);
   }
@@ -214,7 +213,7 @@ void QuantizedL1Index::SumsOfAbsoluteDifferences(
       for (size_t q = 0; q < count; ++q) {
         query_codes[q] = queries[first + q]->codes.data();
       }
-      kernel(query_codes, count, row_codes, row_count, stride_,
+      kernel(query_codes, count, row_codes, row_count, codes_.stride(),
              sad + first * rows.size() + first_row, rows.size());
     }
   }

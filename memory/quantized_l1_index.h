@@ -70,7 +70,8 @@ class QuantizedL1Index {
  private:
   size_t dimension_;
   float step_;
-  size_t stride_;  // dimension rounded up to 32 bytes, zero-padded
+  // Each row's codes, its stride the dimension rounded up to 32 bytes
+  // (zero-padded).
   RowBlocks<uint8_t> codes_;
   std::vector<float> errors_;
 };
