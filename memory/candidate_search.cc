@@ -64,8 +64,8 @@ class RowBounds {
         color[i] =
             color_scale_ * colors.step() * static_cast<float>(color_sad[i]);
         color_margin[i] =
-            color_scale_ *
-                (query.color_codes.error + colors.errors()[rows[i]]) * 1.001f +
+            color_scale_ * (query.color_codes.error + colors.error(rows[i])) *
+                1.001f +
             color[i] * color_rounding_;
       }
     } else if (w_ > 0) {
@@ -74,12 +74,11 @@ class RowBounds {
                                            options_.color, options_.distance);
       }
     }
-    const std::span<const float> errors = index.errors();
     for (size_t i = 0; i < n; ++i) {
       const float approximate = index.step() * static_cast<float>(sad[i]);
       const float center = scale_ * approximate + color[i];
       const float margin =
-          scale_ * ((query.codes.error + errors[rows[i]]) * 1.001f +
+          scale_ * ((query.codes.error + index.error(rows[i])) * 1.001f +
                     approximate * shape_rounding_) +
           color_margin[i] + 1e-5f * (1 + center);
       lower[i] = center - margin;

@@ -180,10 +180,8 @@ void QuantizedL1Index::Append(std::span<const float> values) {
 }
 
 void QuantizedL1Index::RemoveRow(size_t row) {
-  const size_t last = errors_.size() - 1;
   codes_.RemoveRow(row);
-  errors_[row] = errors_[last];
-  errors_.pop_back();
+  errors_.RemoveRow(row);
 }
 
 QuantizedL1Index::Query QuantizedL1Index::Quantize(

@@ -39,9 +39,7 @@ class QuantizedL1Index {
   size_t dimension() const { return dimension_; }
   float step() const { return step_; }
   // RAM held by the codes and errors.
-  size_t bytes() const {
-    return codes_.bytes() + errors_.size() * sizeof(float);
-  }
+  size_t bytes() const { return codes_.bytes() + errors_.bytes(); }
   size_t size() const { return errors_.size(); }
 
   void Append(std::span<const float> values);
@@ -64,8 +62,8 @@ class QuantizedL1Index {
                                  std::span<const uint32_t> rows,
                                  uint32_t* sad) const;
 
-  // The exact quantization error Σ|value − step()·code| of each row.
-  std::span<const float> errors() const { return errors_; }
+  // The exact quantization error Σ|value − step()·code| of row `row`.
+  float error(size_t row) const { return errors_[row]; }
 
  private:
   size_t dimension_;
@@ -73,7 +71,7 @@ class QuantizedL1Index {
   // Each row's codes, its stride the dimension rounded up to 32 bytes
   // (zero-padded).
   RowBlocks<uint8_t> codes_;
-  std::vector<float> errors_;
+  ValueBlocks<float> errors_;
 };
 
 }  // namespace objmem

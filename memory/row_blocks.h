@@ -113,6 +113,31 @@ class RowBlocks {
   std::vector<std::unique_ptr<T[], Free>> blocks_;
 };
 
+// One value per row, in RowBlocks: a per-row array that never copies
+// itself to grow (a vector of a million values doubles in milliseconds,
+// and several doubling at the same row count add up under the writer
+// lock).
+//
+// Not thread-safe on its own: the owning memory's lock guards it.
+template <typename T>
+class ValueBlocks {
+ public:
+  size_t size() const { return rows_.size(); }
+  // RAM held by the blocks.
+  size_t bytes() const { return rows_.bytes(); }
+
+  const T& operator[](size_t row) const { return *rows_.Row(row); }
+  T& operator[](size_t row) { return *rows_.Row(row); }
+
+  void push_back(const T& value) { rows_.Append({&value, 1}); }
+  // Moves the last value into `row` and drops the last.
+  void RemoveRow(size_t row) { rows_.RemoveRow(row); }
+  void clear() { rows_ = RowBlocks<T>(1); }
+
+ private:
+  RowBlocks<T> rows_{1};
+};
+
 }  // namespace objmem
 
 #endif  // OBJMEM_MEMORY_ROW_BLOCKS_H_

@@ -64,7 +64,7 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
       const float approximate =
           QuantizedL1Index::kGoodStep * static_cast<float>(sad[q * n + i]);
       EXPECT_LE(std::fabs(exact - approximate),
-                (codes[q].error + index.errors()[r]) * 1.001f + 1e-5f)
+                (codes[q].error + index.error(r)) * 1.001f + 1e-5f)
           << "query " << q << " row " << r;
     }
   }
@@ -234,8 +234,8 @@ TEST(QuantizedL1IndexTest, ColorHistogramBoundsHold) {
     for (int i = 0; i < 128; ++i) l1 += std::fabs(query[i] - rows[r][i]);
     const float approximate = index.step() * static_cast<float>(sad[r]);
     EXPECT_LE(std::fabs(l1 - approximate),
-              (codes.error + index.errors()[r]) * 1.0001f + 1e-6f);
-    EXPECT_LT(index.errors()[r], 0.1f);  // the dominant cell does not clamp
+              (codes.error + index.error(r)) * 1.0001f + 1e-6f);
+    EXPECT_LT(index.error(r), 0.1f);  // the dominant cell does not clamp
   }
 }
 

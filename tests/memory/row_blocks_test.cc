@@ -90,5 +90,42 @@ TEST(RowBlocksTest, ZeroWidthRowsAreCounted) {
   EXPECT_EQ(rows.size(), 99u);
 }
 
+TEST(ValueBlocksTest, BehavesAsAnArrayThatMovesTheLastIntoAHole) {
+  ValueBlocks<uint64_t> values;
+  std::vector<uint64_t> expected;
+  // Past the growing blocks, so that values live in full-size blocks too.
+  const size_t n = 3 * RowBlocks<uint64_t>::kMaxBlockRows;
+  const uint64_t* first = nullptr;
+  const uint64_t* middle = nullptr;
+  for (uint64_t v = 0; v < n; ++v) {
+    values.push_back(v * 7 + 1);
+    expected.push_back(v * 7 + 1);
+    if (v == n / 2) {
+      first = &values[0];
+      middle = &values[n / 2];
+    }
+  }
+  for (size_t i = 0; i < 1000; ++i) {
+    const size_t row = (i * 7919) % expected.size();
+    values.RemoveRow(row);
+    expected[row] = expected.back();
+    expected.pop_back();
+  }
+  values[5] = 42;
+  expected[5] = 42;
+  ASSERT_EQ(values.size(), expected.size());
+  for (size_t r = 0; r < expected.size(); ++r) {
+    ASSERT_EQ(values[r], expected[r]) << "row " << r;
+  }
+  // Values never moved while the array grew past them.
+  EXPECT_EQ(&values[0], first);
+  EXPECT_EQ(&values[n / 2], middle);
+  values.clear();
+  EXPECT_EQ(values.size(), 0u);
+  EXPECT_EQ(values.bytes(), 0u);
+  values.push_back(9);
+  EXPECT_EQ(values[0], 9u);
+}
+
 }  // namespace
 }  // namespace objmem
