@@ -39,7 +39,8 @@ BallIndex::BallIndex(const RecognitionOptions& options)
       // weighting), with room to spare.
       rounding_(8 * static_cast<float>(shape_size_ + color_size_ + 4) *
                     std::ldexp(1.0f, -24) +
-                1e-6f) {}
+                1e-6f),
+      centers_(center_size_) {}
 
 std::vector<float> BallIndex::Copy(const RowValues& row) const {
   std::vector<float> center(row.shape.begin(), row.shape.end());
@@ -57,9 +58,22 @@ float BallIndex::Distance(const RowValues& a, const float* center) const {
 }
 
 size_t BallIndex::MaxBallRows() const {
-  const auto root = static_cast<size_t>(
-      std::ceil(std::sqrt(static_cast<double>(ball_of_row_.size()))));
+  const auto root =
+      static_cast<size_t>(std::ceil(std::sqrt(static_cast<double>(rows_))));
   return std::max(kMinSplitRows, root);
+}
+
+bool BallIndex::Degraded() const {
+  const size_t max_rows = MaxBallRows();
+  const size_t needed = (rows_ + max_rows - 1) / max_rows;
+  return balls_.size() > 4 * needed + 8;
+}
+
+void BallIndex::TrimAbsent() {
+  while (ball_of_row_.size() > 0 &&
+         ball_of_row_[ball_of_row_.size() - 1] == kAbsent) {
+    ball_of_row_.RemoveRow(ball_of_row_.size() - 1);
+  }
 }
 
 void BallIndex::AddBall(const std::vector<float>& center,
@@ -70,12 +84,9 @@ void BallIndex::AddBall(const std::vector<float>& center,
                      (x.distance == y.distance && x.row < y.row);
             });
   const uint32_t ball = static_cast<uint32_t>(balls_.size());
-  for (const Member& m : members) {
-    if (m.row >= ball_of_row_.size()) ball_of_row_.resize(m.row + 1);
-    ball_of_row_[m.row] = ball;
-  }
+  for (const Member& m : members) ball_of_row_[m.row] = ball;
   balls_.push_back(Ball{std::move(members)});
-  centers_.insert(centers_.end(), center.begin(), center.end());
+  centers_.Append(center);
   inner_.push_back(0);
   outer_.push_back(0);
   Reshell(ball);
@@ -91,13 +102,11 @@ void BallIndex::DropBall(uint32_t ball) {
   if (ball != last) {
     balls_[ball] = std::move(balls_[last]);
     for (const Member& m : balls_[ball].members) ball_of_row_[m.row] = ball;
-    std::copy_n(centers_.begin() + last * center_size_, center_size_,
-                centers_.begin() + ball * center_size_);
     inner_[ball] = inner_[last];
     outer_[ball] = outer_[last];
   }
   balls_.pop_back();
-  centers_.resize(last * center_size_);
+  centers_.RemoveRow(ball);
   inner_.pop_back();
   outer_.pop_back();
 }
@@ -110,7 +119,8 @@ std::vector<BallIndex::Member>::iterator BallIndex::Find(Ball& ball,
 
 void BallIndex::Add(uint32_t row, const RowSource& rows) {
   const RowValues values = rows(row);
-  if (row >= ball_of_row_.size()) ball_of_row_.resize(row + 1);
+  while (ball_of_row_.size() <= row) ball_of_row_.push_back(kAbsent);
+  ++rows_;
   if (balls_.empty()) {
     AddBall(Copy(values), {Member{0, row}});
     return;
@@ -126,13 +136,13 @@ void BallIndex::Add(uint32_t row, const RowSource& rows) {
   }
   Ball& ball = balls_[nearest];
   ball_of_row_[row] = nearest;
-  // Rows are added in increasing order: after every member at the same
-  // distance.
+  // Among members at the same distance, by row, as AddBall sorts them.
   const Member member{distance, row};
   ball.members.insert(
       std::upper_bound(ball.members.begin(), ball.members.end(), member,
                        [](const Member& x, const Member& y) {
-                         return x.distance < y.distance;
+                         return x.distance < y.distance ||
+                                (x.distance == y.distance && x.row < y.row);
                        }),
       member);
   Reshell(nearest);
@@ -146,7 +156,9 @@ void BallIndex::Remove(uint32_t row) {
   const uint32_t ball_number = ball_of_row_[row];
   Ball& ball = balls_[ball_number];
   ball.members.erase(Find(ball, row));
-  if (row + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
+  ball_of_row_[row] = kAbsent;
+  --rows_;
+  TrimAbsent();
   if (ball.members.empty()) {
     DropBall(ball_number);
   } else {
@@ -155,11 +167,12 @@ void BallIndex::Remove(uint32_t row) {
 }
 
 void BallIndex::Renumber(uint32_t from, uint32_t to) {
-  if (to >= ball_of_row_.size()) ball_of_row_.resize(to + 1);
+  while (ball_of_row_.size() <= to) ball_of_row_.push_back(kAbsent);
   ball_of_row_[to] = ball_of_row_[from];
+  ball_of_row_[from] = kAbsent;
   Ball& ball = balls_[ball_of_row_[to]];
   Find(ball, from)->row = to;
-  if (from + 1 == ball_of_row_.size()) ball_of_row_.pop_back();
+  TrimAbsent();
 }
 
 void BallIndex::Measure(const float* center, size_t n,
@@ -264,10 +277,12 @@ void BallIndex::BuildFrom(std::vector<Member> members, uint32_t center,
 
 void BallIndex::Build(size_t count, const RowSource& rows) {
   balls_.clear();
-  centers_.clear();
+  centers_ = RowBlocks<float>(center_size_);
   inner_.clear();
   outer_.clear();
-  ball_of_row_.assign(count, 0);
+  ball_of_row_.clear();
+  for (size_t row = 0; row < count; ++row) ball_of_row_.push_back(0);
+  rows_ = count;
   if (count == 0) return;
   // The first row is the first center; its members' distances to it.
   std::vector<float> distances(count);
@@ -320,9 +335,8 @@ std::span<const BallIndex::Member> BallIndex::Within(const Bound& bound,
 }
 
 size_t BallIndex::bytes() const {
-  size_t bytes =
-      ball_of_row_.size() * sizeof(uint32_t) +
-      (centers_.size() + inner_.size() + outer_.size()) * sizeof(float);
+  size_t bytes = ball_of_row_.bytes() + centers_.bytes() +
+                 (inner_.size() + outer_.size()) * sizeof(float);
   for (const Ball& ball : balls_) {
     bytes += ball.members.size() * sizeof(Member) + sizeof(Ball);
   }

@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "memory/row_blocks.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
@@ -35,16 +36,24 @@ struct RowValues {
 // data (see BuildFrom), for a memory loaded in bulk.
 //
 // The row numbers are the memory's: a caller that moves a row (the memory
-// moves its last row into a hole) says so with Renumber.
+// moves its last row into a hole) says so with Renumber. Rows can be added
+// in any order, so that a new index can be grown beside the one in use
+// (PerceptualMemory's regrouping); Degraded says when that is worth it.
 //
 // Not thread-safe on its own: the owning memory's lock guards it.
 class BallIndex {
  public:
   // A ball splits when it has more rows than the square root of the
-  // memory's (and at least kMinSplitRows): then a search reads about as
+  // index's (and at least kMinSplitRows): then a search reads about as
   // many centers as one ball has members, which balances the two costs.
   static constexpr size_t kMinSplitRows = 32;
   size_t MaxBallRows() const;
+  // Whether the balls are more than four times as many as the rows need
+  // (⌈rows / MaxBallRows()⌉, plus a few): a grown index has one to two
+  // times as many (a full ball splits in two), but balls are never merged,
+  // so after most rows are deleted each of them holds a few, and a search
+  // reads every center.
+  bool Degraded() const;
 
   // Whether D is a metric, so the bounds hold: Manhattan, Euclidean or
   // Gower for the shape and for the colour (a histogram, or a mean colour
@@ -57,11 +66,11 @@ class BallIndex {
 
   using RowSource = std::function<RowValues(uint32_t row)>;
 
-  // Row `row` (the next after every row added so far) with these values.
+  // Row `row`, not in the index yet, with these values.
   void Add(uint32_t row, const RowSource& rows);
   // Drops row `row`.
   void Remove(uint32_t row);
-  // Row `from` is now numbered `to` (a free number).
+  // Row `from` is now numbered `to` (a number not in the index).
   void Renumber(uint32_t from, uint32_t to);
   // Replaces every ball by a grouping of rows [0, count).
   void Build(size_t count, const RowSource& rows);
@@ -82,6 +91,8 @@ class BallIndex {
   std::span<const Member> Within(const Bound& bound, float threshold) const;
 
   size_t ball_count() const { return balls_.size(); }
+  // Rows in the index.
+  size_t row_count() const { return rows_; }
   // Nearest to the center first.
   std::span<const Member> members(uint32_t ball) const {
     return balls_[ball].members;
@@ -99,9 +110,7 @@ class BallIndex {
 
   float Distance(const RowValues& a, const float* center) const;
   std::vector<float> Copy(const RowValues& row) const;
-  const float* Center(uint32_t ball) const {
-    return centers_.data() + ball * center_size_;
-  }
+  const float* Center(uint32_t ball) const { return centers_.Row(ball); }
   // out[i] = D(row_of(i), center) for i < n, over the WorkerPool's threads
   // when n is large (a bulk Build).
   void Measure(const float* center, size_t n,
@@ -134,11 +143,18 @@ class BallIndex {
   const size_t center_size_;
   const float rounding_;  // relative error of one float D, generously
   std::vector<Ball> balls_;
-  // Per ball, contiguous for Bounds' pass over them: its center's values
-  // (center_size_ each), and its nearest and farthest member distances.
-  std::vector<float> centers_;
+  // Per ball, for Bounds' pass over them: its center's values (blocks that
+  // never move, as the memory's rows), and its nearest and farthest member
+  // distances.
+  RowBlocks<float> centers_;
   std::vector<float> inner_, outer_;
-  std::vector<uint32_t> ball_of_row_;
+  // Per row number up to the largest in the index, its ball or kAbsent; a
+  // ValueBlocks, since it grows with every Add.
+  static constexpr uint32_t kAbsent = UINT32_MAX;
+  ValueBlocks<uint32_t> ball_of_row_;
+  size_t rows_ = 0;
+  // Drops the kAbsent entries at the end of ball_of_row_.
+  void TrimAbsent();
 };
 
 }  // namespace objmem

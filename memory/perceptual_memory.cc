@@ -14,19 +14,21 @@
 namespace objmem {
 
 absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
-    const RecognitionOptions& options) {
+    const RecognitionOptions& options, RegroupPace pace) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
   }
-  return std::unique_ptr<PerceptualMemory>(new PerceptualMemory(options));
+  return std::unique_ptr<PerceptualMemory>(new PerceptualMemory(options, pace));
 }
 
-PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
+PerceptualMemory::PerceptualMemory(const RecognitionOptions& options,
+                                   RegroupPace pace)
     : options_(options),
       dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
       color_dimension_(static_cast<size_t>(ColorDescriptorSize(options.color))),
       shapes_(dimension_),
-      colors_(color_dimension_) {
+      colors_(color_dimension_),
+      pace_(pace) {
   if (options.shape.kind == ShapeDescriptorKind::kGood &&
       (options.distance == DistanceFunction::kManhattan ||
        options.distance == DistanceFunction::kGower)) {
@@ -41,6 +43,15 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options)
   if (BallIndex::Applies(options)) {
     balls_ = std::make_unique<BallIndex>(options);
   }
+}
+
+PerceptualMemory::~PerceptualMemory() {
+  {
+    std::lock_guard lock(regroup_mutex_);
+    stopping_ = true;
+  }
+  regroup_cv_.notify_one();
+  if (regrouper_.joinable()) regrouper_.join();
 }
 
 absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
@@ -105,9 +116,11 @@ absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
   if (absl::Status valid = ValidateLabel(label); !valid.ok()) return valid;
   if (absl::Status valid = ValidateView(view); !valid.ok()) return valid;
   const InstanceId id = AllocateId();
+  const Instance instance{id, std::string(label), std::move(view),
+                          std::move(provenance)};
   std::unique_lock lock(mutex_);
-  AppendLocked(
-      Instance{id, std::string(label), std::move(view), std::move(provenance)});
+  AppendLocked(instance);
+  lock.unlock();
   return id;
 }
 
@@ -129,11 +142,12 @@ absl::Status PerceptualMemory::Insert(Instance instance) {
   }
   // An id chosen elsewhere (storage, the write pipeline): never allocate it.
   ReserveIdsBelow(instance.id + 1);
-  AppendLocked(std::move(instance));
+  AppendLocked(instance);
+  lock.unlock();  // `instance` is freed after the lock
   return absl::OkStatus();
 }
 
-void PerceptualMemory::AppendLocked(Instance instance) {
+void PerceptualMemory::AppendLocked(const Instance& instance) {
   auto [it, inserted] = category_index_.try_emplace(
       instance.label, static_cast<uint32_t>(category_names_.size()));
   if (inserted) {
@@ -150,7 +164,12 @@ void PerceptualMemory::AppendLocked(Instance instance) {
   if (l1_index_) l1_index_->Append(instance.view.shape);
   colors_.Append(instance.view.color);
   if (color_index_) color_index_->Append(instance.view.color);
-  provenance_of_row_.push_back(std::move(instance.provenance));
+  auto [robot, new_robot] = robot_index_.try_emplace(
+      instance.provenance.robot_id, static_cast<uint32_t>(robot_names_.size()));
+  if (new_robot) robot_names_.push_back(instance.provenance.robot_id);
+  provenance_of_row_.push_back(RowProvenance{instance.provenance.unix_micros,
+                                             robot->second,
+                                             instance.provenance.event});
   if (balls_ && !bulk_inserting_) {
     balls_->Add(static_cast<uint32_t>(id_of_row_.size() - 1), RowsLocked());
   }
@@ -167,6 +186,7 @@ BallIndex::RowSource PerceptualMemory::RowsLocked() const {
 void PerceptualMemory::BeginBulkInsert() {
   std::unique_lock lock(mutex_);
   bulk_inserting_ = true;
+  regrouped_.reset();  // EndBulkInsert groups every row anew
 }
 
 void PerceptualMemory::EndBulkInsert() {
@@ -190,20 +210,82 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
   if (color_index_) color_index_->RemoveRow(row);
   CategoryTally& tally = category_tallies_[category_of_row_[row]];
   --tally.instances;
-  auto robot = tally.robots.find(provenance_of_row_[row].robot_id);
+  auto robot = tally.robots.find(robot_names_[provenance_of_row_[row].robot]);
   if (--robot->second == 0) tally.robots.erase(robot);
   row_of_id_.erase(id_of_row_[row]);
   shapes_.RemoveRow(row);
   colors_.RemoveRow(row);
-  if (row != last) {
-    category_of_row_[row] = category_of_row_[last];
-    id_of_row_[row] = id_of_row_[last];
-    provenance_of_row_[row] = std::move(provenance_of_row_[last]);
-    row_of_id_[id_of_row_[row]] = row;
+  category_of_row_.RemoveRow(row);
+  id_of_row_.RemoveRow(row);
+  provenance_of_row_.RemoveRow(row);
+  if (row != last) row_of_id_[id_of_row_[row]] = row;
+  if (regrouped_ && row < regrouped_rows_) {
+    // The last row (not yet regrouped: regrouped_rows_ <= last) now has
+    // this number.
+    regrouped_->Remove(static_cast<uint32_t>(row));
+    if (row != last) regrouped_->Add(static_cast<uint32_t>(row), RowsLocked());
   }
-  category_of_row_.pop_back();
-  id_of_row_.pop_back();
-  provenance_of_row_.pop_back();
+  RegroupIfDegradedLocked();
+}
+
+void PerceptualMemory::RegroupIfDegradedLocked() {
+  if (!balls_ || bulk_inserting_ || regrouped_ || !balls_->Degraded()) return;
+  regrouped_ = std::make_unique<BallIndex>(options_);
+  regrouped_rows_ = 0;
+  {
+    std::lock_guard lock(regroup_mutex_);
+    regroup_wanted_ = true;
+    if (!regrouper_.joinable()) {
+      regrouper_ = std::thread([this] { RegroupLoop(); });
+    }
+  }
+  regroup_cv_.notify_one();
+}
+
+void PerceptualMemory::RegroupLoop() {
+  std::unique_lock signal(regroup_mutex_);
+  while (true) {
+    regroup_cv_.wait(signal, [this] { return stopping_ || regroup_wanted_; });
+    if (stopping_) return;
+    regroup_wanted_ = false;
+    signal.unlock();
+    while (RegroupStep()) {
+      // Readers (and writers) have the lock in between.
+      signal.lock();
+      const bool stop = regroup_cv_.wait_for(signal, pace_.pause,
+                                             [this] { return stopping_; });
+      signal.unlock();
+      if (stop) break;
+    }
+    signal.lock();
+  }
+}
+
+bool PerceptualMemory::RegroupStep() {
+  std::unique_ptr<BallIndex> replaced;  // freed after the lock
+  std::unique_lock lock(mutex_);
+  if (!regrouped_) return false;
+  const auto until = std::chrono::steady_clock::now() + pace_.hold;
+  const size_t rows = id_of_row_.size();
+  for (size_t added = 0; regrouped_rows_ < rows && added < pace_.rows;
+       ++added) {
+    regrouped_->Add(static_cast<uint32_t>(regrouped_rows_++), RowsLocked());
+    if (std::chrono::steady_clock::now() >= until) break;
+  }
+  if (regrouped_rows_ < rows) return true;
+  replaced = std::move(balls_);
+  balls_ = std::move(regrouped_);
+  ++regroupings_;
+  return false;
+}
+
+PerceptualMemory::BallStats PerceptualMemory::Balls() const {
+  std::shared_lock lock(mutex_);
+  BallStats stats;
+  if (balls_) stats.balls = balls_->ball_count();
+  stats.regrouping = regrouped_ != nullptr;
+  stats.regroupings = regroupings_;
+  return stats;
 }
 
 absl::Status PerceptualMemory::DeleteInstance(InstanceId id) {
@@ -359,7 +441,9 @@ absl::StatusOr<Instance> PerceptualMemory::GetInstance(InstanceId id) const {
   const RowValues values = RowLocked(static_cast<uint32_t>(row));
   instance.view.shape.assign(values.shape.begin(), values.shape.end());
   instance.view.color.assign(values.color.begin(), values.color.end());
-  instance.provenance = provenance_of_row_[row];
+  const RowProvenance& provenance = provenance_of_row_[row];
+  instance.provenance = Provenance{robot_names_[provenance.robot],
+                                   provenance.unix_micros, provenance.event};
   return instance;
 }
 

@@ -6,13 +6,15 @@
 // needs. It may use the recognition room only.
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <vector>
 
@@ -63,23 +65,39 @@ struct RecognitionQuery {
 
 inline constexpr int kMaxNeighbours = 100;
 
+// How a PerceptualMemory's regrouping shares the writer lock: each hold
+// adds at most `rows` rows to the new grouping and lasts at most about
+// `hold` (one row at least), then the lock is left free for `pause`.
+struct RegroupPace {
+  size_t rows = 1024;
+  std::chrono::microseconds hold{2000};
+  std::chrono::microseconds pause{2000};
+};
+
 // An instance-based perceptual memory: categories, each a set of stored
 // instances, recognized by the nearest neighbour under the configured
 // weighted distance (the paper's IBL). Where that distance is a metric
 // (BallIndex::Applies: Manhattan, Euclidean, Gower) the rows are grouped
 // into balls, and a search reads only the balls that can hold a nearest
 // instance; the answers are a full scan's. Other distances scan every row.
+// Deletions can leave many balls of a few rows each (BallIndex::Degraded):
+// then a new grouping is grown beside the one in use, on a thread of the
+// memory's own, a few rows per hold of the writer lock (RegroupPace), and
+// replaces it once it holds every row. Searches stay exact throughout.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
-// DeleteInstance, ForgetCategory) take it exclusively, for O(descriptor size)
-// work only, so readers never wait long.
+// DeleteInstance, ForgetCategory, and the regrouping's steps) take it
+// exclusively, for work bounded by a ball's size, never the memory's, so
+// readers never wait long.
 class PerceptualMemory {
  public:
   // InvalidArgument when the options are invalid.
   static absl::StatusOr<std::unique_ptr<PerceptualMemory>> Create(
-      const RecognitionOptions& options);
+      const RecognitionOptions& options, RegroupPace pace = {});
 
+  // Stops a regrouping in progress.
+  ~PerceptualMemory();
   PerceptualMemory(const PerceptualMemory&) = delete;
   PerceptualMemory& operator=(const PerceptualMemory&) = delete;
 
@@ -147,8 +165,18 @@ class PerceptualMemory {
   // their balls.
   size_t DescriptorBytes() const;
 
+  // The balls searched (0 for a distance that is not a metric), whether a
+  // regrouping is growing new ones, and how many regroupings have replaced
+  // the balls so far.
+  struct BallStats {
+    size_t balls = 0;
+    bool regrouping = false;
+    uint64_t regroupings = 0;
+  };
+  BallStats Balls() const;
+
  private:
-  explicit PerceptualMemory(const RecognitionOptions& options);
+  PerceptualMemory(const RecognitionOptions& options, RegroupPace pace);
 
   absl::Status ValidateView(const ObjectView& view) const;
   // A fresh id, larger than every id stored so far (for Teach and Correct).
@@ -158,7 +186,10 @@ class PerceptualMemory {
   absl::StatusOr<InstanceId> Store(std::string_view label, ObjectView view,
                                    Provenance provenance);
   // Appends a row; the caller holds the writer lock and validated the input.
-  void AppendLocked(Instance instance);
+  // The values are copied: the caller frees `instance` after the lock, so
+  // that no free (which can return whole heaps to the kernel, milliseconds)
+  // happens under it.
+  void AppendLocked(const Instance& instance);
   void RemoveRowLocked(size_t row);
   // Row `row`'s descriptors, and every row's for the balls; the caller
   // holds a lock (the writer lock for the balls' upkeep).
@@ -170,23 +201,40 @@ class PerceptualMemory {
   // query.
   RecognitionResult NearestLocked(const ObjectView& view, int top_k,
                                   std::span<const Candidate> candidates) const;
+  // Starts a regrouping if the balls are degraded and none runs; the
+  // caller holds the writer lock.
+  void RegroupIfDegradedLocked();
+  // The regrouper thread: waits for a regrouping, then runs its steps.
+  void RegroupLoop();
+  // One hold of the writer lock: adds rows to regrouped_, and puts it in
+  // place of balls_ once it holds every row. False when no regrouping is
+  // left to do.
+  bool RegroupStep();
 
   const RecognitionOptions options_;
   const size_t dimension_;        // of the shape descriptor
   const size_t color_dimension_;  // of the colour descriptor
 
   mutable WriterPreferringMutex mutex_;
+  // A row's provenance as kept: its robot by number (robot_names_).
+  struct RowProvenance {
+    int64_t unix_micros = 0;
+    uint32_t robot = 0;
+    LearningEvent event = LearningEvent::kTeach;
+  };
   // The descriptors by row, and the rows' attributes; none moves when the
-  // memory grows (RowBlocks, a deque, a B-tree: no append copies or
-  // rehashes them all under the writer lock; the two small arrays double
-  // in a few milliseconds at a million). Deletion moves the last row into
-  // the hole.
+  // memory grows (RowBlocks, ValueBlocks, a B-tree: no append copies or
+  // rehashes them all under the writer lock, as a vector's or a deque's
+  // growth would). Deletion moves the last row into the hole.
   RowBlocks<float> shapes_;
   RowBlocks<float> colors_;
-  std::vector<uint32_t> category_of_row_;
-  std::vector<InstanceId> id_of_row_;
-  std::deque<Provenance> provenance_of_row_;
+  ValueBlocks<uint32_t> category_of_row_;
+  ValueBlocks<InstanceId> id_of_row_;
+  ValueBlocks<RowProvenance> provenance_of_row_;
   absl::btree_map<InstanceId, size_t> row_of_id_;
+  // Every robot id ever stored, and its number.
+  std::vector<std::string> robot_names_;
+  std::unordered_map<std::string, uint32_t> robot_index_;
   // For GOOD under Manhattan or Gower: the byte-per-value copy that bounds
   // every distance, so a recognition reads a quarter of the data and
   // measures exactly only the rows that can win.
@@ -197,6 +245,21 @@ class PerceptualMemory {
   // BeginBulkInsert and EndBulkInsert (bulk_inserting_).
   std::unique_ptr<BallIndex> balls_;
   bool bulk_inserting_ = false;
+  // A regrouping in progress: the balls that will replace balls_, which
+  // hold exactly the rows [0, regrouped_rows_) as they are now (a row
+  // moved below that number by a deletion is added again), and the
+  // regroupings done.
+  std::unique_ptr<BallIndex> regrouped_;
+  size_t regrouped_rows_ = 0;
+  uint64_t regroupings_ = 0;
+  const RegroupPace pace_;
+  // The regrouper: started with the first regrouping, woken by
+  // regroup_wanted_, stopped by the destructor.
+  std::mutex regroup_mutex_;
+  std::condition_variable regroup_cv_;
+  bool regroup_wanted_ = false;
+  bool stopping_ = false;
+  std::thread regrouper_;
   // Category names ever used, their index, and their current instances:
   // how many, and how many each robot stored.
   struct CategoryTally {

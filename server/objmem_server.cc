@@ -161,9 +161,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   PerceptualMemory* memory_view = server->memory_.get();
   server->metrics_ = std::make_unique<ServerMetrics>([memory_view] {
     const int64_t instances = static_cast<int64_t>(memory_view->size());
+    const PerceptualMemory::BallStats balls = memory_view->Balls();
     return ServerMetrics::MemoryGauges{
         instances, static_cast<int64_t>(memory_view->Categories().size()),
-        static_cast<int64_t>(memory_view->DescriptorBytes())};
+        static_cast<int64_t>(memory_view->DescriptorBytes()),
+        static_cast<int64_t>(balls.balls),
+        static_cast<int64_t>(balls.regroupings)};
   });
   server->pipeline_ = std::make_unique<WritePipeline>(
       *server->store_, *server->memory_, *server->metrics_);

@@ -134,7 +134,16 @@ std::string ServerMetrics::Render() const {
       "# HELP objmem_memory_descriptor_bytes RAM held by descriptors.\n"
       "# TYPE objmem_memory_descriptor_bytes gauge\n"
       "objmem_memory_descriptor_bytes ",
-      g.descriptor_bytes, "\n");
+      g.descriptor_bytes, "\n",
+      "# HELP objmem_memory_balls Balls the search reads (0: a distance that "
+      "is not a metric, every row is scanned).\n"
+      "# TYPE objmem_memory_balls gauge\nobjmem_memory_balls ",
+      g.balls, "\n",
+      "# HELP objmem_memory_regroupings_total Degraded balls rebuilt in the "
+      "background.\n"
+      "# TYPE objmem_memory_regroupings_total counter\n"
+      "objmem_memory_regroupings_total ",
+      g.regroupings, "\n");
   return out;
 }
 

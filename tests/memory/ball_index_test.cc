@@ -141,6 +141,41 @@ TEST(BallIndexTest, AddSplitRemoveKeepEveryRowCovered) {
   EXPECT_EQ(index.ball_count(), 0u);
 }
 
+// A grouping grown beside another takes rows in any order (the memory's
+// regrouping adds again a row that a deletion moved below its progress),
+// and its degradation is the balls' count against the rows'.
+TEST(BallIndexTest, RowsCanBeAddedInAnyOrder) {
+  const RecognitionOptions options = Options();
+  Rows rows;
+  std::mt19937 rng(5);
+  AddRows(rows, nullptr, 3000, rng);
+  std::vector<uint32_t> order(rows.shape.size());
+  for (uint32_t r = 0; r < order.size(); ++r) order[r] = r;
+  std::shuffle(order.begin(), order.end(), rng);
+  BallIndex index(options);
+  for (uint32_t row : order) index.Add(row, rows.Source());
+  EXPECT_EQ(index.row_count(), 3000u);
+  EXPECT_EQ(index.MaxBallRows(), 55u);  // ⌈√3000⌉
+  EXPECT_FALSE(index.Degraded());
+  ExpectCovers(index, rows);
+  // Remove the last row, then add it again under a lower, free number.
+  index.Remove(10);
+  index.Renumber(2999, 10);
+  rows.shape[10] = rows.shape[2999];
+  rows.color[10] = rows.color[2999];
+  rows.shape.pop_back();
+  rows.color.pop_back();
+  ExpectCovers(index, rows);
+  // Most rows gone at random: the balls stay, a few rows each.
+  while (rows.shape.size() > 150) {
+    RemoveRow(rows, index, static_cast<uint32_t>(rng() % rows.shape.size()));
+  }
+  ExpectCovers(index, rows);
+  EXPECT_EQ(index.row_count(), 150u);
+  EXPECT_GT(index.ball_count(), 4 * (150 / 32 + 1) + 8);
+  EXPECT_TRUE(index.Degraded());
+}
+
 // A ball's bound follows its members: once its far members have gone, a
 // query near where they were is ruled out by the ball's new outer radius.
 TEST(BallIndexTest, TheBoundFollowsTheMembers) {

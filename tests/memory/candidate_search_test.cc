@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
@@ -149,6 +151,20 @@ std::vector<RecognitionOptions> MetricConfigurations() {
   return all;
 }
 
+// Sixteen prototypes of 192 GOOD values, farther apart than the
+// restaurant set's views are, and than their noise: clusters the balls can
+// rule out.
+std::vector<std::vector<float>> ClusterPrototypes(std::mt19937& rng) {
+  std::vector<std::vector<float>> prototypes;
+  for (int p = 0; p < 16; ++p) {
+    std::vector<float> h = Prototype(rng);
+    h.resize(192);
+    for (float& v : h) v *= 5;
+    prototypes.push_back(h);
+  }
+  return prototypes;
+}
+
 // A view near one of a few prototypes, shape and colour: the prototype's
 // colour (its own histogram cells, or mean colour) with a little noise, in
 // the options' kind of colour.
@@ -206,15 +222,7 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
     std::unique_ptr<PerceptualMemory> memory =
         *PerceptualMemory::Create(options);
     std::mt19937 rng(9);
-    std::vector<std::vector<float>> prototypes;
-    for (int p = 0; p < 16; ++p) {
-      // Farther apart than the restaurant set's views are, and than their
-      // noise: clusters the balls can rule out.
-      std::vector<float> h = Prototype(rng);
-      h.resize(192);
-      for (float& v : h) v *= 5;
-      prototypes.push_back(h);
-    }
+    const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
     std::map<InstanceId, ObjectView> live;
     for (int i = 0; i < 4000; ++i) {
       ObjectView view = ClusteredView(options, prototypes, rng);
@@ -267,6 +275,100 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
       pruned += balls[q]->rows_bounded < live.size() / 2;
     }
     EXPECT_GE(pruned, queries.size() / 2) << name;
+  }
+}
+
+// Deleting most of a memory leaves many balls of a few rows each
+// (BallIndex::Degraded): the memory grows a new grouping on its own
+// thread, a few rows per hold of the writer lock, while searches stay
+// exact and writes go on (rows taught, rows deleted below and above the
+// regrouping's progress); then it searches the new balls, fewer, and
+// answers as a scan of every row.
+TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
+  RecognitionOptions options;
+  options.shape.good.bins = 8;  // 192 values, Manhattan
+  // Slow steps (16 rows per hold, 20 ms apart), so that the writes below
+  // land in the middle of the regrouping.
+  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
+      options, {.rows = 16,
+                .hold = std::chrono::milliseconds(2),
+                .pause = std::chrono::milliseconds(20)});
+  std::mt19937 rng(21);
+  const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
+  std::map<InstanceId, ObjectView> live;
+  const auto teach = [&] {
+    ObjectView view = ClusteredView(options, prototypes, rng);
+    live[*memory->Teach("c", view, {})] = view;
+  };
+  const auto forget_one = [&] {
+    auto it = std::next(live.begin(), static_cast<long>(rng() % live.size()));
+    ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
+    live.erase(it);
+  };
+  // Each answer's distances are a brute force's over the live views, and
+  // each neighbour is the live view at its distance.
+  const auto expect_exact = [&](const std::string& where) {
+    for (int q = 0; q < 8; ++q) {
+      const ObjectView view = ClusteredView(options, prototypes, rng);
+      const absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 5);
+      ASSERT_TRUE(got.ok()) << where;
+      std::vector<float> brute;
+      for (const auto& [id, stored] : live) {
+        brute.push_back(WeightedDistance(view.shape, view.color, stored.shape,
+                                         stored.color, options));
+      }
+      std::sort(brute.begin(), brute.end());
+      ASSERT_EQ(got->neighbours.size(), 5u) << where;
+      for (size_t k = 0; k < 5; ++k) {
+        const Neighbour& n = got->neighbours[k];
+        EXPECT_EQ(n.distance, brute[k]) << where << " k=" << k;
+        ASSERT_TRUE(live.contains(n.id)) << where << " k=" << k;
+        const ObjectView& stored = live.at(n.id);
+        EXPECT_EQ(n.distance,
+                  WeightedDistance(view.shape, view.color, stored.shape,
+                                   stored.color, options))
+            << where << " k=" << k;
+      }
+    }
+  };
+  for (int i = 0; i < 8000; ++i) teach();
+  const PerceptualMemory::BallStats grown = memory->Balls();
+  EXPECT_FALSE(grown.regrouping);
+  EXPECT_GE(grown.balls, 8000u / 90);
+  while (live.size() > 400) forget_one();
+  const PerceptualMemory::BallStats during = memory->Balls();
+  ASSERT_TRUE(during.regrouping) << during.balls << " balls";
+  EXPECT_EQ(during.regroupings, 0u);
+  for (int round = 0; round < 10; ++round) {
+    for (int i = 0; i < 20; ++i) teach();
+    for (int i = 0; i < 20; ++i) forget_one();
+    expect_exact(absl::StrCat("during the regrouping, round ", round));
+  }
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (memory->Balls().regrouping &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const PerceptualMemory::BallStats after = memory->Balls();
+  ASSERT_FALSE(after.regrouping);
+  EXPECT_EQ(after.regroupings, 1u);
+  EXPECT_LT(after.balls, during.balls / 2);
+  expect_exact("after the regrouping");
+  // The same answers, ids and ties, as a scan of every row.
+  std::vector<ObjectView> views;
+  for (int q = 0; q < 16; ++q) {
+    views.push_back(ClusteredView(options, prototypes, rng));
+  }
+  std::vector<RecognitionQuery> queries;
+  for (const ObjectView& view : views) queries.push_back({&view, 10});
+  const auto balls = memory->RecognizeBatch(queries);
+  memory->BeginBulkInsert();
+  const auto scan = memory->RecognizeBatch(queries);
+  memory->EndBulkInsert();
+  for (size_t q = 0; q < queries.size(); ++q) {
+    ASSERT_TRUE(balls[q].ok() && scan[q].ok());
+    ExpectSameAnswers(*balls[q], *scan[q], absl::StrCat("query ", q));
   }
 }
 
