@@ -5,6 +5,10 @@ add_executable(recognition_benchmark recognition_benchmark.cc)
 target_link_libraries(recognition_benchmark PRIVATE objmem_test_support objmem_memory
   benchmark::benchmark absl::strings)
 
+# The machine's own pauses of a busy thread (no objmem code).
+add_executable(clock_gaps clock_gaps.cc)
+target_link_libraries(clock_gaps PRIVATE Threads::Threads)
+
 # objmem's search beside FAISS IndexFlat L1 (Debian's libfaiss-dev ships a
 # static library that needs OpenMP, BLAS and LAPACK).
 find_library(FAISS_LIBRARY NAMES libfaiss.a faiss REQUIRED)

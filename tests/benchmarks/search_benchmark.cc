@@ -18,8 +18,10 @@
 // ten ids in order, equal a scan of every row; B_per_instance, the
 // descriptors' RAM (floats, byte indexes, balls) per instance; load_s, the
 // bulk load's grouping. BM_TeachAndDelete times a write's hold of the
-// memory (max_ms) and the longest append while it grew (grow_max_ms; in
-// the thread's CPU time, grow_max_cpu_ms).
+// memory (max_ms), the longest Teach while it grew (grow_max_ms), and the
+// longest a reader asking every 100 µs meanwhile waited for the memory
+// (grow_reader_wait_max_ms: what growing paused a search for). BM_Regroup
+// measures the regrouping of a memory thinned by deletions (see there).
 // BM_FaissHnsw reports recall_at_1 against the same exact answers,
 // at efSearch 16 (FAISS's default) and 256.
 //
@@ -34,12 +36,14 @@
 #include <faiss/IndexFlat.h>
 #include <faiss/IndexHNSW.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
@@ -181,13 +185,6 @@ std::vector<float> FaissQueries(size_t count) {
   return out;
 }
 
-double ThreadCpuMilliseconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) * 1e3 +
-         static_cast<double>(now.tv_nsec) / 1e6;
-}
-
 // N instances, built once per size and shared by the searches.
 struct Memories {
   std::unique_ptr<PerceptualMemory> memory;
@@ -195,12 +192,12 @@ struct Memories {
   std::unique_ptr<faiss::IndexFlat> faiss;
   std::unique_ptr<faiss::IndexHNSWFlat> hnsw;
   double load_seconds = 0, hnsw_build_seconds = 0;
-  // The longest single Teach while the memory grew to N (rows appended in
-  // a bulk insert: what a write costs the writer lock as the memory grows).
+  // While the memory grew to N (rows appended by Teach in a bulk insert),
+  // the longest a reader waited for it: what the writes as the memory grew
+  // paused a search for. And the longest Teach call (its own frees after
+  // the lock included).
+  double longest_reader_wait_ms = 0;
   double longest_growing_ms = 0;
-  // The same in the thread's CPU time: what the write itself cost, without
-  // the time the machine gave to others meanwhile.
-  double longest_growing_cpu_ms = 0;
   // Measured once: each query's ten nearest by a scan of every row.
   std::vector<std::vector<InstanceId>> exact;
   double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
@@ -219,19 +216,32 @@ Memories& MemoriesOf(size_t size) {
   for (size_t first = 0; first < size; first += kPart) {
     std::vector<ObjectView> part =
         Reobservations(first, std::min(kPart, size - first));
+    // A reader asks every 100 µs while this part is taught.
+    std::atomic<bool> taught{false};
+    std::thread reader([&] {
+      while (!taught.load()) {
+        const auto began = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(m.memory->size());
+        m.longest_reader_wait_ms =
+            std::max(m.longest_reader_wait_ms,
+                     std::chrono::duration<double, std::milli>(
+                         std::chrono::steady_clock::now() - began)
+                         .count());
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+    });
     for (size_t i = 0; i < part.size(); ++i) {
       if (faiss) AppendFaissVector(part[i], m.faiss_rows);
       const size_t view = (first + i) % Views().clouds.size();
       const auto began = std::chrono::steady_clock::now();
-      const double cpu_began = ThreadCpuMilliseconds();
       (void)m.memory->Teach(Views().labels[view], std::move(part[i]), {});
       m.longest_growing_ms = std::max(
           m.longest_growing_ms, std::chrono::duration<double, std::milli>(
                                     std::chrono::steady_clock::now() - began)
                                     .count());
-      m.longest_growing_cpu_ms = std::max(m.longest_growing_cpu_ms,
-                                          ThreadCpuMilliseconds() - cpu_began);
     }
+    taught = true;
+    reader.join();
   }
   const auto start = std::chrono::steady_clock::now();
   m.memory->EndBulkInsert();
@@ -324,8 +334,104 @@ void BM_TeachAndDelete(benchmark::State& state) {
   }
   state.counters["max_ms"] = longest;
   state.counters["grow_max_ms"] = m.longest_growing_ms;
-  state.counters["grow_max_cpu_ms"] = m.longest_growing_cpu_ms;
+  state.counters["grow_reader_wait_max_ms"] = m.longest_reader_wait_ms;
   Counters(state, size);
+}
+
+// A memory most of which is deleted: N re-observations grouped in bulk,
+// then 90 % of them deleted at random, which leaves most balls with a few
+// rows each (BallIndex::Degraded). One copy regroups in the background at
+// the default pace; the other is created with a pause of a day between
+// steps, so it stays degraded. The loop times a query against the
+// regrouped copy; degraded_ms is the mean of the same queries against the
+// other. balls_* count the balls: grouped in bulk, degraded, regrouped;
+// regroup_s is the time from the first deletion until the new balls are in
+// place, and search_max_ms the longest of the queries a robot asked all
+// along (each waits for any hold of the writer lock: a deletion's, or a
+// regrouping step's; three threads share the two cores). same_top1 is the
+// share of queries whose top-1 id the two copies agree on (both exact: 1).
+void BM_Regroup(benchmark::State& state) {
+  const size_t size = static_cast<size_t>(state.range(0));
+  std::unique_ptr<PerceptualMemory> regrouped =
+      *PerceptualMemory::Create(Configuration());
+  std::unique_ptr<PerceptualMemory> degraded = *PerceptualMemory::Create(
+      Configuration(), RegroupPace{.pause = std::chrono::hours(24)});
+  std::vector<InstanceId> ids;
+  regrouped->BeginBulkInsert();
+  degraded->BeginBulkInsert();
+  constexpr size_t kPart = 65536;
+  for (size_t first = 0; first < size; first += kPart) {
+    std::vector<ObjectView> part =
+        Reobservations(first, std::min(kPart, size - first));
+    for (size_t i = 0; i < part.size(); ++i) {
+      const std::string& label =
+          Views().labels[(first + i) % Views().labels.size()];
+      ids.push_back(*regrouped->Teach(label, part[i], {}));
+      (void)degraded->Insert(
+          Instance{ids.back(), label, std::move(part[i]), {}});
+    }
+  }
+  regrouped->EndBulkInsert();
+  degraded->EndBulkInsert();
+  const size_t grouped = regrouped->Balls().balls;
+  std::mt19937 rng(25);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  ids.resize(size * 9 / 10);
+  for (InstanceId id : ids) (void)degraded->DeleteInstance(id);
+  // A robot asks all along, while the memory is thinned and regrouped.
+  std::atomic<bool> done{false};
+  double search_max = 0;
+  std::thread robot([&] {
+    for (size_t q = 0; !done.load(); ++q) {
+      const auto began = std::chrono::steady_clock::now();
+      benchmark::DoNotOptimize(
+          regrouped->Recognize(Queries()[q % Queries().size()], 1));
+      search_max =
+          std::max(search_max, std::chrono::duration<double, std::milli>(
+                                   std::chrono::steady_clock::now() - began)
+                                   .count());
+    }
+  });
+  const auto start = std::chrono::steady_clock::now();
+  for (InstanceId id : ids) (void)regrouped->DeleteInstance(id);
+  while (regrouped->Balls().regrouping) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const double regroup_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  done = true;
+  robot.join();
+  size_t same = 0;
+  for (const ObjectView& query : Queries()) {
+    same += degraded->Recognize(query, 1)->neighbours[0].id ==
+            regrouped->Recognize(query, 1)->neighbours[0].id;
+  }
+  const auto degraded_only = std::chrono::steady_clock::now();
+  for (const ObjectView& query : Queries()) {
+    benchmark::DoNotOptimize(degraded->Recognize(query, 1));
+  }
+  const double degraded_ms =
+      std::chrono::duration<double, std::milli>(
+          std::chrono::steady_clock::now() - degraded_only)
+          .count() /
+      static_cast<double>(Queries().size());
+  size_t next = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        regrouped->Recognize(Queries()[next++ % Queries().size()], 1));
+  }
+  state.counters["balls_grouped"] = static_cast<double>(grouped);
+  state.counters["balls_degraded"] =
+      static_cast<double>(degraded->Balls().balls);
+  state.counters["balls_regrouped"] =
+      static_cast<double>(regrouped->Balls().balls);
+  state.counters["regroup_s"] = regroup_s;
+  state.counters["search_max_ms"] = search_max;
+  state.counters["degraded_ms"] = degraded_ms;
+  state.counters["same_top1"] =
+      static_cast<double>(same) / static_cast<double>(Queries().size());
+  Counters(state, size - ids.size());
 }
 
 void BM_FaissIndexFlatL1(benchmark::State& state) {
@@ -413,6 +519,12 @@ BENCHMARK(BM_TeachAndDelete)
     ->Arg(200000)
     ->Arg(1000000)
     ->Unit(benchmark::kMillisecond)
+    ->ArgName("instances");
+BENCHMARK(BM_Regroup)
+    ->Arg(100000)
+    ->Arg(200000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2048)
     ->ArgName("instances");
 BENCHMARK(BM_FaissIndexFlatL1)->Apply(Sizes);
 BENCHMARK(BM_FaissHnsw)->Apply(HnswSizes);
