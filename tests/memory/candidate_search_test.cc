@@ -287,12 +287,12 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
 TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   RecognitionOptions options;
   options.shape.good.bins = 8;  // 192 values, Manhattan
-  // Slow steps (16 rows per hold, 20 ms apart), so that the writes below
+  // Slow steps (16 rows per hold, 40 ms apart), so that the writes below
   // land in the middle of the regrouping.
   std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
       options, {.rows = 16,
                 .hold = std::chrono::milliseconds(2),
-                .pause = std::chrono::milliseconds(20)});
+                .pause = std::chrono::milliseconds(40)});
   std::mt19937 rng(21);
   const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
   std::map<InstanceId, ObjectView> live;
