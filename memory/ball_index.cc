@@ -69,6 +69,10 @@ bool BallIndex::Degraded() const {
   return balls_.size() > 4 * needed + 8;
 }
 
+void BallIndex::Reach(uint32_t row) {
+  while (ball_of_row_.size() <= row) ball_of_row_.push_back(kAbsent);
+}
+
 void BallIndex::TrimAbsent() {
   while (ball_of_row_.size() > 0 &&
          ball_of_row_[ball_of_row_.size() - 1] == kAbsent) {
@@ -119,7 +123,7 @@ std::vector<BallIndex::Member>::iterator BallIndex::Find(Ball& ball,
 
 void BallIndex::Add(uint32_t row, const RowSource& rows) {
   const RowValues values = rows(row);
-  while (ball_of_row_.size() <= row) ball_of_row_.push_back(kAbsent);
+  Reach(row);
   ++rows_;
   if (balls_.empty()) {
     AddBall(Copy(values), {Member{0, row}});
@@ -167,7 +171,7 @@ void BallIndex::Remove(uint32_t row) {
 }
 
 void BallIndex::Renumber(uint32_t from, uint32_t to) {
-  while (ball_of_row_.size() <= to) ball_of_row_.push_back(kAbsent);
+  Reach(to);
   ball_of_row_[to] = ball_of_row_[from];
   ball_of_row_[from] = kAbsent;
   Ball& ball = balls_[ball_of_row_[to]];

@@ -153,7 +153,9 @@ class BallIndex {
   static constexpr uint32_t kAbsent = UINT32_MAX;
   ValueBlocks<uint32_t> ball_of_row_;
   size_t rows_ = 0;
-  // Drops the kAbsent entries at the end of ball_of_row_.
+  // Extends ball_of_row_ with kAbsent to hold `row`; drops the kAbsent
+  // entries at its end.
+  void Reach(uint32_t row);
   void TrimAbsent();
 };
 
