@@ -243,21 +243,19 @@ void PerceptualMemory::RegroupIfDegradedLocked() {
 }
 
 void PerceptualMemory::RegroupLoop() {
+  const auto stop = [this] { return stopping_; };
   std::unique_lock signal(regroup_mutex_);
   while (true) {
     regroup_cv_.wait(signal, [this] { return stopping_ || regroup_wanted_; });
     if (stopping_) return;
     regroup_wanted_ = false;
-    signal.unlock();
-    while (RegroupStep()) {
-      // Readers (and writers) have the lock in between.
-      signal.lock();
-      const bool stop = regroup_cv_.wait_for(signal, pace_.pause,
-                                             [this] { return stopping_; });
+    // Readers (and writers) have the memory's lock between the steps.
+    do {
       signal.unlock();
-      if (stop) break;
-    }
-    signal.lock();
+      const bool more = RegroupStep();
+      signal.lock();
+      if (!more) break;
+    } while (!regroup_cv_.wait_for(signal, pace_.pause, stop));
   }
 }
 
