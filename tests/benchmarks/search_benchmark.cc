@@ -185,6 +185,13 @@ std::vector<float> FaissQueries(size_t count) {
   return out;
 }
 
+// Milliseconds from `began` until now.
+double MillisecondsSince(std::chrono::steady_clock::time_point began) {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now() - began)
+      .count();
+}
+
 // N instances, built once per size and shared by the searches.
 struct Memories {
   std::unique_ptr<PerceptualMemory> memory;
@@ -223,10 +230,7 @@ Memories& MemoriesOf(size_t size) {
         const auto began = std::chrono::steady_clock::now();
         benchmark::DoNotOptimize(m.memory->size());
         m.longest_reader_wait_ms =
-            std::max(m.longest_reader_wait_ms,
-                     std::chrono::duration<double, std::milli>(
-                         std::chrono::steady_clock::now() - began)
-                         .count());
+            std::max(m.longest_reader_wait_ms, MillisecondsSince(began));
         std::this_thread::sleep_for(std::chrono::microseconds(100));
       }
     });
@@ -235,10 +239,8 @@ Memories& MemoriesOf(size_t size) {
       const size_t view = (first + i) % Views().clouds.size();
       const auto began = std::chrono::steady_clock::now();
       (void)m.memory->Teach(Views().labels[view], std::move(part[i]), {});
-      m.longest_growing_ms = std::max(
-          m.longest_growing_ms, std::chrono::duration<double, std::milli>(
-                                    std::chrono::steady_clock::now() - began)
-                                    .count());
+      m.longest_growing_ms =
+          std::max(m.longest_growing_ms, MillisecondsSince(began));
     }
     taught = true;
     reader.join();
@@ -328,9 +330,7 @@ void BM_TeachAndDelete(benchmark::State& state) {
     const absl::StatusOr<InstanceId> id =
         m.memory->Teach("written", std::move(view), {});
     if (id.ok()) (void)m.memory->DeleteInstance(*id);
-    longest = std::max(longest, std::chrono::duration<double, std::milli>(
-                                    std::chrono::steady_clock::now() - start)
-                                    .count());
+    longest = std::max(longest, MillisecondsSince(start));
   }
   state.counters["max_ms"] = longest;
   state.counters["grow_max_ms"] = m.longest_growing_ms;
@@ -386,10 +386,7 @@ void BM_Regroup(benchmark::State& state) {
       const auto began = std::chrono::steady_clock::now();
       benchmark::DoNotOptimize(
           regrouped->Recognize(Queries()[q % Queries().size()], 1));
-      search_max =
-          std::max(search_max, std::chrono::duration<double, std::milli>(
-                                   std::chrono::steady_clock::now() - began)
-                                   .count());
+      search_max = std::max(search_max, MillisecondsSince(began));
     }
   });
   const auto start = std::chrono::steady_clock::now();
@@ -412,10 +409,7 @@ void BM_Regroup(benchmark::State& state) {
     benchmark::DoNotOptimize(degraded->Recognize(query, 1));
   }
   const double degraded_ms =
-      std::chrono::duration<double, std::milli>(
-          std::chrono::steady_clock::now() - degraded_only)
-          .count() /
-      static_cast<double>(Queries().size());
+      MillisecondsSince(degraded_only) / static_cast<double>(Queries().size());
   size_t next = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(
