@@ -265,8 +265,8 @@ bool PerceptualMemory::RegroupStep() {
   if (!regrouped_) return false;
   const auto until = std::chrono::steady_clock::now() + pace_.hold;
   const size_t rows = id_of_row_.size();
-  for (size_t added = 0; regrouped_rows_ < rows && added < pace_.rows;
-       ++added) {
+  const size_t most = std::max<size_t>(1, pace_.rows);
+  for (size_t added = 0; regrouped_rows_ < rows && added < most; ++added) {
     regrouped_->Add(static_cast<uint32_t>(regrouped_rows_++), RowsLocked());
     if (std::chrono::steady_clock::now() >= until) break;
   }

@@ -67,7 +67,8 @@ inline constexpr int kMaxNeighbours = 100;
 
 // How a PerceptualMemory's regrouping shares the writer lock: each hold
 // adds at most `rows` rows to the new grouping and lasts at most about
-// `hold` (one row at least), then the lock is left free for `pause`.
+// `hold`, but adds one row at least (so a zero still progresses), then the
+// lock is left free for `pause`.
 struct RegroupPace {
   size_t rows = 1024;
   std::chrono::microseconds hold{2000};

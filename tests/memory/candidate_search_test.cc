@@ -372,6 +372,34 @@ TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   }
 }
 
+// A pace of zero rows per hold still adds one row per hold, so the
+// regrouping ends.
+TEST(CandidateSearchTest, AZeroRowPaceStillRegroups) {
+  RecognitionOptions options;
+  options.shape.good.bins = 8;
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(options, {.rows = 0});
+  std::mt19937 rng(22);
+  const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
+  std::vector<InstanceId> ids;
+  for (int i = 0; i < 3000; ++i) {
+    ids.push_back(
+        *memory->Teach("c", ClusteredView(options, prototypes, rng), {}));
+  }
+  std::shuffle(ids.begin(), ids.end(), rng);
+  for (size_t i = 0; i < 2850; ++i) {
+    ASSERT_TRUE(memory->DeleteInstance(ids[i]).ok());
+  }
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (memory->Balls().regroupings == 0 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(memory->Balls().regroupings, 1u);
+  EXPECT_FALSE(memory->Balls().regrouping);
+}
+
 // A mean HSV hue outside [0, 360] would break the HSV equation's triangle
 // inequality, which the balls rely on: it is refused, naming the field.
 TEST(CandidateSearchTest, AnHsvHueOutsideItsCircleIsRefused) {
