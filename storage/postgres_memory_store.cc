@@ -1,6 +1,8 @@
 #include "storage/postgres_memory_store.h"
 
 #include <algorithm>
+#include <span>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -14,11 +16,27 @@ namespace {
 // ids are 64 bits).
 constexpr size_t kIdBlock = 4096;
 
-// Rows of one INSERT, and the types of their ten parameters.
+// Rows of one INSERT: 8,000 parameters, of the 65,535 PostgreSQL takes.
 constexpr size_t kRowsPerInsert = 1000;
-constexpr const char* kColumnTypes[] = {
-    "::bigint", "",        "",          "::bigint", "::smallint",
-    "::bytea",  "::bytea", "::integer", "::bytea",  "::bytea"};
+// The parameters' types of a row of instances, and of clouds.
+constexpr const char* kInstanceTypes[] = {"::bigint", "",           "",
+                                          "::bigint", "::smallint", "::bytea",
+                                          "::bytea",  "::integer"};
+constexpr const char* kCloudTypes[] = {"::bigint", "::bytea", "::bytea"};
+
+// " VALUES ($1::bigint, $2, ...), (...)" for `rows` rows of these types.
+std::string Values(size_t rows, std::span<const char* const> types) {
+  std::string sql = " VALUES ";
+  for (size_t row = 0; row < rows; ++row) {
+    absl::StrAppend(&sql, row == 0 ? "(" : ", (");
+    for (size_t column = 0; column < types.size(); ++column) {
+      absl::StrAppend(&sql, column == 0 ? "$" : ", $",
+                      row * types.size() + column + 1, types[column]);
+    }
+    absl::StrAppend(&sql, ")");
+  }
+  return sql;
+}
 
 // Any advisory lock key of ours: "objm".
 constexpr int64_t kSchemaLock = 0x6f626a6d;
@@ -66,6 +84,35 @@ constexpr const char* kSchemaUpgrades[] = {
     "  replica_id text PRIMARY KEY,"
     "  address text NOT NULL,"
     "  registered timestamptz NOT NULL DEFAULT now());",
+    // 1 -> 2: the raw clouds in a table of their own, as in SQLite's schema
+    // 4: the descriptors' TOAST chunks lay between the clouds', so loading
+    // them read the whole TOAST table. The tables are copied, descriptors
+    // first, and the old one dropped, which frees its files.
+    "CREATE TABLE descriptors ("
+    "  id bigint PRIMARY KEY,"
+    "  label text NOT NULL,"
+    "  robot_id text NOT NULL,"
+    "  created_unix_micros bigint NOT NULL,"
+    "  event smallint NOT NULL,"
+    "  shape bytea NOT NULL,"
+    "  color bytea NOT NULL,"
+    "  point_count integer NOT NULL);"
+    "ALTER TABLE descriptors ALTER COLUMN shape SET STORAGE EXTERNAL;"
+    "INSERT INTO descriptors SELECT id, label, robot_id, created_unix_micros,"
+    "  event, shape, color, point_count FROM instances ORDER BY id;"
+    "CREATE TABLE clouds ("
+    "  id bigint PRIMARY KEY REFERENCES descriptors(id) ON DELETE CASCADE,"
+    "  cloud_xyz bytea NOT NULL,"   // float32[3 * point_count]
+    "  cloud_rgb bytea NOT NULL);"  // uint8[3 * point_count] or empty
+    "ALTER TABLE clouds ALTER COLUMN cloud_xyz SET STORAGE EXTERNAL,"
+    "  ALTER COLUMN cloud_rgb SET STORAGE EXTERNAL;"
+    "INSERT INTO clouds SELECT id, cloud_xyz, cloud_rgb FROM instances"
+    "  ORDER BY id;"
+    "DROP TABLE instances;"
+    "ALTER TABLE descriptors RENAME TO instances;"
+    "ALTER INDEX descriptors_pkey RENAME TO instances_pkey;"
+    "CREATE INDEX instances_by_label ON instances(label, id);"
+    "CREATE INDEX instances_by_robot ON instances(robot_id, id);",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);
@@ -272,20 +319,17 @@ absl::Status PostgresMemoryStore::CommitWithIds(
   std::vector<PostgresStatement> statements;
   for (size_t first = 0; first < insertions.size(); first += kRowsPerInsert) {
     const size_t end = std::min(insertions.size(), first + kRowsPerInsert);
-    PostgresStatement insert;
-    insert.sql =
+    PostgresStatement insert, insert_clouds;
+    insert.sql = absl::StrCat(
         "INSERT INTO instances(id, label, robot_id, created_unix_micros, "
-        "event, shape, color, point_count, cloud_xyz, cloud_rgb) VALUES ";
+        "event, shape, color, point_count)",
+        Values(end - first, kInstanceTypes));
+    insert_clouds.sql =
+        absl::StrCat("INSERT INTO clouds(id, cloud_xyz, cloud_rgb)",
+                     Values(end - first, kCloudTypes));
     for (size_t i = first; i < end; ++i) {
       const Instance& instance = *insertions[i].instance;
       const PointCloud& cloud = *insertions[i].cloud;
-      const size_t p = 10 * (i - first);
-      absl::StrAppend(&insert.sql, i == first ? "(" : ", (");
-      for (size_t column = 1; column <= 10; ++column) {
-        absl::StrAppend(&insert.sql, column == 1 ? "$" : ", $", p + column,
-                        kColumnTypes[column - 1]);
-      }
-      absl::StrAppend(&insert.sql, ")");
       insert.params.Int(ids[i])
           .Text(instance.label)
           .Text(instance.provenance.robot_id)
@@ -293,11 +337,13 @@ absl::Status PostgresMemoryStore::CommitWithIds(
           .Int(EventCode(instance.provenance.event))
           .Bytes(AsBytes(std::span<const float>(instance.view.shape)))
           .Bytes(AsBytes(std::span<const float>(instance.view.color)))
-          .Int(static_cast<int64_t>(cloud.size()))
+          .Int(static_cast<int64_t>(cloud.size()));
+      insert_clouds.params.Int(ids[i])
           .Bytes(AsBytes(std::span<const float>(cloud.xyz)))
           .Bytes(std::span<const uint8_t>(cloud.rgb));
     }
     statements.push_back(std::move(insert));
+    statements.push_back(std::move(insert_clouds));
   }
   // Last but `then`: the positions, held until COMMIT (see the class
   // comment), and the notification the commit sends.
@@ -449,7 +495,7 @@ absl::StatusOr<MemoryVersion> PostgresMemoryStore::LoadInstances(
 absl::Status PostgresMemoryStore::LoadClouds(
     const std::function<absl::Status(InstanceId, PointCloud)>& visit) {
   return writer_->CopyOut(
-      "COPY (SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id) TO "
+      "COPY (SELECT id, cloud_xyz, cloud_rgb FROM clouds ORDER BY id) TO "
       "STDOUT (FORMAT binary)",
       [&](const PostgresCopyReader::Row& row) -> absl::Status {
         if (row.size() != 3) {
@@ -601,7 +647,7 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
 absl::StatusOr<PointCloud> PostgresMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<PostgresResult> rows =
-      reader_->Query("SELECT cloud_xyz, cloud_rgb FROM instances WHERE id = $1",
+      reader_->Query("SELECT cloud_xyz, cloud_rgb FROM clouds WHERE id = $1",
                      PostgresParams().Int(id));
   if (!rows.ok()) return rows.status();
   if (rows->rows() == 0) {

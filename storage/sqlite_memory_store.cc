@@ -45,6 +45,34 @@ constexpr const char* kSchemaUpgrades[] = {
     "  instance_id INTEGER NOT NULL,"  // kInsert: the new instance
     "  origin TEXT NOT NULL,"          // the replica that committed it
     "  removed BLOB NOT NULL);",  // int64[]: what a delete or forget removed
+    // 3 -> 4: the raw clouds in a table of their own. In one row, a 24 KB
+    // cloud came after the 4.7 KB of descriptors, so the descriptors' pages
+    // lay between the clouds' and a start-up read the whole file to load
+    // a sixth of it. The tables are copied, descriptors first, so that an
+    // upgraded file has them together too (the old table's pages are left
+    // free inside the file, for later writes).
+    "CREATE TABLE descriptors ("
+    "  id INTEGER PRIMARY KEY,"
+    "  label TEXT NOT NULL,"
+    "  robot_id TEXT NOT NULL,"
+    "  created_unix_micros INTEGER NOT NULL,"
+    "  event INTEGER NOT NULL,"
+    "  shape BLOB NOT NULL,"
+    "  color BLOB NOT NULL,"
+    "  point_count INTEGER NOT NULL);"
+    "INSERT INTO descriptors SELECT id, label, robot_id, "
+    "  created_unix_micros, event, shape, color, point_count "
+    "  FROM instances ORDER BY id;"
+    "CREATE TABLE clouds ("
+    "  id INTEGER PRIMARY KEY REFERENCES descriptors(id) ON DELETE CASCADE,"
+    "  cloud_xyz BLOB NOT NULL,"   // float32[3 * point_count]
+    "  cloud_rgb BLOB NOT NULL);"  // uint8[3 * point_count] or empty
+    "INSERT INTO clouds SELECT id, cloud_xyz, cloud_rgb FROM instances "
+    "  ORDER BY id;"
+    "DROP TABLE instances;"
+    "ALTER TABLE descriptors RENAME TO instances;"
+    "CREATE INDEX instances_by_label ON instances(label, id);"
+    "CREATE INDEX instances_by_robot ON instances(robot_id, id);",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
@@ -64,6 +92,15 @@ absl::Status UpgradeSchema(SqliteDatabase& db) {
     return absl::FailedPreconditionError(absl::StrCat(
         "database schema version ", *version, " is newer than this server's ",
         SqliteMemoryStore::kSchemaVersion, "; upgrade objmem-server"));
+  }
+  if (*version == SqliteMemoryStore::kSchemaVersion) return absl::OkStatus();
+  // An upgrade may copy whole tables (4: the memory's size). Under a
+  // rollback journal the pages it appends are written once; WAL would
+  // write them twice, and hold a WAL as large as the memory meanwhile.
+  // Only this connection is open, so the mode can change.
+  if (absl::Status journal = db.Execute("PRAGMA journal_mode = DELETE");
+      !journal.ok()) {
+    return journal;
   }
   for (int64_t v = *version; v < SqliteMemoryStore::kSchemaVersion; ++v) {
     absl::StatusOr<SqliteTransaction> transaction =
@@ -122,13 +159,16 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
   // fsyncs the WAL at every commit, so an acknowledged write survives power
   // loss (NORMAL would only survive a process crash).
   if (absl::Status pragmas = (*writer)->Execute(
-          "PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"
-          "PRAGMA foreign_keys = ON;");
+          "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
       !pragmas.ok()) {
     return pragmas;
   }
   if (absl::Status upgraded = UpgradeSchema(**writer); !upgraded.ok()) {
     return upgraded;
+  }
+  if (absl::Status wal = (*writer)->Execute("PRAGMA journal_mode = WAL");
+      !wal.ok()) {
+    return wal;
   }
   if (max_bytes > 0) {
     // In pages of SQLite's default 4,096 bytes; SQLite never sets the limit
@@ -264,9 +304,12 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *writer_,
       "INSERT INTO instances(id, label, robot_id, created_unix_micros, event, "
-      "shape, color, point_count, cloud_xyz, cloud_rgb) "
-      "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+      "shape, color, point_count) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   if (!insert.ok()) return insert.status();
+  absl::StatusOr<SqliteStatement> insert_cloud = SqliteStatement::Prepare(
+      *writer_,
+      "INSERT INTO clouds(id, cloud_xyz, cloud_rgb) VALUES(?1, ?2, ?3)");
+  if (!insert_cloud.ok()) return insert_cloud.status();
   Inserted inserted;
   inserted.ids.reserve(insertions.size());
   InstanceId id = *next_id;
@@ -281,9 +324,11 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     insert->BindBlob(6, AsBytes(std::span<const float>(instance.view.shape)));
     insert->BindBlob(7, AsBytes(std::span<const float>(instance.view.color)));
     insert->BindInt(8, static_cast<int64_t>(cloud.size()));
-    insert->BindBlob(9, AsBytes(std::span<const float>(cloud.xyz)));
-    insert->BindBlob(10, std::span<const uint8_t>(cloud.rgb));
     if (absl::Status done = insert->Run(); !done.ok()) return done;
+    insert_cloud->BindInt(1, id);
+    insert_cloud->BindBlob(2, AsBytes(std::span<const float>(cloud.xyz)));
+    insert_cloud->BindBlob(3, std::span<const uint8_t>(cloud.rgb));
+    if (absl::Status done = insert_cloud->Run(); !done.ok()) return done;
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
     if (!logged.ok()) return logged.status();
@@ -421,8 +466,9 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
     const std::function<absl::Status(Instance, PointCloud)>& visit) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
-      "SELECT id, label, robot_id, created_unix_micros, event, shape, color, "
-      "cloud_xyz, cloud_rgb FROM instances ORDER BY id");
+      "SELECT i.id, label, robot_id, created_unix_micros, event, shape, "
+      "color, cloud_xyz, cloud_rgb FROM instances i JOIN clouds c "
+      "ON c.id = i.id ORDER BY i.id");
   if (!query.ok()) return query.status();
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -467,7 +513,7 @@ absl::StatusOr<bool> SqliteMemoryStore::WaitForChange(
 absl::Status SqliteMemoryStore::LoadClouds(
     const std::function<absl::Status(InstanceId, PointCloud)>& visit) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *writer_, "SELECT id, cloud_xyz, cloud_rgb FROM instances ORDER BY id");
+      *writer_, "SELECT id, cloud_xyz, cloud_rgb FROM clouds ORDER BY id");
   if (!query.ok()) return query.status();
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -536,7 +582,7 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
 absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *reader_, "SELECT cloud_xyz, cloud_rgb FROM instances WHERE id = ?1");
+      *reader_, "SELECT cloud_xyz, cloud_rgb FROM clouds WHERE id = ?1");
   if (!query.ok()) return query.status();
   query->BindInt(1, id);
   absl::StatusOr<bool> row = query->Step();

@@ -16,7 +16,7 @@ namespace objmem::storage {
 // change log only ever grows by that server's own commits.
 class SqliteMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 3;
+  inline static constexpr int kSchemaVersion = 4;
   inline static constexpr const char* kFileName = "objmem.db";
 
   // Opens DIR/objmem.db, creating DIR and the file when absent, and upgrades

@@ -7,10 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <filesystem>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "storage/instance_codec.h"
 #include "storage/postgres_memory_store.h"
+#include "storage/sqlite_database.h"
 #include "storage/sqlite_memory_store.h"
 #include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
@@ -61,6 +64,63 @@ std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {
   EXPECT_TRUE(at.ok()) << at.status();
   if (version != nullptr && at.ok()) *version = *at;
   return loaded;
+}
+
+// The ids whose clouds LoadClouds visits, in its order.
+std::vector<InstanceId> CloudIds(MemoryStore& store) {
+  std::vector<InstanceId> ids;
+  absl::Status loaded = store.LoadClouds([&](InstanceId id, PointCloud) {
+    ids.push_back(id);
+    return absl::OkStatus();
+  });
+  EXPECT_TRUE(loaded.ok()) << loaded;
+  return ids;
+}
+
+// A store upgraded from the schema that kept each cloud in its instance's
+// row (SQLite's 3, PostgreSQL's 1) holding `taught` (ids 1, 2, ...): every
+// instance and cloud is there, a delete takes the cloud with it, and new
+// instances are stored as usual.
+void ExpectUpgradedWhole(MemoryStore& store,
+                         const std::vector<Taught>& taught) {
+  std::vector<Instance> loaded = LoadAll(store, nullptr);
+  ASSERT_EQ(loaded.size(), taught.size());
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    EXPECT_EQ(loaded[i].id, static_cast<InstanceId>(i + 1));
+    EXPECT_EQ(loaded[i].label, taught[i].instance.label);
+    EXPECT_EQ(loaded[i].view.shape, taught[i].instance.view.shape);
+    EXPECT_EQ(loaded[i].view.color, taught[i].instance.view.color);
+    EXPECT_EQ(loaded[i].provenance.robot_id,
+              taught[i].instance.provenance.robot_id);
+    absl::StatusOr<PointCloud> cloud = store.Cloud(loaded[i].id);
+    ASSERT_TRUE(cloud.ok()) << cloud.status();
+    EXPECT_EQ(cloud->xyz, taught[i].cloud.xyz);
+    EXPECT_EQ(cloud->rgb, taught[i].cloud.rgb);
+  }
+  absl::StatusOr<std::vector<InstanceRecord>> listed = store.List({}, 0, 10);
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), taught.size());
+  EXPECT_EQ((*listed)[1].point_count,
+            static_cast<int64_t>(taught[1].cloud.size()));
+  ASSERT_TRUE(store.CommitDelete(1).ok());
+  EXPECT_EQ(CloudIds(store), (std::vector<InstanceId>{2}));
+  std::vector<Taught> more = {MakeInstance(7, "bowl", "c", 4)};
+  ASSERT_TRUE(Insert(store, more).ok());
+  EXPECT_GT(more[0].instance.id, 2);
+  absl::StatusOr<PointCloud> cloud = store.Cloud(more[0].instance.id);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->xyz, more[0].cloud.xyz);
+}
+
+std::vector<Taught> OldInstances() {
+  return {MakeInstance(1, "cup", "arm-1", 12),
+          MakeInstance(2, "plate", "b", 30)};
+}
+
+std::string Hex(std::span<const uint8_t> bytes) {
+  std::string hex;
+  for (uint8_t b : bytes) absl::StrAppend(&hex, absl::Hex(b, absl::kZeroPad2));
+  return hex;
 }
 
 using MemoryStoreTest = StorageBackendTest;
@@ -175,6 +235,12 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
     EXPECT_EQ(
         storage.memory->CommitDelete(taught[2].instance.id).status().code(),
         absl::StatusCode::kNotFound);
+    // The cloud goes with its instance.
+    EXPECT_EQ(storage.memory->Cloud(taught[2].instance.id).status().code(),
+              absl::StatusCode::kNotFound);
+    EXPECT_EQ(CloudIds(*storage.memory),
+              (std::vector<InstanceId>{taught[0].instance.id,
+                                       taught[1].instance.id}));
     EXPECT_EQ(storage.memory->CommitForget("plate").status().code(),
               absl::StatusCode::kNotFound);
   }
@@ -189,6 +255,7 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
                                                          taught[1].instance.id,
                                                          more[0].instance.id}));
   EXPECT_TRUE(storage.memory->List({}, 0, 10)->empty());
+  EXPECT_TRUE(CloudIds(*storage.memory).empty());
 
   // The log: inserts 1-3, delete 4, insert 5, forget 6, in order; an insert
   // removed later comes without its instance.
@@ -391,6 +458,47 @@ TEST(PostgresStoreTest, ANewerSchemaIsRefused) {
       << newer.status();
 }
 
+TEST(PostgresStoreTest, ASchema1DatabaseIsUpgradedWithItsClouds) {
+  OBJMEM_START_POSTGRES(postgres);
+  StorageLocation location;
+  location.database = postgres->Uri();
+  ASSERT_TRUE(OpenStorage(location).ok());
+  // Back to schema 1's instances table, with two instances in it.
+  std::string sql =
+      "DROP TABLE clouds; DROP TABLE instances;"
+      "CREATE TABLE instances (id bigint PRIMARY KEY, label text NOT NULL,"
+      " robot_id text NOT NULL, created_unix_micros bigint NOT NULL,"
+      " event smallint NOT NULL, shape bytea NOT NULL, color bytea NOT NULL,"
+      " point_count integer NOT NULL, cloud_xyz bytea NOT NULL,"
+      " cloud_rgb bytea NOT NULL);"
+      "CREATE INDEX instances_by_label ON instances(label, id);"
+      "CREATE INDEX instances_by_robot ON instances(robot_id, id);"
+      "UPDATE meta SET value = '1' WHERE key = 'schema_version';"
+      "SELECT setval('instance_ids', 2);";
+  const std::vector<Taught> taught = OldInstances();
+  for (size_t i = 0; i < taught.size(); ++i) {
+    const Instance& instance = taught[i].instance;
+    const PointCloud& cloud = taught[i].cloud;
+    absl::StrAppend(
+        &sql, "INSERT INTO instances VALUES (", i + 1, ", '", instance.label,
+        "', '", instance.provenance.robot_id, "', ",
+        instance.provenance.unix_micros, ", 0, '\\x",
+        Hex(AsBytes(std::span<const float>(instance.view.shape))), "', '\\x",
+        Hex(AsBytes(std::span<const float>(instance.view.color))), "', ",
+        cloud.size(), ", '\\x", Hex(AsBytes(std::span<const float>(cloud.xyz))),
+        "', '\\x", Hex(cloud.rgb), "');");
+  }
+  const std::string output = postgres->Psql("objmem", sql);
+  ASSERT_EQ(output.find("ERROR"), std::string::npos) << output;
+  absl::StatusOr<Storage> upgraded = OpenStorage(location);
+  ASSERT_TRUE(upgraded.ok()) << upgraded.status();
+  EXPECT_EQ(postgres->Psql("objmem",
+                           "SELECT value FROM meta WHERE key = "
+                           "'schema_version'"),
+            absl::StrCat(PostgresMemoryStore::kSchemaVersion, "\n"));
+  ExpectUpgradedWhole(*upgraded->memory, taught);
+}
+
 TEST(PostgresStoreTest, BackupIsLeftToPostgresTools) {
   OBJMEM_START_POSTGRES(postgres);
   StorageLocation location;
@@ -424,6 +532,65 @@ TEST(SqliteStoreTest, BackupRefusesBadDestinations) {
   EXPECT_GT(backup->bytes, 0);
   EXPECT_EQ((*store)->Backup(dir.path() + "/copy.db").status().code(),
             absl::StatusCode::kAlreadyExists);
+}
+
+TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
+  TempDir dir;
+  ASSERT_TRUE(SqliteMemoryStore::Open(dir.path()).ok());
+  const std::vector<Taught> taught = OldInstances();
+  {
+    // Back to schema 3's instances table, with two instances in it.
+    absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+        dir.path() + "/" + SqliteMemoryStore::kFileName, /*create=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE(
+        (*db)
+            ->Execute("DROP TABLE clouds; DROP TABLE instances;"
+                      "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
+                      " label TEXT NOT NULL, robot_id TEXT NOT NULL,"
+                      " created_unix_micros INTEGER NOT NULL,"
+                      " event INTEGER NOT NULL, shape BLOB NOT NULL,"
+                      " color BLOB NOT NULL, point_count INTEGER NOT NULL,"
+                      " cloud_xyz BLOB NOT NULL, cloud_rgb BLOB NOT NULL);"
+                      "CREATE INDEX instances_by_label ON instances(label, "
+                      "id);"
+                      "CREATE INDEX instances_by_robot ON instances(robot_id,"
+                      " id);"
+                      "PRAGMA user_version = 3;")
+            .ok());
+    absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
+        **db,
+        "INSERT INTO instances VALUES(?1, ?2, ?3, ?4, 0, ?5, ?6, ?7, ?8, ?9)");
+    ASSERT_TRUE(insert.ok()) << insert.status();
+    for (size_t i = 0; i < taught.size(); ++i) {
+      const Instance& instance = taught[i].instance;
+      const PointCloud& cloud = taught[i].cloud;
+      insert->BindInt(1, static_cast<int64_t>(i + 1));
+      insert->BindText(2, instance.label);
+      insert->BindText(3, instance.provenance.robot_id);
+      insert->BindInt(4, instance.provenance.unix_micros);
+      insert->BindBlob(5, AsBytes(std::span<const float>(instance.view.shape)));
+      insert->BindBlob(6, AsBytes(std::span<const float>(instance.view.color)));
+      insert->BindInt(7, static_cast<int64_t>(cloud.size()));
+      insert->BindBlob(8, AsBytes(std::span<const float>(cloud.xyz)));
+      insert->BindBlob(9, std::span<const uint8_t>(cloud.rgb));
+      ASSERT_TRUE(insert->Run().ok());
+    }
+  }
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> upgraded =
+      SqliteMemoryStore::Open(dir.path());
+  ASSERT_TRUE(upgraded.ok()) << upgraded.status();
+  ExpectUpgradedWhole(**upgraded, taught);
+  // The upgrade ran under a rollback journal; the file is back in WAL.
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+      dir.path() + "/" + SqliteMemoryStore::kFileName, /*create=*/false);
+  ASSERT_TRUE(db.ok()) << db.status();
+  absl::StatusOr<SqliteStatement> mode =
+      SqliteStatement::Prepare(**db, "PRAGMA journal_mode");
+  ASSERT_TRUE(mode.ok()) << mode.status();
+  ASSERT_EQ(mode->Step().value_or(false), true);
+  EXPECT_EQ(mode->ColumnText(0), "wal");
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/objmem.db-journal"));
 }
 
 }  // namespace
