@@ -119,59 +119,104 @@ absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
   const Instance instance{id, std::string(label), std::move(view),
                           std::move(provenance)};
   std::unique_lock lock(mutex_);
-  AppendLocked(instance);
+  AppendLocked({&instance, 1});
   lock.unlock();
   return id;
 }
 
-absl::Status PerceptualMemory::Insert(Instance instance) {
-  if (absl::Status valid = ValidateLabel(instance.label); !valid.ok()) {
-    return valid;
+absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
+  // Validated on every core: a bulk load's batch holds a few MB of values.
+  std::vector<absl::Status> invalid(instances.size());
+  ParallelOver(instances.size(), [&](size_t i) {
+    const Instance& instance = instances[i];
+    absl::Status valid = ValidateLabel(instance.label);
+    if (valid.ok()) valid = ValidateView(instance.view);
+    if (valid.ok() && instance.id < 1) {
+      valid = absl::InvalidArgumentError(
+          absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
+    }
+    if (!valid.ok()) {
+      invalid[i] = absl::Status(
+          valid.code(),
+          absl::StrCat("instance ", instance.id, ": ", valid.message()));
+    }
+  });
+  for (const absl::Status& status : invalid) {
+    if (!status.ok()) return status;
   }
-  if (absl::Status valid = ValidateView(instance.view); !valid.ok()) {
-    return valid;
-  }
-  if (instance.id < 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
+  std::vector<InstanceId> ids;
+  ids.reserve(instances.size());
+  for (const Instance& instance : instances) ids.push_back(instance.id);
+  std::sort(ids.begin(), ids.end());
+  if (auto twice = std::adjacent_find(ids.begin(), ids.end());
+      twice != ids.end()) {
+    return absl::AlreadyExistsError(
+        absl::StrCat("instance ", *twice, " comes twice"));
   }
   std::unique_lock lock(mutex_);
-  if (row_of_id_.contains(instance.id)) {
-    return absl::AlreadyExistsError(
-        absl::StrCat("instance ", instance.id, " already exists"));
+  for (InstanceId id : ids) {
+    if (row_of_id_.contains(id)) {
+      return absl::AlreadyExistsError(
+          absl::StrCat("instance ", id, " already exists"));
+    }
   }
-  // An id chosen elsewhere (storage, the write pipeline): never allocate it.
-  ReserveIdsBelow(instance.id + 1);
-  AppendLocked(instance);
-  lock.unlock();  // `instance` is freed after the lock
+  if (ids.empty()) return absl::OkStatus();
+  // Ids chosen elsewhere (storage, the write pipeline): never allocate them.
+  ReserveIdsBelow(ids.back() + 1);
+  AppendLocked(instances);
   return absl::OkStatus();
 }
 
-void PerceptualMemory::AppendLocked(const Instance& instance) {
-  auto [it, inserted] = category_index_.try_emplace(
-      instance.label, static_cast<uint32_t>(category_names_.size()));
-  if (inserted) {
-    category_names_.push_back(instance.label);
-    category_tallies_.emplace_back();
+void PerceptualMemory::ParallelOver(size_t count,
+                                    const std::function<void(size_t)>& body) {
+  if (count < kParallelRows) {
+    for (size_t i = 0; i < count; ++i) body(i);
+  } else {
+    WorkerPool::Shared().ParallelFor(count, body);
   }
-  CategoryTally& tally = category_tallies_[it->second];
-  ++tally.instances;
-  ++tally.robots[instance.provenance.robot_id];
-  row_of_id_[instance.id] = id_of_row_.size();
-  id_of_row_.push_back(instance.id);
-  category_of_row_.push_back(it->second);
-  shapes_.Append(instance.view.shape);
-  if (l1_index_) l1_index_->Append(instance.view.shape);
-  colors_.Append(instance.view.color);
-  if (color_index_) color_index_->Append(instance.view.color);
-  auto [robot, new_robot] = robot_index_.try_emplace(
-      instance.provenance.robot_id, static_cast<uint32_t>(robot_names_.size()));
-  if (new_robot) robot_names_.push_back(instance.provenance.robot_id);
-  provenance_of_row_.push_back(RowProvenance{instance.provenance.unix_micros,
-                                             robot->second,
-                                             instance.provenance.event});
+}
+
+void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
+  const size_t first = id_of_row_.size();
+  for (const Instance& instance : instances) {
+    auto [it, inserted] = category_index_.try_emplace(
+        instance.label, static_cast<uint32_t>(category_names_.size()));
+    if (inserted) {
+      category_names_.push_back(instance.label);
+      category_tallies_.emplace_back();
+    }
+    CategoryTally& tally = category_tallies_[it->second];
+    ++tally.instances;
+    ++tally.robots[instance.provenance.robot_id];
+    row_of_id_[instance.id] = id_of_row_.size();
+    id_of_row_.push_back(instance.id);
+    category_of_row_.push_back(it->second);
+    auto [robot, new_robot] =
+        robot_index_.try_emplace(instance.provenance.robot_id,
+                                 static_cast<uint32_t>(robot_names_.size()));
+    if (new_robot) robot_names_.push_back(instance.provenance.robot_id);
+    provenance_of_row_.push_back(RowProvenance{instance.provenance.unix_micros,
+                                               robot->second,
+                                               instance.provenance.event});
+  }
+  // The descriptors, copied and quantized on every core: most of a bulk
+  // load's time, and its first touch of the rows' pages.
+  const size_t n = instances.size();
+  shapes_.Grow(n);
+  colors_.Grow(n);
+  if (l1_index_) l1_index_->Grow(n);
+  if (color_index_) color_index_->Grow(n);
+  ParallelOver(n, [&](size_t i) {
+    const ObjectView& view = instances[i].view;
+    shapes_.Fill(first + i, view.shape);
+    if (l1_index_) l1_index_->Set(first + i, view.shape);
+    colors_.Fill(first + i, view.color);
+    if (color_index_) color_index_->Set(first + i, view.color);
+  });
   if (balls_ && !bulk_inserting_) {
-    balls_->Add(static_cast<uint32_t>(id_of_row_.size() - 1), RowsLocked());
+    for (size_t row = first; row < first + n; ++row) {
+      balls_->Add(static_cast<uint32_t>(row), RowsLocked());
+    }
   }
 }
 

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
@@ -118,12 +119,15 @@ class PerceptualMemory {
   // naming the problem otherwise). Lets a caller check before it persists.
   absl::Status Validate(std::string_view label, const ObjectView& view) const;
 
-  // Stores an instance with its own id: one a durable store gave (the
+  // Stores instances with their own ids: ids a durable store gave (the
   // server's memories take every id from their store, which replicas
-  // share). AlreadyExists if the id is taken; InvalidArgument as for Teach.
-  // Teach and Correct, for a memory without a store, give ids above every
-  // id inserted so far.
-  absl::Status Insert(Instance instance);
+  // share). All or none: AlreadyExists if an id is taken or comes twice;
+  // InvalidArgument as for Teach; each error names its instance. Teach and
+  // Correct, for a memory without a store, give ids above every id
+  // inserted so far. The writer lock is held for the whole batch, its
+  // values copied on every core (WorkerPool): give a serving memory one
+  // instance at a time, and a bulk load (BeginBulkInsert) thousands.
+  absl::Status Insert(std::span<const Instance> instances);
 
   // Loading a stored memory: between these two calls Insert, Teach and
   // Correct leave the rows out of the balls, and EndBulkInsert groups every
@@ -186,11 +190,16 @@ class PerceptualMemory {
   void ReserveIdsBelow(InstanceId next);
   absl::StatusOr<InstanceId> Store(std::string_view label, ObjectView view,
                                    Provenance provenance);
-  // Appends a row; the caller holds the writer lock and validated the input.
-  // The values are copied: the caller frees `instance` after the lock, so
+  // Appends rows; the caller holds the writer lock and validated the input.
+  // The values are copied: the caller frees `instances` after the lock, so
   // that no free (which can return whole heaps to the kernel, milliseconds)
   // happens under it.
-  void AppendLocked(const Instance& instance);
+  void AppendLocked(std::span<const Instance> instances);
+  // body(i) for each i in [0, count): on the calling thread for a few,
+  // spread over the WorkerPool for more (kParallelRows).
+  static void ParallelOver(size_t count,
+                           const std::function<void(size_t)>& body);
+  static constexpr size_t kParallelRows = 64;
   void RemoveRowLocked(size_t row);
   // Row `row`'s descriptors, and every row's for the balls; the caller
   // holds a lock (the writer lock for the balls' upkeep).

@@ -170,13 +170,18 @@ QuantizedL1Index::QuantizedL1Index(size_t dimension, float step)
       step_(step),
       codes_(dimension, (dimension + 31) / 32 * 32) {}
 
-void QuantizedL1Index::Append(std::span<const float> values) {
-  uint8_t* codes = codes_.Append({});
+void QuantizedL1Index::Grow(size_t rows) {
+  codes_.Grow(rows);
+  errors_.Grow(rows);
+}
+
+void QuantizedL1Index::Set(size_t row, std::span<const float> values) {
+  uint8_t* codes = codes_.Fill(row, {});
   float error = 0;
   for (size_t i = 0; i < dimension_; ++i) {
     codes[i] = Encode(values[i], step_, error);
   }
-  errors_.push_back(error);
+  errors_[row] = error;
 }
 
 void QuantizedL1Index::RemoveRow(size_t row) {

@@ -42,7 +42,11 @@ class QuantizedL1Index {
   size_t bytes() const { return codes_.bytes() + errors_.bytes(); }
   size_t size() const { return errors_.size(); }
 
-  void Append(std::span<const float> values);
+  // `rows` new last rows, each unset until Set quantizes its values there.
+  // The Set calls for them may run on several threads at once, while
+  // nothing else touches the index.
+  void Grow(size_t rows);
+  void Set(size_t row, std::span<const float> values);
   // Moves the last row into `row` (as the memory does with its rows).
   void RemoveRow(size_t row);
 

@@ -49,16 +49,28 @@ class RowBlocks {
   // A new last row: the first `width` of `values`, then zeros to the stride.
   // Returns it, for the caller to fill further.
   T* Append(std::span<const T> values) {
-    if (size_ == capacity_) {
-      const size_t rows = BlockRows(blocks_.size());
-      blocks_.push_back(Allocate(rows * stride_));
-      capacity_ += rows;
+    Grow(1);
+    return Fill(size_ - 1, values);
+  }
+
+  // `rows` new last rows whose values are unset until Fill sets them. Their
+  // Fill calls may run on several threads at once, while nothing else
+  // touches the blocks.
+  void Grow(size_t rows) {
+    while (size_ + rows > capacity_) {
+      const size_t block_rows = BlockRows(blocks_.size());
+      blocks_.push_back(Allocate(block_rows * stride_));
+      capacity_ += block_rows;
     }
-    T* row = Row(size_++);
+    size_ += rows;
+  }
+  // Sets row `row` as Append would have, and returns it.
+  T* Fill(size_t row, std::span<const T> values) {
+    T* out = Row(row);
     const size_t n = std::min(values.size(), width_);
-    std::copy_n(values.begin(), n, row);
-    std::fill(row + n, row + stride_, T{});
-    return row;
+    std::copy_n(values.begin(), n, out);
+    std::fill(out + n, out + stride_, T{});
+    return out;
   }
 
   // Moves the last row into `row` (as the memory does with its rows) and
@@ -130,6 +142,8 @@ class ValueBlocks {
   T& operator[](size_t row) { return *rows_.Row(row); }
 
   void push_back(const T& value) { rows_.Append({&value, 1}); }
+  // `rows` new last values, unset (RowBlocks::Grow).
+  void Grow(size_t rows) { rows_.Grow(rows); }
   // Moves the last value into `row` and drops the last.
   void RemoveRow(size_t row) { rows_.RemoveRow(row); }
   void clear() { rows_ = RowBlocks<T>(1); }

@@ -22,6 +22,8 @@ namespace objmem::server {
 namespace {
 
 constexpr const char* kServiceName = "objmem.v1.PerceptualMemory";
+// Instances a start-up hands the memory at a time: a few MB of values.
+constexpr size_t kLoadBatch = 1024;
 
 // The configuration to run with: the requested one, else the stored one,
 // else the defaults. Sets `redescribe` when the stored instances must be
@@ -283,18 +285,27 @@ void ObjmemServer::Load(bool redescribe) {
     if (status.ok()) spdlog::info("re-described {} instances", views.size());
   }
   if (status.ok()) {
-    // The rows are grouped into balls once, after the last is in.
+    // The rows are grouped into balls once, after the last is in; they
+    // come in batches, whose values the memory copies on every core.
     memory_->BeginBulkInsert();
+    std::vector<Instance> batch;
+    const auto insert_batch = [&]() -> absl::Status {
+      absl::Status inserted = memory_->Insert(batch);
+      batch.clear();
+      if (inserted.ok()) return inserted;
+      // The memory accepted these instances once: the file changed under it.
+      return absl::FailedPreconditionError(
+          absl::StrCat("a stored instance is damaged (corrupt database?): ",
+                       inserted.message()));
+    };
     absl::StatusOr<storage::MemoryVersion> loaded =
         store_->LoadInstances([&](Instance instance) {
-          const InstanceId id = instance.id;
-          absl::Status inserted = memory_->Insert(std::move(instance));
-          if (inserted.ok()) return inserted;
-          // The memory accepted this instance once: the file changed under it.
-          return absl::FailedPreconditionError(absl::StrCat(
-              "stored instance ", id,
-              " is damaged (corrupt database?): ", inserted.message()));
+          batch.push_back(std::move(instance));
+          return batch.size() < kLoadBatch ? absl::OkStatus() : insert_batch();
         });
+    if (loaded.ok()) {
+      if (absl::Status last = insert_batch(); !last.ok()) loaded = last;
+    }
     memory_->EndBulkInsert();
     status = loaded.status();
     if (status.ok()) {

@@ -200,7 +200,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   // commute, and the log brings ours without their data (we have it).
   for (InsertOp& op : inserts) {
     // Validated before queueing and ids are fresh: this cannot fail.
-    if (absl::Status inserted = memory_.Insert(std::move(op.instance));
+    if (absl::Status inserted = memory_.Insert({&op.instance, 1});
         !inserted.ok()) {
       spdlog::error("a committed instance cannot be applied: {}",
                     std::string(inserted.message()));
@@ -271,7 +271,7 @@ void WritePipeline::Apply(const storage::LoggedChange& change) {
   if (!change.inserted || memory_.GetInstance(change.inserted->id).ok()) {
     return;  // ours (applied at commit), removed again later, or applied
   }
-  if (absl::Status inserted = memory_.Insert(*change.inserted);
+  if (absl::Status inserted = memory_.Insert({&*change.inserted, 1});
       !inserted.ok()) {
     spdlog::error("change {} (instance {}) cannot be applied: {}",
                   change.version, change.inserted->id,

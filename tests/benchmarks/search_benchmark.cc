@@ -367,8 +367,8 @@ void BM_Regroup(benchmark::State& state) {
       const std::string& label =
           Views().labels[(first + i) % Views().labels.size()];
       ids.push_back(*regrouped->Teach(label, part[i], {}));
-      (void)degraded->Insert(
-          Instance{ids.back(), label, std::move(part[i]), {}});
+      const Instance instance{ids.back(), label, std::move(part[i]), {}};
+      (void)degraded->Insert({&instance, 1});
     }
   }
   regrouped->EndBulkInsert();

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "recognition/color_descriptor.h"
+#include "recognition/shape_descriptor.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -152,12 +155,91 @@ TEST(PerceptualMemoryTest, CategoriesNameTheRobotsThatTaughtThem) {
 TEST(PerceptualMemoryTest, InsertKeepsIdsAndRejectsDuplicates) {
   auto memory = NewMemory();
   Instance instance{42, "cup", ViewAt(0), By("r")};
-  ASSERT_TRUE(memory->Insert(instance).ok());
-  EXPECT_EQ(memory->Insert(instance).code(), absl::StatusCode::kAlreadyExists);
+  ASSERT_TRUE(memory->Insert({&instance, 1}).ok());
+  EXPECT_EQ(memory->Insert({&instance, 1}).code(),
+            absl::StatusCode::kAlreadyExists);
   instance.id = 0;
-  EXPECT_EQ(memory->Insert(instance).code(),
+  EXPECT_EQ(memory->Insert({&instance, 1}).code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(*memory->Teach("cup", ViewAt(1), By("r")), 43);
+}
+
+// The service's default descriptors (both byte indexes), with random values.
+std::vector<Instance> RandomInstances(const RecognitionOptions& options,
+                                      size_t count, InstanceId first_id) {
+  std::mt19937 rng(static_cast<uint32_t>(first_id));
+  std::uniform_real_distribution<float> value(0.0f, 0.2f);
+  std::vector<Instance> instances;
+  for (size_t i = 0; i < count; ++i) {
+    Instance instance{first_id + static_cast<InstanceId>(i),
+                      absl::StrCat("c", i % 7),
+                      {},
+                      By(absl::StrCat("r", i % 3))};
+    instance.view.shape.resize(ShapeDescriptorSize(options.shape));
+    instance.view.color.resize(ColorDescriptorSize(options.color));
+    for (float& v : instance.view.shape) v = value(rng);
+    for (float& v : instance.view.color) v = value(rng);
+    instances.push_back(std::move(instance));
+  }
+  return instances;
+}
+
+// A batch is copied and quantized on every core: the memory it makes equals
+// one made an instance at a time, and a batch with a bad instance anywhere
+// is refused whole, naming it.
+TEST(PerceptualMemoryTest, ABatchInsertEqualsOneAtATimeAndIsAllOrNone) {
+  const RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  const std::vector<Instance> instances = RandomInstances(options, 500, 10);
+  auto batched = NewMemory(options);
+  auto single = NewMemory(options);
+  batched->BeginBulkInsert();
+  ASSERT_TRUE(batched->Insert({instances.data(), 300}).ok());
+  ASSERT_TRUE(batched->Insert({instances.data() + 300, 200}).ok());
+  batched->EndBulkInsert();
+  single->BeginBulkInsert();
+  for (const Instance& instance : instances) {
+    ASSERT_TRUE(single->Insert({&instance, 1}).ok());
+  }
+  single->EndBulkInsert();
+  // Outside a bulk load, each row of the batch joins the balls as it would
+  // alone.
+  auto grown = NewMemory(options);
+  ASSERT_TRUE(grown->Insert(instances).ok());
+  EXPECT_EQ(batched->size(), 500u);
+  EXPECT_EQ(batched->DescriptorBytes(), single->DescriptorBytes());
+  for (const Instance& query : RandomInstances(options, 20, 1000)) {
+    absl::StatusOr<RecognitionResult> want = single->Recognize(query.view, 10);
+    ASSERT_TRUE(want.ok());
+    for (const PerceptualMemory* memory : {batched.get(), grown.get()}) {
+      absl::StatusOr<RecognitionResult> got = memory->Recognize(query.view, 10);
+      ASSERT_TRUE(got.ok());
+      ASSERT_EQ(got->neighbours.size(), want->neighbours.size());
+      for (size_t k = 0; k < got->neighbours.size(); ++k) {
+        EXPECT_EQ(got->neighbours[k].id, want->neighbours[k].id);
+        EXPECT_EQ(got->neighbours[k].distance, want->neighbours[k].distance);
+      }
+    }
+  }
+  absl::StatusOr<Instance> stored = batched->GetInstance(400);
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->view.shape, instances[390].view.shape);
+  EXPECT_EQ(stored->view.color, instances[390].view.color);
+  EXPECT_EQ(stored->provenance.robot_id, instances[390].provenance.robot_id);
+
+  std::vector<Instance> more = RandomInstances(options, 100, 600);
+  more[70].view.shape.pop_back();
+  absl::Status refused = batched->Insert(more);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("instance 670: view.shape has 674 values"),
+            std::string::npos)
+      << refused;
+  more[70] = RandomInstances(options, 1, 670)[0];
+  more[99].id = 650;
+  EXPECT_EQ(batched->Insert(more).message(), "instance 650 comes twice");
+  more[99].id = 42;
+  EXPECT_EQ(batched->Insert(more).message(), "instance 42 already exists");
+  EXPECT_EQ(batched->size(), 500u);
+  EXPECT_FALSE(batched->GetInstance(600).ok());
 }
 
 TEST(PerceptualMemoryTest, BadLabelsAreRejected) {

@@ -39,7 +39,8 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
   std::vector<std::vector<float>> rows;
   for (int i = 0; i < 200; ++i) {
     rows.push_back(GoodLikeHistogram(rng));
-    index.Append(rows.back());
+    index.Grow(1);
+    index.Set(index.size() - 1, rows.back());
   }
   // One batch of 20 queries, over rows in another order than the index's
   // and more of them than the kernels take at a time.
@@ -89,12 +90,13 @@ TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {
       for (float& x : v) x = value(rng);
       return v;
     };
-    // Append and Quantize encode alike, so a row's codes are its
+    // Set and Quantize encode alike, so a row's codes are its
     // quantized values.
     std::vector<QuantizedL1Index::Query> rows;
     for (int r = 0; r < 9; ++r) {
       const std::vector<float> values = random_values();
-      index.Append(values);
+      index.Grow(1);
+      index.Set(index.size() - 1, values);
       rows.push_back(index.Quantize(values));
     }
     for (size_t batch : {1, 3, 4, 6, 70}) {
@@ -220,7 +222,8 @@ TEST(QuantizedL1IndexTest, ColorHistogramBoundsHold) {
   std::vector<std::vector<float>> rows;
   for (int i = 0; i < 100; ++i) {
     rows.push_back(ColorHistogramLike(rng));
-    index.Append(rows.back());
+    index.Grow(1);
+    index.Set(index.size() - 1, rows.back());
   }
   std::vector<float> query = ColorHistogramLike(rng);
   const QuantizedL1Index::Query codes = index.Quantize(query);

@@ -46,7 +46,7 @@ add_dependencies(crash_storm_test objmem-server)
 
 objmem_test(storage_faults_test storage_faults_test.cc)
 target_link_libraries(storage_faults_test PRIVATE objmem_server_test_support
-  absl::strings)
+  objmem_storage absl::strings)
 add_dependencies(storage_faults_test objmem-server)
 
 objmem_test(backup_test backup_test.cc)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "storage/sqlite_database.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
@@ -150,6 +151,33 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
         << log;
     std::filesystem::remove(server.log_path());
   }
+}
+
+// A stored instance the memory refuses (here a shape of the wrong size, in
+// the second of the start-up's batches): exit code 1 and an error naming
+// the instance, never a crash or a memory served without it.
+TEST(StorageFaultsTest, ADamagedInstanceIsAClearStartupError) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  TeachThenStop(data, 1100);
+  if (::testing::Test::HasFatalFailure()) return;
+  {
+    absl::StatusOr<std::unique_ptr<storage::SqliteDatabase>> db =
+        storage::SqliteDatabase::Open(data + "/objmem.db", /*create=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE((*db)
+                    ->Execute("UPDATE instances SET shape = "
+                              "x'0000803f0000803f' WHERE id = 1050")
+                    .ok());
+  }
+  ServerProcess server(data);
+  const int exit_code = server.Stop(0, std::chrono::seconds(20));
+  const std::string log = ReadTextFile(server.log_path());
+  EXPECT_EQ(exit_code, 1) << log;
+  EXPECT_NE(log.find("damaged"), std::string::npos) << log;
+  EXPECT_NE(log.find("instance 1050: view.shape has 2 values"),
+            std::string::npos)
+      << log;
 }
 
 }  // namespace
