@@ -260,23 +260,26 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
   AddBall(Copy(rows(b)), std::move(near_b));
 }
 
-void BallIndex::BuildFrom(std::vector<Member> members, uint32_t center,
-                          size_t max_rows, int depth, const RowSource& rows) {
-  if (members.size() > max_rows) {
+void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
+                          const RowSource& rows,
+                          std::vector<Subset>& out) const {
+  if (subset.members.size() > max_rows && subset.members.size() > keep_below) {
     std::vector<Member> near_a, near_b;
     uint32_t a = 0, b = 0;
     // Splits to the nearer pivot isolate outliers in small balls, which
     // prunes well; past a depth that balanced splits would not need (many
     // equidistant rows, peeled off a few at a time), the splits are
     // balanced, so that Build stays O(n log n).
-    if (Halve(members, depth <= 0, rows, near_a, near_b, a, b)) {
-      members = {};
-      BuildFrom(std::move(near_a), a, max_rows, depth - 1, rows);
-      BuildFrom(std::move(near_b), b, max_rows, depth - 1, rows);
+    if (Halve(subset.members, subset.depth <= 0, rows, near_a, near_b, a, b)) {
+      subset.members = {};
+      BuildFrom({std::move(near_a), a, subset.depth - 1}, max_rows, keep_below,
+                rows, out);
+      BuildFrom({std::move(near_b), b, subset.depth - 1}, max_rows, keep_below,
+                rows, out);
       return;
     }
   }
-  AddBall(Copy(rows(center)), std::move(members));
+  out.push_back(std::move(subset));
 }
 
 void BallIndex::Build(size_t count, const RowSource& rows) {
@@ -302,7 +305,20 @@ void BallIndex::Build(size_t count, const RowSource& rows) {
   const int depth = 8 + 2 * static_cast<int>(std::ceil(std::log2(
                                 1.0 + static_cast<double>(count) /
                                           static_cast<double>(max_rows))));
-  BuildFrom(std::move(all), 0, max_rows, depth, rows);
+  // The large subsets are halved one at a time, each halving's distances
+  // over the WorkerPool; then the pieces are grouped each on one thread,
+  // all at once. The balls come in the order one thread would make them.
+  std::vector<Subset> pieces;
+  BuildFrom({std::move(all), 0, depth}, max_rows, kParallelRows, rows, pieces);
+  std::vector<std::vector<Subset>> groups(pieces.size());
+  WorkerPool::Shared().ParallelFor(pieces.size(), [&](size_t i) {
+    BuildFrom(std::move(pieces[i]), max_rows, 0, rows, groups[i]);
+  });
+  for (std::vector<Subset>& piece : groups) {
+    for (Subset& group : piece) {
+      AddBall(Copy(rows(group.center)), std::move(group.members));
+    }
+  }
 }
 
 void BallIndex::Bounds(const RowValues& query, std::vector<Bound>& out) const {

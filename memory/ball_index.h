@@ -131,10 +131,17 @@ class BallIndex {
   bool Halve(std::span<const Member> members, bool balanced,
              const RowSource& rows, std::vector<Member>& near_a,
              std::vector<Member>& near_b, uint32_t& a, uint32_t& b) const;
-  // Groups `members` (their distances are to row `center`), splitting
+  // Rows to group: their distances are to row `center`; splits are
   // balanced once `depth` reaches 0.
-  void BuildFrom(std::vector<Member> members, uint32_t center, size_t max_rows,
-                 int depth, const RowSource& rows);
+  struct Subset {
+    std::vector<Member> members;
+    uint32_t center = 0;
+    int depth = 0;
+  };
+  // Halves `subset` until each part has at most max_rows members (or
+  // cannot be halved), or at most keep_below; appends the parts to `out`.
+  void BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
+                 const RowSource& rows, std::vector<Subset>& out) const;
   std::vector<Member>::iterator Find(Ball& ball, uint32_t row);
 
   const RecognitionOptions options_;
