@@ -1,6 +1,8 @@
 #ifndef OBJMEM_MEMORY_ROW_BLOCKS_H_
 #define OBJMEM_MEMORY_ROW_BLOCKS_H_
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstddef>
@@ -103,9 +105,25 @@ class RowBlocks {
   static size_t BlockRows(size_t block) {
     return block < kGrowingBlocks ? kFirstBlockRows << block : kMaxBlockRows;
   }
+  // A large block asks the kernel for transparent huge pages over the
+  // whole 2 MB pages it spans (madvise, the kernel's opt-in mode): its
+  // first touch then faults once per 2 MB instead of once per 4 KB. That
+  // first touch was most of a start-up's time (a million rows fill 6 GB),
+  // and a virtual machine's page faults are slow. Where none is free the
+  // kernel compacts or falls back to small pages; the block is the same.
   static std::unique_ptr<T[], Free> Allocate(size_t values) {
-    return std::unique_ptr<T[], Free>(static_cast<T*>(
-        ::operator new[](values * sizeof(T), std::align_val_t(kAlignment))));
+    const size_t bytes = values * sizeof(T);
+    T* block =
+        static_cast<T*>(::operator new[](bytes, std::align_val_t(kAlignment)));
+    constexpr uintptr_t kHugePage = uintptr_t{2} << 20;
+    const auto start = reinterpret_cast<uintptr_t>(block);
+    const uintptr_t first = (start + kHugePage - 1) & ~(kHugePage - 1);
+    const uintptr_t end = (start + bytes) & ~(kHugePage - 1);
+    if (end > first) {
+      // Advice only: a kernel without huge pages refuses it, harmlessly.
+      (void)madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
+    }
+    return std::unique_ptr<T[], Free>(block);
   }
   // Row `row`'s block and its place in it.
   static std::pair<size_t, size_t> Locate(size_t row) {
