@@ -76,9 +76,10 @@ constexpr const char* kSchemaUpgrades[] = {
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
-absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
+// The value of an integer pragma (user_version, secure_delete).
+absl::StatusOr<int64_t> IntegerPragma(SqliteDatabase& db, const char* pragma) {
   absl::StatusOr<SqliteStatement> query =
-      SqliteStatement::Prepare(db, "PRAGMA user_version");
+      SqliteStatement::Prepare(db, absl::StrCat("PRAGMA ", pragma));
   if (!query.ok()) return query.status();
   absl::StatusOr<bool> row = query->Step();
   if (!row.ok()) return row.status();
@@ -86,7 +87,7 @@ absl::StatusOr<int64_t> UserVersion(SqliteDatabase& db) {
 }
 
 absl::Status UpgradeSchema(SqliteDatabase& db) {
-  absl::StatusOr<int64_t> version = UserVersion(db);
+  absl::StatusOr<int64_t> version = IntegerPragma(db, "user_version");
   if (!version.ok()) return version.status();
   if (*version > SqliteMemoryStore::kSchemaVersion) {
     return absl::FailedPreconditionError(absl::StrCat(
@@ -97,8 +98,14 @@ absl::Status UpgradeSchema(SqliteDatabase& db) {
   // An upgrade may copy whole tables (4: the memory's size). Under a
   // rollback journal the pages it appends are written once; WAL would
   // write them twice, and hold a WAL as large as the memory meanwhile.
-  // Only this connection is open, so the mode can change.
-  if (absl::Status journal = db.Execute("PRAGMA journal_mode = DELETE");
+  // Only this connection is open, so the mode can change. The old table's
+  // pages are freed without being zeroed (Debian's SQLite zeroes freed
+  // pages by default, which would journal each, the memory's size again):
+  // they hold copies of what the new tables hold.
+  absl::StatusOr<int64_t> zeroes = IntegerPragma(db, "secure_delete");
+  if (!zeroes.ok()) return zeroes.status();
+  if (absl::Status journal = db.Execute(
+          "PRAGMA journal_mode = DELETE; PRAGMA secure_delete = OFF");
       !journal.ok()) {
     return journal;
   }
@@ -118,7 +125,8 @@ absl::Status UpgradeSchema(SqliteDatabase& db) {
       return committed;
     }
   }
-  return absl::OkStatus();
+  // Deletions zero their pages again where SQLite was built to.
+  return db.Execute(absl::StrCat("PRAGMA secure_delete = ", *zeroes));
 }
 
 // The instance in columns id, label, robot_id, created_unix_micros, event,
