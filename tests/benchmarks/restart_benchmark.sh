@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Issue 25 §3, a replica's start: how long a server takes from its launch
+# to SERVING on a large SQLite memory. Loopback only; one line per
+# measurement, appended to DIR/restart.log (DIR defaults to
+# /tmp/objmem-restart), the servers' logs to DIR/server.log.
+#
+#   restart_benchmark.sh grow BUILD MEMORY SIZE [DATASET]
+#     BUILD's server grows the memory in folder MEMORY to SIZE instances
+#     (16 robots teaching the dataset's views with 2 mm noise), then stops.
+#   restart_benchmark.sh start NAME BUILD MEMORY cold|warm
+#     BUILD's server starts on MEMORY (upgrading its schema if BUILD's is
+#     newer): seconds to SERVING, the load's own milliseconds, RSS and the
+#     file's size. "cold" drops the page cache first (a start after a
+#     reboot; root only); "warm" keeps what the last run left in it.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+out=$(realpath -m "${DIR:-/tmp/objmem-restart}")
+mkdir -p "$out"
+log=$out/restart.log
+pid=
+trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; true' EXIT
+
+start_server() {  # BUILD MEMORY: launches it; sets pid, address and began
+  rm -f "$2.port"
+  began=$(date +%s.%N)
+  "$1/server/objmem-server" --listen 127.0.0.1:0 --data-dir "$2" \
+    --port-file "$2.port" >>"$out/server.log" 2>&1 &
+  pid=$!
+  until [ -s "$2.port" ]; do sleep 0.01; done
+  address="127.0.0.1:$(cat "$2.port")"
+}
+wait_serving() {  # BUILD: seconds from the launch to the first answer
+  until "$1/client/objmem" info --server "$address" >/dev/null 2>&1; do
+    sleep 0.05
+  done
+  echo "$(date +%s.%N) - $began" | bc
+}
+stop_server() {
+  kill -TERM "$pid"
+  wait "$pid" || true
+  pid=
+}
+
+case "$1" in
+  grow)
+    build=$(realpath "$2") memory=$(realpath -m "$3") size=$4
+    dataset=$(realpath "${5:-../shared/datasets/restaurant}")
+    start_server "$build" "$memory"
+    wait_serving "$build" >/dev/null
+    echo "grow $size $("$build/client/objmem" load --server "$address" \
+      --robots 16 --duration 86400 --requests "$size" --mix teach=1 \
+      --noise 0.002 --dataset "$dataset" --json 2>/dev/null)" | tee -a "$log"
+    stop_server
+    ;;
+  start)
+    name=$2 build=$(realpath "$3") memory=$(realpath "$4") cache=$5
+    if [ "$cache" = cold ]; then
+      sync
+      echo 3 >/proc/sys/vm/drop_caches
+    fi
+    start_server "$build" "$memory"
+    seconds=$(wait_serving "$build")
+    rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    stop_server
+    loaded=$(grep -o 'loaded in [0-9]* ms' "$out/server.log" | tail -1)
+    echo "$name $cache serving_s $seconds ${loaded// /_} rss $rss" \
+      "file_bytes $(stat -c %s "$memory/objmem.db")" | tee -a "$log"
+    ;;
+  *)
+    echo "usage: $0 grow BUILD MEMORY SIZE [DATASET] | start NAME BUILD MEMORY cold|warm" >&2
+    exit 2
+    ;;
+esac
