@@ -236,5 +236,27 @@ TEST(BallIndexTest, BuildGroupsInBulk) {
   ExpectCovers(index, rows);
 }
 
+// Past 16,384 rows the pieces of a Build are grouped on every core at once;
+// the balls are the same, in the same order, every time.
+TEST(BallIndexTest, ABuildOfManyPiecesIsWholeAndTheSameEachTime) {
+  const RecognitionOptions options = Options();
+  Rows rows;
+  std::mt19937 rng(5);
+  AddRows(rows, nullptr, 40000, rng);
+  BallIndex index(options), again(options);
+  index.Build(rows.shape.size(), rows.Source());
+  again.Build(rows.shape.size(), rows.Source());
+  ExpectCovers(index, rows);
+  ASSERT_EQ(index.ball_count(), again.ball_count());
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    const auto x = index.members(b), y = again.members(b);
+    ASSERT_EQ(x.size(), y.size()) << "ball " << b;
+    for (size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(x[i].row, y[i].row) << "ball " << b;
+      ASSERT_EQ(x[i].distance, y[i].distance) << "ball " << b;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace objmem
