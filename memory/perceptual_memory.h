@@ -90,8 +90,8 @@ struct RegroupPace {
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
 // DeleteInstance, ForgetCategory, and the regrouping's steps) take it
-// exclusively, for work bounded by a ball's size, never the memory's, so
-// readers never wait long.
+// exclusively, for work bounded by a ball's size (and an Insert's batch),
+// never the memory's, so readers never wait long.
 class PerceptualMemory {
  public:
   // InvalidArgument when the options are invalid.
