@@ -129,8 +129,7 @@ absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
   std::vector<absl::Status> invalid(instances.size());
   ParallelOver(instances.size(), [&](size_t i) {
     const Instance& instance = instances[i];
-    absl::Status valid = ValidateLabel(instance.label);
-    if (valid.ok()) valid = ValidateView(instance.view);
+    absl::Status valid = Validate(instance.label, instance.view);
     if (valid.ok() && instance.id < 1) {
       valid = absl::InvalidArgumentError(
           absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
