@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
 #include "storage/postgres_memory_store.h"
@@ -118,9 +119,8 @@ std::vector<Taught> OldInstances() {
 }
 
 std::string Hex(std::span<const uint8_t> bytes) {
-  std::string hex;
-  for (uint8_t b : bytes) absl::StrAppend(&hex, absl::Hex(b, absl::kZeroPad2));
-  return hex;
+  return absl::BytesToHexString(absl::string_view(
+      reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 using MemoryStoreTest = StorageBackendTest;
