@@ -163,9 +163,8 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> writer =
       SqliteDatabase::Open(path, /*create=*/true);
   if (!writer.ok()) return writer.status();
-  // journal_mode=WAL lets readers run beside the writer; synchronous=FULL
-  // fsyncs the WAL at every commit, so an acknowledged write survives power
-  // loss (NORMAL would only survive a process crash).
+  // synchronous=FULL fsyncs the WAL at every commit, so an acknowledged
+  // write survives power loss (NORMAL would only survive a process crash).
   if (absl::Status pragmas = (*writer)->Execute(
           "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
       !pragmas.ok()) {
@@ -174,6 +173,8 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
   if (absl::Status upgraded = UpgradeSchema(**writer); !upgraded.ok()) {
     return upgraded;
   }
+  // journal_mode=WAL lets readers run beside the writer (set after the
+  // upgrade, which runs under a rollback journal).
   if (absl::Status wal = (*writer)->Execute("PRAGMA journal_mode = WAL");
       !wal.ok()) {
     return wal;
