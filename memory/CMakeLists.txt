@@ -3,9 +3,11 @@
 add_library(objmem_memory
   ball_index.cc
   candidate_search.cc
+  descriptor_rows.cc
   instance.cc
   perceptual_memory.cc
   quantized_l1_index.cc
+  row_file.cc
   worker_pool.cc
 )
 objmem_room(objmem_memory memory)

@@ -88,10 +88,10 @@ class RowBounds {
 
  private:
   std::span<const float> Shape(uint32_t row) const {
-    return memory_.shapes->View(row);
+    return memory_.descriptors->ShapeInRam(row);
   }
   std::span<const float> Color(uint32_t row) const {
-    return memory_.colors->View(row);
+    return memory_.descriptors->ColorInRam(row);
   }
 
   const CandidateRows& memory_;

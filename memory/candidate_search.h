@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "memory/ball_index.h"
+#include "memory/descriptor_rows.h"
 #include "memory/quantized_l1_index.h"
-#include "memory/row_blocks.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
@@ -25,13 +25,14 @@ struct CandidateQuery {
 
 // The rows of a memory as the search reads them: their balls, their
 // descriptors, and, for GOOD under Manhattan or Gower, the byte indexes that
-// bound the shape's L1 and a histogram's.
+// bound the shape's L1 and a histogram's. A term without an index is
+// measured exactly for every member bounded: its descriptors must be in
+// RAM (DescriptorRows keeps them there).
 struct CandidateRows {
   const BallIndex* balls = nullptr;
   const QuantizedL1Index* shape_index = nullptr;  // may be null
   const QuantizedL1Index* color_index = nullptr;  // may be null
-  const RowBlocks<float>* shapes = nullptr;
-  const RowBlocks<float>* colors = nullptr;
+  const DescriptorRows* descriptors = nullptr;
 };
 
 // A row that may be among a query's nearest, and a lower bound of its D.

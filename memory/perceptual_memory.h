@@ -24,6 +24,7 @@
 #include "absl/status/statusor.h"
 #include "memory/ball_index.h"
 #include "memory/candidate_search.h"
+#include "memory/descriptor_rows.h"
 #include "memory/instance.h"
 #include "memory/quantized_l1_index.h"
 #include "memory/row_blocks.h"
@@ -87,6 +88,13 @@ struct RegroupPace {
 // memory's own, a few rows per hold of the writer lock (RegroupPace), and
 // replaces it once it holds every row. Searches stay exact throughout.
 //
+// Given a folder, the exact floats that only the re-rank and the balls read
+// (GOOD's and a colour histogram's, under Manhattan or Gower) live in an
+// unnamed file there, in the page cache (DescriptorRows): the memory's own
+// RAM then holds their byte codes, a quarter of the floats. A full disk
+// there refuses Teach, Correct and Insert (ResourceExhausted) before they
+// change anything.
+//
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
 // DeleteInstance, ForgetCategory, and the regrouping's steps) take it
@@ -94,9 +102,11 @@ struct RegroupPace {
 // never the memory's, so readers never wait long.
 class PerceptualMemory {
  public:
-  // InvalidArgument when the options are invalid.
+  // InvalidArgument when the options are invalid, or when
+  // `file_directory` (empty: every float in RAM) cannot hold a file.
   static absl::StatusOr<std::unique_ptr<PerceptualMemory>> Create(
-      const RecognitionOptions& options, RegroupPace pace = {});
+      const RecognitionOptions& options, RegroupPace pace = {},
+      const std::string& file_directory = {});
 
   // Stops a regrouping in progress.
   ~PerceptualMemory();
@@ -128,6 +138,13 @@ class PerceptualMemory {
   // values copied on every core (WorkerPool): give a serving memory one
   // instance at a time, and a bulk load (BeginBulkInsert) thousands.
   absl::Status Insert(std::span<const Instance> instances);
+
+  // Makes room for `rows` instances more than the memory holds now, so that
+  // an Insert of that many does not fail for want of disk: ResourceExhausted
+  // naming the folder otherwise. A server reserves before it commits what
+  // it will insert. Insert and Teach reserve too, outside the writer lock
+  // where they can.
+  absl::Status Reserve(size_t rows);
 
   // Loading a stored memory: between these two calls Insert, Teach and
   // Correct leave the rows out of the balls, and EndBulkInsert groups every
@@ -166,9 +183,11 @@ class PerceptualMemory {
 
   size_t size() const;
 
-  // RAM held by the descriptors: the float rows, their byte indexes and
-  // their balls.
+  // RAM held by the descriptors: the float rows kept in RAM, the byte
+  // indexes and the balls.
   size_t DescriptorBytes() const;
+  // Disk held by the float rows kept in a file (0 without one).
+  size_t DescriptorFileBytes() const;
 
   // The balls searched (0 for a distance that is not a metric), whether a
   // regrouping is growing new ones, and how many regroupings have replaced
@@ -181,7 +200,8 @@ class PerceptualMemory {
   BallStats Balls() const;
 
  private:
-  PerceptualMemory(const RecognitionOptions& options, RegroupPace pace);
+  PerceptualMemory(const RecognitionOptions& options, RegroupPace pace,
+                   std::unique_ptr<DescriptorRows> rows);
 
   absl::Status ValidateView(const ObjectView& view) const;
   // A fresh id, larger than every id stored so far (for Teach and Correct).
@@ -233,11 +253,10 @@ class PerceptualMemory {
     LearningEvent event = LearningEvent::kTeach;
   };
   // The descriptors by row, and the rows' attributes; none moves when the
-  // memory grows (RowBlocks, ValueBlocks, a B-tree: no append copies or
-  // rehashes them all under the writer lock, as a vector's or a deque's
+  // memory grows (DescriptorRows, ValueBlocks, a B-tree: no append copies
+  // or rehashes them all under the writer lock, as a vector's or a deque's
   // growth would). Deletion moves the last row into the hole.
-  RowBlocks<float> shapes_;
-  RowBlocks<float> colors_;
+  const std::unique_ptr<DescriptorRows> rows_;
   ValueBlocks<uint32_t> category_of_row_;
   ValueBlocks<InstanceId> id_of_row_;
   ValueBlocks<RowProvenance> provenance_of_row_;

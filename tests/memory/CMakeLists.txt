@@ -17,3 +17,4 @@ foreach(level sse2 portable)
   set_tests_properties(quantized_l1_index_test_${level}
     candidate_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
 endforeach()
+objmem_test(row_file_test row_file_test.cc objmem_memory)

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/weighted_distance.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
@@ -215,66 +216,86 @@ void ExpectSameAnswers(const RecognitionResult& got,
 // same ids, ties in the same order. The distances are a brute force's over
 // the live views. Regrouped in bulk by EndBulkInsert, it still answers
 // the same. And the balls do prune: a query near its prototype bounds
-// fewer than half the rows.
+// fewer than half the rows. All of it with every float in RAM, and with
+// those of GOOD under Manhattan or Gower (and a histogram's) in a row file,
+// whose rows move with deletions and are mapped for the bulk grouping.
 TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
+  const testing::TempDir folder;
   for (const RecognitionOptions& options : MetricConfigurations()) {
-    const std::string name = DescribeRecognitionOptions(options);
-    std::unique_ptr<PerceptualMemory> memory =
-        *PerceptualMemory::Create(options);
-    std::mt19937 rng(9);
-    const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
-    std::map<InstanceId, ObjectView> live;
-    for (int i = 0; i < 4000; ++i) {
-      ObjectView view = ClusteredView(options, prototypes, rng);
-      if (i % 97 == 96) view = live.begin()->second;  // duplicates: ties
-      const InstanceId id = *memory->Teach(absl::StrCat("c", i % 7), view, {});
-      live[id] = std::move(view);
-    }
-    for (int i = 0; i < 1300; ++i) {
-      auto it = live.begin();
-      std::advance(it, rng() % live.size());
-      ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
-      live.erase(it);
-    }
-    ASSERT_TRUE(memory->ForgetCategory("c3").ok());
-    for (auto it = live.begin(); it != live.end();) {
-      // c3 held the ids 4, 11, 18, ... (the i-th teach has id i + 1).
-      it = (it->first - 1) % 7 == 3 ? live.erase(it) : std::next(it);
-    }
-    ASSERT_EQ(memory->size(), live.size());
+    for (const std::string& file_directory : {std::string(), folder.path()}) {
+      const std::string name =
+          absl::StrCat(DescribeRecognitionOptions(options),
+                       file_directory.empty() ? "" : ", file");
+      std::unique_ptr<PerceptualMemory> memory =
+          *PerceptualMemory::Create(options, {}, file_directory);
+      std::mt19937 rng(9);
+      const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
+      std::map<InstanceId, ObjectView> live;
+      for (int i = 0; i < 4000; ++i) {
+        ObjectView view = ClusteredView(options, prototypes, rng);
+        if (i % 97 == 96) view = live.begin()->second;  // duplicates: ties
+        const InstanceId id =
+            *memory->Teach(absl::StrCat("c", i % 7), view, {});
+        live[id] = std::move(view);
+      }
+      const bool indexed = options.distance != DistanceFunction::kEuclidean;
+      EXPECT_EQ(memory->DescriptorFileBytes() > 0,
+                indexed && !file_directory.empty())
+          << name;
+      for (int i = 0; i < 1300; ++i) {
+        auto it = live.begin();
+        std::advance(it, rng() % live.size());
+        ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
+        live.erase(it);
+      }
+      ASSERT_TRUE(memory->ForgetCategory("c3").ok());
+      for (auto it = live.begin(); it != live.end();) {
+        // c3 held the ids 4, 11, 18, ... (the i-th teach has id i + 1).
+        it = (it->first - 1) % 7 == 3 ? live.erase(it) : std::next(it);
+      }
+      ASSERT_EQ(memory->size(), live.size());
 
-    std::vector<ObjectView> views;
-    for (int q = 0; q < 24; ++q) {
-      views.push_back(q % 3 == 0 ? std::next(live.begin(), q * 50)->second
-                                 : ClusteredView(options, prototypes, rng));
-    }
-    std::vector<RecognitionQuery> queries;
-    for (int q = 0; q < 24; ++q) queries.push_back({&views[q], 1 + q % 10});
-    const auto balls = memory->RecognizeBatch(queries);
-    memory->BeginBulkInsert();
-    const auto scan = memory->RecognizeBatch(queries);
-    memory->EndBulkInsert();
-    const auto rebuilt = memory->RecognizeBatch(queries);
-    size_t pruned = 0;
-    for (size_t q = 0; q < queries.size(); ++q) {
-      const std::string where = absl::StrCat(name, " query ", q);
-      ASSERT_TRUE(balls[q].ok() && scan[q].ok() && rebuilt[q].ok()) << where;
-      EXPECT_EQ(scan[q]->rows_bounded, live.size()) << where;
-      ExpectSameAnswers(*balls[q], *scan[q], where);
-      ExpectSameAnswers(*rebuilt[q], *scan[q], where + " rebuilt");
-      std::vector<float> brute;
+      std::vector<ObjectView> views;
+      for (int q = 0; q < 24; ++q) {
+        views.push_back(q % 3 == 0 ? std::next(live.begin(), q * 50)->second
+                                   : ClusteredView(options, prototypes, rng));
+      }
+      std::vector<RecognitionQuery> queries;
+      for (int q = 0; q < 24; ++q) queries.push_back({&views[q], 1 + q % 10});
+      const auto balls = memory->RecognizeBatch(queries);
+      memory->BeginBulkInsert();
+      const auto scan = memory->RecognizeBatch(queries);
+      memory->EndBulkInsert();
+      const auto rebuilt = memory->RecognizeBatch(queries);
+      size_t pruned = 0;
+      for (size_t q = 0; q < queries.size(); ++q) {
+        const std::string where = absl::StrCat(name, " query ", q);
+        ASSERT_TRUE(balls[q].ok() && scan[q].ok() && rebuilt[q].ok()) << where;
+        EXPECT_EQ(scan[q]->rows_bounded, live.size()) << where;
+        ExpectSameAnswers(*balls[q], *scan[q], where);
+        ExpectSameAnswers(*rebuilt[q], *scan[q], where + " rebuilt");
+        std::vector<float> brute;
+        for (const auto& [id, view] : live) {
+          brute.push_back(WeightedDistance(views[q].shape, views[q].color,
+                                           view.shape, view.color, options));
+        }
+        std::sort(brute.begin(), brute.end());
+        for (size_t k = 0; k < balls[q]->neighbours.size(); ++k) {
+          EXPECT_EQ(balls[q]->neighbours[k].distance, brute[k])
+              << where << " k=" << k;
+        }
+        pruned += balls[q]->rows_bounded < live.size() / 2;
+      }
+      EXPECT_GE(pruned, queries.size() / 2) << name;
+      size_t i = 0;
       for (const auto& [id, view] : live) {
-        brute.push_back(WeightedDistance(views[q].shape, views[q].color,
-                                         view.shape, view.color, options));
+        if (i++ % 97 != 0) continue;
+        absl::StatusOr<Instance> stored = memory->GetInstance(id);
+        ASSERT_TRUE(stored.ok()) << name;
+        EXPECT_EQ(stored->view.shape, view.shape) << name;
+        EXPECT_EQ(stored->view.color, view.color) << name;
       }
-      std::sort(brute.begin(), brute.end());
-      for (size_t k = 0; k < balls[q]->neighbours.size(); ++k) {
-        EXPECT_EQ(balls[q]->neighbours[k].distance, brute[k])
-            << where << " k=" << k;
-      }
-      pruned += balls[q]->rows_bounded < live.size() / 2;
     }
-    EXPECT_GE(pruned, queries.size() / 2) << name;
   }
 }
 
@@ -283,16 +304,21 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
 // thread, a few rows per hold of the writer lock, while searches stay
 // exact and writes go on (rows taught, rows deleted below and above the
 // regrouping's progress); then it searches the new balls, fewer, and
-// answers as a scan of every row.
+// answers as a scan of every row. The floats are in a row file, which
+// gives back most of its blocks as the memory shrinks (AZeroRowPace...
+// regroups rows in RAM).
 TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   RecognitionOptions options;
   options.shape.good.bins = 8;  // 192 values, Manhattan
   // Slow steps (16 rows per hold, 40 ms apart), so that the writes below
   // land in the middle of the regrouping.
-  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
-      options, {.rows = 16,
-                .hold = std::chrono::milliseconds(2),
-                .pause = std::chrono::milliseconds(40)});
+  const testing::TempDir folder;
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(options,
+                                {.rows = 16,
+                                 .hold = std::chrono::milliseconds(2),
+                                 .pause = std::chrono::milliseconds(40)},
+                                folder.path());
   std::mt19937 rng(21);
   const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
   std::map<InstanceId, ObjectView> live;
@@ -332,10 +358,13 @@ TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
     }
   };
   for (int i = 0; i < 8000; ++i) teach();
+  const size_t file_bytes = memory->DescriptorFileBytes();
+  EXPECT_GE(file_bytes, 8000u * 192 * sizeof(float));
   const PerceptualMemory::BallStats grown = memory->Balls();
   EXPECT_FALSE(grown.regrouping);
   EXPECT_GE(grown.balls, 8000u / 90);
   while (live.size() > 400) forget_one();
+  EXPECT_LT(memory->DescriptorFileBytes(), file_bytes / 2);
   const PerceptualMemory::BallStats during = memory->Balls();
   ASSERT_TRUE(during.regrouping) << during.balls << " balls";
   EXPECT_EQ(during.regroupings, 0u);

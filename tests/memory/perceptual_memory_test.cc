@@ -205,12 +205,24 @@ TEST(PerceptualMemoryTest, ABatchInsertEqualsOneAtATimeAndIsAllOrNone) {
   // alone.
   auto grown = NewMemory(options);
   ASSERT_TRUE(grown->Insert(instances).ok());
+  // With the floats in a row file, written on every core.
+  const testing::TempDir folder;
+  auto filed = *PerceptualMemory::Create(options, {}, folder.path());
+  filed->BeginBulkInsert();
+  ASSERT_TRUE(filed->Insert(instances).ok());
+  filed->EndBulkInsert();
   EXPECT_EQ(batched->size(), 500u);
   EXPECT_EQ(batched->DescriptorBytes(), single->DescriptorBytes());
+  EXPECT_EQ(single->DescriptorFileBytes(), 0u);
+  // The floats leave RAM for the file; their byte codes stay.
+  constexpr size_t kFloats = 500 * (675 + 512) * sizeof(float);
+  EXPECT_GE(single->DescriptorBytes() - filed->DescriptorBytes(), kFloats);
+  EXPECT_GE(filed->DescriptorFileBytes(), kFloats);
   for (const Instance& query : RandomInstances(options, 20, 1000)) {
     absl::StatusOr<RecognitionResult> want = single->Recognize(query.view, 10);
     ASSERT_TRUE(want.ok());
-    for (const PerceptualMemory* memory : {batched.get(), grown.get()}) {
+    for (const PerceptualMemory* memory :
+         {batched.get(), grown.get(), filed.get()}) {
       absl::StatusOr<RecognitionResult> got = memory->Recognize(query.view, 10);
       ASSERT_TRUE(got.ok());
       ASSERT_EQ(got->neighbours.size(), want->neighbours.size());
@@ -240,6 +252,48 @@ TEST(PerceptualMemoryTest, ABatchInsertEqualsOneAtATimeAndIsAllOrNone) {
   EXPECT_EQ(batched->Insert(more).message(), "instance 42 already exists");
   EXPECT_EQ(batched->size(), 500u);
   EXPECT_FALSE(batched->GetInstance(600).ok());
+}
+
+// A row file whose disk has no room (here a file size limit, which the
+// kernel enforces as it does a full disk): Teach and Insert beyond the room
+// reserved are refused, naming the folder, and change nothing; a Reserve
+// says so beforehand; recognition goes on; once there is room, writes
+// succeed again.
+TEST(PerceptualMemoryTest, AFullRowFileRefusesWritesAndKeepsAnswering) {
+  const RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  const testing::TempDir folder;
+  auto memory = *PerceptualMemory::Create(options, {}, folder.path());
+  const std::vector<Instance> instances = RandomInstances(options, 3000, 1);
+  ASSERT_TRUE(memory->Insert({instances.data(), 100}).ok());
+  const std::span<const Instance> rest(instances.data() + 100, 2900);
+  {
+    const testing::FileSizeLimit full(memory->DescriptorFileBytes());
+    const absl::Status reserve = memory->Reserve(2900);
+    EXPECT_EQ(reserve.code(), absl::StatusCode::kResourceExhausted);
+    EXPECT_NE(reserve.message().find(folder.path()), std::string::npos)
+        << reserve;
+    const absl::Status refused = memory->Insert(rest);
+    EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted);
+    EXPECT_EQ(memory->size(), 100u);
+    EXPECT_FALSE(memory->GetInstance(101).ok());
+    // The room already reserved is still there: one more fits.
+    EXPECT_TRUE(memory->Reserve(1).ok());
+    absl::StatusOr<InstanceId> taught =
+        memory->Teach("c9", instances[0].view, By("r"));
+    ASSERT_TRUE(taught.ok()) << taught.status();
+    ASSERT_TRUE(memory->DeleteInstance(*taught).ok());
+    absl::StatusOr<RecognitionResult> recognized =
+        memory->Recognize(instances[50].view, 1);
+    ASSERT_TRUE(recognized.ok());
+    EXPECT_EQ(recognized->neighbours.at(0).id, 51);
+    EXPECT_EQ(recognized->distance, 0.0f);
+  }
+  ASSERT_TRUE(memory->Insert(rest).ok());
+  EXPECT_EQ(memory->size(), 3000u);
+  absl::StatusOr<RecognitionResult> recognized =
+      memory->Recognize(instances[2500].view, 1);
+  ASSERT_TRUE(recognized.ok());
+  EXPECT_EQ(recognized->neighbours.at(0).id, 2501);
 }
 
 TEST(PerceptualMemoryTest, BadLabelsAreRejected) {
