@@ -12,6 +12,10 @@
 #     newer): seconds to SERVING, the load's own milliseconds, RSS and the
 #     file's size. "cold" drops the page cache first (a start after a
 #     reboot; root only); "warm" keeps what the last run left in it.
+#   restart_benchmark.sh serve NAME BUILD MEMORY SECONDS [DATASET]
+#     BUILD's server starts on MEMORY, then 16 robots recognize the
+#     dataset's views re-observed with 2 mm noise for SECONDS: the answered
+#     rate and latencies, and RSS at SERVING and after the load.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(realpath -m "${DIR:-/tmp/objmem-restart}")
@@ -66,8 +70,22 @@ case "$1" in
     echo "$name $cache serving_s $seconds ${loaded// /_} rss $rss" \
       "file_bytes $(stat -c %s "$memory/objmem.db")" | tee -a "$log"
     ;;
+  serve)
+    name=$2 build=$(realpath "$3") memory=$(realpath "$4") seconds=$5
+    dataset=$(realpath "${6:-../shared/datasets/restaurant}")
+    start_server "$build" "$memory"
+    wait_serving "$build" >/dev/null
+    serving_rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    result=$("$build/client/objmem" load --server "$address" --robots 16 \
+      --duration "$seconds" --mix recognize=1 --noise 0.002 \
+      --dataset "$dataset" --json 2>/dev/null)
+    rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    stop_server
+    echo "$name serve rss_serving $serving_rss rss_after $rss $result" |
+      tee -a "$log"
+    ;;
   *)
-    echo "usage: $0 grow BUILD MEMORY SIZE [DATASET] | start NAME BUILD MEMORY cold|warm" >&2
+    echo "usage: $0 grow BUILD MEMORY SIZE [DATASET] | start NAME BUILD MEMORY cold|warm | serve NAME BUILD MEMORY SECONDS [DATASET]" >&2
     exit 2
     ;;
 esac
