@@ -15,20 +15,43 @@
 #   restart_benchmark.sh serve NAME BUILD MEMORY SECONDS [DATASET]
 #     BUILD's server starts on MEMORY, then 16 robots recognize the
 #     dataset's views re-observed with 2 mm noise for SECONDS: the answered
-#     rate and latencies, and RSS at SERVING and after the load.
+#     rate and latencies, and RSS (with its anonymous and file-backed parts)
+#     at SERVING and after the load.
+#
+# MEMORY_LIMIT=BYTES runs the server in a memory cgroup of its own with
+# that limit (v2's memory.max, or v1's memory.limit_in_bytes; root only),
+# which counts the page cache it fills as well as its own memory.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(realpath -m "${DIR:-/tmp/objmem-restart}")
 mkdir -p "$out"
 log=$out/restart.log
 pid=
-trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; true' EXIT
+
+limited=  # the cgroup folder MEMORY_LIMIT made, removed at the end
+if [ -n "${MEMORY_LIMIT:-}" ]; then
+  if [ -f /sys/fs/cgroup/cgroup.controllers ]; then
+    limited=/sys/fs/cgroup/objmem-benchmark-$$
+    mkdir "$limited"
+    echo "$MEMORY_LIMIT" >"$limited/memory.max"
+  else
+    limited=/sys/fs/cgroup/memory/objmem-benchmark-$$
+    mkdir "$limited"
+    echo "$MEMORY_LIMIT" >"$limited/memory.limit_in_bytes"
+  fi
+fi
+trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; [ -n "$pid" ] && wait "$pid";
+  [ -n "$limited" ] && rmdir "$limited"; true' EXIT
 
 start_server() {  # BUILD MEMORY: launches it; sets pid, address and began
   rm -f "$2.port"
   began=$(date +%s.%N)
-  "$1/server/objmem-server" --listen 127.0.0.1:0 --data-dir "$2" \
-    --port-file "$2.port" >>"$out/server.log" 2>&1 &
+  # The subshell joins the cgroup, then becomes the server.
+  (
+    [ -z "$limited" ] || echo "$BASHPID" >"$limited/cgroup.procs"
+    exec "$1/server/objmem-server" --listen 127.0.0.1:0 --data-dir "$2" \
+      --port-file "$2.port" >>"$out/server.log" 2>&1
+  ) &
   pid=$!
   until [ -s "$2.port" ]; do sleep 0.01; done
   address="127.0.0.1:$(cat "$2.port")"
@@ -38,6 +61,11 @@ wait_serving() {  # BUILD: seconds from the launch to the first answer
     sleep 0.05
   done
   echo "$(date +%s.%N) - $began" | bc
+}
+memory_of() {  # PID: its RSS, and of it the anonymous and file-backed parts
+  awk '/^VmRSS/ {r = $2} /^RssAnon/ {a = $2} /^RssFile/ {f = $2}
+    END {printf "rss %d anon %d file %d\n", r * 1024, a * 1024, f * 1024}' \
+    "/proc/$1/status"
 }
 stop_server() {
   kill -TERM "$pid"
@@ -64,10 +92,10 @@ case "$1" in
     fi
     start_server "$build" "$memory"
     seconds=$(wait_serving "$build")
-    rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    rss=$(memory_of "$pid")
     stop_server
     loaded=$(grep -o 'loaded in [0-9]* ms' "$out/server.log" | tail -1)
-    echo "$name $cache serving_s $seconds ${loaded// /_} rss $rss" \
+    echo "$name $cache serving_s $seconds ${loaded// /_} $rss" \
       "file_bytes $(stat -c %s "$memory/objmem.db")" | tee -a "$log"
     ;;
   serve)
@@ -75,13 +103,13 @@ case "$1" in
     dataset=$(realpath "${6:-../shared/datasets/restaurant}")
     start_server "$build" "$memory"
     wait_serving "$build" >/dev/null
-    serving_rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    serving=$(memory_of "$pid")
     result=$("$build/client/objmem" load --server "$address" --robots 16 \
       --duration "$seconds" --mix recognize=1 --noise 0.002 \
       --dataset "$dataset" --json 2>/dev/null)
-    rss=$(awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status")
+    after=$(memory_of "$pid")
     stop_server
-    echo "$name serve rss_serving $serving_rss rss_after $rss $result" |
+    echo "$name serve at_serving $serving after $after $result" |
       tee -a "$log"
     ;;
   *)
