@@ -62,12 +62,6 @@ class DescriptorRows {
   std::span<const float> ShapeInRam(size_t row) const;
   std::span<const float> ColorInRam(size_t row) const;
 
-  // After a pass over every row: the file's pages leave the process
-  // (RowFile::ReleasePages).
-  void ReleasePages() const {
-    if (file_) file_->ReleasePages();
-  }
-
   // RAM held by the rows, and disk space held by their file.
   size_t ram_bytes() const { return shapes_.bytes() + colors_.bytes(); }
   size_t file_bytes() const { return file_ ? file_->bytes() : 0; }

@@ -286,7 +286,6 @@ void PerceptualMemory::EndBulkInsert() {
   bulk_inserting_ = false;
   if (balls_) {
     balls_->Build(id_of_row_.size(), RowsLocked());
-    rows_->ReleasePages();  // the grouping read every row
   }
 }
 

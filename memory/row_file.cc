@@ -110,11 +110,6 @@ void RowFile::Shrink(size_t rows) {
   reserved_ = rows;
 }
 
-void RowFile::ReleasePages() const {
-  // Advice about clean, shared pages: it cannot lose a row.
-  (void)::madvise(const_cast<float*>(data_), bytes(), MADV_DONTNEED);
-}
-
 void RowFile::Write(size_t row, std::span<const float> values) const {
   const auto* data = reinterpret_cast<const char*>(values.data());
   if (const int error = WriteWhole(fd_, data, row_bytes_,

@@ -64,12 +64,6 @@ class RowFile {
   // Row `row` < reserved(), as last written (zeros if never).
   const float* Row(size_t row) const { return data_ + row * width_; }
 
-  // Unmaps every page from the process, after a pass that touched every
-  // row (a bulk grouping): the page cache keeps them, and a row read later
-  // maps its pages again. What the process has mapped is what its RSS
-  // counts, and what the kernel is slower to reclaim.
-  void ReleasePages() const;
-
  private:
   RowFile(int fd, const float* data, std::string directory, size_t width)
       : fd_(fd),

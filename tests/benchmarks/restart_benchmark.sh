@@ -64,7 +64,7 @@ wait_serving() {  # BUILD: seconds from the launch to the first answer
 }
 memory_of() {  # PID: its RSS, and of it the anonymous and file-backed parts
   awk '/^VmRSS/ {r = $2} /^RssAnon/ {a = $2} /^RssFile/ {f = $2}
-    END {printf "rss %d anon %d file %d\n", r * 1024, a * 1024, f * 1024}' \
+    END {printf "rss %.0f anon %.0f file %.0f\n", r * 1024, a * 1024, f * 1024}' \
     "/proc/$1/status"
 }
 stop_server() {

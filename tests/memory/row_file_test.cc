@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -63,36 +62,6 @@ TEST(RowFileTest, RowsReadBackAsWrittenAndTheFileHasNoName) {
   EXPECT_TRUE(SameBits(file.Row(9), RowOf(9)));
   EXPECT_TRUE(SameBits(file.Row(15), std::vector<float>(kWidth, 0.0f)));
   EXPECT_TRUE(std::filesystem::is_empty(folder.path()));
-}
-
-// The process's file-backed RSS, from /proc/self/status.
-size_t RssFileBytes() {
-  const std::string status = testing::ReadTextFile("/proc/self/status");
-  const size_t at = status.find("RssFile:");
-  return at == std::string::npos
-             ? 0
-             : std::strtoull(status.c_str() + at + 8, nullptr, 10) * 1024;
-}
-
-// Rows read through the mapping count in the process's RSS until
-// ReleasePages, after which they read the same.
-TEST(RowFileTest, ReleasedPagesLeaveTheRssAndReadTheSame) {
-  const TempDir folder;
-  std::unique_ptr<RowFile> file = *RowFile::Create(folder.path(), kWidth);
-  constexpr size_t kRows = 60000;  // 8.9 MB
-  ASSERT_TRUE(file->Reserve(kRows).ok());
-  for (size_t row = 0; row < kRows; ++row) file->Write(row, RowOf(row));
-  const size_t before = RssFileBytes();
-  float sum = 0;
-  for (size_t row = 0; row < kRows; ++row) sum += file->Row(row)[3];
-  EXPECT_NE(sum, 0.0f);
-  const size_t read = RssFileBytes();
-  EXPECT_GE(read, before + file->bytes() / 2);
-  file->ReleasePages();
-  EXPECT_LE(RssFileBytes(), read - file->bytes() / 2);
-  for (size_t row = 0; row < kRows; row += 97) {
-    ASSERT_TRUE(SameBits(file->Row(row), RowOf(row))) << row;
-  }
 }
 
 TEST(RowFileTest, AFolderThatCannotHoldItIsAClearError) {
