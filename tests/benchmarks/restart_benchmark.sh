@@ -42,6 +42,7 @@ if [ -n "${MEMORY_LIMIT:-}" ]; then
 fi
 trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; [ -n "$pid" ] && wait "$pid";
   [ -n "$limited" ] && rmdir "$limited"; true' EXIT
+trap 'exit 143' TERM INT  # so that the EXIT trap runs
 
 start_server() {  # BUILD MEMORY: launches it; sets pid, address and began
   rm -f "$2.port"
@@ -58,6 +59,10 @@ start_server() {  # BUILD MEMORY: launches it; sets pid, address and began
 }
 wait_serving() {  # BUILD: seconds from the launch to the first answer
   until "$1/client/objmem" info --server "$address" >/dev/null 2>&1; do
+    if ! kill -0 "$pid" 2>/dev/null; then
+      echo "the server died before SERVING (see $out/server.log)" >&2
+      exit 1
+    fi
     sleep 0.05
   done
   echo "$(date +%s.%N) - $began" | bc

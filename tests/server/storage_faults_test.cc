@@ -39,6 +39,18 @@ void TeachThenStop(const std::string& data, int count) {
   EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
 }
 
+// Teaches `cloud` until a Teach is refused (2,000 at most), each
+// acknowledged id into `acknowledged`; returns the refusal (OK if none).
+absl::Status TeachUntilRefused(MemoryClient& client, const PointCloud& cloud,
+                               std::vector<int64_t>& acknowledged) {
+  for (int i = 0; i < 2000; ++i) {
+    absl::StatusOr<int64_t> id = client.Teach("cup", cloud);
+    if (!id.ok()) return id.status();
+    acknowledged.push_back(*id);
+  }
+  return absl::OkStatus();
+}
+
 // A database quota stands in for a full disk (SQLite reports both alike):
 // writers get RESOURCE_EXHAUSTED naming the cause, recognition goes on,
 // nothing acknowledged is lost, and writes succeed again once there is room
@@ -53,15 +65,7 @@ TEST(StorageFaultsTest, FullDiskRefusesWritesAndKeepsServing) {
     ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
     MemoryClient client(server.address(), "filler");
     ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-    absl::Status full;
-    for (int i = 0; i < 2000 && full.ok(); ++i) {
-      absl::StatusOr<int64_t> id = client.Teach("cup", cup);
-      if (id.ok()) {
-        acknowledged.push_back(*id);
-      } else {
-        full = id.status();
-      }
-    }
+    const absl::Status full = TeachUntilRefused(client, cup, acknowledged);
     ASSERT_FALSE(acknowledged.empty());
     ASSERT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
     EXPECT_NE(full.message().find("full"), std::string::npos) << full;
@@ -117,15 +121,7 @@ TEST(StorageFaultsTest, AFullRowFileRefusesTeachesBeforeTheyAreStored) {
     ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
     MemoryClient client(server.address(), "filler");
     ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-    absl::Status full;
-    for (int i = 0; i < 2000 && full.ok(); ++i) {
-      absl::StatusOr<int64_t> id = client.Teach("cup", cup);
-      if (id.ok()) {
-        acknowledged.push_back(*id);
-      } else {
-        full = id.status();
-      }
-    }
+    const absl::Status full = TeachUntilRefused(client, cup, acknowledged);
     // 3 MB hold about 660 rows of 4,748 bytes.
     EXPECT_GT(acknowledged.size(), 500u);
     ASSERT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
