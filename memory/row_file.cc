@@ -4,10 +4,12 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <numeric>
 #include <string>
 
 #include "absl/strings/str_cat.h"
@@ -56,22 +58,26 @@ absl::StatusOr<std::unique_ptr<RowFile>> RowFile::Create(
         absl::StrCat("cannot make the memory's row file in ", directory, ": ",
                      std::strerror(errno)));
   }
-  // Address space only: pages past the file's end are never touched.
-  void* data =
-      ::mmap(nullptr, kMaxBytes, PROT_READ, MAP_SHARED | MAP_NORESERVE, fd, 0);
-  if (data == MAP_FAILED) {
-    const int error = errno;
-    ::close(fd);
-    return absl::InvalidArgumentError(
-        absl::StrCat("cannot map the memory's row file in ", directory, ": ",
-                     std::strerror(error)));
-  }
-  return std::unique_ptr<RowFile>(
-      new RowFile(fd, static_cast<const float*>(data), directory, width));
+  return std::unique_ptr<RowFile>(new RowFile(fd, directory, width));
 }
 
+RowFile::RowFile(int fd, std::string directory, size_t width)
+    : fd_(fd),
+      directory_(std::move(directory)),
+      width_(width),
+      row_bytes_(width * sizeof(float)),
+      // 4096 / gcd rows fill whole pages; as many of them as fit 64 MB.
+      chunk_rows_([this] {
+        const size_t page_rows = 4096 / std::gcd(row_bytes_, size_t{4096});
+        return page_rows * std::max<size_t>(1, (size_t{64} << 20) /
+                                                   (page_rows * row_bytes_));
+      }()),
+      chunks_(new std::atomic<const float*>[kMaxChunks]) {}
+
 RowFile::~RowFile() {
-  ::munmap(const_cast<float*>(data_), kMaxBytes);
+  for (size_t c = 0; c < mapped_; ++c) {
+    ::munmap(const_cast<float*>(chunks_[c].load()), chunk_rows_ * row_bytes_);
+  }
   ::close(fd_);
 }
 
@@ -83,10 +89,25 @@ size_t RowFile::reserved() const {
 absl::Status RowFile::Reserve(size_t rows) {
   std::lock_guard lock(mutex_);
   if (rows <= reserved_) return absl::OkStatus();
-  if (rows > kMaxBytes / row_bytes_) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "the memory's row file in ", directory_, " cannot hold ", rows,
-        " rows: its mapping spans ", kMaxBytes / row_bytes_));
+  const size_t chunks = (rows + chunk_rows_ - 1) / chunk_rows_;
+  if (chunks > kMaxChunks) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the memory's row file in ", directory_, " cannot hold ",
+                     rows, " rows: at most ", kMaxChunks * chunk_rows_));
+  }
+  // A chunk's mapping reaches past the file's end; its pages there are
+  // never touched (only rows below reserved() are read).
+  const size_t chunk_bytes = chunk_rows_ * row_bytes_;
+  for (; mapped_ < chunks; ++mapped_) {
+    void* chunk = ::mmap(nullptr, chunk_bytes, PROT_READ, MAP_SHARED, fd_,
+                         static_cast<off_t>(mapped_ * chunk_bytes));
+    if (chunk == MAP_FAILED) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the memory's row file in ", directory_,
+                       " cannot be mapped: ", std::strerror(errno)));
+    }
+    chunks_[mapped_].store(static_cast<const float*>(chunk),
+                           std::memory_order_release);
   }
   const off_t from = static_cast<off_t>(reserved_ * row_bytes_);
   const off_t length = static_cast<off_t>((rows - reserved_) * row_bytes_);
