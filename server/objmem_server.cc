@@ -341,10 +341,11 @@ void ObjmemServer::Load(bool redescribe) {
     server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
     spdlog::info(
         "serving: {} instances in {} categories at memory version {}, loaded "
-        "in {} ms ({})",
+        "in {} ms ({}); descriptors: {} MB in RAM, {} MB in the row file",
         memory_->size(), memory_->Categories().size(),
         pipeline_->version().applied(), millis,
-        DescribeRecognitionOptions(memory_->options()));
+        DescribeRecognitionOptions(memory_->options()),
+        memory_->DescriptorBytes() >> 20, memory_->DescriptorFileBytes() >> 20);
   } else {
     spdlog::error("loading failed: {}", std::string(status.message()));
   }
