@@ -34,7 +34,7 @@ DescriptorRows::DescriptorRows(const Layout& layout,
                                std::unique_ptr<RowFile> file)
     : layout_(layout),
       shape_in_file_(file && layout.shape_bounded),
-      color_in_file_(file && layout.color_bounded && layout.color > 0),
+      color_in_file_(file && layout.color_bounded),
       shapes_(shape_in_file_ ? 0 : layout.shape),
       colors_(color_in_file_ ? 0 : layout.color),
       file_(std::move(file)) {}

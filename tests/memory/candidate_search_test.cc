@@ -218,7 +218,7 @@ void ExpectSameAnswers(const RecognitionResult& got,
 // the same. And the balls do prune: a query near its prototype bounds
 // fewer than half the rows. All of it with every float in RAM, and with
 // those of GOOD under Manhattan or Gower (and a histogram's) in a row file,
-// whose rows move with deletions and are mapped for the bulk grouping.
+// whose rows move with deletions.
 TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
   const testing::TempDir folder;
   for (const RecognitionOptions& options : MetricConfigurations()) {
