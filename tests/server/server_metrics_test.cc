@@ -143,6 +143,29 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_EQ(checked, 0) << lint;
 }
 
+// An empty row_file_dir (--row-file-dir '') keeps the floats in RAM: no
+// row file, and RAM holds the first block's floats as well as their codes.
+TEST(ServerMetricsTest, AnEmptyRowFileDirKeepsTheFloatsInRam) {
+  testing::TempDir dir;
+  server::ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.storage.data_dir = dir.path() + "/data";
+  options.http_listen = "127.0.0.1:0";
+  options.row_file_dir = "";
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
+      server::ObjmemServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
+  MemoryClient client(absl::StrCat("127.0.0.1:", (*server)->port()), "ram");
+  ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", 0)).ok());
+  httplib::Result scraped = Get((*server)->http_port(), "/metrics");
+  ASSERT_TRUE(scraped);
+  EXPECT_EQ(Sample(scraped->body, "objmem_memory_descriptor_file_bytes"), 0);
+  constexpr double kBlock = RowBlocks<float>::kFirstBlockRows;
+  EXPECT_GE(Sample(scraped->body, "objmem_memory_descriptor_bytes"),
+            kBlock * ((675 + 512) * 4 + 704 + 512 + 2 * 4));
+}
+
 TEST(ServerMetricsTest, PlaintextHttpIsLoopbackOnly) {
   testing::TempDir dir;
   server::ServerOptions options;
