@@ -38,7 +38,6 @@ struct Flags {
   std::string port_file;
   std::string http_port_file;
   std::string auth = "auto";
-  std::string row_file_dir;
 };
 
 // objmem-server token add|revoke|list: the memory's bearer tokens, edited in
@@ -135,11 +134,6 @@ int main(int argc, char** argv) {
                  "replicas share (password from the URI, PGPASSWORD or "
                  "~/.pgpass)")
       ->excludes(data_dir);
-  CLI::Option* row_file_dir = app.add_option(
-      "--row-file-dir", flags.row_file_dir,
-      "folder of the file that keeps the exact descriptors only the "
-      "re-rank reads out of RAM (default: --data-dir; with --database, "
-      "TMPDIR or /var/tmp); empty keeps them in RAM");
   app.add_option("--advertise", server.advertise,
                  "HOST:PORT the other replicas reach this one at (default: "
                  "--listen's host and port)");
@@ -279,7 +273,6 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
-  if (row_file_dir->count() > 0) server.row_file_dir = flags.row_file_dir;
   server.recognition_cache_ttl = std::chrono::seconds(flags.cache_ttl_seconds);
   server.storage.max_bytes = flags.max_database_mb << 20;
   server.storage.connect_timeout =

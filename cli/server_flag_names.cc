@@ -22,7 +22,6 @@ constexpr FieldFlag kFieldFlags[] = {
     {"http_cors_origin", "--http-cors-origin"},
     {"http_listen", "--http-listen"},
     {"redescribe", "--redescribe"},
-    {"row_file_dir", "--row-file-dir"},
     {"storage.database", "--database"},
     {"storage.data_dir", "--data-dir"},
     {"storage.max_bytes", "--max-database-mb"},

@@ -3,15 +3,14 @@
 add_library(objmem_memory
   ball_index.cc
   candidate_search.cc
-  descriptor_rows.cc
   instance.cc
   perceptual_memory.cc
   quantized_l1_index.cc
-  row_file.cc
   worker_pool.cc
 )
 objmem_room(objmem_memory memory)
 target_link_libraries(objmem_memory
-  PUBLIC objmem_recognition absl::btree absl::status absl::statusor
+  PUBLIC objmem_recognition absl::btree absl::flat_hash_map absl::status
+    absl::statusor
     Threads::Threads
   PRIVATE absl::strings)

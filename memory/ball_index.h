@@ -64,6 +64,8 @@ class BallIndex {
   // `options` must be valid, and Applies(options).
   explicit BallIndex(const RecognitionOptions& options);
 
+  // A row's values: valid until the source's next call on the same thread
+  // (the memory may rebuild them into a buffer of the thread's).
   using RowSource = std::function<RowValues(uint32_t row)>;
 
   // Row `row`, not in the index yet, with these values.

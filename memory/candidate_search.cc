@@ -88,10 +88,10 @@ class RowBounds {
 
  private:
   std::span<const float> Shape(uint32_t row) const {
-    return memory_.descriptors->ShapeInRam(row);
+    return memory_.shapes->View(row);
   }
   std::span<const float> Color(uint32_t row) const {
-    return memory_.descriptors->ColorInRam(row);
+    return memory_.colors->View(row);
   }
 
   const CandidateRows& memory_;

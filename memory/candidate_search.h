@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "memory/ball_index.h"
-#include "memory/descriptor_rows.h"
 #include "memory/quantized_l1_index.h"
+#include "memory/row_blocks.h"
 #include "recognition/recognition_options.h"
 
 namespace objmem {
@@ -26,13 +26,13 @@ struct CandidateQuery {
 // The rows of a memory as the search reads them: their balls, their
 // descriptors, and, for GOOD under Manhattan or Gower, the byte indexes that
 // bound the shape's L1 and a histogram's. A term without an index is
-// measured exactly for every member bounded: its descriptors must be in
-// RAM (DescriptorRows keeps them there).
+// measured exactly for every member bounded, from its float rows.
 struct CandidateRows {
   const BallIndex* balls = nullptr;
   const QuantizedL1Index* shape_index = nullptr;  // may be null
   const QuantizedL1Index* color_index = nullptr;  // may be null
-  const DescriptorRows* descriptors = nullptr;
+  const RowBlocks<float>* shapes = nullptr;       // of a term without an index
+  const RowBlocks<float>* colors = nullptr;
 };
 
 // A row that may be among a query's nearest, and a lower bound of its D.

@@ -31,36 +31,26 @@ bool ColorIndexed(const RecognitionOptions& options) {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
-    const RecognitionOptions& options, RegroupPace pace,
-    const std::string& file_directory) {
+    const RecognitionOptions& options, RegroupPace pace) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
   }
-  // A term with a byte index, where the balls prune, is read exactly only
-  // for the rows that can win: it may leave RAM.
-  const bool pruned = BallIndex::Applies(options);
-  const DescriptorRows::Layout layout{
-      static_cast<size_t>(ShapeDescriptorSize(options.shape)),
-      static_cast<size_t>(ColorDescriptorSize(options.color)),
-      pruned && ShapeIndexed(options), pruned && ColorIndexed(options)};
-  absl::StatusOr<std::unique_ptr<DescriptorRows>> rows =
-      DescriptorRows::Create(layout, file_directory);
-  if (!rows.ok()) return rows.status();
-  return std::unique_ptr<PerceptualMemory>(
-      new PerceptualMemory(options, pace, *std::move(rows)));
+  return std::unique_ptr<PerceptualMemory>(new PerceptualMemory(options, pace));
 }
 
 PerceptualMemory::PerceptualMemory(const RecognitionOptions& options,
-                                   RegroupPace pace,
-                                   std::unique_ptr<DescriptorRows> rows)
+                                   RegroupPace pace)
     : options_(options),
       dimension_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
       color_dimension_(static_cast<size_t>(ColorDescriptorSize(options.color))),
-      rows_(std::move(rows)),
+      // A term with a byte index keeps its exact values there.
+      shapes_(ShapeIndexed(options) ? 0 : dimension_),
+      colors_(ColorIndexed(options) ? 0 : color_dimension_),
       pace_(pace) {
   if (ShapeIndexed(options)) {
-    l1_index_ = std::make_unique<QuantizedL1Index>(dimension_,
-                                                   QuantizedL1Index::kGoodStep);
+    // GOOD's three projections, each a histogram over its own points.
+    l1_index_ = std::make_unique<QuantizedL1Index>(
+        dimension_, QuantizedL1Index::kGoodStep, /*segments=*/3);
   }
   if (ColorIndexed(options)) {
     color_index_ = std::make_unique<QuantizedL1Index>(
@@ -141,15 +131,10 @@ absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
                                                    Provenance provenance) {
   if (absl::Status valid = ValidateLabel(label); !valid.ok()) return valid;
   if (absl::Status valid = ValidateView(view); !valid.ok()) return valid;
-  if (absl::Status room = Reserve(1); !room.ok()) return room;
   const InstanceId id = AllocateId();
   const Instance instance{id, std::string(label), std::move(view),
                           std::move(provenance)};
   std::unique_lock lock(mutex_);
-  // Another writer may have taken the room reserved above.
-  if (absl::Status room = rows_->Reserve(rows_->size() + 1); !room.ok()) {
-    return room;
-  }
   AppendLocked({&instance, 1});
   lock.unlock();
   return id;
@@ -183,7 +168,6 @@ absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
     return absl::AlreadyExistsError(
         absl::StrCat("instance ", *twice, " comes twice"));
   }
-  if (absl::Status room = Reserve(instances.size()); !room.ok()) return room;
   std::unique_lock lock(mutex_);
   for (InstanceId id : ids) {
     if (row_of_id_.contains(id)) {
@@ -192,23 +176,10 @@ absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
     }
   }
   if (ids.empty()) return absl::OkStatus();
-  if (absl::Status room = rows_->Reserve(rows_->size() + ids.size());
-      !room.ok()) {
-    return room;
-  }
   // Ids chosen elsewhere (storage, the write pipeline): never allocate them.
   ReserveIdsBelow(ids.back() + 1);
   AppendLocked(instances);
   return absl::OkStatus();
-}
-
-absl::Status PerceptualMemory::Reserve(size_t rows) {
-  size_t size = 0;
-  {
-    std::shared_lock lock(mutex_);
-    size = rows_->size();
-  }
-  return rows_->Reserve(size + rows);
 }
 
 void PerceptualMemory::ParallelOver(size_t count,
@@ -246,16 +217,14 @@ void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
   // The descriptors, copied and quantized on every core: most of a bulk
   // load's time, and its first touch of the rows' pages.
   const size_t n = instances.size();
-  rows_->Grow(n);
+  shapes_.Grow(n);
+  colors_.Grow(n);
   if (l1_index_) l1_index_->Grow(n);
   if (color_index_) color_index_->Grow(n);
   ParallelOver(n, [&](size_t i) {
     const ObjectView& view = instances[i].view;
-    // A memory without colour ignores a view's (ValidateView).
-    const std::span<const float> color =
-        std::span<const float>(view.color)
-            .first(std::min(view.color.size(), color_dimension_));
-    rows_->Fill(first + i, view.shape, color);
+    shapes_.Fill(first + i, view.shape);
+    colors_.Fill(first + i, view.color);
     if (l1_index_) l1_index_->Set(first + i, view.shape);
     if (color_index_) color_index_->Set(first + i, view.color);
   });
@@ -267,7 +236,20 @@ void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
 }
 
 RowValues PerceptualMemory::RowLocked(uint32_t row) const {
-  return rows_->Row(row);
+  RowValues values{shapes_.View(row), colors_.View(row)};
+  // An indexed term's values are rebuilt, into this thread's own rows.
+  thread_local std::vector<float> shape, color;
+  if (l1_index_) {
+    shape.resize(dimension_);
+    l1_index_->Values(row, shape.data());
+    values.shape = shape;
+  }
+  if (color_index_) {
+    color.resize(color_dimension_);
+    color_index_->Values(row, color.data());
+    values.color = color;
+  }
+  return values;
 }
 
 BallIndex::RowSource PerceptualMemory::RowsLocked() const {
@@ -304,7 +286,8 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
   auto robot = tally.robots.find(robot_names_[provenance_of_row_[row].robot]);
   if (--robot->second == 0) tally.robots.erase(robot);
   row_of_id_.erase(id_of_row_[row]);
-  rows_->RemoveRow(row);
+  shapes_.RemoveRow(row);
+  colors_.RemoveRow(row);
   category_of_row_.RemoveRow(row);
   id_of_row_.RemoveRow(row);
   provenance_of_row_.RemoveRow(row);
@@ -447,7 +430,7 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
     std::vector<std::vector<Candidate>> rows;
     std::vector<size_t> rows_bounded;
     FindCandidates(CandidateRows{balls_.get(), l1_index_.get(),
-                                 color_index_.get(), rows_.get()},
+                                 color_index_.get(), &shapes_, &colors_},
                    options_, bounded, rows, rows_bounded);
     for (size_t v = 0; v < valid.size(); ++v) {
       const RecognitionQuery& query = queries[valid[v]];
@@ -562,14 +545,10 @@ size_t PerceptualMemory::size() const {
 
 size_t PerceptualMemory::DescriptorBytes() const {
   std::shared_lock lock(mutex_);
-  return rows_->ram_bytes() + (l1_index_ ? l1_index_->bytes() : 0) +
+  return shapes_.bytes() + colors_.bytes() +
+         (l1_index_ ? l1_index_->bytes() : 0) +
          (color_index_ ? color_index_->bytes() : 0) +
          (balls_ ? balls_->bytes() : 0);
-}
-
-size_t PerceptualMemory::DescriptorFileBytes() const {
-  std::shared_lock lock(mutex_);
-  return rows_->file_bytes();
 }
 
 }  // namespace objmem

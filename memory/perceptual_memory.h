@@ -24,7 +24,6 @@
 #include "absl/status/statusor.h"
 #include "memory/ball_index.h"
 #include "memory/candidate_search.h"
-#include "memory/descriptor_rows.h"
 #include "memory/instance.h"
 #include "memory/quantized_l1_index.h"
 #include "memory/row_blocks.h"
@@ -88,12 +87,11 @@ struct RegroupPace {
 // memory's own, a few rows per hold of the writer lock (RegroupPace), and
 // replaces it once it holds every row. Searches stay exact throughout.
 //
-// Given a folder, the exact floats that only the re-rank and the balls read
-// (GOOD's and a colour histogram's, under Manhattan or Gower) live in an
-// unnamed file there, in the page cache (DescriptorRows): the memory's own
-// RAM then holds their byte codes, a quarter of the floats. A full disk
-// there refuses Teach, Correct and Insert (ResourceExhausted) before they
-// change anything.
+// GOOD's and a colour histogram's values, under Manhattan or Gower, are
+// kept by their byte indexes (QuantizedL1Index) alone: the codes that bound
+// every distance, and what rebuilds each exact float from its code (about
+// 0.5 byte a value for counts over a view's points). A row then costs
+// about 1.8 KB, where its floats alone took 4.7 KB.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
@@ -102,11 +100,9 @@ struct RegroupPace {
 // never the memory's, so readers never wait long.
 class PerceptualMemory {
  public:
-  // InvalidArgument when the options are invalid, or when
-  // `file_directory` (empty: every float in RAM) cannot hold a file.
+  // InvalidArgument when the options are invalid.
   static absl::StatusOr<std::unique_ptr<PerceptualMemory>> Create(
-      const RecognitionOptions& options, RegroupPace pace = {},
-      const std::string& file_directory = {});
+      const RecognitionOptions& options, RegroupPace pace = {});
 
   // Stops a regrouping in progress.
   ~PerceptualMemory();
@@ -138,13 +134,6 @@ class PerceptualMemory {
   // values copied on every core (WorkerPool): give a serving memory one
   // instance at a time, and a bulk load (BeginBulkInsert) thousands.
   absl::Status Insert(std::span<const Instance> instances);
-
-  // Makes room for `rows` instances more than the memory holds now, so that
-  // an Insert of that many does not fail for want of disk: ResourceExhausted
-  // naming the folder otherwise. A server reserves before it commits what
-  // it will insert. Insert and Teach reserve too, outside the writer lock
-  // where they can.
-  absl::Status Reserve(size_t rows);
 
   // Loading a stored memory: between these two calls Insert, Teach and
   // Correct leave the rows out of the balls, and EndBulkInsert groups every
@@ -183,11 +172,9 @@ class PerceptualMemory {
 
   size_t size() const;
 
-  // RAM held by the descriptors: the float rows kept in RAM, the byte
-  // indexes and the balls.
+  // RAM held by the descriptors: the float rows, the byte indexes (with
+  // the exact values they keep) and the balls.
   size_t DescriptorBytes() const;
-  // Disk held by the float rows kept in a file (0 without one).
-  size_t DescriptorFileBytes() const;
 
   // The balls searched (0 for a distance that is not a metric), whether a
   // regrouping is growing new ones, and how many regroupings have replaced
@@ -200,8 +187,7 @@ class PerceptualMemory {
   BallStats Balls() const;
 
  private:
-  PerceptualMemory(const RecognitionOptions& options, RegroupPace pace,
-                   std::unique_ptr<DescriptorRows> rows);
+  PerceptualMemory(const RecognitionOptions& options, RegroupPace pace);
 
   absl::Status ValidateView(const ObjectView& view) const;
   // A fresh id, larger than every id stored so far (for Teach and Correct).
@@ -222,7 +208,9 @@ class PerceptualMemory {
   static constexpr size_t kParallelRows = 64;
   void RemoveRowLocked(size_t row);
   // Row `row`'s descriptors, and every row's for the balls; the caller
-  // holds a lock (the writer lock for the balls' upkeep).
+  // holds a lock (the writer lock for the balls' upkeep). An indexed term
+  // is rebuilt into a buffer of the calling thread's: the values stay valid
+  // until its next call.
   RowValues RowLocked(uint32_t row) const;
   BallIndex::RowSource RowsLocked() const;
   // The top_k nearest of `candidates` (lowest bound first), measured
@@ -252,11 +240,13 @@ class PerceptualMemory {
     uint32_t robot = 0;
     LearningEvent event = LearningEvent::kTeach;
   };
-  // The descriptors by row, and the rows' attributes; none moves when the
-  // memory grows (DescriptorRows, ValueBlocks, a B-tree: no append copies
-  // or rehashes them all under the writer lock, as a vector's or a deque's
-  // growth would). Deletion moves the last row into the hole.
-  const std::unique_ptr<DescriptorRows> rows_;
+  // The descriptors by row (none for a term an index keeps), and the rows'
+  // attributes; none moves when the memory grows (RowBlocks, ValueBlocks,
+  // a B-tree: no append copies or rehashes them all under the writer lock,
+  // as a vector's or a deque's growth would). Deletion moves the last row
+  // into the hole.
+  RowBlocks<float> shapes_;
+  RowBlocks<float> colors_;
   ValueBlocks<uint32_t> category_of_row_;
   ValueBlocks<InstanceId> id_of_row_;
   ValueBlocks<RowProvenance> provenance_of_row_;
@@ -266,7 +256,8 @@ class PerceptualMemory {
   std::unordered_map<std::string, uint32_t> robot_index_;
   // For GOOD under Manhattan or Gower: the byte-per-value copy that bounds
   // every distance, so a recognition reads a quarter of the data and
-  // measures exactly only the rows that can win.
+  // measures exactly only the rows that can win; it keeps their exact
+  // values too.
   std::unique_ptr<QuantizedL1Index> l1_index_;
   // With it, for a colour histogram: the same for the colour term.
   std::unique_ptr<QuantizedL1Index> color_index_;

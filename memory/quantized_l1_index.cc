@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <optional>
 #include <string_view>
+
+#include "recognition/cpu_dispatch.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -163,16 +168,107 @@ uint8_t Encode(float value, float step, float& error) {
   return code;
 }
 
+// Totals above this (8 million points in a view) are not looked for, so
+// that every count and code·step·T below fits a float's 24 bits exactly.
+constexpr double kMaxTotal = 1 << 23;
+
+// The count a value's code predicts in a part of total T: round(code·step·T),
+// with scale = (float)T·step, in float operations that every CPU (and
+// every clone of the kernels below) rounds alike.
+inline int32_t Predicted(uint8_t code, float scale) {
+  return static_cast<int32_t>(static_cast<float>(code) * scale + 0.5f);
+}
+
+// Whether every value is (float)k / (float)total for the nearest count k.
+bool Reproduces(std::span<const float> values, double total) {
+  const float divisor = static_cast<float>(total);
+  for (float value : values) {
+    const double count = std::nearbyint(static_cast<double>(value) * total);
+    if (static_cast<float>(count) / divisor != value) return false;
+  }
+  return true;
+}
+
+// The total T for which each value is a count over T, as GOOD and the colour
+// histogram divide them; 0 when every value is +0; none when the values are
+// not counts (negative, -0 or not finite among them) or no T up to
+// kMaxTotal gives them. The smallest positive value is the smallest count
+// k over T: T = k / value for k = 1, 2, ... up to kMaxSmallest (a wrong T
+// fails at the first few values, so the search is short), the smallest
+// such T first.
+constexpr int kMaxSmallest = 1024;
+
+std::optional<uint32_t> TotalOf(std::span<const float> values) {
+  float smallest = std::numeric_limits<float>::infinity();
+  for (float value : values) {
+    if (!(value >= 0) || std::signbit(value) || std::isinf(value)) {
+      return std::nullopt;
+    }
+    if (value > 0) smallest = std::min(smallest, value);
+  }
+  if (std::isinf(smallest)) return 0;
+  for (int count = 1; count <= kMaxSmallest; ++count) {
+    const double total = std::nearbyint(count / static_cast<double>(smallest));
+    if (total > kMaxTotal) break;
+    if (total >= 1 && Reproduces(values, total)) {
+      return static_cast<uint32_t>(total);
+    }
+  }
+  return std::nullopt;
+}
+
+// k / T as float, from k and 1/T: the quotient is taken as a double
+// product, then rounded to float. For counts and totals below 2^23 that
+// is the correctly rounded k / T: its double error, under 2^-52 relative,
+// is far less than the distance (at least 2^-48 relative) of k / T from
+// any point where float rounding changes. SetExact checks every row it
+// keeps this way against the floats it was given.
+inline float Quotient(int32_t count, double inverse) {
+  return static_cast<float>(static_cast<double>(count) * inverse);
+}
+
+// out[i] = (Predicted(codes[i]) + d_i) / T for a run of values whose 4-bit
+// differences d_i + 8 are the bits of nibbles[i] from `shift`: the inverse
+// of SetExact, vectorized.
+OBJMEM_CPU_DISPATCH void Rebuild(const uint8_t* codes, const uint8_t* nibbles,
+                                 int shift, size_t n, float scale,
+                                 double inverse, float* out) {
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t difference = ((nibbles[i] >> shift) & 15) - 8;
+    out[i] = Quotient(Predicted(codes[i], scale) + difference, inverse);
+  }
+}
+
+// A count difference outside the 4 bits: kPatched's wide_ bytes hold these.
+struct Outlier {
+  uint16_t index;
+  int16_t difference;
+};
+
 }  // namespace
 
-QuantizedL1Index::QuantizedL1Index(size_t dimension, float step)
+QuantizedL1Index::QuantizedL1Index(size_t dimension, float step,
+                                   size_t segments)
     : dimension_(dimension),
       step_(step),
-      codes_(dimension, (dimension + 31) / 32 * 32) {}
+      segments_(segments),
+      codes_(dimension, (dimension + 31) / 32 * 32),
+      totals_(segments),
+      nibbles_((dimension + 1) / 2) {}
+
+size_t QuantizedL1Index::bytes() const {
+  size_t wide = 0;
+  for (const auto& [row, bytes] : wide_) wide += bytes.capacity();
+  return codes_.bytes() + errors_.bytes() + forms_.bytes() + totals_.bytes() +
+         nibbles_.bytes() + wide;
+}
 
 void QuantizedL1Index::Grow(size_t rows) {
   codes_.Grow(rows);
   errors_.Grow(rows);
+  forms_.Grow(rows);
+  totals_.Grow(rows);
+  nibbles_.Grow(rows);
 }
 
 void QuantizedL1Index::Set(size_t row, std::span<const float> values) {
@@ -182,11 +278,131 @@ void QuantizedL1Index::Set(size_t row, std::span<const float> values) {
     codes[i] = Encode(values[i], step_, error);
   }
   errors_[row] = error;
+  SetExact(row, values);
+}
+
+void QuantizedL1Index::SetExact(size_t row, std::span<const float> values) {
+  const uint8_t* codes = codes_.Row(row);
+  uint32_t* totals = totals_.Row(row);
+  uint8_t* nibbles = nibbles_.Fill(row, {});
+  const size_t part = dimension_ / segments_;
+  std::vector<uint8_t> wide;
+  // Counts, their differences from the codes' predictions in 4 bits, the
+  // rest as outliers.
+  bool counts = dimension_ <= std::numeric_limits<uint16_t>::max();
+  for (size_t s = 0; s < segments_ && counts; ++s) {
+    const std::optional<uint32_t> total =
+        TotalOf(values.subspan(s * part, part));
+    counts = total.has_value();
+    if (!counts) break;
+    totals[s] = *total;
+    const float scale = static_cast<float>(*total) * step_;
+    for (size_t i = s * part; i < (s + 1) * part; ++i) {
+      const auto count = static_cast<int32_t>(
+          std::nearbyint(static_cast<double>(values[i]) * *total));
+      const int32_t difference = count - Predicted(codes[i], scale);
+      if (difference < -8 || difference > 7) {
+        if (difference < std::numeric_limits<int16_t>::min() ||
+            difference > std::numeric_limits<int16_t>::max()) {
+          counts = false;
+        }
+        const Outlier outlier{static_cast<uint16_t>(i),
+                              static_cast<int16_t>(difference)};
+        const auto* bytes = reinterpret_cast<const uint8_t*>(&outlier);
+        wide.insert(wide.end(), bytes, bytes + sizeof(outlier));
+      }
+      const auto nibble = static_cast<uint8_t>(
+          difference < -8 || difference > 7 ? 8 : difference + 8);
+      const size_t half = (dimension_ + 1) / 2;
+      nibbles[i % half] |= static_cast<uint8_t>(nibble << (i < half ? 0 : 4));
+    }
+  }
+  Form form = wide.empty() ? Form::kNibbles : Form::kPatched;
+  if (counts) {
+    // Kept only if it rebuilds the floats bit for bit.
+    thread_local std::vector<float> rebuilt;
+    rebuilt.resize(dimension_);
+    Decode(row, wide, rebuilt.data());
+    counts = std::memcmp(rebuilt.data(), values.data(),
+                         dimension_ * sizeof(float)) == 0;
+  }
+  if (!counts) {
+    form = Form::kFloats;
+    std::fill_n(nibbles, nibbles_.stride(), 0);
+    wide.resize(dimension_ * sizeof(float));
+    std::memcpy(wide.data(), values.data(), wide.size());
+  }
+  forms_[row] = form;
+  if (form == Form::kNibbles) return;
+  wide.shrink_to_fit();
+  const std::lock_guard lock(wide_mutex_);
+  wide_[static_cast<uint32_t>(row)] = std::move(wide);
+}
+
+void QuantizedL1Index::Decode(size_t row, std::span<const uint8_t> outliers,
+                              float* out) const {
+  const uint8_t* codes = codes_.Row(row);
+  const uint32_t* totals = totals_.Row(row);
+  const uint8_t* nibbles = nibbles_.Row(row);
+  const size_t part = dimension_ / segments_;
+  const size_t half = (dimension_ + 1) / 2;
+  for (size_t s = 0; s < segments_; ++s) {
+    const size_t first = s * part, end = first + part;
+    if (totals[s] == 0) {
+      std::fill(out + first, out + end, 0.0f);
+      continue;
+    }
+    const float scale = static_cast<float>(totals[s]) * step_;
+    const double inverse = 1.0 / totals[s];
+    // Values below `half` in the low bits, the others in the high bits.
+    const size_t low_end = std::min(end, half);
+    if (first < low_end) {
+      Rebuild(codes + first, nibbles + first, 0, low_end - first, scale,
+              inverse, out + first);
+    }
+    const size_t high = std::max(first, half);
+    if (high < end) {
+      Rebuild(codes + high, nibbles + (high - half), 4, end - high, scale,
+              inverse, out + high);
+    }
+  }
+  for (size_t o = 0; o < outliers.size(); o += sizeof(Outlier)) {
+    Outlier outlier;
+    std::memcpy(&outlier, outliers.data() + o, sizeof(outlier));
+    const size_t i = outlier.index, s = i / part;
+    const float scale = static_cast<float>(totals[s]) * step_;
+    out[i] = Quotient(Predicted(codes[i], scale) + outlier.difference,
+                      1.0 / totals[s]);
+  }
+}
+
+void QuantizedL1Index::Values(size_t row, float* out) const {
+  const Form form = forms_[row];
+  if (form == Form::kNibbles) {
+    Decode(row, {}, out);
+    return;
+  }
+  const std::vector<uint8_t>& wide = wide_.at(static_cast<uint32_t>(row));
+  if (form == Form::kPatched) {
+    Decode(row, wide, out);
+  } else {
+    std::memcpy(out, wide.data(), dimension_ * sizeof(float));
+  }
 }
 
 void QuantizedL1Index::RemoveRow(size_t row) {
+  const auto last = static_cast<uint32_t>(size() - 1);
+  if (forms_[row] != Form::kNibbles) wide_.erase(static_cast<uint32_t>(row));
+  if (row != last && forms_[last] != Form::kNibbles) {
+    std::vector<uint8_t> moved = std::move(wide_.at(last));
+    wide_.erase(last);
+    wide_[static_cast<uint32_t>(row)] = std::move(moved);
+  }
   codes_.RemoveRow(row);
   errors_.RemoveRow(row);
+  forms_.RemoveRow(row);
+  totals_.RemoveRow(row);
+  nibbles_.RemoveRow(row);
 }
 
 QuantizedL1Index::Query QuantizedL1Index::Quantize(

@@ -3,9 +3,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <span>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "memory/row_blocks.h"
 
 namespace objmem {
@@ -21,6 +23,19 @@ namespace objmem {
 // the nearest, and only those are measured exactly. The answers are the
 // exact float scan's. Values must be >= 0 (histograms).
 //
+// The index also keeps each row's values exactly, in RAM, so that the
+// memory needs no other copy of them. GOOD's and a colour histogram's values
+// are counts over a total: `segments` equal parts (GOOD's three
+// projections; a colour histogram is one), each value h = (float)k /
+// (float)T for a count k and its part's total T. A row keeps each part's T
+// and, per value, the difference between k and the count its code predicts
+// (round(code·step·T)) in 4 bits; the few differences outside [−8, 7] (a
+// part of more than about 14 / step points) are kept beside the row as
+// outliers. That is about half a byte a value where the float took four.
+// Values rebuilds each float from them; Set keeps a row so only when that
+// rebuilds the given floats bit for bit, and otherwise keeps the floats
+// (values that are not such counts).
+//
 // The scan uses AVX2 when the CPU has it and SSE2 (the x86-64 baseline)
 // otherwise; OBJMEM_SIMD=sse2 or =portable in the environment pins a lower
 // level (the tests run every level).
@@ -34,12 +49,13 @@ class QuantizedL1Index {
   // ... and of a colour histogram's value, which can reach 1.
   static constexpr float kColorHistogramStep = 1.0f / 255;
 
-  QuantizedL1Index(size_t dimension, float step);
+  // `segments` must divide `dimension`.
+  QuantizedL1Index(size_t dimension, float step, size_t segments = 1);
 
   size_t dimension() const { return dimension_; }
   float step() const { return step_; }
-  // RAM held by the codes and errors.
-  size_t bytes() const { return codes_.bytes() + errors_.bytes(); }
+  // RAM held by the codes, errors and exact values.
+  size_t bytes() const;
   size_t size() const { return errors_.size(); }
 
   // `rows` new last rows, each unset until Set quantizes its values there.
@@ -47,6 +63,10 @@ class QuantizedL1Index {
   // nothing else touches the index.
   void Grow(size_t rows);
   void Set(size_t row, std::span<const float> values);
+  // Row `row`'s values, bit for bit as Set was given them, into
+  // out[0, dimension()). Several threads may read rows at once, while no
+  // Set, Grow or RemoveRow runs.
+  void Values(size_t row, float* out) const;
   // Moves the last row into `row` (as the memory does with its rows).
   void RemoveRow(size_t row);
 
@@ -69,13 +89,38 @@ class QuantizedL1Index {
   // The exact quantization error Σ|value − step()·code| of row `row`.
   float error(size_t row) const { return errors_[row]; }
 
+  // How a row keeps its exact values (Set chooses).
+  enum class Form : uint8_t {
+    kNibbles,  // totals, and a 4-bit count difference per value
+    kPatched,  // the same, with outliers (in wide_)
+    kFloats,   // the floats themselves (in wide_)
+  };
+  Form form(size_t row) const { return forms_[row]; }
+
  private:
+  // Keeps row `row`'s exact values; its codes are set.
+  void SetExact(size_t row, std::span<const float> values);
+  // Rebuilds a kNibbles or kPatched row from its codes, totals, 4-bit
+  // differences and `outliers` (kPatched's wide_ bytes).
+  void Decode(size_t row, std::span<const uint8_t> outliers, float* out) const;
+
   size_t dimension_;
   float step_;
+  size_t segments_;
   // Each row's codes, its stride the dimension rounded up to 32 bytes
   // (zero-padded).
   RowBlocks<uint8_t> codes_;
   ValueBlocks<float> errors_;
+  // Each row's form, its parts' totals, and its count differences: value
+  // i's in the low four bits of byte i, value h + i's (h = ⌈dimension / 2⌉)
+  // in the high four bits, each plus 8.
+  ValueBlocks<Form> forms_;
+  RowBlocks<uint32_t> totals_;
+  RowBlocks<uint8_t> nibbles_;
+  // The bytes of the rows of the other forms: kPatched's outliers, or
+  // kFloats' floats.
+  std::mutex wide_mutex_;  // for Set on several threads
+  absl::flat_hash_map<uint32_t, std::vector<uint8_t>> wide_;
 };
 
 }  // namespace objmem

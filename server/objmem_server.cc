@@ -10,7 +10,6 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <utility>
 #include <vector>
 
@@ -123,15 +122,6 @@ std::string NewReplicaId() {
       std::string(reinterpret_cast<const char*>(bytes), sizeof(bytes)));
 }
 
-// ServerOptions::row_file_dir, its default resolved.
-std::string RowFileFolder(const ServerOptions& options) {
-  if (options.row_file_dir) return *options.row_file_dir;
-  if (options.storage.database.empty()) return options.storage.data_dir;
-  // Not /tmp, which may be a tmpfs: RAM again.
-  const char* temporary = std::getenv("TMPDIR");
-  return temporary != nullptr && *temporary != '\0' ? temporary : "/var/tmp";
-}
-
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
@@ -152,12 +142,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       ChooseConfiguration(options, *server->store_, redescribe);
   if (!recognition.ok()) return recognition.status();
   absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
-      PerceptualMemory::Create(*recognition, {}, RowFileFolder(options));
-  if (!memory.ok()) {
-    return absl::Status(
-        memory.status().code(),
-        absl::StrCat("row_file_dir: ", memory.status().message()));
-  }
+      PerceptualMemory::Create(*recognition);
+  if (!memory.ok()) return memory.status();
   server->memory_ = *std::move(memory);
   absl::StatusOr<std::optional<std::string>> stored =
       server->store_->Configuration();
@@ -179,10 +165,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const int64_t instances = static_cast<int64_t>(memory_view->size());
     const PerceptualMemory::BallStats balls = memory_view->Balls();
     return ServerMetrics::MemoryGauges{
-        instances,
-        static_cast<int64_t>(memory_view->Categories().size()),
+        instances, static_cast<int64_t>(memory_view->Categories().size()),
         static_cast<int64_t>(memory_view->DescriptorBytes()),
-        static_cast<int64_t>(memory_view->DescriptorFileBytes()),
         static_cast<int64_t>(balls.balls),
         static_cast<int64_t>(balls.regroupings)};
   });
@@ -341,11 +325,11 @@ void ObjmemServer::Load(bool redescribe) {
     server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
     spdlog::info(
         "serving: {} instances in {} categories at memory version {}, loaded "
-        "in {} ms ({}); descriptors: {} MB in RAM, {} MB in the row file",
+        "in {} ms ({}); descriptors: {} MB in RAM",
         memory_->size(), memory_->Categories().size(),
         pipeline_->version().applied(), millis,
         DescribeRecognitionOptions(memory_->options()),
-        memory_->DescriptorBytes() >> 20, memory_->DescriptorFileBytes() >> 20);
+        memory_->DescriptorBytes() >> 20);
   } else {
     spdlog::error("loading failed: {}", std::string(status.message()));
   }

@@ -45,11 +45,6 @@ struct ServerOptions {
   // The memory's configuration. nullopt: the one stored in the database, or
   // ServiceDefaultRecognitionOptions() for a new database.
   std::optional<RecognitionOptions> recognition;
-  // The folder of the memory's row file: the exact floats that only the
-  // re-rank and the balls read, kept out of RAM (PerceptualMemory), in an
-  // unnamed file gone when the process ends. nullopt: storage.data_dir with
-  // SQLite; with PostgreSQL, TMPDIR or else /var/tmp. Empty: in RAM.
-  std::optional<std::string> row_file_dir;
   // Re-describe every stored instance when `recognition` differs from the
   // stored configuration (otherwise that is refused).
   bool redescribe = false;

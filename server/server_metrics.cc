@@ -135,11 +135,6 @@ std::string ServerMetrics::Render() const {
       "# TYPE objmem_memory_descriptor_bytes gauge\n"
       "objmem_memory_descriptor_bytes ",
       g.descriptor_bytes, "\n",
-      "# HELP objmem_memory_descriptor_file_bytes Disk held by the floats "
-      "kept out of RAM, in the row file.\n"
-      "# TYPE objmem_memory_descriptor_file_bytes gauge\n"
-      "objmem_memory_descriptor_file_bytes ",
-      g.descriptor_file_bytes, "\n",
       "# HELP objmem_memory_balls Balls the search reads (0: a distance that "
       "is not a metric, every row is scanned).\n"
       "# TYPE objmem_memory_balls gauge\nobjmem_memory_balls ",

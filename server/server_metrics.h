@@ -25,8 +25,6 @@ namespace objmem::server {
 //   objmem_memory_categories              categories with instances (gauge)
 //   objmem_memory_descriptor_bytes        RAM held by descriptors: floats,
 //                                         byte indexes and balls (gauge)
-//   objmem_memory_descriptor_file_bytes   disk held by the row file's
-//                                         floats (gauge)
 //   objmem_memory_balls                   balls the search reads (gauge)
 //   objmem_memory_regroupings_total       degraded balls rebuilt (counter)
 class ServerMetrics {
@@ -61,7 +59,6 @@ class ServerMetrics {
     int64_t instances = 0;
     int64_t categories = 0;
     int64_t descriptor_bytes = 0;
-    int64_t descriptor_file_bytes = 0;
     int64_t balls = 0;
     int64_t regroupings = 0;
   };

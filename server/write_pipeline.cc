@@ -166,12 +166,6 @@ void WritePipeline::Run() {
 
 void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   if (inserts.empty()) return;
-  // Room in the memory first: an instance committed must be applied.
-  if (absl::Status room = memory_.Reserve(inserts.size()); !room.ok()) {
-    for (InsertOp& op : inserts) op.done(room);
-    inserts.clear();
-    return;
-  }
   std::vector<storage::Insertion> insertions;
   insertions.reserve(inserts.size());
   for (InsertOp& op : inserts) {
@@ -205,8 +199,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   // are not applied yet: changes name the instances they touch, so they
   // commute, and the log brings ours without their data (we have it).
   for (InsertOp& op : inserts) {
-    // Validated before queueing, room reserved and ids fresh: this cannot
-    // fail.
+    // Validated before queueing and ids are fresh: this cannot fail.
     if (absl::Status inserted = memory_.Insert({&op.instance, 1});
         !inserted.ok()) {
       spdlog::error("a committed instance cannot be applied: {}",

@@ -1,8 +1,6 @@
 #include "tests/test_data.h"
 
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,27 +30,6 @@ TempDir::~TempDir() {
   std::error_code ignored;
   std::filesystem::remove_all(path_, ignored);
 }
-
-struct FileSizeLimit::Saved {
-  rlimit limit;
-  struct sigaction action;
-};
-
-FileSizeLimit::FileSizeLimit(size_t bytes) : saved_(std::make_unique<Saved>()) {
-  getrlimit(RLIMIT_FSIZE, &saved_->limit);
-  struct sigaction ignore = {};
-  ignore.sa_handler = SIG_IGN;
-  sigaction(SIGXFSZ, &ignore, &saved_->action);
-  rlimit limit = saved_->limit;
-  limit.rlim_cur = bytes;
-  setrlimit(RLIMIT_FSIZE, &limit);
-}
-
-FileSizeLimit::~FileSizeLimit() {
-  setrlimit(RLIMIT_FSIZE, &saved_->limit);
-  sigaction(SIGXFSZ, &saved_->action, nullptr);
-}
-
 namespace fs = std::filesystem;
 
 std::optional<std::string> DatasetRoot() {

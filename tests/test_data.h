@@ -1,8 +1,6 @@
 #ifndef OBJMEM_TESTS_TEST_DATA_H_
 #define OBJMEM_TESTS_TEST_DATA_H_
 
-#include <cstddef>
-#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,22 +45,6 @@ class TempDir {
 
  private:
   std::string path_;
-};
-
-// While it lives, no file of this process may grow past `bytes`: the
-// kernel then refuses writes and allocations with EFBIG, as a full disk
-// refuses them with ENOSPC (SIGXFSZ, which would end the process, is
-// ignored meanwhile).
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(size_t bytes);
-  ~FileSizeLimit();
-  FileSizeLimit(const FileSizeLimit&) = delete;
-  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
-
- private:
-  struct Saved;
-  std::unique_ptr<Saved> saved_;
 };
 
 // The whole file, or "" when it cannot be read.

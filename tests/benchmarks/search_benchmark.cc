@@ -2,7 +2,6 @@
 // (METRIC_L1, exact) and IndexHNSWFlat (L1, approximate) on the same
 // memories. Run with
 //   search_benchmark [--dataset DIR] [--hnsw-max N] [--queries N]
-//       [--row-file-dir DIR]
 //       --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //
 // A memory of N instances is N re-observations of the dataset's views (the
@@ -17,12 +16,11 @@
 // bounded (the rest its balls ruled out); exact_top1 and exact_top10, the
 // share of --queries queries (2,048 by default) whose top-1 id, and whose
 // ten ids in order, equal a scan of every row; B_per_instance, the
-// descriptors' RAM (floats, byte indexes, balls) per instance, and
-// file_B_per_instance their disk; load_s, the bulk load's grouping.
-// BM_ObjmemRowFile searches the same memory with its re-rank's floats in a
-// row file (the server's default). BM_TeachAndDelete times a write's hold of
-// the memory (max_ms), the longest Teach while it grew (grow_max_ms), and the
-// longest a reader asking every 100 µs meanwhile waited for the memory
+// descriptors' RAM (float rows, byte indexes with the exact values they
+// keep, balls) per instance; load_s, the bulk load's grouping.
+// BM_TeachAndDelete times a write's hold of the memory (max_ms), the
+// longest Teach while it grew (grow_max_ms), and the longest a reader
+// asking every 100 µs meanwhile waited for the memory
 // (grow_reader_wait_max_ms: what growing paused a search for). BM_Regroup
 // measures the regrouping of a memory thinned by deletions (see there).
 // BM_FaissHnsw reports recall_at_1 against the same exact answers,
@@ -61,7 +59,6 @@ struct Flags {
   std::string dataset;  // empty: the restaurant set, or the samples
   size_t hnsw_max = 200000;
   size_t queries = 2048;
-  std::string row_file_dir = "/var/tmp";
 };
 Flags& flags() {
   static Flags f;
@@ -209,9 +206,6 @@ struct Memories {
   // the lock included).
   double longest_reader_wait_ms = 0;
   double longest_growing_ms = 0;
-  // BM_ObjmemRowFile's copy of the memory, and its share of exact answers.
-  std::unique_ptr<PerceptualMemory> filed;
-  double filed_top10 = 0;
   // Measured once: each query's ten nearest by a scan of every row.
   std::vector<std::vector<InstanceId>> exact;
   double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
@@ -299,78 +293,27 @@ void Counters(benchmark::State& state, size_t size) {
   state.counters["instances"] = static_cast<double>(size);
 }
 
-// Batches of `batch` top-1 queries against `memory`, with the counters of
-// BM_Objmem.
-void SearchLoop(benchmark::State& state, const Memories& m,
-                const PerceptualMemory& memory) {
+void BM_Objmem(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   const size_t batch = static_cast<size_t>(state.range(1));
+  Memories& m = MemoriesOf(size);
   std::vector<RecognitionQuery> queries(batch);
   size_t next = 0;
   for (auto _ : state) {
     for (RecognitionQuery& query : queries) {
       query = {&Queries()[next++ % Queries().size()], 1};
     }
-    benchmark::DoNotOptimize(memory.RecognizeBatch(queries));
+    benchmark::DoNotOptimize(m.memory->RecognizeBatch(queries));
   }
   state.counters["rows_bounded"] = m.rows_bounded;
-  state.counters["exact_queries"] = static_cast<double>(m.exact.size());
-  state.counters["B_per_instance"] =
-      static_cast<double>(memory.DescriptorBytes()) / static_cast<double>(size);
-  state.counters["file_B_per_instance"] =
-      static_cast<double>(memory.DescriptorFileBytes()) /
-      static_cast<double>(size);
-  Counters(state, size);
-}
-
-void BM_Objmem(benchmark::State& state) {
-  Memories& m = MemoriesOf(static_cast<size_t>(state.range(0)));
-  SearchLoop(state, m, *m.memory);
   state.counters["exact_top1"] = m.exact_top1;
   state.counters["exact_top10"] = m.exact_top10;
+  state.counters["exact_queries"] = static_cast<double>(m.exact.size());
+  state.counters["B_per_instance"] =
+      static_cast<double>(m.memory->DescriptorBytes()) /
+      static_cast<double>(size);
   state.counters["load_s"] = m.load_seconds;
-}
-
-// The same memory with the floats that only the re-rank reads in a row file
-// in --row-file-dir (PerceptualMemory), loaded from BM_Objmem's in bulk.
-// exact_top10: the share of queries whose ten ids equal the scan's.
-void BM_ObjmemRowFile(benchmark::State& state) {
-  const size_t size = static_cast<size_t>(state.range(0));
-  Memories& m = MemoriesOf(size);
-  if (!m.filed) {
-    absl::StatusOr<std::unique_ptr<PerceptualMemory>> filed =
-        PerceptualMemory::Create(Configuration(), {}, flags().row_file_dir);
-    if (!filed.ok()) {
-      state.SkipWithError(std::string(filed.status().message()).c_str());
-      return;
-    }
-    m.filed = *std::move(filed);
-    m.filed->BeginBulkInsert();
-    std::vector<Instance> part;
-    for (InstanceId id = 1; id <= static_cast<InstanceId>(size); ++id) {
-      part.push_back(*m.memory->GetInstance(id));
-      if (part.size() == 1024 || id == static_cast<InstanceId>(size)) {
-        if (absl::Status inserted = m.filed->Insert(part); !inserted.ok()) {
-          state.SkipWithError(std::string(inserted.message()).c_str());
-          return;
-        }
-        part.clear();
-      }
-    }
-    m.filed->EndBulkInsert();
-    std::vector<RecognitionQuery> queries;
-    for (const ObjectView& q : Queries()) queries.push_back({&q, 10});
-    const auto answers = m.filed->RecognizeBatch(queries);
-    size_t top10 = 0;
-    for (size_t q = 0; q < queries.size(); ++q) {
-      std::vector<InstanceId> got;
-      for (const Neighbour& n : answers[q]->neighbours) got.push_back(n.id);
-      top10 += got == m.exact[q];
-    }
-    m.filed_top10 = static_cast<double>(top10) / queries.size();
-  }
-  SearchLoop(state, m, *m.filed);
-  state.counters["exact_top10"] = m.filed_top10;
+  Counters(state, size);
 }
 
 // A write's pause: a Teach of a fresh re-observation then the Delete of
@@ -564,7 +507,6 @@ void HnswSizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "efSearch"});
 }
 BENCHMARK(BM_Objmem)->Apply(Sizes);
-BENCHMARK(BM_ObjmemRowFile)->Apply(Sizes);
 BENCHMARK(BM_TeachAndDelete)
     ->Arg(1000)
     ->Arg(10000)
@@ -598,8 +540,6 @@ void ParseFlags(int& argc, char** argv) {
       flags().dataset = v;
     } else if (const char* v = value("--hnsw-max")) {
       flags().hnsw_max = std::strtoull(v, nullptr, 10);
-    } else if (const char* v = value("--row-file-dir")) {
-      flags().row_file_dir = v;
     } else if (const char* v = value("--queries")) {
       flags().queries = std::max<size_t>(1, std::strtoull(v, nullptr, 10));
     } else {

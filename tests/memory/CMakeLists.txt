@@ -17,4 +17,3 @@ foreach(level sse2 portable)
   set_tests_properties(quantized_l1_index_test_${level}
     candidate_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
 endforeach()
-objmem_test(row_file_test row_file_test.cc objmem_memory)

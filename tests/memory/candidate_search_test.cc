@@ -197,6 +197,38 @@ ObjectView ClusteredView(const RecognitionOptions& o,
   return view;
 }
 
+// The view as GOOD and the colour histogram describe a view of about
+// `points` points: each projection's values (and the histogram's) are
+// counts over their own total, (float)k / (float)T. The memory keeps such
+// values as counts (QuantizedL1Index), in their 4-bit form for a few
+// thousand points and in bytes for tens of thousands.
+ObjectView AsCounts(ObjectView view, const RecognitionOptions& o,
+                    double points) {
+  const auto as_counts = [points](std::span<float> values) {
+    double sum = 0;
+    for (float v : values) sum += v;
+    if (sum == 0) return;
+    std::vector<double> counts;
+    double total = 0;
+    for (float v : values) {
+      counts.push_back(std::round(v / sum * points));
+      total += counts.back();
+    }
+    if (total == 0) return;
+    for (size_t i = 0; i < values.size(); ++i) {
+      values[i] = static_cast<float>(counts[i]) / static_cast<float>(total);
+    }
+  };
+  const size_t part = view.shape.size() / 3;
+  for (size_t p = 0; p < 3; ++p) {
+    as_counts(std::span<float>(view.shape).subspan(p * part, part));
+  }
+  if (o.color.space != ColorSpace::kNone && IsColorHistogram(o.color.model)) {
+    as_counts(view.color);
+  }
+  return view;
+}
+
 void ExpectSameAnswers(const RecognitionResult& got,
                        const RecognitionResult& expected,
                        const std::string& where) {
@@ -216,32 +248,29 @@ void ExpectSameAnswers(const RecognitionResult& got,
 // same ids, ties in the same order. The distances are a brute force's over
 // the live views. Regrouped in bulk by EndBulkInsert, it still answers
 // the same. And the balls do prune: a query near its prototype bounds
-// fewer than half the rows. All of it with every float in RAM, and with
-// those of GOOD under Manhattan or Gower (and a histogram's) in a row file,
-// whose rows move with deletions.
+// fewer than half the rows. All of it for arbitrary floats, and for views
+// of counts as GOOD and the histogram compute them (of 200 to 60,000
+// points), which the byte indexes keep as counts; their rows move with
+// deletions.
 TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
-  const testing::TempDir folder;
   for (const RecognitionOptions& options : MetricConfigurations()) {
-    for (const std::string& file_directory : {std::string(), folder.path()}) {
-      const std::string name =
-          absl::StrCat(DescribeRecognitionOptions(options),
-                       file_directory.empty() ? "" : ", file");
+    for (const bool counts : {false, true}) {
+      const std::string name = absl::StrCat(DescribeRecognitionOptions(options),
+                                            counts ? ", counts" : "");
       std::unique_ptr<PerceptualMemory> memory =
-          *PerceptualMemory::Create(options, {}, file_directory);
+          *PerceptualMemory::Create(options);
       std::mt19937 rng(9);
       const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
+      const double points[] = {200, 1500, 6000, 60000};
       std::map<InstanceId, ObjectView> live;
       for (int i = 0; i < 4000; ++i) {
         ObjectView view = ClusteredView(options, prototypes, rng);
+        if (counts) view = AsCounts(std::move(view), options, points[i % 4]);
         if (i % 97 == 96) view = live.begin()->second;  // duplicates: ties
         const InstanceId id =
             *memory->Teach(absl::StrCat("c", i % 7), view, {});
         live[id] = std::move(view);
       }
-      const bool indexed = options.distance != DistanceFunction::kEuclidean;
-      EXPECT_EQ(memory->DescriptorFileBytes() > 0,
-                indexed && !file_directory.empty())
-          << name;
       for (int i = 0; i < 1300; ++i) {
         auto it = live.begin();
         std::advance(it, rng() % live.size());
@@ -259,6 +288,7 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
       for (int q = 0; q < 24; ++q) {
         views.push_back(q % 3 == 0 ? std::next(live.begin(), q * 50)->second
                                    : ClusteredView(options, prototypes, rng));
+        if (counts) views.back() = AsCounts(views.back(), options, 2000);
       }
       std::vector<RecognitionQuery> queries;
       for (int q = 0; q < 24; ++q) queries.push_back({&views[q], 1 + q % 10});
@@ -304,26 +334,23 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
 // thread, a few rows per hold of the writer lock, while searches stay
 // exact and writes go on (rows taught, rows deleted below and above the
 // regrouping's progress); then it searches the new balls, fewer, and
-// answers as a scan of every row. The floats are in a row file, which
-// gives back most of its blocks as the memory shrinks (AZeroRowPace...
-// regroups rows in RAM).
+// answers as a scan of every row. The views are counts, of a few thousand
+// points or tens of thousands, kept in both of their forms as rows move.
 TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   RecognitionOptions options;
   options.shape.good.bins = 8;  // 192 values, Manhattan
   // Slow steps (16 rows per hold, 40 ms apart), so that the writes below
   // land in the middle of the regrouping.
-  const testing::TempDir folder;
-  std::unique_ptr<PerceptualMemory> memory =
-      *PerceptualMemory::Create(options,
-                                {.rows = 16,
-                                 .hold = std::chrono::milliseconds(2),
-                                 .pause = std::chrono::milliseconds(40)},
-                                folder.path());
+  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
+      options, {.rows = 16,
+                .hold = std::chrono::milliseconds(2),
+                .pause = std::chrono::milliseconds(40)});
   std::mt19937 rng(21);
   const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
   std::map<InstanceId, ObjectView> live;
   const auto teach = [&] {
-    ObjectView view = ClusteredView(options, prototypes, rng);
+    const ObjectView view = AsCounts(ClusteredView(options, prototypes, rng),
+                                     options, rng() % 2 ? 3000 : 50000);
     live[*memory->Teach("c", view, {})] = view;
   };
   const auto forget_one = [&] {
@@ -358,13 +385,10 @@ TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
     }
   };
   for (int i = 0; i < 8000; ++i) teach();
-  const size_t file_bytes = memory->DescriptorFileBytes();
-  EXPECT_GE(file_bytes, 8000u * 192 * sizeof(float));
   const PerceptualMemory::BallStats grown = memory->Balls();
   EXPECT_FALSE(grown.regrouping);
   EXPECT_GE(grown.balls, 8000u / 90);
   while (live.size() > 400) forget_one();
-  EXPECT_LT(memory->DescriptorFileBytes(), file_bytes / 2);
   const PerceptualMemory::BallStats during = memory->Balls();
   ASSERT_TRUE(during.regrouping) << during.balls << " balls";
   EXPECT_EQ(during.regroupings, 0u);

@@ -2,13 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "recognition/color_descriptor.h"
 #include "recognition/shape_descriptor.h"
+#include "recognition/weighted_distance.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -205,24 +208,12 @@ TEST(PerceptualMemoryTest, ABatchInsertEqualsOneAtATimeAndIsAllOrNone) {
   // alone.
   auto grown = NewMemory(options);
   ASSERT_TRUE(grown->Insert(instances).ok());
-  // With the floats in a row file, written on every core.
-  const testing::TempDir folder;
-  auto filed = *PerceptualMemory::Create(options, {}, folder.path());
-  filed->BeginBulkInsert();
-  ASSERT_TRUE(filed->Insert(instances).ok());
-  filed->EndBulkInsert();
   EXPECT_EQ(batched->size(), 500u);
   EXPECT_EQ(batched->DescriptorBytes(), single->DescriptorBytes());
-  EXPECT_EQ(single->DescriptorFileBytes(), 0u);
-  // The floats leave RAM for the file; their byte codes stay.
-  constexpr size_t kFloats = 500 * (675 + 512) * sizeof(float);
-  EXPECT_GE(single->DescriptorBytes() - filed->DescriptorBytes(), kFloats);
-  EXPECT_GE(filed->DescriptorFileBytes(), kFloats);
   for (const Instance& query : RandomInstances(options, 20, 1000)) {
     absl::StatusOr<RecognitionResult> want = single->Recognize(query.view, 10);
     ASSERT_TRUE(want.ok());
-    for (const PerceptualMemory* memory :
-         {batched.get(), grown.get(), filed.get()}) {
+    for (const PerceptualMemory* memory : {batched.get(), grown.get()}) {
       absl::StatusOr<RecognitionResult> got = memory->Recognize(query.view, 10);
       ASSERT_TRUE(got.ok());
       ASSERT_EQ(got->neighbours.size(), want->neighbours.size());
@@ -254,46 +245,82 @@ TEST(PerceptualMemoryTest, ABatchInsertEqualsOneAtATimeAndIsAllOrNone) {
   EXPECT_FALSE(batched->GetInstance(600).ok());
 }
 
-// A row file whose disk has no room (here a file size limit, which the
-// kernel enforces as it does a full disk): Teach and Insert beyond the room
-// reserved are refused, naming the folder, and change nothing; a Reserve
-// says so beforehand; recognition goes on; once there is room, writes
-// succeed again.
-TEST(PerceptualMemoryTest, AFullRowFileRefusesWritesAndKeepsAnswering) {
+// Views as GOOD and the colour histogram describe them, counts over each
+// projection's points: the memory keeps them in less than half of their
+// floats' 4,748 bytes a row, loaded on every core, and gives each back
+// bit for bit; its answers are a brute force's over the floats.
+TEST(PerceptualMemoryTest, CountsAreKeptInAFractionOfTheirFloats) {
   const RecognitionOptions options = ServiceDefaultRecognitionOptions();
-  const testing::TempDir folder;
-  auto memory = *PerceptualMemory::Create(options, {}, folder.path());
-  const std::vector<Instance> instances = RandomInstances(options, 3000, 1);
-  ASSERT_TRUE(memory->Insert({instances.data(), 100}).ok());
-  const std::span<const Instance> rest(instances.data() + 100, 2900);
-  {
-    const testing::FileSizeLimit full(memory->DescriptorFileBytes());
-    const absl::Status reserve = memory->Reserve(2900);
-    EXPECT_EQ(reserve.code(), absl::StatusCode::kResourceExhausted);
-    EXPECT_NE(reserve.message().find(folder.path()), std::string::npos)
-        << reserve;
-    const absl::Status refused = memory->Insert(rest);
-    EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted);
-    EXPECT_EQ(memory->size(), 100u);
-    EXPECT_FALSE(memory->GetInstance(101).ok());
-    // The room already reserved is still there: one more fits.
-    EXPECT_TRUE(memory->Reserve(1).ok());
-    absl::StatusOr<InstanceId> taught =
-        memory->Teach("c9", instances[0].view, By("r"));
-    ASSERT_TRUE(taught.ok()) << taught.status();
-    ASSERT_TRUE(memory->DeleteInstance(*taught).ok());
-    absl::StatusOr<RecognitionResult> recognized =
-        memory->Recognize(instances[50].view, 1);
-    ASSERT_TRUE(recognized.ok());
-    EXPECT_EQ(recognized->neighbours.at(0).id, 51);
-    EXPECT_EQ(recognized->distance, 0.0f);
+  // 4,032 rows fill the first six blocks of every RowBlocks exactly.
+  constexpr size_t kRows = 4032;
+  std::vector<Instance> instances = RandomInstances(options, kRows, 1);
+  std::mt19937 rng(4);
+  for (Instance& instance : instances) {
+    // Each value a count over its part's total, of 300 to 3,000 points.
+    const auto counts = [&](std::span<float> part) {
+      std::vector<float> weight(part.begin(), part.end());
+      const int points = 300 + static_cast<int>(rng() % 2700);
+      std::discrete_distribution<size_t> cell(weight.begin(), weight.end());
+      std::vector<int> k(part.size());
+      for (int p = 0; p < points; ++p) ++k[cell(rng)];
+      for (size_t i = 0; i < part.size(); ++i) {
+        part[i] = static_cast<float>(k[i]) / static_cast<float>(points);
+      }
+    };
+    for (size_t p = 0; p < 3; ++p) {
+      counts(std::span<float>(instance.view.shape).subspan(p * 225, 225));
+    }
+    counts(instance.view.color);
   }
-  ASSERT_TRUE(memory->Insert(rest).ok());
-  EXPECT_EQ(memory->size(), 3000u);
-  absl::StatusOr<RecognitionResult> recognized =
-      memory->Recognize(instances[2500].view, 1);
-  ASSERT_TRUE(recognized.ok());
-  EXPECT_EQ(recognized->neighbours.at(0).id, 2501);
+  auto memory = NewMemory(options);
+  memory->BeginBulkInsert();
+  ASSERT_TRUE(memory->Insert(instances).ok());
+  memory->EndBulkInsert();
+  const size_t per_row = memory->DescriptorBytes() / instances.size();
+  // Less than half of what the floats alone took (the balls included).
+  EXPECT_LT(per_row, (675 + 512) * sizeof(float) / 2) << per_row;
+  // The same rows as arbitrary floats keep the floats.
+  auto floats = NewMemory(options);
+  ASSERT_TRUE(floats->Insert(RandomInstances(options, kRows, 1)).ok());
+  EXPECT_GT(floats->DescriptorBytes() / kRows, (675 + 512) * sizeof(float));
+  for (int deleted = 0; deleted < 500; ++deleted) {
+    ASSERT_TRUE(memory->DeleteInstance(1 + deleted * 3).ok());
+  }
+  for (size_t i = 0; i < instances.size(); ++i) {
+    absl::StatusOr<Instance> stored = memory->GetInstance(instances[i].id);
+    if (i % 3 == 0 && i < 1500) {
+      EXPECT_FALSE(stored.ok());
+      continue;
+    }
+    ASSERT_TRUE(stored.ok()) << i;
+    ASSERT_EQ(stored->view.shape.size(), 675u);
+    ASSERT_EQ(stored->view.color.size(), 512u);
+    EXPECT_EQ(std::memcmp(stored->view.shape.data(),
+                          instances[i].view.shape.data(), 675 * 4),
+              0)
+        << i;
+    EXPECT_EQ(std::memcmp(stored->view.color.data(),
+                          instances[i].view.color.data(), 512 * 4),
+              0)
+        << i;
+  }
+  for (int q = 0; q < 10; ++q) {
+    const ObjectView& view = instances[100 * q + 1].view;
+    absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 5);
+    ASSERT_TRUE(got.ok());
+    std::vector<float> brute;
+    for (size_t i = 0; i < instances.size(); ++i) {
+      if (i % 3 == 0 && i < 1500) continue;
+      brute.push_back(WeightedDistance(view.shape, view.color,
+                                       instances[i].view.shape,
+                                       instances[i].view.color, options));
+    }
+    std::sort(brute.begin(), brute.end());
+    ASSERT_EQ(got->neighbours.size(), 5u);
+    for (size_t k = 0; k < 5; ++k) {
+      EXPECT_EQ(got->neighbours[k].distance, brute[k]) << q << " " << k;
+    }
+  }
 }
 
 TEST(PerceptualMemoryTest, BadLabelsAreRejected) {

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "memory/perceptual_memory.h"
@@ -240,6 +242,115 @@ TEST(QuantizedL1IndexTest, ColorHistogramBoundsHold) {
               (codes.error + index.error(r)) * 1.0001f + 1e-6f);
     EXPECT_LT(index.error(r), 0.1f);  // the dominant cell does not clamp
   }
+}
+
+// A histogram of `points` points over `cells` cells (each of three parts
+// for GOOD), as GOOD and the colour histogram divide it: (float)k /
+// (float)T for each part's counts k and total T.
+std::vector<float> CountHistogram(std::mt19937& rng, size_t cells, size_t parts,
+                                  int points) {
+  std::vector<float> h(cells * parts);
+  std::uniform_int_distribution<size_t> cell(0, cells / 3);  // a third used
+  for (size_t part = 0; part < parts; ++part) {
+    std::vector<int> k(cells);
+    for (int p = 0; p < points; ++p) ++k[cell(rng) * 3 % cells];
+    for (size_t i = 0; i < cells; ++i) {
+      h[part * cells + i] =
+          static_cast<float>(k[i]) / static_cast<float>(points);
+    }
+  }
+  return h;
+}
+
+void ExpectBitForBit(const QuantizedL1Index& index, size_t row,
+                     const std::vector<float>& values,
+                     const std::string& where) {
+  std::vector<float> got(index.dimension(), 1.0f);
+  index.Values(row, got.data());
+  EXPECT_EQ(std::memcmp(got.data(), values.data(), values.size() * 4), 0)
+      << where;
+}
+
+// Set keeps each row in the smallest form that rebuilds it bit for bit:
+// counts of a few thousand points in 4 bits, of tens of thousands with
+// outliers beside them, and in floats what are not counts (arbitrary
+// floats, -0, a value no total gives, a part whose smallest count is too
+// large to find its total: millions of points). Rows
+// move with deletions in every form, and Set runs on several threads.
+TEST(QuantizedL1IndexTest, ValuesAreRebuiltBitForBitInEachForm) {
+  using Form = QuantizedL1Index::Form;
+  std::mt19937 rng(12);
+  QuantizedL1Index index(675, QuantizedL1Index::kGoodStep, 3);
+  struct Case {
+    std::string name;
+    std::vector<float> values;
+    Form form;
+  };
+  std::vector<Case> cases;
+  for (int points : {10, 172, 1455, 5837, 10000}) {
+    cases.push_back({absl::StrCat(points, " points"),
+                     CountHistogram(rng, 225, 3, points), Form::kNibbles});
+  }
+  for (int points : {20000, 60000}) {
+    cases.push_back({absl::StrCat(points, " points"),
+                     CountHistogram(rng, 225, 3, points), Form::kPatched});
+  }
+  cases.push_back({"5,000,000 points", CountHistogram(rng, 225, 3, 5000000),
+                   Form::kFloats});
+  std::vector<float> empty_part = CountHistogram(rng, 225, 3, 900);
+  std::fill_n(empty_part.begin() + 225, 225, 0.0f);
+  cases.push_back({"an empty projection", empty_part, Form::kNibbles});
+  std::vector<float> different = CountHistogram(rng, 225, 3, 700);
+  const std::vector<float> other = CountHistogram(rng, 225, 3, 3001);
+  std::copy_n(other.begin() + 450, 225, different.begin() + 450);
+  cases.push_back({"a total per projection", different, Form::kNibbles});
+  cases.push_back({"floats", GoodLikeHistogram(rng), Form::kFloats});
+  std::vector<float> negative_zero = CountHistogram(rng, 225, 3, 900);
+  negative_zero[5] = -0.0f;
+  cases.push_back({"-0", negative_zero, Form::kFloats});
+  std::vector<float> off = CountHistogram(rng, 225, 3, 900);
+  off[300] = std::nextafter(off[300], 1.0f);
+  cases.push_back({"a value no total gives", off, Form::kFloats});
+
+  // Set on two threads at once, each half of the rows.
+  index.Grow(cases.size());
+  std::thread other_half([&] {
+    for (size_t r = 1; r < cases.size(); r += 2) index.Set(r, cases[r].values);
+  });
+  for (size_t r = 0; r < cases.size(); r += 2) index.Set(r, cases[r].values);
+  other_half.join();
+  for (size_t r = 0; r < cases.size(); ++r) {
+    EXPECT_EQ(index.form(r), cases[r].form) << cases[r].name;
+    ExpectBitForBit(index, r, cases[r].values, cases[r].name);
+  }
+  // Deletions move the last row into the hole, whatever the two forms.
+  std::vector<size_t> order(cases.size());
+  std::iota(order.begin(), order.end(), 0);
+  while (!order.empty()) {
+    const size_t row = rng() % order.size();
+    index.RemoveRow(row);
+    order[row] = order.back();
+    order.pop_back();
+    ASSERT_EQ(index.size(), order.size());
+    for (size_t r = 0; r < order.size(); ++r) {
+      EXPECT_EQ(index.form(r), cases[order[r]].form) << cases[order[r]].name;
+      ExpectBitForBit(index, r, cases[order[r]].values,
+                      cases[order[r]].name + " moved");
+    }
+  }
+
+  // A colour histogram (one part, step 1/255): 4 bits to about 3,000
+  // points, outliers beyond.
+  QuantizedL1Index color(512, QuantizedL1Index::kColorHistogramStep);
+  const std::vector<float> few = CountHistogram(rng, 512, 1, 1500);
+  const std::vector<float> many = CountHistogram(rng, 512, 1, 20000);
+  color.Grow(2);
+  color.Set(0, few);
+  color.Set(1, many);
+  EXPECT_EQ(color.form(0), Form::kNibbles);
+  EXPECT_EQ(color.form(1), Form::kPatched);
+  ExpectBitForBit(color, 0, few, "colour, 1,500 points");
+  ExpectBitForBit(color, 1, many, "colour, 20,000 points");
 }
 
 }  // namespace

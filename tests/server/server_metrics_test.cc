@@ -117,19 +117,19 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_GE(Sample(after, "objmem_storage_commit_seconds_count"), 1);
   EXPECT_EQ(Sample(after, "objmem_memory_instances"), 3);
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
-  // Per row under the default configuration, in RAM: in the byte indexes
-  // 704 (675 padded to 32) and 512 codes and one float error each, held
-  // for the first block's rows (RowBlocks); and the one ball of three rows:
-  // the first block of centers (1,187 floats each) and of the row map, and
-  // a few dozen bytes of shell and members. The 675 shape and 512 colour
-  // floats of each row are in the row file, for its three rows at least.
+  // Per row under the default configuration, all in the byte indexes: 704
+  // (675 padded to 32) and 512 codes, one float error and one form byte
+  // each, the three projections' and the histogram's totals, and 338 + 256
+  // bytes of 4-bit count differences, held for the first block's rows
+  // (RowBlocks); and the one ball of three rows: the first block of
+  // centers (1,187 floats each) and of the row map, and a few dozen bytes
+  // of shell and members. The sample views have a few thousand points, so
+  // their counts take the 4-bit form.
   constexpr double kBlock = RowBlocks<float>::kFirstBlockRows;
-  const double rows = kBlock * (704 + 512 + 2 * 4);
+  const double rows = kBlock * (704 + 512 + 2 * 4 + 2 * 1 + 4 * 4 + 338 + 256);
   const double ball = kBlock * ((675 + 512) * 4 + 4);
   EXPECT_GE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball);
   EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);
-  EXPECT_GE(Sample(after, "objmem_memory_descriptor_file_bytes"),
-            3 * (675 + 512) * 4);
   EXPECT_EQ(Sample(after, "objmem_memory_balls"), 1);
   EXPECT_EQ(Sample(after, "objmem_memory_regroupings_total"), 0);
   EXPECT_EQ(Get(port, "/other")->status, 404);
@@ -141,29 +141,6 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
     GTEST_SKIP() << "promtool (Debian package prometheus) is not installed";
   }
   EXPECT_EQ(checked, 0) << lint;
-}
-
-// An empty row_file_dir (--row-file-dir '') keeps the floats in RAM: no
-// row file, and RAM holds the first block's floats as well as their codes.
-TEST(ServerMetricsTest, AnEmptyRowFileDirKeepsTheFloatsInRam) {
-  testing::TempDir dir;
-  server::ServerOptions options;
-  options.listen = "127.0.0.1:0";
-  options.storage.data_dir = dir.path() + "/data";
-  options.http_listen = "127.0.0.1:0";
-  options.row_file_dir = "";
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
-      server::ObjmemServer::Start(options);
-  ASSERT_TRUE(server.ok()) << server.status();
-  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
-  MemoryClient client(absl::StrCat("127.0.0.1:", (*server)->port()), "ram");
-  ASSERT_TRUE(client.Teach("cup", SampleCloud("cup", 0)).ok());
-  httplib::Result scraped = Get((*server)->http_port(), "/metrics");
-  ASSERT_TRUE(scraped);
-  EXPECT_EQ(Sample(scraped->body, "objmem_memory_descriptor_file_bytes"), 0);
-  constexpr double kBlock = RowBlocks<float>::kFirstBlockRows;
-  EXPECT_GE(Sample(scraped->body, "objmem_memory_descriptor_bytes"),
-            kBlock * ((675 + 512) * 4 + 704 + 512 + 2 * 4));
 }
 
 TEST(ServerMetricsTest, PlaintextHttpIsLoopbackOnly) {
@@ -188,8 +165,9 @@ namespace {
 // The text itself, rendered without a server, and checked by Prometheus's
 // own linter where it is installed.
 TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
-  ServerMetrics metrics(
-      [] { return ServerMetrics::MemoryGauges{7, 3, 1260, 4748, 2, 1}; });
+  ServerMetrics metrics([] {
+    return ServerMetrics::MemoryGauges{7, 3, 1260, 2, 1};
+  });
   metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.002);
   metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.0002);
   metrics.RecordCall(ServerMetrics::kRecognize,
@@ -221,7 +199,6 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
   EXPECT_EQ(Sample(text, "objmem_correct_by_id_total{result=\"miss\"}"), 2);
   EXPECT_EQ(Sample(text, "objmem_memory_instances"), 7);
   EXPECT_EQ(Sample(text, "objmem_memory_descriptor_bytes"), 1260);
-  EXPECT_EQ(Sample(text, "objmem_memory_descriptor_file_bytes"), 4748);
   EXPECT_EQ(Sample(text, "objmem_memory_balls"), 2);
   EXPECT_EQ(Sample(text, "objmem_memory_regroupings_total"), 1);
   // Histogram buckets are cumulative and end in +Inf = _count.

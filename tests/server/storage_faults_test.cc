@@ -1,14 +1,10 @@
 // Issue 6 §4: the server against a full disk, a read-only database and a
 // corrupt one — the real binary on real SQLite files.
 #include <gtest/gtest.h>
-#include <sched.h>
 #include <signal.h>
-#include <sys/mount.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -96,66 +92,6 @@ TEST(StorageFaultsTest, FullDiskRefusesWritesAndKeepsServing) {
   for (int64_t id : acknowledged)
     EXPECT_TRUE(client.GetInstance(id).ok()) << id;
   EXPECT_TRUE(client.Teach("cup", cup).ok());
-}
-
-// The row file on a disk without room (a 3 MB tmpfs, mounted in a mount
-// namespace of this test's own, so that the host never sees it): a Teach
-// the file cannot hold is refused with RESOURCE_EXHAUSTED naming the
-// folder, before it is stored; recognition goes on; a restart with room
-// finds exactly the acknowledged instances. Needs root, for the namespace.
-TEST(StorageFaultsTest, AFullRowFileRefusesTeachesBeforeTheyAreStored) {
-  if (geteuid() != 0) GTEST_SKIP() << "a mount namespace needs root";
-  TempDir dir;
-  const std::string data = dir.path() + "/data";
-  const std::string rows = dir.path() + "/rows";
-  std::filesystem::create_directories(rows);
-  ASSERT_EQ(unshare(CLONE_NEWNS), 0) << std::strerror(errno);
-  ASSERT_EQ(mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr), 0)
-      << std::strerror(errno);
-  ASSERT_EQ(mount("objmem-rows", rows.c_str(), "tmpfs", 0, "size=3m"), 0)
-      << std::strerror(errno);
-  const PointCloud cup = SampleCloud("cup", 0);
-  std::vector<int64_t> acknowledged;
-  {
-    ServerProcess server(data, {"--row-file-dir", rows});
-    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
-    MemoryClient client(server.address(), "filler");
-    ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-    const absl::Status full = TeachUntilRefused(client, cup, acknowledged);
-    // 3 MB hold about 660 rows of 4,748 bytes.
-    EXPECT_GT(acknowledged.size(), 500u);
-    ASSERT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
-    EXPECT_NE(full.message().find(rows), std::string::npos) << full;
-    absl::StatusOr<v1::RecognizeResponse> recognized = client.Recognize(cup);
-    ASSERT_TRUE(recognized.ok()) << recognized.status();
-    EXPECT_EQ(recognized->label(), "cup");
-    EXPECT_EQ(client.GetMemoryInfo()->instance_count(),
-              static_cast<int64_t>(acknowledged.size()));
-    EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
-    EXPECT_EQ(ReadTextFile(server.log_path()).find("cannot be applied"),
-              std::string::npos);
-  }
-  ServerProcess roomy(data);
-  ASSERT_TRUE(roomy.WaitForPort(std::chrono::seconds(10)));
-  MemoryClient client(roomy.address(), "checker");
-  ASSERT_TRUE(client.WaitUntilServing(std::chrono::seconds(10)).ok());
-  EXPECT_EQ(client.GetMemoryInfo()->instance_count(),
-            static_cast<int64_t>(acknowledged.size()));
-  EXPECT_TRUE(client.GetInstance(acknowledged.back()).ok());
-  EXPECT_TRUE(client.Teach("cup", cup).ok());
-}
-
-// A row file folder that cannot hold a file: exit code 1, and an error
-// naming the flag and the folder.
-TEST(StorageFaultsTest, AMissingRowFileFolderIsAClearStartupError) {
-  TempDir dir;
-  const std::string missing = dir.path() + "/missing";
-  ServerProcess server(dir.path() + "/data", {"--row-file-dir", missing});
-  const int exit_code = server.Stop(0, std::chrono::seconds(20));
-  const std::string log = ReadTextFile(server.log_path());
-  EXPECT_EQ(exit_code, 1) << log;
-  EXPECT_NE(log.find("--row-file-dir"), std::string::npos) << log;
-  EXPECT_NE(log.find(missing), std::string::npos) << log;
 }
 
 // A database the server may not write: it refuses to start, says why, and
