@@ -14,9 +14,9 @@
 #     reboot; root only); "warm" keeps what the last run left in it.
 #   restart_benchmark.sh serve NAME BUILD MEMORY SECONDS [DATASET]
 #     BUILD's server starts on MEMORY, then 16 robots recognize the
-#     dataset's views re-observed with 2 mm noise for SECONDS: the answered
-#     rate and latencies, and RSS (with its anonymous and file-backed parts)
-#     at SERVING and after the load.
+#     dataset's views re-observed with 2 mm noise for SECONDS: the seconds
+#     to SERVING, the answered rate and latencies, and RSS (with its
+#     anonymous and file-backed parts) at SERVING and after the load.
 #
 # MEMORY_LIMIT=BYTES runs the server in a memory cgroup of its own with
 # that limit (v2's memory.max, or v1's memory.limit_in_bytes; root only),
@@ -107,14 +107,14 @@ case "$1" in
     name=$2 build=$(realpath "$3") memory=$(realpath "$4") seconds=$5
     dataset=$(realpath "${6:-../shared/datasets/restaurant}")
     start_server "$build" "$memory"
-    wait_serving "$build" >/dev/null
+    started=$(wait_serving "$build")
     serving=$(memory_of "$pid")
     result=$("$build/client/objmem" load --server "$address" --robots 16 \
       --duration "$seconds" --mix recognize=1 --noise 0.002 \
       --dataset "$dataset" --json 2>/dev/null)
     after=$(memory_of "$pid")
     stop_server
-    echo "$name serve at_serving $serving after $after $result" |
+    echo "$name serve serving_s $started at_serving $serving after $after $result" |
       tee -a "$log"
     ;;
   *)
