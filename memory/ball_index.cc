@@ -179,13 +179,22 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   TrimAbsent();
 }
 
-void BallIndex::Measure(const float* center, size_t n,
-                        const std::function<uint32_t(size_t)>& row_of,
-                        const RowSource& rows, float* out) const {
+void BallIndex::Measure(uint32_t pivot, std::span<const Member> members,
+                        const RowSource& rows, const Estimate& estimate,
+                        float* out) const {
+  const size_t n = members.size();
+  const std::vector<float> center =
+      estimate ? std::vector<float>() : Copy(rows(pivot));
   const auto chunk = [&](size_t c) {
-    const size_t end = std::min(n, (c + 1) * kChunk);
-    for (size_t i = c * kChunk; i < end; ++i) {
-      out[i] = Distance(rows(row_of(i)), center);
+    const size_t first = c * kChunk, end = std::min(n, first + kChunk);
+    if (estimate) {
+      std::vector<uint32_t> of(end - first);
+      for (size_t i = first; i < end; ++i) of[i - first] = members[i].row;
+      estimate(pivot, of, out + first);
+      return;
+    }
+    for (size_t i = first; i < end; ++i) {
+      out[i] = Distance(rows(members[i].row), center.data());
     }
   };
   if (n > kParallelRows) {
@@ -196,15 +205,13 @@ void BallIndex::Measure(const float* center, size_t n,
 }
 
 bool BallIndex::Halve(std::span<const Member> members, bool balanced,
-                      const RowSource& rows, std::vector<Member>& near_a,
-                      std::vector<Member>& near_b, uint32_t& a,
-                      uint32_t& b) const {
+                      const RowSource& rows, const Estimate& estimate,
+                      std::vector<Member>& near_a, std::vector<Member>& near_b,
+                      uint32_t& a, uint32_t& b) const {
   const size_t n = members.size();
   std::vector<float> from_a(n), from_b(n);
   const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
-    Measure(
-        Copy(rows(pivot)).data(), n, [&](size_t i) { return members[i].row; },
-        rows, out.data());
+    Measure(pivot, members, rows, estimate, out.data());
   };
   // a: the member farthest from the current center (their distances are
   // known); b: the farthest from a.
@@ -251,7 +258,8 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
   std::vector<Member> near_a, near_b;
   uint32_t a = 0, b = 0;
   Ball& ball = balls_[ball_number];
-  if (!Halve(ball.members, /*balanced=*/false, rows, near_a, near_b, a, b)) {
+  if (!Halve(ball.members, /*balanced=*/false, rows, nullptr, near_a, near_b, a,
+             b)) {
     ball.split_at = 2 * ball.members.size();
     return;
   }
@@ -261,7 +269,7 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
 }
 
 void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
-                          const RowSource& rows,
+                          const RowSource& rows, const Estimate& estimate,
                           std::vector<Subset>& out) const {
   if (subset.members.size() > max_rows && subset.members.size() > keep_below) {
     std::vector<Member> near_a, near_b;
@@ -270,19 +278,21 @@ void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
     // prunes well; past a depth that balanced splits would not need (many
     // equidistant rows, peeled off a few at a time), the splits are
     // balanced, so that Build stays O(n log n).
-    if (Halve(subset.members, subset.depth <= 0, rows, near_a, near_b, a, b)) {
+    if (Halve(subset.members, subset.depth <= 0, rows, estimate, near_a, near_b,
+              a, b)) {
       subset.members = {};
       BuildFrom({std::move(near_a), a, subset.depth - 1}, max_rows, keep_below,
-                rows, out);
+                rows, estimate, out);
       BuildFrom({std::move(near_b), b, subset.depth - 1}, max_rows, keep_below,
-                rows, out);
+                rows, estimate, out);
       return;
     }
   }
   out.push_back(std::move(subset));
 }
 
-void BallIndex::Build(size_t count, const RowSource& rows) {
+void BallIndex::Build(size_t count, const RowSource& rows,
+                      const Estimate& estimate) {
   balls_.clear();
   centers_ = RowBlocks<float>(center_size_);
   inner_.clear();
@@ -292,27 +302,35 @@ void BallIndex::Build(size_t count, const RowSource& rows) {
   rows_ = count;
   if (count == 0) return;
   // The first row is the first center; its members' distances to it.
-  std::vector<float> distances(count);
-  Measure(
-      Copy(rows(0)).data(), count,
-      [](size_t i) { return static_cast<uint32_t>(i); }, rows,
-      distances.data());
   std::vector<Member> all(count);
   for (size_t row = 0; row < count; ++row) {
-    all[row] = Member{distances[row], static_cast<uint32_t>(row)};
+    all[row] = Member{0, static_cast<uint32_t>(row)};
   }
+  std::vector<float> distances(count);
+  Measure(0, all, rows, estimate, distances.data());
+  for (size_t row = 0; row < count; ++row) all[row].distance = distances[row];
   const size_t max_rows = MaxBallRows();
   const int depth = 8 + 2 * static_cast<int>(std::ceil(std::log2(
                                 1.0 + static_cast<double>(count) /
                                           static_cast<double>(max_rows))));
   // The large subsets are halved one at a time, each halving's distances
-  // over the WorkerPool; then the pieces are grouped each on one thread,
-  // all at once. The balls come in the order one thread would make them.
+  // (or estimates) over the WorkerPool; then the pieces are grouped each on
+  // one thread, all at once, and each group's members measured exactly to
+  // its center where estimates grouped them. The balls come in the order
+  // one thread would make them.
   std::vector<Subset> pieces;
-  BuildFrom({std::move(all), 0, depth}, max_rows, kParallelRows, rows, pieces);
+  BuildFrom({std::move(all), 0, depth}, max_rows, kParallelRows, rows, estimate,
+            pieces);
   std::vector<std::vector<Subset>> groups(pieces.size());
   WorkerPool::Shared().ParallelFor(pieces.size(), [&](size_t i) {
-    BuildFrom(std::move(pieces[i]), max_rows, 0, rows, groups[i]);
+    BuildFrom(std::move(pieces[i]), max_rows, 0, rows, estimate, groups[i]);
+    if (!estimate) return;
+    for (Subset& group : groups[i]) {
+      const std::vector<float> center = Copy(rows(group.center));
+      for (Member& m : group.members) {
+        m.distance = Distance(rows(m.row), center.data());
+      }
+    }
   });
   for (std::vector<Subset>& piece : groups) {
     for (Subset& group : piece) {

@@ -74,8 +74,17 @@ class BallIndex {
   void Remove(uint32_t row);
   // Row `from` is now numbered `to` (a number not in the index).
   void Renumber(uint32_t from, uint32_t to);
-  // Replaces every ball by a grouping of rows [0, count).
-  void Build(size_t count, const RowSource& rows);
+  // Estimates of D(pivot, rows[i]) into out[i], to group rows by: any
+  // measure will do for correctness, since Build measures each row's D to
+  // its ball's center exactly in the end; a cheap one (the byte codes'
+  // sums) saves D, where reading a row exactly costs (it may be rebuilt).
+  // Called on several threads at once.
+  using Estimate = std::function<void(
+      uint32_t pivot, std::span<const uint32_t> rows, float* out)>;
+  // Replaces every ball by a grouping of rows [0, count), grouped by
+  // `estimate` when given (D otherwise).
+  void Build(size_t count, const RowSource& rows,
+             const Estimate& estimate = nullptr);
 
   struct Member {
     float distance;  // D(center, row), as measured in float
@@ -113,11 +122,12 @@ class BallIndex {
   float Distance(const RowValues& a, const float* center) const;
   std::vector<float> Copy(const RowValues& row) const;
   const float* Center(uint32_t ball) const { return centers_.Row(ball); }
-  // out[i] = D(row_of(i), center) for i < n, over the WorkerPool's threads
-  // when n is large (a bulk Build).
-  void Measure(const float* center, size_t n,
-               const std::function<uint32_t(size_t)>& row_of,
-               const RowSource& rows, float* out) const;
+  // out[i] = D(members[i].row, row pivot), or `estimate`'s of it when
+  // given, over the WorkerPool's threads when there are many (a bulk
+  // Build).
+  void Measure(uint32_t pivot, std::span<const Member> members,
+               const RowSource& rows, const Estimate& estimate,
+               float* out) const;
   // Sorts `members` and makes them a ball around `center`.
   void AddBall(const std::vector<float>& center, std::vector<Member> members);
   // Records the ball's nearest and farthest member distances.
@@ -131,8 +141,9 @@ class BallIndex {
   // distances to its pivot. False when every member is at distance 0 from
   // the center (they cannot be told apart).
   bool Halve(std::span<const Member> members, bool balanced,
-             const RowSource& rows, std::vector<Member>& near_a,
-             std::vector<Member>& near_b, uint32_t& a, uint32_t& b) const;
+             const RowSource& rows, const Estimate& estimate,
+             std::vector<Member>& near_a, std::vector<Member>& near_b,
+             uint32_t& a, uint32_t& b) const;
   // Rows to group: their distances are to row `center`; splits are
   // balanced once `depth` reaches 0.
   struct Subset {
@@ -143,7 +154,8 @@ class BallIndex {
   // Halves `subset` until each part has at most max_rows members (or
   // cannot be halved), or at most keep_below; appends the parts to `out`.
   void BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
-                 const RowSource& rows, std::vector<Subset>& out) const;
+                 const RowSource& rows, const Estimate& estimate,
+                 std::vector<Subset>& out) const;
   std::vector<Member>::iterator Find(Ball& ball, uint32_t row);
 
   const RecognitionOptions options_;

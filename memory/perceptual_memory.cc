@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "memory/candidate_search.h"
 #include "memory/worker_pool.h"
+#include "recognition/color_descriptor.h"
 #include "recognition/weighted_distance.h"
 
 namespace objmem {
@@ -256,6 +257,36 @@ BallIndex::RowSource PerceptualMemory::RowsLocked() const {
   return [this](uint32_t row) { return RowLocked(row); };
 }
 
+BallIndex::Estimate PerceptualMemory::EstimateLocked() const {
+  if (!l1_index_) return nullptr;
+  return [this](uint32_t pivot, std::span<const uint32_t> rows, float* out) {
+    const float w = options_.color_weight;
+    std::fill_n(out, rows.size(), 0.0f);
+    std::vector<uint32_t> sad(rows.size());
+    // step·SAD for each indexed term; an unindexed colour (a mean) exactly,
+    // from RAM.
+    const auto add = [&](const QuantizedL1Index& index, float weight) {
+      const QuantizedL1Index::Query query = index.RowQuery(pivot);
+      const QuantizedL1Index::Query* one[] = {&query};
+      index.SumsOfAbsoluteDifferences(one, rows, sad.data());
+      for (size_t i = 0; i < rows.size(); ++i) {
+        out[i] += weight * index.step() * static_cast<float>(sad[i]);
+      }
+    };
+    if (w < 1) add(*l1_index_, 1 - w);
+    if (!(w > 0)) return;
+    if (color_index_) {
+      add(*color_index_, w);
+      return;
+    }
+    for (size_t i = 0; i < rows.size(); ++i) {
+      out[i] +=
+          w * ColorDissimilarity(colors_.View(pivot), colors_.View(rows[i]),
+                                 options_.color, options_.distance);
+    }
+  };
+}
+
 void PerceptualMemory::BeginBulkInsert() {
   std::unique_lock lock(mutex_);
   bulk_inserting_ = true;
@@ -267,7 +298,7 @@ void PerceptualMemory::EndBulkInsert() {
   if (!bulk_inserting_) return;
   bulk_inserting_ = false;
   if (balls_) {
-    balls_->Build(id_of_row_.size(), RowsLocked());
+    balls_->Build(id_of_row_.size(), RowsLocked(), EstimateLocked());
   }
 }
 

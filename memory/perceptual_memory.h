@@ -213,6 +213,10 @@ class PerceptualMemory {
   // until its next call.
   RowValues RowLocked(uint32_t row) const;
   BallIndex::RowSource RowsLocked() const;
+  // For a bulk grouping where a byte index bounds the shape: D estimated
+  // from the rows' codes, so that grouping rebuilds no row but the ones it
+  // measures exactly at the end. Null otherwise. The caller holds a lock.
+  BallIndex::Estimate EstimateLocked() const;
   // The top_k nearest of `candidates` (lowest bound first), measured
   // exactly in that order until the next bound exceeds the k-th distance;
   // ties go to the lower row. The caller holds a lock and validated the

@@ -415,6 +415,12 @@ QuantizedL1Index::Query QuantizedL1Index::Quantize(
   return query;
 }
 
+QuantizedL1Index::Query QuantizedL1Index::RowQuery(size_t row) const {
+  const uint8_t* codes = codes_.Row(row);
+  return Query{std::vector<uint8_t>(codes, codes + codes_.stride()),
+               errors_[row]};
+}
+
 void QuantizedL1Index::SumsOfAbsoluteDifferences(
     std::span<const Query* const> queries, std::span<const uint32_t> rows,
     uint32_t* sad) const {

@@ -76,6 +76,8 @@ class QuantizedL1Index {
     float error = 0;
   };
   Query Quantize(std::span<const float> values) const;
+  // Row `row`'s codes and error as a query (to compare rows by their codes).
+  Query RowQuery(size_t row) const;
 
   // SAD(query, row) = Σ|query code − row code| for every row of `rows`
   // (any order, each < size()) and every query, into

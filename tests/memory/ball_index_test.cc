@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <random>
 #include <set>
 
@@ -234,6 +235,32 @@ TEST(BallIndexTest, BuildGroupsInBulk) {
   for (int i = 0; i < 500; ++i)
     RemoveRow(rows, index, static_cast<uint32_t>(i));
   ExpectCovers(index, rows);
+}
+
+// A Build grouped by estimates (here a poor one: how far apart the rows'
+// numbers are, with a lot of ties) still makes balls whose every member
+// is at its exact distance from the center, in order, each row once: the
+// estimates only choose the groups. Past 16,384 rows, as a bulk load's.
+TEST(BallIndexTest, ABuildByEstimatesMeasuresEachMemberExactly) {
+  const RecognitionOptions options = Options();
+  Rows rows;
+  std::mt19937 rng(6);
+  AddRows(rows, nullptr, 20000, rng);
+  BallIndex index(options);
+  std::atomic<size_t> estimated{0};
+  index.Build(rows.shape.size(), rows.Source(),
+              [&](uint32_t pivot, std::span<const uint32_t> of, float* out) {
+                for (size_t i = 0; i < of.size(); ++i) {
+                  out[i] = static_cast<float>(
+                      (std::max(pivot, of[i]) - std::min(pivot, of[i])) / 64);
+                }
+                estimated += of.size();
+              });
+  EXPECT_GE(estimated.load(), 2 * rows.shape.size());
+  ExpectCovers(index, rows);
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    EXPECT_LE(index.members(b).size(), index.MaxBallRows()) << "ball " << b;
+  }
 }
 
 // Past 16,384 rows the pieces of a Build are grouped on every core at once;
