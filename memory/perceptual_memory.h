@@ -91,7 +91,7 @@ struct RegroupPace {
 // kept by their byte indexes (QuantizedL1Index) alone: the codes that bound
 // every distance, and what rebuilds each exact float from its code (about
 // 0.5 byte a value for counts over a view's points). A row then costs
-// about 1.8 KB, where its floats alone took 4.7 KB.
+// about 1.9 KB, where its floats alone took 4.7 KB.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
@@ -138,7 +138,8 @@ class PerceptualMemory {
   // Loading a stored memory: between these two calls Insert, Teach and
   // Correct leave the rows out of the balls, and EndBulkInsert groups every
   // row in one pass (O(n log n) distances, where one insert at a time costs
-  // one distance per ball). Searches in between stay exact: they read
+  // one distance per ball; with a byte index, O(n log n) sums of byte codes
+  // and one distance per row). Searches in between stay exact: they read
   // every row. EndBulkInsert holds the writer lock throughout (seconds at a
   // million instances): call it before serving.
   void BeginBulkInsert();
