@@ -326,9 +326,11 @@ void BallIndex::Build(size_t count, const RowSource& rows,
     BuildFrom(std::move(pieces[i]), max_rows, 0, rows, estimate, groups[i]);
     if (!estimate) return;
     for (Subset& group : groups[i]) {
-      const std::vector<float> center = Copy(rows(group.center));
-      for (Member& m : group.members) {
-        m.distance = Distance(rows(m.row), center.data());
+      // A piece is below kParallelRows: Measure stays on this thread.
+      std::vector<float> exact(group.members.size());
+      Measure(group.center, group.members, rows, nullptr, exact.data());
+      for (size_t m = 0; m < exact.size(); ++m) {
+        group.members[m].distance = exact[m];
       }
     }
   });
