@@ -323,6 +323,38 @@ TEST(PerceptualMemoryTest, CountsAreKeptInAFractionOfTheirFloats) {
   }
 }
 
+// A bulk load past one piece of 16,384 rows: the grouping's estimates (the
+// byte codes' sums, shape and histogram) run on the WorkerPool's threads,
+// and the balls they choose answer as a brute force does.
+TEST(PerceptualMemoryTest, ABulkLoadGroupedByTheCodesAnswersExactly) {
+  RecognitionOptions options;
+  options.shape.good.bins = 8;  // 192 values
+  options.color =
+      ColorOptions{ColorSpace::kHsv, ColorModel::kHistogram, {4, 4, 4}};
+  options.color_weight = 0.9f;
+  const std::vector<Instance> instances = RandomInstances(options, 20000, 1);
+  auto memory = NewMemory(options);
+  memory->BeginBulkInsert();
+  ASSERT_TRUE(memory->Insert(instances).ok());
+  memory->EndBulkInsert();
+  EXPECT_GT(memory->Balls().balls, 20000u / 142);
+  for (const Instance& query : RandomInstances(options, 8, 30000)) {
+    std::vector<float> brute;
+    for (const Instance& stored : instances) {
+      brute.push_back(WeightedDistance(query.view.shape, query.view.color,
+                                       stored.view.shape, stored.view.color,
+                                       options));
+    }
+    std::sort(brute.begin(), brute.end());
+    absl::StatusOr<RecognitionResult> got = memory->Recognize(query.view, 5);
+    ASSERT_TRUE(got.ok());
+    ASSERT_EQ(got->neighbours.size(), 5u);
+    for (size_t k = 0; k < 5; ++k) {
+      EXPECT_EQ(got->neighbours[k].distance, brute[k]) << query.id << " " << k;
+    }
+  }
+}
+
 TEST(PerceptualMemoryTest, BadLabelsAreRejected) {
   auto memory = NewMemory();
   const std::vector<std::pair<std::string, std::string>> cases = {
