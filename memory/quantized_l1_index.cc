@@ -179,12 +179,15 @@ inline int32_t Predicted(uint8_t code, float scale) {
   return static_cast<int32_t>(static_cast<float>(code) * scale + 0.5f);
 }
 
-// Whether every value is (float)k / (float)total for the nearest count k.
+// Whether every value is (float)k / (float)total for the nearest count k,
+// each k at most the total (as a part's counts are).
 bool Reproduces(std::span<const float> values, double total) {
   const float divisor = static_cast<float>(total);
   for (float value : values) {
     const double count = std::nearbyint(static_cast<double>(value) * total);
-    if (static_cast<float>(count) / divisor != value) return false;
+    if (count > total || static_cast<float>(count) / divisor != value) {
+      return false;
+    }
   }
   return true;
 }

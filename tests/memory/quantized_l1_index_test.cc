@@ -311,6 +311,10 @@ TEST(QuantizedL1IndexTest, ValuesAreRebuiltBitForBitInEachForm) {
   std::vector<float> off = CountHistogram(rng, 225, 3, 900);
   off[300] = std::nextafter(off[300], 1.0f);
   cases.push_back({"a value no total gives", off, Form::kFloats});
+  // 10^12 is 10^12 · T over the total T the small values give: no count.
+  std::vector<float> huge = CountHistogram(rng, 225, 3, 900);
+  huge[100] = 1e12f;
+  cases.push_back({"a value far above 1", huge, Form::kFloats});
 
   // Set on two threads at once, each half of the rows.
   index.Grow(cases.size());
