@@ -292,6 +292,7 @@ void QuantizedL1Index::SetExact(size_t row, std::span<const float> values) {
   std::vector<uint8_t> wide;
   // Counts, their differences from the codes' predictions in 4 bits, the
   // rest as outliers.
+  const size_t half = (dimension_ + 1) / 2;
   bool counts = dimension_ <= std::numeric_limits<uint16_t>::max();
   for (size_t s = 0; s < segments_ && counts; ++s) {
     const std::optional<uint32_t> total =
@@ -304,19 +305,18 @@ void QuantizedL1Index::SetExact(size_t row, std::span<const float> values) {
       const auto count = static_cast<int32_t>(
           std::nearbyint(static_cast<double>(values[i]) * *total));
       const int32_t difference = count - Predicted(codes[i], scale);
-      if (difference < -8 || difference > 7) {
+      const bool outlier = difference < -8 || difference > 7;
+      if (outlier) {
         if (difference < std::numeric_limits<int16_t>::min() ||
             difference > std::numeric_limits<int16_t>::max()) {
           counts = false;
         }
-        const Outlier outlier{static_cast<uint16_t>(i),
-                              static_cast<int16_t>(difference)};
-        const auto* bytes = reinterpret_cast<const uint8_t*>(&outlier);
-        wide.insert(wide.end(), bytes, bytes + sizeof(outlier));
+        const Outlier kept{static_cast<uint16_t>(i),
+                           static_cast<int16_t>(difference)};
+        const auto* bytes = reinterpret_cast<const uint8_t*>(&kept);
+        wide.insert(wide.end(), bytes, bytes + sizeof(kept));
       }
-      const auto nibble = static_cast<uint8_t>(
-          difference < -8 || difference > 7 ? 8 : difference + 8);
-      const size_t half = (dimension_ + 1) / 2;
+      const auto nibble = static_cast<uint8_t>(outlier ? 8 : difference + 8);
       nibbles[i % half] |= static_cast<uint8_t>(nibble << (i < half ? 0 : 4));
     }
   }
