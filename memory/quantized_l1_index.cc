@@ -220,25 +220,19 @@ std::optional<uint32_t> TotalOf(std::span<const float> values) {
   return std::nullopt;
 }
 
-// k / T as float, from k and 1/T: the quotient is taken as a double
-// product, then rounded to float. For counts and totals below 2^23 that
-// is the correctly rounded k / T: its double error, under 2^-52 relative,
-// is far less than the distance (at least 2^-48 relative) of k / T from
-// any point where float rounding changes. SetExact checks every row it
-// keeps this way against the floats it was given.
-inline float Quotient(int32_t count, double inverse) {
-  return static_cast<float>(static_cast<double>(count) * inverse);
-}
-
 // out[i] = (Predicted(codes[i]) + d_i) / T for a run of values whose 4-bit
 // differences d_i + 8 are the bits of nibbles[i] from `shift`: the inverse
-// of SetExact, vectorized.
+// of SetExact, vectorized. The quotient is the float division GOOD and the
+// colour histogram divide by (a count and a total below 2^24 are exact
+// floats, and IEEE division rounds correctly on every CPU), so it is the
+// value itself; SetExact checks every row it keeps this way all the same.
 OBJMEM_CPU_DISPATCH void Rebuild(const uint8_t* codes, const uint8_t* nibbles,
-                                 int shift, size_t n, float scale,
-                                 double inverse, float* out) {
+                                 int shift, size_t n, float scale, float total,
+                                 float* out) {
   for (size_t i = 0; i < n; ++i) {
     const int32_t difference = ((nibbles[i] >> shift) & 15) - 8;
-    out[i] = Quotient(Predicted(codes[i], scale) + difference, inverse);
+    out[i] =
+        static_cast<float>(Predicted(codes[i], scale) + difference) / total;
   }
 }
 
@@ -355,27 +349,28 @@ void QuantizedL1Index::Decode(size_t row, std::span<const uint8_t> outliers,
       std::fill(out + first, out + end, 0.0f);
       continue;
     }
-    const float scale = static_cast<float>(totals[s]) * step_;
-    const double inverse = 1.0 / totals[s];
+    const float total = static_cast<float>(totals[s]);
+    const float scale = total * step_;
     // Values below `half` in the low bits, the others in the high bits.
     const size_t low_end = std::min(end, half);
     if (first < low_end) {
-      Rebuild(codes + first, nibbles + first, 0, low_end - first, scale,
-              inverse, out + first);
+      Rebuild(codes + first, nibbles + first, 0, low_end - first, scale, total,
+              out + first);
     }
     const size_t high = std::max(first, half);
     if (high < end) {
       Rebuild(codes + high, nibbles + (high - half), 4, end - high, scale,
-              inverse, out + high);
+              total, out + high);
     }
   }
   for (size_t o = 0; o < outliers.size(); o += sizeof(Outlier)) {
     Outlier outlier;
     std::memcpy(&outlier, outliers.data() + o, sizeof(outlier));
     const size_t i = outlier.index, s = i / part;
-    const float scale = static_cast<float>(totals[s]) * step_;
-    out[i] = Quotient(Predicted(codes[i], scale) + outlier.difference,
-                      1.0 / totals[s]);
+    const float total = static_cast<float>(totals[s]);
+    out[i] = static_cast<float>(Predicted(codes[i], total * step_) +
+                                outlier.difference) /
+             total;
   }
 }
 
