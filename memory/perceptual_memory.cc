@@ -501,10 +501,12 @@ RecognitionResult PerceptualMemory::NearestLocked(
   best.reserve(top_k + 1);
   const size_t k = static_cast<size_t>(top_k);
   const std::span<const float> query(view.shape);
+  size_t measured = 0;
   for (const Candidate& c : candidates) {
     // Bounds come in ascending order: past the k-th distance, no row can
     // enter (nor tie: a tie would need a bound at most that distance).
     if (best.size() == k && c.lower > best.back().distance) break;
+    ++measured;
     const RowValues stored = RowLocked(c.row);
     const Measured m{WeightedDistance(query, view.color, stored.shape,
                                       stored.color, options_),
@@ -515,6 +517,7 @@ RecognitionResult PerceptualMemory::NearestLocked(
   }
 
   RecognitionResult result;
+  result.rows_measured = measured;
   for (const Measured& c : best) {
     result.neighbours.push_back(
         Neighbour{id_of_row_[c.row], category_names_[category_of_row_[c.row]],

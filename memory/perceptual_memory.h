@@ -49,6 +49,9 @@ struct RecognitionResult {
   // How many stored instances the search bounded; the others were ruled
   // out by their ball's bound, or never needed an exact distance.
   size_t rows_bounded = 0;
+  // How many of those it measured exactly (each one's exact values read,
+  // and rebuilt where the index keeps them as counts).
+  size_t rows_measured = 0;
 };
 
 struct CategorySummary {

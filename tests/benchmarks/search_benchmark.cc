@@ -13,10 +13,11 @@
 // a replica loads its store (BeginBulkInsert … EndBulkInsert).
 //
 // Counters of BM_Objmem: rows_bounded, the mean share of the memory a query
-// bounded (the rest its balls ruled out); exact_top1 and exact_top10, the
-// share of --queries queries (2,048 by default) whose top-1 id, and whose
-// ten ids in order, equal a scan of every row; B_per_instance, the
-// descriptors' RAM (float rows, byte indexes with the exact values they
+// bounded (the rest its balls ruled out); rows_measured, the rows a top-1
+// query measured exactly (the others its byte codes ruled out); exact_top1 and
+// exact_top10, the share of --queries queries (2,048 by default) whose top-1
+// id, and whose ten ids in order, equal a scan of every row; B_per_instance,
+// the descriptors' RAM (float rows, byte indexes with the exact values they
 // keep, balls) per instance; load_s, the bulk load's grouping.
 // BM_TeachAndDelete times a write's hold of the memory (max_ms), the
 // longest Teach while it grew (grow_max_ms), and the longest a reader
@@ -208,7 +209,7 @@ struct Memories {
   double longest_growing_ms = 0;
   // Measured once: each query's ten nearest by a scan of every row.
   std::vector<std::vector<InstanceId>> exact;
-  double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0;
+  double exact_top1 = 0, exact_top10 = 0, rows_bounded = 0, rows_measured = 0;
 };
 
 Memories& MemoriesOf(size_t size) {
@@ -279,13 +280,15 @@ Memories& MemoriesOf(size_t size) {
   m.exact_top1 = static_cast<double>(top1) / queries.size();
   m.exact_top10 = static_cast<double>(top10) / queries.size();
   // The share a single top-1 query bounds.
-  double bounded = 0;
+  double bounded = 0, measured = 0;
   for (const RecognitionQuery& q : queries) {
-    bounded +=
-        static_cast<double>(m.memory->Recognize(*q.view, 1)->rows_bounded);
+    const auto result = m.memory->Recognize(*q.view, 1);
+    bounded += static_cast<double>(result->rows_bounded);
+    measured += static_cast<double>(result->rows_measured);
   }
   m.rows_bounded =
       bounded / static_cast<double>(queries.size()) / static_cast<double>(size);
+  m.rows_measured = measured / static_cast<double>(queries.size());
   return m;
 }
 
@@ -306,6 +309,7 @@ void BM_Objmem(benchmark::State& state) {
     benchmark::DoNotOptimize(m.memory->RecognizeBatch(queries));
   }
   state.counters["rows_bounded"] = m.rows_bounded;
+  state.counters["rows_measured"] = m.rows_measured;
   state.counters["exact_top1"] = m.exact_top1;
   state.counters["exact_top10"] = m.exact_top10;
   state.counters["exact_queries"] = static_cast<double>(m.exact.size());

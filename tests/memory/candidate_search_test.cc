@@ -302,6 +302,11 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
         const std::string where = absl::StrCat(name, " query ", q);
         ASSERT_TRUE(balls[q].ok() && scan[q].ok() && rebuilt[q].ok()) << where;
         EXPECT_EQ(scan[q]->rows_bounded, live.size()) << where;
+        EXPECT_EQ(scan[q]->rows_measured, live.size()) << where;
+        // Every answer was measured, and nothing the balls left out.
+        EXPECT_GE(balls[q]->rows_measured, balls[q]->neighbours.size())
+            << where;
+        EXPECT_LE(balls[q]->rows_measured, balls[q]->rows_bounded) << where;
         ExpectSameAnswers(*balls[q], *scan[q], where);
         ExpectSameAnswers(*rebuilt[q], *scan[q], where + " rebuilt");
         std::vector<float> brute;
