@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "memory/worker_pool.h"
 #include "recognition/color_descriptor.h"
 #include "recognition/weighted_distance.h"
 
@@ -151,37 +150,33 @@ class Candidates {
 
 }  // namespace
 
-void FindCandidates(const CandidateRows& memory,
-                    const RecognitionOptions& options,
-                    std::span<const CandidateQuery> queries,
-                    std::vector<std::vector<Candidate>>& rows,
-                    std::vector<size_t>& bounded) {
+size_t FindCandidates(const CandidateRows& memory,
+                      const RecognitionOptions& options,
+                      const CandidateQuery& query,
+                      std::vector<Candidate>& candidates) {
   const RowBounds bounds(memory, options);
-  rows.resize(queries.size());
-  bounded.assign(queries.size(), 0);
-  WorkerPool::Shared().ParallelFor(queries.size(), [&](size_t q) {
-    const CandidateQuery& query = queries[q];
-    thread_local std::vector<BallIndex::Bound> order;
-    memory.balls->Bounds(RowValues{query.shape, query.color}, order);
-    Candidates candidates(query.top_k);
-    float lower[kBlockRows], upper[kBlockRows];
-    uint32_t block[kBlockRows];
-    for (const BallIndex::Bound& ball : order) {
-      // Balls come lowest bound first: once one is beyond the threshold,
-      // so are the rest.
-      if (ball.lower > candidates.threshold()) break;
-      const std::span<const BallIndex::Member> members =
-          memory.balls->Within(ball, candidates.threshold());
-      for (size_t first = 0; first < members.size(); first += kBlockRows) {
-        const size_t n = std::min(kBlockRows, members.size() - first);
-        for (size_t i = 0; i < n; ++i) block[i] = members[first + i].row;
-        bounds.Bound(query, {block, n}, lower, upper);
-        candidates.Take({block, n}, lower, upper);
-      }
-      bounded[q] += members.size();
+  thread_local std::vector<BallIndex::Bound> order;
+  memory.balls->Bounds(RowValues{query.shape, query.color}, order);
+  Candidates found(query.top_k);
+  float lower[kBlockRows], upper[kBlockRows];
+  uint32_t block[kBlockRows];
+  size_t bounded = 0;
+  for (const BallIndex::Bound& ball : order) {
+    // Balls come lowest bound first: once one is beyond the threshold, so
+    // are the rest.
+    if (ball.lower > found.threshold()) break;
+    const std::span<const BallIndex::Member> members =
+        memory.balls->Within(ball, found.threshold());
+    for (size_t first = 0; first < members.size(); first += kBlockRows) {
+      const size_t n = std::min(kBlockRows, members.size() - first);
+      for (size_t i = 0; i < n; ++i) block[i] = members[first + i].row;
+      bounds.Bound(query, {block, n}, lower, upper);
+      found.Take({block, n}, lower, upper);
     }
-    candidates.Finish(rows[q]);
-  });
+    bounded += members.size();
+  }
+  found.Finish(candidates);
+  return bounded;
 }
 
 }  // namespace objmem

@@ -41,28 +41,28 @@ struct Candidate {
   uint32_t row;
 };
 
-// For each query, the rows that can still be among its top_k under the
-// weighted distance D = (1 − w)·d_shape + w·d_colour: every row whose lower
-// bound does not exceed the top_k-th smallest upper bound. Balls are read
-// lowest bound first; a ball whose bound (BallIndex) exceeds that threshold
-// is skipped whole, and of the others only the members within it
+// The rows that can still be among the query's top_k under the weighted
+// distance D = (1 − w)·d_shape + w·d_colour: every row whose lower bound
+// does not exceed the top_k-th smallest upper bound. Balls are read lowest
+// bound first; a ball whose bound (BallIndex) exceeds that threshold is
+// skipped whole, and of the others only the members within it
 // (BallIndex::Within) are bounded. A member's bounds come from the byte indexes
 // where there are some (QuantizedL1Index: the shape's L1, scaled by 1 − w,
 // or (1 − w)/dimension for Gower; a histogram's alike; any other colour
 // term measured exactly), and are its exact D otherwise. The margins cover
 // float rounding generously, so measuring only these rows exactly gives
 // the exact answer. They come out lowest bound first (then by row), into
-// candidates[q], so that their exact distances can be measured in that
-// order until the next bound exceeds the k-th distance; how many rows
-// were bounded, into bounded[q].
+// `candidates`, so that their exact distances can be measured in that
+// order until the next bound exceeds the k-th distance. Returns how many
+// rows were bounded.
 //
-// The queries of a batch are spread over the shared WorkerPool's threads.
-// Thread-safe for concurrent calls on rows that are not being modified.
-void FindCandidates(const CandidateRows& memory,
-                    const RecognitionOptions& options,
-                    std::span<const CandidateQuery> queries,
-                    std::vector<std::vector<Candidate>>& candidates,
-                    std::vector<size_t>& bounded);
+// Runs on the calling thread (a batch's caller spreads its queries over
+// threads). Thread-safe for concurrent calls on rows that are not being
+// modified.
+size_t FindCandidates(const CandidateRows& memory,
+                      const RecognitionOptions& options,
+                      const CandidateQuery& query,
+                      std::vector<Candidate>& candidates);
 
 }  // namespace objmem
 

@@ -442,11 +442,11 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
   }
 
   // The queries' codes need no lock: the index's layout never changes.
-  std::vector<CandidateQuery> bounded;
+  std::vector<CandidateQuery> candidate_queries;
   if (balls_) {
     for (const size_t q : valid) {
       const ObjectView& view = *queries[q].view;
-      bounded.push_back(CandidateQuery{
+      candidate_queries.push_back(CandidateQuery{
           view.shape,
           std::span<const float>(view.color).first(color_dimension_),
           l1_index_ ? l1_index_->Quantize(view.shape)
@@ -458,16 +458,18 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
   }
   std::shared_lock lock(mutex_);
   if (balls_ && !bulk_inserting_) {
-    std::vector<std::vector<Candidate>> rows;
-    std::vector<size_t> rows_bounded;
-    FindCandidates(CandidateRows{balls_.get(), l1_index_.get(),
-                                 color_index_.get(), &shapes_, &colors_},
-                   options_, bounded, rows, rows_bounded);
-    for (size_t v = 0; v < valid.size(); ++v) {
+    const CandidateRows rows{balls_.get(), l1_index_.get(), color_index_.get(),
+                             &shapes_, &colors_};
+    // Each query found and measured on one thread, the batch's queries
+    // spread over the cores.
+    WorkerPool::Shared().ParallelFor(valid.size(), [&](size_t v) {
+      thread_local std::vector<Candidate> candidates;
+      const size_t rows_bounded =
+          FindCandidates(rows, options_, candidate_queries[v], candidates);
       const RecognitionQuery& query = queries[valid[v]];
-      results[valid[v]] = NearestLocked(*query.view, query.top_k, rows[v]);
-      results[valid[v]]->rows_bounded = rows_bounded[v];
-    }
+      results[valid[v]] = NearestLocked(*query.view, query.top_k, candidates);
+      results[valid[v]]->rows_bounded = rows_bounded;
+    });
     return results;
   }
   // Without balls every row is measured; the list of them is kept per
