@@ -37,55 +37,101 @@ class RowBounds {
     }
   }
 
-  // Bounds of rows[i] into lower[i], upper[i]; rows.size() <= kBlockRows.
-  void Bound(const CandidateQuery& query, std::span<const uint32_t> rows,
-             float* lower, float* upper) const {
-    const size_t n = rows.size();
+  // Bounds of rows[i] into lower[i], upper[i] for the n <= kBlockRows rows,
+  // except those whose coarse bound already exceeds `threshold` (they
+  // cannot be among the nearest): these are dropped from rows, which keeps
+  // its order. Returns how many rows are left.
+  size_t Bound(const CandidateQuery& query, uint32_t* rows, size_t n,
+               float threshold, float* lower, float* upper) const {
     if (memory_.shape_index == nullptr) {
       for (size_t i = 0; i < n; ++i) {
         lower[i] = upper[i] = WeightedDistance(
             query.shape, query.color, Shape(rows[i]), Color(rows[i]), options_);
       }
-      return;
+      return n;
     }
     const QuantizedL1Index& index = *memory_.shape_index;
-    const QuantizedL1Index::Query* codes = &query.codes;
-    uint32_t sad[kBlockRows];
-    index.SumsOfAbsoluteDifferences({&codes, 1}, rows, sad);
-    float color[kBlockRows] = {}, color_margin[kBlockRows] = {};
-    if (w_ > 0 && memory_.color_index != nullptr) {
-      // The colour histogram's term, bounded like the shape's.
-      const QuantizedL1Index& colors = *memory_.color_index;
-      const QuantizedL1Index::Query* color_codes = &query.color_codes;
-      uint32_t color_sad[kBlockRows];
-      colors.SumsOfAbsoluteDifferences({&color_codes, 1}, rows, color_sad);
-      for (size_t i = 0; i < n; ++i) {
-        color[i] =
-            color_scale_ * colors.step() * static_cast<float>(color_sad[i]);
-        color_margin[i] =
-            color_scale_ * (query.color_codes.error + colors.error(rows[i])) *
-                1.001f +
-            color[i] * color_rounding_;
-      }
-    } else if (w_ > 0) {
+    const QuantizedL1Index* colors = w_ > 0 ? memory_.color_index : nullptr;
+    float color[kBlockRows] = {};  // an exact mean colour's term
+    if (w_ > 0 && colors == nullptr) {
       for (size_t i = 0; i < n; ++i) {
         color[i] = w_ * ColorDissimilarity(query.color, Color(rows[i]),
                                            options_.color, options_.distance);
       }
     }
-    for (size_t i = 0; i < n; ++i) {
-      const float approximate = index.step() * static_cast<float>(sad[i]);
-      const float center = scale_ * approximate + color[i];
-      const float margin =
-          scale_ * ((query.codes.error + index.error(rows[i])) * 1.001f +
-                    approximate * shape_rounding_) +
-          color_margin[i] + 1e-5f * (1 + center);
-      lower[i] = center - margin;
-      upper[i] = center + margin;
+    uint32_t sad[kBlockRows], color_sad[kBlockRows];
+    if (index.pooled()) {
+      // The coarse codes' lower bound first: the rows it rules out are never
+      // read further. A histogram without coarse codes counts as 0 there.
+      index.CoarseSumsOfAbsoluteDifferences(query.codes, {rows, n}, sad);
+      const bool coarse_colors = colors != nullptr && colors->pooled();
+      if (coarse_colors) {
+        colors->CoarseSumsOfAbsoluteDifferences(query.color_codes, {rows, n},
+                                                color_sad);
+      }
+      size_t kept = 0;
+      for (size_t i = 0; i < n; ++i) {
+        const Estimate c = coarse_colors
+                               ? ColorAround(*colors, color_sad[i],
+                                             query.color_codes.coarse_error +
+                                                 colors->coarse_error(rows[i]))
+                               : Estimate{color[i], 0};
+        const Estimate d =
+            Around(index.step() * static_cast<float>(sad[i]),
+                   query.codes.coarse_error + index.coarse_error(rows[i]), c);
+        if (d.center - d.margin > threshold) continue;
+        rows[kept] = rows[i];
+        color[kept] = color[i];
+        ++kept;
+      }
+      n = kept;
     }
+    Estimate color_terms[kBlockRows];
+    for (size_t i = 0; i < n; ++i) color_terms[i] = Estimate{color[i], 0};
+    if (colors != nullptr) {
+      // The colour histogram's term, bounded like the shape's.
+      const QuantizedL1Index::Query* color_codes = &query.color_codes;
+      colors->SumsOfAbsoluteDifferences({&color_codes, 1}, {rows, n},
+                                        color_sad);
+      for (size_t i = 0; i < n; ++i) {
+        color_terms[i] =
+            ColorAround(*colors, color_sad[i],
+                        query.color_codes.error + colors->error(rows[i]));
+      }
+    }
+    const QuantizedL1Index::Query* codes = &query.codes;
+    index.SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
+    for (size_t i = 0; i < n; ++i) {
+      const Estimate d =
+          Around(index.step() * static_cast<float>(sad[i]),
+                 query.codes.error + index.error(rows[i]), color_terms[i]);
+      lower[i] = d.center - d.margin;
+      upper[i] = d.center + d.margin;
+    }
+    return n;
   }
 
  private:
+  // An estimate within its margin: the value is within `margin` of
+  // `center`, float rounding included.
+  struct Estimate {
+    float center, margin;
+  };
+  // The colour histogram's term from its codes' SAD, within `errors` of
+  // its L1 (the codes' errors).
+  Estimate ColorAround(const QuantizedL1Index& colors, uint32_t sad,
+                       float errors) const {
+    const float center = color_scale_ * colors.step() * static_cast<float>(sad);
+    return {center, color_scale_ * errors * 1.001f + center * color_rounding_};
+  }
+  // D from an L1 of the shape that is `approximate` within `errors`, and
+  // the colour term's estimate.
+  Estimate Around(float approximate, float errors, Estimate color) const {
+    const float center = scale_ * approximate + color.center;
+    return {center, scale_ * (errors * 1.001f + approximate * shape_rounding_) +
+                        color.margin + 1e-5f * (1 + center)};
+  }
+
   std::span<const float> Shape(uint32_t row) const {
     return memory_.shapes->View(row);
   }
@@ -170,8 +216,9 @@ size_t FindCandidates(const CandidateRows& memory,
     for (size_t first = 0; first < members.size(); first += kBlockRows) {
       const size_t n = std::min(kBlockRows, members.size() - first);
       for (size_t i = 0; i < n; ++i) block[i] = members[first + i].row;
-      bounds.Bound(query, {block, n}, lower, upper);
-      found.Take({block, n}, lower, upper);
+      const size_t kept =
+          bounds.Bound(query, block, n, found.threshold(), lower, upper);
+      found.Take({block, kept}, lower, upper);
     }
     bounded += members.size();
   }

@@ -49,7 +49,9 @@ struct Candidate {
 // (BallIndex::Within) are bounded. A member's bounds come from the byte indexes
 // where there are some (QuantizedL1Index: the shape's L1, scaled by 1 − w,
 // or (1 − w)/dimension for Gower; a histogram's alike; any other colour
-// term measured exactly), and are its exact D otherwise. The margins cover
+// term measured exactly), and are its exact D otherwise. Where the indexes
+// keep coarse codes, their lower bound comes first, and a member it puts
+// beyond the threshold is not read further. The margins cover
 // float rounding generously, so measuring only these rows exactly gives
 // the exact answer. They come out lowest bound first (then by row), into
 // `candidates`, so that their exact distances can be measured in that

@@ -51,11 +51,13 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options,
   if (ShapeIndexed(options)) {
     // GOOD's three projections, each a histogram over its own points.
     l1_index_ = std::make_unique<QuantizedL1Index>(
-        dimension_, QuantizedL1Index::kGoodStep, /*segments=*/3);
+        dimension_, QuantizedL1Index::kGoodStep, /*segments=*/3,
+        QuantizedL1Index::kShapePool);
   }
   if (ColorIndexed(options)) {
     color_index_ = std::make_unique<QuantizedL1Index>(
-        color_dimension_, QuantizedL1Index::kColorHistogramStep);
+        color_dimension_, QuantizedL1Index::kColorHistogramStep,
+        /*segments=*/1, QuantizedL1Index::kHistogramPool);
   }
   if (BallIndex::Applies(options)) {
     balls_ = std::make_unique<BallIndex>(options);

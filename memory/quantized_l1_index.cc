@@ -245,24 +245,32 @@ struct Outlier {
 }  // namespace
 
 QuantizedL1Index::QuantizedL1Index(size_t dimension, float step,
-                                   size_t segments)
+                                   size_t segments, size_t pool)
     : dimension_(dimension),
       step_(step),
       segments_(segments),
+      pool_(pool),
       codes_(dimension, (dimension + 31) / 32 * 32),
+      coarse_codes_(pool ? (dimension + pool - 1) / pool : 0,
+                    pool ? ((dimension + pool - 1) / pool + 31) / 32 * 32 : 0),
       totals_(segments),
       nibbles_((dimension + 1) / 2) {}
 
 size_t QuantizedL1Index::bytes() const {
   size_t wide = 0;
   for (const auto& [row, bytes] : wide_) wide += bytes.capacity();
-  return codes_.bytes() + errors_.bytes() + forms_.bytes() + totals_.bytes() +
+  return codes_.bytes() + errors_.bytes() + coarse_codes_.bytes() +
+         coarse_errors_.bytes() + forms_.bytes() + totals_.bytes() +
          nibbles_.bytes() + wide;
 }
 
 void QuantizedL1Index::Grow(size_t rows) {
   codes_.Grow(rows);
   errors_.Grow(rows);
+  if (pool_) {
+    coarse_codes_.Grow(rows);
+    coarse_errors_.Grow(rows);
+  }
   forms_.Grow(rows);
   totals_.Grow(rows);
   nibbles_.Grow(rows);
@@ -275,7 +283,27 @@ void QuantizedL1Index::Set(size_t row, std::span<const float> values) {
     codes[i] = Encode(values[i], step_, error);
   }
   errors_[row] = error;
+  if (pool_) {
+    coarse_errors_[row] = EncodeCoarse(values, coarse_codes_.Fill(row, {}));
+  }
   SetExact(row, values);
+}
+
+float QuantizedL1Index::EncodeCoarse(std::span<const float> values,
+                                     uint8_t* out) const {
+  double error = 0;
+  for (size_t first = 0, g = 0; first < dimension_; first += pool_, ++g) {
+    double sum = 0;
+    for (size_t i = first; i < std::min(dimension_, first + pool_); ++i) {
+      sum += values[i];
+    }
+    const float scaled =
+        std::min(255.0f, std::max(0.0f, static_cast<float>(sum) / step_));
+    out[g] = static_cast<uint8_t>(scaled + 0.5f);
+    error += std::fabs(sum - static_cast<double>(out[g]) * step_);
+  }
+  return std::nextafter(static_cast<float>(error),
+                        std::numeric_limits<float>::infinity());
 }
 
 void QuantizedL1Index::SetExact(size_t row, std::span<const float> values) {
@@ -398,6 +426,10 @@ void QuantizedL1Index::RemoveRow(size_t row) {
   }
   codes_.RemoveRow(row);
   errors_.RemoveRow(row);
+  if (pool_) {
+    coarse_codes_.RemoveRow(row);
+    coarse_errors_.RemoveRow(row);
+  }
   forms_.RemoveRow(row);
   totals_.RemoveRow(row);
   nibbles_.RemoveRow(row);
@@ -410,34 +442,58 @@ QuantizedL1Index::Query QuantizedL1Index::Quantize(
   for (size_t i = 0; i < dimension_; ++i) {
     query.codes[i] = Encode(values[i], step_, query.error);
   }
+  if (pool_) {
+    query.coarse_codes.assign(coarse_codes_.stride(), 0);
+    query.coarse_error = EncodeCoarse(values, query.coarse_codes.data());
+  }
   return query;
 }
 
 QuantizedL1Index::Query QuantizedL1Index::RowQuery(size_t row) const {
   const uint8_t* codes = codes_.Row(row);
-  return Query{std::vector<uint8_t>(codes, codes + codes_.stride()),
-               errors_[row]};
+  Query query;
+  query.codes.assign(codes, codes + codes_.stride());
+  query.error = errors_[row];
+  if (pool_) {
+    const uint8_t* coarse = coarse_codes_.Row(row);
+    query.coarse_codes.assign(coarse, coarse + coarse_codes_.stride());
+    query.coarse_error = coarse_errors_[row];
+  }
+  return query;
 }
 
 void QuantizedL1Index::SumsOfAbsoluteDifferences(
     std::span<const Query* const> queries, std::span<const uint32_t> rows,
     uint32_t* sad) const {
+  thread_local std::vector<const uint8_t*> query_codes;
+  query_codes.clear();
+  for (const Query* query : queries) query_codes.push_back(query->codes.data());
+  Sums(codes_, query_codes, rows, sad);
+}
+
+void QuantizedL1Index::CoarseSumsOfAbsoluteDifferences(
+    const Query& query, std::span<const uint32_t> rows, uint32_t* sad) const {
+  const uint8_t* codes = query.coarse_codes.data();
+  Sums(coarse_codes_, {&codes, 1}, rows, sad);
+}
+
+void QuantizedL1Index::Sums(const RowBlocks<uint8_t>& codes,
+                            std::span<const uint8_t* const> queries,
+                            std::span<const uint32_t> rows,
+                            uint32_t* sad) const {
   static const SadKernel kernel = ChooseSadKernel();
   constexpr size_t kMaxQueries = 64, kMaxRows = 64;
-  const uint8_t* query_codes[kMaxQueries];
   const uint8_t* row_codes[kMaxRows];
   for (size_t first_row = 0; first_row < rows.size(); first_row += kMaxRows) {
     const size_t row_count = std::min(kMaxRows, rows.size() - first_row);
     for (size_t r = 0; r < row_count; ++r) {
-      row_codes[r] = codes_.Row(rows[first_row + r]);
+      row_codes[r] = codes.Row(rows[first_row + r]);
     }
     for (size_t first = 0; first < queries.size(); first += kMaxQueries) {
       const size_t count = std::min(kMaxQueries, queries.size() - first);
-      for (size_t q = 0; q < count; ++q) {
-        query_codes[q] = queries[first + q]->codes.data();
-      }
-      kernel(query_codes, count, row_codes, row_count, codes_.stride(),
-             sad + first * rows.size() + first_row, rows.size());
+      kernel(queries.data() + first, count, row_codes, row_count,
+             codes.stride(), sad + first * rows.size() + first_row,
+             rows.size());
     }
   }
 }

@@ -36,6 +36,13 @@ namespace objmem {
 // rebuilds the given floats bit for bit, and otherwise keeps the floats
 // (values that are not such counts).
 //
+// With pooling, a row also keeps coarse codes: the sums of each `pool`
+// consecutive values, quantized with the same step, and their exact error.
+// An L1 of such sums is at most the L1 of the values (per group,
+// |Σ(q − p)| ≤ Σ|q − p|), so a scan of a fraction of the bytes rules out
+// most rows before their full codes are read
+// (CoarseSumsOfAbsoluteDifferences).
+//
 // The scan uses AVX2 when the CPU has it and SSE2 (the x86-64 baseline)
 // otherwise; OBJMEM_SIMD=sse2 or =portable in the environment pins a lower
 // level (the tests run every level).
@@ -49,8 +56,15 @@ class QuantizedL1Index {
   // ... and of a colour histogram's value, which can reach 1.
   static constexpr float kColorHistogramStep = 1.0f / 255;
 
-  // `segments` must divide `dimension`.
-  QuantizedL1Index(size_t dimension, float step, size_t segments = 1);
+  // Consecutive values a coarse code sums, for GOOD and for a colour
+  // histogram: a group of 8 keeps most of the pruning of a group of 4 at
+  // half the bytes (BENCHMARKS, issue 25).
+  static constexpr size_t kShapePool = 8;
+  static constexpr size_t kHistogramPool = 8;
+
+  // `segments` must divide `dimension`; `pool` 0 keeps no coarse codes.
+  QuantizedL1Index(size_t dimension, float step, size_t segments = 1,
+                   size_t pool = 0);
 
   size_t dimension() const { return dimension_; }
   float step() const { return step_; }
@@ -74,6 +88,8 @@ class QuantizedL1Index {
   struct Query {
     std::vector<uint8_t> codes;  // padded to the row stride
     float error = 0;
+    std::vector<uint8_t> coarse_codes;  // padded alike; empty without pooling
+    float coarse_error = 0;
   };
   Query Quantize(std::span<const float> values) const;
   // Row `row`'s codes and error as a query (to compare rows by their codes).
@@ -88,8 +104,19 @@ class QuantizedL1Index {
                                  std::span<const uint32_t> rows,
                                  uint32_t* sad) const;
 
+  // The same sums over the coarse codes, for one query: step()·SAD bounds
+  // the L1 of the values from below within query.coarse_error +
+  // coarse_error(row). Only with pooling.
+  void CoarseSumsOfAbsoluteDifferences(const Query& query,
+                                       std::span<const uint32_t> rows,
+                                       uint32_t* sad) const;
+  bool pooled() const { return pool_ > 0; }
+
   // The exact quantization error Σ|value − step()·code| of row `row`.
   float error(size_t row) const { return errors_[row]; }
+  // The coarse codes' error, Σ|sum − step()·code| over the sums (taken in
+  // double, and rounded up): it covers their rounding as well.
+  float coarse_error(size_t row) const { return coarse_errors_[row]; }
 
   // How a row keeps its exact values (Set chooses).
   enum class Form : uint8_t {
@@ -106,13 +133,23 @@ class QuantizedL1Index {
   // differences and `outliers` (kPatched's wide_ bytes).
   void Decode(size_t row, std::span<const uint8_t> outliers, float* out) const;
 
+  // Row codes' sums of absolute differences to each query, over `codes`.
+  void Sums(const RowBlocks<uint8_t>& codes,
+            std::span<const uint8_t* const> queries,
+            std::span<const uint32_t> rows, uint32_t* sad) const;
+  // The coarse codes of `values` into out[0, coarse stride); their error.
+  float EncodeCoarse(std::span<const float> values, uint8_t* out) const;
+
   size_t dimension_;
   float step_;
   size_t segments_;
+  size_t pool_;
   // Each row's codes, its stride the dimension rounded up to 32 bytes
   // (zero-padded).
   RowBlocks<uint8_t> codes_;
   ValueBlocks<float> errors_;
+  RowBlocks<uint8_t> coarse_codes_;  // width 0 without pooling
+  ValueBlocks<float> coarse_errors_;
   // Each row's form, its parts' totals, and its count differences: value
   // i's in the low four bits of byte i, value h + i's (h = ⌈dimension / 2⌉)
   // in the high four bits, each plus 8.

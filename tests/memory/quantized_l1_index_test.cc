@@ -80,6 +80,124 @@ TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {
   EXPECT_EQ(sad[0], 0u);
 }
 
+// The coarse codes' sums bound the exact L1 from below for every pair: GOOD
+// (85 sums of 8, the last of 3 values) with dominant bins whose sums clamp at
+// 255 codes, and colour histograms (64 sums); rows keep their coarse codes
+// as others are removed. Without pooling, a query has no coarse codes.
+TEST(QuantizedL1IndexTest, CoarseSumsBoundTheL1FromBelow) {
+  std::mt19937 rng(11);
+  for (const bool good : {true, false}) {
+    const size_t dimension = good ? 675 : 512;
+    QuantizedL1Index index(dimension,
+                           good ? QuantizedL1Index::kGoodStep
+                                : QuantizedL1Index::kColorHistogramStep,
+                           good ? 3 : 1, 8);
+    ASSERT_TRUE(index.pooled());
+    const auto random_row = [&] {
+      if (good) return GoodLikeHistogram(rng);
+      std::vector<float> h(dimension);
+      std::exponential_distribution<float> mass(1.0f);
+      float sum = 0;
+      for (size_t i = 0; i < dimension; i += 3) sum += h[i] = mass(rng);
+      for (float& v : h) v /= sum;
+      return h;
+    };
+    std::vector<std::vector<float>> rows;
+    for (int i = 0; i < 300; ++i) {
+      rows.push_back(random_row());
+      index.Grow(1);
+      index.Set(index.size() - 1, rows.back());
+    }
+    // Removals move the last row into the hole, with its coarse codes.
+    for (int i = 0; i < 40; ++i) {
+      const size_t row = rng() % rows.size();
+      index.RemoveRow(row);
+      rows[row] = rows.back();
+      rows.pop_back();
+    }
+    std::vector<uint32_t> all(rows.size());
+    std::iota(all.begin(), all.end(), 0u);
+    std::vector<uint32_t> sad(rows.size());
+    size_t pruning = 0;
+    for (int q = 0; q < 20; ++q) {
+      // Fresh queries, and stored rows (whose coarse sum to themselves is 0).
+      const std::vector<float> query =
+          q < 15 ? random_row() : rows[q * 17 % rows.size()];
+      const QuantizedL1Index::Query codes = index.Quantize(query);
+      ASSERT_EQ(codes.coarse_codes.size() % 32, 0u);
+      index.CoarseSumsOfAbsoluteDifferences(codes, all, sad.data());
+      for (size_t r = 0; r < rows.size(); ++r) {
+        double l1 = 0;
+        for (size_t i = 0; i < dimension; ++i) {
+          l1 += std::fabs(static_cast<double>(query[i]) - rows[r][i]);
+        }
+        const double lower =
+            static_cast<double>(index.step()) * sad[r] -
+            (static_cast<double>(codes.coarse_error) + index.coarse_error(r));
+        EXPECT_LE(lower, l1)
+            << "good " << good << " query " << q << " row " << r;
+        // Not vacuous: the bound is positive for most pairs.
+        pruning += lower > 0;
+        if (q >= 15 && std::memcmp(rows[r].data(), query.data(),
+                                   dimension * sizeof(float)) == 0) {
+          EXPECT_EQ(sad[r], 0u);
+        }
+      }
+    }
+    EXPECT_GT(pruning, rows.size() * 20 / 2) << "good " << good;
+    // Where every difference in a group has one sign, the sums' L1 is the
+    // L1 itself: only the errors keep the bound below it, so they must be
+    // whole. A row against itself scaled up a little is such a pair.
+    for (size_t r = 0; r < rows.size(); ++r) {
+      std::vector<float> query = rows[r];
+      for (float& v : query) v *= 1.0f + 0.01f * static_cast<float>(r % 7);
+      const QuantizedL1Index::Query codes = index.Quantize(query);
+      const uint32_t row[] = {static_cast<uint32_t>(r)};
+      index.CoarseSumsOfAbsoluteDifferences(codes, row, sad.data());
+      double l1 = 0;
+      for (size_t i = 0; i < dimension; ++i) {
+        l1 += std::fabs(static_cast<double>(query[i]) - rows[r][i]);
+      }
+      EXPECT_LE(
+          static_cast<double>(index.step()) * sad[0] -
+              (static_cast<double>(codes.coarse_error) + index.coarse_error(r)),
+          l1)
+          << "good " << good << " scaled row " << r;
+    }
+  }
+  // The tightest case: each sum just below a code's midpoint in the row and
+  // just above it in the query, so the codes differ by one where the sums
+  // differ by 0.02 steps. The bound then equals the L1 but for the errors'
+  // rounding up: any error left out would break it.
+  QuantizedL1Index tight(64, QuantizedL1Index::kColorHistogramStep, 1, 8);
+  std::vector<float> row(64, 0.0f), query(64, 0.0f);
+  for (size_t g = 0; g < 8; ++g) {
+    row[g * 8] = 10.49f * tight.step();
+    query[g * 8] = 10.51f * tight.step();
+  }
+  tight.Grow(1);
+  tight.Set(0, row);
+  const QuantizedL1Index::Query codes = tight.Quantize(query);
+  const uint32_t only[] = {0};
+  uint32_t sad = 0;
+  tight.CoarseSumsOfAbsoluteDifferences(codes, only, &sad);
+  EXPECT_EQ(sad, 8u);
+  double l1 = 0;
+  for (size_t i = 0; i < 64; ++i) {
+    l1 += std::fabs(static_cast<double>(query[i]) - row[i]);
+  }
+  const double lower =
+      static_cast<double>(tight.step()) * sad -
+      (static_cast<double>(codes.coarse_error) + tight.coarse_error(0));
+  EXPECT_LE(lower, l1);
+  EXPECT_GT(lower, 0.9 * l1);
+
+  QuantizedL1Index plain(675, QuantizedL1Index::kGoodStep);
+  EXPECT_FALSE(plain.pooled());
+  std::mt19937 other(1);
+  EXPECT_TRUE(plain.Quantize(GoodLikeHistogram(other)).coarse_codes.empty());
+}
+
 // Every dimension (padding to 32 bytes, odd numbers of 32-byte blocks) and
 // every batch size (the kernels take queries four at a time) sums exactly.
 TEST(QuantizedL1IndexTest, SumsAreExactForEveryShape) {

@@ -119,14 +119,16 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_EQ(Sample(after, "objmem_memory_categories"), 3);
   // Per row under the default configuration, all in the byte indexes: 704
   // (675 padded to 32) and 512 codes, one float error and one form byte
-  // each, the three projections' and the histogram's totals, and 338 + 256
-  // bytes of 4-bit count differences, held for the first block's rows
-  // (RowBlocks); and the one ball of three rows: the first block of
-  // centers (1,187 floats each) and of the row map, and a few dozen bytes
-  // of shell and members. The sample views have a few thousand points, so
+  // each, 96 and 64 coarse codes (sums of 8 values: 85 and 64) and their
+  // float errors, the three projections' and the histogram's totals, and
+  // 338 + 256 bytes of 4-bit count differences, held for the first block's
+  // rows (RowBlocks); and the one ball of three rows: the first block of
+  // centers (1,187 floats each) and of the row map, and a few dozen bytes of
+  // shell and members. The sample views have a few thousand points, so
   // their counts take the 4-bit form.
   constexpr double kBlock = RowBlocks<float>::kFirstBlockRows;
-  const double rows = kBlock * (704 + 512 + 2 * 4 + 2 * 1 + 4 * 4 + 338 + 256);
+  const double rows = kBlock * (704 + 512 + 2 * 4 + 2 * 1 + 96 + 64 + 2 * 4 +
+                                4 * 4 + 338 + 256);
   const double ball = kBlock * ((675 + 512) * 4 + 4);
   EXPECT_GE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball);
   EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);
