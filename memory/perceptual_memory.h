@@ -91,10 +91,11 @@ struct RegroupPace {
 // replaces it once it holds every row. Searches stay exact throughout.
 //
 // GOOD's and a colour histogram's values, under Manhattan or Gower, are
-// kept by their byte indexes (QuantizedL1Index) alone: the codes that bound
-// every distance, and what rebuilds each exact float from its code (about
-// 0.5 byte a value for counts over a view's points). A row then costs
-// about 1.9 KB, where its floats alone took 4.7 KB.
+// kept by their byte indexes (QuantizedL1Index) alone: the coarse codes
+// that rule out most rows, the codes that bound every distance, and what
+// rebuilds each exact float from its code (about 0.5 byte a value for counts
+// over a view's points). A row then costs about 2.1 KB, where its floats
+// alone took 4.7 KB.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers (Teach, Correct, Insert,

@@ -468,16 +468,17 @@ void QuantizedL1Index::SumsOfAbsoluteDifferences(
   thread_local std::vector<const uint8_t*> query_codes;
   query_codes.clear();
   for (const Query* query : queries) query_codes.push_back(query->codes.data());
-  Sums(codes_, query_codes, rows, sad);
+  Sums(codes_, errors_, query_codes, rows, sad);
 }
 
 void QuantizedL1Index::CoarseSumsOfAbsoluteDifferences(
     const Query& query, std::span<const uint32_t> rows, uint32_t* sad) const {
   const uint8_t* codes = query.coarse_codes.data();
-  Sums(coarse_codes_, {&codes, 1}, rows, sad);
+  Sums(coarse_codes_, coarse_errors_, {&codes, 1}, rows, sad);
 }
 
 void QuantizedL1Index::Sums(const RowBlocks<uint8_t>& codes,
+                            const ValueBlocks<float>& errors,
                             std::span<const uint8_t* const> queries,
                             std::span<const uint32_t> rows,
                             uint32_t* sad) const {
@@ -488,6 +489,8 @@ void QuantizedL1Index::Sums(const RowBlocks<uint8_t>& codes,
     const size_t row_count = std::min(kMaxRows, rows.size() - first_row);
     for (size_t r = 0; r < row_count; ++r) {
       row_codes[r] = codes.Row(rows[first_row + r]);
+      // The caller reads each row's error next: it arrives meanwhile.
+      __builtin_prefetch(&errors[rows[first_row + r]]);
     }
     for (size_t first = 0; first < queries.size(); first += kMaxQueries) {
       const size_t count = std::min(kMaxQueries, queries.size() - first);

@@ -133,8 +133,9 @@ class QuantizedL1Index {
   // differences and `outliers` (kPatched's wide_ bytes).
   void Decode(size_t row, std::span<const uint8_t> outliers, float* out) const;
 
-  // Row codes' sums of absolute differences to each query, over `codes`.
-  void Sums(const RowBlocks<uint8_t>& codes,
+  // Row codes' sums of absolute differences to each query, over `codes`;
+  // the rows' `errors` are fetched into the cache meanwhile.
+  void Sums(const RowBlocks<uint8_t>& codes, const ValueBlocks<float>& errors,
             std::span<const uint8_t* const> queries,
             std::span<const uint32_t> rows, uint32_t* sad) const;
   // The coarse codes of `values` into out[0, coarse stride); their error.
