@@ -159,13 +159,29 @@ SadKernel ChooseSadKernel() {
 #endif
 }
 
-// The code of one value and the error it leaves. Rounding half up instead
-// of to even is fine: the error is measured, whatever the code.
-uint8_t Encode(float value, float step, float& error) {
+// The code of one value (a value or a coarse code's sum), clamped at 255.
+// Rounding half up instead of to even is fine: the error is measured,
+// whatever the code.
+uint8_t CodeOf(float value, float step) {
   const float scaled = std::min(255.0f, std::max(0.0f, value / step));
-  const uint8_t code = static_cast<uint8_t>(scaled + 0.5f);
+  return static_cast<uint8_t>(scaled + 0.5f);
+}
+
+// The code of one value and the error it leaves.
+uint8_t Encode(float value, float step, float& error) {
+  const uint8_t code = CodeOf(value, step);
   error += std::fabs(value - static_cast<float>(code) * step);
   return code;
+}
+
+// A row of `width` codes padded to whole 32-byte blocks, as the kernels
+// read them.
+size_t StrideOf(size_t width) { return (width + 31) / 32 * 32; }
+
+// How many coarse codes a row of `dimension` values has: one per `pool`
+// values (the last of fewer), none without pooling.
+size_t CoarseWidth(size_t dimension, size_t pool) {
+  return pool ? (dimension + pool - 1) / pool : 0;
 }
 
 // Totals above this (8 million points in a view) are not looked for, so
@@ -250,9 +266,9 @@ QuantizedL1Index::QuantizedL1Index(size_t dimension, float step,
       step_(step),
       segments_(segments),
       pool_(pool),
-      codes_(dimension, (dimension + 31) / 32 * 32),
-      coarse_codes_(pool ? (dimension + pool - 1) / pool : 0,
-                    pool ? ((dimension + pool - 1) / pool + 31) / 32 * 32 : 0),
+      codes_(dimension, StrideOf(dimension)),
+      coarse_codes_(CoarseWidth(dimension, pool),
+                    StrideOf(CoarseWidth(dimension, pool))),
       totals_(segments),
       nibbles_((dimension + 1) / 2) {}
 
@@ -297,9 +313,7 @@ float QuantizedL1Index::EncodeCoarse(std::span<const float> values,
     for (size_t i = first; i < std::min(dimension_, first + pool_); ++i) {
       sum += values[i];
     }
-    const float scaled =
-        std::min(255.0f, std::max(0.0f, static_cast<float>(sum) / step_));
-    out[g] = static_cast<uint8_t>(scaled + 0.5f);
+    out[g] = CodeOf(static_cast<float>(sum), step_);
     error += std::fabs(sum - static_cast<double>(out[g]) * step_);
   }
   return std::nextafter(static_cast<float>(error),
