@@ -86,25 +86,23 @@ class RowBounds {
       }
       n = kept;
     }
-    Estimate color_terms[kBlockRows];
-    for (size_t i = 0; i < n; ++i) color_terms[i] = Estimate{color[i], 0};
     if (colors != nullptr) {
-      // The colour histogram's term, bounded like the shape's.
       const QuantizedL1Index::Query* color_codes = &query.color_codes;
       colors->SumsOfAbsoluteDifferences({&color_codes, 1}, {rows, n},
                                         color_sad);
-      for (size_t i = 0; i < n; ++i) {
-        color_terms[i] =
-            ColorAround(*colors, color_sad[i],
-                        query.color_codes.error + colors->error(rows[i]));
-      }
     }
     const QuantizedL1Index::Query* codes = &query.codes;
     index.SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
     for (size_t i = 0; i < n; ++i) {
-      const Estimate d =
-          Around(index.step() * static_cast<float>(sad[i]),
-                 query.codes.error + index.error(rows[i]), color_terms[i]);
+      // The colour histogram's term bounded like the shape's; a mean
+      // colour's, exactly.
+      const Estimate c =
+          colors != nullptr
+              ? ColorAround(*colors, color_sad[i],
+                            query.color_codes.error + colors->error(rows[i]))
+              : Estimate{color[i], 0};
+      const Estimate d = Around(index.step() * static_cast<float>(sad[i]),
+                                query.codes.error + index.error(rows[i]), c);
       lower[i] = d.center - d.margin;
       upper[i] = d.center + d.margin;
     }
