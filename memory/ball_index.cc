@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "memory/worker_pool.h"
 #include "recognition/weighted_distance.h"
@@ -20,6 +21,13 @@ bool IsMetricDistance(DistanceFunction function) {
          function == DistanceFunction::kGower;
 }
 
+// An index of `index`'s layout for the centers, or null.
+std::unique_ptr<QuantizedL1Index> CodesLike(const QuantizedL1Index* index) {
+  if (index == nullptr) return nullptr;
+  return std::make_unique<QuantizedL1Index>(index->dimension(), index->step(),
+                                            index->segments());
+}
+
 }  // namespace
 
 bool BallIndex::Applies(const RecognitionOptions& options) {
@@ -28,11 +36,12 @@ bool BallIndex::Applies(const RecognitionOptions& options) {
   return IsMetricDistance(options.distance);
 }
 
-BallIndex::BallIndex(const RecognitionOptions& options)
+BallIndex::BallIndex(const RecognitionOptions& options,
+                     const QuantizedL1Index* shape_index,
+                     const QuantizedL1Index* color_index)
     : options_(options),
       shape_size_(static_cast<size_t>(ShapeDescriptorSize(options.shape))),
       color_size_(static_cast<size_t>(ColorDescriptorSize(options.color))),
-      center_size_(shape_size_ + color_size_),
       // A float sum of n terms >= 0 is within n·2^-24 of its exact value
       // (relative); four such errors meet in one bound (the query's D to
       // the center, the radius, the member's D measured later, and the
@@ -40,21 +49,21 @@ BallIndex::BallIndex(const RecognitionOptions& options)
       rounding_(8 * static_cast<float>(shape_size_ + color_size_ + 4) *
                     std::ldexp(1.0f, -24) +
                 1e-6f),
-      centers_(center_size_) {}
+      center_shapes_(shape_size_),
+      center_colors_(color_size_),
+      center_shape_codes_(CodesLike(shape_index)),
+      center_color_codes_(CodesLike(color_index)) {}
 
-std::vector<float> BallIndex::Copy(const RowValues& row) const {
-  std::vector<float> center(row.shape.begin(), row.shape.end());
-  center.insert(center.end(), row.color.begin(),
-                row.color.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                        color_size_, row.color.size())));
-  return center;
+BallIndex::KeptRow BallIndex::Keep(const RowValues& row) const {
+  const std::span<const float> color =
+      row.color.first(std::min(color_size_, row.color.size()));
+  return KeptRow{std::vector<float>(row.shape.begin(), row.shape.end()),
+                 std::vector<float>(color.begin(), color.end())};
 }
 
-float BallIndex::Distance(const RowValues& a, const float* center) const {
-  return WeightedDistance(
-      a.shape, a.color.first(color_size_),
-      std::span<const float>(center, shape_size_),
-      std::span<const float>(center + shape_size_, color_size_), options_);
+float BallIndex::Distance(const RowValues& a, const RowValues& b) const {
+  return WeightedDistance(a.shape, a.color.first(color_size_), b.shape,
+                          b.color.first(color_size_), options_);
 }
 
 size_t BallIndex::MaxBallRows() const {
@@ -80,8 +89,7 @@ void BallIndex::TrimAbsent() {
   }
 }
 
-void BallIndex::AddBall(const std::vector<float>& center,
-                        std::vector<Member> members) {
+void BallIndex::AddBall(const KeptRow& center, std::vector<Member> members) {
   std::sort(members.begin(), members.end(),
             [](const Member& x, const Member& y) {
               return x.distance < y.distance ||
@@ -90,7 +98,16 @@ void BallIndex::AddBall(const std::vector<float>& center,
   const uint32_t ball = static_cast<uint32_t>(balls_.size());
   for (const Member& m : members) ball_of_row_[m.row] = ball;
   balls_.push_back(Ball{std::move(members)});
-  centers_.Append(center);
+  center_shapes_.Append(center.shape);
+  center_colors_.Append(center.color);
+  if (center_shape_codes_) {
+    center_shape_codes_->Grow(1);
+    center_shape_codes_->Set(ball, center.shape);
+  }
+  if (center_color_codes_) {
+    center_color_codes_->Grow(1);
+    center_color_codes_->Set(ball, center.color);
+  }
   inner_.push_back(0);
   outer_.push_back(0);
   Reshell(ball);
@@ -110,7 +127,10 @@ void BallIndex::DropBall(uint32_t ball) {
     outer_[ball] = outer_[last];
   }
   balls_.pop_back();
-  centers_.RemoveRow(ball);
+  center_shapes_.RemoveRow(ball);
+  center_colors_.RemoveRow(ball);
+  if (center_shape_codes_) center_shape_codes_->RemoveRow(ball);
+  if (center_color_codes_) center_color_codes_->RemoveRow(ball);
   inner_.pop_back();
   outer_.pop_back();
 }
@@ -126,7 +146,7 @@ void BallIndex::Add(uint32_t row, const RowSource& rows) {
   Reach(row);
   ++rows_;
   if (balls_.empty()) {
-    AddBall(Copy(values), {Member{0, row}});
+    AddBall(Keep(values), {Member{0, row}});
     return;
   }
   uint32_t nearest = 0;
@@ -183,8 +203,7 @@ void BallIndex::Measure(uint32_t pivot, std::span<const Member> members,
                         const RowSource& rows, const Estimate& estimate,
                         float* out) const {
   const size_t n = members.size();
-  const std::vector<float> center =
-      estimate ? std::vector<float>() : Copy(rows(pivot));
+  const KeptRow center = estimate ? KeptRow() : Keep(rows(pivot));
   const auto chunk = [&](size_t c) {
     const size_t first = c * kChunk, end = std::min(n, first + kChunk);
     if (estimate) {
@@ -194,7 +213,7 @@ void BallIndex::Measure(uint32_t pivot, std::span<const Member> members,
       return;
     }
     for (size_t i = first; i < end; ++i) {
-      out[i] = Distance(rows(members[i].row), center.data());
+      out[i] = Distance(rows(members[i].row), center.values());
     }
   };
   if (n > kParallelRows) {
@@ -264,8 +283,8 @@ void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
     return;
   }
   DropBall(ball_number);
-  AddBall(Copy(rows(a)), std::move(near_a));
-  AddBall(Copy(rows(b)), std::move(near_b));
+  AddBall(Keep(rows(a)), std::move(near_a));
+  AddBall(Keep(rows(b)), std::move(near_b));
 }
 
 void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
@@ -294,7 +313,10 @@ void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
 void BallIndex::Build(size_t count, const RowSource& rows,
                       const Estimate& estimate) {
   balls_.clear();
-  centers_ = RowBlocks<float>(center_size_);
+  center_shapes_ = RowBlocks<float>(shape_size_);
+  center_colors_ = RowBlocks<float>(color_size_);
+  center_shape_codes_ = CodesLike(center_shape_codes_.get());
+  center_color_codes_ = CodesLike(center_color_codes_.get());
   inner_.clear();
   outer_.clear();
   ball_of_row_.clear();
@@ -336,24 +358,25 @@ void BallIndex::Build(size_t count, const RowSource& rows,
   });
   for (std::vector<Subset>& piece : groups) {
     for (Subset& group : piece) {
-      AddBall(Copy(rows(group.center)), std::move(group.members));
+      AddBall(Keep(rows(group.center)), std::move(group.members));
     }
   }
 }
 
-void BallIndex::Bounds(const RowValues& query, std::vector<Bound>& out) const {
-  out.resize(balls_.size());
-  for (uint32_t b = 0; b < balls_.size(); ++b) {
-    const float d = Distance(query, Center(b));
-    const float inner = inner_[b], outer = outer_[b];
-    // The shell between the nearest and the farthest member.
-    const float lower = std::max(d - outer - (d + outer) * rounding_,
-                                 inner - d - (d + inner) * rounding_);
-    out[b] = Bound{lower, d, b};
-  }
-  std::sort(out.begin(), out.end(), [](const Bound& x, const Bound& y) {
-    return x.lower < y.lower || (x.lower == y.lower && x.ball < y.ball);
-  });
+float BallIndex::CenterDistance(const RowValues& query, uint32_t ball) const {
+  return Distance(query, Center(ball));
+}
+
+BallIndex::Bound BallIndex::BoundOf(uint32_t ball, float low,
+                                    float high) const {
+  const float inner = inner_[ball], outer = outer_[ball];
+  // The shell between the nearest and the farthest member: a member x has
+  // D(q, x) >= D(q, c) − outer >= low − outer, and D(q, x) >= inner −
+  // D(q, c) >= inner − high.
+  const float lower = std::max(low - outer - (low + outer) * rounding_,
+                               inner - high - (high + inner) * rounding_);
+  return Bound{
+      lower, low == high ? low : std::numeric_limits<float>::quiet_NaN(), ball};
 }
 
 std::span<const BallIndex::Member> BallIndex::Within(const Bound& bound,
@@ -375,7 +398,10 @@ std::span<const BallIndex::Member> BallIndex::Within(const Bound& bound,
 }
 
 size_t BallIndex::bytes() const {
-  size_t bytes = ball_of_row_.bytes() + centers_.bytes() +
+  size_t bytes = ball_of_row_.bytes() + center_shapes_.bytes() +
+                 center_colors_.bytes() +
+                 (center_shape_codes_ ? center_shape_codes_->bytes() : 0) +
+                 (center_color_codes_ ? center_color_codes_->bytes() : 0) +
                  (inner_.size() + outer_.size()) * sizeof(float);
   for (const Ball& ball : balls_) {
     bytes += ball.members.size() * sizeof(Member) + sizeof(Ball);

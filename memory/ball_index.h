@@ -4,9 +4,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "memory/quantized_l1_index.h"
 #include "memory/row_blocks.h"
 #include "recognition/recognition_options.h"
 
@@ -25,7 +27,10 @@ struct RowValues {
 // by |D(q, center) − D(center, x)|: a search that has k rows nearer than t
 // reads only the members whose distance to the center is within t of the
 // query's (one binary search), and skips a ball whose members are all
-// outside that shell.
+// outside that shell. Where the memory keeps byte indexes of its rows, the
+// centers are kept in the same form (center_codes), so that a search can
+// bound D(q, center) for every ball from a quarter of the bytes and measure
+// it exactly only for the balls it reads.
 //
 // Upkeep is incremental and bounded by the ball's size, never the memory's:
 // a new row joins the ball with the nearest center (one D per ball, then a
@@ -61,8 +66,13 @@ class BallIndex {
   // metric over hues in [0°, 360°] — the memory checks each view's hue).
   static bool Applies(const RecognitionOptions& options);
 
-  // `options` must be valid, and Applies(options).
-  explicit BallIndex(const RecognitionOptions& options);
+  // `options` must be valid, and Applies(options). The centers' shapes
+  // and colours are also kept as codes of the layout (dimension, step and
+  // segments, without coarse codes) of `shape_index` and `color_index`
+  // where these are given: the memory's own indexes.
+  explicit BallIndex(const RecognitionOptions& options,
+                     const QuantizedL1Index* shape_index = nullptr,
+                     const QuantizedL1Index* color_index = nullptr);
 
   // A row's values: valid until the source's next call on the same thread
   // (the memory may rebuild them into a buffer of the thread's).
@@ -92,16 +102,30 @@ class BallIndex {
   };
   struct Bound {
     float lower;     // no member of the ball is nearer to the query
-    float distance;  // D(query, center)
+    float distance;  // D(query, center), or NaN where only bounds are known
     uint32_t ball;
   };
-  // Every ball's bound for `query`, lowest first.
-  void Bounds(const RowValues& query, std::vector<Bound>& out) const;
+  // D(query, center of `ball`), measured as the memory measures D.
+  float CenterDistance(const RowValues& query, uint32_t ball) const;
+  // The bound of `ball` for a query whose D to its center (as measured in
+  // float) lies in [low, high]; low == high is that D itself.
+  Bound BoundOf(uint32_t ball, float low, float high) const;
   // The members of `bound.ball` that can be within `threshold` of the
-  // query, by the triangle inequality (with float rounding's margin).
+  // query, by the triangle inequality (with float rounding's margin);
+  // bound.distance must be known.
   std::span<const Member> Within(const Bound& bound, float threshold) const;
 
   size_t ball_count() const { return balls_.size(); }
+  // The centers' values, one row per ball, and their codes where the
+  // constructor was given the memory's indexes (null otherwise).
+  const RowBlocks<float>& center_shapes() const { return center_shapes_; }
+  const RowBlocks<float>& center_colors() const { return center_colors_; }
+  const QuantizedL1Index* center_shape_codes() const {
+    return center_shape_codes_.get();
+  }
+  const QuantizedL1Index* center_color_codes() const {
+    return center_color_codes_.get();
+  }
   // Rows in the index.
   size_t row_count() const { return rows_; }
   // Nearest to the center first.
@@ -119,9 +143,16 @@ class BallIndex {
     size_t split_at = 0;
   };
 
-  float Distance(const RowValues& a, const float* center) const;
-  std::vector<float> Copy(const RowValues& row) const;
-  const float* Center(uint32_t ball) const { return centers_.Row(ball); }
+  // A row's values, kept (a RowSource's last only until its next call).
+  struct KeptRow {
+    std::vector<float> shape, color;
+    RowValues values() const { return {shape, color}; }
+  };
+  KeptRow Keep(const RowValues& row) const;
+  RowValues Center(uint32_t ball) const {
+    return {center_shapes_.View(ball), center_colors_.View(ball)};
+  }
+  float Distance(const RowValues& a, const RowValues& b) const;
   // out[i] = D(members[i].row, row pivot), or `estimate`'s of it when
   // given, over the WorkerPool's threads when there are many (a bulk
   // Build).
@@ -129,7 +160,7 @@ class BallIndex {
                const RowSource& rows, const Estimate& estimate,
                float* out) const;
   // Sorts `members` and makes them a ball around `center`.
-  void AddBall(const std::vector<float>& center, std::vector<Member> members);
+  void AddBall(const KeptRow& center, std::vector<Member> members);
   // Records the ball's nearest and farthest member distances.
   void Reshell(uint32_t ball);
   void DropBall(uint32_t ball);
@@ -161,13 +192,13 @@ class BallIndex {
   const RecognitionOptions options_;
   const size_t shape_size_;
   const size_t color_size_;
-  const size_t center_size_;
   const float rounding_;  // relative error of one float D, generously
   std::vector<Ball> balls_;
-  // Per ball, for Bounds' pass over them: its center's values (blocks that
-  // never move, as the memory's rows), and its nearest and farthest member
-  // distances.
-  RowBlocks<float> centers_;
+  // Per ball, for a search's pass over them: its center's values (blocks
+  // that never move, as the memory's rows) and their codes, and its nearest
+  // and farthest member distances.
+  RowBlocks<float> center_shapes_, center_colors_;
+  std::unique_ptr<QuantizedL1Index> center_shape_codes_, center_color_codes_;
   std::vector<float> inner_, outer_;
   // Per row number up to the largest in the index, its ball or kAbsent; a
   // ValueBlocks, since it grows with every Add.

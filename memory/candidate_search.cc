@@ -13,6 +13,8 @@ namespace {
 // Members bounded at a time: their sums stay in L1 while their bounds are
 // taken.
 constexpr size_t kBlockRows = 64;
+// A threshold that rules out no row.
+constexpr float kNoThreshold = std::numeric_limits<float>::infinity();
 
 // The lower and upper bounds of D from one query to a block of rows.
 class RowBounds {
@@ -198,19 +200,47 @@ size_t FindCandidates(const CandidateRows& memory,
                       const RecognitionOptions& options,
                       const CandidateQuery& query,
                       std::vector<Candidate>& candidates) {
-  const RowBounds bounds(memory, options);
+  const BallIndex& balls = *memory.balls;
+  const RowValues values{query.shape, query.color};
+  // Every ball's bound, from its center's codes where there are some (the
+  // bounds of D(query, center)) and from D exactly otherwise.
+  const CandidateRows centers{nullptr, balls.center_shape_codes(),
+                              balls.center_color_codes(),
+                              &balls.center_shapes(), &balls.center_colors()};
+  const RowBounds center_bounds(centers, options);
   thread_local std::vector<BallIndex::Bound> order;
-  memory.balls->Bounds(RowValues{query.shape, query.color}, order);
-  Candidates found(query.top_k);
+  order.clear();
   float lower[kBlockRows], upper[kBlockRows];
   uint32_t block[kBlockRows];
+  for (size_t first = 0; first < balls.ball_count(); first += kBlockRows) {
+    const size_t n = std::min(kBlockRows, balls.ball_count() - first);
+    for (size_t i = 0; i < n; ++i) block[i] = static_cast<uint32_t>(first + i);
+    center_bounds.Bound(query, block, n, kNoThreshold, lower, upper);
+    for (size_t i = 0; i < n; ++i) {
+      order.push_back(balls.BoundOf(block[i], lower[i], upper[i]));
+    }
+  }
+  std::sort(order.begin(), order.end(),
+            [](const BallIndex::Bound& x, const BallIndex::Bound& y) {
+              return x.lower < y.lower ||
+                     (x.lower == y.lower && x.ball < y.ball);
+            });
+
+  const RowBounds bounds(memory, options);
+  Candidates found(query.top_k);
   size_t bounded = 0;
-  for (const BallIndex::Bound& ball : order) {
+  for (BallIndex::Bound ball : order) {
     // Balls come lowest bound first: once one is beyond the threshold, so
     // are the rest.
     if (ball.lower > found.threshold()) break;
+    if (std::isnan(ball.distance)) {
+      // Only the ball's bound was known: now its center's D.
+      const float d = balls.CenterDistance(values, ball.ball);
+      ball = balls.BoundOf(ball.ball, d, d);
+      if (ball.lower > found.threshold()) continue;
+    }
     const std::span<const BallIndex::Member> members =
-        memory.balls->Within(ball, found.threshold());
+        balls.Within(ball, found.threshold());
     for (size_t first = 0; first < members.size(); first += kBlockRows) {
       const size_t n = std::min(kBlockRows, members.size() - first);
       for (size_t i = 0; i < n; ++i) block[i] = members[first + i].row;

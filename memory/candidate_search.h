@@ -43,20 +43,22 @@ struct Candidate {
 
 // The rows that can still be among the query's top_k under the weighted
 // distance D = (1 − w)·d_shape + w·d_colour: every row whose lower bound
-// does not exceed the top_k-th smallest upper bound. Balls are read lowest
-// bound first; a ball whose bound (BallIndex) exceeds that threshold is
-// skipped whole, and of the others only the members within it
-// (BallIndex::Within) are bounded. A member's bounds come from the byte indexes
-// where there are some (QuantizedL1Index: the shape's L1, scaled by 1 − w,
-// or (1 − w)/dimension for Gower; a histogram's alike; any other colour
-// term measured exactly), and are its exact D otherwise. Where the indexes
-// keep coarse codes, their lower bound comes first, and a member it puts
-// beyond the threshold is not read further. The margins cover
-// float rounding generously, so measuring only these rows exactly gives
-// the exact answer. They come out lowest bound first (then by row), into
-// `candidates`, so that their exact distances can be measured in that
-// order until the next bound exceeds the k-th distance. Returns how many
-// rows were bounded.
+// does not exceed the top_k-th smallest upper bound. Each ball's bound
+// (BallIndex::BoundOf) comes from bounds of D(query, center), taken from the
+// centers' codes as a member's are (below), or from that D exactly where
+// there are no codes. Balls are read lowest bound first; a ball whose bound
+// exceeds that threshold is skipped whole, and of the others D(query,
+// center) is measured, the bound taken again from it, and only the members
+// within the threshold (BallIndex::Within) are bounded. A member's bounds come
+// from the byte indexes where there are some (QuantizedL1Index: the shape's L1,
+// scaled by 1 − w, or (1 − w)/dimension for Gower; a histogram's alike; any
+// other colour term measured exactly), and are its exact D otherwise. Where the
+// indexes keep coarse codes, their lower bound comes first, and a member it
+// puts beyond the threshold is not read further. The margins cover float
+// rounding generously, so measuring only these rows exactly gives the exact
+// answer. They come out lowest bound first (then by row), into `candidates`, so
+// that their exact distances can be measured in that order until the next bound
+// exceeds the k-th distance. Returns how many rows were bounded.
 //
 // Runs on the calling thread (a batch's caller spreads its queries over
 // threads). Thread-safe for concurrent calls on rows that are not being

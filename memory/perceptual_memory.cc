@@ -60,7 +60,8 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options,
         /*segments=*/1, QuantizedL1Index::kHistogramPool);
   }
   if (BallIndex::Applies(options)) {
-    balls_ = std::make_unique<BallIndex>(options);
+    balls_ = std::make_unique<BallIndex>(options, l1_index_.get(),
+                                         color_index_.get());
   }
 }
 
@@ -336,7 +337,8 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
 
 void PerceptualMemory::RegroupIfDegradedLocked() {
   if (!balls_ || bulk_inserting_ || regrouped_ || !balls_->Degraded()) return;
-  regrouped_ = std::make_unique<BallIndex>(options_);
+  regrouped_ = std::make_unique<BallIndex>(options_, l1_index_.get(),
+                                           color_index_.get());
   regrouped_rows_ = 0;
   {
     std::lock_guard lock(regroup_mutex_);

@@ -68,6 +68,7 @@ class QuantizedL1Index {
 
   size_t dimension() const { return dimension_; }
   float step() const { return step_; }
+  size_t segments() const { return segments_; }
   // RAM held by the codes, errors and exact values.
   size_t bytes() const;
   size_t size() const { return errors_.size(); }

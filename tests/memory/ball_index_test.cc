@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -56,6 +57,13 @@ void AddRows(Rows& rows, BallIndex* index, size_t count, std::mt19937& rng) {
   }
 }
 
+// The bound of `ball` for `query`, from its D to the center.
+BallIndex::Bound ExactBound(const BallIndex& index, const RowValues& query,
+                            uint32_t ball) {
+  const float d = index.CenterDistance(query, ball);
+  return index.BoundOf(ball, d, d);
+}
+
 void RemoveRow(Rows& rows, BallIndex& index, uint32_t row) {
   const uint32_t last = static_cast<uint32_t>(rows.shape.size() - 1);
   index.Remove(row);
@@ -86,16 +94,12 @@ void ExpectCovers(const BallIndex& index, const Rows& rows) {
   for (uint32_t row = 0; row < rows.shape.size(); ++row) {
     ASSERT_EQ(seen.count(row), 1u) << "row " << row;
   }
-  std::vector<BallIndex::Bound> bounds;
   for (uint32_t b = 0; b < index.ball_count(); ++b) {
     for (const BallIndex::Member& m : index.members(b)) {
-      index.Bounds(RowValues{rows.shape[m.row], rows.color[m.row]}, bounds);
-      const auto own =
-          std::find_if(bounds.begin(), bounds.end(),
-                       [&](const BallIndex::Bound& x) { return x.ball == b; });
-      ASSERT_NE(own, bounds.end());
-      EXPECT_LE(own->lower, 0.0f) << "row " << m.row << " ball " << b;
-      const auto within = index.Within(*own, 0.0f);
+      const BallIndex::Bound own =
+          ExactBound(index, RowValues{rows.shape[m.row], rows.color[m.row]}, b);
+      EXPECT_LE(own.lower, 0.0f) << "row " << m.row << " ball " << b;
+      const auto within = index.Within(own, 0.0f);
       EXPECT_TRUE(std::any_of(
           within.begin(), within.end(),
           [&](const BallIndex::Member& x) { return x.row == m.row; }))
@@ -194,15 +198,20 @@ TEST(BallIndexTest, TheBoundFollowsTheMembers) {
   std::vector<float> far(12, 0.0f);
   far[0] = 10.0f;
   const std::vector<float> black = {0, 0, 0};
-  std::vector<BallIndex::Bound> bounds;
-  index.Bounds(RowValues{far, black}, bounds);
-  EXPECT_LE(bounds[0].lower, 0.0f);           // its own copies are in the ball
-  EXPECT_FLOAT_EQ(bounds[0].distance, 5.0f);  // (1 − w)·10 from row 0
+  BallIndex::Bound bound = ExactBound(index, RowValues{far, black}, 0);
+  EXPECT_LE(bound.lower, 0.0f);           // its own copies are in the ball
+  EXPECT_FLOAT_EQ(bound.distance, 5.0f);  // (1 − w)·10 from row 0
+  // Bounds of that D give a bound no higher, and no distance.
+  const BallIndex::Bound loose = index.BoundOf(0, 4.0f, 6.0f);
+  EXPECT_LE(loose.lower, bound.lower);
+  EXPECT_TRUE(std::isnan(loose.distance));
   for (int i = 0; i < 5; ++i) RemoveRow(rows, index, 9 - i);
-  index.Bounds(RowValues{far, black}, bounds);
-  EXPECT_NEAR(bounds[0].lower, 5.0f - 0.002f, 1e-3f);
+  bound = ExactBound(index, RowValues{far, black}, 0);
+  EXPECT_NEAR(bound.lower, 5.0f - 0.002f, 1e-3f);
+  EXPECT_LE(index.BoundOf(0, 4.5f, 5.5f).lower, 4.5f - 0.002f);
+  EXPECT_GT(index.BoundOf(0, 4.5f, 5.5f).lower, 4.5f - 0.004f);
   // Within a threshold of 1 of the query, no member is left.
-  EXPECT_TRUE(index.Within(bounds[0], 1.0f).empty());
+  EXPECT_TRUE(index.Within(bound, 1.0f).empty());
   ExpectCovers(index, rows);
 }
 

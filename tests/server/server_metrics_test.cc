@@ -123,13 +123,14 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   // float errors, the three projections' and the histogram's totals, and
   // 338 + 256 bytes of 4-bit count differences, held for the first block's
   // rows (RowBlocks); and the one ball of three rows: the first block of
-  // centers (1,187 floats each) and of the row map, and a few dozen bytes of
-  // shell and members. The sample views have a few thousand points, so
-  // their counts take the 4-bit form.
+  // centers (1,187 floats each, and the same codes, errors, forms, totals
+  // and differences as a row but for the coarse codes) and of the row map,
+  // and a few dozen bytes of shell and members. The sample views have a few
+  // thousand points, so their counts take the 4-bit form.
   constexpr double kBlock = RowBlocks<float>::kFirstBlockRows;
-  const double rows = kBlock * (704 + 512 + 2 * 4 + 2 * 1 + 96 + 64 + 2 * 4 +
-                                4 * 4 + 338 + 256);
-  const double ball = kBlock * ((675 + 512) * 4 + 4);
+  const double codes = 704 + 512 + 2 * 4 + 2 * 1 + 4 * 4 + 338 + 256;
+  const double rows = kBlock * (codes + 96 + 64 + 2 * 4);
+  const double ball = kBlock * ((675 + 512) * 4 + codes + 4);
   EXPECT_GE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball);
   EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);
   EXPECT_EQ(Sample(after, "objmem_memory_balls"), 1);
