@@ -146,24 +146,33 @@ class RowBounds {
   float color_scale_ = 0, color_rounding_ = 0;
 };
 
-// One query's search: the top_k smallest upper bounds seen, and every row
-// whose lower bound was within the threshold they set when it was seen.
+// One query's search: the top_k smallest distances measured, and every
+// row whose lower bound was within the threshold they set when it was seen.
 class Candidates {
  public:
-  explicit Candidates(int top_k) : top_k_(static_cast<size_t>(top_k)) {}
+  Candidates(const CandidateRows& memory, const RecognitionOptions& options,
+             const CandidateQuery& query)
+      : memory_(memory),
+        options_(options),
+        query_(query),
+        top_k_(static_cast<size_t>(query.top_k)) {}
 
   float threshold() const { return threshold_; }
 
   void Take(std::span<const uint32_t> rows, const float* lower,
             const float* upper) {
     for (size_t i = 0; i < rows.size(); ++i) {
-      if (upper[i] < threshold_) {
-        upper_best_.insert(
-            std::upper_bound(upper_best_.begin(), upper_best_.end(), upper[i]),
-            upper[i]);
-        if (upper_best_.size() > top_k_) upper_best_.pop_back();
-        if (upper_best_.size() == top_k_) threshold_ = upper_best_.back();
-      }
+      // A row whose upper bound is below the threshold is nearer than the
+      // k-th row measured: its D, measured, takes that row's place. (Each
+      // row is seen once, so the k are distinct rows.)
+      if (!(upper[i] < threshold_)) continue;
+      const RowValues stored = memory_.rows(rows[i]);
+      const float d = WeightedDistance(query_.shape, query_.color, stored.shape,
+                                       stored.color, options_);
+      if (!(d < threshold_)) continue;
+      best_.insert(std::upper_bound(best_.begin(), best_.end(), d), d);
+      if (best_.size() > top_k_) best_.pop_back();
+      if (best_.size() == top_k_) threshold_ = best_.back();
     }
     for (size_t i = 0; i < rows.size(); ++i) {
       if (lower[i] <= threshold_) {
@@ -187,9 +196,12 @@ class Candidates {
   }
 
  private:
+  const CandidateRows& memory_;
+  const RecognitionOptions& options_;
+  const CandidateQuery& query_;
   const size_t top_k_;
   float threshold_ = std::numeric_limits<float>::infinity();
-  std::vector<float> upper_best_;  // sorted
+  std::vector<float> best_;  // sorted
   std::vector<uint32_t> rows_;
   std::vector<float> lower_;
 };
@@ -204,9 +216,12 @@ size_t FindCandidates(const CandidateRows& memory,
   const RowValues values{query.shape, query.color};
   // Every ball's bound, from its center's codes where there are some (the
   // bounds of D(query, center)) and from D exactly otherwise.
-  const CandidateRows centers{nullptr, balls.center_shape_codes(),
+  const CandidateRows centers{nullptr,
+                              balls.center_shape_codes(),
                               balls.center_color_codes(),
-                              &balls.center_shapes(), &balls.center_colors()};
+                              &balls.center_shapes(),
+                              &balls.center_colors(),
+                              nullptr};
   const RowBounds center_bounds(centers, options);
   thread_local std::vector<BallIndex::Bound> order;
   order.clear();
@@ -227,7 +242,7 @@ size_t FindCandidates(const CandidateRows& memory,
             });
 
   const RowBounds bounds(memory, options);
-  Candidates found(query.top_k);
+  Candidates found(memory, options, query);
   size_t bounded = 0;
   for (BallIndex::Bound ball : order) {
     // Balls come lowest bound first: once one is beyond the threshold, so

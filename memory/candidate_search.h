@@ -33,6 +33,9 @@ struct CandidateRows {
   const QuantizedL1Index* color_index = nullptr;  // may be null
   const RowBlocks<float>* shapes = nullptr;       // of a term without an index
   const RowBlocks<float>* colors = nullptr;
+  // Each row's values, to measure exactly the rows that set the threshold;
+  // empty for rows that are only bounded (RowBounds of the centers).
+  BallIndex::RowSource rows;
 };
 
 // A row that may be among a query's nearest, and a lower bound of its D.
@@ -43,7 +46,10 @@ struct Candidate {
 
 // The rows that can still be among the query's top_k under the weighted
 // distance D = (1 − w)·d_shape + w·d_colour: every row whose lower bound
-// does not exceed the top_k-th smallest upper bound. Each ball's bound
+// does not exceed the threshold: the top_k-th smallest distance among the
+// rows measured so far. A row is measured exactly (CandidateRows::rows)
+// when its upper bound is below the threshold, so the threshold is a
+// distance, not a bound's margin above one. Each ball's bound
 // (BallIndex::BoundOf) comes from bounds of D(query, center), taken from the
 // centers' codes as a member's are (below), or from that D exactly where
 // there are no codes. Balls are read lowest bound first; a ball whose bound

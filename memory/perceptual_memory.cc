@@ -463,7 +463,7 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
   std::shared_lock lock(mutex_);
   if (balls_ && !bulk_inserting_) {
     const CandidateRows rows{balls_.get(), l1_index_.get(), color_index_.get(),
-                             &shapes_, &colors_};
+                             &shapes_,     &colors_,        RowsLocked()};
     // Each query found and measured on one thread, the batch's queries
     // spread over the cores.
     WorkerPool::Shared().ParallelFor(valid.size(), [&](size_t v) {
