@@ -51,6 +51,8 @@ class BallIndex {
   // A ball splits when it has more rows than the square root of the
   // index's (and at least kMinSplitRows): then a search reads about as
   // many centers as one ball has members, which balances the two costs.
+  // (Balls of half that bound a third fewer members, but read twice the
+  // centers' codes, for the same time: BENCHMARKS, issue 25.)
   static constexpr size_t kMinSplitRows = 32;
   size_t MaxBallRows() const;
   // Whether the balls are more than four times as many as the rows need
