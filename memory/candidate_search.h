@@ -34,7 +34,10 @@ struct CandidateRows {
   const RowBlocks<float>* shapes = nullptr;       // of a term without an index
   const RowBlocks<float>* colors = nullptr;
   // Each row's values, to measure exactly the rows that set the threshold;
-  // empty for rows that are only bounded (RowBounds of the centers).
+  // empty for rows that are only bounded (RowBounds of the centers). Called
+  // on FindCandidates' thread, by a batch's threads at once, so it must be
+  // safe to call concurrently (the memory's RowLocked rebuilds into a
+  // buffer of each thread's).
   BallIndex::RowSource rows;
 };
 
