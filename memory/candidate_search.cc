@@ -40,9 +40,16 @@ class RowBounds {
   }
 
   // Bounds of rows[i] into lower[i], upper[i] for the n <= kBlockRows rows,
-  // except those whose coarse bound already exceeds `threshold` (they
-  // cannot be among the nearest): these are dropped from rows, which keeps
-  // its order. Returns how many rows are left.
+  // except those whose lower bound at some stage already exceeds
+  // `threshold` (they cannot be among the nearest): these are dropped from
+  // rows, which keeps its order. Returns how many rows are left.
+  //
+  // The stages, each reading a row's next codes only if the bound so far
+  // keeps it: both terms' coarse codes; the shape's full codes, beside the
+  // colour's coarse bound; the colour's full codes. The shape's come first
+  // because its coarse bound is the looser: of the rows past the coarse
+  // codes, its full codes rule out half or more, a colour histogram's a
+  // sixth or less, whatever the colour's weight (docs/RESULTS.md).
   size_t Bound(const CandidateQuery& query, uint32_t* rows, size_t n,
                float threshold, float* lower, float* upper) const {
     if (memory_.shape_index == nullptr) {
@@ -54,58 +61,83 @@ class RowBounds {
     }
     const QuantizedL1Index& index = *memory_.shape_index;
     const QuantizedL1Index* colors = w_ > 0 ? memory_.color_index : nullptr;
-    float color[kBlockRows] = {};  // an exact mean colour's term
+    // Each row's two terms as known so far. A mean colour's is exact; a
+    // histogram's is 0 until its codes are read.
+    Estimate shape[kBlockRows], color[kBlockRows] = {};
     if (w_ > 0 && colors == nullptr) {
       for (size_t i = 0; i < n; ++i) {
-        color[i] = w_ * ColorDissimilarity(query.color, Color(rows[i]),
-                                           options_.color, options_.distance);
+        color[i] = {w_ * ColorDissimilarity(query.color, Color(rows[i]),
+                                            options_.color, options_.distance),
+                    0};
       }
     }
-    uint32_t sad[kBlockRows], color_sad[kBlockRows];
-    if (index.pooled()) {
-      // The coarse codes' lower bound first: the rows it rules out are never
-      // read further. A histogram without coarse codes counts as 0 there.
-      index.CoarseSumsOfAbsoluteDifferences(query.codes, {rows, n}, sad);
-      const bool coarse_colors = colors != nullptr && colors->pooled();
-      if (coarse_colors) {
-        colors->CoarseSumsOfAbsoluteDifferences(query.color_codes, {rows, n},
-                                                color_sad);
-      }
+    // Each stage's lower end bounds D, and a later one need not be the
+    // higher (a term's coarse bound can exceed its full one): a row keeps
+    // the highest.
+    float best_lower[kBlockRows];
+    std::fill(best_lower, best_lower + n, -kNoThreshold);
+    uint32_t sad[kBlockRows];
+    const auto keep_within = [&]() {
       size_t kept = 0;
       for (size_t i = 0; i < n; ++i) {
-        const Estimate c = coarse_colors
-                               ? ColorAround(*colors, color_sad[i],
-                                             query.color_codes.coarse_error +
-                                                 colors->coarse_error(rows[i]))
-                               : Estimate{color[i], 0};
-        const Estimate d =
-            Around(index.step() * static_cast<float>(sad[i]),
-                   query.codes.coarse_error + index.coarse_error(rows[i]), c);
-        if (d.center - d.margin > threshold) continue;
+        const float low = std::max(best_lower[i], Lower(shape[i], color[i]));
+        if (low > threshold) continue;
         rows[kept] = rows[i];
+        best_lower[kept] = low;
+        shape[kept] = shape[i];
         color[kept] = color[i];
         ++kept;
       }
       n = kept;
+    };
+    const auto read_shape = [&]() {
+      const QuantizedL1Index::Query* codes = &query.codes;
+      index.SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
+      for (size_t i = 0; i < n; ++i) {
+        shape[i] = ShapeAround(index, sad[i],
+                               query.codes.error + index.error(rows[i]));
+      }
+    };
+    const auto read_color = [&]() {
+      if (colors == nullptr) return;
+      const QuantizedL1Index::Query* codes = &query.color_codes;
+      colors->SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
+      for (size_t i = 0; i < n; ++i) {
+        color[i] = ColorAround(
+            *colors, sad[i], query.color_codes.error + colors->error(rows[i]));
+      }
+    };
+    if (!index.pooled()) {
+      read_color();
+      read_shape();
+    } else {
+      // A coarse L1 is at most the values' L1, so its estimate's lower end
+      // bounds the term from below (its upper end bounds nothing).
+      index.CoarseSumsOfAbsoluteDifferences(query.codes, {rows, n}, sad);
+      for (size_t i = 0; i < n; ++i) {
+        shape[i] =
+            ShapeAround(index, sad[i],
+                        query.codes.coarse_error + index.coarse_error(rows[i]));
+      }
+      if (colors != nullptr && colors->pooled()) {
+        colors->CoarseSumsOfAbsoluteDifferences(query.color_codes, {rows, n},
+                                                sad);
+        for (size_t i = 0; i < n; ++i) {
+          color[i] = ColorAround(
+              *colors, sad[i],
+              query.color_codes.coarse_error + colors->coarse_error(rows[i]));
+        }
+      }
+      keep_within();
+      read_shape();
+      if (colors != nullptr) {
+        keep_within();
+        read_color();
+      }
     }
-    if (colors != nullptr) {
-      const QuantizedL1Index::Query* color_codes = &query.color_codes;
-      colors->SumsOfAbsoluteDifferences({&color_codes, 1}, {rows, n},
-                                        color_sad);
-    }
-    const QuantizedL1Index::Query* codes = &query.codes;
-    index.SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
     for (size_t i = 0; i < n; ++i) {
-      // The colour histogram's term bounded like the shape's; a mean
-      // colour's, exactly.
-      const Estimate c =
-          colors != nullptr
-              ? ColorAround(*colors, color_sad[i],
-                            query.color_codes.error + colors->error(rows[i]))
-              : Estimate{color[i], 0};
-      const Estimate d = Around(index.step() * static_cast<float>(sad[i]),
-                                query.codes.error + index.error(rows[i]), c);
-      lower[i] = d.center - d.margin;
+      const Estimate d = Sum(shape[i], color[i]);
+      lower[i] = std::max(best_lower[i], d.center - d.margin);
       upper[i] = d.center + d.margin;
     }
     return n;
@@ -115,21 +147,30 @@ class RowBounds {
   // An estimate within its margin: the value is within `margin` of
   // `center`, float rounding included.
   struct Estimate {
-    float center, margin;
+    float center = 0, margin = 0;
   };
-  // The colour histogram's term from its codes' SAD, within `errors` of
-  // its L1 (the codes' errors).
+  // The shape's term from its codes' SAD, within `errors` of its L1 (the
+  // codes' errors).
+  Estimate ShapeAround(const QuantizedL1Index& index, uint32_t sad,
+                       float errors) const {
+    const float approximate = index.step() * static_cast<float>(sad);
+    return {scale_ * approximate,
+            scale_ * (errors * 1.001f + approximate * shape_rounding_)};
+  }
+  // The colour histogram's term alike.
   Estimate ColorAround(const QuantizedL1Index& colors, uint32_t sad,
                        float errors) const {
     const float center = color_scale_ * colors.step() * static_cast<float>(sad);
     return {center, color_scale_ * errors * 1.001f + center * color_rounding_};
   }
-  // D from an L1 of the shape that is `approximate` within `errors`, and
-  // the colour term's estimate.
-  Estimate Around(float approximate, float errors, Estimate color) const {
-    const float center = scale_ * approximate + color.center;
-    return {center, scale_ * (errors * 1.001f + approximate * shape_rounding_) +
-                        color.margin + 1e-5f * (1 + center)};
+  // D from its two terms' estimates, with the rounding of their sum.
+  static Estimate Sum(Estimate shape, Estimate color) {
+    const float center = shape.center + color.center;
+    return {center, shape.margin + color.margin + 1e-5f * (1 + center)};
+  }
+  static float Lower(Estimate shape, Estimate color) {
+    const Estimate d = Sum(shape, color);
+    return d.center - d.margin;
   }
 
   std::span<const float> Shape(uint32_t row) const {

@@ -62,8 +62,10 @@ struct Candidate {
 // from the byte indexes where there are some (QuantizedL1Index: the shape's L1,
 // scaled by 1 − w, or (1 − w)/dimension for Gower; a histogram's alike; any
 // other colour term measured exactly), and are its exact D otherwise. Where the
-// indexes keep coarse codes, their lower bound comes first, and a member it
-// puts beyond the threshold is not read further. The margins cover float
+// indexes keep coarse codes, a member is bounded in stages: both terms' coarse
+// codes, then the shape's full codes, then the colour histogram's. A member
+// that a stage puts beyond the threshold is not read further, and a member's
+// lower bound is the highest of its stages'. The margins cover float
 // rounding generously, so measuring only these rows exactly gives the exact
 // answer. They come out lowest bound first (then by row), into `candidates`, so
 // that their exact distances can be measured in that order until the next bound
