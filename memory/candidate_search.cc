@@ -63,7 +63,7 @@ class RowBounds {
     const QuantizedL1Index* colors = w_ > 0 ? memory_.color_index : nullptr;
     // Each row's two terms as known so far. A mean colour's is exact; a
     // histogram's is 0 until its codes are read.
-    Estimate shape[kBlockRows], color[kBlockRows] = {};
+    Estimate shape[kBlockRows], color[kBlockRows];
     if (w_ > 0 && colors == nullptr) {
       for (size_t i = 0; i < n; ++i) {
         color[i] = {w_ * ColorDissimilarity(query.color, Color(rows[i]),
@@ -90,50 +90,48 @@ class RowBounds {
       }
       n = kept;
     };
-    const auto read_shape = [&]() {
-      const QuantizedL1Index::Query* codes = &query.codes;
-      index.SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
+    // A term's estimates from its full codes, or from its coarse codes: a
+    // coarse L1 is at most the values' L1, so that estimate's lower end
+    // bounds the term from below (its upper end bounds nothing).
+    const auto read_shape = [&](bool coarse) {
+      const QuantizedL1Index::Query& codes = query.codes;
+      if (coarse) {
+        index.CoarseSumsOfAbsoluteDifferences(codes, {rows, n}, sad);
+      } else {
+        const QuantizedL1Index::Query* one = &codes;
+        index.SumsOfAbsoluteDifferences({&one, 1}, {rows, n}, sad);
+      }
       for (size_t i = 0; i < n; ++i) {
-        shape[i] = ShapeAround(index, sad[i],
-                               query.codes.error + index.error(rows[i]));
+        shape[i] = ShapeAround(
+            index, sad[i],
+            coarse ? codes.coarse_error + index.coarse_error(rows[i])
+                   : codes.error + index.error(rows[i]));
       }
     };
-    const auto read_color = [&]() {
-      if (colors == nullptr) return;
-      const QuantizedL1Index::Query* codes = &query.color_codes;
-      colors->SumsOfAbsoluteDifferences({&codes, 1}, {rows, n}, sad);
+    const auto read_color = [&](bool coarse) {
+      const QuantizedL1Index::Query& codes = query.color_codes;
+      if (coarse) {
+        colors->CoarseSumsOfAbsoluteDifferences(codes, {rows, n}, sad);
+      } else {
+        const QuantizedL1Index::Query* one = &codes;
+        colors->SumsOfAbsoluteDifferences({&one, 1}, {rows, n}, sad);
+      }
       for (size_t i = 0; i < n; ++i) {
         color[i] = ColorAround(
-            *colors, sad[i], query.color_codes.error + colors->error(rows[i]));
+            *colors, sad[i],
+            coarse ? codes.coarse_error + colors->coarse_error(rows[i])
+                   : codes.error + colors->error(rows[i]));
       }
     };
-    if (!index.pooled()) {
-      read_color();
-      read_shape();
-    } else {
-      // A coarse L1 is at most the values' L1, so its estimate's lower end
-      // bounds the term from below (its upper end bounds nothing).
-      index.CoarseSumsOfAbsoluteDifferences(query.codes, {rows, n}, sad);
-      for (size_t i = 0; i < n; ++i) {
-        shape[i] =
-            ShapeAround(index, sad[i],
-                        query.codes.coarse_error + index.coarse_error(rows[i]));
-      }
-      if (colors != nullptr && colors->pooled()) {
-        colors->CoarseSumsOfAbsoluteDifferences(query.color_codes, {rows, n},
-                                                sad);
-        for (size_t i = 0; i < n; ++i) {
-          color[i] = ColorAround(
-              *colors, sad[i],
-              query.color_codes.coarse_error + colors->coarse_error(rows[i]));
-        }
-      }
+    if (index.pooled()) {
+      read_shape(/*coarse=*/true);
+      if (colors != nullptr && colors->pooled()) read_color(/*coarse=*/true);
       keep_within();
-      read_shape();
-      if (colors != nullptr) {
-        keep_within();
-        read_color();
-      }
+    }
+    read_shape(/*coarse=*/false);
+    if (colors != nullptr) {
+      if (index.pooled()) keep_within();  // the stages, with coarse codes
+      read_color(/*coarse=*/false);
     }
     for (size_t i = 0; i < n; ++i) {
       const Estimate d = Sum(shape[i], color[i]);
