@@ -199,6 +199,19 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   TrimAbsent();
 }
 
+std::vector<uint32_t> BallIndex::NumberInBallOrder() {
+  std::vector<uint32_t> order;
+  order.reserve(rows_);
+  for (uint32_t b = 0; b < balls_.size(); ++b) {
+    for (Member& m : balls_[b].members) {
+      order.push_back(m.row);
+      m.row = static_cast<uint32_t>(order.size() - 1);
+      ball_of_row_[m.row] = b;
+    }
+  }
+  return order;
+}
+
 void BallIndex::Measure(uint32_t pivot, std::span<const Member> members,
                         const RowSource& rows, const Estimate& estimate,
                         float* out) const {

@@ -86,6 +86,12 @@ class BallIndex {
   void Remove(uint32_t row);
   // Row `from` is now numbered `to` (a number not in the index).
   void Renumber(uint32_t from, uint32_t to);
+  // Numbers the rows anew, ball by ball and each ball's members in their
+  // order, so that the members a search reads together are neighbouring
+  // rows (the memory then keeps them so: PerceptualMemory::EndBulkInsert).
+  // The rows must be exactly [0, row_count()). Returns each new number's
+  // old one.
+  std::vector<uint32_t> NumberInBallOrder();
   // Estimates of D(pivot, rows[i]) into out[i], to group rows by: any
   // measure will do for correctness, since Build measures each row's D to
   // its ball's center exactly in the end; a cheap one (the byte codes'

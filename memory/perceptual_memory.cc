@@ -302,7 +302,36 @@ void PerceptualMemory::EndBulkInsert() {
   bulk_inserting_ = false;
   if (balls_) {
     balls_->Build(id_of_row_.size(), RowsLocked(), EstimateLocked());
+    PermuteRowsLocked(balls_->NumberInBallOrder());
   }
+}
+
+void PerceptualMemory::PermuteRowsLocked(std::span<const uint32_t> order) {
+  std::vector<uint32_t> inverse(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    inverse[order[i]] = static_cast<uint32_t>(i);
+  }
+  // Each index's rows on a core of their own: most of the bytes.
+  const std::function<void()> parts[] = {[&] {
+                                           if (l1_index_)
+                                             l1_index_->Permute(order, inverse);
+                                         },
+                                         [&] {
+                                           if (color_index_)
+                                             color_index_->Permute(order,
+                                                                   inverse);
+                                         },
+                                         [&] {
+                                           shapes_.Permute(order);
+                                           colors_.Permute(order);
+                                           category_of_row_.Permute(order);
+                                           id_of_row_.Permute(order);
+                                           provenance_of_row_.Permute(order);
+                                           for (auto& [id, row] : row_of_id_)
+                                             row = inverse[row];
+                                         }};
+  WorkerPool::Shared().ParallelFor(std::size(parts),
+                                   [&](size_t i) { parts[i](); });
 }
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
@@ -495,12 +524,14 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
 RecognitionResult PerceptualMemory::NearestLocked(
     const ObjectView& view, int top_k,
     std::span<const Candidate> candidates) const {
+  // Ties go to the earlier-stored instance: the smaller id.
   struct Measured {
     float distance;
+    InstanceId id;
     size_t row;
     bool operator<(const Measured& other) const {
       return distance < other.distance ||
-             (distance == other.distance && row < other.row);
+             (distance == other.distance && id < other.id);
     }
   };
   std::vector<Measured> best;  // sorted, nearest first
@@ -516,7 +547,7 @@ RecognitionResult PerceptualMemory::NearestLocked(
     const RowValues stored = RowLocked(c.row);
     const Measured m{WeightedDistance(query, view.color, stored.shape,
                                       stored.color, options_),
-                     c.row};
+                     id_of_row_[c.row], c.row};
     if (best.size() == k && !(m < best.back())) continue;
     best.insert(std::upper_bound(best.begin(), best.end(), m), m);
     if (best.size() > k) best.pop_back();
@@ -526,8 +557,7 @@ RecognitionResult PerceptualMemory::NearestLocked(
   result.rows_measured = measured;
   for (const Measured& c : best) {
     result.neighbours.push_back(
-        Neighbour{id_of_row_[c.row], category_names_[category_of_row_[c.row]],
-                  c.distance});
+        Neighbour{c.id, category_names_[category_of_row_[c.row]], c.distance});
   }
   if (!result.neighbours.empty()) {
     result.distance = result.neighbours.front().distance;

@@ -143,9 +143,12 @@ class PerceptualMemory {
   // Correct leave the rows out of the balls, and EndBulkInsert groups every
   // row in one pass (O(n log n) distances, where one insert at a time costs
   // one distance per ball; with a byte index, O(n log n) sums of byte codes
-  // and one distance per row). Searches in between stay exact: they read
-  // every row. EndBulkInsert holds the writer lock throughout (seconds at a
-  // million instances): call it before serving.
+  // and one distance per row). It then numbers the rows anew, ball by ball,
+  // so that a ball's members lie side by side in every per-row array and a
+  // search reads them in sequence, not scattered (rows stored later are
+  // appended, and a regrouping keeps the numbers). Searches in between
+  // stay exact: they read every row. EndBulkInsert holds the writer lock
+  // throughout (seconds at a million instances): call it before serving.
   void BeginBulkInsert();
   void EndBulkInsert();
 
@@ -157,7 +160,7 @@ class PerceptualMemory {
   absl::StatusOr<size_t> ForgetCategory(std::string_view label);
 
   // The nearest instances to `view`, exactly (ties: the earlier-stored
-  // row first). InvalidArgument for top_k outside
+  // instance, the smaller id, first). InvalidArgument for top_k outside
   // [1, kMaxNeighbours] or a view of the wrong size; an empty memory answers
   // unknown with no neighbours.
   absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
@@ -212,6 +215,10 @@ class PerceptualMemory {
                            const std::function<void(size_t)>& body);
   static constexpr size_t kParallelRows = 64;
   void RemoveRowLocked(size_t row);
+  // Puts row order[i] at row i in every per-row array (`order` a
+  // permutation of the rows); the caller holds the writer lock and
+  // renumbers the balls itself.
+  void PermuteRowsLocked(std::span<const uint32_t> order);
   // Row `row`'s descriptors, and every row's for the balls; the caller
   // holds a lock (the writer lock for the balls' upkeep). An indexed term
   // is rebuilt into a buffer of the calling thread's: the values stay valid
@@ -224,7 +231,7 @@ class PerceptualMemory {
   BallIndex::Estimate EstimateLocked() const;
   // The top_k nearest of `candidates` (lowest bound first), measured
   // exactly in that order until the next bound exceeds the k-th distance;
-  // ties go to the lower row. The caller holds a lock and validated the
+  // ties go to the smaller id. The caller holds a lock and validated the
   // query.
   RecognitionResult NearestLocked(const ObjectView& view, int top_k,
                                   std::span<const Candidate> candidates) const;

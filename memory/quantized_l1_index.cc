@@ -449,6 +449,23 @@ void QuantizedL1Index::RemoveRow(size_t row) {
   nibbles_.RemoveRow(row);
 }
 
+void QuantizedL1Index::Permute(std::span<const uint32_t> order,
+                               std::span<const uint32_t> inverse) {
+  codes_.Permute(order);
+  errors_.Permute(order);
+  if (pool_) {
+    coarse_codes_.Permute(order);
+    coarse_errors_.Permute(order);
+  }
+  forms_.Permute(order);
+  totals_.Permute(order);
+  nibbles_.Permute(order);
+  absl::flat_hash_map<uint32_t, std::vector<uint8_t>> wide;
+  wide.reserve(wide_.size());
+  for (auto& [row, bytes] : wide_) wide[inverse[row]] = std::move(bytes);
+  wide_ = std::move(wide);
+}
+
 QuantizedL1Index::Query QuantizedL1Index::Quantize(
     std::span<const float> values) const {
   Query query;

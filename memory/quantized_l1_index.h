@@ -84,6 +84,10 @@ class QuantizedL1Index {
   void Values(size_t row, float* out) const;
   // Moves the last row into `row` (as the memory does with its rows).
   void RemoveRow(size_t row);
+  // Puts row order[i] at row i, for each i: `order` is a permutation of
+  // [0, size()), and `inverse` its inverse (row r goes to inverse[r]).
+  void Permute(std::span<const uint32_t> order,
+               std::span<const uint32_t> inverse);
 
   // The query in the index's form.
   struct Query {

@@ -75,6 +75,28 @@ class RowBlocks {
     return out;
   }
 
+  // Puts the row numbered order[i] at row i, for each i: `order` is a
+  // permutation of [0, size()). In place, through one spare row: each
+  // cycle of the permutation moves its rows one step along.
+  void Permute(std::span<const uint32_t> order) {
+    if (stride_ == 0) return;
+    std::vector<bool> placed(size_);
+    std::vector<T> spare(stride_);
+    for (size_t start = 0; start < size_; ++start) {
+      if (placed[start] || order[start] == start) continue;
+      std::copy_n(Row(start), stride_, spare.begin());
+      size_t to = start;
+      for (;;) {
+        placed[to] = true;
+        const size_t from = order[to];
+        if (from == start) break;
+        std::copy_n(Row(from), stride_, Row(to));
+        to = from;
+      }
+      std::copy_n(spare.begin(), stride_, Row(to));
+    }
+  }
+
   // Moves the last row into `row` (as the memory does with its rows) and
   // drops the last. One emptied block is kept (a memory that shrinks and
   // grows around a block's edge allocates nothing), a second is freed.
@@ -164,6 +186,8 @@ class ValueBlocks {
   void Grow(size_t rows) { rows_.Grow(rows); }
   // Moves the last value into `row` and drops the last.
   void RemoveRow(size_t row) { rows_.RemoveRow(row); }
+  // Puts value order[i] at i (RowBlocks::Permute).
+  void Permute(std::span<const uint32_t> order) { rows_.Permute(order); }
   void clear() { rows_ = RowBlocks<T>(1); }
 
  private:

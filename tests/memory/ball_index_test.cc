@@ -246,6 +246,45 @@ TEST(BallIndexTest, BuildGroupsInBulk) {
   ExpectCovers(index, rows);
 }
 
+// Numbered in ball order, each ball's members are consecutive rows, in
+// the members' order, and the order returned says where each came from:
+// the rows, moved so, are still covered, and the index keeps working.
+TEST(BallIndexTest, NumberInBallOrderMakesEachBallConsecutiveRows) {
+  const RecognitionOptions options = Options();
+  Rows rows;
+  std::mt19937 rng(8);
+  AddRows(rows, nullptr, 5000, rng);
+  BallIndex index(options);
+  index.Build(rows.shape.size(), rows.Source());
+  std::vector<std::vector<float>> distances;
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    distances.emplace_back();
+    for (const auto& m : index.members(b)) distances[b].push_back(m.distance);
+  }
+  const std::vector<uint32_t> order = index.NumberInBallOrder();
+  ASSERT_EQ(order.size(), rows.shape.size());
+  ASSERT_EQ(std::set<uint32_t>(order.begin(), order.end()).size(),
+            order.size());
+  uint32_t next = 0;
+  for (uint32_t b = 0; b < index.ball_count(); ++b) {
+    const auto members = index.members(b);
+    ASSERT_EQ(members.size(), distances[b].size());
+    for (size_t i = 0; i < members.size(); ++i) {
+      EXPECT_EQ(members[i].row, next++) << "ball " << b;
+      EXPECT_EQ(members[i].distance, distances[b][i]) << "ball " << b;
+    }
+  }
+  Rows moved;
+  for (const uint32_t from : order) {
+    moved.shape.push_back(rows.shape[from]);
+    moved.color.push_back(rows.color[from]);
+  }
+  ExpectCovers(index, moved);
+  AddRows(moved, &index, 300, rng);
+  for (uint32_t row = 0; row < 300; ++row) RemoveRow(moved, index, row * 7);
+  ExpectCovers(index, moved);
+}
+
 // A Build grouped by estimates (here a poor one: how far apart the rows'
 // numbers are, with a lot of ties) still makes balls whose every member
 // is at its exact distance from the center, in order, each row once: the

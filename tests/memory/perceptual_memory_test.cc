@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -351,6 +352,68 @@ TEST(PerceptualMemoryTest, ABulkLoadGroupedByTheCodesAnswersExactly) {
     ASSERT_EQ(got->neighbours.size(), 5u);
     for (size_t k = 0; k < 5; ++k) {
       EXPECT_EQ(got->neighbours[k].distance, brute[k]) << query.id << " " << k;
+    }
+  }
+}
+
+// A bulk load numbers its rows anew, in the balls' order, so that a
+// search reads neighbouring rows. Every instance keeps its label,
+// provenance and values; writes after the load work; and ties go to the
+// earlier-stored instance, the smaller id, however the rows were loaded
+// (here newest first, so that rows and ids run opposite ways, with every
+// view stored twice).
+TEST(PerceptualMemoryTest, ABulkLoadRenumbersTheRowsAndKeepsEveryInstance) {
+  const RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  constexpr size_t kRows = 3000;
+  std::vector<Instance> instances = RandomInstances(options, kRows, 1);
+  for (size_t i = 0; i < kRows; ++i) {
+    instances[i].id = static_cast<InstanceId>(kRows - i);
+    instances[i].provenance.unix_micros = 1000 + static_cast<int64_t>(i);
+    instances[i].provenance.event =
+        i % 2 == 0 ? LearningEvent::kTeach : LearningEvent::kCorrect;
+    if (i >= kRows / 2) instances[i].view = instances[i - kRows / 2].view;
+  }
+  auto memory = NewMemory(options);
+  memory->BeginBulkInsert();
+  ASSERT_TRUE(memory->Insert(instances).ok());
+  memory->EndBulkInsert();
+  ASSERT_GT(memory->Balls().balls, 10u);
+  for (const Instance& want : instances) {
+    absl::StatusOr<Instance> got = memory->GetInstance(want.id);
+    ASSERT_TRUE(got.ok()) << want.id;
+    EXPECT_EQ(got->label, want.label) << want.id;
+    EXPECT_EQ(got->view.shape, want.view.shape) << want.id;
+    EXPECT_EQ(got->view.color, want.view.color) << want.id;
+    EXPECT_EQ(got->provenance.robot_id, want.provenance.robot_id) << want.id;
+    EXPECT_EQ(got->provenance.unix_micros, want.provenance.unix_micros);
+    EXPECT_EQ(got->provenance.event, want.provenance.event) << want.id;
+  }
+  std::map<InstanceId, const Instance*> live;
+  for (const Instance& instance : instances) live[instance.id] = &instance;
+  for (InstanceId id = 7; id <= static_cast<InstanceId>(kRows); id += 11) {
+    ASSERT_TRUE(memory->DeleteInstance(id).ok()) << id;
+    live.erase(id);
+  }
+  const std::vector<Instance> more = RandomInstances(options, 50, 5000);
+  ASSERT_TRUE(memory->Insert(more).ok());
+  for (const Instance& instance : more) live[instance.id] = &instance;
+  ASSERT_EQ(memory->size(), live.size());
+  for (size_t q = 0; q < 20; ++q) {
+    const ObjectView& view = instances[q * 71].view;
+    std::vector<std::pair<float, InstanceId>> brute;
+    for (const auto& [id, instance] : live) {
+      brute.emplace_back(
+          WeightedDistance(view.shape, view.color, instance->view.shape,
+                           instance->view.color, options),
+          id);
+    }
+    std::sort(brute.begin(), brute.end());  // by distance, then id
+    absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 10);
+    ASSERT_TRUE(got.ok());
+    ASSERT_EQ(got->neighbours.size(), 10u);
+    for (size_t k = 0; k < 10; ++k) {
+      EXPECT_EQ(got->neighbours[k].id, brute[k].second) << q << " " << k;
+      EXPECT_EQ(got->neighbours[k].distance, brute[k].first) << q << " " << k;
     }
   }
 }

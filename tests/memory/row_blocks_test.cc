@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 namespace objmem {
@@ -79,6 +81,42 @@ TEST(RowBlocksTest, RemovingMovesTheLastRowAndFreesEmptiedBlocks) {
   for (size_t r = 0; r < 1000; ++r) rows.Append({});
   EXPECT_EQ(rows.size(), 1010u);
   EXPECT_EQ(rows.Row(1009)[0], 0);
+}
+
+// A permutation with long cycles, two-row swaps and fixed points, over
+// rows in several blocks: each row ends where the order puts it, padding
+// included, and no row moves in memory.
+TEST(RowBlocksTest, PermuteMovesEachRowWhereTheOrderSays) {
+  constexpr size_t kWidth = 3, kStride = 4;
+  RowBlocks<float> rows(kWidth, kStride);
+  const size_t n = 3 * RowBlocks<float>::kMaxBlockRows + 5;
+  for (size_t r = 0; r < n; ++r) rows.Append(RowOf(r, kWidth));
+  const float* first = rows.Row(0);
+  std::vector<uint32_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = static_cast<uint32_t>(i);
+  std::mt19937 rng(3);
+  std::shuffle(order.begin(), order.begin() + n / 2, rng);
+  for (size_t i = n / 2; i + 1 < n - 100; i += 2) {
+    std::swap(order[i], order[i + 1]);
+  }
+  rows.Permute(order);
+  ASSERT_EQ(rows.size(), n);
+  EXPECT_EQ(rows.Row(0), first);
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t k = 0; k < kWidth; ++k) {
+      ASSERT_EQ(rows.Row(i)[k], static_cast<float>(order[i] * kWidth + k))
+          << "row " << i;
+    }
+    ASSERT_EQ(rows.Row(i)[kWidth], 0) << "row " << i;
+  }
+  ValueBlocks<uint32_t> values;
+  for (uint32_t v = 0; v < n; ++v) values.push_back(v * 3);
+  values.Permute(order);
+  for (size_t i = 0; i < n; ++i) ASSERT_EQ(values[i], order[i] * 3) << i;
+  RowBlocks<float> none(0);
+  for (size_t r = 0; r < n; ++r) none.Append({});
+  none.Permute(order);
+  EXPECT_EQ(none.size(), n);
 }
 
 TEST(RowBlocksTest, ZeroWidthRowsAreCounted) {
