@@ -6,6 +6,7 @@
 #include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
+#include <malloc.h>
 #include <openssl/rand.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -307,6 +308,10 @@ void ObjmemServer::Load(bool redescribe) {
       if (absl::Status last = insert_batch(); !last.ok()) loaded = last;
     }
     memory_->EndBulkInsert();
+    // The load's buffers were freed on the store's reader threads too: give
+    // the pages their arenas kept back to the kernel (tens of MB at a
+    // million instances).
+    malloc_trim(0);
     status = loaded.status();
     if (status.ok()) {
       // Serve only once caught up with what the log holds now.

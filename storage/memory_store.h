@@ -133,9 +133,9 @@ class MemoryStore {
   // Removes every instance of the category; NotFound when it has none.
   virtual absl::StatusOr<Removal> CommitForget(const std::string& label) = 0;
 
-  // Visits every instance (description and provenance, no cloud) in id
-  // order, all as of one version, which it returns; stops at the first
-  // error `visit` returns.
+  // Visits every instance (description and provenance, no cloud) in no
+  // particular order, on the calling thread, all as of one version, which
+  // it returns; stops at the first error `visit` returns.
   virtual absl::StatusOr<MemoryVersion> LoadInstances(
       const std::function<absl::Status(Instance)>& visit) = 0;
 

@@ -1,8 +1,12 @@
 #include "storage/sqlite_memory_store.h"
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
+#include <optional>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
@@ -149,6 +153,69 @@ absl::StatusOr<Provenance> ReadProvenance(const SqliteStatement& row,
 }
 
 }  // namespace
+
+// Chunks of instances from the readers, at most kMaxChunks waiting: a
+// reader waits for the caller once that many are read ahead, so RAM stays
+// bounded. Thread-safe.
+class SqliteMemoryStore::LoadQueue {
+ public:
+  static constexpr size_t kChunk = 128;
+  static constexpr size_t kMaxChunks = 16;
+
+  explicit LoadQueue(int readers) : readers_(readers) {}
+
+  // Waits for room; false once the queue is stopped (the reader should
+  // end).
+  bool Push(std::vector<Instance> chunk) {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock,
+                  [&] { return stopped_ || chunks_.size() < kMaxChunks; });
+    if (stopped_) return false;
+    chunks_.push_back(std::move(chunk));
+    changed_.notify_all();
+    return true;
+  }
+  // A reader is done, with its error if it failed: that stops the queue.
+  void Finish(absl::Status status) {
+    std::lock_guard lock(mutex_);
+    --readers_;
+    if (!status.ok()) {
+      if (error_.ok()) error_ = std::move(status);
+      stopped_ = true;
+    }
+    changed_.notify_all();
+  }
+  // The next chunk; nullopt once every reader is done and every chunk
+  // taken, or the queue stopped.
+  std::optional<std::vector<Instance>> Pop() {
+    std::unique_lock lock(mutex_);
+    changed_.wait(
+        lock, [&] { return stopped_ || !chunks_.empty() || readers_ == 0; });
+    if (stopped_ || chunks_.empty()) return std::nullopt;
+    std::vector<Instance> chunk = std::move(chunks_.front());
+    chunks_.pop_front();
+    changed_.notify_all();
+    return chunk;
+  }
+  void Stop() {
+    std::lock_guard lock(mutex_);
+    stopped_ = true;
+    changed_.notify_all();
+  }
+  // The first reader's error.
+  absl::Status error() {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::vector<Instance>> chunks_;
+  int readers_;
+  bool stopped_ = false;
+  absl::Status error_;
+};
 
 absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
     const std::string& data_dir, int64_t max_bytes, std::string replica_id) {
@@ -410,28 +477,83 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitForget(
 
 absl::StatusOr<MemoryVersion> SqliteMemoryStore::LoadInstances(
     const std::function<absl::Status(Instance)>& visit) {
+  // The writer's lock, held until the readers are done: nothing commits
+  // meanwhile, so each reader's own snapshot is this version's.
   absl::StatusOr<SqliteTransaction> snapshot =
       SqliteTransaction::Begin(*writer_);
   if (!snapshot.ok()) return snapshot.status();
   absl::StatusOr<MemoryVersion> version = LogHead();
   if (!version.ok()) return version.status();
+  absl::StatusOr<SqliteStatement> bounds = SqliteStatement::Prepare(
+      *writer_, "SELECT MIN(id), MAX(id) FROM instances");
+  if (!bounds.ok()) return bounds.status();
+  if (absl::StatusOr<bool> row = bounds->Step(); !row.ok()) {
+    return row.status();
+  }
+  const InstanceId first = bounds->ColumnInt(0);
+  const InstanceId last = bounds->ColumnInt(1);
+  if (first > 0) {
+    // Equal spans of ids, one reader each (ids are dense but for
+    // deletions).
+    const InstanceId span = (last - first) / kLoadReaders + 1;
+    LoadQueue queue(kLoadReaders);
+    std::vector<std::thread> readers;
+    for (int r = 0; r < kLoadReaders; ++r) {
+      readers.emplace_back([&, r] {
+        const InstanceId from = first + r * span;
+        queue.Finish(
+            ReadInstances(from, std::min(last, from + span - 1), queue));
+      });
+    }
+    absl::Status visited;
+    while (visited.ok()) {
+      std::optional<std::vector<Instance>> chunk = queue.Pop();
+      if (!chunk) break;
+      for (Instance& instance : *chunk) {
+        visited = visit(std::move(instance));
+        if (!visited.ok()) break;
+      }
+    }
+    queue.Stop();
+    for (std::thread& reader : readers) reader.join();
+    if (!visited.ok()) return visited;
+    if (absl::Status read = queue.error(); !read.ok()) return read;
+  }
+  if (absl::Status done = snapshot->Commit(); !done.ok()) return done;
+  return version;
+}
+
+absl::Status SqliteMemoryStore::ReadInstances(InstanceId from, InstanceId to,
+                                              LoadQueue& queue) const {
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
+      SqliteDatabase::Open(path_, /*create=*/false);
+  if (!db.ok()) return db.status();
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *writer_,
+      **db,
       "SELECT id, label, robot_id, created_unix_micros, event, shape, color "
-      "FROM instances ORDER BY id");
+      "FROM instances WHERE id BETWEEN ?1 AND ?2 ORDER BY id");
   if (!query.ok()) return query.status();
+  query->BindInt(1, from);
+  query->BindInt(2, to);
+  std::vector<Instance> chunk;
   while (true) {
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) break;
     absl::StatusOr<Instance> instance = InstanceFromRow(*query, 0);
-    if (!instance.ok()) return instance.status();
-    if (absl::Status visited = visit(*std::move(instance)); !visited.ok()) {
-      return visited;
+    if (!instance.ok()) {
+      return absl::Status(instance.status().code(),
+                          absl::StrCat("instance ", query->ColumnInt(0), ": ",
+                                       instance.status().message()));
+    }
+    chunk.push_back(*std::move(instance));
+    if (chunk.size() == LoadQueue::kChunk) {
+      if (!queue.Push(std::move(chunk))) return absl::OkStatus();
+      chunk.clear();
     }
   }
-  if (absl::Status done = snapshot->Commit(); !done.ok()) return done;
-  return version;
+  if (!chunk.empty()) queue.Push(std::move(chunk));
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(

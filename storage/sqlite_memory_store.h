@@ -43,8 +43,13 @@ class SqliteMemoryStore final : public MemoryStore {
       std::optional<LogRead> then_read = std::nullopt) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
+  // Reads on kLoadReaders connections at once, each a span of the ids (in
+  // a file grown by Teaches the descriptors' pages lie between the
+  // clouds', and one reader waits for each page in turn), and visits on
+  // the calling thread, in no particular order.
   absl::StatusOr<MemoryVersion> LoadInstances(
       const std::function<absl::Status(Instance)>& visit) override;
+  inline static constexpr int kLoadReaders = 8;
   absl::Status LoadClouds(
       const std::function<absl::Status(InstanceId, PointCloud)>& visit)
       override;
@@ -81,6 +86,12 @@ class SqliteMemoryStore final : public MemoryStore {
         replica_id_(std::move(replica_id)),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
+  // Instances on their way from LoadInstances' readers to its caller.
+  class LoadQueue;
+  // Reads the instances with ids in [from, to] on a connection of its own,
+  // into `queue`, until they are read or the queue is stopped.
+  absl::Status ReadInstances(InstanceId from, InstanceId to,
+                             LoadQueue& queue) const;
   absl::StatusOr<MemoryVersion> LogHead();
   absl::StatusOr<InstanceId> NextInstanceId();
   // Appends one change to the log inside the open transaction.

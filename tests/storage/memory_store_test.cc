@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include "absl/strings/escaping.h"
@@ -56,6 +58,7 @@ absl::StatusOr<MemoryVersion> Insert(MemoryStore& store,
   return inserted->last;
 }
 
+// Every instance a load visits (in no particular order), by id.
 std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {
   std::vector<Instance> loaded;
   absl::StatusOr<MemoryVersion> at = store.LoadInstances([&](Instance i) {
@@ -64,6 +67,8 @@ std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {
   });
   EXPECT_TRUE(at.ok()) << at.status();
   if (version != nullptr && at.ok()) *version = *at;
+  std::sort(loaded.begin(), loaded.end(),
+            [](const Instance& a, const Instance& b) { return a.id < b.id; });
   return loaded;
 }
 
@@ -532,6 +537,70 @@ TEST(SqliteStoreTest, BackupRefusesBadDestinations) {
   EXPECT_GT(backup->bytes, 0);
   EXPECT_EQ((*store)->Backup(dir.path() + "/copy.db").status().code(),
             absl::StatusCode::kAlreadyExists);
+}
+
+// A load reads spans of the ids on several connections at once. Every
+// instance of a store with gaps in its ids comes back once and whole; a
+// visitor's error stops the load at once, readers waiting for room in the
+// queue included (the store holds more than the queue); and a row that
+// cannot be decoded is an error that names it.
+TEST(SqliteStoreTest, ALoadReadsOnSeveralConnectionsAndVisitsEachOnce) {
+  TempDir dir;
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+      SqliteMemoryStore::Open(dir.path());
+  ASSERT_TRUE(store.ok()) << store.status();
+  std::vector<Taught> taught;
+  for (int i = 0; i < 12000; ++i) {
+    taught.push_back(MakeInstance(i, absl::StrCat("c", i % 5), "r", 1));
+  }
+  ASSERT_TRUE(Insert(**store, taught).ok());
+  ASSERT_TRUE((*store)->CommitForget("c2").ok());
+  ASSERT_TRUE((*store)->CommitForget("c4").ok());
+  MemoryVersion version = 0;
+  const std::vector<Instance> loaded = LoadAll(**store, &version);
+  EXPECT_EQ(version, 12002);
+  std::map<InstanceId, const Instance*> by_id;
+  for (const Instance& instance : loaded) {
+    EXPECT_TRUE(by_id.emplace(instance.id, &instance).second)
+        << "instance " << instance.id << " twice";
+  }
+  ASSERT_EQ(by_id.size(), 7200u);
+  for (const Taught& t : taught) {
+    const auto it = by_id.find(t.instance.id);
+    if (t.instance.label == "c2" || t.instance.label == "c4") {
+      EXPECT_EQ(it, by_id.end()) << t.instance.id;
+      continue;
+    }
+    ASSERT_NE(it, by_id.end()) << t.instance.id;
+    EXPECT_EQ(it->second->label, t.instance.label);
+    EXPECT_EQ(it->second->view.shape, t.instance.view.shape);
+    EXPECT_EQ(it->second->view.color, t.instance.view.color);
+    EXPECT_EQ(it->second->provenance.unix_micros,
+              t.instance.provenance.unix_micros);
+  }
+  int visits = 0;
+  const absl::StatusOr<MemoryVersion> stopped =
+      (*store)->LoadInstances([&](Instance) {
+        return ++visits == 10 ? absl::DataLossError("stop") : absl::OkStatus();
+      });
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ(visits, 10);
+  {
+    absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+        dir.path() + "/" + SqliteMemoryStore::kFileName, /*create=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE(
+        (*db)->Execute("UPDATE instances SET event = 7 WHERE id = 9001").ok());
+  }
+  const absl::StatusOr<MemoryVersion> damaged =
+      (*store)->LoadInstances([](Instance) { return absl::OkStatus(); });
+  EXPECT_EQ(damaged.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(damaged.status().message().find("instance 9001: learning event"),
+            std::string::npos)
+      << damaged.status();
+  // The writer's lock is free again: the store still takes writes.
+  std::vector<Taught> more = {MakeInstance(1, "cup", "r", 1)};
+  EXPECT_TRUE(Insert(**store, more).ok());
 }
 
 TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "storage/sqlite_memory_store.h"
 #include "storage/storage.h"
 #include "tests/postgres_server.h"
@@ -62,21 +64,23 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
   absl::StatusOr<Storage> migrated = OpenStorage(target);
   ASSERT_TRUE(migrated.ok());
   EXPECT_EQ(**migrated->memory->Configuration(), "descriptor=good");
-  size_t i = 0;
+  std::map<InstanceId, Instance> loaded;  // a load's order is its own
   ASSERT_TRUE(migrated->memory
                   ->LoadInstances([&](Instance instance) {
-                    EXPECT_EQ(instance.id, instances[i].id);
-                    EXPECT_EQ(instance.label, instances[i].label);
-                    EXPECT_EQ(instance.view.shape, instances[i].view.shape);
-                    EXPECT_EQ(instance.provenance.robot_id,
-                              instances[i].provenance.robot_id);
-                    EXPECT_EQ(instance.provenance.event,
-                              instances[i].provenance.event);
-                    ++i;
+                    const InstanceId id = instance.id;
+                    EXPECT_TRUE(loaded.emplace(id, std::move(instance)).second);
                     return absl::OkStatus();
                   })
                   .ok());
-  EXPECT_EQ(i, 1202u);
+  ASSERT_EQ(loaded.size(), 1202u);
+  for (size_t i = 0; i < loaded.size(); ++i) {
+    const auto it = loaded.find(instances[i].id);
+    ASSERT_NE(it, loaded.end()) << instances[i].id;
+    EXPECT_EQ(it->second.label, instances[i].label);
+    EXPECT_EQ(it->second.view.shape, instances[i].view.shape);
+    EXPECT_EQ(it->second.provenance.robot_id, instances[i].provenance.robot_id);
+    EXPECT_EQ(it->second.provenance.event, instances[i].provenance.event);
+  }
   size_t c = 0;
   ASSERT_TRUE(migrated->memory
                   ->LoadClouds([&](InstanceId id, PointCloud cloud) {
