@@ -312,26 +312,18 @@ void PerceptualMemory::PermuteRowsLocked(std::span<const uint32_t> order) {
     inverse[order[i]] = static_cast<uint32_t>(i);
   }
   // Each index's rows on a core of their own: most of the bytes.
-  const std::function<void()> parts[] = {[&] {
-                                           if (l1_index_)
-                                             l1_index_->Permute(order, inverse);
-                                         },
-                                         [&] {
-                                           if (color_index_)
-                                             color_index_->Permute(order,
-                                                                   inverse);
-                                         },
-                                         [&] {
-                                           shapes_.Permute(order);
-                                           colors_.Permute(order);
-                                           category_of_row_.Permute(order);
-                                           id_of_row_.Permute(order);
-                                           provenance_of_row_.Permute(order);
-                                           for (auto& [id, row] : row_of_id_)
-                                             row = inverse[row];
-                                         }};
-  WorkerPool::Shared().ParallelFor(std::size(parts),
-                                   [&](size_t i) { parts[i](); });
+  WorkerPool::Shared().ParallelFor(3, [&](size_t part) {
+    if (part == 0 && l1_index_) l1_index_->Permute(order, inverse);
+    if (part == 1 && color_index_) color_index_->Permute(order, inverse);
+    if (part == 2) {
+      shapes_.Permute(order);
+      colors_.Permute(order);
+      category_of_row_.Permute(order);
+      id_of_row_.Permute(order);
+      provenance_of_row_.Permute(order);
+      for (auto& [id, row] : row_of_id_) row = inverse[row];
+    }
+  });
 }
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
