@@ -281,19 +281,24 @@ class ConsoleTest(BrowserTest):
         self.assertFalse(self.browser.find_element(By.ID, "recognition").is_displayed())
         self.assertEqual(self.server.cli_json("info")["instance_count"], before)
 
+    def live_cells(self, rpc):
+        """The live panel's cells for one RPC, or None: read in one script,
+        since the panel replaces its rows as it refreshes (an element found
+        a moment before may be gone)."""
+        return self.browser.execute_script("""
+            const row = document.querySelector(
+                '#live tr[data-rpc="' + arguments[0] + '"]');
+            return row ? Array.from(row.querySelectorAll('td'),
+                                    c => c.textContent.trim()) : null;""", rpc)
+
     def test_7_live_panel_shows_rates_and_latencies(self):
         self.open_console()
         for _ in range(5):
             self.server.cli("recognize", os.path.join(DATA, "cup", "cup_0.pcd"))
-        row = self.wait.until(expected_conditions.presence_of_element_located(
-            (By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]')))
-        self.wait.until(lambda b: b.find_element(By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]')
-                        .find_elements(By.TAG_NAME, "td")[1].text != "—")
-        cells = [c.text for c in self.browser.find_element(
-            By.CSS_SELECTOR, '#live tr[data-rpc="Recognize"]').find_elements(By.TAG_NAME, "td")]
+        self.wait.until(lambda b: (self.live_cells("Recognize") or ["", "—"])[1] != "—")
+        cells = self.live_cells("Recognize")
         self.assertGreaterEqual(int(cells[5]), 5)
         self.assertGreaterEqual(float(cells[1]), 0.0)
-        del row
 
     def scene_pixels(self, canvas_id, script):
         return self.browser.execute_script("""
