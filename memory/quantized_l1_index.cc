@@ -195,12 +195,24 @@ inline int32_t Predicted(uint8_t code, float scale) {
   return static_cast<int32_t>(static_cast<float>(code) * scale + 0.5f);
 }
 
+// x >= 0 rounded to the nearest integer, ties to even: std::nearbyint in
+// the default rounding mode, without its call into libm (the baseline
+// x86-64 has no rounding instruction, and those calls were half of
+// SetExact's time in a start-up). Adding 1.5·2^52 leaves no bits below the
+// units for x < 2^51; a larger x is returned as it is, which differs from
+// nearbyint only below 2^52 and in no way a caller sees (each compares it
+// with a total of at most kMaxTotal first).
+inline double RoundToNearest(double x) {
+  constexpr double kShift = 0x1.8p52;
+  return x < 0x1p51 ? (x + kShift) - kShift : x;
+}
+
 // Whether every value is (float)k / (float)total for the nearest count k,
 // each k at most the total (as a part's counts are).
 bool Reproduces(std::span<const float> values, double total) {
   const float divisor = static_cast<float>(total);
   for (float value : values) {
-    const double count = std::nearbyint(static_cast<double>(value) * total);
+    const double count = RoundToNearest(static_cast<double>(value) * total);
     if (count > total || static_cast<float>(count) / divisor != value) {
       return false;
     }
@@ -227,7 +239,7 @@ std::optional<uint32_t> TotalOf(std::span<const float> values) {
   }
   if (std::isinf(smallest)) return 0;
   for (int count = 1; count <= kMaxSmallest; ++count) {
-    const double total = std::nearbyint(count / static_cast<double>(smallest));
+    const double total = RoundToNearest(count / static_cast<double>(smallest));
     if (total > kMaxTotal) break;
     if (total >= 1 && Reproduces(values, total)) {
       return static_cast<uint32_t>(total);
@@ -339,7 +351,7 @@ void QuantizedL1Index::SetExact(size_t row, std::span<const float> values) {
     const float scale = static_cast<float>(*total) * step_;
     for (size_t i = s * part; i < (s + 1) * part; ++i) {
       const auto count = static_cast<int32_t>(
-          std::nearbyint(static_cast<double>(values[i]) * *total));
+          RoundToNearest(static_cast<double>(values[i]) * *total));
       const int32_t difference = count - Predicted(codes[i], scale);
       const bool outlier = difference < -8 || difference > 7;
       if (outlier) {
