@@ -58,10 +58,13 @@ absl::StatusOr<MemoryVersion> Insert(MemoryStore& store,
   return inserted->last;
 }
 
-// Every instance a load visits (in no particular order), by id.
+// Every instance a load visits (in no particular order, each on the
+// calling thread, as MemoryStore promises), by id.
 std::vector<Instance> LoadAll(MemoryStore& store, MemoryVersion* version) {
   std::vector<Instance> loaded;
+  const std::thread::id caller = std::this_thread::get_id();
   absl::StatusOr<MemoryVersion> at = store.LoadInstances([&](Instance i) {
+    EXPECT_EQ(std::this_thread::get_id(), caller) << "instance " << i.id;
     loaded.push_back(std::move(i));
     return absl::OkStatus();
   });
