@@ -20,6 +20,15 @@
 namespace objmem {
 namespace {
 
+// PCL reports failures on its console as well as in its return value; the
+// returned status is the one place they are reported here. The console's
+// verbosity is process-global and unguarded, so it is set once, while the
+// program starts (before main, on one thread), never per call.
+[[maybe_unused]] const bool kPclConsoleQuiet = [] {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  return true;
+}();
+
 const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob,
                                     std::string_view name) {
   for (const pcl::PCLPointField& field : blob.fields) {
@@ -37,9 +46,6 @@ absl::StatusOr<SceneCloud> LoadSceneFile(const std::string& path) {
   }
   const std::string extension =
       absl::AsciiStrToLower(std::filesystem::path(path).extension().string());
-  // PCL reports failures on its console as well as in its return value; the
-  // returned status is the one place they are reported here.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
   int rc = -1;
   try {

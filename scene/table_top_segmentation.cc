@@ -31,6 +31,16 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Clock = std::chrono::steady_clock;
 
+// PCL reports degenerate input (too few points for a plane, a hull of
+// collinear voxels) on its console as well as in its results; the result is
+// the one place it is reported here. The console's verbosity is
+// process-global and unguarded, so it is set once, while the program starts
+// (before main, on one thread), never from a request's thread.
+[[maybe_unused]] const bool kPclConsoleQuiet = [] {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  return true;
+}();
+
 double MillisSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start)
       .count();
@@ -388,10 +398,6 @@ absl::StatusOr<TableTopSegmentation> SegmentTableTop(
                      " = ", uint64_t{scene.width} * scene.height,
                      "; it must equal the ", scene.size(), " points"));
   }
-  // PCL reports degenerate input (too few points for a plane, a hull of
-  // collinear voxels) on its console as well as in its results; the result
-  // is the one place it is reported here.
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   TableTopSegmentation result;
   const PclScene pcl_scene = ToPcl(scene, options.max_range);
   if (pcl_scene.finite->size() < 3) {

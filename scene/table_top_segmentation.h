@@ -68,7 +68,8 @@ struct TableTopSegmentation {
 // No plane, or no object on it, is a successful answer with its reason.
 // InvalidArgument naming the field for invalid options, for rgb that is not
 // 3 values per point, or for width × height not matching the points.
-// Thread-safe (no shared state); allocates per call.
+// Thread-safe: a call shares no state with another (PCL's process-global
+// console is quieted once, as the program starts); allocates per call.
 absl::StatusOr<TableTopSegmentation> SegmentTableTop(
     const SceneCloud& scene, const SceneOptions& options);
 
