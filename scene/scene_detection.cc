@@ -44,7 +44,7 @@ absl::StatusOr<DetectedScene> DetectSceneObjects(
         view.ok() ? ComputeSceneObjectGeometry(*prepared, *frame, good)
                   : absl::StatusOr<SceneObjectGeometry>(view.status());
     if (!geometry.ok()) {
-      ++detected.not_described;
+      ++detected.objects_not_described;
       continue;
     }
     object.cloud = *std::move(prepared);

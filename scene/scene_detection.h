@@ -32,7 +32,7 @@ struct DetectedScene {
   std::vector<DetectedObject> objects;
   // Objects whose description failed (no reference frame: their points on
   // one line), left out of `objects`.
-  int not_described = 0;
+  int objects_not_described = 0;
   double describe_ms = 0;
 };
 
@@ -44,8 +44,8 @@ struct DetectedScene {
 // options, or the defaults for another descriptor).
 //
 // An object that cannot be described (its points on one line) is counted
-// in not_described, not an error: the rest of the frame is still answered.
-// InvalidArgument naming the field for invalid options or a malformed
+// in objects_not_described, not an error: the rest of the frame is still
+// answered. InvalidArgument naming the field for invalid options or a malformed
 // scene, and when the memory describes colour and the scene has none.
 // Thread-safe; runs on the calling thread.
 absl::StatusOr<DetectedScene> DetectSceneObjects(

@@ -172,7 +172,7 @@ void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
     }
   }
   response.set_objects_not_recognized(found.objects_not_recognized);
-  response.set_objects_not_described(scene.not_described);
+  response.set_objects_not_described(scene.objects_not_described);
   response.set_too_small(found.too_small);
   response.set_too_large(found.too_large);
   response.set_reason(found.reason);

@@ -1,8 +1,12 @@
 #include "scene/table_top_segmentation.h"
 
 #include <gtest/gtest.h>
+#include <pcl/console/print.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 
@@ -18,6 +22,25 @@ namespace {
 float Height(const SupportPlane& plane, const float* p) {
   const auto& c = plane.coefficients;
   return c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + c[3];
+}
+
+// PCL's console verbosity is process-global and unguarded: the scene and
+// cloud_io rooms quiet it once, as the program starts, and no call writes
+// it (a call from a request's thread would race PCL's reads of it on
+// another).
+TEST(TableTopSegmentationTest, PclConsoleIsQuietFromTheStartAndNoCallSetsIt) {
+  EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_ALWAYS);
+  pcl::console::setVerbosityLevel(pcl::console::L_WARN);
+  SceneCloud empty;
+  ASSERT_TRUE(SegmentTableTop(empty, SceneOptions{}).ok());
+  const std::filesystem::path junk =
+      std::filesystem::temp_directory_path() /
+      ("objmem_console_test_" + std::to_string(::getpid()) + ".pcd");
+  std::ofstream(junk) << "not a PCD file\n";
+  EXPECT_FALSE(LoadSceneFile(junk.string()).ok());
+  std::filesystem::remove(junk);
+  EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_WARN);
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
 }
 
 // The real frame (shared/datasets/scenes): one table seen at an angle, one
@@ -203,7 +226,7 @@ TEST(SceneDetectionTest, AnObjectWithoutAFrameIsCountedNotAnError) {
       scene, SceneOptions{}, ServiceDefaultRecognitionOptions());
   ASSERT_TRUE(detected.ok()) << detected.status();
   EXPECT_EQ(detected->objects.size(), 1u);
-  EXPECT_EQ(detected->not_described, 1);
+  EXPECT_EQ(detected->objects_not_described, 1);
   EXPECT_FALSE(detected->objects[0].view.shape.empty());
 }
 
