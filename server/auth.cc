@@ -27,7 +27,17 @@ absl::StatusOr<Role> ParseRole(std::string_view name) {
 }
 
 Role RequiredRole(ServerMetrics::Rpc rpc) {
+  // Every RPC is named, with no default: a new one is a build error
+  // (-Wswitch, and warnings are errors) until its role is chosen here.
   switch (rpc) {
+    case ServerMetrics::kRecognize:
+    case ServerMetrics::kRecognizeStream:
+    case ServerMetrics::kRecognizeScene:
+    case ServerMetrics::kListCategories:
+    case ServerMetrics::kListInstances:
+    case ServerMetrics::kGetInstance:
+    case ServerMetrics::kGetMemoryInfo:
+      return Role::kReader;
     case ServerMetrics::kTeach:
     case ServerMetrics::kCorrect:
       return Role::kTeacher;
@@ -35,9 +45,11 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kForgetCategory:
     case ServerMetrics::kBackup:
       return Role::kAdmin;
-    default:
-      return Role::kReader;
+    case ServerMetrics::kRpcCount:
+      break;
   }
+  // Not an RPC: only the strictest role would pass.
+  return Role::kAdmin;
 }
 
 absl::StatusOr<std::string> Authenticator::Authenticate(

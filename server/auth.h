@@ -14,7 +14,8 @@
 namespace objmem::server {
 
 // What a token lets its robot do; each role includes the ones before it.
-//  reader:  Recognize, RecognizeStream, list, get, info
+//  reader:  Recognize, RecognizeStream, RecognizeScene, ListCategories,
+//           ListInstances, GetInstance, GetMemoryInfo
 //  teacher: + Teach, Correct
 //  admin:   + DeleteInstance, ForgetCategory, Backup
 enum class Role { kReader = 0, kTeacher = 1, kAdmin = 2 };
@@ -22,7 +23,9 @@ std::string_view RoleName(Role role);
 // InvalidArgument naming the accepted roles.
 absl::StatusOr<Role> ParseRole(std::string_view name);
 
-// The role each RPC needs.
+// The role each RPC needs. Each RPC is listed by name, so that a new RPC
+// does not build until its role is chosen; a value that is no RPC needs
+// admin.
 Role RequiredRole(ServerMetrics::Rpc rpc);
 
 // Who a call speaks for, and whether it may make it: the one place that

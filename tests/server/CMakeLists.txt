@@ -58,7 +58,7 @@ add_dependencies(backup_test objmem objmem-server)
 
 objmem_test(auth_test auth_test.cc)
 target_link_libraries(auth_test PRIVATE objmem_server_test_support
-  absl::strings)
+  objmem_evaluation absl::strings)
 target_compile_definitions(auth_test PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>"
   OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>"

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
+#include "evaluation/synthetic_scene.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
@@ -71,9 +72,26 @@ TEST(AuthTest, TokensAndRolesDecideWhoMayDoWhat) {
   ASSERT_TRUE(id.ok()) << id.status();
   EXPECT_EQ(as_teacher.GetInstance(*id)->robot_id(), "arm-7");
 
-  // The reader recognizes but may not teach; the teacher may not delete.
+  // The reader recognizes and reads (every read RPC, a scene included) but
+  // may not teach; the teacher may not delete.
   MemoryClient as_reader = WithToken(server, reader);
   EXPECT_TRUE(as_reader.Recognize(cup).ok());
+  absl::StatusOr<SyntheticScene> frame =
+      RenderSyntheticScene({&cup}, SyntheticSceneOptions{});
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  absl::StatusOr<v1::RecognizeSceneResponse> scene =
+      as_reader.RecognizeScene(frame->cloud);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  ASSERT_EQ(scene->objects_size(), 1) << scene->reason();
+  EXPECT_EQ(scene->objects(0).recognition().label(), "cup");
+  EXPECT_EQ(anonymous.RecognizeScene(frame->cloud).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_TRUE(as_reader.ListCategories().ok());
+  EXPECT_TRUE(as_reader.GetInstance(*id).ok());
+  EXPECT_EQ(anonymous.ListCategories().status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(anonymous.GetInstance(*id).status().code(),
+            absl::StatusCode::kUnauthenticated);
   absl::Status denied = as_reader.Teach("cup", cup).status();
   EXPECT_EQ(denied.code(), absl::StatusCode::kPermissionDenied);
   EXPECT_NE(denied.message().find("needs teacher"), std::string::npos)

@@ -2,6 +2,10 @@
 // metadata alone; tokens from a real token store.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+
+#include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "server/auth.h"
 #include "storage/storage.h"
 #include "tests/test_data.h"
@@ -89,16 +93,42 @@ TEST(AuthenticatorTest, RolesHaveNames) {
             std::string::npos);
 }
 
-TEST(AuthenticatorTest, EveryRpcNeedsItsRole) {
-  EXPECT_EQ(RequiredRole(ServerMetrics::kRecognize), Role::kReader);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kRecognizeStream), Role::kReader);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kListInstances), Role::kReader);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kGetMemoryInfo), Role::kReader);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kTeach), Role::kTeacher);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kCorrect), Role::kTeacher);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kDeleteInstance), Role::kAdmin);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kForgetCategory), Role::kAdmin);
-  EXPECT_EQ(RequiredRole(ServerMetrics::kBackup), Role::kAdmin);
+// Every RPC the service declares, read from its own descriptor: each is
+// metered under its name (ServerMetrics::Rpc) and needs the role this table
+// gives it. A new RPC fails here until it is given a role, and in the build
+// until RequiredRole lists it.
+TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
+  const std::map<std::string, Role> expected = {
+      {"Teach", Role::kTeacher},         {"Recognize", Role::kReader},
+      {"Correct", Role::kTeacher},       {"RecognizeStream", Role::kReader},
+      {"ListCategories", Role::kReader}, {"ListInstances", Role::kReader},
+      {"GetInstance", Role::kReader},    {"DeleteInstance", Role::kAdmin},
+      {"ForgetCategory", Role::kAdmin},  {"GetMemoryInfo", Role::kReader},
+      {"Backup", Role::kAdmin},          {"RecognizeScene", Role::kReader},
+  };
+  const google::protobuf::ServiceDescriptor* service =
+      v1::TeachRequest::descriptor()->file()->FindServiceByName(
+          "PerceptualMemory");
+  ASSERT_NE(service, nullptr);
+  EXPECT_EQ(static_cast<size_t>(service->method_count()), expected.size());
+  EXPECT_EQ(static_cast<size_t>(ServerMetrics::kRpcCount), expected.size());
+  for (int m = 0; m < service->method_count(); ++m) {
+    const std::string name = service->method(m)->name();
+    SCOPED_TRACE(name);
+    auto role = expected.find(name);
+    ASSERT_NE(role, expected.end()) << "no role chosen for this RPC";
+    int metered = -1;
+    for (int r = 0; r < ServerMetrics::kRpcCount; ++r) {
+      if (ServerMetrics::RpcName(static_cast<ServerMetrics::Rpc>(r)) == name) {
+        metered = r;
+      }
+    }
+    ASSERT_GE(metered, 0) << "no ServerMetrics::Rpc of this name";
+    EXPECT_EQ(RequiredRole(static_cast<ServerMetrics::Rpc>(metered)),
+              role->second);
+  }
+  // A value that is no RPC passes only an admin.
+  EXPECT_EQ(RequiredRole(ServerMetrics::kRpcCount), Role::kAdmin);
 }
 
 }  // namespace
