@@ -8,6 +8,7 @@
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
 # the console's test in headless Chromium, unless OBJMEM_REQUIRE_BROWSER=1,
 # the ROS bridge's test with a real ROS master, unless OBJMEM_REQUIRE_ROS=1,
+# the metrics' promtool lint, unless OBJMEM_REQUIRE_PROMTOOL=1,
 # and the Debian packages' install-and-purge test when not root, unless
 # OBJMEM_REQUIRE_PACKAGES=1.
 # Both compilers' builds (g++ Release, clang sanitizers) treat every warning

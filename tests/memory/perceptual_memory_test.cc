@@ -485,15 +485,19 @@ TEST(PerceptualMemoryTest, ConcurrentReadersAndOneWriter) {
       }
     });
   }
+  // The writer records a failed Teach and stops: an assertion returning
+  // from its lambda would skip `done`, and the readers would spin forever.
+  absl::Status taught;
   std::thread writer([&] {
-    for (int i = 1; i <= kTeaches; ++i) {
+    for (int i = 1; i <= kTeaches && taught.ok(); ++i) {
       const std::string label = absl::StrCat("c", i % 50 + 1);
-      ASSERT_TRUE(memory->Teach(label, ViewAt(1.0f + i), By("w")).ok());
+      taught = memory->Teach(label, ViewAt(1.0f + i), By("w")).status();
     }
     done = true;
   });
   writer.join();
   for (std::thread& t : readers) t.join();
+  ASSERT_TRUE(taught.ok()) << taught;
   EXPECT_EQ(wrong.load(), 0);
   EXPECT_GT(answers.load(), 0);
   EXPECT_EQ(memory->size(), static_cast<size_t>(kTeaches + 1));

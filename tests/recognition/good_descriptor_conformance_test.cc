@@ -77,7 +77,9 @@ TEST_P(GoldenBins, ReferenceModeMatchesAuthorsImplementation) {
   EXPECT_EQ(total, static_cast<int>(views_->size()));
   std::cout << bins << " bins: " << matching << " / " << total
             << " views match the reference within 1e-6\n";
-  EXPECT_GE(matching, 0.98 * total);
+  // Every view matches, at every bin count: a view that differs is a
+  // regression, not noise (the computation is deterministic, bit for bit).
+  EXPECT_EQ(matching, total);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bins, GoldenBins, ::testing::Values(5, 15, 30));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <cstdlib>
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
@@ -23,7 +24,19 @@ httplib::Result Get(int port, const std::string& path) {
   return http.Get(path);
 }
 
-// Exit code of `promtool check metrics` on the text, or -1 without promtool.
+// Without promtool: a skip, or a failure where CI requires it.
+#define OBJMEM_SKIP_WITHOUT_PROMTOOL()                                        \
+  do {                                                                        \
+    const char* required = std::getenv("OBJMEM_REQUIRE_PROMTOOL");            \
+    if (required != nullptr && std::string(required) == "1") {                \
+      FAIL() << "promtool required (OBJMEM_REQUIRE_PROMTOOL=1) but absent";   \
+    }                                                                         \
+    GTEST_SKIP() << "promtool (Debian package prometheus) is not installed; " \
+                    "the text was checked by the assertions above only";      \
+  } while (false)
+
+// Exit code of `promtool check metrics` on the text, or -1 without promtool
+// (which fails the test where OBJMEM_REQUIRE_PROMTOOL=1, as in CI).
 int PromtoolCheck(const std::string& text, std::string& lint) {
   if (::objmem::testing::RunCommand("command -v promtool", lint) != 0) {
     return -1;
@@ -141,7 +154,7 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   std::string lint;
   const int checked = PromtoolCheck(after, lint);
   if (checked < 0) {
-    GTEST_SKIP() << "promtool (Debian package prometheus) is not installed";
+    OBJMEM_SKIP_WITHOUT_PROMTOOL();
   }
   EXPECT_EQ(checked, 0) << lint;
 }
@@ -221,8 +234,7 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
   std::string lint;
   const int checked = PromtoolCheck(text, lint);
   if (checked < 0) {
-    GTEST_SKIP() << "promtool (Debian package prometheus) is not installed; "
-                    "the text was checked by the assertions above only";
+    OBJMEM_SKIP_WITHOUT_PROMTOOL();
   }
   EXPECT_EQ(checked, 0) << lint;
 }
