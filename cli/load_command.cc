@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -35,14 +36,14 @@ constexpr const char* kKindNames[] = {"recognize", "teach",  "correct",
                                       "health",    "stream", "delete"};
 
 struct LoadArguments {
-  std::string server = "127.0.0.1:50051";
+  std::string server{kDefaultServerAddress};
   int robots = 8;
   double duration = 10;
   int64_t requests = 0;
   double rate = 0;
   std::string mix = "recognize=1";
   std::string dataset;
-  int top_k = 1;
+  std::optional<int> top_k;  // unset: the server's default
   uint32_t seed = 1;
   std::string csv;
   bool json = false;
@@ -167,7 +168,9 @@ int RunLoad(const LoadArguments& args) {
       return 1;
     }
     views = *std::move(loaded);
-    for (View& view : views) view.recognize.set_top_k(args.top_k);
+    if (args.top_k) {
+      for (View& view : views) view.recognize.set_top_k(*args.top_k);
+    }
   }
   std::vector<int> weights;
   for (const auto& w : *mix) weights.push_back(w.second);
@@ -407,8 +410,8 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   cmd->add_option("--dataset", args->dataset,
                   "folder of .pcd/.ply views (subfolder = label)");
-  cmd->add_option("--top-k", args->top_k, "neighbours per recognize")
-      ->capture_default_str();
+  cmd->add_option("--top-k", args->top_k,
+                  "neighbours per recognize (unset: the server's default)");
   cmd->add_option("--seed", args->seed, "seed of the request mix")
       ->capture_default_str();
   cmd->add_option("--csv", args->csv,

@@ -19,7 +19,9 @@
 #include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "http/json_mapping.h"
+#include "memory/perceptual_memory.h"
 #include "memory/worker_pool.h"
+#include "objmem/loopback_address.h"
 
 namespace objmem::cli {
 namespace {
@@ -27,7 +29,7 @@ namespace {
 using nlohmann::json;
 
 struct Connection {
-  std::string server = "127.0.0.1:50051";
+  std::string server{kDefaultServerAddress};
   std::string robot = "objmem-cli";
   double timeout_seconds = 30;
   bool json = false;
@@ -69,6 +71,13 @@ int Fail(const std::string& verb, const absl::Status& status,
             << absl::StatusCodeToString(status.code()) << ": "
             << status.message() << "\n";
   return 1;
+}
+
+// --top-k's help, with the memory's range and default (the server checks
+// it; unset, the request leaves it to the server).
+std::string TopKHelp(const std::string& what) {
+  return absl::StrCat(what, " (1 to ", kMaxNeighbours,
+                      "; unset: ", kDefaultNeighbours, ")");
 }
 
 absl::StatusOr<PointCloud> Load(const std::string& path) {
@@ -156,10 +165,6 @@ void PrintScene(const std::string& file, const v1::RecognizeSceneResponse& r,
   }
 }
 
-const char* EventName(v1::LearningEvent event) {
-  return event == v1::LEARNING_EVENT_CORRECT ? "correct" : "teach";
-}
-
 }  // namespace
 
 void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
@@ -201,12 +206,11 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
   // recognize [--top-k K] FILE...
   {
     auto c = std::make_shared<Connection>();
-    auto top_k = std::make_shared<int>(1);
+    auto top_k = std::make_shared<std::optional<int>>();
     auto files = std::make_shared<std::vector<std::string>>();
     CLI::App* cmd = app.add_subcommand("recognize", "Recognize views");
     AddConnectionOptions(*cmd, *c);
-    cmd->add_option("--top-k", *top_k, "neighbours to return (1..100)")
-        ->capture_default_str();
+    cmd->add_option("--top-k", *top_k, TopKHelp("neighbours to return"));
     cmd->add_option("files", *files, ".pcd or .ply files")->required();
     cmd->callback([=, &run] {
       run = [=] {
@@ -242,15 +246,14 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
   // recognize-scene [--top-k K] [--points] [scene flags] FILE...
   {
     auto c = std::make_shared<Connection>();
-    auto top_k = std::make_shared<int>(1);
+    auto top_k = std::make_shared<std::optional<int>>();
     auto points = std::make_shared<bool>(false);
     auto files = std::make_shared<std::vector<std::string>>();
     CLI::App* cmd = app.add_subcommand(
         "recognize-scene",
         "Find the table in whole frames and recognize every object on it");
     AddConnectionOptions(*cmd, *c);
-    cmd->add_option("--top-k", *top_k, "neighbours per object (1..100)")
-        ->capture_default_str();
+    cmd->add_option("--top-k", *top_k, TopKHelp("neighbours per object"));
     cmd->add_flag("--points", *points,
                   "also print each object's point indices into the file");
     // Only the flags given are sent; the others take the server's defaults.
@@ -391,11 +394,12 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                              {"label", i.label()},
                              {"robot_id", i.robot_id()},
                              {"created_unix_micros", i.created_unix_micros()},
-                             {"event", EventName(i.event())},
+                             {"event", http::LearningEventName(i.event())},
                              {"point_count", i.point_count()}});
             } else {
               std::cout << i.instance_id() << "\t" << i.label() << "\t"
-                        << i.robot_id() << "\t" << EventName(i.event()) << "\t"
+                        << i.robot_id() << "\t"
+                        << http::LearningEventName(i.event()) << "\t"
                         << i.point_count() << "\n";
             }
           }

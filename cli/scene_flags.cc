@@ -30,7 +30,7 @@ std::string SceneFlags::FlagOf(const std::string& field) {
 }
 
 SceneFlags::SceneFlags(CLI::App& app, const SceneOptions& defaults)
-    : app_(app), options_(defaults) {
+    : options_(defaults) {
   app.add_option("--up", up_,
                  "X,Y,Z: away from gravity in the sensor frame (the table is "
                  "perpendicular to it); default: the largest plane with "
@@ -74,10 +74,6 @@ SceneFlags::SceneFlags(CLI::App& app, const SceneOptions& defaults)
   app.add_flag("--table-aligned-frame", options_.table_aligned_frame,
                "the paper's constraint: GOOD's Z axis along the table's "
                "normal");
-}
-
-bool SceneFlags::Given(const std::string& field) const {
-  return app_.count(FlagOf(field)) > 0;
 }
 
 absl::StatusOr<SceneOptions> SceneFlags::Options() const {

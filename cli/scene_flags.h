@@ -30,15 +30,10 @@ class SceneFlags {
   // the flag and its limit when ValidateSceneOptions refuses them.
   absl::StatusOr<SceneOptions> Options() const;
 
-  // Whether the command line gave the flag of this option field
-  // ("cluster_tolerance").
-  bool Given(const std::string& field) const;
-
   // "--cluster-tolerance" for "cluster_tolerance".
   static std::string FlagOf(const std::string& field);
 
  private:
-  CLI::App& app_;
   SceneOptions options_;
   std::vector<float> up_;
 };

@@ -93,10 +93,10 @@ absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
 }
 
 absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
-    const PointCloud& cloud, int top_k) {
+    const PointCloud& cloud, std::optional<int> top_k) {
   v1::RecognizeRequest request;
   *request.mutable_cloud() = CloudToProto(cloud);
-  request.set_top_k(top_k);
+  if (top_k) request.set_top_k(*top_k);
   if (memory_version() > 0) request.set_min_memory_version(memory_version());
   v1::RecognizeResponse response;
   const grpc::Status status =
@@ -106,8 +106,8 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
 }
 
 absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
-    const SceneCloud& scene, const v1::SceneOptions& options, int top_k,
-    bool include_points) {
+    const SceneCloud& scene, const v1::SceneOptions& options,
+    std::optional<int> top_k, bool include_points) {
   v1::RecognizeSceneRequest request;
   *request.mutable_cloud() = CloudToProto(scene.points);
   if (scene.organized()) {
@@ -115,7 +115,7 @@ absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
     request.set_height(scene.height);
   }
   *request.mutable_options() = options;
-  request.set_top_k(top_k);
+  if (top_k) request.set_top_k(*top_k);
   request.set_include_points(include_points);
   if (memory_version() > 0) request.set_min_memory_version(memory_version());
   v1::RecognizeSceneResponse response;

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -59,15 +60,16 @@ class MemoryClient {
 
   absl::StatusOr<int64_t> Teach(const std::string& label,
                                 const PointCloud& cloud);
-  absl::StatusOr<v1::RecognizeResponse> Recognize(const PointCloud& cloud,
-                                                  int top_k = 1);
+  // `top_k` unset: the server's default (one neighbour).
+  absl::StatusOr<v1::RecognizeResponse> Recognize(
+      const PointCloud& cloud, std::optional<int> top_k = std::nullopt);
   // Every object on the table of a whole frame (organized frames keep
   // their width and height on the wire). `options` fields left unset take
   // the server's defaults. Each object's recognition_id works with
   // CorrectById.
   absl::StatusOr<v1::RecognizeSceneResponse> RecognizeScene(
       const SceneCloud& scene, const v1::SceneOptions& options = {},
-      int top_k = 1, bool include_points = false);
+      std::optional<int> top_k = std::nullopt, bool include_points = false);
   absl::StatusOr<int64_t> CorrectById(const std::string& label,
                                       const std::string& recognition_id);
   absl::StatusOr<int64_t> CorrectWithCloud(const std::string& label,

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "http/http_status.h"
+#include "objmem/loopback_address.h"
 
 namespace objmem::http {
 namespace {
@@ -46,10 +47,6 @@ bool SplitAuthority(std::string_view authority, int default_port,
   }
   absl::AsciiStrToLower(&host);
   return !host.empty() && port > 0 && port <= 65535;
-}
-
-bool IsWildcard(std::string_view host) {
-  return host.empty() || host == "0.0.0.0" || host == "::" || host == "[::]";
 }
 
 // The content types a plain HTML form or a no-cors fetch sends without a
@@ -126,12 +123,12 @@ bool CrossSiteGuard::IsOwnAuthority(std::string_view authority,
     if (name == host && allowed_port == port) return true;
   }
   if (port != port_) return false;
-  if (host == "localhost" || host == "127.0.0.1" || host == "::1") return true;
+  if (IsLoopbackHost(host)) return true;
   std::string listen = listen_host_;
   if (listen.size() > 2 && listen.front() == '[') {
     listen = listen.substr(1, listen.size() - 2);
   }
-  return !IsWildcard(listen) && host == listen;
+  return !IsWildcardHost(listen) && host == listen;
 }
 
 bool CrossSiteGuard::IsAllowedOrigin(std::string_view origin) const {
@@ -149,7 +146,7 @@ absl::Status CrossSiteGuard::Check(const RequestSite& request) const {
     std::vector<std::string> names = {absl::StrCat("localhost:", port_),
                                       absl::StrCat("127.0.0.1:", port_),
                                       absl::StrCat("[::1]:", port_)};
-    if (!IsWildcard(listen_host_)) {
+    if (!IsWildcardHost(listen_host_)) {
       names.insert(names.begin(), absl::StrCat(listen_host_, ":", port_));
     }
     return WithHttpStatus(

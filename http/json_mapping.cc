@@ -314,15 +314,17 @@ json CategoriesToJson(const v1::ListCategoriesResponse& categories) {
   return {{"categories", std::move(list)}};
 }
 
+std::string_view LearningEventName(v1::LearningEvent event) {
+  return event == v1::LEARNING_EVENT_CORRECT ? "correct" : "teach";
+}
+
 json InstanceToJson(const v1::Instance& instance) {
-  json out = {
-      {"instance_id", instance.instance_id()},
-      {"label", instance.label()},
-      {"robot_id", instance.robot_id()},
-      {"created_unix_micros", instance.created_unix_micros()},
-      {"event",
-       instance.event() == v1::LEARNING_EVENT_CORRECT ? "correct" : "teach"},
-      {"point_count", instance.point_count()}};
+  json out = {{"instance_id", instance.instance_id()},
+              {"label", instance.label()},
+              {"robot_id", instance.robot_id()},
+              {"created_unix_micros", instance.created_unix_micros()},
+              {"event", LearningEventName(instance.event())},
+              {"point_count", instance.point_count()}};
   if (instance.shape_size() > 0) {
     out["shape"] = Array(instance.shape());
     out["color"] = Array(instance.color());

@@ -40,6 +40,8 @@ nlohmann::json SceneToJson(const v1::RecognizeSceneResponse& scene);
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
+// "teach" or "correct": the name the JSON API and the CLI give an event.
+std::string_view LearningEventName(v1::LearningEvent event);
 nlohmann::json InstanceToJson(const v1::Instance& instance);
 nlohmann::json InstancesToJson(const v1::ListInstancesResponse& instances);
 nlohmann::json RecognitionToJson(const v1::RecognizeResponse& recognition);

@@ -20,7 +20,7 @@ struct CandidateQuery {
   // memory has them.
   QuantizedL1Index::Query codes;
   QuantizedL1Index::Query color_codes;
-  int top_k = 1;
+  int top_k = 0;  // the caller's, checked by the memory (ValidateTopK)
 };
 
 // The rows of a memory as the search reads them: their balls, their

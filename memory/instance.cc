@@ -39,10 +39,6 @@ size_t Utf8SequenceLength(std::string_view s, size_t i) {
 
 }  // namespace
 
-std::string_view LearningEventName(LearningEvent event) {
-  return event == LearningEvent::kTeach ? "teach" : "correct";
-}
-
 bool IsValidRobotId(std::string_view robot_id) {
   const auto allowed = [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||

@@ -18,7 +18,6 @@ using InstanceId = int64_t;
 
 // How an instance entered the memory: the teacher's two storing actions.
 enum class LearningEvent { kTeach, kCorrect };
-std::string_view LearningEventName(LearningEvent event);
 
 struct Provenance {
   std::string robot_id;                         // who taught or corrected

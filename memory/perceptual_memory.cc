@@ -31,6 +31,12 @@ bool ColorIndexed(const RecognitionOptions& options) {
 
 }  // namespace
 
+absl::Status ValidateTopK(int top_k) {
+  if (top_k >= 1 && top_k <= kMaxNeighbours) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+}
+
 absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
     const RecognitionOptions& options, RegroupPace pace) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
@@ -147,19 +153,22 @@ absl::StatusOr<InstanceId> PerceptualMemory::Store(std::string_view label,
 absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
   // Validated on every core: a bulk load's batch holds a few MB of values.
   std::vector<absl::Status> invalid(instances.size());
-  ParallelOver(instances.size(), [&](size_t i) {
-    const Instance& instance = instances[i];
-    absl::Status valid = Validate(instance.label, instance.view);
-    if (valid.ok() && instance.id < 1) {
-      valid = absl::InvalidArgumentError(
-          absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
-    }
-    if (!valid.ok()) {
-      invalid[i] = absl::Status(
-          valid.code(),
-          absl::StrCat("instance ", instance.id, ": ", valid.message()));
-    }
-  });
+  WorkerPool::Shared().ParallelFor(
+      instances.size(),
+      [&](size_t i) {
+        const Instance& instance = instances[i];
+        absl::Status valid = Validate(instance.label, instance.view);
+        if (valid.ok() && instance.id < 1) {
+          valid = absl::InvalidArgumentError(
+              absl::StrCat("instance id is ", instance.id, "; ids start at 1"));
+        }
+        if (!valid.ok()) {
+          invalid[i] = absl::Status(
+              valid.code(),
+              absl::StrCat("instance ", instance.id, ": ", valid.message()));
+        }
+      },
+      kParallelRows);
   for (const absl::Status& status : invalid) {
     if (!status.ok()) return status;
   }
@@ -184,15 +193,6 @@ absl::Status PerceptualMemory::Insert(std::span<const Instance> instances) {
   ReserveIdsBelow(ids.back() + 1);
   AppendLocked(instances);
   return absl::OkStatus();
-}
-
-void PerceptualMemory::ParallelOver(size_t count,
-                                    const std::function<void(size_t)>& body) {
-  if (count < kParallelRows) {
-    for (size_t i = 0; i < count; ++i) body(i);
-  } else {
-    WorkerPool::Shared().ParallelFor(count, body);
-  }
 }
 
 void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
@@ -225,13 +225,16 @@ void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
   colors_.Grow(n);
   if (l1_index_) l1_index_->Grow(n);
   if (color_index_) color_index_->Grow(n);
-  ParallelOver(n, [&](size_t i) {
-    const ObjectView& view = instances[i].view;
-    shapes_.Fill(first + i, view.shape);
-    colors_.Fill(first + i, view.color);
-    if (l1_index_) l1_index_->Set(first + i, view.shape);
-    if (color_index_) color_index_->Set(first + i, view.color);
-  });
+  WorkerPool::Shared().ParallelFor(
+      n,
+      [&](size_t i) {
+        const ObjectView& view = instances[i].view;
+        shapes_.Fill(first + i, view.shape);
+        colors_.Fill(first + i, view.color);
+        if (l1_index_) l1_index_->Set(first + i, view.shape);
+        if (color_index_) color_index_->Set(first + i, view.color);
+      },
+      kParallelRows);
   if (balls_ && !bulk_inserting_) {
     for (size_t row = first; row < first + n; ++row) {
       balls_->Add(static_cast<uint32_t>(row), RowsLocked());
@@ -455,10 +458,8 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
       queries.size(), absl::UnknownError("not recognized"));
   std::vector<size_t> valid;  // the queries to answer
   for (size_t q = 0; q < queries.size(); ++q) {
-    const int top_k = queries[q].top_k;
-    if (top_k < 1 || top_k > kMaxNeighbours) {
-      results[q] = absl::InvalidArgumentError(absl::StrCat(
-          "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
+    if (absl::Status top_k = ValidateTopK(queries[q].top_k); !top_k.ok()) {
+      results[q] = top_k;
     } else if (absl::Status view = ValidateView(*queries[q].view); !view.ok()) {
       results[q] = view;
     } else {

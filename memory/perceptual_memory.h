@@ -61,13 +61,19 @@ struct CategorySummary {
   std::vector<std::string> robots;
 };
 
+// How many neighbours a recognition answers: kDefaultNeighbours unless a
+// caller asks for more, at most kMaxNeighbours. Every door (gRPC, HTTP, the
+// CLI) takes the range from here, and ValidateTopK is its one check.
+inline constexpr int kDefaultNeighbours = 1;
+inline constexpr int kMaxNeighbours = 100;
+// InvalidArgument "top_k is N; it must be in [1, 100]" outside the range.
+absl::Status ValidateTopK(int top_k);
+
 // One view to recognize in a batch.
 struct RecognitionQuery {
   const ObjectView* view = nullptr;
-  int top_k = 1;
+  int top_k = kDefaultNeighbours;
 };
-
-inline constexpr int kMaxNeighbours = 100;
 
 // How a PerceptualMemory's regrouping shares the writer lock: each hold
 // adds at most `rows` rows to the new grouping and lasts at most about
@@ -209,10 +215,9 @@ class PerceptualMemory {
   // that no free (which can return whole heaps to the kernel, milliseconds)
   // happens under it.
   void AppendLocked(std::span<const Instance> instances);
-  // body(i) for each i in [0, count): on the calling thread for a few,
-  // spread over the WorkerPool for more (kParallelRows).
-  static void ParallelOver(size_t count,
-                           const std::function<void(size_t)>& body);
+  // Rows fewer than this are validated and copied on the calling thread
+  // (WorkerPool::ParallelFor's serial_below): a serving memory's one insert
+  // never waits for the pool.
   static constexpr size_t kParallelRows = 64;
   void RemoveRowLocked(size_t row);
   // Puts row order[i] at row i in every per-row array (`order` a

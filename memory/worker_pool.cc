@@ -47,9 +47,10 @@ WorkerPool::~WorkerPool() {
 }
 
 void WorkerPool::ParallelFor(size_t count,
-                             const std::function<void(size_t)>& body) {
+                             const std::function<void(size_t)>& body,
+                             size_t serial_below) {
   if (count == 0) return;
-  if (count == 1 || helpers_.empty()) {
+  if (count < serial_below || helpers_.empty()) {
     for (size_t i = 0; i < count; ++i) body(i);
     return;
   }

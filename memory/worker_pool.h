@@ -16,7 +16,8 @@ namespace objmem {
 // caller: ParallelFor posts the loop, and the caller and any idle helper
 // claim iterations one at a time until none are left. A caller therefore
 // never waits for a busy pool; at worst it runs every iteration itself. Used
-// to spread a large memory's scan over the cores.
+// to spread a batch's searches, a bulk load's rows and the evaluations'
+// views over the cores.
 //
 // Thread-safe: any number of threads may call ParallelFor at once.
 class WorkerPool {
@@ -31,8 +32,10 @@ class WorkerPool {
 
   // Calls body(i) for every i in [0, count), each exactly once, on the
   // calling thread and the helpers; returns when all calls have returned.
-  // `body` must not throw.
-  void ParallelFor(size_t count, const std::function<void(size_t)>& body);
+  // Fewer than `serial_below` iterations (too little work to share) run on
+  // the calling thread alone. `body` must not throw.
+  void ParallelFor(size_t count, const std::function<void(size_t)>& body,
+                   size_t serial_below = 2);
 
  private:
   struct Loop;

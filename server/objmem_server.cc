@@ -16,6 +16,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
 #include "server/auth.h"
 
@@ -106,7 +107,7 @@ std::shared_ptr<grpc::ChannelCredentials> PeerCredentials(
 std::string AdvertisedAddress(const ServerOptions& options, int port) {
   if (!options.advertise.empty()) return options.advertise;
   std::string host = options.listen.substr(0, options.listen.rfind(':'));
-  if (host.empty() || host == "0.0.0.0" || host == "[::]") {
+  if (IsWildcardHost(host)) {
     char name[256] = {};
     gethostname(name, sizeof(name) - 1);
     host = name;

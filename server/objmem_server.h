@@ -6,7 +6,7 @@
 // become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
 // the machinery around it (write pipeline, applied version, recognition
 // batcher and cache, executors, metrics), with the HTTP front door beside
-// it. It may use the memory, storage, http and proto rooms. Its threads:
+// it. It may use the memory, scene, storage, http and proto rooms. Its threads:
 // docs/ARCHITECTURE.md, "Threads".
 
 #include <grpcpp/server.h>
@@ -22,6 +22,7 @@
 #include "http/cross_site_guard.h"
 #include "http/http_gateway.h"
 #include "memory/perceptual_memory.h"
+#include "objmem/loopback_address.h"
 #include "objmem/transport_security.h"
 #include "recognition/recognition_options.h"
 #include "server/correct_forwarder.h"
@@ -37,7 +38,7 @@ namespace objmem::server {
 
 struct ServerOptions {
   // host:port; port 0 lets the OS choose (see ObjmemServer::port()).
-  std::string listen = "127.0.0.1:50051";
+  std::string listen{kDefaultServerAddress};
   // SQLite's folder (the default) or a PostgreSQL URI that replicas share.
   // With SQLite's max_bytes, writes beyond it fail with RESOURCE_EXHAUSTED
   // while recognition goes on.

@@ -29,6 +29,15 @@ std::optional<int64_t> MinVersion(const Request& request) {
   return request.min_memory_version();
 }
 
+// A recognition request's top_k: the memory's default when unset, checked
+// at the door, before anything is described.
+template <typename Request>
+absl::StatusOr<int> TopK(const Request& request) {
+  const int top_k = request.has_top_k() ? request.top_k() : kDefaultNeighbours;
+  if (absl::Status valid = ValidateTopK(top_k); !valid.ok()) return valid;
+  return top_k;
+}
+
 int64_t NowMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
@@ -272,12 +281,12 @@ void PerceptualMemoryService::RecognizeAsync(
                  });
     return;
   }
-  const int top_k = request.has_top_k() ? request.top_k() : 1;
-  if (top_k < 1 || top_k > kMaxNeighbours) {
-    done(absl::InvalidArgumentError(absl::StrCat(
-        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
+  const absl::StatusOr<int> checked = TopK(request);
+  if (!checked.ok()) {
+    done(checked.status());
     return;
   }
+  const int top_k = *checked;
   using Clock = std::chrono::steady_clock;
   const Clock::time_point began = Clock::now();
   DescribeThen(
@@ -326,11 +335,9 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
   std::shared_ptr<CallLog> log =
       Begin(*context, ServerMetrics::kRecognizeScene);
   if (!log->admitted()) return log->reactor();
-  const int top_k = request->has_top_k() ? request->top_k() : 1;
-  if (top_k < 1 || top_k > kMaxNeighbours) {
-    return log->Finish(absl::InvalidArgumentError(absl::StrCat(
-        "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]")));
-  }
+  const absl::StatusOr<int> checked = TopK(*request);
+  if (!checked.ok()) return log->Finish(checked.status());
+  const int top_k = *checked;
   AfterVersion(context->deadline(), MinVersion(*request),
                [this, log, request, response, top_k](absl::Status caught_up) {
                  if (!caught_up.ok()) {

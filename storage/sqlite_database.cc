@@ -122,10 +122,6 @@ void SqliteStatement::BindBlob(int index, std::span<const uint8_t> value) {
         index);
 }
 
-void SqliteStatement::BindNull(int index) {
-  Check(sqlite3_bind_null(statement_, index), index);
-}
-
 absl::StatusOr<bool> SqliteStatement::Step() {
   if (!bind_error_.ok()) return bind_error_;
   const int rc = sqlite3_step(statement_);

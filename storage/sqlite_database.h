@@ -66,7 +66,6 @@ class SqliteStatement {
   void BindInt(int index, int64_t value);
   void BindText(int index, std::string_view value);
   void BindBlob(int index, std::span<const uint8_t> value);
-  void BindNull(int index);
 
   // Advances: true with a row, false when done, or the error.
   absl::StatusOr<bool> Step();

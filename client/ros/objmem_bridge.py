@@ -61,7 +61,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from objmem import MemoryClient
+from objmem import DEFAULT_ADDRESS, MemoryClient
 
 
 def stamp_of(message):
@@ -89,8 +89,9 @@ class Bridge:
                  or re.sub(r"[^A-Za-z0-9._:-]", ".", name) or "ros")
         self.top_k = int(rospy.get_param("~top_k", 5))
         queue_size = int(rospy.get_param("~queue_size", 2))
+        server = rospy.get_param("~server", DEFAULT_ADDRESS)
         self.client = MemoryClient(
-            rospy.get_param("~server", "127.0.0.1:50051"), robot_id=robot,
+            server, robot_id=robot,
             timeout=float(rospy.get_param("~deadline_ms", 5000)) / 1000.0,
             token=rospy.get_param("~token", "") or None,
             tls_ca=rospy.get_param("~tls_ca", "") or None)
@@ -109,8 +110,7 @@ class Bridge:
         # A frame is several MB: the newest one only.
         rospy.Subscriber("objmem/scene", PointCloud2, self.on_scene, queue_size=1,
                          buff_size=1 << 26)
-        rospy.loginfo("objmem_bridge: robot %s, server %s", robot,
-                      rospy.get_param("~server", "127.0.0.1:50051"))
+        rospy.loginfo("objmem_bridge: robot %s, server %s", robot, server)
 
     def report(self, action, code, message, cloud=None):
         error = {"action": action, "code": code, "message": message}

@@ -39,7 +39,8 @@ int Code(const absl::Status& status) {
 TEST(CrossSiteGuardTest, OnlyThisServersNamesAreAnswered) {
   const CrossSiteGuard guard("127.0.0.1", 8080, false, {});
   for (const char* host :
-       {"127.0.0.1:8080", "localhost:8080", "LOCALHOST:8080", "[::1]:8080"}) {
+       {"127.0.0.1:8080", "127.0.0.2:8080", "localhost:8080", "LOCALHOST:8080",
+        "[::1]:8080"}) {
     EXPECT_EQ(Code(guard.Check(Site("GET", host))), 200) << host;
   }
   for (const char* host :
@@ -57,6 +58,12 @@ TEST(CrossSiteGuardTest, OnlyThisServersNamesAreAnswered) {
   EXPECT_EQ(Code(wildcard.Check(Site("GET", "robot-base.local:8080"))), 200);
   EXPECT_EQ(Code(wildcard.Check(Site("GET", "10.0.0.5:9000"))), 200);
   EXPECT_EQ(Code(wildcard.Check(Site("GET", "10.0.0.5:8080"))), 421);
+  // Every spelling of the IPv6 wildcard alike.
+  for (const char* any : {"::", "[::]"}) {
+    const CrossSiteGuard v6(any, 8080, false, {});
+    EXPECT_EQ(Code(v6.Check(Site("GET", "[::]:8080"))), 421) << any;
+    EXPECT_EQ(Code(v6.Check(Site("GET", "[::1]:8080"))), 200) << any;
+  }
   // TLS on 443: a Host without a port means 443.
   const CrossSiteGuard tls("memory.example", 443, true, {});
   EXPECT_EQ(Code(tls.Check(Site("GET", "memory.example"))), 200);

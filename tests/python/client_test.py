@@ -81,27 +81,34 @@ class PythonClientTest(unittest.TestCase):
         points = numpy.array(xyz, dtype=numpy.float64).reshape(-1, 3)
         colors = numpy.frombuffer(rgb, dtype=numpy.uint8).reshape(-1, 3)
         self.client.teach("numpy-box", points, colors)
-        # The same view as a big-endian PointCloud2 with an extra field: a
-        # real sensor_msgs message where python3-sensor-msgs is installed,
-        # else any object with its attributes.
+        # The same view as a big-endian PointCloud2 with an extra field: any
+        # object with the message's attributes, and a real sensor_msgs
+        # message (python3-sensor-msgs, ROS's: required where
+        # OBJMEM_REQUIRE_ROS=1, as in CI).
         data = b"".join(struct.pack(">fffIf", *p, (int(c[0]) << 16) | (int(c[1]) << 8) | int(c[2]),
                                     0.5)
                         for p, c in zip(points.tolist(), colors))
         fields = [("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("rgb", 12, 6), ("intensity", 16, 7)]
+        field = collections.namedtuple("PointField", "name offset datatype count")
+        lookalike = types.SimpleNamespace(
+            height=1, width=len(points), is_bigendian=True, point_step=20,
+            row_step=20 * len(points), data=data, is_dense=True,
+            fields=[field(n, o, d, 1) for n, o, d in fields],
+            header=types.SimpleNamespace(frame_id="camera"))
+        answer = self.client.recognize(lookalike)
+        self.assertEqual(answer.label, "numpy-box")
+        self.assertAlmostEqual(answer.distance, 0.0, places=5)
         try:
             from sensor_msgs.msg import PointCloud2, PointField
-            message = PointCloud2(
-                height=1, width=len(points), is_bigendian=True, point_step=20,
-                row_step=20 * len(points), data=data, is_dense=True,
-                fields=[PointField(name=n, offset=o, datatype=d, count=1) for n, o, d in fields])
-            message.header.frame_id = "camera"
         except ImportError:
-            field = collections.namedtuple("PointField", "name offset datatype count")
-            message = types.SimpleNamespace(
-                height=1, width=len(points), is_bigendian=True, point_step=20,
-                row_step=20 * len(points), data=data, is_dense=True,
-                fields=[field(n, o, d, 1) for n, o, d in fields],
-                header=types.SimpleNamespace(frame_id="camera"))
+            if os.environ.get("OBJMEM_REQUIRE_ROS") == "1":
+                raise
+            self.skipTest("sensor_msgs is not installed (python3-sensor-msgs)")
+        message = PointCloud2(
+            height=1, width=len(points), is_bigendian=True, point_step=20,
+            row_step=20 * len(points), data=data, is_dense=True,
+            fields=[PointField(name=n, offset=o, datatype=d, count=1) for n, o, d in fields])
+        message.header.frame_id = "camera"
         answer = self.client.recognize(message)
         self.assertEqual(answer.label, "numpy-box")
         self.assertAlmostEqual(answer.distance, 0.0, places=5)
@@ -113,6 +120,19 @@ class PythonClientTest(unittest.TestCase):
         self.assertIn("no field 'x'", raised.exception.details())
         with self.assertRaises(ValueError):
             MemoryClient.cloud(message, rgb=b"\x01\x02\x03")
+
+    def test_the_robot_id_defaults_to_the_host_name(self):
+        from objmem import default_robot_id
+        from objmem.v1 import perceptual_memory_pb2 as pb
+        client = MemoryClient(self.address)
+        try:
+            client.teach("hostbox", *synthetic_view(21))
+            response = client._call(client._stub.ListCategories, pb.ListCategoriesRequest())
+            robots = {c.name: list(c.robot_ids) for c in response.categories}
+            self.assertEqual(robots["hostbox"], [default_robot_id()])
+            self.assertRegex(default_robot_id(), r"^[A-Za-z0-9._:-]+$")
+        finally:
+            client.close()
 
     def test_reads_name_the_version_of_the_clients_writes(self):
         # A target naming several servers (here one, twice), round robin.

@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "objmem/loopback_address.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -22,6 +23,27 @@ TEST(TransportSecurityTest, PlaintextOnlyOnLoopback) {
   EXPECT_EQ(beyond.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(beyond.status().message().find("0.0.0.0:8080"), std::string::npos)
       << beyond.status();
+}
+
+// The one rule of what is this machine, which the HTTP port's Host check
+// (CrossSiteGuard) and the gRPC port's plaintext rule both use.
+TEST(TransportSecurityTest, LoopbackIsAllOf127AndIpv6OneAndLocalhost) {
+  for (const char* host :
+       {"127.0.0.1", "127.0.0.2", "127.255.0.1", "localhost", "::1", "[::1]"}) {
+    EXPECT_TRUE(IsLoopbackHost(host)) << host;
+  }
+  for (const char* host : {"128.0.0.1", "10.0.0.1", "0.0.0.0", "::", "[::]",
+                           "localhost.evil.example", "", "1.127.0.0"}) {
+    EXPECT_FALSE(IsLoopbackHost(host)) << host;
+  }
+  EXPECT_TRUE(IsLoopbackAddress("127.0.0.2:50051"));
+  EXPECT_TRUE(IsLoopbackAddress("ipv4:127.0.0.1:1,127.0.0.2:2"));
+  EXPECT_FALSE(IsLoopbackAddress("ipv4:127.0.0.1:1,10.0.0.1:2"));
+  EXPECT_TRUE(IsLoopbackAddress(kDefaultServerAddress));
+  for (const char* host : {"", "0.0.0.0", "::", "[::]"}) {
+    EXPECT_TRUE(IsWildcardHost(host)) << host;
+  }
+  EXPECT_FALSE(IsWildcardHost("127.0.0.1"));
 }
 
 TEST(TransportSecurityTest, BrokenPairsAndUnreadableFilesNameTheField) {

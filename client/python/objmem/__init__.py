@@ -2,7 +2,8 @@
 for open-ended 3D object recognition.
 
     from objmem import MemoryClient
-    client = MemoryClient("127.0.0.1:50051", robot_id="arm-1")
+    client = MemoryClient()            # 127.0.0.1:50051, as this host
+    client = MemoryClient("robot-server:50051", robot_id="arm-1")
     client.teach("cup", xyz, rgb)
     answer = client.recognize(xyz, rgb, top_k=3)
 
@@ -11,6 +12,6 @@ objmem.v1 holds the generated messages and stubs of the objmem.v1 API
 proto/objmem/v1/perceptual_memory.proto when the package is built.
 """
 
-from objmem.client import MemoryClient
+from objmem.client import DEFAULT_ADDRESS, MemoryClient, default_robot_id
 
-__all__ = ["MemoryClient"]
+__all__ = ["DEFAULT_ADDRESS", "MemoryClient", "default_robot_id"]

@@ -24,6 +24,8 @@ Failed calls raise grpc.RpcError with the server's status code and message.
 """
 
 import os
+import re
+import socket
 
 import grpc
 
@@ -31,11 +33,27 @@ from objmem.v1 import perceptual_memory_pb2 as pb
 from objmem.v1 import perceptual_memory_pb2_grpc as pb_grpc
 
 
+# Where objmem-server listens unless told (its --listen default).
+DEFAULT_ADDRESS = "127.0.0.1:50051"
+
+
+def default_robot_id():
+    """This machine's host name as a robot id (x-robot-id's characters:
+    letters, digits and . _ : -), or "python" when it has none."""
+    return re.sub(r"[^A-Za-z0-9._:-]", ".", socket.gethostname()) or "python"
+
+
 class MemoryClient:
-    def __init__(self, address, robot_id, timeout=30.0, token=None, tls_ca=None):
-        """token: a bearer token (objmem-server token add; default
-        $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
-        server's certificate (TLS), or None for plaintext (loopback only)."""
+    def __init__(self, address=DEFAULT_ADDRESS, robot_id=None, timeout=30.0, token=None,
+                 tls_ca=None):
+        """address: the server, or several replicas (see the module's
+        text); robot_id: who the calls speak for without a token
+        (default: default_robot_id()); token: a bearer token
+        (objmem-server token add; default $OBJMEM_TOKEN); tls_ca: the PEM
+        file of the CA that signed the server's certificate (TLS), or None
+        for plaintext (loopback only)."""
+        if robot_id is None:
+            robot_id = default_robot_id()
         # A restarted server is found again within a second or two (gRPC's
         # default backoff grows to two minutes).
         options = [("grpc.lb_policy_name", "round_robin"),
@@ -96,13 +114,15 @@ class MemoryClient:
         request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(points, rgb))
         return self._wrote(self._call(self._stub.Teach, request)).instance_id
 
-    def recognize(self, points, rgb=b"", top_k=1):
+    def recognize(self, points, rgb=b"", top_k=None):
+        """The nearest known category (a RecognizeResponse); top_k None
+        takes the server's default, one neighbour."""
         request = pb.RecognizeRequest(
             cloud=self.cloud(points, rgb), top_k=top_k, min_memory_version=self._read_version()
         )
         return self._call(self._stub.Recognize, request)
 
-    def recognize_scene(self, points, rgb=b"", width=0, height=0, top_k=1,
+    def recognize_scene(self, points, rgb=b"", width=0, height=0, top_k=None,
                         include_points=False, **options):
         """Every object on the table of a whole frame, each recognized as
         recognize() of its points would be (a RecognizeSceneResponse).
