@@ -2,10 +2,11 @@
 # nearest-neighbour search, with the concurrency it needs.
 add_library(objmem_memory
   ball_index.cc
-  candidate_search.cc
   instance.cc
+  memory_search.cc
   perceptual_memory.cc
   quantized_l1_index.cc
+  search_parameters.cc
   worker_pool.cc
 )
 objmem_room(objmem_memory memory)

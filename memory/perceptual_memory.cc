@@ -7,7 +7,6 @@
 #include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
-#include "memory/candidate_search.h"
 #include "memory/worker_pool.h"
 #include "recognition/color_descriptor.h"
 #include "recognition/weighted_distance.h"
@@ -31,16 +30,14 @@ bool ColorIndexed(const RecognitionOptions& options) {
 
 }  // namespace
 
-absl::Status ValidateTopK(int top_k) {
-  if (top_k >= 1 && top_k <= kMaxNeighbours) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat(
-      "top_k is ", top_k, "; it must be in [1, ", kMaxNeighbours, "]"));
-}
-
 absl::StatusOr<std::unique_ptr<PerceptualMemory>> PerceptualMemory::Create(
     const RecognitionOptions& options, RegroupPace pace) {
   if (absl::Status valid = ValidateRecognitionOptions(options); !valid.ok()) {
     return valid;
+  }
+  if (absl::Status simd = QuantizedL1Index::CheckSimdEnvironment();
+      !simd.ok()) {
+    return simd;
   }
   return std::unique_ptr<PerceptualMemory>(new PerceptualMemory(options, pace));
 }
@@ -235,7 +232,7 @@ void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
         if (color_index_) color_index_->Set(first + i, view.color);
       },
       kParallelRows);
-  if (balls_ && !bulk_inserting_) {
+  if (BallsInUseLocked()) {
     for (size_t row = first; row < first + n; ++row) {
       balls_->Add(static_cast<uint32_t>(row), RowsLocked());
     }
@@ -331,7 +328,7 @@ void PerceptualMemory::PermuteRowsLocked(std::span<const uint32_t> order) {
 
 void PerceptualMemory::RemoveRowLocked(size_t row) {
   const size_t last = id_of_row_.size() - 1;
-  if (balls_ && !bulk_inserting_) {
+  if (BallsInUseLocked()) {
     balls_->Remove(static_cast<uint32_t>(row));
     if (row != last) {
       balls_->Renumber(static_cast<uint32_t>(last), static_cast<uint32_t>(row));
@@ -360,7 +357,7 @@ void PerceptualMemory::RemoveRowLocked(size_t row) {
 }
 
 void PerceptualMemory::RegroupIfDegradedLocked() {
-  if (!balls_ || bulk_inserting_ || regrouped_ || !balls_->Degraded()) return;
+  if (!BallsInUseLocked() || regrouped_ || !balls_->Degraded()) return;
   regrouped_ = std::make_unique<BallIndex>(options_, l1_index_.get(),
                                            color_index_.get());
   regrouped_rows_ = 0;
@@ -447,13 +444,14 @@ absl::StatusOr<size_t> PerceptualMemory::ForgetCategory(
 }
 
 absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
-    const ObjectView& view, int top_k) const {
-  const RecognitionQuery query{&view, top_k};
-  return std::move(RecognizeBatch({&query, 1}).front());
+    const ObjectView& view, int top_k, const SearchParameters& parameters,
+    SearchStats* stats) const {
+  const RecognitionQuery query{&view, top_k, parameters};
+  return std::move(RecognizeBatch({&query, 1}, stats).front());
 }
 
 std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
-    std::span<const RecognitionQuery> queries) const {
+    std::span<const RecognitionQuery> queries, SearchStats* stats) const {
   std::vector<absl::StatusOr<RecognitionResult>> results(
       queries.size(), absl::UnknownError("not recognized"));
   std::vector<size_t> valid;  // the queries to answer
@@ -467,90 +465,78 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
     }
   }
 
-  // The queries' codes need no lock: the index's layout never changes.
-  std::vector<CandidateQuery> candidate_queries;
-  if (balls_) {
-    for (const size_t q : valid) {
-      const ObjectView& view = *queries[q].view;
-      candidate_queries.push_back(CandidateQuery{
-          view.shape,
-          std::span<const float>(view.color).first(color_dimension_),
-          l1_index_ ? l1_index_->Quantize(view.shape)
-                    : QuantizedL1Index::Query{},
-          color_index_ ? color_index_->Quantize(view.color)
-                       : QuantizedL1Index::Query{},
-          queries[q].top_k});
-    }
+  // The queries' codes need no lock: the indexes' layout never changes.
+  // Only the balls read them (a scan measures every row).
+  std::vector<SearchQuery> search_queries;
+  for (const size_t q : valid) {
+    const ObjectView& view = *queries[q].view;
+    const bool balls = BallIndex::Applies(options_);
+    search_queries.push_back(SearchQuery{
+        view.shape, std::span<const float>(view.color).first(color_dimension_),
+        balls && l1_index_ ? l1_index_->Quantize(view.shape)
+                           : QuantizedL1Index::Query{},
+        balls && color_index_ ? color_index_->Quantize(view.color)
+                              : QuantizedL1Index::Query{}});
   }
+  std::vector<SearchStats> query_stats(valid.size());
   std::shared_lock lock(mutex_);
-  if (balls_ && !bulk_inserting_) {
-    const CandidateRows rows{balls_.get(), l1_index_.get(), color_index_.get(),
-                             &shapes_,     &colors_,        RowsLocked()};
-    // Each query found and measured on one thread, the batch's queries
-    // spread over the cores.
-    WorkerPool::Shared().ParallelFor(valid.size(), [&](size_t v) {
-      thread_local std::vector<Candidate> candidates;
-      const size_t rows_bounded =
-          FindCandidates(rows, options_, candidate_queries[v], candidates);
-      const RecognitionQuery& query = queries[valid[v]];
-      results[valid[v]] = NearestLocked(*query.view, query.top_k, candidates);
-      results[valid[v]]->rows_bounded = rows_bounded;
-    });
-    return results;
-  }
-  // Without balls every row is measured; the list of them is kept per
-  // thread, not rebuilt per call.
-  thread_local std::vector<Candidate> all;
-  while (all.size() < id_of_row_.size()) {
-    all.push_back(Candidate{-std::numeric_limits<float>::infinity(),
-                            static_cast<uint32_t>(all.size())});
-  }
-  const std::span<const Candidate> every(all.data(), id_of_row_.size());
+  const SearchRows rows = SearchRowsLocked();
+  const BallSearch ball_search(rows, options_);
+  const ScanSearch scan(rows, options_);
+  const MemorySearch& search =
+      BallsInUseLocked() ? static_cast<const MemorySearch&>(ball_search) : scan;
   WorkerPool::Shared().ParallelFor(valid.size(), [&](size_t v) {
-    const size_t q = valid[v];
-    results[q] = NearestLocked(*queries[q].view, queries[q].top_k, every);
-    results[q]->rows_bounded = every.size();
+    const RecognitionQuery& query = queries[valid[v]];
+    TopKResults found(static_cast<size_t>(query.top_k));
+    search.Search(search_queries[v], FilterLocked(query.parameters), found,
+                  query_stats[v]);
+    results[valid[v]] = ResultLocked(found);
   });
+  if (stats != nullptr) {
+    for (const SearchStats& s : query_stats) *stats += s;
+  }
   return results;
 }
 
-RecognitionResult PerceptualMemory::NearestLocked(
-    const ObjectView& view, int top_k,
-    std::span<const Candidate> candidates) const {
-  // Ties go to the earlier-stored instance: the smaller id.
-  struct Measured {
-    float distance;
-    InstanceId id;
-    size_t row;
-    bool operator<(const Measured& other) const {
-      return distance < other.distance ||
-             (distance == other.distance && id < other.id);
-    }
-  };
-  std::vector<Measured> best;  // sorted, nearest first
-  best.reserve(top_k + 1);
-  const size_t k = static_cast<size_t>(top_k);
-  const std::span<const float> query(view.shape);
-  size_t measured = 0;
-  for (const Candidate& c : candidates) {
-    // Bounds come in ascending order: past the k-th distance, no row can
-    // enter (nor tie: a tie would need a bound at most that distance).
-    if (best.size() == k && c.lower > best.back().distance) break;
-    ++measured;
-    const RowValues stored = RowLocked(c.row);
-    const Measured m{WeightedDistance(query, view.color, stored.shape,
-                                      stored.color, options_),
-                     id_of_row_[c.row], c.row};
-    if (best.size() == k && !(m < best.back())) continue;
-    best.insert(std::upper_bound(best.begin(), best.end(), m), m);
-    if (best.size() > k) best.pop_back();
-  }
+SearchRows PerceptualMemory::SearchRowsLocked() const {
+  return SearchRows{id_of_row_.size(), &id_of_row_,        balls_.get(),
+                    l1_index_.get(),   color_index_.get(), &shapes_,
+                    &colors_,          RowsLocked()};
+}
 
+RowFilter PerceptualMemory::FilterLocked(
+    const SearchParameters& parameters) const {
+  if (!parameters.filters()) return nullptr;
+  // Per category or robot number, whether it is admitted; unset admits all.
+  const auto admitted = [](const std::vector<std::string>& names,
+                           const auto& index, size_t count) {
+    std::optional<std::vector<bool>> numbers;
+    if (names.empty()) return numbers;
+    numbers.emplace(count, false);
+    for (const std::string& name : names) {
+      if (auto it = index.find(name); it != index.end()) {
+        (*numbers)[it->second] = true;
+      }
+    }
+    return numbers;
+  };
+  return [this,
+          categories = admitted(parameters.categories, category_index_,
+                                category_names_.size()),
+          robots = admitted(parameters.robots, robot_index_,
+                            robot_names_.size())](uint32_t row) {
+    return (!categories || (*categories)[category_of_row_[row]]) &&
+           (!robots || (*robots)[provenance_of_row_[row].robot]);
+  };
+}
+
+RecognitionResult PerceptualMemory::ResultLocked(
+    const TopKResults& found) const {
   RecognitionResult result;
-  result.rows_measured = measured;
-  for (const Measured& c : best) {
+  for (const TopKResults::Entry& entry : found.entries()) {
     result.neighbours.push_back(
-        Neighbour{c.id, category_names_[category_of_row_[c.row]], c.distance});
+        Neighbour{entry.key, category_names_[category_of_row_[entry.row]],
+                  entry.distance});
   }
   if (!result.neighbours.empty()) {
     result.distance = result.neighbours.front().distance;

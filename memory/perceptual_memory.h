@@ -17,16 +17,19 @@
 #include <string_view>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "absl/container/btree_map.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "memory/ball_index.h"
-#include "memory/candidate_search.h"
 #include "memory/instance.h"
+#include "memory/memory_search.h"
 #include "memory/quantized_l1_index.h"
 #include "memory/row_blocks.h"
+#include "memory/search_parameters.h"
+#include "memory/top_k_results.h"
 #include "memory/writer_preferring_mutex.h"
 #include "recognition/object_view.h"
 #include "recognition/recognition_options.h"
@@ -46,12 +49,6 @@ struct RecognitionResult {
   std::string label;
   float distance = 0;                 // to the nearest instance
   std::vector<Neighbour> neighbours;  // nearest first, at most top_k
-  // How many stored instances the search bounded; the others were ruled
-  // out by their ball's bound, or never needed an exact distance.
-  size_t rows_bounded = 0;
-  // How many of those it measured exactly (each one's exact values read,
-  // and rebuilt where the index keeps them as counts).
-  size_t rows_measured = 0;
 };
 
 struct CategorySummary {
@@ -61,18 +58,17 @@ struct CategorySummary {
   std::vector<std::string> robots;
 };
 
-// How many neighbours a recognition answers: kDefaultNeighbours unless a
-// caller asks for more, at most kMaxNeighbours. Every door (gRPC, HTTP, the
-// CLI) takes the range from here, and ValidateTopK is its one check.
-inline constexpr int kDefaultNeighbours = 1;
-inline constexpr int kMaxNeighbours = 100;
-// InvalidArgument "top_k is N; it must be in [1, 100]" outside the range.
-absl::Status ValidateTopK(int top_k);
-
-// One view to recognize in a batch.
+// One view to recognize in a batch: its top_k nearest among the instances
+// its parameters admit.
 struct RecognitionQuery {
+  RecognitionQuery() = default;
+  RecognitionQuery(const ObjectView* view, int top_k = kDefaultNeighbours,
+                   SearchParameters parameters = {})
+      : view(view), top_k(top_k), parameters(std::move(parameters)) {}
+
   const ObjectView* view = nullptr;
   int top_k = kDefaultNeighbours;
+  SearchParameters parameters;
 };
 
 // How a PerceptualMemory's regrouping shares the writer lock: each hold
@@ -165,18 +161,22 @@ class PerceptualMemory {
   // NotFound if the category has no instance.
   absl::StatusOr<size_t> ForgetCategory(std::string_view label);
 
-  // The nearest instances to `view`, exactly (ties: the earlier-stored
-  // instance, the smaller id, first). InvalidArgument for top_k outside
-  // [1, kMaxNeighbours] or a view of the wrong size; an empty memory answers
-  // unknown with no neighbours.
-  absl::StatusOr<RecognitionResult> Recognize(const ObjectView& view,
-                                              int top_k) const;
+  // The top_k nearest instances to `view` among those `parameters` admit,
+  // exactly (ties: the earlier-stored instance, the smaller id, first).
+  // InvalidArgument for top_k outside [1, kMaxNeighbours] or a view of the
+  // wrong size; a memory with no admitted instance answers unknown with no
+  // neighbours. What the search read is added to `stats` when given.
+  absl::StatusOr<RecognitionResult> Recognize(
+      const ObjectView& view, int top_k = kDefaultNeighbours,
+      const SearchParameters& parameters = {},
+      SearchStats* stats = nullptr) const;
 
   // Recognize for each query, answered together, the queries spread over
-  // the cores. Each result is what Recognize would return for its query
-  // alone.
+  // the cores, each searched on one thread. Each result is what Recognize
+  // would return for its query alone; `stats`, when given, gets their sum.
   std::vector<absl::StatusOr<RecognitionResult>> RecognizeBatch(
-      std::span<const RecognitionQuery> queries) const;
+      std::span<const RecognitionQuery> queries,
+      SearchStats* stats = nullptr) const;
 
   // NotFound if there is no such instance.
   absl::StatusOr<Instance> GetInstance(InstanceId id) const;
@@ -234,12 +234,18 @@ class PerceptualMemory {
   // from the rows' codes, so that grouping rebuilds no row but the ones it
   // measures exactly at the end. Null otherwise. The caller holds a lock.
   BallIndex::Estimate EstimateLocked() const;
-  // The top_k nearest of `candidates` (lowest bound first), measured
-  // exactly in that order until the next bound exceeds the k-th distance;
-  // ties go to the smaller id. The caller holds a lock and validated the
-  // query.
-  RecognitionResult NearestLocked(const ObjectView& view, int top_k,
-                                  std::span<const Candidate> candidates) const;
+  // Whether the balls hold every row and searches read them: where the
+  // distance is a metric, except during a bulk insert. The caller holds a
+  // lock.
+  bool BallsInUseLocked() const { return balls_ && !bulk_inserting_; }
+  // The rows as a search reads them; the caller holds a lock for as long as
+  // it searches them.
+  SearchRows SearchRowsLocked() const;
+  // The rows `parameters` admit (null: every row); the caller holds a lock
+  // for as long as it uses the filter.
+  RowFilter FilterLocked(const SearchParameters& parameters) const;
+  // A search's results as a recognition; the caller holds a lock.
+  RecognitionResult ResultLocked(const TopKResults& found) const;
   // Starts a regrouping if the balls are degraded and none runs; the
   // caller holds the writer lock.
   void RegroupIfDegradedLocked();

@@ -6,8 +6,10 @@
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <string>
 #include <string_view>
 
+#include "absl/strings/str_cat.h"
 #include "recognition/cpu_dispatch.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -147,16 +149,30 @@ void SadSse2(const uint8_t* const* queries, size_t query_count,
 
 #endif
 
-SadKernel ChooseSadKernel() {
+struct ChosenKernel {
+  SadKernel kernel;
+  std::string_view name;
+};
+
+// The best level the CPU has, or the lower one OBJMEM_SIMD pins (an unknown
+// value pins nothing here: CheckSimdEnvironment refuses it).
+ChosenKernel ChooseSadKernel() {
   const char* pinned = std::getenv("OBJMEM_SIMD");
   const std::string_view level = pinned ? pinned : "";
-  if (level == "portable") return SadPortable;
+  if (level == "portable") return {SadPortable, "portable"};
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (level == "sse2" || !__builtin_cpu_supports("avx2")) return SadSse2;
-  return SadAvx2;
+  if (level == "sse2" || !__builtin_cpu_supports("avx2")) {
+    return {SadSse2, "sse2"};
+  }
+  return {SadAvx2, "avx2"};
 #else
-  return SadPortable;
+  return {SadPortable, "portable"};
 #endif
+}
+
+const ChosenKernel& Kernel() {
+  static const ChosenKernel chosen = ChooseSadKernel();
+  return chosen;
 }
 
 // The code of one value (a value or a coarse code's sum), clamped at 255.
@@ -505,6 +521,20 @@ QuantizedL1Index::Query QuantizedL1Index::RowQuery(size_t row) const {
   return query;
 }
 
+std::string_view QuantizedL1Index::KernelName() { return Kernel().name; }
+
+absl::Status QuantizedL1Index::CheckSimdEnvironment() {
+  const char* pinned = std::getenv("OBJMEM_SIMD");
+  if (pinned == nullptr) return absl::OkStatus();
+  const std::string_view level = pinned;
+  if (level == "avx2" || level == "sse2" || level == "portable") {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("OBJMEM_SIMD is '", std::string(level.substr(0, 40)),
+                   "'; it must be avx2, sse2 or portable (or unset)"));
+}
+
 void QuantizedL1Index::SumsOfAbsoluteDifferences(
     std::span<const Query* const> queries, std::span<const uint32_t> rows,
     uint32_t* sad) const {
@@ -525,7 +555,7 @@ void QuantizedL1Index::Sums(const RowBlocks<uint8_t>& codes,
                             std::span<const uint8_t* const> queries,
                             std::span<const uint32_t> rows,
                             uint32_t* sad) const {
-  static const SadKernel kernel = ChooseSadKernel();
+  const SadKernel kernel = Kernel().kernel;
   constexpr size_t kMaxQueries = 64, kMaxRows = 64;
   const uint8_t* row_codes[kMaxRows];
   for (size_t first_row = 0; first_row < rows.size(); first_row += kMaxRows) {

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <mutex>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/status/status.h"
 #include "memory/row_blocks.h"
 
 namespace objmem {
@@ -45,11 +47,19 @@ namespace objmem {
 //
 // The scan uses AVX2 when the CPU has it and SSE2 (the x86-64 baseline)
 // otherwise; OBJMEM_SIMD=sse2 or =portable in the environment pins a lower
-// level (the tests run every level).
+// level (the tests run every level, and check which one ran).
 //
 // Not thread-safe on its own: the owning memory's lock guards it.
 class QuantizedL1Index {
  public:
+  // The kernel the scans use: "avx2", "sse2" or "portable", chosen once per
+  // process from the CPU and OBJMEM_SIMD.
+  static std::string_view KernelName();
+  // InvalidArgument naming OBJMEM_SIMD and its values when it is set to
+  // anything but avx2, sse2 or portable (PerceptualMemory::Create refuses
+  // it, rather than scan with another kernel than the one asked for).
+  static absl::Status CheckSimdEnvironment();
+
   // One byte is this much of a GOOD value: values up to 0.249 quantize
   // without clamping.
   static constexpr float kGoodStep = 1.0f / 1024;
@@ -103,8 +113,9 @@ class QuantizedL1Index {
   // SAD(query, row) = Σ|query code − row code| for every row of `rows`
   // (any order, each < size()) and every query, into
   // sad[q·rows.size() + i] for rows[i]; step()·SAD approximates L1 within
-  // query.error + error(row). Each row is read once for all the queries, so
-  // a batch costs one pass over the data.
+  // query.error + error(row). Each row is read once for all the queries
+  // given; the memory's searches give one (each query reads the rows its
+  // own bounds leave, so queries share no reads).
   void SumsOfAbsoluteDifferences(std::span<const Query* const> queries,
                                  std::span<const uint32_t> rows,
                                  uint32_t* sad) const;

@@ -102,4 +102,13 @@ std::string ReadTextFile(const std::string& path) {
   return text.str();
 }
 
+std::string ExpectedSimdKernel() {
+  if (const char* pinned = std::getenv("OBJMEM_SIMD")) return pinned;
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx2") ? "avx2" : "sse2";
+#else
+  return "portable";
+#endif
+}
+
 }  // namespace objmem::testing

@@ -50,6 +50,10 @@ class TempDir {
 // The whole file, or "" when it cannot be read.
 std::string ReadTextFile(const std::string& path);
 
+// The byte scans' kernel a test should see: OBJMEM_SIMD's where it pins one
+// (the memory tests' reruns), else the best this CPU has.
+std::string ExpectedSimdKernel();
+
 }  // namespace objmem::testing
 
 // Skips the test when the dataset is absent, unless OBJMEM_REQUIRE_DATASET=1

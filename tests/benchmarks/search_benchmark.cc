@@ -282,9 +282,10 @@ Memories& MemoriesOf(size_t size) {
   // The share a single top-1 query bounds.
   double bounded = 0, measured = 0;
   for (const RecognitionQuery& q : queries) {
-    const auto result = m.memory->Recognize(*q.view, 1);
-    bounded += static_cast<double>(result->rows_bounded);
-    measured += static_cast<double>(result->rows_measured);
+    SearchStats stats;
+    if (!m.memory->Recognize(*q.view, 1, {}, &stats).ok()) std::abort();
+    bounded += static_cast<double>(stats.rows_bounded);
+    measured += static_cast<double>(stats.rows_measured);
   }
   m.rows_bounded =
       bounded / static_cast<double>(queries.size()) / static_cast<double>(size);

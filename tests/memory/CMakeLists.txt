@@ -2,7 +2,7 @@ objmem_test(perceptual_memory_test perceptual_memory_test.cc objmem_memory
   absl::strings)
 objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
   absl::strings)
-objmem_test(candidate_search_test candidate_search_test.cc objmem_memory
+objmem_test(memory_search_test memory_search_test.cc objmem_memory
   absl::strings)
 objmem_test(ball_index_test ball_index_test.cc objmem_memory)
 objmem_test(row_blocks_test row_blocks_test.cc objmem_memory)
@@ -12,8 +12,8 @@ objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)
 # searches' other cases differ in no kernel call).
 foreach(level sse2 portable)
   add_test(NAME quantized_l1_index_test_${level} COMMAND quantized_l1_index_test)
-  add_test(NAME candidate_search_test_${level} COMMAND candidate_search_test
-    --gtest_filter=CandidateSearchTest.BatchesAreExact)
+  add_test(NAME memory_search_test_${level} COMMAND memory_search_test
+    --gtest_filter=MemorySearchTest.BatchesAreExact:MemorySearchTest.SearchesWithThePinnedKernel)
   set_tests_properties(quantized_l1_index_test_${level}
-    candidate_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
+    memory_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
 endforeach()

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -456,6 +458,29 @@ TEST(PerceptualMemoryTest, BadViewsAndTopKAreRejected) {
     EXPECT_NE(result.status().message().find("top_k"), std::string::npos);
   }
   EXPECT_EQ(memory->size(), 0u);
+}
+
+// An OBJMEM_SIMD the scans do not know is refused, not silently replaced by
+// another kernel.
+TEST(PerceptualMemoryTest, AnUnknownSimdLevelIsRefused) {
+  const char* before = std::getenv("OBJMEM_SIMD");
+  const std::optional<std::string> saved =
+      before ? std::optional<std::string>(before) : std::nullopt;
+  ::setenv("OBJMEM_SIMD", "avx512", 1);
+  const absl::Status refused = PerceptualMemory::Create({}).status();
+  ::setenv("OBJMEM_SIMD", "portable", 1);
+  const bool pinned_ok = PerceptualMemory::Create({}).ok();
+  if (saved) {
+    ::setenv("OBJMEM_SIMD", saved->c_str(), 1);
+  } else {
+    ::unsetenv("OBJMEM_SIMD");
+  }
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("OBJMEM_SIMD is 'avx512'"),
+            std::string::npos)
+      << refused;
+  EXPECT_TRUE(pinned_ok);
+  EXPECT_TRUE(PerceptualMemory::Create({}).ok());
 }
 
 TEST(PerceptualMemoryTest, InvalidOptionsAreRejected) {

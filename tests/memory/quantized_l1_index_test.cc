@@ -12,6 +12,7 @@
 #include "memory/perceptual_memory.h"
 #include "recognition/distance_function.h"
 #include "recognition/weighted_distance.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
@@ -33,6 +34,13 @@ std::vector<float> GoodLikeHistogram(std::mt19937& rng) {
     for (int i = 0; i < 225; ++i) h[block * 225 + i] /= sum;
   }
   return h;
+}
+
+// The reruns under OBJMEM_SIMD=sse2 and =portable (tests/memory/
+// CMakeLists.txt) scan with the kernel they pin; unset, with the best the
+// CPU has.
+TEST(QuantizedL1IndexTest, ScansWithThePinnedKernel) {
+  EXPECT_EQ(QuantizedL1Index::KernelName(), testing::ExpectedSimdKernel());
 }
 
 TEST(QuantizedL1IndexTest, BoundsHoldForEveryPair) {

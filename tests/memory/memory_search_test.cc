@@ -1,4 +1,4 @@
-#include "memory/candidate_search.h"
+#include "memory/memory_search.h"
 
 #include <gtest/gtest.h>
 
@@ -17,6 +17,18 @@
 namespace objmem {
 namespace {
 
+// What each query's search read, each searched alone.
+std::vector<SearchStats> StatsOf(const PerceptualMemory& memory,
+                                 std::span<const RecognitionQuery> queries) {
+  std::vector<SearchStats> stats(queries.size());
+  for (size_t q = 0; q < queries.size(); ++q) {
+    EXPECT_TRUE(
+        memory.Recognize(*queries[q].view, queries[q].top_k, {}, &stats[q])
+            .ok());
+  }
+  return stats;
+}
+
 // Clustered GOOD-like histograms (a few prototypes plus noise, as a fleet's
 // memory of few categories is), so many rows compete for the top ranks.
 std::vector<float> NoisyCopy(const std::vector<float>& prototype,
@@ -34,11 +46,16 @@ std::vector<float> Prototype(std::mt19937& rng) {
   return h;
 }
 
+// The reruns under OBJMEM_SIMD search through the kernel they pin.
+TEST(MemorySearchTest, SearchesWithThePinnedKernel) {
+  EXPECT_EQ(QuantizedL1Index::KernelName(), testing::ExpectedSimdKernel());
+}
+
 // A memory of many balls, asked a batch of queries with different top_k
 // (spread over the threads): every answer equals brute force, in order and
 // with ties broken towards the earlier row, and equals the answer to the
 // same query asked alone.
-TEST(CandidateSearchTest, BatchesAreExact) {
+TEST(MemorySearchTest, BatchesAreExact) {
   for (float w : {0.0f, 0.9f}) {
     RecognitionOptions options;
     options.color.space = w > 0 ? ColorSpace::kHsv : ColorSpace::kNone;
@@ -100,7 +117,7 @@ TEST(CandidateSearchTest, BatchesAreExact) {
 }
 
 // A bad query in a batch gets its own error; the others are answered.
-TEST(CandidateSearchTest, BadQueriesInABatchFailAlone) {
+TEST(MemorySearchTest, BadQueriesInABatchFailAlone) {
   std::unique_ptr<PerceptualMemory> memory =
       *PerceptualMemory::Create(RecognitionOptions{});
   std::mt19937 rng(2);
@@ -241,6 +258,99 @@ void ExpectSameAnswers(const RecognitionResult& got,
   }
 }
 
+// Filters (SearchParameters) answer the nearest among the instances they
+// admit, exactly, through the balls and a full scan alike; a name the memory
+// does not know admits nothing.
+TEST(MemorySearchTest, FiltersAnswerTheNearestAdmittedInstances) {
+  const RecognitionOptions options;
+  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(options);
+  std::mt19937 rng(9);
+  std::vector<std::vector<float>> prototypes;
+  for (int p = 0; p < 6; ++p) prototypes.push_back(Prototype(rng));
+  struct Stored {
+    InstanceId id;
+    std::string label, robot;
+    ObjectView view;
+  };
+  std::vector<Stored> stored;
+  for (int i = 0; i < 3000; ++i) {
+    Stored s{0, absl::StrCat("c", i % 6), absl::StrCat("r", i % 4),
+             ObjectView{NoisyCopy(prototypes[(i / 7) % 6], rng), {}}};
+    absl::StatusOr<InstanceId> id =
+        memory->Teach(s.label, s.view, Provenance{s.robot, 0, {}});
+    ASSERT_TRUE(id.ok()) << id.status();
+    s.id = *id;
+    stored.push_back(std::move(s));
+  }
+  ASSERT_GT(memory->Balls().balls, 1u);
+  std::vector<ObjectView> views;
+  for (int q = 0; q < 8; ++q) {
+    views.push_back(ObjectView{NoisyCopy(prototypes[q % 6], rng), {}});
+  }
+  const std::vector<SearchParameters> filters = {
+      {{"c1"}, {}},
+      {{}, {"r2"}},
+      {{"c1", "c3"}, {"r0", "r2"}},
+      {{"c5", "unknown"}, {}},
+  };
+  for (const bool scan : {false, true}) {
+    if (scan) memory->BeginBulkInsert();
+    for (size_t f = 0; f < filters.size(); ++f) {
+      const SearchParameters& filter = filters[f];
+      const auto admitted = [&](const Stored& s) {
+        const auto has = [](const std::vector<std::string>& names,
+                            const std::string& name) {
+          return names.empty() ||
+                 std::find(names.begin(), names.end(), name) != names.end();
+        };
+        return has(filter.categories, s.label) && has(filter.robots, s.robot);
+      };
+      size_t admitted_count = 0;
+      for (const Stored& s : stored) admitted_count += admitted(s);
+      for (size_t q = 0; q < views.size(); ++q) {
+        const std::string where =
+            absl::StrCat(scan ? "scan" : "balls", " filter ", f, " query ", q);
+        std::vector<std::pair<float, InstanceId>> expected;
+        for (const Stored& s : stored) {
+          if (!admitted(s)) continue;
+          expected.emplace_back(
+              WeightedDistance(views[q].shape, views[q].color, s.view.shape,
+                               s.view.color, options),
+              s.id);
+        }
+        std::sort(expected.begin(), expected.end());
+        SearchStats stats;
+        absl::StatusOr<RecognitionResult> got =
+            memory->Recognize(views[q], 5, filter, &stats);
+        ASSERT_TRUE(got.ok()) << where << ": " << got.status();
+        ASSERT_EQ(got->neighbours.size(), std::min<size_t>(5, expected.size()))
+            << where;
+        for (size_t k = 0; k < got->neighbours.size(); ++k) {
+          EXPECT_EQ(got->neighbours[k].id, expected[k].second)
+              << where << " k=" << k;
+          EXPECT_EQ(got->neighbours[k].distance, expected[k].first)
+              << where << " k=" << k;
+        }
+        EXPECT_LE(stats.rows_bounded, admitted_count) << where;
+        if (scan) {
+          EXPECT_EQ(stats.rows_measured, admitted_count) << where;
+        }
+      }
+    }
+    // Names the memory does not know admit nothing: unknown, no neighbour.
+    for (const SearchParameters& nothing :
+         {SearchParameters{{"unknown"}, {}}, SearchParameters{{}, {"r9"}},
+          SearchParameters{{"c1"}, {"r9"}}}) {
+      absl::StatusOr<RecognitionResult> none =
+          memory->Recognize(views[0], 3, nothing);
+      ASSERT_TRUE(none.ok());
+      EXPECT_FALSE(none->known);
+      EXPECT_TRUE(none->neighbours.empty());
+    }
+    if (scan) memory->EndBulkInsert();
+  }
+}
+
 // For every metric configuration: a memory grown one instance at a time
 // (so its balls split), thinned by deletions and a forgotten category,
 // answers every query as a scan of every row of the same memory does (its
@@ -252,7 +362,7 @@ void ExpectSameAnswers(const RecognitionResult& got,
 // of counts as GOOD and the histogram compute them (of 200 to 60,000
 // points), which the byte indexes keep as counts; their rows move with
 // deletions.
-TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
+TEST(MemorySearchTest, BallsAnswerAsAFullScanForEveryMetric) {
   for (const RecognitionOptions& options : MetricConfigurations()) {
     for (const bool counts : {false, true}) {
       const std::string name = absl::StrCat(DescribeRecognitionOptions(options),
@@ -292,21 +402,31 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
       }
       std::vector<RecognitionQuery> queries;
       for (int q = 0; q < 24; ++q) queries.push_back({&views[q], 1 + q % 10});
-      const auto balls = memory->RecognizeBatch(queries);
+      SearchStats batch_stats;
+      const auto balls = memory->RecognizeBatch(queries, &batch_stats);
+      const std::vector<SearchStats> ball_stats = StatsOf(*memory, queries);
       memory->BeginBulkInsert();
       const auto scan = memory->RecognizeBatch(queries);
+      const std::vector<SearchStats> scan_stats = StatsOf(*memory, queries);
       memory->EndBulkInsert();
       const auto rebuilt = memory->RecognizeBatch(queries);
+      // A batch's stats are its queries' summed.
+      SearchStats summed;
+      for (const SearchStats& s : ball_stats) summed += s;
+      EXPECT_EQ(batch_stats.queries, queries.size()) << name;
+      EXPECT_EQ(batch_stats.rows_bounded, summed.rows_bounded) << name;
+      EXPECT_EQ(batch_stats.rows_measured, summed.rows_measured) << name;
       size_t pruned = 0;
       for (size_t q = 0; q < queries.size(); ++q) {
         const std::string where = absl::StrCat(name, " query ", q);
         ASSERT_TRUE(balls[q].ok() && scan[q].ok() && rebuilt[q].ok()) << where;
-        EXPECT_EQ(scan[q]->rows_bounded, live.size()) << where;
-        EXPECT_EQ(scan[q]->rows_measured, live.size()) << where;
+        EXPECT_EQ(scan_stats[q].rows_bounded, live.size()) << where;
+        EXPECT_EQ(scan_stats[q].rows_measured, live.size()) << where;
         // Every answer was measured, and nothing the balls left out.
-        EXPECT_GE(balls[q]->rows_measured, balls[q]->neighbours.size())
+        EXPECT_GE(ball_stats[q].rows_measured, balls[q]->neighbours.size())
             << where;
-        EXPECT_LE(balls[q]->rows_measured, balls[q]->rows_bounded) << where;
+        EXPECT_LE(ball_stats[q].rows_measured, ball_stats[q].rows_bounded)
+            << where;
         ExpectSameAnswers(*balls[q], *scan[q], where);
         ExpectSameAnswers(*rebuilt[q], *scan[q], where + " rebuilt");
         std::vector<float> brute;
@@ -319,7 +439,7 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
           EXPECT_EQ(balls[q]->neighbours[k].distance, brute[k])
               << where << " k=" << k;
         }
-        pruned += balls[q]->rows_bounded < live.size() / 2;
+        pruned += ball_stats[q].rows_bounded < live.size() / 2;
       }
       EXPECT_GE(pruned, queries.size() / 2) << name;
       size_t i = 0;
@@ -341,7 +461,7 @@ TEST(CandidateSearchTest, BallsAnswerAsAFullScanForEveryMetric) {
 // regrouping's progress); then it searches the new balls, fewer, and
 // answers as a scan of every row. The views are counts, of a few thousand
 // points or tens of thousands, kept in both of their forms as rows move.
-TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
+TEST(MemorySearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   RecognitionOptions options;
   options.shape.good.bins = 8;  // 192 values, Manhattan
   // Slow steps (16 rows per hold, 40 ms apart), so that the writes below
@@ -432,7 +552,7 @@ TEST(CandidateSearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
 
 // A pace of zero rows per hold still adds one row per hold, so the
 // regrouping ends.
-TEST(CandidateSearchTest, AZeroRowPaceStillRegroups) {
+TEST(MemorySearchTest, AZeroRowPaceStillRegroups) {
   RecognitionOptions options;
   options.shape.good.bins = 8;
   std::unique_ptr<PerceptualMemory> memory =
@@ -460,7 +580,7 @@ TEST(CandidateSearchTest, AZeroRowPaceStillRegroups) {
 
 // A mean HSV hue outside [0, 360] would break the HSV equation's triangle
 // inequality, which the balls rely on: it is refused, naming the field.
-TEST(CandidateSearchTest, AnHsvHueOutsideItsCircleIsRefused) {
+TEST(MemorySearchTest, AnHsvHueOutsideItsCircleIsRefused) {
   RecognitionOptions options;
   options.color.space = ColorSpace::kHsv;
   options.color_weight = 0.5f;

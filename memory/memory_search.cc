@@ -1,8 +1,9 @@
-#include "memory/candidate_search.h"
+#include "memory/memory_search.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "recognition/color_descriptor.h"
 #include "recognition/weighted_distance.h"
@@ -19,7 +20,7 @@ constexpr float kNoThreshold = std::numeric_limits<float>::infinity();
 // The lower and upper bounds of D from one query to a block of rows.
 class RowBounds {
  public:
-  RowBounds(const CandidateRows& memory, const RecognitionOptions& options)
+  RowBounds(const SearchRows& memory, const RecognitionOptions& options)
       : memory_(memory), options_(options), w_(options.color_weight) {
     const bool gower = options.distance == DistanceFunction::kGower;
     if (const QuantizedL1Index* index = memory.shape_index) {
@@ -50,7 +51,7 @@ class RowBounds {
   // because its coarse bound is the looser: of the rows past the coarse
   // codes, its full codes rule out half or more, a colour histogram's a
   // sixth or less, whatever the colour's weight (docs/RESULTS.md).
-  size_t Bound(const CandidateQuery& query, uint32_t* rows, size_t n,
+  size_t Bound(const SearchQuery& query, uint32_t* rows, size_t n,
                float threshold, float* lower, float* upper) const {
     if (memory_.shape_index == nullptr) {
       for (size_t i = 0; i < n; ++i) {
@@ -63,7 +64,7 @@ class RowBounds {
     const QuantizedL1Index* colors = w_ > 0 ? memory_.color_index : nullptr;
     // Each row's two terms as known so far. A mean colour's is exact; a
     // histogram's is 0 until its codes are read.
-    Estimate shape[kBlockRows], color[kBlockRows];
+    Approximation shape[kBlockRows], color[kBlockRows];
     if (w_ > 0 && colors == nullptr) {
       for (size_t i = 0; i < n; ++i) {
         color[i] = {w_ * ColorDissimilarity(query.color, Color(rows[i]),
@@ -134,7 +135,7 @@ class RowBounds {
       read_color(/*coarse=*/false);
     }
     for (size_t i = 0; i < n; ++i) {
-      const Estimate d = Sum(shape[i], color[i]);
+      const Approximation d = Sum(shape[i], color[i]);
       lower[i] = std::max(best_lower[i], d.center - d.margin);
       upper[i] = d.center + d.margin;
     }
@@ -142,32 +143,32 @@ class RowBounds {
   }
 
  private:
-  // An estimate within its margin: the value is within `margin` of
-  // `center`, float rounding included.
-  struct Estimate {
+  // A value known within its margin: it is within `margin` of `center`,
+  // float rounding included.
+  struct Approximation {
     float center = 0, margin = 0;
   };
   // The shape's term from its codes' SAD, within `errors` of its L1 (the
   // codes' errors).
-  Estimate ShapeAround(const QuantizedL1Index& index, uint32_t sad,
-                       float errors) const {
+  Approximation ShapeAround(const QuantizedL1Index& index, uint32_t sad,
+                            float errors) const {
     const float approximate = index.step() * static_cast<float>(sad);
     return {scale_ * approximate,
             scale_ * (errors * 1.001f + approximate * shape_rounding_)};
   }
   // The colour histogram's term alike.
-  Estimate ColorAround(const QuantizedL1Index& colors, uint32_t sad,
-                       float errors) const {
+  Approximation ColorAround(const QuantizedL1Index& colors, uint32_t sad,
+                            float errors) const {
     const float center = color_scale_ * colors.step() * static_cast<float>(sad);
     return {center, color_scale_ * errors * 1.001f + center * color_rounding_};
   }
   // D from its two terms' estimates, with the rounding of their sum.
-  static Estimate Sum(Estimate shape, Estimate color) {
+  static Approximation Sum(Approximation shape, Approximation color) {
     const float center = shape.center + color.center;
     return {center, shape.margin + color.margin + 1e-5f * (1 + center)};
   }
-  static float Lower(Estimate shape, Estimate color) {
-    const Estimate d = Sum(shape, color);
+  static float Lower(Approximation shape, Approximation color) {
+    const Approximation d = Sum(shape, color);
     return d.center - d.margin;
   }
 
@@ -178,90 +179,122 @@ class RowBounds {
     return memory_.colors->View(row);
   }
 
-  const CandidateRows& memory_;
+  const SearchRows& memory_;
   const RecognitionOptions& options_;
   const float w_;
   float scale_ = 0, shape_rounding_ = 0;
   float color_scale_ = 0, color_rounding_ = 0;
 };
 
-// One query's search: the top_k smallest distances measured, and every
-// row whose lower bound was within the threshold they set when it was seen.
+// A row bounded but not measured: a lower bound of its D.
+struct Candidate {
+  float lower;
+  uint32_t row;
+};
+
+// One query's bounding pass over the balls: a row whose upper bound is below
+// the threshold is measured and offered to the results at once; every other
+// row whose lower bound is within the threshold when it is seen is kept, to
+// be measured after the pass if the final threshold still admits it.
 class Candidates {
  public:
-  Candidates(const CandidateRows& memory, const RecognitionOptions& options,
-             const CandidateQuery& query)
+  // `kept` is the caller's buffer (emptied here), so that a thread's
+  // queries reuse one.
+  Candidates(const SearchRows& memory, const RecognitionOptions& options,
+             const SearchQuery& query, TopKResults& results,
+             std::vector<Candidate>& kept)
       : memory_(memory),
         options_(options),
         query_(query),
-        top_k_(static_cast<size_t>(query.top_k)) {}
+        results_(results),
+        kept_(kept) {
+    kept_.clear();
+  }
 
-  float threshold() const { return threshold_; }
+  float threshold() const { return results_.threshold(); }
+  size_t measured() const { return measured_; }
 
   void Take(std::span<const uint32_t> rows, const float* lower,
             const float* upper) {
     for (size_t i = 0; i < rows.size(); ++i) {
       // A row whose upper bound is below the threshold is nearer than the
-      // k-th row measured: its D, measured, takes that row's place. (Each
-      // row is seen once, so the k are distinct rows.)
-      if (!(upper[i] < threshold_)) continue;
-      const RowValues stored = memory_.rows(rows[i]);
-      const float d = WeightedDistance(query_.shape, query_.color, stored.shape,
-                                       stored.color, options_);
-      if (!(d < threshold_)) continue;
-      best_.insert(std::upper_bound(best_.begin(), best_.end(), d), d);
-      if (best_.size() > top_k_) best_.pop_back();
-      if (best_.size() == top_k_) threshold_ = best_.back();
-    }
-    for (size_t i = 0; i < rows.size(); ++i) {
-      if (lower[i] <= threshold_) {
-        rows_.push_back(rows[i]);
-        lower_.push_back(lower[i]);
+      // k-th row measured: its D, measured, takes that row's place.
+      if (upper[i] < results_.threshold()) {
+        Measure(rows[i]);
+      } else if (lower[i] <= results_.threshold()) {
+        kept_.push_back(Candidate{lower[i], rows[i]});
       }
     }
   }
 
-  // The rows within the final threshold, lowest bound first.
-  void Finish(std::vector<Candidate>& out) const {
-    out.clear();
-    for (size_t i = 0; i < rows_.size(); ++i) {
-      if (lower_[i] <= threshold_)
-        out.push_back(Candidate{lower_[i], rows_[i]});
-    }
+  // Measures the rows kept whose bound the final threshold admits, lowest
+  // bound first: past the k-th distance no row can enter (nor tie: a tie
+  // would need a bound at most that distance).
+  void Finish() {
+    // Only those within the final threshold are sorted: most rows kept on
+    // the way are beyond it by now.
+    const float threshold = results_.threshold();
+    std::erase_if(kept_, [threshold](const Candidate& c) {
+      return c.lower > threshold;
+    });
     std::sort(
-        out.begin(), out.end(), [](const Candidate& x, const Candidate& y) {
+        kept_.begin(), kept_.end(), [](const Candidate& x, const Candidate& y) {
           return x.lower < y.lower || (x.lower == y.lower && x.row < y.row);
         });
+    for (const Candidate& c : kept_) {
+      if (c.lower > results_.threshold()) break;
+      Measure(c.row);
+    }
   }
 
  private:
-  const CandidateRows& memory_;
+  void Measure(uint32_t row) {
+    ++measured_;
+    const RowValues stored = memory_.values(row);
+    results_.Offer(WeightedDistance(query_.shape, query_.color, stored.shape,
+                                    stored.color, options_),
+                   (*memory_.ids)[row], row);
+  }
+
+  const SearchRows& memory_;
   const RecognitionOptions& options_;
-  const CandidateQuery& query_;
-  const size_t top_k_;
-  float threshold_ = std::numeric_limits<float>::infinity();
-  std::vector<float> best_;  // sorted
-  std::vector<uint32_t> rows_;
-  std::vector<float> lower_;
+  const SearchQuery& query_;
+  TopKResults& results_;
+  std::vector<Candidate>& kept_;
+  size_t measured_ = 0;
 };
 
 }  // namespace
 
-size_t FindCandidates(const CandidateRows& memory,
-                      const RecognitionOptions& options,
-                      const CandidateQuery& query,
-                      std::vector<Candidate>& candidates) {
-  const BallIndex& balls = *memory.balls;
+void ScanSearch::Search(const SearchQuery& query, const RowFilter& admits,
+                        TopKResults& results, SearchStats& stats) const {
+  ++stats.queries;
+  for (uint32_t row = 0; row < rows_.count; ++row) {
+    if (admits && !admits(row)) continue;
+    const RowValues stored = rows_.values(row);
+    results.Offer(WeightedDistance(query.shape, query.color, stored.shape,
+                                   stored.color, options_),
+                  (*rows_.ids)[row], row);
+    ++stats.rows_bounded;
+    ++stats.rows_measured;
+  }
+}
+
+void BallSearch::Search(const SearchQuery& query, const RowFilter& admits,
+                        TopKResults& results, SearchStats& stats) const {
+  const BallIndex& balls = *rows_.balls;
   const RowValues values{query.shape, query.color};
   // Every ball's bound, from its center's codes where there are some (the
   // bounds of D(query, center)) and from D exactly otherwise.
-  const CandidateRows centers{nullptr,
-                              balls.center_shape_codes(),
-                              balls.center_color_codes(),
-                              &balls.center_shapes(),
-                              &balls.center_colors(),
-                              nullptr};
-  const RowBounds center_bounds(centers, options);
+  const SearchRows centers{balls.ball_count(),
+                           nullptr,
+                           nullptr,
+                           balls.center_shape_codes(),
+                           balls.center_color_codes(),
+                           &balls.center_shapes(),
+                           &balls.center_colors(),
+                           nullptr};
+  const RowBounds center_bounds(centers, options_);
   thread_local std::vector<BallIndex::Bound> order;
   order.clear();
   float lower[kBlockRows], upper[kBlockRows];
@@ -280,8 +313,9 @@ size_t FindCandidates(const CandidateRows& memory,
                      (x.lower == y.lower && x.ball < y.ball);
             });
 
-  const RowBounds bounds(memory, options);
-  Candidates found(memory, options, query);
+  const RowBounds bounds(rows_, options_);
+  thread_local std::vector<Candidate> kept;
+  Candidates found(rows_, options_, query, results, kept);
   size_t bounded = 0;
   for (BallIndex::Bound ball : order) {
     // Balls come lowest bound first: once one is beyond the threshold, so
@@ -296,16 +330,22 @@ size_t FindCandidates(const CandidateRows& memory,
     const std::span<const BallIndex::Member> members =
         balls.Within(ball, found.threshold());
     for (size_t first = 0; first < members.size(); first += kBlockRows) {
-      const size_t n = std::min(kBlockRows, members.size() - first);
-      for (size_t i = 0; i < n; ++i) block[i] = members[first + i].row;
+      const size_t end = std::min(members.size(), first + kBlockRows);
+      size_t n = 0;
+      for (size_t i = first; i < end; ++i) {
+        const uint32_t row = members[i].row;
+        if (!admits || admits(row)) block[n++] = row;
+      }
+      bounded += n;
       const size_t kept =
           bounds.Bound(query, block, n, found.threshold(), lower, upper);
       found.Take({block, kept}, lower, upper);
     }
-    bounded += members.size();
   }
-  found.Finish(candidates);
-  return bounded;
+  found.Finish();
+  ++stats.queries;
+  stats.rows_bounded += bounded;
+  stats.rows_measured += found.measured();
 }
 
 }  // namespace objmem
