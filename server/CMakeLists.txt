@@ -5,6 +5,7 @@ add_library(objmem_server
   applied_version.cc
   auth.cc
   blocking_executor.cc
+  call_log.cc
   correct_forwarder.cc
   log_follower.cc
   objmem_server.cc
@@ -12,6 +13,7 @@ add_library(objmem_server
   proto_conversion.cc
   recognition_batcher.cc
   recognition_cache.cc
+  scene_recognizer.cc
   server_metrics.cc
   write_pipeline.cc
 )

@@ -14,6 +14,7 @@
 #include "recognition/build_info.h"
 #include "recognition/cloud_validation.h"
 #include "recognition/object_view.h"
+#include "server/call_log.h"
 #include "server/proto_conversion.h"
 
 namespace objmem::server {
@@ -43,58 +44,6 @@ int64_t NowMicros() {
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
-
-}  // namespace
-
-// Finishes a unary call, logging it (one line per call at debug level,
-// failures at warning level) and counting it in the metrics.
-class CallLog {
- public:
-  CallLog(ServerMetrics::Rpc rpc, ServerMetrics& metrics,
-          grpc::ServerUnaryReactor* reactor)
-      : rpc_(rpc),
-        metrics_(metrics),
-        reactor_(reactor),
-        start_(std::chrono::steady_clock::now()) {}
-
-  // The caller's robot id, once admitted.
-  void Admit(std::string robot) {
-    robot_ = std::move(robot);
-    admitted_ = true;
-  }
-  bool admitted() const { return admitted_; }
-  const std::string& robot() const { return robot_; }
-
-  grpc::ServerUnaryReactor* Finish(const absl::Status& status) {
-    const auto micros = std::chrono::duration_cast<std::chrono::microseconds>(
-                            std::chrono::steady_clock::now() - start_)
-                            .count();
-    metrics_.RecordCall(rpc_, status.code(), micros / 1e6);
-    if (status.ok()) {
-      spdlog::debug("rpc={} robot={} code=OK micros={}",
-                    ServerMetrics::RpcName(rpc_), robot_, micros);
-    } else {
-      spdlog::warn("rpc={} robot={} code={} micros={} message=\"{}\"",
-                   ServerMetrics::RpcName(rpc_), robot_,
-                   absl::StatusCodeToString(status.code()), micros,
-                   std::string(status.message()));
-    }
-    reactor_->Finish(ToGrpcStatus(status));
-    return reactor_;
-  }
-
-  grpc::ServerUnaryReactor* reactor() const { return reactor_; }
-
- private:
-  const ServerMetrics::Rpc rpc_;
-  ServerMetrics& metrics_;
-  grpc::ServerUnaryReactor* reactor_;
-  std::chrono::steady_clock::time_point start_;
-  std::string robot_;
-  bool admitted_ = false;
-};
-
-namespace {
 
 // A robot's perception loop: read a request, answer it, read the next.
 class RecognizeStreamReactor final
@@ -165,10 +114,10 @@ PerceptualMemoryService::PerceptualMemoryService(
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
+      limits_(limits),
       metrics_(metrics),
       authenticator_(tokens),
       forwarder_(forwarder),
-      limits_(limits),
       describing_(std::max(1u, std::thread::hardware_concurrency())) {}
 
 bool PerceptualMemoryService::DescribesOffThread(
@@ -301,8 +250,8 @@ void PerceptualMemoryService::RecognizeAsync(
           done(described.status());
           return;
         }
-        // The search runs on the batcher's thread; the entry lives until it
-        // ends.
+        // The search runs here or on the batcher's thread; the entry lives
+        // until it ends.
         auto entry =
             std::make_shared<RecognitionCache::Entry>(*std::move(described));
         batcher_.Recognize(
@@ -345,69 +294,14 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
                    return;
                  }
                  describing_.Post([this, log, request, response, top_k] {
-                   RecognizeSceneNow(log, *request, *response, top_k);
+                   scenes_.Recognize(
+                       *request, top_k, *response,
+                       [log](const absl::Status& status) {
+                         log->Finish(status);
+                       });
                  });
                });
   return log->reactor();
-}
-
-void PerceptualMemoryService::RecognizeSceneNow(
-    std::shared_ptr<CallLog> log, const v1::RecognizeSceneRequest& request,
-    v1::RecognizeSceneResponse& response, int top_k) {
-  absl::StatusOr<SceneCloud> scene =
-      SceneFromProto(request, limits_.max_scene_points);
-  if (!scene.ok()) {
-    log->Finish(scene.status());
-    return;
-  }
-  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-      *scene, SceneOptionsFromProto(request.options(), limits_.scene),
-      memory_.options());
-  if (!detected.ok()) {
-    log->Finish(detected.status());
-    return;
-  }
-  DetectedSceneToProto(*detected, request.include_points(), response);
-  if (detected->objects.empty()) {
-    log->Finish(absl::OkStatus());
-    return;
-  }
-  // Every object is queued at once, so one search answers them all; the
-  // answers come on the batcher's thread, one after another.
-  struct Search {
-    DetectedScene scene;
-    size_t left;
-    absl::Status status;
-    std::chrono::steady_clock::time_point start;
-  };
-  auto search =
-      std::make_shared<Search>(Search{*std::move(detected), 0, absl::OkStatus(),
-                                      std::chrono::steady_clock::now()});
-  search->left = search->scene.objects.size();
-  for (size_t k = 0; k < search->scene.objects.size(); ++k) {
-    batcher_.Recognize(
-        search->scene.objects[k].view, top_k,
-        [this, log, search, k,
-         &response](absl::StatusOr<RecognitionResult> result) {
-          DetectedObject& object = search->scene.objects[k];
-          if (result.ok()) {
-            v1::RecognizeResponse& recognition =
-                *response.mutable_objects(static_cast<int>(k))
-                     ->mutable_recognition();
-            RecognitionToProto(*result, recognition);
-            recognition.set_recognition_id(
-                cache_.Put(std::move(object.cloud), std::move(object.view)));
-          } else if (search->status.ok()) {
-            search->status = result.status();
-          }
-          if (--search->left > 0) return;
-          response.mutable_times()->set_search(
-              std::chrono::duration<double, std::milli>(
-                  std::chrono::steady_clock::now() - search->start)
-                  .count());
-          log->Finish(search->status);
-        });
-  }
 }
 
 absl::StatusOr<RecognitionCache::Entry>

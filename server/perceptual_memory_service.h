@@ -16,6 +16,7 @@
 #include "server/correct_forwarder.h"
 #include "server/recognition_batcher.h"
 #include "server/recognition_cache.h"
+#include "server/scene_recognizer.h"
 #include "server/server_metrics.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
@@ -39,22 +40,27 @@ struct ServiceLimits {
   SceneOptions scene;
 };
 
-// The gRPC face of one perceptual memory. A thin adapter: every call is
-// admitted the same way (Admit: loading? credentials? role?), then the
-// handler validates the request, calls the memory (reads) or the write
-// pipeline (writes), and converts their status with ToGrpcStatus.
+// The gRPC face of one perceptual memory: one handler per RPC, and
+// RecognizeStream's reactor. Every call is admitted the same way (Admit:
+// loading? credentials? role?) and logged by a CallLog; then the handler
+// validates the request, calls the memory (reads), the write pipeline
+// (writes) or the SceneRecognizer (frames), and the CallLog converts their
+// status with ToGrpcStatus. The tracking sessions' stream will have a room
+// of its own beside SceneRecognizer (docs/ARCHITECTURE.md, "Rooms of the
+// server"), and only its handler here.
 //
 // Threads (docs/ARCHITECTURE.md, "Threads"): no handler blocks gRPC's
 // callback thread. A request's cloud is described where its cost allows:
 // GOOD (a few microseconds) on the thread that handles the request, ESF and
-// VFH (tens of milliseconds) on the describing executor's threads. Searches
-// finish on the batcher's thread, writes on the pipeline's, disk reads and
-// backups on the blocking executor's, reads that wait for a memory version
-// on AppliedVersion's; RAM-only reads finish at once. A scene (RecognizeScene:
-// milliseconds of segmentation, then a description per object) is cut and
-// described on the describing executor, its objects searched together on
-// the batcher's. Until MarkReady(),
-// every call is UNAVAILABLE.
+// VFH (tens of milliseconds) on the describing executor's threads. A search
+// runs where its description ended when no other search is under way, and
+// on the batcher's thread otherwise (RecognitionBatcher); writes finish on
+// the pipeline's thread, disk reads and backups on the blocking executor's,
+// reads that wait for a memory version on AppliedVersion's; RAM-only reads
+// finish at once. A scene (RecognizeScene: milliseconds of segmentation,
+// then a description per object) is cut and described on the describing
+// executor, its objects queued together for the batcher's thread. Until
+// MarkReady(), every call is UNAVAILABLE.
 class PerceptualMemoryService final
     : public v1::PerceptualMemory::CallbackService {
  public:
@@ -108,7 +114,7 @@ class PerceptualMemoryService final
                                    v1::BackupResponse* response) override;
 
   // One recognition: wait for its min_memory_version, describe (see the
-  // class comment), search (on the batcher's thread), cache; then `done` with
+  // class comment), search (RecognitionBatcher), cache; then `done` with
   // the status, on any of those threads. `request` and `response` must stay
   // valid until then. Shared by Recognize and RecognizeStream. A request's
   // min_memory_version is awaited until `deadline` at most.
@@ -156,11 +162,6 @@ class PerceptualMemoryService final
   void InsertView(std::shared_ptr<CallLog> log, const std::string& label,
                   absl::StatusOr<RecognitionCache::Entry> entry,
                   LearningEvent event, Response* response);
-  // RecognizeScene once admitted and caught up, on the describing
-  // executor: cuts and describes the frame, then searches every object.
-  void RecognizeSceneNow(std::shared_ptr<CallLog> log,
-                         const v1::RecognizeSceneRequest& request,
-                         v1::RecognizeSceneResponse& response, int top_k);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,
@@ -174,15 +175,19 @@ class PerceptualMemoryService final
                     std::function<void(absl::Status)> then);
 
   PerceptualMemory& memory_;
-  // Concurrent recognitions of a large memory share one scan.
+  // Searches on the describing thread when no other runs, else queued: at
+  // most one caller's search and one batch at once, however many robots ask.
   RecognitionBatcher batcher_{memory_, RecognitionBatcher::Options{}};
   WritePipeline& pipeline_;
   storage::MemoryStore& store_;
   RecognitionCache& cache_;
+  const ServiceLimits limits_;
+  // RecognizeScene once admitted and caught up, on the describing executor.
+  SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,
+                          limits_.scene};
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;
-  const ServiceLimits limits_;
   std::atomic<bool> ready_{false};
   // The slow descriptors (DescribesOffThread), one thread per core.
   // Declared last with blocking_: destroyed first, after the gRPC server has

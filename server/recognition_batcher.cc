@@ -20,9 +20,37 @@ RecognitionBatcher::~RecognitionBatcher() {
 
 void RecognitionBatcher::Recognize(const ObjectView& view, int top_k,
                                    Done done) {
+  const RecognitionQuery query{&view, top_k};
+  {
+    std::unique_lock lock(mutex_);
+    if (!queue_.empty() || searching_ || searching_on_caller_) {
+      queue_.push_back({query, std::move(done)});
+      lock.unlock();
+      queued_.notify_one();
+      return;
+    }
+    searching_on_caller_ = true;
+    ++counts_.calls;
+    ++counts_.searches;
+    ++counts_.on_caller;
+  }
+  done(std::move(memory_.RecognizeBatch({&query, 1}).front()));
+  std::lock_guard lock(mutex_);
+  searching_on_caller_ = false;
+}
+
+void RecognitionBatcher::RecognizeEach(std::span<const ObjectView* const> views,
+                                       int top_k, DoneEach done) {
+  if (views.empty()) return;
+  auto shared = std::make_shared<DoneEach>(std::move(done));
   {
     std::lock_guard lock(mutex_);
-    queue_.push_back({RecognitionQuery{&view, top_k}, std::move(done)});
+    for (size_t i = 0; i < views.size(); ++i) {
+      queue_.push_back({RecognitionQuery{views[i], top_k},
+                        [shared, i](absl::StatusOr<RecognitionResult> result) {
+                          (*shared)(i, std::move(result));
+                        }});
+    }
   }
   queued_.notify_one();
 }
@@ -40,6 +68,7 @@ void RecognitionBatcher::Run() {
     queue_.erase(queue_.begin(), queue_.begin() + count);
     counts_.calls += count;
     ++counts_.searches;
+    searching_ = true;
     lock.unlock();
     queries.clear();
     for (const Pending& pending : batch) queries.push_back(pending.query);
@@ -48,6 +77,7 @@ void RecognitionBatcher::Run() {
     for (size_t i = 0; i < count; ++i) batch[i].done(std::move(results[i]));
     batch.clear();
     lock.lock();
+    searching_ = false;
   }
 }
 

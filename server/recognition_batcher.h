@@ -7,6 +7,7 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <span>
 #include <thread>
 
 #include "absl/status/statusor.h"
@@ -14,16 +15,20 @@
 
 namespace objmem {
 
-// Searches one memory for recognitions queued from any thread, in batches,
-// on a thread of its own: every recognition queued while a search runs is
-// answered by the next one, which reads a large memory from RAM once for
-// all of them (alone, the scan of 100,000 instances is bound by memory
-// bandwidth; batched, by arithmetic). A caller never blocks: a server's
-// request threads describe clouds while the search runs, and a lone robot
-// is searched for at once. Each answer is exactly what
-// PerceptualMemory::Recognize would have returned.
+// Searches one memory for recognitions asked from any thread. When no batch
+// is forming (nothing queued, no search running), a recognition is searched
+// at once on the caller's own thread, with no hand-off. Otherwise it is
+// queued, and the batcher's thread takes everything queued as one batch,
+// whose queries PerceptualMemory::RecognizeBatch spreads over the cores,
+// each searched alone on one thread (the balls make each query read other
+// rows, so a batch shares no reads). What the batcher gives is the bound:
+// however many robots ask at once, at most one caller's thread and one
+// batch search, so a burst queues here instead of taking every request
+// thread, and request threads keep describing clouds meanwhile. Each
+// answer is exactly what PerceptualMemory::Recognize would have returned.
 //
-// Thread-safe; the memory must outlive the batcher.
+// Thread-safe; the memory must outlive the batcher, and the batcher every
+// call of Recognize.
 class RecognitionBatcher {
  public:
   struct Options {
@@ -38,17 +43,28 @@ class RecognitionBatcher {
   RecognitionBatcher(const RecognitionBatcher&) = delete;
   RecognitionBatcher& operator=(const RecognitionBatcher&) = delete;
 
-  // Queues a recognition; `done` runs on the batcher's thread with what
-  // PerceptualMemory::Recognize(view, top_k) returns. `view` must stay
-  // valid until then. `done` must not throw, and should be quick: the next
-  // batch waits for it.
+  // Recognizes `view`; `done` gets what PerceptualMemory::Recognize(view,
+  // top_k) returns: on the calling thread, before this returns, when no
+  // batch is forming; else on the batcher's thread. `view` must stay valid
+  // until then. `done` must not throw, and should be quick: the next
+  // recognition waits for it.
   void Recognize(const ObjectView& view, int top_k, Done done);
 
-  // Recognitions answered and searches run so far: their ratio is the mean
-  // batch.
+  // Recognizes each of `views` (a frame's objects) with `top_k`: all are
+  // queued at once, so that one batch spreads them over the cores, and
+  // done(i, result) runs for views[i] on the batcher's thread. Each view
+  // must stay valid until its done; `done` as above.
+  using DoneEach =
+      std::function<void(size_t, absl::StatusOr<RecognitionResult>)>;
+  void RecognizeEach(std::span<const ObjectView* const> views, int top_k,
+                     DoneEach done);
+
+  // Recognitions answered and searches run so far (their ratio is the mean
+  // batch), and how many of those were searched on their caller's thread.
   struct Counts {
     uint64_t calls = 0;
     uint64_t searches = 0;
+    uint64_t on_caller = 0;
   };
   Counts counts() const;
 
@@ -64,6 +80,8 @@ class RecognitionBatcher {
   mutable std::mutex mutex_;
   std::condition_variable queued_;
   std::deque<Pending> queue_;
+  bool searching_ = false;            // the batcher's thread, on a batch
+  bool searching_on_caller_ = false;  // a caller's thread, until its done
   bool stopping_ = false;
   Counts counts_;
   std::thread searcher_;  // last: starts after everything it uses

@@ -92,6 +92,36 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
   EXPECT_LT(counts.searches, counts.calls);
 }
 
+// A lone caller is searched on its own thread, with no hand-off; what comes
+// while it searches is queued for the batcher's thread.
+TEST(RecognitionBatcherTest, ALoneCallerIsSearchedOnItsOwnThread) {
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(RecognitionOptions{});
+  std::mt19937 rng(6);
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng), {}}, {}).ok());
+  }
+  const ObjectView view{RandomHistogram(rng), {}};
+  RecognitionBatcher batcher(*memory, {});
+  const std::thread::id caller = std::this_thread::get_id();
+  std::thread::id answered_on;
+  std::promise<std::thread::id> queued_answered_on;
+  batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
+    EXPECT_TRUE(r.ok());
+    answered_on = std::this_thread::get_id();
+    // Asked while this caller's search is not done: queued.
+    batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> again) {
+      EXPECT_TRUE(again.ok());
+      queued_answered_on.set_value(std::this_thread::get_id());
+    });
+  });
+  EXPECT_EQ(answered_on, caller);
+  EXPECT_NE(queued_answered_on.get_future().get(), caller);
+  const RecognitionBatcher::Counts counts = batcher.counts();
+  EXPECT_EQ(counts.calls, 2u);
+  EXPECT_EQ(counts.on_caller, 1u);
+}
+
 // Destroying the batcher answers what is still queued.
 TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
   std::unique_ptr<PerceptualMemory> memory =
@@ -104,13 +134,26 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
   std::atomic<int> answered{0};
   {
     RecognitionBatcher batcher(*memory, {.max_batch = 2});
+    // The first caller holds its own thread's search open, so the rest queue.
+    std::promise<void> started, release;
+    std::thread first([&] {
+      batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
+        answered += r.ok() && r->known;
+        started.set_value();
+        release.get_future().wait();
+      });
+    });
+    started.get_future().wait();
     for (int i = 0; i < 50; ++i) {
       batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
         answered += r.ok() && r->known;
       });
     }
+    release.set_value();
+    first.join();
+    EXPECT_EQ(batcher.counts().on_caller, 1u);
   }
-  EXPECT_EQ(answered.load(), 50);
+  EXPECT_EQ(answered.load(), 51);
 }
 
 }  // namespace
