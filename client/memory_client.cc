@@ -79,17 +79,44 @@ absl::Status MemoryClient::WaitUntilServing(std::chrono::milliseconds timeout) {
       std::string(last.message()));
 }
 
+template <typename Request, typename Response>
+absl::StatusOr<Response> MemoryClient::Call(Method<Request, Response> method,
+                                            const Request& request) const {
+  Response response;
+  const grpc::Status status =
+      (stub_.get()->*method)(NewContext().get(), request, &response);
+  if (!status.ok()) return FromGrpcStatus(status);
+  return response;
+}
+
+template <typename Request, typename Response>
+absl::StatusOr<Response> MemoryClient::Read(Method<Request, Response> method,
+                                            Request request) const {
+  if constexpr (requires { request.has_min_memory_version(); }) {
+    if (!request.has_min_memory_version() && memory_version() > 0) {
+      request.set_min_memory_version(memory_version());
+    }
+  }
+  return Call(method, request);
+}
+
+template <typename Request, typename Response>
+absl::StatusOr<Response> MemoryClient::Write(Method<Request, Response> method,
+                                             const Request& request) {
+  absl::StatusOr<Response> response = Call(method, request);
+  if (response.ok()) SawMemoryVersion(response->memory_version());
+  return response;
+}
+
 absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
                                             const PointCloud& cloud) {
   v1::TeachRequest request;
   request.set_label(label);
   *request.mutable_cloud() = CloudToProto(cloud);
-  v1::TeachResponse response;
-  const grpc::Status status =
-      stub_->Teach(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  SawMemoryVersion(response.memory_version());
-  return response.instance_id();
+  absl::StatusOr<v1::TeachResponse> response =
+      Write(&v1::PerceptualMemory::Stub::Teach, request);
+  if (!response.ok()) return response.status();
+  return response->instance_id();
 }
 
 absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
@@ -97,12 +124,7 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
   v1::RecognizeRequest request;
   *request.mutable_cloud() = CloudToProto(cloud);
   if (top_k) request.set_top_k(*top_k);
-  if (memory_version() > 0) request.set_min_memory_version(memory_version());
-  v1::RecognizeResponse response;
-  const grpc::Status status =
-      stub_->Recognize(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Read(&v1::PerceptualMemory::Stub::Recognize, std::move(request));
 }
 
 absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
@@ -117,12 +139,7 @@ absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
   *request.mutable_options() = options;
   if (top_k) request.set_top_k(*top_k);
   request.set_include_points(include_points);
-  if (memory_version() > 0) request.set_min_memory_version(memory_version());
-  v1::RecognizeSceneResponse response;
-  const grpc::Status status =
-      stub_->RecognizeScene(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Read(&v1::PerceptualMemory::Stub::RecognizeScene, std::move(request));
 }
 
 absl::StatusOr<int64_t> MemoryClient::CorrectById(
@@ -130,12 +147,10 @@ absl::StatusOr<int64_t> MemoryClient::CorrectById(
   v1::CorrectRequest request;
   request.set_label(label);
   request.set_recognition_id(recognition_id);
-  v1::CorrectResponse response;
-  const grpc::Status status =
-      stub_->Correct(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  SawMemoryVersion(response.memory_version());
-  return response.instance_id();
+  absl::StatusOr<v1::CorrectResponse> response =
+      Write(&v1::PerceptualMemory::Stub::Correct, request);
+  if (!response.ok()) return response.status();
+  return response->instance_id();
 }
 
 absl::StatusOr<int64_t> MemoryClient::CorrectWithCloud(
@@ -143,86 +158,53 @@ absl::StatusOr<int64_t> MemoryClient::CorrectWithCloud(
   v1::CorrectRequest request;
   request.set_label(label);
   *request.mutable_cloud() = CloudToProto(cloud);
-  v1::CorrectResponse response;
-  const grpc::Status status =
-      stub_->Correct(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  SawMemoryVersion(response.memory_version());
-  return response.instance_id();
+  absl::StatusOr<v1::CorrectResponse> response =
+      Write(&v1::PerceptualMemory::Stub::Correct, request);
+  if (!response.ok()) return response.status();
+  return response->instance_id();
 }
 
 absl::StatusOr<v1::ListCategoriesResponse> MemoryClient::ListCategories() {
-  v1::ListCategoriesRequest request;
-  if (memory_version() > 0) request.set_min_memory_version(memory_version());
-  v1::ListCategoriesResponse response;
-  const grpc::Status status =
-      stub_->ListCategories(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Read(&v1::PerceptualMemory::Stub::ListCategories,
+              v1::ListCategoriesRequest());
 }
 
 absl::StatusOr<v1::ListInstancesResponse> MemoryClient::ListInstances(
-    const v1::ListInstancesRequest& asked) {
-  v1::ListInstancesRequest request = asked;
-  if (!request.has_min_memory_version() && memory_version() > 0) {
-    request.set_min_memory_version(memory_version());
-  }
-  v1::ListInstancesResponse response;
-  const grpc::Status status =
-      stub_->ListInstances(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+    const v1::ListInstancesRequest& request) {
+  return Read(&v1::PerceptualMemory::Stub::ListInstances, request);
 }
 
 absl::StatusOr<v1::Instance> MemoryClient::GetInstance(int64_t id) {
   v1::GetInstanceRequest request;
   request.set_instance_id(id);
-  if (memory_version() > 0) request.set_min_memory_version(memory_version());
-  v1::Instance response;
-  const grpc::Status status =
-      stub_->GetInstance(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Read(&v1::PerceptualMemory::Stub::GetInstance, std::move(request));
 }
 
 absl::Status MemoryClient::DeleteInstance(int64_t id) {
   v1::DeleteInstanceRequest request;
   request.set_instance_id(id);
-  v1::DeleteInstanceResponse response;
-  const grpc::Status status =
-      stub_->DeleteInstance(NewContext().get(), request, &response);
-  if (status.ok()) SawMemoryVersion(response.memory_version());
-  return FromGrpcStatus(status);
+  return Write(&v1::PerceptualMemory::Stub::DeleteInstance, request).status();
 }
 
 absl::StatusOr<int64_t> MemoryClient::ForgetCategory(const std::string& name) {
   v1::ForgetCategoryRequest request;
   request.set_name(name);
-  v1::ForgetCategoryResponse response;
-  const grpc::Status status =
-      stub_->ForgetCategory(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  SawMemoryVersion(response.memory_version());
-  return response.deleted_count();
+  absl::StatusOr<v1::ForgetCategoryResponse> response =
+      Write(&v1::PerceptualMemory::Stub::ForgetCategory, request);
+  if (!response.ok()) return response.status();
+  return response->deleted_count();
 }
 
 absl::StatusOr<v1::GetMemoryInfoResponse> MemoryClient::GetMemoryInfo() {
-  v1::GetMemoryInfoResponse response;
-  const grpc::Status status = stub_->GetMemoryInfo(
-      NewContext().get(), v1::GetMemoryInfoRequest(), &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Read(&v1::PerceptualMemory::Stub::GetMemoryInfo,
+              v1::GetMemoryInfoRequest());
 }
 
 absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
     const std::string& destination) {
   v1::BackupRequest request;
   request.set_destination(destination);
-  v1::BackupResponse response;
-  const grpc::Status status =
-      stub_->Backup(NewContext().get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
-  return response;
+  return Call(&v1::PerceptualMemory::Stub::Backup, request);
 }
 
 }  // namespace objmem::client

@@ -98,6 +98,25 @@ class MemoryClient {
   std::unique_ptr<grpc::ClientContext> NewContext() const;
 
  private:
+  // A unary method of the stub.
+  template <typename Request, typename Response>
+  using Method = grpc::Status (v1::PerceptualMemory::Stub::*)(
+      grpc::ClientContext*, const Request&, Response*);
+  // Every call: a fresh context (NewContext), the method, its status
+  // converted once (FromGrpcStatus).
+  template <typename Request, typename Response>
+  absl::StatusOr<Response> Call(Method<Request, Response> method,
+                                const Request& request) const;
+  // A read: a request with a min_memory_version names this client's
+  // memory_version() unless it names one itself (read-your-writes).
+  template <typename Request, typename Response>
+  absl::StatusOr<Response> Read(Method<Request, Response> method,
+                                Request request) const;
+  // A write: its answer's memory_version is remembered (SawMemoryVersion).
+  template <typename Request, typename Response>
+  absl::StatusOr<Response> Write(Method<Request, Response> method,
+                                 const Request& request);
+
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
   const std::string robot_id_;
