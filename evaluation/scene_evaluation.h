@@ -73,7 +73,7 @@ struct SceneEvaluationResult {
 absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
     const EvaluationDataset& dataset, const SceneEvaluationOptions& options);
 
-// The matching of DetectionCounts for one scene; exposed for its test.
+// The matching of DetectionCounts for one scene (scene_evaluation_test).
 // `truth` and `found` are index lists into the same cloud. With
 // `match`, match[f] is the true object found object f found (or -1).
 DetectionCounts MatchObjects(const std::vector<std::vector<int>>& truth,

@@ -2,3 +2,4 @@ objmem_test(simulated_teacher_test simulated_teacher_test.cc objmem_evaluation
   absl::strings)
 objmem_test(cross_validation_test cross_validation_test.cc objmem_evaluation)
 objmem_test(lighting_test lighting_test.cc objmem_evaluation)
+objmem_test(scene_evaluation_test scene_evaluation_test.cc objmem_evaluation)

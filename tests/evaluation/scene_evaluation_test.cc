@@ -1,0 +1,101 @@
+// MatchObjects, on which every figure of `objmem evaluate scenes` rests:
+// small hand-made scenes, one per outcome, each count checked exactly.
+#include "evaluation/scene_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <vector>
+
+namespace objmem {
+namespace {
+
+// Pixels [first, first + count).
+std::vector<int> Pixels(int first, int count) {
+  std::vector<int> pixels(count);
+  std::iota(pixels.begin(), pixels.end(), first);
+  return pixels;
+}
+
+std::vector<int> Join(std::vector<int> a, const std::vector<int>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+void ExpectCounts(const DetectionCounts& got, int truth, int found, int missed,
+                  int split, int merged, int spurious) {
+  EXPECT_EQ(got.truth, truth);
+  EXPECT_EQ(got.found, found);
+  EXPECT_EQ(got.missed, missed);
+  EXPECT_EQ(got.split, split);
+  EXPECT_EQ(got.merged, merged);
+  EXPECT_EQ(got.spurious, spurious);
+}
+
+TEST(SceneEvaluationTest, AnObjectFoundWholeIsFoundAndMatched) {
+  const std::vector<std::vector<int>> truth = {Pixels(0, 100),
+                                               Pixels(100, 50)};
+  // The first found exactly; the second with 20 of its 50 pixels lost and
+  // 10 of the table added: still half of it, and half made of it.
+  const std::vector<std::vector<int>> found = {
+      Pixels(0, 100), Join(Pixels(100, 30), Pixels(900, 10))};
+  std::vector<int> match;
+  ExpectCounts(MatchObjects(truth, found, &match), 2, 2, 0, 0, 0, 0);
+  EXPECT_EQ(match, (std::vector<int>{0, 1}));
+}
+
+TEST(SceneEvaluationTest, TwoObjectsInOneClusterAreMerged) {
+  const std::vector<std::vector<int>> truth = {Pixels(0, 100),
+                                               Pixels(100, 100)};
+  // The two and a little of the table: half made of neither.
+  const std::vector<std::vector<int>> found = {
+      Join(Pixels(0, 200), Pixels(900, 10))};
+  std::vector<int> match;
+  ExpectCounts(MatchObjects(truth, found, &match), 2, 0, 0, 0, 2, 0);
+  EXPECT_EQ(match, (std::vector<int>{-1}));
+  // A merge that keeps most of one object: that one is found, the smaller
+  // one it swallowed merged.
+  const std::vector<std::vector<int>> mostly = {Pixels(0, 100),
+                                                Pixels(100, 20)};
+  ExpectCounts(MatchObjects(mostly, {Pixels(0, 120)}, &match), 2, 1, 0, 0, 1,
+               0);
+  EXPECT_EQ(match, (std::vector<int>{0}));
+}
+
+TEST(SceneEvaluationTest, AnObjectCutInPiecesIsSplit) {
+  const std::vector<std::vector<int>> truth = {Pixels(0, 90)};
+  const std::vector<std::vector<int>> found = {Pixels(0, 30), Pixels(30, 30),
+                                               Pixels(60, 30)};
+  std::vector<int> match;
+  ExpectCounts(MatchObjects(truth, found, &match), 1, 0, 0, 1, 0, 0);
+  EXPECT_EQ(match, (std::vector<int>{-1, -1, -1}));
+  // One piece alone is neither split nor found: missed.
+  ExpectCounts(MatchObjects(truth, {Pixels(0, 30)}), 1, 0, 1, 0, 0, 0);
+}
+
+TEST(SceneEvaluationTest, UnfoundObjectsAreMissedAndStrayClustersSpurious) {
+  const std::vector<std::vector<int>> truth = {Pixels(0, 100),
+                                               Pixels(100, 100)};
+  // Nothing of the second found; a cluster of the table and a cluster
+  // mostly of the table with a few of the first's pixels.
+  const std::vector<std::vector<int>> found = {
+      Pixels(0, 100), Pixels(500, 40), Join(Pixels(0, 5), Pixels(600, 40))};
+  ExpectCounts(MatchObjects(truth, found), 2, 1, 1, 0, 0, 2);
+  // No found object at all, and no truth at all.
+  ExpectCounts(MatchObjects(truth, {}), 2, 0, 2, 0, 0, 0);
+  ExpectCounts(MatchObjects({}, {Pixels(0, 10)}), 0, 0, 0, 0, 0, 1);
+}
+
+TEST(SceneEvaluationTest, HalfIsEnoughOnBothSides) {
+  // Exactly half of the object, and exactly half made of it: found.
+  const std::vector<std::vector<int>> truth = {Pixels(0, 100)};
+  ExpectCounts(MatchObjects(truth, {Join(Pixels(0, 50), Pixels(800, 50))}), 1,
+               1, 0, 0, 0, 0);
+  // One pixel less of the object: it holds less than half, and is less
+  // than half made of it: missed, and the cluster spurious.
+  ExpectCounts(MatchObjects(truth, {Join(Pixels(0, 49), Pixels(800, 51))}), 1,
+               0, 1, 0, 0, 1);
+}
+
+}  // namespace
+}  // namespace objmem
