@@ -365,7 +365,15 @@ class ConsoleTest(BrowserTest):
             (By.ID, "recognize-result")))
         time.sleep(LIVE_WAIT)
         self.browser.save_screenshot(SCREENSHOT)
-        self.assertGreater(os.path.getsize(SCREENSHOT), 10_000)
+        # The picture is the whole window, and shows the page: the console's
+        # dark background, and the recognition's answer in its green.
+        import matplotlib.image
+        picture = matplotlib.image.imread(SCREENSHOT)
+        self.assertEqual(picture.shape[:2], tuple(self.browser.execute_script(
+            "return [window.innerHeight, window.innerWidth];")))
+        pixels = (picture[:, :, :3] * 255).round().astype(int).reshape(-1, 3)
+        self.assertGreater(len({tuple(p) for p in pixels[::97]}), 50)
+        self.assertIn("cocacola", self.browser.find_element(By.ID, "recognize-result").text)
 
 
 LIVE_WAIT = 3.5  # one refresh of the live panel
