@@ -236,10 +236,9 @@ void BallIndex::Measure(uint32_t pivot, std::span<const Member> members,
   }
 }
 
-bool BallIndex::Halve(std::span<const Member> members, bool balanced,
-                      const RowSource& rows, const Estimate& estimate,
-                      std::vector<Member>& near_a, std::vector<Member>& near_b,
-                      uint32_t& a, uint32_t& b) const {
+std::optional<BallIndex::Halves> BallIndex::Halve(
+    std::span<const Member> members, SplitRule rule, const RowSource& rows,
+    const Estimate& estimate) const {
   const size_t n = members.size();
   std::vector<float> from_a(n), from_b(n);
   const auto measure = [&](uint32_t pivot, std::vector<float>& out) {
@@ -250,18 +249,19 @@ bool BallIndex::Halve(std::span<const Member> members, bool balanced,
   const auto farthest = std::max_element(
       members.begin(), members.end(),
       [](const Member& x, const Member& y) { return x.distance < y.distance; });
-  if (!(farthest->distance > 0)) return false;
-  a = farthest->row;
-  measure(a, from_a);
-  b = members[static_cast<size_t>(
-                  std::max_element(from_a.begin(), from_a.end()) -
-                  from_a.begin())]
-          .row;
-  measure(b, from_b);
-  // Each member goes with the nearer pivot; or, when `balanced`, the half
-  // nearer to a than to b (by from_a − from_b) goes with a.
+  if (!(farthest->distance > 0)) return std::nullopt;
+  Halves halves;
+  halves.a = farthest->row;
+  measure(halves.a, from_a);
+  halves.b = members[static_cast<size_t>(
+                         std::max_element(from_a.begin(), from_a.end()) -
+                         from_a.begin())]
+                 .row;
+  measure(halves.b, from_b);
+  // Each member goes with the nearer pivot; or, balanced, the half nearer
+  // to a than to b (by from_a − from_b) goes with a.
   std::vector<bool> with_a(n);
-  if (!balanced) {
+  if (rule == SplitRule::kNearerPivot) {
     for (size_t k = 0; k < n; ++k) with_a[k] = from_a[k] <= from_b[k];
   } else {
     std::vector<size_t> order(n);
@@ -274,49 +274,47 @@ bool BallIndex::Halve(std::span<const Member> members, bool balanced,
         });
     for (auto k = order.begin(); k != middle; ++k) with_a[*k] = true;
   }
-  near_a.clear();
-  near_b.clear();
   for (size_t k = 0; k < n; ++k) {
     if (with_a[k]) {
-      near_a.push_back(Member{from_a[k], members[k].row});
+      halves.near_a.push_back(Member{from_a[k], members[k].row});
     } else {
-      near_b.push_back(Member{from_b[k], members[k].row});
+      halves.near_b.push_back(Member{from_b[k], members[k].row});
     }
   }
-  return true;
+  return halves;
 }
 
 void BallIndex::Split(uint32_t ball_number, const RowSource& rows) {
-  std::vector<Member> near_a, near_b;
-  uint32_t a = 0, b = 0;
   Ball& ball = balls_[ball_number];
-  if (!Halve(ball.members, /*balanced=*/false, rows, nullptr, near_a, near_b, a,
-             b)) {
+  std::optional<Halves> halves =
+      Halve(ball.members, SplitRule::kNearerPivot, rows, nullptr);
+  if (!halves) {
     ball.split_at = 2 * ball.members.size();
     return;
   }
   DropBall(ball_number);
-  AddBall(Keep(rows(a)), std::move(near_a));
-  AddBall(Keep(rows(b)), std::move(near_b));
+  AddBall(Keep(rows(halves->a)), std::move(halves->near_a));
+  AddBall(Keep(rows(halves->b)), std::move(halves->near_b));
 }
 
 void BallIndex::BuildFrom(Subset subset, size_t max_rows, size_t keep_below,
                           const RowSource& rows, const Estimate& estimate,
                           std::vector<Subset>& out) const {
   if (subset.members.size() > max_rows && subset.members.size() > keep_below) {
-    std::vector<Member> near_a, near_b;
-    uint32_t a = 0, b = 0;
     // Splits to the nearer pivot isolate outliers in small balls, which
     // prunes well; past a depth that balanced splits would not need (many
     // equidistant rows, peeled off a few at a time), the splits are
     // balanced, so that Build stays O(n log n).
-    if (Halve(subset.members, subset.depth <= 0, rows, estimate, near_a, near_b,
-              a, b)) {
+    std::optional<Halves> halves = Halve(
+        subset.members,
+        subset.depth <= 0 ? SplitRule::kBalanced : SplitRule::kNearerPivot,
+        rows, estimate);
+    if (halves) {
       subset.members = {};
-      BuildFrom({std::move(near_a), a, subset.depth - 1}, max_rows, keep_below,
-                rows, estimate, out);
-      BuildFrom({std::move(near_b), b, subset.depth - 1}, max_rows, keep_below,
-                rows, estimate, out);
+      BuildFrom({std::move(halves->near_a), halves->a, subset.depth - 1},
+                max_rows, keep_below, rows, estimate, out);
+      BuildFrom({std::move(halves->near_b), halves->b, subset.depth - 1},
+                max_rows, keep_below, rows, estimate, out);
       return;
     }
   }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -173,16 +174,24 @@ class BallIndex {
   void Reshell(uint32_t ball);
   void DropBall(uint32_t ball);
   void Split(uint32_t ball, const RowSource& rows);
-  // Splits `members` (with their distances to their current center) into
-  // two groups around two far-apart members: a, the farthest from that
-  // center, and b, the farthest from a; each member goes with the nearer,
-  // or, when `balanced`, half go to each. Each group comes with its
-  // distances to its pivot. False when every member is at distance 0 from
-  // the center (they cannot be told apart).
-  bool Halve(std::span<const Member> members, bool balanced,
-             const RowSource& rows, const Estimate& estimate,
-             std::vector<Member>& near_a, std::vector<Member>& near_b,
-             uint32_t& a, uint32_t& b) const;
+  // How Halve shares the members between its two pivots.
+  enum class SplitRule {
+    kNearerPivot,  // each member with the nearer pivot
+    kBalanced,     // the half nearer to a than to b with a, the rest with b
+  };
+  // Two groups around two far-apart members: a, the farthest from the
+  // current center, and b, the farthest from a; each group with its
+  // members' distances to its pivot.
+  struct Halves {
+    uint32_t a = 0, b = 0;
+    std::vector<Member> near_a, near_b;
+  };
+  // `members` (with their distances to their current center) in two by
+  // `rule`; nullopt when every member is at distance 0 from the center
+  // (they cannot be told apart).
+  std::optional<Halves> Halve(std::span<const Member> members, SplitRule rule,
+                              const RowSource& rows,
+                              const Estimate& estimate) const;
   // Rows to group: their distances are to row `center`; splits are
   // balanced once `depth` reaches 0.
   struct Subset {
