@@ -100,10 +100,16 @@ struct RegroupPace {
 // alone took 4.7 KB.
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
-// Categories, ...) share a reader lock; writers (Teach, Correct, Insert,
-// DeleteInstance, ForgetCategory, and the regrouping's steps) take it
-// exclusively, for work bounded by a ball's size (and an Insert's batch),
-// never the memory's, so readers never wait long.
+// Categories, ...) share a reader lock; writers take it exclusively. Teach,
+// Correct, DeleteInstance and the regrouping's steps hold it for work
+// bounded by a ball's size, Insert for its batch, never the memory's. Two
+// hold it longer: ForgetCategory, for every row of the category at once
+// (each a DeleteInstance's work: readers never see half a category), and
+// EndBulkInsert, for the whole grouping (seconds at a million: before
+// serving). A server forgets a category as its store's log does, one
+// DeleteInstance per instance (WritePipeline), so a served reader waits
+// for one row's removal at most, and may see a category partly removed
+// while the forget is applied.
 class PerceptualMemory {
  public:
   // InvalidArgument when the options are invalid.
@@ -157,8 +163,9 @@ class PerceptualMemory {
   // NotFound if there is no such instance.
   absl::Status DeleteInstance(InstanceId id);
 
-  // Deletes every instance of the category and returns how many there were.
-  // NotFound if the category has no instance.
+  // Deletes every instance of the category, in one hold of the writer lock
+  // (see the class comment), and returns how many there were. NotFound if
+  // the category has no instance.
   absl::StatusOr<size_t> ForgetCategory(std::string_view label);
 
   // The top_k nearest instances to `view` among those `parameters` admit,
