@@ -251,7 +251,7 @@ void WritePipeline::AdvancePast(storage::MemoryVersion first,
 absl::Status WritePipeline::ApplyLog() {
   while (true) {
     absl::StatusOr<std::vector<storage::LoggedChange>> changes =
-        store_.ReadLog(version_.applied(), kLogPage, uncertain_);
+        store_.ReadLog({version_.applied(), kLogPage, uncertain_});
     if (!changes.ok()) return changes.status();
     if (changes->empty()) return absl::OkStatus();
     for (const storage::LoggedChange& change : *changes) Apply(change);

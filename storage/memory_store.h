@@ -148,13 +148,13 @@ class MemoryStore {
       std::span<const std::pair<InstanceId, ObjectView>> views,
       const std::string& configuration) = 0;
 
-  // The changes after version `after`, in order, at most `limit`. Never
-  // skips one: a change is returned only once every change before it is.
-  // This replica's own inserts come without their instance unless
-  // `with_own_instances` (for after a commit whose outcome it could not
+  // The changes after version read.after, in order, at most read.limit.
+  // Never skips one: a change is returned only once every change before it
+  // is. This replica's own inserts come without their instance unless
+  // read.with_own_instances (for after a commit whose outcome it could not
   // learn: it may have committed without being applied here).
   virtual absl::StatusOr<std::vector<LoggedChange>> ReadLog(
-      MemoryVersion after, int limit, bool with_own_instances = false) = 0;
+      const LogRead& read) = 0;
 
   // Returns once another process may have committed a change, or after
   // `timeout`; true when it was woken. Unavailable while the database

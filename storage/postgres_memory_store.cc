@@ -537,10 +537,10 @@ PostgresStatement PostgresMemoryStore::LogStatement(const LogRead& read) const {
 }
 
 absl::StatusOr<std::vector<LoggedChange>> PostgresMemoryStore::ReadLog(
-    MemoryVersion after, int limit, bool with_own_instances) {
-  const PostgresStatement read =
-      LogStatement({after, limit, with_own_instances});
-  absl::StatusOr<PostgresResult> rows = writer_->Query(read.sql, read.params);
+    const LogRead& read) {
+  const PostgresStatement statement = LogStatement(read);
+  absl::StatusOr<PostgresResult> rows =
+      writer_->Query(statement.sql, statement.params);
   if (!rows.ok()) return rows.status();
   return DecodeLog(*rows);
 }

@@ -62,7 +62,7 @@ class PostgresMemoryStore final : public MemoryStore {
       std::span<const std::pair<InstanceId, ObjectView>> views,
       const std::string& configuration) override;
   absl::StatusOr<std::vector<LoggedChange>> ReadLog(
-      MemoryVersion after, int limit, bool with_own_instances) override;
+      const LogRead& read) override;
   // LISTEN/NOTIFY (a commit's notification names the replica that made it,
   // so a replica is not woken by its own commits); after a lost connection it
   // reconnects and LISTENs again (and reports true, since changes may have been

@@ -422,8 +422,7 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     return committed;
   }
   if (then_read) {
-    absl::StatusOr<std::vector<LoggedChange>> log = ReadLog(
-        then_read->after, then_read->limit, then_read->with_own_instances);
+    absl::StatusOr<std::vector<LoggedChange>> log = ReadLog(*then_read);
     if (log.ok()) inserted.log = *std::move(log);
   }
   return inserted;
@@ -557,7 +556,7 @@ absl::Status SqliteMemoryStore::ReadInstances(InstanceId from, InstanceId to,
 }
 
 absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
-    MemoryVersion after, int limit, bool with_own_instances) {
+    const LogRead& read) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT c.position, c.kind, c.removed, i.id, i.label, i.robot_id, "
@@ -566,9 +565,9 @@ absl::StatusOr<std::vector<LoggedChange>> SqliteMemoryStore::ReadLog(
       "AND (?3 = '' OR c.origin <> ?3) "
       "WHERE c.position > ?1 ORDER BY c.position LIMIT ?2");
   if (!query.ok()) return query.status();
-  query->BindInt(1, after);
-  query->BindInt(2, limit);
-  query->BindText(3, with_own_instances ? std::string() : replica_id_);
+  query->BindInt(1, read.after);
+  query->BindInt(2, read.limit);
+  query->BindText(3, read.with_own_instances ? std::string() : replica_id_);
   std::vector<LoggedChange> changes;
   while (true) {
     absl::StatusOr<bool> row = query->Step();

@@ -57,7 +57,7 @@ class SqliteMemoryStore final : public MemoryStore {
       std::span<const std::pair<InstanceId, ObjectView>> views,
       const std::string& configuration) override;
   absl::StatusOr<std::vector<LoggedChange>> ReadLog(
-      MemoryVersion after, int limit, bool with_own_instances) override;
+      const LogRead& read) override;
   // Nobody else writes the file: sleeps `timeout` and returns false.
   absl::StatusOr<bool> WaitForChange(
       std::chrono::milliseconds timeout) override;

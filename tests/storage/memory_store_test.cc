@@ -268,7 +268,7 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
   // The log: inserts 1-3, delete 4, insert 5, forget 6, in order; an insert
   // removed later comes without its instance.
   absl::StatusOr<std::vector<LoggedChange>> log =
-      storage.memory->ReadLog(0, 100);
+      storage.memory->ReadLog({0, 100, false});
   ASSERT_TRUE(log.ok()) << log.status();
   ASSERT_EQ(log->size(), 6u);
   for (size_t i = 0; i < log->size(); ++i) {
@@ -281,7 +281,7 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
   EXPECT_EQ((*log)[5].kind, LoggedChange::Kind::kForget);
   EXPECT_EQ((*log)[5].removed, forgotten->removed);
   absl::StatusOr<std::vector<LoggedChange>> tail =
-      storage.memory->ReadLog(4, 1);
+      storage.memory->ReadLog({4, 1, false});
   ASSERT_TRUE(tail.ok());
   ASSERT_EQ(tail->size(), 1u);
   EXPECT_EQ((*tail)[0].version, 5);
@@ -293,7 +293,7 @@ TEST_P(MemoryStoreTest, TheLogCarriesEachInsertedInstance) {
   std::vector<Taught> taught = {MakeInstance(7, "cup", "arm-7", 4)};
   ASSERT_TRUE(Insert(*storage.memory, taught).ok());
   absl::StatusOr<std::vector<LoggedChange>> log =
-      storage.memory->ReadLog(0, 10);
+      storage.memory->ReadLog({0, 10, false});
   ASSERT_TRUE(log.ok());
   ASSERT_EQ(log->size(), 1u);
   ASSERT_TRUE((*log)[0].inserted.has_value());
@@ -381,7 +381,7 @@ TEST(PostgresLogTest, ConcurrentWritersNeverMakeAReaderSkip) {
   while (true) {
     const bool finished = writers_done == kWriters;
     absl::StatusOr<std::vector<LoggedChange>> changes =
-        stores[kWriters]->ReadLog(last, 1000);
+        stores[kWriters]->ReadLog({last, 1000, false});
     ASSERT_TRUE(changes.ok()) << changes.status();
     for (const LoggedChange& change : *changes) {
       if (change.version != last + 1) ++gaps;
