@@ -1,6 +1,8 @@
 #include "http/cross_site_guard.h"
 
 #include <algorithm>
+#include <optional>
+#include <string>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
@@ -18,35 +20,48 @@ std::string Lower(std::string_view text) {
   return lower;
 }
 
-// HOST[:PORT] (HOST may be [IPv6]) → lower-case host without brackets and
-// the port, or false when malformed.
-bool SplitAuthority(std::string_view authority, int default_port,
-                    std::string& host, int& port) {
-  port = default_port;
+// A Host header's or an origin's HOST[:PORT]: the host in lower case,
+// without IPv6's brackets, and the port.
+struct Authority {
+  std::string host;
+  int port = 0;
+};
+
+// HOST[:PORT] (HOST may be [IPv6]), the port `default_port` when it has
+// none; nullopt when malformed.
+std::optional<Authority> ParseAuthority(std::string_view authority,
+                                        int default_port) {
+  Authority parsed{"", default_port};
   std::string_view rest = authority;
   if (!rest.empty() && rest.front() == '[') {
     const size_t close = rest.find(']');
-    if (close == std::string_view::npos) return false;
-    host = std::string(rest.substr(1, close - 1));
+    if (close == std::string_view::npos) return std::nullopt;
+    parsed.host = std::string(rest.substr(1, close - 1));
     rest.remove_prefix(close + 1);
     if (!rest.empty()) {
-      if (rest.front() != ':') return false;
+      if (rest.front() != ':') return std::nullopt;
       rest.remove_prefix(1);
-      if (!absl::SimpleAtoi(std::string(rest), &port)) return false;
+      if (!absl::SimpleAtoi(std::string(rest), &parsed.port)) {
+        return std::nullopt;
+      }
     }
   } else {
     const size_t colon = rest.rfind(':');
     if (colon != std::string_view::npos) {
-      if (rest.find(':') != colon) return false;  // bare IPv6
-      if (!absl::SimpleAtoi(std::string(rest.substr(colon + 1)), &port)) {
-        return false;
+      if (rest.find(':') != colon) return std::nullopt;  // bare IPv6
+      if (!absl::SimpleAtoi(std::string(rest.substr(colon + 1)),
+                            &parsed.port)) {
+        return std::nullopt;
       }
       rest = rest.substr(0, colon);
     }
-    host = std::string(rest);
+    parsed.host = std::string(rest);
   }
-  absl::AsciiStrToLower(&host);
-  return !host.empty() && port > 0 && port <= 65535;
+  absl::AsciiStrToLower(&parsed.host);
+  if (parsed.host.empty() || parsed.port <= 0 || parsed.port > 65535) {
+    return std::nullopt;
+  }
+  return parsed;
 }
 
 // The content types a plain HTML form or a no-cors fetch sends without a
@@ -84,10 +99,8 @@ CrossSiteGuard::CrossSiteGuard(std::string listen_host, int port, bool tls,
 
 absl::Status CrossSiteGuard::ValidateOptions(const CrossSiteOptions& options) {
   for (const std::string& name : options.allowed_hosts) {
-    std::string host;
-    int port = 0;
     if (name.find_first_of("/ ") != std::string::npos ||
-        !SplitAuthority(name, 1, host, port)) {
+        !ParseAuthority(name, 1)) {
       return absl::InvalidArgumentError(absl::StrCat(
           "http_allowed_hosts has '", name.substr(0, 80),
           "'; each must be a host name or address, optionally with :PORT"));
@@ -95,14 +108,11 @@ absl::Status CrossSiteGuard::ValidateOptions(const CrossSiteOptions& options) {
   }
   if (!options.cors_origin.empty()) {
     const std::string_view origin = OriginOf(options.cors_origin);
-    std::string host;
-    int port = 0;
     const size_t scheme = options.cors_origin.find("://");
     if (origin != options.cors_origin ||
         (options.cors_origin.substr(0, scheme) != "http" &&
          options.cors_origin.substr(0, scheme) != "https") ||
-        !SplitAuthority(options.cors_origin.substr(scheme + 3), 1, host,
-                        port)) {
+        !ParseAuthority(options.cors_origin.substr(scheme + 3), 1)) {
       return absl::InvalidArgumentError(absl::StrCat(
           "http_cors_origin is '", options.cors_origin.substr(0, 80),
           "'; it must be an origin: http(s)://HOST[:PORT], no path"));
@@ -113,22 +123,22 @@ absl::Status CrossSiteGuard::ValidateOptions(const CrossSiteOptions& options) {
 
 bool CrossSiteGuard::IsOwnAuthority(std::string_view authority,
                                     int default_port) const {
-  std::string host;
-  int port = 0;
-  if (!SplitAuthority(authority, default_port, host, port)) return false;
+  const std::optional<Authority> asked =
+      ParseAuthority(authority, default_port);
+  if (!asked) return false;
   for (const std::string& allowed : options_.allowed_hosts) {
-    std::string name;
-    int allowed_port = 0;
-    if (!SplitAuthority(allowed, port_, name, allowed_port)) continue;
-    if (name == host && allowed_port == port) return true;
+    const std::optional<Authority> name = ParseAuthority(allowed, port_);
+    if (name && name->host == asked->host && name->port == asked->port) {
+      return true;
+    }
   }
-  if (port != port_) return false;
-  if (IsLoopbackHost(host)) return true;
+  if (asked->port != port_) return false;
+  if (IsLoopbackHost(asked->host)) return true;
   std::string listen = listen_host_;
   if (listen.size() > 2 && listen.front() == '[') {
     listen = listen.substr(1, listen.size() - 2);
   }
-  return !IsWildcardHost(listen) && host == listen;
+  return !IsWildcardHost(listen) && asked->host == listen;
 }
 
 bool CrossSiteGuard::IsAllowedOrigin(std::string_view origin) const {
