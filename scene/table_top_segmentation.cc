@@ -41,9 +41,15 @@ using Clock = std::chrono::steady_clock;
   return true;
 }();
 
-double MillisSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start)
-      .count();
+// Runs one step of the chain and adds its milliseconds to `stage`: the
+// chain's one timer, so that a step can be swapped without its timing.
+template <typename Step>
+auto Timed(double& stage, Step&& step) {
+  const Clock::time_point start = Clock::now();
+  auto result = step();
+  stage +=
+      std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  return result;
 }
 
 // The first planes tried, largest first, when the largest has nothing on it
@@ -160,10 +166,19 @@ struct Cluster {
   std::vector<int> points;  // input indices, ascending
 };
 
-// Applies the size limits (in voxels) and the nearest-first order, and fills
-// the result's objects and counts.
-void KeepObjects(std::vector<Cluster> clusters, const Cloud& cloud,
-                 const SceneOptions& options, TableTopSegmentation& result) {
+// The clusters kept as objects, and the counts of those that were not.
+struct KeptObjects {
+  std::vector<std::vector<int>> objects;
+  int beyond_max_objects = 0;
+  int too_small = 0;
+  int too_large = 0;
+};
+
+// Applies the size limits (in voxels), the nearest-first order and
+// max_objects.
+KeptObjects KeepObjects(std::vector<Cluster> clusters, const Cloud& cloud,
+                        const SceneOptions& options) {
+  KeptObjects result;
   std::vector<std::pair<double, std::vector<int>>> kept;
   for (Cluster& cluster : clusters) {
     const auto voxels = static_cast<int64_t>(cluster.voxels);
@@ -190,9 +205,10 @@ void KeepObjects(std::vector<Cluster> clusters, const Cloud& cloud,
     if (static_cast<int>(result.objects.size()) < options.max_objects) {
       result.objects.push_back(std::move(points));
     } else {
-      ++result.objects_not_recognized;
+      ++result.beyond_max_objects;
     }
   }
+  return result;
 }
 
 std::string PlaneReason(int64_t largest, size_t finite,
@@ -208,7 +224,7 @@ std::string PlaneReason(int64_t largest, size_t finite,
                       options.min_plane_points);
 }
 
-std::string NoObjectReason(const TableTopSegmentation& result,
+std::string NoObjectReason(const KeptObjects& result,
                            const SceneOptions& options) {
   return absl::StrCat(
       "no object on the plane: between min_height ", options.min_height,
@@ -224,6 +240,19 @@ struct Voxels {
   Cloud::Ptr cloud{new Cloud};
   pcl::VoxelGrid<pcl::PointXYZ> grid;
 };
+
+// The first step: the finite points in voxels of voxel_size.
+std::unique_ptr<Voxels> Downsample(const PclScene& scene,
+                                   const SceneOptions& options) {
+  auto voxels = std::make_unique<Voxels>();
+  const auto leaf = static_cast<float>(options.voxel_size);
+  voxels->grid.setLeafSize(leaf, leaf, leaf);
+  voxels->grid.setSaveLeafLayout(true);
+  voxels->grid.setInputCloud(scene.cloud);
+  voxels->grid.setIndices(scene.finite);
+  voxels->grid.filter(*voxels->cloud);
+  return voxels;
+}
 
 // The next largest plane among the `remaining` voxels (which loses its
 // voxels), oriented up, with its input inliers counted; nullopt when no
@@ -316,63 +345,66 @@ std::vector<Cluster> ClustersOnPlane(const PclScene& scene,
   return clusters;
 }
 
-// The first of the largest planes with an object on it, or the largest
-// plane with the reason when none has one.
-void Segment(const PclScene& scene, const SceneOptions& options,
-             TableTopSegmentation& result) {
-  auto start = Clock::now();
-  Voxels voxels;
-  const auto leaf = static_cast<float>(options.voxel_size);
-  voxels.grid.setLeafSize(leaf, leaf, leaf);
-  voxels.grid.setSaveLeafLayout(true);
-  voxels.grid.setInputCloud(scene.cloud);
-  voxels.grid.setIndices(scene.finite);
-  voxels.grid.filter(*voxels.cloud);
-  pcl::IndicesPtr remaining(new pcl::Indices(voxels.cloud->size()));
+// The plane as the result reports it.
+SupportPlane SupportOf(const PlaneCandidate& plane, const Cloud& hull) {
+  SupportPlane support;
+  for (int c = 0; c < 4; ++c) support.coefficients[c] = plane.coefficients[c];
+  support.inliers = plane.inliers;
+  for (const pcl::PointXYZ& corner : hull) {
+    support.hull.push_back({corner.x, corner.y, corner.z});
+  }
+  return support;
+}
+
+// The chain: Downsample; then, for each of the largest planes in turn,
+// NextPlane and PlaneHull, then ClustersOnPlane and KeepObjects. The first
+// plane with an object on it is the table; with none, the largest plane
+// with the reason.
+TableTopSegmentation Segment(const PclScene& scene,
+                             const SceneOptions& options) {
+  SceneStageTimes times;
+  const std::unique_ptr<Voxels> voxels =
+      Timed(times.voxels, [&] { return Downsample(scene, options); });
+  pcl::IndicesPtr remaining(new pcl::Indices(voxels->cloud->size()));
   std::iota(remaining->begin(), remaining->end(), 0);
-  result.times.voxels = MillisSince(start);
 
   int64_t largest = 0;
   std::optional<TableTopSegmentation> first;
   for (int tried = 0; tried < kMaxPlanesTried; ++tried) {
-    start = Clock::now();
-    std::optional<PlaneCandidate> plane =
-        NextPlane(scene, voxels, remaining, options);
+    const std::optional<PlaneCandidate> plane = Timed(times.plane, [&] {
+      return NextPlane(scene, *voxels, remaining, options);
+    });
     if (plane) largest = std::max(largest, plane->inliers);
-    if (!plane || plane->inliers < options.min_plane_points) {
-      result.times.plane += MillisSince(start);
-      break;
-    }
-    const Cloud::Ptr hull = PlaneHull(*plane);
-    result.times.plane += MillisSince(start);
+    if (!plane || plane->inliers < options.min_plane_points) break;
+    const Cloud::Ptr hull =
+        Timed(times.plane, [&] { return PlaneHull(*plane); });
     if (hull->size() < 3) continue;
-
-    start = Clock::now();
+    KeptObjects kept = Timed(times.objects, [&] {
+      return KeepObjects(ClustersOnPlane(scene, *voxels, *plane, hull, options),
+                         *scene.cloud, options);
+    });
     TableTopSegmentation on_plane;
-    SupportPlane& support = on_plane.plane.emplace();
-    for (int c = 0; c < 4; ++c)
-      support.coefficients[c] = plane->coefficients[c];
-    support.inliers = plane->inliers;
-    for (const pcl::PointXYZ& corner : *hull) {
-      support.hull.push_back({corner.x, corner.y, corner.z});
+    on_plane.plane = SupportOf(*plane, *hull);
+    on_plane.too_small = kept.too_small;
+    on_plane.too_large = kept.too_large;
+    on_plane.objects_not_recognized = kept.beyond_max_objects;
+    if (kept.objects.empty()) {
+      on_plane.reason = NoObjectReason(kept, options);
+      if (!first) first = std::move(on_plane);
+      continue;
     }
-    KeepObjects(ClustersOnPlane(scene, voxels, *plane, hull, options),
-                *scene.cloud, options, on_plane);
-    result.times.objects += MillisSince(start);
-    if (!on_plane.objects.empty()) {
-      on_plane.times = result.times;
-      result = std::move(on_plane);
-      return;
-    }
-    if (!first) first = std::move(on_plane);
+    on_plane.objects = std::move(kept.objects);
+    on_plane.times = times;
+    return on_plane;
   }
-  if (!first) {
+  TableTopSegmentation result;
+  if (first) {
+    result = *std::move(first);
+  } else {
     result.reason = PlaneReason(largest, scene.finite->size(), options);
-    return;
   }
-  first->reason = NoObjectReason(*first, options);
-  first->times = result.times;
-  result = *std::move(first);
+  result.times = times;
+  return result;
 }
 
 }  // namespace
@@ -398,16 +430,15 @@ absl::StatusOr<TableTopSegmentation> SegmentTableTop(
                      " = ", uint64_t{scene.width} * scene.height,
                      "; it must equal the ", scene.size(), " points"));
   }
-  TableTopSegmentation result;
   const PclScene pcl_scene = ToPcl(scene, options.max_range);
   if (pcl_scene.finite->size() < 3) {
+    TableTopSegmentation result;
     result.reason = absl::StrCat(
         "no plane: the scene has ", pcl_scene.finite->size(),
         " finite points within max_range ", options.max_range, " m");
     return result;
   }
-  Segment(pcl_scene, options, result);
-  return result;
+  return Segment(pcl_scene, options);
 }
 
 }  // namespace objmem
