@@ -1,5 +1,6 @@
 #include "cli/scene_evaluation_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,8 +13,6 @@
 #include "cli/scene_flags.h"
 #include "evaluation/evaluation_dataset.h"
 #include "evaluation/scene_evaluation.h"
-#include "memory/perceptual_memory.h"
-#include "scene/scene_detection.h"
 
 namespace objmem::cli {
 namespace {
@@ -74,79 +73,28 @@ json RowJson(const Row& row, const std::vector<std::string>& categories) {
         {"total", r.times.total}}}};
 }
 
-// A rendered scene for the figure: every pixel with its colour and the
-// objects found, with the corners of their boxes and their labels.
-json FigureJson(const EvaluationDataset& dataset,
+// The figure's scene as the plot script reads it: every pixel with its
+// colour, and the objects found with their labels and box corners.
+json FigureJson(const SceneFigure& figure,
                 const SceneEvaluationOptions& options) {
-  std::vector<const PointCloud*> views;
-  std::vector<int> chosen;
-  for (size_t v = 0; v < dataset.clouds.size() && views.size() < 5;
-       v += dataset.clouds.size() / 5) {
-    views.push_back(&dataset.clouds[v]);
-    chosen.push_back(static_cast<int>(v));
-  }
-  absl::StatusOr<SyntheticScene> scene =
-      RenderSyntheticScene(views, options.rendering);
-  if (!scene.ok()) return json::object();
-  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-      scene->cloud, options.segmentation, options.recognition);
-  if (!detected.ok()) return json::object();
-  // A memory of every other view labels the objects.
-  absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
-      PerceptualMemory::Create(options.recognition);
-  if (!memory.ok()) return json::object();
-  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
-    if (std::find(chosen.begin(), chosen.end(), static_cast<int>(v)) !=
-        chosen.end()) {
-      continue;
-    }
-    absl::StatusOr<ObjectView> view =
-        DescribePreparedCloud(dataset.clouds[v], options.recognition);
-    if (!view.ok()) continue;
-    (void)(*memory)->Teach(
-        dataset.teaching.categories[dataset.teaching.category_of_view[v]],
-        *std::move(view), Provenance{});
-  }
-  json out = {
-      {"width", scene->cloud.width},       {"height", scene->cloud.height},
-      {"fx", options.rendering.sensor.fx}, {"fy", options.rendering.sensor.fy},
-      {"cx", options.rendering.sensor.cx}, {"cy", options.rendering.sensor.cy}};
+  const SceneCloud& cloud = figure.scene.cloud;
+  json out = {{"width", cloud.width},
+              {"height", cloud.height},
+              {"fx", options.rendering.sensor.fx},
+              {"fy", options.rendering.sensor.fy},
+              {"cx", options.rendering.sensor.cx},
+              {"cy", options.rendering.sensor.cy}};
   json rgb = json::array();
-  for (size_t p = 0; p < scene->cloud.size(); ++p) {
-    const bool seen = std::isfinite(scene->cloud.points.xyz[3 * p + 2]);
+  for (size_t p = 0; p < cloud.size(); ++p) {
+    const bool seen = std::isfinite(cloud.points.xyz[3 * p + 2]);
     for (int c = 0; c < 3; ++c) {
-      rgb.push_back(seen ? scene->cloud.points.rgb[3 * p + c] : 255);
+      rgb.push_back(seen ? cloud.points.rgb[3 * p + c] : 255);
     }
   }
   out["rgb"] = std::move(rgb);
   json objects = json::array();
-  for (const DetectedObject& object : detected->objects) {
-    absl::StatusOr<RecognitionResult> label =
-        (*memory)->Recognize(object.view, 1);
-    const SceneObjectGeometry& g = object.geometry;
-    // The box's corners: centre ± half extents along its axes.
-    const auto& q = g.box_orientation;  // x y z w
-    const float x = q[0], y = q[1], z = q[2], w = q[3];
-    const float r[3][3] = {
-        {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
-        {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
-        {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}};
-    json corners = json::array();
-    for (int k = 0; k < 8; ++k) {
-      const float s[3] = {k & 1 ? 0.5f : -0.5f, k & 2 ? 0.5f : -0.5f,
-                          k & 4 ? 0.5f : -0.5f};
-      json corner = json::array();
-      for (int row = 0; row < 3; ++row) {
-        float value = g.box_center[row];
-        for (int col = 0; col < 3; ++col) {
-          value += r[row][col] * s[col] * g.box_extents[col];
-        }
-        corner.push_back(value);
-      }
-      corners.push_back(std::move(corner));
-    }
-    objects.push_back({{"label", label.ok() ? label->label : ""},
-                       {"corners", std::move(corners)}});
+  for (const SceneFigure::Object& object : figure.objects) {
+    objects.push_back({{"label", object.label}, {"corners", object.corners}});
   }
   out["objects"] = std::move(objects);
   return out;
@@ -232,7 +180,13 @@ int RunScenes(const SceneArguments& args) {
     options.rendering.at_edge = false;
     // The figure's pixels (a few MB) are the plot's input only.
     const std::string figure = args.plots + "/scene.json";
-    std::ofstream(figure) << FigureJson(*dataset, options).dump();
+    absl::StatusOr<SceneFigure> drawn = RenderSceneFigure(*dataset, options);
+    if (!drawn.ok()) {
+      std::cerr << "objmem evaluate scenes: the figure: "
+                << drawn.status().message() << "\n";
+      return 1;
+    }
+    std::ofstream(figure) << FigureJson(*drawn, options).dump();
     const int plotted = RunPlotScript({"--scene", figure}, args.plots);
     std::filesystem::remove(figure);
     if (plotted != 0) return 1;

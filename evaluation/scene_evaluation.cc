@@ -206,4 +206,68 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
   return result;
 }
 
+absl::StatusOr<SceneFigure> RenderSceneFigure(
+    const EvaluationDataset& dataset, const SceneEvaluationOptions& options) {
+  std::vector<const PointCloud*> views;
+  std::vector<size_t> chosen;
+  for (size_t v = 0; v < dataset.clouds.size() && views.size() < 5;
+       v += std::max<size_t>(1, dataset.clouds.size() / 5)) {
+    views.push_back(&dataset.clouds[v]);
+    chosen.push_back(v);
+  }
+  absl::StatusOr<SyntheticScene> scene =
+      RenderSyntheticScene(views, options.rendering);
+  if (!scene.ok()) return scene.status();
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      scene->cloud, options.segmentation, options.recognition);
+  if (!detected.ok()) return detected.status();
+  // A memory of every other view labels the objects.
+  absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+      PerceptualMemory::Create(options.recognition);
+  if (!memory.ok()) return memory.status();
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    if (std::find(chosen.begin(), chosen.end(), v) != chosen.end()) continue;
+    absl::StatusOr<ObjectView> view =
+        DescribePreparedCloud(dataset.clouds[v], options.recognition);
+    if (!view.ok()) {
+      return absl::Status(
+          view.status().code(),
+          absl::StrCat("view ", v, ": ", view.status().message()));
+    }
+    absl::StatusOr<InstanceId> taught = (*memory)->Teach(
+        dataset.teaching.categories[dataset.teaching.category_of_view[v]],
+        *std::move(view), Provenance{});
+    if (!taught.ok()) return taught.status();
+  }
+  SceneFigure figure;
+  for (const DetectedObject& object : detected->objects) {
+    absl::StatusOr<RecognitionResult> label =
+        (*memory)->Recognize(object.view, 1);
+    if (!label.ok()) return label.status();
+    const SceneObjectGeometry& g = object.geometry;
+    // The box's corners: centre ± half extents along its axes.
+    const auto& q = g.box_orientation;  // x y z w
+    const float x = q[0], y = q[1], z = q[2], w = q[3];
+    const float r[3][3] = {
+        {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+        {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+        {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}};
+    SceneFigure::Object& drawn = figure.objects.emplace_back();
+    drawn.label = label->label;
+    for (int k = 0; k < 8; ++k) {
+      const float s[3] = {k & 1 ? 0.5f : -0.5f, k & 2 ? 0.5f : -0.5f,
+                          k & 4 ? 0.5f : -0.5f};
+      for (int row = 0; row < 3; ++row) {
+        float value = g.box_center[row];
+        for (int col = 0; col < 3; ++col) {
+          value += r[row][col] * s[col] * g.box_extents[col];
+        }
+        drawn.corners[k][row] = value;
+      }
+    }
+  }
+  figure.scene = *std::move(scene);
+  return figure;
+}
+
 }  // namespace objmem

@@ -1,7 +1,9 @@
 #ifndef OBJMEM_EVALUATION_SCENE_EVALUATION_H_
 #define OBJMEM_EVALUATION_SCENE_EVALUATION_H_
 
+#include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -71,6 +73,22 @@ struct SceneEvaluationResult {
 // and recognized by a 1-NN memory of every view of the other folds.
 // InvalidArgument for options out of range.
 absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
+    const EvaluationDataset& dataset, const SceneEvaluationOptions& options);
+
+// One rendered scene for a figure: five of the dataset's views (spread over
+// its categories) on a table, the objects found in it, each labelled by a
+// memory of every other view, with the eight corners of its box.
+struct SceneFigure {
+  SyntheticScene scene;
+  struct Object {
+    std::string label;  // "" when unknown
+    std::array<std::array<float, 3>, 8> corners;
+  };
+  std::vector<Object> objects;
+};
+// The error of the step that failed (rendering, detection, the memory, a
+// view's description or teaching, a recognition), naming it.
+absl::StatusOr<SceneFigure> RenderSceneFigure(
     const EvaluationDataset& dataset, const SceneEvaluationOptions& options);
 
 // The matching of DetectionCounts for one scene (scene_evaluation_test).
