@@ -123,11 +123,10 @@ class PythonClientTest(unittest.TestCase):
 
     def test_the_robot_id_defaults_to_the_host_name(self):
         from objmem import default_robot_id
-        from objmem.v1 import perceptual_memory_pb2 as pb
         client = MemoryClient(self.address)
         try:
             client.teach("hostbox", *synthetic_view(21))
-            response = client._call(client._stub.ListCategories, pb.ListCategoriesRequest())
+            response = client.list_categories()
             robots = {c.name: list(c.robot_ids) for c in response.categories}
             self.assertEqual(robots["hostbox"], [default_robot_id()])
             self.assertRegex(default_robot_id(), r"^[A-Za-z0-9._:-]+$")
@@ -171,6 +170,65 @@ class PythonClientTest(unittest.TestCase):
         with self.assertRaises(grpc.RpcError) as raised:
             self.client.correct("x", "no-such-id")
         self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+
+
+    def test_every_call_of_the_api(self):
+        from objmem import ObjmemError
+        client = MemoryClient(self.address, robot_id="python-all")
+        try:
+            client.wait_until_serving(timeout=10)
+            # Teach, correct with a view given again, and by recognition id.
+            taught = [client.teach("crate", *synthetic_view(31)) for _ in range(3)]
+            fixed = client.correct("tray", points=synthetic_view(32)[0],
+                                   rgb=synthetic_view(32)[1])
+            answer = client.recognize(*synthetic_view(32))
+            self.assertEqual(answer.label, "tray")
+            with self.assertRaises(ValueError):
+                client.correct("tray")
+            # Listing, page by page, and one instance with its view.
+            page = client.list_instances("crate", page_size=2)
+            self.assertEqual(len(page.instances), 2)
+            self.assertTrue(page.next_page_token)
+            self.assertEqual([i.instance_id for i in client.instances("crate")], taught)
+            self.assertEqual([i.instance_id for i in client.instances(robot_id="python-all")],
+                             taught + [fixed])
+            got = client.get_instance(fixed, include_cloud=True)
+            self.assertEqual(got.label, "tray")
+            self.assertEqual(got.event, 2)  # LEARNING_EVENT_CORRECT
+            self.assertEqual(len(got.cloud.xyz), len(synthetic_view(32)[0]))
+            # The stream: one answer per view, an error for one view alone.
+            answers = list(client.recognize_stream(
+                [synthetic_view(31), ([], b""), synthetic_view(32)], top_k=2))
+            self.assertEqual([a.sequence for a in answers], [0, 1, 2])
+            self.assertEqual(answers[0].result.label, "crate")
+            self.assertEqual(answers[1].code, 3)  # INVALID_ARGUMENT
+            self.assertEqual(len(answers[2].result.neighbours), 2)
+            # Delete, forget, and the errors they raise after.
+            client.delete_instance(taught[0])
+            with self.assertRaises(ObjmemError) as raised:
+                client.get_instance(taught[0])
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+            self.assertIn(str(taught[0]), raised.exception.details())
+            self.assertEqual(client.forget_category("crate"), 2)
+            with self.assertRaises(ObjmemError) as raised:
+                client.forget_category("crate")
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+            self.assertNotIn("crate", client.categories())
+            # A backup of the server's database.
+            destination = os.path.join(self.dir.name, "copy.db")
+            backup = client.backup(destination)
+            self.assertGreater(backup.bytes, 0)
+            self.assertTrue(os.path.exists(destination))
+        finally:
+            client.close()
+
+    def test_help_reads_as_a_manual(self):
+        import inspect
+        for name, method in inspect.getmembers(MemoryClient, inspect.isfunction):
+            if name.startswith("_"):
+                continue
+            self.assertTrue(inspect.getdoc(method), f"{name} has no docstring")
+        self.assertIn("recognition_id", inspect.getdoc(MemoryClient.correct))
 
 
 if __name__ == "__main__":

@@ -304,14 +304,9 @@ class BridgeTest(unittest.TestCase):
         while "pepsi" not in self.grpc.categories():
             self.assertLess(time.monotonic(), deadline, "the correction never arrived")
             time.sleep(0.05)
-        listing = self.grpc._call(self.grpc._stub.ListInstances,
-                                  self.grpc_request("pepsi"))
+        listing = self.grpc.list_instances("pepsi")
         self.assertEqual([i.event for i in listing.instances], [2])  # LEARNING_EVENT_CORRECT
         self.assertEqual(listing.instances[0].robot_id, "bridge")
-
-    def grpc_request(self, category):
-        from objmem.v1 import perceptual_memory_pb2 as pb
-        return pb.ListInstancesRequest(category=category.encode())
 
     def test_3_a_cloud_without_x_is_an_error_and_the_node_goes_on(self):
         stamp = rospy.Time.now()
@@ -382,8 +377,7 @@ class BridgeTest(unittest.TestCase):
         while "scene cup" not in self.grpc.categories():
             self.assertLess(time.monotonic(), deadline, "the correction never arrived")
             time.sleep(0.05)
-        listing = self.grpc._call(self.grpc._stub.ListInstances,
-                                  self.grpc_request("scene cup"))
+        listing = self.grpc.list_instances("scene cup")
         self.assertEqual(listing.instances[0].point_count, cup["point_count"])
 
     def test_5_the_node_recovers_when_the_server_restarts(self):
@@ -437,8 +431,7 @@ class BridgeTest(unittest.TestCase):
                                       "token": "", "tls_ca": "", "robot_id": "launched",
                                       "top_k": 2, "deadline_ms": 4000, "queue_size": 1})
         self.teach(sample("fork", 0), "launched-fork")
-        listing = self.grpc._call(self.grpc._stub.ListInstances,
-                                  self.grpc_request("launched-fork"))
+        listing = self.grpc.list_instances("launched-fork")
         self.assertEqual([i.robot_id for i in listing.instances], ["launched"])
         answer = self.recognize(sample("fork", 0))
         self.assertEqual(answer["label"], "launched-fork")

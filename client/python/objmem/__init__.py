@@ -12,6 +12,6 @@ objmem.v1 holds the generated messages and stubs of the objmem.v1 API
 proto/objmem/v1/perceptual_memory.proto when the package is built.
 """
 
-from objmem.client import DEFAULT_ADDRESS, MemoryClient, default_robot_id
+from objmem.client import DEFAULT_ADDRESS, MemoryClient, ObjmemError, default_robot_id
 
-__all__ = ["DEFAULT_ADDRESS", "MemoryClient", "default_robot_id"]
+__all__ = ["DEFAULT_ADDRESS", "MemoryClient", "ObjmemError", "default_robot_id"]

@@ -20,45 +20,91 @@ remembers the highest memory_version its writes were answered with and sends
 it as min_memory_version with its reads, so it reads its own writes whichever
 replica answers.
 
-Failed calls raise grpc.RpcError with the server's status code and message.
+Every RPC of objmem.v1.PerceptualMemory has its method here. A failed call
+raises ObjmemError, a grpc.RpcError that carries the server's status code
+(code()) and message (details()), as the C++ client's absl::Status does.
 """
+
+from __future__ import annotations
 
 import os
 import re
 import socket
+import time
+from typing import Iterable, Iterator, Optional
 
 import grpc
 
 from objmem.v1 import perceptual_memory_pb2 as pb
 from objmem.v1 import perceptual_memory_pb2_grpc as pb_grpc
 
-
 # Where objmem-server listens unless told (its --listen default).
 DEFAULT_ADDRESS = "127.0.0.1:50051"
 
 
-def default_robot_id():
+def default_robot_id() -> str:
     """This machine's host name as a robot id (x-robot-id's characters:
     letters, digits and . _ : -), or "python" when it has none."""
     return re.sub(r"[^A-Za-z0-9._:-]", ".", socket.gethostname()) or "python"
 
 
+class ObjmemError(grpc.RpcError):
+    """A call the server refused or could not answer: code() is its
+    grpc.StatusCode, details() its message (which names the field and the
+    limit for bad input)."""
+
+    def __init__(self, code: grpc.StatusCode, message: str):
+        super().__init__(f"{code.name}: {message}")
+        self._code = code
+        self._message = message
+
+    def code(self) -> grpc.StatusCode:
+        return self._code
+
+    def details(self) -> str:
+        return self._message
+
+
+# Every unary RPC, and how the client treats it: a read names the memory
+# version of this client's writes (min_memory_version: it reads its own
+# writes on any replica), a write remembers the version it was answered
+# with, and "call" does neither. The one table the plumbing comes from.
+_RPCS = {
+    "Teach": "write",
+    "Recognize": "read",
+    "Correct": "write",
+    "RecognizeScene": "read",
+    "ListCategories": "read",
+    "ListInstances": "read",
+    "GetInstance": "read",
+    "DeleteInstance": "write",
+    "ForgetCategory": "write",
+    "GetMemoryInfo": "call",
+    "Backup": "call",
+}
+
+
 class MemoryClient:
-    def __init__(self, address=DEFAULT_ADDRESS, robot_id=None, timeout=30.0, token=None,
-                 tls_ca=None):
+    """A robot's connection to objmem-server (see the module's text)."""
+
+    def __init__(self, address: str = DEFAULT_ADDRESS, robot_id: Optional[str] = None,
+                 timeout: float = 30.0, token: Optional[str] = None,
+                 tls_ca: Optional[str] = None):
         """address: the server, or several replicas (see the module's
         text); robot_id: who the calls speak for without a token
-        (default: default_robot_id()); token: a bearer token
-        (objmem-server token add; default $OBJMEM_TOKEN); tls_ca: the PEM
-        file of the CA that signed the server's certificate (TLS), or None
-        for plaintext (loopback only)."""
+        (default: default_robot_id()); timeout: each call's deadline in
+        seconds; token: a bearer token (objmem-server token add; default
+        $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
+        server's certificate (TLS), or None for plaintext (loopback only)."""
         if robot_id is None:
             robot_id = default_robot_id()
         # A restarted server is found again within a second or two (gRPC's
         # default backoff grows to two minutes).
         options = [("grpc.lb_policy_name", "round_robin"),
                    ("grpc.initial_reconnect_backoff_ms", 100),
-                   ("grpc.max_reconnect_backoff_ms", 1000)]
+                   ("grpc.max_reconnect_backoff_ms", 1000),
+                   ("grpc.max_send_message_length", 64 << 20),
+                   ("grpc.max_receive_message_length", 64 << 20)]
         if tls_ca:
             with open(tls_ca, "rb") as f:
                 credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
@@ -73,14 +119,34 @@ class MemoryClient:
         self._timeout = timeout
         self.memory_version = 0  # the highest a write was answered with
 
-    def close(self):
+    def close(self) -> None:
+        """Closes the channel; the client is unusable afterwards."""
         self._channel.close()
 
-    def _call(self, method, request):
-        return method(request, metadata=self._metadata, timeout=self._timeout)
+    def __enter__(self) -> "MemoryClient":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _rpc(self, name: str, request):
+        """One unary call of _RPCS: the read's min_memory_version, the
+        write's answered version, the error as ObjmemError."""
+        kind = _RPCS[name]
+        if kind == "read" and self.memory_version > 0 and \
+                not request.HasField("min_memory_version"):
+            request.min_memory_version = self.memory_version
+        try:
+            response = getattr(self._stub, name)(
+                request, metadata=self._metadata, timeout=self._timeout)
+        except grpc.RpcError as error:
+            raise ObjmemError(error.code(), error.details()) from None
+        if kind == "write":
+            self.memory_version = max(self.memory_version, response.memory_version)
+        return response
 
     @staticmethod
-    def cloud(points, rgb=b""):
+    def cloud(points, rgb=b"") -> pb.PointCloud:
         """The wire form of a view: `points` is a sensor_msgs/PointCloud2
         message, an N×3 NumPy array, or a flat sequence of x y z floats;
         `rgb` (not with a PointCloud2) an N×3 uint8 NumPy array or bytes."""
@@ -103,27 +169,54 @@ class MemoryClient:
             rgb = rgb.reshape(-1).astype("uint8").tobytes()
         return pb.PointCloud(xyz=points, rgb=bytes(rgb))
 
-    def _wrote(self, response):
-        self.memory_version = max(self.memory_version, response.memory_version)
-        return response
+    def wait_until_serving(self, timeout: float = 30.0) -> None:
+        """Returns once the server answers (it is UNAVAILABLE while it loads
+        its memory); raises the last ObjmemError after `timeout` seconds."""
+        until = time.monotonic() + timeout
+        while True:
+            try:
+                self._rpc("GetMemoryInfo", pb.GetMemoryInfoRequest())
+                return
+            except ObjmemError as error:
+                if error.code() != grpc.StatusCode.UNAVAILABLE or time.monotonic() >= until:
+                    raise
+            time.sleep(0.05)
 
-    def _read_version(self):
-        return self.memory_version if self.memory_version > 0 else None
-
-    def teach(self, label, points, rgb=b""):
+    def teach(self, label: str, points, rgb=b"") -> int:
+        """Stores a view under `label` (points and rgb as for cloud());
+        returns the new instance's id."""
         request = pb.TeachRequest(label=label.encode("utf-8"), cloud=self.cloud(points, rgb))
-        return self._wrote(self._call(self._stub.Teach, request)).instance_id
+        return self._rpc("Teach", request).instance_id
 
-    def recognize(self, points, rgb=b"", top_k=None):
-        """The nearest known category (a RecognizeResponse); top_k None
-        takes the server's default, one neighbour."""
-        request = pb.RecognizeRequest(
-            cloud=self.cloud(points, rgb), top_k=top_k, min_memory_version=self._read_version()
-        )
-        return self._call(self._stub.Recognize, request)
+    def recognize(self, points, rgb=b"", top_k: Optional[int] = None) -> pb.RecognizeResponse:
+        """The nearest known category (a RecognizeResponse: known, label,
+        distance, neighbours, recognition_id); top_k None takes the
+        server's default, one neighbour."""
+        request = pb.RecognizeRequest(cloud=self.cloud(points, rgb), top_k=top_k)
+        return self._rpc("Recognize", request)
 
-    def recognize_scene(self, points, rgb=b"", width=0, height=0, top_k=None,
-                        include_points=False, **options):
+    def recognize_stream(self, views: Iterable,
+                         top_k: Optional[int] = None) -> Iterator[pb.RecognizeStreamResponse]:
+        """A robot's perception loop over one stream: each of `views` (a
+        (points, rgb) pair, or points alone) recognized in order. Yields a
+        RecognizeStreamResponse per view, whose code and message are one
+        view's error (the stream goes on)."""
+        def requests():
+            for view in views:
+                points, rgb = view if isinstance(view, tuple) else (view, b"")
+                request = pb.RecognizeRequest(cloud=self.cloud(points, rgb), top_k=top_k)
+                if self.memory_version > 0:
+                    request.min_memory_version = self.memory_version
+                yield request
+        try:
+            yield from self._stub.RecognizeStream(requests(), metadata=self._metadata,
+                                                  timeout=self._timeout)
+        except grpc.RpcError as error:
+            raise ObjmemError(error.code(), error.details()) from None
+
+    def recognize_scene(self, points, rgb=b"", width: int = 0, height: int = 0,
+                        top_k: Optional[int] = None, include_points: bool = False,
+                        **options) -> pb.RecognizeSceneResponse:
         """Every object on the table of a whole frame, each recognized as
         recognize() of its points would be (a RecognizeSceneResponse).
         `points` as for teach; a PointCloud2 carries its own width and
@@ -139,18 +232,73 @@ class MemoryClient:
                 setattr(scene_options, name, value)
         request = pb.RecognizeSceneRequest(
             cloud=self.cloud(points, rgb), width=width, height=height,
-            options=scene_options, top_k=top_k, include_points=include_points,
-            min_memory_version=self._read_version())
-        return self._call(self._stub.RecognizeScene, request)
+            options=scene_options, top_k=top_k, include_points=include_points)
+        return self._rpc("RecognizeScene", request)
 
-    def correct(self, label, recognition_id):
-        request = pb.CorrectRequest(label=label.encode("utf-8"), recognition_id=recognition_id)
-        return self._wrote(self._call(self._stub.Correct, request)).instance_id
+    def correct(self, label: str, recognition_id: Optional[str] = None, points=None,
+                rgb=b"") -> int:
+        """Stores a mistaken view under its true label: the view of an
+        earlier answer (its recognition_id), or a view given again
+        (points, rgb). Returns the new instance's id."""
+        if (recognition_id is None) == (points is None):
+            raise ValueError("give a recognition_id or points, not both")
+        request = pb.CorrectRequest(label=label.encode("utf-8"))
+        if recognition_id is not None:
+            request.recognition_id = recognition_id
+        else:
+            request.cloud.CopyFrom(self.cloud(points, rgb))
+        return self._rpc("Correct", request).instance_id
 
-    def categories(self):
-        request = pb.ListCategoriesRequest(min_memory_version=self._read_version())
-        response = self._call(self._stub.ListCategories, request)
+    def categories(self) -> dict:
+        """Each category's name and its number of instances."""
+        response = self._rpc("ListCategories", pb.ListCategoriesRequest())
         return {c.name: c.instance_count for c in response.categories}
 
-    def info(self):
-        return self._call(self._stub.GetMemoryInfo, pb.GetMemoryInfoRequest())
+    def list_categories(self) -> pb.ListCategoriesResponse:
+        """The categories with their counts and the robots that taught them."""
+        return self._rpc("ListCategories", pb.ListCategoriesRequest())
+
+    def list_instances(self, category: Optional[str] = None, robot_id: Optional[str] = None,
+                       page_size: int = 0, page_token: str = "") -> pb.ListInstancesResponse:
+        """One page of stored instances (oldest first), optionally of one
+        category or robot; next_page_token continues it ("" at the end)."""
+        request = pb.ListInstancesRequest(page_size=page_size, page_token=page_token,
+                                          robot_id=robot_id or "")
+        if category is not None:
+            request.category = category.encode("utf-8")
+        return self._rpc("ListInstances", request)
+
+    def instances(self, category: Optional[str] = None,
+                  robot_id: Optional[str] = None) -> Iterator[pb.Instance]:
+        """Every stored instance (of one category or robot), page after page."""
+        token = ""
+        while True:
+            page = self.list_instances(category, robot_id, page_token=token)
+            yield from page.instances
+            token = page.next_page_token
+            if not token:
+                return
+
+    def get_instance(self, instance_id: int, include_cloud: bool = False) -> pb.Instance:
+        """One instance: its label, provenance and descriptors, and its
+        stored view with include_cloud."""
+        request = pb.GetInstanceRequest(instance_id=instance_id, include_cloud=include_cloud)
+        return self._rpc("GetInstance", request)
+
+    def delete_instance(self, instance_id: int) -> None:
+        """Deletes one instance (admin role where tokens are on)."""
+        self._rpc("DeleteInstance", pb.DeleteInstanceRequest(instance_id=instance_id))
+
+    def forget_category(self, name: str) -> int:
+        """Deletes every instance of a category; returns how many."""
+        request = pb.ForgetCategoryRequest(name=name.encode("utf-8"))
+        return self._rpc("ForgetCategory", request).deleted_count
+
+    def info(self) -> pb.GetMemoryInfoResponse:
+        """The server's configuration, limits, size and memory version."""
+        return self._rpc("GetMemoryInfo", pb.GetMemoryInfoRequest())
+
+    def backup(self, destination: str) -> pb.BackupResponse:
+        """A copy of the server's database at `destination`, a path on the
+        server's machine (admin role)."""
+        return self._rpc("Backup", pb.BackupRequest(destination=destination))
