@@ -294,11 +294,10 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
                    return;
                  }
                  describing_.Post([this, log, request, response, top_k] {
-                   scenes_.Recognize(
-                       *request, top_k, *response,
-                       [log](const absl::Status& status) {
-                         log->Finish(status);
-                       });
+                   scenes_.Recognize(*request, top_k, *response,
+                                     [log](const absl::Status& status) {
+                                       log->Finish(status);
+                                     });
                  });
                });
   return log->reactor();

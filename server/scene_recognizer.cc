@@ -13,8 +13,7 @@ namespace objmem::server {
 void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
                                 int top_k, v1::RecognizeSceneResponse& response,
                                 std::function<void(const absl::Status&)> done) {
-  absl::StatusOr<SceneCloud> scene =
-      SceneFromProto(request, max_scene_points_);
+  absl::StatusOr<SceneCloud> scene = SceneFromProto(request, max_scene_points_);
   if (!scene.ok()) {
     done(scene.status());
     return;
