@@ -234,9 +234,8 @@ class Candidates {
     // Only those within the final threshold are sorted: most rows kept on
     // the way are beyond it by now.
     const float threshold = results_.threshold();
-    std::erase_if(kept_, [threshold](const Candidate& c) {
-      return c.lower > threshold;
-    });
+    std::erase_if(
+        kept_, [threshold](const Candidate& c) { return c.lower > threshold; });
     std::sort(
         kept_.begin(), kept_.end(), [](const Candidate& x, const Candidate& y) {
           return x.lower < y.lower || (x.lower == y.lower && x.row < y.row);

@@ -33,8 +33,7 @@ void ExpectCounts(const DetectionCounts& got, int truth, int found, int missed,
 }
 
 TEST(SceneEvaluationTest, AnObjectFoundWholeIsFoundAndMatched) {
-  const std::vector<std::vector<int>> truth = {Pixels(0, 100),
-                                               Pixels(100, 50)};
+  const std::vector<std::vector<int>> truth = {Pixels(0, 100), Pixels(100, 50)};
   // The first found exactly; the second with 20 of its 50 pixels lost and
   // 10 of the table added: still half of it, and half made of it.
   const std::vector<std::vector<int>> found = {

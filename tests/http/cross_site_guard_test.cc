@@ -38,9 +38,8 @@ int Code(const absl::Status& status) {
 
 TEST(CrossSiteGuardTest, OnlyThisServersNamesAreAnswered) {
   const CrossSiteGuard guard("127.0.0.1", 8080, false, {});
-  for (const char* host :
-       {"127.0.0.1:8080", "127.0.0.2:8080", "localhost:8080", "LOCALHOST:8080",
-        "[::1]:8080"}) {
+  for (const char* host : {"127.0.0.1:8080", "127.0.0.2:8080", "localhost:8080",
+                           "LOCALHOST:8080", "[::1]:8080"}) {
     EXPECT_EQ(Code(guard.Check(Site("GET", host))), 200) << host;
   }
   for (const char* host :
