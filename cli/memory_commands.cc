@@ -94,35 +94,31 @@ json NeighboursJson(const v1::RecognizeResponse& r) {
   return out;
 }
 
-// The SceneOptions of the scene flags given on the command line (see
-// SceneFlags), by the proto's field names, which are the options' names.
-v1::SceneOptions GivenSceneOptions(const CLI::App& command) {
+// The scene flags given on the command line as the wire's fields of the
+// same names (SceneOptionFields); the others are left to the server.
+v1::SceneOptions GivenSceneOptions(const SceneFlags& flags) {
+  const SceneOptions parsed = flags.Parsed();
   v1::SceneOptions options;
-  const google::protobuf::Descriptor& descriptor = *options.GetDescriptor();
+  const google::protobuf::Descriptor& wire = *options.GetDescriptor();
   const google::protobuf::Reflection& reflection = *options.GetReflection();
-  for (int f = 0; f < descriptor.field_count(); ++f) {
-    const google::protobuf::FieldDescriptor& field = *descriptor.field(f);
-    const CLI::Option* flag =
-        command.get_option_no_throw(SceneFlags::FlagOf(field.name()));
-    if (flag == nullptr || flag->count() == 0) continue;
-    switch (field.cpp_type()) {
-      case google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE:
-        reflection.SetDouble(&options, &field, flag->as<double>());
+  for (const SceneOptionField& field : SceneOptionFields()) {
+    if (!flags.Given(field.name)) continue;
+    const google::protobuf::FieldDescriptor& to =
+        *wire.FindFieldByName(std::string(field.name));
+    switch (field.kind) {
+      case SceneOptionField::Kind::kVector:
+        options.mutable_up()->set_x((*parsed.up)[0]);
+        options.mutable_up()->set_y((*parsed.up)[1]);
+        options.mutable_up()->set_z((*parsed.up)[2]);
         break;
-      case google::protobuf::FieldDescriptor::CPPTYPE_INT32:
-        reflection.SetInt32(&options, &field, flag->as<int32_t>());
+      case SceneOptionField::Kind::kReal:
+        reflection.SetDouble(&options, &to, parsed.*field.real);
         break;
-      case google::protobuf::FieldDescriptor::CPPTYPE_BOOL:
-        reflection.SetBool(&options, &field, true);
+      case SceneOptionField::Kind::kCount:
+        reflection.SetInt32(&options, &to, parsed.*field.count);
         break;
-      case google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE: {  // up
-        const auto up = flag->as<std::vector<float>>();
-        options.mutable_up()->set_x(up.at(0));
-        options.mutable_up()->set_y(up.at(1));
-        options.mutable_up()->set_z(up.at(2));
-        break;
-      }
-      default:
+      case SceneOptionField::Kind::kSwitch:
+        reflection.SetBool(&options, &to, parsed.*field.on);
         break;
     }
   }
@@ -261,10 +257,9 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
     // long as the command, keeps it.
     auto scene_flags = std::make_shared<SceneFlags>(*cmd, SceneOptions{});
     cmd->add_option("files", *files, ".pcd or .ply frames")->required();
-    cmd->callback([=, &run, keep = scene_flags] {
-      (void)keep;
+    cmd->callback([=, &run] {
       run = [=] {
-        const v1::SceneOptions options = GivenSceneOptions(*cmd);
+        const v1::SceneOptions options = GivenSceneOptions(*scene_flags);
         client::MemoryClient client = Connect(*c);
         json out = json::array();
         int failures = 0;

@@ -6,91 +6,62 @@
 #include "absl/strings/str_replace.h"
 
 namespace objmem::cli {
-namespace {
 
-// Every field with a flag, in --help's order.
-constexpr std::string_view kFields[] = {"up",
-                                        "plane_distance",
-                                        "min_plane_points",
-                                        "max_plane_tilt_degrees",
-                                        "min_height",
-                                        "max_height",
-                                        "cluster_tolerance",
-                                        "min_object_voxels",
-                                        "max_object_voxels",
-                                        "max_range",
-                                        "max_objects",
-                                        "voxel_size",
-                                        "table_aligned_frame"};
-
-}  // namespace
-
-std::string SceneFlags::FlagOf(const std::string& field) {
-  return "--" + absl::StrReplaceAll(field, {{"_", "-"}});
+std::string SceneFlags::FlagOf(std::string_view field) {
+  return "--" + absl::StrReplaceAll(std::string(field), {{"_", "-"}});
 }
 
 SceneFlags::SceneFlags(CLI::App& app, const SceneOptions& defaults)
     : options_(defaults) {
-  app.add_option("--up", up_,
-                 "X,Y,Z: away from gravity in the sensor frame (the table is "
-                 "perpendicular to it); default: the largest plane with "
-                 "objects on it")
-      ->expected(3)
-      ->delimiter(',');
-  app.add_option("--plane-distance", options_.plane_distance,
-                 "metres a table point may be from its plane")
-      ->capture_default_str();
-  app.add_option("--min-plane-points", options_.min_plane_points,
-                 "fewest points of the table")
-      ->capture_default_str();
-  app.add_option("--max-plane-tilt-degrees", options_.max_plane_tilt_degrees,
-                 "with --up: the table's largest tilt")
-      ->capture_default_str();
-  app.add_option("--min-height", options_.min_height,
-                 "metres above the table where objects start")
-      ->capture_default_str();
-  app.add_option("--max-height", options_.max_height,
-                 "metres above the table where objects end")
-      ->capture_default_str();
-  app.add_option("--cluster-tolerance", options_.cluster_tolerance,
-                 "metres: points of one object are closer than this")
-      ->capture_default_str();
-  app.add_option("--min-object-voxels", options_.min_object_voxels,
-                 "an object covers at least this many voxels")
-      ->capture_default_str();
-  app.add_option("--max-object-voxels", options_.max_object_voxels,
-                 "an object covers at most this many voxels")
-      ->capture_default_str();
-  app.add_option("--max-range", options_.max_range,
-                 "metres: farther points are ignored")
-      ->capture_default_str();
-  app.add_option("--max-objects", options_.max_objects,
-                 "objects recognized per scene (the nearest; the rest are "
-                 "counted)")
-      ->capture_default_str();
-  app.add_option("--voxel-size", options_.voxel_size,
-                 "metres: the side of the voxels the scene is thinned to")
-      ->capture_default_str();
-  app.add_flag("--table-aligned-frame", options_.table_aligned_frame,
-               "the paper's constraint: GOOD's Z axis along the table's "
-               "normal");
+  using Kind = SceneOptionField::Kind;
+  for (const SceneOptionField& field : SceneOptionFields()) {
+    const std::string flag = FlagOf(field.name);
+    const std::string help = field.unit.empty()
+                                 ? std::string(field.help)
+                                 : absl::StrCat(std::string(field.unit), ": ",
+                                                std::string(field.help));
+    CLI::Option* option = nullptr;
+    switch (field.kind) {
+      case Kind::kVector:
+        option = app.add_option(flag, up_, help)->expected(3)->delimiter(',');
+        break;
+      case Kind::kReal:
+        option = app.add_option(flag, options_.*field.real, help)
+                     ->capture_default_str();
+        break;
+      case Kind::kCount:
+        option = app.add_option(flag, options_.*field.count, help)
+                     ->capture_default_str();
+        break;
+      case Kind::kSwitch:
+        option = app.add_flag(flag, options_.*field.on, help);
+        break;
+    }
+    given_.emplace_back(field.name, option);
+  }
+}
+
+bool SceneFlags::Given(std::string_view field) const {
+  for (const auto& [name, option] : given_) {
+    if (name == field) return option->count() > 0;
+  }
+  return false;
+}
+
+SceneOptions SceneFlags::Parsed() const {
+  SceneOptions options = options_;
+  if (!up_.empty()) options.up = std::array<float, 3>{up_[0], up_[1], up_[2]};
+  return options;
 }
 
 absl::StatusOr<SceneOptions> SceneFlags::Options() const {
-  SceneOptions options = options_;
-  if (!up_.empty()) options.up = std::array<float, 3>{up_[0], up_[1], up_[2]};
-  absl::Status valid = ValidateSceneOptions(options);
-  if (valid.ok()) return options;
-  // The message names the field first ("cluster_tolerance is -1; ...").
-  std::string message(valid.message());
-  for (std::string_view field : kFields) {
-    const std::string name(field);
-    if (message.rfind(name + " ", 0) == 0) {
-      message = FlagOf(name) + message.substr(name.size());
-      break;
-    }
+  const SceneOptions options = Parsed();
+  if (absl::Status valid = ValidateSceneOptions(
+          options, [](std::string_view field) { return FlagOf(field); });
+      !valid.ok()) {
+    return valid;
   }
-  return absl::InvalidArgumentError(message);
+  return options;
 }
 
 }  // namespace objmem::cli

@@ -8,7 +8,11 @@
 // knows nothing of memories, storage or gRPC.
 
 #include <array>
+#include <functional>
 #include <optional>
+#include <span>
+#include <string>
+#include <string_view>
 
 #include "absl/status/status.h"
 
@@ -16,9 +20,10 @@ namespace objmem {
 
 inline constexpr int kMaxSceneObjects = 256;
 
-// How a scene is cut into the table and the objects on it. Every limit is
-// named here once, with the anchor it comes from; a request may override
-// any of them, a server sets its own defaults with flags of the same names.
+// How a scene is cut into the table and the objects on it. Every default is
+// set here once, with the anchor it comes from, and every field's name,
+// unit and limits once in SceneOptionFields; a request may override any of
+// them, a server sets its own defaults with flags of the same names.
 struct SceneOptions {
   // The direction away from gravity in the sensor frame (from the robot's
   // TF), any length > 0. When set, the support plane must be perpendicular
@@ -73,9 +78,42 @@ struct SceneOptions {
   bool operator==(const SceneOptions&) const = default;
 };
 
-// InvalidArgument naming the option and its limit (e.g. "cluster_tolerance
-// is -1; it must be a finite value > 0 (metres)").
-absl::Status ValidateSceneOptions(const SceneOptions& options);
+// One field of SceneOptions, as every door names and checks it: the flags
+// (--name-with-dashes), the wire (objmem.v1.SceneOptions' field of the same
+// name and type), the JSON and query names (the wire's), and the errors.
+// The table of them is the one list of the options; the defaults are
+// SceneOptions' own.
+struct SceneOptionField {
+  enum class Kind { kVector, kReal, kCount, kSwitch };
+  std::string_view name;
+  Kind kind;
+  // The member it names: one of these, by kind (none for kVector: `up`).
+  double SceneOptions::*real = nullptr;
+  int SceneOptions::*count = nullptr;
+  bool SceneOptions::*on = nullptr;
+  // A value's limits: at least `low` (above it, with low_open) and at most
+  // `high`; a real is also finite.
+  double low = 0;
+  bool low_open = false;
+  double high = 0;
+  std::string_view unit;  // "metres", "degrees", "points", "voxels", ""
+  std::string_view help;  // what it is, for a flag's help
+};
+// Every field, `up` first, in objmem.v1.SceneOptions' order.
+std::span<const SceneOptionField> SceneOptionFields();
+
+// How a door names an option in its errors ("--cluster-tolerance" for
+// "cluster_tolerance"); the name itself by default.
+using OptionNamer = std::function<std::string(std::string_view field)>;
+
+// InvalidArgument naming the option (as `name` spells it) and its limit,
+// e.g. "cluster_tolerance is -1; it must be a finite value > 0 (metres)":
+// each field's limits from SceneOptionFields, then the limits between
+// fields (min_height below max_height, voxel_size at most
+// cluster_tolerance and at least max_range / 500, max_object_voxels at
+// least min_object_voxels).
+absl::Status ValidateSceneOptions(const SceneOptions& options,
+                                  const OptionNamer& name = nullptr);
 
 }  // namespace objmem
 

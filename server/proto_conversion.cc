@@ -105,47 +105,57 @@ absl::StatusOr<SceneCloud> SceneFromProto(
 SceneOptions SceneOptionsFromProto(const v1::SceneOptions& proto,
                                    const SceneOptions& defaults) {
   SceneOptions options = defaults;
-  if (proto.has_up()) {
-    options.up =
-        std::array<float, 3>{proto.up().x(), proto.up().y(), proto.up().z()};
+  const google::protobuf::Descriptor& wire = *proto.GetDescriptor();
+  const google::protobuf::Reflection& reflection = *proto.GetReflection();
+  for (const SceneOptionField& field : SceneOptionFields()) {
+    const google::protobuf::FieldDescriptor& from =
+        *wire.FindFieldByName(std::string(field.name));
+    if (!reflection.HasField(proto, &from)) continue;
+    switch (field.kind) {
+      case SceneOptionField::Kind::kVector:
+        options.up = std::array<float, 3>{proto.up().x(), proto.up().y(),
+                                          proto.up().z()};
+        break;
+      case SceneOptionField::Kind::kReal:
+        options.*field.real = reflection.GetDouble(proto, &from);
+        break;
+      case SceneOptionField::Kind::kCount:
+        options.*field.count = reflection.GetInt32(proto, &from);
+        break;
+      case SceneOptionField::Kind::kSwitch:
+        options.*field.on = reflection.GetBool(proto, &from);
+        break;
+    }
   }
-#define OBJMEM_SCENE_FIELD(name) \
-  if (proto.has_##name()) options.name = proto.name()
-  OBJMEM_SCENE_FIELD(plane_distance);
-  OBJMEM_SCENE_FIELD(min_plane_points);
-  OBJMEM_SCENE_FIELD(max_plane_tilt_degrees);
-  OBJMEM_SCENE_FIELD(min_height);
-  OBJMEM_SCENE_FIELD(max_height);
-  OBJMEM_SCENE_FIELD(cluster_tolerance);
-  OBJMEM_SCENE_FIELD(min_object_voxels);
-  OBJMEM_SCENE_FIELD(max_object_voxels);
-  OBJMEM_SCENE_FIELD(max_range);
-  OBJMEM_SCENE_FIELD(max_objects);
-  OBJMEM_SCENE_FIELD(voxel_size);
-  OBJMEM_SCENE_FIELD(table_aligned_frame);
-#undef OBJMEM_SCENE_FIELD
   return options;
 }
 
 v1::SceneOptions SceneOptionsToProto(const SceneOptions& options) {
   v1::SceneOptions proto;
-  if (options.up) {
-    proto.mutable_up()->set_x((*options.up)[0]);
-    proto.mutable_up()->set_y((*options.up)[1]);
-    proto.mutable_up()->set_z((*options.up)[2]);
+  const google::protobuf::Descriptor& wire = *proto.GetDescriptor();
+  const google::protobuf::Reflection& reflection = *proto.GetReflection();
+  for (const SceneOptionField& field : SceneOptionFields()) {
+    const google::protobuf::FieldDescriptor& to =
+        *wire.FindFieldByName(std::string(field.name));
+    switch (field.kind) {
+      case SceneOptionField::Kind::kVector:
+        if (options.up) {
+          proto.mutable_up()->set_x((*options.up)[0]);
+          proto.mutable_up()->set_y((*options.up)[1]);
+          proto.mutable_up()->set_z((*options.up)[2]);
+        }
+        break;
+      case SceneOptionField::Kind::kReal:
+        reflection.SetDouble(&proto, &to, options.*field.real);
+        break;
+      case SceneOptionField::Kind::kCount:
+        reflection.SetInt32(&proto, &to, options.*field.count);
+        break;
+      case SceneOptionField::Kind::kSwitch:
+        reflection.SetBool(&proto, &to, options.*field.on);
+        break;
+    }
   }
-  proto.set_plane_distance(options.plane_distance);
-  proto.set_min_plane_points(options.min_plane_points);
-  proto.set_max_plane_tilt_degrees(options.max_plane_tilt_degrees);
-  proto.set_min_height(options.min_height);
-  proto.set_max_height(options.max_height);
-  proto.set_cluster_tolerance(options.cluster_tolerance);
-  proto.set_min_object_voxels(options.min_object_voxels);
-  proto.set_max_object_voxels(options.max_object_voxels);
-  proto.set_max_range(options.max_range);
-  proto.set_max_objects(options.max_objects);
-  proto.set_voxel_size(options.voxel_size);
-  proto.set_table_aligned_frame(options.table_aligned_frame);
   return proto;
 }
 

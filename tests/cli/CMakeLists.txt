@@ -11,3 +11,4 @@ foreach(test describe_command_test evaluate_command_test)
 endforeach()
 objmem_test(server_flag_names_test server_flag_names_test.cc
   objmem_recognition_flags)
+objmem_test(scene_flags_test scene_flags_test.cc objmem_recognition_flags)
