@@ -62,12 +62,21 @@ using RowFilter = std::function<bool(uint32_t row)>;
 // thread.
 class MemorySearch {
  public:
+  // `rows` and `options` must outlive the search.
+  MemorySearch(const SearchRows& rows, const RecognitionOptions& options)
+      : rows_(rows), options_(options) {}
   virtual ~MemorySearch() = default;
+  MemorySearch(const MemorySearch&) = delete;
+  MemorySearch& operator=(const MemorySearch&) = delete;
   // Offers `results` every admitted row that can be among its k nearest,
   // measured exactly, and no row twice; counts what it read into `stats`
   // (one query).
   virtual void Search(const SearchQuery& query, const RowFilter& admits,
                       TopKResults& results, SearchStats& stats) const = 0;
+
+ protected:
+  const SearchRows& rows_;
+  const RecognitionOptions& options_;
 };
 
 // Every admitted row measured: for a distance that is not a metric, and for
@@ -75,15 +84,9 @@ class MemorySearch {
 // EndBulkInsert).
 class ScanSearch final : public MemorySearch {
  public:
-  // `rows` and `options` must outlive the search.
-  ScanSearch(const SearchRows& rows, const RecognitionOptions& options)
-      : rows_(rows), options_(options) {}
+  using MemorySearch::MemorySearch;
   void Search(const SearchQuery& query, const RowFilter& admits,
               TopKResults& results, SearchStats& stats) const override;
-
- private:
-  const SearchRows& rows_;
-  const RecognitionOptions& options_;
 };
 
 // The balls' search. Every admitted row whose lower bound does not exceed
@@ -108,17 +111,12 @@ class ScanSearch final : public MemorySearch {
 // exact answer. The rows bounded but not yet measured are then measured
 // lowest bound first (then by row), until the next bound exceeds the k-th
 // distance.
+// `rows` must have its balls.
 class BallSearch final : public MemorySearch {
  public:
-  // `rows` (with its balls) and `options` must outlive the search.
-  BallSearch(const SearchRows& rows, const RecognitionOptions& options)
-      : rows_(rows), options_(options) {}
+  using MemorySearch::MemorySearch;
   void Search(const SearchQuery& query, const RowFilter& admits,
               TopKResults& results, SearchStats& stats) const override;
-
- private:
-  const SearchRows& rows_;
-  const RecognitionOptions& options_;
 };
 
 }  // namespace objmem
