@@ -452,7 +452,7 @@ void PerceptualMemoryService::ListInstancesFromStore(
   // Database reads wait on the disk or network: off gRPC's callback thread.
   blocking_.Post([this, log, &request, &response, page_size, after] {
     absl::StatusOr<std::vector<storage::InstanceRecord>> records = store_.List(
-        {request.category(), request.robot_id()}, after, page_size + 1);
+        {request.category(), request.robot_id(), 0}, after, page_size + 1);
     if (!records.ok()) {
       log->Finish(records.status());
       return;
@@ -506,14 +506,9 @@ absl::Status PerceptualMemoryService::AddStoredView(InstanceId id,
     return absl::OkStatus();
   }
   // The stored point count alone: the listing's row, not the cloud.
-  absl::StatusOr<std::vector<storage::InstanceRecord>> record =
-      store_.List({}, id - 1, 1);
+  absl::StatusOr<storage::InstanceRecord> record = store_.Record(id);
   if (!record.ok()) return record.status();
-  if (record->empty() || record->front().id != id) {
-    return absl::NotFoundError(
-        absl::StrCat("instance ", id, " does not exist"));
-  }
-  response.set_point_count(record->front().point_count);
+  response.set_point_count(record->point_count);
   return absl::OkStatus();
 }
 

@@ -4,6 +4,7 @@
 # stay in .cc files. Tokens are hashed with OpenSSL's SHA-256.
 add_library(objmem_storage
   instance_codec.cc
+  memory_store.cc
   migration.cc
   postgres_connection.cc
   postgres_memory_store.cc

@@ -80,6 +80,7 @@ struct InstanceRecord {
 struct InstanceFilter {
   std::string category;  // empty: any
   std::string robot_id;  // empty: any
+  InstanceId id = 0;     // 0: any
 };
 
 // The durable home of one perceptual memory: every instance with its
@@ -180,6 +181,9 @@ class MemoryStore {
   // order.
   virtual absl::StatusOr<std::vector<InstanceRecord>> List(
       const InstanceFilter& filter, InstanceId after_id, int limit) = 0;
+
+  // One instance's listing row; NotFound when there is no such instance.
+  absl::StatusOr<InstanceRecord> Record(InstanceId id);
 
   // The view an instance was stored from, as received; NotFound when there
   // is no such instance.

@@ -613,12 +613,14 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
   absl::StatusOr<PostgresResult> rows = reader_->Query(
       "SELECT id, label, robot_id, created_unix_micros, event, point_count "
       "FROM instances WHERE id > $1 AND ($2 = '' OR label = $2) "
-      "AND ($3 = '' OR robot_id = $3) ORDER BY id LIMIT $4",
+      "AND ($3 = '' OR robot_id = $3) AND ($5 = 0 OR id = $5) "
+      "ORDER BY id LIMIT $4",
       PostgresParams()
           .Int(after_id)
           .Text(filter.category)
           .Text(filter.robot_id)
-          .Int(limit));
+          .Int(limit)
+          .Int(filter.id));
   if (!rows.ok()) return rows.status();
   std::vector<InstanceRecord> records;
   for (int r = 0; r < rows->rows(); ++r) {

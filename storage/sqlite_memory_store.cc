@@ -687,12 +687,14 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
       *reader_,
       "SELECT id, label, robot_id, created_unix_micros, event, point_count "
       "FROM instances WHERE id > ?1 AND (?2 = '' OR label = ?2) "
-      "AND (?3 = '' OR robot_id = ?3) ORDER BY id LIMIT ?4");
+      "AND (?3 = '' OR robot_id = ?3) AND (?5 = 0 OR id = ?5) "
+      "ORDER BY id LIMIT ?4");
   if (!query.ok()) return query.status();
   query->BindInt(1, after_id);
   query->BindText(2, filter.category);
   query->BindText(3, filter.robot_id);
   query->BindInt(4, limit);
+  query->BindInt(5, filter.id);
   std::vector<InstanceRecord> records;
   while (true) {
     absl::StatusOr<bool> row = query->Step();

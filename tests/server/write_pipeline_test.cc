@@ -172,8 +172,8 @@ TEST(WritePipelineTest, ForgetRemovesACategoryEverywhere) {
   EXPECT_EQ(forgotten->count, 2u);
   EXPECT_EQ(forgotten->version, 4);
   EXPECT_EQ(f.memory->size(), 1u);
-  EXPECT_EQ(f.store->List({"cup", ""}, 0, 10)->size(), 0u);
-  EXPECT_EQ(f.store->List({"fork", ""}, 0, 10)->size(), 1u);
+  EXPECT_EQ(f.store->List({"cup", "", 0}, 0, 10)->size(), 0u);
+  EXPECT_EQ(f.store->List({"fork", "", 0}, 0, 10)->size(), 1u);
 }
 
 // A read waiting for a version (a Recognize with min_memory_version) runs

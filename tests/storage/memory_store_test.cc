@@ -211,18 +211,27 @@ TEST_P(MemoryStoreTest, ListFiltersAndPages) {
   }
   ASSERT_TRUE(Insert(*storage.memory, taught).ok());
   absl::StatusOr<std::vector<InstanceRecord>> cups =
-      storage.memory->List({"cup", ""}, 0, 100);
+      storage.memory->List({"cup", "", 0}, 0, 100);
   ASSERT_TRUE(cups.ok());
   ASSERT_EQ(cups->size(), 4u);  // 1 3 5 7
   EXPECT_EQ((*cups)[3].id, taught[6].instance.id);
   EXPECT_EQ((*cups)[3].point_count, 7);
   absl::StatusOr<std::vector<InstanceRecord>> page =
-      storage.memory->List({"", "arm-2"}, taught[3].instance.id, 2);
+      storage.memory->List({"", "arm-2", 0}, taught[3].instance.id, 2);
   ASSERT_TRUE(page.ok());
   ASSERT_EQ(page->size(), 2u);
   EXPECT_EQ((*page)[0].id, taught[4].instance.id);
   EXPECT_EQ((*page)[1].id, taught[5].instance.id);
   EXPECT_EQ((*page)[0].provenance.robot_id, "arm-2");
+  // One instance's row by its id; NotFound for an id never stored.
+  absl::StatusOr<InstanceRecord> one =
+      storage.memory->Record(taught[4].instance.id);
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(one->id, taught[4].instance.id);
+  EXPECT_EQ(one->label, "cup");
+  EXPECT_EQ(one->point_count, 5);
+  EXPECT_EQ(storage.memory->Record(taught[6].instance.id + 100).status().code(),
+            absl::StatusCode::kNotFound);
 }
 
 TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
