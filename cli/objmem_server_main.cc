@@ -48,12 +48,13 @@ struct TokenCommand {
   std::string role = "teacher";
 };
 
-int RunTokenCommand(const std::string& verb, const TokenCommand& command) {
+int RunTokenCommand(const std::string& verb, const TokenCommand& command,
+                    const objmem::cli::ServerFlagNames& names) {
   namespace storage = objmem::storage;
   const auto fail = [&](const absl::Status& status) {
     std::cerr << "objmem-server token " << verb << ": "
               << absl::StatusCodeToString(status.code()) << ": "
-              << objmem::cli::WithServerFlagNames(status).message() << "\n";
+              << names.Apply(status).message() << "\n";
     return 1;
   };
   // Opening the memory's storage creates the database and upgrades its schema.
@@ -94,7 +95,8 @@ struct MigrateCommand {
   int connect_timeout_seconds = 10;
 };
 
-int RunMigrateCommand(const MigrateCommand& command) {
+int RunMigrateCommand(const MigrateCommand& command,
+                      const objmem::cli::ServerFlagNames& names) {
   absl::StatusOr<objmem::storage::MigrationSummary> summary =
       objmem::storage::MigrateSqliteToPostgres(
           command.from_data_dir, command.database,
@@ -102,8 +104,7 @@ int RunMigrateCommand(const MigrateCommand& command) {
   if (!summary.ok()) {
     std::cerr << "objmem-server migrate: "
               << absl::StatusCodeToString(summary.status().code()) << ": "
-              << objmem::cli::WithServerFlagNames(summary.status()).message()
-              << "\n";
+              << names.Apply(summary.status()).message() << "\n";
     return 1;
   }
   std::cout << "migrated " << summary->instances << " instances and "
@@ -123,16 +124,24 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version",
                        "objmem-server " + objmem::BuildDescription());
   app.set_config("--config", "", "TOML or INI file with any of these flags");
+  // The option fields the flags set, as the rooms below name them in errors.
+  objmem::cli::ServerFlagNames names;
   app.add_option("--listen", server.listen, "host:port to listen on")
       ->capture_default_str();
   CLI::Option* data_dir =
-      app.add_option("--data-dir", server.storage.data_dir,
-                     "folder holding objmem.db (SQLite, the default)")
+      names
+          .Field("storage.data_dir",
+                 app.add_option("--data-dir", server.storage.data_dir,
+                                "folder holding objmem.db (SQLite, the "
+                                "default)"))
           ->capture_default_str();
-  app.add_option("--database", server.storage.database,
+  names
+      .Field("storage.database",
+             app.add_option(
+                 "--database", server.storage.database,
                  "PostgreSQL URI postgresql://USER@HOST:PORT/DBNAME that "
                  "replicas share (password from the URI, PGPASSWORD or "
-                 "~/.pgpass)")
+                 "~/.pgpass)"))
       ->excludes(data_dir);
   app.add_option("--advertise", server.advertise,
                  "HOST:PORT the other replicas reach this one at (default: "
@@ -152,9 +161,14 @@ int main(int argc, char** argv) {
   objmem::cli::RecognitionFlags memory_flags(
       app, objmem::ServiceDefaultRecognitionOptions(),
       objmem::cli::RecognitionFlags::kAll);
-  app.add_flag("--redescribe", server.redescribe,
-               "re-describe stored instances under a changed configuration");
-  app.add_option("--max-points", server.limits.max_points, "points per cloud")
+  names.Field("redescribe",
+              app.add_flag("--redescribe", server.redescribe,
+                           "re-describe stored instances under a changed "
+                           "configuration"));
+  names
+      .Field("max_points",
+             app.add_option("--max-points", server.limits.max_points,
+                            "points per cloud"))
       ->capture_default_str()
       ->check(CLI::Range(10, 10'000'000));
   app.add_option("--max-scene-points", server.limits.max_scene_points,
@@ -163,13 +177,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 50'000'000));
   // RecognizeScene's defaults (a request's unset options take them).
   objmem::cli::SceneFlags scene_flags(app, server.limits.scene);
-  app.add_option("--max-message-bytes", server.limits.max_message_bytes,
-                 "largest request accepted")
+  names
+      .Field(
+          "max_message_bytes",
+          app.add_option("--max-message-bytes", server.limits.max_message_bytes,
+                         "largest request accepted"))
       ->capture_default_str()
       ->check(CLI::Range(1024, 1 << 30));
-  app.add_option("--max-database-mb", flags.max_database_mb,
-                 "quota on objmem.db in MB; writes beyond it fail with "
-                 "RESOURCE_EXHAUSTED (0: the disk's size)")
+  names
+      .Field("storage.max_bytes",
+             app.add_option("--max-database-mb", flags.max_database_mb,
+                            "quota on objmem.db in MB; writes beyond it fail "
+                            "with RESOURCE_EXHAUSTED (0: the disk's size)"))
       ->capture_default_str()
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
   app.add_option("--recognition-cache-size", server.recognition_cache_size,
@@ -183,17 +202,25 @@ int main(int argc, char** argv) {
                  "upper bound on gRPC threads (0: gRPC's default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
-  app.add_option("--http-listen", server.http_listen,
-                 "HOST:PORT of the web console, the JSON API and Prometheus "
-                 "/metrics (default: off; TLS and tokens as for gRPC)");
-  app.add_option(
-         "--http-allowed-hosts", server.http_cross_site.allowed_hosts,
-         "NAME[:PORT],...: Host names the HTTP port answers besides its "
-         "listen address and localhost (others get 421)")
+  names.Field(
+      "http_listen",
+      app.add_option("--http-listen", server.http_listen,
+                     "HOST:PORT of the web console, the JSON API and "
+                     "Prometheus /metrics (default: off; TLS and tokens as "
+                     "for gRPC)"));
+  names
+      .Field("http_allowed_hosts",
+             app.add_option("--http-allowed-hosts",
+                            server.http_cross_site.allowed_hosts,
+                            "NAME[:PORT],...: Host names the HTTP port "
+                            "answers besides its listen address and "
+                            "localhost (others get 421)"))
       ->delimiter(',');
-  app.add_option("--http-cors-origin", server.http_cross_site.cors_origin,
-                 "the one foreign origin (http(s)://HOST[:PORT]) granted "
-                 "CORS; default: none");
+  names.Field(
+      "http_cors_origin",
+      app.add_option("--http-cors-origin", server.http_cross_site.cors_origin,
+                     "the one foreign origin (http(s)://HOST[:PORT]) "
+                     "granted CORS; default: none"));
   app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms,
                  "how long in-flight calls may finish at shutdown")
       ->capture_default_str();
@@ -210,11 +237,15 @@ int main(int argc, char** argv) {
                  "--listen is a loopback address)")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off", "auto"}));
-  app.add_option("--tls-cert", server.tls.cert,
-                 "PEM certificate chain (TLS; plaintext is loopback only)");
-  app.add_option("--tls-key", server.tls.key, "PEM private key of --tls-cert");
-  app.add_option("--tls-client-ca", server.tls.client_ca,
-                 "PEM CA that must have signed every client's certificate");
+  names.Field("tls.cert", app.add_option("--tls-cert", server.tls.cert,
+                                         "PEM certificate chain (TLS; "
+                                         "plaintext is loopback only)"));
+  names.Field("tls.key", app.add_option("--tls-key", server.tls.key,
+                                        "PEM private key of --tls-cert"));
+  names.Field("tls.client_ca",
+              app.add_option("--tls-client-ca", server.tls.client_ca,
+                             "PEM CA that must have signed every client's "
+                             "certificate"));
 
   CLI::App* token =
       app.add_subcommand("token", "Add, revoke or list robots' bearer tokens");
@@ -250,6 +281,7 @@ int main(int argc, char** argv) {
       ->add_option("--from-data-dir", migrate->from_data_dir,
                    "folder holding the SQLite objmem.db")
       ->required();
+  names.Field("from_data_dir", migrate_app->get_option("--from-data-dir"));
   migrate_app
       ->add_option("--database", migrate->database,
                    "PostgreSQL URI of the empty target database")
@@ -266,8 +298,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  if (!token_verb.empty()) return RunTokenCommand(token_verb, *command);
-  if (migrate_app->parsed()) return RunMigrateCommand(*migrate);
+  if (!token_verb.empty()) return RunTokenCommand(token_verb, *command, names);
+  if (migrate_app->parsed()) return RunMigrateCommand(*migrate, names);
 
   auto logger = spdlog::stderr_color_mt("objmem");
   spdlog::set_default_logger(logger);
@@ -307,10 +339,8 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<objmem::server::ObjmemServer>> running =
       objmem::server::ObjmemServer::Start(server);
   if (!running.ok()) {
-    spdlog::error(
-        "cannot start: {}",
-        std::string(
-            objmem::cli::WithServerFlagNames(running.status()).message()));
+    spdlog::error("cannot start: {}",
+                  std::string(names.Apply(running.status()).message()));
     return 1;
   }
   // The HTTP port first: a script waits for the gRPC port's file, then

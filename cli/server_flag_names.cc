@@ -1,5 +1,6 @@
 #include "cli/server_flag_names.h"
 
+#include <algorithm>
 #include <cctype>
 #include <string>
 #include <string_view>
@@ -8,28 +9,6 @@
 namespace objmem::cli {
 namespace {
 
-struct FieldFlag {
-  std::string_view field;
-  std::string_view flag;
-};
-
-// Longer names first where one starts another.
-constexpr FieldFlag kFieldFlags[] = {
-    {"tls.client_ca", "--tls-client-ca"},
-    {"tls.cert", "--tls-cert"},
-    {"tls.key", "--tls-key"},
-    {"http_allowed_hosts", "--http-allowed-hosts"},
-    {"http_cors_origin", "--http-cors-origin"},
-    {"http_listen", "--http-listen"},
-    {"redescribe", "--redescribe"},
-    {"storage.database", "--database"},
-    {"storage.data_dir", "--data-dir"},
-    {"storage.max_bytes", "--max-database-mb"},
-    {"from_data_dir", "--from-data-dir"},
-    {"max_points", "--max-points"},
-    {"max_message_bytes", "--max-message-bytes"},
-};
-
 bool IsNameChar(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' ||
          c == '-';
@@ -37,7 +16,21 @@ bool IsNameChar(char c) {
 
 }  // namespace
 
-absl::Status WithServerFlagNames(const absl::Status& status) {
+CLI::Option* ServerFlagNames::Field(std::string field, CLI::Option* flag) {
+  for (const auto& [known, name] : fields_) {
+    if (known == field) return flag;
+  }
+  fields_.emplace_back(std::move(field), flag->get_name());
+  // Longer names first where one starts another (tls.client_ca before
+  // tls.c...), so that a name is replaced whole.
+  std::stable_sort(fields_.begin(), fields_.end(),
+                   [](const auto& a, const auto& b) {
+                     return a.first.size() > b.first.size();
+                   });
+  return flag;
+}
+
+absl::Status ServerFlagNames::Apply(const absl::Status& status) const {
   if (status.ok()) return status;
   const std::string_view message(status.message().data(),
                                  status.message().size());
@@ -46,14 +39,14 @@ absl::Status WithServerFlagNames(const absl::Status& status) {
   while (i < message.size()) {
     bool replaced = false;
     if (i == 0 || !IsNameChar(message[i - 1])) {
-      for (const FieldFlag& entry : kFieldFlags) {
-        const size_t end = i + entry.field.size();
+      for (const auto& [field, flag] : fields_) {
+        const size_t end = i + field.size();
         // A trailing '.' ends a sentence, not a path.
-        if (message.substr(i, entry.field.size()) == entry.field &&
+        if (message.substr(i, field.size()) == field &&
             (end == message.size() || !IsNameChar(message[end]) ||
              (message[end] == '.' &&
               (end + 1 == message.size() || !IsNameChar(message[end + 1]))))) {
-          named.append(entry.flag);
+          named.append(flag);
           i = end;
           replaced = true;
           break;
