@@ -76,8 +76,17 @@ TEST(EvaluateCommandTest, OpenEndedPrintsTheProtocolMetrics) {
   ASSERT_EQ(result["experiments"].size(), 3u);
   EXPECT_EQ(result["experiments"][0]["seed"], 2);
   EXPECT_EQ(result["experiments"][2]["seed"], 4);
-  EXPECT_GE(result["nlc"]["mean"].get<double>(), 1.0);
-  EXPECT_LE(result["nlc"]["mean"].get<double>(), 5.0);
+  // Each experiment's NLC is the categories it learned, listed with their
+  // views stored, and the summary is their mean.
+  double nlc = 0;
+  for (const nlohmann::json& experiment : result["experiments"]) {
+    EXPECT_EQ(experiment["nlc"].get<size_t>(), experiment["categories"].size());
+    for (const nlohmann::json& category : experiment["categories"]) {
+      EXPECT_GE(category["stored"].get<int>(), 1) << category;
+    }
+    nlc += experiment["nlc"].get<double>();
+  }
+  EXPECT_DOUBLE_EQ(result["nlc"]["mean"].get<double>(), nlc / 3);
   EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
                            " evaluate open-ended --dataset " +
                            testing::SampleDataDir() + " --color-weight 2 2>&1",

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -84,6 +85,37 @@ TEST(PerceptualMemoryTest, UnknownAboveTheThreshold) {
   EXPECT_FALSE(far->known);
   EXPECT_TRUE(far->label.empty());
   EXPECT_EQ(far->neighbours.size(), 1u);  // still reported
+}
+
+// Validate answers what Teach would, without storing anything: a caller
+// checks before it persists.
+TEST(PerceptualMemoryTest, ValidateRefusesWhatTeachRefusesAndStoresNothing) {
+  auto memory = NewMemory();
+  EXPECT_TRUE(memory->Validate("cup", ViewAt(1)).ok());
+  ObjectView short_view = ViewAt(1);
+  short_view.shape.pop_back();
+  ObjectView not_finite = ViewAt(1);
+  not_finite.shape[3] = std::numeric_limits<float>::quiet_NaN();
+  const struct {
+    std::string label;
+    ObjectView view;
+    std::string message;
+  } refused[] = {
+      {"", ViewAt(1), "label"},
+      {"cup", short_view, "view.shape has 11 values"},
+      {"cup", not_finite, "non-finite"},
+  };
+  for (const auto& c : refused) {
+    const absl::Status validated = memory->Validate(c.label, c.view);
+    EXPECT_EQ(validated.code(), absl::StatusCode::kInvalidArgument)
+        << c.message;
+    EXPECT_NE(validated.message().find(c.message), std::string::npos)
+        << validated;
+    const absl::Status taught =
+        memory->Teach(c.label, c.view, By("w")).status();
+    EXPECT_EQ(taught, validated);
+  }
+  EXPECT_EQ(memory->size(), 0u);
 }
 
 TEST(PerceptualMemoryTest, RecordsProvenance) {

@@ -55,11 +55,21 @@ TEST(BackupTest, OnlineCopyHoldsEveryAcknowledgedInstance) {
         }
       });
     }
-    // Let the storm build up, then back up in the middle of it.
-    while (true) {
+    // Let the storm build up, then back up in the middle of it; a server
+    // that stops answering fails the test instead of hanging it.
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    bool built_up = false;
+    while (!built_up && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       std::lock_guard lock(mutex);
-      if (acknowledged.size() >= 200) break;
+      built_up = acknowledged.size() >= 200;
+    }
+    if (!built_up) {
+      stop = true;
+      for (std::thread& robot : robots) robot.join();
+      FAIL() << "fewer than 200 teaches acknowledged within 60 s ("
+             << failures.load() << " failed)";
     }
     {
       std::lock_guard lock(mutex);

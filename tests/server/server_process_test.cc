@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -77,8 +78,17 @@ TEST(ServerProcessTest, SigtermFinishesInFlightCallsAndExitsZero) {
       if (own.Teach("cup", cloud).ok()) ++acknowledged;
     }
   });
-  while (acknowledged < 20)
+  // A server that stops answering fails the test instead of hanging it.
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (acknowledged < 20 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (acknowledged < 20) {
+    stop = true;
+    teacher.join();
+    FAIL() << "fewer than 20 teaches acknowledged within 60 s";
+  }
   EXPECT_EQ(server->Stop(SIGTERM, std::chrono::seconds(20)), 0);
   stop = true;
   teacher.join();
@@ -181,10 +191,27 @@ TEST(ServerProcessTest, CliRecognizesTheObjectsOfAScene) {
   EXPECT_NE(out.find("INVALID_ARGUMENT: cluster_tolerance is -1"),
             std::string::npos)
       << out;
-  EXPECT_EQ(RunCommand(cli + "recognize-scene --max-objects 1 --up 0,-2,-1.4" +
-                           at + " " + *scene,
+  // The flags given reach the server: the plane found is perpendicular to
+  // --up, and --max-objects is checked there.
+  ASSERT_EQ(RunCommand(cli + "recognize-scene --json --up 0,-2,-1.4" + at +
+                           " " + *scene,
                        out),
             0)
+      << out;
+  const nlohmann::json plane =
+      nlohmann::json::parse(out)["scenes"][0]["plane"]["coefficients"];
+  ASSERT_EQ(plane.size(), 4u) << out;
+  const double up_length = std::sqrt(4 + 1.4 * 1.4);
+  const double along_up =
+      (plane[0].get<double>() * 0 - plane[1].get<double>() * 2 -
+       plane[2].get<double>() * 1.4) /
+      up_length;
+  EXPECT_GE(along_up, std::cos(15 * M_PI / 180)) << out;
+  EXPECT_EQ(RunCommand(cli + "recognize-scene --max-objects 0" + at + " " +
+                           *scene + " 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("INVALID_ARGUMENT: max_objects is 0"), std::string::npos)
       << out;
 }
 

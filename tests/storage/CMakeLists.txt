@@ -6,3 +6,4 @@ objmem_test(token_store_test token_store_test.cc objmem_storage)
 objmem_test(migration_test migration_test.cc objmem_storage)
 objmem_test(postgres_connection_test postgres_connection_test.cc objmem_storage
   PostgreSQL::PostgreSQL)
+objmem_test(instance_codec_test instance_codec_test.cc objmem_storage)
