@@ -17,16 +17,16 @@ after=$2
 rounds=${3:-2}
 dataset=${OBJMEM_DATASET:-$(cd "$(dirname "$0")/../.." && pwd)/../shared/datasets/restaurant}
 work=$(mktemp -d)
-trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
+source "$(dirname "$0")/objmem_servers.sh"
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 "$(dirname "$0")/dataset_subset.sh" "$dataset" "$work/ds1000" 50
 
 load() {  # BUILD LABEL MIX
   local build=$1 label=$2 mix=$3 data="$work/$2-$RANDOM"
-  "$build/server/objmem-server" --listen 127.0.0.1:0 --port-file "$data.port" \
-    --data-dir "$data" --log-level warn &
-  local pid=$!
-  for _ in $(seq 100); do [ -s "$data.port" ] && break; sleep 0.1; done
-  local address=127.0.0.1:$(cat "$data.port")
+  objmem_start "$build/server/objmem-server" "$data.log" --data-dir "$data" \
+    --log-level warn
+  local pid=$OBJMEM_PID
+  local address=$OBJMEM_ADDRESS
   [ "$mix" = recognize ] &&
     "$build/client/objmem" import --server "$address" "$work/ds1000" >/dev/null 2>&1
   printf '%s %s: ' "$label" "$mix"
@@ -34,7 +34,7 @@ load() {  # BUILD LABEL MIX
     --mix "$mix=1" --dataset "$dataset" --json 2>/dev/null |
     MIX=$mix python3 -c 'import json,os,sys; r=json.load(sys.stdin); k=r.get("kinds",{}).get(os.environ["MIX"],r); print("throughput/s", round(r["throughput"]), "p50_ms", k.get("p50_ms"), "p99_ms", k.get("p99_ms"), "errors", r.get("errors"))' ||
     echo "(load output not understood)"
-  kill -TERM "$pid"; wait "$pid" || true
+  objmem_stop "$pid"
 }
 
 for round in $(seq "$rounds"); do

@@ -11,20 +11,16 @@ rounds=${3:-6}
 seconds=${4:-8}
 dataset=${OBJMEM_DATASET:-$(cd "$(dirname "$0")/../.." && pwd)/../shared/datasets/restaurant}
 work=$(mktemp -d)
-trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
+source "$(dirname "$0")/objmem_servers.sh"
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 "$(dirname "$0")/dataset_subset.sh" "$dataset" "$work/ds1000" 50
 
-start() {  # BUILD LABEL -> the server's address (its output to a file, so
-           # that this command substitution does not wait for the server)
-  local data="$work/$2"
-  "$1/server/objmem-server" --listen 127.0.0.1:0 --port-file "$data.port" \
-    --data-dir "$data" --log-level warn >"$data.log" 2>&1 &
-  for _ in $(seq 100); do [ -s "$data.port" ] && break; sleep 0.1; done
-  echo "127.0.0.1:$(cat "$data.port")"
-}
 declare -A addresses
-addresses[before]=$(start "$before" before)
-addresses[after]=$(start "$after" after)
+for side in before after; do
+  objmem_start "${!side}/server/objmem-server" "$work/$side.log" \
+    --data-dir "$work/$side" --log-level warn
+  addresses[$side]=$OBJMEM_ADDRESS
+done
 for side in before after; do
   "${!side}/client/objmem" import --server "${addresses[$side]}" "$work/ds1000" \
     >/dev/null 2>&1

@@ -12,17 +12,16 @@ after=$2
 rounds=${3:-2}
 dataset=${OBJMEM_DATASET:-$(cd "$(dirname "$0")/../.." && pwd)/../shared/datasets/restaurant}
 work=$(mktemp -d)
-trap 'pkill -TERM -f "data-dir $work/" 2>/dev/null || true; rm -rf "$work"' EXIT
+source "$(dirname "$0")/objmem_servers.sh"
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 "$(dirname "$0")/dataset_subset.sh" "$dataset" "$work/ds200" 10
 
 run() {  # BUILD LABEL
   local build=$1 label=$2 data="$work/$2-$RANDOM"
-  "$build/server/objmem-server" --listen 127.0.0.1:0 --port-file "$data.port" \
-    --data-dir "$data" --descriptor esf --color-space none --color-weight 0 \
-    --log-level warn &
-  local pid=$!
-  for _ in $(seq 100); do [ -s "$data.port" ] && break; sleep 0.1; done
-  local address=127.0.0.1:$(cat "$data.port")
+  objmem_start "$build/server/objmem-server" "$data.log" --data-dir "$data" \
+    --descriptor esf --color-space none --color-weight 0 --log-level warn
+  local pid=$OBJMEM_PID
+  local address=$OBJMEM_ADDRESS
   "$build/client/objmem" import --server "$address" "$work/ds200" >/dev/null 2>&1
   printf '%s: ' "$label"
   "$build/client/objmem" load --server "$address" --robots 8 --duration 10 \
@@ -38,7 +37,7 @@ def line(kind):
     return "%s %d ok, p50 %.2f ms, p99 %.2f ms, %d errors" % (kind, len(ms), pick(0.5), pick(0.99), errors)
 print(line("recognize"), "|", line("health"))
 PY
-  kill -TERM "$pid"; wait "$pid" || true
+  objmem_stop "$pid"
 }
 
 for round in $(seq "$rounds"); do

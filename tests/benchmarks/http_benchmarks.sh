@@ -14,7 +14,8 @@ seconds=${3:-20}
 objmem=./build/client/objmem
 server=./build/server/objmem-server
 work=$(mktemp -d)
-trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 
 view="$dataset/fatmug/fatmug_53.pcd"
 grep -qa '^POINTS 1600$' "$view"
@@ -22,12 +23,10 @@ mkdir -p "$work/one/fatmug"
 cp "$view" "$work/one/fatmug/"
 tests/benchmarks/dataset_subset.sh "$dataset" "$work/ds1000" 50
 
-"$server" --listen 127.0.0.1:0 --data-dir "$work/memory" --port-file "$work/port" \
-  --http-listen 127.0.0.1:0 --http-port-file "$work/http_port" \
-  >>"$work/server.log" 2>&1 &
-until [ -s "$work/port" ]; do sleep 0.01; done
-http_port=$(cat "$work/http_port")
-address="127.0.0.1:$(cat "$work/port")"
+objmem_start "$server" "$work/server.log" --data-dir "$work/memory" \
+  --http-listen 127.0.0.1:0
+http_port=${OBJMEM_HTTP_ADDRESS##*:}
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 "$objmem" import --server "$address" "$work/ds1000" 2>/dev/null
 echo "memory: $("$objmem" info --server "$address" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["instance_count"])') instances"

@@ -54,7 +54,15 @@ start_server() {  # BUILD MEMORY: launches it; sets pid, address and began
       --port-file "$2.port" >>"$out/server.log" 2>&1
   ) &
   pid=$!
-  until [ -s "$2.port" ]; do sleep 0.01; done
+  # (Not objmem_servers.sh's objmem_start: the server runs in the cgroup's
+  # subshell.) A server that exits before listening ends the run.
+  until [ -s "$2.port" ]; do
+    if ! kill -0 "$pid" 2>/dev/null; then
+      echo "the server exited before listening (see $out/server.log)" >&2
+      exit 1
+    fi
+    sleep 0.01
+  done
   address="127.0.0.1:$(cat "$2.port")"
 }
 wait_serving() {  # BUILD: seconds from the launch to the first answer

@@ -18,14 +18,13 @@ seconds=${SECONDS_EACH:-10}
 objmem=./build/client/objmem
 server=./build/server/objmem-server
 work=$(mktemp -d)
-trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 mkdir -p "$out"
 
-"$server" --listen 127.0.0.1:0 --data-dir "$work/memory" \
-  --port-file "$work/port" >"$work/server.log" 2>&1 &
-pid=$!
-until [ -s "$work/port" ]; do sleep 0.01; done
-address="127.0.0.1:$(cat "$work/port")"
+objmem_start "$server" "$work/server.log" --data-dir "$work/memory"
+pid=$OBJMEM_PID
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 
 load() {  # ROBOTS MIX [extra flags] -> the generator's JSON line

@@ -20,21 +20,17 @@ seconds=${SECONDS_EACH:-15}
 objmem=./build/client/objmem
 server=./build/server/objmem-server
 work=$(mktemp -d)
-pid=
-trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; rm -rf "$work"' EXIT
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 mkdir -p "$out"
 log=$out/served.log
 : >"$log"
 
 start_server() {
-  rm -f "$work/port"
-  "$server" --listen 127.0.0.1:0 --data-dir "$work/memory" \
-    --port-file "$work/port" >>"$out/server.log" 2>&1 &
-  pid=$!
-  until [ -s "$work/port" ]; do sleep 0.01; done
-  address="127.0.0.1:$(cat "$work/port")"
+  objmem_start "$server" "$out/server.log" --data-dir "$work/memory"
+  address=$OBJMEM_ADDRESS
 }
-rss() { awk '/VmRSS/ {print $2 * 1024}' "/proc/$pid/status"; }
+rss() { awk '/VmRSS/ {print $2 * 1024}' "/proc/$OBJMEM_PID/status"; }
 load() {  # ROBOTS MIX [flags]: the generator's JSON line
   "$objmem" load --server "$address" --robots "$1" --duration "$seconds" \
     --mix "$2" --dataset "$dataset" --json "${@:3}" 2>/dev/null
@@ -55,13 +51,10 @@ for size in $sizes; do
   done
   echo "size $size rss $(rss)" | tee -a "$log"
 done
-kill -TERM "$pid"
-wait "$pid" || true
+objmem_stop
 began=$(date +%s.%N)
 start_server
-until "$objmem" info --server "$address" >/dev/null 2>&1; do sleep 0.1; done
+"$objmem" info --server "$address" --timeout 600 >/dev/null
 echo "restart $taught serving_s $(echo "$(date +%s.%N) - $began" | bc) rss $(rss)" | tee -a "$log"
 echo "restart $taught recognize $(load 16 recognize=1)" | tee -a "$log"
-kill -TERM "$pid"
-wait "$pid" || true
-pid=
+objmem_stop

@@ -11,45 +11,41 @@ dataset=$(realpath "${1:-../shared/datasets/restaurant}")
 objmem=./build/client/objmem
 server=./build/server/objmem-server
 work=$(mktemp -d)
-trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
-
-start_server() {  # DATA_DIR -> prints the address once listening
-  rm -f "$work/port"
-  "$server" --listen 127.0.0.1:0 --data-dir "$1" --port-file "$work/port" \
-    >>"$work/server.log" 2>&1 &
-  until [ -s "$work/port" ]; do sleep 0.01; done
-  echo "127.0.0.1:$(cat "$work/port")"
-}
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 
 # A 1,000-view subset: the first 50 views of each of the 20 categories.
 tests/benchmarks/dataset_subset.sh "$dataset" "$work/ds1000" 50
 
-address=$(start_server "$work/memory1000")
+objmem_start "$server" "$work/server.log" --data-dir "$work/memory1000"
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 "$objmem" import --server "$address" "$work/ds1000" 2>/dev/null
 echo "== Recognize, 1,000 instances, 8 robots, 500 requests/s, 20 s"
 "$objmem" load --server "$address" --robots 8 --rate 500 --duration 20 \
   --mix recognize=1 --dataset "$dataset" --json 2>/dev/null
-pkill -TERM -f "data-dir $work/memory1000"; sleep 1
+objmem_stop
 
-address=$(start_server "$work/teach")
+objmem_start "$server" "$work/server.log" --data-dir "$work/teach"
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 echo "== Durable Teach, 8 robots, closed loop, 20 s"
 "$objmem" load --server "$address" --robots 8 --duration 20 --mix teach=1 \
   --dataset "$dataset" --json 2>/dev/null
-pkill -TERM -f "data-dir $work/teach"; sleep 1
+objmem_stop
 
-address=$(start_server "$work/memory10000")
+objmem_start "$server" "$work/server.log" --data-dir "$work/memory10000"
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 "$objmem" load --server "$address" --robots 8 --duration 120 --requests 10000 \
   --mix teach=1 --dataset "$dataset" --json >/dev/null 2>&1
-pkill -TERM -f "data-dir $work/memory10000"; sleep 1
+objmem_stop
 echo "== Start-up with 10,000 stored instances (3 runs)"
 for run in 1 2 3; do
   begin=$(date +%s.%N)
-  "$server" --listen 127.0.0.1:50999 --data-dir "$work/memory10000" >>"$work/server.log" 2>&1 &
-  "$objmem" info --server 127.0.0.1:50999 --timeout 30 >/dev/null
+  objmem_start "$server" "$work/server.log" --data-dir "$work/memory10000"
+  "$objmem" info --server "$OBJMEM_ADDRESS" --timeout 30 >/dev/null
   end=$(date +%s.%N)
   echo "ready after $(echo "$end - $begin" | bc) s"
-  pkill -TERM -f "data-dir $work/memory10000"; sleep 1
+  objmem_stop
 done

@@ -15,13 +15,13 @@ out=$(realpath -m "${2:-docs/figures}")
 minutes=${MINUTES:-10}
 objmem=./build/client/objmem
 work=$(mktemp -d)
-trap 'pkill -f "data-dir $work" || true; rm -rf "$work"' EXIT
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; rm -rf "$work"' EXIT
 mkdir -p "$out"
-./build/server/objmem-server --listen 127.0.0.1:0 --data-dir "$work/memory" \
-  --port-file "$work/port" >"$work/server.log" 2>&1 &
-pid=$!
-until [ -s "$work/port" ]; do sleep 0.01; done
-address="127.0.0.1:$(cat "$work/port")"
+objmem_start ./build/server/objmem-server "$work/server.log" \
+  --data-dir "$work/memory"
+pid=$OBJMEM_PID
+address=$OBJMEM_ADDRESS
 "$objmem" info --server "$address" >/dev/null
 "$objmem" load --server "$address" --robots 16 --duration 60 --requests 1000 \
   --mix teach=1 --noise 0.002 --dataset "$dataset" --json >/dev/null 2>&1
