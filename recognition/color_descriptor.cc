@@ -16,39 +16,44 @@ namespace {
 
 using Color = std::array<float, 3>;
 
-// Hue (degrees), saturation [0, 1] and value [0, 255] of one 8-bit colour,
-// by the min/max formula. Hue and saturation are ratios, so they are taken
-// on the 8-bit values directly (no division by 255 first): one division
-// each, per point of every recognized cloud.
-Color ToHsv(int r, int g, int b) {
-  const int max = std::max({r, g, b});
-  const int min = std::min({r, g, b});
-  const int delta = max - min;
-  if (delta == 0) return {0.0f, 0.0f, static_cast<float>(max)};
-  // The textbook's fmod(·, 6) for a red maximum is the identity here:
-  // |g − b| <= delta.
-  const int sextant = max == r ? 0 : max == g ? 2 : 4;
-  const int numerator = max == r ? g - b : max == g ? b - r : r - g;
-  float hue =
-      60.0f * (static_cast<float>(numerator) / static_cast<float>(delta) +
-               static_cast<float>(sextant));
-  if (hue < 0) hue += 360.0f;
-  return {hue, static_cast<float>(delta) / static_cast<float>(max),
-          static_cast<float>(max)};
+// The min/max formula's parts of a colour, shared by every HSV conversion:
+// its maximum and its spread, and its hue as x = H·δ/60° in [0, 6δ) (0 for
+// a grey). Branch-free (selections are arithmetic on 0/1 masks), so that the
+// histogram kernels' loops vectorize. For 8-bit channels (int) or a mean
+// colour (double).
+template <typename T>
+struct HsvParts {
+  T max, delta, x;
+};
+template <typename T>
+[[gnu::always_inline]] inline HsvParts<T> HsvPartsOf(T r, T g, T b) {
+  const T max = std::max(r, std::max(g, b));
+  const T min = std::min(r, std::min(g, b));
+  const T delta = max - min;
+  const int red = max == r;
+  const int green = (max == g) & (1 - red);
+  const int blue = 1 - red - green;
+  const T numerator = red * (g - b) + green * (b - r) + blue * (r - g);
+  // The textbook's fmod(·, 6) for a red maximum: |g − b| <= delta.
+  T x = (2 * green + 4 * blue) * delta + numerator;
+  x += (x < 0) * 6 * delta;
+  return {max, delta, x};
 }
 
-// The same for a real-valued colour (a mean), in double.
-Color ToHsv(double r, double g, double b) {
-  const double max = std::max({r, g, b});
-  const double min = std::min({r, g, b});
-  const double delta = max - min;
-  if (delta <= 0) return {0.0f, 0.0f, static_cast<float>(max)};
-  const double sextant = max == r ? 0 : max == g ? 2 : 4;
-  const double numerator = max == r ? g - b : max == g ? b - r : r - g;
-  double hue = 60 * (numerator / delta + sextant);
-  if (hue < 0) hue += 360;
-  return {static_cast<float>(hue), static_cast<float>(delta / max),
-          static_cast<float>(max)};
+// Hue (degrees), saturation [0, 1] and value of a colour: 8-bit channels
+// (hue and saturation are ratios, so they are taken on the 8-bit values
+// directly, in float: one division each, per point of every recognized
+// cloud), or a mean colour in double.
+template <typename T, typename Real>
+Color ToHsv(T r, T g, T b) {
+  const HsvParts<T> parts = HsvPartsOf(r, g, b);
+  if (!(parts.delta > 0)) return {0.0f, 0.0f, static_cast<float>(parts.max)};
+  const Real hue =
+      60 * (static_cast<Real>(parts.x) / static_cast<Real>(parts.delta));
+  return {static_cast<float>(hue),
+          static_cast<float>(static_cast<Real>(parts.delta) /
+                             static_cast<Real>(parts.max)),
+          static_cast<float>(parts.max)};
 }
 
 std::array<double, 3> ToYuv(double r, double g, double b) {
@@ -69,72 +74,53 @@ int ChromaBin(double value, int n) {
       n - 1);
 }
 
-// Each point's histogram cell (see the header), in loops that vectorize:
-// branch-free, one space per loop. In HSV the quotients are taken in float:
-// their numerators and denominators are integers below 2^17, so a quotient
-// that is not whole lies at least 1/3060 from the next integer, far beyond
-// float's rounding, and the floors are exact.
-OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
-                                  const std::array<int, 3>& bins,
-                                  int* __restrict cells) {
-  const int nh = bins[0], ns = bins[1], nv = bins[2];
-  // Selections are arithmetic on 0/1 masks: no branch in the loop.
-  for (size_t i = 0; i < points; ++i) {
-    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-    const int max = std::max(r, std::max(g, b));
-    const int min = std::min(r, std::min(g, b));
-    const int delta = max - min;
-    const int v = (max * nv) >> 8;
-    const int s =
-        std::min(static_cast<int>(static_cast<float>(delta * ns) /
-                                  static_cast<float>(std::max(max, 1))),
-                 ns - 1);
-    const int red = max == r;
-    const int green = (max == g) & (1 - red);
-    const int blue = 1 - red - green;
-    const int sextant = 2 * green + 4 * blue;
-    const int numerator = red * (g - b) + green * (b - r) + blue * (r - g);
-    int x = sextant * delta + numerator;  // hue·delta / 60°, in [−δ, 6δ)
-    x += (x < 0) * 6 * delta;
-    int h = static_cast<int>(static_cast<float>(2 * nh * x + 6 * delta) /
-                             static_cast<float>(12 * std::max(delta, 1)));
-    h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
-    // Black (lowest V bin) and grey (lowest S bin) points have no hue; a
-    // channel with one bin is not used, so it makes no point black or grey.
-    const int lit = (v > 0) | (nv == 1);
-    const int colourful = lit & ((s > 0) | (ns == 1));
-    cells[i] = (h * colourful * ns + s * lit) * nv + v;
+// One point's HSV histogram cell (see the header). `uniform`
+// (kUniformHistogram): hue's bins from 0°, no black or grey cells; else
+// hue's bins centred on 0° and the lowest V and S bins black and grey. The
+// quotients are taken in float: their numerators and denominators are
+// integers below 2^17, so a quotient that is not whole lies at least 1/3060
+// from the next integer, far beyond float's rounding, and the floors are
+// exact.
+[[gnu::always_inline]] inline int HsvCell(int r, int g, int b, int nh, int ns,
+                                          int nv, bool uniform) {
+  const HsvParts<int> parts = HsvPartsOf(r, g, b);
+  const int delta = parts.delta;
+  const int v = (parts.max * nv) >> 8;
+  const int s =
+      std::min(static_cast<int>(static_cast<float>(delta * ns) /
+                                static_cast<float>(std::max(parts.max, 1))),
+               ns - 1);
+  if (uniform) {
+    const int h = static_cast<int>(static_cast<float>(nh * parts.x) /
+                                   static_cast<float>(6 * std::max(delta, 1)));
+    return (h * ns + s) * nv + v;
   }
+  int h = static_cast<int>(static_cast<float>(2 * nh * parts.x + 6 * delta) /
+                           static_cast<float>(12 * std::max(delta, 1)));
+  h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
+  // Black (lowest V bin) and grey (lowest S bin) points have no hue; a
+  // channel with one bin is not used, so it makes no point black or grey.
+  const int lit = (v > 0) | (nv == 1);
+  const int colourful = lit & ((s > 0) | (ns == 1));
+  return (h * colourful * ns + s * lit) * nv + v;
 }
 
-// kUniformHistogram's HSV cells: the same quantities, hue's bins from 0°,
-// no black or grey cells. The hue bin is floor(nh·x / 6δ) with x = H·δ /
-// 60° as above; below 2^16 over at most 1530, exact in float.
-OBJMEM_CPU_DISPATCH void HsvUniformCells(const uint8_t* __restrict rgb,
-                                         size_t points,
-                                         const std::array<int, 3>& bins,
-                                         int* __restrict cells) {
+// Each point's cell, in loops that vectorize: one loop per binning, with
+// `uniform` a constant inside each.
+OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
+                                  const std::array<int, 3>& bins, bool uniform,
+                                  int* __restrict cells) {
   const int nh = bins[0], ns = bins[1], nv = bins[2];
-  for (size_t i = 0; i < points; ++i) {
-    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-    const int max = std::max(r, std::max(g, b));
-    const int min = std::min(r, std::min(g, b));
-    const int delta = max - min;
-    const int v = (max * nv) >> 8;
-    const int s =
-        std::min(static_cast<int>(static_cast<float>(delta * ns) /
-                                  static_cast<float>(std::max(max, 1))),
-                 ns - 1);
-    const int red = max == r;
-    const int green = (max == g) & (1 - red);
-    const int blue = 1 - red - green;
-    const int sextant = 2 * green + 4 * blue;
-    const int numerator = red * (g - b) + green * (b - r) + blue * (r - g);
-    int x = sextant * delta + numerator;  // in [−δ, 6δ); 0 for grey
-    x += (x < 0) * 6 * delta;
-    const int h = static_cast<int>(static_cast<float>(nh * x) /
-                                   static_cast<float>(6 * std::max(delta, 1)));
-    cells[i] = (h * ns + s) * nv + v;
+  if (uniform) {
+    for (size_t i = 0; i < points; ++i) {
+      cells[i] = HsvCell(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], nh, ns, nv,
+                         /*uniform=*/true);
+    }
+  } else {
+    for (size_t i = 0; i < points; ++i) {
+      cells[i] = HsvCell(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], nh, ns, nv,
+                         /*uniform=*/false);
+    }
   }
 }
 
@@ -178,8 +164,7 @@ std::vector<float> ColorHistogram(const PointCloud& cloud,
       YuvCells(cloud.rgb.data(), points, n, uniform, cells.data());
       break;
     case ColorSpace::kHsv:
-      (uniform ? HsvUniformCells : HsvCells)(cloud.rgb.data(), points, n,
-                                             cells.data());
+      HsvCells(cloud.rgb.data(), points, n, uniform, cells.data());
       break;
     case ColorSpace::kNone:
       break;
@@ -359,7 +344,8 @@ absl::StatusOr<std::vector<float>> ComputeColorDescriptor(
   if (options.space == ColorSpace::kHsv &&
       options.model == ColorModel::kPerPoint) {
     for (size_t i = 0; i < n; ++i) {
-      const Color hsv = ToHsv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+      const Color hsv =
+          ToHsv<int, float>(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
       for (int c = 0; c < 3; ++c) sum[c] += hsv[c];
     }
     return std::vector<float>{static_cast<float>(sum[0] / n),
@@ -371,7 +357,7 @@ absl::StatusOr<std::vector<float>> ComputeColorDescriptor(
   }
   const double r = sum[0] / n, g = sum[1] / n, b = sum[2] / n;
   if (options.space == ColorSpace::kHsv) {  // kMeanColor
-    const Color hsv = ToHsv(r, g, b);
+    const Color hsv = ToHsv<double, double>(r, g, b);
     return std::vector<float>(hsv.begin(), hsv.end());
   }
   // YUV is linear: converting the mean equals averaging the converted points.

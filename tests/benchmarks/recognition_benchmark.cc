@@ -70,7 +70,8 @@ BENCHMARK(BM_Good15)
     ->ComputeStatistics("min", Minimum);
 
 // The colour descriptor beside GOOD, on the same views: HSV in each model
-// (arg 0 per_point, 1 mean_color, 2 histogram 8, the service default).
+// (arg 0 per_point, 1 mean_color, 2 histogram 8, the service default, 3
+// the uniform histogram).
 void BM_HsvColor(benchmark::State& state) {
   const std::vector<PointCloud>& views = Views();
   ColorOptions options;
@@ -84,7 +85,7 @@ void BM_HsvColor(benchmark::State& state) {
   state.SetLabel(std::string(ColorModelName(options.model)));
 }
 BENCHMARK(BM_HsvColor)
-    ->DenseRange(0, 2)
+    ->DenseRange(0, 3)
     ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", Minimum);
 
