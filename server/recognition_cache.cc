@@ -10,10 +10,12 @@ namespace objmem::server {
 
 RecognitionCache::RecognitionCache(size_t capacity,
                                    std::chrono::seconds time_to_live,
-                                   std::string replica_id)
+                                   std::string replica_id,
+                                   std::function<Clock::time_point()> now)
     : capacity_(capacity),
       time_to_live_(time_to_live),
-      replica_id_(std::move(replica_id)) {}
+      replica_id_(std::move(replica_id)),
+      now_(std::move(now)) {}
 
 std::string_view RecognitionCache::ReplicaOf(std::string_view id) {
   const size_t dot = id.find('.');
@@ -40,8 +42,7 @@ std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
     by_id_.erase(slots_.front().id);
     slots_.pop_front();
   }
-  slots_.push_back(
-      Slot{id, Clock::now(), Entry{std::move(cloud), std::move(view)}});
+  slots_.push_back(Slot{id, now_(), Entry{std::move(cloud), std::move(view)}});
   by_id_[id] = std::prev(slots_.end());
   return id;
 }
@@ -49,7 +50,7 @@ std::string RecognitionCache::Put(PointCloud cloud, ObjectView view) {
 std::optional<RecognitionCache::Entry> RecognitionCache::Get(
     const std::string& id) {
   std::lock_guard lock(mutex_);
-  const Clock::time_point expired_before = Clock::now() - time_to_live_;
+  const Clock::time_point expired_before = now_() - time_to_live_;
   while (!slots_.empty() && slots_.front().stored < expired_before) {
     by_id_.erase(slots_.front().id);
     slots_.pop_front();

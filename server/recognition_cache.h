@@ -2,6 +2,7 @@
 #define OBJMEM_SERVER_RECOGNITION_CACHE_H_
 
 #include <chrono>
+#include <functional>
 #include <list>
 #include <mutex>
 #include <optional>
@@ -24,10 +25,15 @@ class RecognitionCache {
     ObjectView view;
   };
 
+  using Clock = std::chrono::steady_clock;
+
   // capacity 0 disables the cache (every Get misses). Ids start with
   // `replica_id` and a dot, so any replica can tell which one holds a view.
+  // `now` tells the entries' age (a test's clock; steady_clock's by
+  // default); it is called under the cache's lock.
   RecognitionCache(size_t capacity, std::chrono::seconds time_to_live,
-                   std::string replica_id = "");
+                   std::string replica_id = "",
+                   std::function<Clock::time_point()> now = Clock::now);
 
   // Stores the view and returns its new id: REPLICA_ID.HEX, with 32 hex
   // digits, unguessable.
@@ -47,7 +53,6 @@ class RecognitionCache {
   std::chrono::seconds time_to_live() const { return time_to_live_; }
 
  private:
-  using Clock = std::chrono::steady_clock;
   struct Slot {
     std::string id;
     Clock::time_point stored;
@@ -57,6 +62,7 @@ class RecognitionCache {
   const size_t capacity_;
   const std::chrono::seconds time_to_live_;
   const std::string replica_id_;
+  const std::function<Clock::time_point()> now_;
   std::mutex mutex_;
   std::list<Slot> slots_;  // oldest first
   std::unordered_map<std::string, std::list<Slot>::iterator> by_id_;

@@ -35,12 +35,35 @@ TEST(RecognitionCacheTest, EvictsTheOldestBeyondCapacity) {
   EXPECT_EQ(std::set<std::string>(ids.begin(), ids.end()).size(), 5u);
 }
 
+// On a clock of the test's: kept for exactly time_to_live, then gone.
 TEST(RecognitionCacheTest, EntriesExpire) {
-  RecognitionCache cache(10, std::chrono::seconds(1));
+  RecognitionCache::Clock::time_point now{};
+  RecognitionCache cache(10, std::chrono::seconds(1), "",
+                         [&now] { return now; });
+  const std::string first = cache.Put(CloudOf(1), {});
+  now += std::chrono::milliseconds(600);
+  const std::string second = cache.Put(CloudOf(2), {});
+  now += std::chrono::milliseconds(400);  // first is 1 s old: still kept
+  EXPECT_TRUE(cache.Get(first).has_value());
+  now += std::chrono::milliseconds(1);
+  EXPECT_FALSE(cache.Get(first).has_value());
+  EXPECT_TRUE(cache.Get(second).has_value());
+  now += std::chrono::milliseconds(600);
+  EXPECT_FALSE(cache.Get(second).has_value());
+}
+
+// Ids name the replica that holds the view (what a Correct is forwarded
+// by); an id without one, or malformed, names none.
+TEST(RecognitionCacheTest, AnIdNamesItsReplica) {
+  RecognitionCache cache(10, std::chrono::seconds(60), "a1b2c3");
   const std::string id = cache.Put(CloudOf(1), {});
-  EXPECT_TRUE(cache.Get(id).has_value());
-  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-  EXPECT_FALSE(cache.Get(id).has_value());
+  EXPECT_EQ(RecognitionCache::ReplicaOf(id), "a1b2c3");
+  EXPECT_EQ(id.size(), std::string("a1b2c3.").size() + 32);
+  RecognitionCache alone(10, std::chrono::seconds(60));
+  EXPECT_EQ(RecognitionCache::ReplicaOf(alone.Put(CloudOf(1), {})), "");
+  EXPECT_EQ(RecognitionCache::ReplicaOf(""), "");
+  EXPECT_EQ(RecognitionCache::ReplicaOf(".abc"), "");
+  EXPECT_EQ(RecognitionCache::ReplicaOf("r.s.t"), "r");
 }
 
 TEST(RecognitionCacheTest, CapacityZeroKeepsNothing) {
