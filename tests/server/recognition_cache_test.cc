@@ -4,7 +4,6 @@
 
 #include <array>
 #include <set>
-#include <thread>
 
 namespace objmem::server {
 namespace {
