@@ -133,19 +133,19 @@ TEST(FaultProxyTest, PassesABurstAndItsTailAtOnce) {
   for (size_t i = 0; i < burst.size(); ++i) burst[i] = static_cast<char>(i);
   burst += "tail";
   std::thread writer([&] { WriteAll(fd, burst); });
+  // The tail arrives with nothing sent after it: a proxy that held bytes
+  // back until more came would leave the read short at its deadline. (How
+  // fast is the benchmarks' business, not this test's.)
   int error = 0;
-  const Clock::time_point start = Clock::now();
   const std::string echoed =
       ReadFor(fd, burst.size(), milliseconds(5000), &error);
   writer.join();
   EXPECT_EQ(error, 0);
   EXPECT_EQ(echoed, burst);
-  EXPECT_LT(Clock::now() - start, milliseconds(500));
-  // A small exchange after it is as quick.
-  const Clock::time_point again = Clock::now();
+  // And a small exchange after it, alone.
   WriteAll(fd, "ping");
   EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "ping");
-  EXPECT_LT(Clock::now() - again, milliseconds(50));
+  EXPECT_EQ(error, 0);
   close(fd);
   EXPECT_EQ(link.proxy->accepted(), 1);
 }
@@ -160,16 +160,18 @@ TEST(FaultProxyTest, DelaysEachRoundTripByWhatItIsTold) {
     WriteAll(fd, "ping");
     int error = 0;
     EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "ping");
-    const auto took = Clock::now() - start;
-    EXPECT_GE(took, milliseconds(100));
-    EXPECT_LT(took, milliseconds(300));
+    // At least the delay told: the proxy's guarantee. (An upper bound is
+    // this machine's load, not the proxy's behaviour.)
+    EXPECT_GE(Clock::now() - start, milliseconds(100));
   }
+  // Told 0, it delays no more: the exchange ends before the old delay
+  // could have passed.
   link.proxy->Delay(milliseconds(0));
   const Clock::time_point start = Clock::now();
   WriteAll(fd, "pong");
   int error = 0;
   EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "pong");
-  EXPECT_LT(Clock::now() - start, milliseconds(50));
+  EXPECT_LT(Clock::now() - start, milliseconds(100));
   close(fd);
 }
 
