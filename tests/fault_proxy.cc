@@ -59,6 +59,7 @@ struct FaultProxy::Connection {
   bool read_done[2] = {false, false};   // side s sent its FIN
   bool write_shut[2] = {false, false};  // FIN passed on to side s
   bool broken = false;
+  int last_sender = 1;  // the side whose bytes came last (the server's)
 
   bool Finished() const { return broken || (write_shut[0] && write_shut[1]); }
 };
@@ -117,6 +118,11 @@ int FaultProxy::accepted() const {
 int FaultProxy::resets() const {
   std::lock_guard lock(mutex_);
   return resets_;
+}
+
+long FaultProxy::round_trips() const {
+  std::lock_guard lock(mutex_);
+  return round_trips_;
 }
 
 void FaultProxy::Command(Mode mode, std::chrono::milliseconds delay) {
@@ -243,6 +249,11 @@ void FaultProxy::Run() {
       if (polled[i].revents & (POLLIN | POLLHUP | POLLERR)) {
         const ssize_t n = read(connection.fd[s], buffer, sizeof(buffer));
         if (n > 0) {
+          if (s == 0 && connection.last_sender == 1) {
+            std::lock_guard lock(mutex_);
+            ++round_trips_;
+          }
+          connection.last_sender = s;
           connection.queue[1 - s].push_back(
               {after + half_trip, std::string(buffer, n)});
           connection.queued[1 - s] += n;

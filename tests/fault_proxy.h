@@ -49,6 +49,10 @@ class FaultProxy {
   // Connections accepted, and reset by a cut, so far.
   int accepted() const;
   int resets() const;
+  // Round trips begun so far, over every connection: the times a client
+  // sent after its server had answered (or first). A pipelined exchange is
+  // one; what a test can bound without a clock.
+  long round_trips() const;
 
  private:
   enum class Mode { kPass, kStall, kCut };
@@ -72,6 +76,7 @@ class FaultProxy {
   bool stopping_ = false;
   int accepted_ = 0;
   int resets_ = 0;
+  long round_trips_ = 0;
   std::thread loop_;
 };
 

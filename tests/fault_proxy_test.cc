@@ -150,6 +150,25 @@ TEST(FaultProxyTest, PassesABurstAndItsTailAtOnce) {
   EXPECT_EQ(link.proxy->accepted(), 1);
 }
 
+// A round trip is counted when the client speaks after its server did: a
+// pipelined burst is one, each ping-pong one more.
+TEST(FaultProxyTest, CountsRoundTrips) {
+  Proxied link;
+  const int fd = ConnectTo(link.proxy->port());
+  ASSERT_GE(fd, 0);
+  int error = 0;
+  WriteAll(fd, "ab");
+  WriteAll(fd, "cd");  // before any answer: the same round trip
+  EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "abcd");
+  EXPECT_EQ(link.proxy->round_trips(), 1);
+  for (int i = 0; i < 3; ++i) {
+    WriteAll(fd, "ping");
+    EXPECT_EQ(ReadFor(fd, 4, milliseconds(2000), &error), "ping");
+  }
+  EXPECT_EQ(link.proxy->round_trips(), 4);
+  close(fd);
+}
+
 TEST(FaultProxyTest, DelaysEachRoundTripByWhatItIsTold) {
   Proxied link;
   link.proxy->Delay(milliseconds(100));

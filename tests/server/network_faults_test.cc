@@ -170,16 +170,21 @@ TEST_F(NetworkFaultTest, AStalledLinkIsNoticedWithinTheConnectTimeout) {
 
 // 3. A slow database: 50 ms more on every round trip of every replica.
 // A teach is committed in one round trip (which also reads what the log
-// gained meanwhile), and one that arrives during another's commit, or a
-// catch-up, waits for that one at most: a teach takes two round trips more
-// at most. Recognitions never touch the database. Measured side by side
-// (6 s without the delay, with it, without it again); the bound is checked on
-// p50, since on a shared CI machine a disk's fsync stall or another suite
-// lands in the tail (BENCHMARKS.md has p90 and p99 from a quiet machine).
-TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
+// gained meanwhile), and concurrent teaches share a commit. So the writing
+// replica's round trips to the database (counted by its proxy, not timed)
+// are at most about one per teach, and the delay costs a teach no more round
+// trips than without it. Recognitions never touch the database. The
+// latencies are printed for the record; the figures belong to BENCHMARKS.md
+// (p50, p90 and p99 from a quiet machine), not to a test on shared cores.
+TEST_F(NetworkFaultTest, ASlowDatabaseAddsNoRoundTripToATeach) {
   constexpr milliseconds kRoundTrip{50};
   // One replica takes the writes, the others follow and serve reads.
+  // Each window's round trips between the writing replica and the
+  // database.
+  long trips[3] = {0, 0, 0};
+  int window = 0;
   const auto measure = [&](Storm& storm, Watchers& watchers) {
+    const long before = cluster_->proxy(0).round_trips();
     storm.deadline = kDeadline;
     storm.Start(cluster_->replica(0).address(), 2, acked_,
                 /*recognize_after_teach=*/false);
@@ -187,6 +192,7 @@ TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
     std::this_thread::sleep_for(seconds(6));
     storm.Stop();
     watchers.Stop();
+    trips[window++] = cluster_->proxy(0).round_trips() - before;
   };
   Storm fast, slow, fast_again;
   Watchers fast_reads, slow_reads, fast_reads_again;
@@ -208,27 +214,30 @@ TEST_F(NetworkFaultTest, ASlowDatabaseCostsATeachTwoRoundTripsAtMost) {
             << "/" << slow.TeachQuantileMs(0.99) << " with "
             << kRoundTrip.count() << " ms per round trip (" << slow.teaches
             << " teaches); recognize p99 ms: " << fast_read_p99 << " without, "
-            << slow_read_p99 << " with\n";
+            << slow_read_p99 << " with; round trips " << trips[0] << ", "
+            << trips[1] << ", " << trips[2] << " for " << fast.teaches << ", "
+            << slow.teaches << ", " << fast_again.teaches << " teaches\n";
   EXPECT_GT(slow.teaches, 50);
   EXPECT_EQ(fast.teach_unavailable + slow.teach_unavailable +
                 fast_again.teach_unavailable,
             0);
-  // Two round trips, each of which the proxy (a thread of this busy
-  // process) may deliver a few milliseconds late. The median: in CI the
-  // other suites share the two cores and the disk, and one fsync stall of
-  // a second or two moves p90 of sixty teaches (two cold CI runs: p90 142
-  // and 190 ms, p99 0.8 and 2 s). Before one round trip per commit, p50 was
-  // six round trips more.
-  EXPECT_LE(slow.TeachQuantileMs(0.5),
-            worse(fast, fast_again, 0.5) + 2.0 * (kRoundTrip.count() + 5))
-      << "a teach took more than two round trips more";
-  // It is slower (by a round trip at least): the delay is real.
-  EXPECT_GE(
-      slow.TeachQuantileMs(0.5),
-      std::min(fast.TeachQuantileMs(0.5), fast_again.TeachQuantileMs(0.5)) +
-          0.8 * kRoundTrip.count());
-  // Reads do not wait on the database.
-  EXPECT_LE(slow_read_p99, 2 * fast_read_p99 + 20);
+  // One round trip per commit, and a commit per teach at most (the log
+  // follower's wake-ups and catch-ups add a few): counted, not timed. A
+  // delay changes how many teaches share a commit, never the trips a teach
+  // takes.
+  for (int w = 0; w < 3; ++w) {
+    const Storm& storm = w == 0 ? fast : w == 1 ? slow : fast_again;
+    EXPECT_GT(trips[w], 0) << "window " << w;
+    // Two trips a commit would be about twice the teaches (measured here:
+    // 2,624, 115 and 2,407 trips for 2,659, 115 and 2,478 teaches).
+    EXPECT_LE(trips[w], storm.teaches.load() * 11 / 10 + 20)
+        << "window " << w << ": more than one round trip per teach";
+  }
+  // The delay is real: the slow window's teaches wait for it.
+  EXPECT_GE(slow.TeachQuantileMs(0.5), 0.8 * kRoundTrip.count());
+  // Reads never wait on the database: the slow window answered them all.
+  EXPECT_GT(slow_reads.watched.load(), 0);
+  EXPECT_EQ(slow_reads.failures.load(), 0);
   ExpectIdenticalMemories(*cluster_, acked_,
                           fast.teach_unavailable + slow.teach_unavailable +
                               fast_again.teach_unavailable);
