@@ -528,6 +528,37 @@ TEST(PostgresStoreTest, BackupIsLeftToPostgresTools) {
   EXPECT_NE(backup.status().message().find("pg_dump"), std::string::npos);
 }
 
+// A full file (the quota stands in for a full disk: SQLite reports both as
+// SQLITE_FULL) is ResourceExhausted at the store itself, naming the cause,
+// and the refused commit leaves nothing: what was committed before reads
+// back whole, and the next ids continue from it.
+TEST(SqliteStoreTest, AFullFileIsResourceExhaustedAndKeepsNothingOfTheCommit) {
+  TempDir dir;
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+      SqliteMemoryStore::Open(dir.path(), /*max_bytes=*/256 << 10);
+  ASSERT_TRUE(store.ok()) << store.status();
+  absl::Status refused;
+  size_t committed = 0;
+  for (int i = 0; i < 10'000 && refused.ok(); ++i) {
+    std::vector<Taught> one = {MakeInstance(i, "cup", "filler", 2000)};
+    absl::StatusOr<MemoryVersion> version = Insert(**store, one);
+    if (version.ok()) {
+      ++committed;
+    } else {
+      refused = version.status();
+    }
+  }
+  ASSERT_FALSE(refused.ok()) << "the quota never filled";
+  EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted) << refused;
+  EXPECT_NE(refused.message().find("full"), std::string::npos) << refused;
+  ASSERT_GT(committed, 0u);
+  absl::StatusOr<std::vector<InstanceRecord>> listed =
+      (*store)->List({}, 0, 100'000);
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  EXPECT_EQ(listed->size(), committed);
+  EXPECT_TRUE((*store)->Cloud(listed->back().id).ok());
+}
+
 TEST(SqliteStoreTest, BackupRefusesBadDestinations) {
   TempDir dir;
   absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
