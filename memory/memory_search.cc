@@ -186,6 +186,16 @@ class RowBounds {
   float color_scale_ = 0, color_rounding_ = 0;
 };
 
+// Row `row`'s exact D from `query`, offered to `results`: the one exact
+// measure of both searches.
+void MeasureRow(const SearchRows& rows, const RecognitionOptions& options,
+                const SearchQuery& query, uint32_t row, TopKResults& results) {
+  const RowValues stored = rows.values(row);
+  results.Offer(WeightedDistance(query.shape, query.color, stored.shape,
+                                 stored.color, options),
+                (*rows.ids)[row], row);
+}
+
 // A row bounded but not measured: a lower bound of its D.
 struct Candidate {
   float lower;
@@ -249,10 +259,7 @@ class Candidates {
  private:
   void Measure(uint32_t row) {
     ++measured_;
-    const RowValues stored = memory_.values(row);
-    results_.Offer(WeightedDistance(query_.shape, query_.color, stored.shape,
-                                    stored.color, options_),
-                   (*memory_.ids)[row], row);
+    MeasureRow(memory_, options_, query_, row, results_);
   }
 
   const SearchRows& memory_;
@@ -270,10 +277,7 @@ void ScanSearch::Search(const SearchQuery& query, const RowFilter& admits,
   ++stats.queries;
   for (uint32_t row = 0; row < rows_.count; ++row) {
     if (admits && !admits(row)) continue;
-    const RowValues stored = rows_.values(row);
-    results.Offer(WeightedDistance(query.shape, query.color, stored.shape,
-                                   stored.color, options_),
-                  (*rows_.ids)[row], row);
+    MeasureRow(rows_, options_, query, row, results);
     ++stats.rows_bounded;
     ++stats.rows_measured;
   }

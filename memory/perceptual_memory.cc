@@ -467,10 +467,10 @@ std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
 
   // The queries' codes need no lock: the indexes' layout never changes.
   // Only the balls read them (a scan measures every row).
+  const bool balls = BallIndex::Applies(options_);
   std::vector<SearchQuery> search_queries;
   for (const size_t q : valid) {
     const ObjectView& view = *queries[q].view;
-    const bool balls = BallIndex::Applies(options_);
     search_queries.push_back(SearchQuery{
         view.shape, std::span<const float>(view.color).first(color_dimension_),
         balls && l1_index_ ? l1_index_->Quantize(view.shape)
