@@ -51,7 +51,7 @@ if [ "$kind" = asan ]; then
   # runs under ASan (a minute of the ASan pass, for nothing more). The
   # packaging tests check what is installed and where, not the code: the
   # Release build's.
-  filter=(-E '^(clang_format|layers_test|install_test|python_package_test|deb_package_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|candidate_search_test_(sse2|portable))')
+  filter=(-E '^(clang_format|layers_test|install_test|python_package_test|deb_package_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable))')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
