@@ -94,11 +94,14 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # PCL is used through its libraries directly: its CMake package drags in VTK
 # (and MPI) for visualization, which objmem never uses.
 find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 REQUIRED)
-foreach(component common io features search kdtree octree filters
+foreach(component common features search kdtree octree filters
     sample_consensus segmentation surface)
   find_library(PCL_${component}_LIBRARY pcl_${component} REQUIRED)
   list(APPEND PCL_LIBRARIES ${PCL_${component}_LIBRARY})
 endforeach()
+# PCL's file I/O is objmem's readers' oracle in the tests only
+# (cloud_file_conformance_test); objmem reads files itself (cloud_io).
+find_library(PCL_io_LIBRARY pcl_io REQUIRED)
 set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 
 # The rooms, each a folder and one library target, depending downward only
@@ -107,7 +110,7 @@ set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
 #   recognition  the science: GOOD, colour constancy, distances, ESF/VFH, options (PCL, Eigen)
 #   scene        a whole frame cut into its table and objects (PCL segmentation)
 #   memory       the perceptual memory and its search
-#   cloud_io     .pcd and .ply files (PCL's I/O)
+#   cloud_io     .pcd and .ply files and PointCloud2 layouts (no PCL)
 #   proto        the objmem.v1 API, generated
 #   client       the client library: proto and the plain cloud only
 #   evaluation   the paper's evaluations: simulated teacher, cross-validation, agents

@@ -2,9 +2,10 @@
 #define OBJMEM_CLOUD_IO_CLOUD_IO_H_
 
 // The cloud_io room: clouds in others' formats read into the plain cloud —
-// point cloud files, with objmem's own header checks in front of PCL's
-// readers, and ROS's PointCloud2 layout (point_cloud2.h). It may use the
-// cloud room and, privately, PCL's I/O.
+// point cloud files (PCD: pcd_file.h, PLY: ply_file.h) and ROS's PointCloud2
+// layout (point_cloud2.h), all read by objmem's own code. It uses the cloud
+// room only, never PCL, so that a robot's client reads files without it.
+// Every function is a plain function of its arguments (and the file).
 
 #include <string>
 #include <string_view>
@@ -15,11 +16,12 @@
 
 namespace objmem {
 
-// Loads a .pcd (ASCII, binary or binary-compressed) or .ply file through PCL.
-// x, y and z are required (float); colour is taken from an `rgb` or `rgba`
-// field when present (packed as PCL packs it). Other fields (normals, imX,
-// imY, curvature, ...) are ignored; organized clouds are read point by point.
-// The result is not validated: pass it to PrepareCloud.
+// Loads a .pcd (ascii, binary or binary_compressed) or .ply (ascii or
+// binary) file. x, y and z are required (float); colour is taken from an
+// `rgb` or `rgba` field (packed as PCL packs it) or PLY's red, green and blue
+// when present. Other fields (normals, imX, imY, curvature, ...) are
+// ignored; organized clouds are read point by point. The result is not
+// validated: pass it to PrepareCloud.
 // Returns NotFound for a missing file and InvalidArgument for an unreadable
 // one or one without x/y/z, with the path in the message.
 absl::StatusOr<PointCloud> LoadPointCloudFile(const std::string& path);

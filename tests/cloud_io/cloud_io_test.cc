@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "absl/strings/str_cat.h"
 #include "recognition/cloud_validation.h"
 #include "tests/test_data.h"
 
@@ -259,6 +261,86 @@ TEST_F(CloudIoTest, FieldsWithoutXyzAreRejected) {
   absl::StatusOr<PointCloud> cloud = LoadPointCloudFile(path);
   EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(cloud.status().message().find("x, y and z"), std::string::npos);
+}
+
+// binary_compressed by hand: the sizes, then LZF (here one literal run)
+// expanding to each field's values for all points, field after field.
+TEST_F(CloudIoTest, CompressedDataIsReadAndItsLiesRefused) {
+  const auto file = [](uint32_t compressed, uint32_t expanded,
+                       const std::string& lzf, int points = 2) {
+    std::string sizes(8, '\0');
+    std::memcpy(sizes.data(), &compressed, 4);
+    std::memcpy(sizes.data() + 4, &expanded, 4);
+    return absl::StrCat(
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH ", points,
+        "\nHEIGHT 1\nPOINTS ", points, "\nDATA binary_compressed\n", sizes,
+        lzf);
+  };
+  // x of both points, then y, then z: 1 2 | 3 4 | 5 6.
+  std::string values;
+  for (float v : {1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f}) {
+    values.append(reinterpret_cast<const char*>(&v), sizeof(v));
+  }
+  const std::string literal = std::string(1, '\x17') + values;  // 24 bytes
+  absl::StatusOr<PointCloud> cloud =
+      ParsePointCloudFile(file(25, 24, literal), "lzf");
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->xyz, (std::vector<float>{1, 3, 5, 2, 4, 6}));
+
+  const std::vector<std::pair<std::string, std::string>> lies = {
+      {file(25, 48, literal), "expands to 48 bytes"},
+      {file(99, 24, literal), "shorter than its size"},
+      {file(25, 24, literal.substr(0, 20)), "shorter than its size"},
+      // A reference 2 bytes back with nothing written yet.
+      {file(3, 24, std::string("\x20\x01\x00", 3)), "corrupt"},
+      // 12 MB claimed of 2 bytes: refused before it is allocated.
+      {file(2, 12'000'000, std::string(2, '\0'), 1'000'000), "cannot expand"},
+      {file(25, 24, literal).substr(0, file(0, 0, "").size() - 4), "no sizes"},
+  };
+  for (const auto& [bytes, needle] : lies) {
+    absl::StatusOr<PointCloud> bad = ParsePointCloudFile(bytes, "lzf");
+    EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument)
+        << needle;
+    EXPECT_NE(bad.status().message().find(needle), std::string::npos)
+        << bad.status();
+  }
+}
+
+// Double coordinates (F 8 in PCD, double in PLY, either byte order) are
+// read as the floats a cloud keeps.
+TEST_F(CloudIoTest, DoubleCoordinatesAndBigEndianPlyLoad) {
+  std::string doubles;
+  for (double v : {0.25, -1.5, 1e300}) {
+    doubles.append(reinterpret_cast<const char*>(&v), sizeof(v));
+  }
+  absl::StatusOr<PointCloud> pcd = ParsePointCloudFile(
+      "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nWIDTH 1\n"
+      "HEIGHT 1\nPOINTS 1\nDATA binary\n" +
+          doubles,
+      "doubles");
+  ASSERT_TRUE(pcd.ok()) << pcd.status();
+  EXPECT_EQ(pcd->xyz[0], 0.25f);
+  EXPECT_EQ(pcd->xyz[1], -1.5f);
+  EXPECT_TRUE(std::isinf(pcd->xyz[2]));  // beyond float: dropped later
+
+  std::string big;
+  for (float v : {1.0f, 2.0f, 3.0f}) {
+    uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    bits = __builtin_bswap32(bits);
+    big.append(reinterpret_cast<const char*>(&bits), 4);
+  }
+  big += "\x0a\x14\x1e";
+  absl::StatusOr<PointCloud> ply = ParsePointCloudFile(
+      "ply\nformat binary_big_endian 1.0\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "end_header\n" +
+          big,
+      "big");
+  ASSERT_TRUE(ply.ok()) << ply.status();
+  EXPECT_EQ(ply->xyz, (std::vector<float>{1, 2, 3}));
+  EXPECT_EQ(ply->rgb, (std::vector<uint8_t>{10, 20, 30}));
 }
 
 TEST_F(CloudIoTest, UnsupportedExtensionIsRejected) {
