@@ -29,16 +29,23 @@ add_custom_command(
   COMMENT "Embedding the console's files"
   VERBATIM)
 
+# The API's JSON (json_mapping.h) alone, which the robot's CLI prints.
+add_library(objmem_json_mapping json_mapping.cc)
+objmem_room(objmem_json_mapping http)
+target_link_libraries(objmem_json_mapping
+  PUBLIC objmem_proto objmem_cloud absl::status absl::statusor
+    nlohmann_json::nlohmann_json
+  PRIVATE objmem_cloud_io absl::strings)
+
 add_library(objmem_http
   cross_site_guard.cc
   http_gateway.cc
   http_status.cc
   json_api.cc
-  json_mapping.cc
   ${OBJMEM_CONSOLE_ASSETS}
 )
 objmem_room(objmem_http http)
 target_link_libraries(objmem_http
-  PUBLIC objmem_proto objmem_cloud absl::status absl::statusor gRPC::grpc++
-    nlohmann_json::nlohmann_json
+  PUBLIC objmem_proto objmem_cloud objmem_json_mapping absl::status
+    absl::statusor gRPC::grpc++ nlohmann_json::nlohmann_json
   PRIVATE objmem_cloud_io PkgConfig::HTTPLIB absl::strings spdlog::spdlog)

@@ -2,8 +2,13 @@
 # VFH, and the options that make a system configuration. Depends on PCL and
 # Eigen only (both private); PCL's heavy headers stay in
 # pcl_baseline_descriptors.cc.
+# What this build is (build_info.h), apart: the robot's CLI says it without
+# linking the science.
+add_library(objmem_build_info build_info.cc)
+objmem_room(objmem_build_info recognition)
+target_link_libraries(objmem_build_info PRIVATE absl::strings)
+
 add_library(objmem_recognition
-  build_info.cc
   cloud_validation.cc
   color_descriptor.cc
   distance_function.cc
@@ -32,11 +37,11 @@ add_custom_target(objmem_build_commit
     -DOUTPUT=${build_commit_header} -P ${PROJECT_SOURCE_DIR}/cmake/build_commit.cmake
   BYPRODUCTS ${build_commit_header}
   COMMENT "objmem's commit")
-add_dependencies(objmem_recognition objmem_build_commit)
-target_include_directories(objmem_recognition PRIVATE
+add_dependencies(objmem_build_info objmem_build_commit)
+target_include_directories(objmem_build_info PRIVATE
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_source_files_properties(build_info.cc PROPERTIES COMPILE_DEFINITIONS
   "OBJMEM_VERSION=\"${PROJECT_VERSION}\";OBJMEM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_link_libraries(objmem_recognition
-  PUBLIC objmem_cloud absl::status absl::statusor
+  PUBLIC objmem_cloud objmem_build_info absl::status absl::statusor
   PRIVATE Eigen3::Eigen absl::strings ${PCL_LIBRARIES})
