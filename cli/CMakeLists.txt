@@ -1,38 +1,64 @@
-# The programs: objmem (one file per verb) and objmem-server, the one
-# mapping from flags to RecognitionOptions (and to SceneOptions) that both
-# use, and the one from
-# the server's option fields to its flags (server_flag_names).
-add_library(objmem_recognition_flags recognition_flags.cc scene_flags.cc
+# The programs, one file per verb:
+#   objmem         the robot's and operator's CLI: the memory, scene, load
+#                  and admin verbs; the client library, the wire and cloud
+#                  files only, never PCL or SQLite (the objmem-client package)
+#   objmem-lab     the paper's evaluations and local descriptions, which run
+#                  the science (the objmem-lab package)
+#   objmem-server  the server
+# and the one mapping from flags to SceneOptions (scene_flags) and to
+# RecognitionOptions (recognition_flags) they share, with the one from the
+# server's option fields to its flags (server_flag_names).
+add_library(objmem_scene_flags scene_flags.cc)
+objmem_room(objmem_scene_flags cli)
+target_link_libraries(objmem_scene_flags
+  PUBLIC objmem_scene_options CLI11::CLI11 absl::statusor
+  PRIVATE absl::strings)
+
+add_library(objmem_recognition_flags recognition_flags.cc
   server_flag_names.cc)
 objmem_room(objmem_recognition_flags cli)
 target_link_libraries(objmem_recognition_flags
-  PUBLIC objmem_recognition objmem_scene CLI11::CLI11
+  PUBLIC objmem_recognition CLI11::CLI11
   PRIVATE absl::strings)
 
+# --server's credentials, for every verb that calls a server.
+add_library(objmem_credential_options credential_options.cc)
+objmem_room(objmem_credential_options cli)
+target_link_libraries(objmem_credential_options PUBLIC objmem_client
+  CLI11::CLI11)
+
 add_executable(objmem
-  credential_options.cc
+  load_command.cc
+  memory_commands.cc
+  objmem_main.cc
+)
+target_link_libraries(objmem PRIVATE objmem_scene_flags
+  objmem_credential_options objmem_client objmem_cloud_io objmem_json_mapping
+  objmem_search_parameters objmem_worker_pool objmem_build_info
+  nlohmann_json::nlohmann_json absl::strings)
+
+add_executable(objmem-lab
   describe_command.cc
   evaluate_command.cc
   evaluation_fields.cc
   lighting_evaluation_command.cc
-  load_command.cc
-  memory_commands.cc
-  objmem_main.cc
+  objmem_lab_main.cc
   offline_evaluation_command.cc
   plot_script.cc
   scene_evaluation_command.cc
 )
-target_link_libraries(objmem PRIVATE objmem_recognition_flags objmem_client
-  objmem_evaluation objmem_cloud_io objmem_memory objmem_http
+target_link_libraries(objmem-lab PRIVATE objmem_recognition_flags
+  objmem_scene_flags objmem_credential_options objmem_client
+  objmem_evaluation objmem_cloud_io objmem_memory
   nlohmann_json::nlohmann_json absl::strings)
-# The plotting script is in ../share/objmem from the binary, as installed
-# (plot_script.cc finds it there).
-set_target_properties(objmem PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+# Both in client/ of the build, as installed side by side; the plotting
+# script is in ../share/objmem from objmem-lab (plot_script.cc finds it).
+set_target_properties(objmem objmem-lab PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/client)
 
 add_executable(objmem-server objmem_server_main.cc)
 target_link_libraries(objmem-server PRIVATE objmem_server
-  objmem_recognition_flags spdlog::spdlog CLI11::CLI11)
+  objmem_recognition_flags objmem_scene_flags spdlog::spdlog CLI11::CLI11)
 set_target_properties(objmem-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/server)
 configure_file(${PROJECT_SOURCE_DIR}/client/python/plot_results.py

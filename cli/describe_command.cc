@@ -106,7 +106,8 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
     run = [args]() -> int {
       absl::StatusOr<RecognitionOptions> options = args->recognition->Options();
       if (!options.ok()) {
-        std::cerr << "objmem describe: " << options.status().message() << "\n";
+        std::cerr << "objmem-lab describe: " << options.status().message()
+                  << "\n";
         return 2;
       }
       int failures = 0;
@@ -114,7 +115,7 @@ void AddDescribeCommand(CLI::App& app, std::function<int()>& run) {
         const std::string error =
             DescribeFile(path, options->shape, options->color, args->json);
         if (!error.empty()) {
-          std::cerr << "objmem describe: " << error << "\n";
+          std::cerr << "objmem-lab describe: " << error << "\n";
           ++failures;
         }
       }

@@ -6,7 +6,7 @@
 
 namespace objmem::cli {
 
-// `objmem describe [options] FILE...`: prints each file's descriptor, one
+// `objmem-lab describe [options] FILE...`: prints each file's descriptor, one
 // line per file ("path<TAB>v1<TAB>v2..."; colour values appended when a
 // colour space is set) or, with --json, one JSON object per line with the
 // reference frame, bounding box and projection order. Registers the

@@ -109,7 +109,7 @@ json ResultJson(const RecognitionOptions& options,
 
 int RunOpenEnded(const OpenEndedArguments& args) {
   const auto usage = [](const absl::Status& status) {
-    std::cerr << "objmem evaluate open-ended: " << status.message() << "\n";
+    std::cerr << "objmem-lab evaluate open-ended: " << status.message() << "\n";
     return 2;
   };
   absl::StatusOr<std::vector<RecognitionOptions>> sweep =
@@ -132,8 +132,8 @@ int RunOpenEnded(const OpenEndedArguments& args) {
   absl::StatusOr<EvaluationDataset> dataset =
       LoadEvaluationDataset(args.dataset);
   if (!dataset.ok()) {
-    std::cerr << "objmem evaluate open-ended: " << dataset.status().message()
-              << "\n";
+    std::cerr << "objmem-lab evaluate open-ended: "
+              << dataset.status().message() << "\n";
     return 1;
   }
   std::vector<std::vector<Experiment>> results(configurations.size());
@@ -148,7 +148,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
                                 ReadCredentials(args.token, args.tls_ca));
     absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
     if (!info.ok()) {
-      std::cerr << "objmem evaluate open-ended: " << info.status() << "\n";
+      std::cerr << "objmem-lab evaluate open-ended: " << info.status() << "\n";
       return 1;
     }
     absl::StatusOr<RecognitionOptions> served =
@@ -157,9 +157,9 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     if (served.ok()) requested.unknown_threshold = served->unknown_threshold;
     if (!served.ok() || DescribeRecognitionOptions(*served) !=
                             DescribeRecognitionOptions(requested)) {
-      std::cerr
-          << "objmem evaluate open-ended: the server's configuration differs "
-             "from the requested one; start it with the same flags\n";
+      std::cerr << "objmem-lab evaluate open-ended: the server's configuration "
+                   "differs "
+                   "from the requested one; start it with the same flags\n";
       return 1;
     }
     MemoryServerAgent agent(client, dataset->clouds);
@@ -167,7 +167,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
       absl::StatusOr<Experiment> e = RunSimulatedTeacher(
           dataset->teaching, protocol, args.seed + run, agent);
       if (!e.ok()) {
-        std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+        std::cerr << "objmem-lab evaluate open-ended: " << e.status() << "\n";
         return 1;
       }
       results[0].push_back(*std::move(e));
@@ -177,15 +177,15 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     absl::StatusOr<std::vector<std::vector<float>>> shapes =
         DescribeShapes(dataset->clouds, base.shape);
     if (!shapes.ok()) {
-      std::cerr << "objmem evaluate open-ended: " << shapes.status().message()
-                << "\n";
+      std::cerr << "objmem-lab evaluate open-ended: "
+                << shapes.status().message() << "\n";
       return 1;
     }
     absl::StatusOr<ColorDescriptions> colors =
         ColorDescriptions::Compute(dataset->clouds, configurations);
     if (!colors.ok()) {
-      std::cerr << "objmem evaluate open-ended: " << colors.status().message()
-                << "\n";
+      std::cerr << "objmem-lab evaluate open-ended: "
+                << colors.status().message() << "\n";
       return 1;
     }
     // The views of each configuration (by_color[views_of[c]]); those
@@ -224,7 +224,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
       std::lock_guard lock(mutex);
       if (!e.ok()) {
         failed = true;
-        std::cerr << "objmem evaluate open-ended: " << e.status() << "\n";
+        std::cerr << "objmem-lab evaluate open-ended: " << e.status() << "\n";
         return;
       }
       results[c][run] = *std::move(e);
@@ -249,7 +249,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     const std::string data = args.plots + "/open_ended.json";
     std::ofstream(data) << all.dump() << "\n";
     if (RunPlotScript({"--open-ended", data}, args.plots) != 0) {
-      std::cerr << "objmem evaluate open-ended: plotting failed\n";
+      std::cerr << "objmem-lab evaluate open-ended: plotting failed\n";
       return 1;
     }
   }

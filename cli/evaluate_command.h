@@ -6,7 +6,7 @@
 
 namespace objmem::cli {
 
-// `objmem evaluate open-ended`: the simulated teacher over a dataset folder
+// `objmem-lab evaluate open-ended`: the simulated teacher over a dataset folder
 // (one subfolder per category), in-process or against a running server
 // (--server), for one configuration or a sweep (value lists such as
 // --color-weight 0:1:0.1 --color-space rgb,yuv,hsv). Prints a table in the

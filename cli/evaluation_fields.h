@@ -7,7 +7,7 @@
 
 namespace objmem::cli {
 
-// The colour fields every `objmem evaluate` command writes for a
+// The colour fields every `objmem-lab evaluate` command writes for a
 // configuration, to its JSON and CSV alike: color_space, color_model (""
 // without colour), color_bins ("" unless a histogram), color_weight.
 nlohmann::json ColorFields(const RecognitionOptions& options);

@@ -121,7 +121,7 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
 
 int RunLighting(const LightingArguments& args) {
   const auto usage = [](const absl::Status& status) {
-    std::cerr << "objmem evaluate lighting: " << status.message() << "\n";
+    std::cerr << "objmem-lab evaluate lighting: " << status.message() << "\n";
     return 2;
   };
   absl::StatusOr<std::vector<LightingCondition>> conditions = Conditions(args);
@@ -132,7 +132,7 @@ int RunLighting(const LightingArguments& args) {
   absl::StatusOr<EvaluationDataset> dataset =
       LoadEvaluationDataset(args.dataset);
   if (!dataset.ok()) {
-    std::cerr << "objmem evaluate lighting: " << dataset.status().message()
+    std::cerr << "objmem-lab evaluate lighting: " << dataset.status().message()
               << "\n";
     return 1;
   }
@@ -144,7 +144,7 @@ int RunLighting(const LightingArguments& args) {
       EvaluateLighting(dataset->clouds, dataset->teaching.category_of_view,
                        *folds, *configurations, *conditions, args.seed);
   if (!results.ok()) {
-    std::cerr << "objmem evaluate lighting: " << results.status().message()
+    std::cerr << "objmem-lab evaluate lighting: " << results.status().message()
               << "\n";
     return 1;
   }
@@ -185,7 +185,7 @@ int RunLighting(const LightingArguments& args) {
   }
   if (!args.plots.empty() &&
       RunPlotScript({"--lighting", csv_path}, args.plots) != 0) {
-    std::cerr << "objmem evaluate lighting: plotting failed\n";
+    std::cerr << "objmem-lab evaluate lighting: plotting failed\n";
     return 1;
   }
   if (args.json) {

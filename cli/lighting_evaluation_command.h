@@ -6,7 +6,7 @@
 
 namespace objmem::cli {
 
-// `objmem evaluate lighting`: the offline protocol with each fold's test
+// `objmem-lab evaluate lighting`: the offline protocol with each fold's test
 // views under changed light (brightness, colour temperature, a local lamp,
 // sensor noise; EvaluateLighting), for every colour space and model and the
 // shape-only baseline. A table per change, CSV, JSON, and figures.

@@ -19,7 +19,7 @@
 #include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "http/json_mapping.h"
-#include "memory/perceptual_memory.h"
+#include "memory/search_parameters.h"
 #include "memory/worker_pool.h"
 #include "objmem/loopback_address.h"
 

@@ -64,7 +64,7 @@ std::string ParameterCell(const RecognitionOptions& o) {
 
 int RunOffline(const OfflineArguments& args) {
   const auto usage = [](const absl::Status& status) {
-    std::cerr << "objmem evaluate offline: " << status.message() << "\n";
+    std::cerr << "objmem-lab evaluate offline: " << status.message() << "\n";
     return 2;
   };
   absl::StatusOr<std::vector<RecognitionOptions>> sweep =
@@ -74,7 +74,7 @@ int RunOffline(const OfflineArguments& args) {
   absl::StatusOr<EvaluationDataset> dataset =
       LoadEvaluationDataset(args.dataset);
   if (!dataset.ok()) {
-    std::cerr << "objmem evaluate offline: " << dataset.status().message()
+    std::cerr << "objmem-lab evaluate offline: " << dataset.status().message()
               << "\n";
     return 1;
   }
@@ -108,8 +108,8 @@ int RunOffline(const OfflineArguments& args) {
           });
       std::fprintf(stderr, "\n");
       if (!shapes.ok()) {
-        std::cerr << "objmem evaluate offline: " << shapes.status().message()
-                  << "\n";
+        std::cerr << "objmem-lab evaluate offline: "
+                  << shapes.status().message() << "\n";
         return 1;
       }
       described = *std::move(shapes);
@@ -179,7 +179,7 @@ int RunOffline(const OfflineArguments& args) {
   }
   if (!args.plots.empty() &&
       RunPlotScript({"--offline", csv_path}, args.plots) != 0) {
-    std::cerr << "objmem evaluate offline: plotting failed\n";
+    std::cerr << "objmem-lab evaluate offline: plotting failed\n";
     return 1;
   }
   if (args.json) {

@@ -6,7 +6,7 @@
 
 namespace objmem::cli {
 
-// `objmem evaluate offline`: stratified k-fold cross-validation of 1-NN
+// `objmem-lab evaluate offline`: stratified k-fold cross-validation of 1-NN
 // over any grid of configurations (descriptors, GOOD bins and sign modes,
 // VFH radii, distance functions, colour), the paper's Table 1. Descriptors
 // are cached on disk by configuration and file content, both cores are

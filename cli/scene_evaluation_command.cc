@@ -104,7 +104,7 @@ int RunScenes(const SceneArguments& args) {
   absl::StatusOr<std::vector<RecognitionOptions>> recognition =
       args.recognition->Sweep();
   if (!recognition.ok() || recognition->size() != 1) {
-    std::cerr << "objmem evaluate scenes: "
+    std::cerr << "objmem-lab evaluate scenes: "
               << (recognition.ok()
                       ? "give one configuration"
                       : std::string(recognition.status().message()))
@@ -113,14 +113,14 @@ int RunScenes(const SceneArguments& args) {
   }
   absl::StatusOr<SceneOptions> segmentation = args.segmentation->Options();
   if (!segmentation.ok()) {
-    std::cerr << "objmem evaluate scenes: " << segmentation.status().message()
-              << "\n";
+    std::cerr << "objmem-lab evaluate scenes: "
+              << segmentation.status().message() << "\n";
     return 2;
   }
   absl::StatusOr<EvaluationDataset> dataset =
       LoadEvaluationDataset(args.dataset);
   if (!dataset.ok()) {
-    std::cerr << "objmem evaluate scenes: " << dataset.status().message()
+    std::cerr << "objmem-lab evaluate scenes: " << dataset.status().message()
               << "\n";
     return 1;
   }
@@ -142,7 +142,7 @@ int RunScenes(const SceneArguments& args) {
     absl::StatusOr<SceneEvaluationResult> result =
         EvaluateScenes(*dataset, options);
     if (!result.ok()) {
-      std::cerr << "objmem evaluate scenes: " << result.status().message()
+      std::cerr << "objmem-lab evaluate scenes: " << result.status().message()
                 << "\n";
       return result.status().code() == absl::StatusCode::kInvalidArgument ? 2
                                                                           : 1;
@@ -182,7 +182,7 @@ int RunScenes(const SceneArguments& args) {
     const std::string figure = args.plots + "/scene.json";
     absl::StatusOr<SceneFigure> drawn = RenderSceneFigure(*dataset, options);
     if (!drawn.ok()) {
-      std::cerr << "objmem evaluate scenes: the figure: "
+      std::cerr << "objmem-lab evaluate scenes: the figure: "
                 << drawn.status().message() << "\n";
       return 1;
     }

@@ -6,7 +6,7 @@
 
 namespace objmem::cli {
 
-// `objmem evaluate scenes`: synthetic table-top frames of the dataset's
+// `objmem-lab evaluate scenes`: synthetic table-top frames of the dataset's
 // views (EvaluateScenes), one row per gap (and one at the table's edge):
 // detection (found, missed, split, merged, spurious), recognition of the
 // found objects beside the same views alone, and the median time of each

@@ -16,7 +16,7 @@ namespace objmem::cli {
 // with dashes (--up X,Y,Z, --plane-distance, ..., --table-aligned-frame),
 // its help and unit from the table. objmem-server takes them as its
 // defaults for RecognizeScene; objmem recognize-scene sends the ones given
-// with each request; objmem evaluate scenes segments with them.
+// with each request; objmem-lab evaluate scenes segments with them.
 //
 // Not thread-safe; lives as long as the CLI::App it was added to.
 class SceneFlags {

@@ -1,7 +1,9 @@
-# What `cmake --install build --prefix P` installs, in three components,
+# What `cmake --install build --prefix P` installs, in four components,
 # each one Debian package (deploy/package.sh runs CPack's DEB generator):
 #   server  objmem-server (sbin), its systemd unit and /etc/default file
-#   client  the objmem CLI, the C++ client library (static: libobjmem_client
+#   lab     objmem-lab, the evaluations and descriptions (it links PCL), with
+#           the plotting script its --plot runs
+#   client  the objmem CLI (no PCL, no SQLite), the C++ client library (static: libobjmem_client
 #           and the generated objmem.v1 code, libobjmem_proto) with the
 #           headers it exposes, its CMake package (find_package(objmem):
 #           objmem::client) and pkg-config file (objmem-client); it needs
@@ -36,11 +38,14 @@ install(FILES deploy/systemd/objmem-server.default
   DESTINATION \${OBJMEM_SYSCONFDIR}/default RENAME objmem-server
   COMPONENT server)
 
-# The CLI, with the plotting script `objmem evaluate --plot` runs.
+# The CLI, and the lab with the plotting script `objmem-lab evaluate --plot`
+# runs.
 install(TARGETS objmem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   COMPONENT client)
+install(TARGETS objmem-lab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  COMPONENT lab)
 install(FILES client/python/plot_results.py
-  DESTINATION ${CMAKE_INSTALL_DATADIR}/objmem COMPONENT client)
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/objmem COMPONENT lab)
 
 # The C++ client library and its CMake package.
 set_target_properties(objmem_client PROPERTIES EXPORT_NAME client)
@@ -88,7 +93,8 @@ install(DIRECTORY ${PROJECT_BINARY_DIR}/python/objmem
 install(PROGRAMS client/ros/objmem_bridge.py
   DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME objmem-bridge COMPONENT python)
 
-# Manual pages: objmem-server(8) and objmem(1) from the programs' own --help
+# Manual pages: objmem-server(8), objmem(1) and objmem-lab(1) from the
+# programs' own --help
 # (help2man; deploy/package.sh requires it), objmem-bridge(1) written
 # (client/ros/objmem-bridge.1: its --help needs a ROS master).
 find_program(OBJMEM_HELP2MAN help2man)
@@ -96,33 +102,39 @@ if(OBJMEM_HELP2MAN)
   set(man ${PROJECT_BINARY_DIR}/man)
   add_custom_command(
     OUTPUT ${man}/objmem-server.8.gz ${man}/objmem.1.gz
-      ${man}/objmem-bridge.1.gz
+      ${man}/objmem-lab.1.gz ${man}/objmem-bridge.1.gz
     COMMAND ${CMAKE_COMMAND} -E make_directory ${man}
     COMMAND ${OBJMEM_HELP2MAN} --no-info --section 8
       --name "networked perceptual memory for open-ended 3D object recognition"
       --output ${man}/objmem-server.8 $<TARGET_FILE:objmem-server>
     COMMAND ${OBJMEM_HELP2MAN} --no-info --section 1
-      --name "client, evaluations and load generator of objmem-server"
+      --name "client and load generator of objmem-server"
       --output ${man}/objmem.1 $<TARGET_FILE:objmem>
+    COMMAND ${OBJMEM_HELP2MAN} --no-info --section 1
+      --name "the evaluations and descriptions of objmem"
+      --output ${man}/objmem-lab.1 $<TARGET_FILE:objmem-lab>
     COMMAND ${CMAKE_COMMAND} -E copy
       ${PROJECT_SOURCE_DIR}/client/ros/objmem-bridge.1 ${man}/objmem-bridge.1
     COMMAND gzip -9nf ${man}/objmem-server.8 ${man}/objmem.1
-      ${man}/objmem-bridge.1
-    DEPENDS objmem-server objmem ${PROJECT_SOURCE_DIR}/client/ros/objmem-bridge.1
+      ${man}/objmem-lab.1 ${man}/objmem-bridge.1
+    DEPENDS objmem-server objmem objmem-lab
+      ${PROJECT_SOURCE_DIR}/client/ros/objmem-bridge.1
     COMMENT "Generating the manual pages")
   add_custom_target(objmem_man ALL DEPENDS ${man}/objmem-server.8.gz
-    ${man}/objmem.1.gz ${man}/objmem-bridge.1.gz)
+    ${man}/objmem.1.gz ${man}/objmem-lab.1.gz ${man}/objmem-bridge.1.gz)
   install(FILES ${man}/objmem-server.8.gz
     DESTINATION ${CMAKE_INSTALL_MANDIR}/man8 COMPONENT server)
   install(FILES ${man}/objmem.1.gz
     DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT client)
+  install(FILES ${man}/objmem-lab.1.gz
+    DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT lab)
   install(FILES ${man}/objmem-bridge.1.gz
     DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT python)
 endif()
 
 # Each package's copyright and changelog, where Debian keeps them.
 foreach(package IN ITEMS server:objmem-server client:objmem-client
-    python:python3-objmem)
+    lab:objmem-lab python:python3-objmem)
   string(REPLACE ":" ";" pair ${package})
   list(GET pair 0 component)
   list(GET pair 1 name)
@@ -143,7 +155,7 @@ add_custom_target(objmem_changelog ALL
 # install rules above, with no second description of what goes where).
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_COMPONENTS_ALL server client python)
+set(CPACK_COMPONENTS_ALL server client lab python)
 set(CPACK_PACKAGE_NAME objmem)
 set(CPACK_PACKAGE_VENDOR objmem)
 set(CPACK_PACKAGE_CONTACT "objmem maintainers <objmem@example.org>")
@@ -182,10 +194,21 @@ set(CPACK_DEBIAN_CLIENT_PACKAGE_RECOMMENDS
   "libgrpc++-dev, libprotobuf-dev, libabsl-dev, protobuf-compiler-grpc")
 set(CPACK_COMPONENT_CLIENT_DESCRIPTION
   "client of objmem-server: CLI and C++ client library
-objmem teaches, recognizes, imports and load-tests against
-objmem-server, and runs the paper's evaluations. The C++ client library
-(find_package(objmem): objmem::client; pkg-config objmem-client) links
-gRPC and Protobuf only.")
+objmem teaches, recognizes (single views and whole scenes), corrects,
+imports, administers and load-tests objmem-server. It and the C++ client
+library (find_package(objmem): objmem::client; pkg-config objmem-client)
+link gRPC and Protobuf only, never PCL or SQLite: light on a robot.")
+
+set(CPACK_DEBIAN_LAB_PACKAGE_NAME objmem-lab)
+set(CPACK_DEBIAN_LAB_PACKAGE_SECTION science)
+# The plots of --plot.
+set(CPACK_DEBIAN_LAB_PACKAGE_SUGGESTS "python3-matplotlib")
+set(CPACK_COMPONENT_LAB_DESCRIPTION
+  "evaluations and descriptions of objmem
+objmem-lab runs the paper's evaluations of GOOD with colour (offline
+10-fold cross-validation, the open-ended simulated teacher, lighting and
+scenes) in the process or against objmem-server, and describes point
+cloud files locally. It links PCL.")
 
 set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-objmem)
 set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)

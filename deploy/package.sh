@@ -4,8 +4,10 @@
 # the clients into ./build (or reuses it), and writes into OUT (default
 # build/packages):
 #   objmem-server_VERSION-1_ARCH.deb   the server and its systemd unit
-#   objmem-client_VERSION-1_ARCH.deb   the CLI, the C++ client library and
-#                                      its CMake package and pkg-config file
+#   objmem-client_VERSION-1_ARCH.deb   the CLI (no PCL), the C++ client
+#                                      library and its CMake package and
+#                                      pkg-config file
+#   objmem-lab_VERSION-1_ARCH.deb      the evaluations and descriptions
 #   python3-objmem_VERSION-1_all.deb   the Python client and the ROS bridge
 # then checks them with lintian (deploy/debian/lintian.txt explains what it
 # still says). CPack's DEB generator makes them from the install rules
@@ -23,7 +25,7 @@ fi
 if grep -q '^OBJMEM_HELP2MAN:FILEPATH=.*NOTFOUND' build/CMakeCache.txt; then
   cmake -S . -B build -U OBJMEM_HELP2MAN >/dev/null
 fi
-cmake --build build --parallel "$(nproc)" --target objmem-server objmem \
+cmake --build build --parallel "$(nproc)" --target objmem-server objmem objmem-lab \
   objmem_client objmem_python_proto objmem_man objmem_changelog
 rm -rf "$out"
 mkdir -p "$out"

@@ -1,8 +1,8 @@
 """Figures like the paper's, from objmem's evaluation output (matplotlib).
 
-    plot_results.py --open-ended sweep.json --out DIR   # objmem evaluate open-ended --json
-    plot_results.py --offline results.csv --out DIR     # objmem evaluate offline --csv
-    plot_results.py --lighting lighting.csv --out DIR   # objmem evaluate lighting --csv
+    plot_results.py --open-ended sweep.json --out DIR   # objmem-lab evaluate open-ended --json
+    plot_results.py --offline results.csv --out DIR     # objmem-lab evaluate offline --csv
+    plot_results.py --lighting lighting.csv --out DIR   # objmem-lab evaluate lighting --csv
 
 Writes PNG and SVG files into DIR and prints their names.
 """
@@ -263,7 +263,7 @@ def scene_figure(scene, out):
                   color="black", backgroundcolor="yellow", fontsize=8,
                   ha="center")
     axis.set_axis_off()
-    axis.set_title("objmem evaluate scenes: a synthetic frame, objects found "
+    axis.set_title("objmem-lab evaluate scenes: a synthetic frame, objects found "
                    "and recognized")
     save(figure, out, "scene")
 

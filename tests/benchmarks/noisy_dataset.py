@@ -3,7 +3,7 @@
 set's) seen through one noisy camera: Gaussian noise of standard deviation
 SIGMA (of 255) added to every R, G and B of every view, taught and tested
 alike, rounded and clamped to 0-255; seeded by each file's name, so a copy
-is repeatable. (`objmem evaluate lighting --change noise` adds the noise to
+is repeatable. (`objmem-lab evaluate lighting --change noise` adds the noise to
 the test views only: a view taught by one camera and recognized by
 another.) docs/RESULTS.md, "A default from more than one dataset".
 

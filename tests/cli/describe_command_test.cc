@@ -1,4 +1,4 @@
-// The objmem describe verb, run as a user would.
+// The objmem-lab describe verb, run as a user would.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -34,7 +34,7 @@ TEST(DescribeCommandTest, PrintsTheGoldenFormat) {
   const std::string file = testing::SampleDataDir() + "/cup/cup_0.pcd";
   std::string out;
   ASSERT_EQ(
-      RunCommand(std::string(OBJMEM_CLI_BINARY) + " describe " + file, out), 0);
+      RunCommand(std::string(OBJMEM_LAB_BINARY) + " describe " + file, out), 0);
   const std::vector<std::string> got = Fields(out.substr(0, out.find('\n')));
   const std::vector<std::string> want = Fields(expected);
   ASSERT_EQ(got.size(), want.size());
@@ -46,7 +46,7 @@ TEST(DescribeCommandTest, PrintsTheGoldenFormat) {
 
 TEST(DescribeCommandTest, ColourAndJson) {
   const std::string file = testing::SampleDataDir() + "/pepsi/pepsi_0.pcd";
-  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " describe ";
+  const std::string cli = std::string(OBJMEM_LAB_BINARY) + " describe ";
   std::string out;
   ASSERT_EQ(RunCommand(cli + "--bins 5 --color-space rgb " + file, out), 0);
   EXPECT_EQ(Fields(out.substr(0, out.find('\n'))).size(), 1u + 75 + 3);
@@ -66,7 +66,7 @@ TEST(DescribeCommandTest, ColourAndJson) {
 }
 
 TEST(DescribeCommandTest, ErrorsGoToStderrWithNonZeroExit) {
-  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " describe ";
+  const std::string cli = std::string(OBJMEM_LAB_BINARY) + " describe ";
   std::string out;
   EXPECT_EQ(RunCommand(cli + "/no/such.pcd 2>&1", out), 1);
   EXPECT_NE(out.find("no such file"), std::string::npos) << out;

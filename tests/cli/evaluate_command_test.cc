@@ -17,7 +17,7 @@ TEST(EvaluateCommandTest, OfflinePrintsAccuracyAndCachesDescriptors) {
   const std::string cache = std::filesystem::temp_directory_path() /
                             ("objmem_cache_" + std::to_string(getpid()));
   const std::string command =
-      std::string(OBJMEM_CLI_BINARY) + " evaluate offline --dataset " +
+      std::string(OBJMEM_LAB_BINARY) + " evaluate offline --dataset " +
       testing::SampleDataDir() +
       " --descriptor good --bins 15 --sign-mode reference --distance manhattan"
       " --color-space hsv --color-weight 0.9 --folds 2 --seed 3 --json "
@@ -40,7 +40,7 @@ TEST(EvaluateCommandTest, OfflinePrintsAccuracyAndCachesDescriptors) {
 
   std::string sweep;
   ASSERT_EQ(RunCommand(
-                std::string(OBJMEM_CLI_BINARY) +
+                std::string(OBJMEM_LAB_BINARY) +
                     " evaluate offline --dataset " + testing::SampleDataDir() +
                     " --bins 5:15:5 --distance manhattan,gower --folds 2 --json"
                     " --cache-dir " +
@@ -60,7 +60,7 @@ TEST(EvaluateCommandTest, OpenEndedPrintsTheProtocolMetrics) {
   std::string out;
   ASSERT_EQ(
       RunCommand(
-          std::string(OBJMEM_CLI_BINARY) + " evaluate open-ended --dataset " +
+          std::string(OBJMEM_LAB_BINARY) + " evaluate open-ended --dataset " +
               testing::SampleDataDir() +
               " --color-space hsv --color-weight 0.9 --runs 3 --seed 2 --json"
               " 2>/dev/null",
@@ -87,7 +87,7 @@ TEST(EvaluateCommandTest, OpenEndedPrintsTheProtocolMetrics) {
     nlc += experiment["nlc"].get<double>();
   }
   EXPECT_DOUBLE_EQ(result["nlc"]["mean"].get<double>(), nlc / 3);
-  EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+  EXPECT_EQ(RunCommand(std::string(OBJMEM_LAB_BINARY) +
                            " evaluate open-ended --dataset " +
                            testing::SampleDataDir() + " --color-weight 2 2>&1",
                        out),
@@ -100,7 +100,7 @@ TEST(EvaluateCommandTest, PlotsAreWritten) {
                           ("objmem_plots_" + std::to_string(getpid()));
   std::string out;
   ASSERT_EQ(
-      RunCommand(std::string(OBJMEM_CLI_BINARY) +
+      RunCommand(std::string(OBJMEM_LAB_BINARY) +
                      " evaluate open-ended --dataset " +
                      testing::SampleDataDir() +
                      " --color-space rgb,hsv --color-weight 0:1:0.5 --runs 2"
@@ -110,7 +110,7 @@ TEST(EvaluateCommandTest, PlotsAreWritten) {
       0)
       << out;
   ASSERT_EQ(
-      RunCommand(std::string(OBJMEM_CLI_BINARY) +
+      RunCommand(std::string(OBJMEM_LAB_BINARY) +
                      " evaluate offline --dataset " + testing::SampleDataDir() +
                      " --bins 5:10:5 --folds 2 --plots " + dir +
                      " --cache-dir " + dir + "/cache 2>&1",
@@ -138,7 +138,7 @@ TEST(EvaluateCommandTest, ScenesFindAndRecognizeTheObjectsOnTheTable) {
   const std::string dir = std::filesystem::temp_directory_path() /
                           ("objmem_scenes_" + std::to_string(getpid()));
   std::string out;
-  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_LAB_BINARY) +
                            " evaluate scenes --dataset " + *root +
                            " --scenes 20 --objects 3 --gap 0,0.05 --edge"
                            " --json --plots " +
@@ -173,7 +173,7 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
   const std::string dir = std::filesystem::temp_directory_path() /
                           ("objmem_light_" + std::to_string(getpid()));
   std::string out;
-  ASSERT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_LAB_BINARY) +
                            " evaluate lighting --dataset " +
                            testing::SampleDataDir() +
                            " --change brightness,noise --folds 2 --json"
@@ -232,7 +232,7 @@ TEST(EvaluateCommandTest, LightingOverColourlessViewsRunsShapeOnly) {
       std::fclose(file);
     }
   }
-  const std::string command = std::string(OBJMEM_CLI_BINARY) +
+  const std::string command = std::string(OBJMEM_LAB_BINARY) +
                               " evaluate lighting --dataset " + dir.string() +
                               " --folds 2 --json ";
   std::string out;
@@ -263,7 +263,7 @@ TEST(EvaluateCommandTest, LightingUsageErrorsNameTheProblem) {
   };
   for (const auto& [flags, message] : cases) {
     std::string out;
-    EXPECT_EQ(RunCommand(std::string(OBJMEM_CLI_BINARY) +
+    EXPECT_EQ(RunCommand(std::string(OBJMEM_LAB_BINARY) +
                              " evaluate lighting --dataset " +
                              testing::SampleDataDir() + " " + flags + " 2>&1",
                          out),

@@ -1,4 +1,4 @@
-// MatchObjects, on which every figure of `objmem evaluate scenes` rests:
+// MatchObjects, on which every figure of `objmem-lab evaluate scenes` rests:
 // small hand-made scenes, one per outcome, each count checked exactly.
 #include "evaluation/scene_evaluation.h"
 

@@ -17,7 +17,7 @@ if [ "$(id -u)" != 0 ]; then
   [ "${OBJMEM_REQUIRE_PACKAGES:-}" = 1 ] && exit 1
   exit 77
 fi
-for installed in objmem-server objmem-client python3-objmem; do
+for installed in objmem-server objmem-client objmem-lab python3-objmem; do
   if dpkg-query -W -f='${Status}' "$installed" 2>/dev/null | grep -q installed; then
     echo "FAIL: $installed is installed already: this test installs and purges it"
     exit 1
@@ -33,7 +33,7 @@ private_mounted=
 cleanup() {
   [ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
   [ -n "$private_mounted" ] && umount /var/lib/private
-  apt-get purge -y -q objmem-server objmem-client python3-objmem >/dev/null 2>&1 || true
+  apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem >/dev/null 2>&1 || true
   rm -rf /var/lib/objmem /var/lib/private/objmem "$dir"
   [ -n "$(ls -A /var/lib/private 2>/dev/null)" ] || rmdir /var/lib/private 2>/dev/null || true
 }
@@ -51,7 +51,7 @@ snapshot() {
 bash "$source/deploy/package.sh" "$dir/packages" >"$dir/package.log" 2>&1 ||
   { cat "$dir/package.log"; fail "deploy/package.sh"; }
 debs=("$dir"/packages/*.deb)
-[ "${#debs[@]}" = 3 ] || fail "expected three packages, got ${debs[*]}"
+[ "${#debs[@]}" = 4 ] || fail "expected four packages, got ${debs[*]}"
 for deb in "${debs[@]}"; do
   echo "$(basename "$deb"): $(dpkg-deb -f "$deb" Depends)"
 done
@@ -59,6 +59,12 @@ dpkg-deb -f "$dir"/packages/objmem-server_*.deb Depends | grep -q 'libgrpc++' ||
   fail "objmem-server's Depends were not computed from its libraries"
 dpkg-deb -c "$dir"/packages/objmem-client_*.deb | grep -Ei 'pcl|sqlite' &&
   fail "objmem-client ships PCL or SQLite files"
+# The robot's package needs neither, and the lab's does need PCL.
+dpkg-deb -f "$dir"/packages/objmem-client_*.deb Depends |
+  grep -Ei 'pcl|vtk|boost|sqlite|libpq' &&
+  fail "objmem-client depends on PCL, VTK, Boost, SQLite or libpq"
+dpkg-deb -f "$dir"/packages/objmem-lab_*.deb Depends | grep -q 'libpcl' ||
+  fail "objmem-lab's Depends do not name PCL"
 
 snapshot >"$dir/before"
 export DEBIAN_FRONTEND=noninteractive
@@ -123,6 +129,7 @@ for _ in $(seq 300); do
   sleep 0.1
 done
 /usr/bin/objmem info --server 127.0.0.1:50051 || { cat "$dir/server.log"; fail "objmem info"; }
+/usr/bin/objmem-lab --version | grep -q "^objmem-lab " || fail "objmem-lab --version"
 
 # The installed Python package, from anywhere, with no PYTHONPATH.
 (cd / && env -u PYTHONPATH /usr/bin/python3 \
@@ -143,7 +150,7 @@ private_mounted=
 [ "$(stat -c %u /var/lib/private/objmem/objmem.db)" = "$uid" ] ||
   fail "the memory is not the service user's"
 
-apt-get purge -y -q objmem-server objmem-client python3-objmem >"$dir/purge.log" 2>&1 ||
+apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem >"$dir/purge.log" 2>&1 ||
   { cat "$dir/purge.log"; fail "apt-get purge"; }
 snapshot >"$dir/after"
 left=$(comm -13 "$dir/before" "$dir/after" | grep -Ev '^/var/lib/(private(/objmem(/.*)?)?|objmem)$' || true)

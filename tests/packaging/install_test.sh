@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # `cmake --install` into a temporary prefix gives the server, the CLI, the
-# Python package and the C++ client package; a separate project that knows
-# only that prefix builds the client example twice (CMake's
+# lab, the Python package and the C++ client package; a separate project
+# that knows only that prefix builds the client example twice (CMake's
 # find_package(objmem) and pkg-config's objmem-client) and each build is
 # run against the installed server. The client package names no PCL,
-# SQLite or libpq.
+# SQLite or libpq, and the installed CLI loads none of them (nor VTK or
+# Boost), while the lab does load PCL (so the check sees what it checks).
 # Usage: install_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -15,7 +16,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 prefix=$dir/prefix
 cmake --install "$build" --prefix "$prefix" >"$dir/install.log"
-for file in sbin/objmem-server bin/objmem bin/objmem-bridge \
+for file in sbin/objmem-server bin/objmem bin/objmem-lab bin/objmem-bridge \
     include/objmem/client/memory_client.h include/objmem/cloud/point_cloud.h \
     include/objmem/cloud/scene_cloud.h \
     include/objmem/objmem/v1/perceptual_memory.pb.h \
@@ -36,6 +37,22 @@ if grep -Eil 'pcl|sqlite|libpq|PostgreSQL|Eigen' "$config_dir"/*.cmake \
   fail "the client package names a library a client must not need"
 fi
 "$prefix/bin/objmem" --version | grep -q '^objmem ' || fail "objmem --version"
+"$prefix/bin/objmem-lab" --version | grep -q '^objmem-lab ' ||
+  fail "objmem-lab --version"
+# Whole outputs first: grep -q stops reading early, which under pipefail
+# would fail the writer with SIGPIPE.
+heavy='libpcl|libvtk|libboost|libsqlite|libpq\.'
+cli_libraries=$(ldd "$prefix/bin/objmem")
+lab_libraries=$(ldd "$prefix/bin/objmem-lab")
+if grep -E "$heavy" <<<"$cli_libraries"; then
+  fail "the robot's CLI loads the libraries above"
+fi
+grep -q libpcl_ <<<"$lab_libraries" ||
+  fail "objmem-lab loads no PCL: the check above would see nothing"
+echo "the CLI loads $(wc -l <<<"$cli_libraries") libraries, the lab $(wc -l <<<"$lab_libraries")"
+help=$("$prefix/bin/objmem" --help)
+grep -q objmem-lab <<<"$help" ||
+  fail "objmem --help does not send the evaluations to objmem-lab"
 
 # A robot's own project: nothing of objmem but the prefix.
 cmake -S "$source/client/examples" -B "$dir/cmake-example" \

@@ -14,9 +14,10 @@ target_link_libraries(server_process_test PRIVATE objmem_server_test_support
 target_compile_definitions(server_process_test PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>"
   OBJMEM_CLI_BINARY="$<TARGET_FILE:objmem>"
+  OBJMEM_LAB_BINARY="$<TARGET_FILE:objmem-lab>"
   OBJMEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   OBJMEM_PROJECT_VERSION="${PROJECT_VERSION}")
-add_dependencies(server_process_test objmem objmem-server)
+add_dependencies(server_process_test objmem objmem-lab objmem-server)
 add_dependencies(objmem_server_test objmem-server)
 
 objmem_test(recognition_cache_test recognition_cache_test.cc objmem_server)

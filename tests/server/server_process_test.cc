@@ -324,7 +324,7 @@ TEST(ServerProcessTest, OpenEndedEvaluationIsTheSameOverGrpc) {
                        {"--color-space", "hsv", "--color-weight", "0.9"});
   ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
   const std::string evaluate =
-      std::string(OBJMEM_CLI_BINARY) +
+      std::string(OBJMEM_LAB_BINARY) +
       " evaluate open-ended --json --runs 2 --seed 5"
       " --color-space hsv --color-weight 0.9 --dataset " +
       *root;
