@@ -43,6 +43,7 @@
 #include "recognition/cloud_validation.h"
 #include "scene/table_top_segmentation.h"
 #include "server/objmem_server.h"
+#include "tests/benchmarks/benchmark_server.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -269,51 +270,11 @@ void BM_PclOrganizedDemo_Real(benchmark::State& s) {
   OrganizedDemo(s, RealFrame());
 }
 
-// A server with 1,000 instances (the dataset's first views, or jittered
+// A server with 1,000 instances (the dataset's first views, or scaled
 // copies of the samples), on loopback.
-class Server {
- public:
-  Server() {
-    char folder[] = "/tmp/objmem-scene-benchmark-XXXXXX";
-    server::ServerOptions options;
-    options.listen = "127.0.0.1:0";
-    options.storage.data_dir = mkdtemp(folder);
-    folder_ = folder;
-    server_ = *server::ObjmemServer::Start(options);
-    (void)server_->WaitUntilLoaded();
-    client_ = std::make_unique<client::MemoryClient>(
-        absl::StrCat("127.0.0.1:", server_->port()), "benchmark",
-        std::chrono::seconds(60));
-    const std::vector<PointCloud> views = Views();
-    std::vector<std::pair<std::string, PointCloud>> teach;
-    if (const std::optional<std::string> root = testing::DatasetRoot()) {
-      const std::vector<std::string> files = testing::DatasetViews(*root);
-      for (size_t i = 0; i < files.size() && teach.size() < 1000; ++i) {
-        teach.emplace_back(files[i].substr(0, files[i].find('/')),
-                           *LoadPointCloudFile(*root + "/" + files[i]));
-      }
-    }
-    for (int i = 0; teach.size() < 1000; ++i) {
-      PointCloud jittered = views[i % views.size()];
-      for (float& value : jittered.xyz) value *= 1.0f + 0.0005f * i;
-      teach.emplace_back(absl::StrCat("category-", i % 20), jittered);
-    }
-    for (const auto& [label, cloud] : teach) (void)client_->Teach(label, cloud);
-  }
-  ~Server() {
-    server_->Shutdown(std::chrono::milliseconds(0));
-    std::filesystem::remove_all(folder_);
-  }
-  client::MemoryClient& client() { return *client_; }
-
- private:
-  std::string folder_;
-  std::unique_ptr<server::ObjmemServer> server_;
-  std::unique_ptr<client::MemoryClient> client_;
-};
-
-Server& TheServer() {
-  static Server* server = new Server();
+testing::BenchmarkServer& TheServer() {
+  static auto* server = new testing::BenchmarkServer(
+      testing::BenchmarkMemory(Views(), 1000, 0.0005f, 20, true));
   return *server;
 }
 

@@ -18,6 +18,7 @@
 #include "recognition/object_view.h"
 #include "server/objmem_server.h"
 #include "server/proto_conversion.h"
+#include "tests/benchmarks/benchmark_server.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
@@ -75,39 +76,9 @@ void BM_DecodeAndDescribe_PointCloud2(benchmark::State& state) {
 
 // The whole Recognize call, on a real server over loopback (100 stored
 // instances): what a robot waits for.
-class Server {
- public:
-  Server() {
-    char folder[] = "/tmp/objmem-wire-benchmark-XXXXXX";
-    server::ServerOptions options;
-    options.listen = "127.0.0.1:0";
-    options.storage.data_dir = mkdtemp(folder);
-    folder_ = folder;
-    server_ = *server::ObjmemServer::Start(options);
-    (void)server_->WaitUntilLoaded();
-    client_ = std::make_unique<client::MemoryClient>(
-        absl::StrCat("127.0.0.1:", server_->port()), "benchmark");
-    const PointCloud view = View();
-    for (int i = 0; i < 100; ++i) {
-      PointCloud jittered = view;
-      for (float& value : jittered.xyz) value *= 1.0f + 0.001f * i;
-      (void)client_->Teach(absl::StrCat("category-", i % 10), jittered);
-    }
-  }
-  ~Server() {
-    server_->Shutdown(std::chrono::milliseconds(0));
-    std::filesystem::remove_all(folder_);
-  }
-  client::MemoryClient& client() { return *client_; }
-
- private:
-  std::string folder_;
-  std::unique_ptr<server::ObjmemServer> server_;
-  std::unique_ptr<client::MemoryClient> client_;
-};
-
 void RecognizeCall(benchmark::State& state, const v1::PointCloud& cloud) {
-  static Server* server = new Server();
+  static auto* server = new testing::BenchmarkServer(
+      testing::BenchmarkMemory({View()}, 100, 0.001f, 10, false));
   v1::RecognizeRequest request;
   *request.mutable_cloud() = cloud;
   for (auto _ : state) {
