@@ -22,6 +22,7 @@
 #include "memory/search_parameters.h"
 #include "memory/worker_pool.h"
 #include "objmem/loopback_address.h"
+#include "objmem/scene_options_proto.h"
 
 namespace objmem::cli {
 namespace {
@@ -92,37 +93,6 @@ json NeighboursJson(const v1::RecognizeResponse& r) {
                    {"distance", JsonFloat(n.distance())}});
   }
   return out;
-}
-
-// The scene flags given on the command line as the wire's fields of the
-// same names (SceneOptionFields); the others are left to the server.
-v1::SceneOptions GivenSceneOptions(const SceneFlags& flags) {
-  const SceneOptions parsed = flags.Parsed();
-  v1::SceneOptions options;
-  const google::protobuf::Descriptor& wire = *options.GetDescriptor();
-  const google::protobuf::Reflection& reflection = *options.GetReflection();
-  for (const SceneOptionField& field : SceneOptionFields()) {
-    if (!flags.Given(field.name)) continue;
-    const google::protobuf::FieldDescriptor& to =
-        *wire.FindFieldByName(std::string(field.name));
-    switch (field.kind) {
-      case SceneOptionField::Kind::kVector:
-        options.mutable_up()->set_x((*parsed.up)[0]);
-        options.mutable_up()->set_y((*parsed.up)[1]);
-        options.mutable_up()->set_z((*parsed.up)[2]);
-        break;
-      case SceneOptionField::Kind::kReal:
-        reflection.SetDouble(&options, &to, parsed.*field.real);
-        break;
-      case SceneOptionField::Kind::kCount:
-        reflection.SetInt32(&options, &to, parsed.*field.count);
-        break;
-      case SceneOptionField::Kind::kSwitch:
-        reflection.SetBool(&options, &to, parsed.*field.on);
-        break;
-    }
-  }
-  return options;
 }
 
 // Per object: label (or "unknown"), distance, centroid, box size, points,
@@ -259,7 +229,10 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
     cmd->add_option("files", *files, ".pcd or .ply frames")->required();
     cmd->callback([=, &run] {
       run = [=] {
-        const v1::SceneOptions options = GivenSceneOptions(*scene_flags);
+        // Only the flags given go to the wire; the others are the server's.
+        const v1::SceneOptions options = SceneOptionsToProto(
+            scene_flags->Parsed(),
+            [&](std::string_view name) { return scene_flags->Given(name); });
         client::MemoryClient client = Connect(*c);
         json out = json::array();
         int failures = 0;

@@ -35,6 +35,12 @@ target_link_libraries(objmem_proto
 # Generated code is not ours to warn about.
 target_compile_options(objmem_proto PRIVATE -w)
 
+# SceneOptions on the wire, for the server and the robot's CLI both (a part
+# of its own: it needs the scene options' table, nothing else of scene).
+add_library(objmem_scene_options_proto objmem/scene_options_proto.cc)
+target_link_libraries(objmem_scene_options_proto
+  PUBLIC objmem_proto objmem_scene_options)
+
 # The Python client's generated modules (python3-grpcio, grpc_python_plugin),
 # into the build's objmem package (${PROJECT_BINARY_DIR}/python/objmem, as
 # pip installs it: client/python). Only objmem.v1: a generated grpc/health

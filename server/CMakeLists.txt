@@ -19,7 +19,8 @@ add_library(objmem_server
 )
 objmem_room(objmem_server server)
 target_link_libraries(objmem_server
-  PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto objmem_http
+  PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto
+    objmem_scene_options_proto objmem_http
     gRPC::grpc++
   PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
     OpenSSL::Crypto)

@@ -5,6 +5,7 @@
 #include "cloud/point_cloud.h"
 #include "cloud/scene_cloud.h"
 #include "memory/perceptual_memory.h"
+#include "objmem/scene_options_proto.h"
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
 #include "scene/scene_detection.h"
@@ -30,11 +31,6 @@ absl::StatusOr<PointCloud> CloudFromProto(const v1::PointCloud& proto,
 absl::StatusOr<SceneCloud> SceneFromProto(
     const v1::RecognizeSceneRequest& request, int max_scene_points);
 
-// A request's options over the server's defaults (fields it leaves unset
-// keep them); unchecked (SegmentTableTop validates).
-SceneOptions SceneOptionsFromProto(const v1::SceneOptions& proto,
-                                   const SceneOptions& defaults);
-v1::SceneOptions SceneOptionsToProto(const SceneOptions& options);
 // The plane, counts, reason, times and each object's geometry (and, with
 // include_points, its indices); the objects' recognitions are the
 // caller's.

@@ -33,8 +33,7 @@ int FromRequest(const uint8_t* data, size_t size) {
   if (!scene.ok()) return 0;
   (void)objmem::DetectSceneObjects(
       *scene,
-      objmem::server::SceneOptionsFromProto(request.options(),
-                                            objmem::SceneOptions{}),
+      objmem::SceneOptionsFromProto(request.options(), objmem::SceneOptions{}),
       objmem::ServiceDefaultRecognitionOptions());
   return 0;
 }
