@@ -11,6 +11,10 @@
 #include <random>
 
 #include "cloud_io/cloud_io.h"
+#include "evaluation/synthetic_scene.h"
+#include "recognition/good_descriptor.h"
+#include "recognition/object_view.h"
+#include "recognition/recognition_options.h"
 #include "scene/scene_detection.h"
 #include "scene/scene_object.h"
 #include "tests/test_data.h"
@@ -228,6 +232,80 @@ TEST(SceneDetectionTest, AnObjectWithoutAFrameIsCountedNotAnError) {
   EXPECT_EQ(detected->objects.size(), 1u);
   EXPECT_EQ(detected->objects_not_described, 1);
   EXPECT_FALSE(detected->objects[0].view.shape.empty());
+}
+
+// The columns of a unit quaternion's (x, y, z, w) rotation.
+std::array<std::array<float, 3>, 3> Axes(const std::array<float, 4>& q) {
+  const float x = q[0], y = q[1], z = q[2], w = q[3];
+  return {
+      {{1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)},
+       {2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w)},
+       {2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)}}};
+}
+
+// With table_aligned_frame, each object is posed and described on the
+// paper's table-aligned frame: one axis of its box along the table's
+// normal, and its GOOD the single view's on that frame; without, on its
+// own principal axes. On the real frame and on a synthetic one of five
+// restaurant views, and the option changes at least one description.
+TEST(SceneDetectionTest, TheTableAlignedFrameIsTheTablesWhenAsked) {
+  std::vector<SceneCloud> scenes;
+  if (std::optional<std::string> real = testing::RealScenePath()) {
+    scenes.push_back(*LoadSceneFile(*real));
+  } else if (testing::DatasetRequired()) {
+    FAIL() << "real scene required (OBJMEM_REQUIRE_DATASET=1) but absent";
+  }
+  std::vector<PointCloud> views;
+  for (const char* view : {"cup/cup_0", "cocacola/cocacola_0", "pepsi/pepsi_0",
+                           "plate/plate_0", "fork/fork_0"}) {
+    views.push_back(
+        *LoadPointCloudFile(testing::SampleDataDir() + "/" + view + ".pcd"));
+  }
+  std::vector<const PointCloud*> placed;
+  for (const PointCloud& view : views) placed.push_back(&view);
+  scenes.push_back(RenderSyntheticScene(placed, {})->cloud);
+
+  const RecognitionOptions recognition = ServiceDefaultRecognitionOptions();
+  int objects = 0, changed = 0;
+  for (const SceneCloud& scene : scenes) {
+    SceneOptions aligned;
+    aligned.table_aligned_frame = true;
+    absl::StatusOr<DetectedScene> on =
+        DetectSceneObjects(scene, aligned, recognition);
+    absl::StatusOr<DetectedScene> off =
+        DetectSceneObjects(scene, SceneOptions{}, recognition);
+    ASSERT_TRUE(on.ok()) << on.status();
+    ASSERT_TRUE(off.ok()) << off.status();
+    ASSERT_TRUE(on->segmentation.plane.has_value());
+    const auto& c = on->segmentation.plane->coefficients;
+    const std::array<float, 3> normal = {c[0], c[1], c[2]};
+    ASSERT_EQ(on->objects.size(), off->objects.size());
+    ASSERT_FALSE(on->objects.empty());
+    for (size_t k = 0; k < on->objects.size(); ++k) {
+      const DetectedObject& object = on->objects[k];
+      float best = 0;
+      for (const auto& axis : Axes(object.geometry.box_orientation)) {
+        best =
+            std::max(best, std::fabs(axis[0] * normal[0] + axis[1] * normal[1] +
+                                     axis[2] * normal[2]));
+      }
+      EXPECT_GT(best, 0.9999f) << "object " << k << "'s box is off the table";
+      absl::StatusOr<PrincipalAxes> frame = ObjectFrame(object.cloud, normal);
+      ASSERT_TRUE(frame.ok()) << frame.status();
+      absl::StatusOr<ObjectView> single =
+          DescribePreparedCloud(object.cloud, recognition, &*frame);
+      ASSERT_TRUE(single.ok()) << single.status();
+      EXPECT_EQ(object.view.shape, single->shape) << "object " << k;
+      absl::StatusOr<ObjectView> own =
+          DescribePreparedCloud(off->objects[k].cloud, recognition, nullptr);
+      ASSERT_TRUE(own.ok()) << own.status();
+      EXPECT_EQ(off->objects[k].view.shape, own->shape) << "object " << k;
+      ++objects;
+      changed += object.view.shape != off->objects[k].view.shape;
+    }
+  }
+  EXPECT_GT(changed, 0) << "the option changed none of " << objects
+                        << " descriptions";
 }
 
 TEST(TableTopSegmentationTest, FiveHundredClustersAreCountedNotDropped) {

@@ -11,7 +11,12 @@
 #include <mutex>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "client/memory_client.h"
+#include "server/objmem_server.h"
 #include "storage/sqlite_memory_store.h"
+#include "storage/storage.h"
+#include "tests/postgres_server.h"
 #include "tests/test_data.h"
 
 namespace objmem::server {
@@ -137,6 +142,66 @@ TEST_F(CorrectForwarderTest, AnUnknownReplicaIsNotFound) {
   EXPECT_NE(status.message().find("no longer serves"), std::string::npos)
       << status;
   EXPECT_TRUE(replica_.calls().empty());
+}
+
+// The receiving side, in a real server sharing a PostgreSQL memory with
+// replica "origin" (a stand-in registered there): a Correct by an id of
+// "origin" goes to the stand-in, once; the same call marked as forwarded is
+// answered here, from this replica's own cache (which does not hold it),
+// and never goes out again.
+TEST(CorrectForwarderServerTest, AServerForwardsAnUnmarkedCallOnlyOnce) {
+  OBJMEM_START_POSTGRES(postgres);
+  StandInReplica stand_in;
+  int port = 0;
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(),
+                           &port);
+  builder.RegisterService(&stand_in);
+  std::unique_ptr<grpc::Server> origin = builder.BuildAndStart();
+  ASSERT_NE(origin, nullptr);
+  testing::TempDir dir;
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
+  location.database = postgres->Uri();
+  absl::StatusOr<storage::Storage> origin_storage =
+      storage::OpenStorage(location, "origin");
+  ASSERT_TRUE(origin_storage.ok()) << origin_storage.status();
+  ASSERT_TRUE(origin_storage->memory
+                  ->RegisterReplica("127.0.0.1:" + std::to_string(port))
+                  .ok());
+
+  server::ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.storage = location;
+  absl::StatusOr<std::unique_ptr<ObjmemServer>> server =
+      ObjmemServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
+  client::MemoryClient client(absl::StrCat("127.0.0.1:", (*server)->port()),
+                              "arm-7", std::chrono::seconds(10));
+  v1::CorrectRequest request;
+  request.set_label("mug");
+  request.set_recognition_id("origin.00ff");
+
+  v1::CorrectResponse forwarded;
+  grpc::Status status = client.stub().Correct(client.NewContext().get(),
+                                              request, &forwarded);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(forwarded.instance_id(), 42);  // the stand-in's answer
+  ASSERT_EQ(stand_in.calls().size(), 1u);
+  EXPECT_EQ(stand_in.calls()[0].forwarded, "1");
+
+  std::unique_ptr<grpc::ClientContext> marked = client.NewContext();
+  marked->AddMetadata(CorrectForwarder::kForwardedHeader, "1");
+  v1::CorrectResponse here;
+  status = client.stub().Correct(marked.get(), request, &here);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_NE(status.error_message().find("unknown or expired"),
+            std::string::npos)
+      << status.error_message();
+  EXPECT_EQ(stand_in.calls().size(), 1u) << "a forwarded call went out again";
+  (*server)->Shutdown(std::chrono::milliseconds(0));
+  origin->Shutdown();
 }
 
 // Nothing listens on 127.0.0.1:1 (a privileged port no test server takes).

@@ -34,11 +34,12 @@ TEST(ReplicationTest, RobotsReadTheirWritesOnEveryReplica) {
   Acknowledged acked;
   Storm storm;
   storm.Start(cluster.Target(), 8, acked);
-  std::this_thread::sleep_for(seconds(3));
+  ASSERT_TRUE(Eventually([&] { return storm.teaches >= 50; }));
   ASSERT_NO_FATAL_FAILURE(cluster.Start(3));  // joins mid-storm
-  std::this_thread::sleep_for(seconds(2));
+  // Writes go on while it catches up, and some reach it after it joined.
+  const int joined = storm.teaches;
+  ASSERT_TRUE(Eventually([&] { return storm.teaches >= joined + 50; }));
   storm.Stop();
-  EXPECT_GT(storm.teaches, 100);
   EXPECT_EQ(storm.not_found, 0) << "of " << storm.recognitions;
   EXPECT_EQ(storm.recognition_failures, 0);
   EXPECT_EQ(storm.teach_unavailable + storm.teach_other, 0);
@@ -61,17 +62,21 @@ TEST(ReplicationTest, AKilledReplicaCatchesUpAndLosesNothing) {
   Storm killed_side;
   killed_side.Start(cluster.replica(2).address(), 2, acked,
                     /*recognize_after_teach=*/false);
-  for (int round = 0; round < 20; ++round) {
-    std::this_thread::sleep_for(milliseconds(300));
+  // Each round, the replica is killed only once both sides have taught
+  // since its restart: it dies in the middle of writes, and writes go on.
+  for (int round = 0; round <= 20; ++round) {
+    const int before = storm.teaches, killed_before = killed_side.teaches;
+    ASSERT_TRUE(Eventually([&] {
+      return storm.teaches >= before + 5 && killed_side.teaches > killed_before;
+    })) << "round "
+        << round << ": teaches stopped";
+    if (round == 20) break;
     cluster.replica(2).Stop(SIGKILL, seconds(10));
-    std::this_thread::sleep_for(milliseconds(100));
     ASSERT_NO_FATAL_FAILURE(cluster.Start(2));
   }
-  std::this_thread::sleep_for(milliseconds(500));
   killed_side.stop = true;
   storm.Stop();
   killed_side.Stop();
-  EXPECT_GT(storm.teaches, 100);
   EXPECT_EQ(storm.recognition_failures, 0);
   EXPECT_EQ(storm.not_found, 0);
   EXPECT_EQ(storm.teach_unavailable + storm.teach_other, 0)
@@ -91,20 +96,27 @@ TEST(ReplicationTest, ADatabaseOutageFailsWritesOnlyAndHeals) {
   // views taught before the outage.
   Storm teachers;
   teachers.Start(cluster.Target(), 4, acked, /*recognize_after_teach=*/false);
-  std::this_thread::sleep_for(seconds(1));
+  ASSERT_TRUE(Eventually([&] { return teachers.teaches >= 20; }));
   Watchers watchers;
   watchers.Start(cluster.Target(), 2, {DistinctView(0), DistinctView(1)});
-  std::this_thread::sleep_for(milliseconds(500));
+  ASSERT_TRUE(Eventually([&] { return watchers.watched >= 10; }));
   ASSERT_TRUE(postgres->Stop("immediate"));
-  std::this_thread::sleep_for(seconds(2));
-  const int unavailable_during = teachers.teach_unavailable;
+  // Teaches fail, and recognitions go on, while the database is down.
+  ASSERT_TRUE(Eventually([&] { return teachers.teach_unavailable > 0; }))
+      << "teaches went on without the database";
+  const int watched_at_outage = watchers.watched;
+  ASSERT_TRUE(Eventually([&] {
+    return watchers.watched >= watched_at_outage + 50;
+  })) << "recognitions stopped with the database";
   ASSERT_TRUE(postgres->Restart());
-  std::this_thread::sleep_for(seconds(3));
+  // And teaches heal by themselves.
+  const int taught_at_restart = teachers.teaches;
+  ASSERT_TRUE(Eventually([&] {
+    return teachers.teaches >= taught_at_restart + 20;
+  })) << "teaches did not heal";
   teachers.Stop();
   watchers.Stop();
-  EXPECT_GT(unavailable_during, 0) << "teaches went on without the database";
   EXPECT_EQ(teachers.teach_other, 0);
-  EXPECT_GT(watchers.watched, 50);
   EXPECT_EQ(watchers.failures, 0);
   // Teaches succeed again without a restart of any replica.
   MemoryClient after(cluster.Target(), "after", seconds(10));
@@ -116,6 +128,55 @@ TEST(ReplicationTest, ADatabaseOutageFailsWritesOnlyAndHeals) {
   const std::string log = ReadTextFile(cluster.replica(0).log_path());
   EXPECT_NE(log.find("127.0.0.1:" + std::to_string(postgres->port())),
             std::string::npos);
+}
+
+// The token store's promise (storage/token_store.h): through an outage,
+// Authenticate goes on with the tokens it last read, so a robot's
+// recognitions go on under --auth on; an unknown token is still refused as
+// one, and writes fail UNAVAILABLE until the database is back.
+TEST(ReplicationTest, TokensLastReadServeThroughADatabaseOutage) {
+  OBJMEM_START_POSTGRES(postgres);
+  std::string token;
+  ASSERT_EQ(
+      RunCommand(std::string(OBJMEM_SERVER_BINARY) + " token add --database " +
+                     postgres->Uri() + " --robot arm-1 --role teacher",
+                 token),
+      0)
+      << token;
+  while (!token.empty() && token.back() == '\n') token.pop_back();
+  Cluster cluster(*postgres, {"--auth", "on"});
+  ASSERT_NO_FATAL_FAILURE(cluster.Start(0));
+  client::ClientCredentials credentials;
+  credentials.token = token;
+  MemoryClient robot(cluster.replica(0).address(), "arm-1", seconds(10),
+                     credentials);
+  client::ClientCredentials unknown;
+  unknown.token = "objmem_" + std::string(48, '0');
+  MemoryClient stranger(cluster.replica(0).address(), "stranger", seconds(10),
+                        unknown);
+  ASSERT_TRUE(robot.Teach("cup", DistinctView(0)).ok());
+  ASSERT_TRUE(robot.Recognize(DistinctView(0)).ok());
+
+  ASSERT_TRUE(postgres->Stop("immediate"));
+  for (int i = 0; i < 20; ++i) {
+    absl::StatusOr<v1::RecognizeResponse> seen =
+        robot.Recognize(DistinctView(0));
+    ASSERT_TRUE(seen.ok()) << "call " << i << ": " << seen.status();
+    EXPECT_EQ(seen->label(), "cup");
+  }
+  EXPECT_EQ(stranger.Recognize(DistinctView(0)).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(robot.Teach("cup", DistinctView(1)).status().code(),
+            absl::StatusCode::kUnavailable);
+
+  ASSERT_TRUE(postgres->Restart());
+  // The replica reconnects at a later write: retried, as a robot would.
+  absl::StatusOr<int64_t> healed;
+  EXPECT_TRUE(Eventually([&] {
+    healed = robot.Teach("cup", DistinctView(1));
+    return healed.ok() || !absl::IsUnavailable(healed.status());
+  }));
+  EXPECT_TRUE(healed.ok()) << healed.status();
 }
 
 // §5.5: deletes and forgets through one replica reach the others; a token
