@@ -32,7 +32,8 @@ objmem_test(auth_unit_test auth_unit_test.cc objmem_server)
 
 objmem_test(applied_version_test applied_version_test.cc objmem_server)
 
-objmem_test(correct_forwarder_test correct_forwarder_test.cc objmem_server)
+objmem_test(correct_forwarder_test correct_forwarder_test.cc objmem_server
+  objmem_client absl::strings)
 
 objmem_test(transport_security_test transport_security_test.cc objmem_proto)
 

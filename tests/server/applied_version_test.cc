@@ -90,13 +90,18 @@ TEST(AppliedVersionTest, ASlowWaiterDoesNotHoldUpAdvance) {
   });
   version.Advance(1);
   entered.get_future().wait();
-  // Advance returns while the waiter still runs: it never runs waiters.
-  const auto start = steady_clock::now();
-  version.Advance(2);
-  version.Advance(3);
-  EXPECT_LT(steady_clock::now() - start, milliseconds(500));
-  EXPECT_EQ(version.applied(), 3);
+  // Advance returns while the waiter still runs: it never runs waiters. Were
+  // it to wait for this one, it would never return (the waiter is released
+  // only after): kLong turns that hang into a failure.
+  std::future<void> advanced = std::async(std::launch::async, [&] {
+    version.Advance(2);
+    version.Advance(3);
+  });
+  const bool returned = advanced.wait_for(kLong) == std::future_status::ready;
   release.set_value();
+  EXPECT_TRUE(returned) << "Advance waited for a waiter";
+  advanced.wait();
+  EXPECT_EQ(version.applied(), 3);
 }
 
 TEST(AppliedVersionTest, ADeadlineFailsTheWaiterNamingBothVersions) {

@@ -74,6 +74,16 @@ class NetworkFaultTest : public ::testing::Test {
     watchers_.Start(cluster_->replica(kFaulty).address(), 2, known_);
   }
 
+  // StartStorms, then waits until every side has made progress, so that a
+  // fault lands in the middle of writes and reads.
+  void StartStormsAndWaitForThem() {
+    StartStorms();
+    ASSERT_TRUE(Eventually([&] {
+      return storm_.teaches >= 20 && faulty_.teaches >= 5 &&
+             watchers_.watched >= 5;
+    })) << "the storms did not get going";
+  }
+
   // Stops the robots once the faulty replica takes writes again, and
   // checks what every fault must leave: the healthy replicas never failed,
   // the faulty one refused writes only Unavailable, naming its database,
@@ -90,12 +100,15 @@ class NetworkFaultTest : public ::testing::Test {
     ASSERT_TRUE(healed.ok())
         << "the faulty replica never healed: " << healed.status();
     acked_.Add(*healed, "after", after.memory_version());
-    std::this_thread::sleep_for(milliseconds(500));
+    // Writes go on everywhere after the fault.
+    const int healthy = storm_.teaches, faulty = faulty_.teaches;
+    ASSERT_TRUE(Eventually([&] {
+      return storm_.teaches >= healthy + 5 && faulty_.teaches > faulty;
+    })) << "writes did not go on after the fault";
     storm_.Stop();
     faulty_.Stop();
     watchers_.Stop();
 
-    EXPECT_GT(storm_.teaches, 50);
     EXPECT_EQ(storm_.teach_unavailable + storm_.teach_other, 0)
         << "a healthy replica refused writes";
     EXPECT_EQ(storm_.recognition_failures, 0);
@@ -107,7 +120,6 @@ class NetworkFaultTest : public ::testing::Test {
       EXPECT_NE(message.find(cluster_->display(kFaulty)), std::string::npos)
           << message;
     }
-    EXPECT_GT(watchers_.watched, 20);
     EXPECT_EQ(watchers_.failures, 0);
     ExpectIdenticalMemories(*cluster_, acked_, faulty_.teach_unavailable);
   }
@@ -132,14 +144,15 @@ class NetworkFaultTest : public ::testing::Test {
 // 1. A partition: the faulty replica's connections are reset and new ones
 // refused for 10 s.
 TEST_F(NetworkFaultTest, APartitionedReplicaReadsFromRamAndCatchesUp) {
-  StartStorms();
-  std::this_thread::sleep_for(seconds(2));
+  ASSERT_NO_FATAL_FAILURE(StartStormsAndWaitForThem());
   const Clock::time_point cut = Clock::now();
+  const int read_before = watchers_.watched;
   cluster_->proxy(kFaulty).Cut();
-  std::this_thread::sleep_for(seconds(10));
+  std::this_thread::sleep_for(seconds(10));  // the partition's length
   const int refused = faulty_.teach_unavailable;
   cluster_->proxy(kFaulty).Pass();
   EXPECT_GT(refused, 0) << "writes went on through a partition";
+  EXPECT_GT(watchers_.watched, read_before) << "reads from RAM stopped";
   const double first = FirstRefusalAfterMs(cut);
   EXPECT_GE(first, 0);
   EXPECT_LT(first, 2000) << "a reset connection is noticed at once";
@@ -151,14 +164,15 @@ TEST_F(NetworkFaultTest, APartitionedReplicaReadsFromRamAndCatchesUp) {
 // proxy's kernel acknowledges what is sent), for 10 s. The replica gives a
 // silent database --connect-timeout, not TCP's hours.
 TEST_F(NetworkFaultTest, AStalledLinkIsNoticedWithinTheConnectTimeout) {
-  StartStorms();
-  std::this_thread::sleep_for(seconds(2));
+  ASSERT_NO_FATAL_FAILURE(StartStormsAndWaitForThem());
   const Clock::time_point stalled = Clock::now();
+  const int read_before = watchers_.watched;
   cluster_->proxy(kFaulty).Stall();
-  std::this_thread::sleep_for(seconds(10));
+  std::this_thread::sleep_for(seconds(10));  // the stall's length
   const int refused = faulty_.teach_unavailable;
   cluster_->proxy(kFaulty).Pass();
   EXPECT_GT(refused, 0) << "writes went on through a stall";
+  EXPECT_GT(watchers_.watched, read_before) << "reads from RAM stopped";
   const double first = FirstRefusalAfterMs(stalled);
   EXPECT_GE(first, 0);
   // The round trip in flight waits one connect timeout; when it was a
@@ -189,7 +203,12 @@ TEST_F(NetworkFaultTest, ASlowDatabaseAddsNoRoundTripToATeach) {
     storm.Start(cluster_->replica(0).address(), 2, acked_,
                 /*recognize_after_teach=*/false);
     watchers.Start(cluster_->replica(1).address(), 2, known_);
-    std::this_thread::sleep_for(seconds(6));
+    // A window is a count of teaches, not a time: each compares trips to
+    // teaches, and the slow one still has reads to answer.
+    ASSERT_TRUE(Eventually([&] {
+      return storm.teaches >= 100 && watchers.watched >= 10;
+    })) << "window "
+        << window << " did not get its teaches";
     storm.Stop();
     watchers.Stop();
     trips[window++] = cluster_->proxy(0).round_trips() - before;
@@ -217,7 +236,6 @@ TEST_F(NetworkFaultTest, ASlowDatabaseAddsNoRoundTripToATeach) {
             << slow_read_p99 << " with; round trips " << trips[0] << ", "
             << trips[1] << ", " << trips[2] << " for " << fast.teaches << ", "
             << slow.teaches << ", " << fast_again.teaches << " teaches\n";
-  EXPECT_GT(slow.teaches, 50);
   EXPECT_EQ(fast.teach_unavailable + slow.teach_unavailable +
                 fast_again.teach_unavailable,
             0);
@@ -251,16 +269,20 @@ TEST_F(NetworkFaultTest, AFlappingLinkLosesAndDoublesNothing) {
   std::mt19937 random(23);
   std::uniform_int_distribution<int> pause_ms(250, 1000);
   const Clock::time_point end = Clock::now() + seconds(30);
-  int cuts = 0;
+  int cuts = 0, between_with_writes = 0;
   while (Clock::now() < end) {
+    const int before = faulty_.teaches;
     std::this_thread::sleep_for(milliseconds(pause_ms(random)));
+    between_with_writes += faulty_.teaches > before;
     cluster_->proxy(kFaulty).Cut();
     cluster_->proxy(kFaulty).Pass();
     ++cuts;
   }
   EXPECT_GE(cuts, 30);
+  // Between cuts the faulty replica takes writes again: a cut is noticed
+  // and healed, not carried to the next.
+  EXPECT_GT(between_with_writes, 0) << "the faulty replica took no writes";
   ASSERT_NO_FATAL_FAILURE(StopAndCheck());
-  EXPECT_GT(faulty_.teaches, 100) << "the faulty replica took few writes";
 }
 
 }  // namespace

@@ -99,6 +99,16 @@ std::string Cluster::Target() const {
   return "ipv4:" + absl::StrJoin(addresses, ",");
 }
 
+bool Eventually(const std::function<bool()>& reached,
+                std::chrono::milliseconds deadline) {
+  const auto give_up = std::chrono::steady_clock::now() + deadline;
+  while (!reached()) {
+    if (std::chrono::steady_clock::now() > give_up) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 void Acknowledged::Add(int64_t id, const std::string& label, int64_t at) {
   std::lock_guard lock(mutex);
   labels[id] = label;

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -62,6 +63,11 @@ class Cluster {
   std::vector<std::unique_ptr<FaultProxy>> proxies_;
   std::vector<std::unique_ptr<ServerProcess>> replicas_;
 };
+
+// Polls `reached` until it holds: false after `deadline`, which only turns
+// progress that never comes into a failure (it is no speed figure).
+bool Eventually(const std::function<bool()>& reached,
+                std::chrono::milliseconds deadline = std::chrono::seconds(60));
 
 struct Acknowledged {
   std::mutex mutex;

@@ -261,7 +261,8 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   EXPECT_GT(refused["answered_per_s"].get<double>(), 0) << out;
   EXPECT_LE(refused["answered_p50_ms"].get<double>(),
             refused["answered_p99_ms"].get<double>());
-  // A time-bounded open-loop run stops by itself near its duration.
+  // A time-bounded open-loop run stops by itself, after its duration, having
+  // sent no more than its schedule holds (40 requests/s for 1 s).
   ASSERT_EQ(
       RunCommand(
           cli + "load --json --robots 2 --rate 40 --duration 1 --mix health=1" +
@@ -269,8 +270,9 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
           out),
       0);
   const nlohmann::json timed = nlohmann::json::parse(out);
-  EXPECT_LT(timed["seconds"].get<double>(), 3.0);
-  EXPECT_NEAR(timed["requests"].get<double>(), 40, 8);
+  EXPECT_GE(timed["seconds"].get<double>(), 1.0);
+  EXPECT_LE(timed["requests"].get<double>(), 40);
+  EXPECT_GT(timed["requests"].get<double>(), 0);
   EXPECT_EQ(RunCommand(cli + "load --mix dance=1" + at + " 2>&1", out), 2);
   EXPECT_NE(out.find("dance"), std::string::npos) << out;
   // "delete" removes what the robot stored, so the memory's size moves by

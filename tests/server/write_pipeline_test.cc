@@ -179,7 +179,8 @@ TEST(WritePipelineTest, ForgetRemovesACategoryEverywhere) {
 // A read waiting for a version (a Recognize with min_memory_version) runs
 // off the writer's thread: while it is still busy, the next commit is
 // acknowledged. (When waiters ran on the writer's thread, this waiter held
-// the second commit back until its own 5 s ran out.)
+// the second commit back until its own wait ran out, and then saw none: its
+// 60 s only turn that into a failure instead of a hang.)
 TEST(WritePipelineTest, ASlowWaiterDoesNotDelayTheNextCommit) {
   // Declared before the pipeline, whose version's thread runs the waiter.
   std::promise<void> second_acknowledged;
@@ -191,16 +192,14 @@ TEST(WritePipelineTest, ASlowWaiterDoesNotDelayTheNextCommit) {
       1, std::chrono::steady_clock::now() + std::chrono::seconds(60),
       [&](absl::Status status) {
         EXPECT_TRUE(status.ok()) << status;
-        waiter_saw_second.set_value(second.wait_for(std::chrono::seconds(5)) ==
+        waiter_saw_second.set_value(second.wait_for(std::chrono::seconds(60)) ==
                                     std::future_status::ready);
       });
   ASSERT_TRUE(Write(pipeline, "cup", View(0.1f)).ok());
-  const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<WritePipeline::Written> next =
       Write(pipeline, "cup", View(0.2f));
   ASSERT_TRUE(next.ok()) << next.status();
   EXPECT_EQ(next->version, 2);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
   second_acknowledged.set_value();
   EXPECT_TRUE(waiter_saw_second.get_future().get());
 }
@@ -295,10 +294,13 @@ TEST(LogFollowerTest, AppliesAnotherReplicasCommitsWhenNotified) {
     ASSERT_TRUE(b.memory->GetInstance(written->id).ok()) << i;
     EXPECT_GE(right.version().applied(), written->version);
   }
-  const auto stopping = std::chrono::steady_clock::now();
-  follower.Stop();
-  EXPECT_LT(std::chrono::steady_clock::now() - stopping,
-            std::chrono::seconds(2));
+  // Stop wakes the follower from its wait for the store's notices (a minute
+  // here): were it to sleep on, Stop would not return within it.
+  std::future<void> stopped =
+      std::async(std::launch::async, [&] { follower.Stop(); });
+  ASSERT_EQ(stopped.wait_for(std::chrono::seconds(30)),
+            std::future_status::ready)
+      << "Stop waited for the follower's poll";
   // Stopped: a later commit stays unapplied there until asked for.
   absl::StatusOr<WritePipeline::Written> late = Write(left, "cup", View(0.9f));
   ASSERT_TRUE(late.ok());

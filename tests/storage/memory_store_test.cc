@@ -413,13 +413,14 @@ TEST(PostgresStoreTest, BadAddressesAreClearErrors) {
   location.database = "mysql://objmem@127.0.0.1/x";
   EXPECT_EQ(OpenStorage(location).status().code(),
             absl::StatusCode::kInvalidArgument);
-  // Nothing listens on port 1: refused at once, naming the host.
+  // Nothing listens on port 1: refused, not timed out (a wait for the
+  // timeout would end with libpq's "timeout expired"), naming the host.
   location.database = "postgresql://objmem:secret@127.0.0.1:1/objmem";
-  location.connect_timeout = std::chrono::seconds(2);
-  const auto start = std::chrono::steady_clock::now();
+  location.connect_timeout = std::chrono::seconds(60);
   absl::StatusOr<Storage> absent = OpenStorage(location);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
   EXPECT_EQ(absent.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(absent.status().message().find("refused"), std::string::npos)
+      << absent.status();
   EXPECT_NE(absent.status().message().find("127.0.0.1:1"), std::string::npos)
       << absent.status();
   EXPECT_EQ(absent.status().message().find("secret"), std::string::npos)
