@@ -104,7 +104,9 @@ struct RegroupPace {
 // Correct, DeleteInstance and the regrouping's steps hold it for work
 // bounded by a ball's size, Insert for its batch, never the memory's. Two
 // hold it longer: ForgetCategory, for every row of the category at once
-// (each a DeleteInstance's work: readers never see half a category), and
+// (each a DeleteInstance's work: readers never see half a category; 5 ms
+// for 5,000 rows of 100,000, 75-87 ms for 50,000 of a million, in
+// search_benchmark's BM_ForgetCategory), and
 // EndBulkInsert, for the whole grouping (seconds at a million: before
 // serving). A server forgets a category as its store's log does, one
 // DeleteInstance per instance (WritePipeline), so a served reader waits

@@ -14,7 +14,8 @@ seconds=${4:-10}
 dataset=${OBJMEM_DATASET:-$(realpath ../shared/datasets/restaurant)}
 [ ! -e cluster ] || { echo "./cluster exists: deploy/cluster.sh stop and remove it first" >&2; exit 1; }
 work=$(mktemp -d)
-trap 'pkill -TERM -f "port-file $work/" 2>/dev/null || true; bash deploy/cluster.sh stop >/dev/null 2>&1 || true; rm -rf "$work" cluster' EXIT
+source tests/benchmarks/objmem_servers.sh
+trap 'objmem_stop_all; bash deploy/cluster.sh stop >/dev/null 2>&1 || true; rm -rf "$work" cluster' EXIT
 # PostgreSQL (and the after build's replicas, which are not used).
 bash deploy/cluster.sh start 1 > /dev/null
 export PGPASSFILE=$PWD/cluster/pgpass
@@ -25,11 +26,9 @@ for side in before after; do
   addresses=()
   for i in 0 1 2; do
     build=${!side}
-    "$build/server/objmem-server" --listen 127.0.0.1:0 --port-file "$work/$side$i.port" \
-      --database "postgresql://objmem@127.0.0.1:$pg_port/$side" --log-level warn \
-      > "$work/$side$i.log" 2>&1 &
-    for _ in $(seq 300); do [ -s "$work/$side$i.port" ] && break; sleep 0.1; done
-    addresses+=("127.0.0.1:$(cat "$work/$side$i.port")")
+    objmem_start "$build/server/objmem-server" "$work/$side$i.log" \
+      --database "postgresql://objmem@127.0.0.1:$pg_port/$side" --log-level warn
+    addresses+=("$OBJMEM_ADDRESS")
   done
   targets[$side]="ipv4:$(IFS=,; echo "${addresses[*]}")"
   "$after/client/objmem" info --server "${addresses[0]}" --timeout 60 > /dev/null

@@ -44,6 +44,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <set>
 #include <random>
 #include <thread>
 
@@ -499,6 +500,50 @@ void BM_FaissHnsw(benchmark::State& state) {
   Counters(state, size);
 }
 
+// ForgetCategory's hold of the writer lock (PerceptualMemory's header: a
+// whole category in one hold): each iteration forgets the next of the
+// memory's categories (the dataset's 20, so about 5 % of the rows each),
+// timing the call (hold_ms, the lock taken at its start and released at its
+// end) while a reader asks every 100 µs (reader_wait_max_ms: the longest
+// a search waited). Run it last: it empties the shared memory as it goes.
+void BM_ForgetCategory(benchmark::State& state) {
+  const size_t size = static_cast<size_t>(state.range(0));
+  Memories& m = MemoriesOf(size);
+  std::set<std::string> labels(Views().labels.begin(), Views().labels.end());
+  static std::map<size_t, size_t>* forgotten_of = new std::map<size_t, size_t>();
+  double hold = 0, reader_wait = 0, forgotten = 0;
+  for (auto _ : state) {
+    auto label = labels.begin();
+    std::advance(label, (*forgotten_of)[size]++ % labels.size());
+    std::atomic<bool> done{false};
+    double longest_wait = 0;
+    std::thread reader([&] {
+      while (!done.load()) {
+        const auto began = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(m.memory->size());
+        longest_wait = std::max(longest_wait, MillisecondsSince(began));
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+    });
+    const auto start = std::chrono::steady_clock::now();
+    const absl::StatusOr<size_t> count = m.memory->ForgetCategory(*label);
+    const double held = MillisecondsSince(start);
+    done = true;
+    reader.join();
+    if (!count.ok()) {
+      state.SkipWithError(std::string(count.status().message()).c_str());
+      return;
+    }
+    hold = std::max(hold, held);
+    reader_wait = std::max(reader_wait, longest_wait);
+    forgotten += static_cast<double>(*count);
+  }
+  state.counters["hold_ms"] = hold;
+  state.counters["reader_wait_max_ms"] = reader_wait;
+  state.counters["forgotten"] = forgotten / static_cast<double>(state.iterations());
+  Counters(state, size);
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   for (int64_t size : {1000, 10000, 100000, 200000, 1000000}) {
     for (int64_t batch : {1, 64}) b->Args({size, batch});
@@ -527,6 +572,12 @@ BENCHMARK(BM_Regroup)
     ->Iterations(2048)
     ->ArgName("instances");
 BENCHMARK(BM_FaissIndexFlatL1)->Apply(Sizes);
+BENCHMARK(BM_ForgetCategory)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->ArgName("instances");
 BENCHMARK(BM_FaissHnsw)->Apply(HnswSizes);
 
 // Takes this benchmark's own flags out of argv before Google Benchmark
