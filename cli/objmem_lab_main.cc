@@ -3,13 +3,13 @@
 // files: the verbs that run the science (GOOD, ESF, VFH, PCL's segmentation)
 // in the process. A robot's client is objmem.
 //
-// Exit codes: 0 success, 1 a request failed (message on stderr), 2 usage
-// error.
+// Exit codes: ParseAndRun's (cli/program.h).
 #include <CLI/CLI.hpp>
 #include <functional>
 
 #include "cli/describe_command.h"
 #include "cli/evaluate_command.h"
+#include "cli/program.h"
 #include "recognition/build_info.h"
 
 int main(int argc, char** argv) {
@@ -21,11 +21,5 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   objmem::cli::AddDescribeCommand(app, run);
   objmem::cli::AddEvaluateCommand(app, run);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  return run ? run() : 2;
+  return objmem::cli::ParseAndRun(app, run, argc, argv);
 }

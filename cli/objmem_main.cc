@@ -5,13 +5,13 @@
 // that it starts fast and installs light; the evaluations and local
 // descriptions are objmem-lab's.
 //
-// Exit codes: 0 success, 1 a request failed (message on stderr), 2 usage
-// error.
+// Exit codes: ParseAndRun's (cli/program.h).
 #include <CLI/CLI.hpp>
 #include <functional>
 
 #include "cli/load_command.h"
 #include "cli/memory_commands.h"
+#include "cli/program.h"
 #include "recognition/build_info.h"
 
 int main(int argc, char** argv) {
@@ -24,11 +24,5 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   objmem::cli::AddMemoryCommands(app, run);
   objmem::cli::AddLoadCommand(app, run);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
-  }
-  return run ? run() : 2;
+  return objmem::cli::ParseAndRun(app, run, argc, argv);
 }

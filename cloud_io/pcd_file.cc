@@ -298,8 +298,7 @@ absl::StatusOr<PointCloud> DecodeAscii(const PcdLayout& layout,
   if (selected.color != nullptr) cloud.rgb.resize(3 * layout.points);
   LineCursor lines(data);
   for (uint64_t point = 0; point < layout.points; ++point) {
-    std::optional<std::string_view> line = lines.Next();
-    while (line && Words(*line).empty()) line = lines.Next();
+    const std::optional<std::string_view> line = NextDataLine(lines);
     if (!line)
       return Bad(name, "ascii data has fewer lines than POINTS declares");
     const std::vector<std::string_view> words = Words(*line);
@@ -315,14 +314,8 @@ absl::StatusOr<PointCloud> DecodeAscii(const PcdLayout& layout,
       }
     }
     for (int axis = 0; axis < 3; ++axis) {
-      const std::string_view word = words[axes[axis]];
-      // As a float directly where it is one (no double rounding); beyond
-      // float's range through the double, as any received coordinate.
-      const std::optional<float> single = selected.axes[axis]->size == 4
-                                              ? ParseNumber<float>(word)
-                                              : std::nullopt;
-      cloud.xyz[3 * point + axis] =
-          single ? *single : CoordinateFromDouble(*ParseNumber<double>(word));
+      // Every word is a number (checked above).
+      cloud.xyz[3 * point + axis] = *ParseCoordinate(words[axes[axis]]);
     }
     if (selected.color == nullptr) continue;
     // A float field holds the colour's bits; an integer one its value.

@@ -240,8 +240,7 @@ absl::StatusOr<PointCloud> DecodeAscii(const PlyLayout& layout,
   if (color) cloud.rgb.resize(3 * vertex.count);
   LineCursor lines(data);
   for (uint64_t point = 0; point < vertex.count; ++point) {
-    std::optional<std::string_view> line = lines.Next();
-    while (line && Words(*line).empty()) line = lines.Next();
+    const std::optional<std::string_view> line = NextDataLine(lines);
     if (!line) {
       return Bad(name, "ascii data has fewer lines than the vertices declared");
     }
@@ -254,16 +253,13 @@ absl::StatusOr<PointCloud> DecodeAscii(const PlyLayout& layout,
                               vertex.properties.size()));
     }
     for (int axis = 0; axis < 3; ++axis) {
-      const std::string_view word = words[axes[axis]];
-      const std::optional<float> single = ParseNumber<float>(word);
-      const std::optional<double> value = ParseNumber<double>(word);
+      const std::optional<float> value = ParseCoordinate(words[axes[axis]]);
       if (!value) {
         return Bad(name, absl::StrCat("ascii vertex ", point + 1,
                                       " has a coordinate that is not a "
                                       "number"));
       }
-      cloud.xyz[3 * point + axis] =
-          single ? *single : CoordinateFromDouble(*value);
+      cloud.xyz[3 * point + axis] = *value;
     }
     if (!color) continue;
     for (int c = 0; c < 3; ++c) {

@@ -12,6 +12,8 @@
 #include <system_error>
 #include <vector>
 
+#include "cloud/point_cloud.h"
+
 namespace objmem {
 
 // Header lines are printable ASCII (and tabs), so that a header means one
@@ -73,6 +75,27 @@ std::optional<T> ParseNumber(std::string_view word) {
     return std::nullopt;
   }
   return value;
+}
+
+// The next line of ASCII data that holds anything (blank lines are passed
+// over), or nullopt at the end.
+inline std::optional<std::string_view> NextDataLine(LineCursor& lines) {
+  std::optional<std::string_view> line = lines.Next();
+  while (line && Words(*line).empty()) line = lines.Next();
+  return line;
+}
+
+// A coordinate written as text, as the float a cloud keeps: parsed as a
+// float directly (correctly rounded, no double rounding), and beyond
+// float's range through the double (infinite, so that PrepareCloud drops
+// the point, as any received coordinate); nullopt when it is no number.
+inline std::optional<float> ParseCoordinate(std::string_view word) {
+  if (const std::optional<float> single = ParseNumber<float>(word)) {
+    return single;
+  }
+  const std::optional<double> value = ParseNumber<double>(word);
+  if (!value) return std::nullopt;
+  return CoordinateFromDouble(*value);
 }
 
 }  // namespace objmem
