@@ -44,8 +44,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
-#include <set>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -510,7 +510,8 @@ void BM_ForgetCategory(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   Memories& m = MemoriesOf(size);
   std::set<std::string> labels(Views().labels.begin(), Views().labels.end());
-  static std::map<size_t, size_t>* forgotten_of = new std::map<size_t, size_t>();
+  static std::map<size_t, size_t>* forgotten_of =
+      new std::map<size_t, size_t>();
   double hold = 0, reader_wait = 0, forgotten = 0;
   for (auto _ : state) {
     auto label = labels.begin();
@@ -540,7 +541,8 @@ void BM_ForgetCategory(benchmark::State& state) {
   }
   state.counters["hold_ms"] = hold;
   state.counters["reader_wait_max_ms"] = reader_wait;
-  state.counters["forgotten"] = forgotten / static_cast<double>(state.iterations());
+  state.counters["forgotten"] =
+      forgotten / static_cast<double>(state.iterations());
   Counters(state, size);
 }
 

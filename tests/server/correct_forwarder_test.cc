@@ -184,8 +184,8 @@ TEST(CorrectForwarderServerTest, AServerForwardsAnUnmarkedCallOnlyOnce) {
   request.set_recognition_id("origin.00ff");
 
   v1::CorrectResponse forwarded;
-  grpc::Status status = client.stub().Correct(client.NewContext().get(),
-                                              request, &forwarded);
+  grpc::Status status =
+      client.stub().Correct(client.NewContext().get(), request, &forwarded);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(forwarded.instance_id(), 42);  // the stand-in's answer
   ASSERT_EQ(stand_in.calls().size(), 1u);
