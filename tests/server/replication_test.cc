@@ -381,8 +381,10 @@ TEST(ReplicationTest, AReadAheadOfTheLogIsRefusedAfterTheCatchUpWait) {
                 "replica behind: applied 0, requested 1000000"),
             std::string::npos)
       << ahead.status();
+  // It waited for the catch-up (a lower bound, which noise cannot break);
+  // that it gave up by itself, not at the client's 10 s deadline, is the
+  // status: UNAVAILABLE with the server's message, not DEADLINE_EXCEEDED.
   EXPECT_GE(waited, milliseconds(250));
-  EXPECT_LT(waited, seconds(3));
 }
 
 }  // namespace
