@@ -63,7 +63,12 @@ TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
   std::map<int64_t, Taught> acknowledged;      // over every round
   std::map<int, std::string> shape_of_source;  // serialized, from round 1 on
   std::mt19937 rng(2026);
-  std::uniform_int_distribution<int> kill_after_ms(50, 600);
+  // The kill lands after a random number of acknowledged teaches, with
+  // eight robots' calls in flight: a random moment of the storm that does
+  // not depend on how fast this machine is (a delay in milliseconds let a
+  // fast machine teach thousands a round, and every round checks all
+  // before it).
+  std::uniform_int_distribution<int> kill_after_teaches(20, 200);
 
   for (int round = 0; round < kRounds; ++round) {
     SCOPED_TRACE(absl::StrCat("round ", round));
@@ -126,14 +131,15 @@ TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
         }
       });
     }
-    // Mid-storm: once the first teach is acknowledged (a loaded machine,
-    // or a sanitizer build, may take longer than the kill delay for it).
+    // Mid-storm: once this round's count of teaches is acknowledged (the
+    // deadline only ends a storm that never gets going).
+    const int kill_at = kill_after_teaches(rng);
     const auto give_up =
-        std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (teaches.load() == 0 && std::chrono::steady_clock::now() < give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (teaches.load() < kill_at &&
+           std::chrono::steady_clock::now() < give_up) {
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(kill_after_ms(rng)));
     EXPECT_EQ(server.Stop(SIGKILL, std::chrono::seconds(10)), 128 + SIGKILL);
     for (std::thread& robot : robots) robot.join();
     EXPECT_GT(teaches.load(), 0) << "the storm never reached the server";
