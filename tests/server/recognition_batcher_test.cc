@@ -127,9 +127,13 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
   std::unique_ptr<PerceptualMemory> memory =
       *PerceptualMemory::Create(RecognitionOptions{});
   std::mt19937 rng(8);
+  // Enough rows that the queue is not drained before the batcher stops,
+  // loaded in bulk (20,000 Teaches one by one took 20 s under ASan).
+  memory->BeginBulkInsert();
   for (int i = 0; i < 20000; ++i) {
     ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng), {}}, {}).ok());
   }
+  memory->EndBulkInsert();
   const ObjectView view{RandomHistogram(rng), {}};
   std::atomic<int> answered{0};
   {
