@@ -2,11 +2,8 @@
 
 #include <gtest/gtest.h>
 #include <pcl/console/print.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <random>
 
@@ -28,21 +25,15 @@ float Height(const SupportPlane& plane, const float* p) {
   return c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + c[3];
 }
 
-// PCL's console verbosity is process-global and unguarded: the scene and
-// cloud_io rooms quiet it once, as the program starts, and no call writes
-// it (a call from a request's thread would race PCL's reads of it on
-// another).
+// PCL's console verbosity is process-global and unguarded: the scene room
+// (the one that runs PCL; cloud_io reads files without it) quiets it once,
+// as the program starts, and no call writes it (a call from a request's
+// thread would race PCL's reads of it on another).
 TEST(TableTopSegmentationTest, PclConsoleIsQuietFromTheStartAndNoCallSetsIt) {
   EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_ALWAYS);
   pcl::console::setVerbosityLevel(pcl::console::L_WARN);
   SceneCloud empty;
   ASSERT_TRUE(SegmentTableTop(empty, SceneOptions{}).ok());
-  const std::filesystem::path junk =
-      std::filesystem::temp_directory_path() /
-      ("objmem_console_test_" + std::to_string(::getpid()) + ".pcd");
-  std::ofstream(junk) << "not a PCD file\n";
-  EXPECT_FALSE(LoadSceneFile(junk.string()).ok());
-  std::filesystem::remove(junk);
   EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_WARN);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
 }
