@@ -21,13 +21,15 @@ struct PcdField {
   char type = 'F';  // F, I or U
   uint64_t size = 4, count = 1;
   uint64_t offset = 0;  // bytes into a point
+  uint64_t word = 0;    // values into an ascii line
 };
 
 struct PcdLayout {
   std::string mode;  // ascii, binary or binary_compressed
   std::vector<PcdField> fields;
   uint64_t width = 0, height = 1, points = 0, point_bytes = 0;
-  size_t data_offset = 0;  // where the data starts
+  uint64_t values_per_point = 0;  // words on an ascii line
+  size_t data_offset = 0;         // where the data starts
 };
 
 // What is read of each point: x, y, z and, when present, the packed colour.
@@ -139,7 +141,9 @@ absl::StatusOr<PcdLayout> ParseHeader(std::string_view bytes,
           return bad("SIZE must be 4 or 8 for F, 1, 2, 4 or 8 for I and U");
         }
         field.offset = layout.point_bytes;
+        field.word = layout.values_per_point;
         layout.point_bytes += field.size * field.count;
+        layout.values_per_point += field.count;
         layout.fields.push_back(std::move(field));
       }
       // Bounds that keep every product below in 64 bits, and a row in the
@@ -272,27 +276,16 @@ absl::StatusOr<PointCloud> DecodeAscii(const PcdLayout& layout,
                                        const Selected& selected,
                                        std::string_view bytes,
                                        std::string_view name) {
-  uint64_t values_per_point = 0;
-  for (const PcdField& field : layout.fields) values_per_point += field.count;
-  const auto word_of = [&](const PcdField* field) {
-    uint64_t at = 0;
-    for (const PcdField& other : layout.fields) {
-      if (&other == field) break;
-      at += other.count;
-    }
-    return at;
-  };
+  const uint64_t values_per_point = layout.values_per_point;
   const std::string_view data = bytes.substr(layout.data_offset);
   // A value takes at least one character and one blank: a longer claim is
   // refused before anything is allocated for it.
   if (layout.points > data.size() / (2 * values_per_point) + 1) {
     return Bad(name, "ascii data has fewer lines than POINTS declares");
   }
-  const uint64_t axes[3] = {word_of(selected.axes[0]),
-                            word_of(selected.axes[1]),
-                            word_of(selected.axes[2])};
-  const uint64_t color =
-      selected.color != nullptr ? word_of(selected.color) : 0;
+  const uint64_t axes[3] = {selected.axes[0]->word, selected.axes[1]->word,
+                            selected.axes[2]->word};
+  const uint64_t color = selected.color != nullptr ? selected.color->word : 0;
   PointCloud cloud;
   cloud.xyz.resize(3 * layout.points);
   if (selected.color != nullptr) cloud.rgb.resize(3 * layout.points);
