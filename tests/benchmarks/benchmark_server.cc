@@ -11,18 +11,21 @@
 
 namespace objmem::testing {
 
-LabelledViews BenchmarkMemory(const std::vector<PointCloud>& views,
-                              size_t count, float step, int categories,
-                              bool dataset_first) {
+LabelledViews DatasetMemory(size_t count) {
   LabelledViews memory;
-  if (const std::optional<std::string> root = DatasetRoot();
-      root && dataset_first) {
+  if (const std::optional<std::string> root = DatasetRoot()) {
     const std::vector<std::string> files = DatasetViews(*root);
     for (size_t i = 0; i < files.size() && memory.size() < count; ++i) {
       memory.emplace_back(files[i].substr(0, files[i].find('/')),
                           *LoadPointCloudFile(*root + "/" + files[i]));
     }
   }
+  return memory;
+}
+
+LabelledViews WithScaledCopies(LabelledViews memory,
+                               const std::vector<PointCloud>& views,
+                               size_t count, float step, int categories) {
   for (size_t i = 0; memory.size() < count; ++i) {
     PointCloud scaled = views[i % views.size()];
     for (float& value : scaled.xyz) value *= 1.0f + step * i;

@@ -18,12 +18,15 @@ namespace objmem::testing {
 
 using LabelledViews = std::vector<std::pair<std::string, PointCloud>>;
 
-// `count` views to teach: the restaurant dataset's first, with their
-// categories, when the dataset is present; then (or else) copies of `views`
-// scaled by 1 + step·i, in `categories` categories "category-K".
-LabelledViews BenchmarkMemory(const std::vector<PointCloud>& views,
-                              size_t count, float step, int categories,
-                              bool dataset_first);
+// The restaurant dataset's first `count` views with their categories;
+// empty when the dataset is absent.
+LabelledViews DatasetMemory(size_t count);
+
+// `memory` filled up to `count` views with copies of `views` scaled by
+// 1 + step·i, in `categories` categories "category-K".
+LabelledViews WithScaledCopies(LabelledViews memory,
+                               const std::vector<PointCloud>& views,
+                               size_t count, float step, int categories);
 
 // objmem's server in this process, on 127.0.0.1 with an OS-chosen port and
 // an SQLite memory in a temporary folder (removed with the server), taught

@@ -185,8 +185,9 @@ int main(int argc, char** argv) {
           [binary, path](benchmark::State& state) {
             if (server == nullptr) {
               server = new objmem::testing::BenchmarkServer(
-                  objmem::testing::BenchmarkMemory(objmem::SampleViews(), 1000,
-                                                   0.0005f, 20, true));
+                  objmem::testing::WithScaledCopies(
+                      objmem::testing::DatasetMemory(1000),
+                      objmem::SampleViews(), 1000, 0.0005f, 20));
             }
             objmem::Measure(state, {binary, "recognize-scene", "--server",
                                     server->address(), path});

@@ -273,8 +273,8 @@ void BM_PclOrganizedDemo_Real(benchmark::State& s) {
 // A server with 1,000 instances (the dataset's first views, or scaled
 // copies of the samples), on loopback.
 testing::BenchmarkServer& TheServer() {
-  static auto* server = new testing::BenchmarkServer(
-      testing::BenchmarkMemory(Views(), 1000, 0.0005f, 20, true));
+  static auto* server = new testing::BenchmarkServer(testing::WithScaledCopies(
+      testing::DatasetMemory(1000), Views(), 1000, 0.0005f, 20));
   return *server;
 }
 

@@ -78,7 +78,7 @@ void BM_DecodeAndDescribe_PointCloud2(benchmark::State& state) {
 // instances): what a robot waits for.
 void RecognizeCall(benchmark::State& state, const v1::PointCloud& cloud) {
   static auto* server = new testing::BenchmarkServer(
-      testing::BenchmarkMemory({View()}, 100, 0.001f, 10, false));
+      testing::WithScaledCopies({}, {View()}, 100, 0.001f, 10));
   v1::RecognizeRequest request;
   *request.mutable_cloud() = cloud;
   for (auto _ : state) {
