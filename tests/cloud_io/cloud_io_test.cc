@@ -223,6 +223,31 @@ TEST_F(CloudIoTest, BadPlyHeadersAreInvalidArgument) {
   }
 }
 
+// ASCII values the readers cannot take name the point and the problem.
+TEST_F(CloudIoTest, BadAsciiValuesAreInvalidArgument) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nproperty uchar red\n"
+      "property uchar green\nproperty uchar blue\nend_header\n";
+  const std::string pcd =
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\n"
+      "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {ply + "1 2 3 10 20 300\n", "ascii vertex 1 has a colour channel"},
+      {ply + "1 2 x 10 20 30\n", "ascii vertex 1 has a coordinate that is not"},
+      {ply + "1 2 3 10 20\n", "ascii vertex 1 has 5 values"},
+      {ply, "fewer lines than the vertices"},
+      {pcd + "1 2 3 1e12\n", "ascii point 1's rgb is not a 32-bit colour"},
+  };
+  for (const auto& [text, needle] : cases) {
+    absl::StatusOr<PointCloud> cloud = ParsePointCloudFile(text, "ascii");
+    EXPECT_EQ(cloud.status().code(), absl::StatusCode::kInvalidArgument)
+        << needle;
+    EXPECT_NE(cloud.status().message().find(needle), std::string::npos)
+        << cloud.status();
+  }
+}
+
 // Found by cloud_file_fuzzer: PCL's binary reader crashed on this header
 // with arbitrary point bytes; objmem reads binary data itself.
 TEST_F(CloudIoTest, BinaryDataOfAnyBitsLoads) {
