@@ -132,8 +132,8 @@ int main(int argc, char** argv) {
       names
           .Field("storage.data_dir",
                  app.add_option("--data-dir", server.storage.data_dir,
-                                "folder holding objmem.db (SQLite, the "
-                                "default)"))
+                                "folder holding objmem.db and clouds.db "
+                                "(SQLite, the default)"))
           ->capture_default_str();
   names
       .Field("storage.database",
@@ -187,7 +187,8 @@ int main(int argc, char** argv) {
   names
       .Field("storage.max_bytes",
              app.add_option("--max-database-mb", flags.max_database_mb,
-                            "quota on objmem.db in MB; writes beyond it fail "
+                            "quota on objmem.db and clouds.db together, in "
+                            "MB; writes beyond it fail "
                             "with RESOURCE_EXHAUSTED (0: the disk's size)"))
       ->capture_default_str()
       ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
@@ -260,7 +261,7 @@ int main(int argc, char** argv) {
                   : "list tokens (never the secret)");
     CLI::Option* sub_data_dir =
         sub->add_option("--data-dir", command->storage.data_dir,
-                        "folder holding objmem.db")
+                        "folder holding objmem.db and clouds.db")
             ->capture_default_str();
     sub->add_option("--database", command->storage.database,
                     "PostgreSQL URI of a shared memory")
@@ -279,7 +280,7 @@ int main(int argc, char** argv) {
       "migrate", "Copy an SQLite memory into an empty PostgreSQL database");
   migrate_app
       ->add_option("--from-data-dir", migrate->from_data_dir,
-                   "folder holding the SQLite objmem.db")
+                   "folder holding the SQLite memory")
       ->required();
   names.Field("from_data_dir", migrate_app->get_option("--from-data-dir"));
   migrate_app

@@ -5,6 +5,16 @@
 #include "absl/strings/str_cat.h"
 
 namespace objmem::storage {
+namespace {
+
+absl::Status ReadOnlyError(const std::string& path) {
+  return absl::FailedPreconditionError(absl::StrCat(
+      "database ", path,
+      " is read-only (no write permission on the file or its folder); "
+      "objmem-server must be able to write it to keep what robots teach"));
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<SqliteDatabase>> SqliteDatabase::Open(
     const std::string& path, bool create) {
@@ -21,10 +31,7 @@ absl::StatusOr<std::unique_ptr<SqliteDatabase>> SqliteDatabase::Open(
   }
   if (sqlite3_db_readonly(db, "main") == 1) {
     sqlite3_close(db);
-    return absl::FailedPreconditionError(absl::StrCat(
-        "database ", path,
-        " is read-only (no write permission on the file or its folder); "
-        "objmem-server must be able to write it to keep what robots teach"));
+    return ReadOnlyError(path);
   }
   sqlite3_extended_result_codes(db, 1);
   // Readers on other connections briefly wait for the writer's lock.
@@ -66,14 +73,23 @@ absl::Status SqliteDatabase::Error(std::string_view what) const {
 
 int64_t SqliteDatabase::Changes() const { return sqlite3_changes64(db_); }
 
-absl::Status SqliteDatabase::BackupTo(SqliteDatabase& destination) {
-  sqlite3_backup* backup =
-      sqlite3_backup_init(destination.db_, "main", db_, "main");
-  if (backup == nullptr) return destination.Error("backup");
-  const int stepped = sqlite3_backup_step(backup, -1);
-  const int finished = sqlite3_backup_finish(backup);
-  if (stepped != SQLITE_DONE || finished != SQLITE_OK) {
-    return destination.Error("backup");
+absl::Status SqliteDatabase::Attach(const std::string& path,
+                                    std::string_view name) {
+  sqlite3_stmt* attach = nullptr;
+  if (sqlite3_prepare_v2(db_, "ATTACH DATABASE ?1 AS ?2", -1, &attach,
+                         nullptr) != SQLITE_OK) {
+    return Error("preparing ATTACH");
+  }
+  const std::string schema(name);
+  sqlite3_bind_text(attach, 1, path.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(attach, 2, schema.c_str(), -1, SQLITE_TRANSIENT);
+  const int rc = sqlite3_step(attach);
+  sqlite3_finalize(attach);
+  if (rc != SQLITE_DONE) {
+    return Error(absl::StrCat("cannot open database ", path));
+  }
+  if (sqlite3_db_readonly(db_, schema.c_str()) == 1) {
+    return ReadOnlyError(path);
   }
   return absl::OkStatus();
 }

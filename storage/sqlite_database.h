@@ -36,9 +36,10 @@ class SqliteDatabase {
   // Rows changed by the last INSERT, UPDATE or DELETE.
   int64_t Changes() const;
 
-  // Copies every page of this database into `destination` in one step, so
-  // the copy is one read snapshot of this database, taken now.
-  absl::Status BackupTo(SqliteDatabase& destination);
+  // Attaches the database file `path` as schema `name` (creating the file
+  // when absent). FailedPrecondition when it can only be read or is no
+  // database (as Error), Internal when it cannot be opened.
+  absl::Status Attach(const std::string& path, std::string_view name);
 
   // The status for the connection's last error, with `what` in front.
   // SQLITE_FULL becomes ResourceExhausted, SQLITE_CORRUPT / NOTADB

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
 
@@ -77,21 +78,75 @@ constexpr const char* kSchemaUpgrades[] = {
     "ALTER TABLE descriptors RENAME TO instances;"
     "CREATE INDEX instances_by_label ON instances(label, id);"
     "CREATE INDEX instances_by_robot ON instances(robot_id, id);",
+    // 4 -> 5: the raw clouds leave for a file of their own, DIR/clouds.db
+    // (MoveCloudsOut, which runs whenever this file holds a clouds table).
+    // In one file, a memory grown by Teaches lays each descriptor's pages
+    // between clouds', and a start reads them in a million small reads.
+    "",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
-// The value of an integer pragma (user_version, secure_delete).
-absl::StatusOr<int64_t> IntegerPragma(SqliteDatabase& db, const char* pragma) {
-  absl::StatusOr<SqliteStatement> query =
-      SqliteStatement::Prepare(db, absl::StrCat("PRAGMA ", pragma));
+// The clouds file: each instance's raw cloud by id, and how far the log's
+// removals have been applied to it (see SqliteMemoryStore's header).
+constexpr int64_t kCloudsSchemaVersion = 1;
+// The main file's schema from which the clouds live in the clouds file.
+constexpr int64_t kCloudsApartSince = 5;
+constexpr const char* kCloudsSchema =
+    "CREATE TABLE IF NOT EXISTS clouds.clouds ("
+    "  id INTEGER PRIMARY KEY,"
+    "  cloud_xyz BLOB NOT NULL,"   // float32[3 * point_count]
+    "  cloud_rgb BLOB NOT NULL);"  // uint8[3 * point_count] or empty
+    "CREATE TABLE IF NOT EXISTS clouds.meta ("
+    "  key TEXT PRIMARY KEY,"
+    "  value INTEGER NOT NULL);";
+
+// Whether schema `schema` of the connection holds table `table`.
+absl::StatusOr<bool> HasTable(SqliteDatabase& db, std::string_view schema,
+                              std::string_view table) {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+      db, absl::StrCat("SELECT COUNT(*) FROM ", std::string(schema),
+                       ".sqlite_master WHERE type = 'table' AND name = ?1"));
+  if (!query.ok()) return query.status();
+  query->BindText(1, table);
+  absl::StatusOr<bool> row = query->Step();
+  if (!row.ok()) return row.status();
+  return query->ColumnInt(0) > 0;
+}
+
+// The first column of a query's first row, or `otherwise` without a row.
+absl::StatusOr<int64_t> Value(SqliteDatabase& db, std::string_view sql,
+                              int64_t otherwise = 0) {
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(db, sql);
   if (!query.ok()) return query.status();
   absl::StatusOr<bool> row = query->Step();
   if (!row.ok()) return row.status();
-  return query->ColumnInt(0);
+  return *row ? query->ColumnInt(0) : otherwise;
 }
 
+// Runs `work` under a rollback journal, with freed pages left as they are.
+// `work` may copy whole tables (the memory's size): WAL would write their
+// pages twice, and hold a WAL as large as the memory meanwhile. Only this
+// connection is open, so the mode can change (Open sets WAL again). A
+// dropped table's pages are freed without being zeroed (Debian's SQLite
+// zeroes freed pages by default, which would journal each): they hold
+// copies of what the new tables hold.
+absl::Status InRollbackJournal(SqliteDatabase& db,
+                               const std::function<absl::Status()>& work) {
+  absl::StatusOr<int64_t> zeroes = Value(db, "PRAGMA secure_delete");
+  if (!zeroes.ok()) return zeroes.status();
+  if (absl::Status journal = db.Execute(
+          "PRAGMA journal_mode = DELETE; PRAGMA secure_delete = OFF");
+      !journal.ok()) {
+    return journal;
+  }
+  if (absl::Status done = work(); !done.ok()) return done;
+  // Deletions zero their pages again where SQLite was built to.
+  return db.Execute(absl::StrCat("PRAGMA secure_delete = ", *zeroes));
+}
+
+// Takes the main file's schema to kSchemaVersion.
 absl::Status UpgradeSchema(SqliteDatabase& db) {
-  absl::StatusOr<int64_t> version = IntegerPragma(db, "user_version");
+  absl::StatusOr<int64_t> version = Value(db, "PRAGMA main.user_version");
   if (!version.ok()) return version.status();
   if (*version > SqliteMemoryStore::kSchemaVersion) {
     return absl::FailedPreconditionError(absl::StrCat(
@@ -99,38 +154,72 @@ absl::Status UpgradeSchema(SqliteDatabase& db) {
         SqliteMemoryStore::kSchemaVersion, "; upgrade objmem-server"));
   }
   if (*version == SqliteMemoryStore::kSchemaVersion) return absl::OkStatus();
-  // An upgrade may copy whole tables (4: the memory's size). Under a
-  // rollback journal the pages it appends are written once; WAL would
-  // write them twice, and hold a WAL as large as the memory meanwhile.
-  // Only this connection is open, so the mode can change. The old table's
-  // pages are freed without being zeroed (Debian's SQLite zeroes freed
-  // pages by default, which would journal each, the memory's size again):
-  // they hold copies of what the new tables hold.
-  absl::StatusOr<int64_t> zeroes = IntegerPragma(db, "secure_delete");
-  if (!zeroes.ok()) return zeroes.status();
-  if (absl::Status journal = db.Execute(
-          "PRAGMA journal_mode = DELETE; PRAGMA secure_delete = OFF");
-      !journal.ok()) {
-    return journal;
-  }
-  for (int64_t v = *version; v < SqliteMemoryStore::kSchemaVersion; ++v) {
-    absl::StatusOr<SqliteTransaction> transaction =
-        SqliteTransaction::Begin(db);
-    if (!transaction.ok()) return transaction.status();
-    if (absl::Status applied = db.Execute(kSchemaUpgrades[v]); !applied.ok()) {
-      return applied;
+  return InRollbackJournal(db, [&]() -> absl::Status {
+    for (int64_t v = *version; v < SqliteMemoryStore::kSchemaVersion; ++v) {
+      absl::StatusOr<SqliteTransaction> transaction =
+          SqliteTransaction::Begin(db);
+      if (!transaction.ok()) return transaction.status();
+      if (absl::Status applied = db.Execute(kSchemaUpgrades[v]);
+          !applied.ok()) {
+        return applied;
+      }
+      if (absl::Status bumped =
+              db.Execute(absl::StrCat("PRAGMA main.user_version = ", v + 1));
+          !bumped.ok()) {
+        return bumped;
+      }
+      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+        return committed;
+      }
     }
-    if (absl::Status bumped =
-            db.Execute(absl::StrCat("PRAGMA user_version = ", v + 1));
-        !bumped.ok()) {
-      return bumped;
+    return absl::OkStatus();
+  });
+}
+
+// Where the main file holds a clouds table (one upgraded from schema 4, or
+// a backup), its clouds replace the clouds file's, then the table is
+// dropped and the main file rewritten, so that its descriptors lie
+// together and the space the clouds took goes back to the disk. Each step
+// commits before the next and repeats harmlessly, so a kill in between
+// only leaves it for the next open. Needs the clouds file attached.
+absl::Status MoveCloudsOut(SqliteDatabase& db) {
+  absl::StatusOr<bool> held = HasTable(db, "main", "clouds");
+  if (!held.ok()) return held.status();
+  if (!*held) return absl::OkStatus();
+  return InRollbackJournal(db, [&]() -> absl::Status {
+    {
+      absl::StatusOr<SqliteTransaction> transaction =
+          SqliteTransaction::Begin(db);
+      if (!transaction.ok()) return transaction.status();
+      if (absl::Status moved = db.Execute(
+              "DELETE FROM clouds.clouds;"
+              "INSERT INTO clouds.clouds SELECT id, cloud_xyz, cloud_rgb "
+              "  FROM main.clouds ORDER BY id;"
+              "INSERT INTO clouds.meta(key, value) "
+              "  SELECT 'swept_through', COALESCE(MAX(position), 0) "
+              "  FROM main.changes WHERE true "
+              "  ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+          !moved.ok()) {
+        return moved;
+      }
+      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+        return committed;
+      }
     }
-    if (absl::Status committed = transaction->Commit(); !committed.ok()) {
-      return committed;
+    {
+      absl::StatusOr<SqliteTransaction> transaction =
+          SqliteTransaction::Begin(db);
+      if (!transaction.ok()) return transaction.status();
+      if (absl::Status dropped = db.Execute("DROP TABLE main.clouds");
+          !dropped.ok()) {
+        return dropped;
+      }
+      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+        return committed;
+      }
     }
-  }
-  // Deletions zero their pages again where SQLite was built to.
-  return db.Execute(absl::StrCat("PRAGMA secure_delete = ", *zeroes));
+    return db.Execute("VACUUM main");
+  });
 }
 
 // The instance in columns id, label, robot_id, created_unix_micros, event,
@@ -217,6 +306,35 @@ class SqliteMemoryStore::LoadQueue {
   absl::Status error_;
 };
 
+namespace {
+
+// FailedPrecondition when the main file already gave its clouds to a clouds
+// file (schema 5, no clouds table of its own) and holds instances, but the
+// clouds file is gone: opening would make an empty one, and the memory
+// could never be described again.
+absl::Status CheckCloudsFileKept(SqliteDatabase& db,
+                                 const std::string& clouds_path) {
+  std::error_code error;
+  if (std::filesystem::exists(clouds_path, error)) return absl::OkStatus();
+  absl::StatusOr<int64_t> version = Value(db, "PRAGMA main.user_version");
+  if (!version.ok()) return version.status();
+  if (*version < kCloudsApartSince) return absl::OkStatus();
+  absl::StatusOr<bool> held = HasTable(db, "main", "clouds");
+  if (!held.ok()) return held.status();
+  if (*held) return absl::OkStatus();
+  absl::StatusOr<int64_t> instances =
+      Value(db, "SELECT COUNT(*) FROM main.instances");
+  if (!instances.ok()) return instances.status();
+  if (*instances == 0) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrCat(
+      "database ", clouds_path, " is missing, and the memory beside it holds ",
+      *instances,
+      " instances whose raw clouds it kept; restore the folder from a "
+      "backup (objmem.db and clouds.db belong together)"));
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
     const std::string& data_dir, int64_t max_bytes, std::string replica_id) {
   std::error_code error;
@@ -225,42 +343,131 @@ absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
     return absl::InternalError(absl::StrCat("cannot create data directory ",
                                             data_dir, ": ", error.message()));
   }
-  const std::string path =
-      (std::filesystem::path(data_dir) / kFileName).string();
+  const std::filesystem::path dir(data_dir);
+  const std::string path = (dir / kFileName).string();
+  const std::string clouds_path = (dir / kCloudsFileName).string();
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> writer =
       SqliteDatabase::Open(path, /*create=*/true);
   if (!writer.ok()) return writer.status();
+  SqliteDatabase& db = **writer;
+  if (absl::Status kept = CheckCloudsFileKept(db, clouds_path); !kept.ok()) {
+    return kept;
+  }
+  if (absl::Status attached = db.Attach(clouds_path, "clouds");
+      !attached.ok()) {
+    return attached;
+  }
+  absl::StatusOr<int64_t> clouds_version =
+      Value(db, "PRAGMA clouds.user_version");
+  if (!clouds_version.ok()) return clouds_version.status();
+  if (*clouds_version > kCloudsSchemaVersion) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("database ", clouds_path, " has schema version ",
+                     *clouds_version, ", newer than this server's ",
+                     kCloudsSchemaVersion, "; upgrade objmem-server"));
+  }
   // synchronous=FULL fsyncs the WAL at every commit, so an acknowledged
   // write survives power loss (NORMAL would only survive a process crash).
-  if (absl::Status pragmas = (*writer)->Execute(
-          "PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
+  if (absl::Status pragmas = db.Execute(absl::StrCat(
+          "PRAGMA main.synchronous = FULL; PRAGMA clouds.synchronous = FULL;"
+          "PRAGMA foreign_keys = ON;",
+          kCloudsSchema,
+          "PRAGMA clouds.user_version = ", kCloudsSchemaVersion));
       !pragmas.ok()) {
     return pragmas;
   }
-  if (absl::Status upgraded = UpgradeSchema(**writer); !upgraded.ok()) {
+  if (absl::Status upgraded = UpgradeSchema(db); !upgraded.ok()) {
     return upgraded;
   }
-  // journal_mode=WAL lets readers run beside the writer (set after the
-  // upgrade, which runs under a rollback journal).
-  if (absl::Status wal = (*writer)->Execute("PRAGMA journal_mode = WAL");
-      !wal.ok()) {
+  if (absl::Status moved = MoveCloudsOut(db); !moved.ok()) return moved;
+  // journal_mode=WAL, on both files, lets readers run beside the writer (set
+  // after the upgrade, which runs under a rollback journal).
+  if (absl::Status wal = db.Execute("PRAGMA journal_mode = WAL"); !wal.ok()) {
     return wal;
-  }
-  if (max_bytes > 0) {
-    // In pages of SQLite's default 4,096 bytes; SQLite never sets the limit
-    // below what the file already holds.
-    if (absl::Status limited = (*writer)->Execute(
-            absl::StrCat("PRAGMA max_page_count = ",
-                         std::max<int64_t>(2, max_bytes / 4096)));
-        !limited.ok()) {
-      return limited;
-    }
   }
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> reader =
       SqliteDatabase::Open(path, /*create=*/false);
   if (!reader.ok()) return reader.status();
-  return std::unique_ptr<SqliteMemoryStore>(new SqliteMemoryStore(
-      path, std::move(replica_id), *std::move(writer), *std::move(reader)));
+  if (absl::Status attached = (*reader)->Attach(clouds_path, "clouds");
+      !attached.ok()) {
+    return attached;
+  }
+  std::unique_ptr<SqliteMemoryStore> store(new SqliteMemoryStore(
+      path, clouds_path, std::move(replica_id), max_bytes / kPageBytes,
+      *std::move(writer), *std::move(reader)));
+  if (absl::Status swept = store->SweepClouds(); !swept.ok()) return swept;
+  return store;
+}
+
+absl::Status SqliteMemoryStore::SweepClouds() {
+  absl::StatusOr<InstanceId> next = NextInstanceId();
+  if (!next.ok()) return next.status();
+  absl::StatusOr<SqliteTransaction> transaction =
+      SqliteTransaction::Begin(*writer_);
+  if (!transaction.ok()) return transaction.status();
+  absl::StatusOr<SqliteStatement> orphans = SqliteStatement::Prepare(
+      *writer_, "DELETE FROM clouds.clouds WHERE id >= ?1");
+  if (!orphans.ok()) return orphans.status();
+  orphans->BindInt(1, *next);
+  if (absl::Status done = orphans->Run(); !done.ok()) return done;
+  absl::StatusOr<MemoryVersion> swept = Value(
+      *writer_, "SELECT value FROM clouds.meta WHERE key = 'swept_through'");
+  if (!swept.ok()) return swept.status();
+  absl::StatusOr<SqliteStatement> removals = SqliteStatement::Prepare(
+      *writer_,
+      "SELECT removed FROM main.changes WHERE position > ?1 AND kind <> 0");
+  if (!removals.ok()) return removals.status();
+  removals->BindInt(1, *swept);
+  std::vector<InstanceId> removed;
+  while (true) {
+    absl::StatusOr<bool> row = removals->Step();
+    if (!row.ok()) return row.status();
+    if (!*row) break;
+    absl::StatusOr<std::vector<InstanceId>> ids =
+        FromBytes<InstanceId>(removals->ColumnBlob(0), "removed");
+    if (!ids.ok()) return ids.status();
+    removed.insert(removed.end(), ids->begin(), ids->end());
+  }
+  absl::StatusOr<MemoryVersion> head = LogHead();
+  if (!head.ok()) return head.status();
+  if (absl::Status done = DeleteClouds(removed, *head); !done.ok()) {
+    return done;
+  }
+  return transaction->Commit();
+}
+
+absl::Status SqliteMemoryStore::DeleteClouds(
+    std::span<const InstanceId> removed, MemoryVersion swept_through) {
+  absl::StatusOr<SqliteStatement> remove = SqliteStatement::Prepare(
+      *writer_, "DELETE FROM clouds.clouds WHERE id = ?1");
+  if (!remove.ok()) return remove.status();
+  for (InstanceId id : removed) {
+    remove->BindInt(1, id);
+    if (absl::Status done = remove->Run(); !done.ok()) return done;
+  }
+  absl::StatusOr<SqliteStatement> mark = SqliteStatement::Prepare(
+      *writer_,
+      "INSERT INTO clouds.meta(key, value) VALUES('swept_through', ?1) "
+      "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+  if (!mark.ok()) return mark.status();
+  mark->BindInt(1, swept_through);
+  return mark->Run();
+}
+
+absl::Status SqliteMemoryStore::LimitGrowth() {
+  if (max_pages_ <= 0) return absl::OkStatus();
+  absl::StatusOr<int64_t> main_pages =
+      Value(*writer_, "PRAGMA main.page_count");
+  if (!main_pages.ok()) return main_pages.status();
+  absl::StatusOr<int64_t> cloud_pages =
+      Value(*writer_, "PRAGMA clouds.page_count");
+  if (!cloud_pages.ok()) return cloud_pages.status();
+  // SQLite never sets a limit below what a file already holds.
+  return writer_->Execute(
+      absl::StrCat("PRAGMA main.max_page_count = ",
+                   std::max<int64_t>(2, max_pages_ - *cloud_pages),
+                   "; PRAGMA clouds.max_page_count = ",
+                   std::max<int64_t>(2, max_pages_ - *main_pages)));
 }
 
 absl::StatusOr<MemoryStore::BackupSummary> SqliteMemoryStore::Backup(
@@ -279,39 +486,100 @@ absl::StatusOr<MemoryStore::BackupSummary> SqliteMemoryStore::Backup(
                                             " does not exist"));
   }
   if (fs::exists(target, error)) {
-    if (fs::equivalent(target, fs::path(path_), error)) {
+    if (fs::equivalent(target, fs::path(path_), error) ||
+        fs::equivalent(target, fs::path(clouds_path_), error)) {
       return absl::InvalidArgumentError(absl::StrCat(
           "backup destination ", destination, " is the live database itself"));
     }
     return absl::AlreadyExistsError(absl::StrCat(
         "backup destination ", destination, " exists; choose a new file"));
   }
+  absl::StatusOr<BackupSummary> summary = CopyInto(destination);
+  if (!summary.ok()) fs::remove(target, error);
+  return summary;
+}
+
+absl::StatusOr<MemoryStore::BackupSummary> SqliteMemoryStore::CopyInto(
+    const std::string& destination) const {
+  {
+    // The copy's schema: this file's, with the clouds table of schema 4,
+    // which the server that opens the copy moves into a clouds file.
+    absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
+        SqliteDatabase::Open(destination, /*create=*/true);
+    if (!copy.ok()) return copy.status();
+    if (absl::Status made = UpgradeSchema(**copy); !made.ok()) return made;
+  }
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> source =
       SqliteDatabase::Open(path_, /*create=*/false);
   if (!source.ok()) return source.status();
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
-      SqliteDatabase::Open(destination, /*create=*/true);
-  if (!copy.ok()) return copy.status();
-  if (absl::Status failed = (*source)->BackupTo(**copy); !failed.ok()) {
-    copy->reset();
-    fs::remove(target, error);
-    return failed;
+  SqliteDatabase& db = **source;
+  if (absl::Status attached = db.Attach(clouds_path_, "clouds");
+      !attached.ok()) {
+    return attached;
   }
-  // The copy keeps the live database's WAL mode; check it opens whole.
-  absl::StatusOr<SqliteStatement> count =
-      SqliteStatement::Prepare(**copy, "SELECT COUNT(*) FROM instances");
+  if (absl::Status attached = db.Attach(destination, "copy"); !attached.ok()) {
+    return attached;
+  }
+  absl::StatusOr<std::vector<std::string>> tables =
+      [&]() -> absl::StatusOr<std::vector<std::string>> {
+    absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
+        db,
+        "SELECT name FROM main.sqlite_master WHERE type = 'table' "
+        "AND name NOT LIKE 'sqlite%'");
+    if (!query.ok()) return query.status();
+    std::vector<std::string> names;
+    while (true) {
+      absl::StatusOr<bool> row = query->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) return names;
+      names.push_back(query->ColumnText(0));
+    }
+  }();
+  if (!tables.ok()) return tables.status();
+  if (absl::Status begun = db.Execute("BEGIN"); !begun.ok()) return begun;
+  absl::Cleanup end = [&db] { (void)db.Execute("ROLLBACK"); };
+  {
+    // Both files' snapshots are taken between two commits of a pair, so
+    // every instance in the copy has its cloud, and only those.
+    std::lock_guard lock(commits_mutex_);
+    if (absl::Status pinned = db.Execute(
+            "SELECT COUNT(*) FROM main.meta; SELECT COUNT(*) FROM clouds.meta");
+        !pinned.ok()) {
+      return pinned;
+    }
+  }
+  for (const std::string& table : *tables) {
+    if (absl::Status copied = db.Execute(absl::StrCat(
+            "INSERT INTO copy.", table, " SELECT * FROM main.", table));
+        !copied.ok()) {
+      return copied;
+    }
+  }
+  if (absl::Status copied = db.Execute(
+          "INSERT INTO copy.clouds SELECT c.id, c.cloud_xyz, c.cloud_rgb "
+          "FROM clouds.clouds c JOIN main.instances i ON i.id = c.id "
+          "ORDER BY c.id");
+      !copied.ok()) {
+    return copied;
+  }
+  absl::StatusOr<int64_t> count =
+      Value(db, "SELECT COUNT(*) FROM copy.instances");
   if (!count.ok()) return count.status();
-  absl::StatusOr<bool> row = count->Step();
-  if (!row.ok()) return row.status();
+  if (absl::Status committed = db.Execute("COMMIT"); !committed.ok()) {
+    return committed;
+  }
+  std::move(end).Cancel();
+  std::error_code error;
   BackupSummary summary;
-  summary.instance_count = count->ColumnInt(0);
-  summary.bytes = static_cast<int64_t>(fs::file_size(target, error));
+  summary.instance_count = *count;
+  summary.bytes =
+      static_cast<int64_t>(std::filesystem::file_size(destination, error));
   return summary;
 }
 
 absl::StatusOr<std::optional<std::string>> SqliteMemoryStore::Configuration() {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *writer_, "SELECT value FROM meta WHERE key = 'configuration'");
+      *writer_, "SELECT value FROM main.meta WHERE key = 'configuration'");
   if (!query.ok()) return query.status();
   absl::StatusOr<bool> row = query->Step();
   if (!row.ok()) return row.status();
@@ -323,7 +591,7 @@ absl::Status SqliteMemoryStore::SetConfiguration(
     const std::string& configuration) {
   absl::StatusOr<SqliteStatement> update = SqliteStatement::Prepare(
       *writer_,
-      "INSERT INTO meta(key, value) VALUES('configuration', ?1) "
+      "INSERT INTO main.meta(key, value) VALUES('configuration', ?1) "
       "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
   if (!update.ok()) return update.status();
   update->BindText(1, configuration);
@@ -334,7 +602,7 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::NextInstanceId() {
   absl::StatusOr<SqliteStatement> query =
       SqliteStatement::Prepare(*writer_,
                                "SELECT MAX(COALESCE((SELECT CAST(value AS "
-                               "INTEGER) FROM meta WHERE key = "
+                               "INTEGER) FROM main.meta WHERE key = "
                                "'next_instance_id'), 1), COALESCE((SELECT "
                                "MAX(id) + 1 FROM instances), 1))");
   if (!query.ok()) return query.status();
@@ -372,26 +640,50 @@ absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
 
 absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     std::span<const Insertion> insertions, std::optional<LogRead> then_read) {
+  std::lock_guard pair(commits_mutex_);
+  // One writer: the next id cannot change before the second commit.
+  absl::StatusOr<InstanceId> next_id = NextInstanceId();
+  if (!next_id.ok()) return next_id.status();
+  // The clouds first: until the descriptors commit they are orphans, which
+  // the next commit overwrites (their ids are given again) or the next
+  // open sweeps, never an instance without its cloud.
+  if (absl::Status limited = LimitGrowth(); !limited.ok()) return limited;
+  {
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*writer_);
+    if (!transaction.ok()) return transaction.status();
+    absl::StatusOr<SqliteStatement> insert_cloud = SqliteStatement::Prepare(
+        *writer_,
+        "INSERT OR REPLACE INTO clouds.clouds(id, cloud_xyz, cloud_rgb) "
+        "VALUES(?1, ?2, ?3)");
+    if (!insert_cloud.ok()) return insert_cloud.status();
+    InstanceId id = *next_id;
+    for (const Insertion& insertion : insertions) {
+      const PointCloud& cloud = *insertion.cloud;
+      insert_cloud->BindInt(1, id++);
+      insert_cloud->BindBlob(2, AsBytes(std::span<const float>(cloud.xyz)));
+      insert_cloud->BindBlob(3, std::span<const uint8_t>(cloud.rgb));
+      if (absl::Status done = insert_cloud->Run(); !done.ok()) return done;
+    }
+    if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+      return committed;
+    }
+  }
+  if (absl::Status limited = LimitGrowth(); !limited.ok()) return limited;
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
   if (!transaction.ok()) return transaction.status();
-  absl::StatusOr<InstanceId> next_id = NextInstanceId();
-  if (!next_id.ok()) return next_id.status();
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *writer_,
-      "INSERT INTO instances(id, label, robot_id, created_unix_micros, event, "
-      "shape, color, point_count) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+      "INSERT INTO main.instances(id, label, robot_id, created_unix_micros, "
+      "event, shape, color, point_count) "
+      "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   if (!insert.ok()) return insert.status();
-  absl::StatusOr<SqliteStatement> insert_cloud = SqliteStatement::Prepare(
-      *writer_,
-      "INSERT INTO clouds(id, cloud_xyz, cloud_rgb) VALUES(?1, ?2, ?3)");
-  if (!insert_cloud.ok()) return insert_cloud.status();
   Inserted inserted;
   inserted.ids.reserve(insertions.size());
   InstanceId id = *next_id;
   for (const Insertion& insertion : insertions) {
     const Instance& instance = *insertion.instance;
-    const PointCloud& cloud = *insertion.cloud;
     insert->BindInt(1, id);
     insert->BindText(2, instance.label);
     insert->BindText(3, instance.provenance.robot_id);
@@ -399,12 +691,8 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     insert->BindInt(5, EventCode(instance.provenance.event));
     insert->BindBlob(6, AsBytes(std::span<const float>(instance.view.shape)));
     insert->BindBlob(7, AsBytes(std::span<const float>(instance.view.color)));
-    insert->BindInt(8, static_cast<int64_t>(cloud.size()));
+    insert->BindInt(8, static_cast<int64_t>(insertion.cloud->size()));
     if (absl::Status done = insert->Run(); !done.ok()) return done;
-    insert_cloud->BindInt(1, id);
-    insert_cloud->BindBlob(2, AsBytes(std::span<const float>(cloud.xyz)));
-    insert_cloud->BindBlob(3, std::span<const uint8_t>(cloud.rgb));
-    if (absl::Status done = insert_cloud->Run(); !done.ok()) return done;
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
     if (!logged.ok()) return logged.status();
@@ -413,7 +701,7 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   }
   absl::StatusOr<SqliteStatement> bump = SqliteStatement::Prepare(
       *writer_,
-      "INSERT INTO meta(key, value) VALUES('next_instance_id', ?1) "
+      "INSERT INTO main.meta(key, value) VALUES('next_instance_id', ?1) "
       "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
   if (!bump.ok()) return bump.status();
   bump->BindInt(1, id);
@@ -432,35 +720,48 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
     LoggedChange::Kind kind, std::string_view delete_sql,
     const std::function<void(SqliteStatement&)>& bind,
     std::string_view missing) {
+  std::lock_guard pair(commits_mutex_);
+  Removal removal;
+  {
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*writer_);
+    if (!transaction.ok()) return transaction.status();
+    absl::StatusOr<SqliteStatement> remove =
+        SqliteStatement::Prepare(*writer_, delete_sql);
+    if (!remove.ok()) return remove.status();
+    bind(*remove);
+    while (true) {
+      absl::StatusOr<bool> row = remove->Step();
+      if (!row.ok()) return row.status();
+      if (!*row) break;
+      removal.removed.push_back(remove->ColumnInt(0));
+    }
+    if (removal.removed.empty()) {
+      return absl::NotFoundError(std::string(missing));
+    }
+    std::sort(removal.removed.begin(), removal.removed.end());
+    absl::StatusOr<MemoryVersion> logged =
+        AppendToLog(kind, 0, removal.removed);
+    if (!logged.ok()) return logged.status();
+    removal.version = *logged;
+    if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+      return committed;
+    }
+  }
+  // Then the clouds. The removal stands whatever happens here: clouds left
+  // behind by a failure or a kill are swept at the next open, from the log.
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
-  if (!transaction.ok()) return transaction.status();
-  absl::StatusOr<SqliteStatement> remove =
-      SqliteStatement::Prepare(*writer_, delete_sql);
-  if (!remove.ok()) return remove.status();
-  bind(*remove);
-  Removal removal;
-  while (true) {
-    absl::StatusOr<bool> row = remove->Step();
-    if (!row.ok()) return row.status();
-    if (!*row) break;
-    removal.removed.push_back(remove->ColumnInt(0));
-  }
-  if (removal.removed.empty()) return absl::NotFoundError(std::string(missing));
-  std::sort(removal.removed.begin(), removal.removed.end());
-  absl::StatusOr<MemoryVersion> logged = AppendToLog(kind, 0, removal.removed);
-  if (!logged.ok()) return logged.status();
-  removal.version = *logged;
-  if (absl::Status committed = transaction->Commit(); !committed.ok()) {
-    return committed;
-  }
+  clouds_swept_ = transaction.ok() &&
+                  DeleteClouds(removal.removed, removal.version).ok() &&
+                  transaction->Commit().ok() && clouds_swept_;
   return removal;
 }
 
 absl::StatusOr<Removal> SqliteMemoryStore::CommitDelete(InstanceId id) {
   return CommitRemoval(
       LoggedChange::Kind::kDelete,
-      "DELETE FROM instances WHERE id = ?1 RETURNING id",
+      "DELETE FROM main.instances WHERE id = ?1 RETURNING id",
       [id](SqliteStatement& s) { s.BindInt(1, id); },
       absl::StrCat("instance ", id, " does not exist"));
 }
@@ -469,7 +770,7 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitForget(
     const std::string& label) {
   return CommitRemoval(
       LoggedChange::Kind::kForget,
-      "DELETE FROM instances WHERE label = ?1 RETURNING id",
+      "DELETE FROM main.instances WHERE label = ?1 RETURNING id",
       [&label](SqliteStatement& s) { s.BindText(1, label); },
       absl::StrCat("category '", label, "' has no instance"));
 }
@@ -597,8 +898,8 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT i.id, label, robot_id, created_unix_micros, event, shape, "
-      "color, cloud_xyz, cloud_rgb FROM instances i JOIN clouds c "
-      "ON c.id = i.id ORDER BY i.id");
+      "color, cloud_xyz, cloud_rgb FROM main.instances i "
+      "JOIN clouds.clouds c ON c.id = i.id ORDER BY i.id");
   if (!query.ok()) return query.status();
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -643,7 +944,9 @@ absl::StatusOr<bool> SqliteMemoryStore::WaitForChange(
 absl::Status SqliteMemoryStore::LoadClouds(
     const std::function<absl::Status(InstanceId, PointCloud)>& visit) {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *writer_, "SELECT id, cloud_xyz, cloud_rgb FROM clouds ORDER BY id");
+      *writer_,
+      "SELECT c.id, cloud_xyz, cloud_rgb FROM clouds.clouds c "
+      "JOIN main.instances i ON i.id = c.id ORDER BY c.id");
   if (!query.ok()) return query.status();
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -714,7 +1017,9 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
 absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *reader_, "SELECT cloud_xyz, cloud_rgb FROM clouds WHERE id = ?1");
+      *reader_,
+      "SELECT cloud_xyz, cloud_rgb FROM clouds.clouds c "
+      "JOIN main.instances i ON i.id = c.id WHERE c.id = ?1");
   if (!query.ok()) return query.status();
   query->BindInt(1, id);
   absl::StatusOr<bool> row = query->Step();
@@ -726,6 +1031,20 @@ absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
 }
 
 absl::Status SqliteMemoryStore::Close() {
+  // Every removal's clouds are gone by now (the writer has stopped), so the
+  // next open need not read the log for them.
+  if (clouds_swept_) {
+    std::lock_guard pair(commits_mutex_);
+    absl::StatusOr<MemoryVersion> head = LogHead();
+    if (!head.ok()) return head.status();
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*writer_);
+    if (!transaction.ok()) return transaction.status();
+    if (absl::Status done = DeleteClouds({}, *head); !done.ok()) return done;
+    if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+      return committed;
+    }
+  }
   return writer_->Execute("PRAGMA wal_checkpoint(TRUNCATE)");
 }
 

@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
 
 #include "storage/memory_store.h"
@@ -11,29 +12,47 @@
 
 namespace objmem::storage {
 
-// A MemoryStore in one SQLite file, DIR/objmem.db (WAL, synchronous=FULL:
-// a commit returns once the WAL is fsync'ed). One server owns it, so its
-// change log only ever grows by that server's own commits.
+// A MemoryStore in two SQLite files of DIR (WAL, synchronous=FULL: a commit
+// returns once the WAL is fsync'ed): objmem.db holds the descriptions, the
+// change log, the configuration and the tokens; clouds.db the raw clouds.
+// Apart, a memory grown by Teaches keeps its descriptors together, and a
+// start reads them in large reads (together in one file, each
+// descriptor's pages lay between clouds' and a start read them one by
+// one). The two files belong together: `objmem backup` copies both into
+// one file, which a server opened on it splits again.
+//
+// A write commits the clouds' file first, then objmem.db, and is
+// acknowledged after both: an insert's clouds are orphans until its
+// descriptors commit (given again to the next insert, or swept at the next
+// open), and a removal's clouds go after its log entry, or at the next
+// open, from the log. One server owns the files, so their change log only
+// ever grows by that server's own commits.
 class SqliteMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 4;
+  inline static constexpr int kSchemaVersion = 5;
   inline static constexpr const char* kFileName = "objmem.db";
+  inline static constexpr const char* kCloudsFileName = "clouds.db";
 
-  // Opens DIR/objmem.db, creating DIR and the file when absent, and upgrades
-  // the schema forward. FailedPrecondition when the file is not an objmem
-  // database (or is corrupt, or newer than this build) or is read-only;
-  // Internal when it cannot be opened. With max_bytes > 0 the file may not
-  // grow beyond it: a Commit that would is ResourceExhausted, as on a full
-  // disk, and nothing of it is kept (an operator's quota, and how the
-  // disk-full path is tested).
+  // Opens DIR's two files, creating DIR and them when absent, and upgrades
+  // the schema forward (from schema 4, or a backup, by moving the clouds
+  // into clouds.db: that copies them once and rewrites objmem.db).
+  // FailedPrecondition when a file is not an objmem database (or is
+  // corrupt, or newer than this build) or is read-only, or when clouds.db
+  // is missing beside a memory that had one; Internal when a file cannot
+  // be opened. With max_bytes > 0 the two files together may not grow
+  // beyond it: a Commit that would is ResourceExhausted, as on a full disk,
+  // and nothing of it is kept (an operator's quota, and how the disk-full
+  // path is tested).
   // `replica_id`: see MemoryStore::replica_id.
   static absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> Open(
       const std::string& data_dir, int64_t max_bytes = 0,
       std::string replica_id = "");
 
   const std::string& location() const override { return path_; }
-  // SQLite's online backup, in one read transaction, so writers go on
-  // meanwhile: every change committed before the call is in the copy.
+  // One file with the clouds in a table of their own, copied in one read
+  // transaction of both files, so writers go on meanwhile: every change
+  // committed before the call is in the copy. Restored by a server opened
+  // on a folder holding it as objmem.db.
   absl::StatusOr<BackupSummary> Backup(
       const std::string& destination) const override;
   absl::StatusOr<std::optional<std::string>> Configuration() override;
@@ -43,10 +62,8 @@ class SqliteMemoryStore final : public MemoryStore {
       std::optional<LogRead> then_read = std::nullopt) override;
   absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
   absl::StatusOr<Removal> CommitForget(const std::string& label) override;
-  // Reads on kLoadReaders connections at once, each a span of the ids (in
-  // a file grown by Teaches the descriptors' pages lie between the
-  // clouds', and one reader waits for each page in turn), and visits on
-  // the calling thread, in no particular order.
+  // Reads on kLoadReaders connections at once, each a span of the ids,
+  // and visits on the calling thread, in no particular order.
   absl::StatusOr<MemoryVersion> LoadInstances(
       const std::function<absl::Status(Instance)>& visit) override;
   inline static constexpr int kLoadReaders = 8;
@@ -79,13 +96,30 @@ class SqliteMemoryStore final : public MemoryStore {
       const std::function<absl::Status(Instance, PointCloud)>& visit);
 
  private:
-  SqliteMemoryStore(std::string path, std::string replica_id,
+  // The quota's unit: SQLite's default page.
+  static constexpr int64_t kPageBytes = 4096;
+
+  SqliteMemoryStore(std::string path, std::string clouds_path,
+                    std::string replica_id, int64_t max_pages,
                     std::unique_ptr<SqliteDatabase> writer,
                     std::unique_ptr<SqliteDatabase> reader)
       : path_(std::move(path)),
+        clouds_path_(std::move(clouds_path)),
         replica_id_(std::move(replica_id)),
+        max_pages_(max_pages),
         writer_(std::move(writer)),
         reader_(std::move(reader)) {}
+  // Removes what an interrupted write left in clouds.db: the orphans of an
+  // insert, and the clouds of removals logged after the last sweep.
+  absl::Status SweepClouds();
+  // Inside the open transaction: removes these clouds and records that the
+  // log's removals are applied to clouds.db through `swept_through`.
+  absl::Status DeleteClouds(std::span<const InstanceId> removed,
+                            MemoryVersion swept_through);
+  // Sets each file's page limit to the quota less the other's pages.
+  absl::Status LimitGrowth();
+  // Backup's copy into the new file `destination`.
+  absl::StatusOr<BackupSummary> CopyInto(const std::string& destination) const;
   // Instances on their way from LoadInstances' readers to its caller.
   class LoadQueue;
   // Reads the instances with ids in [from, to] on a connection of its own,
@@ -104,8 +138,16 @@ class SqliteMemoryStore final : public MemoryStore {
       std::string_view missing);
 
   const std::string path_;
+  const std::string clouds_path_;
   const std::string replica_id_;
+  const int64_t max_pages_;  // 0: no quota
+  // Held across a write's two commits, and by Backup while it takes its
+  // snapshots of the two files.
+  mutable std::mutex commits_mutex_;
   std::unique_ptr<SqliteDatabase> writer_;
+  // False once a removal's clouds could not be deleted: the next open sweeps
+  // them from the log. The writer thread's.
+  bool clouds_swept_ = true;
   std::mutex reader_mutex_;
   std::unique_ptr<SqliteDatabase> reader_;
   std::mutex replicas_mutex_;

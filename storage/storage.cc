@@ -25,7 +25,7 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
   }
   if (location.max_bytes > 0) {
     return absl::InvalidArgumentError(
-        "storage.max_bytes is a quota on SQLite's file; PostgreSQL's space "
+        "storage.max_bytes is a quota on SQLite's files; PostgreSQL's space "
         "is managed by PostgreSQL");
   }
   absl::StatusOr<PostgresAddress> address = ParsePostgresUri(location.database);

@@ -35,18 +35,34 @@ struct Taught {
   int source;  // which sample cloud
 };
 
-std::string IntegrityCheck(const std::string& path) {
+// The rows of `sql` on the SQLite file `path` (read-only, beside the
+// server), joined, their columns by '|'; with `attached`, that file is
+// schema c.
+std::string Query(const std::string& path, const char* sql,
+                  const std::string& attached = "") {
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) !=
       SQLITE_OK) {
     sqlite3_close(db);
     return "cannot open";
   }
+  if (!attached.empty() &&
+      sqlite3_exec(db, ("ATTACH '" + attached + "' AS c").c_str(), nullptr,
+                   nullptr, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return "cannot attach";
+  }
   std::string result;
   sqlite3_stmt* statement = nullptr;
-  sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &statement, nullptr);
-  while (sqlite3_step(statement) == SQLITE_ROW) {
-    result += reinterpret_cast<const char*>(sqlite3_column_text(statement, 0));
+  if (sqlite3_prepare_v2(db, sql, -1, &statement, nullptr) != SQLITE_OK) {
+    result = sqlite3_errmsg(db);
+  }
+  while (statement != nullptr && sqlite3_step(statement) == SQLITE_ROW) {
+    for (int c = 0; c < sqlite3_column_count(statement); ++c) {
+      if (c > 0) result += '|';
+      result +=
+          reinterpret_cast<const char*>(sqlite3_column_text(statement, c));
+    }
   }
   sqlite3_finalize(statement);
   sqlite3_close(db);
@@ -110,6 +126,17 @@ TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
         request.set_page_token(page->next_page_token());
       } while (!request.page_token().empty());
       EXPECT_GE(stored, static_cast<int64_t>(acknowledged.size()));
+      // Each instance has its cloud in the other file, and no cloud is
+      // left without its instance (a kill between the two files' commits
+      // leaves such orphans; the start swept them).
+      EXPECT_EQ(Query(data + "/objmem.db",
+                      "SELECT (SELECT COUNT(*) FROM instances i LEFT JOIN "
+                      "c.clouds k ON k.id = i.id WHERE k.id IS NULL OR "
+                      "length(k.cloud_xyz) <> 12 * i.point_count), "
+                      "(SELECT COUNT(*) FROM c.clouds k LEFT JOIN instances "
+                      "i ON i.id = k.id WHERE i.id IS NULL)",
+                      data + "/clouds.db"),
+                "0|0");
     }
 
     // The storm: eight robots teaching until the server dies under them.
@@ -143,7 +170,9 @@ TEST(CrashStormTest, AcknowledgedTeachesSurviveTwentyKills) {
     EXPECT_EQ(server.Stop(SIGKILL, std::chrono::seconds(10)), 128 + SIGKILL);
     for (std::thread& robot : robots) robot.join();
     EXPECT_GT(teaches.load(), 0) << "the storm never reached the server";
-    EXPECT_EQ(IntegrityCheck(data + "/objmem.db"), "ok");
+    for (const char* file : {"/objmem.db", "/clouds.db"}) {
+      EXPECT_EQ(Query(data + file, "PRAGMA integrity_check"), "ok") << file;
+    }
   }
   EXPECT_GT(acknowledged.size(), static_cast<size_t>(kRounds));
   std::cout << acknowledged.size() << " acknowledged teaches over " << kRounds

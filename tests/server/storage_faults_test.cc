@@ -94,10 +94,10 @@ TEST(StorageFaultsTest, FullDiskRefusesWritesAndKeepsServing) {
   EXPECT_TRUE(client.Teach("cup", cup).ok());
 }
 
-// A database the server may not write: it refuses to start, says why, and
-// exits non-zero (it never serves a memory that would drop what robots
-// teach). Permissions do not bind root, so a root test runs the server as
-// nobody.
+// A database the server may not write, either of the two files: it refuses
+// to start, names the file, says why, and exits non-zero (it never serves a
+// memory that would drop what robots teach). Permissions do not bind root,
+// so a root test gives the folder to nobody and runs the server as nobody.
 TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
   TempDir dir;
   const std::string data = dir.path() + "/data";
@@ -105,27 +105,33 @@ TEST(StorageFaultsTest, ReadOnlyDatabaseIsAClearRefusal) {
   if (::testing::Test::HasFatalFailure()) return;
   namespace fs = std::filesystem;
   fs::permissions(dir.path(), fs::perms(0755));
-  fs::permissions(data + "/objmem.db", fs::perms(0444));
-  fs::permissions(data, fs::perms(0555));
   std::optional<uid_t> user;
-  if (geteuid() == 0) user = 65534;  // nobody
-  ServerProcess server(data, {}, user);
-  // Signal 0 only waits: the server has to exit by itself.
-  const int exit_code = server.Stop(0, std::chrono::seconds(10));
-  const std::string log = ReadTextFile(server.log_path());
-  fs::permissions(data, fs::perms(0755));
-  EXPECT_EQ(exit_code, 1) << log;
-  EXPECT_NE(log.find("read-only"), std::string::npos) << log;
+  if (geteuid() == 0) {
+    user = 65534;  // nobody
+    for (const fs::directory_entry& entry : fs::directory_iterator(data)) {
+      ASSERT_EQ(chown(entry.path().c_str(), *user, *user), 0) << entry.path();
+    }
+    ASSERT_EQ(chown(data.c_str(), *user, *user), 0);
+  }
+  for (const char* file : {"objmem.db", "clouds.db"}) {
+    SCOPED_TRACE(file);
+    fs::permissions(data + "/" + file, fs::perms(0444));
+    ServerProcess server(data, {}, user);
+    // Signal 0 only waits: the server has to exit by itself.
+    const int exit_code = server.Stop(0, std::chrono::seconds(10));
+    const std::string log = ReadTextFile(server.log_path());
+    fs::permissions(data + "/" + file, fs::perms(0644));
+    EXPECT_EQ(exit_code, 1) << log;
+    EXPECT_NE(log.find(std::string(file) + " is read-only"), std::string::npos)
+        << log;
+    fs::remove(server.log_path());
+  }
 }
 
-// Damaged files: a start-up error naming the problem and exit code 1, never
-// a crash.
-TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
-  TempDir dir;
-  const std::string data = dir.path() + "/data";
-  TeachThenStop(data, 20);
-  if (::testing::Test::HasFatalFailure()) return;
-  const std::string db = data + "/objmem.db";
+// Each damage of DATA/FILE in turn (the other file intact): exit code 1 and
+// a start-up error naming the damage, never a crash.
+void ExpectEachDamageRefused(const std::string& data, const std::string& file) {
+  const std::string db = data + "/" + file;
   const std::string intact = ReadTextFile(db);
   ASSERT_GT(intact.size(), 8192u);
   struct Damage {
@@ -142,8 +148,8 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
                             {"truncated", intact.substr(0, intact.size() / 3)}};
   for (const Damage& damage : damages) {
     SCOPED_TRACE(damage.name);
-    std::filesystem::remove(data + "/objmem.db-wal");
-    std::filesystem::remove(data + "/objmem.db-shm");
+    std::filesystem::remove(db + "-wal");
+    std::filesystem::remove(db + "-shm");
     std::ofstream(db, std::ios::binary | std::ios::trunc) << damage.bytes;
     ServerProcess server(data);
     const int exit_code = server.Stop(0, std::chrono::seconds(20));
@@ -154,6 +160,20 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
                 log.find("not a database") != std::string::npos)
         << log;
     std::filesystem::remove(server.log_path());
+  }
+  std::ofstream(db, std::ios::binary | std::ios::trunc) << intact;
+}
+
+// Damaged files: a start-up error naming the problem and exit code 1, never
+// a crash.
+TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  TeachThenStop(data, 20);
+  if (::testing::Test::HasFatalFailure()) return;
+  for (const char* file : {"objmem.db", "clouds.db"}) {
+    SCOPED_TRACE(file);
+    ExpectEachDamageRefused(data, file);
   }
 }
 

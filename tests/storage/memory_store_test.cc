@@ -121,6 +121,29 @@ void ExpectUpgradedWhole(MemoryStore& store,
   EXPECT_EQ(cloud->xyz, more[0].cloud.xyz);
 }
 
+std::string MainFile(const TempDir& dir) {
+  return dir.path() + "/" + SqliteMemoryStore::kFileName;
+}
+std::string CloudsFile(const std::string& data_dir) {
+  return data_dir + "/" + SqliteMemoryStore::kCloudsFileName;
+}
+std::string CloudsFile(const TempDir& dir) { return CloudsFile(dir.path()); }
+
+// The first column of the first row of `sql` on the SQLite file `path`, as
+// text.
+std::string Text(const std::string& path, const std::string& sql) {
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
+      SqliteDatabase::Open(path, /*create=*/false);
+  EXPECT_TRUE(db.ok()) << db.status();
+  if (!db.ok()) return "";
+  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(**db, sql);
+  EXPECT_TRUE(query.ok()) << query.status();
+  if (!query.ok()) return "";
+  absl::StatusOr<bool> row = query->Step();
+  EXPECT_TRUE(row.ok()) << row.status();
+  return row.value_or(false) ? query->ColumnText(0) : "";
+}
+
 std::vector<Taught> OldInstances() {
   return {MakeInstance(1, "cup", "arm-1", 12),
           MakeInstance(2, "plate", "b", 30)};
@@ -558,6 +581,12 @@ TEST(SqliteStoreTest, AFullFileIsResourceExhaustedAndKeepsNothingOfTheCommit) {
   ASSERT_TRUE(listed.ok()) << listed.status();
   EXPECT_EQ(listed->size(), committed);
   EXPECT_TRUE((*store)->Cloud(listed->back().id).ok());
+  // The quota is the two files' together.
+  ASSERT_TRUE((*store)->Close().ok());
+  EXPECT_LE(std::filesystem::file_size(MainFile(dir)) +
+                std::filesystem::file_size(CloudsFile(dir)),
+            256u << 10);
+  EXPECT_GT(std::filesystem::file_size(CloudsFile(dir)), 128u << 10);
 }
 
 TEST(SqliteStoreTest, BackupRefusesBadDestinations) {
@@ -658,7 +687,7 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
     ASSERT_TRUE(db.ok()) << db.status();
     ASSERT_TRUE(
         (*db)
-            ->Execute("DROP TABLE clouds; DROP TABLE instances;"
+            ->Execute("DROP TABLE instances;"
                       "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
                       " label TEXT NOT NULL, robot_id TEXT NOT NULL,"
                       " created_unix_micros INTEGER NOT NULL,"
@@ -690,20 +719,151 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
       ASSERT_TRUE(insert->Run().ok());
     }
   }
+  // A folder of schema 3 had no clouds file.
+  ASSERT_TRUE(std::filesystem::remove(CloudsFile(dir)));
   absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> upgraded =
       SqliteMemoryStore::Open(dir.path());
   ASSERT_TRUE(upgraded.ok()) << upgraded.status();
   ExpectUpgradedWhole(**upgraded, taught);
-  // The upgrade ran under a rollback journal; the file is back in WAL.
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
-      dir.path() + "/" + SqliteMemoryStore::kFileName, /*create=*/false);
-  ASSERT_TRUE(db.ok()) << db.status();
-  absl::StatusOr<SqliteStatement> mode =
-      SqliteStatement::Prepare(**db, "PRAGMA journal_mode");
-  ASSERT_TRUE(mode.ok()) << mode.status();
-  ASSERT_EQ(mode->Step().value_or(false), true);
-  EXPECT_EQ(mode->ColumnText(0), "wal");
-  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/objmem.db-journal"));
+  // The clouds went to their own file, and the main file kept none. The
+  // upgrade ran under a rollback journal; both files are back in WAL.
+  EXPECT_EQ(Text(MainFile(dir),
+                 "SELECT COUNT(*) FROM sqlite_master WHERE name = 'clouds'"),
+            "0");
+  EXPECT_EQ(Text(CloudsFile(dir), "SELECT COUNT(*) FROM clouds"), "2");
+  for (const std::string& file : {MainFile(dir), CloudsFile(dir)}) {
+    EXPECT_EQ(Text(file, "PRAGMA journal_mode"), "wal") << file;
+    EXPECT_FALSE(std::filesystem::exists(file + "-journal")) << file;
+  }
+}
+
+// A write that a kill interrupts between its two files' commits: an
+// insert's clouds without their descriptors, or a removal logged whose
+// clouds are still there. Neither shows (a cloud reads only with its
+// instance) and the next open sweeps both, so clouds.db holds exactly the
+// memory's instances' clouds.
+TEST(SqliteStoreTest, WhatAKillLeavesBetweenTheTwoFilesIsSwept) {
+  TempDir dir;
+  std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3),
+                                MakeInstance(2, "cup", "a", 4),
+                                MakeInstance(3, "plate", "a", 5)};
+  {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+        SqliteMemoryStore::Open(dir.path());
+    ASSERT_TRUE(store.ok()) << store.status();
+    ASSERT_TRUE(Insert(**store, taught).ok());
+    ASSERT_TRUE((*store)->CommitDelete(taught[0].instance.id).ok());
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+  {
+    // The deleted instance's cloud back, the sweep's mark before the
+    // delete, and two orphans past the last id.
+    absl::StatusOr<std::unique_ptr<SqliteDatabase>> clouds =
+        SqliteDatabase::Open(CloudsFile(dir), /*create=*/false);
+    ASSERT_TRUE(clouds.ok()) << clouds.status();
+    ASSERT_TRUE((*clouds)
+                    ->Execute("INSERT INTO clouds VALUES(1, x'', x''),"
+                              "(4, x'', x''), (5, x'', x'');"
+                              "UPDATE meta SET value = 3 "
+                              "WHERE key = 'swept_through'")
+                    .ok());
+  }
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+      SqliteMemoryStore::Open(dir.path());
+  ASSERT_TRUE(store.ok()) << store.status();
+  EXPECT_EQ(Text(CloudsFile(dir), "SELECT group_concat(id) FROM clouds"),
+            "2,3");
+  EXPECT_EQ(CloudIds(**store), (std::vector<InstanceId>{2, 3}));
+  EXPECT_EQ((*store)->Cloud(1).status().code(), absl::StatusCode::kNotFound);
+  // The next insert takes the orphans' first id with its own cloud.
+  std::vector<Taught> more = {MakeInstance(4, "bowl", "a", 6)};
+  ASSERT_TRUE(Insert(**store, more).ok());
+  EXPECT_EQ(more[0].instance.id, 4);
+  absl::StatusOr<PointCloud> cloud = (*store)->Cloud(4);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  EXPECT_EQ(cloud->xyz, more[0].cloud.xyz);
+}
+
+// A memory whose clouds file is gone is refused by name, and no empty one
+// takes its place (which would pass the next start); a new memory's
+// folder, or an old one's, makes its clouds file.
+TEST(SqliteStoreTest, AMissingCloudsFileIsRefusedByName) {
+  TempDir dir;
+  {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+        SqliteMemoryStore::Open(dir.path());
+    ASSERT_TRUE(store.ok()) << store.status();
+    std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3)};
+    ASSERT_TRUE(Insert(**store, taught).ok());
+    ASSERT_TRUE((*store)->Close().ok());
+  }
+  ASSERT_TRUE(std::filesystem::remove(CloudsFile(dir)));
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+        SqliteMemoryStore::Open(dir.path());
+    EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_NE(store.status().message().find(CloudsFile(dir) + " is missing"),
+              std::string::npos)
+        << store.status();
+    EXPECT_FALSE(std::filesystem::exists(CloudsFile(dir)));
+  }
+}
+
+// A backup is one file: the memory as of the call, its clouds inside. A
+// server opened on a folder holding it as objmem.db has every instance and
+// cloud, and moves the clouds out, replacing whatever clouds.db the folder
+// held (here a stale one of another memory).
+TEST(SqliteStoreTest, ABackupRestoresWholeOverAStaleCloudsFile) {
+  TempDir dir;
+  std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3),
+                                MakeInstance(2, "plate", "b", 4),
+                                MakeInstance(3, "bowl", "c", 5)};
+  const std::string copy = dir.path() + "/copy.db";
+  {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+        SqliteMemoryStore::Open(dir.path() + "/live");
+    ASSERT_TRUE(store.ok()) << store.status();
+    ASSERT_TRUE(Insert(**store, taught).ok());
+    ASSERT_TRUE((*store)->CommitDelete(taught[1].instance.id).ok());
+    absl::StatusOr<MemoryStore::BackupSummary> backup = (*store)->Backup(copy);
+    ASSERT_TRUE(backup.ok()) << backup.status();
+    EXPECT_EQ(backup->instance_count, 2);
+    EXPECT_EQ(backup->bytes,
+              static_cast<int64_t>(std::filesystem::file_size(copy)));
+    // Later writes are not in it.
+    std::vector<Taught> later = {MakeInstance(9, "late", "a", 2)};
+    ASSERT_TRUE(Insert(**store, later).ok());
+  }
+  EXPECT_EQ(Text(copy, "SELECT group_concat(id) FROM clouds"), "1,3");
+  const std::string restored = dir.path() + "/restored";
+  {
+    absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> other =
+        SqliteMemoryStore::Open(restored);
+    ASSERT_TRUE(other.ok()) << other.status();
+    std::vector<Taught> stale = {
+        MakeInstance(5, "stale", "z", 7), MakeInstance(6, "stale", "z", 7),
+        MakeInstance(7, "stale", "z", 7), MakeInstance(8, "stale", "z", 7)};
+    ASSERT_TRUE(Insert(**other, stale).ok());
+    ASSERT_TRUE((*other)->Close().ok());
+  }
+  std::filesystem::remove(restored + "/objmem.db");
+  std::filesystem::copy_file(copy, restored + "/objmem.db");
+  absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> store =
+      SqliteMemoryStore::Open(restored);
+  ASSERT_TRUE(store.ok()) << store.status();
+  const std::vector<Instance> loaded = LoadAll(**store, nullptr);
+  ASSERT_EQ(loaded.size(), 2u);
+  for (const Taught* t : {&taught[0], &taught[2]}) {
+    absl::StatusOr<PointCloud> cloud = (*store)->Cloud(t->instance.id);
+    ASSERT_TRUE(cloud.ok()) << cloud.status();
+    EXPECT_EQ(cloud->xyz, t->cloud.xyz);
+    EXPECT_EQ(cloud->rgb, t->cloud.rgb);
+  }
+  EXPECT_EQ(Text(CloudsFile(restored), "SELECT group_concat(id) FROM clouds"),
+            "1,3");
+  EXPECT_EQ(Text(restored + "/objmem.db",
+                 "SELECT COUNT(*) FROM sqlite_master WHERE name = 'clouds'"),
+            "0");
 }
 
 }  // namespace

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "tests/test_data.h"
 
 namespace objmem::storage {
@@ -104,17 +107,34 @@ TEST(SqliteDatabaseTest, TransactionRollsBackUnlessCommitted) {
   EXPECT_EQ(Count(*db), 1);
 }
 
-TEST(SqliteDatabaseTest, BackupCopiesEveryRow) {
+// An attached file is created when absent, and one transaction writes
+// both files; a file that is no database is refused, by name.
+TEST(SqliteDatabaseTest, AnAttachedFileIsCreatedAndWrittenWithTheMain) {
   TempDir dir;
   std::unique_ptr<SqliteDatabase> db = OpenWithTable(dir.path() + "/a.db");
-  ASSERT_TRUE(
-      db->Execute("INSERT INTO t VALUES(1, 'a'); INSERT INTO t VALUES(2, 'b')")
-          .ok());
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> copy =
-      SqliteDatabase::Open(dir.path() + "/copy.db", /*create=*/true);
-  ASSERT_TRUE(copy.ok());
-  ASSERT_TRUE(db->BackupTo(**copy).ok());
-  EXPECT_EQ(Count(**copy), 2);
+  ASSERT_TRUE(db->Attach(dir.path() + "/b.db", "other").ok());
+  EXPECT_TRUE(std::filesystem::exists(dir.path() + "/b.db"));
+  ASSERT_TRUE(db->Execute("CREATE TABLE other.t(k INTEGER PRIMARY KEY)").ok());
+  {
+    absl::StatusOr<SqliteTransaction> transaction =
+        SqliteTransaction::Begin(*db);
+    ASSERT_TRUE(transaction.ok());
+    ASSERT_TRUE(db->Execute("INSERT INTO main.t VALUES(1, 'a');"
+                            "INSERT INTO other.t VALUES(7)")
+                    .ok());
+    ASSERT_TRUE(transaction->Commit().ok());
+  }
+  EXPECT_EQ(Count(*db), 1);
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> other =
+      SqliteDatabase::Open(dir.path() + "/b.db", /*create=*/false);
+  ASSERT_TRUE(other.ok()) << other.status();
+  EXPECT_EQ(Count(**other), 1);
+
+  std::ofstream(dir.path() + "/junk.db") << std::string(8192, 'x');
+  absl::Status junk = db->Attach(dir.path() + "/junk.db", "junk");
+  EXPECT_EQ(junk.code(), absl::StatusCode::kFailedPrecondition) << junk;
+  EXPECT_NE(junk.message().find("junk.db"), std::string::npos) << junk;
+  EXPECT_NE(junk.message().find("corrupt"), std::string::npos) << junk;
 }
 
 }  // namespace
