@@ -7,6 +7,9 @@
 #   restart_benchmark.sh grow BUILD MEMORY SIZE [DATASET]
 #     BUILD's server grows the memory in folder MEMORY to SIZE instances
 #     (16 robots teaching the dataset's views with 2 mm noise), then stops.
+#   restart_benchmark.sh grow-serve NAME BUILD MEMORY SIZE SECONDS [DATASET]
+#     grow, then serve as below twice from the same server, never
+#     restarted: a fleet's memory that grew while it served.
 #   restart_benchmark.sh start NAME BUILD MEMORY cold|warm
 #     BUILD's server starts on MEMORY (upgrading its schema if BUILD's is
 #     newer): seconds to SERVING, the load's own milliseconds, RSS and the
@@ -86,15 +89,40 @@ stop_server() {
   pid=
 }
 
+grow() {  # BUILD SIZE DATASET: teaches the running server SIZE views
+  echo "grow $2 $("$1/client/objmem" load --server "$address" \
+    --robots 16 --duration 86400 --requests "$2" --mix teach=1 \
+    --noise 0.002 --dataset "$3" --json 2>/dev/null)" | tee -a "$log"
+}
+serve() {  # NAME BUILD SECONDS DATASET SERVING: 16 robots recognize
+  local serving after result
+  serving=$(memory_of "$pid")
+  result=$("$2/client/objmem" load --server "$address" --robots 16 \
+    --duration "$3" --mix recognize=1 --noise 0.002 \
+    --dataset "$4" --json 2>/dev/null)
+  after=$(memory_of "$pid")
+  echo "$1 serve serving_s $5 at_serving $serving after $after $result" |
+    tee -a "$log"
+}
+
 case "$1" in
   grow)
     build=$(realpath "$2") memory=$(realpath -m "$3") size=$4
     dataset=$(realpath "${5:-../shared/datasets/restaurant}")
     start_server "$build" "$memory"
     wait_serving "$build" >/dev/null
-    echo "grow $size $("$build/client/objmem" load --server "$address" \
-      --robots 16 --duration 86400 --requests "$size" --mix teach=1 \
-      --noise 0.002 --dataset "$dataset" --json 2>/dev/null)" | tee -a "$log"
+    grow "$build" "$size" "$dataset"
+    stop_server
+    ;;
+  grow-serve)
+    name=$2 build=$(realpath "$3") memory=$(realpath -m "$4") size=$5
+    seconds=$6 dataset=$(realpath "${7:-../shared/datasets/restaurant}")
+    start_server "$build" "$memory"
+    wait_serving "$build" >/dev/null
+    grow "$build" "$size" "$dataset"
+    # Twice: right after the growth, and after as long again.
+    serve "$name-1" "$build" "$seconds" "$dataset" grown
+    serve "$name-2" "$build" "$seconds" "$dataset" grown
     stop_server
     ;;
   start)
@@ -109,24 +137,18 @@ case "$1" in
     stop_server
     loaded=$(grep -o 'loaded in [0-9]* ms' "$out/server.log" | tail -1)
     echo "$name $cache serving_s $seconds ${loaded// /_} $rss" \
-      "file_bytes $(stat -c %s "$memory/objmem.db")" | tee -a "$log"
+      "file_bytes $(stat -c %s "$memory"/*.db | paste -sd+ | bc)" | tee -a "$log"
     ;;
   serve)
     name=$2 build=$(realpath "$3") memory=$(realpath "$4") seconds=$5
     dataset=$(realpath "${6:-../shared/datasets/restaurant}")
     start_server "$build" "$memory"
     started=$(wait_serving "$build")
-    serving=$(memory_of "$pid")
-    result=$("$build/client/objmem" load --server "$address" --robots 16 \
-      --duration "$seconds" --mix recognize=1 --noise 0.002 \
-      --dataset "$dataset" --json 2>/dev/null)
-    after=$(memory_of "$pid")
+    serve "$name" "$build" "$seconds" "$dataset" "$started"
     stop_server
-    echo "$name serve serving_s $started at_serving $serving after $after $result" |
-      tee -a "$log"
     ;;
   *)
-    echo "usage: $0 grow BUILD MEMORY SIZE [DATASET] | start NAME BUILD MEMORY cold|warm | serve NAME BUILD MEMORY SECONDS [DATASET]" >&2
+    echo "usage: $0 grow BUILD MEMORY SIZE [DATASET] | grow-serve NAME BUILD MEMORY SIZE SECONDS [DATASET] | start NAME BUILD MEMORY cold|warm | serve NAME BUILD MEMORY SECONDS [DATASET]" >&2
     exit 2
     ;;
 esac
