@@ -20,9 +20,10 @@ CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
 cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer \
   scene_fuzzer
 mkdir -p "$dir/artifacts"
-# A hostile header can make PCL ask for terabytes: in the real build that
-# is a std::bad_alloc which LoadPointCloudFile turns into an error, so the
-# fuzzer lets such an allocation fail (throw) rather than calling it a crash.
+# A hostile input can ask a decoder for more memory than the machine has:
+# in the real build that is a std::bad_alloc which the call turns into an
+# error, so the fuzzer lets such an allocation fail (throw) rather than
+# calling it a crash.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 pids=()
