@@ -199,6 +199,18 @@ void BallIndex::Renumber(uint32_t from, uint32_t to) {
   TrimAbsent();
 }
 
+void BallIndex::SwapRows(uint32_t a, uint32_t b) {
+  if (a == b) return;
+  const uint32_t ball_a = ball_of_row_[a];
+  const uint32_t ball_b = ball_of_row_[b];
+  Member& member_a = *Find(balls_[ball_a], a);
+  Member& member_b = *Find(balls_[ball_b], b);
+  member_a.row = b;
+  member_b.row = a;
+  ball_of_row_[a] = ball_b;
+  ball_of_row_[b] = ball_a;
+}
+
 std::vector<uint32_t> BallIndex::NumberInBallOrder() {
   std::vector<uint32_t> order;
   order.reserve(rows_);

@@ -87,6 +87,8 @@ class BallIndex {
   void Remove(uint32_t row);
   // Row `from` is now numbered `to` (a number not in the index).
   void Renumber(uint32_t from, uint32_t to);
+  // Rows a and b, both in the index, trade numbers.
+  void SwapRows(uint32_t a, uint32_t b);
   // Numbers the rows anew, ball by ball and each ball's members in their
   // order, so that the members a search reads together are neighbouring
   // rows (the memory then keeps them so: PerceptualMemory::EndBulkInsert).

@@ -70,11 +70,11 @@ PerceptualMemory::PerceptualMemory(const RecognitionOptions& options,
 
 PerceptualMemory::~PerceptualMemory() {
   {
-    std::lock_guard lock(regroup_mutex_);
+    std::lock_guard lock(upkeep_mutex_);
     stopping_ = true;
   }
-  regroup_cv_.notify_one();
-  if (regrouper_.joinable()) regrouper_.join();
+  upkeep_cv_.notify_one();
+  if (upkeeper_.joinable()) upkeeper_.join();
 }
 
 absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
@@ -236,6 +236,8 @@ void PerceptualMemory::AppendLocked(std::span<const Instance> instances) {
     for (size_t row = first; row < first + n; ++row) {
       balls_->Add(static_cast<uint32_t>(row), RowsLocked());
     }
+    appended_since_numbering_ += n;
+    RenumberIfScatteredLocked();
   }
 }
 
@@ -293,7 +295,8 @@ BallIndex::Estimate PerceptualMemory::EstimateLocked() const {
 void PerceptualMemory::BeginBulkInsert() {
   std::unique_lock lock(mutex_);
   bulk_inserting_ = true;
-  regrouped_.reset();  // EndBulkInsert groups every row anew
+  regrouped_.reset();  // EndBulkInsert groups and numbers every row anew
+  renumbering_ = false;
 }
 
 void PerceptualMemory::EndBulkInsert() {
@@ -303,7 +306,21 @@ void PerceptualMemory::EndBulkInsert() {
   if (balls_) {
     balls_->Build(id_of_row_.size(), RowsLocked(), EstimateLocked());
     PermuteRowsLocked(balls_->NumberInBallOrder());
+    appended_since_numbering_ = 0;
   }
+}
+
+void PerceptualMemory::SwapRowsLocked(uint32_t a, uint32_t b) {
+  balls_->SwapRows(a, b);
+  if (l1_index_) l1_index_->SwapRows(a, b);
+  if (color_index_) color_index_->SwapRows(a, b);
+  shapes_.SwapRows(a, b);
+  colors_.SwapRows(a, b);
+  category_of_row_.SwapRows(a, b);
+  id_of_row_.SwapRows(a, b);
+  provenance_of_row_.SwapRows(a, b);
+  row_of_id_[id_of_row_[a]] = a;
+  row_of_id_[id_of_row_[b]] = b;
 }
 
 void PerceptualMemory::PermuteRowsLocked(std::span<const uint32_t> order) {
@@ -361,37 +378,59 @@ void PerceptualMemory::RegroupIfDegradedLocked() {
   regrouped_ = std::make_unique<BallIndex>(options_, l1_index_.get(),
                                            color_index_.get());
   regrouped_rows_ = 0;
-  {
-    std::lock_guard lock(regroup_mutex_);
-    regroup_wanted_ = true;
-    if (!regrouper_.joinable()) {
-      regrouper_ = std::thread([this] { RegroupLoop(); });
-    }
-  }
-  regroup_cv_.notify_one();
+  renumbering_ = false;
+  WakeUpkeepLocked();
 }
 
-void PerceptualMemory::RegroupLoop() {
+void PerceptualMemory::RenumberIfScatteredLocked() {
+  const size_t rows = id_of_row_.size();
+  if (!BallsInUseLocked() || regrouped_ || renumbering_ ||
+      rows < kRenumberMinRows || appended_since_numbering_ * 4 < rows) {
+    return;
+  }
+  renumbering_ = true;
+  renumber_ball_ = renumber_member_ = renumber_row_ = 0;
+  appended_since_numbering_ = 0;
+  WakeUpkeepLocked();
+}
+
+void PerceptualMemory::WakeUpkeepLocked() {
+  {
+    std::lock_guard lock(upkeep_mutex_);
+    upkeep_wanted_ = true;
+    if (!upkeeper_.joinable()) {
+      upkeeper_ = std::thread([this] { UpkeepLoop(); });
+    }
+  }
+  upkeep_cv_.notify_one();
+}
+
+void PerceptualMemory::UpkeepLoop() {
   const auto stop = [this] { return stopping_; };
-  std::unique_lock signal(regroup_mutex_);
+  std::unique_lock signal(upkeep_mutex_);
   while (true) {
-    regroup_cv_.wait(signal, [this] { return stopping_ || regroup_wanted_; });
+    upkeep_cv_.wait(signal, [this] { return stopping_ || upkeep_wanted_; });
     if (stopping_) return;
-    regroup_wanted_ = false;
+    upkeep_wanted_ = false;
     // Readers (and writers) have the memory's lock between the steps.
     do {
       signal.unlock();
-      const bool more = RegroupStep();
+      const bool more = UpkeepStep();
       signal.lock();
       if (!more) break;
-    } while (!regroup_cv_.wait_for(signal, pace_.pause, stop));
+    } while (!upkeep_cv_.wait_for(signal, pace_.pause, stop));
   }
 }
 
-bool PerceptualMemory::RegroupStep() {
+bool PerceptualMemory::UpkeepStep() {
   std::unique_ptr<BallIndex> replaced;  // freed after the lock
   std::unique_lock lock(mutex_);
-  if (!regrouped_) return false;
+  if (regrouped_) return RegroupStepLocked(replaced);
+  if (renumbering_) return RenumberStepLocked();
+  return false;
+}
+
+bool PerceptualMemory::RegroupStepLocked(std::unique_ptr<BallIndex>& replaced) {
   const auto until = std::chrono::steady_clock::now() + pace_.hold;
   const size_t rows = id_of_row_.size();
   const size_t most = std::max<size_t>(1, pace_.rows);
@@ -403,7 +442,60 @@ bool PerceptualMemory::RegroupStep() {
   replaced = std::move(balls_);
   balls_ = std::move(regrouped_);
   ++regroupings_;
-  return false;
+  // The new balls' members lie anywhere: number them next.
+  appended_since_numbering_ = rows;
+  RenumberIfScatteredLocked();
+  return renumbering_;
+}
+
+bool PerceptualMemory::RenumberStepLocked() {
+  const auto until = std::chrono::steady_clock::now() + pace_.hold;
+  const size_t rows = id_of_row_.size();
+  const size_t most = std::max<size_t>(1, pace_.rows);
+  // Members already in place cost a look each: a hold looks at a few times
+  // as many as it moves.
+  for (size_t moved = 0, looked = 0; moved < most && looked < 4 * most;
+       ++looked) {
+    if (renumber_ball_ >= balls_->ball_count() || renumber_row_ >= rows) {
+      renumbering_ = false;
+      ++renumberings_;
+      return false;
+    }
+    const std::span<const BallIndex::Member> members =
+        balls_->members(static_cast<uint32_t>(renumber_ball_));
+    if (renumber_member_ >= members.size()) {
+      ++renumber_ball_;
+      renumber_member_ = 0;
+      continue;
+    }
+    const uint32_t row = members[renumber_member_++].row;
+    // A row below the cursor has its place (or came there by a deletion,
+    // which moves the last row into a hole): it stays.
+    if (row < renumber_row_) continue;
+    if (row != renumber_row_) {
+      SwapRowsLocked(row, static_cast<uint32_t>(renumber_row_));
+      ++moved;
+    }
+    ++renumber_row_;
+    if (std::chrono::steady_clock::now() >= until) break;
+  }
+  return true;
+}
+
+size_t PerceptualMemory::BallsInRowOrder() const {
+  std::shared_lock lock(mutex_);
+  if (!balls_) return 0;
+  size_t in_order = 0;
+  for (uint32_t b = 0; b < balls_->ball_count(); ++b) {
+    const std::span<const BallIndex::Member> members = balls_->members(b);
+    const auto [low, high] = std::minmax_element(
+        members.begin(), members.end(),
+        [](const BallIndex::Member& x, const BallIndex::Member& y) {
+          return x.row < y.row;
+        });
+    if (high->row - low->row + 1 == members.size()) ++in_order;
+  }
+  return in_order;
 }
 
 PerceptualMemory::BallStats PerceptualMemory::Balls() const {
@@ -412,6 +504,8 @@ PerceptualMemory::BallStats PerceptualMemory::Balls() const {
   if (balls_) stats.balls = balls_->ball_count();
   stats.regrouping = regrouped_ != nullptr;
   stats.regroupings = regroupings_;
+  stats.renumbering = renumbering_;
+  stats.renumberings = renumberings_;
   return stats;
 }
 

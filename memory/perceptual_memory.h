@@ -90,7 +90,13 @@ struct RegroupPace {
 // Deletions can leave many balls of a few rows each (BallIndex::Degraded):
 // then a new grouping is grown beside the one in use, on a thread of the
 // memory's own, a few rows per hold of the writer lock (RegroupPace), and
-// replaces it once it holds every row. Searches stay exact throughout.
+// replaces it once it holds every row. A search reads a ball's members
+// fastest where their rows lie side by side (EndBulkInsert numbers them
+// so); rows stored later are appended, and a regrouping's new balls have
+// them scattered, so once a quarter of the rows came since the last
+// numbering (or a regrouping ends), the same thread numbers them anew,
+// ball by ball, at the same pace: two rows trade numbers in every per-row
+// array at once. Searches stay exact throughout.
 //
 // GOOD's and a colour histogram's values, under Manhattan or Gower, are
 // kept by their byte indexes (QuantizedL1Index) alone: the coarse codes
@@ -156,7 +162,8 @@ class PerceptualMemory {
   // and one distance per row). It then numbers the rows anew, ball by ball,
   // so that a ball's members lie side by side in every per-row array and a
   // search reads them in sequence, not scattered (rows stored later are
-  // appended, and a regrouping keeps the numbers). Searches in between
+  // appended, and numbered anew in the background: see the class
+  // comment). Searches in between
   // stay exact: they read every row. EndBulkInsert holds the writer lock
   // throughout (seconds at a million instances): call it before serving.
   void BeginBulkInsert();
@@ -200,14 +207,21 @@ class PerceptualMemory {
   size_t DescriptorBytes() const;
 
   // The balls searched (0 for a distance that is not a metric), whether a
-  // regrouping is growing new ones, and how many regroupings have replaced
-  // the balls so far.
+  // regrouping is growing new ones, how many regroupings have replaced
+  // the balls so far, and the same for the background numbering.
   struct BallStats {
     size_t balls = 0;
     bool regrouping = false;
     uint64_t regroupings = 0;
+    bool renumbering = false;
+    uint64_t renumberings = 0;
   };
   BallStats Balls() const;
+  // How many balls have their members' rows side by side (consecutive
+  // numbers): every ball's right after EndBulkInsert or a numbering with no
+  // write in between. O(rows), under the reader lock: for tests and
+  // benchmarks.
+  size_t BallsInRowOrder() const;
 
  private:
   PerceptualMemory(const RecognitionOptions& options, RegroupPace pace);
@@ -233,6 +247,9 @@ class PerceptualMemory {
   // permutation of the rows); the caller holds the writer lock and
   // renumbers the balls itself.
   void PermuteRowsLocked(std::span<const uint32_t> order);
+  // Rows a and b trade numbers in every per-row array and the balls; the
+  // caller holds the writer lock, and no regrouping runs.
+  void SwapRowsLocked(uint32_t a, uint32_t b);
   // Row `row`'s descriptors, and every row's for the balls; the caller
   // holds a lock (the writer lock for the balls' upkeep). An indexed term
   // is rebuilt into a buffer of the calling thread's: the values stay valid
@@ -255,15 +272,28 @@ class PerceptualMemory {
   RowFilter FilterLocked(const SearchParameters& parameters) const;
   // A search's results as a recognition; the caller holds a lock.
   RecognitionResult ResultLocked(const TopKResults& found) const;
-  // Starts a regrouping if the balls are degraded and none runs; the
-  // caller holds the writer lock.
+  // Starts a regrouping if the balls are degraded and none runs (it ends
+  // a numbering in progress, which it would undo); the caller holds the
+  // writer lock.
   void RegroupIfDegradedLocked();
-  // The regrouper thread: waits for a regrouping, then runs its steps.
-  void RegroupLoop();
-  // One hold of the writer lock: adds rows to regrouped_, and puts it in
-  // place of balls_ once it holds every row. False when no regrouping is
-  // left to do.
-  bool RegroupStep();
+  // Starts a numbering if a quarter of the rows came since the last one
+  // and neither it nor a regrouping runs; the caller holds the writer lock.
+  void RenumberIfScatteredLocked();
+  // Wakes the upkeep thread, starting it the first time; the caller holds
+  // the writer lock.
+  void WakeUpkeepLocked();
+  // The upkeep thread: waits for a regrouping or a numbering, then runs
+  // its steps.
+  void UpkeepLoop();
+  // One hold of the writer lock for the regrouping, else the numbering.
+  // False when neither is left to do.
+  bool UpkeepStep();
+  // A step of each; the caller holds the writer lock.
+  bool RegroupStepLocked(std::unique_ptr<BallIndex>& replaced);
+  bool RenumberStepLocked();
+  // Memories smaller than this are not numbered in the background: their
+  // rows fit the caches anyway.
+  static constexpr size_t kRenumberMinRows = 4096;
 
   const RecognitionOptions options_;
   const size_t dimension_;        // of the shape descriptor
@@ -308,14 +338,24 @@ class PerceptualMemory {
   std::unique_ptr<BallIndex> regrouped_;
   size_t regrouped_rows_ = 0;
   uint64_t regroupings_ = 0;
+  // The numbering: rows stored since the last one began, and one in
+  // progress, which has given rows [0, renumber_row_) to the members of
+  // the balls before renumber_ball_ and of its first renumber_member_, in
+  // their order (as far as writes since let it), and how many ended.
+  size_t appended_since_numbering_ = 0;
+  bool renumbering_ = false;
+  size_t renumber_ball_ = 0;
+  size_t renumber_member_ = 0;
+  size_t renumber_row_ = 0;
+  uint64_t renumberings_ = 0;
   const RegroupPace pace_;
-  // The regrouper: started with the first regrouping, woken by
-  // regroup_wanted_, stopped by the destructor.
-  std::mutex regroup_mutex_;
-  std::condition_variable regroup_cv_;
-  bool regroup_wanted_ = false;
+  // The upkeep thread: started with the first regrouping or numbering,
+  // woken by upkeep_wanted_, stopped by the destructor.
+  std::mutex upkeep_mutex_;
+  std::condition_variable upkeep_cv_;
+  bool upkeep_wanted_ = false;
   bool stopping_ = false;
-  std::thread regrouper_;
+  std::thread upkeeper_;
   // Category names ever used, their index, and their current instances:
   // how many, and how many each robot stored.
   struct CategoryTally {

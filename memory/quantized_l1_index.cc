@@ -494,6 +494,28 @@ void QuantizedL1Index::Permute(std::span<const uint32_t> order,
   wide_ = std::move(wide);
 }
 
+void QuantizedL1Index::SwapRows(size_t a, size_t b) {
+  codes_.SwapRows(a, b);
+  errors_.SwapRows(a, b);
+  if (pool_) {
+    coarse_codes_.SwapRows(a, b);
+    coarse_errors_.SwapRows(a, b);
+  }
+  forms_.SwapRows(a, b);
+  totals_.SwapRows(a, b);
+  nibbles_.SwapRows(a, b);
+  auto node_a = wide_.extract(static_cast<uint32_t>(a));
+  auto node_b = wide_.extract(static_cast<uint32_t>(b));
+  if (node_a) {
+    node_a.key() = static_cast<uint32_t>(b);
+    wide_.insert(std::move(node_a));
+  }
+  if (node_b) {
+    node_b.key() = static_cast<uint32_t>(a);
+    wide_.insert(std::move(node_b));
+  }
+}
+
 QuantizedL1Index::Query QuantizedL1Index::Quantize(
     std::span<const float> values) const {
   Query query;

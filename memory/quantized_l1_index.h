@@ -98,6 +98,8 @@ class QuantizedL1Index {
   // [0, size()), and `inverse` its inverse (row r goes to inverse[r]).
   void Permute(std::span<const uint32_t> order,
                std::span<const uint32_t> inverse);
+  // Rows a and b trade places.
+  void SwapRows(size_t a, size_t b);
 
   // The query in the index's form.
   struct Query {

@@ -97,6 +97,11 @@ class RowBlocks {
     }
   }
 
+  // Rows a and b trade places.
+  void SwapRows(size_t a, size_t b) {
+    std::swap_ranges(Row(a), Row(a) + stride_, Row(b));
+  }
+
   // Moves the last row into `row` (as the memory does with its rows) and
   // drops the last. One emptied block is kept (a memory that shrinks and
   // grows around a block's edge allocates nothing), a second is freed.
@@ -188,6 +193,7 @@ class ValueBlocks {
   void RemoveRow(size_t row) { rows_.RemoveRow(row); }
   // Puts value order[i] at i (RowBlocks::Permute).
   void Permute(std::span<const uint32_t> order) { rows_.Permute(order); }
+  void SwapRows(size_t a, size_t b) { rows_.SwapRows(a, b); }
   void clear() { rows_ = RowBlocks<T>(1); }
 
  private:

@@ -550,6 +550,101 @@ TEST(MemorySearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
   }
 }
 
+// A memory grown by Teach (rows appended as they come, each ball's members
+// scattered) numbers its rows anew on its own thread, a few per hold of the
+// writer lock, once a quarter of them came since the last numbering:
+// searches stay exact while it runs and while rows are taught and deleted
+// under it, and once a numbering ran with no write after its start, every
+// ball's members are neighbouring rows.
+TEST(MemorySearchTest, AGrownMemoryIsNumberedInBallOrderInTheBackground) {
+  RecognitionOptions options;
+  options.shape.good.bins = 8;  // 192 values, Manhattan
+  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
+      options, {.rows = 64,
+                .hold = std::chrono::milliseconds(2),
+                .pause = std::chrono::milliseconds(1)});
+  std::mt19937 rng(23);
+  const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
+  std::map<InstanceId, ObjectView> live;
+  const auto teach = [&] {
+    const ObjectView view = AsCounts(ClusteredView(options, prototypes, rng),
+                                     options, rng() % 2 ? 3000 : 50000);
+    live[*memory->Teach("c", view, {})] = view;
+  };
+  const auto expect_exact = [&](const std::string& where) {
+    for (int q = 0; q < 4; ++q) {
+      const ObjectView view = ClusteredView(options, prototypes, rng);
+      const absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 3);
+      ASSERT_TRUE(got.ok()) << where;
+      std::vector<std::pair<float, InstanceId>> brute;
+      for (const auto& [id, stored] : live) {
+        brute.emplace_back(
+            WeightedDistance(view.shape, view.color, stored.shape, stored.color,
+                             options),
+            id);
+      }
+      std::sort(brute.begin(), brute.end());
+      ASSERT_EQ(got->neighbours.size(), 3u) << where;
+      for (size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(got->neighbours[k].distance, brute[k].first)
+            << where << " k=" << k;
+        EXPECT_EQ(got->neighbours[k].id, brute[k].second)
+            << where << " k=" << k;
+      }
+    }
+  };
+  const auto started = [&](uint64_t ended_before) {
+    const PerceptualMemory::BallStats balls = memory->Balls();
+    return balls.renumbering || balls.renumberings > ended_before;
+  };
+  const auto wait_idle = [&] {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (memory->Balls().renumbering &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_FALSE(memory->Balls().renumbering);
+  };
+  // Grown one Teach at a time up to the first numbering, searched and
+  // written while it runs.
+  while (!started(0)) teach();
+  EXPECT_GE(live.size(), 4096u);
+  int writes_during = 0;
+  for (int i = 0; i < 200 && memory->Balls().renumbering; ++i) {
+    teach();
+    if (i % 4 == 0) {
+      auto it = std::next(live.begin(), static_cast<long>(rng() % live.size()));
+      ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
+      live.erase(it);
+    }
+    ++writes_during;
+    expect_exact(absl::StrCat("during the numbering, write ", i));
+  }
+  EXPECT_GT(writes_during, 0) << "the numbering ended before a write";
+  ASSERT_NO_FATAL_FAILURE(wait_idle());
+  expect_exact("after the numbering");
+  // Past a quarter more, the next numbering starts, and with no write
+  // after its start it leaves every ball in row order.
+  const uint64_t ended = memory->Balls().renumberings;
+  EXPECT_GE(ended, 1u);
+  while (!started(ended)) teach();
+  ASSERT_NO_FATAL_FAILURE(wait_idle());
+  const PerceptualMemory::BallStats numbered = memory->Balls();
+  EXPECT_EQ(numbered.renumberings, ended + 1);
+  EXPECT_GT(numbered.balls, 40u);
+  EXPECT_EQ(memory->BallsInRowOrder(), numbered.balls);
+  expect_exact("after the second numbering");
+  size_t i = 0;
+  for (const auto& [id, view] : live) {
+    if (i++ % 101 != 0) continue;
+    absl::StatusOr<Instance> stored = memory->GetInstance(id);
+    ASSERT_TRUE(stored.ok()) << id;
+    EXPECT_EQ(stored->view.shape, view.shape) << id;
+    EXPECT_EQ(stored->view.color, view.color) << id;
+  }
+}
+
 // A pace of zero rows per hold still adds one row per hold, so the
 // regrouping ends.
 TEST(MemorySearchTest, AZeroRowPaceStillRegroups) {
