@@ -167,10 +167,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const int64_t instances = static_cast<int64_t>(memory_view->size());
     const PerceptualMemory::BallStats balls = memory_view->Balls();
     return ServerMetrics::MemoryGauges{
-        instances, static_cast<int64_t>(memory_view->Categories().size()),
+        instances,
+        static_cast<int64_t>(memory_view->Categories().size()),
         static_cast<int64_t>(memory_view->DescriptorBytes()),
         static_cast<int64_t>(balls.balls),
-        static_cast<int64_t>(balls.regroupings)};
+        static_cast<int64_t>(balls.regroupings),
+        static_cast<int64_t>(balls.renumberings)};
   });
   server->pipeline_ = std::make_unique<WritePipeline>(
       *server->store_, *server->memory_, *server->metrics_);

@@ -143,7 +143,12 @@ std::string ServerMetrics::Render() const {
       "background.\n"
       "# TYPE objmem_memory_regroupings_total counter\n"
       "objmem_memory_regroupings_total ",
-      g.regroupings, "\n");
+      g.regroupings, "\n",
+      "# HELP objmem_memory_renumberings_total Rows numbered anew in ball "
+      "order in the background, whole passes.\n"
+      "# TYPE objmem_memory_renumberings_total counter\n"
+      "objmem_memory_renumberings_total ",
+      g.renumberings, "\n");
   return out;
 }
 

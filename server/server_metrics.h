@@ -27,6 +27,8 @@ namespace objmem::server {
 //                                         byte indexes and balls (gauge)
 //   objmem_memory_balls                   balls the search reads (gauge)
 //   objmem_memory_regroupings_total       degraded balls rebuilt (counter)
+//   objmem_memory_renumberings_total      rows numbered anew in ball order
+//                                         in the background (counter)
 class ServerMetrics {
  public:
   // The RPCs measured; RecognizeStream counts each message.
@@ -61,6 +63,7 @@ class ServerMetrics {
     int64_t descriptor_bytes = 0;
     int64_t balls = 0;
     int64_t regroupings = 0;
+    int64_t renumberings = 0;
   };
 
   // `gauges` is read at each scrape.

@@ -148,6 +148,7 @@ TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
   EXPECT_LE(Sample(after, "objmem_memory_descriptor_bytes"), rows + ball + 128);
   EXPECT_EQ(Sample(after, "objmem_memory_balls"), 1);
   EXPECT_EQ(Sample(after, "objmem_memory_regroupings_total"), 0);
+  EXPECT_EQ(Sample(after, "objmem_memory_renumberings_total"), 0);
   EXPECT_EQ(Get(port, "/other")->status, 404);
 
   // The live scrape, not just the renderer, is what Prometheus reads.
@@ -181,9 +182,8 @@ namespace {
 // The text itself, rendered without a server, and checked by Prometheus's
 // own linter where it is installed.
 TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
-  ServerMetrics metrics([] {
-    return ServerMetrics::MemoryGauges{7, 3, 1260, 2, 1};
-  });
+  ServerMetrics metrics(
+      [] { return ServerMetrics::MemoryGauges{7, 3, 1260, 2, 1, 3}; });
   metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.002);
   metrics.RecordCall(ServerMetrics::kTeach, absl::StatusCode::kOk, 0.0002);
   metrics.RecordCall(ServerMetrics::kRecognize,
@@ -217,6 +217,7 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
   EXPECT_EQ(Sample(text, "objmem_memory_descriptor_bytes"), 1260);
   EXPECT_EQ(Sample(text, "objmem_memory_balls"), 2);
   EXPECT_EQ(Sample(text, "objmem_memory_regroupings_total"), 1);
+  EXPECT_EQ(Sample(text, "objmem_memory_renumberings_total"), 3);
   // Histogram buckets are cumulative and end in +Inf = _count.
   EXPECT_EQ(Sample(text,
                    "objmem_request_seconds_bucket{rpc="
