@@ -477,7 +477,10 @@ bool PerceptualMemory::RenumberStepLocked() {
       ++moved;
     }
     ++renumber_row_;
-    if (std::chrono::steady_clock::now() >= until) break;
+    // A Teach's apply waits for no more than one row's move.
+    if (mutex_.WriterWaiting() || std::chrono::steady_clock::now() >= until) {
+      break;
+    }
   }
   return true;
 }

@@ -95,8 +95,9 @@ struct RegroupPace {
 // so); rows stored later are appended, and a regrouping's new balls have
 // them scattered, so once a quarter of the rows came since the last
 // numbering (or a regrouping ends), the same thread numbers them anew,
-// ball by ball, at the same pace: two rows trade numbers in every per-row
-// array at once. Searches stay exact throughout.
+// ball by ball, at the same pace, but ending a hold as soon as a writer
+// waits (a Teach's apply waits one row's move at most): two rows trade
+// numbers in every per-row array at once. Searches stay exact throughout.
 //
 // GOOD's and a colour histogram's values, under Manhattan or Gower, are
 // kept by their byte indexes (QuantizedL1Index) alone: the coarse codes
