@@ -454,6 +454,59 @@ TEST(MemorySearchTest, BallsAnswerAsAFullScanForEveryMetric) {
   }
 }
 
+// A memory of GOOD with 8 bins (192 values, Manhattan) taught clustered
+// views one at a time, as counts of a few thousand points or tens of
+// thousands, and the views it holds: for the tests of its background
+// upkeep, whose answers must stay a brute force's over the live views.
+struct TaughtMemory {
+  TaughtMemory(RegroupPace pace, unsigned seed) : rng(seed) {
+    options.shape.good.bins = 8;
+    memory = *PerceptualMemory::Create(options, pace);
+    prototypes = ClusterPrototypes(rng);
+  }
+  void Teach() {
+    const ObjectView view = AsCounts(ClusteredView(options, prototypes, rng),
+                                     options, rng() % 2 ? 3000 : 50000);
+    live[*memory->Teach("c", view, {})] = view;
+  }
+  void ForgetOne() {
+    auto it = std::next(live.begin(), static_cast<long>(rng() % live.size()));
+    ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
+    live.erase(it);
+  }
+  // Each of `queries` answers' k nearest is the brute force's, distance
+  // and id (ties: the smaller id).
+  void ExpectExact(const std::string& where, int queries, size_t k) {
+    for (int q = 0; q < queries; ++q) {
+      const ObjectView view = ClusteredView(options, prototypes, rng);
+      const absl::StatusOr<RecognitionResult> got =
+          memory->Recognize(view, static_cast<int>(k));
+      ASSERT_TRUE(got.ok()) << where;
+      std::vector<std::pair<float, InstanceId>> brute;
+      for (const auto& [id, stored] : live) {
+        brute.emplace_back(
+            WeightedDistance(view.shape, view.color, stored.shape, stored.color,
+                             options),
+            id);
+      }
+      std::sort(brute.begin(), brute.end());
+      ASSERT_EQ(got->neighbours.size(), k) << where;
+      for (size_t i = 0; i < k; ++i) {
+        EXPECT_EQ(got->neighbours[i].distance, brute[i].first)
+            << where << " k=" << i;
+        EXPECT_EQ(got->neighbours[i].id, brute[i].second)
+            << where << " k=" << i;
+      }
+    }
+  }
+
+  RecognitionOptions options;
+  std::mt19937 rng;
+  std::unique_ptr<PerceptualMemory> memory;
+  std::vector<std::vector<float>> prototypes;
+  std::map<InstanceId, ObjectView> live;
+};
+
 // Deleting most of a memory leaves many balls of a few rows each
 // (BallIndex::Degraded): the memory grows a new grouping on its own
 // thread, a few rows per hold of the writer lock, while searches stay
@@ -462,52 +515,21 @@ TEST(MemorySearchTest, BallsAnswerAsAFullScanForEveryMetric) {
 // answers as a scan of every row. The views are counts, of a few thousand
 // points or tens of thousands, kept in both of their forms as rows move.
 TEST(MemorySearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
-  RecognitionOptions options;
-  options.shape.good.bins = 8;  // 192 values, Manhattan
   // Slow steps (16 rows per hold, 40 ms apart), so that the writes below
   // land in the middle of the regrouping.
-  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
-      options, {.rows = 16,
-                .hold = std::chrono::milliseconds(2),
-                .pause = std::chrono::milliseconds(40)});
-  std::mt19937 rng(21);
-  const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
-  std::map<InstanceId, ObjectView> live;
-  const auto teach = [&] {
-    const ObjectView view = AsCounts(ClusteredView(options, prototypes, rng),
-                                     options, rng() % 2 ? 3000 : 50000);
-    live[*memory->Teach("c", view, {})] = view;
-  };
-  const auto forget_one = [&] {
-    auto it = std::next(live.begin(), static_cast<long>(rng() % live.size()));
-    ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
-    live.erase(it);
-  };
-  // Each answer's distances are a brute force's over the live views, and
-  // each neighbour is the live view at its distance.
+  TaughtMemory taught({.rows = 16,
+                       .hold = std::chrono::milliseconds(2),
+                       .pause = std::chrono::milliseconds(40)},
+                      21);
+  PerceptualMemory* memory = taught.memory.get();
+  std::mt19937& rng = taught.rng;
+  const RecognitionOptions& options = taught.options;
+  const std::vector<std::vector<float>>& prototypes = taught.prototypes;
+  std::map<InstanceId, ObjectView>& live = taught.live;
+  const auto teach = [&] { taught.Teach(); };
+  const auto forget_one = [&] { taught.ForgetOne(); };
   const auto expect_exact = [&](const std::string& where) {
-    for (int q = 0; q < 8; ++q) {
-      const ObjectView view = ClusteredView(options, prototypes, rng);
-      const absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 5);
-      ASSERT_TRUE(got.ok()) << where;
-      std::vector<float> brute;
-      for (const auto& [id, stored] : live) {
-        brute.push_back(WeightedDistance(view.shape, view.color, stored.shape,
-                                         stored.color, options));
-      }
-      std::sort(brute.begin(), brute.end());
-      ASSERT_EQ(got->neighbours.size(), 5u) << where;
-      for (size_t k = 0; k < 5; ++k) {
-        const Neighbour& n = got->neighbours[k];
-        EXPECT_EQ(n.distance, brute[k]) << where << " k=" << k;
-        ASSERT_TRUE(live.contains(n.id)) << where << " k=" << k;
-        const ObjectView& stored = live.at(n.id);
-        EXPECT_EQ(n.distance,
-                  WeightedDistance(view.shape, view.color, stored.shape,
-                                   stored.color, options))
-            << where << " k=" << k;
-      }
-    }
+    taught.ExpectExact(where, 8, 5);
   };
   for (int i = 0; i < 8000; ++i) teach();
   const PerceptualMemory::BallStats grown = memory->Balls();
@@ -557,41 +579,15 @@ TEST(MemorySearchTest, ADegradedGroupingIsRegroupedInTheBackground) {
 // under it, and once a numbering ran with no write after its start, every
 // ball's members are neighbouring rows.
 TEST(MemorySearchTest, AGrownMemoryIsNumberedInBallOrderInTheBackground) {
-  RecognitionOptions options;
-  options.shape.good.bins = 8;  // 192 values, Manhattan
-  std::unique_ptr<PerceptualMemory> memory = *PerceptualMemory::Create(
-      options, {.rows = 64,
-                .hold = std::chrono::milliseconds(2),
-                .pause = std::chrono::milliseconds(1)});
-  std::mt19937 rng(23);
-  const std::vector<std::vector<float>> prototypes = ClusterPrototypes(rng);
-  std::map<InstanceId, ObjectView> live;
-  const auto teach = [&] {
-    const ObjectView view = AsCounts(ClusteredView(options, prototypes, rng),
-                                     options, rng() % 2 ? 3000 : 50000);
-    live[*memory->Teach("c", view, {})] = view;
-  };
+  TaughtMemory taught({.rows = 64,
+                       .hold = std::chrono::milliseconds(2),
+                       .pause = std::chrono::milliseconds(1)},
+                      23);
+  PerceptualMemory* memory = taught.memory.get();
+  std::map<InstanceId, ObjectView>& live = taught.live;
+  const auto teach = [&] { taught.Teach(); };
   const auto expect_exact = [&](const std::string& where) {
-    for (int q = 0; q < 4; ++q) {
-      const ObjectView view = ClusteredView(options, prototypes, rng);
-      const absl::StatusOr<RecognitionResult> got = memory->Recognize(view, 3);
-      ASSERT_TRUE(got.ok()) << where;
-      std::vector<std::pair<float, InstanceId>> brute;
-      for (const auto& [id, stored] : live) {
-        brute.emplace_back(
-            WeightedDistance(view.shape, view.color, stored.shape, stored.color,
-                             options),
-            id);
-      }
-      std::sort(brute.begin(), brute.end());
-      ASSERT_EQ(got->neighbours.size(), 3u) << where;
-      for (size_t k = 0; k < 3; ++k) {
-        EXPECT_EQ(got->neighbours[k].distance, brute[k].first)
-            << where << " k=" << k;
-        EXPECT_EQ(got->neighbours[k].id, brute[k].second)
-            << where << " k=" << k;
-      }
-    }
+    taught.ExpectExact(where, 4, 3);
   };
   const auto started = [&](uint64_t ended_before) {
     const PerceptualMemory::BallStats balls = memory->Balls();
@@ -614,9 +610,7 @@ TEST(MemorySearchTest, AGrownMemoryIsNumberedInBallOrderInTheBackground) {
   for (int i = 0; i < 200 && memory->Balls().renumbering; ++i) {
     teach();
     if (i % 4 == 0) {
-      auto it = std::next(live.begin(), static_cast<long>(rng() % live.size()));
-      ASSERT_TRUE(memory->DeleteInstance(it->first).ok());
-      live.erase(it);
+      ASSERT_NO_FATAL_FAILURE(taught.ForgetOne());
     }
     ++writes_during;
     expect_exact(absl::StrCat("during the numbering, write ", i));
