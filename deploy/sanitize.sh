@@ -9,18 +9,10 @@
 #                             (deploy/fuzz.sh runs them)
 #   deploy/sanitize.sh tsan   ThreadSanitizer, in build-tsan, every test
 #                             but the gRPC ones (see below)
-# A second word does one half: `build` only builds, `test` only runs the
-# tests of a build made before (deploy/test.sh builds while the Release
-# suite runs).
 # Expects the packages of deploy/install-deps.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
-step=${2:-all}
-case "$step" in
-  all|build|test) ;;
-  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
-esac
 case "$kind" in
   # -O1, as AddressSanitizer's documentation advises: it compiles faster
   # than -O2 and finds the same errors (BENCHMARKS.md, "Issue 22: CI time");
@@ -30,22 +22,19 @@ case "$kind" in
                    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG")
         export CC=clang-14 CXX=clang++-14 ;;
   tsan) configure=(-DOBJMEM_SANITIZE=thread) ;;
-  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
+  *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
 esac
 dir=build-$kind
 # Set before the build too: it runs each test binary to list its tests.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
-if [ "$step" != test ]; then
-  generator=()
-  [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
-  cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
-    -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
-  cmake --build "$dir" --parallel "$(nproc)"
-fi
-[ "$step" != build ] || exit 0
+generator=()
+[ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
+  -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
+cmake --build "$dir" --parallel "$(nproc)"
 filter=()
 if [ "$kind" = asan ]; then
   # Checks of the source (format, layers) do not depend on the build; the

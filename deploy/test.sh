@@ -18,21 +18,6 @@ cd "$(dirname "$0")/.."
 export OBJMEM_WERROR=ON
 bash deploy/install-deps.sh
 bash deploy/build.sh
-# The sanitizer build compiles while the Release suite runs, at the lowest
-# CPU priority: the suite spends much of its time waiting (for servers to
-# start, for PostgreSQL, for the browser), and a test that wants a core
-# takes it back from the compiler at once. Its output is shown once the
-# suite is done.
-asan_log=$(mktemp)
-nice -n 19 bash deploy/sanitize.sh asan build >"$asan_log" 2>&1 &
-asan_build=$!
-release=0
-(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900) || release=$?
-built=0
-wait "$asan_build" || built=$?
-cat "$asan_log"
-rm -f "$asan_log"
-[ "$release" -eq 0 ] || { echo "the Release suite failed" >&2; exit "$release"; }
-[ "$built" -eq 0 ] || { echo "the sanitizer build failed" >&2; exit "$built"; }
-bash deploy/sanitize.sh asan test
+(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
+bash deploy/sanitize.sh asan
 bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"
