@@ -1018,16 +1018,24 @@ absl::StatusOr<PointCloud> SqliteMemoryStore::Cloud(InstanceId id) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *reader_,
-      "SELECT cloud_xyz, cloud_rgb FROM clouds.clouds c "
-      "JOIN main.instances i ON i.id = c.id WHERE c.id = ?1");
+      "SELECT c.id IS NOT NULL, cloud_xyz, cloud_rgb FROM main.instances i "
+      "LEFT JOIN clouds.clouds c ON c.id = i.id WHERE i.id = ?1");
   if (!query.ok()) return query.status();
   query->BindInt(1, id);
   absl::StatusOr<bool> row = query->Step();
   if (!row.ok()) return row.status();
-  if (!*row)
+  if (!*row) {
     return absl::NotFoundError(
         absl::StrCat("instance ", id, " does not exist"));
-  return DecodeCloud(query->ColumnBlob(0), query->ColumnBlob(1));
+  }
+  // Every instance's cloud is committed before it: only a damaged file
+  // loses one.
+  if (query->ColumnInt(0) == 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("instance ", id, " has no cloud in ", clouds_path_,
+                     " (the database file is corrupt)"));
+  }
+  return DecodeCloud(query->ColumnBlob(1), query->ColumnBlob(2));
 }
 
 absl::Status SqliteMemoryStore::Close() {

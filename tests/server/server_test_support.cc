@@ -78,6 +78,13 @@ bool ServerProcess::WaitForPort(std::chrono::milliseconds timeout) {
   while (std::chrono::steady_clock::now() < until) {
     std::ifstream in(port_file_);
     if (in >> port_ && port_ > 0) return true;
+    // A server that exited will never listen (left unreaped for Stop).
+    siginfo_t info{};
+    if (waitid(P_PID, static_cast<id_t>(pid_), &info,
+               WEXITED | WNOHANG | WNOWAIT) == 0 &&
+        info.si_pid == pid_) {
+      return false;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;

@@ -35,7 +35,8 @@ class ServerProcess {
                 std::vector<std::string> flags = {},
                 std::optional<uid_t> run_as = std::nullopt);
   ~ServerProcess();
-  // Waits for the port file; the address is then known.
+  // Waits for the port file; the address is then known. False at once
+  // when the server exits first (Stop still gives its exit code).
   bool WaitForPort(std::chrono::milliseconds timeout);
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   // Sends `signal` and waits for the exit; returns the exit code, or 128 + n
