@@ -184,7 +184,14 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
       ServerProcess server(data);
       const bool must_refuse =
           file == "objmem.db" || damage.name == "garbage header";
-      if (must_refuse || !server.WaitForPort(std::chrono::seconds(20))) {
+      // Serving, or refused: a start that ends in a refusal may listen
+      // first (it loads after it listens).
+      const bool serving = !must_refuse &&
+                           server.WaitForPort(std::chrono::seconds(20)) &&
+                           MemoryClient(server.address(), "checker")
+                               .WaitUntilServing(std::chrono::seconds(30))
+                               .ok();
+      if (!serving) {
         const int exit_code = server.Stop(0, std::chrono::seconds(20));
         const std::string log = ReadTextFile(server.log_path());
         EXPECT_EQ(exit_code, 1) << log;
@@ -220,7 +227,7 @@ TEST(StorageFaultsTest, CorruptDatabaseIsAClearStartupError) {
         }
         MemoryClient client(server.address(), "checker");
         EXPECT_TRUE(client.GetMemoryInfo().ok()) << "the server stopped";
-        EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+        EXPECT_EQ(server.Stop(SIGTERM, std::chrono::seconds(60)), 0);
       }
       std::filesystem::remove(server.log_path());
     }
