@@ -123,6 +123,14 @@ absl::StatusOr<int64_t> Value(SqliteDatabase& db, std::string_view sql,
   return *row ? query->ColumnInt(0) : otherwise;
 }
 
+// Runs `sql` in one transaction of its own, committed.
+absl::Status ExecuteInTransaction(SqliteDatabase& db, std::string_view sql) {
+  absl::StatusOr<SqliteTransaction> transaction = SqliteTransaction::Begin(db);
+  if (!transaction.ok()) return transaction.status();
+  if (absl::Status done = db.Execute(sql); !done.ok()) return done;
+  return transaction->Commit();
+}
+
 // Runs `work` under a rollback journal, with freed pages left as they are.
 // `work` may copy whole tables (the memory's size): WAL would write their
 // pages twice, and hold a WAL as large as the memory meanwhile. Only this
@@ -156,20 +164,11 @@ absl::Status UpgradeSchema(SqliteDatabase& db) {
   if (*version == SqliteMemoryStore::kSchemaVersion) return absl::OkStatus();
   return InRollbackJournal(db, [&]() -> absl::Status {
     for (int64_t v = *version; v < SqliteMemoryStore::kSchemaVersion; ++v) {
-      absl::StatusOr<SqliteTransaction> transaction =
-          SqliteTransaction::Begin(db);
-      if (!transaction.ok()) return transaction.status();
-      if (absl::Status applied = db.Execute(kSchemaUpgrades[v]);
+      if (absl::Status applied = ExecuteInTransaction(
+              db, absl::StrCat(kSchemaUpgrades[v],
+                               "PRAGMA main.user_version = ", v + 1));
           !applied.ok()) {
         return applied;
-      }
-      if (absl::Status bumped =
-              db.Execute(absl::StrCat("PRAGMA main.user_version = ", v + 1));
-          !bumped.ok()) {
-        return bumped;
-      }
-      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
-        return committed;
       }
     }
     return absl::OkStatus();
@@ -187,36 +186,22 @@ absl::Status MoveCloudsOut(SqliteDatabase& db) {
   if (!held.ok()) return held.status();
   if (!*held) return absl::OkStatus();
   return InRollbackJournal(db, [&]() -> absl::Status {
-    {
-      absl::StatusOr<SqliteTransaction> transaction =
-          SqliteTransaction::Begin(db);
-      if (!transaction.ok()) return transaction.status();
-      if (absl::Status moved = db.Execute(
-              "DELETE FROM clouds.clouds;"
-              "INSERT INTO clouds.clouds SELECT id, cloud_xyz, cloud_rgb "
-              "  FROM main.clouds ORDER BY id;"
-              "INSERT INTO clouds.meta(key, value) "
-              "  SELECT 'swept_through', COALESCE(MAX(position), 0) "
-              "  FROM main.changes WHERE true "
-              "  ON CONFLICT(key) DO UPDATE SET value = excluded.value");
-          !moved.ok()) {
-        return moved;
-      }
-      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
-        return committed;
-      }
+    if (absl::Status moved = ExecuteInTransaction(
+            db,
+            "DELETE FROM clouds.clouds;"
+            "INSERT INTO clouds.clouds SELECT id, cloud_xyz, cloud_rgb "
+            "  FROM main.clouds ORDER BY id;"
+            "INSERT INTO clouds.meta(key, value) "
+            "  SELECT 'swept_through', COALESCE(MAX(position), 0) "
+            "  FROM main.changes WHERE true "
+            "  ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+        !moved.ok()) {
+      return moved;
     }
-    {
-      absl::StatusOr<SqliteTransaction> transaction =
-          SqliteTransaction::Begin(db);
-      if (!transaction.ok()) return transaction.status();
-      if (absl::Status dropped = db.Execute("DROP TABLE main.clouds");
-          !dropped.ok()) {
-        return dropped;
-      }
-      if (absl::Status committed = transaction->Commit(); !committed.ok()) {
-        return committed;
-      }
+    if (absl::Status dropped =
+            ExecuteInTransaction(db, "DROP TABLE main.clouds");
+        !dropped.ok()) {
+      return dropped;
     }
     return db.Execute("VACUUM main");
   });
@@ -599,25 +584,14 @@ absl::Status SqliteMemoryStore::SetConfiguration(
 }
 
 absl::StatusOr<InstanceId> SqliteMemoryStore::NextInstanceId() {
-  absl::StatusOr<SqliteStatement> query =
-      SqliteStatement::Prepare(*writer_,
-                               "SELECT MAX(COALESCE((SELECT CAST(value AS "
-                               "INTEGER) FROM main.meta WHERE key = "
-                               "'next_instance_id'), 1), COALESCE((SELECT "
-                               "MAX(id) + 1 FROM instances), 1))");
-  if (!query.ok()) return query.status();
-  absl::StatusOr<bool> row = query->Step();
-  if (!row.ok()) return row.status();
-  return query->ColumnInt(0);
+  return Value(*writer_,
+               "SELECT MAX(COALESCE((SELECT CAST(value AS INTEGER) FROM "
+               "main.meta WHERE key = 'next_instance_id'), 1), "
+               "COALESCE((SELECT MAX(id) + 1 FROM main.instances), 1))");
 }
 
 absl::StatusOr<MemoryVersion> SqliteMemoryStore::LogHead() {
-  absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
-      *writer_, "SELECT COALESCE(MAX(position), 0) FROM changes");
-  if (!query.ok()) return query.status();
-  absl::StatusOr<bool> row = query->Step();
-  if (!row.ok()) return row.status();
-  return query->ColumnInt(0);
+  return Value(*writer_, "SELECT COALESCE(MAX(position), 0) FROM main.changes");
 }
 
 absl::StatusOr<MemoryVersion> SqliteMemoryStore::AppendToLog(
