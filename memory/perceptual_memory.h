@@ -71,10 +71,11 @@ struct RecognitionQuery {
   SearchParameters parameters;
 };
 
-// How a PerceptualMemory's regrouping shares the writer lock: each hold
-// adds at most `rows` rows to the new grouping and lasts at most about
-// `hold`, but adds one row at least (so a zero still progresses), then the
-// lock is left free for `pause`.
+// How a PerceptualMemory's background upkeep shares the writer lock: each
+// hold adds at most `rows` rows to the new grouping (or moves as many to
+// their place in ball order) and lasts at most about `hold`, but handles
+// one row at least (so a zero still progresses), then the lock is left
+// free for `pause`.
 struct RegroupPace {
   size_t rows = 1024;
   std::chrono::microseconds hold{2000};
@@ -108,11 +109,11 @@ struct RegroupPace {
 //
 // Thread-safe: any number of concurrent readers (Recognize, GetInstance,
 // Categories, ...) share a reader lock; writers take it exclusively. Teach,
-// Correct, DeleteInstance and the regrouping's steps hold it for work
-// bounded by a ball's size, Insert for its batch, never the memory's. Two
-// hold it longer: ForgetCategory, for every row of the category at once
-// (each a DeleteInstance's work: readers never see half a category; 5 ms
-// for 5,000 rows of 100,000, 75-87 ms for 50,000 of a million, in
+// Correct, DeleteInstance and the upkeep's steps (RegroupPace) hold it for
+// work bounded by a ball's size or the pace, Insert for its batch, never the
+// memory's. Two hold it longer: ForgetCategory, for every row of the category
+// at once (each a DeleteInstance's work: readers never see half a category; 5
+// ms for 5,000 rows of 100,000, 75-87 ms for 50,000 of a million, in
 // search_benchmark's BM_ForgetCategory), and
 // EndBulkInsert, for the whole grouping (seconds at a million: before
 // serving). A server forgets a category as its store's log does, one
