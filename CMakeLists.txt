@@ -10,6 +10,12 @@ endif()
 
 option(OBJMEM_BUILD_TESTS "Build the test suite" ON)
 option(OBJMEM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# The suites that drive objmem-server from outside, as separate processes:
+# the browser, ROS, Python and packaging tests, the replicas over one
+# PostgreSQL, the network faults and the kill -9 storm. The sanitizer build
+# leaves them out (deploy/sanitize.sh says why), so it does not compile them.
+option(OBJMEM_BUILD_OUTSIDE_SUITES
+  "Build the suites that drive objmem-server from outside" ON)
 
 # Warnings stay at zero. -ffp-contract=off keeps float arithmetic exactly as
 # written (no fused multiply-add), which the GOOD reference conformance needs.

@@ -31,34 +31,36 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
 generator=()
 [ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
+# Neither builds the suites that drive objmem-server from outside
+# (OBJMEM_BUILD_OUTSIDE_SUITES: the browser, ROS, Python client and packaging
+# tests, the replicas over one PostgreSQL, the network faults, the kill -9
+# storm). What they reach inside the server is reached under the sanitizers
+# by the C++ suites too (http_api_test, the server and process tests,
+# write_pipeline_test and memory_store_test over PostgreSQL,
+# correct_forwarder_test), and the packaging tests check what is installed
+# and where, not the code: they run in the Release pass.
 cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
+  -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF \
   -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
 cmake --build "$dir" --parallel "$(nproc)"
 filter=()
 if [ "$kind" = asan ]; then
-  # Checks of the source (format, layers) do not depend on the build; the
-  # browser, ROS and Python client suites, the multi-process replication
-  # and network fault suites and the kill -9 storm drive objmem-server from
-  # outside, and what they reach inside it is reached under ASan by the C++ suites too (http_api_test, the server and
-  # process tests, write_pipeline_test and memory_store_test over
-  # PostgreSQL, correct_forwarder_test): they run in the Release pass. The
+  # Checks of the source (format, layers) do not depend on the build. The
   # HSV histogram's check of every one of the 256³ colours is a check of
   # values, not of memory: the same code runs under ASan in the other colour
   # tests, and over the whole cube it takes four minutes here (3 s in
   # Release). The search's reruns on the lower SIMD levels test the same
   # code but for the kernels, whose every level quantized_l1_index_test
-  # runs under ASan (a minute of the ASan pass, for nothing more). The
-  # packaging tests check what is installed and where, not the code: the
-  # Release build's.
-  filter=(-E '^(clang_format|layers_test|install_test|python_package_test|deb_package_test|console_browser_test|ros_bridge_test|python_client_test|ReplicationTest|NetworkFaultTest|CrashStormTest|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable))')
+  # runs under ASan (a minute of the ASan pass, for nothing more).
+  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable))')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|CrashStormTest|StorageFaultsTest|ReplicationTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|console_browser_test|ros_bridge_test|python_client_test|teach_and_recognize_example|install_test|python_package_test|deb_package_test)')
+  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|StorageFaultsTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|teach_and_recognize_example)')
 fi
 cd "$dir"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"

@@ -41,11 +41,6 @@ objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
   absl::strings PkgConfig::HTTPLIB)
 
-objmem_test(crash_storm_test crash_storm_test.cc)
-target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
-  absl::strings SQLite::SQLite3)
-add_dependencies(crash_storm_test objmem-server)
-
 objmem_test(storage_faults_test storage_faults_test.cc)
 target_link_libraries(storage_faults_test PRIVATE objmem_server_test_support
   objmem_storage absl::strings)
@@ -68,25 +63,35 @@ target_compile_definitions(auth_test PRIVATE
 add_dependencies(auth_test objmem objmem-server)
 
 # Replicas over one PostgreSQL, the robots that storm them, and the check
-# that they agree: the replication and network fault tests'.
-add_library(objmem_replica_cluster replica_cluster.cc)
+# that they agree: the replication and network fault tests' and the kill
+# storm benchmark's, built only for what links it.
+add_library(objmem_replica_cluster EXCLUDE_FROM_ALL replica_cluster.cc)
 target_link_libraries(objmem_replica_cluster PUBLIC objmem_server_test_support
   PRIVATE absl::strings)
 
-# The suites that storm a shared PostgreSQL with many writes: one at a
-# time, so that two storms' fsyncs on one disk do not stall each other's
-# commits past their deadlines.
-objmem_test(replication_test replication_test.cc LOCK database_storm)
-target_link_libraries(replication_test PRIVATE objmem_replica_cluster
-  absl::strings)
-target_compile_definitions(replication_test PRIVATE
-  OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
-add_dependencies(replication_test objmem-server)
+# The suites of OBJMEM_BUILD_OUTSIDE_SUITES here: the kill -9 storm, and the
+# replicas over one PostgreSQL.
+if(OBJMEM_BUILD_OUTSIDE_SUITES)
+  objmem_test(crash_storm_test crash_storm_test.cc)
+  target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
+    absl::strings SQLite::SQLite3)
+  add_dependencies(crash_storm_test objmem-server)
 
-objmem_test(network_faults_test network_faults_test.cc LOCK database_storm)
-target_link_libraries(network_faults_test PRIVATE objmem_replica_cluster
-  absl::strings)
-add_dependencies(network_faults_test objmem-server)
+  # The suites that storm a shared PostgreSQL with many writes: one at a
+  # time, so that two storms' fsyncs on one disk do not stall each other's
+  # commits past their deadlines.
+  objmem_test(replication_test replication_test.cc LOCK database_storm)
+  target_link_libraries(replication_test PRIVATE objmem_replica_cluster
+    absl::strings)
+  target_compile_definitions(replication_test PRIVATE
+    OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
+  add_dependencies(replication_test objmem-server)
+
+  objmem_test(network_faults_test network_faults_test.cc LOCK database_storm)
+  target_link_libraries(network_faults_test PRIVATE objmem_replica_cluster
+    absl::strings)
+  add_dependencies(network_faults_test objmem-server)
+endif()
 
 objmem_test(scene_recognition_test scene_recognition_test.cc)
 target_link_libraries(scene_recognition_test PRIVATE
