@@ -35,11 +35,18 @@ package_packages=(
   help2man dpkg-dev lintian systemd python3-venv python3-setuptools
   python3-wheel python3-pip
 )
+# A test machine's set (CI's) unpacks without dpkg's fsync before each of
+# its ~100,000 files' renames (--force-unsafe-io, as container builds do):
+# about a minute of a cold CI run (BENCHMARKS.md, "the cold CI run from a
+# fresh machine"). A power loss mid-install can then leave empty files, so
+# a server's own sets keep dpkg's safe writes.
+dpkg_io=()
 case "${1:-all}" in
   server) packages=("${server_packages[@]}") ;;
   package) packages=("${server_packages[@]}" "${package_packages[@]}") ;;
   all) packages=("${server_packages[@]}" "${test_packages[@]}"
-                 "${package_packages[@]}") ;;
+                 "${package_packages[@]}")
+       dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
   *) echo "usage: deploy/install-deps.sh [server|package|all]" >&2; exit 2 ;;
 esac
 
@@ -50,5 +57,5 @@ done
 if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update
-  apt-get install -y --no-install-recommends "${missing[@]}"
+  apt-get install -y --no-install-recommends "${dpkg_io[@]}" "${missing[@]}"
 fi
