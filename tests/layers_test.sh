@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The layers hold: each room's sources see their own headers and those of
 # the rooms their target links, and nothing else. For each (target, header)
-# pair below, a one-line file including the header is compiled with exactly
-# the target's include directories, as CMake computes them (written to
-# INCLUDES by tests/CMakeLists.txt, one line per target): the allowed
-# includes must compile and the forbidden ones must fail.
+# pair below, a one-line file including the header is preprocessed with
+# exactly the target's include directories, as CMake computes them (written
+# to INCLUDES by tests/CMakeLists.txt, one line per target): the allowed
+# includes must resolve, every header they reach included, and the forbidden
+# ones must fail. Preprocessing is the whole question (which headers a room
+# can reach), and a tenth of compiling them (36 s of a cold CI run's suite).
 # Usage: layers_test.sh CXX INCLUDES
 set -euo pipefail
 cxx=$1
@@ -26,7 +28,7 @@ check() {  # target header expect(ok|fail)
   fi
   while read -r dir; do flags+=(-I "$dir"); done <<<"$dirs"
   if echo "#include \"$header\"" |
-      "$cxx" -std=c++20 -fsyntax-only -x c++ "${flags[@]}" - >/dev/null 2>&1; then
+      "$cxx" -std=c++20 -E -x c++ "${flags[@]}" - >/dev/null 2>&1; then
     got=ok
   else
     got=fail
