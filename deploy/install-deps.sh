@@ -5,6 +5,10 @@
 #                                   and objmem takes (deploy/main.sh)
 #   deploy/install-deps.sh package  the server's and what making the Debian
 #                                   packages takes (deploy/package.sh)
+#   deploy/install-deps.sh build    the server's and what configuring and
+#                                   building every target takes (tests and
+#                                   benchmarks; deploy/test.sh installs the
+#                                   rest beside that build)
 #   deploy/install-deps.sh [all]    that and everything the tests, the
 #                                   benchmarks, the sanitizer and fuzz builds
 #                                   and the format check use (deploy/test.sh)
@@ -18,11 +22,15 @@ server_packages=(
   libabsl-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libcpp-httplib-dev
 )
+# What configuring and building the tests and benchmarks needs beyond the
+# server's (CMake looks for python3 and help2man).
+build_packages=(
+  libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev python3 help2man
+)
 test_packages=(
   clang-format clang-14 libclang-rt-14-dev
   sqlite3 postgresql-15
-  libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev
-  python3 python3-grpcio python3-protobuf python3-matplotlib python3-numpy
+  python3-grpcio python3-protobuf python3-matplotlib python3-numpy
   prometheus
   chromium chromium-driver python3-selenium wrk
   ros-core python3-rospy python3-sensor-msgs python3-std-msgs
@@ -35,19 +43,21 @@ package_packages=(
   help2man dpkg-dev lintian systemd python3-venv python3-setuptools
   python3-wheel python3-pip
 )
-# A test machine's set (CI's) unpacks without dpkg's fsync before each of
-# its ~100,000 files' renames (--force-unsafe-io, as container builds do):
-# about a minute of a cold CI run (BENCHMARKS.md, "the cold CI run from a
-# fresh machine"). A power loss mid-install can then leave empty files, so
-# a server's own sets keep dpkg's safe writes.
+# A test machine's sets (CI's) unpack without dpkg's fsync before each of
+# their ~100,000 files' renames (--force-unsafe-io, as container builds do;
+# BENCHMARKS.md, "the cold CI run from a fresh machine"). A power loss
+# mid-install can then leave empty files, so a server's own sets keep
+# dpkg's safe writes.
 dpkg_io=()
 case "${1:-all}" in
   server) packages=("${server_packages[@]}") ;;
   package) packages=("${server_packages[@]}" "${package_packages[@]}") ;;
-  all) packages=("${server_packages[@]}" "${test_packages[@]}"
-                 "${package_packages[@]}")
+  build) packages=("${server_packages[@]}" "${build_packages[@]}")
+         dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
+  all) packages=("${server_packages[@]}" "${build_packages[@]}"
+                 "${test_packages[@]}" "${package_packages[@]}")
        dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
-  *) echo "usage: deploy/install-deps.sh [server|package|all]" >&2; exit 2 ;;
+  *) echo "usage: deploy/install-deps.sh [server|package|build|all]" >&2; exit 2 ;;
 esac
 
 missing=()

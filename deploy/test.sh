@@ -16,8 +16,21 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OBJMEM_WERROR=ON
-bash deploy/install-deps.sh
-bash deploy/build.sh
+# What the Release build needs first; the rest of the packages (the browser,
+# ROS, PostgreSQL, clang, lintian...), which only the tests and the
+# sanitizer build use, download and unpack beside that build, so that apt's
+# network and disk time overlap the compiler's CPU.
+bash deploy/install-deps.sh build
+install_log=$(mktemp)
+bash deploy/install-deps.sh all >"$install_log" 2>&1 &
+installing=$!
+# A failed build still waits for apt, so that a rerun finds dpkg's lock free.
+bash deploy/build.sh || { wait "$installing" || true; exit 1; }
+installed=0
+wait "$installing" || installed=$?
+cat "$install_log"
+rm -f "$install_log"
+[ "$installed" = 0 ] || { echo "deploy/install-deps.sh all failed" >&2; exit 1; }
 (cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
 bash deploy/sanitize.sh asan
 bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"
