@@ -17,9 +17,18 @@ target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
 # follow links). Tests holding the same LOCK never run at once (ctest's
 # RESOURCE_LOCK) and start first (COST), so that their chain runs beside
 # everything else rather than after it.
+#
+# A test's own source compiles at -O1 in the Release build: the code it tests
+# lives in the rooms' libraries, built at the product's -O3 (an inline
+# function both use may be linked from either copy), and without
+# -ffast-math or contraction (-ffp-contract=off) every optimization level
+# computes the same floats. -O1 compiles a test a quarter faster, a minute
+# of a cold CI run's build (BENCHMARKS.md, "the cold CI run from a fresh
+# machine").
 function(objmem_test name source)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
     ${ARG_UNPARSED_ARGUMENTS})
   if(ARG_LOCK)
