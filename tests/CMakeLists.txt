@@ -22,9 +22,8 @@ target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
 # lives in the rooms' libraries, built at the product's -O3 (an inline
 # function both use may be linked from either copy), and without
 # -ffast-math or contraction (-ffp-contract=off) every optimization level
-# computes the same floats. -O1 compiles a test a quarter faster, a minute
-# of a cold CI run's build (BENCHMARKS.md, "the cold CI run from a fresh
-# machine").
+# computes the same floats. -O1 compiles a test's source about a quarter
+# faster (BENCHMARKS.md, "the cold CI run from a fresh machine").
 function(objmem_test name source)
   cmake_parse_arguments(ARG "" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
@@ -64,8 +63,8 @@ add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 
 # The layers hold: a room cannot include a header of a room it does not
 # link (and can include one it does, so the check itself is live). The test
-# compiles with each room's real include directories, as CMake computes them
-# from the target and everything it links, written here at generation.
+# preprocesses with each room's real include directories, as CMake computes
+# them from the target and everything it links, written here at generation.
 set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_scene objmem_memory
   objmem_cloud_io
   objmem_client objmem_evaluation objmem_storage objmem_http objmem_server)
