@@ -48,16 +48,18 @@ package_packages=(
 # BENCHMARKS.md, "the cold CI run from a fresh machine"). A power loss
 # mid-install can then leave empty files, so a server's own sets keep
 # dpkg's safe writes.
-dpkg_io=()
-case "${1:-all}" in
+set_name=${1:-all}
+case "$set_name" in
   server) packages=("${server_packages[@]}") ;;
   package) packages=("${server_packages[@]}" "${package_packages[@]}") ;;
-  build) packages=("${server_packages[@]}" "${build_packages[@]}")
-         dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
+  build) packages=("${server_packages[@]}" "${build_packages[@]}") ;;
   all) packages=("${server_packages[@]}" "${build_packages[@]}"
-                 "${test_packages[@]}" "${package_packages[@]}")
-       dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
+                 "${test_packages[@]}" "${package_packages[@]}") ;;
   *) echo "usage: deploy/install-deps.sh [server|package|build|all]" >&2; exit 2 ;;
+esac
+dpkg_io=()
+case "$set_name" in
+  build|all) dpkg_io=(-o Dpkg::Options::=--force-unsafe-io) ;;
 esac
 
 missing=()
