@@ -38,10 +38,12 @@ int ConnectTo(int port) {
   return fd;
 }
 
-// Echoes every connection's bytes back until the peer closes.
+// Echoes every connection's bytes back until the peer closes, in whole
+// messages of `message_size` bytes: with more than one, the answer waits
+// until the message is complete, as a server waits for its request.
 class EchoServer {
  public:
-  EchoServer() {
+  explicit EchoServer(size_t message_size = 1) {
     listener_ = socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in address{};
     address.sin_family = AF_INET;
@@ -51,19 +53,24 @@ class EchoServer {
     listen(listener_, 16);
     getsockname(listener_, reinterpret_cast<sockaddr*>(&address), &length);
     port_ = ntohs(address.sin_port);
-    thread_ = std::thread([this] {
+    thread_ = std::thread([this, message_size] {
       while (true) {
         const int client = accept(listener_, nullptr, nullptr);
         if (client < 0) return;
-        echoes_.emplace_back([client] {
+        echoes_.emplace_back([client, message_size] {
           char buffer[16 << 10];
+          std::string pending;
           ssize_t n;
           while ((n = read(client, buffer, sizeof(buffer))) > 0) {
-            for (ssize_t sent = 0; sent < n;) {
-              const ssize_t m = write(client, buffer + sent, n - sent);
+            pending.append(buffer, n);
+            const size_t whole = pending.size() / message_size * message_size;
+            for (size_t sent = 0; sent < whole;) {
+              const ssize_t m =
+                  write(client, pending.data() + sent, whole - sent);
               if (m <= 0) break;
               sent += m;
             }
+            pending.erase(0, whole);
           }
           close(client);
         });
@@ -118,7 +125,7 @@ void WriteAll(int fd, const std::string& data) {
 struct Proxied {
   EchoServer echo;
   std::unique_ptr<FaultProxy> proxy;
-  Proxied() {
+  explicit Proxied(size_t message_size = 1) : echo(message_size) {
     std::string error;
     proxy = FaultProxy::Start(echo.port(), error);
     EXPECT_NE(proxy, nullptr) << error;
@@ -151,9 +158,11 @@ TEST(FaultProxyTest, PassesABurstAndItsTailAtOnce) {
 }
 
 // A round trip is counted when the client speaks after its server did: a
-// pipelined burst is one, each ping-pong one more.
+// pipelined burst is one, each ping-pong one more. The echo answers whole
+// 4-byte messages, so the two halves of the first are both sent before any
+// answer can come back, however the threads are scheduled.
 TEST(FaultProxyTest, CountsRoundTrips) {
-  Proxied link;
+  Proxied link(4);
   const int fd = ConnectTo(link.proxy->port());
   ASSERT_GE(fd, 0);
   int error = 0;
