@@ -45,6 +45,7 @@ endfunction()
 add_subdirectory(recognition)
 add_subdirectory(scene)
 add_subdirectory(memory)
+add_subdirectory(tracking)
 add_subdirectory(cloud_io)
 add_subdirectory(client)
 add_subdirectory(evaluation)
@@ -69,7 +70,7 @@ add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 # preprocesses with each room's real include directories, as CMake computes
 # them from the target and everything it links, written here at generation.
 set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_scene objmem_memory
-  objmem_cloud_io
+  objmem_tracking objmem_cloud_io
   objmem_client objmem_evaluation objmem_storage objmem_http objmem_server)
 set(OBJMEM_ROOM_INCLUDES "")
 foreach(target ${OBJMEM_ROOM_TARGETS})

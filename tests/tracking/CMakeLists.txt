@@ -1,0 +1,1 @@
+objmem_test(tracker_test tracker_test.cc objmem_tracking)
