@@ -14,6 +14,12 @@ target_link_libraries(objmem_scene_flags
   PUBLIC objmem_scene_options CLI11::CLI11 absl::statusor
   PRIVATE absl::strings)
 
+add_library(objmem_tracking_flags tracking_flags.cc)
+objmem_room(objmem_tracking_flags cli)
+target_link_libraries(objmem_tracking_flags
+  PUBLIC objmem_tracker_options CLI11::CLI11 absl::statusor
+  PRIVATE absl::strings)
+
 add_library(objmem_recognition_flags recognition_flags.cc
   server_flag_names.cc)
 objmem_room(objmem_recognition_flags cli)
@@ -58,7 +64,8 @@ set_target_properties(objmem objmem-lab PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 
 add_executable(objmem-server objmem_server_main.cc)
 target_link_libraries(objmem-server PRIVATE objmem_server
-  objmem_recognition_flags objmem_scene_flags spdlog::spdlog CLI11::CLI11)
+  objmem_recognition_flags objmem_scene_flags objmem_tracking_flags
+  spdlog::spdlog CLI11::CLI11)
 set_target_properties(objmem-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/server)
 configure_file(${PROJECT_SOURCE_DIR}/client/python/plot_results.py

@@ -19,6 +19,7 @@
 #include "cli/recognition_flags.h"
 #include "cli/scene_flags.h"
 #include "cli/server_flag_names.h"
+#include "cli/tracking_flags.h"
 #include "objmem/loopback_address.h"
 #include "recognition/build_info.h"
 #include "server/auth.h"
@@ -35,6 +36,7 @@ struct Flags {
   int connect_timeout_seconds = 10;
   int max_catch_up_ms = 1000;
   int cache_ttl_seconds = 300;
+  int session_idle_seconds = 60;
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
@@ -202,6 +204,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(10, 50'000'000));
   // RecognizeScene's defaults (a request's unset options take them).
   objmem::cli::SceneFlags scene_flags(app, server.limits.scene);
+  // The tracking sessions' bounds, and their defaults.
+  app.add_option("--max-sessions", server.limits.sessions.max_sessions,
+                 "tracking sessions open at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100'000));
+  app.add_option("--session-idle-seconds", flags.session_idle_seconds,
+                 "a TrackFrame session no frame reached for this long ends")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 86'400));
+  objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking,
+                                            "--track-");
   names
       .Field(
           "max_message_bytes",
@@ -345,6 +358,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   server.limits.scene = *scene;
+  absl::StatusOr<objmem::TrackerOptions> tracking = tracking_flags.Options();
+  if (!tracking.ok()) {
+    spdlog::error("{}", std::string(tracking.status().message()));
+    return 2;
+  }
+  server.limits.tracking = *tracking;
+  server.limits.sessions.idle_timeout =
+      std::chrono::seconds(flags.session_idle_seconds);
   if (memory_flags.AnyGiven()) {
     absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
     if (!memory.ok()) {

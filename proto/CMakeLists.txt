@@ -40,6 +40,10 @@ target_compile_options(objmem_proto PRIVATE -w)
 add_library(objmem_scene_options_proto objmem/scene_options_proto.cc)
 target_link_libraries(objmem_scene_options_proto
   PUBLIC objmem_proto objmem_scene_options)
+# And TrackingOptions, the same way.
+add_library(objmem_tracking_options_proto objmem/tracking_options_proto.cc)
+target_link_libraries(objmem_tracking_options_proto
+  PUBLIC objmem_proto objmem_tracker_options)
 
 # The Python client's generated modules (python3-grpcio, grpc_python_plugin),
 # into the build's objmem package (${PROJECT_BINARY_DIR}/python/objmem, as

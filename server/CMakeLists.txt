@@ -15,12 +15,14 @@ add_library(objmem_server
   recognition_cache.cc
   scene_recognizer.cc
   server_metrics.cc
+  tracking_sessions.cc
   write_pipeline.cc
 )
 objmem_room(objmem_server server)
 target_link_libraries(objmem_server
   PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto
-    objmem_scene_options_proto objmem_http
+    objmem_scene_options_proto objmem_tracking objmem_tracking_options_proto
+    objmem_http
     gRPC::grpc++
   PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
     OpenSSL::Crypto)

@@ -33,6 +33,8 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kRecognize:
     case ServerMetrics::kRecognizeStream:
     case ServerMetrics::kRecognizeScene:
+    case ServerMetrics::kTrackFrame:
+    case ServerMetrics::kTrackScenes:
     case ServerMetrics::kListCategories:
     case ServerMetrics::kListInstances:
     case ServerMetrics::kGetInstance:

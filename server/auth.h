@@ -14,8 +14,9 @@
 namespace objmem::server {
 
 // What a token lets its robot do; each role includes the ones before it.
-//  reader:  Recognize, RecognizeStream, RecognizeScene, ListCategories,
-//           ListInstances, GetInstance, GetMemoryInfo
+//  reader:  Recognize, RecognizeStream, RecognizeScene, TrackFrame,
+//           TrackScenes, ListCategories, ListInstances, GetInstance,
+//           GetMemoryInfo
 //  teacher: + Teach, Correct
 //  admin:   + DeleteInstance, ForgetCategory, Backup
 enum class Role { kReader = 0, kTeacher = 1, kAdmin = 2 };

@@ -103,6 +103,88 @@ class RecognizeStreamReactor final
   uint64_t sequence_ = 0;
 };
 
+// A robot camera's stream: one session for the stream's life, named by its
+// first frame; read a frame, answer it, read the next.
+class TrackScenesReactor final
+    : public grpc::ServerBidiReactor<v1::TrackFrameRequest,
+                                     v1::TrackFrameResponse> {
+ public:
+  TrackScenesReactor(PerceptualMemoryService& service, std::string robot)
+      : service_(service), robot_(std::move(robot)) {
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      spdlog::debug("rpc=TrackScenes robot={} session={} frames={}", robot_,
+                    session_, frames_);
+      Finish(grpc::Status::OK);
+      return;
+    }
+    response_.Clear();
+    ++frames_;
+    if (session_.empty()) session_ = request_.session();
+    if (request_.session().empty()) request_.set_session(session_);
+    const auto start = std::chrono::steady_clock::now();
+    auto answer = [this, start](const absl::Status& status) {
+      service_.metrics().RecordCall(
+          ServerMetrics::kTrackScenes, status.code(),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                        start)
+              .count());
+      if (!status.ok()) {
+        response_.Clear();
+        response_.set_session(request_.session());
+        response_.set_code(static_cast<int32_t>(status.code()));
+        response_.set_message(std::string(status.message()));
+      }
+      StartWrite(&response_);
+    };
+    if (request_.session() != session_) {
+      answer(absl::InvalidArgumentError(absl::StrCat(
+          "session is '", request_.session(), "' but this stream's is '",
+          session_, "'; a stream carries one session")));
+      return;
+    }
+    // No gRPC operation is pending until the answer's write, so the reactor
+    // stays alive meanwhile.
+    service_.TrackAsync(robot_, request_, this, response_,
+                        std::chrono::system_clock::time_point::max(),
+                        std::move(answer));
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
+      return;
+    }
+    StartRead(&request_);
+  }
+
+  void OnDone() override {
+    if (!session_.empty()) service_.sessions().Release(robot_, session_, this);
+    delete this;
+  }
+
+ private:
+  PerceptualMemoryService& service_;
+  const std::string robot_;
+  std::string session_;
+  v1::TrackFrameRequest request_;
+  v1::TrackFrameResponse response_;
+  uint64_t frames_ = 0;
+};
+
+// A reactor that fails a stream at once.
+template <typename Request, typename Response>
+class RefusedStream final : public grpc::ServerBidiReactor<Request, Response> {
+ public:
+  explicit RefusedStream(const absl::Status& status) {
+    this->Finish(ToGrpcStatus(status));
+  }
+  void OnDone() override { delete this; }
+};
+
 }  // namespace
 
 PerceptualMemoryService::PerceptualMemoryService(
@@ -295,7 +377,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
                  }
                  describing_.Post([this, log, request, response, top_k] {
                    scenes_.Recognize(*request, top_k, *response,
-                                     [log](const absl::Status& status) {
+                                     [log](const absl::Status& status,
+                                           std::vector<AnsweredObject>) {
                                        log->Finish(status);
                                      });
                  });
@@ -381,22 +464,62 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
   absl::StatusOr<std::string> robot =
       Admit(*context, ServerMetrics::kRecognizeStream);
   if (!robot.ok()) {
-    // A reactor that fails the stream at once.
-    class Refused final
-        : public grpc::ServerBidiReactor<v1::RecognizeRequest,
-                                         v1::RecognizeStreamResponse> {
-     public:
-      explicit Refused(const absl::Status& status) {
-        Finish(ToGrpcStatus(status));
-      }
-      void OnDone() override { delete this; }
-    };
     spdlog::warn("rpc=RecognizeStream code={} message=\"{}\"",
                  absl::StatusCodeToString(robot.status().code()),
                  std::string(robot.status().message()));
-    return new Refused(robot.status());
+    return new RefusedStream<v1::RecognizeRequest, v1::RecognizeStreamResponse>(
+        robot.status());
   }
   return new RecognizeStreamReactor(*this, *robot);
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
+    grpc::CallbackServerContext* context, const v1::TrackFrameRequest* request,
+    v1::TrackFrameResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kTrackFrame);
+  if (!log->admitted()) return log->reactor();
+  TrackAsync(log->robot(), *request, nullptr, *response, context->deadline(),
+             [log](const absl::Status& status) { log->Finish(status); });
+  return log->reactor();
+}
+
+grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
+PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
+  absl::StatusOr<std::string> robot =
+      Admit(*context, ServerMetrics::kTrackScenes);
+  if (!robot.ok()) {
+    spdlog::warn("rpc=TrackScenes code={} message=\"{}\"",
+                 absl::StatusCodeToString(robot.status().code()),
+                 std::string(robot.status().message()));
+    return new RefusedStream<v1::TrackFrameRequest, v1::TrackFrameResponse>(
+        robot.status());
+  }
+  return new TrackScenesReactor(*this, *robot);
+}
+
+void PerceptualMemoryService::TrackAsync(
+    const std::string& robot, const v1::TrackFrameRequest& request,
+    const void* stream, v1::TrackFrameResponse& response,
+    std::chrono::system_clock::time_point deadline,
+    std::function<void(const absl::Status&)> done) {
+  const absl::StatusOr<int> top_k = TopK(request.scene());
+  if (!top_k.ok()) {
+    done(top_k.status());
+    return;
+  }
+  AfterVersion(deadline, MinVersion(request.scene()),
+               [this, robot, &request, stream, &response, top_k = *top_k,
+                done = std::move(done)](absl::Status caught_up) mutable {
+                 if (!caught_up.ok()) {
+                   done(caught_up);
+                   return;
+                 }
+                 describing_.Post([this, robot, &request, stream, &response,
+                                   top_k, done = std::move(done)] {
+                   sessions_.Track(robot, request, top_k, stream, response,
+                                   done);
+                 });
+               });
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(

@@ -18,6 +18,7 @@
 #include "server/recognition_cache.h"
 #include "server/scene_recognizer.h"
 #include "server/server_metrics.h"
+#include "server/tracking_sessions.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
 #include "storage/token_store.h"
@@ -38,6 +39,10 @@ struct ServiceLimits {
   std::chrono::milliseconds max_catch_up{1000};
   // What a RecognizeScene request's unset options take.
   SceneOptions scene;
+  // The tracking sessions' bounds, and what a session's unset options
+  // take.
+  SessionLimits sessions;
+  TrackerOptions tracking;
 };
 
 // The gRPC face of one perceptual memory: one handler per RPC, and
@@ -45,9 +50,8 @@ struct ServiceLimits {
 // loading? credentials? role?) and logged by a CallLog; then the handler
 // validates the request, calls the memory (reads), the write pipeline
 // (writes) or the SceneRecognizer (frames), and the CallLog converts their
-// status with ToGrpcStatus. The tracking sessions' stream will have a room
-// of its own beside SceneRecognizer (docs/ARCHITECTURE.md, "Rooms of the
-// server"), and only its handler here.
+// status with ToGrpcStatus. The tracking sessions have a room of their own
+// beside SceneRecognizer (TrackingSessions), and only their handlers here.
 //
 // Threads (docs/ARCHITECTURE.md, "Threads"): no handler blocks gRPC's
 // callback thread. A request's cloud is described where its cost allows:
@@ -86,6 +90,12 @@ class PerceptualMemoryService final
       v1::RecognizeSceneResponse* response) override;
   grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
   RecognizeStream(grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* TrackFrame(
+      grpc::CallbackServerContext* context,
+      const v1::TrackFrameRequest* request,
+      v1::TrackFrameResponse* response) override;
+  grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
+  TrackScenes(grpc::CallbackServerContext* context) override;
   grpc::ServerUnaryReactor* ListCategories(
       grpc::CallbackServerContext* context,
       const v1::ListCategoriesRequest* request,
@@ -122,6 +132,19 @@ class PerceptualMemoryService final
                       v1::RecognizeResponse& response,
                       std::chrono::system_clock::time_point deadline,
                       std::function<void(const absl::Status&)> done);
+
+  // One tracking frame of `robot` (TrackingSessions::Track, `stream` as
+  // there): its top_k checked, its min_memory_version awaited until
+  // `deadline` at most, then cut, described and tracked on the describing
+  // executor; `done` with the status, on any of those threads. `request`
+  // and `response` must stay valid until then. Shared by TrackFrame and
+  // TrackScenes.
+  void TrackAsync(const std::string& robot,
+                  const v1::TrackFrameRequest& request, const void* stream,
+                  v1::TrackFrameResponse& response,
+                  std::chrono::system_clock::time_point deadline,
+                  std::function<void(const absl::Status&)> done);
+  TrackingSessions& sessions() { return sessions_; }
 
   ServerMetrics& metrics() { return metrics_; }
 
@@ -185,6 +208,9 @@ class PerceptualMemoryService final
   // RecognizeScene once admitted and caught up, on the describing executor.
   SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,
                           limits_.scene};
+  // TrackFrame and TrackScenes: each session's tracker, over scenes_.
+  TrackingSessions sessions_{scenes_, memory_.options(), limits_.sessions,
+                             limits_.tracking};
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;

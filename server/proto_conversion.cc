@@ -110,6 +110,21 @@ void SetVector(const std::array<float, 3>& from, v1::Vector3& to) {
   to.set_z(from[2]);
 }
 
+// The geometry fields a SceneObject and a TrackedObject share by name.
+template <typename Message>
+void GeometryToProto(const SceneObjectGeometry& g, Message& out) {
+  SetVector(g.centroid, *out.mutable_centroid());
+  SetVector(g.box_center, *out.mutable_box_center());
+  v1::Quaternion& q = *out.mutable_box_orientation();
+  q.set_x(g.box_orientation[0]);
+  q.set_y(g.box_orientation[1]);
+  q.set_z(g.box_orientation[2]);
+  q.set_w(g.box_orientation[3]);
+  SetVector(g.box_extents, *out.mutable_box_extents());
+  SetVector(g.min, *out.mutable_min());
+  SetVector(g.max, *out.mutable_max());
+}
+
 }  // namespace
 
 void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
@@ -137,22 +152,46 @@ void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
   for (const DetectedObject& object : scene.objects) {
     v1::SceneObject& out = *response.add_objects();
     out.set_point_count(static_cast<int64_t>(object.cloud.size()));
-    const SceneObjectGeometry& g = object.geometry;
-    SetVector(g.centroid, *out.mutable_centroid());
-    SetVector(g.box_center, *out.mutable_box_center());
-    v1::Quaternion& q = *out.mutable_box_orientation();
-    q.set_x(g.box_orientation[0]);
-    q.set_y(g.box_orientation[1]);
-    q.set_z(g.box_orientation[2]);
-    q.set_w(g.box_orientation[3]);
-    SetVector(g.box_extents, *out.mutable_box_extents());
-    SetVector(g.min, *out.mutable_min());
-    SetVector(g.max, *out.mutable_max());
+    GeometryToProto(object.geometry, out);
     if (include_points) {
       out.mutable_point_indices()->Assign(object.indices.begin(),
                                           object.indices.end());
     }
   }
+}
+
+CameraPose CameraPoseFromProto(const v1::Pose& proto) {
+  return CameraPose{
+      {proto.position().x(), proto.position().y(), proto.position().z()},
+      {proto.orientation().x(), proto.orientation().y(),
+       proto.orientation().z(), proto.orientation().w()}};
+}
+
+void TrackToProto(const TrackSummary& track, v1::TrackedObject& out) {
+  out.set_track_id(track.track_id);
+  switch (track.state) {
+    case TrackState::kTentative:
+      out.set_state(v1::TRACK_STATE_TENTATIVE);
+      break;
+    case TrackState::kConfirmed:
+      out.set_state(v1::TRACK_STATE_CONFIRMED);
+      break;
+    case TrackState::kLost:
+      out.set_state(v1::TRACK_STATE_LOST);
+      break;
+  }
+  out.set_frames_seen(track.frames_seen);
+  out.set_first_stamp(track.first_stamp);
+  out.set_last_stamp(track.last_stamp);
+  out.set_fused_label(track.fused_label);
+  out.set_confidence(track.confidence);
+  for (const CategoryEvidence& vote : track.votes) {
+    v1::CategoryVote& to = *out.add_votes();
+    to.set_label(vote.label);
+    to.set_evidence(vote.evidence);
+  }
+  GeometryToProto(track.geometry, out);
+  out.set_reidentified(track.reidentified);
 }
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options) {

@@ -11,6 +11,8 @@
 #include "scene/scene_detection.h"
 #include "scene/scene_options.h"
 #include "storage/memory_store.h"
+#include "tracking/camera_pose.h"
+#include "tracking/tracker.h"
 
 namespace objmem::server {
 
@@ -36,6 +38,11 @@ absl::StatusOr<SceneCloud> SceneFromProto(
 // caller's.
 void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
                           v1::RecognizeSceneResponse& response);
+
+// Unchecked (ValidateCameraPose is the caller's).
+CameraPose CameraPoseFromProto(const v1::Pose& proto);
+// Every field of the track (its frame's own object is the caller's).
+void TrackToProto(const TrackSummary& track, v1::TrackedObject& out);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

@@ -12,22 +12,22 @@ namespace objmem::server {
 
 void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
                                 int top_k, v1::RecognizeSceneResponse& response,
-                                std::function<void(const absl::Status&)> done) {
+                                Done done) {
   absl::StatusOr<SceneCloud> scene = SceneFromProto(request, max_scene_points_);
   if (!scene.ok()) {
-    done(scene.status());
+    done(scene.status(), {});
     return;
   }
   absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
       *scene, SceneOptionsFromProto(request.options(), defaults_),
       memory_.options());
   if (!detected.ok()) {
-    done(detected.status());
+    done(detected.status(), {});
     return;
   }
   DetectedSceneToProto(*detected, request.include_points(), response);
   if (detected->objects.empty()) {
-    done(absl::OkStatus());
+    done(absl::OkStatus(), {});
     return;
   }
   // Every object is queued at once, so that one batch spreads them over the
@@ -37,12 +37,18 @@ void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
     size_t left;
     absl::Status status;
     std::chrono::steady_clock::time_point start;
-    std::function<void(const absl::Status&)> done;
+    Done done;
+    std::vector<AnsweredObject> answered;
   };
-  auto search = std::make_shared<Search>(
-      Search{*std::move(detected), 0, absl::OkStatus(),
-             std::chrono::steady_clock::now(), std::move(done)});
+  auto search =
+      std::make_shared<Search>(Search{*std::move(detected),
+                                      0,
+                                      absl::OkStatus(),
+                                      std::chrono::steady_clock::now(),
+                                      std::move(done),
+                                      {}});
   search->left = search->scene.objects.size();
+  search->answered.resize(search->left);
   std::vector<const ObjectView*> views;
   for (const DetectedObject& object : search->scene.objects) {
     views.push_back(&object.view);
@@ -57,8 +63,13 @@ void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
               *response.mutable_objects(static_cast<int>(k))
                    ->mutable_recognition();
           RecognitionToProto(*result, recognition);
-          recognition.set_recognition_id(
-              cache_.Put(std::move(object.cloud), std::move(object.view)));
+          AnsweredObject& answer = search->answered[k];
+          answer.geometry = object.geometry;
+          answer.view = object.view;
+          answer.recognition_id =
+              cache_.Put(std::move(object.cloud), std::move(object.view));
+          recognition.set_recognition_id(answer.recognition_id);
+          answer.recognition = *std::move(result);
         } else if (search->status.ok()) {
           search->status = result.status();
         }
@@ -67,7 +78,8 @@ void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
             std::chrono::duration<double, std::milli>(
                 std::chrono::steady_clock::now() - search->start)
                 .count());
-        search->done(search->status);
+        if (!search->status.ok()) search->answered.clear();
+        search->done(search->status, std::move(search->answered));
       });
 }
 

@@ -10,7 +10,8 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
   static constexpr std::string_view kNames[] = {
       "Teach",          "Recognize",     "Correct",     "RecognizeStream",
       "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
-      "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene"};
+      "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene",
+      "TrackFrame",     "TrackScenes"};
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }
 

@@ -45,6 +45,8 @@ class ServerMetrics {
     kGetMemoryInfo,
     kBackup,
     kRecognizeScene,
+    kTrackFrame,
+    kTrackScenes,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

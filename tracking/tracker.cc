@@ -255,7 +255,7 @@ void Tracker::Observe(Track& track, double stamp,
   summary.fused_label = track.fusion.label();
   summary.confidence = track.fusion.confidence();
   summary.votes = track.fusion.votes();
-  Keep(track, KeptView{std::move(view.view), view.view_ref});
+  Keep(track, KeptView{std::move(view.view), std::move(view.view_ref)});
 }
 
 void Tracker::Keep(Track& track, KeptView view) {
@@ -301,8 +301,8 @@ void Tracker::Keep(Track& track, KeptView view) {
   track.latest_distances = std::move(to);
 }
 
-absl::StatusOr<std::vector<int64_t>> Tracker::ViewsToTeach(TrackId track_id,
-                                                           int count) const {
+absl::StatusOr<std::vector<std::string>> Tracker::ViewsToTeach(
+    TrackId track_id, int count) const {
   if (count < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("views is ", count, "; it must be at least 1"));
@@ -312,7 +312,7 @@ absl::StatusOr<std::vector<int64_t>> Tracker::ViewsToTeach(TrackId track_id,
     return absl::NotFoundError(absl::StrCat(
         "track ", track_id, " is not kept (never made, or ended)"));
   }
-  std::vector<int64_t> chosen = {track->latest.view_ref};
+  std::vector<std::string> chosen = {track->latest.view_ref};
   // Farthest-point: each next view the one farthest from those chosen.
   std::vector<float> from_chosen = track->latest_distances;
   std::vector<bool> taken(track->views.size(), false);

@@ -32,8 +32,8 @@ struct TrackedView {
   ObjectView view;
   RecognitionResult recognition;
   // The caller's handle of this view's points (the server's recognition
-  // id), returned by ViewsToTeach; 0 when the caller keeps none.
-  int64_t view_ref = 0;
+  // id), returned by ViewsToTeach; empty when the caller keeps none.
+  std::string view_ref;
 };
 
 // A track as a frame leaves it.
@@ -93,8 +93,8 @@ class Tracker {
   // those chosen), for teaching the track. NotFound naming the track when
   // no such track is kept (never made, or ended); InvalidArgument for
   // count < 1.
-  absl::StatusOr<std::vector<int64_t>> ViewsToTeach(TrackId track_id,
-                                                    int count) const;
+  absl::StatusOr<std::vector<std::string>> ViewsToTeach(TrackId track_id,
+                                                        int count) const;
 
   // The track was taught `label` (LabelFusion::Teach). NotFound as above.
   absl::Status Taught(TrackId track_id, const std::string& label);
@@ -108,7 +108,7 @@ class Tracker {
  private:
   struct KeptView {
     ObjectView view;
-    int64_t view_ref = 0;
+    std::string view_ref;
   };
   struct Track {
     Track(TrackId id, const TrackerOptions& options)

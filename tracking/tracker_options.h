@@ -58,6 +58,10 @@ struct TrackerOptions {
   int fusion_window = 30;
   double fusion_temperature = 0.1;
   double fusion_hysteresis = 0.1;
+  // The neighbours each view's evidence is drawn from (1..100): the
+  // server searches each object's this many nearest, whatever top_k the
+  // answer shows.
+  int fusion_neighbours = 10;
   // The most tracks a session keeps, live and lost (256..65536): the
   // longest-lost ends first to make room.
   int max_tracks = 1024;

@@ -105,6 +105,7 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"GetInstance", Role::kReader},    {"DeleteInstance", Role::kAdmin},
       {"ForgetCategory", Role::kAdmin},  {"GetMemoryInfo", Role::kReader},
       {"Backup", Role::kAdmin},          {"RecognizeScene", Role::kReader},
+      {"TrackFrame", Role::kReader},     {"TrackScenes", Role::kReader},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "tracking/camera_pose.h"
 #include "tracking/label_fusion.h"
 #include "tracking/linear_assignment.h"
@@ -203,7 +204,7 @@ TEST(LabelFusionTest, OneBadFrameDoesNotFlipTheFusedLabel) {
 // A view of `label` whose shape is `value` everywhere (the distance between
 // two is 4·|a − b| under Manhattan over 4 bins).
 TrackedView View(std::array<float, 3> centroid, float value,
-                 const std::string& label, int64_t ref = 0) {
+                 const std::string& label, std::string ref = "") {
   TrackedView view;
   view.geometry.centroid = centroid;
   for (int axis = 0; axis < 3; ++axis) {
@@ -215,7 +216,7 @@ TrackedView View(std::array<float, 3> centroid, float value,
   view.geometry.box_extents = {0.02f, 0.02f, 0.02f};
   view.view.shape.assign(4, value);
   view.recognition = Answer({{1, label, 0.5f}});
-  view.view_ref = ref;
+  view.view_ref = std::move(ref);
   return view;
 }
 
@@ -459,14 +460,16 @@ TEST(TrackerTest, TeachingATrackChoosesViewsUnlikeOneAnother) {
   const float values[] = {0.1f, 0.1f, 0.1f, 0.5f, 0.1f, 0.9f, 0.1f};
   for (int i = 0; i < 7; ++i) {
     ASSERT_TRUE(
-        tracker.Update(i, {}, {View({0, 0, 1}, values[i], "cup", 100 + i)})
+        tracker
+            .Update(i, {},
+                    {View({0, 0, 1}, values[i], "cup", absl::StrCat("v", i))})
             .ok());
   }
-  absl::StatusOr<std::vector<int64_t>> chosen = tracker.ViewsToTeach(1, 3);
+  absl::StatusOr<std::vector<std::string>> chosen = tracker.ViewsToTeach(1, 3);
   ASSERT_TRUE(chosen.ok()) << chosen.status();
   // The latest first (0.1), then the farthest from it (0.9), then 0.5.
-  EXPECT_EQ(*chosen, (std::vector<int64_t>{106, 105, 103}));
-  absl::StatusOr<std::vector<int64_t>> all = tracker.ViewsToTeach(1, 64);
+  EXPECT_EQ(*chosen, (std::vector<std::string>{"v6", "v5", "v3"}));
+  absl::StatusOr<std::vector<std::string>> all = tracker.ViewsToTeach(1, 64);
   ASSERT_TRUE(all.ok());
   EXPECT_LE(all->size(), 5u);  // the kept four and the latest
   EXPECT_EQ(tracker.ViewsToTeach(9, 1).status().code(),
@@ -478,7 +481,7 @@ TEST(TrackerTest, TeachingATrackChoosesViewsUnlikeOneAnother) {
   // Taught "mug": the next frame says mug, though its view still says cup.
   ASSERT_TRUE(tracker.Taught(1, "mug").ok());
   absl::StatusOr<TrackedFrame> next =
-      tracker.Update(7, {}, {View({0, 0, 1}, 0.1f, "cup", 107)});
+      tracker.Update(7, {}, {View({0, 0, 1}, 0.1f, "cup", "v7")});
   ASSERT_TRUE(next.ok());
   EXPECT_EQ(next->objects[0].fused_label, "mug");
   EXPECT_EQ(tracker.Taught(9, "mug").code(), absl::StatusCode::kNotFound);

@@ -1,0 +1,271 @@
+#include "server/tracking_sessions.h"
+
+#include <algorithm>
+#include <optional>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "objmem/tracking_options_proto.h"
+#include "server/proto_conversion.h"
+
+namespace objmem::server {
+namespace {
+
+absl::Status ValidateSessionName(const std::string& name) {
+  if (name.empty() || name.size() > kMaxSessionNameBytes) {
+    return absl::InvalidArgumentError(absl::StrCat("session is ", name.size(),
+                                                   " bytes; it must be 1 to ",
+                                                   kMaxSessionNameBytes));
+  }
+  for (char c : name) {
+    const bool allowed = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                         (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+                         c == '-';
+    if (!allowed) {
+      return absl::InvalidArgumentError(
+          "session may hold only letters, digits, '.', '_' and '-'");
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The frame's size as the session compares it: the packed layout's, else
+// the ROS layout's own.
+std::pair<uint32_t, uint32_t> FrameSize(
+    const v1::RecognizeSceneRequest& scene) {
+  if (scene.cloud().has_ros()) {
+    return {scene.cloud().ros().width(), scene.cloud().ros().height()};
+  }
+  return {scene.width(), scene.height()};
+}
+
+}  // namespace
+
+TrackingSessions::TrackingSessions(SceneRecognizer& scenes,
+                                   const RecognitionOptions& recognition,
+                                   SessionLimits limits,
+                                   const TrackerOptions& defaults,
+                                   std::function<Clock::time_point()> now)
+    : scenes_(scenes),
+      recognition_(recognition),
+      limits_(limits),
+      defaults_(defaults),
+      now_(std::move(now)) {}
+
+void TrackingSessions::ExpireLocked(Clock::time_point now) {
+  for (auto it = sessions_.begin(); it != sessions_.end();) {
+    Session& session = *it->second;
+    std::lock_guard<std::mutex> lock(session.mutex);
+    if (session.stream == nullptr &&
+        now - session.last_used > limits_.idle_timeout) {
+      it = sessions_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+absl::StatusOr<std::pair<std::shared_ptr<TrackingSessions::Session>, bool>>
+TrackingSessions::Attach(const std::string& robot,
+                         const v1::TrackFrameRequest& request,
+                         const void* stream) {
+  if (absl::Status valid = ValidateSessionName(request.session());
+      !valid.ok()) {
+    return valid;
+  }
+  const TrackerOptions options =
+      TrackerOptionsFromProto(request.options(), defaults_);
+  if (absl::Status valid = ValidateTrackerOptions(options); !valid.ok()) {
+    return valid;
+  }
+  if (request.has_camera_pose()) {
+    if (absl::Status valid = ValidateCameraPose(
+            CameraPoseFromProto(request.camera_pose()), "camera_pose");
+        !valid.ok()) {
+      return valid;
+    }
+  }
+  const auto [width, height] = FrameSize(request.scene());
+  const Clock::time_point now = now_();
+  std::lock_guard<std::mutex> lock(mutex_);
+  ExpireLocked(now);
+  const Key key{robot, request.session()};
+  auto found = sessions_.find(key);
+  if (found == sessions_.end()) {
+    if (sessions_.size() >= static_cast<size_t>(limits_.max_sessions)) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "this replica has ", sessions_.size(),
+          " tracking sessions open, --max-sessions ", limits_.max_sessions,
+          "; end one (or wait for an idle one to expire)"));
+    }
+    auto session = std::make_shared<Session>(options, recognition_);
+    session->stream = stream;
+    session->posed = request.has_camera_pose();
+    session->width = width;
+    session->height = height;
+    session->frame_id = request.frame_id();
+    session->fixed_frame = request.fixed_frame();
+    session->last_used = now;
+    sessions_.emplace(key, session);
+    return std::make_pair(std::move(session), true);
+  }
+  std::shared_ptr<Session> session = found->second;
+  std::lock_guard<std::mutex> session_lock(session->mutex);
+  const std::string& name = request.session();
+  if (session->stream != stream) {
+    return absl::AlreadyExistsError(absl::StrCat(
+        "session ", name,
+        session->stream != nullptr ? " is open on another TrackScenes stream"
+                                   : " is open for TrackFrame calls"));
+  }
+  if (request.has_options() && options != session->options) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "options differ from session ", name,
+        "'s, which its first frame set; open another session to change them"));
+  }
+  if (request.has_camera_pose() != session->posed) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "camera_pose is ", request.has_camera_pose() ? "set" : "unset",
+        " but session ", name, "'s frames are ",
+        session->posed ? "posed" : "from a fixed camera",
+        "; every frame of a session has a pose or none does"));
+  }
+  if (width != session->width || height != session->height) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "the frame is ", width, " x ", height, " but session ", name,
+        "'s frames are ", session->width, " x ", session->height));
+  }
+  if (!request.frame_id().empty() && request.frame_id() != session->frame_id) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frame_id is '", request.frame_id(), "' but session ",
+                     name, "'s camera is '", session->frame_id, "'"));
+  }
+  session->last_used = now;
+  return std::make_pair(std::move(session), false);
+}
+
+void TrackingSessions::Track(const std::string& robot,
+                             const v1::TrackFrameRequest& request, int top_k,
+                             const void* stream,
+                             v1::TrackFrameResponse& response, Done done) {
+  absl::StatusOr<std::pair<std::shared_ptr<Session>, bool>> attached =
+      Attach(robot, request, stream);
+  if (!attached.ok()) {
+    done(attached.status());
+    return;
+  }
+  auto [session, opened] = *std::move(attached);
+  // A frame that fails leaves no session it opened behind.
+  auto refuse = [this, robot, &request, session, opened,
+                 done](const absl::Status& status) {
+    if (opened) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = sessions_.find({robot, request.session()});
+      if (it != sessions_.end() && it->second == session) {
+        std::lock_guard<std::mutex> session_lock(session->mutex);
+        if (session->frames == 0) sessions_.erase(it);
+      }
+    }
+    done(status);
+  };
+  const int searched = std::max(top_k, session->options.fusion_neighbours);
+  scenes_.Recognize(
+      request.scene(), searched, *response.mutable_scene(),
+      [this, &request, &response, session, opened, top_k, refuse, done](
+          const absl::Status& status, std::vector<AnsweredObject> answered) {
+        if (!status.ok()) {
+          refuse(status);
+          return;
+        }
+        std::vector<TrackedView> views;
+        views.reserve(answered.size());
+        for (AnsweredObject& answer : answered) {
+          views.push_back({answer.geometry, std::move(answer.view),
+                           std::move(answer.recognition),
+                           std::move(answer.recognition_id)});
+        }
+        std::optional<CameraPose> pose;
+        if (request.has_camera_pose()) {
+          pose = CameraPoseFromProto(request.camera_pose());
+        }
+        std::unique_lock<std::mutex> lock(session->mutex);
+        absl::StatusOr<TrackedFrame> tracked =
+            session->tracker.Update(request.stamp(), pose, std::move(views));
+        if (!tracked.ok()) {
+          lock.unlock();
+          refuse(tracked.status());
+          return;
+        }
+        response.set_session(request.session());
+        response.set_session_opened(opened);
+        response.set_frame(session->frames++);
+        response.set_frame_id(session->posed ? session->fixed_frame
+                                             : session->frame_id);
+        session->last_used = now_();
+        lock.unlock();
+        v1::RecognizeSceneResponse& scene = *response.mutable_scene();
+        for (size_t i = 0; i < tracked->objects.size(); ++i) {
+          v1::TrackedObject& object = *response.add_objects();
+          object.mutable_object()->Swap(
+              scene.mutable_objects(static_cast<int>(i)));
+          auto& neighbours = *object.mutable_object()
+                                  ->mutable_recognition()
+                                  ->mutable_neighbours();
+          while (neighbours.size() > top_k) neighbours.RemoveLast();
+          TrackToProto(tracked->objects[i], object);
+        }
+        scene.clear_objects();
+        response.mutable_ended()->Assign(tracked->ended.begin(),
+                                         tracked->ended.end());
+        done(absl::OkStatus());
+      });
+}
+
+void TrackingSessions::Release(const std::string& robot,
+                               const std::string& name, const void* stream) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = sessions_.find({robot, name});
+  if (it != sessions_.end() && it->second->stream == stream) {
+    sessions_.erase(it);
+  }
+}
+
+std::shared_ptr<TrackingSessions::Session> TrackingSessions::Find(
+    const std::string& robot, const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = sessions_.find({robot, name});
+  return it == sessions_.end() ? nullptr : it->second;
+}
+
+absl::StatusOr<std::vector<std::string>> TrackingSessions::ViewsToTeach(
+    const std::string& robot, const std::string& name, TrackId track_id,
+    int count) {
+  std::shared_ptr<Session> session = Find(robot, name);
+  if (session == nullptr) {
+    return absl::NotFoundError(absl::StrCat(
+        "session ", name,
+        " is not open (never opened, expired, or its replica restarted)"));
+  }
+  std::lock_guard<std::mutex> lock(session->mutex);
+  return session->tracker.ViewsToTeach(track_id, count);
+}
+
+absl::Status TrackingSessions::Taught(const std::string& robot,
+                                      const std::string& name, TrackId track_id,
+                                      const std::string& label) {
+  std::shared_ptr<Session> session = Find(robot, name);
+  if (session == nullptr) {
+    return absl::NotFoundError(absl::StrCat(
+        "session ", name,
+        " is not open (never opened, expired, or its replica restarted)"));
+  }
+  std::lock_guard<std::mutex> lock(session->mutex);
+  return session->tracker.Taught(track_id, label);
+}
+
+size_t TrackingSessions::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return sessions_.size();
+}
+
+}  // namespace objmem::server

@@ -1,0 +1,141 @@
+#ifndef OBJMEM_SERVER_TRACKING_SESSIONS_H_
+#define OBJMEM_SERVER_TRACKING_SESSIONS_H_
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "objmem/v1/perceptual_memory.pb.h"
+#include "recognition/recognition_options.h"
+#include "server/scene_recognizer.h"
+#include "tracking/tracker.h"
+#include "tracking/tracker_options.h"
+
+namespace objmem::server {
+
+// The bounds of a replica's tracking sessions (each a server flag).
+struct SessionLimits {
+  // Sessions open at once on this replica: 64, four robots' cameras
+  // sixteen times over.
+  int max_sessions = 64;
+  // A session no frame reached for this long ends (a stream's session ends
+  // with its stream instead): 60 s, long enough for a robot to pause and
+  // resume its camera, short enough that an abandoned one frees its memory
+  // within a minute.
+  std::chrono::seconds idle_timeout{60};
+};
+
+// The longest session name, and its alphabet: letters, digits, '.', '_',
+// '-'.
+inline constexpr size_t kMaxSessionNameBytes = 64;
+
+// Every tracking session of one replica: a robot camera's frames (through
+// SceneRecognizer, with the neighbours fusion asks for), each session's
+// Tracker, and the frames' answers. A session is the calling robot's and
+// named by it (one robot's "kitchen" is not another's); it opens with its
+// first frame and lives in this replica's RAM only: a restart ends it and
+// the client's next frame opens it afresh (session_opened).
+//
+// Thread-safe. Frames of different sessions are recognized and tracked at
+// once; one session's frames are recognized at once too, and tracked one at
+// a time in the order their recognitions finish (a frame whose stamp is
+// older than the last tracked one is refused). `done` runs on the thread
+// that finished the frame's recognition (SceneRecognizer's contract), or on
+// the calling thread when the frame is refused before it.
+class TrackingSessions {
+ public:
+  using Clock = std::chrono::steady_clock;
+  using Done = std::function<void(const absl::Status&)>;
+
+  // `scenes` must outlive the sessions; `recognition` is the memory's
+  // options (its distance compares views); `defaults` must be valid
+  // (ValidateTrackerOptions).
+  TrackingSessions(SceneRecognizer& scenes,
+                   const RecognitionOptions& recognition, SessionLimits limits,
+                   const TrackerOptions& defaults,
+                   std::function<Clock::time_point()> now = Clock::now);
+
+  // One frame of `robot`'s session request.session() (opened by it when
+  // none is open), answered into `response` (both valid until `done`),
+  // each object's top_k nearest (checked by the caller). `stream` is the
+  // TrackScenes stream that owns the session (nullptr for TrackFrame): a
+  // stream's session is its own while the stream lasts (AlreadyExists for
+  // any other caller), and Release ends it.
+  //
+  // InvalidArgument naming the field for a bad session name, stamp, pose,
+  // option or frame, and for a frame that does not continue its session
+  // (a stamp that goes back, another width or height, a pose where its
+  // first frame had none or the reverse, another frame_id);
+  // FailedPrecondition when its options differ from the session's;
+  // ResourceExhausted naming --max-sessions when a new session would pass
+  // it; the frame's own status otherwise (SceneRecognizer). A refused frame
+  // changes nothing.
+  void Track(const std::string& robot, const v1::TrackFrameRequest& request,
+             int top_k, const void* stream, v1::TrackFrameResponse& response,
+             Done done);
+
+  // Ends `robot`'s session `name` if `stream` owns it.
+  void Release(const std::string& robot, const std::string& name,
+               const void* stream);
+
+  // The views to teach `robot`'s track (Tracker::ViewsToTeach); NotFound
+  // naming the session when it is not open (never opened, expired, or its
+  // replica restarted), or naming the track.
+  absl::StatusOr<std::vector<std::string>> ViewsToTeach(
+      const std::string& robot, const std::string& name, TrackId track_id,
+      int count);
+  // The track was taught `label` (Tracker::Taught); NotFound as above.
+  absl::Status Taught(const std::string& robot, const std::string& name,
+                      TrackId track_id, const std::string& label);
+
+  // Sessions open now.
+  size_t size() const;
+
+ private:
+  struct Session {
+    Session(const TrackerOptions& options, const RecognitionOptions& memory)
+        : options(options), tracker(options, memory) {}
+    std::mutex mutex;  // the tracker and everything below
+    const TrackerOptions options;
+    Tracker tracker;
+    const void* stream = nullptr;
+    bool posed = false;
+    uint32_t width = 0;
+    uint32_t height = 0;
+    std::string frame_id;
+    std::string fixed_frame;
+    uint64_t frames = 0;  // tracked
+    Clock::time_point last_used;
+  };
+  using Key = std::pair<std::string, std::string>;  // robot, name
+
+  // The session a frame continues or opens (and whether it opened it), or
+  // why the frame cannot be its next.
+  absl::StatusOr<std::pair<std::shared_ptr<Session>, bool>> Attach(
+      const std::string& robot, const v1::TrackFrameRequest& request,
+      const void* stream);
+  std::shared_ptr<Session> Find(const std::string& robot,
+                                const std::string& name) const;
+  // Ends the sessions idle too long (with mutex_ held).
+  void ExpireLocked(Clock::time_point now);
+
+  SceneRecognizer& scenes_;
+  const RecognitionOptions recognition_;
+  const SessionLimits limits_;
+  const TrackerOptions defaults_;
+  const std::function<Clock::time_point()> now_;
+  mutable std::mutex mutex_;  // sessions_
+  std::map<Key, std::shared_ptr<Session>> sessions_;
+};
+
+}  // namespace objmem::server
+
+#endif  // OBJMEM_SERVER_TRACKING_SESSIONS_H_

@@ -1,0 +1,349 @@
+// Tracking sessions on the real server (127.0.0.1, OS-chosen port, a real
+// SQLite file), over the generated stub: the real table-top frame seen by a
+// camera that moves by a known rigid motion keeps its one track and id;
+// synthetic frames keep every object's id, over TrackFrame and TrackScenes;
+// a stream's session is its own; and every bad frame is refused naming its
+// field, without a change to the memory or the session.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "cloud_io/cloud_io.h"
+#include "evaluation/synthetic_scene.h"
+#include "objmem/cloud_proto.h"
+#include "server/objmem_server.h"
+#include "tests/server/server_test_support.h"
+
+namespace objmem {
+namespace {
+
+using client::MemoryClient;
+using testing::SampleCloud;
+using testing::TempDir;
+
+class TrackingSessionsTest : public ::testing::Test {
+ protected:
+  void StartServer(server::ServerOptions options = {}) {
+    options.listen = "127.0.0.1:0";
+    options.storage.data_dir = dir_.path() + "/data";
+    absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
+        server::ObjmemServer::Start(options);
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = *std::move(started);
+    ASSERT_TRUE(server_->WaitUntilLoaded().ok());
+    stub_ = v1::PerceptualMemory::NewStub(
+        grpc::CreateChannel(absl::StrCat("127.0.0.1:", server_->port()),
+                            grpc::InsecureChannelCredentials()));
+    MemoryClient client(absl::StrCat("127.0.0.1:", server_->port()), "robot",
+                        std::chrono::seconds(30));
+    for (const char* category : {"cup", "fork", "cocacola", "pepsi", "plate"}) {
+      for (int i = 0; i < 2; ++i) {
+        ASSERT_TRUE(client.Teach(category, SampleCloud(category, i)).ok());
+      }
+    }
+  }
+
+  absl::StatusOr<v1::TrackFrameResponse> Track(
+      const v1::TrackFrameRequest& request,
+      const std::string& robot = "robot") {
+    grpc::ClientContext context;
+    context.AddMetadata("x-robot-id", robot);
+    v1::TrackFrameResponse response;
+    const grpc::Status status = stub_->TrackFrame(&context, request, &response);
+    if (!status.ok()) {
+      return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                          status.error_message());
+    }
+    return response;
+  }
+
+  int64_t InstanceCount() {
+    grpc::ClientContext context;
+    context.AddMetadata("x-robot-id", "robot");
+    v1::GetMemoryInfoResponse info;
+    EXPECT_TRUE(stub_->GetMemoryInfo(&context, {}, &info).ok());
+    return info.instance_count();
+  }
+
+  // A synthetic frame of three sample views, with its up vector.
+  static v1::TrackFrameRequest SyntheticFrame(const std::string& session,
+                                              double stamp) {
+    static const PointCloud cup = SampleCloud("cup", 1),
+                            can = SampleCloud("pepsi", 1),
+                            coke = SampleCloud("cocacola", 0);
+    static const absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene({&cup, &can, &coke}, SyntheticSceneOptions{});
+    EXPECT_TRUE(scene.ok());
+    v1::TrackFrameRequest request;
+    request.set_session(session);
+    request.set_stamp(stamp);
+    request.set_frame_id("camera");
+    *request.mutable_scene()->mutable_cloud() =
+        CloudToProto(scene->cloud.points);
+    request.mutable_scene()->set_width(scene->cloud.width);
+    request.mutable_scene()->set_height(
+        scene->cloud.height == 1 ? 0 : scene->cloud.height);
+    v1::Vector3& up = *request.mutable_scene()->mutable_options()->mutable_up();
+    up.set_x(scene->up[0]);
+    up.set_y(scene->up[1]);
+    up.set_z(scene->up[2]);
+    return request;
+  }
+
+  TempDir dir_;
+  std::unique_ptr<server::ObjmemServer> server_;
+  std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
+};
+
+// The camera's pose after `step` steps: 4° about y and 3 cm along x each.
+struct Motion {
+  double angle;
+  double shift;
+};
+v1::Pose PoseAt(int step) {
+  const Motion m{step * 4.0 * M_PI / 180, step * 0.03};
+  v1::Pose pose;
+  pose.mutable_position()->set_x(static_cast<float>(m.shift));
+  pose.mutable_orientation()->set_y(static_cast<float>(std::sin(m.angle / 2)));
+  pose.mutable_orientation()->set_w(static_cast<float>(std::cos(m.angle / 2)));
+  return pose;
+}
+
+// The frame as the moved camera sees it: p_camera = R⁻¹ (p − t).
+SceneCloud SeenFrom(const SceneCloud& frame, int step) {
+  const double angle = step * 4.0 * M_PI / 180, shift = step * 0.03;
+  SceneCloud moved = frame;
+  for (size_t i = 0; i < moved.points.size(); ++i) {
+    float* p = &moved.points.xyz[3 * i];
+    if (!std::isfinite(p[0])) continue;
+    const double x = p[0] - shift, z = p[2];
+    // R is a turn of `angle` about y; R⁻¹ turns back.
+    p[0] = static_cast<float>(std::cos(angle) * x - std::sin(angle) * z);
+    p[2] = static_cast<float>(std::sin(angle) * x + std::cos(angle) * z);
+  }
+  return moved;
+}
+
+TEST_F(TrackingSessionsTest, TheRealFrameSeenByAMovingCameraKeepsItsTrack) {
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  StartServer();
+  absl::StatusOr<SceneCloud> frame = LoadSceneFile(*path);
+  ASSERT_TRUE(frame.ok());
+  int64_t track_id = 0;
+  std::string first_label;
+  for (int step = 0; step < 5; ++step) {
+    const SceneCloud seen = SeenFrom(*frame, step);
+    v1::TrackFrameRequest request;
+    request.set_session("mug-table");
+    request.set_stamp(step / 15.0);
+    request.set_frame_id("camera");
+    request.set_fixed_frame("map");
+    *request.mutable_camera_pose() = PoseAt(step);
+    *request.mutable_scene()->mutable_cloud() = CloudToProto(seen.points);
+    request.mutable_scene()->set_width(seen.width);
+    request.mutable_scene()->set_height(seen.height);
+    absl::StatusOr<v1::TrackFrameResponse> r = Track(request);
+    ASSERT_TRUE(r.ok()) << r.status();
+    SCOPED_TRACE(absl::StrCat("step ", step));
+    EXPECT_EQ(r->session(), "mug-table");
+    EXPECT_EQ(r->session_opened(), step == 0);
+    EXPECT_EQ(r->frame(), static_cast<uint64_t>(step));
+    EXPECT_EQ(r->frame_id(), "map");
+    ASSERT_EQ(r->objects_size(), 1) << r->scene().reason();
+    const v1::TrackedObject& mug = r->objects(0);
+    if (step == 0) {
+      track_id = mug.track_id();
+      first_label = mug.object().recognition().label();
+      EXPECT_FALSE(first_label.empty());
+    }
+    EXPECT_EQ(mug.track_id(), track_id);
+    EXPECT_EQ(mug.frames_seen(), step + 1);
+    EXPECT_EQ(mug.state(), step >= 2 ? v1::TRACK_STATE_CONFIRMED
+                                     : v1::TRACK_STATE_TENTATIVE);
+    EXPECT_FALSE(mug.reidentified());
+    EXPECT_EQ(mug.fused_label(), first_label);
+    // No mug was taught: the evidence is spread over the categories near
+    // it, and the confidence is the fused label's share.
+    ASSERT_GE(mug.votes_size(), 2);
+    EXPECT_EQ(mug.votes(0).label(), first_label);
+    EXPECT_DOUBLE_EQ(mug.confidence(), mug.votes(0).evidence());
+    EXPECT_GT(mug.confidence(), 0);
+    EXPECT_LT(mug.confidence(), 1);
+    // The answer shows the neighbours asked for (1), though fusion drew on
+    // more.
+    EXPECT_EQ(mug.object().recognition().neighbours_size(), 1);
+    EXPECT_FALSE(mug.object().recognition().recognition_id().empty());
+    EXPECT_TRUE(r->ended().empty());
+  }
+
+  // Without the poses, the same moved frames are other places: by the last
+  // step the mug has moved 12 cm in the camera's frame, past the gate.
+  v1::TrackFrameRequest still;
+  still.set_session("unposed");
+  still.set_frame_id("camera");
+  *still.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
+  still.mutable_scene()->set_width(frame->width);
+  still.mutable_scene()->set_height(frame->height);
+  absl::StatusOr<v1::TrackFrameResponse> r = Track(still);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->objects_size(), 1);
+  const SceneCloud far = SeenFrom(*frame, 4);
+  *still.mutable_scene()->mutable_cloud() = CloudToProto(far.points);
+  still.set_stamp(1);
+  absl::StatusOr<v1::TrackFrameResponse> moved = Track(still);
+  ASSERT_TRUE(moved.ok()) << moved.status();
+  ASSERT_EQ(moved->objects_size(), 1);
+  EXPECT_NE(moved->objects(0).track_id(), r->objects(0).track_id());
+  EXPECT_FALSE(moved->session_opened());
+}
+
+TEST_F(TrackingSessionsTest, SyntheticObjectsKeepTheirIdsOverTheStream) {
+  StartServer();
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", "robot");
+  std::unique_ptr<
+      grpc::ClientReaderWriter<v1::TrackFrameRequest, v1::TrackFrameResponse>>
+      stream = stub_->TrackScenes(&context);
+  std::set<int64_t> ids;
+  for (int frame = 0; frame < 4; ++frame) {
+    // Only the first frame names the session.
+    v1::TrackFrameRequest request =
+        SyntheticFrame(frame == 0 ? "kitchen" : "", frame / 15.0);
+    ASSERT_TRUE(stream->Write(request));
+    v1::TrackFrameResponse response;
+    ASSERT_TRUE(stream->Read(&response));
+    ASSERT_EQ(response.code(), 0) << response.message();
+    EXPECT_EQ(response.session(), "kitchen");
+    ASSERT_EQ(response.objects_size(), 3) << response.scene().reason();
+    std::set<int64_t> seen;
+    for (const v1::TrackedObject& object : response.objects()) {
+      seen.insert(object.track_id());
+      EXPECT_EQ(object.fused_label(), object.object().recognition().label());
+    }
+    EXPECT_EQ(seen.size(), 3u);
+    if (frame == 0) ids = seen;
+    EXPECT_EQ(seen, ids) << "frame " << frame;
+    if (frame == 1) {
+      // While the stream lasts, its session is its own.
+      absl::StatusOr<v1::TrackFrameResponse> other =
+          Track(SyntheticFrame("kitchen", 1));
+      EXPECT_EQ(other.status().code(), absl::StatusCode::kAlreadyExists);
+      EXPECT_NE(other.status().message().find("another TrackScenes stream"),
+                std::string::npos)
+          << other.status();
+      // Another robot's "kitchen" is another session.
+      absl::StatusOr<v1::TrackFrameResponse> theirs =
+          Track(SyntheticFrame("kitchen", 0), "other-robot");
+      ASSERT_TRUE(theirs.ok()) << theirs.status();
+      EXPECT_TRUE(theirs->session_opened());
+    }
+  }
+  // A bad frame on the stream is answered with its error; the stream and
+  // its session go on.
+  v1::TrackFrameRequest back = SyntheticFrame("", 0.01);
+  ASSERT_TRUE(stream->Write(back));
+  v1::TrackFrameResponse refused;
+  ASSERT_TRUE(stream->Read(&refused));
+  EXPECT_EQ(refused.code(),
+            static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_NE(refused.message().find("stamp is 0.01; it must not go back"),
+            std::string::npos)
+      << refused.message();
+  ASSERT_TRUE(stream->Write(SyntheticFrame("", 1)));
+  v1::TrackFrameResponse next;
+  ASSERT_TRUE(stream->Read(&next));
+  ASSERT_EQ(next.code(), 0) << next.message();
+  EXPECT_EQ(next.frame(), 4u);
+  ASSERT_TRUE(stream->WritesDone());
+  v1::TrackFrameResponse none;
+  EXPECT_FALSE(stream->Read(&none));
+  EXPECT_TRUE(stream->Finish().ok());
+  // The stream's end ended its session: a frame opens it afresh.
+  absl::StatusOr<v1::TrackFrameResponse> reopened =
+      Track(SyntheticFrame("kitchen", 5));
+  ASSERT_TRUE(reopened.ok()) << reopened.status();
+  EXPECT_TRUE(reopened->session_opened());
+}
+
+TEST_F(TrackingSessionsTest, BadFramesAreRefusedByNameAndChangeNothing) {
+  server::ServerOptions options;
+  options.limits.sessions.max_sessions = 2;
+  StartServer(options);
+  const int64_t instances = InstanceCount();
+  const auto expect = [&](const v1::TrackFrameRequest& request,
+                          absl::StatusCode code, const std::string& text) {
+    absl::StatusOr<v1::TrackFrameResponse> r = Track(request);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.status().code(), code) << r.status();
+    EXPECT_NE(r.status().message().find(text), std::string::npos) << r.status();
+  };
+  v1::TrackFrameRequest bad = SyntheticFrame("", 0);
+  expect(bad, absl::StatusCode::kInvalidArgument, "session is 0 bytes");
+  bad.set_session("a/b");
+  expect(bad, absl::StatusCode::kInvalidArgument, "session may hold only");
+  bad = SyntheticFrame("s", 0);
+  bad.mutable_camera_pose()->mutable_orientation()->set_w(2);
+  expect(bad, absl::StatusCode::kInvalidArgument,
+         "camera_pose.orientation has norm 2");
+  bad = SyntheticFrame("s", 0);
+  bad.mutable_options()->set_confirm_frames(0);
+  expect(bad, absl::StatusCode::kInvalidArgument,
+         "confirm_frames is 0; it must be in [1, 100]");
+  bad = SyntheticFrame("s", NAN);
+  expect(bad, absl::StatusCode::kInvalidArgument, "stamp is nan");
+  bad = SyntheticFrame("s", 0);
+  bad.mutable_scene()->set_top_k(0);
+  expect(bad, absl::StatusCode::kInvalidArgument, "top_k");
+  bad = SyntheticFrame("s", 0);
+  bad.mutable_scene()->mutable_options()->set_cluster_tolerance(-1);
+  expect(bad, absl::StatusCode::kInvalidArgument, "cluster_tolerance is -1");
+  // None of those opened a session: the first good frame does.
+  absl::StatusOr<v1::TrackFrameResponse> first = Track(SyntheticFrame("s", 1));
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_TRUE(first->session_opened());
+  EXPECT_EQ(first->frame(), 0u);
+
+  // Frames that do not continue the session.
+  expect(SyntheticFrame("s", 0.5), absl::StatusCode::kInvalidArgument,
+         "stamp is 0.5; it must not go back");
+  bad = SyntheticFrame("s", 2);
+  *bad.mutable_camera_pose()->mutable_orientation() = v1::Quaternion();
+  bad.mutable_camera_pose()->mutable_orientation()->set_w(1);
+  expect(bad, absl::StatusCode::kInvalidArgument,
+         "camera_pose is set but session s's frames are from a fixed camera");
+  bad = SyntheticFrame("s", 2);
+  bad.mutable_scene()->set_width(bad.scene().width() + 1);
+  expect(bad, absl::StatusCode::kInvalidArgument, "but session s's frames are");
+  bad = SyntheticFrame("s", 2);
+  bad.set_frame_id("other_camera");
+  expect(bad, absl::StatusCode::kInvalidArgument,
+         "frame_id is 'other_camera' but session s's camera is 'camera'");
+  bad = SyntheticFrame("s", 2);
+  bad.mutable_options()->set_confirm_frames(5);
+  expect(bad, absl::StatusCode::kFailedPrecondition, "options differ");
+  // The limit on sessions, named by its flag.
+  ASSERT_TRUE(Track(SyntheticFrame("t", 0)).ok());
+  expect(SyntheticFrame("u", 0), absl::StatusCode::kResourceExhausted,
+         "--max-sessions 2");
+
+  // Nothing changed: the session goes on from its one frame, its tracks
+  // kept, and the memory holds what it held.
+  absl::StatusOr<v1::TrackFrameResponse> next = Track(SyntheticFrame("s", 2));
+  ASSERT_TRUE(next.ok()) << next.status();
+  EXPECT_FALSE(next->session_opened());
+  EXPECT_EQ(next->frame(), 1u);
+  ASSERT_EQ(next->objects_size(), first->objects_size());
+  for (int i = 0; i < next->objects_size(); ++i) {
+    EXPECT_EQ(next->objects(i).track_id(), first->objects(i).track_id());
+    EXPECT_EQ(next->objects(i).frames_seen(), 2);
+  }
+  EXPECT_EQ(InstanceCount(), instances);
+}
+
+}  // namespace
+}  // namespace objmem
