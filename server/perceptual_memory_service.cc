@@ -239,6 +239,65 @@ void PerceptualMemoryService::InsertView(
       });
 }
 
+void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
+                                           const v1::CorrectRequest& request,
+                                           v1::CorrectResponse& response) {
+  const v1::TrackViews& track = request.track();
+  const int count =
+      track.has_views() ? track.views() : kDefaultTrackViewsTaught;
+  if (count < 1 || count > kMaxTrackViewsTaught) {
+    log->Finish(absl::InvalidArgumentError(absl::StrCat(
+        "track.views is ", count, "; it must be 1 to ", kMaxTrackViewsTaught)));
+    return;
+  }
+  absl::StatusOr<std::vector<std::string>> ids = sessions_.ViewsToTeach(
+      log->robot(), track.session(), track.track_id(), count);
+  if (!ids.ok()) {
+    log->Finish(ids.status());
+    return;
+  }
+  std::vector<WritePipeline::NewView> views;
+  for (const std::string& id : *ids) {
+    std::optional<RecognitionCache::Entry> entry = cache_.Get(id);
+    if (entry)
+      views.push_back({std::move(entry->view), std::move(entry->cloud)});
+  }
+  if (views.empty()) {
+    log->Finish(absl::NotFoundError(absl::StrCat(
+        "track ", track.track_id(), " of session ", track.session(),
+        ": its views have left the recognition cache (--recognition-cache-"
+        "size, --recognition-cache-ttl); teach it from a new frame")));
+    return;
+  }
+  const std::string robot = log->robot();
+  pipeline_.InsertAll(
+      request.label(), std::move(views),
+      Provenance{robot, NowMicros(), LearningEvent::kCorrect},
+      [this, log, robot, &request,
+       &response](absl::StatusOr<std::vector<WritePipeline::Written>> written) {
+        if (!written.ok()) {
+          log->Finish(written.status());
+          return;
+        }
+        for (const WritePipeline::Written& one : *written) {
+          response.add_instance_ids(one.id);
+        }
+        response.set_instance_id(written->front().id);
+        response.set_memory_version(written->back().version);
+        // Stored: the track says its label from the next frame on (a track
+        // that ended meanwhile has nothing left to say).
+        const absl::Status taught =
+            sessions_.Taught(robot, request.track().session(),
+                             request.track().track_id(), request.label());
+        if (!taught.ok()) {
+          spdlog::info("track {} of session {} ended before it was taught: {}",
+                       request.track().track_id(), request.track().session(),
+                       std::string(taught.message()));
+        }
+        log->Finish(absl::OkStatus());
+      });
+}
+
 void PerceptualMemoryService::AfterVersion(
     std::chrono::system_clock::time_point deadline,
     std::optional<int64_t> min_version,
@@ -452,11 +511,14 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
                                 LearningEvent::kCorrect, response);
                    });
       return log->reactor();
+    case v1::CorrectRequest::kTrack:
+      CorrectTrack(log, *request, *response);
+      return log->reactor();
     case v1::CorrectRequest::VIEW_NOT_SET:
       break;
   }
   return log->Finish(absl::InvalidArgumentError(
-      "neither recognition_id nor cloud is set; Correct needs one"));
+      "none of recognition_id, cloud and track is set; Correct needs one"));
 }
 
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*

@@ -27,6 +27,11 @@ namespace objmem::server {
 
 class CallLog;
 
+// How many of a track's views a Correct by track stores, unless it says:
+// the default, and the most.
+inline constexpr int kDefaultTrackViewsTaught = 5;
+inline constexpr int kMaxTrackViewsTaught = 64;
+
 struct ServiceLimits {
   int max_points = 100'000;
   // A RecognizeScene frame: 1280 × 960 points.
@@ -185,6 +190,12 @@ class PerceptualMemoryService final
   void InsertView(std::shared_ptr<CallLog> log, const std::string& label,
                   absl::StatusOr<RecognitionCache::Entry> entry,
                   LearningEvent event, Response* response);
+  // Correct by a track: its views (TrackingSessions::ViewsToTeach) from
+  // the cache, stored in one write (WritePipeline::InsertAll), then the
+  // track taught; finishes the call.
+  void CorrectTrack(std::shared_ptr<CallLog> log,
+                    const v1::CorrectRequest& request,
+                    v1::CorrectResponse& response);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,

@@ -11,7 +11,7 @@ namespace objmem::server {
 namespace {
 
 // The most inserts one transaction carries; bounds the latency of the first.
-constexpr size_t kMaxGroup = 512;
+constexpr size_t kMaxGroup = WritePipeline::kMaxInsertGroup;
 // Changes read from the log per query while catching up.
 constexpr int kLogPage = 1000;
 
@@ -45,6 +45,57 @@ void WritePipeline::Insert(std::string label, ObjectView view, PointCloud cloud,
   Enqueue(InsertOp{std::move(instance), std::move(cloud), std::move(done)});
 }
 
+void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
+                              Provenance provenance, InsertAllDone done) {
+  if (views.empty() || views.size() > kMaxInsertGroup) {
+    done(absl::InvalidArgumentError(absl::StrCat("a group of ", views.size(),
+                                                 " views; it must be 1 to ",
+                                                 kMaxInsertGroup)));
+    return;
+  }
+  for (const NewView& view : views) {
+    if (absl::Status valid = memory_.Validate(label, view.view); !valid.ok()) {
+      done(valid);
+      return;
+    }
+  }
+  // One transaction answers every op alike: the first failure, or all ids.
+  struct Gathered {
+    std::mutex mutex;
+    std::vector<Written> written;
+    size_t left;
+    absl::Status status;
+    InsertAllDone done;
+  };
+  auto gathered = std::make_shared<Gathered>();
+  gathered->written.resize(views.size());
+  gathered->left = views.size();
+  gathered->done = std::move(done);
+  std::vector<InsertOp> ops;
+  ops.reserve(views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    Instance instance{0, label, std::move(views[i].view), provenance};
+    ops.push_back(InsertOp{std::move(instance), std::move(views[i].cloud),
+                           [gathered, i](absl::StatusOr<Written> written) {
+                             std::unique_lock lock(gathered->mutex);
+                             if (written.ok()) {
+                               gathered->written[i] = *written;
+                             } else if (gathered->status.ok()) {
+                               gathered->status = written.status();
+                             }
+                             if (--gathered->left > 0) return;
+                             lock.unlock();
+                             if (gathered->status.ok()) {
+                               gathered->done(std::move(gathered->written));
+                             } else {
+                               gathered->done(gathered->status);
+                             }
+                           },
+                           i == 0 ? views.size() : 0});
+  }
+  EnqueueAll(std::move(ops));
+}
+
 void WritePipeline::Delete(InstanceId id, RemoveDone done) {
   Enqueue(DeleteOp{id, std::move(done)});
 }
@@ -65,6 +116,20 @@ absl::Status WritePipeline::CatchUpAndWait() {
   std::promise<absl::Status> caught_up;
   Enqueue(CatchUpOp{[&](absl::Status status) { caught_up.set_value(status); }});
   return caught_up.get_future().get();
+}
+
+void WritePipeline::EnqueueAll(std::vector<InsertOp> ops) {
+  {
+    std::lock_guard lock(mutex_);
+    if (!stopping_) {
+      for (InsertOp& op : ops) queue_.push_back(std::move(op));
+      wake_.notify_one();
+      return;
+    }
+  }
+  const absl::Status stopped =
+      absl::UnavailableError("the server is shutting down; retry elsewhere");
+  for (InsertOp& op : ops) op.done(stopped);
 }
 
 void WritePipeline::Enqueue(Op op) {
@@ -126,8 +191,9 @@ void WritePipeline::Run() {
     std::vector<CatchUpOp> catch_ups;
     for (Op& op : batch) {
       if (auto* insert = std::get_if<InsertOp>(&op)) {
+        // A group starts a transaction of its own when it would not fit.
+        if (inserts.size() + insert->group > kMaxGroup) CommitInserts(inserts);
         inserts.push_back(std::move(*insert));
-        if (inserts.size() == kMaxGroup) CommitInserts(inserts);
         continue;
       }
       if (auto* catch_up = std::get_if<CatchUpOp>(&op)) {

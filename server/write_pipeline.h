@@ -57,6 +57,19 @@ class WritePipeline {
   // cannot be reached, or after Stop.
   void Insert(std::string label, ObjectView view, PointCloud cloud,
               Provenance provenance, InsertDone done);
+  // Stores several views under one label in one transaction: all are
+  // stored or none (a track's views, taught at once). `done` gets their
+  // ids in order and the version of the last. Errors as Insert's; at most
+  // kMaxInsertGroup views (InvalidArgument beyond).
+  struct NewView {
+    ObjectView view;
+    PointCloud cloud;
+  };
+  using InsertAllDone =
+      std::function<void(absl::StatusOr<std::vector<Written>>)>;
+  static constexpr size_t kMaxInsertGroup = 512;
+  void InsertAll(std::string label, std::vector<NewView> views,
+                 Provenance provenance, InsertAllDone done);
   // NotFound when there is no such instance.
   void Delete(InstanceId id, RemoveDone done);
   // NotFound when the category has no instance.
@@ -76,6 +89,9 @@ class WritePipeline {
     Instance instance;
     PointCloud cloud;
     InsertDone done;
+    // The ops of one InsertAll, counted on its first: never split between
+    // transactions.
+    size_t group = 1;
   };
   struct DeleteOp {
     InstanceId id;
@@ -91,6 +107,8 @@ class WritePipeline {
   using Op = std::variant<InsertOp, DeleteOp, ForgetOp, CatchUpOp>;
 
   void Enqueue(Op op);
+  // Enqueues the ops together (nothing between them).
+  void EnqueueAll(std::vector<InsertOp> ops);
   void Run();
   void CommitInserts(std::vector<InsertOp>& inserts);
   void CommitRemoval(absl::StatusOr<storage::Removal> removal,

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -55,6 +56,26 @@ class TrackingSessionsTest : public ::testing::Test {
     context.AddMetadata("x-robot-id", robot);
     v1::TrackFrameResponse response;
     const grpc::Status status = stub_->TrackFrame(&context, request, &response);
+    if (!status.ok()) {
+      return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                          status.error_message());
+    }
+    return response;
+  }
+
+  absl::StatusOr<v1::CorrectResponse> CorrectTrack(
+      const std::string& label, const std::string& session, int64_t track_id,
+      std::optional<int> views = std::nullopt,
+      const std::string& robot = "robot") {
+    v1::CorrectRequest request;
+    request.set_label(label);
+    request.mutable_track()->set_session(session);
+    request.mutable_track()->set_track_id(track_id);
+    if (views) request.mutable_track()->set_views(*views);
+    grpc::ClientContext context;
+    context.AddMetadata("x-robot-id", robot);
+    v1::CorrectResponse response;
+    const grpc::Status status = stub_->Correct(&context, request, &response);
     if (!status.ok()) {
       return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
                           status.error_message());
@@ -343,6 +364,91 @@ TEST_F(TrackingSessionsTest, BadFramesAreRefusedByNameAndChangeNothing) {
     EXPECT_EQ(next->objects(i).frames_seen(), 2);
   }
   EXPECT_EQ(InstanceCount(), instances);
+}
+
+TEST_F(TrackingSessionsTest, CorrectingATrackTeachesItsViewsInOneWrite) {
+  StartServer();
+  absl::StatusOr<v1::TrackFrameResponse> r;
+  for (int frame = 0; frame < 4; ++frame) {
+    r = Track(SyntheticFrame("desk", frame));
+    ASSERT_TRUE(r.ok()) << r.status();
+  }
+  ASSERT_EQ(r->objects_size(), 3);
+  const v1::TrackedObject& cup = r->objects(0);
+  ASSERT_NE(cup.fused_label(), "mug");
+  const int64_t before = InstanceCount();
+  const std::string first_view = cup.object().recognition().recognition_id();
+
+  // Refusals first, each naming what is missing; none stores anything.
+  const auto refused = [](const absl::StatusOr<v1::CorrectResponse>& c,
+                          absl::StatusCode code, const std::string& text) {
+    ASSERT_FALSE(c.ok()) << text;
+    EXPECT_EQ(c.status().code(), code) << c.status();
+    EXPECT_NE(c.status().message().find(text), std::string::npos) << c.status();
+  };
+  refused(CorrectTrack("mug", "nowhere", cup.track_id()),
+          absl::StatusCode::kNotFound, "session nowhere is not open");
+  refused(CorrectTrack("mug", "desk", cup.track_id(), 1, "other-robot"),
+          absl::StatusCode::kNotFound, "session desk is not open");
+  refused(CorrectTrack("mug", "desk", 999), absl::StatusCode::kNotFound,
+          "track 999");
+  refused(CorrectTrack("mug", "desk", cup.track_id(), 0),
+          absl::StatusCode::kInvalidArgument, "track.views is 0");
+  refused(CorrectTrack("mug", "desk", cup.track_id(), 65),
+          absl::StatusCode::kInvalidArgument, "it must be 1 to 64");
+  refused(CorrectTrack("", "desk", cup.track_id()),
+          absl::StatusCode::kInvalidArgument, "label");
+  EXPECT_EQ(InstanceCount(), before);
+
+  // Its views, stored at once. The synthetic frames are alike, so the kept
+  // views are few; at most the three asked for.
+  absl::StatusOr<v1::CorrectResponse> taught =
+      CorrectTrack("mug", "desk", cup.track_id(), 3);
+  ASSERT_TRUE(taught.ok()) << taught.status();
+  ASSERT_GE(taught->instance_ids_size(), 1);
+  EXPECT_LE(taught->instance_ids_size(), 3);
+  EXPECT_EQ(taught->instance_id(), taught->instance_ids(0));
+  EXPECT_EQ(InstanceCount(), before + taught->instance_ids_size());
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", "robot");
+  v1::GetInstanceRequest get;
+  get.set_instance_id(taught->instance_id());
+  v1::Instance stored;
+  ASSERT_TRUE(stub_->GetInstance(&context, get, &stored).ok());
+  EXPECT_EQ(stored.label(), "mug");
+  EXPECT_EQ(stored.robot_id(), "robot");
+
+  // The next frame says mug, for the fused label and (its views now in the
+  // memory) the frame's own answer; the other tracks are untouched.
+  absl::StatusOr<v1::TrackFrameResponse> next =
+      Track(SyntheticFrame("desk", 4));
+  ASSERT_TRUE(next.ok()) << next.status();
+  ASSERT_EQ(next->objects_size(), 3);
+  EXPECT_EQ(next->objects(0).track_id(), cup.track_id());
+  EXPECT_EQ(next->objects(0).fused_label(), "mug");
+  EXPECT_EQ(next->objects(0).object().recognition().label(), "mug");
+  EXPECT_EQ(next->objects(0).object().recognition().distance(), 0.0f);
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_EQ(next->objects(i).fused_label(), r->objects(i).fused_label());
+  }
+}
+
+TEST_F(TrackingSessionsTest, ATrackWhoseViewsLeftTheCacheIsNotFound) {
+  server::ServerOptions options;
+  options.recognition_cache_size = 0;  // every view leaves at once
+  StartServer(options);
+  absl::StatusOr<v1::TrackFrameResponse> r = Track(SyntheticFrame("desk", 0));
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_GE(r->objects_size(), 1);
+  const int64_t before = InstanceCount();
+  absl::StatusOr<v1::CorrectResponse> taught =
+      CorrectTrack("mug", "desk", r->objects(0).track_id());
+  ASSERT_FALSE(taught.ok());
+  EXPECT_EQ(taught.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(taught.status().message().find("left the recognition cache"),
+            std::string::npos)
+      << taught.status();
+  EXPECT_EQ(InstanceCount(), before);
 }
 
 }  // namespace

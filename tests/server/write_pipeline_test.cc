@@ -141,6 +141,62 @@ TEST(WritePipelineTest, IdsContinueAfterDeletedOnes) {
   EXPECT_LT(second, third);
 }
 
+absl::StatusOr<std::vector<WritePipeline::Written>> WriteAll(
+    WritePipeline& pipeline, std::string label, std::vector<ObjectView> views) {
+  std::vector<WritePipeline::NewView> group;
+  for (ObjectView& view : views) group.push_back({std::move(view), Cloud()});
+  std::promise<absl::StatusOr<std::vector<WritePipeline::Written>>> done;
+  pipeline.InsertAll(
+      std::move(label), std::move(group),
+      Provenance{"tester", 1, LearningEvent::kCorrect},
+      [&](absl::StatusOr<std::vector<WritePipeline::Written>> w) {
+        done.set_value(std::move(w));
+      });
+  return done.get_future().get();
+}
+
+TEST(WritePipelineTest, AGroupIsStoredWholeOrNotAtAll) {
+  Fixture f;
+  WritePipeline pipeline(*f.store, *f.memory, f.metrics);
+  absl::StatusOr<std::vector<WritePipeline::Written>> group =
+      WriteAll(pipeline, "mug", {View(0.1f), View(0.2f), View(0.3f)});
+  ASSERT_TRUE(group.ok()) << group.status();
+  ASSERT_EQ(group->size(), 3u);
+  EXPECT_LT((*group)[0].id, (*group)[1].id);
+  EXPECT_LT((*group)[1].id, (*group)[2].id);
+  EXPECT_EQ(pipeline.version().applied(), (*group)[2].version);
+  EXPECT_EQ(f.memory->size(), 3u);
+  // One bad view refuses the group before anything is written.
+  ObjectView short_view;
+  short_view.shape.assign(5, 0.f);
+  EXPECT_EQ(WriteAll(pipeline, "mug", {View(0.4f), short_view}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(WriteAll(pipeline, "", {View(0.4f)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(WriteAll(pipeline, "mug", {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  std::vector<ObjectView> many(WritePipeline::kMaxInsertGroup + 1, View(0.5f));
+  absl::Status too_many = WriteAll(pipeline, "mug", many).status();
+  EXPECT_NE(too_many.message().find("it must be 1 to 512"), std::string::npos)
+      << too_many;
+  EXPECT_EQ(f.memory->size(), 3u);
+  size_t stored = 0;
+  ASSERT_TRUE(f.store
+                  ->LoadInstances([&](Instance instance) {
+                    EXPECT_EQ(instance.label, "mug");
+                    EXPECT_EQ(instance.provenance.event,
+                              LearningEvent::kCorrect);
+                    ++stored;
+                    return absl::OkStatus();
+                  })
+                  .ok());
+  EXPECT_EQ(stored, 3u);
+  // After Stop, the whole group is refused.
+  pipeline.Stop();
+  EXPECT_EQ(WriteAll(pipeline, "mug", {View(0.6f)}).status().code(),
+            absl::StatusCode::kUnavailable);
+}
+
 TEST(WritePipelineTest, RefusalsWriteNothing) {
   Fixture f;
   WritePipeline pipeline(*f.store, *f.memory, f.metrics);
