@@ -37,8 +37,10 @@ add_executable(objmem
   load_command.cc
   memory_commands.cc
   objmem_main.cc
+  track_commands.cc
 )
 target_link_libraries(objmem PRIVATE objmem_scene_flags objmem_scene_options_proto
+  objmem_tracking_flags objmem_tracking_options_proto
   objmem_credential_options objmem_client objmem_cloud_io objmem_json_mapping
   objmem_search_parameters objmem_worker_pool objmem_build_info
   nlohmann_json::nlohmann_json absl::strings)

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "client/memory_client.h"
+#include "objmem/loopback_address.h"
 
 namespace objmem::cli {
 
@@ -16,6 +17,26 @@ void AddCredentialOptions(CLI::App& command, std::string& token,
 // The credentials those options name (the CA file's PEM text).
 client::ClientCredentials ReadCredentials(const std::string& token,
                                           const std::string& tls_ca_file);
+
+// How a memory verb reaches its server: --server, --robot, --timeout,
+// --min-memory-version, --json and the credentials.
+struct Connection {
+  std::string server{kDefaultServerAddress};
+  std::string robot = "objmem-cli";
+  double timeout_seconds = 30;
+  bool json = false;
+  std::string token;
+  std::string tls_ca;
+  int64_t min_memory_version = 0;
+};
+void AddConnectionOptions(CLI::App& command, Connection& c);
+// A client of those options, its reads at least at --min-memory-version.
+client::MemoryClient Connect(const Connection& c);
+
+// "objmem VERB: WHAT: NOT_FOUND: instance 7 does not exist" on stderr;
+// returns exit code 1.
+int Fail(const std::string& verb, const absl::Status& status,
+         const std::string& what = "");
 
 }  // namespace objmem::cli
 

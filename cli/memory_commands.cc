@@ -29,51 +29,6 @@ namespace {
 
 using nlohmann::json;
 
-struct Connection {
-  std::string server{kDefaultServerAddress};
-  std::string robot = "objmem-cli";
-  double timeout_seconds = 30;
-  bool json = false;
-  std::string token;
-  std::string tls_ca;
-  int64_t min_memory_version = 0;
-};
-
-void AddConnectionOptions(CLI::App& command, Connection& c) {
-  command
-      .add_option("--server", c.server,
-                  "objmem-server address; several replicas as "
-                  "ipv4:HOST:PORT,HOST:PORT or a DNS name (round robin)")
-      ->capture_default_str();
-  command.add_option("--min-memory-version", c.min_memory_version,
-                     "reads wait until the replica has applied this version "
-                     "(a write's memory_version from --json)");
-  command.add_option("--robot", c.robot, "robot id sent as x-robot-id")
-      ->capture_default_str();
-  command.add_option("--timeout", c.timeout_seconds, "deadline per call (s)")
-      ->capture_default_str();
-  command.add_flag("--json", c.json, "machine-readable output");
-  AddCredentialOptions(command, c.token, c.tls_ca);
-}
-
-client::MemoryClient Connect(const Connection& c) {
-  client::MemoryClient client(
-      c.server, c.robot,
-      std::chrono::milliseconds(static_cast<int64_t>(c.timeout_seconds * 1000)),
-      ReadCredentials(c.token, c.tls_ca));
-  client.SawMemoryVersion(c.min_memory_version);
-  return client;
-}
-
-// "NOT_FOUND: instance 7 does not exist" on stderr; returns exit code 1.
-int Fail(const std::string& verb, const absl::Status& status,
-         const std::string& what = "") {
-  std::cerr << "objmem " << verb << ": " << (what.empty() ? "" : what + ": ")
-            << absl::StatusCodeToString(status.code()) << ": "
-            << status.message() << "\n";
-  return 1;
-}
-
 // --top-k's help, with the memory's range and default (the server checks
 // it; unset, the request leaves it to the server).
 std::string TopKHelp(const std::string& what) {
@@ -260,43 +215,79 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
       };
     });
   }
-  // correct --label NAME (--recognition-id ID | FILE)
+  // correct --label NAME (--recognition-id ID | --session S --track-id T
+  //         [--views K] | FILE)
   {
     auto c = std::make_shared<Connection>();
     auto label = std::make_shared<std::string>();
     auto recognition_id = std::make_shared<std::string>();
+    auto session = std::make_shared<std::string>();
+    auto track_id = std::make_shared<int64_t>(0);
+    auto views = std::make_shared<std::optional<int>>();
     auto file = std::make_shared<std::string>();
     CLI::App* cmd = app.add_subcommand(
-        "correct", "Store a mistaken view under its true label");
+        "correct",
+        "Store a mistaken view (or a tracked object's views) "
+        "under its true label");
     AddConnectionOptions(*cmd, *c);
     cmd->add_option("--label", *label, "the true category")->required();
     CLI::Option* by_id = cmd->add_option("--recognition-id", *recognition_id,
                                          "from a recent recognize");
+    CLI::Option* by_session = cmd->add_option(
+        "--session", *session, "with --track-id: a tracking session's track");
+    CLI::Option* by_track =
+        cmd->add_option("--track-id", *track_id, "the track to teach");
+    CLI::Option* count =
+        cmd->add_option("--views", *views,
+                        "with --track-id: views to store (1 to 64; unset: 5)");
     CLI::Option* by_file = cmd->add_option("file", *file, "or the view itself");
-    by_id->excludes(by_file);
+    by_session->needs(by_track);
+    by_track->needs(by_session);
+    count->needs(by_track);
+    by_id->excludes(by_file)->excludes(by_track);
+    by_track->excludes(by_file);
     cmd->callback([=, &run] {
       run = [=]() -> int {
-        if (recognition_id->empty() && file->empty()) {
-          std::cerr << "objmem correct: give --recognition-id or a FILE\n";
+        if (recognition_id->empty() && session->empty() && file->empty()) {
+          std::cerr << "objmem correct: give --recognition-id, --session with "
+                       "--track-id, or a FILE\n";
           return 2;
         }
         client::MemoryClient client = Connect(*c);
-        absl::StatusOr<int64_t> id;
+        const auto one = [](absl::StatusOr<int64_t> id)
+            -> absl::StatusOr<std::vector<int64_t>> {
+          if (!id.ok()) return id.status();
+          return std::vector<int64_t>{*id};
+        };
+        absl::StatusOr<std::vector<int64_t>> ids;
         if (!recognition_id->empty()) {
-          id = client.CorrectById(*label, *recognition_id);
+          absl::StatusOr<int64_t> id =
+              client.CorrectById(*label, *recognition_id);
+          ids = one(id);
+        } else if (!session->empty()) {
+          absl::StatusOr<v1::CorrectResponse> taught =
+              client.CorrectTrack(*label, *session, *track_id, *views);
+          ids = taught.ok()
+                    ? absl::StatusOr<std::vector<int64_t>>(
+                          std::vector<int64_t>(taught->instance_ids().begin(),
+                                               taught->instance_ids().end()))
+                    : taught.status();
         } else {
           absl::StatusOr<PointCloud> cloud = Load(*file);
-          id = cloud.ok() ? client.CorrectWithCloud(*label, *cloud)
-                          : cloud.status();
+          absl::StatusOr<int64_t> id =
+              cloud.ok() ? client.CorrectWithCloud(*label, *cloud)
+                         : cloud.status();
+          ids = one(id);
         }
-        if (!id.ok()) return Fail("correct", id.status());
+        if (!ids.ok()) return Fail("correct", ids.status());
         if (c->json) {
-          std::cout << json{{"instance_id", *id},
+          std::cout << json{{"instance_id", ids->front()},
+                            {"instance_ids", *ids},
                             {"memory_version", client.memory_version()}}
                            .dump()
                     << "\n";
         } else {
-          std::cout << *id << "\n";
+          for (int64_t id : *ids) std::cout << id << "\n";
         }
         return 0;
       };

@@ -213,8 +213,7 @@ int main(int argc, char** argv) {
                  "a TrackFrame session no frame reached for this long ends")
       ->capture_default_str()
       ->check(CLI::Range(1, 86'400));
-  objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking,
-                                            "--track-");
+  objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking);
   names
       .Field(
           "max_message_bytes",

@@ -5,13 +5,12 @@
 
 namespace objmem::cli {
 
-std::string TrackingFlags::FlagOf(std::string_view field) const {
-  return prefix_ + absl::StrReplaceAll(std::string(field), {{"_", "-"}});
+std::string TrackingFlags::FlagOf(std::string_view field) {
+  return "--track-" + absl::StrReplaceAll(std::string(field), {{"_", "-"}});
 }
 
-TrackingFlags::TrackingFlags(CLI::App& app, const TrackerOptions& defaults,
-                             std::string prefix)
-    : prefix_(std::move(prefix)), options_(defaults) {
+TrackingFlags::TrackingFlags(CLI::App& app, const TrackerOptions& defaults)
+    : options_(defaults) {
   for (const TrackerOptionField& field : TrackerOptionFields()) {
     const std::string help = field.unit.empty()
                                  ? std::string(field.help)
@@ -35,7 +34,7 @@ bool TrackingFlags::Given(std::string_view field) const {
 
 absl::StatusOr<TrackerOptions> TrackingFlags::Options() const {
   if (absl::Status valid = ValidateTrackerOptions(
-          options_, [this](std::string_view field) { return FlagOf(field); });
+          options_, [](std::string_view field) { return FlagOf(field); });
       !valid.ok()) {
     return valid;
   }

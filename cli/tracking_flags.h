@@ -13,15 +13,14 @@
 namespace objmem::cli {
 
 // The flags of TrackerOptions: one per TrackerOptionFields entry, its name
-// with dashes after `prefix` (objmem-server's --track-confirm-frames, its
-// defaults for every session; objmem track's --confirm-frames, sent when
-// given), its help and unit from the table.
+// with dashes after --track- (--track-confirm-frames), its help and unit
+// from the table. objmem-server takes them as every session's defaults;
+// objmem track sends the ones given when it opens its session.
 //
 // Not thread-safe; lives as long as the CLI::App it was added to.
 class TrackingFlags {
  public:
-  TrackingFlags(CLI::App& app, const TrackerOptions& defaults,
-                std::string prefix);
+  TrackingFlags(CLI::App& app, const TrackerOptions& defaults);
   TrackingFlags(const TrackingFlags&) = delete;
   TrackingFlags& operator=(const TrackingFlags&) = delete;
 
@@ -33,11 +32,10 @@ class TrackingFlags {
   // Whether the command line gave the flag of this field, once parsed.
   bool Given(std::string_view field) const;
 
-  // "--track-confirm-frames" for "confirm_frames" under "--track-".
-  std::string FlagOf(std::string_view field) const;
+  // "--track-confirm-frames" for "confirm_frames".
+  static std::string FlagOf(std::string_view field);
 
  private:
-  const std::string prefix_;
   TrackerOptions options_;
   std::vector<std::pair<std::string_view, const CLI::Option*>> given_;
 };

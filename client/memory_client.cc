@@ -142,6 +142,28 @@ absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
   return Read(&v1::PerceptualMemory::Stub::RecognizeScene, std::move(request));
 }
 
+absl::StatusOr<v1::TrackFrameResponse> MemoryClient::TrackFrame(
+    v1::TrackFrameRequest request) {
+  // Its reads wait for this client's writes as every read does (Read), on
+  // the frame's own request.
+  v1::RecognizeSceneRequest& scene = *request.mutable_scene();
+  if (!scene.has_min_memory_version() && memory_version() > 0) {
+    scene.set_min_memory_version(memory_version());
+  }
+  return Call(&v1::PerceptualMemory::Stub::TrackFrame, request);
+}
+
+absl::StatusOr<v1::CorrectResponse> MemoryClient::CorrectTrack(
+    const std::string& label, const std::string& session, int64_t track_id,
+    std::optional<int> views) {
+  v1::CorrectRequest request;
+  request.set_label(label);
+  request.mutable_track()->set_session(session);
+  request.mutable_track()->set_track_id(track_id);
+  if (views) request.mutable_track()->set_views(*views);
+  return Write(&v1::PerceptualMemory::Stub::Correct, request);
+}
+
 absl::StatusOr<int64_t> MemoryClient::CorrectById(
     const std::string& label, const std::string& recognition_id) {
   v1::CorrectRequest request;

@@ -70,8 +70,19 @@ class MemoryClient {
   absl::StatusOr<v1::RecognizeSceneResponse> RecognizeScene(
       const SceneCloud& scene, const v1::SceneOptions& options = {},
       std::optional<int> top_k = std::nullopt, bool include_points = false);
+  // One frame of a tracking session (opened by its first frame). The
+  // request's scene.min_memory_version is this client's memory_version()
+  // unless it names one. For a stream, TrackScenes over stub().
+  absl::StatusOr<v1::TrackFrameResponse> TrackFrame(
+      v1::TrackFrameRequest request);
   absl::StatusOr<int64_t> CorrectById(const std::string& label,
                                       const std::string& recognition_id);
+  // Teaches a tracked object: up to `views` of its views (unset: the
+  // server's default), all in one write; the response lists every
+  // instance stored.
+  absl::StatusOr<v1::CorrectResponse> CorrectTrack(
+      const std::string& label, const std::string& session, int64_t track_id,
+      std::optional<int> views = std::nullopt);
   absl::StatusOr<int64_t> CorrectWithCloud(const std::string& label,
                                            const PointCloud& cloud);
   absl::StatusOr<v1::ListCategoriesResponse> ListCategories();

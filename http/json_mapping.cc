@@ -216,10 +216,54 @@ absl::StatusOr<v1::SceneOptions> SceneOptionsFromJson(const json& options) {
   return proto;
 }
 
+namespace {
+
+json VectorJson(const v1::Vector3& v) {
+  return json::array({JsonFloat(v.x()), JsonFloat(v.y()), JsonFloat(v.z())});
+}
+
+json QuaternionJson(const v1::Quaternion& q) {
+  return json::array(
+      {JsonFloat(q.x()), JsonFloat(q.y()), JsonFloat(q.z()), JsonFloat(q.w())});
+}
+
+// The geometry fields a SceneObject and a TrackedObject share by name.
+template <typename Message>
+void GeometryJson(const Message& object, json& item) {
+  item["centroid"] = VectorJson(object.centroid());
+  item["box"] = {{"center", VectorJson(object.box_center())},
+                 {"orientation", QuaternionJson(object.box_orientation())},
+                 {"extents", VectorJson(object.box_extents())}};
+  item["min"] = VectorJson(object.min());
+  item["max"] = VectorJson(object.max());
+}
+
+json SceneObjectJson(const v1::SceneObject& object) {
+  json item = RecognitionToJson(object.recognition());
+  item["point_count"] = object.point_count();
+  GeometryJson(object, item);
+  if (object.point_indices_size() > 0) {
+    item["point_indices"] = Array(object.point_indices());
+  }
+  return item;
+}
+
+std::string_view TrackStateName(v1::TrackState state) {
+  switch (state) {
+    case v1::TRACK_STATE_TENTATIVE:
+      return "tentative";
+    case v1::TRACK_STATE_CONFIRMED:
+      return "confirmed";
+    case v1::TRACK_STATE_LOST:
+      return "lost";
+    default:
+      return "unspecified";
+  }
+}
+
+}  // namespace
+
 json SceneToJson(const v1::RecognizeSceneResponse& scene) {
-  const auto vector = [](const v1::Vector3& v) {
-    return json::array({JsonFloat(v.x()), JsonFloat(v.y()), JsonFloat(v.z())});
-  };
   json out = {{"plane", nullptr},
               {"objects", json::array()},
               {"objects_not_recognized", scene.objects_not_recognized()},
@@ -236,27 +280,45 @@ json SceneToJson(const v1::RecognizeSceneResponse& scene) {
   if (scene.has_plane()) {
     json hull = json::array();
     for (const v1::Vector3& corner : scene.plane().hull()) {
-      hull.push_back(vector(corner));
+      hull.push_back(VectorJson(corner));
     }
     out["plane"] = {{"coefficients", Array(scene.plane().coefficients())},
                     {"inlier_count", scene.plane().inlier_count()},
                     {"hull", std::move(hull)}};
   }
   for (const v1::SceneObject& object : scene.objects()) {
-    const v1::Quaternion& q = object.box_orientation();
-    json item = RecognitionToJson(object.recognition());
-    item["point_count"] = object.point_count();
-    item["centroid"] = vector(object.centroid());
-    item["box"] = {
-        {"center", vector(object.box_center())},
-        {"orientation", json::array({JsonFloat(q.x()), JsonFloat(q.y()),
-                                     JsonFloat(q.z()), JsonFloat(q.w())})},
-        {"extents", vector(object.box_extents())}};
-    item["min"] = vector(object.min());
-    item["max"] = vector(object.max());
-    if (object.point_indices_size() > 0) {
-      item["point_indices"] = Array(object.point_indices());
+    out["objects"].push_back(SceneObjectJson(object));
+  }
+  return out;
+}
+
+json TrackFrameToJson(const v1::TrackFrameResponse& frame) {
+  json out = SceneToJson(frame.scene());
+  out["session"] = frame.session();
+  out["session_opened"] = frame.session_opened();
+  out["frame"] = frame.frame();
+  out["frame_id"] = frame.frame_id();
+  out["ended"] = Array(frame.ended());
+  for (const v1::TrackedObject& tracked : frame.objects()) {
+    // The frame's own answer and camera-frame geometry under "camera",
+    // the track's in the fixed frame at the top.
+    json item = RecognitionToJson(tracked.object().recognition());
+    item["camera"] = SceneObjectJson(tracked.object());
+    item["point_count"] = tracked.object().point_count();
+    item["track_id"] = tracked.track_id();
+    item["track_state"] = TrackStateName(tracked.state());
+    item["frames_seen"] = tracked.frames_seen();
+    item["first_stamp"] = tracked.first_stamp();
+    item["last_stamp"] = tracked.last_stamp();
+    item["fused_label"] = tracked.fused_label();
+    item["confidence"] = tracked.confidence();
+    json votes = json::array();
+    for (const v1::CategoryVote& vote : tracked.votes()) {
+      votes.push_back({{"label", vote.label()}, {"evidence", vote.evidence()}});
     }
+    item["votes"] = std::move(votes);
+    item["reidentified"] = tracked.reidentified();
+    GeometryJson(tracked, item);
     out["objects"].push_back(std::move(item));
   }
   return out;

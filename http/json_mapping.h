@@ -36,6 +36,11 @@ absl::StatusOr<v1::SceneOptions> SceneOptionsFromJson(
 // The plane, per object its recognition (as RecognitionToJson), pose and
 // boxes, the counts, the reason and the times.
 nlohmann::json SceneToJson(const v1::RecognizeSceneResponse& scene);
+// A tracked frame: the scene's fields, the session's, and per object its
+// track (track_id, track_state, fused_label, confidence, votes, geometry in
+// the fixed frame) beside the frame's own answer (label, distance, ...,
+// and its camera-frame geometry under "camera"); `ended` lists track ids.
+nlohmann::json TrackFrameToJson(const v1::TrackFrameResponse& frame);
 
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -213,6 +214,127 @@ TEST(ServerProcessTest, CliRecognizesTheObjectsOfAScene) {
             1);
   EXPECT_NE(out.find("INVALID_ARGUMENT: max_objects is 0"), std::string::npos)
       << out;
+}
+
+// objmem track: frames through a session, one JSON object per frame with
+// the track's fields; correct --session --track-id teaches the track, and
+// a later run of the same session says the taught label; --poses reads a
+// TUM trajectory, and every bad input exits non-zero naming it.
+TEST(ServerProcessTest, CliTracksFramesAndTeachesATrack) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  TempDir dir;
+  ServerProcess server(dir.path() + "/data");
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  const std::string cli = std::string(OBJMEM_CLI_BINARY) + " ";
+  const std::string at = " --server " + server.address();
+  std::string out;
+  ASSERT_EQ(
+      RunCommand(cli + "import" + at + " " + testing::SampleDataDir(), out), 0)
+      << out;
+  const std::string frames = *scene + " " + *scene + " " + *scene;
+  ASSERT_EQ(
+      RunCommand(cli + "track --json --session desk" + at + " " + frames, out),
+      0)
+      << out;
+  std::vector<nlohmann::json> lines;
+  std::istringstream stream(out);
+  for (std::string line; std::getline(stream, line);) {
+    lines.push_back(nlohmann::json::parse(line));
+  }
+  ASSERT_EQ(lines.size(), 3u) << out;
+  int64_t track_id = 0;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const nlohmann::json& frame = lines[i];
+    EXPECT_EQ(frame["session"], "desk");
+    EXPECT_EQ(frame["session_opened"], i == 0);
+    EXPECT_EQ(frame["file"], *scene);
+    EXPECT_TRUE(frame["ended"].empty());
+    ASSERT_EQ(frame["objects"].size(), 1u) << frame.dump();
+    const nlohmann::json& mug = frame["objects"][0];
+    if (i == 0) track_id = mug["track_id"].get<int64_t>();
+    EXPECT_EQ(mug["track_id"].get<int64_t>(), track_id);
+    EXPECT_EQ(mug["track_state"], i == 2 ? "confirmed" : "tentative");
+    EXPECT_EQ(mug["fused_label"], mug["label"]);
+    EXPECT_TRUE(mug["distance"].is_number());
+    EXPECT_GT(mug["confidence"].get<double>(), 0);
+    EXPECT_EQ(mug["centroid"].size(), 3u);
+    EXPECT_EQ(mug["camera"]["centroid"], mug["centroid"]);  // no poses
+  }
+  ASSERT_NE(lines[0]["objects"][0]["fused_label"], "mug");
+  // Teach the track two views' worth.
+  ASSERT_EQ(
+      RunCommand(cli + "correct --json --session desk --track-id " +
+                     std::to_string(track_id) + " --label mug --views 2" + at,
+                 out),
+      0)
+      << out;
+  const nlohmann::json taught = nlohmann::json::parse(out);
+  EXPECT_GE(taught["instance_ids"].size(), 1u);
+  EXPECT_LE(taught["instance_ids"].size(), 2u);
+  // A later run continues the session (its stamps are now's) and says mug.
+  ASSERT_EQ(RunCommand(cli + "track --session desk" + at + " " + *scene, out),
+            0)
+      << out;
+  EXPECT_NE(out.find("\ttrack " + std::to_string(track_id) + "\tnew\tmug 1.00"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("session desk opened"), std::string::npos) << out;
+
+  // Poses from a TUM trajectory: the geometry is in the fixed frame.
+  const std::string poses = dir.path() + "/poses.txt";
+  {
+    std::ofstream file(poses);
+    file << "# stamp tx ty tz qx qy qz qw\n"
+         << "10.0 0 0 0 0 0 0 1\n10.1 0.5 0 0 0 0 0 1\n";
+  }
+  ASSERT_EQ(RunCommand(cli + "track --json --session posed --poses " + poses +
+                           at + " " + *scene + " " + *scene,
+                       out),
+            0)
+      << out;
+  std::istringstream posed(out);
+  std::string first, second;
+  ASSERT_TRUE(std::getline(posed, first) && std::getline(posed, second)) << out;
+  const nlohmann::json moved = nlohmann::json::parse(second);
+  EXPECT_EQ(moved["frame_id"], "map");
+  ASSERT_EQ(moved["objects"].size(), 1u);
+  EXPECT_NEAR(moved["objects"][0]["centroid"][0].get<double>() -
+                  moved["objects"][0]["camera"]["centroid"][0].get<double>(),
+              0.5, 1e-4);
+  // The camera moved 0.5 m with the mug in the same place in its frame: the
+  // mug moved too, so it is a new track.
+  EXPECT_NE(moved["objects"][0]["track_id"],
+            nlohmann::json::parse(first)["objects"][0]["track_id"]);
+
+  // Bad input, each named.
+  {
+    std::ofstream file(poses);
+    file << "10.0 0 0 0 0 0 1\n";
+  }
+  EXPECT_EQ(RunCommand(cli + "track --session p2 --poses " + poses + at + " " +
+                           *scene + " 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("poses.txt:1: expected `stamp tx ty tz qx qy qz qw`"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(RunCommand(cli + "track --session p3 --track-confirm-frames 0" +
+                           at + " " + *scene + " 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("INVALID_ARGUMENT: confirm_frames is 0"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(RunCommand(cli +
+                           "correct --session desk --track-id 999 --label "
+                           "mug" +
+                           at + " 2>&1",
+                       out),
+            1);
+  EXPECT_NE(out.find("NOT_FOUND: track 999"), std::string::npos) << out;
+  EXPECT_EQ(
+      RunCommand(cli + "correct --track-id 3 --label mug" + at + " 2>&1", out),
+      2);  // --track-id needs --session
 }
 
 TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
