@@ -3,6 +3,7 @@
 #include <grpcpp/client_context.h>
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -188,6 +189,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"instances", "GET", &JsonApi::Instances},
         {"recognize", "POST", &JsonApi::Recognize},
         {"recognize-scene", "POST", &JsonApi::RecognizeScene},
+        {"track", "POST", &JsonApi::Track},
         {"teach", "POST", &JsonApi::Teach},
         {"correct", "POST", &JsonApi::Correct},
         {"decode", "POST", &JsonApi::Decode},
@@ -207,10 +209,10 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
       return not_allowed("GET, DELETE");
     }
   }
-  return absl::NotFoundError(
-      absl::StrCat("no such resource: ", request.path,
-                   " (the API is under /v1/: info, categories, instances, "
-                   "recognize, recognize-scene, teach, correct, decode)"));
+  return absl::NotFoundError(absl::StrCat(
+      "no such resource: ", request.path,
+      " (the API is under /v1/: info, categories, instances, "
+      "recognize, recognize-scene, track, teach, correct, decode)"));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Info(const ApiRequest& request) const {
@@ -327,66 +329,96 @@ absl::StatusOr<ApiResponse> JsonApi::Recognize(
   return Json(RecognitionToJson(*recognition));
 }
 
-absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
-    const ApiRequest& request) const {
-  // The scene options may come as query parameters of their own names
-  // (beside a .pcd body), e.g. ?cluster_tolerance=0.03&up=0,-1,0: the
-  // fields of v1::SceneOptions, named by its descriptor.
+namespace {
+
+// The query parameters a frame's request takes (top_k, min_memory_version,
+// include_points, and each field of v1::SceneOptions, named by its
+// descriptor), after `more` of the route's own.
+std::vector<std::string_view> SceneQueryNames(
+    std::vector<std::string_view> more) {
+  std::vector<std::string_view> takes = std::move(more);
+  for (std::string_view name :
+       {"top_k", "min_memory_version", "include_points"}) {
+    takes.push_back(name);
+  }
   const google::protobuf::Descriptor& fields = *v1::SceneOptions::descriptor();
-  std::vector<std::string_view> takes = {"top_k", "min_memory_version",
-                                         "include_points"};
   for (int f = 0; f < fields.field_count(); ++f) {
     takes.push_back(fields.field(f)->name());
   }
-  absl::StatusOr<Query> query = Query::Check(request, takes);
-  if (!query.ok()) return query.status();
+  return takes;
+}
+
+absl::Status ParseBool(const Query& query, const std::string& name,
+                       bool& value) {
+  std::optional<std::string> text = query.Text(name);
+  if (!text) return absl::OkStatus();
+  if (*text != "true" && *text != "false") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        name, " is '", text->substr(0, 40), "'; it must be true or false"));
+  }
+  value = *text == "true";
+  return absl::OkStatus();
+}
+
+// `count` comma-separated numbers, or nullopt when absent.
+absl::StatusOr<std::optional<std::vector<double>>> ParseNumbers(
+    const Query& query, const std::string& name, size_t count,
+    std::string_view what) {
+  std::optional<std::string> text = query.Text(name);
+  if (!text) return std::nullopt;
+  std::vector<std::string> parts = absl::StrSplit(*text, ',');
+  std::vector<double> values(parts.size());
+  bool ok = parts.size() == count;
+  for (size_t i = 0; ok && i < parts.size(); ++i) {
+    ok = absl::SimpleAtod(parts[i], &values[i]);
+  }
+  if (!ok) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(name, " is '", text->substr(0, 40), "'; it must be ",
+                     std::string(what)));
+  }
+  return values;
+}
+
+// A frame's request from its body and the query (SceneQueryNames): the
+// scene options may come as query parameters of their own names beside a
+// .pcd body, e.g. ?cluster_tolerance=0.03&up=0,-1,0.
+absl::StatusOr<v1::RecognizeSceneRequest> SceneRequest(
+    const ApiRequest& request, const Query& query) {
   absl::StatusOr<v1::RecognizeSceneRequest> scene =
       SceneFromBody(request.body, request.content_type);
   if (!scene.ok()) return scene.status();
-  absl::StatusOr<std::optional<int64_t>> top_k = query->Integer("top_k");
+  absl::StatusOr<std::optional<int64_t>> top_k = query.Integer("top_k");
   if (!top_k.ok()) return top_k.status();
   if (*top_k) scene->set_top_k(static_cast<int32_t>(**top_k));
-  if (absl::Status version = query->MinVersion(*scene); !version.ok()) {
+  if (absl::Status version = query.MinVersion(*scene); !version.ok()) {
     return version;
   }
-  if (std::optional<std::string> points = query->Text("include_points")) {
-    if (*points != "true" && *points != "false") {
-      return absl::InvalidArgumentError(
-          absl::StrCat("include_points is '", points->substr(0, 40),
-                       "'; it must be true or false"));
-    }
-    scene->set_include_points(*points == "true");
+  bool include_points = scene->include_points();
+  if (absl::Status ok = ParseBool(query, "include_points", include_points);
+      !ok.ok()) {
+    return ok;
   }
+  scene->set_include_points(include_points);
+  const google::protobuf::Descriptor& fields = *v1::SceneOptions::descriptor();
   json options = json::object();
   for (int f = 0; f < fields.field_count(); ++f) {
     const std::string& name = fields.field(f)->name();
-    std::optional<std::string> text = query->Text(name);
-    if (!text) continue;
+    if (!query.Text(name)) continue;
     if (name == "up") {
-      std::vector<std::string> parts = absl::StrSplit(*text, ',');
-      double x, y, z;
-      if (parts.size() != 3 || !absl::SimpleAtod(parts[0], &x) ||
-          !absl::SimpleAtod(parts[1], &y) || !absl::SimpleAtod(parts[2], &z)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("up is '", text->substr(0, 40),
-                         "'; it must be three numbers X,Y,Z"));
-      }
-      options["up"] = {{"x", x}, {"y", y}, {"z", z}};
+      absl::StatusOr<std::optional<std::vector<double>>> up =
+          ParseNumbers(query, name, 3, "three numbers X,Y,Z");
+      if (!up.ok()) return up.status();
+      options["up"] = {{"x", (**up)[0]}, {"y", (**up)[1]}, {"z", (**up)[2]}};
     } else if (name == "table_aligned_frame") {
-      if (*text != "true" && *text != "false") {
-        return absl::InvalidArgumentError(
-            absl::StrCat("table_aligned_frame is '", text->substr(0, 40),
-                         "'; it must be true or false"));
-      }
-      options[std::string(name)] = *text == "true";
+      bool on = false;
+      if (absl::Status ok = ParseBool(query, name, on); !ok.ok()) return ok;
+      options[name] = on;
     } else {
-      double value = 0;
-      if (!absl::SimpleAtod(*text, &value)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(std::string(name), " is '", text->substr(0, 40),
-                         "'; it must be a number"));
-      }
-      options[std::string(name)] = value;
+      absl::StatusOr<std::optional<std::vector<double>>> value =
+          ParseNumbers(query, name, 1, "a number");
+      if (!value.ok()) return value.status();
+      options[name] = (**value)[0];
     }
   }
   if (!options.empty()) {
@@ -394,10 +426,75 @@ absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
     if (!given.ok()) return given.status();
     scene->mutable_options()->MergeFrom(*given);
   }
+  return scene;
+}
+
+}  // namespace
+
+absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, SceneQueryNames({}));
+  if (!query.ok()) return query.status();
+  absl::StatusOr<v1::RecognizeSceneRequest> scene =
+      SceneRequest(request, *query);
+  if (!scene.ok()) return scene.status();
   absl::StatusOr<v1::RecognizeSceneResponse> recognized =
       Call(&v1::PerceptualMemory::Stub::RecognizeScene, *scene, request);
   if (!recognized.ok()) return recognized.status();
   return Json(SceneToJson(*recognized));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Track(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(
+      request, SceneQueryNames({"session", "stamp", "frame_id", "fixed_frame",
+                                "position", "orientation"}));
+  if (!query.ok()) return query.status();
+  v1::TrackFrameRequest track;
+  track.set_session(query->Text("session").value_or(""));
+  if (std::optional<std::string> stamp = query->Text("stamp")) {
+    double value = 0;
+    if (!absl::SimpleAtod(*stamp, &value)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "stamp is '", stamp->substr(0, 40), "'; it must be seconds"));
+    }
+    track.set_stamp(value);
+  } else {
+    // A frame's stamp is when it arrived unless the client says.
+    track.set_stamp(std::chrono::duration<double>(
+                        std::chrono::system_clock::now().time_since_epoch())
+                        .count());
+  }
+  track.set_frame_id(query->Text("frame_id").value_or(""));
+  track.set_fixed_frame(query->Text("fixed_frame").value_or(""));
+  absl::StatusOr<std::optional<std::vector<double>>> position =
+      ParseNumbers(*query, "position", 3, "three numbers X,Y,Z (metres)");
+  if (!position.ok()) return position.status();
+  absl::StatusOr<std::optional<std::vector<double>>> orientation = ParseNumbers(
+      *query, "orientation", 4, "four numbers X,Y,Z,W (a unit quaternion)");
+  if (!orientation.ok()) return orientation.status();
+  if (position->has_value() != orientation->has_value()) {
+    return absl::InvalidArgumentError(
+        "position and orientation make the camera's pose: give both or "
+        "neither");
+  }
+  if (position->has_value()) {
+    v1::Pose& pose = *track.mutable_camera_pose();
+    pose.mutable_position()->set_x(static_cast<float>((**position)[0]));
+    pose.mutable_position()->set_y(static_cast<float>((**position)[1]));
+    pose.mutable_position()->set_z(static_cast<float>((**position)[2]));
+    pose.mutable_orientation()->set_x(static_cast<float>((**orientation)[0]));
+    pose.mutable_orientation()->set_y(static_cast<float>((**orientation)[1]));
+    pose.mutable_orientation()->set_z(static_cast<float>((**orientation)[2]));
+    pose.mutable_orientation()->set_w(static_cast<float>((**orientation)[3]));
+  }
+  absl::StatusOr<v1::RecognizeSceneRequest> scene =
+      SceneRequest(request, *query);
+  if (!scene.ok()) return scene.status();
+  *track.mutable_scene() = *std::move(scene);
+  absl::StatusOr<v1::TrackFrameResponse> tracked =
+      Call(&v1::PerceptualMemory::Stub::TrackFrame, track, request);
+  if (!tracked.ok()) return tracked.status();
+  return Json(TrackFrameToJson(*tracked));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {
@@ -419,14 +516,35 @@ absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
-  absl::StatusOr<Query> query =
-      Query::Check(request, {"label", "recognition_id"});
+  absl::StatusOr<Query> query = Query::Check(
+      request, {"label", "recognition_id", "session", "track_id", "views"});
   if (!query.ok()) return query.status();
   absl::StatusOr<std::string> label = query->Label("/v1/correct");
   if (!label.ok()) return label.status();
   v1::CorrectRequest correct;
   correct.set_label(*label);
-  if (std::optional<std::string> id = query->Text("recognition_id")) {
+  absl::StatusOr<std::optional<int64_t>> track_id =
+      query->Integer("track_id", 1, std::numeric_limits<int64_t>::max());
+  if (!track_id.ok()) return track_id.status();
+  absl::StatusOr<std::optional<int64_t>> views = query->Integer("views");
+  if (!views.ok()) return views.status();
+  const std::optional<std::string> session = query->Text("session");
+  if (session.has_value() != track_id->has_value() ||
+      (views->has_value() && !session.has_value())) {
+    return absl::InvalidArgumentError(
+        "session and track_id name a tracked object together (views with "
+        "them)");
+  }
+  if (session) {
+    if (!request.body.empty() || query->Text("recognition_id")) {
+      return absl::InvalidArgumentError(
+          "give a track, a recognition_id or a cloud in the body, one of them");
+    }
+    correct.mutable_track()->set_session(*session);
+    correct.mutable_track()->set_track_id(**track_id);
+    if (*views)
+      correct.mutable_track()->set_views(static_cast<int32_t>(**views));
+  } else if (std::optional<std::string> id = query->Text("recognition_id")) {
     if (!request.body.empty()) {
       return absl::InvalidArgumentError(
           "give recognition_id or a cloud in the body, not both");
@@ -441,8 +559,13 @@ absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
   absl::StatusOr<v1::CorrectResponse> corrected =
       Call(&v1::PerceptualMemory::Stub::Correct, correct, request);
   if (!corrected.ok()) return corrected.status();
-  return Json({{"instance_id", corrected->instance_id()},
-               {"memory_version", corrected->memory_version()}});
+  json answer = {{"instance_id", corrected->instance_id()},
+                 {"memory_version", corrected->memory_version()}};
+  if (corrected->instance_ids_size() > 0) {
+    answer["instance_ids"] = std::vector<int64_t>(
+        corrected->instance_ids().begin(), corrected->instance_ids().end());
+  }
+  return Json(std::move(answer));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Decode(const ApiRequest& request) const {

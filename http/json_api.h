@@ -82,6 +82,11 @@ class JsonApi {
       const Request& message, const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Recognize(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> RecognizeScene(const ApiRequest& request) const;
+  // POST /v1/track?session=S[&stamp=T][&position=X,Y,Z&orientation=X,Y,Z,W]
+  // [&frame_id=F][&fixed_frame=M] and the scene's parameters: one frame of
+  // a tracking session (TrackFrame). The session's tracking options are the
+  // server's.
+  absl::StatusOr<ApiResponse> Track(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Teach(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Correct(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Decode(const ApiRequest& request) const;

@@ -499,6 +499,86 @@ TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
             std::string::npos);
 }
 
+// POST /v1/track: the real frame through a session, as the .pcd file, with
+// the camera's pose in the query; the track's id held over frames;
+// /v1/correct by session and track_id; and the refusals, each named.
+TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  Start(false, 32 << 20);
+  ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
+  int64_t track_id = 0;
+  for (int frame = 0; frame < 3; ++frame) {
+    const json answer = Body(PostFile(
+        absl::StrCat("/v1/track?session=desk&stamp=", frame,
+                     "&position=0,0,0&orientation=0,0,0,1&fixed_frame=map"),
+        *scene));
+    ASSERT_TRUE(answer.contains("objects")) << answer.dump().substr(0, 400);
+    EXPECT_EQ(answer["session"], "desk");
+    EXPECT_EQ(answer["session_opened"], frame == 0);
+    EXPECT_EQ(answer["frame_id"], "map");
+    ASSERT_EQ(answer["objects"].size(), 1u) << answer["reason"];
+    const json& mug = answer["objects"][0];
+    if (frame == 0) track_id = mug["track_id"].get<int64_t>();
+    EXPECT_EQ(mug["track_id"].get<int64_t>(), track_id);
+    EXPECT_EQ(mug["track_state"], frame == 2 ? "confirmed" : "tentative");
+    EXPECT_EQ(mug["fused_label"], "cup");  // the only category taught
+    EXPECT_EQ(mug["label"], "cup");
+    EXPECT_DOUBLE_EQ(mug["confidence"].get<double>(), 1.0);
+  }
+  const json corrected = Body(http_->Post(
+      absl::StrCat("/v1/correct?label=mug&session=desk&views=2&track_id=",
+                   track_id),
+      "", ""));
+  ASSERT_TRUE(corrected.contains("instance_ids")) << corrected.dump();
+  EXPECT_GE(corrected["instance_ids"].size(), 1u);
+  const json next =
+      Body(PostFile("/v1/track?session=desk&stamp=3&position=0,0,"
+                    "0&orientation=0,0,0,1",
+                    *scene));
+  ASSERT_EQ(next["objects"].size(), 1u);
+  EXPECT_EQ(next["objects"][0]["fused_label"], "mug");
+
+  const int64_t before = InstanceCount();
+  struct Case {
+    std::string name, path;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"no session", "/v1/track?stamp=9", "session is 0 bytes"},
+      {"position alone", "/v1/track?session=desk&stamp=9&position=0,0,0",
+       "give both or neither"},
+      {"bad orientation",
+       "/v1/track?session=desk&stamp=9&position=0,0,0&orientation=0,0,1",
+       "orientation is '0,0,1'; it must be four numbers"},
+      {"non-unit orientation",
+       "/v1/track?session=desk&stamp=9&position=0,0,0&orientation=0,0,0,3",
+       "camera_pose.orientation has norm 3"},
+      {"stamp back",
+       "/v1/track?session=desk&stamp=1&position=0,0,0&orientation=0,0,0,1",
+       "stamp is 1; it must not go back"},
+      {"no pose mid-session", "/v1/track?session=desk&stamp=9",
+       "camera_pose is unset but session desk's frames are posed"},
+      {"bad stamp", "/v1/track?session=desk&stamp=soon", "stamp is 'soon'"},
+      {"bad scene option", "/v1/track?session=x&max_objects=0",
+       "max_objects is 0"},
+      {"correct: track_id alone", "/v1/correct?label=mug&track_id=1",
+       "session and track_id"},
+      {"correct: no such track",
+       "/v1/correct?label=mug&session=desk&track_id=99", "track 99"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    httplib::Result result = c.path.rfind("/v1/track", 0) == 0
+                                 ? PostFile(c.path, *scene)
+                                 : http_->Post(c.path, "", "");
+    ASSERT_TRUE(result);
+    EXPECT_GE(result->status, 400) << result->body;
+    EXPECT_LT(result->status, 500) << result->body;
+    EXPECT_NE(result->body.find(c.message), std::string::npos) << result->body;
+  }
+  EXPECT_EQ(InstanceCount(), before);
+}
+
 TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
   Start();
   ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
