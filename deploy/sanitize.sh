@@ -9,17 +9,10 @@
 #                             (deploy/fuzz.sh runs them)
 #   deploy/sanitize.sh tsan   ThreadSanitizer, in build-tsan, every test
 #                             but the gRPC ones (see below)
-# A second argument runs one half: `build` (configure and compile) or `test`
-# (run what an earlier `build` made); both by default.
 # Expects the packages of deploy/install-deps.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
-step=${2:-all}
-case "$step" in
-  all|build|test) ;;
-  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
-esac
 case "$kind" in
   # -O1, as AddressSanitizer's documentation advises: it compiles faster
   # than -O2 and finds the same errors (BENCHMARKS.md, "Issue 22: CI time");
@@ -29,7 +22,7 @@ case "$kind" in
                    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG")
         export CC=clang-14 CXX=clang++-14 ;;
   tsan) configure=(-DOBJMEM_SANITIZE=thread) ;;
-  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
+  *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
 esac
 dir=build-$kind
 # Set before the build too: it runs each test binary to list its tests.
@@ -46,14 +39,11 @@ generator=()
 # write_pipeline_test and memory_store_test over PostgreSQL,
 # correct_forwarder_test), and the packaging tests check what is installed
 # and where, not the code: they run in the Release pass.
-if [ "$step" != test ]; then
-  cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
-    -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF \
-    -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
-  cmake --build "$dir" --parallel "$(nproc)"
-fi
-[ "$step" != build ] || exit 0
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
+  -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF \
+  -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
+cmake --build "$dir" --parallel "$(nproc)"
 filter=()
 if [ "$kind" = asan ]; then
   # Checks of the source (format, layers) do not depend on the build. The

@@ -31,21 +31,6 @@ wait "$installing" || installed=$?
 cat "$install_log"
 rm -f "$install_log"
 [ "$installed" = 0 ] || { echo "deploy/install-deps.sh all failed" >&2; exit 1; }
-# The sanitizer build compiles beside the Release suite, at the lowest CPU
-# priority: the suite waits on servers, databases and the browser for a
-# third of its time (134 % of two cores, BENCHMARKS.md), and the build takes
-# only what the suite leaves. Its output is kept apart and shown after.
-sanitize_log=$(mktemp)
-nice -n 19 bash deploy/sanitize.sh asan build >"$sanitize_log" 2>&1 &
-sanitizing=$!
-tested=0
-(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900) ||
-  tested=$?
-built=0
-wait "$sanitizing" || built=$?
-cat "$sanitize_log"
-rm -f "$sanitize_log"
-[ "$tested" = 0 ] || exit "$tested"
-[ "$built" = 0 ] || { echo "deploy/sanitize.sh asan build failed" >&2; exit 1; }
-bash deploy/sanitize.sh asan test
+(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
+bash deploy/sanitize.sh asan
 bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"

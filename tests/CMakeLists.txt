@@ -30,14 +30,11 @@ function(objmem_test name source)
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
     ${ARG_UNPARSED_ARGUMENTS})
-  # Listing a binary's tests takes under a second, but the sanitizer build
-  # runs at the lowest CPU priority beside the Release suite
-  # (deploy/test.sh), where a second of CPU can take minutes to come.
   if(ARG_LOCK)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 600
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
       PROPERTIES RESOURCE_LOCK ${ARG_LOCK} COST 1000)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()
 
