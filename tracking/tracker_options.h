@@ -19,9 +19,10 @@ struct TrackerOptions {
   // Association's gate: an object and a track may be one when their
   // centroids (in the fixed frame) are at most this far apart, or each
   // centroid lies in the other's axis-aligned box (a large object's visible
-  // surface moves with the view). Metres, > 0: 0.05, half the 0.1 m that
-  // objects on a table stand apart at least in `evaluate scenes`' renders,
-  // and five times a Kinect's depth noise at 1.5 m.
+  // surface moves with the view). Metres, > 0: 0.05, below the 6 cm between
+  // the centroids of two 5 cm-wide objects standing 1 cm apart, so that a
+  // gate rarely holds two neighbours (the descriptor tells them apart where
+  // it does). A principled start; `evaluate tracking` is to measure it.
   double max_centroid_distance = 0.05;
   // Inside the gate, how much the descriptor distance to the track's last
   // view counts beside the centroid distance (>= 0; 0: position only). The

@@ -5,6 +5,11 @@ add_executable(recognition_benchmark recognition_benchmark.cc)
 target_link_libraries(recognition_benchmark PRIVATE objmem_test_support objmem_memory
   benchmark::benchmark absl::strings)
 
+# What tracking adds to a frame (Tracker::Update).
+add_executable(tracking_benchmark tracking_benchmark.cc)
+target_link_libraries(tracking_benchmark PRIVATE objmem_test_support
+  objmem_tracking benchmark::benchmark)
+
 # The machine's own pauses of a busy thread (no objmem code).
 add_executable(clock_gaps clock_gaps.cc)
 target_link_libraries(clock_gaps PRIVATE Threads::Threads)
