@@ -400,7 +400,8 @@ TEST_F(ObjmemServerTest, BadInputIsRejectedAndChangesNothing) {
     const grpc::Status status =
         client.stub().Correct(client.NewContext().get(), neither, &response);
     cases.push_back({"correct without view", FromGrpcStatus(status),
-                     absl::StatusCode::kInvalidArgument, "neither"});
+                     absl::StatusCode::kInvalidArgument,
+                     "none of recognition_id, cloud and track"});
   }
   {
     MemoryClient anonymous = Client("");
