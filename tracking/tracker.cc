@@ -29,6 +29,20 @@ bool Inside(const std::array<float, 3>& point, const SceneObjectGeometry& box) {
   return true;
 }
 
+// Whether `inner`'s box lies in `outer`'s grown by `margin` on every side:
+// what a part of an object (partly hidden) is to the whole, and the whole
+// to the part.
+bool Contains(const SceneObjectGeometry& outer,
+              const SceneObjectGeometry& inner, double margin) {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (inner.min[axis] < outer.min[axis] - margin ||
+        inner.max[axis] > outer.max[axis] + margin) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // The frame label of a view: its nearest neighbour's, empty when unknown.
 const std::string& FrameLabel(const TrackedView& view) {
   static const std::string kUnknown;
@@ -55,17 +69,22 @@ float Tracker::Distance(const ObjectView& a, const ObjectView& b) const {
 
 double Tracker::AssociationCost(const Track& track,
                                 const SceneObjectGeometry& geometry,
-                                const ObjectView& view) const {
+                                const TrackedView& view) const {
   const SceneObjectGeometry& last = track.summary.geometry;
   const double apart = CentroidDistance(last, geometry);
+  const double gate = options_.max_centroid_distance;
   const bool gated =
-      apart <= options_.max_centroid_distance ||
-      (Inside(geometry.centroid, last) && Inside(last.centroid, geometry));
+      apart <= gate ||
+      (Inside(geometry.centroid, last) && Inside(last.centroid, geometry)) ||
+      Contains(last, geometry, gate) || Contains(geometry, last, gate);
   if (!gated) return kForbidden;
-  double cost = apart / options_.max_centroid_distance;
-  if (options_.appearance_weight > 0 && track.typical_distance.has_value()) {
-    const double unlike = Distance(track.latest.view, view);
-    const double scale = *track.typical_distance;
+  double cost = apart / gate;
+  if (options_.appearance_weight > 0) {
+    // The distance to the track's last view on the scale of the view's
+    // distance to its nearest instance: the same scale for every track the
+    // view could join.
+    const double unlike = Distance(track.latest.view, view.view);
+    const double scale = view.recognition.distance;
     cost += options_.appearance_weight *
             (unlike == 0 ? 0 : unlike / (unlike + scale));
   }
@@ -74,13 +93,16 @@ double Tracker::AssociationCost(const Track& track,
 
 double Tracker::ReidentificationCost(const Track& track,
                                      const TrackedView& view) const {
-  if (options_.reidentify_factor == 0 || !track.typical_distance.has_value() ||
+  if (options_.reidentify_factor == 0 ||
       track.summary.state == TrackState::kTentative ||
       track.summary.fused_label.empty() ||
       FrameLabel(view) != track.summary.fused_label) {
     return kForbidden;
   }
-  const double reach = options_.reidentify_factor * *track.typical_distance;
+  // The track's views as if they were instances of the memory: it is the
+  // object again when they are nearer the view than its nearest instance
+  // (times the factor).
+  const double reach = options_.reidentify_factor * view.recognition.distance;
   double nearest = Distance(track.latest.view, view.view);
   for (const KeptView& kept : track.views) {
     nearest =
@@ -132,7 +154,7 @@ absl::StatusOr<TrackedFrame> Tracker::Update(
     for (size_t v = 0; v < views.size(); ++v) {
       cost[v].reserve(tracks_.size());
       for (const Track& track : tracks_) {
-        cost[v].push_back(AssociationCost(track, fixed[v], views[v].view));
+        cost[v].push_back(AssociationCost(track, fixed[v], views[v]));
       }
     }
     track_of = AssignLeastCost(cost);
@@ -237,12 +259,6 @@ absl::StatusOr<TrackedFrame> Tracker::Update(
 void Tracker::Observe(Track& track, double stamp,
                       const SceneObjectGeometry& geometry, TrackedView view) {
   TrackSummary& summary = track.summary;
-  if (summary.frames_seen > 0) {
-    const double moved = Distance(track.latest.view, view.view);
-    track.typical_distance = track.typical_distance.has_value()
-                                 ? 0.9 * *track.typical_distance + 0.1 * moved
-                                 : moved;
-  }
   ++summary.frames_seen;
   summary.last_stamp = stamp;
   summary.geometry = geometry;

@@ -120,9 +120,6 @@ class Tracker {
     // The latest view, and its distance to each kept view.
     KeptView latest;
     std::vector<float> latest_distances;
-    // The mean descriptor distance between its consecutive views
-    // (exponential; none before its second view): the scale of "alike".
-    std::optional<double> typical_distance;
     // Unlike one another: a new view replaces the one nearest to the others
     // when it is farther from them than that one is.
     std::vector<KeptView> views;
@@ -133,7 +130,7 @@ class Tracker {
   float Distance(const ObjectView& a, const ObjectView& b) const;
   double AssociationCost(const Track& track,
                          const SceneObjectGeometry& geometry,
-                         const ObjectView& view) const;
+                         const TrackedView& view) const;
   double ReidentificationCost(const Track& track,
                               const TrackedView& view) const;
   void Observe(Track& track, double stamp, const SceneObjectGeometry& geometry,

@@ -23,7 +23,8 @@ const TrackerOptionField kFields[] = {
      100'000, "frames", "a lost track ends after this many frames unseen"},
     {"reidentify_factor", &TrackerOptions::reidentify_factor, nullptr, 0, false,
      kNoLimit, "",
-     "re-identification by descriptor, in typical distances (0: off)"},
+     "re-identification: the track's views nearer than this times the memory's "
+     "nearest (0: off)"},
     {"views_per_track", nullptr, &TrackerOptions::views_per_track, 1, false, 64,
      "views", "views a track keeps, unlike one another"},
     {"fusion_window", nullptr, &TrackerOptions::fusion_window, 1, false, 1000,

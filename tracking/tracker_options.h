@@ -19,15 +19,18 @@ struct TrackerOptions {
   // Association's gate: an object and a track may be one when their
   // centroids (in the fixed frame) are at most this far apart, or each
   // centroid lies in the other's axis-aligned box (a large object's visible
-  // surface moves with the view). Metres, > 0: 0.05, below the 6 cm between
+  // surface moves with the view), or one box lies in the other grown by
+  // this much (the part of an object a hand leaves in view, and the whole
+  // object after it). Metres, > 0: 0.05, below the 6 cm between
   // the centroids of two 5 cm-wide objects standing 1 cm apart, so that a
   // gate rarely holds two neighbours (the descriptor tells them apart where
   // it does). A principled start; `evaluate tracking` is to measure it.
   double max_centroid_distance = 0.05;
   // Inside the gate, how much the descriptor distance to the track's last
   // view counts beside the centroid distance (>= 0; 0: position only). The
-  // descriptor term is d / (d + the track's typical frame-to-frame
-  // distance), in [0, 1), as the centroid term d / max_centroid_distance.
+  // descriptor term is d / (d + d_1), d_1 the view's distance to its nearest
+  // instance in the memory, in [0, 1), as the centroid term is
+  // d / max_centroid_distance.
   double appearance_weight = 1;
   // A track is tentative until seen in this many frames, then confirmed
   // (1..100): 3, as SORT's min_hits.
@@ -41,10 +44,11 @@ struct TrackerOptions {
   // Re-identification outside the gate: an object no live track takes
   // resumes a track that was not seen in this frame (lost, or moved: picked
   // up and put down elsewhere) when its frame label is the track's fused
-  // label and its descriptor lies within this factor of the track's
-  // typical frame-to-frame distance of one of the track's views (>= 0; 0:
-  // never).
-  double reidentify_factor = 2;
+  // label and one of the track's views is nearer to it than this factor
+  // times its nearest instance in the memory (>= 0; 0: never): the track's
+  // views count as instances of their own object. 1: nearer than anything
+  // the memory knows.
+  double reidentify_factor = 1;
   // The views a track keeps, unlike one another (1..64): what teaching a
   // track can store and re-identification compares with.
   int views_per_track = 8;

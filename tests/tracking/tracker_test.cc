@@ -316,8 +316,8 @@ TEST(TrackerTest, ALostTrackEndsAfterItsSecondsToo) {
 TEST(TrackerTest, AnObjectPutDownElsewhereIsReidentifiedByItsViews) {
   Tracker tracker({}, {});
   double stamp = 0;
-  // The cup's views differ a little from frame to frame (its typical
-  // distance: 4 × 0.01); the bowl's are far from them.
+  // The cup's views differ a little from frame to frame (4 × 0.01 apart,
+  // against 0.5 to the memory's nearest instance); the bowl's are far.
   for (int i = 0; i < 5; ++i) {
     ASSERT_TRUE(tracker
                     .Update(stamp++, {},
@@ -378,6 +378,33 @@ TEST(TrackerTest, NeighboursInsideOneGateAreToldApartByTheirViews) {
                       View({0.05f, 0, 1.001f}, 0.105f, "cup")});
   ASSERT_TRUE(shifted.ok());
   EXPECT_EQ(Ids(*shifted), (std::vector<TrackId>{2, 1}));
+}
+
+TEST(TrackerTest, APartlyHiddenObjectKeepsItsTrack) {
+  // A 20 cm box; then only its right 6 cm are in view (a hand hides the
+  // rest), its centroid 7 cm away, past the 5 cm gate; then whole again.
+  const auto box = [](float low, float high) {
+    TrackedView view = View({(low + high) / 2, 0, 1}, 0.1f, "box");
+    view.geometry.min = {low, -0.05f, 0.95f};
+    view.geometry.max = {high, 0.05f, 1.05f};
+    return view;
+  };
+  Tracker tracker({}, {});
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(tracker.Update(i, {}, {box(-0.1f, 0.1f)}).ok());
+  }
+  absl::StatusOr<TrackedFrame> part = tracker.Update(3, {}, {box(0.04f, 0.1f)});
+  ASSERT_TRUE(part.ok());
+  EXPECT_EQ(Ids(*part), std::vector<TrackId>{1});
+  absl::StatusOr<TrackedFrame> whole =
+      tracker.Update(4, {}, {box(-0.1f, 0.1f)});
+  ASSERT_TRUE(whole.ok());
+  EXPECT_EQ(Ids(*whole), std::vector<TrackId>{1});
+  // A small object elsewhere on the table is not a part of it.
+  absl::StatusOr<TrackedFrame> other =
+      tracker.Update(5, {}, {box(-0.1f, 0.1f), box(0.3f, 0.36f)});
+  ASSERT_TRUE(other.ok());
+  EXPECT_EQ(Ids(*other), (std::vector<TrackId>{1, 2}));
 }
 
 TEST(TrackerTest, TheCamerasMotionIsTakenOut) {
