@@ -54,9 +54,10 @@ add_executable(objmem-lab
   offline_evaluation_command.cc
   plot_script.cc
   scene_evaluation_command.cc
+  tracking_evaluation_command.cc
 )
 target_link_libraries(objmem-lab PRIVATE objmem_recognition_flags
-  objmem_scene_flags objmem_credential_options objmem_client
+  objmem_scene_flags objmem_tracking_flags objmem_credential_options objmem_client
   objmem_evaluation objmem_cloud_io objmem_memory
   nlohmann_json::nlohmann_json absl::strings)
 # Both in client/ of the build, as installed side by side; the plotting

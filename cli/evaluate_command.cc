@@ -17,6 +17,7 @@
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
 #include "cli/scene_evaluation_command.h"
+#include "cli/tracking_evaluation_command.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "evaluation/evaluation_dataset.h"
@@ -327,6 +328,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
   AddOfflineEvaluationCommand(*evaluate, run);
   AddLightingEvaluationCommand(*evaluate, run);
   AddSceneEvaluationCommand(*evaluate, run);
+  AddTrackingEvaluationCommand(*evaluate, run);
 }
 
 }  // namespace objmem::cli

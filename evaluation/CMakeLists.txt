@@ -14,9 +14,12 @@ add_library(objmem_evaluation
   scene_evaluation.cc
   simulated_teacher.cc
   synthetic_scene.cc
+  tracking_evaluation.cc
+  tracking_metrics.cc
   view_descriptions.cc
 )
 objmem_room(objmem_evaluation evaluation)
 target_link_libraries(objmem_evaluation
-  PUBLIC objmem_memory objmem_scene objmem_client absl::status absl::statusor
+  PUBLIC objmem_memory objmem_scene objmem_tracking objmem_client absl::status
+    absl::statusor
   PRIVATE objmem_cloud_io absl::strings)

@@ -32,9 +32,10 @@ const Vec kTarget{0, 0.1, 0};
 
 // The camera's optical frame (x right, y down, z forward) in the world.
 struct Camera {
+  Vec position;
   Vec x, y, z;
   Vec ToCamera(const Vec& world) const {
-    const Vec d = world - kCamera;
+    const Vec d = world - position;
     return {x.dot(d), y.dot(d), z.dot(d)};
   }
   Vec ToWorldDirection(const Vec& c) const {
@@ -42,12 +43,61 @@ struct Camera {
   }
 };
 
-Camera LookAtTable() {
+// The default camera turned `azimuth` (radians) about the vertical through
+// the target.
+Camera LookAtTable(double azimuth) {
   Camera camera;
-  camera.z = (kTarget - kCamera).unit();
+  const Vec from = kCamera - kTarget;
+  // Unturned, exactly the default (kTarget + from need not round back to
+  // it), so that renders without azimuth stay bit for bit as they were.
+  camera.position =
+      azimuth == 0
+          ? kCamera
+          : kTarget +
+                Vec{std::cos(azimuth) * from.x - std::sin(azimuth) * from.y,
+                    std::sin(azimuth) * from.x + std::cos(azimuth) * from.y,
+                    from.z};
+  camera.z = (kTarget - camera.position).unit();
   camera.x = camera.z.cross(Vec{0, 0, 1}).unit();
   camera.y = camera.z.cross(camera.x);
   return camera;
+}
+
+// The rotation whose columns are the camera's axes in the world, as a unit
+// quaternion (x, y, z, w).
+std::array<double, 4> Orientation(const Camera& c) {
+  const double m00 = c.x.x, m01 = c.y.x, m02 = c.z.x;
+  const double m10 = c.x.y, m11 = c.y.y, m12 = c.z.y;
+  const double m20 = c.x.z, m21 = c.y.z, m22 = c.z.z;
+  const double trace = m00 + m11 + m22;
+  double x, y, z, w;
+  if (trace > 0) {
+    const double s = 0.5 / std::sqrt(trace + 1);
+    w = 0.25 / s;
+    x = (m21 - m12) * s;
+    y = (m02 - m20) * s;
+    z = (m10 - m01) * s;
+  } else if (m00 > m11 && m00 > m22) {
+    const double s = 2 * std::sqrt(1 + m00 - m11 - m22);
+    w = (m21 - m12) / s;
+    x = 0.25 * s;
+    y = (m01 + m10) / s;
+    z = (m02 + m20) / s;
+  } else if (m11 > m22) {
+    const double s = 2 * std::sqrt(1 + m11 - m00 - m22);
+    w = (m02 - m20) / s;
+    x = (m01 + m10) / s;
+    y = 0.25 * s;
+    z = (m12 + m21) / s;
+  } else {
+    const double s = 2 * std::sqrt(1 + m22 - m00 - m11);
+    w = (m10 - m01) / s;
+    x = (m02 + m20) / s;
+    y = (m12 + m21) / s;
+    z = 0.25 * s;
+  }
+  const double n = std::sqrt(x * x + y * y + z * z + w * w);
+  return {x / n, y / n, z / n, w / n};
 }
 
 // Mean distance from a sample of points to their nearest neighbour.
@@ -87,6 +137,11 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
   if (!(options.gap >= 0) || !std::isfinite(options.gap)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "gap is ", options.gap, "; it must be a finite value >= 0 (metres)"));
+  }
+  if (!options.positions.empty() && options.positions.size() != views.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("positions has ", options.positions.size(), " for ",
+                     views.size(), " views; give one per view or none"));
   }
   struct Extent {
     double min[3], max[3];
@@ -145,9 +200,14 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
     row_y += deepest + std::max(options.gap, 0.05);
     first = last;
   }
+  for (size_t k = 0; k < options.positions.size(); ++k) {
+    placed[k] = {options.positions[k][0], options.positions[k][1]};
+  }
 
   const SensorModel& sensor = options.sensor;
-  const Camera camera = LookAtTable();
+  const Camera camera =
+      LookAtTable(options.camera_azimuth_degrees * M_PI / 180);
+  const Vec& eye = camera.position;
   const size_t pixels = static_cast<size_t>(sensor.width) * sensor.height;
   std::vector<double> depth(pixels, std::numeric_limits<double>::infinity());
   std::vector<int> owner(pixels, -2);  // -2 nothing, -1 table/floor, k view
@@ -160,8 +220,8 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
           {(u - sensor.cx) / sensor.fx, (v - sensor.cy) / sensor.fy, 1});
       if (ray.z >= 0) continue;
       const size_t p = static_cast<size_t>(v) * sensor.width + u;
-      const double t_table = -kCamera.z / ray.z;
-      const Vec hit = kCamera + ray * t_table;
+      const double t_table = -eye.z / ray.z;
+      const Vec hit = eye + ray * t_table;
       if (hit.x >= kTableMinX && hit.x <= kTableMaxX && hit.y >= kTableMinY &&
           hit.y <= kTableMaxY) {
         depth[p] = t_table;  // ray has camera z = 1: t is the depth
@@ -169,10 +229,42 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
         color[p] = {150, 140, 130};
         continue;
       }
-      const double t_floor = (kFloorZ - kCamera.z) / ray.z;
+      const double t_floor = (kFloorZ - eye.z) / ray.z;
       depth[p] = t_floor;
       owner[p] = -1;
       color[p] = {90, 90, 90};
+    }
+  }
+
+  // The occluder: each pixel's ray against the box (the slab method).
+  const std::array<double, 3>& lo = options.occluder_min;
+  const std::array<double, 3>& hi = options.occluder_max;
+  if (lo[0] < hi[0] && lo[1] < hi[1] && lo[2] < hi[2]) {
+    for (int v = 0; v < sensor.height; ++v) {
+      for (int u = 0; u < sensor.width; ++u) {
+        const Vec ray = camera.ToWorldDirection(
+            {(u - sensor.cx) / sensor.fx, (v - sensor.cy) / sensor.fy, 1});
+        const double origin[3] = {eye.x, eye.y, eye.z};
+        const double direction[3] = {ray.x, ray.y, ray.z};
+        double enter = 0, leave = std::numeric_limits<double>::infinity();
+        for (int a = 0; a < 3; ++a) {
+          if (direction[a] == 0) {
+            if (origin[a] < lo[a] || origin[a] > hi[a]) enter = leave + 1;
+            continue;
+          }
+          double t0 = (lo[a] - origin[a]) / direction[a];
+          double t1 = (hi[a] - origin[a]) / direction[a];
+          if (t0 > t1) std::swap(t0, t1);
+          enter = std::max(enter, t0);
+          leave = std::min(leave, t1);
+        }
+        const size_t p = static_cast<size_t>(v) * sensor.width + u;
+        if (enter <= leave && enter > 0 && enter < depth[p]) {
+          depth[p] = enter;  // ray has camera z = 1: t is the depth
+          owner[p] = -1;
+          color[p] = {200, 170, 150};
+        }
+      }
     }
   }
 
@@ -245,9 +337,11 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
     xyz[2] = static_cast<float>(z);
     if (owner[p] >= 0) scene.truth[owner[p]].push_back(static_cast<int>(p));
   }
-  const Vec up = camera.ToCamera(kCamera + Vec{0, 0, 1});
+  const Vec up = camera.ToCamera(eye + Vec{0, 0, 1});
   scene.up = {static_cast<float>(up.x), static_cast<float>(up.y),
               static_cast<float>(up.z)};
+  scene.camera_position = {eye.x, eye.y, eye.z};
+  scene.camera_orientation = Orientation(camera);
   return scene;
 }
 

@@ -26,6 +26,20 @@ struct SyntheticSceneOptions {
   // Objects stand in a row (two when one does not fit) across the table,
   // this far apart (metres between neighbouring footprints, >= 0).
   double gap = 0.05;
+  // Or each view's footprint centre on the table (x, y in the world's
+  // metres: x to the right, y away from the default camera, the table
+  // [-0.6, 0.6] × [-0.35, 0.45]), one per view, when not empty: a sequence's
+  // objects stay where they are while others come and go.
+  std::vector<std::array<double, 2>> positions;
+  // The camera turned this far about the table's vertical axis through the
+  // point it looks at (degrees; 0: in front of the table): a camera on an
+  // arc around the table.
+  double camera_azimuth_degrees = 0;
+  // A box between the camera and the table (a hand passing in front), in
+  // the world's metres, when min < max on every axis; rendered as a grey
+  // surface, part of no object.
+  std::array<double, 3> occluder_min = {0, 0, 0};
+  std::array<double, 3> occluder_max = {0, 0, 0};
   // The row stands along the table's front edge instead, each footprint
   // within 5 mm of it.
   bool at_edge = false;
@@ -41,6 +55,11 @@ struct SyntheticScene {
   std::vector<std::vector<int>> truth;
   // The table's up in the sensor frame (unit).
   std::array<float, 3> up;
+  // Where the sensor is in the world (the table's frame, z up): its
+  // optical frame's origin and the rotation from it to the world, a unit
+  // quaternion (x, y, z, w) — the pose a robot's tf gives.
+  std::array<double, 3> camera_position;
+  std::array<double, 4> camera_orientation;
 };
 
 // Stands each view on a simulated table (1.2 × 0.8 m, on a floor 0.72 m
@@ -53,7 +72,8 @@ struct SyntheticScene {
 // are the views' own; table and floor are grey. Deterministic in `seed`
 // (the row's jitter and the depth noise).
 //
-// InvalidArgument when a view has no points, or for a negative gap.
+// InvalidArgument when a view has no points, for a negative gap, or for
+// positions that are not one per view.
 absl::StatusOr<SyntheticScene> RenderSyntheticScene(
     const std::vector<const PointCloud*>& views,
     const SyntheticSceneOptions& options);

@@ -79,6 +79,7 @@ check objmem_server cli/recognition_flags.h fail || status=1
 check objmem_server evaluation/simulated_teacher.h fail || status=1
 check objmem_evaluation evaluation/memory_server_agent.h ok || status=1
 check objmem_evaluation storage/memory_store.h fail || status=1
+check objmem_evaluation tracking/tracker.h ok || status=1
 # And the build itself: no target exports the repository root.
 if grep -rn 'include_directories(.*PROJECT_SOURCE_DIR}[) ]' \
     "$source_dir" --include=CMakeLists.txt | grep -v '/proto/'; then

@@ -3,3 +3,5 @@ objmem_test(simulated_teacher_test simulated_teacher_test.cc objmem_evaluation
 objmem_test(cross_validation_test cross_validation_test.cc objmem_evaluation)
 objmem_test(lighting_test lighting_test.cc objmem_evaluation)
 objmem_test(scene_evaluation_test scene_evaluation_test.cc objmem_evaluation)
+objmem_test(tracking_metrics_test tracking_metrics_test.cc objmem_evaluation)
+objmem_test(tracking_evaluation_test tracking_evaluation_test.cc objmem_evaluation)

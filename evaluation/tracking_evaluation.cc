@@ -1,0 +1,275 @@
+#include "evaluation/tracking_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "absl/strings/str_cat.h"
+#include "evaluation/cross_validation.h"
+#include "memory/perceptual_memory.h"
+#include "recognition/object_view.h"
+#include "scene/scene_detection.h"
+#include "tracking/tracker.h"
+
+namespace objmem {
+namespace {
+
+// How many voxels of `size` the points cover (for "visible enough").
+int VisibleVoxels(const SceneCloud& frame, const std::vector<int>& indices,
+                  double size) {
+  std::set<std::tuple<int64_t, int64_t, int64_t>> voxels;
+  for (int i : indices) {
+    const float* p = &frame.points.xyz[3 * static_cast<size_t>(i)];
+    voxels.insert({static_cast<int64_t>(std::floor(p[0] / size)),
+                   static_cast<int64_t>(std::floor(p[1] / size)),
+                   static_cast<int64_t>(std::floor(p[2] / size))});
+  }
+  return static_cast<int>(voxels.size());
+}
+
+// One frame of a scenario: which of the sequence's objects stand where, the
+// camera's azimuth and the occluder.
+struct FrameLayout {
+  std::vector<int> objects;  // into the sequence's views
+  std::vector<std::array<double, 2>> positions;
+  double azimuth = 0;
+  std::array<double, 3> occluder_min = {0, 0, 0};
+  std::array<double, 3> occluder_max = {0, 0, 0};
+};
+
+FrameLayout Layout(TrackingScenario scenario, int objects, int frame,
+                   int frames) {
+  // objects + 1 spots across the table, the last one free at first.
+  const int spots = objects + 1;
+  const auto spot = [&](int k) -> std::array<double, 2> {
+    return {-0.45 + 0.9 * k / (spots - 1), 0.05};
+  };
+  FrameLayout layout;
+  for (int k = 0; k < objects; ++k) {
+    layout.objects.push_back(k);
+    layout.positions.push_back(spot(k));
+  }
+  const double progress = static_cast<double>(frame) / (frames - 1);
+  switch (scenario) {
+    case TrackingScenario::kStill:
+      break;
+    case TrackingScenario::kArc:
+      layout.azimuth = -30 + 60 * progress;
+      break;
+    case TrackingScenario::kOcclusion:
+      if (frame >= frames / 3 && frame < 2 * frames / 3) {
+        // An 8 × 8 × 20 cm box 25 cm in front of the row, crossing it.
+        const double x = -0.6 + 1.2 * (frame - frames / 3) / (frames / 3.0);
+        layout.occluder_min = {x - 0.04, -0.24, 0.12};
+        layout.occluder_max = {x + 0.04, -0.16, 0.32};
+      }
+      break;
+    case TrackingScenario::kComeAndGo:
+      // The second object (the first when alone) leaves halfway; a new one
+      // (the sequence's extra view) stands on the free spot.
+      if (frame >= frames / 2) {
+        const int gone = objects > 1 ? 1 : 0;
+        layout.objects.erase(layout.objects.begin() + gone);
+        layout.positions.erase(layout.positions.begin() + gone);
+        layout.objects.push_back(objects);
+        layout.positions.push_back(spot(objects));
+      }
+      break;
+    case TrackingScenario::kMoved: {
+      const int up = frames / 3, down = up + std::max(1, frames / 6);
+      if (frame >= up && frame < down) {
+        layout.objects.erase(layout.objects.begin());
+        layout.positions.erase(layout.positions.begin());
+      } else if (frame >= down) {
+        layout.positions[0] = spot(objects);
+      }
+      break;
+    }
+  }
+  return layout;
+}
+
+}  // namespace
+
+const char* TrackingScenarioName(TrackingScenario scenario) {
+  switch (scenario) {
+    case TrackingScenario::kStill:
+      return "still";
+    case TrackingScenario::kArc:
+      return "arc";
+    case TrackingScenario::kOcclusion:
+      return "occlusion";
+    case TrackingScenario::kComeAndGo:
+      return "come_and_go";
+    case TrackingScenario::kMoved:
+      return "moved";
+  }
+  return "unknown";
+}
+
+absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
+    const EvaluationDataset& dataset,
+    const TrackingEvaluationOptions& options) {
+  if (options.sequences < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("sequences is ", options.sequences, "; it must be >= 1"));
+  }
+  if (options.frames < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frames is ", options.frames, "; it must be >= 2"));
+  }
+  if (options.objects < 1 || options.objects > 6) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("objects is ", options.objects, "; it must be in [1, 6]"));
+  }
+  if (!(options.rate_hz > 0) || !std::isfinite(options.rate_hz)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("rate is ", options.rate_hz, "; it must be > 0 (Hz)"));
+  }
+  if (!(options.pose_noise >= 0) || !std::isfinite(options.pose_noise)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "pose_noise is ", options.pose_noise, "; it must be >= 0 (metres)"));
+  }
+  if (options.scenarios.empty()) {
+    return absl::InvalidArgumentError("scenarios is empty; name at least one");
+  }
+  if (absl::Status valid = ValidateTrackerOptions(options.tracking);
+      !valid.ok()) {
+    return valid;
+  }
+  const std::vector<int>& labels = dataset.teaching.category_of_view;
+  absl::StatusOr<std::vector<int>> folds =
+      StratifiedFolds(labels, options.folds, options.seed);
+  if (!folds.ok()) return folds.status();
+  std::vector<ObjectView> views(dataset.clouds.size());
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    absl::StatusOr<ObjectView> view =
+        DescribePreparedCloud(dataset.clouds[v], options.recognition);
+    if (!view.ok()) {
+      return absl::Status(
+          view.status().code(),
+          absl::StrCat(dataset.files[v], ": ", view.status().message()));
+    }
+    views[v] = *std::move(view);
+  }
+  std::vector<std::unique_ptr<PerceptualMemory>> memories(options.folds);
+  const auto memory_for = [&](int fold) -> absl::StatusOr<PerceptualMemory*> {
+    if (memories[fold]) return memories[fold].get();
+    absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+        PerceptualMemory::Create(options.recognition);
+    if (!memory.ok()) return memory.status();
+    for (size_t v = 0; v < views.size(); ++v) {
+      if ((*folds)[v] == fold) continue;
+      absl::StatusOr<InstanceId> taught = (*memory)->Teach(
+          dataset.teaching.categories[labels[v]], views[v], Provenance{});
+      if (!taught.ok()) return taught.status();
+    }
+    memories[fold] = *std::move(memory);
+    return memories[fold].get();
+  };
+
+  TrackingEvaluationResult result;
+  std::vector<std::vector<TrackingMetrics>> runs(options.scenarios.size());
+  std::mt19937_64 random(options.seed);
+  std::normal_distribution<double> pose_noise(0, 1);
+  for (int s = 0; s < options.sequences; ++s) {
+    const size_t scenario_index = s % options.scenarios.size();
+    const TrackingScenario scenario = options.scenarios[scenario_index];
+    const int fold = s % options.folds;
+    // The sequence's views, and one more for the object that comes.
+    std::vector<int> in_fold;
+    for (size_t v = 0; v < views.size(); ++v) {
+      if ((*folds)[v] == fold) in_fold.push_back(static_cast<int>(v));
+    }
+    std::shuffle(in_fold.begin(), in_fold.end(), random);
+    if (in_fold.size() < static_cast<size_t>(options.objects + 1)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "fold ", fold, " has ", in_fold.size(), " views for ",
+          options.objects + 1, " objects; use fewer objects or folds"));
+    }
+    in_fold.resize(options.objects + 1);
+    absl::StatusOr<PerceptualMemory*> memory = memory_for(fold);
+    if (!memory.ok()) return memory.status();
+    Tracker tracker(options.tracking, options.recognition);
+    std::vector<TrackedFrameTruth> truths;
+    for (int f = 0; f < options.frames; ++f) {
+      const FrameLayout layout =
+          Layout(scenario, options.objects, f, options.frames);
+      std::vector<const PointCloud*> placed;
+      for (int k : layout.objects)
+        placed.push_back(&dataset.clouds[in_fold[k]]);
+      SyntheticSceneOptions rendering;
+      rendering.positions = layout.positions;
+      rendering.camera_azimuth_degrees = layout.azimuth;
+      rendering.occluder_min = layout.occluder_min;
+      rendering.occluder_max = layout.occluder_max;
+      rendering.sensor = options.sensor;
+      rendering.seed = (options.seed * 1'000'003 + s) * 1'000'003 + f;
+      absl::StatusOr<SyntheticScene> scene =
+          RenderSyntheticScene(placed, rendering);
+      if (!scene.ok()) return scene.status();
+      absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+          scene->cloud, options.segmentation, options.recognition);
+      if (!detected.ok()) return detected.status();
+
+      TrackedFrameTruth truth;
+      for (size_t k = 0; k < layout.objects.size(); ++k) {
+        const int view = in_fold[layout.objects[k]];
+        truth.truth.push_back({layout.objects[k],
+                               dataset.teaching.categories[labels[view]],
+                               scene->truth[k],
+                               VisibleVoxels(scene->cloud, scene->truth[k],
+                                             options.segmentation.voxel_size) >=
+                                   options.segmentation.min_object_voxels});
+      }
+      std::vector<TrackedView> tracked_views;
+      for (DetectedObject& object : detected->objects) {
+        absl::StatusOr<RecognitionResult> recognized = (*memory)->Recognize(
+            object.view, options.tracking.fusion_neighbours);
+        if (!recognized.ok()) return recognized.status();
+        tracked_views.push_back({object.geometry, std::move(object.view),
+                                 *std::move(recognized), ""});
+      }
+      std::optional<CameraPose> pose;
+      if (scenario == TrackingScenario::kArc) {
+        CameraPose given;
+        for (int a = 0; a < 3; ++a) {
+          given.position[a] = scene->camera_position[a] +
+                              options.pose_noise * pose_noise(random);
+        }
+        given.orientation = scene->camera_orientation;
+        pose = given;
+      }
+      std::vector<std::string> frame_labels;
+      for (const TrackedView& view : tracked_views) {
+        frame_labels.push_back(view.recognition.known ? view.recognition.label
+                                                      : "");
+      }
+      absl::StatusOr<TrackedFrame> tracked =
+          tracker.Update(f / options.rate_hz, pose, std::move(tracked_views));
+      if (!tracked.ok()) return tracked.status();
+      for (size_t o = 0; o < tracked->objects.size(); ++o) {
+        const TrackSummary& track = tracked->objects[o];
+        truth.outputs.push_back({track.track_id, detected->objects[o].indices,
+                                 frame_labels[o], track.fused_label,
+                                 track.confidence});
+      }
+      truths.push_back(std::move(truth));
+    }
+    runs[scenario_index].push_back(MeasureTracking(truths));
+  }
+  std::vector<TrackingMetrics> every;
+  for (size_t i = 0; i < options.scenarios.size(); ++i) {
+    if (runs[i].empty()) continue;
+    result.by_scenario.push_back(
+        {options.scenarios[i], CombineTracking(runs[i])});
+    every.insert(every.end(), runs[i].begin(), runs[i].end());
+  }
+  result.all = CombineTracking(every);
+  return result;
+}
+
+}  // namespace objmem

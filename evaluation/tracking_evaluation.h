@@ -1,0 +1,69 @@
+#ifndef OBJMEM_EVALUATION_TRACKING_EVALUATION_H_
+#define OBJMEM_EVALUATION_TRACKING_EVALUATION_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "evaluation/evaluation_dataset.h"
+#include "evaluation/synthetic_scene.h"
+#include "evaluation/tracking_metrics.h"
+#include "recognition/recognition_options.h"
+#include "scene/scene_options.h"
+#include "tracking/tracker_options.h"
+
+namespace objmem {
+
+// What happens in a synthetic sequence. Every one has fresh sensor noise in
+// each frame and its objects on fixed spots of the table.
+enum class TrackingScenario {
+  kStill,      // a fixed camera, nothing moves
+  kArc,        // the camera on an arc of 60° around the table, posed
+  kOcclusion,  // a fixed camera; a box (a hand) passes in front
+  kComeAndGo,  // one object taken away halfway, another put down
+  kMoved,      // one object picked up for a sixth of the frames and put
+               // down on another spot
+};
+const char* TrackingScenarioName(TrackingScenario scenario);  // "still", ...
+
+struct TrackingEvaluationOptions {
+  int sequences = 10;     // >= 1; sequence s is scenarios[s % size]
+  int frames = 30;        // per sequence, >= 2
+  int objects = 4;        // 1 to 6
+  int folds = 10;         // a sequence's views from one fold; its memory
+                          // the rest
+  double rate_hz = 15;    // > 0: the stamps' spacing
+  double pose_noise = 0;  // metres (>= 0): the camera positions the
+                          // tracker is given, off by this σ per axis
+  std::vector<TrackingScenario> scenarios = {
+      TrackingScenario::kStill, TrackingScenario::kArc,
+      TrackingScenario::kOcclusion, TrackingScenario::kComeAndGo,
+      TrackingScenario::kMoved};
+  uint64_t seed = 1;
+  SensorModel sensor;
+  SceneOptions segmentation;
+  RecognitionOptions recognition;
+  TrackerOptions tracking;
+};
+
+struct TrackingEvaluationResult {
+  TrackingMetrics all;
+  // Per scenario that ran, in `scenarios`' order.
+  std::vector<std::pair<TrackingScenario, TrackingMetrics>> by_scenario;
+};
+
+// The tracking evaluation: `sequences` synthetic sequences
+// (RenderSyntheticScene, frame after frame) of `objects` views each from
+// one fold of a stratified k-fold split, each frame segmented and described
+// (DetectSceneObjects), each object answered by a 1-NN memory of the other
+// folds (its fusion_neighbours nearest), and the frame tracked by a Tracker
+// of its own per sequence; the outputs matched to the rendered truth and
+// measured (MeasureTracking). An object fewer than min_object_voxels
+// voxels of it visible is not counted. InvalidArgument naming the option
+// out of range.
+absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
+    const EvaluationDataset& dataset, const TrackingEvaluationOptions& options);
+
+}  // namespace objmem
+
+#endif  // OBJMEM_EVALUATION_TRACKING_EVALUATION_H_
