@@ -18,7 +18,7 @@ CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" "${generator[@]}" \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
 cmake --build "$dir" --parallel "$(nproc)" --target request_fuzzer cloud_file_fuzzer http_request_fuzzer \
-  scene_fuzzer
+  scene_fuzzer tracking_fuzzer
 mkdir -p "$dir/artifacts"
 # A hostile input can ask a decoder for more memory than the machine has:
 # in the real build that is a std::bad_alloc which the call turns into an
@@ -27,7 +27,8 @@ mkdir -p "$dir/artifacts"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 pids=()
-fuzzers=(request_fuzzer cloud_file_fuzzer http_request_fuzzer scene_fuzzer)
+fuzzers=(request_fuzzer cloud_file_fuzzer http_request_fuzzer scene_fuzzer
+  tracking_fuzzer)
 for fuzzer in "${fuzzers[@]}"; do
   mkdir -p "$dir/corpus/$fuzzer"
   "$dir/tests/fuzz/$fuzzer" "$dir/corpus/$fuzzer" "tests/fuzz/corpus/$fuzzer" \

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -20,14 +21,23 @@ void SortLargestFirst(std::vector<CategoryEvidence>& evidence) {
 
 std::vector<CategoryEvidence> ViewEvidence(const RecognitionResult& result,
                                            double temperature) {
-  if (!result.known || result.neighbours.empty()) return {};
+  if (!result.known) return {};
+  // A distance that is not a finite value >= 0 measures nothing (the
+  // memory's never are; the check keeps a caller's mistake from spreading).
   std::map<std::string, float> nearest;  // per category
   for (const Neighbour& neighbour : result.neighbours) {
+    if (!std::isfinite(neighbour.distance) || neighbour.distance < 0) {
+      continue;
+    }
     auto [at, inserted] = nearest.emplace(neighbour.label, neighbour.distance);
     if (!inserted) at->second = std::min(at->second, neighbour.distance);
   }
-  const double d1 =
-      std::max(static_cast<double>(result.neighbours.front().distance), 1e-6);
+  if (nearest.empty()) return {};
+  float least = std::numeric_limits<float>::infinity();
+  for (const auto& [label, distance] : nearest) {
+    least = std::min(least, distance);
+  }
+  const double d1 = std::max(static_cast<double>(least), 1e-6);
   std::vector<CategoryEvidence> evidence;
   double total = 0;
   for (const auto& [label, distance] : nearest) {

@@ -23,7 +23,8 @@ struct CategoryEvidence {
 // not among the neighbours is at least as far as the farthest of them, so
 // one neighbour of one category is all its evidence. Empty for an unknown
 // answer (no neighbour, or beyond the memory's threshold): a view that
-// speaks for nothing.
+// speaks for nothing. Neighbours whose distance is not finite and >= 0 are
+// left out.
 std::vector<CategoryEvidence> ViewEvidence(const RecognitionResult& result,
                                            double temperature);
 

@@ -73,7 +73,7 @@ std::vector<int> AssignLeastCost(const std::vector<std::vector<double>>& cost) {
   double total = 1;
   for (const std::vector<double>& row : cost) {
     for (double value : row) {
-      if (std::isfinite(value)) total += value;
+      if (std::isfinite(value)) total += std::abs(value);
     }
   }
   const double forbidden = 2 * total;

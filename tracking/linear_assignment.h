@@ -13,9 +13,9 @@ inline constexpr double kForbidden = std::numeric_limits<double>::infinity();
 // the allowed pairs permit and, among those, has the least total cost (the
 // Hungarian method, Kuhn 1955, with Jonker and Volgenant's shortest
 // augmenting paths): `cost[r][c]` for every row r and column c, each finite
-// (and >= 0) or kForbidden. Returns, per row, its column or -1. Every row
-// must have as many costs as the first; O(n²·m) for n = min(rows, columns).
-// Deterministic: equal inputs give equal outputs.
+// or forbidden (kForbidden, or any value that is not finite). Returns, per row,
+// its column or -1. Every row must have as many costs as the first; O(n²·m) for
+// n = min(rows, columns). Deterministic: equal inputs give equal outputs.
 std::vector<int> AssignLeastCost(const std::vector<std::vector<double>>& cost);
 
 }  // namespace objmem

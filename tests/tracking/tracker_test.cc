@@ -64,6 +64,10 @@ TEST(AssignLeastCostTest, PairsAsManyAsTheAllowedPairsPermit) {
   EXPECT_EQ(AssignLeastCost({{3, 1, 2}}), (std::vector<int>{1}));
   EXPECT_EQ(AssignLeastCost({}), std::vector<int>{});
   EXPECT_EQ(AssignLeastCost({{}, {}}), (std::vector<int>{-1, -1}));
+  // Negative costs are costs too; NaN is forbidden.
+  EXPECT_EQ(AssignLeastCost({{-5, 0}, {0, -5}}), (std::vector<int>{0, 1}));
+  EXPECT_EQ(AssignLeastCost({{NAN, 1}, {1, NAN}}), (std::vector<int>{1, 0}));
+  EXPECT_EQ(AssignLeastCost({{-100, kX}, {kX, kX}}), (std::vector<int>{0, -1}));
 }
 
 TEST(CameraPoseTest, RefusesWhatIsNotARigidMotionNamingTheField) {
@@ -162,8 +166,15 @@ TEST(LabelFusionTest, AViewsEvidenceSpreadsByItsNeighboursDistances) {
   EXPECT_EQ(two[0].label, "cup");
   EXPECT_NEAR(two[1].evidence / two[0].evidence, std::exp(-1.0), 1e-5);
   EXPECT_NEAR(two[0].evidence + two[1].evidence, 1, 1e-12);
-  // An unknown answer speaks for nothing.
+  // An unknown answer speaks for nothing, nor does a distance that
+  // measures nothing.
   EXPECT_TRUE(ViewEvidence(Answer({}), 0.1).empty());
+  EXPECT_TRUE(
+      ViewEvidence(Answer({{1, "cup", NAN}, {2, "mug", -1}}), 0.1).empty());
+  const std::vector<CategoryEvidence> kept =
+      ViewEvidence(Answer({{1, "cup", INFINITY}, {2, "mug", 1}}), 0.1);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].label, "mug");
   RecognitionResult beyond = Answer({{1, "cup", 9}});
   beyond.known = false;
   EXPECT_TRUE(ViewEvidence(beyond, 0.1).empty());
