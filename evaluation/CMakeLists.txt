@@ -8,6 +8,7 @@ add_library(objmem_evaluation
   cross_validation.cc
   descriptor_cache.cc
   evaluation_dataset.cc
+  fold_memories.cc
   lighting.cc
   memory_server_agent.cc
   perceptual_memory_agent.cc

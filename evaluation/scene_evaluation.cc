@@ -7,7 +7,7 @@
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
-#include "evaluation/cross_validation.h"
+#include "evaluation/fold_memories.h"
 #include "memory/perceptual_memory.h"
 #include "scene/scene_detection.h"
 
@@ -95,37 +95,10 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
         absl::StrCat("objects is ", options.objects, "; it must be in [1, 8]"));
   }
   const std::vector<int>& labels = dataset.teaching.category_of_view;
-  absl::StatusOr<std::vector<int>> folds =
-      StratifiedFolds(labels, options.folds, options.rendering.seed);
-  if (!folds.ok()) return folds.status();
-
-  // Every view described once, as a memory instance would be.
-  std::vector<ObjectView> views(dataset.clouds.size());
-  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
-    absl::StatusOr<ObjectView> view =
-        DescribePreparedCloud(dataset.clouds[v], options.recognition);
-    if (!view.ok()) {
-      return absl::Status(
-          view.status().code(),
-          absl::StrCat(dataset.files[v], ": ", view.status().message()));
-    }
-    views[v] = *std::move(view);
-  }
-  std::vector<std::unique_ptr<PerceptualMemory>> memories(options.folds);
-  const auto memory_for = [&](int fold) -> absl::StatusOr<PerceptualMemory*> {
-    if (memories[fold]) return memories[fold].get();
-    absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
-        PerceptualMemory::Create(options.recognition);
-    if (!memory.ok()) return memory.status();
-    for (size_t v = 0; v < views.size(); ++v) {
-      if ((*folds)[v] == fold) continue;
-      absl::StatusOr<InstanceId> taught = (*memory)->Teach(
-          dataset.teaching.categories[labels[v]], views[v], Provenance{});
-      if (!taught.ok()) return taught.status();
-    }
-    memories[fold] = *std::move(memory);
-    return memories[fold].get();
-  };
+  absl::StatusOr<FoldMemories> memories = FoldMemories::Create(
+      dataset, options.recognition, options.folds, options.rendering.seed);
+  if (!memories.ok()) return memories.status();
+  const std::vector<ObjectView>& views = memories->views();
 
   SceneEvaluationResult result;
   result.by_category.resize(dataset.teaching.categories.size());
@@ -133,10 +106,7 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
   std::mt19937_64 random(options.rendering.seed);
   for (int s = 0; s < options.scenes; ++s) {
     const int fold = s % options.folds;
-    std::vector<int> in_fold;
-    for (size_t v = 0; v < views.size(); ++v) {
-      if ((*folds)[v] == fold) in_fold.push_back(static_cast<int>(v));
-    }
+    std::vector<int> in_fold = memories->ViewsOf(fold);
     std::shuffle(in_fold.begin(), in_fold.end(), random);
     in_fold.resize(std::min<size_t>(in_fold.size(), options.objects));
     std::vector<const PointCloud*> placed;
@@ -174,7 +144,7 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
     sum.merged += counts.merged;
     sum.spurious += counts.spurious;
 
-    absl::StatusOr<PerceptualMemory*> memory = memory_for(fold);
+    absl::StatusOr<PerceptualMemory*> memory = memories->MemoryWithout(fold);
     if (!memory.ok()) return memory.status();
     for (int v : in_fold) ++result.by_category[labels[v]].truth;
     for (size_t f = 0; f < found.size(); ++f) {

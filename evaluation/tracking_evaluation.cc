@@ -8,7 +8,7 @@
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
-#include "evaluation/cross_validation.h"
+#include "evaluation/fold_memories.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/object_view.h"
 #include "scene/scene_detection.h"
@@ -141,35 +141,9 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
     return valid;
   }
   const std::vector<int>& labels = dataset.teaching.category_of_view;
-  absl::StatusOr<std::vector<int>> folds =
-      StratifiedFolds(labels, options.folds, options.seed);
-  if (!folds.ok()) return folds.status();
-  std::vector<ObjectView> views(dataset.clouds.size());
-  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
-    absl::StatusOr<ObjectView> view =
-        DescribePreparedCloud(dataset.clouds[v], options.recognition);
-    if (!view.ok()) {
-      return absl::Status(
-          view.status().code(),
-          absl::StrCat(dataset.files[v], ": ", view.status().message()));
-    }
-    views[v] = *std::move(view);
-  }
-  std::vector<std::unique_ptr<PerceptualMemory>> memories(options.folds);
-  const auto memory_for = [&](int fold) -> absl::StatusOr<PerceptualMemory*> {
-    if (memories[fold]) return memories[fold].get();
-    absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
-        PerceptualMemory::Create(options.recognition);
-    if (!memory.ok()) return memory.status();
-    for (size_t v = 0; v < views.size(); ++v) {
-      if ((*folds)[v] == fold) continue;
-      absl::StatusOr<InstanceId> taught = (*memory)->Teach(
-          dataset.teaching.categories[labels[v]], views[v], Provenance{});
-      if (!taught.ok()) return taught.status();
-    }
-    memories[fold] = *std::move(memory);
-    return memories[fold].get();
-  };
+  absl::StatusOr<FoldMemories> memories = FoldMemories::Create(
+      dataset, options.recognition, options.folds, options.seed);
+  if (!memories.ok()) return memories.status();
 
   TrackingEvaluationResult result;
   std::vector<std::vector<TrackingMetrics>> runs(options.scenarios.size());
@@ -180,10 +154,7 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
     const TrackingScenario scenario = options.scenarios[scenario_index];
     const int fold = s % options.folds;
     // The sequence's views, and one more for the object that comes.
-    std::vector<int> in_fold;
-    for (size_t v = 0; v < views.size(); ++v) {
-      if ((*folds)[v] == fold) in_fold.push_back(static_cast<int>(v));
-    }
+    std::vector<int> in_fold = memories->ViewsOf(fold);
     std::shuffle(in_fold.begin(), in_fold.end(), random);
     if (in_fold.size() < static_cast<size_t>(options.objects + 1)) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -191,7 +162,7 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
           options.objects + 1, " objects; use fewer objects or folds"));
     }
     in_fold.resize(options.objects + 1);
-    absl::StatusOr<PerceptualMemory*> memory = memory_for(fold);
+    absl::StatusOr<PerceptualMemory*> memory = memories->MemoryWithout(fold);
     if (!memory.ok()) return memory.status();
     Tracker tracker(options.tracking, options.recognition);
     std::vector<TrackedFrameTruth> truths;

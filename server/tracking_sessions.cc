@@ -230,37 +230,35 @@ void TrackingSessions::Release(const std::string& robot,
   }
 }
 
-std::shared_ptr<TrackingSessions::Session> TrackingSessions::Find(
-    const std::string& robot, const std::string& name) const {
+absl::StatusOr<std::shared_ptr<TrackingSessions::Session>>
+TrackingSessions::Find(const std::string& robot,
+                       const std::string& name) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = sessions_.find({robot, name});
-  return it == sessions_.end() ? nullptr : it->second;
+  if (it == sessions_.end()) {
+    return absl::NotFoundError(absl::StrCat(
+        "session ", name,
+        " is not open (never opened, expired, or its replica restarted)"));
+  }
+  return it->second;
 }
 
 absl::StatusOr<std::vector<std::string>> TrackingSessions::ViewsToTeach(
     const std::string& robot, const std::string& name, TrackId track_id,
     int count) {
-  std::shared_ptr<Session> session = Find(robot, name);
-  if (session == nullptr) {
-    return absl::NotFoundError(absl::StrCat(
-        "session ", name,
-        " is not open (never opened, expired, or its replica restarted)"));
-  }
-  std::lock_guard<std::mutex> lock(session->mutex);
-  return session->tracker.ViewsToTeach(track_id, count);
+  absl::StatusOr<std::shared_ptr<Session>> session = Find(robot, name);
+  if (!session.ok()) return session.status();
+  std::lock_guard<std::mutex> lock((*session)->mutex);
+  return (*session)->tracker.ViewsToTeach(track_id, count);
 }
 
 absl::Status TrackingSessions::Taught(const std::string& robot,
                                       const std::string& name, TrackId track_id,
                                       const std::string& label) {
-  std::shared_ptr<Session> session = Find(robot, name);
-  if (session == nullptr) {
-    return absl::NotFoundError(absl::StrCat(
-        "session ", name,
-        " is not open (never opened, expired, or its replica restarted)"));
-  }
-  std::lock_guard<std::mutex> lock(session->mutex);
-  return session->tracker.Taught(track_id, label);
+  absl::StatusOr<std::shared_ptr<Session>> session = Find(robot, name);
+  if (!session.ok()) return session.status();
+  std::lock_guard<std::mutex> lock((*session)->mutex);
+  return (*session)->tracker.Taught(track_id, label);
 }
 
 size_t TrackingSessions::size() const {
