@@ -154,7 +154,9 @@ void TrackingSessions::Track(const std::string& robot,
     done(attached.status());
     return;
   }
-  auto [session, opened] = *std::move(attached);
+  // (Named apart: clang 14 cannot capture structured bindings.)
+  std::shared_ptr<Session> session = std::move(attached->first);
+  const bool opened = attached->second;
   // A frame that fails leaves no session it opened behind.
   auto refuse = [this, robot, &request, session, opened,
                  done](const absl::Status& status) {
