@@ -222,6 +222,58 @@ class PythonClientTest(unittest.TestCase):
         finally:
             client.close()
 
+    def test_tracking_over_frames_and_the_stream(self):
+        from objmem import ObjmemError
+
+        def frame(shift=0.0):
+            """A 100 x 100 organized frame: a table with a box on it."""
+            xyz, rgb = [], bytearray()
+            for v in range(100):
+                for u in range(100):
+                    box = 40 <= u - int(shift) < 60 and 40 <= v < 60
+                    xyz += [-0.3 + 0.006 * u, 0.33 if box else 0.4, 0.7 + 0.006 * v]
+                    rgb += bytes([200, 60, 40] if box else [120, 120, 120])
+            return dict(points=xyz, rgb=bytes(rgb), width=100, height=100,
+                        min_plane_points=1000)
+
+        client = MemoryClient(self.address, robot_id="python-track")
+        try:
+            ids = []
+            for i in range(3):
+                answer = client.track_frame("desk", stamp=float(i), **frame())
+                self.assertEqual(answer.session, "desk")
+                self.assertEqual(answer.session_opened, i == 0)
+                self.assertEqual(len(answer.objects), 1, answer.scene.reason)
+                ids.append(answer.objects[0].track_id)
+            self.assertEqual(len(set(ids)), 1)
+            self.assertEqual(answer.objects[0].state, 2)  # TRACK_STATE_CONFIRMED
+            # Teach the track; the next frame says it.
+            taught = client.correct_track("box", "desk", ids[0], views=2)
+            self.assertTrue(1 <= len(taught) <= 2)
+            again = client.track_frame("desk", stamp=3.0, **frame())
+            self.assertEqual(again.objects[0].fused_label, "box")
+            # Refusals raise with the field named.
+            with self.assertRaises(ObjmemError) as raised:
+                client.track_frame("desk", stamp=1.0, **frame())
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+            self.assertIn("must not go back", raised.exception.details())
+            with self.assertRaises(ObjmemError) as raised:
+                client.correct_track("box", "nowhere", 1)
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+            # The stream: one session, one answer per frame, a bad frame's
+            # error in its answer.
+            answers = list(client.track_scenes(
+                "stream", [dict(frame(), stamp=0.0), dict(frame(), stamp=-1.0),
+                           dict(frame(), stamp=1.0)],
+                tracking={"confirm_frames": 2}))
+            self.assertEqual(len(answers), 3)
+            self.assertEqual(answers[0].code, 0)
+            self.assertEqual(answers[1].code, 3)  # INVALID_ARGUMENT
+            self.assertEqual(answers[2].objects[0].track_id, answers[0].objects[0].track_id)
+            self.assertEqual(answers[2].objects[0].state, 2)  # confirmed at 2
+        finally:
+            client.close()
+
     def test_help_reads_as_a_manual(self):
         import inspect
         for name, method in inspect.getmembers(MemoryClient, inspect.isfunction):

@@ -74,6 +74,8 @@ _RPCS = {
     "Recognize": "read",
     "Correct": "write",
     "RecognizeScene": "read",
+    # Its read's version is its frame's (scene.min_memory_version).
+    "TrackFrame": "call",
     "ListCategories": "read",
     "ListInstances": "read",
     "GetInstance": "read",
@@ -248,6 +250,90 @@ class MemoryClient:
         else:
             request.cloud.CopyFrom(self.cloud(points, rgb))
         return self._rpc("Correct", request).instance_id
+
+    def _track_request(self, session: str, points, rgb, width: int, height: int,
+                       stamp: Optional[float], frame_id: str, camera_pose, fixed_frame: str,
+                       top_k: Optional[int], tracking: Optional[dict],
+                       options: dict) -> pb.TrackFrameRequest:
+        request = pb.TrackFrameRequest(
+            session=session, stamp=time.time() if stamp is None else stamp,
+            frame_id=frame_id, fixed_frame=fixed_frame)
+        if camera_pose is not None:
+            (px, py, pz), (qx, qy, qz, qw) = camera_pose
+            request.camera_pose.position.x, request.camera_pose.position.y, \
+                request.camera_pose.position.z = px, py, pz
+            request.camera_pose.orientation.x, request.camera_pose.orientation.y, \
+                request.camera_pose.orientation.z, request.camera_pose.orientation.w = \
+                qx, qy, qz, qw
+        scene = request.scene
+        scene.cloud.CopyFrom(self.cloud(points, rgb))
+        scene.width, scene.height = width, height
+        if top_k is not None:
+            scene.top_k = top_k
+        for name, value in options.items():
+            if name == "up":
+                scene.options.up.x, scene.options.up.y, scene.options.up.z = value
+            else:
+                setattr(scene.options, name, value)
+        for name, value in (tracking or {}).items():
+            setattr(request.options, name, value)
+        if self.memory_version > 0:
+            scene.min_memory_version = self.memory_version
+        return request
+
+    def track_frame(self, session: str, points, rgb=b"", width: int = 0, height: int = 0,
+                    stamp: Optional[float] = None, frame_id: str = "", camera_pose=None,
+                    fixed_frame: str = "", top_k: Optional[int] = None,
+                    tracking: Optional[dict] = None, **options) -> pb.TrackFrameResponse:
+        """One frame of the tracking session `session` (opened by its first
+        frame, for this robot): every object of the frame with its
+        track_id, state, fused_label, confidence and votes (a
+        TrackFrameResponse). The frame as for recognize_scene(); `stamp` in
+        seconds (default: now); `camera_pose` ((x, y, z), (qx, qy, qz, qw))
+        in `fixed_frame`, on every frame of a session or none; `tracking`
+        the session's TrackingOptions fields (its first frame only, e.g.
+        {"confirm_frames": 2}); `options` SceneOptions fields."""
+        request = self._track_request(session, points, rgb, width, height, stamp, frame_id,
+                                      camera_pose, fixed_frame, top_k, tracking, options)
+        return self._rpc("TrackFrame", request)
+
+    def track_scenes(self, session: str, frames: Iterable,
+                     tracking: Optional[dict] = None) -> Iterator[pb.TrackFrameResponse]:
+        """A camera's frames over one stream (TrackScenes), one session for
+        the stream's life: each of `frames` a dict of track_frame()'s
+        arguments but the session (points, rgb, width, height, stamp,
+        camera_pose, ...). Yields a TrackFrameResponse per frame, whose code
+        and message are that frame's error (the stream goes on)."""
+        def requests():
+            first = True
+            for frame in frames:
+                frame = dict(frame)
+                options = {k: frame.pop(k) for k in list(frame)
+                           if k not in ("points", "rgb", "width", "height", "stamp",
+                                        "frame_id", "camera_pose", "fixed_frame", "top_k")}
+                yield self._track_request(
+                    session if first else "", frame["points"], frame.get("rgb", b""),
+                    frame.get("width", 0), frame.get("height", 0), frame.get("stamp"),
+                    frame.get("frame_id", ""), frame.get("camera_pose"),
+                    frame.get("fixed_frame", ""), frame.get("top_k"),
+                    tracking if first else None, options)
+                first = False
+        try:
+            yield from self._stub.TrackScenes(requests(), metadata=self._metadata,
+                                              timeout=self._timeout)
+        except grpc.RpcError as error:
+            raise ObjmemError(error.code(), error.details()) from None
+
+    def correct_track(self, label: str, session: str, track_id: int,
+                      views: Optional[int] = None) -> list:
+        """Teaches a tracked object: up to `views` of its views (default:
+        the server's, 5), unlike one another, stored under `label` in one
+        write; from the session's next frame the track says `label`.
+        Returns the new instances' ids."""
+        request = pb.CorrectRequest(label=label.encode("utf-8"),
+                                    track=pb.TrackViews(session=session, track_id=track_id,
+                                                        views=views))
+        return list(self._rpc("Correct", request).instance_ids)
 
     def categories(self) -> dict:
         """Each category's name and its number of instances."""
