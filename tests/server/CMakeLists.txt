@@ -97,6 +97,8 @@ objmem_test(scene_recognition_test scene_recognition_test.cc)
 target_link_libraries(scene_recognition_test PRIVATE
   objmem_server_test_support objmem_evaluation objmem_scene absl::strings)
 
+objmem_test(tracking_sessions_threads_test tracking_sessions_threads_test.cc
+  objmem_server_test_support objmem_evaluation absl::strings)
 objmem_test(tracking_sessions_test tracking_sessions_test.cc)
 target_link_libraries(tracking_sessions_test PRIVATE
   objmem_server_test_support objmem_evaluation absl::strings)

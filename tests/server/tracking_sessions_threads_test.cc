@@ -1,0 +1,141 @@
+// TrackingSessions without gRPC, so that ThreadSanitizer sees its locking
+// (deploy/sanitize.sh tsan): many robots' frames at once, two threads on
+// one session's frames, teaching and releasing beside them. The answers
+// must be those of one frame at a time per session: ids stable, frames
+// counted once each, stamps that lose the race refused, never a torn
+// session.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "evaluation/synthetic_scene.h"
+#include "objmem/cloud_proto.h"
+#include "server/tracking_sessions.h"
+#include "tests/server/server_test_support.h"
+
+namespace objmem::server {
+namespace {
+
+using testing::SampleCloud;
+
+struct World {
+  World() {
+    for (const char* category : {"cup", "pepsi", "cocacola"}) {
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_TRUE(memory
+                        ->Teach(category,
+                                *DescribeObjectView(SampleCloud(category, i),
+                                                    memory->options()),
+                                Provenance{})
+                        .ok());
+      }
+    }
+    const PointCloud cup = SampleCloud("cup", 1), can = SampleCloud("pepsi", 1);
+    const absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene({&cup, &can}, SyntheticSceneOptions{});
+    EXPECT_TRUE(scene.ok());
+    frame.mutable_cloud()->CopyFrom(CloudToProto(scene->cloud.points));
+    frame.set_width(scene->cloud.width);
+    frame.set_height(scene->cloud.height);
+    frame.mutable_options()->mutable_up()->set_x(scene->up[0]);
+    frame.mutable_options()->mutable_up()->set_y(scene->up[1]);
+    frame.mutable_options()->mutable_up()->set_z(scene->up[2]);
+  }
+
+  // One frame of `robot`'s `session`, waited for.
+  absl::StatusOr<v1::TrackFrameResponse> Track(const std::string& robot,
+                                               const std::string& session,
+                                               double stamp) {
+    v1::TrackFrameRequest request;
+    request.set_session(session);
+    request.set_stamp(stamp);
+    *request.mutable_scene() = frame;
+    v1::TrackFrameResponse response;
+    std::promise<absl::Status> done;
+    sessions.Track(robot, request, 1, nullptr, response,
+                   [&](const absl::Status& status) { done.set_value(status); });
+    const absl::Status status = done.get_future().get();
+    if (!status.ok()) return status;
+    return response;
+  }
+
+  // Made first: the members after it take its options.
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(ServiceDefaultRecognitionOptions());
+  RecognitionBatcher batcher{*memory, RecognitionBatcher::Options{}};
+  RecognitionCache cache{1000, std::chrono::seconds(60)};
+  SceneRecognizer scenes{*memory, batcher, cache, 1'000'000, SceneOptions{}};
+  TrackingSessions sessions{scenes, memory->options(), SessionLimits{},
+                            TrackerOptions{}};
+  v1::RecognizeSceneRequest frame;
+};
+
+TEST(TrackingSessionsThreadsTest, ManyRobotsAndOneSessionsFramesAtOnce) {
+  World world;
+  constexpr int kRobots = 4, kFrames = 6;
+  std::vector<std::thread> robots;
+  std::atomic<int> failures{0};
+  for (int r = 0; r < kRobots; ++r) {
+    robots.emplace_back([&, r] {
+      std::set<int64_t> ids;
+      for (int f = 0; f < kFrames; ++f) {
+        absl::StatusOr<v1::TrackFrameResponse> answer =
+            world.Track(absl::StrCat("robot-", r), "table", f);
+        if (!answer.ok() || answer->objects_size() != 2 ||
+            answer->frame() != static_cast<uint64_t>(f)) {
+          ++failures;
+          continue;
+        }
+        for (const v1::TrackedObject& object : answer->objects()) {
+          ids.insert(object.track_id());
+        }
+      }
+      if (ids.size() != 2) ++failures;  // each robot's two objects, kept
+    });
+  }
+  // Two threads on one shared session: each frame is tracked once, the
+  // later stamp never before the earlier one, so of each pair one is
+  // refused or both pass in order.
+  std::atomic<int> tracked{0}, refused{0};
+  std::vector<std::thread> racers;
+  for (int t = 0; t < 2; ++t) {
+    racers.emplace_back([&, t] {
+      for (int f = 0; f < kFrames; ++f) {
+        absl::StatusOr<v1::TrackFrameResponse> answer =
+            world.Track("shared", "race", 2.0 * f + t);
+        if (answer.ok()) {
+          ++tracked;
+        } else if (answer.status().code() ==
+                   absl::StatusCode::kInvalidArgument) {
+          ++refused;
+        } else {
+          ++failures;
+        }
+        // And teaching beside the frames.
+        (void)world.sessions.ViewsToTeach("shared", "race", 1, 2);
+        (void)world.sessions.Taught("shared", "race", 1, "cup");
+      }
+    });
+  }
+  for (std::thread& robot : robots) robot.join();
+  for (std::thread& racer : racers) racer.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_EQ(tracked + refused, 2 * kFrames);
+  EXPECT_GE(tracked.load(), 1);
+  // The shared session counted each tracked frame once.
+  absl::StatusOr<v1::TrackFrameResponse> last =
+      world.Track("shared", "race", 100);
+  ASSERT_TRUE(last.ok()) << last.status();
+  EXPECT_EQ(last->frame(), static_cast<uint64_t>(tracked.load()));
+  EXPECT_EQ(world.sessions.size(), static_cast<size_t>(kRobots + 1));
+}
+
+}  // namespace
+}  // namespace objmem::server
