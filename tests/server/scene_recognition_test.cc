@@ -27,13 +27,10 @@ using testing::TempDir;
 class SceneRecognitionTest : public ::testing::Test {
  protected:
   void StartServer(server::ServerOptions options = {}) {
-    options.listen = "127.0.0.1:0";
-    options.storage.data_dir = dir_.path() + "/data";
     absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
-        server::ObjmemServer::Start(options);
+        testing::StartLoadedServer(options, dir_.path() + "/data");
     ASSERT_TRUE(started.ok()) << started.status();
     server_ = *std::move(started);
-    ASSERT_TRUE(server_->WaitUntilLoaded().ok());
   }
 
   MemoryClient Client() {

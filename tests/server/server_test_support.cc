@@ -34,6 +34,19 @@ v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding) {
   return proto;
 }
 
+absl::StatusOr<std::unique_ptr<server::ObjmemServer>> StartLoadedServer(
+    server::ServerOptions options, const std::string& data_dir) {
+  options.listen = "127.0.0.1:0";
+  options.storage.data_dir = data_dir;
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
+      server::ObjmemServer::Start(options);
+  if (!started.ok()) return started.status();
+  if (absl::Status loaded = (*started)->WaitUntilLoaded(); !loaded.ok()) {
+    return loaded;
+  }
+  return started;
+}
+
 PointCloud SampleCloud(const std::string& category, int index) {
   return LoadView(SampleDataDir() + "/" + category + "/" + category + "_" +
                   std::to_string(index) + ".pcd");

@@ -20,6 +20,12 @@ namespace objmem::testing {
 // A committed sample view (tests/data/CATEGORY/CATEGORY_I.pcd).
 PointCloud SampleCloud(const std::string& category, int index);
 
+// An in-process server on 127.0.0.1 with an OS-chosen port over an SQLite
+// memory in `data_dir`, the rest of `options` as given, returned once it
+// has loaded its memory; its start's or its load's error otherwise.
+absl::StatusOr<std::unique_ptr<server::ObjmemServer>> StartLoadedServer(
+    server::ServerOptions options, const std::string& data_dir);
+
 // `cloud` as a request's PointCloud.ros, laid out as `encoding` says.
 v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding);
 
