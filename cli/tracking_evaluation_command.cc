@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "cli/recognition_flags.h"
 #include "cli/scene_flags.h"
 #include "cli/tracking_flags.h"
@@ -104,21 +106,10 @@ int RunTracking(const TrackingArguments& args) {
   if (!args.scenarios.empty()) {
     options.scenarios.clear();
     for (const std::string& name : args.scenarios) {
-      bool known = false;
-      for (TrackingScenario scenario :
-           {TrackingScenario::kStill, TrackingScenario::kArc,
-            TrackingScenario::kOcclusion, TrackingScenario::kComeAndGo,
-            TrackingScenario::kMoved}) {
-        if (name == TrackingScenarioName(scenario)) {
-          options.scenarios.push_back(scenario);
-          known = true;
-        }
-      }
-      if (!known) {
-        return usage("--scenario " + name +
-                     " is unknown; one of still, arc, occlusion, come_and_go, "
-                     "moved");
-      }
+      absl::StatusOr<TrackingScenario> scenario = ParseTrackingScenario(name);
+      if (!scenario.ok())
+        return usage(std::string(scenario.status().message()));
+      options.scenarios.push_back(*scenario);
     }
   }
   absl::StatusOr<EvaluationDataset> dataset =
@@ -204,9 +195,13 @@ void AddTrackingEvaluationCommand(CLI::App& evaluate,
                   "metres: σ of the camera positions given on the arc")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--scenario", args->scenarios,
-                  "still, arc, occlusion, come_and_go, moved (a list; "
-                  "default: all)")
+  std::vector<std::string> names;
+  for (TrackingScenario scenario : TrackingScenarios()) {
+    names.push_back(TrackingScenarioName(scenario));
+  }
+  cmd->add_option(
+         "--scenario", args->scenarios,
+         absl::StrCat(absl::StrJoin(names, ", "), " (a list; default: all)"))
       ->delimiter(',');
   cmd->add_option("--seed", args->seed, "seed of the folds and the frames")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "evaluation/fold_memories.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/object_view.h"
@@ -108,6 +109,25 @@ const char* TrackingScenarioName(TrackingScenario scenario) {
       return "moved";
   }
   return "unknown";
+}
+
+const std::vector<TrackingScenario>& TrackingScenarios() {
+  static const std::vector<TrackingScenario> kAll = {
+      TrackingScenario::kStill, TrackingScenario::kArc,
+      TrackingScenario::kOcclusion, TrackingScenario::kComeAndGo,
+      TrackingScenario::kMoved};
+  return kAll;
+}
+
+absl::StatusOr<TrackingScenario> ParseTrackingScenario(std::string_view name) {
+  std::vector<std::string> names;
+  for (TrackingScenario scenario : TrackingScenarios()) {
+    if (name == TrackingScenarioName(scenario)) return scenario;
+    names.push_back(TrackingScenarioName(scenario));
+  }
+  return absl::InvalidArgumentError(absl::StrCat("scenario ", std::string(name),
+                                                 " is unknown; one of ",
+                                                 absl::StrJoin(names, ", ")));
 }
 
 absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(

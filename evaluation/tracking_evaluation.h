@@ -2,6 +2,7 @@
 #define OBJMEM_EVALUATION_TRACKING_EVALUATION_H_
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -25,6 +26,10 @@ enum class TrackingScenario {
                // down on another spot
 };
 const char* TrackingScenarioName(TrackingScenario scenario);  // "still", ...
+// Every scenario, in the order above: the one list of them.
+const std::vector<TrackingScenario>& TrackingScenarios();
+// The scenario of a name; InvalidArgument naming it and every name.
+absl::StatusOr<TrackingScenario> ParseTrackingScenario(std::string_view name);
 
 struct TrackingEvaluationOptions {
   int sequences = 10;     // >= 1; sequence s is scenarios[s % size]
@@ -35,10 +40,7 @@ struct TrackingEvaluationOptions {
   double rate_hz = 15;    // > 0: the stamps' spacing
   double pose_noise = 0;  // metres (>= 0): the camera positions the
                           // tracker is given, off by this σ per axis
-  std::vector<TrackingScenario> scenarios = {
-      TrackingScenario::kStill, TrackingScenario::kArc,
-      TrackingScenario::kOcclusion, TrackingScenario::kComeAndGo,
-      TrackingScenario::kMoved};
+  std::vector<TrackingScenario> scenarios = TrackingScenarios();
   uint64_t seed = 1;
   SensorModel sensor;
   SceneOptions segmentation;

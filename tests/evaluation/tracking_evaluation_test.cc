@@ -94,6 +94,23 @@ TEST(TrackingEvaluationTest, TheRenderersCameraPoseIsTheOneTfWouldGive) {
   }
 }
 
+TEST(TrackingEvaluationTest, ScenariosAreNamedFromOneList) {
+  ASSERT_EQ(TrackingScenarios().size(), 5u);
+  for (TrackingScenario scenario : TrackingScenarios()) {
+    absl::StatusOr<TrackingScenario> parsed =
+        ParseTrackingScenario(TrackingScenarioName(scenario));
+    ASSERT_TRUE(parsed.ok()) << TrackingScenarioName(scenario);
+    EXPECT_EQ(*parsed, scenario);
+  }
+  EXPECT_EQ(TrackingEvaluationOptions{}.scenarios, TrackingScenarios());
+  const absl::StatusOr<TrackingScenario> unknown =
+      ParseTrackingScenario("dance");
+  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(unknown.status().message(),
+            "scenario dance is unknown; one of still, arc, occlusion, "
+            "come_and_go, moved");
+}
+
 TEST(TrackingEvaluationTest, OptionsOutOfRangeAreRefusedByName) {
   const EvaluationDataset dataset = Samples();
   const auto refused = [&](auto change, const std::string& text) {
