@@ -6,8 +6,10 @@
 # robot's CLI maps to the wire without linking the science.
 add_library(objmem_tracker_options tracker_options.cc)
 objmem_room(objmem_tracker_options tracking)
+# Its limits are the scene's and the search's own (kMaxSceneObjects,
+# kMaxNeighbours), from their small targets.
 target_link_libraries(objmem_tracker_options PUBLIC absl::status
-  PRIVATE absl::strings)
+  PRIVATE objmem_scene_options objmem_search_parameters absl::strings)
 
 add_library(objmem_tracking
   camera_pose.cc

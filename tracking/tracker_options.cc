@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "memory/search_parameters.h"
+#include "scene/scene_options.h"
 
 namespace objmem {
 namespace {
@@ -33,8 +35,12 @@ const TrackerOptionField kFields[] = {
      true, kNoLimit, "", "how a view's evidence spreads over its neighbours"},
     {"fusion_hysteresis", &TrackerOptions::fusion_hysteresis, nullptr, 0, false,
      1, "", "the lead another label needs to replace the fused one"},
-    {"max_tracks", nullptr, &TrackerOptions::max_tracks, 256, false, 65'536,
-     "tracks", "tracks a session keeps, live and lost"},
+    {"fusion_neighbours", nullptr, &TrackerOptions::fusion_neighbours, 1, false,
+     kMaxNeighbours, "neighbours",
+     "each view's evidence comes from its this many nearest"},
+    // At least a frame's objects: a frame's every object has room.
+    {"max_tracks", nullptr, &TrackerOptions::max_tracks, kMaxSceneObjects,
+     false, 65'536, "tracks", "tracks a session keeps, live and lost"},
 };
 
 }  // namespace

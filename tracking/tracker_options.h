@@ -63,12 +63,13 @@ struct TrackerOptions {
   int fusion_window = 30;
   double fusion_temperature = 0.1;
   double fusion_hysteresis = 0.1;
-  // The neighbours each view's evidence is drawn from (1..100): the
-  // server searches each object's this many nearest, whatever top_k the
-  // answer shows.
+  // The neighbours each view's evidence is drawn from (1..kMaxNeighbours,
+  // the search's most): the server searches each object's this many
+  // nearest, whatever top_k the answer shows.
   int fusion_neighbours = 10;
-  // The most tracks a session keeps, live and lost (256..65536): the
-  // longest-lost ends first to make room.
+  // The most tracks a session keeps, live and lost (kMaxSceneObjects, a
+  // frame's most objects, to 65536): the longest-lost ends first to make
+  // room.
   int max_tracks = 1024;
 
   bool operator==(const TrackerOptions&) const = default;
