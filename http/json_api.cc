@@ -451,13 +451,11 @@ absl::StatusOr<ApiResponse> JsonApi::Track(const ApiRequest& request) const {
   if (!query.ok()) return query.status();
   v1::TrackFrameRequest track;
   track.set_session(query->Text("session").value_or(""));
-  if (std::optional<std::string> stamp = query->Text("stamp")) {
-    double value = 0;
-    if (!absl::SimpleAtod(*stamp, &value)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "stamp is '", stamp->substr(0, 40), "'; it must be seconds"));
-    }
-    track.set_stamp(value);
+  absl::StatusOr<std::optional<std::vector<double>>> stamp =
+      ParseNumbers(*query, "stamp", 1, "seconds");
+  if (!stamp.ok()) return stamp.status();
+  if (stamp->has_value()) {
+    track.set_stamp((**stamp)[0]);
   } else {
     // A frame's stamp is when it arrived unless the client says.
     track.set_stamp(std::chrono::duration<double>(
