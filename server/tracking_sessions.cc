@@ -233,9 +233,9 @@ void TrackingSessions::Release(const std::string& robot,
 }
 
 absl::StatusOr<std::shared_ptr<TrackingSessions::Session>>
-TrackingSessions::Find(const std::string& robot,
-                       const std::string& name) const {
+TrackingSessions::Find(const std::string& robot, const std::string& name) {
   std::lock_guard<std::mutex> lock(mutex_);
+  ExpireLocked(now_());
   auto it = sessions_.find({robot, name});
   if (it == sessions_.end()) {
     return absl::NotFoundError(absl::StrCat(

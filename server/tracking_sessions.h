@@ -122,9 +122,9 @@ class TrackingSessions {
   absl::StatusOr<std::pair<std::shared_ptr<Session>, bool>> Attach(
       const std::string& robot, const v1::TrackFrameRequest& request,
       const void* stream);
-  // NotFound naming the session when it is not open.
+  // NotFound naming the session when it is not open (or has just expired).
   absl::StatusOr<std::shared_ptr<Session>> Find(const std::string& robot,
-                                                const std::string& name) const;
+                                                const std::string& name);
   // Ends the sessions idle too long (with mutex_ held).
   void ExpireLocked(Clock::time_point now);
 

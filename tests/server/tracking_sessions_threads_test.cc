@@ -72,8 +72,13 @@ struct World {
   RecognitionBatcher batcher{*memory, RecognitionBatcher::Options{}};
   RecognitionCache cache{1000, std::chrono::seconds(60)};
   SceneRecognizer scenes{*memory, batcher, cache, 1'000'000, SceneOptions{}};
+  // The sessions' clock, which a test moves.
+  std::atomic<int64_t> seconds{0};
   TrackingSessions sessions{scenes, memory->options(), SessionLimits{},
-                            TrackerOptions{}};
+                            TrackerOptions{}, [this] {
+                              return TrackingSessions::Clock::time_point(
+                                  std::chrono::seconds(seconds.load()));
+                            }};
   v1::RecognizeSceneRequest frame;
 };
 
@@ -135,6 +140,32 @@ TEST(TrackingSessionsThreadsTest, ManyRobotsAndOneSessionsFramesAtOnce) {
   ASSERT_TRUE(last.ok()) << last.status();
   EXPECT_EQ(last->frame(), static_cast<uint64_t>(tracked.load()));
   EXPECT_EQ(world.sessions.size(), static_cast<size_t>(kRobots + 1));
+}
+
+// A TrackFrame session no frame reached for --session-idle-seconds ends:
+// its tracks cannot be taught, and the next frame opens it afresh.
+TEST(TrackingSessionsThreadsTest, AnIdleSessionExpires) {
+  World world;
+  absl::StatusOr<v1::TrackFrameResponse> first = world.Track("r", "desk", 0);
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_GE(first->objects_size(), 1);
+  const int64_t track = first->objects(0).track_id();
+  world.seconds = 59;  // within the 60 s: still open
+  absl::StatusOr<v1::TrackFrameResponse> kept = world.Track("r", "desk", 1);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_FALSE(kept->session_opened());
+  EXPECT_TRUE(world.sessions.ViewsToTeach("r", "desk", track, 1).ok());
+  world.seconds = 59 + 61;
+  const absl::StatusOr<std::vector<std::string>> gone =
+      world.sessions.ViewsToTeach("r", "desk", track, 1);
+  EXPECT_EQ(gone.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(gone.status().message().find("session desk is not open"),
+            std::string::npos)
+      << gone.status();
+  absl::StatusOr<v1::TrackFrameResponse> again = world.Track("r", "desk", 2);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->session_opened());
+  EXPECT_EQ(again->frame(), 0u);
 }
 
 }  // namespace
