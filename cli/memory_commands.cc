@@ -23,6 +23,7 @@
 #include "memory/worker_pool.h"
 #include "objmem/loopback_address.h"
 #include "objmem/scene_options_proto.h"
+#include "tracking/tracker_options.h"
 
 namespace objmem::cli {
 namespace {
@@ -237,9 +238,11 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
         "--session", *session, "with --track-id: a tracking session's track");
     CLI::Option* by_track =
         cmd->add_option("--track-id", *track_id, "the track to teach");
-    CLI::Option* count =
-        cmd->add_option("--views", *views,
-                        "with --track-id: views to store (1 to 64; unset: 5)");
+    CLI::Option* count = cmd->add_option(
+        "--views", *views,
+        absl::StrCat("with --track-id: views to store (1 to ",
+                     kMaxTrackViewsTaught,
+                     "; unset: ", kDefaultTrackViewsTaught, ")"));
     CLI::Option* by_file = cmd->add_option("file", *file, "or the view itself");
     by_session->needs(by_track);
     by_track->needs(by_session);

@@ -16,6 +16,7 @@
 #include "recognition/object_view.h"
 #include "server/call_log.h"
 #include "server/proto_conversion.h"
+#include "tracking/tracker_options.h"
 
 namespace objmem::server {
 namespace {

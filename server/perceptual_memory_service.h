@@ -27,11 +27,6 @@ namespace objmem::server {
 
 class CallLog;
 
-// How many of a track's views a Correct by track stores, unless it says:
-// the default, and the most.
-inline constexpr int kDefaultTrackViewsTaught = 5;
-inline constexpr int kMaxTrackViewsTaught = 64;
-
 struct ServiceLimits {
   int max_points = 100'000;
   // A RecognizeScene frame: 1280 × 960 points.

@@ -27,8 +27,8 @@ const TrackerOptionField kFields[] = {
      kNoLimit, "",
      "re-identification: the track's views nearer than this times the memory's "
      "nearest (0: off)"},
-    {"views_per_track", nullptr, &TrackerOptions::views_per_track, 1, false, 64,
-     "views", "views a track keeps, unlike one another"},
+    {"views_per_track", nullptr, &TrackerOptions::views_per_track, 1, false,
+     kMaxTrackViewsTaught, "views", "views a track keeps, unlike one another"},
     {"fusion_window", nullptr, &TrackerOptions::fusion_window, 1, false, 1000,
      "views", "the fused label is the evidence of this many last views"},
     {"fusion_temperature", &TrackerOptions::fusion_temperature, nullptr, 0,

@@ -75,6 +75,12 @@ struct TrackerOptions {
   bool operator==(const TrackerOptions&) const = default;
 };
 
+// How many of a track's views a Correct by track stores, unless it says:
+// the default (a start, not yet measured against one view), and the most
+// (as many as a track can keep, views_per_track's limit).
+inline constexpr int kDefaultTrackViewsTaught = 5;
+inline constexpr int kMaxTrackViewsTaught = 64;
+
 // One field of TrackerOptions, as every door names and checks it: the flags
 // (--track-name-with-dashes), the wire (objmem.v1.TrackingOptions' field of
 // the same name), the JSON names (the wire's) and the errors.
