@@ -1,4 +1,5 @@
-# Durable storage of a perceptual memory and its tokens, in SQLite (the
+# Durable storage of a perceptual memory, its tokens and the fleet's
+# sightings, in SQLite (the
 # embedded default) or PostgreSQL (shared by replicas), behind one
 # interface. Depends on the memory's types only; sqlite3.h and libpq-fe.h
 # stay in .cc files. Tokens are hashed with OpenSSL's SHA-256.
@@ -8,10 +9,13 @@ add_library(objmem_storage
   migration.cc
   postgres_connection.cc
   postgres_memory_store.cc
+  postgres_sighting_store.cc
   postgres_token_store.cc
   sqlite_database.cc
   sqlite_memory_store.cc
+  sqlite_sighting_store.cc
   sqlite_token_store.cc
+  sighting_store.cc
   storage.cc
   token_store.cc
 )

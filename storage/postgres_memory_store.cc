@@ -113,6 +113,23 @@ constexpr const char* kSchemaUpgrades[] = {
     "ALTER INDEX descriptors_pkey RENAME TO instances_pkey;"
     "CREATE INDEX instances_by_label ON instances(label, id);"
     "CREATE INDEX instances_by_robot ON instances(robot_id, id);",
+    // 2 -> 3: where tracked objects were last seen (SightingStore), the
+    // fleet's.
+    "CREATE TABLE sightings ("
+    "  robot_id text NOT NULL,"
+    "  session text NOT NULL,"
+    "  session_opened_unix_micros bigint NOT NULL,"
+    "  track_id bigint NOT NULL,"
+    "  label text NOT NULL,"
+    "  frame text NOT NULL,"
+    "  first_seen_unix_micros bigint NOT NULL,"
+    "  last_seen_unix_micros bigint NOT NULL,"
+    "  state bytea NOT NULL,"  // float64[SightingStore::kStateValues]
+    "  PRIMARY KEY (robot_id, session, session_opened_unix_micros,"
+    "    track_id));"
+    "CREATE INDEX sightings_by_label ON sightings(label,"
+    "  last_seen_unix_micros);"
+    "CREATE INDEX sightings_by_time ON sightings(last_seen_unix_micros);",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);

@@ -83,6 +83,22 @@ constexpr const char* kSchemaUpgrades[] = {
     // In one file, a memory grown by Teaches lays each descriptor's pages
     // between clouds', and a start reads them in a million small reads.
     "",
+    // 5 -> 6: where tracked objects were last seen (SightingStore).
+    "CREATE TABLE sightings ("
+    "  robot_id TEXT NOT NULL,"
+    "  session TEXT NOT NULL,"
+    "  session_opened_unix_micros INTEGER NOT NULL,"
+    "  track_id INTEGER NOT NULL,"
+    "  label TEXT NOT NULL,"
+    "  frame TEXT NOT NULL,"
+    "  first_seen_unix_micros INTEGER NOT NULL,"
+    "  last_seen_unix_micros INTEGER NOT NULL,"
+    "  state BLOB NOT NULL,"  // float64[SightingStore::kStateValues]
+    "  PRIMARY KEY (robot_id, session, session_opened_unix_micros,"
+    "    track_id));"
+    "CREATE INDEX sightings_by_label ON sightings(label,"
+    "  last_seen_unix_micros);"
+    "CREATE INDEX sightings_by_time ON sightings(last_seen_unix_micros);",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 

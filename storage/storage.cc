@@ -2,8 +2,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/postgres_memory_store.h"
+#include "storage/postgres_sighting_store.h"
 #include "storage/postgres_token_store.h"
 #include "storage/sqlite_memory_store.h"
+#include "storage/sqlite_sighting_store.h"
 #include "storage/sqlite_token_store.h"
 
 namespace objmem::storage {
@@ -21,6 +23,10 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
         SqliteTokenStore::Open(location.data_dir);
     if (!tokens.ok()) return tokens.status();
     storage.tokens = *std::move(tokens);
+    absl::StatusOr<std::unique_ptr<SqliteSightingStore>> sightings =
+        SqliteSightingStore::Open(location.data_dir);
+    if (!sightings.ok()) return sightings.status();
+    storage.sightings = *std::move(sightings);
     return storage;
   }
   if (location.max_bytes > 0) {
@@ -41,6 +47,10 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
       PostgresTokenStore::Open(*address, location.connect_timeout);
   if (!tokens.ok()) return tokens.status();
   storage.tokens = *std::move(tokens);
+  absl::StatusOr<std::unique_ptr<PostgresSightingStore>> sightings =
+      PostgresSightingStore::Open(*address, location.connect_timeout);
+  if (!sightings.ok()) return sightings.status();
+  storage.sightings = *std::move(sightings);
   return storage;
 }
 

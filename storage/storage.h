@@ -8,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "storage/memory_store.h"
+#include "storage/sighting_store.h"
 #include "storage/token_store.h"
 
 namespace objmem::storage {
@@ -30,9 +31,11 @@ struct StorageLocation {
 struct Storage {
   std::unique_ptr<MemoryStore> memory;
   std::unique_ptr<TokenStore> tokens;
+  std::unique_ptr<SightingStore> sightings;
 };
 
-// Opens (creating and upgrading the schemas of) the memory and its tokens; the
+// Opens (creating and upgrading the schemas of) the memory, its tokens and
+// its sightings, each on a connection of its own; the
 // memory commits as `replica_id` (MemoryStore::replica_id). Errors as the
 // backends' Open; InvalidArgument for a URI that does not parse or an
 // option the backend does not have.

@@ -3,6 +3,7 @@ objmem_test(sqlite_database_test sqlite_database_test.cc objmem_storage
 objmem_test(memory_store_test memory_store_test.cc objmem_storage
   absl::strings)
 objmem_test(token_store_test token_store_test.cc objmem_storage)
+objmem_test(sighting_store_test sighting_store_test.cc objmem_storage)
 objmem_test(migration_test migration_test.cc objmem_storage)
 objmem_test(postgres_connection_test postgres_connection_test.cc objmem_storage
   PostgreSQL::PostgreSQL)
