@@ -37,6 +37,8 @@ struct Flags {
   int max_catch_up_ms = 1000;
   int cache_ttl_seconds = 300;
   int session_idle_seconds = 60;
+  int sighting_retention_hours = static_cast<int>(
+      objmem::server::SightingOptions{}.retention.count());
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
@@ -213,6 +215,11 @@ int main(int argc, char** argv) {
                  "a TrackFrame session no frame reached for this long ends")
       ->capture_default_str()
       ->check(CLI::Range(1, 86'400));
+  app.add_option("--sighting-retention-hours", flags.sighting_retention_hours,
+                 "a track's sighting (FindObjects) not renewed for this "
+                 "long is removed")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8'760));
   objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking);
   names
       .Field(
@@ -365,6 +372,8 @@ int main(int argc, char** argv) {
   server.limits.tracking = *tracking;
   server.limits.sessions.idle_timeout =
       std::chrono::seconds(flags.session_idle_seconds);
+  server.sightings.retention =
+      std::chrono::hours(flags.sighting_retention_hours);
   if (memory_flags.AnyGiven()) {
     absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
     if (!memory.ok()) {

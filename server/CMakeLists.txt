@@ -15,6 +15,7 @@ add_library(objmem_server
   recognition_cache.cc
   scene_recognizer.cc
   server_metrics.cc
+  sighting_recorder.cc
   tracking_sessions.cc
   write_pipeline.cc
 )

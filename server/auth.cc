@@ -35,6 +35,7 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kRecognizeScene:
     case ServerMetrics::kTrackFrame:
     case ServerMetrics::kTrackScenes:
+    case ServerMetrics::kFindObjects:
     case ServerMetrics::kListCategories:
     case ServerMetrics::kListInstances:
     case ServerMetrics::kGetInstance:

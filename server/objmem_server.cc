@@ -138,6 +138,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   if (!storage.ok()) return storage.status();
   server->store_ = std::move(storage->memory);
   if (options.auth) server->tokens_ = std::move(storage->tokens);
+  server->sighting_store_ = std::move(storage->sightings);
 
   bool redescribe = false;
   absl::StatusOr<RecognitionOptions> recognition =
@@ -176,10 +177,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   });
   server->pipeline_ = std::make_unique<WritePipeline>(
       *server->store_, *server->memory_, *server->metrics_);
+  server->sightings_ = std::make_unique<SightingRecorder>(
+      *server->sighting_store_, options.sightings);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
       *server->metrics_, server->tokens_.get(), *server->forwarder_,
-      options.limits);
+      *server->sightings_, options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -364,6 +367,7 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
     server_->Wait();
   }
   if (follower_ != nullptr) follower_->Stop();
+  sightings_.reset();  // writes what is pending
   if (pipeline_ == nullptr) return;
   pipeline_->Stop();
   if (absl::Status closed = store_->Close(); !closed.ok()) {

@@ -29,6 +29,7 @@
 #include "server/log_follower.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
+#include "server/sighting_recorder.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
 #include "storage/storage.h"
@@ -54,6 +55,8 @@ struct ServerOptions {
   // host (this machine's name for a wildcard) and the bound port.
   std::string advertise;
   ServiceLimits limits;
+  // How long the tracks' sightings are kept, and how often written.
+  SightingOptions sightings;
   size_t recognition_cache_size = 1000;
   std::chrono::seconds recognition_cache_ttl{300};
   // Upper bound on gRPC's threads; 0 keeps gRPC's default.
@@ -121,6 +124,8 @@ class ObjmemServer {
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<WritePipeline> pipeline_;
   std::unique_ptr<CorrectForwarder> forwarder_;
+  std::unique_ptr<storage::SightingStore> sighting_store_;
+  std::unique_ptr<SightingRecorder> sightings_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<http::HttpGateway> http_;

@@ -192,11 +192,13 @@ PerceptualMemoryService::PerceptualMemoryService(
     PerceptualMemory& memory, WritePipeline& pipeline,
     storage::MemoryStore& store, RecognitionCache& cache,
     ServerMetrics& metrics, storage::TokenStore* tokens,
-    CorrectForwarder& forwarder, ServiceLimits limits)
+    CorrectForwarder& forwarder, SightingRecorder& sightings,
+    ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
+      sightings_(sightings),
       limits_(limits),
       metrics_(metrics),
       authenticator_(tokens),
@@ -583,6 +585,31 @@ void PerceptualMemoryService::TrackAsync(
                                    done);
                  });
                });
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::FindObjects(
+    grpc::CallbackServerContext* context, const v1::FindObjectsRequest* request,
+    v1::FindObjectsResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kFindObjects);
+  if (!log->admitted()) return log->reactor();
+  absl::StatusOr<storage::SightingQuery> query =
+      SightingQueryFromProto(*request);
+  if (!query.ok()) return log->Finish(query.status());
+  // The store is read (after this replica's pending sightings are
+  // written): off gRPC's callback thread.
+  blocking_.Post([this, log, query = *std::move(query), response] {
+    absl::StatusOr<std::vector<storage::Sighting>> found =
+        sightings_.Find(query);
+    if (!found.ok()) {
+      log->Finish(found.status());
+      return;
+    }
+    for (const storage::Sighting& sighting : *found) {
+      SightingToProto(sighting, *response->add_sightings());
+    }
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListCategories(

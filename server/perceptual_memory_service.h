@@ -71,7 +71,8 @@ class PerceptualMemoryService final
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
-                          CorrectForwarder& forwarder, ServiceLimits limits);
+                          CorrectForwarder& forwarder,
+                          SightingRecorder& sightings, ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -96,6 +97,10 @@ class PerceptualMemoryService final
       v1::TrackFrameResponse* response) override;
   grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
   TrackScenes(grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* FindObjects(
+      grpc::CallbackServerContext* context,
+      const v1::FindObjectsRequest* request,
+      v1::FindObjectsResponse* response) override;
   grpc::ServerUnaryReactor* ListCategories(
       grpc::CallbackServerContext* context,
       const v1::ListCategoriesRequest* request,
@@ -210,13 +215,15 @@ class PerceptualMemoryService final
   WritePipeline& pipeline_;
   storage::MemoryStore& store_;
   RecognitionCache& cache_;
+  // Where tracks were seen: noted by the sessions, read by FindObjects.
+  SightingRecorder& sightings_;
   const ServiceLimits limits_;
   // RecognizeScene once admitted and caught up, on the describing executor.
   SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,
                           limits_.scene};
   // TrackFrame and TrackScenes: each session's tracker, over scenes_.
-  TrackingSessions sessions_{scenes_, memory_.options(), limits_.sessions,
-                             limits_.tracking};
+  TrackingSessions sessions_{scenes_, sightings_, memory_.options(),
+                             limits_.sessions, limits_.tracking};
   ServerMetrics& metrics_;
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;

@@ -1,5 +1,8 @@
 #include "server/proto_conversion.h"
 
+#include <cmath>
+#include <tuple>
+
 #include "absl/strings/str_cat.h"
 #include "cloud_io/point_cloud2.h"
 
@@ -192,6 +195,68 @@ void TrackToProto(const TrackSummary& track, v1::TrackedObject& out) {
   }
   GeometryToProto(track.geometry, out);
   out.set_reidentified(track.reidentified);
+}
+
+absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
+    const v1::FindObjectsRequest& request) {
+  storage::SightingQuery query;
+  query.label = request.label();
+  query.robot_id = request.robot_id();
+  query.frame = request.frame();
+  for (auto [name, seconds, to] :
+       {std::tuple{"since", request.since(), &query.since_unix_micros},
+        {"until", request.until(), &query.until_unix_micros}}) {
+    // Up to the year 9999, so that the microseconds fit.
+    if (!std::isfinite(seconds) || seconds < 0 || seconds > 253402300799.0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          name, " is ", seconds,
+          "; it must be unix seconds from 0 (no bound) to 253402300799"));
+    }
+    *to = static_cast<int64_t>(std::llround(seconds * 1e6));
+  }
+  if (query.until_unix_micros != 0 &&
+      query.until_unix_micros <= query.since_unix_micros) {
+    return absl::InvalidArgumentError(absl::StrCat("until (", request.until(),
+                                                   ") must be after since (",
+                                                   request.since(), ")"));
+  }
+  if (request.limit() < 0 || request.limit() > kMaxSightingsAnswered) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "limit is ", request.limit(), "; it must be 0 (",
+        kDefaultSightingsAnswered, ") to ", kMaxSightingsAnswered));
+  }
+  query.limit =
+      request.limit() == 0 ? kDefaultSightingsAnswered : request.limit();
+  return query;
+}
+
+void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out) {
+  auto vector = [](const std::array<double, 3>& from, v1::Vector3& to) {
+    to.set_x(static_cast<float>(from[0]));
+    to.set_y(static_cast<float>(from[1]));
+    to.set_z(static_cast<float>(from[2]));
+  };
+  out.set_label(sighting.label);
+  out.set_confidence(sighting.confidence);
+  out.set_frame(sighting.frame);
+  vector(sighting.position, *out.mutable_position());
+  vector(sighting.box_min, *out.mutable_min());
+  vector(sighting.box_max, *out.mutable_max());
+  vector(sighting.box_center, *out.mutable_box_center());
+  v1::Quaternion& q = *out.mutable_box_orientation();
+  q.set_x(static_cast<float>(sighting.box_orientation[0]));
+  q.set_y(static_cast<float>(sighting.box_orientation[1]));
+  q.set_z(static_cast<float>(sighting.box_orientation[2]));
+  q.set_w(static_cast<float>(sighting.box_orientation[3]));
+  vector(sighting.box_extents, *out.mutable_box_extents());
+  out.set_robot_id(sighting.robot_id);
+  out.set_session(sighting.session);
+  out.set_track_id(sighting.track_id);
+  out.set_first_seen(static_cast<double>(sighting.first_seen_unix_micros) /
+                     1e6);
+  out.set_last_seen(static_cast<double>(sighting.last_seen_unix_micros) / 1e6);
+  out.set_first_stamp(sighting.first_stamp);
+  out.set_last_stamp(sighting.last_stamp);
 }
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options) {

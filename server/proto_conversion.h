@@ -11,6 +11,7 @@
 #include "scene/scene_detection.h"
 #include "scene/scene_options.h"
 #include "storage/memory_store.h"
+#include "storage/sighting_store.h"
 #include "tracking/camera_pose.h"
 #include "tracking/tracker.h"
 
@@ -43,6 +44,16 @@ void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
 CameraPose CameraPoseFromProto(const v1::Pose& proto);
 // Every field of the track (its frame's own object is the caller's).
 void TrackToProto(const TrackSummary& track, v1::TrackedObject& out);
+
+// The most sightings FindObjects answers, and how many when not asked.
+inline constexpr int kMaxSightingsAnswered = 1000;
+inline constexpr int kDefaultSightingsAnswered = 20;
+// FindObjects' request as the store's query; InvalidArgument naming the
+// field for a since or until that is not a finite number of seconds ≥ 0,
+// an until not after since, or a limit outside [0, kMaxSightingsAnswered].
+absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
+    const v1::FindObjectsRequest& request);
+void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

@@ -11,7 +11,7 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
       "Teach",          "Recognize",     "Correct",     "RecognizeStream",
       "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
       "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene",
-      "TrackFrame",     "TrackScenes"};
+      "TrackFrame",     "TrackScenes",   "FindObjects"};
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }
 

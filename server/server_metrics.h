@@ -47,6 +47,7 @@ class ServerMetrics {
     kRecognizeScene,
     kTrackFrame,
     kTrackScenes,
+    kFindObjects,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

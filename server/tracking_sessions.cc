@@ -39,14 +39,51 @@ std::pair<uint32_t, uint32_t> FrameSize(
   return {scene.width(), scene.height()};
 }
 
+// A frame's confirmed tracks with a fused label, as sightings.
+std::vector<storage::Sighting> Sightings(
+    const std::string& robot, const std::string& session,
+    int64_t opened_unix_micros, const std::string& frame,
+    const std::vector<TrackSummary>& tracks) {
+  std::vector<storage::Sighting> sightings;
+  for (const TrackSummary& track : tracks) {
+    if (track.state != TrackState::kConfirmed || track.fused_label.empty()) {
+      continue;
+    }
+    storage::Sighting& sighting = sightings.emplace_back();
+    sighting.robot_id = robot;
+    sighting.session = session;
+    sighting.session_opened_unix_micros = opened_unix_micros;
+    sighting.track_id = track.track_id;
+    sighting.label = track.fused_label;
+    sighting.confidence = track.confidence;
+    sighting.frame = frame;
+    const SceneObjectGeometry& box = track.geometry;
+    std::copy(box.centroid.begin(), box.centroid.end(),
+              sighting.position.begin());
+    std::copy(box.min.begin(), box.min.end(), sighting.box_min.begin());
+    std::copy(box.max.begin(), box.max.end(), sighting.box_max.begin());
+    std::copy(box.box_center.begin(), box.box_center.end(),
+              sighting.box_center.begin());
+    std::copy(box.box_orientation.begin(), box.box_orientation.end(),
+              sighting.box_orientation.begin());
+    std::copy(box.box_extents.begin(), box.box_extents.end(),
+              sighting.box_extents.begin());
+    sighting.first_stamp = track.first_stamp;
+    sighting.last_stamp = track.last_stamp;
+  }
+  return sightings;
+}
+
 }  // namespace
 
 TrackingSessions::TrackingSessions(SceneRecognizer& scenes,
+                                   SightingRecorder& sightings,
                                    const RecognitionOptions& recognition,
                                    SessionLimits limits,
                                    const TrackerOptions& defaults,
                                    std::function<Clock::time_point()> now)
     : scenes_(scenes),
+      sightings_(sightings),
       recognition_(recognition),
       limits_(limits),
       defaults_(defaults),
@@ -106,6 +143,10 @@ TrackingSessions::Attach(const std::string& robot,
     session->frame_id = request.frame_id();
     session->fixed_frame = request.fixed_frame();
     session->last_used = now;
+    session->opened_unix_micros =
+        std::chrono::duration_cast<std::chrono::microseconds>(
+            std::chrono::system_clock::now().time_since_epoch())
+            .count();
     sessions_.emplace(key, session);
     return std::make_pair(std::move(session), true);
   }
@@ -173,7 +214,7 @@ void TrackingSessions::Track(const std::string& robot,
   const int searched = std::max(top_k, session->options.fusion_neighbours);
   scenes_.Recognize(
       request.scene(), searched, *response.mutable_scene(),
-      [this, &request, &response, session, opened, top_k, refuse, done](
+      [this, robot, &request, &response, session, opened, top_k, refuse, done](
           const absl::Status& status, std::vector<AnsweredObject> answered) {
         if (!status.ok()) {
           refuse(status);
@@ -205,6 +246,9 @@ void TrackingSessions::Track(const std::string& robot,
                                              : session->frame_id);
         session->last_used = now_();
         lock.unlock();
+        sightings_.Note(Sightings(robot, request.session(),
+                                  session->opened_unix_micros,
+                                  response.frame_id(), tracked->objects));
         v1::RecognizeSceneResponse& scene = *response.mutable_scene();
         for (size_t i = 0; i < tracked->objects.size(); ++i) {
           v1::TrackedObject& object = *response.add_objects();

@@ -16,6 +16,7 @@
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
 #include "server/scene_recognizer.h"
+#include "server/sighting_recorder.h"
 #include "tracking/tracker.h"
 #include "tracking/tracker_options.h"
 
@@ -42,7 +43,9 @@ inline constexpr size_t kMaxSessionNameBytes = 64;
 // Tracker, and the frames' answers. A session is the calling robot's and
 // named by it (one robot's "kitchen" is not another's); it opens with its
 // first frame and lives in this replica's RAM only: a restart ends it and
-// the client's next frame opens it afresh (session_opened).
+// the client's next frame opens it afresh (session_opened). Each frame's
+// confirmed tracks with a fused label are noted as sightings
+// (SightingRecorder), in the frame its answer's geometry is in.
 //
 // Thread-safe. Frames of different sessions are recognized and tracked at
 // once; one session's frames are recognized at once too, and tracked one at
@@ -55,10 +58,10 @@ class TrackingSessions {
   using Clock = std::chrono::steady_clock;
   using Done = std::function<void(const absl::Status&)>;
 
-  // `scenes` must outlive the sessions; `recognition` is the memory's
-  // options (its distance compares views); `defaults` must be valid
-  // (ValidateTrackerOptions).
-  TrackingSessions(SceneRecognizer& scenes,
+  // `scenes` and `sightings` must outlive the sessions; `recognition` is
+  // the memory's options (its distance compares views); `defaults` must be
+  // valid (ValidateTrackerOptions).
+  TrackingSessions(SceneRecognizer& scenes, SightingRecorder& sightings,
                    const RecognitionOptions& recognition, SessionLimits limits,
                    const TrackerOptions& defaults,
                    std::function<Clock::time_point()> now = Clock::now);
@@ -114,6 +117,9 @@ class TrackingSessions {
     std::string fixed_frame;
     uint64_t frames = 0;  // tracked
     Clock::time_point last_used;
+    // Tells this session's sightings from those of a session of the same
+    // name opened before or after.
+    int64_t opened_unix_micros = 0;
   };
   using Key = std::pair<std::string, std::string>;  // robot, name
 
@@ -129,6 +135,7 @@ class TrackingSessions {
   void ExpireLocked(Clock::time_point now);
 
   SceneRecognizer& scenes_;
+  SightingRecorder& sightings_;
   const RecognitionOptions recognition_;
   const SessionLimits limits_;
   const TrackerOptions defaults_;

@@ -5,7 +5,8 @@
 //  0: a TrackFrameRequest message, through the checks a session's frame
 //     passes before it is recognized: its options over the defaults
 //     (TrackerOptionsFromProto, ValidateTrackerOptions) and its camera pose
-//     (CameraPoseFromProto, ValidateCameraPose, then ToFixedFrame).
+//     (CameraPoseFromProto, ValidateCameraPose, then ToFixedFrame); and
+//     the same bytes as a FindObjectsRequest (SightingQueryFromProto).
 //  1: a sequence of frames straight into a Tracker: an options byte, then
 //     per frame a stamp byte, a pose flag and pose bytes, an object count
 //     and per object its centroid, box, a small description and up to
@@ -43,6 +44,10 @@ int FromRequest(const uint8_t* data, size_t size) {
     if (objmem::ValidateCameraPose(pose, "camera_pose").ok()) {
       (void)objmem::ToFixedFrame(pose, std::array<float, 3>{1, 2, 3});
     }
+  }
+  objmem::v1::FindObjectsRequest find;
+  if (find.ParseFromArray(data, static_cast<int>(size))) {
+    (void)objmem::server::SightingQueryFromProto(find);
   }
   return 0;
 }

@@ -97,8 +97,11 @@ objmem_test(scene_recognition_test scene_recognition_test.cc)
 target_link_libraries(scene_recognition_test PRIVATE
   objmem_server_test_support objmem_evaluation objmem_scene absl::strings)
 
+# The sessions' threads and the recorder of their sightings, in one
+# binary (deploy/sanitize.sh tsan runs it).
 objmem_test(tracking_sessions_threads_test tracking_sessions_threads_test.cc
   objmem_server_test_support objmem_evaluation absl::strings)
+target_sources(tracking_sessions_threads_test PRIVATE sighting_recorder_test.cc)
 objmem_test(tracking_sessions_test tracking_sessions_test.cc)
 target_link_libraries(tracking_sessions_test PRIVATE
   objmem_server_test_support objmem_evaluation absl::strings)

@@ -106,6 +106,7 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"ForgetCategory", Role::kAdmin},  {"GetMemoryInfo", Role::kReader},
       {"Backup", Role::kAdmin},          {"RecognizeScene", Role::kReader},
       {"TrackFrame", Role::kReader},     {"TrackScenes", Role::kReader},
+      {"FindObjects", Role::kReader},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

@@ -15,6 +15,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "client/memory_client.h"
+#include "cloud_io/cloud_io.h"
+#include "objmem/cloud_proto.h"
 #include "tests/postgres_server.h"
 #include "tests/server/replica_cluster.h"
 
@@ -284,6 +286,51 @@ TEST(ReplicationTest, CorrectByRecognitionIdWorksOnAnyReplica) {
   EXPECT_TRUE(absl::IsNotFound(stale.status()) ||
               absl::IsUnavailable(stale.status()))
       << stale.status();
+}
+
+// Issue 43 §3: a track followed on one replica is found on another, which
+// answers for the whole fleet from the shared database.
+TEST(ReplicationTest, SightingsOfOneReplicasTracksAreFoundOnAnother) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 2; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  MemoryClient tracker(cluster.replica(0).address(), "arm-1", seconds(10));
+  MemoryClient asker(cluster.replica(1).address(), "ops", seconds(10));
+  ASSERT_TRUE(tracker.Teach("cup", DistinctView(0)).ok());
+  absl::StatusOr<SceneCloud> frame = LoadSceneFile(*scene);
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  int64_t track_id = 0;
+  for (int f = 0; f < 3; ++f) {
+    v1::TrackFrameRequest request;
+    request.set_session("desk");
+    request.set_stamp(f);
+    request.set_frame_id("head_camera");
+    *request.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
+    request.mutable_scene()->set_width(frame->width);
+    request.mutable_scene()->set_height(frame->height);
+    absl::StatusOr<v1::TrackFrameResponse> tracked =
+        tracker.TrackFrame(request);
+    ASSERT_TRUE(tracked.ok()) << tracked.status();
+    ASSERT_EQ(tracked->objects_size(), 1);
+    track_id = tracked->objects(0).track_id();
+  }
+  v1::FindObjectsRequest find;
+  find.set_label("cup");
+  find.set_robot_id("arm-1");
+  v1::FindObjectsResponse found;
+  ASSERT_TRUE(Eventually(
+      [&] {
+        absl::StatusOr<v1::FindObjectsResponse> answer =
+            asker.FindObjects(find);
+        if (answer.ok()) found = *answer;
+        return answer.ok() && found.sightings_size() == 1;
+      },
+      seconds(10)));
+  EXPECT_EQ(found.sightings(0).track_id(), track_id);
+  EXPECT_EQ(found.sightings(0).robot_id(), "arm-1");
+  EXPECT_EQ(found.sightings(0).frame(), "head_camera");
+  EXPECT_EQ(found.sightings(0).last_stamp(), 2.0);
 }
 
 // §4 and §5.6 at the command line: bad URIs, an absent database, a

@@ -17,7 +17,9 @@
 #include "absl/strings/str_cat.h"
 #include "evaluation/synthetic_scene.h"
 #include "objmem/cloud_proto.h"
+#include "server/sighting_recorder.h"
 #include "server/tracking_sessions.h"
+#include "storage/storage.h"
 #include "tests/server/server_test_support.h"
 
 namespace objmem::server {
@@ -72,10 +74,22 @@ struct World {
   RecognitionBatcher batcher{*memory, RecognitionBatcher::Options{}};
   RecognitionCache cache{1000, std::chrono::seconds(60)};
   SceneRecognizer scenes{*memory, batcher, cache, 1'000'000, SceneOptions{}};
+  // The sightings, in a real SQLite folder.
+  testing::TempDir dir;
+  storage::Storage storage = [this] {
+    storage::StorageLocation location;
+    location.data_dir = dir.path();
+    return *storage::OpenStorage(location);
+  }();
+  SightingRecorder sightings{*storage.sightings, SightingOptions{}};
   // The sessions' clock, which a test moves.
   std::atomic<int64_t> seconds{0};
-  TrackingSessions sessions{scenes, memory->options(), SessionLimits{},
-                            TrackerOptions{}, [this] {
+  TrackingSessions sessions{scenes,
+                            sightings,
+                            memory->options(),
+                            SessionLimits{},
+                            TrackerOptions{},
+                            [this] {
                               return TrackingSessions::Clock::time_point(
                                   std::chrono::seconds(seconds.load()));
                             }};
@@ -140,6 +154,65 @@ TEST(TrackingSessionsThreadsTest, ManyRobotsAndOneSessionsFramesAtOnce) {
   ASSERT_TRUE(last.ok()) << last.status();
   EXPECT_EQ(last->frame(), static_cast<uint64_t>(tracked.load()));
   EXPECT_EQ(world.sessions.size(), static_cast<size_t>(kRobots + 1));
+  // Each robot's two confirmed tracks left one sighting each.
+  for (int r = 0; r < kRobots; ++r) {
+    storage::SightingQuery query;
+    query.robot_id = absl::StrCat("robot-", r);
+    absl::StatusOr<std::vector<storage::Sighting>> seen =
+        world.sightings.Find(query);
+    ASSERT_TRUE(seen.ok()) << seen.status();
+    EXPECT_EQ(seen->size(), 2u) << query.robot_id;
+  }
+}
+
+// A track leaves its sighting once confirmed with a label, one per track
+// however many frames see it, at its last position; a session reopened
+// under its name is another session, whose tracks leave their own.
+TEST(TrackingSessionsThreadsTest, ConfirmedTracksLeaveOneSightingEach) {
+  World world;
+  auto seen = [&world] {
+    storage::SightingQuery query;
+    query.robot_id = "r";
+    absl::StatusOr<std::vector<storage::Sighting>> found =
+        world.sightings.Find(query);
+    EXPECT_TRUE(found.ok()) << found.status();
+    return found.ok() ? *found : std::vector<storage::Sighting>{};
+  };
+  absl::StatusOr<v1::TrackFrameResponse> answer = world.Track("r", "desk", 0);
+  ASSERT_TRUE(answer.ok()) << answer.status();
+  EXPECT_TRUE(seen().empty());  // tentative tracks are not sightings
+  for (int f = 1; f < 5; ++f) {
+    answer = world.Track("r", "desk", f);
+    ASSERT_TRUE(answer.ok()) << answer.status();
+  }
+  std::vector<storage::Sighting> first = seen();
+  ASSERT_EQ(first.size(), 2u);
+  for (const storage::Sighting& sighting : first) {
+    SCOPED_TRACE(sighting.track_id);
+    const v1::TrackedObject* track = nullptr;
+    for (const v1::TrackedObject& object : answer->objects()) {
+      if (object.track_id() == sighting.track_id) track = &object;
+    }
+    ASSERT_NE(track, nullptr);
+    EXPECT_EQ(sighting.label, track->fused_label());
+    EXPECT_FALSE(sighting.label.empty());
+    EXPECT_EQ(sighting.confidence, track->confidence());
+    EXPECT_FLOAT_EQ(sighting.position[0], track->centroid().x());
+    EXPECT_FLOAT_EQ(sighting.position[2], track->centroid().z());
+    EXPECT_EQ(sighting.first_stamp, 0);
+    EXPECT_EQ(sighting.last_stamp, 4);
+    EXPECT_EQ(sighting.session, "desk");
+    // First seen as long before last seen as the stamps span.
+    EXPECT_EQ(sighting.last_seen_unix_micros - sighting.first_seen_unix_micros,
+              4'000'000);
+  }
+  world.seconds = 61;  // the session expires; its name opens another
+  for (int f = 0; f < 4; ++f) {
+    answer = world.Track("r", "desk", 10 + f);
+    ASSERT_TRUE(answer.ok()) << answer.status();
+    EXPECT_EQ(answer->session_opened(), f == 0);
+  }
+  EXPECT_EQ(seen().size(), 4u);
 }
 
 // A TrackFrame session no frame reached for --session-idle-seconds ends:
