@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -96,9 +97,78 @@ class TrackPrinter {
   std::map<int64_t, std::string> said_;  // track id → fused label printed
 };
 
+// A unix time as people read it: UTC, to the second.
+std::string UtcTime(double unix_seconds) {
+  const std::time_t whole = static_cast<std::time_t>(unix_seconds);
+  std::tm utc{};
+  gmtime_r(&whole, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &utc);
+  return text;
+}
+
+// `objmem where [LABEL]`: the fleet's last sightings, newest first.
+void AddWhereCommand(CLI::App& app, std::function<int()>& run) {
+  auto c = std::make_shared<Connection>();
+  auto label = std::make_shared<std::string>();
+  auto robot = std::make_shared<std::string>();
+  auto frame = std::make_shared<std::string>();
+  auto since = std::make_shared<double>(0);
+  auto until = std::make_shared<double>(0);
+  auto limit = std::make_shared<int>(0);
+  CLI::App* cmd = app.add_subcommand(
+      "where",
+      "Where objects were last seen by any robot's tracks, newest first");
+  AddConnectionOptions(*cmd, *c);
+  cmd->add_option("label", *label, "the fused label; default: every label");
+  cmd->add_option("--seen-by", *robot, "only sightings by this robot");
+  cmd->add_option("--frame", *frame, "only sightings in this frame");
+  cmd->add_option("--since", *since,
+                  "only those last seen at or after (unix seconds)");
+  cmd->add_option("--until", *until,
+                  "only those last seen before (unix seconds)");
+  cmd->add_option("--limit", *limit,
+                  "at most this many (0: the server's default, 20)");
+  cmd->callback([=, &run] {
+    run = [=]() -> int {
+      v1::FindObjectsRequest find;
+      find.set_label(*label);
+      find.set_robot_id(*robot);
+      find.set_frame(*frame);
+      find.set_since(*since);
+      find.set_until(*until);
+      find.set_limit(*limit);
+      client::MemoryClient client = Connect(*c);
+      absl::StatusOr<v1::FindObjectsResponse> found = client.FindObjects(find);
+      if (!found.ok()) return Fail("where", found.status());
+      if (c->json) {
+        std::cout << http::SightingsToJson(*found).dump() << "\n";
+        return 0;
+      }
+      if (found->sightings().empty()) {
+        std::printf("no sightings%s%s\n", label->empty() ? "" : " of ",
+                    label->c_str());
+        return 0;
+      }
+      for (const v1::Sighting& s : found->sightings()) {
+        std::printf(
+            "%s\t%.2f\tat %.3f %.3f %.3f %s\t%s/%s track %lld\t"
+            "last seen %s UTC\n",
+            s.label().c_str(), s.confidence(), s.position().x(),
+            s.position().y(), s.position().z(), s.frame().c_str(),
+            s.robot_id().c_str(), s.session().c_str(),
+            static_cast<long long>(s.track_id()),
+            UtcTime(s.last_seen()).c_str());
+      }
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 void AddTrackCommands(CLI::App& app, std::function<int()>& run) {
+  AddWhereCommand(app, run);
   auto c = std::make_shared<Connection>();
   auto session = std::make_shared<std::string>();
   auto poses_file = std::make_shared<std::string>();

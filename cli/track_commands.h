@@ -12,8 +12,10 @@ namespace objmem::cli {
 // (with --json, one object per frame). Poses come from a TUM RGB-D
 // trajectory file (`stamp tx ty tz qx qy qz qw` per line, one per frame in
 // order, fixed_frame → camera); without one the camera is fixed and frames
-// are --rate Hz apart from now (or --first-stamp). Connection options and
-// failures as the memory verbs'.
+// are --rate Hz apart from now (or --first-stamp). `objmem where [LABEL]
+// [--seen-by ROBOT] [--frame F] [--since S] [--until U] [--limit N] [--json]`
+// prints where the fleet's tracks last saw objects, newest first
+// (FindObjects). Connection options and failures as the memory verbs'.
 void AddTrackCommands(CLI::App& app, std::function<int()>& run);
 
 }  // namespace objmem::cli

@@ -153,6 +153,11 @@ absl::StatusOr<v1::TrackFrameResponse> MemoryClient::TrackFrame(
   return Call(&v1::PerceptualMemory::Stub::TrackFrame, request);
 }
 
+absl::StatusOr<v1::FindObjectsResponse> MemoryClient::FindObjects(
+    const v1::FindObjectsRequest& request) {
+  return Call(&v1::PerceptualMemory::Stub::FindObjects, request);
+}
+
 absl::StatusOr<v1::CorrectResponse> MemoryClient::CorrectTrack(
     const std::string& label, const std::string& session, int64_t track_id,
     std::optional<int> views) {

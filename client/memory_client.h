@@ -75,6 +75,9 @@ class MemoryClient {
   // unless it names one. For a stream, TrackScenes over stub().
   absl::StatusOr<v1::TrackFrameResponse> TrackFrame(
       v1::TrackFrameRequest request);
+  // Where objects were last seen by the fleet's tracks, newest first.
+  absl::StatusOr<v1::FindObjectsResponse> FindObjects(
+      const v1::FindObjectsRequest& request);
   absl::StatusOr<int64_t> CorrectById(const std::string& label,
                                       const std::string& recognition_id);
   // Teaches a tracked object: up to `views` of its views (unset: the

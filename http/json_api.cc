@@ -76,6 +76,19 @@ class Query {
     return value;
   }
 
+  // A number parameter, or nullopt when absent; the service checks its
+  // range.
+  absl::StatusOr<std::optional<double>> Number(const std::string& name) const {
+    std::optional<std::string> text = Text(name);
+    if (!text) return std::nullopt;
+    double value = 0;
+    if (!absl::SimpleAtod(*text, &value)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          name, " is '", text->substr(0, 40), "'; it must be a number"));
+    }
+    return value;
+  }
+
   // min_memory_version, set on a read request when given.
   template <typename Request>
   absl::Status MinVersion(Request& request) const {
@@ -187,6 +200,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"info", "GET", &JsonApi::Info},
         {"categories", "GET", &JsonApi::Categories},
         {"instances", "GET", &JsonApi::Instances},
+        {"sightings", "GET", &JsonApi::Sightings},
         {"recognize", "POST", &JsonApi::Recognize},
         {"recognize-scene", "POST", &JsonApi::RecognizeScene},
         {"track", "POST", &JsonApi::Track},
@@ -211,7 +225,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
   }
   return absl::NotFoundError(absl::StrCat(
       "no such resource: ", request.path,
-      " (the API is under /v1/: info, categories, instances, "
+      " (the API is under /v1/: info, categories, instances, sightings, "
       "recognize, recognize-scene, track, teach, correct, decode)"));
 }
 
@@ -273,6 +287,31 @@ absl::StatusOr<ApiResponse> JsonApi::Instances(
       Call(&v1::PerceptualMemory::Stub::ListInstances, list, request);
   if (!instances.ok()) return instances.status();
   return Json(InstancesToJson(*instances));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Sightings(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(
+      request, {"label", "robot", "frame", "since", "until", "limit"});
+  if (!query.ok()) return query.status();
+  v1::FindObjectsRequest find;
+  find.set_label(query->Text("label").value_or(""));
+  find.set_robot_id(query->Text("robot").value_or(""));
+  find.set_frame(query->Text("frame").value_or(""));
+  for (auto [name, set] :
+       {std::pair{"since", &v1::FindObjectsRequest::set_since},
+        {"until", &v1::FindObjectsRequest::set_until}}) {
+    absl::StatusOr<std::optional<double>> seconds = query->Number(name);
+    if (!seconds.ok()) return seconds.status();
+    if (*seconds) (find.*set)(**seconds);
+  }
+  absl::StatusOr<std::optional<int64_t>> limit = query->Integer("limit");
+  if (!limit.ok()) return limit.status();
+  find.set_limit(static_cast<int32_t>(limit->value_or(0)));
+  absl::StatusOr<v1::FindObjectsResponse> found =
+      Call(&v1::PerceptualMemory::Stub::FindObjects, find, request);
+  if (!found.ok()) return found.status();
+  return Json(SightingsToJson(*found));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Instance(const ApiRequest& request,

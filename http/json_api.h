@@ -87,6 +87,7 @@ class JsonApi {
   // a tracking session (TrackFrame). The session's tracking options are the
   // server's.
   absl::StatusOr<ApiResponse> Track(const ApiRequest& request) const;
+  absl::StatusOr<ApiResponse> Sightings(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Teach(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Correct(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Decode(const ApiRequest& request) const;

@@ -324,6 +324,30 @@ json TrackFrameToJson(const v1::TrackFrameResponse& frame) {
   return out;
 }
 
+json SightingsToJson(const v1::FindObjectsResponse& found) {
+  json sightings = json::array();
+  for (const v1::Sighting& s : found.sightings()) {
+    sightings.push_back({{"label", s.label()},
+                         {"confidence", s.confidence()},
+                         {"frame", s.frame()},
+                         {"position", VectorJson(s.position())},
+                         {"box",
+                          {{"center", VectorJson(s.box_center())},
+                           {"orientation", QuaternionJson(s.box_orientation())},
+                           {"extents", VectorJson(s.box_extents())}}},
+                         {"min", VectorJson(s.min())},
+                         {"max", VectorJson(s.max())},
+                         {"robot", s.robot_id()},
+                         {"session", s.session()},
+                         {"track_id", s.track_id()},
+                         {"first_seen", s.first_seen()},
+                         {"last_seen", s.last_seen()},
+                         {"first_stamp", s.first_stamp()},
+                         {"last_stamp", s.last_stamp()}});
+  }
+  return {{"sightings", std::move(sightings)}};
+}
+
 json CloudToJson(const v1::PointCloud& cloud) {
   json rgb = json::array();
   for (unsigned char channel : cloud.rgb()) rgb.push_back(channel);

@@ -41,6 +41,10 @@ nlohmann::json SceneToJson(const v1::RecognizeSceneResponse& scene);
 // the fixed frame) beside the frame's own answer (label, distance, ...,
 // and its camera-frame geometry under "camera"); `ended` lists track ids.
 nlohmann::json TrackFrameToJson(const v1::TrackFrameResponse& frame);
+// {"sightings": [...]}, each with label, confidence, frame, position,
+// box, min, max, robot, session, track_id, first_seen and last_seen (unix
+// seconds, the server's clock), first_stamp and last_stamp (the robot's).
+nlohmann::json SightingsToJson(const v1::FindObjectsResponse& found);
 
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);

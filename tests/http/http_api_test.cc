@@ -538,6 +538,33 @@ TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
   ASSERT_EQ(next["objects"].size(), 1u);
   EXPECT_EQ(next["objects"][0]["fused_label"], "mug");
 
+  // Where the track was last seen: taught mug, in the fixed frame.
+  httplib::Result where = http_->Get("/v1/sightings?label=mug&frame=map");
+  ASSERT_TRUE(where);
+  ASSERT_EQ(where->status, 200) << where->body;
+  const json sightings = json::parse(where->body)["sightings"];
+  ASSERT_EQ(sightings.size(), 1u) << where->body;
+  EXPECT_EQ(sightings[0]["track_id"].get<int64_t>(), track_id);
+  EXPECT_EQ(sightings[0]["session"], "desk");
+  EXPECT_EQ(sightings[0]["last_stamp"].get<double>(), 3.0);
+  EXPECT_EQ(sightings[0]["position"], next["objects"][0]["centroid"]);
+  EXPECT_TRUE(
+      json::parse(http_->Get("/v1/sightings?label=cup")->body)["sightings"]
+          .empty());
+  for (const auto& [path, message] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"/v1/sightings?limit=1001", "limit is 1001"},
+           {"/v1/sightings?since=soon", "since is 'soon'; it must be a number"},
+           {"/v1/sightings?since=-1", "since is -1"},
+           {"/v1/sightings?colour=red", "query parameter 'colour' is unknown"},
+       }) {
+    httplib::Result refused = http_->Get(path);
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 400) << path;
+    EXPECT_NE(refused->body.find(message), std::string::npos) << refused->body;
+  }
+  EXPECT_EQ(http_->Post("/v1/sightings", "", "")->status, 405);
+
   const int64_t before = InstanceCount();
   struct Case {
     std::string name, path;

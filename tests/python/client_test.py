@@ -252,6 +252,17 @@ class PythonClientTest(unittest.TestCase):
             self.assertTrue(1 <= len(taught) <= 2)
             again = client.track_frame("desk", stamp=3.0, **frame())
             self.assertEqual(again.objects[0].fused_label, "box")
+            # Where the box was last seen.
+            seen = client.find_objects("box", robot_id="python-track")
+            self.assertEqual(len(seen), 1)
+            self.assertEqual(seen[0].track_id, ids[0])
+            self.assertEqual(seen[0].session, "desk")
+            self.assertAlmostEqual(seen[0].position.y, again.objects[0].centroid.y, places=5)
+            self.assertEqual(client.find_objects("crate"), [])
+            with self.assertRaises(ObjmemError) as raised:
+                client.find_objects(limit=1001)
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+            self.assertIn("limit is 1001", raised.exception.details())
             # Refusals raise with the field named.
             with self.assertRaises(ObjmemError) as raised:
                 client.track_frame("desk", stamp=1.0, **frame())

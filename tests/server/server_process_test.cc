@@ -280,6 +280,37 @@ TEST(ServerProcessTest, CliTracksFramesAndTeachesATrack) {
       << out;
   EXPECT_EQ(out.find("session desk opened"), std::string::npos) << out;
 
+  // The confirmed track left its sighting: where the mug was last seen.
+  ASSERT_EQ(RunCommand(cli + "where mug --json" + at, out), 0) << out;
+  const nlohmann::json where = nlohmann::json::parse(out);
+  ASSERT_EQ(where["sightings"].size(), 1u) << out;
+  const nlohmann::json& mug = where["sightings"][0];
+  EXPECT_EQ(mug["label"], "mug");
+  EXPECT_EQ(mug["session"], "desk");
+  EXPECT_EQ(mug["track_id"].get<int64_t>(), track_id);
+  EXPECT_EQ(mug["frame"], "camera");
+  EXPECT_EQ(mug["position"], lines[2]["objects"][0]["centroid"]);
+  EXPECT_DOUBLE_EQ(mug["confidence"].get<double>(), 1.0);
+  EXPECT_GE(mug["last_seen"].get<double>(), mug["first_seen"].get<double>());
+  EXPECT_GT(mug["last_seen"].get<double>(), 1.7e9);  // the server's clock
+  for (const char* field : {"robot", "first_stamp", "last_stamp", "box"}) {
+    EXPECT_TRUE(mug.contains(field)) << field;
+  }
+  ASSERT_EQ(RunCommand(cli + "where" + at, out), 0) << out;
+  EXPECT_NE(out.find("mug\t1.00\tat "), std::string::npos) << out;
+  EXPECT_NE(out.find("desk track " + std::to_string(track_id)),
+            std::string::npos)
+      << out;
+  ASSERT_EQ(RunCommand(cli + "where cup" + at, out), 0) << out;
+  EXPECT_NE(out.find("no sightings of cup"), std::string::npos) << out;
+  EXPECT_EQ(RunCommand(cli + "where --limit 5000" + at + " 2>&1", out), 1);
+  EXPECT_NE(out.find("INVALID_ARGUMENT: limit is 5000"), std::string::npos)
+      << out;
+  EXPECT_EQ(RunCommand(cli + "where --since 10 --until 5" + at + " 2>&1", out),
+            1);
+  EXPECT_NE(out.find("until (5) must be after since (10)"), std::string::npos)
+      << out;
+
   // Poses from a TUM trajectory: the geometry is in the fixed frame.
   const std::string poses = dir.path() + "/poses.txt";
   {

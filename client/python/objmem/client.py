@@ -31,7 +31,7 @@ import os
 import re
 import socket
 import time
-from typing import Iterable, Iterator, Optional
+from typing import Iterable, Iterator, List, Optional
 
 import grpc
 
@@ -76,6 +76,8 @@ _RPCS = {
     "RecognizeScene": "read",
     # Its read's version is its frame's (scene.min_memory_version).
     "TrackFrame": "call",
+    # Sightings are no part of the memory's versions.
+    "FindObjects": "call",
     "ListCategories": "read",
     "ListInstances": "read",
     "GetInstance": "read",
@@ -334,6 +336,18 @@ class MemoryClient:
                                     track=pb.TrackViews(session=session, track_id=track_id,
                                                         views=views))
         return list(self._rpc("Correct", request).instance_ids)
+
+    def find_objects(self, label: str = "", robot_id: str = "", frame: str = "",
+                     since: float = 0, until: float = 0,
+                     limit: int = 0) -> List[pb.Sighting]:
+        """Where objects were last seen by any robot's tracks, newest first:
+        each a Sighting (label, confidence, position and boxes in `frame`,
+        robot_id, session, track_id, first_seen and last_seen in the
+        server's unix seconds). Empty arguments match all; `since` and
+        `until` bound last_seen; `limit` 0 is the server's 20."""
+        request = pb.FindObjectsRequest(label=label, robot_id=robot_id, frame=frame,
+                                        since=since, until=until, limit=limit)
+        return list(self._rpc("FindObjects", request).sightings)
 
     def categories(self) -> dict:
         """Each category's name and its number of instances."""
