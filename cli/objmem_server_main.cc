@@ -37,8 +37,8 @@ struct Flags {
   int max_catch_up_ms = 1000;
   int cache_ttl_seconds = 300;
   int session_idle_seconds = 60;
-  int sighting_retention_hours = static_cast<int>(
-      objmem::server::SightingOptions{}.retention.count());
+  int sighting_retention_hours =
+      static_cast<int>(objmem::server::SightingOptions{}.retention.count());
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";

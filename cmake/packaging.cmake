@@ -219,7 +219,8 @@ set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
 set(CPACK_DEBIAN_PYTHON_PACKAGE_CONTROL_EXTRA
   ${PROJECT_SOURCE_DIR}/deploy/debian/python/postinst
   ${PROJECT_SOURCE_DIR}/deploy/debian/python/prerm)
-set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "python3-numpy, python3-rospy, python3-sensor-msgs")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS
+  "python3-numpy, python3-rospy, python3-sensor-msgs, python3-visualization-msgs, python3-tf2-ros")
 set(CPACK_COMPONENT_PYTHON_DESCRIPTION
   "Python client of objmem-server
 import objmem: teach, recognize and correct against objmem-server, with

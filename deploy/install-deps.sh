@@ -34,7 +34,7 @@ test_packages=(
   prometheus
   chromium chromium-driver python3-selenium wrk
   ros-core python3-rospy python3-sensor-msgs python3-std-msgs
-  python3-visualization-msgs
+  python3-visualization-msgs python3-tf2-ros
 )
 # Building and checking the Debian packages (deploy/package.sh), and the
 # tests that install them: the manual pages from --help, dpkg-shlibdeps,

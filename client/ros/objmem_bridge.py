@@ -8,9 +8,16 @@ Subscribes
   objmem/scene        sensor_msgs/PointCloud2, a whole frame (organized or
                       not): its table found and every object on it
                       recognized (RecognizeScene)
+  objmem/track        sensor_msgs/PointCloud2, a camera's frames in stamp
+                      order: one tracking session for the topic
+                      (TrackFrame per frame), the camera's pose from tf
+                      when ~fixed_frame is set (else the camera is fixed)
   objmem/label        std_msgs/String JSON: {"recognition_id": ..., "label":
-                      ...} corrects that recognition; {"label": ...} teaches
-                      the last cloud received
+                      ...} corrects that recognition; {"track_id": ...,
+                      "label": ..., "views": K} teaches that track of the
+                      objmem/track session (up to K views, default the
+                      server's); {"label": ...} teaches the last cloud
+                      received
 Publishes
   objmem/recognition  std_msgs/String JSON: label, known, distance,
                       recognition_id, neighbours, and the input's stamp
@@ -27,6 +34,16 @@ Publishes
                       frame: a box per object along its oriented box, its
                       label as text above it, the table's hull as a line
                       strip
+  objmem/tracks       std_msgs/String JSON per frame of objmem/track: its
+                      stamp, frame_id (the fixed frame, else the camera's),
+                      session, session_opened, ended (track ids), and per
+                      object track_id, track_state, frames_seen,
+                      fused_label, confidence, votes, this frame's label,
+                      known, distance and recognition_id, centroid, pose
+                      and box in frame_id
+  objmem/track_markers  visualization_msgs/MarkerArray in that frame: per
+                      track a box (CUBE, id = track id) and "#ID LABEL
+                      CONFIDENCE" (TEXT) above it; an ended track's deleted
   objmem/errors       std_msgs/String JSON: the gRPC code and message, what
                       was being done, and the input's stamp and frame_id
 Parameters
@@ -38,7 +55,15 @@ Parameters
   ~top_k        neighbours per recognition (default 5)
   ~deadline_ms  per call (default 5000)
   ~queue_size   clouds waiting while the server is busy; the newest win
-                (default 2; objmem/scene keeps only the newest frame)
+                (default 2; objmem/scene and objmem/track keep only the
+                newest frame)
+  ~fixed_frame  the frame objmem/track's camera poses are in (tf's
+                fixed_frame -> camera at each frame's stamp); empty: a
+                fixed camera (default)
+  ~tf_timeout_ms  how long a frame waits for its transform (default 100);
+                a frame without one is skipped, reported on objmem/errors
+  ~track_session  objmem/track's session name (default: the node's name
+                and the topic's, e.g. bridge.objmem.track)
 
 Run: `build/client/ros/objmem-bridge _server:=HOST:PORT` (a launcher that
 finds this build's Python client and generated objmem.v1 modules), or
@@ -110,6 +135,21 @@ class Bridge:
         # A frame is several MB: the newest one only.
         rospy.Subscriber("objmem/scene", PointCloud2, self.on_scene, queue_size=1,
                          buff_size=1 << 26)
+        self.fixed_frame = rospy.get_param("~fixed_frame", "")
+        self.tf_timeout = rospy.Duration(float(rospy.get_param("~tf_timeout_ms", 100)) / 1000.0)
+        self.tf = None
+        if self.fixed_frame:
+            import tf2_ros  # python3-tf2-ros: only a posed camera needs it
+            self.tf = tf2_ros.Buffer()
+            self.tf_listener = tf2_ros.TransformListener(self.tf)
+        topic = rospy.resolve_name("objmem/track")
+        self.track_session = (rospy.get_param("~track_session", "") or re.sub(
+            r"[^A-Za-z0-9_-]+", ".", "%s/%s" % (name, topic)).strip(".")[-64:].lstrip("."))
+        self.tracks = rospy.Publisher("objmem/tracks", String, queue_size=10)
+        self.track_markers = rospy.Publisher("objmem/track_markers", MarkerArray,
+                                             queue_size=10)
+        rospy.Subscriber("objmem/track", PointCloud2, self.on_track, queue_size=1,
+                         buff_size=1 << 26)
         rospy.loginfo("objmem_bridge: robot %s, server %s", robot, server)
 
     def report(self, action, code, message, cloud=None):
@@ -174,6 +214,94 @@ class Bridge:
         self.scene_objects.publish(String(data=json.dumps(result)))
         self.scene_objects_markers(cloud, answer)
 
+    def camera_pose(self, cloud):
+        """The camera in the fixed frame at the frame's stamp, from tf:
+        ((x, y, z), (qx, qy, qz, qw)), None without ~fixed_frame; raises
+        LookupError when tf has none within ~tf_timeout_ms."""
+        if self.tf is None:
+            return None
+        try:
+            found = self.tf.lookup_transform(self.fixed_frame, cloud.header.frame_id,
+                                             cloud.header.stamp, self.tf_timeout)
+        except Exception as error:  # tf2's Lookup, Connectivity, Extrapolation
+            raise LookupError("no transform %s -> %s at the frame's stamp: %s"
+                              % (self.fixed_frame, cloud.header.frame_id, error))
+        t, q = found.transform.translation, found.transform.rotation
+        return (t.x, t.y, t.z), (q.x, q.y, q.z, q.w)
+
+    def on_track(self, cloud):
+        try:
+            pose = self.camera_pose(cloud)
+        except LookupError as error:
+            self.report("track", "UNAVAILABLE", str(error), cloud)
+            return
+        try:
+            answer = self.client.track_frame(
+                self.track_session, cloud, stamp=cloud.header.stamp.to_sec(),
+                frame_id=cloud.header.frame_id, camera_pose=pose,
+                fixed_frame=self.fixed_frame if pose else "", top_k=self.top_k)
+        except grpc.RpcError as error:
+            self.report("track", error.code().name, error.details(), cloud)
+            return
+        except Exception as error:  # a message the client cannot even send
+            self.report("track", "INVALID_ARGUMENT", str(error), cloud)
+            return
+        vector = lambda v: [v.x, v.y, v.z]
+        states = {1: "tentative", 2: "confirmed", 3: "lost"}
+        result = {"stamp": stamp_of(cloud), "frame_id": answer.frame_id,
+                  "session": answer.session, "session_opened": answer.session_opened,
+                  "ended": list(answer.ended), "objects": []}
+        for track in answer.objects:
+            r, q = track.object.recognition, track.box_orientation
+            result["objects"].append({
+                "track_id": track.track_id, "track_state": states.get(track.state, "?"),
+                "frames_seen": track.frames_seen, "fused_label": track.fused_label,
+                "confidence": track.confidence,
+                "votes": [{"label": v.label, "evidence": v.evidence} for v in track.votes],
+                "label": r.label, "known": r.known, "distance": r.distance,
+                "recognition_id": r.recognition_id, "centroid": vector(track.centroid),
+                "pose": {"position": vector(track.box_center),
+                         "orientation": [q.x, q.y, q.z, q.w]},
+                "box": {"extents": vector(track.box_extents), "min": vector(track.min),
+                        "max": vector(track.max)}})
+        self.tracks.publish(String(data=json.dumps(result)))
+        self.publish_track_markers(cloud, answer)
+
+    def publish_track_markers(self, cloud, answer):
+        """Each track's box and "#ID LABEL CONFIDENCE" for RViz, in the
+        answer's frame; the ended tracks' deleted."""
+        header = type(cloud.header)(stamp=cloud.header.stamp, frame_id=answer.frame_id)
+        markers = []
+        for ended in answer.ended:
+            for ns in ("objmem_tracks", "objmem_track_labels"):
+                markers.append(Marker(header=header, ns=ns, id=ended, action=Marker.DELETE))
+        for track in answer.objects:
+            box = Marker(header=header, ns="objmem_tracks", id=track.track_id,
+                         type=Marker.CUBE, action=Marker.ADD)
+            box.pose.position.x, box.pose.position.y, box.pose.position.z = (
+                track.box_center.x, track.box_center.y, track.box_center.z)
+            q = track.box_orientation
+            box.pose.orientation.x, box.pose.orientation.y = q.x, q.y
+            box.pose.orientation.z, box.pose.orientation.w = q.z, q.w
+            box.scale.x, box.scale.y, box.scale.z = (
+                max(track.box_extents.x, 1e-3), max(track.box_extents.y, 1e-3),
+                max(track.box_extents.z, 1e-3))
+            confirmed = track.state == 2
+            box.color.r, box.color.g, box.color.b = (0.1, 0.8, 0.3) if confirmed else (0.6,) * 3
+            box.color.a = 0.4
+            text = Marker(header=header, ns="objmem_track_labels", id=track.track_id,
+                          type=Marker.TEXT_VIEW_FACING, action=Marker.ADD,
+                          text="#%d %s %.2f" % (track.track_id, track.fused_label or "?",
+                                                track.confidence))
+            text.pose.position.x, text.pose.position.y, text.pose.position.z = (
+                track.centroid.x, track.centroid.y, track.centroid.z)
+            text.pose.orientation.w = 1.0
+            text.scale.z = 0.04
+            text.color.r = text.color.g = text.color.b = text.color.a = 1.0
+            markers += [box, text]
+        if markers:
+            self.track_markers.publish(MarkerArray(markers=markers))
+
     def scene_objects_markers(self, cloud, answer):
         """The scene's boxes, labels and table hull for RViz."""
         markers = [Marker(header=cloud.header, ns="objmem_scene", action=Marker.DELETEALL)]
@@ -237,13 +365,27 @@ class Bridge:
             if not isinstance(request, dict) or not isinstance(request.get("label"), str):
                 raise ValueError("a JSON object with a string label is needed")
             label = request["label"]
-        except ValueError as error:
+            track_id = request.get("track_id")
+            views = request.get("views")
+            if track_id is not None:
+                track_id = int(track_id)
+                views = int(views) if views is not None else None
+        except (TypeError, ValueError) as error:
             self.report("label", "INVALID_ARGUMENT",
-                        'objmem/label takes {"label": ...} or {"recognition_id": ..., '
-                        '"label": ...}: %s' % error)
+                        'objmem/label takes {"label": ...}, {"recognition_id": ..., '
+                        '"label": ...} or {"track_id": ..., "label": ..., "views": K}: %s'
+                        % error)
             return
+        action = "teach"
         try:
+            if track_id is not None:
+                action = "correct_track"
+                ids = self.client.correct_track(label, self.track_session, track_id, views)
+                rospy.loginfo("objmem_bridge: taught track %d as %s (instances %s)",
+                              track_id, label, ids)
+                return
             if request.get("recognition_id"):
+                action = "correct"
                 instance = self.client.correct(label, request["recognition_id"])
                 rospy.loginfo("objmem_bridge: corrected to %s (instance %d)", label, instance)
                 return
@@ -255,8 +397,7 @@ class Bridge:
             instance = self.client.teach(label, cloud)
             rospy.loginfo("objmem_bridge: taught %s (instance %d)", label, instance)
         except grpc.RpcError as error:
-            self.report("correct" if request.get("recognition_id") else "teach",
-                        error.code().name, error.details())
+            self.report(action, error.code().name, error.details())
 
 
 def main():

@@ -112,7 +112,8 @@ class Processes:
         # The bridge as a user starts it: one command, no PYTHONPATH.
         self.bridge = self.spawn([BRIDGE, "__name:=bridge",
                                   f"_server:=127.0.0.1:{self.grpc_port}", "_top_k:=3",
-                                  "_deadline_ms:=3000"], "bridge", self.user_environment())
+                                  "_deadline_ms:=3000", "_fixed_frame:=map",
+                                  "_tf_timeout_ms:=1000"], "bridge", self.user_environment())
         self.launched = None
 
     def user_environment(self):
@@ -239,9 +240,14 @@ class BridgeTest(unittest.TestCase):
         cls.scenes_published = rospy.Publisher("objmem/scene", PointCloud2, queue_size=2)
         cls.scene_objects = Inbox("objmem/scene_objects", String)
         cls.scene_markers = Inbox("objmem/scene_markers", MarkerArray)
+        cls.frames_published = rospy.Publisher("objmem/track", PointCloud2, queue_size=2)
+        cls.tracks = Inbox("objmem/tracks", String)
+        cls.track_markers = Inbox("objmem/track_markers", MarkerArray)
         deadline = time.monotonic() + 60
         while min(cls.clouds.get_num_connections(), cls.labels.get_num_connections(),
                   cls.scenes_published.get_num_connections(),
+                  cls.frames_published.get_num_connections(),
+                  cls.tracks.subscriber.get_num_connections(),
                   cls.scene_objects.subscriber.get_num_connections(),
                   cls.recognitions.subscriber.get_num_connections(),
                   cls.errors.subscriber.get_num_connections()) == 0:
@@ -330,11 +336,10 @@ class BridgeTest(unittest.TestCase):
             self.assertEqual(other["label"], packed["label"])
             self.assertAlmostEqual(other["distance"], packed["distance"], delta=1e-6)
 
-    def test_4a_a_scene_gives_each_object_its_box_label_and_the_table(self):
-        """A whole frame on objmem/scene: a table (a 4 mm grid 0.4 m below
-        the sensor, camera axes: y down) with the sample cup and can
-        standing on it, 0.25 m apart."""
-        self.teach(sample("cup", 0), "cup")
+    @staticmethod
+    def table_frame():
+        """A table (a 4 mm grid 0.4 m below the sensor, camera axes: y
+        down) with the sample cup and can standing on it, 0.25 m apart."""
         grey = (128 << 16) | (128 << 8) | 128
         frame = [(-0.4 + 0.004 * i, 0.4, 0.6 + 0.004 * j, grey)
                  for i in range(201) for j in range(151)]
@@ -343,6 +348,12 @@ class BridgeTest(unittest.TestCase):
             middle = sum(p[1] for p in view) / len(view)
             frame += [(left + x, 0.4 - (z - low) - 0.002, 0.85 + y - middle, rgb)
                       for x, y, z, rgb in view]
+        return frame
+
+    def test_4a_a_scene_gives_each_object_its_box_label_and_the_table(self):
+        """A whole frame on objmem/scene (table_frame)."""
+        self.teach(sample("cup", 0), "cup")
+        frame = self.table_frame()
         stamp = rospy.Time.now()
         self.scenes_published.publish(cloud_message(frame, frame="head_camera", stamp=stamp))
         answer = as_json(self.scene_objects.wait_for(
@@ -379,6 +390,91 @@ class BridgeTest(unittest.TestCase):
             time.sleep(0.05)
         listing = self.grpc.list_instances("scene cup")
         self.assertEqual(listing.instances[0].point_count, cup["point_count"])
+
+    def test_4b_tracks_keep_their_ids_in_tf_s_fixed_frame_and_a_track_is_taught(self):
+        """Issue 43 §4: a camera moving 3 cm a frame along map's x, its
+        pose published on tf at each frame's stamp, the table standing
+        still: the bridge's one session keeps each object's track id, its
+        geometry in map, and a track taught over objmem/label says its
+        label from the next frame on."""
+        import tf2_ros
+        from geometry_msgs.msg import TransformStamped
+        self.teach(sample("cup", 0), "cup")
+        broadcaster = tf2_ros.TransformBroadcaster()
+        deadline = time.monotonic() + 30
+        while broadcaster.pub_tf.get_num_connections() == 0:
+            self.assertLess(time.monotonic(), deadline, "the bridge never listened to tf")
+            time.sleep(0.1)
+        frame = self.table_frame()
+        start = rospy.Time.now()
+
+        def track(k, camera="track_camera"):
+            stamp = start + rospy.Duration(0, 100_000_000 * (k + 1))
+            shift = 0.03 * k
+            pose = TransformStamped()
+            pose.header.stamp = stamp
+            pose.header.frame_id = "map"
+            pose.child_frame_id = "track_camera"
+            pose.transform.translation.x = shift
+            pose.transform.rotation.w = 1.0
+            broadcaster.sendTransform(pose)
+            time.sleep(0.05)
+            self.frames_published.publish(cloud_message(
+                [(x - shift, y, z, c) for x, y, z, c in frame], frame=camera, stamp=stamp))
+            key = {"secs": stamp.secs, "nsecs": stamp.nsecs}
+            if camera != "track_camera":
+                return as_json(self.errors.wait_for(
+                    lambda m: as_json(m).get("stamp") == key, timeout=60))
+            return as_json(self.tracks.wait_for(
+                lambda m: as_json(m)["stamp"] == key, timeout=60))
+
+        answers = [track(k) for k in range(4)]
+        ids = {o["track_id"] for o in answers[0]["objects"]}
+        self.assertEqual(len(ids), 2, answers[0])
+        self.assertTrue(answers[0]["session_opened"])
+        self.assertEqual(answers[0]["session"], "bridge.objmem.track")
+        for k, answer in enumerate(answers):
+            self.assertEqual(answer["frame_id"], "map")
+            self.assertEqual({o["track_id"] for o in answer["objects"]}, ids)
+            self.assertEqual(answer["ended"], [])
+            for item in answer["objects"]:
+                self.assertEqual(item["track_state"], "confirmed" if k >= 2 else "tentative")
+        for first in answers[0]["objects"]:
+            last = next(o for o in answers[-1]["objects"] if o["track_id"] == first["track_id"])
+            # Still in map, while the camera moved 9 cm.
+            self.assertAlmostEqual(last["centroid"][0], first["centroid"][0], delta=0.01)
+        markers = self.track_markers.wait_for(
+            lambda m: m.markers and m.markers[-1].header.stamp == start + rospy.Duration(
+                0, 400_000_000))
+        boxes = {k.id for k in markers.markers if k.ns == "objmem_tracks" and k.type == 1}
+        self.assertEqual(boxes, ids)
+        self.assertTrue(all(k.header.frame_id == "map" for k in markers.markers))
+        texts = [k.text for k in markers.markers if k.ns == "objmem_track_labels"]
+        self.assertTrue(all(t.startswith("#") for t in texts), texts)
+        # Teach the cup's track two views' worth; the next frame says it.
+        cup = min(answers[-1]["objects"], key=lambda o: o["centroid"][0])  # the left one
+        self.labels.publish(String(data=json.dumps(
+            {"track_id": cup["track_id"], "label": "tracked cup", "views": 2})))
+        deadline = time.monotonic() + 20
+        while "tracked cup" not in self.grpc.categories():
+            self.assertLess(time.monotonic(), deadline, "the track was never taught")
+            time.sleep(0.05)
+        self.assertIn(self.grpc.categories()["tracked cup"], (1, 2))
+        after = track(4)
+        taught = next(o for o in after["objects"] if o["track_id"] == cup["track_id"])
+        self.assertEqual(taught["fused_label"], "tracked cup")
+        # Where it was seen, in map, by this session.
+        seen = self.grpc.find_objects("tracked cup")
+        self.assertEqual([(s.track_id, s.frame, s.session) for s in seen],
+                         [(cup["track_id"], "map", "bridge.objmem.track")])
+        # A frame whose camera tf does not know is skipped, and said.
+        error = track(5, camera="nowhere")
+        self.assertEqual(error["action"], "track")
+        self.assertIn("no transform map -> nowhere", error["message"])
+        self.labels.publish(String(data=json.dumps({"track_id": "x", "label": "l"})))
+        refused = as_json(self.errors.wait_for(
+            lambda m: as_json(m)["action"] == "label" and "'x'" in as_json(m)["message"]))
+        self.assertIn('{"track_id": ..., "label": ..., "views": K}', refused["message"])
 
     def test_5_the_node_recovers_when_the_server_restarts(self):
         self.processes.kill_server()
