@@ -171,6 +171,7 @@ void HttpGateway::Serve(const httplib::Request& request, std::string body,
     api.authorization = request.get_header_value("Authorization");
     api.robot_id = request.get_header_value("X-Robot-Id");
     api.content_type = request.get_header_value("Content-Type");
+    api.accept = request.get_header_value("Accept");
     api.body = std::move(body);
     Reply(api_.Handle(api), response);
     return;

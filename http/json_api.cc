@@ -29,6 +29,22 @@ ApiResponse Json(const json& body) {
   return response;
 }
 
+bool AcceptsFrame(const ApiRequest& request) {
+  return request.accept.find(kFrameContentType) != std::string::npos;
+}
+
+// The answer with the frame it is about (FrameBody) when the request
+// accepts that, else the answer alone.
+ApiResponse JsonOrFrame(const ApiRequest& request, const json& answer,
+                        const v1::PointCloud& cloud, uint32_t width,
+                        uint32_t height) {
+  if (!AcceptsFrame(request)) return Json(answer);
+  ApiResponse response;
+  response.content_type = std::string(kFrameContentType);
+  response.body = FrameBody(cloud, width, height, answer);
+  return response;
+}
+
 // A route's query parameters: only those it takes, each at most once.
 class Query {
  public:
@@ -480,7 +496,8 @@ absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
   absl::StatusOr<v1::RecognizeSceneResponse> recognized =
       Call(&v1::PerceptualMemory::Stub::RecognizeScene, *scene, request);
   if (!recognized.ok()) return recognized.status();
-  return Json(SceneToJson(*recognized));
+  return JsonOrFrame(request, SceneToJson(*recognized), scene->cloud(),
+                     scene->width(), scene->height());
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Track(const ApiRequest& request) const {
@@ -531,7 +548,8 @@ absl::StatusOr<ApiResponse> JsonApi::Track(const ApiRequest& request) const {
   absl::StatusOr<v1::TrackFrameResponse> tracked =
       Call(&v1::PerceptualMemory::Stub::TrackFrame, track, request);
   if (!tracked.ok()) return tracked.status();
-  return Json(TrackFrameToJson(*tracked));
+  return JsonOrFrame(request, TrackFrameToJson(*tracked), track.scene().cloud(),
+                     track.scene().width(), track.scene().height());
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {
@@ -617,6 +635,12 @@ absl::StatusOr<ApiResponse> JsonApi::Decode(const ApiRequest& request) const {
   absl::StatusOr<v1::PointCloud> cloud =
       CloudFromBody(request.body, request.content_type);
   if (!cloud.ok()) return cloud.status();
+  if (AcceptsFrame(request)) {
+    return JsonOrFrame(request,
+                       {{"point_count", cloud->xyz_size() / 3},
+                        {"frame_id", cloud->frame_id()}},
+                       *cloud, 0, 0);
+  }
   json body = CloudToJson(*cloud);
   body["point_count"] = cloud->xyz_size() / 3;
   return Json(body);

@@ -25,6 +25,7 @@ struct ApiRequest {
   std::string authorization;                      // the header, or empty
   std::string robot_id;                           // X-Robot-Id, or empty
   std::string content_type;
+  std::string accept;  // the Accept header, or empty
   std::string body;
 };
 

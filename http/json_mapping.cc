@@ -356,6 +356,25 @@ json CloudToJson(const v1::PointCloud& cloud) {
           {"frame_id", cloud.frame_id()}};
 }
 
+std::string FrameBody(const v1::PointCloud& cloud, uint32_t width,
+                      uint32_t height, const json& answer) {
+  const std::string text =
+      answer.dump(-1, ' ', false, json::error_handler_t::replace);
+  const uint32_t header[] = {static_cast<uint32_t>(cloud.xyz_size() / 3), width,
+                             height, static_cast<uint32_t>(cloud.rgb().size()),
+                             static_cast<uint32_t>(text.size())};
+  std::string body = "OMF1";
+  body.reserve(4 + sizeof(header) + 4 * cloud.xyz_size() + cloud.rgb().size() +
+               text.size());
+  // The host's order is little-endian (as the stores' arrays are).
+  body.append(reinterpret_cast<const char*>(header), sizeof(header));
+  body.append(reinterpret_cast<const char*>(cloud.xyz().data()),
+              sizeof(float) * static_cast<size_t>(cloud.xyz_size()));
+  body.append(cloud.rgb());
+  body.append(text);
+  return body;
+}
+
 json InfoToJson(const v1::GetMemoryInfoResponse& info) {
   const v1::MemoryConfig& c = info.config();
   json config = {{"shape_descriptor", c.shape_descriptor()},

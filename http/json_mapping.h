@@ -47,6 +47,17 @@ nlohmann::json TrackFrameToJson(const v1::TrackFrameResponse& frame);
 nlohmann::json SightingsToJson(const v1::FindObjectsResponse& found);
 
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
+
+// A frame's points and an answer in one binary body, for a page that draws
+// them (typed arrays over the bytes, no JSON numbers): the console asks
+// for it with `Accept: application/x-objmem-frame`. Little-endian:
+//   "OMF1", uint32 point count N, width, height (0 0 unorganized), rgb
+//   bytes (0 or 3N), answer bytes J; float32 xyz[3N]; uint8 rgb; the
+//   answer as UTF-8 JSON (J bytes).
+inline constexpr std::string_view kFrameContentType =
+    "application/x-objmem-frame";
+std::string FrameBody(const v1::PointCloud& cloud, uint32_t width,
+                      uint32_t height, const nlohmann::json& answer);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
 // "teach" or "correct": the name the JSON API and the CLI give an event.

@@ -32,21 +32,49 @@ let unauthenticated = () => {};
 // What to do when the API answers 401 (the page asks for a token).
 export function onUnauthenticated(handler) { unauthenticated = handler; }
 
+// The ApiError of a refused call, from its body's text.
+function refusal(response, text) {
+  let json = null;
+  try { json = text ? JSON.parse(text) : null; } catch (e) { json = null; }
+  const error = json && json.error ? json.error
+                                   : {code: `HTTP ${response.status}`, message: text};
+  if (response.status === 401) unauthenticated();
+  return new ApiError(response.status, error.code, error.message);
+}
+
 // One call of the JSON API: the parsed answer, or an ApiError.
 export async function api(method, path, body, contentType) {
   const headers = authHeaders();
   if (contentType) headers['Content-Type'] = contentType;
   const response = await fetch(path, {method, headers, body});
   const text = await response.text();
-  let json = null;
-  try { json = text ? JSON.parse(text) : null; } catch (e) { json = null; }
-  if (!response.ok) {
-    const error = json && json.error ? json.error
-                                     : {code: `HTTP ${response.status}`, message: text};
-    if (response.status === 401) unauthenticated();
-    throw new ApiError(response.status, error.code, error.message);
+  if (!response.ok) throw refusal(response, text);
+  return text ? JSON.parse(text) : null;
+}
+
+const FRAME_TYPE = 'application/x-objmem-frame';
+
+// A call that answers with the frame it is about, in binary (the server's
+// FrameBody: no JSON numbers to parse): {cloud: {xyz: Float32Array, rgb:
+// Uint8Array, width, height, point_count}, answer}, or an ApiError.
+export async function apiFrame(method, path, body, contentType) {
+  const headers = authHeaders();
+  headers.Accept = FRAME_TYPE;
+  if (contentType) headers['Content-Type'] = contentType;
+  const response = await fetch(path, {method, headers, body});
+  if (!response.ok) throw refusal(response, await response.text());
+  const buffer = await response.arrayBuffer();
+  const decoder = new TextDecoder();
+  if (buffer.byteLength < 24 || decoder.decode(new Uint8Array(buffer, 0, 4)) !== 'OMF1') {
+    throw new ApiError(response.status, 'BAD_FRAME', 'the answer is not an objmem frame');
   }
-  return json;
+  const [points, width, height, rgbBytes, answerBytes] = new Uint32Array(buffer, 4, 5);
+  const rgbAt = 24 + 12 * points;
+  return {
+    cloud: {xyz: new Float32Array(buffer, 24, 3 * points),
+            rgb: new Uint8Array(buffer, rgbAt, rgbBytes), width, height, point_count: points},
+    answer: JSON.parse(decoder.decode(new Uint8Array(buffer, rgbAt + rgbBytes, answerBytes))),
+  };
 }
 
 export function query(parameters) {

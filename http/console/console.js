@@ -10,6 +10,7 @@ import {loadOverview} from './overview.js';
 import {PointView} from './point_view.js';
 import {RecognizePanel} from './recognize.js';
 import {ScenePanel} from './scene.js';
+import {TracksPanel} from './tracks.js';
 
 function askForToken() {
   $('token-form').hidden = false;
@@ -44,6 +45,7 @@ function start() {
   browser = new InstanceBrowser(view, refresh);
   new RecognizePanel(view, (id) => browser.show(id), refresh);
   new ScenePanel(refresh);
+  new TracksPanel(refresh);
   wireToken(refresh);
   refresh().catch(report);
   startLive();

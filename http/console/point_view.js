@@ -110,32 +110,36 @@ export class PointView {
     }, {passive: false});
   }
 
-  // cloud: {xyz: [...], rgb: [...]} as the API gives it.
+  // cloud: {xyz, rgb} as the API gives it: arrays, or typed arrays (apiFrame).
   show(cloud, caption) {
     this.caption.textContent = caption;
     if (!this.gl) return;
-    const n = Math.floor(cloud.xyz.length / 3);
+    const xyz = cloud.xyz;
+    const n = Math.floor(xyz.length / 3);
+    // A frame has hundreds of thousands of points: index, never slice.
+    const seen = (i) => Number.isFinite(xyz[3 * i]) && Number.isFinite(xyz[3 * i + 1]) &&
+        Number.isFinite(xyz[3 * i + 2]);
     const centre = [0, 0, 0];
     let finite = 0;
     for (let i = 0; i < n; ++i) {
-      const p = cloud.xyz.slice(3 * i, 3 * i + 3);
-      if (!p.every(Number.isFinite)) continue;
-      for (let k = 0; k < 3; ++k) centre[k] += p[k];
+      if (!seen(i)) continue;
+      for (let k = 0; k < 3; ++k) centre[k] += xyz[3 * i + k];
       ++finite;
     }
     for (let k = 0; k < 3; ++k) centre[k] /= Math.max(1, finite);
     const positions = new Float32Array(3 * finite);
     const colors = new Float32Array(3 * finite);
+    const coloured = cloud.rgb.length > 0;
     let radius = 1e-3;
     let j = 0;
     for (let i = 0; i < n; ++i) {
-      const p = cloud.xyz.slice(3 * i, 3 * i + 3);
-      if (!p.every(Number.isFinite)) continue;
+      if (!seen(i)) continue;
       let squared = 0;
       for (let k = 0; k < 3; ++k) {
-        positions[3 * j + k] = p[k] - centre[k];
-        squared += positions[3 * j + k] ** 2;
-        colors[3 * j + k] = cloud.rgb.length ? cloud.rgb[3 * i + k] / 255 : 0.8;
+        const value = xyz[3 * i + k] - centre[k];
+        positions[3 * j + k] = value;
+        squared += value * value;
+        colors[3 * j + k] = coloured ? cloud.rgb[3 * i + k] / 255 : 0.8;
       }
       radius = Math.max(radius, Math.sqrt(squared));
       ++j;

@@ -1,7 +1,8 @@
 // The recognize panel: a dropped or picked file recognized, with Confirm,
 // Correct (by the recognition's id) and Teach as new.
 
-import {$, api, clearMessage, query, report, showMessage, wireFileDrop} from './api.js';
+import {$, api, apiFrame, clearMessage, query, report, showMessage, wireFileDrop}
+  from './api.js';
 
 export class RecognizePanel {
   // view: the PointView; showInstance(id): a neighbour's instance;
@@ -23,7 +24,7 @@ export class RecognizePanel {
     const bytes = await file.arrayBuffer();
     let cloud;
     try {
-      cloud = await api('POST', '/v1/decode', bytes, 'application/octet-stream');
+      cloud = (await apiFrame('POST', '/v1/decode', bytes, 'application/octet-stream')).cloud;
     } catch (error) {
       $('recognize-error').textContent =
           `${file.name} is not a point cloud objmem can read: ${error.message}`;

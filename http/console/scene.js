@@ -1,14 +1,16 @@
 // The scene panel: a whole frame dropped or picked, its table found and
-// every object on it recognized (POST /v1/recognize-scene); the frame drawn
-// with each object's box and label. Clicking an object shows its
+// every object on it recognized (POST /v1/recognize-scene, sent once and
+// answered with its frame in binary); the frame drawn with each object's
+// box and label. Clicking an object shows its
 // recognition with Confirm, Correct (by its recognition id) and Teach as
 // new (which stores that object's points).
 
-import {$, api, clearMessage, query, report, showMessage, wireFileDrop} from './api.js';
+import {$, api, apiFrame, clearMessage, query, report, showMessage, wireFileDrop}
+  from './api.js';
 import {PointView} from './point_view.js';
 
 // The 8 corners of an oriented box (centre, quaternion x y z w, extents).
-function corners(box) {
+export function corners(box) {
   const [x, y, z, w] = box.orientation;
   const r = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
              [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
@@ -44,12 +46,12 @@ export class ScenePanel {
     $('scene-objects').replaceChildren();
     this.scene = null;
     this.selected = -1;
+    const started = performance.now();
     const bytes = await file.arrayBuffer();
     try {
-      this.cloud = await api('POST', '/v1/decode', bytes, 'application/octet-stream');
-      this.scene = await api('POST', '/v1/recognize-scene' +
-                             query({top_k: 3, include_points: true}), bytes,
-                             'application/octet-stream');
+      ({cloud: this.cloud, answer: this.scene} = await apiFrame(
+          'POST', '/v1/recognize-scene' + query({top_k: 3, include_points: true}), bytes,
+          'application/octet-stream'));
     } catch (error) {
       $('scene-error').textContent = `${file.name}: ${error}`;
       $('scene-error').hidden = false;
@@ -60,6 +62,8 @@ export class ScenePanel {
         ? `table of ${scene.plane.inlier_count} points` : 'no table';
     this.view.show(this.cloud, `${file.name} · ${table} · ${scene.objects.length} objects`);
     this.view.distance = 2.2 * this.view.spread;
+    // From the file picked to the frame drawn (the browser test reads it).
+    document.body.dataset.sceneShownMs = (performance.now() - started).toFixed(0);
     $('scene-reason').textContent = scene.reason;
     $('scene-reason').hidden = !scene.reason;
     const list = $('scene-objects');

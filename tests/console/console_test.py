@@ -324,6 +324,13 @@ class ConsoleTest(BrowserTest):
         self.browser.find_element(By.ID, "scene-file").send_keys(SCENE)
         items = WebDriverWait(self.browser, 60).until(
             lambda b: b.find_elements(By.CSS_SELECTOR, "#scene-objects li[data-index]"))
+        # Issue 43 §4: the VGA frame, sent once and answered in binary, is
+        # drawn from the file picked to the frame on the canvas in (the
+        # page's own measure; BENCHMARKS.md has its figures): a guard
+        # against the 20 s of a frame parsed as JSON numbers.
+        shown = float(self.browser.execute_script("return document.body.dataset.sceneShownMs"))
+        print(f"scene frame shown in {shown:.0f} ms", file=sys.stderr)
+        self.assertLess(shown, 3000)
         answer = self.server.cli_json("recognize-scene", SCENE)["scenes"][0]
         self.assertEqual(len(answer["objects"]), 1)
         self.assertEqual(len(items), 1)
@@ -355,6 +362,59 @@ class ConsoleTest(BrowserTest):
         again = self.server.cli_json("recognize-scene", SCENE)["scenes"][0]["objects"][0]
         self.assertEqual(again["label"], "table mug")
         self.assertEqual(again["distance"], 0)
+
+    def test_9b_frames_become_tracks_and_a_clicked_track_is_taught(self):
+        """Issue 43 §4: frames picked together run through one session; the
+        mug keeps its track id, the sightings table says where it was seen,
+        and clicking its track teaches it."""
+        if not os.path.exists(SCENE):
+            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
+                self.fail(f"the real scene is required but absent: {SCENE}")
+            self.skipTest("shared/datasets/scenes is absent")
+        frames = []
+        for k in range(4):
+            frames.append(os.path.join(self.dir.name, f"frame_{k}.pcd"))
+            with open(SCENE, "rb") as source, open(frames[-1], "wb") as copy:
+                copy.write(source.read())
+        self.open_console()
+        session = self.browser.find_element(By.ID, "tracks-session")
+        session.clear()
+        session.send_keys("desk-camera")
+        self.browser.find_element(By.ID, "tracks-file").send_keys("\n".join(frames[:3]))
+        confirmed = WebDriverWait(self.browser, 60).until(
+            lambda b: b.find_elements(By.CSS_SELECTOR, "#tracks-list li[data-state=confirmed]"))
+        self.assertEqual(len(self.browser.find_elements(By.CSS_SELECTOR, "#tracks-list li")), 1)
+        self.assertIn("frame 2", self.browser.find_element(By.ID, "tracks-caption").text)
+        track_id = confirmed[0].get_attribute("data-track-id")
+        self.assertGreater(self.scene_pixels("tracks-labels", "a > 0"), 100)
+        self.assertGreater(self.scene_pixels("tracks-view", "r > 200 && g > 170 && b < 90"), 50)
+        row = self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, f"#sightings tr[data-track-id='{track_id}']"))
+        self.assertIn("desk-camera", row[0].get_attribute("textContent"))
+        # Clicking the track teaches it; the next frame says so, and so
+        # does the sightings table.
+        confirmed[0].click()
+        self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "tracks-teach-label")))
+        self.browser.find_element(By.ID, "tracks-teach-label").send_keys("tracked mug")
+        self.browser.find_element(By.ID, "tracks-teach-button").click()
+        self.wait.until(lambda b: f"Taught track #{track_id} as 'tracked mug'" in
+                        b.find_element(By.ID, "message").text)
+        taught = self.server.cli_json("instances", "--category", "tracked mug")["instances"]
+        self.assertTrue(1 <= len(taught) <= 3, taught)  # of the track's 3 views
+        self.assertTrue(all(i["event"] == "correct" for i in taught))
+        self.browser.find_element(By.ID, "tracks-file").send_keys(frames[3])
+        self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, f"#tracks-list li[data-track-id='{track_id}']"
+            "[data-label='tracked mug']"))
+        self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, "#sightings tr[data-label='tracked mug']"))
+        if SCREENSHOT:  # the README's picture of the tracks panel
+            panel = self.browser.find_element(By.ID, "tracks-panel")
+            panel.screenshot(os.path.join(os.path.dirname(SCREENSHOT), "console_tracks.png"))
+        where = self.server.cli_json("where", "tracked mug")["sightings"]
+        self.assertEqual([(s["session"], str(s["track_id"])) for s in where],
+                         [("desk-camera", track_id)])
 
     def test_8_screenshot(self):
         if not SCREENSHOT:

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "absl/strings/str_cat.h"
 #include "cloud_io/cloud_io.h"
@@ -390,6 +393,71 @@ TEST_F(HttpApiTest, CorsOnlyForTheGrantedOrigin) {
 // POST /v1/recognize-scene: the real frame as its .pcd file (organized,
 // binary_compressed), the options as query parameters; a JSON frame with
 // null for the pixels with no point; and the refusals, each named.
+// Issue 43 §4: a page that draws the frame asks for it with the answer, in
+// one binary body (FrameBody), instead of decoding it as JSON numbers.
+TEST_F(HttpApiTest, ASceneAnswersWithItsFrameInBinaryWhenAsked) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  Start(false, 32 << 20);
+  ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
+  const std::string file = ReadTextFile(*scene);
+  const json decoded = Body(PostFile("/v1/decode", *scene));
+  const httplib::Headers binary = {{"Accept", "application/x-objmem-frame"}};
+  for (const char* path : {"/v1/recognize-scene?top_k=2", "/v1/decode",
+                           "/v1/track?session=binary&stamp=1"}) {
+    SCOPED_TRACE(path);
+    httplib::Result result =
+        http_->Post(path, binary, file, "application/octet-stream");
+    ASSERT_TRUE(result);
+    ASSERT_EQ(result->status, 200) << result->body.substr(0, 300);
+    EXPECT_EQ(result->get_header_value("Content-Type"),
+              "application/x-objmem-frame");
+    const std::string& body = result->body;
+    ASSERT_GE(body.size(), 24u);
+    EXPECT_EQ(body.substr(0, 4), "OMF1");
+    uint32_t header[5];
+    std::memcpy(header, body.data() + 4, sizeof(header));
+    const auto [points, width, height, rgb_bytes, json_bytes] =
+        std::tuple{header[0], header[1], header[2], header[3], header[4]};
+    EXPECT_EQ(points, decoded["point_count"].get<uint32_t>());
+    if (std::string(path) != "/v1/decode") {
+      EXPECT_EQ(width, 640u);
+      EXPECT_EQ(height, 480u);
+    }
+    EXPECT_EQ(rgb_bytes, 3 * points);
+    ASSERT_EQ(body.size(), 24 + 12 * size_t{points} + rgb_bytes + json_bytes);
+    // The points are the file's, bit for bit (NaN where the camera saw
+    // nothing, null in the JSON).
+    for (size_t i : {size_t{0}, size_t{points} / 2, size_t{points} - 1}) {
+      for (size_t k = 0; k < 3; ++k) {
+        float value;
+        std::memcpy(&value, body.data() + 24 + 4 * (3 * i + k), 4);
+        const json& expected = decoded["xyz"][3 * i + k];
+        if (expected.is_null()) {
+          EXPECT_TRUE(std::isnan(value));
+        } else {
+          EXPECT_EQ(value, expected.get<float>());
+        }
+        EXPECT_EQ(
+            static_cast<uint8_t>(body[24 + 12 * size_t{points} + 3 * i + k]),
+            decoded["rgb"][3 * i + k].get<int>());
+      }
+    }
+    const json answer = json::parse(body.substr(body.size() - json_bytes));
+    if (std::string(path) == "/v1/decode") {
+      EXPECT_EQ(answer["point_count"], decoded["point_count"]);
+    } else {
+      ASSERT_EQ(answer["objects"].size(), 1u) << answer.dump().substr(0, 300);
+      EXPECT_EQ(answer["objects"][0]["label"], "cup");
+    }
+  }
+  // An error is JSON still.
+  httplib::Result refused = http_->Post("/v1/recognize-scene?top_k=0", binary,
+                                        file, "application/octet-stream");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 400);
+  EXPECT_NE(refused->body.find("top_k"), std::string::npos) << refused->body;
+}
+
 TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
   OBJMEM_REQUIRE_REAL_SCENE(scene);
   Start(false, 32 << 20);
