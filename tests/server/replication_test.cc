@@ -333,6 +333,67 @@ TEST(ReplicationTest, SightingsOfOneReplicasTracksAreFoundOnAnother) {
   EXPECT_EQ(found.sightings(0).last_stamp(), 2.0);
 }
 
+// Issue 43 §1: a session lives in its replica's RAM. When that replica is
+// killed, its stream fails UNAVAILABLE at the client, which sends its next
+// frame to any replica: there the session opens afresh (session_opened,
+// ids from 1), while what the first replica had written stays found.
+TEST(ReplicationTest, AStreamOfAKilledReplicaIsReopenedOnAnother) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 2; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  MemoryClient teacher(cluster.replica(0).address(), "arm-1", seconds(10));
+  ASSERT_TRUE(teacher.Teach("cup", DistinctView(0)).ok());
+  absl::StatusOr<SceneCloud> frame = LoadSceneFile(*scene);
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  v1::TrackFrameRequest request;
+  request.set_session("desk");
+  *request.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
+  request.mutable_scene()->set_width(frame->width);
+  request.mutable_scene()->set_height(frame->height);
+  MemoryClient first(cluster.replica(0).address(), "arm-1", seconds(10));
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", "arm-1");
+  auto stream = first.stub().TrackScenes(&context);
+  for (int f = 0; f < 3; ++f) {
+    request.set_stamp(f);
+    ASSERT_TRUE(stream->Write(request));
+    v1::TrackFrameResponse answer;
+    ASSERT_TRUE(stream->Read(&answer));
+    ASSERT_EQ(answer.code(), 0) << answer.message();
+    EXPECT_EQ(answer.session_opened(), f == 0);
+  }
+  // Its sighting is written within a second; then the replica dies.
+  v1::FindObjectsRequest find;
+  find.set_robot_id("arm-1");
+  MemoryClient other(cluster.replica(1).address(), "arm-1", seconds(10));
+  ASSERT_TRUE(Eventually(
+      [&] {
+        absl::StatusOr<v1::FindObjectsResponse> seen = other.FindObjects(find);
+        return seen.ok() && seen->sightings_size() == 1;
+      },
+      seconds(10)));
+  cluster.replica(0).Stop(SIGKILL, seconds(10));
+  request.set_stamp(3);
+  (void)stream->Write(request);
+  v1::TrackFrameResponse lost;
+  EXPECT_FALSE(stream->Read(&lost));
+  const grpc::Status ended = stream->Finish();
+  EXPECT_EQ(ended.error_code(), grpc::StatusCode::UNAVAILABLE)
+      << ended.error_message();
+  // The client's next frame, to the other replica, opens the session there.
+  request.set_stamp(4);
+  absl::StatusOr<v1::TrackFrameResponse> reopened = other.TrackFrame(request);
+  ASSERT_TRUE(reopened.ok()) << reopened.status();
+  EXPECT_TRUE(reopened->session_opened());
+  EXPECT_EQ(reopened->frame(), 0u);
+  ASSERT_EQ(reopened->objects_size(), 1);
+  EXPECT_EQ(reopened->objects(0).track_id(), 1);
+  absl::StatusOr<v1::FindObjectsResponse> kept = other.FindObjects(find);
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  EXPECT_EQ(kept->sightings_size(), 1);  // the old session's, still found
+}
+
 // §4 and §5.6 at the command line: bad URIs, an absent database, a
 // conflicting configuration, and `objmem-server migrate` from SQLite.
 TEST(ReplicationTest, StartUpRefusalsAndMigrationAtTheCommandLine) {

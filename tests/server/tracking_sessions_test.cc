@@ -12,12 +12,14 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "cloud_io/cloud_io.h"
 #include "evaluation/synthetic_scene.h"
 #include "objmem/cloud_proto.h"
 #include "server/objmem_server.h"
+#include "tests/fault_proxy.h"
 #include "tests/server/server_test_support.h"
 
 namespace objmem {
@@ -286,6 +288,54 @@ TEST_F(TrackingSessionsTest, SyntheticObjectsKeepTheirIdsOverTheStream) {
       Track(SyntheticFrame("kitchen", 5));
   ASSERT_TRUE(reopened.ok()) << reopened.status();
   EXPECT_TRUE(reopened->session_opened());
+}
+
+// Issue 43 §8: a stream whose connection is reset in the middle of a
+// frame (through a FaultProxy on loopback, the 4.6 MB frame still on its
+// way) ends its session and changes nothing; the server answers the next
+// caller, who opens the session afresh.
+TEST_F(TrackingSessionsTest, AStreamCutMidFrameEndsItsSessionOnly) {
+  StartServer();
+  const int64_t instances = InstanceCount();
+  std::string error;
+  std::unique_ptr<testing::FaultProxy> proxy =
+      testing::FaultProxy::Start(server_->port(), error);
+  ASSERT_NE(proxy, nullptr) << error;
+  auto through = v1::PerceptualMemory::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", proxy->port()),
+                          grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", "robot");
+  auto stream = through->TrackScenes(&context);
+  ASSERT_TRUE(stream->Write(SyntheticFrame("cut", 0)));
+  v1::TrackFrameResponse first;
+  ASSERT_TRUE(stream->Read(&first));
+  ASSERT_EQ(first.code(), 0) << first.message();
+  // The next frame crawls (each byte waits 50 ms each way) and the
+  // connection is reset while it is on the wire.
+  proxy->Delay(std::chrono::milliseconds(100));
+  std::thread writer([&] { (void)stream->Write(SyntheticFrame("", 1)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  proxy->Cut();
+  writer.join();
+  v1::TrackFrameResponse none;
+  EXPECT_FALSE(stream->Read(&none));
+  EXPECT_FALSE(stream->Finish().ok());
+  // The server noticed the stream's end: the session is free again, and
+  // a frame of the same name opens it afresh.
+  absl::StatusOr<v1::TrackFrameResponse> reopened;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    reopened = Track(SyntheticFrame("cut", 2));
+    if (reopened.ok() ||
+        reopened.status().code() != absl::StatusCode::kAlreadyExists) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(reopened.ok()) << reopened.status();
+  EXPECT_TRUE(reopened->session_opened());
+  EXPECT_EQ(reopened->frame(), 0u);
+  EXPECT_EQ(InstanceCount(), instances);
 }
 
 TEST_F(TrackingSessionsTest, BadFramesAreRefusedByNameAndChangeNothing) {
