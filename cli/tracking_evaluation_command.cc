@@ -32,6 +32,9 @@ struct TrackingArguments {
   std::unique_ptr<RecognitionFlags> recognition;
   std::unique_ptr<SceneFlags> segmentation;
   std::unique_ptr<TrackingFlags> tracking;
+  // With K values: the teaching measurement (EvaluateTrackTeaching).
+  std::vector<int> views_taught;
+  int teach_at = 10;
   bool json = false;
 };
 
@@ -73,6 +76,61 @@ std::pair<int64_t, double> AtNinety(const TrackingMetrics& m) {
     right += bin.accuracy * bin.count;
   }
   return {count, count > 0 ? right / count : 0};
+}
+
+// What teaching a track K views buys over one: its table (or JSON).
+int RunTeaching(const TrackingArguments& args,
+                const TrackingEvaluationOptions& tracking,
+                const EvaluationDataset& dataset) {
+  TrackTeachingOptions options;
+  options.sequences = tracking.sequences;
+  options.frames = tracking.frames;
+  options.teach_at = args.teach_at;
+  options.objects = tracking.objects;
+  options.views_taught = args.views_taught;
+  options.folds = tracking.folds;
+  options.seed = tracking.seed;
+  options.segmentation = tracking.segmentation;
+  options.recognition = tracking.recognition;
+  options.tracking = tracking.tracking;
+  absl::StatusOr<std::vector<TrackTeachingRow>> rows =
+      EvaluateTrackTeaching(dataset, options);
+  if (!rows.ok()) {
+    std::cerr << "objmem-lab evaluate tracking: " << rows.status().message()
+              << "\n";
+    return rows.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
+  }
+  if (args.json) {
+    json all = json::array();
+    for (const TrackTeachingRow& row : *rows) {
+      all.push_back({{"views_taught", row.views_taught},
+                     {"views_stored", row.views_stored},
+                     {"sequences", row.sequences},
+                     {"became_right", row.became_right},
+                     {"first_right_frame", row.first_right_frame},
+                     {"fused_right", row.fused_right},
+                     {"frame_right", row.frame_right}});
+    }
+    std::cout << json{{"sequences", args.sequences},
+                      {"frames", args.frames},
+                      {"teach_at", args.teach_at},
+                      {"seed", args.seed},
+                      {"teaching", std::move(all)}}
+                     .dump()
+              << "\n";
+    return 0;
+  }
+  std::printf(
+      "| views taught (K) | stored, mean | sequences | fused label right at "
+      "some frame | first right frame, mean | fused right | each frame's "
+      "own answer right |\n| --- | --- | --- | --- | --- | --- | --- |\n");
+  for (const TrackTeachingRow& row : *rows) {
+    std::printf("| %d | %.2f | %d | %d | %.2f | %.3f | %.3f |\n",
+                row.views_taught, row.views_stored, row.sequences,
+                row.became_right, row.first_right_frame, row.fused_right,
+                row.frame_right);
+  }
+  return 0;
 }
 
 int RunTracking(const TrackingArguments& args) {
@@ -118,6 +176,9 @@ int RunTracking(const TrackingArguments& args) {
     std::cerr << "objmem-lab evaluate tracking: " << dataset.status().message()
               << "\n";
     return 1;
+  }
+  if (!args.views_taught.empty()) {
+    return RunTeaching(args, options, *dataset);
   }
   absl::StatusOr<TrackingEvaluationResult> result =
       EvaluateTracking(*dataset, options);
@@ -204,6 +265,14 @@ void AddTrackingEvaluationCommand(CLI::App& evaluate,
          absl::StrCat(absl::StrJoin(names, ", "), " (a list; default: all)"))
       ->delimiter(',');
   cmd->add_option("--seed", args->seed, "seed of the folds and the frames")
+      ->capture_default_str();
+  cmd->add_option("--views-taught", args->views_taught,
+                  "K values (a list, e.g. 1,5): instead of the scenarios, "
+                  "what teaching a track K views buys on a later sequence")
+      ->delimiter(',');
+  cmd->add_option("--teach-at", args->teach_at,
+                  "with --views-taught: the frame after which the track is "
+                  "taught")
       ->capture_default_str();
   args->recognition = std::make_unique<RecognitionFlags>(
       *cmd, ServiceDefaultRecognitionOptions(), RecognitionFlags::kAll);

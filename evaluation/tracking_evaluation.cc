@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <random>
 #include <set>
@@ -261,6 +262,233 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
   }
   result.all = CombineTracking(every);
   return result;
+}
+
+}  // namespace objmem
+
+namespace objmem {
+namespace {
+
+// One rendered, segmented and recognized frame of the teaching sequences:
+// the views for the tracker (each with a ref into `kept` when given), and
+// which of them is the held-out object (the detection holding most of its
+// points, at least half of the detection's; -1 when none).
+struct TeachingFrame {
+  std::vector<TrackedView> views;
+  int held_out = -1;
+};
+
+absl::StatusOr<TeachingFrame> RenderTeachingFrame(
+    const std::vector<const PointCloud*>& placed, const FrameLayout& layout,
+    uint64_t seed, const TrackTeachingOptions& options,
+    PerceptualMemory& memory, int frame,
+    std::map<std::string, ObjectView>* kept) {
+  SyntheticSceneOptions rendering;
+  rendering.positions = layout.positions;
+  rendering.camera_azimuth_degrees = layout.azimuth;
+  rendering.sensor = options.sensor;
+  rendering.seed = seed;
+  absl::StatusOr<SyntheticScene> scene =
+      RenderSyntheticScene(placed, rendering);
+  if (!scene.ok()) return scene.status();
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      scene->cloud, options.segmentation, options.recognition);
+  if (!detected.ok()) return detected.status();
+  const std::set<int> truth(scene->truth[0].begin(), scene->truth[0].end());
+  TeachingFrame out;
+  size_t best = 0;
+  for (size_t o = 0; o < detected->objects.size(); ++o) {
+    DetectedObject& object = detected->objects[o];
+    size_t overlap = 0;
+    for (int i : object.indices) overlap += truth.count(i);
+    if (overlap > best && 2 * overlap >= object.indices.size()) {
+      best = overlap;
+      out.held_out = static_cast<int>(o);
+    }
+    absl::StatusOr<RecognitionResult> recognized =
+        memory.Recognize(object.view, options.tracking.fusion_neighbours);
+    if (!recognized.ok()) return recognized.status();
+    std::string ref;
+    if (kept != nullptr) {
+      ref = absl::StrCat(frame, ":", o);
+      kept->emplace(ref, object.view);
+    }
+    out.views.push_back({object.geometry, std::move(object.view),
+                         *std::move(recognized), std::move(ref)});
+  }
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
+    const EvaluationDataset& dataset, const TrackTeachingOptions& options) {
+  if (options.sequences < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("sequences is ", options.sequences, "; it must be >= 1"));
+  }
+  if (options.frames < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frames is ", options.frames, "; it must be >= 2"));
+  }
+  if (options.teach_at < options.tracking.confirm_frames - 1 ||
+      options.teach_at >= options.frames) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("teach_at is ", options.teach_at, "; it must be in [",
+                     options.tracking.confirm_frames - 1, ", ",
+                     options.frames - 1, "] (the track confirmed first)"));
+  }
+  if (options.objects < 1 || options.objects > 6) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("objects is ", options.objects, "; it must be in [1, 6]"));
+  }
+  for (int k : options.views_taught) {
+    if (k < 1 || k > kMaxTrackViewsTaught) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("views_taught holds ", k, "; each must be in [1, ",
+                       kMaxTrackViewsTaught, "]"));
+    }
+  }
+  if (options.views_taught.empty()) {
+    return absl::InvalidArgumentError("views_taught is empty; name a K");
+  }
+  if (absl::Status valid = ValidateTrackerOptions(options.tracking);
+      !valid.ok()) {
+    return valid;
+  }
+  const std::vector<int>& labels = dataset.teaching.category_of_view;
+  const std::vector<std::string>& names = dataset.teaching.categories;
+  absl::StatusOr<FoldMemories> memories = FoldMemories::Create(
+      dataset, options.recognition, options.folds, options.seed);
+  if (!memories.ok()) return memories.status();
+  std::vector<TrackTeachingRow> rows(options.views_taught.size());
+  std::vector<double> first_sums(rows.size(), 0), stored_sums(rows.size(), 0);
+  std::vector<int64_t> found(rows.size(), 0), fused(rows.size(), 0),
+      own(rows.size(), 0);
+  std::mt19937_64 random(options.seed);
+  for (int s = 0; s < options.sequences; ++s) {
+    const int fold = s % options.folds;
+    std::vector<int> in_fold = memories->ViewsOf(fold);
+    std::shuffle(in_fold.begin(), in_fold.end(), random);
+    // The held-out object's views (A's half, then B's), and the others:
+    // one view each of other categories.
+    const int held = labels[in_fold[0]];
+    std::vector<int> sides, others;
+    for (int v : in_fold) {
+      if (labels[v] == held) {
+        sides.push_back(v);
+      } else if (static_cast<int>(others.size()) < options.objects - 1 &&
+                 std::none_of(others.begin(), others.end(),
+                              [&](int o) { return labels[o] == labels[v]; })) {
+        others.push_back(v);
+      }
+    }
+    if (static_cast<int>(others.size()) < options.objects - 1) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "fold ", fold, " has views of too few categories for ",
+          options.objects, " objects; use fewer objects or folds"));
+    }
+    // With one view of it in the fold, B shows the side A showed.
+    const size_t half = std::max<size_t>(1, sides.size() / 2);
+    const std::vector<int> seen_a(sides.begin(), sides.begin() + half);
+    const std::vector<int> seen_b =
+        sides.size() > 1 ? std::vector<int>(sides.begin() + half, sides.end())
+                         : seen_a;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      // The memory of the other folds without the held-out category.
+      absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+          PerceptualMemory::Create(options.recognition);
+      if (!memory.ok()) return memory.status();
+      for (size_t v = 0; v < memories->views().size(); ++v) {
+        if (memories->fold_of_view()[v] == fold || labels[v] == held) continue;
+        if (absl::StatusOr<InstanceId> taught = (*memory)->Teach(
+                names[labels[v]], memories->views()[v], Provenance{});
+            !taught.ok()) {
+          return taught.status();
+        }
+      }
+      // A, taught at the end of frame teach_at.
+      Tracker a(options.tracking, options.recognition);
+      std::map<std::string, ObjectView> kept;
+      bool taught = false;
+      for (int f = 0; f <= options.teach_at; ++f) {
+        FrameLayout layout =
+            Layout(TrackingScenario::kArc, options.objects, f, options.frames);
+        std::vector<const PointCloud*> placed = {
+            &dataset.clouds[seen_a[f % seen_a.size()]]};
+        for (int o : others) placed.push_back(&dataset.clouds[o]);
+        absl::StatusOr<TeachingFrame> frame = RenderTeachingFrame(
+            placed, layout, (options.seed * 1'000'003 + s) * 1'000'003 + f,
+            options, **memory, f, &kept);
+        if (!frame.ok()) return frame.status();
+        const int held_out = frame->held_out;
+        absl::StatusOr<TrackedFrame> tracked = a.Update(
+            f / options.rate_hz, std::nullopt, std::move(frame->views));
+        if (!tracked.ok()) return tracked.status();
+        if (f < options.teach_at || held_out < 0) continue;
+        const TrackId track = tracked->objects[held_out].track_id;
+        absl::StatusOr<std::vector<std::string>> refs =
+            a.ViewsToTeach(track, options.views_taught[r]);
+        if (!refs.ok()) return refs.status();
+        for (const std::string& ref : *refs) {
+          if (absl::StatusOr<InstanceId> stored =
+                  (*memory)->Teach(names[held], kept.at(ref), Provenance{});
+              !stored.ok()) {
+            return stored.status();
+          }
+        }
+        stored_sums[r] += static_cast<double>(refs->size());
+        taught = true;
+      }
+      if (!taught) continue;
+      ++rows[r].sequences;
+      // B, later: the object's other sides, a fresh tracker.
+      Tracker b(options.tracking, options.recognition);
+      int first_right = -1;
+      for (int f = 0; f < options.frames; ++f) {
+        FrameLayout layout =
+            Layout(TrackingScenario::kArc, options.objects, f, options.frames);
+        std::vector<const PointCloud*> placed = {
+            &dataset.clouds[seen_b[f % seen_b.size()]]};
+        for (int o : others) placed.push_back(&dataset.clouds[o]);
+        absl::StatusOr<TeachingFrame> frame = RenderTeachingFrame(
+            placed, layout,
+            ((options.seed + 7) * 1'000'003 + s) * 1'000'003 + f, options,
+            **memory, f, nullptr);
+        if (!frame.ok()) return frame.status();
+        const int held_out = frame->held_out;
+        const bool own_right =
+            held_out >= 0 &&
+            frame->views[held_out].recognition.label == names[held];
+        absl::StatusOr<TrackedFrame> tracked = b.Update(
+            f / options.rate_hz, std::nullopt, std::move(frame->views));
+        if (!tracked.ok()) return tracked.status();
+        if (held_out < 0) continue;
+        ++found[r];
+        own[r] += own_right;
+        if (tracked->objects[held_out].fused_label == names[held]) {
+          ++fused[r];
+          if (first_right < 0) first_right = f;
+        }
+      }
+      if (first_right >= 0) {
+        ++rows[r].became_right;
+        first_sums[r] += first_right;
+      }
+    }
+  }
+  for (size_t r = 0; r < rows.size(); ++r) {
+    TrackTeachingRow& row = rows[r];
+    row.views_taught = options.views_taught[r];
+    const double n = std::max(1, row.sequences);
+    row.views_stored = stored_sums[r] / n;
+    row.first_right_frame =
+        row.became_right > 0 ? first_sums[r] / row.became_right : 0;
+    const double frames = std::max<int64_t>(1, found[r]);
+    row.fused_right = static_cast<double>(fused[r]) / frames;
+    row.frame_right = static_cast<double>(own[r]) / frames;
+  }
+  return rows;
 }
 
 }  // namespace objmem

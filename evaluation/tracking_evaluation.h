@@ -66,6 +66,48 @@ struct TrackingEvaluationResult {
 absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
     const EvaluationDataset& dataset, const TrackingEvaluationOptions& options);
 
+// What teaching a track K views buys over one (issue 43 §2). Per
+// sequence, one object's category is held out of its memory (the other
+// folds' views), so that it starts unknown. Sequence A: a camera on the
+// arc, the held-out object shown frame by frame as its fold's views of
+// that category in turn (the object seen from its sides), the others
+// still; at the end of frame teach_at its track is taught with K of its
+// views (Tracker::ViewsToTeach, the memory's Teach). Sequence B, later: a
+// fresh tracker, the arc again, the same object as the rest of its
+// category's views in the fold (A's, when the fold holds one). Measured on B
+// for the held-out object: the first frame its fused label is right, and how
+// often it is.
+struct TrackTeachingOptions {
+  int sequences = 20;
+  int frames = 30;    // of A and of B, >= 2
+  int teach_at = 10;  // A's frame (from 0) after which the track is taught
+  int objects = 4;    // 1 to 6, the held-out one first
+  std::vector<int> views_taught = {1, kDefaultTrackViewsTaught};  // K
+  int folds = 10;
+  double rate_hz = 15;
+  uint64_t seed = 1;
+  SensorModel sensor;
+  SceneOptions segmentation;
+  RecognitionOptions recognition;
+  TrackerOptions tracking;
+};
+
+struct TrackTeachingRow {
+  int views_taught = 0;          // K asked
+  double views_stored = 0;       // mean per sequence (a track keeps fewer)
+  int sequences = 0;             // where A's track could be taught
+  int became_right = 0;          // sequences where B's fused label was
+                                 // right at some frame
+  double first_right_frame = 0;  // mean of those first frames (from 0)
+  double fused_right = 0;        // of B's frames where the object was found
+  double frame_right = 0;        // the same for each frame's own answer
+};
+
+// One row per K in views_taught, in order; every K sees the same sequences.
+// InvalidArgument naming the option out of range.
+absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
+    const EvaluationDataset& dataset, const TrackTeachingOptions& options);
+
 }  // namespace objmem
 
 #endif  // OBJMEM_EVALUATION_TRACKING_EVALUATION_H_

@@ -30,6 +30,49 @@ TrackingEvaluationOptions Small() {
   return options;
 }
 
+// Issue 43 §2, small: a held-out object taught after A is found on B, K
+// views stored at most, and more for a larger K.
+TEST(TrackingEvaluationTest, ATaughtTrackIsKnownOnTheNextSequence) {
+  const EvaluationDataset dataset = Samples();
+  TrackTeachingOptions options;
+  options.sequences = 2;
+  options.frames = 8;
+  options.teach_at = 4;
+  options.objects = 3;
+  options.folds = 2;
+  options.views_taught = {1, 3};
+  options.recognition = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<std::vector<TrackTeachingRow>> rows =
+      EvaluateTrackTeaching(dataset, options);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 2u);
+  for (const TrackTeachingRow& row : *rows) {
+    SCOPED_TRACE(row.views_taught);
+    EXPECT_EQ(row.sequences, 2);
+    EXPECT_GE(row.views_stored, 1);
+    EXPECT_LE(row.views_stored, row.views_taught);
+    // Unknown before the teach (its category held out), known after.
+    EXPECT_GT(row.fused_right, 0.5);
+    EXPECT_GT(row.became_right, 0);
+  }
+  EXPECT_GT((*rows)[1].views_stored, (*rows)[0].views_stored);
+
+  TrackTeachingOptions bad = options;
+  bad.teach_at = 1;  // before the track is confirmed (3 frames)
+  EXPECT_NE(EvaluateTrackTeaching(dataset, bad)
+                .status()
+                .message()
+                .find("teach_at is 1; it must be in [2, 7]"),
+            std::string::npos);
+  bad = options;
+  bad.views_taught = {0};
+  EXPECT_NE(EvaluateTrackTeaching(dataset, bad)
+                .status()
+                .message()
+                .find("views_taught holds 0"),
+            std::string::npos);
+}
+
 TEST(TrackingEvaluationTest, EveryScenarioIsTrackedAndMeasured) {
   const EvaluationDataset dataset = Samples();
   absl::StatusOr<TrackingEvaluationResult> result =
