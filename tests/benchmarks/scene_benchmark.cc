@@ -13,7 +13,11 @@
 //   - the same for an unorganized 100,000-point scene (the synthetic
 //     frame's finite points, shuffled, a random 100,000 of them);
 //   - 10,000 scenes in a row: the process's RSS after 1,000 and after
-//     10,000 (BM_RecognizeScene_Rss; run it alone, it takes minutes).
+//     10,000 (BM_RecognizeScene_Rss; run it alone, it takes minutes);
+//   - issue 43 §7, tracking sessions over TrackScenes with the synthetic
+//     frame on the wire: one stream's p50/p90/p99 and frames per second,
+//     four streams side by side, and 20,000 frames' RSS with the memory
+//     64 open sessions add (BM_TrackScenes_*).
 // BENCHMARKS.md quotes the medians.
 #include <benchmark/benchmark.h>
 #include <pcl/ModelCoefficients.h>
@@ -35,11 +39,13 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "evaluation/synthetic_scene.h"
+#include "objmem/cloud_proto.h"
 #include "recognition/cloud_validation.h"
 #include "scene/table_top_segmentation.h"
 #include "server/objmem_server.h"
@@ -354,6 +360,166 @@ void BM_RecognizeScene_Rss(benchmark::State& state) {
   state.counters["rss_after_10000_mb"] = RssMegabytes();
 }
 
+// Issue 43 §7: tracking sessions through gRPC, the synthetic 640 × 480
+// frame (five objects) on the wire each frame, 15 Hz stamps.
+v1::TrackFrameRequest TrackRequest(const SceneCloud& scene,
+                                   const std::string& session) {
+  v1::TrackFrameRequest request;
+  request.set_session(session);
+  request.set_frame_id("camera");
+  *request.mutable_scene()->mutable_cloud() = CloudToProto(scene.points);
+  request.mutable_scene()->set_width(scene.width);
+  request.mutable_scene()->set_height(scene.height);
+  return request;
+}
+
+struct StreamRun {
+  std::vector<double> latencies_ms;  // per frame, write to answer
+  double seconds = 0;
+  int objects = 0;
+  std::string error;
+};
+
+// `frames` frames over one TrackScenes stream, each answered before the
+// next is written (a camera's loop that waits for its answers).
+StreamRun RunStream(v1::PerceptualMemory::Stub& stub, const std::string& robot,
+                    const SceneCloud& scene, const std::string& session,
+                    int frames) {
+  StreamRun run;
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", robot);
+  auto stream = stub.TrackScenes(&context);
+  v1::TrackFrameRequest request = TrackRequest(scene, session);
+  v1::TrackFrameResponse response;
+  const auto start = std::chrono::steady_clock::now();
+  for (int f = 0; f < frames; ++f) {
+    request.set_stamp(f / 15.0);
+    const auto sent = std::chrono::steady_clock::now();
+    if (!stream->Write(request) || !stream->Read(&response)) {
+      run.error = "the stream broke";
+      break;
+    }
+    if (response.code() != 0) {
+      run.error = response.message();
+      break;
+    }
+    run.latencies_ms.push_back(std::chrono::duration<double, std::milli>(
+                                   std::chrono::steady_clock::now() - sent)
+                                   .count());
+    run.objects = response.objects_size();
+  }
+  run.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  stream->WritesDone();
+  (void)stream->Finish();
+  return run;
+}
+
+// One stream: p50, p90 and p99 per frame, and frames per second.
+void BM_TrackScenes_Stream(benchmark::State& state) {
+  static int sessions = 0;
+  for (auto _ : state) {
+    StreamRun run =
+        RunStream(TheServer().client().stub(), "camera", SyntheticFrame(),
+                  absl::StrCat("stream-", ++sessions), 300);
+    if (!run.error.empty()) {
+      state.SkipWithError(run.error.c_str());
+      return;
+    }
+    state.counters["p50_ms"] = Percentile(run.latencies_ms, 0.5);
+    state.counters["p90_ms"] = Percentile(run.latencies_ms, 0.9);
+    state.counters["p99_ms"] = Percentile(run.latencies_ms, 0.99);
+    state.counters["frames_per_s"] =
+        static_cast<double>(run.latencies_ms.size()) / run.seconds;
+    state.counters["objects"] = run.objects;
+  }
+}
+
+// Four streams side by side (four cameras), each its own session and
+// channel: the slowest stream's frames per second and the worst p99.
+void BM_TrackScenes_FourStreams(benchmark::State& state) {
+  static int sessions = 0;
+  for (auto _ : state) {
+    std::vector<StreamRun> runs(4);
+    std::vector<std::unique_ptr<client::MemoryClient>> clients;
+    for (int c = 0; c < 4; ++c) {
+      clients.push_back(std::make_unique<client::MemoryClient>(
+          TheServer().address(), absl::StrCat("camera-", c),
+          std::chrono::seconds(60)));
+    }
+    std::vector<std::thread> cameras;
+    for (int c = 0; c < 4; ++c) {
+      cameras.emplace_back([&, c, session = ++sessions] {
+        runs[c] =
+            RunStream(clients[c]->stub(), absl::StrCat("camera-", c),
+                      SyntheticFrame(), absl::StrCat("four-", session), 300);
+      });
+    }
+    for (std::thread& camera : cameras) camera.join();
+    double slowest = 1e9, worst_p99 = 0, worst_p50 = 0;
+    for (const StreamRun& run : runs) {
+      if (!run.error.empty()) {
+        state.SkipWithError(run.error.c_str());
+        return;
+      }
+      slowest = std::min(
+          slowest, static_cast<double>(run.latencies_ms.size()) / run.seconds);
+      worst_p99 = std::max(worst_p99, Percentile(run.latencies_ms, 0.99));
+      worst_p50 = std::max(worst_p50, Percentile(run.latencies_ms, 0.5));
+    }
+    state.counters["slowest_frames_per_s"] = slowest;
+    state.counters["worst_p50_ms"] = worst_p50;
+    state.counters["worst_p99_ms"] = worst_p99;
+  }
+}
+
+// 20,000 frames through one session: the process's RSS after the first
+// 1,000 and every 2,500; then 64 sessions opened (three frames each, their
+// tracks confirmed and their views kept) and the RSS they added, per
+// session (run it alone, it takes minutes).
+void BM_TrackScenes_Rss(benchmark::State& state) {
+  for (auto _ : state) {
+    client::MemoryClient& client = TheServer().client();
+    grpc::ClientContext context;
+    context.AddMetadata("x-robot-id", "camera");
+    auto stream = client.stub().TrackScenes(&context);
+    v1::TrackFrameRequest request = TrackRequest(SyntheticFrame(), "rss");
+    v1::TrackFrameResponse response;
+    double warm = 0;
+    for (int f = 0; f < 20'000; ++f) {
+      request.set_stamp(f / 15.0);
+      if (!stream->Write(request) || !stream->Read(&response) ||
+          response.code() != 0) {
+        state.SkipWithError("the stream broke");
+        return;
+      }
+      if (f + 1 == 1000) warm = RssMegabytes();
+      // And along the way, to tell a plateau from a slope.
+      if ((f + 1) % 2500 == 0) {
+        state.counters[absl::StrCat("rss_after_", f + 1, "_mb")] =
+            RssMegabytes();
+      }
+    }
+    stream->WritesDone();
+    (void)stream->Finish();
+    state.counters["rss_after_1000_mb"] = warm;
+    const double before = RssMegabytes();
+    for (int s = 0; s < 64; ++s) {
+      v1::TrackFrameRequest open =
+          TrackRequest(SyntheticFrame(), absl::StrCat("idle-", s));
+      for (int f = 0; f < 3; ++f) {
+        open.set_stamp(f / 15.0);
+        if (!client.TrackFrame(open).ok()) {
+          state.SkipWithError("a session did not open");
+          return;
+        }
+      }
+    }
+    state.counters["mb_per_session"] = (RssMegabytes() - before) / 64;
+  }
+}
+
 BENCHMARK(BM_SegmentTableTop_Synthetic)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PclTutorial_Synthetic)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PclOrganizedDemo_Synthetic)->Unit(benchmark::kMillisecond);
@@ -370,6 +536,12 @@ BENCHMARK(BM_RecognizeScene_Real)
 BENCHMARK(BM_RecognizeScene_Unorganized100k)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
+BENCHMARK(BM_TrackScenes_Stream)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TrackScenes_FourStreams)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_TrackScenes_Rss)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_RecognizeScene_Rss)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(10'000);
