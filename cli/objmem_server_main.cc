@@ -2,7 +2,6 @@
 //
 // Exit codes: 0 after a graceful shutdown (SIGTERM or SIGINT), 1 when the
 // server cannot start or its memory cannot be loaded, 2 for usage errors.
-#include <malloc.h>
 #include <pthread.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -13,7 +12,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <string_view>
 #include <thread>
 
 #include "cli/recognition_flags.h"
@@ -122,31 +120,10 @@ int RunMigrateCommand(const MigrateCommand& command,
   return 0;
 }
 
-// glibc's malloc hands freed memory back to the system as soon as the top
-// of an arena holds more than its trim threshold (128 KiB at first, raised
-// as large blocks are freed), and maps each block above its mmap threshold
-// on its own. A server that receives a cloud, copies it and frees it
-// thousands of times a second then faults the same pages in again for
-// every request: 5 % of a served Recognize's CPU went to page faults
-// (BENCHMARKS.md, "glibc's malloc not trimming"). Fixed thresholds keep up
-// to 64 MiB free at each arena's top and map blocks of 4 MiB and more only
-// (a whole frame's cloud), so what stays resident is bounded by each
-// arena's peak of live blocks. An operator's own GLIBC_TUNABLES for malloc
-// are kept.
-void KeepFreedMemoryForReuse() {
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables != nullptr && std::string_view(tunables).find("glibc.malloc.") !=
-                                 std::string_view::npos) {
-    return;
-  }
-  mallopt(M_MMAP_THRESHOLD, 4 << 20);
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  KeepFreedMemoryForReuse();
+  objmem::server::KeepFreedMemoryForReuse();
   Flags flags;
   objmem::server::ServerOptions& server = flags.server;
   CLI::App app{"objmem-server: the perceptual memory shared by many robots"};

@@ -11,6 +11,8 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -125,6 +127,16 @@ std::string NewReplicaId() {
 }
 
 }  // namespace
+
+void KeepFreedMemoryForReuse() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::string_view(tunables).find("glibc.malloc.") !=
+                                 std::string_view::npos) {
+    return;
+  }
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+}
 
 absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     const ServerOptions& options) {

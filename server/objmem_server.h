@@ -76,6 +76,23 @@ struct ServerOptions {
   TlsFiles tls;
 };
 
+// glibc's malloc hands freed memory back to the system as soon as the top
+// of an arena holds more than its trim threshold (128 KiB at first, raised
+// as large blocks are freed), and maps each block above its mmap threshold
+// on its own. A server that receives a cloud, copies it and frees it many
+// times a second then faults the same pages in again for every request: 5 %
+// of a served Recognize's CPU (BENCHMARKS.md, "glibc's malloc not
+// trimming"), and with a VGA frame's 4.6 MB copies (the parsed request, the
+// scene, PCL's cloud) mapped afresh each frame, 40 % of a tracked stream's
+// time (BENCHMARKS.md, "a frame's pages kept"). Fixed thresholds keep up to
+// 64 MiB free at each arena's top and map only blocks of 32 MiB and more
+// (the most M_MMAP_THRESHOLD takes on 64-bit), so what stays resident is
+// bounded by each arena's peak of live blocks. An operator's own
+// GLIBC_TUNABLES for malloc are kept. Process-wide: the process's owner
+// calls it once at start, before its threads (objmem-server's main; the
+// benchmarks' in-process server, so that they measure what runs).
+void KeepFreedMemoryForReuse();
+
 // One objmem-server replica: the store, the in-RAM memory, the write
 // pipeline, the log follower and the gRPC server with health checking and
 // reflection. Start() returns once the port listens; the memory then loads
