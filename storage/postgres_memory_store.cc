@@ -260,6 +260,28 @@ absl::StatusOr<std::vector<LoggedChange>> DecodeLog(
 
 }  // namespace
 
+absl::StatusOr<std::unique_ptr<PostgresConnection>>
+PostgresMemoryStore::ConnectTable(const PostgresAddress& address,
+                                  std::chrono::milliseconds timeout,
+                                  std::string_view table) {
+  absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
+      PostgresConnection::Connect(address, timeout);
+  if (!db.ok()) return db.status();
+  absl::StatusOr<PostgresResult> found = (*db)->Query(
+      "SELECT COUNT(*) FROM pg_tables WHERE schemaname = current_schema() "
+      "AND tablename = $1",
+      PostgresParams().Text(table));
+  if (!found.ok()) return found.status();
+  absl::StatusOr<int64_t> tables = found->Int(0, 0);
+  if (!tables.ok()) return tables.status();
+  if (*tables == 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(address.display, " has no ", std::string(table),
+                     " table yet: open its memory store first"));
+  }
+  return db;
+}
+
 absl::StatusOr<std::unique_ptr<PostgresMemoryStore>> PostgresMemoryStore::Open(
     const PostgresAddress& address, std::chrono::milliseconds timeout,
     std::string replica_id) {

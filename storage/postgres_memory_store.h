@@ -41,6 +41,14 @@ class PostgresMemoryStore final : public MemoryStore {
       const PostgresAddress& address, std::chrono::milliseconds timeout,
       std::string replica_id = "");
 
+  // A connection of its own to the database for a store of one of the
+  // memory's tables (TokenStore's `tokens`, SightingStore's `sightings`):
+  // FailedPrecondition saying so when Open has not created the table yet;
+  // Unavailable as Open's.
+  static absl::StatusOr<std::unique_ptr<PostgresConnection>> ConnectTable(
+      const PostgresAddress& address, std::chrono::milliseconds timeout,
+      std::string_view table);
+
   const std::string& location() const override { return address_.display; }
   // Unimplemented: back up PostgreSQL with pg_dump or its own replication.
   absl::StatusOr<BackupSummary> Backup(

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
+#include "storage/postgres_memory_store.h"
 
 namespace objmem::storage {
 
@@ -9,19 +10,8 @@ absl::StatusOr<std::unique_ptr<PostgresSightingStore>>
 PostgresSightingStore::Open(const PostgresAddress& address,
                             std::chrono::milliseconds timeout) {
   absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
-      PostgresConnection::Connect(address, timeout);
+      PostgresMemoryStore::ConnectTable(address, timeout, "sightings");
   if (!db.ok()) return db.status();
-  absl::StatusOr<PostgresResult> table = (*db)->Query(
-      "SELECT COUNT(*) FROM pg_tables WHERE schemaname = current_schema() "
-      "AND tablename = 'sightings'");
-  if (!table.ok()) return table.status();
-  absl::StatusOr<int64_t> tables = table->Int(0, 0);
-  if (!tables.ok()) return tables.status();
-  if (*tables == 0) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        address.display,
-        " has no sighting table yet: open its memory store first"));
-  }
   return std::unique_ptr<PostgresSightingStore>(
       new PostgresSightingStore(*std::move(db)));
 }

@@ -1,6 +1,7 @@
 #include "storage/postgres_token_store.h"
 
 #include "absl/strings/str_cat.h"
+#include "storage/postgres_memory_store.h"
 namespace objmem::storage {
 namespace {
 
@@ -13,19 +14,8 @@ constexpr std::string_view kBumpVersion =
 absl::StatusOr<std::unique_ptr<PostgresTokenStore>> PostgresTokenStore::Open(
     const PostgresAddress& address, std::chrono::milliseconds timeout) {
   absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
-      PostgresConnection::Connect(address, timeout);
+      PostgresMemoryStore::ConnectTable(address, timeout, "tokens");
   if (!db.ok()) return db.status();
-  absl::StatusOr<PostgresResult> table = (*db)->Query(
-      "SELECT COUNT(*) FROM pg_tables WHERE schemaname = current_schema() "
-      "AND tablename = 'tokens'");
-  if (!table.ok()) return table.status();
-  absl::StatusOr<int64_t> tables = table->Int(0, 0);
-  if (!tables.ok()) return tables.status();
-  if (*tables == 0) {
-    return absl::FailedPreconditionError(
-        absl::StrCat(address.display,
-                     " has no token table yet: open its memory store first"));
-  }
   return std::unique_ptr<PostgresTokenStore>(
       new PostgresTokenStore(*std::move(db)));
 }

@@ -336,6 +336,22 @@ absl::Status CheckCloudsFileKept(SqliteDatabase& db,
 
 }  // namespace
 
+absl::StatusOr<std::unique_ptr<SqliteDatabase>> SqliteMemoryStore::OpenTable(
+    const std::string& data_dir, std::string_view table) {
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+      (std::filesystem::path(data_dir) / kFileName).string(),
+      /*create=*/false);
+  if (!db.ok()) return db.status();
+  absl::StatusOr<bool> present = HasTable(**db, "main", table);
+  if (!present.ok()) return present.status();
+  if (!*present) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(data_dir, " has no ", std::string(table),
+                     " table yet: open its memory store first"));
+  }
+  return db;
+}
+
 absl::StatusOr<std::unique_ptr<SqliteMemoryStore>> SqliteMemoryStore::Open(
     const std::string& data_dir, int64_t max_bytes, std::string replica_id) {
   std::error_code error;

@@ -48,6 +48,13 @@ class SqliteMemoryStore final : public MemoryStore {
       const std::string& data_dir, int64_t max_bytes = 0,
       std::string replica_id = "");
 
+  // A connection of its own to DIR/objmem.db for a store of one of the
+  // memory's tables (TokenStore's `tokens`, SightingStore's `sightings`):
+  // FailedPrecondition saying so when Open has not created the table yet;
+  // errors otherwise as Open's.
+  static absl::StatusOr<std::unique_ptr<SqliteDatabase>> OpenTable(
+      const std::string& data_dir, std::string_view table);
+
   const std::string& location() const override { return path_; }
   // One file with the clouds in a table of their own, copied in one read
   // transaction of both files, so writers go on meanwhile: every change

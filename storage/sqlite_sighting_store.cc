@@ -1,7 +1,5 @@
 #include "storage/sqlite_sighting_store.h"
 
-#include <filesystem>
-
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
 #include "storage/sqlite_memory_store.h"
@@ -10,21 +8,9 @@ namespace objmem::storage {
 
 absl::StatusOr<std::unique_ptr<SqliteSightingStore>> SqliteSightingStore::Open(
     const std::string& data_dir) {
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
-      (std::filesystem::path(data_dir) / SqliteMemoryStore::kFileName).string(),
-      /*create=*/false);
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
+      SqliteMemoryStore::OpenTable(data_dir, "sightings");
   if (!db.ok()) return db.status();
-  absl::StatusOr<SqliteStatement> table = SqliteStatement::Prepare(
-      **db,
-      "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND "
-      "name = 'sightings'");
-  if (!table.ok()) return table.status();
-  absl::StatusOr<bool> row = table->Step();
-  if (!row.ok()) return row.status();
-  if (!*row || table->ColumnInt(0) == 0) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        data_dir, " has no sighting table yet: open its memory store first"));
-  }
   return std::unique_ptr<SqliteSightingStore>(
       new SqliteSightingStore(*std::move(db)));
 }

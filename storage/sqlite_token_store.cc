@@ -1,7 +1,5 @@
 #include "storage/sqlite_token_store.h"
 
-#include <filesystem>
-
 #include "absl/strings/str_cat.h"
 #include "storage/sqlite_memory_store.h"
 
@@ -9,21 +7,9 @@ namespace objmem::storage {
 
 absl::StatusOr<std::unique_ptr<SqliteTokenStore>> SqliteTokenStore::Open(
     const std::string& data_dir) {
-  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
-      (std::filesystem::path(data_dir) / SqliteMemoryStore::kFileName).string(),
-      /*create=*/false);
+  absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
+      SqliteMemoryStore::OpenTable(data_dir, "tokens");
   if (!db.ok()) return db.status();
-  absl::StatusOr<SqliteStatement> table = SqliteStatement::Prepare(
-      **db,
-      "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND "
-      "name = 'tokens'");
-  if (!table.ok()) return table.status();
-  absl::StatusOr<bool> row = table->Step();
-  if (!row.ok()) return row.status();
-  if (!*row || table->ColumnInt(0) == 0) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        data_dir, " has no token table yet: open its memory store first"));
-  }
   return std::unique_ptr<SqliteTokenStore>(
       new SqliteTokenStore(*std::move(db)));
 }
