@@ -32,6 +32,23 @@ int VisibleVoxels(const SceneCloud& frame, const std::vector<int>& indices,
   return static_cast<int>(voxels.size());
 }
 
+// The checks both evaluations' sequences share.
+absl::Status ValidateSequences(int sequences, int frames, int objects) {
+  if (sequences < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("sequences is ", sequences, "; it must be >= 1"));
+  }
+  if (frames < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frames is ", frames, "; it must be >= 2"));
+  }
+  if (objects < 1 || objects > 6) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("objects is ", objects, "; it must be in [1, 6]"));
+  }
+  return absl::OkStatus();
+}
+
 // One frame of a scenario: which of the sequence's objects stand where, the
 // camera's azimuth and the occluder.
 struct FrameLayout {
@@ -134,17 +151,10 @@ absl::StatusOr<TrackingScenario> ParseTrackingScenario(std::string_view name) {
 absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
     const EvaluationDataset& dataset,
     const TrackingEvaluationOptions& options) {
-  if (options.sequences < 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("sequences is ", options.sequences, "; it must be >= 1"));
-  }
-  if (options.frames < 2) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("frames is ", options.frames, "; it must be >= 2"));
-  }
-  if (options.objects < 1 || options.objects > 6) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("objects is ", options.objects, "; it must be in [1, 6]"));
+  if (absl::Status valid =
+          ValidateSequences(options.sequences, options.frames, options.objects);
+      !valid.ok()) {
+    return valid;
   }
   if (!(options.rate_hz > 0) || !std::isfinite(options.rate_hz)) {
     return absl::InvalidArgumentError(
@@ -323,13 +333,10 @@ absl::StatusOr<TeachingFrame> RenderTeachingFrame(
 
 absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
     const EvaluationDataset& dataset, const TrackTeachingOptions& options) {
-  if (options.sequences < 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("sequences is ", options.sequences, "; it must be >= 1"));
-  }
-  if (options.frames < 2) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("frames is ", options.frames, "; it must be >= 2"));
+  if (absl::Status valid =
+          ValidateSequences(options.sequences, options.frames, options.objects);
+      !valid.ok()) {
+    return valid;
   }
   if (options.teach_at < options.tracking.confirm_frames - 1 ||
       options.teach_at >= options.frames) {
@@ -337,10 +344,6 @@ absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
         absl::StrCat("teach_at is ", options.teach_at, "; it must be in [",
                      options.tracking.confirm_frames - 1, ", ",
                      options.frames - 1, "] (the track confirmed first)"));
-  }
-  if (options.objects < 1 || options.objects > 6) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("objects is ", options.objects, "; it must be in [1, 6]"));
   }
   for (int k : options.views_taught) {
     if (k < 1 || k > kMaxTrackViewsTaught) {
