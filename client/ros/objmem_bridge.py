@@ -94,6 +94,33 @@ def stamp_of(message):
     return {"secs": stamp.secs, "nsecs": stamp.nsecs}
 
 
+def box_marker(header, ns, marker_id, item, rgba):
+    """A CUBE along an answer's oriented box (box_center, box_orientation,
+    box_extents: a scene object's or a track's)."""
+    box = Marker(header=header, ns=ns, id=marker_id, type=Marker.CUBE, action=Marker.ADD)
+    box.pose.position.x, box.pose.position.y, box.pose.position.z = (
+        item.box_center.x, item.box_center.y, item.box_center.z)
+    q = item.box_orientation
+    box.pose.orientation.x, box.pose.orientation.y = q.x, q.y
+    box.pose.orientation.z, box.pose.orientation.w = q.z, q.w
+    box.scale.x, box.scale.y, box.scale.z = (
+        max(item.box_extents.x, 1e-3), max(item.box_extents.y, 1e-3),
+        max(item.box_extents.z, 1e-3))
+    box.color.r, box.color.g, box.color.b, box.color.a = rgba
+    return box
+
+
+def text_marker(header, ns, marker_id, text, x, y, z):
+    """White text facing the viewer at (x, y, z)."""
+    marker = Marker(header=header, ns=ns, id=marker_id, type=Marker.TEXT_VIEW_FACING,
+                    action=Marker.ADD, text=text)
+    marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = x, y, z
+    marker.pose.orientation.w = 1.0
+    marker.scale.z = 0.04
+    marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
+    return marker
+
+
 def centroid(cloud):
     """The mean of the cloud's finite points, or None."""
     total = [0.0, 0.0, 0.0]
@@ -276,29 +303,13 @@ class Bridge:
             for ns in ("objmem_tracks", "objmem_track_labels"):
                 markers.append(Marker(header=header, ns=ns, id=ended, action=Marker.DELETE))
         for track in answer.objects:
-            box = Marker(header=header, ns="objmem_tracks", id=track.track_id,
-                         type=Marker.CUBE, action=Marker.ADD)
-            box.pose.position.x, box.pose.position.y, box.pose.position.z = (
-                track.box_center.x, track.box_center.y, track.box_center.z)
-            q = track.box_orientation
-            box.pose.orientation.x, box.pose.orientation.y = q.x, q.y
-            box.pose.orientation.z, box.pose.orientation.w = q.z, q.w
-            box.scale.x, box.scale.y, box.scale.z = (
-                max(track.box_extents.x, 1e-3), max(track.box_extents.y, 1e-3),
-                max(track.box_extents.z, 1e-3))
             confirmed = track.state == 2
-            box.color.r, box.color.g, box.color.b = (0.1, 0.8, 0.3) if confirmed else (0.6,) * 3
-            box.color.a = 0.4
-            text = Marker(header=header, ns="objmem_track_labels", id=track.track_id,
-                          type=Marker.TEXT_VIEW_FACING, action=Marker.ADD,
-                          text="#%d %s %.2f" % (track.track_id, track.fused_label or "?",
-                                                track.confidence))
-            text.pose.position.x, text.pose.position.y, text.pose.position.z = (
-                track.centroid.x, track.centroid.y, track.centroid.z)
-            text.pose.orientation.w = 1.0
-            text.scale.z = 0.04
-            text.color.r = text.color.g = text.color.b = text.color.a = 1.0
-            markers += [box, text]
+            rgba = (0.1, 0.8, 0.3, 0.4) if confirmed else (0.6, 0.6, 0.6, 0.4)
+            markers.append(box_marker(header, "objmem_tracks", track.track_id, track, rgba))
+            markers.append(text_marker(
+                header, "objmem_track_labels", track.track_id,
+                "#%d %s %.2f" % (track.track_id, track.fused_label or "?", track.confidence),
+                track.centroid.x, track.centroid.y, track.centroid.z))
         if markers:
             self.track_markers.publish(MarkerArray(markers=markers))
 
@@ -307,28 +318,12 @@ class Bridge:
         markers = [Marker(header=cloud.header, ns="objmem_scene", action=Marker.DELETEALL)]
         for index, item in enumerate(answer.objects):
             label = item.recognition.label if item.recognition.known else "unknown"
-            box = Marker(header=cloud.header, ns="objmem_scene_boxes", id=index,
-                         type=Marker.CUBE, action=Marker.ADD)
-            box.pose.position.x, box.pose.position.y, box.pose.position.z = (
-                item.box_center.x, item.box_center.y, item.box_center.z)
-            q = item.box_orientation
-            box.pose.orientation.x, box.pose.orientation.y = q.x, q.y
-            box.pose.orientation.z, box.pose.orientation.w = q.z, q.w
-            box.scale.x, box.scale.y, box.scale.z = (
-                max(item.box_extents.x, 1e-3), max(item.box_extents.y, 1e-3),
-                max(item.box_extents.z, 1e-3))
-            box.color.r, box.color.g, box.color.b, box.color.a = 1.0, 0.85, 0.1, 0.4
-            text = Marker(header=cloud.header, ns="objmem_scene_labels", id=index,
-                          type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, text=label)
-            # Above the box: its highest point along the sensor's -y (up in
-            # a camera's optical frame) is close enough for a label.
-            text.pose.position.x = item.centroid.x
-            text.pose.position.y = item.min.y - 0.03
-            text.pose.position.z = item.centroid.z
-            text.pose.orientation.w = 1.0
-            text.scale.z = 0.04
-            text.color.r = text.color.g = text.color.b = text.color.a = 1.0
-            markers += [box, text]
+            # The label above the box: its highest point along the sensor's
+            # -y (up in a camera's optical frame) is close enough.
+            markers.append(box_marker(cloud.header, "objmem_scene_boxes", index, item,
+                                      (1.0, 0.85, 0.1, 0.4)))
+            markers.append(text_marker(cloud.header, "objmem_scene_labels", index, label,
+                                       item.centroid.x, item.min.y - 0.03, item.centroid.z))
         if answer.HasField("plane") and answer.plane.hull:
             hull = Marker(header=cloud.header, ns="objmem_scene_table", id=0,
                           type=Marker.LINE_STRIP, action=Marker.ADD)
@@ -350,12 +345,8 @@ class Bridge:
             where = None
         if where is None:
             return
-        marker = Marker(header=cloud.header, ns="objmem", id=0, type=Marker.TEXT_VIEW_FACING,
-                        action=Marker.ADD, text=text)
-        marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = where
-        marker.pose.orientation.w = 1.0
+        marker = text_marker(cloud.header, "objmem", 0, text, *where)
         marker.scale.z = 0.05
-        marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
         marker.lifetime = rospy.Duration(2.0)
         self.markers.publish(MarkerArray(markers=[marker]))
 
