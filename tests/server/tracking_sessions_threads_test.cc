@@ -202,9 +202,14 @@ TEST(TrackingSessionsThreadsTest, ConfirmedTracksLeaveOneSightingEach) {
     EXPECT_EQ(sighting.first_stamp, 0);
     EXPECT_EQ(sighting.last_stamp, 4);
     EXPECT_EQ(sighting.session, "desk");
-    // First seen as long before last seen as the stamps span.
-    EXPECT_EQ(sighting.last_seen_unix_micros - sighting.first_seen_unix_micros,
-              4'000'000);
+    // First seen as long before the first write as the stamps spanned then
+    // (the track confirmed at stamp 2, or later when the recorder's thread
+    // wrote nothing before), and kept by later writes: from 2 s before last
+    // seen to the whole span plus the time the frames took.
+    const int64_t seen_for =
+        sighting.last_seen_unix_micros - sighting.first_seen_unix_micros;
+    EXPECT_GE(seen_for, 2'000'000);
+    EXPECT_LE(seen_for, 4'000'000 + 60'000'000);
   }
   world.seconds = 61;  // the session expires; its name opens another
   for (int f = 0; f < 4; ++f) {
