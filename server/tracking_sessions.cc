@@ -91,14 +91,16 @@ TrackingSessions::TrackingSessions(SceneRecognizer& scenes,
 
 void TrackingSessions::ExpireLocked(Clock::time_point now) {
   for (auto it = sessions_.begin(); it != sessions_.end();) {
-    Session& session = *it->second;
-    std::lock_guard<std::mutex> lock(session.mutex);
-    if (session.stream == nullptr &&
-        now - session.last_used > limits_.idle_timeout) {
-      it = sessions_.erase(it);
-    } else {
-      ++it;
+    // Held past the erase, so that the session (and its mutex) outlives
+    // the lock on it.
+    const std::shared_ptr<Session> session = it->second;
+    bool idle = false;
+    {
+      std::lock_guard<std::mutex> lock(session->mutex);
+      idle = session->stream == nullptr &&
+             now - session->last_used > limits_.idle_timeout;
     }
+    it = idle ? sessions_.erase(it) : std::next(it);
   }
 }
 
