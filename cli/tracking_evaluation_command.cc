@@ -78,28 +78,22 @@ std::pair<int64_t, double> AtNinety(const TrackingMetrics& m) {
   return {count, count > 0 ? right / count : 0};
 }
 
+// An evaluation's error: 2 for what the arguments asked, 1 otherwise.
+int Failed(const absl::Status& status) {
+  std::cerr << "objmem-lab evaluate tracking: " << status.message() << "\n";
+  return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
+}
+
 // What teaching a track K views buys over one: its table (or JSON).
-int RunTeaching(const TrackingArguments& args,
-                const TrackingEvaluationOptions& tracking,
+int RunTeaching(const TrackingArguments& args, const SequenceOptions& sequences,
                 const EvaluationDataset& dataset) {
   TrackTeachingOptions options;
-  options.sequences = tracking.sequences;
-  options.frames = tracking.frames;
+  static_cast<SequenceOptions&>(options) = sequences;
   options.teach_at = args.teach_at;
-  options.objects = tracking.objects;
   options.views_taught = args.views_taught;
-  options.folds = tracking.folds;
-  options.seed = tracking.seed;
-  options.segmentation = tracking.segmentation;
-  options.recognition = tracking.recognition;
-  options.tracking = tracking.tracking;
   absl::StatusOr<std::vector<TrackTeachingRow>> rows =
       EvaluateTrackTeaching(dataset, options);
-  if (!rows.ok()) {
-    std::cerr << "objmem-lab evaluate tracking: " << rows.status().message()
-              << "\n";
-    return rows.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
-  }
+  if (!rows.ok()) return Failed(rows.status());
   if (args.json) {
     json all = json::array();
     for (const TrackTeachingRow& row : *rows) {
@@ -182,11 +176,7 @@ int RunTracking(const TrackingArguments& args) {
   }
   absl::StatusOr<TrackingEvaluationResult> result =
       EvaluateTracking(*dataset, options);
-  if (!result.ok()) {
-    std::cerr << "objmem-lab evaluate tracking: " << result.status().message()
-              << "\n";
-    return result.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
-  }
+  if (!result.ok()) return Failed(result.status());
   std::vector<std::pair<std::string, const TrackingMetrics*>> rows;
   for (const auto& [scenario, metrics] : result->by_scenario) {
     rows.emplace_back(TrackingScenarioName(scenario), &metrics);

@@ -33,20 +33,24 @@ int VisibleVoxels(const SceneCloud& frame, const std::vector<int>& indices,
 }
 
 // The checks both evaluations' sequences share.
-absl::Status ValidateSequences(int sequences, int frames, int objects) {
-  if (sequences < 1) {
+absl::Status ValidateSequences(const SequenceOptions& options) {
+  if (options.sequences < 1) {
     return absl::InvalidArgumentError(
-        absl::StrCat("sequences is ", sequences, "; it must be >= 1"));
+        absl::StrCat("sequences is ", options.sequences, "; it must be >= 1"));
   }
-  if (frames < 2) {
+  if (options.frames < 2) {
     return absl::InvalidArgumentError(
-        absl::StrCat("frames is ", frames, "; it must be >= 2"));
+        absl::StrCat("frames is ", options.frames, "; it must be >= 2"));
   }
-  if (objects < 1 || objects > 6) {
+  if (options.objects < 1 || options.objects > 6) {
     return absl::InvalidArgumentError(
-        absl::StrCat("objects is ", objects, "; it must be in [1, 6]"));
+        absl::StrCat("objects is ", options.objects, "; it must be in [1, 6]"));
   }
-  return absl::OkStatus();
+  if (!(options.rate_hz > 0) || !std::isfinite(options.rate_hz)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("rate is ", options.rate_hz, "; it must be > 0 (Hz)"));
+  }
+  return ValidateTrackerOptions(options.tracking);
 }
 
 // One frame of a scenario: which of the sequence's objects stand where, the
@@ -111,6 +115,48 @@ FrameLayout Layout(TrackingScenario scenario, int objects, int frame,
   return layout;
 }
 
+// A layout's frame rendered by `sensor` with `seed`, then segmented and
+// described as RecognizeScene does.
+struct RenderedFrame {
+  SyntheticScene scene;
+  DetectedScene detected;
+};
+
+absl::StatusOr<RenderedFrame> RenderAndDetect(
+    const std::vector<const PointCloud*>& placed, const FrameLayout& layout,
+    uint64_t seed, const SequenceOptions& options) {
+  SyntheticSceneOptions rendering;
+  rendering.positions = layout.positions;
+  rendering.camera_azimuth_degrees = layout.azimuth;
+  rendering.occluder_min = layout.occluder_min;
+  rendering.occluder_max = layout.occluder_max;
+  rendering.sensor = options.sensor;
+  rendering.seed = seed;
+  absl::StatusOr<SyntheticScene> scene =
+      RenderSyntheticScene(placed, rendering);
+  if (!scene.ok()) return scene.status();
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      scene->cloud, options.segmentation, options.recognition);
+  if (!detected.ok()) return detected.status();
+  return RenderedFrame{*std::move(scene), *std::move(detected)};
+}
+
+// Each detected object (its view moved out) answered by `memory`, its
+// fusion_neighbours nearest, as the tracker takes it (no ref).
+absl::StatusOr<std::vector<TrackedView>> RecognizeForTracker(
+    DetectedScene& detected, PerceptualMemory& memory,
+    const SequenceOptions& options) {
+  std::vector<TrackedView> views;
+  for (DetectedObject& object : detected.objects) {
+    absl::StatusOr<RecognitionResult> recognized =
+        memory.Recognize(object.view, options.tracking.fusion_neighbours);
+    if (!recognized.ok()) return recognized.status();
+    views.push_back(
+        {object.geometry, std::move(object.view), *std::move(recognized), ""});
+  }
+  return views;
+}
+
 }  // namespace
 
 const char* TrackingScenarioName(TrackingScenario scenario) {
@@ -151,14 +197,8 @@ absl::StatusOr<TrackingScenario> ParseTrackingScenario(std::string_view name) {
 absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
     const EvaluationDataset& dataset,
     const TrackingEvaluationOptions& options) {
-  if (absl::Status valid =
-          ValidateSequences(options.sequences, options.frames, options.objects);
-      !valid.ok()) {
+  if (absl::Status valid = ValidateSequences(options); !valid.ok()) {
     return valid;
-  }
-  if (!(options.rate_hz > 0) || !std::isfinite(options.rate_hz)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("rate is ", options.rate_hz, "; it must be > 0 (Hz)"));
   }
   if (!(options.pose_noise >= 0) || !std::isfinite(options.pose_noise)) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -166,10 +206,6 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
   }
   if (options.scenarios.empty()) {
     return absl::InvalidArgumentError("scenarios is empty; name at least one");
-  }
-  if (absl::Status valid = ValidateTrackerOptions(options.tracking);
-      !valid.ok()) {
-    return valid;
   }
   const std::vector<int>& labels = dataset.teaching.category_of_view;
   absl::StatusOr<FoldMemories> memories = FoldMemories::Create(
@@ -203,46 +239,35 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
       std::vector<const PointCloud*> placed;
       for (int k : layout.objects)
         placed.push_back(&dataset.clouds[in_fold[k]]);
-      SyntheticSceneOptions rendering;
-      rendering.positions = layout.positions;
-      rendering.camera_azimuth_degrees = layout.azimuth;
-      rendering.occluder_min = layout.occluder_min;
-      rendering.occluder_max = layout.occluder_max;
-      rendering.sensor = options.sensor;
-      rendering.seed = (options.seed * 1'000'003 + s) * 1'000'003 + f;
-      absl::StatusOr<SyntheticScene> scene =
-          RenderSyntheticScene(placed, rendering);
-      if (!scene.ok()) return scene.status();
-      absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-          scene->cloud, options.segmentation, options.recognition);
-      if (!detected.ok()) return detected.status();
+      absl::StatusOr<RenderedFrame> rendered = RenderAndDetect(
+          placed, layout, (options.seed * 1'000'003 + s) * 1'000'003 + f,
+          options);
+      if (!rendered.ok()) return rendered.status();
+      const SyntheticScene& scene = rendered->scene;
+      DetectedScene& detected = rendered->detected;
 
       TrackedFrameTruth truth;
       for (size_t k = 0; k < layout.objects.size(); ++k) {
         const int view = in_fold[layout.objects[k]];
         truth.truth.push_back({layout.objects[k],
                                dataset.teaching.categories[labels[view]],
-                               scene->truth[k],
-                               VisibleVoxels(scene->cloud, scene->truth[k],
+                               scene.truth[k],
+                               VisibleVoxels(scene.cloud, scene.truth[k],
                                              options.segmentation.voxel_size) >=
                                    options.segmentation.min_object_voxels});
       }
-      std::vector<TrackedView> tracked_views;
-      for (DetectedObject& object : detected->objects) {
-        absl::StatusOr<RecognitionResult> recognized = (*memory)->Recognize(
-            object.view, options.tracking.fusion_neighbours);
-        if (!recognized.ok()) return recognized.status();
-        tracked_views.push_back({object.geometry, std::move(object.view),
-                                 *std::move(recognized), ""});
-      }
+      absl::StatusOr<std::vector<TrackedView>> recognized =
+          RecognizeForTracker(detected, **memory, options);
+      if (!recognized.ok()) return recognized.status();
+      std::vector<TrackedView> tracked_views = *std::move(recognized);
       std::optional<CameraPose> pose;
       if (scenario == TrackingScenario::kArc) {
         CameraPose given;
         for (int a = 0; a < 3; ++a) {
-          given.position[a] = scene->camera_position[a] +
+          given.position[a] = scene.camera_position[a] +
                               options.pose_noise * pose_noise(random);
         }
-        given.orientation = scene->camera_orientation;
+        given.orientation = scene.camera_orientation;
         pose = given;
       }
       std::vector<std::string> frame_labels;
@@ -255,7 +280,7 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
       if (!tracked.ok()) return tracked.status();
       for (size_t o = 0; o < tracked->objects.size(); ++o) {
         const TrackSummary& track = tracked->objects[o];
-        truth.outputs.push_back({track.track_id, detected->objects[o].indices,
+        truth.outputs.push_back({track.track_id, detected.objects[o].indices,
                                  frame_labels[o], track.fused_label,
                                  track.confidence});
       }
@@ -274,9 +299,6 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
   return result;
 }
 
-}  // namespace objmem
-
-namespace objmem {
 namespace {
 
 // One rendered, segmented and recognized frame of the teaching sequences:
@@ -293,38 +315,31 @@ absl::StatusOr<TeachingFrame> RenderTeachingFrame(
     uint64_t seed, const TrackTeachingOptions& options,
     PerceptualMemory& memory, int frame,
     std::map<std::string, ObjectView>* kept) {
-  SyntheticSceneOptions rendering;
-  rendering.positions = layout.positions;
-  rendering.camera_azimuth_degrees = layout.azimuth;
-  rendering.sensor = options.sensor;
-  rendering.seed = seed;
-  absl::StatusOr<SyntheticScene> scene =
-      RenderSyntheticScene(placed, rendering);
-  if (!scene.ok()) return scene.status();
-  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-      scene->cloud, options.segmentation, options.recognition);
-  if (!detected.ok()) return detected.status();
-  const std::set<int> truth(scene->truth[0].begin(), scene->truth[0].end());
+  absl::StatusOr<RenderedFrame> rendered =
+      RenderAndDetect(placed, layout, seed, options);
+  if (!rendered.ok()) return rendered.status();
+  const std::vector<int>& truth_points = rendered->scene.truth[0];
+  const std::set<int> truth(truth_points.begin(), truth_points.end());
   TeachingFrame out;
   size_t best = 0;
-  for (size_t o = 0; o < detected->objects.size(); ++o) {
-    DetectedObject& object = detected->objects[o];
+  for (size_t o = 0; o < rendered->detected.objects.size(); ++o) {
+    const std::vector<int>& indices = rendered->detected.objects[o].indices;
     size_t overlap = 0;
-    for (int i : object.indices) overlap += truth.count(i);
-    if (overlap > best && 2 * overlap >= object.indices.size()) {
+    for (int i : indices) overlap += truth.count(i);
+    if (overlap > best && 2 * overlap >= indices.size()) {
       best = overlap;
       out.held_out = static_cast<int>(o);
     }
-    absl::StatusOr<RecognitionResult> recognized =
-        memory.Recognize(object.view, options.tracking.fusion_neighbours);
-    if (!recognized.ok()) return recognized.status();
-    std::string ref;
-    if (kept != nullptr) {
-      ref = absl::StrCat(frame, ":", o);
-      kept->emplace(ref, object.view);
+  }
+  absl::StatusOr<std::vector<TrackedView>> views =
+      RecognizeForTracker(rendered->detected, memory, options);
+  if (!views.ok()) return views.status();
+  out.views = *std::move(views);
+  if (kept != nullptr) {
+    for (size_t o = 0; o < out.views.size(); ++o) {
+      out.views[o].view_ref = absl::StrCat(frame, ":", o);
+      kept->emplace(out.views[o].view_ref, out.views[o].view);
     }
-    out.views.push_back({object.geometry, std::move(object.view),
-                         *std::move(recognized), std::move(ref)});
   }
   return out;
 }
@@ -333,9 +348,7 @@ absl::StatusOr<TeachingFrame> RenderTeachingFrame(
 
 absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
     const EvaluationDataset& dataset, const TrackTeachingOptions& options) {
-  if (absl::Status valid =
-          ValidateSequences(options.sequences, options.frames, options.objects);
-      !valid.ok()) {
+  if (absl::Status valid = ValidateSequences(options); !valid.ok()) {
     return valid;
   }
   if (options.teach_at < options.tracking.confirm_frames - 1 ||
@@ -354,10 +367,6 @@ absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
   }
   if (options.views_taught.empty()) {
     return absl::InvalidArgumentError("views_taught is empty; name a K");
-  }
-  if (absl::Status valid = ValidateTrackerOptions(options.tracking);
-      !valid.ok()) {
-    return valid;
   }
   const std::vector<int>& labels = dataset.teaching.category_of_view;
   const std::vector<std::string>& names = dataset.teaching.categories;

@@ -31,21 +31,26 @@ const std::vector<TrackingScenario>& TrackingScenarios();
 // The scenario of a name; InvalidArgument naming it and every name.
 absl::StatusOr<TrackingScenario> ParseTrackingScenario(std::string_view name);
 
-struct TrackingEvaluationOptions {
-  int sequences = 10;     // >= 1; sequence s is scenarios[s % size]
-  int frames = 30;        // per sequence, >= 2
-  int objects = 4;        // 1 to 6
-  int folds = 10;         // a sequence's views from one fold; its memory
-                          // the rest
-  double rate_hz = 15;    // > 0: the stamps' spacing
-  double pose_noise = 0;  // metres (>= 0): the camera positions the
-                          // tracker is given, off by this σ per axis
-  std::vector<TrackingScenario> scenarios = TrackingScenarios();
+// What both tracking evaluations' synthetic sequences are made of.
+struct SequenceOptions {
+  int sequences = 10;   // >= 1
+  int frames = 30;      // per sequence, >= 2
+  int objects = 4;      // 1 to 6
+  int folds = 10;       // a sequence's views from one fold; its memory the
+                        // rest
+  double rate_hz = 15;  // > 0: the stamps' spacing
   uint64_t seed = 1;
   SensorModel sensor;
   SceneOptions segmentation;
   RecognitionOptions recognition;
   TrackerOptions tracking;
+};
+
+// Sequence s is scenarios[s % size].
+struct TrackingEvaluationOptions : SequenceOptions {
+  double pose_noise = 0;  // metres (>= 0): the camera positions the
+                          // tracker is given, off by this σ per axis
+  std::vector<TrackingScenario> scenarios = TrackingScenarios();
 };
 
 struct TrackingEvaluationResult {
@@ -77,19 +82,11 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
 // category's views in the fold (A's, when the fold holds one). Measured on B
 // for the held-out object: the first frame its fused label is right, and how
 // often it is.
-struct TrackTeachingOptions {
-  int sequences = 20;
-  int frames = 30;    // of A and of B, >= 2
+struct TrackTeachingOptions : SequenceOptions {
+  TrackTeachingOptions() { sequences = 20; }
+  // frames: of A and of B; objects: the held-out one first.
   int teach_at = 10;  // A's frame (from 0) after which the track is taught
-  int objects = 4;    // 1 to 6, the held-out one first
   std::vector<int> views_taught = {1, kDefaultTrackViewsTaught};  // K
-  int folds = 10;
-  double rate_hz = 15;
-  uint64_t seed = 1;
-  SensorModel sensor;
-  SceneOptions segmentation;
-  RecognitionOptions recognition;
-  TrackerOptions tracking;
 };
 
 struct TrackTeachingRow {
