@@ -107,10 +107,20 @@ absl::StatusOr<SceneCloud> SceneFromProto(
 
 namespace {
 
-void SetVector(const std::array<float, 3>& from, v1::Vector3& to) {
-  to.set_x(from[0]);
-  to.set_y(from[1]);
-  to.set_z(from[2]);
+// The wire's floats, from the scene's floats or a sighting's doubles.
+template <typename T>
+void SetVector(const std::array<T, 3>& from, v1::Vector3& to) {
+  to.set_x(static_cast<float>(from[0]));
+  to.set_y(static_cast<float>(from[1]));
+  to.set_z(static_cast<float>(from[2]));
+}
+
+template <typename T>
+void SetQuaternion(const std::array<T, 4>& from, v1::Quaternion& to) {
+  to.set_x(static_cast<float>(from[0]));
+  to.set_y(static_cast<float>(from[1]));
+  to.set_z(static_cast<float>(from[2]));
+  to.set_w(static_cast<float>(from[3]));
 }
 
 // The geometry fields a SceneObject and a TrackedObject share by name.
@@ -118,11 +128,7 @@ template <typename Message>
 void GeometryToProto(const SceneObjectGeometry& g, Message& out) {
   SetVector(g.centroid, *out.mutable_centroid());
   SetVector(g.box_center, *out.mutable_box_center());
-  v1::Quaternion& q = *out.mutable_box_orientation();
-  q.set_x(g.box_orientation[0]);
-  q.set_y(g.box_orientation[1]);
-  q.set_z(g.box_orientation[2]);
-  q.set_w(g.box_orientation[3]);
+  SetQuaternion(g.box_orientation, *out.mutable_box_orientation());
   SetVector(g.box_extents, *out.mutable_box_extents());
   SetVector(g.min, *out.mutable_min());
   SetVector(g.max, *out.mutable_max());
@@ -231,24 +237,15 @@ absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
 }
 
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out) {
-  auto vector = [](const std::array<double, 3>& from, v1::Vector3& to) {
-    to.set_x(static_cast<float>(from[0]));
-    to.set_y(static_cast<float>(from[1]));
-    to.set_z(static_cast<float>(from[2]));
-  };
   out.set_label(sighting.label);
   out.set_confidence(sighting.confidence);
   out.set_frame(sighting.frame);
-  vector(sighting.position, *out.mutable_position());
-  vector(sighting.box_min, *out.mutable_min());
-  vector(sighting.box_max, *out.mutable_max());
-  vector(sighting.box_center, *out.mutable_box_center());
-  v1::Quaternion& q = *out.mutable_box_orientation();
-  q.set_x(static_cast<float>(sighting.box_orientation[0]));
-  q.set_y(static_cast<float>(sighting.box_orientation[1]));
-  q.set_z(static_cast<float>(sighting.box_orientation[2]));
-  q.set_w(static_cast<float>(sighting.box_orientation[3]));
-  vector(sighting.box_extents, *out.mutable_box_extents());
+  SetVector(sighting.position, *out.mutable_position());
+  SetVector(sighting.box_min, *out.mutable_min());
+  SetVector(sighting.box_max, *out.mutable_max());
+  SetVector(sighting.box_center, *out.mutable_box_center());
+  SetQuaternion(sighting.box_orientation, *out.mutable_box_orientation());
+  SetVector(sighting.box_extents, *out.mutable_box_extents());
   out.set_robot_id(sighting.robot_id);
   out.set_session(sighting.session);
   out.set_track_id(sighting.track_id);
