@@ -92,19 +92,6 @@ class Query {
     return value;
   }
 
-  // A number parameter, or nullopt when absent; the service checks its
-  // range.
-  absl::StatusOr<std::optional<double>> Number(const std::string& name) const {
-    std::optional<std::string> text = Text(name);
-    if (!text) return std::nullopt;
-    double value = 0;
-    if (!absl::SimpleAtod(*text, &value)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          name, " is '", text->substr(0, 40), "'; it must be a number"));
-    }
-    return value;
-  }
-
   // min_memory_version, set on a read request when given.
   template <typename Request>
   absl::Status MinVersion(Request& request) const {
@@ -127,6 +114,26 @@ class Query {
  private:
   std::map<std::string, std::string> values_;
 };
+
+// `count` comma-separated numbers, or nullopt when absent.
+absl::StatusOr<std::optional<std::vector<double>>> ParseNumbers(
+    const Query& query, const std::string& name, size_t count,
+    std::string_view what) {
+  std::optional<std::string> text = query.Text(name);
+  if (!text) return std::nullopt;
+  std::vector<std::string> parts = absl::StrSplit(*text, ',');
+  std::vector<double> values(parts.size());
+  bool ok = parts.size() == count;
+  for (size_t i = 0; ok && i < parts.size(); ++i) {
+    ok = absl::SimpleAtod(parts[i], &values[i]);
+  }
+  if (!ok) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(name, " is '", text->substr(0, 40), "'; it must be ",
+                     std::string(what)));
+  }
+  return values;
+}
 
 absl::StatusOr<int64_t> ParseInstanceId(std::string_view text) {
   int64_t id = 0;
@@ -317,9 +324,10 @@ absl::StatusOr<ApiResponse> JsonApi::Sightings(
   for (auto [name, set] :
        {std::pair{"since", &v1::FindObjectsRequest::set_since},
         {"until", &v1::FindObjectsRequest::set_until}}) {
-    absl::StatusOr<std::optional<double>> seconds = query->Number(name);
+    absl::StatusOr<std::optional<std::vector<double>>> seconds =
+        ParseNumbers(*query, name, 1, "a number");
     if (!seconds.ok()) return seconds.status();
-    if (*seconds) (find.*set)(**seconds);
+    if (*seconds) (find.*set)((**seconds)[0]);
   }
   absl::StatusOr<std::optional<int64_t>> limit = query->Integer("limit");
   if (!limit.ok()) return limit.status();
@@ -413,26 +421,6 @@ absl::Status ParseBool(const Query& query, const std::string& name,
   }
   value = *text == "true";
   return absl::OkStatus();
-}
-
-// `count` comma-separated numbers, or nullopt when absent.
-absl::StatusOr<std::optional<std::vector<double>>> ParseNumbers(
-    const Query& query, const std::string& name, size_t count,
-    std::string_view what) {
-  std::optional<std::string> text = query.Text(name);
-  if (!text) return std::nullopt;
-  std::vector<std::string> parts = absl::StrSplit(*text, ',');
-  std::vector<double> values(parts.size());
-  bool ok = parts.size() == count;
-  for (size_t i = 0; ok && i < parts.size(); ++i) {
-    ok = absl::SimpleAtod(parts[i], &values[i]);
-  }
-  if (!ok) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(name, " is '", text->substr(0, 40), "'; it must be ",
-                     std::string(what)));
-  }
-  return values;
 }
 
 // A frame's request from its body and the query (SceneQueryNames): the
