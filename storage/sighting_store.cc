@@ -7,17 +7,18 @@
 namespace objmem::storage {
 namespace {
 
-// The numbers' order in the state column.
-template <typename Visit>
-void VisitState(Sighting& sighting, Visit&& visit) {
+// The numbers' order in the state column; `S` is Sighting or const
+// Sighting (encoding reads them, decoding writes them).
+template <typename S, typename Visit>
+void VisitState(S& sighting, Visit&& visit) {
   visit(sighting.confidence);
   visit(sighting.first_stamp);
   visit(sighting.last_stamp);
   for (auto* values : {&sighting.position, &sighting.box_min, &sighting.box_max,
                        &sighting.box_center, &sighting.box_extents}) {
-    for (double& value : *values) visit(value);
+    for (auto& value : *values) visit(value);
   }
-  for (double& value : sighting.box_orientation) visit(value);
+  for (auto& value : sighting.box_orientation) visit(value);
 }
 
 }  // namespace
@@ -43,8 +44,7 @@ absl::StatusOr<int64_t> SightingStore::RemoveSeenBefore(
 std::vector<uint8_t> SightingStore::EncodeState(const Sighting& sighting) {
   std::vector<uint8_t> bytes;
   bytes.reserve(kStateValues * sizeof(double));
-  Sighting copy = sighting;
-  VisitState(copy, [&bytes](double value) {
+  VisitState(sighting, [&bytes](double value) {
     uint8_t raw[sizeof(double)];
     std::memcpy(raw, &value, sizeof(double));
     bytes.insert(bytes.end(), raw, raw + sizeof(double));
