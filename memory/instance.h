@@ -1,6 +1,7 @@
 #ifndef OBJMEM_MEMORY_INSTANCE_H_
 #define OBJMEM_MEMORY_INSTANCE_H_
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -18,6 +19,15 @@ using InstanceId = int64_t;
 
 // How an instance entered the memory: the teacher's two storing actions.
 enum class LearningEvent { kTeach, kCorrect };
+
+// A time as Provenance and the stores keep it: microseconds since the Unix
+// epoch (now by default).
+inline int64_t UnixMicros(std::chrono::system_clock::time_point time =
+                              std::chrono::system_clock::now()) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             time.time_since_epoch())
+      .count();
+}
 
 struct Provenance {
   std::string robot_id;                         // who taught or corrected

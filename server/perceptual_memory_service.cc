@@ -40,12 +40,6 @@ absl::StatusOr<int> TopK(const Request& request) {
   return top_k;
 }
 
-int64_t NowMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 // A robot's perception loop: read a request, answer it, read the next.
 class RecognizeStreamReactor final
     : public grpc::ServerBidiReactor<v1::RecognizeRequest,
@@ -232,7 +226,7 @@ void PerceptualMemoryService::InsertView(
   }
   pipeline_.Insert(
       label, std::move(entry->view), std::move(entry->cloud),
-      Provenance{log->robot(), NowMicros(), event},
+      Provenance{log->robot(), UnixMicros(), event},
       [log, response](absl::StatusOr<WritePipeline::Written> written) {
         if (written.ok()) {
           response->set_instance_id(written->id);
@@ -275,7 +269,7 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
   const std::string robot = log->robot();
   pipeline_.InsertAll(
       request.label(), std::move(views),
-      Provenance{robot, NowMicros(), LearningEvent::kCorrect},
+      Provenance{robot, UnixMicros(), LearningEvent::kCorrect},
       [this, log, robot, &request,
        &response](absl::StatusOr<std::vector<WritePipeline::Written>> written) {
         if (!written.ok()) {

@@ -6,16 +6,9 @@
 #include <cmath>
 #include <utility>
 
+#include "memory/instance.h"
+
 namespace objmem::server {
-namespace {
-
-int64_t UnixMicros(SightingRecorder::Clock::time_point time) {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             time.time_since_epoch())
-      .count();
-}
-
-}  // namespace
 
 SightingRecorder::SightingRecorder(storage::SightingStore& store,
                                    SightingOptions options,

@@ -145,10 +145,7 @@ TrackingSessions::Attach(const std::string& robot,
     session->frame_id = request.frame_id();
     session->fixed_frame = request.fixed_frame();
     session->last_used = now;
-    session->opened_unix_micros =
-        std::chrono::duration_cast<std::chrono::microseconds>(
-            std::chrono::system_clock::now().time_since_epoch())
-            .count();
+    session->opened_unix_micros = UnixMicros();
     sessions_.emplace(key, session);
     return std::make_pair(std::move(session), true);
   }

@@ -20,12 +20,6 @@ std::string Sha256Hex(std::string_view text) {
       std::string(reinterpret_cast<const char*>(digest), length));
 }
 
-int64_t NowMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 }  // namespace
 
 absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
@@ -45,7 +39,7 @@ absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
   std::lock_guard lock(mutex_);
   if (absl::Status inserted = Insert(
           {Sha256Hex(token),
-           Credential{std::string(robot_id), std::string(role)}, NowMicros()});
+           Credential{std::string(robot_id), std::string(role)}, UnixMicros()});
       !inserted.ok()) {
     return inserted;
   }
