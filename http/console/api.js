@@ -99,11 +99,16 @@ export function clearMessage() { $('message').hidden = true; }
 // An ApiError reads "CODE: message"; anything else as itself.
 export function report(error) { showMessage(String(error), false); }
 
-// A file picked with `input` or dropped on `zone`, handed to `take(file)`
-// (its promise's errors reported).
+// A file picked with `input` or dropped on `zone`, handed to `take(file)`;
+// with `input.multiple`, every file, to `take(files)` (an array). Its
+// promise's errors are reported.
 export function wireFileDrop(zone, input, take) {
+  const hand = (files) => {
+    if (!files.length) return;
+    take(input.multiple ? [...files] : files[0]).catch(report);
+  };
   input.addEventListener('change', () => {
-    if (input.files.length) take(input.files[0]).catch(report);
+    hand(input.files);
     input.value = '';
   });
   zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
@@ -111,6 +116,6 @@ export function wireFileDrop(zone, input, take) {
   zone.addEventListener('drop', (e) => {
     e.preventDefault();
     zone.classList.remove('over');
-    if (e.dataTransfer.files.length) take(e.dataTransfer.files[0]).catch(report);
+    hand(e.dataTransfer.files);
   });
 }

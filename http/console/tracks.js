@@ -6,7 +6,8 @@
 // unlike one another, in one write). Below, where each category was last
 // seen by any robot's tracks (GET /v1/sightings), kept fresh.
 
-import {$, api, apiFrame, clearMessage, query, report, showMessage} from './api.js';
+import {$, api, apiFrame, clearMessage, query, report, showMessage, wireFileDrop}
+  from './api.js';
 import {PointView} from './point_view.js';
 import {corners} from './scene.js';
 
@@ -133,20 +134,7 @@ export class TracksPanel {
   }
 
   wire() {
-    const zone = $('tracks-drop-zone');
-    const input = $('tracks-file');
-    const take = (files) => { if (files.length) this.run(files).catch(report); };
-    input.addEventListener('change', () => {
-      take([...input.files]);
-      input.value = '';
-    });
-    zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
-    zone.addEventListener('dragleave', () => zone.classList.remove('over'));
-    zone.addEventListener('drop', (e) => {
-      e.preventDefault();
-      zone.classList.remove('over');
-      take([...e.dataTransfer.files]);
-    });
+    wireFileDrop($('tracks-drop-zone'), $('tracks-file'), (files) => this.run(files));
     $('tracks-teach-form').addEventListener('submit', (e) => {
       e.preventDefault();
       this.teach($('tracks-teach-label').value.trim()).catch(report);
