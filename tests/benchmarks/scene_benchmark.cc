@@ -38,6 +38,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -381,10 +382,12 @@ struct StreamRun {
 };
 
 // `frames` frames over one TrackScenes stream, each answered before the
-// next is written (a camera's loop that waits for its answers).
+// next is written (a camera's loop that waits for its answers);
+// `after_frame`, when given, after each answer with the frames done.
 StreamRun RunStream(v1::PerceptualMemory::Stub& stub, const std::string& robot,
                     const SceneCloud& scene, const std::string& session,
-                    int frames) {
+                    int frames,
+                    const std::function<void(int)>& after_frame = {}) {
   StreamRun run;
   grpc::ClientContext context;
   context.AddMetadata("x-robot-id", robot);
@@ -407,6 +410,7 @@ StreamRun RunStream(v1::PerceptualMemory::Stub& stub, const std::string& robot,
                                    std::chrono::steady_clock::now() - sent)
                                    .count());
     run.objects = response.objects_size();
+    if (after_frame) after_frame(f + 1);
   }
   run.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -481,29 +485,20 @@ void BM_TrackScenes_FourStreams(benchmark::State& state) {
 void BM_TrackScenes_Rss(benchmark::State& state) {
   for (auto _ : state) {
     client::MemoryClient& client = TheServer().client();
-    grpc::ClientContext context;
-    context.AddMetadata("x-robot-id", "camera");
-    auto stream = client.stub().TrackScenes(&context);
-    v1::TrackFrameRequest request = TrackRequest(SyntheticFrame(), "rss");
-    v1::TrackFrameResponse response;
-    double warm = 0;
-    for (int f = 0; f < 20'000; ++f) {
-      request.set_stamp(f / 15.0);
-      if (!stream->Write(request) || !stream->Read(&response) ||
-          response.code() != 0) {
-        state.SkipWithError("the stream broke");
-        return;
-      }
-      if (f + 1 == 1000) warm = RssMegabytes();
-      // And along the way, to tell a plateau from a slope.
-      if ((f + 1) % 2500 == 0) {
-        state.counters[absl::StrCat("rss_after_", f + 1, "_mb")] =
-            RssMegabytes();
-      }
+    StreamRun run =
+        RunStream(client.stub(), "camera", SyntheticFrame(), "rss", 20'000,
+                  [&state](int done) {
+                    // After the first 1,000, and along the way, to tell a
+                    // plateau from a slope.
+                    if (done == 1000 || done % 2500 == 0) {
+                      state.counters[absl::StrCat("rss_after_", done, "_mb")] =
+                          RssMegabytes();
+                    }
+                  });
+    if (!run.error.empty()) {
+      state.SkipWithError(run.error.c_str());
+      return;
     }
-    stream->WritesDone();
-    (void)stream->Finish();
-    state.counters["rss_after_1000_mb"] = warm;
     const double before = RssMegabytes();
     for (int s = 0; s < 64; ++s) {
       v1::TrackFrameRequest open =
