@@ -46,11 +46,11 @@
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "evaluation/synthetic_scene.h"
-#include "objmem/cloud_proto.h"
 #include "recognition/cloud_validation.h"
 #include "scene/table_top_segmentation.h"
 #include "server/objmem_server.h"
 #include "tests/benchmarks/benchmark_server.h"
+#include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -363,17 +363,6 @@ void BM_RecognizeScene_Rss(benchmark::State& state) {
 
 // Issue 43 §7: tracking sessions through gRPC, the synthetic 640 × 480
 // frame (five objects) on the wire each frame, 15 Hz stamps.
-v1::TrackFrameRequest TrackRequest(const SceneCloud& scene,
-                                   const std::string& session) {
-  v1::TrackFrameRequest request;
-  request.set_session(session);
-  request.set_frame_id("camera");
-  *request.mutable_scene()->mutable_cloud() = CloudToProto(scene.points);
-  request.mutable_scene()->set_width(scene.width);
-  request.mutable_scene()->set_height(scene.height);
-  return request;
-}
-
 struct StreamRun {
   std::vector<double> latencies_ms;  // per frame, write to answer
   double seconds = 0;
@@ -392,7 +381,8 @@ StreamRun RunStream(v1::PerceptualMemory::Stub& stub, const std::string& robot,
   grpc::ClientContext context;
   context.AddMetadata("x-robot-id", robot);
   auto stream = stub.TrackScenes(&context);
-  v1::TrackFrameRequest request = TrackRequest(scene, session);
+  v1::TrackFrameRequest request = testing::TrackFrameOf(scene, session, 0);
+  request.set_frame_id("camera");
   v1::TrackFrameResponse response;
   const auto start = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) {
@@ -502,7 +492,8 @@ void BM_TrackScenes_Rss(benchmark::State& state) {
     const double before = RssMegabytes();
     for (int s = 0; s < 64; ++s) {
       v1::TrackFrameRequest open =
-          TrackRequest(SyntheticFrame(), absl::StrCat("idle-", s));
+          testing::TrackFrameOf(SyntheticFrame(), absl::StrCat("idle-", s), 0);
+      open.set_frame_id("camera");
       for (int f = 0; f < 3; ++f) {
         open.set_stamp(f / 15.0);
         if (!client.TrackFrame(open).ok()) {

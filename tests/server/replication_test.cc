@@ -16,7 +16,6 @@
 #include "absl/strings/str_join.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
-#include "objmem/cloud_proto.h"
 #include "tests/postgres_server.h"
 #include "tests/server/replica_cluster.h"
 
@@ -302,13 +301,8 @@ TEST(ReplicationTest, SightingsOfOneReplicasTracksAreFoundOnAnother) {
   ASSERT_TRUE(frame.ok()) << frame.status();
   int64_t track_id = 0;
   for (int f = 0; f < 3; ++f) {
-    v1::TrackFrameRequest request;
-    request.set_session("desk");
-    request.set_stamp(f);
+    v1::TrackFrameRequest request = TrackFrameOf(*frame, "desk", f);
     request.set_frame_id("head_camera");
-    *request.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
-    request.mutable_scene()->set_width(frame->width);
-    request.mutable_scene()->set_height(frame->height);
     absl::StatusOr<v1::TrackFrameResponse> tracked =
         tracker.TrackFrame(request);
     ASSERT_TRUE(tracked.ok()) << tracked.status();
@@ -346,11 +340,7 @@ TEST(ReplicationTest, AStreamOfAKilledReplicaIsReopenedOnAnother) {
   ASSERT_TRUE(teacher.Teach("cup", DistinctView(0)).ok());
   absl::StatusOr<SceneCloud> frame = LoadSceneFile(*scene);
   ASSERT_TRUE(frame.ok()) << frame.status();
-  v1::TrackFrameRequest request;
-  request.set_session("desk");
-  *request.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
-  request.mutable_scene()->set_width(frame->width);
-  request.mutable_scene()->set_height(frame->height);
+  v1::TrackFrameRequest request = TrackFrameOf(*frame, "desk", 0);
   MemoryClient first(cluster.replica(0).address(), "arm-1", seconds(10));
   grpc::ClientContext context;
   context.AddMetadata("x-robot-id", "arm-1");

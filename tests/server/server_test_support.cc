@@ -10,9 +10,23 @@
 #include <random>
 #include <thread>
 
+#include "objmem/cloud_proto.h"
 #include "tests/test_data.h"
 
 namespace objmem::testing {
+
+v1::TrackFrameRequest TrackFrameOf(const SceneCloud& frame,
+                                   const std::string& session, double stamp) {
+  v1::TrackFrameRequest request;
+  request.set_session(session);
+  request.set_stamp(stamp);
+  *request.mutable_scene()->mutable_cloud() = CloudToProto(frame.points);
+  if (frame.organized()) {
+    request.mutable_scene()->set_width(frame.width);
+    request.mutable_scene()->set_height(frame.height);
+  }
+  return request;
+}
 
 v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding) {
   auto [layout, data] = Encode(cloud, encoding);

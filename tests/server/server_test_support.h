@@ -10,6 +10,7 @@
 
 #include "client/memory_client.h"
 #include "cloud/point_cloud.h"
+#include "cloud/scene_cloud.h"
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "server/objmem_server.h"
 #include "tests/point_cloud2_encoding.h"
@@ -25,6 +26,11 @@ PointCloud SampleCloud(const std::string& category, int index);
 // has loaded its memory; its start's or its load's error otherwise.
 absl::StatusOr<std::unique_ptr<server::ObjmemServer>> StartLoadedServer(
     server::ServerOptions options, const std::string& data_dir);
+
+// One frame of tracking session `session` at `stamp`: the frame's points
+// packed on the wire, with its width and height when it is organized.
+v1::TrackFrameRequest TrackFrameOf(const SceneCloud& frame,
+                                   const std::string& session, double stamp);
 
 // `cloud` as a request's PointCloud.ros, laid out as `encoding` says.
 v1::PointCloud RosCloud(const PointCloud& cloud, const Encoding& encoding);

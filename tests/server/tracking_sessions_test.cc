@@ -99,15 +99,9 @@ class TrackingSessionsTest : public ::testing::Test {
     static const absl::StatusOr<SyntheticScene> scene =
         RenderSyntheticScene({&cup, &can, &coke}, SyntheticSceneOptions{});
     EXPECT_TRUE(scene.ok());
-    v1::TrackFrameRequest request;
-    request.set_session(session);
-    request.set_stamp(stamp);
+    v1::TrackFrameRequest request =
+        testing::TrackFrameOf(scene->cloud, session, stamp);
     request.set_frame_id("camera");
-    *request.mutable_scene()->mutable_cloud() =
-        CloudToProto(scene->cloud.points);
-    request.mutable_scene()->set_width(scene->cloud.width);
-    request.mutable_scene()->set_height(
-        scene->cloud.height == 1 ? 0 : scene->cloud.height);
     v1::Vector3& up = *request.mutable_scene()->mutable_options()->mutable_up();
     up.set_x(scene->up[0]);
     up.set_y(scene->up[1]);
@@ -158,15 +152,11 @@ TEST_F(TrackingSessionsTest, TheRealFrameSeenByAMovingCameraKeepsItsTrack) {
   std::string first_label;
   for (int step = 0; step < 5; ++step) {
     const SceneCloud seen = SeenFrom(*frame, step);
-    v1::TrackFrameRequest request;
-    request.set_session("mug-table");
-    request.set_stamp(step / 15.0);
+    v1::TrackFrameRequest request =
+        testing::TrackFrameOf(seen, "mug-table", step / 15.0);
     request.set_frame_id("camera");
     request.set_fixed_frame("map");
     *request.mutable_camera_pose() = PoseAt(step);
-    *request.mutable_scene()->mutable_cloud() = CloudToProto(seen.points);
-    request.mutable_scene()->set_width(seen.width);
-    request.mutable_scene()->set_height(seen.height);
     absl::StatusOr<v1::TrackFrameResponse> r = Track(request);
     ASSERT_TRUE(r.ok()) << r.status();
     SCOPED_TRACE(absl::StrCat("step ", step));
@@ -203,12 +193,8 @@ TEST_F(TrackingSessionsTest, TheRealFrameSeenByAMovingCameraKeepsItsTrack) {
 
   // Without the poses, the same moved frames are other places: by the last
   // step the mug has moved 12 cm in the camera's frame, past the gate.
-  v1::TrackFrameRequest still;
-  still.set_session("unposed");
+  v1::TrackFrameRequest still = testing::TrackFrameOf(*frame, "unposed", 0);
   still.set_frame_id("camera");
-  *still.mutable_scene()->mutable_cloud() = CloudToProto(frame->points);
-  still.mutable_scene()->set_width(frame->width);
-  still.mutable_scene()->set_height(frame->height);
   absl::StatusOr<v1::TrackFrameResponse> r = Track(still);
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->objects_size(), 1);
