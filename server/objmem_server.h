@@ -5,8 +5,9 @@
 // memory and storage (admission and auth, proto conversions; statuses
 // become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
 // the machinery around it (write pipeline, applied version, recognition
-// batcher and cache, executors, metrics), with the HTTP front door beside
-// it. It may use the memory, scene, storage, http and proto rooms. Its threads:
+// batcher and cache, tracking sessions and their sightings, executors,
+// metrics), with the HTTP front door beside it. It may use the memory,
+// scene, tracking, storage, http and proto rooms. Its threads:
 // docs/ARCHITECTURE.md, "Threads".
 
 #include <grpcpp/server.h>
