@@ -16,6 +16,11 @@ option(OBJMEM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 # leaves them out (deploy/sanitize.sh says why), so it does not compile them.
 option(OBJMEM_BUILD_OUTSIDE_SUITES
   "Build the suites that drive objmem-server from outside" ON)
+# The unit suites: the GoogleTest binaries of the rooms, but for those
+# marked SHIPPED (tests/CMakeLists.txt). The test command (deploy/test.sh)
+# builds them in the sanitizer pass only, where each runs once under ASan
+# and UBSan; the Release pass builds and runs what needs the shipped build.
+option(OBJMEM_BUILD_UNIT_SUITES "Build the rooms' unit suites" ON)
 
 # Warnings stay at zero. -ffp-contract=off keeps float arithmetic exactly as
 # written (no fused multiply-add), which the GOOD reference conformance needs.

@@ -5,13 +5,19 @@
 # build fits a 2-core CI machine.
 #   deploy/build.sh server   objmem-server and objmem only (deploy/main.sh)
 #   deploy/build.sh [all]    every target: tests and benchmarks too
+#   deploy/build.sh shipped  every target but the rooms' unit suites
+#                            (OBJMEM_BUILD_UNIT_SUITES): the test command's
+#                            Release pass (deploy/test.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-all}" in
   server) options=(-DOBJMEM_BUILD_TESTS=OFF -DOBJMEM_BUILD_BENCHMARKS=OFF)
           targets=(--target objmem-server objmem) ;;
-  all) options=(-DOBJMEM_BUILD_TESTS=ON -DOBJMEM_BUILD_BENCHMARKS=ON) targets=() ;;
-  *) echo "usage: deploy/build.sh [server|all]" >&2; exit 2 ;;
+  all) options=(-DOBJMEM_BUILD_TESTS=ON -DOBJMEM_BUILD_BENCHMARKS=ON
+             -DOBJMEM_BUILD_UNIT_SUITES=ON) targets=() ;;
+  shipped) options=(-DOBJMEM_BUILD_TESTS=ON -DOBJMEM_BUILD_BENCHMARKS=ON
+                    -DOBJMEM_BUILD_UNIT_SUITES=OFF) targets=() ;;
+  *) echo "usage: deploy/build.sh [server|all|shipped]" >&2; exit 2 ;;
 esac
 # A fresh build directory uses Ninja; an existing one keeps its generator.
 generator=()

@@ -41,7 +41,7 @@ generator=()
 # and where, not the code: they run in the Release pass.
 cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
-  -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF \
+  -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF -DOBJMEM_BUILD_UNIT_SUITES=ON \
   -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
 cmake --build "$dir" --parallel "$(nproc)"
 filter=()

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
-# Every test on a fresh Debian 12 machine, as root: install, build, run the
-# suite; then the suite again under AddressSanitizer + UndefinedBehavior-
-# Sanitizer (all but the suites deploy/sanitize.sh names, which drive the
-# server from outside), and a short pass of each libFuzzer target.
+# Every test on a fresh Debian 12 machine, as root: install, build, and run
+# each test once, in the build where it checks the most. The Release build
+# (g++ -O3, what ships) runs the suites that drive its binaries from
+# outside (deploy/sanitize.sh names them) and the checks of its values
+# (tests/CMakeLists.txt, SHIPPED); the AddressSanitizer + UndefinedBehavior-
+# Sanitizer build (clang) runs the rooms' unit suites; then a short pass of
+# each libFuzzer target. Both compilers compile the whole product;
+# the unit suites' own sources compile in the sanitizer build (BENCHMARKS.md,
+# "Issue 42: the cold CI run, each test once").
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,
@@ -25,7 +30,7 @@ install_log=$(mktemp)
 bash deploy/install-deps.sh all >"$install_log" 2>&1 &
 installing=$!
 # A failed build still waits for apt, so that a rerun finds dpkg's lock free.
-bash deploy/build.sh || { wait "$installing" || true; exit 1; }
+bash deploy/build.sh shipped || { wait "$installing" || true; exit 1; }
 installed=0
 wait "$installing" || installed=$?
 cat "$install_log"

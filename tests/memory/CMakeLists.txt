@@ -2,7 +2,9 @@ objmem_test(perceptual_memory_test perceptual_memory_test.cc objmem_memory
   absl::strings)
 objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
   absl::strings)
-objmem_test(memory_search_test memory_search_test.cc objmem_memory
+# SHIPPED: its reruns on the lower SIMD levels (below) run in the Release
+# pass only (deploy/sanitize.sh says why).
+objmem_test(memory_search_test memory_search_test.cc SHIPPED objmem_memory
   absl::strings)
 objmem_test(ball_index_test ball_index_test.cc objmem_memory)
 objmem_test(row_blocks_test row_blocks_test.cc objmem_memory)
@@ -11,9 +13,14 @@ objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)
 # the CPU has it): every kernel sum, and one search through each kernel (the
 # searches' other cases differ in no kernel call).
 foreach(level sse2 portable)
-  add_test(NAME quantized_l1_index_test_${level} COMMAND quantized_l1_index_test)
   add_test(NAME memory_search_test_${level} COMMAND memory_search_test
     --gtest_filter=MemorySearchTest.BatchesAreExact:MemorySearchTest.SearchesWithThePinnedKernel)
-  set_tests_properties(quantized_l1_index_test_${level}
-    memory_search_test_${level} PROPERTIES ENVIRONMENT OBJMEM_SIMD=${level})
+  set_tests_properties(memory_search_test_${level} PROPERTIES
+    ENVIRONMENT OBJMEM_SIMD=${level})
+  if(OBJMEM_BUILD_UNIT_SUITES)
+    add_test(NAME quantized_l1_index_test_${level}
+      COMMAND quantized_l1_index_test)
+    set_tests_properties(quantized_l1_index_test_${level} PROPERTIES
+      ENVIRONMENT OBJMEM_SIMD=${level})
+  endif()
 endforeach()

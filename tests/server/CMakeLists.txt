@@ -72,7 +72,7 @@ target_link_libraries(objmem_replica_cluster PUBLIC objmem_server_test_support
 # The suites of OBJMEM_BUILD_OUTSIDE_SUITES here: the kill -9 storm, and the
 # replicas over one PostgreSQL.
 if(OBJMEM_BUILD_OUTSIDE_SUITES)
-  objmem_test(crash_storm_test crash_storm_test.cc)
+  objmem_test(crash_storm_test crash_storm_test.cc SHIPPED)
   target_link_libraries(crash_storm_test PRIVATE objmem_server_test_support
     absl::strings SQLite::SQLite3)
   add_dependencies(crash_storm_test objmem-server)
@@ -80,14 +80,16 @@ if(OBJMEM_BUILD_OUTSIDE_SUITES)
   # The suites that storm a shared PostgreSQL with many writes: one at a
   # time, so that two storms' fsyncs on one disk do not stall each other's
   # commits past their deadlines.
-  objmem_test(replication_test replication_test.cc LOCK database_storm)
+  objmem_test(replication_test replication_test.cc SHIPPED
+    LOCK database_storm)
   target_link_libraries(replication_test PRIVATE objmem_replica_cluster
     absl::strings)
   target_compile_definitions(replication_test PRIVATE
     OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
   add_dependencies(replication_test objmem-server)
 
-  objmem_test(network_faults_test network_faults_test.cc LOCK database_storm)
+  objmem_test(network_faults_test network_faults_test.cc SHIPPED
+    LOCK database_storm)
   target_link_libraries(network_faults_test PRIVATE objmem_replica_cluster
     absl::strings)
   add_dependencies(network_faults_test objmem-server)
