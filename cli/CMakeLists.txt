@@ -37,6 +37,7 @@ add_executable(objmem
   load_command.cc
   memory_commands.cc
   objmem_main.cc
+  token_commands.cc
   track_commands.cc
 )
 target_link_libraries(objmem PRIVATE objmem_scene_flags objmem_scene_options_proto

@@ -12,6 +12,7 @@
 #include "cli/load_command.h"
 #include "cli/memory_commands.h"
 #include "cli/program.h"
+#include "cli/token_commands.h"
 #include "cli/track_commands.h"
 #include "recognition/build_info.h"
 
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   objmem::cli::AddMemoryCommands(app, run);
   objmem::cli::AddTrackCommands(app, run);
+  objmem::cli::AddTokenCommands(app, run);
   objmem::cli::AddLoadCommand(app, run);
   return objmem::cli::ParseAndRun(app, run, argc, argv);
 }

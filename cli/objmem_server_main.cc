@@ -71,10 +71,10 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command,
     absl::StatusOr<objmem::server::Role> role =
         objmem::server::ParseRole(command.role);
     if (!role.ok()) return fail(role.status());
-    absl::StatusOr<std::string> token =
+    absl::StatusOr<storage::NewToken> token =
         tokens->Add(command.robot, objmem::server::RoleName(*role));
     if (!token.ok()) return fail(token.status());
-    std::cout << *token << "\n";
+    std::cout << token->secret << "\n";
   } else if (verb == "revoke") {
     absl::StatusOr<int64_t> revoked = tokens->Revoke(command.robot);
     if (!revoked.ok()) return fail(revoked.status());
@@ -85,7 +85,8 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command,
     if (!records.ok()) return fail(records.status());
     for (const storage::TokenRecord& record : *records) {
       std::cout << record.robot_id << "\t" << record.role << "\t"
-                << record.created_unix_micros << "\t" << record.sha256_prefix
+                << record.created_unix_micros << "\t"
+                << record.last_used_unix_micros << "\t" << record.sha256_prefix
                 << "\n";
     }
   }
@@ -256,9 +257,17 @@ int main(int argc, char** argv) {
                  "--http-listen HOST:0)");
   app.add_option("--auth", flags.auth,
                  "require bearer tokens: on, off, or auto (on unless "
-                 "--listen is a loopback address)")
+                 "--listen is a loopback address; there, on once the memory "
+                 "has any token)")
       ->capture_default_str()
       ->check(CLI::IsMember({"on", "off", "auto"}));
+  names.Field(
+      "admin_token_file",
+      app.add_option("--admin-token-file", server.admin_token_file,
+                     "when the memory has no token: make an admin token "
+                     "(robot admin) and write it to this new file (0600), "
+                     "the first token of a running service; ignored once "
+                     "tokens exist"));
   names.Field("tls.cert", app.add_option("--tls-cert", server.tls.cert,
                                          "PEM certificate chain (TLS; "
                                          "plaintext is loopback only)"));
@@ -332,9 +341,13 @@ int main(int argc, char** argv) {
   server.storage.connect_timeout =
       std::chrono::seconds(flags.connect_timeout_seconds);
   server.limits.max_catch_up = std::chrono::milliseconds(flags.max_catch_up_ms);
-  server.auth =
-      flags.auth == "on" ||
-      (flags.auth == "auto" && !objmem::IsLoopbackAddress(server.listen));
+  if (flags.auth == "off") {
+    server.auth = objmem::server::AuthMode::kOff;
+  } else if (flags.auth == "on" || !objmem::IsLoopbackAddress(server.listen)) {
+    server.auth = objmem::server::AuthMode::kOn;
+  } else {
+    server.auth = objmem::server::AuthMode::kOnceAnyToken;
+  }
   absl::StatusOr<objmem::SceneOptions> scene = scene_flags.Options();
   if (!scene.ok()) {
     spdlog::error("{}", std::string(scene.status().message()));

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -96,16 +95,6 @@ class TrackPrinter {
  private:
   std::map<int64_t, std::string> said_;  // track id → fused label printed
 };
-
-// A unix time as people read it: UTC, to the second.
-std::string UtcTime(double unix_seconds) {
-  const std::time_t whole = static_cast<std::time_t>(unix_seconds);
-  std::tm utc{};
-  gmtime_r(&whole, &utc);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &utc);
-  return text;
-}
 
 // `objmem where [LABEL]`: the fleet's last sightings, newest first.
 void AddWhereCommand(CLI::App& app, std::function<int()>& run) {

@@ -234,4 +234,25 @@ absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
   return Call(&v1::PerceptualMemory::Stub::Backup, request);
 }
 
+absl::StatusOr<v1::AddTokenResponse> MemoryClient::AddToken(
+    const std::string& robot_id, const std::string& role) {
+  v1::AddTokenRequest request;
+  request.set_robot_id(robot_id);
+  request.set_role(role);
+  return Call(&v1::PerceptualMemory::Stub::AddToken, request);
+}
+
+absl::StatusOr<int64_t> MemoryClient::RevokeToken(const std::string& robot_id) {
+  v1::RevokeTokenRequest request;
+  request.set_robot_id(robot_id);
+  absl::StatusOr<v1::RevokeTokenResponse> revoked =
+      Call(&v1::PerceptualMemory::Stub::RevokeToken, request);
+  if (!revoked.ok()) return revoked.status();
+  return revoked->revoked_count();
+}
+
+absl::StatusOr<v1::ListTokensResponse> MemoryClient::ListTokens() {
+  return Call(&v1::PerceptualMemory::Stub::ListTokens, v1::ListTokensRequest());
+}
+
 }  // namespace objmem::client

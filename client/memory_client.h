@@ -98,6 +98,11 @@ class MemoryClient {
   // A copy of the server's database at `destination`, a path on the
   // server's machine.
   absl::StatusOr<v1::BackupResponse> Backup(const std::string& destination);
+  // The memory's tokens (an admin's token only).
+  absl::StatusOr<v1::AddTokenResponse> AddToken(const std::string& robot_id,
+                                                const std::string& role);
+  absl::StatusOr<int64_t> RevokeToken(const std::string& robot_id);
+  absl::StatusOr<v1::ListTokensResponse> ListTokens();
 
   // The highest memory version this client's writes have been answered
   // with (0: none yet); its reads ask for at least this one.

@@ -16,6 +16,7 @@ set(OBJMEM_CONSOLE_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/console/point_view.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/recognize.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/scene.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/tokens.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/tracks.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/live.js)
 set(OBJMEM_CONSOLE_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/console_assets.cc)

@@ -230,11 +230,20 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"teach", "POST", &JsonApi::Teach},
         {"correct", "POST", &JsonApi::Correct},
         {"decode", "POST", &JsonApi::Decode},
+        {"tokens", "GET", &JsonApi::Tokens},
+        {"tokens", "POST", &JsonApi::AddToken},
     };
+    std::string methods;
     for (const Fixed& route : kFixed) {
       if (path != route.path) continue;
-      if (!allow(route.method)) return not_allowed(route.method);
-      return (this->*route.handler)(request);
+      if (allow(route.method)) return (this->*route.handler)(request);
+      if (!methods.empty()) methods += ", ";
+      methods += route.method;
+    }
+    if (!methods.empty()) return not_allowed(methods);
+    if (path.substr(0, 7) == "tokens/" && path.size() > 7) {
+      if (!allow("DELETE")) return not_allowed("DELETE");
+      return RevokeToken(request, path.substr(7));
     }
     if (path.substr(0, 11) == "categories/" && path.size() > 11) {
       if (!allow("DELETE")) return not_allowed("DELETE");
@@ -249,7 +258,45 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
   return absl::NotFoundError(absl::StrCat(
       "no such resource: ", request.path,
       " (the API is under /v1/: info, categories, instances, sightings, "
-      "recognize, recognize-scene, track, teach, correct, decode)"));
+      "recognize, recognize-scene, track, teach, correct, decode, "
+      "tokens)"));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Tokens(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<v1::ListTokensResponse> tokens =
+      Call(&v1::PerceptualMemory::Stub::ListTokens, v1::ListTokensRequest(),
+           request);
+  if (!tokens.ok()) return tokens.status();
+  return Json(TokensToJson(*tokens));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::AddToken(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"robot", "role"});
+  if (!query.ok()) return query.status();
+  v1::AddTokenRequest add;
+  add.set_robot_id(query->Text("robot").value_or(""));
+  add.set_role(query->Text("role").value_or(""));
+  absl::StatusOr<v1::AddTokenResponse> added =
+      Call(&v1::PerceptualMemory::Stub::AddToken, add, request);
+  if (!added.ok()) return added.status();
+  nlohmann::json out = TokenToJson(added->info());
+  out["token"] = added->token();
+  return Json(std::move(out));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::RevokeToken(const ApiRequest& request,
+                                                 std::string_view robot) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  v1::RevokeTokenRequest revoke;
+  revoke.set_robot_id(std::string(robot));
+  absl::StatusOr<v1::RevokeTokenResponse> revoked =
+      Call(&v1::PerceptualMemory::Stub::RevokeToken, revoke, request);
+  if (!revoked.ok()) return revoked.status();
+  return Json({{"robot_id", std::string(robot)},
+               {"revoked_count", revoked->revoked_count()}});
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Info(const ApiRequest& request) const {

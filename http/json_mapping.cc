@@ -406,7 +406,25 @@ json InfoToJson(const v1::GetMemoryInfoResponse& info) {
       {"memory_version", info.memory_version()},
       {"log_head", info.log_head()},
       {"replica_id", info.replica_id()},
-      {"storage", info.storage()}};
+      {"storage", info.storage()},
+      {"auth", info.auth()},
+      {"token_count", info.token_count()}};
+}
+
+json TokenToJson(const v1::TokenInfo& token) {
+  return {{"robot_id", token.robot_id()},
+          {"role", token.role()},
+          {"created_unix_micros", token.created_unix_micros()},
+          {"last_used_unix_micros", token.last_used_unix_micros()},
+          {"sha256_prefix", token.sha256_prefix()}};
+}
+
+json TokensToJson(const v1::ListTokensResponse& tokens) {
+  json list = json::array();
+  for (const v1::TokenInfo& token : tokens.tokens()) {
+    list.push_back(TokenToJson(token));
+  }
+  return {{"tokens", std::move(list)}};
 }
 
 json CategoriesToJson(const v1::ListCategoriesResponse& categories) {

@@ -59,6 +59,9 @@ inline constexpr std::string_view kFrameContentType =
 std::string FrameBody(const v1::PointCloud& cloud, uint32_t width,
                       uint32_t height, const nlohmann::json& answer);
 nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
+// A token's row (never its secret), and a listing {"tokens": [...]}.
+nlohmann::json TokenToJson(const v1::TokenInfo& token);
+nlohmann::json TokensToJson(const v1::ListTokensResponse& tokens);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
 // "teach" or "correct": the name the JSON API and the CLI give an event.
 std::string_view LearningEventName(v1::LearningEvent event);

@@ -47,6 +47,9 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kDeleteInstance:
     case ServerMetrics::kForgetCategory:
     case ServerMetrics::kBackup:
+    case ServerMetrics::kAddToken:
+    case ServerMetrics::kRevokeToken:
+    case ServerMetrics::kListTokens:
       return Role::kAdmin;
     case ServerMetrics::kRpcCount:
       break;
@@ -55,9 +58,62 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
   return Role::kAdmin;
 }
 
+std::string DescribeAuthState(const AuthState& state) {
+  const std::string count = absl::StrCat(
+      state.token_count, state.token_count == 1 ? " token" : " tokens");
+  switch (state.mode) {
+    case AuthMode::kOff:
+      return state.token_count == 0
+                 ? "off"
+                 : absl::StrCat("off: ", count, " not checked");
+    case AuthMode::kOn:
+      return absl::StrCat("tokens required (", count, ")");
+    case AuthMode::kOnceAnyToken:
+      return state.tokens_required
+                 ? absl::StrCat("tokens required (", count, ")")
+                 : "open until a token is added (loopback, --auth auto)";
+  }
+  return "?";
+}
+
+std::string_view AuthStateName(const AuthState& state) {
+  if (state.mode == AuthMode::kOff) return "off";
+  return state.tokens_required ? "on" : "open";
+}
+
+absl::StatusOr<bool> Authenticator::TokensRequired() const {
+  switch (mode_) {
+    case AuthMode::kOff:
+      return false;
+    case AuthMode::kOn:
+      return true;
+    case AuthMode::kOnceAnyToken:
+      break;
+  }
+  absl::StatusOr<size_t> count = tokens_->Count();
+  if (!count.ok()) return count.status();
+  return *count > 0;
+}
+
+absl::StatusOr<AuthState> Authenticator::State() const {
+  AuthState state;
+  state.mode = mode_;
+  absl::StatusOr<bool> required = TokensRequired();
+  if (!required.ok()) return required.status();
+  state.tokens_required = *required;
+  if (tokens_ != nullptr) {
+    absl::StatusOr<size_t> count = tokens_->Count();
+    if (!count.ok()) return count.status();
+    state.token_count = *count;
+  }
+  return state;
+}
+
 absl::StatusOr<std::string> Authenticator::Authenticate(
     const Metadata& metadata, ServerMetrics::Rpc rpc) const {
-  if (tokens_ != nullptr) {
+  absl::StatusOr<bool> required = TokensRequired();
+  if (!required.ok()) return required.status();
+  if (*required) {
     auto it = metadata.find("authorization");
     constexpr std::string_view kBearer = "Bearer ";
     const std::string_view value =
@@ -86,6 +142,17 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
           std::string(RoleName(needed))));
     }
     return credential->robot_id;
+  }
+  if (rpc == ServerMetrics::kAddToken || rpc == ServerMetrics::kRevokeToken ||
+      rpc == ServerMetrics::kListTokens) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        std::string(ServerMetrics::RpcName(rpc)),
+        mode_ == AuthMode::kOff
+            ? " needs an admin's token, and this server checks none "
+              "(--auth off)"
+            : " needs an admin's token, and this memory has none yet: make "
+              "the first with `objmem-server token add --robot NAME --role "
+              "admin` (or start with --admin-token-file)"));
   }
   auto it = metadata.find("x-robot-id");
   if (it == metadata.end()) {

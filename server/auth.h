@@ -18,7 +18,8 @@ namespace objmem::server {
 //           TrackScenes, ListCategories, ListInstances, GetInstance,
 //           GetMemoryInfo
 //  teacher: + Teach, Correct
-//  admin:   + DeleteInstance, ForgetCategory, Backup
+//  admin:   + DeleteInstance, ForgetCategory, Backup, AddToken,
+//           RevokeToken, ListTokens
 enum class Role { kReader = 0, kTeacher = 1, kAdmin = 2 };
 std::string_view RoleName(Role role);
 // InvalidArgument naming the accepted roles.
@@ -29,25 +30,56 @@ absl::StatusOr<Role> ParseRole(std::string_view name);
 // admin.
 Role RequiredRole(ServerMetrics::Rpc rpc);
 
+// When a call needs a token (objmem-server --auth).
+enum class AuthMode {
+  kOff,  // never (--auth off): tokens, if any, are not checked
+  kOn,   // always
+  // Once the memory has any token (--auth auto on a loopback address):
+  // adding the first one closes the door to calls without one.
+  kOnceAnyToken,
+};
+
+// What a server's door asks now, as GetMemoryInfo and the serving line say.
+struct AuthState {
+  AuthMode mode = AuthMode::kOff;
+  bool tokens_required = false;
+  size_t token_count = 0;
+};
+// "tokens required (3 tokens)", "open until a token is added",
+// "off: 2 tokens not checked", ...
+std::string DescribeAuthState(const AuthState& state);
+// The GetMemoryInfo field: "on" (every call needs a token), "open" (no
+// token exists yet, so calls name their robot) or "off".
+std::string_view AuthStateName(const AuthState& state);
+
 // Who a call speaks for, and whether it may make it: the one place that
 // reads a call's credentials. Thread-safe.
 class Authenticator {
  public:
   using Metadata = std::multimap<grpc::string_ref, grpc::string_ref>;
 
-  // `tokens` null: no tokens; the robot id is metadata x-robot-id.
-  explicit Authenticator(storage::TokenStore* tokens) : tokens_(tokens) {}
+  // `tokens` may be null only with AuthMode::kOff.
+  Authenticator(storage::TokenStore* tokens, AuthMode mode)
+      : tokens_(tokens), mode_(mode) {}
 
-  // The caller's robot id, once it may make `rpc`. With tokens: from its
-  // bearer token (metadata authorization), else Unauthenticated;
-  // PermissionDenied when the token's role is below RequiredRole(rpc).
-  // Without: from metadata x-robot-id, InvalidArgument when it is missing
-  // or malformed.
+  // The caller's robot id, once it may make `rpc`. Where a token is
+  // required (State): from its bearer token (metadata authorization), else
+  // Unauthenticated; PermissionDenied when the token's role is below
+  // RequiredRole(rpc). Elsewhere: from metadata x-robot-id, InvalidArgument
+  // when it is missing or malformed; and FailedPrecondition for the token
+  // RPCs, which need an admin's token.
   absl::StatusOr<std::string> Authenticate(const Metadata& metadata,
                                            ServerMetrics::Rpc rpc) const;
 
+  // Whether calls need a token now; Unavailable when the tokens cannot be
+  // read.
+  absl::StatusOr<AuthState> State() const;
+
  private:
+  absl::StatusOr<bool> TokensRequired() const;
+
   storage::TokenStore* const tokens_;
+  const AuthMode mode_;
 };
 
 }  // namespace objmem::server

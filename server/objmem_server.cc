@@ -1,5 +1,6 @@
 #include "server/objmem_server.h"
 
+#include <fcntl.h>
 #include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
@@ -11,7 +12,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -24,6 +27,45 @@
 
 namespace objmem::server {
 namespace {
+
+// ServerOptions::admin_token_file: the first admin token, made when the
+// memory has none, its secret written to a new file only its owner reads.
+absl::Status MakeFirstAdminToken(storage::TokenStore& tokens,
+                                 const std::string& path) {
+  absl::StatusOr<size_t> count = tokens.Count();
+  if (!count.ok()) return count.status();
+  if (*count > 0) {
+    spdlog::info("admin_token_file {} not written: the memory has {} tokens",
+                 path, *count);
+    return absl::OkStatus();
+  }
+  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  if (fd < 0) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "admin_token_file: cannot create ", path, " (", std::strerror(errno),
+        "); it must be a new file in an existing folder"));
+  }
+  absl::StatusOr<storage::NewToken> made = tokens.Add("admin", "admin");
+  if (!made.ok()) {
+    close(fd);
+    unlink(path.c_str());
+    return made.status();
+  }
+  const std::string line = made->secret + "\n";
+  const bool written = write(fd, line.data(), line.size()) ==
+                           static_cast<ssize_t>(line.size()) &&
+                       fsync(fd) == 0;
+  close(fd);
+  if (!written) {
+    (void)tokens.Revoke("admin");
+    unlink(path.c_str());
+    return absl::InternalError(
+        absl::StrCat("admin_token_file: cannot write ", path));
+  }
+  spdlog::info("the first admin token (robot admin, sha256 {}) is in {}",
+               made->record.sha256_prefix, path);
+  return absl::OkStatus();
+}
 
 constexpr const char* kServiceName = "objmem.v1.PerceptualMemory";
 // Instances a start-up hands the memory at a time: a few MB of values.
@@ -149,8 +191,15 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       storage::OpenStorage(options.storage, server->replica_id_);
   if (!storage.ok()) return storage.status();
   server->store_ = std::move(storage->memory);
-  if (options.auth) server->tokens_ = std::move(storage->tokens);
+  server->tokens_ = std::move(storage->tokens);
   server->sighting_store_ = std::move(storage->sightings);
+  if (!options.admin_token_file.empty()) {
+    if (absl::Status made =
+            MakeFirstAdminToken(*server->tokens_, options.admin_token_file);
+        !made.ok()) {
+      return made;
+    }
+  }
 
   bool redescribe = false;
   absl::StatusOr<RecognitionOptions> recognition =
@@ -193,8 +242,8 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->sighting_store_, options.sightings);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
-      *server->metrics_, server->tokens_.get(), *server->forwarder_,
-      *server->sightings_, options.limits);
+      *server->metrics_, server->tokens_.get(), options.auth,
+      *server->forwarder_, *server->sightings_, options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -231,11 +280,12 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
     return registered;
   }
   health->SetServingStatus(kServiceName, false);
-  spdlog::info("replica {} listening on {} (port {}, {}, {}); loading {}",
+  absl::StatusOr<AuthState> auth = server->service_->authenticator().State();
+  if (!auth.ok()) return auth.status();
+  spdlog::info("replica {} listening on {} (port {}, {}, auth {}); loading {}",
                server->replica_id_, options.listen, server->port_,
                *tls ? "TLS" : "plaintext: loopback only",
-               options.auth ? "tokens required" : "no tokens",
-               server->store_->location());
+               DescribeAuthState(*auth), server->store_->location());
   server->loader_ =
       std::thread([s = server.get(), redescribe] { s->Load(redescribe); });
   return server;
@@ -254,19 +304,20 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   http.tls = options.tls;
   http.max_body_bytes = static_cast<size_t>(options.limits.max_message_bytes);
   http.cross_site = options.http_cross_site;
-  http::HttpGateway::Authorize authorize;
-  if (tokens_ != nullptr) {
-    // What the API serves without a service call (/metrics, a decoded
-    // upload) needs the role of a reader.
-    authorize = [authenticator = Authenticator(tokens_.get())](
-                    const std::string& authorization) {
-      const std::string key = "authorization";
-      Authenticator::Metadata metadata;
-      if (!authorization.empty()) metadata.emplace(key, authorization);
-      return authenticator.Authenticate(metadata, ServerMetrics::kGetMemoryInfo)
-          .status();
-    };
-  }
+  // What the API serves without a service call (/metrics, a decoded
+  // upload) needs the role of a reader where tokens are required.
+  http::HttpGateway::Authorize authorize =
+      [authenticator = Authenticator(tokens_.get(), options.auth)](
+          const std::string& authorization) -> absl::Status {
+    absl::StatusOr<AuthState> state = authenticator.State();
+    if (!state.ok()) return state.status();
+    if (!state->tokens_required) return absl::OkStatus();
+    const std::string key = "authorization";
+    Authenticator::Metadata metadata;
+    if (!authorization.empty()) metadata.emplace(key, authorization);
+    return authenticator.Authenticate(metadata, ServerMetrics::kGetMemoryInfo)
+        .status();
+  };
   ServerMetrics* metrics = metrics_.get();
   absl::StatusOr<std::unique_ptr<http::HttpGateway>> gateway =
       http::HttpGateway::Start(
@@ -346,13 +397,16 @@ void ObjmemServer::Load(bool redescribe) {
     service_->MarkReady();
     server_->GetHealthCheckService()->SetServingStatus(true);
     server_->GetHealthCheckService()->SetServingStatus(kServiceName, true);
+    absl::StatusOr<AuthState> auth = service_->authenticator().State();
     spdlog::info(
         "serving: {} instances in {} categories at memory version {}, loaded "
-        "in {} ms ({}); descriptors: {} MB in RAM",
+        "in {} ms ({}); descriptors: {} MB in RAM; auth {}",
         memory_->size(), memory_->Categories().size(),
         pipeline_->version().applied(), millis,
         DescribeRecognitionOptions(memory_->options()),
-        memory_->DescriptorBytes() >> 20);
+        memory_->DescriptorBytes() >> 20,
+        auth.ok() ? DescribeAuthState(*auth)
+                  : absl::StrCat("unknown: ", auth.status().message()));
   } else {
     spdlog::error("loading failed: {}", std::string(status.message()));
   }

@@ -68,9 +68,13 @@ struct ServerOptions {
   // The Host names and the CORS origin the HTTP front door accepts
   // (http::CrossSiteGuard).
   http::CrossSiteOptions http_cross_site;
-  // Every call needs a bearer token of a role that allows it (see
-  // storage::TokenStore); the robot id comes from the token.
-  bool auth = false;
+  // When a call needs a bearer token of a role that allows it (see
+  // storage::TokenStore); the robot id then comes from the token.
+  AuthMode auth = AuthMode::kOnceAnyToken;
+  // When set and the memory has no token: an admin token for robot
+  // "admin" is made at start and its secret written here (a new file, mode
+  // 0600), the one-time way to the first token of a running service.
+  std::string admin_token_file;
   // TLS for both ports (LoadTransportSecurity checks it once): without a
   // certificate they speak plaintext, which is refused unless `listen` and
   // `http_listen` are loopback addresses.

@@ -185,7 +185,7 @@ class RefusedStream final : public grpc::ServerBidiReactor<Request, Response> {
 PerceptualMemoryService::PerceptualMemoryService(
     PerceptualMemory& memory, WritePipeline& pipeline,
     storage::MemoryStore& store, RecognitionCache& cache,
-    ServerMetrics& metrics, storage::TokenStore* tokens,
+    ServerMetrics& metrics, storage::TokenStore* tokens, AuthMode auth,
     CorrectForwarder& forwarder, SightingRecorder& sightings,
     ServiceLimits limits)
     : memory_(memory),
@@ -195,7 +195,8 @@ PerceptualMemoryService::PerceptualMemoryService(
       sightings_(sightings),
       limits_(limits),
       metrics_(metrics),
-      authenticator_(tokens),
+      tokens_(tokens),
+      authenticator_(tokens, auth),
       forwarder_(forwarder),
       describing_(std::max(1u, std::thread::hardware_concurrency())) {}
 
@@ -779,6 +780,10 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetMemoryInfo(
   response->set_log_head(pipeline_.version().known_head());
   response->set_replica_id(cache_.replica_id());
   response->set_storage(store_.location());
+  absl::StatusOr<AuthState> auth = authenticator_.State();
+  if (!auth.ok()) return log->Finish(auth.status());
+  response->set_auth(std::string(AuthStateName(*auth)));
+  response->set_token_count(static_cast<int64_t>(auth->token_count));
   return log->Finish(absl::OkStatus());
 }
 
@@ -800,6 +805,68 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Backup(
     response->set_bytes(backup->bytes);
     spdlog::info("backup to {}: {} instances, {} bytes", request->destination(),
                  backup->instance_count, backup->bytes);
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::AddToken(
+    grpc::CallbackServerContext* context, const v1::AddTokenRequest* request,
+    v1::AddTokenResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kAddToken);
+  if (!log->admitted()) return log->reactor();
+  absl::StatusOr<Role> role = ParseRole(request->role());
+  if (!role.ok()) return log->Finish(role.status());
+  blocking_.Post([this, log, request, response, role = *role] {
+    absl::StatusOr<storage::NewToken> made =
+        tokens_->Add(request->robot_id(), RoleName(role));
+    if (!made.ok()) {
+      log->Finish(made.status());
+      return;
+    }
+    response->set_token(made->secret);
+    TokenToProto(made->record, *response->mutable_info());
+    spdlog::info("token {} added for robot {} ({}) by {}",
+                 made->record.sha256_prefix, made->record.robot_id,
+                 made->record.role, log->robot());
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::RevokeToken(
+    grpc::CallbackServerContext* context, const v1::RevokeTokenRequest* request,
+    v1::RevokeTokenResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kRevokeToken);
+  if (!log->admitted()) return log->reactor();
+  blocking_.Post([this, log, request, response] {
+    absl::StatusOr<int64_t> revoked = tokens_->Revoke(request->robot_id());
+    if (!revoked.ok()) {
+      log->Finish(revoked.status());
+      return;
+    }
+    response->set_revoked_count(*revoked);
+    spdlog::info("{} token(s) of robot {} revoked by {}", *revoked,
+                 request->robot_id(), log->robot());
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListTokens(
+    grpc::CallbackServerContext* context, const v1::ListTokensRequest*,
+    v1::ListTokensResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListTokens);
+  if (!log->admitted()) return log->reactor();
+  blocking_.Post([this, log, response] {
+    absl::StatusOr<std::vector<storage::TokenRecord>> records = tokens_->List();
+    if (!records.ok()) {
+      log->Finish(records.status());
+      return;
+    }
+    for (const storage::TokenRecord& record : *records) {
+      TokenToProto(record, *response->add_tokens());
+    }
     log->Finish(absl::OkStatus());
   });
   return log->reactor();

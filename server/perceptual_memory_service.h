@@ -71,7 +71,7 @@ class PerceptualMemoryService final
   PerceptualMemoryService(PerceptualMemory& memory, WritePipeline& pipeline,
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
-                          CorrectForwarder& forwarder,
+                          AuthMode auth, CorrectForwarder& forwarder,
                           SightingRecorder& sightings, ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
@@ -127,6 +127,20 @@ class PerceptualMemoryService final
   grpc::ServerUnaryReactor* Backup(grpc::CallbackServerContext* context,
                                    const v1::BackupRequest* request,
                                    v1::BackupResponse* response) override;
+  grpc::ServerUnaryReactor* AddToken(grpc::CallbackServerContext* context,
+                                     const v1::AddTokenRequest* request,
+                                     v1::AddTokenResponse* response) override;
+  grpc::ServerUnaryReactor* RevokeToken(
+      grpc::CallbackServerContext* context,
+      const v1::RevokeTokenRequest* request,
+      v1::RevokeTokenResponse* response) override;
+  grpc::ServerUnaryReactor* ListTokens(
+      grpc::CallbackServerContext* context,
+      const v1::ListTokensRequest* request,
+      v1::ListTokensResponse* response) override;
+
+  // Whether calls need a token now (Authenticator::State).
+  const Authenticator& authenticator() const { return authenticator_; }
 
   // One recognition: wait for its min_memory_version, describe (see the
   // class comment), search (RecognitionBatcher), cache; then `done` with
@@ -225,6 +239,8 @@ class PerceptualMemoryService final
   TrackingSessions sessions_{scenes_, sightings_, memory_.options(),
                              limits_.sessions, limits_.tracking};
   ServerMetrics& metrics_;
+  // The token RPCs' store; null only under AuthMode::kOff without one.
+  storage::TokenStore* const tokens_;
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;
   std::atomic<bool> ready_{false};
@@ -232,7 +248,7 @@ class PerceptualMemoryService final
   // Declared last with blocking_: destroyed first, after the gRPC server has
   // finished every call.
   BlockingExecutor describing_;
-  // Listings, point counts and backups, which read the disk.
+  // Listings, point counts, backups and tokens, which read the disk.
   BlockingExecutor blocking_{2};
 };
 

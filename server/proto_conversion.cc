@@ -236,6 +236,14 @@ absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
   return query;
 }
 
+void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out) {
+  out.set_robot_id(token.robot_id);
+  out.set_role(token.role);
+  out.set_created_unix_micros(token.created_unix_micros);
+  out.set_last_used_unix_micros(token.last_used_unix_micros);
+  out.set_sha256_prefix(token.sha256_prefix);
+}
+
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out) {
   out.set_label(sighting.label);
   out.set_confidence(sighting.confidence);

@@ -12,6 +12,7 @@
 #include "scene/scene_options.h"
 #include "storage/memory_store.h"
 #include "storage/sighting_store.h"
+#include "storage/token_store.h"
 #include "tracking/camera_pose.h"
 #include "tracking/tracker.h"
 
@@ -54,6 +55,7 @@ inline constexpr int kDefaultSightingsAnswered = 20;
 absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
     const v1::FindObjectsRequest& request);
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out);
+void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

@@ -1,6 +1,7 @@
 #include "server/server_metrics.h"
 
 #include <cstdio>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 
@@ -11,7 +12,9 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
       "Teach",          "Recognize",     "Correct",     "RecognizeStream",
       "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
       "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene",
-      "TrackFrame",     "TrackScenes",   "FindObjects"};
+      "TrackFrame",     "TrackScenes",   "FindObjects", "AddToken",
+      "RevokeToken",    "ListTokens"};
+  static_assert(std::size(kNames) == kRpcCount);
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }
 

@@ -48,6 +48,9 @@ class ServerMetrics {
     kTrackFrame,
     kTrackScenes,
     kFindObjects,
+    kAddToken,
+    kRevokeToken,
+    kListTokens,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

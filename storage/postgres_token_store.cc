@@ -23,13 +23,14 @@ absl::StatusOr<std::unique_ptr<PostgresTokenStore>> PostgresTokenStore::Open(
 absl::Status PostgresTokenStore::Insert(const StoredToken& token) {
   return InPostgresTransaction(*db_, [&]() -> absl::Status {
     absl::StatusOr<PostgresResult> inserted = db_->Query(
-        "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros) "
-        "VALUES ($1, $2, $3, $4)",
+        "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
+        "last_used_unix_micros) VALUES ($1, $2, $3, $4, $5)",
         PostgresParams()
             .Text(token.sha256)
             .Text(token.credential.robot_id)
             .Text(token.credential.role)
-            .Int(token.created_unix_micros));
+            .Int(token.created_unix_micros)
+            .Int(token.last_used_unix_micros));
     if (!inserted.ok()) return inserted.status();
     return db_->Execute(kBumpVersion);
   });
@@ -49,20 +50,33 @@ absl::StatusOr<int64_t> PostgresTokenStore::Delete(std::string_view robot_id) {
   return deleted;
 }
 
+absl::Status PostgresTokenStore::Touch(const std::string& sha256,
+                                       int64_t unix_micros) {
+  return db_
+      ->Query(
+          "UPDATE tokens SET last_used_unix_micros = "
+          "GREATEST(last_used_unix_micros, $2) WHERE sha256 = $1",
+          PostgresParams().Text(sha256).Int(unix_micros))
+      .status();
+}
+
 absl::StatusOr<std::vector<TokenStore::StoredToken>>
 PostgresTokenStore::LoadAll() {
   absl::StatusOr<PostgresResult> rows = db_->Query(
-      "SELECT sha256, robot_id, role, created_unix_micros FROM tokens "
-      "ORDER BY robot_id, created_unix_micros");
+      "SELECT sha256, robot_id, role, created_unix_micros, "
+      "last_used_unix_micros FROM tokens ORDER BY robot_id, "
+      "created_unix_micros");
   if (!rows.ok()) return rows.status();
   std::vector<StoredToken> tokens;
   for (int r = 0; r < rows->rows(); ++r) {
     absl::StatusOr<int64_t> created = rows->Int(r, 3);
     if (!created.ok()) return created.status();
+    absl::StatusOr<int64_t> last_used = rows->Int(r, 4);
+    if (!last_used.ok()) return last_used.status();
     tokens.push_back({std::string(rows->Bytes(r, 0)),
                       Credential{std::string(rows->Bytes(r, 1)),
                                  std::string(rows->Bytes(r, 2))},
-                      *created});
+                      *created, *last_used});
   }
   return tokens;
 }

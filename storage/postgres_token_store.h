@@ -28,6 +28,7 @@ class PostgresTokenStore final : public TokenStore {
   absl::StatusOr<int64_t> Delete(std::string_view robot_id) override;
   absl::StatusOr<std::vector<StoredToken>> LoadAll() override;
   absl::StatusOr<int64_t> Version() override;
+  absl::Status Touch(const std::string& sha256, int64_t unix_micros) override;
 
   std::unique_ptr<PostgresConnection> db_;
 };

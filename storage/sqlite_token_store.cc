@@ -17,14 +17,27 @@ absl::StatusOr<std::unique_ptr<SqliteTokenStore>> SqliteTokenStore::Open(
 absl::Status SqliteTokenStore::Insert(const StoredToken& token) {
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *db_,
-      "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros) "
-      "VALUES(?1, ?2, ?3, ?4)");
+      "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
+      "last_used_unix_micros) VALUES(?1, ?2, ?3, ?4, ?5)");
   if (!insert.ok()) return insert.status();
   insert->BindText(1, token.sha256);
   insert->BindText(2, token.credential.robot_id);
   insert->BindText(3, token.credential.role);
   insert->BindInt(4, token.created_unix_micros);
+  insert->BindInt(5, token.last_used_unix_micros);
   return insert->Run();
+}
+
+absl::Status SqliteTokenStore::Touch(const std::string& sha256,
+                                     int64_t unix_micros) {
+  absl::StatusOr<SqliteStatement> touch = SqliteStatement::Prepare(
+      *db_,
+      "UPDATE tokens SET last_used_unix_micros = "
+      "MAX(last_used_unix_micros, ?2) WHERE sha256 = ?1");
+  if (!touch.ok()) return touch.status();
+  touch->BindText(1, sha256);
+  touch->BindInt(2, unix_micros);
+  return touch->Run();
 }
 
 absl::StatusOr<int64_t> SqliteTokenStore::Delete(std::string_view robot_id) {
@@ -40,8 +53,9 @@ absl::StatusOr<std::vector<TokenStore::StoredToken>>
 SqliteTokenStore::LoadAll() {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *db_,
-      "SELECT sha256, robot_id, role, created_unix_micros FROM tokens "
-      "ORDER BY robot_id, created_unix_micros");
+      "SELECT sha256, robot_id, role, created_unix_micros, "
+      "last_used_unix_micros FROM tokens ORDER BY robot_id, "
+      "created_unix_micros");
   if (!query.ok()) return query.status();
   std::vector<StoredToken> tokens;
   while (true) {
@@ -50,7 +64,7 @@ SqliteTokenStore::LoadAll() {
     if (!*row) return tokens;
     tokens.push_back({query->ColumnText(0),
                       Credential{query->ColumnText(1), query->ColumnText(2)},
-                      query->ColumnInt(3)});
+                      query->ColumnInt(3), query->ColumnInt(4)});
   }
 }
 

@@ -3,6 +3,7 @@
 #include <openssl/evp.h>
 #include <openssl/rand.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/escaping.h"
@@ -22,8 +23,8 @@ std::string Sha256Hex(std::string_view text) {
 
 }  // namespace
 
-absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
-                                            std::string_view role) {
+absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
+                                         std::string_view role) {
   if (!IsValidRobotId(robot_id)) {
     return absl::InvalidArgumentError(
         absl::StrCat("robot id must be 1 to ", kMaxRobotIdBytes,
@@ -33,25 +34,26 @@ absl::StatusOr<std::string> TokenStore::Add(std::string_view robot_id,
   if (RAND_bytes(secret, sizeof(secret)) != 1) {
     return absl::InternalError("the OS's random source failed");
   }
-  const std::string token = absl::StrCat(
+  NewToken made;
+  made.secret = absl::StrCat(
       "objmem_", absl::BytesToHexString(std::string(
                      reinterpret_cast<const char*>(secret), sizeof(secret))));
+  const StoredToken stored{Sha256Hex(made.secret),
+                           Credential{std::string(robot_id), std::string(role)},
+                           UnixMicros()};
   std::lock_guard lock(mutex_);
-  if (absl::Status inserted = Insert(
-          {Sha256Hex(token),
-           Credential{std::string(robot_id), std::string(role)}, UnixMicros()});
-      !inserted.ok()) {
-    return inserted;
-  }
-  loaded_ = false;  // a connection's own commits may leave Version() as is
-  return token;
+  if (absl::Status inserted = Insert(stored); !inserted.ok()) return inserted;
+  stale_ = true;  // a connection's own commits may leave Version() as is
+  made.record = {stored.credential.robot_id, stored.credential.role,
+                 stored.created_unix_micros, 0, stored.sha256.substr(0, 12)};
+  return made;
 }
 
 absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id) {
   std::lock_guard lock(mutex_);
   absl::StatusOr<int64_t> revoked = Delete(robot_id);
   if (!revoked.ok()) return revoked.status();
-  loaded_ = false;
+  stale_ = true;
   if (*revoked == 0) {
     return absl::NotFoundError(
         absl::StrCat("robot '", std::string(robot_id), "' has no token"));
@@ -65,8 +67,14 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
   if (!tokens.ok()) return tokens.status();
   std::vector<TokenRecord> records;
   for (const StoredToken& token : *tokens) {
+    int64_t last_used = token.last_used_unix_micros;
+    // This server's uses not written back yet.
+    if (auto known = by_sha256_.find(token.sha256); known != by_sha256_.end()) {
+      last_used = std::max(last_used, known->second.last_used_unix_micros);
+    }
     records.push_back({token.credential.robot_id, token.credential.role,
-                       token.created_unix_micros, token.sha256.substr(0, 12)});
+                       token.created_unix_micros, last_used,
+                       token.sha256.substr(0, 12)});
   }
   return records;
 }
@@ -78,38 +86,85 @@ absl::StatusOr<std::vector<TokenStore::StoredToken>> TokenStore::Export() {
 
 absl::Status TokenStore::Import(const StoredToken& token) {
   std::lock_guard lock(mutex_);
-  loaded_ = false;
+  stale_ = true;
   return Insert(token);
 }
 
-absl::Status TokenStore::ReloadIfChangedLocked() {
+absl::Status TokenStore::RefreshLocked(Clock::duration interval) {
+  const Clock::time_point now = Clock::now();
+  if (loaded_ && !stale_ && now - version_read_ < interval) {
+    return absl::OkStatus();
+  }
   absl::StatusOr<int64_t> version = Version();
   if (!version.ok()) return version.status();
-  if (loaded_ && *version == version_) return absl::OkStatus();
+  version_read_ = now;
+  if (loaded_ && !stale_ && *version == version_) return absl::OkStatus();
   absl::StatusOr<std::vector<StoredToken>> tokens = LoadAll();
   if (!tokens.ok()) return tokens.status();
-  std::unordered_map<std::string, Credential> loaded;
+  std::unordered_map<std::string, Known> loaded;
   for (StoredToken& token : *tokens) {
-    loaded[token.sha256] = std::move(token.credential);
+    Known& known = loaded[token.sha256];
+    known.credential = std::move(token.credential);
+    known.last_used_unix_micros = token.last_used_unix_micros;
+    if (auto before = by_sha256_.find(token.sha256);
+        before != by_sha256_.end()) {
+      known.last_used_unix_micros = std::max(
+          known.last_used_unix_micros, before->second.last_used_unix_micros);
+      known.next_touch = before->second.next_touch;
+    }
   }
   by_sha256_ = std::move(loaded);
   version_ = *version;
   loaded_ = true;
+  stale_ = false;
   return absl::OkStatus();
+}
+
+absl::Status TokenStore::RefreshOrKeepLocked(Clock::duration interval) {
+  absl::Status refreshed = RefreshLocked(interval);
+  // Out of touch with the database: go on with the tokens last read.
+  if (!refreshed.ok() && absl::IsUnavailable(refreshed) && loaded_) {
+    return absl::OkStatus();
+  }
+  return refreshed;
 }
 
 absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
   const std::string sha256 = Sha256Hex(token);
   std::lock_guard lock(mutex_);
-  if (absl::Status reloaded = ReloadIfChangedLocked(); !reloaded.ok()) {
-    // Out of touch with the database: go on with the tokens last read.
-    if (!absl::IsUnavailable(reloaded) || by_sha256_.empty()) return reloaded;
+  if (absl::Status refreshed = RefreshOrKeepLocked(kRefresh); !refreshed.ok()) {
+    return refreshed;
   }
   auto it = by_sha256_.find(sha256);
   if (it == by_sha256_.end()) {
-    return absl::UnauthenticatedError("the bearer token is unknown or revoked");
+    // Perhaps made since the version was last read.
+    if (absl::Status refreshed = RefreshOrKeepLocked(kMissRefresh);
+        !refreshed.ok()) {
+      return refreshed;
+    }
+    it = by_sha256_.find(sha256);
+    if (it == by_sha256_.end()) {
+      return absl::UnauthenticatedError(
+          "the bearer token is unknown or revoked");
+    }
   }
-  return it->second;
+  Known& known = it->second;
+  known.last_used_unix_micros = UnixMicros();
+  if (const Clock::time_point now = Clock::now(); now >= known.next_touch) {
+    // Once per step whatever the outcome, so that an outage costs no write
+    // per call; a failed write is made up at the next step.
+    known.next_touch = now + kLastUsedStep;
+    (void)Touch(sha256, known.last_used_unix_micros);
+  }
+  return known.credential;
+}
+
+absl::StatusOr<size_t> TokenStore::Count() {
+  std::lock_guard lock(mutex_);
+  if (absl::Status refreshed = RefreshOrKeepLocked(kRefresh); !refreshed.ok()) {
+    return refreshed;
+  }
+  return by_sha256_.size();
 }
 
 }  // namespace objmem::storage

@@ -1,6 +1,7 @@
 #ifndef OBJMEM_STORAGE_TOKEN_STORE_H_
 #define OBJMEM_STORAGE_TOKEN_STORE_H_
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -24,18 +25,30 @@ struct TokenRecord {
   std::string robot_id;
   std::string role;
   int64_t created_unix_micros = 0;
+  // When a server last let the token in, to TokenStore::kLastUsedStep; 0
+  // when never.
+  int64_t last_used_unix_micros = 0;
   std::string sha256_prefix;  // the first 12 hex digits, to tell tokens apart
+};
+
+// A token just made: its secret, shown once and stored nowhere, and its row.
+struct NewToken {
+  std::string secret;
+  TokenRecord record;
 };
 
 // The per-robot bearer tokens of one memory, in its database (table
 // tokens): only each token's SHA-256 is stored, so the database reveals
 // none. A token is "objmem_" and 48 hex digits from the OS's random source.
 //
-// Thread-safe. Authenticate serves from RAM and reloads when the table's
-// version moved (another process, or another replica, added or revoked a
-// token), so a change takes effect at every server's next call. When the
+// Thread-safe. Authenticate serves from RAM. A change made through this
+// store counts at its next call; one made by another process or replica
+// (the table's version moved) within kRefresh, since the version is read
+// at most that often (and at once for a token not known yet, at most every
+// kMissRefresh, so that a new token works at its first call). When the
 // database cannot be reached, Authenticate goes on with the tokens it last
-// read, so recognition goes on through an outage.
+// read, so recognition goes on through an outage. A token's use is written
+// back at most once per kLastUsedStep.
 //
 // The backends (SqliteTokenStore, PostgresTokenStore) supply the table's
 // rows and version; this class does the rest.
@@ -45,10 +58,14 @@ class TokenStore {
   TokenStore(const TokenStore&) = delete;
   TokenStore& operator=(const TokenStore&) = delete;
 
+  static constexpr std::chrono::milliseconds kRefresh{500};
+  static constexpr std::chrono::milliseconds kMissRefresh{50};
+  static constexpr std::chrono::seconds kLastUsedStep{60};
+
   // A new token for the robot; InvalidArgument for a robot id that is not 1
   // to 64 characters of [A-Za-z0-9._:-].
-  absl::StatusOr<std::string> Add(std::string_view robot_id,
-                                  std::string_view role);
+  absl::StatusOr<NewToken> Add(std::string_view robot_id,
+                               std::string_view role);
   // Revokes every token of the robot and returns how many there were;
   // NotFound when it had none.
   absl::StatusOr<int64_t> Revoke(std::string_view robot_id);
@@ -56,12 +73,15 @@ class TokenStore {
 
   // Unauthenticated for an unknown or revoked token.
   absl::StatusOr<Credential> Authenticate(std::string_view token);
+  // How many tokens the memory has (read as Authenticate reads).
+  absl::StatusOr<size_t> Count();
 
   // A token as stored: its hash, never the token.
   struct StoredToken {
     std::string sha256;
     Credential credential;
     int64_t created_unix_micros = 0;
+    int64_t last_used_unix_micros = 0;
   };
   // For `objmem-server migrate`: every stored token, and one stored as is.
   absl::StatusOr<std::vector<StoredToken>> Export();
@@ -76,16 +96,37 @@ class TokenStore {
   virtual absl::StatusOr<int64_t> Delete(std::string_view robot_id) = 0;
   // Every token, ordered by robot id and creation time.
   virtual absl::StatusOr<std::vector<StoredToken>> LoadAll() = 0;
-  // A number that moves whenever another connection changes the table.
+  // A number that moves whenever another connection adds or deletes a
+  // token.
   virtual absl::StatusOr<int64_t> Version() = 0;
+  // Records that the token was used at `unix_micros` (never moving its
+  // last use back); no version change.
+  virtual absl::Status Touch(const std::string& sha256,
+                             int64_t unix_micros) = 0;
 
  private:
-  absl::Status ReloadIfChangedLocked();
+  using Clock = std::chrono::steady_clock;
+  // Reads the version when it is due (`interval` after the last read, or
+  // at once after a change through this store), and the tokens when it
+  // moved.
+  absl::Status RefreshLocked(Clock::duration interval);
+  // RefreshLocked(kRefresh), going on with the tokens last read through an
+  // outage.
+  absl::Status RefreshOrKeepLocked(Clock::duration interval);
 
   std::mutex mutex_;
-  bool loaded_ = false;
+  bool loaded_ = false;  // the tokens were read once
+  bool stale_ = false;   // changed through this store since
   int64_t version_ = 0;
-  std::unordered_map<std::string, Credential> by_sha256_;
+  Clock::time_point version_read_;
+  struct Known {
+    Credential credential;
+    // The last use a server of this store recorded, and when it may write
+    // the next.
+    int64_t last_used_unix_micros = 0;
+    Clock::time_point next_touch;
+  };
+  std::unordered_map<std::string, Known> by_sha256_;
 };
 
 }  // namespace objmem::storage

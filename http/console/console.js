@@ -10,6 +10,7 @@ import {loadOverview} from './overview.js';
 import {PointView} from './point_view.js';
 import {RecognizePanel} from './recognize.js';
 import {ScenePanel} from './scene.js';
+import {TokensPanel} from './tokens.js';
 import {TracksPanel} from './tracks.js';
 
 function askForToken() {
@@ -38,9 +39,11 @@ function start() {
   onUnauthenticated(askForToken);
   const view = new PointView($('instance-view'), $('view-caption'));
   let browser = null;
+  const tokens = new TokensPanel();
   const refresh = async () => {
     await loadOverview((name) => browser.showCategory(name));
     await browser.load(true);
+    await tokens.load();
   };
   browser = new InstanceBrowser(view, refresh);
   new RecognizePanel(view, (id) => browser.show(id), refresh);

@@ -17,7 +17,7 @@ export async function loadOverview(chooseCategory) {
     api('GET', '/v1/info'), api('GET', '/v1/categories')]);
   $('server-line').textContent =
       `objmem ${info.server_version} · replica ${info.replica_id} · ` +
-      `${info.storage} · memory version ${info.memory_version}`;
+      `${info.storage} · memory version ${info.memory_version} · auth ${info.auth}`;
   $('totals').textContent =
       `${info.instance_count} instances in ${info.category_count} categories`;
   const config = $('config');

@@ -582,6 +582,45 @@ class ConsoleWithTokensTest(BrowserTest):
         self.assertNotIn(deleted, self.stored_ids())
         self.assertEqual(self.browser.execute_script("return localStorage.length"), 0)
 
+    def test_only_an_admin_sees_the_tokens_and_manages_them(self):
+        self.browser.get(self.server.url)
+        self.browser.execute_script("sessionStorage.clear()")  # another test's
+        self.sign_in(self.tokens["reader"])
+        self.assertFalse(self.browser.find_element(By.ID, "tokens-panel").is_displayed())
+        self.browser.find_element(By.ID, "token-forget").click()
+        self.sign_in(self.tokens["admin"])
+        panel = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "tokens-panel")))
+        robots = [r.get_attribute("data-robot")
+                  for r in panel.find_elements(By.CSS_SELECTOR, "#tokens tr")]
+        self.assertEqual(sorted(robots), ["camera-1", "operator"])
+        self.assertNotIn(self.tokens["reader"][7:], panel.text)
+        # A new teacher's token: its secret shown once, and it works.
+        panel.find_element(By.ID, "tokens-robot").send_keys("arm-3")
+        panel.find_element(By.ID, "tokens-add").click()
+        secret = self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "tokens-secret"))).text
+        self.assertTrue(secret.startswith("objmem_"), secret)
+        self.wait.until(lambda b: b.find_elements(By.CSS_SELECTOR, '#tokens tr[data-robot="arm-3"]'))
+        self.server.cli("teach", "--label", "cup", os.path.join(DATA, "cup", "cup_0.pcd"),
+                        token=secret)
+        listed = self.server.cli_json("token", "list", token=self.admin)["tokens"]
+        self.assertIn(("arm-3", "teacher"), [(t["robot_id"], t["role"]) for t in listed])
+        # Revoked with two clicks: the secret is refused from then on.
+        row = self.browser.find_element(By.CSS_SELECTOR, '#tokens tr[data-robot="arm-3"]')
+        button = row.find_element(By.CSS_SELECTOR, "button.revoke")
+        button.click()  # arms it
+        button.click()  # revokes
+        self.wait.until(lambda b: "Revoked 1 token(s) of arm-3" in
+                        b.find_element(By.ID, "message").text)
+        self.assertFalse(self.browser.find_elements(
+            By.CSS_SELECTOR, '#tokens tr[data-robot="arm-3"]'))
+        refused = subprocess.run(
+            [CLI, "info", "--server", self.server.address, "--token", secret,
+             "--timeout", "2"], capture_output=True, text=True)
+        self.assertNotEqual(refused.returncode, 0)
+        self.assertIn("UNAUTHENTICATED", refused.stderr)
+
 
 if __name__ == "__main__":
     if MISSING:

@@ -4,6 +4,10 @@
 // a real server (SQLite in a temporary folder) over its in-process channel.
 // A crash, or an answer that is not a status with a JSON body, is a bug.
 //
+// The server has one admin token (--admin-token-file), which every request
+// carries but those with bit 5 of byte 0, so that the token routes are
+// reached and a call without a token is refused.
+//
 // Input: byte 0 picks the method and the content type (bits 0–3); with bit
 // 4 the first line is the request's site, "HOST\tORIGIN\tREFERER\tCLIENT",
 // checked by a CrossSiteGuard first (as HttpGateway does; a refusal must be
@@ -16,6 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -27,15 +32,26 @@
 
 namespace {
 
+// "Bearer " and the server's admin token.
+std::string& AdminAuthorization() {
+  static std::string authorization;
+  return authorization;
+}
+
 objmem::http::JsonApi& Api() {
   static objmem::http::JsonApi* api = [] {
     char folder[] = "/tmp/objmem-http-fuzz-XXXXXX";
     objmem::server::ServerOptions options;
     options.listen = "127.0.0.1:0";
     options.storage.data_dir = mkdtemp(folder);
+    options.admin_token_file = options.storage.data_dir + "/admin-token";
     options.limits.max_points = 20'000;
     auto server = objmem::server::ObjmemServer::Start(options);
     if (!server.ok() || !(*server)->WaitUntilLoaded().ok()) std::abort();
+    std::ifstream token_file(options.admin_token_file);
+    std::string token;
+    if (!std::getline(token_file, token)) std::abort();
+    AdminAuthorization() = "Bearer " + token;
     // Kept for the whole run in a static, so LeakSanitizer sees it held.
     static objmem::server::ObjmemServer* running = server->release();
     return new objmem::http::JsonApi(running->InProcessChannel(),
@@ -102,6 +118,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   request.path = std::string(Line(input));
+  // Revoking the run's own admin would refuse every later input at the
+  // door, which is tested, and leave the rest of the run nothing to reach.
+  if (request.method == "DELETE" && request.path == "/v1/tokens/admin") {
+    return 0;
+  }
   std::string_view query = Line(input);
   while (!query.empty()) {
     const size_t amp = query.find('&');
@@ -114,6 +135,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                               : std::string(pair.substr(equals + 1)));
   }
   request.body = std::string(input);
+  if (!(data[0] & 0x20)) request.authorization = AdminAuthorization();
   const objmem::http::ApiResponse response = Api().Handle(request);
   if (response.status < 200 || response.status > 599) std::abort();
   const nlohmann::json body =

@@ -44,7 +44,8 @@ class HttpApiTest : public ::testing::Test {
     options.storage.data_dir = dir_.path() + "/data";
     options.limits.max_points = 5000;
     options.limits.max_message_bytes = max_message_bytes;
-    options.auth = auth;
+    options.auth =
+        auth ? server::AuthMode::kOn : server::AuthMode::kOnceAnyToken;
     options.http_cross_site = std::move(cross_site);
     absl::StatusOr<std::unique_ptr<server::ObjmemServer>> started =
         server::ObjmemServer::Start(options);
@@ -66,9 +67,9 @@ class HttpApiTest : public ::testing::Test {
     location.data_dir = dir_.path() + "/data";
     absl::StatusOr<storage::Storage> opened = storage::OpenStorage(location);
     EXPECT_TRUE(opened.ok()) << opened.status();
-    absl::StatusOr<std::string> token = opened->tokens->Add(robot, role);
+    absl::StatusOr<storage::NewToken> token = opened->tokens->Add(robot, role);
     EXPECT_TRUE(token.ok()) << token.status();
-    return *token;
+    return token->secret;
   }
 
   httplib::Result PostFile(const std::string& path, const std::string& file) {
@@ -816,6 +817,41 @@ TEST_F(HttpApiTest, TokensAndRolesAsForGrpc) {
   EXPECT_EQ(not_admin->status, 403);
   EXPECT_NE(not_admin->body.find("needs admin"), std::string::npos);
   EXPECT_EQ(http_->Delete(path, as(admin))->status, 200);
+
+  // Tokens, an admin's: added (the secret in this answer only), listed
+  // (never a secret), revoked; refused to a teacher with the role needed.
+  httplib::Result not_theirs = http_->Get("/v1/tokens", as(teacher));
+  EXPECT_EQ(not_theirs->status, 403);
+  EXPECT_NE(not_theirs->body.find("ListTokens needs admin"), std::string::npos)
+      << not_theirs->body;
+  json added = Body(
+      http_->Post("/v1/tokens?robot=arm-9&role=reader", as(admin), "", ""));
+  const std::string fresh = added["token"];
+  EXPECT_EQ(fresh.rfind("objmem_", 0), 0u) << added;
+  EXPECT_EQ(added["robot_id"], "arm-9");
+  EXPECT_EQ(added["role"], "reader");
+  EXPECT_EQ(http_->Get("/v1/categories", as(fresh))->status, 200);
+  httplib::Result tokens = http_->Get("/v1/tokens", as(admin));
+  ASSERT_EQ(tokens->status, 200) << tokens->body;
+  EXPECT_EQ(Body(tokens)["tokens"].size(), 4u) << tokens->body;
+  for (const std::string& secret : {reader, teacher, admin, fresh}) {
+    EXPECT_EQ(tokens->body.find(secret.substr(7)), std::string::npos);
+  }
+  httplib::Result bad_role =
+      http_->Post("/v1/tokens?robot=arm-9&role=king", as(admin), "", "");
+  EXPECT_EQ(bad_role->status, 400);
+  EXPECT_NE(bad_role->body.find("reader, teacher or admin"), std::string::npos)
+      << bad_role->body;
+  EXPECT_EQ(
+      http_->Post("/v1/tokens?robot=arm-9&rank=1", as(admin), "", "")->status,
+      400);
+  EXPECT_EQ(http_->Delete("/v1/tokens/nobody", as(admin))->status, 404);
+  json revoked = Body(http_->Delete("/v1/tokens/arm-9", as(admin)));
+  EXPECT_EQ(revoked["revoked_count"], 1);
+  EXPECT_EQ(http_->Get("/v1/categories", as(fresh))->status, 401);
+  EXPECT_EQ(http_->Put("/v1/tokens", as(admin), "", "")->status, 405);
+  EXPECT_EQ(Body(tokens = http_->Get("/v1/tokens", as(admin)))["tokens"].size(),
+            3u);
 }
 
 TEST_F(HttpApiTest, TlsWithTheServersCertificate) {

@@ -294,5 +294,53 @@ class PythonClientTest(unittest.TestCase):
         self.assertIn("recognition_id", inspect.getdoc(MemoryClient.correct))
 
 
+class PythonTokensTest(unittest.TestCase):
+    """The token calls, on a server of their own: its first admin token
+    from --admin-token-file, the door closed to calls without one."""
+
+    def test_an_admin_adds_lists_and_revokes(self):
+        from objmem import ObjmemError
+        with tempfile.TemporaryDirectory() as folder:
+            port_file = os.path.join(folder, "port")
+            token_file = os.path.join(folder, "admin-token")
+            server = subprocess.Popen(
+                [SERVER, "--listen", "127.0.0.1:0", "--data-dir",
+                 os.path.join(folder, "data"), "--port-file", port_file,
+                 "--admin-token-file", token_file], stderr=subprocess.DEVNULL)
+            try:
+                for _ in range(500):
+                    if os.path.exists(port_file) and open(port_file).read().strip():
+                        break
+                    time.sleep(0.01)
+                address = "127.0.0.1:" + open(port_file).read().strip()
+                admin = MemoryClient(address, token=open(token_file).read().strip())
+                admin.wait_until_serving(timeout=10)
+                self.assertEqual(admin.info().auth, "on")
+                added = admin.add_token("arm-5", "teacher")
+                self.assertTrue(added.token.startswith("objmem_"))
+                self.assertEqual(added.info.robot_id, "arm-5")
+                teacher = MemoryClient(address, token=added.token)
+                teacher.teach("crate", *synthetic_view(41))
+                self.assertEqual([(t.robot_id, t.role) for t in admin.list_tokens()],
+                                 [("admin", "admin"), ("arm-5", "teacher")])
+                with self.assertRaises(ObjmemError) as raised:
+                    teacher.list_tokens()
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.PERMISSION_DENIED)
+                self.assertIn("needs admin", raised.exception.details())
+                self.assertEqual(admin.revoke_token("arm-5"), 1)
+                with self.assertRaises(ObjmemError) as raised:
+                    teacher.teach("crate", *synthetic_view(41))
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+                anonymous = MemoryClient(address, robot_id="nobody")
+                with self.assertRaises(ObjmemError) as raised:
+                    anonymous.categories()
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+                for client in (admin, teacher, anonymous):
+                    client.close()
+            finally:
+                server.terminate()
+                server.wait(timeout=20)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

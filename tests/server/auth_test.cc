@@ -3,6 +3,11 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
@@ -40,6 +45,37 @@ MemoryClient WithToken(const ServerProcess& server, const std::string& token,
   credentials.token = token;
   return MemoryClient(server.address(), claimed_robot, std::chrono::seconds(10),
                       credentials);
+}
+
+// Whether the client's Recognize is refused UNAUTHENTICATED within
+// `bound`, polling.
+bool RefusedWithin(MemoryClient& client, const PointCloud& cloud,
+                   std::chrono::milliseconds bound) {
+  const auto deadline = std::chrono::steady_clock::now() + bound;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (client.Recognize(cloud).status().code() ==
+        absl::StatusCode::kUnauthenticated) {
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// `objmem ARGS --server ADDRESS [--token TOKEN] 2>&1`: its exit code, with
+// its output in `out`.
+int Objmem(const ServerProcess& server, const std::string& args,
+           const std::string& token, std::string& out) {
+  return RunCommand(
+      absl::StrCat(OBJMEM_CLI_BINARY, " ", args, " --server ", server.address(),
+                   token.empty() ? "" : " --token " + token, " 2>&1"),
+      out);
+}
+
+// The last line of a command's output.
+std::string LastLine(const std::string& out) {
+  std::string trimmed(absl::StripTrailingAsciiWhitespace(out));
+  return trimmed.substr(trimmed.rfind('\n') + 1);
 }
 
 TEST(AuthTest, TokensAndRolesDecideWhoMayDoWhat) {
@@ -104,8 +140,10 @@ TEST(AuthTest, TokensAndRolesDecideWhoMayDoWhat) {
   EXPECT_TRUE(as_admin.Backup(dir.path() + "/copy.db").ok());
   EXPECT_TRUE(as_admin.DeleteInstance(*id).ok());
 
-  // Tokens added and revoked while the server runs count at the next call.
+  // Tokens added and revoked in the database while the server runs count
+  // within the token store's refresh.
   const std::string late = AddToken(data, "arm-8", "teacher");
+  std::this_thread::sleep_for(storage::TokenStore::kMissRefresh);
   EXPECT_TRUE(WithToken(server, late).Teach("cup", cup).ok());
   std::string out;
   ASSERT_EQ(
@@ -114,8 +152,10 @@ TEST(AuthTest, TokensAndRolesDecideWhoMayDoWhat) {
                  out),
       0)
       << out;
-  EXPECT_EQ(WithToken(server, late).Teach("cup", cup).status().code(),
-            absl::StatusCode::kUnauthenticated);
+  MemoryClient as_late = WithToken(server, late);
+  EXPECT_TRUE(RefusedWithin(
+      as_late, cup,
+      storage::TokenStore::kRefresh + std::chrono::milliseconds(500)));
   // The list shows robots and roles, never a token.
   ASSERT_EQ(RunCommand(absl::StrCat(OBJMEM_SERVER_BINARY,
                                     " token list --data-dir ", data),
@@ -148,6 +188,147 @@ TEST(AuthTest, TokensAndRolesDecideWhoMayDoWhat) {
                  out),
       0);
   EXPECT_NE(out.find("reader, teacher or admin"), std::string::npos) << out;
+}
+
+// Issue 45 §1: tokens managed on a running server over gRPC (the objmem
+// CLI), the door that closes once a token exists on loopback too, and
+// --auth off said aloud.
+TEST(AuthTest, TokensAreManagedOnARunningServer) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  ServerProcess server(data);
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient named(server.address(), "arm-1");
+  ASSERT_TRUE(named.WaitUntilServing(std::chrono::seconds(10)).ok());
+  const PointCloud cup = SampleCloud("cup", 0);
+  std::string out;
+
+  // No token yet: open on loopback, and the token verbs say how to begin.
+  EXPECT_EQ(named.GetMemoryInfo()->auth(), "open");
+  EXPECT_TRUE(named.Teach("cup", cup).ok());
+  EXPECT_EQ(Objmem(server, "token list", "", out), 1);
+  EXPECT_NE(out.find("FAILED_PRECONDITION"), std::string::npos) << out;
+  EXPECT_NE(out.find("objmem-server token add"), std::string::npos) << out;
+
+  // The bootstrap, with the server running: the door closes to calls
+  // without a token within the store's refresh.
+  const std::string admin = AddToken(data, "ops", "admin");
+  EXPECT_TRUE(RefusedWithin(
+      named, cup,
+      storage::TokenStore::kRefresh + std::chrono::milliseconds(500)));
+  MemoryClient as_admin = WithToken(server, admin);
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = as_admin.GetMemoryInfo();
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->auth(), "on");
+  EXPECT_EQ(info->token_count(), 1);
+
+  // An admin adds a teacher's token: its secret is the last line, and it
+  // works at its first call.
+  ASSERT_EQ(
+      Objmem(server, "token add --robot arm-2 --role teacher", admin, out), 0)
+      << out;
+  const std::string teacher = LastLine(out);
+  ASSERT_EQ(teacher.rfind("objmem_", 0), 0u) << out;
+  MemoryClient as_teacher = WithToken(server, teacher);
+  absl::StatusOr<int64_t> taught = as_teacher.Teach("cup", cup);
+  ASSERT_TRUE(taught.ok()) << taught.status();
+  EXPECT_EQ(as_teacher.GetInstance(*taught)->robot_id(), "arm-2");
+
+  // Only an admin manages tokens; the refusal names the role needed.
+  EXPECT_EQ(Objmem(server, "token list", teacher, out), 1);
+  EXPECT_NE(out.find("PERMISSION_DENIED"), std::string::npos) << out;
+  EXPECT_NE(out.find("ListTokens needs admin"), std::string::npos) << out;
+
+  // The list: robots, roles and uses, never a secret.
+  ASSERT_EQ(Objmem(server, "token list --json", admin, out), 0) << out;
+  const nlohmann::json listed = nlohmann::json::parse(out);
+  ASSERT_EQ(listed["tokens"].size(), 2u) << out;
+  for (const nlohmann::json& token : listed["tokens"]) {
+    EXPECT_GT(token["last_used_unix_micros"].get<int64_t>(), 0) << token;
+  }
+  EXPECT_EQ(listed["tokens"][0]["robot_id"], "arm-2");  // by robot
+  EXPECT_EQ(listed["tokens"][0]["role"], "teacher");
+  EXPECT_EQ(out.find(teacher.substr(7)), std::string::npos) << out;
+  EXPECT_EQ(out.find(admin.substr(7)), std::string::npos) << out;
+  ASSERT_EQ(Objmem(server, "token list", admin, out), 0) << out;
+  EXPECT_NE(out.find("arm-2"), std::string::npos) << out;
+
+  // Bad requests change nothing.
+  EXPECT_EQ(Objmem(server, "token add --robot x --role king", admin, out), 1);
+  EXPECT_NE(out.find("INVALID_ARGUMENT"), std::string::npos) << out;
+  EXPECT_NE(out.find("reader, teacher or admin"), std::string::npos) << out;
+  EXPECT_EQ(
+      Objmem(server, "token add --robot 'two words' --role reader", admin, out),
+      1);
+  EXPECT_NE(out.find("robot id must be"), std::string::npos) << out;
+  EXPECT_EQ(Objmem(server, "token revoke --robot nobody", admin, out), 1);
+  EXPECT_NE(out.find("NOT_FOUND"), std::string::npos) << out;
+  EXPECT_EQ(as_admin.ListTokens()->tokens_size(), 2);
+
+  // Revoked through the server: refused at its next call, without a word
+  // of the secret.
+  ASSERT_EQ(Objmem(server, "token revoke --robot arm-2", admin, out), 0) << out;
+  absl::Status refused = as_teacher.Teach("cup", cup).status();
+  EXPECT_EQ(refused.code(), absl::StatusCode::kUnauthenticated) << refused;
+  EXPECT_NE(refused.message().find("unknown or revoked"), std::string::npos);
+  EXPECT_EQ(refused.message().find(teacher.substr(7)), std::string::npos);
+
+  // --auth off with tokens present says so at start and in the info.
+  ASSERT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+  ServerProcess off(data, {"--auth", "off"});
+  ASSERT_TRUE(off.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient unchecked(off.address(), "arm-1");
+  ASSERT_TRUE(unchecked.WaitUntilServing(std::chrono::seconds(10)).ok());
+  EXPECT_EQ(unchecked.GetMemoryInfo()->auth(), "off");
+  EXPECT_TRUE(unchecked.Teach("cup", cup).ok());
+  EXPECT_NE(ReadTextFile(off.log_path()).find("auth off: 1 token not checked"),
+            std::string::npos)
+      << ReadTextFile(off.log_path());
+}
+
+// The one-time option: the first admin token of a memory with none, in a
+// new file only its owner reads; ignored once tokens exist; refused over a
+// file that is there already.
+TEST(AuthTest, TheFirstAdminTokenFromAFile) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  const std::string file = dir.path() + "/admin-token";
+  std::string token;
+  {
+    ServerProcess server(data, {"--admin-token-file", file});
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    token = std::string(absl::StripAsciiWhitespace(ReadTextFile(file)));
+    ASSERT_EQ(token.rfind("objmem_", 0), 0u) << token;
+    struct stat st {};
+    ASSERT_EQ(stat(file.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    MemoryClient as_admin = WithToken(server, token);
+    ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+    absl::StatusOr<v1::ListTokensResponse> tokens = as_admin.ListTokens();
+    ASSERT_TRUE(tokens.ok()) << tokens.status();
+    ASSERT_EQ(tokens->tokens_size(), 1);
+    EXPECT_EQ(tokens->tokens(0).robot_id(), "admin");
+    EXPECT_EQ(tokens->tokens(0).role(), "admin");
+    ASSERT_EQ(server.Stop(SIGTERM, std::chrono::seconds(10)), 0);
+  }
+  {
+    // Tokens exist: the option is a no-op, the file and token unchanged.
+    ServerProcess again(data, {"--admin-token-file", file});
+    ASSERT_TRUE(again.WaitForPort(std::chrono::seconds(10)));
+    EXPECT_EQ(std::string(absl::StripAsciiWhitespace(ReadTextFile(file))),
+              token);
+    MemoryClient as_admin = WithToken(again, token);
+    ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+    EXPECT_EQ(as_admin.ListTokens()->tokens_size(), 1);
+  }
+  // A memory without tokens and a file there already: a clear refusal.
+  const std::string other = dir.path() + "/other";
+  ServerProcess refused(other, {"--admin-token-file", file});
+  EXPECT_FALSE(refused.WaitForPort(std::chrono::seconds(10)));
+  EXPECT_EQ(refused.Stop(SIGTERM, std::chrono::seconds(5)), 1);
+  const std::string log = ReadTextFile(refused.log_path());
+  EXPECT_NE(log.find("--admin-token-file"), std::string::npos) << log;
+  EXPECT_NE(log.find("must be a new file"), std::string::npos) << log;
 }
 
 TEST(AuthTest, TlsWithATestCaAndPlaintextOnlyOnLoopback) {

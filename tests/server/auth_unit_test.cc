@@ -16,7 +16,7 @@ namespace {
 using Metadata = Authenticator::Metadata;
 
 TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
-  const Authenticator auth(nullptr);
+  const Authenticator auth(nullptr, AuthMode::kOff);
   Metadata none;
   absl::StatusOr<std::string> missing =
       auth.Authenticate(none, ServerMetrics::kRecognize);
@@ -38,9 +38,9 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
-  const std::string reader = *tokens->Add("eye", "reader");
-  const std::string admin = *tokens->Add("ops", "admin");
-  const Authenticator auth(tokens.get());
+  const std::string reader = tokens->Add("eye", "reader")->secret;
+  const std::string admin = tokens->Add("ops", "admin")->secret;
+  const Authenticator auth(tokens.get(), AuthMode::kOn);
 
   Metadata none = {{"x-robot-id", "eye"}};  // not a credential with tokens
   EXPECT_EQ(auth.Authenticate(none, ServerMetrics::kRecognize).status().code(),
@@ -67,14 +67,62 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   EXPECT_TRUE(auth.Authenticate(as_admin, ServerMetrics::kBackup).ok());
 }
 
+// --auth auto on loopback: open while the memory has no token, closed from
+// the first one on, open again once the last is revoked; the token RPCs
+// need an admin's token even while open, and under --auth off always fail.
+TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
+  testing::TempDir dir;
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
+  std::unique_ptr<storage::TokenStore> tokens =
+      std::move(storage::OpenStorage(location)->tokens);
+  const Authenticator auth(tokens.get(), AuthMode::kOnceAnyToken);
+  Metadata named = {{"x-robot-id", "arm-7"}};
+  EXPECT_EQ(*auth.Authenticate(named, ServerMetrics::kTeach), "arm-7");
+  EXPECT_FALSE(auth.State()->tokens_required);
+  EXPECT_EQ(AuthStateName(*auth.State()), "open");
+  absl::StatusOr<std::string> add =
+      auth.Authenticate(named, ServerMetrics::kAddToken);
+  EXPECT_EQ(add.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(add.status().message().find("objmem-server token add"),
+            std::string::npos)
+      << add.status();
+
+  const std::string admin = tokens->Add("ops", "admin")->secret;
+  absl::StatusOr<std::string> refused =
+      auth.Authenticate(named, ServerMetrics::kRecognize);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(refused.status().message().find(admin), std::string::npos);
+  const std::string header = "Bearer " + admin;
+  Metadata as_admin = {{"authorization", header}};
+  EXPECT_EQ(*auth.Authenticate(as_admin, ServerMetrics::kAddToken), "ops");
+  absl::StatusOr<AuthState> state = auth.State();
+  ASSERT_TRUE(state.ok()) << state.status();
+  EXPECT_TRUE(state->tokens_required);
+  EXPECT_EQ(state->token_count, 1u);
+  EXPECT_EQ(DescribeAuthState(*state), "tokens required (1 token)");
+
+  ASSERT_TRUE(tokens->Revoke("ops").ok());
+  EXPECT_TRUE(auth.Authenticate(named, ServerMetrics::kRecognize).ok());
+
+  // --auth off says what it leaves unchecked.
+  (void)tokens->Add("ops", "admin");
+  const Authenticator off(tokens.get(), AuthMode::kOff);
+  EXPECT_TRUE(off.Authenticate(named, ServerMetrics::kTeach).ok());
+  EXPECT_EQ(
+      off.Authenticate(as_admin, ServerMetrics::kListTokens).status().code(),
+      absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(DescribeAuthState(*off.State()), "off: 1 token not checked");
+}
+
 TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
   testing::TempDir dir;
   storage::StorageLocation location;
   location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
-  const std::string token = *tokens->Add("odd", "superuser");
-  const Authenticator auth(tokens.get());
+  const std::string token = tokens->Add("odd", "superuser")->secret;
+  const Authenticator auth(tokens.get(), AuthMode::kOn);
   const std::string header = "Bearer " + token;
   Metadata metadata = {{"authorization", header}};
   absl::StatusOr<std::string> robot =
@@ -106,7 +154,8 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"ForgetCategory", Role::kAdmin},  {"GetMemoryInfo", Role::kReader},
       {"Backup", Role::kAdmin},          {"RecognizeScene", Role::kReader},
       {"TrackFrame", Role::kReader},     {"TrackScenes", Role::kReader},
-      {"FindObjects", Role::kReader},
+      {"FindObjects", Role::kReader},    {"AddToken", Role::kAdmin},
+      {"RevokeToken", Role::kAdmin},     {"ListTokens", Role::kAdmin},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

@@ -7,6 +7,8 @@
 #include <signal.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <set>
@@ -16,6 +18,7 @@
 #include "absl/strings/str_join.h"
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
+#include "storage/token_store.h"
 #include "tests/postgres_server.h"
 #include "tests/server/replica_cluster.h"
 
@@ -180,9 +183,11 @@ TEST(ReplicationTest, TokensLastReadServeThroughADatabaseOutage) {
   EXPECT_TRUE(healed.ok()) << healed.status();
 }
 
-// §5.5: deletes and forgets through one replica reach the others; a token
-// revoked with `objmem-server token revoke --database` is refused by every
-// replica at its next call.
+// §5.5: deletes and forgets through one replica reach the others. Issue 45
+// §1: a token added through one replica works on every other, and one
+// revoked through it (or with `objmem-server token revoke --database`) is
+// refused by it at its next call and by every other within the token
+// store's refresh (the times are printed).
 TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
   OBJMEM_START_POSTGRES(postgres);
   const std::string uri = postgres->Uri();
@@ -226,14 +231,57 @@ TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
               absl::StatusCode::kNotFound);
     EXPECT_TRUE(direct[i]->GetInstance(ids[4]).ok());
   }
+
+  absl::StatusOr<v1::AddTokenResponse> added =
+      direct[0]->AddToken("arm-2", "reader");
+  ASSERT_TRUE(added.ok()) << added.status();
+  client::ClientCredentials reader;
+  reader.token = added->token();
+  std::vector<std::unique_ptr<MemoryClient>> readers;
+  for (size_t i = 0; i < 3; ++i) {
+    readers.push_back(std::make_unique<MemoryClient>(
+        cluster.replica(i).address(), "arm-2", seconds(10), reader));
+    EXPECT_TRUE(Eventually([&] { return readers[i]->ListCategories().ok(); }))
+        << "replica " << i << " never took the new token";
+  }
+  // Refused, polled every millisecond: how long each replica took.
+  const auto refused_after = [&](MemoryClient& client,
+                                 std::chrono::steady_clock::time_point since) {
+    const auto bound = since + storage::TokenStore::kRefresh + seconds(1);
+    while (std::chrono::steady_clock::now() < bound) {
+      if (client.ListCategories().status().code() ==
+          absl::StatusCode::kUnauthenticated) {
+        return std::chrono::duration_cast<std::chrono::milliseconds>(
+            std::chrono::steady_clock::now() - since);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return std::chrono::milliseconds::max();
+  };
+  ASSERT_EQ(*direct[0]->RevokeToken("arm-2"), 1);
+  const auto revoked = std::chrono::steady_clock::now();
+  EXPECT_EQ(readers[0]->ListCategories().status().code(),
+            absl::StatusCode::kUnauthenticated);
+  for (size_t i = 1; i < 3; ++i) {
+    const std::chrono::milliseconds took = refused_after(*readers[i], revoked);
+    EXPECT_LE(took,
+              storage::TokenStore::kRefresh + std::chrono::milliseconds(250))
+        << "replica " << i;
+    std::printf(
+        "a token revoked through replica 0 is refused by replica %zu "
+        "after %lld ms\n",
+        i, static_cast<long long>(took.count()));
+  }
+
   ASSERT_EQ(RunCommand(std::string(OBJMEM_SERVER_BINARY) +
                            " token revoke --database " + uri + " --robot arm-1",
                        output),
             0)
       << output;
+  const auto revoked_offline = std::chrono::steady_clock::now();
   for (size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(direct[i]->ListCategories().status().code(),
-              absl::StatusCode::kUnauthenticated)
+    EXPECT_LE(refused_after(*direct[i], revoked_offline),
+              storage::TokenStore::kRefresh + std::chrono::milliseconds(250))
         << "replica " << i << " still takes a revoked token";
   }
 }

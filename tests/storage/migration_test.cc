@@ -49,7 +49,7 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
     }
     // The last one deleted: its id must not come back in PostgreSQL.
     ASSERT_TRUE(storage->memory->CommitDelete(instances.back().id).ok());
-    token = *storage->tokens->Add("arm-1", "teacher");
+    token = storage->tokens->Add("arm-1", "teacher")->secret;
   }
   const std::string uri = postgres->Uri();
   absl::StatusOr<MigrationSummary> summary =

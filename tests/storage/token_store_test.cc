@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
+#include "memory/instance.h"
 #include "storage/postgres_token_store.h"
 #include "storage/sqlite_token_store.h"
 #include "tests/storage/storage_backends.h"
@@ -23,11 +26,18 @@ TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  absl::StatusOr<std::string> teacher = tokens->Add("arm-1", "teacher");
-  absl::StatusOr<std::string> admin = tokens->Add("ops", "admin");
-  ASSERT_TRUE(teacher.ok() && admin.ok());
+  EXPECT_EQ(*tokens->Count(), 0u);
+  absl::StatusOr<NewToken> made_teacher = tokens->Add("arm-1", "teacher");
+  absl::StatusOr<NewToken> made_admin = tokens->Add("ops", "admin");
+  ASSERT_TRUE(made_teacher.ok() && made_admin.ok());
+  const std::string* teacher = &made_teacher->secret;
+  const std::string* admin = &made_admin->secret;
   EXPECT_NE(*teacher, *admin);
   EXPECT_EQ(teacher->rfind("objmem_", 0), 0u);
+  EXPECT_EQ(made_teacher->record.robot_id, "arm-1");
+  EXPECT_EQ(made_teacher->record.role, "teacher");
+  EXPECT_EQ(made_teacher->record.sha256_prefix.size(), 12u);
+  EXPECT_EQ(*tokens->Count(), 2u);
 
   absl::StatusOr<Credential> who = tokens->Authenticate(*teacher);
   ASSERT_TRUE(who.ok()) << who.status();
@@ -44,20 +54,24 @@ TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   EXPECT_TRUE(tokens->Authenticate(*admin).ok());
   EXPECT_EQ(tokens->Revoke("arm-1").status().code(),
             absl::StatusCode::kNotFound);
+  EXPECT_EQ(*tokens->Count(), 1u);
 }
 
 TEST_P(TokenStoreTest, ListNeverShowsTheToken) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  absl::StatusOr<std::string> token = tokens->Add("cam", "reader");
-  ASSERT_TRUE(token.ok());
+  absl::StatusOr<NewToken> made = tokens->Add("cam", "reader");
+  ASSERT_TRUE(made.ok());
+  const std::string* token = &made->secret;
   absl::StatusOr<std::vector<TokenRecord>> records = tokens->List();
   ASSERT_TRUE(records.ok());
   ASSERT_EQ(records->size(), 1u);
   EXPECT_EQ((*records)[0].robot_id, "cam");
   EXPECT_EQ((*records)[0].role, "reader");
   EXPECT_EQ((*records)[0].sha256_prefix.size(), 12u);
+  EXPECT_EQ((*records)[0].sha256_prefix, made->record.sha256_prefix);
+  EXPECT_EQ((*records)[0].last_used_unix_micros, 0);
   EXPECT_EQ(token->find((*records)[0].sha256_prefix), std::string::npos);
   // The database holds the hash only.
   const std::string db =
@@ -77,7 +91,7 @@ TEST_P(TokenStoreTest, ABadRobotIdIsRefused) {
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
   for (const char* robot : {"", "has space", "semi;colon"}) {
-    absl::StatusOr<std::string> token = tokens->Add(robot, "reader");
+    absl::StatusOr<NewToken> token = tokens->Add(robot, "reader");
     ASSERT_FALSE(token.ok()) << robot;
     EXPECT_EQ(token.status().code(), absl::StatusCode::kInvalidArgument);
   }
@@ -85,16 +99,53 @@ TEST_P(TokenStoreTest, ABadRobotIdIsRefused) {
   EXPECT_TRUE(tokens->Add(std::string(64, 'r'), "reader").ok());
 }
 
+// A change made through another connection (another process, another
+// replica) counts within TokenStore::kRefresh: a new token at once (after
+// kMissRefresh at most), a revoked one within the refresh.
 TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   Storage server = Open();
   Storage cli = Open();
   ASSERT_NE(server.tokens, nullptr);
   ASSERT_NE(cli.tokens, nullptr);
-  absl::StatusOr<std::string> token = cli.tokens->Add("late", "teacher");
+  EXPECT_EQ(*server.tokens->Count(), 0u);
+  absl::StatusOr<NewToken> token = cli.tokens->Add("late", "teacher");
   ASSERT_TRUE(token.ok());
-  EXPECT_TRUE(server.tokens->Authenticate(*token).ok());
+  std::this_thread::sleep_for(TokenStore::kMissRefresh);
+  EXPECT_TRUE(server.tokens->Authenticate(token->secret).ok());
   ASSERT_TRUE(cli.tokens->Revoke("late").ok());
-  EXPECT_FALSE(server.tokens->Authenticate(*token).ok());
+  const auto revoked = std::chrono::steady_clock::now();
+  while (server.tokens->Authenticate(token->secret).ok()) {
+    ASSERT_LT(std::chrono::steady_clock::now() - revoked,
+              TokenStore::kRefresh + std::chrono::milliseconds(250));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(server.tokens->Authenticate(token->secret).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(*server.tokens->Count(), 0u);
+}
+
+// A token's use reaches the database at its first call, and another
+// connection lists it; later uses within kLastUsedStep stay in RAM (the
+// store that saw them lists them).
+TEST_P(TokenStoreTest, ALastUseIsListedEverywhere) {
+  Storage server = Open();
+  Storage cli = Open();
+  ASSERT_NE(server.tokens, nullptr);
+  absl::StatusOr<NewToken> token = cli.tokens->Add("cam", "reader");
+  ASSERT_TRUE(token.ok());
+  const int64_t before = UnixMicros();
+  std::this_thread::sleep_for(TokenStore::kMissRefresh);
+  ASSERT_TRUE(server.tokens->Authenticate(token->secret).ok());
+  absl::StatusOr<std::vector<TokenRecord>> listed = cli.tokens->List();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 1u);
+  const int64_t first_use = (*listed)[0].last_used_unix_micros;
+  EXPECT_GE(first_use, before);
+  EXPECT_LE(first_use, UnixMicros());
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(server.tokens->Authenticate(token->secret).ok());
+  EXPECT_EQ((*cli.tokens->List())[0].last_used_unix_micros, first_use);
+  EXPECT_GT((*server.tokens->List())[0].last_used_unix_micros, first_use);
 }
 
 // The token table belongs to the memory's schema: a token store opened on a

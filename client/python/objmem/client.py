@@ -85,6 +85,10 @@ _RPCS = {
     "ForgetCategory": "write",
     "GetMemoryInfo": "call",
     "Backup": "call",
+    # Tokens are no part of the memory's versions either.
+    "AddToken": "call",
+    "RevokeToken": "call",
+    "ListTokens": "call",
 }
 
 
@@ -402,3 +406,18 @@ class MemoryClient:
         """A copy of the server's database at `destination`, a path on the
         server's machine (admin role)."""
         return self._rpc("Backup", pb.BackupRequest(destination=destination))
+
+    def add_token(self, robot_id: str, role: str) -> pb.AddTokenResponse:
+        """A new bearer token for the robot (admin role): `.token` is its
+        secret, returned this once; `.info` its row (robot_id, role,
+        created and last used in unix microseconds, sha256_prefix)."""
+        return self._rpc("AddToken", pb.AddTokenRequest(robot_id=robot_id, role=role))
+
+    def revoke_token(self, robot_id: str) -> int:
+        """Revokes every token of the robot (admin role); how many."""
+        return self._rpc("RevokeToken",
+                         pb.RevokeTokenRequest(robot_id=robot_id)).revoked_count
+
+    def list_tokens(self) -> List[pb.TokenInfo]:
+        """The memory's tokens (admin role), never their secrets."""
+        return list(self._rpc("ListTokens", pb.ListTokensRequest()).tokens)

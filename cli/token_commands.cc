@@ -1,0 +1,124 @@
+#include "cli/token_commands.h"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "cli/credential_options.h"
+#include "client/memory_client.h"
+#include "http/json_mapping.h"
+
+namespace objmem::cli {
+namespace {
+
+// UtcTime of a unix time in microseconds; "-" for 0 (never).
+std::string UtcMicros(int64_t unix_micros) {
+  return unix_micros == 0 ? "-" : UtcTime(unix_micros / 1e6);
+}
+
+// The memory verbs' connection options but --robot: the token verbs speak
+// with an admin's token, which names its robot, so their own --robot is
+// the robot a token is for.
+void AddAdminConnectionOptions(CLI::App& command, Connection& c) {
+  AddConnectionOptions(command, c);
+  command.remove_option(command.get_option("--robot"));
+}
+
+}  // namespace
+
+void AddTokenCommands(CLI::App& app, std::function<int()>& run) {
+  CLI::App* token = app.add_subcommand(
+      "token", "Add, revoke or list the memory's tokens (an admin's --token)");
+  token->require_subcommand(1);
+  // token add --robot R --role ROLE
+  {
+    auto c = std::make_shared<Connection>();
+    auto robot = std::make_shared<std::string>();
+    auto role = std::make_shared<std::string>();
+    CLI::App* cmd = token->add_subcommand(
+        "add", "Make a token for a robot; prints its secret, shown this once");
+    AddAdminConnectionOptions(*cmd, *c);
+    cmd->add_option("--robot", *robot, "the robot the token speaks for")
+        ->required();
+    cmd->add_option("--role", *role, "reader, teacher or admin")->required();
+    cmd->callback([=, &run] {
+      run = [=] {
+        client::MemoryClient client = Connect(*c);
+        absl::StatusOr<v1::AddTokenResponse> added =
+            client.AddToken(*robot, *role);
+        if (!added.ok()) return Fail("token add", added.status());
+        if (c->json) {
+          nlohmann::json out = http::TokenToJson(added->info());
+          out["token"] = added->token();
+          std::cout << out.dump() << "\n";
+        } else {
+          std::cout << "token " << added->info().sha256_prefix()
+                    << " for robot " << added->info().robot_id() << " ("
+                    << added->info().role()
+                    << "); its secret, shown this once:\n"
+                    << added->token() << "\n";
+        }
+        return 0;
+      };
+    });
+  }
+  // token revoke --robot R
+  {
+    auto c = std::make_shared<Connection>();
+    auto robot = std::make_shared<std::string>();
+    CLI::App* cmd =
+        token->add_subcommand("revoke", "Revoke every token of a robot");
+    AddAdminConnectionOptions(*cmd, *c);
+    cmd->add_option("--robot", *robot, "the robot")->required();
+    cmd->callback([=, &run] {
+      run = [=] {
+        client::MemoryClient client = Connect(*c);
+        absl::StatusOr<int64_t> revoked = client.RevokeToken(*robot);
+        if (!revoked.ok()) return Fail("token revoke", revoked.status());
+        if (c->json) {
+          std::cout << nlohmann::json{{"robot_id", *robot},
+                                      {"revoked_count", *revoked}}
+                           .dump()
+                    << "\n";
+        } else {
+          std::cout << "revoked " << *revoked << " token(s) of " << *robot
+                    << "\n";
+        }
+        return 0;
+      };
+    });
+  }
+  // token list
+  {
+    auto c = std::make_shared<Connection>();
+    CLI::App* cmd = token->add_subcommand(
+        "list", "The memory's tokens: robot, role, created, last used");
+    AddAdminConnectionOptions(*cmd, *c);
+    cmd->callback([=, &run] {
+      run = [=] {
+        client::MemoryClient client = Connect(*c);
+        absl::StatusOr<v1::ListTokensResponse> tokens = client.ListTokens();
+        if (!tokens.ok()) return Fail("token list", tokens.status());
+        if (c->json) {
+          std::cout << http::TokensToJson(*tokens).dump() << "\n";
+          return 0;
+        }
+        std::printf("%-24s %-8s %-20s %-20s %s\n", "ROBOT", "ROLE",
+                    "CREATED (UTC)", "LAST USED (UTC)", "SHA-256");
+        for (const v1::TokenInfo& t : tokens->tokens()) {
+          std::printf("%-24s %-8s %-20s %-20s %s\n", t.robot_id().c_str(),
+                      t.role().c_str(),
+                      UtcMicros(t.created_unix_micros()).c_str(),
+                      UtcMicros(t.last_used_unix_micros()).c_str(),
+                      t.sha256_prefix().c_str());
+        }
+        return 0;
+      };
+    });
+  }
+}
+
+}  // namespace objmem::cli
