@@ -1,5 +1,6 @@
 #include "cli/token_commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,17 +39,21 @@ void AddTokenCommands(CLI::App& app, std::function<int()>& run) {
     auto c = std::make_shared<Connection>();
     auto robot = std::make_shared<std::string>();
     auto role = std::make_shared<std::string>();
+    auto days = std::make_shared<double>(0);
     CLI::App* cmd = token->add_subcommand(
         "add", "Make a token for a robot; prints its secret, shown this once");
     AddAdminConnectionOptions(*cmd, *c);
     cmd->add_option("--robot", *robot, "the robot the token speaks for")
         ->required();
     cmd->add_option("--role", *role, "reader, teacher or admin")->required();
+    cmd->add_option("--expires-in-days", *days,
+                    "refused this many days from now (0: never)")
+        ->capture_default_str();
     cmd->callback([=, &run] {
       run = [=] {
         client::MemoryClient client = Connect(*c);
-        absl::StatusOr<v1::AddTokenResponse> added =
-            client.AddToken(*robot, *role);
+        absl::StatusOr<v1::AddTokenResponse> added = client.AddToken(
+            *robot, *role, static_cast<int64_t>(std::llround(*days * 86400)));
         if (!added.ok()) return Fail("token add", added.status());
         if (c->json) {
           nlohmann::json out = http::TokenToJson(added->info());
@@ -106,13 +111,15 @@ void AddTokenCommands(CLI::App& app, std::function<int()>& run) {
           std::cout << http::TokensToJson(*tokens).dump() << "\n";
           return 0;
         }
-        std::printf("%-24s %-8s %-20s %-20s %s\n", "ROBOT", "ROLE",
-                    "CREATED (UTC)", "LAST USED (UTC)", "SHA-256");
+        std::printf("%-24s %-8s %-20s %-20s %-20s %s\n", "ROBOT", "ROLE",
+                    "CREATED (UTC)", "LAST USED (UTC)", "EXPIRES (UTC)",
+                    "SHA-256");
         for (const v1::TokenInfo& t : tokens->tokens()) {
-          std::printf("%-24s %-8s %-20s %-20s %s\n", t.robot_id().c_str(),
+          std::printf("%-24s %-8s %-20s %-20s %-20s %s\n", t.robot_id().c_str(),
                       t.role().c_str(),
                       UtcMicros(t.created_unix_micros()).c_str(),
                       UtcMicros(t.last_used_unix_micros()).c_str(),
+                      UtcMicros(t.expires_unix_micros()).c_str(),
                       t.sha256_prefix().c_str());
         }
         return 0;

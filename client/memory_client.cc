@@ -235,10 +235,12 @@ absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
 }
 
 absl::StatusOr<v1::AddTokenResponse> MemoryClient::AddToken(
-    const std::string& robot_id, const std::string& role) {
+    const std::string& robot_id, const std::string& role,
+    int64_t expires_in_seconds) {
   v1::AddTokenRequest request;
   request.set_robot_id(robot_id);
   request.set_role(role);
+  request.set_expires_in_seconds(expires_in_seconds);
   return Call(&v1::PerceptualMemory::Stub::AddToken, request);
 }
 

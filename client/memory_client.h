@@ -99,8 +99,10 @@ class MemoryClient {
   // server's machine.
   absl::StatusOr<v1::BackupResponse> Backup(const std::string& destination);
   // The memory's tokens (an admin's token only).
+  // expires_in_seconds 0: never.
   absl::StatusOr<v1::AddTokenResponse> AddToken(const std::string& robot_id,
-                                                const std::string& role);
+                                                const std::string& role,
+                                                int64_t expires_in_seconds = 0);
   absl::StatusOr<int64_t> RevokeToken(const std::string& robot_id);
   absl::StatusOr<v1::ListTokensResponse> ListTokens();
 

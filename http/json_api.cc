@@ -273,11 +273,17 @@ absl::StatusOr<ApiResponse> JsonApi::Tokens(const ApiRequest& request) const {
 }
 
 absl::StatusOr<ApiResponse> JsonApi::AddToken(const ApiRequest& request) const {
-  absl::StatusOr<Query> query = Query::Check(request, {"robot", "role"});
+  absl::StatusOr<Query> query =
+      Query::Check(request, {"robot", "role", "expires_in_seconds"});
   if (!query.ok()) return query.status();
+  absl::StatusOr<std::optional<int64_t>> expires =
+      query->Integer("expires_in_seconds", std::numeric_limits<int64_t>::min(),
+                     std::numeric_limits<int64_t>::max());
+  if (!expires.ok()) return expires.status();
   v1::AddTokenRequest add;
   add.set_robot_id(query->Text("robot").value_or(""));
   add.set_role(query->Text("role").value_or(""));
+  add.set_expires_in_seconds(expires->value_or(0));
   absl::StatusOr<v1::AddTokenResponse> added =
       Call(&v1::PerceptualMemory::Stub::AddToken, add, request);
   if (!added.ok()) return added.status();

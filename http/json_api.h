@@ -101,8 +101,9 @@ class JsonApi {
   absl::StatusOr<ApiResponse> Delete(const ApiRequest& request,
                                      std::string_view id) const;
   absl::StatusOr<ApiResponse> Info(const ApiRequest& request) const;
-  // GET /v1/tokens, POST /v1/tokens?robot=R&role=ROLE (the secret in the
-  // answer, this once), DELETE /v1/tokens/ROBOT: an admin's.
+  // GET /v1/tokens, POST /v1/tokens?robot=R&role=ROLE[&expires_in_seconds=S]
+  // (the secret in the answer, this once), DELETE /v1/tokens/ROBOT: an
+  // admin's.
   absl::StatusOr<ApiResponse> Tokens(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> AddToken(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> RevokeToken(const ApiRequest& request,

@@ -416,7 +416,8 @@ json TokenToJson(const v1::TokenInfo& token) {
           {"role", token.role()},
           {"created_unix_micros", token.created_unix_micros()},
           {"last_used_unix_micros", token.last_used_unix_micros()},
-          {"sha256_prefix", token.sha256_prefix()}};
+          {"sha256_prefix", token.sha256_prefix()},
+          {"expires_unix_micros", token.expires_unix_micros()}};
 }
 
 json TokensToJson(const v1::ListTokensResponse& tokens) {

@@ -817,9 +817,20 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::AddToken(
   if (!log->admitted()) return log->reactor();
   absl::StatusOr<Role> role = ParseRole(request->role());
   if (!role.ok()) return log->Finish(role.status());
-  blocking_.Post([this, log, request, response, role = *role] {
+  constexpr int64_t kMaxExpirySeconds = 10LL * 366 * 24 * 3600;
+  if (request->expires_in_seconds() < 0 ||
+      request->expires_in_seconds() > kMaxExpirySeconds) {
+    return log->Finish(absl::InvalidArgumentError(absl::StrCat(
+        "expires_in_seconds must be 0 (never) to ", kMaxExpirySeconds,
+        " (ten years); got ", request->expires_in_seconds())));
+  }
+  const int64_t expires =
+      request->expires_in_seconds() == 0
+          ? 0
+          : UnixMicros() + request->expires_in_seconds() * 1'000'000;
+  blocking_.Post([this, log, request, response, role = *role, expires] {
     absl::StatusOr<storage::NewToken> made =
-        tokens_->Add(request->robot_id(), RoleName(role));
+        tokens_->Add(request->robot_id(), RoleName(role), expires);
     if (!made.ok()) {
       log->Finish(made.status());
       return;

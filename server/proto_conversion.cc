@@ -242,6 +242,7 @@ void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out) {
   out.set_created_unix_micros(token.created_unix_micros);
   out.set_last_used_unix_micros(token.last_used_unix_micros);
   out.set_sha256_prefix(token.sha256_prefix);
+  out.set_expires_unix_micros(token.expires_unix_micros);
 }
 
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out) {

@@ -130,9 +130,11 @@ constexpr const char* kSchemaUpgrades[] = {
     "CREATE INDEX sightings_by_label ON sightings(label,"
     "  last_seen_unix_micros);"
     "CREATE INDEX sightings_by_time ON sightings(last_seen_unix_micros);",
-    // 3 -> 4: when each token was last used (TokenStore), to the minute.
+    // 3 -> 4: when each token was last used (TokenStore), to the minute,
+    // and when it expires (0: never).
     "ALTER TABLE tokens ADD COLUMN last_used_unix_micros bigint NOT NULL "
-    "  DEFAULT 0;",
+    "  DEFAULT 0,"
+    "  ADD COLUMN expires_unix_micros bigint NOT NULL DEFAULT 0;",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);

@@ -24,13 +24,15 @@ absl::Status PostgresTokenStore::Insert(const StoredToken& token) {
   return InPostgresTransaction(*db_, [&]() -> absl::Status {
     absl::StatusOr<PostgresResult> inserted = db_->Query(
         "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
-        "last_used_unix_micros) VALUES ($1, $2, $3, $4, $5)",
+        "last_used_unix_micros, expires_unix_micros) "
+        "VALUES ($1, $2, $3, $4, $5, $6)",
         PostgresParams()
             .Text(token.sha256)
             .Text(token.credential.robot_id)
             .Text(token.credential.role)
             .Int(token.created_unix_micros)
-            .Int(token.last_used_unix_micros));
+            .Int(token.last_used_unix_micros)
+            .Int(token.expires_unix_micros));
     if (!inserted.ok()) return inserted.status();
     return db_->Execute(kBumpVersion);
   });
@@ -64,8 +66,8 @@ absl::StatusOr<std::vector<TokenStore::StoredToken>>
 PostgresTokenStore::LoadAll() {
   absl::StatusOr<PostgresResult> rows = db_->Query(
       "SELECT sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros FROM tokens ORDER BY robot_id, "
-      "created_unix_micros");
+      "last_used_unix_micros, expires_unix_micros FROM tokens ORDER BY "
+      "robot_id, created_unix_micros");
   if (!rows.ok()) return rows.status();
   std::vector<StoredToken> tokens;
   for (int r = 0; r < rows->rows(); ++r) {
@@ -73,10 +75,12 @@ PostgresTokenStore::LoadAll() {
     if (!created.ok()) return created.status();
     absl::StatusOr<int64_t> last_used = rows->Int(r, 4);
     if (!last_used.ok()) return last_used.status();
+    absl::StatusOr<int64_t> expires = rows->Int(r, 5);
+    if (!expires.ok()) return expires.status();
     tokens.push_back({std::string(rows->Bytes(r, 0)),
                       Credential{std::string(rows->Bytes(r, 1)),
                                  std::string(rows->Bytes(r, 2))},
-                      *created, *last_used});
+                      *created, *last_used, *expires});
   }
   return tokens;
 }

@@ -18,13 +18,15 @@ absl::Status SqliteTokenStore::Insert(const StoredToken& token) {
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *db_,
       "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros) VALUES(?1, ?2, ?3, ?4, ?5)");
+      "last_used_unix_micros, expires_unix_micros) "
+      "VALUES(?1, ?2, ?3, ?4, ?5, ?6)");
   if (!insert.ok()) return insert.status();
   insert->BindText(1, token.sha256);
   insert->BindText(2, token.credential.robot_id);
   insert->BindText(3, token.credential.role);
   insert->BindInt(4, token.created_unix_micros);
   insert->BindInt(5, token.last_used_unix_micros);
+  insert->BindInt(6, token.expires_unix_micros);
   return insert->Run();
 }
 
@@ -54,8 +56,8 @@ SqliteTokenStore::LoadAll() {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *db_,
       "SELECT sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros FROM tokens ORDER BY robot_id, "
-      "created_unix_micros");
+      "last_used_unix_micros, expires_unix_micros FROM tokens ORDER BY "
+      "robot_id, created_unix_micros");
   if (!query.ok()) return query.status();
   std::vector<StoredToken> tokens;
   while (true) {
@@ -64,7 +66,8 @@ SqliteTokenStore::LoadAll() {
     if (!*row) return tokens;
     tokens.push_back({query->ColumnText(0),
                       Credential{query->ColumnText(1), query->ColumnText(2)},
-                      query->ColumnInt(3), query->ColumnInt(4)});
+                      query->ColumnInt(3), query->ColumnInt(4),
+                      query->ColumnInt(5)});
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
@@ -24,11 +25,17 @@ std::string Sha256Hex(std::string_view text) {
 }  // namespace
 
 absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
-                                         std::string_view role) {
+                                         std::string_view role,
+                                         int64_t expires_unix_micros) {
   if (!IsValidRobotId(robot_id)) {
     return absl::InvalidArgumentError(
         absl::StrCat("robot id must be 1 to ", kMaxRobotIdBytes,
                      " characters of [A-Za-z0-9._:-]"));
+  }
+  const int64_t now = UnixMicros();
+  if (expires_unix_micros != 0 && expires_unix_micros <= now) {
+    return absl::InvalidArgumentError(
+        "a token's expiry must be in the future (or 0: never)");
   }
   unsigned char secret[24];
   if (RAND_bytes(secret, sizeof(secret)) != 1) {
@@ -40,12 +47,13 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                      reinterpret_cast<const char*>(secret), sizeof(secret))));
   const StoredToken stored{Sha256Hex(made.secret),
                            Credential{std::string(robot_id), std::string(role)},
-                           UnixMicros()};
+                           now, 0, expires_unix_micros};
   std::lock_guard lock(mutex_);
   if (absl::Status inserted = Insert(stored); !inserted.ok()) return inserted;
   stale_ = true;  // a connection's own commits may leave Version() as is
   made.record = {stored.credential.robot_id, stored.credential.role,
-                 stored.created_unix_micros, 0, stored.sha256.substr(0, 12)};
+                 stored.created_unix_micros, 0,
+                 expires_unix_micros,        stored.sha256.substr(0, 12)};
   return made;
 }
 
@@ -74,7 +82,7 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
     }
     records.push_back({token.credential.robot_id, token.credential.role,
                        token.created_unix_micros, last_used,
-                       token.sha256.substr(0, 12)});
+                       token.expires_unix_micros, token.sha256.substr(0, 12)});
   }
   return records;
 }
@@ -105,6 +113,7 @@ absl::Status TokenStore::RefreshLocked(Clock::duration interval) {
   for (StoredToken& token : *tokens) {
     Known& known = loaded[token.sha256];
     known.credential = std::move(token.credential);
+    known.expires_unix_micros = token.expires_unix_micros;
     known.last_used_unix_micros = token.last_used_unix_micros;
     if (auto before = by_sha256_.find(token.sha256);
         before != by_sha256_.end()) {
@@ -149,7 +158,19 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
     }
   }
   Known& known = it->second;
-  known.last_used_unix_micros = UnixMicros();
+  const int64_t now = UnixMicros();
+  if (known.expires_unix_micros != 0 && now >= known.expires_unix_micros) {
+    const std::time_t expired =
+        static_cast<std::time_t>(known.expires_unix_micros / 1'000'000);
+    std::tm utc{};
+    gmtime_r(&expired, &utc);
+    char when[32];
+    std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M:%S UTC", &utc);
+    return absl::UnauthenticatedError(absl::StrCat("the bearer token of robot ",
+                                                   known.credential.robot_id,
+                                                   " expired at ", when));
+  }
+  known.last_used_unix_micros = now;
   if (const Clock::time_point now = Clock::now(); now >= known.next_touch) {
     // Once per step whatever the outcome, so that an outage costs no write
     // per call; a failed write is made up at the next step.

@@ -28,6 +28,7 @@ struct TokenRecord {
   // When a server last let the token in, to TokenStore::kLastUsedStep; 0
   // when never.
   int64_t last_used_unix_micros = 0;
+  int64_t expires_unix_micros = 0;  // 0: never
   std::string sha256_prefix;  // the first 12 hex digits, to tell tokens apart
 };
 
@@ -62,16 +63,18 @@ class TokenStore {
   static constexpr std::chrono::milliseconds kMissRefresh{50};
   static constexpr std::chrono::seconds kLastUsedStep{60};
 
-  // A new token for the robot; InvalidArgument for a robot id that is not 1
-  // to 64 characters of [A-Za-z0-9._:-].
-  absl::StatusOr<NewToken> Add(std::string_view robot_id,
-                               std::string_view role);
+  // A new token for the robot, valid until `expires_unix_micros` (0:
+  // always); InvalidArgument for a robot id that is not 1 to 64 characters
+  // of [A-Za-z0-9._:-], or an expiry not in the future.
+  absl::StatusOr<NewToken> Add(std::string_view robot_id, std::string_view role,
+                               int64_t expires_unix_micros = 0);
   // Revokes every token of the robot and returns how many there were;
   // NotFound when it had none.
   absl::StatusOr<int64_t> Revoke(std::string_view robot_id);
   absl::StatusOr<std::vector<TokenRecord>> List();
 
-  // Unauthenticated for an unknown or revoked token.
+  // Unauthenticated for an unknown, revoked or expired token (saying
+  // which, never the token).
   absl::StatusOr<Credential> Authenticate(std::string_view token);
   // How many tokens the memory has (read as Authenticate reads).
   absl::StatusOr<size_t> Count();
@@ -82,6 +85,7 @@ class TokenStore {
     Credential credential;
     int64_t created_unix_micros = 0;
     int64_t last_used_unix_micros = 0;
+    int64_t expires_unix_micros = 0;
   };
   // For `objmem-server migrate`: every stored token, and one stored as is.
   absl::StatusOr<std::vector<StoredToken>> Export();
@@ -121,6 +125,7 @@ class TokenStore {
   Clock::time_point version_read_;
   struct Known {
     Credential credential;
+    int64_t expires_unix_micros = 0;
     // The last use a server of this store recorded, and when it may write
     // the next.
     int64_t last_used_unix_micros = 0;

@@ -39,7 +39,9 @@ export class TokensPanel {
     const row = document.createElement('tr');
     row.dataset.robot = token.robot_id;
     for (const text of [token.robot_id, token.role, when(token.created_unix_micros),
-                        when(token.last_used_unix_micros), token.sha256_prefix]) {
+                        when(token.last_used_unix_micros),
+                        token.expires_unix_micros ? when(token.expires_unix_micros) : 'never',
+                        token.sha256_prefix]) {
       row.insertCell().textContent = text;
     }
     const revoke = document.createElement('button');
@@ -51,8 +53,10 @@ export class TokensPanel {
   }
 
   async add() {
+    const days = Number($('tokens-days').value || 0);
     const added = await api('POST', '/v1/tokens' + query({
-      robot: $('tokens-robot').value.trim(), role: $('tokens-role').value}));
+      robot: $('tokens-robot').value.trim(), role: $('tokens-role').value,
+      expires_in_seconds: Math.round(days * 86400)}));
     $('tokens-secret').textContent = added.token;
     $('tokens-new').hidden = false;
     $('tokens-robot').value = '';

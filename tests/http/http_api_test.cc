@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <thread>
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
@@ -845,6 +847,26 @@ TEST_F(HttpApiTest, TokensAndRolesAsForGrpc) {
   EXPECT_EQ(
       http_->Post("/v1/tokens?robot=arm-9&rank=1", as(admin), "", "")->status,
       400);
+  httplib::Result bad_expiry =
+      http_->Post("/v1/tokens?robot=arm-9&role=reader&expires_in_seconds=-5",
+                  as(admin), "", "");
+  EXPECT_EQ(bad_expiry->status, 400);
+  EXPECT_NE(bad_expiry->body.find("expires_in_seconds must be 0 (never) to"),
+            std::string::npos)
+      << bad_expiry->body;
+  json expiring = Body(
+      http_->Post("/v1/tokens?robot=arm-10&role=reader&expires_in_seconds=1",
+                  as(admin), "", ""));
+  EXPECT_GT(expiring["expires_unix_micros"].get<int64_t>(),
+            expiring["created_unix_micros"].get<int64_t>());
+  const std::string short_lived = expiring["token"];
+  EXPECT_EQ(http_->Get("/v1/categories", as(short_lived))->status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  httplib::Result expired = http_->Get("/v1/categories", as(short_lived));
+  EXPECT_EQ(expired->status, 401);
+  EXPECT_NE(expired->body.find("of robot arm-10 expired at"), std::string::npos)
+      << expired->body;
+  ASSERT_TRUE(http_->Delete("/v1/tokens/arm-10", as(admin)));
   EXPECT_EQ(http_->Delete("/v1/tokens/nobody", as(admin))->status, 404);
   json revoked = Body(http_->Delete("/v1/tokens/arm-9", as(admin)));
   EXPECT_EQ(revoked["revoked_count"], 1);

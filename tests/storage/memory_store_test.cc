@@ -506,7 +506,8 @@ TEST(PostgresStoreTest, ASchema1DatabaseIsUpgradedWithItsClouds) {
   ASSERT_TRUE(OpenStorage(location).ok());
   // Back to schema 1's instances table, with two instances in it.
   std::string sql =
-      "ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
+      "ALTER TABLE tokens DROP COLUMN last_used_unix_micros,"
+      " DROP COLUMN expires_unix_micros;"
       "DROP TABLE sightings; DROP TABLE clouds; DROP TABLE instances;"
       "CREATE TABLE instances (id bigint PRIMARY KEY, label text NOT NULL,"
       " robot_id text NOT NULL, created_unix_micros bigint NOT NULL,"
@@ -689,6 +690,7 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
     ASSERT_TRUE(
         (*db)
             ->Execute("ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
+                      "ALTER TABLE tokens DROP COLUMN expires_unix_micros;"
                       "DROP TABLE sightings; DROP TABLE instances;"
                       "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
                       " label TEXT NOT NULL, robot_id TEXT NOT NULL,"

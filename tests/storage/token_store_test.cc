@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -122,6 +123,38 @@ TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   EXPECT_EQ(server.tokens->Authenticate(token->secret).status().code(),
             absl::StatusCode::kUnauthenticated);
   EXPECT_EQ(*server.tokens->Count(), 0u);
+}
+
+// An expiring token works until its time and is then refused with the
+// reason; an expiry already past is refused when the token is made.
+TEST_P(TokenStoreTest, AnExpiredTokenIsRefusedSayingSo) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
+  EXPECT_EQ(tokens->Add("cam", "reader", UnixMicros() - 1).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  const int64_t expires = UnixMicros() + 300'000;
+  absl::StatusOr<NewToken> made = tokens->Add("cam", "reader", expires);
+  ASSERT_TRUE(made.ok()) << made.status();
+  EXPECT_EQ(made->record.expires_unix_micros, expires);
+  EXPECT_TRUE(tokens->Authenticate(made->secret).ok());
+  std::this_thread::sleep_for(std::chrono::microseconds(
+      std::max<int64_t>(0, expires - UnixMicros() + 10'000)));
+  absl::StatusOr<Credential> expired = tokens->Authenticate(made->secret);
+  EXPECT_EQ(expired.status().code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_NE(expired.status().message().find("of robot cam expired at"),
+            std::string::npos)
+      << expired.status();
+  EXPECT_EQ(expired.status().message().find(made->secret.substr(7)),
+            std::string::npos);
+  // Another connection reads the expiry from the database.
+  Storage other = Open();
+  absl::StatusOr<std::vector<TokenRecord>> listed = other.tokens->List();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 1u);
+  EXPECT_EQ((*listed)[0].expires_unix_micros, expires);
+  EXPECT_EQ(other.tokens->Authenticate(made->secret).status().code(),
+            absl::StatusCode::kUnauthenticated);
 }
 
 // A token's use reaches the database at its first call, and another

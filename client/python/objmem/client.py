@@ -407,11 +407,14 @@ class MemoryClient:
         server's machine (admin role)."""
         return self._rpc("Backup", pb.BackupRequest(destination=destination))
 
-    def add_token(self, robot_id: str, role: str) -> pb.AddTokenResponse:
-        """A new bearer token for the robot (admin role): `.token` is its
-        secret, returned this once; `.info` its row (robot_id, role,
-        created and last used in unix microseconds, sha256_prefix)."""
-        return self._rpc("AddToken", pb.AddTokenRequest(robot_id=robot_id, role=role))
+    def add_token(self, robot_id: str, role: str,
+                  expires_in_seconds: int = 0) -> pb.AddTokenResponse:
+        """A new bearer token for the robot (admin role), refused
+        `expires_in_seconds` from now (0: never): `.token` is its secret,
+        returned this once; `.info` its row (robot_id, role, created, last
+        used and expires in unix microseconds, sha256_prefix)."""
+        return self._rpc("AddToken", pb.AddTokenRequest(
+            robot_id=robot_id, role=role, expires_in_seconds=expires_in_seconds))
 
     def revoke_token(self, robot_id: str) -> int:
         """Revokes every token of the robot (admin role); how many."""
