@@ -9,10 +9,17 @@
 #                             (deploy/fuzz.sh runs them)
 #   deploy/sanitize.sh tsan   ThreadSanitizer, in build-tsan, every test
 #                             but the gRPC ones (see below)
+# A second word does one half: `build` (configure and build only) or `test`
+# (run what the last build made); without it, both.
 # Expects the packages of deploy/install-deps.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
+step=${2:-all}
+case "$step" in
+  all|build|test) ;;
+  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
+esac
 case "$kind" in
   # -O1, as AddressSanitizer's documentation advises: it compiles faster
   # than -O2 and finds the same errors (BENCHMARKS.md, "Issue 22: CI time");
@@ -39,11 +46,14 @@ generator=()
 # write_pipeline_test and memory_store_test over PostgreSQL,
 # correct_forwarder_test), and the packaging tests check what is installed
 # and where, not the code: they run in the Release pass.
-cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
-  -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF -DOBJMEM_BUILD_UNIT_SUITES=ON \
-  -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
-cmake --build "$dir" --parallel "$(nproc)"
+if [ "$step" != test ]; then
+  cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "${configure[@]}" -DOBJMEM_BUILD_BENCHMARKS=OFF \
+    -DOBJMEM_BUILD_OUTSIDE_SUITES=OFF -DOBJMEM_BUILD_UNIT_SUITES=ON \
+    -DOBJMEM_WERROR="${OBJMEM_WERROR:-OFF}"
+  cmake --build "$dir" --parallel "$(nproc)"
+fi
+[ "$step" != build ] || exit 0
 filter=()
 if [ "$kind" = asan ]; then
   # Checks of the source (format, layers) do not depend on the build. The

@@ -36,6 +36,22 @@ wait "$installing" || installed=$?
 cat "$install_log"
 rm -f "$install_log"
 [ "$installed" = 0 ] || { echo "deploy/install-deps.sh all failed" >&2; exit 1; }
-(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
-bash deploy/sanitize.sh asan
+# The Release pass's suites mostly wait (on servers, PostgreSQL's fsyncs,
+# the network faults' delays, apt in the packages' test, the browser): the
+# sanitizer build compiles beside them at the lowest priority, taking the
+# cores they leave idle and yielding them whenever a test wants one
+# (BENCHMARKS.md, "Issue 42: the cold CI run, each test once").
+sanitizer_log=$(mktemp)
+nice -n 19 bash deploy/sanitize.sh asan build >"$sanitizer_log" 2>&1 &
+building=$!
+released=0
+(cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900) ||
+  released=$?
+built=0
+wait "$building" || built=$?
+cat "$sanitizer_log"
+rm -f "$sanitizer_log"
+[ "$released" = 0 ] || { echo "the Release pass's tests failed" >&2; exit 1; }
+[ "$built" = 0 ] || { echo "deploy/sanitize.sh asan build failed" >&2; exit 1; }
+bash deploy/sanitize.sh asan test
 bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"

@@ -171,10 +171,10 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
                                                    " expired at ", when));
   }
   known.last_used_unix_micros = now;
-  if (const Clock::time_point now = Clock::now(); now >= known.next_touch) {
+  if (const Clock::time_point tick = Clock::now(); tick >= known.next_touch) {
     // Once per step whatever the outcome, so that an outage costs no write
     // per call; a failed write is made up at the next step.
-    known.next_touch = now + kLastUsedStep;
+    known.next_touch = tick + kLastUsedStep;
     (void)Touch(sha256, known.last_used_unix_micros);
   }
   return known.credential;

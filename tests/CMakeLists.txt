@@ -12,17 +12,20 @@ target_compile_definitions(objmem_test_support PRIVATE
 target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
   GTest::gtest PRIVATE objmem_recognition)
 
-# objmem_test(NAME SOURCE [SHIPPED] [LOCK RESOURCE] LIBRARIES...): a
+# objmem_test(NAME SOURCE [SHIPPED | SHIPPED_CHECKS] [LOCK RESOURCE]
+# LIBRARIES...): a
 # GoogleTest binary linking the rooms it tests (and only those: the rooms'
 # include roots follow links). Tests holding the same LOCK never run at once
 # (ctest's RESOURCE_LOCK) and start first (COST), so that their chain runs
 # beside everything else rather than after it.
 #
 # Without OBJMEM_BUILD_UNIT_SUITES only the SHIPPED binaries are built and
-# registered: those whose checks need the shipped build (gcc at -O3) or
-# that the sanitizer pass leaves out (deploy/sanitize.sh says which). The
-# others stay targets (EXCLUDE_FROM_ALL), so that what configures them
-# still does.
+# registered: those whose checks need the shipped build (gcc at -O3). A
+# SHIPPED_CHECKS binary is built there too but registers only the checks
+# its folder adds for that pass with add_test (those the sanitizer pass
+# leaves out: deploy/sanitize.sh says which); its own tests run in the
+# sanitizer pass, so that each runs once. The others stay targets
+# (EXCLUDE_FROM_ALL), so that what configures them still does.
 #
 # A test's own source compiles at -O1 in the Release build: the code it tests
 # lives in the rooms' libraries, built at the product's -O3 (an inline
@@ -31,13 +34,15 @@ target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
 # computes the same floats. -O1 compiles a test's source about a quarter
 # faster (BENCHMARKS.md, "the cold CI run from a fresh machine").
 function(objmem_test name source)
-  cmake_parse_arguments(ARG "SHIPPED" "LOCK" "" ${ARGN})
+  cmake_parse_arguments(ARG "SHIPPED;SHIPPED_CHECKS" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
   target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
     ${ARG_UNPARSED_ARGUMENTS})
   if(NOT OBJMEM_BUILD_UNIT_SUITES AND NOT ARG_SHIPPED)
-    set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    if(NOT ARG_SHIPPED_CHECKS)
+      set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    endif()
   elseif(ARG_LOCK)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
       PROPERTIES RESOURCE_LOCK ${ARG_LOCK} COST 1000)

@@ -2,10 +2,10 @@ objmem_test(perceptual_memory_test perceptual_memory_test.cc objmem_memory
   absl::strings)
 objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
   absl::strings)
-# SHIPPED: its reruns on the lower SIMD levels (below) run in the Release
+# Its reruns on the lower SIMD levels (below) run in the shipped build's
 # pass only (deploy/sanitize.sh says why).
-objmem_test(memory_search_test memory_search_test.cc SHIPPED objmem_memory
-  absl::strings)
+objmem_test(memory_search_test memory_search_test.cc SHIPPED_CHECKS
+  objmem_memory absl::strings)
 objmem_test(ball_index_test ball_index_test.cc objmem_memory)
 objmem_test(row_blocks_test row_blocks_test.cc objmem_memory)
 objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)

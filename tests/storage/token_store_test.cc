@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <vector>
 
 #include "memory/instance.h"
 #include "storage/postgres_token_store.h"
@@ -123,6 +125,46 @@ TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   EXPECT_EQ(server.tokens->Authenticate(token->secret).status().code(),
             absl::StatusCode::kUnauthenticated);
   EXPECT_EQ(*server.tokens->Count(), 0u);
+}
+
+// The store's threading contract (storage/token_store.h): robots
+// authenticate from many threads while an admin adds and revokes through the
+// same store; a standing token is never refused, and a token revoked through
+// this store is refused once Revoke returns (deploy/sanitize.sh tsan runs
+// this under ThreadSanitizer).
+TEST_P(TokenStoreTest, CallsFromManyThreadsSeeEachChangeWhole) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
+  absl::StatusOr<NewToken> standing = tokens->Add("arm-1", "teacher");
+  ASSERT_TRUE(standing.ok()) << standing.status();
+  std::atomic<bool> done{false};
+  std::atomic<int> refused{0};
+  std::atomic<int64_t> calls{0};
+  std::vector<std::thread> robots;
+  for (int t = 0; t < 4; ++t) {
+    robots.emplace_back([&] {
+      while (!done) {
+        if (!tokens->Authenticate(standing->secret).ok()) ++refused;
+        if (!tokens->Count().ok()) ++refused;
+        ++calls;
+      }
+    });
+  }
+  for (int round = 0; round < 20; ++round) {
+    absl::StatusOr<NewToken> made = tokens->Add("cam", "reader");
+    ASSERT_TRUE(made.ok()) << made.status();
+    EXPECT_TRUE(tokens->Authenticate(made->secret).ok()) << round;
+    ASSERT_TRUE(tokens->Revoke("cam").ok());
+    EXPECT_EQ(tokens->Authenticate(made->secret).status().code(),
+              absl::StatusCode::kUnauthenticated)
+        << round;
+  }
+  done = true;
+  for (std::thread& robot : robots) robot.join();
+  EXPECT_EQ(refused.load(), 0);
+  EXPECT_GT(calls.load(), 0);
+  EXPECT_EQ(*tokens->Count(), 1u);
 }
 
 // An expiring token works until its time and is then refused with the
