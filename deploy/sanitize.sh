@@ -29,7 +29,7 @@ case "$kind" in
                    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG")
         export CC=clang-14 CXX=clang++-14 ;;
   tsan) configure=(-DOBJMEM_SANITIZE=thread) ;;
-  *) echo "usage: deploy/sanitize.sh asan|tsan" >&2; exit 2 ;;
+  *) echo "usage: deploy/sanitize.sh asan|tsan [build|test]" >&2; exit 2 ;;
 esac
 dir=build-$kind
 # Set before the build too: it runs each test binary to list its tests.
@@ -63,7 +63,11 @@ if [ "$kind" = asan ]; then
   # Release). The search's reruns on the lower SIMD levels test the same
   # code but for the kernels, whose every level quantized_l1_index_test
   # runs under ASan (a minute of the ASan pass, for nothing more).
-  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable))')
+  # The same holds for the other checks of values at scale the shipped
+  # build's pass runs (tests/CMakeLists.txt, SHIPPED_CHECKS): every metric's
+  # ball search against a full scan, batches against single searches, 100
+  # scenes evaluated, every tracking scenario measured.
+  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.ScenesFindAndRecognizeTheObjectsOnTheTable|TrackingEvaluationTest\.EveryScenarioIsTrackedAndMeasured)$')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see
@@ -73,4 +77,9 @@ if [ "$kind" = tsan ]; then
   filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|StorageFaultsTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|teach_and_recognize_example)')
 fi
 cd "$dir"
-ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 "${filter[@]}"
+# One test more than cores under ASan: its suites wait on their servers,
+# PostgreSQL and the disk about a tenth of the time (1.86 of 2 cores busy
+# at 3 at once, BENCHMARKS.md, "The cold CI run after issue 45 §1").
+jobs=$(nproc)
+[ "$kind" != asan ] || jobs=$((jobs + 1))
+ctest --output-on-failure --parallel "$jobs" --timeout 1800 "${filter[@]}"

@@ -2,10 +2,19 @@ objmem_test(perceptual_memory_test perceptual_memory_test.cc objmem_memory
   absl::strings)
 objmem_test(quantized_l1_index_test quantized_l1_index_test.cc objmem_memory
   absl::strings)
-# Its reruns on the lower SIMD levels (below) run in the shipped build's
-# pass only (deploy/sanitize.sh says why).
+# Its reruns on the lower SIMD levels (below), and its two exactness checks
+# over large memories (every metric's ball search against a full scan,
+# batches against single searches: checks of values at scale, whose code
+# runs under the sanitizers in ball_index_test, quantized_l1_index_test and
+# this binary's other tests), run in the shipped build's pass only.
 objmem_test(memory_search_test memory_search_test.cc SHIPPED_CHECKS
   objmem_memory absl::strings)
+if(NOT OBJMEM_BUILD_UNIT_SUITES)
+  add_test(NAME memory_search_test_exactness COMMAND memory_search_test
+    --gtest_filter=MemorySearchTest.BallsAnswerAsAFullScanForEveryMetric:MemorySearchTest.BatchesAreExact)
+  set_tests_properties(memory_search_test_exactness PROPERTIES
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
 objmem_test(ball_index_test ball_index_test.cc objmem_memory)
 objmem_test(row_blocks_test row_blocks_test.cc objmem_memory)
 objmem_test(worker_pool_test worker_pool_test.cc objmem_memory)
