@@ -495,7 +495,9 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                     {"memory_version", r->memory_version()},
                     {"log_head", r->log_head()},
                     {"replica_id", r->replica_id()},
-                    {"storage", r->storage()}};
+                    {"storage", r->storage()},
+                    {"auth", r->auth()},
+                    {"token_count", r->token_count()}};
         if (config.has_unknown_threshold()) {
           out["unknown_threshold"] = JsonFloat(config.unknown_threshold());
         }

@@ -3,11 +3,11 @@
 # each test once, in the build where it checks the most. The Release build
 # (g++ -O3, what ships) runs the suites that drive its binaries from
 # outside (deploy/sanitize.sh names them) and the checks of its values
-# (tests/CMakeLists.txt, SHIPPED); the AddressSanitizer + UndefinedBehavior-
-# Sanitizer build (clang) runs the rooms' unit suites; then a short pass of
-# each libFuzzer target. Both compilers compile the whole product;
-# the unit suites' own sources compile in the sanitizer build (BENCHMARKS.md,
-# "Issue 42: the cold CI run, each test once").
+# (tests/CMakeLists.txt, SHIPPED and SHIPPED_CHECKS); the AddressSanitizer +
+# UndefinedBehaviorSanitizer build (clang) runs the rooms' unit suites; then
+# a short pass of each libFuzzer target. Both compilers compile the whole
+# product; the unit suites' own sources compile in the sanitizer build
+# (BENCHMARKS.md, "Issue 42: the cold CI run, each test once").
 # Tests that need the full dataset (../shared/datasets/restaurant, or
 # $OBJMEM_DATASET) report SKIPPED without it, unless OBJMEM_REQUIRE_DATASET=1;
 # tests that start PostgreSQL 15 likewise, unless OBJMEM_REQUIRE_POSTGRES=1,

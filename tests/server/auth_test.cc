@@ -221,6 +221,8 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
   ASSERT_TRUE(info.ok()) << info.status();
   EXPECT_EQ(info->auth(), "on");
   EXPECT_EQ(info->token_count(), 1);
+  ASSERT_EQ(Objmem(server, "info", admin, out), 0) << out;
+  EXPECT_NE(out.find("auth\ton"), std::string::npos) << out;
 
   // An admin adds a teacher's token: its secret is the last line, and it
   // works at its first call.
