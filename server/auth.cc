@@ -69,7 +69,7 @@ std::string DescribeAuthState(const AuthState& state) {
     case AuthMode::kOn:
       return absl::StrCat("tokens required (", count, ")");
     case AuthMode::kOnceAnyToken:
-      return state.tokens_required
+      return state.tokens_required()
                  ? absl::StrCat("tokens required (", count, ")")
                  : "open until a token is added (loopback, --auth auto)";
   }
@@ -78,30 +78,13 @@ std::string DescribeAuthState(const AuthState& state) {
 
 std::string_view AuthStateName(const AuthState& state) {
   if (state.mode == AuthMode::kOff) return "off";
-  return state.tokens_required ? "on" : "open";
+  return state.tokens_required() ? "on" : "open";
 }
 
-absl::StatusOr<bool> Authenticator::TokensRequired() const {
-  switch (mode_) {
-    case AuthMode::kOff:
-      return false;
-    case AuthMode::kOn:
-      return true;
-    case AuthMode::kOnceAnyToken:
-      break;
-  }
-  absl::StatusOr<size_t> count = tokens_->Count();
-  if (!count.ok()) return count.status();
-  return *count > 0;
-}
-
-absl::StatusOr<AuthState> Authenticator::State() const {
+absl::StatusOr<AuthState> Authenticator::Read(bool always) const {
   AuthState state;
   state.mode = mode_;
-  absl::StatusOr<bool> required = TokensRequired();
-  if (!required.ok()) return required.status();
-  state.tokens_required = *required;
-  if (tokens_ != nullptr) {
+  if (tokens_ != nullptr && (always || mode_ == AuthMode::kOnceAnyToken)) {
     absl::StatusOr<size_t> count = tokens_->Count();
     if (!count.ok()) return count.status();
     state.token_count = *count;
@@ -109,11 +92,13 @@ absl::StatusOr<AuthState> Authenticator::State() const {
   return state;
 }
 
+absl::StatusOr<AuthState> Authenticator::State() const { return Read(true); }
+
 absl::StatusOr<std::string> Authenticator::Authenticate(
     const Metadata& metadata, ServerMetrics::Rpc rpc) const {
-  absl::StatusOr<bool> required = TokensRequired();
-  if (!required.ok()) return required.status();
-  if (*required) {
+  absl::StatusOr<AuthState> state = Read(false);
+  if (!state.ok()) return state.status();
+  if (state->tokens_required()) {
     auto it = metadata.find("authorization");
     constexpr std::string_view kBearer = "Bearer ";
     const std::string_view value =

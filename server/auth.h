@@ -42,8 +42,13 @@ enum class AuthMode {
 // What a server's door asks now, as GetMemoryInfo and the serving line say.
 struct AuthState {
   AuthMode mode = AuthMode::kOff;
-  bool tokens_required = false;
   size_t token_count = 0;
+  // The one rule: always under kOn, once any token exists under
+  // kOnceAnyToken, never under kOff.
+  bool tokens_required() const {
+    return mode == AuthMode::kOn ||
+           (mode == AuthMode::kOnceAnyToken && token_count > 0);
+  }
 };
 // "tokens required (3 tokens)", "open until a token is added",
 // "off: 2 tokens not checked", ...
@@ -63,11 +68,11 @@ class Authenticator {
       : tokens_(tokens), mode_(mode) {}
 
   // The caller's robot id, once it may make `rpc`. Where a token is
-  // required (State): from its bearer token (metadata authorization), else
-  // Unauthenticated; PermissionDenied when the token's role is below
-  // RequiredRole(rpc). Elsewhere: from metadata x-robot-id, InvalidArgument
-  // when it is missing or malformed; and FailedPrecondition for the token
-  // RPCs, which need an admin's token.
+  // required (AuthState::tokens_required): from its bearer token (metadata
+  // authorization), else Unauthenticated; PermissionDenied when the token's
+  // role is below RequiredRole(rpc). Elsewhere: from metadata x-robot-id,
+  // InvalidArgument when it is missing or malformed; and FailedPrecondition for
+  // the token RPCs, which need an admin's token.
   absl::StatusOr<std::string> Authenticate(const Metadata& metadata,
                                            ServerMetrics::Rpc rpc) const;
 
@@ -76,7 +81,9 @@ class Authenticator {
   absl::StatusOr<AuthState> State() const;
 
  private:
-  absl::StatusOr<bool> TokensRequired() const;
+  // State, its token count read only where the mode needs it (`always`
+  // false: kOnceAnyToken), as every call's admission does.
+  absl::StatusOr<AuthState> Read(bool always) const;
 
   storage::TokenStore* const tokens_;
   const AuthMode mode_;

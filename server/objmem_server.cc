@@ -311,7 +311,7 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
           const std::string& authorization) -> absl::Status {
     absl::StatusOr<AuthState> state = authenticator.State();
     if (!state.ok()) return state.status();
-    if (!state->tokens_required) return absl::OkStatus();
+    if (!state->tokens_required()) return absl::OkStatus();
     const std::string key = "authorization";
     Authenticator::Metadata metadata;
     if (!authorization.empty()) metadata.emplace(key, authorization);

@@ -79,7 +79,7 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
   const Authenticator auth(tokens.get(), AuthMode::kOnceAnyToken);
   Metadata named = {{"x-robot-id", "arm-7"}};
   EXPECT_EQ(*auth.Authenticate(named, ServerMetrics::kTeach), "arm-7");
-  EXPECT_FALSE(auth.State()->tokens_required);
+  EXPECT_FALSE(auth.State()->tokens_required());
   EXPECT_EQ(AuthStateName(*auth.State()), "open");
   absl::StatusOr<std::string> add =
       auth.Authenticate(named, ServerMetrics::kAddToken);
@@ -98,7 +98,7 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
   EXPECT_EQ(*auth.Authenticate(as_admin, ServerMetrics::kAddToken), "ops");
   absl::StatusOr<AuthState> state = auth.State();
   ASSERT_TRUE(state.ok()) << state.status();
-  EXPECT_TRUE(state->tokens_required);
+  EXPECT_TRUE(state->tokens_required());
   EXPECT_EQ(state->token_count, 1u);
   EXPECT_EQ(DescribeAuthState(*state), "tokens required (1 token)");
 
