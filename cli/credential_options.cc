@@ -1,6 +1,5 @@
 #include "cli/credential_options.h"
 
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -56,15 +55,6 @@ client::MemoryClient Connect(const Connection& c) {
       ReadCredentials(c.token, c.tls_ca));
   client.SawMemoryVersion(c.min_memory_version);
   return client;
-}
-
-std::string UtcTime(double unix_seconds) {
-  const std::time_t whole = static_cast<std::time_t>(unix_seconds);
-  std::tm utc{};
-  gmtime_r(&whole, &utc);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &utc);
-  return text;
 }
 
 int Fail(const std::string& verb, const absl::Status& status,

@@ -33,9 +33,6 @@ void AddConnectionOptions(CLI::App& command, Connection& c);
 // A client of those options, its reads at least at --min-memory-version.
 client::MemoryClient Connect(const Connection& c);
 
-// A unix time as people read it: UTC, to the second.
-std::string UtcTime(double unix_seconds);
-
 // "objmem VERB: WHAT: NOT_FOUND: instance 7 does not exist" on stderr;
 // returns exit code 1.
 int Fail(const std::string& verb, const absl::Status& status,

@@ -11,13 +11,14 @@
 #include "cli/credential_options.h"
 #include "client/memory_client.h"
 #include "http/json_mapping.h"
+#include "memory/instance.h"
 
 namespace objmem::cli {
 namespace {
 
-// UtcTime of a unix time in microseconds; "-" for 0 (never).
+// UtcText, or "-" for 0 (never).
 std::string UtcMicros(int64_t unix_micros) {
-  return unix_micros == 0 ? "-" : UtcTime(unix_micros / 1e6);
+  return unix_micros == 0 ? "-" : UtcText(unix_micros);
 }
 
 // The memory verbs' connection options but --robot: the token verbs speak

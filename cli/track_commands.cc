@@ -20,6 +20,7 @@
 #include "client/memory_client.h"
 #include "cloud_io/cloud_io.h"
 #include "http/json_mapping.h"
+#include "memory/instance.h"
 #include "objmem/cloud_proto.h"
 #include "objmem/scene_options_proto.h"
 #include "objmem/tracking_options_proto.h"
@@ -147,7 +148,7 @@ void AddWhereCommand(CLI::App& app, std::function<int()>& run) {
             s.position().y(), s.position().z(), s.frame().c_str(),
             s.robot_id().c_str(), s.session().c_str(),
             static_cast<long long>(s.track_id()),
-            UtcTime(s.last_seen()).c_str());
+            UtcText(static_cast<int64_t>(s.last_seen() * 1e6)).c_str());
       }
       return 0;
     };

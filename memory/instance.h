@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <ctime>
 #include <string>
 #include <string_view>
 
@@ -27,6 +28,17 @@ inline int64_t UnixMicros(std::chrono::system_clock::time_point time =
   return std::chrono::duration_cast<std::chrono::microseconds>(
              time.time_since_epoch())
       .count();
+}
+// Such a time as people read it: "2026-12-24 10:30:00", UTC, to the second.
+// Inline, as UnixMicros, so that the clients reach it without the memory's
+// library.
+inline std::string UtcText(int64_t unix_micros) {
+  const std::time_t whole = static_cast<std::time_t>(unix_micros / 1'000'000);
+  std::tm utc{};
+  gmtime_r(&whole, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S", &utc);
+  return text;
 }
 
 struct Provenance {

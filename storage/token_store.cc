@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
@@ -160,15 +159,9 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
   Known& known = it->second;
   const int64_t now = UnixMicros();
   if (known.expires_unix_micros != 0 && now >= known.expires_unix_micros) {
-    const std::time_t expired =
-        static_cast<std::time_t>(known.expires_unix_micros / 1'000'000);
-    std::tm utc{};
-    gmtime_r(&expired, &utc);
-    char when[32];
-    std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M:%S UTC", &utc);
-    return absl::UnauthenticatedError(absl::StrCat("the bearer token of robot ",
-                                                   known.credential.robot_id,
-                                                   " expired at ", when));
+    return absl::UnauthenticatedError(absl::StrCat(
+        "the bearer token of robot ", known.credential.robot_id, " expired at ",
+        UtcText(known.expires_unix_micros), " UTC"));
   }
   known.last_used_unix_micros = now;
   if (const Clock::time_point tick = Clock::now(); tick >= known.next_touch) {
