@@ -34,10 +34,10 @@ target_link_libraries(objmem_credential_options PUBLIC objmem_client
   CLI11::CLI11)
 
 add_executable(objmem
+  admin_commands.cc
   load_command.cc
   memory_commands.cc
   objmem_main.cc
-  token_commands.cc
   track_commands.cc
 )
 target_link_libraries(objmem PRIVATE objmem_scene_flags objmem_scene_options_proto

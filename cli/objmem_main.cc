@@ -9,10 +9,10 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "cli/admin_commands.h"
 #include "cli/load_command.h"
 #include "cli/memory_commands.h"
 #include "cli/program.h"
-#include "cli/token_commands.h"
 #include "cli/track_commands.h"
 #include "recognition/build_info.h"
 
@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   objmem::cli::AddMemoryCommands(app, run);
   objmem::cli::AddTrackCommands(app, run);
-  objmem::cli::AddTokenCommands(app, run);
+  objmem::cli::AddAdminCommands(app, run);
   objmem::cli::AddLoadCommand(app, run);
   return objmem::cli::ParseAndRun(app, run, argc, argv);
 }

@@ -37,6 +37,8 @@ struct Flags {
   int session_idle_seconds = 60;
   int sighting_retention_hours =
       static_cast<int>(objmem::server::SightingOptions{}.retention.count());
+  int audit_retention_days =
+      static_cast<int>(objmem::server::AuditOptions{}.retention.count() / 24);
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
@@ -72,11 +74,13 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command,
         objmem::server::ParseRole(command.role);
     if (!role.ok()) return fail(role.status());
     absl::StatusOr<storage::NewToken> token =
-        tokens->Add(command.robot, objmem::server::RoleName(*role));
+        tokens->Add(command.robot, objmem::server::RoleName(*role), 0,
+                    storage::LocalOperator());
     if (!token.ok()) return fail(token.status());
     std::cout << token->secret << "\n";
   } else if (verb == "revoke") {
-    absl::StatusOr<int64_t> revoked = tokens->Revoke(command.robot);
+    absl::StatusOr<int64_t> revoked =
+        tokens->Revoke(command.robot, storage::LocalOperator());
     if (!revoked.ok()) return fail(revoked.status());
     std::cout << "revoked " << *revoked << " token(s) of " << command.robot
               << "\n";
@@ -198,6 +202,11 @@ int main(int argc, char** argv) {
                  "long is removed")
       ->capture_default_str()
       ->check(CLI::Range(1, 8'760));
+  app.add_option("--audit-retention-days", flags.audit_retention_days,
+                 "who changed the memory (ListAudit) is kept this long; 0 "
+                 "keeps every record")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 36'500));
   objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking);
   names
       .Field(
@@ -364,6 +373,7 @@ int main(int argc, char** argv) {
       std::chrono::seconds(flags.session_idle_seconds);
   server.sightings.retention =
       std::chrono::hours(flags.sighting_retention_hours);
+  server.audit.retention = std::chrono::hours(24 * flags.audit_retention_days);
   if (memory_flags.AnyGiven()) {
     absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
     if (!memory.ok()) {

@@ -257,4 +257,9 @@ absl::StatusOr<v1::ListTokensResponse> MemoryClient::ListTokens() {
   return Call(&v1::PerceptualMemory::Stub::ListTokens, v1::ListTokensRequest());
 }
 
+absl::StatusOr<v1::ListAuditResponse> MemoryClient::ListAudit(
+    const v1::ListAuditRequest& request) {
+  return Call(&v1::PerceptualMemory::Stub::ListAudit, request);
+}
+
 }  // namespace objmem::client

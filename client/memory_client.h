@@ -105,6 +105,10 @@ class MemoryClient {
                                                 int64_t expires_in_seconds = 0);
   absl::StatusOr<int64_t> RevokeToken(const std::string& robot_id);
   absl::StatusOr<v1::ListTokensResponse> ListTokens();
+  // Who changed the memory and its tokens, newest first (the request's
+  // limit 0: 100).
+  absl::StatusOr<v1::ListAuditResponse> ListAudit(
+      const v1::ListAuditRequest& request);
 
   // The highest memory version this client's writes have been answered
   // with (0: none yet); its reads ask for at least this one.

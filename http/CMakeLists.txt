@@ -17,6 +17,7 @@ set(OBJMEM_CONSOLE_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/console/recognize.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/scene.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/tokens.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/audit.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/tracks.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/live.js)
 set(OBJMEM_CONSOLE_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/console_assets.cc)
@@ -37,7 +38,7 @@ objmem_room(objmem_json_mapping http)
 target_link_libraries(objmem_json_mapping
   PUBLIC objmem_proto objmem_cloud absl::status absl::statusor
     nlohmann_json::nlohmann_json
-  PRIVATE objmem_cloud_io absl::strings)
+  PRIVATE objmem_cloud_io absl::strings absl::time)
 
 add_library(objmem_http
   cross_site_guard.cc

@@ -232,6 +232,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"decode", "POST", &JsonApi::Decode},
         {"tokens", "GET", &JsonApi::Tokens},
         {"tokens", "POST", &JsonApi::AddToken},
+        {"audit", "GET", &JsonApi::Audit},
     };
     std::string methods;
     for (const Fixed& route : kFixed) {
@@ -259,7 +260,35 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
       "no such resource: ", request.path,
       " (the API is under /v1/: info, categories, instances, sightings, "
       "recognize, recognize-scene, track, teach, correct, decode, "
-      "tokens)"));
+      "tokens, audit)"));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Audit(const ApiRequest& request) const {
+  absl::StatusOr<Query> query =
+      Query::Check(request, {"robot", "since", "before", "limit"});
+  if (!query.ok()) return query.status();
+  v1::ListAuditRequest list;
+  list.set_robot_id(query->Text("robot").value_or(""));
+  if (std::optional<std::string> since = query->Text("since")) {
+    absl::StatusOr<int64_t> micros =
+        ParseTimeOrAge("since", *since,
+                       std::chrono::duration_cast<std::chrono::microseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count());
+    if (!micros.ok()) return micros.status();
+    list.set_since_unix_micros(*micros);
+  }
+  absl::StatusOr<std::optional<int64_t>> before =
+      query->Integer("before", 0, std::numeric_limits<int64_t>::max());
+  if (!before.ok()) return before.status();
+  list.set_before_id(before->value_or(0));
+  absl::StatusOr<std::optional<int64_t>> limit = query->Integer("limit");
+  if (!limit.ok()) return limit.status();
+  list.set_limit(static_cast<int32_t>(limit->value_or(0)));
+  absl::StatusOr<v1::ListAuditResponse> audit =
+      Call(&v1::PerceptualMemory::Stub::ListAudit, list, request);
+  if (!audit.ok()) return audit.status();
+  return Json(AuditToJson(*audit));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Tokens(const ApiRequest& request) const {

@@ -108,6 +108,9 @@ class JsonApi {
   absl::StatusOr<ApiResponse> AddToken(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> RevokeToken(const ApiRequest& request,
                                           std::string_view robot) const;
+  // GET /v1/audit[?robot=R][&since=T][&before=ID][&limit=N]: who changed
+  // the memory, newest first (T as ParseTimeOrAge takes it).
+  absl::StatusOr<ApiResponse> Audit(const ApiRequest& request) const;
 
   std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
   const std::chrono::milliseconds deadline_;

@@ -2,11 +2,14 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <type_traits>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/time/time.h"
 #include "cloud/float_text.h"
 #include "cloud_io/cloud_io.h"
 #include "objmem/cloud_proto.h"
@@ -426,6 +429,56 @@ json TokensToJson(const v1::ListTokensResponse& tokens) {
     list.push_back(TokenToJson(token));
   }
   return {{"tokens", std::move(list)}};
+}
+
+json AuditToJson(const v1::ListAuditResponse& audit) {
+  json list = json::array();
+  for (const v1::AuditEntry& entry : audit.entries()) {
+    list.push_back({{"id", entry.id()},
+                    {"unix_micros", entry.unix_micros()},
+                    {"robot_id", entry.robot_id()},
+                    {"token_id", entry.token_id()},
+                    {"replica_id", entry.replica_id()},
+                    {"action", entry.action()},
+                    {"target", entry.target()},
+                    {"instance_id", entry.instance_id()},
+                    {"count", entry.count()},
+                    {"role", entry.role()},
+                    {"memory_version", entry.memory_version()}});
+  }
+  return {{"entries", std::move(list)}};
+}
+
+absl::StatusOr<int64_t> ParseTimeOrAge(std::string_view field,
+                                       std::string_view text,
+                                       int64_t now_unix_micros) {
+  const std::string given(text);
+  const absl::Status bad = absl::InvalidArgumentError(absl::StrCat(
+      std::string(field), " is '", given.substr(0, 64),
+      "'; it must be a UTC time (2026-12-24T10:00:00Z) or an age (90m, 24h, "
+      "7d)"));
+  absl::Time time;
+  std::string error;
+  if (absl::ParseTime(absl::RFC3339_full, given, &time, &error)) {
+    if (time < absl::UnixEpoch()) return bad;
+    return absl::ToUnixMicros(time);
+  }
+  if (text.size() < 2) return bad;
+  constexpr std::pair<char, int64_t> kUnits[] = {
+      {'s', 1}, {'m', 60}, {'h', 3600}, {'d', 86400}};
+  const char unit = text.back();
+  int64_t seconds = 0;
+  for (auto [name, value] : kUnits) {
+    if (unit == name) seconds = value;
+  }
+  int64_t count = 0;
+  constexpr int64_t kMaxAgeDays = 36'500;
+  if (seconds == 0 ||
+      !absl::SimpleAtoi(given.substr(0, given.size() - 1), &count) ||
+      count < 0 || count > kMaxAgeDays * 86400 / seconds) {
+    return bad;
+  }
+  return std::max<int64_t>(0, now_unix_micros - count * seconds * 1'000'000);
 }
 
 json CategoriesToJson(const v1::ListCategoriesResponse& categories) {

@@ -62,6 +62,16 @@ nlohmann::json InfoToJson(const v1::GetMemoryInfoResponse& info);
 // A token's row (never its secret), and a listing {"tokens": [...]}.
 nlohmann::json TokenToJson(const v1::TokenInfo& token);
 nlohmann::json TokensToJson(const v1::ListTokensResponse& tokens);
+// The audit trail's entries, {"entries": [...]}, newest first.
+nlohmann::json AuditToJson(const v1::ListAuditResponse& audit);
+
+// A moment given as a UTC time (RFC 3339: 2026-12-24T10:00:00Z, or with an
+// offset) or as an age before `now_unix_micros` (a number and s, m, h or
+// d: 90m, 24h, 7d), in unix microseconds; InvalidArgument naming `field`
+// for anything else, or a time before 1970.
+absl::StatusOr<int64_t> ParseTimeOrAge(std::string_view field,
+                                       std::string_view text,
+                                       int64_t now_unix_micros);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
 // "teach" or "correct": the name the JSON API and the CLI give an event.
 std::string_view LearningEventName(v1::LearningEvent event);

@@ -3,6 +3,7 @@
 # pipeline, recognition batcher and cache, metrics).
 add_library(objmem_server
   applied_version.cc
+  audit_keeper.cc
   auth.cc
   blocking_executor.cc
   call_log.cc

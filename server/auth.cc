@@ -50,6 +50,7 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kAddToken:
     case ServerMetrics::kRevokeToken:
     case ServerMetrics::kListTokens:
+    case ServerMetrics::kListAudit:
       return Role::kAdmin;
     case ServerMetrics::kRpcCount:
       break;
@@ -94,7 +95,7 @@ absl::StatusOr<AuthState> Authenticator::Read(bool always) const {
 
 absl::StatusOr<AuthState> Authenticator::State() const { return Read(true); }
 
-absl::StatusOr<std::string> Authenticator::Authenticate(
+absl::StatusOr<storage::Requester> Authenticator::Authenticate(
     const Metadata& metadata, ServerMetrics::Rpc rpc) const {
   absl::StatusOr<AuthState> state = Read(false);
   if (!state.ok()) return state.status();
@@ -126,7 +127,7 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
           std::string(ServerMetrics::RpcName(rpc)), " needs ",
           std::string(RoleName(needed))));
     }
-    return credential->robot_id;
+    return storage::Requester{credential->robot_id, credential->token_id};
   }
   if (rpc == ServerMetrics::kAddToken || rpc == ServerMetrics::kRevokeToken ||
       rpc == ServerMetrics::kListTokens) {
@@ -150,7 +151,7 @@ absl::StatusOr<std::string> Authenticator::Authenticate(
         absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
                      " characters of [A-Za-z0-9._:-]"));
   }
-  return robot;
+  return storage::Requester{robot, ""};
 }
 
 }  // namespace objmem::server

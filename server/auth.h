@@ -67,14 +67,15 @@ class Authenticator {
   Authenticator(storage::TokenStore* tokens, AuthMode mode)
       : tokens_(tokens), mode_(mode) {}
 
-  // The caller's robot id, once it may make `rpc`. Where a token is
-  // required (AuthState::tokens_required): from its bearer token (metadata
-  // authorization), else Unauthenticated; PermissionDenied when the token's
-  // role is below RequiredRole(rpc). Elsewhere: from metadata x-robot-id,
+  // Who the caller is, once it may make `rpc`. Where a token is required
+  // (AuthState::tokens_required): the robot and id of its bearer token
+  // (metadata authorization), else Unauthenticated; PermissionDenied when the
+  // token's role is below RequiredRole(rpc). Elsewhere: the robot from metadata
+  // x-robot-id, with no token id,
   // InvalidArgument when it is missing or malformed; and FailedPrecondition for
   // the token RPCs, which need an admin's token.
-  absl::StatusOr<std::string> Authenticate(const Metadata& metadata,
-                                           ServerMetrics::Rpc rpc) const;
+  absl::StatusOr<storage::Requester> Authenticate(const Metadata& metadata,
+                                                  ServerMetrics::Rpc rpc) const;
 
   // Whether calls need a token now; Unavailable when the tokens cannot be
   // read.

@@ -15,8 +15,8 @@ CallLog::CallLog(ServerMetrics::Rpc rpc, ServerMetrics& metrics,
       reactor_(reactor),
       start_(std::chrono::steady_clock::now()) {}
 
-void CallLog::Admit(std::string robot) {
-  robot_ = std::move(robot);
+void CallLog::Admit(storage::Requester requester) {
+  requester_ = std::move(requester);
   admitted_ = true;
 }
 
@@ -27,10 +27,10 @@ grpc::ServerUnaryReactor* CallLog::Finish(const absl::Status& status) {
   metrics_.RecordCall(rpc_, status.code(), micros / 1e6);
   if (status.ok()) {
     spdlog::debug("rpc={} robot={} code=OK micros={}",
-                  ServerMetrics::RpcName(rpc_), robot_, micros);
+                  ServerMetrics::RpcName(rpc_), robot(), micros);
   } else {
     spdlog::warn("rpc={} robot={} code={} micros={} message=\"{}\"",
-                 ServerMetrics::RpcName(rpc_), robot_,
+                 ServerMetrics::RpcName(rpc_), robot(),
                  absl::StatusCodeToString(status.code()), micros,
                  std::string(status.message()));
   }

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "server/server_metrics.h"
+#include "storage/audit_trail.h"
 
 namespace objmem::server {
 
@@ -27,10 +28,11 @@ class CallLog {
   CallLog(const CallLog&) = delete;
   CallLog& operator=(const CallLog&) = delete;
 
-  // The caller's robot id, once admitted.
-  void Admit(std::string robot);
+  // Who the caller is, once admitted.
+  void Admit(storage::Requester requester);
   bool admitted() const { return admitted_; }
-  const std::string& robot() const { return robot_; }
+  const storage::Requester& requester() const { return requester_; }
+  const std::string& robot() const { return requester_.robot_id; }
 
   // Answers the call with `status`, logged and counted; returns its
   // reactor, for a handler that finishes at once.
@@ -43,7 +45,7 @@ class CallLog {
   ServerMetrics& metrics_;
   grpc::ServerUnaryReactor* const reactor_;
   const std::chrono::steady_clock::time_point start_;
-  std::string robot_;
+  storage::Requester requester_;
   bool admitted_ = false;
 };
 

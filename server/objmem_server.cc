@@ -45,7 +45,8 @@ absl::Status MakeFirstAdminToken(storage::TokenStore& tokens,
         "admin_token_file: cannot create ", path, " (", std::strerror(errno),
         "); it must be a new file in an existing folder"));
   }
-  absl::StatusOr<storage::NewToken> made = tokens.Add("admin", "admin");
+  absl::StatusOr<storage::NewToken> made =
+      tokens.Add("admin", "admin", 0, storage::LocalOperator());
   if (!made.ok()) {
     close(fd);
     unlink(path.c_str());
@@ -57,7 +58,7 @@ absl::Status MakeFirstAdminToken(storage::TokenStore& tokens,
                        fsync(fd) == 0;
   close(fd);
   if (!written) {
-    (void)tokens.Revoke("admin");
+    (void)tokens.Revoke("admin", storage::LocalOperator());
     unlink(path.c_str());
     return absl::InternalError(
         absl::StrCat("admin_token_file: cannot write ", path));
@@ -193,6 +194,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   server->store_ = std::move(storage->memory);
   server->tokens_ = std::move(storage->tokens);
   server->sighting_store_ = std::move(storage->sightings);
+  server->audit_trail_ = std::move(storage->audit);
   if (!options.admin_token_file.empty()) {
     if (absl::Status made =
             MakeFirstAdminToken(*server->tokens_, options.admin_token_file);
@@ -240,10 +242,13 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->store_, *server->memory_, *server->metrics_);
   server->sightings_ = std::make_unique<SightingRecorder>(
       *server->sighting_store_, options.sightings);
+  server->audit_ =
+      std::make_unique<AuditKeeper>(*server->audit_trail_, options.audit);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
       *server->metrics_, server->tokens_.get(), options.auth,
-      *server->forwarder_, *server->sightings_, options.limits);
+      *server->forwarder_, *server->sightings_, *server->audit_,
+      options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -350,7 +355,8 @@ void ObjmemServer::Load(bool redescribe) {
     });
     if (status.ok()) {
       status = store_->UpdateViews(
-          views, DescribeRecognitionOptions(memory_->options()));
+          views, DescribeRecognitionOptions(memory_->options()),
+          storage::LocalOperator());
     }
     if (status.ok()) spdlog::info("re-described {} instances", views.size());
   }

@@ -5,10 +5,10 @@
 // memory and storage (admission and auth, proto conversions; statuses
 // become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
 // the machinery around it (write pipeline, applied version, recognition
-// batcher and cache, tracking sessions and their sightings, executors,
-// metrics), with the HTTP front door beside it. It may use the memory,
-// scene, tracking, storage, http and proto rooms. Its threads:
-// docs/ARCHITECTURE.md, "Threads".
+// batcher and cache, tracking sessions and their sightings, the audit
+// trail's reads and retention, executors, metrics), with the HTTP front door
+// beside it. It may use the memory, scene, tracking, storage, http and proto
+// rooms. Its threads: docs/ARCHITECTURE.md, "Threads".
 
 #include <grpcpp/server.h>
 
@@ -58,6 +58,8 @@ struct ServerOptions {
   ServiceLimits limits;
   // How long the tracks' sightings are kept, and how often written.
   SightingOptions sightings;
+  // How long the audit trail keeps who changed what.
+  AuditOptions audit;
   size_t recognition_cache_size = 1000;
   std::chrono::seconds recognition_cache_ttl{300};
   // Upper bound on gRPC's threads; 0 keeps gRPC's default.
@@ -148,6 +150,8 @@ class ObjmemServer {
   std::unique_ptr<CorrectForwarder> forwarder_;
   std::unique_ptr<storage::SightingStore> sighting_store_;
   std::unique_ptr<SightingRecorder> sightings_;
+  std::unique_ptr<storage::AuditTrail> audit_trail_;
+  std::unique_ptr<AuditKeeper> audit_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<http::HttpGateway> http_;

@@ -187,12 +187,13 @@ PerceptualMemoryService::PerceptualMemoryService(
     storage::MemoryStore& store, RecognitionCache& cache,
     ServerMetrics& metrics, storage::TokenStore* tokens, AuthMode auth,
     CorrectForwarder& forwarder, SightingRecorder& sightings,
-    ServiceLimits limits)
+    AuditKeeper& audit, ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
       sightings_(sightings),
+      audit_(audit),
       limits_(limits),
       metrics_(metrics),
       tokens_(tokens),
@@ -227,7 +228,7 @@ void PerceptualMemoryService::InsertView(
   }
   pipeline_.Insert(
       label, std::move(entry->view), std::move(entry->cloud),
-      Provenance{log->robot(), UnixMicros(), event},
+      Provenance{log->robot(), UnixMicros(), event}, log->requester(),
       [log, response](absl::StatusOr<WritePipeline::Written> written) {
         if (written.ok()) {
           response->set_instance_id(written->id);
@@ -271,6 +272,7 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
   pipeline_.InsertAll(
       request.label(), std::move(views),
       Provenance{robot, UnixMicros(), LearningEvent::kCorrect},
+      log->requester(),
       [this, log, robot, &request,
        &response](absl::StatusOr<std::vector<WritePipeline::Written>> written) {
         if (!written.ok()) {
@@ -314,7 +316,7 @@ void PerceptualMemoryService::AfterVersion(
       *min_version, std::chrono::steady_clock::now() + wait, std::move(then));
 }
 
-absl::StatusOr<std::string> PerceptualMemoryService::Admit(
+absl::StatusOr<storage::Requester> PerceptualMemoryService::Admit(
     const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const {
   if (!ready_) {
     return absl::UnavailableError(
@@ -326,11 +328,11 @@ absl::StatusOr<std::string> PerceptualMemoryService::Admit(
 std::shared_ptr<CallLog> PerceptualMemoryService::Begin(
     grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) {
   auto log = std::make_shared<CallLog>(rpc, metrics_, context.DefaultReactor());
-  absl::StatusOr<std::string> robot = Admit(context, rpc);
-  if (!robot.ok()) {
-    log->Finish(robot.status());
+  absl::StatusOr<storage::Requester> requester = Admit(context, rpc);
+  if (!requester.ok()) {
+    log->Finish(requester.status());
   } else {
-    log->Admit(*std::move(robot));
+    log->Admit(*std::move(requester));
   }
   return log;
 }
@@ -521,7 +523,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
 
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
 PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
-  absl::StatusOr<std::string> robot =
+  absl::StatusOr<storage::Requester> robot =
       Admit(*context, ServerMetrics::kRecognizeStream);
   if (!robot.ok()) {
     spdlog::warn("rpc=RecognizeStream code={} message=\"{}\"",
@@ -530,7 +532,7 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::RecognizeRequest, v1::RecognizeStreamResponse>(
         robot.status());
   }
-  return new RecognizeStreamReactor(*this, *robot);
+  return new RecognizeStreamReactor(*this, robot->robot_id);
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
@@ -545,7 +547,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
 
 grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
 PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
-  absl::StatusOr<std::string> robot =
+  absl::StatusOr<storage::Requester> robot =
       Admit(*context, ServerMetrics::kTrackScenes);
   if (!robot.ok()) {
     spdlog::warn("rpc=TrackScenes code={} message=\"{}\"",
@@ -554,7 +556,7 @@ PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::TrackFrameRequest, v1::TrackFrameResponse>(
         robot.status());
   }
-  return new TrackScenesReactor(*this, *robot);
+  return new TrackScenesReactor(*this, robot->robot_id);
 }
 
 void PerceptualMemoryService::TrackAsync(
@@ -727,7 +729,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::DeleteInstance(
   std::shared_ptr<CallLog> log =
       Begin(*context, ServerMetrics::kDeleteInstance);
   if (!log->admitted()) return log->reactor();
-  pipeline_.Delete(request->instance_id(),
+  pipeline_.Delete(request->instance_id(), log->requester(),
                    [log, response](absl::StatusOr<WritePipeline::Removed> r) {
                      if (r.ok()) response->set_memory_version(r->version);
                      log->Finish(r.status());
@@ -746,7 +748,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ForgetCategory(
     return log->Finish(label);
   }
   pipeline_.Forget(
-      request->name(),
+      request->name(), log->requester(),
       [log, response](absl::StatusOr<WritePipeline::Removed> removed) {
         if (removed.ok()) {
           response->set_deleted_count(static_cast<int64_t>(removed->count));
@@ -829,8 +831,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::AddToken(
           ? 0
           : UnixMicros() + request->expires_in_seconds() * 1'000'000;
   blocking_.Post([this, log, request, response, role = *role, expires] {
-    absl::StatusOr<storage::NewToken> made =
-        tokens_->Add(request->robot_id(), RoleName(role), expires);
+    absl::StatusOr<storage::NewToken> made = tokens_->Add(
+        request->robot_id(), RoleName(role), expires, log->requester());
     if (!made.ok()) {
       log->Finish(made.status());
       return;
@@ -851,7 +853,8 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RevokeToken(
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kRevokeToken);
   if (!log->admitted()) return log->reactor();
   blocking_.Post([this, log, request, response] {
-    absl::StatusOr<int64_t> revoked = tokens_->Revoke(request->robot_id());
+    absl::StatusOr<int64_t> revoked =
+        tokens_->Revoke(request->robot_id(), log->requester());
     if (!revoked.ok()) {
       log->Finish(revoked.status());
       return;
@@ -877,6 +880,26 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListTokens(
     }
     for (const storage::TokenRecord& record : *records) {
       TokenToProto(record, *response->add_tokens());
+    }
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListAudit(
+    grpc::CallbackServerContext* context, const v1::ListAuditRequest* request,
+    v1::ListAuditResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListAudit);
+  if (!log->admitted()) return log->reactor();
+  blocking_.Post([this, log, request, response] {
+    absl::StatusOr<std::vector<storage::AuditRecord>> records =
+        audit_.Find(AuditQueryFromProto(*request));
+    if (!records.ok()) {
+      log->Finish(records.status());
+      return;
+    }
+    for (const storage::AuditRecord& record : *records) {
+      AuditToProto(record, *response->add_entries());
     }
     log->Finish(absl::OkStatus());
   });

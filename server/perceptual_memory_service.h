@@ -11,6 +11,7 @@
 #include "memory/perceptual_memory.h"
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "scene/scene_options.h"
+#include "server/audit_keeper.h"
 #include "server/auth.h"
 #include "server/blocking_executor.h"
 #include "server/correct_forwarder.h"
@@ -72,7 +73,8 @@ class PerceptualMemoryService final
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
                           AuthMode auth, CorrectForwarder& forwarder,
-                          SightingRecorder& sightings, ServiceLimits limits);
+                          SightingRecorder& sightings, AuditKeeper& audit,
+                          ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -138,6 +140,9 @@ class PerceptualMemoryService final
       grpc::CallbackServerContext* context,
       const v1::ListTokensRequest* request,
       v1::ListTokensResponse* response) override;
+  grpc::ServerUnaryReactor* ListAudit(grpc::CallbackServerContext* context,
+                                      const v1::ListAuditRequest* request,
+                                      v1::ListAuditResponse* response) override;
 
   // Whether calls need a token now (Authenticator::State).
   const Authenticator& authenticator() const { return authenticator_; }
@@ -179,8 +184,8 @@ class PerceptualMemoryService final
 
   // The admission step every call takes: Unavailable while the memory
   // loads, then Authenticator::Authenticate for `rpc`.
-  absl::StatusOr<std::string> Admit(const grpc::CallbackServerContext& context,
-                                    ServerMetrics::Rpc rpc) const;
+  absl::StatusOr<storage::Requester> Admit(
+      const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const;
 
  private:
   // Admit for a unary call, with its log; a refused call is already
@@ -231,6 +236,7 @@ class PerceptualMemoryService final
   RecognitionCache& cache_;
   // Where tracks were seen: noted by the sessions, read by FindObjects.
   SightingRecorder& sightings_;
+  AuditKeeper& audit_;
   const ServiceLimits limits_;
   // RecognizeScene once admitted and caught up, on the describing executor.
   SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,

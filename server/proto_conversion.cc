@@ -236,6 +236,29 @@ absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
   return query;
 }
 
+storage::AuditQuery AuditQueryFromProto(const v1::ListAuditRequest& request) {
+  storage::AuditQuery query;
+  query.robot_id = request.robot_id();
+  query.since_unix_micros = request.since_unix_micros();
+  query.before_id = request.before_id();
+  if (request.limit() != 0) query.limit = request.limit();
+  return query;
+}
+
+void AuditToProto(const storage::AuditRecord& record, v1::AuditEntry& out) {
+  out.set_id(record.id);
+  out.set_unix_micros(record.unix_micros);
+  out.set_robot_id(record.requester.robot_id);
+  out.set_token_id(record.requester.token_id);
+  out.set_replica_id(record.replica_id);
+  out.set_action(std::string(storage::AuditActionName(record.action)));
+  out.set_target(record.target);
+  out.set_instance_id(record.instance_id);
+  out.set_count(record.count);
+  out.set_role(record.role);
+  out.set_memory_version(record.memory_version);
+}
+
 void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out) {
   out.set_robot_id(token.robot_id);
   out.set_role(token.role);

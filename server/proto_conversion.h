@@ -10,6 +10,7 @@
 #include "recognition/recognition_options.h"
 #include "scene/scene_detection.h"
 #include "scene/scene_options.h"
+#include "storage/audit_trail.h"
 #include "storage/memory_store.h"
 #include "storage/sighting_store.h"
 #include "storage/token_store.h"
@@ -56,6 +57,11 @@ absl::StatusOr<storage::SightingQuery> SightingQueryFromProto(
     const v1::FindObjectsRequest& request);
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out);
 void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out);
+
+// A ListAuditRequest as the trail's query (its limit 0 is the default 100;
+// the trail checks the ranges).
+storage::AuditQuery AuditQueryFromProto(const v1::ListAuditRequest& request);
+void AuditToProto(const storage::AuditRecord& record, v1::AuditEntry& out);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

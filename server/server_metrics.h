@@ -51,6 +51,7 @@ class ServerMetrics {
     kAddToken,
     kRevokeToken,
     kListTokens,
+    kListAudit,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

@@ -35,18 +35,22 @@ WritePipeline::WritePipeline(storage::MemoryStore& store,
 WritePipeline::~WritePipeline() { Stop(); }
 
 void WritePipeline::Insert(std::string label, ObjectView view, PointCloud cloud,
-                           Provenance provenance, InsertDone done) {
+                           Provenance provenance, storage::Requester requester,
+                           InsertDone done) {
   if (absl::Status valid = memory_.Validate(label, view); !valid.ok()) {
     done(valid);
     return;
   }
   Instance instance{0, std::move(label), std::move(view),
                     std::move(provenance)};
-  Enqueue(InsertOp{std::move(instance), std::move(cloud), std::move(done)});
+  Enqueue(InsertOp{std::move(instance), std::move(cloud), std::move(requester),
+                   std::move(done)});
 }
 
 void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
-                              Provenance provenance, InsertAllDone done) {
+                              Provenance provenance,
+                              storage::Requester requester,
+                              InsertAllDone done) {
   if (views.empty() || views.size() > kMaxInsertGroup) {
     done(absl::InvalidArgumentError(absl::StrCat("a group of ", views.size(),
                                                  " views; it must be 1 to ",
@@ -76,6 +80,7 @@ void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
   for (size_t i = 0; i < views.size(); ++i) {
     Instance instance{0, label, std::move(views[i].view), provenance};
     ops.push_back(InsertOp{std::move(instance), std::move(views[i].cloud),
+                           requester,
                            [gathered, i](absl::StatusOr<Written> written) {
                              std::unique_lock lock(gathered->mutex);
                              if (written.ok()) {
@@ -96,12 +101,14 @@ void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
   EnqueueAll(std::move(ops));
 }
 
-void WritePipeline::Delete(InstanceId id, RemoveDone done) {
-  Enqueue(DeleteOp{id, std::move(done)});
+void WritePipeline::Delete(InstanceId id, storage::Requester requester,
+                           RemoveDone done) {
+  Enqueue(DeleteOp{id, std::move(requester), std::move(done)});
 }
 
-void WritePipeline::Forget(std::string label, RemoveDone done) {
-  Enqueue(ForgetOp{std::move(label), std::move(done)});
+void WritePipeline::Forget(std::string label, storage::Requester requester,
+                           RemoveDone done) {
+  Enqueue(ForgetOp{std::move(label), std::move(requester), std::move(done)});
 }
 
 void WritePipeline::CatchUp() {
@@ -202,11 +209,17 @@ void WritePipeline::Run() {
       }
       CommitInserts(inserts);
       if (auto* remove = std::get_if<DeleteOp>(&op)) {
-        CommitRemoval(Timed([&] { return store_.CommitDelete(remove->id); }),
+        CommitRemoval(Timed([&] {
+                        return store_.CommitDelete(remove->id,
+                                                   remove->requester);
+                      }),
                       remove->done);
       }
       if (auto* forget = std::get_if<ForgetOp>(&op)) {
-        CommitRemoval(Timed([&] { return store_.CommitForget(forget->label); }),
+        CommitRemoval(Timed([&] {
+                        return store_.CommitForget(forget->label,
+                                                   forget->requester);
+                      }),
                       forget->done);
       }
     }
@@ -235,7 +248,7 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   std::vector<storage::Insertion> insertions;
   insertions.reserve(inserts.size());
   for (InsertOp& op : inserts) {
-    insertions.push_back({&op.instance, &op.cloud});
+    insertions.push_back({&op.instance, &op.cloud, &op.requester});
   }
   // The log is read in the commit's round trip: the changes of others
   // that came between are applied with no round trip of their own.

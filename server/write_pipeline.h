@@ -51,12 +51,14 @@ class WritePipeline {
 
   AppliedVersion& version() { return version_; }
 
-  // Stores a view as a new instance, with an id the store gives.
+  // Stores a view as a new instance, with an id the store gives, and its
+  // audit record for `requester` (every change below commits one).
   // InvalidArgument (before anything is written) for a bad label or view;
   // ResourceExhausted when the disk is full; Unavailable when the database
   // cannot be reached, or after Stop.
   void Insert(std::string label, ObjectView view, PointCloud cloud,
-              Provenance provenance, InsertDone done);
+              Provenance provenance, storage::Requester requester,
+              InsertDone done);
   // Stores several views under one label in one transaction: all are
   // stored or none (a track's views, taught at once). `done` gets their
   // ids in order and the version of the last. Errors as Insert's; at most
@@ -69,11 +71,12 @@ class WritePipeline {
       std::function<void(absl::StatusOr<std::vector<Written>>)>;
   static constexpr size_t kMaxInsertGroup = 512;
   void InsertAll(std::string label, std::vector<NewView> views,
-                 Provenance provenance, InsertAllDone done);
+                 Provenance provenance, storage::Requester requester,
+                 InsertAllDone done);
   // NotFound when there is no such instance.
-  void Delete(InstanceId id, RemoveDone done);
+  void Delete(InstanceId id, storage::Requester requester, RemoveDone done);
   // NotFound when the category has no instance.
-  void Forget(std::string label, RemoveDone done);
+  void Forget(std::string label, storage::Requester requester, RemoveDone done);
 
   // Applies what the log holds beyond the applied version (soon; several
   // calls before it runs are one).
@@ -88,6 +91,7 @@ class WritePipeline {
   struct InsertOp {
     Instance instance;
     PointCloud cloud;
+    storage::Requester requester;
     InsertDone done;
     // The ops of one InsertAll, counted on its first: never split between
     // transactions.
@@ -95,10 +99,12 @@ class WritePipeline {
   };
   struct DeleteOp {
     InstanceId id;
+    storage::Requester requester;
     RemoveDone done;
   };
   struct ForgetOp {
     std::string label;
+    storage::Requester requester;
     RemoveDone done;
   };
   struct CatchUpOp {

@@ -18,6 +18,7 @@
 #include "absl/status/statusor.h"
 #include "cloud/point_cloud.h"
 #include "memory/instance.h"
+#include "storage/audit_trail.h"
 
 namespace objmem::storage {
 
@@ -31,6 +32,11 @@ using MemoryVersion = int64_t;
 struct Insertion {
   const Instance* instance = nullptr;
   const PointCloud* cloud = nullptr;  // the view as received
+  // Who asked for it: its audit record (AuditAction kTeach or kCorrect from
+  // the provenance's event, at the provenance's time) is committed with it.
+  // Null for a copy of an instance stored before (Import), which records
+  // nothing; the insertions of one commit have one each or none.
+  const Requester* requester = nullptr;
 };
 
 // One change of the log, as a replica applies it.
@@ -129,10 +135,13 @@ class MemoryStore {
   virtual absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions,
       std::optional<LogRead> then_read = std::nullopt) = 0;
-  // NotFound when there is no such instance.
-  virtual absl::StatusOr<Removal> CommitDelete(InstanceId id) = 0;
+  // NotFound when there is no such instance. Each removal commits its
+  // audit record (kDelete, kForget) for `requester`.
+  virtual absl::StatusOr<Removal> CommitDelete(InstanceId id,
+                                               const Requester& requester) = 0;
   // Removes every instance of the category; NotFound when it has none.
-  virtual absl::StatusOr<Removal> CommitForget(const std::string& label) = 0;
+  virtual absl::StatusOr<Removal> CommitForget(const std::string& label,
+                                               const Requester& requester) = 0;
 
   // Visits every instance (description and provenance, no cloud) in no
   // particular order, on the calling thread, all as of one version, which
@@ -144,10 +153,11 @@ class MemoryStore {
   virtual absl::Status LoadClouds(
       const std::function<absl::Status(InstanceId, PointCloud)>& visit) = 0;
 
-  // Replaces descriptions and the configuration in one transaction.
+  // Replaces descriptions and the configuration in one transaction, with
+  // its audit record (kRedescribe) for `requester`.
   virtual absl::Status UpdateViews(
       std::span<const std::pair<InstanceId, ObjectView>> views,
-      const std::string& configuration) = 0;
+      const std::string& configuration, const Requester& requester) = 0;
 
   // The changes after version read.after, in order, at most read.limit.
   // Never skips one: a change is returned only once every change before it

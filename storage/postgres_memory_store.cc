@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "storage/instance_codec.h"
+#include "storage/postgres_audit_trail.h"
 
 namespace objmem::storage {
 namespace {
@@ -135,6 +136,21 @@ constexpr const char* kSchemaUpgrades[] = {
     "ALTER TABLE tokens ADD COLUMN last_used_unix_micros bigint NOT NULL "
     "  DEFAULT 0,"
     "  ADD COLUMN expires_unix_micros bigint NOT NULL DEFAULT 0;",
+    // 4 -> 5: who asked for each change (AuditTrail), the fleet's; one
+    // index beside the table, as in SQLite's schema 8.
+    "CREATE TABLE audit ("
+    "  id bigint GENERATED ALWAYS AS IDENTITY PRIMARY KEY,"
+    "  unix_micros bigint NOT NULL,"
+    "  robot_id text NOT NULL,"
+    "  token_id text NOT NULL,"
+    "  replica_id text NOT NULL,"
+    "  action smallint NOT NULL,"  // AuditAction
+    "  target text NOT NULL,"
+    "  role text NOT NULL,"
+    "  instance_id bigint NOT NULL,"
+    "  count bigint NOT NULL,"
+    "  memory_version bigint NOT NULL);"
+    "CREATE INDEX audit_by_robot ON audit(robot_id, id);",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);
@@ -406,6 +422,25 @@ absl::Status PostgresMemoryStore::CommitWithIds(
       .Text(replica_id_);
   statements.push_back(std::move(log));
   const size_t logged_at = statements.size() - 1;
+  std::vector<AuditRecord> audits;
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    if (insertions[i].requester == nullptr) continue;
+    const Instance& instance = *insertions[i].instance;
+    const bool corrected = instance.provenance.event == LearningEvent::kCorrect;
+    audits.push_back(
+        {.unix_micros = instance.provenance.unix_micros,
+         .requester = *insertions[i].requester,
+         .replica_id = replica_id_,
+         .action = corrected ? AuditAction::kCorrect : AuditAction::kTeach,
+         .count = 1,
+         .target = instance.label,
+         .instance_id = ids[i]});
+  }
+  if (!audits.empty() && audits.size() != insertions.size()) {
+    return absl::InvalidArgumentError(
+        "the insertions of one commit have a requester each or none");
+  }
+  if (!audits.empty()) statements.push_back(AuditStatement(audits));
   if (then) statements.push_back(*std::move(then));
   std::vector<PostgresStatement> after_commit;
   if (then_read) after_commit.push_back(LogStatement(*then_read));
@@ -448,7 +483,7 @@ absl::Status PostgresMemoryStore::Import(std::span<const Insertion> insertions,
 
 absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
     LoggedChange::Kind kind, std::string_view delete_sql, PostgresParams params,
-    std::string missing) {
+    std::string missing, const Requester& requester) {
   Removal removal;
   absl::Status committed =
       InPostgresTransaction(*writer_, [&]() -> absl::Status {
@@ -459,6 +494,7 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         if (!ids.ok()) return ids.status();
         removal.removed = *std::move(ids);
         if (removal.removed.empty()) return absl::NotFoundError(missing);
+        const std::string label(removed->Bytes(0, 1));
         std::sort(removal.removed.begin(), removal.removed.end());
         absl::StatusOr<PostgresResult> logged = writer_->Query(
             "WITH head AS (UPDATE log_head SET position = position + 1 "
@@ -476,25 +512,38 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         absl::StatusOr<int64_t> position = OneInteger(*logged);
         if (!position.ok()) return position.status();
         removal.version = *position;
-        return absl::OkStatus();
+        const bool deleted = kind == LoggedChange::Kind::kDelete;
+        const AuditRecord audit{
+            .unix_micros = UnixMicros(),
+            .requester = requester,
+            .replica_id = replica_id_,
+            .action = deleted ? AuditAction::kDelete : AuditAction::kForget,
+            .count = static_cast<int64_t>(removal.removed.size()),
+            .target = label,
+            .instance_id = deleted ? removal.removed.front() : 0};
+        PostgresStatement audited = AuditStatement({&audit, 1});
+        return writer_->Query(audited.sql, std::move(audited.params)).status();
       });
   if (!committed.ok()) return committed;
   return removal;
 }
 
-absl::StatusOr<Removal> PostgresMemoryStore::CommitDelete(InstanceId id) {
-  return CommitRemoval(LoggedChange::Kind::kDelete,
-                       "DELETE FROM instances WHERE id = $1 RETURNING id",
-                       PostgresParams().Int(id),
-                       absl::StrCat("instance ", id, " does not exist"));
+absl::StatusOr<Removal> PostgresMemoryStore::CommitDelete(
+    InstanceId id, const Requester& requester) {
+  return CommitRemoval(
+      LoggedChange::Kind::kDelete,
+      "DELETE FROM instances WHERE id = $1 RETURNING id, label",
+      PostgresParams().Int(id),
+      absl::StrCat("instance ", id, " does not exist"), requester);
 }
 
 absl::StatusOr<Removal> PostgresMemoryStore::CommitForget(
-    const std::string& label) {
-  return CommitRemoval(LoggedChange::Kind::kForget,
-                       "DELETE FROM instances WHERE label = $1 RETURNING id",
-                       PostgresParams().Text(label),
-                       absl::StrCat("category '", label, "' has no instance"));
+    const std::string& label, const Requester& requester) {
+  return CommitRemoval(
+      LoggedChange::Kind::kForget,
+      "DELETE FROM instances WHERE label = $1 RETURNING id, label",
+      PostgresParams().Text(label),
+      absl::StrCat("category '", label, "' has no instance"), requester);
 }
 
 absl::StatusOr<MemoryVersion> PostgresMemoryStore::LoadInstances(
@@ -556,7 +605,7 @@ absl::Status PostgresMemoryStore::LoadClouds(
 
 absl::Status PostgresMemoryStore::UpdateViews(
     std::span<const std::pair<InstanceId, ObjectView>> views,
-    const std::string& configuration) {
+    const std::string& configuration, const Requester& requester) {
   return InPostgresTransaction(*writer_, [&]() -> absl::Status {
     for (const auto& [id, view] : views) {
       absl::StatusOr<PostgresResult> updated = writer_->Query(
@@ -567,7 +616,16 @@ absl::Status PostgresMemoryStore::UpdateViews(
               .Bytes(AsBytes(std::span<const float>(view.color))));
       if (!updated.ok()) return updated.status();
     }
-    return SetConfiguration(configuration);
+    if (absl::Status saved = SetConfiguration(configuration); !saved.ok()) {
+      return saved;
+    }
+    const AuditRecord audit{.unix_micros = UnixMicros(),
+                            .requester = requester,
+                            .replica_id = replica_id_,
+                            .action = AuditAction::kRedescribe,
+                            .count = static_cast<int64_t>(views.size())};
+    PostgresStatement audited = AuditStatement({&audit, 1});
+    return writer_->Query(audited.sql, std::move(audited.params)).status();
   });
 }
 

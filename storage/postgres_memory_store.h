@@ -27,7 +27,7 @@ namespace objmem::storage {
 // COMMIT, which group commit amortizes.
 class PostgresMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 4;
+  inline static constexpr int kSchemaVersion = 5;
   // The channel every commit NOTIFYs.
   inline static constexpr const char* kChannel = "objmem_changes";
 
@@ -58,8 +58,10 @@ class PostgresMemoryStore final : public MemoryStore {
   absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions,
       std::optional<LogRead> then_read = std::nullopt) override;
-  absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
-  absl::StatusOr<Removal> CommitForget(const std::string& label) override;
+  absl::StatusOr<Removal> CommitDelete(InstanceId id,
+                                       const Requester& requester) override;
+  absl::StatusOr<Removal> CommitForget(const std::string& label,
+                                       const Requester& requester) override;
   // With binary COPY in one REPEATABLE READ snapshot.
   absl::StatusOr<MemoryVersion> LoadInstances(
       const std::function<absl::Status(Instance)>& visit) override;
@@ -68,7 +70,7 @@ class PostgresMemoryStore final : public MemoryStore {
       override;
   absl::Status UpdateViews(
       std::span<const std::pair<InstanceId, ObjectView>> views,
-      const std::string& configuration) override;
+      const std::string& configuration, const Requester& requester) override;
   absl::StatusOr<std::vector<LoggedChange>> ReadLog(
       const LogRead& read) override;
   // LISTEN/NOTIFY (a commit's notification names the replica that made it,
@@ -117,10 +119,13 @@ class PostgresMemoryStore final : public MemoryStore {
                              Inserted& inserted);
   // The query of ReadLog.
   PostgresStatement LogStatement(const LogRead& read) const;
+  // Runs `delete_sql` (which returns the removed rows' id and label) and
+  // logs and audits what it removed.
   absl::StatusOr<Removal> CommitRemoval(LoggedChange::Kind kind,
                                         std::string_view delete_sql,
                                         PostgresParams params,
-                                        std::string missing);
+                                        std::string missing,
+                                        const Requester& requester);
 
   const PostgresAddress address_;
   const std::chrono::milliseconds timeout_;

@@ -1,6 +1,7 @@
 #include "storage/postgres_token_store.h"
 
 #include "absl/strings/str_cat.h"
+#include "storage/postgres_audit_trail.h"
 #include "storage/postgres_memory_store.h"
 namespace objmem::storage {
 namespace {
@@ -12,15 +13,17 @@ constexpr std::string_view kBumpVersion =
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<PostgresTokenStore>> PostgresTokenStore::Open(
-    const PostgresAddress& address, std::chrono::milliseconds timeout) {
+    const PostgresAddress& address, std::chrono::milliseconds timeout,
+    const std::string& replica_id) {
   absl::StatusOr<std::unique_ptr<PostgresConnection>> db =
       PostgresMemoryStore::ConnectTable(address, timeout, "tokens");
   if (!db.ok()) return db.status();
   return std::unique_ptr<PostgresTokenStore>(
-      new PostgresTokenStore(*std::move(db)));
+      new PostgresTokenStore(*std::move(db), replica_id));
 }
 
-absl::Status PostgresTokenStore::Insert(const StoredToken& token) {
+absl::Status PostgresTokenStore::Insert(const StoredToken& token,
+                                        const AuditRecord* audit) {
   return InPostgresTransaction(*db_, [&]() -> absl::Status {
     absl::StatusOr<PostgresResult> inserted = db_->Query(
         "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
@@ -34,11 +37,18 @@ absl::Status PostgresTokenStore::Insert(const StoredToken& token) {
             .Int(token.last_used_unix_micros)
             .Int(token.expires_unix_micros));
     if (!inserted.ok()) return inserted.status();
+    if (audit != nullptr) {
+      PostgresStatement audited = AuditStatement({audit, 1});
+      absl::StatusOr<PostgresResult> recorded =
+          db_->Query(audited.sql, std::move(audited.params));
+      if (!recorded.ok()) return recorded.status();
+    }
     return db_->Execute(kBumpVersion);
   });
 }
 
-absl::StatusOr<int64_t> PostgresTokenStore::Delete(std::string_view robot_id) {
+absl::StatusOr<int64_t> PostgresTokenStore::Delete(std::string_view robot_id,
+                                                   AuditRecord audit) {
   int64_t deleted = 0;
   absl::Status done = InPostgresTransaction(*db_, [&]() -> absl::Status {
     absl::StatusOr<PostgresResult> removed =
@@ -46,6 +56,13 @@ absl::StatusOr<int64_t> PostgresTokenStore::Delete(std::string_view robot_id) {
                    PostgresParams().Text(robot_id));
     if (!removed.ok()) return removed.status();
     deleted = removed->affected();
+    if (deleted > 0) {
+      audit.count = deleted;
+      PostgresStatement audited = AuditStatement({&audit, 1});
+      absl::StatusOr<PostgresResult> recorded =
+          db_->Query(audited.sql, std::move(audited.params));
+      if (!recorded.ok()) return recorded.status();
+    }
     return db_->Execute(kBumpVersion);
   });
   if (!done.ok()) return done;
@@ -79,7 +96,7 @@ PostgresTokenStore::LoadAll() {
     if (!expires.ok()) return expires.status();
     tokens.push_back({std::string(rows->Bytes(r, 0)),
                       Credential{std::string(rows->Bytes(r, 1)),
-                                 std::string(rows->Bytes(r, 2))},
+                                 std::string(rows->Bytes(r, 2)), ""},
                       *created, *last_used, *expires});
   }
   return tokens;

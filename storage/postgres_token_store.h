@@ -18,14 +18,19 @@ class PostgresTokenStore final : public TokenStore {
   // must have created and upgraded the database first (OpenStorage does):
   // FailedPrecondition saying so when it has not. Unavailable naming the
   // host when the database does not answer within `timeout`.
+  // Changes are audited as made by `replica_id`.
   static absl::StatusOr<std::unique_ptr<PostgresTokenStore>> Open(
-      const PostgresAddress& address, std::chrono::milliseconds timeout);
+      const PostgresAddress& address, std::chrono::milliseconds timeout,
+      const std::string& replica_id = "");
 
  private:
-  explicit PostgresTokenStore(std::unique_ptr<PostgresConnection> db)
-      : db_(std::move(db)) {}
-  absl::Status Insert(const StoredToken& token) override;
-  absl::StatusOr<int64_t> Delete(std::string_view robot_id) override;
+  PostgresTokenStore(std::unique_ptr<PostgresConnection> db,
+                     std::string replica_id)
+      : TokenStore(std::move(replica_id)), db_(std::move(db)) {}
+  absl::Status Insert(const StoredToken& token,
+                      const AuditRecord* audit) override;
+  absl::StatusOr<int64_t> Delete(std::string_view robot_id,
+                                 AuditRecord audit) override;
   absl::StatusOr<std::vector<StoredToken>> LoadAll() override;
   absl::StatusOr<int64_t> Version() override;
   absl::Status Touch(const std::string& sha256, int64_t unix_micros) override;

@@ -11,6 +11,7 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
+#include "storage/sqlite_audit_trail.h"
 
 namespace objmem::storage {
 namespace {
@@ -105,6 +106,22 @@ constexpr const char* kSchemaUpgrades[] = {
     "  DEFAULT 0;"
     "ALTER TABLE tokens ADD COLUMN expires_unix_micros INTEGER NOT NULL "
     "  DEFAULT 0;",
+    // 7 -> 8: who asked for each change (AuditTrail). Written with every
+    // change, so kept to one index beside the table: the rowid follows
+    // time, which serves the retention's removals and the time filter.
+    "CREATE TABLE audit ("
+    "  id INTEGER PRIMARY KEY,"
+    "  unix_micros INTEGER NOT NULL,"
+    "  robot_id TEXT NOT NULL,"
+    "  token_id TEXT NOT NULL,"
+    "  replica_id TEXT NOT NULL,"
+    "  action INTEGER NOT NULL,"  // AuditAction
+    "  target TEXT NOT NULL,"
+    "  role TEXT NOT NULL,"
+    "  instance_id INTEGER NOT NULL,"
+    "  count INTEGER NOT NULL,"
+    "  memory_version INTEGER NOT NULL);"
+    "CREATE INDEX audit_by_robot ON audit(robot_id, id);",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
@@ -691,6 +708,9 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
       "event, shape, color, point_count) "
       "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   if (!insert.ok()) return insert.status();
+  absl::StatusOr<SqliteAuditWriter> audit =
+      SqliteAuditWriter::Prepare(*writer_);
+  if (!audit.ok()) return audit.status();
   Inserted inserted;
   inserted.ids.reserve(insertions.size());
   InstanceId id = *next_id;
@@ -708,6 +728,22 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
     if (!logged.ok()) return logged.status();
+    if (insertion.requester != nullptr) {
+      const bool corrected =
+          instance.provenance.event == LearningEvent::kCorrect;
+      if (absl::Status audited =
+              audit->Append({.unix_micros = instance.provenance.unix_micros,
+                             .requester = *insertion.requester,
+                             .replica_id = replica_id_,
+                             .action = corrected ? AuditAction::kCorrect
+                                                 : AuditAction::kTeach,
+                             .count = 1,
+                             .target = instance.label,
+                             .instance_id = id});
+          !audited.ok()) {
+        return audited;
+      }
+    }
     inserted.last = *logged;
     inserted.ids.push_back(id++);
   }
@@ -730,10 +766,11 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
 
 absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
     LoggedChange::Kind kind, std::string_view delete_sql,
-    const std::function<void(SqliteStatement&)>& bind,
-    std::string_view missing) {
+    const std::function<void(SqliteStatement&)>& bind, std::string_view missing,
+    const Requester& requester) {
   std::lock_guard pair(commits_mutex_);
   Removal removal;
+  std::string label;
   {
     absl::StatusOr<SqliteTransaction> transaction =
         SqliteTransaction::Begin(*writer_);
@@ -747,6 +784,7 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
       if (!row.ok()) return row.status();
       if (!*row) break;
       removal.removed.push_back(remove->ColumnInt(0));
+      label = remove->ColumnText(1);
     }
     if (removal.removed.empty()) {
       return absl::NotFoundError(std::string(missing));
@@ -756,6 +794,21 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
         AppendToLog(kind, 0, removal.removed);
     if (!logged.ok()) return logged.status();
     removal.version = *logged;
+    const bool deleted = kind == LoggedChange::Kind::kDelete;
+    absl::StatusOr<SqliteAuditWriter> audit_writer =
+        SqliteAuditWriter::Prepare(*writer_);
+    if (!audit_writer.ok()) return audit_writer.status();
+    if (absl::Status audited = audit_writer->Append(
+            {.unix_micros = UnixMicros(),
+             .requester = requester,
+             .replica_id = replica_id_,
+             .action = deleted ? AuditAction::kDelete : AuditAction::kForget,
+             .count = static_cast<int64_t>(removal.removed.size()),
+             .target = label,
+             .instance_id = deleted ? removal.removed.front() : 0});
+        !audited.ok()) {
+      return audited;
+    }
     if (absl::Status committed = transaction->Commit(); !committed.ok()) {
       return committed;
     }
@@ -770,21 +823,22 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
   return removal;
 }
 
-absl::StatusOr<Removal> SqliteMemoryStore::CommitDelete(InstanceId id) {
+absl::StatusOr<Removal> SqliteMemoryStore::CommitDelete(
+    InstanceId id, const Requester& requester) {
   return CommitRemoval(
       LoggedChange::Kind::kDelete,
-      "DELETE FROM main.instances WHERE id = ?1 RETURNING id",
+      "DELETE FROM main.instances WHERE id = ?1 RETURNING id, label",
       [id](SqliteStatement& s) { s.BindInt(1, id); },
-      absl::StrCat("instance ", id, " does not exist"));
+      absl::StrCat("instance ", id, " does not exist"), requester);
 }
 
 absl::StatusOr<Removal> SqliteMemoryStore::CommitForget(
-    const std::string& label) {
+    const std::string& label, const Requester& requester) {
   return CommitRemoval(
       LoggedChange::Kind::kForget,
-      "DELETE FROM main.instances WHERE label = ?1 RETURNING id",
+      "DELETE FROM main.instances WHERE label = ?1 RETURNING id, label",
       [&label](SqliteStatement& s) { s.BindText(1, label); },
-      absl::StrCat("category '", label, "' has no instance"));
+      absl::StrCat("category '", label, "' has no instance"), requester);
 }
 
 absl::StatusOr<MemoryVersion> SqliteMemoryStore::LoadInstances(
@@ -976,7 +1030,7 @@ absl::Status SqliteMemoryStore::LoadClouds(
 
 absl::Status SqliteMemoryStore::UpdateViews(
     std::span<const std::pair<InstanceId, ObjectView>> views,
-    const std::string& configuration) {
+    const std::string& configuration, const Requester& requester) {
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*writer_);
   if (!transaction.ok()) return transaction.status();
@@ -991,6 +1045,18 @@ absl::Status SqliteMemoryStore::UpdateViews(
   }
   if (absl::Status saved = SetConfiguration(configuration); !saved.ok()) {
     return saved;
+  }
+  absl::StatusOr<SqliteAuditWriter> audit_writer =
+      SqliteAuditWriter::Prepare(*writer_);
+  if (!audit_writer.ok()) return audit_writer.status();
+  if (absl::Status audited =
+          audit_writer->Append({.unix_micros = UnixMicros(),
+                                .requester = requester,
+                                .replica_id = replica_id_,
+                                .action = AuditAction::kRedescribe,
+                                .count = static_cast<int64_t>(views.size())});
+      !audited.ok()) {
+    return audited;
   }
   return transaction->Commit();
 }

@@ -29,7 +29,7 @@ namespace objmem::storage {
 // ever grows by that server's own commits.
 class SqliteMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 7;
+  inline static constexpr int kSchemaVersion = 8;
   inline static constexpr const char* kFileName = "objmem.db";
   inline static constexpr const char* kCloudsFileName = "clouds.db";
 
@@ -67,8 +67,10 @@ class SqliteMemoryStore final : public MemoryStore {
   absl::StatusOr<Inserted> CommitInserts(
       std::span<const Insertion> insertions,
       std::optional<LogRead> then_read = std::nullopt) override;
-  absl::StatusOr<Removal> CommitDelete(InstanceId id) override;
-  absl::StatusOr<Removal> CommitForget(const std::string& label) override;
+  absl::StatusOr<Removal> CommitDelete(InstanceId id,
+                                       const Requester& requester) override;
+  absl::StatusOr<Removal> CommitForget(const std::string& label,
+                                       const Requester& requester) override;
   // Reads on kLoadReaders connections at once, each a span of the ids,
   // and visits on the calling thread, in no particular order.
   absl::StatusOr<MemoryVersion> LoadInstances(
@@ -79,7 +81,7 @@ class SqliteMemoryStore final : public MemoryStore {
       override;
   absl::Status UpdateViews(
       std::span<const std::pair<InstanceId, ObjectView>> views,
-      const std::string& configuration) override;
+      const std::string& configuration, const Requester& requester) override;
   absl::StatusOr<std::vector<LoggedChange>> ReadLog(
       const LogRead& read) override;
   // Nobody else writes the file: sleeps `timeout` and returns false.
@@ -139,10 +141,12 @@ class SqliteMemoryStore final : public MemoryStore {
   absl::StatusOr<MemoryVersion> AppendToLog(
       LoggedChange::Kind kind, InstanceId id,
       std::span<const InstanceId> removed);
+  // Runs `delete_sql` (which returns the removed rows' id and label) and
+  // logs and audits what it removed.
   absl::StatusOr<Removal> CommitRemoval(
-      LoggedChange::Kind kind, std::string_view select_ids,
+      LoggedChange::Kind kind, std::string_view delete_sql,
       const std::function<void(SqliteStatement&)>& bind,
-      std::string_view missing);
+      std::string_view missing, const Requester& requester);
 
   const std::string path_;
   const std::string clouds_path_;

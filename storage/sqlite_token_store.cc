@@ -1,20 +1,25 @@
 #include "storage/sqlite_token_store.h"
 
 #include "absl/strings/str_cat.h"
+#include "storage/sqlite_audit_trail.h"
 #include "storage/sqlite_memory_store.h"
 
 namespace objmem::storage {
 
 absl::StatusOr<std::unique_ptr<SqliteTokenStore>> SqliteTokenStore::Open(
-    const std::string& data_dir) {
+    const std::string& data_dir, const std::string& replica_id) {
   absl::StatusOr<std::unique_ptr<SqliteDatabase>> db =
       SqliteMemoryStore::OpenTable(data_dir, "tokens");
   if (!db.ok()) return db.status();
   return std::unique_ptr<SqliteTokenStore>(
-      new SqliteTokenStore(*std::move(db)));
+      new SqliteTokenStore(*std::move(db), replica_id));
 }
 
-absl::Status SqliteTokenStore::Insert(const StoredToken& token) {
+absl::Status SqliteTokenStore::Insert(const StoredToken& token,
+                                      const AuditRecord* audit) {
+  absl::StatusOr<SqliteTransaction> transaction =
+      SqliteTransaction::Begin(*db_);
+  if (!transaction.ok()) return transaction.status();
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *db_,
       "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
@@ -27,7 +32,16 @@ absl::Status SqliteTokenStore::Insert(const StoredToken& token) {
   insert->BindInt(4, token.created_unix_micros);
   insert->BindInt(5, token.last_used_unix_micros);
   insert->BindInt(6, token.expires_unix_micros);
-  return insert->Run();
+  if (absl::Status run = insert->Run(); !run.ok()) return run;
+  if (audit != nullptr) {
+    absl::StatusOr<SqliteAuditWriter> audit_writer =
+        SqliteAuditWriter::Prepare(*db_);
+    if (!audit_writer.ok()) return audit_writer.status();
+    if (absl::Status audited = audit_writer->Append(*audit); !audited.ok()) {
+      return audited;
+    }
+  }
+  return transaction->Commit();
 }
 
 absl::Status SqliteTokenStore::Touch(const std::string& sha256,
@@ -42,13 +56,29 @@ absl::Status SqliteTokenStore::Touch(const std::string& sha256,
   return touch->Run();
 }
 
-absl::StatusOr<int64_t> SqliteTokenStore::Delete(std::string_view robot_id) {
+absl::StatusOr<int64_t> SqliteTokenStore::Delete(std::string_view robot_id,
+                                                 AuditRecord audit) {
+  absl::StatusOr<SqliteTransaction> transaction =
+      SqliteTransaction::Begin(*db_);
+  if (!transaction.ok()) return transaction.status();
   absl::StatusOr<SqliteStatement> remove =
       SqliteStatement::Prepare(*db_, "DELETE FROM tokens WHERE robot_id = ?1");
   if (!remove.ok()) return remove.status();
   remove->BindText(1, robot_id);
   if (absl::Status run = remove->Run(); !run.ok()) return run;
-  return db_->Changes();
+  audit.count = db_->Changes();
+  if (audit.count > 0) {
+    absl::StatusOr<SqliteAuditWriter> audit_writer =
+        SqliteAuditWriter::Prepare(*db_);
+    if (!audit_writer.ok()) return audit_writer.status();
+    if (absl::Status audited = audit_writer->Append(audit); !audited.ok()) {
+      return audited;
+    }
+  }
+  if (absl::Status committed = transaction->Commit(); !committed.ok()) {
+    return committed;
+  }
+  return audit.count;
 }
 
 absl::StatusOr<std::vector<TokenStore::StoredToken>>
@@ -64,10 +94,10 @@ SqliteTokenStore::LoadAll() {
     absl::StatusOr<bool> row = query->Step();
     if (!row.ok()) return row.status();
     if (!*row) return tokens;
-    tokens.push_back({query->ColumnText(0),
-                      Credential{query->ColumnText(1), query->ColumnText(2)},
-                      query->ColumnInt(3), query->ColumnInt(4),
-                      query->ColumnInt(5)});
+    tokens.push_back(
+        {query->ColumnText(0),
+         Credential{query->ColumnText(1), query->ColumnText(2), ""},
+         query->ColumnInt(3), query->ColumnInt(4), query->ColumnInt(5)});
   }
 }
 

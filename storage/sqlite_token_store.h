@@ -17,14 +17,17 @@ class SqliteTokenStore final : public TokenStore {
   // SqliteMemoryStore::Open must have created and upgraded the file first
   // (OpenStorage does): FailedPrecondition saying so when it has not.
   // Errors otherwise as SqliteMemoryStore::Open.
+  // Changes are audited as made by `replica_id`.
   static absl::StatusOr<std::unique_ptr<SqliteTokenStore>> Open(
-      const std::string& data_dir);
+      const std::string& data_dir, const std::string& replica_id = "");
 
  private:
-  explicit SqliteTokenStore(std::unique_ptr<SqliteDatabase> db)
-      : db_(std::move(db)) {}
-  absl::Status Insert(const StoredToken& token) override;
-  absl::StatusOr<int64_t> Delete(std::string_view robot_id) override;
+  SqliteTokenStore(std::unique_ptr<SqliteDatabase> db, std::string replica_id)
+      : TokenStore(std::move(replica_id)), db_(std::move(db)) {}
+  absl::Status Insert(const StoredToken& token,
+                      const AuditRecord* audit) override;
+  absl::StatusOr<int64_t> Delete(std::string_view robot_id,
+                                 AuditRecord audit) override;
   absl::StatusOr<std::vector<StoredToken>> LoadAll() override;
   absl::StatusOr<int64_t> Version() override;
   absl::Status Touch(const std::string& sha256, int64_t unix_micros) override;

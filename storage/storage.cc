@@ -1,9 +1,11 @@
 #include "storage/storage.h"
 
 #include "absl/strings/str_cat.h"
+#include "storage/postgres_audit_trail.h"
 #include "storage/postgres_memory_store.h"
 #include "storage/postgres_sighting_store.h"
 #include "storage/postgres_token_store.h"
+#include "storage/sqlite_audit_trail.h"
 #include "storage/sqlite_memory_store.h"
 #include "storage/sqlite_sighting_store.h"
 #include "storage/sqlite_token_store.h"
@@ -20,13 +22,17 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
     if (!memory.ok()) return memory.status();
     storage.memory = *std::move(memory);
     absl::StatusOr<std::unique_ptr<SqliteTokenStore>> tokens =
-        SqliteTokenStore::Open(location.data_dir);
+        SqliteTokenStore::Open(location.data_dir, replica_id);
     if (!tokens.ok()) return tokens.status();
     storage.tokens = *std::move(tokens);
     absl::StatusOr<std::unique_ptr<SqliteSightingStore>> sightings =
         SqliteSightingStore::Open(location.data_dir);
     if (!sightings.ok()) return sightings.status();
     storage.sightings = *std::move(sightings);
+    absl::StatusOr<std::unique_ptr<SqliteAuditTrail>> audit =
+        SqliteAuditTrail::Open(location.data_dir);
+    if (!audit.ok()) return audit.status();
+    storage.audit = *std::move(audit);
     return storage;
   }
   if (location.max_bytes > 0) {
@@ -44,13 +50,17 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
   if (!memory.ok()) return memory.status();
   storage.memory = *std::move(memory);
   absl::StatusOr<std::unique_ptr<PostgresTokenStore>> tokens =
-      PostgresTokenStore::Open(*address, location.connect_timeout);
+      PostgresTokenStore::Open(*address, location.connect_timeout, replica_id);
   if (!tokens.ok()) return tokens.status();
   storage.tokens = *std::move(tokens);
   absl::StatusOr<std::unique_ptr<PostgresSightingStore>> sightings =
       PostgresSightingStore::Open(*address, location.connect_timeout);
   if (!sightings.ok()) return sightings.status();
   storage.sightings = *std::move(sightings);
+  absl::StatusOr<std::unique_ptr<PostgresAuditTrail>> audit =
+      PostgresAuditTrail::Open(*address, location.connect_timeout);
+  if (!audit.ok()) return audit.status();
+  storage.audit = *std::move(audit);
   return storage;
 }
 

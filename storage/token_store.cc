@@ -25,7 +25,8 @@ std::string Sha256Hex(std::string_view text) {
 
 absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                                          std::string_view role,
-                                         int64_t expires_unix_micros) {
+                                         int64_t expires_unix_micros,
+                                         const Requester& requester) {
   if (!IsValidRobotId(robot_id)) {
     return absl::InvalidArgumentError(
         absl::StrCat("robot id must be 1 to ", kMaxRobotIdBytes,
@@ -44,11 +45,22 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
   made.secret = absl::StrCat(
       "objmem_", absl::BytesToHexString(std::string(
                      reinterpret_cast<const char*>(secret), sizeof(secret))));
-  const StoredToken stored{Sha256Hex(made.secret),
-                           Credential{std::string(robot_id), std::string(role)},
-                           now, 0, expires_unix_micros};
+  const StoredToken stored{
+      Sha256Hex(made.secret),
+      Credential{std::string(robot_id), std::string(role), ""}, now, 0,
+      expires_unix_micros};
+  const AuditRecord audit{.unix_micros = now,
+                          .requester = requester,
+                          .replica_id = replica_id_,
+                          .action = AuditAction::kAddToken,
+                          .count = 1,
+                          .target = stored.credential.robot_id,
+                          .instance_id = 0,
+                          .role = stored.credential.role};
   std::lock_guard lock(mutex_);
-  if (absl::Status inserted = Insert(stored); !inserted.ok()) return inserted;
+  if (absl::Status inserted = Insert(stored, &audit); !inserted.ok()) {
+    return inserted;
+  }
   stale_ = true;  // a connection's own commits may leave Version() as is
   made.record = {stored.credential.robot_id, stored.credential.role,
                  stored.created_unix_micros, 0,
@@ -56,9 +68,16 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
   return made;
 }
 
-absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id) {
+absl::StatusOr<int64_t> TokenStore::Revoke(std::string_view robot_id,
+                                           const Requester& requester) {
   std::lock_guard lock(mutex_);
-  absl::StatusOr<int64_t> revoked = Delete(robot_id);
+  absl::StatusOr<int64_t> revoked =
+      Delete(robot_id, {.unix_micros = UnixMicros(),
+                        .requester = requester,
+                        .replica_id = replica_id_,
+                        .action = AuditAction::kRevokeToken,
+                        .count = 0,
+                        .target = std::string(robot_id)});
   if (!revoked.ok()) return revoked.status();
   stale_ = true;
   if (*revoked == 0) {
@@ -94,7 +113,7 @@ absl::StatusOr<std::vector<TokenStore::StoredToken>> TokenStore::Export() {
 absl::Status TokenStore::Import(const StoredToken& token) {
   std::lock_guard lock(mutex_);
   stale_ = true;
-  return Insert(token);
+  return Insert(token, nullptr);
 }
 
 absl::Status TokenStore::RefreshLocked(Clock::duration interval) {
@@ -170,7 +189,9 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
     known.next_touch = tick + kLastUsedStep;
     (void)Touch(sha256, known.last_used_unix_micros);
   }
-  return known.credential;
+  Credential credential = known.credential;
+  credential.token_id = sha256.substr(0, 12);
+  return credential;
 }
 
 absl::StatusOr<size_t> TokenStore::Count() {

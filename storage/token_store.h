@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "storage/audit_trail.h"
 
 namespace objmem::storage {
 
@@ -19,6 +20,9 @@ namespace objmem::storage {
 struct Credential {
   std::string robot_id;
   std::string role;
+  // TokenStore::Authenticate's: the token's id in the audit trail
+  // (TokenRecord::sha256_prefix).
+  std::string token_id;
 };
 
 struct TokenRecord {
@@ -64,13 +68,17 @@ class TokenStore {
   static constexpr std::chrono::seconds kLastUsedStep{60};
 
   // A new token for the robot, valid until `expires_unix_micros` (0:
-  // always); InvalidArgument for a robot id that is not 1 to 64 characters
-  // of [A-Za-z0-9._:-], or an expiry not in the future.
+  // always), with its audit record (kAddToken) for `requester`;
+  // InvalidArgument for a robot id that is not 1 to 64 characters of
+  // [A-Za-z0-9._:-], or an expiry not in the future.
   absl::StatusOr<NewToken> Add(std::string_view robot_id, std::string_view role,
-                               int64_t expires_unix_micros = 0);
-  // Revokes every token of the robot and returns how many there were;
+                               int64_t expires_unix_micros,
+                               const Requester& requester);
+  // Revokes every token of the robot, with its audit record
+  // (kRevokeToken) for `requester`, and returns how many there were;
   // NotFound when it had none.
-  absl::StatusOr<int64_t> Revoke(std::string_view robot_id);
+  absl::StatusOr<int64_t> Revoke(std::string_view robot_id,
+                                 const Requester& requester);
   absl::StatusOr<std::vector<TokenRecord>> List();
 
   // Unauthenticated for an unknown, revoked or expired token (saying
@@ -87,17 +95,24 @@ class TokenStore {
     int64_t last_used_unix_micros = 0;
     int64_t expires_unix_micros = 0;
   };
-  // For `objmem-server migrate`: every stored token, and one stored as is.
+  // For `objmem-server migrate`: every stored token, and one stored as is
+  // (no audit record: the token was made before).
   absl::StatusOr<std::vector<StoredToken>> Export();
   absl::Status Import(const StoredToken& token);
 
  protected:
-  TokenStore() = default;
+  // The changes' audit records name `replica_id` (MemoryStore::replica_id).
+  explicit TokenStore(std::string replica_id)
+      : replica_id_(std::move(replica_id)) {}
 
   // The backend's part; called with the store's mutex held.
-  virtual absl::Status Insert(const StoredToken& token) = 0;
-  // How many tokens of the robot were deleted.
-  virtual absl::StatusOr<int64_t> Delete(std::string_view robot_id) = 0;
+  // Stores the token and, unless null, `audit` in one transaction.
+  virtual absl::Status Insert(const StoredToken& token,
+                              const AuditRecord* audit) = 0;
+  // How many tokens of the robot were deleted; when some were, `audit`
+  // with that count is stored in the same transaction.
+  virtual absl::StatusOr<int64_t> Delete(std::string_view robot_id,
+                                         AuditRecord audit) = 0;
   // Every token, ordered by robot id and creation time.
   virtual absl::StatusOr<std::vector<StoredToken>> LoadAll() = 0;
   // A number that moves whenever another connection adds or deletes a
@@ -118,6 +133,7 @@ class TokenStore {
   // outage.
   absl::Status RefreshOrKeepLocked(Clock::duration interval);
 
+  const std::string replica_id_;
   std::mutex mutex_;
   bool loaded_ = false;  // the tokens were read once
   bool stale_ = false;   // changed through this store since

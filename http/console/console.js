@@ -4,6 +4,7 @@
 
 import {$, clearMessage, forgetToken, onUnauthenticated, report, saveToken, token}
   from './api.js';
+import {AuditPanel} from './audit.js';
 import {InstanceBrowser} from './instances.js';
 import {startLive} from './live.js';
 import {loadOverview} from './overview.js';
@@ -40,10 +41,12 @@ function start() {
   const view = new PointView($('instance-view'), $('view-caption'));
   let browser = null;
   const tokens = new TokensPanel();
+  const audit = new AuditPanel();
   const refresh = async () => {
     await loadOverview((name) => browser.showCategory(name));
     await browser.load(true);
     await tokens.load();
+    await audit.load();
   };
   browser = new InstanceBrowser(view, refresh);
   new RecognizePanel(view, (id) => browser.show(id), refresh);

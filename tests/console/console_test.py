@@ -587,6 +587,7 @@ class ConsoleWithTokensTest(BrowserTest):
         self.browser.execute_script("sessionStorage.clear()")  # another test's
         self.sign_in(self.tokens["reader"])
         self.assertFalse(self.browser.find_element(By.ID, "tokens-panel").is_displayed())
+        self.assertFalse(self.browser.find_element(By.ID, "audit-panel").is_displayed())
         self.browser.find_element(By.ID, "token-forget").click()
         self.sign_in(self.tokens["admin"])
         panel = self.wait.until(expected_conditions.visibility_of_element_located(
@@ -620,6 +621,24 @@ class ConsoleWithTokensTest(BrowserTest):
              "--timeout", "2"], capture_output=True, text=True)
         self.assertNotEqual(refused.returncode, 0)
         self.assertIn("UNAUTHENTICATED", refused.stderr)
+        # The audit trail: the token made, its teach and its revocation,
+        # newest first, each with the robot and token it came with.
+        audit = self.browser.find_element(By.ID, "audit-panel")
+        self.assertTrue(audit.is_displayed())
+        audit.find_element(By.ID, "audit-show").click()
+        self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, '#audit tr[data-action="revoke-token"]'))
+        actions = [r.get_attribute("data-action")
+                   for r in audit.find_elements(By.CSS_SELECTOR, "#audit tr")]
+        self.assertEqual(actions[:3], ["revoke-token", "teach", "add-token"])
+        teach = audit.find_elements(By.CSS_SELECTOR, "#audit tr")[1]
+        self.assertIn("arm-3", teach.text)
+        self.assertIn("cup", teach.text)
+        self.assertNotIn(secret[7:], audit.text)
+        audit.find_element(By.ID, "audit-robot").send_keys("arm-3")
+        audit.find_element(By.ID, "audit-show").click()
+        self.wait.until(lambda b: [r.get_attribute("data-action") for r in
+                                   b.find_elements(By.CSS_SELECTOR, "#audit tr")] == ["teach"])
 
 
 if __name__ == "__main__":

@@ -69,7 +69,8 @@ class HttpApiTest : public ::testing::Test {
     location.data_dir = dir_.path() + "/data";
     absl::StatusOr<storage::Storage> opened = storage::OpenStorage(location);
     EXPECT_TRUE(opened.ok()) << opened.status();
-    absl::StatusOr<storage::NewToken> token = opened->tokens->Add(robot, role);
+    absl::StatusOr<storage::NewToken> token =
+        opened->tokens->Add(robot, role, 0, storage::LocalOperator());
     EXPECT_TRUE(token.ok()) << token.status();
     return token->secret;
   }
@@ -874,6 +875,53 @@ TEST_F(HttpApiTest, TokensAndRolesAsForGrpc) {
   EXPECT_EQ(http_->Put("/v1/tokens", as(admin), "", "")->status, 405);
   EXPECT_EQ(Body(tokens = http_->Get("/v1/tokens", as(admin)))["tokens"].size(),
             3u);
+
+  // The audit trail, an admin's: who taught, deleted and changed tokens,
+  // newest first, each with its token's id (never the token).
+  EXPECT_EQ(http_->Get("/v1/audit", as(teacher))->status, 403);
+  json audit = Body(http_->Get("/v1/audit", as(admin)));
+  std::vector<std::string> actions;
+  for (const json& entry : audit["entries"]) actions.push_back(entry["action"]);
+  // The first three, made before the server started, by objmem-server.
+  EXPECT_EQ(actions,
+            (std::vector<std::string>{
+                "revoke-token", "revoke-token", "add-token", "add-token",
+                "delete", "teach", "add-token", "add-token", "add-token"}))
+      << audit;
+  EXPECT_EQ(audit["entries"][8]["robot_id"], "objmem-server");
+  EXPECT_EQ(audit["entries"][8]["target"], "camera-1");
+  const json& teach = audit["entries"][5];
+  EXPECT_EQ(teach["robot_id"], "arm-7");  // the token's, not the header's
+  EXPECT_EQ(teach["instance_id"], id);
+  EXPECT_EQ(teach["target"], "cup");
+  std::string teacher_id;
+  const json listed_tokens = Body(http_->Get("/v1/tokens", as(admin)));
+  for (const json& token : listed_tokens["tokens"]) {
+    if (token["robot_id"] == "arm-7") teacher_id = token["sha256_prefix"];
+  }
+  EXPECT_EQ(teach["token_id"], teacher_id);
+  EXPECT_EQ(audit["entries"][4]["robot_id"], "operator");
+  for (const std::string& secret : {teacher, admin}) {
+    EXPECT_EQ(audit.dump().find(secret.substr(7)), std::string::npos);
+  }
+  json mine = Body(http_->Get("/v1/audit?robot=arm-7", as(admin)));
+  EXPECT_EQ(mine["entries"].size(), 1u) << mine;
+  EXPECT_EQ(Body(http_->Get("/v1/audit?since=1h&limit=2", as(admin)))["entries"]
+                .size(),
+            2u);
+  EXPECT_EQ(Body(http_->Get("/v1/audit?since=2999-01-01T00:00:00Z",
+                            as(admin)))["entries"]
+                .size(),
+            0u);
+  httplib::Result bad_time = http_->Get("/v1/audit?since=yesterday", as(admin));
+  EXPECT_EQ(bad_time->status, 400);
+  EXPECT_NE(bad_time->body.find("since is 'yesterday'"), std::string::npos)
+      << bad_time->body;
+  httplib::Result bad_limit = http_->Get("/v1/audit?limit=5000", as(admin));
+  EXPECT_EQ(bad_limit->status, 400);
+  EXPECT_NE(bad_limit->body.find("limit is 5000"), std::string::npos)
+      << bad_limit->body;
+  EXPECT_EQ(http_->Get("/v1/audit?who=me", as(admin))->status, 400);
 }
 
 TEST_F(HttpApiTest, TlsWithTheServersCertificate) {

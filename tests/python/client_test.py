@@ -328,6 +328,18 @@ class PythonTokensTest(unittest.TestCase):
                 self.assertEqual(raised.exception.code(), grpc.StatusCode.PERMISSION_DENIED)
                 self.assertIn("needs admin", raised.exception.details())
                 self.assertEqual(admin.revoke_token("arm-5"), 1)
+                audit = admin.audit()
+                self.assertEqual([e.action for e in audit],
+                                 ["revoke-token", "teach", "add-token", "add-token"])
+                self.assertEqual((audit[1].robot_id, audit[1].target, audit[1].token_id),
+                                 ("arm-5", "crate", added.info.sha256_prefix))
+                self.assertEqual([e.action for e in admin.audit(robot_id="arm-5")],
+                                 ["teach"])
+                self.assertEqual(len(admin.audit(limit=1)), 1)
+                with self.assertRaises(ObjmemError) as raised:
+                    admin.audit(limit=5000)
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+                self.assertIn("limit is 5000", raised.exception.details())
                 with self.assertRaises(ObjmemError) as raised:
                     teacher.teach("crate", *synthetic_view(41))
                 self.assertEqual(raised.exception.code(), grpc.StatusCode.UNAUTHENTICATED)

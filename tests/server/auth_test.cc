@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -286,6 +287,75 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
   EXPECT_NE(ReadTextFile(off.log_path()).find("auth off: 1 token not checked"),
             std::string::npos)
       << ReadTextFile(off.log_path());
+}
+
+// `objmem audit`: who changed the memory and its tokens, an admin's to
+// read, each change with the token it came with.
+TEST(AuthTest, TheAuditTrailFromTheCommandLine) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  const std::string admin = AddToken(data, "ops", "admin");
+  ServerProcess server(data);
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient as_admin = WithToken(server, admin);
+  ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+  std::string out;
+  ASSERT_EQ(
+      Objmem(server, "token add --robot arm-2 --role teacher", admin, out), 0)
+      << out;
+  const std::string teacher = LastLine(out);
+  MemoryClient as_teacher = WithToken(server, teacher);
+  absl::StatusOr<int64_t> taught =
+      as_teacher.Teach("cup", SampleCloud("cup", 0));
+  ASSERT_TRUE(taught.ok()) << taught.status();
+  ASSERT_TRUE(as_admin.DeleteInstance(*taught).ok());
+
+  EXPECT_EQ(Objmem(server, "audit", teacher, out), 1);
+  EXPECT_NE(out.find("ListAudit needs admin"), std::string::npos) << out;
+  ASSERT_EQ(Objmem(server, "audit --json", admin, out), 0) << out;
+  const nlohmann::json audit = nlohmann::json::parse(out);
+  ASSERT_EQ(audit["entries"].size(), 4u) << out;
+  std::map<std::string, std::string> token_ids;
+  absl::StatusOr<v1::ListTokensResponse> tokens = as_admin.ListTokens();
+  ASSERT_TRUE(tokens.ok()) << tokens.status();
+  for (const v1::TokenInfo& token : tokens->tokens()) {
+    token_ids[token.robot_id()] = token.sha256_prefix();
+  }
+  const nlohmann::json& deleted = audit["entries"][0];
+  EXPECT_EQ(deleted["action"], "delete");
+  EXPECT_EQ(deleted["robot_id"], "ops");
+  EXPECT_EQ(deleted["token_id"], token_ids["ops"]);
+  EXPECT_EQ(deleted["instance_id"], *taught);
+  const nlohmann::json& teach = audit["entries"][1];
+  EXPECT_EQ(teach["action"], "teach");
+  EXPECT_EQ(teach["robot_id"], "arm-2");
+  EXPECT_EQ(teach["token_id"], token_ids["arm-2"]);
+  EXPECT_EQ(teach["memory_version"].get<int64_t>() + 1,
+            deleted["memory_version"].get<int64_t>());
+  EXPECT_EQ(audit["entries"][2]["action"], "add-token");
+  EXPECT_EQ(audit["entries"][2]["target"], "arm-2");
+  EXPECT_EQ(audit["entries"][2]["role"], "teacher");
+  EXPECT_EQ(audit["entries"][3]["robot_id"], "objmem-server");  // offline
+  EXPECT_EQ(out.find(teacher.substr(7)), std::string::npos) << out;
+
+  // The table, one robot's, and the filters' errors.
+  ASSERT_EQ(Objmem(server, "audit --robot arm-2", admin, out), 0) << out;
+  EXPECT_NE(out.find("teach"), std::string::npos) << out;
+  EXPECT_NE(out.find(token_ids["arm-2"]), std::string::npos) << out;
+  EXPECT_EQ(out.find("delete"), std::string::npos) << out;
+  ASSERT_EQ(Objmem(server, "audit --since 1h --limit 1 --json", admin, out), 0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out)["entries"].size(), 1u) << out;
+  ASSERT_EQ(
+      Objmem(server, "audit --since 2999-01-01T00:00:00Z --json", admin, out),
+      0)
+      << out;
+  EXPECT_EQ(nlohmann::json::parse(out)["entries"].size(), 0u) << out;
+  EXPECT_EQ(Objmem(server, "audit --since yesterday", admin, out), 1);
+  EXPECT_NE(out.find("--since is 'yesterday'"), std::string::npos) << out;
+  EXPECT_EQ(Objmem(server, "audit --limit 5000", admin, out), 1);
+  EXPECT_NE(out.find("limit is 5000; it must be 1 to 1000"), std::string::npos)
+      << out;
 }
 
 // The one-time option: the first admin token of a memory with none, in a

@@ -18,7 +18,7 @@ using Metadata = Authenticator::Metadata;
 TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
   const Authenticator auth(nullptr, AuthMode::kOff);
   Metadata none;
-  absl::StatusOr<std::string> missing =
+  absl::StatusOr<storage::Requester> missing =
       auth.Authenticate(none, ServerMetrics::kRecognize);
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(missing.status().message().find("x-robot-id"), std::string::npos);
@@ -26,10 +26,11 @@ TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
   EXPECT_EQ(auth.Authenticate(bad, ServerMetrics::kTeach).status().code(),
             absl::StatusCode::kInvalidArgument);
   Metadata good = {{"x-robot-id", "arm-7"}};
-  absl::StatusOr<std::string> robot =
+  absl::StatusOr<storage::Requester> robot =
       auth.Authenticate(good, ServerMetrics::kBackup);
   ASSERT_TRUE(robot.ok());
-  EXPECT_EQ(*robot, "arm-7");
+  EXPECT_EQ(robot->robot_id, "arm-7");
+  EXPECT_EQ(robot->token_id, "");
 }
 
 TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
@@ -38,8 +39,11 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
-  const std::string reader = tokens->Add("eye", "reader")->secret;
-  const std::string admin = tokens->Add("ops", "admin")->secret;
+  const storage::NewToken eye =
+      *tokens->Add("eye", "reader", 0, storage::LocalOperator());
+  const std::string reader = eye.secret;
+  const std::string admin =
+      tokens->Add("ops", "admin", 0, storage::LocalOperator())->secret;
   const Authenticator auth(tokens.get(), AuthMode::kOn);
 
   Metadata none = {{"x-robot-id", "eye"}};  // not a credential with tokens
@@ -51,11 +55,14 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 
   const std::string reader_header = "Bearer " + reader;
   Metadata as_reader = {{"authorization", reader_header}};
-  absl::StatusOr<std::string> robot =
+  absl::StatusOr<storage::Requester> robot =
       auth.Authenticate(as_reader, ServerMetrics::kRecognize);
   ASSERT_TRUE(robot.ok()) << robot.status();
-  EXPECT_EQ(*robot, "eye");
-  absl::StatusOr<std::string> teach =
+  EXPECT_EQ(robot->robot_id, "eye");
+  // The audit trail's name for the token: its hash prefix, never it.
+  EXPECT_EQ(robot->token_id, eye.record.sha256_prefix);
+  EXPECT_EQ(robot->token_id.size(), 12u);
+  absl::StatusOr<storage::Requester> teach =
       auth.Authenticate(as_reader, ServerMetrics::kTeach);
   EXPECT_EQ(teach.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_NE(teach.status().message().find("Teach needs teacher"),
@@ -78,35 +85,37 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
       std::move(storage::OpenStorage(location)->tokens);
   const Authenticator auth(tokens.get(), AuthMode::kOnceAnyToken);
   Metadata named = {{"x-robot-id", "arm-7"}};
-  EXPECT_EQ(*auth.Authenticate(named, ServerMetrics::kTeach), "arm-7");
+  EXPECT_EQ(auth.Authenticate(named, ServerMetrics::kTeach)->robot_id, "arm-7");
   EXPECT_FALSE(auth.State()->tokens_required());
   EXPECT_EQ(AuthStateName(*auth.State()), "open");
-  absl::StatusOr<std::string> add =
+  absl::StatusOr<storage::Requester> add =
       auth.Authenticate(named, ServerMetrics::kAddToken);
   EXPECT_EQ(add.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(add.status().message().find("objmem-server token add"),
             std::string::npos)
       << add.status();
 
-  const std::string admin = tokens->Add("ops", "admin")->secret;
-  absl::StatusOr<std::string> refused =
+  const std::string admin =
+      tokens->Add("ops", "admin", 0, storage::LocalOperator())->secret;
+  absl::StatusOr<storage::Requester> refused =
       auth.Authenticate(named, ServerMetrics::kRecognize);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnauthenticated);
   EXPECT_EQ(refused.status().message().find(admin), std::string::npos);
   const std::string header = "Bearer " + admin;
   Metadata as_admin = {{"authorization", header}};
-  EXPECT_EQ(*auth.Authenticate(as_admin, ServerMetrics::kAddToken), "ops");
+  EXPECT_EQ(auth.Authenticate(as_admin, ServerMetrics::kAddToken)->robot_id,
+            "ops");
   absl::StatusOr<AuthState> state = auth.State();
   ASSERT_TRUE(state.ok()) << state.status();
   EXPECT_TRUE(state->tokens_required());
   EXPECT_EQ(state->token_count, 1u);
   EXPECT_EQ(DescribeAuthState(*state), "tokens required (1 token)");
 
-  ASSERT_TRUE(tokens->Revoke("ops").ok());
+  ASSERT_TRUE(tokens->Revoke("ops", storage::LocalOperator()).ok());
   EXPECT_TRUE(auth.Authenticate(named, ServerMetrics::kRecognize).ok());
 
   // --auth off says what it leaves unchecked.
-  (void)tokens->Add("ops", "admin");
+  (void)tokens->Add("ops", "admin", 0, storage::LocalOperator());
   const Authenticator off(tokens.get(), AuthMode::kOff);
   EXPECT_TRUE(off.Authenticate(named, ServerMetrics::kTeach).ok());
   EXPECT_EQ(
@@ -121,11 +130,12 @@ TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
   location.data_dir = dir.path();
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
-  const std::string token = tokens->Add("odd", "superuser")->secret;
+  const std::string token =
+      tokens->Add("odd", "superuser", 0, storage::LocalOperator())->secret;
   const Authenticator auth(tokens.get(), AuthMode::kOn);
   const std::string header = "Bearer " + token;
   Metadata metadata = {{"authorization", header}};
-  absl::StatusOr<std::string> robot =
+  absl::StatusOr<storage::Requester> robot =
       auth.Authenticate(metadata, ServerMetrics::kRecognize);
   EXPECT_EQ(robot.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_NE(robot.status().message().find("superuser"), std::string::npos)
@@ -156,6 +166,7 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"TrackFrame", Role::kReader},     {"TrackScenes", Role::kReader},
       {"FindObjects", Role::kReader},    {"AddToken", Role::kAdmin},
       {"RevokeToken", Role::kAdmin},     {"ListTokens", Role::kAdmin},
+      {"ListAudit", Role::kAdmin},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

@@ -273,6 +273,34 @@ TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
         i, static_cast<long long>(took.count()));
   }
 
+  // Every replica answers for the fleet's audit trail: what replica 0
+  // committed, with its id, the robot and its token's.
+  const std::string origin = direct[0]->GetMemoryInfo()->replica_id();
+  const std::string admin_id =
+      direct[0]->ListTokens()->tokens(0).sha256_prefix();
+  for (size_t i = 1; i < 3; ++i) {
+    absl::StatusOr<v1::ListAuditResponse> audit =
+        direct[i]->ListAudit(v1::ListAuditRequest());
+    ASSERT_TRUE(audit.ok()) << audit.status();
+    std::vector<std::string> actions;
+    for (const v1::AuditEntry& entry : audit->entries()) {
+      actions.push_back(entry.action());
+      if (entry.robot_id() == "arm-1") {
+        EXPECT_EQ(entry.replica_id(), origin) << entry.DebugString();
+        EXPECT_EQ(entry.token_id(), admin_id) << entry.DebugString();
+      }
+    }
+    EXPECT_EQ(actions,
+              (std::vector<std::string>{
+                  "revoke-token", "add-token", "forget", "delete", "teach",
+                  "teach", "teach", "teach", "teach", "teach", "add-token"}))
+        << "replica " << i;
+    ASSERT_EQ(audit->entries_size(), 11);
+    EXPECT_EQ(audit->entries(2).count(), 3);  // the cups
+    EXPECT_EQ(audit->entries(3).instance_id(), ids[3]);
+    EXPECT_EQ(audit->entries(10).robot_id(), "objmem-server");  // offline
+  }
+
   ASSERT_EQ(RunCommand(std::string(OBJMEM_SERVER_BINARY) +
                            " token revoke --database " + uri + " --robot arm-1",
                        output),

@@ -61,7 +61,7 @@ absl::StatusOr<WritePipeline::Written> Write(WritePipeline& pipeline,
   std::promise<absl::StatusOr<WritePipeline::Written>> done;
   pipeline.Insert(
       std::move(label), std::move(view), Cloud(),
-      Provenance{"tester", 1, LearningEvent::kTeach},
+      Provenance{"tester", 1, LearningEvent::kTeach}, storage::LocalOperator(),
       [&](absl::StatusOr<WritePipeline::Written> w) { done.set_value(w); });
   return done.get_future().get();
 }
@@ -78,7 +78,8 @@ absl::StatusOr<WritePipeline::Removed> DeleteAndWait(WritePipeline& pipeline,
                                                      InstanceId id) {
   std::promise<absl::StatusOr<WritePipeline::Removed>> done;
   pipeline.Delete(
-      id, [&](absl::StatusOr<WritePipeline::Removed> r) { done.set_value(r); });
+      id, storage::LocalOperator(),
+      [&](absl::StatusOr<WritePipeline::Removed> r) { done.set_value(r); });
   return done.get_future().get();
 }
 
@@ -86,7 +87,7 @@ absl::StatusOr<WritePipeline::Removed> ForgetAndWait(WritePipeline& pipeline,
                                                      std::string label) {
   std::promise<absl::StatusOr<WritePipeline::Removed>> done;
   pipeline.Forget(
-      std::move(label),
+      std::move(label), storage::LocalOperator(),
       [&](absl::StatusOr<WritePipeline::Removed> r) { done.set_value(r); });
   return done.get_future().get();
 }
@@ -149,6 +150,7 @@ absl::StatusOr<std::vector<WritePipeline::Written>> WriteAll(
   pipeline.InsertAll(
       std::move(label), std::move(group),
       Provenance{"tester", 1, LearningEvent::kCorrect},
+      storage::LocalOperator(),
       [&](absl::StatusOr<std::vector<WritePipeline::Written>> w) {
         done.set_value(std::move(w));
       });

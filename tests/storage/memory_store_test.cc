@@ -111,7 +111,7 @@ void ExpectUpgradedWhole(MemoryStore& store,
   ASSERT_EQ(listed->size(), taught.size());
   EXPECT_EQ((*listed)[1].point_count,
             static_cast<int64_t>(taught[1].cloud.size()));
-  ASSERT_TRUE(store.CommitDelete(1).ok());
+  ASSERT_TRUE(store.CommitDelete(1, LocalOperator()).ok());
   EXPECT_EQ(CloudIds(store), (std::vector<InstanceId>{2}));
   std::vector<Taught> more = {MakeInstance(7, "bowl", "c", 4)};
   ASSERT_TRUE(Insert(store, more).ok());
@@ -268,12 +268,14 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
     ASSERT_TRUE(Insert(*storage.memory, taught).ok());
     largest = taught[2].instance.id;
     absl::StatusOr<Removal> removed =
-        storage.memory->CommitDelete(taught[2].instance.id);
+        storage.memory->CommitDelete(taught[2].instance.id, LocalOperator());
     ASSERT_TRUE(removed.ok()) << removed.status();
     EXPECT_EQ(removed->version, 4);
     EXPECT_EQ(removed->removed, std::vector<InstanceId>{taught[2].instance.id});
     EXPECT_EQ(
-        storage.memory->CommitDelete(taught[2].instance.id).status().code(),
+        storage.memory->CommitDelete(taught[2].instance.id, LocalOperator())
+            .status()
+            .code(),
         absl::StatusCode::kNotFound);
     // The cloud goes with its instance.
     EXPECT_EQ(storage.memory->Cloud(taught[2].instance.id).status().code(),
@@ -281,14 +283,16 @@ TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
     EXPECT_EQ(CloudIds(*storage.memory),
               (std::vector<InstanceId>{taught[0].instance.id,
                                        taught[1].instance.id}));
-    EXPECT_EQ(storage.memory->CommitForget("plate").status().code(),
-              absl::StatusCode::kNotFound);
+    EXPECT_EQ(
+        storage.memory->CommitForget("plate", LocalOperator()).status().code(),
+        absl::StatusCode::kNotFound);
   }
   Storage storage = Open();
   std::vector<Taught> more = {MakeInstance(4, "cup", "a", 3)};
   ASSERT_TRUE(Insert(*storage.memory, more).ok());
   EXPECT_GT(more[0].instance.id, largest);
-  absl::StatusOr<Removal> forgotten = storage.memory->CommitForget("cup");
+  absl::StatusOr<Removal> forgotten =
+      storage.memory->CommitForget("cup", LocalOperator());
   ASSERT_TRUE(forgotten.ok());
   EXPECT_EQ(forgotten->version, 6);
   EXPECT_EQ(forgotten->removed, (std::vector<InstanceId>{taught[0].instance.id,
@@ -508,7 +512,8 @@ TEST(PostgresStoreTest, ASchema1DatabaseIsUpgradedWithItsClouds) {
   std::string sql =
       "ALTER TABLE tokens DROP COLUMN last_used_unix_micros,"
       " DROP COLUMN expires_unix_micros;"
-      "DROP TABLE sightings; DROP TABLE clouds; DROP TABLE instances;"
+      "DROP TABLE audit; DROP TABLE sightings; DROP TABLE clouds;"
+      "DROP TABLE instances;"
       "CREATE TABLE instances (id bigint PRIMARY KEY, label text NOT NULL,"
       " robot_id text NOT NULL, created_unix_micros bigint NOT NULL,"
       " event smallint NOT NULL, shape bytea NOT NULL, color bytea NOT NULL,"
@@ -629,8 +634,8 @@ TEST(SqliteStoreTest, ALoadReadsOnSeveralConnectionsAndVisitsEachOnce) {
     taught.push_back(MakeInstance(i, absl::StrCat("c", i % 5), "r", 1));
   }
   ASSERT_TRUE(Insert(**store, taught).ok());
-  ASSERT_TRUE((*store)->CommitForget("c2").ok());
-  ASSERT_TRUE((*store)->CommitForget("c4").ok());
+  ASSERT_TRUE((*store)->CommitForget("c2", LocalOperator()).ok());
+  ASSERT_TRUE((*store)->CommitForget("c4", LocalOperator()).ok());
   MemoryVersion version = 0;
   const std::vector<Instance> loaded = LoadAll(**store, &version);
   EXPECT_EQ(version, 12002);
@@ -691,7 +696,8 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
         (*db)
             ->Execute("ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
                       "ALTER TABLE tokens DROP COLUMN expires_unix_micros;"
-                      "DROP TABLE sightings; DROP TABLE instances;"
+                      "DROP TABLE audit; DROP TABLE sightings;"
+                      "DROP TABLE instances;"
                       "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
                       " label TEXT NOT NULL, robot_id TEXT NOT NULL,"
                       " created_unix_micros INTEGER NOT NULL,"
@@ -756,7 +762,8 @@ TEST(SqliteStoreTest, WhatAKillLeavesBetweenTheTwoFilesIsSwept) {
         SqliteMemoryStore::Open(dir.path());
     ASSERT_TRUE(store.ok()) << store.status();
     ASSERT_TRUE(Insert(**store, taught).ok());
-    ASSERT_TRUE((*store)->CommitDelete(taught[0].instance.id).ok());
+    ASSERT_TRUE(
+        (*store)->CommitDelete(taught[0].instance.id, LocalOperator()).ok());
     ASSERT_TRUE((*store)->Close().ok());
   }
   {
@@ -828,7 +835,8 @@ TEST(SqliteStoreTest, ABackupRestoresWholeOverAStaleCloudsFile) {
         SqliteMemoryStore::Open(dir.path() + "/live");
     ASSERT_TRUE(store.ok()) << store.status();
     ASSERT_TRUE(Insert(**store, taught).ok());
-    ASSERT_TRUE((*store)->CommitDelete(taught[1].instance.id).ok());
+    ASSERT_TRUE(
+        (*store)->CommitDelete(taught[1].instance.id, LocalOperator()).ok());
     absl::StatusOr<MemoryStore::BackupSummary> backup = (*store)->Backup(copy);
     ASSERT_TRUE(backup.ok()) << backup.status();
     EXPECT_EQ(backup->instance_count, 2);

@@ -48,8 +48,11 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
       instances[i].id = inserted->ids[i];
     }
     // The last one deleted: its id must not come back in PostgreSQL.
-    ASSERT_TRUE(storage->memory->CommitDelete(instances.back().id).ok());
-    token = storage->tokens->Add("arm-1", "teacher")->secret;
+    ASSERT_TRUE(
+        storage->memory->CommitDelete(instances.back().id, LocalOperator())
+            .ok());
+    token =
+        storage->tokens->Add("arm-1", "teacher", 0, LocalOperator())->secret;
   }
   const std::string uri = postgres->Uri();
   absl::StatusOr<MigrationSummary> summary =
@@ -131,7 +134,7 @@ TEST(MigrationTest, AMemoryWithEveryInstanceDeletedCopies) {
         (*store)->CommitInserts({&insertion, 1});
     ASSERT_TRUE(inserted.ok()) << inserted.status();
     deleted = inserted->ids[0];
-    ASSERT_TRUE((*store)->CommitDelete(deleted).ok());
+    ASSERT_TRUE((*store)->CommitDelete(deleted, LocalOperator()).ok());
   }
   const std::string uri = postgres->Uri("emptied");
   absl::StatusOr<MigrationSummary> summary =

@@ -30,8 +30,10 @@ TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
   EXPECT_EQ(*tokens->Count(), 0u);
-  absl::StatusOr<NewToken> made_teacher = tokens->Add("arm-1", "teacher");
-  absl::StatusOr<NewToken> made_admin = tokens->Add("ops", "admin");
+  absl::StatusOr<NewToken> made_teacher =
+      tokens->Add("arm-1", "teacher", 0, LocalOperator());
+  absl::StatusOr<NewToken> made_admin =
+      tokens->Add("ops", "admin", 0, LocalOperator());
   ASSERT_TRUE(made_teacher.ok() && made_admin.ok());
   const std::string* teacher = &made_teacher->secret;
   const std::string* admin = &made_admin->secret;
@@ -49,13 +51,13 @@ TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   EXPECT_EQ(tokens->Authenticate("objmem_guess").status().code(),
             absl::StatusCode::kUnauthenticated);
 
-  absl::StatusOr<int64_t> revoked = tokens->Revoke("arm-1");
+  absl::StatusOr<int64_t> revoked = tokens->Revoke("arm-1", LocalOperator());
   ASSERT_TRUE(revoked.ok());
   EXPECT_EQ(*revoked, 1);
   EXPECT_EQ(tokens->Authenticate(*teacher).status().code(),
             absl::StatusCode::kUnauthenticated);
   EXPECT_TRUE(tokens->Authenticate(*admin).ok());
-  EXPECT_EQ(tokens->Revoke("arm-1").status().code(),
+  EXPECT_EQ(tokens->Revoke("arm-1", LocalOperator()).status().code(),
             absl::StatusCode::kNotFound);
   EXPECT_EQ(*tokens->Count(), 1u);
 }
@@ -64,7 +66,8 @@ TEST_P(TokenStoreTest, ListNeverShowsTheToken) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  absl::StatusOr<NewToken> made = tokens->Add("cam", "reader");
+  absl::StatusOr<NewToken> made =
+      tokens->Add("cam", "reader", 0, LocalOperator());
   ASSERT_TRUE(made.ok());
   const std::string* token = &made->secret;
   absl::StatusOr<std::vector<TokenRecord>> records = tokens->List();
@@ -94,12 +97,15 @@ TEST_P(TokenStoreTest, ABadRobotIdIsRefused) {
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
   for (const char* robot : {"", "has space", "semi;colon"}) {
-    absl::StatusOr<NewToken> token = tokens->Add(robot, "reader");
+    absl::StatusOr<NewToken> token =
+        tokens->Add(robot, "reader", 0, LocalOperator());
     ASSERT_FALSE(token.ok()) << robot;
     EXPECT_EQ(token.status().code(), absl::StatusCode::kInvalidArgument);
   }
-  EXPECT_FALSE(tokens->Add(std::string(65, 'r'), "reader").ok());
-  EXPECT_TRUE(tokens->Add(std::string(64, 'r'), "reader").ok());
+  EXPECT_FALSE(
+      tokens->Add(std::string(65, 'r'), "reader", 0, LocalOperator()).ok());
+  EXPECT_TRUE(
+      tokens->Add(std::string(64, 'r'), "reader", 0, LocalOperator()).ok());
 }
 
 // A change made through another connection (another process, another
@@ -111,11 +117,12 @@ TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   ASSERT_NE(server.tokens, nullptr);
   ASSERT_NE(cli.tokens, nullptr);
   EXPECT_EQ(*server.tokens->Count(), 0u);
-  absl::StatusOr<NewToken> token = cli.tokens->Add("late", "teacher");
+  absl::StatusOr<NewToken> token =
+      cli.tokens->Add("late", "teacher", 0, LocalOperator());
   ASSERT_TRUE(token.ok());
   std::this_thread::sleep_for(TokenStore::kMissRefresh);
   EXPECT_TRUE(server.tokens->Authenticate(token->secret).ok());
-  ASSERT_TRUE(cli.tokens->Revoke("late").ok());
+  ASSERT_TRUE(cli.tokens->Revoke("late", LocalOperator()).ok());
   const auto revoked = std::chrono::steady_clock::now();
   while (server.tokens->Authenticate(token->secret).ok()) {
     ASSERT_LT(std::chrono::steady_clock::now() - revoked,
@@ -136,7 +143,8 @@ TEST_P(TokenStoreTest, CallsFromManyThreadsSeeEachChangeWhole) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  absl::StatusOr<NewToken> standing = tokens->Add("arm-1", "teacher");
+  absl::StatusOr<NewToken> standing =
+      tokens->Add("arm-1", "teacher", 0, LocalOperator());
   ASSERT_TRUE(standing.ok()) << standing.status();
   std::atomic<bool> done{false};
   std::atomic<int> refused{0};
@@ -152,10 +160,11 @@ TEST_P(TokenStoreTest, CallsFromManyThreadsSeeEachChangeWhole) {
     });
   }
   for (int round = 0; round < 20; ++round) {
-    absl::StatusOr<NewToken> made = tokens->Add("cam", "reader");
+    absl::StatusOr<NewToken> made =
+        tokens->Add("cam", "reader", 0, LocalOperator());
     ASSERT_TRUE(made.ok()) << made.status();
     EXPECT_TRUE(tokens->Authenticate(made->secret).ok()) << round;
-    ASSERT_TRUE(tokens->Revoke("cam").ok());
+    ASSERT_TRUE(tokens->Revoke("cam", LocalOperator()).ok());
     EXPECT_EQ(tokens->Authenticate(made->secret).status().code(),
               absl::StatusCode::kUnauthenticated)
         << round;
@@ -173,10 +182,13 @@ TEST_P(TokenStoreTest, AnExpiredTokenIsRefusedSayingSo) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  EXPECT_EQ(tokens->Add("cam", "reader", UnixMicros() - 1).status().code(),
+  EXPECT_EQ(tokens->Add("cam", "reader", UnixMicros() - 1, LocalOperator())
+                .status()
+                .code(),
             absl::StatusCode::kInvalidArgument);
   const int64_t expires = UnixMicros() + 300'000;
-  absl::StatusOr<NewToken> made = tokens->Add("cam", "reader", expires);
+  absl::StatusOr<NewToken> made =
+      tokens->Add("cam", "reader", expires, LocalOperator());
   ASSERT_TRUE(made.ok()) << made.status();
   EXPECT_EQ(made->record.expires_unix_micros, expires);
   EXPECT_TRUE(tokens->Authenticate(made->secret).ok());
@@ -206,7 +218,8 @@ TEST_P(TokenStoreTest, ALastUseIsListedEverywhere) {
   Storage server = Open();
   Storage cli = Open();
   ASSERT_NE(server.tokens, nullptr);
-  absl::StatusOr<NewToken> token = cli.tokens->Add("cam", "reader");
+  absl::StatusOr<NewToken> token =
+      cli.tokens->Add("cam", "reader", 0, LocalOperator());
   ASSERT_TRUE(token.ok());
   const int64_t before = UnixMicros();
   std::this_thread::sleep_for(TokenStore::kMissRefresh);
@@ -244,7 +257,7 @@ TEST_P(TokenStoreTest, NeedsTheMemorySchemaFirst) {
       << early;
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
-  EXPECT_TRUE(storage.tokens->Add("arm-1", "teacher").ok());
+  EXPECT_TRUE(storage.tokens->Add("arm-1", "teacher", 0, LocalOperator()).ok());
 }
 
 OBJMEM_STORAGE_BACKENDS(TokenStoreTest);

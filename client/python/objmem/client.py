@@ -89,6 +89,7 @@ _RPCS = {
     "AddToken": "call",
     "RevokeToken": "call",
     "ListTokens": "call",
+    "ListAudit": "call",
 }
 
 
@@ -424,3 +425,19 @@ class MemoryClient:
     def list_tokens(self) -> List[pb.TokenInfo]:
         """The memory's tokens (admin role), never their secrets."""
         return list(self._rpc("ListTokens", pb.ListTokensRequest()).tokens)
+
+    def audit(self, robot_id: str = "", since_unix_micros: int = 0,
+              before_id: int = 0, limit: int = 0) -> List[pb.AuditEntry]:
+        """Who changed the memory and its tokens, newest first (admin role
+        where tokens are on). Each entry has its action (teach, correct,
+        delete, forget, add-token, revoke-token, redescribe), robot_id and
+        token_id (the sha256_prefix of the token it came with), replica_id,
+        unix_micros, target (the category, or the robot whose token
+        changed), instance_id, count, role and memory_version. Only
+        `robot_id`'s when given, made at or after `since_unix_micros`, with
+        ids below `before_id` (to page back), at most `limit` (0: 100, at
+        most 1000)."""
+        request = pb.ListAuditRequest(robot_id=robot_id,
+                                      since_unix_micros=since_unix_micros,
+                                      before_id=before_id, limit=limit)
+        return list(self._rpc("ListAudit", request).entries)

@@ -1,4 +1,4 @@
-#include "cli/token_commands.h"
+#include "cli/admin_commands.h"
 
 #include <cmath>
 #include <cstdio>
@@ -31,7 +31,7 @@ void AddAdminConnectionOptions(CLI::App& command, Connection& c) {
 
 }  // namespace
 
-void AddTokenCommands(CLI::App& app, std::function<int()>& run) {
+void AddAdminCommands(CLI::App& app, std::function<int()>& run) {
   CLI::App* token = app.add_subcommand(
       "token", "Add, revoke or list the memory's tokens (an admin's --token)");
   token->require_subcommand(1);
@@ -122,6 +122,66 @@ void AddTokenCommands(CLI::App& app, std::function<int()>& run) {
                       UtcMicros(t.last_used_unix_micros()).c_str(),
                       UtcMicros(t.expires_unix_micros()).c_str(),
                       t.sha256_prefix().c_str());
+        }
+        return 0;
+      };
+    });
+  }
+  // audit [--robot R] [--since T] [--before ID] [--limit N]
+  {
+    auto c = std::make_shared<Connection>();
+    auto robot = std::make_shared<std::string>();
+    auto since = std::make_shared<std::string>();
+    auto before = std::make_shared<int64_t>(0);
+    auto limit = std::make_shared<int>(0);
+    CLI::App* cmd = app.add_subcommand(
+        "audit", "Who changed the memory and its tokens, newest first");
+    AddAdminConnectionOptions(*cmd, *c);
+    cmd->add_option("--robot", *robot, "only the changes this robot asked for");
+    cmd->add_option("--since", *since,
+                    "only those made at or after a UTC time "
+                    "(2026-12-24T10:00:00Z) or within an age (90m, 24h, 7d)");
+    cmd->add_option("--before", *before,
+                    "only entries with an id below this one (to page back)");
+    cmd->add_option("--limit", *limit,
+                    "at most this many (0: 100, at most 1000)");
+    cmd->callback([=, &run] {
+      run = [=] {
+        v1::ListAuditRequest request;
+        request.set_robot_id(*robot);
+        if (!since->empty()) {
+          absl::StatusOr<int64_t> micros =
+              http::ParseTimeOrAge("--since", *since, UnixMicros());
+          if (!micros.ok()) return Fail("audit", micros.status());
+          request.set_since_unix_micros(*micros);
+        }
+        request.set_before_id(*before);
+        request.set_limit(*limit);
+        client::MemoryClient client = Connect(*c);
+        absl::StatusOr<v1::ListAuditResponse> audit = client.ListAudit(request);
+        if (!audit.ok()) return Fail("audit", audit.status());
+        if (c->json) {
+          std::cout << http::AuditToJson(*audit).dump() << "\n";
+          return 0;
+        }
+        std::printf("%-8s %-20s %-16s %-12s %-12s %-12s %-24s %-8s %s\n", "ID",
+                    "TIME (UTC)", "ROBOT", "TOKEN", "REPLICA", "ACTION",
+                    "TARGET", "COUNT", "VERSION");
+        for (const v1::AuditEntry& e : audit->entries()) {
+          std::string target = e.target();
+          if (e.instance_id() != 0) {
+            target += " #" + std::to_string(e.instance_id());
+          }
+          if (!e.role().empty()) target += " (" + e.role() + ")";
+          std::printf(
+              "%-8lld %-20s %-16s %-12s %-12s %-12s %-24s %-8lld %lld\n",
+              static_cast<long long>(e.id()),
+              UtcMicros(e.unix_micros()).c_str(), e.robot_id().c_str(),
+              e.token_id().empty() ? "-" : e.token_id().c_str(),
+              e.replica_id().empty() ? "-" : e.replica_id().c_str(),
+              e.action().c_str(), target.c_str(),
+              static_cast<long long>(e.count()),
+              static_cast<long long>(e.memory_version()));
         }
         return 0;
       };

@@ -1,5 +1,5 @@
-#ifndef OBJMEM_CLI_TOKEN_COMMANDS_H_
-#define OBJMEM_CLI_TOKEN_COMMANDS_H_
+#ifndef OBJMEM_CLI_ADMIN_COMMANDS_H_
+#define OBJMEM_CLI_ADMIN_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
 #include <functional>
@@ -12,9 +12,11 @@ namespace objmem::cli {
 // as its last line (it is shown this once); `objmem token revoke --robot R`
 // revokes every token of the robot; `objmem token list [--json]` prints robot,
 // role, created, last used, expiry and the SHA-256 prefix, never a secret.
-// Connection options and failures as the memory verbs'.
-void AddTokenCommands(CLI::App& app, std::function<int()>& run);
+// `objmem audit [--robot R] [--since T] [--before ID] [--limit N] [--json]`
+// lists who changed the memory (ListAudit), newest first. Connection
+// options and failures as the memory verbs'.
+void AddAdminCommands(CLI::App& app, std::function<int()>& run);
 
 }  // namespace objmem::cli
 
-#endif  // OBJMEM_CLI_TOKEN_COMMANDS_H_
+#endif  // OBJMEM_CLI_ADMIN_COMMANDS_H_
