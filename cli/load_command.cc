@@ -24,6 +24,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "objmem/cloud_proto.h"
 #include "objmem/loopback_address.h"
+#include "objmem/status_conversion.h"
 
 namespace objmem::cli {
 namespace {
@@ -50,6 +51,12 @@ struct LoadArguments {
   double noise = 0;  // metres, added to taught and corrected clouds
   std::string token;
   std::string tls_ca;
+  // Every robot of the run sends one robot id (and token): one robot with
+  // `robots` calls in flight.
+  bool as_one_robot = false;
+  // Beside the robots, this many closed-loop callers of one robot id
+  // ("flood"), recognizing: a busy robot, whose figures are reported apart.
+  int flood = 0;
 };
 
 // A dataset view as the requests that carry it, built once so a robot's
@@ -64,7 +71,33 @@ struct Sample {
   int code;
   double micros;
   double start_seconds;  // when the timed call began, from the run's start
+  bool flood;            // a call of the --flood robot
 };
+
+// A unary call's status, and the wait a refusal asked for before the next
+// (grpc-retry-pushback-ms, as gRPC's retry policy reads it).
+template <typename Method, typename Request, typename Response>
+grpc::Status Call(client::MemoryClient& client, Method method,
+                  const Request& request, Response& response,
+                  std::chrono::milliseconds& pushback) {
+  std::unique_ptr<grpc::ClientContext> context = client.NewContext();
+  grpc::Status status =
+      (client.stub().*method)(context.get(), request, &response);
+  pushback = std::chrono::milliseconds(0);
+  if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+    if (std::optional<std::chrono::milliseconds> wait = RetryPushback(
+            FromGrpcStatus(status, context->GetServerTrailingMetadata()))) {
+      pushback = *wait;
+    }
+  }
+  return status;
+}
+
+// The figures of one population's calls: rates over `elapsed` and
+// latencies, of the calls that succeeded and of every answered one (the
+// server answered with any code, refusals included; UNAVAILABLE and
+// DEADLINE_EXCEEDED are no answer).
+json Figures(const std::vector<const Sample*>& samples, double elapsed);
 
 // Parses "recognize=8,teach=1"; weights are non-negative integers.
 absl::StatusOr<std::vector<std::pair<Kind, int>>> ParseMix(
@@ -140,6 +173,39 @@ double Percentile(std::vector<double>& sorted, double p) {
   return sorted[index];
 }
 
+json Figures(const std::vector<const Sample*>& samples, double elapsed) {
+  std::vector<double> latencies;
+  std::vector<double> answered;
+  std::map<std::string, int64_t> errors;
+  std::map<std::string, int64_t> by_kind;
+  for (const Sample* s : samples) {
+    ++by_kind[kKindNames[static_cast<int>(s->kind)]];
+    const auto code = static_cast<absl::StatusCode>(s->code);
+    if (code == absl::StatusCode::kOk) {
+      latencies.push_back(s->micros / 1000);
+    } else {
+      ++errors[absl::StatusCodeToString(code)];
+    }
+    if (code != absl::StatusCode::kUnavailable &&
+        code != absl::StatusCode::kDeadlineExceeded) {
+      answered.push_back(s->micros / 1000);
+    }
+  }
+  std::sort(latencies.begin(), latencies.end());
+  std::sort(answered.begin(), answered.end());
+  return {{"throughput", latencies.size() / elapsed},
+          {"answered_per_s", answered.size() / elapsed},
+          {"answered_p50_ms", Percentile(answered, 0.50)},
+          {"answered_p99_ms", Percentile(answered, 0.99)},
+          {"requests", samples.size()},
+          {"p50_ms", Percentile(latencies, 0.50)},
+          {"p90_ms", Percentile(latencies, 0.90)},
+          {"p99_ms", Percentile(latencies, 0.99)},
+          {"max_ms", latencies.empty() ? 0.0 : latencies.back()},
+          {"errors", errors},
+          {"by_kind", by_kind}};
+}
+
 int RunLoad(const LoadArguments& args) {
   if (!IsLoopbackAddress(args.server)) {
     std::cerr << "objmem load: --server " << args.server
@@ -185,9 +251,13 @@ int RunLoad(const LoadArguments& args) {
   std::mutex samples_mutex;
   std::vector<Sample> samples;
   std::vector<std::thread> robots;
-  for (int r = 0; r < args.robots; ++r) {
+  for (int r = 0; r < args.robots + args.flood; ++r) {
     robots.emplace_back([&, r] {
-      client::MemoryClient client(args.server, "load-" + std::to_string(r),
+      const bool flood = r >= args.robots;
+      const std::string robot_id =
+          flood ? "flood"
+                : (args.as_one_robot ? "load" : "load-" + std::to_string(r));
+      client::MemoryClient client(args.server, robot_id,
                                   std::chrono::seconds(30), credentials);
       auto health = grpc::health::v1::Health::NewStub(client.channel());
       std::mt19937 rng(args.seed * 1000003u + static_cast<uint32_t>(r));
@@ -197,7 +267,7 @@ int RunLoad(const LoadArguments& args) {
       // Open loop: this robot's share of the rate, on a fixed schedule;
       // latency counts from the scheduled time (no coordinated omission).
       const double interval_us =
-          args.rate > 0 ? 1e6 * args.robots / args.rate : 0;
+          args.rate > 0 && !flood ? 1e6 * args.robots / args.rate : 0;
       Clock::time_point next =
           start + std::chrono::microseconds(
                       static_cast<int64_t>(interval_us * r / args.robots));
@@ -211,8 +281,14 @@ int RunLoad(const LoadArguments& args) {
       // What this robot stored, oldest first: "delete" removes from here,
       // so a mix can keep the memory's size steady.
       std::deque<int64_t> stored;
+      std::chrono::milliseconds pushback(0);
       while (Clock::now() < end) {
         if (args.requests > 0 && issued++ >= args.requests) break;
+        // A refusal's push-back is waited out, as a retry policy would.
+        if (pushback.count() > 0) {
+          std::this_thread::sleep_until(std::min(end, Clock::now() + pushback));
+          pushback = std::chrono::milliseconds(0);
+        }
         if (interval_us > 0) {
           std::this_thread::sleep_until(next);
           if (next >= end) break;
@@ -220,7 +296,7 @@ int RunLoad(const LoadArguments& args) {
         const Clock::time_point scheduled =
             interval_us > 0 ? next : Clock::now();
         next += std::chrono::microseconds(static_cast<int64_t>(interval_us));
-        Kind kind = (*mix)[pick_kind(rng)].first;
+        Kind kind = flood ? Kind::kRecognize : (*mix)[pick_kind(rng)].first;
         grpc::Status status;
         Clock::time_point began = scheduled;
         if (kind == Kind::kStream) {
@@ -248,8 +324,8 @@ int RunLoad(const LoadArguments& args) {
           request.set_instance_id(stored.front());
           stored.pop_front();
           v1::DeleteInstanceResponse response;
-          status = client.stub().DeleteInstance(client.NewContext().get(),
-                                                request, &response);
+          status = Call(client, &v1::PerceptualMemory::Stub::DeleteInstance,
+                        request, response, pushback);
         } else {
           // A delete with nothing to delete yet teaches instead.
           const View& view = views[pick_view(rng)];
@@ -260,17 +336,17 @@ int RunLoad(const LoadArguments& args) {
               v1::TeachRequest jittered = view.teach;
               Jitter(args.noise, rng, *jittered.mutable_cloud());
               if (interval_us == 0) began = Clock::now();  // closed loop
-              status = client.stub().Teach(client.NewContext().get(), jittered,
-                                           &response);
+              status = Call(client, &v1::PerceptualMemory::Stub::Teach,
+                            jittered, response, pushback);
             } else {
-              status = client.stub().Teach(client.NewContext().get(),
-                                           view.teach, &response);
+              status = Call(client, &v1::PerceptualMemory::Stub::Teach,
+                            view.teach, response, pushback);
             }
             if (status.ok()) stored.push_back(response.instance_id());
           } else {
             v1::RecognizeResponse response;
-            status = client.stub().Recognize(client.NewContext().get(),
-                                             view.recognize, &response);
+            status = Call(client, &v1::PerceptualMemory::Stub::Recognize,
+                          view.recognize, response, pushback);
             if (kind == Kind::kCorrect && status.ok()) {
               // The correction itself is what is timed.
               began = Clock::now();
@@ -278,8 +354,8 @@ int RunLoad(const LoadArguments& args) {
               correct.set_label(view.teach.label());
               correct.set_recognition_id(response.recognition_id());
               v1::CorrectResponse corrected;
-              status = client.stub().Correct(client.NewContext().get(), correct,
-                                             &corrected);
+              status = Call(client, &v1::PerceptualMemory::Stub::Correct,
+                            correct, corrected, pushback);
               if (status.ok()) stored.push_back(corrected.instance_id());
             }
           }
@@ -288,7 +364,8 @@ int RunLoad(const LoadArguments& args) {
             std::chrono::duration<double, std::micro>(Clock::now() - began)
                 .count();
         mine.push_back({kind, static_cast<int>(status.error_code()), micros,
-                        std::chrono::duration<double>(began - start).count()});
+                        std::chrono::duration<double>(began - start).count(),
+                        flood});
         ++completed;
       }
       if (stream) {
@@ -317,44 +394,17 @@ int RunLoad(const LoadArguments& args) {
   done = true;
   progress.join();
 
-  // Latencies of the calls that succeeded, and of every answered call: one
-  // the server answered with any code, refusals included (a run of refused
-  // requests measures what parsing and refusing cost); a call without a
-  // server's answer (UNAVAILABLE: no connection or a broken stream;
-  // DEADLINE_EXCEEDED: none in time) is not answered.
-  std::vector<double> latencies;
-  std::vector<double> answered;
-  std::map<std::string, int64_t> errors;
-  std::map<std::string, int64_t> by_kind;
-  for (const Sample& s : samples) {
-    ++by_kind[kKindNames[static_cast<int>(s.kind)]];
-    const auto code = static_cast<absl::StatusCode>(s.code);
-    if (code == absl::StatusCode::kOk) {
-      latencies.push_back(s.micros / 1000);
-    } else {
-      ++errors[absl::StatusCodeToString(code)];
-    }
-    if (code != absl::StatusCode::kUnavailable &&
-        code != absl::StatusCode::kDeadlineExceeded) {
-      answered.push_back(s.micros / 1000);
-    }
+  std::vector<const Sample*> mine, flooding;
+  for (const Sample& s : samples) (s.flood ? flooding : mine).push_back(&s);
+  json out = Figures(mine, elapsed);
+  out["seconds"] = elapsed;
+  out["robots"] = args.robots;
+  if (args.flood > 0) {
+    out["flood"] = Figures(flooding, elapsed);
+    out["flood"]["callers"] = args.flood;
   }
-  std::sort(latencies.begin(), latencies.end());
-  std::sort(answered.begin(), answered.end());
-  const double throughput = latencies.size() / elapsed;
-  json out = {{"throughput", throughput},
-              {"answered_per_s", answered.size() / elapsed},
-              {"answered_p50_ms", Percentile(answered, 0.50)},
-              {"answered_p99_ms", Percentile(answered, 0.99)},
-              {"requests", samples.size()},
-              {"seconds", elapsed},
-              {"robots", args.robots},
-              {"p50_ms", Percentile(latencies, 0.50)},
-              {"p90_ms", Percentile(latencies, 0.90)},
-              {"p99_ms", Percentile(latencies, 0.99)},
-              {"max_ms", latencies.empty() ? 0.0 : latencies.back()},
-              {"errors", errors},
-              {"by_kind", by_kind}};
+  const double throughput = out["throughput"];
+  const std::map<std::string, int64_t> errors = out["errors"];
   if (!args.csv.empty()) {
     std::ofstream csv(args.csv);
     csv << "kind,code,latency_ms,start_s\n";
@@ -421,6 +471,15 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
                   "cloud, so taught views are distinct")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
+  cmd->add_flag("--as-one-robot", args->as_one_robot,
+                "every simulated robot sends one robot id (and token): one "
+                "robot with --robots calls in flight");
+  cmd->add_option("--flood", args->flood,
+                  "beside the robots, this many closed-loop recognitions of "
+                  "one robot id (\"flood\"), reported apart (\"flood\" in "
+                  "--json)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
   cmd->add_flag("--json", args->json, "one JSON object");
   AddCredentialOptions(*cmd, args->token, args->tls_ca);
   cmd->callback([args, &run] { run = [args] { return RunLoad(*args); }; });

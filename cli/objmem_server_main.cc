@@ -35,6 +35,11 @@ struct Flags {
   int max_catch_up_ms = 1000;
   int cache_ttl_seconds = 300;
   int session_idle_seconds = 60;
+  int max_calls_in_flight = objmem::server::AdmissionOptions{}.max_in_flight;
+  int recognition_slots =
+      objmem::server::AdmissionOptions::ForThisMachine().recognition_slots;
+  double max_calls_per_second = 0;
+  int metrics_robots = objmem::server::AdmissionOptions{}.metrics_robots;
   int sighting_retention_hours =
       static_cast<int>(objmem::server::SightingOptions{}.retention.count());
   int audit_retention_days =
@@ -202,6 +207,27 @@ int main(int argc, char** argv) {
                  "long is removed")
       ->capture_default_str()
       ->check(CLI::Range(1, 8'760));
+  app.add_option("--max-calls-in-flight", flags.max_calls_in_flight,
+                 "one robot's calls in the server at once, running or "
+                 "waiting their turn; more are refused RESOURCE_EXHAUSTED "
+                 "with a retry push-back (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100'000));
+  app.add_option("--max-calls-per-second", flags.max_calls_per_second,
+                 "one robot's calls a second, on average (a token bucket of "
+                 "a second's worth; 0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--recognition-slots", flags.recognition_slots,
+                 "Recognize calls running at once; the rest wait their "
+                 "robot's turn, robots in turn (default eight a core)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--metrics-robots", flags.metrics_robots,
+                 "robots named in /metrics' per-robot counts, the busiest; "
+                 "the rest are summed as robot=\"other\"")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--audit-retention-days", flags.audit_retention_days,
                  "who changed the memory (ListAudit) is kept this long; 0 "
                  "keeps every record")
@@ -374,6 +400,10 @@ int main(int argc, char** argv) {
   server.sightings.retention =
       std::chrono::hours(flags.sighting_retention_hours);
   server.audit.retention = std::chrono::hours(24 * flags.audit_retention_days);
+  server.limits.admission.max_in_flight = flags.max_calls_in_flight;
+  server.limits.admission.max_rate = flags.max_calls_per_second;
+  server.limits.admission.metrics_robots = flags.metrics_robots;
+  server.limits.admission.recognition_slots = flags.recognition_slots;
   if (memory_flags.AnyGiven()) {
     absl::StatusOr<RecognitionOptions> memory = memory_flags.Options();
     if (!memory.ok()) {

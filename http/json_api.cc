@@ -163,6 +163,11 @@ ApiResponse ErrorResponse(const absl::Status& status) {
   if (std::string allowed = AllowedMethods(status); !allowed.empty()) {
     response.headers.emplace_back("Allow", std::move(allowed));
   }
+  if (std::optional<std::chrono::milliseconds> wait = RetryPushback(status)) {
+    // Whole seconds, rounded up: HTTP's Retry-After has no finer unit.
+    response.headers.emplace_back("Retry-After",
+                                  std::to_string((wait->count() + 999) / 1000));
+  }
   return response;
 }
 
@@ -187,7 +192,9 @@ absl::StatusOr<Response> JsonApi::Call(
                       request.robot_id.empty() ? "console" : request.robot_id);
   Response response;
   grpc::Status status = (stub_.get()->*method)(&context, message, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) {
+    return FromGrpcStatus(status, context.GetServerTrailingMetadata());
+  }
   return response;
 }
 

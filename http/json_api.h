@@ -37,7 +37,8 @@ struct ApiResponse {
 };
 
 // An error as every HTTP answer carries it: HttpStatusOf, ErrorBody, on 401
-// the WWW-Authenticate challenge, on 405 the Allow header.
+// the WWW-Authenticate challenge, on 405 the Allow header, with a
+// push-back (a call over its robot's share, 429) Retry-After.
 ApiResponse ErrorResponse(const absl::Status& status);
 
 // The JSON API under /v1/: each route one call of the gRPC service, made

@@ -8,12 +8,14 @@ add_library(objmem_server
   blocking_executor.cc
   call_log.cc
   correct_forwarder.cc
+  fair_queue.cc
   log_follower.cc
   objmem_server.cc
   perceptual_memory_service.cc
   proto_conversion.cc
   recognition_batcher.cc
   recognition_cache.cc
+  robot_admission.cc
   scene_recognizer.cc
   server_metrics.cc
   sighting_recorder.cc

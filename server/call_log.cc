@@ -9,14 +9,17 @@
 namespace objmem::server {
 
 CallLog::CallLog(ServerMetrics::Rpc rpc, ServerMetrics& metrics,
-                 grpc::ServerUnaryReactor* reactor)
+                 grpc::CallbackServerContext& context)
     : rpc_(rpc),
       metrics_(metrics),
-      reactor_(reactor),
+      context_(context),
+      reactor_(context.DefaultReactor()),
       start_(std::chrono::steady_clock::now()) {}
 
-void CallLog::Admit(storage::Requester requester) {
+void CallLog::Admit(storage::Requester requester,
+                    RobotAdmission::Ticket ticket) {
   requester_ = std::move(requester);
+  ticket_ = std::move(ticket);
   admitted_ = true;
 }
 
@@ -33,6 +36,11 @@ grpc::ServerUnaryReactor* CallLog::Finish(const absl::Status& status) {
                  ServerMetrics::RpcName(rpc_), robot(),
                  absl::StatusCodeToString(status.code()), micros,
                  std::string(status.message()));
+  }
+  ticket_.Release();
+  if (std::optional<std::chrono::milliseconds> wait = RetryPushback(status)) {
+    context_.AddTrailingMetadata(kRetryPushbackKey,
+                                 std::to_string(wait->count()));
   }
   reactor_->Finish(ToGrpcStatus(status));
   return reactor_;

@@ -326,7 +326,10 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
   ServerMetrics* metrics = metrics_.get();
   absl::StatusOr<std::unique_ptr<http::HttpGateway>> gateway =
       http::HttpGateway::Start(
-          http, InProcessChannel(), [metrics] { return metrics->Render(); },
+          http, InProcessChannel(),
+          [metrics, service = service_.get()] {
+            return metrics->Render() + service->admission().Render();
+          },
           std::move(authorize));
   if (!gateway.ok()) {
     return absl::Status(

@@ -327,13 +327,19 @@ absl::StatusOr<storage::Requester> PerceptualMemoryService::Admit(
 
 std::shared_ptr<CallLog> PerceptualMemoryService::Begin(
     grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) {
-  auto log = std::make_shared<CallLog>(rpc, metrics_, context.DefaultReactor());
+  auto log = std::make_shared<CallLog>(rpc, metrics_, context);
   absl::StatusOr<storage::Requester> requester = Admit(context, rpc);
   if (!requester.ok()) {
     log->Finish(requester.status());
-  } else {
-    log->Admit(*std::move(requester));
+    return log;
   }
+  absl::StatusOr<RobotAdmission::Ticket> ticket =
+      admission_.Admit(requester->robot_id);
+  if (!ticket.ok()) {
+    log->Finish(ticket.status());
+    return log;
+  }
+  log->Admit(*std::move(requester), *std::move(ticket));
   return log;
 }
 
@@ -463,8 +469,29 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
     v1::RecognizeResponse* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kRecognize);
   if (!log->admitted()) return log->reactor();
-  RecognizeAsync(*request, *response, context->deadline(),
-                 [log](const absl::Status& status) { log->Finish(status); });
+  const auto deadline = context->deadline();
+  // Caught up first, so that no slot waits on the log.
+  AfterVersion(
+      deadline, MinVersion(*request),
+      [this, log, request, response, deadline](absl::Status caught) {
+        if (!caught.ok()) {
+          log->Finish(caught);
+          return;
+        }
+        fair_.Run(log->robot(), [this, log, request, response, deadline] {
+          if (deadline <= std::chrono::system_clock::now()) {
+            fair_.Done();
+            log->Finish(absl::DeadlineExceededError(
+                "the call's deadline passed while it waited its robot's turn"));
+            return;
+          }
+          RecognizeAsync(*request, *response, deadline,
+                         [this, log](const absl::Status& status) {
+                           fair_.Done();
+                           log->Finish(status);
+                         });
+        });
+      });
   return log->reactor();
 }
 

@@ -15,8 +15,10 @@
 #include "server/auth.h"
 #include "server/blocking_executor.h"
 #include "server/correct_forwarder.h"
+#include "server/fair_queue.h"
 #include "server/recognition_batcher.h"
 #include "server/recognition_cache.h"
+#include "server/robot_admission.h"
 #include "server/scene_recognizer.h"
 #include "server/server_metrics.h"
 #include "server/tracking_sessions.h"
@@ -44,11 +46,14 @@ struct ServiceLimits {
   // take.
   SessionLimits sessions;
   TrackerOptions tracking;
+  // Each robot's share of the server (RobotAdmission).
+  AdmissionOptions admission = AdmissionOptions::ForThisMachine();
 };
 
 // The gRPC face of one perceptual memory: one handler per RPC, and
 // RecognizeStream's reactor. Every call is admitted the same way (Admit:
-// loading? credentials? role?) and logged by a CallLog; then the handler
+// loading? credentials? role?; then a unary call its robot's share,
+// RobotAdmission) and logged by a CallLog; then the handler
 // validates the request, calls the memory (reads), the write pipeline
 // (writes) or the SceneRecognizer (frames), and the CallLog converts their
 // status with ToGrpcStatus. The tracking sessions have a room of their own
@@ -77,6 +82,9 @@ class PerceptualMemoryService final
                           ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
+
+  // Each robot's admitted and refused calls, for /metrics.
+  const RobotAdmission& admission() const { return admission_; }
 
   grpc::ServerUnaryReactor* Teach(grpc::CallbackServerContext* context,
                                   const v1::TeachRequest* request,
@@ -238,6 +246,7 @@ class PerceptualMemoryService final
   SightingRecorder& sightings_;
   AuditKeeper& audit_;
   const ServiceLimits limits_;
+  RobotAdmission admission_{limits_.admission};
   // RecognizeScene once admitted and caught up, on the describing executor.
   SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,
                           limits_.scene};
@@ -250,7 +259,13 @@ class PerceptualMemoryService final
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;
   std::atomic<bool> ready_{false};
-  // The slow descriptors (DescribesOffThread), one thread per core.
+  // Recognize's calls, robots in turn; a waiting call starts on the
+  // describing executor.
+  FairQueue fair_{
+      static_cast<size_t>(limits_.admission.recognition_slots),
+      [this](FairQueue::Task task) { describing_.Post(std::move(task)); }};
+  // The slow descriptors (DescribesOffThread), one thread per core, and the
+  // recognitions that waited their turn (FairQueue).
   // Declared last with blocking_: destroyed first, after the gRPC server has
   // finished every call.
   BlockingExecutor describing_;

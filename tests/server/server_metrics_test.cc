@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "memory/row_blocks.h"
+#include "objmem/status_conversion.h"
 #include "server/objmem_server.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
@@ -238,6 +239,70 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
     OBJMEM_SKIP_WITHOUT_PROMTOOL();
   }
   EXPECT_EQ(checked, 0) << lint;
+}
+
+// A robot over its share (here a rate of one call in five seconds) is
+// refused RESOURCE_EXHAUSTED naming it and the limit, with gRPC's retry
+// push-back and HTTP's Retry-After, while other robots pass; /metrics
+// counts it.
+TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
+  testing::TempDir dir;
+  server::ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.storage.data_dir = dir.path() + "/data";
+  options.http_listen = "127.0.0.1:0";
+  options.limits.admission = {.max_in_flight = 0, .max_rate = 0.2};
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
+      server::ObjmemServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
+  const std::string address = absl::StrCat("127.0.0.1:", (*server)->port());
+  MemoryClient busy(address, "busy");
+  ASSERT_TRUE(busy.ListCategories().ok());  // its one token
+
+  grpc::ClientContext context;
+  context.AddMetadata("x-robot-id", "busy");
+  v1::ListCategoriesRequest request;
+  v1::ListCategoriesResponse response;
+  const grpc::Status refused =
+      busy.stub().ListCategories(&context, request, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.error_message().find("robot busy is over its rate of 0.2"),
+            std::string::npos)
+      << refused.error_message();
+  EXPECT_NE(refused.error_message().find("--max-calls-per-second"),
+            std::string::npos);
+  const std::optional<std::chrono::milliseconds> pushback = RetryPushback(
+      FromGrpcStatus(refused, context.GetServerTrailingMetadata()));
+  ASSERT_TRUE(pushback.has_value());
+  EXPECT_GT(pushback->count(), 4000);  // the next token, five seconds on
+  EXPECT_LE(pushback->count(), 5000);
+
+  MemoryClient polite(address, "polite");
+  EXPECT_TRUE(polite.ListCategories().ok());
+  httplib::Client http("127.0.0.1", (*server)->http_port());
+  httplib::Result over =
+      http.Get("/v1/categories", httplib::Headers{{"X-Robot-Id", "busy"}});
+  ASSERT_TRUE(over);
+  EXPECT_EQ(over->status, 429);
+  EXPECT_EQ(over->get_header_value("Retry-After"), "5");
+  EXPECT_NE(over->body.find("robot busy is over its rate"), std::string::npos)
+      << over->body;
+
+  const std::string text = Get((*server)->http_port(), "/metrics")->body;
+  EXPECT_EQ(
+      Sample(text,
+             "objmem_robot_calls_total{robot=\"busy\",result=\"refused\"}"),
+      2)
+      << text;
+  EXPECT_EQ(
+      Sample(text,
+             "objmem_robot_calls_total{robot=\"busy\",result=\"admitted\"}"),
+      1);
+  EXPECT_EQ(
+      Sample(text,
+             "objmem_robot_calls_total{robot=\"polite\",result=\"admitted\"}"),
+      1);
 }
 
 }  // namespace

@@ -446,6 +446,22 @@ TEST(ServerProcessTest, LoadGeneratorIsBoundedAndCountsEveryRequest) {
   EXPECT_EQ(
       nlohmann::json::parse(out)["instance_count"].get<int64_t>() - before,
       churn["by_kind"].value("teach", 0) - churn["by_kind"].value("delete", 0));
+  // --as-one-robot: every simulated robot sends one robot id; --flood:
+  // closed-loop callers of robot "flood" beside them, reported apart.
+  ASSERT_EQ(RunCommand(cli +
+                           "load --json --robots 3 --duration 1 --mix teach=1 "
+                           "--as-one-robot --flood 2 --dataset " +
+                           testing::SampleDataDir() + at + " 2>/dev/null",
+                       out),
+            0)
+      << out;
+  const nlohmann::json shared = nlohmann::json::parse(out);
+  EXPECT_EQ(shared["flood"]["callers"], 2) << out;
+  EXPECT_GT(shared["flood"]["by_kind"].value("recognize", 0), 0) << out;
+  EXPECT_EQ(shared["by_kind"].value("recognize", 0), 0) << out;
+  ASSERT_EQ(RunCommand(cli + "instances --json --taught-by load" + at, out), 0);
+  EXPECT_EQ(nlohmann::json::parse(out)["instances"].size(),
+            shared["by_kind"].value("teach", 0));
   // Loopback only.
   EXPECT_EQ(
       RunCommand(cli + "load --mix health=1 --server 10.1.2.3:50051 2>&1", out),
