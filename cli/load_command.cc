@@ -93,12 +93,6 @@ grpc::Status Call(client::MemoryClient& client, Method method,
   return status;
 }
 
-// The figures of one population's calls: rates over `elapsed` and
-// latencies, of the calls that succeeded and of every answered one (the
-// server answered with any code, refusals included; UNAVAILABLE and
-// DEADLINE_EXCEEDED are no answer).
-json Figures(const std::vector<const Sample*>& samples, double elapsed);
-
 // Parses "recognize=8,teach=1"; weights are non-negative integers.
 absl::StatusOr<std::vector<std::pair<Kind, int>>> ParseMix(
     const std::string& mix) {
@@ -173,6 +167,11 @@ double Percentile(std::vector<double>& sorted, double p) {
   return sorted[index];
 }
 
+// The figures of one population's calls: rates over `elapsed` and
+// latencies, of the calls that succeeded and of every answered one (the
+// server answered with any code, refusals included: a run of refused
+// requests measures what parsing and refusing cost; UNAVAILABLE and
+// DEADLINE_EXCEEDED are no answer).
 json Figures(const std::vector<const Sample*>& samples, double elapsed) {
   std::vector<double> latencies;
   std::vector<double> answered;

@@ -25,11 +25,6 @@ AuditKeeper::~AuditKeeper() {
   thread_.join();
 }
 
-absl::StatusOr<std::vector<storage::AuditRecord>> AuditKeeper::Find(
-    const storage::AuditQuery& query) {
-  return trail_.Find(query);
-}
-
 absl::StatusOr<int64_t> AuditKeeper::RemoveExpired() {
   if (options_.retention.count() == 0) return 0;
   const int64_t cutoff = UnixMicros(now_() - options_.retention);

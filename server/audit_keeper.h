@@ -6,7 +6,6 @@
 #include <functional>
 #include <mutex>
 #include <thread>
-#include <vector>
 
 #include "absl/status/statusor.h"
 #include "storage/audit_trail.h"
@@ -27,11 +26,11 @@ struct AuditOptions {
 // removal never holds the table for long.
 inline constexpr int kAuditRemovalStep = 500;
 
-// The audit trail as the server serves it: the stores write its records
-// (storage::AuditRecord); this reads them and ages them out, at start and
-// every removal_interval on a thread of its own, in steps of
-// kAuditRemovalStep. A removal that fails is logged and tried again at the
-// next interval.
+// The audit trail's retention: the stores write its records
+// (storage::AuditRecord) and ListAudit reads them from the trail; this ages
+// them out, at start and every removal_interval on a thread of its own, in
+// steps of kAuditRemovalStep. A removal that fails is logged and tried again at
+// the next interval.
 //
 // Thread-safe.
 class AuditKeeper {
@@ -45,9 +44,6 @@ class AuditKeeper {
   AuditKeeper(const AuditKeeper&) = delete;
   AuditKeeper& operator=(const AuditKeeper&) = delete;
 
-  // storage::AuditTrail::Find.
-  absl::StatusOr<std::vector<storage::AuditRecord>> Find(
-      const storage::AuditQuery& query);
   // Removes every record past the retention now; how many.
   absl::StatusOr<int64_t> RemoveExpired();
 

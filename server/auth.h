@@ -69,11 +69,11 @@ class Authenticator {
 
   // Who the caller is, once it may make `rpc`. Where a token is required
   // (AuthState::tokens_required): the robot and id of its bearer token
-  // (metadata authorization), else Unauthenticated; PermissionDenied when the
-  // token's role is below RequiredRole(rpc). Elsewhere: the robot from metadata
-  // x-robot-id, with no token id,
-  // InvalidArgument when it is missing or malformed; and FailedPrecondition for
-  // the token RPCs, which need an admin's token.
+  // (metadata authorization), else Unauthenticated; PermissionDenied when
+  // the token's role is below RequiredRole(rpc). Elsewhere: the robot from
+  // metadata x-robot-id, with no token id (InvalidArgument when it is
+  // missing or malformed), and FailedPrecondition for the token RPCs, which
+  // need an admin's token.
   absl::StatusOr<storage::Requester> Authenticate(const Metadata& metadata,
                                                   ServerMetrics::Rpc rpc) const;
 

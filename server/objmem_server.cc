@@ -247,7 +247,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
       *server->metrics_, server->tokens_.get(), options.auth,
-      *server->forwarder_, *server->sightings_, *server->audit_,
+      *server->forwarder_, *server->sightings_, *server->audit_trail_,
       options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);

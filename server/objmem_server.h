@@ -6,7 +6,7 @@
 // become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
 // the machinery around it (write pipeline, applied version, recognition
 // batcher and cache, tracking sessions and their sightings, the audit
-// trail's reads and retention, executors, metrics), with the HTTP front door
+// trail's retention, executors, metrics), with the HTTP front door
 // beside it. It may use the memory, scene, tracking, storage, http and proto
 // rooms. Its threads: docs/ARCHITECTURE.md, "Threads".
 
@@ -26,6 +26,7 @@
 #include "objmem/loopback_address.h"
 #include "objmem/transport_security.h"
 #include "recognition/recognition_options.h"
+#include "server/audit_keeper.h"
 #include "server/correct_forwarder.h"
 #include "server/log_follower.h"
 #include "server/perceptual_memory_service.h"

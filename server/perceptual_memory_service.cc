@@ -187,7 +187,7 @@ PerceptualMemoryService::PerceptualMemoryService(
     storage::MemoryStore& store, RecognitionCache& cache,
     ServerMetrics& metrics, storage::TokenStore* tokens, AuthMode auth,
     CorrectForwarder& forwarder, SightingRecorder& sightings,
-    AuditKeeper& audit, ServiceLimits limits)
+    storage::AuditTrail& audit, ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),

@@ -11,7 +11,6 @@
 #include "memory/perceptual_memory.h"
 #include "objmem/v1/perceptual_memory.grpc.pb.h"
 #include "scene/scene_options.h"
-#include "server/audit_keeper.h"
 #include "server/auth.h"
 #include "server/blocking_executor.h"
 #include "server/correct_forwarder.h"
@@ -78,8 +77,8 @@ class PerceptualMemoryService final
                           storage::MemoryStore& store, RecognitionCache& cache,
                           ServerMetrics& metrics, storage::TokenStore* tokens,
                           AuthMode auth, CorrectForwarder& forwarder,
-                          SightingRecorder& sightings, AuditKeeper& audit,
-                          ServiceLimits limits);
+                          SightingRecorder& sightings,
+                          storage::AuditTrail& audit, ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -244,7 +243,8 @@ class PerceptualMemoryService final
   RecognitionCache& cache_;
   // Where tracks were seen: noted by the sessions, read by FindObjects.
   SightingRecorder& sightings_;
-  AuditKeeper& audit_;
+  // Who changed what, read by ListAudit.
+  storage::AuditTrail& audit_;
   const ServiceLimits limits_;
   RobotAdmission admission_{limits_.admission};
   // RecognizeScene once admitted and caught up, on the describing executor.

@@ -75,6 +75,22 @@ struct Removal {
   std::vector<InstanceId> removed;
 };
 
+// The audit records both backends commit with their changes, made here
+// once. The insertions' (given the ids they take): one each, kTeach or
+// kCorrect from its provenance's event, at its provenance's time; none for
+// an import (no requester); InvalidArgument when only some have one.
+absl::StatusOr<std::vector<AuditRecord>> InsertionAudits(
+    std::span<const Insertion> insertions, std::span<const InstanceId> ids,
+    const std::string& replica_id);
+// A removal's, now: a delete's (kind kDelete: its instance) or a forget's,
+// with the category removed from and how many.
+AuditRecord RemovalAudit(LoggedChange::Kind kind, const Removal& removal,
+                         std::string label, const Requester& requester,
+                         const std::string& replica_id);
+// A re-description's of `views` instances, now.
+AuditRecord RedescribeAudit(size_t views, const Requester& requester,
+                            const std::string& replica_id);
+
 // Summary of a stored instance for listings.
 struct InstanceRecord {
   InstanceId id = 0;

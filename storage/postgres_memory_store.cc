@@ -422,25 +422,10 @@ absl::Status PostgresMemoryStore::CommitWithIds(
       .Text(replica_id_);
   statements.push_back(std::move(log));
   const size_t logged_at = statements.size() - 1;
-  std::vector<AuditRecord> audits;
-  for (size_t i = 0; i < insertions.size(); ++i) {
-    if (insertions[i].requester == nullptr) continue;
-    const Instance& instance = *insertions[i].instance;
-    const bool corrected = instance.provenance.event == LearningEvent::kCorrect;
-    audits.push_back(
-        {.unix_micros = instance.provenance.unix_micros,
-         .requester = *insertions[i].requester,
-         .replica_id = replica_id_,
-         .action = corrected ? AuditAction::kCorrect : AuditAction::kTeach,
-         .count = 1,
-         .target = instance.label,
-         .instance_id = ids[i]});
-  }
-  if (!audits.empty() && audits.size() != insertions.size()) {
-    return absl::InvalidArgumentError(
-        "the insertions of one commit have a requester each or none");
-  }
-  if (!audits.empty()) statements.push_back(AuditStatement(audits));
+  absl::StatusOr<std::vector<AuditRecord>> audits =
+      InsertionAudits(insertions, ids, replica_id_);
+  if (!audits.ok()) return audits.status();
+  if (!audits->empty()) statements.push_back(AuditStatement(*audits));
   if (then) statements.push_back(*std::move(then));
   std::vector<PostgresStatement> after_commit;
   if (then_read) after_commit.push_back(LogStatement(*then_read));
@@ -494,7 +479,7 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         if (!ids.ok()) return ids.status();
         removal.removed = *std::move(ids);
         if (removal.removed.empty()) return absl::NotFoundError(missing);
-        const std::string label(removed->Bytes(0, 1));
+        std::string label(removed->Bytes(0, 1));
         std::sort(removal.removed.begin(), removal.removed.end());
         absl::StatusOr<PostgresResult> logged = writer_->Query(
             "WITH head AS (UPDATE log_head SET position = position + 1 "
@@ -512,15 +497,8 @@ absl::StatusOr<Removal> PostgresMemoryStore::CommitRemoval(
         absl::StatusOr<int64_t> position = OneInteger(*logged);
         if (!position.ok()) return position.status();
         removal.version = *position;
-        const bool deleted = kind == LoggedChange::Kind::kDelete;
-        const AuditRecord audit{
-            .unix_micros = UnixMicros(),
-            .requester = requester,
-            .replica_id = replica_id_,
-            .action = deleted ? AuditAction::kDelete : AuditAction::kForget,
-            .count = static_cast<int64_t>(removal.removed.size()),
-            .target = label,
-            .instance_id = deleted ? removal.removed.front() : 0};
+        const AuditRecord audit = RemovalAudit(kind, removal, std::move(label),
+                                               requester, replica_id_);
         PostgresStatement audited = AuditStatement({&audit, 1});
         return writer_->Query(audited.sql, std::move(audited.params)).status();
       });
@@ -619,11 +597,8 @@ absl::Status PostgresMemoryStore::UpdateViews(
     if (absl::Status saved = SetConfiguration(configuration); !saved.ok()) {
       return saved;
     }
-    const AuditRecord audit{.unix_micros = UnixMicros(),
-                            .requester = requester,
-                            .replica_id = replica_id_,
-                            .action = AuditAction::kRedescribe,
-                            .count = static_cast<int64_t>(views.size())};
+    const AuditRecord audit =
+        RedescribeAudit(views.size(), requester, replica_id_);
     PostgresStatement audited = AuditStatement({&audit, 1});
     return writer_->Query(audited.sql, std::move(audited.params)).status();
   });

@@ -4,6 +4,7 @@
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
+#include <numeric>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -673,6 +674,11 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   // One writer: the next id cannot change before the second commit.
   absl::StatusOr<InstanceId> next_id = NextInstanceId();
   if (!next_id.ok()) return next_id.status();
+  std::vector<InstanceId> ids(insertions.size());
+  std::iota(ids.begin(), ids.end(), *next_id);
+  absl::StatusOr<std::vector<AuditRecord>> audits =
+      InsertionAudits(insertions, ids, replica_id_);
+  if (!audits.ok()) return audits.status();
   // The clouds first: until the descriptors commit they are orphans, which
   // the next commit overwrites (their ids are given again) or the next
   // open sweeps, never an instance without its cloud.
@@ -714,7 +720,8 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   Inserted inserted;
   inserted.ids.reserve(insertions.size());
   InstanceId id = *next_id;
-  for (const Insertion& insertion : insertions) {
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    const Insertion& insertion = insertions[i];
     const Instance& instance = *insertion.instance;
     insert->BindInt(1, id);
     insert->BindText(2, instance.label);
@@ -728,19 +735,8 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
     if (!logged.ok()) return logged.status();
-    if (insertion.requester != nullptr) {
-      const bool corrected =
-          instance.provenance.event == LearningEvent::kCorrect;
-      if (absl::Status audited =
-              audit->Append({.unix_micros = instance.provenance.unix_micros,
-                             .requester = *insertion.requester,
-                             .replica_id = replica_id_,
-                             .action = corrected ? AuditAction::kCorrect
-                                                 : AuditAction::kTeach,
-                             .count = 1,
-                             .target = instance.label,
-                             .instance_id = id});
-          !audited.ok()) {
+    if (!audits->empty()) {
+      if (absl::Status audited = audit->Append((*audits)[i]); !audited.ok()) {
         return audited;
       }
     }
@@ -794,18 +790,11 @@ absl::StatusOr<Removal> SqliteMemoryStore::CommitRemoval(
         AppendToLog(kind, 0, removal.removed);
     if (!logged.ok()) return logged.status();
     removal.version = *logged;
-    const bool deleted = kind == LoggedChange::Kind::kDelete;
     absl::StatusOr<SqliteAuditWriter> audit_writer =
         SqliteAuditWriter::Prepare(*writer_);
     if (!audit_writer.ok()) return audit_writer.status();
-    if (absl::Status audited = audit_writer->Append(
-            {.unix_micros = UnixMicros(),
-             .requester = requester,
-             .replica_id = replica_id_,
-             .action = deleted ? AuditAction::kDelete : AuditAction::kForget,
-             .count = static_cast<int64_t>(removal.removed.size()),
-             .target = label,
-             .instance_id = deleted ? removal.removed.front() : 0});
+    if (absl::Status audited = audit_writer->Append(RemovalAudit(
+            kind, removal, std::move(label), requester, replica_id_));
         !audited.ok()) {
       return audited;
     }
@@ -1049,12 +1038,8 @@ absl::Status SqliteMemoryStore::UpdateViews(
   absl::StatusOr<SqliteAuditWriter> audit_writer =
       SqliteAuditWriter::Prepare(*writer_);
   if (!audit_writer.ok()) return audit_writer.status();
-  if (absl::Status audited =
-          audit_writer->Append({.unix_micros = UnixMicros(),
-                                .requester = requester,
-                                .replica_id = replica_id_,
-                                .action = AuditAction::kRedescribe,
-                                .count = static_cast<int64_t>(views.size())});
+  if (absl::Status audited = audit_writer->Append(
+          RedescribeAudit(views.size(), requester, replica_id_));
       !audited.ok()) {
     return audited;
   }

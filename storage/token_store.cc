@@ -21,6 +21,12 @@ std::string Sha256Hex(std::string_view text) {
       std::string(reinterpret_cast<const char*>(digest), length));
 }
 
+// How a token is named where people read it and in the audit trail
+// (TokenRecord::sha256_prefix, Credential::token_id).
+std::string TokenIdOf(const std::string& sha256) {
+  return sha256.substr(0, 12);
+}
+
 }  // namespace
 
 absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
@@ -64,7 +70,7 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
   stale_ = true;  // a connection's own commits may leave Version() as is
   made.record = {stored.credential.robot_id, stored.credential.role,
                  stored.created_unix_micros, 0,
-                 expires_unix_micros,        stored.sha256.substr(0, 12)};
+                 expires_unix_micros,        TokenIdOf(stored.sha256)};
   return made;
 }
 
@@ -100,7 +106,7 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
     }
     records.push_back({token.credential.robot_id, token.credential.role,
                        token.created_unix_micros, last_used,
-                       token.expires_unix_micros, token.sha256.substr(0, 12)});
+                       token.expires_unix_micros, TokenIdOf(token.sha256)});
   }
   return records;
 }
@@ -190,7 +196,7 @@ absl::StatusOr<Credential> TokenStore::Authenticate(std::string_view token) {
     (void)Touch(sha256, known.last_used_unix_micros);
   }
   Credential credential = known.credential;
-  credential.token_id = sha256.substr(0, 12);
+  credential.token_id = TokenIdOf(sha256);
   return credential;
 }
 

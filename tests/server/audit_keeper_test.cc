@@ -43,8 +43,8 @@ storage::Storage ThreeTeaches(const testing::TempDir& dir,
   return *std::move(storage);
 }
 
-size_t Count(AuditKeeper& keeper) {
-  absl::StatusOr<std::vector<storage::AuditRecord>> records = keeper.Find({});
+size_t Count(storage::AuditTrail& trail) {
+  absl::StatusOr<std::vector<storage::AuditRecord>> records = trail.Find({});
   EXPECT_TRUE(records.ok()) << records.status();
   return records.ok() ? records->size() : 0;
 }
@@ -58,12 +58,12 @@ TEST(AuditKeeperTest, RecordsPastTheRetentionAreRemoved) {
   // The keeper's thread removes at start too; either way, once this returns
   // the record of 400 days ago is gone and the others stay.
   ASSERT_TRUE(keeper.RemoveExpired().ok());
-  EXPECT_EQ(Count(keeper), 2u);
+  EXPECT_EQ(Count(*storage.audit), 2u);
   // A year on, the one of 10 days ago has gone too.
   AuditKeeper later(*storage.audit, AuditOptions{.retention = hours(24 * 365)},
                     [now] { return now + hours(24 * 360); });
   ASSERT_TRUE(later.RemoveExpired().ok());
-  EXPECT_EQ(Count(later), 1u);
+  EXPECT_EQ(Count(*storage.audit), 1u);
 }
 
 TEST(AuditKeeperTest, ZeroRetentionKeepsEveryRecord) {
@@ -75,7 +75,7 @@ TEST(AuditKeeperTest, ZeroRetentionKeepsEveryRecord) {
   absl::StatusOr<int64_t> removed = keeper.RemoveExpired();
   ASSERT_TRUE(removed.ok()) << removed.status();
   EXPECT_EQ(*removed, 0);
-  EXPECT_EQ(Count(keeper), 3u);
+  EXPECT_EQ(Count(*storage.audit), 3u);
 }
 
 }  // namespace
