@@ -38,6 +38,7 @@ add_executable(objmem
   load_command.cc
   memory_commands.cc
   objmem_main.cc
+  review_commands.cc
   track_commands.cc
 )
 target_link_libraries(objmem PRIVATE objmem_scene_flags objmem_scene_options_proto
@@ -54,6 +55,7 @@ add_executable(objmem-lab
   objmem_lab_main.cc
   offline_evaluation_command.cc
   plot_script.cc
+  review_evaluation_command.cc
   scene_evaluation_command.cc
   tracking_evaluation_command.cc
 )

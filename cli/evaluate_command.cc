@@ -16,6 +16,7 @@
 #include "cli/offline_evaluation_command.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
+#include "cli/review_evaluation_command.h"
 #include "cli/scene_evaluation_command.h"
 #include "cli/tracking_evaluation_command.h"
 #include "client/memory_client.h"
@@ -327,6 +328,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
   cmd->callback([args, &run] { run = [args] { return RunOpenEnded(*args); }; });
   AddOfflineEvaluationCommand(*evaluate, run);
   AddLightingEvaluationCommand(*evaluate, run);
+  AddReviewEvaluationCommand(*evaluate, run);
   AddSceneEvaluationCommand(*evaluate, run);
   AddTrackingEvaluationCommand(*evaluate, run);
 }

@@ -13,6 +13,7 @@
 #include "cli/load_command.h"
 #include "cli/memory_commands.h"
 #include "cli/program.h"
+#include "cli/review_commands.h"
 #include "cli/track_commands.h"
 #include "recognition/build_info.h"
 
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   objmem::cli::AddMemoryCommands(app, run);
   objmem::cli::AddTrackCommands(app, run);
   objmem::cli::AddAdminCommands(app, run);
+  objmem::cli::AddReviewCommands(app, run);
   objmem::cli::AddLoadCommand(app, run);
   return objmem::cli::ParseAndRun(app, run, argc, argv);
 }

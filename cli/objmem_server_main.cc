@@ -44,6 +44,7 @@ struct Flags {
       static_cast<int>(objmem::server::SightingOptions{}.retention.count());
   int audit_retention_days =
       static_cast<int>(objmem::server::AuditOptions{}.retention.count() / 24);
+  int review_capacity = objmem::server::ReviewOptions{}.capacity;
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
@@ -233,6 +234,11 @@ int main(int argc, char** argv) {
                  "keeps every record")
       ->capture_default_str()
       ->check(CLI::Range(0, 36'500));
+  app.add_option("--review-capacity", flags.review_capacity,
+                 "the fleet's least certain answers kept for review "
+                 "(ListReview), the most useful; 0 keeps none")
+      ->capture_default_str()
+      ->check(CLI::Range(0, objmem::server::kMaxReviewCapacity));
   objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking);
   names
       .Field(
@@ -400,6 +406,7 @@ int main(int argc, char** argv) {
   server.sightings.retention =
       std::chrono::hours(flags.sighting_retention_hours);
   server.audit.retention = std::chrono::hours(24 * flags.audit_retention_days);
+  server.review.capacity = flags.review_capacity;
   server.limits.admission.max_in_flight = flags.max_calls_in_flight;
   server.limits.admission.max_rate = flags.max_calls_per_second;
   server.limits.admission.metrics_robots = flags.metrics_robots;

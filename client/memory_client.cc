@@ -262,4 +262,24 @@ absl::StatusOr<v1::ListAuditResponse> MemoryClient::ListAudit(
   return Call(&v1::PerceptualMemory::Stub::ListAudit, request);
 }
 
+absl::StatusOr<v1::ListReviewResponse> MemoryClient::ListReview(
+    const v1::ListReviewRequest& request) {
+  return Call(&v1::PerceptualMemory::Stub::ListReview, request);
+}
+
+absl::StatusOr<v1::ReviewEntry> MemoryClient::GetReviewEntry(int64_t entry_id) {
+  v1::GetReviewEntryRequest request;
+  request.set_entry_id(entry_id);
+  return Call(&v1::PerceptualMemory::Stub::GetReviewEntry, request);
+}
+
+absl::StatusOr<v1::AnswerReviewResponse> MemoryClient::AnswerReview(
+    int64_t entry_id, v1::ReviewAction action, const std::string& label) {
+  v1::AnswerReviewRequest request;
+  request.set_entry_id(entry_id);
+  request.set_action(action);
+  request.set_label(label);
+  return Write(&v1::PerceptualMemory::Stub::AnswerReview, request);
+}
+
 }  // namespace objmem::client

@@ -109,6 +109,14 @@ class MemoryClient {
   // limit 0: 100).
   absl::StatusOr<v1::ListAuditResponse> ListAudit(
       const v1::ListAuditRequest& request);
+  // The review queue: its entries (the request's limit 0: 20), one with
+  // its view, and a reviewer's answer (a confirm or correct is a write: its
+  // version is read by this client's next reads).
+  absl::StatusOr<v1::ListReviewResponse> ListReview(
+      const v1::ListReviewRequest& request);
+  absl::StatusOr<v1::ReviewEntry> GetReviewEntry(int64_t entry_id);
+  absl::StatusOr<v1::AnswerReviewResponse> AnswerReview(
+      int64_t entry_id, v1::ReviewAction action, const std::string& label = "");
 
   // The highest memory version this client's writes have been answered
   // with (0: none yet); its reads ask for at least this one.

@@ -67,7 +67,7 @@ if [ "$kind" = asan ]; then
   # build's pass runs (tests/CMakeLists.txt, SHIPPED_CHECKS): every metric's
   # ball search against a full scan, batches against single searches, 100
   # scenes evaluated, every tracking scenario measured.
-  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.ScenesFindAndRecognizeTheObjectsOnTheTable|TrackingEvaluationTest\.EveryScenarioIsTrackedAndMeasured)$')
+  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.(ScenesFindAndRecognizeTheObjectsOnTheTable|ReviewedAnswersFromTheQueueAreWorthMoreThanRandom)|TrackingEvaluationTest\.EveryScenarioIsTrackedAndMeasured)$')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see

@@ -1,5 +1,6 @@
 # The paper's evaluations: the simulated teacher (open-ended), k-fold
-# cross-validation (offline), recognition under changed light, the agents
+# cross-validation (offline), recognition under changed light, the review
+# queue's simulated reviewers, the agents
 # they drive (an in-process memory or a server through the client
 # library), dataset loading, the descriptor cache and the views described
 # once for a sweep (view_descriptions), and the scene evaluation over
@@ -12,6 +13,7 @@ add_library(objmem_evaluation
   lighting.cc
   memory_server_agent.cc
   perceptual_memory_agent.cc
+  review_evaluation.cc
   scene_evaluation.cc
   simulated_teacher.cc
   synthetic_scene.cc

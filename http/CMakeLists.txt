@@ -18,6 +18,7 @@ set(OBJMEM_CONSOLE_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/console/scene.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/tokens.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/audit.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/console/review.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/tracks.js
   ${CMAKE_CURRENT_SOURCE_DIR}/console/live.js)
 set(OBJMEM_CONSOLE_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/console_assets.cc)

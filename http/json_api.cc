@@ -135,11 +135,13 @@ absl::StatusOr<std::optional<std::vector<double>>> ParseNumbers(
   return values;
 }
 
-absl::StatusOr<int64_t> ParseInstanceId(std::string_view text) {
+// An instance's or review entry's id in the path (`what` names it).
+absl::StatusOr<int64_t> ParsePathId(std::string_view what,
+                                    std::string_view text) {
   int64_t id = 0;
   if (!absl::SimpleAtoi(std::string(text), &id) || id <= 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("instance id '", std::string(text.substr(0, 40)),
+        absl::StrCat(std::string(what), " '", std::string(text.substr(0, 40)),
                      "' in the path must be a positive integer"));
   }
   return id;
@@ -240,6 +242,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"tokens", "GET", &JsonApi::Tokens},
         {"tokens", "POST", &JsonApi::AddToken},
         {"audit", "GET", &JsonApi::Audit},
+        {"review", "GET", &JsonApi::Review},
     };
     std::string methods;
     for (const Fixed& route : kFixed) {
@@ -252,6 +255,12 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
     if (path.substr(0, 7) == "tokens/" && path.size() > 7) {
       if (!allow("DELETE")) return not_allowed("DELETE");
       return RevokeToken(request, path.substr(7));
+    }
+    if (path.substr(0, 7) == "review/" && path.size() > 7) {
+      if (request.method == "GET") return ReviewEntry(request, path.substr(7));
+      if (request.method == "POST")
+        return AnswerReview(request, path.substr(7));
+      return not_allowed("GET, POST");
     }
     if (path.substr(0, 11) == "categories/" && path.size() > 11) {
       if (!allow("DELETE")) return not_allowed("DELETE");
@@ -267,7 +276,7 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
       "no such resource: ", request.path,
       " (the API is under /v1/: info, categories, instances, sightings, "
       "recognize, recognize-scene, track, teach, correct, decode, "
-      "tokens, audit)"));
+      "tokens, audit, review)"));
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Audit(const ApiRequest& request) const {
@@ -296,6 +305,65 @@ absl::StatusOr<ApiResponse> JsonApi::Audit(const ApiRequest& request) const {
       Call(&v1::PerceptualMemory::Stub::ListAudit, list, request);
   if (!audit.ok()) return audit.status();
   return Json(AuditToJson(*audit));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::Review(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"answered", "limit"});
+  if (!query.ok()) return query.status();
+  v1::ListReviewRequest list;
+  absl::StatusOr<std::optional<int64_t>> answered =
+      query->Integer("answered", 0, 1);
+  if (!answered.ok()) return answered.status();
+  list.set_answered(answered->value_or(0) == 1);
+  absl::StatusOr<std::optional<int64_t>> limit = query->Integer("limit");
+  if (!limit.ok()) return limit.status();
+  list.set_limit(static_cast<int32_t>(limit->value_or(0)));
+  absl::StatusOr<v1::ListReviewResponse> review =
+      Call(&v1::PerceptualMemory::Stub::ListReview, list, request);
+  if (!review.ok()) return review.status();
+  return Json(ReviewToJson(*review));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::ReviewEntry(const ApiRequest& request,
+                                                 std::string_view id) const {
+  absl::StatusOr<Query> query = Query::Check(request, {});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<int64_t> entry_id = ParsePathId("review entry id", id);
+  if (!entry_id.ok()) return entry_id.status();
+  v1::GetReviewEntryRequest get;
+  get.set_entry_id(*entry_id);
+  absl::StatusOr<v1::ReviewEntry> entry =
+      Call(&v1::PerceptualMemory::Stub::GetReviewEntry, get, request);
+  if (!entry.ok()) return entry.status();
+  return Json(ReviewEntryToJson(*entry));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::AnswerReview(const ApiRequest& request,
+                                                  std::string_view id) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"action", "label"});
+  if (!query.ok()) return query.status();
+  absl::StatusOr<int64_t> entry_id = ParsePathId("review entry id", id);
+  if (!entry_id.ok()) return entry_id.status();
+  v1::AnswerReviewRequest answer;
+  answer.set_entry_id(*entry_id);
+  const std::string action = query->Text("action").value_or("");
+  if (action == "confirm") {
+    answer.set_action(v1::REVIEW_ACTION_CONFIRM);
+  } else if (action == "correct") {
+    answer.set_action(v1::REVIEW_ACTION_CORRECT);
+  } else if (action == "skip") {
+    answer.set_action(v1::REVIEW_ACTION_SKIP);
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("action is '", action.substr(0, 32),
+                     "'; it must be confirm, correct or skip"));
+  }
+  answer.set_label(query->Text("label").value_or(""));
+  absl::StatusOr<v1::AnswerReviewResponse> answered =
+      Call(&v1::PerceptualMemory::Stub::AnswerReview, answer, request);
+  if (!answered.ok()) return answered.status();
+  return Json({{"instance_id", answered->instance_id()},
+               {"memory_version", answered->memory_version()}});
 }
 
 absl::StatusOr<ApiResponse> JsonApi::Tokens(const ApiRequest& request) const {
@@ -431,7 +499,7 @@ absl::StatusOr<ApiResponse> JsonApi::Instance(const ApiRequest& request,
                                               std::string_view id) const {
   absl::StatusOr<Query> query = Query::Check(request, {"min_memory_version"});
   if (!query.ok()) return query.status();
-  absl::StatusOr<int64_t> instance_id = ParseInstanceId(id);
+  absl::StatusOr<int64_t> instance_id = ParsePathId("instance id", id);
   if (!instance_id.ok()) return instance_id.status();
   v1::GetInstanceRequest get;
   get.set_instance_id(*instance_id);
@@ -449,7 +517,7 @@ absl::StatusOr<ApiResponse> JsonApi::Delete(const ApiRequest& request,
                                             std::string_view id) const {
   absl::StatusOr<Query> query = Query::Check(request, {});
   if (!query.ok()) return query.status();
-  absl::StatusOr<int64_t> instance_id = ParseInstanceId(id);
+  absl::StatusOr<int64_t> instance_id = ParsePathId("instance id", id);
   if (!instance_id.ok()) return instance_id.status();
   v1::DeleteInstanceRequest remove;
   remove.set_instance_id(*instance_id);

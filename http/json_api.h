@@ -112,6 +112,11 @@ class JsonApi {
   // GET /v1/audit[?robot=R][&since=T][&before=ID][&limit=N]: who changed
   // the memory, newest first (T as ParseTimeOrAge takes it).
   absl::StatusOr<ApiResponse> Audit(const ApiRequest& request) const;
+  absl::StatusOr<ApiResponse> Review(const ApiRequest& request) const;
+  absl::StatusOr<ApiResponse> ReviewEntry(const ApiRequest& request,
+                                          std::string_view id) const;
+  absl::StatusOr<ApiResponse> AnswerReview(const ApiRequest& request,
+                                           std::string_view id) const;
 
   std::unique_ptr<v1::PerceptualMemory::Stub> stub_;
   const std::chrono::milliseconds deadline_;

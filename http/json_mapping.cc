@@ -533,4 +533,38 @@ json RecognitionToJson(const v1::RecognizeResponse& recognition) {
           {"recognition_id", recognition.recognition_id()}};
 }
 
+json ReviewEntryToJson(const v1::ReviewEntry& entry) {
+  json neighbours = json::array();
+  for (const v1::Neighbour& neighbour : entry.neighbours()) {
+    neighbours.push_back({{"instance_id", neighbour.instance_id()},
+                          {"label", neighbour.label()},
+                          {"distance", JsonFloat(neighbour.distance())}});
+  }
+  json out = {{"entry_id", entry.entry_id()},
+              {"unix_micros", entry.unix_micros()},
+              {"robot_id", entry.robot_id()},
+              {"replica_id", entry.replica_id()},
+              {"reason", entry.reason()},
+              {"usefulness", entry.usefulness()},
+              {"label", entry.label()},
+              {"neighbours", std::move(neighbours)},
+              {"point_count", entry.point_count()},
+              {"action", entry.action()},
+              {"answered_label", entry.answered_label()},
+              {"answered_robot_id", entry.answered_robot_id()},
+              {"answered_token_id", entry.answered_token_id()},
+              {"answered_unix_micros", entry.answered_unix_micros()},
+              {"instance_id", entry.instance_id()}};
+  if (entry.has_cloud()) out["cloud"] = CloudToJson(entry.cloud());
+  return out;
+}
+
+json ReviewToJson(const v1::ListReviewResponse& review) {
+  json list = json::array();
+  for (const v1::ReviewEntry& entry : review.entries()) {
+    list.push_back(ReviewEntryToJson(entry));
+  }
+  return {{"entries", std::move(list)}};
+}
+
 }  // namespace objmem::http

@@ -64,6 +64,9 @@ nlohmann::json TokenToJson(const v1::TokenInfo& token);
 nlohmann::json TokensToJson(const v1::ListTokensResponse& tokens);
 // The audit trail's entries, {"entries": [...]}, newest first.
 nlohmann::json AuditToJson(const v1::ListAuditResponse& audit);
+// A review entry (with its cloud when it has one), and a listing of them.
+nlohmann::json ReviewEntryToJson(const v1::ReviewEntry& entry);
+nlohmann::json ReviewToJson(const v1::ListReviewResponse& review);
 
 // A moment given as a UTC time (RFC 3339: 2026-12-24T10:00:00Z, or with an
 // offset) or as an age before `now_unix_micros` (a number and s, m, h or

@@ -11,6 +11,7 @@ objmem_room(objmem_worker_pool memory)
 target_link_libraries(objmem_worker_pool PUBLIC Threads::Threads)
 
 add_library(objmem_memory
+  answer_doubt.cc
   ball_index.cc
   instance.cc
   memory_search.cc

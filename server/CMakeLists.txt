@@ -15,6 +15,7 @@ add_library(objmem_server
   proto_conversion.cc
   recognition_batcher.cc
   recognition_cache.cc
+  review_collector.cc
   robot_admission.cc
   scene_recognizer.cc
   server_metrics.cc

@@ -40,9 +40,12 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kListInstances:
     case ServerMetrics::kGetInstance:
     case ServerMetrics::kGetMemoryInfo:
+    case ServerMetrics::kListReview:
+    case ServerMetrics::kGetReviewEntry:
       return Role::kReader;
     case ServerMetrics::kTeach:
     case ServerMetrics::kCorrect:
+    case ServerMetrics::kAnswerReview:
       return Role::kTeacher;
     case ServerMetrics::kDeleteInstance:
     case ServerMetrics::kForgetCategory:

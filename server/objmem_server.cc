@@ -195,6 +195,7 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
   server->tokens_ = std::move(storage->tokens);
   server->sighting_store_ = std::move(storage->sightings);
   server->audit_trail_ = std::move(storage->audit);
+  server->review_queue_ = std::move(storage->review);
   if (!options.admin_token_file.empty()) {
     if (absl::Status made =
             MakeFirstAdminToken(*server->tokens_, options.admin_token_file);
@@ -244,11 +245,13 @@ absl::StatusOr<std::unique_ptr<ObjmemServer>> ObjmemServer::Start(
       *server->sighting_store_, options.sightings);
   server->audit_ =
       std::make_unique<AuditKeeper>(*server->audit_trail_, options.audit);
+  server->review_ = std::make_unique<ReviewCollector>(
+      *server->review_queue_, options.review, server->replica_id_);
   server->service_ = std::make_unique<PerceptualMemoryService>(
       *server->memory_, *server->pipeline_, *server->store_, *server->cache_,
       *server->metrics_, server->tokens_.get(), options.auth,
       *server->forwarder_, *server->sightings_, *server->audit_trail_,
-      options.limits);
+      *server->review_, *server->review_queue_, options.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -443,6 +446,7 @@ void ObjmemServer::Shutdown(std::chrono::milliseconds grace) {
   }
   if (follower_ != nullptr) follower_->Stop();
   sightings_.reset();  // writes what is pending
+  review_.reset();     // offers what is pending
   if (pipeline_ == nullptr) return;
   pipeline_->Stop();
   if (absl::Status closed = store_->Close(); !closed.ok()) {

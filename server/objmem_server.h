@@ -6,9 +6,9 @@
 // become gRPC's through the proto room's ToGrpcStatus, the one mapping), and
 // the machinery around it (write pipeline, applied version, recognition
 // batcher and cache, tracking sessions and their sightings, the audit
-// trail's retention, executors, metrics), with the HTTP front door
-// beside it. It may use the memory, scene, tracking, storage, http and proto
-// rooms. Its threads: docs/ARCHITECTURE.md, "Threads".
+// trail's retention, the review queue's collector, executors, metrics), with
+// the HTTP front door beside it. It may use the memory, scene, tracking,
+// storage, http and proto rooms. Its threads: docs/ARCHITECTURE.md, "Threads".
 
 #include <grpcpp/server.h>
 
@@ -31,6 +31,7 @@
 #include "server/log_follower.h"
 #include "server/perceptual_memory_service.h"
 #include "server/recognition_cache.h"
+#include "server/review_collector.h"
 #include "server/sighting_recorder.h"
 #include "server/write_pipeline.h"
 #include "storage/memory_store.h"
@@ -61,6 +62,8 @@ struct ServerOptions {
   SightingOptions sightings;
   // How long the audit trail keeps who changed what.
   AuditOptions audit;
+  // How many answers the review queue keeps.
+  ReviewOptions review;
   size_t recognition_cache_size = 1000;
   std::chrono::seconds recognition_cache_ttl{300};
   // Upper bound on gRPC's threads; 0 keeps gRPC's default.
@@ -153,6 +156,8 @@ class ObjmemServer {
   std::unique_ptr<SightingRecorder> sightings_;
   std::unique_ptr<storage::AuditTrail> audit_trail_;
   std::unique_ptr<AuditKeeper> audit_;
+  std::unique_ptr<storage::ReviewQueue> review_queue_;
+  std::unique_ptr<ReviewCollector> review_;
   std::unique_ptr<PerceptualMemoryService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<http::HttpGateway> http_;

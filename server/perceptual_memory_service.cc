@@ -63,7 +63,7 @@ class RecognizeStreamReactor final
     // No gRPC operation is pending until the answer's write, so the reactor
     // stays alive meanwhile.
     service_.RecognizeAsync(
-        request_, *response_.mutable_result(),
+        robot_, request_, *response_.mutable_result(),
         std::chrono::system_clock::time_point::max(),
         [this, start](const absl::Status& status) {
           service_.metrics().RecordCall(
@@ -187,13 +187,16 @@ PerceptualMemoryService::PerceptualMemoryService(
     storage::MemoryStore& store, RecognitionCache& cache,
     ServerMetrics& metrics, storage::TokenStore* tokens, AuthMode auth,
     CorrectForwarder& forwarder, SightingRecorder& sightings,
-    storage::AuditTrail& audit, ServiceLimits limits)
+    storage::AuditTrail& audit, ReviewCollector& review,
+    storage::ReviewQueue& review_queue, ServiceLimits limits)
     : memory_(memory),
       pipeline_(pipeline),
       store_(store),
       cache_(cache),
       sightings_(sightings),
       audit_(audit),
+      review_(review),
+      review_queue_(review_queue),
       limits_(limits),
       metrics_(metrics),
       tokens_(tokens),
@@ -361,19 +364,20 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
 }
 
 void PerceptualMemoryService::RecognizeAsync(
-    const v1::RecognizeRequest& request, v1::RecognizeResponse& response,
+    const std::string& robot, const v1::RecognizeRequest& request,
+    v1::RecognizeResponse& response,
     std::chrono::system_clock::time_point deadline,
     std::function<void(const absl::Status&)> done) {
   if (request.has_min_memory_version() &&
       request.min_memory_version() > pipeline_.version().applied()) {
     AfterVersion(deadline, request.min_memory_version(),
-                 [this, &request, &response, deadline,
+                 [this, &robot, &request, &response, deadline,
                   done = std::move(done)](absl::Status caught_up) {
                    if (!caught_up.ok()) {
                      done(caught_up);
                      return;
                    }
-                   RecognizeAsync(request, response, deadline, done);
+                   RecognizeAsync(robot, request, response, deadline, done);
                  });
     return;
   }
@@ -387,7 +391,7 @@ void PerceptualMemoryService::RecognizeAsync(
   const Clock::time_point began = Clock::now();
   DescribeThen(
       request.cloud(),
-      [this, top_k, &response, began, done = std::move(done)](
+      [this, &robot, top_k, &response, began, done = std::move(done)](
           absl::StatusOr<RecognitionCache::Entry> described) mutable {
         const Clock::time_point described_at = Clock::now();
         metrics_.RecordStage(
@@ -401,9 +405,12 @@ void PerceptualMemoryService::RecognizeAsync(
         // until it ends.
         auto entry =
             std::make_shared<RecognitionCache::Entry>(*std::move(described));
+        // Enough neighbours to measure the answer's doubt for the review
+        // queue; the caller gets its top_k.
         batcher_.Recognize(
-            entry->view, top_k,
-            [this, entry, &response, described_at,
+            entry->view,
+            review_.enabled() ? std::max(top_k, kDoubtNeighbours) : top_k,
+            [this, &robot, top_k, entry, &response, described_at,
              done = std::move(done)](absl::StatusOr<RecognitionResult> result) {
               const Clock::time_point found = Clock::now();
               metrics_.RecordStage(
@@ -412,6 +419,13 @@ void PerceptualMemoryService::RecognizeAsync(
               if (!result.ok()) {
                 done(result.status());
                 return;
+              }
+              if (std::optional<AnswerDoubt> doubt = DoubtOf(*result);
+                  doubt && review_.Wanted(*doubt)) {
+                review_.Keep(robot, *result, *doubt, entry->cloud);
+              }
+              if (result->neighbours.size() > static_cast<size_t>(top_k)) {
+                result->neighbours.resize(static_cast<size_t>(top_k));
               }
               RecognitionToProto(*result, response);
               response.set_recognition_id(
@@ -485,7 +499,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
                 "the call's deadline passed while it waited its robot's turn"));
             return;
           }
-          RecognizeAsync(*request, *response, deadline,
+          RecognizeAsync(log->robot(), *request, *response, deadline,
                          [this, log](const absl::Status& status) {
                            fair_.Done();
                            log->Finish(status);
@@ -929,6 +943,122 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListAudit(
       AuditToProto(record, *response->add_entries());
     }
     log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListReview(
+    grpc::CallbackServerContext* context, const v1::ListReviewRequest* request,
+    v1::ListReviewResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListReview);
+  if (!log->admitted()) return log->reactor();
+  blocking_.Post([this, log, request, response] {
+    absl::StatusOr<std::vector<storage::ReviewEntry>> entries =
+        review_queue_.List(ReviewQueryFromProto(*request));
+    if (!entries.ok()) {
+      log->Finish(entries.status());
+      return;
+    }
+    for (const storage::ReviewEntry& entry : *entries) {
+      ReviewToProto(entry, *response->add_entries());
+    }
+    log->Finish(absl::OkStatus());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::GetReviewEntry(
+    grpc::CallbackServerContext* context,
+    const v1::GetReviewEntryRequest* request, v1::ReviewEntry* response) {
+  std::shared_ptr<CallLog> log =
+      Begin(*context, ServerMetrics::kGetReviewEntry);
+  if (!log->admitted()) return log->reactor();
+  blocking_.Post([this, log, request, response] {
+    absl::StatusOr<storage::ReviewEntry> entry =
+        review_queue_.Get(request->entry_id());
+    if (entry.ok()) ReviewToProto(*entry, *response);
+    log->Finish(entry.status());
+  });
+  return log->reactor();
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::AnswerReview(
+    grpc::CallbackServerContext* context,
+    const v1::AnswerReviewRequest* request,
+    v1::AnswerReviewResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kAnswerReview);
+  if (!log->admitted()) return log->reactor();
+  absl::StatusOr<storage::ReviewAction> action =
+      ReviewActionFromProto(request->action());
+  if (!action.ok()) return log->Finish(action.status());
+  if (*action == storage::ReviewAction::kCorrect) {
+    if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
+      return log->Finish(label);
+    }
+  } else if (!request->label().empty()) {
+    return log->Finish(absl::InvalidArgumentError(
+        "label is set, but only REVIEW_ACTION_CORRECT takes one"));
+  }
+  blocking_.Post([this, log, request, response, action = *action] {
+    absl::StatusOr<storage::ReviewEntry> entry =
+        review_queue_.Get(request->entry_id());
+    if (!entry.ok()) {
+      log->Finish(entry.status());
+      return;
+    }
+    if (entry->action != storage::ReviewAction::kPending) {
+      log->Finish(storage::ReviewQueue::AnsweredAlready(*entry));
+      return;
+    }
+    storage::ReviewAnswer answer{entry->id, action, "", log->requester(),
+                                 UnixMicros()};
+    if (action == storage::ReviewAction::kSkip) {
+      log->Finish(review_queue_.Skip(answer));
+      return;
+    }
+    if (action == storage::ReviewAction::kConfirm && entry->label.empty()) {
+      log->Finish(absl::InvalidArgumentError(absl::StrCat(
+          "review entry ", entry->id,
+          " was answered \"unknown\": there is no category to confirm; "
+          "correct it to one")));
+      return;
+    }
+    answer.label = action == storage::ReviewAction::kConfirm ? entry->label
+                                                             : request->label();
+    absl::StatusOr<ObjectView> view =
+        DescribePreparedCloud(entry->cloud, memory_.options());
+    if (!view.ok()) {
+      log->Finish(view.status());
+      return;
+    }
+    const std::string label = answer.label;
+    pipeline_.Insert(
+        label, *std::move(view), std::move(entry->cloud),
+        Provenance{log->robot(), answer.unix_micros, LearningEvent::kCorrect},
+        log->requester(),
+        [this, log, response,
+         id = entry->id](absl::StatusOr<WritePipeline::Written> written) {
+          if (written.ok()) {
+            response->set_instance_id(written->id);
+            response->set_memory_version(written->version);
+            log->Finish(absl::OkStatus());
+            return;
+          }
+          if (!absl::IsFailedPrecondition(written.status())) {
+            log->Finish(written.status());
+            return;
+          }
+          // Another reviewer's answer came first: say whose (off the
+          // writer's thread, which must not block).
+          blocking_.Post([this, log, id, lost = written.status()] {
+            absl::StatusOr<storage::ReviewEntry> now = review_queue_.Get(id);
+            log->Finish(now.ok() &&
+                                now->action != storage::ReviewAction::kPending
+                            ? storage::ReviewQueue::AnsweredAlready(*now)
+                            : lost);
+          });
+        },
+        answer);
   });
   return log->reactor();
 }

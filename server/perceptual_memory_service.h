@@ -17,6 +17,7 @@
 #include "server/fair_queue.h"
 #include "server/recognition_batcher.h"
 #include "server/recognition_cache.h"
+#include "server/review_collector.h"
 #include "server/robot_admission.h"
 #include "server/scene_recognizer.h"
 #include "server/server_metrics.h"
@@ -78,7 +79,9 @@ class PerceptualMemoryService final
                           ServerMetrics& metrics, storage::TokenStore* tokens,
                           AuthMode auth, CorrectForwarder& forwarder,
                           SightingRecorder& sightings,
-                          storage::AuditTrail& audit, ServiceLimits limits);
+                          storage::AuditTrail& audit, ReviewCollector& review,
+                          storage::ReviewQueue& review_queue,
+                          ServiceLimits limits);
 
   void MarkReady() { ready_ = true; }
 
@@ -150,6 +153,18 @@ class PerceptualMemoryService final
   grpc::ServerUnaryReactor* ListAudit(grpc::CallbackServerContext* context,
                                       const v1::ListAuditRequest* request,
                                       v1::ListAuditResponse* response) override;
+  grpc::ServerUnaryReactor* ListReview(
+      grpc::CallbackServerContext* context,
+      const v1::ListReviewRequest* request,
+      v1::ListReviewResponse* response) override;
+  grpc::ServerUnaryReactor* GetReviewEntry(
+      grpc::CallbackServerContext* context,
+      const v1::GetReviewEntryRequest* request,
+      v1::ReviewEntry* response) override;
+  grpc::ServerUnaryReactor* AnswerReview(
+      grpc::CallbackServerContext* context,
+      const v1::AnswerReviewRequest* request,
+      v1::AnswerReviewResponse* response) override;
 
   // Whether calls need a token now (Authenticator::State).
   const Authenticator& authenticator() const { return authenticator_; }
@@ -157,9 +172,11 @@ class PerceptualMemoryService final
   // One recognition: wait for its min_memory_version, describe (see the
   // class comment), search (RecognitionBatcher), cache; then `done` with
   // the status, on any of those threads. `request` and `response` must stay
-  // valid until then. Shared by Recognize and RecognizeStream. A request's
-  // min_memory_version is awaited until `deadline` at most.
-  void RecognizeAsync(const v1::RecognizeRequest& request,
+  // valid until then, and so must `robot` (the caller, whose
+  // answer may be kept for review). Shared by Recognize and RecognizeStream. A
+  // request's min_memory_version is awaited until `deadline` at most.
+  void RecognizeAsync(const std::string& robot,
+                      const v1::RecognizeRequest& request,
                       v1::RecognizeResponse& response,
                       std::chrono::system_clock::time_point deadline,
                       std::function<void(const absl::Status&)> done);
@@ -245,6 +262,10 @@ class PerceptualMemoryService final
   SightingRecorder& sightings_;
   // Who changed what, read by ListAudit.
   storage::AuditTrail& audit_;
+  // The fleet's least certain answers: kept by Recognize, read and
+  // answered by the review RPCs.
+  ReviewCollector& review_;
+  storage::ReviewQueue& review_queue_;
   const ServiceLimits limits_;
   RobotAdmission admission_{limits_.admission};
   // RecognizeScene once admitted and caught up, on the describing executor.

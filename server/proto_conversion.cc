@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "cloud_io/point_cloud2.h"
+#include "objmem/cloud_proto.h"
 
 namespace objmem::server {
 namespace {
@@ -243,6 +244,55 @@ storage::AuditQuery AuditQueryFromProto(const v1::ListAuditRequest& request) {
   query.before_id = request.before_id();
   if (request.limit() != 0) query.limit = request.limit();
   return query;
+}
+
+absl::StatusOr<storage::ReviewAction> ReviewActionFromProto(
+    v1::ReviewAction action) {
+  switch (action) {
+    case v1::REVIEW_ACTION_CONFIRM:
+      return storage::ReviewAction::kConfirm;
+    case v1::REVIEW_ACTION_CORRECT:
+      return storage::ReviewAction::kCorrect;
+    case v1::REVIEW_ACTION_SKIP:
+      return storage::ReviewAction::kSkip;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat(
+          "action is ", static_cast<int>(action),
+          "; it must be REVIEW_ACTION_CONFIRM, REVIEW_ACTION_CORRECT or "
+          "REVIEW_ACTION_SKIP"));
+  }
+}
+
+storage::ReviewQuery ReviewQueryFromProto(
+    const v1::ListReviewRequest& request) {
+  storage::ReviewQuery query;
+  query.answered = request.answered();
+  if (request.limit() != 0) query.limit = request.limit();
+  return query;
+}
+
+void ReviewToProto(const storage::ReviewEntry& entry, v1::ReviewEntry& out) {
+  out.set_entry_id(entry.id);
+  out.set_unix_micros(entry.unix_micros);
+  out.set_robot_id(entry.robot_id);
+  out.set_replica_id(entry.replica_id);
+  out.set_reason(std::string(storage::ReviewReasonName(entry.reason)));
+  out.set_usefulness(entry.usefulness);
+  out.set_label(entry.label);
+  for (const storage::ReviewNeighbour& neighbour : entry.neighbours) {
+    v1::Neighbour& n = *out.add_neighbours();
+    n.set_instance_id(neighbour.id);
+    n.set_label(neighbour.label);
+    n.set_distance(neighbour.distance);
+  }
+  out.set_point_count(entry.point_count);
+  if (entry.cloud.size() > 0) *out.mutable_cloud() = CloudToProto(entry.cloud);
+  out.set_action(std::string(storage::ReviewActionName(entry.action)));
+  out.set_answered_label(entry.answered_label);
+  out.set_answered_robot_id(entry.answered_by.robot_id);
+  out.set_answered_token_id(entry.answered_by.token_id);
+  out.set_answered_unix_micros(entry.answered_unix_micros);
+  out.set_instance_id(entry.instance_id);
 }
 
 void AuditToProto(const storage::AuditRecord& record, v1::AuditEntry& out) {

@@ -12,6 +12,7 @@
 #include "scene/scene_options.h"
 #include "storage/audit_trail.h"
 #include "storage/memory_store.h"
+#include "storage/review_queue.h"
 #include "storage/sighting_store.h"
 #include "storage/token_store.h"
 #include "tracking/camera_pose.h"
@@ -62,6 +63,13 @@ void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out);
 // the trail checks the ranges).
 storage::AuditQuery AuditQueryFromProto(const v1::ListAuditRequest& request);
 void AuditToProto(const storage::AuditRecord& record, v1::AuditEntry& out);
+// A review answer's action; InvalidArgument for an unset or unknown one.
+absl::StatusOr<storage::ReviewAction> ReviewActionFromProto(
+    v1::ReviewAction action);
+// A ListReview's query; the limit's range is checked by ReviewQueue::List.
+storage::ReviewQuery ReviewQueryFromProto(const v1::ListReviewRequest& request);
+// An entry, with its view when it has one (GetReviewEntry's).
+void ReviewToProto(const storage::ReviewEntry& entry, v1::ReviewEntry& out);
 
 v1::MemoryConfig ConfigToProto(const RecognitionOptions& options);
 v1::LearningEvent EventToProto(LearningEvent event);

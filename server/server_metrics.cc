@@ -13,7 +13,8 @@ std::string_view ServerMetrics::RpcName(Rpc rpc) {
       "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
       "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene",
       "TrackFrame",     "TrackScenes",   "FindObjects", "AddToken",
-      "RevokeToken",    "ListTokens",    "ListAudit"};
+      "RevokeToken",    "ListTokens",    "ListAudit",   "ListReview",
+      "GetReviewEntry", "AnswerReview"};
   static_assert(std::size(kNames) == kRpcCount);
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }

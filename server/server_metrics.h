@@ -52,6 +52,9 @@ class ServerMetrics {
     kRevokeToken,
     kListTokens,
     kListAudit,
+    kListReview,
+    kGetReviewEntry,
+    kAnswerReview,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

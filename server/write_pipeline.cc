@@ -36,7 +36,8 @@ WritePipeline::~WritePipeline() { Stop(); }
 
 void WritePipeline::Insert(std::string label, ObjectView view, PointCloud cloud,
                            Provenance provenance, storage::Requester requester,
-                           InsertDone done) {
+                           InsertDone done,
+                           std::optional<storage::ReviewAnswer> answers) {
   if (absl::Status valid = memory_.Validate(label, view); !valid.ok()) {
     done(valid);
     return;
@@ -44,7 +45,7 @@ void WritePipeline::Insert(std::string label, ObjectView view, PointCloud cloud,
   Instance instance{0, std::move(label), std::move(view),
                     std::move(provenance)};
   Enqueue(InsertOp{std::move(instance), std::move(cloud), std::move(requester),
-                   std::move(done)});
+                   std::move(done), 1, std::move(answers)});
 }
 
 void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
@@ -96,7 +97,7 @@ void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
                                gathered->done(gathered->status);
                              }
                            },
-                           i == 0 ? views.size() : 0});
+                           i == 0 ? views.size() : 0, std::nullopt});
   }
   EnqueueAll(std::move(ops));
 }
@@ -198,9 +199,14 @@ void WritePipeline::Run() {
     std::vector<CatchUpOp> catch_ups;
     for (Op& op : batch) {
       if (auto* insert = std::get_if<InsertOp>(&op)) {
-        // A group starts a transaction of its own when it would not fit.
-        if (inserts.size() + insert->group > kMaxGroup) CommitInserts(inserts);
+        // A group starts a transaction of its own when it would not fit; a
+        // review's answer has one of its own, since it may fail alone.
+        if (inserts.size() + insert->group > kMaxGroup || insert->answers) {
+          CommitInserts(inserts);
+        }
+        const bool alone = insert->answers.has_value();
         inserts.push_back(std::move(*insert));
+        if (alone) CommitInserts(inserts);
         continue;
       }
       if (auto* catch_up = std::get_if<CatchUpOp>(&op)) {
@@ -248,7 +254,8 @@ void WritePipeline::CommitInserts(std::vector<InsertOp>& inserts) {
   std::vector<storage::Insertion> insertions;
   insertions.reserve(inserts.size());
   for (InsertOp& op : inserts) {
-    insertions.push_back({&op.instance, &op.cloud, &op.requester});
+    insertions.push_back({&op.instance, &op.cloud, &op.requester,
+                          op.answers ? &*op.answers : nullptr});
   }
   // The log is read in the commit's round trip: the changes of others
   // that came between are applied with no round trip of their own.

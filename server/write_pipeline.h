@@ -5,6 +5,7 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <variant>
@@ -56,9 +57,14 @@ class WritePipeline {
   // InvalidArgument (before anything is written) for a bad label or view;
   // ResourceExhausted when the disk is full; Unavailable when the database
   // cannot be reached, or after Stop.
+  // With `answers`, the view is a reviewer's Confirm or Correct of a
+  // review entry (storage::Insertion::answers), committed alone:
+  // FailedPrecondition, storing nothing, when the entry is no longer
+  // pending.
   void Insert(std::string label, ObjectView view, PointCloud cloud,
               Provenance provenance, storage::Requester requester,
-              InsertDone done);
+              InsertDone done,
+              std::optional<storage::ReviewAnswer> answers = std::nullopt);
   // Stores several views under one label in one transaction: all are
   // stored or none (a track's views, taught at once). `done` gets their
   // ids in order and the version of the last. Errors as Insert's; at most
@@ -96,6 +102,7 @@ class WritePipeline {
     // The ops of one InsertAll, counted on its first: never split between
     // transactions.
     size_t group = 1;
+    std::optional<storage::ReviewAnswer> answers;  // see Insert
   };
   struct DeleteOp {
     InstanceId id;

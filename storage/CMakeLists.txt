@@ -1,5 +1,5 @@
-# Durable storage of a perceptual memory, its tokens, its audit trail and
-# the fleet's sightings, in SQLite (the
+# Durable storage of a perceptual memory, its tokens, its audit trail, its
+# review queue and the fleet's sightings, in SQLite (the
 # embedded default) or PostgreSQL (shared by replicas), behind one
 # interface. Depends on the memory's types only; sqlite3.h and libpq-fe.h
 # stay in .cc files. Tokens are hashed with OpenSSL's SHA-256.
@@ -11,11 +11,14 @@ add_library(objmem_storage
   postgres_audit_trail.cc
   postgres_connection.cc
   postgres_memory_store.cc
+  postgres_review_queue.cc
   postgres_sighting_store.cc
   postgres_token_store.cc
+  review_queue.cc
   sqlite_audit_trail.cc
   sqlite_database.cc
   sqlite_memory_store.cc
+  sqlite_review_queue.cc
   sqlite_sighting_store.cc
   sqlite_token_store.cc
   sighting_store.cc

@@ -62,4 +62,10 @@ AuditRecord RedescribeAudit(size_t views, const Requester& requester,
           .count = static_cast<int64_t>(views)};
 }
 
+absl::Status ReviewAnsweredMeanwhile(const ReviewAnswer& answer) {
+  return absl::FailedPreconditionError(
+      absl::StrCat("review entry ", answer.entry_id,
+                   " is no longer pending; nothing was stored"));
+}
+
 }  // namespace objmem::storage

@@ -19,6 +19,7 @@
 #include "cloud/point_cloud.h"
 #include "memory/instance.h"
 #include "storage/audit_trail.h"
+#include "storage/review_queue.h"
 
 namespace objmem::storage {
 
@@ -37,7 +38,15 @@ struct Insertion {
   // Null for a copy of an instance stored before (Import), which records
   // nothing; the insertions of one commit have one each or none.
   const Requester* requester = nullptr;
+  // A reviewer's Confirm or Correct that this view answers: the entry is
+  // marked answered (with the instance's id) in the same transaction, and
+  // the commit fails with FailedPrecondition, storing nothing, when it is
+  // no longer pending. Null for every other view.
+  const ReviewAnswer* answers = nullptr;
 };
+
+// What CommitInserts says when an Insertion::answers entry is not pending.
+absl::Status ReviewAnsweredMeanwhile(const ReviewAnswer& answer);
 
 // One change of the log, as a replica applies it.
 struct LoggedChange {

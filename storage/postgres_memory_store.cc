@@ -8,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "storage/instance_codec.h"
 #include "storage/postgres_audit_trail.h"
+#include "storage/postgres_review_queue.h"
 
 namespace objmem::storage {
 namespace {
@@ -151,6 +152,9 @@ constexpr const char* kSchemaUpgrades[] = {
     "  count bigint NOT NULL,"
     "  memory_version bigint NOT NULL);"
     "CREATE INDEX audit_by_robot ON audit(robot_id, id);",
+    // 5 -> 6: the answers to review (ReviewQueue), the fleet's, each with
+    // its view.
+    kPostgresReviewTable,
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);
@@ -426,6 +430,12 @@ absl::Status PostgresMemoryStore::CommitWithIds(
       InsertionAudits(insertions, ids, replica_id_);
   if (!audits.ok()) return audits.status();
   if (!audits->empty()) statements.push_back(AuditStatement(*audits));
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    if (insertions[i].answers != nullptr) {
+      statements.push_back(
+          AnswerReviewStatement(*insertions[i].answers, ids[i]));
+    }
+  }
   if (then) statements.push_back(*std::move(then));
   std::vector<PostgresStatement> after_commit;
   if (then_read) after_commit.push_back(LogStatement(*then_read));

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "storage/instance_codec.h"
 #include "storage/sqlite_audit_trail.h"
+#include "storage/sqlite_review_queue.h"
 
 namespace objmem::storage {
 namespace {
@@ -123,6 +124,8 @@ constexpr const char* kSchemaUpgrades[] = {
     "  count INTEGER NOT NULL,"
     "  memory_version INTEGER NOT NULL);"
     "CREATE INDEX audit_by_robot ON audit(robot_id, id);",
+    // 8 -> 9: the answers to review (ReviewQueue), each with its view.
+    kSqliteReviewTable,
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
@@ -739,6 +742,12 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
       if (absl::Status audited = audit->Append((*audits)[i]); !audited.ok()) {
         return audited;
       }
+    }
+    if (insertion.answers != nullptr) {
+      absl::StatusOr<bool> answered =
+          MarkReviewAnswered(*writer_, *insertion.answers, id);
+      if (!answered.ok()) return answered.status();
+      if (!*answered) return ReviewAnsweredMeanwhile(*insertion.answers);
     }
     inserted.last = *logged;
     inserted.ids.push_back(id++);

@@ -3,10 +3,12 @@
 #include "absl/strings/str_cat.h"
 #include "storage/postgres_audit_trail.h"
 #include "storage/postgres_memory_store.h"
+#include "storage/postgres_review_queue.h"
 #include "storage/postgres_sighting_store.h"
 #include "storage/postgres_token_store.h"
 #include "storage/sqlite_audit_trail.h"
 #include "storage/sqlite_memory_store.h"
+#include "storage/sqlite_review_queue.h"
 #include "storage/sqlite_sighting_store.h"
 #include "storage/sqlite_token_store.h"
 
@@ -33,6 +35,10 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
         SqliteAuditTrail::Open(location.data_dir);
     if (!audit.ok()) return audit.status();
     storage.audit = *std::move(audit);
+    absl::StatusOr<std::unique_ptr<SqliteReviewQueue>> review =
+        SqliteReviewQueue::Open(location.data_dir);
+    if (!review.ok()) return review.status();
+    storage.review = *std::move(review);
     return storage;
   }
   if (location.max_bytes > 0) {
@@ -61,6 +67,10 @@ absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
       PostgresAuditTrail::Open(*address, location.connect_timeout);
   if (!audit.ok()) return audit.status();
   storage.audit = *std::move(audit);
+  absl::StatusOr<std::unique_ptr<PostgresReviewQueue>> review =
+      PostgresReviewQueue::Open(*address, location.connect_timeout);
+  if (!review.ok()) return review.status();
+  storage.review = *std::move(review);
   return storage;
 }
 

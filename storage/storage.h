@@ -9,6 +9,7 @@
 #include "absl/status/statusor.h"
 #include "storage/audit_trail.h"
 #include "storage/memory_store.h"
+#include "storage/review_queue.h"
 #include "storage/sighting_store.h"
 #include "storage/token_store.h"
 
@@ -34,13 +35,14 @@ struct Storage {
   std::unique_ptr<TokenStore> tokens;
   std::unique_ptr<SightingStore> sightings;
   std::unique_ptr<AuditTrail> audit;
+  std::unique_ptr<ReviewQueue> review;
 };
 
 // Opens (creating and upgrading the schemas of) the memory, its tokens, its
-// sightings and its audit trail, each on a connection of its own; the
-// memory and the tokens commit as `replica_id` (MemoryStore::replica_id).
-// Errors as the backends' Open; InvalidArgument for a URI that does not parse
-// or an option the backend does not have.
+// sightings, its audit trail and its review queue, each on a connection of its
+// own; the memory and the tokens commit as `replica_id`
+// (MemoryStore::replica_id). Errors as the backends' Open; InvalidArgument for
+// a URI that does not parse or an option the backend does not have.
 absl::StatusOr<Storage> OpenStorage(const StorageLocation& location,
                                     const std::string& replica_id = "");
 

@@ -10,6 +10,7 @@ import {startLive} from './live.js';
 import {loadOverview} from './overview.js';
 import {PointView} from './point_view.js';
 import {RecognizePanel} from './recognize.js';
+import {ReviewPanel} from './review.js';
 import {ScenePanel} from './scene.js';
 import {TokensPanel} from './tokens.js';
 import {TracksPanel} from './tracks.js';
@@ -47,8 +48,10 @@ function start() {
     await browser.load(true);
     await tokens.load();
     await audit.load();
+    await review.load();
   };
   browser = new InstanceBrowser(view, refresh);
+  const review = new ReviewPanel((id) => browser.show(id), refresh);
   new RecognizePanel(view, (id) => browser.show(id), refresh);
   new ScenePanel(refresh);
   new TracksPanel(refresh);

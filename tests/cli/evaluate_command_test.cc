@@ -169,6 +169,45 @@ TEST(EvaluateCommandTest, ScenesFindAndRecognizeTheObjectsOnTheTable) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 45 §4: on the restaurant set, with the memory knowing half the
+// categories from one view each, answers the review queue ranks first are
+// worth more than as many at random: more of them are mistakes, and the
+// accuracy they leave is higher; the queue's usefulness orders the answers
+// by how often they are wrong.
+TEST(EvaluateCommandTest, ReviewedAnswersFromTheQueueAreWorthMoreThanRandom) {
+  OBJMEM_REQUIRE_DATASET(root);
+  std::string out;
+  ASSERT_EQ(RunCommand(std::string(OBJMEM_LAB_BINARY) +
+                           " evaluate review --dataset " + *root +
+                           " --runs 5 --answers 10 --json 2>/dev/null",
+                       out),
+            0)
+      << out;
+  const nlohmann::json result = nlohmann::json::parse(out);
+  std::map<std::string, nlohmann::json> by;
+  for (const nlohmann::json& row : result["reviewers"]) {
+    by[row["reviewer"].get<std::string>()] = row;
+  }
+  ASSERT_EQ(by.size(), 3u);
+  const nlohmann::json& queue = by["queue"];
+  const nlohmann::json& random = by["random"];
+  const nlohmann::json& teacher = by["teacher"];
+  EXPECT_DOUBLE_EQ(queue["answers"].get<double>(),
+                   random["answers"].get<double>());
+  EXPECT_GT(queue["corrections"].get<double>(),
+            random["corrections"].get<double>());
+  EXPECT_GT(queue["accuracy"].get<double>(),
+            random["accuracy"].get<double>() + 0.03);
+  EXPECT_DOUBLE_EQ(teacher["corrections"].get<double>(),
+                   teacher["answers"].get<double>());
+  EXPECT_EQ(teacher["categories"].get<double>(), 20.0);
+  // The least useful answers are wrong least often, the most useful most.
+  const nlohmann::json& bins = result["calibration"];
+  ASSERT_GE(bins.size(), 2u);
+  EXPECT_LT(bins.front()["wrong"].get<double>(),
+            bins.back()["wrong"].get<double>() - 0.3);
+}
+
 TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
   const std::string dir = std::filesystem::temp_directory_path() /
                           ("objmem_light_" + std::to_string(getpid()));

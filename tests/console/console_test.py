@@ -51,21 +51,31 @@ def run(*args, check=True):
     return done
 
 
-def red_box_pcd(path, seed):
-    """A red box nobody taught, as an ASCII PCD with packed rgb."""
+def coloured_box_pcd(path, seed, colours, points=900):
+    """A box (12 x 8 x 20 cm) whose points take the (r, g, b) colours of
+    `colours`, [(rgb, weight)...], at random by weight, as an ASCII PCD with
+    packed rgb."""
     rng = random.Random(seed)
-    packed = struct.unpack("f", struct.pack("I", (220 << 16) | (30 << 8) | 30))[0]
+    rgbs, weights = zip(*colours)
+    half = (0.06, 0.04, 0.1)
     lines = []
-    for _ in range(900):
+    for _ in range(points):
+        r, g, b = rng.choices(rgbs, weights)[0]
+        packed = struct.unpack("f", struct.pack("I", (r << 16) | (g << 8) | b))[0]
         face = rng.randrange(3)
-        point = [rng.uniform(-0.06, 0.06), rng.uniform(-0.04, 0.04), rng.uniform(-0.1, 0.1)]
-        point[face] = [0.06, 0.04, 0.1][face] * rng.choice((-1, 1))
+        point = [rng.uniform(-h, h) for h in half]
+        point[face] = half[face] * rng.choice((-1, 1))
         lines.append("%.5f %.5f %.5f %.9g" % (point[0], point[1], point[2] + 0.8, packed))
     header = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\n"
               f"COUNT 1 1 1 1\nWIDTH {len(lines)}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
               f"POINTS {len(lines)}\nDATA ascii\n")
     with open(path, "w") as out:
         out.write(header + "\n".join(lines) + "\n")
+
+
+def red_box_pcd(path, seed):
+    """A red box nobody taught."""
+    coloured_box_pcd(path, seed, [((220, 30, 30), 1)])
 
 
 class Server:
@@ -534,6 +544,97 @@ class CrossSiteTest(BrowserTest):
             connection.close()
         names = [c["name"] for c in self.server.cli_json("categories")["categories"]]
         self.assertIn("cup", names)
+
+
+class ReviewConsoleTest(BrowserTest):
+    """Issue 45 §4: the review page, one entry at a time, answered by click
+    and by key; checked through gRPC."""
+
+    RED, GREEN, BLUE = (220, 30, 30), (30, 200, 40), (30, 40, 220)
+
+    def box(self, name, seed, colours):
+        path = os.path.join(self.dir.name, name + ".pcd")
+        coloured_box_pcd(path, seed, colours)
+        return path
+
+    def shown_entry(self):
+        return self.browser.find_element(By.ID, "review-answer").get_attribute("data-entry")
+
+    def test_review_confirm_skip_and_correct(self):
+        for name, colour in (("red box", self.RED), ("green box", self.GREEN),
+                             ("blue box", self.BLUE)):
+            self.server.cli("teach", "--label", name,
+                            self.box(name.replace(" ", "_"), 1, [(colour, 1)]))
+        # Four mixtures: each nearest one box, its rival another; four
+        # questions for the queue.
+        mixes = [self.box(f"mix_{i}", 10 + i, colours) for i, colours in enumerate((
+            [(self.RED, 7), (self.GREEN, 3)], [(self.RED, 3), (self.GREEN, 7)],
+            [(self.RED, 7), (self.BLUE, 3)], [(self.GREEN, 3), (self.BLUE, 7)]))]
+        self.server.cli("recognize", *mixes)
+        deadline = time.time() + 20
+        pending = []
+        while time.time() < deadline and len(pending) < 4:
+            pending = self.server.cli_json("review", "list")["entries"]
+            time.sleep(0.1)
+        self.assertEqual(len(pending), 4)
+        self.browser.get(self.server.url)
+        self.wait.until(lambda b: b.find_element(By.ID, "review-entry").is_displayed())
+        self.assertIn("4 waiting", self.browser.find_element(By.ID, "review-count").text)
+        # The most useful first, with its view drawn and its neighbours.
+        first = self.shown_entry()
+        self.assertEqual(int(first), pending[0]["entry_id"])
+        self.assertEqual(self.browser.find_element(By.ID, "review-answer").text,
+                         pending[0]["label"])
+        self.assertEqual(len(self.browser.find_elements(By.CSS_SELECTOR,
+                                                        "#review-neighbours li")), 5)
+        lit = self.browser.execute_script("""
+            const source = document.getElementById('review-view');
+            const copy = document.createElement('canvas');
+            copy.width = source.width; copy.height = source.height;
+            const context = copy.getContext('2d');
+            context.drawImage(source, 0, 0);
+            const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
+            let lit = 0;
+            for (let i = 0; i < pixels.length; i += 4) {
+              if (Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
+                  Math.abs(pixels[i + 2] - 33) > 12) ++lit;
+            }
+            return lit;""")
+        self.assertGreater(lit, 100)
+
+        # Key c confirms: its view taught under the answer, by the console.
+        before = self.server.cli_json("instances", "--category", pending[0]["label"])
+        webdriver.ActionChains(self.browser).send_keys("c").perform()
+        self.wait.until(lambda b: "taught as instance" in b.find_element(By.ID, "message").text)
+        after = self.server.cli_json("instances", "--category", pending[0]["label"])
+        added = [i for i in after["instances"]
+                 if i["instance_id"] not in {j["instance_id"] for j in before["instances"]}]
+        self.assertEqual(len(added), 1)
+        self.assertEqual(added[0]["event"], "correct")
+        self.assertEqual(added[0]["robot_id"], "console")
+        # The next entry comes; Skip teaches nothing.
+        self.wait.until(lambda b: self.shown_entry() not in ("", first))
+        second = self.shown_entry()
+        count = self.server.cli_json("info")["instance_count"]
+        self.browser.find_element(By.ID, "review-skip").click()
+        self.wait.until(lambda b: f"Skipped entry {second}" in
+                        b.find_element(By.ID, "message").text)
+        self.assertEqual(self.server.cli_json("info")["instance_count"], count)
+        # Correct to a category of the reviewer's choosing.
+        self.wait.until(lambda b: self.shown_entry() not in ("", first, second))
+        third = self.shown_entry()
+        self.browser.find_element(By.ID, "review-label").send_keys("mixed box")
+        self.browser.find_element(By.ID, "review-correct").click()
+        self.wait.until(lambda b: "taught as instance" in b.find_element(By.ID, "message").text)
+        categories = {c["name"]: c["instance_count"]
+                      for c in self.server.cli_json("categories")["categories"]}
+        self.assertEqual(categories.get("mixed box"), 1)
+        answered = self.server.cli_json("review", "list", "--answered")["entries"]
+        self.assertEqual([(str(e["entry_id"]), e["action"]) for e in answered],
+                         [(third, "correct"), (second, "skip"), (first, "confirm")])
+        self.assertEqual(answered[0]["answered_label"], "mixed box")
+        self.assertEqual({e["answered_robot_id"] for e in answered}, {"console"})
+        self.wait.until(lambda b: "1 waiting" in b.find_element(By.ID, "review-count").text)
 
 
 class ConsoleWithTokensTest(BrowserTest):

@@ -1,5 +1,6 @@
 objmem_test(simulated_teacher_test simulated_teacher_test.cc objmem_evaluation
   absl::strings)
+target_sources(simulated_teacher_test PRIVATE review_evaluation_test.cc)
 objmem_test(cross_validation_test cross_validation_test.cc objmem_evaluation)
 objmem_test(lighting_test lighting_test.cc objmem_evaluation)
 objmem_test(scene_evaluation_test scene_evaluation_test.cc objmem_evaluation)

@@ -1,8 +1,10 @@
 // libFuzzer over the server's request path without the network: arbitrary
 // bytes → a Teach or Recognize request message (packed xyz/rgb or the ROS
 // PointCloud2 layout) → the wire checks
-// (CloudFromProto) → PrepareCloud → description → the memory. Anything but
-// a clean status is a bug. The first byte picks the request kind.
+// (CloudFromProto) → PrepareCloud → description → the memory, or an
+// AnswerReview request → its action's and label's checks. Anything but a
+// clean status is a bug. The first byte picks the request kind (bit 1: a
+// review answer; else bit 0: teach or recognize).
 #include <google/protobuf/stubs/logging.h>
 
 #include <cstddef>
@@ -37,6 +39,17 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
+  if (data[0] & 2) {
+    // A review answer: its action and label checked as the service does.
+    objmem::v1::AnswerReviewRequest answer;
+    if (!answer.ParseFromArray(data + 1, static_cast<int>(size - 1))) return 0;
+    absl::StatusOr<objmem::storage::ReviewAction> action =
+        objmem::server::ReviewActionFromProto(answer.action());
+    if (action.ok() && *action == objmem::storage::ReviewAction::kCorrect) {
+      (void)objmem::ValidateLabel(answer.label());
+    }
+    return 0;
+  }
   const bool teach = data[0] & 1;
   objmem::v1::TeachRequest teach_request;
   objmem::v1::RecognizeRequest recognize_request;

@@ -8,6 +8,10 @@ objmem_test(objmem_server_test objmem_server_test.cc)
 target_link_libraries(objmem_server_test PRIVATE objmem_server_test_support
   absl::strings)
 
+objmem_test(review_test review_test.cc)
+target_link_libraries(review_test PRIVATE objmem_server_test_support
+  absl::strings)
+
 objmem_test(server_process_test server_process_test.cc)
 target_link_libraries(server_process_test PRIVATE objmem_server_test_support
   absl::strings nlohmann_json::nlohmann_json)

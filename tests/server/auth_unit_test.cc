@@ -166,7 +166,8 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"TrackFrame", Role::kReader},     {"TrackScenes", Role::kReader},
       {"FindObjects", Role::kReader},    {"AddToken", Role::kAdmin},
       {"RevokeToken", Role::kAdmin},     {"ListTokens", Role::kAdmin},
-      {"ListAudit", Role::kAdmin},
+      {"ListAudit", Role::kAdmin},       {"ListReview", Role::kReader},
+      {"GetReviewEntry", Role::kReader}, {"AnswerReview", Role::kTeacher},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

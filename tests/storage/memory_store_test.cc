@@ -512,6 +512,7 @@ TEST(PostgresStoreTest, ASchema1DatabaseIsUpgradedWithItsClouds) {
   std::string sql =
       "ALTER TABLE tokens DROP COLUMN last_used_unix_micros,"
       " DROP COLUMN expires_unix_micros;"
+      "DROP TABLE review; DROP FUNCTION objmem_answer_review;"
       "DROP TABLE audit; DROP TABLE sightings; DROP TABLE clouds;"
       "DROP TABLE instances;"
       "CREATE TABLE instances (id bigint PRIMARY KEY, label text NOT NULL,"
@@ -694,21 +695,22 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
     ASSERT_TRUE(db.ok()) << db.status();
     ASSERT_TRUE(
         (*db)
-            ->Execute("ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
-                      "ALTER TABLE tokens DROP COLUMN expires_unix_micros;"
-                      "DROP TABLE audit; DROP TABLE sightings;"
-                      "DROP TABLE instances;"
-                      "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
-                      " label TEXT NOT NULL, robot_id TEXT NOT NULL,"
-                      " created_unix_micros INTEGER NOT NULL,"
-                      " event INTEGER NOT NULL, shape BLOB NOT NULL,"
-                      " color BLOB NOT NULL, point_count INTEGER NOT NULL,"
-                      " cloud_xyz BLOB NOT NULL, cloud_rgb BLOB NOT NULL);"
-                      "CREATE INDEX instances_by_label ON instances(label, "
-                      "id);"
-                      "CREATE INDEX instances_by_robot ON instances(robot_id,"
-                      " id);"
-                      "PRAGMA user_version = 3;")
+            ->Execute(
+                "ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
+                "ALTER TABLE tokens DROP COLUMN expires_unix_micros;"
+                "DROP TABLE review; DROP TABLE audit; DROP TABLE sightings;"
+                "DROP TABLE instances;"
+                "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
+                " label TEXT NOT NULL, robot_id TEXT NOT NULL,"
+                " created_unix_micros INTEGER NOT NULL,"
+                " event INTEGER NOT NULL, shape BLOB NOT NULL,"
+                " color BLOB NOT NULL, point_count INTEGER NOT NULL,"
+                " cloud_xyz BLOB NOT NULL, cloud_rgb BLOB NOT NULL);"
+                "CREATE INDEX instances_by_label ON instances(label, "
+                "id);"
+                "CREATE INDEX instances_by_robot ON instances(robot_id,"
+                " id);"
+                "PRAGMA user_version = 3;")
             .ok());
     absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
         **db,

@@ -1,0 +1,124 @@
+#include "server/review_collector.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <utility>
+
+namespace objmem::server {
+
+ReviewCollector::ReviewCollector(storage::ReviewQueue& queue,
+                                 ReviewOptions options, std::string replica_id)
+    : queue_(queue),
+      options_(options),
+      replica_id_(std::move(replica_id)),
+      thread_([this] { Run(); }) {}
+
+ReviewCollector::~ReviewCollector() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  stop_.notify_all();
+  thread_.join();
+  (void)Flush();  // a failure was logged; the fleet's next answers replace it
+}
+
+bool ReviewCollector::Wanted(const AnswerDoubt& doubt) const {
+  return enabled() &&
+         doubt.usefulness > needed_.load(std::memory_order_relaxed);
+}
+
+void ReviewCollector::Keep(const std::string& robot,
+                           const RecognitionResult& result,
+                           const AnswerDoubt& doubt, PointCloud cloud) {
+  storage::ReviewEntry entry;
+  entry.unix_micros = UnixMicros();
+  entry.robot_id = robot;
+  entry.replica_id = replica_id_;
+  entry.reason = doubt.reason == AnswerDoubt::Reason::kUnknown
+                     ? storage::ReviewReason::kUnknown
+                     : storage::ReviewReason::kSmallMargin;
+  entry.usefulness = doubt.usefulness;
+  entry.label = result.label;
+  for (const Neighbour& neighbour : result.neighbours) {
+    entry.neighbours.push_back(
+        {neighbour.id, neighbour.label, neighbour.distance});
+  }
+  entry.key = doubt.key;
+  entry.point_count = static_cast<int64_t>(cloud.size());
+  entry.cloud = std::move(cloud);
+  std::lock_guard lock(mutex_);
+  auto same = std::find_if(
+      pending_.begin(), pending_.end(),
+      [&](const storage::ReviewEntry& e) { return e.key == entry.key; });
+  if (same != pending_.end()) {
+    if (same->usefulness < entry.usefulness) *same = std::move(entry);
+    return;
+  }
+  if (pending_.size() < kMaxPendingReviews) {
+    pending_.push_back(std::move(entry));
+  } else {
+    auto least = std::min_element(
+        pending_.begin(), pending_.end(),
+        [](const storage::ReviewEntry& a, const storage::ReviewEntry& b) {
+          return a.usefulness < b.usefulness;
+        });
+    if (least->usefulness >= entry.usefulness) return;
+    *least = std::move(entry);
+  }
+  double needed = queue_needs_;
+  if (pending_.size() == kMaxPendingReviews) {
+    needed =
+        std::max(needed, std::min_element(pending_.begin(), pending_.end(),
+                                          [](const storage::ReviewEntry& a,
+                                             const storage::ReviewEntry& b) {
+                                            return a.usefulness < b.usefulness;
+                                          })
+                             ->usefulness);
+  }
+  needed_.store(needed, std::memory_order_relaxed);
+}
+
+absl::Status ReviewCollector::Flush() {
+  std::lock_guard writing(writing_);
+  std::vector<storage::ReviewEntry> batch;
+  {
+    std::lock_guard lock(mutex_);
+    batch.swap(pending_);
+    needed_.store(queue_needs_, std::memory_order_relaxed);
+  }
+  if (batch.empty()) return absl::OkStatus();
+  absl::StatusOr<double> needed = queue_.Offer(batch, options_.capacity);
+  std::lock_guard lock(mutex_);
+  if (!needed.ok()) {
+    if (!failure_reported_) {
+      spdlog::warn(
+          "could not offer {} answers to the review queue "
+          "(dropped; the next are offered): {}",
+          batch.size(), std::string(needed.status().message()));
+      failure_reported_ = true;
+    }
+    return needed.status();
+  }
+  if (failure_reported_) spdlog::info("the review queue is written again");
+  failure_reported_ = false;
+  queue_needs_ = *needed;
+  needed_.store(queue_needs_, std::memory_order_relaxed);
+  return absl::OkStatus();
+}
+
+void ReviewCollector::Run() {
+  std::unique_lock lock(mutex_);
+  while (!stopping_) {
+    if (stop_.wait_for(lock, options_.write_interval,
+                       [this] { return stopping_; })) {
+      return;
+    }
+    lock.unlock();
+    (void)Flush();  // logged there; the next answers are offered next time
+    lock.lock();
+  }
+}
+
+}  // namespace objmem::server
