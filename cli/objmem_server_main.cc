@@ -45,6 +45,8 @@ struct Flags {
   int audit_retention_days =
       static_cast<int>(objmem::server::AuditOptions{}.retention.count() / 24);
   int review_capacity = objmem::server::ReviewOptions{}.capacity;
+  double review_samples_per_second =
+      objmem::server::ReviewOptions{}.samples_per_second;
   int64_t max_database_mb = 0;
   int shutdown_grace_ms = 10'000;
   std::string log_level = "info";
@@ -239,6 +241,12 @@ int main(int argc, char** argv) {
                  "(ListReview), the most useful; 0 keeps none")
       ->capture_default_str()
       ->check(CLI::Range(0, objmem::server::kMaxReviewCapacity));
+  app.add_option("--review-samples-per-second", flags.review_samples_per_second,
+                 "recognitions a second whose doubt is measured for the review "
+                 "queue (five neighbours searched); the rest search their "
+                 "top_k only")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   objmem::cli::TrackingFlags tracking_flags(app, server.limits.tracking);
   names
       .Field(
@@ -407,6 +415,7 @@ int main(int argc, char** argv) {
       std::chrono::hours(flags.sighting_retention_hours);
   server.audit.retention = std::chrono::hours(24 * flags.audit_retention_days);
   server.review.capacity = flags.review_capacity;
+  server.review.samples_per_second = flags.review_samples_per_second;
   server.limits.admission.max_in_flight = flags.max_calls_in_flight;
   server.limits.admission.max_rate = flags.max_calls_per_second;
   server.limits.admission.metrics_robots = flags.metrics_robots;

@@ -74,7 +74,7 @@ if [ "$kind" = tsan ]; then
   # their synchronization, so it would report the hand-offs between gRPC's
   # threads as races. The recognition core and storage use std::mutex,
   # std::thread and atomics only, which TSan sees in full.
-  filter=(-E '^(ObjmemServerTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|StorageFaultsTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|teach_and_recognize_example)')
+  filter=(-E '^(ObjmemServerTest|ReviewTest|ServerProcessTest|ServerMetricsTest|AuthTest|BackupTest|StorageFaultsTest|HttpApiTest|CorrectForwarderTest|CorrectForwarderAloneTest|JsonApiTest|teach_and_recognize_example)')
 fi
 cd "$dir"
 # One test more than cores under ASan: its suites wait on their servers,

@@ -19,6 +19,7 @@ struct Seen {
   size_t view = 0;
   std::string answer;
   std::optional<AnswerDoubt> doubt;
+  std::string key;  // DoubtKey, with a doubt
 };
 
 absl::Status Check(const TeachingDataset& dataset,
@@ -148,6 +149,7 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
       seen.answer = result->label;
       seen.doubt = DoubtOf(*result);
       if (seen.doubt) {
+        seen.key = DoubtKey(*result, *seen.doubt);
         experiment.doubts.emplace_back(
             seen.doubt->usefulness,
             seen.answer != dataset.categories[static_cast<size_t>(
@@ -172,7 +174,7 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
                          });
         for (const Seen* seen : doubted) {
           if (answered.size() == k) break;
-          if (keys.insert(seen->doubt->key).second) answered.push_back(seen);
+          if (keys.insert(seen->key).second) answered.push_back(seen);
         }
         break;
       }

@@ -26,11 +26,8 @@ struct AnswerDoubt {
   // far. RESULTS.md ("The review queue") measures how often an answer is
   // wrong against it.
   double usefulness = 0;
-  // The second category ("" for unknown).
-  std::string rival;
-  // One question per key: the answer, and the nearest instance of each of
-  // the two categories (the same object seen again asks it again).
-  std::string key;
+  // The nearest neighbour of the second category (kSmallMargin only).
+  size_t rival = 0;
 };
 
 // The doubt of `result` (searched with kDoubtNeighbours or more), or
@@ -38,6 +35,11 @@ struct AnswerDoubt {
 // category among the neighbours (then the margin is at least the last
 // neighbour's, and the answer is among the surest).
 std::optional<AnswerDoubt> DoubtOf(const RecognitionResult& result);
+
+// One question per key: the answer, and the nearest instance of each of the
+// two categories (the same object seen again asks it again). Built only for
+// an answer worth keeping (DoubtOf runs on every Recognize).
+std::string DoubtKey(const RecognitionResult& result, const AnswerDoubt& doubt);
 
 }  // namespace objmem
 

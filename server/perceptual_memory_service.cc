@@ -241,6 +241,26 @@ void PerceptualMemoryService::InsertView(
       });
 }
 
+void PerceptualMemoryService::KeepDoubtfulTrack(
+    const std::string& robot, TrackingSessions::DoubtfulTrack track) {
+  if (!review_.Wanted(track.usefulness)) return;
+  std::optional<RecognitionCache::Entry> view =
+      cache_.Get(track.recognition_id);
+  if (!view) return;
+  storage::ReviewEntry entry;
+  entry.robot_id = robot;
+  entry.reason = storage::ReviewReason::kTrackDisagrees;
+  entry.usefulness = track.usefulness;
+  entry.label = std::move(track.label);
+  for (const Neighbour& neighbour : track.neighbours) {
+    entry.neighbours.push_back(
+        {neighbour.id, neighbour.label, neighbour.distance});
+  }
+  entry.key = std::move(track.key);
+  entry.cloud = std::move(view->cloud);
+  review_.Keep(std::move(entry));
+}
+
 void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
                                            const v1::CorrectRequest& request,
                                            v1::CorrectResponse& response) {
@@ -405,12 +425,12 @@ void PerceptualMemoryService::RecognizeAsync(
         // until it ends.
         auto entry =
             std::make_shared<RecognitionCache::Entry>(*std::move(described));
-        // Enough neighbours to measure the answer's doubt for the review
-        // queue; the caller gets its top_k.
+        // A sampled answer's search has enough neighbours to measure its
+        // doubt for the review queue; the caller gets its top_k.
+        const bool sampled = review_.Sample();
         batcher_.Recognize(
-            entry->view,
-            review_.enabled() ? std::max(top_k, kDoubtNeighbours) : top_k,
-            [this, &robot, top_k, entry, &response, described_at,
+            entry->view, sampled ? std::max(top_k, kDoubtNeighbours) : top_k,
+            [this, &robot, top_k, sampled, entry, &response, described_at,
              done = std::move(done)](absl::StatusOr<RecognitionResult> result) {
               const Clock::time_point found = Clock::now();
               metrics_.RecordStage(
@@ -420,9 +440,11 @@ void PerceptualMemoryService::RecognizeAsync(
                 done(result.status());
                 return;
               }
-              if (std::optional<AnswerDoubt> doubt = DoubtOf(*result);
-                  doubt && review_.Wanted(*doubt)) {
-                review_.Keep(robot, *result, *doubt, entry->cloud);
+              if (std::optional<AnswerDoubt> doubt =
+                      sampled ? DoubtOf(*result) : std::nullopt;
+                  doubt && review_.Wanted(doubt->usefulness)) {
+                review_.Keep(ReviewCollector::EntryOf(robot, *result, *doubt,
+                                                      entry->cloud));
               }
               if (result->neighbours.size() > static_cast<size_t>(top_k)) {
                 result->neighbours.resize(static_cast<size_t>(top_k));

@@ -239,6 +239,10 @@ class PerceptualMemoryService final
   void CorrectTrack(std::shared_ptr<CallLog> log,
                     const v1::CorrectRequest& request,
                     v1::CorrectResponse& response);
+  // A tracking frame's doubtful track for the review queue, with its
+  // view from the recognition cache, when useful enough.
+  void KeepDoubtfulTrack(const std::string& robot,
+                         TrackingSessions::DoubtfulTrack track);
   // ListInstances once admitted and caught up.
   void ListInstancesFromStore(std::shared_ptr<CallLog> log,
                               const v1::ListInstancesRequest& request,
@@ -272,8 +276,15 @@ class PerceptualMemoryService final
   SceneRecognizer scenes_{memory_, batcher_, cache_, limits_.max_scene_points,
                           limits_.scene};
   // TrackFrame and TrackScenes: each session's tracker, over scenes_.
-  TrackingSessions sessions_{scenes_, sightings_, memory_.options(),
-                             limits_.sessions, limits_.tracking};
+  TrackingSessions sessions_{
+      scenes_,
+      sightings_,
+      memory_.options(),
+      limits_.sessions,
+      limits_.tracking,
+      [this](const std::string& robot, TrackingSessions::DoubtfulTrack track) {
+        KeepDoubtfulTrack(robot, std::move(track));
+      }};
   ServerMetrics& metrics_;
   // The token RPCs' store; null only under AuthMode::kOff without one.
   storage::TokenStore* const tokens_;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <limits>
 #include <utility>
 
 namespace objmem::server {
@@ -12,6 +13,10 @@ ReviewCollector::ReviewCollector(storage::ReviewQueue& queue,
     : queue_(queue),
       options_(options),
       replica_id_(std::move(replica_id)),
+      sample_interval_ns_(
+          options.samples_per_second > 0
+              ? static_cast<int64_t>(1e9 / options.samples_per_second)
+              : std::numeric_limits<int64_t>::max() / 4),
       thread_([this] { Run(); }) {}
 
 ReviewCollector::~ReviewCollector() {
@@ -24,18 +29,34 @@ ReviewCollector::~ReviewCollector() {
   (void)Flush();  // a failure was logged; the fleet's next answers replace it
 }
 
-bool ReviewCollector::Wanted(const AnswerDoubt& doubt) const {
-  return enabled() &&
-         doubt.usefulness > needed_.load(std::memory_order_relaxed);
+bool ReviewCollector::Sample() {
+  if (!enabled() || options_.samples_per_second <= 0) return false;
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
+  // A second's worth may come at once.
+  const int64_t burst = 1'000'000'000;
+  int64_t due = next_sample_ns_.load(std::memory_order_relaxed);
+  while (true) {
+    if (due > now + burst) return false;
+    const int64_t next = std::max(due, now) + sample_interval_ns_;
+    if (next_sample_ns_.compare_exchange_weak(due, next,
+                                              std::memory_order_relaxed)) {
+      return true;
+    }
+  }
 }
 
-void ReviewCollector::Keep(const std::string& robot,
-                           const RecognitionResult& result,
-                           const AnswerDoubt& doubt, PointCloud cloud) {
+bool ReviewCollector::Wanted(double usefulness) const {
+  return enabled() && usefulness > needed_.load(std::memory_order_relaxed);
+}
+
+storage::ReviewEntry ReviewCollector::EntryOf(const std::string& robot,
+                                              const RecognitionResult& result,
+                                              const AnswerDoubt& doubt,
+                                              PointCloud cloud) {
   storage::ReviewEntry entry;
-  entry.unix_micros = UnixMicros();
   entry.robot_id = robot;
-  entry.replica_id = replica_id_;
   entry.reason = doubt.reason == AnswerDoubt::Reason::kUnknown
                      ? storage::ReviewReason::kUnknown
                      : storage::ReviewReason::kSmallMargin;
@@ -45,9 +66,15 @@ void ReviewCollector::Keep(const std::string& robot,
     entry.neighbours.push_back(
         {neighbour.id, neighbour.label, neighbour.distance});
   }
-  entry.key = doubt.key;
-  entry.point_count = static_cast<int64_t>(cloud.size());
+  entry.key = DoubtKey(result, doubt);
   entry.cloud = std::move(cloud);
+  return entry;
+}
+
+void ReviewCollector::Keep(storage::ReviewEntry entry) {
+  entry.unix_micros = UnixMicros();
+  entry.replica_id = replica_id_;
+  entry.point_count = static_cast<int64_t>(entry.cloud.size());
   std::lock_guard lock(mutex_);
   auto same = std::find_if(
       pending_.begin(), pending_.end(),

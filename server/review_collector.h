@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -25,19 +26,26 @@ struct ReviewOptions {
   int capacity = 1000;
   // The longest a candidate waits in RAM before it is offered.
   std::chrono::milliseconds write_interval{1000};
+  // Recognitions a second whose doubt is measured (searching
+  // kDoubtNeighbours), a second's worth at once; the rest search the
+  // caller's top_k only. A person reviews a few answers a minute, and a
+  // fleet that answers thousands a second sees each object in many frames:
+  // 200 a second keep the queue full while bounding what it costs a busy
+  // server (BENCHMARKS.md, "Issue 45 §4").
+  double samples_per_second = 200;
 };
 inline constexpr int kMaxReviewCapacity = 100'000;
 // Candidates waiting to be offered: the most useful stay.
 inline constexpr size_t kMaxPendingReviews = 256;
 
 // The fleet's least certain answers, on their way to the review queue
-// (storage::ReviewQueue): each recognition's doubt (DoubtOf) is measured
-// where it is answered, and one worth keeping (more useful than the least
-// useful the queue keeps, once it is full) is copied, with its view, into a
-// bounded set in RAM, one per key; a thread of the collector's own offers
-// the set every write_interval in one transaction. A failed offer is
-// dropped (the fleet's next answers replace it) and logged once until one
-// succeeds.
+// (storage::ReviewQueue): each recognition's doubt (DoubtOf) and each
+// tracking frame's disagreeing tracks (TrackingSessions::DoubtfulTrack) are
+// measured where they are answered, and one worth keeping (more useful than the
+// least useful the queue keeps, once it is full) is copied, with its view, into
+// a bounded set in RAM, one per key; a thread of the collector's own offers the
+// set every write_interval in one transaction. A failed offer is dropped (the
+// fleet's next answers replace it) and logged once until one succeeds.
 //
 // Thread-safe. Consider costs an atomic read for an answer not worth
 // keeping, and never waits on the database.
@@ -52,12 +60,22 @@ class ReviewCollector {
   ReviewCollector& operator=(const ReviewCollector&) = delete;
 
   bool enabled() const { return options_.capacity > 0; }
-  // Whether an answer of this doubt would be kept: cheap, so a caller
-  // copies the view only then.
-  bool Wanted(const AnswerDoubt& doubt) const;
-  // Keeps an answer's doubt, neighbours and view for the queue.
-  void Keep(const std::string& robot, const RecognitionResult& result,
-            const AnswerDoubt& doubt, PointCloud cloud);
+  // Whether this recognition's doubt is measured (within
+  // samples_per_second; never when disabled). Lock-free.
+  bool Sample();
+  // Whether an answer this useful would be kept: cheap, so a caller builds
+  // the entry and copies its view only then.
+  bool Wanted(double usefulness) const;
+  // Keeps an answer for the queue: its robot, reason, usefulness, key,
+  // label, neighbours and view (the rest is the collector's or the
+  // store's to set).
+  void Keep(storage::ReviewEntry entry);
+  // A recognition's entry, `robot` answered: reason, usefulness and key
+  // from its doubt (DoubtOf, DoubtKey).
+  static storage::ReviewEntry EntryOf(const std::string& robot,
+                                      const RecognitionResult& result,
+                                      const AnswerDoubt& doubt,
+                                      PointCloud cloud);
   // Offers what is pending; the offer's error (nothing kept of it).
   absl::Status Flush();
 
@@ -70,6 +88,10 @@ class ReviewCollector {
   // The usefulness a candidate needs: the queue's least useful once full,
   // or the pending set's once full.
   std::atomic<double> needed_{0};
+  // Sample's schedule (GCRA): the steady-clock time, in nanoseconds, at
+  // which the next sample is due.
+  const int64_t sample_interval_ns_;
+  std::atomic<int64_t> next_sample_ns_{0};
 
   std::mutex mutex_;  // everything below but writing_
   std::vector<storage::ReviewEntry> pending_;

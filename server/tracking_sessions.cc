@@ -81,12 +81,14 @@ TrackingSessions::TrackingSessions(SceneRecognizer& scenes,
                                    const RecognitionOptions& recognition,
                                    SessionLimits limits,
                                    const TrackerOptions& defaults,
+                                   OnDoubtfulTrack doubtful,
                                    std::function<Clock::time_point()> now)
     : scenes_(scenes),
       sightings_(sightings),
       recognition_(recognition),
       limits_(limits),
       defaults_(defaults),
+      doubtful_(std::move(doubtful)),
       now_(std::move(now)) {}
 
 void TrackingSessions::ExpireLocked(Clock::time_point now) {
@@ -221,6 +223,12 @@ void TrackingSessions::Track(const std::string& robot,
         }
         std::vector<TrackedView> views;
         views.reserve(answered.size());
+        std::vector<std::string> recognition_ids;
+        if (doubtful_) {
+          for (const AnsweredObject& answer : answered) {
+            recognition_ids.push_back(answer.recognition_id);
+          }
+        }
         for (AnsweredObject& answer : answered) {
           views.push_back({answer.geometry, std::move(answer.view),
                            std::move(answer.recognition),
@@ -248,6 +256,10 @@ void TrackingSessions::Track(const std::string& robot,
         sightings_.Note(Sightings(robot, request.session(),
                                   session->opened_unix_micros,
                                   response.frame_id(), tracked->objects));
+        if (doubtful_) {
+          NoteDoubtful(robot, request.session(), session->opened_unix_micros,
+                       tracked->objects, recognition_ids, response.scene());
+        }
         v1::RecognizeSceneResponse& scene = *response.mutable_scene();
         for (size_t i = 0; i < tracked->objects.size(); ++i) {
           v1::TrackedObject& object = *response.add_objects();
@@ -264,6 +276,35 @@ void TrackingSessions::Track(const std::string& robot,
                                          tracked->ended.end());
         done(absl::OkStatus());
       });
+}
+
+void TrackingSessions::NoteDoubtful(
+    const std::string& robot, const std::string& session,
+    int64_t opened_unix_micros, const std::vector<TrackSummary>& tracks,
+    const std::vector<std::string>& recognition_ids,
+    const v1::RecognizeSceneResponse& scene) const {
+  for (size_t i = 0; i < tracks.size() && i < recognition_ids.size(); ++i) {
+    const TrackSummary& track = tracks[i];
+    if (track.state != TrackState::kConfirmed || track.votes.size() < 2 ||
+        !(track.votes[0].evidence > 0) || !(track.votes[1].evidence > 0)) {
+      continue;
+    }
+    DoubtfulTrack doubtful;
+    doubtful.key = absl::StrCat("track:", robot, ":", session, ":",
+                                opened_unix_micros, ":", track.track_id);
+    doubtful.label = track.fused_label;
+    doubtful.usefulness =
+        std::min(1.0, track.votes[1].evidence / track.votes[0].evidence);
+    doubtful.recognition_id = recognition_ids[i];
+    if (static_cast<int>(i) < scene.objects_size()) {
+      for (const v1::Neighbour& n :
+           scene.objects(static_cast<int>(i)).recognition().neighbours()) {
+        doubtful.neighbours.push_back(
+            {n.instance_id(), n.label(), n.distance()});
+      }
+    }
+    doubtful_(robot, std::move(doubtful));
+  }
 }
 
 void TrackingSessions::Release(const std::string& robot,

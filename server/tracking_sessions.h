@@ -58,12 +58,27 @@ class TrackingSessions {
   using Clock = std::chrono::steady_clock;
   using Done = std::function<void(const absl::Status&)>;
 
+  // A confirmed track whose views vote for more than one category, as its
+  // frame left it: for the review queue, which keeps the most useful.
+  struct DoubtfulTrack {
+    std::string key;    // one per track of a session
+    std::string label;  // the fused label
+    // The second category's vote over the first's, in (0, 1]: 1 for a tie.
+    double usefulness = 0;
+    std::string recognition_id;         // this frame's view of it (cached)
+    std::vector<Neighbour> neighbours;  // that view's
+  };
+  using OnDoubtfulTrack =
+      std::function<void(const std::string& robot, DoubtfulTrack track)>;
+
   // `scenes` and `sightings` must outlive the sessions; `recognition` is
   // the memory's options (its distance compares views); `defaults` must be
-  // valid (ValidateTrackerOptions).
+  // valid (ValidateTrackerOptions). `doubtful`, when set, is called after a
+  // frame, outside the session's lock, for each of its doubtful tracks.
   TrackingSessions(SceneRecognizer& scenes, SightingRecorder& sightings,
                    const RecognitionOptions& recognition, SessionLimits limits,
                    const TrackerOptions& defaults,
+                   OnDoubtfulTrack doubtful = {},
                    std::function<Clock::time_point()> now = Clock::now);
 
   // One frame of `robot`'s session request.session() (opened by it when
@@ -103,6 +118,13 @@ class TrackingSessions {
   size_t size() const;
 
  private:
+  // Calls doubtful_ for each of a frame's doubtful tracks (`tracks` and
+  // `recognition_ids` one per object of `scene`, in order).
+  void NoteDoubtful(const std::string& robot, const std::string& session,
+                    int64_t opened_unix_micros,
+                    const std::vector<TrackSummary>& tracks,
+                    const std::vector<std::string>& recognition_ids,
+                    const v1::RecognizeSceneResponse& scene) const;
   struct Session {
     Session(const TrackerOptions& options, const RecognitionOptions& memory)
         : options(options), tracker(options, memory) {}
@@ -139,6 +161,7 @@ class TrackingSessions {
   const RecognitionOptions recognition_;
   const SessionLimits limits_;
   const TrackerOptions defaults_;
+  const OnDoubtfulTrack doubtful_;
   const std::function<Clock::time_point()> now_;
   mutable std::mutex mutex_;  // sessions_
   std::map<Key, std::shared_ptr<Session>> sessions_;

@@ -301,12 +301,13 @@ void Counters(benchmark::State& state, size_t size) {
 void BM_Objmem(benchmark::State& state) {
   const size_t size = static_cast<size_t>(state.range(0));
   const size_t batch = static_cast<size_t>(state.range(1));
+  const int top_k = static_cast<int>(state.range(2));
   Memories& m = MemoriesOf(size);
   std::vector<RecognitionQuery> queries(batch);
   size_t next = 0;
   for (auto _ : state) {
     for (RecognitionQuery& query : queries) {
-      query = {&Queries()[next++ % Queries().size()], 1};
+      query = {&Queries()[next++ % Queries().size()], top_k};
     }
     benchmark::DoNotOptimize(m.memory->RecognizeBatch(queries));
   }
@@ -546,11 +547,14 @@ void BM_ForgetCategory(benchmark::State& state) {
   Counters(state, size);
 }
 
+// One neighbour, in batches of 1 and 64; and one query of the review
+// queue's kDoubtNeighbours (5), the server's search whatever a caller asks.
 void Sizes(benchmark::internal::Benchmark* b) {
   for (int64_t size : {1000, 10000, 100000, 200000, 1000000}) {
-    for (int64_t batch : {1, 64}) b->Args({size, batch});
+    for (int64_t batch : {1, 64}) b->Args({size, batch, 1});
+    b->Args({size, 1, 5});
   }
-  b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "batch"});
+  b->Unit(benchmark::kMillisecond)->ArgNames({"instances", "batch", "top_k"});
 }
 void HnswSizes(benchmark::internal::Benchmark* b) {
   for (int64_t size : {1000, 10000, 100000, 200000, 1000000}) {

@@ -203,6 +203,27 @@ class PythonClientTest(unittest.TestCase):
             self.assertEqual(answers[0].result.label, "crate")
             self.assertEqual(answers[1].code, 3)  # INVALID_ARGUMENT
             self.assertEqual(len(answers[2].result.neighbours), 2)
+            # The review queue: a view nobody taught, answered between
+            # crate and tray, waits for review (offered within a second).
+            client.recognize(*synthetic_view(40))
+            deadline = time.time() + 10
+            while not client.review() and time.time() < deadline:
+                time.sleep(0.05)
+            entry = client.review()[0]
+            self.assertEqual(entry.robot_id, "python-all")
+            self.assertEqual(entry.reason, "small-margin")
+            self.assertEqual(len(client.review_entry(entry.entry_id).cloud.xyz),
+                             3 * entry.point_count)
+            stored = client.answer_review(entry.entry_id, "correct", "basket")
+            self.assertGreater(stored, 0)
+            self.assertEqual(client.get_instance(stored).label, "basket")
+            with self.assertRaises(ObjmemError) as raised:
+                client.answer_review(entry.entry_id, "confirm")
+            self.assertEqual(raised.exception.code(), grpc.StatusCode.FAILED_PRECONDITION)
+            self.assertIn("python-all", raised.exception.details())
+            self.assertEqual(client.review(answered=True)[0].action, "correct")
+            with self.assertRaises(ValueError):
+                client.answer_review(entry.entry_id, "maybe")
             # Delete, forget, and the errors they raise after.
             client.delete_instance(taught[0])
             with self.assertRaises(ObjmemError) as raised:

@@ -4,12 +4,10 @@ target_link_libraries(objmem_server_test_support PUBLIC objmem_test_support
 target_compile_definitions(objmem_server_test_support PRIVATE
   OBJMEM_SERVER_BINARY="$<TARGET_FILE:objmem-server>")
 
+# The in-process server, and its review queue (in one binary: one link).
 objmem_test(objmem_server_test objmem_server_test.cc)
+target_sources(objmem_server_test PRIVATE review_test.cc)
 target_link_libraries(objmem_server_test PRIVATE objmem_server_test_support
-  absl::strings)
-
-objmem_test(review_test review_test.cc)
-target_link_libraries(review_test PRIVATE objmem_server_test_support
   absl::strings)
 
 objmem_test(server_process_test server_process_test.cc)

@@ -403,6 +403,68 @@ TEST(ReplicationTest, SightingsOfOneReplicasTracksAreFoundOnAnother) {
   EXPECT_EQ(found.sightings(0).last_stamp(), 2.0);
 }
 
+// Issue 45 §4: an answer kept for review on one replica is served by
+// another from the shared database, and two reviewers answering it on two
+// replicas at once teach it once.
+TEST(ReplicationTest, AReviewEntryIsServedAndAnsweredOnceOnEveryReplica) {
+  OBJMEM_START_POSTGRES(postgres);
+  Cluster cluster(*postgres);
+  for (size_t i = 0; i < 2; ++i) ASSERT_NO_FATAL_FAILURE(cluster.Start(i));
+  MemoryClient robot(cluster.replica(0).address(), "arm-1", seconds(10));
+  ASSERT_TRUE(robot.Teach("cup", DistinctView(0)).ok());
+  ASSERT_TRUE(robot.Teach("fork", DistinctView(1)).ok());
+  ASSERT_TRUE(robot.Recognize(DistinctView(2)).ok());
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = robot.GetMemoryInfo();
+  ASSERT_TRUE(info.ok());
+  MemoryClient other(cluster.replica(1).address(), "ops", seconds(10));
+  v1::ReviewEntry entry;
+  ASSERT_TRUE(Eventually(
+      [&] {
+        absl::StatusOr<v1::ListReviewResponse> listed =
+            other.ListReview(v1::ListReviewRequest());
+        if (!listed.ok() || listed->entries_size() == 0) return false;
+        entry = listed->entries(0);
+        return true;
+      },
+      seconds(10)));
+  EXPECT_EQ(entry.robot_id(), "arm-1");
+  EXPECT_EQ(entry.replica_id(), info->replica_id());
+  absl::StatusOr<v1::ReviewEntry> got = other.GetReviewEntry(entry.entry_id());
+  ASSERT_TRUE(got.ok()) << got.status();
+  EXPECT_EQ(got->cloud().xyz_size(), 3 * got->point_count());
+
+  std::atomic<int> ok = 0, refused = 0;
+  std::vector<std::thread> reviewers;
+  for (size_t r = 0; r < 2; ++r) {
+    reviewers.emplace_back([&, r] {
+      MemoryClient reviewer(cluster.replica(r).address(),
+                            absl::StrCat("reviewer-", r), seconds(10));
+      absl::StatusOr<v1::AnswerReviewResponse> answered = reviewer.AnswerReview(
+          entry.entry_id(), v1::REVIEW_ACTION_CORRECT, "plate");
+      if (answered.ok()) ++ok;
+      if (absl::IsFailedPrecondition(answered.status())) ++refused;
+    });
+  }
+  for (std::thread& t : reviewers) t.join();
+  EXPECT_EQ(ok.load(), 1);
+  EXPECT_EQ(refused.load(), 1);
+  for (size_t r = 0; r < 2; ++r) {
+    MemoryClient reader(cluster.replica(r).address(), "reader", seconds(10));
+    ASSERT_TRUE(Eventually(
+        [&] {
+          absl::StatusOr<v1::ListCategoriesResponse> categories =
+              reader.ListCategories();
+          if (!categories.ok()) return false;
+          for (const v1::Category& c : categories->categories()) {
+            if (c.name() == "plate") return c.instance_count() == 1;
+          }
+          return false;
+        },
+        seconds(10)))
+        << "replica " << r;
+  }
+}
+
 // Issue 43 §1: a session lives in its replica's RAM. When that replica is
 // killed, its stream fails UNAVAILABLE at the client, which sends its next
 // frame to any replica: there the session opens afresh (session_opened,

@@ -6,10 +6,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "cloud_io/cloud_io.h"
 #include "server/objmem_server.h"
 #include "tests/server/server_test_support.h"
 
@@ -280,6 +282,76 @@ TEST_F(ReviewTest, AnUnknownIsQueuedFirstAndCanOnlyBeCorrected) {
       robot.Recognize(SampleCloud("plate", 1));
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->label(), "plate");
+}
+
+// A track whose views vote for two categories asks once, however many
+// frames see it.
+TEST_F(ReviewTest, ATrackWhoseVotesDisagreeIsQueuedOnce) {
+  OBJMEM_REQUIRE_REAL_SCENE(scene);
+  absl::StatusOr<SceneCloud> frame = LoadSceneFile(*scene);
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  server::ServerOptions options;
+  options.review.capacity = 10;
+  StartServer(options);
+  MemoryClient robot = Client("cam-1");
+  ASSERT_TRUE(robot.Teach("plate", SampleCloud("plate", 0)).ok());
+  // The table's one object taught as both a cup and a mug: its views then
+  // vote for both alike.
+  absl::StatusOr<v1::TrackFrameResponse> first =
+      robot.TrackFrame(testing::TrackFrameOf(*frame, "desk", 0));
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_EQ(first->objects_size(), 1);
+  const std::string seen =
+      first->objects(0).object().recognition().recognition_id();
+  ASSERT_TRUE(robot.CorrectById("cup", seen).ok());
+  ASSERT_TRUE(robot.CorrectById("mug", seen).ok());
+  // Its votes disagree (the plate of its first views, the cup and mug of
+  // its last): its most doubtful confirmed frame is the one kept.
+  double most = 0;
+  std::string label;
+  for (int f = 1; f < 6; ++f) {
+    absl::StatusOr<v1::TrackFrameResponse> tracked =
+        robot.TrackFrame(testing::TrackFrameOf(*frame, "desk", f));
+    ASSERT_TRUE(tracked.ok()) << tracked.status();
+    ASSERT_EQ(tracked->objects_size(), 1);
+    const v1::TrackedObject& object = tracked->objects(0);
+    if (object.state() != v1::TRACK_STATE_CONFIRMED ||
+        object.votes_size() < 2) {
+      continue;
+    }
+    const double doubt =
+        object.votes(1).evidence() / object.votes(0).evidence();
+    if (doubt > most) {
+      most = doubt;
+      label = object.fused_label();
+    }
+  }
+  ASSERT_GT(most, 0);
+  // One entry for the track, once its frames are offered: its most
+  // doubtful state's fused answer and second vote over the first.
+  std::vector<v1::ReviewEntry> tracks;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline) {
+    tracks.clear();
+    for (const v1::ReviewEntry& e : Pending(1)) {
+      if (e.reason() == "track-disagrees") tracks.push_back(e);
+    }
+    if (tracks.size() == 1 && std::abs(tracks[0].usefulness() - most) < 1e-3) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(tracks.size(), 1u);
+  EXPECT_EQ(tracks[0].robot_id(), "cam-1");
+  EXPECT_EQ(tracks[0].label(), label);
+  EXPECT_NEAR(tracks[0].usefulness(), most, 1e-3);
+  EXPECT_GT(tracks[0].point_count(), 100);
+  // Answered like any other entry: the track's view taught.
+  absl::StatusOr<v1::AnswerReviewResponse> answered =
+      Client("reviewer")
+          .AnswerReview(tracks[0].entry_id(), v1::REVIEW_ACTION_CORRECT, "mug");
+  ASSERT_TRUE(answered.ok()) << answered.status();
 }
 
 TEST_F(ReviewTest, ACapacityOfZeroKeepsNothing) {

@@ -89,6 +89,7 @@ struct World {
                             memory->options(),
                             SessionLimits{},
                             TrackerOptions{},
+                            {},
                             [this] {
                               return TrackingSessions::Clock::time_point(
                                   std::chrono::seconds(seconds.load()));

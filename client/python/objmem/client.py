@@ -90,6 +90,11 @@ _RPCS = {
     "RevokeToken": "call",
     "ListTokens": "call",
     "ListAudit": "call",
+    # The queue is no part of the memory's versions; an answer that
+    # teaches is a write.
+    "ListReview": "call",
+    "GetReviewEntry": "call",
+    "AnswerReview": "write",
 }
 
 
@@ -441,3 +446,32 @@ class MemoryClient:
                                       since_unix_micros=since_unix_micros,
                                       before_id=before_id, limit=limit)
         return list(self._rpc("ListAudit", request).entries)
+
+    def review(self, answered: bool = False, limit: int = 0) -> List[pb.ReviewEntry]:
+        """The review queue: the fleet's least certain answers, most useful
+        first (answered=True: the answered ones, latest answer first), at
+        most `limit` (0: 20, at most 100). Each entry has its entry_id,
+        robot_id, unix_micros, reason (small-margin, unknown), usefulness
+        (0 to 1), label (the answer given), neighbours and point_count; once
+        answered, its action (confirm, correct, skip), answered_label,
+        answered_robot_id, answered_token_id and instance_id."""
+        request = pb.ListReviewRequest(answered=answered, limit=limit)
+        return list(self._rpc("ListReview", request).entries)
+
+    def review_entry(self, entry_id: int) -> pb.ReviewEntry:
+        """One entry of the review queue with its view (.cloud)."""
+        return self._rpc("GetReviewEntry", pb.GetReviewEntryRequest(entry_id=entry_id))
+
+    def answer_review(self, entry_id: int, action: str, label: str = "") -> int:
+        """Answers an entry (teacher role): action "confirm" (the answer was
+        right), "correct" (it was not: `label` is the true category) or
+        "skip". A confirm or correct teaches the entry's view and returns
+        the instance stored (0 for a skip). Another reviewer's answer first
+        is FAILED_PRECONDITION naming who answered."""
+        actions = {"confirm": pb.REVIEW_ACTION_CONFIRM, "correct": pb.REVIEW_ACTION_CORRECT,
+                   "skip": pb.REVIEW_ACTION_SKIP}
+        if action not in actions:
+            raise ValueError(f"action is {action!r}; it must be confirm, correct or skip")
+        request = pb.AnswerReviewRequest(entry_id=entry_id, action=actions[action],
+                                         label=label.encode())
+        return self._rpc("AnswerReview", request).instance_id
