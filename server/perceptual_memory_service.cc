@@ -252,10 +252,7 @@ void PerceptualMemoryService::KeepDoubtfulTrack(
   entry.reason = storage::ReviewReason::kTrackDisagrees;
   entry.usefulness = track.usefulness;
   entry.label = std::move(track.label);
-  for (const Neighbour& neighbour : track.neighbours) {
-    entry.neighbours.push_back(
-        {neighbour.id, neighbour.label, neighbour.distance});
-  }
+  entry.neighbours = ReviewCollector::NeighboursOf(track.neighbours);
   entry.key = std::move(track.key);
   entry.cloud = std::move(view->cloud);
   review_.Keep(std::move(entry));

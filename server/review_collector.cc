@@ -51,6 +51,16 @@ bool ReviewCollector::Wanted(double usefulness) const {
   return enabled() && usefulness > needed_.load(std::memory_order_relaxed);
 }
 
+std::vector<storage::ReviewNeighbour> ReviewCollector::NeighboursOf(
+    const std::vector<Neighbour>& neighbours) {
+  std::vector<storage::ReviewNeighbour> kept;
+  kept.reserve(neighbours.size());
+  for (const Neighbour& neighbour : neighbours) {
+    kept.push_back({neighbour.id, neighbour.label, neighbour.distance});
+  }
+  return kept;
+}
+
 storage::ReviewEntry ReviewCollector::EntryOf(const std::string& robot,
                                               const RecognitionResult& result,
                                               const AnswerDoubt& doubt,
@@ -62,10 +72,7 @@ storage::ReviewEntry ReviewCollector::EntryOf(const std::string& robot,
                      : storage::ReviewReason::kSmallMargin;
   entry.usefulness = doubt.usefulness;
   entry.label = result.label;
-  for (const Neighbour& neighbour : result.neighbours) {
-    entry.neighbours.push_back(
-        {neighbour.id, neighbour.label, neighbour.distance});
-  }
+  entry.neighbours = NeighboursOf(result.neighbours);
   entry.key = DoubtKey(result, doubt);
   entry.cloud = std::move(cloud);
   return entry;

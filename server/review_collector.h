@@ -70,6 +70,9 @@ class ReviewCollector {
   // label, neighbours and view (the rest is the collector's or the
   // store's to set).
   void Keep(storage::ReviewEntry entry);
+  // The neighbours as an entry keeps them.
+  static std::vector<storage::ReviewNeighbour> NeighboursOf(
+      const std::vector<Neighbour>& neighbours);
   // A recognition's entry, `robot` answered: reason, usefulness and key
   // from its doubt (DoubtOf, DoubtKey).
   static storage::ReviewEntry EntryOf(const std::string& robot,

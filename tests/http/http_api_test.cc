@@ -678,6 +678,79 @@ TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
   EXPECT_EQ(InstanceCount(), before);
 }
 
+// Issue 45 §4: the review queue over HTTP, as over gRPC.
+TEST_F(HttpApiTest, TheReviewQueueIsListedShownAndAnsweredOnce) {
+  Start();
+  for (const char* category : {"cocacola", "pepsi", "cup"}) {
+    ASSERT_TRUE(grpc_->Teach(category, SampleCloud(category, 0)).ok());
+  }
+  ASSERT_EQ(PostFile("/v1/recognize", SamplePath("pepsi", 1))->status, 200);
+  json listed;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline) {
+    listed = Body(http_->Get("/v1/review?limit=5"));
+    if (!listed["entries"].empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(listed["entries"].size(), 1u) << listed;
+  const json& entry = listed["entries"][0];
+  EXPECT_EQ(entry["robot_id"], "console");
+  EXPECT_EQ(entry["reason"], "small-margin");
+  EXPECT_EQ(entry["action"], "pending");
+  EXPECT_FALSE(entry.contains("cloud"));
+  const std::string path =
+      absl::StrCat("/v1/review/", entry["entry_id"].get<int64_t>());
+  const json shown = Body(http_->Get(path));
+  ASSERT_TRUE(shown.contains("cloud")) << shown;
+  EXPECT_EQ(shown["cloud"]["xyz"].size(),
+            3 * shown["point_count"].get<size_t>());
+
+  // Bad answers name the problem and change nothing.
+  const int64_t before = InstanceCount();
+  struct Case {
+    std::string method, path;
+    int status;
+    std::string message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"POST", path + "?action=maybe", 400, "action"},
+           {"POST", path + "?action=confirm&label=cup", 400, "label"},
+           {"POST", path + "?action=correct", 400, "label"},
+           {"POST", path + "?action=skip&colour=red", 400, "colour"},
+           {"POST", "/v1/review/abc?action=skip", 400, "review entry id"},
+           {"GET", "/v1/review/98765", 404, "98765"},
+           {"DELETE", path, 405, "GET, POST"},
+           {"GET", "/v1/review?limit=101", 400, "limit"},
+           {"GET", "/v1/review?answered=2", 400, "answered"}}) {
+    httplib::Result result = c.method == "GET"    ? http_->Get(c.path)
+                             : c.method == "POST" ? http_->Post(c.path, "", "")
+                                                  : http_->Delete(c.path);
+    ASSERT_TRUE(result) << c.path;
+    EXPECT_EQ(result->status, c.status)
+        << c.method << " " << c.path << ": " << result->body;
+    EXPECT_NE(result->body.find(c.message), std::string::npos)
+        << c.method << " " << c.path << ": " << result->body;
+  }
+  EXPECT_EQ(InstanceCount(), before);
+
+  // Corrected once: its view taught; a second answer refused, saying by
+  // whom.
+  httplib::Result corrected =
+      http_->Post(path + "?action=correct&label=fanta", "", "");
+  ASSERT_EQ(corrected->status, 200) << corrected->body;
+  const int64_t taught = Body(corrected)["instance_id"];
+  EXPECT_EQ(grpc_->GetInstance(taught)->label(), "fanta");
+  EXPECT_EQ(InstanceCount(), before + 1);
+  httplib::Result again = http_->Post(path + "?action=skip", "", "");
+  EXPECT_EQ(Body(again)["error"]["code"], "FAILED_PRECONDITION") << again->body;
+  EXPECT_NE(again->body.find("console"), std::string::npos) << again->body;
+  const json answered = Body(http_->Get("/v1/review?answered=1"));
+  ASSERT_EQ(answered["entries"].size(), 1u);
+  EXPECT_EQ(answered["entries"][0]["answered_label"], "fanta");
+  EXPECT_EQ(answered["entries"][0]["instance_id"], taught);
+}
+
 TEST_F(HttpApiTest, BadRequestsNameTheProblemAndChangeNothing) {
   Start();
   ASSERT_EQ(PostFile("/v1/teach?label=cup", SamplePath("cup", 0))->status, 200);
