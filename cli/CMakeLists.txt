@@ -63,6 +63,12 @@ target_link_libraries(objmem-lab PRIVATE objmem_recognition_flags
   objmem_scene_flags objmem_tracking_flags objmem_credential_options objmem_client
   objmem_evaluation objmem_cloud_io objmem_memory
   nlohmann_json::nlohmann_json absl::strings)
+# The verbs' sources each compile the same inline code (CLI11's, the JSON
+# library's, the client's gRPC and protobuf): compiled in batches, each
+# binary compiles it a few times, not once per verb (BENCHMARKS.md, "The
+# command line's sources in batches").
+set_target_properties(objmem objmem-lab PROPERTIES UNITY_BUILD ON
+  UNITY_BUILD_BATCH_SIZE 4)
 # Both in client/ of the build, as installed side by side; the plotting
 # script is in ../share/objmem from objmem-lab (plot_script.cc finds it).
 set_target_properties(objmem objmem-lab PROPERTIES RUNTIME_OUTPUT_DIRECTORY

@@ -24,6 +24,10 @@ add_library(objmem_server
   write_pipeline.cc
 )
 objmem_room(objmem_server server)
+# Its sources share the gRPC, protobuf and Abseil inline code: compiled in
+# batches (BENCHMARKS.md, "The command line's sources in batches").
+set_target_properties(objmem_server PROPERTIES UNITY_BUILD ON
+  UNITY_BUILD_BATCH_SIZE 5)
 target_link_libraries(objmem_server
   PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto
     objmem_scene_options_proto objmem_tracking objmem_tracking_options_proto
