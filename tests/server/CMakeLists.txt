@@ -32,7 +32,7 @@ objmem_test(write_pipeline_test write_pipeline_test.cc objmem_server
 
 objmem_test(auth_unit_test auth_unit_test.cc objmem_server)
 target_sources(auth_unit_test PRIVATE audit_keeper_test.cc
-  fair_queue_test.cc robot_admission_test.cc)
+  fair_queue_test.cc review_collector_test.cc robot_admission_test.cc)
 
 objmem_test(applied_version_test applied_version_test.cc objmem_server)
 
