@@ -7,12 +7,7 @@
 namespace objmem::storage {
 namespace {
 
-constexpr const char* kColumns =
-    "id, unix_micros, robot_id, replica_id, reason, usefulness_ppm, label, "
-    "neighbours, key, point_count, action, answered_label, "
-    "answered_robot_id, answered_token_id, answered_unix_micros, instance_id";
-
-// Row r of kColumns (and the cloud's two after them, `with_cloud`).
+// Row r of kReviewColumns (and the cloud's two after them, `with_cloud`).
 absl::StatusOr<ReviewEntry> EntryOf(const PostgresResult& rows, int r,
                                     bool with_cloud) {
   ReviewEntry entry;
@@ -135,7 +130,7 @@ absl::StatusOr<double> PostgresReviewQueue::Insert(
 absl::StatusOr<std::vector<ReviewEntry>> PostgresReviewQueue::Select(
     const ReviewQuery& query) {
   absl::StatusOr<PostgresResult> rows = db_->Query(
-      absl::StrCat("SELECT ", kColumns, " FROM review WHERE ",
+      absl::StrCat("SELECT ", kReviewColumns, " FROM review WHERE ",
                    query.answered
                        ? "action <> 0 ORDER BY answered_unix_micros DESC, "
                          "id DESC"
@@ -155,7 +150,7 @@ absl::StatusOr<std::vector<ReviewEntry>> PostgresReviewQueue::Select(
 absl::StatusOr<std::optional<ReviewEntry>> PostgresReviewQueue::SelectOne(
     int64_t id) {
   absl::StatusOr<PostgresResult> rows = db_->Query(
-      absl::StrCat("SELECT ", kColumns,
+      absl::StrCat("SELECT ", kReviewColumns,
                    ", cloud_xyz, cloud_rgb FROM review WHERE id = $1"),
       PostgresParams().Int(id));
   if (!rows.ok()) return rows.status();

@@ -78,6 +78,13 @@ struct ReviewAnswer {
   int64_t unix_micros = 0;
 };
 
+// The review table's columns as both backends read an entry, in order
+// (the cloud's two come after them where the entry has its view).
+inline constexpr const char* kReviewColumns =
+    "id, unix_micros, robot_id, replica_id, reason, usefulness_ppm, label, "
+    "neighbours, key, point_count, action, answered_label, "
+    "answered_robot_id, answered_token_id, answered_unix_micros, instance_id";
+
 struct ReviewQuery {
   // false: the pending entries, most useful first; true: the answered,
   // latest answer first.

@@ -7,12 +7,7 @@
 namespace objmem::storage {
 namespace {
 
-constexpr const char* kColumns =
-    "id, unix_micros, robot_id, replica_id, reason, usefulness_ppm, label, "
-    "neighbours, key, point_count, action, answered_label, "
-    "answered_robot_id, answered_token_id, answered_unix_micros, instance_id";
-
-// A row of kColumns (and the cloud's two after them, `with_cloud`).
+// A row of kReviewColumns (and the cloud's two after them, `with_cloud`).
 absl::StatusOr<ReviewEntry> EntryOf(const SqliteStatement& row,
                                     bool with_cloud) {
   ReviewEntry entry;
@@ -160,7 +155,7 @@ absl::Status SqliteReviewQueue::Trim(bool answered, int capacity) {
 absl::StatusOr<std::vector<ReviewEntry>> SqliteReviewQueue::Select(
     const ReviewQuery& query) {
   absl::StatusOr<SqliteStatement> select = SqliteStatement::Prepare(
-      *db_, absl::StrCat("SELECT ", kColumns, " FROM review WHERE ",
+      *db_, absl::StrCat("SELECT ", kReviewColumns, " FROM review WHERE ",
                          query.answered
                              ? "action <> 0 ORDER BY answered_unix_micros "
                                "DESC, id DESC"
@@ -182,7 +177,7 @@ absl::StatusOr<std::vector<ReviewEntry>> SqliteReviewQueue::Select(
 absl::StatusOr<std::optional<ReviewEntry>> SqliteReviewQueue::SelectOne(
     int64_t id) {
   absl::StatusOr<SqliteStatement> select = SqliteStatement::Prepare(
-      *db_, absl::StrCat("SELECT ", kColumns,
+      *db_, absl::StrCat("SELECT ", kReviewColumns,
                          ", cloud_xyz, cloud_rgb FROM review WHERE id = ?1"));
   if (!select.ok()) return select.status();
   select->BindInt(1, id);

@@ -78,6 +78,24 @@ def red_box_pcd(path, seed):
     coloured_box_pcd(path, seed, [((220, 30, 30), 1)])
 
 
+def lit_pixels(browser, canvas_id):
+    """Pixels of the canvas `canvas_id` that are not the background."""
+    return browser.execute_script("""
+        const source = document.getElementById(arguments[0]);
+        const copy = document.createElement('canvas');
+        copy.width = source.width; copy.height = source.height;
+        const context = copy.getContext('2d');
+        context.drawImage(source, 0, 0);
+        const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
+        let lit = 0;
+        for (let i = 0; i < pixels.length; i += 4) {
+          const background = Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
+                             Math.abs(pixels[i + 2] - 33);
+          if (background > 12) ++lit;
+        }
+        return lit;""", canvas_id)
+
+
 class Server:
     """objmem-server with its HTTP front door, on OS-chosen loopback ports."""
 
@@ -173,20 +191,7 @@ class ConsoleTest(BrowserTest):
 
     def canvas_lit_pixels(self):
         """Pixels of #instance-view that are not the background."""
-        return self.browser.execute_script("""
-            const source = document.getElementById('instance-view');
-            const copy = document.createElement('canvas');
-            copy.width = source.width; copy.height = source.height;
-            const context = copy.getContext('2d');
-            context.drawImage(source, 0, 0);
-            const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
-            let lit = 0;
-            for (let i = 0; i < pixels.length; i += 4) {
-              const background = Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
-                                 Math.abs(pixels[i + 2] - 33);
-              if (background > 12) ++lit;
-            }
-            return lit;""")
+        return lit_pixels(self.browser, "instance-view")
 
     def test_1_overview_lists_the_imported_categories(self):
         self.open_console()
@@ -587,19 +592,7 @@ class ReviewConsoleTest(BrowserTest):
                          pending[0]["label"])
         self.assertEqual(len(self.browser.find_elements(By.CSS_SELECTOR,
                                                         "#review-neighbours li")), 5)
-        lit = self.browser.execute_script("""
-            const source = document.getElementById('review-view');
-            const copy = document.createElement('canvas');
-            copy.width = source.width; copy.height = source.height;
-            const context = copy.getContext('2d');
-            context.drawImage(source, 0, 0);
-            const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
-            let lit = 0;
-            for (let i = 0; i < pixels.length; i += 4) {
-              if (Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
-                  Math.abs(pixels[i + 2] - 33) > 12) ++lit;
-            }
-            return lit;""")
+        lit = lit_pixels(self.browser, "review-view")
         self.assertGreater(lit, 100)
 
         # Key c confirms: its view taught under the answer, by the console.
