@@ -93,12 +93,13 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
   experiment.reviewer = reviewer;
   experiment.initial_categories = options.initial_categories;
   const Provenance provenance{"reviewer", 0, LearningEvent::kTeach};
+  // A view's true label, which every answer is taught under.
+  const auto truth = [&](size_t view) -> const std::string& {
+    return dataset
+        .categories[static_cast<size_t>(dataset.category_of_view[view])];
+  };
   const auto teach = [&](size_t view) {
-    return memory
-        .Teach(dataset.categories[static_cast<size_t>(
-                   dataset.category_of_view[view])],
-               views[view], provenance)
-        .status();
+    return memory.Teach(truth(view), views[view], provenance).status();
   };
   for (size_t rank = 0; rank < category_count; ++rank) {
     std::vector<size_t>& list = of_category[order[rank]];
@@ -123,10 +124,7 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
     for (size_t view : test) {
       absl::StatusOr<RecognitionResult> result = memory.Recognize(views[view]);
       if (!result.ok()) return result.status();
-      right +=
-          result->label ==
-          dataset
-              .categories[static_cast<size_t>(dataset.category_of_view[view])];
+      right += result->label == truth(view);
     }
     return test.empty() ? 0.0 : static_cast<double>(right) / test.size();
   };
@@ -150,10 +148,8 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
       seen.doubt = DoubtOf(*result);
       if (seen.doubt) {
         seen.key = DoubtKey(*result, *seen.doubt);
-        experiment.doubts.emplace_back(
-            seen.doubt->usefulness,
-            seen.answer != dataset.categories[static_cast<size_t>(
-                               dataset.category_of_view[seen.view])]);
+        experiment.doubts.emplace_back(seen.doubt->usefulness,
+                                       seen.answer != truth(seen.view));
       }
     }
     // Whom the reviewer answers.
@@ -188,18 +184,15 @@ absl::StatusOr<ReviewExperiment> RunReviewExperiment(
       }
       case Reviewer::kTeacher:
         for (const Seen& seen : round) {
-          if (seen.answer != dataset.categories[static_cast<size_t>(
-                                 dataset.category_of_view[seen.view])]) {
+          if (seen.answer != truth(seen.view)) {
             answered.push_back(&seen);
           }
         }
         break;
     }
     for (const Seen* seen : answered) {
-      const std::string& truth = dataset.categories[static_cast<size_t>(
-          dataset.category_of_view[seen->view])];
       ++totals.answers;
-      totals.corrections += seen->answer != truth;
+      totals.corrections += seen->answer != truth(seen->view);
       if (absl::Status taught = teach(seen->view); !taught.ok()) return taught;
     }
     absl::StatusOr<double> now = accuracy();

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -346,18 +347,20 @@ absl::StatusOr<ApiResponse> JsonApi::AnswerReview(const ApiRequest& request,
   if (!entry_id.ok()) return entry_id.status();
   v1::AnswerReviewRequest answer;
   answer.set_entry_id(*entry_id);
+  // The proto's own names, lower case and without their prefix (as
+  // ReviewEntry.action answers them).
   const std::string action = query->Text("action").value_or("");
-  if (action == "confirm") {
-    answer.set_action(v1::REVIEW_ACTION_CONFIRM);
-  } else if (action == "correct") {
-    answer.set_action(v1::REVIEW_ACTION_CORRECT);
-  } else if (action == "skip") {
-    answer.set_action(v1::REVIEW_ACTION_SKIP);
-  } else {
+  v1::ReviewAction code = v1::REVIEW_ACTION_UNSPECIFIED;
+  if (action != absl::AsciiStrToLower(action) ||
+      !v1::ReviewAction_Parse(
+          absl::StrCat("REVIEW_ACTION_", absl::AsciiStrToUpper(action)),
+          &code) ||
+      code == v1::REVIEW_ACTION_UNSPECIFIED) {
     return absl::InvalidArgumentError(
         absl::StrCat("action is '", action.substr(0, 32),
                      "'; it must be confirm, correct or skip"));
   }
+  answer.set_action(code);
   answer.set_label(query->Text("label").value_or(""));
   absl::StatusOr<v1::AnswerReviewResponse> answered =
       Call(&v1::PerceptualMemory::Stub::AnswerReview, answer, request);

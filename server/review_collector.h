@@ -47,8 +47,9 @@ inline constexpr size_t kMaxPendingReviews = 256;
 // set every write_interval in one transaction. A failed offer is dropped (the
 // fleet's next answers replace it) and logged once until one succeeds.
 //
-// Thread-safe. Consider costs an atomic read for an answer not worth
-// keeping, and never waits on the database.
+// Thread-safe. Sample and Wanted cost an atomic each (a recognition not
+// sampled, or not worth keeping, costs nothing more), Keep a copy under the
+// collector's mutex; none waits on the database.
 class ReviewCollector {
  public:
   // Starts the offering thread; `queue` must outlive the collector.

@@ -74,7 +74,8 @@ class TrackingSessions {
   // `scenes` and `sightings` must outlive the sessions; `recognition` is
   // the memory's options (its distance compares views); `defaults` must be
   // valid (ValidateTrackerOptions). `doubtful`, when set, is called after a
-  // frame, outside the session's lock, for each of its doubtful tracks.
+  // frame, for each of its doubtful tracks, on the thread that finished the
+  // frame (as `done`), outside the session's lock; it must not block.
   TrackingSessions(SceneRecognizer& scenes, SightingRecorder& sightings,
                    const RecognitionOptions& recognition, SessionLimits limits,
                    const TrackerOptions& defaults,

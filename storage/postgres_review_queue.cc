@@ -78,19 +78,8 @@ absl::StatusOr<double> PostgresReviewQueue::Insert(
     std::span<const ReviewEntry> entries, int capacity) {
   std::vector<PostgresStatement> statements;
   for (const ReviewEntry& entry : entries) {
-    // One pending entry per key: the more useful stays.
     statements.push_back(
-        {"INSERT INTO review(unix_micros, robot_id, replica_id, reason, "
-         "usefulness_ppm, label, neighbours, key, point_count, cloud_xyz, "
-         "cloud_rgb) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) "
-         "ON CONFLICT (key) WHERE action = 0 DO UPDATE SET "
-         "unix_micros = excluded.unix_micros, robot_id = excluded.robot_id, "
-         "replica_id = excluded.replica_id, reason = excluded.reason, "
-         "usefulness_ppm = excluded.usefulness_ppm, label = excluded.label, "
-         "neighbours = excluded.neighbours, "
-         "point_count = excluded.point_count, "
-         "cloud_xyz = excluded.cloud_xyz, cloud_rgb = excluded.cloud_rgb "
-         "WHERE review.usefulness_ppm < excluded.usefulness_ppm",
+        {kReviewUpsert,
          PostgresParams()
              .Int(entry.unix_micros)
              .Text(entry.robot_id)
@@ -112,10 +101,7 @@ absl::StatusOr<double> PostgresReviewQueue::Insert(
       {"DELETE FROM review WHERE id IN (SELECT id FROM review WHERE "
        "action <> 0 ORDER BY answered_unix_micros DESC, id DESC OFFSET $1)",
        PostgresParams().Int(capacity)});
-  statements.push_back(
-      {"SELECT count(*), coalesce(min(usefulness_ppm), 0)::bigint "
-       "FROM review WHERE action = 0",
-       PostgresParams()});
+  statements.push_back({kReviewFloor, PostgresParams()});
   absl::StatusOr<std::vector<PostgresResult>> results =
       db_->Transaction(statements);
   if (!results.ok()) return results.status();
@@ -162,19 +148,14 @@ absl::StatusOr<std::optional<ReviewEntry>> PostgresReviewQueue::SelectOne(
 
 absl::StatusOr<bool> PostgresReviewQueue::MarkAnswered(
     const ReviewAnswer& answer) {
-  absl::StatusOr<PostgresResult> updated = db_->Query(
-      "UPDATE review SET action = $2, answered_label = $3, "
-      "answered_robot_id = $4, answered_token_id = $5, "
-      "answered_unix_micros = $6 WHERE id = $1 AND action = 0",
-      PostgresParams()
-          .Int(answer.entry_id)
-          .Int(static_cast<int64_t>(answer.action))
-          .Text(answer.label)
-          .Text(answer.requester.robot_id)
-          .Text(answer.requester.token_id)
-          .Int(answer.unix_micros));
-  if (!updated.ok()) return updated.status();
-  return updated->affected() == 1;
+  // objmem_answer_review refuses an entry that is not pending (SQLSTATE
+  // 23514), the only refusal it has: that is a false here.
+  PostgresStatement statement = AnswerReviewStatement(answer, 0);
+  absl::StatusOr<PostgresResult> answered =
+      db_->Query(statement.sql, std::move(statement.params));
+  if (absl::IsFailedPrecondition(answered.status())) return false;
+  if (!answered.ok()) return answered.status();
+  return true;
 }
 
 }  // namespace objmem::storage

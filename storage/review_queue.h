@@ -85,6 +85,25 @@ inline constexpr const char* kReviewColumns =
     "neighbours, key, point_count, action, answered_label, "
     "answered_robot_id, answered_token_id, answered_unix_micros, instance_id";
 
+// Offer's SQL, the same in both backends (SQLite numbers $1 to $11 in the
+// order they first appear, as PostgreSQL does): an entry inserted, or
+// replacing the pending one of its key when more useful (kept otherwise);
+// then the pending count and the least usefulness among them.
+inline constexpr const char* kReviewUpsert =
+    "INSERT INTO review(unix_micros, robot_id, replica_id, reason, "
+    "usefulness_ppm, label, neighbours, key, point_count, cloud_xyz, "
+    "cloud_rgb) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) "
+    "ON CONFLICT (key) WHERE action = 0 DO UPDATE SET "
+    "unix_micros = excluded.unix_micros, robot_id = excluded.robot_id, "
+    "replica_id = excluded.replica_id, reason = excluded.reason, "
+    "usefulness_ppm = excluded.usefulness_ppm, label = excluded.label, "
+    "neighbours = excluded.neighbours, point_count = excluded.point_count, "
+    "cloud_xyz = excluded.cloud_xyz, cloud_rgb = excluded.cloud_rgb "
+    "WHERE review.usefulness_ppm < excluded.usefulness_ppm";
+inline constexpr const char* kReviewFloor =
+    "SELECT count(*), coalesce(min(usefulness_ppm), 0) FROM review "
+    "WHERE action = 0";
+
 struct ReviewQuery {
   // false: the pending entries, most useful first; true: the answered,
   // latest answer first.

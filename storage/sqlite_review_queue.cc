@@ -79,32 +79,10 @@ absl::StatusOr<double> SqliteReviewQueue::Insert(
   absl::StatusOr<SqliteTransaction> transaction =
       SqliteTransaction::Begin(*db_);
   if (!transaction.ok()) return transaction.status();
-  absl::StatusOr<SqliteStatement> same_key = SqliteStatement::Prepare(
-      *db_,
-      "SELECT id, usefulness_ppm FROM review WHERE action = 0 AND key = ?1");
-  if (!same_key.ok()) return same_key.status();
-  absl::StatusOr<SqliteStatement> remove =
-      SqliteStatement::Prepare(*db_, "DELETE FROM review WHERE id = ?1");
-  if (!remove.ok()) return remove.status();
-  absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
-      *db_,
-      "INSERT INTO review(unix_micros, robot_id, replica_id, reason, "
-      "usefulness_ppm, label, neighbours, key, point_count, cloud_xyz, "
-      "cloud_rgb) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+  absl::StatusOr<SqliteStatement> insert =
+      SqliteStatement::Prepare(*db_, kReviewUpsert);
   if (!insert.ok()) return insert.status();
   for (const ReviewEntry& entry : entries) {
-    same_key->BindText(1, entry.key);
-    absl::StatusOr<bool> found = same_key->Step();
-    if (!found.ok()) return found.status();
-    const bool keep_old =
-        *found && same_key->ColumnInt(1) >= UsefulnessPpm(entry.usefulness);
-    const int64_t old_id = *found ? same_key->ColumnInt(0) : 0;
-    same_key->Reset();
-    if (keep_old) continue;
-    if (old_id != 0) {
-      remove->BindInt(1, old_id);
-      if (absl::Status run = remove->Run(); !run.ok()) return run;
-    }
     insert->BindInt(1, entry.unix_micros);
     insert->BindText(2, entry.robot_id);
     insert->BindText(3, entry.replica_id);
@@ -124,10 +102,8 @@ absl::StatusOr<double> SqliteReviewQueue::Insert(
   if (absl::Status trimmed = Trim(true, capacity); !trimmed.ok()) {
     return trimmed;
   }
-  absl::StatusOr<SqliteStatement> floor = SqliteStatement::Prepare(
-      *db_,
-      "SELECT count(*), coalesce(min(usefulness_ppm), 0) FROM review "
-      "WHERE action = 0");
+  absl::StatusOr<SqliteStatement> floor =
+      SqliteStatement::Prepare(*db_, kReviewFloor);
   if (!floor.ok()) return floor.status();
   absl::StatusOr<bool> row = floor->Step();
   if (!row.ok()) return row.status();

@@ -468,10 +468,11 @@ class MemoryClient:
         "skip". A confirm or correct teaches the entry's view and returns
         the instance stored (0 for a skip). Another reviewer's answer first
         is FAILED_PRECONDITION naming who answered."""
-        actions = {"confirm": pb.REVIEW_ACTION_CONFIRM, "correct": pb.REVIEW_ACTION_CORRECT,
-                   "skip": pb.REVIEW_ACTION_SKIP}
-        if action not in actions:
+        # The proto's own names, lower case and without their prefix.
+        name = "REVIEW_ACTION_" + action.upper()
+        if (action != action.lower() or action == "unspecified"
+                or name not in pb.ReviewAction.keys()):
             raise ValueError(f"action is {action!r}; it must be confirm, correct or skip")
-        request = pb.AnswerReviewRequest(entry_id=entry_id, action=actions[action],
+        request = pb.AnswerReviewRequest(entry_id=entry_id, action=pb.ReviewAction.Value(name),
                                          label=label.encode())
         return self._rpc("AnswerReview", request).instance_id
