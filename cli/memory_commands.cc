@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -57,10 +58,18 @@ void PrintScene(const std::string& file, const v1::RecognizeSceneResponse& r,
                 bool points) {
   if (r.has_plane()) {
     const auto& c = r.plane().coefficients();
-    std::printf("%s\tplane %.3f %.3f %.3f %.3f\t%lld points\t%d objects\n",
-                file.c_str(), c.Get(0), c.Get(1), c.Get(2), c.Get(3),
-                static_cast<long long>(r.plane().inlier_count()),
-                r.objects_size());
+    // The table's spread about its plane (which sets the band's floor),
+    // its least and most over the ranges it was seen at.
+    const auto& spread = r.plane().noise().spread();
+    const auto [least, most] =
+        std::minmax_element(spread.begin(), spread.end());
+    std::printf(
+        "%s\tplane %.3f %.3f %.3f %.3f\t%lld points\tspread %.2f to %.2f "
+        "mm\t%d objects\n",
+        file.c_str(), c.Get(0), c.Get(1), c.Get(2), c.Get(3),
+        static_cast<long long>(r.plane().inlier_count()),
+        spread.empty() ? 0.0 : 1000 * *least,
+        spread.empty() ? 0.0 : 1000 * *most, r.objects_size());
   } else {
     std::printf("%s\tno plane\n", file.c_str());
   }

@@ -25,6 +25,7 @@ struct SceneArguments {
   int objects = 3;
   std::vector<double> gaps = {0.05};
   bool edge = false;
+  double sensor_noise = 1;
   int folds = 10;
   uint64_t seed = 1;
   std::unique_ptr<RecognitionFlags> recognition;
@@ -129,6 +130,7 @@ int RunScenes(const SceneArguments& args) {
   options.objects = args.objects;
   options.folds = args.folds;
   options.rendering.seed = args.seed;
+  options.rendering.sensor.noise = args.sensor_noise;
   options.segmentation = *segmentation;
   options.recognition = recognition->front();
 
@@ -244,6 +246,11 @@ void AddSceneEvaluationCommand(CLI::App& evaluate, std::function<int()>& run) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--edge", args->edge,
                 "also a row along the table's front edge (at the last gap)");
+  cmd->add_option("--sensor-noise", args->sensor_noise,
+                  "the rendered depth noise in Kinects (Nguyen et al. 2012's "
+                  "model times this; 0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--folds", args->folds, "k")
       ->capture_default_str()
       ->check(CLI::Range(2, 100));

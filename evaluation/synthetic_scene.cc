@@ -138,6 +138,11 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
     return absl::InvalidArgumentError(absl::StrCat(
         "gap is ", options.gap, "; it must be a finite value >= 0 (metres)"));
   }
+  if (!(options.sensor.noise >= 0) || !std::isfinite(options.sensor.noise)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("sensor.noise is ", options.sensor.noise,
+                     "; it must be a finite value >= 0 (Kinects)"));
+  }
   if (!options.positions.empty() && options.positions.size() != views.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("positions has ", options.positions.size(), " for ",
@@ -326,9 +331,9 @@ absl::StatusOr<SyntheticScene> RenderSyntheticScene(
       continue;
     }
     double z = depth[p];
-    if (sensor.noise) {
+    if (sensor.noise > 0) {
       const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-      z += sigma * unit_noise(random);
+      z += sensor.noise * sigma * unit_noise(random);
     }
     const int u = static_cast<int>(p % sensor.width);
     const int v = static_cast<int>(p / sensor.width);

@@ -14,12 +14,12 @@ namespace objmem {
 // A pinhole depth camera as the Kinect: 640 × 480, fx = fy = 525,
 // principal point (319.5, 239.5), depth noise growing with the square of
 // the distance (Nguyen, Izadi and Lovell 2012: σ = 1.2 mm + 1.9 mm ·
-// (z − 0.4 m)²).
+// (z − 0.4 m)²), times `noise` (0: none; 2: a camera twice as noisy).
 struct SensorModel {
   int width = 640;
   int height = 480;
   double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
-  bool noise = true;
+  double noise = 1;
 };
 
 struct SyntheticSceneOptions {
@@ -72,8 +72,8 @@ struct SyntheticScene {
 // are the views' own; table and floor are grey. Deterministic in `seed`
 // (the row's jitter and the depth noise).
 //
-// InvalidArgument when a view has no points, for a negative gap, or for
-// positions that are not one per view.
+// InvalidArgument when a view has no points, for a negative gap or sensor
+// noise, or for positions that are not one per view.
 absl::StatusOr<SyntheticScene> RenderSyntheticScene(
     const std::vector<const PointCloud*>& views,
     const SyntheticSceneOptions& options);

@@ -287,6 +287,9 @@ json SceneToJson(const v1::RecognizeSceneResponse& scene) {
     }
     out["plane"] = {{"coefficients", Array(scene.plane().coefficients())},
                     {"inlier_count", scene.plane().inlier_count()},
+                    {"noise",
+                     {{"band", scene.plane().noise().band()},
+                      {"spread", Array(scene.plane().noise().spread())}}},
                     {"hull", std::move(hull)}};
   }
   for (const v1::SceneObject& object : scene.objects()) {

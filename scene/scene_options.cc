@@ -27,6 +27,13 @@ const SceneOptionField kFields[] = {
      "degrees", "with --up: the table's largest tilt"},
     {"min_height", Kind::kReal, &SceneOptions::min_height, nullptr, nullptr, 0,
      false, kNoLimit, "metres", "above the table where objects start"},
+    {"min_height_sigmas", Kind::kReal, &SceneOptions::min_height_sigmas,
+     nullptr, nullptr, 0, false, 100, "",
+     "the band's floor in spreads of the table about its plane, at each "
+     "point's range (0: min_height alone)"},
+    {"min_height_cap", Kind::kReal, &SceneOptions::min_height_cap, nullptr,
+     nullptr, 0, false, kNoLimit, "metres",
+     "the band's floor is never above this"},
     {"max_height", Kind::kReal, &SceneOptions::max_height, nullptr, nullptr, 0,
      true, kNoLimit, "metres", "above the table where objects end"},
     {"cluster_tolerance", Kind::kReal, &SceneOptions::cluster_tolerance,
@@ -103,10 +110,16 @@ absl::Status ValidateSceneOptions(const SceneOptions& options,
       return valid;
     }
   }
-  if (options.min_height >= options.max_height) {
+  if (options.min_height > options.min_height_cap) {
     return absl::InvalidArgumentError(absl::StrCat(
-        name("min_height"), " is ", options.min_height, "; it must be below ",
-        name("max_height"), " (", options.max_height, ")"));
+        name("min_height"), " is ", options.min_height, "; it must be at most ",
+        name("min_height_cap"), " (", options.min_height_cap, ")"));
+  }
+  if (options.min_height_cap >= options.max_height) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(name("min_height_cap"), " is ", options.min_height_cap,
+                     "; it must be below ", name("max_height"), " (",
+                     options.max_height, ")"));
   }
   if (options.voxel_size > options.cluster_tolerance) {
     return absl::InvalidArgumentError(absl::StrCat(

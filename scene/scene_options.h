@@ -40,9 +40,22 @@ struct SceneOptions {
   int min_plane_points = 10'000;
   // With `up`: the largest angle between the plane's normal and up.
   double max_plane_tilt_degrees = 15;
-  // The band above the plane objects stand in (metres, 0 <= min < max):
-  // 0.01 to 0.5 m as ORK's tabletop.
-  double min_height = 0.01;
+  // The band above the plane objects stand in (metres), up to 0.5 m as
+  // ORK's tabletop. Its floor follows the sensor: at a point's range it is
+  // min_height_sigmas times the table's own spread about its plane there
+  // (SupportPlane::noise), never below min_height and never above
+  // min_height_cap (0 <= min_height <= min_height_cap < max_height).
+  // Three spreads, the usual 3-sigma rule: 99.9 % of the table's voxels
+  // lie below it, the few above are scattered single voxels far below
+  // min_object_voxels, and a plate 1.9 cm high keeps all but its bottom
+  // 2–3 mm on a Kinect at 1 m. The cap is ORK's fixed centimetre, which
+  // left no spurious object on any sensor measured, so that a noisier
+  // camera than a Kinect loses nothing against it; min_height's 2 mm is a
+  // guard for noise-free frames (a simulator's), where the spread is nil.
+  // docs/RESULTS.md, "Objects that lie flat", has the evidence.
+  double min_height = 0.002;
+  double min_height_sigmas = 3;
+  double min_height_cap = 0.01;
   double max_height = 0.5;
   // Points of one object are closer than this to each other (metres, > 0):
   // 0.02 as PCL's cluster extraction tutorial.
@@ -109,7 +122,8 @@ using OptionNamer = std::function<std::string(std::string_view field)>;
 // InvalidArgument naming the option (as `name` spells it) and its limit,
 // e.g. "cluster_tolerance is -1; it must be a finite value > 0 (metres)":
 // each field's limits from SceneOptionFields, then the limits between
-// fields (min_height below max_height, voxel_size at most
+// fields (min_height at most min_height_cap, which is below max_height,
+// voxel_size at most
 // cluster_tolerance and at least max_range / 500, max_object_voxels at
 // least min_object_voxels).
 absl::Status ValidateSceneOptions(const SceneOptions& options,

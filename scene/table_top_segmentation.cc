@@ -96,13 +96,78 @@ PclScene ToPcl(const SceneCloud& scene, double max_range) {
   return out;
 }
 
-// A plane candidate: coefficients oriented up, its input points and the
-// voxels on it (which its hull is built from).
+// A plane candidate: coefficients oriented up, its input points, the
+// voxels on it (which its hull is built from) and their spread about it.
 struct PlaneCandidate {
   Eigen::Vector4f coefficients;
   int64_t inliers = 0;
   Cloud::Ptr hull_source{new Cloud};
+  HeightNoise noise;
 };
+
+// The fewest voxels a band of HeightNoise needs to be measured.
+constexpr size_t kMinNoiseVoxels = 30;
+
+// 1.4826 × the median absolute deviation of `heights` (which it reorders):
+// the standard deviation of Gaussian noise, unmoved by the minority of
+// voxels that are objects' bottoms rather than table.
+double RobustSpread(std::vector<double>& heights) {
+  const auto median_of = [](std::vector<double>& values) {
+    const auto middle = values.begin() + values.size() / 2;
+    std::nth_element(values.begin(), middle, values.end());
+    return *middle;
+  };
+  const double median = median_of(heights);
+  for (double& h : heights) h = std::abs(h - median);
+  return 1.4826 * median_of(heights);
+}
+
+// The table's HeightNoise from its voxels' ranges and heights.
+HeightNoise MeasureHeightNoise(const std::vector<double>& ranges,
+                               const std::vector<double>& heights) {
+  std::vector<std::vector<double>> bands;
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    const auto band = static_cast<size_t>(ranges[i] / HeightNoise::kBand);
+    if (band >= bands.size()) bands.resize(band + 1);
+    bands[band].push_back(heights[i]);
+  }
+  HeightNoise noise;
+  std::vector<bool> measured(bands.size(), false);
+  noise.spread.assign(bands.size(), 0);
+  for (size_t band = 0; band < bands.size(); ++band) {
+    if (bands[band].size() < kMinNoiseVoxels) continue;
+    noise.spread[band] = RobustSpread(bands[band]);
+    measured[band] = true;
+  }
+  // Each unmeasured band: the larger of its nearest measured neighbours.
+  std::vector<double> below(bands.size(), -1), above(bands.size(), -1);
+  for (size_t band = 0; band < bands.size(); ++band) {
+    if (measured[band])
+      below[band] = noise.spread[band];
+    else if (band > 0)
+      below[band] = below[band - 1];
+  }
+  for (size_t band = bands.size(); band-- > 0;) {
+    if (measured[band])
+      above[band] = noise.spread[band];
+    else if (band + 1 < bands.size())
+      above[band] = above[band + 1];
+  }
+  for (size_t band = 0; band < bands.size(); ++band) {
+    noise.spread[band] = std::max({below[band], above[band], 0.0});
+  }
+  if (std::find(measured.begin(), measured.end(), true) == measured.end()) {
+    noise.spread.clear();
+  }
+  return noise;
+}
+
+// The band's floor at `range`: the options' rule with the table's noise.
+double BandFloor(const SceneOptions& options, const HeightNoise& noise,
+                 double range) {
+  return std::clamp(options.min_height_sigmas * noise.At(range),
+                    options.min_height, options.min_height_cap);
+}
 
 // Orients the plane's normal up: along `up` when given, else toward the
 // sensor at the origin. False when `up` is given and the plane tilts more
@@ -140,8 +205,9 @@ Cloud::Ptr PlaneHull(const PlaneCandidate& plane) {
   return hull;
 }
 
-// The points in the prism above the hull, between min_height and
-// max_height (ExtractPolygonalPrismData, "above" toward its viewpoint).
+// The points in the prism above the hull, between min_height (the band's
+// lowest floor) and max_height (ExtractPolygonalPrismData, "above" toward
+// its viewpoint).
 pcl::Indices PrismPoints(const Cloud::Ptr& cloud, const pcl::IndicesPtr& among,
                          const Cloud::Ptr& hull, const PlaneCandidate& plane,
                          const SceneOptions& options) {
@@ -227,11 +293,13 @@ std::string PlaneReason(int64_t largest, size_t finite,
 std::string NoObjectReason(const KeptObjects& result,
                            const SceneOptions& options) {
   return absl::StrCat(
-      "no object on the plane: between min_height ", options.min_height,
-      " and max_height ", options.max_height, " m above it, ", result.too_small,
-      " clusters have fewer than min_object_voxels ", options.min_object_voxels,
-      " and ", result.too_large, " more than max_object_voxels ",
-      options.max_object_voxels);
+      "no object on the plane: between the floor (min_height_sigmas ",
+      options.min_height_sigmas, " × the table's spread, within min_height ",
+      options.min_height, " and min_height_cap ", options.min_height_cap,
+      " m) and max_height ", options.max_height, " m above it, ",
+      result.too_small, " clusters have fewer than min_object_voxels ",
+      options.min_object_voxels, " and ", result.too_large,
+      " more than max_object_voxels ", options.max_object_voxels);
 }
 
 // The scene thinned by VoxelGrid, remembering which voxel each input point
@@ -295,9 +363,17 @@ std::optional<PlaneCandidate> NextPlane(const PclScene& scene,
                            candidate.coefficients[3];
     if (std::abs(distance) <= options.plane_distance) ++candidate.inliers;
   }
+  std::vector<double> ranges, heights;
+  ranges.reserve(on_plane.indices.size());
+  heights.reserve(on_plane.indices.size());
   for (int i : on_plane.indices) {
-    candidate.hull_source->push_back((*voxels.cloud)[i]);
+    const pcl::PointXYZ& voxel = (*voxels.cloud)[i];
+    candidate.hull_source->push_back(voxel);
+    ranges.push_back(voxel.getVector3fMap().norm());
+    heights.push_back(normal.dot(voxel.getVector3fMap()) +
+                      candidate.coefficients[3]);
   }
+  candidate.noise = MeasureHeightNoise(ranges, heights);
   return candidate;
 }
 
@@ -313,6 +389,13 @@ std::vector<Cluster> ClustersOnPlane(const PclScene& scene,
   std::iota(all->begin(), all->end(), 0);
   pcl::IndicesPtr prism(
       new pcl::Indices(PrismPoints(voxels.cloud, all, hull, plane, options)));
+  const Eigen::Vector3f normal = plane.coefficients.head<3>();
+  const auto below_floor = [&](const pcl::PointXYZ& p) {
+    const Eigen::Vector3f at = p.getVector3fMap();
+    return normal.dot(at) + plane.coefficients[3] <
+           BandFloor(options, plane.noise, at.norm());
+  };
+  std::erase_if(*prism, [&](int v) { return below_floor((*voxels.cloud)[v]); });
   if (prism->empty()) return {};
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(
       new pcl::search::KdTree<pcl::PointXYZ>);
@@ -333,13 +416,14 @@ std::vector<Cluster> ClustersOnPlane(const PclScene& scene,
     clusters[c].voxels = found[c].indices.size();
     for (int v : found[c].indices) cluster_of[v] = static_cast<int>(c);
   }
-  const Eigen::Vector3f normal = plane.coefficients.head<3>();
   for (int i : *scene.finite) {
     const pcl::PointXYZ& p = (*scene.cloud)[i];
     const float height = normal.dot(p.getVector3fMap()) + plane.coefficients[3];
+    // Cheapest first: the band's widest bounds, then the point's voxel,
+    // then the floor at its range.
     if (height < options.min_height || height > options.max_height) continue;
     const int voxel = voxels.grid.getCentroidIndex(p);
-    if (voxel < 0 || cluster_of[voxel] < 0) continue;
+    if (voxel < 0 || cluster_of[voxel] < 0 || below_floor(p)) continue;
     clusters[cluster_of[voxel]].points.push_back(i);
   }
   return clusters;
@@ -350,6 +434,7 @@ SupportPlane SupportOf(const PlaneCandidate& plane, const Cloud& hull) {
   SupportPlane support;
   for (int c = 0; c < 4; ++c) support.coefficients[c] = plane.coefficients[c];
   support.inliers = plane.inliers;
+  support.noise = plane.noise;
   for (const pcl::PointXYZ& corner : hull) {
     support.hull.push_back({corner.x, corner.y, corner.z});
   }
@@ -408,6 +493,12 @@ TableTopSegmentation Segment(const PclScene& scene,
 }
 
 }  // namespace
+
+double HeightNoise::At(double range) const {
+  if (spread.empty()) return 0;
+  const auto band = static_cast<size_t>(std::max(range, 0.0) / kBand);
+  return spread[std::min(band, spread.size() - 1)];
+}
 
 absl::StatusOr<TableTopSegmentation> SegmentTableTop(
     const SceneCloud& scene, const SceneOptions& options) {

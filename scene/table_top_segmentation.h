@@ -13,6 +13,24 @@
 
 namespace objmem {
 
+// How far the table's surface strays from its plane as the sensor sees it,
+// by range (metres from the sensor), in bands of kBand: the robust spread
+// (1.4826 × the median absolute deviation, so that the objects' bottoms on
+// the table do not count) of the table's voxels about the plane in each.
+// It grows with range on every depth camera (a Kinect's σ with the square
+// of depth, Nguyen et al. 2012; a stereo camera's as z² / (focal length ×
+// baseline)), and faster where the table is seen at a grazing angle, at
+// its far edge; measured band by band, it needs no sensor model. A band
+// with fewer than 30 voxels takes the larger spread of its nearest
+// measured bands on either side; ranges beyond the measured ones take the
+// nearest's.
+struct HeightNoise {
+  static constexpr double kBand = 0.1;  // metres of range
+  std::vector<double> spread;           // metres, band i from i·kBand
+  // The spread at `range`; 0 when nothing was measured.
+  double At(double range) const;
+};
+
 // The plane the objects stand on, in the sensor frame.
 struct SupportPlane {
   // a b c d of a·x + b·y + c·z + d = 0 with (a, b, c) of unit length and
@@ -22,6 +40,10 @@ struct SupportPlane {
   int64_t inliers = 0;
   // Its convex hull, the corners in order around it, on the plane.
   std::vector<std::array<float, 3>> hull;
+  // The spread of its voxels about it, which sets the band's floor:
+  // objects start at min_height_sigmas × noise.At(range), clamped to
+  // [min_height, min_height_cap].
+  HeightNoise noise;
 };
 
 // How long each step took (milliseconds).
@@ -56,11 +78,13 @@ struct TableTopSegmentation {
 // step each: VoxelGrid (voxel_size); SACSegmentation for the largest plane
 // (a perpendicular-plane model with `up`), tried again on the rest when
 // nothing stands on it, up to three planes; its ConvexHull;
-// ExtractPolygonalPrismData for the voxels between min_height and
-// max_height above the hull; EuclideanClusterExtraction of those. Each
-// object keeps every input point of its voxels that lies in the band.
-// Organized and unorganized frames take this one path: on a real 640 × 480
-// frame it is ten times faster than PCL's organized pipeline
+// the table's HeightNoise from its voxels; ExtractPolygonalPrismData for
+// the voxels between the band's floor and max_height above the hull (the
+// floor at each voxel's range: min_height_sigmas × sigma(range) clamped
+// to [min_height, min_height_cap]); EuclideanClusterExtraction of those. Each
+// object keeps every input point of its voxels that lies in the band at its
+// range. Organized and unorganized frames take this one path: on a real 640 ×
+// 480 frame it is ten times faster than PCL's organized pipeline
 // (integral-image normals, OrganizedMultiPlaneSegmentation, organized
 // connected components), which also splits an object wherever a hole of
 // NaN pixels crosses it (BENCHMARKS.md, "Scenes").

@@ -145,6 +145,9 @@ void DetectedSceneToProto(const DetectedScene& scene, bool include_points,
     plane.mutable_coefficients()->Assign(found.plane->coefficients.begin(),
                                          found.plane->coefficients.end());
     plane.set_inlier_count(found.plane->inliers);
+    plane.mutable_noise()->set_band(HeightNoise::kBand);
+    plane.mutable_noise()->mutable_spread()->Assign(
+        found.plane->noise.spread.begin(), found.plane->noise.spread.end());
     for (const auto& corner : found.plane->hull) {
       SetVector(corner, *plane.add_hull());
     }

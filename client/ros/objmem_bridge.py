@@ -226,6 +226,9 @@ class Bridge:
         if answer.HasField("plane"):
             result["plane"] = {"coefficients": list(answer.plane.coefficients),
                                "inlier_count": answer.plane.inlier_count,
+                               "noise": {
+                                   "band": answer.plane.noise.band,
+                                   "spread": list(answer.plane.noise.spread)},
                                "hull": [vector(c) for c in answer.plane.hull]}
         for item in answer.objects:
             r = item.recognition

@@ -130,9 +130,9 @@ TEST(EvaluateCommandTest, PlotsAreWritten) {
 }
 
 // Issue 22 §3: synthetic frames of the restaurant views, 10-fold. Most
-// objects standing 5 cm apart are found whole, touching ones merge, and
-// the found ones are mostly recognized; a figure of a rendered scene is
-// written.
+// objects standing 5 cm apart are found whole, flat ones too, touching ones
+// merge, and the found ones are mostly recognized; a figure of a rendered
+// scene is written.
 TEST(EvaluateCommandTest, ScenesFindAndRecognizeTheObjectsOnTheTable) {
   OBJMEM_REQUIRE_DATASET(root);
   const std::string dir = std::filesystem::temp_directory_path() /
@@ -160,6 +160,19 @@ TEST(EvaluateCommandTest, ScenesFindAndRecognizeTheObjectsOnTheTable) {
       << touching;
   EXPECT_EQ(edge["placement"], "edge");
   EXPECT_GE(edge["found"].get<int>(), 45) << edge;
+  // Issue 44 §2: what lies flat (plates, cutlery, 1–2 cm high) is found
+  // above the floor the table's spread sets, apart and at the edge: 13 of
+  // 13 here, 9 under the fixed centimetre.
+  for (const nlohmann::json* row : {&apart, &edge}) {
+    int flat = 0, found = 0;
+    for (const char* category : {"plate", "knife", "fork", "spoon"}) {
+      if (!(*row)["by_category"].contains(category)) continue;
+      flat += (*row)["by_category"][category]["truth"].get<int>();
+      found += (*row)["by_category"][category]["found"].get<int>();
+    }
+    EXPECT_GE(flat, 8) << *row;
+    EXPECT_GE(found, flat * 9 / 10) << *row;
+  }
   for (const char* extension : {".png", ".svg"}) {
     const std::string path = dir + "/scene" + extension;
     ASSERT_TRUE(std::filesystem::exists(path)) << path;

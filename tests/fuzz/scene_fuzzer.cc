@@ -83,6 +83,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (flags & 0x20) options.up = std::array<float, 3>{0, -1, 0};
   if (flags & 0x40) options.table_aligned_frame = true;
   if (flags & 0x80) options.max_objects = 1;
+  // The band's floor: from none (0 sigmas and 0 m, every point above the
+  // plane) to six of the table's spreads.
+  options.min_height_sigmas = static_cast<double>(flags % 7);
+  if (flags & 0x10) options.min_height = 0;
   const objmem::RecognitionOptions recognition =
       objmem::ServiceDefaultRecognitionOptions();
   (void)objmem::DetectSceneObjects(scene, options, recognition);

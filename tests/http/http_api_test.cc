@@ -471,6 +471,14 @@ TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
   ASSERT_TRUE(answer.contains("objects")) << answer.dump().substr(0, 400);
   ASSERT_FALSE(answer["plane"].is_null()) << answer["reason"];
   EXPECT_EQ(answer["plane"]["coefficients"].size(), 4u);
+  // The table's spread by range: 10 cm bands to the farthest of its
+  // voxels (some 1.2 m), each under a millimetre for the stereo camera.
+  EXPECT_EQ(answer["plane"]["noise"]["band"], 0.1);
+  ASSERT_GE(answer["plane"]["noise"]["spread"].size(), 8u);
+  for (const json& spread : answer["plane"]["noise"]["spread"]) {
+    EXPECT_GT(spread.get<double>(), 0.0001);
+    EXPECT_LT(spread.get<double>(), 0.001);
+  }
   ASSERT_EQ(answer["objects"].size(), 1u);
   const json& mug = answer["objects"][0];
   EXPECT_EQ(mug["label"], "cup");  // the only category taught

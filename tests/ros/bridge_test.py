@@ -363,6 +363,8 @@ class BridgeTest(unittest.TestCase):
         self.assertIsNotNone(answer["plane"], answer["reason"])
         self.assertGreater(answer["plane"]["inlier_count"], 20_000)
         self.assertGreaterEqual(len(answer["plane"]["hull"]), 3)
+        self.assertAlmostEqual(answer["plane"]["noise"]["band"], 0.1)
+        self.assertTrue(answer["plane"]["noise"]["spread"])
         self.assertEqual(len(answer["objects"]), 2, answer["reason"])
         labels = sorted(o["label"] if o["known"] else "unknown" for o in answer["objects"])
         self.assertIn("cup", labels)

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <pcl/console/print.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <random>
 
@@ -73,8 +75,10 @@ TEST(TableTopSegmentationTest, TheRealSceneHasATableAndOneMugOnIt) {
     ASSERT_EQ(found->objects.size(), 1u);
     EXPECT_EQ(found->objects_not_recognized, 0);
 
-    // The mug: some 15,000 points 1 to 12 cm above the table, its box about
-    // 8–14 cm on each side (body and handle), every point inside the box.
+    // The mug: some 15,000 points from the band's floor (within 2 mm and
+    // 1 cm, three of the table's spreads at their range) to 12 cm above the
+    // table, its box about 8–14 cm on each side (body and handle), every
+    // point inside the box.
     const PointCloud mug = ObjectPoints(input, found->objects[0]);
     EXPECT_GT(mug.size(), 10'000u);
     EXPECT_LT(mug.size(), 25'000u);
@@ -82,8 +86,10 @@ TEST(TableTopSegmentationTest, TheRealSceneHasATableAndOneMugOnIt) {
         std::is_sorted(found->objects[0].begin(), found->objects[0].end()));
     EXPECT_EQ(mug.rgb.size(), mug.xyz.size());
     for (size_t i = 0; i < mug.size(); ++i) {
-      const float h = Height(table, &mug.xyz[3 * i]);
-      ASSERT_GE(h, 0.01f);
+      const float* p = &mug.xyz[3 * i];
+      const float h = Height(table, p);
+      const double range = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      ASSERT_GE(h, std::clamp(3 * table.noise.At(range), 0.002, 0.01) - 1e-6);
       ASSERT_LE(h, 0.13f);
     }
     absl::StatusOr<PrincipalAxes> frame = ObjectFrame(mug, std::nullopt);
@@ -299,6 +305,97 @@ TEST(SceneDetectionTest, TheTableAlignedFrameIsTheTablesWhenAsked) {
                         << " descriptions";
 }
 
+// The real table without its mug: the mug's pixels blanked, nothing stands
+// on the table, however low the floor follows the table's own spread.
+TEST(TableTopSegmentationTest, TheRealTableAloneHasNothingOnIt) {
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(*scene, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_EQ(found->objects.size(), 1u);
+  // The spread a stereo camera's table has: under a millimetre at 1 m,
+  // above nothing.
+  const HeightNoise& noise = found->plane->noise;
+  EXPECT_GT(noise.At(1.0), 0.0001);
+  EXPECT_LT(noise.At(1.0), 0.001);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i : found->objects[0]) {
+    std::fill_n(scene->points.xyz.begin() + 3 * i, 3, nan);
+  }
+  found = SegmentTableTop(*scene, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_TRUE(found->plane.has_value()) << found->reason;
+  EXPECT_TRUE(found->objects.empty()) << found->objects.size() << " objects";
+  EXPECT_NE(found->reason.find("no object on the plane"), std::string::npos)
+      << found->reason;
+}
+
+// The band's floor follows the sensor: an empty synthetic table seen
+// through no noise, a Kinect's and 1.5 times it, has a measured spread
+// that grows with the noise (none without), and nothing on it. A plate
+// (1.9 cm high) on it is found through a Kinect's noise, with the floor at
+// three spreads: more than half its pixels, where the fixed centimetre
+// keeps less than half (the evaluation's "missed").
+TEST(TableTopSegmentationTest, TheFloorFollowsTheTablesSpread) {
+  double spread_before = -1;
+  for (const double noise : {0.0, 1.0, 1.5}) {
+    SCOPED_TRACE(noise);
+    SyntheticSceneOptions rendering;
+    rendering.sensor.noise = noise;
+    absl::StatusOr<SyntheticScene> empty = RenderSyntheticScene({}, rendering);
+    ASSERT_TRUE(empty.ok()) << empty.status();
+    absl::StatusOr<TableTopSegmentation> found =
+        SegmentTableTop(empty->cloud, SceneOptions{});
+    ASSERT_TRUE(found.ok()) << found.status();
+    ASSERT_TRUE(found->plane.has_value()) << found->reason;
+    EXPECT_TRUE(found->objects.empty()) << found->objects.size() << " objects";
+    const double spread = found->plane->noise.At(1.0);
+    if (noise == 0) {
+      EXPECT_LT(spread, 1e-5);
+    } else {
+      EXPECT_GT(spread, 1.5 * spread_before);
+    }
+    spread_before = std::max(spread, 1e-5);
+  }
+
+  absl::StatusOr<PointCloud> plate =
+      LoadPointCloudFile(testing::SampleDataDir() + "/plate/plate_0.pcd");
+  ASSERT_TRUE(plate.ok()) << plate.status();
+  absl::StatusOr<SyntheticScene> scene =
+      RenderSyntheticScene({&*plate}, SyntheticSceneOptions{});
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  absl::StatusOr<TableTopSegmentation> found =
+      SegmentTableTop(scene->cloud, SceneOptions{});
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_EQ(found->objects.size(), 1u) << found->reason;
+  const size_t pixels = scene->truth[0].size();
+  std::vector<int> common;
+  std::set_intersection(found->objects[0].begin(), found->objects[0].end(),
+                        scene->truth[0].begin(), scene->truth[0].end(),
+                        std::back_inserter(common));
+  EXPECT_GT(common.size(), pixels / 2) << common.size() << " of " << pixels;
+  // Each point kept lies above the floor at its range.
+  const SupportPlane& table = *found->plane;
+  for (int i : found->objects[0]) {
+    const float* p = &scene->cloud.points.xyz[3 * i];
+    const double range = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    ASSERT_GE(Height(table, p),
+              std::clamp(3 * table.noise.At(range), 0.002, 0.01) - 1e-6);
+  }
+  SceneOptions fixed;
+  fixed.min_height = 0.01;
+  fixed.min_height_sigmas = 0;
+  absl::StatusOr<TableTopSegmentation> above_a_centimetre =
+      SegmentTableTop(scene->cloud, fixed);
+  ASSERT_TRUE(above_a_centimetre.ok()) << above_a_centimetre.status();
+  const size_t kept = above_a_centimetre->objects.empty()
+                          ? 0
+                          : above_a_centimetre->objects[0].size();
+  EXPECT_LT(kept, pixels / 2) << "the fixed centimetre keeps " << kept;
+}
+
 TEST(TableTopSegmentationTest, FiveHundredClustersAreCountedNotDropped) {
   // 500 boxes of 3 cm, 5 cm apart, on a larger table.
   SceneCloud scene;
@@ -414,8 +511,15 @@ TEST(SceneOptionsTest, EachBadOptionIsNamedWithItsLimit) {
       {[](SceneOptions& o) { o.cluster_tolerance = -1; }, "cluster_tolerance"},
       {[](SceneOptions& o) { o.plane_distance = 0; }, "plane_distance"},
       {[](SceneOptions& o) { o.max_range = std::nan(""); }, "max_range"},
-      {[](SceneOptions& o) { o.min_height = 0.6; }, "below max_height"},
+      {[](SceneOptions& o) { o.min_height = 0.6; },
+       "min_height is 0.6; it must be at most min_height_cap (0.01)"},
+      {[](SceneOptions& o) { o.min_height_cap = 0.6; },
+       "min_height_cap is 0.6; it must be below max_height (0.5)"},
       {[](SceneOptions& o) { o.min_height = -0.1; }, "min_height"},
+      {[](SceneOptions& o) { o.min_height_sigmas = -1; },
+       "min_height_sigmas is -1; it must be in [0, 100]"},
+      {[](SceneOptions& o) { o.min_height_sigmas = std::nan(""); },
+       "min_height_sigmas"},
       {[](SceneOptions& o) { o.min_object_voxels = 0; }, "min_object_voxels"},
       {[](SceneOptions& o) { o.max_object_voxels = 10; },
        "at least min_object_voxels"},

@@ -53,6 +53,8 @@ TEST(ProtoConversionTest, SceneOptionsRoundTripAndUnsetFieldsTakeTheDefaults) {
   options.min_plane_points = 4000;
   options.max_plane_tilt_degrees = 10;
   options.min_height = 0.005;
+  options.min_height_sigmas = 2.5;
+  options.min_height_cap = 0.02;
   options.max_height = 0.4;
   options.cluster_tolerance = 0.03;
   options.min_object_voxels = 20;

@@ -253,10 +253,12 @@ TEST_F(SceneRecognitionTest, BadInputIsRefusedAndChangesNothing) {
       {[](v1::SceneOptions& o) { o.set_cluster_tolerance(-0.01); },
        "cluster_tolerance is -0.01; it must be a finite value > 0"},
       {[](v1::SceneOptions& o) {
-         o.set_min_height(0.3);
+         o.set_min_height_cap(0.3);
          o.set_max_height(0.2);
        },
-       "min_height is 0.3; it must be below max_height (0.2)"},
+       "min_height_cap is 0.3; it must be below max_height (0.2)"},
+      {[](v1::SceneOptions& o) { o.set_min_height_sigmas(-2); },
+       "min_height_sigmas is -2; it must be in [0, 100]"},
       {[](v1::SceneOptions& o) { o.mutable_up(); }, "up is (0, 0, 0)"},
       {[](v1::SceneOptions& o) {
          o.set_min_object_voxels(50);

@@ -171,7 +171,8 @@ TEST(ServerProcessTest, CliRecognizesTheObjectsOfAScene) {
   ASSERT_EQ(RunCommand(cli + "recognize-scene" + at + " " + *scene, out), 0)
       << out;
   EXPECT_NE(out.find("\tplane "), std::string::npos) << out;
-  EXPECT_NE(out.find(" points\t1 objects"), std::string::npos) << out;
+  EXPECT_NE(out.find(" mm\t1 objects"), std::string::npos) << out;
+  EXPECT_NE(out.find("\tspread 0."), std::string::npos) << out;
   EXPECT_NE(out.find("\tbox "), std::string::npos) << out;
   ASSERT_EQ(RunCommand(cli + "recognize-scene --json --points --top-k 2" + at +
                            " " + *scene,
