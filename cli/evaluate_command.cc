@@ -42,6 +42,7 @@ struct OpenEndedArguments {
   std::string tls_ca;
   // The service's defaults; colour spaces and weights may be swept.
   std::unique_ptr<RecognitionFlags> recognition;
+  double camera_noise = 0;
   float threshold = 0.8f;
   int runs = 10;
   uint64_t seed = 1;
@@ -132,7 +133,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
   protocol.threshold = args.threshold;
 
   absl::StatusOr<EvaluationDataset> dataset =
-      LoadEvaluationDataset(args.dataset);
+      LoadEvaluationDataset(args.dataset, args.camera_noise);
   if (!dataset.ok()) {
     std::cerr << "objmem-lab evaluate open-ended: "
               << dataset.status().message() << "\n";
@@ -304,6 +305,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
       "The simulated teacher (shared/docs/open-ended-protocol.md)");
   cmd->add_option("--dataset", args->dataset, "one subfolder per category")
       ->required();
+  AddCameraNoiseOption(*cmd, args->camera_noise);
   cmd->add_option(
       "--server", args->server,
       "drive a running objmem-server instead of an in-process memory "

@@ -18,4 +18,14 @@ nlohmann::json ColorFields(const RecognitionOptions& options) {
           {"color_weight", JsonFloat(options.color_weight)}};
 }
 
+void AddCameraNoiseOption(CLI::App& command, double& camera_noise) {
+  command
+      .add_option("--camera-noise", camera_noise,
+                  "colour noise of one camera on every view, taught and "
+                  "tested alike: Gaussian sigma of 255 per R, G, B, seeded "
+                  "by file name (0: the views as recorded)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 255.0));
+}
+
 }  // namespace objmem::cli

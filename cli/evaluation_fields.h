@@ -1,11 +1,17 @@
 #ifndef OBJMEM_CLI_EVALUATION_FIELDS_H_
 #define OBJMEM_CLI_EVALUATION_FIELDS_H_
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "recognition/recognition_options.h"
 
 namespace objmem::cli {
+
+// --camera-noise SIGMA: every view of the dataset seen through one noisy
+// camera (LoadEvaluationDataset's camera_noise), so that a noisy condition
+// is one command.
+void AddCameraNoiseOption(CLI::App& command, double& camera_noise);
 
 // The colour fields every `objmem-lab evaluate` command writes for a
 // configuration, to its JSON and CSV alike: color_space, color_model (""

@@ -33,6 +33,7 @@ struct OfflineArguments {
   // Any grid of configurations; by default GOOD-15 per_axis, Manhattan,
   // shape only.
   std::unique_ptr<RecognitionFlags> recognition;
+  double camera_noise = 0;
   int folds = 10;
   uint64_t seed = 1;
   std::string csv;
@@ -72,7 +73,7 @@ int RunOffline(const OfflineArguments& args) {
   if (!sweep.ok()) return usage(sweep.status());
 
   absl::StatusOr<EvaluationDataset> dataset =
-      LoadEvaluationDataset(args.dataset);
+      LoadEvaluationDataset(args.dataset, args.camera_noise);
   if (!dataset.ok()) {
     std::cerr << "objmem-lab evaluate offline: " << dataset.status().message()
               << "\n";
@@ -226,6 +227,7 @@ void AddOfflineEvaluationCommand(CLI::App& evaluate,
       *cmd, defaults,
       RecognitionFlags::kShape | RecognitionFlags::kColor |
           RecognitionFlags::kColorWeight | RecognitionFlags::kDistance);
+  AddCameraNoiseOption(*cmd, args->camera_noise);
   cmd->add_option("--folds", args->folds, "k")->capture_default_str();
   cmd->add_option("--seed", args->seed, "seed of the fold assignment")
       ->capture_default_str();

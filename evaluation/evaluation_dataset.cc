@@ -4,13 +4,36 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "cloud_io/cloud_io.h"
+#include "evaluation/lighting.h"
 #include "recognition/cloud_validation.h"
 
 namespace objmem {
 
-absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(
-    const std::string& dir) {
+namespace {
+
+void AddCameraNoise(EvaluationDataset& dataset, double sigma) {
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    // FNV-1a of the file's name: the same seed wherever the dataset lies.
+    uint64_t seed = 14695981039346656037ull;
+    for (const char c :
+         std::filesystem::path(dataset.files[v]).filename().string()) {
+      seed = (seed ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    }
+    dataset.clouds[v] =
+        ApplyLightChange(dataset.clouds[v], LightChange::kNoise, sigma, seed);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(const std::string& dir,
+                                                        double camera_noise) {
+  if (!(camera_noise >= 0 && camera_noise <= 255)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "camera_noise is ", camera_noise, "; it must be in [0, 255] (of 255)"));
+  }
   namespace fs = std::filesystem;
   EvaluationDataset dataset;
   std::error_code error;
@@ -46,6 +69,7 @@ absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(
     }
   }
   if (dataset.clouds.empty()) return absl::NotFoundError(dir + ": no views");
+  if (camera_noise > 0) AddCameraNoise(dataset, camera_noise);
   return dataset;
 }
 

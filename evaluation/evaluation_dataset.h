@@ -18,7 +18,15 @@ struct EvaluationDataset {
   std::vector<PointCloud> clouds;
 };
 
-absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(const std::string& dir);
+// With camera_noise > 0, every view is seen through one noisy camera,
+// taught and tested alike, as tests/benchmarks/noisy_dataset.py writes a
+// copy: Gaussian noise of standard deviation camera_noise (of 255) added to
+// each R, G and B, rounded and clamped (ApplyLightChange's kNoise), seeded
+// by the view's file name, so that one dataset and noise give one result;
+// shapes are untouched. InvalidArgument naming camera_noise unless it is
+// in [0, 255].
+absl::StatusOr<EvaluationDataset> LoadEvaluationDataset(
+    const std::string& dir, double camera_noise = 0);
 
 }  // namespace objmem
 

@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include "evaluation/cross_validation.h"
+#include "evaluation/evaluation_dataset.h"
 #include "recognition/object_view.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
@@ -23,6 +26,56 @@ PointCloud Points(std::vector<uint8_t> rgb) {
                                        0.03f * static_cast<float>(i % 3)});
   }
   return cloud;
+}
+
+// Issue 44 §4: a dataset seen through one noisy camera (--camera-noise):
+// every view's colours move by about the noise (the mean |N(0, σ)| is 0.8
+// σ, less where 0 and 255 clamp), its points do not, two loads agree, and
+// views of one file name get one draw wherever the dataset lies.
+TEST(CameraNoiseTest, EveryViewIsSeenThroughOneCameraRepeatably) {
+  const std::string samples = testing::SampleDataDir();
+  absl::StatusOr<EvaluationDataset> clean = LoadEvaluationDataset(samples);
+  absl::StatusOr<EvaluationDataset> noisy = LoadEvaluationDataset(samples, 5);
+  absl::StatusOr<EvaluationDataset> again = LoadEvaluationDataset(samples, 5);
+  ASSERT_TRUE(clean.ok() && noisy.ok() && again.ok()) << noisy.status();
+  ASSERT_EQ(noisy->clouds.size(), clean->clouds.size());
+  for (size_t v = 0; v < clean->clouds.size(); ++v) {
+    SCOPED_TRACE(clean->files[v]);
+    const PointCloud& before = clean->clouds[v];
+    const PointCloud& after = noisy->clouds[v];
+    EXPECT_EQ(after.xyz, before.xyz);
+    EXPECT_EQ(after.rgb, again->clouds[v].rgb);
+    ASSERT_EQ(after.rgb.size(), before.rgb.size());
+    double moved = 0;
+    for (size_t i = 0; i < before.rgb.size(); ++i) {
+      moved += std::abs(int{after.rgb[i]} - int{before.rgb[i]});
+    }
+    moved /= static_cast<double>(before.rgb.size());
+    EXPECT_GT(moved, 2.0);
+    EXPECT_LT(moved, 4.5);
+  }
+  // A copy elsewhere is seen through the same draw.
+  const testing::TempDir copy;
+  std::filesystem::copy(samples, copy.path(),
+                        std::filesystem::copy_options::recursive);
+  absl::StatusOr<EvaluationDataset> elsewhere =
+      LoadEvaluationDataset(copy.path(), 5);
+  ASSERT_TRUE(elsewhere.ok()) << elsewhere.status();
+  for (size_t v = 0; v < noisy->clouds.size(); ++v) {
+    EXPECT_EQ(elsewhere->clouds[v].rgb, noisy->clouds[v].rgb) << v;
+  }
+  absl::StatusOr<EvaluationDataset> unchanged =
+      LoadEvaluationDataset(samples, 0);
+  ASSERT_TRUE(unchanged.ok());
+  EXPECT_EQ(unchanged->clouds[0].rgb, clean->clouds[0].rgb);
+  for (const double bad : {-1.0, 256.0, std::nan("")}) {
+    absl::StatusOr<EvaluationDataset> refused =
+        LoadEvaluationDataset(samples, bad);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(refused.status().message().find("camera_noise is"),
+              std::string::npos)
+        << refused.status();
+  }
 }
 
 TEST(LightChangeTest, BrightnessScalesRoundsAndClamps) {
