@@ -45,7 +45,7 @@ target_link_libraries(wire_benchmark PRIVATE objmem_server_test_support
 
 # A scene's cost: the table-top pipeline beside PCL's tutorial and
 # organized demo, RecognizeScene on a real server, RSS over 10,000 scenes.
-add_executable(scene_benchmark scene_benchmark.cc)
+add_executable(scene_benchmark scene_benchmark.cc scene_frames.cc)
 target_include_directories(scene_benchmark SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(scene_benchmark PRIVATE objmem_server_test_support
   objmem_benchmark_server objmem_evaluation objmem_scene benchmark::benchmark

@@ -1,15 +1,19 @@
-// Issue 22 §4: a scene's cost. A synthetic 640 × 480 organized frame
-// (RenderSyntheticScene: 5 restaurant views, 5 cm apart, Kinect noise; the
-// sample views without the dataset) and the real stereo frame of
-// shared/datasets/scenes:
-//   - SegmentTableTop alone, beside PCL's two reference pipelines on the
-//     same frames: the cluster-extraction tutorial (VoxelGrid 1 cm, SAC
-//     planes removed while 30 % of the points remain, Euclidean clusters of
-//     2 cm with 100 to 25,000 points) and the organized-segmentation demo
-//     (integral-image normals, OrganizedMultiPlaneSegmentation, Euclidean
-//     organized components);
-//   - RecognizeScene on a real server over loopback against a memory of
-//     1,000 instances: p50 and p90 of single calls, and each stage's time;
+// Issue 22 §4 and issue 44 §0: a scene's cost, over the set of frames of
+// scene_frames.h (the real stereo frame; synthetic renders of 3, 5 and 10
+// restaurant views; the real frame with 3 and 6 views composited on its
+// table; a cluttered render with the floor in view):
+//   - SegmentTableTop alone on each, beside PCL's cluster-extraction
+//     tutorial on the same frame (VoxelGrid 1 cm, SAC planes removed while
+//     30 % of the points remain, Euclidean clusters of 2 cm with 100 to
+//     25,000 points); and PCL's organized-segmentation demo (integral-image
+//     normals, OrganizedMultiPlaneSegmentation, Euclidean organized
+//     components) on the real and the five-view frames;
+//   - RecognizeScene of each on a real server over loopback against a
+//     memory of 1,000 instances: p50 and p90 of single calls, and each
+//     stage's time;
+//   - after the run, a table of the set: each frame's medians, the
+//     segmentation against the tutorial, and the worst case beside the
+//     median over the frames;
 //   - the same for an unorganized 100,000-point scene (the synthetic
 //     frame's finite points, shuffled, a random 100,000 of them);
 //   - 10,000 scenes in a row: the process's RSS after 1,000 and after
@@ -36,9 +40,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -50,6 +56,7 @@
 #include "scene/table_top_segmentation.h"
 #include "server/objmem_server.h"
 #include "tests/benchmarks/benchmark_server.h"
+#include "tests/benchmarks/scene_frames.h"
 #include "tests/server/server_test_support.h"
 #include "tests/test_data.h"
 
@@ -58,41 +65,57 @@ namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// Five views: one of each of five categories of the dataset, else the
+// Ten views: one of each of ten categories of the dataset, else the ten
 // committed samples.
-std::vector<PointCloud> Views() {
-  std::vector<PointCloud> views;
-  if (const std::optional<std::string> root = testing::DatasetRoot()) {
-    for (const char* view : {"cup/cup_3", "cocacola/cocacola_7", "bowl/bowl_2",
-                             "juice/juice_11", "flowermug/flowermug_5"}) {
-      views.push_back(*LoadPointCloudFile(*root + "/" + view + ".pcd"));
+const std::vector<PointCloud>& Views() {
+  static const auto* views = [] {
+    auto* loaded = new std::vector<PointCloud>;
+    if (const std::optional<std::string> root = testing::DatasetRoot()) {
+      for (const char* view :
+           {"cup/cup_3", "cocacola/cocacola_7", "bowl/bowl_2", "juice/juice_11",
+            "flowermug/flowermug_5", "mug/mug_4", "pepsi/pepsi_9",
+            "fork/fork_2", "plate/plate_6", "yogurt/yogurt_1"}) {
+        loaded->push_back(*LoadPointCloudFile(*root + "/" + view + ".pcd"));
+      }
+      return loaded;
     }
-    return views;
-  }
-  for (const char* view : {"cup/cup_0", "cocacola/cocacola_0", "pepsi/pepsi_0",
-                           "plate/plate_0", "cup/cup_1"}) {
-    views.push_back(
-        *LoadPointCloudFile(testing::SampleDataDir() + "/" + view + ".pcd"));
-  }
-  return views;
+    for (const char* category : {"cup", "cocacola", "pepsi", "plate", "fork"}) {
+      for (int k = 0; k < 2; ++k) {
+        loaded->push_back(*LoadPointCloudFile(
+            absl::StrCat(testing::SampleDataDir(), "/", category, "/", category,
+                         "_", k, ".pcd")));
+      }
+    }
+    return loaded;
+  }();
+  return *views;
 }
 
-const SceneCloud& SyntheticFrame() {
-  static const SceneCloud* frame = [] {
-    static const std::vector<PointCloud> views = Views();
-    std::vector<const PointCloud*> placed;
-    for (const PointCloud& view : views) placed.push_back(&view);
-    return new SceneCloud(RenderSyntheticScene(placed, {})->cloud);
-  }();
-  return *frame;
+const std::vector<testing::SceneFrame>& Frames() {
+  static const auto* frames =
+      new std::vector<testing::SceneFrame>(testing::SceneFrameSet(Views()));
+  return *frames;
 }
 
-const SceneCloud& RealFrame() {
-  static const SceneCloud* frame = [] {
-    const std::optional<std::string> path = testing::RealScenePath();
-    return new SceneCloud(path ? *LoadSceneFile(*path) : SyntheticFrame());
-  }();
-  return *frame;
+const SceneCloud& FrameNamed(const std::string& name) {
+  for (const testing::SceneFrame& frame : Frames()) {
+    if (frame.name == name) return frame.cloud;
+  }
+  std::abort();
+}
+
+// The five-view render the tracking and RSS benchmarks stream.
+const SceneCloud& SyntheticFrame() { return FrameNamed("synthetic-5"); }
+const SceneCloud& RealFrame() { return FrameNamed("real"); }
+
+// Each frame's figures for the table printed after the run.
+struct FrameFigures {
+  double segment_ms = 0, tutorial_ms = 0, recognize_p50_ms = 0;
+  int objects = 0;
+};
+std::map<std::string, FrameFigures>& Figures() {
+  static auto* figures = new std::map<std::string, FrameFigures>;
+  return *figures;
 }
 
 // A random 100,000 of the synthetic frame's finite points, unorganized.
@@ -136,12 +159,28 @@ Cloud::Ptr ToPcl(const SceneCloud& scene) {
   return cloud;
 }
 
-void Segment(benchmark::State& state, const SceneCloud& scene) {
+double Percentile(std::vector<double> values, double q) {
+  std::sort(values.begin(), values.end());
+  return values[static_cast<size_t>(q *
+                                    static_cast<double>(values.size() - 1))];
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+void Segment(benchmark::State& state, const SceneCloud& scene,
+             double* median_ms = nullptr) {
   size_t objects = 0;
   SceneStageTimes sum;
+  std::vector<double> times;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<TableTopSegmentation> found =
         SegmentTableTop(scene, SceneOptions{});
+    times.push_back(MillisecondsSince(start));
     objects = found->objects.size();
     sum.voxels += found->times.voxels;
     sum.plane += found->times.plane;
@@ -153,13 +192,17 @@ void Segment(benchmark::State& state, const SceneCloud& scene) {
   state.counters["voxels_ms"] = sum.voxels / n;
   state.counters["plane_ms"] = sum.plane / n;
   state.counters["objects_ms"] = sum.objects / n;
+  if (median_ms) *median_ms = Percentile(times, 0.5);
 }
 
 // PCL's cluster extraction tutorial (cluster_extraction.cpp), on the frame.
-void Tutorial(benchmark::State& state, const SceneCloud& scene) {
+void Tutorial(benchmark::State& state, const SceneCloud& scene,
+              double* median_ms) {
   const Cloud::Ptr input = ToPcl(scene);
   size_t objects = 0;
+  std::vector<double> times;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     Cloud::Ptr filtered(new Cloud);
     pcl::VoxelGrid<pcl::PointXYZ> grid;
     grid.setInputCloud(input);
@@ -197,10 +240,12 @@ void Tutorial(benchmark::State& state, const SceneCloud& scene) {
     extraction.setSearchMethod(tree);
     extraction.setInputCloud(filtered);
     extraction.extract(clusters);
+    times.push_back(MillisecondsSince(start));
     objects = clusters.size();
     benchmark::DoNotOptimize(clusters);
   }
   state.counters["clusters"] = static_cast<double>(objects);
+  *median_ms = Percentile(times, 0.5);
 }
 
 // PCL's organized segmentation demo (organized_segmentation_demo.cpp):
@@ -259,17 +304,9 @@ void OrganizedDemo(benchmark::State& state, const SceneCloud& scene) {
   state.counters["components"] = static_cast<double>(objects);
 }
 
-void BM_SegmentTableTop_Synthetic(benchmark::State& s) {
-  Segment(s, SyntheticFrame());
-}
-void BM_SegmentTableTop_Real(benchmark::State& s) { Segment(s, RealFrame()); }
 void BM_SegmentTableTop_Unorganized100k(benchmark::State& s) {
   Segment(s, UnorganizedFrame());
 }
-void BM_PclTutorial_Synthetic(benchmark::State& s) {
-  Tutorial(s, SyntheticFrame());
-}
-void BM_PclTutorial_Real(benchmark::State& s) { Tutorial(s, RealFrame()); }
 void BM_PclOrganizedDemo_Synthetic(benchmark::State& s) {
   OrganizedDemo(s, SyntheticFrame());
 }
@@ -285,13 +322,8 @@ testing::BenchmarkServer& TheServer() {
   return *server;
 }
 
-double Percentile(std::vector<double> values, double q) {
-  std::sort(values.begin(), values.end());
-  return values[static_cast<size_t>(q *
-                                    static_cast<double>(values.size() - 1))];
-}
-
-void RecognizeScene(benchmark::State& state, const SceneCloud& scene) {
+void RecognizeScene(benchmark::State& state, const SceneCloud& scene,
+                    double* p50_ms = nullptr) {
   client::MemoryClient& client = TheServer().client();
   std::vector<double> latencies;
   v1::SceneStageTimes sum;
@@ -317,6 +349,7 @@ void RecognizeScene(benchmark::State& state, const SceneCloud& scene) {
   state.counters["p50_ms"] = Percentile(latencies, 0.5);
   state.counters["p90_ms"] = Percentile(latencies, 0.9);
   state.counters["objects"] = objects;
+  if (p50_ms) *p50_ms = Percentile(latencies, 0.5);
   state.counters["voxels_ms"] = sum.voxels() / n;
   state.counters["plane_ms"] = sum.plane() / n;
   state.counters["objects_ms"] = sum.objects() / n;
@@ -324,12 +357,6 @@ void RecognizeScene(benchmark::State& state, const SceneCloud& scene) {
   state.counters["search_ms"] = sum.search() / n;
 }
 
-void BM_RecognizeScene_Synthetic(benchmark::State& s) {
-  RecognizeScene(s, SyntheticFrame());
-}
-void BM_RecognizeScene_Real(benchmark::State& s) {
-  RecognizeScene(s, RealFrame());
-}
 void BM_RecognizeScene_Unorganized100k(benchmark::State& s) {
   RecognizeScene(s, UnorganizedFrame());
 }
@@ -506,19 +533,9 @@ void BM_TrackScenes_Rss(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_SegmentTableTop_Synthetic)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PclTutorial_Synthetic)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PclOrganizedDemo_Synthetic)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SegmentTableTop_Real)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PclTutorial_Real)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PclOrganizedDemo_Real)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTableTop_Unorganized100k)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RecognizeScene_Synthetic)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(200);
-BENCHMARK(BM_RecognizeScene_Real)
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(200);
 BENCHMARK(BM_RecognizeScene_Unorganized100k)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
@@ -532,7 +549,71 @@ BENCHMARK(BM_RecognizeScene_Rss)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(10'000);
 
+// Per frame of the set: BM_SegmentTableTop/NAME, BM_PclTutorial/NAME and
+// BM_RecognizeScene/NAME (200 calls).
+void RegisterFrameBenchmarks() {
+  for (const testing::SceneFrame& frame : Frames()) {
+    const std::string name = frame.name;
+    benchmark::RegisterBenchmark(
+        ("BM_SegmentTableTop/" + name).c_str(),
+        [name](benchmark::State& s) {
+          FrameFigures& figures = Figures()[name];
+          Segment(s, FrameNamed(name), &figures.segment_ms);
+          figures.objects = static_cast<int>(s.counters["objects"]);
+        })
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_PclTutorial/" + name).c_str(),
+                                 [name](benchmark::State& s) {
+                                   Tutorial(s, FrameNamed(name),
+                                            &Figures()[name].tutorial_ms);
+                                 })
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_RecognizeScene/" + name).c_str(),
+                                 [name](benchmark::State& s) {
+                                   RecognizeScene(
+                                       s, FrameNamed(name),
+                                       &Figures()[name].recognize_p50_ms);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(200);
+  }
+}
+
+// The set's table: each frame's medians and the segmentation against the
+// tutorial, then the median and the worst over the frames measured.
+void PrintFrameTable() {
+  if (Figures().empty()) return;
+  std::printf(
+      "\n| frame | objects | SegmentTableTop ms | PCL tutorial ms | ratio | "
+      "RecognizeScene p50 ms |\n| --- | --- | --- | --- | --- | --- |\n");
+  std::vector<double> ratios, p50s;
+  for (const auto& [name, f] : Figures()) {
+    const double ratio = f.tutorial_ms > 0 ? f.segment_ms / f.tutorial_ms : 0;
+    std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
+                f.objects, f.segment_ms, f.tutorial_ms, ratio,
+                f.recognize_p50_ms);
+    if (ratio > 0) ratios.push_back(ratio);
+    if (f.recognize_p50_ms > 0) p50s.push_back(f.recognize_p50_ms);
+  }
+  if (!ratios.empty()) {
+    std::printf("segmentation / tutorial: median %.2f, worst %.2f\n",
+                Percentile(ratios, 0.5), Percentile(ratios, 1.0));
+  }
+  if (!p50s.empty()) {
+    std::printf("RecognizeScene p50: median %.2f ms, worst %.2f ms\n",
+                Percentile(p50s, 0.5), Percentile(p50s, 1.0));
+  }
+}
+
 }  // namespace
 }  // namespace objmem
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  objmem::RegisterFrameBenchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  objmem::PrintFrameTable();
+  benchmark::Shutdown();
+  return 0;
+}
