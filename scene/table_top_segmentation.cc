@@ -9,6 +9,7 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/extract_polygonal_prism_data.h>
@@ -55,6 +56,9 @@ auto Timed(double& stage, Step&& step) {
 // The first planes tried, largest first, when the largest has nothing on it
 // (a wall behind the table, the floor below it).
 constexpr int kMaxPlanesTried = 3;
+
+// The most voxels a plane hypothesis is scored on (NextPlane).
+constexpr size_t kPlaneScoringVoxels = 1500;
 
 // `up` as a unit vector.
 Eigen::Vector3f UnitUp(const std::array<float, 3>& up) {
@@ -330,6 +334,18 @@ std::optional<PlaneCandidate> NextPlane(const PclScene& scene,
                                         const pcl::IndicesPtr& remaining,
                                         const SceneOptions& options) {
   if (remaining->size() < 3) return std::nullopt;
+  // RANSAC scores each hypothesis on every voxel it is given, and a crowded
+  // table (a quarter of the voxels on it) takes it to its 1,000 iterations:
+  // 15 ms on 6,000 voxels. The hypotheses are scored on an even sample of
+  // at most kPlaneScoringVoxels (every k-th: the inlier fraction, which
+  // sets the iterations RANSAC needs, is the sample's too), and the plane
+  // is then refitted to all its inliers among the remaining voxels.
+  const size_t every =
+      (remaining->size() + kPlaneScoringVoxels - 1) / kPlaneScoringVoxels;
+  pcl::IndicesPtr scored(new pcl::Indices);
+  for (size_t k = 0; k < remaining->size(); k += every) {
+    scored->push_back((*remaining)[k]);
+  }
   pcl::SACSegmentation<pcl::PointXYZ> sac;
   sac.setOptimizeCoefficients(true);
   sac.setMethodType(pcl::SAC_RANSAC);
@@ -343,12 +359,27 @@ std::optional<PlaneCandidate> NextPlane(const PclScene& scene,
     sac.setModelType(pcl::SACMODEL_PLANE);
   }
   sac.setInputCloud(voxels.cloud);
-  sac.setIndices(remaining);
+  sac.setIndices(scored);
   pcl::PointIndices on_plane;
   pcl::ModelCoefficients model;
   sac.segment(on_plane, model);
   if (on_plane.indices.size() < 3 || model.values.size() != 4) {
     return std::nullopt;
+  }
+  if (every > 1) {
+    // The plane refitted to its inliers among all the remaining voxels.
+    pcl::SampleConsensusModelPlane<pcl::PointXYZ> plane(voxels.cloud,
+                                                        *remaining);
+    Eigen::VectorXf fitted(4);
+    for (int c = 0; c < 4; ++c) fitted[c] = model.values[c];
+    plane.selectWithinDistance(fitted, options.plane_distance,
+                               on_plane.indices);
+    if (on_plane.indices.size() < 3) return std::nullopt;
+    Eigen::VectorXf refined;
+    plane.optimizeModelCoefficients(on_plane.indices, fitted, refined);
+    plane.selectWithinDistance(refined, options.plane_distance,
+                               on_plane.indices);
+    for (int c = 0; c < 4; ++c) model.values[c] = refined[c];
   }
   std::vector<bool> taken(voxels.cloud->size(), false);
   for (int i : on_plane.indices) taken[i] = true;
