@@ -26,6 +26,7 @@ struct SceneArguments {
   std::vector<double> gaps = {0.05};
   bool edge = false;
   double sensor_noise = 1;
+  std::string teach_from = "views";
   int folds = 10;
   uint64_t seed = 1;
   std::unique_ptr<RecognitionFlags> recognition;
@@ -65,6 +66,7 @@ json RowJson(const Row& row, const std::vector<std::string>& categories) {
       {"scene_accuracy",
        r.recognized > 0 ? double(r.recognized_correct) / r.recognized : 0},
       {"alone", r.alone},
+      {"not_taught", r.not_taught},
       {"alone_accuracy", r.alone > 0 ? double(r.alone_correct) / r.alone : 0},
       {"median_ms",
        {{"voxels", r.times.voxels},
@@ -131,6 +133,7 @@ int RunScenes(const SceneArguments& args) {
   options.folds = args.folds;
   options.rendering.seed = args.seed;
   options.rendering.sensor.noise = args.sensor_noise;
+  options.teach_from_scenes = args.teach_from == "scenes";
   options.segmentation = *segmentation;
   options.recognition = recognition->front();
 
@@ -246,6 +249,12 @@ void AddSceneEvaluationCommand(CLI::App& evaluate, std::function<int()>& run) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--edge", args->edge,
                 "also a row along the table's front edge (at the last gap)");
+  cmd->add_option("--teach-from", args->teach_from,
+                  "what the memories are taught: the dataset's views, or each "
+                  "view as a robot's camera sees it alone on the table "
+                  "(scenes)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"views", "scenes"}));
   cmd->add_option("--sensor-noise", args->sensor_noise,
                   "the rendered depth noise in Kinects (Nguyen et al. 2012's "
                   "model times this; 0: none)")

@@ -37,6 +37,10 @@ absl::StatusOr<FoldMemories> FoldMemories::Create(
   return memories;
 }
 
+void FoldMemories::TeachFrom(std::vector<std::optional<ObjectView>> taught) {
+  taught_ = std::move(taught);
+}
+
 std::vector<int> FoldMemories::ViewsOf(int fold) const {
   std::vector<int> in_fold;
   for (size_t v = 0; v < folds_.size(); ++v) {
@@ -53,8 +57,10 @@ absl::StatusOr<PerceptualMemory*> FoldMemories::MemoryWithout(int fold) {
   const std::vector<int>& labels = dataset_->teaching.category_of_view;
   for (size_t v = 0; v < views_.size(); ++v) {
     if (folds_[v] == fold) continue;
+    if (!taught_.empty() && !taught_[v]) continue;
     absl::StatusOr<InstanceId> taught = (*memory)->Teach(
-        dataset_->teaching.categories[labels[v]], views_[v], Provenance{});
+        dataset_->teaching.categories[labels[v]],
+        taught_.empty() ? views_[v] : *taught_[v], Provenance{});
     if (!taught.ok()) return taught.status();
   }
   memories_[fold] = *std::move(memory);

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -37,6 +38,12 @@ class FoldMemories {
   // The memory of every view outside `fold`; the error of its making.
   absl::StatusOr<PerceptualMemory*> MemoryWithout(int fold);
 
+  // The memories are taught these descriptions instead of views(), one per
+  // view in the dataset's order (none: the view is left out of every
+  // memory), e.g. the views as a robot's camera saw them on a table. Call
+  // before the first MemoryWithout.
+  void TeachFrom(std::vector<std::optional<ObjectView>> taught);
+
  private:
   FoldMemories(const EvaluationDataset& dataset, RecognitionOptions options,
                std::vector<int> folds, std::vector<ObjectView> views);
@@ -45,6 +52,7 @@ class FoldMemories {
   RecognitionOptions options_;
   std::vector<int> folds_;
   std::vector<ObjectView> views_;
+  std::vector<std::optional<ObjectView>> taught_;  // empty: views_
   std::vector<std::unique_ptr<PerceptualMemory>> memories_;
 };
 

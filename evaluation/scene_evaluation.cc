@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <random>
 #include <unordered_map>
 
@@ -19,6 +20,38 @@ double Median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const size_t n = values.size();
   return n % 2 == 1 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
+}
+
+}  // namespace
+
+namespace {
+
+// Each view as a robot's camera sees it alone on the table: its
+// description as a scene object, or none when no object holds it whole.
+absl::StatusOr<std::vector<std::optional<ObjectView>>> ViewsSeenOnTheTable(
+    const EvaluationDataset& dataset, const SceneEvaluationOptions& options) {
+  std::vector<std::optional<ObjectView>> seen(dataset.clouds.size());
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    SyntheticSceneOptions rendering = options.rendering;
+    rendering.seed = options.rendering.seed * 1'000'033 + v;
+    rendering.at_edge = false;
+    absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene({&dataset.clouds[v]}, rendering);
+    if (!scene.ok()) return scene.status();
+    absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+        scene->cloud, options.segmentation, options.recognition);
+    if (!detected.ok()) return detected.status();
+    std::vector<std::vector<int>> found;
+    for (const DetectedObject& object : detected->objects) {
+      found.push_back(object.indices);
+    }
+    std::vector<int> match;
+    if (MatchObjects(scene->truth, found, &match).found != 1) continue;
+    for (size_t f = 0; f < found.size(); ++f) {
+      if (match[f] == 0) seen[v] = detected->objects[f].view;
+    }
+  }
+  return seen;
 }
 
 }  // namespace
@@ -101,6 +134,14 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
   const std::vector<ObjectView>& views = memories->views();
 
   SceneEvaluationResult result;
+  if (options.teach_from_scenes) {
+    absl::StatusOr<std::vector<std::optional<ObjectView>>> seen =
+        ViewsSeenOnTheTable(dataset, options);
+    if (!seen.ok()) return seen.status();
+    result.not_taught =
+        static_cast<int>(std::count(seen->begin(), seen->end(), std::nullopt));
+    memories->TeachFrom(*std::move(seen));
+  }
   result.by_category.resize(dataset.teaching.categories.size());
   std::vector<double> voxels, plane, objects, describe, total;
   std::mt19937_64 random(options.rendering.seed);

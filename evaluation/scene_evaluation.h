@@ -21,6 +21,14 @@ struct SceneEvaluationOptions {
   SyntheticSceneOptions rendering;  // gap, edge, seed, sensor
   SceneOptions segmentation;
   RecognitionOptions recognition;
+  // The memories are taught each view as a robot teaches: the view
+  // rendered alone on the table (the rendering options but the edge, its
+  // own seed),
+  // found by DetectSceneObjects under `segmentation` and described as the
+  // scenes' objects are. A view not found whole is taught nothing
+  // (SceneEvaluationResult::not_taught). Off: the dataset's views as they
+  // are.
+  bool teach_from_scenes = false;
 };
 
 // How the found objects match the true ones. A true object is found when
@@ -63,6 +71,8 @@ struct SceneEvaluationResult {
   // memories.
   int alone = 0;
   int alone_correct = 0;
+  // With teach_from_scenes: the views not found whole alone on the table.
+  int not_taught = 0;
   SceneStageMedians times;
 };
 

@@ -5,7 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <numeric>
+#include <optional>
 #include <vector>
+
+#include "evaluation/fold_memories.h"
+#include "recognition/recognition_options.h"
+#include "tests/test_data.h"
 
 namespace objmem {
 namespace {
@@ -94,6 +99,71 @@ TEST(SceneEvaluationTest, HalfIsEnoughOnBothSides) {
   // than half made of it: missed, and the cluster spurious.
   ExpectCounts(MatchObjects(truth, {Join(Pixels(0, 49), Pixels(800, 51))}), 1,
                0, 1, 0, 0, 1);
+}
+
+// Issue 44 §3: the memories can be taught other descriptions of the views
+// (a robot's, from scenes): each given one replaces the view's own, and a
+// view given none is left out of every memory.
+TEST(FoldMemoriesTest, TeachFromReplacesTheViewsAndLeavesOutTheMissing) {
+  absl::StatusOr<EvaluationDataset> dataset =
+      LoadEvaluationDataset(testing::SampleDataDir());
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  const RecognitionOptions options = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<FoldMemories> memories =
+      FoldMemories::Create(*dataset, options, 2, 1);
+  ASSERT_TRUE(memories.ok()) << memories.status();
+  const std::vector<ObjectView>& views = memories->views();
+  std::vector<std::optional<ObjectView>> taught(views.begin(), views.end());
+  // Outside fold 0: the first view left out, the second taught the third's
+  // description.
+  std::vector<int> others = memories->ViewsOf(1);
+  ASSERT_GE(others.size(), 3u);
+  taught[others[0]] = std::nullopt;
+  taught[others[1]] = views[others[2]];
+  memories->TeachFrom(taught);
+  absl::StatusOr<PerceptualMemory*> memory = memories->MemoryWithout(0);
+  ASSERT_TRUE(memory.ok()) << memory.status();
+  EXPECT_EQ((*memory)->size(), others.size() - 1);
+  // The second's own description is no longer in the memory; the third's
+  // is, twice.
+  absl::StatusOr<RecognitionResult> second =
+      (*memory)->Recognize(views[others[1]], 1);
+  ASSERT_TRUE(second.ok());
+  EXPECT_GT(second->distance, 0);
+  absl::StatusOr<RecognitionResult> third =
+      (*memory)->Recognize(views[others[2]], 2);
+  ASSERT_TRUE(third.ok());
+  ASSERT_EQ(third->neighbours.size(), 2u);
+  EXPECT_EQ(third->neighbours[0].distance, 0);
+  EXPECT_EQ(third->neighbours[1].distance, 0);
+}
+
+// With teach_from_scenes, the committed samples, each seen alone on the
+// table, teach the memories: the detection of the scenes is what it was
+// (teaching changes no segmentation), and no view is lost alone on the
+// table.
+TEST(SceneEvaluationTest, AMemoryTaughtFromScenesSeesTheSameScenes) {
+  absl::StatusOr<EvaluationDataset> dataset =
+      LoadEvaluationDataset(testing::SampleDataDir());
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  SceneEvaluationOptions options;
+  options.scenes = 4;
+  options.objects = 2;
+  options.folds = 2;
+  options.recognition = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<SceneEvaluationResult> from_views =
+      EvaluateScenes(*dataset, options);
+  options.teach_from_scenes = true;
+  absl::StatusOr<SceneEvaluationResult> from_scenes =
+      EvaluateScenes(*dataset, options);
+  ASSERT_TRUE(from_views.ok()) << from_views.status();
+  ASSERT_TRUE(from_scenes.ok()) << from_scenes.status();
+  EXPECT_EQ(from_views->not_taught, 0);
+  EXPECT_EQ(from_scenes->not_taught, 0);
+  EXPECT_EQ(from_scenes->detection.found, from_views->detection.found);
+  EXPECT_EQ(from_scenes->detection.merged, from_views->detection.merged);
+  EXPECT_EQ(from_scenes->recognized, from_views->recognized);
+  EXPECT_GT(from_scenes->recognized, 0);
 }
 
 }  // namespace
