@@ -48,10 +48,11 @@ struct SceneOptions {
   // Three spreads, the usual 3-sigma rule: 99.9 % of the table's voxels
   // lie below it, the few above are scattered single voxels far below
   // min_object_voxels, and a plate 1.9 cm high keeps all but its bottom
-  // 2–3 mm on a Kinect at 1 m. The cap is ORK's fixed centimetre, which
-  // left no spurious object on any sensor measured, so that a noisier
-  // camera than a Kinect loses nothing against it; min_height's 2 mm is a
-  // guard for noise-free frames (a simulator's), where the spread is nil.
+  // 2–3 mm on a Kinect at 1 m. The cap is ORK's fixed centimetre, so that
+  // a camera noisier than a Kinect (whose three spreads would cut real
+  // objects) gets no higher floor than that rule gave; min_height's 2 mm
+  // is a guard for noise-free frames (a simulator's), where the spread is
+  // nil.
   // docs/RESULTS.md, "Objects that lie flat", has the evidence.
   double min_height = 0.002;
   double min_height_sigmas = 3;

@@ -2,6 +2,8 @@
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
+#include <pcl/common/centroid.h>
+#include <pcl/common/eigen.h>
 #include <pcl/console/print.h>
 #include <pcl/filters/project_inliers.h>
 #include <pcl/filters/voxel_grid.h>
@@ -9,7 +11,6 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/extract_polygonal_prism_data.h>
@@ -326,6 +327,36 @@ std::unique_ptr<Voxels> Downsample(const PclScene& scene,
   return voxels;
 }
 
+// The voxels among `among` within `distance` of `plane` (unit normal).
+pcl::Indices WithinDistance(const Cloud& voxels, const pcl::Indices& among,
+                            const Eigen::Vector4f& plane, double distance) {
+  pcl::Indices within;
+  for (int i : among) {
+    if (std::abs(plane.head<3>().dot(voxels[i].getVector3fMap()) + plane[3]) <=
+        distance) {
+      within.push_back(i);
+    }
+  }
+  return within;
+}
+
+// The least-squares plane through `points`, as SACSegmentation's
+// optimized coefficients are: PCL's covariance and its least eigenvector
+// (the free functions, not SampleConsensusModelPlane, whose instantiation
+// in this translation unit would free PCL's own models with another
+// allocator than theirs: an alloc-dealloc mismatch under AddressSanitizer).
+Eigen::Vector4f FittedPlane(const Cloud& voxels, const pcl::Indices& points) {
+  Eigen::Matrix3f covariance = Eigen::Matrix3f::Zero();
+  Eigen::Vector4f centroid = Eigen::Vector4f::Zero();
+  pcl::computeMeanAndCovarianceMatrix(voxels, points, covariance, centroid);
+  float least = 0;
+  Eigen::Vector3f normal;
+  pcl::eigen33(covariance, least, normal);
+  normal.normalize();
+  return Eigen::Vector4f(normal.x(), normal.y(), normal.z(),
+                         -normal.dot(centroid.head<3>()));
+}
+
 // The next largest plane among the `remaining` voxels (which loses its
 // voxels), oriented up, with its input inliers counted; nullopt when no
 // plane is left or it tilts too far from `up`.
@@ -367,19 +398,15 @@ std::optional<PlaneCandidate> NextPlane(const PclScene& scene,
     return std::nullopt;
   }
   if (every > 1) {
-    // The plane refitted to its inliers among all the remaining voxels.
-    pcl::SampleConsensusModelPlane<pcl::PointXYZ> plane(voxels.cloud,
-                                                        *remaining);
-    Eigen::VectorXf fitted(4);
-    for (int c = 0; c < 4; ++c) fitted[c] = model.values[c];
-    plane.selectWithinDistance(fitted, options.plane_distance,
-                               on_plane.indices);
+    Eigen::Vector4f plane(model.values[0], model.values[1], model.values[2],
+                          model.values[3]);
+    on_plane.indices = WithinDistance(*voxels.cloud, *remaining, plane,
+                                      options.plane_distance);
     if (on_plane.indices.size() < 3) return std::nullopt;
-    Eigen::VectorXf refined;
-    plane.optimizeModelCoefficients(on_plane.indices, fitted, refined);
-    plane.selectWithinDistance(refined, options.plane_distance,
-                               on_plane.indices);
-    for (int c = 0; c < 4; ++c) model.values[c] = refined[c];
+    plane = FittedPlane(*voxels.cloud, on_plane.indices);
+    on_plane.indices = WithinDistance(*voxels.cloud, *remaining, plane,
+                                      options.plane_distance);
+    for (int c = 0; c < 4; ++c) model.values[c] = plane[c];
   }
   std::vector<bool> taken(voxels.cloud->size(), false);
   for (int i : on_plane.indices) taken[i] = true;
