@@ -42,9 +42,11 @@ export class ReviewPanel {
         '100 or more waiting' : `${listing.entries.length} waiting`;
     const next = listing.entries[0];
     $('review-empty').hidden = Boolean(next);
-    $('review-entry').hidden = !next;
     this.entry = null;
-    if (!next) return;
+    if (!next) {
+      $('review-entry').hidden = true;
+      return;
+    }
     const entry = await api('GET', `/v1/review/${next.entry_id}`);
     this.entry = entry;
     const answer = entry.label || 'unknown';
@@ -69,6 +71,8 @@ export class ReviewPanel {
       list.append(item);
     }
     this.view.show(entry.cloud, `entry ${entry.entry_id} · ${entry.point_count} points`);
+    // Shown once filled, so that what is on screen is the entry answered.
+    $('review-entry').hidden = false;
   }
 
   async answer(action, label) {

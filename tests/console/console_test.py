@@ -583,7 +583,9 @@ class ReviewConsoleTest(BrowserTest):
             time.sleep(0.1)
         self.assertEqual(len(pending), 4)
         self.browser.get(self.server.url)
+        # The entry's panel shows once the entry is loaded into it.
         self.wait.until(lambda b: b.find_element(By.ID, "review-entry").is_displayed())
+        self.assertTrue(self.shown_entry())
         self.assertIn("4 waiting", self.browser.find_element(By.ID, "review-count").text)
         # The most useful first, with its view drawn and its neighbours.
         first = self.shown_entry()
