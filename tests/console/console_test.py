@@ -78,22 +78,28 @@ def red_box_pcd(path, seed):
     coloured_box_pcd(path, seed, [((220, 30, 30), 1)])
 
 
-def lit_pixels(browser, canvas_id):
-    """Pixels of the canvas `canvas_id` that are not the background."""
+def count_pixels(browser, canvas_id, condition):
+    """Pixels of the canvas `canvas_id` for which the JavaScript `condition`
+    on r, g, b, a holds."""
     return browser.execute_script("""
         const source = document.getElementById(arguments[0]);
         const copy = document.createElement('canvas');
         copy.width = source.width; copy.height = source.height;
         const context = copy.getContext('2d');
         context.drawImage(source, 0, 0);
-        const pixels = context.getImageData(0, 0, copy.width, copy.height).data;
-        let lit = 0;
-        for (let i = 0; i < pixels.length; i += 4) {
-          const background = Math.abs(pixels[i] - 20) + Math.abs(pixels[i + 1] - 26) +
-                             Math.abs(pixels[i + 2] - 33);
-          if (background > 12) ++lit;
+        const p = context.getImageData(0, 0, copy.width, copy.height).data;
+        let count = 0;
+        for (let i = 0; i < p.length; i += 4) {
+          const [r, g, b, a] = [p[i], p[i + 1], p[i + 2], p[i + 3]];
+          if (""" + condition + """) ++count;
         }
-        return lit;""", canvas_id)
+        return count;""", canvas_id)
+
+
+def lit_pixels(browser, canvas_id):
+    """Pixels of the canvas `canvas_id` that are not the background."""
+    return count_pixels(browser, canvas_id,
+                        "Math.abs(r - 20) + Math.abs(g - 26) + Math.abs(b - 33) > 12")
 
 
 class Server:
@@ -316,19 +322,7 @@ class ConsoleTest(BrowserTest):
         self.assertGreaterEqual(float(cells[1]), 0.0)
 
     def scene_pixels(self, canvas_id, script):
-        return self.browser.execute_script("""
-            const source = document.getElementById(arguments[0]);
-            const copy = document.createElement('canvas');
-            copy.width = source.width; copy.height = source.height;
-            const context = copy.getContext('2d');
-            context.drawImage(source, 0, 0);
-            const p = context.getImageData(0, 0, copy.width, copy.height).data;
-            let count = 0;
-            for (let i = 0; i < p.length; i += 4) {
-              const [r, g, b, a] = [p[i], p[i + 1], p[i + 2], p[i + 3]];
-              if (""" + script + """) ++count;
-            }
-            return count;""", canvas_id)
+        return count_pixels(self.browser, canvas_id, script)
 
     def test_9_a_scene_shows_its_objects_boxed_and_teaches_from_one(self):
         if not os.path.exists(SCENE):
