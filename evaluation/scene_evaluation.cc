@@ -22,9 +22,14 @@ double Median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2;
 }
 
-}  // namespace
-
-namespace {
+// Each found object's points, as MatchObjects takes them.
+std::vector<std::vector<int>> FoundIndices(const DetectedScene& detected) {
+  std::vector<std::vector<int>> found;
+  for (const DetectedObject& object : detected.objects) {
+    found.push_back(object.indices);
+  }
+  return found;
+}
 
 // Each view as a robot's camera sees it alone on the table: its
 // description as a scene object, or none when no object holds it whole.
@@ -41,10 +46,7 @@ absl::StatusOr<std::vector<std::optional<ObjectView>>> ViewsSeenOnTheTable(
     absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
         scene->cloud, options.segmentation, options.recognition);
     if (!detected.ok()) return detected.status();
-    std::vector<std::vector<int>> found;
-    for (const DetectedObject& object : detected->objects) {
-      found.push_back(object.indices);
-    }
+    const std::vector<std::vector<int>> found = FoundIndices(*detected);
     std::vector<int> match;
     if (MatchObjects(scene->truth, found, &match).found != 1) continue;
     for (size_t f = 0; f < found.size(); ++f) {
@@ -171,10 +173,7 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
     objects.push_back(t.objects);
     describe.push_back(detected->describe_ms);
 
-    std::vector<std::vector<int>> found;
-    for (const DetectedObject& object : detected->objects) {
-      found.push_back(object.indices);
-    }
+    const std::vector<std::vector<int>> found = FoundIndices(*detected);
     std::vector<int> match;
     const DetectionCounts counts = MatchObjects(scene->truth, found, &match);
     DetectionCounts& sum = result.detection;
