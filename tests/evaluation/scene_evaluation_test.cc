@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <vector>
@@ -164,6 +165,47 @@ TEST(SceneEvaluationTest, AMemoryTaughtFromScenesSeesTheSameScenes) {
   EXPECT_EQ(from_scenes->detection.merged, from_views->detection.merged);
   EXPECT_EQ(from_scenes->recognized, from_views->recognized);
   EXPECT_GT(from_scenes->recognized, 0);
+}
+
+// RenderSyntheticScene's refusals, each naming the field and its limit.
+TEST(SyntheticSceneTest, BadOptionsAreRefusedByName) {
+  PointCloud view;
+  view.xyz = {0, 0, 0, 0.01f, 0, 0, 0, 0.01f, 0.02f};
+  view.rgb = {10, 20, 30, 10, 20, 30, 10, 20, 30};
+  const struct {
+    void (*set)(SyntheticSceneOptions&);
+    std::string message;
+  } cases[] = {
+      {[](SyntheticSceneOptions& o) { o.gap = -0.01; },
+       "gap is -0.01; it must be a finite value >= 0"},
+      {[](SyntheticSceneOptions& o) { o.sensor.noise = -1; },
+       "sensor.noise is -1; it must be a finite value >= 0"},
+      {[](SyntheticSceneOptions& o) {
+         o.sensor.noise = std::numeric_limits<double>::infinity();
+       },
+       "sensor.noise is inf"},
+      {[](SyntheticSceneOptions& o) {
+         o.positions = {{0, 0}, {0.1, 0}};
+       },
+       "positions has 2 for 1 views"},
+  };
+  for (const auto& c : cases) {
+    SyntheticSceneOptions options;
+    c.set(options);
+    absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene({&view}, options);
+    EXPECT_EQ(scene.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.message;
+    EXPECT_NE(scene.status().message().find(c.message), std::string::npos)
+        << scene.status();
+  }
+  const PointCloud empty;
+  EXPECT_NE(RenderSyntheticScene({&empty}, {})
+                .status()
+                .message()
+                .find("view 0 has no points"),
+            std::string::npos);
+  EXPECT_TRUE(RenderSyntheticScene({&view}, {}).ok());
 }
 
 }  // namespace
