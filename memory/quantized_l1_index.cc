@@ -183,11 +183,18 @@ uint8_t CodeOf(float value, float step) {
   return static_cast<uint8_t>(scaled + 0.5f);
 }
 
-// The code of one value and the error it leaves.
-uint8_t Encode(float value, float step, float& error) {
-  const uint8_t code = CodeOf(value, step);
-  error += std::fabs(value - static_cast<float>(code) * step);
-  return code;
+// The codes of `values` into `codes`, and the L1 error they leave: the
+// codes in a loop of their own (vectorized), then the error summed in order,
+// so that a row and a query of the same values get the same float error.
+float Encode(std::span<const float> values, float step, uint8_t* codes) {
+  for (size_t i = 0; i < values.size(); ++i) {
+    codes[i] = CodeOf(values[i], step);
+  }
+  float error = 0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    error += std::fabs(values[i] - static_cast<float>(codes[i]) * step);
+  }
+  return error;
 }
 
 // A row of `width` codes padded to whole 32-byte blocks, as the kernels
@@ -321,12 +328,7 @@ void QuantizedL1Index::Grow(size_t rows) {
 }
 
 void QuantizedL1Index::Set(size_t row, std::span<const float> values) {
-  uint8_t* codes = codes_.Fill(row, {});
-  float error = 0;
-  for (size_t i = 0; i < dimension_; ++i) {
-    codes[i] = Encode(values[i], step_, error);
-  }
-  errors_[row] = error;
+  errors_[row] = Encode(values.first(dimension_), step_, codes_.Fill(row, {}));
   if (pool_) {
     coarse_errors_[row] = EncodeCoarse(values, coarse_codes_.Fill(row, {}));
   }
@@ -520,9 +522,7 @@ QuantizedL1Index::Query QuantizedL1Index::Quantize(
     std::span<const float> values) const {
   Query query;
   query.codes.assign(codes_.stride(), 0);
-  for (size_t i = 0; i < dimension_; ++i) {
-    query.codes[i] = Encode(values[i], step_, query.error);
-  }
+  query.error = Encode(values.first(dimension_), step_, query.codes.data());
   if (pool_) {
     query.coarse_codes.assign(coarse_codes_.stride(), 0);
     query.coarse_error = EncodeCoarse(values, query.coarse_codes.data());

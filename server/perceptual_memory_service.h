@@ -256,8 +256,9 @@ class PerceptualMemoryService final
                     std::function<void(absl::Status)> then);
 
   PerceptualMemory& memory_;
-  // Searches on the describing thread when no other runs, else queued: at
-  // most one caller's search and one batch at once, however many robots ask.
+  // Searches on the describing thread while fewer than one a core search
+  // there, else queued: at most that many callers' searches and one batch
+  // at once, however many robots ask.
   RecognitionBatcher batcher_{memory_, RecognitionBatcher::Options{}};
   WritePipeline& pipeline_;
   storage::MemoryStore& store_;

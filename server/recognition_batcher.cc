@@ -23,20 +23,25 @@ void RecognitionBatcher::Recognize(const ObjectView& view, int top_k,
   const RecognitionQuery query{&view, top_k};
   {
     std::unique_lock lock(mutex_);
-    if (!queue_.empty() || searching_ || searching_on_caller_) {
+    if (!queue_.empty() || searching_ ||
+        searching_on_callers_ >= options_.max_on_callers) {
       queue_.push_back({query, std::move(done)});
       lock.unlock();
       queued_.notify_one();
       return;
     }
-    searching_on_caller_ = true;
+    ++searching_on_callers_;
     ++counts_.calls;
     ++counts_.searches;
     ++counts_.on_caller;
   }
-  done(std::move(memory_.RecognizeBatch({&query, 1}).front()));
-  std::lock_guard lock(mutex_);
-  searching_on_caller_ = false;
+  absl::StatusOr<RecognitionResult> result =
+      std::move(memory_.RecognizeBatch({&query, 1}).front());
+  {
+    std::lock_guard lock(mutex_);
+    --searching_on_callers_;
+  }
+  done(std::move(result));
 }
 
 void RecognitionBatcher::RecognizeEach(std::span<const ObjectView* const> views,

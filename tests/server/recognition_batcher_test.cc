@@ -92,8 +92,9 @@ TEST(RecognitionBatcherTest, ConcurrentCallersGetTheirOwnAnswers) {
   EXPECT_LT(counts.searches, counts.calls);
 }
 
-// A lone caller is searched on its own thread, with no hand-off; what comes
-// while it searches is queued for the batcher's thread.
+// A lone caller is searched on its own thread, with no hand-off, and its
+// slot is free again before its answer runs: a call made from that answer
+// is searched on the caller's thread too.
 TEST(RecognitionBatcherTest, ALoneCallerIsSearchedOnItsOwnThread) {
   std::unique_ptr<PerceptualMemory> memory =
       *PerceptualMemory::Create(RecognitionOptions{});
@@ -102,24 +103,50 @@ TEST(RecognitionBatcherTest, ALoneCallerIsSearchedOnItsOwnThread) {
     ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng), {}}, {}).ok());
   }
   const ObjectView view{RandomHistogram(rng), {}};
-  RecognitionBatcher batcher(*memory, {});
+  RecognitionBatcher batcher(*memory, {.max_on_callers = 1});
   const std::thread::id caller = std::this_thread::get_id();
-  std::thread::id answered_on;
-  std::promise<std::thread::id> queued_answered_on;
+  std::thread::id answered_on, again_on;
   batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
     EXPECT_TRUE(r.ok());
     answered_on = std::this_thread::get_id();
-    // Asked while this caller's search is not done: queued.
     batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> again) {
       EXPECT_TRUE(again.ok());
-      queued_answered_on.set_value(std::this_thread::get_id());
+      again_on = std::this_thread::get_id();
     });
   });
   EXPECT_EQ(answered_on, caller);
-  EXPECT_NE(queued_answered_on.get_future().get(), caller);
+  EXPECT_EQ(again_on, caller);
   const RecognitionBatcher::Counts counts = batcher.counts();
   EXPECT_EQ(counts.calls, 2u);
-  EXPECT_EQ(counts.on_caller, 1u);
+  EXPECT_EQ(counts.on_caller, 2u);
+}
+
+// With no callers' searches allowed, every recognition is queued and
+// answered on the batcher's thread, exactly as a caller's search would be.
+TEST(RecognitionBatcherTest, NoCallersSearchesQueueEveryRecognition) {
+  std::unique_ptr<PerceptualMemory> memory =
+      *PerceptualMemory::Create(RecognitionOptions{});
+  std::mt19937 rng(7);
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_TRUE(memory->Teach("c", {RandomHistogram(rng), {}}, {}).ok());
+  }
+  const ObjectView view{RandomHistogram(rng), {}};
+  const absl::StatusOr<RecognitionResult> alone = memory->Recognize(view, 3);
+  ASSERT_TRUE(alone.ok());
+  RecognitionBatcher batcher(*memory, {.max_on_callers = 0});
+  std::promise<std::pair<std::thread::id, RecognitionResult>> answer;
+  batcher.Recognize(view, 3, [&](absl::StatusOr<RecognitionResult> r) {
+    ASSERT_TRUE(r.ok());
+    answer.set_value({std::this_thread::get_id(), *std::move(r)});
+  });
+  const auto [thread, result] = answer.get_future().get();
+  EXPECT_NE(thread, std::this_thread::get_id());
+  ASSERT_EQ(result.neighbours.size(), alone->neighbours.size());
+  for (size_t i = 0; i < result.neighbours.size(); ++i) {
+    EXPECT_EQ(result.neighbours[i].id, alone->neighbours[i].id);
+    EXPECT_EQ(result.neighbours[i].distance, alone->neighbours[i].distance);
+  }
+  EXPECT_EQ(batcher.counts().on_caller, 0u);
 }
 
 // Destroying the batcher answers what is still queued.
@@ -137,15 +164,13 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
   const ObjectView view{RandomHistogram(rng), {}};
   std::atomic<int> answered{0};
   {
-    RecognitionBatcher batcher(*memory, {.max_batch = 2});
-    // The first caller holds its own thread's search open, so the rest queue.
+    RecognitionBatcher batcher(*memory, {.max_batch = 2, .max_on_callers = 0});
+    // The first answer holds the batcher's thread, so the rest queue.
     std::promise<void> started, release;
-    std::thread first([&] {
-      batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
-        answered += r.ok() && r->known;
-        started.set_value();
-        release.get_future().wait();
-      });
+    batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
+      answered += r.ok() && r->known;
+      started.set_value();
+      release.get_future().wait();
     });
     started.get_future().wait();
     for (int i = 0; i < 50; ++i) {
@@ -154,8 +179,7 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
       });
     }
     release.set_value();
-    first.join();
-    EXPECT_EQ(batcher.counts().on_caller, 1u);
+    EXPECT_EQ(batcher.counts().on_caller, 0u);
   }
   EXPECT_EQ(answered.load(), 51);
 }
