@@ -8,6 +8,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "cli/credential_options.h"
 #include "client/memory_client.h"
 #include "http/json_mapping.h"
@@ -41,6 +42,7 @@ void AddAdminCommands(CLI::App& app, std::function<int()>& run) {
     auto robot = std::make_shared<std::string>();
     auto role = std::make_shared<std::string>();
     auto days = std::make_shared<double>(0);
+    auto limits = std::make_shared<client::TokenLimits>();
     CLI::App* cmd = token->add_subcommand(
         "add", "Make a token for a robot; prints its secret, shown this once");
     AddAdminConnectionOptions(*cmd, *c);
@@ -50,11 +52,19 @@ void AddAdminCommands(CLI::App& app, std::function<int()>& run) {
     cmd->add_option("--expires-in-days", *days,
                     "refused this many days from now (0: never)")
         ->capture_default_str();
+    cmd->add_option("--max-calls-in-flight", limits->max_calls_in_flight,
+                    "the robot's calls in the server at once with this "
+                    "token, in place of the server's --max-calls-in-flight "
+                    "(0: no limit)");
+    cmd->add_option("--max-calls-per-second", limits->max_calls_per_second,
+                    "the robot's calls a second with this token, in place of "
+                    "the server's --max-calls-per-second (0: no limit)");
     cmd->callback([=, &run] {
       run = [=] {
         client::MemoryClient client = Connect(*c);
         absl::StatusOr<v1::AddTokenResponse> added = client.AddToken(
-            *robot, *role, static_cast<int64_t>(std::llround(*days * 86400)));
+            *robot, *role, static_cast<int64_t>(std::llround(*days * 86400)),
+            *limits);
         if (!added.ok()) return Fail("token add", added.status());
         if (c->json) {
           nlohmann::json out = http::TokenToJson(added->info());
@@ -112,16 +122,25 @@ void AddAdminCommands(CLI::App& app, std::function<int()>& run) {
           std::cout << http::TokensToJson(*tokens).dump() << "\n";
           return 0;
         }
-        std::printf("%-24s %-8s %-20s %-20s %-20s %s\n", "ROBOT", "ROLE",
-                    "CREATED (UTC)", "LAST USED (UTC)", "EXPIRES (UTC)",
-                    "SHA-256");
+        std::printf("%-24s %-8s %-20s %-20s %-20s %-12s %-10s %s\n", "ROBOT",
+                    "ROLE", "CREATED (UTC)", "LAST USED (UTC)", "EXPIRES (UTC)",
+                    "IN FLIGHT", "PER SECOND", "SHA-256");
+        // A limit the token does not set is the server's flag's.
+        const auto limit = [](bool set, double value) {
+          return set ? absl::StrCat(value) : std::string("server's");
+        };
         for (const v1::TokenInfo& t : tokens->tokens()) {
-          std::printf("%-24s %-8s %-20s %-20s %-20s %s\n", t.robot_id().c_str(),
-                      t.role().c_str(),
-                      UtcMicros(t.created_unix_micros()).c_str(),
-                      UtcMicros(t.last_used_unix_micros()).c_str(),
-                      UtcMicros(t.expires_unix_micros()).c_str(),
-                      t.sha256_prefix().c_str());
+          std::printf(
+              "%-24s %-8s %-20s %-20s %-20s %-12s %-10s %s\n",
+              t.robot_id().c_str(), t.role().c_str(),
+              UtcMicros(t.created_unix_micros()).c_str(),
+              UtcMicros(t.last_used_unix_micros()).c_str(),
+              UtcMicros(t.expires_unix_micros()).c_str(),
+              limit(t.has_max_calls_in_flight(), t.max_calls_in_flight())
+                  .c_str(),
+              limit(t.has_max_calls_per_second(), t.max_calls_per_second())
+                  .c_str(),
+              t.sha256_prefix().c_str());
         }
         return 0;
       };

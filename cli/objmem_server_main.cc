@@ -82,7 +82,7 @@ int RunTokenCommand(const std::string& verb, const TokenCommand& command,
         objmem::server::ParseRole(command.role);
     if (!role.ok()) return fail(role.status());
     absl::StatusOr<storage::NewToken> token =
-        tokens->Add(command.robot, objmem::server::RoleName(*role), 0,
+        tokens->Add(command.robot, objmem::server::RoleName(*role), 0, {},
                     storage::LocalOperator());
     if (!token.ok()) return fail(token.status());
     std::cout << token->secret << "\n";
@@ -215,12 +215,12 @@ int main(int argc, char** argv) {
                  "waiting their turn; more are refused RESOURCE_EXHAUSTED "
                  "with a retry push-back (0: no limit)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 100'000));
+      ->check(CLI::Range(0, objmem::server::kMaxCallsInFlightLimit));
   app.add_option("--max-calls-per-second", flags.max_calls_per_second,
                  "one robot's calls a second, on average (a token bucket of "
                  "a second's worth; 0: no limit)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(CLI::Range(0.0, objmem::server::kMaxCallsPerSecondLimit));
   app.add_option("--recognition-slots", flags.recognition_slots,
                  "Recognize calls running at once; the rest wait their "
                  "robot's turn, robots in turn (default eight a core)")

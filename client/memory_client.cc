@@ -236,11 +236,17 @@ absl::StatusOr<v1::BackupResponse> MemoryClient::Backup(
 
 absl::StatusOr<v1::AddTokenResponse> MemoryClient::AddToken(
     const std::string& robot_id, const std::string& role,
-    int64_t expires_in_seconds) {
+    int64_t expires_in_seconds, TokenLimits limits) {
   v1::AddTokenRequest request;
   request.set_robot_id(robot_id);
   request.set_role(role);
   request.set_expires_in_seconds(expires_in_seconds);
+  if (limits.max_calls_in_flight) {
+    request.set_max_calls_in_flight(*limits.max_calls_in_flight);
+  }
+  if (limits.max_calls_per_second) {
+    request.set_max_calls_per_second(*limits.max_calls_per_second);
+  }
   return Call(&v1::PerceptualMemory::Stub::AddToken, request);
 }
 

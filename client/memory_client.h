@@ -34,6 +34,14 @@ struct ClientCredentials {
   std::string tls_key_pem;
 };
 
+// A token's own limits on its robot's share of the server, in place of the
+// server's --max-calls-in-flight and --max-calls-per-second (unset: the
+// server's; 0: no limit).
+struct TokenLimits {
+  std::optional<int> max_calls_in_flight = std::nullopt;
+  std::optional<double> max_calls_per_second = std::nullopt;
+};
+
 // A typed client of objmem-server: one server, or several replicas of one
 // memory. Every call sends the robot id (metadata x-robot-id) and a
 // deadline, and returns the server's status as an absl::Status with the same
@@ -99,10 +107,11 @@ class MemoryClient {
   // server's machine.
   absl::StatusOr<v1::BackupResponse> Backup(const std::string& destination);
   // The memory's tokens (an admin's token only).
-  // expires_in_seconds 0: never.
+  // expires_in_seconds 0: never; limits as TokenLimits says.
   absl::StatusOr<v1::AddTokenResponse> AddToken(const std::string& robot_id,
                                                 const std::string& role,
-                                                int64_t expires_in_seconds = 0);
+                                                int64_t expires_in_seconds = 0,
+                                                TokenLimits limits = {});
   absl::StatusOr<int64_t> RevokeToken(const std::string& robot_id);
   absl::StatusOr<v1::ListTokensResponse> ListTokens();
   // Who changed the memory and its tokens, newest first (the request's

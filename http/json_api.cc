@@ -381,16 +381,26 @@ absl::StatusOr<ApiResponse> JsonApi::Tokens(const ApiRequest& request) const {
 
 absl::StatusOr<ApiResponse> JsonApi::AddToken(const ApiRequest& request) const {
   absl::StatusOr<Query> query =
-      Query::Check(request, {"robot", "role", "expires_in_seconds"});
+      Query::Check(request, {"robot", "role", "expires_in_seconds",
+                             "max_calls_in_flight", "max_calls_per_second"});
   if (!query.ok()) return query.status();
   absl::StatusOr<std::optional<int64_t>> expires =
       query->Integer("expires_in_seconds", std::numeric_limits<int64_t>::min(),
                      std::numeric_limits<int64_t>::max());
   if (!expires.ok()) return expires.status();
+  absl::StatusOr<std::optional<int64_t>> in_flight =
+      query->Integer("max_calls_in_flight");
+  if (!in_flight.ok()) return in_flight.status();
+  absl::StatusOr<std::optional<std::vector<double>>> rate =
+      ParseNumbers(*query, "max_calls_per_second", 1, "a number");
+  if (!rate.ok()) return rate.status();
   v1::AddTokenRequest add;
   add.set_robot_id(query->Text("robot").value_or(""));
   add.set_role(query->Text("role").value_or(""));
   add.set_expires_in_seconds(expires->value_or(0));
+  if (*in_flight)
+    add.set_max_calls_in_flight(static_cast<int32_t>(**in_flight));
+  if (*rate) add.set_max_calls_per_second((**rate)[0]);
   absl::StatusOr<v1::AddTokenResponse> added =
       Call(&v1::PerceptualMemory::Stub::AddToken, add, request);
   if (!added.ok()) return added.status();

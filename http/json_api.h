@@ -103,8 +103,8 @@ class JsonApi {
                                      std::string_view id) const;
   absl::StatusOr<ApiResponse> Info(const ApiRequest& request) const;
   // GET /v1/tokens, POST /v1/tokens?robot=R&role=ROLE[&expires_in_seconds=S]
-  // (the secret in the answer, this once), DELETE /v1/tokens/ROBOT: an
-  // admin's.
+  // [&max_calls_in_flight=N][&max_calls_per_second=R] (the secret in the
+  // answer, this once), DELETE /v1/tokens/ROBOT: an admin's.
   absl::StatusOr<ApiResponse> Tokens(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> AddToken(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> RevokeToken(const ApiRequest& request,

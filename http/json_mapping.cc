@@ -418,12 +418,20 @@ json InfoToJson(const v1::GetMemoryInfoResponse& info) {
 }
 
 json TokenToJson(const v1::TokenInfo& token) {
-  return {{"robot_id", token.robot_id()},
-          {"role", token.role()},
-          {"created_unix_micros", token.created_unix_micros()},
-          {"last_used_unix_micros", token.last_used_unix_micros()},
-          {"sha256_prefix", token.sha256_prefix()},
-          {"expires_unix_micros", token.expires_unix_micros()}};
+  json out = {{"robot_id", token.robot_id()},
+              {"role", token.role()},
+              {"created_unix_micros", token.created_unix_micros()},
+              {"last_used_unix_micros", token.last_used_unix_micros()},
+              {"sha256_prefix", token.sha256_prefix()},
+              {"expires_unix_micros", token.expires_unix_micros()}};
+  // A limit the token does not set is absent: the server's flag's.
+  if (token.has_max_calls_in_flight()) {
+    out["max_calls_in_flight"] = token.max_calls_in_flight();
+  }
+  if (token.has_max_calls_per_second()) {
+    out["max_calls_per_second"] = token.max_calls_per_second();
+  }
+  return out;
 }
 
 json TokensToJson(const v1::ListTokensResponse& tokens) {

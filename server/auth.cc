@@ -98,7 +98,7 @@ absl::StatusOr<AuthState> Authenticator::Read(bool always) const {
 
 absl::StatusOr<AuthState> Authenticator::State() const { return Read(true); }
 
-absl::StatusOr<storage::Requester> Authenticator::Authenticate(
+absl::StatusOr<Caller> Authenticator::Authenticate(
     const Metadata& metadata, ServerMetrics::Rpc rpc) const {
   absl::StatusOr<AuthState> state = Read(false);
   if (!state.ok()) return state.status();
@@ -130,7 +130,8 @@ absl::StatusOr<storage::Requester> Authenticator::Authenticate(
           std::string(ServerMetrics::RpcName(rpc)), " needs ",
           std::string(RoleName(needed))));
     }
-    return storage::Requester{credential->robot_id, credential->token_id};
+    return Caller{{credential->robot_id, credential->token_id},
+                  credential->limits};
   }
   if (rpc == ServerMetrics::kAddToken || rpc == ServerMetrics::kRevokeToken ||
       rpc == ServerMetrics::kListTokens) {
@@ -154,7 +155,7 @@ absl::StatusOr<storage::Requester> Authenticator::Authenticate(
         absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
                      " characters of [A-Za-z0-9._:-]"));
   }
-  return storage::Requester{robot, ""};
+  return Caller{{robot, ""}, {}};
 }
 
 }  // namespace objmem::server

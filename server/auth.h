@@ -57,6 +57,13 @@ std::string DescribeAuthState(const AuthState& state);
 // token exists yet, so calls name their robot) or "off".
 std::string_view AuthStateName(const AuthState& state);
 
+// Who a call speaks for, and the limits its token sets on its robot's share
+// of the server (RobotAdmission; none without a token).
+struct Caller {
+  storage::Requester requester;
+  storage::CallLimits limits;
+};
+
 // Who a call speaks for, and whether it may make it: the one place that
 // reads a call's credentials. Thread-safe.
 class Authenticator {
@@ -68,14 +75,14 @@ class Authenticator {
       : tokens_(tokens), mode_(mode) {}
 
   // Who the caller is, once it may make `rpc`. Where a token is required
-  // (AuthState::tokens_required): the robot and id of its bearer token
-  // (metadata authorization), else Unauthenticated; PermissionDenied when
+  // (AuthState::tokens_required): the robot, id and limits of its bearer
+  // token (metadata authorization), else Unauthenticated; PermissionDenied when
   // the token's role is below RequiredRole(rpc). Elsewhere: the robot from
   // metadata x-robot-id, with no token id (InvalidArgument when it is
   // missing or malformed), and FailedPrecondition for the token RPCs, which
   // need an admin's token.
-  absl::StatusOr<storage::Requester> Authenticate(const Metadata& metadata,
-                                                  ServerMetrics::Rpc rpc) const;
+  absl::StatusOr<Caller> Authenticate(const Metadata& metadata,
+                                      ServerMetrics::Rpc rpc) const;
 
   // Whether calls need a token now; Unavailable when the tokens cannot be
   // read.

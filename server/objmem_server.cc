@@ -46,7 +46,7 @@ absl::Status MakeFirstAdminToken(storage::TokenStore& tokens,
         "); it must be a new file in an existing folder"));
   }
   absl::StatusOr<storage::NewToken> made =
-      tokens.Add("admin", "admin", 0, storage::LocalOperator());
+      tokens.Add("admin", "admin", 0, {}, storage::LocalOperator());
   if (!made.ok()) {
     close(fd);
     unlink(path.c_str());

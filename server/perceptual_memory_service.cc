@@ -336,7 +336,7 @@ void PerceptualMemoryService::AfterVersion(
       *min_version, std::chrono::steady_clock::now() + wait, std::move(then));
 }
 
-absl::StatusOr<storage::Requester> PerceptualMemoryService::Admit(
+absl::StatusOr<Caller> PerceptualMemoryService::Admit(
     const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const {
   if (!ready_) {
     return absl::UnavailableError(
@@ -348,18 +348,18 @@ absl::StatusOr<storage::Requester> PerceptualMemoryService::Admit(
 std::shared_ptr<CallLog> PerceptualMemoryService::Begin(
     grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) {
   auto log = std::make_shared<CallLog>(rpc, metrics_, context);
-  absl::StatusOr<storage::Requester> requester = Admit(context, rpc);
-  if (!requester.ok()) {
-    log->Finish(requester.status());
+  absl::StatusOr<Caller> caller = Admit(context, rpc);
+  if (!caller.ok()) {
+    log->Finish(caller.status());
     return log;
   }
   absl::StatusOr<RobotAdmission::Ticket> ticket =
-      admission_.Admit(requester->robot_id);
+      admission_.Admit(caller->requester.robot_id, caller->limits);
   if (!ticket.ok()) {
     log->Finish(ticket.status());
     return log;
   }
-  log->Admit(*std::move(requester), *std::move(ticket));
+  log->Admit(std::move(caller->requester), *std::move(ticket));
   return log;
 }
 
@@ -583,7 +583,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
 
 grpc::ServerBidiReactor<v1::RecognizeRequest, v1::RecognizeStreamResponse>*
 PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
-  absl::StatusOr<storage::Requester> robot =
+  absl::StatusOr<Caller> robot =
       Admit(*context, ServerMetrics::kRecognizeStream);
   if (!robot.ok()) {
     spdlog::warn("rpc=RecognizeStream code={} message=\"{}\"",
@@ -592,7 +592,7 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::RecognizeRequest, v1::RecognizeStreamResponse>(
         robot.status());
   }
-  return new RecognizeStreamReactor(*this, robot->robot_id);
+  return new RecognizeStreamReactor(*this, robot->requester.robot_id);
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
@@ -607,8 +607,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
 
 grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
 PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
-  absl::StatusOr<storage::Requester> robot =
-      Admit(*context, ServerMetrics::kTrackScenes);
+  absl::StatusOr<Caller> robot = Admit(*context, ServerMetrics::kTrackScenes);
   if (!robot.ok()) {
     spdlog::warn("rpc=TrackScenes code={} message=\"{}\"",
                  absl::StatusCodeToString(robot.status().code()),
@@ -616,7 +615,7 @@ PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::TrackFrameRequest, v1::TrackFrameResponse>(
         robot.status());
   }
-  return new TrackScenesReactor(*this, robot->robot_id);
+  return new TrackScenesReactor(*this, robot->requester.robot_id);
 }
 
 void PerceptualMemoryService::TrackAsync(
@@ -890,9 +889,19 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::AddToken(
       request->expires_in_seconds() == 0
           ? 0
           : UnixMicros() + request->expires_in_seconds() * 1'000'000;
-  blocking_.Post([this, log, request, response, role = *role, expires] {
+  storage::CallLimits limits;
+  if (request->has_max_calls_in_flight()) {
+    limits.max_calls_in_flight = request->max_calls_in_flight();
+  }
+  if (request->has_max_calls_per_second()) {
+    limits.max_calls_per_second = request->max_calls_per_second();
+  }
+  if (absl::Status valid = ValidateCallLimits(limits); !valid.ok()) {
+    return log->Finish(valid);
+  }
+  blocking_.Post([this, log, request, response, role = *role, expires, limits] {
     absl::StatusOr<storage::NewToken> made = tokens_->Add(
-        request->robot_id(), RoleName(role), expires, log->requester());
+        request->robot_id(), RoleName(role), expires, limits, log->requester());
     if (!made.ok()) {
       log->Finish(made.status());
       return;

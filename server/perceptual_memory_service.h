@@ -208,8 +208,8 @@ class PerceptualMemoryService final
 
   // The admission step every call takes: Unavailable while the memory
   // loads, then Authenticator::Authenticate for `rpc`.
-  absl::StatusOr<storage::Requester> Admit(
-      const grpc::CallbackServerContext& context, ServerMetrics::Rpc rpc) const;
+  absl::StatusOr<Caller> Admit(const grpc::CallbackServerContext& context,
+                               ServerMetrics::Rpc rpc) const;
 
  private:
   // Admit for a unary call, with its log; a refused call is already

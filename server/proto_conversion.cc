@@ -319,6 +319,12 @@ void TokenToProto(const storage::TokenRecord& token, v1::TokenInfo& out) {
   out.set_last_used_unix_micros(token.last_used_unix_micros);
   out.set_sha256_prefix(token.sha256_prefix);
   out.set_expires_unix_micros(token.expires_unix_micros);
+  if (token.limits.max_calls_in_flight) {
+    out.set_max_calls_in_flight(*token.limits.max_calls_in_flight);
+  }
+  if (token.limits.max_calls_per_second) {
+    out.set_max_calls_per_second(*token.limits.max_calls_per_second);
+  }
 }
 
 void SightingToProto(const storage::Sighting& sighting, v1::Sighting& out) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "objmem/status_conversion.h"
 
 namespace objmem::server {
@@ -21,6 +22,25 @@ std::chrono::milliseconds Milliseconds(double seconds) {
 }
 
 }  // namespace
+
+absl::Status ValidateCallLimits(const storage::CallLimits& limits) {
+  if (limits.max_calls_in_flight &&
+      (*limits.max_calls_in_flight < 0 ||
+       *limits.max_calls_in_flight > kMaxCallsInFlightLimit)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_calls_in_flight must be 0 (no limit) to ", kMaxCallsInFlightLimit,
+        "; got ", *limits.max_calls_in_flight));
+  }
+  if (limits.max_calls_per_second &&
+      !(*limits.max_calls_per_second >= 0 &&
+        *limits.max_calls_per_second <= kMaxCallsPerSecondLimit)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_calls_per_second must be 0 (no limit) to ",
+        absl::StrFormat("%.15g", kMaxCallsPerSecondLimit), "; got ",
+        absl::StrFormat("%.15g", *limits.max_calls_per_second)));
+  }
+  return absl::OkStatus();
+}
 
 AdmissionOptions AdmissionOptions::ForThisMachine() {
   AdmissionOptions options;
@@ -50,7 +70,16 @@ void RobotAdmission::Ticket::Release() {
 }
 
 absl::StatusOr<RobotAdmission::Ticket> RobotAdmission::Admit(
-    const std::string& robot) {
+    const std::string& robot, const storage::CallLimits& limits) {
+  const int max_in_flight =
+      limits.max_calls_in_flight.value_or(options_.max_in_flight);
+  const double max_rate =
+      limits.max_calls_per_second.value_or(options_.max_rate);
+  // Where a refusal's limit comes from, as an operator would change it.
+  const auto source = [](bool token, const char* field, const char* flag) {
+    return token ? absl::StrCat("its token's ", field)
+                 : absl::StrCat("--", flag);
+  };
   const Clock::time_point now = now_();
   std::lock_guard lock(mutex_);
   if (robots_.size() >= kMaxRobotsKept && !robots_.contains(robot)) {
@@ -64,35 +93,40 @@ absl::StatusOr<RobotAdmission::Ticket> RobotAdmission::Admit(
       it = robots_.erase(it);
     }
   }
-  const double burst = std::max(1.0, options_.max_rate);
+  const double burst = std::max(1.0, max_rate);
   auto [it, added] = robots_.try_emplace(robot);
   Robot& r = it->second;
   if (added) {
     r.tokens = burst;
     r.refilled = now;
   }
-  if (options_.max_in_flight > 0 && r.in_flight >= options_.max_in_flight) {
+  if (max_in_flight > 0 && r.in_flight >= max_in_flight) {
     ++r.refused;
     return WithRetryPushback(
-        absl::ResourceExhaustedError(absl::StrCat(
-            "robot ", robot, " has ", r.in_flight,
-            " calls in the server, its limit (--max-calls-in-flight ",
-            options_.max_in_flight, "); retry when one has ended")),
+        absl::ResourceExhaustedError(
+            absl::StrCat("robot ", robot, " has ", r.in_flight,
+                         " calls in the server, its limit (",
+                         source(limits.max_calls_in_flight.has_value(),
+                                "max_calls_in_flight", "max-calls-in-flight"),
+                         " ", max_in_flight, "); retry when one has ended")),
         Milliseconds(r.mean_call_seconds));
   }
-  if (options_.max_rate > 0) {
+  if (max_rate > 0) {
     r.tokens = std::min(
         burst,
-        r.tokens + options_.max_rate *
-                       std::chrono::duration<double>(now - r.refilled).count());
+        r.tokens +
+            max_rate * std::chrono::duration<double>(now - r.refilled).count());
     r.refilled = now;
     if (r.tokens < 1) {
       ++r.refused;
       return WithRetryPushback(
           absl::ResourceExhaustedError(absl::StrCat(
-              "robot ", robot, " is over its rate of ", options_.max_rate,
-              " calls a second (--max-calls-per-second)")),
-          Milliseconds((1 - r.tokens) / options_.max_rate));
+              "robot ", robot, " is over its rate of ", max_rate,
+              " calls a second (",
+              source(limits.max_calls_per_second.has_value(),
+                     "max_calls_per_second", "max-calls-per-second"),
+              ")")),
+          Milliseconds((1 - r.tokens) / max_rate));
     }
     r.tokens -= 1;
   }

@@ -9,10 +9,20 @@
 #include <unordered_map>
 
 #include "absl/status/statusor.h"
+#include "storage/token_store.h"
 
 namespace objmem::server {
 
-// How much of the server one robot may hold at once (server flags).
+// The largest per-robot limits a flag or a token may set.
+inline constexpr int kMaxCallsInFlightLimit = 100'000;
+inline constexpr double kMaxCallsPerSecondLimit = 1e6;
+
+// InvalidArgument, naming the field and its range, unless a token's limits
+// lie within [0, the largest above].
+absl::Status ValidateCallLimits(const storage::CallLimits& limits);
+
+// How much of the server one robot may hold at once (server flags; a
+// token's storage::CallLimits stand in for them for its calls).
 struct AdmissionOptions {
   // A robot's calls in the server at once, running or waiting their turn
   // (FairQueue); 0: no limit. 128: twice a 64-way burst, so a robot that
@@ -37,7 +47,8 @@ struct AdmissionOptions {
 };
 
 // Each robot's share of the server: a call is admitted while its robot has
-// fewer than max_in_flight calls in the server and a token in its bucket,
+// fewer than max_in_flight calls in the server and a token in its bucket
+// (each the call's token's own limit where it sets one, else the flag's),
 // and refused otherwise with ResourceExhausted naming the robot and the
 // limit, carrying the wait before a retry may pass (WithRetryPushback):
 // for the rate, until the next token; for calls in flight, the robot's
@@ -73,7 +84,10 @@ class RobotAdmission {
     Clock::time_point admitted_;
   };
 
-  absl::StatusOr<Ticket> Admit(const std::string& robot);
+  // `limits`: the call's token's own, in place of the options' (a robot's
+  // bucket refills at the rate of the call that takes from it).
+  absl::StatusOr<Ticket> Admit(const std::string& robot,
+                               const storage::CallLimits& limits = {});
 
   // objmem_robot_calls_total{robot,result} (admitted, refused) and
   // objmem_robot_calls_in_flight{robot}, for the busiest metrics_robots

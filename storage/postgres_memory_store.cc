@@ -155,6 +155,10 @@ constexpr const char* kSchemaUpgrades[] = {
     // 5 -> 6: the answers to review (ReviewQueue), the fleet's, each with
     // its view.
     kPostgresReviewTable,
+    // 6 -> 7: a token's own limits (CallLimits, TokenStore::LimitColumns).
+    "ALTER TABLE tokens ADD COLUMN max_calls_in_flight bigint NOT NULL "
+    "  DEFAULT -1,"
+    "  ADD COLUMN max_millicalls_per_second bigint NOT NULL DEFAULT -1;",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);

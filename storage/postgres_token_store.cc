@@ -27,15 +27,17 @@ absl::Status PostgresTokenStore::Insert(const StoredToken& token,
   return InPostgresTransaction(*db_, [&]() -> absl::Status {
     absl::StatusOr<PostgresResult> inserted = db_->Query(
         "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
-        "last_used_unix_micros, expires_unix_micros) "
-        "VALUES ($1, $2, $3, $4, $5, $6)",
+        "last_used_unix_micros, expires_unix_micros, max_calls_in_flight, "
+        "max_millicalls_per_second) VALUES ($1, $2, $3, $4, $5, $6, $7, $8)",
         PostgresParams()
             .Text(token.sha256)
             .Text(token.credential.robot_id)
             .Text(token.credential.role)
             .Int(token.created_unix_micros)
             .Int(token.last_used_unix_micros)
-            .Int(token.expires_unix_micros));
+            .Int(token.expires_unix_micros)
+            .Int(ColumnsOf(token.credential.limits).max_calls_in_flight)
+            .Int(ColumnsOf(token.credential.limits).max_millicalls_per_second));
     if (!inserted.ok()) return inserted.status();
     if (audit != nullptr) {
       PostgresStatement audited = AuditStatement({audit, 1});
@@ -83,7 +85,8 @@ absl::StatusOr<std::vector<TokenStore::StoredToken>>
 PostgresTokenStore::LoadAll() {
   absl::StatusOr<PostgresResult> rows = db_->Query(
       "SELECT sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros, expires_unix_micros FROM tokens ORDER BY "
+      "last_used_unix_micros, expires_unix_micros, max_calls_in_flight, "
+      "max_millicalls_per_second FROM tokens ORDER BY "
       "robot_id, created_unix_micros");
   if (!rows.ok()) return rows.status();
   std::vector<StoredToken> tokens;
@@ -94,9 +97,14 @@ PostgresTokenStore::LoadAll() {
     if (!last_used.ok()) return last_used.status();
     absl::StatusOr<int64_t> expires = rows->Int(r, 5);
     if (!expires.ok()) return expires.status();
+    absl::StatusOr<int64_t> in_flight = rows->Int(r, 6);
+    if (!in_flight.ok()) return in_flight.status();
+    absl::StatusOr<int64_t> millicalls = rows->Int(r, 7);
+    if (!millicalls.ok()) return millicalls.status();
     tokens.push_back({std::string(rows->Bytes(r, 0)),
                       Credential{std::string(rows->Bytes(r, 1)),
-                                 std::string(rows->Bytes(r, 2)), ""},
+                                 std::string(rows->Bytes(r, 2)), "",
+                                 LimitsOf({*in_flight, *millicalls})},
                       *created, *last_used, *expires});
   }
   return tokens;

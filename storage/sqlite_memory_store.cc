@@ -126,6 +126,11 @@ constexpr const char* kSchemaUpgrades[] = {
     "CREATE INDEX audit_by_robot ON audit(robot_id, id);",
     // 8 -> 9: the answers to review (ReviewQueue), each with its view.
     kSqliteReviewTable,
+    // 9 -> 10: a token's own limits (CallLimits, TokenStore::LimitColumns).
+    "ALTER TABLE tokens ADD COLUMN max_calls_in_flight INTEGER NOT NULL "
+    "  DEFAULT -1;"
+    "ALTER TABLE tokens ADD COLUMN max_millicalls_per_second INTEGER NOT NULL "
+    "  DEFAULT -1;",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 

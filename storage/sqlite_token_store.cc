@@ -23,8 +23,8 @@ absl::Status SqliteTokenStore::Insert(const StoredToken& token,
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *db_,
       "INSERT INTO tokens(sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros, expires_unix_micros) "
-      "VALUES(?1, ?2, ?3, ?4, ?5, ?6)");
+      "last_used_unix_micros, expires_unix_micros, max_calls_in_flight, "
+      "max_millicalls_per_second) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   if (!insert.ok()) return insert.status();
   insert->BindText(1, token.sha256);
   insert->BindText(2, token.credential.robot_id);
@@ -32,6 +32,9 @@ absl::Status SqliteTokenStore::Insert(const StoredToken& token,
   insert->BindInt(4, token.created_unix_micros);
   insert->BindInt(5, token.last_used_unix_micros);
   insert->BindInt(6, token.expires_unix_micros);
+  const LimitColumns limits = ColumnsOf(token.credential.limits);
+  insert->BindInt(7, limits.max_calls_in_flight);
+  insert->BindInt(8, limits.max_millicalls_per_second);
   if (absl::Status run = insert->Run(); !run.ok()) return run;
   if (audit != nullptr) {
     absl::StatusOr<SqliteAuditWriter> audit_writer =
@@ -86,7 +89,8 @@ SqliteTokenStore::LoadAll() {
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *db_,
       "SELECT sha256, robot_id, role, created_unix_micros, "
-      "last_used_unix_micros, expires_unix_micros FROM tokens ORDER BY "
+      "last_used_unix_micros, expires_unix_micros, max_calls_in_flight, "
+      "max_millicalls_per_second FROM tokens ORDER BY "
       "robot_id, created_unix_micros");
   if (!query.ok()) return query.status();
   std::vector<StoredToken> tokens;
@@ -96,7 +100,8 @@ SqliteTokenStore::LoadAll() {
     if (!*row) return tokens;
     tokens.push_back(
         {query->ColumnText(0),
-         Credential{query->ColumnText(1), query->ColumnText(2), ""},
+         Credential{query->ColumnText(1), query->ColumnText(2), "",
+                    LimitsOf({query->ColumnInt(6), query->ColumnInt(7)})},
          query->ColumnInt(3), query->ColumnInt(4), query->ColumnInt(5)});
   }
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
@@ -29,9 +30,38 @@ std::string TokenIdOf(const std::string& sha256) {
 
 }  // namespace
 
+TokenStore::LimitColumns TokenStore::ColumnsOf(const CallLimits& limits) {
+  LimitColumns columns;
+  if (limits.max_calls_in_flight) {
+    columns.max_calls_in_flight = *limits.max_calls_in_flight;
+  }
+  if (limits.max_calls_per_second) {
+    // A positive rate stays one (at least a thousandth), never "no limit".
+    columns.max_millicalls_per_second =
+        *limits.max_calls_per_second > 0
+            ? std::max<int64_t>(
+                  1, std::llround(*limits.max_calls_per_second * 1000))
+            : 0;
+  }
+  return columns;
+}
+
+CallLimits TokenStore::LimitsOf(const LimitColumns& columns) {
+  CallLimits limits;
+  if (columns.max_calls_in_flight >= 0) {
+    limits.max_calls_in_flight = static_cast<int>(columns.max_calls_in_flight);
+  }
+  if (columns.max_millicalls_per_second >= 0) {
+    limits.max_calls_per_second =
+        static_cast<double>(columns.max_millicalls_per_second) / 1000;
+  }
+  return limits;
+}
+
 absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                                          std::string_view role,
                                          int64_t expires_unix_micros,
+                                         CallLimits limits,
                                          const Requester& requester) {
   if (!IsValidRobotId(robot_id)) {
     return absl::InvalidArgumentError(
@@ -43,6 +73,13 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
     return absl::InvalidArgumentError(
         "a token's expiry must be in the future (or 0: never)");
   }
+  if (limits.max_calls_in_flight.value_or(0) < 0 ||
+      !(limits.max_calls_per_second.value_or(0) >= 0)) {
+    return absl::InvalidArgumentError(
+        "a token's max_calls_in_flight and max_calls_per_second must be 0 "
+        "(no limit) or more");
+  }
+  limits = LimitsOf(ColumnsOf(limits));  // as stored
   unsigned char secret[24];
   if (RAND_bytes(secret, sizeof(secret)) != 1) {
     return absl::InternalError("the OS's random source failed");
@@ -53,7 +90,7 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                      reinterpret_cast<const char*>(secret), sizeof(secret))));
   const StoredToken stored{
       Sha256Hex(made.secret),
-      Credential{std::string(robot_id), std::string(role), ""}, now, 0,
+      Credential{std::string(robot_id), std::string(role), "", limits}, now, 0,
       expires_unix_micros};
   const AuditRecord audit{.unix_micros = now,
                           .requester = requester,
@@ -68,9 +105,13 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
     return inserted;
   }
   stale_ = true;  // a connection's own commits may leave Version() as is
-  made.record = {stored.credential.robot_id, stored.credential.role,
-                 stored.created_unix_micros, 0,
-                 expires_unix_micros,        TokenIdOf(stored.sha256)};
+  made.record = {stored.credential.robot_id,
+                 stored.credential.role,
+                 stored.created_unix_micros,
+                 0,
+                 expires_unix_micros,
+                 TokenIdOf(stored.sha256),
+                 limits};
   return made;
 }
 
@@ -106,7 +147,8 @@ absl::StatusOr<std::vector<TokenRecord>> TokenStore::List() {
     }
     records.push_back({token.credential.robot_id, token.credential.role,
                        token.created_unix_micros, last_used,
-                       token.expires_unix_micros, TokenIdOf(token.sha256)});
+                       token.expires_unix_micros, TokenIdOf(token.sha256),
+                       token.credential.limits});
   }
   return records;
 }

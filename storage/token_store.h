@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -15,14 +16,25 @@
 
 namespace objmem::storage {
 
-// A token's owner and role. The role is kept as the name it was given
-// (server/auth.h defines the roles and what each may do).
+// A token's own limits on its robot's share of the server, in place of the
+// server's flags (server/robot_admission.h says what each bounds and checks
+// their ranges); unset: the flag's. 0: no limit, as for the flags.
+struct CallLimits {
+  std::optional<int> max_calls_in_flight = std::nullopt;
+  std::optional<double> max_calls_per_second = std::nullopt;
+
+  bool operator==(const CallLimits&) const = default;
+};
+
+// A token's owner, role and limits. The role is kept as the name it was
+// given (server/auth.h defines the roles and what each may do).
 struct Credential {
   std::string robot_id;
   std::string role;
   // TokenStore::Authenticate's: the token's id in the audit trail
   // (TokenRecord::sha256_prefix).
   std::string token_id;
+  CallLimits limits = {};
 };
 
 struct TokenRecord {
@@ -34,6 +46,7 @@ struct TokenRecord {
   int64_t last_used_unix_micros = 0;
   int64_t expires_unix_micros = 0;  // 0: never
   std::string sha256_prefix;  // the first 12 hex digits, to tell tokens apart
+  CallLimits limits = {};
 };
 
 // A token just made: its secret, shown once and stored nowhere, and its row.
@@ -68,11 +81,13 @@ class TokenStore {
   static constexpr std::chrono::seconds kLastUsedStep{60};
 
   // A new token for the robot, valid until `expires_unix_micros` (0:
-  // always), with its audit record (kAddToken) for `requester`;
-  // InvalidArgument for a robot id that is not 1 to 64 characters of
-  // [A-Za-z0-9._:-], or an expiry not in the future.
+  // always), with its `limits` and its audit record (kAddToken) for
+  // `requester`; InvalidArgument for a robot id that is not 1 to 64
+  // characters of [A-Za-z0-9._:-], an expiry not in the future, or a
+  // negative limit (the caller checks the upper bounds, which are the
+  // server's).
   absl::StatusOr<NewToken> Add(std::string_view robot_id, std::string_view role,
-                               int64_t expires_unix_micros,
+                               int64_t expires_unix_micros, CallLimits limits,
                                const Requester& requester);
   // Revokes every token of the robot, with its audit record
   // (kRevokeToken) for `requester`, and returns how many there were;
@@ -104,6 +119,17 @@ class TokenStore {
   // The changes' audit records name `replica_id` (MemoryStore::replica_id).
   explicit TokenStore(std::string replica_id)
       : replica_id_(std::move(replica_id)) {}
+
+  // How both backends keep a token's CallLimits: columns
+  // max_calls_in_flight and max_millicalls_per_second (the rate in
+  // thousandths of a call a second, so that it is an integer; a positive
+  // rate at least one), -1 where unset.
+  struct LimitColumns {
+    int64_t max_calls_in_flight = -1;
+    int64_t max_millicalls_per_second = -1;
+  };
+  static LimitColumns ColumnsOf(const CallLimits& limits);
+  static CallLimits LimitsOf(const LimitColumns& columns);
 
   // The backend's part; called with the store's mutex held.
   // Stores the token and, unless null, `audit` in one transaction.

@@ -1,11 +1,17 @@
 // The tokens panel, an admin's only: the memory's bearer tokens with their
-// robots, roles and last uses; a new token's secret shown once; a
+// robots, roles, last uses and own limits (blank: the server's flags); a new token's secret shown once; a
 // two-click revoke. Hidden unless GET /v1/tokens answers (an admin's token).
 
 import {$, api, query, report, showMessage} from './api.js';
 
 function when(unixMicros) {
   return unixMicros ? new Date(unixMicros / 1000).toLocaleString() : 'never';
+}
+
+// A token's own limit, or the server's flag's where it sets none.
+function limit(value) {
+  if (value === undefined) return "server's";
+  return value === 0 ? 'no limit' : String(value);
 }
 
 export class TokensPanel {
@@ -41,6 +47,7 @@ export class TokensPanel {
     for (const text of [token.robot_id, token.role, when(token.created_unix_micros),
                         when(token.last_used_unix_micros),
                         token.expires_unix_micros ? when(token.expires_unix_micros) : 'never',
+                        limit(token.max_calls_in_flight), limit(token.max_calls_per_second),
                         token.sha256_prefix]) {
       row.insertCell().textContent = text;
     }
@@ -54,12 +61,17 @@ export class TokensPanel {
 
   async add() {
     const days = Number($('tokens-days').value || 0);
+    // A limit left blank is not sent (query drops it): the server's.
     const added = await api('POST', '/v1/tokens' + query({
       robot: $('tokens-robot').value.trim(), role: $('tokens-role').value,
-      expires_in_seconds: Math.round(days * 86400)}));
+      expires_in_seconds: Math.round(days * 86400),
+      max_calls_in_flight: $('tokens-in-flight').value,
+      max_calls_per_second: $('tokens-rate').value}));
     $('tokens-secret').textContent = added.token;
     $('tokens-new').hidden = false;
     $('tokens-robot').value = '';
+    $('tokens-in-flight').value = '';
+    $('tokens-rate').value = '';
     showMessage(`Added a ${added.role} token for ${added.robot_id}: copy its secret now, ` +
                 'it is not shown again.', true);
     await this.load();

@@ -697,6 +697,23 @@ class ConsoleWithTokensTest(BrowserTest):
                         token=secret)
         listed = self.server.cli_json("token", "list", token=self.admin)["tokens"]
         self.assertIn(("arm-3", "teacher"), [(t["robot_id"], t["role"]) for t in listed])
+        self.assertNotIn("max_calls_per_second", [t for t in listed if t["robot_id"] == "arm-3"][0])
+        # A token with its own limits, from the same form: listed in its row.
+        panel.find_element(By.ID, "tokens-robot").send_keys("arm-4")
+        panel.find_element(By.ID, "tokens-in-flight").send_keys("3")
+        panel.find_element(By.ID, "tokens-rate").send_keys("2.5")
+        panel.find_element(By.ID, "tokens-add").click()
+        limited = self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, '#tokens tr[data-robot="arm-4"]'))[0]
+        cells = [c.text for c in limited.find_elements(By.TAG_NAME, "td")]
+        self.assertEqual(cells[5:7], ["3", "2.5"], cells)
+        listed = self.server.cli_json("token", "list", token=self.admin)["tokens"]
+        arm4 = [t for t in listed if t["robot_id"] == "arm-4"][0]
+        self.assertEqual((arm4["max_calls_in_flight"], arm4["max_calls_per_second"]), (3, 2.5))
+        arm3_row = self.browser.find_element(By.CSS_SELECTOR, '#tokens tr[data-robot="arm-3"]')
+        self.assertEqual([c.text for c in arm3_row.find_elements(By.TAG_NAME, "td")][5:7],
+                         ["server's", "server's"])
+        self.assertEqual(panel.find_element(By.ID, "tokens-rate").get_attribute("value"), "")
         # Revoked with two clicks: the secret is refused from then on.
         row = self.browser.find_element(By.CSS_SELECTOR, '#tokens tr[data-robot="arm-3"]')
         button = row.find_element(By.CSS_SELECTOR, "button.revoke")
@@ -720,8 +737,8 @@ class ConsoleWithTokensTest(BrowserTest):
             By.CSS_SELECTOR, '#audit tr[data-action="revoke-token"]'))
         actions = [r.get_attribute("data-action")
                    for r in audit.find_elements(By.CSS_SELECTOR, "#audit tr")]
-        self.assertEqual(actions[:3], ["revoke-token", "teach", "add-token"])
-        teach = audit.find_elements(By.CSS_SELECTOR, "#audit tr")[1]
+        self.assertEqual(actions[:4], ["revoke-token", "add-token", "teach", "add-token"])
+        teach = audit.find_elements(By.CSS_SELECTOR, "#audit tr")[2]
         self.assertIn("arm-3", teach.text)
         self.assertIn("cup", teach.text)
         self.assertNotIn(secret[7:], audit.text)

@@ -70,7 +70,7 @@ class HttpApiTest : public ::testing::Test {
     absl::StatusOr<storage::Storage> opened = storage::OpenStorage(location);
     EXPECT_TRUE(opened.ok()) << opened.status();
     absl::StatusOr<storage::NewToken> token =
-        opened->tokens->Add(robot, role, 0, storage::LocalOperator());
+        opened->tokens->Add(robot, role, 0, {}, storage::LocalOperator());
     EXPECT_TRUE(token.ok()) << token.status();
     return token->secret;
   }
@@ -1003,6 +1003,59 @@ TEST_F(HttpApiTest, TokensAndRolesAsForGrpc) {
   EXPECT_NE(bad_limit->body.find("limit is 5000"), std::string::npos)
       << bad_limit->body;
   EXPECT_EQ(http_->Get("/v1/audit?who=me", as(admin))->status, 400);
+}
+
+// A token's own limits, set over HTTP: listed, and binding its robot's
+// calls (429 with Retry-After, naming the token's limit) while another
+// robot's pass; a bad limit is refused by name and adds no token.
+TEST_F(HttpApiTest, ATokensOwnLimitsBindItsCalls) {
+  const std::string admin = AddToken("operator", "admin");
+  Start(/*auth=*/true);
+  const auto as = [](const std::string& token) {
+    return httplib::Headers{{"Authorization", "Bearer " + token}};
+  };
+  httplib::Result made = http_->Post(
+      "/v1/tokens?robot=slow&role=reader&max_calls_per_second=0.5"
+      "&max_calls_in_flight=4",
+      as(admin), "", "");
+  ASSERT_EQ(made->status, 200) << made->body;
+  const json slow = Body(made);
+  EXPECT_EQ(slow["max_calls_per_second"], 0.5);
+  EXPECT_EQ(slow["max_calls_in_flight"], 4);
+  const std::string secret = slow["token"];
+
+  EXPECT_EQ(http_->Get("/v1/categories", as(secret))->status, 200);
+  httplib::Result over = http_->Get("/v1/categories", as(secret));
+  EXPECT_EQ(over->status, 429) << over->body;
+  EXPECT_EQ(over->get_header_value("Retry-After"), "2");  // a token in 2 s
+  EXPECT_NE(over->body.find("robot slow is over its rate of 0.5 calls a "
+                            "second (its token's max_calls_per_second)"),
+            std::string::npos)
+      << over->body;
+  for (int i = 0; i < 5; ++i) {  // the admin's token sets none: the flags'
+    EXPECT_EQ(http_->Get("/v1/categories", as(admin))->status, 200);
+  }
+
+  json listed = Body(http_->Get("/v1/tokens", as(admin)))["tokens"];
+  ASSERT_EQ(listed.size(), 2u) << listed;
+  EXPECT_FALSE(listed[0].contains("max_calls_in_flight"))
+      << listed;  // operator
+  EXPECT_EQ(listed[1]["max_calls_per_second"], 0.5) << listed;
+
+  for (const auto& [query, message] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"max_calls_in_flight=-1",
+            "max_calls_in_flight must be 0 (no limit) to 100000; got -1"},
+           {"max_calls_in_flight=many", "max_calls_in_flight is 'many'"},
+           {"max_calls_per_second=2000000",
+            "max_calls_per_second must be 0 (no limit) to 1000000"},
+           {"max_calls_per_second=fast", "max_calls_per_second is 'fast'"}}) {
+    httplib::Result bad = http_->Post(
+        "/v1/tokens?robot=bad&role=reader&" + query, as(admin), "", "");
+    EXPECT_EQ(bad->status, 400) << query;
+    EXPECT_NE(bad->body.find(message), std::string::npos) << bad->body;
+  }
+  EXPECT_EQ(Body(http_->Get("/v1/tokens", as(admin)))["tokens"].size(), 2u);
 }
 
 TEST_F(HttpApiTest, TlsWithTheServersCertificate) {

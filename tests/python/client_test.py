@@ -357,6 +357,26 @@ class PythonTokensTest(unittest.TestCase):
                 self.assertEqual([e.action for e in admin.audit(robot_id="arm-5")],
                                  ["teach"])
                 self.assertEqual(len(admin.audit(limit=1)), 1)
+                # A token's own limits: listed, and binding its robot alone.
+                slow = admin.add_token("arm-6", "reader", max_calls_per_second=0.5)
+                self.assertTrue(slow.info.HasField("max_calls_per_second"))
+                self.assertFalse(slow.info.HasField("max_calls_in_flight"))
+                self.assertEqual(slow.info.max_calls_per_second, 0.5)
+                limited = MemoryClient(address, token=slow.token)
+                limited.categories()
+                with self.assertRaises(ObjmemError) as raised:
+                    limited.categories()
+                self.assertEqual(raised.exception.code(),
+                                 grpc.StatusCode.RESOURCE_EXHAUSTED)
+                self.assertIn("its token's max_calls_per_second",
+                              raised.exception.details())
+                limited.close()
+                self.assertEqual(admin.revoke_token("arm-6"), 1)
+                with self.assertRaises(ObjmemError) as raised:
+                    admin.add_token("arm-7", "reader", max_calls_in_flight=-1)
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+                self.assertIn("max_calls_in_flight must be 0 (no limit)",
+                              raised.exception.details())
                 with self.assertRaises(ObjmemError) as raised:
                     admin.audit(limit=5000)
                 self.assertEqual(raised.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)

@@ -289,6 +289,56 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
       << ReadTextFile(off.log_path());
 }
 
+// Issue 45 §2: a token's own limits, from `objmem token add` against the
+// running server: listed, and binding that robot's calls alone.
+TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  const std::string admin = AddToken(data, "ops", "admin");
+  ServerProcess server(data);
+  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+  MemoryClient as_admin = WithToken(server, admin);
+  ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+  std::string out;
+  ASSERT_EQ(Objmem(server,
+                   "token add --robot slow --role reader "
+                   "--max-calls-in-flight 2 --max-calls-per-second 1",
+                   admin, out),
+            0)
+      << out;
+  const std::string slow = LastLine(out);
+  ASSERT_EQ(slow.rfind("objmem_", 0), 0u) << out;
+
+  ASSERT_EQ(Objmem(server, "token list --json", admin, out), 0) << out;
+  const nlohmann::json listed = nlohmann::json::parse(out)["tokens"];
+  ASSERT_EQ(listed.size(), 2u) << out;
+  EXPECT_FALSE(listed[0].contains("max_calls_per_second")) << out;  // ops
+  EXPECT_EQ(listed[1]["max_calls_in_flight"], 2) << out;
+  EXPECT_EQ(listed[1]["max_calls_per_second"], 1.0) << out;
+  ASSERT_EQ(Objmem(server, "token list", admin, out), 0) << out;
+  EXPECT_NE(out.find("server's"), std::string::npos) << out;
+
+  MemoryClient as_slow = WithToken(server, slow);
+  EXPECT_TRUE(as_slow.ListCategories().ok());
+  const absl::Status over = as_slow.ListCategories().status();
+  EXPECT_EQ(over.code(), absl::StatusCode::kResourceExhausted) << over;
+  EXPECT_NE(over.message().find("robot slow is over its rate of 1 calls a "
+                                "second (its token's max_calls_per_second)"),
+            std::string::npos)
+      << over;
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(as_admin.ListCategories().ok());
+
+  EXPECT_EQ(Objmem(server,
+                   "token add --robot x --role reader --max-calls-in-flight "
+                   "100001",
+                   admin, out),
+            1);
+  EXPECT_NE(out.find("max_calls_in_flight must be 0 (no limit) to 100000"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(as_admin.ListTokens()->tokens_size(), 2);
+}
+
 // `objmem audit`: who changed the memory and its tokens, an admin's to
 // read, each change with the token it came with.
 TEST(AuthTest, TheAuditTrailFromTheCommandLine) {

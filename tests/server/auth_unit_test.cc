@@ -18,7 +18,7 @@ using Metadata = Authenticator::Metadata;
 TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
   const Authenticator auth(nullptr, AuthMode::kOff);
   Metadata none;
-  absl::StatusOr<storage::Requester> missing =
+  absl::StatusOr<Caller> missing =
       auth.Authenticate(none, ServerMetrics::kRecognize);
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(missing.status().message().find("x-robot-id"), std::string::npos);
@@ -26,11 +26,11 @@ TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
   EXPECT_EQ(auth.Authenticate(bad, ServerMetrics::kTeach).status().code(),
             absl::StatusCode::kInvalidArgument);
   Metadata good = {{"x-robot-id", "arm-7"}};
-  absl::StatusOr<storage::Requester> robot =
+  absl::StatusOr<Caller> robot =
       auth.Authenticate(good, ServerMetrics::kBackup);
   ASSERT_TRUE(robot.ok());
-  EXPECT_EQ(robot->robot_id, "arm-7");
-  EXPECT_EQ(robot->token_id, "");
+  EXPECT_EQ(robot->requester.robot_id, "arm-7");
+  EXPECT_EQ(robot->requester.token_id, "");
 }
 
 TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
@@ -40,10 +40,10 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
   const storage::NewToken eye =
-      *tokens->Add("eye", "reader", 0, storage::LocalOperator());
+      *tokens->Add("eye", "reader", 0, {}, storage::LocalOperator());
   const std::string reader = eye.secret;
   const std::string admin =
-      tokens->Add("ops", "admin", 0, storage::LocalOperator())->secret;
+      tokens->Add("ops", "admin", 0, {}, storage::LocalOperator())->secret;
   const Authenticator auth(tokens.get(), AuthMode::kOn);
 
   Metadata none = {{"x-robot-id", "eye"}};  // not a credential with tokens
@@ -55,14 +55,14 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 
   const std::string reader_header = "Bearer " + reader;
   Metadata as_reader = {{"authorization", reader_header}};
-  absl::StatusOr<storage::Requester> robot =
+  absl::StatusOr<Caller> robot =
       auth.Authenticate(as_reader, ServerMetrics::kRecognize);
   ASSERT_TRUE(robot.ok()) << robot.status();
-  EXPECT_EQ(robot->robot_id, "eye");
+  EXPECT_EQ(robot->requester.robot_id, "eye");
   // The audit trail's name for the token: its hash prefix, never it.
-  EXPECT_EQ(robot->token_id, eye.record.sha256_prefix);
-  EXPECT_EQ(robot->token_id.size(), 12u);
-  absl::StatusOr<storage::Requester> teach =
+  EXPECT_EQ(robot->requester.token_id, eye.record.sha256_prefix);
+  EXPECT_EQ(robot->requester.token_id.size(), 12u);
+  absl::StatusOr<Caller> teach =
       auth.Authenticate(as_reader, ServerMetrics::kTeach);
   EXPECT_EQ(teach.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_NE(teach.status().message().find("Teach needs teacher"),
@@ -71,7 +71,31 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 
   const std::string admin_header = "Bearer " + admin;
   Metadata as_admin = {{"authorization", admin_header}};
-  EXPECT_TRUE(auth.Authenticate(as_admin, ServerMetrics::kBackup).ok());
+  absl::StatusOr<Caller> ops =
+      auth.Authenticate(as_admin, ServerMetrics::kBackup);
+  ASSERT_TRUE(ops.ok()) << ops.status();
+  EXPECT_EQ(ops->limits, storage::CallLimits{});  // the server's flags
+}
+
+// A token's own limits come with every call it makes.
+TEST(AuthenticatorTest, ATokensLimitsComeWithItsCalls) {
+  testing::TempDir dir;
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
+  std::unique_ptr<storage::TokenStore> tokens =
+      std::move(storage::OpenStorage(location)->tokens);
+  const storage::CallLimits limits{.max_calls_in_flight = 3,
+                                   .max_calls_per_second = 2.5};
+  const std::string secret =
+      tokens->Add("cam", "reader", 0, limits, storage::LocalOperator())->secret;
+  const Authenticator auth(tokens.get(), AuthMode::kOn);
+  const std::string header = "Bearer " + secret;
+  Metadata as_cam = {{"authorization", header}};
+  absl::StatusOr<Caller> cam =
+      auth.Authenticate(as_cam, ServerMetrics::kRecognize);
+  ASSERT_TRUE(cam.ok()) << cam.status();
+  EXPECT_EQ(cam->requester.robot_id, "cam");
+  EXPECT_EQ(cam->limits, limits);
 }
 
 // --auth auto on loopback: open while the memory has no token, closed from
@@ -85,10 +109,11 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
       std::move(storage::OpenStorage(location)->tokens);
   const Authenticator auth(tokens.get(), AuthMode::kOnceAnyToken);
   Metadata named = {{"x-robot-id", "arm-7"}};
-  EXPECT_EQ(auth.Authenticate(named, ServerMetrics::kTeach)->robot_id, "arm-7");
+  EXPECT_EQ(auth.Authenticate(named, ServerMetrics::kTeach)->requester.robot_id,
+            "arm-7");
   EXPECT_FALSE(auth.State()->tokens_required());
   EXPECT_EQ(AuthStateName(*auth.State()), "open");
-  absl::StatusOr<storage::Requester> add =
+  absl::StatusOr<Caller> add =
       auth.Authenticate(named, ServerMetrics::kAddToken);
   EXPECT_EQ(add.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(add.status().message().find("objmem-server token add"),
@@ -96,15 +121,16 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
       << add.status();
 
   const std::string admin =
-      tokens->Add("ops", "admin", 0, storage::LocalOperator())->secret;
-  absl::StatusOr<storage::Requester> refused =
+      tokens->Add("ops", "admin", 0, {}, storage::LocalOperator())->secret;
+  absl::StatusOr<Caller> refused =
       auth.Authenticate(named, ServerMetrics::kRecognize);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnauthenticated);
   EXPECT_EQ(refused.status().message().find(admin), std::string::npos);
   const std::string header = "Bearer " + admin;
   Metadata as_admin = {{"authorization", header}};
-  EXPECT_EQ(auth.Authenticate(as_admin, ServerMetrics::kAddToken)->robot_id,
-            "ops");
+  EXPECT_EQ(
+      auth.Authenticate(as_admin, ServerMetrics::kAddToken)->requester.robot_id,
+      "ops");
   absl::StatusOr<AuthState> state = auth.State();
   ASSERT_TRUE(state.ok()) << state.status();
   EXPECT_TRUE(state->tokens_required());
@@ -115,7 +141,7 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
   EXPECT_TRUE(auth.Authenticate(named, ServerMetrics::kRecognize).ok());
 
   // --auth off says what it leaves unchecked.
-  (void)tokens->Add("ops", "admin", 0, storage::LocalOperator());
+  (void)tokens->Add("ops", "admin", 0, {}, storage::LocalOperator());
   const Authenticator off(tokens.get(), AuthMode::kOff);
   EXPECT_TRUE(off.Authenticate(named, ServerMetrics::kTeach).ok());
   EXPECT_EQ(
@@ -131,11 +157,11 @@ TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
   std::unique_ptr<storage::TokenStore> tokens =
       std::move(storage::OpenStorage(location)->tokens);
   const std::string token =
-      tokens->Add("odd", "superuser", 0, storage::LocalOperator())->secret;
+      tokens->Add("odd", "superuser", 0, {}, storage::LocalOperator())->secret;
   const Authenticator auth(tokens.get(), AuthMode::kOn);
   const std::string header = "Bearer " + token;
   Metadata metadata = {{"authorization", header}};
-  absl::StatusOr<storage::Requester> robot =
+  absl::StatusOr<Caller> robot =
       auth.Authenticate(metadata, ServerMetrics::kRecognize);
   EXPECT_EQ(robot.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_NE(robot.status().message().find("superuser"), std::string::npos)

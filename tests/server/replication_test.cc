@@ -244,6 +244,25 @@ TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
     EXPECT_TRUE(Eventually([&] { return readers[i]->ListCategories().ok(); }))
         << "replica " << i << " never took the new token";
   }
+  // A token's own limits, set through one replica, bind its robot on every
+  // replica (each replica's share of the robot is its own).
+  absl::StatusOr<v1::AddTokenResponse> limited = direct[0]->AddToken(
+      "arm-3", "reader", 0, {.max_calls_per_second = 0.001});
+  ASSERT_TRUE(limited.ok()) << limited.status();
+  EXPECT_EQ(limited->info().max_calls_per_second(), 0.001);
+  client::ClientCredentials slow;
+  slow.token = limited->token();
+  for (size_t i = 0; i < 3; ++i) {
+    MemoryClient arm3(cluster.replica(i).address(), "arm-3", seconds(10), slow);
+    EXPECT_TRUE(Eventually([&] { return arm3.ListCategories().ok(); }))
+        << "replica " << i << " never took the limited token";
+    const absl::Status over = arm3.ListCategories().status();
+    EXPECT_EQ(over.code(), absl::StatusCode::kResourceExhausted)
+        << "replica " << i << ": " << over;
+    EXPECT_NE(over.message().find("its token's max_calls_per_second"),
+              std::string::npos)
+        << over;
+  }
   // Refused, polled every millisecond: how long each replica took.
   const auto refused_after = [&](MemoryClient& client,
                                  std::chrono::steady_clock::time_point since) {
@@ -290,15 +309,16 @@ TEST(ReplicationTest, DeletesForgetsAndRevocationsReachEveryReplica) {
         EXPECT_EQ(entry.token_id(), admin_id) << entry.DebugString();
       }
     }
-    EXPECT_EQ(actions,
-              (std::vector<std::string>{
-                  "revoke-token", "add-token", "forget", "delete", "teach",
-                  "teach", "teach", "teach", "teach", "teach", "add-token"}))
+    EXPECT_EQ(actions, (std::vector<std::string>{
+                           "revoke-token", "add-token", "add-token", "forget",
+                           "delete", "teach", "teach", "teach", "teach",
+                           "teach", "teach", "add-token"}))
         << "replica " << i;
-    ASSERT_EQ(audit->entries_size(), 11);
-    EXPECT_EQ(audit->entries(2).count(), 3);  // the cups
-    EXPECT_EQ(audit->entries(3).instance_id(), ids[3]);
-    EXPECT_EQ(audit->entries(10).robot_id(), "objmem-server");  // offline
+    ASSERT_EQ(audit->entries_size(), 12);
+    EXPECT_EQ(audit->entries(1).target(), "arm-3");
+    EXPECT_EQ(audit->entries(3).count(), 3);  // the cups
+    EXPECT_EQ(audit->entries(4).instance_id(), ids[3]);
+    EXPECT_EQ(audit->entries(11).robot_id(), "objmem-server");  // offline
   }
 
   ASSERT_EQ(RunCommand(std::string(OBJMEM_SERVER_BINARY) +

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <vector>
 
 #include "objmem/status_conversion.h"
@@ -63,6 +64,67 @@ TEST(RobotAdmissionTest, TheRateIsATokenBucketOfASecond) {
   now += milliseconds(100);  // one token back
   EXPECT_TRUE(admission.Admit("busy").ok());
   EXPECT_FALSE(admission.Admit("busy").ok());
+}
+
+// A token's own limits stand in for the flags for its calls, and a refusal
+// names them as the token's, so the operator knows which to change.
+TEST(RobotAdmissionTest, ATokensLimitsStandInForTheFlags) {
+  Clock::time_point now = Clock::now();
+  RobotAdmission admission(AdmissionOptions{.max_in_flight = 2, .max_rate = 0},
+                           [&now] { return now; });
+  const storage::CallLimits one_at_a_time{.max_calls_in_flight = 1};
+  absl::StatusOr<RobotAdmission::Ticket> first =
+      admission.Admit("arm", one_at_a_time);
+  ASSERT_TRUE(first.ok()) << first.status();
+  absl::StatusOr<RobotAdmission::Ticket> second =
+      admission.Admit("arm", one_at_a_time);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(second.status().message().find("its token's max_calls_in_flight 1"),
+            std::string::npos)
+      << second.status();
+  // A token with no limit of its own (0) lifts the flag's.
+  std::vector<RobotAdmission::Ticket> unbounded;
+  for (int i = 0; i < 10; ++i) {
+    absl::StatusOr<RobotAdmission::Ticket> ticket =
+        admission.Admit("cam", {.max_calls_in_flight = 0});
+    ASSERT_TRUE(ticket.ok()) << i << ": " << ticket.status();
+    unbounded.push_back(*std::move(ticket));
+  }
+  // A rate where the flags set none.
+  const storage::CallLimits five{.max_calls_per_second = 5};
+  for (int i = 0; i < 5; ++i) {
+    absl::StatusOr<RobotAdmission::Ticket> ticket =
+        admission.Admit("eye", five);
+    ASSERT_TRUE(ticket.ok()) << i;
+  }
+  absl::StatusOr<RobotAdmission::Ticket> over = admission.Admit("eye", five);
+  EXPECT_EQ(over.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(over.status().message().find(
+                "rate of 5 calls a second (its token's max_calls_per_second)"),
+            std::string::npos)
+      << over.status();
+  EXPECT_EQ(RetryPushback(over.status()), milliseconds(200));
+}
+
+TEST(RobotAdmissionTest, TheLimitsRangesAreNamed) {
+  EXPECT_TRUE(ValidateCallLimits({}).ok());
+  EXPECT_TRUE(
+      ValidateCallLimits({.max_calls_in_flight = 0, .max_calls_per_second = 0})
+          .ok());
+  const absl::Status many =
+      ValidateCallLimits({.max_calls_in_flight = kMaxCallsInFlightLimit + 1});
+  EXPECT_EQ(many.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(many.message().find("max_calls_in_flight must be 0 (no limit) to "
+                                "100000; got 100001"),
+            std::string::npos)
+      << many;
+  for (const double rate : {-1.0, 2e6, std::nan("")}) {
+    const absl::Status bad = ValidateCallLimits({.max_calls_per_second = rate});
+    EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument) << rate;
+    EXPECT_NE(bad.message().find("max_calls_per_second must be 0 (no limit)"),
+              std::string::npos)
+        << bad;
+  }
 }
 
 TEST(RobotAdmissionTest, ZeroIsNoLimit) {

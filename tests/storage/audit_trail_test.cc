@@ -73,7 +73,7 @@ TEST_P(AuditTrailTest, EveryChangeIsRecordedWithWhoAskedAndItsVersion) {
       storage.memory->CommitDelete(inserted->ids[0], ops);
   ASSERT_TRUE(deleted.ok()) << deleted.status();
   absl::StatusOr<NewToken> token =
-      storage.tokens->Add("cam-2", "teacher", 0, ops);
+      storage.tokens->Add("cam-2", "teacher", 0, {}, ops);
   ASSERT_TRUE(token.ok()) << token.status();
   absl::StatusOr<Removal> forgot = storage.memory->CommitForget("mug", ops);
   ASSERT_TRUE(forgot.ok()) << forgot.status();
@@ -215,7 +215,7 @@ TEST_P(AuditTrailTest, AChangeWhoseRecordCannotBeStoredIsNotMade) {
   EXPECT_FALSE(Commit(*storage.memory, refused, cam).ok());
   EXPECT_FALSE(storage.memory->CommitDelete(first->ids[0], cam).ok());
   EXPECT_FALSE(storage.memory->CommitForget("mug", cam).ok());
-  EXPECT_FALSE(storage.tokens->Add("cam", "reader", 0, cam).ok());
+  EXPECT_FALSE(storage.tokens->Add("cam", "reader", 0, {}, cam).ok());
   EXPECT_FALSE(storage.memory->UpdateViews({}, "other", cam).ok());
 
   // Nothing of those changes was made: the one instance, its version, no

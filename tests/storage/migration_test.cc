@@ -51,8 +51,10 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
     ASSERT_TRUE(
         storage->memory->CommitDelete(instances.back().id, LocalOperator())
             .ok());
-    token =
-        storage->tokens->Add("arm-1", "teacher", 0, LocalOperator())->secret;
+    token = storage->tokens
+                ->Add("arm-1", "teacher", 0, {.max_calls_per_second = 7.5},
+                      LocalOperator())
+                ->secret;
   }
   const std::string uri = postgres->Uri();
   absl::StatusOr<MigrationSummary> summary =
@@ -97,6 +99,7 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
   absl::StatusOr<Credential> who = migrated->tokens->Authenticate(token);
   ASSERT_TRUE(who.ok()) << who.status();
   EXPECT_EQ(who->robot_id, "arm-1");
+  EXPECT_EQ(who->limits, CallLimits{.max_calls_per_second = 7.5});
   Instance next;
   next.label = "new";
   next.view.shape = {1, 2, 3};

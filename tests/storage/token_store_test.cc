@@ -14,6 +14,8 @@
 
 #include "memory/instance.h"
 #include "storage/postgres_token_store.h"
+#include "storage/sqlite_database.h"
+#include "storage/sqlite_memory_store.h"
 #include "storage/sqlite_token_store.h"
 #include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
@@ -31,9 +33,9 @@ TEST_P(TokenStoreTest, TokensAuthenticateUntilRevoked) {
   TokenStore* tokens = storage.tokens.get();
   EXPECT_EQ(*tokens->Count(), 0u);
   absl::StatusOr<NewToken> made_teacher =
-      tokens->Add("arm-1", "teacher", 0, LocalOperator());
+      tokens->Add("arm-1", "teacher", 0, {}, LocalOperator());
   absl::StatusOr<NewToken> made_admin =
-      tokens->Add("ops", "admin", 0, LocalOperator());
+      tokens->Add("ops", "admin", 0, {}, LocalOperator());
   ASSERT_TRUE(made_teacher.ok() && made_admin.ok());
   const std::string* teacher = &made_teacher->secret;
   const std::string* admin = &made_admin->secret;
@@ -67,7 +69,7 @@ TEST_P(TokenStoreTest, ListNeverShowsTheToken) {
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
   absl::StatusOr<NewToken> made =
-      tokens->Add("cam", "reader", 0, LocalOperator());
+      tokens->Add("cam", "reader", 0, {}, LocalOperator());
   ASSERT_TRUE(made.ok());
   const std::string* token = &made->secret;
   absl::StatusOr<std::vector<TokenRecord>> records = tokens->List();
@@ -98,14 +100,14 @@ TEST_P(TokenStoreTest, ABadRobotIdIsRefused) {
   TokenStore* tokens = storage.tokens.get();
   for (const char* robot : {"", "has space", "semi;colon"}) {
     absl::StatusOr<NewToken> token =
-        tokens->Add(robot, "reader", 0, LocalOperator());
+        tokens->Add(robot, "reader", 0, {}, LocalOperator());
     ASSERT_FALSE(token.ok()) << robot;
     EXPECT_EQ(token.status().code(), absl::StatusCode::kInvalidArgument);
   }
   EXPECT_FALSE(
-      tokens->Add(std::string(65, 'r'), "reader", 0, LocalOperator()).ok());
+      tokens->Add(std::string(65, 'r'), "reader", 0, {}, LocalOperator()).ok());
   EXPECT_TRUE(
-      tokens->Add(std::string(64, 'r'), "reader", 0, LocalOperator()).ok());
+      tokens->Add(std::string(64, 'r'), "reader", 0, {}, LocalOperator()).ok());
 }
 
 // A change made through another connection (another process, another
@@ -118,7 +120,7 @@ TEST_P(TokenStoreTest, AnotherConnectionSeesChanges) {
   ASSERT_NE(cli.tokens, nullptr);
   EXPECT_EQ(*server.tokens->Count(), 0u);
   absl::StatusOr<NewToken> token =
-      cli.tokens->Add("late", "teacher", 0, LocalOperator());
+      cli.tokens->Add("late", "teacher", 0, {}, LocalOperator());
   ASSERT_TRUE(token.ok());
   std::this_thread::sleep_for(TokenStore::kMissRefresh);
   EXPECT_TRUE(server.tokens->Authenticate(token->secret).ok());
@@ -144,7 +146,7 @@ TEST_P(TokenStoreTest, CallsFromManyThreadsSeeEachChangeWhole) {
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
   absl::StatusOr<NewToken> standing =
-      tokens->Add("arm-1", "teacher", 0, LocalOperator());
+      tokens->Add("arm-1", "teacher", 0, {}, LocalOperator());
   ASSERT_TRUE(standing.ok()) << standing.status();
   std::atomic<bool> done{false};
   std::atomic<int> refused{0};
@@ -161,7 +163,7 @@ TEST_P(TokenStoreTest, CallsFromManyThreadsSeeEachChangeWhole) {
   }
   for (int round = 0; round < 20; ++round) {
     absl::StatusOr<NewToken> made =
-        tokens->Add("cam", "reader", 0, LocalOperator());
+        tokens->Add("cam", "reader", 0, {}, LocalOperator());
     ASSERT_TRUE(made.ok()) << made.status();
     EXPECT_TRUE(tokens->Authenticate(made->secret).ok()) << round;
     ASSERT_TRUE(tokens->Revoke("cam", LocalOperator()).ok());
@@ -182,13 +184,13 @@ TEST_P(TokenStoreTest, AnExpiredTokenIsRefusedSayingSo) {
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
   TokenStore* tokens = storage.tokens.get();
-  EXPECT_EQ(tokens->Add("cam", "reader", UnixMicros() - 1, LocalOperator())
+  EXPECT_EQ(tokens->Add("cam", "reader", UnixMicros() - 1, {}, LocalOperator())
                 .status()
                 .code(),
             absl::StatusCode::kInvalidArgument);
   const int64_t expires = UnixMicros() + 300'000;
   absl::StatusOr<NewToken> made =
-      tokens->Add("cam", "reader", expires, LocalOperator());
+      tokens->Add("cam", "reader", expires, {}, LocalOperator());
   ASSERT_TRUE(made.ok()) << made.status();
   EXPECT_EQ(made->record.expires_unix_micros, expires);
   EXPECT_TRUE(tokens->Authenticate(made->secret).ok());
@@ -211,6 +213,89 @@ TEST_P(TokenStoreTest, AnExpiredTokenIsRefusedSayingSo) {
             absl::StatusCode::kUnauthenticated);
 }
 
+// A token's own limits are stored with it: listed, and read by another
+// connection with its credential; the rate to a thousandth, a positive one
+// never rounded to "no limit"; a negative limit refused.
+TEST_P(TokenStoreTest, ATokensLimitsAreStoredWithIt) {
+  Storage storage = Open();
+  ASSERT_NE(storage.tokens, nullptr);
+  TokenStore* tokens = storage.tokens.get();
+  const CallLimits limits{.max_calls_in_flight = 3,
+                          .max_calls_per_second = 2.5};
+  absl::StatusOr<NewToken> cam =
+      tokens->Add("cam", "reader", 0, limits, LocalOperator());
+  ASSERT_TRUE(cam.ok()) << cam.status();
+  EXPECT_EQ(cam->record.limits, limits);
+  absl::StatusOr<NewToken> arm = tokens->Add(
+      "arm", "teacher", 0, {.max_calls_per_second = 0.0001}, LocalOperator());
+  ASSERT_TRUE(arm.ok()) << arm.status();
+  const CallLimits slowest{.max_calls_per_second = 0.001};
+  EXPECT_EQ(arm->record.limits, slowest);
+  absl::StatusOr<NewToken> ops =
+      tokens->Add("ops", "admin", 0, {}, LocalOperator());
+  ASSERT_TRUE(ops.ok()) << ops.status();
+  for (const CallLimits& bad : {CallLimits{.max_calls_in_flight = -1},
+                                CallLimits{.max_calls_per_second = -0.5}}) {
+    absl::StatusOr<NewToken> refused =
+        tokens->Add("bad", "reader", 0, bad, LocalOperator());
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(refused.status().message().find("max_calls_"), std::string::npos)
+        << refused.status();
+  }
+
+  Storage other = Open();
+  absl::StatusOr<std::vector<TokenRecord>> listed = other.tokens->List();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 3u);  // by robot: arm, cam, ops
+  EXPECT_EQ((*listed)[0].limits, slowest);
+  EXPECT_EQ((*listed)[1].limits, limits);
+  EXPECT_EQ((*listed)[2].limits, CallLimits{});
+  absl::StatusOr<Credential> read = other.tokens->Authenticate(cam->secret);
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(read->limits, limits);
+  EXPECT_EQ(other.tokens->Authenticate(ops->secret)->limits, CallLimits{});
+}
+
+// A memory made before tokens had limits (SQLite schema 9, PostgreSQL 6)
+// is upgraded: its tokens keep working with the server's limits.
+TEST_P(TokenStoreTest, ATokenFromBeforeLimitsHasTheServers) {
+  std::string secret;
+  {
+    Storage storage = Open();
+    ASSERT_NE(storage.tokens, nullptr);
+    secret =
+        storage.tokens->Add("cam", "reader", 0, {}, LocalOperator())->secret;
+  }
+  if (GetParam() == "sqlite") {
+    absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+        location_.data_dir + "/" + SqliteMemoryStore::kFileName,
+        /*create=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE((*db)
+                    ->Execute("ALTER TABLE tokens DROP COLUMN "
+                              "max_calls_in_flight;"
+                              "ALTER TABLE tokens DROP COLUMN "
+                              "max_millicalls_per_second;"
+                              "PRAGMA user_version = 9;")
+                    .ok());
+  } else {
+    postgres_->Psql("test" + std::to_string(count_),  // SetUp's database
+                    "ALTER TABLE tokens DROP COLUMN max_calls_in_flight,"
+                    " DROP COLUMN max_millicalls_per_second;"
+                    "UPDATE meta SET value = '6' WHERE key = "
+                    "'schema_version';");
+  }
+  Storage upgraded = Open();
+  ASSERT_NE(upgraded.tokens, nullptr);
+  absl::StatusOr<Credential> cam = upgraded.tokens->Authenticate(secret);
+  ASSERT_TRUE(cam.ok()) << cam.status();
+  EXPECT_EQ(cam->limits, CallLimits{});
+  EXPECT_TRUE(
+      upgraded.tokens
+          ->Add("arm", "reader", 0, {.max_calls_in_flight = 1}, LocalOperator())
+          .ok());
+}
+
 // A token's use reaches the database at its first call, and another
 // connection lists it; later uses within kLastUsedStep stay in RAM (the
 // store that saw them lists them).
@@ -219,7 +304,7 @@ TEST_P(TokenStoreTest, ALastUseIsListedEverywhere) {
   Storage cli = Open();
   ASSERT_NE(server.tokens, nullptr);
   absl::StatusOr<NewToken> token =
-      cli.tokens->Add("cam", "reader", 0, LocalOperator());
+      cli.tokens->Add("cam", "reader", 0, {}, LocalOperator());
   ASSERT_TRUE(token.ok());
   const int64_t before = UnixMicros();
   std::this_thread::sleep_for(TokenStore::kMissRefresh);
@@ -257,7 +342,8 @@ TEST_P(TokenStoreTest, NeedsTheMemorySchemaFirst) {
       << early;
   Storage storage = Open();
   ASSERT_NE(storage.tokens, nullptr);
-  EXPECT_TRUE(storage.tokens->Add("arm-1", "teacher", 0, LocalOperator()).ok());
+  EXPECT_TRUE(
+      storage.tokens->Add("arm-1", "teacher", 0, {}, LocalOperator()).ok());
 }
 
 OBJMEM_STORAGE_BACKENDS(TokenStoreTest);

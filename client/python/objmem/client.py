@@ -414,13 +414,24 @@ class MemoryClient:
         return self._rpc("Backup", pb.BackupRequest(destination=destination))
 
     def add_token(self, robot_id: str, role: str,
-                  expires_in_seconds: int = 0) -> pb.AddTokenResponse:
+                  expires_in_seconds: int = 0,
+                  max_calls_in_flight: Optional[int] = None,
+                  max_calls_per_second: Optional[float] = None
+                  ) -> pb.AddTokenResponse:
         """A new bearer token for the robot (admin role), refused
-        `expires_in_seconds` from now (0: never): `.token` is its secret,
-        returned this once; `.info` its row (robot_id, role, created, last
-        used and expires in unix microseconds, sha256_prefix)."""
-        return self._rpc("AddToken", pb.AddTokenRequest(
-            robot_id=robot_id, role=role, expires_in_seconds=expires_in_seconds))
+        `expires_in_seconds` from now (0: never), with its own limits on
+        the robot's share of the server in place of the server's
+        --max-calls-in-flight and --max-calls-per-second (None: the
+        server's; 0: no limit): `.token` is its secret, returned this once;
+        `.info` its row (robot_id, role, created, last used and expires in
+        unix microseconds, sha256_prefix, and the limits it sets)."""
+        request = pb.AddTokenRequest(
+            robot_id=robot_id, role=role, expires_in_seconds=expires_in_seconds)
+        if max_calls_in_flight is not None:
+            request.max_calls_in_flight = max_calls_in_flight
+        if max_calls_per_second is not None:
+            request.max_calls_per_second = max_calls_per_second
+        return self._rpc("AddToken", request)
 
     def revoke_token(self, robot_id: str) -> int:
         """Revokes every token of the robot (admin role); how many."""
