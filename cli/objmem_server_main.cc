@@ -222,8 +222,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, objmem::server::kMaxCallsPerSecondLimit));
   app.add_option("--recognition-slots", flags.recognition_slots,
-                 "Recognize calls running at once; the rest wait their "
-                 "robot's turn, robots in turn (default eight a core)")
+                 "calls describing or searching at once (Recognize, Teach "
+                 "and Correct with a cloud, RecognizeScene, TrackFrame); the "
+                 "rest wait their robot's turn, robots in turn (default "
+                 "eight a core)")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
   app.add_option("--metrics-robots", flags.metrics_robots,

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "absl/strings/str_cat.h"
+
 namespace objmem::server {
 
 void FairQueue::Run(const std::string& robot, Task start) {
@@ -46,6 +48,21 @@ void FairQueue::Done() {
 size_t FairQueue::waiting() const {
   std::lock_guard lock(mutex_);
   return waiting_;
+}
+
+std::string FairQueue::Render() const {
+  return absl::StrCat(
+      "# HELP objmem_fair_queue_waiting Calls waiting their robot's turn for "
+      "a describing or searching slot.\n"
+      "# TYPE objmem_fair_queue_waiting gauge\n"
+      "objmem_fair_queue_waiting ",
+      waiting(),
+      "\n"
+      "# HELP objmem_fair_queue_slots Calls that may describe or search at "
+      "once (--recognition-slots).\n"
+      "# TYPE objmem_fair_queue_slots gauge\n"
+      "objmem_fair_queue_slots ",
+      slots_, "\n");
 }
 
 }  // namespace objmem::server

@@ -10,12 +10,12 @@
 
 namespace objmem::server {
 
-// Fair queuing of the recognitions between robots: at most `slots` run at
-// once; beyond, each robot's wait in a queue of its own, and a freed slot
-// goes to the robots with waiting work in turn, one call each, so a robot's
-// backlog waits behind its own calls, not in front of other robots'. (A
-// call's robot is admitted first, RobotAdmission, which bounds how many it
-// may have waiting.)
+// Fair queuing of the calls that describe or search, between robots: at
+// most `slots` run at once; beyond, each robot's wait in a queue of its own,
+// and a freed slot goes to the robots with waiting work in turn, one call each,
+// so a robot's backlog waits behind its own calls, not in front of other
+// robots'. (A call's robot is admitted first, RobotAdmission, which bounds how
+// many it may have waiting.)
 //
 // Thread-safe. `post` runs a waiting call once its slot is free (on
 // another thread: the describing executor), so Done never runs a call on
@@ -37,6 +37,8 @@ class FairQueue {
 
   size_t slots() const { return slots_; }
   size_t waiting() const;
+  // objmem_fair_queue_waiting and objmem_fair_queue_slots (gauges).
+  std::string Render() const;
 
  private:
   const size_t slots_;

@@ -331,7 +331,8 @@ absl::Status ObjmemServer::StartHttp(const ServerOptions& options) {
       http::HttpGateway::Start(
           http, InProcessChannel(),
           [metrics, service = service_.get()] {
-            return metrics->Render() + service->admission().Render();
+            return metrics->Render() + service->admission().Render() +
+                   service->fair_queue().Render();
           },
           std::move(authorize));
   if (!gateway.ok()) {

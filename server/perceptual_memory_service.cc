@@ -220,6 +220,18 @@ void PerceptualMemoryService::DescribeThen(const v1::PointCloud& cloud,
   });
 }
 
+void PerceptualMemoryService::DescribeInTurn(const std::string& robot,
+                                             const v1::PointCloud& cloud,
+                                             Described then) {
+  fair_.Run(robot, [this, &cloud, then = std::move(then)]() mutable {
+    DescribeThen(cloud, [this, then = std::move(then)](
+                            absl::StatusOr<RecognitionCache::Entry> described) {
+      fair_.Done();
+      then(std::move(described));
+    });
+  });
+}
+
 template <typename Response>
 void PerceptualMemoryService::InsertView(
     std::shared_ptr<CallLog> log, const std::string& label,
@@ -371,12 +383,12 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  DescribeThen(request->cloud(),
-               [this, log, request,
-                response](absl::StatusOr<RecognitionCache::Entry> described) {
-                 InsertView(log, request->label(), std::move(described),
-                            LearningEvent::kTeach, response);
-               });
+  DescribeInTurn(log->robot(), request->cloud(),
+                 [this, log, request,
+                  response](absl::StatusOr<RecognitionCache::Entry> described) {
+                   InsertView(log, request->label(), std::move(described),
+                              LearningEvent::kTeach, response);
+                 });
   return log->reactor();
 }
 
@@ -473,12 +485,17 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
                    log->Finish(caught_up);
                    return;
                  }
-                 describing_.Post([this, log, request, response, top_k] {
-                   scenes_.Recognize(*request, top_k, *response,
-                                     [log](const absl::Status& status,
-                                           std::vector<AnsweredObject>) {
-                                       log->Finish(status);
-                                     });
+                 // In its robot's turn, on the describing executor.
+                 fair_.Run(log->robot(), [this, log, request, response, top_k] {
+                   describing_.Post([this, log, request, response, top_k] {
+                     scenes_.Recognize(
+                         *request, top_k, *response,
+                         [this, log](const absl::Status& status,
+                                     std::vector<AnsweredObject>) {
+                           fair_.Done();
+                           log->Finish(status);
+                         });
+                   });
                  });
                });
   return log->reactor();
@@ -564,12 +581,12 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
       return log->reactor();
     }
     case v1::CorrectRequest::kCloud:
-      DescribeThen(request->cloud(),
-                   [this, log, request, response](
-                       absl::StatusOr<RecognitionCache::Entry> described) {
-                     InsertView(log, request->label(), std::move(described),
-                                LearningEvent::kCorrect, response);
-                   });
+      DescribeInTurn(log->robot(), request->cloud(),
+                     [this, log, request, response](
+                         absl::StatusOr<RecognitionCache::Entry> described) {
+                       InsertView(log, request->label(), std::move(described),
+                                  LearningEvent::kCorrect, response);
+                     });
       return log->reactor();
     case v1::CorrectRequest::kTrack:
       CorrectTrack(log, *request, *response);
@@ -635,10 +652,17 @@ void PerceptualMemoryService::TrackAsync(
                    done(caught_up);
                    return;
                  }
-                 describing_.Post([this, robot, &request, stream, &response,
-                                   top_k, done = std::move(done)] {
-                   sessions_.Track(robot, request, top_k, stream, response,
-                                   done);
+                 // In its robot's turn, on the describing executor.
+                 fair_.Run(robot, [this, robot, &request, stream, &response,
+                                   top_k, done = std::move(done)]() mutable {
+                   describing_.Post([this, robot, &request, stream, &response,
+                                     top_k, done = std::move(done)] {
+                     sessions_.Track(robot, request, top_k, stream, response,
+                                     [this, done](const absl::Status& status) {
+                                       fair_.Done();
+                                       done(status);
+                                     });
+                   });
                  });
                });
 }

@@ -87,6 +87,7 @@ class PerceptualMemoryService final
 
   // Each robot's admitted and refused calls, for /metrics.
   const RobotAdmission& admission() const { return admission_; }
+  const FairQueue& fair_queue() const { return fair_; }
 
   grpc::ServerUnaryReactor* Teach(grpc::CallbackServerContext* context,
                                   const v1::TeachRequest* request,
@@ -226,6 +227,11 @@ class PerceptualMemoryService final
   // GOOD, on the describing executor's for the slow descriptors.
   // `cloud` must stay valid until `then` runs.
   void DescribeThen(const v1::PointCloud& cloud, Described then);
+  // DescribeThen in `robot`'s turn (fair_): the slot is held while the view
+  // is described and freed before `then` runs (a write's durable commit
+  // holds none).
+  void DescribeInTurn(const std::string& robot, const v1::PointCloud& cloud,
+                      Described then);
   // Stores a taught or corrected view as a new instance and answers its id
   // and memory version in `response` (a TeachResponse or CorrectResponse),
   // or finishes with why the view could not be described; finishes the call.
@@ -292,8 +298,9 @@ class PerceptualMemoryService final
   const Authenticator authenticator_;
   CorrectForwarder& forwarder_;
   std::atomic<bool> ready_{false};
-  // Recognize's calls, robots in turn; a waiting call starts on the
-  // describing executor.
+  // The calls that describe or search (Recognize, Teach and Correct with a
+  // cloud, RecognizeScene, TrackFrame), robots in turn; a waiting call
+  // starts on the describing executor.
   FairQueue fair_{
       static_cast<size_t>(limits_.admission.recognition_slots),
       [this](FairQueue::Task task) { describing_.Post(std::move(task)); }};

@@ -35,8 +35,9 @@ struct AdmissionOptions {
   // Robots named in /metrics (the busiest); the others are summed as
   // robot="other", so the series stay few however many robots come.
   int metrics_robots = 10;
-  // Recognize calls running at once, server-wide; the rest wait their
-  // robot's turn (FairQueue). By default eight a core (ForThisMachine):
+  // Calls describing or searching at once, server-wide (Recognize, Teach
+  // and Correct with a cloud, RecognizeScene, TrackFrame); the rest wait
+  // their robot's turn (FairQueue). By default eight a core (ForThisMachine):
   // a waiting call starts after a hand-off to another thread, and at two a
   // core those hand-offs cost a quarter of the throughput beside a 64-way
   // flood, at eight a core none (BENCHMARKS.md, "Issue 45 §2").

@@ -43,7 +43,7 @@ objmem_test(transport_security_test transport_security_test.cc objmem_proto)
 
 objmem_test(server_metrics_test server_metrics_test.cc)
 target_link_libraries(server_metrics_test PRIVATE objmem_server_test_support
-  absl::strings PkgConfig::HTTPLIB)
+  objmem_evaluation absl::strings PkgConfig::HTTPLIB)
 
 objmem_test(storage_faults_test storage_faults_test.cc)
 target_link_libraries(storage_faults_test PRIVATE objmem_server_test_support

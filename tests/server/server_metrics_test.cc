@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "evaluation/synthetic_scene.h"
 #include "memory/row_blocks.h"
 #include "objmem/status_conversion.h"
 #include "server/objmem_server.h"
@@ -239,6 +244,90 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
     OBJMEM_SKIP_WITHOUT_PROMTOOL();
   }
   EXPECT_EQ(checked, 0) << lint;
+}
+
+// Issue 45 §2: one robot's backlog of scenes waits behind its own calls,
+// not in front of another robot's. With one slot, a robot's six scenes
+// fill the fair queue (read from /metrics' objmem_fair_queue_waiting);
+// another robot's Recognize asked then is answered before the flood's
+// third scene ends (the robots take turns), and the teaching of a third
+// robot too.
+TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
+  testing::TempDir dir;
+  server::ServerOptions options;
+  options.listen = "127.0.0.1:0";
+  options.storage.data_dir = dir.path() + "/data";
+  options.http_listen = "127.0.0.1:0";
+  options.limits.admission.recognition_slots = 1;
+  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
+      server::ObjmemServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
+  const std::string address = absl::StrCat("127.0.0.1:", (*server)->port());
+  const int port = (*server)->http_port();
+  const PointCloud cup = SampleCloud("cup", 0);
+  ASSERT_TRUE(MemoryClient(address, "teacher").Teach("cup", cup).ok());
+  std::vector<const PointCloud*> views;
+  std::vector<PointCloud> clouds;
+  for (const char* category : {"cup", "fork", "pepsi", "cocacola", "plate"}) {
+    clouds.push_back(SampleCloud(category, 1));
+  }
+  for (const PointCloud& cloud : clouds) views.push_back(&cloud);
+  absl::StatusOr<SyntheticScene> frame =
+      RenderSyntheticScene(views, SyntheticSceneOptions{});
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  const std::string waiting = "objmem_fair_queue_waiting";
+  EXPECT_EQ(Sample(Get(port, "/metrics")->body, waiting), 0);
+  EXPECT_EQ(Sample(Get(port, "/metrics")->body, "objmem_fair_queue_slots"), 1);
+
+  std::mutex mutex;
+  std::vector<std::string> ended;  // who, in the order the answers came
+  const auto record = [&](const std::string& who) {
+    std::lock_guard lock(mutex);
+    ended.push_back(who);
+  };
+  constexpr int kFlood = 6;
+  std::vector<std::thread> flood;
+  for (int i = 0; i < kFlood; ++i) {
+    flood.emplace_back([&, i] {
+      MemoryClient client(address, "flood");
+      EXPECT_TRUE(client.RecognizeScene(frame->cloud).ok()) << i;
+      record("flood");
+    });
+  }
+  // Until the flood fills the queue (one running, the rest waiting).
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  double most_waiting = 0;
+  while (most_waiting < kFlood - 2 &&
+         std::chrono::steady_clock::now() < deadline) {
+    most_waiting =
+        std::max(most_waiting, Sample(Get(port, "/metrics")->body, waiting));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_GE(most_waiting, kFlood - 2)
+      << "the flood's scenes never waited their turn";
+  std::thread polite([&] {
+    EXPECT_TRUE(MemoryClient(address, "polite").Recognize(cup).ok());
+    record("polite");
+  });
+  std::thread teacher([&] {
+    EXPECT_TRUE(MemoryClient(address, "teacher").Teach("cup", cup).ok());
+    record("teacher");
+  });
+  polite.join();
+  teacher.join();
+  for (std::thread& t : flood) t.join();
+  ASSERT_EQ(ended.size(), static_cast<size_t>(kFlood + 2));
+  // At most one flood scene before each of them beyond the one running and
+  // the one in turn: both end before the flood's fourth.
+  for (const std::string who : {"polite", "teacher"}) {
+    const size_t at =
+        std::find(ended.begin(), ended.end(), who) - ended.begin();
+    EXPECT_LE(std::count(ended.begin(), ended.begin() + at, "flood"), 3)
+        << who << " waited behind the flood's backlog";
+  }
+  EXPECT_EQ(Sample(Get(port, "/metrics")->body, waiting), 0);
 }
 
 // A robot over its share (here a rate of one call in five seconds) is
