@@ -511,7 +511,8 @@ TEST(PostgresStoreTest, ASchema1DatabaseIsUpgradedWithItsClouds) {
   // Back to schema 1's instances table, with two instances in it.
   std::string sql =
       "ALTER TABLE tokens DROP COLUMN last_used_unix_micros,"
-      " DROP COLUMN expires_unix_micros;"
+      " DROP COLUMN expires_unix_micros, DROP COLUMN max_calls_in_flight,"
+      " DROP COLUMN max_millicalls_per_second;"
       "DROP TABLE review; DROP FUNCTION objmem_answer_review;"
       "DROP TABLE audit; DROP TABLE sightings; DROP TABLE clouds;"
       "DROP TABLE instances;"
@@ -698,6 +699,8 @@ TEST(SqliteStoreTest, ASchema3FileIsUpgradedWithItsClouds) {
             ->Execute(
                 "ALTER TABLE tokens DROP COLUMN last_used_unix_micros;"
                 "ALTER TABLE tokens DROP COLUMN expires_unix_micros;"
+                "ALTER TABLE tokens DROP COLUMN max_calls_in_flight;"
+                "ALTER TABLE tokens DROP COLUMN max_millicalls_per_second;"
                 "DROP TABLE review; DROP TABLE audit; DROP TABLE sightings;"
                 "DROP TABLE instances;"
                 "CREATE TABLE instances (id INTEGER PRIMARY KEY,"
