@@ -125,9 +125,11 @@ void AddAdminCommands(CLI::App& app, std::function<int()>& run) {
         std::printf("%-24s %-8s %-20s %-20s %-20s %-12s %-10s %s\n", "ROBOT",
                     "ROLE", "CREATED (UTC)", "LAST USED (UTC)", "EXPIRES (UTC)",
                     "IN FLIGHT", "PER SECOND", "SHA-256");
-        // A limit the token does not set is the server's flag's.
+        // A limit the token does not set is the server's flag's; 0 is none,
+        // as the console shows them.
         const auto limit = [](bool set, double value) {
-          return set ? absl::StrCat(value) : std::string("server's");
+          if (!set) return std::string("server's");
+          return value == 0 ? std::string("no limit") : absl::StrCat(value);
         };
         for (const v1::TokenInfo& t : tokens->tokens()) {
           std::printf(
