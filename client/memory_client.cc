@@ -23,6 +23,11 @@ MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
   arguments.SetMaxSendMessageSize(64 << 20);
   // Over every address the target resolves to (one replica each).
   arguments.SetLoadBalancingPolicyName("round_robin");
+  // A connection of each robot's own: gRPC shares one connection among a
+  // process's channels with equal arguments, and there one robot's bytes
+  // (a burst of clouds) would queue in front of another's before any
+  // server could take turns between them. Clients of one robot still share.
+  arguments.SetString("objmem.robot_id", robot_id_);
   std::shared_ptr<grpc::ChannelCredentials> transport =
       grpc::InsecureChannelCredentials();
   if (!credentials.tls_ca_pem.empty()) {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -260,6 +261,47 @@ TEST_F(ObjmemServerTest, ListInstancesPagesAndFilters) {
 
 // 8 robots, each on its own channel, teach and recognize at once; every
 // acknowledged teach is immediately visible to another robot.
+// The TCP connections established to `port` from this host (the clients'
+// ends: remote port `port`, state 01, in /proc/net/tcp and tcp6, as gRPC
+// may open either kind of socket for 127.0.0.1).
+int ConnectionsTo(int port) {
+  int count = 0;
+  for (const char* path : {"/proc/net/tcp", "/proc/net/tcp6"}) {
+    std::ifstream table(path);
+    std::string line;
+    std::getline(table, line);  // the header
+    while (std::getline(table, line)) {
+      std::istringstream fields(line);
+      std::string slot, local, remote, state;
+      fields >> slot >> local >> remote >> state;
+      const size_t colon = remote.rfind(':');
+      if (colon != std::string::npos && state == "01" &&
+          std::stoi(remote.substr(colon + 1), nullptr, 16) == port) {
+        ++count;
+      }
+    }
+  }
+  return count;
+}
+
+// Each robot's clients in a process share one connection, and different
+// robots' do not: one robot's burst of clouds never queues on the wire in
+// front of another robot's calls (issue 45 §2).
+TEST_F(ObjmemServerTest, EachRobotHasAConnectionOfItsOwn) {
+  StartServer();
+  const int port = server_->port();
+  MemoryClient arm = Client("arm-1");
+  MemoryClient arm_again = Client("arm-1");
+  MemoryClient cam = Client("cam-1");
+  for (MemoryClient* client : {&arm, &arm_again, &cam}) {
+    ASSERT_TRUE(client->ListCategories().ok());
+  }
+  EXPECT_EQ(ConnectionsTo(port), 2);
+  MemoryClient eye = Client("eye-1");
+  ASSERT_TRUE(eye.ListCategories().ok());
+  EXPECT_EQ(ConnectionsTo(port), 3);
+}
+
 TEST_F(ObjmemServerTest, EightRobotsShareOneMemory) {
   StartServer();
   const std::vector<std::string> categories = {"cup", "fork", "plate",

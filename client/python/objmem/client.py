@@ -118,7 +118,11 @@ class MemoryClient:
                    ("grpc.initial_reconnect_backoff_ms", 100),
                    ("grpc.max_reconnect_backoff_ms", 1000),
                    ("grpc.max_send_message_length", 64 << 20),
-                   ("grpc.max_receive_message_length", 64 << 20)]
+                   ("grpc.max_receive_message_length", 64 << 20),
+                   # A connection of each robot's own (as the C++ client):
+                   # one robot's burst never queues on the wire in front of
+                   # another robot's calls.
+                   ("objmem.robot_id", robot_id)]
         if tls_ca:
             with open(tls_ca, "rb") as f:
                 credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
