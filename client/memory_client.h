@@ -46,7 +46,9 @@ struct TokenLimits {
 // memory. Every call sends the robot id (metadata x-robot-id) and a
 // deadline, and returns the server's status as an absl::Status with the same
 // code and message. Thread-safe: calls may be made from many threads at once
-// over the one channel.
+// over the one channel. Clients of one robot id in a process share one
+// connection per server; different robots' never do, so one robot's burst
+// never queues on the wire in front of another's.
 //
 // Several replicas: the address may name several servers,
 // "ipv4:127.0.0.1:50051,127.0.0.1:50052", or a DNS name with several
