@@ -73,6 +73,24 @@ int Objmem(const ServerProcess& server, const std::string& args,
       out);
 }
 
+// A server on a memory whose one token, robot "ops"'s, is an admin's
+// (made by the bootstrap, `objmem-server token add`), and a client of it.
+struct AdminsServer {
+  TempDir dir;
+  std::string admin;
+  std::unique_ptr<ServerProcess> server;
+  std::unique_ptr<MemoryClient> as_admin;
+
+  void Start() {
+    const std::string data = dir.path() + "/data";
+    admin = AddToken(data, "ops", "admin");
+    server = std::make_unique<ServerProcess>(data);
+    ASSERT_TRUE(server->WaitForPort(std::chrono::seconds(10)));
+    as_admin = std::make_unique<MemoryClient>(WithToken(*server, admin));
+    ASSERT_TRUE(as_admin->WaitUntilServing(std::chrono::seconds(10)).ok());
+  }
+};
+
 // The last line of a command's output.
 std::string LastLine(const std::string& out) {
   std::string trimmed(absl::StripTrailingAsciiWhitespace(out));
@@ -292,13 +310,11 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
 // Issue 45 §2: a token's own limits, from `objmem token add` against the
 // running server: listed, and binding that robot's calls alone.
 TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
-  TempDir dir;
-  const std::string data = dir.path() + "/data";
-  const std::string admin = AddToken(data, "ops", "admin");
-  ServerProcess server(data);
-  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
-  MemoryClient as_admin = WithToken(server, admin);
-  ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+  AdminsServer running;
+  ASSERT_NO_FATAL_FAILURE(running.Start());
+  ServerProcess& server = *running.server;
+  const std::string& admin = running.admin;
+  MemoryClient& as_admin = *running.as_admin;
   std::string out;
   ASSERT_EQ(Objmem(server,
                    "token add --robot slow --role reader "
@@ -342,13 +358,11 @@ TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
 // `objmem audit`: who changed the memory and its tokens, an admin's to
 // read, each change with the token it came with.
 TEST(AuthTest, TheAuditTrailFromTheCommandLine) {
-  TempDir dir;
-  const std::string data = dir.path() + "/data";
-  const std::string admin = AddToken(data, "ops", "admin");
-  ServerProcess server(data);
-  ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
-  MemoryClient as_admin = WithToken(server, admin);
-  ASSERT_TRUE(as_admin.WaitUntilServing(std::chrono::seconds(10)).ok());
+  AdminsServer running;
+  ASSERT_NO_FATAL_FAILURE(running.Start());
+  ServerProcess& server = *running.server;
+  const std::string& admin = running.admin;
+  MemoryClient& as_admin = *running.as_admin;
   std::string out;
   ASSERT_EQ(
       Objmem(server, "token add --robot arm-2 --role teacher", admin, out), 0)

@@ -15,6 +15,13 @@ namespace {
 
 using Metadata = Authenticator::Metadata;
 
+// The token store of a new memory in `dir`.
+std::unique_ptr<storage::TokenStore> OpenTokens(const testing::TempDir& dir) {
+  storage::StorageLocation location;
+  location.data_dir = dir.path();
+  return std::move(storage::OpenStorage(location)->tokens);
+}
+
 TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
   const Authenticator auth(nullptr, AuthMode::kOff);
   Metadata none;
@@ -35,10 +42,7 @@ TEST(AuthenticatorTest, WithoutTokensTheRobotIdComesFromMetadata) {
 
 TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
   testing::TempDir dir;
-  storage::StorageLocation location;
-  location.data_dir = dir.path();
-  std::unique_ptr<storage::TokenStore> tokens =
-      std::move(storage::OpenStorage(location)->tokens);
+  std::unique_ptr<storage::TokenStore> tokens = OpenTokens(dir);
   const storage::NewToken eye =
       *tokens->Add("eye", "reader", 0, {}, storage::LocalOperator());
   const std::string reader = eye.secret;
@@ -80,10 +84,7 @@ TEST(AuthenticatorTest, TokensCarryTheRobotAndItsRole) {
 // A token's own limits come with every call it makes.
 TEST(AuthenticatorTest, ATokensLimitsComeWithItsCalls) {
   testing::TempDir dir;
-  storage::StorageLocation location;
-  location.data_dir = dir.path();
-  std::unique_ptr<storage::TokenStore> tokens =
-      std::move(storage::OpenStorage(location)->tokens);
+  std::unique_ptr<storage::TokenStore> tokens = OpenTokens(dir);
   const storage::CallLimits limits{.max_calls_in_flight = 3,
                                    .max_calls_per_second = 2.5};
   const std::string secret =
@@ -103,10 +104,7 @@ TEST(AuthenticatorTest, ATokensLimitsComeWithItsCalls) {
 // need an admin's token even while open, and under --auth off always fail.
 TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
   testing::TempDir dir;
-  storage::StorageLocation location;
-  location.data_dir = dir.path();
-  std::unique_ptr<storage::TokenStore> tokens =
-      std::move(storage::OpenStorage(location)->tokens);
+  std::unique_ptr<storage::TokenStore> tokens = OpenTokens(dir);
   const Authenticator auth(tokens.get(), AuthMode::kOnceAnyToken);
   Metadata named = {{"x-robot-id", "arm-7"}};
   EXPECT_EQ(auth.Authenticate(named, ServerMetrics::kTeach)->requester.robot_id,
@@ -152,10 +150,7 @@ TEST(AuthenticatorTest, TheFirstTokenClosesTheDoor) {
 
 TEST(AuthenticatorTest, AnUnknownStoredRoleIsRefused) {
   testing::TempDir dir;
-  storage::StorageLocation location;
-  location.data_dir = dir.path();
-  std::unique_ptr<storage::TokenStore> tokens =
-      std::move(storage::OpenStorage(location)->tokens);
+  std::unique_ptr<storage::TokenStore> tokens = OpenTokens(dir);
   const std::string token =
       tokens->Add("odd", "superuser", 0, {}, storage::LocalOperator())->secret;
   const Authenticator auth(tokens.get(), AuthMode::kOn);

@@ -62,19 +62,36 @@ double Sample(const std::string& text, const std::string& series) {
   return std::stod(text.substr(at + series.size() + 2));
 }
 
-TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
-  testing::TempDir dir;
+// A server's options on loopback ports the OS chooses, gRPC and HTTP, over
+// a memory in `dir`.
+server::ServerOptions LoopbackOptions(const testing::TempDir& dir) {
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.storage.data_dir = dir.path() + "/data";
   options.http_listen = "127.0.0.1:0";
+  return options;
+}
+
+// A server started and loaded, or null (with the failure reported).
+std::unique_ptr<server::ObjmemServer> StartLoaded(
+    const server::ServerOptions& options) {
   absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
       server::ObjmemServer::Start(options);
-  ASSERT_TRUE(server.ok()) << server.status();
-  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
-  const int port = (*server)->http_port();
+  EXPECT_TRUE(server.ok()) << server.status();
+  if (!server.ok()) return nullptr;
+  const absl::Status loaded = (*server)->WaitUntilLoaded();
+  EXPECT_TRUE(loaded.ok()) << loaded;
+  return loaded.ok() ? *std::move(server) : nullptr;
+}
+
+TEST(ServerMetricsTest, CountersMoveWithTheCalls) {
+  testing::TempDir dir;
+  server::ServerOptions options = LoopbackOptions(dir);
+  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
+  ASSERT_NE(server, nullptr);
+  const int port = server->http_port();
   ASSERT_GT(port, 0);
-  MemoryClient client(absl::StrCat("127.0.0.1:", (*server)->port()), "metered");
+  MemoryClient client(absl::StrCat("127.0.0.1:", server->port()), "metered");
 
   httplib::Result scraped = Get(port, "/metrics");
   ASSERT_TRUE(scraped);
@@ -254,17 +271,12 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
 // robot too.
 TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
   testing::TempDir dir;
-  server::ServerOptions options;
-  options.listen = "127.0.0.1:0";
-  options.storage.data_dir = dir.path() + "/data";
-  options.http_listen = "127.0.0.1:0";
+  server::ServerOptions options = LoopbackOptions(dir);
   options.limits.admission.recognition_slots = 1;
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
-      server::ObjmemServer::Start(options);
-  ASSERT_TRUE(server.ok()) << server.status();
-  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
-  const std::string address = absl::StrCat("127.0.0.1:", (*server)->port());
-  const int port = (*server)->http_port();
+  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
+  ASSERT_NE(server, nullptr);
+  const std::string address = absl::StrCat("127.0.0.1:", server->port());
+  const int port = server->http_port();
   const PointCloud cup = SampleCloud("cup", 0);
   ASSERT_TRUE(MemoryClient(address, "teacher").Teach("cup", cup).ok());
   std::vector<const PointCloud*> views;
@@ -336,16 +348,11 @@ TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
 // counts it.
 TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
   testing::TempDir dir;
-  server::ServerOptions options;
-  options.listen = "127.0.0.1:0";
-  options.storage.data_dir = dir.path() + "/data";
-  options.http_listen = "127.0.0.1:0";
+  server::ServerOptions options = LoopbackOptions(dir);
   options.limits.admission = {.max_in_flight = 0, .max_rate = 0.2};
-  absl::StatusOr<std::unique_ptr<server::ObjmemServer>> server =
-      server::ObjmemServer::Start(options);
-  ASSERT_TRUE(server.ok()) << server.status();
-  ASSERT_TRUE((*server)->WaitUntilLoaded().ok());
-  const std::string address = absl::StrCat("127.0.0.1:", (*server)->port());
+  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
+  ASSERT_NE(server, nullptr);
+  const std::string address = absl::StrCat("127.0.0.1:", server->port());
   MemoryClient busy(address, "busy");
   ASSERT_TRUE(busy.ListCategories().ok());  // its one token
 
@@ -369,7 +376,7 @@ TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
 
   MemoryClient polite(address, "polite");
   EXPECT_TRUE(polite.ListCategories().ok());
-  httplib::Client http("127.0.0.1", (*server)->http_port());
+  httplib::Client http("127.0.0.1", server->http_port());
   httplib::Result over =
       http.Get("/v1/categories", httplib::Headers{{"X-Robot-Id", "busy"}});
   ASSERT_TRUE(over);
@@ -378,7 +385,7 @@ TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
   EXPECT_NE(over->body.find("robot busy is over its rate"), std::string::npos)
       << over->body;
 
-  const std::string text = Get((*server)->http_port(), "/metrics")->body;
+  const std::string text = Get(server->http_port(), "/metrics")->body;
   EXPECT_EQ(
       Sample(text,
              "objmem_robot_calls_total{robot=\"busy\",result=\"refused\"}"),
