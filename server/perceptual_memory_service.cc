@@ -45,8 +45,10 @@ class RecognizeStreamReactor final
     : public grpc::ServerBidiReactor<v1::RecognizeRequest,
                                      v1::RecognizeStreamResponse> {
  public:
-  RecognizeStreamReactor(PerceptualMemoryService& service, std::string robot)
-      : service_(service), robot_(std::move(robot)) {
+  RecognizeStreamReactor(PerceptualMemoryService& service, Caller caller)
+      : service_(service),
+        caller_(std::move(caller)),
+        robot_(caller_.requester.robot_id) {
     StartRead(&request_);
   }
 
@@ -60,24 +62,33 @@ class RecognizeStreamReactor final
     response_.Clear();
     response_.set_sequence(sequence_++);
     const auto start = std::chrono::steady_clock::now();
+    auto answer = [this, start](const absl::Status& status) {
+      ticket_.Release();
+      service_.metrics().RecordCall(
+          ServerMetrics::kRecognizeStream, status.code(),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                        start)
+              .count());
+      if (!status.ok()) {
+        response_.clear_result();
+        response_.set_code(static_cast<int32_t>(status.code()));
+        response_.set_message(std::string(status.message()));
+      }
+      StartWrite(&response_);
+    };
+    // Each message takes its robot's share, as a unary call does.
+    absl::StatusOr<RobotAdmission::Ticket> ticket =
+        service_.AdmitMessage(caller_);
+    if (!ticket.ok()) {
+      answer(ticket.status());
+      return;
+    }
+    ticket_ = *std::move(ticket);
     // No gRPC operation is pending until the answer's write, so the reactor
     // stays alive meanwhile.
-    service_.RecognizeAsync(
-        robot_, request_, *response_.mutable_result(),
-        std::chrono::system_clock::time_point::max(),
-        [this, start](const absl::Status& status) {
-          service_.metrics().RecordCall(
-              ServerMetrics::kRecognizeStream, status.code(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                            start)
-                  .count());
-          if (!status.ok()) {
-            response_.clear_result();
-            response_.set_code(static_cast<int32_t>(status.code()));
-            response_.set_message(std::string(status.message()));
-          }
-          StartWrite(&response_);
-        });
+    service_.RecognizeInTurn(robot_, request_, *response_.mutable_result(),
+                             std::chrono::system_clock::time_point::max(),
+                             std::move(answer));
   }
 
   void OnWriteDone(bool ok) override {
@@ -92,7 +103,9 @@ class RecognizeStreamReactor final
 
  private:
   PerceptualMemoryService& service_;
+  const Caller caller_;
   const std::string robot_;
+  RobotAdmission::Ticket ticket_;  // the message being answered
   v1::RecognizeRequest request_;
   v1::RecognizeStreamResponse response_;
   uint64_t sequence_ = 0;
@@ -104,8 +117,10 @@ class TrackScenesReactor final
     : public grpc::ServerBidiReactor<v1::TrackFrameRequest,
                                      v1::TrackFrameResponse> {
  public:
-  TrackScenesReactor(PerceptualMemoryService& service, std::string robot)
-      : service_(service), robot_(std::move(robot)) {
+  TrackScenesReactor(PerceptualMemoryService& service, Caller caller)
+      : service_(service),
+        caller_(std::move(caller)),
+        robot_(caller_.requester.robot_id) {
     StartRead(&request_);
   }
 
@@ -122,6 +137,7 @@ class TrackScenesReactor final
     if (request_.session().empty()) request_.set_session(session_);
     const auto start = std::chrono::steady_clock::now();
     auto answer = [this, start](const absl::Status& status) {
+      ticket_.Release();
       service_.metrics().RecordCall(
           ServerMetrics::kTrackScenes, status.code(),
           std::chrono::duration<double>(std::chrono::steady_clock::now() -
@@ -141,6 +157,14 @@ class TrackScenesReactor final
           session_, "'; a stream carries one session")));
       return;
     }
+    // Each frame takes its robot's share, as a unary call does.
+    absl::StatusOr<RobotAdmission::Ticket> ticket =
+        service_.AdmitMessage(caller_);
+    if (!ticket.ok()) {
+      answer(ticket.status());
+      return;
+    }
+    ticket_ = *std::move(ticket);
     // No gRPC operation is pending until the answer's write, so the reactor
     // stays alive meanwhile.
     service_.TrackAsync(robot_, request_, this, response_,
@@ -163,7 +187,9 @@ class TrackScenesReactor final
 
  private:
   PerceptualMemoryService& service_;
+  const Caller caller_;
   const std::string robot_;
+  RobotAdmission::Ticket ticket_;  // the frame being answered
   std::string session_;
   v1::TrackFrameRequest request_;
   v1::TrackFrameResponse response_;
@@ -392,6 +418,32 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   return log->reactor();
 }
 
+absl::StatusOr<RobotAdmission::Ticket> PerceptualMemoryService::AdmitMessage(
+    const Caller& caller) {
+  return admission_.Admit(caller.requester.robot_id, caller.limits);
+}
+
+void PerceptualMemoryService::RecognizeInTurn(
+    const std::string& robot, const v1::RecognizeRequest& request,
+    v1::RecognizeResponse& response,
+    std::chrono::system_clock::time_point deadline,
+    std::function<void(const absl::Status&)> done) {
+  fair_.Run(robot, [this, &robot, &request, &response, deadline,
+                    done = std::move(done)] {
+    if (deadline <= std::chrono::system_clock::now()) {
+      fair_.Done();
+      done(absl::DeadlineExceededError(
+          "the call's deadline passed while it waited its robot's turn"));
+      return;
+    }
+    RecognizeAsync(robot, request, response, deadline,
+                   [this, done](const absl::Status& status) {
+                     fair_.Done();
+                     done(status);
+                   });
+  });
+}
+
 void PerceptualMemoryService::RecognizeAsync(
     const std::string& robot, const v1::RecognizeRequest& request,
     v1::RecognizeResponse& response,
@@ -521,27 +573,17 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Recognize(
   if (!log->admitted()) return log->reactor();
   const auto deadline = context->deadline();
   // Caught up first, so that no slot waits on the log.
-  AfterVersion(
-      deadline, MinVersion(*request),
-      [this, log, request, response, deadline](absl::Status caught) {
-        if (!caught.ok()) {
-          log->Finish(caught);
-          return;
-        }
-        fair_.Run(log->robot(), [this, log, request, response, deadline] {
-          if (deadline <= std::chrono::system_clock::now()) {
-            fair_.Done();
-            log->Finish(absl::DeadlineExceededError(
-                "the call's deadline passed while it waited its robot's turn"));
-            return;
-          }
-          RecognizeAsync(log->robot(), *request, *response, deadline,
-                         [this, log](const absl::Status& status) {
-                           fair_.Done();
-                           log->Finish(status);
-                         });
-        });
-      });
+  AfterVersion(deadline, MinVersion(*request),
+               [this, log, request, response, deadline](absl::Status caught) {
+                 if (!caught.ok()) {
+                   log->Finish(caught);
+                   return;
+                 }
+                 RecognizeInTurn(log->robot(), *request, *response, deadline,
+                                 [log](const absl::Status& status) {
+                                   log->Finish(status);
+                                 });
+               });
   return log->reactor();
 }
 
@@ -609,7 +651,7 @@ PerceptualMemoryService::RecognizeStream(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::RecognizeRequest, v1::RecognizeStreamResponse>(
         robot.status());
   }
-  return new RecognizeStreamReactor(*this, robot->requester.robot_id);
+  return new RecognizeStreamReactor(*this, *std::move(robot));
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::TrackFrame(
@@ -632,7 +674,7 @@ PerceptualMemoryService::TrackScenes(grpc::CallbackServerContext* context) {
     return new RefusedStream<v1::TrackFrameRequest, v1::TrackFrameResponse>(
         robot.status());
   }
-  return new TrackScenesReactor(*this, robot->requester.robot_id);
+  return new TrackScenesReactor(*this, *std::move(robot));
 }
 
 void PerceptualMemoryService::TrackAsync(

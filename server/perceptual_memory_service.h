@@ -170,12 +170,26 @@ class PerceptualMemoryService final
   // Whether calls need a token now (Authenticator::State).
   const Authenticator& authenticator() const { return authenticator_; }
 
+  // A stream's message, admitted as a unary call is (RobotAdmission, with
+  // the stream's token's limits): the ticket to hold until it is answered,
+  // or ResourceExhausted naming the robot and the limit.
+  absl::StatusOr<RobotAdmission::Ticket> AdmitMessage(const Caller& caller);
+
+  // RecognizeAsync in `robot`'s turn (the fair queue), refused with
+  // DeadlineExceeded when `deadline` passed while it waited. Shared by
+  // Recognize and RecognizeStream.
+  void RecognizeInTurn(const std::string& robot,
+                       const v1::RecognizeRequest& request,
+                       v1::RecognizeResponse& response,
+                       std::chrono::system_clock::time_point deadline,
+                       std::function<void(const absl::Status&)> done);
+
   // One recognition: wait for its min_memory_version, describe (see the
   // class comment), search (RecognitionBatcher), cache; then `done` with
   // the status, on any of those threads. `request` and `response` must stay
   // valid until then, and so must `robot` (the caller, whose
-  // answer may be kept for review). Shared by Recognize and RecognizeStream. A
-  // request's min_memory_version is awaited until `deadline` at most.
+  // answer may be kept for review). A request's min_memory_version is
+  // awaited until `deadline` at most.
   void RecognizeAsync(const std::string& robot,
                       const v1::RecognizeRequest& request,
                       v1::RecognizeResponse& response,

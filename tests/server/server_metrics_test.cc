@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "evaluation/synthetic_scene.h"
 #include "memory/row_blocks.h"
+#include "objmem/cloud_proto.h"
 #include "objmem/status_conversion.h"
 #include "server/objmem_server.h"
 #include "tests/server/server_test_support.h"
@@ -374,6 +375,23 @@ TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
   EXPECT_GT(pushback->count(), 4000);  // the next token, five seconds on
   EXPECT_LE(pushback->count(), 5000);
 
+  // A stream's messages take the same share: the robot's next view is
+  // answered with the same refusal, and the stream goes on.
+  std::unique_ptr<grpc::ClientContext> stream_context = busy.NewContext();
+  auto stream = busy.stub().RecognizeStream(stream_context.get());
+  v1::RecognizeRequest view;
+  *view.mutable_cloud() = CloudToProto(SampleCloud("cup", 0));
+  ASSERT_TRUE(stream->Write(view));
+  stream->WritesDone();
+  v1::RecognizeStreamResponse streamed;
+  ASSERT_TRUE(stream->Read(&streamed));
+  EXPECT_EQ(streamed.code(),
+            static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  EXPECT_NE(streamed.message().find("robot busy is over its rate of 0.2"),
+            std::string::npos)
+      << streamed.message();
+  EXPECT_TRUE(stream->Finish().ok());
+
   MemoryClient polite(address, "polite");
   EXPECT_TRUE(polite.ListCategories().ok());
   httplib::Client http("127.0.0.1", server->http_port());
@@ -389,7 +407,7 @@ TEST(ServerMetricsTest, ARobotOverItsShareIsRefusedWithAPushback) {
   EXPECT_EQ(
       Sample(text,
              "objmem_robot_calls_total{robot=\"busy\",result=\"refused\"}"),
-      2)
+      3)  // gRPC, the stream's message, HTTP
       << text;
   EXPECT_EQ(
       Sample(text,
