@@ -76,14 +76,11 @@ class RecognizeStreamReactor final
       }
       StartWrite(&response_);
     };
-    // Each message takes its robot's share, as a unary call does.
-    absl::StatusOr<RobotAdmission::Ticket> ticket =
-        service_.AdmitMessage(caller_);
-    if (!ticket.ok()) {
-      answer(ticket.status());
+    if (absl::Status admitted = service_.AdmitMessage(caller_, ticket_);
+        !admitted.ok()) {
+      answer(admitted);
       return;
     }
-    ticket_ = *std::move(ticket);
     // No gRPC operation is pending until the answer's write, so the reactor
     // stays alive meanwhile.
     service_.RecognizeInTurn(robot_, request_, *response_.mutable_result(),
@@ -157,14 +154,11 @@ class TrackScenesReactor final
           session_, "'; a stream carries one session")));
       return;
     }
-    // Each frame takes its robot's share, as a unary call does.
-    absl::StatusOr<RobotAdmission::Ticket> ticket =
-        service_.AdmitMessage(caller_);
-    if (!ticket.ok()) {
-      answer(ticket.status());
+    if (absl::Status admitted = service_.AdmitMessage(caller_, ticket_);
+        !admitted.ok()) {
+      answer(admitted);
       return;
     }
-    ticket_ = *std::move(ticket);
     // No gRPC operation is pending until the answer's write, so the reactor
     // stays alive meanwhile.
     service_.TrackAsync(robot_, request_, this, response_,
@@ -418,9 +412,13 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   return log->reactor();
 }
 
-absl::StatusOr<RobotAdmission::Ticket> PerceptualMemoryService::AdmitMessage(
-    const Caller& caller) {
-  return admission_.Admit(caller.requester.robot_id, caller.limits);
+absl::Status PerceptualMemoryService::AdmitMessage(
+    const Caller& caller, RobotAdmission::Ticket& ticket) {
+  absl::StatusOr<RobotAdmission::Ticket> admitted =
+      admission_.Admit(caller.requester.robot_id, caller.limits);
+  if (!admitted.ok()) return admitted.status();
+  ticket = *std::move(admitted);
+  return absl::OkStatus();
 }
 
 void PerceptualMemoryService::RecognizeInTurn(

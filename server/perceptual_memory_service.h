@@ -171,9 +171,11 @@ class PerceptualMemoryService final
   const Authenticator& authenticator() const { return authenticator_; }
 
   // A stream's message, admitted as a unary call is (RobotAdmission, with
-  // the stream's token's limits): the ticket to hold until it is answered,
-  // or ResourceExhausted naming the robot and the limit.
-  absl::StatusOr<RobotAdmission::Ticket> AdmitMessage(const Caller& caller);
+  // the stream's token's limits): `ticket` then holds its share until the
+  // stream releases it once the message is answered; else ResourceExhausted
+  // naming the robot and the limit, and `ticket` is left as it was.
+  absl::Status AdmitMessage(const Caller& caller,
+                            RobotAdmission::Ticket& ticket);
 
   // RecognizeAsync in `robot`'s turn (the fair queue), refused with
   // DeadlineExceeded when `deadline` passed while it waited. Shared by
