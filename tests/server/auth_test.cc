@@ -75,20 +75,21 @@ int Objmem(const ServerProcess& server, const std::string& args,
 
 // A server on a memory whose one token, robot "ops"'s, is an admin's
 // (made by the bootstrap, `objmem-server token add`), and a client of it.
-struct AdminsServer {
-  TempDir dir;
-  std::string admin;
-  std::unique_ptr<ServerProcess> server;
-  std::unique_ptr<MemoryClient> as_admin;
-
-  void Start() {
-    const std::string data = dir.path() + "/data";
-    admin = AddToken(data, "ops", "admin");
-    server = std::make_unique<ServerProcess>(data);
-    ASSERT_TRUE(server->WaitForPort(std::chrono::seconds(10)));
-    as_admin = std::make_unique<MemoryClient>(WithToken(*server, admin));
-    ASSERT_TRUE(as_admin->WaitUntilServing(std::chrono::seconds(10)).ok());
+class AdminsServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(server.WaitForPort(std::chrono::seconds(10)));
+    client = std::make_unique<MemoryClient>(WithToken(server, admin));
+    ASSERT_TRUE(client->WaitUntilServing(std::chrono::seconds(10)).ok());
   }
+  // The admin's client, made once the server's port is known.
+  MemoryClient& as_admin() { return *client; }
+
+  TempDir dir;
+  const std::string data = dir.path() + "/data";
+  const std::string admin = AddToken(data, "ops", "admin");
+  ServerProcess server{data};
+  std::unique_ptr<MemoryClient> client;
 };
 
 // The last line of a command's output.
@@ -309,12 +310,7 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
 
 // Issue 45 §2: a token's own limits, from `objmem token add` against the
 // running server: listed, and binding that robot's calls alone.
-TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
-  AdminsServer running;
-  ASSERT_NO_FATAL_FAILURE(running.Start());
-  ServerProcess& server = *running.server;
-  const std::string& admin = running.admin;
-  MemoryClient& as_admin = *running.as_admin;
+TEST_F(AdminsServerTest, ATokensOwnLimitsFromTheCommandLine) {
   std::string out;
   ASSERT_EQ(Objmem(server,
                    "token add --robot slow --role reader "
@@ -342,7 +338,7 @@ TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
                                 "second (its token's max_calls_per_second)"),
             std::string::npos)
       << over;
-  for (int i = 0; i < 5; ++i) EXPECT_TRUE(as_admin.ListCategories().ok());
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(as_admin().ListCategories().ok());
 
   EXPECT_EQ(Objmem(server,
                    "token add --robot x --role reader --max-calls-in-flight "
@@ -352,17 +348,12 @@ TEST(AuthTest, ATokensOwnLimitsFromTheCommandLine) {
   EXPECT_NE(out.find("max_calls_in_flight must be 0 (no limit) to 100000"),
             std::string::npos)
       << out;
-  EXPECT_EQ(as_admin.ListTokens()->tokens_size(), 2);
+  EXPECT_EQ(as_admin().ListTokens()->tokens_size(), 2);
 }
 
 // `objmem audit`: who changed the memory and its tokens, an admin's to
 // read, each change with the token it came with.
-TEST(AuthTest, TheAuditTrailFromTheCommandLine) {
-  AdminsServer running;
-  ASSERT_NO_FATAL_FAILURE(running.Start());
-  ServerProcess& server = *running.server;
-  const std::string& admin = running.admin;
-  MemoryClient& as_admin = *running.as_admin;
+TEST_F(AdminsServerTest, TheAuditTrailFromTheCommandLine) {
   std::string out;
   ASSERT_EQ(
       Objmem(server, "token add --robot arm-2 --role teacher", admin, out), 0)
@@ -372,7 +363,7 @@ TEST(AuthTest, TheAuditTrailFromTheCommandLine) {
   absl::StatusOr<int64_t> taught =
       as_teacher.Teach("cup", SampleCloud("cup", 0));
   ASSERT_TRUE(taught.ok()) << taught.status();
-  ASSERT_TRUE(as_admin.DeleteInstance(*taught).ok());
+  ASSERT_TRUE(as_admin().DeleteInstance(*taught).ok());
 
   EXPECT_EQ(Objmem(server, "audit", teacher, out), 1);
   EXPECT_NE(out.find("ListAudit needs admin"), std::string::npos) << out;
@@ -380,7 +371,7 @@ TEST(AuthTest, TheAuditTrailFromTheCommandLine) {
   const nlohmann::json audit = nlohmann::json::parse(out);
   ASSERT_EQ(audit["entries"].size(), 4u) << out;
   std::map<std::string, std::string> token_ids;
-  absl::StatusOr<v1::ListTokensResponse> tokens = as_admin.ListTokens();
+  absl::StatusOr<v1::ListTokensResponse> tokens = as_admin().ListTokens();
   ASSERT_TRUE(tokens.ok()) << tokens.status();
   for (const v1::TokenInfo& token : tokens->tokens()) {
     token_ids[token.robot_id()] = token.sha256_prefix();
