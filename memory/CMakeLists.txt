@@ -19,6 +19,11 @@ add_library(objmem_memory
   quantized_l1_index.cc
 )
 objmem_room(objmem_memory memory)
+# The codes' loops vectorize only when a float comparison and conversion may
+# be computed for every lane (no trap is ever enabled); the arithmetic and
+# its rounding are unchanged.
+set_source_files_properties(quantized_l1_index.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-trapping-math")
 target_link_libraries(objmem_memory
   PUBLIC objmem_recognition objmem_search_parameters objmem_worker_pool
     absl::btree absl::flat_hash_map absl::status

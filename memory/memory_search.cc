@@ -224,11 +224,28 @@ class Candidates {
   float threshold() const { return results_.threshold(); }
   size_t measured() const { return measured_; }
 
+  // At most kBlockRows rows.
   void Take(std::span<const uint32_t> rows, const float* lower,
             const float* upper) {
+    // A row whose upper bound is below the threshold is nearer than the
+    // k-th row measured: its D, measured, takes that row's place. These are
+    // measured lowest upper bound first, so that each lowers the threshold
+    // as far as it can before the next is looked at: the rest are then
+    // often only kept, and most of those are never measured.
+    uint8_t nearer[kBlockRows];
+    size_t count = 0;
     for (size_t i = 0; i < rows.size(); ++i) {
-      // A row whose upper bound is below the threshold is nearer than the
-      // k-th row measured: its D, measured, takes that row's place.
+      if (upper[i] < results_.threshold()) {
+        nearer[count++] = static_cast<uint8_t>(i);
+      } else if (lower[i] <= results_.threshold()) {
+        kept_.push_back(Candidate{lower[i], rows[i]});
+      }
+    }
+    std::sort(nearer, nearer + count, [upper](uint8_t x, uint8_t y) {
+      return upper[x] < upper[y] || (upper[x] == upper[y] && x < y);
+    });
+    for (size_t j = 0; j < count; ++j) {
+      const size_t i = nearer[j];
       if (upper[i] < results_.threshold()) {
         Measure(rows[i]);
       } else if (lower[i] <= results_.threshold()) {

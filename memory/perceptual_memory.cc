@@ -1,7 +1,9 @@
 #include "memory/perceptual_memory.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <mutex>
 #include <shared_mutex>
@@ -26,6 +28,19 @@ bool ShapeIndexed(const RecognitionOptions& options) {
 bool ColorIndexed(const RecognitionOptions& options) {
   return ShapeIndexed(options) && options.color.space != ColorSpace::kNone &&
          IsColorHistogram(options.color.model);
+}
+
+// Whether every value is finite: none has the all-ones exponent of
+// infinity and NaN. One pass of integer compares, which the compiler
+// vectorizes (std::isfinite in a search that stops at the first failure
+// was a twentieth of a small memory's search).
+bool AllFinite(std::span<const float> values) {
+  constexpr uint32_t kExponent = 0x7f800000;
+  uint32_t non_finite = 0;
+  for (float v : values) {
+    non_finite |= (std::bit_cast<uint32_t>(v) & kExponent) == kExponent;
+  }
+  return non_finite == 0;
 }
 
 }  // namespace
@@ -90,9 +105,7 @@ absl::Status PerceptualMemory::ValidateView(const ObjectView& view) const {
         "view.color has ", view.color.size(), " values; this memory's ",
         DescribeRecognitionOptions(options_), " needs ", color_dimension_));
   }
-  const auto finite = [](float v) { return std::isfinite(v); };
-  if (!std::all_of(view.shape.begin(), view.shape.end(), finite) ||
-      !std::all_of(view.color.begin(), view.color.end(), finite)) {
+  if (!AllFinite(view.shape) || !AllFinite(view.color)) {
     return absl::InvalidArgumentError("view has a non-finite value");
   }
   // The HSV equation's hue distance is a metric (which the balls' bounds

@@ -184,16 +184,27 @@ uint8_t CodeOf(float value, float step) {
 }
 
 // The codes of `values` into `codes`, and the L1 error they leave: the
-// codes in a loop of their own (vectorized), then the error summed in order,
-// so that a row and a query of the same values get the same float error.
+// codes in a loop of their own, then the error in kLanes running sums added
+// at the end. Both loops vectorize (one running sum would be a chain of
+// dependent additions), and a row and a query of the same values get the
+// same float error.
 float Encode(std::span<const float> values, float step, uint8_t* codes) {
-  for (size_t i = 0; i < values.size(); ++i) {
-    codes[i] = CodeOf(values[i], step);
+  const size_t n = values.size();
+  for (size_t i = 0; i < n; ++i) codes[i] = CodeOf(values[i], step);
+  constexpr size_t kLanes = 16;
+  float lanes[kLanes] = {};
+  size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    for (size_t l = 0; l < kLanes; ++l) {
+      lanes[l] +=
+          std::fabs(values[i + l] - static_cast<float>(codes[i + l]) * step);
+    }
+  }
+  for (size_t l = 0; i < n; ++i, ++l) {
+    lanes[l] += std::fabs(values[i] - static_cast<float>(codes[i]) * step);
   }
   float error = 0;
-  for (size_t i = 0; i < values.size(); ++i) {
-    error += std::fabs(values[i] - static_cast<float>(codes[i]) * step);
-  }
+  for (float lane : lanes) error += lane;
   return error;
 }
 

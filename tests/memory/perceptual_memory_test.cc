@@ -118,6 +118,32 @@ TEST(PerceptualMemoryTest, ValidateRefusesWhatTeachRefusesAndStoresNothing) {
   EXPECT_EQ(memory->size(), 0u);
 }
 
+// Every position of a view is checked, whatever the vector lanes it falls
+// in, and the extremes of the finite floats pass.
+TEST(PerceptualMemoryTest, RefusesANonFiniteValueAnywhere) {
+  auto memory = NewMemory();
+  const size_t dimension = ViewAt(1).shape.size();
+  for (size_t i = 0; i < dimension; ++i) {
+    for (float bad : {std::numeric_limits<float>::infinity(),
+                      -std::numeric_limits<float>::infinity(),
+                      std::numeric_limits<float>::quiet_NaN(),
+                      -std::numeric_limits<float>::signaling_NaN()}) {
+      ObjectView view = ViewAt(1);
+      view.shape[i] = bad;
+      const absl::Status validated = memory->Validate("cup", view);
+      EXPECT_EQ(validated.code(), absl::StatusCode::kInvalidArgument)
+          << i << " " << bad;
+    }
+    for (float fine : {std::numeric_limits<float>::max(),
+                       std::numeric_limits<float>::denorm_min(), -0.0f}) {
+      ObjectView view = ViewAt(1);
+      view.shape[i] = fine;
+      EXPECT_TRUE(memory->Validate("cup", view).ok()) << i << " " << fine;
+    }
+  }
+  EXPECT_EQ(memory->size(), 0u);
+}
+
 TEST(PerceptualMemoryTest, RecordsProvenance) {
   auto memory = NewMemory();
   const InstanceId taught = *memory->Teach("cup", ViewAt(0), By("alpha"));
