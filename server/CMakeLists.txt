@@ -32,6 +32,6 @@ target_link_libraries(objmem_server
   PUBLIC objmem_memory objmem_scene objmem_storage objmem_proto
     objmem_scene_options_proto objmem_tracking objmem_tracking_options_proto
     objmem_http
-    gRPC::grpc++
+    gRPC::grpc++ absl::flat_hash_map absl::int128
   PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
     OpenSSL::Crypto)

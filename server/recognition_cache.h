@@ -1,15 +1,18 @@
 #ifndef OBJMEM_SERVER_RECOGNITION_CACHE_H_
 #define OBJMEM_SERVER_RECOGNITION_CACHE_H_
 
+#include <array>
 #include <chrono>
+#include <cstdint>
+#include <deque>
 #include <functional>
-#include <list>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 
+#include "absl/container/flat_hash_map.h"
+#include "absl/numeric/int128.h"
 #include "cloud/point_cloud.h"
 #include "recognition/object_view.h"
 
@@ -35,37 +38,54 @@ class RecognitionCache {
                    std::string replica_id = "",
                    std::function<Clock::time_point()> now = Clock::now);
 
-  // Stores the view and returns its new id: REPLICA_ID.HEX, with 32 hex
-  // digits, unguessable.
+  // Stores the view and returns its new id: REPLICA_ID.HEX, with HEX 32
+  // lowercase hex digits of 128 random bits from OpenSSL's CSPRNG
+  // (RAND_bytes, drawn kIdsPerDraw ids at a time), unguessable.
   std::string Put(PointCloud cloud, ObjectView view);
 
   // The replica id an id starts with ("" when it has none).
   static std::string_view ReplicaOf(std::string_view id);
   const std::string& replica_id() const { return replica_id_; }
 
-  // 32 hex digits of 128 random bits (OpenSSL's RAND_bytes).
-  static std::string NewId();
-
-  // The entry, or nullopt when the id is unknown, evicted or expired.
+  // The entry, or nullopt when the id is unknown, evicted, expired, or not
+  // an id of this cache's form.
   std::optional<Entry> Get(const std::string& id);
 
   size_t capacity() const { return capacity_; }
   std::chrono::seconds time_to_live() const { return time_to_live_; }
 
+  static constexpr size_t kIdsPerDraw = 256;
+
  private:
+  // An id's random bits: the key its entry is found by.
+  using Key = absl::uint128;
   struct Slot {
-    std::string id;
+    Key key;
     Clock::time_point stored;
     Entry entry;
   };
+
+  // The next id's bits, from the bytes drawn (a new draw when they are
+  // used up).
+  Key NextKeyLocked();
+  // The key of an id of this cache's form, or nullopt.
+  std::optional<Key> KeyOf(std::string_view id) const;
+  // Drops the oldest entry, its buffers moved into `dropped` to be freed
+  // after the lock.
+  void DropOldestLocked(Entry& dropped);
 
   const size_t capacity_;
   const std::chrono::seconds time_to_live_;
   const std::string replica_id_;
   const std::function<Clock::time_point()> now_;
   std::mutex mutex_;
-  std::list<Slot> slots_;  // oldest first
-  std::unordered_map<std::string, std::list<Slot>::iterator> by_id_;
+  // Oldest first, numbered in the order they were stored: slots_.front()
+  // is number first_slot_.
+  std::deque<Slot> slots_;
+  uint64_t first_slot_ = 0;
+  absl::flat_hash_map<Key, uint64_t> slot_of_;  // key → slot number
+  std::array<unsigned char, 16 * kIdsPerDraw> random_{};
+  size_t random_used_ = random_.size();
 };
 
 }  // namespace objmem::server

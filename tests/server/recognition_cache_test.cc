@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cctype>
 #include <set>
 
 namespace objmem::server {
@@ -65,6 +66,52 @@ TEST(RecognitionCacheTest, AnIdNamesItsReplica) {
   EXPECT_EQ(RecognitionCache::ReplicaOf("r.s.t"), "r");
 }
 
+// Entries found by their slot's number after many evictions and expiries:
+// exactly the newest `capacity` unexpired ones, each with its own cloud.
+TEST(RecognitionCacheTest, FindsEachEntryAfterManyEvictions) {
+  RecognitionCache::Clock::time_point now{};
+  RecognitionCache cache(7, std::chrono::seconds(10), "r1",
+                         [&now] { return now; });
+  std::vector<std::string> ids;
+  for (int i = 0; i < 100; ++i) {
+    ids.push_back(cache.Put(CloudOf(static_cast<float>(i)), {}));
+    now += std::chrono::seconds(1);
+    if (i == 60) now += std::chrono::seconds(30);  // 0..60 expire
+  }
+  for (int i = 0; i < 100; ++i) {
+    const std::optional<RecognitionCache::Entry> entry = cache.Get(ids[i]);
+    ASSERT_EQ(entry.has_value(), i >= 93) << i;
+    if (entry) {
+      EXPECT_EQ(entry->cloud.xyz[0], static_cast<float>(i));
+    }
+  }
+  now += std::chrono::seconds(30);  // every entry expires
+  for (const std::string& id : ids) EXPECT_FALSE(cache.Get(id).has_value());
+  const std::string fresh = cache.Put(CloudOf(7), {});
+  ASSERT_TRUE(cache.Get(fresh).has_value());
+  EXPECT_EQ(cache.Get(fresh)->cloud.xyz[0], 7.0f);
+}
+
+// What is not an id of this cache's form misses, and changes nothing.
+TEST(RecognitionCacheTest, MalformedIdsMiss) {
+  RecognitionCache cache(10, std::chrono::seconds(60), "r1");
+  const std::string id = cache.Put(CloudOf(1), {});
+  const std::string hex = id.substr(3);
+  std::string upper = id;
+  for (size_t i = 3; i < upper.size(); ++i) upper[i] = std::toupper(upper[i]);
+  for (const std::string& bad :
+       {hex, "r2." + hex, "r1" + hex, "r1." + hex.substr(1), id + "0",
+        "r1." + hex.substr(0, 31) + "g", std::string(id).replace(3, 1, "\0", 1),
+        std::string("r1."), std::string()}) {
+    EXPECT_FALSE(cache.Get(bad).has_value()) << bad;
+  }
+  if (upper != id) {
+    EXPECT_FALSE(cache.Get(upper).has_value());
+  }
+  ASSERT_TRUE(cache.Get(id).has_value());
+  EXPECT_EQ(cache.Get(id)->cloud.xyz[0], 1.0f);
+}
+
 TEST(RecognitionCacheTest, CapacityZeroKeepsNothing) {
   RecognitionCache cache(0, std::chrono::seconds(60));
   EXPECT_FALSE(cache.Get(cache.Put(CloudOf(1), {})).has_value());
@@ -76,12 +123,15 @@ TEST(RecognitionCacheTest, CapacityZeroKeepsNothing) {
 namespace objmem::server {
 namespace {
 
-// 128 bits from a CSPRNG: never repeated, every digit hexadecimal.
+// 128 bits from a CSPRNG: never repeated, every digit hexadecimal, over
+// many draws of RAND_bytes.
 TEST(RecognitionCacheTest, IdsAre128RandomBits) {
+  RecognitionCache cache(10, std::chrono::seconds(60));
   std::set<std::string> ids;
   std::array<int, 16> digit_counts{};
+  static_assert(5000 > 10 * RecognitionCache::kIdsPerDraw);
   for (int i = 0; i < 5000; ++i) {
-    const std::string id = RecognitionCache::NewId();
+    const std::string id = cache.Put(CloudOf(1), {});
     ASSERT_EQ(id.size(), 32u);
     for (char c : id) {
       const size_t digit = std::string("0123456789abcdef").find(c);
