@@ -14,6 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "cli/credential_options.h"
 #include "cli/scene_flags.h"
 #include "client/memory_client.h"
@@ -361,17 +362,19 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
             if (*limit > 0 && listed >= *limit) break;
             ++listed;
             if (c->json) {
-              out.push_back({{"instance_id", i.instance_id()},
-                             {"label", i.label()},
-                             {"robot_id", i.robot_id()},
-                             {"created_unix_micros", i.created_unix_micros()},
-                             {"event", http::LearningEventName(i.event())},
-                             {"point_count", i.point_count()}});
+              out.push_back(http::InstanceToJson(i));
             } else {
+              // A track's view ends with where it was seen.
               std::cout << i.instance_id() << "\t" << i.label() << "\t"
                         << i.robot_id() << "\t"
                         << http::LearningEventName(i.event()) << "\t"
-                        << i.point_count() << "\n";
+                        << i.point_count() << "\t"
+                        << (i.has_track()
+                                ? absl::StrFormat(
+                                      "%s#%d@%.6f", i.track().session(),
+                                      i.track().track_id(), i.track().stamp())
+                                : "-")
+                        << "\n";
             }
           }
           if (r->next_page_token().empty() || (*limit > 0 && listed >= *limit))

@@ -439,12 +439,12 @@ absl::StatusOr<std::vector<TrackTeachingRow>> EvaluateTrackTeaching(
         if (!tracked.ok()) return tracked.status();
         if (f < options.teach_at || held_out < 0) continue;
         const TrackId track = tracked->objects[held_out].track_id;
-        absl::StatusOr<std::vector<std::string>> refs =
+        absl::StatusOr<std::vector<ViewToTeach>> refs =
             a.ViewsToTeach(track, options.views_taught[r]);
         if (!refs.ok()) return refs.status();
-        for (const std::string& ref : *refs) {
-          if (absl::StatusOr<InstanceId> stored =
-                  (*memory)->Teach(names[held], kept.at(ref), Provenance{});
+        for (const ViewToTeach& ref : *refs) {
+          if (absl::StatusOr<InstanceId> stored = (*memory)->Teach(
+                  names[held], kept.at(ref.view_ref), Provenance{});
               !stored.ok()) {
             return stored.status();
           }

@@ -517,6 +517,11 @@ json InstanceToJson(const v1::Instance& instance) {
     out["shape"] = Array(instance.shape());
     out["color"] = Array(instance.color());
   }
+  if (instance.has_track()) {
+    out["track"] = {{"session", instance.track().session()},
+                    {"track_id", instance.track().track_id()},
+                    {"stamp", instance.track().stamp()}};
+  }
   if (instance.has_cloud()) out["cloud"] = CloudToJson(instance.cloud());
   return out;
 }

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <ctime>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -41,10 +42,26 @@ inline std::string UtcText(int64_t unix_micros) {
   return text;
 }
 
+// Where a view taught from a track was seen: the robot's tracking session,
+// the track, and the stamp of the frame the view came from (seconds, the
+// robot's clock, as the frame carried it).
+struct TrackOrigin {
+  std::string session;
+  int64_t track_id = 0;
+  double stamp = 0;
+
+  friend bool operator==(const TrackOrigin&, const TrackOrigin&) = default;
+};
+
 struct Provenance {
   std::string robot_id;                         // who taught or corrected
   int64_t unix_micros = 0;                      // when
   LearningEvent event = LearningEvent::kTeach;  // how
+  // A view stored by a Correct of a track: where it was seen. The stores
+  // keep it (their listings, records and exports); PerceptualMemory keeps
+  // only the three above for each row, and the change log's instances come
+  // without it.
+  std::optional<TrackOrigin> track = std::nullopt;
 };
 
 struct Instance {

@@ -301,17 +301,20 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
         "track.views is ", count, "; it must be 1 to ", kMaxTrackViewsTaught)));
     return;
   }
-  absl::StatusOr<std::vector<std::string>> ids = sessions_.ViewsToTeach(
+  absl::StatusOr<std::vector<ViewToTeach>> chosen = sessions_.ViewsToTeach(
       log->robot(), track.session(), track.track_id(), count);
-  if (!ids.ok()) {
-    log->Finish(ids.status());
+  if (!chosen.ok()) {
+    log->Finish(chosen.status());
     return;
   }
   std::vector<WritePipeline::NewView> views;
-  for (const std::string& id : *ids) {
-    std::optional<RecognitionCache::Entry> entry = cache_.Get(id);
-    if (entry)
-      views.push_back({std::move(entry->view), std::move(entry->cloud)});
+  for (const ViewToTeach& chosen_view : *chosen) {
+    std::optional<RecognitionCache::Entry> entry =
+        cache_.Get(chosen_view.view_ref);
+    if (!entry) continue;
+    views.push_back(
+        {std::move(entry->view), std::move(entry->cloud),
+         TrackOrigin{track.session(), track.track_id(), chosen_view.stamp}});
   }
   if (views.empty()) {
     log->Finish(absl::NotFoundError(absl::StrCat(
@@ -831,17 +834,16 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::GetInstance(
 absl::Status PerceptualMemoryService::AddStoredView(InstanceId id,
                                                     bool include_cloud,
                                                     v1::Instance& response) {
+  // The listing's row: the point count, and where a track's view was seen
+  // (the memory keeps neither).
+  absl::StatusOr<storage::InstanceRecord> record = store_.Record(id);
+  if (!record.ok()) return record.status();
+  InstanceRecordToProto(*record, response);
   if (include_cloud) {
     absl::StatusOr<PointCloud> cloud = store_.Cloud(id);
     if (!cloud.ok()) return cloud.status();
-    response.set_point_count(static_cast<int64_t>(cloud->size()));
     *response.mutable_cloud() = CloudToProto(*cloud);
-    return absl::OkStatus();
   }
-  // The stored point count alone: the listing's row, not the cloud.
-  absl::StatusOr<storage::InstanceRecord> record = store_.Record(id);
-  if (!record.ok()) return record.status();
-  response.set_point_count(record->point_count);
   return absl::OkStatus();
 }
 

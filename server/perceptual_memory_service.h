@@ -233,8 +233,9 @@ class PerceptualMemoryService final
   // finished (log->admitted() is false).
   std::shared_ptr<CallLog> Begin(grpc::CallbackServerContext& context,
                                  ServerMetrics::Rpc rpc);
-  // GetInstance's part from the store (blocking): the stored view's point
-  // count (its listing row), and with include_cloud the view.
+  // GetInstance's part from the store (blocking): the instance's listing
+  // row (the stored view's point count, a track's view's origin), and with
+  // include_cloud the view.
   absl::Status AddStoredView(InstanceId id, bool include_cloud,
                              v1::Instance& response);
   using Described =

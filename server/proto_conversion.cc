@@ -395,6 +395,12 @@ void IdentityToProto(InstanceId id, const std::string& label,
   proto.set_robot_id(provenance.robot_id);
   proto.set_created_unix_micros(provenance.unix_micros);
   proto.set_event(EventToProto(provenance.event));
+  if (const std::optional<TrackOrigin>& track = provenance.track) {
+    v1::TrackOrigin& origin = *proto.mutable_track();
+    origin.set_session(track->session);
+    origin.set_track_id(track->track_id);
+    origin.set_stamp(track->stamp);
+  }
 }
 
 }  // namespace

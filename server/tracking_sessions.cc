@@ -329,7 +329,7 @@ TrackingSessions::Find(const std::string& robot, const std::string& name) {
   return it->second;
 }
 
-absl::StatusOr<std::vector<std::string>> TrackingSessions::ViewsToTeach(
+absl::StatusOr<std::vector<ViewToTeach>> TrackingSessions::ViewsToTeach(
     const std::string& robot, const std::string& name, TrackId track_id,
     int count) {
   absl::StatusOr<std::shared_ptr<Session>> session = Find(robot, name);

@@ -108,7 +108,7 @@ class TrackingSessions {
   // The views to teach `robot`'s track (Tracker::ViewsToTeach); NotFound
   // naming the session when it is not open (never opened, expired, or its
   // replica restarted), or naming the track.
-  absl::StatusOr<std::vector<std::string>> ViewsToTeach(
+  absl::StatusOr<std::vector<ViewToTeach>> ViewsToTeach(
       const std::string& robot, const std::string& name, TrackId track_id,
       int count);
   // The track was taught `label` (Tracker::Taught); NotFound as above.

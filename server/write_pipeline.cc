@@ -80,6 +80,7 @@ void WritePipeline::InsertAll(std::string label, std::vector<NewView> views,
   ops.reserve(views.size());
   for (size_t i = 0; i < views.size(); ++i) {
     Instance instance{0, label, std::move(views[i].view), provenance};
+    instance.provenance.track = std::move(views[i].track);
     ops.push_back(InsertOp{std::move(instance), std::move(views[i].cloud),
                            requester,
                            [gathered, i](absl::StatusOr<Written> written) {

@@ -72,6 +72,7 @@ class WritePipeline {
   struct NewView {
     ObjectView view;
     PointCloud cloud;
+    std::optional<TrackOrigin> track = std::nullopt;  // its provenance's
   };
   using InsertAllDone =
       std::function<void(absl::StatusOr<std::vector<Written>>)>;

@@ -5,11 +5,13 @@
 #include <poll.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <cstring>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 
@@ -134,6 +136,16 @@ absl::StatusOr<int64_t> PostgresResult::Int(int row, int column) const {
   return value;
 }
 
+absl::StatusOr<double> PostgresResult::Double(int row, int column) const {
+  const std::string_view bytes = Bytes(row, column);
+  if (IsNull(row, column) || bytes.size() != sizeof(double)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("column ", column, " of row ", row,
+                     " is not a float8 (NULL, or ", bytes.size(), " bytes)"));
+  }
+  return std::bit_cast<double>(Load64(bytes.data()));
+}
+
 std::string_view PostgresResult::Bytes(int row, int column) const {
   return {PQgetvalue(result_.get(), row, column),
           static_cast<size_t>(PQgetlength(result_.get(), row, column))};
@@ -141,6 +153,12 @@ std::string_view PostgresResult::Bytes(int row, int column) const {
 
 PostgresParams& PostgresParams::Int(int64_t value) {
   values_.push_back(absl::StrCat(value));
+  formats_.push_back(0);
+  return *this;
+}
+
+PostgresParams& PostgresParams::Double(double value) {
+  values_.push_back(absl::StrFormat("%.17g", value));
   formats_.push_back(0);
   return *this;
 }

@@ -54,6 +54,8 @@ class PostgresResult {
   // the value is NULL or of another width (the query does not select what
   // its caller reads).
   absl::StatusOr<int64_t> Int(int row, int column) const;
+  // A float8 column; FailedPrecondition as Int's.
+  absl::StatusOr<double> Double(int row, int column) const;
   std::string_view Bytes(int row, int column) const;
 
  private:
@@ -65,6 +67,8 @@ class PostgresResult {
 class PostgresParams {
  public:
   PostgresParams& Int(int64_t value);
+  // In full: the text of the nearest decimal that reads back as `value`.
+  PostgresParams& Double(double value);
   PostgresParams& Text(std::string_view value);
   PostgresParams& Bytes(std::span<const uint8_t> value);
 

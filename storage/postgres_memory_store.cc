@@ -159,6 +159,11 @@ constexpr const char* kSchemaUpgrades[] = {
     "ALTER TABLE tokens ADD COLUMN max_calls_in_flight bigint NOT NULL "
     "  DEFAULT -1,"
     "  ADD COLUMN max_millicalls_per_second bigint NOT NULL DEFAULT -1;",
+    // 7 -> 8: where a view stored by a Correct of a track was seen
+    // (Provenance::track); NULL for every other instance.
+    "ALTER TABLE instances ADD COLUMN track_session text,"
+    "  ADD COLUMN track_id bigint,"
+    "  ADD COLUMN track_stamp double precision;",
 };
 static_assert(std::size(kSchemaUpgrades) ==
               PostgresMemoryStore::kSchemaVersion);
@@ -412,6 +417,22 @@ absl::Status PostgresMemoryStore::CommitWithIds(
     }
     statements.push_back(std::move(insert));
     statements.push_back(std::move(insert_clouds));
+  }
+  // A track's views (a few, by one Correct) say where they were seen: their
+  // rows' NULL columns set in the same transaction.
+  for (size_t i = 0; i < insertions.size(); ++i) {
+    const std::optional<TrackOrigin>& track =
+        insertions[i].instance->provenance.track;
+    if (!track) continue;
+    PostgresStatement origin;
+    origin.sql =
+        "UPDATE instances SET track_session = $2, track_id = $3::bigint, "
+        "track_stamp = $4::double precision WHERE id = $1::bigint";
+    origin.params.Int(ids[i])
+        .Text(track->session)
+        .Int(track->track_id)
+        .Double(track->stamp);
+    statements.push_back(std::move(origin));
   }
   // Last but `then`: the positions, held until COMMIT (see the class
   // comment), and the notification the commit sends.
@@ -702,7 +723,8 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
     const InstanceFilter& filter, InstanceId after_id, int limit) {
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<PostgresResult> rows = reader_->Query(
-      "SELECT id, label, robot_id, created_unix_micros, event, point_count "
+      "SELECT id, label, robot_id, created_unix_micros, event, point_count, "
+      "track_session, track_id, track_stamp "
       "FROM instances WHERE id > $1 AND ($2 = '' OR label = $2) "
       "AND ($3 = '' OR robot_id = $3) AND ($5 = 0 OR id = $5) "
       "ORDER BY id LIMIT $4",
@@ -732,6 +754,14 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
     record.provenance.unix_micros = *created;
     record.provenance.event = *event;
     record.point_count = *points;
+    if (!rows->IsNull(r, 6)) {
+      absl::StatusOr<int64_t> track_id = rows->Int(r, 7);
+      if (!track_id.ok()) return track_id.status();
+      absl::StatusOr<double> stamp = rows->Double(r, 8);
+      if (!stamp.ok()) return stamp.status();
+      record.provenance.track =
+          TrackOrigin{std::string(rows->Bytes(r, 6)), *track_id, *stamp};
+    }
     records.push_back(std::move(record));
   }
   return records;

@@ -27,7 +27,7 @@ namespace objmem::storage {
 // COMMIT, which group commit amortizes.
 class PostgresMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 7;
+  inline static constexpr int kSchemaVersion = 8;
   // The channel every commit NOTIFYs.
   inline static constexpr const char* kChannel = "objmem_changes";
 

@@ -123,6 +123,10 @@ void SqliteStatement::BindInt(int index, int64_t value) {
   Check(sqlite3_bind_int64(statement_, index, value), index);
 }
 
+void SqliteStatement::BindDouble(int index, double value) {
+  Check(sqlite3_bind_double(statement_, index, value), index);
+}
+
 void SqliteStatement::BindText(int index, std::string_view value) {
   Check(sqlite3_bind_text(statement_, index, value.data(),
                           static_cast<int>(value.size()), SQLITE_TRANSIENT),
@@ -161,6 +165,14 @@ void SqliteStatement::Reset() {
 
 int64_t SqliteStatement::ColumnInt(int column) const {
   return sqlite3_column_int64(statement_, column);
+}
+
+double SqliteStatement::ColumnDouble(int column) const {
+  return sqlite3_column_double(statement_, column);
+}
+
+bool SqliteStatement::ColumnIsNull(int column) const {
+  return sqlite3_column_type(statement_, column) == SQLITE_NULL;
 }
 
 std::string SqliteStatement::ColumnText(int column) const {

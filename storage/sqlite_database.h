@@ -64,7 +64,9 @@ class SqliteStatement {
   SqliteStatement& operator=(SqliteStatement&&) = delete;
   SqliteStatement(const SqliteStatement&) = delete;
 
+  // A parameter left unbound is NULL.
   void BindInt(int index, int64_t value);
+  void BindDouble(int index, double value);
   void BindText(int index, std::string_view value);
   void BindBlob(int index, std::span<const uint8_t> value);
 
@@ -76,6 +78,8 @@ class SqliteStatement {
   void Reset();
 
   int64_t ColumnInt(int column) const;
+  double ColumnDouble(int column) const;
+  bool ColumnIsNull(int column) const;
   std::string ColumnText(int column) const;
   std::span<const uint8_t> ColumnBlob(int column) const;
 

@@ -131,6 +131,11 @@ constexpr const char* kSchemaUpgrades[] = {
     "  DEFAULT -1;"
     "ALTER TABLE tokens ADD COLUMN max_millicalls_per_second INTEGER NOT NULL "
     "  DEFAULT -1;",
+    // 10 -> 11: where a view stored by a Correct of a track was seen
+    // (Provenance::track); NULL for every other instance.
+    "ALTER TABLE instances ADD COLUMN track_session TEXT;"
+    "ALTER TABLE instances ADD COLUMN track_id INTEGER;"
+    "ALTER TABLE instances ADD COLUMN track_stamp REAL;",
 };
 static_assert(std::size(kSchemaUpgrades) == SqliteMemoryStore::kSchemaVersion);
 
@@ -265,6 +270,7 @@ absl::StatusOr<Instance> InstanceFromRow(const SqliteStatement& row,
                          row.ColumnBlob(first + 6)});
 }
 
+// Columns robot_id, created_unix_micros, event from `first_column` on.
 absl::StatusOr<Provenance> ReadProvenance(const SqliteStatement& row,
                                           int first_column) {
   absl::StatusOr<LearningEvent> event =
@@ -272,6 +278,25 @@ absl::StatusOr<Provenance> ReadProvenance(const SqliteStatement& row,
   if (!event.ok()) return event.status();
   return Provenance{row.ColumnText(first_column),
                     row.ColumnInt(first_column + 1), *event};
+}
+
+// Columns track_session, track_id, track_stamp from `first_column` on:
+// NULL for an instance not stored from a track.
+std::optional<TrackOrigin> ReadTrack(const SqliteStatement& row,
+                                     int first_column) {
+  if (row.ColumnIsNull(first_column)) return std::nullopt;
+  return TrackOrigin{row.ColumnText(first_column),
+                     row.ColumnInt(first_column + 1),
+                     row.ColumnDouble(first_column + 2)};
+}
+
+// Binds `track`'s columns at parameters `first`.. (left NULL without one).
+void BindTrack(SqliteStatement& statement, int first,
+               const std::optional<TrackOrigin>& track) {
+  if (!track) return;
+  statement.BindText(first, track->session);
+  statement.BindInt(first + 1, track->track_id);
+  statement.BindDouble(first + 2, track->stamp);
 }
 
 }  // namespace
@@ -719,8 +744,8 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *writer_,
       "INSERT INTO main.instances(id, label, robot_id, created_unix_micros, "
-      "event, shape, color, point_count) "
-      "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+      "event, shape, color, point_count, track_session, track_id, "
+      "track_stamp) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
   if (!insert.ok()) return insert.status();
   absl::StatusOr<SqliteAuditWriter> audit =
       SqliteAuditWriter::Prepare(*writer_);
@@ -739,6 +764,7 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
     insert->BindBlob(6, AsBytes(std::span<const float>(instance.view.shape)));
     insert->BindBlob(7, AsBytes(std::span<const float>(instance.view.color)));
     insert->BindInt(8, static_cast<int64_t>(insertion.cloud->size()));
+    BindTrack(*insert, 9, instance.provenance.track);
     if (absl::Status done = insert->Run(); !done.ok()) return done;
     absl::StatusOr<MemoryVersion> logged =
         AppendToLog(LoggedChange::Kind::kInsert, id, {});
@@ -967,8 +993,9 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT i.id, label, robot_id, created_unix_micros, event, shape, "
-      "color, cloud_xyz, cloud_rgb FROM main.instances i "
-      "JOIN clouds.clouds c ON c.id = i.id ORDER BY i.id");
+      "color, cloud_xyz, cloud_rgb, track_session, track_id, track_stamp "
+      "FROM main.instances i JOIN clouds.clouds c ON c.id = i.id "
+      "ORDER BY i.id");
   if (!query.ok()) return query.status();
   while (true) {
     absl::StatusOr<bool> row = query->Step();
@@ -976,6 +1003,7 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
     if (!*row) break;
     absl::StatusOr<Instance> instance = InstanceFromRow(*query, 0);
     if (!instance.ok()) return instance.status();
+    instance->provenance.track = ReadTrack(*query, 9);
     absl::StatusOr<PointCloud> cloud =
         DecodeCloud(query->ColumnBlob(7), query->ColumnBlob(8));
     if (!cloud.ok()) return cloud.status();
@@ -1065,7 +1093,8 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *reader_,
-      "SELECT id, label, robot_id, created_unix_micros, event, point_count "
+      "SELECT id, label, robot_id, created_unix_micros, event, point_count, "
+      "track_session, track_id, track_stamp "
       "FROM instances WHERE id > ?1 AND (?2 = '' OR label = ?2) "
       "AND (?3 = '' OR robot_id = ?3) AND (?5 = 0 OR id = ?5) "
       "ORDER BY id LIMIT ?4");
@@ -1086,6 +1115,7 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
     absl::StatusOr<Provenance> provenance = ReadProvenance(*query, 2);
     if (!provenance.ok()) return provenance.status();
     record.provenance = *std::move(provenance);
+    record.provenance.track = ReadTrack(*query, 6);
     record.point_count = query->ColumnInt(5);
     records.push_back(std::move(record));
   }

@@ -29,7 +29,7 @@ namespace objmem::storage {
 // ever grows by that server's own commits.
 class SqliteMemoryStore final : public MemoryStore {
  public:
-  inline static constexpr int kSchemaVersion = 10;
+  inline static constexpr int kSchemaVersion = 11;
   inline static constexpr const char* kFileName = "objmem.db";
   inline static constexpr const char* kCloudsFileName = "clouds.db";
 

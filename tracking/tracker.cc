@@ -271,7 +271,8 @@ void Tracker::Observe(Track& track, double stamp,
   summary.fused_label = track.fusion.label();
   summary.confidence = track.fusion.confidence();
   summary.votes = track.fusion.votes();
-  Keep(track, KeptView{std::move(view.view), std::move(view.view_ref)});
+  Keep(track, KeptView{std::move(view.view),
+                       ViewToTeach{std::move(view.view_ref), stamp}});
 }
 
 void Tracker::Keep(Track& track, KeptView view) {
@@ -317,7 +318,7 @@ void Tracker::Keep(Track& track, KeptView view) {
   track.latest_distances = std::move(to);
 }
 
-absl::StatusOr<std::vector<std::string>> Tracker::ViewsToTeach(
+absl::StatusOr<std::vector<ViewToTeach>> Tracker::ViewsToTeach(
     TrackId track_id, int count) const {
   if (count < 1) {
     return absl::InvalidArgumentError(
@@ -328,12 +329,15 @@ absl::StatusOr<std::vector<std::string>> Tracker::ViewsToTeach(
     return absl::NotFoundError(absl::StrCat(
         "track ", track_id, " is not kept (never made, or ended)"));
   }
-  std::vector<std::string> chosen = {track->latest.view_ref};
+  std::vector<ViewToTeach> chosen = {track->latest.taught_by};
   // Farthest-point: each next view the one farthest from those chosen.
   std::vector<float> from_chosen = track->latest_distances;
   std::vector<bool> taken(track->views.size(), false);
   for (size_t i = 0; i < track->views.size(); ++i) {
-    if (track->views[i].view_ref == track->latest.view_ref) taken[i] = true;
+    if (track->views[i].taught_by.view_ref ==
+        track->latest.taught_by.view_ref) {
+      taken[i] = true;
+    }
   }
   while (chosen.size() < static_cast<size_t>(count)) {
     size_t next = track->views.size();
@@ -345,7 +349,7 @@ absl::StatusOr<std::vector<std::string>> Tracker::ViewsToTeach(
     }
     if (next == track->views.size()) break;
     taken[next] = true;
-    chosen.push_back(track->views[next].view_ref);
+    chosen.push_back(track->views[next].taught_by);
     for (size_t i = 0; i < track->views.size(); ++i) {
       from_chosen[i] = std::min(from_chosen[i], track->distances[next][i]);
     }

@@ -52,6 +52,13 @@ struct TrackSummary {
   bool reidentified = false;
 };
 
+// A kept view of a track, to teach it by: the caller's handle of its points
+// (TrackedView::view_ref) and the stamp of the frame it was seen in.
+struct ViewToTeach {
+  std::string view_ref;
+  double stamp = 0;
+};
+
 struct TrackedFrame {
   // One per view given, in their order.
   std::vector<TrackSummary> objects;
@@ -88,12 +95,12 @@ class Tracker {
                                       const std::optional<CameraPose>& pose,
                                       std::vector<TrackedView> views);
 
-  // Up to `count` of the track's kept views' refs, chosen unlike one
-  // another (the first is the latest view, each next the farthest from
-  // those chosen), for teaching the track. NotFound naming the track when
-  // no such track is kept (never made, or ended); InvalidArgument for
+  // Up to `count` of the track's kept views, chosen unlike one another
+  // (the first is the latest view, each next the farthest from those
+  // chosen), for teaching the track. NotFound naming the track when no
+  // such track is kept (never made, or ended); InvalidArgument for
   // count < 1.
-  absl::StatusOr<std::vector<std::string>> ViewsToTeach(TrackId track_id,
+  absl::StatusOr<std::vector<ViewToTeach>> ViewsToTeach(TrackId track_id,
                                                         int count) const;
 
   // The track was taught `label` (LabelFusion::Teach). NotFound as above.
@@ -108,7 +115,7 @@ class Tracker {
  private:
   struct KeptView {
     ObjectView view;
-    std::string view_ref;
+    ViewToTeach taught_by;
   };
   struct Track {
     Track(TrackId id, const TrackerOptions& options)

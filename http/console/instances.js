@@ -1,9 +1,15 @@
 // The instance browser: stored instances by category and robot, with their
-// provenance, a view of each, and a two-click delete.
+// provenance (a track's views: where they were seen), a view of each, and a
+// two-click delete.
 
 import {$, api, query, report, showMessage} from './api.js';
 
 const PAGE_SIZE = 50;
+
+// Where a track's view was seen: "track #7 of desk, frame at 12.500 s".
+function trackOrigin(track) {
+  return `track #${track.track_id} of ${track.session}, frame at ${track.stamp.toFixed(3)} s`;
+}
 
 export class InstanceBrowser {
   // view: the PointView; changed(): called after a delete.
@@ -38,15 +44,18 @@ export class InstanceBrowser {
     const instance = await api('GET', `/v1/instances/${id}`);
     this.view.show(instance.cloud,
                    `instance ${instance.instance_id} · ${instance.label} · ` +
-                   `${instance.point_count} points · ${instance.event} by ${instance.robot_id}`);
+                   `${instance.point_count} points · ${instance.event} by ${instance.robot_id}` +
+                   (instance.track ? ` · ${trackOrigin(instance.track)}` : ''));
   }
 
   row(instance) {
     const row = document.createElement('tr');
     row.dataset.id = instance.instance_id;
     const when = new Date(instance.created_unix_micros / 1000);
+    const how = instance.track ? `${instance.event} · ${trackOrigin(instance.track)}`
+                               : instance.event;
     for (const text of [instance.instance_id, instance.label, instance.robot_id,
-                        instance.event, when.toLocaleString(), instance.point_count]) {
+                        how, when.toLocaleString(), instance.point_count]) {
       row.insertCell().textContent = text;
     }
     const actions = row.insertCell();

@@ -412,6 +412,17 @@ class ConsoleTest(BrowserTest):
         taught = self.server.cli_json("instances", "--category", "tracked mug")["instances"]
         self.assertTrue(1 <= len(taught) <= 3, taught)  # of the track's 3 views
         self.assertTrue(all(i["event"] == "correct" for i in taught))
+        # Each view's provenance says where it was seen, in the CLI's
+        # listing and in the console's instance table.
+        self.assertEqual({(i["track"]["session"], str(i["track"]["track_id"]))
+                          for i in taught}, {("desk-camera", track_id)})
+        # The console's frames are stamped when they arrive: distinct times
+        # of this run.
+        stamps = [i["track"]["stamp"] for i in taught]
+        self.assertEqual(len(set(stamps)), len(stamps), taught)
+        self.assertTrue(all(abs(s - time.time()) < 600 for s in stamps), taught)
+        self.wait.until(lambda b: f"track #{track_id} of desk-camera" in
+                        b.find_element(By.ID, "instances").text)
         self.browser.find_element(By.ID, "tracks-file").send_keys(frames[3])
         self.wait.until(lambda b: b.find_elements(
             By.CSS_SELECTOR, f"#tracks-list li[data-track-id='{track_id}']"

@@ -611,6 +611,19 @@ TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
       "", ""));
   ASSERT_TRUE(corrected.contains("instance_ids")) << corrected.dump();
   EXPECT_GE(corrected["instance_ids"].size(), 1u);
+  // Each view says where it was seen: the session, the track, its frame.
+  for (const json& id : corrected["instance_ids"]) {
+    const json instance =
+        Body(http_->Get(absl::StrCat("/v1/instances/", id.get<int64_t>())));
+    ASSERT_TRUE(instance.contains("track")) << instance.dump().substr(0, 400);
+    EXPECT_EQ(instance["track"]["session"], "desk");
+    EXPECT_EQ(instance["track"]["track_id"].get<int64_t>(), track_id);
+    const double stamp = instance["track"]["stamp"].get<double>();
+    EXPECT_TRUE(stamp == 0 || stamp == 1 || stamp == 2) << stamp;
+  }
+  const json cups = Body(http_->Get("/v1/instances?category=cup"));
+  ASSERT_EQ(cups["instances"].size(), 1u);
+  EXPECT_FALSE(cups["instances"][0].contains("track"));
   const json next =
       Body(PostFile("/v1/track?session=desk&stamp=3&position=0,0,"
                     "0&orientation=0,0,0,1",

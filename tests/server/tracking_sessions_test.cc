@@ -450,6 +450,39 @@ TEST_F(TrackingSessionsTest, CorrectingATrackTeachesItsViewsInOneWrite) {
   ASSERT_TRUE(stub_->GetInstance(&context, get, &stored).ok());
   EXPECT_EQ(stored.label(), "mug");
   EXPECT_EQ(stored.robot_id(), "robot");
+  // Each view's provenance says where it was seen: the session, the track
+  // and its own frame's stamp (the latest view first: frame 3), in
+  // GetInstance with and without the cloud and in the listing.
+  ASSERT_TRUE(stored.has_track());
+  EXPECT_EQ(stored.track().session(), "desk");
+  EXPECT_EQ(stored.track().track_id(), cup.track_id());
+  EXPECT_EQ(stored.track().stamp(), 3.0);
+  std::set<double> stamps;
+  for (int64_t id : taught->instance_ids()) {
+    grpc::ClientContext with_cloud;
+    with_cloud.AddMetadata("x-robot-id", "robot");
+    get.set_instance_id(id);
+    get.set_include_cloud(true);
+    v1::Instance one;
+    ASSERT_TRUE(stub_->GetInstance(&with_cloud, get, &one).ok());
+    EXPECT_GT(one.cloud().xyz_size(), 0);
+    EXPECT_EQ(one.track().session(), "desk");
+    EXPECT_EQ(one.track().track_id(), cup.track_id());
+    stamps.insert(one.track().stamp());
+  }
+  EXPECT_EQ(stamps.size(), static_cast<size_t>(taught->instance_ids_size()));
+  for (double stamp : stamps) EXPECT_TRUE(stamp >= 0 && stamp <= 3) << stamp;
+  grpc::ClientContext listing;
+  listing.AddMetadata("x-robot-id", "robot");
+  v1::ListInstancesResponse listed;
+  ASSERT_TRUE(stub_->ListInstances(&listing, {}, &listed).ok());
+  int from_tracks = 0;
+  for (const v1::Instance& instance : listed.instances()) {
+    EXPECT_EQ(instance.has_track(), instance.label() == "mug")
+        << instance.instance_id();
+    from_tracks += instance.has_track();
+  }
+  EXPECT_EQ(from_tracks, taught->instance_ids_size());
 
   // The next frame says mug, for the fused label and (its views now in the
   // memory) the frame's own answer; the other tracks are untouched.

@@ -235,7 +235,7 @@ TEST(TrackingSessionsThreadsTest, AnIdleSessionExpires) {
   EXPECT_FALSE(kept->session_opened());
   EXPECT_TRUE(world.sessions.ViewsToTeach("r", "desk", track, 1).ok());
   world.seconds = 59 + 61;
-  const absl::StatusOr<std::vector<std::string>> gone =
+  const absl::StatusOr<std::vector<ViewToTeach>> gone =
       world.sessions.ViewsToTeach("r", "desk", track, 1);
   EXPECT_EQ(gone.status().code(), absl::StatusCode::kNotFound);
   EXPECT_NE(gone.status().message().find("session desk is not open"),

@@ -257,6 +257,71 @@ TEST_P(MemoryStoreTest, ListFiltersAndPages) {
             absl::StatusCode::kNotFound);
 }
 
+// A view stored from a track keeps its session, track and frame stamp (the
+// stamp bit for bit) in the record, the listing and after a reopen; every
+// other instance has none.
+TEST_P(MemoryStoreTest, ATrackViewKeepsWhereItWasSeen) {
+  std::vector<Taught> taught = {MakeInstance(1, "cup", "arm-1", 3),
+                                MakeInstance(2, "mug", "arm-1", 4),
+                                MakeInstance(3, "mug", "arm-1", 5)};
+  const TrackOrigin desk{"arm-1/objmem.track", 7, 1766534400.123456789};
+  const TrackOrigin later{"arm-1/objmem.track", 7, 0.25};
+  taught[1].instance.provenance.track = desk;
+  taught[2].instance.provenance.track = later;
+  {
+    Storage storage = Open();
+    ASSERT_NE(storage.memory, nullptr);
+    ASSERT_TRUE(Insert(*storage.memory, taught).ok());
+  }
+  Storage storage = Open();
+  const auto track_of = [&](const Taught& t) {
+    absl::StatusOr<InstanceRecord> record =
+        storage.memory->Record(t.instance.id);
+    EXPECT_TRUE(record.ok()) << record.status();
+    return record.ok() ? record->provenance.track : std::nullopt;
+  };
+  EXPECT_EQ(track_of(taught[0]), std::nullopt);
+  EXPECT_EQ(track_of(taught[1]), desk);
+  EXPECT_EQ(track_of(taught[2]), later);
+  absl::StatusOr<std::vector<InstanceRecord>> listed =
+      storage.memory->List({"mug", "", 0}, 0, 10);
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 2u);
+  EXPECT_EQ((*listed)[0].provenance.track, desk);
+  EXPECT_EQ((*listed)[1].provenance.track, later);
+}
+
+// A memory stored before track origins (SQLite schema 10, PostgreSQL 7)
+// is upgraded: its instances have none, and new track views keep theirs.
+TEST_P(MemoryStoreTest, AMemoryFromBeforeTrackOriginsIsUpgraded) {
+  std::vector<Taught> old = {MakeInstance(1, "cup", "arm-1", 3)};
+  {
+    Storage storage = Open();
+    ASSERT_NE(storage.memory, nullptr);
+    ASSERT_TRUE(Insert(*storage.memory, old).ok());
+  }
+  ExecuteOnClosedStore(
+      "ALTER TABLE instances DROP COLUMN track_session;"
+      "ALTER TABLE instances DROP COLUMN track_id;"
+      "ALTER TABLE instances DROP COLUMN track_stamp;"
+      "PRAGMA user_version = 10;",
+      "ALTER TABLE instances DROP COLUMN track_session,"
+      " DROP COLUMN track_id, DROP COLUMN track_stamp;"
+      "UPDATE meta SET value = '7' WHERE key = 'schema_version';");
+  Storage upgraded = Open();
+  ASSERT_NE(upgraded.memory, nullptr);
+  absl::StatusOr<InstanceRecord> record =
+      upgraded.memory->Record(old[0].instance.id);
+  ASSERT_TRUE(record.ok()) << record.status();
+  EXPECT_EQ(record->label, "cup");
+  EXPECT_EQ(record->provenance.track, std::nullopt);
+  std::vector<Taught> taught = {MakeInstance(2, "mug", "arm-1", 3)};
+  taught[0].instance.provenance.track = TrackOrigin{"s", 1, 2.5};
+  ASSERT_TRUE(Insert(*upgraded.memory, taught).ok());
+  EXPECT_EQ(upgraded.memory->Record(taught[0].instance.id)->provenance.track,
+            (TrackOrigin{"s", 1, 2.5}));
+}
+
 TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {
   std::vector<Taught> taught = {MakeInstance(1, "cup", "a", 3),
                                 MakeInstance(2, "cup", "a", 3),

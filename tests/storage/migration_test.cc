@@ -37,6 +37,10 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
       instances[i].provenance = {
           "arm-" + std::to_string(i % 3), static_cast<int64_t>(i) * 1000,
           i % 5 ? LearningEvent::kTeach : LearningEvent::kCorrect};
+      if (i % 5 == 0) {  // a track's view
+        instances[i].provenance.track =
+            TrackOrigin{"desk", static_cast<int64_t>(i), 0.1 * i};
+      }
       clouds[i].xyz = {0.1f * i, 0.2f, 0.3f};
       clouds[i].rgb = {1, 2, static_cast<uint8_t>(i)};
       insertions.push_back({&instances[i], &clouds[i]});
@@ -85,6 +89,13 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
     EXPECT_EQ(it->second.view.shape, instances[i].view.shape);
     EXPECT_EQ(it->second.provenance.robot_id, instances[i].provenance.robot_id);
     EXPECT_EQ(it->second.provenance.event, instances[i].provenance.event);
+  }
+  // Where the track's views were seen, as their records say.
+  for (size_t i : {size_t{0}, size_t{5}, size_t{6}, size_t{1200}}) {
+    absl::StatusOr<InstanceRecord> record =
+        migrated->memory->Record(instances[i].id);
+    ASSERT_TRUE(record.ok()) << record.status();
+    EXPECT_EQ(record->provenance.track, instances[i].provenance.track) << i;
   }
   size_t c = 0;
   ASSERT_TRUE(migrated->memory

@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "storage/sqlite_database.h"
+#include "storage/sqlite_memory_store.h"
 #include "storage/storage.h"
 #include "tests/postgres_server.h"
 
@@ -35,6 +37,23 @@ class StorageBackendTest : public ::testing::TestWithParam<std::string> {
     absl::StatusOr<Storage> storage = OpenStorage(location_);
     EXPECT_TRUE(storage.ok()) << storage.status();
     return storage.ok() ? *std::move(storage) : Storage{};
+  }
+
+  // Runs `sqlite` on the test's SQLite main file, or `postgres` on its
+  // PostgreSQL database, with the storage closed: a store made as an older
+  // server left it.
+  void ExecuteOnClosedStore(const std::string& sqlite,
+                            const std::string& postgres) {
+    if (GetParam() == "sqlite") {
+      absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
+          location_.data_dir + "/" + SqliteMemoryStore::kFileName,
+          /*create=*/false);
+      ASSERT_TRUE(db.ok()) << db.status();
+      const absl::Status done = (*db)->Execute(sqlite);
+      ASSERT_TRUE(done.ok()) << done;
+    } else {
+      postgres_->Psql("test" + std::to_string(count_), postgres);
+    }
   }
 
   objmem::testing::TempDir dir_;

@@ -14,8 +14,6 @@
 
 #include "memory/instance.h"
 #include "storage/postgres_token_store.h"
-#include "storage/sqlite_database.h"
-#include "storage/sqlite_memory_store.h"
 #include "storage/sqlite_token_store.h"
 #include "tests/storage/storage_backends.h"
 #include "tests/test_data.h"
@@ -266,25 +264,18 @@ TEST_P(TokenStoreTest, ATokenFromBeforeLimitsHasTheServers) {
     secret =
         storage.tokens->Add("cam", "reader", 0, {}, LocalOperator())->secret;
   }
-  if (GetParam() == "sqlite") {
-    absl::StatusOr<std::unique_ptr<SqliteDatabase>> db = SqliteDatabase::Open(
-        location_.data_dir + "/" + SqliteMemoryStore::kFileName,
-        /*create=*/false);
-    ASSERT_TRUE(db.ok()) << db.status();
-    ASSERT_TRUE((*db)
-                    ->Execute("ALTER TABLE tokens DROP COLUMN "
-                              "max_calls_in_flight;"
-                              "ALTER TABLE tokens DROP COLUMN "
-                              "max_millicalls_per_second;"
-                              "PRAGMA user_version = 9;")
-                    .ok());
-  } else {
-    postgres_->Psql("test" + std::to_string(count_),  // SetUp's database
-                    "ALTER TABLE tokens DROP COLUMN max_calls_in_flight,"
-                    " DROP COLUMN max_millicalls_per_second;"
-                    "UPDATE meta SET value = '6' WHERE key = "
-                    "'schema_version';");
-  }
+  ExecuteOnClosedStore(
+      "ALTER TABLE tokens DROP COLUMN max_calls_in_flight;"
+      "ALTER TABLE tokens DROP COLUMN max_millicalls_per_second;"
+      "ALTER TABLE instances DROP COLUMN track_session;"
+      "ALTER TABLE instances DROP COLUMN track_id;"
+      "ALTER TABLE instances DROP COLUMN track_stamp;"
+      "PRAGMA user_version = 9;",
+      "ALTER TABLE tokens DROP COLUMN max_calls_in_flight,"
+      " DROP COLUMN max_millicalls_per_second;"
+      "ALTER TABLE instances DROP COLUMN track_session,"
+      " DROP COLUMN track_id, DROP COLUMN track_stamp;"
+      "UPDATE meta SET value = '6' WHERE key = 'schema_version';");
   Storage upgraded = Open();
   ASSERT_NE(upgraded.tokens, nullptr);
   absl::StatusOr<Credential> cam = upgraded.tokens->Authenticate(secret);

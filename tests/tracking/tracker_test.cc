@@ -503,11 +503,19 @@ TEST(TrackerTest, TeachingATrackChoosesViewsUnlikeOneAnother) {
                     {View({0, 0, 1}, values[i], "cup", absl::StrCat("v", i))})
             .ok());
   }
-  absl::StatusOr<std::vector<std::string>> chosen = tracker.ViewsToTeach(1, 3);
+  absl::StatusOr<std::vector<ViewToTeach>> chosen = tracker.ViewsToTeach(1, 3);
   ASSERT_TRUE(chosen.ok()) << chosen.status();
-  // The latest first (0.1), then the farthest from it (0.9), then 0.5.
-  EXPECT_EQ(*chosen, (std::vector<std::string>{"v6", "v5", "v3"}));
-  absl::StatusOr<std::vector<std::string>> all = tracker.ViewsToTeach(1, 64);
+  // The latest first (0.1), then the farthest from it (0.9), then 0.5, each
+  // with its frame's stamp.
+  std::vector<std::string> refs;
+  std::vector<double> stamps;
+  for (const ViewToTeach& view : *chosen) {
+    refs.push_back(view.view_ref);
+    stamps.push_back(view.stamp);
+  }
+  EXPECT_EQ(refs, (std::vector<std::string>{"v6", "v5", "v3"}));
+  EXPECT_EQ(stamps, (std::vector<double>{6, 5, 3}));
+  absl::StatusOr<std::vector<ViewToTeach>> all = tracker.ViewsToTeach(1, 64);
   ASSERT_TRUE(all.ok());
   EXPECT_LE(all->size(), 5u);  // the kept four and the latest
   EXPECT_EQ(tracker.ViewsToTeach(9, 1).status().code(),
