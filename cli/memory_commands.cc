@@ -227,7 +227,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
     });
   }
   // correct --label NAME (--recognition-id ID | --session S --track-id T
-  //         [--views K] | FILE)
+  //         [--views K] [--session-robot R] | FILE)
   {
     auto c = std::make_shared<Connection>();
     auto label = std::make_shared<std::string>();
@@ -235,6 +235,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
     auto session = std::make_shared<std::string>();
     auto track_id = std::make_shared<int64_t>(0);
     auto views = std::make_shared<std::optional<int>>();
+    auto owner = std::make_shared<std::string>();
     auto file = std::make_shared<std::string>();
     CLI::App* cmd = app.add_subcommand(
         "correct",
@@ -253,10 +254,14 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
         absl::StrCat("with --track-id: views to store (1 to ",
                      kMaxTrackViewsTaught,
                      "; unset: ", kDefaultTrackViewsTaught, ")"));
+    CLI::Option* whose = cmd->add_option(
+        "--session-robot", *owner,
+        "with --track-id: the robot whose session it is (default: this one)");
     CLI::Option* by_file = cmd->add_option("file", *file, "or the view itself");
     by_session->needs(by_track);
     by_track->needs(by_session);
     count->needs(by_track);
+    whose->needs(by_track);
     by_id->excludes(by_file)->excludes(by_track);
     by_track->excludes(by_file);
     cmd->callback([=, &run] {
@@ -279,7 +284,7 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
           ids = one(id);
         } else if (!session->empty()) {
           absl::StatusOr<v1::CorrectResponse> taught =
-              client.CorrectTrack(*label, *session, *track_id, *views);
+              client.CorrectTrack(*label, *session, *track_id, *views, *owner);
           ids = taught.ok()
                     ? absl::StatusOr<std::vector<int64_t>>(
                           std::vector<int64_t>(taught->instance_ids().begin(),
@@ -371,8 +376,9 @@ void AddMemoryCommands(CLI::App& app, std::function<int()>& run) {
                         << i.point_count() << "\t"
                         << (i.has_track()
                                 ? absl::StrFormat(
-                                      "%s#%d@%.6f", i.track().session(),
-                                      i.track().track_id(), i.track().stamp())
+                                      "%s/%s#%d@%.6f", i.track().robot_id(),
+                                      i.track().session(), i.track().track_id(),
+                                      i.track().stamp())
                                 : "-")
                         << "\n";
             }

@@ -155,10 +155,50 @@ void AddWhereCommand(CLI::App& app, std::function<int()>& run) {
   });
 }
 
+// `objmem sessions`: the tracking sessions open on the replica.
+void AddSessionsCommand(CLI::App& app, std::function<int()>& run) {
+  auto c = std::make_shared<Connection>();
+  auto robot = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "sessions",
+      "The tracking sessions open on the replica, the latest frame first");
+  AddConnectionOptions(*cmd, *c);
+  cmd->add_option("--of", *robot, "only this robot's sessions");
+  cmd->callback([=, &run] {
+    run = [=]() -> int {
+      client::MemoryClient client = Connect(*c);
+      absl::StatusOr<v1::ListSessionsResponse> listed =
+          client.ListSessions(*robot);
+      if (!listed.ok()) return Fail("sessions", listed.status());
+      if (c->json) {
+        std::cout << http::SessionsToJson(*listed).dump() << "\n";
+        return 0;
+      }
+      if (listed->sessions().empty()) {
+        std::printf("no sessions open on replica %s\n",
+                    listed->replica_id().c_str());
+        return 0;
+      }
+      for (const v1::SessionInfo& s : listed->sessions()) {
+        std::printf(
+            "%s/%s\t%llu frames\t%d tracks (%d confirmed)\t%s\t"
+            "last frame %s UTC%s\n",
+            s.robot_id().c_str(), s.session().c_str(),
+            static_cast<unsigned long long>(s.frames()), s.tracks(),
+            s.confirmed(), s.frame_id().c_str(),
+            UtcText(s.last_frame_unix_micros()).c_str(),
+            s.streamed() ? " (streamed)" : "");
+      }
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 void AddTrackCommands(CLI::App& app, std::function<int()>& run) {
   AddWhereCommand(app, run);
+  AddSessionsCommand(app, run);
   auto c = std::make_shared<Connection>();
   auto session = std::make_shared<std::string>();
   auto poses_file = std::make_shared<std::string>();

@@ -163,13 +163,26 @@ absl::StatusOr<v1::FindObjectsResponse> MemoryClient::FindObjects(
   return Call(&v1::PerceptualMemory::Stub::FindObjects, request);
 }
 
+absl::StatusOr<v1::ListSessionsResponse> MemoryClient::ListSessions(
+    const std::string& robot_id) {
+  v1::ListSessionsRequest request;
+  request.set_robot_id(robot_id);
+  return Call(&v1::PerceptualMemory::Stub::ListSessions, request);
+}
+
+absl::StatusOr<v1::GetSessionResponse> MemoryClient::GetSession(
+    const v1::GetSessionRequest& request) {
+  return Call(&v1::PerceptualMemory::Stub::GetSession, request);
+}
+
 absl::StatusOr<v1::CorrectResponse> MemoryClient::CorrectTrack(
     const std::string& label, const std::string& session, int64_t track_id,
-    std::optional<int> views) {
+    std::optional<int> views, const std::string& robot_id) {
   v1::CorrectRequest request;
   request.set_label(label);
   request.mutable_track()->set_session(session);
   request.mutable_track()->set_track_id(track_id);
+  request.mutable_track()->set_robot_id(robot_id);
   if (views) request.mutable_track()->set_views(*views);
   return Write(&v1::PerceptualMemory::Stub::Correct, request);
 }

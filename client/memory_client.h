@@ -88,14 +88,21 @@ class MemoryClient {
   // Where objects were last seen by the fleet's tracks, newest first.
   absl::StatusOr<v1::FindObjectsResponse> FindObjects(
       const v1::FindObjectsRequest& request);
+  // The tracking sessions open on the replica (only `robot_id`'s when not
+  // empty), and one session's latest frame, for watching it.
+  absl::StatusOr<v1::ListSessionsResponse> ListSessions(
+      const std::string& robot_id = "");
+  absl::StatusOr<v1::GetSessionResponse> GetSession(
+      const v1::GetSessionRequest& request);
   absl::StatusOr<int64_t> CorrectById(const std::string& label,
                                       const std::string& recognition_id);
   // Teaches a tracked object: up to `views` of its views (unset: the
   // server's default), all in one write; the response lists every
-  // instance stored.
+  // instance stored. The session is this client's robot's, or robot_id's.
   absl::StatusOr<v1::CorrectResponse> CorrectTrack(
       const std::string& label, const std::string& session, int64_t track_id,
-      std::optional<int> views = std::nullopt);
+      std::optional<int> views = std::nullopt,
+      const std::string& robot_id = "");
   absl::StatusOr<int64_t> CorrectWithCloud(const std::string& label,
                                            const PointCloud& cloud);
   absl::StatusOr<v1::ListCategoriesResponse> ListCategories();

@@ -234,6 +234,8 @@ absl::StatusOr<ApiResponse> JsonApi::Route(const ApiRequest& request) const {
         {"categories", "GET", &JsonApi::Categories},
         {"instances", "GET", &JsonApi::Instances},
         {"sightings", "GET", &JsonApi::Sightings},
+        {"sessions", "GET", &JsonApi::Sessions},
+        {"sessions/frame", "GET", &JsonApi::SessionFrame},
         {"recognize", "POST", &JsonApi::Recognize},
         {"recognize-scene", "POST", &JsonApi::RecognizeScene},
         {"track", "POST", &JsonApi::Track},
@@ -658,6 +660,41 @@ absl::StatusOr<ApiResponse> JsonApi::RecognizeScene(
                      scene->width(), scene->height());
 }
 
+absl::StatusOr<ApiResponse> JsonApi::Sessions(const ApiRequest& request) const {
+  absl::StatusOr<Query> query = Query::Check(request, {"robot"});
+  if (!query.ok()) return query.status();
+  v1::ListSessionsRequest list;
+  list.set_robot_id(query->Text("robot").value_or(""));
+  absl::StatusOr<v1::ListSessionsResponse> sessions =
+      Call(&v1::PerceptualMemory::Stub::ListSessions, list, request);
+  if (!sessions.ok()) return sessions.status();
+  return Json(SessionsToJson(*sessions));
+}
+
+absl::StatusOr<ApiResponse> JsonApi::SessionFrame(
+    const ApiRequest& request) const {
+  absl::StatusOr<Query> query =
+      Query::Check(request, {"robot", "session", "after_frame", "points"});
+  if (!query.ok()) return query.status();
+  v1::GetSessionRequest get;
+  get.set_robot_id(query->Text("robot").value_or(""));
+  get.set_session(query->Text("session").value_or(""));
+  absl::StatusOr<std::optional<int64_t>> after =
+      query->Integer("after_frame", 0, std::numeric_limits<int64_t>::max());
+  if (!after.ok()) return after.status();
+  if (*after) get.set_after_frame(static_cast<uint64_t>(**after));
+  bool points = false;
+  if (absl::Status ok = ParseBool(*query, "points", points); !ok.ok()) {
+    return ok;
+  }
+  get.set_include_cloud(points);
+  absl::StatusOr<v1::GetSessionResponse> session =
+      Call(&v1::PerceptualMemory::Stub::GetSession, get, request);
+  if (!session.ok()) return session.status();
+  return JsonOrFrame(request, SessionToJson(*session), session->cloud(),
+                     static_cast<uint32_t>(session->cloud().xyz_size() / 3), 1);
+}
+
 absl::StatusOr<ApiResponse> JsonApi::Track(const ApiRequest& request) const {
   absl::StatusOr<Query> query = Query::Check(
       request, SceneQueryNames({"session", "stamp", "frame_id", "fixed_frame",
@@ -730,7 +767,8 @@ absl::StatusOr<ApiResponse> JsonApi::Teach(const ApiRequest& request) const {
 
 absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
   absl::StatusOr<Query> query = Query::Check(
-      request, {"label", "recognition_id", "session", "track_id", "views"});
+      request,
+      {"label", "recognition_id", "session", "track_id", "views", "robot"});
   if (!query.ok()) return query.status();
   absl::StatusOr<std::string> label = query->Label("/v1/correct");
   if (!label.ok()) return label.status();
@@ -743,10 +781,10 @@ absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
   if (!views.ok()) return views.status();
   const std::optional<std::string> session = query->Text("session");
   if (session.has_value() != track_id->has_value() ||
-      (views->has_value() && !session.has_value())) {
+      ((views->has_value() || query->Text("robot")) && !session.has_value())) {
     return absl::InvalidArgumentError(
-        "session and track_id name a tracked object together (views with "
-        "them)");
+        "session and track_id name a tracked object together (views and "
+        "robot with them)");
   }
   if (session) {
     if (!request.body.empty() || query->Text("recognition_id")) {
@@ -755,6 +793,7 @@ absl::StatusOr<ApiResponse> JsonApi::Correct(const ApiRequest& request) const {
     }
     correct.mutable_track()->set_session(*session);
     correct.mutable_track()->set_track_id(**track_id);
+    correct.mutable_track()->set_robot_id(query->Text("robot").value_or(""));
     if (*views)
       correct.mutable_track()->set_views(static_cast<int32_t>(**views));
   } else if (std::optional<std::string> id = query->Text("recognition_id")) {

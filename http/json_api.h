@@ -90,6 +90,12 @@ class JsonApi {
   // server's.
   absl::StatusOr<ApiResponse> Track(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Sightings(const ApiRequest& request) const;
+  // GET /v1/sessions?robot=: the tracking sessions open on the replica.
+  absl::StatusOr<ApiResponse> Sessions(const ApiRequest& request) const;
+  // GET /v1/sessions/frame?robot=&session=&after_frame=&points=: a
+  // session's latest frame (GetSession), with its points as a frame body
+  // when points=true and the request accepts one.
+  absl::StatusOr<ApiResponse> SessionFrame(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Teach(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Correct(const ApiRequest& request) const;
   absl::StatusOr<ApiResponse> Decode(const ApiRequest& request) const;

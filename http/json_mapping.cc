@@ -330,6 +330,37 @@ json TrackFrameToJson(const v1::TrackFrameResponse& frame) {
   return out;
 }
 
+namespace {
+
+json SessionInfoToJson(const v1::SessionInfo& info) {
+  return {{"robot_id", info.robot_id()},
+          {"session", info.session()},
+          {"opened_unix_micros", info.opened_unix_micros()},
+          {"frames", info.frames()},
+          {"last_stamp", info.last_stamp()},
+          {"last_frame_unix_micros", info.last_frame_unix_micros()},
+          {"frame_id", info.frame_id()},
+          {"tracks", info.tracks()},
+          {"confirmed", info.confirmed()},
+          {"streamed", info.streamed()}};
+}
+
+}  // namespace
+
+json SessionsToJson(const v1::ListSessionsResponse& sessions) {
+  json list = json::array();
+  for (const v1::SessionInfo& info : sessions.sessions()) {
+    list.push_back(SessionInfoToJson(info));
+  }
+  return {{"sessions", std::move(list)}, {"replica_id", sessions.replica_id()}};
+}
+
+json SessionToJson(const v1::GetSessionResponse& session) {
+  return {{"session", SessionInfoToJson(session.info())},
+          {"latest", session.has_latest() ? TrackFrameToJson(session.latest())
+                                          : json(nullptr)}};
+}
+
 json SightingsToJson(const v1::FindObjectsResponse& found) {
   json sightings = json::array();
   for (const v1::Sighting& s : found.sightings()) {
@@ -518,7 +549,8 @@ json InstanceToJson(const v1::Instance& instance) {
     out["color"] = Array(instance.color());
   }
   if (instance.has_track()) {
-    out["track"] = {{"session", instance.track().session()},
+    out["track"] = {{"robot_id", instance.track().robot_id()},
+                    {"session", instance.track().session()},
                     {"track_id", instance.track().track_id()},
                     {"stamp", instance.track().stamp()}};
   }

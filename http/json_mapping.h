@@ -45,6 +45,13 @@ nlohmann::json TrackFrameToJson(const v1::TrackFrameResponse& frame);
 // box, min, max, robot, session, track_id, first_seen and last_seen (unix
 // seconds, the server's clock), first_stamp and last_stamp (the robot's).
 nlohmann::json SightingsToJson(const v1::FindObjectsResponse& found);
+// {"sessions": [...], "replica_id"}: each open session's robot_id, session,
+// opened_unix_micros, frames, last_stamp, last_frame_unix_micros, frame_id,
+// tracks, confirmed and streamed.
+nlohmann::json SessionsToJson(const v1::ListSessionsResponse& sessions);
+// {"session": (as above), "latest": TrackFrameToJson's, or null when no
+// frame newer than the one asked after}.
+nlohmann::json SessionToJson(const v1::GetSessionResponse& session);
 
 nlohmann::json CloudToJson(const v1::PointCloud& cloud);
 

@@ -42,10 +42,13 @@ inline std::string UtcText(int64_t unix_micros) {
   return text;
 }
 
-// Where a view taught from a track was seen: the robot's tracking session,
-// the track, and the stamp of the frame the view came from (seconds, the
-// robot's clock, as the frame carried it).
+// Where a view taught from a track was seen: the robot whose camera it was
+// and its tracking session, the track, and the stamp of the frame the view
+// came from (seconds, the robot's clock, as the frame carried it). The
+// robot need not be the provenance's: a person watching a robot's camera
+// teaches its track.
 struct TrackOrigin {
+  std::string robot_id;
   std::string session;
   int64_t track_id = 0;
   double stamp = 0;

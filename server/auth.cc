@@ -36,6 +36,8 @@ Role RequiredRole(ServerMetrics::Rpc rpc) {
     case ServerMetrics::kTrackFrame:
     case ServerMetrics::kTrackScenes:
     case ServerMetrics::kFindObjects:
+    case ServerMetrics::kListSessions:
+    case ServerMetrics::kGetSession:
     case ServerMetrics::kListCategories:
     case ServerMetrics::kListInstances:
     case ServerMetrics::kGetInstance:

@@ -21,6 +21,22 @@
 namespace objmem::server {
 namespace {
 
+absl::Status InvalidRobotId(const char* field, const std::string& given) {
+  return absl::InvalidArgumentError(
+      absl::StrCat(field, " is '", given.substr(0, 80), "'; it must be 1 to ",
+                   kMaxRobotIdBytes, " characters of [A-Za-z0-9._:-]"));
+}
+
+// A request's robot_id field naming another robot's session, or the
+// caller's own when empty.
+absl::StatusOr<std::string> RobotOrCaller(const char* field,
+                                          const std::string& given,
+                                          const std::string& caller) {
+  if (given.empty()) return caller;
+  if (!IsValidRobotId(given)) return InvalidRobotId(field, given);
+  return given;
+}
+
 constexpr int kDefaultPageSize = 100;
 constexpr int kMaxPageSize = 1000;
 
@@ -301,8 +317,15 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
         "track.views is ", count, "; it must be 1 to ", kMaxTrackViewsTaught)));
     return;
   }
-  absl::StatusOr<std::vector<ViewToTeach>> chosen = sessions_.ViewsToTeach(
-      log->robot(), track.session(), track.track_id(), count);
+  // Whose session: the caller's, or the robot a person watching it names.
+  absl::StatusOr<std::string> owner =
+      RobotOrCaller("track.robot_id", track.robot_id(), log->robot());
+  if (!owner.ok()) {
+    log->Finish(owner.status());
+    return;
+  }
+  absl::StatusOr<std::vector<ViewToTeach>> chosen =
+      sessions_.ViewsToTeach(*owner, track.session(), track.track_id(), count);
   if (!chosen.ok()) {
     log->Finish(chosen.status());
     return;
@@ -312,9 +335,9 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
     std::optional<RecognitionCache::Entry> entry =
         cache_.Get(chosen_view.view_ref);
     if (!entry) continue;
-    views.push_back(
-        {std::move(entry->view), std::move(entry->cloud),
-         TrackOrigin{track.session(), track.track_id(), chosen_view.stamp}});
+    views.push_back({std::move(entry->view), std::move(entry->cloud),
+                     TrackOrigin{*owner, track.session(), track.track_id(),
+                                 chosen_view.stamp}});
   }
   if (views.empty()) {
     log->Finish(absl::NotFoundError(absl::StrCat(
@@ -323,12 +346,11 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
         "size, --recognition-cache-ttl); teach it from a new frame")));
     return;
   }
-  const std::string robot = log->robot();
   pipeline_.InsertAll(
       request.label(), std::move(views),
-      Provenance{robot, UnixMicros(), LearningEvent::kCorrect},
+      Provenance{log->robot(), UnixMicros(), LearningEvent::kCorrect},
       log->requester(),
-      [this, log, robot, &request,
+      [this, log, owner = *owner, &request,
        &response](absl::StatusOr<std::vector<WritePipeline::Written>> written) {
         if (!written.ok()) {
           log->Finish(written.status());
@@ -342,7 +364,7 @@ void PerceptualMemoryService::CorrectTrack(std::shared_ptr<CallLog> log,
         // Stored: the track says its label from the next frame on (a track
         // that ended meanwhile has nothing left to say).
         const absl::Status taught =
-            sessions_.Taught(robot, request.track().session(),
+            sessions_.Taught(owner, request.track().session(),
                              request.track().track_id(), request.label());
         if (!taught.ok()) {
           spdlog::info("track {} of session {} ended before it was taught: {}",
@@ -708,6 +730,39 @@ void PerceptualMemoryService::TrackAsync(
                    });
                  });
                });
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::ListSessions(
+    grpc::CallbackServerContext* context,
+    const v1::ListSessionsRequest* request,
+    v1::ListSessionsResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListSessions);
+  if (!log->admitted()) return log->reactor();
+  if (!request->robot_id().empty() && !IsValidRobotId(request->robot_id())) {
+    return log->Finish(InvalidRobotId("robot_id", request->robot_id()));
+  }
+  for (v1::SessionInfo& info : sessions_.List(request->robot_id())) {
+    *response->add_sessions() = std::move(info);
+  }
+  response->set_replica_id(cache_.replica_id());
+  return log->Finish(absl::OkStatus());
+}
+
+grpc::ServerUnaryReactor* PerceptualMemoryService::GetSession(
+    grpc::CallbackServerContext* context, const v1::GetSessionRequest* request,
+    v1::GetSessionResponse* response) {
+  std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kGetSession);
+  if (!log->admitted()) return log->reactor();
+  absl::StatusOr<std::string> robot =
+      RobotOrCaller("robot_id", request->robot_id(), log->robot());
+  if (!robot.ok()) return log->Finish(robot.status());
+  absl::StatusOr<v1::GetSessionResponse> got = sessions_.Get(
+      *robot, request->session(), request->include_cloud(),
+      request->has_after_frame() ? std::optional(request->after_frame())
+                                 : std::nullopt);
+  if (!got.ok()) return log->Finish(got.status());
+  *response = *std::move(got);
+  return log->Finish(absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::FindObjects(

@@ -110,6 +110,14 @@ class PerceptualMemoryService final
       v1::TrackFrameResponse* response) override;
   grpc::ServerBidiReactor<v1::TrackFrameRequest, v1::TrackFrameResponse>*
   TrackScenes(grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* ListSessions(
+      grpc::CallbackServerContext* context,
+      const v1::ListSessionsRequest* request,
+      v1::ListSessionsResponse* response) override;
+  grpc::ServerUnaryReactor* GetSession(
+      grpc::CallbackServerContext* context,
+      const v1::GetSessionRequest* request,
+      v1::GetSessionResponse* response) override;
   grpc::ServerUnaryReactor* FindObjects(
       grpc::CallbackServerContext* context,
       const v1::FindObjectsRequest* request,

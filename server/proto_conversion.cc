@@ -397,6 +397,7 @@ void IdentityToProto(InstanceId id, const std::string& label,
   proto.set_event(EventToProto(provenance.event));
   if (const std::optional<TrackOrigin>& track = provenance.track) {
     v1::TrackOrigin& origin = *proto.mutable_track();
+    origin.set_robot_id(track->robot_id);
     origin.set_session(track->session);
     origin.set_track_id(track->track_id);
     origin.set_stamp(track->stamp);

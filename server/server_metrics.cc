@@ -9,12 +9,12 @@ namespace objmem::server {
 
 std::string_view ServerMetrics::RpcName(Rpc rpc) {
   static constexpr std::string_view kNames[] = {
-      "Teach",          "Recognize",     "Correct",     "RecognizeStream",
-      "ListCategories", "ListInstances", "GetInstance", "DeleteInstance",
-      "ForgetCategory", "GetMemoryInfo", "Backup",      "RecognizeScene",
-      "TrackFrame",     "TrackScenes",   "FindObjects", "AddToken",
-      "RevokeToken",    "ListTokens",    "ListAudit",   "ListReview",
-      "GetReviewEntry", "AnswerReview"};
+      "Teach",          "Recognize",     "Correct",      "RecognizeStream",
+      "ListCategories", "ListInstances", "GetInstance",  "DeleteInstance",
+      "ForgetCategory", "GetMemoryInfo", "Backup",       "RecognizeScene",
+      "TrackFrame",     "TrackScenes",   "FindObjects",  "AddToken",
+      "RevokeToken",    "ListTokens",    "ListAudit",    "ListReview",
+      "GetReviewEntry", "AnswerReview",  "ListSessions", "GetSession"};
   static_assert(std::size(kNames) == kRpcCount);
   return rpc < kRpcCount ? kNames[rpc] : "?";
 }

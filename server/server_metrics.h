@@ -55,6 +55,8 @@ class ServerMetrics {
     kListReview,
     kGetReviewEntry,
     kAnswerReview,
+    kListSessions,
+    kGetSession,
     kRpcCount
   };
   static std::string_view RpcName(Rpc rpc);

@@ -1,15 +1,46 @@
 #include "server/tracking_sessions.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "objmem/cloud_proto.h"
 #include "objmem/tracking_options_proto.h"
 #include "server/proto_conversion.h"
 
 namespace objmem::server {
 namespace {
+
+// A frame's finite points, every k-th for at most kWatchedPoints: what a
+// watcher draws. Nullopt for a cloud the scene could not read either.
+std::optional<v1::PointCloud> WatchedPoints(const v1::PointCloud& frame) {
+  absl::StatusOr<PointCloud> cloud =
+      CloudFromProto(frame, std::numeric_limits<int>::max());
+  if (!cloud.ok()) return std::nullopt;
+  const size_t n = cloud->size();
+  const size_t stride =
+      std::max<size_t>(1, (n + TrackingSessions::kWatchedPoints - 1) /
+                              TrackingSessions::kWatchedPoints);
+  PointCloud kept;
+  kept.xyz.reserve(3 * (n / stride + 1));
+  if (cloud->has_color()) kept.rgb.reserve(3 * (n / stride + 1));
+  for (size_t p = 0; p < n; p += stride) {
+    const float* xyz = &cloud->xyz[3 * p];
+    if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) ||
+        !std::isfinite(xyz[2])) {
+      continue;
+    }
+    kept.xyz.insert(kept.xyz.end(), xyz, xyz + 3);
+    if (cloud->has_color()) {
+      kept.rgb.insert(kept.rgb.end(), &cloud->rgb[3 * p],
+                      &cloud->rgb[3 * p] + 3);
+    }
+  }
+  return CloudToProto(kept);
+}
 
 absl::Status ValidateSessionName(const std::string& name) {
   if (name.empty() || name.size() > kMaxSessionNameBytes) {
@@ -274,6 +305,7 @@ void TrackingSessions::Track(const std::string& robot,
         scene.clear_objects();
         response.mutable_ended()->Assign(tracked->ended.begin(),
                                          tracked->ended.end());
+        KeepLatest(request, response, *session);
         done(absl::OkStatus());
       });
 }
@@ -314,6 +346,90 @@ void TrackingSessions::Release(const std::string& robot,
   if (it != sessions_.end() && it->second->stream == stream) {
     sessions_.erase(it);
   }
+}
+
+void TrackingSessions::KeepLatest(const v1::TrackFrameRequest& request,
+                                  const v1::TrackFrameResponse& response,
+                                  Session& session) const {
+  std::unique_lock<std::mutex> lock(session.mutex);
+  // Frames finish in any order: only a later one replaces the latest.
+  if (session.latest && session.latest->frame() > response.frame()) return;
+  const bool watched = now_() < session.watched_until;
+  lock.unlock();
+  std::optional<v1::PointCloud> points;
+  if (watched) points = WatchedPoints(request.scene().cloud());
+  v1::TrackFrameResponse latest = response;
+  lock.lock();
+  if (session.latest && session.latest->frame() > response.frame()) return;
+  session.latest = std::move(latest);
+  session.latest_unix_micros = UnixMicros();
+  session.latest_stamp = request.stamp();
+  session.latest_cloud = std::move(points);
+}
+
+v1::SessionInfo TrackingSessions::InfoLocked(const Key& key,
+                                             const Session& session) {
+  v1::SessionInfo info;
+  info.set_robot_id(key.first);
+  info.set_session(key.second);
+  info.set_opened_unix_micros(session.opened_unix_micros);
+  info.set_frames(session.frames);
+  info.set_last_stamp(session.latest_stamp);
+  info.set_last_frame_unix_micros(session.latest_unix_micros);
+  info.set_frame_id(session.posed ? session.fixed_frame : session.frame_id);
+  info.set_tracks(static_cast<int32_t>(session.tracker.track_count()));
+  int confirmed = 0;
+  if (session.latest) {
+    for (const v1::TrackedObject& object : session.latest->objects()) {
+      confirmed += object.state() == v1::TRACK_STATE_CONFIRMED;
+    }
+  }
+  info.set_confirmed(confirmed);
+  info.set_streamed(session.stream != nullptr);
+  return info;
+}
+
+std::vector<v1::SessionInfo> TrackingSessions::List(const std::string& robot) {
+  std::vector<v1::SessionInfo> sessions;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ExpireLocked(now_());
+    for (const auto& [key, session] : sessions_) {
+      if (!robot.empty() && key.first != robot) continue;
+      std::lock_guard<std::mutex> session_lock(session->mutex);
+      sessions.push_back(InfoLocked(key, *session));
+    }
+  }
+  std::stable_sort(sessions.begin(), sessions.end(),
+                   [](const v1::SessionInfo& a, const v1::SessionInfo& b) {
+                     return a.last_frame_unix_micros() >
+                            b.last_frame_unix_micros();
+                   });
+  return sessions;
+}
+
+absl::StatusOr<v1::GetSessionResponse> TrackingSessions::Get(
+    const std::string& robot, const std::string& name, bool include_cloud,
+    std::optional<uint64_t> after_frame) {
+  if (absl::Status valid = ValidateSessionName(name); !valid.ok()) {
+    return valid;
+  }
+  absl::StatusOr<std::shared_ptr<Session>> session = Find(robot, name);
+  if (!session.ok()) return session.status();
+  v1::GetSessionResponse response;
+  std::lock_guard<std::mutex> lock((*session)->mutex);
+  *response.mutable_info() = InfoLocked({robot, name}, **session);
+  // Watching keeps the points, not the session: a frame still has to come.
+  if (include_cloud) (*session)->watched_until = now_() + kWatchedFor;
+  const std::optional<v1::TrackFrameResponse>& latest = (*session)->latest;
+  if (!latest || (after_frame && latest->frame() <= *after_frame)) {
+    return response;
+  }
+  *response.mutable_latest() = *latest;
+  if (include_cloud && (*session)->latest_cloud) {
+    *response.mutable_cloud() = *(*session)->latest_cloud;
+  }
+  return response;
 }
 
 absl::StatusOr<std::shared_ptr<TrackingSessions::Session>>

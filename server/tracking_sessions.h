@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -115,6 +116,20 @@ class TrackingSessions {
   absl::Status Taught(const std::string& robot, const std::string& name,
                       TrackId track_id, const std::string& label);
 
+  // The sessions open now (only `robot`'s when not empty), the latest
+  // frame first.
+  std::vector<v1::SessionInfo> List(const std::string& robot);
+  // `robot`'s session `name` as its latest frame left it, for a person who
+  // watches it: the latest answer when it is newer than `after_frame`, and
+  // with `include_cloud` that frame's points (kWatchedPoints at most). A
+  // call with include_cloud makes the session keep each frame's points for
+  // kWatchedFor. NotFound as ViewsToTeach.
+  absl::StatusOr<v1::GetSessionResponse> Get(
+      const std::string& robot, const std::string& name, bool include_cloud,
+      std::optional<uint64_t> after_frame);
+  static constexpr size_t kWatchedPoints = 100'000;
+  static constexpr std::chrono::seconds kWatchedFor{10};
+
   // Sessions open now.
   size_t size() const;
 
@@ -143,6 +158,13 @@ class TrackingSessions {
     // Tells this session's sightings from those of a session of the same
     // name opened before or after.
     int64_t opened_unix_micros = 0;
+    // The latest frame answered (its frame number is latest.frame()), when
+    // and at what stamp, and while someone watches its points.
+    std::optional<v1::TrackFrameResponse> latest;
+    int64_t latest_unix_micros = 0;
+    double latest_stamp = 0;
+    Clock::time_point watched_until{};
+    std::optional<v1::PointCloud> latest_cloud;
   };
   using Key = std::pair<std::string, std::string>;  // robot, name
 
@@ -156,6 +178,13 @@ class TrackingSessions {
                                                 const std::string& name);
   // Ends the sessions idle too long (with mutex_ held).
   void ExpireLocked(Clock::time_point now);
+  // Keeps the frame's answer as the session's latest (unless a later frame
+  // finished first), with its points while someone watches.
+  void KeepLatest(const v1::TrackFrameRequest& request,
+                  const v1::TrackFrameResponse& response,
+                  Session& session) const;
+  // The session's summary (with its mutex held).
+  static v1::SessionInfo InfoLocked(const Key& key, const Session& session);
 
   SceneRecognizer& scenes_;
   SightingRecorder& sightings_;

@@ -161,7 +161,8 @@ constexpr const char* kSchemaUpgrades[] = {
     "  ADD COLUMN max_millicalls_per_second bigint NOT NULL DEFAULT -1;",
     // 7 -> 8: where a view stored by a Correct of a track was seen
     // (Provenance::track); NULL for every other instance.
-    "ALTER TABLE instances ADD COLUMN track_session text,"
+    "ALTER TABLE instances ADD COLUMN track_robot_id text,"
+    "  ADD COLUMN track_session text,"
     "  ADD COLUMN track_id bigint,"
     "  ADD COLUMN track_stamp double precision;",
 };
@@ -426,9 +427,11 @@ absl::Status PostgresMemoryStore::CommitWithIds(
     if (!track) continue;
     PostgresStatement origin;
     origin.sql =
-        "UPDATE instances SET track_session = $2, track_id = $3::bigint, "
-        "track_stamp = $4::double precision WHERE id = $1::bigint";
+        "UPDATE instances SET track_robot_id = $2, track_session = $3, "
+        "track_id = $4::bigint, track_stamp = $5::double precision "
+        "WHERE id = $1::bigint";
     origin.params.Int(ids[i])
+        .Text(track->robot_id)
         .Text(track->session)
         .Int(track->track_id)
         .Double(track->stamp);
@@ -724,7 +727,7 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
   std::lock_guard lock(reader_mutex_);
   absl::StatusOr<PostgresResult> rows = reader_->Query(
       "SELECT id, label, robot_id, created_unix_micros, event, point_count, "
-      "track_session, track_id, track_stamp "
+      "track_robot_id, track_session, track_id, track_stamp "
       "FROM instances WHERE id > $1 AND ($2 = '' OR label = $2) "
       "AND ($3 = '' OR robot_id = $3) AND ($5 = 0 OR id = $5) "
       "ORDER BY id LIMIT $4",
@@ -755,12 +758,13 @@ absl::StatusOr<std::vector<InstanceRecord>> PostgresMemoryStore::List(
     record.provenance.event = *event;
     record.point_count = *points;
     if (!rows->IsNull(r, 6)) {
-      absl::StatusOr<int64_t> track_id = rows->Int(r, 7);
+      absl::StatusOr<int64_t> track_id = rows->Int(r, 8);
       if (!track_id.ok()) return track_id.status();
-      absl::StatusOr<double> stamp = rows->Double(r, 8);
+      absl::StatusOr<double> stamp = rows->Double(r, 9);
       if (!stamp.ok()) return stamp.status();
       record.provenance.track =
-          TrackOrigin{std::string(rows->Bytes(r, 6)), *track_id, *stamp};
+          TrackOrigin{std::string(rows->Bytes(r, 6)),
+                      std::string(rows->Bytes(r, 7)), *track_id, *stamp};
     }
     records.push_back(std::move(record));
   }

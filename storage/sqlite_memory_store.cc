@@ -133,6 +133,7 @@ constexpr const char* kSchemaUpgrades[] = {
     "  DEFAULT -1;",
     // 10 -> 11: where a view stored by a Correct of a track was seen
     // (Provenance::track); NULL for every other instance.
+    "ALTER TABLE instances ADD COLUMN track_robot_id TEXT;"
     "ALTER TABLE instances ADD COLUMN track_session TEXT;"
     "ALTER TABLE instances ADD COLUMN track_id INTEGER;"
     "ALTER TABLE instances ADD COLUMN track_stamp REAL;",
@@ -280,23 +281,24 @@ absl::StatusOr<Provenance> ReadProvenance(const SqliteStatement& row,
                     row.ColumnInt(first_column + 1), *event};
 }
 
-// Columns track_session, track_id, track_stamp from `first_column` on:
-// NULL for an instance not stored from a track.
+// Columns track_robot_id, track_session, track_id, track_stamp from
+// `first_column` on: NULL for an instance not stored from a track.
 std::optional<TrackOrigin> ReadTrack(const SqliteStatement& row,
                                      int first_column) {
   if (row.ColumnIsNull(first_column)) return std::nullopt;
-  return TrackOrigin{row.ColumnText(first_column),
-                     row.ColumnInt(first_column + 1),
-                     row.ColumnDouble(first_column + 2)};
+  return TrackOrigin{
+      row.ColumnText(first_column), row.ColumnText(first_column + 1),
+      row.ColumnInt(first_column + 2), row.ColumnDouble(first_column + 3)};
 }
 
 // Binds `track`'s columns at parameters `first`.. (left NULL without one).
 void BindTrack(SqliteStatement& statement, int first,
                const std::optional<TrackOrigin>& track) {
   if (!track) return;
-  statement.BindText(first, track->session);
-  statement.BindInt(first + 1, track->track_id);
-  statement.BindDouble(first + 2, track->stamp);
+  statement.BindText(first, track->robot_id);
+  statement.BindText(first + 1, track->session);
+  statement.BindInt(first + 2, track->track_id);
+  statement.BindDouble(first + 3, track->stamp);
 }
 
 }  // namespace
@@ -744,8 +746,9 @@ absl::StatusOr<Inserted> SqliteMemoryStore::CommitInserts(
   absl::StatusOr<SqliteStatement> insert = SqliteStatement::Prepare(
       *writer_,
       "INSERT INTO main.instances(id, label, robot_id, created_unix_micros, "
-      "event, shape, color, point_count, track_session, track_id, "
-      "track_stamp) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+      "event, shape, color, point_count, track_robot_id, track_session, "
+      "track_id, track_stamp) "
+      "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)");
   if (!insert.ok()) return insert.status();
   absl::StatusOr<SqliteAuditWriter> audit =
       SqliteAuditWriter::Prepare(*writer_);
@@ -993,7 +996,8 @@ absl::StatusOr<InstanceId> SqliteMemoryStore::Export(
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *writer_,
       "SELECT i.id, label, robot_id, created_unix_micros, event, shape, "
-      "color, cloud_xyz, cloud_rgb, track_session, track_id, track_stamp "
+      "color, cloud_xyz, cloud_rgb, track_robot_id, track_session, track_id, "
+      "track_stamp "
       "FROM main.instances i JOIN clouds.clouds c ON c.id = i.id "
       "ORDER BY i.id");
   if (!query.ok()) return query.status();
@@ -1094,7 +1098,7 @@ absl::StatusOr<std::vector<InstanceRecord>> SqliteMemoryStore::List(
   absl::StatusOr<SqliteStatement> query = SqliteStatement::Prepare(
       *reader_,
       "SELECT id, label, robot_id, created_unix_micros, event, point_count, "
-      "track_session, track_id, track_stamp "
+      "track_robot_id, track_session, track_id, track_stamp "
       "FROM instances WHERE id > ?1 AND (?2 = '' OR label = ?2) "
       "AND (?3 = '' OR robot_id = ?3) AND (?5 = 0 OR id = ?5) "
       "ORDER BY id LIMIT ?4");

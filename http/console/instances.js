@@ -6,9 +6,10 @@ import {$, api, query, report, showMessage} from './api.js';
 
 const PAGE_SIZE = 50;
 
-// Where a track's view was seen: "track #7 of desk, frame at 12.500 s".
+// Where a track's view was seen: "track #7 of arm-2's desk, frame at 12.500 s".
 function trackOrigin(track) {
-  return `track #${track.track_id} of ${track.session}, frame at ${track.stamp.toFixed(3)} s`;
+  return `track #${track.track_id} of ${track.robot_id}'s ${track.session}, ` +
+         `frame at ${track.stamp.toFixed(3)} s`;
 }
 
 export class InstanceBrowser {

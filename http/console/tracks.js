@@ -1,8 +1,11 @@
 // The tracks panel: frames dropped or picked (several at once, in name
 // order) run through one tracking session (POST /v1/track, a frame at a
-// time, each sent once and answered with its frame in binary); the latest
-// frame drawn with each track's box and "#ID LABEL CONFIDENCE". Clicking a
-// track teaches it (POST /v1/correct by session and track id: its views,
+// time, each sent once and answered with its frame in binary), or a
+// robot's live session watched (the sessions open on the replica, GET
+// /v1/sessions; its latest frame with its points, GET /v1/sessions/frame,
+// asked for every WATCH_MS and sent only when newer); the latest frame
+// drawn with each track's box and "#ID LABEL CONFIDENCE". Clicking a track
+// teaches it (POST /v1/correct by robot, session and track id: its views,
 // unlike one another, in one write). Below, where each category was last
 // seen by any robot's tracks (GET /v1/sightings), kept fresh.
 
@@ -12,6 +15,7 @@ import {PointView} from './point_view.js';
 import {corners} from './scene.js';
 
 const SIGHTINGS_SECONDS = 3;
+const WATCH_MS = 400;
 
 export class TracksPanel {
   // changed(): called after the memory changed.
@@ -21,12 +25,65 @@ export class TracksPanel {
     this.view.pointSize = 1.5;
     this.frame = null;      // the latest answer
     this.selected = null;   // a track id
+    this.watched = null;    // {robot, session, frame}: a robot's live session
     this.wire();
-    this.sightings().catch(() => {});
-    setInterval(() => this.sightings().catch(() => {}), SIGHTINGS_SECONDS * 1000);
+    this.refresh();
+    setInterval(() => this.refresh(), SIGHTINGS_SECONDS * 1000);
+    setInterval(() => this.watch().catch(() => {}), WATCH_MS);
   }
 
-  session() { return $('tracks-session').value.trim() || 'console'; }
+  refresh() {
+    this.sightings().catch(() => {});
+    this.sessions().catch(() => {});
+  }
+
+  session() {
+    return this.watched ? this.watched.session : ($('tracks-session').value.trim() || 'console');
+  }
+
+  // The robots' open sessions in the watch list, the selection kept.
+  async sessions() {
+    const answer = await api('GET', '/v1/sessions');
+    const select = $('tracks-watch');
+    const chosen = select.value;
+    const options = [new Option('(no session)', '')];
+    for (const s of answer.sessions) {
+      const value = JSON.stringify([s.robot_id, s.session]);
+      options.push(new Option(`${s.robot_id} · ${s.session} (${s.frames} frames)`, value));
+    }
+    if (chosen && !options.some((o) => o.value === chosen)) {
+      options.push(new Option(`${JSON.parse(chosen).join(' · ')} (ended)`, chosen));
+    }
+    select.replaceChildren(...options);
+    select.value = chosen;
+  }
+
+  // The watched session's frame, when a newer one is there.
+  async watch() {
+    const watched = this.watched;
+    if (!watched || this.watching) return;
+    this.watching = true;
+    try {
+      const frame = await apiFrame('GET', '/v1/sessions/frame' + query({
+        robot: watched.robot, session: watched.session, points: true,
+        after_frame: watched.frame}));
+      if (watched !== this.watched || !frame.answer.latest) return;
+      // A frame answered before the watch began has no points kept: the
+      // robot's next one will.
+      if (frame.cloud.point_count === 0) {
+        $('tracks-caption').textContent =
+            `${watched.robot} · ${watched.session}: waiting for its next frame`;
+        return;
+      }
+      watched.frame = frame.answer.latest.frame;
+      this.show(`${watched.robot}'s camera`, {cloud: frame.cloud, answer: frame.answer.latest});
+    } catch (error) {
+      $('tracks-error').textContent = `watching ${watched.robot} · ${watched.session}: ${error}`;
+      $('tracks-error').hidden = false;
+    } finally {
+      this.watching = false;
+    }
+  }
 
   trackName(track) {
     return `#${track.track_id} ${track.fused_label || '?'} ${track.confidence.toFixed(2)}`;
@@ -106,7 +163,8 @@ export class TracksPanel {
   async teach(label) {
     const trackId = this.selected;
     const answer = await api('POST', '/v1/correct' + query({
-      label, session: this.session(), track_id: trackId}));
+      label, session: this.session(), track_id: trackId,
+      robot: this.watched ? this.watched.robot : undefined}));
     const views = answer.instance_ids ? answer.instance_ids.length : 1;
     showMessage(`Taught track #${trackId} as '${label}': ${views} views stored.`, true);
     await this.changed();
@@ -134,7 +192,21 @@ export class TracksPanel {
   }
 
   wire() {
-    wireFileDrop($('tracks-drop-zone'), $('tracks-file'), (files) => this.run(files));
+    wireFileDrop($('tracks-drop-zone'), $('tracks-file'), (files) => {
+      $('tracks-watch').value = '';
+      this.watched = null;
+      this.run(files);
+    });
+    $('tracks-watch').addEventListener('change', () => {
+      const value = $('tracks-watch').value;
+      $('tracks-error').hidden = true;
+      if (!value) {
+        this.watched = null;
+        return;
+      }
+      const [robot, session] = JSON.parse(value);
+      this.watched = {robot, session, frame: undefined};
+    });
     $('tracks-teach-form').addEventListener('submit', (e) => {
       e.preventDefault();
       this.teach($('tracks-teach-label').value.trim()).catch(report);

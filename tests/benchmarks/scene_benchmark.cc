@@ -20,8 +20,9 @@
 //     10,000 (BM_RecognizeScene_Rss; run it alone, it takes minutes);
 //   - issue 43 §7, tracking sessions over TrackScenes with the synthetic
 //     frame on the wire: one stream's p50/p90/p99 and frames per second,
-//     four streams side by side, and 20,000 frames' RSS with the memory
-//     64 open sessions add (BM_TrackScenes_*).
+//     one stream watched as the console watches it (the session keeping
+//     each frame's points), four streams side by side, and 20,000 frames'
+//     RSS with the memory 64 open sessions add (BM_TrackScenes_*).
 // BENCHMARKS.md quotes the medians.
 #include <benchmark/benchmark.h>
 #include <pcl/ModelCoefficients.h>
@@ -39,12 +40,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -457,6 +460,51 @@ void BM_TrackScenes_Stream(benchmark::State& state) {
   }
 }
 
+// BM_TrackScenes_Stream with a person watching it, as the console does: a
+// GetSession with the points every 400 ms from another robot id, so that
+// the session keeps each frame's points; watched_frames, the frames the
+// watcher drew.
+void BM_TrackScenes_Watched(benchmark::State& state) {
+  static int sessions = 0;
+  for (auto _ : state) {
+    const std::string session = absl::StrCat("watched-", ++sessions);
+    std::atomic<bool> done = false;
+    int watched_frames = 0;
+    std::thread watcher([&] {
+      client::MemoryClient console(TheServer().address(), "console",
+                                   std::chrono::seconds(60));
+      std::optional<uint64_t> after;
+      while (!done) {
+        v1::GetSessionRequest get;
+        get.set_robot_id("camera");
+        get.set_session(session);
+        get.set_include_cloud(true);
+        if (after) get.set_after_frame(*after);
+        absl::StatusOr<v1::GetSessionResponse> got = console.GetSession(get);
+        if (got.ok() && got->has_latest() && got->cloud().xyz_size() > 0) {
+          after = got->latest().frame();
+          ++watched_frames;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(400));
+      }
+    });
+    StreamRun run = RunStream(TheServer().client().stub(), "camera",
+                              SyntheticFrame(), session, 300);
+    done = true;
+    watcher.join();
+    if (!run.error.empty()) {
+      state.SkipWithError(run.error.c_str());
+      return;
+    }
+    state.counters["p50_ms"] = Percentile(run.latencies_ms, 0.5);
+    state.counters["p90_ms"] = Percentile(run.latencies_ms, 0.9);
+    state.counters["p99_ms"] = Percentile(run.latencies_ms, 0.99);
+    state.counters["frames_per_s"] =
+        static_cast<double>(run.latencies_ms.size()) / run.seconds;
+    state.counters["watched_frames"] = watched_frames;
+  }
+}
+
 // Four streams side by side (four cameras), each its own session and
 // channel: the slowest stream's frames per second and the worst p99.
 void BM_TrackScenes_FourStreams(benchmark::State& state) {
@@ -540,6 +588,7 @@ BENCHMARK(BM_RecognizeScene_Unorganized100k)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
 BENCHMARK(BM_TrackScenes_Stream)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TrackScenes_Watched)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TrackScenes_FourStreams)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)

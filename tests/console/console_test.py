@@ -34,7 +34,7 @@ try:
                                             StaleElementReferenceException)
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support import expected_conditions
-    from selenium.webdriver.support.ui import WebDriverWait
+    from selenium.webdriver.support.ui import Select, WebDriverWait
     MISSING = None
 except ImportError as error:
     MISSING = f"python3-selenium is not installed ({error})"
@@ -414,14 +414,15 @@ class ConsoleTest(BrowserTest):
         self.assertTrue(all(i["event"] == "correct" for i in taught))
         # Each view's provenance says where it was seen, in the CLI's
         # listing and in the console's instance table.
-        self.assertEqual({(i["track"]["session"], str(i["track"]["track_id"]))
-                          for i in taught}, {("desk-camera", track_id)})
+        self.assertEqual({(i["track"]["robot_id"], i["track"]["session"],
+                           str(i["track"]["track_id"])) for i in taught},
+                         {("console", "desk-camera", track_id)})
         # The console's frames are stamped when they arrive: distinct times
         # of this run.
         stamps = [i["track"]["stamp"] for i in taught]
         self.assertEqual(len(set(stamps)), len(stamps), taught)
         self.assertTrue(all(abs(s - time.time()) < 600 for s in stamps), taught)
-        self.wait.until(lambda b: f"track #{track_id} of desk-camera" in
+        self.wait.until(lambda b: f"track #{track_id} of console's desk-camera" in
                         b.find_element(By.ID, "instances").text)
         self.browser.find_element(By.ID, "tracks-file").send_keys(frames[3])
         self.wait.until(lambda b: b.find_elements(
@@ -435,6 +436,49 @@ class ConsoleTest(BrowserTest):
         where = self.server.cli_json("where", "tracked mug")["sightings"]
         self.assertEqual([(s["session"], str(s["track_id"])) for s in where],
                          [("desk-camera", track_id)])
+
+    def test_9c_a_robots_live_session_is_watched_and_its_track_taught(self):
+        """Issue 43 §4: another robot's session (its frames from the CLI, as
+        arm-7) is in the watch list; watched, its next frame is drawn with
+        its track, and clicking the track teaches it from the console."""
+        if not os.path.exists(SCENE):
+            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
+                self.fail(f"the real scene is required but absent: {SCENE}")
+            self.skipTest("shared/datasets/scenes is absent")
+        frames = []
+        for k in range(3):
+            frames.append(os.path.join(self.dir.name, f"watched_{k}.pcd"))
+            with open(SCENE, "rb") as source, open(frames[-1], "wb") as copy:
+                copy.write(source.read())
+        self.server.cli("track", "--session", "kitchen-cam", "--robot", "arm-7", *frames[:2])
+        listed = self.server.cli_json("sessions", "--of", "arm-7")["sessions"]
+        self.assertEqual([(s["session"], s["frames"]) for s in listed], [("kitchen-cam", 2)])
+        self.open_console()
+        value = json.dumps(["arm-7", "kitchen-cam"], separators=(",", ":"))
+        self.wait.until(lambda b: b.find_elements(
+            By.CSS_SELECTOR, f"#tracks-watch option[value='{value}']"))
+        Select(self.browser.find_element(By.ID, "tracks-watch")).select_by_value(value)
+        self.wait.until(lambda b: "waiting for its next frame" in
+                        b.find_element(By.ID, "tracks-caption").text)
+        self.server.cli("track", "--session", "kitchen-cam", "--robot", "arm-7", frames[2])
+        confirmed = WebDriverWait(self.browser, 30).until(
+            lambda b: b.find_elements(By.CSS_SELECTOR, "#tracks-list li[data-state=confirmed]"))
+        self.assertIn("arm-7's camera", self.browser.find_element(By.ID, "tracks-caption").text)
+        self.assertIn("frame 2", self.browser.find_element(By.ID, "tracks-caption").text)
+        self.assertGreater(self.scene_pixels("tracks-view", "r > 200 && g > 170 && b < 90"), 50)
+        track_id = confirmed[0].get_attribute("data-track-id")
+        confirmed[0].click()
+        self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "tracks-teach-label")))
+        self.browser.find_element(By.ID, "tracks-teach-label").send_keys("watched mug")
+        self.browser.find_element(By.ID, "tracks-teach-button").click()
+        self.wait.until(lambda b: f"Taught track #{track_id} as 'watched mug'" in
+                        b.find_element(By.ID, "message").text)
+        taught = self.server.cli_json("instances", "--category", "watched mug")["instances"]
+        self.assertTrue(1 <= len(taught) <= 3, taught)
+        self.assertEqual({(i["robot_id"], i["track"]["robot_id"], i["track"]["session"],
+                           str(i["track"]["track_id"])) for i in taught},
+                         {("console", "arm-7", "kitchen-cam", track_id)})
 
     def test_8_screenshot(self):
         if not SCREENSHOT:

@@ -605,9 +605,64 @@ TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
     EXPECT_EQ(mug["label"], "cup");
     EXPECT_DOUBLE_EQ(mug["confidence"].get<double>(), 1.0);
   }
+  // The open sessions, and this one's latest frame: as JSON, and with its
+  // points as a frame body once watched (the next frame's).
+  const json sessions = Body(http_->Get("/v1/sessions"));
+  ASSERT_EQ(sessions["sessions"].size(), 1u) << sessions.dump();
+  const json& desk = sessions["sessions"][0];
+  EXPECT_EQ(desk["session"], "desk");
+  EXPECT_EQ(desk["frames"].get<int>(), 3);
+  EXPECT_EQ(desk["frame_id"], "map");
+  const std::string robot = desk["robot_id"].get<std::string>();
+  const std::string watch =
+      absl::StrCat("/v1/sessions/frame?session=desk&robot=", robot);
+  const json latest = Body(http_->Get(watch));
+  EXPECT_EQ(latest["session"]["frames"].get<int>(), 3);
+  EXPECT_EQ(latest["latest"]["frame"].get<int>(), 2);
+  ASSERT_EQ(latest["latest"]["objects"].size(), 1u);
+  EXPECT_EQ(latest["latest"]["objects"][0]["track_id"].get<int64_t>(),
+            track_id);
+  EXPECT_TRUE(Body(http_->Get(watch + "&after_frame=2"))["latest"].is_null());
+  const httplib::Headers frame_accepted = {
+      {"Accept", "application/x-objmem-frame"}};
+  httplib::Result unwatched =
+      http_->Get(watch + "&points=true", frame_accepted);
+  ASSERT_TRUE(unwatched);
+  ASSERT_EQ(unwatched->status, 200) << unwatched->body;
+  EXPECT_EQ(unwatched->get_header_value("Content-Type"),
+            "application/x-objmem-frame");
+  ASSERT_GE(unwatched->body.size(), 24u);
+  uint32_t header[6];
+  std::memcpy(header, unwatched->body.data(), sizeof(header));
+  EXPECT_EQ(header[1], 0u);  // frame 2 came before the watch: no points
+  ASSERT_EQ(PostFile("/v1/track?session=desk&stamp=2.5&position=0,0,0&"
+                     "orientation=0,0,0,1",
+                     *scene)
+                ->status,
+            200);
+  httplib::Result watched =
+      http_->Get(watch + "&points=true&after_frame=2", frame_accepted);
+  ASSERT_TRUE(watched);
+  ASSERT_EQ(watched->status, 200) << watched->body;
+  std::memcpy(header, watched->body.data(), sizeof(header));
+  EXPECT_GT(header[1], 1000u);  // the points of frame 3
+  EXPECT_LE(header[1], 100'000u);
+  for (const auto& [query, message] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"session=nowhere", "session nowhere is not open"},
+           {"session=desk&robot=a%20b", "robot_id is 'a b'"},
+           {"session=desk&points=yes", "points is 'yes'"},
+           {"session=desk&after_frame=-1", "after_frame"},
+           {"session=desk&color=1", "query parameter 'color' is unknown"}}) {
+    httplib::Result refused = http_->Get("/v1/sessions/frame?" + query);
+    ASSERT_TRUE(refused) << query;
+    EXPECT_GE(refused->status, 400) << query;
+    EXPECT_NE(refused->body.find(message), std::string::npos)
+        << query << ": " << refused->body;
+  }
   const json corrected = Body(http_->Post(
       absl::StrCat("/v1/correct?label=mug&session=desk&views=2&track_id=",
-                   track_id),
+                   track_id, "&robot=", robot),
       "", ""));
   ASSERT_TRUE(corrected.contains("instance_ids")) << corrected.dump();
   EXPECT_GE(corrected["instance_ids"].size(), 1u);
@@ -617,9 +672,11 @@ TEST_F(HttpApiTest, TrackFramesAndCorrectATrack) {
         Body(http_->Get(absl::StrCat("/v1/instances/", id.get<int64_t>())));
     ASSERT_TRUE(instance.contains("track")) << instance.dump().substr(0, 400);
     EXPECT_EQ(instance["track"]["session"], "desk");
+    EXPECT_EQ(instance["track"]["robot_id"], instance["robot_id"]);
     EXPECT_EQ(instance["track"]["track_id"].get<int64_t>(), track_id);
     const double stamp = instance["track"]["stamp"].get<double>();
-    EXPECT_TRUE(stamp == 0 || stamp == 1 || stamp == 2) << stamp;
+    EXPECT_TRUE(stamp == 0 || stamp == 1 || stamp == 2 || stamp == 2.5)
+        << stamp;
   }
   const json cups = Body(http_->Get("/v1/instances?category=cup"));
   ASSERT_EQ(cups["instances"].size(), 1u);

@@ -268,6 +268,29 @@ class PythonClientTest(unittest.TestCase):
                 ids.append(answer.objects[0].track_id)
             self.assertEqual(len(set(ids)), 1)
             self.assertEqual(answer.objects[0].state, 2)  # TRACK_STATE_CONFIRMED
+            # Another robot watches the session: listed, its latest frame,
+            # the next frame's points once watched.
+            watcher = MemoryClient(self.address, robot_id="python-watch")
+            try:
+                listed = watcher.list_sessions("python-track")
+                self.assertEqual([(s.session, s.frames) for s in listed], [("desk", 3)])
+                latest = watcher.get_session("desk", robot_id="python-track",
+                                             include_cloud=True)
+                self.assertEqual(latest.latest.frame, 2)
+                self.assertEqual(latest.latest.objects[0].track_id, ids[0])
+                self.assertEqual(len(latest.cloud.xyz), 0)  # before the watch
+                client.track_frame("desk", stamp=2.5, **frame())
+                watched = watcher.get_session("desk", robot_id="python-track",
+                                              include_cloud=True, after_frame=2)
+                self.assertEqual(watched.latest.frame, 3)
+                self.assertEqual(len(watched.cloud.xyz), 3 * 100 * 100)
+                self.assertFalse(watcher.get_session("desk", robot_id="python-track",
+                                                     after_frame=3).HasField("latest"))
+                with self.assertRaises(ObjmemError) as raised:
+                    watcher.get_session("desk")  # its own: none
+                self.assertEqual(raised.exception.code(), grpc.StatusCode.NOT_FOUND)
+            finally:
+                watcher.close()
             # Teach the track; the next frame says it.
             taught = client.correct_track("box", "desk", ids[0], views=2)
             self.assertTrue(1 <= len(taught) <= 2)

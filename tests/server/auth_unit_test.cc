@@ -189,6 +189,7 @@ TEST(AuthenticatorTest, EveryRpcOfTheServiceNeedsItsRole) {
       {"RevokeToken", Role::kAdmin},     {"ListTokens", Role::kAdmin},
       {"ListAudit", Role::kAdmin},       {"ListReview", Role::kReader},
       {"GetReviewEntry", Role::kReader}, {"AnswerReview", Role::kTeacher},
+      {"ListSessions", Role::kReader},   {"GetSession", Role::kReader},
   };
   const google::protobuf::ServiceDescriptor* service =
       v1::TeachRequest::descriptor()->file()->FindServiceByName(

@@ -454,6 +454,7 @@ TEST_F(TrackingSessionsTest, CorrectingATrackTeachesItsViewsInOneWrite) {
   // and its own frame's stamp (the latest view first: frame 3), in
   // GetInstance with and without the cloud and in the listing.
   ASSERT_TRUE(stored.has_track());
+  EXPECT_EQ(stored.track().robot_id(), "robot");
   EXPECT_EQ(stored.track().session(), "desk");
   EXPECT_EQ(stored.track().track_id(), cup.track_id());
   EXPECT_EQ(stored.track().stamp(), 3.0);
@@ -497,6 +498,136 @@ TEST_F(TrackingSessionsTest, CorrectingATrackTeachesItsViewsInOneWrite) {
   for (int i = 1; i < 3; ++i) {
     EXPECT_EQ(next->objects(i).fused_label(), r->objects(i).fused_label());
   }
+}
+
+// Issue 43 §4: a person watches a robot's live session from another
+// robot id (the console's): the sessions listed, the latest frame as the
+// robot got it, its points once the watch began, only newer frames sent,
+// and the watched robot's track taught by the watcher.
+TEST_F(TrackingSessionsTest, AWatcherSeesARobotsLatestFrameAndTeachesItsTrack) {
+  StartServer();
+  const auto call = [this](auto method, const auto& request, auto& response,
+                           const std::string& robot = "operator") {
+    grpc::ClientContext context;
+    context.AddMetadata("x-robot-id", robot);
+    const grpc::Status status =
+        (stub_.get()->*method)(&context, request, &response);
+    return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                        status.error_message());
+  };
+  absl::StatusOr<v1::TrackFrameResponse> first =
+      Track(SyntheticFrame("desk", 0), "arm-7");
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_TRUE(Track(SyntheticFrame("other", 0), "arm-8").ok());
+
+  v1::ListSessionsRequest list;
+  v1::ListSessionsResponse listed;
+  ASSERT_TRUE(
+      call(&v1::PerceptualMemory::Stub::ListSessions, list, listed).ok());
+  ASSERT_EQ(listed.sessions_size(), 2);
+  EXPECT_EQ(listed.sessions(0).robot_id(), "arm-8");  // the latest frame first
+  list.set_robot_id("arm-7");
+  ASSERT_TRUE(
+      call(&v1::PerceptualMemory::Stub::ListSessions, list, listed).ok());
+  ASSERT_EQ(listed.sessions_size(), 1);
+  const v1::SessionInfo& info = listed.sessions(0);
+  EXPECT_EQ(info.session(), "desk");
+  EXPECT_EQ(info.frames(), 1u);
+  EXPECT_EQ(info.tracks(), 3);
+  EXPECT_EQ(info.frame_id(), "camera");
+  EXPECT_FALSE(info.streamed());
+  EXPECT_FALSE(listed.replica_id().empty());
+
+  // Its latest frame, as arm-7 was answered; no points kept before a watch.
+  v1::GetSessionRequest get;
+  get.set_robot_id("arm-7");
+  get.set_session("desk");
+  get.set_include_cloud(true);
+  v1::GetSessionResponse got;
+  ASSERT_TRUE(call(&v1::PerceptualMemory::Stub::GetSession, get, got).ok());
+  ASSERT_TRUE(got.has_latest());
+  EXPECT_EQ(got.latest().frame(), 0u);
+  ASSERT_EQ(got.latest().objects_size(), 3);
+  EXPECT_EQ(got.latest().objects(1).track_id(), first->objects(1).track_id());
+  EXPECT_EQ(got.latest().objects(1).fused_label(),
+            first->objects(1).fused_label());
+  EXPECT_FALSE(got.has_cloud());
+  // The next frame's points are kept for the watcher, every one finite.
+  absl::StatusOr<v1::TrackFrameResponse> second =
+      Track(SyntheticFrame("desk", 1), "arm-7");
+  ASSERT_TRUE(second.ok()) << second.status();
+  get.set_after_frame(0);
+  ASSERT_TRUE(call(&v1::PerceptualMemory::Stub::GetSession, get, got).ok());
+  ASSERT_TRUE(got.has_latest());
+  EXPECT_EQ(got.latest().frame(), 1u);
+  const int points = got.cloud().xyz_size() / 3;
+  EXPECT_GT(points, 1000);
+  EXPECT_LE(points, 100'000);
+  EXPECT_EQ(got.cloud().rgb().size(), 3u * points);
+  for (float v : got.cloud().xyz()) ASSERT_TRUE(std::isfinite(v));
+  // Nothing newer: the session's summary only.
+  get.set_after_frame(1);
+  ASSERT_TRUE(call(&v1::PerceptualMemory::Stub::GetSession, get, got).ok());
+  EXPECT_FALSE(got.has_latest());
+  EXPECT_FALSE(got.has_cloud());
+  EXPECT_EQ(got.info().frames(), 2u);
+
+  // The watcher teaches arm-7's track; arm-7's next frame says so, and the
+  // views' provenance names both robots.
+  const int64_t track = second->objects(0).track_id();
+  v1::CorrectRequest correct;
+  correct.set_label("mug");
+  correct.mutable_track()->set_session("desk");
+  correct.mutable_track()->set_track_id(track);
+  v1::CorrectResponse taught;
+  const absl::Status own =
+      call(&v1::PerceptualMemory::Stub::Correct, correct, taught);
+  EXPECT_EQ(own.code(), absl::StatusCode::kNotFound) << own;  // not its own
+  correct.mutable_track()->set_robot_id("arm-7");
+  ASSERT_TRUE(call(&v1::PerceptualMemory::Stub::Correct, correct, taught).ok());
+  v1::GetInstanceRequest instance;
+  instance.set_instance_id(taught.instance_id());
+  v1::Instance stored;
+  ASSERT_TRUE(
+      call(&v1::PerceptualMemory::Stub::GetInstance, instance, stored).ok());
+  EXPECT_EQ(stored.robot_id(), "operator");
+  EXPECT_EQ(stored.track().robot_id(), "arm-7");
+  EXPECT_EQ(stored.track().session(), "desk");
+  EXPECT_EQ(stored.track().track_id(), track);
+  absl::StatusOr<v1::TrackFrameResponse> third =
+      Track(SyntheticFrame("desk", 2), "arm-7");
+  ASSERT_TRUE(third.ok()) << third.status();
+  EXPECT_EQ(third->objects(0).track_id(), track);
+  EXPECT_EQ(third->objects(0).fused_label(), "mug");
+
+  // Refusals, each naming what is wrong.
+  const auto refused = [&](v1::GetSessionRequest bad, absl::StatusCode code,
+                           const std::string& text) {
+    v1::GetSessionResponse none;
+    const absl::Status status =
+        call(&v1::PerceptualMemory::Stub::GetSession, bad, none);
+    EXPECT_EQ(status.code(), code) << status;
+    EXPECT_NE(status.message().find(text), std::string::npos) << status;
+  };
+  v1::GetSessionRequest bad = get;
+  bad.set_session("nowhere");
+  refused(bad, absl::StatusCode::kNotFound, "session nowhere is not open");
+  bad = get;
+  bad.set_robot_id("arm 7");
+  refused(bad, absl::StatusCode::kInvalidArgument, "robot_id is 'arm 7'");
+  bad = get;
+  bad.set_session("no/slash");
+  refused(bad, absl::StatusCode::kInvalidArgument, "session");
+  bad = get;
+  bad.clear_robot_id();  // the caller's own: operator has none
+  refused(bad, absl::StatusCode::kNotFound, "session desk is not open");
+  list.set_robot_id("arm 7");
+  EXPECT_EQ(
+      call(&v1::PerceptualMemory::Stub::ListSessions, list, listed).code(),
+      absl::StatusCode::kInvalidArgument);
+  correct.mutable_track()->set_robot_id("arm 7");
+  EXPECT_EQ(call(&v1::PerceptualMemory::Stub::Correct, correct, taught).code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST_F(TrackingSessionsTest, ATrackWhoseViewsLeftTheCacheIsNotFound) {

@@ -221,6 +221,41 @@ TEST(TrackingSessionsThreadsTest, ConfirmedTracksLeaveOneSightingEach) {
   EXPECT_EQ(seen().size(), 4u);
 }
 
+// A session keeps its frames' points only while someone watches: from a
+// Get with include_cloud for kWatchedFor, each later frame's; after that
+// none, until the next such Get. Watching keeps the points, not the
+// session: unwatched or watched, it expires when no frame comes.
+TEST(TrackingSessionsThreadsTest, PointsAreKeptOnlyWhileWatched) {
+  World world;
+  ASSERT_TRUE(world.Track("r", "desk", 0).ok());
+  const auto points = [&](uint64_t after) -> int {
+    absl::StatusOr<v1::GetSessionResponse> got =
+        world.sessions.Get("r", "desk", true, after);
+    EXPECT_TRUE(got.ok()) << got.status();
+    return got.ok() ? got->cloud().xyz_size() / 3 : -1;
+  };
+  EXPECT_EQ(points(0), 0);  // frame 0 is not newer than 0
+  ASSERT_TRUE(world.Track("r", "desk", 1).ok());
+  EXPECT_GT(points(0), 1000);  // frame 1, after the watch began
+  world.seconds = 9;           // within kWatchedFor of that Get
+  ASSERT_TRUE(world.Track("r", "desk", 2).ok());
+  // Only a Get without the cloud now: the watch lapses.
+  EXPECT_TRUE(world.sessions.Get("r", "desk", false, 1).ok());
+  world.seconds = 9 + 11;
+  ASSERT_TRUE(world.Track("r", "desk", 3).ok());
+  absl::StatusOr<v1::GetSessionResponse> lapsed =
+      world.sessions.Get("r", "desk", false, 2);
+  ASSERT_TRUE(lapsed.ok());
+  EXPECT_EQ(lapsed->latest().frame(), 3u);
+  EXPECT_EQ(points(2), 0);  // frame 3 came after the watch lapsed
+  ASSERT_TRUE(world.Track("r", "desk", 4).ok());
+  EXPECT_GT(points(3), 1000);  // that Get watched again
+  world.seconds = 20 + 61;     // no frame for over a minute
+  EXPECT_EQ(world.sessions.Get("r", "desk", true, std::nullopt).status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_TRUE(world.sessions.List("").empty());
+}
+
 // A TrackFrame session no frame reached for --session-idle-seconds ends:
 // its tracks cannot be taught, and the next frame opens it afresh.
 TEST(TrackingSessionsThreadsTest, AnIdleSessionExpires) {

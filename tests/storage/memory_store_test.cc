@@ -264,8 +264,10 @@ TEST_P(MemoryStoreTest, ATrackViewKeepsWhereItWasSeen) {
   std::vector<Taught> taught = {MakeInstance(1, "cup", "arm-1", 3),
                                 MakeInstance(2, "mug", "arm-1", 4),
                                 MakeInstance(3, "mug", "arm-1", 5)};
-  const TrackOrigin desk{"arm-1/objmem.track", 7, 1766534400.123456789};
-  const TrackOrigin later{"arm-1/objmem.track", 7, 0.25};
+  // Taught by arm-1 from arm-2's camera.
+  const TrackOrigin desk{"arm-2", "arm-2.objmem.track", 7,
+                         1766534400.123456789};
+  const TrackOrigin later{"arm-2", "arm-2.objmem.track", 7, 0.25};
   taught[1].instance.provenance.track = desk;
   taught[2].instance.provenance.track = later;
   {
@@ -301,11 +303,13 @@ TEST_P(MemoryStoreTest, AMemoryFromBeforeTrackOriginsIsUpgraded) {
     ASSERT_TRUE(Insert(*storage.memory, old).ok());
   }
   ExecuteOnClosedStore(
+      "ALTER TABLE instances DROP COLUMN track_robot_id;"
       "ALTER TABLE instances DROP COLUMN track_session;"
       "ALTER TABLE instances DROP COLUMN track_id;"
       "ALTER TABLE instances DROP COLUMN track_stamp;"
       "PRAGMA user_version = 10;",
-      "ALTER TABLE instances DROP COLUMN track_session,"
+      "ALTER TABLE instances DROP COLUMN track_robot_id, DROP COLUMN "
+      "track_session,"
       " DROP COLUMN track_id, DROP COLUMN track_stamp;"
       "UPDATE meta SET value = '7' WHERE key = 'schema_version';");
   Storage upgraded = Open();
@@ -316,10 +320,10 @@ TEST_P(MemoryStoreTest, AMemoryFromBeforeTrackOriginsIsUpgraded) {
   EXPECT_EQ(record->label, "cup");
   EXPECT_EQ(record->provenance.track, std::nullopt);
   std::vector<Taught> taught = {MakeInstance(2, "mug", "arm-1", 3)};
-  taught[0].instance.provenance.track = TrackOrigin{"s", 1, 2.5};
+  taught[0].instance.provenance.track = TrackOrigin{"arm-2", "s", 1, 2.5};
   ASSERT_TRUE(Insert(*upgraded.memory, taught).ok());
   EXPECT_EQ(upgraded.memory->Record(taught[0].instance.id)->provenance.track,
-            (TrackOrigin{"s", 1, 2.5}));
+            (TrackOrigin{"arm-2", "s", 1, 2.5}));
 }
 
 TEST_P(MemoryStoreTest, RemovalsAreLoggedAndIdsAreNeverReused) {

@@ -39,7 +39,7 @@ TEST(MigrationTest, CopiesAnSqliteMemoryWholeIntoPostgres) {
           i % 5 ? LearningEvent::kTeach : LearningEvent::kCorrect};
       if (i % 5 == 0) {  // a track's view
         instances[i].provenance.track =
-            TrackOrigin{"desk", static_cast<int64_t>(i), 0.1 * i};
+            TrackOrigin{"arm-0", "desk", static_cast<int64_t>(i), 0.1 * i};
       }
       clouds[i].xyz = {0.1f * i, 0.2f, 0.3f};
       clouds[i].rgb = {1, 2, static_cast<uint8_t>(i)};

@@ -267,13 +267,15 @@ TEST_P(TokenStoreTest, ATokenFromBeforeLimitsHasTheServers) {
   ExecuteOnClosedStore(
       "ALTER TABLE tokens DROP COLUMN max_calls_in_flight;"
       "ALTER TABLE tokens DROP COLUMN max_millicalls_per_second;"
+      "ALTER TABLE instances DROP COLUMN track_robot_id;"
       "ALTER TABLE instances DROP COLUMN track_session;"
       "ALTER TABLE instances DROP COLUMN track_id;"
       "ALTER TABLE instances DROP COLUMN track_stamp;"
       "PRAGMA user_version = 9;",
       "ALTER TABLE tokens DROP COLUMN max_calls_in_flight,"
       " DROP COLUMN max_millicalls_per_second;"
-      "ALTER TABLE instances DROP COLUMN track_session,"
+      "ALTER TABLE instances DROP COLUMN track_robot_id, DROP COLUMN "
+      "track_session,"
       " DROP COLUMN track_id, DROP COLUMN track_stamp;"
       "UPDATE meta SET value = '6' WHERE key = 'schema_version';");
   Storage upgraded = Open();

@@ -78,6 +78,9 @@ _RPCS = {
     "TrackFrame": "call",
     # Sightings are no part of the memory's versions.
     "FindObjects": "call",
+    # Sessions live in the replica's RAM, outside the memory's versions.
+    "ListSessions": "call",
+    "GetSession": "call",
     "ListCategories": "read",
     "ListInstances": "read",
     "GetInstance": "read",
@@ -341,15 +344,34 @@ class MemoryClient:
             raise ObjmemError(error.code(), error.details()) from None
 
     def correct_track(self, label: str, session: str, track_id: int,
-                      views: Optional[int] = None) -> list:
+                      views: Optional[int] = None, robot_id: str = "") -> list:
         """Teaches a tracked object: up to `views` of its views (default:
         the server's, 5), unlike one another, stored under `label` in one
-        write; from the session's next frame the track says `label`.
-        Returns the new instances' ids."""
+        write; from the session's next frame the track says `label`. The
+        session is this client's robot's, or `robot_id`'s (a person
+        watching another robot's camera). Returns the new instances' ids."""
         request = pb.CorrectRequest(label=label.encode("utf-8"),
                                     track=pb.TrackViews(session=session, track_id=track_id,
-                                                        views=views))
+                                                        views=views, robot_id=robot_id))
         return list(self._rpc("Correct", request).instance_ids)
+
+    def list_sessions(self, robot_id: str = "") -> List[pb.SessionInfo]:
+        """The tracking sessions open on the replica this client reaches
+        (sessions live in its RAM), the latest frame first; only
+        `robot_id`'s when given."""
+        request = pb.ListSessionsRequest(robot_id=robot_id)
+        return list(self._rpc("ListSessions", request).sessions)
+
+    def get_session(self, session: str, robot_id: str = "", include_cloud: bool = False,
+                    after_frame: Optional[int] = None) -> pb.GetSessionResponse:
+        """A session's latest frame as its robot was answered (`latest`,
+        absent unless newer than `after_frame`), and with `include_cloud`
+        its points (kept from the first such call on, while asked again
+        within 10 s). The session is this client's robot's, or
+        `robot_id`'s."""
+        request = pb.GetSessionRequest(robot_id=robot_id, session=session,
+                                       include_cloud=include_cloud, after_frame=after_frame)
+        return self._rpc("GetSession", request)
 
     def find_objects(self, label: str = "", robot_id: str = "", frame: str = "",
                      since: float = 0, until: float = 0,
