@@ -256,16 +256,37 @@ void PerceptualMemoryService::DescribeThen(const v1::PointCloud& cloud,
   });
 }
 
-void PerceptualMemoryService::DescribeInTurn(const std::string& robot,
-                                             const v1::PointCloud& cloud,
-                                             Described then) {
-  fair_.Run(robot, [this, &cloud, then = std::move(then)]() mutable {
-    DescribeThen(cloud, [this, then = std::move(then)](
-                            absl::StatusOr<RecognitionCache::Entry> described) {
+void PerceptualMemoryService::InTurn(
+    const std::string& robot, std::chrono::system_clock::time_point deadline,
+    std::function<void()> work,
+    std::function<void(const absl::Status&)> expired) {
+  fair_.Run(robot, [this, deadline, work = std::move(work),
+                    expired = std::move(expired)] {
+    if (deadline <= std::chrono::system_clock::now()) {
       fair_.Done();
-      then(std::move(described));
-    });
+      expired(absl::DeadlineExceededError(
+          "the call's deadline passed while it waited its robot's turn"));
+      return;
+    }
+    work();
   });
+}
+
+void PerceptualMemoryService::DescribeInTurn(
+    const std::string& robot, const v1::PointCloud& cloud,
+    std::chrono::system_clock::time_point deadline, Described then) {
+  auto shared = std::make_shared<Described>(std::move(then));
+  InTurn(
+      robot, deadline,
+      [this, &cloud, shared] {
+        DescribeThen(
+            cloud,
+            [this, shared](absl::StatusOr<RecognitionCache::Entry> described) {
+              fair_.Done();
+              (*shared)(std::move(described));
+            });
+      },
+      [shared](const absl::Status& expired) { (*shared)(expired); });
 }
 
 template <typename Response>
@@ -428,7 +449,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Teach(
   if (absl::Status label = ValidateLabel(request->label()); !label.ok()) {
     return log->Finish(label);
   }
-  DescribeInTurn(log->robot(), request->cloud(),
+  DescribeInTurn(log->robot(), request->cloud(), context->deadline(),
                  [this, log, request,
                   response](absl::StatusOr<RecognitionCache::Entry> described) {
                    InsertView(log, request->label(), std::move(described),
@@ -451,20 +472,16 @@ void PerceptualMemoryService::RecognizeInTurn(
     v1::RecognizeResponse& response,
     std::chrono::system_clock::time_point deadline,
     std::function<void(const absl::Status&)> done) {
-  fair_.Run(robot, [this, &robot, &request, &response, deadline,
-                    done = std::move(done)] {
-    if (deadline <= std::chrono::system_clock::now()) {
-      fair_.Done();
-      done(absl::DeadlineExceededError(
-          "the call's deadline passed while it waited its robot's turn"));
-      return;
-    }
-    RecognizeAsync(robot, request, response, deadline,
-                   [this, done](const absl::Status& status) {
-                     fair_.Done();
-                     done(status);
-                   });
-  });
+  InTurn(
+      robot, deadline,
+      [this, &robot, &request, &response, deadline, done] {
+        RecognizeAsync(robot, request, response, deadline,
+                       [this, done](const absl::Status& status) {
+                         fair_.Done();
+                         done(status);
+                       });
+      },
+      done);
 }
 
 void PerceptualMemoryService::RecognizeAsync(
@@ -554,25 +571,29 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::RecognizeScene(
   const absl::StatusOr<int> checked = TopK(*request);
   if (!checked.ok()) return log->Finish(checked.status());
   const int top_k = *checked;
-  AfterVersion(context->deadline(), MinVersion(*request),
-               [this, log, request, response, top_k](absl::Status caught_up) {
-                 if (!caught_up.ok()) {
-                   log->Finish(caught_up);
-                   return;
-                 }
-                 // In its robot's turn, on the describing executor.
-                 fair_.Run(log->robot(), [this, log, request, response, top_k] {
-                   describing_.Post([this, log, request, response, top_k] {
-                     scenes_.Recognize(
-                         *request, top_k, *response,
-                         [this, log](const absl::Status& status,
-                                     std::vector<AnsweredObject>) {
-                           fair_.Done();
-                           log->Finish(status);
-                         });
-                   });
-                 });
-               });
+  const auto deadline = context->deadline();
+  AfterVersion(
+      deadline, MinVersion(*request),
+      [this, log, request, response, top_k, deadline](absl::Status caught_up) {
+        if (!caught_up.ok()) {
+          log->Finish(caught_up);
+          return;
+        }
+        // In its robot's turn, on the describing executor.
+        InTurn(
+            log->robot(), deadline,
+            [this, log, request, response, top_k] {
+              describing_.Post([this, log, request, response, top_k] {
+                scenes_.Recognize(*request, top_k, *response,
+                                  [this, log](const absl::Status& status,
+                                              std::vector<AnsweredObject>) {
+                                    fair_.Done();
+                                    log->Finish(status);
+                                  });
+              });
+            },
+            [log](const absl::Status& expired) { log->Finish(expired); });
+      });
   return log->reactor();
 }
 
@@ -646,7 +667,7 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::Correct(
       return log->reactor();
     }
     case v1::CorrectRequest::kCloud:
-      DescribeInTurn(log->robot(), request->cloud(),
+      DescribeInTurn(log->robot(), request->cloud(), context->deadline(),
                      [this, log, request, response](
                          absl::StatusOr<RecognitionCache::Entry> described) {
                        InsertView(log, request->label(), std::move(described),
@@ -710,26 +731,29 @@ void PerceptualMemoryService::TrackAsync(
     done(top_k.status());
     return;
   }
-  AfterVersion(deadline, MinVersion(request.scene()),
-               [this, robot, &request, stream, &response, top_k = *top_k,
-                done = std::move(done)](absl::Status caught_up) mutable {
-                 if (!caught_up.ok()) {
-                   done(caught_up);
-                   return;
-                 }
-                 // In its robot's turn, on the describing executor.
-                 fair_.Run(robot, [this, robot, &request, stream, &response,
-                                   top_k, done = std::move(done)]() mutable {
-                   describing_.Post([this, robot, &request, stream, &response,
-                                     top_k, done = std::move(done)] {
-                     sessions_.Track(robot, request, top_k, stream, response,
-                                     [this, done](const absl::Status& status) {
-                                       fair_.Done();
-                                       done(status);
-                                     });
-                   });
-                 });
-               });
+  AfterVersion(
+      deadline, MinVersion(request.scene()),
+      [this, robot, &request, stream, &response, top_k = *top_k, deadline,
+       done = std::move(done)](absl::Status caught_up) {
+        if (!caught_up.ok()) {
+          done(caught_up);
+          return;
+        }
+        // In its robot's turn, on the describing executor.
+        InTurn(
+            robot, deadline,
+            [this, robot, &request, stream, &response, top_k, done] {
+              describing_.Post(
+                  [this, robot, &request, stream, &response, top_k, done] {
+                    sessions_.Track(robot, request, top_k, stream, response,
+                                    [this, done](const absl::Status& status) {
+                                      fair_.Done();
+                                      done(status);
+                                    });
+                  });
+            },
+            done);
+      });
 }
 
 grpc::ServerUnaryReactor* PerceptualMemoryService::ListSessions(

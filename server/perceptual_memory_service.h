@@ -252,10 +252,18 @@ class PerceptualMemoryService final
   // GOOD, on the describing executor's for the slow descriptors.
   // `cloud` must stay valid until `then` runs.
   void DescribeThen(const v1::PointCloud& cloud, Described then);
-  // DescribeThen in `robot`'s turn (fair_): the slot is held while the view
-  // is described and freed before `then` runs (a write's durable commit
-  // holds none).
+  // Runs `work` in `robot`'s turn (fair_), which must end the turn with
+  // fair_.Done(); unless the call's deadline passed while it waited: then
+  // the turn ends at once and `expired` gets DeadlineExceeded, nothing done.
+  void InTurn(const std::string& robot,
+              std::chrono::system_clock::time_point deadline,
+              std::function<void()> work,
+              std::function<void(const absl::Status&)> expired);
+  // DescribeThen in `robot`'s turn (InTurn): the slot is held while the
+  // view is described and freed before `then` runs (a write's durable
+  // commit holds none).
   void DescribeInTurn(const std::string& robot, const v1::PointCloud& cloud,
+                      std::chrono::system_clock::time_point deadline,
                       Described then);
   // Stores a taught or corrected view as a new instance and answers its id
   // and memory version in `response` (a TeachResponse or CorrectResponse),

@@ -343,6 +343,64 @@ TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
   EXPECT_EQ(Sample(Get(port, "/metrics")->body, waiting), 0);
 }
 
+// A call whose deadline passes while it waits its robot's turn is done
+// not at all when its turn comes: a Teach, a Correct with a cloud, a scene
+// and a tracked frame behind the same robot's backlog store nothing and
+// open no session.
+TEST(ServerMetricsTest, ACallWhoseDeadlinePassedInTheQueueIsNotDone) {
+  testing::TempDir dir;
+  server::ServerOptions options = LoopbackOptions(dir);
+  options.limits.admission.recognition_slots = 1;
+  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
+  ASSERT_NE(server, nullptr);
+  const std::string address = absl::StrCat("127.0.0.1:", server->port());
+  const int port = server->http_port();
+  const PointCloud cup = SampleCloud("cup", 0);
+  ASSERT_TRUE(MemoryClient(address, "flood").Teach("cup", cup).ok());
+  std::vector<PointCloud> clouds;
+  for (const char* category : {"cup", "fork", "pepsi", "cocacola", "plate"}) {
+    clouds.push_back(SampleCloud(category, 1));
+  }
+  std::vector<const PointCloud*> views;
+  for (const PointCloud& cloud : clouds) views.push_back(&cloud);
+  absl::StatusOr<SyntheticScene> frame =
+      RenderSyntheticScene(views, SyntheticSceneOptions{});
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  constexpr int kFlood = 8;
+  std::vector<std::thread> flood;
+  for (int i = 0; i < kFlood; ++i) {
+    flood.emplace_back([&] {
+      EXPECT_TRUE(
+          MemoryClient(address, "flood").RecognizeScene(frame->cloud).ok());
+    });
+  }
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (Sample(Get(port, "/metrics")->body, "objmem_fair_queue_waiting") <
+             kFlood - 2 &&
+         std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // Behind the flood's own backlog, with 30 ms to live.
+  MemoryClient hurried(address, "flood", std::chrono::milliseconds(30));
+  EXPECT_EQ(hurried.Teach("fork", cup).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(hurried.CorrectWithCloud("plate", cup).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+  v1::TrackFrameRequest track = testing::TrackFrameOf(frame->cloud, "late", 0);
+  EXPECT_EQ(hurried.TrackFrame(track).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+  for (std::thread& t : flood) t.join();
+  // The queue drained: what waited past its deadline left nothing.
+  MemoryClient after(address, "flood");
+  absl::StatusOr<v1::GetMemoryInfoResponse> info = after.GetMemoryInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->instance_count(), 1);
+  absl::StatusOr<v1::ListSessionsResponse> sessions = after.ListSessions();
+  ASSERT_TRUE(sessions.ok());
+  EXPECT_EQ(sessions->sessions_size(), 0);
+}
+
 // A robot over its share (here a rate of one call in five seconds) is
 // refused RESOURCE_EXHAUSTED naming it and the limit, with gRPC's retry
 // push-back and HTTP's Retry-After, while other robots pass; /metrics
