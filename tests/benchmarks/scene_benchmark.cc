@@ -441,21 +441,28 @@ StreamRun RunStream(v1::PerceptualMemory::Stub& stub, const std::string& robot,
 }
 
 // One stream: p50, p90 and p99 per frame, and frames per second.
+// A stream's p50/p90/p99 and frames per second as counters; false (the
+// benchmark skipped with the error) when it failed.
+bool Report(const StreamRun& run, benchmark::State& state) {
+  if (!run.error.empty()) {
+    state.SkipWithError(run.error.c_str());
+    return false;
+  }
+  state.counters["p50_ms"] = Percentile(run.latencies_ms, 0.5);
+  state.counters["p90_ms"] = Percentile(run.latencies_ms, 0.9);
+  state.counters["p99_ms"] = Percentile(run.latencies_ms, 0.99);
+  state.counters["frames_per_s"] =
+      static_cast<double>(run.latencies_ms.size()) / run.seconds;
+  return true;
+}
+
 void BM_TrackScenes_Stream(benchmark::State& state) {
   static int sessions = 0;
   for (auto _ : state) {
     StreamRun run =
         RunStream(TheServer().client().stub(), "camera", SyntheticFrame(),
                   absl::StrCat("stream-", ++sessions), 300);
-    if (!run.error.empty()) {
-      state.SkipWithError(run.error.c_str());
-      return;
-    }
-    state.counters["p50_ms"] = Percentile(run.latencies_ms, 0.5);
-    state.counters["p90_ms"] = Percentile(run.latencies_ms, 0.9);
-    state.counters["p99_ms"] = Percentile(run.latencies_ms, 0.99);
-    state.counters["frames_per_s"] =
-        static_cast<double>(run.latencies_ms.size()) / run.seconds;
+    if (!Report(run, state)) return;
     state.counters["objects"] = run.objects;
   }
 }
@@ -492,15 +499,7 @@ void BM_TrackScenes_Watched(benchmark::State& state) {
                               SyntheticFrame(), session, 300);
     done = true;
     watcher.join();
-    if (!run.error.empty()) {
-      state.SkipWithError(run.error.c_str());
-      return;
-    }
-    state.counters["p50_ms"] = Percentile(run.latencies_ms, 0.5);
-    state.counters["p90_ms"] = Percentile(run.latencies_ms, 0.9);
-    state.counters["p99_ms"] = Percentile(run.latencies_ms, 0.99);
-    state.counters["frames_per_s"] =
-        static_cast<double>(run.latencies_ms.size()) / run.seconds;
+    if (!Report(run, state)) return;
     state.counters["watched_frames"] = watched_frames;
   }
 }

@@ -321,6 +321,33 @@ class ConsoleTest(BrowserTest):
         self.assertGreaterEqual(int(cells[5]), 5)
         self.assertGreaterEqual(float(cells[1]), 0.0)
 
+    def copies_of_the_real_frame(self, name, count):
+        """`count` files of the real table-top frame (a camera's frames of
+        a still table), or the test skipped where the dataset is absent."""
+        if not os.path.exists(SCENE):
+            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
+                self.fail(f"the real scene is required but absent: {SCENE}")
+            self.skipTest("shared/datasets/scenes is absent")
+        frames = []
+        for k in range(count):
+            frames.append(os.path.join(self.dir.name, f"{name}_{k}.pcd"))
+            with open(SCENE, "rb") as source, open(frames[-1], "wb") as copy:
+                copy.write(source.read())
+        return frames
+
+    def teach_track(self, track, label):
+        """Clicks the track's item and teaches it `label` in the panel; the
+        instances the CLI then lists under that label."""
+        track_id = track.get_attribute("data-track-id")
+        track.click()
+        self.wait.until(expected_conditions.visibility_of_element_located(
+            (By.ID, "tracks-teach-label")))
+        self.browser.find_element(By.ID, "tracks-teach-label").send_keys(label)
+        self.browser.find_element(By.ID, "tracks-teach-button").click()
+        self.wait.until(lambda b: f"Taught track #{track_id} as '{label}'" in
+                        b.find_element(By.ID, "message").text)
+        return self.server.cli_json("instances", "--category", label)["instances"]
+
     def scene_pixels(self, canvas_id, script):
         return count_pixels(self.browser, canvas_id, script)
 
@@ -376,15 +403,7 @@ class ConsoleTest(BrowserTest):
         """Issue 43 §4: frames picked together run through one session; the
         mug keeps its track id, the sightings table says where it was seen,
         and clicking its track teaches it."""
-        if not os.path.exists(SCENE):
-            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
-                self.fail(f"the real scene is required but absent: {SCENE}")
-            self.skipTest("shared/datasets/scenes is absent")
-        frames = []
-        for k in range(4):
-            frames.append(os.path.join(self.dir.name, f"frame_{k}.pcd"))
-            with open(SCENE, "rb") as source, open(frames[-1], "wb") as copy:
-                copy.write(source.read())
+        frames = self.copies_of_the_real_frame("frame", 4)
         self.open_console()
         session = self.browser.find_element(By.ID, "tracks-session")
         session.clear()
@@ -402,14 +421,7 @@ class ConsoleTest(BrowserTest):
         self.assertIn("desk-camera", row[0].get_attribute("textContent"))
         # Clicking the track teaches it; the next frame says so, and so
         # does the sightings table.
-        confirmed[0].click()
-        self.wait.until(expected_conditions.visibility_of_element_located(
-            (By.ID, "tracks-teach-label")))
-        self.browser.find_element(By.ID, "tracks-teach-label").send_keys("tracked mug")
-        self.browser.find_element(By.ID, "tracks-teach-button").click()
-        self.wait.until(lambda b: f"Taught track #{track_id} as 'tracked mug'" in
-                        b.find_element(By.ID, "message").text)
-        taught = self.server.cli_json("instances", "--category", "tracked mug")["instances"]
+        taught = self.teach_track(confirmed[0], "tracked mug")
         self.assertTrue(1 <= len(taught) <= 3, taught)  # of the track's 3 views
         self.assertTrue(all(i["event"] == "correct" for i in taught))
         # Each view's provenance says where it was seen, in the CLI's
@@ -441,15 +453,7 @@ class ConsoleTest(BrowserTest):
         """Issue 43 §4: another robot's session (its frames from the CLI, as
         arm-7) is in the watch list; watched, its next frame is drawn with
         its track, and clicking the track teaches it from the console."""
-        if not os.path.exists(SCENE):
-            if os.environ.get("OBJMEM_REQUIRE_DATASET") == "1":
-                self.fail(f"the real scene is required but absent: {SCENE}")
-            self.skipTest("shared/datasets/scenes is absent")
-        frames = []
-        for k in range(3):
-            frames.append(os.path.join(self.dir.name, f"watched_{k}.pcd"))
-            with open(SCENE, "rb") as source, open(frames[-1], "wb") as copy:
-                copy.write(source.read())
+        frames = self.copies_of_the_real_frame("watched", 3)
         self.server.cli("track", "--session", "kitchen-cam", "--robot", "arm-7", *frames[:2])
         listed = self.server.cli_json("sessions", "--of", "arm-7")["sessions"]
         self.assertEqual([(s["session"], s["frames"]) for s in listed], [("kitchen-cam", 2)])
@@ -467,14 +471,7 @@ class ConsoleTest(BrowserTest):
         self.assertIn("frame 2", self.browser.find_element(By.ID, "tracks-caption").text)
         self.assertGreater(self.scene_pixels("tracks-view", "r > 200 && g > 170 && b < 90"), 50)
         track_id = confirmed[0].get_attribute("data-track-id")
-        confirmed[0].click()
-        self.wait.until(expected_conditions.visibility_of_element_located(
-            (By.ID, "tracks-teach-label")))
-        self.browser.find_element(By.ID, "tracks-teach-label").send_keys("watched mug")
-        self.browser.find_element(By.ID, "tracks-teach-button").click()
-        self.wait.until(lambda b: f"Taught track #{track_id} as 'watched mug'" in
-                        b.find_element(By.ID, "message").text)
-        taught = self.server.cli_json("instances", "--category", "watched mug")["instances"]
+        taught = self.teach_track(confirmed[0], "watched mug")
         self.assertTrue(1 <= len(taught) <= 3, taught)
         self.assertEqual({(i["robot_id"], i["track"]["robot_id"], i["track"]["session"],
                            str(i["track"]["track_id"])) for i in taught},

@@ -270,25 +270,43 @@ TEST(ServerMetricsRenderTest, TextIsValidExpositionFormat) {
 // another robot's Recognize asked then is answered before the flood's
 // third scene ends (the robots take turns), and the teaching of a third
 // robot too.
-TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
-  testing::TempDir dir;
-  server::ServerOptions options = LoopbackOptions(dir);
-  options.limits.admission.recognition_slots = 1;
-  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
-  ASSERT_NE(server, nullptr);
-  const std::string address = absl::StrCat("127.0.0.1:", server->port());
-  const int port = server->http_port();
-  const PointCloud cup = SampleCloud("cup", 0);
-  ASSERT_TRUE(MemoryClient(address, "teacher").Teach("cup", cup).ok());
-  std::vector<const PointCloud*> views;
-  std::vector<PointCloud> clouds;
-  for (const char* category : {"cup", "fork", "pepsi", "cocacola", "plate"}) {
-    clouds.push_back(SampleCloud(category, 1));
+// A server whose fair queue has one slot, a cup taught by `teacher`, and a
+// synthetic frame of five views whose scenes keep that slot busy.
+class OneSlotTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server::ServerOptions options = LoopbackOptions(dir_);
+    options.limits.admission.recognition_slots = 1;
+    server_ = StartLoaded(options);
+    ASSERT_NE(server_, nullptr);
+    address_ = absl::StrCat("127.0.0.1:", server_->port());
+    port_ = server_->http_port();
+    ASSERT_TRUE(MemoryClient(address_, teacher_).Teach("cup", cup_).ok());
+    std::vector<PointCloud> clouds;
+    for (const char* category : {"cup", "fork", "pepsi", "cocacola", "plate"}) {
+      clouds.push_back(SampleCloud(category, 1));
+    }
+    std::vector<const PointCloud*> views;
+    for (const PointCloud& cloud : clouds) views.push_back(&cloud);
+    absl::StatusOr<SyntheticScene> frame =
+        RenderSyntheticScene(views, SyntheticSceneOptions{});
+    ASSERT_TRUE(frame.ok()) << frame.status();
+    frame_ = frame->cloud;
   }
-  for (const PointCloud& cloud : clouds) views.push_back(&cloud);
-  absl::StatusOr<SyntheticScene> frame =
-      RenderSyntheticScene(views, SyntheticSceneOptions{});
-  ASSERT_TRUE(frame.ok()) << frame.status();
+
+  testing::TempDir dir_;
+  std::unique_ptr<server::ObjmemServer> server_;
+  std::string address_;
+  int port_ = 0;
+  std::string teacher_ = "teacher";
+  const PointCloud cup_ = SampleCloud("cup", 0);
+  SceneCloud frame_;
+};
+
+TEST_F(OneSlotTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
+  const std::string& address = address_;
+  const int port = port_;
+  const PointCloud& cup = cup_;
   const std::string waiting = "objmem_fair_queue_waiting";
   EXPECT_EQ(Sample(Get(port, "/metrics")->body, waiting), 0);
   EXPECT_EQ(Sample(Get(port, "/metrics")->body, "objmem_fair_queue_slots"), 1);
@@ -304,7 +322,7 @@ TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
   for (int i = 0; i < kFlood; ++i) {
     flood.emplace_back([&, i] {
       MemoryClient client(address, "flood");
-      EXPECT_TRUE(client.RecognizeScene(frame->cloud).ok()) << i;
+      EXPECT_TRUE(client.RecognizeScene(frame_).ok()) << i;
       record("flood");
     });
   }
@@ -347,31 +365,15 @@ TEST(ServerMetricsTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
 // not at all when its turn comes: a Teach, a Correct with a cloud, a scene
 // and a tracked frame behind the same robot's backlog store nothing and
 // open no session.
-TEST(ServerMetricsTest, ACallWhoseDeadlinePassedInTheQueueIsNotDone) {
-  testing::TempDir dir;
-  server::ServerOptions options = LoopbackOptions(dir);
-  options.limits.admission.recognition_slots = 1;
-  std::unique_ptr<server::ObjmemServer> server = StartLoaded(options);
-  ASSERT_NE(server, nullptr);
-  const std::string address = absl::StrCat("127.0.0.1:", server->port());
-  const int port = server->http_port();
-  const PointCloud cup = SampleCloud("cup", 0);
-  ASSERT_TRUE(MemoryClient(address, "flood").Teach("cup", cup).ok());
-  std::vector<PointCloud> clouds;
-  for (const char* category : {"cup", "fork", "pepsi", "cocacola", "plate"}) {
-    clouds.push_back(SampleCloud(category, 1));
-  }
-  std::vector<const PointCloud*> views;
-  for (const PointCloud& cloud : clouds) views.push_back(&cloud);
-  absl::StatusOr<SyntheticScene> frame =
-      RenderSyntheticScene(views, SyntheticSceneOptions{});
-  ASSERT_TRUE(frame.ok()) << frame.status();
+TEST_F(OneSlotTest, ACallWhoseDeadlinePassedInTheQueueIsNotDone) {
+  const std::string& address = address_;
+  const int port = port_;
+  const PointCloud& cup = cup_;
   constexpr int kFlood = 8;
   std::vector<std::thread> flood;
   for (int i = 0; i < kFlood; ++i) {
     flood.emplace_back([&] {
-      EXPECT_TRUE(
-          MemoryClient(address, "flood").RecognizeScene(frame->cloud).ok());
+      EXPECT_TRUE(MemoryClient(address, "flood").RecognizeScene(frame_).ok());
     });
   }
   const auto until =
@@ -387,7 +389,7 @@ TEST(ServerMetricsTest, ACallWhoseDeadlinePassedInTheQueueIsNotDone) {
             absl::StatusCode::kDeadlineExceeded);
   EXPECT_EQ(hurried.CorrectWithCloud("plate", cup).status().code(),
             absl::StatusCode::kDeadlineExceeded);
-  v1::TrackFrameRequest track = testing::TrackFrameOf(frame->cloud, "late", 0);
+  v1::TrackFrameRequest track = testing::TrackFrameOf(frame_, "late", 0);
   EXPECT_EQ(hurried.TrackFrame(track).status().code(),
             absl::StatusCode::kDeadlineExceeded);
   for (std::thread& t : flood) t.join();
