@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 
 namespace objmem {
@@ -47,6 +48,15 @@ bool IsValidRobotId(std::string_view robot_id) {
   };
   return !robot_id.empty() && robot_id.size() <= kMaxRobotIdBytes &&
          std::all_of(robot_id.begin(), robot_id.end(), allowed);
+}
+
+absl::Status ValidateRobotId(std::string_view field,
+                             std::string_view robot_id) {
+  if (IsValidRobotId(robot_id)) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      std::string(field), " is '", absl::CHexEscape(std::string(robot_id.substr(0, 80))),
+      "'; it must be 1 to ", kMaxRobotIdBytes,
+      " characters of [A-Za-z0-9._:-]"));
 }
 
 absl::Status ValidateLabel(std::string_view label) {

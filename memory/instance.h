@@ -80,6 +80,9 @@ inline constexpr size_t kMaxLabelBytes = 128;
 // owners): 1 to kMaxRobotIdBytes characters of [A-Za-z0-9._:-].
 inline constexpr size_t kMaxRobotIdBytes = 64;
 bool IsValidRobotId(std::string_view robot_id);
+// InvalidArgument unless IsValidRobotId: "FIELD is 'ID'; it must be ..."
+// (the id's first 80 bytes, escaped).
+absl::Status ValidateRobotId(std::string_view field, std::string_view robot_id);
 
 // InvalidArgument unless the label is 1..kMaxLabelBytes bytes of valid UTF-8
 // without control characters.

@@ -152,10 +152,9 @@ absl::StatusOr<Caller> Authenticator::Authenticate(
         "metadata x-robot-id is missing; every call names its robot");
   }
   const std::string robot(it->second.data(), it->second.size());
-  if (!IsValidRobotId(robot)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("metadata x-robot-id must be 1 to ", kMaxRobotIdBytes,
-                     " characters of [A-Za-z0-9._:-]"));
+  if (absl::Status valid = ValidateRobotId("metadata x-robot-id", robot);
+      !valid.ok()) {
+    return valid;
   }
   return Caller{{robot, ""}, {}};
 }

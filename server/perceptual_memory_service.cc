@@ -21,19 +21,15 @@
 namespace objmem::server {
 namespace {
 
-absl::Status InvalidRobotId(const char* field, const std::string& given) {
-  return absl::InvalidArgumentError(
-      absl::StrCat(field, " is '", given.substr(0, 80), "'; it must be 1 to ",
-                   kMaxRobotIdBytes, " characters of [A-Za-z0-9._:-]"));
-}
-
 // A request's robot_id field naming another robot's session, or the
 // caller's own when empty.
 absl::StatusOr<std::string> RobotOrCaller(const char* field,
                                           const std::string& given,
                                           const std::string& caller) {
   if (given.empty()) return caller;
-  if (!IsValidRobotId(given)) return InvalidRobotId(field, given);
+  if (absl::Status valid = ValidateRobotId(field, given); !valid.ok()) {
+    return valid;
+  }
   return given;
 }
 
@@ -762,8 +758,11 @@ grpc::ServerUnaryReactor* PerceptualMemoryService::ListSessions(
     v1::ListSessionsResponse* response) {
   std::shared_ptr<CallLog> log = Begin(*context, ServerMetrics::kListSessions);
   if (!log->admitted()) return log->reactor();
-  if (!request->robot_id().empty() && !IsValidRobotId(request->robot_id())) {
-    return log->Finish(InvalidRobotId("robot_id", request->robot_id()));
+  if (!request->robot_id().empty()) {
+    if (absl::Status valid = ValidateRobotId("robot_id", request->robot_id());
+        !valid.ok()) {
+      return log->Finish(valid);
+    }
   }
   for (v1::SessionInfo& info : sessions_.List(request->robot_id())) {
     *response->add_sessions() = std::move(info);

@@ -63,10 +63,9 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                                          int64_t expires_unix_micros,
                                          CallLimits limits,
                                          const Requester& requester) {
-  if (!IsValidRobotId(robot_id)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("robot id must be 1 to ", kMaxRobotIdBytes,
-                     " characters of [A-Za-z0-9._:-]"));
+  if (absl::Status valid = ValidateRobotId("robot id", robot_id);
+      !valid.ok()) {
+    return valid;
   }
   const int64_t now = UnixMicros();
   if (expires_unix_micros != 0 && expires_unix_micros <= now) {

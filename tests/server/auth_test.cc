@@ -282,7 +282,8 @@ TEST(AuthTest, TokensAreManagedOnARunningServer) {
   EXPECT_EQ(
       Objmem(server, "token add --robot 'two words' --role reader", admin, out),
       1);
-  EXPECT_NE(out.find("robot id must be"), std::string::npos) << out;
+  EXPECT_NE(out.find("robot id is 'two words'; it must be"), std::string::npos)
+      << out;
   EXPECT_EQ(Objmem(server, "token revoke --robot nobody", admin, out), 1);
   EXPECT_NE(out.find("NOT_FOUND"), std::string::npos) << out;
   EXPECT_EQ(as_admin.ListTokens()->tokens_size(), 2);
