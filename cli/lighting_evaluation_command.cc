@@ -108,7 +108,8 @@ absl::StatusOr<std::vector<RecognitionOptions>> Configurations(
          {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
       for (ColorModel model :
            {ColorModel::kPerPoint, ColorModel::kMeanColor,
-            ColorModel::kHistogram, ColorModel::kUniformHistogram}) {
+            ColorModel::kHistogram, ColorModel::kUniformHistogram,
+            ColorModel::kNoiseFloorHistogram}) {
         RecognitionOptions colour = options;
         colour.color.space = space;
         colour.color.model = model;

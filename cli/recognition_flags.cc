@@ -115,8 +115,8 @@ RecognitionFlags::RecognitionFlags(CLI::App& app,
         "colour space: none, rgb, yuv or hsv");
     Add(app, color_model_, "--color-model",
         std::string(ColorModelName(defaults.color.model)),
-        "colour model: per_point (the paper's), mean_color, histogram or "
-        "uniform_histogram");
+        "colour model: per_point (the paper's), mean_color, histogram, "
+        "uniform_histogram or noise_floor_histogram");
     Add(app, color_bins_, "--color-bins", ColorBinsName(defaults.color.bins),
         "histogram bins per channel: N or NxNxN (e.g. 8x4x4)");
   }

@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "cli/evaluation_fields.h"
 #include "cli/plot_script.h"
 #include "cli/recognition_flags.h"
 #include "cli/scene_flags.h"
@@ -26,6 +27,7 @@ struct SceneArguments {
   std::vector<double> gaps = {0.05};
   bool edge = false;
   double sensor_noise = 1;
+  double camera_noise = 0;
   std::string teach_from = "views";
   int folds = 10;
   uint64_t seed = 1;
@@ -121,7 +123,7 @@ int RunScenes(const SceneArguments& args) {
     return 2;
   }
   absl::StatusOr<EvaluationDataset> dataset =
-      LoadEvaluationDataset(args.dataset);
+      LoadEvaluationDataset(args.dataset, args.camera_noise);
   if (!dataset.ok()) {
     std::cerr << "objmem-lab evaluate scenes: " << dataset.status().message()
               << "\n";
@@ -255,6 +257,7 @@ void AddSceneEvaluationCommand(CLI::App& evaluate, std::function<int()>& run) {
                   "(scenes)")
       ->capture_default_str()
       ->check(CLI::IsMember({"views", "scenes"}));
+  AddCameraNoiseOption(*cmd, args->camera_noise);
   cmd->add_option("--sensor-noise", args->sensor_noise,
                   "the rendered depth noise in Kinects (Nguyen et al. 2012's "
                   "model times this; 0: none)")

@@ -1,5 +1,5 @@
 // The colour part of a view. kPerPoint is the paper's colour constancy
-// (shared/paper, section "Proposed Approach"); kMeanColor and the two
+// (shared/paper, section "Proposed Approach"); kMeanColor and the three
 // histograms are objmem's (docs/RESULTS.md, "Beyond the paper").
 #include "recognition/color_descriptor.h"
 
@@ -74,15 +74,30 @@ int ChromaBin(double value, int n) {
       n - 1);
 }
 
-// One point's HSV histogram cell (see the header). `uniform`
-// (kUniformHistogram): hue's bins from 0°, no black or grey cells; else
-// hue's bins centred on 0° and the lowest V and S bins black and grey. The
-// quotients are taken in float: their numerators and denominators are
-// integers below 2^17, so a quotient that is not whole lies at least 1/3060
-// from the next integer, far beyond float's rounding, and the floors are
-// exact.
+// How a histogram model bins a colour's channels (see the header).
+enum class Binning { kCentred, kUniform, kNoiseFloor };
+
+Binning BinningOf(ColorModel model) {
+  switch (model) {
+    case ColorModel::kUniformHistogram:
+      return Binning::kUniform;
+    case ColorModel::kNoiseFloorHistogram:
+      return Binning::kNoiseFloor;
+    default:
+      return Binning::kCentred;
+  }
+}
+
+// One point's HSV histogram cell (see the header): kUniform's hue bins from
+// 0°, every cell its own; kNoiseFloor's the same, but neutral (H and S bin
+// 0) at chroma up to kChromaNoiseFloor; kCentred's hue bins centred on 0°
+// and the lowest V and S bins black and grey. The quotients are taken in
+// float: their numerators and denominators are integers below 2^17, so a
+// quotient that is not whole lies at least 1/3060 from the next integer, far
+// beyond float's rounding, and the floors are exact.
+template <Binning binning>
 [[gnu::always_inline]] inline int HsvCell(int r, int g, int b, int nh, int ns,
-                                          int nv, bool uniform) {
+                                          int nv) {
   const HsvParts<int> parts = HsvPartsOf(r, g, b);
   const int delta = parts.delta;
   const int v = (parts.max * nv) >> 8;
@@ -90,37 +105,51 @@ int ChromaBin(double value, int n) {
       std::min(static_cast<int>(static_cast<float>(delta * ns) /
                                 static_cast<float>(std::max(parts.max, 1))),
                ns - 1);
-  if (uniform) {
+  if constexpr (binning != Binning::kCentred) {
     const int h = static_cast<int>(static_cast<float>(nh * parts.x) /
                                    static_cast<float>(6 * std::max(delta, 1)));
-    return (h * ns + s) * nv + v;
-  }
-  int h = static_cast<int>(static_cast<float>(2 * nh * parts.x + 6 * delta) /
-                           static_cast<float>(12 * std::max(delta, 1)));
-  h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
-  // Black (lowest V bin) and grey (lowest S bin) points have no hue; a
-  // channel with one bin is not used, so it makes no point black or grey.
-  const int lit = (v > 0) | (nv == 1);
-  const int colourful = lit & ((s > 0) | (ns == 1));
-  return (h * colourful * ns + s * lit) * nv + v;
-}
-
-// Each point's cell, in loops that vectorize: one loop per binning, with
-// `uniform` a constant inside each.
-OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
-                                  const std::array<int, 3>& bins, bool uniform,
-                                  int* __restrict cells) {
-  const int nh = bins[0], ns = bins[1], nv = bins[2];
-  if (uniform) {
-    for (size_t i = 0; i < points; ++i) {
-      cells[i] = HsvCell(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], nh, ns, nv,
-                         /*uniform=*/true);
+    if constexpr (binning == Binning::kUniform) {
+      return (h * ns + s) * nv + v;
+    } else {
+      const int chromatic = delta > kChromaNoiseFloor;
+      return (h * ns + s) * chromatic * nv + v;
     }
   } else {
-    for (size_t i = 0; i < points; ++i) {
-      cells[i] = HsvCell(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], nh, ns, nv,
-                         /*uniform=*/false);
-    }
+    int h = static_cast<int>(static_cast<float>(2 * nh * parts.x + 6 * delta) /
+                             static_cast<float>(12 * std::max(delta, 1)));
+    h -= (h >= nh) * nh;  // below nh + 1/2: the bin centred on 360°
+    // Black (lowest V bin) and grey (lowest S bin) points have no hue; a
+    // channel with one bin is not used, so it makes no point black or grey.
+    const int lit = (v > 0) | (nv == 1);
+    const int colourful = lit & ((s > 0) | (ns == 1));
+    return (h * colourful * ns + s * lit) * nv + v;
+  }
+}
+
+template <Binning binning>
+[[gnu::always_inline]] inline void HsvCellsOf(const uint8_t* __restrict rgb,
+                                              size_t points,
+                                              const std::array<int, 3>& bins,
+                                              int* __restrict cells) {
+  const int nh = bins[0], ns = bins[1], nv = bins[2];
+  for (size_t i = 0; i < points; ++i) {
+    cells[i] = HsvCell<binning>(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], nh,
+                                ns, nv);
+  }
+}
+
+// Each point's cell, in loops that vectorize: one loop per binning, each
+// with its binning a constant.
+OBJMEM_CPU_DISPATCH void HsvCells(const uint8_t* __restrict rgb, size_t points,
+                                  const std::array<int, 3>& bins,
+                                  Binning binning, int* __restrict cells) {
+  switch (binning) {
+    case Binning::kCentred:
+      return HsvCellsOf<Binning::kCentred>(rgb, points, bins, cells);
+    case Binning::kUniform:
+      return HsvCellsOf<Binning::kUniform>(rgb, points, bins, cells);
+    case Binning::kNoiseFloor:
+      return HsvCellsOf<Binning::kNoiseFloor>(rgb, points, bins, cells);
   }
 }
 
@@ -135,17 +164,24 @@ OBJMEM_CPU_DISPATCH void RgbCells(const uint8_t* __restrict rgb, size_t points,
   }
 }
 
-// `uniform`: U and V binned as Y is (kUniformHistogram), else centred.
+// kCentred: U and V centred on 128; else binned as Y is, and with
+// kNoiseFloor a point of chroma up to kChromaNoiseFloor in the bins of 128.
 OBJMEM_CPU_DISPATCH void YuvCells(const uint8_t* __restrict rgb, size_t points,
-                                  const std::array<int, 3>& bins, bool uniform,
-                                  int* __restrict cells) {
+                                  const std::array<int, 3>& bins,
+                                  Binning binning, int* __restrict cells) {
   const int n0 = bins[0], n1 = bins[1], n2 = bins[2];
-  const auto chroma = uniform ? ChannelBin : ChromaBin;
+  const auto chroma = binning == Binning::kCentred ? ChromaBin : ChannelBin;
+  const int neutral = ChannelBin(128, n1) * n2 + ChannelBin(128, n2);
   for (size_t i = 0; i < points; ++i) {
-    const std::array<double, 3> yuv =
-        ToYuv(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
-    cells[i] = (ChannelBin(yuv[0], n0) * n1 + chroma(yuv[1], n1)) * n2 +
-               chroma(yuv[2], n2);
+    const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+    const std::array<double, 3> yuv = ToYuv(r, g, b);
+    const int y = ChannelBin(yuv[0], n0) * n1 * n2;
+    if (binning == Binning::kNoiseFloor &&
+        std::max({r, g, b}) - std::min({r, g, b}) <= kChromaNoiseFloor) {
+      cells[i] = y + neutral;
+    } else {
+      cells[i] = y + chroma(yuv[1], n1) * n2 + chroma(yuv[2], n2);
+    }
   }
 }
 
@@ -153,7 +189,7 @@ std::vector<float> ColorHistogram(const PointCloud& cloud,
                                   const ColorOptions& options) {
   const std::array<int, 3>& n = options.bins;
   const size_t points = cloud.size();
-  const bool uniform = options.model == ColorModel::kUniformHistogram;
+  const Binning binning = BinningOf(options.model);
   thread_local std::vector<int> cells;
   cells.resize(points);
   switch (options.space) {
@@ -161,10 +197,10 @@ std::vector<float> ColorHistogram(const PointCloud& cloud,
       RgbCells(cloud.rgb.data(), points, n, cells.data());
       break;
     case ColorSpace::kYuv:
-      YuvCells(cloud.rgb.data(), points, n, uniform, cells.data());
+      YuvCells(cloud.rgb.data(), points, n, binning, cells.data());
       break;
     case ColorSpace::kHsv:
-      HsvCells(cloud.rgb.data(), points, n, uniform, cells.data());
+      HsvCells(cloud.rgb.data(), points, n, binning, cells.data());
       break;
     case ColorSpace::kNone:
       break;
@@ -209,7 +245,8 @@ bool UsesHsvEquation(const ColorOptions& options) {
 
 bool IsColorHistogram(ColorModel model) {
   return model == ColorModel::kHistogram ||
-         model == ColorModel::kUniformHistogram;
+         model == ColorModel::kUniformHistogram ||
+         model == ColorModel::kNoiseFloorHistogram;
 }
 
 std::string_view ColorSpaceName(ColorSpace space) {
@@ -246,6 +283,8 @@ std::string_view ColorModelName(ColorModel model) {
       return "histogram";
     case ColorModel::kUniformHistogram:
       return "uniform_histogram";
+    case ColorModel::kNoiseFloorHistogram:
+      return "noise_floor_histogram";
   }
   return "?";
 }
@@ -253,13 +292,13 @@ std::string_view ColorModelName(ColorModel model) {
 absl::StatusOr<ColorModel> ParseColorModel(std::string_view name) {
   for (ColorModel model :
        {ColorModel::kPerPoint, ColorModel::kMeanColor, ColorModel::kHistogram,
-        ColorModel::kUniformHistogram}) {
+        ColorModel::kUniformHistogram, ColorModel::kNoiseFloorHistogram}) {
     if (ColorModelName(model) == name) return model;
   }
   return absl::InvalidArgumentError(
       absl::StrCat("color model '", std::string(name),
-                   "' is unknown; expected per_point, mean_color, histogram "
-                   "or uniform_histogram"));
+                   "' is unknown; expected per_point, mean_color, histogram, "
+                   "uniform_histogram or noise_floor_histogram"));
 }
 
 std::string ColorBinsName(const std::array<int, 3>& bins) {

@@ -2,8 +2,8 @@
 #define OBJMEM_RECOGNITION_COLOR_DESCRIPTOR_H_
 
 // The colour part of a view: the paper's colour constancy (per_point) and
-// three models beyond it (mean_color, histogram, uniform_histogram), each in
-// RGB, YUV or HSV.
+// four models beyond it (mean_color, histogram, uniform_histogram,
+// noise_floor_histogram), each in RGB, YUV or HSV.
 
 #include <array>
 #include <span>
@@ -75,9 +75,30 @@ enum class ColorModel {
   // Dark and unsaturated points keep the cells their values fall in, which
   // is what tells black, grey and white objects apart.
   kUniformHistogram,
+  // kUniformHistogram's cells, except for a point whose chroma, max − min of
+  // its R, G, B, is at most kChromaNoiseFloor: its hue (and its chroma) is
+  // the camera's noise, so it is neutral whatever its brightness:
+  //  - hsv: H and S bin 0 (its V bin kept: black, greys and white stay
+  //    apart);
+  //  - yuv: U's and V's bins those of the neutral 128;
+  //  - rgb: as the other histograms (RGB has no hue to drop).
+  // Where kHistogram makes every dark point black and every point of S below
+  // 1/n grey, this drops the hue only where noise could have made it: a
+  // bright point keeps the uniform model's resolution, and a near-black one
+  // (max ≤ kChromaNoiseFloor) is always neutral.
+  kNoiseFloorHistogram,
 };
 
-// kHistogram and kUniformHistogram: the models whose size is their bins'.
+// The chroma (max − min of a point's 8-bit R, G, B) below which
+// kNoiseFloorHistogram takes a point's hue for noise: about 4σ of a camera
+// with σ = 4 of 255 per channel, since the chroma of a truly neutral point
+// seen with Gaussian noise σ is the range of three samples, below 4.1σ with
+// probability 0.99. docs/RESULTS.md ("A colour model with the camera's
+// noise floor") measures it against 8 to 32.
+inline constexpr int kChromaNoiseFloor = 16;
+
+// The models whose size is their bins': kHistogram, kUniformHistogram and
+// kNoiseFloorHistogram.
 bool IsColorHistogram(ColorModel model);
 
 std::string_view ColorModelName(ColorModel model);

@@ -19,6 +19,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+# Each colour model's line style (the centred histogram solid).
+MODEL_LINES = {"per_point": ":", "mean_color": "--",
+               "uniform_histogram": "-.",
+               "noise_floor_histogram": (0, (6, 1, 1, 1, 1, 1))}
+
 def save(figure, out, name):
     figure.tight_layout()
     for extension in ("png", "svg"):
@@ -68,11 +73,11 @@ def models_vs_weight(sweep, out):
     for axis, (metric, label) in zip(axes.flat, metrics):
         for name, results in sorted(series.items()):
             model = name.split(" ")[1] if " " in name else "per_point"
-            line = {"per_point": ":", "mean_color": "--",
-                    "uniform_histogram": "-."}.get(model, "-")
+            line = MODEL_LINES.get(model, "-")
             axis.plot([r["color_weight"] for r in results],
                       [r[metric]["mean"] for r in results],
-                      styles.get(name.split(" ")[0], "k") + line, marker=".",
+                      color=styles.get(name.split(" ")[0], "k"),
+                      linestyle=line, marker=".",
                       label=name if name.count(" ") else name + " per_point")
         axis.set_xlabel("colour weight w")
         axis.set_ylabel(label)
@@ -226,10 +231,10 @@ def lighting_figures(rows, out):
         for name, points in sorted(series.items()):
             points.sort()
             model = name.split(" ")[1] if " " in name else ""
-            line = {"per_point": ":", "mean_color": "--",
-                    "uniform_histogram": "-."}.get(model, "-")
+            line = MODEL_LINES.get(model, "-")
             axis.plot([p[0] for p in points], [p[1] for p in points],
-                      styles.get(name.split(" ")[0], "k") + line, marker=".",
+                      color=styles.get(name.split(" ")[0], "k"),
+                      linestyle=line, marker=".",
                       label="shape only" if name == "none" else name)
         axis.set_xlabel({"brightness": "brightness factor k",
                          "temperature": "colour temperature t (< 0 cool, > 0 warm)",

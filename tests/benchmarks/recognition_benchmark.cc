@@ -71,7 +71,7 @@ BENCHMARK(BM_Good15)
 
 // The colour descriptor beside GOOD, on the same views: HSV in each model
 // (arg 0 per_point, 1 mean_color, 2 histogram 8, the service default, 3
-// the uniform histogram).
+// the uniform histogram, 4 the noise floor's).
 void BM_HsvColor(benchmark::State& state) {
   const std::vector<PointCloud>& views = Views();
   ColorOptions options;
@@ -85,7 +85,7 @@ void BM_HsvColor(benchmark::State& state) {
   state.SetLabel(std::string(ColorModelName(options.model)));
 }
 BENCHMARK(BM_HsvColor)
-    ->DenseRange(0, 3)
+    ->DenseRange(0, 4)
     ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", Minimum);
 

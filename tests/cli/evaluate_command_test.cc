@@ -235,8 +235,8 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
             0)
       << out;
   const nlohmann::json results = nlohmann::json::parse(out)["results"];
-  // Shape only and 3 spaces x 4 models, under 7 brightnesses and 4 noises.
-  ASSERT_EQ(results.size(), 13u * (7 + 4));
+  // Shape only and 3 spaces x 5 models, under 7 brightnesses and 4 noises.
+  ASSERT_EQ(results.size(), 16u * (7 + 4));
   std::map<std::string, double> recorded;  // per colour, k = 1 and sigma = 0
   for (const nlohmann::json& r : results) {
     const bool unchanged =
@@ -249,7 +249,7 @@ TEST(EvaluateCommandTest, LightingSweepsEveryColourModelAndPlots) {
     }
     recorded[colour] = r["accuracy"];
   }
-  EXPECT_EQ(recorded.size(), 13u);
+  EXPECT_EQ(recorded.size(), 16u);
   for (const char* extension : {".png", ".svg"}) {
     EXPECT_GT(std::filesystem::file_size(dir + "/lighting" + extension), 1000u);
   }
@@ -322,6 +322,28 @@ TEST(EvaluateCommandTest, LightingUsageErrorsNameTheProblem) {
               2)
         << flags << ": " << out;
     EXPECT_NE(out.find(message), std::string::npos) << flags << ": " << out;
+  }
+}
+
+// Issue 44 §4: every evaluation a colour model is judged by can see the
+// views through one noisy camera, and refuses a noise out of range.
+TEST(EvaluateCommandTest, EveryColourEvaluationTakesTheCamerasNoise) {
+  for (const char* evaluation : {"offline --folds 2", "open-ended --runs 1",
+                                 "scenes --scenes 1 --objects 1"}) {
+    std::string out;
+    const std::string command = std::string(OBJMEM_LAB_BINARY) + " evaluate " +
+                                evaluation + " --dataset " +
+                                testing::SampleDataDir() +
+                                " --color-space hsv --color-model "
+                                "noise_floor_histogram --json";
+    EXPECT_EQ(RunCommand(command + " --camera-noise 5 2>/dev/null", out), 0)
+        << evaluation << ": " << out;
+    EXPECT_NO_THROW(nlohmann::json::parse(out)) << evaluation << ": " << out;
+    EXPECT_NE(RunCommand(command + " --camera-noise 300 2>&1", out), 0)
+        << evaluation;
+    EXPECT_NE(out.find("--camera-noise: Value 300 not in range"),
+              std::string::npos)
+        << evaluation << ": " << out;
   }
 }
 

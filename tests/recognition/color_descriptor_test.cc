@@ -473,6 +473,129 @@ TEST(UniformHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
   }
 }
 
+// Issue 44 §4: the uniform cells, but a point whose chroma is within a
+// camera's noise is neutral.
+TEST(NoiseFloorHistogramTest, OnlyChromaWithinTheNoiseLosesItsHue) {
+  const ColorOptions floor =
+      Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram);
+  // Chroma 30 (a dark red) keeps the uniform model's cell: H bin 0, S bin 7,
+  // V bin 0; chroma 10 (a near-black red) is black, cell 0.
+  EXPECT_EQ(
+      Occupied(Describe(Repeated({{30, 0, 0}, {10, 0, 0}}, 5), floor)),
+      (std::map<int, float>{{0, 0.5f}, {(0 * 8 + 7) * 8 + 0, 0.5f}}));
+  // A bluish white of chroma 10 is white (V bin 6, H and S bin 0); one of
+  // chroma 40 keeps hue bin 5 (240°) and S bin floor(8·40/230) = 1, where
+  // the centred model's grey cell (S below 1/8) would drop it.
+  EXPECT_EQ(Occupied(Describe(
+                Repeated({{190, 190, 200}, {190, 190, 230}}, 5), floor)),
+            (std::map<int, float>{{6, 0.5f}, {(5 * 8 + 1) * 8 + 7, 0.5f}}));
+  EXPECT_EQ(Occupied(Describe(Repeated({{190, 190, 230}}, 5),
+                              Options(ColorSpace::kHsv,
+                                      ColorModel::kHistogram))),
+            (std::map<int, float>{{(5 * 8 + 1) * 8 + 7, 1}}));
+  // The edge: chroma kChromaNoiseFloor is neutral, one more is not.
+  const uint8_t lit = 100;
+  const auto at = [&](int chroma) {
+    return Occupied(Describe(
+        Repeated({{lit, lit, static_cast<uint8_t>(lit + chroma)}}, 1), floor));
+  };
+  EXPECT_EQ(at(kChromaNoiseFloor), (std::map<int, float>{{3, 1}}));
+  EXPECT_NE(at(kChromaNoiseFloor + 1), (std::map<int, float>{{3, 1}}));
+}
+
+// What the model is for: a grey seen through a camera's noise stays in its
+// grey cell, where the uniform model scatters it over every hue.
+TEST(NoiseFloorHistogramTest, ANoisyGreyStaysGrey) {
+  std::mt19937 random(11);
+  std::normal_distribution<double> noise(0, 3);
+  std::vector<uint8_t> rgb;
+  for (int i = 0; i < 2000; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      rgb.push_back(static_cast<uint8_t>(
+          std::clamp(std::lround(140 + noise(random)), 0L, 255L)));
+    }
+  }
+  const PointCloud grey = CloudOfColors(rgb);
+  // V 140 is bin 4: the grey cell (0·8 + 0)·8 + 4.
+  const Values floor =
+      Describe(grey, Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram));
+  EXPECT_EQ(Occupied(floor), (std::map<int, float>{{4, 1}}));
+  const Values uniform =
+      Describe(grey, Options(ColorSpace::kHsv, ColorModel::kUniformHistogram));
+  // S = chroma / 140 is below 1/8: S bin 0, scattered over the hue bins.
+  EXPECT_GE(Occupied(uniform).size(), 6u);
+  EXPECT_LT(uniform[4], 0.5f);
+}
+
+TEST(NoiseFloorHistogramTest, YuvNeutralBinsAndRgbAsTheOthers) {
+  // (100, 100, 84), chroma 16: neutral, U and V in the bins of 128 (4);
+  // Y = 98.2, bin 3. (100, 100, 80), chroma 20: U = 118.1, bin 3, as in the
+  // uniform model.
+  EXPECT_EQ(Occupied(Describe(CloudOfColors({100, 100, 84}),
+                              Options(ColorSpace::kYuv,
+                                      ColorModel::kNoiseFloorHistogram))),
+            (std::map<int, float>{{(3 * 8 + 4) * 8 + 4, 1}}));
+  const PointCloud tinted = CloudOfColors({100, 100, 80});
+  EXPECT_EQ(
+      Describe(tinted,
+               Options(ColorSpace::kYuv, ColorModel::kNoiseFloorHistogram)),
+      Describe(tinted,
+               Options(ColorSpace::kYuv, ColorModel::kUniformHistogram)));
+  std::mt19937 random(7);
+  std::vector<uint8_t> rgb(3 * 300);
+  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
+  const PointCloud colours = CloudOfColors(rgb);
+  EXPECT_EQ(
+      Describe(colours,
+               Options(ColorSpace::kRgb, ColorModel::kNoiseFloorHistogram)),
+      Describe(colours, Options(ColorSpace::kRgb, ColorModel::kHistogram)));
+}
+
+// Every other colour of the cube against the header's definition in double.
+TEST(NoiseFloorHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
+  std::vector<uint8_t> rgb;
+  for (int r = 0; r < 256; r += 2) {
+    for (int g = 1; g < 256; g += 2) {
+      for (int b = 0; b < 256; b += 2) {
+        rgb.insert(rgb.end(), {static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                               static_cast<uint8_t>(b)});
+      }
+    }
+  }
+  const PointCloud cube = CloudOfColors(rgb);
+  const size_t points = cube.size();
+  for (const std::array<int, 3>& n :
+       {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
+        std::array<int, 3>{7, 1, 1}}) {
+    std::vector<uint32_t> expected(n[0] * n[1] * n[2], 0);
+    for (size_t i = 0; i < points; ++i) {
+      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
+      const double max = std::max({r, g, b}), min = std::min({r, g, b});
+      const double delta = max - min;
+      const int v = static_cast<int>(std::floor(max * n[2] / 256));
+      int h = 0, s = 0;
+      if (delta > kChromaNoiseFloor) {
+        double hue = max == r   ? 60 * ((g - b) / delta)
+                     : max == g ? 60 * ((b - r) / delta + 2)
+                                : 60 * ((r - g) / delta + 4);
+        if (hue < 0) hue += 360;
+        h = static_cast<int>(std::floor(hue * n[0] / 360));
+        s = std::min(static_cast<int>(std::floor(delta / max * n[1])),
+                     n[1] - 1);
+      }
+      ++expected[(h * n[1] + s) * n[2] + v];
+    }
+    const Values histogram = Describe(
+        cube, Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram, n));
+    ASSERT_EQ(histogram.size(), expected.size());
+    for (size_t c = 0; c < expected.size(); ++c) {
+      ASSERT_EQ(histogram[c],
+                static_cast<float>(expected[c]) / static_cast<float>(points))
+          << "cell " << c << " bins " << ColorBinsName(n);
+    }
+  }
+}
+
 TEST(ColorModelTest, BinsAreCheckedAndNamed) {
   EXPECT_EQ(ColorBinsName({8, 8, 8}), "8");
   EXPECT_EQ(ColorBinsName({8, 4, 4}), "8x4x4");
@@ -516,9 +639,15 @@ TEST(ColorModelTest, BinsAreCheckedAndNamed) {
   EXPECT_EQ(ColorOptionsName(Options(ColorSpace::kHsv,
                                      ColorModel::kUniformHistogram, {8, 4, 4})),
             "hsv uniform_histogram 8x4x4");
+  EXPECT_EQ(ParseColorModel("noise_floor_histogram").value(),
+            ColorModel::kNoiseFloorHistogram);
+  EXPECT_EQ(ColorOptionsName(Options(ColorSpace::kYuv,
+                                     ColorModel::kNoiseFloorHistogram)),
+            "yuv noise_floor_histogram 8");
   const absl::Status unknown = ParseColorModel("hist").status();
   EXPECT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.message().find("uniform_histogram"), std::string::npos);
+  EXPECT_NE(unknown.message().find("uniform_histogram or noise_floor_histogram"),
+            std::string::npos);
 }
 
 TEST(ColorModelTest, HistogramsSumToOne) {
@@ -527,7 +656,8 @@ TEST(ColorModelTest, HistogramsSumToOne) {
   for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
   const PointCloud cloud = CloudOfColors(rgb);
   for (ColorModel model :
-       {ColorModel::kHistogram, ColorModel::kUniformHistogram}) {
+       {ColorModel::kHistogram, ColorModel::kUniformHistogram,
+        ColorModel::kNoiseFloorHistogram}) {
     for (ColorSpace space :
          {ColorSpace::kRgb, ColorSpace::kYuv, ColorSpace::kHsv}) {
       const Values histogram =
