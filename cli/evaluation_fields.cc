@@ -28,4 +28,14 @@ void AddCameraNoiseOption(CLI::App& command, double& camera_noise) {
       ->check(CLI::Range(0.0, 255.0));
 }
 
+void AddTeachFromOption(CLI::App& command, std::string& teach_from) {
+  command
+      .add_option("--teach-from", teach_from,
+                  "what the memories are taught: the dataset's views, or each "
+                  "view as a robot's camera sees it alone on the table "
+                  "(scenes)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"views", "scenes"}));
+}
+
 }  // namespace objmem::cli

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "recognition/recognition_options.h"
 
@@ -12,6 +13,11 @@ namespace objmem::cli {
 // camera (LoadEvaluationDataset's camera_noise), so that a noisy condition
 // is one command.
 void AddCameraNoiseOption(CLI::App& command, double& camera_noise);
+
+// --teach-from views|scenes: what a frame evaluation's memories are
+// taught, the dataset's views as they are or each as a robot's camera sees
+// it alone on the table (TeachAsSeenOnTheTable).
+void AddTeachFromOption(CLI::App& command, std::string& teach_from);
 
 // The colour fields every `objmem-lab evaluate` command writes for a
 // configuration, to its JSON and CSV alike: color_space, color_model (""

@@ -251,12 +251,7 @@ void AddSceneEvaluationCommand(CLI::App& evaluate, std::function<int()>& run) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--edge", args->edge,
                 "also a row along the table's front edge (at the last gap)");
-  cmd->add_option("--teach-from", args->teach_from,
-                  "what the memories are taught: the dataset's views, or each "
-                  "view as a robot's camera sees it alone on the table "
-                  "(scenes)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"views", "scenes"}));
+  AddTeachFromOption(*cmd, args->teach_from);
   AddCameraNoiseOption(*cmd, args->camera_noise);
   cmd->add_option("--sensor-noise", args->sensor_noise,
                   "the rendered depth noise in Kinects (Nguyen et al. 2012's "

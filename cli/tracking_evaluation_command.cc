@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "cli/evaluation_fields.h"
 #include "cli/recognition_flags.h"
 #include "cli/scene_flags.h"
 #include "cli/tracking_flags.h"
@@ -27,6 +28,7 @@ struct TrackingArguments {
   int objects = 4;
   int folds = 10;
   double pose_noise = 0;
+  std::string teach_from = "views";
   std::vector<std::string> scenarios;
   uint64_t seed = 1;
   std::unique_ptr<RecognitionFlags> recognition;
@@ -151,6 +153,7 @@ int RunTracking(const TrackingArguments& args) {
   options.objects = args.objects;
   options.folds = args.folds;
   options.pose_noise = args.pose_noise;
+  options.teach_from_scenes = args.teach_from == "scenes";
   options.seed = args.seed;
   options.segmentation = *segmentation;
   options.recognition = recognition->front();
@@ -172,6 +175,10 @@ int RunTracking(const TrackingArguments& args) {
     return 1;
   }
   if (!args.views_taught.empty()) {
+    if (options.teach_from_scenes) {
+      return usage("--teach-from scenes is for the scenarios; --views-taught "
+                   "teaches the dataset's views");
+    }
     return RunTeaching(args, options, *dataset);
   }
   absl::StatusOr<TrackingEvaluationResult> result =
@@ -192,6 +199,8 @@ int RunTracking(const TrackingArguments& args) {
                       {"objects", args.objects},
                       {"seed", args.seed},
                       {"pose_noise", args.pose_noise},
+                      {"teach_from", args.teach_from},
+                      {"not_taught", result->not_taught},
                       {"results", std::move(all)}}
                      .dump()
               << "\n";
@@ -256,6 +265,7 @@ void AddTrackingEvaluationCommand(CLI::App& evaluate,
       ->delimiter(',');
   cmd->add_option("--seed", args->seed, "seed of the folds and the frames")
       ->capture_default_str();
+  AddTeachFromOption(*cmd, args->teach_from);
   cmd->add_option("--views-taught", args->views_taught,
                   "K values (a list, e.g. 1,5): instead of the scenarios, "
                   "what teaching a track K views buys on a later sequence")

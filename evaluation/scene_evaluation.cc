@@ -31,31 +31,6 @@ std::vector<std::vector<int>> FoundIndices(const DetectedScene& detected) {
   return found;
 }
 
-// Each view as a robot's camera sees it alone on the table: its
-// description as a scene object, or none when no object holds it whole.
-absl::StatusOr<std::vector<std::optional<ObjectView>>> ViewsSeenOnTheTable(
-    const EvaluationDataset& dataset, const SceneEvaluationOptions& options) {
-  std::vector<std::optional<ObjectView>> seen(dataset.clouds.size());
-  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
-    SyntheticSceneOptions rendering = options.rendering;
-    rendering.seed = options.rendering.seed * 1'000'033 + v;
-    rendering.at_edge = false;
-    absl::StatusOr<SyntheticScene> scene =
-        RenderSyntheticScene({&dataset.clouds[v]}, rendering);
-    if (!scene.ok()) return scene.status();
-    absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-        scene->cloud, options.segmentation, options.recognition);
-    if (!detected.ok()) return detected.status();
-    const std::vector<std::vector<int>> found = FoundIndices(*detected);
-    std::vector<int> match;
-    if (MatchObjects(scene->truth, found, &match).found != 1) continue;
-    for (size_t f = 0; f < found.size(); ++f) {
-      if (match[f] == 0) seen[v] = detected->objects[f].view;
-    }
-  }
-  return seen;
-}
-
 }  // namespace
 
 DetectionCounts MatchObjects(const std::vector<std::vector<int>>& truth,
@@ -119,6 +94,34 @@ DetectionCounts MatchObjects(const std::vector<std::vector<int>>& truth,
   return counts;
 }
 
+absl::StatusOr<int> TeachAsSeenOnTheTable(
+    FoldMemories& memories, const EvaluationDataset& dataset, uint64_t seed,
+    const SensorModel& sensor, const SceneOptions& segmentation,
+    const RecognitionOptions& recognition) {
+  std::vector<std::optional<ObjectView>> seen(dataset.clouds.size());
+  for (size_t v = 0; v < dataset.clouds.size(); ++v) {
+    SyntheticSceneOptions alone;
+    alone.seed = seed * 1'000'033 + v;
+    alone.sensor = sensor;
+    absl::StatusOr<SyntheticScene> scene =
+        RenderSyntheticScene({&dataset.clouds[v]}, alone);
+    if (!scene.ok()) return scene.status();
+    absl::StatusOr<DetectedScene> detected =
+        DetectSceneObjects(scene->cloud, segmentation, recognition);
+    if (!detected.ok()) return detected.status();
+    const std::vector<std::vector<int>> found = FoundIndices(*detected);
+    std::vector<int> match;
+    if (MatchObjects(scene->truth, found, &match).found != 1) continue;
+    for (size_t f = 0; f < found.size(); ++f) {
+      if (match[f] == 0) seen[v] = detected->objects[f].view;
+    }
+  }
+  const int not_taught =
+      static_cast<int>(std::count(seen.begin(), seen.end(), std::nullopt));
+  memories.TeachFrom(std::move(seen));
+  return not_taught;
+}
+
 absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
     const EvaluationDataset& dataset, const SceneEvaluationOptions& options) {
   if (options.scenes < 1) {
@@ -137,12 +140,11 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
 
   SceneEvaluationResult result;
   if (options.teach_from_scenes) {
-    absl::StatusOr<std::vector<std::optional<ObjectView>>> seen =
-        ViewsSeenOnTheTable(dataset, options);
-    if (!seen.ok()) return seen.status();
-    result.not_taught =
-        static_cast<int>(std::count(seen->begin(), seen->end(), std::nullopt));
-    memories->TeachFrom(*std::move(seen));
+    absl::StatusOr<int> not_taught = TeachAsSeenOnTheTable(
+        *memories, dataset, options.rendering.seed, options.rendering.sensor,
+        options.segmentation, options.recognition);
+    if (!not_taught.ok()) return not_taught.status();
+    result.not_taught = *not_taught;
   }
   result.by_category.resize(dataset.teaching.categories.size());
   std::vector<double> voxels, plane, objects, describe, total;

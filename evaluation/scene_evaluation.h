@@ -8,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "evaluation/evaluation_dataset.h"
+#include "evaluation/fold_memories.h"
 #include "evaluation/synthetic_scene.h"
 #include "recognition/recognition_options.h"
 #include "scene/scene_options.h"
@@ -21,13 +22,10 @@ struct SceneEvaluationOptions {
   SyntheticSceneOptions rendering;  // gap, edge, seed, sensor
   SceneOptions segmentation;
   RecognitionOptions recognition;
-  // The memories are taught each view as a robot teaches: the view
-  // rendered alone on the table (the rendering options but the edge, its
-  // own seed),
-  // found by DetectSceneObjects under `segmentation` and described as the
-  // scenes' objects are. A view not found whole is taught nothing
-  // (SceneEvaluationResult::not_taught). Off: the dataset's views as they
-  // are.
+  // The memories are taught each view as a robot teaches
+  // (TeachAsSeenOnTheTable with the rendering's seed and sensor). A view not
+  // found whole is taught nothing (SceneEvaluationResult::not_taught). Off:
+  // the dataset's views as they are.
   bool teach_from_scenes = false;
 };
 
@@ -75,6 +73,20 @@ struct SceneEvaluationResult {
   int not_taught = 0;
   SceneStageMedians times;
 };
+
+// Teaches `memories` (before their first MemoryWithout) each of the
+// dataset's views as a robot's camera sees it alone in the middle of the
+// table (RenderSyntheticScene with `sensor` and a seed of its own, seed ·
+// 1,000,033 + its index), found by DetectSceneObjects and described as a
+// frame's objects are; a view no found object holds whole is taught
+// nothing. Returns how many were not; the error of a rendering or a
+// detection.
+absl::StatusOr<int> TeachAsSeenOnTheTable(FoldMemories& memories,
+                                          const EvaluationDataset& dataset,
+                                          uint64_t seed,
+                                          const SensorModel& sensor,
+                                          const SceneOptions& segmentation,
+                                          const RecognitionOptions& recognition);
 
 // The scene evaluation: `scenes` synthetic frames (RenderSyntheticScene) of
 // `objects` views each, drawn with the rendering seed from one fold of a

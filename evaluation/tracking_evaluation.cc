@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "evaluation/fold_memories.h"
+#include "evaluation/scene_evaluation.h"
 #include "memory/perceptual_memory.h"
 #include "recognition/object_view.h"
 #include "scene/scene_detection.h"
@@ -213,6 +214,13 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
   if (!memories.ok()) return memories.status();
 
   TrackingEvaluationResult result;
+  if (options.teach_from_scenes) {
+    absl::StatusOr<int> not_taught = TeachAsSeenOnTheTable(
+        *memories, dataset, options.seed, options.sensor, options.segmentation,
+        options.recognition);
+    if (!not_taught.ok()) return not_taught.status();
+    result.not_taught = *not_taught;
+  }
   std::vector<std::vector<TrackingMetrics>> runs(options.scenarios.size());
   std::mt19937_64 random(options.seed);
   std::normal_distribution<double> pose_noise(0, 1);

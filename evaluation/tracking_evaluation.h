@@ -51,10 +51,16 @@ struct TrackingEvaluationOptions : SequenceOptions {
   double pose_noise = 0;  // metres (>= 0): the camera positions the
                           // tracker is given, off by this σ per axis
   std::vector<TrackingScenario> scenarios = TrackingScenarios();
+  // The memories taught each view as a robot teaches
+  // (TeachAsSeenOnTheTable with the sequences' seed and sensor). Off: the
+  // dataset's views as they are.
+  bool teach_from_scenes = false;
 };
 
 struct TrackingEvaluationResult {
   TrackingMetrics all;
+  // With teach_from_scenes: the views not found whole alone on the table.
+  int not_taught = 0;
   // Per scenario that ran, in `scenarios`' order.
   std::vector<std::pair<TrackingScenario, TrackingMetrics>> by_scenario;
 };

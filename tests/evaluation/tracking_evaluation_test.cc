@@ -110,6 +110,30 @@ TEST(TrackingEvaluationTest, EveryScenarioIsTrackedAndMeasured) {
   EXPECT_EQ(again->all.fp, result->all.fp);
 }
 
+// With teach_from_scenes, the samples seen alone on the table teach the
+// memories: every sample is found whole and taught, the segmentation and so
+// the truth counted are what they were, and the same frames are answered.
+TEST(TrackingEvaluationTest, AMemoryTaughtFromScenesTracksTheSameFrames) {
+  const EvaluationDataset dataset = Samples();
+  TrackingEvaluationOptions options = Small();
+  options.scenarios = {TrackingScenario::kStill, TrackingScenario::kArc};
+  options.sequences = 2;
+  absl::StatusOr<TrackingEvaluationResult> from_views =
+      EvaluateTracking(dataset, options);
+  options.teach_from_scenes = true;
+  absl::StatusOr<TrackingEvaluationResult> from_scenes =
+      EvaluateTracking(dataset, options);
+  ASSERT_TRUE(from_views.ok()) << from_views.status();
+  ASSERT_TRUE(from_scenes.ok()) << from_scenes.status();
+  EXPECT_EQ(from_views->not_taught, 0);
+  EXPECT_EQ(from_scenes->not_taught, 0);
+  EXPECT_EQ(from_scenes->all.gt, from_views->all.gt);
+  EXPECT_EQ(from_scenes->all.frames, from_views->all.frames);
+  EXPECT_GT(from_scenes->all.matched, 0);
+  EXPECT_GE(from_scenes->all.frame_accuracy, 0);
+  EXPECT_LE(from_scenes->all.frame_accuracy, 1);
+}
+
 TEST(TrackingEvaluationTest, TheRenderersCameraPoseIsTheOneTfWouldGive) {
   const EvaluationDataset dataset = Samples();
   for (double azimuth : {0.0, -30.0, 25.0}) {
