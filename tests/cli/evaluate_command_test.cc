@@ -325,6 +325,36 @@ TEST(EvaluateCommandTest, LightingUsageErrorsNameTheProblem) {
   }
 }
 
+// Issue 43 §6: the tracking evaluation from the command line, with either
+// memory, and the one combination it refuses.
+TEST(EvaluateCommandTest, TrackingRunsWithEitherMemory) {
+  const std::string command =
+      std::string(OBJMEM_LAB_BINARY) + " evaluate tracking --dataset " +
+      testing::SampleDataDir() +
+      " --sequences 2 --frames 4 --objects 3 --folds 2 --json";
+  for (const char* memory : {"views", "scenes"}) {
+    std::string out;
+    ASSERT_EQ(RunCommand(command + " --teach-from " + memory + " 2>/dev/null",
+                         out),
+              0)
+        << memory << ": " << out;
+    const nlohmann::json result = nlohmann::json::parse(out);
+    EXPECT_EQ(result["teach_from"], memory);
+    EXPECT_EQ(result["not_taught"], 0);
+    ASSERT_FALSE(result["results"].empty());
+    EXPECT_EQ(result["results"].back()["scenario"], "all");
+    EXPECT_GT(result["results"].back()["gt"].get<int>(), 0);
+  }
+  std::string out;
+  EXPECT_EQ(RunCommand(command + " --views-taught 1 --teach-from scenes 2>&1",
+                       out),
+            2)
+      << out;
+  EXPECT_NE(out.find("--teach-from scenes is for the scenarios"),
+            std::string::npos)
+      << out;
+}
+
 // Issue 44 §4: every evaluation a colour model is judged by can see the
 // views through one noisy camera, and refuses a noise out of range.
 TEST(EvaluateCommandTest, EveryColourEvaluationTakesTheCamerasNoise) {
