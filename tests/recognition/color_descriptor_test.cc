@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <random>
 
@@ -54,6 +55,61 @@ std::map<int, float> Occupied(const Values& histogram) {
     if (histogram[c] != 0) cells[static_cast<int>(c)] = histogram[c];
   }
   return cells;
+}
+
+// `count` random colours, seeded.
+PointCloud RandomColours(unsigned seed, size_t count) {
+  std::mt19937 random(seed);
+  std::vector<uint8_t> rgb(3 * count);
+  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
+  return CloudOfColors(std::move(rgb));
+}
+
+// The textbook's hue of a colour in degrees, [0, 360), in double; 0 for a
+// grey.
+double Hue(int r, int g, int b) {
+  const double max = std::max({r, g, b});
+  const double delta = max - std::min({r, g, b});
+  if (delta == 0) return 0;
+  const double hue = max == r   ? 60 * ((g - b) / delta)
+                     : max == g ? 60 * ((b - r) / delta + 2)
+                                : 60 * ((r - g) / delta + 4);
+  return hue < 0 ? hue + 360 : hue;
+}
+
+// Every other 8-bit colour of the cube (2,097,152 of them) at once: each
+// cell of the model's histogram holds exactly as many as `cell_of` (the
+// header's definition, in double) puts there, for each of `bins`.
+void ExpectCellsOverTheCube(
+    ColorModel model, const std::vector<std::array<int, 3>>& bins,
+    const std::function<int(int, int, int, const std::array<int, 3>&)>&
+        cell_of) {
+  std::vector<uint8_t> rgb;
+  for (int r = 0; r < 256; r += 2) {
+    for (int g = 1; g < 256; g += 2) {
+      for (int b = 0; b < 256; b += 2) {
+        rgb.insert(rgb.end(), {static_cast<uint8_t>(r), static_cast<uint8_t>(g),
+                               static_cast<uint8_t>(b)});
+      }
+    }
+  }
+  const PointCloud cube = CloudOfColors(rgb);
+  const size_t points = cube.size();
+  for (const std::array<int, 3>& n : bins) {
+    std::vector<uint32_t> expected(n[0] * n[1] * n[2], 0);
+    for (size_t i = 0; i < points; ++i) {
+      ++expected[cell_of(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2], n)];
+    }
+    const Values histogram =
+        Describe(cube, Options(ColorSpace::kHsv, model, n));
+    ASSERT_EQ(histogram.size(), expected.size());
+    for (size_t c = 0; c < expected.size(); ++c) {
+      ASSERT_EQ(histogram[c],
+                static_cast<float>(expected[c]) / static_cast<float>(points))
+          << ColorModelName(model) << " cell " << c << " bins "
+          << ColorBinsName(n);
+    }
+  }
 }
 
 TEST(PerPointTest, RgbIsTheNormalizedMean) {
@@ -343,10 +399,7 @@ TEST(ColorModelTest, HsvHistogramCellsMatchTheirDefinitionAcrossTheCube) {
                          n[1] - 1);
           }
           if (lit && (s > 0 || (n[1] == 1 && delta > 0))) {
-            double hue = max == r   ? 60 * ((g - b) / delta)
-                         : max == g ? 60 * ((b - r) / delta + 2)
-                                    : 60 * ((r - g) / delta + 4);
-            if (hue < 0) hue += 360;
+            const double hue = Hue(r, g, b);
             const double width = 360.0 / n[0];
             h = static_cast<int>(std::floor((hue + width / 2) / width)) % n[0];
           }
@@ -414,67 +467,37 @@ TEST(UniformHistogramTest, YuvChromaBinsStartAtZero) {
   EXPECT_EQ(Occupied(Describe(
                 cloud, Options(ColorSpace::kYuv, ColorModel::kHistogram))),
             (std::map<int, float>{{(3 * 8 + 4) * 8 + 4, 1}}));
-  // RGB's bins were uniform already: the same values.
-  std::mt19937 random(7);
-  std::vector<uint8_t> rgb(3 * 300);
-  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
-  const PointCloud colours = CloudOfColors(rgb);
-  EXPECT_EQ(
-      Describe(colours,
-               Options(ColorSpace::kRgb, ColorModel::kUniformHistogram)),
-      Describe(colours, Options(ColorSpace::kRgb, ColorModel::kHistogram)));
 }
 
-// Every other 8-bit colour of the cube (2,097,152 of them) at once: each
-// cell holds exactly as many as the header's definition, in double, puts
-// there.
+// RGB's bins are uniform in every histogram model, and it has no hue to
+// drop: the three are the same values there.
+TEST(ColorModelTest, RgbHistogramsAreOneModel) {
+  const PointCloud colours = RandomColours(7, 300);
+  const Values centred =
+      Describe(colours, Options(ColorSpace::kRgb, ColorModel::kHistogram));
+  for (ColorModel model :
+       {ColorModel::kUniformHistogram, ColorModel::kNoiseFloorHistogram}) {
+    EXPECT_EQ(Describe(colours, Options(ColorSpace::kRgb, model)), centred)
+        << ColorModelName(model);
+  }
+}
+
 TEST(UniformHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
-  std::vector<uint8_t> rgb;
-  for (int r = 0; r < 256; r += 2) {
-    for (int g = 1; g < 256; g += 2) {
-      for (int b = 0; b < 256; b += 2) {
-        rgb.insert(rgb.end(), {static_cast<uint8_t>(r), static_cast<uint8_t>(g),
-                               static_cast<uint8_t>(b)});
-      }
-    }
-  }
-  const PointCloud cube = CloudOfColors(rgb);
-  const size_t points = cube.size();
-  for (const std::array<int, 3>& n :
-       {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
-        std::array<int, 3>{32, 32, 4}, std::array<int, 3>{7, 1, 1}}) {
-    std::vector<uint32_t> expected(n[0] * n[1] * n[2], 0);
-    for (size_t i = 0; i < points; ++i) {
-      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-      const double max = std::max({r, g, b}), min = std::min({r, g, b});
-      const double delta = max - min;
-      double hue = 0;
-      if (delta > 0) {
-        hue = max == r   ? 60 * ((g - b) / delta)
-              : max == g ? 60 * ((b - r) / delta + 2)
-                         : 60 * ((r - g) / delta + 4);
-        if (hue < 0) hue += 360;
-      }
-      const double saturation = max > 0 ? delta / max : 0;
-      const int h = static_cast<int>(std::floor(hue * n[0] / 360));
-      const int s =
-          std::min(static_cast<int>(std::floor(saturation * n[1])), n[1] - 1);
-      const int v = static_cast<int>(std::floor(max * n[2] / 256));
-      ++expected[(h * n[1] + s) * n[2] + v];
-    }
-    const Values histogram = Describe(
-        cube, Options(ColorSpace::kHsv, ColorModel::kUniformHistogram, n));
-    ASSERT_EQ(histogram.size(), expected.size());
-    for (size_t c = 0; c < expected.size(); ++c) {
-      ASSERT_EQ(histogram[c],
-                static_cast<float>(expected[c]) / static_cast<float>(points))
-          << "cell " << c << " bins " << ColorBinsName(n);
-    }
-  }
+  ExpectCellsOverTheCube(
+      ColorModel::kUniformHistogram,
+      {{8, 8, 8}, {12, 5, 3}, {32, 32, 4}, {7, 1, 1}},
+      [](int r, int g, int b, const std::array<int, 3>& n) {
+        const double max = std::max({r, g, b});
+        const double delta = max - std::min({r, g, b});
+        const double saturation = max > 0 ? delta / max : 0;
+        const int h = static_cast<int>(std::floor(Hue(r, g, b) * n[0] / 360));
+        const int s =
+            std::min(static_cast<int>(std::floor(saturation * n[1])), n[1] - 1);
+        const int v = static_cast<int>(std::floor(max * n[2] / 256));
+        return (h * n[1] + s) * n[2] + v;
+      });
 }
 
-// Issue 44 §4: the uniform cells, but a point whose chroma is within a
-// camera's noise is neutral.
 TEST(NoiseFloorHistogramTest, OnlyChromaWithinTheNoiseLosesItsHue) {
   const ColorOptions floor =
       Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram);
@@ -527,7 +550,7 @@ TEST(NoiseFloorHistogramTest, ANoisyGreyStaysGrey) {
   EXPECT_LT(uniform[4], 0.5f);
 }
 
-TEST(NoiseFloorHistogramTest, YuvNeutralBinsAndRgbAsTheOthers) {
+TEST(NoiseFloorHistogramTest, YuvNeutralPointsTakeTheBinsOf128) {
   // (100, 100, 84), chroma 16: neutral, U and V in the bins of 128 (4);
   // Y = 98.2, bin 3. (100, 100, 80), chroma 20: U = 118.1, bin 3, as in the
   // uniform model.
@@ -541,59 +564,21 @@ TEST(NoiseFloorHistogramTest, YuvNeutralBinsAndRgbAsTheOthers) {
                Options(ColorSpace::kYuv, ColorModel::kNoiseFloorHistogram)),
       Describe(tinted,
                Options(ColorSpace::kYuv, ColorModel::kUniformHistogram)));
-  std::mt19937 random(7);
-  std::vector<uint8_t> rgb(3 * 300);
-  for (uint8_t& c : rgb) c = static_cast<uint8_t>(random() % 256);
-  const PointCloud colours = CloudOfColors(rgb);
-  EXPECT_EQ(
-      Describe(colours,
-               Options(ColorSpace::kRgb, ColorModel::kNoiseFloorHistogram)),
-      Describe(colours, Options(ColorSpace::kRgb, ColorModel::kHistogram)));
 }
 
-// Every other colour of the cube against the header's definition in double.
 TEST(NoiseFloorHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
-  std::vector<uint8_t> rgb;
-  for (int r = 0; r < 256; r += 2) {
-    for (int g = 1; g < 256; g += 2) {
-      for (int b = 0; b < 256; b += 2) {
-        rgb.insert(rgb.end(), {static_cast<uint8_t>(r), static_cast<uint8_t>(g),
-                               static_cast<uint8_t>(b)});
-      }
-    }
-  }
-  const PointCloud cube = CloudOfColors(rgb);
-  const size_t points = cube.size();
-  for (const std::array<int, 3>& n :
-       {std::array<int, 3>{8, 8, 8}, std::array<int, 3>{12, 5, 3},
-        std::array<int, 3>{7, 1, 1}}) {
-    std::vector<uint32_t> expected(n[0] * n[1] * n[2], 0);
-    for (size_t i = 0; i < points; ++i) {
-      const int r = rgb[3 * i], g = rgb[3 * i + 1], b = rgb[3 * i + 2];
-      const double max = std::max({r, g, b}), min = std::min({r, g, b});
-      const double delta = max - min;
-      const int v = static_cast<int>(std::floor(max * n[2] / 256));
-      int h = 0, s = 0;
-      if (delta > kChromaNoiseFloor) {
-        double hue = max == r   ? 60 * ((g - b) / delta)
-                     : max == g ? 60 * ((b - r) / delta + 2)
-                                : 60 * ((r - g) / delta + 4);
-        if (hue < 0) hue += 360;
-        h = static_cast<int>(std::floor(hue * n[0] / 360));
-        s = std::min(static_cast<int>(std::floor(delta / max * n[1])),
-                     n[1] - 1);
-      }
-      ++expected[(h * n[1] + s) * n[2] + v];
-    }
-    const Values histogram = Describe(
-        cube, Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram, n));
-    ASSERT_EQ(histogram.size(), expected.size());
-    for (size_t c = 0; c < expected.size(); ++c) {
-      ASSERT_EQ(histogram[c],
-                static_cast<float>(expected[c]) / static_cast<float>(points))
-          << "cell " << c << " bins " << ColorBinsName(n);
-    }
-  }
+  ExpectCellsOverTheCube(
+      ColorModel::kNoiseFloorHistogram, {{8, 8, 8}, {12, 5, 3}, {7, 1, 1}},
+      [](int r, int g, int b, const std::array<int, 3>& n) {
+        const double max = std::max({r, g, b});
+        const double delta = max - std::min({r, g, b});
+        const int v = static_cast<int>(std::floor(max * n[2] / 256));
+        if (delta <= kChromaNoiseFloor) return v;  // neutral: H, S bin 0
+        const int h = static_cast<int>(std::floor(Hue(r, g, b) * n[0] / 360));
+        const int s =
+            std::min(static_cast<int>(std::floor(delta / max * n[1])), n[1] - 1);
+        return (h * n[1] + s) * n[2] + v;
+      });
 }
 
 TEST(ColorModelTest, BinsAreCheckedAndNamed) {
