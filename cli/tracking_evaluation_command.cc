@@ -176,8 +176,9 @@ int RunTracking(const TrackingArguments& args) {
   }
   if (!args.views_taught.empty()) {
     if (options.teach_from_scenes) {
-      return usage("--teach-from scenes is for the scenarios; --views-taught "
-                   "teaches the dataset's views");
+      return usage(
+          "--teach-from scenes is for the scenarios; --views-taught "
+          "teaches the dataset's views");
     }
     return RunTeaching(args, options, *dataset);
   }

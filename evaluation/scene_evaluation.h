@@ -81,12 +81,10 @@ struct SceneEvaluationResult {
 // frame's objects are; a view no found object holds whole is taught
 // nothing. Returns how many were not; the error of a rendering or a
 // detection.
-absl::StatusOr<int> TeachAsSeenOnTheTable(FoldMemories& memories,
-                                          const EvaluationDataset& dataset,
-                                          uint64_t seed,
-                                          const SensorModel& sensor,
-                                          const SceneOptions& segmentation,
-                                          const RecognitionOptions& recognition);
+absl::StatusOr<int> TeachAsSeenOnTheTable(
+    FoldMemories& memories, const EvaluationDataset& dataset, uint64_t seed,
+    const SensorModel& sensor, const SceneOptions& segmentation,
+    const RecognitionOptions& recognition);
 
 // The scene evaluation: `scenes` synthetic frames (RenderSyntheticScene) of
 // `objects` views each, drawn with the rendering seed from one fold of a

@@ -215,9 +215,9 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
 
   TrackingEvaluationResult result;
   if (options.teach_from_scenes) {
-    absl::StatusOr<int> not_taught = TeachAsSeenOnTheTable(
-        *memories, dataset, options.seed, options.sensor, options.segmentation,
-        options.recognition);
+    absl::StatusOr<int> not_taught =
+        TeachAsSeenOnTheTable(*memories, dataset, options.seed, options.sensor,
+                              options.segmentation, options.recognition);
     if (!not_taught.ok()) return not_taught.status();
     result.not_taught = *not_taught;
   }

@@ -53,10 +53,11 @@ bool IsValidRobotId(std::string_view robot_id) {
 absl::Status ValidateRobotId(std::string_view field,
                              std::string_view robot_id) {
   if (IsValidRobotId(robot_id)) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat(
-      std::string(field), " is '", absl::CHexEscape(std::string(robot_id.substr(0, 80))),
-      "'; it must be 1 to ", kMaxRobotIdBytes,
-      " characters of [A-Za-z0-9._:-]"));
+  return absl::InvalidArgumentError(
+      absl::StrCat(std::string(field), " is '",
+                   absl::CHexEscape(std::string(robot_id.substr(0, 80))),
+                   "'; it must be 1 to ", kMaxRobotIdBytes,
+                   " characters of [A-Za-z0-9._:-]"));
 }
 
 absl::Status ValidateLabel(std::string_view label) {

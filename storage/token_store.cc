@@ -63,8 +63,7 @@ absl::StatusOr<NewToken> TokenStore::Add(std::string_view robot_id,
                                          int64_t expires_unix_micros,
                                          CallLimits limits,
                                          const Requester& requester) {
-  if (absl::Status valid = ValidateRobotId("robot id", robot_id);
-      !valid.ok()) {
+  if (absl::Status valid = ValidateRobotId("robot id", robot_id); !valid.ok()) {
     return valid;
   }
   const int64_t now = UnixMicros();

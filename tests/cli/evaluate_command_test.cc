@@ -334,9 +334,9 @@ TEST(EvaluateCommandTest, TrackingRunsWithEitherMemory) {
       " --sequences 2 --frames 4 --objects 3 --folds 2 --json";
   for (const char* memory : {"views", "scenes"}) {
     std::string out;
-    ASSERT_EQ(RunCommand(command + " --teach-from " + memory + " 2>/dev/null",
-                         out),
-              0)
+    ASSERT_EQ(
+        RunCommand(command + " --teach-from " + memory + " 2>/dev/null", out),
+        0)
         << memory << ": " << out;
     const nlohmann::json result = nlohmann::json::parse(out);
     EXPECT_EQ(result["teach_from"], memory);
@@ -346,9 +346,9 @@ TEST(EvaluateCommandTest, TrackingRunsWithEitherMemory) {
     EXPECT_GT(result["results"].back()["gt"].get<int>(), 0);
   }
   std::string out;
-  EXPECT_EQ(RunCommand(command + " --views-taught 1 --teach-from scenes 2>&1",
-                       out),
-            2)
+  EXPECT_EQ(
+      RunCommand(command + " --views-taught 1 --teach-from scenes 2>&1", out),
+      2)
       << out;
   EXPECT_NE(out.find("--teach-from scenes is for the scenarios"),
             std::string::npos)

@@ -503,19 +503,18 @@ TEST(NoiseFloorHistogramTest, OnlyChromaWithinTheNoiseLosesItsHue) {
       Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram);
   // Chroma 30 (a dark red) keeps the uniform model's cell: H bin 0, S bin 7,
   // V bin 0; chroma 10 (a near-black red) is black, cell 0.
-  EXPECT_EQ(
-      Occupied(Describe(Repeated({{30, 0, 0}, {10, 0, 0}}, 5), floor)),
-      (std::map<int, float>{{0, 0.5f}, {(0 * 8 + 7) * 8 + 0, 0.5f}}));
+  EXPECT_EQ(Occupied(Describe(Repeated({{30, 0, 0}, {10, 0, 0}}, 5), floor)),
+            (std::map<int, float>{{0, 0.5f}, {(0 * 8 + 7) * 8 + 0, 0.5f}}));
   // A bluish white of chroma 10 is white (V bin 6, H and S bin 0); one of
   // chroma 40 keeps hue bin 5 (240°) and S bin floor(8·40/230) = 1, where
   // the centred model's grey cell (S below 1/8) would drop it.
-  EXPECT_EQ(Occupied(Describe(
-                Repeated({{190, 190, 200}, {190, 190, 230}}, 5), floor)),
+  EXPECT_EQ(Occupied(Describe(Repeated({{190, 190, 200}, {190, 190, 230}}, 5),
+                              floor)),
             (std::map<int, float>{{6, 0.5f}, {(5 * 8 + 1) * 8 + 7, 0.5f}}));
-  EXPECT_EQ(Occupied(Describe(Repeated({{190, 190, 230}}, 5),
-                              Options(ColorSpace::kHsv,
-                                      ColorModel::kHistogram))),
-            (std::map<int, float>{{(5 * 8 + 1) * 8 + 7, 1}}));
+  EXPECT_EQ(
+      Occupied(Describe(Repeated({{190, 190, 230}}, 5),
+                        Options(ColorSpace::kHsv, ColorModel::kHistogram))),
+      (std::map<int, float>{{(5 * 8 + 1) * 8 + 7, 1}}));
   // The edge: chroma kChromaNoiseFloor is neutral, one more is not.
   const uint8_t lit = 100;
   const auto at = [&](int chroma) {
@@ -540,8 +539,8 @@ TEST(NoiseFloorHistogramTest, ANoisyGreyStaysGrey) {
   }
   const PointCloud grey = CloudOfColors(rgb);
   // V 140 is bin 4: the grey cell (0·8 + 0)·8 + 4.
-  const Values floor =
-      Describe(grey, Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram));
+  const Values floor = Describe(
+      grey, Options(ColorSpace::kHsv, ColorModel::kNoiseFloorHistogram));
   EXPECT_EQ(Occupied(floor), (std::map<int, float>{{4, 1}}));
   const Values uniform =
       Describe(grey, Options(ColorSpace::kHsv, ColorModel::kUniformHistogram));
@@ -554,16 +553,15 @@ TEST(NoiseFloorHistogramTest, YuvNeutralPointsTakeTheBinsOf128) {
   // (100, 100, 84), chroma 16: neutral, U and V in the bins of 128 (4);
   // Y = 98.2, bin 3. (100, 100, 80), chroma 20: U = 118.1, bin 3, as in the
   // uniform model.
-  EXPECT_EQ(Occupied(Describe(CloudOfColors({100, 100, 84}),
-                              Options(ColorSpace::kYuv,
-                                      ColorModel::kNoiseFloorHistogram))),
+  EXPECT_EQ(Occupied(Describe(
+                CloudOfColors({100, 100, 84}),
+                Options(ColorSpace::kYuv, ColorModel::kNoiseFloorHistogram))),
             (std::map<int, float>{{(3 * 8 + 4) * 8 + 4, 1}}));
   const PointCloud tinted = CloudOfColors({100, 100, 80});
-  EXPECT_EQ(
-      Describe(tinted,
-               Options(ColorSpace::kYuv, ColorModel::kNoiseFloorHistogram)),
-      Describe(tinted,
-               Options(ColorSpace::kYuv, ColorModel::kUniformHistogram)));
+  EXPECT_EQ(Describe(tinted, Options(ColorSpace::kYuv,
+                                     ColorModel::kNoiseFloorHistogram)),
+            Describe(tinted,
+                     Options(ColorSpace::kYuv, ColorModel::kUniformHistogram)));
 }
 
 TEST(NoiseFloorHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
@@ -575,8 +573,8 @@ TEST(NoiseFloorHistogramTest, HsvCellsMatchTheirDefinitionOverTheCube) {
         const int v = static_cast<int>(std::floor(max * n[2] / 256));
         if (delta <= kChromaNoiseFloor) return v;  // neutral: H, S bin 0
         const int h = static_cast<int>(std::floor(Hue(r, g, b) * n[0] / 360));
-        const int s =
-            std::min(static_cast<int>(std::floor(delta / max * n[1])), n[1] - 1);
+        const int s = std::min(static_cast<int>(std::floor(delta / max * n[1])),
+                               n[1] - 1);
         return (h * n[1] + s) * n[2] + v;
       });
 }
@@ -626,13 +624,14 @@ TEST(ColorModelTest, BinsAreCheckedAndNamed) {
             "hsv uniform_histogram 8x4x4");
   EXPECT_EQ(ParseColorModel("noise_floor_histogram").value(),
             ColorModel::kNoiseFloorHistogram);
-  EXPECT_EQ(ColorOptionsName(Options(ColorSpace::kYuv,
-                                     ColorModel::kNoiseFloorHistogram)),
+  EXPECT_EQ(ColorOptionsName(
+                Options(ColorSpace::kYuv, ColorModel::kNoiseFloorHistogram)),
             "yuv noise_floor_histogram 8");
   const absl::Status unknown = ParseColorModel("hist").status();
   EXPECT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.message().find("uniform_histogram or noise_floor_histogram"),
-            std::string::npos);
+  EXPECT_NE(
+      unknown.message().find("uniform_histogram or noise_floor_histogram"),
+      std::string::npos);
 }
 
 TEST(ColorModelTest, HistogramsSumToOne) {
