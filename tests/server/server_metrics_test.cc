@@ -378,20 +378,40 @@ TEST_F(OneSlotTest, ACallWhoseDeadlinePassedInTheQueueIsNotDone) {
   }
   const auto until =
       std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (Sample(Get(port, "/metrics")->body, "objmem_fair_queue_waiting") <
-             kFlood - 2 &&
+  // The frames reach the server one after another (4.9 MB each on the
+  // robot's one connection): wait for three of them queued behind the one
+  // described.
+  double waiting = 0;
+  while ((waiting = Sample(Get(port, "/metrics")->body,
+                           "objmem_fair_queue_waiting")) < 3 &&
          std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  // Behind the flood's own backlog, with 30 ms to live.
-  MemoryClient hurried(address, "flood", std::chrono::milliseconds(30));
-  EXPECT_EQ(hurried.Teach("fork", cup).status().code(),
-            absl::StatusCode::kDeadlineExceeded);
-  EXPECT_EQ(hurried.CorrectWithCloud("plate", cup).status().code(),
-            absl::StatusCode::kDeadlineExceeded);
-  v1::TrackFrameRequest track = testing::TrackFrameOf(frame_, "late", 0);
-  EXPECT_EQ(hurried.TrackFrame(track).status().code(),
-            absl::StatusCode::kDeadlineExceeded);
+  if (waiting < 3) {
+    for (std::thread& t : flood) t.join();
+    FAIL() << "the flood's scenes never queued";
+  }
+  // Behind the flood's own backlog (three scenes or more, 10 ms or more
+  // each), all three at once, with 20 ms to live: they reach the server
+  // (between the frames still on the wire) before it, and their turn comes
+  // after it.
+  MemoryClient hurried(address, "flood", std::chrono::milliseconds(20));
+  std::vector<std::thread> late;
+  late.emplace_back([&] {
+    EXPECT_EQ(hurried.Teach("fork", cup).status().code(),
+              absl::StatusCode::kDeadlineExceeded);
+  });
+  late.emplace_back([&] {
+    EXPECT_EQ(hurried.CorrectWithCloud("plate", cup).status().code(),
+              absl::StatusCode::kDeadlineExceeded);
+  });
+  late.emplace_back([&] {
+    const v1::TrackFrameRequest track =
+        testing::TrackFrameOf(frame_, "late", 0);
+    EXPECT_EQ(hurried.TrackFrame(track).status().code(),
+              absl::StatusCode::kDeadlineExceeded);
+  });
+  for (std::thread& t : late) t.join();
   for (std::thread& t : flood) t.join();
   // The queue drained: what waited past its deadline left nothing.
   MemoryClient after(address, "flood");
