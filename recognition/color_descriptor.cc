@@ -77,15 +77,19 @@ int ChromaBin(double value, int n) {
 // How a histogram model bins a colour's channels (see the header).
 enum class Binning { kCentred, kUniform, kNoiseFloor };
 
+// A histogram model's binning (the other models bin nothing).
 Binning BinningOf(ColorModel model) {
   switch (model) {
     case ColorModel::kUniformHistogram:
       return Binning::kUniform;
     case ColorModel::kNoiseFloorHistogram:
       return Binning::kNoiseFloor;
-    default:
+    case ColorModel::kHistogram:
+    case ColorModel::kPerPoint:
+    case ColorModel::kMeanColor:
       return Binning::kCentred;
   }
+  return Binning::kCentred;
 }
 
 // One point's HSV histogram cell (see the header): kUniform's hue bins from

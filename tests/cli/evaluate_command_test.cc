@@ -368,7 +368,8 @@ TEST(EvaluateCommandTest, EveryColourEvaluationTakesTheCamerasNoise) {
                                 "noise_floor_histogram --json";
     EXPECT_EQ(RunCommand(command + " --camera-noise 5 2>/dev/null", out), 0)
         << evaluation << ": " << out;
-    EXPECT_NO_THROW(nlohmann::json::parse(out)) << evaluation << ": " << out;
+    EXPECT_FALSE(nlohmann::json::parse(out, nullptr, false).is_discarded())
+        << evaluation << ": " << out;
     EXPECT_NE(RunCommand(command + " --camera-noise 300 2>&1", out), 0)
         << evaluation;
     EXPECT_NE(out.find("--camera-noise: Value 300 not in range"),
