@@ -252,9 +252,14 @@ class BridgeTest(unittest.TestCase):
                   cls.recognitions.subscriber.get_num_connections(),
                   cls.errors.subscriber.get_num_connections()) == 0:
             if time.monotonic() > deadline:
-                with open(os.path.join(cls.dir.name, "bridge.log")) as log:
-                    raise AssertionError("the bridge never connected:\n" + log.read()[-3000:])
+                raise AssertionError("the bridge never connected:\n" + cls.bridge_log())
             time.sleep(0.1)
+
+    @classmethod
+    def bridge_log(cls):
+        """The bridge's log, last 3,000 characters: what a failed wait shows."""
+        with open(os.path.join(cls.dir.name, "bridge.log")) as log:
+            return log.read()[-3000:]
 
     @classmethod
     def tearDownClass(cls):
@@ -317,8 +322,12 @@ class BridgeTest(unittest.TestCase):
     def test_3_a_cloud_without_x_is_an_error_and_the_node_goes_on(self):
         stamp = rospy.Time.now()
         self.clouds.publish(cloud_message(sample("cup", 1), stamp=stamp, drop="x"))
-        error = as_json(self.errors.wait_for(
-            lambda m: as_json(m).get("stamp") == {"secs": stamp.secs, "nsecs": stamp.nsecs}))
+        try:
+            error = as_json(self.errors.wait_for(
+                lambda m: as_json(m).get("stamp") == {"secs": stamp.secs, "nsecs": stamp.nsecs}))
+        except AssertionError as missing:  # seen twice under a loaded CI: say what the node did
+            raise AssertionError("%s; errors seen: %s; the bridge's log:\n%s" % (
+                missing, [m.data for m in self.errors.messages], self.bridge_log()))
         self.assertEqual(error["code"], "INVALID_ARGUMENT")
         self.assertIn("no field 'x'", error["message"])
         self.labels.publish(String(data="not json"))
