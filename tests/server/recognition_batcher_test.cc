@@ -164,13 +164,16 @@ TEST(RecognitionBatcherTest, StoppingAnswersEverythingQueued) {
   const ObjectView view{RandomHistogram(rng), {}};
   std::atomic<int> answered{0};
   {
-    RecognitionBatcher batcher(*memory, {.max_batch = 2, .max_on_callers = 0});
-    // The first answer holds the batcher's thread, so the rest queue.
+    // The first answer holds the batcher's thread, so the rest queue. The
+    // promises outlive the batcher: its thread may still be inside the first
+    // answer when the block ends and the batcher is destroyed.
     std::promise<void> started, release;
+    std::shared_future<void> released = release.get_future().share();
+    RecognitionBatcher batcher(*memory, {.max_batch = 2, .max_on_callers = 0});
     batcher.Recognize(view, 1, [&](absl::StatusOr<RecognitionResult> r) {
       answered += r.ok() && r->known;
       started.set_value();
-      release.get_future().wait();
+      released.wait();
     });
     started.get_future().wait();
     for (int i = 0; i < 50; ++i) {
