@@ -625,7 +625,8 @@ absl::StatusOr<v1::RecognizeSceneRequest> SceneRequest(
           ParseNumbers(query, name, 3, "three numbers X,Y,Z");
       if (!up.ok()) return up.status();
       options["up"] = {{"x", (**up)[0]}, {"y", (**up)[1]}, {"z", (**up)[2]}};
-    } else if (name == "table_aligned_frame") {
+    } else if (fields.field(f)->cpp_type() ==
+               google::protobuf::FieldDescriptor::CPPTYPE_BOOL) {
       bool on = false;
       if (absl::Status ok = ParseBool(query, name, on); !ok.ok()) return ok;
       options[name] = on;
