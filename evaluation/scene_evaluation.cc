@@ -162,9 +162,14 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
         RenderSyntheticScene(placed, rendering);
     if (!scene.ok()) return scene.status();
 
+    absl::StatusOr<PerceptualMemory*> memory = memories->MemoryWithout(fold);
+    if (!memory.ok()) return memory.status();
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-        scene->cloud, options.segmentation, options.recognition);
+        scene->cloud, options.segmentation, options.recognition,
+        [&](const DetectedObject& object) {
+          return (*memory)->NearestDistance(object.view);
+        });
     if (!detected.ok()) return detected.status();
     total.push_back(std::chrono::duration<double, std::milli>(
                         std::chrono::steady_clock::now() - start)
@@ -186,8 +191,6 @@ absl::StatusOr<SceneEvaluationResult> EvaluateScenes(
     sum.merged += counts.merged;
     sum.spurious += counts.spurious;
 
-    absl::StatusOr<PerceptualMemory*> memory = memories->MemoryWithout(fold);
-    if (!memory.ok()) return memory.status();
     for (int v : in_fold) ++result.by_category[labels[v]].truth;
     for (size_t f = 0; f < found.size(); ++f) {
       if (match[f] < 0) continue;

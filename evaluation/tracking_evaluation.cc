@@ -117,7 +117,7 @@ FrameLayout Layout(TrackingScenario scenario, int objects, int frame,
 }
 
 // A layout's frame rendered by `sensor` with `seed`, then segmented and
-// described as RecognizeScene does.
+// described as RecognizeScene does (`memory` judging split_touching's cuts).
 struct RenderedFrame {
   SyntheticScene scene;
   DetectedScene detected;
@@ -125,7 +125,8 @@ struct RenderedFrame {
 
 absl::StatusOr<RenderedFrame> RenderAndDetect(
     const std::vector<const PointCloud*>& placed, const FrameLayout& layout,
-    uint64_t seed, const SequenceOptions& options) {
+    uint64_t seed, const SequenceOptions& options,
+    const PerceptualMemory& memory) {
   SyntheticSceneOptions rendering;
   rendering.positions = layout.positions;
   rendering.camera_azimuth_degrees = layout.azimuth;
@@ -137,7 +138,10 @@ absl::StatusOr<RenderedFrame> RenderAndDetect(
       RenderSyntheticScene(placed, rendering);
   if (!scene.ok()) return scene.status();
   absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
-      scene->cloud, options.segmentation, options.recognition);
+      scene->cloud, options.segmentation, options.recognition,
+      [&](const DetectedObject& object) {
+        return memory.NearestDistance(object.view);
+      });
   if (!detected.ok()) return detected.status();
   return RenderedFrame{*std::move(scene), *std::move(detected)};
 }
@@ -249,7 +253,7 @@ absl::StatusOr<TrackingEvaluationResult> EvaluateTracking(
         placed.push_back(&dataset.clouds[in_fold[k]]);
       absl::StatusOr<RenderedFrame> rendered = RenderAndDetect(
           placed, layout, (options.seed * 1'000'003 + s) * 1'000'003 + f,
-          options);
+          options, **memory);
       if (!rendered.ok()) return rendered.status();
       const SyntheticScene& scene = rendered->scene;
       DetectedScene& detected = rendered->detected;
@@ -324,7 +328,7 @@ absl::StatusOr<TeachingFrame> RenderTeachingFrame(
     PerceptualMemory& memory, int frame,
     std::map<std::string, ObjectView>* kept) {
   absl::StatusOr<RenderedFrame> rendered =
-      RenderAndDetect(placed, layout, seed, options);
+      RenderAndDetect(placed, layout, seed, options, memory);
   if (!rendered.ok()) return rendered.status();
   const std::vector<int>& truth_points = rendered->scene.truth[0];
   const std::set<int> truth(truth_points.begin(), truth_points.end());

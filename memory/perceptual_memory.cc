@@ -560,6 +560,14 @@ absl::StatusOr<RecognitionResult> PerceptualMemory::Recognize(
   return std::move(RecognizeBatch({&query, 1}, stats).front());
 }
 
+absl::StatusOr<std::optional<float>> PerceptualMemory::NearestDistance(
+    const ObjectView& view) const {
+  absl::StatusOr<RecognitionResult> nearest = Recognize(view, 1);
+  if (!nearest.ok()) return nearest.status();
+  if (nearest->neighbours.empty()) return std::nullopt;
+  return nearest->neighbours.front().distance;
+}
+
 std::vector<absl::StatusOr<RecognitionResult>> PerceptualMemory::RecognizeBatch(
     std::span<const RecognitionQuery> queries, SearchStats* stats) const {
   std::vector<absl::StatusOr<RecognitionResult>> results(

@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -188,6 +189,11 @@ class PerceptualMemory {
       const ObjectView& view, int top_k = kDefaultNeighbours,
       const SearchParameters& parameters = {},
       SearchStats* stats = nullptr) const;
+
+  // The distance to the instance nearest `view` (Recognize's first
+  // neighbour), nullopt when the memory has none; Recognize's errors.
+  absl::StatusOr<std::optional<float>> NearestDistance(
+      const ObjectView& view) const;
 
   // Recognize for each query, answered together, the queries spread over
   // the cores, each searched on one thread. Each result is what Recognize

@@ -1,6 +1,8 @@
 #ifndef OBJMEM_SCENE_SCENE_DETECTION_H_
 #define OBJMEM_SCENE_SCENE_DETECTION_H_
 
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -30,11 +32,20 @@ struct DetectedScene {
   // `objects` below (same order).
   TableTopSegmentation segmentation;
   std::vector<DetectedObject> objects;
+  // Objects cut into their parts (split_touching): each counts once here,
+  // its parts each in `objects`.
+  int objects_split = 0;
   // Objects whose description failed (no reference frame: their points on
   // one line), left out of `objects`.
   int objects_not_described = 0;
   double describe_ms = 0;
 };
+
+// How near a memory knows an object found (its view): the distance to its
+// nearest instance (the memory's distance function), or nullopt when it
+// knows none; or the search's error.
+using NearestDistance =
+    std::function<absl::StatusOr<std::optional<float>>(const DetectedObject&)>;
 
 // The paper's Object Detection and Object Representation for a whole
 // frame: SegmentTableTop, then each object's points described under
@@ -43,14 +54,20 @@ struct DetectedScene {
 // frame), and its geometry from GOOD's reference frame (the memory's GOOD
 // options, or the defaults for another descriptor).
 //
+// With options.split_touching and `nearest`, an object the segmentation
+// proposes parts for is replaced by its parts (in its place, described
+// alike) when `nearest` puts every part strictly nearer than the whole;
+// without `nearest`, proposals are never taken. Its error is the call's.
+//
 // An object that cannot be described (its points on one line) is counted
 // in objects_not_described, not an error: the rest of the frame is still
 // answered. InvalidArgument naming the field for invalid options or a malformed
 // scene, and when the memory describes colour and the scene has none.
-// Thread-safe; runs on the calling thread.
+// Thread-safe; runs on the calling thread (`nearest` too).
 absl::StatusOr<DetectedScene> DetectSceneObjects(
     const SceneCloud& scene, const SceneOptions& options,
-    const RecognitionOptions& recognition);
+    const RecognitionOptions& recognition,
+    const NearestDistance& nearest = nullptr);
 
 }  // namespace objmem
 

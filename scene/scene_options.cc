@@ -56,6 +56,10 @@ const SceneOptionField kFields[] = {
     {"table_aligned_frame", Kind::kSwitch, nullptr, nullptr,
      &SceneOptions::table_aligned_frame, 0, false, 0, "",
      "the paper's constraint: GOOD's Z axis along the table's normal"},
+    {"split_touching", Kind::kSwitch, nullptr, nullptr,
+     &SceneOptions::split_touching, 0, false, 0, "",
+     "cut objects that touch where their surfaces meet in a concave crease "
+     "(LCCP), kept where the memory knows each part better than the whole"},
 };
 
 // A field's own limits, as the table gives them.

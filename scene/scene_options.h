@@ -88,6 +88,18 @@ struct SceneOptions {
   // Recognize of its points would describe it (docs/RESULTS.md, "Scenes",
   // has the evidence for this default).
   bool table_aligned_frame = false;
+  // Objects that touch are one Euclidean cluster. With this on, each
+  // cluster is also cut where two convex surfaces meet in a concave crease
+  // (PCL's supervoxels and LCCP), and the memory decides which parts stand
+  // alone (DetectSceneObjects): a cup cut from the bottle it touches is a
+  // cup the memory knows, a bowl cut into its inside and outside is two
+  // pieces it knows worse than the bowl. It finds 82–89 % of touching
+  // objects where the Euclidean path finds 14–32 %, and cuts nothing that
+  // stands 3–5 cm apart; off by default for its cost, 2–5 ms a frame per
+  // object and 17 ms per carton (a VGA frame with 5 objects goes from 22 to
+  // 34 ms through the server, over the 33 ms budget). docs/RESULTS.md,
+  // "Touching objects", has the evidence; BENCHMARKS.md the cost.
+  bool split_touching = false;
 
   bool operator==(const SceneOptions&) const = default;
 };

@@ -14,16 +14,20 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/lccp_segmentation.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/segmentation/supervoxel_clustering.h>
 #include <pcl/surface/convex_hull.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 
@@ -487,6 +491,143 @@ std::vector<Cluster> ClustersOnPlane(const PclScene& scene,
   return clusters;
 }
 
+// LCCP's supervoxels and its concavity test, as docs/RESULTS.md ("Touching
+// objects") measured them: voxels of 8 mm seeded every 3 cm see the crease
+// where two objects meet (1 cm voxels' normals blur it, 5 cm seeds leave
+// fragments); shape alone (colour importance 0, since a stereo camera's
+// colours are a projected texture, and colour cut labelled cans); a
+// junction concave by more than 15° separates, and one convex only through
+// a single neighbour (extended convexity, k = 1) does too, so that cuts are
+// proposed freely: the memory decides which stand (DetectSceneObjects);
+// segments of fewer than 3 supervoxels join their neighbour.
+constexpr float kSupervoxelResolution = 0.008f;
+constexpr float kSupervoxelSeed = 0.03f;
+constexpr float kConcavityToleranceDegrees = 15;
+constexpr uint32_t kConvexityNeighbours = 1;
+constexpr uint32_t kMinSegmentSupervoxels = 3;
+
+// The parts LCCP cuts an object (its input points, ascending) into: two or
+// more, each of at least min_object_voxels voxels (a smaller segment joins
+// the largest segment next to it), their points the object's, and which
+// of them touch (LCCP's segment adjacency); none when it is one convex
+// whole.
+ObjectParts ConvexParts(const Cloud& cloud, const Voxels& voxels,
+                        const std::vector<int>& points,
+                        const SceneOptions& options) {
+  using Point = pcl::PointXYZ;
+  pcl::PointCloud<Point>::Ptr object(new pcl::PointCloud<Point>);
+  object->reserve(points.size());
+  for (int i : points) object->push_back(cloud[i]);
+  pcl::SupervoxelClustering<Point> supervoxels(kSupervoxelResolution,
+                                               kSupervoxelSeed);
+  supervoxels.setUseSingleCameraTransform(false);
+  supervoxels.setColorImportance(0);
+  supervoxels.setSpatialImportance(1);
+  supervoxels.setNormalImportance(4);
+  supervoxels.setInputCloud(object);
+  std::map<uint32_t, pcl::Supervoxel<Point>::Ptr> clusters;
+  supervoxels.extract(clusters);
+  if (clusters.size() < 2) return {};
+  std::multimap<uint32_t, uint32_t> adjacency;
+  supervoxels.getSupervoxelAdjacency(adjacency);
+  pcl::LCCPSegmentation<Point> lccp;
+  lccp.setConcavityToleranceThreshold(kConcavityToleranceDegrees);
+  lccp.setSanityCheck(true);
+  lccp.setSmoothnessCheck(true, kSupervoxelResolution, kSupervoxelSeed);
+  lccp.setKFactor(kConvexityNeighbours);
+  lccp.setMinSegmentSize(kMinSegmentSupervoxels);
+  lccp.setInputSupervoxels(clusters, adjacency);
+  lccp.segment();
+  pcl::PointCloud<pcl::PointXYZL>::Ptr labelled = supervoxels.getLabeledCloud();
+  lccp.relabelCloud(*labelled);
+  std::map<uint32_t, std::set<uint32_t>> neighbours;
+  lccp.getSegmentAdjacencyMap(neighbours);
+
+  // Each segment's points and voxels; a point no supervoxel took (label 0)
+  // stays with the largest segment.
+  std::map<uint32_t, std::vector<int>> segments;
+  for (size_t k = 0; k < points.size(); ++k) {
+    segments[(*labelled)[k].label].push_back(points[k]);
+  }
+  const auto voxel_count = [&](const std::vector<int>& part) {
+    std::vector<int> in;
+    in.reserve(part.size());
+    for (int i : part) in.push_back(voxels.grid.getCentroidIndex(cloud[i]));
+    std::sort(in.begin(), in.end());
+    return std::unique(in.begin(), in.end()) - in.begin();
+  };
+  std::map<uint32_t, int64_t> size;
+  for (const auto& [label, part] : segments) {
+    if (label != 0) size[label] = voxel_count(part);
+  }
+  if (size.size() < 2) return {};
+  const auto largest_of = [&](const auto& labels) {
+    uint32_t best = 0;
+    for (uint32_t label : labels) {
+      if (size.contains(label) && (best == 0 || size[label] > size[best])) {
+        best = label;
+      }
+    }
+    return best;
+  };
+  std::vector<uint32_t> all;
+  for (const auto& [label, voxels_in] : size) all.push_back(label);
+  // Segments below the size limit join, smallest first, the largest
+  // segment next to them (or the largest of all when none is).
+  std::vector<uint32_t> by_size = all;
+  std::sort(by_size.begin(), by_size.end(),
+            [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
+  std::map<uint32_t, uint32_t> joined_to;
+  const auto root = [&](uint32_t label) {
+    while (joined_to.contains(label)) label = joined_to[label];
+    return label;
+  };
+  for (uint32_t label : by_size) {
+    if (size[label] >= options.min_object_voxels) continue;
+    std::set<uint32_t> next;
+    for (uint32_t n : neighbours[label]) {
+      if (root(n) != label) next.insert(root(n));
+    }
+    std::vector<uint32_t> others;
+    for (uint32_t l : all) {
+      if (root(l) == l && l != label) others.push_back(l);
+    }
+    const uint32_t into = next.empty() ? largest_of(others) : largest_of(next);
+    if (into == 0) break;
+    joined_to[label] = into;
+    size[into] += size[label];
+  }
+  std::map<uint32_t, std::vector<int>> parts;
+  uint32_t largest = 0;
+  for (uint32_t label : all) {
+    if (root(label) == label && (largest == 0 || size[label] > size[largest])) {
+      largest = label;
+    }
+  }
+  for (auto& [label, part] : segments) {
+    const uint32_t into = label == 0 ? largest : root(label);
+    std::vector<int>& to = parts[into];
+    to.insert(to.end(), part.begin(), part.end());
+  }
+  if (parts.size() < 2) return {};
+  ObjectParts result;
+  std::map<uint32_t, int> number;
+  for (auto& [label, part] : parts) {
+    std::sort(part.begin(), part.end());
+    number[label] = static_cast<int>(result.points.size());
+    result.points.push_back(std::move(part));
+  }
+  std::set<std::pair<int, int>> adjacent;
+  for (const auto& [label, next] : neighbours) {
+    for (uint32_t n : next) {
+      const int a = number[root(label)], b = number[root(n)];
+      if (a != b) adjacent.insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  result.adjacent.assign(adjacent.begin(), adjacent.end());
+  return result;
+}
+
 // The plane as the result reports it.
 SupportPlane SupportOf(const PlaneCandidate& plane, const Cloud& hull) {
   SupportPlane support;
@@ -537,6 +678,15 @@ TableTopSegmentation Segment(const PclScene& scene,
       continue;
     }
     on_plane.objects = std::move(kept.objects);
+    if (options.split_touching) {
+      on_plane.parts = Timed(times.objects, [&] {
+        std::vector<ObjectParts> parts;
+        for (const std::vector<int>& object : on_plane.objects) {
+          parts.push_back(ConvexParts(*scene.cloud, *voxels, object, options));
+        }
+        return parts;
+      });
+    }
     on_plane.times = times;
     return on_plane;
   }

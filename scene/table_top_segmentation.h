@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -53,6 +54,15 @@ struct SceneStageTimes {
   double objects = 0;  // the prism above it and the clusters in it
 };
 
+// An object cut where two convex surfaces meet in a concave crease: two or
+// more parts (none when it is one convex whole), each of at least
+// min_object_voxels voxels and ascending, together the object's points;
+// and the pairs of parts that touch (a < b, each pair once).
+struct ObjectParts {
+  std::vector<std::vector<int>> points;
+  std::vector<std::pair<int, int>> adjacent;
+};
+
 // A scene cut into its table and the objects on it.
 struct TableTopSegmentation {
   // Set when a support plane was found.
@@ -64,6 +74,11 @@ struct TableTopSegmentation {
   // objects nearest the sensor first (by centroid distance), at most
   // max_objects of them.
   std::vector<std::vector<int>> objects;
+  // With split_touching, for each object (in `objects`' order) the parts
+  // LCCP cuts it into where its surface is concave; no parts for an object
+  // that is one convex whole. Proposals: DetectSceneObjects decides which
+  // of them stand alone. Empty without split_touching.
+  std::vector<ObjectParts> parts;
   // Clusters on the table beyond max_objects (not in `objects`).
   int objects_not_recognized = 0;
   // Clusters dropped for their size: fewer than min_object_voxels, more
@@ -81,7 +96,9 @@ struct TableTopSegmentation {
 // the table's HeightNoise from its voxels; ExtractPolygonalPrismData for
 // the voxels between the band's floor and max_height above the hull (the
 // floor at each voxel's range: min_height_sigmas × sigma(range) clamped
-// to [min_height, min_height_cap]); EuclideanClusterExtraction of those. Each
+// to [min_height, min_height_cap]); EuclideanClusterExtraction of those
+// (with split_touching, each cluster's SupervoxelClustering and
+// LCCPSegmentation proposing its parts). Each
 // object keeps every input point of its voxels that lies in the band at its
 // range. Organized and unorganized frames take this one path: on a real 640 ×
 // 480 frame it is ten times faster than PCL's organized pipeline

@@ -20,7 +20,9 @@ void SceneRecognizer::Recognize(const v1::RecognizeSceneRequest& request,
   }
   absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
       *scene, SceneOptionsFromProto(request.options(), defaults_),
-      memory_.options());
+      memory_.options(), [this](const DetectedObject& object) {
+        return memory_.NearestDistance(object.view);
+      });
   if (!detected.ok()) {
     done(detected.status(), {});
     return;

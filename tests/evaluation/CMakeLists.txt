@@ -3,7 +3,8 @@ objmem_test(simulated_teacher_test simulated_teacher_test.cc objmem_evaluation
 target_sources(simulated_teacher_test PRIVATE review_evaluation_test.cc)
 objmem_test(cross_validation_test cross_validation_test.cc objmem_evaluation)
 objmem_test(lighting_test lighting_test.cc objmem_evaluation)
-objmem_test(scene_evaluation_test scene_evaluation_test.cc objmem_evaluation)
+objmem_test(scene_evaluation_test scene_evaluation_test.cc objmem_evaluation
+  objmem_cloud_io)
 objmem_test(tracking_metrics_test tracking_metrics_test.cc objmem_evaluation)
 objmem_test(tracking_evaluation_test tracking_evaluation_test.cc SHIPPED_CHECKS
   objmem_evaluation)

@@ -5,12 +5,19 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <vector>
 
+#include "cloud_io/cloud_io.h"
+#include "evaluation/evaluation_dataset.h"
 #include "evaluation/fold_memories.h"
+#include "memory/perceptual_memory.h"
+#include "recognition/object_view.h"
 #include "recognition/recognition_options.h"
+#include "scene/scene_detection.h"
+#include "scene/table_top_segmentation.h"
 #include "tests/test_data.h"
 
 namespace objmem {
@@ -165,6 +172,82 @@ TEST(SceneEvaluationTest, AMemoryTaughtFromScenesSeesTheSameScenes) {
   EXPECT_EQ(from_scenes->detection.merged, from_views->detection.merged);
   EXPECT_EQ(from_scenes->recognized, from_views->recognized);
   EXPECT_GT(from_scenes->recognized, 0);
+}
+
+// split_touching on touching objects (no gap), the committed samples: the
+// memory's judgement of LCCP's parts finds more of them whole and merges
+// fewer than the Euclidean path; five centimetres apart, it cuts nothing
+// (every object found, as without).
+TEST(SceneEvaluationTest, SplitTouchingFindsTouchingObjectsApart) {
+  absl::StatusOr<EvaluationDataset> dataset =
+      LoadEvaluationDataset(testing::SampleDataDir());
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  SceneEvaluationOptions options;
+  options.scenes = 6;
+  options.objects = 3;
+  options.folds = 2;
+  options.recognition = ServiceDefaultRecognitionOptions();
+  const auto evaluate = [&](double gap, bool split) {
+    options.rendering.gap = gap;
+    options.segmentation.split_touching = split;
+    absl::StatusOr<SceneEvaluationResult> result =
+        EvaluateScenes(*dataset, options);
+    EXPECT_TRUE(result.ok()) << result.status();
+    return result.ok() ? result->detection : DetectionCounts{};
+  };
+  const DetectionCounts touching = evaluate(0, false);
+  const DetectionCounts cut = evaluate(0, true);
+  EXPECT_GT(touching.merged, 0);
+  EXPECT_LT(cut.merged, touching.merged);
+  EXPECT_GT(cut.found, touching.found);
+  const DetectionCounts apart = evaluate(0.05, true);
+  EXPECT_EQ(apart.found, apart.truth);
+  EXPECT_EQ(apart.split, 0);
+  EXPECT_EQ(apart.spurious, 0);
+}
+
+// The real frame's mug beside a memory of the whole restaurant set: LCCP
+// cuts it (handle and body), and the memory knows the mug better than its
+// parts, so one object stands.
+TEST(SceneEvaluationTest, TheRealMugStaysWholeBesideARealMemory) {
+  OBJMEM_REQUIRE_DATASET(root);
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  absl::StatusOr<EvaluationDataset> dataset = LoadEvaluationDataset(*root);
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  const RecognitionOptions recognition = ServiceDefaultRecognitionOptions();
+  absl::StatusOr<std::unique_ptr<PerceptualMemory>> memory =
+      PerceptualMemory::Create(recognition);
+  ASSERT_TRUE(memory.ok());
+  (*memory)->BeginBulkInsert();
+  for (size_t v = 0; v < dataset->clouds.size(); ++v) {
+    absl::StatusOr<ObjectView> view =
+        DescribePreparedCloud(dataset->clouds[v], recognition);
+    ASSERT_TRUE(view.ok()) << view.status();
+    ASSERT_TRUE(
+        (*memory)
+            ->Teach(dataset->teaching
+                        .categories[dataset->teaching.category_of_view[v]],
+                    *std::move(view), Provenance{})
+            .ok());
+  }
+  (*memory)->EndBulkInsert();
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  SceneOptions split;
+  split.split_touching = true;
+  absl::StatusOr<TableTopSegmentation> proposed =
+      SegmentTableTop(*scene, split);
+  ASSERT_TRUE(proposed.ok());
+  ASSERT_EQ(proposed->parts.size(), 1u);
+  ASSERT_GE(proposed->parts[0].points.size(), 2u);
+  absl::StatusOr<DetectedScene> detected = DetectSceneObjects(
+      *scene, split, recognition, [&](const DetectedObject& object) {
+        return (*memory)->NearestDistance(object.view);
+      });
+  ASSERT_TRUE(detected.ok()) << detected.status();
+  EXPECT_EQ(detected->objects_split, 0);
+  ASSERT_EQ(detected->objects.size(), 1u);
+  EXPECT_EQ(detected->objects[0].indices, proposed->objects[0]);
 }
 
 // RenderSyntheticScene's refusals, each naming the field and its limit.

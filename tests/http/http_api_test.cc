@@ -486,6 +486,17 @@ TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
   EXPECT_EQ(mug["point_indices"].size(), mug["point_count"].get<size_t>());
   EXPECT_EQ(mug["box"]["orientation"].size(), 4u);
   EXPECT_FALSE(mug["recognition_id"].get<std::string>().empty());
+  // With split_touching (a switch in the query), the memory judges the
+  // mug's parts: whatever stands, together it is the mug's points.
+  const json cut = Body(PostFile(
+      "/v1/recognize-scene?split_touching=true&include_points=true", *scene));
+  ASSERT_TRUE(cut.contains("objects")) << cut.dump().substr(0, 400);
+  ASSERT_GE(cut["objects"].size(), 1u);
+  size_t cut_points = 0;
+  for (const json& object : cut["objects"]) {
+    cut_points += object["point_count"].get<size_t>();
+  }
+  EXPECT_EQ(cut_points, mug["point_count"].get<size_t>());
   // Correct by the scene object's id over HTTP.
   const json corrected =
       Body(http_->Post("/v1/correct?label=mug&recognition_id=" +
@@ -551,6 +562,8 @@ TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
        "application/json", 400, "up is (0, 0, 0)"},
       {"include_points", "/v1/recognize-scene?include_points=yes", frame.dump(),
        "application/json", 400, "include_points"},
+      {"a switch", "/v1/recognize-scene?split_touching=maybe", frame.dump(),
+       "application/json", 400, "split_touching"},
       {"unknown parameter", "/v1/recognize-scene?tolerance=1", frame.dump(),
        "application/json", 400, "query parameter 'tolerance' is unknown"},
       {"empty body", "/v1/recognize-scene", "", "", 400, "body is empty"},
@@ -571,7 +584,7 @@ TEST_F(HttpApiTest, RecognizeSceneFromAFileAndFromJson) {
   const httplib::Result metrics = http_->Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_NE(metrics->body.find(
-                "objmem_requests_total{rpc=\"RecognizeScene\",code=\"OK\"} 2"),
+                "objmem_requests_total{rpc=\"RecognizeScene\",code=\"OK\"} 3"),
             std::string::npos)
       << metrics->body.substr(0, 2000);
   EXPECT_NE(metrics->body.find("objmem_requests_total{rpc=\"RecognizeScene\","

@@ -231,6 +231,99 @@ TEST(SceneDetectionTest, AnObjectWithoutAFrameIsCountedNotAnError) {
   EXPECT_FALSE(detected->objects[0].view.shape.empty());
 }
 
+// split_touching on the real frame's mug: LCCP proposes parts that
+// together are the mug (each ascending, at least min_object_voxels, the
+// touching pairs among them), and DetectSceneObjects takes them exactly
+// where the judge says the parts are known better: a judge that knows
+// small pieces best (distance = points) splits the mug, one that knows
+// large ones best (1 / points) keeps it whole, as does no judge, a memory
+// that knows nothing, or the switch off; the judge's error is the call's.
+TEST(SceneDetectionTest, SplitTouchingProposesPartsAndTheMemoryDecides) {
+  OBJMEM_REQUIRE_REAL_SCENE(path);
+  absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  SceneOptions split;
+  split.split_touching = true;
+  absl::StatusOr<TableTopSegmentation> plain =
+      SegmentTableTop(*scene, SceneOptions{});
+  absl::StatusOr<TableTopSegmentation> found = SegmentTableTop(*scene, split);
+  ASSERT_TRUE(plain.ok() && found.ok());
+  EXPECT_TRUE(plain->parts.empty());
+  ASSERT_EQ(found->objects, plain->objects);
+  ASSERT_EQ(found->parts.size(), 1u);
+  const ObjectParts& parts = found->parts[0];
+  ASSERT_GE(parts.points.size(), 2u) << "the mug's handle and body";
+  std::vector<int> all;
+  for (const std::vector<int>& part : parts.points) {
+    EXPECT_TRUE(std::is_sorted(part.begin(), part.end()));
+    // At 1 cm voxels a part of min_object_voxels has at least as many
+    // points as voxels.
+    EXPECT_GE(part.size(), static_cast<size_t>(split.min_object_voxels));
+    all.insert(all.end(), part.begin(), part.end());
+  }
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(all, found->objects[0]);
+  ASSERT_FALSE(parts.adjacent.empty());
+  for (const auto& [a, b] : parts.adjacent) {
+    EXPECT_LT(a, b);
+    EXPECT_LT(static_cast<size_t>(b), parts.points.size());
+  }
+
+  const RecognitionOptions recognition = ServiceDefaultRecognitionOptions();
+  const auto detect = [&](const SceneOptions& options,
+                          const NearestDistance& nearest) {
+    absl::StatusOr<DetectedScene> detected =
+        DetectSceneObjects(*scene, options, recognition, nearest);
+    EXPECT_TRUE(detected.ok()) << detected.status();
+    return detected.ok() ? *std::move(detected) : DetectedScene{};
+  };
+  // Known at a distance of the object's points to the power `exponent`.
+  const auto by_points = [](float exponent) -> NearestDistance {
+    return [exponent](const DetectedObject& object) {
+      return absl::StatusOr<std::optional<float>>(
+          std::pow(static_cast<float>(object.indices.size()), exponent));
+    };
+  };
+  const DetectedScene small_best = detect(split, by_points(1));
+  EXPECT_EQ(small_best.objects_split, 1);
+  ASSERT_EQ(small_best.objects.size(), parts.points.size());
+  std::vector<int> standing;
+  for (const DetectedObject& object : small_best.objects) {
+    EXPECT_FALSE(object.view.shape.empty());
+    standing.insert(standing.end(), object.indices.begin(),
+                    object.indices.end());
+  }
+  std::sort(standing.begin(), standing.end());
+  EXPECT_EQ(standing, found->objects[0]);
+
+  const DetectedScene large_best = detect(split, by_points(-1));
+  EXPECT_EQ(large_best.objects_split, 0);
+  ASSERT_EQ(large_best.objects.size(), 1u);
+  EXPECT_EQ(large_best.objects[0].indices, found->objects[0]);
+  EXPECT_EQ(detect(split, nullptr).objects.size(), 1u);
+  EXPECT_EQ(detect(split,
+                   [](const DetectedObject&) {
+                     return absl::StatusOr<std::optional<float>>(std::nullopt);
+                   })
+                .objects.size(),
+            1u);
+  int asked = 0;
+  const NearestDistance counting = [&](const DetectedObject& object) {
+    ++asked;
+    return by_points(1)(object);
+  };
+  EXPECT_EQ(detect(SceneOptions{}, counting).objects.size(), 1u);
+  EXPECT_EQ(asked, 0) << "no proposal, no search";
+
+  absl::StatusOr<DetectedScene> failed =
+      DetectSceneObjects(*scene, split, recognition, [](const DetectedObject&) {
+        return absl::StatusOr<std::optional<float>>(
+            absl::UnavailableError("the memory is gone"));
+      });
+  EXPECT_EQ(failed.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(failed.status().message(), "the memory is gone");
+}
+
 // The columns of a unit quaternion's (x, y, z, w) rotation.
 std::array<std::array<float, 3>, 3> Axes(const std::array<float, 4>& q) {
   const float x = q[0], y = q[1], z = q[2], w = q[3];

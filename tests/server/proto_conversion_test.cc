@@ -63,6 +63,7 @@ TEST(ProtoConversionTest, SceneOptionsRoundTripAndUnsetFieldsTakeTheDefaults) {
   options.max_objects = 7;
   options.voxel_size = 0.008;
   options.table_aligned_frame = true;
+  options.split_touching = !SceneOptions{}.split_touching;
   EXPECT_EQ(SceneOptionsFromProto(SceneOptionsToProto(options), {}), options);
   // Unset wire fields take the defaults given (the server's flags).
   SceneOptions defaults;
