@@ -114,7 +114,9 @@ const SceneCloud& RealFrame() { return FrameNamed("real"); }
 // Each frame's figures for the table printed after the run.
 struct FrameFigures {
   double segment_ms = 0, tutorial_ms = 0, recognize_p50_ms = 0;
-  int objects = 0;
+  // The same with split_touching on.
+  double split_segment_ms = 0, split_recognize_p50_ms = 0;
+  int objects = 0, split_objects = 0;
 };
 std::map<std::string, FrameFigures>& Figures() {
   static auto* figures = new std::map<std::string, FrameFigures>;
@@ -175,14 +177,16 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 }
 
 void Segment(benchmark::State& state, const SceneCloud& scene,
-             double* median_ms = nullptr) {
+             double* median_ms = nullptr, bool split_touching = false) {
+  SceneOptions options;
+  options.split_touching = split_touching;
   size_t objects = 0;
   SceneStageTimes sum;
   std::vector<double> times;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<TableTopSegmentation> found =
-        SegmentTableTop(scene, SceneOptions{});
+        SegmentTableTop(scene, options);
     times.push_back(MillisecondsSince(start));
     objects = found->objects.size();
     sum.voxels += found->times.voxels;
@@ -326,14 +330,17 @@ testing::BenchmarkServer& TheServer() {
 }
 
 void RecognizeScene(benchmark::State& state, const SceneCloud& scene,
-                    double* p50_ms = nullptr) {
+                    double* p50_ms = nullptr, bool split_touching = false) {
+  v1::SceneOptions options;
+  options.set_split_touching(split_touching);
   client::MemoryClient& client = TheServer().client();
   std::vector<double> latencies;
   v1::SceneStageTimes sum;
   int objects = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<v1::RecognizeSceneResponse> r = client.RecognizeScene(scene);
+    absl::StatusOr<v1::RecognizeSceneResponse> r =
+        client.RecognizeScene(scene, options);
     latencies.push_back(std::chrono::duration<double, std::milli>(
                             std::chrono::steady_clock::now() - start)
                             .count());
@@ -598,59 +605,85 @@ BENCHMARK(BM_RecognizeScene_Rss)
     ->Iterations(10'000);
 
 // Per frame of the set: BM_SegmentTableTop/NAME, BM_PclTutorial/NAME and
-// BM_RecognizeScene/NAME (200 calls).
+// BM_RecognizeScene/NAME (200 calls), and BM_SegmentTableTop/NAME/split and
+// BM_RecognizeScene/NAME/split with split_touching on.
 void RegisterFrameBenchmarks() {
   for (const testing::SceneFrame& frame : Frames()) {
     const std::string name = frame.name;
-    benchmark::RegisterBenchmark(
-        ("BM_SegmentTableTop/" + name).c_str(),
-        [name](benchmark::State& s) {
-          FrameFigures& figures = Figures()[name];
-          Segment(s, FrameNamed(name), &figures.segment_ms);
-          figures.objects = static_cast<int>(s.counters["objects"]);
-        })
-        ->Unit(benchmark::kMillisecond);
+    for (const bool split : {false, true}) {
+      const std::string suffix = split ? "/split" : "";
+      benchmark::RegisterBenchmark(
+          ("BM_SegmentTableTop/" + name + suffix).c_str(),
+          [name, split](benchmark::State& s) {
+            FrameFigures& figures = Figures()[name];
+            Segment(s, FrameNamed(name),
+                    split ? &figures.split_segment_ms : &figures.segment_ms,
+                    split);
+          })
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          ("BM_RecognizeScene/" + name + suffix).c_str(),
+          [name, split](benchmark::State& s) {
+            FrameFigures& figures = Figures()[name];
+            RecognizeScene(s, FrameNamed(name),
+                           split ? &figures.split_recognize_p50_ms
+                                 : &figures.recognize_p50_ms,
+                           split);
+            (split ? figures.split_objects : figures.objects) =
+                static_cast<int>(s.counters["objects"]);
+          })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(200);
+    }
     benchmark::RegisterBenchmark(("BM_PclTutorial/" + name).c_str(),
                                  [name](benchmark::State& s) {
                                    Tutorial(s, FrameNamed(name),
                                             &Figures()[name].tutorial_ms);
                                  })
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("BM_RecognizeScene/" + name).c_str(),
-                                 [name](benchmark::State& s) {
-                                   RecognizeScene(
-                                       s, FrameNamed(name),
-                                       &Figures()[name].recognize_p50_ms);
-                                 })
-        ->Unit(benchmark::kMillisecond)
-        ->Iterations(200);
   }
 }
 
 // The set's table: each frame's medians and the segmentation against the
-// tutorial, then the median and the worst over the frames measured.
+// tutorial, plain and with split_touching, then the median and the worst
+// over the frames measured.
 void PrintFrameTable() {
   if (Figures().empty()) return;
   std::printf(
-      "\n| frame | objects | SegmentTableTop ms | PCL tutorial ms | ratio | "
-      "RecognizeScene p50 ms |\n| --- | --- | --- | --- | --- | --- |\n");
-  std::vector<double> ratios, p50s;
+      "\n| frame | objects (split) | SegmentTableTop ms (split) | PCL tutorial "
+      "ms | ratio (split) | RecognizeScene p50 ms (split) |\n"
+      "| --- | --- | --- | --- | --- | --- |\n");
+  std::vector<double> ratios, split_ratios, p50s, split_p50s;
   for (const auto& [name, f] : Figures()) {
-    const double ratio = f.tutorial_ms > 0 ? f.segment_ms / f.tutorial_ms : 0;
-    std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
-                f.objects, f.segment_ms, f.tutorial_ms, ratio,
-                f.recognize_p50_ms);
-    if (ratio > 0) ratios.push_back(ratio);
+    const auto ratio = [&](double ms) {
+      return f.tutorial_ms > 0 ? ms / f.tutorial_ms : 0;
+    };
+    std::printf(
+        "| %s | %d (%d) | %.2f (%.2f) | %.2f | %.2f (%.2f) | %.2f "
+        "(%.2f) |\n",
+        name.c_str(), f.objects, f.split_objects, f.segment_ms,
+        f.split_segment_ms, f.tutorial_ms, ratio(f.segment_ms),
+        ratio(f.split_segment_ms), f.recognize_p50_ms,
+        f.split_recognize_p50_ms);
+    if (ratio(f.segment_ms) > 0) ratios.push_back(ratio(f.segment_ms));
+    if (ratio(f.split_segment_ms) > 0) {
+      split_ratios.push_back(ratio(f.split_segment_ms));
+    }
     if (f.recognize_p50_ms > 0) p50s.push_back(f.recognize_p50_ms);
+    if (f.split_recognize_p50_ms > 0) {
+      split_p50s.push_back(f.split_recognize_p50_ms);
+    }
   }
-  if (!ratios.empty()) {
-    std::printf("segmentation / tutorial: median %.2f, worst %.2f\n",
-                Percentile(ratios, 0.5), Percentile(ratios, 1.0));
-  }
-  if (!p50s.empty()) {
-    std::printf("RecognizeScene p50: median %.2f ms, worst %.2f ms\n",
-                Percentile(p50s, 0.5), Percentile(p50s, 1.0));
-  }
+  const auto summary = [](const char* what, std::vector<double>& values,
+                          const char* unit) {
+    if (values.empty()) return;
+    std::printf("%s: median %.2f%s, worst %.2f%s\n", what,
+                Percentile(values, 0.5), unit, Percentile(values, 1.0), unit);
+  };
+  summary("segmentation / tutorial", ratios, "");
+  summary("segmentation / tutorial, split_touching", split_ratios, "");
+  summary("RecognizeScene p50", p50s, " ms");
+  summary("RecognizeScene p50, split_touching", split_p50s, " ms");
 }
 
 }  // namespace
