@@ -174,18 +174,18 @@ TEST(SceneEvaluationTest, AMemoryTaughtFromScenesSeesTheSameScenes) {
   EXPECT_GT(from_scenes->recognized, 0);
 }
 
-// split_touching on touching objects (no gap), the committed samples: the
-// memory's judgement of LCCP's parts finds more of them whole and merges
-// fewer than the Euclidean path; five centimetres apart, it cuts nothing
-// (every object found, as without).
+// split_touching on touching objects (no gap), 8 scenes of the restaurant
+// set (a memory of nine folds judging; the samples' memories of nine views
+// are too few to judge by): the memory's judgement of LCCP's parts finds
+// more of them whole and merges fewer than the Euclidean path; five
+// centimetres apart, it cuts nothing (every object found, as without).
 TEST(SceneEvaluationTest, SplitTouchingFindsTouchingObjectsApart) {
-  absl::StatusOr<EvaluationDataset> dataset =
-      LoadEvaluationDataset(testing::SampleDataDir());
+  OBJMEM_REQUIRE_DATASET(root);
+  absl::StatusOr<EvaluationDataset> dataset = LoadEvaluationDataset(*root);
   ASSERT_TRUE(dataset.ok()) << dataset.status();
   SceneEvaluationOptions options;
-  options.scenes = 6;
+  options.scenes = 8;
   options.objects = 3;
-  options.folds = 2;
   options.recognition = ServiceDefaultRecognitionOptions();
   const auto evaluate = [&](double gap, bool split) {
     options.rendering.gap = gap;
