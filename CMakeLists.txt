@@ -114,6 +114,14 @@ endforeach()
 # (cloud_file_conformance_test); objmem reads files itself (cloud_io).
 find_library(PCL_io_LIBRARY pcl_io REQUIRED)
 set(PCL_INCLUDE_DIRS ${PCL_INCLUDE_DIR})
+# Debian's libpcl is built as C++14, where Eigen gives PCL's clouds (and
+# Eigen's own aligned types) a class operator new and delete; in C++17 and
+# later Eigen leaves them out and relies on aligned new. A cloud that PCL
+# allocates and a shared_ptr instantiated here frees (the supervoxels'
+# voxel clouds do) would then be malloc'ed by PCL's operator and released by
+# the global delete: a mismatch AddressSanitizer reports. Every translation
+# unit keeps PCL's choice, so that both sides use the same operators.
+add_compile_definitions(EIGEN_HAS_CXX17_OVERALIGN=0)
 
 # The rooms, each a folder and one library target, depending downward only
 # (docs/ARCHITECTURE.md):
