@@ -3,7 +3,10 @@
 // (DetectSceneObjects). Any status is fine; a crash, hang, leak or
 // sanitizer report is not.
 //
-// The first byte's low bit picks the input's form:
+// The first byte's low bit picks the input's form, and its next bit turns
+// split_touching on (form 0; form 1's options say it themselves): every
+// call is judged by a memory that knows small pieces best, so that cuts
+// stand and their path runs.
 //  0: compact geometry. Width (1 byte), height (1 byte), an options byte,
 //     then per pixel three little-endian int16 millimetre coordinates
 //     (-32768 is NaN) and three colour bytes, as many pixels as there are
@@ -17,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "objmem/v1/perceptual_memory.pb.h"
 #include "recognition/recognition_options.h"
@@ -24,6 +28,13 @@
 #include "server/proto_conversion.h"
 
 namespace {
+
+// The judge: a piece's distance is its points, so that every cut LCCP
+// proposes lowers the cost and stands.
+absl::StatusOr<std::optional<float>> KnowsSmallPiecesBest(
+    const objmem::DetectedObject& object) {
+  return static_cast<float>(object.indices.size());
+}
 
 int FromRequest(const uint8_t* data, size_t size) {
   objmem::v1::RecognizeSceneRequest request;
@@ -34,7 +45,7 @@ int FromRequest(const uint8_t* data, size_t size) {
   (void)objmem::DetectSceneObjects(
       *scene,
       objmem::SceneOptionsFromProto(request.options(), objmem::SceneOptions{}),
-      objmem::ServiceDefaultRecognitionOptions());
+      objmem::ServiceDefaultRecognitionOptions(), KnowsSmallPiecesBest);
   return 0;
 }
 
@@ -49,6 +60,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   if (data[0] & 1) return FromRequest(data + 1, size - 1);
+  const bool split_touching = (data[0] & 2) != 0;
   ++data;
   --size;
   if (size < 3) return 0;
@@ -83,12 +95,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (flags & 0x20) options.up = std::array<float, 3>{0, -1, 0};
   if (flags & 0x40) options.table_aligned_frame = true;
   if (flags & 0x80) options.max_objects = 1;
+  options.split_touching = split_touching;
   // The band's floor: from none (0 sigmas and 0 m, every point above the
   // plane) to six of the table's spreads.
   options.min_height_sigmas = static_cast<double>(flags % 7);
   if (flags & 0x10) options.min_height = 0;
   const objmem::RecognitionOptions recognition =
       objmem::ServiceDefaultRecognitionOptions();
-  (void)objmem::DetectSceneObjects(scene, options, recognition);
+  (void)objmem::DetectSceneObjects(scene, options, recognition,
+                                   KnowsSmallPiecesBest);
   return 0;
 }
