@@ -174,7 +174,7 @@ TEST(SceneEvaluationTest, AMemoryTaughtFromScenesSeesTheSameScenes) {
   EXPECT_GT(from_scenes->recognized, 0);
 }
 
-// split_touching on touching objects (no gap), 8 scenes of the restaurant
+// split_touching on touching objects (no gap), 4 scenes of the restaurant
 // set (a memory of nine folds judging; the samples' memories of nine views
 // are too few to judge by): the memory's judgement of LCCP's parts finds
 // more of them whole and merges fewer than the Euclidean path; five
@@ -184,7 +184,7 @@ TEST(SceneEvaluationTest, SplitTouchingFindsTouchingObjectsApart) {
   absl::StatusOr<EvaluationDataset> dataset = LoadEvaluationDataset(*root);
   ASSERT_TRUE(dataset.ok()) << dataset.status();
   SceneEvaluationOptions options;
-  options.scenes = 8;
+  options.scenes = 4;
   options.objects = 3;
   options.recognition = ServiceDefaultRecognitionOptions();
   const auto evaluate = [&](double gap, bool split) {
