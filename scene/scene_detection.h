@@ -55,9 +55,12 @@ using NearestDistance =
 // options, or the defaults for another descriptor).
 //
 // With options.split_touching and `nearest`, an object the segmentation
-// proposes parts for is replaced by its parts (in its place, described
-// alike) when `nearest` puts every part strictly nearer than the whole;
-// without `nearest`, proposals are never taken. Its error is the call's.
+// proposes parts for is replaced, in its place, by the groups of its parts
+// the memory knows best (each described alike): a group costs its points
+// times its distance under `nearest`; touching groups are joined while a
+// join lowers the cost, and the groups left replace the object when they
+// cost at least a tenth less than it. Without `nearest`, proposals are
+// never taken. Its error is the call's.
 //
 // An object that cannot be described (its points on one line) is counted
 // in objects_not_described, not an error: the rest of the frame is still

@@ -59,7 +59,8 @@ const SceneOptionField kFields[] = {
     {"split_touching", Kind::kSwitch, nullptr, nullptr,
      &SceneOptions::split_touching, 0, false, 0, "",
      "cut objects that touch where their surfaces meet in a concave crease "
-     "(LCCP), kept where the memory knows each part better than the whole"},
+     "(LCCP), kept apart where the memory knows the pieces better than the "
+     "whole"},
 };
 
 // A field's own limits, as the table gives them.

@@ -597,13 +597,12 @@ ObjectParts ConvexParts(const Cloud& cloud, const Voxels& voxels,
     joined_to[label] = into;
     size[into] += size[label];
   }
-  std::map<uint32_t, std::vector<int>> parts;
-  uint32_t largest = 0;
+  std::vector<uint32_t> roots;
   for (uint32_t label : all) {
-    if (root(label) == label && (largest == 0 || size[label] > size[largest])) {
-      largest = label;
-    }
+    if (root(label) == label) roots.push_back(label);
   }
+  const uint32_t largest = largest_of(roots);
+  std::map<uint32_t, std::vector<int>> parts;
   for (auto& [label, part] : segments) {
     const uint32_t into = label == 0 ? largest : root(label);
     std::vector<int>& to = parts[into];

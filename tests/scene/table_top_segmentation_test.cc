@@ -236,8 +236,9 @@ TEST(SceneDetectionTest, AnObjectWithoutAFrameIsCountedNotAnError) {
 // touching pairs among them), and DetectSceneObjects takes them exactly
 // where the judge says the parts are known better: a judge that knows
 // small pieces best (distance = points) splits the mug, one that knows
-// large ones best (1 / points) keeps it whole, as does no judge, a memory
-// that knows nothing, or the switch off; the judge's error is the call's.
+// large ones best (1 / points) keeps it whole, as do no judge, a memory
+// that knows nothing and the switch off; pieces stand only when known at
+// least a tenth nearer than the whole; the judge's error is the call's.
 TEST(SceneDetectionTest, SplitTouchingProposesPartsAndTheMemoryDecides) {
   OBJMEM_REQUIRE_REAL_SCENE(path);
   absl::StatusOr<SceneCloud> scene = LoadSceneFile(*path);
@@ -295,6 +296,19 @@ TEST(SceneDetectionTest, SplitTouchingProposesPartsAndTheMemoryDecides) {
   }
   std::sort(standing.begin(), standing.end());
   EXPECT_EQ(standing, found->objects[0]);
+
+  // The margin: pieces known 15 % nearer than the whole stand, 5 % do not
+  // (no union is nearer than its pieces, so none is joined).
+  const size_t whole_points = found->objects[0].size();
+  const auto pieces_nearer = [whole_points](float factor) -> NearestDistance {
+    return [whole_points, factor](const DetectedObject& object) {
+      return absl::StatusOr<std::optional<float>>(
+          object.indices.size() == whole_points ? 1.0f : factor);
+    };
+  };
+  EXPECT_EQ(detect(split, pieces_nearer(0.85f)).objects.size(),
+            parts.points.size());
+  EXPECT_EQ(detect(split, pieces_nearer(0.95f)).objects.size(), 1u);
 
   const DetectedScene large_best = detect(split, by_points(-1));
   EXPECT_EQ(large_best.objects_split, 0);
