@@ -136,7 +136,7 @@ int RunMigrateCommand(const MigrateCommand& command,
 }  // namespace
 
 int main(int argc, char** argv) {
-  objmem::server::KeepFreedMemoryForReuse();
+  objmem::server::TuneProcessForServing();
   Flags flags;
   objmem::server::ServerOptions& server = flags.server;
   CLI::App app{"objmem-server: the perceptual memory shared by many robots"};

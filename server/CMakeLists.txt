@@ -34,4 +34,5 @@ target_link_libraries(objmem_server
     objmem_http
     gRPC::grpc++ absl::flat_hash_map absl::int128
   PRIVATE objmem_cloud_io gRPC::grpc++_reflection spdlog::spdlog absl::strings
+    absl::synchronization
     OpenSSL::Crypto)

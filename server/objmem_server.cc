@@ -21,6 +21,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "objmem/loopback_address.h"
 #include "recognition/object_view.h"
 #include "server/auth.h"
@@ -171,7 +172,8 @@ std::string NewReplicaId() {
 
 }  // namespace
 
-void KeepFreedMemoryForReuse() {
+void TuneProcessForServing() {
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::string_view(tunables).find("glibc.malloc.") !=
                                  std::string_view::npos) {

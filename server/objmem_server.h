@@ -87,6 +87,8 @@ struct ServerOptions {
   TlsFiles tls;
 };
 
+// Tunes the process for serving, in two ways.
+//
 // glibc's malloc hands freed memory back to the system as soon as the top
 // of an arena holds more than its trim threshold (128 KiB at first, raised
 // as large blocks are freed), and maps each block above its mmap threshold
@@ -99,10 +101,18 @@ struct ServerOptions {
 // 64 MiB free at each arena's top and map only blocks of 32 MiB and more
 // (the most M_MMAP_THRESHOLD takes on 64-bit), so what stays resident is
 // bounded by each arena's peak of live blocks. An operator's own
-// GLIBC_TUNABLES for malloc are kept. Process-wide: the process's owner
-// calls it once at start, before its threads (objmem-server's main; the
-// benchmarks' in-process server, so that they measure what runs).
-void KeepFreedMemoryForReuse();
+// GLIBC_TUNABLES for malloc are kept.
+//
+// Debian builds Abseil without NDEBUG, so every absl::Mutex (gRPC's locks)
+// checks for lock-order cycles on each Lock and Unlock, in one graph behind
+// one process-wide spin lock: 5 % of a served Recognize's CPU, on every
+// thread (BENCHMARKS.md, "Abseil's deadlock detection"). The check is for
+// developing Abseil's callers, not for serving, and is turned off.
+//
+// Process-wide: the process's owner calls it once at start, before its
+// threads (objmem-server's main; the benchmarks' in-process server, so that
+// they measure what runs).
+void TuneProcessForServing();
 
 // One objmem-server replica: the store, the in-RAM memory, the write
 // pipeline, the log follower and the gRPC server with health checking and

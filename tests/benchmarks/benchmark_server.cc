@@ -36,7 +36,7 @@ LabelledViews WithScaledCopies(LabelledViews memory,
 
 BenchmarkServer::BenchmarkServer(const LabelledViews& memory,
                                  std::chrono::milliseconds deadline) {
-  server::KeepFreedMemoryForReuse();  // as objmem-server's main
+  server::TuneProcessForServing();  // as objmem-server's main
   char folder[] = "/tmp/objmem-benchmark-XXXXXX";
   server::ServerOptions options;
   options.listen = "127.0.0.1:0";

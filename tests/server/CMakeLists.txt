@@ -8,7 +8,7 @@ target_compile_definitions(objmem_server_test_support PRIVATE
 objmem_test(objmem_server_test objmem_server_test.cc)
 target_sources(objmem_server_test PRIVATE review_test.cc)
 target_link_libraries(objmem_server_test PRIVATE objmem_server_test_support
-  absl::strings)
+  absl::strings absl::synchronization)
 
 objmem_test(server_process_test server_process_test.cc)
 target_link_libraries(server_process_test PRIVATE objmem_server_test_support

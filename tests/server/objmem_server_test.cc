@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "objmem/cloud_proto.h"
 #include "objmem/status_conversion.h"
@@ -726,6 +727,33 @@ TEST_F(ObjmemServerTest, CorruptDatabaseIsAClearStartupError) {
   ASSERT_FALSE(started.ok());
   EXPECT_EQ(started.status().code(), absl::StatusCode::kFailedPrecondition)
       << started.status();
+}
+
+// Abseil, as Debian builds it, checks the lock order of every absl::Mutex
+// (gRPC's locks) until the server's start turns the check off: two locks
+// taken in both orders abort a process before, and pass after. Each half
+// runs in a child of its own, so this process keeps its own setting.
+TEST(TuneProcessForServingTest, TurnsOffAbseilsLockOrderCheck) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const auto both_orders = [] {
+    absl::Mutex first, second;
+    {
+      absl::MutexLock a(&first);
+      absl::MutexLock b(&second);
+    }
+    {
+      absl::MutexLock b(&second);
+      absl::MutexLock a(&first);
+    }
+  };
+  EXPECT_DEATH(both_orders(), "potential deadlock");
+  EXPECT_EXIT(
+      {
+        server::TuneProcessForServing();
+        both_orders();
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 }  // namespace
