@@ -115,9 +115,14 @@ absl::StatusOr<Response> MemoryClient::Write(Method<Request, Response> method,
 
 absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
                                             const PointCloud& cloud) {
+  return Teach(label, CloudToProto(cloud));
+}
+
+absl::StatusOr<int64_t> MemoryClient::Teach(const std::string& label,
+                                            v1::PointCloud cloud) {
   v1::TeachRequest request;
   request.set_label(label);
-  *request.mutable_cloud() = CloudToProto(cloud);
+  *request.mutable_cloud() = std::move(cloud);
   absl::StatusOr<v1::TeachResponse> response =
       Write(&v1::PerceptualMemory::Stub::Teach, request);
   if (!response.ok()) return response.status();
@@ -129,6 +134,11 @@ absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
   v1::RecognizeRequest request;
   *request.mutable_cloud() = CloudToProto(cloud);
   if (top_k) request.set_top_k(*top_k);
+  return Recognize(std::move(request));
+}
+
+absl::StatusOr<v1::RecognizeResponse> MemoryClient::Recognize(
+    v1::RecognizeRequest request) {
   return Read(&v1::PerceptualMemory::Stub::Recognize, std::move(request));
 }
 
@@ -144,6 +154,11 @@ absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
   *request.mutable_options() = options;
   if (top_k) request.set_top_k(*top_k);
   request.set_include_points(include_points);
+  return RecognizeScene(std::move(request));
+}
+
+absl::StatusOr<v1::RecognizeSceneResponse> MemoryClient::RecognizeScene(
+    v1::RecognizeSceneRequest request) {
   return Read(&v1::PerceptualMemory::Stub::RecognizeScene, std::move(request));
 }
 

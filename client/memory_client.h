@@ -73,6 +73,10 @@ class MemoryClient {
   // `top_k` unset: the server's default (one neighbour).
   absl::StatusOr<v1::RecognizeResponse> Recognize(
       const PointCloud& cloud, std::optional<int> top_k = std::nullopt);
+  // The same calls with the view in its wire form: a PointCloud2 forwarded
+  // field for field (its `ros` field), which the server decodes.
+  absl::StatusOr<int64_t> Teach(const std::string& label, v1::PointCloud cloud);
+  absl::StatusOr<v1::RecognizeResponse> Recognize(v1::RecognizeRequest request);
   // Every object on the table of a whole frame (organized frames keep
   // their width and height on the wire). `options` fields left unset take
   // the server's defaults. Each object's recognition_id works with
@@ -80,6 +84,9 @@ class MemoryClient {
   absl::StatusOr<v1::RecognizeSceneResponse> RecognizeScene(
       const SceneCloud& scene, const v1::SceneOptions& options = {},
       std::optional<int> top_k = std::nullopt, bool include_points = false);
+  // The same with the request made by the caller (a PointCloud2 frame).
+  absl::StatusOr<v1::RecognizeSceneResponse> RecognizeScene(
+      v1::RecognizeSceneRequest request);
   // One frame of a tracking session (opened by its first frame). The
   // request's scene.min_memory_version is this client's memory_version()
   // unless it names one. For a stream, TrackScenes over stub().
