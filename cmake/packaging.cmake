@@ -8,8 +8,9 @@
 #           headers it exposes, its CMake package (find_package(objmem):
 #           objmem::client) and pkg-config file (objmem-client); it needs
 #           gRPC, Protobuf and Abseil only, never PCL, SQLite or libpq
-#   python  the objmem Python package (client and objmem.v1 stubs) and the
-#           ROS bridge node, objmem-bridge
+#   python  the objmem Python package (client and objmem.v1 stubs)
+#   ros     the ROS 1 bridge node, objmem-bridge (roscpp over the C++
+#           client), where the build has it (client/ros/CMakeLists.txt)
 include(CMakePackageConfigHelpers)
 
 set(OBJMEM_INCLUDE_ROOT ${CMAKE_INSTALL_INCLUDEDIR}/objmem)
@@ -86,12 +87,18 @@ install(FILES ${PROJECT_BINARY_DIR}/objmem-client.pc
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT client)
 
 # The Python package, as the build holds it (client/CMakeLists.txt,
-# proto/CMakeLists.txt), and the ROS bridge, which imports it.
+# proto/CMakeLists.txt).
 install(DIRECTORY ${PROJECT_BINARY_DIR}/python/objmem
   DESTINATION ${OBJMEM_PYTHON_DIR} COMPONENT python
   FILES_MATCHING PATTERN "*.py")
-install(PROGRAMS client/ros/objmem_bridge.py
-  DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME objmem-bridge COMPONENT python)
+# The ROS bridge node.
+set(OBJMEM_PACKAGES server:objmem-server client:objmem-client lab:objmem-lab
+  python:python3-objmem)
+if(TARGET objmem-bridge)
+  install(TARGETS objmem-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    COMPONENT ros)
+  list(APPEND OBJMEM_PACKAGES ros:objmem-ros)
+endif()
 
 # Manual pages: objmem-server(8), objmem(1) and objmem-lab(1) from the
 # programs' own --help
@@ -128,13 +135,14 @@ if(OBJMEM_HELP2MAN)
     DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT client)
   install(FILES ${man}/objmem-lab.1.gz
     DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT lab)
-  install(FILES ${man}/objmem-bridge.1.gz
-    DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT python)
+  if(TARGET objmem-bridge)
+    install(FILES ${man}/objmem-bridge.1.gz
+      DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ros)
+  endif()
 endif()
 
 # Each package's copyright and changelog, where Debian keeps them.
-foreach(package IN ITEMS server:objmem-server client:objmem-client
-    lab:objmem-lab python:python3-objmem)
+foreach(package IN LISTS OBJMEM_PACKAGES)
   string(REPLACE ":" ";" pair ${package})
   list(GET pair 0 component)
   list(GET pair 1 name)
@@ -155,7 +163,11 @@ add_custom_target(objmem_changelog ALL
 # install rules above, with no second description of what goes where).
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_COMPONENTS_ALL server client lab python)
+set(CPACK_COMPONENTS_ALL)
+foreach(package IN LISTS OBJMEM_PACKAGES)
+  string(REGEX REPLACE ":.*" "" component ${package})
+  list(APPEND CPACK_COMPONENTS_ALL ${component})
+endforeach()
 set(CPACK_PACKAGE_NAME objmem)
 set(CPACK_PACKAGE_VENDOR objmem)
 set(CPACK_PACKAGE_CONTACT "objmem maintainers <objmem@example.org>")
@@ -219,11 +231,18 @@ set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
 set(CPACK_DEBIAN_PYTHON_PACKAGE_CONTROL_EXTRA
   ${PROJECT_SOURCE_DIR}/deploy/debian/python/postinst
   ${PROJECT_SOURCE_DIR}/deploy/debian/python/prerm)
-set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS
-  "python3-numpy, python3-rospy, python3-sensor-msgs, python3-visualization-msgs, python3-tf2-ros")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "python3-numpy")
 set(CPACK_COMPONENT_PYTHON_DESCRIPTION
   "Python client of objmem-server
 import objmem: teach, recognize and correct against objmem-server, with
-the objmem.v1 messages and stubs. Also objmem-bridge, the ROS 1 node that
-forwards PointCloud2 topics to the memory.")
+the objmem.v1 messages and stubs.")
+
+set(CPACK_DEBIAN_ROS_PACKAGE_NAME objmem-ros)
+set(CPACK_DEBIAN_ROS_PACKAGE_SECTION science)
+set(CPACK_COMPONENT_ROS_DESCRIPTION
+  "ROS 1 bridge of objmem-server
+objmem-bridge forwards PointCloud2 topics (segmented objects, whole
+frames, a camera's tracked frames with its pose from tf) to
+objmem-server and publishes the answers as JSON and RViz markers; a
+label topic teaches and corrects. A roscpp node over the C++ client.")
 include(CPack)

@@ -22,10 +22,16 @@ server_packages=(
   libabsl-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libcpp-httplib-dev
 )
+# The ROS bridge node's (roscpp, its messages, tf2): built wherever every
+# target is, and packaged (objmem-ros).
+ros_packages=(
+  libroscpp-dev libsensor-msgs-dev libvisualization-msgs-dev libtf2-ros-dev
+)
 # What configuring and building the tests and benchmarks needs beyond the
 # server's (CMake looks for python3 and help2man).
 build_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libfaiss-dev python3 help2man
+  "${ros_packages[@]}"
 )
 test_packages=(
   clang-format clang-14 libclang-rt-14-dev
@@ -51,7 +57,8 @@ package_packages=(
 set_name=${1:-all}
 case "$set_name" in
   server) packages=("${server_packages[@]}") ;;
-  package) packages=("${server_packages[@]}" "${package_packages[@]}") ;;
+  package) packages=("${server_packages[@]}" "${ros_packages[@]}"
+                     "${package_packages[@]}") ;;
   build) packages=("${server_packages[@]}" "${build_packages[@]}") ;;
   all) packages=("${server_packages[@]}" "${build_packages[@]}"
                  "${test_packages[@]}" "${package_packages[@]}") ;;

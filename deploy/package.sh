@@ -8,7 +8,8 @@
 #                                      library and its CMake package and
 #                                      pkg-config file
 #   objmem-lab_VERSION-1_ARCH.deb      the evaluations and descriptions
-#   python3-objmem_VERSION-1_all.deb   the Python client and the ROS bridge
+#   python3-objmem_VERSION-1_all.deb   the Python client
+#   objmem-ros_VERSION-1_ARCH.deb      the ROS 1 bridge node
 # then checks them with lintian (deploy/debian/lintian.txt explains what it
 # still says). CPack's DEB generator makes them from the install rules
 # (cmake/packaging.cmake), so a file is said to go somewhere once; Depends
@@ -26,7 +27,7 @@ if grep -q '^OBJMEM_HELP2MAN:FILEPATH=.*NOTFOUND' build/CMakeCache.txt; then
   cmake -S . -B build -U OBJMEM_HELP2MAN >/dev/null
 fi
 cmake --build build --parallel "$(nproc)" --target objmem-server objmem objmem-lab \
-  objmem_client objmem_python_proto objmem_man objmem_changelog
+  objmem_client objmem_python_proto objmem-bridge objmem_man objmem_changelog
 rm -rf "$out"
 mkdir -p "$out"
 cpack --config build/CPackConfig.cmake -B "$out/cpack" >"$out/cpack.log"

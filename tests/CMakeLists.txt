@@ -82,6 +82,10 @@ add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 set(OBJMEM_ROOM_TARGETS objmem_recognition objmem_scene objmem_memory
   objmem_tracking objmem_cloud_io
   objmem_client objmem_evaluation objmem_storage objmem_http objmem_server)
+# The ROS bridge, a program over the client alone, where it is built.
+if(TARGET objmem-bridge)
+  list(APPEND OBJMEM_ROOM_TARGETS objmem-bridge)
+endif()
 set(OBJMEM_ROOM_INCLUDES "")
 foreach(target ${OBJMEM_ROOM_TARGETS})
   string(APPEND OBJMEM_ROOM_INCLUDES

@@ -1,4 +1,4 @@
-<!-- objmem's ROS bridge with every parameter (client/ros/objmem_bridge.py
+<!-- objmem's ROS bridge with every parameter (client/ros/objmem_bridge.cc
      documents each), from the build folder:
        ROS_PACKAGE_PATH=build/client/ros roslaunch objmem objmem_bridge.launch server:=HOST:PORT
      An empty token, tls_ca, robot_id, fixed_frame or track_session is the

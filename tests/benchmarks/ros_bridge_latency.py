@@ -5,9 +5,10 @@ loopback, this script publishing the real stereo frame of
 shared/datasets/scenes (640 x 480, x y z rgb) on objmem/scene or objmem/track
 with each message stamped as it is sent, and counting the answers: answers
 per second, and from the frame's stamp to its answer's arrival, p50 and p90.
-Then where the time goes, each part alone in this process: rospy's
-(de)serialization of the message, the Python client's copy of it into its
-request, and the gRPC call itself.
+Then the parts around the bridge (a roscpp node), each alone in this
+process: rospy's serialization of the message (the publisher's), the gRPC
+call itself (from the Python client, which sends the same request), and
+rospy's transport of the frame to a subscriber.
 
   tests/benchmarks/ros_bridge_latency.py BUILD_DIR SCENE.pcd [SECONDS]
 
@@ -142,14 +143,8 @@ def main():
                 times.append(1000 * (time.perf_counter() - start))
             return statistics.median(times)
 
-        buffer = io.BytesIO()
-        message.serialize(buffer)
-        wire = buffer.getvalue()
         parts = {
             "rospy serialize (publisher)": timed(lambda: message.serialize(io.BytesIO())),
-            "rospy deserialize (bridge)": timed(lambda: PointCloud2().deserialize(wire)),
-            "client's copy into its request": timed(
-                lambda: client.cloud(message).SerializeToString()),
         }
         # The two calls taken in turn, so that both see the same machine.
         scene_times, track_times = [], []

@@ -17,7 +17,7 @@ if [ "$(id -u)" != 0 ]; then
   [ "${OBJMEM_REQUIRE_PACKAGES:-}" = 1 ] && exit 1
   exit 77
 fi
-for installed in objmem-server objmem-client objmem-lab python3-objmem; do
+for installed in objmem-server objmem-client objmem-lab python3-objmem objmem-ros; do
   if dpkg-query -W -f='${Status}' "$installed" 2>/dev/null | grep -q installed; then
     echo "FAIL: $installed is installed already: this test installs and purges it"
     exit 1
@@ -33,7 +33,7 @@ private_mounted=
 cleanup() {
   [ -n "$pid" ] && kill "$pid" 2>/dev/null && wait "$pid" 2>/dev/null
   [ -n "$private_mounted" ] && umount /var/lib/private
-  apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem >/dev/null 2>&1 || true
+  apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem objmem-ros >/dev/null 2>&1 || true
   rm -rf /var/lib/objmem /var/lib/private/objmem "$dir"
   [ -n "$(ls -A /var/lib/private 2>/dev/null)" ] || rmdir /var/lib/private 2>/dev/null || true
 }
@@ -51,7 +51,7 @@ snapshot() {
 bash "$source/deploy/package.sh" "$dir/packages" >"$dir/package.log" 2>&1 ||
   { cat "$dir/package.log"; fail "deploy/package.sh"; }
 debs=("$dir"/packages/*.deb)
-[ "${#debs[@]}" = 4 ] || fail "expected four packages, got ${debs[*]}"
+[ "${#debs[@]}" = 5 ] || fail "expected five packages, got ${debs[*]}"
 for deb in "${debs[@]}"; do
   echo "$(basename "$deb"): $(dpkg-deb -f "$deb" Depends)"
 done
@@ -65,6 +65,11 @@ dpkg-deb -f "$dir"/packages/objmem-client_*.deb Depends |
   fail "objmem-client depends on PCL, VTK, Boost, SQLite or libpq"
 dpkg-deb -f "$dir"/packages/objmem-lab_*.deb Depends | grep -q 'libpcl' ||
   fail "objmem-lab's Depends do not name PCL"
+# The bridge is a roscpp node: ROS's libraries, and PCL's never.
+dpkg-deb -f "$dir"/packages/objmem-ros_*.deb Depends | grep -q 'libroscpp' ||
+  fail "objmem-ros's Depends do not name roscpp"
+dpkg-deb -f "$dir"/packages/objmem-ros_*.deb Depends | grep -Ei 'pcl|vtk|sqlite|libpq' &&
+  fail "objmem-ros depends on PCL, VTK, SQLite or libpq"
 
 snapshot >"$dir/before"
 export DEBIAN_FRONTEND=noninteractive
@@ -137,7 +142,8 @@ done
   /usr/lib/python3/dist-packages/objmem) ||
   fail "the Python package against the service"
 [ -x /usr/bin/objmem-bridge ] || fail "no /usr/bin/objmem-bridge"
-head -1 /usr/bin/objmem-bridge | grep -qx "#!/usr/bin/python3" || fail "objmem-bridge is not run by Debian's python3"
+ldd /usr/bin/objmem-bridge | grep -q 'libroscpp' || fail "objmem-bridge does not load roscpp"
+ldd /usr/bin/objmem-bridge | grep -q 'not found' && fail "objmem-bridge misses a library"
 
 kill -TERM "$pid"
 status=0
@@ -150,7 +156,7 @@ private_mounted=
 [ "$(stat -c %u /var/lib/private/objmem/objmem.db)" = "$uid" ] ||
   fail "the memory is not the service user's"
 
-apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem >"$dir/purge.log" 2>&1 ||
+apt-get purge -y -q objmem-server objmem-client objmem-lab python3-objmem objmem-ros >"$dir/purge.log" 2>&1 ||
   { cat "$dir/purge.log"; fail "apt-get purge"; }
 snapshot >"$dir/after"
 left=$(comm -13 "$dir/before" "$dir/after" | grep -Ev '^/var/lib/(private(/objmem(/.*)?)?|objmem)$' || true)

@@ -484,7 +484,8 @@ class BridgeTest(unittest.TestCase):
         self.assertIn("no transform map -> nowhere", error["message"])
         self.labels.publish(String(data=json.dumps({"track_id": "x", "label": "l"})))
         refused = as_json(self.errors.wait_for(
-            lambda m: as_json(m)["action"] == "label" and "'x'" in as_json(m)["message"]))
+            lambda m: as_json(m)["action"] == "label"
+            and 'track_id must be an integer, not "x"' in as_json(m)["message"]))
         self.assertIn('{"track_id": ..., "label": ..., "views": K}', refused["message"])
 
     def test_5_the_node_recovers_when_the_server_restarts(self):
