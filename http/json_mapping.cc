@@ -251,6 +251,8 @@ json SceneObjectJson(const v1::SceneObject& object) {
   return item;
 }
 
+}  // namespace
+
 std::string_view TrackStateName(v1::TrackState state) {
   switch (state) {
     case v1::TRACK_STATE_TENTATIVE:
@@ -263,8 +265,6 @@ std::string_view TrackStateName(v1::TrackState state) {
       return "unspecified";
   }
 }
-
-}  // namespace
 
 json SceneToJson(const v1::RecognizeSceneResponse& scene) {
   json out = {{"plane", nullptr},

@@ -83,6 +83,9 @@ absl::StatusOr<int64_t> ParseTimeOrAge(std::string_view field,
                                        std::string_view text,
                                        int64_t now_unix_micros);
 nlohmann::json CategoriesToJson(const v1::ListCategoriesResponse& categories);
+// "tentative", "confirmed" or "lost": the name the JSON API, the CLI and the
+// ROS bridge give a track's state.
+std::string_view TrackStateName(v1::TrackState state);
 // "teach" or "correct": the name the JSON API and the CLI give an event.
 std::string_view LearningEventName(v1::LearningEvent event);
 nlohmann::json InstanceToJson(const v1::Instance& instance);

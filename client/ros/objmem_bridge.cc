@@ -97,6 +97,7 @@
 
 #include "absl/status/status.h"
 #include "client/memory_client.h"
+#include "http/json_mapping.h"
 #include "nlohmann/json.hpp"
 #include "objmem/v1/perceptual_memory.pb.h"
 
@@ -243,19 +244,6 @@ Marker TextMarker(const std_msgs::Header& header, const std::string& ns, int id,
   marker.scale.z = 0.04;
   marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0f;
   return marker;
-}
-
-std::string TrackStateName(v1::TrackState state) {
-  switch (state) {
-    case v1::TRACK_STATE_TENTATIVE:
-      return "tentative";
-    case v1::TRACK_STATE_CONFIRMED:
-      return "confirmed";
-    case v1::TRACK_STATE_LOST:
-      return "lost";
-    default:
-      return "?";
-  }
 }
 
 // `name` with every run of characters outside `allowed` made one '.'.
@@ -560,7 +548,7 @@ class Bridge {
       }
       result["objects"].push_back(
           {{"track_id", track.track_id()},
-           {"track_state", TrackStateName(track.state())},
+           {"track_state", http::TrackStateName(track.state())},
            {"frames_seen", track.frames_seen()},
            {"fused_label", track.fused_label()},
            {"confidence", track.confidence()},
