@@ -21,6 +21,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OBJMEM_WERROR=ON
+# Each phase's start, in seconds from this script's, so that a cold run's
+# log says where its time went.
+phase() { echo "deploy/test.sh: ${SECONDS} s: $*"; }
+phase "installing the build's packages"
 # What the Release build needs first; the rest of the packages (the browser,
 # ROS, PostgreSQL, clang, lintian...), which only the tests and the
 # sanitizer build use, download and unpack beside that build, so that apt's
@@ -30,7 +34,9 @@ install_log=$(mktemp)
 bash deploy/install-deps.sh all >"$install_log" 2>&1 &
 installing=$!
 # A failed build still waits for apt, so that a rerun finds dpkg's lock free.
+phase "building the Release build (the other packages installing beside it)"
 bash deploy/build.sh shipped || { wait "$installing" || true; exit 1; }
+phase "the Release build is built"
 installed=0
 wait "$installing" || installed=$?
 cat "$install_log"
@@ -42,16 +48,22 @@ rm -f "$install_log"
 # cores they leave idle and yielding them whenever a test wants one
 # (BENCHMARKS.md, "Issue 42: the cold CI run, each test once").
 sanitizer_log=$(mktemp)
+phase "the Release tests (the sanitizer build compiling beside them)"
 nice -n 19 bash deploy/sanitize.sh asan build >"$sanitizer_log" 2>&1 &
 building=$!
 released=0
 (cd build && ctest --output-on-failure --parallel "$(nproc)" --timeout 900) ||
   released=$?
+phase "the Release tests are done"
 built=0
 wait "$building" || built=$?
+phase "the sanitizer build is built"
 cat "$sanitizer_log"
 rm -f "$sanitizer_log"
 [ "$released" = 0 ] || { echo "the Release pass's tests failed" >&2; exit 1; }
 [ "$built" = 0 ] || { echo "deploy/sanitize.sh asan build failed" >&2; exit 1; }
+phase "the sanitizer tests"
 bash deploy/sanitize.sh asan test
+phase "the fuzzers"
 bash deploy/fuzz.sh "${OBJMEM_FUZZ_SECONDS:-30}"
+phase "done"
