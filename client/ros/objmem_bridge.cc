@@ -86,6 +86,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -274,9 +275,32 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
+// The token (~token, else $OBJMEM_TOKEN) and the CA (~tls_ca, a PEM file's
+// path); a CA that cannot be read is an error, never plaintext.
+absl::StatusOr<client::ClientCredentials> Credentials(
+    const ros::NodeHandle& parameters) {
+  client::ClientCredentials credentials;
+  credentials.token = parameters.param<std::string>("token", "");
+  if (credentials.token.empty()) {
+    if (const char* token = std::getenv("OBJMEM_TOKEN")) {
+      credentials.token = token;
+    }
+  }
+  if (const std::string ca = parameters.param<std::string>("tls_ca", "");
+      !ca.empty()) {
+    credentials.tls_ca_pem = ReadFile(ca);
+    if (credentials.tls_ca_pem.empty()) {
+      return absl::InvalidArgumentError("~tls_ca " + ca +
+                                        " cannot be read, or is empty");
+    }
+  }
+  return credentials;
+}
+
 class Bridge {
  public:
-  Bridge() : private_("~") {
+  explicit Bridge(const client::ClientCredentials& credentials)
+      : private_("~") {
     const std::string name = Trimmed(ros::this_node::getName(), '/');
     std::string robot = private_.param<std::string>("robot_id", "");
     if (robot.empty()) robot = Dotted(name, "._:-");
@@ -285,21 +309,6 @@ class Bridge {
     const int queue_size = private_.param("queue_size", 2);
     const std::string server =
         private_.param<std::string>("server", kDefaultServer);
-    client::ClientCredentials credentials;
-    credentials.token = private_.param<std::string>("token", "");
-    if (credentials.token.empty()) {
-      if (const char* token = std::getenv("OBJMEM_TOKEN")) {
-        credentials.token = token;
-      }
-    }
-    if (const std::string ca = private_.param<std::string>("tls_ca", "");
-        !ca.empty()) {
-      credentials.tls_ca_pem = ReadFile(ca);
-      if (credentials.tls_ca_pem.empty()) {
-        ROS_FATAL("objmem_bridge: ~tls_ca %s cannot be read", ca.c_str());
-        ros::shutdown();
-      }
-    }
     client_ = std::make_unique<client::MemoryClient>(
         server, robot,
         std::chrono::milliseconds(private_.param("deadline_ms", 5000)),
@@ -709,7 +718,16 @@ class Bridge {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "objmem_bridge");
-  objmem::bridge::Bridge bridge;
+  const absl::StatusOr<objmem::client::ClientCredentials> credentials =
+      objmem::bridge::Credentials(ros::NodeHandle("~"));
+  if (!credentials.ok()) {
+    // Before the node runs, rosconsole prints nothing: the error goes to
+    // stderr itself.
+    std::fprintf(stderr, "objmem-bridge: %s\n",
+                 std::string(credentials.status().message()).c_str());
+    return 1;
+  }
+  objmem::bridge::Bridge bridge(*credentials);
   // One thread a subscription: each topic's callbacks in turn, the topics
   // side by side.
   ros::AsyncSpinner spinner(4);

@@ -545,6 +545,17 @@ class BridgeTest(unittest.TestCase):
         self.assertEqual(answer["label"], "launched-fork")
         self.assertEqual(len(answer["neighbours"]), 2)
 
+    def test_7_an_unreadable_tls_ca_stops_the_node_before_it_connects(self):
+        """A CA that cannot be read is an error at start, naming the
+        parameter and the path: never a plaintext connection instead."""
+        missing = os.path.join(self.dir.name, "no-such-ca.pem")
+        node = self.processes.spawn([BRIDGE, "__name:=bad_ca", f"_tls_ca:={missing}",
+                                     f"_server:=127.0.0.1:{self.processes.grpc_port}"],
+                                    "bad_ca", self.processes.user_environment())
+        self.assertEqual(node.wait(timeout=30), 1)
+        with open(os.path.join(self.dir.name, "bad_ca.log")) as log:
+            self.assertIn("~tls_ca %s cannot be read" % missing, log.read())
+
 
 if __name__ == "__main__":
     if MISSING:
