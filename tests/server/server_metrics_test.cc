@@ -317,7 +317,17 @@ TEST_F(OneSlotTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
     std::lock_guard lock(mutex);
     ended.push_back(who);
   };
-  constexpr int kFlood = 6;
+  // Twelve scenes of one robot over its one connection: however slowly a
+  // busy machine parses them, a backlog of four or more forms behind the
+  // one running.
+  constexpr int kFlood = 12;
+  constexpr int kBacklog = 4;
+  // The two others connected first, so that each call is sent the moment
+  // its thread starts.
+  MemoryClient polite_client(address, "polite");
+  MemoryClient teacher_client(address, "teacher");
+  ASSERT_TRUE(polite_client.WaitUntilServing(std::chrono::seconds(10)).ok());
+  ASSERT_TRUE(teacher_client.WaitUntilServing(std::chrono::seconds(10)).ok());
   std::vector<std::thread> flood;
   for (int i = 0; i < kFlood; ++i) {
     flood.emplace_back([&, i] {
@@ -326,36 +336,44 @@ TEST_F(OneSlotTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
       record("flood");
     });
   }
-  // Until the flood fills the queue (one running, the rest waiting).
   const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
   double most_waiting = 0;
-  while (most_waiting < kFlood - 2 &&
+  while (most_waiting < kBacklog &&
          std::chrono::steady_clock::now() < deadline) {
     most_waiting =
         std::max(most_waiting, Sample(Get(port, "/metrics")->body, waiting));
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  EXPECT_GE(most_waiting, kFlood - 2)
+  ASSERT_GE(most_waiting, kBacklog)
       << "the flood's scenes never waited their turn";
+  size_t sent_after = 0;  // flood scenes answered before the two were sent
+  {
+    std::lock_guard lock(mutex);
+    sent_after = ended.size();
+  }
   std::thread polite([&] {
-    EXPECT_TRUE(MemoryClient(address, "polite").Recognize(cup).ok());
+    EXPECT_TRUE(polite_client.Recognize(cup).ok());
     record("polite");
   });
   std::thread teacher([&] {
-    EXPECT_TRUE(MemoryClient(address, "teacher").Teach("cup", cup).ok());
+    EXPECT_TRUE(teacher_client.Teach("cup", cup).ok());
     record("teacher");
   });
   polite.join();
   teacher.join();
   for (std::thread& t : flood) t.join();
   ASSERT_EQ(ended.size(), static_cast<size_t>(kFlood + 2));
-  // At most one flood scene before each of them beyond the one running and
-  // the one in turn: both end before the flood's fourth.
+  // Sent with a backlog of four or more ahead, each ends after at most the
+  // scene running and the one in turn (and one more, for a scene that
+  // began between the gauge's sample and the send), where first come,
+  // first served would put the whole backlog before it.
   for (const std::string who : {"polite", "teacher"}) {
     const size_t at =
         std::find(ended.begin(), ended.end(), who) - ended.begin();
-    EXPECT_LE(std::count(ended.begin(), ended.begin() + at, "flood"), 3)
+    EXPECT_LE(std::count(ended.begin() + static_cast<long>(sent_after),
+                         ended.begin() + static_cast<long>(at), "flood"),
+              3)
         << who << " waited behind the flood's backlog";
   }
   EXPECT_EQ(Sample(Get(port, "/metrics")->body, waiting), 0);
