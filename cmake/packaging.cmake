@@ -97,6 +97,17 @@ set(OBJMEM_PACKAGES server:objmem-server client:objmem-client lab:objmem-lab
 if(TARGET objmem-bridge)
   install(TARGETS objmem-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
     COMPONENT ros)
+  # The ROS package `objmem` where Debian's ROS looks (rospkg searches
+  # share/), so that `roslaunch objmem objmem_bridge.launch` runs the
+  # installed node: its package.xml and launch file, and the node where
+  # roslaunch finds a package's executables (lib/objmem, catkin's libexec).
+  install(FILES client/ros/package.xml client/ros/objmem_bridge.launch
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/objmem COMPONENT ros)
+  install(CODE [[
+    file(MAKE_DIRECTORY "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/lib/objmem")
+    file(CREATE_LINK ../../bin/objmem-bridge
+      "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/lib/objmem/objmem-bridge" SYMBOLIC)
+  ]] COMPONENT ros)
   list(APPEND OBJMEM_PACKAGES ros:objmem-ros)
 endif()
 

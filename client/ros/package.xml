@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
-<!-- The build folder client/ros as a ROS package, so that roslaunch finds
-     the bridge: ROS_PACKAGE_PATH=build/client/ros roslaunch objmem
-     objmem_bridge.launch server:=HOST:PORT -->
+<!-- The ROS package objmem, so that roslaunch finds the bridge: the build
+     folder client/ros (ROS_PACKAGE_PATH=build/client/ros roslaunch objmem
+     objmem_bridge.launch server:=HOST:PORT), or installed by objmem-ros as
+     /usr/share/objmem, where Debian's ROS looks (roslaunch objmem
+     objmem_bridge.launch server:=HOST:PORT). -->
 <package format="2">
   <name>objmem</name>
   <version>0.1.0</version>

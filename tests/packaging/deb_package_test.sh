@@ -144,6 +144,13 @@ done
 [ -x /usr/bin/objmem-bridge ] || fail "no /usr/bin/objmem-bridge"
 ldd /usr/bin/objmem-bridge | grep -q 'libroscpp' || fail "objmem-bridge does not load roscpp"
 ldd /usr/bin/objmem-bridge | grep -q 'not found' && fail "objmem-bridge misses a library"
+# roslaunch finds the installed package and its node as Debian's ROS does.
+found=$(env -u ROS_PACKAGE_PATH /usr/bin/python3 -c \
+  'import rospkg, roslib.packages; print(rospkg.RosPack().get_path("objmem")); print(roslib.packages.find_node("objmem", "objmem-bridge")[0])') ||
+  fail "rospkg does not find the ROS package objmem"
+[ "$found" = "$(printf '/usr/share/objmem\n/usr/lib/objmem/objmem-bridge')" ] ||
+  fail "the ROS package objmem and its node are at $found"
+[ -f /usr/share/objmem/objmem_bridge.launch ] || fail "no objmem_bridge.launch"
 
 kill -TERM "$pid"
 status=0

@@ -16,7 +16,14 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 prefix=$dir/prefix
 cmake --install "$build" --prefix "$prefix" >"$dir/install.log"
-for file in sbin/objmem-server bin/objmem bin/objmem-lab bin/objmem-bridge \
+# The ROS bridge where the build has it (Debian's ROS development
+# packages), and always where ROS is required (CI).
+bridge=()
+if [ -x "$build/client/ros/objmem-bridge" ] || [ "${OBJMEM_REQUIRE_ROS:-}" = 1 ]; then
+  bridge=(bin/objmem-bridge share/objmem/package.xml
+    share/objmem/objmem_bridge.launch lib/objmem/objmem-bridge)
+fi
+for file in sbin/objmem-server bin/objmem bin/objmem-lab "${bridge[@]}" \
     include/objmem/client/memory_client.h include/objmem/cloud/point_cloud.h \
     include/objmem/cloud/scene_cloud.h \
     include/objmem/objmem/v1/perceptual_memory.pb.h \
