@@ -324,7 +324,7 @@ TEST_F(ObjmemServerTest, EightRobotsShareOneMemory) {
         const std::string label = absl::StrCat("robot", r, "-", i);
         absl::StatusOr<int64_t> id = self.Teach(label, cloud);
         if (!id.ok()) {
-          ++failures;
+          if (failures++ == 0) ADD_FAILURE() << label << ": " << id.status();
           continue;
         }
         // Jittered copies of one sample can share a descriptor, so the new
