@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -347,11 +348,6 @@ TEST_F(OneSlotTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
   }
   ASSERT_GE(most_waiting, kBacklog)
       << "the flood's scenes never waited their turn";
-  size_t sent_after = 0;  // flood scenes answered before the two were sent
-  {
-    std::lock_guard lock(mutex);
-    sent_after = ended.size();
-  }
   std::thread polite([&] {
     EXPECT_TRUE(polite_client.Recognize(cup).ok());
     record("polite");
@@ -360,18 +356,40 @@ TEST_F(OneSlotTest, ARobotsBacklogWaitsBehindItsOwnCalls) {
     EXPECT_TRUE(teacher_client.Teach("cup", cup).ok());
     record("teacher");
   });
+  // When each call reached the queue (admitted: its robot's call in
+  // flight, or already answered), how many answers had come: the fair
+  // queue's promise starts there. Before it, the call was still being
+  // received and parsed beside the flood's frames, which is gRPC's part.
+  std::map<std::string, size_t> queued_at;
+  while (queued_at.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    const std::string metrics = Get(port, "/metrics")->body;
+    for (const std::string who : {"polite", "teacher"}) {
+      if (queued_at.count(who)) continue;
+      std::lock_guard lock(mutex);
+      const bool answered =
+          std::find(ended.begin(), ended.end(), who) != ended.end();
+      const std::string in_flight =
+          absl::StrCat("objmem_robot_calls_in_flight{robot=\"", who, "\"}");
+      if (answered || Sample(metrics, in_flight) >= 1) {
+        queued_at[who] = ended.size();
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   polite.join();
   teacher.join();
   for (std::thread& t : flood) t.join();
   ASSERT_EQ(ended.size(), static_cast<size_t>(kFlood + 2));
-  // Sent with a backlog of four or more ahead, each ends after at most the
+  ASSERT_EQ(queued_at.size(), 2u) << "a call never reached the queue";
+  // Queued behind a backlog of four or more, each ends after at most the
   // scene running and the one in turn (and one more, for a scene that
-  // began between the gauge's sample and the send), where first come,
-  // first served would put the whole backlog before it.
+  // began between the sample and the queue), where first come, first
+  // served would put the whole backlog before it.
   for (const std::string who : {"polite", "teacher"}) {
     const size_t at =
         std::find(ended.begin(), ended.end(), who) - ended.begin();
-    EXPECT_LE(std::count(ended.begin() + static_cast<long>(sent_after),
+    const size_t from = std::min(queued_at[who], at);
+    EXPECT_LE(std::count(ended.begin() + static_cast<long>(from),
                          ended.begin() + static_cast<long>(at), "flood"),
               3)
         << who << " waited behind the flood's backlog";
