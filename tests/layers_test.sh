@@ -80,13 +80,15 @@ check objmem_server evaluation/simulated_teacher.h fail || status=1
 check objmem_evaluation evaluation/memory_server_agent.h ok || status=1
 check objmem_evaluation storage/memory_store.h fail || status=1
 check objmem_evaluation tracking/tracker.h ok || status=1
-# The ROS bridge sees the client and nothing of the server's side: checked
-# where it is built, and required to be where ROS is (CI).
+# The ROS bridge sees the client and, as the robot's CLI, cloud_io (the one
+# PointCloud2 decoder), and nothing of the server's side: checked where it
+# is built, and required to be where ROS is (CI).
 if grep -q '^objmem-bridge ' "$includes" || [ "${OBJMEM_REQUIRE_ROS:-}" = 1 ]; then
   check objmem-bridge client/memory_client.h ok || status=1
   check objmem-bridge server/objmem_server.h fail || status=1
   check objmem-bridge scene/table_top_segmentation.h fail || status=1
-  check objmem-bridge cloud_io/cloud_io.h fail || status=1
+  check objmem-bridge cloud_io/point_cloud2.h ok || status=1
+  check objmem-bridge memory/perceptual_memory.h fail || status=1
 fi
 # And the build itself: no target exports the repository root.
 if grep -rn 'include_directories(.*PROJECT_SOURCE_DIR}[) ]' \

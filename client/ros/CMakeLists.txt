@@ -16,7 +16,8 @@ add_executable(objmem-bridge objmem_bridge.cc)
 # ROS 1's message headers rebind std::allocator<void>, which C++20 removed.
 set_target_properties(objmem-bridge PROPERTIES CXX_STANDARD 17
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(objmem-bridge PRIVATE objmem_client objmem_json_mapping
+target_link_libraries(objmem-bridge PRIVATE objmem_client objmem_cloud_io
+  objmem_json_mapping
   PkgConfig::ROS_BRIDGE absl::status nlohmann_json::nlohmann_json)
 configure_file(package.xml ${CMAKE_CURRENT_BINARY_DIR}/package.xml COPYONLY)
 configure_file(objmem_bridge.launch ${CMAKE_CURRENT_BINARY_DIR}/objmem_bridge.launch

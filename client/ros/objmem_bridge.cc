@@ -88,18 +88,20 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "absl/status/status.h"
 #include "client/memory_client.h"
+#include "cloud_io/point_cloud2.h"
 #include "http/json_mapping.h"
 #include "nlohmann/json.hpp"
+#include "objmem/loopback_address.h"
 #include "objmem/v1/perceptual_memory.pb.h"
 
 namespace objmem::bridge {
@@ -109,11 +111,6 @@ using nlohmann::json;
 using sensor_msgs::PointCloud2;
 using visualization_msgs::Marker;
 using visualization_msgs::MarkerArray;
-
-constexpr char kDefaultServer[] = "127.0.0.1:50051";
-// ROS 1's messages do not compile as C++20 (they rebind std::allocator<void>),
-// so this node is C++17, without std::endian.
-constexpr bool kBigEndianHost = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
 
 json StampOf(const std_msgs::Header& header) {
   return {{"secs", header.stamp.sec}, {"nsecs", header.stamp.nsec}};
@@ -155,45 +152,33 @@ v1::PointCloud WireCloud(const PointCloud2& cloud) {
   return wire;
 }
 
-// The mean of the cloud's finite points (x, y, z as FLOAT32 fields, in the
-// message's byte order), or nothing: no such fields, or no finite point.
+// The mean of the cloud's finite points as the server decodes them
+// (DecodePointCloud2), or nothing: a layout it refuses, or no finite point.
 std::optional<std::array<double, 3>> Centroid(const PointCloud2& cloud) {
-  std::array<int64_t, 3> offsets{-1, -1, -1};
+  PointCloud2Layout layout;
+  layout.height = cloud.height;
+  layout.width = cloud.width;
+  layout.is_bigendian = cloud.is_bigendian != 0;
+  layout.point_step = cloud.point_step;
+  layout.row_step = cloud.row_step;
   for (const sensor_msgs::PointField& field : cloud.fields) {
-    const int axis = field.name == "x"   ? 0
-                     : field.name == "y" ? 1
-                     : field.name == "z" ? 2
-                                         : -1;
-    if (axis >= 0 && field.datatype == sensor_msgs::PointField::FLOAT32) {
-      offsets[static_cast<size_t>(axis)] = field.offset;
-    }
+    layout.fields.push_back(
+        {field.name, field.offset, field.datatype, field.count});
   }
-  if (std::any_of(offsets.begin(), offsets.end(), [&](int64_t offset) {
-        return offset < 0 || offset + 4 > int64_t{cloud.point_step};
-      })) {
-    return std::nullopt;
-  }
-  const uint64_t points = uint64_t{cloud.width} * cloud.height;
-  const bool swap = (cloud.is_bigendian != 0) != kBigEndianHost;
+  const absl::StatusOr<PointCloud> points = DecodePointCloud2(
+      layout,
+      std::string_view(reinterpret_cast<const char*>(cloud.data.data()),
+                       cloud.data.size()),
+      uint64_t{cloud.width} * cloud.height);
+  if (!points.ok()) return std::nullopt;
   std::array<double, 3> total{};
-  uint64_t count = 0;
-  for (uint64_t p = 0; p < points; ++p) {
-    const uint64_t row = cloud.height > 1 ? p / cloud.width : 0;
-    const uint64_t column = cloud.height > 1 ? p % cloud.width : p;
-    const uint64_t base = row * cloud.row_step + column * cloud.point_step;
-    if (base + cloud.point_step > cloud.data.size()) break;
-    std::array<float, 3> xyz;
-    for (size_t axis = 0; axis < 3; ++axis) {
-      std::array<uint8_t, 4> bytes;
-      std::memcpy(bytes.data(), &cloud.data[base + offsets[axis]], 4);
-      if (swap) std::reverse(bytes.begin(), bytes.end());
-      std::memcpy(&xyz[axis], bytes.data(), 4);
-    }
-    if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) ||
-        !std::isfinite(xyz[2])) {
+  size_t count = 0;
+  for (size_t i = 0; i + 2 < points->xyz.size(); i += 3) {
+    const float* p = &points->xyz[i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
       continue;
     }
-    for (size_t axis = 0; axis < 3; ++axis) total[axis] += xyz[axis];
+    for (size_t axis = 0; axis < 3; ++axis) total[axis] += p[axis];
     ++count;
   }
   if (count == 0) return std::nullopt;
@@ -307,8 +292,8 @@ class Bridge {
     if (robot.empty()) robot = "ros";
     top_k_ = private_.param("top_k", 5);
     const int queue_size = private_.param("queue_size", 2);
-    const std::string server =
-        private_.param<std::string>("server", kDefaultServer);
+    const std::string server = private_.param<std::string>(
+        "server", std::string(kDefaultServerAddress));
     client_ = std::make_unique<client::MemoryClient>(
         server, robot,
         std::chrono::milliseconds(private_.param("deadline_ms", 5000)),

@@ -8,6 +8,7 @@ python3-sensor-msgs) is missing, unless OBJMEM_REQUIRE_ROS=1 (CI).
 """
 
 import json
+import math
 import os
 import socket
 import struct
@@ -306,6 +307,11 @@ class BridgeTest(unittest.TestCase):
             lambda m: m.markers and m.markers[0].text == "juice"
             and m.markers[0].header.frame_id == "gripper_camera")
         self.assertEqual(marker.markers[0].header.frame_id, "gripper_camera")
+        # At the cloud's centroid (its finite points' mean).
+        finite = [p[:3] for p in restaurant("juice", 3) if all(map(math.isfinite, p[:3]))]
+        where = marker.markers[0].pose.position
+        for got, axis in zip((where.x, where.y, where.z), zip(*finite)):
+            self.assertAlmostEqual(got, sum(axis) / len(axis), places=4)
 
     def test_2_a_correction_by_recognition_id_stores_a_correct_instance(self):
         answer = self.recognize(sample("pepsi", 0))
