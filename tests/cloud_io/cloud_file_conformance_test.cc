@@ -45,9 +45,14 @@ SceneCloud ReadWithPcl(const std::string& path, bool ply) {
   SceneCloud scene;
   scene.width = cloud.width;
   scene.height = cloud.height;
-  for (const pcl::PointXYZRGB& p : cloud.points) {
-    scene.points.xyz.insert(scene.points.xyz.end(), {p.x, p.y, p.z});
-    scene.points.rgb.insert(scene.points.rgb.end(), {p.r, p.g, p.b});
+  scene.points.xyz.resize(3 * cloud.size());
+  scene.points.rgb.resize(3 * cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const pcl::PointXYZRGB& p = cloud[i];
+    std::memcpy(&scene.points.xyz[3 * i], p.data, 3 * sizeof(float));
+    scene.points.rgb[3 * i] = p.r;
+    scene.points.rgb[3 * i + 1] = p.g;
+    scene.points.rgb[3 * i + 2] = p.b;
   }
   return scene;
 }
@@ -57,9 +62,13 @@ void ExpectSame(const SceneCloud& ours, const SceneCloud& pcl,
   ASSERT_EQ(ours.width, pcl.width) << what;
   ASSERT_EQ(ours.height, pcl.height) << what;
   ASSERT_EQ(ours.points.xyz.size(), pcl.points.xyz.size()) << what;
+  // Bit for bit at once; point by point (NaN for NaN) where that fails.
   size_t differing = 0;
-  for (size_t i = 0; i < ours.points.xyz.size(); ++i) {
-    differing += !SameBits(ours.points.xyz[i], pcl.points.xyz[i]);
+  if (std::memcmp(ours.points.xyz.data(), pcl.points.xyz.data(),
+                  ours.points.xyz.size() * sizeof(float)) != 0) {
+    for (size_t i = 0; i < ours.points.xyz.size(); ++i) {
+      differing += !SameBits(ours.points.xyz[i], pcl.points.xyz[i]);
+    }
   }
   EXPECT_EQ(differing, 0u) << what << ": coordinates differ";
   EXPECT_EQ(ours.points.rgb, pcl.points.rgb) << what;

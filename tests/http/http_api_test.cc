@@ -59,6 +59,10 @@ class HttpApiTest : public ::testing::Test {
     http_ =
         std::make_unique<httplib::Client>("127.0.0.1", server_->http_port());
     http_->set_default_headers({{"X-Objmem-Client", "http-api-test"}});
+    // A VGA frame answered as JSON (11.9 MB of numbers) can take longer
+    // than httplib's default 5 s to arrive under the sanitizers on two busy
+    // cores; a refusal or a dropped connection still shows at once.
+    http_->set_read_timeout(std::chrono::seconds(60));
     grpc_ = std::make_unique<client::MemoryClient>(
         absl::StrCat("127.0.0.1:", server_->port()), "grpc-robot");
   }

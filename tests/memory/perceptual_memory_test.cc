@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <thread>
@@ -316,16 +317,23 @@ TEST(PerceptualMemoryTest, CountsAreKeptInAFractionOfTheirFloats) {
   constexpr size_t kRows = 4032;
   std::vector<Instance> instances = RandomInstances(options, kRows, 1);
   std::mt19937 rng(4);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   for (Instance& instance : instances) {
-    // Each value a count over its part's total, of 300 to 3,000 points.
+    // Each value a count over its part's total, of about 300 to 3,000
+    // points: the points spread over the cells as the random values weigh
+    // them, each cell's share rounded up or down at random (sampling each
+    // point's cell took most of this test's time under the sanitizers).
     const auto counts = [&](std::span<float> part) {
-      std::vector<float> weight(part.begin(), part.end());
       const int points = 300 + static_cast<int>(rng() % 2700);
-      std::discrete_distribution<size_t> cell(weight.begin(), weight.end());
+      const float weight = std::accumulate(part.begin(), part.end(), 0.0f);
       std::vector<int> k(part.size());
-      for (int p = 0; p < points; ++p) ++k[cell(rng)];
+      int total = 0;
       for (size_t i = 0; i < part.size(); ++i) {
-        part[i] = static_cast<float>(k[i]) / static_cast<float>(points);
+        k[i] = static_cast<int>(part[i] / weight * points + unit(rng));
+        total += k[i];
+      }
+      for (size_t i = 0; i < part.size(); ++i) {
+        part[i] = static_cast<float>(k[i]) / static_cast<float>(total);
       }
     };
     for (size_t p = 0; p < 3; ++p) {
