@@ -2,10 +2,61 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Where the tests find the full dataset and the golden GOOD output.
+# A test's own code (its source, and the support libraries below) compiles
+# at -O1 in the Release build: the code it tests lives in the rooms'
+# libraries, built at the product's -O3 (an inline function both use may be
+# linked from either copy), and without -ffast-math or contraction
+# (-ffp-contract=off) every optimization level computes the same floats.
+# -O1 compiles a test's source about a quarter faster (BENCHMARKS.md, "the
+# cold CI run from a fresh machine"). In the sanitizer builds it compiles at
+# -O0, and without libFuzzer's coverage (the fuzz targets' coverage comes
+# from the rooms they link, not from the tests): the rooms' libraries stay
+# at the -O1 AddressSanitizer's documentation advises, and a test's own
+# source, where the time goes to instrumenting gRPC's, GoogleTest's and the
+# protos' templates rather than to running them, compiles in about half
+# the time (BENCHMARKS.md, "Issue 42 §6: the sanitizer build's tests").
+# Every test there takes -pthread, which the precompiled header below needs
+# of all that share it.
+if(OBJMEM_SANITIZE)
+  set(OBJMEM_TEST_CODE_OPTIONS -O0 -pthread)
+  if(OBJMEM_SANITIZE MATCHES "fuzzer-no-link")
+    list(APPEND OBJMEM_TEST_CODE_OPTIONS -fno-sanitize=fuzzer-no-link)
+  endif()
+else()
+  set(OBJMEM_TEST_CODE_OPTIONS $<$<CONFIG:Release>:-O1>)
+endif()
+function(objmem_test_code target)
+  target_compile_options(${target} PRIVATE ${OBJMEM_TEST_CODE_OPTIONS})
+endfunction()
+
+# In clang's sanitizer build (the test command's), every test binary also
+# shares one precompiled header of what most of them include, parsed once
+# instead of in each source. Clang uses it beside the macros a test defines
+# of its own (GCC's would be refused for them, so its builds go without);
+# none of its headers includes cpp-httplib or PCL, whose macros the tests
+# set differently. The Release build compiles every test without it, so an
+# include a test lacks still fails there.
+if(OBJMEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # Its own target, compiled as the tests are, over include roots that reach
+  # every header in it.
+  add_library(objmem_test_headers OBJECT test_headers.cc)
+  objmem_test_code(objmem_test_headers)
+  target_link_libraries(objmem_test_headers PRIVATE
+    objmem_server_test_support nlohmann_json::nlohmann_json)
+  target_precompile_headers(objmem_test_headers PRIVATE
+    <gtest/gtest.h> <algorithm> <atomic> <chrono> <cmath> <filesystem>
+    <fstream> <map> <random> <string> <thread> <vector> <grpcpp/grpcpp.h>
+    <nlohmann/json.hpp> [["absl/status/statusor.h"]]
+    [["absl/strings/str_cat.h"]] [["objmem/v1/perceptual_memory.grpc.pb.h"]]
+    [["client/memory_client.h"]] [["server/objmem_server.h"]]
+    [["tests/server/server_test_support.h"]] [["tests/test_data.h"]])
+endif()
+
 add_library(objmem_test_support fault_proxy.cc point_cloud2_encoding.cc
   postgres_server.cc
   test_data.cc)
 objmem_room(objmem_test_support tests)
+objmem_test_code(objmem_test_support)
 target_compile_definitions(objmem_test_support PRIVATE
   OBJMEM_SHARED_DIR="${OBJMEM_SHARED_DIR}"
   OBJMEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -26,17 +77,13 @@ target_link_libraries(objmem_test_support PUBLIC objmem_cloud objmem_cloud_io
 # leaves out: deploy/sanitize.sh says which); its own tests run in the
 # sanitizer pass, so that each runs once. The others stay targets
 # (EXCLUDE_FROM_ALL), so that what configures them still does.
-#
-# A test's own source compiles at -O1 in the Release build: the code it tests
-# lives in the rooms' libraries, built at the product's -O3 (an inline
-# function both use may be linked from either copy), and without
-# -ffast-math or contraction (-ffp-contract=off) every optimization level
-# computes the same floats. -O1 compiles a test's source about a quarter
-# faster (BENCHMARKS.md, "the cold CI run from a fresh machine").
 function(objmem_test name source)
   cmake_parse_arguments(ARG "SHIPPED;SHIPPED_CHECKS" "LOCK" "" ${ARGN})
   add_executable(${name} ${source})
-  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  objmem_test_code(${name})
+  if(TARGET objmem_test_headers)
+    target_precompile_headers(${name} REUSE_FROM objmem_test_headers)
+  endif()
   target_link_libraries(${name} PRIVATE objmem_test_support GTest::gtest_main
     ${ARG_UNPARSED_ARGUMENTS})
   if(NOT OBJMEM_BUILD_UNIT_SUITES AND NOT ARG_SHIPPED)

@@ -1,4 +1,5 @@
 add_library(objmem_server_test_support server_test_support.cc)
+objmem_test_code(objmem_server_test_support)
 target_link_libraries(objmem_server_test_support PUBLIC objmem_test_support
   objmem_server objmem_client)
 target_compile_definitions(objmem_server_test_support PRIVATE
@@ -70,6 +71,7 @@ add_dependencies(auth_test objmem objmem-server)
 # that they agree: the replication and network fault tests' and the kill
 # storm benchmark's, built only for what links it.
 add_library(objmem_replica_cluster EXCLUDE_FROM_ALL replica_cluster.cc)
+objmem_test_code(objmem_replica_cluster)
 target_link_libraries(objmem_replica_cluster PUBLIC objmem_server_test_support
   PRIVATE absl::strings)
 
