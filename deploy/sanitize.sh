@@ -57,17 +57,20 @@ fi
 filter=()
 if [ "$kind" = asan ]; then
   # Checks of the source (format, layers) do not depend on the build. The
-  # HSV histogram's check of every one of the 256³ colours is a check of
-  # values, not of memory: the same code runs under ASan in the other colour
-  # tests, and over the whole cube it takes four minutes here (3 s in
-  # Release). The search's reruns on the lower SIMD levels test the same
-  # code but for the kernels, whose every level quantized_l1_index_test
-  # runs under ASan (a minute of the ASan pass, for nothing more).
+  # HSV histograms' checks of the 256³ colours (the centred, uniform and
+  # noise-floor models) are checks of values, not of memory: the same code
+  # runs under ASan in the other colour tests, and over the whole cube the
+  # centred one took four minutes here (3 s in Release). The search's reruns
+  # on the lower SIMD levels test the same code but for the kernels, whose
+  # every level quantized_l1_index_test runs under ASan (a minute of the
+  # ASan pass, for nothing more).
   # The same holds for the other checks of values at scale the shipped
   # build's pass runs (tests/CMakeLists.txt, SHIPPED_CHECKS): every metric's
   # ball search against a full scan, batches against single searches, 100
-  # scenes evaluated, every tracking scenario measured.
-  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.(ScenesFindAndRecognizeTheObjectsOnTheTable|ReviewedAnswersFromTheQueueAreWorthMoreThanRandom)|TrackingEvaluationTest\.EveryScenarioIsTrackedAndMeasured)$')
+  # scenes evaluated, touching objects split over rendered scenes, every
+  # tracking scenario measured, the same frames tracked beside a memory
+  # taught from scenes.
+  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|(UniformHistogram|NoiseFloorHistogram)Test\.HsvCellsMatchTheirDefinitionOverTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.(ScenesFindAndRecognizeTheObjectsOnTheTable|ReviewedAnswersFromTheQueueAreWorthMoreThanRandom)|SceneEvaluationTest\.SplitTouchingFindsTouchingObjectsApart|TrackingEvaluationTest\.(EveryScenarioIsTrackedAndMeasured|AMemoryTaughtFromScenesTracksTheSameFrames))$')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see

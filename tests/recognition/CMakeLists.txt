@@ -1,13 +1,13 @@
 objmem_test(cloud_validation_test cloud_validation_test.cc objmem_recognition)
-# The HSV histogram's check of every colour of the cube is a check of
-# values, which the sanitizer pass leaves out: the shipped build's pass runs
-# it alone. The golden GOOD output is matched by the shipped build (and
+# The HSV histograms' checks over the colour cube (the centred, uniform and
+# noise-floor models) are checks of values, which the sanitizer pass leaves
+# out: the shipped build's pass runs them alone. The golden GOOD output is matched by the shipped build (and
 # under the sanitizers).
 objmem_test(color_descriptor_test color_descriptor_test.cc SHIPPED_CHECKS
   objmem_recognition)
 if(NOT OBJMEM_BUILD_UNIT_SUITES)
   add_test(NAME color_descriptor_test_hsv_cube COMMAND color_descriptor_test
-    --gtest_filter=ColorModelTest.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube)
+    --gtest_filter=ColorModelTest.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube:UniformHistogramTest.HsvCellsMatchTheirDefinitionOverTheCube:NoiseFloorHistogramTest.HsvCellsMatchTheirDefinitionOverTheCube)
 endif()
 objmem_test(distance_function_test distance_function_test.cc objmem_recognition)
 objmem_test(good_descriptor_test good_descriptor_test.cc objmem_recognition
