@@ -1,33 +1,33 @@
 #include "cli/credential_options.h"
 
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 namespace objmem::cli {
 
 void AddCredentialOptions(CLI::App& command, std::string& token,
-                          std::string& tls_ca_file) {
+                          std::string& tls_ca_pem) {
   command
       .add_option("--token", token,
                   "bearer token from `objmem-server token add`")
       ->envname("OBJMEM_TOKEN");
   command
-      .add_option("--tls-ca", tls_ca_file,
+      .add_option("--tls-ca", tls_ca_pem,
                   "PEM CA that signed the server's certificate (TLS)")
-      ->check(CLI::ExistingFile);
+      ->transform(CLI::Validator(
+          [](std::string& path) {
+            absl::StatusOr<std::string> pem = client::ReadTlsCa(path);
+            if (!pem.ok()) return std::string(pem.status().message());
+            path = *std::move(pem);
+            return std::string();
+          },
+          "FILE"));
 }
 
-client::ClientCredentials ReadCredentials(const std::string& token,
-                                          const std::string& tls_ca_file) {
+client::ClientCredentials Credentials(const std::string& token,
+                                      const std::string& tls_ca_pem) {
   client::ClientCredentials credentials;
   credentials.token = token;
-  if (!tls_ca_file.empty()) {
-    std::ifstream in(tls_ca_file, std::ios::binary);
-    std::stringstream pem;
-    pem << in.rdbuf();
-    credentials.tls_ca_pem = pem.str();
-  }
+  credentials.tls_ca_pem = tls_ca_pem;
   return credentials;
 }
 
@@ -45,14 +45,14 @@ void AddConnectionOptions(CLI::App& command, Connection& c) {
   command.add_option("--timeout", c.timeout_seconds, "deadline per call (s)")
       ->capture_default_str();
   command.add_flag("--json", c.json, "machine-readable output");
-  AddCredentialOptions(command, c.token, c.tls_ca);
+  AddCredentialOptions(command, c.token, c.tls_ca_pem);
 }
 
 client::MemoryClient Connect(const Connection& c) {
   client::MemoryClient client(
       c.server, c.robot,
       std::chrono::milliseconds(static_cast<int64_t>(c.timeout_seconds * 1000)),
-      ReadCredentials(c.token, c.tls_ca));
+      Credentials(c.token, c.tls_ca_pem));
   client.SawMemoryVersion(c.min_memory_version);
   return client;
 }

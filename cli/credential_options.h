@@ -10,13 +10,15 @@
 namespace objmem::cli {
 
 // --token T (or $OBJMEM_TOKEN) and --tls-ca FILE, shared by every verb that
-// talks to a server.
+// talks to a server. The CA file is read as the options are parsed, its
+// PEM text into `tls_ca_pem`; one that cannot be read, or is empty, is a
+// usage error naming --tls-ca and the file, never a plaintext call.
 void AddCredentialOptions(CLI::App& command, std::string& token,
-                          std::string& tls_ca_file);
+                          std::string& tls_ca_pem);
 
-// The credentials those options name (the CA file's PEM text).
-client::ClientCredentials ReadCredentials(const std::string& token,
-                                          const std::string& tls_ca_file);
+// The credentials those options hold.
+client::ClientCredentials Credentials(const std::string& token,
+                                      const std::string& tls_ca_pem);
 
 // How a memory verb reaches its server: --server, --robot, --timeout,
 // --min-memory-version, --json and the credentials.
@@ -26,7 +28,7 @@ struct Connection {
   double timeout_seconds = 30;
   bool json = false;
   std::string token;
-  std::string tls_ca;
+  std::string tls_ca_pem;
   int64_t min_memory_version = 0;
 };
 void AddConnectionOptions(CLI::App& command, Connection& c);

@@ -39,7 +39,7 @@ struct OpenEndedArguments {
   std::string server;
   std::string robot = "simulated-teacher";
   std::string token;
-  std::string tls_ca;
+  std::string tls_ca_pem;
   // The service's defaults; colour spaces and weights may be swept.
   std::unique_ptr<RecognitionFlags> recognition;
   double camera_noise = 0;
@@ -148,7 +148,7 @@ int RunOpenEnded(const OpenEndedArguments& args) {
     }
     client::MemoryClient client(args.server, args.robot,
                                 std::chrono::seconds(30),
-                                ReadCredentials(args.token, args.tls_ca));
+                                Credentials(args.token, args.tls_ca_pem));
     absl::StatusOr<v1::GetMemoryInfoResponse> info = client.GetMemoryInfo();
     if (!info.ok()) {
       std::cerr << "objmem-lab evaluate open-ended: " << info.status() << "\n";
@@ -310,7 +310,7 @@ void AddEvaluateCommand(CLI::App& app, std::function<int()>& run) {
       "--server", args->server,
       "drive a running objmem-server instead of an in-process memory "
       "(its memory is reset between experiments)");
-  AddCredentialOptions(*cmd, args->token, args->tls_ca);
+  AddCredentialOptions(*cmd, args->token, args->tls_ca_pem);
   cmd->add_option("--robot", args->robot, "robot id against --server")
       ->capture_default_str();
   args->recognition = std::make_unique<RecognitionFlags>(

@@ -50,7 +50,7 @@ struct LoadArguments {
   bool json = false;
   double noise = 0;  // metres, added to taught and corrected clouds
   std::string token;
-  std::string tls_ca;
+  std::string tls_ca_pem;
   // Every robot of the run sends one robot id (and token): one robot with
   // `robots` calls in flight.
   bool as_one_robot = false;
@@ -240,7 +240,7 @@ int RunLoad(const LoadArguments& args) {
   std::vector<int> weights;
   for (const auto& w : *mix) weights.push_back(w.second);
   const client::ClientCredentials credentials =
-      ReadCredentials(args.token, args.tls_ca);
+      Credentials(args.token, args.tls_ca_pem);
 
   const Clock::time_point start = Clock::now();
   const Clock::time_point end =
@@ -480,7 +480,7 @@ void AddLoadCommand(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   cmd->add_flag("--json", args->json, "one JSON object");
-  AddCredentialOptions(*cmd, args->token, args->tls_ca);
+  AddCredentialOptions(*cmd, args->token, args->tls_ca_pem);
   cmd->callback([args, &run] { run = [args] { return RunLoad(*args); }; });
 }
 

@@ -3,6 +3,8 @@
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
 
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -10,6 +12,16 @@
 #include "objmem/status_conversion.h"
 
 namespace objmem::client {
+
+absl::StatusOr<std::string> ReadTlsCa(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream pem;
+  pem << in.rdbuf();
+  if (!in || pem.str().empty()) {
+    return absl::InvalidArgumentError(path + " cannot be read, or is empty");
+  }
+  return pem.str();
+}
 
 MemoryClient::MemoryClient(const std::string& address, std::string robot_id,
                            std::chrono::milliseconds deadline,

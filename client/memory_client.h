@@ -34,6 +34,12 @@ struct ClientCredentials {
   std::string tls_key_pem;
 };
 
+// The PEM text of the CA file at `path` (the CLI's --tls-ca, the bridge's
+// ~tls_ca), for ClientCredentials::tls_ca_pem. A file that cannot be read,
+// or is empty, is INVALID_ARGUMENT naming it: never an empty CA, which
+// would mean plaintext.
+absl::StatusOr<std::string> ReadTlsCa(const std::string& path);
+
 // A token's own limits on its robot's share of the server, in place of the
 // server's --max-calls-in-flight and --max-calls-per-second (unset: the
 // server's; 0: no limit).

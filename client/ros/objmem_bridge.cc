@@ -88,11 +88,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -253,13 +251,6 @@ std::string Trimmed(std::string text, char c) {
   return text.substr(first, text.find_last_not_of(c) - first + 1);
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The token (~token, else $OBJMEM_TOKEN) and the CA (~tls_ca, a PEM file's
 // path); a CA that cannot be read is an error, never plaintext.
 absl::StatusOr<client::ClientCredentials> Credentials(
@@ -273,11 +264,12 @@ absl::StatusOr<client::ClientCredentials> Credentials(
   }
   if (const std::string ca = parameters.param<std::string>("tls_ca", "");
       !ca.empty()) {
-    credentials.tls_ca_pem = ReadFile(ca);
-    if (credentials.tls_ca_pem.empty()) {
-      return absl::InvalidArgumentError("~tls_ca " + ca +
-                                        " cannot be read, or is empty");
+    absl::StatusOr<std::string> pem = client::ReadTlsCa(ca);
+    if (!pem.ok()) {
+      return absl::InvalidArgumentError("~tls_ca " +
+                                        std::string(pem.status().message()));
     }
+    credentials.tls_ca_pem = *std::move(pem);
   }
   return credentials;
 }

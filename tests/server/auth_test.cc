@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -512,6 +513,26 @@ TEST(AuthTest, TlsWithATestCaAndPlaintextOnlyOnLoopback) {
   EXPECT_EQ(RunCommand(cli + " --timeout 5 2>&1", out), 1);
   EXPECT_NE(out.find("UNAUTHENTICATED"), std::string::npos) << out;
   EXPECT_EQ(RunCommand(cli + " --token " + reader + " 2>&1", out), 0) << out;
+
+  // A CA that cannot be read (a folder) or is empty is a usage error naming
+  // the option and the file, never a plaintext call to a loopback server,
+  // which would answer it.
+  ServerProcess local(dir.path() + "/local");
+  ASSERT_TRUE(local.WaitForPort(std::chrono::seconds(10)));
+  const std::string empty = dir.path() + "/empty.pem";
+  std::ofstream{empty};
+  for (const std::string& bad : {ca, empty}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(
+        RunCommand(absl::StrCat(OBJMEM_CLI_BINARY, " info --server ",
+                                local.address(), " --tls-ca ", bad, " 2>&1"),
+                   out),
+        2)
+        << out;
+    EXPECT_NE(out.find("--tls-ca"), std::string::npos) << out;
+    EXPECT_NE(out.find(bad + " cannot be read, or is empty"), std::string::npos)
+        << out;
+  }
 }
 
 }  // namespace
