@@ -121,6 +121,19 @@ class PythonClientTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             MemoryClient.cloud(message, rgb=b"\x01\x02\x03")
 
+    def test_a_tls_ca_that_cannot_be_read_is_refused(self):
+        # Never a plaintext channel in its place.
+        with tempfile.TemporaryDirectory() as folder:
+            empty = os.path.join(folder, "empty.pem")
+            open(empty, "wb").close()
+            with self.assertRaises(ValueError) as raised:
+                MemoryClient(self.address, tls_ca=empty)
+            self.assertIn(empty + " cannot be read, or is empty", str(raised.exception))
+            with self.assertRaises(IsADirectoryError):
+                MemoryClient(self.address, tls_ca=folder)
+            with self.assertRaises(FileNotFoundError):
+                MemoryClient(self.address, tls_ca=os.path.join(folder, "missing.pem"))
+
     def test_the_robot_id_defaults_to_the_host_name(self):
         from objmem import default_robot_id
         client = MemoryClient(self.address)

@@ -112,7 +112,9 @@ class MemoryClient:
         (default: default_robot_id()); timeout: each call's deadline in
         seconds; token: a bearer token (objmem-server token add; default
         $OBJMEM_TOKEN); tls_ca: the PEM file of the CA that signed the
-        server's certificate (TLS), or None for plaintext (loopback only)."""
+        server's certificate (TLS), or None for plaintext (loopback only);
+        a file that cannot be read raises OSError, an empty one
+        ValueError, as the CLI's --tls-ca refuses them."""
         if robot_id is None:
             robot_id = default_robot_id()
         # A restarted server is found again within a second or two (gRPC's
@@ -128,7 +130,10 @@ class MemoryClient:
                    ("objmem.robot_id", robot_id)]
         if tls_ca:
             with open(tls_ca, "rb") as f:
-                credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
+                pem = f.read()
+            if not pem:
+                raise ValueError(f"tls_ca {tls_ca} cannot be read, or is empty")
+            credentials = grpc.ssl_channel_credentials(root_certificates=pem)
             self._channel = grpc.secure_channel(address, credentials, options)
         else:
             self._channel = grpc.insecure_channel(address, options)
