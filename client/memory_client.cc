@@ -15,12 +15,13 @@ namespace objmem::client {
 
 absl::StatusOr<std::string> ReadTlsCa(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::ostringstream pem;
-  pem << in.rdbuf();
-  if (!in || pem.str().empty()) {
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string pem = std::move(text).str();
+  if (!in || pem.empty()) {
     return absl::InvalidArgumentError(path + " cannot be read, or is empty");
   }
-  return pem.str();
+  return pem;
 }
 
 MemoryClient::MemoryClient(const std::string& address, std::string robot_id,

@@ -1,7 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Where the tests find the full dataset and the golden GOOD output.
 # A test's own code (its source, and the support libraries below) compiles
 # at -O1 in the Release build: the code it tests lives in the rooms'
 # libraries, built at the product's -O3 (an inline function both use may be
@@ -34,8 +33,9 @@ endfunction()
 # instead of in each source. Clang uses it beside the macros a test defines
 # of its own (GCC's would be refused for them, so its builds go without);
 # none of its headers includes cpp-httplib or PCL, whose macros the tests
-# set differently. The Release build compiles every test without it, so an
-# include a test lacks still fails there.
+# set differently. A Release build of the unit suites (deploy/build.sh all)
+# compiles every test without it, so an include a test lacks still fails
+# there.
 if(OBJMEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   # Its own target, compiled as the tests are, over include roots that reach
   # every header in it.
@@ -52,6 +52,7 @@ if(OBJMEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     [["tests/server/server_test_support.h"]] [["tests/test_data.h"]])
 endif()
 
+# Where the tests find the full dataset and the golden GOOD output.
 add_library(objmem_test_support fault_proxy.cc point_cloud2_encoding.cc
   postgres_server.cc
   test_data.cc)

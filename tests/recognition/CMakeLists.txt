@@ -1,8 +1,8 @@
 objmem_test(cloud_validation_test cloud_validation_test.cc objmem_recognition)
 # The HSV histograms' checks over the colour cube (the centred, uniform and
 # noise-floor models) are checks of values, which the sanitizer pass leaves
-# out: the shipped build's pass runs them alone. The golden GOOD output is matched by the shipped build (and
-# under the sanitizers).
+# out: the shipped build's pass runs them alone. The golden GOOD output is
+# matched by the shipped build (and under the sanitizers).
 objmem_test(color_descriptor_test color_descriptor_test.cc SHIPPED_CHECKS
   objmem_recognition)
 if(NOT OBJMEM_BUILD_UNIT_SUITES)
