@@ -70,7 +70,7 @@ if [ "$kind" = asan ]; then
   # scenes evaluated, touching objects split over rendered scenes, every
   # tracking scenario measured, the same frames tracked beside a memory
   # taught from scenes.
-  filter=(-E '^(clang_format|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|(UniformHistogram|NoiseFloorHistogram)Test\.HsvCellsMatchTheirDefinitionOverTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.(ScenesFindAndRecognizeTheObjectsOnTheTable|ReviewedAnswersFromTheQueueAreWorthMoreThanRandom)|SceneEvaluationTest\.SplitTouchingFindsTouchingObjectsApart|TrackingEvaluationTest\.(EveryScenarioIsTrackedAndMeasured|AMemoryTaughtFromScenesTracksTheSameFrames))$')
+  filter=(-E '^(clang_format|shell_pipelines|layers_test|ColorModelTest\.HsvHistogramCellsMatchTheirDefinitionAcrossTheCube|(UniformHistogram|NoiseFloorHistogram)Test\.HsvCellsMatchTheirDefinitionOverTheCube|memory_search_test_(sse2|portable)|MemorySearchTest\.(BallsAnswerAsAFullScanForEveryMetric|BatchesAreExact)|EvaluateCommandTest\.(ScenesFindAndRecognizeTheObjectsOnTheTable|ReviewedAnswersFromTheQueueAreWorthMoreThanRandom)|SceneEvaluationTest\.SplitTouchingFindsTouchingObjectsApart|TrackingEvaluationTest\.(EveryScenarioIsTrackedAndMeasured|AMemoryTaughtFromScenesTracksTheSameFrames))$')
 fi
 if [ "$kind" = tsan ]; then
   # gRPC, Abseil and SQLite come from Debian uninstrumented: TSan cannot see

@@ -122,6 +122,7 @@ if(OBJMEM_BUILD_BENCHMARKS)
 endif()
 
 add_test(NAME clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+add_test(NAME shell_pipelines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_scripts.sh)
 
 # The layers hold: a room cannot include a header of a room it does not
 # link (and can include one it does, so the check itself is live). The test

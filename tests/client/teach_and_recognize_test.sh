@@ -24,7 +24,7 @@ if grep -Ei 'libpcl|libsqlite|libvtk|libboost|libflann' <<<"$libs"; then
   exit 1
 fi
 # Eigen is header-only: its absence is seen in the symbols instead.
-if nm -C "$example" | grep -q 'Eigen::'; then
+if grep -q 'Eigen::' <<<"$(nm -C "$example")"; then
   echo "FAIL: the example contains Eigen code"
   exit 1
 fi

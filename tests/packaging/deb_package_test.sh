@@ -18,7 +18,7 @@ if [ "$(id -u)" != 0 ]; then
   exit 77
 fi
 for installed in objmem-server objmem-client objmem-lab python3-objmem objmem-ros; do
-  if dpkg-query -W -f='${Status}' "$installed" 2>/dev/null | grep -q installed; then
+  if grep -q installed <<<"$(dpkg-query -W -f='${Status}' "$installed" 2>/dev/null)"; then
     echo "FAIL: $installed is installed already: this test installs and purges it"
     exit 1
   fi
@@ -55,7 +55,7 @@ debs=("$dir"/packages/*.deb)
 for deb in "${debs[@]}"; do
   echo "$(basename "$deb"): $(dpkg-deb -f "$deb" Depends)"
 done
-dpkg-deb -f "$dir"/packages/objmem-server_*.deb Depends | grep -q 'libgrpc++' ||
+grep -q 'libgrpc++' <<<"$(dpkg-deb -f "$dir"/packages/objmem-server_*.deb Depends)" ||
   fail "objmem-server's Depends were not computed from its libraries"
 dpkg-deb -c "$dir"/packages/objmem-client_*.deb | grep -Ei 'pcl|sqlite' &&
   fail "objmem-client ships PCL or SQLite files"
@@ -63,10 +63,10 @@ dpkg-deb -c "$dir"/packages/objmem-client_*.deb | grep -Ei 'pcl|sqlite' &&
 dpkg-deb -f "$dir"/packages/objmem-client_*.deb Depends |
   grep -Ei 'pcl|vtk|boost|sqlite|libpq' &&
   fail "objmem-client depends on PCL, VTK, Boost, SQLite or libpq"
-dpkg-deb -f "$dir"/packages/objmem-lab_*.deb Depends | grep -q 'libpcl' ||
+grep -q 'libpcl' <<<"$(dpkg-deb -f "$dir"/packages/objmem-lab_*.deb Depends)" ||
   fail "objmem-lab's Depends do not name PCL"
 # The bridge is a roscpp node: ROS's libraries, and PCL's never.
-dpkg-deb -f "$dir"/packages/objmem-ros_*.deb Depends | grep -q 'libroscpp' ||
+grep -q 'libroscpp' <<<"$(dpkg-deb -f "$dir"/packages/objmem-ros_*.deb Depends)" ||
   fail "objmem-ros's Depends do not name roscpp"
 dpkg-deb -f "$dir"/packages/objmem-ros_*.deb Depends | grep -Ei 'pcl|vtk|sqlite|libpq' &&
   fail "objmem-ros depends on PCL, VTK, SQLite or libpq"
@@ -134,7 +134,7 @@ for _ in $(seq 300); do
   sleep 0.1
 done
 /usr/bin/objmem info --server 127.0.0.1:50051 || { cat "$dir/server.log"; fail "objmem info"; }
-/usr/bin/objmem-lab --version | grep -q "^objmem-lab " || fail "objmem-lab --version"
+grep -q "^objmem-lab " <<<"$(/usr/bin/objmem-lab --version)" || fail "objmem-lab --version"
 
 # The installed Python package, from anywhere, with no PYTHONPATH.
 (cd / && env -u PYTHONPATH /usr/bin/python3 \
@@ -142,8 +142,9 @@ done
   /usr/lib/python3/dist-packages/objmem) ||
   fail "the Python package against the service"
 [ -x /usr/bin/objmem-bridge ] || fail "no /usr/bin/objmem-bridge"
-ldd /usr/bin/objmem-bridge | grep -q 'libroscpp' || fail "objmem-bridge does not load roscpp"
-ldd /usr/bin/objmem-bridge | grep -q 'not found' && fail "objmem-bridge misses a library"
+bridge_libs=$(ldd /usr/bin/objmem-bridge)
+grep -q 'libroscpp' <<<"$bridge_libs" || fail "objmem-bridge does not load roscpp"
+grep -q 'not found' <<<"$bridge_libs" && fail "objmem-bridge misses a library"
 # roslaunch finds the installed package and its node as Debian's ROS does.
 found=$(env -u ROS_PACKAGE_PATH /usr/bin/python3 -c \
   'import rospkg, roslib.packages; print(rospkg.RosPack().get_path("objmem")); print(roslib.packages.find_node("objmem", "objmem-bridge")[0])') ||

@@ -43,8 +43,8 @@ if grep -Eil 'pcl|sqlite|libpq|PostgreSQL|Eigen' "$config_dir"/*.cmake \
     "$(find "$prefix" -name objmem-client.pc)"; then
   fail "the client package names a library a client must not need"
 fi
-"$prefix/bin/objmem" --version | grep -q '^objmem ' || fail "objmem --version"
-"$prefix/bin/objmem-lab" --version | grep -q '^objmem-lab ' ||
+grep -q '^objmem ' <<<"$("$prefix/bin/objmem" --version)" || fail "objmem --version"
+grep -q '^objmem-lab ' <<<"$("$prefix/bin/objmem-lab" --version)" ||
   fail "objmem-lab --version"
 # Whole outputs first: grep -q stops reading early, which under pipefail
 # would fail the writer with SIGPIPE.

@@ -22,7 +22,7 @@ cp "$source/proto/objmem/v1/perceptual_memory.proto" "$dir/src/proto/objmem/v1/"
 /usr/bin/python3 -m venv --system-site-packages "$dir/venv"
 env -u PYTHONPATH "$dir/venv/bin/pip" install --no-index --no-build-isolation \
   --quiet "$dir/src/client/python" || fail "pip install ./client/python"
-find "$dir/src/client/python/objmem" -name '*_pb2*.py' | grep -q . &&
+grep -q . <<<"$(find "$dir/src/client/python/objmem" -name '*_pb2*.py')" &&
   fail "the build wrote the stubs among the package's sources"
 
 "$server" --listen 127.0.0.1:0 --port-file "$dir/port" --data-dir "$dir/data" \
