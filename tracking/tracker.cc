@@ -43,6 +43,10 @@ bool Contains(const SceneObjectGeometry& outer,
   return true;
 }
 
+// A view whose box lies in a track's whole box grown by this share of the
+// gate is a part of the object, not the object moved.
+constexpr double kPartMargin = 0.2;
+
 // The frame label of a view: its nearest neighbour's, empty when unknown.
 const std::string& FrameLabel(const TrackedView& view) {
   static const std::string kUnknown;
@@ -71,12 +75,13 @@ double Tracker::AssociationCost(const Track& track,
                                 const SceneObjectGeometry& geometry,
                                 const TrackedView& view) const {
   const SceneObjectGeometry& last = track.summary.geometry;
+  const SceneObjectGeometry& whole = track.whole;
   const double apart = CentroidDistance(last, geometry);
   const double gate = options_.max_centroid_distance;
   const bool gated =
       apart <= gate ||
-      (Inside(geometry.centroid, last) && Inside(last.centroid, geometry)) ||
-      Contains(last, geometry, gate) || Contains(geometry, last, gate);
+      (Inside(geometry.centroid, whole) && Inside(last.centroid, geometry)) ||
+      Contains(whole, geometry, gate) || Contains(geometry, whole, gate);
   if (!gated) return kForbidden;
   double cost = apart / gate;
   if (options_.appearance_weight > 0) {
@@ -259,6 +264,11 @@ absl::StatusOr<TrackedFrame> Tracker::Update(
 void Tracker::Observe(Track& track, double stamp,
                       const SceneObjectGeometry& geometry, TrackedView view) {
   TrackSummary& summary = track.summary;
+  if (summary.frames_seen == 0 ||
+      !Contains(track.whole, geometry,
+                kPartMargin * options_.max_centroid_distance)) {
+    track.whole = geometry;
+  }
   ++summary.frames_seen;
   summary.last_stamp = stamp;
   summary.geometry = geometry;

@@ -123,6 +123,11 @@ class Tracker {
       summary.track_id = id;
     }
     TrackSummary summary;
+    // The object as last seen whole (in the fixed frame): a view inside its
+    // box is a part of it (partly hidden) and leaves it as it was, so that
+    // the part a hand uncovers next is gated by the whole object, not by
+    // the part seen last.
+    SceneObjectGeometry whole{};
     int missed_frames = 0;
     // The latest view, and its distance to each kept view.
     KeptView latest;

@@ -21,7 +21,9 @@ struct TrackerOptions {
   // centroid lies in the other's axis-aligned box (a large object's visible
   // surface moves with the view), or one box lies in the other grown by
   // this much (the part of an object a hand leaves in view, and the whole
-  // object after it). Metres, > 0: 0.05, below the 6 cm between
+  // object after it). A track's box is its object's as last seen whole: a
+  // part seen since leaves it, so the part uncovered next is gated by the
+  // whole. Metres, > 0: 0.05, below the 6 cm between
   // the centroids of two 5 cm-wide objects standing 1 cm apart, so that a
   // gate rarely holds two neighbours (the descriptor tells them apart where
   // it does). A principled start; `evaluate tracking` is to measure it.

@@ -407,6 +407,15 @@ TEST(TrackerTest, APartlyHiddenObjectKeepsItsTrack) {
   absl::StatusOr<TrackedFrame> part = tracker.Update(3, {}, {box(0.04f, 0.1f)});
   ASSERT_TRUE(part.ok());
   EXPECT_EQ(Ids(*part), std::vector<TrackId>{1});
+  // Hidden, then the hand moves on and uncovers the left 6 cm first: 14 cm
+  // from the part seen last, and outside its box grown by the gate, but in
+  // the whole box the track still keeps.
+  ASSERT_TRUE(tracker.Update(3.5, {}, {}).ok());
+  absl::StatusOr<TrackedFrame> other_part =
+      tracker.Update(3.7, {}, {box(-0.1f, -0.04f)});
+  ASSERT_TRUE(other_part.ok());
+  EXPECT_EQ(Ids(*other_part), std::vector<TrackId>{1});
+  EXPECT_FALSE(other_part->objects[0].reidentified);
   absl::StatusOr<TrackedFrame> whole =
       tracker.Update(4, {}, {box(-0.1f, 0.1f)});
   ASSERT_TRUE(whole.ok());
