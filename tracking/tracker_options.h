@@ -48,9 +48,12 @@ struct TrackerOptions {
   // up and put down elsewhere) when its frame label is the track's fused
   // label and one of the track's views is nearer to it than this factor
   // times its nearest instance in the memory (>= 0; 0: never): the track's
-  // views count as instances of their own object. 1: nearer than anything
-  // the memory knows.
-  double reidentify_factor = 1;
+  // views count as instances of their own object. 2: an object put down
+  // elsewhere is seen from another side, and its nearest kept view lay at
+  // up to 2.1 times the memory's nearest (beyond 1 in 11 of 20 such
+  // sequences, new tracks at 1); 3 took back no more than 2
+  // (docs/RESULTS.md, "Identity switches over 100 sequences a seed").
+  double reidentify_factor = 2;
   // The views a track keeps, unlike one another (1..64): what teaching a
   // track can store and re-identification compares with.
   int views_per_track = 8;

@@ -336,12 +336,14 @@ TEST(TrackerTest, AnObjectPutDownElsewhereIsReidentifiedByItsViews) {
                              View({0.3f, 0, 1}, 0.6f, "bowl")})
                     .ok());
   }
-  // Picked up (gone for a frame), put down 40 cm away.
+  // Picked up (gone for a frame), put down 40 cm away and seen from another
+  // side: its nearest kept view is 4 × 0.18 away, farther than the memory's
+  // nearest (0.5) and within twice it (reidentify_factor).
   ASSERT_TRUE(
       tracker.Update(stamp++, {}, {View({0.3f, 0, 1}, 0.6f, "bowl")}).ok());
   absl::StatusOr<TrackedFrame> moved = tracker.Update(
       stamp++, {},
-      {View({-0.4f, 0, 1}, 0.105f, "cup"), View({0.3f, 0, 1}, 0.6f, "bowl")});
+      {View({-0.4f, 0, 1}, 0.29f, "cup"), View({0.3f, 0, 1}, 0.6f, "bowl")});
   ASSERT_TRUE(moved.ok());
   EXPECT_EQ(Ids(*moved), (std::vector<TrackId>{1, 2}));
   EXPECT_TRUE(moved->objects[0].reidentified);
@@ -351,23 +353,26 @@ TEST(TrackerTest, AnObjectPutDownElsewhereIsReidentifiedByItsViews) {
   // new track, even where the old one was.
   absl::StatusOr<TrackedFrame> other = tracker.Update(
       stamp++, {},
-      {View({-0.4f, 0, 1}, 0.105f, "cup"), View({0.3f, 0, 1}, 0.6f, "bowl"),
+      {View({-0.4f, 0, 1}, 0.29f, "cup"), View({0.3f, 0, 1}, 0.6f, "bowl"),
        View({0.8f, 0, 1}, 0.3f, "cup")});
   ASSERT_TRUE(other.ok());
   EXPECT_EQ(Ids(*other), (std::vector<TrackId>{1, 2, 3}));
-  // With re-identification off, the moved cup starts afresh.
-  TrackerOptions off;
-  off.reidentify_factor = 0;
-  Tracker plain(off, {});
-  for (int i = 0; i < 5; ++i) {
-    ASSERT_TRUE(
-        plain.Update(i, {}, {View({0, 0, 1}, 0.10f + 0.01f * (i % 2), "cup")})
-            .ok());
+  // With re-identification off, or a reach of the memory's nearest alone,
+  // the moved cup starts afresh.
+  for (double factor : {0.0, 1.0}) {
+    TrackerOptions options;
+    options.reidentify_factor = factor;
+    Tracker plain(options, {});
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_TRUE(
+          plain.Update(i, {}, {View({0, 0, 1}, 0.10f + 0.01f * (i % 2), "cup")})
+              .ok());
+    }
+    absl::StatusOr<TrackedFrame> fresh =
+        plain.Update(5, {}, {View({-0.4f, 0, 1}, 0.29f, "cup")});
+    ASSERT_TRUE(fresh.ok());
+    EXPECT_EQ(Ids(*fresh), std::vector<TrackId>{2}) << "factor " << factor;
   }
-  absl::StatusOr<TrackedFrame> fresh =
-      plain.Update(5, {}, {View({-0.4f, 0, 1}, 0.105f, "cup")});
-  ASSERT_TRUE(fresh.ok());
-  EXPECT_EQ(Ids(*fresh), std::vector<TrackId>{2});
 }
 
 TEST(TrackerTest, NeighboursInsideOneGateAreToldApartByTheirViews) {
