@@ -44,7 +44,8 @@ bool Contains(const SceneObjectGeometry& outer,
 }
 
 // A view whose box lies in a track's whole box grown by this share of the
-// gate is a part of the object, not the object moved.
+// gate is a part of the object, not the object moved: a centimetre at the
+// default gate, for the sensor's noise on the box of an object seen whole.
 constexpr double kPartMargin = 0.2;
 
 // The frame label of a view: its nearest neighbour's, empty when unknown.
