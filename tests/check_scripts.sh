@@ -1,17 +1,24 @@
 #!/usr/bin/env bash
 # Fails when a shell script under pipefail pipes a command into a reader that
-# stops early (grep -q, head): the writer then dies of SIGPIPE at random, and
-# the pipeline fails though the reader found its line, or passes though it
-# found the line that should fail it. Such a check reads the whole output
-# first: grep -q PATTERN <<<"$(command)".
+# stops early (grep -q, -l or -m, head): the writer then dies of SIGPIPE at
+# random, and the pipeline fails though the reader found its line, or passes
+# though it found the line that should fail it. Such a check reads the whole
+# output first: grep -q PATTERN <<<"$(command)". A pipeline continued on the
+# next line (a line ending in one |) is read as one line.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts=$(git ls-files '*.sh' .ci/run 2>/dev/null || find . -name '*.sh' -not -path './build*')
 found=0
 for script in $scripts; do
   grep -q 'pipefail' "$script" || continue
-  if grep -nE '\|[[:space:]]*(grep[[:space:]]+-[[:alnum:]]*[qlm]|head)([[:space:]]|$)' "$script" |
-    sed "s|^|$script:|" | grep .; then
+  if awk -v script="$script" '
+      { line = held == "" ? $0 : held " " $0; at = held == "" ? NR : at }
+      /[^|]\|[[:space:]]*$/ { held = line; next }
+      { held = "" }
+      line ~ /[^|]\|[[:space:]]*(grep[[:space:]]+-[[:alnum:]]*[qlm]|head)([[:space:]]|$)/ {
+        print script ":" at ": " line; bad = 1
+      }
+      END { exit bad ? 0 : 1 }' "$script"; then
     found=1
   fi
 done
